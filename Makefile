@@ -1,0 +1,30 @@
+# Every target bootstraps .venv from pyproject.toml when .venv is missing or older than it.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: demo test bench lint clean
+
+$(STAMP): pyproject.toml
+	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test,symbolic]'
+	@touch $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/manip demo
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+bench: $(STAMP)
+	-$(BIN)/python -m pip install --quiet -e '.[test,symbolic,bench]' || echo "bench extra (roboticstoolbox-python) not installable: comparing against Pinocchio only"
+	$(BIN)/python benchmarks/run.py
+
+lint: $(STAMP)
+	$(BIN)/ruff check manip tests tools benchmarks
+	$(BIN)/ruff format --check manip tests tools benchmarks
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .hypothesis

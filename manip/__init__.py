@@ -1,0 +1,82 @@
+"""manip: rigid-body robot algorithms of a robotics course, on Pinocchio.
+
+Import cost is kept low: Pinocchio-backed names (``Robot``) and the sub-modules are loaded on first
+use, so ``import manip`` itself needs only numpy.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from .errors import (
+    AngleSetError,
+    DHTableError,
+    FrameLoopError,
+    FrameNotFound,
+    FramesNotConnected,
+    LimitError,
+    ManipError,
+    NotARotation,
+    OptionError,
+    ShapeError,
+    Unreachable,
+    URDFError,
+)
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "DHTable": ("manip.dh", "DHTable"),
+    "DHJoint": ("manip.dh", "DHJoint"),
+    "Robot": ("manip.robot", "Robot"),
+}
+_SUBMODULES = (
+    "spatial",
+    "frames",
+    "dh",
+    "urdf",
+    "robot",
+    "kinematics",
+    "ik",
+    "workspace",
+    "trajectory",
+    "control",
+    "sim",
+    "symbolic",
+    "viewer",
+    "plot",
+    "cli",
+    "demo",
+)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(module), attr)
+        globals()[name] = value
+        return value
+    if name in _SUBMODULES:
+        return importlib.import_module(f"manip.{name}")
+    raise AttributeError(f"module 'manip' has no attribute {name!r}")
+
+
+__all__ = [
+    "__version__",
+    "DHTable",
+    "DHJoint",
+    "Robot",
+    "ManipError",
+    "ShapeError",
+    "DHTableError",
+    "URDFError",
+    "FrameNotFound",
+    "FrameLoopError",
+    "FramesNotConnected",
+    "AngleSetError",
+    "NotARotation",
+    "Unreachable",
+    "LimitError",
+    "OptionError",
+]

@@ -1,0 +1,77 @@
+"""Input validation shared by every public function (private module).
+
+Each helper turns its argument into a float numpy array of the stated shape, or raises
+:class:`~manip.errors.ShapeError` naming the argument. They are cheap: one ``np.asarray``, one
+shape comparison and one finiteness test.
+"""
+
+from __future__ import annotations
+
+import numbers
+
+import numpy as np
+
+from .errors import ShapeError
+
+
+def _describe_bad(a: np.ndarray) -> str:
+    bad = np.argwhere(~np.isfinite(a))
+    idx = tuple(int(i) for i in bad[0]) if a.ndim else ()
+    value = a[idx] if a.ndim else a
+    return f"non-finite value {value} at index {idx if len(idx) != 1 else idx[0]}"
+
+
+def array(x, shape: tuple, name: str) -> np.ndarray:
+    """Float array of exactly ``shape`` (use -1 for any length in that axis), all finite."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ShapeError(name, f"a numeric array of shape {_fmt(shape)}", repr(x)) from None
+    if a.ndim != len(shape) or any(s != -1 and s != n for s, n in zip(shape, a.shape)):
+        raise ShapeError(name, f"shape {_fmt(shape)}", f"shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ShapeError(name, "finite values", _describe_bad(a))
+    return a
+
+
+def scalar(x, name: str) -> float:
+    """A finite real number."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)):
+        raise ShapeError(name, "a real number", repr(x))
+    a = np.asarray(x, dtype=float)
+    if a.shape != ():
+        raise ShapeError(name, "a scalar", f"shape {a.shape}")
+    if not np.isfinite(a):
+        raise ShapeError(name, "a finite number", float(a))
+    return float(a)
+
+
+def points(x, name: str) -> tuple[np.ndarray, bool]:
+    """A point (3,) or a batch (N, 3); returns the (N, 3) array and whether the input was one point."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ShapeError(name, "shape (3,) or (N, 3)", repr(x)) from None
+    single = a.ndim == 1
+    if not (a.shape == (3,) or (a.ndim == 2 and a.shape[1] == 3)):
+        raise ShapeError(name, "shape (3,) or (N, 3)", f"shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ShapeError(name, "finite values", _describe_bad(a))
+    return (a[None, :] if single else a), single
+
+
+def pose(T, name: str) -> np.ndarray:
+    """A 4x4 homogeneous transform (a ``pin.SE3`` is accepted), bottom row [0, 0, 0, 1]."""
+    if hasattr(T, "homogeneous") and not isinstance(T, np.ndarray):
+        T = T.homogeneous
+    a = array(T, (4, 4), name)
+    if np.abs(a[3] - (0.0, 0.0, 0.0, 1.0)).max() > 1e-12:
+        raise ShapeError(
+            name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}"
+        )
+    return a
+
+
+def _fmt(shape: tuple) -> str:
+    inner = ", ".join("N" if s == -1 else str(s) for s in shape)
+    return f"({inner},)" if len(shape) == 1 else f"({inner})"

@@ -1,0 +1,155 @@
+"""Errors raised by manip.
+
+Every failure caused by user input is a :class:`ManipError`; each subclass carries the offending
+input as attributes and names it in its message, so a caller (or the CLI, which prints one line and
+exits with status 2) can say exactly what was wrong.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+
+class ManipError(Exception):
+    """Base class of every error manip raises for bad input or impossible requests."""
+
+
+class ShapeError(ManipError, ValueError):
+    """An array argument has the wrong shape, or holds NaN / infinite values.
+
+    Attributes:
+        argument: name of the offending argument.
+        expected: what was expected (a shape tuple or a description).
+        got: what was received (its shape, or a description such as "NaN at index 2").
+    """
+
+    def __init__(self, argument: str, expected: Any, got: Any):
+        self.argument = argument
+        self.expected = expected
+        self.got = got
+        super().__init__(f"{argument}: expected {expected}, got {got}")
+
+
+class DHTableError(ManipError, ValueError):
+    """A DH table (or DH file) is malformed.
+
+    Attributes:
+        row: joint index (0-based) or joint name, or None for a table-level field.
+        field: the offending field (e.g. "alpha", "limits", "convention").
+        value: the offending value.
+    """
+
+    def __init__(self, row: Any, field: str, value: Any, reason: str = ""):
+        self.row = row
+        self.field = field
+        self.value = value
+        self.reason = reason
+        where = "table" if row is None else f"row {row}"
+        msg = f"DH {where}, field {field!r}: invalid value {value!r}"
+        if reason:
+            msg += f" ({reason})"
+        super().__init__(msg)
+
+
+class URDFError(ManipError, ValueError):
+    """A URDF could not be read or built; ``detail`` holds the parser's own message."""
+
+    def __init__(self, detail: str, source: str | None = None):
+        self.detail = detail
+        self.source = source
+        prefix = f"URDF {source}: " if source else "URDF: "
+        super().__init__(prefix + detail)
+
+
+class FrameNotFound(ManipError, KeyError):
+    """A frame name is unknown; ``available`` lists every known frame."""
+
+    def __init__(self, name: str, available: Iterable[str]):
+        self.name = name
+        self.available = sorted(available)
+        super().__init__(name)
+
+    def __str__(self) -> str:  # KeyError would repr() the message
+        return f"frame {self.name!r} not found; known frames: {', '.join(self.available)}"
+
+
+class FrameLoopError(ManipError, ValueError):
+    """Adding a transform closed a loop of frames inconsistently.
+
+    Attributes:
+        loop: the frames of the loop, in order.
+        error: the size of the inconsistency (rotation [rad] + translation [m]).
+    """
+
+    def __init__(self, loop: list[str], error: float):
+        self.loop = list(loop)
+        self.error = float(error)
+        super().__init__(
+            f"transform closes the loop {' -> '.join(self.loop)} inconsistently (mismatch {self.error:.3g})"
+        )
+
+
+class FramesNotConnected(ManipError, ValueError):
+    """Two frames are both known but no chain of transforms links them."""
+
+    def __init__(self, a: str, b: str):
+        self.a, self.b = a, b
+        super().__init__(f"no chain of transforms links frame {a!r} to frame {b!r}")
+
+
+class AngleSetError(ManipError, ValueError):
+    """An angle-set name is not one of the 24 conventions."""
+
+    def __init__(self, seq: Any, valid: Iterable[str]):
+        self.seq = seq
+        self.valid = list(valid)
+        super().__init__(
+            f"unknown angle set {seq!r}; valid: {', '.join(self.valid)} "
+            "(lowercase = fixed axes, uppercase = Euler axes)"
+        )
+
+
+class NotARotation(ManipError, ValueError):
+    """A 3x3 matrix is not a proper rotation (orthonormal with determinant +1)."""
+
+    def __init__(self, argument: str, error: float):
+        self.argument = argument
+        self.error = float(error)
+        super().__init__(
+            f"{argument} is not a rotation matrix (|R^T R - I| + |det R - 1| = {self.error:.3g})"
+        )
+
+
+class Unreachable(ManipError, ValueError):
+    """A target lies outside the workspace."""
+
+
+class LimitError(ManipError, ValueError):
+    """A value lies outside a joint, velocity or torque limit."""
+
+
+class OptionError(ManipError, ValueError):
+    """An option string is not one of the accepted values."""
+
+    def __init__(self, argument: str, value: Any, valid: Iterable[str]):
+        self.argument = argument
+        self.value = value
+        self.valid = list(valid)
+        super().__init__(f"{argument}: unknown value {value!r}; valid: {', '.join(map(str, self.valid))}")
+
+
+__all__ = [
+    "ManipError",
+    "ShapeError",
+    "DHTableError",
+    "URDFError",
+    "FrameNotFound",
+    "FrameLoopError",
+    "FramesNotConnected",
+    "AngleSetError",
+    "NotARotation",
+    "Unreachable",
+    "LimitError",
+    "OptionError",
+]

@@ -1,0 +1,12 @@
+"""Shared test set-up: a fixed-seed hypothesis profile (reproducible property tests)."""
+
+from hypothesis import HealthCheck, settings
+
+settings.register_profile(
+    "manip",
+    derandomize=True,  # fixed seed: every run draws the same examples
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow],
+    max_examples=200,
+)
+settings.load_profile("manip")
