@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(BIN)/manip demo
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
 	-$(BIN)/python -m pip install --quiet -e '.[test,symbolic,bench]' || echo "bench extra (roboticstoolbox-python) not installable: comparing against Pinocchio only"

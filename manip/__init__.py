@@ -29,6 +29,7 @@ __version__ = "0.1.0"
 _LAZY = {
     "DHTable": ("manip.dh", "DHTable"),
     "DHJoint": ("manip.dh", "DHJoint"),
+    "Motor": ("manip.dh", "Motor"),
     "Robot": ("manip.robot", "Robot"),
 }
 _SUBMODULES = (

@@ -48,13 +48,155 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="run the main job on the bundled default robot and report")
     p.add_argument("--quick", action="store_true", help="a shorter run (used by the test suite)")
     p.set_defaults(run=_cmd_demo)
-    return parser
+
+    p = sub.add_parser(
+        "dh2urdf",
+        help="convert a DH table (YAML) to URDF",
+        description="Convert a DH table (YAML, see the README) to URDF.",
+    )
+    p.add_argument("table", metavar="TABLE.yaml")
+    p.add_argument("-o", "--output", metavar="OUT.urdf", help="write here (default: standard output)")
+    p.add_argument("--force", action="store_true", help="overwrite OUT.urdf if it exists")
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="load the URDF in Pinocchio and compare its FK with the DH product at 100 random "
+        "configurations; print the largest error",
+    )
+    p.set_defaults(run=_cmd_dh2urdf)
+
+    p = sub.add_parser(
+        "urdf2dh",
+        help="extract a standard DH table from a serial URDF chain",
+        description="Print the standard DH table (YAML) of a URDF's serial chain; its FK "
+        "equals the URDF's (base and tool transforms absorb the rest).",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="a URDF file, or a robot name (e.g. ur5)")
+    p.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
+    p.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end effector)")
+    p.set_defaults(run=_cmd_urdf2dh)
+
+    p = sub.add_parser("info", help="joints, limits, frames, DOF and mass of a robot")
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.set_defaults(run=_cmd_info)
+
+    p = sub.add_parser("fk", help="print the end-effector pose at a configuration")
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.add_argument("q", nargs="*", type=float, help="joint values (rad and m; see --deg)")
+    p.add_argument("--frame", help="frame to report (default: the end effector)")
+    p.add_argument("--deg", action="store_true", help="revolute joint values are in degrees")
+    p.add_argument("--pose", help="a named pose of a DH robot (e.g. qr for the puma560) instead of q")
+    p.set_defaults(run=_cmd_fk)
+    return parser  # fmt: skip
 
 
 def _cmd_demo(args) -> int:
     from . import demo
 
     return demo.run(quick=args.quick)
+
+
+def _cmd_dh2urdf(args) -> int:
+    from .dh import DHTable
+    from .urdf import check_round_trip, from_dh
+
+    table = DHTable.load(args.table)
+    if args.output and Path(args.output).exists() and not args.force:
+        raise ManipError(f"{args.output} exists; pass --force to overwrite it")
+    xml = from_dh(table)
+    if args.check:
+        err = check_round_trip(table, xml, n=100)
+        ok = err < 1e-9
+        print(f"round trip: Pinocchio FK of the URDF vs the DH product at 100 random configurations, "
+              f"{table.n + 2} frames each: largest error {err:.2e} ({'ok' if ok else 'FAILED'})",
+              file=sys.stderr)  # fmt: skip
+        if not ok:
+            raise ManipError(f"{args.table}: FK round trip error {err:.2e} exceeds 1e-9; nothing written")
+    if args.output:
+        write_atomic(args.output, xml, force=args.force)
+        print(f"wrote {args.output}", file=sys.stderr)
+    else:
+        sys.stdout.write(xml)
+    return 0
+
+
+def _cmd_urdf2dh(args) -> int:
+    import numpy as np
+
+    from .robot import Robot
+    from .urdf import to_dh
+
+    robot = Robot.load(args.robot)
+    tip = args.tip or robot.ee
+    table = to_dh(robot.model, base_link=args.base, tip_link=tip, name=robot.name)
+    idx = [robot.model.joints[robot.model.getJointId(j.name)].idx_q for j in table.joints]
+    rng = np.random.default_rng(0)
+    err = 0.0
+    for q in robot.random_q(rng, 100):
+        err = max(err, float(np.abs(robot.fk(q, tip) - table.fk(q[idx])).max()))
+    print(f"# standard DH table of {args.robot}, chain {args.base or robot.model.frames[1].name} -> {tip}")
+    print(f"# FK of this table vs the URDF at 100 random configurations: largest error {err:.2e}")
+    sys.stdout.write(table.to_yaml())
+    return 0
+
+
+def _cmd_info(args) -> int:
+    import numpy as np
+
+    from . import _report as rp
+    from .robot import Robot
+
+    robot = Robot.load(args.robot)
+    m = robot.model
+    print(f"{robot.name}: {robot.nq} DOF (nq = {robot.nq}, nv = {robot.nv}), total mass {robot.mass:.4g} kg, "
+          f"end effector {robot.ee!r}")  # fmt: skip
+    rows = []
+    for name in robot.joint_names:
+        j = m.joints[m.getJointId(name)]
+        revolute = "P" not in j.shortname()
+        scale, unit = (180 / np.pi, "deg") if revolute else (1.0, "m")
+        lo, hi = m.lowerPositionLimit[j.idx_q] * scale, m.upperPositionLimit[j.idx_q] * scale
+        kind = "revolute" if revolute else "prismatic"
+        vel, eff = m.velocityLimit[j.idx_v] * scale, m.effortLimit[j.idx_v]
+        rows.append([name, kind, f"{lo:.4g} {unit}", f"{hi:.4g} {unit}", f"{vel:.4g} {unit}/s", f"{eff:.4g}"])
+    print(rp.table(["joint", "type", "lower", "upper", "velocity", "effort [N m|N]"], rows))
+    print(f"links: {', '.join(robot.link_names)}")
+    if robot.table is not None and robot.table.poses:
+        print(f"named poses: {', '.join(robot.table.poses)}")
+    return 0
+
+
+def _cmd_fk(args) -> int:
+    import numpy as np
+
+    from . import _report as rp
+    from . import spatial as sp
+    from .robot import Robot
+
+    robot = Robot.load(args.robot)
+    if args.pose is not None:
+        poses = robot.table.poses if robot.table is not None else {}
+        if args.pose not in poses:
+            raise ManipError(f"unknown pose {args.pose!r}; named poses: {', '.join(poses) or 'none'}")
+        q = np.array(poses[args.pose])
+    else:
+        q = np.array(args.q, dtype=float)
+        if q.shape != (robot.nq,):
+            raise ManipError(f"expected {robot.nq} joint values for {robot.name}, got {q.size}")
+        if args.deg:
+            m = robot.model
+            for name in robot.joint_names:
+                j = m.joints[m.getJointId(name)]
+                if "P" not in j.shortname():
+                    q[j.idx_q] = np.radians(q[j.idx_q])
+    frame = args.frame or robot.ee
+    T = robot.fk(q, frame)
+    print(f"T_world_{frame} at q = {np.round(q, 6).tolist()}:")
+    print(rp.matrix(T, digits=6))
+    rpy = sp.rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
+    print(f"position [m]: {np.round(T[:3, 3], 6).tolist()}   rpy (URDF, X-Y-Z fixed) [deg]: "
+          f"{np.round(np.degrees(rpy), 4).tolist()}")  # fmt: skip
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -35,7 +35,7 @@ class DHTableError(ManipError, ValueError):
     """A DH table (or DH file) is malformed.
 
     Attributes:
-        row: joint index (0-based) or joint name, or None for a table-level field.
+        row: joint number (1-based, as in the notes' tables), or None for a table-level field.
         field: the offending field (e.g. "alpha", "limits", "convention").
         value: the offending value.
     """

@@ -28,3 +28,86 @@ def test_unknown_command_exits_with_usage_error(capsys):
     with pytest.raises(SystemExit) as info:
         cli.main(["frobnicate"])
     assert info.value.code == 2
+
+
+# ---------------------------------------------------------------------------- dh2urdf and friends
+
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+PUMA = str(ROOT / "urdf" / "puma560.dh.yaml")
+
+
+def test_dh2urdf_to_stdout_matches_the_bundled_file(capsys):
+    assert cli.main(["dh2urdf", PUMA]) == 0
+    assert capsys.readouterr().out == (ROOT / "urdf" / "puma560.urdf").read_text()
+
+
+def test_dh2urdf_check_and_output(tmp_path, capsys):
+    out = tmp_path / "puma.urdf"
+    assert cli.main(["dh2urdf", PUMA, "-o", str(out), "--check"]) == 0
+    err = capsys.readouterr().err
+    assert "100 random configurations" in err and "(ok)" in err
+    largest = float(err.split("largest error ")[1].split()[0])
+    assert largest < 1e-12
+    from manip import Robot
+
+    robot = Robot.from_urdf(out)
+    assert robot.nq == 6
+    # refuses to overwrite, leaves the file as it was
+    out.write_text("keep me")
+    assert cli.main(["dh2urdf", PUMA, "-o", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert out.read_text() == "keep me"
+    assert cli.main(["dh2urdf", PUMA, "-o", str(out), "--force"]) == 0
+    assert out.read_text().startswith("<?xml")
+
+
+def test_dh2urdf_bad_table_one_line_exit_2_no_file(tmp_path, capsys):
+    table = tmp_path / "bad.dh.yaml"
+    table.write_text("joints:\n  - {type: revolute, a: 1}\n  - {type: revolute, alpha: ninety}\n")
+    out = tmp_path / "bad.urdf"
+    assert cli.main(["dh2urdf", str(table), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "row 2" in err and "'alpha'" in err and "ninety" in err
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["bad.dh.yaml"]
+
+
+def test_dh2urdf_missing_file(tmp_path, capsys):
+    assert cli.main(["dh2urdf", str(tmp_path / "none.yaml")]) == 2
+    assert "cannot read" in capsys.readouterr().err
+
+
+def test_urdf2dh_prints_a_table_with_the_same_fk(capsys, tmp_path):
+    from manip import Robot
+    from manip.dh import DHTable
+
+    assert cli.main(["urdf2dh", "ur5", "--tip", "tool0"]) == 0
+    text = capsys.readouterr().out
+    assert text.startswith("# standard DH table of ur5")
+    path = tmp_path / "ur5.dh.yaml"
+    path.write_text(text)
+    table = DHTable.load(path)
+    robot = Robot.load("ur5")
+    q = robot.random_q(7)
+    np.testing.assert_allclose(table.fk(q), robot.fk(q, "tool0"), atol=1e-10)
+    assert cli.main(["urdf2dh", str(ROOT / "urdf" / "scara.urdf"), "--tip", "nowhere"]) == 2
+    assert "tip_link 'nowhere' not found" in capsys.readouterr().err
+
+
+def test_info_and_fk(capsys):
+    assert cli.main(["info", "puma560"]) == 0
+    out = capsys.readouterr().out
+    assert "6 DOF" in out and "-160 deg" in out and "23.45 kg" in out and "qr" in out
+    assert cli.main(["fk", "puma560", "--pose", "qr"]) == 0
+    out = capsys.readouterr().out
+    assert "[0.0203, -0.15005, 1.5354]" in out  # arm straight up: a2 + a3, d3, d1 + d4
+    assert cli.main(["fk", "planar2", "90", "-90", "--deg"]) == 0
+    assert "[1.0, 1.0, 0.0]" in capsys.readouterr().out
+    assert cli.main(["fk", "planar2", "0.1"]) == 2
+    assert "expected 2 joint values" in capsys.readouterr().err
+    assert cli.main(["fk", "planar2", "0", "0", "--frame", "hand"]) == 2
+    assert "frame 'hand' not found" in capsys.readouterr().err

@@ -1,0 +1,429 @@
+"""Denavit-Hartenberg tables: the notes' kinematic description, its file format and its FK product.
+
+Course notes, chapter 3 ("Forward kinematics: the Denavit-Hartenberg convention").
+
+Two conventions (see :data:`CONVENTIONS`):
+
+* ``"standard"`` (the notes, Spong): :math:`{}^{i-1}T_i = R_z(\\theta_i) T_z(d_i) T_x(a_i) R_x(\\alpha_i)`;
+  joint i moves about / along z_{i-1}, frame i sits at the far end of link i.
+* ``"modified"`` (Craig): :math:`{}^{i-1}T_i = R_x(\\alpha_{i-1}) T_x(a_{i-1}) R_z(\\theta_i) T_z(d_i)`;
+  row i holds (alpha_{i-1}, a_{i-1}, theta_i, d_i) as in Craig's tables, frame i sits on joint i.
+
+A revolute joint's variable is theta (the row's ``theta`` is its constant offset); a prismatic
+joint's variable is d (the row's ``d`` is its offset). Link i's mass, centre of mass [m] and inertia
+about the centre of mass [kg m^2] are given in frame i. The whole chain is
+``T_base_tool = base @ T_0_1 @ ... @ T_{n-1}_n @ tool``.
+
+File format (YAML), keys = the dataclass fields; see the README for a complete example. ``units``
+(``length: m|mm``, ``angle: deg|rad``) applies to a, d, com, xyz, prismatic limits and velocities
+(length) and to alpha, theta, rpy, revolute limits and velocities (angle); mass [kg], inertia
+[kg m^2], effort [N m or N] and motor data are always SI. :meth:`DHTable.save` writes m and rad.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping  # noqa: UP035
+
+import numpy as np
+
+from . import _checks
+from .errors import DHTableError, ManipError, NotARotation
+
+CONVENTIONS = ("standard", "modified")
+JOINT_TYPES = ("revolute", "prismatic")
+LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
+ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
+INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+MOTOR_KEYS = ("inertia", "gear", "viscous", "coulomb")
+JOINT_KEYS = (
+    "name", "type", "a", "alpha", "d", "theta", "limits", "velocity", "effort",
+    "mass", "com", "inertia", "motor",
+)  # fmt: skip
+TABLE_KEYS = ("name", "convention", "units", "gravity", "base", "tool", "inertia_check", "poses", "joints")
+INERTIA_CHECKS = ("physical", "psd")
+
+
+@dataclass(frozen=True)
+class Motor:
+    """Motor and transmission of one joint (SI): rotor ``inertia`` Jm [kg m^2], ``gear`` ratio G
+    (joint = motor / G; may be negative), ``viscous`` friction B [N m s/rad] and ``coulomb``
+    friction (Tc+, Tc-) [N m], all on the motor side as in Corke's toolbox."""
+
+    inertia: float = 0.0
+    gear: float = 1.0
+    viscous: float = 0.0
+    coulomb: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class DHJoint:
+    """One row of a DH table, in SI units (m, rad).
+
+    Args:
+        type: ``"revolute"`` (theta is the variable) or ``"prismatic"`` (d is the variable).
+        a, alpha, d, theta: the DH parameters [m, rad]; the variable's entry is its constant offset.
+        name: joint name (default ``j1``, ``j2``, ...).
+        limits: (lower, upper) of the joint variable [rad or m], offset excluded.
+        velocity, effort: limits [rad/s or m/s] and [N m or N].
+        mass [kg], com [3, m, frame i], inertia [3x3, kg m^2, about the com, frame i axes].
+        motor: :class:`Motor` data.
+    """
+
+    type: str
+    a: float = 0.0
+    alpha: float = 0.0
+    d: float = 0.0
+    theta: float = 0.0
+    name: str | None = None
+    limits: tuple[float, float] | None = None
+    velocity: float | None = None
+    effort: float | None = None
+    mass: float | None = None
+    com: tuple[float, float, float] | None = None
+    inertia: tuple[tuple[float, float, float], ...] | None = None
+    motor: Motor | None = None
+
+    def __post_init__(self):
+        _validate_joint(self, self.name or "?")
+
+    @property
+    def revolute(self) -> bool:
+        return self.type == "revolute"
+
+    def transform(self, q: float, convention: str = "standard") -> np.ndarray:
+        """^{i-1}T_i [4x4] of this row at joint value ``q`` [rad or m] (notes, chapter 3)."""
+        theta = self.theta + q if self.revolute else self.theta
+        d = self.d + q if not self.revolute else self.d
+        return dh_matrix(self.a, self.alpha, d, theta, convention)
+
+
+def dh_matrix(a: float, alpha: float, d: float, theta: float, convention: str = "standard") -> np.ndarray:
+    """One DH link transform [4x4].
+
+    Standard (the notes' matrix, chapter 3):
+    [[c_t, -s_t c_a,  s_t s_a, a c_t], [s_t, c_t c_a, -c_t s_a, a s_t], [0, s_a, c_a, d], [0, 0, 0, 1]].
+    Modified (Craig): Rx(alpha) Tx(a) Rz(theta) Tz(d).
+
+    Example (notes, the two-link arm: ^0T_1 for a1 = 1, theta1 = 90 deg):
+        >>> dh_matrix(1.0, 0.0, 0.0, np.pi / 2).round(3)[:2] + 0.0
+        array([[ 0., -1.,  0.,  0.],
+               [ 1.,  0.,  0.,  1.]])
+    """
+    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+    if convention == "standard":
+        return np.array([
+            [ct, -st * ca, st * sa, a * ct],
+            [st, ct * ca, -ct * sa, a * st],
+            [0.0, sa, ca, d],
+            [0.0, 0.0, 0.0, 1.0],
+        ])  # fmt: skip
+    if convention == "modified":
+        return np.array([
+            [ct, -st, 0.0, a],
+            [st * ca, ct * ca, -sa, -sa * d],
+            [st * sa, ct * sa, ca, ca * d],
+            [0.0, 0.0, 0.0, 1.0],
+        ])  # fmt: skip
+    raise DHTableError(None, "convention", convention, f"expected one of {', '.join(CONVENTIONS)}")
+
+
+@dataclass(frozen=True)
+class DHTable:
+    """A serial robot as a DH table (SI units), with optional base and tool transforms.
+
+    Args:
+        joints: the rows, one :class:`DHJoint` per joint (at least one).
+        convention: ``"standard"`` (the notes) or ``"modified"`` (Craig).
+        name: robot name.
+        base: ``T_world_0`` [4x4] (identity when None).  tool: ``T_n_tool`` [4x4].
+        gravity: [3, m/s^2] in the base (world) frame.
+        poses: named configurations {name: q [n; rad or m]} (e.g. the Puma's qz, qr, qs, qn).
+        inertia_check: ``"physical"`` (default): every inertia must be symmetric positive
+            semi-definite and its principal moments must satisfy the triangle inequality, as for any
+            rigid body; ``"psd"``: only symmetric positive semi-definite, for published models whose
+            lumped or estimated inertias are not physically consistent (the Puma 560's links 1 and 3).
+    """
+
+    joints: tuple[DHJoint, ...]
+    convention: str = "standard"
+    name: str | None = None
+    base: np.ndarray | None = field(default=None, compare=False)
+    tool: np.ndarray | None = field(default=None, compare=False)
+    gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
+    poses: dict | None = field(default=None, compare=False)
+    inertia_check: str = "physical"
+
+    def __post_init__(self):
+        joints = tuple(self.joints)
+        if not joints:
+            raise DHTableError(None, "joints", [], "a table needs at least one joint")
+        for i, j in enumerate(joints):
+            if not isinstance(j, DHJoint):
+                raise DHTableError(i + 1, "joint", j, "expected a DHJoint")
+        if self.convention not in CONVENTIONS:
+            raise DHTableError(
+                None, "convention", self.convention, f"expected one of {', '.join(CONVENTIONS)}"
+            )
+        named = [j if j.name else _renamed(j, f"j{i + 1}") for i, j in enumerate(joints)]
+        seen: dict[str, int] = {}
+        for i, j in enumerate(named):
+            if j.name in seen:
+                raise DHTableError(i + 1, "name", j.name, f"duplicate of row {seen[j.name]}")
+            seen[j.name] = i + 1
+        object.__setattr__(self, "joints", tuple(named))
+        for key in ("base", "tool"):
+            T = getattr(self, key)
+            object.__setattr__(self, key, np.eye(4) if T is None else _pose(T, key))
+        g = _vector(self.gravity, 3, None, "gravity")
+        object.__setattr__(self, "gravity", tuple(float(x) for x in g))
+        if self.inertia_check not in INERTIA_CHECKS:
+            raise DHTableError(
+                None, "inertia_check", self.inertia_check, f"expected one of {', '.join(INERTIA_CHECKS)}"
+            )
+        if self.inertia_check == "physical":
+            for i, j in enumerate(named):
+                if j.inertia is not None and not _triangle(np.array(j.inertia)):
+                    raise DHTableError(
+                        i + 1, "inertia", j.inertia,
+                        "principal moments violate the triangle inequality (set inertia_check: psd for a "
+                        "published model that is not physically consistent)",
+                    )  # fmt: skip
+        poses = {}
+        for key, q in (self.poses or {}).items():
+            if not isinstance(key, str):
+                raise DHTableError(None, "poses", key, "pose names must be strings")
+            poses[key] = tuple(float(x) for x in _vector(q, len(named), None, f"poses.{key}"))
+        object.__setattr__(self, "poses", poses)
+
+    def __eq__(self, other) -> bool:
+        if not isinstance(other, DHTable):
+            return NotImplemented
+        return (
+            (self.joints, self.convention, self.name, self.gravity, self.poses, self.inertia_check)
+            == (other.joints, other.convention, other.name, other.gravity, other.poses, other.inertia_check)
+            and np.array_equal(self.base, other.base)
+            and np.array_equal(self.tool, other.tool)
+        )
+
+    __hash__ = None
+
+    @property
+    def n(self) -> int:
+        """Number of joints."""
+        return len(self.joints)
+
+    @property
+    def joint_names(self) -> list[str]:
+        return [j.name for j in self.joints]
+
+    def link_transforms(self, q) -> list[np.ndarray]:
+        """[^0T_1, ^1T_2, ..., ^{n-1}T_n] at joint values ``q`` [n; rad or m] (base and tool excluded)."""
+        q = _checks.array(q, (self.n,), "q")
+        return [j.transform(qi, self.convention) for j, qi in zip(self.joints, q)]
+
+    def frames(self, q) -> list[np.ndarray]:
+        """World poses of the DH frames [base @ ^0T_i for i = 0..n] at ``q``, then the tool."""
+        T = self.base.copy()
+        out = [T]
+        for A in self.link_transforms(q):
+            T = T @ A
+            out.append(T)
+        out.append(T @ self.tool)
+        return out
+
+    def fk(self, q) -> np.ndarray:
+        """``T_base_tool`` [4x4]: the textbook product base @ ^0T_1 ... ^{n-1}T_n @ tool (pure numpy).
+
+        Example (notes, chapter 3: the two-link planar arm, a1 = a2 = 1, at theta = (90, -90) deg):
+            >>> arm = DHTable([DHJoint("revolute", a=1.0), DHJoint("revolute", a=1.0)])
+            >>> arm.fk(np.radians([90, -90]))[:3, 3].round(6)
+            array([1., 1., 0.])
+        """
+        return self.frames(q)[-1]
+
+    # ------------------------------------------------------------------ file format
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> DHTable:
+        """Build a table from the DH file format (a mapping, as read from YAML); see the module doc.
+
+        Raises:
+            DHTableError: naming the row, field and value of the first problem found.
+        """
+        from .dhfile import table_from_dict
+
+        return table_from_dict(d)
+
+    def to_dict(self) -> dict:
+        """The table in the file format, in SI units (m, rad); ``from_dict(to_dict())`` is exact."""
+        from .dhfile import table_to_dict
+
+        return table_to_dict(self)
+
+    @classmethod
+    def load(cls, path: str | Path) -> DHTable:
+        """Read a DH YAML file (see the README for the format).
+
+        Raises:
+            ManipError: the file cannot be read.  DHTableError: the table is malformed.
+        """
+        from .dhfile import read_yaml, table_from_dict
+
+        return table_from_dict(read_yaml(path))
+
+    def to_yaml(self) -> str:
+        """The table as YAML text, in SI units (m, rad)."""
+        from .dhfile import dump_yaml
+
+        return dump_yaml(self.to_dict())
+
+    def save(self, path: str | Path, force: bool = False) -> Path:
+        """Write the table as YAML in SI units, atomically; ``load(save(t)) == t`` exactly.
+
+        Raises:
+            ManipError: ``path`` exists and ``force`` is False.
+        """
+        from .cli import write_atomic
+
+        return write_atomic(path, self.to_yaml(), force=force)
+
+
+def _renamed(j: DHJoint, name: str) -> DHJoint:
+    from dataclasses import replace
+
+    return replace(j, name=name)
+
+
+# ---------------------------------------------------------------------------- validation
+
+
+def _number(value, row, fld: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise DHTableError(row, fld, value, "expected a number")
+    x = float(value)
+    if not math.isfinite(x):
+        raise DHTableError(row, fld, value, "expected a finite number")
+    return x
+
+
+def _vector(value, n: int, row, fld: str) -> np.ndarray:
+    if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__") or len(value) != n:
+        raise DHTableError(row, fld, value, f"expected a list of {n} numbers")
+    return np.array([_number(v, row, fld) for v in value])
+
+
+def _pose(T, key: str) -> np.ndarray:
+    try:
+        A = _checks.pose(T, key)
+    except ManipError as exc:
+        raise DHTableError(None, key, T, str(exc)) from None
+    from .spatial import _rotation
+
+    try:
+        _rotation(A[:3, :3], key)
+    except NotARotation as exc:
+        raise DHTableError(None, key, T, str(exc)) from None
+    return A
+
+
+def _validate_joint(j: DHJoint, row) -> None:
+    if j.type not in JOINT_TYPES:
+        raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
+    if j.name is not None and (not isinstance(j.name, str) or not j.name.strip()):
+        raise DHTableError(row, "name", j.name, "expected a non-empty string")
+    for fld in ("a", "alpha", "d", "theta"):
+        object.__setattr__(j, fld, _number(getattr(j, fld), row, fld))
+    if j.limits is not None:
+        lo, hi = _vector(j.limits, 2, row, "limits")
+        if lo > hi:
+            raise DHTableError(row, "limits", j.limits, "lower limit above upper limit")
+        object.__setattr__(j, "limits", (float(lo), float(hi)))
+    for fld in ("velocity", "effort"):
+        v = getattr(j, fld)
+        if v is not None:
+            v = _number(v, row, fld)
+            if v <= 0:
+                raise DHTableError(row, fld, v, "a limit must be positive")
+            object.__setattr__(j, fld, v)
+    if j.mass is not None:
+        m = _number(j.mass, row, "mass")
+        if m < 0:
+            raise DHTableError(row, "mass", j.mass, "mass must be >= 0")
+        object.__setattr__(j, "mass", m)
+    if j.com is not None:
+        object.__setattr__(j, "com", tuple(float(c) for c in _vector(j.com, 3, row, "com")))
+    if j.inertia is not None:
+        if j.mass is None:
+            raise DHTableError(row, "inertia", j.inertia, "an inertia needs a mass")
+        object.__setattr__(j, "inertia", _inertia(j.inertia, row))
+    if j.motor is not None:
+        if not isinstance(j.motor, Motor):
+            raise DHTableError(row, "motor", j.motor, "expected a Motor")
+        _validate_motor(j.motor, row)
+
+
+def _inertia(value, row) -> tuple:
+    """An inertia about the com: 3x3 matrix, or mapping ixx..iyz; symmetric positive semi-definite."""
+    if isinstance(value, Mapping):
+        unknown = set(value) - set(INERTIA_KEYS)
+        if unknown:
+            raise DHTableError(
+                row, "inertia", value, f"unknown keys {sorted(unknown)}; expected {INERTIA_KEYS}"
+            )
+        for k in ("ixx", "iyy", "izz"):
+            if k not in value:
+                raise DHTableError(row, "inertia", value, f"missing {k}")
+        v = {k: _number(value.get(k, 0.0), row, f"inertia.{k}") for k in INERTIA_KEYS}
+        inertia = np.array([
+            [v["ixx"], v["ixy"], v["ixz"]],
+            [v["ixy"], v["iyy"], v["iyz"]],
+            [v["ixz"], v["iyz"], v["izz"]],
+        ])  # fmt: skip
+    else:
+        try:
+            inertia = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise DHTableError(row, "inertia", value, "expected a 3x3 matrix or ixx..iyz") from None
+        if inertia.shape != (3, 3) or not np.isfinite(inertia).all():
+            raise DHTableError(row, "inertia", value, "expected a finite 3x3 matrix or ixx..iyz")
+    if np.abs(inertia - inertia.T).max() > 1e-12 * max(1.0, np.abs(inertia).max()):
+        raise DHTableError(row, "inertia", value, "not symmetric")
+    eig = np.linalg.eigvalsh(inertia)
+    scale = max(1e-300, np.abs(eig).max())
+    if eig.min() < -1e-12 * scale:
+        raise DHTableError(row, "inertia", value, f"not positive semi-definite (eigenvalue {eig.min():.3g})")
+    return tuple(tuple(float(x) for x in r) for r in inertia)
+
+
+def _triangle(inertia: np.ndarray) -> bool:
+    """Principal moments of a rigid body: each at most the sum of the other two."""
+    e = np.sort(np.linalg.eigvalsh(inertia))
+    return bool(e[0] + e[1] >= e[2] - 1e-9 * max(1e-300, e[2]))
+
+
+def _validate_motor(m: Motor, row) -> None:
+    jm = _number(m.inertia, row, "motor.inertia")
+    if jm < 0:
+        raise DHTableError(row, "motor.inertia", m.inertia, "must be >= 0")
+    g = _number(m.gear, row, "motor.gear")
+    if g == 0:
+        raise DHTableError(row, "motor.gear", m.gear, "a gear ratio cannot be 0")
+    b = _number(m.viscous, row, "motor.viscous")
+    if b < 0:
+        raise DHTableError(row, "motor.viscous", m.viscous, "must be >= 0")
+    tc = m.coulomb
+    if isinstance(tc, (int, float)) and not isinstance(tc, bool):
+        tc = (tc, -tc)
+    tc = _vector(tc, 2, row, "motor.coulomb")
+    if tc[0] < 0 or tc[1] > 0:
+        raise DHTableError(row, "motor.coulomb", m.coulomb, "expected [Tc+ >= 0, Tc- <= 0]")
+    object.__setattr__(m, "inertia", jm)
+    object.__setattr__(m, "gear", g)
+    object.__setattr__(m, "viscous", b)
+    object.__setattr__(m, "coulomb", (float(tc[0]), float(tc[1])))
+
+
+__all__ = ["DHJoint", "DHTable", "Motor", "dh_matrix", "CONVENTIONS", "JOINT_TYPES"]

@@ -1,0 +1,270 @@
+"""The DH file format (YAML): parsing with units, strict YAML reading, writing in SI units.
+
+See :mod:`manip.dh` for the fields and the README for a complete example. Every problem raises
+:class:`~manip.errors.DHTableError` naming the row (1-based joint number), the field and the value.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Mapping  # noqa: UP035
+
+import numpy as np
+import yaml
+
+from .dh import (
+    ANGLE_UNITS,
+    CONVENTIONS,
+    INERTIA_KEYS,
+    JOINT_KEYS,
+    JOINT_TYPES,
+    LENGTH_UNITS,
+    MOTOR_KEYS,
+    TABLE_KEYS,
+    DHJoint,
+    DHTable,
+    Motor,
+    _number,
+    _vector,
+)
+from .errors import DHTableError, ManipError
+
+
+def table_from_dict(d: Any) -> DHTable:
+    """A :class:`DHTable` from the file format (see :mod:`manip.dh`)."""
+    if not isinstance(d, Mapping):
+        raise DHTableError(None, "table", d, "expected a mapping with a 'joints' list")
+    _no_unknown(d, TABLE_KEYS, None, "")
+    L, A = _units(d.get("units"))
+    convention = d.get("convention", "standard")
+    if convention not in CONVENTIONS:
+        raise DHTableError(None, "convention", convention, f"expected one of {', '.join(CONVENTIONS)}")
+    name = d.get("name")
+    if name is not None and not isinstance(name, str):
+        raise DHTableError(None, "name", name, "expected a string")
+    if "joints" not in d:
+        raise DHTableError(None, "joints", None, "missing")
+    rows = d["joints"]
+    if not isinstance(rows, list):
+        raise DHTableError(None, "joints", rows, "expected a list of joints")
+    if not rows:
+        raise DHTableError(None, "joints", rows, "a table needs at least one joint")
+    joints = [_joint(r, i + 1, L, A) for i, r in enumerate(rows)]
+    gravity = d.get("gravity", (0.0, 0.0, -9.81))
+    gravity = _vector(gravity, 3, None, "gravity")
+    base = _pose(d.get("base"), "base", L, A)
+    tool = _pose(d.get("tool"), "tool", L, A)
+    poses = d.get("poses")
+    if poses is not None:
+        if not isinstance(poses, Mapping):
+            raise DHTableError(None, "poses", poses, "expected {name: [q1, ..., qn]}")
+        units = [A if j.revolute else L for j in joints]
+        poses = {k: _vector(q, len(joints), None, f"poses.{k}") * units for k, q in poses.items()}
+    return DHTable(
+        tuple(joints), convention=convention, name=name, base=base, tool=tool, gravity=gravity,
+        poses=poses, inertia_check=d.get("inertia_check", "physical"),
+    )  # fmt: skip
+
+
+def _no_unknown(d: Mapping, allowed, row, prefix: str) -> None:
+    for key in d:
+        if key not in allowed:
+            raise DHTableError(
+                row, prefix + str(key), d[key], f"unknown key; expected one of {', '.join(allowed)}"
+            )
+
+
+def _units(u) -> tuple[float, float]:
+    if u is None:
+        return 1.0, 1.0
+    if not isinstance(u, Mapping):
+        raise DHTableError(None, "units", u, "expected {length: m|mm, angle: deg|rad}")
+    _no_unknown(u, ("length", "angle"), None, "units.")
+    length, angle = u.get("length", "m"), u.get("angle", "rad")
+    if length not in LENGTH_UNITS:
+        raise DHTableError(None, "units.length", length, f"expected one of {', '.join(LENGTH_UNITS)}")
+    if angle not in ANGLE_UNITS:
+        raise DHTableError(None, "units.angle", angle, f"expected one of {', '.join(ANGLE_UNITS)}")
+    return LENGTH_UNITS[length], ANGLE_UNITS[angle]
+
+
+def _joint(r: Any, row: int, L: float, A: float) -> DHJoint:
+    if not isinstance(r, Mapping):
+        raise DHTableError(row, "joint", r, "expected a mapping of DH fields")
+    _no_unknown(r, JOINT_KEYS, row, "")
+    if "type" not in r:
+        raise DHTableError(row, "type", None, f"missing; expected one of {', '.join(JOINT_TYPES)}")
+    jtype = r["type"]
+    if jtype not in JOINT_TYPES:
+        raise DHTableError(row, "type", jtype, f"expected one of {', '.join(JOINT_TYPES)}")
+    var = A if jtype == "revolute" else L  # the unit of the joint variable
+    kw: dict[str, Any] = {"type": jtype}
+    for fld, unit in (("a", L), ("alpha", A), ("d", L), ("theta", A)):
+        if fld in r:
+            kw[fld] = _number(r[fld], row, fld) * unit
+    if "name" in r:
+        kw["name"] = r["name"]
+    if r.get("limits") is not None:
+        kw["limits"] = tuple(_vector(r["limits"], 2, row, "limits") * var)
+    if r.get("velocity") is not None:
+        kw["velocity"] = _number(r["velocity"], row, "velocity") * var
+    for fld in ("effort", "mass", "inertia"):
+        if r.get(fld) is not None:
+            kw[fld] = r[fld]
+    if r.get("com") is not None:
+        kw["com"] = tuple(_vector(r["com"], 3, row, "com") * L)
+    if r.get("motor") is not None:
+        kw["motor"] = _motor(r["motor"], row)
+    try:
+        return DHJoint(**kw)
+    except DHTableError as exc:  # the dataclass names the joint; name its row
+        raise DHTableError(row, exc.field, exc.value, exc.reason) from None
+
+
+def _motor(m: Any, row: int) -> Motor:
+    if not isinstance(m, Mapping):
+        raise DHTableError(row, "motor", m, f"expected a mapping of {', '.join(MOTOR_KEYS)}")
+    _no_unknown(m, MOTOR_KEYS, row, "motor.")
+    return Motor(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in m.items()})
+
+
+def _pose(p: Any, key: str, L: float, A: float) -> np.ndarray | None:
+    from .spatial import euler_to_rot, transform
+
+    if p is None:
+        return None
+    if not isinstance(p, Mapping):
+        raise DHTableError(None, key, p, "expected {xyz: [..], rpy: [..]} or {matrix: 4x4}")
+    _no_unknown(p, ("xyz", "rpy", "matrix"), None, key + ".")
+    if "matrix" in p:
+        if "xyz" in p or "rpy" in p:
+            raise DHTableError(None, key, p, "give either matrix or xyz/rpy, not both")
+        M = p["matrix"]
+        if not isinstance(M, list) or len(M) != 4:
+            raise DHTableError(None, key + ".matrix", M, "expected 4 rows of 4 numbers")
+        T = np.array([_vector(row, 4, None, key + ".matrix") for row in M])
+        T[:3, 3] *= L
+        return T
+    xyz = _vector(p.get("xyz", (0, 0, 0)), 3, None, key + ".xyz") * L
+    rpy = _vector(p.get("rpy", (0, 0, 0)), 3, None, key + ".rpy") * A
+    return transform(euler_to_rot("xyz", rpy), xyz)  # URDF rpy: Rz(y) Ry(p) Rx(r)
+
+
+# ---------------------------------------------------------------------------- writing
+
+
+def table_to_dict(t: DHTable) -> dict:
+    """The file format of ``t`` in SI units; :func:`table_from_dict` of it gives back ``t`` exactly."""
+    out: dict[str, Any] = {}
+    if t.name:
+        out["name"] = t.name
+    out["convention"] = t.convention
+    out["units"] = {"length": "m", "angle": "rad"}
+    out["gravity"] = list(t.gravity)
+    if t.inertia_check != "physical":
+        out["inertia_check"] = t.inertia_check
+    for key in ("base", "tool"):
+        T = getattr(t, key)
+        if not np.array_equal(T, np.eye(4)):
+            out[key] = _pose_dict(T)
+    if t.poses:
+        out["poses"] = {k: list(q) for k, q in t.poses.items()}
+    out["joints"] = [_joint_dict(j) for j in t.joints]
+    return out
+
+
+def _pose_dict(T: np.ndarray) -> dict:
+    """xyz/rpy when they reproduce T bit for bit, else the matrix (so that save -> load is exact)."""
+    from .spatial import euler_to_rot, rot_to_euler, transform
+
+    rpy = rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
+    if np.array_equal(transform(euler_to_rot("xyz", rpy), T[:3, 3]), T):
+        return {"xyz": T[:3, 3].tolist(), "rpy": rpy.tolist()}
+    return {"matrix": T.tolist()}
+
+
+def _joint_dict(j: DHJoint) -> dict:
+    d: dict[str, Any] = {
+        "name": j.name,
+        "type": j.type,
+        "a": j.a,
+        "alpha": j.alpha,
+        "d": j.d,
+        "theta": j.theta,
+    }
+    if j.limits is not None:
+        d["limits"] = list(j.limits)
+    for fld in ("velocity", "effort", "mass"):
+        if getattr(j, fld) is not None:
+            d[fld] = getattr(j, fld)
+    if j.com is not None:
+        d["com"] = list(j.com)
+    if j.inertia is not None:
+        I = j.inertia  # noqa: E741
+        d["inertia"] = dict(zip(INERTIA_KEYS, (I[0][0], I[1][1], I[2][2], I[0][1], I[0][2], I[1][2])))
+    if j.motor is not None:
+        m = j.motor
+        d["motor"] = {"inertia": m.inertia, "gear": m.gear, "viscous": m.viscous, "coulomb": list(m.coulomb)}
+    return d
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+def _flow_lists(dumper, data):
+    flow = all(isinstance(x, (int, float)) for x in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+def _float(dumper, x: float):
+    text = repr(float(x)) if math.isfinite(x) else str(x)
+    return dumper.represent_scalar("tag:yaml.org,2002:float", text)
+
+
+_Dumper.add_representer(list, _flow_lists)
+_Dumper.add_representer(float, _float)
+
+
+def dump_yaml(d: dict) -> str:
+    """YAML text of a file-format mapping; floats written with ``repr`` (exact round trip)."""
+    return yaml.dump(d, Dumper=_Dumper, sort_keys=False, default_flow_style=False, width=120)
+
+
+# ---------------------------------------------------------------------------- reading
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys instead of keeping the last one silently."""
+
+
+def _mapping(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in seen:
+            raise DHTableError(None, str(key), None, f"duplicate key at line {key_node.start_mark.line + 1}")
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
+
+
+def parse_yaml(text: str, source: str = "<string>") -> Any:
+    """Parse YAML text strictly (safe types only, no duplicate keys)."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        raise DHTableError(None, "yaml", source, str(exc).replace("\n", " ")) from None
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Read and parse a YAML file strictly."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ManipError(f"cannot read DH file {path}: {exc.strerror}") from None
+    return parse_yaml(text, str(path))

@@ -1,0 +1,301 @@
+"""Robot: one Pinocchio model and its data; loaders, kinematics queries (course chapters 1 and 3).
+
+Conventions: q [nq] and v [nv] are 1-D float arrays (rad or m); poses are 4x4 homogeneous
+transforms ``T_world_frame`` (the notes' ^0T_n when the world is the base); Jacobians are 6 x nv with
+rows [vx vy vz wx wy wz]: ``reference="world"`` is the course's Jacobian (velocity of the frame
+origin and angular velocity, in world axes: Pinocchio's LOCAL_WORLD_ALIGNED), ``reference="local"``
+the same in the frame's own axes (Pinocchio's LOCAL).
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .dh import DHTable
+from .errors import FrameNotFound, ManipError, OptionError, ShapeError
+
+_REFERENCES = {"world": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED, "local": pin.ReferenceFrame.LOCAL}
+#: default end-effector frames of the example-robot-data robots we name in the docs
+NAMED_EE = {"panda": "panda_hand_tcp", "ur5": "tool0", "ur10": "tool0", "ur3": "tool0"}
+
+
+def robots_dir() -> Path:
+    """Directory of the bundled course robots (NAME.dh.yaml, NAME.urdf).
+
+    Installed wheels carry them as ``manip/robots``; a checkout keeps them in ``urdf/``.
+    """
+    here = Path(__file__).resolve().parent
+    for candidate in (here / "robots", here.parent / "urdf"):
+        if candidate.is_dir():
+            return candidate
+    raise ManipError("the bundled course robots are missing from this installation (manip/robots)")
+
+
+def bundled_robots() -> list[str]:
+    """Names of the bundled course robots."""
+    return sorted(p.name[: -len(".dh.yaml")] for p in robots_dir().glob("*.dh.yaml"))
+
+
+def default_ee(model: pin.Model) -> str:
+    """The default end-effector frame of a model: the last link of its longest serial chain.
+
+    Among the leaf links, those below the most movable joints are kept; if several remain (two
+    fingers, or a flange with tool frames), their deepest common ancestor link is taken.
+    """
+    frames = model.frames
+    bodies = [k for k, f in enumerate(frames) if f.type == pin.FrameType.BODY]
+    if not bodies:
+        return frames[len(frames) - 1].name
+    parents = {frames[k].parentFrame for k in range(1, len(frames))}
+    leaves = [k for k in bodies if k not in parents] or bodies
+
+    def depth(k: int) -> int:  # movable joints above frame k
+        j, n = frames[k].parentJoint, 0
+        while j != 0:
+            n += model.joints[j].nv > 0
+            j = model.parents[j]
+        return n
+
+    def body_ancestors(k: int) -> list[int]:  # k and the links above it, nearest first
+        out = []
+        while k != 0:
+            if frames[k].type == pin.FrameType.BODY:
+                out.append(k)
+            k = frames[k].parentFrame
+        return out
+
+    best = max(depth(k) for k in leaves)
+    deepest = [k for k in leaves if depth(k) == best]
+    common = body_ancestors(deepest[0])
+    for k in deepest[1:]:
+        others = set(body_ancestors(k))
+        common = [c for c in common if c in others]
+    return frames[common[0] if common else deepest[0]].name
+
+
+class Robot:
+    """One robot model (a ``pin.Model``) with its ``pin.Data``; answers kinematic questions.
+
+    Build it with :meth:`load`, :meth:`from_urdf` or :meth:`from_dh`. The model belongs to the
+    Robot (a copy is taken of a model you pass in); ``robot.model`` is exposed for raw Pinocchio calls
+    and must not be modified.
+
+    Example:
+        >>> robot = Robot.load("planar2")
+        >>> robot.nq, robot.ee
+        (2, 'tool')
+        >>> robot.fk([0.0, 0.0])[:3, 3].round(6).tolist()
+        [2.0, 0.0, 0.0]
+    """
+
+    def __init__(self, model: pin.Model, ee: str | None = None, name: str | None = None,
+                 table: DHTable | None = None, urdf: str | None = None, package_dirs=None):  # fmt: skip
+        self._model = pin.Model(model)
+        self._data = self._model.createData()
+        self._frames = {f.name: k for k, f in enumerate(self._model.frames)}
+        self.name = name or self._model.name
+        self.table = table
+        self.urdf = urdf
+        self.package_dirs = list(package_dirs or [])
+        self._ee = self._frame_id(ee) if ee is not None else self._frame_id(default_ee(self._model))
+
+    # ---------------------------------------------------------------- loaders
+
+    @classmethod
+    def load(cls, name_or_path: str | os.PathLike, ee: str | None = None) -> Robot:
+        """A bundled course robot by name, an example-robot-data robot by name, a URDF or a DH YAML file.
+
+        Bare names are looked up in the bundled course robots first (:func:`bundled_robots`), then in
+        example-robot-data ("panda", "ur5", ...).
+        """
+        s = str(name_or_path)
+        if s.endswith((".yaml", ".yml")):
+            return cls.from_dh(s, ee=ee)
+        if s.endswith((".urdf", ".xml")) or os.sep in s:
+            return cls.from_urdf(s, ee=ee)
+        local = robots_dir() / f"{s}.dh.yaml"
+        if local.exists():
+            return cls.from_dh(local, ee=ee)
+        return cls._from_example_robot_data(s, ee)
+
+    @classmethod
+    def _from_example_robot_data(cls, name: str, ee: str | None) -> Robot:
+        from os.path import join
+
+        try:
+            from example_robot_data import robots_loader as rl
+        except ImportError:  # pragma: no cover - a dependency
+            raise ManipError(
+                "example-robot-data-loaders is not installed: pip install example-robot-data-loaders"
+            ) from None
+        if name not in rl.ROBOTS:
+            raise ManipError(
+                f"unknown robot {name!r}: not a file, not a bundled robot ({', '.join(bundled_robots())}) "
+                f"and not an example-robot-data robot (e.g. panda, ur5; {len(rl.ROBOTS)} known)"
+            )
+        loader = rl.ROBOTS[name]
+        if not loader.urdf_filename:
+            raise ManipError(f"example-robot-data robot {name!r} has no URDF model")
+        rel = join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+        model_path = loader.model_path or rl.getModelPath(rel)
+        root = pin.JointModelFreeFlyer() if loader.free_flyer else None
+        return cls.from_urdf(join(model_path, rel), package_dirs=[join(model_path, "../..")],
+                             ee=ee or NAMED_EE.get(name), name=name, root_joint=root)  # fmt: skip
+
+    @classmethod
+    def from_urdf(cls, path_or_xml, package_dirs=None, ee: str | None = None, name: str | None = None,
+                  root_joint=None) -> Robot:  # fmt: skip
+        """A Robot from a URDF file or XML text, read strictly (see :func:`manip.urdf.load`)."""
+        from .urdf.read import load, read_source
+
+        xml, path = read_source(path_or_xml)
+        model = load(xml, root_joint=root_joint) if path is None else load(path, root_joint=root_joint)
+        dirs = list(package_dirs or []) + ([str(Path(path).parent)] if path else [])
+        return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs)
+
+    @classmethod
+    def from_dh(cls, table_or_path, ee: str | None = None) -> Robot:
+        """A Robot from a :class:`~manip.dh.DHTable` or a DH YAML file, through :func:`manip.urdf.from_dh`.
+
+        The default end effector is the ``tool`` frame; ``link{i}`` is DH frame i.
+        """
+        from .urdf import from_dh, load
+
+        table = table_or_path if isinstance(table_or_path, DHTable) else DHTable.load(table_or_path)
+        xml = from_dh(table)
+        model = load(xml)
+        model.gravity.linear = np.array(table.gravity)
+        return cls(model, ee=ee or "tool", name=table.name, table=table, urdf=xml)
+
+    # ---------------------------------------------------------------- properties
+
+    @property
+    def model(self) -> pin.Model:
+        """The Pinocchio model (read-only by contract: do not modify it)."""
+        return self._model
+
+    @property
+    def data(self) -> pin.Data:
+        """The Pinocchio data the queries use (its content changes with every query)."""
+        return self._data
+
+    @property
+    def nq(self) -> int:
+        return self._model.nq
+
+    @property
+    def nv(self) -> int:
+        return self._model.nv
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the movable joints, in the order of q."""
+        return [n for n, j in zip(self._model.names[1:], self._model.joints[1:]) if j.nv > 0]
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower position limits [nq; rad or m] (a copy)."""
+        return self._model.lowerPositionLimit.copy()
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper position limits [nq; rad or m] (a copy)."""
+        return self._model.upperPositionLimit.copy()
+
+    @property
+    def velocity_limit(self) -> np.ndarray:
+        """Velocity limits [nv; rad/s or m/s] (a copy)."""
+        return self._model.velocityLimit.copy()
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Effort limits [nv; N m or N] (a copy)."""
+        return self._model.effortLimit.copy()
+
+    @property
+    def frame_names(self) -> list[str]:
+        """Every frame of the model (links, joints, fixed joints), in model order."""
+        return [f.name for f in self._model.frames]
+
+    @property
+    def link_names(self) -> list[str]:
+        """The URDF links (Pinocchio BODY frames)."""
+        return [f.name for f in self._model.frames if f.type == pin.FrameType.BODY]
+
+    @property
+    def ee(self) -> str:
+        """Name of the default end-effector frame."""
+        return self._model.frames[self._ee].name
+
+    @property
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return float(pin.computeTotalMass(self._model))
+
+    def neutral(self) -> np.ndarray:
+        """The zero (neutral) configuration [nq]."""
+        return pin.neutral(self._model)
+
+    def random_q(self, rng: np.random.Generator | int | None = None, n: int | None = None) -> np.ndarray:
+        """Uniform random configuration(s) within the joint limits: [nq], or [n, nq] when n is given."""
+        rng = np.random.default_rng(rng)
+        lo, hi = self._model.lowerPositionLimit, self._model.upperPositionLimit
+        if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+            raise ManipError(f"{self.name}: random_q needs finite joint limits")
+        return rng.uniform(lo, hi, size=None if n is None else (n, self.nq))
+
+    # ---------------------------------------------------------------- kinematics
+
+    def _frame_id(self, frame: str | None) -> int:
+        if frame is None:
+            return self._ee
+        try:
+            return self._frames[frame]
+        except (KeyError, TypeError):
+            raise FrameNotFound(frame, self._frames) from None
+
+    def _q(self, q, name: str = "q") -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self._model.nq,):
+            raise ShapeError(name, f"shape ({self._model.nq},)", f"shape {q.shape}")
+        if not np.isfinite(q).all():
+            raise ShapeError(name, "finite values", q.tolist())
+        return q
+
+    def fk(self, q, frame: str | None = None) -> np.ndarray:
+        """Pose ``T_world_frame`` [4x4] of ``frame`` (default: the end effector) at ``q`` [nq].
+
+        For a DH robot, ``fk(q, "link{i}")`` is the notes' base @ ^0T_i and ``fk(q)`` is
+        ``table.fk(q)`` (notes, chapter 3).
+        """
+        fid = self._frame_id(frame)
+        pin.forwardKinematics(self._model, self._data, self._q(q))
+        return pin.updateFramePlacement(self._model, self._data, fid).homogeneous
+
+    def poses(self, q) -> dict[str, np.ndarray]:
+        """``{frame: T_world_frame}`` [4x4] of every frame at ``q``."""
+        pin.framesForwardKinematics(self._model, self._data, self._q(q))
+        return {f.name: self._data.oMf[k].homogeneous for k, f in enumerate(self._model.frames)}
+
+    def jacobian(self, q, frame: str | None = None, reference: str = "world") -> np.ndarray:
+        """Geometric Jacobian [6 x nv] of ``frame`` at ``q``: rows [vx vy vz wx wy wz].
+
+        ``reference="world"``: velocity of the frame's origin and angular velocity in world axes (the
+        course's Jacobian, notes chapter 5); ``"local"``: the same in the frame's own axes.
+        """
+        rf = _REFERENCES.get(reference)
+        if rf is None:
+            raise OptionError("reference", reference, _REFERENCES)
+        fid = self._frame_id(frame)
+        J = pin.computeFrameJacobian(self._model, self._data, self._q(q), fid, rf)
+        return J if J.ndim == 2 else J.reshape(6, 1)  # eigenpy returns 6 x 1 as a 1-D array
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, nq={self.nq}, ee={self.ee!r})"
+
+
+__all__ = ["Robot", "default_ee", "bundled_robots", "robots_dir", "NAMED_EE"]

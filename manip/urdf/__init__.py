@@ -1,0 +1,7 @@
+"""URDF: strict reading (:func:`load`), DH -> URDF (:func:`from_dh`), URDF -> DH (:func:`to_dh`)."""
+
+from .extract import to_dh
+from .read import load, parse_strict
+from .write import check_round_trip, from_dh, link_names
+
+__all__ = ["load", "parse_strict", "from_dh", "to_dh", "check_round_trip", "link_names"]

@@ -1,0 +1,109 @@
+"""Strict URDF reading: lxml without DOCTYPE or entities, then Pinocchio builds the model.
+
+yourdfpy alone quietly accepts broken files (it falls back to a forgiving parser and returns an
+empty robot), and Pinocchio prints its parser's reasons to C-level stderr and raises a bare
+ValueError. Here the XML is checked first, and Pinocchio's own detail is captured into the
+:class:`~manip.errors.URDFError`.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+from ..errors import URDFError
+
+_PARSER_OPTIONS = dict(
+    resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False
+)
+
+
+def read_source(source) -> tuple[str, str | None]:
+    """(XML text, path or None) of a URDF given as a path or as XML text."""
+    if isinstance(source, bytes):
+        source = source.decode()
+    if isinstance(source, str) and source.lstrip().startswith("<"):
+        return source, None
+    if not isinstance(source, (str, os.PathLike)):
+        raise URDFError(f"expected a path or URDF XML text, got {type(source).__name__}")
+    path = Path(source)
+    try:
+        return path.read_text(), str(path)
+    except OSError as exc:
+        raise URDFError(f"cannot read file: {exc.strerror}", source=str(path)) from None
+
+
+def parse_strict(xml: str, source: str | None = None):
+    """Parse URDF XML strictly and return the lxml root element ``<robot>``.
+
+    Raises:
+        URDFError: malformed XML, a DOCTYPE (and so any entity), or a root other than <robot>.
+    """
+    from lxml import etree
+
+    if re.search(r"<!DOCTYPE|<!ENTITY", xml, flags=re.I):
+        raise URDFError("DOCTYPE and entity declarations are not accepted", source=source)
+    parser = etree.XMLParser(**_PARSER_OPTIONS)
+    try:
+        root = etree.fromstring(xml.encode(), parser=parser)
+    except etree.XMLSyntaxError as exc:
+        raise URDFError(f"malformed XML: {exc}", source=source) from None
+    if root.tag != "robot":
+        raise URDFError(f"root element is <{root.tag}>, expected <robot>", source=source)
+    if root.getroottree().docinfo.doctype:
+        raise URDFError("DOCTYPE declarations are not accepted", source=source)
+    return root
+
+
+def capture_stderr(fn, *args):
+    """Call ``fn(*args)`` with the C-level stderr (fd 2) captured; returns (result, exc, text)."""
+    with tempfile.TemporaryFile() as tmp:
+        sys.stderr.flush()
+        saved = os.dup(2)
+        os.dup2(tmp.fileno(), 2)
+        result = exc = None
+        try:
+            result = fn(*args)
+        except Exception as e:  # Pinocchio raises a bare ValueError / RuntimeError
+            exc = e
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+        tmp.seek(0)
+        text = tmp.read().decode(errors="replace")
+    return result, exc, text
+
+
+def _clean(detail: str) -> str:
+    """Pinocchio/urdfdom messages without their 'at line N in file.cpp' trailers, one line."""
+    lines = [ln.strip() for ln in detail.splitlines() if ln.strip() and not ln.strip().startswith("at line")]
+    lines = [ln[len("Error:") :].strip() if ln.startswith("Error:") else ln for ln in lines]
+    return "; ".join(lines)
+
+
+def load(source, root_joint=None):
+    """Read a URDF strictly and build its Pinocchio model.
+
+    Args:
+        source: a path, or URDF XML text.
+        root_joint: optional Pinocchio root joint (e.g. ``pin.JointModelFreeFlyer()``).
+
+    Returns:
+        pin.Model
+
+    Raises:
+        URDFError: unreadable, malformed or invalid URDF, with Pinocchio's parser detail.
+    """
+    import pinocchio as pin
+
+    xml, path = read_source(source)
+    parse_strict(xml, path)
+    args = (xml,) if root_joint is None else (xml, root_joint)
+    model, exc, detail = capture_stderr(pin.buildModelFromXML, *args)
+    if exc is not None:
+        reason = _clean(detail) or str(exc)
+        raise URDFError(f"Pinocchio cannot build the model: {reason}", source=path)
+    return model

@@ -1,0 +1,152 @@
+"""manip.robot.Robot: loaders, properties, FK and Jacobians on Pinocchio, bad input."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from manip import Robot
+from manip.errors import FrameNotFound, ManipError, OptionError, ShapeError
+from manip.robot import bundled_robots, default_ee
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_bundled_course_robots():
+    assert bundled_robots() == sorted(
+        [
+            "planar2",
+            "planar3",
+            "cartesian",
+            "cylindrical",
+            "spherical",
+            "scara",
+            "elbow",
+            "stanford",
+            "puma560",
+        ]
+    )
+    for name in bundled_robots():
+        robot = Robot.load(name)
+        assert robot.ee == "tool" and robot.table is not None and robot.nq == robot.table.n
+
+
+@pytest.mark.parametrize("source", ["urdf/puma560.dh.yaml", "urdf/puma560.urdf"])
+def test_load_from_files_gives_the_same_robot(source):
+    robot = Robot.load(ROOT / source)
+    reference = Robot.load("puma560")
+    q = reference.random_q(0)
+    np.testing.assert_allclose(robot.fk(q, "tool"), reference.fk(q), atol=1e-15)
+
+
+def test_example_robot_data_names():
+    panda = Robot.load("panda")
+    assert panda.nq == 9 and panda.ee == "panda_hand_tcp"
+    assert default_ee(panda.model) == "panda_hand"  # the deepest link shared by both fingers
+    ur5 = Robot.load("ur5")
+    assert ur5.nq == 6 and ur5.ee == "tool0"
+    with pytest.raises(ManipError, match="unknown robot 'nosuchbot'.*planar2"):
+        Robot.load("nosuchbot")
+
+
+def test_properties_are_copies():
+    robot = Robot.load("puma560")
+    lower = robot.lower
+    lower[:] = 0
+    assert robot.lower[0] == pytest.approx(np.radians(-160))
+    assert robot.joint_names == ["j1", "j2", "j3", "j4", "j5", "j6"]
+    assert robot.upper[1] == pytest.approx(np.radians(225))
+    assert robot.velocity_limit.shape == robot.effort_limit.shape == (6,)
+    assert robot.effort_limit[1] == pytest.approx(186.4)
+    assert robot.mass == pytest.approx(0 + 17.4 + 4.8 + 0.82 + 0.34 + 0.09)
+    assert "link3" in robot.frame_names and "link3" in robot.link_names
+
+
+def test_model_passed_in_is_not_shared():
+    model = Robot.load("planar2").model
+    robot = Robot(model)
+    assert robot.model is not model
+
+
+def test_fk_equals_the_dh_product_and_poses():
+    robot = Robot.load("stanford")
+    rng = np.random.default_rng(5)
+    for q in robot.random_q(rng, 20):
+        np.testing.assert_allclose(robot.fk(q), robot.table.fk(q), atol=1e-14)
+        poses = robot.poses(q)
+        for i, T in enumerate(robot.table.frames(q)[:-1]):
+            np.testing.assert_allclose(poses[f"link{i}"], T, atol=1e-14)
+
+
+@pytest.mark.parametrize("name", ["puma560", "stanford", "scara", "ur5", "panda"])
+def test_jacobians_against_finite_differences_of_fk(name):
+    robot = Robot.load(name)
+    q = robot.random_q(np.random.default_rng(2))
+    h = 1e-6
+    J = robot.jacobian(q)
+    T0 = robot.fk(q)
+    for k in range(robot.nv):
+        dq = np.zeros(robot.nq)
+        dq[k] = h
+        Tp, Tm = robot.fk(q + dq), robot.fk(q - dq)
+        v = (Tp[:3, 3] - Tm[:3, 3]) / (2 * h)
+        dR = (Tp[:3, :3] - Tm[:3, :3]) / (2 * h) @ T0[:3, :3].T  # = [w]x
+        w = [dR[2, 1], dR[0, 2], dR[1, 0]]
+        np.testing.assert_allclose(J[:3, k], v, atol=1e-7)
+        np.testing.assert_allclose(J[3:, k], w, atol=1e-7)
+    # local = the same twist in the frame's own axes
+    R = T0[:3, :3]
+    J_local = robot.jacobian(q, reference="local")
+    np.testing.assert_allclose(J_local[:3], R.T @ J[:3], atol=1e-12)
+    np.testing.assert_allclose(J_local[3:], R.T @ J[3:], atol=1e-12)
+
+
+def test_one_joint_jacobian_is_6_by_1():
+    from manip.dh import DHJoint, DHTable
+
+    robot = Robot.from_dh(DHTable((DHJoint("revolute", a=1.0),)))
+    assert robot.jacobian([0.3]).shape == (6, 1)
+
+
+def test_bad_input():
+    robot = Robot.load("planar2")
+    with pytest.raises(FrameNotFound) as info:
+        robot.fk([0, 0], frame="hand")
+    assert "tool" in str(info.value) and "link1" in str(info.value)
+    with pytest.raises(ShapeError, match="q: expected shape \\(2,\\)"):
+        robot.fk([0, 0, 0])
+    with pytest.raises(ShapeError, match="finite"):
+        robot.jacobian([0, np.nan])
+    with pytest.raises(OptionError, match="reference.*world"):
+        robot.jacobian([0, 0], reference="LOCAL_WORLD_ALIGNED")
+    with pytest.raises(FrameNotFound):
+        Robot.from_dh(ROOT / "urdf" / "planar2.dh.yaml", ee="gripper")
+
+
+def test_gravity_of_the_table_reaches_the_model():
+    robot = Robot.load("planar2")
+    np.testing.assert_allclose(robot.model.gravity.linear, [0, -9.81, 0])
+    g = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), np.zeros(2))
+    # point masses of 1 kg at 1 m and 2 m from joint 1, arm horizontal: tau1 = 9.81 * (1 + 2)
+    assert g[0] == pytest.approx(9.81 * 3)
+
+
+@pytest.mark.slow
+def test_bundled_robots_load_from_an_installed_wheel(tmp_path):
+    """Build the wheel, install it away from the checkout, load a course robot from it."""
+    wheel_dir, target = tmp_path / "wheel", tmp_path / "site"
+    pip = [sys.executable, "-m", "pip", "--disable-pip-version-check", "-q"]
+    subprocess.run(pip + ["wheel", "--no-deps", "-w", str(wheel_dir), str(ROOT)], check=True)
+    (wheel,) = wheel_dir.glob("manip-*.whl")
+    subprocess.run(pip + ["install", "--no-deps", "--target", str(target), str(wheel)], check=True)
+    assert (target / "manip" / "robots" / "puma560.dh.yaml").exists()
+    code = "import manip.robot as r; print(r.robots_dir()); print(r.Robot.load('puma560').nq)"
+    env = dict(os.environ, PYTHONPATH=str(target) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    robots_dir, nq = out.stdout.split()
+    assert Path(robots_dir).resolve() == (target / "manip" / "robots").resolve() and nq == "6"
