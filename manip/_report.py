@@ -7,6 +7,11 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 
+def num(x: float, digits: int = 4) -> str:
+    """Fixed decimals without a "-0.000"."""
+    return f"{round(float(x), digits) + 0.0:.{digits}f}"
+
+
 def section(title: str) -> str:
     return f"\n{title}\n{'=' * len(title)}"
 

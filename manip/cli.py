@@ -47,6 +47,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("demo", help="run the main job on the bundled default robot and report")
     p.add_argument("--quick", action="store_true", help="a shorter run (used by the test suite)")
+    p.add_argument("--robot", default="puma560", metavar="NAME|PATH",
+                   help="robot to run on (default: the bundled puma560)")  # fmt: skip
     p.set_defaults(run=_cmd_demo)
 
     p = sub.add_parser(
@@ -93,7 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _cmd_demo(args) -> int:
     from . import demo
 
-    return demo.run(quick=args.quick)
+    return demo.run(quick=args.quick, robot=args.robot)
 
 
 def _cmd_dh2urdf(args) -> int:

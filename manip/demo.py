@@ -1,7 +1,7 @@
 """The main job behind ``manip demo`` (and ``make demo``).
 
-For now a computed tour of the course's chapter 2 (spatial descriptions): every number printed is
-computed by manip at run time, next to the value printed in the notes.
+A computed tour of what manip does, on the bundled PUMA 560 by default: every number printed is
+computed at run time (next to the value printed in the notes where there is one).
 """
 
 from __future__ import annotations
@@ -58,7 +58,46 @@ def _chapter2() -> list[str]:
     return out
 
 
-def run(quick: bool = False) -> int:
+def _chapter3(robot_name: str) -> list[str]:
+    from .robot import Robot
+    from .urdf import check_round_trip, to_dh
+
+    robot = Robot.load(robot_name)
+    out = [rp.section(f"Chapter 3: {robot.name}, DH table -> URDF -> Pinocchio")]
+    table = robot.table
+    if table is None:  # a URDF robot: extract its DH table first
+        table = to_dh(robot.model, tip_link=robot.ee, name=robot.name)
+        out.append(f"URDF -> standard DH table of the chain to {robot.ee!r} ({table.n} joints)")
+    rows = [
+        [
+            j.name,
+            j.type,
+            rp.num(j.a),
+            rp.num(np.degrees(j.alpha), 1),
+            rp.num(j.d),
+            rp.num(np.degrees(j.theta), 1),
+        ]
+        for j in table.joints
+    ]
+    out.append(f"{table.convention} DH table [m, deg]")
+    out.append(rp.table(["joint", "type", "a", "alpha", "d", "theta"], rows))
+    err = check_round_trip(table, n=100)
+    out.append(f"URDF round trip: Pinocchio FK vs the DH product, 100 random q, {table.n + 2} frames each: "
+               f"largest error {err:.1e}")  # fmt: skip
+    poses = dict(table.poses) or {"zero": tuple(np.zeros(table.n))}
+    dh_robot = robot if robot.table is not None else Robot.from_dh(table)
+    rows = []
+    for name, q in poses.items():
+        T = dh_robot.fk(q)
+        rpy = sp.rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
+        rows.append([name, *(rp.num(x) for x in T[:3, 3]), *(rp.num(np.degrees(a), 1) for a in rpy)])
+    out.append("FK of the tool at the named poses [m, deg; rpy = X-Y-Z fixed]")
+    out.append(rp.table(["pose", "x", "y", "z", "roll", "pitch", "yaw"], rows))
+    return out
+
+
+def run(quick: bool = False, robot: str = "puma560") -> int:
     """Print the tour; returns the exit status."""
     print("\n".join(_chapter2()))
+    print("\n".join(_chapter3(robot)))
     return 0

@@ -11,6 +11,8 @@ def test_demo_prints_the_chapter_2_tour(capsys):
     out = capsys.readouterr().out
     assert "Example 2.1" in out and "1.732" in out
     assert "9.098" in out and "12.562" in out
+    assert "Chapter 3: puma560" in out and "largest error" in out
+    assert "qr    0.0203  -0.1500  1.5354" in out  # FK at the named pose (arm straight up)
 
 
 def test_write_atomic_refuses_to_overwrite(tmp_path):
