@@ -65,10 +65,9 @@ def pose(T, name: str) -> np.ndarray:
     if hasattr(T, "homogeneous") and not isinstance(T, np.ndarray):
         T = T.homogeneous
     a = array(T, (4, 4), name)
-    if np.abs(a[3] - (0.0, 0.0, 0.0, 1.0)).max() > 1e-12:
-        raise ShapeError(
-            name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}"
-        )
+    b = a[3]
+    if abs(b[0]) > 1e-12 or abs(b[1]) > 1e-12 or abs(b[2]) > 1e-12 or abs(b[3] - 1.0) > 1e-12:
+        raise ShapeError(name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}")
     return a
 
 

@@ -32,9 +32,7 @@ def table(headers: Sequence[str], rows: Iterable[Sequence], indent: str = "  ") 
     numeric = [bool(rows) and all(_numeric(r[i]) for r in rows) for i in range(len(headers))]
     line = indent + "  ".join(h.rjust(w) if n else h.ljust(w) for h, w, n in zip(headers, widths, numeric))
     rule = indent + "  ".join("-" * w for w in widths)
-    body = [
-        indent + "  ".join(c.rjust(w) if _numeric(c) else c.ljust(w) for c, w in zip(r, widths)) for r in rows
-    ]
+    body = [indent + "  ".join(c.rjust(w) if _numeric(c) else c.ljust(w) for c, w in zip(r, widths)) for r in rows]
     return "\n".join([line, rule, *body])
 
 

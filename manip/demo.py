@@ -21,8 +21,7 @@ def _chapter2() -> list[str]:
     out.append(rp.matrix(R @ [0.0, 2.0, 0.0]))
     T = sp.transform(R, [10.0, 5.0, 0.0])
     out.append(
-        "Example 2.2  {B} rotated 30 deg about Z, moved [10, 5, 0]: B P = [3, 7, 0]"
-        "   (notes: [9.098, 12.562, 0.000])"
+        "Example 2.2  {B} rotated 30 deg about Z, moved [10, 5, 0]: B P = [3, 7, 0]   (notes: [9.098, 12.562, 0.000])"
     )
     out.append(rp.matrix(sp.apply(T, [3.0, 7.0, 0.0])))
     T_A_B = sp.transform(R, [4.0, 3.0, 0.0])
@@ -35,9 +34,7 @@ def _chapter2() -> list[str]:
     out.append("Example 2.8  rotation by 30 deg about K = [0.707, 0.707, 0]   (notes: eq. 2.83)")
     out.append(rp.matrix(sp.axis_angle([0.707, 0.707, 0.0], d(30))))
     k, t = sp.to_axis_angle(sp.axis_angle([0.707, 0.707, 0.0], d(30)))
-    out.append(
-        f"             back to axis-angle: k = {np.round(k, 4).tolist()}, theta = {np.degrees(t):.3f} deg"
-    )
+    out.append(f"             back to axis-angle: k = {np.round(k, 4).tolist()}, theta = {np.degrees(t):.3f} deg")
 
     rows = []
     for seq, label in (("xyz", "X-Y-Z fixed"), ("ZYX", "Z-Y-X Euler"), ("ZYZ", "Z-Y-Z Euler")):

@@ -164,9 +164,7 @@ class DHTable:
             if not isinstance(j, DHJoint):
                 raise DHTableError(i + 1, "joint", j, "expected a DHJoint")
         if self.convention not in CONVENTIONS:
-            raise DHTableError(
-                None, "convention", self.convention, f"expected one of {', '.join(CONVENTIONS)}"
-            )
+            raise DHTableError(None, "convention", self.convention, f"expected one of {', '.join(CONVENTIONS)}")
         named = [j if j.name else _renamed(j, f"j{i + 1}") for i, j in enumerate(joints)]
         seen: dict[str, int] = {}
         for i, j in enumerate(named):
@@ -370,9 +368,7 @@ def _inertia(value, row) -> tuple:
     if isinstance(value, Mapping):
         unknown = set(value) - set(INERTIA_KEYS)
         if unknown:
-            raise DHTableError(
-                row, "inertia", value, f"unknown keys {sorted(unknown)}; expected {INERTIA_KEYS}"
-            )
+            raise DHTableError(row, "inertia", value, f"unknown keys {sorted(unknown)}; expected {INERTIA_KEYS}")
         for k in ("ixx", "iyy", "izz"):
             if k not in value:
                 raise DHTableError(row, "inertia", value, f"missing {k}")

@@ -70,9 +70,7 @@ def table_from_dict(d: Any) -> DHTable:
 def _no_unknown(d: Mapping, allowed, row, prefix: str) -> None:
     for key in d:
         if key not in allowed:
-            raise DHTableError(
-                row, prefix + str(key), d[key], f"unknown key; expected one of {', '.join(allowed)}"
-            )
+            raise DHTableError(row, prefix + str(key), d[key], f"unknown key; expected one of {', '.join(allowed)}")
 
 
 def _units(u) -> tuple[float, float]:

@@ -116,9 +116,7 @@ class NotARotation(ManipError, ValueError):
     def __init__(self, argument: str, error: float):
         self.argument = argument
         self.error = float(error)
-        super().__init__(
-            f"{argument} is not a rotation matrix (|R^T R - I| + |det R - 1| = {self.error:.3g})"
-        )
+        super().__init__(f"{argument} is not a rotation matrix (|R^T R - I| + |det R - 1| = {self.error:.3g})")
 
 
 class Unreachable(ManipError, ValueError):

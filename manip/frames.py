@@ -14,7 +14,7 @@ import numpy as np
 
 from . import _checks
 from .errors import FrameLoopError, FrameNotFound, FramesNotConnected, ShapeError
-from .spatial import inv
+from .spatial import inv, rotation_angle
 
 
 class FrameGraph:
@@ -119,9 +119,7 @@ class FrameGraph:
 
 def _mismatch(T1: np.ndarray, T2: np.ndarray) -> float:
     """Rotation angle [rad] plus translation distance [m] between two poses."""
-    dR = T1[:3, :3].T @ T2[:3, :3]
-    s = 0.5 * np.linalg.norm([dR[2, 1] - dR[1, 2], dR[0, 2] - dR[2, 0], dR[1, 0] - dR[0, 1]])
-    angle = np.arctan2(s, (np.trace(dR) - 1.0) / 2.0)  # exact near 0, unlike arccos
+    angle = rotation_angle(T1[:3, :3].T @ T2[:3, :3])
     return float(angle + np.linalg.norm(T1[:3, 3] - T2[:3, 3]))
 
 

@@ -18,6 +18,7 @@ Conventions (stated once, used everywhere in manip):
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -29,9 +30,7 @@ from .errors import AngleSetError, ManipError, NotARotation, OptionError, ShapeE
 _TAIT_BRYAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 _PROPER = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
 #: The 24 angle-set conventions: 12 fixed-axis (lowercase) and 12 Euler (uppercase).
-ANGLE_SETS: tuple[str, ...] = tuple(s for s in _TAIT_BRYAN + _PROPER) + tuple(
-    s.upper() for s in _TAIT_BRYAN + _PROPER
-)
+ANGLE_SETS: tuple[str, ...] = tuple(s for s in _TAIT_BRYAN + _PROPER) + tuple(s.upper() for s in _TAIT_BRYAN + _PROPER)
 
 #: Below this |cos(beta)| (Tait-Bryan sets) or |sin(beta)| (proper Euler sets) a rotation is treated
 #: as degenerate (gimbal lock) by :func:`rot_to_euler`.
@@ -99,6 +98,12 @@ def _rotation(R, name: str = "R", tol: float = 1e-6) -> np.ndarray:
     if err > tol:
         raise NotARotation(name, err)
     return R
+
+
+def rotation_angle(R: np.ndarray) -> float:
+    """Angle [rad, in [0, pi]] of a rotation matrix, exact near 0 (atan2 of the skew part, not arccos)."""
+    s = 0.5 * math.hypot(R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1])
+    return float(math.atan2(s, (R[0, 0] + R[1, 1] + R[2, 2] - 1.0) / 2.0))
 
 
 # --------------------------------------------------------------------------------------------
@@ -385,6 +390,7 @@ __all__ = [
     "roty",
     "rotz",
     "is_rotation",
+    "rotation_angle",
     "axis_angle",
     "to_axis_angle",
     "euler_to_rot",

@@ -53,9 +53,7 @@ def test_revolute_and_prismatic_variables_add_to_the_offsets():
 
 def test_fk_includes_base_and_tool_and_frames_are_cumulative():
     base, tool = Rz(0.3) @ Tx(1.0), Tz(0.1)
-    t = DHTable(
-        [DHJoint("revolute", a=1.0, alpha=0.5), DHJoint("prismatic", theta=0.2)], base=base, tool=tool
-    )
+    t = DHTable([DHJoint("revolute", a=1.0, alpha=0.5), DHJoint("prismatic", theta=0.2)], base=base, tool=tool)
     q = [0.4, 0.7]
     A1, A2 = t.link_transforms(q)
     np.testing.assert_allclose(t.fk(q), base @ A1 @ A2 @ tool)
@@ -76,18 +74,10 @@ def test_default_names_and_units():
     })  # fmt: skip
     j1, j2 = t.joints
     assert t.joint_names == ["j1", "j2"]
-    assert (
-        j1.a == pytest.approx(0.1)
-        and j1.alpha == pytest.approx(np.pi / 2)
-        and j1.theta == pytest.approx(np.pi / 6)
-    )
+    assert j1.a == pytest.approx(0.1) and j1.alpha == pytest.approx(np.pi / 2) and j1.theta == pytest.approx(np.pi / 6)
     assert j1.limits == pytest.approx((-np.pi / 2, np.pi / 2)) and j1.velocity == pytest.approx(np.pi)
     assert j1.com == pytest.approx((0.01, 0, 0))
-    assert (
-        j2.d == pytest.approx(0.05)
-        and j2.limits == pytest.approx((0.0, 0.2))
-        and j2.velocity == pytest.approx(0.1)
-    )
+    assert j2.d == pytest.approx(0.05) and j2.limits == pytest.approx((0.0, 0.2)) and j2.velocity == pytest.approx(0.1)
     np.testing.assert_allclose(t.tool, Rz(np.pi / 2) @ Tz(0.02), atol=1e-15)
     assert t.poses["home"] == pytest.approx((np.pi / 4, 0.1))
 
@@ -117,15 +107,9 @@ def test_save_load_is_exact(tmp_path):
         t.save(path)
 
 
-@given(
-    st.lists(
-        st.tuples(st.sampled_from(["revolute", "prismatic"]), num, num, num, num), min_size=1, max_size=6
-    )
-)
+@given(st.lists(st.tuples(st.sampled_from(["revolute", "prismatic"]), num, num, num, num), min_size=1, max_size=6))
 def test_dict_round_trip_is_exact_for_random_tables(rows):
-    t = DHTable(
-        tuple(DHJoint(k, a=a, alpha=al, d=d, theta=th) for k, a, al, d, th in rows), base=Rz(0.7) @ Tx(1 / 3)
-    )
+    t = DHTable(tuple(DHJoint(k, a=a, alpha=al, d=d, theta=th) for k, a, al, d, th in rows), base=Rz(0.7) @ Tx(1 / 3))
     assert DHTable.from_dict(copy.deepcopy(t.to_dict())) == t
 
 

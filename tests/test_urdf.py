@@ -117,9 +117,7 @@ def test_yourdfpy_agrees_with_pinocchio(name):
     for q in rng.uniform(model.lowerPositionLimit, model.upperPositionLimit, size=(10, model.nq)):
         y.update_cfg(dict(zip(names, q)))
         for frame in ("tool", "link1", f"link{len(names)}"):
-            np.testing.assert_allclose(
-                y.get_transform(frame, "base"), pinocchio_fk(model, data, q, frame), atol=1e-10
-            )
+            np.testing.assert_allclose(y.get_transform(frame, "base"), pinocchio_fk(model, data, q, frame), atol=1e-10)
 
 
 def test_urdf_has_limits_inertials_and_visuals_everywhere():

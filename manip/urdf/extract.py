@@ -32,9 +32,7 @@ _EPS = 1e-9  # |z_prev x z_next| below this: parallel axes
 _EPS_LEN = 1e-12  # [m] distances below this: intersecting / coincident
 
 
-def to_dh(
-    source, base_link: str | None = None, tip_link: str | None = None, name: str | None = None
-) -> DHTable:
+def to_dh(source, base_link: str | None = None, tip_link: str | None = None, name: str | None = None) -> DHTable:
     """Standard DH table of the serial chain from ``base_link`` to ``tip_link`` of a URDF.
 
     Args:
@@ -119,15 +117,11 @@ def _chain(model, base_joint: int, tip_joint: int, base_link: str, tip_link: str
         j = model.parents[j]
     chain.reverse()
     if base_joint != 0:
-        raise URDFError(
-            f"base_link {base_link!r} is moved by joint {model.names[base_joint]!r}; choose a fixed link"
-        )
+        raise URDFError(f"base_link {base_link!r} is moved by joint {model.names[base_joint]!r}; choose a fixed link")
     for jid in chain:
         jm = model.joints[jid]
         if jm.nq != 1 or jm.nv != 1:
-            raise URDFError(
-                f"joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DOF revolute or prismatic joint"
-            )
+            raise URDFError(f"joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DOF revolute or prismatic joint")
     if not chain:
         raise URDFError(f"no movable joint between {base_link!r} and {tip_link!r}")
     return chain

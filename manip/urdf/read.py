@@ -16,9 +16,7 @@ from pathlib import Path
 
 from ..errors import URDFError
 
-_PARSER_OPTIONS = dict(
-    resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False
-)
+_PARSER_OPTIONS = dict(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False)
 
 
 def read_source(source) -> tuple[str, str | None]:

@@ -100,9 +100,7 @@ def from_dh(table: DHTable) -> str:
         order.append(f"link{i}")
         inertials[f"link{i}"], defaulted = _inertial(j)
         if defaulted:
-            notes.append(
-                f"link{i}: no mass in the table; {DEFAULT_MASS:g} kg, {DEFAULT_INERTIA:g} kg m^2 written"
-            )
+            notes.append(f"link{i}: no mass in the table; {DEFAULT_MASS:g} kg, {DEFAULT_INERTIA:g} kg m^2 written")
         prev = f"link{i}"
     visuals[prev] += _segment(table.tool[:3, 3], r, "manip_link")
     visuals[prev].append(_visual(_translation(table.tool[:3, 3]), yd.Sphere(1.3 * r), "manip_tool"))
@@ -219,9 +217,7 @@ def _dynamics(j):
     if j.motor is None:
         return None
     m = j.motor
-    return yd.Dynamics(
-        damping=m.gear**2 * m.viscous, friction=abs(m.gear) * (m.coulomb[0] - m.coulomb[1]) / 2
-    )
+    return yd.Dynamics(damping=m.gear**2 * m.viscous, friction=abs(m.gear) * (m.coulomb[0] - m.coulomb[1]) / 2)
 
 
 def check_round_trip(table: DHTable, xml: str | None = None, n: int = 100, seed: int = 0) -> float:

@@ -16,9 +16,7 @@ def printed(x, digits):
 
 def test_example_2_1_rotated_frame_maps_a_vector():
     R = sp.rotz(d(30))
-    np.testing.assert_array_equal(
-        printed(R, 3), [[0.866, -0.500, 0.000], [0.500, 0.866, 0.000], [0.000, 0.000, 1.000]]
-    )
+    np.testing.assert_array_equal(printed(R, 3), [[0.866, -0.500, 0.000], [0.500, 0.866, 0.000], [0.000, 0.000, 1.000]])
     np.testing.assert_array_equal(printed(R @ [0.0, 2.0, 0.0], 3), [-1.000, 1.732, 0.000])
 
 
@@ -51,12 +49,8 @@ def test_example_2_5_inverse_transform():
 def test_example_2_7_rotations_do_not_commute():
     zx = sp.rotz(d(30)) @ sp.rotx(d(30))
     xz = sp.rotx(d(30)) @ sp.rotz(d(30))
-    np.testing.assert_array_equal(
-        printed(zx, 2), [[0.87, -0.43, 0.25], [0.50, 0.75, -0.43], [0.00, 0.50, 0.87]]
-    )
-    np.testing.assert_array_equal(
-        printed(xz, 2), [[0.87, -0.50, 0.00], [0.43, 0.75, -0.50], [0.25, 0.43, 0.87]]
-    )
+    np.testing.assert_array_equal(printed(zx, 2), [[0.87, -0.43, 0.25], [0.50, 0.75, -0.43], [0.00, 0.50, 0.87]])
+    np.testing.assert_array_equal(printed(xz, 2), [[0.87, -0.50, 0.00], [0.43, 0.75, -0.50], [0.25, 0.43, 0.87]])
     assert not np.allclose(zx, xz)
 
 

@@ -78,9 +78,7 @@ def test_puma560_zero_position_all_x_axes_parallel():
     assert [j.d for j in t.joints] == [0.6718, 0, 0.15005, 0.4318, 0, 0]
     assert np.degrees([j.alpha for j in t.joints]).round(9).tolist() == [90, 0, -90, 90, -90, 0]
     # and the wrist centre at zero: a2 + a3 forward, d3 sideways, d1 + d4 up
-    np.testing.assert_allclose(
-        poses["link4"][:3, 3], [0.4318 + 0.0203, -0.15005, 0.6718 + 0.4318], atol=1e-15
-    )
+    np.testing.assert_allclose(poses["link4"][:3, 3], [0.4318 + 0.0203, -0.15005, 0.6718 + 0.4318], atol=1e-15)
 
 
 def test_notes_symbolic_puma_is_the_literature_arm_with_a3_zero():

@@ -1,0 +1,85 @@
+"""IK benchmark (issue: inverse kinematics): verified success and speed on 10,000 random reachable
+targets (FK of random configurations within the limits) for the Puma 560, UR5 and Panda.
+
+    python benchmarks/bench_ik.py [--n 10000]
+
+Targets: verified success >= 99.9% (1e-9 m, 1e-9 rad, inside limits); single-target median
+<= 0.15 ms; batch >= 20,000 targets/s on one core. When roboticstoolbox-python is importable, its
+ik_LM runs on the same Puma targets and is verified by the same check.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+from _harness import print_rows, timeit, toolbox, write
+
+from manip import Robot, ik
+
+
+def run(n: int = 10000) -> list[dict]:
+    rows = []
+    for name in ("puma560", "ur5", "panda"):
+        robot = Robot.load(name)
+        rng = np.random.default_rng(2024)
+        Ts = np.array([robot.fk(q) for q in robot.random_q(rng, n)])
+        ik.solve(robot, Ts[0])  # builds the seed library outside the timing
+        times, ok = np.empty(n), 0
+        for k, T in enumerate(Ts):
+            t0 = time.perf_counter()
+            res = ik.solve(robot, T)
+            times[k] = time.perf_counter() - t0
+            pos, rot, inside = ik.verify(robot, res.q, T)
+            ok += bool(res.success and pos <= 1e-9 and rot <= 1e-9 and inside)
+            assert not res.success or (pos <= 1e-9 and rot <= 1e-9 and inside), "a false success"
+        t0 = time.perf_counter()
+        batch = ik.solve_batch(robot, Ts, progress=False)
+        dt = time.perf_counter() - t0
+        rows.append({
+            "name": f"ik.solve {name}",
+            "single_success": ok / n,
+            "single_median_ms": round(float(np.median(times)) * 1e3, 4),
+            "single_p90_ms": round(float(np.percentile(times, 90)) * 1e3, 4),
+            "batch_success": batch.success_rate,
+            "batch_targets_per_s": round(n / dt),
+            "targets": n,
+        })  # fmt: skip
+    puma = Robot.load("puma560")
+    T = puma.fk(puma.table.poses["qn"])
+    t = timeit(lambda: ik.analytic(puma.table, T), n=2000, warmup=50)
+    rows.append({"name": "ik.analytic puma560 (8 solutions)", "manip": t})
+    rtb = toolbox()
+    if rtb is not None:
+        rows.append(_toolbox_row(rtb, puma, min(n, 2000)))
+    return rows
+
+
+def _toolbox_row(rtb, puma, n):
+    rp = rtb.models.DH.Puma560()
+    rng = np.random.default_rng(2024)
+    qs = puma.random_q(rng, n)
+    ok, times = 0, []
+    for q in qs:
+        T = puma.fk(q)  # our Puma has d1 = 0.6718 on joint 1; the toolbox's carries it in its base
+        Tt = np.linalg.inv(np.asarray(rp.base.A)) @ T
+        t0 = time.perf_counter()
+        sol = rp.ik_LM(Tt, tol=1e-12)
+        times.append(time.perf_counter() - t0)
+        qt = np.asarray(sol[0])
+        pos, rot, inside = ik.verify(puma, np.clip(qt, puma.lower, puma.upper), T)
+        ok += bool(pos <= 1e-9 and rot <= 1e-9 and inside and np.allclose(qt, np.clip(qt, puma.lower, puma.upper)))
+    return {
+        "name": "toolbox ik_LM puma560",
+        "single_success": ok / n,
+        "single_median_ms": round(float(np.median(times)) * 1e3, 4),
+    }
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=10000)
+    rows = run(parser.parse_args().n)
+    print_rows("IK", rows)
+    print(f"wrote {write('ik', rows)}")

@@ -1,0 +1,18 @@
+"""Inverse kinematics (course notes, chapter 4): closed forms and numerical IK on Pinocchio.
+
+* :func:`two_link`, :func:`trig`: the notes' elementary closed forms;
+* :func:`analytic`: every closed-form solution of a DH table (PUMA 560 and relatives, spherical
+  RRP, Stanford, SCARA), each verified by FK;
+* :func:`solve`, :func:`solve_batch`: damped least squares / Levenberg-Marquardt for any robot, with a
+  verified :class:`IKResult` that never claims a solution it does not have.
+"""
+
+from .analytic import AnalyticSolution, analytic
+from .batch import BatchIKResult, solve_batch
+from .closed import trig, two_link
+from .numerical import IKResult, solve, verify
+
+__all__ = [
+    "two_link", "trig", "analytic", "AnalyticSolution", "solve", "IKResult", "verify",
+    "solve_batch", "BatchIKResult",
+]  # fmt: skip

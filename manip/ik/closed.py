@@ -1,0 +1,105 @@
+"""Closed-form inverse kinematics of the notes' elementary problems (course notes, chapter 4)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import _checks
+from ..errors import ManipError, Unreachable
+
+
+def two_link(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> np.ndarray:
+    """Both solutions (theta1, theta2) [rad] of the two-link planar arm reaching (x, y) [m].
+
+    The notes' algebraic solution (chapter 4, Ex. 1): cos(theta2) = (x^2 + y^2 - l1^2 - l2^2) /
+    (2 l1 l2), sin(theta2) = +-sqrt(1 - cos^2), theta2 = atan2(s2, c2); then with k1 = l1 + l2 c2,
+    k2 = l2 s2: theta1 = atan2(k1 y - k2 x, k1 x + k2 y).
+
+    Returns:
+        [k x 2]: row 0 elbow down (the notes' "+" sign, 0 < theta2 < 180 deg), row 1 elbow up; a
+        single row on the workspace boundary (arm fully stretched or folded).
+
+    Raises:
+        Unreachable: (x, y) outside the ring |l1 - l2| <= r <= l1 + l2 (its ``distance`` and ``ring``
+            are attributes), or the origin with l1 = l2 (every theta1 reaches it).
+
+    Example (l1 = l2 = 1 reaching (1, 1): theta = (0, 90) deg elbow down, (90, -90) deg elbow up):
+        >>> np.degrees(two_link(1.0, 1.0, 1.0, 1.0)).round(6) + 0.0
+        array([[  0.,  90.],
+               [ 90., -90.]])
+    """
+    l1, l2 = _checks.scalar(l1, "l1"), _checks.scalar(l2, "l2")
+    x, y = _checks.scalar(x, "x"), _checks.scalar(y, "y")
+    if l1 <= 0 or l2 <= 0:
+        raise ManipError(f"two_link: link lengths must be positive, got l1 = {l1}, l2 = {l2}")
+    r2 = x * x + y * y
+    r = math.sqrt(r2)
+    inner, outer = abs(l1 - l2), l1 + l2
+    c2 = (r2 - l1 * l1 - l2 * l2) / (2 * l1 * l2)
+    scale = tol * max(1.0, outer)
+    if r > outer + scale or r < inner - scale:
+        err = Unreachable(
+            f"({x:g}, {y:g}) is at distance {r:.6g} m from the base, outside the reachable ring "
+            f"{inner:.6g} <= r <= {outer:.6g} m"
+        )
+        err.distance, err.ring = r, (inner, outer)
+        raise err
+    if r < scale:
+        err = Unreachable("the base point is reached with every theta1 (l1 = l2): no isolated solution")
+        err.distance, err.ring = r, (inner, outer)
+        raise err
+    c2 = min(1.0, max(-1.0, c2))
+    s2 = math.sqrt(max(0.0, 1.0 - c2 * c2))
+    boundary = abs(r - outer) <= scale or abs(r - inner) <= scale
+    out = []
+    for s in (s2, -s2) if not boundary else (0.0,):
+        k1, k2 = l1 + l2 * c2, l2 * s
+        out.append((math.atan2(k1 * y - k2 * x, k1 * x + k2 * y), math.atan2(s, c2)))
+    return np.array(out)
+
+
+def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
+    """All solutions theta [rad, in (-pi, pi]] of a cos(theta) + b sin(theta) = c.
+
+    The notes' tangent half-angle substitution (chapter 4): u = tan(theta / 2) turns the equation into
+    (a + c) u^2 - 2 b u + (c - a) = 0. When a + c = 0 the quadratic degenerates: theta = pi (u -> inf)
+    is a root, and the linear remainder gives the other. No solution when |c| > sqrt(a^2 + b^2).
+
+    Returns:
+        sorted array of 0, 1 or 2 angles.
+
+    Raises:
+        ManipError: a = b = c = 0 (every theta is a solution).
+
+    Example (cos(theta) + sin(theta) = 1: theta = 0 and 90 deg):
+        >>> np.degrees(trig(1.0, 1.0, 1.0)).round(9) + 0.0
+        array([ 0., 90.])
+    """
+    a, b, c = (_checks.scalar(v, n) for v, n in ((a, "a"), (b, "b"), (c, "c")))
+    scale = max(abs(a), abs(b), abs(c))
+    if scale == 0.0:
+        raise ManipError("trig: 0 cos(theta) + 0 sin(theta) = 0 holds for every theta")
+    a, b, c = a / scale, b / scale, c / scale
+    disc = a * a + b * b - c * c  # = b^2 - (a + c)(c - a)
+    if disc < -tol:
+        return np.array([])
+    root = math.sqrt(max(disc, 0.0))
+    roots: list[float] = []
+    if abs(a + c) <= tol:
+        roots.append(math.pi)
+        if abs(b) > tol:
+            roots.append(2.0 * math.atan((c - a) / (2.0 * b)))
+    else:
+        for sign in (1.0, -1.0) if root > 0 else (1.0,):
+            roots.append(2.0 * math.atan2(b + sign * root, a + c))
+    out = sorted({_wrap(t) for t in roots})
+    merged = [t for k, t in enumerate(out) if k == 0 or t - out[k - 1] > 1e-12]
+    return np.array(merged)
+
+
+def _wrap(t: float) -> float:
+    """Into (-pi, pi]."""
+    t = math.remainder(t, 2 * math.pi)
+    return math.pi if t <= -math.pi else t

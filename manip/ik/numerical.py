@@ -1,0 +1,293 @@
+"""Numerical IK on Pinocchio: Levenberg-Marquardt with seeded restarts, verified results.
+
+The error of the frame pose ``T`` against the target ``T*`` is taken in world axes,
+e = [p - p*, log3(R R*^T)] [m, rad], with its exact Jacobian [I 0; 0 Jlog3] J (J the course's world
+Jacobian). A step is dq = -J^T (J J^T + lam I)^-1 e with lam = ||e||^2 + 1e-12 (Sugihara's LM: damped
+far from the target, Gauss-Newton close to it), then q is clipped to the joint limits. An attempt
+that stalls or runs out of iterations restarts from another seed. Seeds (when no q0 is given) are
+the configurations of a cached library of 4096 sampled poses nearest to the target (position, and
+rotation angle weighted by 0.3 m), then random configurations (seeded).
+
+``success`` is only ever True after an independent check: the returned q is inside the limits and
+its FK reaches the target within ``tol`` [m] and ``rot_tol`` [rad] on the requested components.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg.lapack import dposv
+
+from .. import _checks
+from ..errors import ManipError, ShapeError
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """The outcome of :func:`solve`.
+
+    Attributes:
+        q: the best configuration found [nq] (inside the limits).
+        success: True only if q reaches the target within the tolerances (verified by FK).
+        position_error [m], rotation_error [rad]: of FK(q) against the target, on the masked
+            components (rotation_error is the rotation angle when all rotation rows are used).
+        iterations: total LM iterations over all attempts.  restarts: random restarts used.
+        reason: "converged", or why not ("max iterations after 10 restarts: error 3.2e-2 m").
+    """
+
+    q: np.ndarray
+    success: bool
+    position_error: float
+    rotation_error: float
+    iterations: int
+    reason: str
+    restarts: int = 0
+
+
+def _mask(mask) -> np.ndarray:
+    if mask is None:
+        return np.arange(6)
+    if isinstance(mask, str):
+        from ..kinematics import task_rows
+
+        return np.array(task_rows(mask))
+    m = np.asarray(mask)
+    if m.dtype == bool:
+        if m.shape != (6,) or not m.any():
+            raise ShapeError("mask", "6 booleans over [x y z rx ry rz], at least one True", m.tolist())
+        return np.flatnonzero(m)
+    from ..kinematics import task_rows
+
+    return np.array(task_rows(m.tolist()))
+
+
+def _errors(rows: np.ndarray, e: np.ndarray) -> tuple[float, float]:
+    """(position, rotation) error norms of the masked components of e [6]."""
+    pos = [r for r in rows if r < 3]
+    rot = [r for r in rows if r >= 3]
+    return float(np.linalg.norm(e[pos])) if pos else 0.0, float(np.linalg.norm(e[rot])) if rot else 0.0
+
+
+def _target(T) -> tuple[np.ndarray, np.ndarray]:
+    """(R*, p*) of a target pose, checked: finite 4x4, bottom row [0 0 0 1], R* a rotation (1e-6)."""
+    T = _checks.pose(T, "T")
+    R = T[:3, :3]
+    err = np.abs(R.T @ R - _EYE3).max()
+    det = (R[0, 0] * (R[1, 1] * R[2, 2] - R[1, 2] * R[2, 1]) - R[0, 1] * (R[1, 0] * R[2, 2] - R[1, 2] * R[2, 0])
+           + R[0, 2] * (R[1, 0] * R[2, 1] - R[1, 1] * R[2, 0]))  # fmt: skip
+    if err > 1e-6 or det < 0:
+        from ..errors import NotARotation
+
+        raise NotARotation("T[:3, :3]", err)
+    return R.copy(), T[:3, 3].copy()
+
+
+_EYE3 = np.eye(3)
+
+
+def _pose_error(R, p, R_t, p_t) -> tuple[np.ndarray, np.ndarray]:
+    R_err = R @ R_t.T
+    e = np.empty(6)
+    e[:3] = p - p_t
+    e[3:] = pin.log3(R_err)
+    return e, R_err
+
+
+def _limits(robot):
+    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
+    if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+        raise ManipError(f"{robot.name}: numerical IK needs finite joint limits")
+    if robot.nq != robot.nv:
+        raise ManipError(
+            f"{robot.name}: numerical IK supports robots with nq = nv (no free-flyer or continuous joints)"
+        )
+    return lo, hi
+
+
+def verify(robot, q, T, frame=None, mask=None) -> tuple[float, float, bool]:
+    """(position_error [m], rotation_error [rad], inside_limits) of configuration q against pose T,
+    computed by :meth:`Robot.fk` (independently of the solver)."""
+    R_t, p_t = _target(T)
+    return _verify(robot, robot._q(q), robot._frame_id(frame), R_t, p_t, _mask(mask))
+
+
+def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
+    pin.forwardKinematics(robot.model, robot.data, q)
+    M = pin.updateFramePlacement(robot.model, robot.data, fid)
+    e, _ = _pose_error(M.rotation, M.translation, R_t, p_t)
+    pos, rot = _errors(rows, e)  # with all three rotation rows, rot is the rotation angle
+    m = robot.model
+    inside = bool((q >= m.lowerPositionLimit).all() and (q <= m.upperPositionLimit).all())
+    return pos, rot, inside
+
+
+_N_SEEDS = 16  # nearest library poses tried before random restarts
+_NEAR = 1e-8  # |e|^2 below this (|e| < 1e-4): close, let the attempt run to max_iter
+_LIBRARY_SIZE = 4096
+_ROT_WEIGHT = 0.3**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle)
+
+
+def seed_library(robot, frame: str | None = None):
+    """(Q [K x nq], G [K x 12], n [K]): sampled configurations, their pose features [p, R flat] and
+    |p|^2, cached on the Robot (K = 4096, a fixed seed). See :func:`nearest_seeds`."""
+    fid = robot._frame_id(frame)
+    cache = robot.__dict__.setdefault("_ik_seed_library", {})
+    if fid not in cache:
+        lo, hi = _limits(robot)
+        Q = np.random.default_rng(12345).uniform(lo, hi, size=(_LIBRARY_SIZE, robot.nq))
+        P, Rf = np.empty((len(Q), 3)), np.empty((len(Q), 9))
+        model, data = robot.model, robot.data
+        for k, q in enumerate(Q):
+            pin.forwardKinematics(model, data, q)
+            M = pin.updateFramePlacement(model, data, fid)
+            P[k], Rf[k] = M.translation, M.rotation.ravel()
+        cache[fid] = (Q, np.hstack([P, Rf]), (P * P).sum(axis=1))
+    return cache[fid]
+
+
+def _augmented(library) -> np.ndarray:
+    """[-2 G^T; n] [13 x K]: one matmul with [p*, (w/2) R*, 1] gives the distances (cached)."""
+    key = id(library[1])
+    if _AUG_CACHE.get("key") != key:
+        _AUG_CACHE.update(key=key, A=np.vstack([-2.0 * library[1].T, library[2][None, :]]))
+    return _AUG_CACHE["A"]
+
+
+_AUG_CACHE: dict = {}
+
+
+def nearest_seeds(library, R_t: np.ndarray, p_t: np.ndarray, k: int, use_rotation: bool = True) -> np.ndarray:
+    """Indices [(N x) k] of the k library poses nearest to the target(s) R_t [(N x) 3 x 3], p_t [(N x) 3],
+    nearest first: by |p - p*|^2 + w (3 - trace(R^T R*)), w = 0.09 m^2 (or position only)."""
+    Q = library[0]
+    w = _ROT_WEIGHT if use_rotation else 0.0
+    single = p_t.ndim == 1
+    p_t, R_t = np.atleast_2d(p_t), R_t.reshape(-1, 3, 3)
+    k = min(k, len(Q))
+    out = np.empty((len(p_t), k), dtype=int)
+    A = _augmented(library)
+    for start in range(0, len(p_t), 512):  # chunks keep the distance matrix small
+        sl = slice(start, start + 512)
+        u = np.empty((len(p_t[sl]), 13))
+        u[:, :3] = p_t[sl]
+        u[:, 3:12] = (0.5 * w) * R_t[sl].reshape(-1, 9)
+        u[:, 12] = 1.0
+        d = u @ A  # the distance up to a constant per target
+        if k == 1:
+            out[sl, 0] = d.argmin(axis=1)
+        else:
+            idx = np.argpartition(d, k - 1, axis=1)[:, :k]
+            order = np.take_along_axis(d, idx, axis=1).argsort(axis=1)
+            out[sl] = np.take_along_axis(idx, order, axis=1)
+    return out[0] if single else out
+
+
+def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, tol, rot_tol, max_iter):
+    """One Levenberg-Marquardt attempt from q: (q_end, error^2 at q_end, iterations, converged)."""
+    e = np.empty(6)
+    last = np.inf
+    stop = 0.25 * min(tol, rot_tol) ** 2
+    for k in range(max_iter):
+        pin.computeJointJacobians(model, data, q)
+        M = pin.updateFramePlacement(model, data, fid)
+        R_err = M.rotation @ R_tT
+        e[:3] = M.translation - p_t
+        e[3:] = pin.log3(R_err)
+        em = e if full else e[rows]
+        err = float(em @ em)
+        if err <= stop:  # then every component is within half its tolerance
+            return q, err, k + 1, True
+        if k % 4 == 3:  # stalled far from the target: |e|^2 fell by less than half in 4 iterations
+            if err > 0.5 * last and err > _NEAR:
+                return q, err, k + 1, False
+            last = err
+        J = pin.getFrameJacobian(model, data, fid, _LWA)
+        J[3:] = pin.Jlog3(R_err) @ J[3:]
+        Jm = J if full else J[rows]
+        lam = 0.1 * err + 1e-12
+        step = _step(Jm, em, lam)
+        q_new = q - step
+        if (q_new < lo).any() or (q_new > hi).any():
+            # joints on a limit that the step pushes outwards are frozen, and the step recomputed
+            blocked = ((q <= lo) & (step > 0)) | ((q >= hi) & (step < 0))
+            if blocked.any():
+                Jm = Jm.copy()
+                Jm[:, blocked] = 0.0
+                q_new = q - _step(Jm, em, lam)
+            np.maximum(q_new, lo, out=q_new)
+            np.minimum(q_new, hi, out=q_new)
+        q = q_new
+    return q, err, max_iter, False
+
+
+def _step(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
+    """The LM step J^T (J J^T + lam I)^-1 e (Cholesky: J J^T + lam I is positive definite)."""
+    A = J @ J.T
+    A.flat[:: A.shape[0] + 1] += lam
+    return J.T @ dposv(A, e)[1]
+
+
+def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1e-9, rot_tol: float = 1e-9,
+          max_iter: int = 30, restarts: int = 30, seed: int | None = 0) -> IKResult:  # fmt: skip
+    """Joint values placing ``frame`` (default: the end effector) at the pose ``T`` [4x4, world].
+
+    Args:
+        q0: initial guess [nq] (default: the nearest poses of the seed library, see the module doc).
+        mask: the error components to enforce: None (all six), ``"position"``, ``"planar"`` (x, y),
+            or 6 booleans / indices over [x y z rx ry rz] (world axes), for robots with fewer than six
+            joints or position-only targets.
+        tol, rot_tol: verified position [m] and rotation [rad] tolerances.
+        max_iter: iterations per attempt; restarts: further attempts after a failed one.
+        seed: seed of the random restarts.
+
+    Returns:
+        IKResult; ``success`` is True only when verified (see the module doc).
+
+    Example:
+        >>> from manip import Robot
+        >>> puma = Robot.load("puma560")
+        >>> target = puma.fk([0.1, 0.7, -2.0, 0.3, 0.5, -0.2])
+        >>> result = solve(puma, target)
+        >>> result.success, result.position_error < 1e-9
+        (True, True)
+    """
+    lo, hi = _limits(robot)
+    rows = _mask(mask)
+    full = len(rows) == 6
+    R_t, p_t = _target(T)
+    R_tT = R_t.T.copy()
+    fid = robot._frame_id(frame)
+    use_rot = bool(set(rows) & {3, 4, 5})
+    if q0 is not None:
+        seeds, lib = [np.clip(robot._q(q0, "q0"), lo, hi)], None
+    else:
+        lib = seed_library(robot, frame)
+        seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[0]]]  # the others only when needed
+    rng = np.random.default_rng(seed)
+    best_q, best_err, iterations = seeds[0], np.inf, 0
+    for attempt in range(restarts + 1):
+        if attempt == 1 and lib is not None:
+            seeds = list(lib[0][nearest_seeds(lib, R_t, p_t, _N_SEEDS, use_rot)])
+        q = seeds[attempt] if attempt < len(seeds) else rng.uniform(lo, hi)
+        q, err, its, converged = _lm(robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi,
+                                     tol, rot_tol, max_iter)  # fmt: skip
+        iterations += its
+        if err < best_err:
+            best_q, best_err = q, err
+        if converged or err <= min(tol, rot_tol) ** 2:
+            pos, rot, inside = _verify(robot, q, fid, R_t, p_t, rows)
+            if pos <= tol and rot <= rot_tol and inside:
+                return IKResult(q, True, pos, rot, iterations, "converged", attempt)
+    pos, rot, inside = _verify(robot, best_q, fid, R_t, p_t, rows)
+    if pos <= tol and rot <= rot_tol and inside:
+        return IKResult(best_q, True, pos, rot, iterations, "converged", restarts)
+    reason = (f"no solution within tolerance after {restarts} restarts ({iterations} iterations): best "
+              f"position error {pos:.2e} m, rotation error {rot:.2e} rad")  # fmt: skip
+    return IKResult(best_q, False, pos, rot, iterations, reason, restarts)
+
+
+__all__ = ["IKResult", "solve", "verify", "seed_library", "nearest_seeds"]

@@ -1,0 +1,200 @@
+"""Jacobian analysis: manipulability, singularities, analytic Jacobians, statics, resolved rates.
+
+Course notes, chapter 5 ("Jacobians: velocities and static forces"). Jacobians are 6 x nv with rows
+[vx vy vz wx wy wz]; ``reference="world"`` is the course's Jacobian (velocity of the frame's origin
+and angular velocity, in world axes), ``"local"`` the same in the frame's own axes. Where a task uses
+only some rows (the notes' planar arm uses vx, vy), pass ``rows``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _checks
+from .errors import ManipError, OptionError, ShapeError
+
+_TASKS = {"full": [0, 1, 2, 3, 4, 5], "position": [0, 1, 2], "orientation": [3, 4, 5], "planar": [0, 1]}
+
+
+def task_rows(rows) -> list[int]:
+    """Row indices of a task: ``"full"``, ``"position"``, ``"orientation"``, ``"planar"`` (vx, vy) or a
+    list of indices into [vx vy vz wx wy wz]."""
+    if isinstance(rows, str):
+        if rows not in _TASKS:
+            raise OptionError("rows", rows, list(_TASKS))
+        return _TASKS[rows]
+    idx = [int(r) for r in rows]
+    if not idx or any(r < 0 or r > 5 for r in idx) or len(set(idx)) != len(idx):
+        raise ShapeError("rows", "distinct indices in 0..5", idx)
+    return idx
+
+
+def _matrix(J, name: str = "J") -> np.ndarray:
+    return _checks.array(J, (-1, -1), name)
+
+
+def manipulability(J) -> float:
+    """Yoshikawa's manipulability: the product of the singular values of ``J`` [m x n].
+
+    Equals sqrt(det(J J^T)) for m <= n (and |det J| for a square J): the volume of the velocity
+    ellipsoid; zero exactly at a singularity.
+
+    Example (notes, chapter 5: the two-link planar J, l1 = l2 = 1, theta2 = 90 deg: det J = l1 l2 s2):
+        >>> J = [[-1.0, -1.0], [1.0, 0.0]]
+        >>> round(manipulability(J), 12)
+        1.0
+    """
+    s = np.linalg.svd(_matrix(J), compute_uv=False)
+    return float(np.prod(s))
+
+
+def condition_number(J) -> float:
+    """sigma_max / sigma_min of ``J`` (inf at a singularity)."""
+    s = np.linalg.svd(_matrix(J), compute_uv=False)
+    return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
+
+
+def singular_directions(J, tol: float = 1e-6) -> np.ndarray:
+    """The task-space directions [k x m] that ``J`` [m x n] cannot move along (sigma < tol * sigma_max).
+
+    Rows are unit vectors in the task space (the left singular vectors of the lost directions), e.g.
+    along the arm for the notes' two-link arm fully extended.
+    """
+    J = _matrix(J)
+    U, s, _ = np.linalg.svd(J)
+    rank_slots = np.concatenate([s, np.zeros(J.shape[0] - s.size)])
+    lost = rank_slots < tol * max(s[0], 1e-300)
+    return U[:, lost].T
+
+
+def is_singular(robot, q, tol: float = 1e-6, frame: str | None = None, rows="full") -> bool:
+    """True when the Jacobian's task ``rows`` lose rank at ``q``: sigma_min < tol * sigma_max, over the
+    min(m, n) singular values of the m x n task Jacobian.
+
+    For the notes' two-link planar arm, ``rows="planar"`` (vx, vy) gives det J = l1 l2 sin(theta2) = 0
+    at theta2 = 0 and pi.
+    """
+    J = robot.jacobian(q, frame)[task_rows(rows)]
+    s = np.linalg.svd(J, compute_uv=False)
+    return bool(s[-1] < tol * max(s[0], 1e-300))
+
+
+def euler_rate_matrix(seq: str, angles) -> np.ndarray:
+    """E [3x3] with omega = E(angles) d(angles)/dt, omega in world axes, for an angle set of
+    :mod:`manip.spatial` (angles in the order applied)."""
+    from . import spatial as sp
+
+    seq = sp._seq(seq)
+    a = _checks.array(angles, (3,), "angles")
+    axes = [{"x": 0, "y": 1, "z": 2}[c] for c in seq.lower()]
+    E = np.zeros((3, 3))
+    rot = {"x": sp.rotx, "y": sp.roty, "z": sp.rotz}
+    if seq.isupper():  # R = R_a0(t0) R_a1(t1) R_a2(t2): moving axes
+        R = np.eye(3)
+        for k in range(3):
+            E[:, k] = R[:, axes[k]]
+            R = R @ rot[seq[k].lower()](a[k])
+    else:  # R = R_a2(t2) R_a1(t1) R_a0(t0): fixed axes, each rotated by the later rotations
+        R = np.eye(3)
+        for k in (2, 1, 0):
+            E[:, k] = R[:, axes[k]]
+            R = R @ rot[seq[k]](a[k])
+    return E
+
+
+def analytic_jacobian(robot, q, seq: str = "ZYX", frame: str | None = None) -> np.ndarray:
+    """Analytic Jacobian [6 x nv]: rates of the frame's position and of its ``seq`` angles.
+
+    J_a = blockdiag(I, E^-1) J, with J the geometric (world) Jacobian and E the angle-rate matrix
+    (omega = E d(angles)/dt). For a position-only robot the top rows are the notes' Jacobian by
+    partial derivatives (chapter 5, the spherical RRP example).
+
+    Raises:
+        ManipError: at a degenerate orientation of ``seq`` (E singular: the angle rates are unbounded).
+    """
+    from .spatial import rot_to_euler
+
+    T = robot.fk(q, frame)
+    angles = rot_to_euler(T[:3, :3], seq, on_degenerate="ignore")
+    E = euler_rate_matrix(seq, angles)
+    if abs(np.linalg.det(E)) < 1e-9:
+        raise ManipError(f"analytic_jacobian: the {seq!r} angles are degenerate at this pose (gimbal lock)")
+    J = robot.jacobian(q, frame)
+    out = J.copy()
+    out[3:] = np.linalg.solve(E, J[3:])
+    return out
+
+
+def jacobian_derivative(robot, q, v, frame: str | None = None, reference: str = "world") -> np.ndarray:
+    """Time derivative dJ/dt [6 x nv] of :meth:`Robot.jacobian` along the joint velocity ``v``
+    (Pinocchio's ``computeJointJacobiansTimeVariation``)."""
+    import pinocchio as pin
+
+    from .robot import _REFERENCES
+
+    rf = _REFERENCES.get(reference)
+    if rf is None:
+        raise OptionError("reference", reference, _REFERENCES)
+    q = robot._q(q)
+    v = robot._q(v, "v") if robot.nq == robot.nv else _checks.array(v, (robot.nv,), "v")
+    fid = robot._frame_id(frame)
+    pin.computeJointJacobiansTimeVariation(robot.model, robot.data, q, v)
+    pin.updateFramePlacements(robot.model, robot.data)
+    dJ = pin.getFrameJacobianTimeVariation(robot.model, robot.data, fid, rf)
+    return dJ.reshape(6, robot.nv)
+
+
+def static_torques(robot, q, wrench, frame: str | None = None, reference: str = "world") -> np.ndarray:
+    """Joint torques/forces [nv; N m or N] that balance a wrench at a frame: tau = J^T F (notes, ch. 5).
+
+    Args:
+        wrench: [fx fy fz mx my mz] in N and N m, applied at the frame's origin, in world axes
+            (``reference="world"``) or the frame's axes (``"local"``); a 3-vector is a pure force.
+
+    Example (notes, chapter 5: l1 = l2 = 1 m, theta = (0, 60 deg), F = [0, 1] N -> tau = [1.5, 0.5]):
+        >>> from manip import Robot
+        >>> arm = Robot.load("planar2")
+        >>> static_torques(arm, np.radians([0, 60]), [0, 1, 0]).round(6) + 0.0
+        array([1.5, 0.5])
+    """
+    w = np.asarray(wrench, dtype=float)
+    if w.shape == (3,):
+        w = np.concatenate([w, np.zeros(3)])
+    w = _checks.array(w, (6,), "wrench")
+    return robot.jacobian(q, frame, reference).T @ w
+
+
+def resolved_rate(robot, q, twist, frame: str | None = None, rows="full", damping: float = 0.05,
+                  threshold: float = 0.05) -> np.ndarray:  # fmt: skip
+    """Joint rates [nv] for a task twist (the notes' resolved motion rate control): qd = J^+ xd.
+
+    Far from singularities this is the exact (minimum-norm) solution of J qd = xd. When the smallest
+    singular value s of the task Jacobian drops below ``threshold``, the damped least-squares form
+    J^T (J J^T + lam^2 I)^-1 xd is used with lam^2 = damping^2 (1 - (s / threshold)^2), so the rates
+    stay bounded at and near singularities (Nakamura & Hanafusa 1986).
+
+    Args:
+        twist: task velocity for the chosen ``rows`` of [vx vy vz wx wy wz] (world axes).
+    """
+    idx = task_rows(rows)
+    J = robot.jacobian(q, frame)[idx]
+    xd = _checks.array(twist, (len(idx),), "twist")
+    s = np.linalg.svd(J, compute_uv=False)
+    smin = s[-1] if J.shape[0] <= J.shape[1] else 0.0
+    lam2 = damping**2 * (1.0 - (smin / threshold) ** 2) if smin < threshold else 0.0
+    A = J @ J.T + lam2 * np.eye(len(idx))
+    return J.T @ np.linalg.lstsq(A, xd, rcond=None)[0] if lam2 == 0.0 else J.T @ np.linalg.solve(A, xd)
+
+
+__all__ = [
+    "manipulability",
+    "condition_number",
+    "singular_directions",
+    "is_singular",
+    "euler_rate_matrix",
+    "analytic_jacobian",
+    "jacobian_derivative",
+    "static_torques",
+    "resolved_rate",
+    "task_rows",
+]

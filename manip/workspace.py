@@ -1,0 +1,49 @@
+"""Reachable workspace by sampling (course notes, chapter 4: "Workspace is the volume of space that
+the end-effector can reach"; for the two-link arm, the ring |l1 - l2| <= r <= l1 + l2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import ManipError
+
+
+def sample(robot, n: int = 10000, frame: str | None = None, seed: int | None = None,
+           return_q: bool = False):  # fmt: skip
+    """End-effector (or ``frame``) origins [n x 3, m, world] of n configurations drawn uniformly
+    within the joint limits; with ``return_q`` also the configurations [n x nq].
+
+    Example (the notes' two-link arm, l1 = l2 = 1: every point within r <= 2):
+        >>> from manip import Robot
+        >>> points = sample(Robot.load("planar2"), 1000, seed=0)
+        >>> points.shape, bool((np.linalg.norm(points, axis=1) <= 2 + 1e-12).all())
+        ((1000, 3), True)
+    """
+    if not isinstance(n, (int, np.integer)) or n < 1:
+        raise ManipError(f"workspace.sample: n must be a positive integer, got {n!r}")
+    fid = robot._frame_id(frame)
+    Q = robot.random_q(seed, int(n))
+    model, data = robot.model, robot.data
+    P = np.empty((len(Q), 3))
+    for k, q in enumerate(Q):
+        pin.forwardKinematics(model, data, q)
+        P[k] = pin.updateFramePlacement(model, data, fid).translation
+    return (P, Q) if return_q else P
+
+
+def bounds(robot, n: int = 10000, frame: str | None = None, seed: int | None = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned bounds (lower [3], upper [3]) [m] of the sampled workspace (an inner estimate)."""
+    P = sample(robot, n, frame, seed)
+    return P.min(axis=0), P.max(axis=0)
+
+
+def radial_range(robot, n: int = 10000, frame: str | None = None, seed: int | None = 0,
+                 center=(0.0, 0.0, 0.0)) -> tuple[float, float]:  # fmt: skip
+    """(min, max) distance [m] of sampled workspace points from ``center`` (the two-link ring's radii)."""
+    P = sample(robot, n, frame, seed) - np.asarray(center, dtype=float)
+    r = np.linalg.norm(P, axis=1)
+    return float(r.min()), float(r.max())
+
+
+__all__ = ["sample", "bounds", "radial_range"]

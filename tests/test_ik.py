@@ -1,0 +1,138 @@
+"""manip.ik: closed forms on the course robots, numerical IK that never claims a false success."""
+
+import numpy as np
+import pytest
+
+from manip import Robot, ik
+from manip.dh import DHJoint, DHTable
+from manip.errors import ManipError, NotARotation, ShapeError, Unreachable
+
+
+def same_q(table, a, b, tol=1e-7):
+    d = np.asarray(a) - b
+    rev = np.array([j.revolute for j in table.joints])
+    d[rev] = np.remainder(d[rev] + np.pi, 2 * np.pi) - np.pi
+    return np.abs(d).max() < tol
+
+
+@pytest.mark.parametrize("name, n_max, count", [("puma560", 8, 1000), ("stanford", 8, 200), ("spherical", 4, 200),
+                                                ("scara", 2, 200)])  # fmt: skip
+def test_analytic_contains_the_configuration_and_every_solution_reproduces_the_pose(name, n_max, count):
+    robot = Robot.load(name)
+    table = robot.table
+    rng = np.random.default_rng(7)
+    for q in robot.random_q(rng, count):
+        T = table.fk(q)
+        sols = ik.analytic(table, T)
+        assert 1 <= len(sols) <= n_max
+        assert any(same_q(table, s.q, q) for s in sols)
+        for s in sols:
+            F = table.fk(s.q)
+            if table.n == 6:
+                np.testing.assert_allclose(F, T, atol=1e-10)
+            else:
+                np.testing.assert_allclose(F[:3, 3], T[:3, 3], atol=1e-10)
+            inside = all(j.limits[0] - 1e-12 <= v <= j.limits[1] + 1e-12 for j, v in zip(table.joints, s.q))
+            assert s.within_limits == inside
+
+
+def test_analytic_flags_limits_and_wraps_into_them():
+    puma = Robot.load("puma560").table
+    q = np.radians([10, 200, -200, 20, 30, 250])  # inside the Puma's wide limits, beyond +-180
+    sols = ik.analytic(puma, puma.fk(q))
+    match = [s for s in sols if same_q(puma, s.q, q)]
+    assert match and match[0].within_limits
+    assert match[0].q[1] == pytest.approx(q[1]) and match[0].q[2] == pytest.approx(q[2])  # +-200 deg kept
+    assert any(not s.within_limits for s in sols)
+
+
+def test_analytic_rejects_what_it_cannot_solve():
+    with pytest.raises(ManipError, match="no closed form"):
+        ik.analytic(Robot.load("elbow").table.__class__((DHJoint("revolute", a=1.0, alpha=0.3),) * 3),
+                    np.eye(4))  # fmt: skip
+    with pytest.raises(ManipError, match="6 with a spherical wrist|no closed form"):
+        ik.analytic(DHTable((DHJoint("revolute", a=1.0),) * 2), np.eye(4))
+    puma = Robot.load("puma560").table
+    far = np.eye(4)
+    far[:3, 3] = [3.0, 0.0, 0.5]
+    with pytest.raises(Unreachable, match="wrist centre"):
+        ik.analytic(puma, far)
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "panda", "stanford"])
+def test_numerical_ik_success_is_verified(name):
+    robot = Robot.load(name)
+    rng = np.random.default_rng(11)
+    for q in robot.random_q(rng, 25):
+        T = robot.fk(q)
+        res = ik.solve(robot, T)
+        assert res.success, res.reason
+        pos, rot, inside = ik.verify(robot, res.q, T)
+        assert pos <= 1e-9 and rot <= 1e-9 and inside
+        assert res.position_error == pytest.approx(pos) and res.reason == "converged"
+
+
+def test_numerical_ik_never_claims_an_unreachable_target():
+    robot = Robot.load("puma560")
+    T = robot.fk(np.zeros(6))
+    T[:3, 3] = [2.5, 0.0, 0.6]  # beyond the arm's reach
+    res = ik.solve(robot, T, restarts=3)
+    assert not res.success and res.position_error > 0.1
+    assert "no solution within tolerance" in res.reason
+    assert (res.q >= robot.lower).all() and (res.q <= robot.upper).all()
+
+
+def test_numerical_ik_respects_joint_limits():
+    robot = Robot.load("puma560")
+    q = np.radians([0, 10, -30, 0, 40, 0])
+    T = robot.fk(q)
+    res = ik.solve(robot, T, q0=np.radians([150, 200, 30, 160, 90, 250]))
+    assert res.success
+    assert (res.q >= robot.lower).all() and (res.q <= robot.upper).all()
+
+
+def test_masked_targets_for_robots_with_fewer_joints():
+    arm = Robot.load("planar2")
+    T = np.eye(4)
+    T[:3, 3] = [1.2, 0.7, 0.0]
+    res = ik.solve(arm, T, mask="planar")
+    assert res.success
+    np.testing.assert_allclose(arm.fk(res.q)[:2, 3], [1.2, 0.7], atol=1e-9)
+    sph = Robot.load("spherical")
+    T[:3, 3] = [0.3, -0.2, 0.9]
+    res = ik.solve(sph, T, mask="position")
+    assert res.success and res.position_error <= 1e-9
+    res = ik.solve(sph, T)  # the full pose is not reachable by 3 joints: reported, not claimed
+    assert not res.success
+
+
+@pytest.mark.parametrize("name", ["puma560", "panda"])
+def test_batch_matches_verification(name):
+    robot = Robot.load(name)
+    rng = np.random.default_rng(5)
+    Ts = np.array([robot.fk(q) for q in robot.random_q(rng, 300)])
+    out = ik.solve_batch(robot, Ts, progress=False)
+    assert out.q.shape == (300, robot.nq) and out.success.shape == (300,)
+    assert out.success_rate >= 0.99
+    for k in range(0, 300, 37):
+        pos, rot, inside = ik.verify(robot, out.q[k], Ts[k])
+        assert (pos <= 1e-9 and rot <= 1e-9 and inside) == bool(out.success[k])
+        assert out.position_error[k] == pytest.approx(pos, abs=1e-15)
+    # an impossible target in the batch stays a failure
+    Ts[0, :3, 3] = [5.0, 0.0, 0.0]
+    out = ik.solve_batch(robot, Ts[:20], progress=False)
+    assert not out.success[0] and out.success[1:].all()
+
+
+def test_bad_targets():
+    robot = Robot.load("puma560")
+    with pytest.raises(ShapeError, match="T"):
+        ik.solve(robot, np.eye(3))
+    with pytest.raises(NotARotation):
+        ik.solve(robot, np.diag([1.0, 1.0, -1.0, 1.0]))
+    with pytest.raises(ShapeError, match="mask"):
+        ik.solve(robot, np.eye(4), mask=[False] * 6)
+    with pytest.raises(ShapeError, match="Ts"):
+        ik.solve_batch(robot, np.eye(4))
+    with pytest.raises(ShapeError, match="q0"):
+        ik.solve(robot, np.eye(4), q0=[0.0])
