@@ -9,6 +9,7 @@ the same in the frame's own axes (Pinocchio's LOCAL).
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -16,8 +17,11 @@ import numpy as np
 import pinocchio as pin
 
 from .dh import DHTable
+from .dynamics import RobotDynamics, motor_terms
 from .errors import FrameNotFound, ManipError, OptionError, ShapeError
 
+_isfinite = math.isfinite
+_fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
 _REFERENCES = {"world": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED, "local": pin.ReferenceFrame.LOCAL}
 #: default end-effector frames of the example-robot-data robots we name in the docs
 NAMED_EE = {"panda": "panda_hand_tcp", "ur5": "tool0", "ur10": "tool0", "ur3": "tool0"}
@@ -77,7 +81,7 @@ def default_ee(model: pin.Model) -> str:
     return frames[common[0] if common else deepest[0]].name
 
 
-class Robot:
+class Robot(RobotDynamics):
     """One robot model (a ``pin.Model``) with its ``pin.Data``; answers kinematic questions.
 
     Build it with :meth:`load`, :meth:`from_urdf` or :meth:`from_dh`. The model belongs to the
@@ -95,6 +99,12 @@ class Robot:
     def __init__(self, model: pin.Model, ee: str | None = None, name: str | None = None,
                  table: DHTable | None = None, urdf: str | None = None, package_dirs=None):  # fmt: skip
         self._model = pin.Model(model)
+        if table is not None:  # motor data: rotor inertia into the model, friction kept here
+            arm, self._viscous, self._coulomb_pos, self._coulomb_neg = motor_terms(table, self._model.nv)
+            self._model.armature = arm
+        else:
+            self._viscous = self._coulomb_pos = self._coulomb_neg = np.zeros(self._model.nv)
+        self._has_friction = bool(self._viscous.any() or self._coulomb_pos.any() or self._coulomb_neg.any())
         self._data = self._model.createData()
         self._frames = {f.name: k for k, f in enumerate(self._model.frames)}
         self.name = name or self._model.name
@@ -272,9 +282,15 @@ class Robot:
         For a DH robot, ``fk(q, "link{i}")`` is the notes' base @ ^0T_i and ``fk(q)`` is
         ``table.fk(q)`` (notes, chapter 3).
         """
-        fid = self._frame_id(frame)
-        pin.forwardKinematics(self._model, self._data, self._q(q))
-        return pin.updateFramePlacement(self._model, self._data, fid).homogeneous
+        fid = self._ee if frame is None else self._frame_id(frame)
+        try:  # fast path: Pinocchio checks the size, one sum checks finiteness
+            _fkin(self._model, self._data, q)
+            if _isfinite(sum(q.tolist())):
+                return _place(self._model, self._data, fid).homogeneous
+        except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
+            pass
+        _fkin(self._model, self._data, self._q(q))
+        return _place(self._model, self._data, fid).homogeneous
 
     def poses(self, q) -> dict[str, np.ndarray]:
         """``{frame: T_world_frame}`` [4x4] of every frame at ``q``."""
@@ -290,8 +306,13 @@ class Robot:
         rf = _REFERENCES.get(reference)
         if rf is None:
             raise OptionError("reference", reference, _REFERENCES)
-        fid = self._frame_id(frame)
-        J = pin.computeFrameJacobian(self._model, self._data, self._q(q), fid, rf)
+        fid = self._ee if frame is None else self._frame_id(frame)
+        try:
+            J = _frame_jacobian(self._model, self._data, q, fid, rf)
+            if not _isfinite(sum(q.tolist())):
+                raise ValueError
+        except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
+            J = _frame_jacobian(self._model, self._data, self._q(q), fid, rf)
         return J if J.ndim == 2 else J.reshape(6, 1)  # eigenpy returns 6 x 1 as a 1-D array
 
     def __repr__(self) -> str:

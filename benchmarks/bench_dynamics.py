@@ -1,0 +1,134 @@
+"""Dynamics benchmark: each Robot dynamics call against the raw Pinocchio call it wraps (medians of
+10,000 calls, same process; Panda and Puma 560), the Robotics Toolbox on the same Puma when it is
+installed, and a 10 s closed-loop simulation at 1 kHz of the Panda under computed torque.
+
+    python benchmarks/bench_dynamics.py
+
+Targets: wrapper <= 1.5x raw; >= 10x faster than the Toolbox on every dynamics call; simulation
+>= 50x real time (semi-implicit Euler) and >= 15x (rk4), within 1.5x of a bare loop of the same calls.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pinocchio as pin
+from _harness import print_rows, timeit, toolbox, write
+
+from manip import Robot, sim
+
+N = 10000
+
+
+def calls(robot):
+    m, d = robot.model, robot.data
+    rng = np.random.default_rng(0)
+    q, v, a = robot.random_q(rng), rng.uniform(-1, 1, robot.nv), rng.uniform(-1, 1, robot.nv)
+    fid = robot._frame_id(None)
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    return q, v, a, [
+        ("fk", lambda: robot.fk(q),
+         lambda: (pin.forwardKinematics(m, d, q), pin.updateFramePlacement(m, d, fid).homogeneous)),
+        ("jacobian", lambda: robot.jacobian(q), lambda: pin.computeFrameJacobian(m, d, q, fid, lwa)),
+        ("mass_matrix", lambda: robot.mass_matrix(q), lambda: pin.crba(m, d, q)),
+        ("gravity", lambda: robot.gravity(q), lambda: pin.computeGeneralizedGravity(m, d, q)),
+        ("nonlinear_effects", lambda: robot.nonlinear_effects(q, v), lambda: pin.nonLinearEffects(m, d, q, v)),
+        ("coriolis", lambda: robot.coriolis(q, v), lambda: pin.computeCoriolisMatrix(m, d, q, v)),
+        ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
+        ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
+    ]  # fmt: skip
+
+
+def toolbox_calls(rtb, q, v, a):
+    p = rtb.models.DH.Puma560()
+    return {
+        "fk": lambda: p.fkine(q), "jacobian": lambda: p.jacob0(q), "mass_matrix": lambda: p.inertia(q),
+        "gravity": lambda: p.gravload(q), "coriolis": lambda: p.coriolis(q, v),
+        "inverse_dynamics": lambda: p.rne(q, v, a), "forward_dynamics": lambda: p.accel(q, v, a),
+        "nonlinear_effects": lambda: p.rne(q, v, 0 * a),
+    }  # fmt: skip
+
+
+def wrapper_rows() -> list[dict]:
+    rows = []
+    rtb = toolbox()
+    for name in ("puma560", "panda"):
+        robot = Robot.load(name)
+        q, v, a, pairs = calls(robot)
+        tb = toolbox_calls(rtb, q, v, a) if (rtb is not None and name == "puma560") else {}
+        for call, ours, raw in pairs:
+            t_ours, t_raw = timeit(ours, N), timeit(raw, N)
+            row = {"name": f"{call} {name}", "manip": t_ours, "raw": t_raw, "ratio": t_ours["median"] / t_raw["median"]}
+            if call in tb:
+                t_tb = timeit(tb[call], 1000, warmup=20)
+                row["toolbox"] = t_tb
+                row["speedup_vs_toolbox"] = t_tb["median"] / t_ours["median"]
+            rows.append(row)
+    return rows
+
+
+class ComputedTorque:
+    """tau = M (Kp e - Kd v) + C v + g towards a fixed set point (the benchmark's own, on the Robot API)."""
+
+    def __init__(self, robot, target, kp=100.0, kd=20.0):
+        self.robot, self.target, self.kp, self.kd = robot, target, kp, kd
+
+    def __call__(self, t, q, v):
+        r = self.robot
+        return r.mass_matrix(q) @ (self.kp * (self.target - q) - self.kd * v) + r.nonlinear_effects(q, v)
+
+
+def bare_loop(robot, target, q, v, dt, n, rk4):
+    """The same Pinocchio calls as sim.simulate + ComputedTorque, in a plain loop, no checks, no records."""
+    m, d = robot.model, robot.data
+    crba, nle, aba = pin.crba, pin.nonLinearEffects, pin.aba
+    for _ in range(n + 1):
+        tau = crba(m, d, q) @ (100.0 * (target - q) - 20.0 * v) + nle(m, d, q, v)
+        if rk4:
+            a1 = aba(m, d, q, v, tau)
+            v2 = v + 0.5 * dt * a1
+            a2 = aba(m, d, q + 0.5 * dt * v, v2, tau)
+            v3 = v + 0.5 * dt * a2
+            a3 = aba(m, d, q + 0.5 * dt * v2, v3, tau)
+            v4 = v + dt * a3
+            a4 = aba(m, d, q + dt * v3, v4, tau)
+            q = q + dt / 6 * (v + 2 * v2 + 2 * v3 + v4)
+            v = v + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        else:
+            v = v + dt * aba(m, d, q, v, tau)
+            q = q + dt * v
+    return q
+
+
+def sim_rows() -> list[dict]:
+    robot = Robot.load("panda")
+    q0 = robot.neutral() + 0.1
+    target = q0 + 0.3
+    rows = []
+    for integrator in ("semi-implicit", "rk4"):
+        best, best_bare = np.inf, np.inf
+        for _ in range(3):
+            t0 = time.perf_counter()
+            res = sim.simulate(robot, ComputedTorque(robot, target), 10.0, 1e-3, q0, integrator=integrator)
+            best = min(best, time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            bare_loop(robot, target, q0.copy(), np.zeros(robot.nv), 1e-3, 10000, integrator == "rk4")
+            best_bare = min(best_bare, time.perf_counter() - t0)
+        assert np.abs(res.q[-1] - target).max() < 1e-6  # computed torque reached the set point
+        rows.append({
+            "name": f"simulate panda 10 s @ 1 kHz, computed torque, {integrator}",
+            "wall_s": round(best, 4), "bare_loop_s": round(best_bare, 4),
+            "x_real_time": round(10.0 / best, 1), "ratio": best / best_bare,
+        })  # fmt: skip
+    return rows
+
+
+def run() -> list[dict]:
+    return wrapper_rows() + sim_rows()
+
+
+if __name__ == "__main__":
+    rows = run()
+    print_rows("Dynamics (median per call)", rows)
+    print(f"wrote {write('dynamics', rows)}")

@@ -1,0 +1,160 @@
+"""Rigid-body dynamics of a Robot, thin over Pinocchio (course notes, chapter 6).
+
+The equations of motion are M(q) a + C(q, v) v + g(q) + tau_f(v) = tau (+ J^T F for a wrench F the
+end effector exerts), with
+
+* M the joint-space inertia (CRBA), including the reflected rotor inertia G^2 Jm of the motors
+  (Pinocchio's ``armature``) when the DH table has motor data;
+* C the Coriolis/centrifugal matrix (C v the velocity terms; dM/dt - 2C is skew-symmetric) and g
+  the gravity torques (g = dP/dq);
+* tau_f the joint friction from the motor data, reflected through the gear: viscous G^2 B v and
+  Coulomb |G| Tc+ (v > 0) or |G| Tc- (v < 0), zero at v = 0 (as in Corke's toolbox).
+
+Each method's docstring says which of these terms it includes. Inputs are checked with one shape
+test (Pinocchio's own, turned into a ShapeError) and one finiteness test; results are new arrays.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from . import _checks
+
+_isfinite = math.isfinite
+_crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
+_gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
+# The finiteness test of the fast paths: isfinite(sum(x.tolist()) + ...), one Python sum per array
+# (NaN and inf propagate through it; a non-1-D or non-array input raises). A sum that overflows
+# merely sends finite input down the slow path, which tests exactly.
+
+
+class RobotDynamics:
+    """The dynamics queries of :class:`~manip.robot.Robot` (a mixin; see the module doc).
+
+    Each call first tries Pinocchio directly with one finiteness test; on any failure the inputs are
+    validated (a ShapeError names the argument) and the call is made again.
+    """
+
+    def _checked(self, **arrays) -> list[np.ndarray]:
+        out = []
+        for name, x in arrays.items():
+            n = self._model.nq if name == "q" else self._model.nv
+            out.append(_checks.array(x, (n,), name))
+        return out
+
+    def _friction(self, v: np.ndarray) -> np.ndarray:
+        """Joint friction torques tau_f(v) [nv]: G^2 B v + |G| Tc(sign v) (zero where v = 0)."""
+        return self._viscous * v + np.where(v > 0, self._coulomb_pos, np.where(v < 0, self._coulomb_neg, 0.0))
+
+    @property
+    def has_friction(self) -> bool:
+        """True when the model has motor friction (from a DH table's motor data)."""
+        return self._has_friction
+
+    def mass_matrix(self, q) -> np.ndarray:
+        """Joint-space inertia M(q) [nv x nv], full and symmetric (CRBA), including rotor inertia."""
+        try:
+            M = _crba(self._model, self._data, q)
+            if _isfinite(sum(q.tolist())):
+                return M
+        except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
+            pass
+        (q,) = self._checked(q=q)
+        return _crba(self._model, self._data, q)
+
+    def coriolis(self, q, v) -> np.ndarray:
+        """Coriolis/centrifugal matrix C(q, v) [nv x nv] (Pinocchio's): C v are the velocity terms."""
+        try:
+            C = _coriolis(self._model, self._data, q, v)
+            if _isfinite(sum(q.tolist()) + sum(v.tolist())):
+                return C
+        except Exception:  # noqa: BLE001
+            pass
+        q, v = self._checked(q=q, v=v)
+        return _coriolis(self._model, self._data, q, v)
+
+    def gravity(self, q) -> np.ndarray:
+        """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
+        try:
+            g = _gravity(self._model, self._data, q)
+            if _isfinite(sum(q.tolist())):
+                return g
+        except Exception:  # noqa: BLE001
+            pass
+        (q,) = self._checked(q=q)
+        return _gravity(self._model, self._data, q)
+
+    def nonlinear_effects(self, q, v) -> np.ndarray:
+        """C(q, v) v + g(q) [nv] (no friction)."""
+        try:
+            h = _nle(self._model, self._data, q, v)
+            if _isfinite(sum(q.tolist()) + sum(v.tolist())):
+                return h
+        except Exception:  # noqa: BLE001
+            pass
+        q, v = self._checked(q=q, v=v)
+        return _nle(self._model, self._data, q, v)
+
+    def inverse_dynamics(self, q, v, a, wrench=None, friction: bool = True, frame: str | None = None) -> np.ndarray:
+        """Joint torques [nv] for the motion (q, v, a) (RNEA): M a + C v + g (+ tau_f(v) + J^T F).
+
+        Args:
+            wrench: [fx fy fz mx my mz] [N, N m] that ``frame`` (default: the end effector) exerts on
+                its environment, at its origin in world axes (as in
+                :func:`~manip.kinematics.static_torques`); None for free motion.
+            friction: add the motor friction tau_f(v) (when the model has it).
+        """
+        try:
+            tau = _rnea(self._model, self._data, q, v, a)
+            if not _isfinite(sum(q.tolist()) + sum(v.tolist()) + sum(a.tolist())):
+                raise ValueError
+        except Exception:  # noqa: BLE001
+            q, v, a = self._checked(q=q, v=v, a=a)
+            tau = _rnea(self._model, self._data, q, v, a)
+        if friction and self._has_friction:
+            tau += self._friction(np.asarray(v, dtype=float))
+        if wrench is not None:
+            tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
+        return tau
+
+    def forward_dynamics(self, q, v, tau, friction: bool = True) -> np.ndarray:
+        """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
+        if friction and self._has_friction:
+            q, v, tau = self._checked(q=q, v=v, tau=tau)
+            return _aba(self._model, self._data, q, v, tau - self._friction(v))
+        try:
+            a = _aba(self._model, self._data, q, v, tau)
+            if _isfinite(sum(q.tolist()) + sum(v.tolist()) + sum(tau.tolist())):
+                return a
+        except Exception:  # noqa: BLE001
+            pass
+        q, v, tau = self._checked(q=q, v=v, tau=tau)
+        return _aba(self._model, self._data, q, v, tau)
+
+    def kinetic_energy(self, q, v) -> float:
+        """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""
+        q, v = self._checked(q=q, v=v)
+        return float(pin.computeKineticEnergy(self._model, self._data, q, v))
+
+    def potential_energy(self, q) -> float:
+        """Gravitational potential energy [J] (zero at the world origin's height)."""
+        (q,) = self._checked(q=q)
+        return float(pin.computePotentialEnergy(self._model, self._data, q))
+
+
+def motor_terms(table, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(armature G^2 Jm, viscous G^2 B, Coulomb |G| Tc+, Coulomb |G| Tc-) [nv each] of a DH table."""
+    arm, vis, cp, cn = (np.zeros(nv) for _ in range(4))
+    for i, j in enumerate(table.joints):
+        m = j.motor
+        if m is not None:
+            G = m.gear
+            arm[i], vis[i] = G * G * m.inertia, G * G * m.viscous
+            cp[i], cn[i] = abs(G) * m.coulomb[0], abs(G) * m.coulomb[1]
+    return arm, vis, cp, cn
+
+
+__all__ = ["RobotDynamics", "motor_terms"]

@@ -1,0 +1,121 @@
+"""Robot dynamics: Pinocchio's algorithms against each other on the course robots and the Panda."""
+
+import numpy as np
+import pytest
+
+from manip import Robot
+from manip.errors import ShapeError
+
+NAMES = ["planar2", "spherical", "scara", "stanford", "puma560", "panda"]
+
+
+@pytest.fixture(scope="module", params=NAMES)
+def robot(request):
+    return Robot.load(request.param)
+
+
+def states(robot, n=8, seed=0):
+    rng = np.random.default_rng(seed)
+    for q in robot.random_q(rng, n):
+        yield q, rng.uniform(-1.5, 1.5, robot.nv), rng.uniform(-3, 3, robot.nv)
+
+
+def test_identities(robot):
+    for q, v, a in states(robot):
+        M = robot.mass_matrix(q)
+        np.testing.assert_allclose(M, M.T, atol=1e-12)
+        assert np.linalg.eigvalsh(M).min() > 0
+        h = robot.nonlinear_effects(q, v)
+        np.testing.assert_allclose(robot.inverse_dynamics(q, v, a, friction=False), M @ a + h, atol=1e-9)
+        np.testing.assert_allclose(
+            robot.gravity(q), robot.inverse_dynamics(q, 0 * v, 0 * a, friction=False), atol=1e-10
+        )
+        np.testing.assert_allclose(robot.coriolis(q, v) @ v + robot.gravity(q), h, atol=1e-9)
+        tau = robot.inverse_dynamics(q, v, a)
+        np.testing.assert_allclose(robot.forward_dynamics(q, v, tau), a, atol=1e-8)
+        assert robot.kinetic_energy(q, v) == pytest.approx(0.5 * v @ M @ v, rel=1e-10, abs=1e-14)
+
+
+def test_dM_dt_minus_2C_is_skew_symmetric(robot):
+    h = 1e-6
+    for q, v, _ in states(robot, 4):
+        dM = (robot.mass_matrix(q + h * v) - robot.mass_matrix(q - h * v)) / (2 * h)
+        N = dM - 2 * robot.coriolis(q, v)
+        np.testing.assert_allclose(N, -N.T, atol=1e-6)
+
+
+def test_gravity_is_the_gradient_of_the_potential(robot):
+    q = robot.random_q(3)
+    h = 1e-6
+    grad = [(robot.potential_energy(q + h * e) - robot.potential_energy(q - h * e)) / (2 * h) for e in np.eye(robot.nq)]
+    np.testing.assert_allclose(robot.gravity(q), grad, atol=1e-6)
+
+
+def test_wrench_at_the_end_effector_is_statics():
+    puma = Robot.load("puma560")
+    q = puma.random_q(4)
+    F = np.array([10.0, -5.0, 20.0, 1.0, 0.5, -2.0])
+    zero = np.zeros(6)
+    from manip.kinematics import static_torques
+
+    np.testing.assert_allclose(
+        puma.inverse_dynamics(q, zero, zero, wrench=F, friction=False) - puma.gravity(q),
+        static_torques(puma, q, F),
+        atol=1e-10,
+    )
+
+
+def test_motor_data_enter_the_model():
+    puma = Robot.load("puma560")
+    j1 = puma.table.joints[0].motor
+    assert puma.model.armature[0] == pytest.approx(j1.gear**2 * j1.inertia)
+    q, v = np.zeros(6), np.zeros(6)
+    # friction: viscous G^2 B v and Coulomb |G| Tc(sign v), zero at v = 0
+    np.testing.assert_allclose(puma.inverse_dynamics(q, v, v), puma.gravity(q), atol=1e-12)
+    v[0] = 0.5
+    extra = puma.inverse_dynamics(q, v, 0 * v) - puma.inverse_dynamics(q, v, 0 * v, friction=False)
+    assert extra[0] == pytest.approx(j1.gear**2 * j1.viscous * 0.5 + abs(j1.gear) * j1.coulomb[0])
+    v[0] = -0.5
+    extra = puma.inverse_dynamics(q, v, 0 * v) - puma.inverse_dynamics(q, v, 0 * v, friction=False)
+    assert extra[0] == pytest.approx(-(j1.gear**2) * j1.viscous * 0.5 + abs(j1.gear) * j1.coulomb[1])
+    assert puma.has_friction and not Robot.load("panda").has_friction
+
+
+def test_results_are_independent_arrays():
+    puma = Robot.load("puma560")
+    g1 = puma.gravity(np.zeros(6))
+    keep = g1.copy()
+    puma.gravity(np.full(6, 0.5))
+    np.testing.assert_array_equal(g1, keep)
+
+
+@pytest.mark.parametrize(
+    "call, argument",
+    [
+        (lambda r: r.mass_matrix([0.0] * 5), "q"),
+        (lambda r: r.gravity(np.full(6, np.nan)), "q"),
+        (lambda r: r.gravity(np.zeros((6, 1))), "q"),
+        (lambda r: r.nonlinear_effects(np.zeros(6), [0, 0, 0, 0, 0, np.inf]), "v"),
+        (lambda r: r.coriolis(np.zeros(6), np.zeros(4)), "v"),
+        (lambda r: r.inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(7)), "a"),
+        (lambda r: r.inverse_dynamics(np.zeros(6), np.zeros(6), np.zeros(6), wrench=[1, 2]), "wrench"),
+        (lambda r: r.forward_dynamics(np.zeros(6), np.zeros(6), "tau"), "tau"),
+        (
+            lambda r: (
+                r.forward_dynamics(np.zeros(6), np.zeros(6), np.zeros(6), friction=False) * 0
+                + r.forward_dynamics(np.zeros(6), np.zeros(6), [np.nan] * 6, friction=False)
+            ),
+            "tau",
+        ),
+        (lambda r: r.kinetic_energy(np.zeros(6), np.zeros(5)), "v"),
+    ],
+)
+def test_bad_input_names_the_argument(call, argument):
+    with pytest.raises(ShapeError) as info:
+        call(Robot.load("puma560"))
+    assert info.value.argument == argument
+
+
+def test_lists_are_accepted():
+    puma = Robot.load("puma560")
+    np.testing.assert_allclose(puma.gravity([0.1] * 6), puma.gravity(np.full(6, 0.1)))
