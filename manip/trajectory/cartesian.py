@@ -1,0 +1,73 @@
+"""Straight lines in task space, converted to joint space by IK (course notes, chapter 7: the
+"geometric difficulties" -- an unreachable intermediate point, high joint rates near a singularity)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from .. import _checks
+from ..errors import ManipError, Unreachable
+from .core import Trajectory
+from .poly import quintic, via_points
+
+
+class SingularPath(ManipError):
+    """A pose of a Cartesian path comes within the tolerance of a singularity."""
+
+
+def cartesian_line(robot, T0, T1, duration: float, n: int = 50, frame: str | None = None, q0=None,
+                   singular_tol: float = 1e-3) -> Trajectory:  # fmt: skip
+    """Move ``frame`` (default: the end effector) along the straight line from pose T0 to T1 [4x4].
+
+    The position follows the segment and the rotation the geodesic R0 exp(s log(R0^T R1)), with a
+    rest-to-rest quintic time scaling s(t) over ``duration`` [s]. The n + 1 poses at equal times are
+    solved by IK, each seeded with the previous solution (the first with ``q0``, or the IK's own
+    seeds), and joined by a clamped cubic spline. The knot times and poses are kept on the result
+    (``knot_times`` [n + 1], ``knot_poses`` [n + 1 x 4 x 4], ``knot_q`` [n + 1 x nq]).
+
+    Raises:
+        Unreachable: naming the first pose that IK cannot reach (e.g. a line leaving the workspace).
+        SingularPath: naming the first pose whose Jacobian's smallest singular value is below
+            ``singular_tol`` (the joint rates would grow without bound).
+    """
+    from ..ik import solve
+
+    T0, T1 = _checks.pose(T0, "T0"), _checks.pose(T1, "T1")
+    duration = _checks.scalar(duration, "duration")
+    if not isinstance(n, (int, np.integer)) or n < 1:
+        raise ManipError(f"cartesian_line: n must be a positive integer, got {n!r}")
+    scale = quintic([0.0], [1.0], duration)
+    t = np.linspace(0.0, duration, n + 1)
+    s = scale(t)[0][:, 0]
+    dR = pin.log3(T0[:3, :3].T @ T1[:3, :3])
+    poses = np.empty((n + 1, 4, 4))
+    for k, sk in enumerate(s):
+        poses[k] = np.eye(4)
+        poses[k][:3, :3] = T0[:3, :3] @ pin.exp3(sk * dR)
+        poses[k][:3, 3] = T0[:3, 3] + sk * (T1[:3, 3] - T0[:3, 3])
+    Q = np.empty((n + 1, robot.nq))
+    seed = q0
+    for k, T in enumerate(poses):
+        res = solve(robot, T, q0=seed, frame=frame, restarts=0 if (seed is not None and k) else 30)
+        if not res.success and seed is not None and k:
+            res = solve(robot, T, frame=frame)  # lost the branch: try the IK's own seeds
+        if not res.success:
+            raise Unreachable(
+                f"cartesian_line: pose {k} of {n} (s = {s[k]:.3f}, position {np.round(T[:3, 3], 4).tolist()} m) "
+                f"is not reached: {res.reason}"
+            )
+        sigma = np.linalg.svd(robot.jacobian(res.q, frame), compute_uv=False)[-1]
+        if sigma < singular_tol:
+            raise SingularPath(
+                f"cartesian_line: pose {k} of {n} (s = {s[k]:.3f}, position {np.round(T[:3, 3], 4).tolist()} m) "
+                f"is at a singularity (smallest singular value {sigma:.2e} < {singular_tol:g})"
+            )
+        Q[k] = seed = res.q
+    traj = via_points(Q, t, velocities="spline")
+    traj.name = "cartesian line"
+    traj.knot_times, traj.knot_poses, traj.knot_q = t, poses, Q
+    return traj
+
+
+__all__ = ["cartesian_line", "SingularPath"]

@@ -1,0 +1,172 @@
+"""Time-optimal retiming of a joint path with toppra (optional part, imported lazily).
+
+The path q(s) is a piecewise polynomial (a Trajectory, or a clamped cubic spline through waypoints);
+toppra finds the fastest s(t) under the joint velocity, acceleration and (optionally) torque limits,
+with Pinocchio's RNEA as its inverse-dynamics callable. Its ``ParametrizeConstAccel`` output is
+piecewise quadratic in t on the gridpoints, which include the path's breakpoints, so q(s(t)) is
+converted exactly into a :class:`Trajectory` of degree 2d (6 for a cubic path).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _checks
+from ..errors import ManipError
+from .core import Trajectory
+from .poly import via_points
+
+
+class Infeasible(ManipError):
+    """toppra found no parametrization under the limits (its reason is in the message)."""
+
+
+def _toppra():
+    try:
+        import toppra
+        import toppra.algorithm
+        import toppra.constraint
+    except ImportError:  # pragma: no cover - a dependency
+        raise ManipError("time_optimal needs toppra: pip install toppra") from None
+    toppra.setup_logging("ERROR")
+    return toppra
+
+
+def _as_path(path, n: int) -> Trajectory:
+    if isinstance(path, Trajectory):
+        if path.n != n:
+            raise ManipError(f"time_optimal: the path has {path.n} joints, the robot {n}")
+        return path
+    P = _checks.array(path, (-1, n), "path")
+    if len(P) < 2:
+        raise ManipError("time_optimal: a path needs at least 2 waypoints")
+    chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
+    if chord[-1] == 0:
+        raise ManipError("time_optimal: the waypoints do not move")
+    s = chord / chord[-1]
+    keep = np.concatenate([[True], np.diff(s) > 0])  # drop repeated waypoints
+    return via_points(P[keep], s[keep], velocities="spline")
+
+
+def _limits(value, robot_value, n, name):
+    if value is None:
+        lim = np.asarray(robot_value, dtype=float)
+    else:
+        lim = (
+            np.broadcast_to(np.asarray(value, dtype=float), (n,))
+            if np.ndim(value) == 0
+            else _checks.array(value, (n,), name)
+        )
+    if not np.isfinite(lim).all() or (lim <= 0).any():
+        raise ManipError(f"time_optimal: {name} limits must be positive and finite, got {np.asarray(lim).tolist()}")
+    return np.column_stack([-lim, lim])
+
+
+def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoints: int = 1000) -> Trajectory:
+    """The fastest rest-to-rest motion along ``path`` under the robot's limits (toppra, ConstAccel).
+
+    Args:
+        path: a Trajectory (its geometric path is kept, its timing replaced) or waypoints [m x n].
+        vel: velocity limits [n] (default: the robot's); acc: acceleration limits [n] (robots carry
+            none: give them, or ask for ``torque``).
+        torque: also bound |tau| <= the robot's effort limits, with tau from RNEA (rigid-body terms and
+            rotor inertia; friction excluded).
+        gridpoints: about how many points toppra discretises the path with (the path's breakpoints are
+            always among them).
+
+    Raises:
+        Infeasible: toppra's reason, with the gridpoint where the path stops being controllable.
+    """
+    ta = _toppra()
+    n = robot.nv
+    traj = _as_path(path, n)
+    constraints = [ta.constraint.JointVelocityConstraint(_limits(vel, robot.velocity_limit, n, "velocity"))]
+    if acc is not None:
+        constraints.append(ta.constraint.JointAccelerationConstraint(_limits(acc, None, n, "acceleration")))
+    elif not torque:
+        raise ManipError(
+            "time_optimal: give acceleration limits (acc=...) or torque=True; robots carry no acceleration limits"
+        )
+    if torque:
+        tau = _limits(None, robot.effort_limit, n, "effort")
+
+        def inv_dyn(q, qd, qdd):
+            return robot.inverse_dynamics(q, qd, qdd, friction=False)
+
+        constraints.append(ta.constraint.JointTorqueConstraint(inv_dyn, tau, np.zeros(n)))
+    geometric = _GeometricPath(traj, ta)
+    grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
+    instance = ta.algorithm.TOPPRA(constraints, geometric, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+    out = instance.compute_trajectory(0.0, 0.0)
+    if out is None:
+        data = instance.problem_data
+        where = ""
+        K = getattr(data, "K", None)
+        if K is not None:
+            empty = np.flatnonzero(~np.isfinite(K).all(axis=1) | (K[:, 1] < K[:, 0]))
+            if empty.size:
+                where = (
+                    f" (first uncontrollable gridpoint {int(empty[0])} of {len(grid)}, s = {grid[int(empty[0])]:.4g})"
+                )
+        raise Infeasible(f"time_optimal: toppra found no parametrization: {data.return_code.value}{where}")
+    return compose(traj, out._ss, out._velocities, out._ts, out._us)
+
+
+_PATH_CLASS: list = []
+
+
+def _GeometricPath(traj: Trajectory, ta):
+    """A Trajectory seen by toppra as a geometric path q(s), s in [0, duration]."""
+    if not _PATH_CLASS:
+        _PATH_CLASS.append(type("TrajectoryPath", (_PathMethods, ta.interpolator.AbstractGeometricPath), {}))
+    path = _PATH_CLASS[0].__new__(_PATH_CLASS[0])
+    path._traj = traj
+    return path
+
+
+class _PathMethods:
+    """The AbstractGeometricPath interface over a Trajectory (mixed into toppra's base class)."""
+
+    @property
+    def dof(self) -> int:
+        return self._traj.n
+
+    @property
+    def path_interval(self):
+        return np.array([0.0, self._traj.duration])
+
+    @property
+    def waypoints(self):
+        return self._traj.breaks, self._traj(self._traj.breaks)[0]
+
+    def __call__(self, ss, order=0):
+        if order > 2:
+            raise ManipError("path derivatives above the second are not available")
+        q = self._traj.derivative(np.atleast_1d(np.asarray(ss, dtype=float)), order)
+        return q[0] if np.ndim(ss) == 0 else q
+
+
+def compose(path: Trajectory, ss, vs, ts, us) -> Trajectory:
+    """q(s(t)) as a Trajectory, with s(t) = ss[i] + vs[i] tau + us[i] tau^2 / 2 on [ts[i], ts[i+1]]
+    (toppra's ConstAccel output) and every [ss[i], ss[i+1]] inside one piece of the path."""
+    ss, vs, ts, us = (np.asarray(x, dtype=float) for x in (ss, vs, ts, us))
+    b, c = path.breaks, path.coeffs  # K x (d + 1) x n in local s
+    mid = 0.5 * (ss[:-1] + ss[1:])
+    k = np.clip(np.searchsorted(b, mid, side="right") - 1, 0, len(c) - 1)
+    d = c.shape[1] - 1
+    # sigma(tau) = (ss - b_k) + vs tau + us tau^2 / 2 : the local path coordinate, per interval
+    sigma = np.stack([ss[:-1] - b[k], vs[:-1], 0.5 * us], axis=1)  # M x 3
+    power = np.zeros((len(sigma), 2 * d + 1))
+    power[:, 0] = 1.0
+    out = np.zeros((len(sigma), 2 * d + 1, path.n))
+    ck = c[k]  # M x (d + 1) x n
+    for p in range(d + 1):
+        out += power[:, :, None] * ck[:, p][:, None, :]
+        nxt = np.zeros_like(power)  # power *= sigma (degree 2p -> 2p + 2)
+        for j in range(3):
+            nxt[:, j:] += sigma[:, j : j + 1] * power[:, : power.shape[1] - j]
+        power = nxt
+    return Trajectory(ts, out, name="time-optimal")
+
+
+__all__ = ["time_optimal", "compose", "Infeasible"]
