@@ -93,8 +93,48 @@ def _chapter3(robot_name: str) -> list[str]:
     return out
 
 
+def _chapter8(robot_name: str, quick: bool) -> list[str]:
+    from . import control, sim
+    from . import trajectory as tr
+    from .robot import Robot
+
+    robot = Robot.load(robot_name)
+    out = [rp.section(f"Chapter 8: {robot.name}, closed-loop tracking (computed torque vs independent-joint PD)")]
+    rng = np.random.default_rng(8)
+    lo, hi = robot.lower, robot.upper
+    mid = (lo + hi) / 2
+    P = np.array([mid, mid + 0.25 * (hi - lo) * rng.uniform(-1, 1, robot.nq), mid])
+    P = np.clip(P, lo, hi)
+    duration = 2.0
+    ref = tr.via_points(P, [0.0, duration / 2, duration], velocities="spline")
+    ts = 0.3
+    kp, kd = control.independent_joint_gains(robot, settling_time=ts, samples=200 if quick else 1000)
+    wn = 4.0 / ts
+    runs = {
+        "computed torque": control.ComputedTorque(robot, wn**2, 2 * wn, ref),
+        "PD (independent joints)": control.PD(kp, kd, ref),
+        "PD + gravity compensation": control.GravityCompensatedPD(robot, kp, kd, ref),
+    }
+    rows = []
+    for name, ctrl in runs.items():
+        res = sim.simulate(robot, ctrl, duration + 1.0, 1e-3, P[0])
+        err = np.abs(res.tracking_error)
+        final = np.abs(res.q[-1] - P[-1]).max()
+        rows.append([name, f"{np.degrees(err.max()):.4f}", f"{np.degrees(np.sqrt((err**2).mean())):.4f}",
+                     f"{np.degrees(final):.5f}", f"{np.abs(res.tau).max():.1f}"])  # fmt: skip
+    out.append(f"via-point trajectory, {duration:.0f} s, then 1 s holding; PD gains from m_ii max over the "
+               f"workspace for ts = {ts} s; computed torque wn = {wn:.1f} rad/s, zeta = 1")  # fmt: skip
+    out.append(
+        rp.table(["controller", "peak error [deg]", "rms error [deg]", "final error [deg]", "peak |tau| [N m]"], rows)
+    )
+    if robot.has_friction:
+        out.append("(the PD controllers' final errors are Coulomb friction's dead band, about |G| Tc / kp)")
+    return out
+
+
 def run(quick: bool = False, robot: str = "puma560") -> int:
     """Print the tour; returns the exit status."""
     print("\n".join(_chapter2()))
     print("\n".join(_chapter3(robot)))
+    print("\n".join(_chapter8(robot, quick)))
     return 0

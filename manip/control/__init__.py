@@ -1,0 +1,25 @@
+"""Control (course notes, chapter 8): gain design, response measures, and controllers.
+
+Design: :func:`pd_gains`, :func:`second_order`, :func:`independent_joint_gains`,
+:func:`response_metrics`. Controllers (callables ``(t, q, v) -> tau``): :class:`PD`, :class:`PID`,
+:class:`GravityCompensatedPD`, :class:`ComputedTorque`, :class:`ResolvedRate`.
+"""
+
+from .controllers import PD, PID, ComputedTorque, GravityCompensatedPD, ResolvedRate
+from .design import (
+    Metrics,
+    ResonanceWarning,
+    SecondOrder,
+    independent_joint_gains,
+    max_inertia,
+    pd_gains,
+    response_metrics,
+    second_order,
+    step_response,
+)
+
+__all__ = [
+    "pd_gains", "second_order", "step_response", "independent_joint_gains", "max_inertia", "response_metrics",
+    "SecondOrder", "Metrics", "ResonanceWarning", "PD", "PID", "GravityCompensatedPD", "ComputedTorque",
+    "ResolvedRate",
+]  # fmt: skip

@@ -1,0 +1,173 @@
+"""Controllers: callables ``controller(t, q, v) -> tau`` for :func:`manip.sim.simulate` (notes, ch. 8).
+
+A reference is a :class:`~manip.trajectory.Trajectory` (q_d, qd_d, qdd_d follow it) or a constant
+configuration (a set point: qd_d = qdd_d = 0). Gains are scalars or per-joint arrays, non-negative.
+Every controller exposes ``reference_q(t)``, so the simulation records the reference it tracks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .. import _checks
+from ..errors import ManipError
+
+
+class _Reference:
+    def __init__(self, reference, n: int):
+        from ..trajectory import Trajectory
+
+        self.traj = reference if isinstance(reference, Trajectory) else None
+        if self.traj is not None:
+            if reference.n != n:
+                raise ManipError(f"reference: the trajectory has {reference.n} joints, expected {n}")
+        else:
+            self.q = _checks.array(reference, (n,), "reference")
+            self.zero = np.zeros(n)
+
+    def __call__(self, t: float):
+        if self.traj is not None:
+            return self.traj(t)
+        return self.q, self.zero, self.zero
+
+
+def _gain(g, n: int, name: str) -> np.ndarray:
+    a = np.full(n, float(g)) if np.ndim(g) == 0 else _checks.array(g, (n,), name)
+    if not np.isfinite(a).all() or (a < 0).any():
+        raise ManipError(f"{name}: gains must be finite and non-negative, got {np.asarray(g).tolist()}")
+    return a
+
+
+def _size(reference, robot=None) -> int:
+    if robot is not None:
+        return robot.nv
+    if hasattr(reference, "n"):
+        return reference.n
+    return len(np.atleast_1d(reference))
+
+
+class PD:
+    """tau = Kp (q_d - q) + Kd (qd_d - v): independent-joint PD (the notes' PD law)."""
+
+    def __init__(self, kp, kd, reference):
+        n = _size(reference)
+        self.kp, self.kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
+        self._ref = _Reference(reference, n)
+
+    def reference_q(self, t: float) -> np.ndarray:
+        return self._ref(t)[0]
+
+    def __call__(self, t, q, v):
+        qd, vd, _ = self._ref(t)
+        return self.kp * (qd - q) + self.kd * (vd - v)
+
+
+class PID(PD):
+    """PD plus Ki times the integral of the position error, clamped to +-``integral_limit`` (anti-windup).
+
+    The integral advances by e * dt [s] at each call: call it once per control period dt (as
+    :func:`manip.sim.simulate` does with the same dt). ``reset()`` clears it.
+    """
+
+    def __init__(self, kp, ki, kd, reference, dt: float, integral_limit=np.inf):
+        super().__init__(kp, kd, reference)
+        n = len(self.kp)
+        self.ki = _gain(ki, n, "ki")
+        self.dt = _checks.scalar(dt, "dt")
+        if self.dt <= 0:
+            raise ManipError(f"PID: dt must be positive, got {dt}")
+        self.integral_limit = np.full(n, float(integral_limit)) if np.ndim(integral_limit) == 0 else _checks.array(
+            integral_limit, (n,), "integral_limit")  # fmt: skip
+        if (self.integral_limit < 0).any():
+            raise ManipError("PID: integral_limit must be non-negative")
+        self.integral = np.zeros(n)
+
+    def reset(self) -> None:
+        self.integral[:] = 0.0
+
+    def __call__(self, t, q, v):
+        qd, vd, _ = self._ref(t)
+        e = qd - q
+        self.integral = np.clip(self.integral + e * self.dt, -self.integral_limit, self.integral_limit)
+        return self.kp * e + self.ki * self.integral + self.kd * (vd - v)
+
+
+class GravityCompensatedPD(PD):
+    """tau = Kp e + Kd e_dot + g(q): PD with the model's gravity torques added (zero steady-state
+    error at a set point when the model's gravity is right)."""
+
+    def __init__(self, robot, kp, kd, reference):
+        super().__init__(kp, kd, reference)
+        self.robot = robot
+
+    def __call__(self, t, q, v):
+        return PD.__call__(self, t, q, v) + self.robot.gravity(q)
+
+
+class ComputedTorque:
+    """The notes' partitioned control law tau = alpha tau' + beta with alpha = M(q), beta = C(q, v) v + g(q)
+    and tau' = qdd_d + Kd (qd_d - v) + Kp (q_d - q): the error obeys e'' + Kd e' + Kp e = 0 when the
+    model is exact.
+
+    Args:
+        model: the robot whose M, C, g the controller uses (default: ``robot``); pass a robot with wrong
+            masses to see the effect of an imperfect model.
+        friction: add the model's motor friction to beta (the notes list friction among the nonlinear
+            terms), evaluated at the desired velocity qd_d: feed-forward on the reference, so Coulomb
+            friction does not chatter with the sign of the measured velocity near rest. Without it a
+            robot with friction tracks with a friction-induced error.
+    """
+
+    def __init__(self, robot, kp, kd, reference, model=None, friction: bool = True):
+        n = robot.nv
+        self.robot, self.model = robot, model if model is not None else robot
+        if self.model.nv != n:
+            raise ManipError("ComputedTorque: the model robot has a different number of joints")
+        self.kp, self.kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
+        self._ref = _Reference(reference, n)
+        self.friction = friction and self.model.has_friction
+
+    def reference_q(self, t: float) -> np.ndarray:
+        return self._ref(t)[0]
+
+    def __call__(self, t, q, v):
+        qd, vd, ad = self._ref(t)
+        m = self.model
+        tau = m.mass_matrix(q) @ (ad + self.kd * (vd - v) + self.kp * (qd - q)) + m.nonlinear_effects(q, v)
+        return tau + m._friction(vd) if self.friction else tau
+
+
+class ResolvedRate:
+    """Task-space resolved-rate control (the notes' "resolved motion rate control") on a torque robot.
+
+    The Cartesian error of ``frame`` towards the target pose (or a Cartesian path's pose at t) gives a
+    twist xd = gain * [p* - p, log3(R* R^T)]; the joint rates qd_d = J^+ xd (damped near
+    singularities, :func:`manip.kinematics.resolved_rate`) are tracked by a velocity loop
+    tau = g(q) + tau_f(qd_d) + kv (qd_d - v), with the robot's friction fed forward at the commanded
+    rates (when it has motor data).
+
+    Args:
+        target: a 4x4 pose, or a callable t -> 4x4 pose.
+    """
+
+    def __init__(self, robot, target, gain: float = 2.0, kv=20.0, frame: str | None = None, rows="full"):
+        self.robot, self.frame, self.rows = robot, frame, rows
+        self.gain = _gain(gain, 1, "gain")[0]
+        self.kv = _gain(kv, robot.nv, "kv")
+        self._target = target if callable(target) else (lambda t, T=_checks.pose(target, "target"): T)
+
+    def task_error(self, t: float, q) -> np.ndarray:
+        """[p* - p, log3(R* R^T)] [6] at time t (world axes)."""
+        import pinocchio as pin
+
+        T_star = self._target(t)
+        T = self.robot.fk(q, self.frame)
+        return np.concatenate([T_star[:3, 3] - T[:3, 3], pin.log3(T_star[:3, :3] @ T[:3, :3].T)])
+
+    def __call__(self, t, q, v):
+        from ..kinematics import resolved_rate, task_rows
+
+        e = self.task_error(t, q)[task_rows(self.rows)]
+        qd_d = resolved_rate(self.robot, q, self.gain * e, frame=self.frame, rows=self.rows)
+        tau = self.robot.gravity(q) + self.kv * (qd_d - v)
+        return tau + self.robot._friction(qd_d) if self.robot.has_friction else tau

@@ -1,0 +1,214 @@
+"""Gain design and response measures (course notes, chapter 8: PD control of one link).
+
+The closed loop of a link of inertia m under PD control is m s^2 + kd s + kp = 0, i.e.
+s^2 + 2 zeta wn s + wn^2 with kp = m wn^2 and kd = 2 zeta m wn. The notes choose wn from the 2%
+settling time ts = 4 / (zeta wn) (the envelope estimate) and keep wn <= w_resonance / 2.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from .. import _checks
+from ..errors import ManipError
+
+
+class ResonanceWarning(UserWarning):
+    """The chosen natural frequency exceeds half the lowest structural resonance (the notes' rule)."""
+
+
+@dataclass(frozen=True)
+class SecondOrder:
+    """Step response figures of s^2 + 2 zeta wn s + wn^2 (unit step, from rest).
+
+    Attributes:
+        zeta, wn [rad/s]; damped_frequency wd = wn sqrt(1 - zeta^2) (0 unless zeta < 1);
+        overshoot Mp = exp(-zeta pi / sqrt(1 - zeta^2)) for zeta < 1, else 0 (a fraction);
+        settling_time_notes = 4 / (zeta wn) [s] (the notes' envelope estimate);
+        settling_time: the exact 2% settling time [s] (about 5.834 / wn for zeta = 1, where the
+        envelope estimate 4 / wn is too short); rise_time: 10% to 90% [s].
+    """
+
+    zeta: float
+    wn: float
+    damped_frequency: float
+    overshoot: float
+    settling_time_notes: float
+    settling_time: float
+    rise_time: float
+
+
+def step_response(zeta: float, wn: float, t) -> np.ndarray:
+    """Unit step response y(t) of the standard second-order system (zeta > 0, wn > 0)."""
+    t = np.asarray(t, dtype=float)
+    x = wn * t
+    if abs(zeta - 1.0) < 1e-12:
+        return 1.0 - (1.0 + x) * np.exp(-x)
+    if zeta < 1.0:
+        r = math.sqrt(1.0 - zeta * zeta)
+        return 1.0 - np.exp(-zeta * x) * (np.cos(r * x) + zeta / r * np.sin(r * x))
+    r = math.sqrt(zeta * zeta - 1.0)
+    s1, s2 = -zeta + r, -zeta - r  # in units of wn
+    return 1.0 - (s2 * np.exp(s1 * x) - s1 * np.exp(s2 * x)) / (s2 - s1)
+
+
+def second_order(zeta: float, wn: float, band: float = 0.02) -> SecondOrder:
+    """Step response figures of a second-order system (see :class:`SecondOrder`).
+
+    Example (notes: zeta = 1, wn = 10 rad/s; the envelope says 0.4 s, the response takes 0.583 s):
+        >>> r = second_order(1.0, 10.0)
+        >>> round(r.settling_time_notes, 3), round(r.settling_time, 3), r.overshoot
+        (0.4, 0.583, 0.0)
+    """
+    zeta, wn = _checks.scalar(zeta, "zeta"), _checks.scalar(wn, "wn")
+    if zeta <= 0 or wn <= 0:
+        raise ManipError(f"second_order: zeta and wn must be positive, got zeta = {zeta}, wn = {wn}")
+    wd = wn * math.sqrt(1 - zeta * zeta) if zeta < 1 else 0.0
+    mp = math.exp(-zeta * math.pi / math.sqrt(1 - zeta * zeta)) if zeta < 1 else 0.0
+    horizon = 50.0 / (zeta * wn) + 10.0 / wn
+    t = np.linspace(0.0, horizon, 200001)
+    err = np.abs(step_response(zeta, wn, t) - 1.0) - band
+    outside = np.flatnonzero(err > 0)
+    k = outside[-1]  # the last sample outside the band; the crossing lies just after it
+    ts = brentq(lambda s: abs(step_response(zeta, wn, s) - 1.0) - band, t[k], t[k + 1])
+    y = step_response(zeta, wn, t)
+    t10 = brentq(lambda s: step_response(zeta, wn, s) - 0.1, 0.0, t[np.argmax(y >= 0.1)])
+    t90 = brentq(lambda s: step_response(zeta, wn, s) - 0.9, 0.0, t[np.argmax(y >= 0.9)])
+    return SecondOrder(zeta, wn, wd, mp, 4.0 / (zeta * wn), float(ts), float(t90 - t10))
+
+
+def pd_gains(mass, zeta: float = 1.0, wn=None, settling_time=None, resonance=None, exact: bool = False):
+    """(kp, kd) placing the poles of m s^2 + kd s + kp at zeta, wn: kp = m wn^2, kd = 2 zeta m wn.
+
+    Args:
+        mass: the inertia m [kg or kg m^2] (scalar or per joint; the notes' m L^2 for a link).
+        wn: natural frequency [rad/s]; or ``settling_time`` [s], from which wn = 4 / (zeta ts) as in
+            the notes (so kp = 16 m / ts^2 for zeta = 1), or, with ``exact=True``, the wn whose exact 2%
+            settling time is ts.
+        resonance: the lowest structural resonance [rad/s]; wn above half of it warns
+            (:class:`ResonanceWarning`), as the notes require wn <= w_res / 2.
+
+    Example (notes, chapter 8: m = 1 kg, L = 1 m, zeta = 1, wn = 10 rad/s):
+        >>> pd_gains(1.0 * 1.0**2, zeta=1.0, wn=10.0)
+        (100.0, 20.0)
+    """
+    m = _positive(mass, "mass")
+    zeta = _checks.scalar(zeta, "zeta")
+    if zeta <= 0:
+        raise ManipError(f"pd_gains: zeta must be positive, got {zeta}")
+    if (wn is None) == (settling_time is None):
+        raise ManipError("pd_gains: give exactly one of wn and settling_time")
+    if wn is None:
+        ts = _checks.scalar(settling_time, "settling_time")
+        if ts <= 0:
+            raise ManipError(f"pd_gains: settling_time must be positive, got {ts}")
+        wn = second_order(zeta, 1.0).settling_time / ts if exact else 4.0 / (zeta * ts)
+    wn = _checks.scalar(wn, "wn")
+    if wn <= 0:
+        raise ManipError(f"pd_gains: wn must be positive, got {wn}")
+    if resonance is not None and wn > 0.5 * _checks.scalar(resonance, "resonance"):
+        warnings.warn(f"wn = {wn:.4g} rad/s exceeds half the structural resonance ({resonance:.4g} rad/s)",
+                      ResonanceWarning, stacklevel=2)  # fmt: skip
+    kp, kd = m * wn * wn, 2.0 * zeta * m * wn
+    return (float(kp), float(kd)) if np.ndim(kp) == 0 else (kp, kd)
+
+
+def _positive(x, name):
+    a = np.asarray(x, dtype=float) if np.ndim(x) else _checks.scalar(x, name)
+    if np.ndim(a):
+        a = _checks.array(a, (-1,), name)
+    if np.any(np.asarray(a) <= 0):
+        raise ManipError(f"{name} must be positive, got {np.asarray(a).tolist()}")
+    return a
+
+
+def max_inertia(robot, samples: int = 2000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The largest diagonal inertia m_ii [nv] over configurations within the limits, and where it
+    occurs [nv x nq]: a random search refined by coordinate ascent (the notes' m11max)."""
+    rng = np.random.default_rng(seed)
+    Q = robot.random_q(rng, samples)
+    D = np.array([np.diag(robot.mass_matrix(q)) for q in Q])
+    best_q = Q[D.argmax(axis=0)].copy()
+    best = D.max(axis=0)
+    lo, hi = robot.lower, robot.upper
+    for i in range(robot.nv):  # refine joint i's maximiser one coordinate at a time
+        q = best_q[i]
+        for _ in range(3):
+            for j in range(robot.nq):
+                grid = np.linspace(lo[j], hi[j], 61)
+                vals = []
+                for g in grid:
+                    q2 = q.copy()
+                    q2[j] = g
+                    vals.append(robot.mass_matrix(q2)[i, i])
+                k = int(np.argmax(vals))
+                if vals[k] > best[i]:
+                    best[i], q[j] = vals[k], grid[k]
+        best_q[i] = q
+    return best, best_q
+
+
+def independent_joint_gains(robot, settling_time: float, zeta: float = 1.0, exact: bool = False, samples: int = 2000):
+    """Per-joint (kp [nv], kd [nv]) for independent-joint PD control: each joint designed as a single
+    link with the largest diagonal inertia it meets within the limits (:func:`max_inertia`, the
+    notes' m11max at full extension), so every configuration settles at least as fast."""
+    m, _ = max_inertia(robot, samples)
+    return pd_gains(m, zeta=zeta, settling_time=settling_time, exact=exact)
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Measured step-response figures (arrays for several joints).
+
+    Attributes:
+        overshoot: (peak beyond the target) / |step| (a fraction; 0 without overshoot);
+        settling_time [s]: the first time after which |y - target| stays within 2% of the step;
+        rise_time [s]: 10% to 90% of the step (nan if not reached);
+        steady_state_error: target - y at the end.
+    """
+
+    overshoot: np.ndarray | float
+    settling_time: np.ndarray | float
+    rise_time: np.ndarray | float
+    steady_state_error: np.ndarray | float
+
+
+def response_metrics(t, y, target, y0=None, band: float = 0.02) -> Metrics:
+    """Overshoot, 2% settling time, 10-90% rise time and steady-state error of a response y(t)
+    [N] or [N x n] towards ``target`` (from ``y0``, default y[0])."""
+    t = _checks.array(t, (-1,), "t")
+    Y = np.asarray(y, dtype=float)
+    single = Y.ndim == 1
+    Y = Y[:, None] if single else Y
+    if Y.shape[0] != len(t):
+        raise _checks.ShapeError("y", f"{len(t)} samples like t", f"shape {np.shape(y)}")
+    target = np.broadcast_to(np.asarray(target, dtype=float), Y.shape[1:])
+    start = Y[0] if y0 is None else np.broadcast_to(np.asarray(y0, dtype=float), Y.shape[1:])
+    step = target - start
+    if np.any(step == 0):
+        raise ManipError("response_metrics: the step (target - y0) is zero for some joint")
+    z = (Y - start) / step  # normalised: 0 -> 1
+    over = np.maximum(z.max(axis=0) - 1.0, 0.0)
+    outside = np.abs(z - 1.0) > band
+    settle = np.array([t[np.flatnonzero(col)[-1] + 1] if col.any() and np.flatnonzero(col)[-1] + 1 < len(t)
+                       else (t[0] if not col.any() else np.nan) for col in outside.T])  # fmt: skip
+    rise = np.array([_cross(t, z[:, j], 0.9) - _cross(t, z[:, j], 0.1) for j in range(z.shape[1])])
+    sse = target - Y[-1]
+    if single:
+        return Metrics(float(over[0]), float(settle[0]), float(rise[0]), float(sse[0]))
+    return Metrics(over, settle, rise, sse)
+
+
+def _cross(t, z, level):
+    k = np.flatnonzero(z >= level)
+    if not k.size:
+        return np.nan
+    k = k[0]
+    if k == 0:
+        return t[0]
+    return t[k - 1] + (level - z[k - 1]) * (t[k] - t[k - 1]) / (z[k] - z[k - 1])
