@@ -154,7 +154,11 @@ class ResolvedRate:
         self.robot, self.frame, self.rows = robot, frame, rows
         self.gain = _gain(gain, 1, "gain")[0]
         self.kv = _gain(kv, robot.nv, "kv")
-        self._target = target if callable(target) else (lambda t, T=_checks.pose(target, "target"): T)
+        if callable(target):
+            self._target = target
+        else:
+            pose = _checks.pose(target, "target")
+            self._target = lambda t: pose
 
     def task_error(self, t: float, q) -> np.ndarray:
         """[p* - p, log3(R* R^T)] [6] at time t (world axes)."""
