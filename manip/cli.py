@@ -28,6 +28,9 @@ def write_atomic(path: str | os.PathLike, text: str, force: bool = False) -> Pat
         raise ManipError(f"{path}: directory {path.parent} does not exist")
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual mode
         with os.fdopen(fd, "w") as f:
             f.write(text)
         os.replace(tmp, path)
@@ -89,6 +92,27 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--deg", action="store_true", help="revolute joint values are in degrees")
     p.add_argument("--pose", help="a named pose of a DH robot (e.g. qr for the puma560) instead of q")
     p.set_defaults(run=_cmd_fk)
+
+    p = sub.add_parser(
+        "show",
+        help="show a robot in the browser (MeshCat), or write a self-contained page",
+        description="Open a live MeshCat view of ROBOT on 127.0.0.1 (Ctrl-C stops it), or, "
+        "with --html, write one self-contained page (animation included) and exit.",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.add_argument("--q", nargs="+", type=float, metavar="Q", help="joint values (rad and m; see --deg)")
+    p.add_argument("--deg", action="store_true", help="revolute values of --q are in degrees")
+    p.add_argument("--pose", help="a named pose of a DH robot (e.g. qn for the puma560)")
+    p.add_argument(
+        "--traj",
+        metavar="FILE",
+        help="animate joint samples: CSV with columns t, q1..qn (a header line is allowed) or .npy [N x nq] at --fps",
+    )
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second of the animation (default 30)")
+    p.add_argument("--frames", action="store_true", help="draw the DH frames (or the joint frames)")
+    p.add_argument("--html", metavar="OUT.html", help="write the page here and exit")
+    p.add_argument("--force", action="store_true", help="overwrite OUT.html if it exists")
+    p.set_defaults(run=_cmd_show)
     return parser  # fmt: skip
 
 
@@ -168,6 +192,27 @@ def _cmd_info(args) -> int:
     return 0
 
 
+def _configuration(robot, values, deg: bool, pose: str | None):
+    """q from --pose NAME or from joint values (degrees for revolute joints with --deg)."""
+    import numpy as np
+
+    if pose is not None:
+        poses = robot.table.poses if robot.table is not None else {}
+        if pose not in poses:
+            raise ManipError(f"unknown pose {pose!r}; named poses: {', '.join(poses) or 'none'}")
+        return np.array(poses[pose])
+    q = np.array(values, dtype=float)
+    if q.shape != (robot.nq,):
+        raise ManipError(f"expected {robot.nq} joint values for {robot.name}, got {q.size}")
+    if deg:
+        m = robot.model
+        for name in robot.joint_names:
+            j = m.joints[m.getJointId(name)]
+            if "P" not in j.shortname():
+                q[j.idx_q] = np.radians(q[j.idx_q])
+    return q
+
+
 def _cmd_fk(args) -> int:
     import numpy as np
 
@@ -176,21 +221,7 @@ def _cmd_fk(args) -> int:
     from .robot import Robot
 
     robot = Robot.load(args.robot)
-    if args.pose is not None:
-        poses = robot.table.poses if robot.table is not None else {}
-        if args.pose not in poses:
-            raise ManipError(f"unknown pose {args.pose!r}; named poses: {', '.join(poses) or 'none'}")
-        q = np.array(poses[args.pose])
-    else:
-        q = np.array(args.q, dtype=float)
-        if q.shape != (robot.nq,):
-            raise ManipError(f"expected {robot.nq} joint values for {robot.name}, got {q.size}")
-        if args.deg:
-            m = robot.model
-            for name in robot.joint_names:
-                j = m.joints[m.getJointId(name)]
-                if "P" not in j.shortname():
-                    q[j.idx_q] = np.radians(q[j.idx_q])
+    q = _configuration(robot, args.q, args.deg, args.pose)
     frame = args.frame or robot.ee
     T = robot.fk(q, frame)
     print(f"T_world_{frame} at q = {np.round(q, 6).tolist()}:")
@@ -199,6 +230,62 @@ def _cmd_fk(args) -> int:
     print(f"position [m]: {np.round(T[:3, 3], 6).tolist()}   rpy (URDF, X-Y-Z fixed) [deg]: "
           f"{np.round(np.degrees(rpy), 4).tolist()}")  # fmt: skip
     return 0
+
+
+def _read_samples(path: str, robot, fps: float):
+    """A Trajectory through joint samples of a CSV (t, q1..qn) or .npy (N x nq at fps) file."""
+    import numpy as np
+
+    from .trajectory import via_points
+
+    p = Path(path)
+    try:
+        if p.suffix == ".npy":
+            Q = np.load(p, allow_pickle=False)
+            t = np.arange(len(Q)) / fps
+        else:
+            data = np.genfromtxt(p, delimiter=",", dtype=float)
+            data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data  # a header line reads as NaN
+            if data.ndim != 2 or data.shape[1] != robot.nq + 1:
+                raise ManipError(f"{p}: expected {robot.nq + 1} columns (t, q1..q{robot.nq}), got shape {data.shape}")
+            t, Q = data[:, 0] - data[0, 0], data[:, 1:]
+    except OSError as exc:
+        raise ManipError(f"cannot read {p}: {exc}") from None
+    except ValueError as exc:
+        raise ManipError(f"{p}: not a table of numbers ({exc})") from None
+    if Q.ndim != 2 or Q.shape[1] != robot.nq or len(Q) < 2:
+        raise ManipError(f"{p}: expected at least 2 samples of {robot.nq} joint values, got shape {Q.shape}")
+    return via_points(Q, t, velocities="spline")
+
+
+def _cmd_show(args) -> int:
+    import time
+
+    from .robot import Robot
+    from .viewer import Viewer
+
+    if args.html and Path(args.html).exists() and not args.force:
+        raise ManipError(f"{args.html} exists; pass --force to overwrite it")
+    robot = Robot.load(args.robot)
+    traj = _read_samples(args.traj, robot, args.fps) if args.traj else None
+    q = _configuration(robot, args.q, args.deg, args.pose) if (args.q or args.pose) else None
+    with Viewer(robot, verbose=not args.html) as viewer:
+        if args.frames:
+            viewer.show_frames(q=q)
+        if traj is not None:
+            viewer.play(traj, fps=args.fps)
+        elif q is not None:
+            viewer.display(q)
+        if args.html:
+            viewer.save_html(args.html, force=args.force)
+            print(f"wrote {args.html}", file=sys.stderr)
+            return 0
+        print("serving on 127.0.0.1 only; Ctrl-C stops the viewer", file=sys.stderr)
+        try:
+            while True:
+                time.sleep(3600)
+        except KeyboardInterrupt:
+            return 0
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -113,3 +113,30 @@ def test_info_and_fk(capsys):
     assert "expected 2 joint values" in capsys.readouterr().err
     assert cli.main(["fk", "planar2", "0", "0", "--frame", "hand"]) == 2
     assert "frame 'hand' not found" in capsys.readouterr().err
+
+
+def test_show_writes_a_page_and_live_mode_stops_cleanly(tmp_path, capsys):
+    import signal
+    import subprocess
+    import sys
+
+    import psutil
+
+    csv = tmp_path / "motion.csv"
+    t = np.linspace(0, 1, 11)
+    csv.write_text("t,q1,q2\n" + "\n".join(f"{a},{np.sin(a)},{np.cos(a) - 1}" for a in t))
+    out = tmp_path / "planar.html"
+    assert cli.main(["show", "planar2", "--traj", str(csv), "--frames", "--html", str(out)]) == 0
+    assert out.stat().st_size > 100_000 and out.stat().st_mode & 0o044  # readable by others, like any file
+    assert cli.main(["show", "planar2", "--html", str(out)]) == 2  # no --force
+    assert cli.main(["show", "planar2", "--traj", str(tmp_path / "none.csv"), "--html", str(tmp_path / "y.html")]) == 2
+    capsys.readouterr()
+    proc = subprocess.Popen([sys.executable, "-m", "manip.cli", "show", "planar2"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    line = proc.stdout.readline()
+    assert "http://127.0.0.1:" in line
+    children = psutil.Process(proc.pid).children(recursive=True)
+    proc.send_signal(signal.SIGINT)
+    assert proc.wait(timeout=20) == 0
+    for child in children:
+        assert not child.is_running() or child.status() == psutil.STATUS_ZOMBIE

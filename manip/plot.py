@@ -1,0 +1,155 @@
+"""matplotlib figures saved as PNG (Agg backend: no display needed). Each function writes ``path``
+and returns it; titles, axis labels with units and legends are set."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ManipError
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path) -> Path:
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ManipError(f"{path}: directory {path.parent} does not exist")
+    fig.savefig(path, dpi=110, bbox_inches="tight")
+    _plt().close(fig)
+    return path
+
+
+def _units(robot, n):
+    if robot is None:
+        return ["rad"] * n
+    m = robot.model
+    return ["m" if "P" in m.joints[m.getJointId(j)].shortname() else "rad" for j in robot.joint_names]
+
+
+def trajectory(traj, path, robot=None, dt: float | None = None, title: str | None = None) -> Path:
+    """q, qd, qdd of each joint against time, with the robot's position and velocity limits dashed."""
+    plt = _plt()
+    t, Q, QD, QDD = traj.sample(dt or traj.duration / 1000)
+    names = robot.joint_names if robot is not None else [f"q{j + 1}" for j in range(traj.n)]
+    units = _units(robot, traj.n)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for j in range(traj.n):
+        c = colors[j % len(colors)]
+        for ax, data in zip(axes, (Q, QD, QDD)):
+            ax.plot(t, data[:, j], color=c, label=names[j])
+        if robot is not None:
+            for lim in (robot.lower[j], robot.upper[j]):
+                if abs(lim) < 1e6:
+                    axes[0].axhline(lim, color=c, ls="--", lw=0.7)
+            axes[1].axhline(robot.velocity_limit[j], color=c, ls="--", lw=0.7)
+            axes[1].axhline(-robot.velocity_limit[j], color=c, ls="--", lw=0.7)
+    unit = units[0] if len(set(units)) == 1 else "rad or m"
+    axes[0].set_ylabel(f"position [{unit}]")
+    axes[1].set_ylabel(f"velocity [{unit}/s]")
+    axes[2].set_ylabel(f"acceleration [{unit}/s$^2$]")
+    axes[2].set_xlabel("time [s]")
+    axes[0].set_title(
+        title or f"{traj.name} ({traj.duration:.3g} s)" + (" - dashed: limits" if robot is not None else "")
+    )
+    axes[0].legend(loc="upper right", fontsize=8, ncol=min(traj.n, 4))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def tracking(results: dict, path, title: str = "tracking error") -> Path:
+    """Tracking error |q_ref - q| (the largest over the joints) of SimResults, on a log scale."""
+    plt = _plt()
+    if not isinstance(results, dict):
+        results = {"simulation": results}
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for name, res in results.items():
+        if res.q_ref is None:
+            raise ManipError(f"tracking: {name!r} has no reference (its controller has no reference_q)")
+        err = np.abs(res.tracking_error).max(axis=1)
+        ax.semilogy(res.t, np.maximum(np.degrees(err), 1e-12), label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("max joint error [deg]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    return _save(fig, path)
+
+
+def step_response(t, y, target, path, title: str = "step response", y0=None) -> Path:
+    """A response with its measured overshoot and 2% settling time marked."""
+    from .control import response_metrics
+
+    plt = _plt()
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    m = response_metrics(t, y, target, y0=y0)
+    start = y[0] if y0 is None else y0
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(t, y, label="response")
+    ax.axhline(target, color="k", lw=0.8, label="target")
+    band = 0.02 * abs(target - start)
+    ax.axhspan(target - band, target + band, color="g", alpha=0.15, label="2% band")
+    if np.isfinite(m.settling_time):
+        ax.axvline(m.settling_time, color="g", ls="--", label=f"settling time {m.settling_time:.3g} s")
+    k = int(np.argmax((y - start) * np.sign(target - start)))
+    ax.plot(t[k], y[k], "rv", label=f"overshoot {100 * m.overshoot:.2f} %")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("position [rad]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def workspace(points, path, title: str = "reachable workspace", planar: bool | None = None) -> Path:
+    """Sampled workspace points [N x 3, m]: a 2-D scatter for planar robots (z constant), else 3-D."""
+    plt = _plt()
+    P = np.asarray(points, dtype=float)
+    planar = bool(np.ptp(P[:, 2]) < 1e-9) if planar is None else planar
+    if planar:
+        fig, ax = plt.subplots(figsize=(6, 6))
+        ax.scatter(P[:, 0], P[:, 1], s=1, alpha=0.4, label=f"{len(P)} samples")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    else:
+        fig = plt.figure(figsize=(7, 6))
+        ax = fig.add_subplot(projection="3d")
+        ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=1, alpha=0.3, label=f"{len(P)} samples")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+    ax.set_title(title)
+    ax.legend(loc="upper right")
+    return _save(fig, path)
+
+
+def manipulability(
+    t, values, path, title: str = "manipulability along the path", label: str = "w = sqrt(det J J^T)"
+) -> Path:
+    """Yoshikawa's manipulability against time (or path parameter), its minimum marked."""
+    plt = _plt()
+    t, w = np.asarray(t, dtype=float), np.asarray(values, dtype=float)
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(t, w, label=label)
+    k = int(np.argmin(w))
+    ax.plot(t[k], w[k], "ro", label=f"minimum {w[k]:.3g} at {t[k]:.3g}")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("manipulability")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return _save(fig, path)
+
+
+__all__ = ["trajectory", "tracking", "step_response", "workspace", "manipulability"]

@@ -1,0 +1,275 @@
+"""MeshCat in the browser: a live view of a Robot, animations, and one self-contained HTML page.
+
+The viewer starts its own MeshCat server process bound to 127.0.0.1 only (meshcat's stock launcher
+listens on every interface and stops once nobody reads its output pipes: here stdout and stderr are
+drained by a thread), draws the robot through Pinocchio's MeshcatVisualizer (the meshes of a URDF
+robot, the converter's cylinders for a DH robot), and stops the server on :meth:`Viewer.close` (or
+at the end of a ``with`` block).
+
+Example:
+    >>> from manip import Robot
+    >>> with Viewer(Robot.load("planar2"), verbose=False) as viewer:  # doctest: +SKIP
+    ...     viewer.display([0.3, 0.5])
+    ...     viewer.save_html("planar2.html")
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from .errors import ManipError
+
+_CAMERA = "/Cameras/default"
+
+
+def _imports():
+    try:
+        import meshcat
+        import meshcat.animation  # noqa: F401
+        import meshcat.geometry  # noqa: F401
+        import pinocchio as pin
+        from pinocchio.visualize import MeshcatVisualizer
+    except ImportError as exc:  # pragma: no cover - a dependency
+        raise ManipError(f"the viewer needs meshcat: pip install meshcat ({exc})") from None
+    return meshcat, pin, MeshcatVisualizer
+
+
+class _Server:
+    """A MeshCat server child process on 127.0.0.1, its output drained."""
+
+    def __init__(self):
+        env = dict(os.environ)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-u", "-m", "manip._meshcat_server"],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
+            start_new_session=True,
+        )  # fmt: skip
+        urls = {}
+        while len(urls) < 2:
+            line = self.proc.stdout.readline().decode(errors="replace").strip()
+            if not line:
+                if self.proc.poll() is not None:
+                    raise ManipError(f"the MeshCat server exited at start (status {self.proc.returncode})")
+                continue
+            key, _, value = line.partition("=")
+            if key in ("zmq_url", "web_url"):
+                urls[key] = value
+        self.zmq_url, self.web_url = urls["zmq_url"], urls["web_url"]
+        self._drain = threading.Thread(target=self._read_all, daemon=True)
+        self._drain.start()
+        atexit.register(self.stop)
+
+    def _read_all(self):
+        for _ in iter(self.proc.stdout.readline, b""):
+            pass
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self.proc.stdout:
+            self.proc.stdout.close()
+
+
+class Viewer:
+    """A MeshCat view of ``robot`` on a loopback-only server; prints its URL unless ``verbose=False``.
+
+    Args:
+        robot: a :class:`~manip.robot.Robot` (its URDF gives the visuals).
+        open: open the page in the default browser.
+    """
+
+    def __init__(self, robot, open: bool = False, verbose: bool = True):
+        meshcat, pin, MeshcatVisualizer = _imports()
+        self.robot = robot
+        self._pin = pin
+        self._server = _Server()
+        import contextlib
+        import io
+
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat's own "You can open ..." banner
+            self.meshcat = meshcat.Visualizer(zmq_url=self._server.zmq_url)
+        self.visual_model = _visual_model(robot, pin)
+        self._viz = MeshcatVisualizer(robot.model, self.visual_model, self.visual_model)
+        self._viz.initViewer(viewer=self.meshcat, loadModel=False)
+        self._root = robot.name or "robot"
+        self._viz.loadViewerModel(rootNodeName=self._root)
+        self._visual_data = self.visual_model.createData()
+        self._data = robot.model.createData()
+        self.set_camera()
+        self.display(
+            robot.neutral()
+            if robot.table is None or not robot.table.poses
+            else np.array(next(iter(robot.table.poses.values())))
+        )
+        if verbose:
+            print(f"MeshCat viewer of {robot.name}: {self.url}")
+        if open:
+            import webbrowser
+
+            webbrowser.open(self.url, new=2)
+
+    # ---------------------------------------------------------------- basics
+
+    @property
+    def url(self) -> str:
+        """The page to open (http://127.0.0.1:PORT/static/)."""
+        return self._server.web_url
+
+    @property
+    def server_pid(self) -> int:
+        return self._server.pid
+
+    def close(self) -> None:
+        """Stop the server (no process or port is left behind)."""
+        self._server.stop()
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def set_camera(self, position=None, target=None) -> None:
+        """Place the camera [m, world] (Pinocchio's setCameraPosition fails with meshcat 0.3.2: the
+        /Cameras/default node is set directly)."""
+        import meshcat.transformations as tf
+
+        reach = _reach(self.robot)
+        target = np.zeros(3) if target is None else np.asarray(target, dtype=float)
+        position = np.array([1.6, 1.3, 1.0]) * reach if position is None else np.asarray(position, dtype=float)
+        # meshcat's camera looks along -x of /Cameras/default/rotated, with y up
+        self.meshcat[_CAMERA].set_transform(tf.translation_matrix(target))
+        self.meshcat[_CAMERA + "/rotated/<object>"].set_property(
+            "position", [float(x) for x in _y_up(position - target)]
+        )
+
+    def display(self, q) -> None:
+        """Show the robot at configuration q [nq]."""
+        q = self.robot._q(q)
+        self._viz.display(q)
+
+    def _transforms(self, q) -> dict[str, np.ndarray]:
+        pin = self._pin
+        pin.forwardKinematics(self.robot.model, self._data, q)
+        pin.updateGeometryPlacements(self.robot.model, self._data, self.visual_model, self._visual_data)
+        out = {}
+        for k, obj in enumerate(self.visual_model.geometryObjects):
+            name = self._viz.getViewerNodeName(obj, pin.GeometryType.VISUAL)
+            S = np.diag(np.concatenate([obj.meshScale, [1.0]]))
+            out[name] = self._visual_data.oMg[k].homogeneous @ S
+        return out
+
+    # ---------------------------------------------------------------- decorations
+
+    def show_frames(self, frames=None, q=None, scale: float | None = None) -> None:
+        """Draw x (red), y (green), z (blue) axes at ``frames`` (default: the DH frames link0..link{n} of
+        a DH robot, else every joint) at configuration q, as in the notes' frame figures."""
+        import meshcat.geometry as g
+
+        q = self.robot.neutral() if q is None else self.robot._q(q)
+        if frames is None:
+            frames = [f"link{i}" for i in range(self.robot.table.n + 1)] if self.robot.table else self.robot.joint_names
+        poses = self.robot.poses(q)
+        length = scale or 0.12 * _reach(self.robot)
+        for name in frames:
+            if name not in poses:
+                from .errors import FrameNotFound
+
+                raise FrameNotFound(name, poses)
+            node = self.meshcat[f"frames/{name}"]
+            node.set_object(g.triad(length))
+            node.set_transform(poses[name])
+
+    def trace(self, points, color=0xDD2222, name: str = "trace") -> None:
+        """Draw a polyline through points [N x 3, m, world] (e.g. an end-effector path)."""
+        import meshcat.geometry as g
+
+        from ._checks import array
+
+        P = array(points, (-1, 3), "points")
+        geometry = g.PointsGeometry(P.T.astype(np.float32))
+        self.meshcat[f"traces/{name}"].set_object(g.Line(geometry, g.LineBasicMaterial(color=color, linewidth=2)))
+
+    # ---------------------------------------------------------------- motion
+
+    def play(self, motion, fps: float = 30.0, loop: bool = True) -> None:
+        """Animate a Trajectory or a SimResult at ``fps`` frames per second of motion time.
+
+        The animation lives in the scene: the live page can play, pause and scrub it, and
+        :meth:`save_html` keeps it.
+        """
+        import meshcat.animation as ma
+
+        t, Q = _frames(motion, fps, self.robot.nq)
+        anim = ma.Animation(default_framerate=fps)
+        for k, q in enumerate(Q):
+            with anim.at_frame(self.meshcat, k) as frame:
+                for name, T in self._transforms(q).items():
+                    frame[name].set_transform(T)
+        # three.js repeats a looping clip `repetitions` times: Infinity (a msgpack float) loops forever
+        self.meshcat.set_animation(anim, play=True, repetitions=float("inf") if loop else 1)
+
+    def static_html(self) -> str:
+        """One self-contained HTML page of the current scene (animation included), usable offline."""
+        return self.meshcat.static_html()
+
+    def save_html(self, path: str | os.PathLike, force: bool = True) -> Path:
+        """Write :meth:`static_html` to ``path`` atomically; returns the path."""
+        from .cli import write_atomic
+
+        return write_atomic(path, self.static_html(), force=force)
+
+
+def _visual_model(robot, pin):
+    if robot.urdf is None:
+        raise ManipError(f"{robot.name}: the viewer needs the robot's URDF (load it with Robot.load/from_urdf/from_dh)")
+    from .urdf.read import capture_stderr
+
+    model, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL,
+                                        None, robot.package_dirs)  # fmt: skip
+    if exc is not None:
+        raise ManipError(f"{robot.name}: cannot load the visual meshes: {detail.strip() or exc}")
+    return model
+
+
+def _reach(robot) -> float:
+    pts = np.array([T[:3, 3] for T in robot.poses(robot.neutral()).values()])
+    return float(max(np.linalg.norm(pts, axis=1).max(), 0.3))
+
+
+def _y_up(v: np.ndarray) -> np.ndarray:
+    """meshcat's camera frame has y up: world (x, y, z) -> (x, z, -y)."""
+    return np.array([v[0], v[2], -v[1]])
+
+
+def _frames(motion, fps: float, nq: int):
+    from .sim import SimResult
+    from .trajectory import Trajectory
+
+    if isinstance(motion, Trajectory):
+        t = np.arange(0.0, motion.duration + 1e-12, 1.0 / fps)
+        return t, motion(t)[0]
+    if isinstance(motion, SimResult):
+        t = np.arange(0.0, motion.t[-1] + 1e-12, 1.0 / fps)
+        Q = np.column_stack([np.interp(t, motion.t, motion.q[:, j]) for j in range(nq)])
+        return t, Q
+    raise ManipError(f"play: expected a Trajectory or a SimResult, got {type(motion).__name__}")
+
+
+__all__ = ["Viewer"]

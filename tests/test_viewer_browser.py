@@ -1,0 +1,60 @@
+"""The saved MeshCat pages in a real browser (headless Chromium): the robot is drawn, the animation moves.
+
+Chromium comes from Debian's package (.ci/run installs it). Without it this test fails under CI=true
+and is skipped elsewhere.
+"""
+
+import os
+
+import numpy as np
+import pytest
+
+from manip import Robot, _browser
+from manip import trajectory as tr
+from manip.viewer import Viewer
+
+if _browser.find_chromium() is None:
+    if os.environ.get("CI") == "true":
+        pytest.fail("Chromium is missing on CI (.ci/run should install it)", pytrace=False)
+    pytest.skip("Chromium is not installed (Debian: apt-get install chromium)", allow_module_level=True)
+
+
+def _image(path):
+    import matplotlib.image
+
+    return (matplotlib.image.imread(str(path))[..., :3] * 255).astype(int)
+
+
+def _pages(robot, tmp_path, name):
+    """Screenshots of the empty scene and of the robot's animation seeked at two times."""
+    q_end = robot.table.poses["qn"] if robot.table else np.clip(robot.neutral() + 0.6, robot.lower, robot.upper)
+    q_start = robot.table.poses["qz"] if robot.table else robot.neutral()
+    traj = tr.quintic(q_start, q_end, 2.0)
+    with Viewer(robot, verbose=False) as viewer:
+        viewer.play(traj, fps=15)
+        html = viewer.static_html()
+        viewer.meshcat[viewer._root].delete()
+        empty = viewer.static_html()
+    (tmp_path / f"{name}.html").write_text(html)
+    (tmp_path / f"{name}_empty.html").write_text(empty)
+    shots = {"empty": _image(_browser.screenshot(tmp_path / f"{name}_empty.html", tmp_path / f"{name}_empty.png"))}
+    for key, t in (("t0", 0.0), ("t1", 1.0)):  # mid-motion (at the end a looping clip wraps to 0)
+        shots[key] = _image(_browser.screenshot(tmp_path / f"{name}.html", tmp_path / f"{name}_{key}.png", seek=t))
+    return shots
+
+
+def _changed(a, b, region=None):
+    d = np.abs(a - b).max(axis=2) > 40
+    if region is not None:
+        d = d[region]
+    return d.mean()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["puma560", "panda"])
+def test_robot_is_drawn_and_animation_advances(name, tmp_path):
+    shots = _pages(Robot.load(name), tmp_path, name)
+    h, w = shots["empty"].shape[:2]
+    centre = (slice(h // 8, 7 * h // 8), slice(w // 8, 7 * w // 8))  # where the robot stands
+    assert _changed(shots["t0"], shots["empty"], centre) > 0.01, "the robot is not drawn"
+    assert _changed(shots["t0"], shots["t1"], centre) > 0.002, "the animation did not move"
