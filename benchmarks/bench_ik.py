@@ -57,24 +57,26 @@ def run(n: int = 10000) -> list[dict]:
 
 
 def _toolbox_row(rtb, puma, n):
+    """The Toolbox's ik_LM on its own Puma 560, targets from its own FK, verified by the same check
+    (1e-9 m, 1e-9 rad, inside the limits) against that FK."""
+    import pinocchio as pin
+
     rp = rtb.models.DH.Puma560()
     rng = np.random.default_rng(2024)
-    qs = puma.random_q(rng, n)
+    lo, hi = puma.lower, puma.upper
     ok, times = 0, []
-    for q in qs:
-        T = puma.fk(q)  # our Puma has d1 = 0.6718 on joint 1; the toolbox's carries it in its base
-        Tt = np.linalg.inv(np.asarray(rp.base.A)) @ T
+    for q in rng.uniform(lo, hi, size=(n, 6)):
+        T = np.asarray(rp.fkine(q).A)
         t0 = time.perf_counter()
-        sol = rp.ik_LM(Tt, tol=1e-12)
+        sol = rp.ik_LM(T, tol=1e-12)
         times.append(time.perf_counter() - t0)
-        qt = np.asarray(sol[0])
-        pos, rot, inside = ik.verify(puma, np.clip(qt, puma.lower, puma.upper), T)
-        ok += bool(pos <= 1e-9 and rot <= 1e-9 and inside and np.allclose(qt, np.clip(qt, puma.lower, puma.upper)))
-    return {
-        "name": "toolbox ik_LM puma560",
-        "single_success": ok / n,
-        "single_median_ms": round(float(np.median(times)) * 1e3, 4),
-    }
+        qt = np.asarray(sol[0], dtype=float)
+        F = np.asarray(rp.fkine(qt).A)
+        pos = np.linalg.norm(F[:3, 3] - T[:3, 3])
+        rot = np.linalg.norm(pin.log3(F[:3, :3] @ T[:3, :3].T))
+        ok += bool(pos <= 1e-9 and rot <= 1e-9 and np.all(qt >= lo) and np.all(qt <= hi))
+    return {"name": "toolbox ik_LM puma560 (own model)", "single_success": ok / n,
+            "single_median_ms": round(float(np.median(times)) * 1e3, 4)}  # fmt: skip
 
 
 if __name__ == "__main__":

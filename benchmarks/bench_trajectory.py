@@ -56,7 +56,11 @@ def _time_optimal_row() -> dict:
         vl = np.column_stack([-ur5.velocity_limit, ur5.velocity_limit])
         al = np.column_stack([-acc, acc])
         grid = np.unique(np.concatenate([np.linspace(0, 1, 1000), s]))
-        cons = [constraint.JointVelocityConstraint(vl), constraint.JointAccelerationConstraint(al)]
+        dc = constraint.DiscretizationType.Interpolation  # as manip does
+        cons = [
+            constraint.JointVelocityConstraint(vl),
+            constraint.JointAccelerationConstraint(al, discretization_scheme=dc),
+        ]
         return algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel").compute_trajectory(0, 0)
 
     ours = timeit(lambda: tr.time_optimal(ur5, W, acc=acc), 15, 2)

@@ -52,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quick", action="store_true", help="a shorter run (used by the test suite)")
     p.add_argument("--robot", default="puma560", metavar="NAME|PATH",
                    help="robot to run on (default: the bundled puma560)")  # fmt: skip
+    p.add_argument("--out", default="out", metavar="DIR", help="where to write the page, plots and summary.json")
     p.set_defaults(run=_cmd_demo)
 
     p = sub.add_parser(
@@ -119,7 +120,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _cmd_demo(args) -> int:
     from . import demo
 
-    return demo.run(quick=args.quick, robot=args.robot)
+    return demo.run(quick=args.quick, robot=args.robot, out=args.out)
 
 
 def _cmd_dh2urdf(args) -> int:

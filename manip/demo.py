@@ -1,140 +1,275 @@
-"""The main job behind ``manip demo`` (and ``make demo``).
+"""The main job behind ``manip demo`` (and ``make demo``): the course's pipeline on one robot.
 
-A computed tour of what manip does, on the bundled PUMA 560 by default: every number printed is
-computed at run time (next to the value printed in the notes where there is one).
+On the bundled PUMA 560 by default (``--robot`` for any other): its DH table to URDF and back, FK at
+the named poses, every closed-form IK solution of a target and the numerical one, the Jacobian and
+manipulability with the nearest singularity along a path, a via-point trajectory retimed
+time-optimally under the robot's limits, and closed-loop tracking of it under computed torque and
+PD. Every number is computed at run time. Outputs go to ``out/``: the animation page, the plots and
+``summary.json``.
 """
 
 from __future__ import annotations
 
+import json
+import sys
+import time
+from pathlib import Path
+
 import numpy as np
 
 from . import _report as rp
-from . import spatial as sp
-from .frames import FrameGraph
 
 
-def _chapter2() -> list[str]:
-    out = [rp.section("Chapter 2: spatial descriptions")]
-    d = np.radians
-    R = sp.rotz(d(30))
-    out.append("Example 2.1  R_z(30 deg) maps B P = [0, 2, 0] to A P   (notes: [-1.000, 1.732, 0.000])")
-    out.append(rp.matrix(R @ [0.0, 2.0, 0.0]))
-    T = sp.transform(R, [10.0, 5.0, 0.0])
-    out.append(
-        "Example 2.2  {B} rotated 30 deg about Z, moved [10, 5, 0]: B P = [3, 7, 0]   (notes: [9.098, 12.562, 0.000])"
-    )
-    out.append(rp.matrix(sp.apply(T, [3.0, 7.0, 0.0])))
-    T_A_B = sp.transform(R, [4.0, 3.0, 0.0])
-    out.append("Example 2.5  inverse of A T_B (R_z(30), p = [4, 3, 0]) in closed form [R^T, -R^T p]")
-    out.append(rp.matrix(sp.inv(T_A_B)))
-    out.append("Example 2.7  R_z(30) R_x(30)   (notes: [0.87 -0.43 0.25; 0.50 0.75 -0.43; 0.00 0.50 0.87])")
-    out.append(rp.matrix(sp.rotz(d(30)) @ sp.rotx(d(30)), digits=2))
-    out.append("             R_x(30) R_z(30)   (notes: [0.87 -0.50 0.00; 0.43 0.75 -0.50; 0.25 0.43 0.87])")
-    out.append(rp.matrix(sp.rotx(d(30)) @ sp.rotz(d(30)), digits=2))
-    out.append("Example 2.8  rotation by 30 deg about K = [0.707, 0.707, 0]   (notes: eq. 2.83)")
-    out.append(rp.matrix(sp.axis_angle([0.707, 0.707, 0.0], d(30))))
-    k, t = sp.to_axis_angle(sp.axis_angle([0.707, 0.707, 0.0], d(30)))
-    out.append(f"             back to axis-angle: k = {np.round(k, 4).tolist()}, theta = {np.degrees(t):.3f} deg")
+class _Steps:
+    """Timed steps with a progress bar on stderr (shown on a terminal)."""
 
-    rows = []
-    for seq, label in (("xyz", "X-Y-Z fixed"), ("ZYX", "Z-Y-X Euler"), ("ZYZ", "Z-Y-Z Euler")):
-        angles = sp.rot_to_euler(sp.axis_angle([0.707, 0.707, 0.0], d(30)), seq)
-        rows.append([label, f"{seq!r}", *(f"{a:8.3f}" for a in np.degrees(angles))])
-    out.append("Angle sets of the Example 2.8 rotation (angles in the order applied) [deg]")
-    out.append(rp.table(["convention", "name", "1st", "2nd", "3rd"], rows))
+    def __init__(self, names: list[str]):
+        from tqdm import tqdm
 
-    g = FrameGraph()
-    g.add("B", "T", sp.transform(sp.rotz(d(90)), [0.5, 0.0, 0.4]))
-    g.add("B", "S", sp.transform(p=[0.6, 0.1, 0.0]))
-    g.add("S", "G", sp.transform(sp.rotx(d(180)), [0.05, 0.1, 0.2]))
-    out.append(
-        "Example 2.6  bolt {G} relative to hand {T}: T_T_G = (B_T_T)^-1 B_T_S S_T_G  "
-        f"(path {' -> '.join(g.path('T', 'G'))})"
-    )
-    out.append(rp.matrix(g.transform("T", "G")))
-    return out
+        self.bar = tqdm(total=len(names), desc="manip demo", unit="step", file=sys.stderr, disable=None, leave=False)
+        self.timings: dict[str, float] = {}
+
+    def run(self, name: str, fn, *args):
+        self.bar.set_postfix_str(name)
+        t0 = time.perf_counter()
+        out = fn(*args)
+        self.timings[name] = round(time.perf_counter() - t0, 3)
+        self.bar.update(1)
+        return out
+
+    def close(self):
+        self.bar.close()
 
 
-def _chapter3(robot_name: str) -> list[str]:
+def _dh(robot):
     from .robot import Robot
     from .urdf import check_round_trip, to_dh
 
-    robot = Robot.load(robot_name)
-    out = [rp.section(f"Chapter 3: {robot.name}, DH table -> URDF -> Pinocchio")]
     table = robot.table
-    if table is None:  # a URDF robot: extract its DH table first
+    lines = [rp.section(f"1. {robot.name}: DH table -> URDF -> Pinocchio (course ch. 3)")]
+    if table is None:
         table = to_dh(robot.model, tip_link=robot.ee, name=robot.name)
-        out.append(f"URDF -> standard DH table of the chain to {robot.ee!r} ({table.n} joints)")
-    rows = [
-        [
-            j.name,
-            j.type,
-            rp.num(j.a),
-            rp.num(np.degrees(j.alpha), 1),
-            rp.num(j.d),
-            rp.num(np.degrees(j.theta), 1),
-        ]
-        for j in table.joints
-    ]
-    out.append(f"{table.convention} DH table [m, deg]")
-    out.append(rp.table(["joint", "type", "a", "alpha", "d", "theta"], rows))
+        lines.append(f"URDF -> standard DH table of the chain to {robot.ee!r} ({table.n} joints)")
+    rows = [[j.name, j.type, rp.num(j.a), rp.num(np.degrees(j.alpha), 1), rp.num(j.d), rp.num(np.degrees(j.theta), 1)]
+            for j in table.joints]  # fmt: skip
+    lines.append(f"{table.convention} DH table [m, deg]")
+    lines.append(rp.table(["joint", "type", "a", "alpha", "d", "theta"], rows))
     err = check_round_trip(table, n=100)
-    out.append(f"URDF round trip: Pinocchio FK vs the DH product, 100 random q, {table.n + 2} frames each: "
-               f"largest error {err:.1e}")  # fmt: skip
-    poses = dict(table.poses) or {"zero": tuple(np.zeros(table.n))}
+    lines.append(f"round trip: Pinocchio FK of the generated URDF vs the DH product, 100 random q, "
+                 f"{table.n + 2} frames each: largest error {err:.1e}")  # fmt: skip
     dh_robot = robot if robot.table is not None else Robot.from_dh(table)
-    rows = []
+    poses = dict(table.poses) or {"zero": tuple(np.zeros(table.n))}
+    rows, fk = [], {}
+    from .spatial import rot_to_euler
+
     for name, q in poses.items():
         T = dh_robot.fk(q)
-        rpy = sp.rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
+        rpy = rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
+        fk[name] = T[:3, 3].round(6).tolist()
         rows.append([name, *(rp.num(x) for x in T[:3, 3]), *(rp.num(np.degrees(a), 1) for a in rpy)])
-    out.append("FK of the tool at the named poses [m, deg; rpy = X-Y-Z fixed]")
-    out.append(rp.table(["pose", "x", "y", "z", "roll", "pitch", "yaw"], rows))
-    return out
+    lines.append("FK of the tool at the named poses [m, deg; rpy = X-Y-Z fixed angles]")
+    lines.append(rp.table(["pose", "x", "y", "z", "roll", "pitch", "yaw"], rows))
+    return lines, {"dh_joints": table.n, "round_trip_error": err, "fk": fk}, table
 
 
-def _chapter8(robot_name: str, quick: bool) -> list[str]:
-    from . import control, sim
-    from . import trajectory as tr
-    from .robot import Robot
+def _ik(robot, table, quick):
+    from . import ik
+    from .errors import ManipError
 
-    robot = Robot.load(robot_name)
-    out = [rp.section(f"Chapter 8: {robot.name}, closed-loop tracking (computed torque vs independent-joint PD)")]
-    rng = np.random.default_rng(8)
+    lines = [rp.section("2. Inverse kinematics (course ch. 4)")]
+    q_target = np.array(table.poses["qn"]) if "qn" in (table.poses or {}) else _inner(robot, 0.3)
+    T = robot.fk(q_target)
+    lines.append(f"target: the tool pose at q = {np.degrees(q_target).round(1).tolist()} deg")
+    summary = {}
+    if robot.table is not None:
+        try:
+            sols = ik.analytic(table, T)
+            rows = [[s.branch, " ".join(f"{v:7.1f}" for v in np.degrees(s.q)), "yes" if s.within_limits else "no",
+                     f"{s.position_error:.1e}"] for s in sols]  # fmt: skip
+            lines.append(f"closed form: {len(sols)} solutions, each verified by FK")
+            lines.append(rp.table(["branch", "q [deg]", "in limits", "pos. error [m]"], rows))
+            summary["analytic_solutions"] = len(sols)
+        except ManipError as exc:
+            lines.append(f"closed form: not available ({exc})")
+    else:
+        lines.append("closed form: a URDF robot has no DH closed form here; numerical IK only")
+    res = ik.solve(robot, T)
+    lines.append(f"numerical (LM on Pinocchio): success {res.success}, position error {res.position_error:.1e} m, "
+                 f"rotation error {res.rotation_error:.1e} rad, {res.iterations} iterations, {res.reason}")  # fmt: skip
+    n = 200 if quick else 2000
+    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(4), n)])
+    t0 = time.perf_counter()
+    batch = ik.solve_batch(robot, Ts, progress=False)
+    dt = time.perf_counter() - t0
+    lines.append(f"batch: {n} random reachable targets, verified success {100 * batch.success_rate:.2f}% "
+                 f"({n / dt:.0f} targets/s)")  # fmt: skip
+    summary.update(numeric_success=res.success, numeric_position_error=res.position_error,
+                   batch_targets=n, batch_success_rate=batch.success_rate)  # fmt: skip
+    return lines, summary
+
+
+def _inner(robot, fraction):
     lo, hi = robot.lower, robot.upper
-    mid = (lo + hi) / 2
-    P = np.array([mid, mid + 0.25 * (hi - lo) * rng.uniform(-1, 1, robot.nq), mid])
-    P = np.clip(P, lo, hi)
-    duration = 2.0
-    ref = tr.via_points(P, [0.0, duration / 2, duration], velocities="spline")
+    return (lo + hi) / 2 + fraction * (hi - lo) / 2 * np.sin(np.arange(robot.nq) + 1.0)
+
+
+def _jacobian(robot, table, out_dir):
+    from . import kinematics, plot
+
+    lines = [rp.section("3. Jacobian, manipulability and singularities (course ch. 5)")]
+    poses = table.poses or {}
+    qa = np.array(poses.get("qn", _inner(robot, 0.3)))
+    qb = qa.copy()
+    if robot.table is not None and robot.nq == 6:
+        qb[4] = -qa[4]  # turn the wrist through theta5 = 0, where axes 4 and 6 align
+    else:
+        qb = np.clip(_inner(robot, -0.3), robot.lower, robot.upper)
+    J = robot.jacobian(qa)
+    lines.append("geometric Jacobian at q_a [rows vx vy vz wx wy wz; world axes]:")
+    lines.append(rp.matrix(J, digits=3))
+    w_a = kinematics.manipulability(J)
+    s = np.linspace(0.0, 1.0, 201)
+    path = qa + s[:, None] * (qb - qa)
+    w = np.array([kinematics.manipulability(robot.jacobian(q)) for q in path])
+    k = int(np.argmin(w))
+    lost = kinematics.singular_directions(robot.jacobian(path[k]), tol=1e-3)
+    lines.append(f"manipulability at q_a: {w_a:.4g}; along the joint-space line q_a -> q_b (q_b = "
+                 f"{np.degrees(qb).round(1).tolist()} deg) its minimum is {w[k]:.3g} at s = {s[k]:.3f}")  # fmt: skip
+    if len(lost):
+        lines.append(f"  nearest singularity there: lost task direction {np.round(lost[0], 3).tolist()}")
+    png = plot.manipulability(
+        s, w, out_dir / "manipulability.png", title=f"{robot.name}: manipulability along q_a -> q_b"
+    )
+    return lines, {"manipulability": w_a, "min_manipulability": float(w[k]), "min_at_s": float(s[k])}, [png]
+
+
+def _trajectory(robot, table, out_dir, quick):
+    from . import plot
+    from . import trajectory as tr
+
+    lines = [rp.section("4. A via-point trajectory, retimed time-optimally (course ch. 7; toppra)")]
+    poses = table.poses or {}
+    P = np.array([poses[k] for k in ("qz", "qn", "qs") if k in poses]) if len(poses) >= 3 else None
+    if P is None:
+        P = np.array([_inner(robot, 0.0), _inner(robot, 0.4), _inner(robot, -0.4)])
+    P = np.clip(P, robot.lower, robot.upper)
+    path = tr.via_points(P, np.arange(len(P), dtype=float), velocities="spline")
+    fast = tr.time_optimal(robot, path, torque=True, acc=None, gridpoints=200 if quick else 1000)
+    report = fast.limits_report(robot, dt=fast.duration / (500 if quick else 2000))
+    rows = [[name, rp.num(report["peak_velocity"][j], 3), rp.num(report["velocity_limit"][j], 3),
+             rp.num(report["peak_torque"][j], 1), rp.num(report["torque_limit"][j], 1)]
+            for j, name in enumerate(robot.joint_names)]  # fmt: skip
+    lines.append(f"through {len(P)} via points; time-optimal under the velocity and torque limits: "
+                 f"{fast.duration:.3f} s (the via-point spline took {path.duration:.1f} s)")  # fmt: skip
+    lines.append(rp.table(["joint", "peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"], rows))
+    lines.append(
+        f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f}"
+    )
+    png = plot.trajectory(fast, out_dir / "trajectory.png", robot=robot, title=f"{robot.name}: time-optimal trajectory")
+    summary = {
+        "duration": fast.duration,
+        "velocity_ratio": report["velocity_ratio"],
+        "torque_ratio": report["torque_ratio"],
+    }
+    return lines, summary, fast, [png]
+
+
+def _control(robot, ref, out_dir, quick):
+    from . import control, plot, sim
+
+    lines = [rp.section("5. Closed-loop tracking: computed torque vs independent-joint PD (course ch. 8)")]
+    q0 = ref(0.0)[0]
     ts = 0.3
     kp, kd = control.independent_joint_gains(robot, settling_time=ts, samples=200 if quick else 1000)
     wn = 4.0 / ts
-    runs = {
+    controllers = {
         "computed torque": control.ComputedTorque(robot, wn**2, 2 * wn, ref),
-        "PD (independent joints)": control.PD(kp, kd, ref),
-        "PD + gravity compensation": control.GravityCompensatedPD(robot, kp, kd, ref),
+        "PD": control.PD(kp, kd, ref),
+        "PD + gravity": control.GravityCompensatedPD(robot, kp, kd, ref),
     }
-    rows = []
-    for name, ctrl in runs.items():
-        res = sim.simulate(robot, ctrl, duration + 1.0, 1e-3, P[0])
+    duration = round(ref.duration + 0.5, 3)
+    runs, rows, summary = {}, [], {}
+    for name, ctrl in controllers.items():
+        res = sim.simulate(robot, ctrl, duration, 1e-3, q0, integrator="semi-implicit" if quick else "rk4")
+        runs[name] = res
         err = np.abs(res.tracking_error)
-        final = np.abs(res.q[-1] - P[-1]).max()
-        rows.append([name, f"{np.degrees(err.max()):.4f}", f"{np.degrees(np.sqrt((err**2).mean())):.4f}",
+        final = np.abs(res.q[-1] - ref(ref.duration)[0]).max()
+        summary[name] = {"peak_error": float(err.max()), "rms_error": float(np.sqrt((err**2).mean())),
+                         "final_error": float(final)}  # fmt: skip
+        rows.append([name, f"{np.degrees(err.max()):.4f}", f"{np.degrees(summary[name]['rms_error']):.4f}",
                      f"{np.degrees(final):.5f}", f"{np.abs(res.tau).max():.1f}"])  # fmt: skip
-    out.append(f"via-point trajectory, {duration:.0f} s, then 1 s holding; PD gains from m_ii max over the "
-               f"workspace for ts = {ts} s; computed torque wn = {wn:.1f} rad/s, zeta = 1")  # fmt: skip
-    out.append(
+    hold = duration - ref.duration
+    lines.append(f"reference: the time-optimal trajectory, then {hold:.1f} s holding; PD gains from the largest "
+                 f"m_ii over the workspace for ts = {ts} s; computed torque wn = {wn:.1f} rad/s, zeta = 1")  # fmt: skip
+    lines.append(
         rp.table(["controller", "peak error [deg]", "rms error [deg]", "final error [deg]", "peak |tau| [N m]"], rows)
     )
     if robot.has_friction:
-        out.append("(the PD controllers' final errors are Coulomb friction's dead band, about |G| Tc / kp)")
-    return out
+        lines.append("(the PD final errors are mostly Coulomb friction's dead band, about |G| Tc / kp)")
+    png = plot.tracking(runs, out_dir / "tracking.png", title=f"{robot.name}: tracking error")
+    return lines, summary, runs["computed torque"], [png]
 
 
-def run(quick: bool = False, robot: str = "puma560") -> int:
-    """Print the tour; returns the exit status."""
-    print("\n".join(_chapter2()))
-    print("\n".join(_chapter3(robot)))
-    print("\n".join(_chapter8(robot, quick)))
+def _animation(robot, result, out_dir):
+    from .viewer import Viewer
+
+    with Viewer(robot, verbose=False) as viewer:
+        if robot.table is not None:
+            viewer.show_frames()
+        viewer.play(result, fps=30)
+        tool = np.array([robot.fk(q)[:3, 3] for q in result.q[::20]])
+        viewer.trace(tool)
+        page = viewer.save_html(out_dir / f"{robot.name}_animation.html")
+    return page
+
+
+def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") -> int:
+    """Run the demo on ``robot`` and print the report; outputs go to ``out``. Returns the exit status."""
+    from .robot import Robot
+
+    t_start = time.perf_counter()
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    bot = Robot.load(robot)
+    print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
+          + (" (quick)" if quick else ""))  # fmt: skip
+    steps = _Steps(["DH and URDF", "IK", "Jacobian", "trajectory", "control", "animation"])
+    summary: dict = {"robot": bot.name, "dof": bot.nq, "quick": quick}
+    outputs = []
+    try:
+        lines, summary["dh"], table = steps.run("DH and URDF", _dh, bot)
+        print("\n".join(lines))
+        lines, summary["ik"] = steps.run("IK", _ik, bot, table, quick)
+        print("\n".join(lines))
+        lines, summary["jacobian"], pngs = steps.run("Jacobian", _jacobian, bot, table, out_dir)
+        print("\n".join(lines))
+        outputs += pngs
+        lines, summary["trajectory"], ref, pngs = steps.run("trajectory", _trajectory, bot, table, out_dir, quick)
+        print("\n".join(lines))
+        outputs += pngs
+        lines, summary["control"], ct_run, pngs = steps.run("control", _control, bot, ref, out_dir, quick)
+        print("\n".join(lines))
+        outputs += pngs
+        outputs.append(steps.run("animation", _animation, bot, ct_run, out_dir))
+    finally:
+        steps.close()
+    summary["timings_s"] = steps.timings
+    summary["outputs"] = [str(p) for p in outputs]
+    summary_path = out_dir / "summary.json"
+    from .cli import write_atomic
+
+    write_atomic(summary_path, json.dumps(summary, indent=2, default=_json) + "\n", force=True)
+    print(rp.section("Outputs"))
+    for p in [*outputs, summary_path]:
+        print(f"  {p}")
+    timing = ", ".join(f"{k} {v:.1f} s" for k, v in steps.timings.items())
+    print(f"done in {time.perf_counter() - t_start:.1f} s ({timing}); open the animation page in a browser")
     return 0
+
+
+def _json(x):
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    return str(x)

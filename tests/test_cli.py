@@ -6,13 +6,25 @@ from manip import cli
 from manip.errors import ManipError
 
 
-def test_demo_prints_the_chapter_2_tour(capsys):
-    assert cli.main(["demo", "--quick"]) == 0
+def test_demo_quick_end_to_end(tmp_path, capsys):
+    import json
+
+    assert cli.main(["demo", "--quick", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "Example 2.1" in out and "1.732" in out
-    assert "9.098" in out and "12.562" in out
-    assert "Chapter 3: puma560" in out and "largest error" in out
     assert "qr    0.0203  -0.1500  1.5354" in out  # FK at the named pose (arm straight up)
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["robot"] == "puma560" and summary["dof"] == 6
+    assert summary["dh"]["round_trip_error"] < 1e-12
+    assert summary["ik"]["analytic_solutions"] == 8 and summary["ik"]["numeric_success"] is True
+    assert summary["ik"]["batch_success_rate"] >= 0.99
+    assert summary["jacobian"]["min_manipulability"] < 1e-6 and abs(summary["jacobian"]["min_at_s"] - 0.5) < 0.01
+    assert summary["trajectory"]["velocity_ratio"] <= 1.001 and summary["trajectory"]["torque_ratio"] <= 1.001
+    ct, pd = summary["control"]["computed torque"], summary["control"]["PD"]
+    assert ct["peak_error"] * 10 < pd["peak_error"]
+    for path in summary["outputs"]:
+        assert (tmp_path / path.split("/")[-1]).exists()
+        assert path in out  # each path is printed
+    assert sum(summary["timings_s"].values()) < 60
 
 
 def test_write_atomic_refuses_to_overwrite(tmp_path):

@@ -14,7 +14,6 @@ import numpy as np
 from .. import _checks
 from ..errors import ManipError
 from .core import Trajectory
-from .poly import via_points
 
 
 class Infeasible(ManipError):
@@ -33,19 +32,33 @@ def _toppra():
 
 
 def _as_path(path, n: int) -> Trajectory:
+    """The geometric path q(s) handed to toppra: a not-a-knot cubic spline by chord length.
+
+    Its end derivatives are non-zero: a path that starts at rest (q'(0) = 0, as a clamped spline or any
+    rest-to-rest Trajectory does) leaves the path acceleration unconstrained by the torque limits at
+    s = 0 and lets toppra pick a huge one. A Trajectory's geometry is kept by resampling it (its
+    breakpoints and 8 points inside each piece); its timing is discarded.
+    """
+    from scipy.interpolate import CubicSpline
+
     if isinstance(path, Trajectory):
         if path.n != n:
             raise ManipError(f"time_optimal: the path has {path.n} joints, the robot {n}")
-        return path
-    P = _checks.array(path, (-1, n), "path")
+        b = path.breaks
+        t = np.unique(np.concatenate([b, (b[:-1, None] + np.diff(b)[:, None] * np.linspace(0, 1, 10)[1:-1]).ravel()]))
+        P = path(t)[0]
+    else:
+        P = _checks.array(path, (-1, n), "path")
     if len(P) < 2:
         raise ManipError("time_optimal: a path needs at least 2 waypoints")
     chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
     if chord[-1] == 0:
         raise ManipError("time_optimal: the waypoints do not move")
     s = chord / chord[-1]
-    keep = np.concatenate([[True], np.diff(s) > 0])  # drop repeated waypoints
-    return via_points(P[keep], s[keep], velocities="spline")
+    keep = np.concatenate([[True], np.diff(s) > 1e-12])  # drop repeated waypoints
+    s, P = s[keep], P[keep]
+    sp = CubicSpline(s, P, bc_type="not-a-knot" if len(s) > 3 else "natural")
+    return Trajectory(s, np.moveaxis(sp.c[::-1], 0, 1), name="path")
 
 
 def _limits(value, robot_value, n, name):
@@ -66,7 +79,8 @@ def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoin
     """The fastest rest-to-rest motion along ``path`` under the robot's limits (toppra, ConstAccel).
 
     Args:
-        path: a Trajectory (its geometric path is kept, its timing replaced) or waypoints [m x n].
+        path: a Trajectory (its geometric path is kept, its timing replaced) or waypoints [m x n]; either
+            becomes a chord-length cubic spline through its points (see :func:`_as_path`).
         vel: velocity limits [n] (default: the robot's); acc: acceleration limits [n] (robots carry
             none: give them, or ask for ``torque``).
         torque: also bound |tau| <= the robot's effort limits, with tau from RNEA (rigid-body terms and
@@ -80,22 +94,46 @@ def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoin
     ta = _toppra()
     n = robot.nv
     traj = _as_path(path, n)
-    constraints = [ta.constraint.JointVelocityConstraint(_limits(vel, robot.velocity_limit, n, "velocity"))]
+    limits = {"velocity": _limits(vel, robot.velocity_limit, n, "velocity")}
     if acc is not None:
-        constraints.append(ta.constraint.JointAccelerationConstraint(_limits(acc, None, n, "acceleration")))
+        limits["acceleration"] = _limits(acc, None, n, "acceleration")
     elif not torque:
         raise ManipError(
             "time_optimal: give acceleration limits (acc=...) or torque=True; robots carry no acceleration limits"
         )
     if torque:
-        tau = _limits(None, robot.effort_limit, n, "effort")
+        limits["torque"] = _limits(None, robot.effort_limit, n, "effort")
+    geometric = _GeometricPath(traj, ta)
+    grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
+    scale = dict.fromkeys(limits, 1.0)
+    for _ in range(3):  # verified: a limit exceeded between gridpoints is tightened by its overshoot
+        result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()})
+        over = _overshoot(robot, result, limits, samples=max(2 * len(grid), 4000))
+        if all(r <= 1.0 + _TOL for r in over.values()):
+            break
+        for k, r in over.items():
+            if r > 1.0 + _TOL:
+                scale[k] /= r * (1.0 + _TOL)
+    return result
+
+
+_TOL = 1e-4  # accepted overshoot of a limit between gridpoints
+
+
+def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
+    dc = ta.constraint.DiscretizationType.Interpolation  # constraints hold over each interval, not only at points
+    constraints = [ta.constraint.JointVelocityConstraint(limits["velocity"])]
+    if "acceleration" in limits:
+        constraints.append(ta.constraint.JointAccelerationConstraint(limits["acceleration"], discretization_scheme=dc))
+    if "torque" in limits:
 
         def inv_dyn(q, qd, qdd):
             return robot.inverse_dynamics(q, qd, qdd, friction=False)
 
-        constraints.append(ta.constraint.JointTorqueConstraint(inv_dyn, tau, np.zeros(n)))
-    geometric = _GeometricPath(traj, ta)
-    grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
+        n = robot.nv
+        constraints.append(
+            ta.constraint.JointTorqueConstraint(inv_dyn, limits["torque"], np.zeros(n), discretization_scheme=dc)
+        )
     instance = ta.algorithm.TOPPRA(constraints, geometric, gridpoints=grid, parametrizer="ParametrizeConstAccel")
     out = instance.compute_trajectory(0.0, 0.0)
     if out is None:
@@ -109,7 +147,20 @@ def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoin
                     f" (first uncontrollable gridpoint {int(empty[0])} of {len(grid)}, s = {grid[int(empty[0])]:.4g})"
                 )
         raise Infeasible(f"time_optimal: toppra found no parametrization: {data.return_code.value}{where}")
-    return compose(traj, out._ss, out._velocities, out._ts, out._us)
+    return compose(geometric._traj, out._ss, out._velocities, out._ts, out._us)
+
+
+def _overshoot(robot, traj: Trajectory, limits: dict, samples: int) -> dict:
+    """Largest |value| / limit of each limited quantity, sampled densely."""
+    t = np.linspace(0.0, traj.duration, samples)
+    Q, QD, QDD = traj(t)
+    out = {"velocity": float((np.abs(QD) / limits["velocity"][:, 1]).max())}
+    if "acceleration" in limits:
+        out["acceleration"] = float((np.abs(QDD) / limits["acceleration"][:, 1]).max())
+    if "torque" in limits:
+        tau = np.array([robot.inverse_dynamics(q, v, a, friction=False) for q, v, a in zip(Q, QD, QDD)])
+        out["torque"] = float((np.abs(tau) / limits["torque"][:, 1]).max())
+    return out
 
 
 _PATH_CLASS: list = []

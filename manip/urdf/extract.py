@@ -29,7 +29,7 @@ from ..dh import DHJoint, DHTable, _triangle
 from ..errors import URDFError
 
 _EPS = 1e-9  # |z_prev x z_next| below this: parallel axes
-_EPS_LEN = 1e-12  # [m] distances below this: intersecting / coincident
+_EPS_LEN = 1e-9  # [m] distances below this (1 nm): intersecting / coincident
 
 
 def to_dh(source, base_link: str | None = None, tip_link: str | None = None, name: str | None = None) -> DHTable:
@@ -178,10 +178,13 @@ def _dh_frames(lines, tip: np.ndarray) -> list[np.ndarray]:
     o, z = origins[-1], zs[-1]  # frame n: at the tip when DH allows (x_n from z_{n-1} to the tip)
     d = (tip[:3, 3] - o) @ z
     r = tip[:3, 3] - o - d * z
-    x = _unit(r) if np.linalg.norm(r) > _EPS_LEN else xs[-1]
+    r = r - (r @ z) * z  # once more: a tiny offset's direction must be exactly normal to z
+    if np.linalg.norm(r) <= 1e-9:  # the tip is on the axis (to 1 nm): the tool keeps the offset
+        r = np.zeros(3)
+    x = _unit(r) if np.linalg.norm(r) > 0 else xs[-1]
     zn = tip[:3, 2] - (tip[:3, 2] @ x) * x  # as close to the tip's z as x_n allows
     zn = _unit(zn) if np.linalg.norm(zn) > _EPS else z
-    origins.append(o + d * z + (r if np.linalg.norm(r) > _EPS_LEN else 0.0))
+    origins.append(o + d * z + r)
     xs.append(x)
     zs.append(zn)
     return [_frame(o, x, z) for o, x, z in zip(origins, xs, zs)]

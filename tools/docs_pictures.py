@@ -1,0 +1,33 @@
+"""Regenerate the README's pictures: docs/demo_animation.png (the demo's animation page in headless
+Chromium, mid-motion) and docs/tracking.png (the demo's tracking plot).
+
+    python tools/docs_pictures.py      # needs Chromium (Debian: apt-get install chromium)
+"""
+
+from __future__ import annotations
+
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from manip import _browser, demo  # noqa: E402
+
+
+def main() -> int:
+    docs = ROOT / "docs"
+    docs.mkdir(exist_ok=True)
+    with tempfile.TemporaryDirectory() as tmp:
+        demo.run(quick=True, out=tmp)
+        page = Path(tmp) / "puma560_animation.html"
+        _browser.screenshot(page, docs / "demo_animation.png", size=(960, 600), seek=1.2)
+        shutil.copy(Path(tmp) / "tracking.png", docs / "tracking.png")
+    print(f"wrote {docs / 'demo_animation.png'} and {docs / 'tracking.png'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
