@@ -114,6 +114,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--html", metavar="OUT.html", help="write the page here and exit")
     p.add_argument("--force", action="store_true", help="overwrite OUT.html if it exists")
     p.set_defaults(run=_cmd_show)
+
+    p = sub.add_parser(
+        "derive",
+        help="symbolic FK, Jacobian, mass matrix or equations of motion of a DH table",
+        description="Derive ^0T_n, the Jacobian, the mass matrix or the equations of motion of a DH "
+        "table whose parameters may be names (a: l1), with sympy; printed with the "
+        "notes' shorthand (c1, s12) or as LaTeX.",
+    )
+    p.add_argument("table", metavar="TABLE.yaml")
+    what = p.add_mutually_exclusive_group(required=True)
+    for flag, text in (
+        ("--fk", "^0T_n"),
+        ("--jacobian", "the geometric Jacobian and det J"),
+        ("--mass", "the mass matrix"),
+        ("--eom", "M, C, G and the Lagrange equations"),
+    ):
+        what.add_argument(flag, action="store_true", help=text)
+    p.add_argument(
+        "--bodies",
+        choices=("point", "rod", "table"),
+        default="point",
+        help="link masses: point masses at the frame origins (default), uniform rods, or the table's",
+    )
+    p.add_argument("--latex", action="store_true", help="print LaTeX")
+    p.set_defaults(run=_cmd_derive)
     return parser  # fmt: skip
 
 
@@ -287,6 +312,50 @@ def _cmd_show(args) -> int:
                 time.sleep(3600)
         except KeyboardInterrupt:
             return 0
+
+
+def _cmd_derive(args) -> int:
+    import numpy as np
+
+    from . import symbolic as sy
+
+    table = sy.load(args.table)
+    sp = sy._sympy()
+
+    def show(name, expr):
+        if args.latex:
+            print(f"{name} = {sp.latex(expr)}")
+            return
+        expr = sp.sympify(expr)
+        entries = [(idx, sy.shorthand(e)) for idx, e in zip(np.ndindex(*expr.shape), expr)] if hasattr(expr, "shape") \
+            else [((), sy.shorthand(expr))]  # fmt: skip
+        if max(len(text) for _, text in entries) <= 40 and hasattr(expr, "shape"):
+            width = max(len(text) for _, text in entries)
+            rows = [[text.rjust(width) for (i, _j), text in entries if i == r] for r in range(expr.shape[0])]
+            print(f"{name} =")
+            print("\n".join("  [" + "  ".join(r) + "]" for r in rows) + "\n")
+        else:
+            for idx, text in entries:
+                print(f"{name}{list(idx) if idx else ''} = {text}")
+            print()
+
+    if args.fk:
+        show("T_0_n", sy.fk(table))
+    elif args.jacobian:
+        show("J", sy.jacobian(table))
+        try:
+            show("det J", sy.det(table))
+        except ManipError as exc:
+            print(f"(det J: {exc})")
+    elif args.mass:
+        show("M", sy.mass_matrix(table, args.bodies))
+    else:
+        eom = sy.equations_of_motion(table, args.bodies)
+        show("M", eom.M)
+        show("C", eom.C)
+        show("G", eom.G)
+        show("tau", eom.tau)
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,159 @@
+"""manip.symbolic: the notes' derivations by hand (chapters 3, 5, 6), and agreement with Pinocchio."""
+
+import time
+
+import numpy as np
+import pytest
+
+sp = pytest.importorskip("sympy")
+
+from manip import Robot, cli  # noqa: E402
+from manip import symbolic as sy  # noqa: E402
+from manip.errors import DHTableError  # noqa: E402
+
+R = {"real": True}
+l1, l2, g = sp.symbols("l1 l2 g", **R)
+t1, t2 = sp.symbols("theta1 theta2", **R)
+TWO = {"joints": [{"type": "revolute", "a": "l1"}, {"type": "revolute", "a": "l2"}], "gravity": [0, "-g", 0]}
+
+
+def zero(expr):
+    return sp.simplify(sp.expand_trig(expr)) == 0
+
+
+def test_two_link_fk_is_the_notes_matrix():
+    c1, s1, c12, s12 = sp.cos(t1), sp.sin(t1), sp.cos(t1 + t2), sp.sin(t1 + t2)
+    expected = sp.Matrix(
+        [[c12, -s12, 0, l1 * c1 + l2 * c12], [s12, c12, 0, l1 * s1 + l2 * s12], [0, 0, 1, 0], [0, 0, 0, 1]]
+    )
+    assert all(zero(e) for e in sy.fk(TWO) - expected)
+    assert sy.shorthand(sy.fk(TWO)[0, 3]) == "c1*l1 + c12*l2"
+
+
+def test_two_link_det_and_singularities():
+    assert sp.simplify(sy.det(TWO) - l1 * l2 * sp.sin(t2)) == 0
+    assert {s[t2] for s in sy.singularities(TWO)} == {0, sp.pi}
+
+
+def test_two_link_point_mass_matrix_is_the_notes_closed_form():
+    m1, m2 = sp.symbols("m1 m2", positive=True)
+    c2 = sp.cos(t2)
+    M = sy.mass_matrix(TWO, "point")
+    expected = sp.Matrix([[m1 * l1**2 + m2 * (l1**2 + l2**2 + 2 * l1 * l2 * c2), m2 * (l1 * l2 * c2 + l2**2)],
+                          [m2 * (l1 * l2 * c2 + l2**2), m2 * l2**2]])  # fmt: skip
+    assert all(zero(e) for e in M - expected)
+
+
+def test_cart_pendulum_equations_are_the_notes_two_equations():
+    cart = {
+        "units": {"angle": "deg"},
+        "base": {"rpy": [0, 90, 0]},  # the rail (z0) along world x
+        "gravity": [0, 0, "-g"],
+        "joints": [{"type": "prismatic", "alpha": 90, "mass": "M"}, {"type": "revolute", "a": "l", "mass": "m"}],
+    }
+    eom = sy.equations_of_motion(cart, bodies="table")
+    Mc, m, l = sp.symbols("M m l", **R)
+    x_dd, th_d, th_dd = sp.symbols("d1_ddot theta2_dot theta2_ddot", **R)
+    th = t2
+    eq1 = (Mc + m) * x_dd + m * l * sp.cos(th) * th_dd - m * l * th_d**2 * sp.sin(th)
+    eq2 = m * l**2 * th_dd + m * l * sp.cos(th) * x_dd + m * g * l * sp.sin(th)
+    assert zero(eom.tau[0] - eq1) and zero(eom.tau[1] - eq2)
+    # and Lagrange agrees with M qdd + C qd + G
+    qd, qdd = sp.Matrix(eom.qd), sp.Matrix(eom.qdd)
+    assert all(zero(e) for e in eom.tau - (eom.M * qdd + eom.C * qd + eom.G))
+
+
+def test_spherical_rrp_jacobian_is_the_notes_matrix():
+    sph = {"units": {"angle": "deg"},
+           "joints": [{"type": "revolute", "alpha": -90, "d": "d1"}, {"type": "revolute", "alpha": 90, "d": "d2"},
+                      {"type": "prismatic"}]}  # fmt: skip
+    d2, d3 = sp.symbols("d2 d3", **R)
+    c1, s1, c2, s2 = sp.cos(t1), sp.sin(t1), sp.cos(t2), sp.sin(t2)
+    expected = sp.Matrix([[-s1 * s2 * d3 - c1 * d2, c1 * c2 * d3, c1 * s2], [c1 * s2 * d3 - s1 * d2, s1 * c2 * d3, s1 * s2],
+                          [0, -s2 * d3, c2]])  # fmt: skip
+    assert all(zero(e) for e in sy.jacobian(sph)[:3, :] - expected)
+
+
+THREE = {
+    "gravity": [0, 0, "-g"],
+    "joints": [
+        {"type": "revolute", "alpha": "alpha1", "d": "d1", "mass": "m1", "com": [0, "c1y", 0],
+         "inertia": {"ixx": "i1", "iyy": "i1", "izz": "i1"}},
+        {"type": "revolute", "a": "a2", "mass": "m2", "com": ["-a2/2", 0, 0], "inertia": {"ixx": "j2", "iyy": "k2", "izz": "k2"}},
+        {"type": "prismatic", "theta": "phi3", "a": "a3", "mass": "m3", "com": [0, 0, "c3z"]},
+    ],
+}  # fmt: skip
+
+
+def test_numbers_agree_with_pinocchio():
+    t0 = time.perf_counter()
+    table = sy.from_dict(THREE)
+    T, J = sy.fk(table), sy.jacobian(table)
+    eom = sy.equations_of_motion(table, bodies="table")
+    assert time.perf_counter() - t0 < 10  # a 3-DOF table derives in under 10 s
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        values = {"alpha1": rng.uniform(-2, 2), "d1": rng.uniform(0.1, 1), "a2": rng.uniform(0.2, 1),
+                  "a3": rng.uniform(-0.5, 0.5), "phi3": rng.uniform(-2, 2), "m1": 1.3, "m2": 2.1, "m3": 0.7,
+                  "c1y": 0.05, "i1": 0.02, "j2": 0.01, "k2": 0.05, "c3z": -0.1, "g": 9.81}  # fmt: skip
+        robot = Robot.from_dh(sy.to_numeric(table, values))
+        q, v = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
+        sub = {s: values[s.name] for s in table.symbols if s.name in values}
+        sub.update({sp.Symbol("g", real=True): 9.81})
+        sub.update(dict(zip(table.q, q)))
+        qd_sub = dict(zip(eom.qd, v))
+
+        def num(M, sub=sub, qd_sub=qd_sub):
+            return np.array(sp.Matrix(M).xreplace(sub).xreplace(qd_sub).evalf(), dtype=float)
+
+        sub.update({sp.Symbol(k, positive=True): val for k, val in values.items()})
+        np.testing.assert_allclose(num(T), robot.fk(q), atol=1e-10)
+        np.testing.assert_allclose(num(J), robot.jacobian(q), atol=1e-10)
+        np.testing.assert_allclose(num(eom.M), robot.mass_matrix(q), atol=1e-10)
+        np.testing.assert_allclose(
+            num(eom.C * sp.Matrix(eom.qd) + eom.G)[:, 0], robot.nonlinear_effects(q, v), atol=1e-10
+        )
+
+
+def test_six_dof_fk_derives_in_time():
+    puma = {"units": {"angle": "deg"},
+            "joints": [{"type": "revolute", "alpha": 90, "d": "d1"}, {"type": "revolute", "a": "a2", "d": "-d2"},
+                       {"type": "revolute", "alpha": -90}, {"type": "revolute", "alpha": 90, "d": "d4"},
+                       {"type": "revolute", "alpha": -90}, {"type": "revolute", "d": "d6"}]}  # fmt: skip
+    t0 = time.perf_counter()
+    T = sy.fk(puma)
+    assert time.perf_counter() - t0 < 30
+    # the notes' symbolic Puma against the numeric DH product
+    from manip.dh import DHJoint, DHTable
+
+    vals = {"d1": 0.6718, "a2": 0.4318, "d2": -0.15005, "d4": 0.4318, "d6": 0.05}
+    q = np.array([0.3, -0.4, 0.5, 0.6, -0.7, 0.8])
+    numeric = DHTable((DHJoint("revolute", alpha=np.pi / 2, d=0.6718), DHJoint("revolute", a=0.4318, d=0.15005),
+                       DHJoint("revolute", alpha=-np.pi / 2), DHJoint("revolute", alpha=np.pi / 2, d=0.4318),
+                       DHJoint("revolute", alpha=-np.pi / 2), DHJoint("revolute", d=0.05)))  # fmt: skip
+    sub = {sp.Symbol(k, real=True): v for k, v in vals.items()}
+    sub.update({sp.Symbol(f"theta{i + 1}", real=True): qi for i, qi in enumerate(q)})
+    np.testing.assert_allclose(np.array(T.xreplace(sub).evalf(), dtype=float), numeric.fk(q), atol=1e-10)
+
+
+@pytest.mark.parametrize("bad", ["__import__('os')", "os.system(1)", "l1; l2", "exec(1)", True, None])
+def test_names_only_never_code(bad):
+    with pytest.raises(DHTableError):
+        sy.from_dict({"joints": [{"type": "revolute", "a": bad}]})
+
+
+def test_rod_bodies_and_derive_cli(tmp_path, capsys):
+    m1 = sp.Symbol("m1", positive=True)
+    M = sy.mass_matrix({"joints": [{"type": "revolute", "a": "l1"}]}, "rod")
+    assert sp.simplify(M[0, 0] - m1 * l1**2 / 3) == 0  # a rod about its end: m l^2 / 3
+    path = tmp_path / "two.yaml"
+    path.write_text("joints:\n  - {type: revolute, a: l1}\n  - {type: revolute, a: l2}\ngravity: [0, -g, 0]\n")
+    assert cli.main(["derive", str(path), "--fk"]) == 0
+    out = capsys.readouterr().out
+    assert "c1*l1 + c12*l2" in out
+    assert cli.main(["derive", str(path), "--jacobian", "--latex"]) == 0
+    assert r"l_{1} l_{2} \sin{\left(\theta_{2} \right)}" in capsys.readouterr().out
+    assert cli.main(["derive", str(path), "--eom"]) == 0
+    assert "G =" in capsys.readouterr().out
+    path.write_text("joints:\n  - {type: revolute, a: os.system(1)}\n")
+    assert cli.main(["derive", str(path), "--fk"]) == 2
