@@ -109,7 +109,9 @@ class RobotDynamics:
         """
         try:
             tau = _rnea(self._model, self._data, q, v, a)
-            if not _isfinite(sum(q.tolist()) + sum(v.tolist()) + sum(a.tolist())):
+            # q, and the result: a NaN or inf in v or a reaches every joint's torque through RNEA's
+            # arithmetic (0 * NaN is NaN), while one in q might not (a prismatic chain's positions)
+            if not _isfinite(sum(q.tolist()) + sum(tau.tolist())):
                 raise ValueError
         except Exception:  # noqa: BLE001
             q, v, a = self._checked(q=q, v=v, a=a)

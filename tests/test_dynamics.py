@@ -119,3 +119,17 @@ def test_bad_input_names_the_argument(call, argument):
 def test_lists_are_accepted():
     puma = Robot.load("puma560")
     np.testing.assert_allclose(puma.gravity([0.1] * 6), puma.gravity(np.full(6, 0.1)))
+
+
+@pytest.mark.parametrize("name", ["puma560", "panda", "cartesian", "cylindrical", "scara"])
+def test_every_non_finite_input_is_named(name):
+    """inverse_dynamics checks q and its result: a NaN or inf anywhere in q, v or a must still be caught."""
+    robot = Robot.load(name)
+    for arg in range(3):
+        for bad in (np.nan, np.inf, -np.inf):
+            for j in range(robot.nv):
+                x = [np.zeros(robot.nq), np.zeros(robot.nv), np.zeros(robot.nv)]
+                x[arg][j] = bad
+                with pytest.raises(ShapeError) as info:
+                    robot.inverse_dynamics(*x, friction=False)
+                assert info.value.argument == "qva"[arg]
