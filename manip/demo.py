@@ -205,7 +205,9 @@ def _control(robot, ref, out_dir, quick):
         rp.table(["controller", "peak error [deg]", "rms error [deg]", "final error [deg]", "peak |tau| [N m]"], rows)
     )
     if robot.has_friction:
-        lines.append("(the PD final errors are mostly Coulomb friction's dead band, about |G| Tc / kp)")
+        lines.append(
+            "(final errors while holding are Coulomb friction's dead band, about |G| Tc / kp; PD also sags under gravity)"
+        )
     png = plot.tracking(runs, out_dir / "tracking.png", title=f"{robot.name}: tracking error")
     return lines, summary, runs["computed torque"], [png]
 
