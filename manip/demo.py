@@ -206,7 +206,8 @@ def _control(robot, ref, out_dir, quick):
     )
     if robot.has_friction:
         lines.append(
-            "(final errors while holding are Coulomb friction's dead band, about |G| Tc / kp; PD also sags under gravity)"
+            "(final errors while holding are Coulomb friction's dead band, about |G| Tc / kp;"
+            " PD also sags under gravity)"
         )
     png = plot.tracking(runs, out_dir / "tracking.png", title=f"{robot.name}: tracking error")
     return lines, summary, runs["computed torque"], [png]
