@@ -153,11 +153,14 @@ def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
 def _overshoot(robot, traj: Trajectory, limits: dict, samples: int) -> dict:
     """Largest |value| / limit of each limited quantity, sampled densely."""
     t = np.linspace(0.0, traj.duration, samples)
-    Q, QD, QDD = traj(t)
+    QD = traj.derivative(t, 1)
     out = {"velocity": float((np.abs(QD) / limits["velocity"][:, 1]).max())}
+    if "acceleration" in limits or "torque" in limits:
+        QDD = traj.derivative(t, 2)
     if "acceleration" in limits:
         out["acceleration"] = float((np.abs(QDD) / limits["acceleration"][:, 1]).max())
     if "torque" in limits:
+        Q = traj.derivative(t, 0)
         tau = np.array([robot.inverse_dynamics(q, v, a, friction=False) for q, v, a in zip(Q, QD, QDD)])
         out["torque"] = float((np.abs(tau) / limits["torque"][:, 1]).max())
     return out
