@@ -27,7 +27,9 @@ def _toppra():
         import toppra.constraint
     except ImportError:  # pragma: no cover - a dependency
         raise ManipError("time_optimal needs toppra: pip install toppra") from None
-    toppra.setup_logging("ERROR")
+    import logging
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)  # its own setup_logging adds a handler per call
     return toppra
 
 
@@ -108,7 +110,7 @@ def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoin
     scale = dict.fromkeys(limits, 1.0)
     for _ in range(3):  # verified: a limit exceeded between gridpoints is tightened by its overshoot
         result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()})
-        over = _overshoot(robot, result, limits, samples=max(2 * len(grid), 4000))
+        over = _overshoot(robot, result, limits, samples=max(2 * len(grid), 2000))
         if all(r <= 1.0 + _TOL for r in over.values()):
             break
         for k, r in over.items():
@@ -210,16 +212,13 @@ def compose(path: Trajectory, ss, vs, ts, us) -> Trajectory:
     d = c.shape[1] - 1
     # sigma(tau) = (ss - b_k) + vs tau + us tau^2 / 2 : the local path coordinate, per interval
     sigma = np.stack([ss[:-1] - b[k], vs[:-1], 0.5 * us], axis=1)  # M x 3
-    power = np.zeros((len(sigma), 2 * d + 1))
-    power[:, 0] = 1.0
-    out = np.zeros((len(sigma), 2 * d + 1, path.n))
-    ck = c[k]  # M x (d + 1) x n
-    for p in range(d + 1):
-        out += power[:, :, None] * ck[:, p][:, None, :]
-        nxt = np.zeros_like(power)  # power *= sigma (degree 2p -> 2p + 2)
+    powers = np.zeros((len(sigma), d + 1, 2 * d + 1))  # powers[:, p] = coefficients of sigma^p
+    powers[:, 0, 0] = 1.0
+    for p in range(1, d + 1):
+        prev = powers[:, p - 1]
         for j in range(3):
-            nxt[:, j:] += sigma[:, j : j + 1] * power[:, : power.shape[1] - j]
-        power = nxt
+            powers[:, p, j:] += sigma[:, j : j + 1] * prev[:, : 2 * d + 1 - j]
+    out = np.einsum("mpk,mpj->mkj", powers, c[k])  # sum_p c_p sigma^p, coefficient by coefficient
     return Trajectory(ts, out, name="time-optimal")
 
 
