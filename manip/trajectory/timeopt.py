@@ -136,7 +136,10 @@ def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
         constraints.append(
             ta.constraint.JointTorqueConstraint(inv_dyn, limits["torque"], np.zeros(n), discretization_scheme=dc)
         )
-    instance = ta.algorithm.TOPPRA(constraints, geometric, gridpoints=grid, parametrizer="ParametrizeConstAccel")
+    # "seidel" is what toppra picks itself for linear constraints (the first solver, always available);
+    # naming it skips its per-call search of sys.path for optional solvers
+    instance = ta.algorithm.TOPPRA(constraints, geometric, gridpoints=grid, solver_wrapper="seidel",
+                                   parametrizer="ParametrizeConstAccel")  # fmt: skip
     out = instance.compute_trajectory(0.0, 0.0)
     if out is None:
         data = instance.problem_data
