@@ -203,9 +203,10 @@ def _cmd_info(args) -> int:
     print(f"{robot.name}: {robot.nq} DOF (nq = {robot.nq}, nv = {robot.nv}), total mass {robot.mass:.4g} kg, "
           f"end effector {robot.ee!r}")  # fmt: skip
     rows = []
+    prismatic = robot.prismatic
     for name in robot.joint_names:
         j = m.joints[m.getJointId(name)]
-        revolute = "P" not in j.shortname()
+        revolute = not prismatic[j.idx_v]
         scale, unit = (180 / np.pi, "deg") if revolute else (1.0, "m")
         lo, hi = m.lowerPositionLimit[j.idx_q] * scale, m.upperPositionLimit[j.idx_q] * scale
         kind = "revolute" if revolute else "prismatic"
@@ -231,11 +232,9 @@ def _configuration(robot, values, deg: bool, pose: str | None):
     if q.shape != (robot.nq,):
         raise ManipError(f"expected {robot.nq} joint values for {robot.name}, got {q.size}")
     if deg:
-        m = robot.model
-        for name in robot.joint_names:
-            j = m.joints[m.getJointId(name)]
-            if "P" not in j.shortname():
-                q[j.idx_q] = np.radians(q[j.idx_q])
+        if robot.nq != robot.nv:
+            raise ManipError(f"--deg needs one value per joint velocity (nq = nv); {robot.name} has nq = {robot.nq}")
+        q[~robot.prismatic] = np.radians(q[~robot.prismatic])
     return q
 
 

@@ -13,10 +13,10 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 import yaml
 
+from ._dhcheck import INERTIA_KEYS, _number, _vector
 from .dh import (
     ANGLE_UNITS,
     CONVENTIONS,
-    INERTIA_KEYS,
     JOINT_KEYS,
     JOINT_TYPES,
     LENGTH_UNITS,
@@ -25,8 +25,6 @@ from .dh import (
     DHJoint,
     DHTable,
     Motor,
-    _number,
-    _vector,
 )
 from .errors import DHTableError, ManipError
 

@@ -135,8 +135,7 @@ def jacobian_derivative(robot, q, v, frame: str | None = None, reference: str = 
     rf = _REFERENCES.get(reference)
     if rf is None:
         raise OptionError("reference", reference, _REFERENCES)
-    q = robot._q(q)
-    v = robot._q(v, "v") if robot.nq == robot.nv else _checks.array(v, (robot.nv,), "v")
+    q, v = robot._checked(q=q, v=v)
     fid = robot._frame_id(frame)
     pin.computeJointJacobiansTimeVariation(robot.model, robot.data, q, v)
     pin.updateFramePlacements(robot.model, robot.data)

@@ -31,8 +31,7 @@ def _save(fig, path) -> Path:
 def _units(robot, n):
     if robot is None:
         return ["rad"] * n
-    m = robot.model
-    return ["m" if "P" in m.joints[m.getJointId(j)].shortname() else "rad" for j in robot.joint_names]
+    return ["m" if p else "rad" for p in robot.prismatic]
 
 
 def trajectory(traj, path, robot=None, dt: float | None = None, title: str | None = None) -> Path:

@@ -227,6 +227,15 @@ class Robot(RobotDynamics):
         return self._model.effortLimit.copy()
 
     @property
+    def prismatic(self) -> np.ndarray:
+        """[nv] bool: True for the velocity slots of prismatic joints (values in m), False otherwise (rad)."""
+        out = np.zeros(self._model.nv, dtype=bool)
+        for j in self._model.joints[1:]:
+            if j.shortname().startswith("JointModelP"):
+                out[j.idx_v : j.idx_v + j.nv] = True
+        return out
+
+    @property
     def frame_names(self) -> list[str]:
         """Every frame of the model (links, joints, fixed joints), in model order."""
         return [f.name for f in self._model.frames]

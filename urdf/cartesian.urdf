@@ -37,7 +37,7 @@
       <geometry>
         <cylinder radius="0.020000000000000004" length="0.3"/>
       </geometry>
-      <origin xyz="0.0 0.0 0.15" rpy="-0.0 -0.0 -1.5707963267948966"/>
+      <origin xyz="0.0 -0.0 0.15" rpy="0.0 0.0 -1.5707963267948966"/>
       <material name="manip_link">
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
@@ -118,7 +118,7 @@
   <joint name="d2" type="prismatic">
     <parent link="link1"/>
     <child link="link2_root"/>
-    <origin xyz="0.0 0.0 0.3" rpy="0.0 -0.0 -1.5707963267948966"/>
+    <origin xyz="0.0 -0.0 0.3" rpy="0.0 -0.0 -1.5707963267948966"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="500.0" velocity="0.5" lower="0.0" upper="0.8"/>
   </joint>

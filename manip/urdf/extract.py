@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..dh import DHJoint, DHTable, _triangle
+from .._dhcheck import _triangle
+from ..dh import DHJoint, DHTable
 from ..errors import URDFError
 
 _EPS = 1e-9  # |z_prev x z_next| below this: parallel axes

@@ -27,7 +27,8 @@ from collections import defaultdict
 
 import numpy as np
 
-from ..dh import DHTable
+from ..dh import DHTable, dh_matrix
+from ..spatial import transform
 
 DEFAULT_LIMITS = {"revolute": (-math.pi, math.pi), "prismatic": (-1.0, 1.0)}
 DEFAULT_VELOCITY = {"revolute": 3.0, "prismatic": 1.0}  # rad/s, m/s
@@ -82,9 +83,9 @@ def from_dh(table: DHTable) -> str:
         if j.velocity is None or j.effort is None:
             notes.append(f"joint {j.name}: default velocity {vel:g} / effort {eff:g} limits written")
         if table.convention == "standard":
-            origin, moving = _rz(j.theta) @ _tz(j.d), f"link{i}_root"
+            origin, moving = dh_matrix(0.0, 0.0, j.d, j.theta), f"link{i}_root"  # Rz(theta) Tz(d)
         else:
-            origin, moving = _rx(j.alpha) @ _tx(j.a) @ _rz(j.theta) @ _tz(j.d), f"link{i}"
+            origin, moving = dh_matrix(j.a, j.alpha, j.d, j.theta, "modified"), f"link{i}"
         joints.append(
             yd.Joint(j.name, type=j.type, parent=prev, child=moving, origin=origin,
                      axis=np.array([0.0, 0.0, 1.0]), dynamics=_dynamics(j),
@@ -93,7 +94,7 @@ def from_dh(table: DHTable) -> str:
         visuals[prev] += _segment(origin[:3, 3], r, "manip_link")
         visuals[moving] += _joint_visual(j.type, r, lo, hi)
         if table.convention == "standard":
-            fixed = _tx(j.a) @ _rx(j.alpha)
+            fixed = dh_matrix(j.a, j.alpha, 0.0, 0.0)  # Tx(a) Rx(alpha)
             visuals[moving] += _segment(fixed[:3, 3], r, "manip_link")
             joints.append(_fixed(f"{moving}_to_link{i}", moving, f"link{i}", fixed))
             order.append(moving)
@@ -103,7 +104,7 @@ def from_dh(table: DHTable) -> str:
             notes.append(f"link{i}: no mass in the table; {DEFAULT_MASS:g} kg, {DEFAULT_INERTIA:g} kg m^2 written")
         prev = f"link{i}"
     visuals[prev] += _segment(table.tool[:3, 3], r, "manip_link")
-    visuals[prev].append(_visual(_translation(table.tool[:3, 3]), yd.Sphere(1.3 * r), "manip_tool"))
+    visuals[prev].append(_visual(transform(p=table.tool[:3, 3]), yd.Sphere(1.3 * r), "manip_tool"))
     joints.append(_fixed(f"link{table.n}_to_tool", prev, "tool", table.tool))
     order.append("tool")
     links = [yd.Link(name, inertial=inertials.get(name), visuals=visuals[name]) for name in order]
@@ -122,30 +123,6 @@ def from_dh(table: DHTable) -> str:
 
 
 # ---------------------------------------------------------------------------- pieces
-
-
-def _rz(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
-
-
-def _rx(t):
-    c, s = math.cos(t), math.sin(t)
-    return np.array([[1.0, 0, 0, 0], [0, c, -s, 0], [0, s, c, 0], [0, 0, 0, 1]])
-
-
-def _translation(p):
-    T = np.eye(4)
-    T[:3, 3] = p
-    return T
-
-
-def _tz(d):
-    return _translation([0.0, 0.0, d])
-
-
-def _tx(a):
-    return _translation([a, 0.0, 0.0])
 
 
 def _fixed(name, parent, child, origin):
@@ -197,7 +174,9 @@ def _joint_visual(jtype: str, r: float, lo: float, hi: float) -> list:
     if jtype == "revolute":
         return [_visual(np.eye(4), yd.Cylinder(radius=1.6 * r, length=4.0 * r), "manip_joint")]
     stroke = max(hi - lo, 2.0 * r)
-    return [_visual(_tz(-stroke / 2), yd.Box(size=np.array([1.4 * r, 1.4 * r, stroke])), "manip_joint")]
+    return [
+        _visual(transform(p=[0.0, 0.0, -stroke / 2]), yd.Box(size=np.array([1.4 * r, 1.4 * r, stroke])), "manip_joint")
+    ]
 
 
 def _inertial(j):
@@ -207,7 +186,7 @@ def _inertial(j):
         return yd.Inertial(origin=np.eye(4), mass=DEFAULT_MASS, inertia=DEFAULT_INERTIA * np.eye(3)), True
     com = np.zeros(3) if j.com is None else np.array(j.com)
     inertia = np.zeros((3, 3)) if j.inertia is None else np.array(j.inertia)
-    return yd.Inertial(origin=_translation(com), mass=j.mass, inertia=inertia), False
+    return yd.Inertial(origin=transform(p=com), mass=j.mass, inertia=inertia), False
 
 
 def _dynamics(j):

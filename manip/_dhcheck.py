@@ -1,0 +1,145 @@
+"""Validation of DH rows and tables (private; used by :mod:`manip.dh` and :mod:`manip.dhfile`).
+
+Every check raises :class:`~manip.errors.DHTableError` naming the row, the field and the value.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Mapping  # noqa: UP035
+
+import numpy as np
+
+from . import _checks
+from .errors import DHTableError, ManipError, NotARotation
+
+if TYPE_CHECKING:
+    from .dh import DHJoint, Motor
+
+INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+
+
+def _number(value, row, fld: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise DHTableError(row, fld, value, "expected a number")
+    x = float(value)
+    if not math.isfinite(x):
+        raise DHTableError(row, fld, value, "expected a finite number")
+    return x
+
+
+def _vector(value, n: int, row, fld: str) -> np.ndarray:
+    if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__") or len(value) != n:
+        raise DHTableError(row, fld, value, f"expected a list of {n} numbers")
+    return np.array([_number(v, row, fld) for v in value])
+
+
+def _pose(T, key: str) -> np.ndarray:
+    try:
+        A = _checks.pose(T, key)
+    except ManipError as exc:
+        raise DHTableError(None, key, T, str(exc)) from None
+    from .spatial import _rotation
+
+    try:
+        _rotation(A[:3, :3], key)
+    except NotARotation as exc:
+        raise DHTableError(None, key, T, str(exc)) from None
+    return A
+
+
+def _validate_joint(j: DHJoint, row) -> None:
+    from .dh import JOINT_TYPES, Motor
+
+    if j.type not in JOINT_TYPES:
+        raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
+    if j.name is not None and (not isinstance(j.name, str) or not j.name.strip()):
+        raise DHTableError(row, "name", j.name, "expected a non-empty string")
+    for fld in ("a", "alpha", "d", "theta"):
+        object.__setattr__(j, fld, _number(getattr(j, fld), row, fld))
+    if j.limits is not None:
+        lo, hi = _vector(j.limits, 2, row, "limits")
+        if lo > hi:
+            raise DHTableError(row, "limits", j.limits, "lower limit above upper limit")
+        object.__setattr__(j, "limits", (float(lo), float(hi)))
+    for fld in ("velocity", "effort"):
+        v = getattr(j, fld)
+        if v is not None:
+            v = _number(v, row, fld)
+            if v <= 0:
+                raise DHTableError(row, fld, v, "a limit must be positive")
+            object.__setattr__(j, fld, v)
+    if j.mass is not None:
+        m = _number(j.mass, row, "mass")
+        if m < 0:
+            raise DHTableError(row, "mass", j.mass, "mass must be >= 0")
+        object.__setattr__(j, "mass", m)
+    if j.com is not None:
+        object.__setattr__(j, "com", tuple(float(c) for c in _vector(j.com, 3, row, "com")))
+    if j.inertia is not None:
+        if j.mass is None:
+            raise DHTableError(row, "inertia", j.inertia, "an inertia needs a mass")
+        object.__setattr__(j, "inertia", _inertia(j.inertia, row))
+    if j.motor is not None:
+        if not isinstance(j.motor, Motor):
+            raise DHTableError(row, "motor", j.motor, "expected a Motor")
+        _validate_motor(j.motor, row)
+
+
+def _inertia(value, row) -> tuple:
+    """An inertia about the com: 3x3 matrix, or mapping ixx..iyz; symmetric positive semi-definite."""
+    if isinstance(value, Mapping):
+        unknown = set(value) - set(INERTIA_KEYS)
+        if unknown:
+            raise DHTableError(row, "inertia", value, f"unknown keys {sorted(unknown)}; expected {INERTIA_KEYS}")
+        for k in ("ixx", "iyy", "izz"):
+            if k not in value:
+                raise DHTableError(row, "inertia", value, f"missing {k}")
+        v = {k: _number(value.get(k, 0.0), row, f"inertia.{k}") for k in INERTIA_KEYS}
+        inertia = np.array([
+            [v["ixx"], v["ixy"], v["ixz"]],
+            [v["ixy"], v["iyy"], v["iyz"]],
+            [v["ixz"], v["iyz"], v["izz"]],
+        ])  # fmt: skip
+    else:
+        try:
+            inertia = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise DHTableError(row, "inertia", value, "expected a 3x3 matrix or ixx..iyz") from None
+        if inertia.shape != (3, 3) or not np.isfinite(inertia).all():
+            raise DHTableError(row, "inertia", value, "expected a finite 3x3 matrix or ixx..iyz")
+    if np.abs(inertia - inertia.T).max() > 1e-12 * max(1.0, np.abs(inertia).max()):
+        raise DHTableError(row, "inertia", value, "not symmetric")
+    eig = np.linalg.eigvalsh(inertia)
+    scale = max(1e-300, np.abs(eig).max())
+    if eig.min() < -1e-12 * scale:
+        raise DHTableError(row, "inertia", value, f"not positive semi-definite (eigenvalue {eig.min():.3g})")
+    return tuple(tuple(float(x) for x in r) for r in inertia)
+
+
+def _triangle(inertia: np.ndarray) -> bool:
+    """Principal moments of a rigid body: each at most the sum of the other two."""
+    e = np.sort(np.linalg.eigvalsh(inertia))
+    return bool(e[0] + e[1] >= e[2] - 1e-9 * max(1e-300, e[2]))
+
+
+def _validate_motor(m: Motor, row) -> None:
+    jm = _number(m.inertia, row, "motor.inertia")
+    if jm < 0:
+        raise DHTableError(row, "motor.inertia", m.inertia, "must be >= 0")
+    g = _number(m.gear, row, "motor.gear")
+    if g == 0:
+        raise DHTableError(row, "motor.gear", m.gear, "a gear ratio cannot be 0")
+    b = _number(m.viscous, row, "motor.viscous")
+    if b < 0:
+        raise DHTableError(row, "motor.viscous", m.viscous, "must be >= 0")
+    tc = m.coulomb
+    if isinstance(tc, (int, float)) and not isinstance(tc, bool):
+        tc = (tc, -tc)
+    tc = _vector(tc, 2, row, "motor.coulomb")
+    if tc[0] < 0 or tc[1] > 0:
+        raise DHTableError(row, "motor.coulomb", m.coulomb, "expected [Tc+ >= 0, Tc- <= 0]")
+    object.__setattr__(m, "inertia", jm)
+    object.__setattr__(m, "gear", g)
+    object.__setattr__(m, "viscous", b)
+    object.__setattr__(m, "coulomb", (float(tc[0]), float(tc[1])))
