@@ -37,16 +37,21 @@ def calls(robot):
         ("coriolis", lambda: robot.coriolis(q, v), lambda: pin.computeCoriolisMatrix(m, d, q, v)),
         ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
         ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
-    ]  # fmt: skip
+    ] + ([("inverse_dynamics + friction", lambda: robot.inverse_dynamics(q, v, a),
+           lambda: pin.rnea(m, d, q, v, a) + robot._friction(v))] if robot.has_friction else [])  # fmt: skip
 
 
 def toolbox_calls(rtb, q, v, a):
+    """The Toolbox's call for each row, computing the same thing: manip's rows without friction
+    against its ``nofriction()`` copy of the Puma, the row with friction against its full model."""
     p = rtb.models.DH.Puma560()
+    pn = p.nofriction()
+    z = np.zeros_like(a)
     return {
         "fk": lambda: p.fkine(q), "jacobian": lambda: p.jacob0(q), "mass_matrix": lambda: p.inertia(q),
         "gravity": lambda: p.gravload(q), "coriolis": lambda: p.coriolis(q, v),
-        "inverse_dynamics": lambda: p.rne(q, v, a), "forward_dynamics": lambda: p.accel(q, v, a),
-        "nonlinear_effects": lambda: p.rne(q, v, 0 * a),
+        "inverse_dynamics": lambda: pn.rne(q, v, a), "forward_dynamics": lambda: pn.accel(q, v, a),
+        "nonlinear_effects": lambda: pn.rne(q, v, z), "inverse_dynamics + friction": lambda: p.rne(q, v, a),
     }  # fmt: skip
 
 

@@ -4,8 +4,9 @@ targets (FK of random configurations within the limits) for the Puma 560, UR5 an
     python benchmarks/bench_ik.py [--n 10000]
 
 Targets: verified success >= 99.9% (1e-9 m, 1e-9 rad, inside limits); single-target median
-<= 0.15 ms; batch >= 20,000 targets/s on one core. When roboticstoolbox-python is importable, its
-ik_LM runs on the same Puma targets and is verified by the same check.
+<= 0.15 ms; batch >= 20,000 targets/s on one core (the median of three whole batches). When
+roboticstoolbox-python is importable, its ik_LM runs on the same Puma targets and is verified by
+the same check.
 """
 
 from __future__ import annotations
@@ -34,9 +35,12 @@ def run(n: int = 10000) -> list[dict]:
             pos, rot, inside = ik.verify(robot, res.q, T)
             ok += bool(res.success and pos <= 1e-9 and rot <= 1e-9 and inside)
             assert not res.success or (pos <= 1e-9 and rot <= 1e-9 and inside), "a false success"
-        t0 = time.perf_counter()
-        batch = ik.solve_batch(robot, Ts, progress=False)
-        dt = time.perf_counter() - t0
+        runs = []
+        for _ in range(3):  # the median of three whole batches
+            t0 = time.perf_counter()
+            batch = ik.solve_batch(robot, Ts, progress=False)
+            runs.append(time.perf_counter() - t0)
+        dt = float(np.median(runs))
         rows.append({
             "name": f"ik.solve {name}",
             "single_success": ok / n,
@@ -44,6 +48,7 @@ def run(n: int = 10000) -> list[dict]:
             "single_p90_ms": round(float(np.percentile(times, 90)) * 1e3, 4),
             "batch_success": batch.success_rate,
             "batch_targets_per_s": round(n / dt),
+            "batch_mean_iterations": round(float(batch.iterations.mean()), 2),
             "targets": n,
         })  # fmt: skip
     puma = Robot.load("puma560")

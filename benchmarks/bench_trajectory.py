@@ -52,7 +52,7 @@ def _time_optimal_row() -> dict:
     def direct():
         chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(W, axis=0), axis=1))])
         s = chord / chord[-1]
-        path = ta.SplineInterpolator(s, W, bc_type="clamped")
+        path = ta.SplineInterpolator(s, W, bc_type="not-a-knot")  # the path manip builds (see _as_path)
         vl = np.column_stack([-ur5.velocity_limit, ur5.velocity_limit])
         al = np.column_stack([-acc, acc])
         grid = np.unique(np.concatenate([np.linspace(0, 1, 1000), s]))
@@ -63,14 +63,29 @@ def _time_optimal_row() -> dict:
         ]
         return algo.TOPPRA(cons, path, gridpoints=grid, parametrizer="ParametrizeConstAccel").compute_trajectory(0, 0)
 
-    ours = timeit(lambda: tr.time_optimal(ur5, W, acc=acc), 15, 2)
-    raw = timeit(direct, 15, 2)
+    ours, raw = _alternating(lambda: tr.time_optimal(ur5, W, acc=acc), direct, 31)
     return {
         "name": "time_optimal ur5, 1000 gridpoints",
         "manip": ours,
         "raw": raw,
         "ratio": ours["median"] / raw["median"],
     }
+
+
+def _alternating(a, b, n: int) -> tuple[dict, dict]:
+    """Median and p90 of a() and b(), called in turn n times (the host's drifts hit both alike)."""
+    import time
+
+    a(), b()
+    ta_, tb_ = [], []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        a()
+        t1 = time.perf_counter()
+        b()
+        ta_.append(t1 - t0)
+        tb_.append(time.perf_counter() - t1)
+    return tuple({"median": float(np.median(x)), "p90": float(np.percentile(x, 90)), "n": n} for x in (ta_, tb_))
 
 
 if __name__ == "__main__":

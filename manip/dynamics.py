@@ -47,7 +47,10 @@ class RobotDynamics:
 
     def _friction(self, v: np.ndarray) -> np.ndarray:
         """Joint friction torques tau_f(v) [nv]: G^2 B v + |G| Tc(sign v) (zero where v = 0)."""
-        return self._viscous * v + np.where(v > 0, self._coulomb_pos, np.where(v < 0, self._coulomb_neg, 0.0))
+        # sign(v) (c_mid sign(v) + c_half) is Tc+ for v > 0, Tc- for v < 0 and 0 at rest: fewer numpy
+        # calls than two nested np.where (this runs in every inverse and forward dynamics call)
+        s = np.sign(v)
+        return self._viscous * v + s * (self._coulomb_mid * s + self._coulomb_half)
 
     @property
     def has_friction(self) -> bool:

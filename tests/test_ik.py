@@ -136,3 +136,71 @@ def test_bad_targets():
         ik.solve_batch(robot, np.eye(4))
     with pytest.raises(ShapeError, match="q0"):
         ik.solve(robot, np.eye(4), q0=[0.0])
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "panda", "stanford", "scara", "cartesian", "cylindrical",
+                                  "spherical", "planar3"])  # fmt: skip
+def test_stacked_chain_matches_pinocchio(name):
+    """solve_batch's stacked FK and world-aligned Jacobian (manip/ik/_chain.py) against Pinocchio's,
+    configuration by configuration (independent: forwardKinematics + getFrameJacobian)."""
+    import pinocchio as pin
+
+    from manip.ik._chain import chain
+
+    robot = Robot.load(name)
+    fid = robot._frame_id(None)
+    c = chain(robot.model, fid, robot.lower, robot.upper)
+    assert c is not None
+    Q = robot.random_q(np.random.default_rng(11), 1100)  # more than one chunk of 512
+    R, p, J = c.pose_jacobian(Q)
+    data = robot.model.createData()
+    for k in range(0, len(Q), 7):
+        pin.computeJointJacobians(robot.model, data, Q[k])
+        M = pin.updateFramePlacement(robot.model, data, fid)
+        J_pin = pin.getFrameJacobian(robot.model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(R[k], M.rotation, atol=1e-12)
+        np.testing.assert_allclose(p[k], M.translation, atol=1e-12)
+        np.testing.assert_allclose(J[k], J_pin, atol=1e-12)
+
+
+def test_stacked_chain_declines_joints_it_does_not_model():
+    """A continuous joint (cos, sin as its configuration: nq = 2) is not one angle."""
+    import pinocchio as pin
+
+    from manip.ik._chain import chain
+
+    model = pin.Model()
+    j = model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "wheel")
+    f = model.addFrame(pin.Frame("tip", j, 0, pin.SE3(np.eye(3), np.array([0.3, 0.0, 0.0])), pin.FrameType.OP_FRAME))
+    assert chain(model, f, np.array([-1.0, -1.0]), np.array([1.0, 1.0])) is None
+
+
+def test_batch_without_the_stacked_chain_agrees(monkeypatch):
+    """The per-configuration Pinocchio path (for joints the chain does not model) solves the same targets."""
+    import manip.ik.batch as batch
+
+    robot = Robot.load("ur5")
+    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(3), 60)])
+    fast = ik.solve_batch(robot, Ts, progress=False)
+    monkeypatch.setattr(batch, "_stacked_chain", lambda *args: None)
+    slow = ik.solve_batch(robot, Ts, progress=False)
+    assert fast.success.all() and slow.success.all()
+    np.testing.assert_array_equal(fast.iterations, slow.iterations)  # the same iterates, to round-off
+
+
+def test_bad_targets_on_the_fast_path():
+    robot = Robot.load("puma560")
+    T = np.eye(4)
+    T[0, 3] = np.nan
+    with pytest.raises(ShapeError, match="T.*non-finite"):
+        ik.solve(robot, T)
+    T = np.eye(4)
+    T[3, 0] = 0.5
+    with pytest.raises(ShapeError, match="bottom row"):
+        ik.solve(robot, T)
+    T = np.eye(4)
+    T[:3, :3] = [[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]  # a reflection
+    with pytest.raises(NotARotation):
+        ik.solve(robot, T)
+    res = ik.solve(robot, robot.fk([0.2, -0.5, 0.3, 0.1, 0.4, 0.0]).tolist())  # a nested list is accepted
+    assert res.success

@@ -1,8 +1,10 @@
 """Numerical IK for many targets at once: the LM of :mod:`manip.ik.numerical`, stacked.
 
-Per iteration, Pinocchio computes each active target's frame pose and Jacobian (one call loop);
-everything else -- errors (log3), their Jacobians (Jlog3), the damped normal equations and their
-solution, the joint-limit handling, restarts -- runs on stacked numpy arrays.
+Per iteration, every active target's frame pose and world-aligned Jacobian come from one stacked
+pass over the kinematic chain (:mod:`manip.ik._chain`, built from the Pinocchio model and checked
+against it; Pinocchio per target for joints it does not model). Everything else -- errors (log3),
+their Jacobians (Jlog3), the damped normal equations and their solution, the joint-limit handling,
+restarts -- runs on stacked numpy arrays. The results are verified by Pinocchio's FK per target.
 """
 
 from __future__ import annotations
@@ -14,11 +16,22 @@ import pinocchio as pin
 
 from .. import _checks
 from ..errors import NotARotation
-from .numerical import _LWA, _N_SEEDS, _NEAR, _limits, _mask, nearest_seeds, seed_library, solve
+from ._chain import chain
+from .numerical import (
+    _LWA,
+    _N_SEEDS,
+    _NEAR,
+    STALL_PERIOD,
+    STALL_RATIO,
+    _limits,
+    _mask,
+    nearest_seeds,
+    seed_library,
+    solve,
+)
 
 _HANDOVER = 24  # below this many unsolved targets, finish them one by one
 DAMPING = 0.1  # lam = DAMPING * |e|^2 (+ 1e-12), as in the scalar solver
-STALL_PERIOD, STALL_RATIO = 4, 0.5  # an attempt ends when |e|^2 fell by less than half in 4 iterations
 
 
 @dataclass(frozen=True)
@@ -130,7 +143,7 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
     last = np.full(N, np.inf)
     done = np.zeros(N, dtype=bool)
     stop = 0.25 * min(tol, rot_tol) ** 2
-    H, J = np.empty((N, 4, 4)), np.empty((N, 6, robot.nv))
+    stacked = _stacked_chain(robot, fid, lo, hi)
     show = (N >= 2000) if progress is None else progress
     bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
     eye = np.eye(m)
@@ -138,21 +151,20 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
         act = np.flatnonzero(~done)
         if act.size <= _HANDOVER:
             break
-        for i in act:
-            pin.computeJointJacobians(model, data, Q[i])
-            H[i] = pin.updateFramePlacement(model, data, fid).homogeneous  # one conversion, not two
-            J[i] = pin.getFrameJacobian(model, data, fid, _LWA)
-        Ha = H[act]
-        R_err = Ha[:, :3, :3] @ R_tT[act]
+        if stacked is not None:
+            R_a, p_a, J_a = stacked.pose_jacobian(Q[act])
+        else:
+            R_a, p_a, J_a = _pose_jacobian_loop(model, data, fid, Q[act])
+        R_err = R_a @ R_tT[act]
         e = np.empty((act.size, 6))
-        e[:, :3] = Ha[:, :3, 3] - p_t[act]
+        e[:, :3] = p_a - p_t[act]
         e[:, 3:] = _log3(R_err)
         em = e[:, rows]
         err = np.einsum("ij,ij->i", em, em)
         total[act] += 1
         inner[act] += 1
         conv = err <= stop
-        # stall (less than 10% progress in 8 iterations) or out of iterations: next seed
+        # stalled (see STALL_RATIO) or out of iterations: the next seed
         check = inner[act] % STALL_PERIOD == 0
         stalled = check & (err > STALL_RATIO * last[act]) & (err > _NEAR)
         last[act[check]] = err[check]
@@ -179,7 +191,7 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
         idx = act[step_mask]
         if idx.size == 0:
             continue
-        Jr = J[idx].copy()
+        Jr = J_a[step_mask]
         Jr[:, 3:] = _jlog3(e[step_mask, 3:]) @ Jr[:, 3:]
         Jm = Jr[:, rows]
         lam = DAMPING * err[step_mask] + 1e-12
@@ -208,6 +220,25 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
     return BatchIKResult(Q, success, pos, rot, total)
 
 
+def _stacked_chain(robot, fid, lo, hi):
+    """The robot's :class:`~manip.ik._chain.Chain` to frame fid (cached), or None."""
+    cache = robot.__dict__.setdefault("_ik_chain", {})
+    if fid not in cache:
+        cache[fid] = chain(robot.model, fid, lo, hi)
+    return cache[fid]
+
+
+def _pose_jacobian_loop(model, data, fid, Q):
+    """(R, p, J) like Chain.pose_jacobian, by Pinocchio per configuration (any joint types)."""
+    R, p, J = np.empty((len(Q), 3, 3)), np.empty((len(Q), 3)), np.empty((len(Q), 6, model.nv))
+    for i, q in enumerate(Q):
+        pin.computeJointJacobians(model, data, q)
+        M = pin.updateFramePlacement(model, data, fid)
+        R[i], p[i] = M.rotation, M.translation
+        J[i] = pin.getFrameJacobian(model, data, fid, _LWA)
+    return R, p, J
+
+
 def _steps(J: np.ndarray, e: np.ndarray, lam: np.ndarray, eye: np.ndarray) -> np.ndarray:
     """Stacked LM steps J^T (J J^T + lam I)^-1 e."""
     A = J @ J.transpose(0, 2, 1) + lam[:, None, None] * eye
@@ -217,11 +248,11 @@ def _steps(J: np.ndarray, e: np.ndarray, lam: np.ndarray, eye: np.ndarray) -> np
 def _verify_all(robot, Q, fid, R_t, p_t, rows):
     """Errors of every configuration by an independent FK pass (forwardKinematics per target)."""
     model, data = robot.model, robot.data
-    R, P = np.empty((len(Q), 3, 3)), np.empty((len(Q), 3))
+    H = np.empty((len(Q), 4, 4))
     for i, q in enumerate(Q):
         pin.forwardKinematics(model, data, q)
-        M = pin.updateFramePlacement(model, data, fid)
-        R[i], P[i] = M.rotation, M.translation
+        H[i] = pin.updateFramePlacement(model, data, fid).homogeneous  # one conversion, not two
+    R, P = H[:, :3, :3], H[:, :3, 3]
     e = np.concatenate([P - p_t, _log3(R @ R_t.transpose(0, 2, 1))], axis=1)
     pos_rows = [r for r in rows if r < 3]
     rot_rows = [r for r in rows if r >= 3]

@@ -6,7 +6,7 @@ Jacobian). A step is dq = -J^T (J J^T + lam I)^-1 e with lam = ||e||^2 + 1e-12 (
 far from the target, Gauss-Newton close to it), then q is clipped to the joint limits. An attempt
 that stalls or runs out of iterations restarts from another seed. Seeds (when no q0 is given) are
 the configurations of a cached library of 4096 sampled poses nearest to the target (position, and
-rotation angle weighted by 0.3 m), then random configurations (seeded).
+rotation angle weighted by 0.2 m), then random configurations (seeded).
 
 ``success`` is only ever True after an independent check: the returned q is inside the limits and
 its FK reaches the target within ``tol`` [m] and ``rot_tol`` [rad] on the requested components.
@@ -14,6 +14,7 @@ its FK reaches the target within ``tol`` [m] and ``rot_tol`` [rad] on the reques
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,6 +66,9 @@ def _mask(mask) -> np.ndarray:
     return np.array(task_rows(m.tolist()))
 
 
+_ALL_ROWS = np.arange(6)
+
+
 def _errors(rows: np.ndarray, e: np.ndarray) -> tuple[float, float]:
     """(position, rotation) error norms of the masked components of e [6]."""
     pos = [r for r in rows if r < 3]
@@ -74,12 +78,16 @@ def _errors(rows: np.ndarray, e: np.ndarray) -> tuple[float, float]:
 
 def _target(T) -> tuple[np.ndarray, np.ndarray]:
     """(R*, p*) of a target pose, checked: finite 4x4, bottom row [0 0 0 1], R* a rotation (1e-6)."""
-    T = _checks.pose(T, "T")
+    if not (type(T) is np.ndarray and T.shape == (4, 4) and T.dtype == np.float64):
+        T = _checks.pose(T, "T")
+    elif not math.isfinite(T.sum()) or abs(T[3, 3] - 1.0) > 1e-12 or T[3, :3].any():
+        T = _checks.pose(T, "T")  # names the non-finite value or the bad bottom row
     R = T[:3, :3]
-    err = np.abs(R.T @ R - _EYE3).max()
-    det = (R[0, 0] * (R[1, 1] * R[2, 2] - R[1, 2] * R[2, 1]) - R[0, 1] * (R[1, 0] * R[2, 2] - R[1, 2] * R[2, 0])
-           + R[0, 2] * (R[1, 0] * R[2, 1] - R[1, 1] * R[2, 0]))  # fmt: skip
-    if err > 1e-6 or det < 0:
+    G = R.T.dot(R)
+    G -= _EYE3
+    err = np.abs(G).max()
+    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+    if err > 1e-6 or a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) < 0:
         from ..errors import NotARotation
 
         raise NotARotation("T[:3, :3]", err)
@@ -89,15 +97,11 @@ def _target(T) -> tuple[np.ndarray, np.ndarray]:
 _EYE3 = np.eye(3)
 
 
-def _pose_error(R, p, R_t, p_t) -> tuple[np.ndarray, np.ndarray]:
-    R_err = R @ R_t.T
-    e = np.empty(6)
-    e[:3] = p - p_t
-    e[3:] = pin.log3(R_err)
-    return e, R_err
-
-
 def _limits(robot):
+    """(lower, upper) joint limits, checked once per Robot (numerical IK needs them finite)."""
+    cached = robot.__dict__.get("_ik_limits")
+    if cached is not None:
+        return cached
     lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
         raise ManipError(f"{robot.name}: numerical IK needs finite joint limits")
@@ -105,7 +109,8 @@ def _limits(robot):
         raise ManipError(
             f"{robot.name}: numerical IK supports robots with nq = nv (no free-flyer or continuous joints)"
         )
-    return lo, hi
+    robot.__dict__["_ik_limits"] = (lo.copy(), hi.copy())
+    return robot.__dict__["_ik_limits"]
 
 
 def verify(robot, q, T, frame=None, mask=None) -> tuple[float, float, bool]:
@@ -116,19 +121,24 @@ def verify(robot, q, T, frame=None, mask=None) -> tuple[float, float, bool]:
 
 
 def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
-    pin.forwardKinematics(robot.model, robot.data, q)
-    M = pin.updateFramePlacement(robot.model, robot.data, fid)
-    e, _ = _pose_error(M.rotation, M.translation, R_t, p_t)
-    pos, rot = _errors(rows, e)  # with all three rotation rows, rot is the rotation angle
-    m = robot.model
-    inside = bool((q >= m.lowerPositionLimit).all() and (q <= m.upperPositionLimit).all())
+    model, data = robot.model, robot.data
+    pin.forwardKinematics(model, data, q)
+    M = pin.updateFramePlacement(model, data, fid)
+    dp = M.translation - p_t
+    r = pin.log3(M.rotation.dot(R_t.T))
+    if len(rows) == 6:  # rot is then the rotation angle
+        pos, rot = math.sqrt(dp.dot(dp)), math.sqrt(r.dot(r))
+    else:
+        pos, rot = _errors(rows, np.concatenate((dp, r)))
+    inside = not (q < model.lowerPositionLimit).any() and not (q > model.upperPositionLimit).any()
     return pos, rot, inside
 
 
+STALL_PERIOD, STALL_RATIO = 2, 0.7  # an attempt ends when |e|^2 fell by less than 30% in 2 iterations
 _N_SEEDS = 16  # nearest library poses tried before random restarts
 _NEAR = 1e-8  # |e|^2 below this (|e| < 1e-4): close, let the attempt run to max_iter
 _LIBRARY_SIZE = 4096
-_ROT_WEIGHT = 0.3**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle)
+_ROT_WEIGHT = 0.2**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle)
 
 
 def seed_library(robot, frame: str | None = None):
@@ -150,85 +160,105 @@ def seed_library(robot, frame: str | None = None):
 
 
 def _augmented(library) -> np.ndarray:
-    """[-2 G^T; n] [13 x K]: one matmul with [p*, (w/2) R*, 1] gives the distances (cached)."""
+    """[-2 G^T; n] [13 x K] in float32: one matmul with [p*, (w/2) R*, 1] ranks the library (cached;
+    single precision is ample to rank seeds, and halves the memory traffic)."""
     key = id(library[1])
     if _AUG_CACHE.get("key") != key:
-        _AUG_CACHE.update(key=key, A=np.vstack([-2.0 * library[1].T, library[2][None, :]]))
+        A = np.ascontiguousarray(np.vstack([-2.0 * library[1].T, library[2][None, :]]), dtype=np.float32)
+        _AUG_CACHE.update(key=key, A=A)
     return _AUG_CACHE["A"]
 
 
 _AUG_CACHE: dict = {}
+_CHUNK = 64  # targets per distance matrix (it stays in cache)
 
 
 def nearest_seeds(library, R_t: np.ndarray, p_t: np.ndarray, k: int, use_rotation: bool = True) -> np.ndarray:
     """Indices [(N x) k] of the k library poses nearest to the target(s) R_t [(N x) 3 x 3], p_t [(N x) 3],
-    nearest first: by |p - p*|^2 + w (3 - trace(R^T R*)), w = 0.09 m^2 (or position only)."""
-    Q = library[0]
+    nearest first: by |p - p*|^2 + w (3 - trace(R^T R*)), w = 0.04 m^2 (or position only)."""
     w = _ROT_WEIGHT if use_rotation else 0.0
-    single = p_t.ndim == 1
-    p_t, R_t = np.atleast_2d(p_t), R_t.reshape(-1, 3, 3)
-    k = min(k, len(Q))
-    out = np.empty((len(p_t), k), dtype=int)
+    k = min(k, len(library[0]))
     A = _augmented(library)
-    for start in range(0, len(p_t), 512):  # chunks keep the distance matrix small
-        sl = slice(start, start + 512)
-        u = np.empty((len(p_t[sl]), 13))
-        u[:, :3] = p_t[sl]
-        u[:, 3:12] = (0.5 * w) * R_t[sl].reshape(-1, 9)
-        u[:, 12] = 1.0
-        d = u @ A  # the distance up to a constant per target
+    if p_t.ndim == 1:
+        u = np.empty(13, dtype=np.float32)
+        u[:3] = p_t
+        u[3:12] = R_t.ravel()
+        u[3:12] *= 0.5 * w
+        u[12] = 1.0
+        d = u.dot(A)  # the distance up to a constant
+        if k == 1:
+            return np.array([d.argmin()])
+        idx = np.argpartition(d, k - 1)[:k]
+        return idx[d[idx].argsort()]
+    p_t, R_t = np.atleast_2d(p_t), R_t.reshape(-1, 3, 3)
+    u = np.empty((len(p_t), 13), dtype=np.float32)
+    u[:, :3] = p_t
+    u[:, 3:12] = (0.5 * w) * R_t.reshape(-1, 9)
+    u[:, 12] = 1.0
+    out = np.empty((len(p_t), k), dtype=int)
+    for start in range(0, len(p_t), _CHUNK):
+        sl = slice(start, start + _CHUNK)
+        d = u[sl] @ A
         if k == 1:
             out[sl, 0] = d.argmin(axis=1)
         else:
             idx = np.argpartition(d, k - 1, axis=1)[:, :k]
             order = np.take_along_axis(d, idx, axis=1).argsort(axis=1)
             out[sl] = np.take_along_axis(idx, order, axis=1)
-    return out[0] if single else out
+    return out
 
 
 def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, tol, rot_tol, max_iter):
-    """One Levenberg-Marquardt attempt from q: (q_end, error^2 at q_end, iterations, converged)."""
-    e = np.empty(6)
-    last = np.inf
+    """One Levenberg-Marquardt attempt from q: (q_end, error^2 at q_end, iterations, converged).
+
+    Written for speed (about 8 us per iteration on a 6R arm): Pinocchio's calls take about 1.5 us,
+    each numpy call a few tenths."""
+    last = math.inf
     stop = 0.25 * min(tol, rot_tol) ** 2
+    mid, half = 0.5 * (hi + lo), 0.5 * (hi - lo)
+    e6 = np.empty(6)
+    e_p, e_r = e6[:3], e6[3:]
+    e = e6
     for k in range(max_iter):
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, fid)
-        R_err = M.rotation @ R_tT
-        e[:3] = M.translation - p_t
-        e[3:] = pin.log3(R_err)
-        em = e if full else e[rows]
-        err = float(em @ em)
+        R_err = M.rotation.dot(R_tT)
+        np.subtract(M.translation, p_t, out=e_p)
+        e_r[:] = pin.log3(R_err)
+        if not full:
+            e = e6[rows]
+        err = e.dot(e)
         if err <= stop:  # then every component is within half its tolerance
             return q, err, k + 1, True
-        if k % 4 == 3:  # stalled far from the target: |e|^2 fell by less than half in 4 iterations
-            if err > 0.5 * last and err > _NEAR:
+        if k % STALL_PERIOD == STALL_PERIOD - 1:  # stalled far from the target (see STALL_RATIO)
+            if err > STALL_RATIO * last and err > _NEAR:
                 return q, err, k + 1, False
             last = err
         J = pin.getFrameJacobian(model, data, fid, _LWA)
-        J[3:] = pin.Jlog3(R_err) @ J[3:]
-        Jm = J if full else J[rows]
+        J[3:] = pin.Jlog3(R_err).dot(J[3:])
+        if not full:
+            J = J[rows]
         lam = 0.1 * err + 1e-12
-        step = _step(Jm, em, lam)
+        step = _step(J, e, lam)
         q_new = q - step
-        if (q_new < lo).any() or (q_new > hi).any():
+        if (np.abs(q_new - mid) > half).any():
             # joints on a limit that the step pushes outwards are frozen, and the step recomputed
             blocked = ((q <= lo) & (step > 0)) | ((q >= hi) & (step < 0))
             if blocked.any():
-                Jm = Jm.copy()
-                Jm[:, blocked] = 0.0
-                q_new = q - _step(Jm, em, lam)
-            np.maximum(q_new, lo, out=q_new)
-            np.minimum(q_new, hi, out=q_new)
+                J = J.copy()
+                J[:, blocked] = 0.0
+                q_new = q - _step(J, e, lam)
+            q_new = np.minimum(np.maximum(q_new, lo), hi)
         q = q_new
     return q, err, max_iter, False
 
 
 def _step(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
     """The LM step J^T (J J^T + lam I)^-1 e (Cholesky: J J^T + lam I is positive definite)."""
-    A = J @ J.T
-    A.flat[:: A.shape[0] + 1] += lam
-    return J.T @ dposv(A, e)[1]
+    Jt = J.T
+    A = J.dot(Jt)
+    A.ravel()[:: A.shape[0] + 1] += lam
+    return Jt.dot(dposv(A, e)[1])
 
 
 def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1e-9, rot_tol: float = 1e-9,
@@ -256,23 +286,27 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
         (True, True)
     """
     lo, hi = _limits(robot)
-    rows = _mask(mask)
+    rows = _ALL_ROWS if mask is None else _mask(mask)
     full = len(rows) == 6
     R_t, p_t = _target(T)
     R_tT = R_t.T.copy()
     fid = robot._frame_id(frame)
-    use_rot = bool(set(rows) & {3, 4, 5})
+    use_rot = full or bool(set(rows.tolist()) & {3, 4, 5})
     if q0 is not None:
         seeds, lib = [np.clip(robot._q(q0, "q0"), lo, hi)], None
     else:
         lib = seed_library(robot, frame)
         seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[0]]]  # the others only when needed
-    rng = np.random.default_rng(seed)
+    rng = None  # made on the first random restart (it costs as much as an iteration)
     best_q, best_err, iterations = seeds[0], np.inf, 0
     for attempt in range(restarts + 1):
         if attempt == 1 and lib is not None:
             seeds = list(lib[0][nearest_seeds(lib, R_t, p_t, _N_SEEDS, use_rot)])
-        q = seeds[attempt] if attempt < len(seeds) else rng.uniform(lo, hi)
+        if attempt < len(seeds):
+            q = seeds[attempt]
+        else:
+            rng = np.random.default_rng(seed) if rng is None else rng
+            q = rng.uniform(lo, hi)
         q, err, its, converged = _lm(robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi,
                                      tol, rot_tol, max_iter)  # fmt: skip
         iterations += its

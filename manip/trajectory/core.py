@@ -41,10 +41,15 @@ class Trajectory:
                 raise ManipError("Trajectory: breaks must start at 0 and increase strictly")
         self._breaks = breaks
         self._c = coeffs
-        d = coeffs.shape[1] - 1
-        p = np.arange(d + 1)
-        self._c1 = coeffs[:, 1:] * p[1:, None] if d >= 1 else np.zeros_like(coeffs[:, :1])
-        self._c2 = coeffs[:, 2:] * (p[2:] * (p[2:] - 1))[:, None] if d >= 2 else np.zeros_like(coeffs[:, :1])
+        K, d1, n = coeffs.shape
+        p = np.arange(d1, dtype=float)
+        flat = coeffs.reshape(K, d1 * n)  # rows of contiguous coefficients: one fast product each
+        self._c1 = (flat[:, n:] * np.repeat(p[1:], n)).reshape(K, d1 - 1, n) if d1 >= 2 else np.zeros((K, 1, n))
+        self._c2 = (
+            (flat[:, 2 * n :] * np.repeat(p[2:] * (p[2:] - 1), n)).reshape(K, d1 - 2, n)
+            if d1 >= 3
+            else np.zeros((K, 1, n))
+        )
         self.name = name
 
     # ------------------------------------------------------------------ properties

@@ -21,6 +21,8 @@ class Infeasible(ManipError):
 
 
 def _toppra():
+    if _TOPPRA:
+        return _TOPPRA[0]
     try:
         import toppra
         import toppra.algorithm
@@ -30,7 +32,11 @@ def _toppra():
     import logging
 
     logging.getLogger("toppra").setLevel(logging.ERROR)  # its own setup_logging adds a handler per call
+    _TOPPRA.append(toppra)
     return toppra
+
+
+_TOPPRA: list = []
 
 
 def _as_path(path, n: int) -> Trajectory:
@@ -221,7 +227,7 @@ def compose(path: Trajectory, ss, vs, ts, us) -> Trajectory:
         prev = powers[:, p - 1]
         for j in range(3):
             powers[:, p, j:] += sigma[:, j : j + 1] * prev[:, : 2 * d + 1 - j]
-    out = np.einsum("mpk,mpj->mkj", powers, c[k])  # sum_p c_p sigma^p, coefficient by coefficient
+    out = powers.transpose(0, 2, 1) @ c[k]  # sum_p c_p sigma^p, coefficient by coefficient
     return Trajectory(ts, out, name="time-optimal")
 
 

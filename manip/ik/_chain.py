@@ -1,0 +1,146 @@
+"""Stacked forward kinematics and world-aligned frame Jacobians of a serial chain (private).
+
+For many configurations at once, a Python loop over Pinocchio calls costs about 2.6 us per
+configuration; the same products on stacked numpy arrays cost a few tenths of a microsecond. A
+:class:`Chain` takes everything from the Pinocchio model -- each joint's placement in its parent
+(``model.jointPlacements``), its motion subspace (``data.joints[i].S``: a revolute or prismatic
+axis) and the frame's placement -- and evaluates, for configurations Q [N x nq],
+
+    T_i = T_parent(i) M_i exp(S_i q_i),   T_frame = T_last M_frame,
+
+with Rodrigues' formula R exp([k] q) = R + sin q (R [k]) + (1 - cos q) (R [k]^2). The Jacobian
+columns (course ch. 5, at the frame origin, world axes) are [z_i x (p - p_i); z_i] for a revolute and
+[z_i; 0] for a prismatic joint, z_i the world axis of joint i.
+
+:func:`chain` builds one only when every joint on the path is a one-degree-of-freedom revolute or
+prismatic joint and the stacked FK and Jacobian agree with Pinocchio's to 1e-12 at a few random
+configurations; otherwise it returns None and the caller uses Pinocchio per configuration.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+_EYE3 = np.eye(3)[:, :, None]
+_CHUNK = 512  # configurations per pass: the temporaries stay in cache
+
+
+def _skew(k: np.ndarray) -> np.ndarray:
+    return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+
+
+class Chain:
+    """The joints from the root to a frame, as constant matrices (see the module doc)."""
+
+    def __init__(self, model: pin.Model, fid: int):
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        frame = model.frames[fid]
+        path = [j for j in model.supports[frame.parentJoint] if j > 0]
+        self.nv = model.nv
+        self.joints = []  # (idx_q, idx_v, revolute, R_M, p_M, K, K2, axis)
+        for j in path:
+            jm = model.joints[j]
+            if jm.nq != 1 or jm.nv != 1:
+                raise ValueError(f"joint {model.names[j]}: {jm.nq} configuration variables")
+            S = np.asarray(data.joints[j].S).reshape(6)
+            lin, ang = S[:3], S[3:]
+            revolute = bool(np.abs(ang).max() > 0)
+            if revolute and np.abs(lin).max() > 0:
+                raise ValueError(f"joint {model.names[j]}: neither revolute nor prismatic")
+            axis = (ang if revolute else lin) / np.linalg.norm(ang if revolute else lin)
+            M = model.jointPlacements[j]
+            K = _skew(axis)
+            self.joints.append((jm.idx_q, jm.idx_v, revolute, M.rotation.copy(), M.translation.copy(), K, K @ K, axis))
+        self.R_f, self.p_f = frame.placement.rotation.copy(), frame.placement.translation.copy()
+        self.cols = np.array([j[1] for j in self.joints], dtype=int)
+        self.revolute = np.array([j[2] for j in self.joints], dtype=bool)
+        self._steps = []
+        for iq, _, rev, R_M, p_M, K, K2, axis in self.joints:
+            a = int(np.abs(axis).argmax())
+            if abs(abs(axis[a]) - 1.0) < 1e-15:  # a coordinate axis (RX, RY, RZ, PX, ...)
+                aligned = (a, (a + 1) % 3, (a + 2) % 3, float(np.sign(axis[a])))
+                self._steps.append((iq, rev, np.column_stack([R_M, p_M]).T, aligned))
+            else:
+                B = np.column_stack([R_M, R_M @ K, R_M @ K2, p_M, R_M @ axis])
+                self._steps.append((iq, rev, B.T, None))
+        self._frame_t = np.column_stack([self.R_f, self.p_f]).T
+
+    def pose_jacobian(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(R [N x 3 x 3], p [N x 3], J [N x 6 x nv]) of the frame at configurations Q [N x nq]."""
+        if len(Q) <= _CHUNK:
+            return self._pose_jacobian(Q)
+        parts = [self._pose_jacobian(Q[i : i + _CHUNK]) for i in range(0, len(Q), _CHUNK)]
+        return tuple(np.concatenate(a) for a in zip(*parts))
+
+    def _pose_jacobian(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        # component-major layout: R [3 x 3 x N], p [3 x N], so every product is a long contiguous one
+        N, n = len(Q), len(self.joints)
+        Qt = Q.T
+        S, Co = np.sin(Q).T, np.cos(Q).T  # (on the contiguous Q: much faster than on Q.T)
+        C1 = 1.0 - Co
+        R = np.broadcast_to(_EYE3, (3, 3, N))
+        p = np.zeros((3, N))
+        Z, P = np.empty((n, 3, N)), np.empty((n, 3, N))
+        for k, (iq, revolute, Bt, aligned) in enumerate(self._steps):
+            if aligned is None:  # any axis: Rodrigues
+                Y = Bt @ R  # [R M, R M K, R M K^2, R p_M, R M axis] in one product, [3 x 11 x N]
+                p = p + Y[:, 9]  # origin of joint k
+                Z[k] = Y[:, 10]
+                if revolute:
+                    R = Y[:, 0:3] + S[iq] * Y[:, 3:6] + C1[iq] * Y[:, 6:9]
+                else:
+                    R = Y[:, 0:3]
+            else:  # axis = sign * e_a: columns b and c of R M turn by sign * q
+                Y = Bt @ R  # [R M, R p_M], [3 x 4 x N]
+                p = p + Y[:, 3]
+                ax, b, c, sign = aligned
+                Z[k] = Y[:, ax] if sign > 0 else -Y[:, ax]
+                if revolute:
+                    R = np.empty((3, 3, N))
+                    s, co = S[iq] if sign > 0 else -S[iq], Co[iq]
+                    R[:, ax] = Y[:, ax]
+                    R[:, b] = co * Y[:, b] + s * Y[:, c]
+                    R[:, c] = co * Y[:, c] - s * Y[:, b]
+                else:
+                    R = Y[:, 0:3]
+            P[k] = p
+            if not revolute:
+                p = p + Qt[iq] * Z[k]
+        Y = self._frame_t @ R
+        p_e, R_e = p + Y[:, 3], Y[:, 0:3]
+        J = np.zeros((6, self.nv, N))
+        rev, cols = self.revolute, self.cols
+        if rev.any():
+            Zr, D = Z[rev], p_e - P[rev]
+            c = cols[rev]
+            J[0, c] = Zr[:, 1] * D[:, 2] - Zr[:, 2] * D[:, 1]
+            J[1, c] = Zr[:, 2] * D[:, 0] - Zr[:, 0] * D[:, 2]
+            J[2, c] = Zr[:, 0] * D[:, 1] - Zr[:, 1] * D[:, 0]
+            J[3:, c] = Zr.transpose(1, 0, 2)
+        if not rev.all():
+            J[:3, cols[~rev]] = Z[~rev].transpose(1, 0, 2)
+        return R_e.transpose(2, 0, 1), p_e.T, J.transpose(2, 0, 1)
+
+
+def chain(model: pin.Model, fid: int, lo: np.ndarray, hi: np.ndarray) -> Chain | None:
+    """A :class:`Chain` to ``fid`` if it reproduces Pinocchio (FK and Jacobian, 1e-12), else None."""
+    try:
+        c = Chain(model, fid)
+    except ValueError:
+        return None
+    data = model.createData()
+    Q = np.random.default_rng(7).uniform(lo, hi, size=(4, model.nq))
+    R, p, J = c.pose_jacobian(Q)
+    for k, q in enumerate(Q):
+        pin.computeJointJacobians(model, data, q)
+        M = pin.updateFramePlacement(model, data, fid)
+        J_pin = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        if (np.abs(M.rotation - R[k]).max() > 1e-12 or np.abs(M.translation - p[k]).max() > 1e-12
+                or np.abs(J_pin - J[k]).max() > 1e-12):  # fmt: skip
+            return None
+    return c
+
+
+__all__: list[str] = []
