@@ -211,7 +211,7 @@ def nearest_seeds(library, R_t: np.ndarray, p_t: np.ndarray, k: int, use_rotatio
 def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, tol, rot_tol, max_iter):
     """One Levenberg-Marquardt attempt from q: (q_end, error^2 at q_end, iterations, converged).
 
-    Written for speed (about 8 us per iteration on a 6R arm): Pinocchio's calls take about 1.5 us,
+    Written for speed (about 10 us per iteration on a 6R arm): Pinocchio's calls take about 1.5 us,
     each numpy call a few tenths."""
     last = math.inf
     stop = 0.25 * min(tol, rot_tol) ** 2
