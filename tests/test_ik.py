@@ -204,3 +204,34 @@ def test_bad_targets_on_the_fast_path():
         ik.solve(robot, T)
     res = ik.solve(robot, robot.fk([0.2, -0.5, 0.3, 0.1, 0.4, 0.0]).tolist())  # a nested list is accepted
     assert res.success
+
+
+def test_stacked_chain_on_unaligned_axes():
+    """Joints about oblique axes (Rodrigues' branch of the chain), revolute and prismatic, against Pinocchio."""
+    import pinocchio as pin
+
+    from manip.ik._chain import chain
+
+    rng = np.random.default_rng(8)
+    model, parent = pin.Model(), 0
+    for i, joint in enumerate([pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
+                               pin.JointModelPrismaticUnaligned(*rng.normal(size=3)),
+                               pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
+                               pin.JointModelRY()]):  # fmt: skip
+        placement = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+        parent = model.addJoint(parent, joint, placement, f"j{i}")
+    fid = model.addFrame(pin.Frame("tip", parent, 0, pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3)),
+                                   pin.FrameType.OP_FRAME))  # fmt: skip
+    lo, hi = -np.ones(model.nq), np.ones(model.nq)
+    c = chain(model, fid, lo, hi)
+    assert c is not None
+    Q = rng.uniform(lo, hi, size=(50, model.nq))
+    R, p, J = c.pose_jacobian(Q)
+    data = model.createData()
+    for k, q in enumerate(Q):
+        pin.computeJointJacobians(model, data, q)
+        M = pin.updateFramePlacement(model, data, fid)
+        np.testing.assert_allclose(R[k], M.rotation, atol=1e-12)
+        np.testing.assert_allclose(p[k], M.translation, atol=1e-12)
+        np.testing.assert_allclose(J[k], pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
+                                   atol=1e-12)  # fmt: skip

@@ -26,10 +26,6 @@ _EYE3 = np.eye(3)[:, :, None]
 _CHUNK = 512  # configurations per pass: the temporaries stay in cache
 
 
-def _skew(k: np.ndarray) -> np.ndarray:
-    return np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-
-
 class Chain:
     """The joints from the root to a frame, as constant matrices (see the module doc)."""
 
@@ -37,10 +33,10 @@ class Chain:
         data = model.createData()
         pin.forwardKinematics(model, data, pin.neutral(model))
         frame = model.frames[fid]
-        path = [j for j in model.supports[frame.parentJoint] if j > 0]
         self.nv = model.nv
-        self.joints = []  # (idx_q, idx_v, revolute, R_M, p_M, K, K2, axis)
-        for j in path:
+        cols, revolutes = [], []
+        self._steps = []  # (idx_q, revolute, the constant products of the joint, axis alignment)
+        for j in (j for j in model.supports[frame.parentJoint] if j > 0):
             jm = model.joints[j]
             if jm.nq != 1 or jm.nv != 1:
                 raise ValueError(f"joint {model.names[j]}: {jm.nq} configuration variables")
@@ -50,22 +46,20 @@ class Chain:
             if revolute and np.abs(lin).max() > 0:
                 raise ValueError(f"joint {model.names[j]}: neither revolute nor prismatic")
             axis = (ang if revolute else lin) / np.linalg.norm(ang if revolute else lin)
-            M = model.jointPlacements[j]
-            K = _skew(axis)
-            self.joints.append((jm.idx_q, jm.idx_v, revolute, M.rotation.copy(), M.translation.copy(), K, K @ K, axis))
-        self.R_f, self.p_f = frame.placement.rotation.copy(), frame.placement.translation.copy()
-        self.cols = np.array([j[1] for j in self.joints], dtype=int)
-        self.revolute = np.array([j[2] for j in self.joints], dtype=bool)
-        self._steps = []
-        for iq, _, rev, R_M, p_M, K, K2, axis in self.joints:
+            R_M, p_M = model.jointPlacements[j].rotation, model.jointPlacements[j].translation
             a = int(np.abs(axis).argmax())
             if abs(abs(axis[a]) - 1.0) < 1e-15:  # a coordinate axis (RX, RY, RZ, PX, ...)
                 aligned = (a, (a + 1) % 3, (a + 2) % 3, float(np.sign(axis[a])))
-                self._steps.append((iq, rev, np.column_stack([R_M, p_M]).T, aligned))
+                self._steps.append((jm.idx_q, revolute, np.column_stack([R_M, p_M]).T, aligned))
             else:
-                B = np.column_stack([R_M, R_M @ K, R_M @ K2, p_M, R_M @ axis])
-                self._steps.append((iq, rev, B.T, None))
-        self._frame_t = np.column_stack([self.R_f, self.p_f]).T
+                K = pin.skew(axis)
+                B = np.column_stack([R_M, R_M @ K, R_M @ K @ K, p_M, R_M @ axis])
+                self._steps.append((jm.idx_q, revolute, B.T, None))
+            cols.append(jm.idx_v)
+            revolutes.append(revolute)
+        self.cols = np.array(cols, dtype=int)
+        self.revolute = np.array(revolutes, dtype=bool)
+        self._frame_t = np.column_stack([frame.placement.rotation, frame.placement.translation]).T
 
     def pose_jacobian(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(R [N x 3 x 3], p [N x 3], J [N x 6 x nv]) of the frame at configurations Q [N x nq]."""
@@ -76,7 +70,7 @@ class Chain:
 
     def _pose_jacobian(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # component-major layout: R [3 x 3 x N], p [3 x N], so every product is a long contiguous one
-        N, n = len(Q), len(self.joints)
+        N, n = len(Q), len(self._steps)
         Qt = Q.T
         S, Co = np.sin(Q).T, np.cos(Q).T  # (on the contiguous Q: much faster than on Q.T)
         C1 = 1.0 - Co

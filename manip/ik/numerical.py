@@ -78,10 +78,9 @@ def _errors(rows: np.ndarray, e: np.ndarray) -> tuple[float, float]:
 
 def _target(T) -> tuple[np.ndarray, np.ndarray]:
     """(R*, p*) of a target pose, checked: finite 4x4, bottom row [0 0 0 1], R* a rotation (1e-6)."""
-    if not (type(T) is np.ndarray and T.shape == (4, 4) and T.dtype == np.float64):
-        T = _checks.pose(T, "T")
-    elif not math.isfinite(T.sum()) or abs(T[3, 3] - 1.0) > 1e-12 or T[3, :3].any():
-        T = _checks.pose(T, "T")  # names the non-finite value or the bad bottom row
+    fast = type(T) is np.ndarray and T.shape == (4, 4) and T.dtype == np.float64
+    if not (fast and math.isfinite(T.sum()) and T[3, 3] == 1.0 and not T[3, :3].any()):
+        T = _checks.pose(T, "T")  # converts, or names the non-finite value or the bad bottom row
     R = T[:3, :3]
     G = R.T.dot(R)
     G -= _EYE3

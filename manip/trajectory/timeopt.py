@@ -9,6 +9,8 @@ converted exactly into a :class:`Trajectory` of degree 2d (6 for a cubic path).
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from .. import _checks
@@ -20,9 +22,8 @@ class Infeasible(ManipError):
     """toppra found no parametrization under the limits (its reason is in the message)."""
 
 
+@functools.cache
 def _toppra():
-    if _TOPPRA:
-        return _TOPPRA[0]
     try:
         import toppra
         import toppra.algorithm
@@ -32,11 +33,7 @@ def _toppra():
     import logging
 
     logging.getLogger("toppra").setLevel(logging.ERROR)  # its own setup_logging adds a handler per call
-    _TOPPRA.append(toppra)
     return toppra
-
-
-_TOPPRA: list = []
 
 
 def _as_path(path, n: int) -> Trajectory:
