@@ -1,5 +1,5 @@
 """Dynamics benchmark: each Robot dynamics call against the raw Pinocchio call it wraps (medians of
-10,000 calls, same process; Panda and Puma 560), the Robotics Toolbox on the same Puma when it is
+10,000 calls timed in groups of 10, same process; Panda and Puma 560), the Robotics Toolbox on the same Puma when it is
 installed, and a 10 s closed-loop simulation at 1 kHz of the Panda under computed torque.
 
     python benchmarks/bench_dynamics.py
@@ -63,10 +63,12 @@ def wrapper_rows() -> list[dict]:
         q, v, a, pairs = calls(robot)
         tb = toolbox_calls(rtb, q, v, a) if (rtb is not None and name == "puma560") else {}
         for call, ours, raw in pairs:
-            t_ours, t_raw = timeit(ours, N), timeit(raw, N)
+            # in groups of 10 calls per clock reading: the clock's own ~50 ns would otherwise be 3-5% of
+            # a 1-2 us call (and of its ratio to the Toolbox)
+            t_ours, t_raw = timeit(ours, N, batch=10), timeit(raw, N, batch=10)
             row = {"name": f"{call} {name}", "manip": t_ours, "raw": t_raw, "ratio": t_ours["median"] / t_raw["median"]}
             if call in tb:
-                t_tb = timeit(tb[call], 1000, warmup=20)
+                t_tb = timeit(tb[call], 1000, warmup=20, batch=10)
                 row["toolbox"] = t_tb
                 row["speedup_vs_toolbox"] = t_tb["median"] / t_ours["median"]
             rows.append(row)

@@ -26,9 +26,13 @@ from . import _checks
 _isfinite = math.isfinite
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 _gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
-# The finiteness test of the fast paths: isfinite(sum(x.tolist()) + ...), one Python sum per array
-# (NaN and inf propagate through it; a non-1-D or non-array input raises). A sum that overflows
-# merely sends finite input down the slow path, which tests exactly.
+# The finiteness test of the fast paths: isfinite(sum(x.tolist())), one Python sum (NaN and inf
+# propagate through it; a non-1-D array makes it raise). A sum that overflows merely sends finite
+# input down the slow path, which tests exactly. Where the result is a vector (RNEA, NLE, ABA) the
+# sum is of the result alone: IEEE arithmetic carries a NaN or inf in any of q, v, a or tau into
+# the result (0 * NaN is NaN; RNEA, NLE and ABA have no data-dependent branches), which
+# test_every_non_finite_input_is_named checks joint by joint on revolute, prismatic, continuous,
+# free-flyer and tree models; q.ndim keeps rejecting a q that is not 1-D, as the slow path does.
 
 
 class RobotDynamics:
@@ -94,7 +98,7 @@ class RobotDynamics:
         """C(q, v) v + g(q) [nv] (no friction)."""
         try:
             h = _nle(self._model, self._data, q, v)
-            if _isfinite(sum(q.tolist()) + sum(v.tolist())):
+            if _isfinite(sum(h.tolist())) and q.ndim == 1:
                 return h
         except Exception:  # noqa: BLE001
             pass
@@ -112,9 +116,7 @@ class RobotDynamics:
         """
         try:
             tau = _rnea(self._model, self._data, q, v, a)
-            # q, and the result: a NaN or inf in v or a reaches every joint's torque through RNEA's
-            # arithmetic (0 * NaN is NaN), while one in q might not (a prismatic chain's positions)
-            if not _isfinite(sum(q.tolist()) + sum(tau.tolist())):
+            if not _isfinite(sum(tau.tolist())) or q.ndim != 1:
                 raise ValueError
         except Exception:  # noqa: BLE001
             q, v, a = self._checked(q=q, v=v, a=a)
@@ -132,7 +134,7 @@ class RobotDynamics:
             return _aba(self._model, self._data, q, v, tau - self._friction(v))
         try:
             a = _aba(self._model, self._data, q, v, tau)
-            if _isfinite(sum(q.tolist()) + sum(v.tolist()) + sum(tau.tolist())):
+            if _isfinite(sum(a.tolist())) and q.ndim == 1:
                 return a
         except Exception:  # noqa: BLE001
             pass

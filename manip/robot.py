@@ -22,7 +22,8 @@ from .errors import FrameNotFound, ManipError, OptionError, ShapeError
 
 _isfinite = math.isfinite
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
-_REFERENCES = {"world": pin.ReferenceFrame.LOCAL_WORLD_ALIGNED, "local": pin.ReferenceFrame.LOCAL}
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_REFERENCES = {"world": _LWA, "local": pin.ReferenceFrame.LOCAL}
 #: default end-effector frames of the example-robot-data robots we name in the docs
 NAMED_EE = {"panda": "panda_hand_tcp", "ur5": "tool0", "ur10": "tool0", "ur3": "tool0"}
 
@@ -262,12 +263,50 @@ class Robot(RobotDynamics):
         return pin.neutral(self._model)
 
     def random_q(self, rng: np.random.Generator | int | None = None, n: int | None = None) -> np.ndarray:
-        """Uniform random configuration(s) within the joint limits: [nq], or [n, nq] when n is given."""
+        """Random valid configuration(s): [nq], or [n, nq] when n is given.
+
+        Each joint is sampled in its own space: uniformly within its limits (revolute, prismatic,
+        the translation of a free flyer or planar joint), a uniform angle for a continuous joint
+        (stored as cos, sin), a uniform unit quaternion for a free flyer's or spherical joint's
+        rotation. A coordinate whose limits do not bound it (a free flyer's default translation
+        limits are +-1.8e308) has no uniform distribution: that raises, naming the joint.
+        """
         rng = np.random.default_rng(rng)
         lo, hi = self._model.lowerPositionLimit, self._model.upperPositionLimit
-        if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
-            raise ManipError(f"{self.name}: random_q needs finite joint limits")
-        return rng.uniform(lo, hi, size=None if n is None else (n, self.nq))
+        m = 1 if n is None else n
+        if self._model.nq == self._model.nv and all(j.nq == 1 for j in self._model.joints[1:]):
+            self._check_bounded(lo, hi, range(self.nq))  # every joint 1-DoF: the whole vector at once
+            return rng.uniform(lo, hi, size=None if n is None else (n, self.nq))
+        Q = np.empty((m, self.nq))
+        for j in self._model.joints[1:]:
+            i, kind = j.idx_q, j.shortname()
+            if kind.startswith("JointModelRUB"):  # continuous: (cos, sin) of a uniform angle
+                t = rng.uniform(-np.pi, np.pi, m)
+                Q[:, i], Q[:, i + 1] = np.cos(t), np.sin(t)
+                continue
+            rot = {"JointModelFreeFlyer": 3, "JointModelSpherical": 0}.get(kind)
+            if rot is None and j.nq != j.nv:
+                raise ManipError(f"{self.name}: random_q does not know how to sample joint type {kind}")
+            bounded = range(i, i + (j.nq if rot is None else rot))
+            self._check_bounded(lo, hi, bounded)
+            Q[:, bounded] = rng.uniform(lo[bounded], hi[bounded], (m, len(bounded)))
+            if rot is not None:  # (x, y, z, w): a normalized 4-D Gaussian is uniform on SO(3)
+                g = rng.standard_normal((m, 4))
+                Q[:, i + rot : i + rot + 4] = g / np.linalg.norm(g, axis=1, keepdims=True)
+        return Q[0] if n is None else Q
+
+    def _check_bounded(self, lo, hi, indices) -> None:
+        for k in indices:
+            if not math.isfinite(float(hi[k]) - float(lo[k])):  # an infinite limit, or +-1.8e308
+                joint = next(
+                    self._model.names[j]
+                    for j in range(1, self._model.njoints)
+                    if self._model.idx_qs[j] <= k < self._model.idx_qs[j] + self._model.nqs[j]
+                )
+                raise ManipError(
+                    f"{self.name}: random_q needs finite limits, and joint {joint!r} has "
+                    f"[{lo[k]:.3g}, {hi[k]:.3g}] on q[{k}]"
+                )
 
     # ---------------------------------------------------------------- kinematics
 
@@ -314,16 +353,17 @@ class Robot(RobotDynamics):
         ``reference="world"``: velocity of the frame's origin and angular velocity in world axes (the
         course's Jacobian, notes chapter 5); ``"local"``: the same in the frame's own axes.
         """
-        rf = _REFERENCES.get(reference)
+        rf = _LWA if reference == "world" else _REFERENCES.get(reference)
         if rf is None:
             raise OptionError("reference", reference, _REFERENCES)
         fid = self._ee if frame is None else self._frame_id(frame)
         try:
             J = _frame_jacobian(self._model, self._data, q, fid, rf)
-            if not _isfinite(sum(q.tolist())):
-                raise ValueError
+            if _isfinite(sum(q.tolist())) and J.ndim == 2:
+                return J
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
-            J = _frame_jacobian(self._model, self._data, self._q(q), fid, rf)
+            pass
+        J = _frame_jacobian(self._model, self._data, self._q(q), fid, rf)
         return J if J.ndim == 2 else J.reshape(6, 1)  # eigenpy returns 6 x 1 as a 1-D array
 
     def __repr__(self) -> str:

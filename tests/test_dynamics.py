@@ -1,6 +1,7 @@
 """Robot dynamics: Pinocchio's algorithms against each other on the course robots and the Panda."""
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from manip import Robot
@@ -121,15 +122,51 @@ def test_lists_are_accepted():
     np.testing.assert_allclose(puma.gravity([0.1] * 6), puma.gravity(np.full(6, 0.1)))
 
 
-@pytest.mark.parametrize("name", ["puma560", "panda", "cartesian", "cylindrical", "scara"])
+@pytest.mark.parametrize(
+    "name",
+    # revolute, prismatic and mixed chains; a tree (the Panda's fingers); free flyers (solo12);
+    # continuous joints with nq = 2 (tiago's wheels)
+    ["puma560", "panda", "cartesian", "cylindrical", "scara", "stanford", "solo12", "tiago"],
+)
 def test_every_non_finite_input_is_named(name):
-    """inverse_dynamics checks q and its result: a NaN or inf anywhere in q, v or a must still be caught."""
+    """The fast paths of inverse_dynamics, nonlinear_effects and forward_dynamics test only their
+    result for finiteness: a NaN or inf in any single entry of any input, at rest or in motion, must
+    still reach it and be named."""
     robot = Robot.load(name)
-    for arg in range(3):
-        for bad in (np.nan, np.inf, -np.inf):
-            for j in range(robot.nv):
-                x = [np.zeros(robot.nq), np.zeros(robot.nv), np.zeros(robot.nv)]
-                x[arg][j] = bad
-                with pytest.raises(ShapeError) as info:
-                    robot.inverse_dynamics(*x, friction=False)
-                assert info.value.argument == "qva"[arg]
+    rng = np.random.default_rng(3)
+    pin.seed(3)  # randomConfiguration: a valid q (unit quaternions) for the free flyers too
+    calls = [
+        ("qva", lambda q, v, a: robot.inverse_dynamics(q, v, a, friction=False)),
+        ("qv", lambda q, v, a: robot.nonlinear_effects(q, v)),
+        (("q", "v", "tau"), lambda q, v, a: robot.forward_dynamics(q, v, a, friction=False)),
+    ]
+    for moving in (False, True):
+        for names, call in calls:
+            for arg, argname in enumerate(names):
+                for bad in (np.nan, np.inf, -np.inf):
+                    for j in range(robot.nq if arg == 0 else robot.nv):
+                        x = [robot.neutral(), np.zeros(robot.nv), np.zeros(robot.nv)]
+                        if moving:
+                            q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq))
+                            x = [q, rng.uniform(-1, 1, robot.nv), rng.uniform(-1, 1, robot.nv)]
+                        x[arg][j] = bad
+                        with pytest.raises(ShapeError) as info:
+                            call(*x)
+                        assert info.value.argument == argname, (argname, j, bad, moving)
+
+
+def test_fast_paths_reject_what_the_slow_path_rejects():
+    """A column q is refused by every dynamics call (Pinocchio itself would take it)."""
+    puma = Robot.load("puma560")
+    z, col = np.zeros(6), np.zeros((6, 1))
+    for call in (
+        lambda: puma.inverse_dynamics(col, z, z),
+        lambda: puma.nonlinear_effects(col, z),
+        lambda: puma.forward_dynamics(col, z, z, friction=False),
+        lambda: puma.gravity(col),
+        lambda: puma.mass_matrix(col),
+        lambda: puma.coriolis(col, z),
+    ):
+        with pytest.raises(ShapeError) as info:
+            call()
+        assert info.value.argument == "q"

@@ -150,3 +150,34 @@ def test_bundled_robots_load_from_an_installed_wheel(tmp_path):
     assert out.returncode == 0, out.stderr
     robots_dir, nq = out.stdout.split()
     assert Path(robots_dir).resolve() == (target / "manip" / "robots").resolve() and nq == "6"
+
+
+def test_random_q_samples_each_joint_in_its_own_space():
+    """Continuous joints get (cos, sin) on the unit circle, every joint stays inside its limits, and a
+    robot whose limits do not bound a coordinate (a free flyer's translation) is refused by name."""
+    tiago = Robot.load("tiago")  # two continuous wheel joints (nq = 2, nv = 1), the rest 1-DoF
+    Q = tiago.random_q(np.random.default_rng(0), 500)
+    assert Q.shape == (500, tiago.nq)
+    wheels = [j.idx_q for j in tiago.model.joints[1:] if j.nq == 2]
+    assert len(wheels) == 2
+    for i in wheels:
+        np.testing.assert_allclose(np.hypot(Q[:, i], Q[:, i + 1]), 1.0, atol=1e-12)
+        assert np.ptp(np.arctan2(Q[:, i + 1], Q[:, i])) > 6.0  # the whole circle
+    m = tiago.model
+    assert ((Q >= m.lowerPositionLimit) & (Q <= m.upperPositionLimit)).all()
+    np.testing.assert_array_equal(tiago.random_q(5), tiago.random_q(5))  # reproducible from a seed
+    with pytest.raises(ManipError, match="root_joint"):
+        Robot.load("solo12").random_q(0)
+
+
+def test_random_q_quaternions_are_unit_and_uniform():
+    """A free flyer with bounded translation: unit quaternions, evenly spread (mean near zero)."""
+    model = pin.Model()
+    j = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
+    model.appendBodyToJoint(j, pin.Inertia.FromBox(1.0, 0.1, 0.1, 0.1), pin.SE3.Identity())
+    model.addFrame(pin.Frame("tool", j, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    model.lowerPositionLimit[:3], model.upperPositionLimit[:3] = -1.0, 2.0
+    Q = Robot(model).random_q(1, 4000)
+    np.testing.assert_allclose(np.linalg.norm(Q[:, 3:], axis=1), 1.0, atol=1e-12)
+    assert (Q[:, :3] >= -1).all() and (Q[:, :3] <= 2).all()
+    assert np.abs(Q[:, 3:].mean(axis=0)).max() < 0.05
