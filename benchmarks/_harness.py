@@ -42,6 +42,30 @@ def timeit(fn, n: int = 10000, warmup: int = 200, batch: int = 1) -> dict:
     return {"median": samples[len(samples) // 2], "p90": samples[int(0.9 * (len(samples) - 1))], "n": n}
 
 
+def timeit_interleaved(fns: dict, n: dict, rounds: int = 7, warmup: int = 200, batch: int = 10) -> dict:
+    """:func:`timeit` for several calls taken in turns: ``rounds`` rounds, each timing ``n[k] / rounds``
+    calls of every ``fns[k]``, the samples pooled per call. A slow spell of the host then falls on all
+    of them alike instead of on whichever ran during it, so their ratios hold."""
+    for fn in fns.values():
+        for _ in range(warmup):
+            fn()
+    clock = time.perf_counter
+    samples = {k: [] for k in fns}
+    for _ in range(rounds):
+        for k, fn in fns.items():
+            out = samples[k]
+            for _ in range(max(1, n[k] // (batch * rounds))):
+                t0 = clock()
+                for _ in range(batch):
+                    fn()
+                out.append((clock() - t0) / batch)
+    result = {}
+    for k, out in samples.items():
+        out.sort()
+        result[k] = {"median": out[len(out) // 2], "p90": out[int(0.9 * (len(out) - 1))], "n": n[k]}
+    return result
+
+
 def machine() -> dict:
     import numpy
     import pinocchio

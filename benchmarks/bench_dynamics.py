@@ -1,5 +1,5 @@
 """Dynamics benchmark: each Robot dynamics call against the raw Pinocchio call it wraps (medians of
-10,000 calls timed in groups of 10, same process; Panda and Puma 560), the Robotics Toolbox on the same Puma when it is
+10,000 calls, timed in groups of 10 and in turns with the raw call, same process; Panda and Puma 560), the Robotics Toolbox on the same Puma when it is
 installed, and a 10 s closed-loop simulation at 1 kHz of the Panda under computed torque.
 
     python benchmarks/bench_dynamics.py
@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 import pinocchio as pin
-from _harness import print_rows, timeit, toolbox, write
+from _harness import print_rows, timeit_interleaved, toolbox, write
 
 from manip import Robot, sim
 
@@ -63,14 +63,15 @@ def wrapper_rows() -> list[dict]:
         q, v, a, pairs = calls(robot)
         tb = toolbox_calls(rtb, q, v, a) if (rtb is not None and name == "puma560") else {}
         for call, ours, raw in pairs:
-            # in groups of 10 calls per clock reading: the clock's own ~50 ns would otherwise be 3-5% of
-            # a 1-2 us call (and of its ratio to the Toolbox)
-            t_ours, t_raw = timeit(ours, N, batch=10), timeit(raw, N, batch=10)
-            row = {"name": f"{call} {name}", "manip": t_ours, "raw": t_raw, "ratio": t_ours["median"] / t_raw["median"]}
+            # in turns, in groups of 10 calls per clock reading: the clock's own ~50 ns would otherwise
+            # be 3-5% of a 1-2 us call (and of its ratio to the Toolbox)
+            fns, n = {"manip": ours, "raw": raw}, {"manip": N, "raw": N}
             if call in tb:
-                t_tb = timeit(tb[call], 1000, warmup=20, batch=10)
-                row["toolbox"] = t_tb
-                row["speedup_vs_toolbox"] = t_tb["median"] / t_ours["median"]
+                fns["toolbox"], n["toolbox"] = tb[call], 1000
+            t = timeit_interleaved(fns, n)
+            row = {"name": f"{call} {name}", **t, "ratio": t["manip"]["median"] / t["raw"]["median"]}
+            if call in tb:
+                row["speedup_vs_toolbox"] = t["toolbox"]["median"] / t["manip"]["median"]
             rows.append(row)
     return rows
 

@@ -20,7 +20,7 @@ from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
 from .errors import FrameNotFound, ManipError, OptionError, ShapeError
 
-_isfinite = math.isfinite
+_isfinite, _fsum = math.isfinite, math.fsum
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _REFERENCES = {"world": _LWA, "local": pin.ReferenceFrame.LOCAL}
@@ -335,7 +335,7 @@ class Robot(RobotDynamics):
         fid = self._ee if frame is None else self._frame_id(frame)
         try:  # fast path: Pinocchio checks the size, one sum checks finiteness
             _fkin(self._model, self._data, q)
-            if _isfinite(sum(q.tolist())):
+            if _isfinite(_fsum(q.tolist())):
                 return _place(self._model, self._data, fid).homogeneous
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass
@@ -359,7 +359,7 @@ class Robot(RobotDynamics):
         fid = self._ee if frame is None else self._frame_id(frame)
         try:
             J = _frame_jacobian(self._model, self._data, q, fid, rf)
-            if _isfinite(sum(q.tolist())) and J.ndim == 2:
+            if _isfinite(_fsum(q.tolist())) and J.ndim == 2:
                 return J
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass
