@@ -11,6 +11,7 @@ PD. Every number is computed at run time. Outputs go to ``out/``: the animation 
 from __future__ import annotations
 
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -18,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _report as rp
+from .errors import ManipError
 
 
 class _Steps:
@@ -154,12 +156,22 @@ def _trajectory(robot, table, out_dir, quick):
         P = np.array([_inner(robot, 0.0), _inner(robot, 0.4), _inner(robot, -0.4)])
     P = np.clip(P, robot.lower, robot.upper)
     path = tr.via_points(P, np.arange(len(P), dtype=float), velocities="spline")
-    fast = tr.time_optimal(robot, path, torque=True, acc=None, gridpoints=200 if quick else 1000)
+    grid = 200 if quick else 1000
+    try:
+        fast, limits = tr.time_optimal(robot, path, torque=True, acc=None, gridpoints=grid), "velocity and torque"
+    except tr.Infeasible as e:  # e.g. a path on which gravity alone comes close to a joint's effort limit
+        from .control import max_inertia
+
+        acc = robot.effort_limit / max_inertia(robot, 200)[0]
+        lines.append(f"under the torque limits: {e}; retimed instead under the velocity limits and accelerations "
+                     "of effort limit / largest m_ii (the torques below may then exceed the limits)")  # fmt: skip
+        fast = tr.time_optimal(robot, path, torque=False, acc=acc, gridpoints=grid)
+        limits = "velocity and acceleration"
     report = fast.limits_report(robot, dt=fast.duration / (500 if quick else 2000))
     rows = [[name, rp.num(report["peak_velocity"][j], 3), rp.num(report["velocity_limit"][j], 3),
              rp.num(report["peak_torque"][j], 1), rp.num(report["torque_limit"][j], 1)]
             for j, name in enumerate(robot.joint_names)]  # fmt: skip
-    lines.append(f"through {len(P)} via points; time-optimal under the velocity and torque limits: "
+    lines.append(f"through {len(P)} via points; time-optimal under the {limits} limits: "
                  f"{fast.duration:.3f} s (the via-point spline took {path.duration:.1f} s)")  # fmt: skip
     lines.append(rp.table(["joint", "peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"], rows))
     lines.append(
@@ -188,9 +200,14 @@ def _control(robot, ref, out_dir, quick):
         "PD + gravity": control.GravityCompensatedPD(robot, kp, kd, ref),
     }
     duration = round(ref.duration + 0.5, 3)
-    runs, rows, summary = {}, [], {}
+    # the PD loop's fastest mode along the reference sets the control rate: 1 kHz, or a multiple of it
+    # when the coupling in M makes the independent-joint gains too stiff for 1 ms (dt * rate <= 0.5)
+    rate = control.closed_loop_rate(robot, kp, kd, ref(np.linspace(0.0, ref.duration, 25))[0])
+    steps = max(1, math.ceil(rate * 1e-3 / 0.5))
+    dt = 1e-3 / steps
+    runs, rows, summary = {}, [], {"control_rate_hz": 1.0 / dt, "pd_loop_rate": rate}
     for name, ctrl in controllers.items():
-        res = sim.simulate(robot, ctrl, duration, 1e-3, q0, integrator="semi-implicit" if quick else "rk4")
+        res = sim.simulate(robot, ctrl, duration, dt, q0, integrator="semi-implicit" if quick else "rk4")
         runs[name] = res
         err = np.abs(res.tracking_error)
         final = np.abs(res.q[-1] - ref(ref.duration)[0]).max()
@@ -201,6 +218,11 @@ def _control(robot, ref, out_dir, quick):
     hold = duration - ref.duration
     lines.append(f"reference: the time-optimal trajectory, then {hold:.1f} s holding; PD gains from the largest "
                  f"m_ii over the workspace for ts = {ts} s; computed torque wn = {wn:.1f} rad/s, zeta = 1")  # fmt: skip
+    lines.append(f"control rate {1 / dt / 1000:g} kHz: the PD loop's fastest mode along the reference is "
+                 f"{rate:.0f} 1/s (control.closed_loop_rate)"
+                 + ("" if steps == 1 else f": too fast for a 1 ms step (1 ms x {rate:.0f} 1/s = {rate * 1e-3:.2f}"
+                    " > 0.5): the gains are sized for each joint's largest m_ii on its own, and M along the"
+                    " path, coupling included, is lighter"))  # fmt: skip
     lines.append(
         rp.table(["controller", "peak error [deg]", "rms error [deg]", "final error [deg]", "peak |tau| [N m]"], rows)
     )
@@ -232,8 +254,16 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") ->
 
     t_start = time.perf_counter()
     out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
     bot = Robot.load(robot)
+    m = bot.model
+    other = [f"{m.names[i]!r} ({j.shortname()})" for i, j in enumerate(m.joints) if i > 0 and (j.nq != 1 or j.nv != 1)]
+    if other:  # DH extraction, the IK and the simulation all need a fixed-base chain of 1-DoF joints
+        raise ManipError(
+            f"manip demo needs a fixed-base robot with revolute and prismatic joints only; {bot.name} has "
+            + ", ".join(other[:3])
+            + (" ..." if len(other) > 3 else "")
+        )
+    out_dir.mkdir(parents=True, exist_ok=True)
     print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
           + (" (quick)" if quick else ""))  # fmt: skip
     steps = _Steps(["DH and URDF", "IK", "Jacobian", "trajectory", "control", "animation"])

@@ -27,6 +27,30 @@ def test_demo_quick_end_to_end(tmp_path, capsys):
     assert sum(summary["timings_s"].values()) < 60
 
 
+@pytest.mark.slow
+def test_demo_quick_on_the_panda(tmp_path, capsys):
+    """The issue's other example robot: its independent-joint PD is too stiff for 1 kHz (axes 1 and
+    3 line up on the reference), so the demo raises the control rate and every controller tracks."""
+    import json
+
+    assert cli.main(["demo", "--quick", "--robot", "panda", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    c = summary["control"]
+    assert c["pd_loop_rate"] * 1e-3 > 0.5 and c["pd_loop_rate"] / c["control_rate_hz"] <= 0.5
+    assert f"control rate {c['control_rate_hz'] / 1000:g} kHz" in out
+    assert c["computed torque"]["peak_error"] < 1e-3 and c["PD"]["peak_error"] < 0.5
+    assert summary["trajectory"]["velocity_ratio"] <= 1.001 and summary["trajectory"]["torque_ratio"] <= 1.001
+    assert (tmp_path / "panda_animation.html").exists()
+
+
+def test_demo_refuses_a_floating_base_by_name(tmp_path, capsys):
+    assert cli.main(["demo", "--quick", "--robot", "solo12", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "'root_joint' (JointModelFreeFlyer)" in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()  # nothing created
+
+
 def test_write_atomic_refuses_to_overwrite(tmp_path):
     path = tmp_path / "x.txt"
     cli.write_atomic(path, "one")

@@ -99,3 +99,39 @@ def test_response_metrics_shapes_and_errors():
     assert m.overshoot.shape == (2,) and m.steady_state_error == pytest.approx([0.0, 0.0])
     with pytest.raises(ManipError, match="step"):
         control.response_metrics(t, Y, [0.0, 0.0])
+
+
+def test_closed_loop_rate_of_one_link_is_kd_over_m():
+    """One joint: eig(M^-1 Kd) = kd / m and sqrt(eig(M^-1 Kp)) = sqrt(kp / m), m = M(q) from CRBA."""
+    import pinocchio as pin
+
+    model = pin.Model()
+    j = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "j1")
+    model.appendBodyToJoint(j, pin.Inertia(2.0, np.array([0.5, 0, 0]), np.diag([0.01, 0.02, 0.03])), pin.SE3.Identity())
+    model.addFrame(pin.Frame("tool", j, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    arm = Robot(model)
+    m = 0.03 + 2.0 * 0.5**2  # I_zz about the axis plus m r^2
+    np.testing.assert_allclose(arm.mass_matrix([0.0])[0, 0], m)
+    np.testing.assert_allclose(control.closed_loop_rate(arm, [1.0], [3.0], [0.0]), 3.0 / m)
+    np.testing.assert_allclose(control.closed_loop_rate(arm, [100.0], [0.1], [[0.0], [1.0]]), np.sqrt(100.0 / m))
+    with pytest.raises(ShapeError):
+        control.closed_loop_rate(arm, [1.0, 2.0], [1.0], [0.0])
+    with pytest.raises(ManipError, match="non-negative"):
+        control.closed_loop_rate(arm, [1.0], [-1.0], [0.0])
+
+
+def test_closed_loop_rate_predicts_when_a_digital_pd_diverges():
+    """The Panda's independent-joint gains (ts = 0.3 s) at a pose with joints 1 and 3 aligned: the rate
+    is far above kd_i / m_ii; a 1 kHz loop diverges, a step of 0.5 / rate holds the pose."""
+    panda = Robot.load("panda")
+    kp, kd = control.independent_joint_gains(panda, settling_time=0.3, samples=200)
+    q0 = (panda.lower + panda.upper) / 2
+    q0[[0, 1, 2]] = 0.0
+    rate = control.closed_loop_rate(panda, kp, kd, q0)
+    assert rate > 10 * (kd / np.diag(panda.mass_matrix(q0))).max()
+    hold = control.PD(kp, kd, q0 + 0.01)
+    with pytest.raises(sim.SimulationDiverged):
+        sim.simulate(panda, hold, 0.1, 1e-3, q0, integrator="semi-implicit")
+    steps = int(np.ceil(rate * 1e-3 / 0.5))
+    res = sim.simulate(panda, hold, 1.0, 1e-3 / steps, q0, integrator="semi-implicit")
+    assert np.abs(res.v[-1]).max() < 0.01 * np.abs(res.v).max()  # dying out (PD sags under gravity, then holds)

@@ -1,8 +1,8 @@
 """Control (course notes, chapter 8): gain design, response measures, and controllers.
 
 Design: :func:`pd_gains`, :func:`second_order`, :func:`independent_joint_gains`,
-:func:`response_metrics`. Controllers (callables ``(t, q, v) -> tau``): :class:`PD`, :class:`PID`,
-:class:`GravityCompensatedPD`, :class:`ComputedTorque`, :class:`ResolvedRate`.
+:func:`closed_loop_rate`, :func:`response_metrics`. Controllers (callables ``(t, q, v) -> tau``):
+:class:`PD`, :class:`PID`, :class:`GravityCompensatedPD`, :class:`ComputedTorque`, :class:`ResolvedRate`.
 """
 
 from .controllers import PD, PID, ComputedTorque, GravityCompensatedPD, ResolvedRate
@@ -10,6 +10,7 @@ from .design import (
     Metrics,
     ResonanceWarning,
     SecondOrder,
+    closed_loop_rate,
     independent_joint_gains,
     max_inertia,
     pd_gains,
@@ -19,7 +20,8 @@ from .design import (
 )
 
 __all__ = [
-    "pd_gains", "second_order", "step_response", "independent_joint_gains", "max_inertia", "response_metrics",
+    "pd_gains", "second_order", "step_response", "independent_joint_gains", "max_inertia", "closed_loop_rate",
+    "response_metrics",
     "SecondOrder", "Metrics", "ResonanceWarning", "PD", "PID", "GravityCompensatedPD", "ComputedTorque",
     "ResolvedRate",
 ]  # fmt: skip

@@ -161,6 +161,33 @@ def independent_joint_gains(robot, settling_time: float, zeta: float = 1.0, exac
     return pd_gains(m, zeta=zeta, settling_time=settling_time, exact=exact)
 
 
+def closed_loop_rate(robot, kp, kd, Q) -> float:
+    """The fastest rate [1/s] of the PD loop M(q) e'' + Kd e' + Kp e = 0 at the configurations Q [N x nq]
+    (or one [nq]): the largest of max eig(M^-1 Kd) and sqrt(max eig(M^-1 Kp)) over Q.
+
+    A digital PD with step dt is stable only with dt * rate well below 2 (for one link of inertia m,
+    dt kd / m < 2 for semi-implicit Euler; about the same with the command held over a step). The
+    notes' independent-joint design (ch. 8) sizes each joint's gains by its own m_ii and ignores the
+    coupling in M; where joint axes line up, M has a small eigenvalue and this rate can be a hundred
+    times kd_i / m_ii: the Panda's independent-joint PD for a 0.3 s settling time needs about 3700 1/s
+    at its zero pose, which a 1 kHz loop cannot hold.
+    """
+    kp = _checks.array(kp, (robot.nv,), "kp")
+    kd = _checks.array(kd, (robot.nv,), "kd")
+    if (kp < 0).any() or (kd < 0).any():
+        raise ManipError(f"closed_loop_rate: gains must be non-negative, got kp = {kp.tolist()}, kd = {kd.tolist()}")
+    Q = _checks.array(Q, (robot.nq,) if np.ndim(Q) == 1 else (-1, robot.nq), "Q").reshape(-1, robot.nq)
+    rate = 0.0
+    for q in Q:
+        # eig(M^-1 K) = eig(L^-1 K L^-T) with M = L L^T: symmetric, real and non-negative
+        L = np.linalg.cholesky(robot.mass_matrix(q))
+        Li = np.linalg.inv(L)
+        for K, root in ((kd, False), (kp, True)):
+            lam = max(np.linalg.eigvalsh((Li * K) @ Li.T).max(), 0.0)
+            rate = max(rate, math.sqrt(lam) if root else lam)
+    return rate
+
+
 @dataclass(frozen=True)
 class Metrics:
     """Measured step-response figures (arrays for several joints).
