@@ -263,6 +263,10 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") ->
             + ", ".join(other[:3])
             + (" ..." if len(other) > 3 else "")
         )
+    stuck = [n for n, lo, hi in zip(bot.joint_names, bot.lower, bot.upper) if not hi > lo]
+    if stuck:  # the via points, the IK seeds and the gain design all sample within the limits
+        raise ManipError(f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
+                         + ", ".join(repr(n) for n in stuck))  # fmt: skip
     out_dir.mkdir(parents=True, exist_ok=True)
     print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
           + (" (quick)" if quick else ""))  # fmt: skip

@@ -49,7 +49,9 @@ def default_ee(model: pin.Model) -> str:
     """The default end-effector frame of a model: the last link of its longest serial chain.
 
     Among the leaf links, those below the most movable joints are kept; if several remain (two
-    fingers, or a flange with tool frames), their deepest common ancestor link is taken.
+    fingers, or a flange with tool frames), their deepest common ancestor link is taken, unless the
+    branches part in the first half of the chain (two arms of equal length, as Baxter's): then the
+    first arm's.
     """
     frames = model.frames
     bodies = [k for k, f in enumerate(frames) if f.type == pin.FrameType.BODY]
@@ -75,10 +77,19 @@ def default_ee(model: pin.Model) -> str:
 
     best = max(depth(k) for k in leaves)
     deepest = [k for k in leaves if depth(k) == best]
-    common = body_ancestors(deepest[0])
-    for k in deepest[1:]:
-        others = set(body_ancestors(k))
-        common = [c for c in common if c in others]
+
+    def meet(group: list[int]) -> list[int]:  # the links above every frame of the group, nearest first
+        common = body_ancestors(group[0])
+        for k in group[1:]:
+            others = set(body_ancestors(k))
+            common = [c for c in common if c in others]
+        return common
+
+    common = meet(deepest)
+    if common and depth(common[0]) < best / 2:
+        # branches that part in the first half of the chain are separate arms of equal length
+        # (Baxter's, tiago_dual's), not fingers or tool frames: keep the first arm's
+        common = meet([k for k in deepest if (m := meet([deepest[0], k])) and depth(m[0]) >= best / 2])
     return frames[common[0] if common else deepest[0]].name
 
 

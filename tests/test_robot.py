@@ -47,6 +47,11 @@ def test_example_robot_data_names():
     panda = Robot.load("panda")
     assert panda.nq == 9 and panda.ee == "panda_hand_tcp"
     assert default_ee(panda.model) == "panda_hand"  # the deepest link shared by both fingers
+    # two arms of equal length part at the torso: the first arm's hand, not the torso (no joint would
+    # move it relative to the base) and not one finger of a multi-joint hand
+    assert default_ee(Robot.load("baxter").model) == "left_gripper_base_link"
+    assert default_ee(Robot.load("tiago_dual").model) == "hand_left_palm_link"
+    assert default_ee(Robot.load("tiago").model) == "hand_palm_link"
     ur5 = Robot.load("ur5")
     assert ur5.nq == 6 and ur5.ee == "tool0"
     with pytest.raises(ManipError, match="unknown robot 'nosuchbot'.*planar2"):
