@@ -277,9 +277,9 @@ class Robot(RobotDynamics):
         """Random valid configuration(s): [nq], or [n, nq] when n is given.
 
         Each joint is sampled in its own space: uniformly within its limits (revolute, prismatic,
-        the translation of a free flyer or planar joint), a uniform angle for a continuous joint
-        (stored as cos, sin), a uniform unit quaternion for a free flyer's or spherical joint's
-        rotation. A coordinate whose limits do not bound it (a free flyer's default translation
+        the translation of a free flyer or planar joint), a uniform angle for a continuous or planar
+        joint's rotation (stored as cos, sin), a uniform unit quaternion for a free flyer's or
+        spherical joint's rotation. A coordinate whose limits do not bound it (a free flyer's default translation
         limits are +-1.8e308) has no uniform distribution: that raises, naming the joint.
         """
         rng = np.random.default_rng(rng)
@@ -291,9 +291,12 @@ class Robot(RobotDynamics):
         Q = np.empty((m, self.nq))
         for j in self._model.joints[1:]:
             i, kind = j.idx_q, j.shortname()
-            if kind.startswith("JointModelRUB"):  # continuous: (cos, sin) of a uniform angle
+            if kind.startswith("JointModelRUB") or kind == "JointModelPlanar":  # (x y) (cos, sin) of an angle
+                k = i + j.nq - 2
+                self._check_bounded(lo, hi, range(i, k))
+                Q[:, i:k] = rng.uniform(lo[i:k], hi[i:k], (m, k - i))
                 t = rng.uniform(-np.pi, np.pi, m)
-                Q[:, i], Q[:, i + 1] = np.cos(t), np.sin(t)
+                Q[:, k], Q[:, k + 1] = np.cos(t), np.sin(t)
                 continue
             rot = {"JointModelFreeFlyer": 3, "JointModelSpherical": 0}.get(kind)
             if rot is None and j.nq != j.nv:

@@ -186,3 +186,15 @@ def test_random_q_quaternions_are_unit_and_uniform():
     np.testing.assert_allclose(np.linalg.norm(Q[:, 3:], axis=1), 1.0, atol=1e-12)
     assert (Q[:, :3] >= -1).all() and (Q[:, :3] <= 2).all()
     assert np.abs(Q[:, 3:].mean(axis=0)).max() < 0.05
+
+
+def test_random_q_planar_joint():
+    """A planar joint (x, y, cos, sin): bounded translation, a rotation on the unit circle."""
+    model = pin.Model()
+    j = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "base")
+    model.appendBodyToJoint(j, pin.Inertia.FromBox(1.0, 0.1, 0.1, 0.1), pin.SE3.Identity())
+    model.addFrame(pin.Frame("tool", j, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    model.lowerPositionLimit[:2], model.upperPositionLimit[:2] = -1.0, 2.0
+    Q = Robot(model).random_q(2, 1000)
+    np.testing.assert_allclose(np.hypot(Q[:, 2], Q[:, 3]), 1.0, atol=1e-12)
+    assert (Q[:, :2] >= -1).all() and (Q[:, :2] <= 2).all() and np.ptp(Q[:, 0]) > 2.9
