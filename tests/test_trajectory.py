@@ -22,6 +22,29 @@ def test_shapes_and_sampling():
         traj(np.nan)
 
 
+def test_one_time_evaluation_matches_the_vectorised_one():
+    """Trajectory(t) for one float takes its own path (bisection, one product); it must give what
+    the array path gives: inside, at every breakpoint, at the ends and outside (held, at rest)."""
+    ur5 = Robot.load("ur5")
+    P = np.array([ur5.neutral(), ur5.neutral() + 0.5, ur5.neutral() - 0.3, ur5.neutral() + 0.2])
+    spline = tr.via_points(P, [0.0, 1.0, 2.5, 3.0], velocities="spline")
+    rng = np.random.default_rng(1)
+    for traj in (spline, tr.quintic(np.zeros(6), np.ones(6), 2.0), tr.time_optimal(ur5, spline, acc=np.full(6, 3.0))):
+        T = traj.duration
+        ts = np.concatenate([rng.uniform(-0.5, T + 0.5, 100), traj.breaks[::4], [0.0, T, -1e-12, T + 1e-12]])
+        Q, QD, QDD = traj(ts)
+        scale = max(1.0, np.abs(QDD).max())
+        for i, t in enumerate(ts):
+            for t_one in (float(t), np.float64(t)):
+                q, qd, qdd = traj(t_one)
+                np.testing.assert_allclose(q, Q[i], rtol=0, atol=1e-12)
+                np.testing.assert_allclose(qd, QD[i], rtol=0, atol=1e-12 * scale)
+                np.testing.assert_allclose(qdd, QDD[i], rtol=0, atol=1e-12 * scale)
+        assert not traj(T + 1.0)[1].any() and not traj(-1.0)[2].any()
+    with pytest.raises(ShapeError):
+        spline(float("nan"))
+
+
 def test_derivatives_against_finite_differences():
     P = np.random.default_rng(0).uniform(-1, 1, (6, 3))
     traj = tr.via_points(P, np.array([0, 0.5, 1.2, 2.0, 2.4, 3.0]), "spline")

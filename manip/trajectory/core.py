@@ -7,6 +7,9 @@ breakpoints, each joint is a polynomial in the local time tau = t - t_k. Evaluat
 
 from __future__ import annotations
 
+import math
+from bisect import bisect_right
+
 import numpy as np
 
 from .. import _checks
@@ -51,6 +54,7 @@ class Trajectory:
             else np.zeros((K, 1, n))
         )
         self.name = name
+        self._one = None  # what evaluation at one time needs, built on its first use (see _at)
 
     # ------------------------------------------------------------------ properties
 
@@ -81,6 +85,8 @@ class Trajectory:
 
     def __call__(self, t):
         """(q, qd, qdd) at time(s) t [s]: shapes (n,) for a scalar t, (N, n) for an array."""
+        if isinstance(t, float):  # one time (np.float64 too): a controller's call at every step
+            return self._at(t)
         scalar = np.ndim(t) == 0
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         if ts.ndim != 1 or not np.isfinite(ts).all():
@@ -112,6 +118,32 @@ class Trajectory:
             qd[before | after] = 0.0
             qdd[before | after] = 0.0
         return q, qd, qdd
+
+    def _at(self, t: float):
+        """(q, qd, qdd) [n each] at one time: the interval by bisection, then one product of the powers
+        of the local time with the interval's coefficients of q, qd and qdd side by side (about 3 us,
+        against about 25 us through the vectorised path)."""
+        if not math.isfinite(t):
+            raise _checks.ShapeError("t", "a finite time or 1-D array of times", repr(t))
+        if self._one is None:
+            K, d1, n = self._c.shape
+            c1 = np.zeros((K, d1, n))
+            c1[:, : self._c1.shape[1]] = self._c1
+            c2 = np.zeros((K, d1, n))
+            c2[:, : self._c2.shape[1]] = self._c2
+            self._one = (self._breaks.tolist(), float(self._breaks[-1]), np.concatenate([self._c, c1, c2], axis=2))
+        breaks, end, C = self._one
+        tc = 0.0 if t < 0.0 else (end if t > end else t)
+        k = min(bisect_right(breaks, tc), len(breaks) - 1) - 1
+        tau, p, powers = tc - breaks[k], 1.0, []
+        for _ in range(C.shape[1]):
+            powers.append(p)
+            p *= tau
+        row = np.dot(powers, C[k])
+        n = self._c.shape[2]
+        if tc != t:  # held at the end points
+            return row[:n], np.zeros(n), np.zeros(n)
+        return row[:n], row[n : 2 * n], row[2 * n :]
 
     def derivative(self, ts: np.ndarray, order: int) -> np.ndarray:
         """Only q (order 0), qd (1) or qdd (2) at the times ts [N] (inside [0, duration]) -> [N x n]."""
