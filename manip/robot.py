@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -91,6 +92,20 @@ def default_ee(model: pin.Model) -> str:
         # (Baxter's, tiago_dual's), not fingers or tool frames: keep the first arm's
         common = meet([k for k in deepest if (m := meet([deepest[0], k])) and depth(m[0]) >= best / 2])
     return frames[common[0] if common else deepest[0]].name
+
+
+def _package_roots(xml: str, folder: Path) -> list[str]:
+    """Where the ``package://NAME/...`` meshes of a URDF file may live, as ROS would find them: the
+    file's own folder, and for each NAME the nearest folder above the file that is NAME (its parent
+    is then a package root) or that holds NAME."""
+    roots = [str(folder)]
+    for name in dict.fromkeys(re.findall(r"package://([^/\"'<>\s]+)/", xml)):
+        for up in [folder, *folder.resolve().parents]:
+            root = up.parent if up.name == name else (up if (up / name).is_dir() else None)
+            if root is not None:
+                roots.append(str(root))
+                break
+    return list(dict.fromkeys(roots))
 
 
 class Robot(RobotDynamics):
@@ -178,7 +193,7 @@ class Robot(RobotDynamics):
 
         xml, path = read_source(path_or_xml)
         model = load(xml, root_joint=root_joint) if path is None else load(path, root_joint=root_joint)
-        dirs = list(package_dirs or []) + ([str(Path(path).parent)] if path else [])
+        dirs = list(package_dirs or []) + (_package_roots(xml, Path(path).parent) if path else [])
         return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs)
 
     @classmethod

@@ -198,3 +198,27 @@ def test_random_q_planar_joint():
     Q = Robot(model).random_q(2, 1000)
     np.testing.assert_allclose(np.hypot(Q[:, 2], Q[:, 3]), 1.0, atol=1e-12)
     assert (Q[:, :2] >= -1).all() and (Q[:, :2] <= 2).all() and np.ptp(Q[:, 0]) > 2.9
+
+
+def test_package_meshes_of_a_urdf_file_are_found_as_ros_would(tmp_path):
+    """A URDF file inside its package, meshes as package://mypkg/...: Robot.from_urdf finds the
+    package root above the file, so the viewer's mesh loading works without package_dirs."""
+    from manip.viewer import _visual_model
+
+    urdf = (ROOT / "urdf" / "planar2.urdf").read_text()
+    mesh = '<mesh filename="package://mypkg/meshes/tri.stl"/>'
+    urdf = urdf.replace('<cylinder radius="0.05" length="1.0"/>', mesh, 1)
+    assert mesh in urdf
+    pkg = tmp_path / "ws" / "src" / "mypkg"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "meshes").mkdir()
+    (pkg / "meshes" / "tri.stl").write_text(
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"
+    )
+    (pkg / "urdf" / "arm.urdf").write_text(urdf)
+    robot = Robot.from_urdf(pkg / "urdf" / "arm.urdf")
+    assert str((tmp_path / "ws" / "src").resolve()) in robot.package_dirs
+    geoms = _visual_model(robot, pin)
+    assert any(g.meshPath.endswith("tri.stl") for g in geoms.geometryObjects)
+    with pytest.raises(ManipError, match="cannot load the visual meshes"):
+        _visual_model(Robot.from_urdf(urdf), pin)  # XML text: no file, so no folder to search
