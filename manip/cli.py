@@ -200,23 +200,37 @@ def _cmd_info(args) -> int:
 
     robot = Robot.load(args.robot)
     m = robot.model
-    print(f"{robot.name}: {robot.nq} DOF (nq = {robot.nq}, nv = {robot.nv}), total mass {robot.mass:.4g} kg, "
+    print(f"{robot.name}: {robot.nv} DOF (nq = {robot.nq}, nv = {robot.nv}), total mass {robot.mass:.4g} kg, "
           f"end effector {robot.ee!r}")  # fmt: skip
     rows = []
-    prismatic = robot.prismatic
+    metres = robot.prismatic
+
+    def limit(x, scale, unit):  # "-" for no limit (inf, or Pinocchio's +-1.8e308 default)
+        return f"{x * scale:.4g} {unit}" if abs(x) < 1e300 else "-"
+
     for name in robot.joint_names:
         j = m.joints[m.getJointId(name)]
-        revolute = not prismatic[j.idx_v]
-        scale, unit = (180 / np.pi, "deg") if revolute else (1.0, "m")
-        lo, hi = m.lowerPositionLimit[j.idx_q] * scale, m.upperPositionLimit[j.idx_q] * scale
-        kind = "revolute" if revolute else "prismatic"
-        vel, eff = m.velocityLimit[j.idx_v] * scale, m.effortLimit[j.idx_v]
-        rows.append([name, kind, f"{lo:.4g} {unit}", f"{hi:.4g} {unit}", f"{vel:.4g} {unit}/s", f"{eff:.4g}"])
+        kind = _JOINT_KINDS.get(j.shortname()) or ("prismatic" if metres[j.idx_v] else "revolute")
+        scale, unit = (1.0, "m") if metres[j.idx_v] else (180 / np.pi, "deg")
+        vel, eff = limit(m.velocityLimit[j.idx_v], scale, unit + "/s"), limit(m.effortLimit[j.idx_v], 1, "")
+        if j.nq == 1 and j.nv == 1:  # revolute or prismatic: one value of each, in deg or m
+            lo, hi = (limit(x[j.idx_q], scale, unit) for x in (m.lowerPositionLimit, m.upperPositionLimit))
+        else:  # several coordinates: the first velocity slot's limits, when it has them
+            lo = hi = "-"
+            more = " ..." if j.nv > 1 else ""  # the other slots' limits are in the model
+            vel, eff = (x if x == "-" else x + more for x in (vel, eff))
+        rows.append([name, kind, lo, hi, vel, eff.strip()])
     print(rp.table(["joint", "type", "lower", "upper", "velocity", "effort [N m|N]"], rows))
     print(f"links: {', '.join(robot.link_names)}")
     if robot.table is not None and robot.table.poses:
         print(f"named poses: {', '.join(robot.table.poses)}")
     return 0
+
+
+_JOINT_KINDS = {"JointModelFreeFlyer": "free flyer", "JointModelSpherical": "spherical", "JointModelPlanar": "planar",
+                "JointModelSphericalZYX": "spherical", "JointModelTranslation": "translation",
+                "JointModelRUBX": "continuous", "JointModelRUBY": "continuous", "JointModelRUBZ": "continuous",
+                "JointModelRevoluteUnboundedUnaligned": "continuous"}  # fmt: skip
 
 
 def _configuration(robot, values, deg: bool, pose: str | None):

@@ -257,11 +257,17 @@ class Robot(RobotDynamics):
 
     @property
     def prismatic(self) -> np.ndarray:
-        """[nv] bool: True for the velocity slots of prismatic joints (values in m), False otherwise (rad)."""
+        """[nv] bool: True for the velocity slots in metres (prismatic joints, and the translation of a
+        free flyer, planar or translation joint), False for those in radians."""
         out = np.zeros(self._model.nv, dtype=bool)
         for j in self._model.joints[1:]:
-            if j.shortname().startswith("JointModelP"):
+            kind = j.shortname()
+            if kind in ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelTranslation") or kind.startswith(
+                "JointModelPrismatic"
+            ):
                 out[j.idx_v : j.idx_v + j.nv] = True
+            elif kind in ("JointModelFreeFlyer", "JointModelPlanar"):
+                out[j.idx_v : j.idx_v + (3 if kind == "JointModelFreeFlyer" else 2)] = True
         return out
 
     @property

@@ -136,6 +136,23 @@ def test_urdf2dh_prints_a_table_with_the_same_fk(capsys, tmp_path):
     assert "tip_link 'nowhere' not found" in capsys.readouterr().err
 
 
+def test_info_names_multi_coordinate_joints_without_fake_limits(capsys):
+    """A free flyer (solo12) and continuous wheels (tiago): their types, no limits where there are
+    none (Pinocchio stores +-1.8e308), DOF = nv."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow from scaling +-1.8e308 to degrees
+        assert cli.main(["info", "solo12"]) == 0
+    out = capsys.readouterr().out
+    assert "18 DOF (nq = 19, nv = 18)" in out and "inf" not in out and "e+30" not in out
+    row = next(line for line in out.splitlines() if "root_joint" in line).split()
+    assert row[1:3] == ["free", "flyer"] and set(row[3:]) == {"-"}
+    assert cli.main(["info", "tiago"]) == 0
+    wheel = next(line for line in capsys.readouterr().out.splitlines() if "wheel_left_joint" in line).split()
+    assert wheel[1:4] == ["continuous", "-", "-"] and wheel[5] == "deg/s"
+
+
 def test_info_and_fk(capsys):
     assert cli.main(["info", "puma560"]) == 0
     out = capsys.readouterr().out

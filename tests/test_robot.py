@@ -222,3 +222,15 @@ def test_package_meshes_of_a_urdf_file_are_found_as_ros_would(tmp_path):
     assert any(g.meshPath.endswith("tri.stl") for g in geoms.geometryObjects)
     with pytest.raises(ManipError, match="cannot load the visual meshes"):
         _visual_model(Robot.from_urdf(urdf), pin)  # XML text: no file, so no folder to search
+
+
+def test_prismatic_marks_the_slots_in_metres():
+    """Prismatic joints, and the translation of a free flyer or planar joint, are in metres."""
+    assert Robot.load("cylindrical").prismatic.tolist() == [False, True, True]
+    solo = Robot.load("solo12").prismatic
+    assert solo[:3].all() and not solo[3:].any()  # base x y z, then its rotation and 12 revolute joints
+    model = pin.Model()
+    j = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "base")
+    model.appendBodyToJoint(j, pin.Inertia.FromBox(1.0, 0.1, 0.1, 0.1), pin.SE3.Identity())
+    model.addFrame(pin.Frame("tool", j, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    assert Robot(model).prismatic.tolist() == [True, True, False]  # x, y, then the angle
