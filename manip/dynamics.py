@@ -50,12 +50,14 @@ class RobotDynamics:
             out.append(_checks.array(x, (n,), name))
         return out
 
-    def _friction(self, v: np.ndarray) -> np.ndarray:
+    def _friction(self, v) -> np.ndarray:
         """Joint friction torques tau_f(v) [nv]: G^2 B v + |G| Tc(sign v) (zero where v = 0)."""
-        # sign(v) (c_mid sign(v) + c_half) is Tc+ for v > 0, Tc- for v < 0 and 0 at rest: fewer numpy
-        # calls than two nested np.where (this runs in every inverse and forward dynamics call)
-        s = np.sign(v)
-        return self._viscous * v + s * (self._coulomb_mid * s + self._coulomb_half)
+        return np.array(self._friction_list(np.asarray(v, dtype=float).tolist()))
+
+    def _friction_list(self, v: list) -> list:
+        # on Python floats: 6 joints cost about 1 us, half of what the same in numpy calls costs (this
+        # runs in every inverse and forward dynamics call with friction, and at every simulation step)
+        return [b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0)) for x, (b, p, n) in zip(v, self._friction_terms)]
 
     @property
     def has_friction(self) -> bool:
@@ -117,30 +119,34 @@ class RobotDynamics:
         """
         try:
             tau = _rnea(self._model, self._data, q, v, a)
-            if not _isfinite(_fsum(tau.tolist())) or q.ndim != 1:
+            if friction and self._has_friction:  # the friction joins the sum that tests finiteness
+                f = self._friction_list(v.tolist())
+                total = [t + x for t, x in zip(tau.tolist(), f)]
+                if not _isfinite(_fsum(total)) or q.ndim != 1:
+                    raise ValueError
+                tau = np.array(total)
+            elif not _isfinite(_fsum(tau.tolist())) or q.ndim != 1:
                 raise ValueError
         except Exception:  # noqa: BLE001
             q, v, a = self._checked(q=q, v=v, a=a)
             tau = _rnea(self._model, self._data, q, v, a)
-        if friction and self._has_friction:
-            tau += self._friction(np.asarray(v, dtype=float))
+            if friction and self._has_friction:
+                tau += self._friction(v)
         if wrench is not None:
             tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
         return tau
 
     def forward_dynamics(self, q, v, tau, friction: bool = True) -> np.ndarray:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
-        if friction and self._has_friction:
-            q, v, tau = self._checked(q=q, v=v, tau=tau)
-            return _aba(self._model, self._data, q, v, tau - self._friction(v))
+        fric = friction and self._has_friction
         try:
-            a = _aba(self._model, self._data, q, v, tau)
+            a = _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau)
             if _isfinite(_fsum(a.tolist())) and q.ndim == 1:
                 return a
         except Exception:  # noqa: BLE001
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
-        return _aba(self._model, self._data, q, v, tau)
+        return _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau)
 
     def kinetic_energy(self, q, v) -> float:
         """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""

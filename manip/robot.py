@@ -132,8 +132,8 @@ class Robot(RobotDynamics):
         else:
             self._viscous = self._coulomb_pos = self._coulomb_neg = np.zeros(self._model.nv)
         self._has_friction = bool(self._viscous.any() or self._coulomb_pos.any() or self._coulomb_neg.any())
-        self._coulomb_mid = 0.5 * (self._coulomb_pos + self._coulomb_neg)
-        self._coulomb_half = 0.5 * (self._coulomb_pos - self._coulomb_neg)
+        # per joint (G^2 B, |G| Tc+, |G| Tc-) as Python floats: friction is a few float operations
+        self._friction_terms = list(zip(*(x.tolist() for x in (self._viscous, self._coulomb_pos, self._coulomb_neg))))
         self._data = self._model.createData()
         self._frames = {f.name: k for k, f in enumerate(self._model.frames)}
         self.name = name or self._model.name

@@ -139,6 +139,8 @@ def test_every_non_finite_input_is_named(name):
         ("qva", lambda q, v, a: robot.inverse_dynamics(q, v, a, friction=False)),
         ("qv", lambda q, v, a: robot.nonlinear_effects(q, v)),
         (("q", "v", "tau"), lambda q, v, a: robot.forward_dynamics(q, v, a, friction=False)),
+        ("qva", lambda q, v, a: robot.inverse_dynamics(q, v, a)),  # with the motor friction, where there is one
+        (("q", "v", "tau"), lambda q, v, a: robot.forward_dynamics(q, v, a)),
     ]
     for moving in (False, True):
         for names, call in calls:
