@@ -39,7 +39,9 @@ def calls(robot):
         ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
         ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
     ] + ([("inverse_dynamics + friction", lambda: robot.inverse_dynamics(q, v, a),
-           lambda: pin.rnea(m, d, q, v, a) + robot._friction(v))] if robot.has_friction else [])  # fmt: skip
+           lambda: pin.rnea(m, d, q, v, a) + robot._friction(v)),
+          ("forward_dynamics + friction", lambda: robot.forward_dynamics(q, v, a),
+           lambda: pin.aba(m, d, q, v, a - robot._friction(v)))] if robot.has_friction else [])  # fmt: skip
 
 
 def toolbox_calls(rtb, q, v, a):
@@ -53,6 +55,7 @@ def toolbox_calls(rtb, q, v, a):
         "gravity": lambda: p.gravload(q), "coriolis": lambda: p.coriolis(q, v),
         "inverse_dynamics": lambda: pn.rne(q, v, a), "forward_dynamics": lambda: pn.accel(q, v, a),
         "nonlinear_effects": lambda: pn.rne(q, v, z), "inverse_dynamics + friction": lambda: p.rne(q, v, a),
+        "forward_dynamics + friction": lambda: p.accel(q, v, a),
     }  # fmt: skip
 
 
