@@ -135,6 +135,8 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
                 f"simulation diverged at step {k + 1} (t = {T[k + 1]:.6g} s): "
                 + (f"|v| = {np.abs(v).max():.3g} > {runaway:g}" if finite else "non-finite state")
                 + f"; the last applied torque was {np.round(tau, 4).tolist()}"
+                + " (a controller too stiff for this dt diverges: control.closed_loop_rate gives a PD loop's rate;"
+                " keep dt * rate below 0.5)"
             )
     return SimResult(T, Q, V, A, TAU, QR, LIM)
 

@@ -130,7 +130,7 @@ def test_closed_loop_rate_predicts_when_a_digital_pd_diverges():
     rate = control.closed_loop_rate(panda, kp, kd, q0)
     assert rate > 10 * (kd / np.diag(panda.mass_matrix(q0))).max()
     hold = control.PD(kp, kd, q0 + 0.01)
-    with pytest.raises(sim.SimulationDiverged):
+    with pytest.raises(sim.SimulationDiverged, match="closed_loop_rate"):  # the message points at the cure
         sim.simulate(panda, hold, 0.1, 1e-3, q0, integrator="semi-implicit")
     steps = int(np.ceil(rate * 1e-3 / 0.5))
     res = sim.simulate(panda, hold, 1.0, 1e-3 / steps, q0, integrator="semi-implicit")
