@@ -122,7 +122,7 @@ def test_closed_loop_rate_of_one_link_is_kd_over_m():
 
 def test_closed_loop_rate_predicts_when_a_digital_pd_diverges():
     """The Panda's independent-joint gains (ts = 0.3 s) at a pose with joints 1 and 3 aligned: the rate
-    is far above kd_i / m_ii; a 1 kHz loop diverges, a step of 0.5 / rate holds the pose."""
+    is far above every kd_i / m_ii(q); a 1 kHz loop diverges, a step of 0.5 / rate holds the pose."""
     panda = Robot.load("panda")
     kp, kd = control.independent_joint_gains(panda, settling_time=0.3, samples=200)
     q0 = (panda.lower + panda.upper) / 2

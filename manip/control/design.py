@@ -167,10 +167,10 @@ def closed_loop_rate(robot, kp, kd, Q) -> float:
 
     A digital PD with step dt is stable only with dt * rate well below 2 (for one link of inertia m,
     dt kd / m < 2 for semi-implicit Euler; about the same with the command held over a step). The
-    notes' independent-joint design (ch. 8) sizes each joint's gains by its own m_ii and ignores the
-    coupling in M; where joint axes line up, M has a small eigenvalue and this rate can be a hundred
-    times kd_i / m_ii: the Panda's independent-joint PD for a 0.3 s settling time needs about 3700 1/s
-    at its zero pose, which a 1 kHz loop cannot hold.
+    notes' independent-joint design (ch. 8) sizes each joint's gains by its own largest m_ii and
+    ignores the coupling in M; where joint axes line up, M has a small eigenvalue and this rate is far
+    above the design's 2 zeta wn: the Panda's PD for a 0.3 s settling time (2 zeta wn = 27 1/s) has
+    about 4000 1/s at its zero pose, which a 1 kHz loop cannot hold.
     """
     kp = _checks.array(kp, (robot.nv,), "kp")
     kd = _checks.array(kd, (robot.nv,), "kd")
