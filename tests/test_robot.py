@@ -175,12 +175,18 @@ def test_random_q_samples_each_joint_in_its_own_space():
         Robot.load("solo12").random_q(0)
 
 
-def test_random_q_quaternions_are_unit_and_uniform():
-    """A free flyer with bounded translation: unit quaternions, evenly spread (mean near zero)."""
+def _one_body(joint) -> pin.Model:
+    """A model of one box on ``joint`` (from the world), with a "tool" frame on it."""
     model = pin.Model()
-    j = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "base")
+    j = model.addJoint(0, joint, pin.SE3.Identity(), "base")
     model.appendBodyToJoint(j, pin.Inertia.FromBox(1.0, 0.1, 0.1, 0.1), pin.SE3.Identity())
     model.addFrame(pin.Frame("tool", j, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    return model
+
+
+def test_random_q_quaternions_are_unit_and_uniform():
+    """A free flyer with bounded translation: unit quaternions, evenly spread (mean near zero)."""
+    model = _one_body(pin.JointModelFreeFlyer())
     model.lowerPositionLimit[:3], model.upperPositionLimit[:3] = -1.0, 2.0
     Q = Robot(model).random_q(1, 4000)
     np.testing.assert_allclose(np.linalg.norm(Q[:, 3:], axis=1), 1.0, atol=1e-12)
@@ -190,10 +196,7 @@ def test_random_q_quaternions_are_unit_and_uniform():
 
 def test_random_q_planar_joint():
     """A planar joint (x, y, cos, sin): bounded translation, a rotation on the unit circle."""
-    model = pin.Model()
-    j = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "base")
-    model.appendBodyToJoint(j, pin.Inertia.FromBox(1.0, 0.1, 0.1, 0.1), pin.SE3.Identity())
-    model.addFrame(pin.Frame("tool", j, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    model = _one_body(pin.JointModelPlanar())
     model.lowerPositionLimit[:2], model.upperPositionLimit[:2] = -1.0, 2.0
     Q = Robot(model).random_q(2, 1000)
     np.testing.assert_allclose(np.hypot(Q[:, 2], Q[:, 3]), 1.0, atol=1e-12)
@@ -229,8 +232,5 @@ def test_prismatic_marks_the_slots_in_metres():
     assert Robot.load("cylindrical").prismatic.tolist() == [False, True, True]
     solo = Robot.load("solo12").prismatic
     assert solo[:3].all() and not solo[3:].any()  # base x y z, then its rotation and 12 revolute joints
-    model = pin.Model()
-    j = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "base")
-    model.appendBodyToJoint(j, pin.Inertia.FromBox(1.0, 0.1, 0.1, 0.1), pin.SE3.Identity())
-    model.addFrame(pin.Frame("tool", j, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    model = _one_body(pin.JointModelPlanar())
     assert Robot(model).prismatic.tolist() == [True, True, False]  # x, y, then the angle
