@@ -135,3 +135,23 @@ def test_closed_loop_rate_predicts_when_a_digital_pd_diverges():
     steps = int(np.ceil(rate * 1e-3 / 0.5))
     res = sim.simulate(panda, hold, 1.0, 1e-3 / steps, q0, integrator="semi-implicit")
     assert np.abs(res.v[-1]).max() < 0.01 * np.abs(res.v).max()  # dying out (PD sags under gravity, then holds)
+
+
+def test_max_inertia_keeps_continuous_joints_on_the_circle():
+    """A continuous base joint (cos, sin) under a revolute one: the coordinate-wise refinement moves
+    only the revolute coordinate, so every maximiser is a valid configuration; m11 peaks with the
+    arm stretched out (q2 = 0 for this arm along x), at m l^2 + I."""
+    import pinocchio as pin
+
+    model = pin.Model()
+    j1 = model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "base")
+    j2 = model.addJoint(j1, pin.JointModelRY(), pin.SE3.Identity(), "shoulder")
+    model.appendBodyToJoint(
+        j2, pin.Inertia(2.0, np.array([1.0, 0, 0]), np.diag([0.01, 0.01, 0.01])), pin.SE3.Identity()
+    )
+    model.addFrame(pin.Frame("tool", j2, 0, pin.SE3(np.eye(3), np.array([1.0, 0, 0])), pin.FrameType.OP_FRAME))
+    model.lowerPositionLimit[2], model.upperPositionLimit[2] = -1.5, 1.5
+    arm = Robot(model)
+    m, Q = control.max_inertia(arm, samples=100)
+    np.testing.assert_allclose(np.hypot(Q[:, 0], Q[:, 1]), 1.0, atol=1e-12)
+    np.testing.assert_allclose(m[0], 2.0 * 1.0**2 + 0.01, rtol=1e-9)

@@ -136,10 +136,13 @@ def max_inertia(robot, samples: int = 2000, seed: int = 0) -> tuple[np.ndarray, 
     best_q = Q[D.argmax(axis=0)].copy()
     best = D.max(axis=0)
     lo, hi = robot.lower, robot.upper
+    # the coordinates of 1-DoF joints: a continuous joint's (cos, sin) or a quaternion is not moved
+    # one coordinate at a time (that would leave the configuration space)
+    single = [j.idx_q for j in robot.model.joints[1:] if j.nq == 1]
     for i in range(robot.nv):  # refine joint i's maximiser one coordinate at a time
         q = best_q[i]
         for _ in range(3):
-            for j in range(robot.nq):
+            for j in single:
                 grid = np.linspace(lo[j], hi[j], 61)
                 vals = []
                 for g in grid:
