@@ -38,7 +38,11 @@ def timeit(fn, n: int = 10000, warmup: int = 200, batch: int = 1) -> dict:
         for _ in range(batch):
             fn()
         samples.append((clock() - t0) / batch)
-    samples.sort()
+    return _stats(samples, n)
+
+
+def _stats(samples: list[float], n: int) -> dict:
+    samples = sorted(samples)
     return {"median": samples[len(samples) // 2], "p90": samples[int(0.9 * (len(samples) - 1))], "n": n}
 
 
@@ -59,11 +63,7 @@ def timeit_interleaved(fns: dict, n: dict, rounds: int = 7, warmup: int = 200, b
                 for _ in range(batch):
                     fn()
                 out.append((clock() - t0) / batch)
-    result = {}
-    for k, out in samples.items():
-        out.sort()
-        result[k] = {"median": out[len(out) // 2], "p90": out[int(0.9 * (len(out) - 1))], "n": n[k]}
-    return result
+    return {k: _stats(out, n[k]) for k, out in samples.items()}
 
 
 def machine() -> dict:

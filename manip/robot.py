@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from pathlib import Path
 
 import numpy as np
@@ -94,20 +93,6 @@ def default_ee(model: pin.Model) -> str:
     return frames[common[0] if common else deepest[0]].name
 
 
-def _package_roots(xml: str, folder: Path) -> list[str]:
-    """Where the ``package://NAME/...`` meshes of a URDF file may live, as ROS would find them: the
-    file's own folder, and for each NAME the nearest folder above the file that is NAME (its parent
-    is then a package root) or that holds NAME."""
-    roots = [str(folder)]
-    for name in dict.fromkeys(re.findall(r"package://([^/\"'<>\s]+)/", xml)):
-        for up in [folder, *folder.resolve().parents]:
-            root = up.parent if up.name == name else (up if (up / name).is_dir() else None)
-            if root is not None:
-                roots.append(str(root))
-                break
-    return list(dict.fromkeys(roots))
-
-
 class Robot(RobotDynamics):
     """One robot model (a ``pin.Model``) with its ``pin.Data``; answers kinematic questions.
 
@@ -127,13 +112,13 @@ class Robot(RobotDynamics):
                  table: DHTable | None = None, urdf: str | None = None, package_dirs=None):  # fmt: skip
         self._model = pin.Model(model)
         if table is not None:  # motor data: rotor inertia into the model, friction kept here
-            arm, self._viscous, self._coulomb_pos, self._coulomb_neg = motor_terms(table, self._model.nv)
+            arm, *friction = motor_terms(table, self._model.nv)
             self._model.armature = arm
         else:
-            self._viscous = self._coulomb_pos = self._coulomb_neg = np.zeros(self._model.nv)
-        self._has_friction = bool(self._viscous.any() or self._coulomb_pos.any() or self._coulomb_neg.any())
+            friction = [np.zeros(self._model.nv)] * 3
+        self._has_friction = any(x.any() for x in friction)
         # per joint (G^2 B, |G| Tc+, |G| Tc-) as Python floats: friction is a few float operations
-        self._friction_terms = list(zip(*(x.tolist() for x in (self._viscous, self._coulomb_pos, self._coulomb_neg))))
+        self._friction_terms = list(zip(*(x.tolist() for x in friction)))
         self._data = self._model.createData()
         self._frames = {f.name: k for k, f in enumerate(self._model.frames)}
         self.name = name or self._model.name
@@ -189,11 +174,11 @@ class Robot(RobotDynamics):
     def from_urdf(cls, path_or_xml, package_dirs=None, ee: str | None = None, name: str | None = None,
                   root_joint=None) -> Robot:  # fmt: skip
         """A Robot from a URDF file or XML text, read strictly (see :func:`manip.urdf.load`)."""
-        from .urdf.read import load, read_source
+        from .urdf.read import load, package_roots, read_source
 
         xml, path = read_source(path_or_xml)
         model = load(xml, root_joint=root_joint) if path is None else load(path, root_joint=root_joint)
-        dirs = list(package_dirs or []) + (_package_roots(xml, Path(path).parent) if path else [])
+        dirs = list(package_dirs or []) + (package_roots(xml, Path(path).parent) if path else [])
         return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs)
 
     @classmethod
@@ -312,22 +297,21 @@ class Robot(RobotDynamics):
         Q = np.empty((m, self.nq))
         for j in self._model.joints[1:]:
             i, kind = j.idx_q, j.shortname()
-            if kind.startswith("JointModelRUB") or kind == "JointModelPlanar":  # (x y) (cos, sin) of an angle
-                k = i + j.nq - 2
-                self._check_bounded(lo, hi, range(i, k))
-                Q[:, i:k] = rng.uniform(lo[i:k], hi[i:k], (m, k - i))
-                t = rng.uniform(-np.pi, np.pi, m)
-                Q[:, k], Q[:, k + 1] = np.cos(t), np.sin(t)
-                continue
-            rot = {"JointModelFreeFlyer": 3, "JointModelSpherical": 0}.get(kind)
-            if rot is None and j.nq != j.nv:
+            # the joint's last coordinates: (cos, sin) of an angle (1 velocity), a quaternion (x, y, z, w;
+            # 3 velocities), or none; the rest are bounded by the limits, one velocity each
+            tail = 2 if kind.startswith("JointModelRUB") or kind == "JointModelPlanar" else 0
+            tail = 4 if kind in ("JointModelFreeFlyer", "JointModelSpherical") else tail
+            if j.nq - tail != j.nv - {0: 0, 2: 1, 4: 3}[tail]:
                 raise ManipError(f"{self.name}: random_q does not know how to sample joint type {kind}")
-            bounded = range(i, i + (j.nq if rot is None else rot))
+            bounded, k = range(i, i + j.nq - tail), i + j.nq - tail
             self._check_bounded(lo, hi, bounded)
             Q[:, bounded] = rng.uniform(lo[bounded], hi[bounded], (m, len(bounded)))
-            if rot is not None:  # (x, y, z, w): a normalized 4-D Gaussian is uniform on SO(3)
+            if tail == 2:
+                t = rng.uniform(-np.pi, np.pi, m)
+                Q[:, k], Q[:, k + 1] = np.cos(t), np.sin(t)
+            elif tail == 4:  # a normalized 4-D Gaussian is uniform on SO(3)
                 g = rng.standard_normal((m, 4))
-                Q[:, i + rot : i + rot + 4] = g / np.linalg.norm(g, axis=1, keepdims=True)
+                Q[:, k : k + 4] = g / np.linalg.norm(g, axis=1, keepdims=True)
         return Q[0] if n is None else Q
 
     def _check_bounded(self, lo, hi, indices) -> None:

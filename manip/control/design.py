@@ -12,6 +12,7 @@ import warnings
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import eigh
 from scipy.optimize import brentq
 
 from .. import _checks
@@ -181,13 +182,10 @@ def closed_loop_rate(robot, kp, kd, Q) -> float:
         raise ManipError(f"closed_loop_rate: gains must be non-negative, got kp = {kp.tolist()}, kd = {kd.tolist()}")
     Q = _checks.array(Q, (robot.nq,) if np.ndim(Q) == 1 else (-1, robot.nq), "Q").reshape(-1, robot.nq)
     rate = 0.0
-    for q in Q:
-        # eig(M^-1 K) = eig(L^-1 K L^-T) with M = L L^T: symmetric, real and non-negative
-        L = np.linalg.cholesky(robot.mass_matrix(q))
-        Li = np.linalg.inv(L)
-        for K, root in ((kd, False), (kp, True)):
-            lam = max(np.linalg.eigvalsh((Li * K) @ Li.T).max(), 0.0)
-            rate = max(rate, math.sqrt(lam) if root else lam)
+    for q in Q:  # eig(M^-1 K): the symmetric-definite generalised problem K x = lambda M x, real, >= 0
+        M = robot.mass_matrix(q)
+        lam_d, lam_p = (eigh(np.diag(K), M, eigvals_only=True)[-1] for K in (kd, kp))
+        rate = max(rate, lam_d, math.sqrt(max(lam_p, 0.0)))
     return rate
 
 

@@ -82,6 +82,21 @@ def _clean(detail: str) -> str:
     return "; ".join(lines)
 
 
+def package_roots(xml: str, folder: Path) -> list[str]:
+    """Where the ``package://NAME/...`` meshes of a URDF file may live, as ROS would find them: the
+    file's own folder, and for each NAME the nearest folder above the file that is NAME (its parent
+    is then a package root) or that holds NAME."""
+    folder = folder.resolve()
+    roots = [str(folder)]
+    for name in dict.fromkeys(re.findall(r"package://([^/\"'<>\s]+)/", xml)):
+        for up in [folder, *folder.parents]:
+            root = up.parent if up.name == name else (up if (up / name).is_dir() else None)
+            if root is not None:
+                roots.append(str(root))
+                break
+    return list(dict.fromkeys(roots))
+
+
 def load(source, root_joint=None):
     """Read a URDF strictly and build its Pinocchio model.
 
