@@ -16,6 +16,7 @@ test (Pinocchio's own, turned into a ShapeError) and one finiteness test; result
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -26,14 +27,16 @@ from . import _checks
 _isfinite, _fsum = math.isfinite, math.fsum
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 _gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
-# The finiteness test of the fast paths: isfinite(fsum(x.tolist())), one exact Python sum, the
-# cheapest test found (0.15-0.2 us for 6-9 numbers). NaN and inf propagate through it or make it
-# raise (inf - inf), as does a non-1-D array; a sum that overflows merely sends finite input down
-# the slow path, which tests exactly. Where the result is a vector (RNEA, NLE, ABA) the
-# sum is of the result alone: IEEE arithmetic carries a NaN or inf in any of q, v, a or tau into
-# the result (0 * NaN is NaN; RNEA, NLE and ABA have no data-dependent branches), which
-# test_every_non_finite_input_is_named checks joint by joint on revolute, prismatic, continuous,
-# free-flyer and tree models; q.ndim keeps rejecting a q that is not 1-D, as the slow path does.
+_ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the shorter list)
+# The finiteness test of the fast paths. Where one entry of the result is non-finite whenever any
+# input entry is (its "sentinel", found per model by _checks.sentinel when the Robot is built: tau[0]
+# for a serial arm), the test reads that entry alone: isfinite(x.item(k)), 0.05 us. Otherwise it is
+# isfinite(fsum(x.tolist())) over the result (RNEA, NLE, ABA: IEEE arithmetic carries a NaN or inf
+# in any of q, v, a or tau into the result) or over the inputs, 0.15-0.2 us for 6-9 numbers. A sum
+# that overflows merely sends finite input down the slow path, which tests exactly.
+# test_every_non_finite_input_is_named checks both tests entry by entry on revolute, prismatic,
+# continuous, free-flyer and tree models; q.ndim keeps rejecting a q that is not 1-D (Pinocchio
+# takes a column), as the slow path does.
 
 
 class RobotDynamics:
@@ -42,6 +45,20 @@ class RobotDynamics:
     Each call first tries Pinocchio directly with one finiteness test; on any failure the inputs are
     validated (a ShapeError names the argument) and the call is made again.
     """
+
+    def _find_sentinels(self) -> None:
+        """The sentinel entry of each dynamics result (see the module comment), or None."""
+        m, d, nv = self._model, self._data, self._model.nv
+        rng = np.random.default_rng(0)
+        states = [(pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, nv)), rng.uniform(-1, 1, nv),
+                   rng.uniform(-1, 1, nv)) for _ in range(2)]  # fmt: skip
+
+        def find(call, n):
+            return _checks.sentinel(lambda *x: call(m, d, *x), [list(s[:n]) for s in states])
+
+        # M(q) has none (it does not depend on the first joint's q: the whole robot turns with it)
+        self._k_gravity, self._k_nle, self._k_coriolis = find(_gravity, 1), find(_nle, 2), find(_coriolis, 2)
+        self._k_rnea, self._k_aba = find(_rnea, 3), find(_aba, 3)
 
     def _checked(self, **arrays) -> list[np.ndarray]:
         out = []
@@ -54,10 +71,12 @@ class RobotDynamics:
         """Joint friction torques tau_f(v) [nv]: G^2 B v + |G| Tc(sign v) (zero where v = 0)."""
         return np.array(self._friction_list(np.asarray(v, dtype=float).tolist()))
 
-    def _friction_list(self, v: list) -> list:
-        # on Python floats: 6 joints cost about 1 us, half of what the same in numpy calls costs (this
-        # runs in every inverse and forward dynamics call with friction, and at every simulation step)
-        return [b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0)) for x, (b, p, n) in zip(v, self._friction_terms)]
+    def _friction_list(self, v: list, plus=_ZEROS) -> list:
+        """``plus + tau_f(v)`` on Python floats (lists): 6 joints cost about 1 us, half of what the
+        same in numpy calls costs (this runs in every inverse and forward dynamics call with friction,
+        and at every simulation step)."""
+        return [t + b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0))
+                for t, x, (b, p, n) in zip(plus, v, self._friction_terms)]  # fmt: skip
 
     @property
     def has_friction(self) -> bool:
@@ -78,8 +97,8 @@ class RobotDynamics:
     def coriolis(self, q, v) -> np.ndarray:
         """Coriolis/centrifugal matrix C(q, v) [nv x nv] (Pinocchio's): C v are the velocity terms."""
         try:
-            C = _coriolis(self._model, self._data, q, v)
-            if _isfinite(_fsum(q.tolist()) + _fsum(v.tolist())):
+            C, k = _coriolis(self._model, self._data, q, v), self._k_coriolis
+            if _isfinite(C.item(k) if k is not None else _fsum(q.tolist()) + _fsum(v.tolist())) and q.ndim == 1:
                 return C
         except Exception:  # noqa: BLE001
             pass
@@ -89,8 +108,8 @@ class RobotDynamics:
     def gravity(self, q) -> np.ndarray:
         """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
         try:
-            g = _gravity(self._model, self._data, q)
-            if _isfinite(_fsum(q.tolist())):
+            g, k = _gravity(self._model, self._data, q), self._k_gravity
+            if _isfinite(g.item(k) if k is not None else _fsum(q.tolist())) and q.ndim == 1:
                 return g
         except Exception:  # noqa: BLE001
             pass
@@ -100,8 +119,8 @@ class RobotDynamics:
     def nonlinear_effects(self, q, v) -> np.ndarray:
         """C(q, v) v + g(q) [nv] (no friction)."""
         try:
-            h = _nle(self._model, self._data, q, v)
-            if _isfinite(_fsum(h.tolist())) and q.ndim == 1:
+            h, k = _nle(self._model, self._data, q, v), self._k_nle
+            if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim == 1:
                 return h
         except Exception:  # noqa: BLE001
             pass
@@ -118,14 +137,13 @@ class RobotDynamics:
             friction: add the motor friction tau_f(v) (when the model has it).
         """
         try:
-            tau = _rnea(self._model, self._data, q, v, a)
-            if friction and self._has_friction:  # the friction joins the sum that tests finiteness
-                f = self._friction_list(v.tolist())
-                total = [t + x for t, x in zip(tau.tolist(), f)]
-                if not _isfinite(_fsum(total)) or q.ndim != 1:
+            tau, k = _rnea(self._model, self._data, q, v, a), self._k_rnea
+            if friction and self._has_friction:  # the friction joins the result that is tested
+                total = self._friction_list(v.tolist(), tau.tolist())
+                if not _isfinite(total[k] if k is not None else _fsum(total)) or q.ndim != 1:
                     raise ValueError
                 tau = np.array(total)
-            elif not _isfinite(_fsum(tau.tolist())) or q.ndim != 1:
+            elif not _isfinite(tau.item(k) if k is not None else _fsum(tau.tolist())) or q.ndim != 1:
                 raise ValueError
         except Exception:  # noqa: BLE001
             q, v, a = self._checked(q=q, v=v, a=a)
@@ -140,8 +158,8 @@ class RobotDynamics:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
         fric = friction and self._has_friction
         try:
-            a = _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau)
-            if _isfinite(_fsum(a.tolist())) and q.ndim == 1:
+            a, k = _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau), self._k_aba
+            if _isfinite(a.item(k) if k is not None else _fsum(a.tolist())) and q.ndim == 1:
                 return a
         except Exception:  # noqa: BLE001
             pass

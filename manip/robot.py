@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from . import _checks
 from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
 from .errors import FrameNotFound, ManipError, OptionError, ShapeError
@@ -126,6 +127,23 @@ class Robot(RobotDynamics):
         self.urdf = urdf
         self.package_dirs = list(package_dirs or [])
         self._ee = self._frame_id(ee) if ee is not None else self._frame_id(default_ee(self._model))
+        self._find_sentinels()
+
+    def _find_sentinels(self) -> None:
+        """The sentinel entry of the end effector's pose and Jacobian and of each dynamics result: one
+        entry that any non-finite input reaches, so the fast paths test it alone (dynamics.py)."""
+        super()._find_sentinels()
+        m, d, fid = self._model, self._data, self._ee
+        rng = np.random.default_rng(1)
+        states = [[pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, m.nv))] for _ in range(2)]
+
+        def pose(q):
+            _fkin(m, d, q)
+            return _place(m, d, fid).homogeneous
+
+        self._k_fk = _checks.sentinel(pose, states)
+        jac = _checks.sentinel(lambda q: _frame_jacobian(m, d, q, fid, _LWA), states) if m.nv > 1 else None
+        self._k_jacobian = jac  # none for nv = 1, where Pinocchio returns J 1-D
 
     # ---------------------------------------------------------------- loaders
 
@@ -351,10 +369,17 @@ class Robot(RobotDynamics):
         For a DH robot, ``fk(q, "link{i}")`` is the notes' base @ ^0T_i and ``fk(q)`` is
         ``table.fk(q)`` (notes, chapter 3).
         """
-        fid = self._ee if frame is None else self._frame_id(frame)
-        try:  # fast path: Pinocchio checks the size, one sum checks finiteness
+        if frame is None:
+            fid, k = self._ee, self._k_fk
+        else:
+            fid, k = self._frame_id(frame), None
+        try:  # fast path: Pinocchio checks the size, one finiteness test (see dynamics.py)
             _fkin(self._model, self._data, q)
-            if _isfinite(_fsum(q.tolist())):
+            if k is not None:  # the sentinel entry of the end effector's pose
+                T = _place(self._model, self._data, fid).homogeneous
+                if _isfinite(T.item(k)) and q.ndim == 1:
+                    return T
+            elif _isfinite(_fsum(q.tolist())):
                 return _place(self._model, self._data, fid).homogeneous
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass
@@ -372,13 +397,19 @@ class Robot(RobotDynamics):
         ``reference="world"``: velocity of the frame's origin and angular velocity in world axes (the
         course's Jacobian, notes chapter 5); ``"local"``: the same in the frame's own axes.
         """
-        rf = _LWA if reference == "world" else _REFERENCES.get(reference)
-        if rf is None:
-            raise OptionError("reference", reference, _REFERENCES)
-        fid = self._ee if frame is None else self._frame_id(frame)
+        if frame is None and reference == "world":
+            fid, rf, k = self._ee, _LWA, self._k_jacobian
+        else:
+            rf = _REFERENCES.get(reference) if isinstance(reference, str) else None
+            if rf is None:
+                raise OptionError("reference", reference, _REFERENCES)
+            fid, k = self._frame_id(frame), None
         try:
             J = _frame_jacobian(self._model, self._data, q, fid, rf)
-            if _isfinite(_fsum(q.tolist())) and J.ndim == 2:
+            if k is not None:  # the sentinel entry (a 2-D J)
+                if _isfinite(J.item(k)) and q.ndim == 1:
+                    return J
+            elif _isfinite(_fsum(q.tolist())) and J.ndim == 2:
                 return J
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass

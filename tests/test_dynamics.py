@@ -124,14 +124,14 @@ def test_lists_are_accepted():
 
 @pytest.mark.parametrize(
     "name",
-    # revolute, prismatic and mixed chains; a tree (the Panda's fingers); free flyers (solo12);
-    # continuous joints with nq = 2 (tiago's wheels)
-    ["puma560", "panda", "cartesian", "cylindrical", "scara", "stanford", "solo12", "tiago"],
+    # revolute, prismatic and mixed chains; a tree (the Panda's fingers); two arms (baxter); free
+    # flyers (solo12); continuous joints with nq = 2 (tiago's wheels)
+    ["puma560", "panda", "cartesian", "cylindrical", "scara", "stanford", "baxter", "solo12", "tiago"],
 )
 def test_every_non_finite_input_is_named(name):
-    """The fast paths of inverse_dynamics, nonlinear_effects and forward_dynamics test only their
-    result for finiteness: a NaN or inf in any single entry of any input, at rest or in motion, must
-    still reach it and be named."""
+    """The fast paths test one sentinel entry of their result, or the sum of the result or of the
+    inputs, for finiteness: a NaN or inf in any single entry of any input, at rest or in motion, must
+    still reach the test and be named."""
     robot = Robot.load(name)
     rng = np.random.default_rng(3)
     pin.seed(3)  # randomConfiguration: a valid q (unit quaternions) for the free flyers too
@@ -141,6 +141,12 @@ def test_every_non_finite_input_is_named(name):
         (("q", "v", "tau"), lambda q, v, a: robot.forward_dynamics(q, v, a, friction=False)),
         ("qva", lambda q, v, a: robot.inverse_dynamics(q, v, a)),  # with the motor friction, where there is one
         (("q", "v", "tau"), lambda q, v, a: robot.forward_dynamics(q, v, a)),
+        ("q", lambda q, v, a: robot.gravity(q)),
+        ("q", lambda q, v, a: robot.mass_matrix(q)),
+        ("qv", lambda q, v, a: robot.coriolis(q, v)),
+        ("q", lambda q, v, a: robot.fk(q)),
+        ("q", lambda q, v, a: robot.jacobian(q)),
+        ("q", lambda q, v, a: robot.jacobian(q, reference="local")),
     ]
     for moving in (False, True):
         for names, call in calls:
@@ -157,8 +163,28 @@ def test_every_non_finite_input_is_named(name):
                         assert info.value.argument == argname, (argname, j, bad, moving)
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_sentinel():
+    """_checks.sentinel: the one result entry that every non-finite input entry reaches, if any."""
+    from manip._checks import sentinel
+
+    x = [np.array([0.5, 2.0])]
+    # y0 = x1, y1 = x0 * 0 + x1: y1 sees both entries (0 * NaN is NaN), y0 only x1
+    assert sentinel(lambda x: np.array([x[1], x[0] * 0.0 + x[1]]), [x]) == 1
+    assert sentinel(lambda x: np.array([x[0] + x[1], x[0] - x[1]]), [x]) == 0  # inf - inf too
+    assert sentinel(lambda x: np.array([x[1], x[1] * 2.0]), [x]) is None  # x0 reaches nothing
+    # a call that refuses a NaN needs no sentinel for it; one with a non-finite result at rest has none
+    assert sentinel(lambda x: np.array([x[0] + float(np.isfinite(x[1]) or 1 / 0)]), [x]) == 0
+    assert sentinel(lambda x: np.array([x[0] / 0.0]), [x]) is None
+    # two inputs, two states: an entry must be reached from every entry of every input at each state
+    f = lambda a, b: np.array([a[0] * b[0], a[0] + a[1] * b[1] + b[0]])  # noqa: E731
+    assert sentinel(f, [x * 2, [x[0], -x[0]]]) == 1
+    assert sentinel(f, [x * 2, [x[0], 0 * x[0]]]) == 1
+    assert sentinel(lambda a, b: np.array([a[0] * b[0], a[1] * b[1]]), [x * 2]) is None
+
+
 def test_fast_paths_reject_what_the_slow_path_rejects():
-    """A column q is refused by every dynamics call (Pinocchio itself would take it)."""
+    """A column q is refused by every dynamics and kinematics call (Pinocchio itself would take it)."""
     puma = Robot.load("puma560")
     z, col = np.zeros(6), np.zeros((6, 1))
     for call in (
@@ -168,6 +194,8 @@ def test_fast_paths_reject_what_the_slow_path_rejects():
         lambda: puma.gravity(col),
         lambda: puma.mass_matrix(col),
         lambda: puma.coriolis(col, z),
+        lambda: puma.fk(col),
+        lambda: puma.jacobian(col),
     ):
         with pytest.raises(ShapeError) as info:
             call()
