@@ -235,3 +235,24 @@ def test_stacked_chain_on_unaligned_axes():
         np.testing.assert_allclose(p[k], M.translation, atol=1e-12)
         np.testing.assert_allclose(J[k], pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
                                    atol=1e-12)  # fmt: skip
+
+
+def test_seed_ranking_follows_the_library_it_is_given():
+    """nearest_seeds ranks the library it is passed, against a float64 brute force of
+    |p - p*|^2 + w (3 - trace(R^T R*)), also when the previous library was freed and the new one
+    takes its memory (a cache keyed on id() once ranked the UR5's poses for the Panda)."""
+    from manip.ik.numerical import nearest_seeds, seed_library
+
+    def brute(lib, T, k):
+        G = lib[1]
+        d = ((G[:, :3] - T[:3, 3]) ** 2).sum(axis=1) + 0.04 * (3.0 - G[:, 3:] @ T[:3, :3].ravel())
+        return set(np.argsort(d)[:k].tolist())
+
+    T = Robot.load("puma560").fk([0.3, -0.5, 0.4, 0.2, 0.6, -0.1])
+    ur5, panda = seed_library(Robot.load("ur5")), seed_library(Robot.load("panda"))
+    for first, second in ((ur5, panda), (panda, ur5)):
+        lib = (first[0], first[1].copy(), first[2].copy())  # held by this tuple alone
+        assert set(nearest_seeds(lib, T[:3, :3], T[:3, 3], 8).tolist()) == brute(lib, T, 8)
+        del lib  # its arrays are freed: the next arrays made may take their place (and id)
+        lib = (second[0], second[1].copy(), second[2].copy())
+        assert set(nearest_seeds(lib, T[:3, :3], T[:3, 3], 8).tolist()) == brute(lib, T, 8)

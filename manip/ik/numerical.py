@@ -161,10 +161,11 @@ def seed_library(robot, frame: str | None = None):
 def _augmented(library) -> np.ndarray:
     """[-2 G^T; n] [13 x K] in float32: one matmul with [p*, (w/2) R*, 1] ranks the library (cached;
     single precision is ample to rank seeds, and halves the memory traffic)."""
-    key = id(library[1])
-    if _AUG_CACHE.get("key") != key:
+    # the cache holds the library's G itself and compares by identity: an id() alone is reused once
+    # that array is freed, and then ranked another robot's library (seen when a Robot replaces another)
+    if _AUG_CACHE.get("G") is not library[1]:
         A = np.ascontiguousarray(np.vstack([-2.0 * library[1].T, library[2][None, :]]), dtype=np.float32)
-        _AUG_CACHE.update(key=key, A=A)
+        _AUG_CACHE.update(G=library[1], A=A)
     return _AUG_CACHE["A"]
 
 
