@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -23,7 +24,9 @@ from .errors import ManipError
 
 
 class _Steps:
-    """Timed steps with a progress bar on stderr (shown on a terminal)."""
+    """Timed steps with a progress bar on stderr (shown on a terminal). The bar is redrawn twice a
+    second while a step runs, so its clock keeps going through a long step (and a simulation longer
+    than a second adds its own bar below it)."""
 
     def __init__(self, names: list[str]):
         from tqdm import tqdm
@@ -33,11 +36,21 @@ class _Steps:
 
     def run(self, name: str, fn, *args):
         self.bar.set_postfix_str(name)
+        done = threading.Event()
+        if not self.bar.disable:
+            threading.Thread(target=self._redraw, args=(done,), daemon=True).start()
         t0 = time.perf_counter()
-        out = fn(*args)
+        try:
+            out = fn(*args)
+        finally:
+            done.set()
         self.timings[name] = round(time.perf_counter() - t0, 3)
         self.bar.update(1)
         return out
+
+    def _redraw(self, done: threading.Event, every: float = 0.5):
+        while not done.wait(every):
+            self.bar.refresh()
 
     def close(self):
         self.bar.close()

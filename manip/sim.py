@@ -15,6 +15,7 @@ The forward dynamics are Pinocchio's ABA with the robot's rotor inertia, minus i
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -62,7 +63,7 @@ _INTEGRATORS = ("rk4", "semi-implicit")
 
 def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integrator: str = "rk4",
              disturbance=None, torque_limits: bool = False, friction: bool = True,
-             runaway: float = 1e6) -> SimResult:  # fmt: skip
+             runaway: float = 1e6, progress: bool | None = None) -> SimResult:  # fmt: skip
     """Simulate ``robot`` under ``controller`` for ``duration`` [s] with step ``dt`` [s].
 
     Args:
@@ -73,6 +74,7 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
         torque_limits: clip the command to the model's effort limits (reported in ``limited``).
         friction: subtract the model's motor friction in the forward dynamics.
         runaway: |v| [rad/s or m/s] above which the simulation is declared diverged.
+        progress: a progress bar on stderr (None: on a terminal, once the run has taken 1 s).
 
     Raises:
         SimulationDiverged: at the first step whose state is non-finite or beyond ``runaway``.
@@ -104,41 +106,59 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
     aba, fric = pin.aba, robot._friction
     half, sixth = 0.5 * dt, dt / 6.0
     isfinite = math.isfinite
-    for k in range(n + 1):
-        t = T[k]
-        tau = np.asarray(ctrl(t, q, v), dtype=float)
-        if dist is not None:
-            tau = tau + dist(t, q, v)
-        if lim is not None:
-            clipped = np.clip(tau, -lim, lim)
-            LIM[k] = clipped != tau
-            tau = clipped
-        Q[k], V[k], TAU[k] = q, v, tau
-        if QR is not None:
-            QR[k] = track(t)
-        if integrator == "semi-implicit":
-            a = aba(model, data, q, v, tau - fric(v) if use_friction else tau)
-            A[k] = a
-            if k == n:
-                break
-            v = v + a * dt
-            q = q + v * dt
-        else:
-            a1, q, v = _rk4(aba, model, data, q, v, tau, dt, half, sixth, fric if use_friction else None)
-            A[k] = a1
-            if k == n:
-                break
-        vl = v.tolist()
-        if not isfinite(sum(vl) + sum(q.tolist())) or max(vl) > runaway or min(vl) < -runaway:
-            finite = bool(np.isfinite(v).all() and np.isfinite(q).all())
-            raise SimulationDiverged(
-                f"simulation diverged at step {k + 1} (t = {T[k + 1]:.6g} s): "
-                + (f"|v| = {np.abs(v).max():.3g} > {runaway:g}" if finite else "non-finite state")
-                + f"; the last applied torque was {np.round(tau, 4).tolist()}"
-                + " (a controller too stiff for this dt diverges: control.closed_loop_rate gives a PD loop's rate;"
-                " keep dt * rate below 0.5)"
-            )
+    bar, stride = _progress_bar(n, progress), max(1, n // 100)
+    try:
+        for k in range(n + 1):
+            t = T[k]
+            tau = np.asarray(ctrl(t, q, v), dtype=float)
+            if dist is not None:
+                tau = tau + dist(t, q, v)
+            if lim is not None:
+                clipped = np.clip(tau, -lim, lim)
+                LIM[k] = clipped != tau
+                tau = clipped
+            Q[k], V[k], TAU[k] = q, v, tau
+            if bar is not None and k % stride == 0:
+                bar.update(k - bar.n)
+            if QR is not None:
+                QR[k] = track(t)
+            if integrator == "semi-implicit":
+                a = aba(model, data, q, v, tau - fric(v) if use_friction else tau)
+                A[k] = a
+                if k == n:
+                    break
+                v = v + a * dt
+                q = q + v * dt
+            else:
+                a1, q, v = _rk4(aba, model, data, q, v, tau, dt, half, sixth, fric if use_friction else None)
+                A[k] = a1
+                if k == n:
+                    break
+            vl = v.tolist()
+            if not isfinite(sum(vl) + sum(q.tolist())) or max(vl) > runaway or min(vl) < -runaway:
+                finite = bool(np.isfinite(v).all() and np.isfinite(q).all())
+                raise SimulationDiverged(
+                    f"simulation diverged at step {k + 1} (t = {T[k + 1]:.6g} s): "
+                    + (f"|v| = {np.abs(v).max():.3g} > {runaway:g}" if finite else "non-finite state")
+                    + f"; the last applied torque was {np.round(tau, 4).tolist()}"
+                    + " (a controller too stiff for this dt diverges: control.closed_loop_rate gives a PD loop's rate;"
+                    " keep dt * rate below 0.5)"
+                )
+    finally:
+        if bar is not None:
+            bar.close()
     return SimResult(T, Q, V, A, TAU, QR, LIM)
+
+
+def _progress_bar(n: int, progress: bool | None):
+    """A tqdm bar over the n steps on stderr, or None (off; None: on a terminal, after 1 s)."""
+    if progress is False:
+        return None
+    from tqdm import tqdm
+
+    bar = tqdm(total=n, desc="simulate", unit="step", unit_scale=True, file=sys.stderr, leave=False,
+               disable=None if progress is None else False, delay=1.0 if progress is None else 0.0)  # fmt: skip
+    return None if bar.disable else bar
 
 
 def _rk4(aba, model, data, q, v, tau, dt, half, sixth, fric):

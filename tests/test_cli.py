@@ -193,3 +193,27 @@ def test_show_writes_a_page_and_live_mode_stops_cleanly(tmp_path, capsys):
     assert proc.wait(timeout=20) == 0
     for child in children:
         assert not child.is_running() or child.status() == psutil.STATUS_ZOMBIE
+
+
+def test_demo_steps_redraw_their_bar_during_a_long_step(monkeypatch):
+    """On a terminal the demo's step bar is redrawn twice a second while a step runs, so its clock
+    keeps going through a step longer than a second."""
+    import io
+    import sys
+    import time
+
+    from manip.demo import _Steps
+
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    def draws(step_seconds):
+        err = Terminal()
+        monkeypatch.setattr(sys, "stderr", err)
+        steps = _Steps(["slow"])
+        assert steps.run("slow", lambda: time.sleep(step_seconds) or 7) == 7
+        steps.close()
+        return err.getvalue().count("manip demo")
+
+    assert draws(1.3) >= draws(0.0) + 2  # redrawn at 0.5 s and 1.0 s

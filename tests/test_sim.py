@@ -81,3 +81,22 @@ def test_bad_arguments():
         sim.simulate(robot, None, 1.0, 0.01, [0, 0, 0])
     with pytest.raises(ManipError, match="positive"):
         sim.simulate(robot, None, 1.0, -0.01, [0, 0])
+
+
+def test_progress_bar(capsys):
+    """progress=True draws a tqdm bar over the steps on stderr and changes nothing in the result;
+    the default shows none off a terminal (pytest's captured stderr is not one)."""
+    robot = Robot.load("planar2")
+    q0 = np.array([0.3, -0.2])
+    quiet = sim.simulate(robot, None, 0.5, 1e-3, q0)
+    assert capsys.readouterr().err == ""
+    shown = sim.simulate(robot, None, 0.5, 1e-3, q0, progress=True)
+    err = capsys.readouterr().err
+    assert "simulate" in err and "/500" in err, err
+    np.testing.assert_array_equal(shown.q, quiet.q)
+    # a run that diverges still closes its bar (and raises as before)
+    with pytest.raises(sim.SimulationDiverged):
+        sim.simulate(robot, lambda t, q, v: np.full(2, 1e9), 1.0, 1e-3, q0, runaway=10.0, progress=True)
+    from tqdm import tqdm
+
+    assert not [b for b in tqdm._instances if b.desc == "simulate"]
