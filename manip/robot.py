@@ -131,7 +131,8 @@ class Robot(RobotDynamics):
 
     def _find_sentinels(self) -> None:
         """The sentinel entry of the end effector's pose and Jacobian and of each dynamics result: one
-        entry that any non-finite input reaches, so the fast paths test it alone (dynamics.py)."""
+        entry that any non-finite input reaches, so the fast paths test it alone (dynamics.py). It
+        depends on the model's joints and tree only, not on its numbers (2-12 ms, once per Robot)."""
         super()._find_sentinels()
         m, d, fid = self._model, self._data, self._ee
         rng = np.random.default_rng(1)
