@@ -161,15 +161,20 @@ def seed_library(robot, frame: str | None = None):
 def _augmented(library) -> np.ndarray:
     """[-2 G^T; n] [13 x K] in float32: one matmul with [p*, (w/2) R*, 1] ranks the library (cached;
     single precision is ample to rank seeds, and halves the memory traffic)."""
-    # the cache holds the library's G itself and compares by identity: an id() alone is reused once
-    # that array is freed, and then ranked another robot's library (seen when a Robot replaces another)
-    if _AUG_CACHE.get("G") is not library[1]:
-        A = np.ascontiguousarray(np.vstack([-2.0 * library[1].T, library[2][None, :]]), dtype=np.float32)
-        _AUG_CACHE.update(G=library[1], A=A)
-    return _AUG_CACHE["A"]
+    G = library[1]
+    hit = _AUG_CACHE.get(id(G))
+    # each entry holds its G, so no other array can take that id while it is cached (an id() alone
+    # is reused once its array is freed: it once ranked a freed UR5 library's poses for the Panda)
+    if hit is None or hit[0] is not G:
+        if len(_AUG_CACHE) >= _AUG_CACHE_SIZE:
+            del _AUG_CACHE[next(iter(_AUG_CACHE))]  # the oldest
+        A = np.ascontiguousarray(np.vstack([-2.0 * G.T, library[2][None, :]]), dtype=np.float32)
+        _AUG_CACHE[id(G)] = hit = (G, A)
+    return hit[1]
 
 
-_AUG_CACHE: dict = {}
+_AUG_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(G) -> (G, A), several robots in turn
+_AUG_CACHE_SIZE = 8  # libraries (0.6 MB each)
 _CHUNK = 64  # targets per distance matrix (it stays in cache)
 
 
