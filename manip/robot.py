@@ -132,7 +132,8 @@ class Robot(RobotDynamics):
     def _find_sentinels(self) -> None:
         """The sentinel entry of the end effector's pose and Jacobian and of each dynamics result: one
         entry that any non-finite input reaches, so the fast paths test it alone (dynamics.py). It
-        depends on the model's joints and tree only, not on its numbers (2-12 ms, once per Robot)."""
+        depends on the model's joints and tree only, not on its numbers (found once per Robot: 2-12 ms
+        for an arm, 42 ms for the 62 coordinates of romeo)."""
         super()._find_sentinels()
         m, d, fid = self._model, self._data, self._ee
         rng = np.random.default_rng(1)
