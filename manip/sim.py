@@ -106,7 +106,7 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
     aba, fric = pin.aba, robot._friction
     half, sixth = 0.5 * dt, dt / 6.0
     isfinite = math.isfinite
-    bar, stride = _progress_bar(n, progress), max(1, n // 100)
+    bar, stride = _progress_bar(n, progress, controller), max(1, n // 100)
     try:
         for k in range(n + 1):
             t = T[k]
@@ -150,13 +150,16 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
     return SimResult(T, Q, V, A, TAU, QR, LIM)
 
 
-def _progress_bar(n: int, progress: bool | None):
-    """A tqdm bar over the n steps on stderr, or None (off; None: on a terminal, after 1 s)."""
+def _progress_bar(n: int, progress: bool | None, controller):
+    """A tqdm bar over the n steps on stderr, or None (off; None: on a terminal, after 1 s). It is
+    labelled with the controller's class (``simulate PD``), unless that is a plain function."""
     if progress is False:
         return None
     from tqdm import tqdm
 
-    bar = tqdm(total=n, desc="simulate", unit="step", unit_scale=True, file=sys.stderr, leave=False,
+    name = type(controller).__name__
+    desc = "simulate" if controller is None or name in ("function", "partial", "method") else f"simulate {name}"
+    bar = tqdm(total=n, desc=desc, unit="step", unit_scale=True, file=sys.stderr, leave=False,
                disable=None if progress is None else False, delay=1.0 if progress is None else 0.0)  # fmt: skip
     return None if bar.disable else bar
 

@@ -99,4 +99,9 @@ def test_progress_bar(capsys):
         sim.simulate(robot, lambda t, q, v: np.full(2, 1e9), 1.0, 1e-3, q0, runaway=10.0, progress=True)
     from tqdm import tqdm
 
-    assert not [b for b in tqdm._instances if b.desc == "simulate"]
+    assert not [b for b in tqdm._instances if b.desc.startswith("simulate")]
+    # labelled with the controller's class
+    from manip import control
+
+    sim.simulate(robot, control.PD([10.0, 10.0], [1.0, 1.0], q0), 0.1, 1e-3, q0, progress=True)
+    assert "simulate PD:" in capsys.readouterr().err
