@@ -162,6 +162,15 @@ def test_info_and_fk(capsys):
     assert "[0.0203, -0.15005, 1.5354]" in out  # arm straight up: a2 + a3, d3, d1 + d4
     assert cli.main(["fk", "planar2", "90", "-90", "--deg"]) == 0
     assert "[1.0, 1.0, 0.0]" in capsys.readouterr().out
+    # the joint values may follow an option too (two unit links: 90 deg then -90 deg reach (1, 1))
+    for argv in (["fk", "planar2", "--deg", "90", "-90"], ["fk", "--deg", "planar2", "90", "-90"],
+                 ["fk", "planar2", "--frame", "tool", "--deg", "90", "-90"]):  # fmt: skip
+        assert cli.main(argv) == 0, argv
+        assert "[1.0, 1.0, 0.0]" in capsys.readouterr().out, argv
+    with pytest.raises(SystemExit):  # still refused: a word where a joint value goes, an extra argument
+        cli.main(["fk", "planar2", "--deg", "90", "x"])
+    with pytest.raises(SystemExit):
+        cli.main(["info", "planar2", "extra"])
     assert cli.main(["fk", "planar2", "0.1"]) == 2
     assert "expected 2 joint values" in capsys.readouterr().err
     assert cli.main(["fk", "planar2", "0", "0", "--frame", "hand"]) == 2
