@@ -46,10 +46,20 @@ class DHTableError(ManipError, ValueError):
         self.value = value
         self.reason = reason
         where = "table" if row is None else f"row {row}"
-        msg = f"DH {where}, field {field!r}: invalid value {value!r}"
+        msg = f"DH {where}, field {field!r}: invalid value {_plain(value)!r}"
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)
+
+
+def _plain(value: Any) -> Any:
+    """numpy scalars and arrays (also inside tuples and lists) as Python numbers and lists, so a
+    message reads (1.0, -1.0), not (np.float64(1.0), np.float64(-1.0))."""
+    if hasattr(value, "tolist") and type(value).__module__ == "numpy":
+        return value.tolist()
+    if isinstance(value, (tuple, list)):
+        return type(value)(_plain(v) for v in value)
+    return value
 
 
 class URDFError(ManipError, ValueError):

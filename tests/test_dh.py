@@ -201,6 +201,7 @@ def test_malformed_tables_name_row_field_and_value(table, row, field):
     err = info.value
     assert (err.row, err.field) == (row, field), str(err)
     assert field in str(err) and (row is None or f"row {row}" in str(err))
+    assert "np." not in str(err), str(err)  # values read as the user wrote them, not as numpy reprs
 
 
 def test_there_are_at_least_25_malformed_cases():
