@@ -243,8 +243,43 @@ def det(table, rows=None):
     idx = _rows(t.n, rows)
     if idx is None or len(idx) != t.n:
         raise ManipError(f"det: give {t.n} task rows for a {t.n}-joint table (rows=...)")
+    if t.n == 6 and idx == list(range(6)):
+        D = _det_spherical_wrist(t)
+        if D is not None:
+            return D
     J = jacobian(t)
     return sp.factor(sp.trigsimp(sp.simplify(J.extract(idx, list(range(t.n))).det())))
+
+
+def _det_spherical_wrist(t: SymTable):
+    """det J of a six-joint arm whose last three axes meet at the wrist centre w (the origin of frame
+    4), or None: seconds instead of a symbolic 6 x 6 determinant that does not finish (the Puma's).
+
+    Moving J's reference point from the tool to w multiplies it by [[I, -[p - w]x], [0, I]], whose
+    determinant is 1. At w the wrist joints move no point, so J_w = [[A, 0], [B, C]] and
+    det J = det A det C: the arm's position Jacobian at w times the wrist's axes (notes, chapter 5,
+    kinematic decoupling)."""
+    sp = _sympy()
+    F = frames(t)
+    w = F[4][:3, 3]
+    cols = []
+    for i, j in enumerate(t.joints):
+        z, o = F[i][:3, 2], F[i][:3, 3]
+        cols.append(z.cross(w - o).col_join(z) if j.type == "revolute" else z.col_join(sp.zeros(3, 1)))
+    Jw = sp.Matrix.hstack(*cols)
+    if any(sp.simplify(sp.expand_trig(e)) != 0 for e in Jw[:3, 3:]):
+        return None  # not a spherical wrist
+    # a table's decimal lengths become one positive symbol per magnitude, so that the algebra is
+    # exact (0.15005 - 0.15005 cancels) and factors as the textbooks print it; then back to numbers
+    mags = sorted({abs(f) for f in Jw.atoms(sp.Float)}, key=float)
+    k = {m: sp.Dummy(positive=True) for m in mags}
+    exact = Jw.xreplace({f: k[abs(f)] if f > 0 else -k[abs(f)] for f in Jw.atoms(sp.Float)})
+
+    def det3(M):
+        return sp.factor(sp.trigsimp(sp.expand(sp.expand_trig(M.det()))))
+
+    D = det3(exact[:3, :3]) * det3(exact[3:, 3:])
+    return D.xreplace({s: m for m, s in k.items()})
 
 
 def manipulability(table, rows=None):

@@ -35,6 +35,39 @@ def test_two_link_det_and_singularities():
     assert {s[t2] for s in sy.singularities(TWO)} == {0, sp.pi}
 
 
+def det_against_pinocchio(name):
+    """sy.det of a bundled six-joint arm: in closed form, and equal to det J of Pinocchio's Jacobian
+    (world axes at the tool, as sy.jacobian) at random configurations."""
+    from manip.robot import robots_dir
+
+    t = sy.load(robots_dir() / f"{name}.dh.yaml")
+    D = sy.det(t)
+    f = sp.lambdify(t.q, D, "numpy")
+    robot = Robot.load(name)
+    for q in robot.random_q(np.random.default_rng(5), 5):
+        assert float(f(*q)) == pytest.approx(np.linalg.det(robot.jacobian(q)), rel=1e-9, abs=1e-12)
+    return t, D
+
+
+@pytest.mark.slow
+def test_stanford_det_decouples_into_arm_and_wrist():
+    """A spherical wrist: det J = det(arm at the wrist centre) det(wrist axes) (notes, chapter 5),
+    for the Stanford arm d3^2 sin(theta2) sin(theta5) (its prismatic third joint is d3)."""
+    t, D = det_against_pinocchio("stanford")
+    theta2, d3, theta5 = t.q[1], t.q[2], t.q[4]
+    assert sp.simplify(D - d3**2 * sp.sin(theta2) * sp.sin(theta5)) == 0
+
+
+@pytest.mark.slow
+def test_puma_det_finishes_in_closed_form():
+    """The Puma's 6 x 6 symbolic determinant, which never finished as a plain det(): now a product of
+    sin(theta5) and the arm's two factors, in seconds."""
+    t0 = time.perf_counter()
+    t, D = det_against_pinocchio("puma560")
+    assert time.perf_counter() - t0 < 60
+    assert sp.sin(t.q[4]) in D.args  # the wrist singularity theta5 = 0 is a factor of its own
+
+
 def test_two_link_point_mass_matrix_is_the_notes_closed_form():
     m1, m2 = sp.symbols("m1 m2", positive=True)
     c2 = sp.cos(t2)
