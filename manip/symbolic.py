@@ -236,8 +236,9 @@ def _rows(n: int, rows):
 
 
 def det(table, rows=None):
-    """det of the square task Jacobian, simplified: rows (default: vx, vy for 2 joints; the position
-    rows for 3; all six for 6). The notes' two-link arm gives l1 l2 sin(theta2)."""
+    """det of the square task Jacobian, simplified: rows (default: vx, vy for 2 joints; for 3 the
+    position rows, or vx, vy, wz for a planar arm, whose vz, wx and wy rows are zero; all six for 6).
+    The notes' two-link arm gives l1 l2 sin(theta2)."""
     sp = _sympy()
     t = _table(table)
     idx = _rows(t.n, rows)
@@ -246,9 +247,17 @@ def det(table, rows=None):
     if t.n == 6 and idx == list(range(6)):
         D = _det_spherical_wrist(t)
         if D is not None:
-            return D
+            return _integral_floats(D)
     J = jacobian(t)
-    return sp.factor(sp.trigsimp(sp.simplify(J.extract(idx, list(range(t.n))).det())))
+    if rows is None and t.n == 3 and all(e == 0 for e in J[2:5, :]):
+        idx = [0, 1, 5]  # a planar arm: x, y and the angle in the plane
+    return _integral_floats(sp.factor(sp.trigsimp(sp.simplify(J.extract(idx, list(range(t.n))).det()))))
+
+
+def _integral_floats(expr):
+    """1.0 * (1.0 d3 + 0.3) as 1 * (d3 + 0.3): floats that are whole numbers become integers."""
+    sp = _sympy()
+    return expr.xreplace({f: sp.Integer(int(f)) for f in expr.atoms(sp.Float) if float(f).is_integer()})
 
 
 def _det_spherical_wrist(t: SymTable):

@@ -49,6 +49,21 @@ def det_against_pinocchio(name):
     return t, D
 
 
+def test_three_joint_det_rows_and_plain_numbers():
+    """Three joints: the position rows, or vx, vy, wz for a planar arm (its vz, wx, wy rows are zero:
+    the notes' three-link planar arm gives a1 a2 sin(theta2)); whole-number floats print as integers.
+    Both against Pinocchio's Jacobian."""
+    from manip.robot import robots_dir
+
+    for name, rows, expected in (("planar3", [0, 1, 5], "0.8*s2"), ("cylindrical", [0, 1, 2], "d3 + 0.3")):
+        t = sy.load(robots_dir() / f"{name}.dh.yaml")
+        D = sy.det(t)
+        assert sy.shorthand(D) == expected
+        f, robot = sp.lambdify(t.q, D, "numpy"), Robot.load(name)
+        for q in robot.random_q(np.random.default_rng(6), 3):
+            assert float(f(*q)) == pytest.approx(np.linalg.det(robot.jacobian(q)[rows]), abs=1e-12)
+
+
 @pytest.mark.slow
 def test_stanford_det_decouples_into_arm_and_wrist():
     """A spherical wrist: det J = det(arm at the wrist centre) det(wrist axes) (notes, chapter 5),
