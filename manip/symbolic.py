@@ -297,16 +297,34 @@ def manipulability(table, rows=None):
 
 
 def singularities(table, rows=None) -> list:
-    """The joint values where det J = 0, as {variable: value} solutions (where sympy can solve)."""
+    """Where det J = 0, factor by factor: ``{variable: value}`` for each root of a factor in one
+    joint variable (angles in (-pi, pi]), and ``Eq(factor, 0)`` for a factor in several, unsolved
+    (sympy's general solve takes minutes on the Puma's shoulder factor, and solving all at once gave
+    values that are no roots). The notes' two-link arm gives [{theta2: 0}, {theta2: pi}]; the Puma
+    its elbow (two theta3), its shoulder (an equation in theta2, theta3) and its wrist (theta5 = 0, pi).
+    """
     sp = _sympy()
     t = _table(table)
-    D = det(t, rows)
-    free = [q for q in t.q if D.has(q)]
-    try:
-        sols = sp.solve(D, free, dict=True)
-    except NotImplementedError:
-        return []
-    return sols
+    revolute = {q for q, j in zip(t.q, t.joints) if j.type == "revolute"}
+    out = []
+    for f in sp.Mul.make_args(det(t, rows)):
+        if f.is_Pow:
+            if not f.exp.is_positive:
+                continue  # a denominator is never zero
+            f = f.base  # d3**2 vanishes where d3 does
+        free = [q for q in t.q if f.has(q)]
+        if not free:
+            continue
+        roots = None
+        if len(free) == 1:
+            v = free[0]
+            roots = sp.solveset(f, v, domain=sp.Interval.Lopen(-sp.pi, sp.pi) if v in revolute else sp.S.Reals)
+        if isinstance(roots, sp.FiniteSet):
+            found = ({v: r.evalf() if r.atoms(sp.Float) else r} for r in roots)
+            out.extend(x for x in found if x not in out)
+        else:
+            out.append(sp.Eq(f, 0))
+    return out
 
 
 def _bodies(t: SymTable, bodies: str, F):

@@ -74,13 +74,29 @@ def test_stanford_det_decouples_into_arm_and_wrist():
 
 
 @pytest.mark.slow
-def test_puma_det_finishes_in_closed_form():
+def test_puma_det_and_singularities_in_closed_form():
     """The Puma's 6 x 6 symbolic determinant, which never finished as a plain det(): now a product of
     sin(theta5) and the arm's two factors, in seconds."""
     t0 = time.perf_counter()
     t, D = det_against_pinocchio("puma560")
     assert time.perf_counter() - t0 < 60
     assert sp.sin(t.q[4]) in D.args  # the wrist singularity theta5 = 0 is a factor of its own
+    # singularities, factor by factor: the elbow where a3 s3 + d4 c3 = 0 (two theta3 in (-pi, pi]),
+    # the shoulder as an equation in theta2 and theta3, the wrist at theta5 = 0 and pi; each root
+    # makes Pinocchio's det J vanish whatever the other joints
+    found = sy.singularities(t)
+    th3, th5 = t.q[2], t.q[4]
+    elbow = sorted(float(s[th3]) for s in found if isinstance(s, dict) and th3 in s)
+    root = np.arctan2(-0.4318, 0.0203)
+    assert elbow == pytest.approx([root, root + np.pi])
+    assert [s[th5] for s in found if isinstance(s, dict) and th5 in s] == [0, sp.pi]
+    (shoulder,) = [s for s in found if isinstance(s, sp.Eq)]
+    assert shoulder.lhs.free_symbols == {t.q[1], th3}
+    robot = Robot.load("puma560")
+    for q in robot.random_q(np.random.default_rng(7), 3):
+        for j, value in ((2, elbow[0]), (2, elbow[1]), (4, 0.0), (4, np.pi)):
+            q[j] = value
+            assert abs(np.linalg.det(robot.jacobian(q))) < 1e-12
 
 
 def test_two_link_point_mass_matrix_is_the_notes_closed_form():
