@@ -199,6 +199,12 @@ def frames(table) -> list:
     return out
 
 
+def _axes(t: SymTable, F: list) -> list:
+    """The frame whose z axis is joint i's, i = 1..n: frame i-1 in the standard convention (the
+    notes'), frame i in the modified one (Craig's, where Rz(theta_i) comes last)."""
+    return F[:-1] if t.convention == "standard" else F[1:]
+
+
 def fk(table, simplify: bool = True):
     """^0T_n (base and tool included) as a sympy Matrix in the joint variables and the table's symbols.
 
@@ -220,8 +226,8 @@ def jacobian(table, simplify: bool = True):
     F = frames(t)
     p = (F[-1] * t.tool)[:3, 3]
     cols = []
-    for i, j in enumerate(t.joints):
-        z, o = F[i][:3, 2], F[i][:3, 3]
+    for A, j in zip(_axes(t, F), t.joints):
+        z, o = A[:3, 2], A[:3, 3]
         cols.append(z.cross(p - o).col_join(z) if j.type == "revolute" else z.col_join(sp.zeros(3, 1)))
     J = sp.Matrix.hstack(*cols)
     return J.applyfunc(_tidy) if simplify else J
@@ -269,11 +275,11 @@ def _det_spherical_wrist(t: SymTable):
     det J = det A det C: the arm's position Jacobian at w times the wrist's axes (notes, chapter 5,
     kinematic decoupling)."""
     sp = _sympy()
-    F = frames(t)
-    w = F[4][:3, 3]
+    axes = _axes(t, frames(t))
+    w = axes[4][:3, 3]  # on joint 5's axis: where the wrist axes meet, for a spherical wrist
     cols = []
-    for i, j in enumerate(t.joints):
-        z, o = F[i][:3, 2], F[i][:3, 3]
+    for A, j in zip(axes, t.joints):
+        z, o = A[:3, 2], A[:3, 3]
         cols.append(z.cross(w - o).col_join(z) if j.type == "revolute" else z.col_join(sp.zeros(3, 1)))
     Jw = sp.Matrix.hstack(*cols)
     if any(sp.simplify(sp.expand_trig(e)) != 0 for e in Jw[:3, 3:]):
@@ -373,8 +379,9 @@ def mass_matrix(table, bodies: str = "point"):
 def _com_jacobian(t, F, k, c):
     sp = _sympy()
     Jv, Jw = sp.zeros(3, t.n), sp.zeros(3, t.n)
+    axes = _axes(t, F)
     for i in range(k + 1):  # joints 1..k+1 move link k+1
-        z, o = F[i][:3, 2], F[i][:3, 3]
+        z, o = axes[i][:3, 2], axes[i][:3, 3]
         if t.joints[i].type == "revolute":
             Jv[:, i], Jw[:, i] = z.cross(c - o), z
         else:

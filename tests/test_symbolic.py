@@ -74,6 +74,30 @@ def test_stanford_det_decouples_into_arm_and_wrist():
 
 
 @pytest.mark.slow
+def test_modified_dh_puma_det():
+    """Craig's modified-DH table of the Puma 560 (joint i about z_i) decouples as well; its det J is
+    Pinocchio's at random configurations, with the same three factors as the notes' table."""
+    from manip.dh import DHTable
+
+    rows = [(0, 0, 0), (-90, 0, 0), (0, 0.4318, 0.15005), (-90, 0.0203, 0.4318), (90, 0, 0), (-90, 0, 0)]
+    d = {"convention": "modified", "units": {"length": "m", "angle": "deg"},
+         "joints": [{"type": "revolute", "alpha": al, "a": a, "d": dd} for al, a, dd in rows]}  # fmt: skip
+    t = sy.from_dict(d)
+    D = sy.det(t)
+    # the textbook form: -a2 s5 (d4 c3 + a3 s3)(a2 c2 + a3 c23 - d4 s23), a2 = d4 = 0.4318, a3 = 0.0203
+    th = t.q
+    a2, a3, d4 = 0.4318, 0.0203, 0.4318
+    c2, c3, c23, s3, s23 = sp.cos(th[1]), sp.cos(th[2]), sp.cos(th[1] + th[2]), sp.sin(th[2]), sp.sin(th[1] + th[2])
+    expected = -a2 * sp.sin(th[4]) * (d4 * c3 + a3 * s3) * (a2 * c2 + a3 * c23 - d4 * s23)
+    assert sp.Mul.make_args(D)[0] == pytest.approx(-0.4318) and len(sp.Mul.make_args(D)) == 4  # factored
+    g = sp.lambdify(t.q, expected, "numpy")
+    f, robot = sp.lambdify(t.q, D, "numpy"), Robot.from_dh(DHTable.from_dict(d))
+    for q in np.random.default_rng(8).uniform(-2, 2, (4, 6)):
+        assert float(f(*q)) == pytest.approx(np.linalg.det(robot.jacobian(q)), rel=1e-9, abs=1e-12)
+        assert float(f(*q)) == pytest.approx(float(g(*q)), rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.slow
 def test_puma_det_and_singularities_in_closed_form():
     """The Puma's 6 x 6 symbolic determinant, which never finished as a plain det(): now a product of
     sin(theta5) and the arm's two factors, in seconds."""
@@ -149,9 +173,12 @@ THREE = {
 }  # fmt: skip
 
 
-def test_numbers_agree_with_pinocchio():
+@pytest.mark.parametrize("convention", ["standard", "modified"])
+def test_numbers_agree_with_pinocchio(convention):
+    """FK, Jacobian, M and C v + g of a symbolic table against Pinocchio on its numbers, in both DH
+    conventions (joint i turns about z_{i-1} in the standard one, about z_i in the modified one)."""
     t0 = time.perf_counter()
-    table = sy.from_dict(THREE)
+    table = sy.from_dict({**THREE, "convention": convention})
     T, J = sy.fk(table), sy.jacobian(table)
     eom = sy.equations_of_motion(table, bodies="table")
     assert time.perf_counter() - t0 < 10  # a 3-DOF table derives in under 10 s
