@@ -286,9 +286,9 @@ def _det_spherical_wrist(t: SymTable):
         return None  # not a spherical wrist
     # a table's decimal lengths become one positive symbol per magnitude, so that the algebra is
     # exact (0.15005 - 0.15005 cancels) and factors as the textbooks print it; then back to numbers
-    mags = sorted({abs(f) for f in Jw.atoms(sp.Float)}, key=float)
-    k = {m: sp.Dummy(positive=True) for m in mags}
-    exact = Jw.xreplace({f: k[abs(f)] if f > 0 else -k[abs(f)] for f in Jw.atoms(sp.Float)})
+    floats = [f for f in Jw.atoms(sp.Float) if f != 0]
+    k = {m: sp.Dummy(positive=True) for m in sorted({abs(f) for f in floats}, key=float)}
+    exact = Jw.xreplace({f: k[abs(f)] if f > 0 else -k[abs(f)] for f in floats})
 
     def det3(M):
         return sp.factor(sp.trigsimp(sp.expand(sp.expand_trig(M.det()))))
