@@ -75,34 +75,3 @@ def _fmt(shape: tuple) -> str:
     inner = ", ".join("N" if s == -1 else str(s) for s in shape)
     return f"({inner},)" if len(shape) == 1 else f"({inner})"
 
-
-def sentinel(call, states: list[list[np.ndarray]]) -> int | None:
-    """The flat index of one entry of ``call(*inputs)``'s result that is non-finite whenever any
-    single entry of the inputs is NaN, +inf or -inf, at every one of ``states`` (lists of inputs);
-    None when no entry is (a tree whose branches share no joint, or an input entry that reaches no
-    result, as a gripper's fingers do not reach the pose of its hand).
-
-    A fast path may then test that one entry for finiteness instead of every input (0.05 us against
-    0.2 us). IEEE arithmetic carries NaN and inf through every operation (0 * NaN is NaN), so which
-    result entries an input entry reaches is fixed by the operations, not by the values, in code
-    without data-dependent branches (Pinocchio's algorithms); trying several states guards that
-    assumption. A bad entry on which ``call`` raises needs no sentinel: the fast path falls back then.
-    """
-    reach = None
-    for inputs in states:
-        if not np.isfinite(np.asarray(call(*inputs), dtype=float)).all():
-            return None
-        for p, x in enumerate(inputs):
-            for i in range(x.size):
-                for bad in (np.nan, np.inf, -np.inf):
-                    args = list(inputs)
-                    args[p] = x.copy()
-                    args[p][i] = bad
-                    try:
-                        hit = ~np.isfinite(np.asarray(call(*args), dtype=float).ravel())
-                    except Exception:  # noqa: BLE001 - a call that refuses the entry is safe
-                        continue
-                    reach = hit if reach is None else reach & hit
-                    if not reach.any():
-                        return None
-    return None if reach is None else int(np.flatnonzero(reach)[0])

@@ -29,7 +29,7 @@ _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 _gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
 _ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the shorter list)
 # The finiteness test of the fast paths. Where one entry of the result is non-finite whenever any
-# input entry is (its "sentinel", found per model by _checks.sentinel when the Robot is built: tau[0]
+# input entry is (its "sentinel", found per model by _sentinels.find when the Robot is built: tau[0]
 # for a serial arm), the test reads that entry alone: isfinite(x.item(k)), 0.05 us. Otherwise it is
 # isfinite(fsum(x.tolist())) over the result (RNEA, NLE, ABA: IEEE arithmetic carries a NaN or inf
 # in any of q, v, a or tau into the result) or over the inputs, 0.15-0.2 us for 6-9 numbers. A sum
@@ -45,20 +45,6 @@ class RobotDynamics:
     Each call first tries Pinocchio directly with one finiteness test; on any failure the inputs are
     validated (a ShapeError names the argument) and the call is made again.
     """
-
-    def _find_sentinels(self) -> None:
-        """The sentinel entry of each dynamics result (see the module comment), or None."""
-        m, d, nv = self._model, self._data, self._model.nv
-        rng = np.random.default_rng(0)
-        states = [(pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, nv)), rng.uniform(-1, 1, nv),
-                   rng.uniform(-1, 1, nv)) for _ in range(2)]  # fmt: skip
-
-        def find(call, n):
-            return _checks.sentinel(lambda *x: call(m, d, *x), [list(s[:n]) for s in states])
-
-        # M(q) has none (it does not depend on the first joint's q: the whole robot turns with it)
-        self._k_gravity, self._k_nle, self._k_coriolis = find(_gravity, 1), find(_nle, 2), find(_coriolis, 2)
-        self._k_rnea, self._k_aba = find(_rnea, 3), find(_aba, 3)
 
     def _checked(self, **arrays) -> list[np.ndarray]:
         out = []

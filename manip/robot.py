@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from . import _checks
+from . import _sentinels
 from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
 from .errors import FrameNotFound, ManipError, OptionError, ShapeError
@@ -127,25 +127,9 @@ class Robot(RobotDynamics):
         self.urdf = urdf
         self.package_dirs = list(package_dirs or [])
         self._ee = self._frame_id(ee) if ee is not None else self._frame_id(default_ee(self._model))
-        self._find_sentinels()
-
-    def _find_sentinels(self) -> None:
-        """The sentinel entry of the end effector's pose and Jacobian and of each dynamics result: one
-        entry that any non-finite input reaches, so the fast paths test it alone (dynamics.py). It
-        depends on the model's joints and tree only, not on its numbers (found once per Robot: 2-12 ms
-        for an arm, 42 ms for the 62 coordinates of romeo)."""
-        super()._find_sentinels()
-        m, d, fid = self._model, self._data, self._ee
-        rng = np.random.default_rng(1)
-        states = [[pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, m.nv))] for _ in range(2)]
-
-        def pose(q):
-            _fkin(m, d, q)
-            return _place(m, d, fid).homogeneous
-
-        self._k_fk = _checks.sentinel(pose, states)
-        jac = _checks.sentinel(lambda q: _frame_jacobian(m, d, q, fid, _LWA), states) if m.nv > 1 else None
-        self._k_jacobian = jac  # none for nv = 1, where Pinocchio returns J 1-D
+        # the fast paths' finiteness tests read one entry of their result (_sentinels): self._k_rnea, ...
+        for call, k in _sentinels.find(self._model, self._data, self._ee).items():
+            setattr(self, f"_k_{call}", k)
 
     # ---------------------------------------------------------------- loaders
 

@@ -165,8 +165,8 @@ def test_every_non_finite_input_is_named(name):
 
 @pytest.mark.filterwarnings("ignore::RuntimeWarning")
 def test_sentinel():
-    """_checks.sentinel: the one result entry that every non-finite input entry reaches, if any."""
-    from manip._checks import sentinel
+    """_sentinels.sentinel: the one result entry that every non-finite input entry reaches, if any."""
+    from manip._sentinels import sentinel
 
     x = [np.array([0.5, 2.0])]
     # y0 = x1, y1 = x0 * 0 + x1: y1 sees both entries (0 * NaN is NaN), y0 only x1
