@@ -74,4 +74,3 @@ def pose(T, name: str) -> np.ndarray:
 def _fmt(shape: tuple) -> str:
     inner = ", ".join("N" if s == -1 else str(s) for s in shape)
     return f"({inner},)" if len(shape) == 1 else f"({inner})"
-
