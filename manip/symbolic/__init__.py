@@ -1,0 +1,22 @@
+"""Symbolic derivations from a DH table, as the notes do them by hand (sympy; the ``symbolic`` extra).
+
+A symbolic table reads the DH file format where any parameter may be a name or a small expression
+(``a: l1``, ``d: -d2``, ``com: [-l1/2, 0, 0]``): names become sympy symbols. The joint variables are
+``theta{i}`` (revolute) and ``d{i}`` (prismatic); their table entries are the constant offsets. From
+it: ^0T_n (:func:`fk`), the geometric Jacobian (:func:`jacobian`), det J (:func:`det`) and its zeros
+(:func:`singularities`), the mass matrix (:func:`mass_matrix`) and the equations of motion by
+Lagrange (:func:`equations_of_motion`). :func:`shorthand` prints them with the notes' c1, s12.
+Angles given as numbers in degrees become exact multiples of pi.
+"""
+
+from __future__ import annotations
+
+from .chain import fk, frames, jacobian, link_transform  # noqa: F401 - link_transform: one row's ^{i-1}T_i
+from .lagrange import EquationsOfMotion, equations_of_motion, mass_matrix
+from .singular import det, manipulability, singularities
+from .table import SymJoint, SymTable, _sympy, from_dict, from_table, load, shorthand, to_numeric  # noqa: F401
+
+__all__ = [
+    "SymTable", "from_dict", "load", "from_table", "fk", "frames", "jacobian", "det", "manipulability",
+    "singularities", "mass_matrix", "equations_of_motion", "EquationsOfMotion", "shorthand", "to_numeric",
+]  # fmt: skip

@@ -1,0 +1,78 @@
+"""The chain of link transforms of a symbolic table: its frames, ^0T_n and the geometric Jacobian
+(notes, chapters 3 and 5)."""
+
+from __future__ import annotations
+
+from .table import SymJoint, SymTable, _sympy, _table, shorthand  # noqa: F401 - shorthand: the doctest
+
+
+def _tidy(e):
+    """Expanded, then fully simplified when small (the notes' examples print as the notes do); a large
+    expression is left expanded, as simplify() costs seconds on it."""
+    sp = _sympy()
+    ex = sp.expand(e)
+    return sp.simplify(ex) if sp.count_ops(ex) <= 60 else ex
+
+
+def link_transform(joint: SymJoint, qi, convention: str):
+    """^{i-1}T_i of a row: Rz(theta) Tz(d) Tx(a) Rx(alpha) (standard) or Rx(alpha) Tx(a) Rz(theta) Tz(d)."""
+    sp = _sympy()
+    theta = joint.theta + qi if joint.type == "revolute" else joint.theta
+    d = joint.d + qi if joint.type == "prismatic" else joint.d
+    ct, st, ca, sa = sp.cos(theta), sp.sin(theta), sp.cos(joint.alpha), sp.sin(joint.alpha)
+    a = joint.a
+    if convention == "standard":
+        return sp.Matrix(
+            [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
+        )
+    return sp.Matrix([[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]])
+
+
+def frames(table) -> list:
+    """The frames base @ ^0T_i, i = 0..n (sympy matrices, simplified; computed once per table)."""
+    sp = _sympy()
+    t = _table(table)
+    cached = t.__dict__.get("_frames")
+    if cached is not None:
+        return cached
+    T = t.base
+    out = [T]
+    for j, qi in zip(t.joints, t.q):
+        T = (T * link_transform(j, qi, t.convention)).applyfunc(lambda e: _tidy(sp.expand_trig(e)))
+        out.append(T)
+    t.__dict__["_frames"] = out
+    return out
+
+
+def _axes(t: SymTable, F: list) -> list:
+    """The frame whose z axis is joint i's, i = 1..n: frame i-1 in the standard convention (the
+    notes'), frame i in the modified one (Craig's, where Rz(theta_i) comes last)."""
+    return F[:-1] if t.convention == "standard" else F[1:]
+
+
+def fk(table, simplify: bool = True):
+    """^0T_n (base and tool included) as a sympy Matrix in the joint variables and the table's symbols.
+
+    Example (notes, chapter 3, the two-link arm):
+        >>> T = fk({"joints": [{"type": "revolute", "a": "a1"}, {"type": "revolute", "a": "a2"}]})
+        >>> shorthand(T[0, 3])
+        'a1*c1 + a2*c12'
+    """
+    t = _table(table)
+    T = frames(t)[-1] * t.tool
+    return T.applyfunc(_tidy) if simplify else T
+
+
+def jacobian(table, simplify: bool = True):
+    """The geometric Jacobian [6 x n] of the tool origin in the base frame: rows [v; w]; column i is
+    [z_{i-1} x (p - o_{i-1}); z_{i-1}] (revolute) or [z_{i-1}; 0] (prismatic) (notes, chapter 5)."""
+    sp = _sympy()
+    t = _table(table)
+    F = frames(t)
+    p = (F[-1] * t.tool)[:3, 3]
+    cols = []
+    for A, j in zip(_axes(t, F), t.joints):
+        z, o = A[:3, 2], A[:3, 3]
+        cols.append(z.cross(p - o).col_join(z) if j.type == "revolute" else z.col_join(sp.zeros(3, 1)))
+    J = sp.Matrix.hstack(*cols)
+    return J.applyfunc(_tidy) if simplify else J

@@ -1,0 +1,198 @@
+"""Symbolic DH tables: the DH file format with names for parameters, read into sympy; the notes'
+shorthand (c1, s12) for printing."""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import DHTableError, ManipError
+
+_EXPR = re.compile(r"^[A-Za-z0-9_+\-*/(). ]+$")
+_CALL = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\s*\(")
+
+
+def _sympy():
+    try:
+        import sympy
+    except ImportError:  # pragma: no cover - an optional extra
+        raise ManipError(
+            "symbolic derivations need sympy: pip install 'manip[symbolic]' (or pip install sympy)"
+        ) from None
+    return sympy
+
+
+@dataclass
+class SymJoint:
+    type: str
+    a: Any
+    alpha: Any
+    d: Any
+    theta: Any
+    mass: Any = None
+    com: Any = None
+    inertia: Any = None
+
+
+@dataclass
+class SymTable:
+    """A DH table with sympy entries; ``q`` are the joint variables, ``gravity`` a 3-vector."""
+
+    joints: list
+    convention: str
+    q: list
+    gravity: Any
+    base: Any
+    tool: Any
+
+    @property
+    def n(self) -> int:
+        return len(self.joints)
+
+    @property
+    def symbols(self) -> set:
+        """The table's own symbols (link lengths, masses...), joint variables excluded."""
+        out = set()
+        for j in self.joints:
+            for x in (j.a, j.alpha, j.d, j.theta, j.mass, *(j.com or ()), *(j.inertia or [])):
+                if x is not None and hasattr(x, "free_symbols"):
+                    out |= x.free_symbols
+        return out - set(self.q)
+
+
+def _value(x, row, field, scale=None):
+    """A number or a name / small expression -> sympy; numbers are scaled by ``scale`` (exactly)."""
+    sp = _sympy()
+    if isinstance(x, bool) or x is None:
+        raise DHTableError(row, field, x, "expected a number or a symbol name")
+    if isinstance(x, (int, float)):
+        v = sp.nsimplify(x) if float(x).is_integer() or scale is not None else sp.Float(x)
+        return v * scale if scale is not None else v
+    if isinstance(x, str):
+        if not _EXPR.match(x) or _CALL.search(x) or "__" in x:
+            raise DHTableError(row, field, x, "expected a number, a name or +-*/ of names and numbers")
+        names = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", x))
+        return sp.sympify(x, locals={n: sp.Symbol(n, real=True) for n in names})
+    raise DHTableError(row, field, x, "expected a number or a symbol name")
+
+
+def from_dict(d: dict) -> SymTable:
+    """A symbolic table from the DH file format (see the module doc); names become symbols."""
+    sp = _sympy()
+    if not isinstance(d, dict) or not isinstance(d.get("joints"), list) or not d["joints"]:
+        raise DHTableError(None, "joints", d.get("joints") if isinstance(d, dict) else d, "expected a list of joints")
+    units = d.get("units") or {}
+    deg = sp.pi / 180 if units.get("angle") == "deg" else None
+    mm = sp.Rational(1, 1000) if units.get("length") == "mm" else None
+    convention = d.get("convention", "standard")
+    if convention not in ("standard", "modified"):
+        raise DHTableError(None, "convention", convention, "expected standard or modified")
+    joints, q = [], []
+    for i, r in enumerate(d["joints"], start=1):
+        if not isinstance(r, dict) or r.get("type") not in ("revolute", "prismatic"):
+            raise DHTableError(i, "type", r.get("type") if isinstance(r, dict) else r, "expected revolute or prismatic")
+        vals = {
+            f: _value(r.get(f, 0), i, f, deg if f in ("alpha", "theta") else mm) for f in ("a", "alpha", "d", "theta")
+        }
+        mass = _value(r["mass"], i, "mass") if r.get("mass") is not None else None
+        com = [_value(c, i, "com", mm) for c in r["com"]] if r.get("com") is not None else None
+        inertia = None
+        if isinstance(r.get("inertia"), dict):
+            v = {
+                k: _value(r["inertia"].get(k, 0), i, f"inertia.{k}") for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+            }
+            inertia = [v["ixx"], v["ixy"], v["ixz"], v["ixy"], v["iyy"], v["iyz"], v["ixz"], v["iyz"], v["izz"]]
+        joints.append(SymJoint(r["type"], mass=mass, com=com, inertia=inertia, **vals))
+        q.append(sp.Symbol(f"theta{i}" if r["type"] == "revolute" else f"d{i}", real=True))
+    g = d.get("gravity", [0, 0, "-g"])
+    gravity = sp.Matrix([_value(x, None, "gravity") for x in g])
+    poses = []
+    for key in ("base", "tool"):  # numeric poses, read as in the DH file format, made exact where they are
+        if d.get(key) is None:
+            poses.append(sp.eye(4))
+            continue
+        from ..dhfile import _pose, _units
+
+        L, A = _units(units or None)
+        T = _pose(d[key], key, L, A)
+        poses.append(sp.Matrix(4, 4, [sp.nsimplify(x, tolerance=1e-12, rational=True) for x in T.ravel()]))
+    return SymTable(joints, convention, q, gravity, poses[0], poses[1])
+
+
+def load(path: str | Path) -> SymTable:
+    """Read a DH YAML file whose parameters may be names (see :func:`from_dict`)."""
+    from ..dhfile import read_yaml
+
+    return from_dict(read_yaml(path))
+
+
+def from_table(table) -> SymTable:
+    """A numeric :class:`~manip.dh.DHTable` as a symbolic table (numbers kept as floats)."""
+    d = table.to_dict()
+    for key in ("base", "tool"):
+        d.pop(key, None)
+    sym = from_dict(d)
+    sp = _sympy()
+    sym.base, sym.tool = sp.Matrix(table.base), sp.Matrix(table.tool)
+    return sym
+
+
+def _table(t) -> SymTable:
+    if isinstance(t, SymTable):
+        return t
+    from ..dh import DHTable
+
+    if isinstance(t, DHTable):
+        return from_table(t)
+    if isinstance(t, dict):
+        return from_dict(t)
+    if isinstance(t, (str, Path)):
+        return load(t)
+    raise ManipError(f"expected a symbolic table, a DHTable, a mapping or a path, got {type(t).__name__}")
+
+
+def shorthand(expr) -> str:
+    """The expression printed with the notes' shorthand: cos(theta1) -> c1, sin(theta1 + theta2) -> s12."""
+    sp = _sympy()
+    expr = sp.sympify(expr)
+    subs = {}
+    for f in expr.atoms(sp.cos, sp.sin):
+        arg = f.args[0]
+        terms = sp.Add.make_args(arg)
+        idx = []
+        for term in terms:
+            m = re.fullmatch(r"theta(\d+)", str(term))
+            if not m:
+                break
+            idx.append(m.group(1))
+        else:
+            subs[f] = sp.Symbol(("c" if isinstance(f, sp.cos) else "s") + "".join(sorted(idx, key=int)))
+    return str(expr.xreplace(subs))
+
+
+def to_numeric(table: SymTable, values: dict):
+    """A numeric :class:`~manip.dh.DHTable` with the table's symbols replaced by ``values``
+    {name: number} (for checks against Pinocchio)."""
+    from ..dh import DHJoint, DHTable
+
+    sp = _sympy()
+    sub = {sp.Symbol(k, real=True): v for k, v in values.items()}
+    sub.update({sp.Symbol(k, positive=True): v for k, v in values.items()})
+
+    def num(x):
+        return None if x is None else float(sp.sympify(x).xreplace(sub))
+
+    joints = []
+    for j in table.joints:
+        kw = {}
+        if j.mass is not None:
+            kw["mass"] = num(j.mass)
+            kw["com"] = tuple(num(c) for c in (j.com or (0, 0, 0)))
+            if j.inertia is not None:
+                I = [num(x) for x in j.inertia]  # noqa: E741
+                kw["inertia"] = (tuple(I[0:3]), tuple(I[3:6]), tuple(I[6:9]))
+        joints.append(DHJoint(j.type, a=num(j.a), alpha=num(j.alpha), d=num(j.d), theta=num(j.theta), **kw))
+    g = tuple(num(x) for x in table.gravity)
+    return DHTable(tuple(joints), convention=table.convention, gravity=g, inertia_check="psd")
