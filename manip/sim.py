@@ -81,6 +81,8 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
     """
     if integrator not in _INTEGRATORS:
         raise OptionError("integrator", integrator, _INTEGRATORS)
+    if not (progress is None or isinstance(progress, bool)):
+        raise OptionError("progress", progress, (None, True, False))
     duration, dt = _checks.scalar(duration, "duration"), _checks.scalar(dt, "dt")
     if dt <= 0 or duration <= 0:
         raise ManipError(f"simulate: duration and dt must be positive, got duration = {duration}, dt = {dt}")

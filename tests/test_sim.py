@@ -105,3 +105,6 @@ def test_progress_bar(capsys):
 
     sim.simulate(robot, control.PD([10.0, 10.0], [1.0, 1.0], q0), 0.1, 1e-3, q0, progress=True)
     assert "simulate PD:" in capsys.readouterr().err
+    with pytest.raises(OptionError) as info:
+        sim.simulate(robot, None, 0.1, 1e-3, q0, progress="yes")
+    assert info.value.argument == "progress"
