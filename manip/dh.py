@@ -30,7 +30,7 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 
 from . import _checks
-from ._dhcheck import _pose, _triangle, _validate_joint, _vector
+from ._dhcheck import _number, _pose, _triangle, _validate_joint, _vector
 from .errors import DHTableError
 
 CONVENTIONS = ("standard", "modified")
@@ -42,7 +42,7 @@ JOINT_KEYS = (
     "name", "type", "a", "alpha", "d", "theta", "limits", "velocity", "effort",
     "mass", "com", "inertia", "motor",
 )  # fmt: skip
-TABLE_KEYS = ("name", "convention", "units", "gravity", "base", "tool", "inertia_check", "poses", "joints")
+TABLE_KEYS = ("name", "convention", "units", "gravity", "base", "tool", "inertia_check", "radius", "poses", "joints")
 INERTIA_CHECKS = ("physical", "psd")
 
 
@@ -145,6 +145,8 @@ class DHTable:
             semi-definite and its principal moments must satisfy the triangle inequality, as for any
             rigid body; ``"psd"``: only symmetric positive semi-definite, for published models whose
             lumped or estimated inertias are not physically consistent (the Puma 560's links 1 and 3).
+        radius: radius [m] of the links' cylinders in the generated URDF, visual and collision alike
+            (None: 2.5% of the reach, within [8, 50] mm; see :func:`manip.urdf.from_dh`).
     """
 
     joints: tuple[DHJoint, ...]
@@ -155,6 +157,7 @@ class DHTable:
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
     poses: dict | None = field(default=None, compare=False)
     inertia_check: str = "physical"
+    radius: float | None = None
 
     def __post_init__(self):
         joints = tuple(self.joints)
@@ -189,6 +192,11 @@ class DHTable:
                         "principal moments violate the triangle inequality (set inertia_check: psd for a "
                         "published model that is not physically consistent)",
                     )  # fmt: skip
+        if self.radius is not None:
+            r = _number(self.radius, None, "radius")
+            if not 0.0 < r <= 1.0:
+                raise DHTableError(None, "radius", r, "a link radius in metres, in (0, 1]")
+            object.__setattr__(self, "radius", r)
         poses = {}
         for key, q in (self.poses or {}).items():
             if not isinstance(key, str):
@@ -200,8 +208,9 @@ class DHTable:
         if not isinstance(other, DHTable):
             return NotImplemented
         return (
-            (self.joints, self.convention, self.name, self.gravity, self.poses, self.inertia_check)
-            == (other.joints, other.convention, other.name, other.gravity, other.poses, other.inertia_check)
+            (self.joints, self.convention, self.name, self.gravity, self.poses, self.inertia_check, self.radius)
+            == (other.joints, other.convention, other.name, other.gravity, other.poses, other.inertia_check,
+                other.radius)
             and np.array_equal(self.base, other.base)
             and np.array_equal(self.tool, other.tool)
         )

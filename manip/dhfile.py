@@ -62,6 +62,7 @@ def table_from_dict(d: Any) -> DHTable:
     return DHTable(
         tuple(joints), convention=convention, name=name, base=base, tool=tool, gravity=gravity,
         poses=poses, inertia_check=d.get("inertia_check", "physical"),
+        radius=None if d.get("radius") is None else _number(d["radius"], None, "radius") * L,
     )  # fmt: skip
 
 
@@ -160,6 +161,8 @@ def table_to_dict(t: DHTable) -> dict:
     out["gravity"] = list(t.gravity)
     if t.inertia_check != "physical":
         out["inertia_check"] = t.inertia_check
+    if t.radius is not None:
+        out["radius"] = t.radius
     for key in ("base", "tool"):
         T = getattr(t, key)
         if not np.array_equal(T, np.eye(4)):

@@ -237,3 +237,20 @@ def test_fk_rejects_bad_q():
         t.fk([0.0])
     with pytest.raises(ManipError, match="q"):
         t.fk([0.0, np.nan])
+
+
+def test_radius_key_sets_the_generated_links_and_round_trips(tmp_path):
+    """A per-table ``radius`` (in the file's length unit) sizes the URDF's visual and collision cylinders."""
+    from manip.urdf import from_dh
+
+    d = {"units": {"length": "mm", "angle": "deg"}, "radius": 30, "joints": [{"type": "revolute", "a": 500}]}
+    t = DHTable.from_dict(d)
+    assert t.radius == pytest.approx(0.03)
+    assert DHTable.from_dict(t.to_dict()) == t
+    xml = from_dh(t)
+    assert xml.count("<collision") == xml.count("<visual") > 0
+    assert 'radius="0.03"' in xml
+    for bad in (0, -1, 2000, "x"):
+        with pytest.raises(DHTableError) as exc:
+            DHTable.from_dict({**d, "radius": bad})
+        assert exc.value.field == "radius"

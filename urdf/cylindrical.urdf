@@ -15,6 +15,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link0_0">
+      <geometry>
+        <cylinder radius="0.025" length="0.5"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.25" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link1_root">
     <visual>
@@ -26,6 +32,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link1_root_0">
+      <geometry>
+        <cylinder radius="0.04000000000000001" length="0.1"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link1">
     <inertial>
@@ -42,6 +54,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link1_0">
+      <geometry>
+        <cylinder radius="0.025" length="0.2"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.1" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link2_root">
     <visual>
@@ -53,6 +71,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link2_root_0">
+      <geometry>
+        <box size="0.034999999999999996 0.034999999999999996 0.8"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.4" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link2">
     <inertial>
@@ -69,6 +93,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link2_0">
+      <geometry>
+        <cylinder radius="0.025" length="0.3"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.15" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link3_root">
     <visual>
@@ -80,6 +110,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link3_root_0">
+      <geometry>
+        <box size="0.034999999999999996 0.034999999999999996 0.6"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.3" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link3">
     <inertial>
@@ -96,6 +132,12 @@
         <color rgba="0.85 0.15 0.15 1.0"/>
       </material>
     </visual>
+    <collision name="link3_0">
+      <geometry>
+        <sphere radius="0.0325"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="tool"/>
   <joint name="base_to_link0" type="fixed">

@@ -15,6 +15,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link0_0">
+      <geometry>
+        <cylinder radius="0.037500000000000006" length="0.5"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.25" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link1_root">
     <visual>
@@ -26,6 +32,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link1_root_0">
+      <geometry>
+        <cylinder radius="0.06000000000000001" length="0.15000000000000002"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link1">
     <inertial>
@@ -53,6 +65,18 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link2_root_0">
+      <geometry>
+        <cylinder radius="0.06000000000000001" length="0.15000000000000002"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="link2_root_1">
+      <geometry>
+        <cylinder radius="0.037500000000000006" length="0.5"/>
+      </geometry>
+      <origin xyz="0.25 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
+    </collision>
   </link>
   <link name="link2">
     <inertial>
@@ -80,6 +104,18 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link3_root_0">
+      <geometry>
+        <cylinder radius="0.06000000000000001" length="0.15000000000000002"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="link3_root_1">
+      <geometry>
+        <cylinder radius="0.037500000000000006" length="0.5"/>
+      </geometry>
+      <origin xyz="0.25 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
+    </collision>
   </link>
   <link name="link3">
     <inertial>
@@ -96,6 +132,12 @@
         <color rgba="0.85 0.15 0.15 1.0"/>
       </material>
     </visual>
+    <collision name="link3_0">
+      <geometry>
+        <sphere radius="0.04875000000000001"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="tool"/>
   <joint name="base_to_link0" type="fixed">

@@ -12,6 +12,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link0_0">
+      <geometry>
+        <cylinder radius="0.04264375" length="0.6718"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.3359" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link1_root">
     <visual>
@@ -23,6 +29,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link1_root_0">
+      <geometry>
+        <cylinder radius="0.06823" length="0.170575"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link1">
     <inertial>
@@ -50,6 +62,18 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link2_root_0">
+      <geometry>
+        <cylinder radius="0.06823" length="0.170575"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="link2_root_1">
+      <geometry>
+        <cylinder radius="0.04264375" length="0.4318"/>
+      </geometry>
+      <origin xyz="0.2159 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
+    </collision>
   </link>
   <link name="link2">
     <inertial>
@@ -66,6 +90,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link2_0">
+      <geometry>
+        <cylinder radius="0.04264375" length="0.15005"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.075025" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link3_root">
     <visual>
@@ -86,6 +116,18 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link3_root_0">
+      <geometry>
+        <cylinder radius="0.06823" length="0.170575"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
+    <collision name="link3_root_1">
+      <geometry>
+        <cylinder radius="0.04264375" length="0.0203"/>
+      </geometry>
+      <origin xyz="0.01015 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
+    </collision>
   </link>
   <link name="link3">
     <inertial>
@@ -102,6 +144,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link3_0">
+      <geometry>
+        <cylinder radius="0.04264375" length="0.4318"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.2159" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link4_root">
     <visual>
@@ -113,6 +161,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link4_root_0">
+      <geometry>
+        <cylinder radius="0.06823" length="0.170575"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link4">
     <inertial>
@@ -131,6 +185,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link5_root_0">
+      <geometry>
+        <cylinder radius="0.06823" length="0.170575"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link5">
     <inertial>
@@ -149,6 +209,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link6_root_0">
+      <geometry>
+        <cylinder radius="0.06823" length="0.170575"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link6">
     <inertial>
@@ -165,6 +231,12 @@
         <color rgba="0.85 0.15 0.15 1.0"/>
       </material>
     </visual>
+    <collision name="link6_0">
+      <geometry>
+        <sphere radius="0.055436875000000004"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="tool"/>
   <joint name="base_to_link0" type="fixed">

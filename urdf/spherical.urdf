@@ -15,6 +15,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link0_0">
+      <geometry>
+        <cylinder radius="0.01625" length="0.5"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.25" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link1_root">
     <visual>
@@ -26,6 +32,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link1_root_0">
+      <geometry>
+        <cylinder radius="0.026000000000000002" length="0.065"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link1">
     <inertial>
@@ -42,6 +54,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link1_0">
+      <geometry>
+        <cylinder radius="0.01625" length="0.15"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.075" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link2_root">
     <visual>
@@ -53,6 +71,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link2_root_0">
+      <geometry>
+        <cylinder radius="0.026000000000000002" length="0.065"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link2">
     <inertial>
@@ -71,6 +95,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link3_root_0">
+      <geometry>
+        <box size="0.02275 0.02275 0.8"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.4" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link3">
     <inertial>
@@ -87,6 +117,12 @@
         <color rgba="0.85 0.15 0.15 1.0"/>
       </material>
     </visual>
+    <collision name="link3_0">
+      <geometry>
+        <sphere radius="0.021125"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="tool"/>
   <joint name="base_to_link0" type="fixed">

@@ -18,6 +18,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link0_0">
+      <geometry>
+        <cylinder radius="0.020725" length="0.412"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.206" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link1_root">
     <visual>
@@ -29,6 +35,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link1_root_0">
+      <geometry>
+        <cylinder radius="0.03316" length="0.0829"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link1">
     <inertial>
@@ -45,6 +57,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link1_0">
+      <geometry>
+        <cylinder radius="0.020725" length="0.154"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.077" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link2_root">
     <visual>
@@ -56,6 +74,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link2_root_0">
+      <geometry>
+        <cylinder radius="0.03316" length="0.0829"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link2">
     <inertial>
@@ -74,6 +98,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link3_root_0">
+      <geometry>
+        <box size="0.029015 0.029015 0.9652000000000001"/>
+      </geometry>
+      <origin xyz="0.0 0.0 -0.48260000000000003" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link3">
     <inertial>
@@ -92,6 +122,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link4_root_0">
+      <geometry>
+        <cylinder radius="0.03316" length="0.0829"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link4">
     <inertial>
@@ -110,6 +146,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link5_root_0">
+      <geometry>
+        <cylinder radius="0.03316" length="0.0829"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link5">
     <inertial>
@@ -126,6 +168,12 @@
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
+    <collision name="link5_0">
+      <geometry>
+        <cylinder radius="0.020725" length="0.263"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.1315" rpy="-0.0 -0.0 -1.5707963267948966"/>
+    </collision>
   </link>
   <link name="link6_root">
     <visual>
@@ -137,6 +185,12 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
+    <collision name="link6_root_0">
+      <geometry>
+        <cylinder radius="0.03316" length="0.0829"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="link6">
     <inertial>
@@ -153,6 +207,12 @@
         <color rgba="0.85 0.15 0.15 1.0"/>
       </material>
     </visual>
+    <collision name="link6_0">
+      <geometry>
+        <sphere radius="0.0269425"/>
+      </geometry>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
+    </collision>
   </link>
   <link name="tool"/>
   <joint name="base_to_link0" type="fixed">

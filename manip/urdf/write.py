@@ -17,7 +17,9 @@ a link without mass gets :data:`DEFAULT_MASS` and :data:`DEFAULT_INERTIA` so tha
 well-posed, and a note in the file says so. Limits are always written (Pinocchio rejects a movable
 joint without them): a joint without limits gets +-pi rad or +-1 m, velocity and effort limits
 default to :data:`DEFAULT_VELOCITY` / :data:`DEFAULT_EFFORT`; each default is noted in the file.
-Visuals: a cylinder along each joint axis and one between consecutive frame origins.
+Visuals: a cylinder along each joint axis and one between consecutive frame origins, of the table's
+``radius`` (default :func:`link_radius`). Each visual is also written as a ``<collision>`` element of
+the same shape and pose, so that :class:`manip.collision.Scene` checks what the viewer shows.
 """
 
 from __future__ import annotations
@@ -107,7 +109,8 @@ def from_dh(table: DHTable) -> str:
     visuals[prev].append(_visual(transform(p=table.tool[:3, 3]), yd.Sphere(1.3 * r), "manip_tool"))
     joints.append(_fixed(f"link{table.n}_to_tool", prev, "tool", table.tool))
     order.append("tool")
-    links = [yd.Link(name, inertial=inertials.get(name), visuals=visuals[name]) for name in order]
+    links = [yd.Link(name, inertial=inertials.get(name), visuals=visuals[name], collisions=_collisions(name, visuals[name]))
+             for name in order]  # fmt: skip
 
     name = table.name or "dh_robot"
     robot = yd.Robot(name=name, links=links, joints=joints)
@@ -131,7 +134,21 @@ def _fixed(name, parent, child, origin):
     return yd.Joint(name, type="fixed", parent=parent, child=child, origin=np.array(origin, dtype=float))
 
 
+def _collisions(link: str, visuals: list) -> list:
+    """The link's visuals again, as collision elements (same shapes, same origins)."""
+    import yourdfpy as yd
+
+    return [yd.Collision(name=f"{link}_{k}", origin=v.origin, geometry=v.geometry) for k, v in enumerate(visuals)]
+
+
 def _radius(table: DHTable) -> float:
+    """The table's ``radius``, or :func:`link_radius`."""
+    return table.radius if table.radius is not None else link_radius(table)
+
+
+def link_radius(table: DHTable) -> float:
+    """Default radius [m] of the generated links: 2.5% of the reach (sum of |a| + |d| and the tool
+    offset), within [8, 50] mm."""
     reach = sum(abs(j.a) + abs(j.d) for j in table.joints) + np.linalg.norm(table.tool[:3, 3])
     return float(np.clip(0.025 * max(reach, 0.2), 0.008, 0.05))
 
