@@ -147,7 +147,25 @@ class OptionError(ManipError, ValueError):
         super().__init__(f"{argument}: unknown value {value!r}; valid: {', '.join(map(str, self.valid))}")
 
 
+class SceneError(ManipError, ValueError):
+    """A collision scene (an obstacle, or a scene file) is malformed; the scene is left unchanged.
+
+    Attributes:
+        obstacle: the obstacle's name (or its 1-based index in a scene file), None for the scene.
+        field: the offending field (e.g. "size", "T", "name", "mesh").
+        value: the offending value (shortened in the message).
+    """
+
+    def __init__(self, obstacle: Any, field: str, value: Any, reason: str = ""):
+        self.obstacle, self.field, self.value, self.reason = obstacle, field, value, reason
+        where = "scene" if obstacle is None else f"obstacle {obstacle!r}"
+        text = repr(_plain(value))
+        text = text if len(text) <= 80 else text[:77] + "..."
+        super().__init__(f"{where}, field {field!r}: invalid value {text}" + (f" ({reason})" if reason else ""))
+
+
 __all__ = [
+    "SceneError",
     "ManipError",
     "ShapeError",
     "DHTableError",

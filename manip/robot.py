@@ -63,7 +63,8 @@ class Robot(RobotDynamics):
     """
 
     def __init__(self, model: pin.Model, ee: str | None = None, name: str | None = None,
-                 table: DHTable | None = None, urdf: str | None = None, package_dirs=None):  # fmt: skip
+                 table: DHTable | None = None, urdf: str | None = None, package_dirs=None,
+                 srdf: str | None = None):  # fmt: skip
         self._model = pin.Model(model)
         if table is not None:  # motor data: rotor inertia into the model, friction kept here
             arm, *friction = motor_terms(table, self._model.nv)
@@ -79,6 +80,8 @@ class Robot(RobotDynamics):
         self.table = table
         self.urdf = urdf
         self.package_dirs = list(package_dirs or [])
+        #: path of the robot's SRDF (its disabled self-collision pairs), found beside the URDF, or None
+        self.srdf = None if srdf is None else str(srdf)
         self._ee = self._frame_id(ee) if ee is not None else self._frame_id(default_ee(self._model))
         # the fast paths' finiteness tests read one entry of their result (_sentinels): self._k_rnea, ...
         for call, k in _sentinels.find(self._model, self._data, self._ee).items():
@@ -124,19 +127,27 @@ class Robot(RobotDynamics):
         rel = join(loader.path, loader.urdf_subpath, loader.urdf_filename)
         model_path = loader.model_path or rl.getModelPath(rel)
         root = pin.JointModelFreeFlyer() if loader.free_flyer else None
+        srdf = join(model_path, loader.path, loader.srdf_subpath, loader.srdf_filename) if loader.srdf_filename else None
         return cls.from_urdf(join(model_path, rel), package_dirs=[join(model_path, "../..")],
-                             ee=ee or NAMED_EE.get(name), name=name, root_joint=root)  # fmt: skip
+                             ee=ee or NAMED_EE.get(name), name=name, root_joint=root,
+                             srdf=srdf if srdf and os.path.isfile(srdf) else None)  # fmt: skip
 
     @classmethod
     def from_urdf(cls, path_or_xml, package_dirs=None, ee: str | None = None, name: str | None = None,
-                  root_joint=None) -> Robot:  # fmt: skip
-        """A Robot from a URDF file or XML text, read strictly (see :func:`manip.urdf.load`)."""
-        from .urdf.read import load, package_roots, read_source
+                  root_joint=None, srdf: str | os.PathLike | None = None) -> Robot:  # fmt: skip
+        """A Robot from a URDF file or XML text, read strictly (see :func:`manip.urdf.load`).
+
+        ``srdf``: the robot's SRDF (self-collision pairs to skip); by default ``NAME.srdf`` beside a
+        URDF file ``NAME.urdf`` or in ``../srdf/`` (:func:`manip.urdf.read.find_srdf`).
+        """
+        from .urdf.read import find_srdf, load, package_roots, read_source
 
         xml, path = read_source(path_or_xml)
         model = load(xml, root_joint=root_joint) if path is None else load(path, root_joint=root_joint)
         dirs = list(package_dirs or []) + (package_roots(xml, Path(path).parent) if path else [])
-        return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs)
+        if srdf is None and path is not None:
+            srdf = find_srdf(path)
+        return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs, srdf=srdf)
 
     @classmethod
     def from_dh(cls, table_or_path, ee: str | None = None) -> Robot:

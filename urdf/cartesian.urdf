@@ -32,12 +32,6 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
-    <collision name="link1_root_0">
-      <geometry>
-        <box size="0.028000000000000004 0.028000000000000004 0.8"/>
-      </geometry>
-      <origin xyz="0.0 0.0 -0.4" rpy="0.0 -0.0 0.0"/>
-    </collision>
   </link>
   <link name="link1">
     <inertial>
@@ -71,12 +65,6 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
-    <collision name="link2_root_0">
-      <geometry>
-        <box size="0.028000000000000004 0.028000000000000004 0.8"/>
-      </geometry>
-      <origin xyz="0.0 0.0 -0.4" rpy="0.0 -0.0 0.0"/>
-    </collision>
   </link>
   <link name="link2">
     <inertial>
@@ -110,12 +98,6 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
-    <collision name="link3_root_0">
-      <geometry>
-        <box size="0.028000000000000004 0.028000000000000004 0.6"/>
-      </geometry>
-      <origin xyz="0.0 0.0 -0.3" rpy="0.0 -0.0 0.0"/>
-    </collision>
   </link>
   <link name="link3">
     <inertial>

@@ -110,12 +110,6 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
-    <collision name="link3_root_0">
-      <geometry>
-        <box size="0.0385 0.0385 0.3"/>
-      </geometry>
-      <origin xyz="0.0 0.0 -0.15" rpy="0.0 -0.0 0.0"/>
-    </collision>
   </link>
   <link name="link3">
     <inertial>

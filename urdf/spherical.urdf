@@ -95,12 +95,6 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
-    <collision name="link3_root_0">
-      <geometry>
-        <box size="0.02275 0.02275 0.8"/>
-      </geometry>
-      <origin xyz="0.0 0.0 -0.4" rpy="0.0 -0.0 0.0"/>
-    </collision>
   </link>
   <link name="link3">
     <inertial>

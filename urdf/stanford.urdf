@@ -98,12 +98,6 @@
         <color rgba="0.96 0.56 0.12 1.0"/>
       </material>
     </visual>
-    <collision name="link3_root_0">
-      <geometry>
-        <box size="0.029015 0.029015 0.9652000000000001"/>
-      </geometry>
-      <origin xyz="0.0 0.0 -0.48260000000000003" rpy="0.0 -0.0 0.0"/>
-    </collision>
   </link>
   <link name="link3">
     <inertial>

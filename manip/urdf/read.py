@@ -97,6 +97,16 @@ def package_roots(xml: str, folder: Path) -> list[str]:
     return list(dict.fromkeys(roots))
 
 
+def find_srdf(urdf_path) -> str | None:
+    """The SRDF of a URDF file where ROS packages keep it: ``NAME.srdf`` beside ``NAME.urdf``, or in
+    ``../srdf/`` (example-robot-data's ``panda_description/{urdf,srdf}/panda.*``); None if neither exists."""
+    path = Path(urdf_path)
+    for candidate in (path.with_suffix(".srdf"), path.parent.parent / "srdf" / (path.stem + ".srdf")):
+        if candidate.is_file():
+            return str(candidate)
+    return None
+
+
 def load(source, root_joint=None):
     """Read a URDF strictly and build its Pinocchio model.
 

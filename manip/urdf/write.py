@@ -19,7 +19,9 @@ joint without them): a joint without limits gets +-pi rad or +-1 m, velocity and
 default to :data:`DEFAULT_VELOCITY` / :data:`DEFAULT_EFFORT`; each default is noted in the file.
 Visuals: a cylinder along each joint axis and one between consecutive frame origins, of the table's
 ``radius`` (default :func:`link_radius`). Each visual is also written as a ``<collision>`` element of
-the same shape and pose, so that :class:`manip.collision.Scene` checks what the viewer shows.
+the same shape and pose, so that :class:`manip.collision.Scene` checks what the viewer shows, except
+a prismatic joint's stroke rod: it slides through the previous link's housing by design (the
+Stanford arm's boom through its shoulder), so it would collide with it in most configurations.
 """
 
 from __future__ import annotations
@@ -109,7 +111,8 @@ def from_dh(table: DHTable) -> str:
     visuals[prev].append(_visual(transform(p=table.tool[:3, 3]), yd.Sphere(1.3 * r), "manip_tool"))
     joints.append(_fixed(f"link{table.n}_to_tool", prev, "tool", table.tool))
     order.append("tool")
-    links = [yd.Link(name, inertial=inertials.get(name), visuals=visuals[name], collisions=_collisions(name, visuals[name]))
+    links = [yd.Link(name, inertial=inertials.get(name), visuals=visuals[name],
+                     collisions=_collisions(name, [v for v in visuals[name] if v.geometry.box is None]))
              for name in order]  # fmt: skip
 
     name = table.name or "dh_robot"

@@ -1,0 +1,106 @@
+"""Which self-collision pairs a scene checks, and which rule removed each of the others.
+
+The rules, in the order they are applied (MoveIt's setup assistant applies the same ones):
+
+1. ``same body``: both geometries hang on the same joint (links welded by fixed joints included):
+   their relative pose never changes.
+2. ``adjacent``: their joints are parent and child in the kinematic tree (links that touch at a joint).
+3. ``srdf``: the robot's SRDF disables the pair of links (``<disable_collisions link1 link2 reason>``).
+4. ``always in collision``: the pair collides in at least :data:`ALWAYS` of N random configurations
+   (N = ``samples``, a fixed seed): a contact built into the model, not an avoidable one.
+
+Obstacles are checked against every robot geometry except those fixed to the world (joint 0, e.g.
+a robot's base plate standing on a table): their contact does not depend on q (``fixed to the world``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+ALWAYS = 0.95  # fraction of random configurations in which a pair collides for "always in collision"
+
+
+@dataclass(frozen=True)
+class PairInfo:
+    """One pair of geometries and whether the scene checks it.
+
+    Attributes:
+        a, b: geometry names.  body_a, body_b: their links (robot) or obstacle names.
+        checked: True if the scene's queries test this pair.
+        rule: ``"checked"``, or the rule that removed it (see the module doc).
+    """
+
+    a: str
+    b: str
+    body_a: str
+    body_b: str
+    checked: bool
+    rule: str
+
+
+def read_srdf(path: str) -> dict[frozenset, str]:
+    """{frozenset({link1, link2}): reason} of an SRDF's ``disable_collisions`` entries, read strictly."""
+    from ..errors import ManipError
+    from ..urdf.read import _PARSER_OPTIONS
+
+    from lxml import etree
+
+    try:
+        with open(path, "rb") as f:
+            text = f.read(8 * 2**20 + 1)
+    except OSError as exc:
+        raise ManipError(f"cannot read the SRDF {path}: {exc.strerror}") from None
+    if len(text) > 8 * 2**20 or b"<!DOCTYPE" in text or b"<!ENTITY" in text:
+        raise ManipError(f"SRDF {path}: larger than 8 MiB, or has a DOCTYPE (not accepted)")
+    try:
+        root = etree.fromstring(text, parser=etree.XMLParser(**_PARSER_OPTIONS))
+    except etree.XMLSyntaxError as exc:
+        raise ManipError(f"SRDF {path}: malformed XML: {exc}") from None
+    out = {}
+    for el in root.iter("disable_collisions"):
+        a, b = el.get("link1"), el.get("link2")
+        if a and b:
+            out[frozenset((a, b))] = el.get("reason") or "disabled"
+    return out
+
+
+def self_pairs(model, geom, bodies: list[str], disabled: dict[frozenset, str]) -> list[tuple[int, int, str]]:
+    """(i, j, rule) for every pair of robot geometries, by rules 1-3 (``"candidate"`` when none applies)."""
+    out = []
+    parents = model.parents
+    for i in range(geom.ngeoms):
+        ji = geom.geometryObjects[i].parentJoint
+        for j in range(i + 1, geom.ngeoms):
+            jj = geom.geometryObjects[j].parentJoint
+            if ji == jj:
+                rule = "same body"
+            elif parents[ji] == jj or parents[jj] == ji:
+                rule = "adjacent"
+            elif frozenset((bodies[i], bodies[j])) in disabled:
+                rule = f"srdf: {disabled[frozenset((bodies[i], bodies[j]))]}"
+            else:
+                rule = "candidate"
+            out.append((i, j, rule))
+    return out
+
+
+def always_colliding(model, geom, candidates: list[tuple[int, int]], Q: np.ndarray) -> dict[tuple[int, int], int]:
+    """{pair: the number of configurations Q [N x nq] in which it collides} for the candidate pairs."""
+    import pinocchio as pin
+
+    g = pin.GeometryModel()
+    for obj in geom.geometryObjects:
+        g.addGeometryObject(obj)
+    for i, j in candidates:
+        g.addCollisionPair(pin.CollisionPair(i, j))
+    data, gdata = model.createData(), g.createData()
+    hits = np.zeros(len(candidates), dtype=int)
+    for q in Q:
+        pin.computeCollisions(model, data, g, gdata, q, False)
+        hits += [r.isCollision() for r in gdata.collisionResults]
+    return dict(zip(candidates, hits.tolist()))
+
+
+__all__ = ["PairInfo", "ALWAYS", "read_srdf", "self_pairs", "always_colliding"]

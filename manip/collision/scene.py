@@ -1,0 +1,353 @@
+"""Scene: a robot's collision geometry and the obstacles around it, and the queries a planner needs.
+
+The robot's geometry comes from its URDF ``<collision>`` elements through Pinocchio's GeometryModel
+(coal underneath; a robot built from a DH table gets the cylinders of :func:`manip.urdf.from_dh`).
+Obstacles are fixed in the world frame (the robot's base frame unless the model says otherwise).
+Which pairs are checked is decided once, by the rules of :mod:`manip.collision.pairs`; ``pairs()``
+lists every pair with the rule that kept or removed it.
+
+Joint-space segments are checked at ``resolution`` [rad or m]: consecutive checked configurations
+differ by at most that much in every joint (course notes, chapter 7: via points "could be obstacles
+and that requires obstacle avoidance planning").
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+import pinocchio as pin
+
+from .. import _checks
+from ..errors import ManipError, SceneError
+from . import pairs as _pairs
+from . import shapes
+from .pairs import PairInfo
+from .shapes import Obstacle
+
+DEFAULT_RESOLUTION = 0.01  # [rad or m] between checked configurations of a segment
+MAX_CHECKS = 10_000_000  # configurations one path query may check
+
+
+@dataclass(frozen=True)
+class Distance:
+    """The closest pair of a configuration (see :meth:`Scene.distance`).
+
+    Attributes:
+        distance: [m], > 0 apart; <= 0 in contact (coal's penetration depth where it computes one).
+        a, b: the bodies (link or obstacle names).  geometry_a, geometry_b: the geometry names.
+        point_a, point_b: the witness points [3, m, world] on a and b.
+    """
+
+    distance: float
+    a: str
+    b: str
+    geometry_a: str
+    geometry_b: str
+    point_a: np.ndarray
+    point_b: np.ndarray
+
+
+@dataclass(frozen=True)
+class PathHit:
+    """Where a joint-space path first collides (see :meth:`Scene.first_collision`).
+
+    Attributes:
+        segment: index of the segment (from waypoint ``segment`` to ``segment + 1``).
+        s: the fraction along that segment [0, 1].  q: the colliding configuration [nq].
+        pairs: the colliding (body, body) pairs there.
+    """
+
+    segment: int
+    s: float
+    q: np.ndarray
+    pairs: list[tuple[str, str]]
+
+
+class Scene:
+    """A robot's collision geometry, obstacles, and collision / distance / path queries.
+
+    Args:
+        robot: a :class:`~manip.robot.Robot` with a URDF (``<collision>`` elements).
+        srdf: ``"auto"`` (the robot's own SRDF, ``robot.srdf``), a path, or None (no SRDF rule).
+        resolution: default joint-space step of the path queries [rad or m].
+        margin: security margin [m]: geometries closer than this count as colliding.
+        samples: random configurations for the "always in collision" rule (0: rule off).
+        seed: their seed.
+
+    Example:
+        >>> from manip import Robot
+        >>> scene = Scene(Robot.load("planar2"))
+        >>> scene.add_box("wall", [0.2, 2.0, 0.2], [[1, 0, 0, 1.5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+        Obstacle('wall', box, size=(0.2, 2.0, 0.2), xyz=[1.5, 0.0, 0.0])
+        >>> scene.in_collision([0.0, 0.0]), scene.in_collision([1.5, 0.0])
+        (True, False)
+        >>> scene.collisions([0.0, 0.0])
+        [('link2', 'wall')]
+    """
+
+    def __init__(self, robot, srdf: str | None = "auto", resolution: float = DEFAULT_RESOLUTION,
+                 margin: float = 0.0, samples: int = 1000, seed: int = 0):  # fmt: skip
+        from ..urdf.read import capture_stderr
+
+        if robot.urdf is None:
+            raise ManipError(f"{robot.name}: a collision scene needs the robot's URDF (Robot.load/from_urdf/from_dh)")
+        self.robot = robot
+        self._model = robot.model
+        self.resolution = _positive(resolution, "resolution")
+        self.margin = _checks.scalar(margin, "margin")
+        if self.margin < 0:
+            raise SceneError(None, "margin", margin, "a distance >= 0 [m]")
+        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 0 <= samples <= 100_000:
+            raise SceneError(None, "samples", samples, "a whole number of configurations in [0, 100000]")
+        geom, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, self._model, robot.urdf,
+                                           pin.GeometryType.COLLISION, None, robot.package_dirs)  # fmt: skip
+        if exc is not None:
+            first = (detail.strip().splitlines() or [str(exc)])[0][:200]
+            raise ManipError(f"{robot.name}: cannot load the collision geometry: {first}")
+        if geom.ngeoms == 0:
+            raise ManipError(f"{robot.name}: its URDF has no <collision> elements, so there is nothing to check")
+        self._robot_geom = geom
+        # a DH robot's link{i}_root and link{i} are one rigid link (link i of the table): named link{i}
+        self._bodies = [_body(self._model.frames[o.parentFrame].name, robot.table is not None)
+                        for o in geom.geometryObjects]  # fmt: skip
+        path = robot.srdf if srdf == "auto" else srdf
+        self.srdf = None if path is None else str(path)
+        disabled = _pairs.read_srdf(self.srdf) if self.srdf else {}
+        self._self_rules = self._self_pair_rules(disabled, int(samples), seed)
+        self._obstacles: dict[str, Obstacle] = {}
+        self._rebuild({})
+
+    def _self_pair_rules(self, disabled, samples: int, seed) -> list[tuple[int, int, str]]:
+        rules = _pairs.self_pairs(self._model, self._robot_geom, self._bodies, disabled)
+        cand = [(i, j) for i, j, r in rules if r == "candidate"]
+        always = {}
+        if samples and cand:
+            Q = self.robot.random_q(np.random.default_rng(seed), samples)
+            always = _pairs.always_colliding(self._model, self._robot_geom, cand, Q)
+        out = []
+        for i, j, r in rules:
+            if r == "candidate":
+                k = always.get((i, j), 0)
+                r = f"always in collision ({k} of {samples})" if samples and k >= _pairs.ALWAYS * samples else "checked"
+            out.append((i, j, r))
+        return out
+
+    # ---------------------------------------------------------------- obstacles
+
+    @property
+    def obstacles(self) -> Mapping[str, Obstacle]:
+        """{name: Obstacle}, read-only, in the order they were added."""
+        return MappingProxyType(self._obstacles)
+
+    def add_box(self, name: str, size, T=None) -> Obstacle:
+        """A box of full side lengths ``size`` [3, m], centred at ``T`` [4x4 or pin.SE3, world]."""
+        return self._add(shapes.make(name, "box", size, _eye(T)))
+
+    def add_sphere(self, name: str, radius: float, T=None) -> Obstacle:
+        """A sphere of ``radius`` [m] centred at ``T``'s origin."""
+        return self._add(shapes.make(name, "sphere", [radius], _eye(T)))
+
+    def add_cylinder(self, name: str, radius: float, length: float, T=None) -> Obstacle:
+        """A cylinder along ``T``'s z axis, centred on its origin [m]."""
+        return self._add(shapes.make(name, "cylinder", [radius, length], _eye(T)))
+
+    def add_capsule(self, name: str, radius: float, length: float, T=None) -> Obstacle:
+        """A capsule along ``T``'s z axis: a cylinder of ``length`` capped by two half-spheres [m]."""
+        return self._add(shapes.make(name, "capsule", [radius, length], _eye(T)))
+
+    def add_mesh(self, name: str, path, T=None, scale=1.0) -> Obstacle:
+        """A mesh file (STL, OBJ, DAE, ... as coal reads them), scaled by ``scale`` (a number or 3), at ``T``."""
+        return self._add(shapes.make(name, "mesh", None, _eye(T), path=path, scale=scale))
+
+    def add(self, obstacle: Obstacle) -> Obstacle:
+        """Add an :class:`Obstacle` (e.g. one of another scene's)."""
+        if not isinstance(obstacle, Obstacle):
+            raise SceneError(None, "obstacle", type(obstacle).__name__, "expected an Obstacle")
+        return self._add(shapes.make(obstacle.name, obstacle.kind, obstacle.size or None, obstacle.T,
+                                     path=obstacle.path, scale=obstacle.scale))  # fmt: skip
+
+    def remove(self, name: str) -> None:
+        """Remove the obstacle ``name``."""
+        if name not in self._obstacles:
+            raise SceneError(name, "name", name, f"no such obstacle; known: {', '.join(self._obstacles) or 'none'}")
+        rest = dict(self._obstacles)
+        del rest[name]
+        self._rebuild(rest)
+
+    def _add(self, ob: Obstacle) -> Obstacle:
+        if ob.name in self._obstacles:
+            raise SceneError(ob.name, "name", ob.name, "an obstacle of that name is already in the scene")
+        if ob.name in self._bodies or ob.name in self.robot.frame_names:
+            raise SceneError(ob.name, "name", ob.name, "the name of one of the robot's links or frames")
+        self._rebuild({**self._obstacles, ob.name: ob})  # the geometry is built first: a bad mesh changes nothing
+        return ob
+
+    def _rebuild(self, obstacles: dict[str, Obstacle]) -> None:
+        """A new GeometryModel: the robot's geometries, then one per obstacle, and the checked pairs."""
+        built = [(ob, shapes.geometry(ob)) for ob in obstacles.values()]  # may raise: nothing changed yet
+        g = pin.GeometryModel()
+        for obj in self._robot_geom.geometryObjects:
+            g.addGeometryObject(obj)
+        n = self._robot_geom.ngeoms
+        for ob, shape in built:
+            obj = pin.GeometryObject(ob.name, 0, 0, pin.SE3(np.array(ob.T)), shape)
+            g.addGeometryObject(obj)
+        info, checked = [], []
+        names = [o.name for o in g.geometryObjects]
+        bodies = self._bodies + [ob.name for ob, _ in built]
+        for i, j, rule in self._self_rules:
+            info.append((i, j, rule))
+        for k in range(len(built)):
+            for i in range(n):
+                fixed = g.geometryObjects[i].parentJoint == 0
+                info.append((i, n + k, "fixed to the world" if fixed else "checked"))
+        for i, j, rule in info:
+            if rule == "checked":
+                g.addCollisionPair(pin.CollisionPair(i, j))
+                checked.append((i, j))
+        gdata = g.createData()
+        for req in gdata.collisionRequests:
+            req.security_margin = self.margin
+        self._obstacles = dict(obstacles)
+        self._geom, self._gdata, self._data = g, gdata, self._model.createData()
+        self._names, self._all_bodies, self._info, self._checked = names, bodies, info, checked
+
+    # ---------------------------------------------------------------- reading the scene
+
+    @property
+    def geometry_model(self) -> pin.GeometryModel:
+        """The Pinocchio GeometryModel the queries use (robot geometries first, then the obstacles)."""
+        return self._geom
+
+    def pairs(self) -> list[PairInfo]:
+        """Every pair of geometries (robot-robot, robot-obstacle), checked or not, with the rule that decided."""
+        return [PairInfo(self._names[i], self._names[j], self._all_bodies[i], self._all_bodies[j], rule == "checked",
+                         rule) for i, j, rule in self._info]  # fmt: skip
+
+    @property
+    def n_checked_pairs(self) -> int:
+        return len(self._checked)
+
+    def __repr__(self) -> str:
+        return (f"Scene({self.robot.name!r}: {self._robot_geom.ngeoms} robot geometries, {len(self._obstacles)} "
+                f"obstacles, {len(self._checked)} pairs checked)")  # fmt: skip
+
+    # ---------------------------------------------------------------- queries
+
+    def _q(self, q, name="q") -> np.ndarray:
+        return _checks.array(q, (self._model.nq,), name)
+
+    def in_collision(self, q) -> bool:
+        """True if any checked pair collides at q [nq] (stops at the first hit)."""
+        return pin.computeCollisions(self._model, self._data, self._geom, self._gdata, self._q(q), True)
+
+    def in_collision_batch(self, Q) -> np.ndarray:
+        """[N] bool: :meth:`in_collision` of each row of Q [N x nq]."""
+        Q = _checks.array(Q, (-1, self._model.nq), "Q")
+        m, d, g, gd, cc = self._model, self._data, self._geom, self._gdata, pin.computeCollisions
+        return np.fromiter((cc(m, d, g, gd, q, True) for q in Q), dtype=bool, count=len(Q))
+
+    def collisions(self, q) -> list[tuple[str, str]]:
+        """Every colliding (body, body) pair at q (links by name, obstacles by name), without repeats."""
+        pin.computeCollisions(self._model, self._data, self._geom, self._gdata, self._q(q), False)
+        return self._colliding()
+
+    def _colliding(self) -> list[tuple[str, str]]:
+        out = []
+        for (i, j), r in zip(self._checked, self._gdata.collisionResults):
+            if r.isCollision():
+                pair = (self._all_bodies[i], self._all_bodies[j])
+                if pair not in out:
+                    out.append(pair)
+        return out
+
+    def distance(self, q) -> Distance:
+        """The minimum distance over the checked pairs at q, its pair and witness points (world)."""
+        k = pin.computeDistances(self._model, self._data, self._geom, self._gdata, self._q(q))
+        i, j = self._checked[k]
+        r = self._gdata.distanceResults[k]
+        return Distance(float(r.min_distance), self._all_bodies[i], self._all_bodies[j], self._names[i],
+                        self._names[j], np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()))  # fmt: skip
+
+    def path_free(self, q0, q1, resolution: float | None = None) -> bool:
+        """True if the straight joint-space segment q0 -> q1 is collision-free at ``resolution``
+        [rad or m; default the scene's]: both ends and every configuration between, at most
+        ``resolution`` apart in each joint."""
+        path = np.stack([self._q(q0, "q0"), self._q(q1, "q1")])
+        return self.first_collision(path, resolution) is None
+
+    def first_collision(self, path, resolution: float | None = None) -> PathHit | None:
+        """The first colliding configuration along the joint-space polyline ``path`` [k x nq] (each
+        segment straight in joint space, checked as :meth:`path_free` does), or None if it is free."""
+        P = _checks.array(path, (-1, self._model.nq), "path")
+        if len(P) == 0:
+            raise SceneError(None, "path", "0 waypoints", "a path needs at least one configuration")
+        res = self.resolution if resolution is None else _positive(resolution, "resolution")
+        counts = segment_steps(P, res)
+        if counts.sum() > MAX_CHECKS:
+            raise SceneError(None, "resolution", res, f"the path would take {int(counts.sum())} checks "
+                             f"(more than {MAX_CHECKS}); use a coarser resolution")  # fmt: skip
+        m, d, g, gd, cc = self._model, self._data, self._geom, self._gdata, pin.computeCollisions
+        if cc(m, d, g, gd, P[0], True):
+            return self._hit(0, 0.0, P[0])
+        for k, n in enumerate(counts):
+            # the segment's far end first (a blocked goal is found at once), then the inside, coarse to fine
+            for s in _van_der_corput(n):
+                q = P[k] + s * (P[k + 1] - P[k])
+                if cc(m, d, g, gd, q, True):
+                    return self._first_on_segment(k, n, P)
+        return None
+
+    def _first_on_segment(self, k: int, n: int, P: np.ndarray) -> PathHit:
+        """The first colliding step of segment k, in order (a hit is known to exist on it)."""
+        m, d, g, gd, cc = self._model, self._data, self._geom, self._gdata, pin.computeCollisions
+        for i in range(1, n + 1):
+            q = P[k] + (i / n) * (P[k + 1] - P[k])
+            if cc(m, d, g, gd, q, True):
+                return self._hit(k, i / n, q)
+        raise AssertionError("unreachable: segment k was found colliding")  # pragma: no cover
+
+    def _hit(self, k: int, s: float, q: np.ndarray) -> PathHit:
+        return PathHit(k, float(s), q.copy(), self.collisions(q))
+
+
+def segment_steps(P: np.ndarray, resolution: float) -> np.ndarray:
+    """[k - 1] steps per segment of P [k x nq] so that each step moves every joint by <= resolution."""
+    if len(P) < 2:
+        return np.zeros(0, dtype=int)
+    return np.maximum(1, np.ceil(np.abs(np.diff(P, axis=0)).max(axis=1) / resolution - 1e-9)).astype(int)
+
+
+def _van_der_corput(n: int):
+    """The fractions i / n, i = 1..n, the last first, then bisection order (1/2, 1/4, 3/4, ...)."""
+    yield 1.0
+    seen = {n}
+    step = 1 << max(0, math.ceil(math.log2(max(n, 1))))
+    while step >= 1:
+        for i in range(step, n, step):
+            if i not in seen:
+                seen.add(i)
+                yield i / n
+        step //= 2
+
+
+def _body(frame: str, dh: bool) -> str:
+    return frame[: -len("_root")] if dh and frame.endswith("_root") else frame
+
+
+def _eye(T):
+    return np.eye(4) if T is None else T
+
+
+def _positive(x, name: str) -> float:
+    v = _checks.scalar(x, name)
+    if v <= 0:
+        raise SceneError(None, name, v, "a step > 0 [rad or m]")
+    return v
+
+
+__all__ = ["Scene", "Distance", "PathHit", "DEFAULT_RESOLUTION", "segment_steps"]

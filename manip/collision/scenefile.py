@@ -1,0 +1,122 @@
+"""The scene file (YAML): obstacles around a robot, read strictly (see the README for an example).
+
+.. code-block:: yaml
+
+    units: {length: m, angle: deg}     # optional; m and rad by default (mm and deg accepted)
+    resolution: 0.01                   # optional: the path queries' joint-space step [rad or m]
+    margin: 0.0                        # optional: security margin [m]
+    obstacles:
+      - {name: table, box: [1.0, 1.2, 0.04], xyz: [0.5, 0, -0.02], rpy: [0, 0, 0]}
+      - {name: ball, sphere: 0.08, xyz: [0.4, 0.3, 0.5]}
+      - {name: post, cylinder: [0.05, 0.8], xyz: [0.6, -0.4, 0.4]}     # [radius, length], along z
+      - {name: bar, capsule: [0.03, 0.5], xyz: [0.5, 0, 0.9], rpy: [90, 0, 0]}
+      - {name: part, mesh: part.stl, scale: 0.001, xyz: [0.5, 0.2, 0.0]}  # relative to this file
+
+``rpy`` is the URDF convention (X-Y-Z fixed angles: R = Rz(yaw) Ry(pitch) Rx(roll)).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import numpy as np
+
+from ..dh import ANGLE_UNITS, LENGTH_UNITS
+from ..dhfile import read_yaml
+from ..errors import DHTableError, SceneError
+from ..spatial import euler_to_rot, transform
+from .shapes import KINDS
+
+SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
+OBSTACLE_KEYS = ("name", *KINDS, "xyz", "rpy", "scale")
+MAX_OBSTACLES = 10_000
+
+
+def read(path) -> dict:
+    """The scene file at ``path`` as {"obstacles": [(kind, keyword arguments of Scene.add_KIND)],
+    "resolution": ..., "margin": ...} (the last two when the file gives them)."""
+    path = Path(path)
+    try:
+        d = read_yaml(path)
+    except DHTableError as exc:  # the strict YAML reader's own errors (syntax, duplicate keys)
+        raise SceneError(None, exc.field, exc.value, exc.reason) from None
+    return parse(d, path.parent)
+
+
+def parse(d, folder: Path = Path(".")) -> dict:
+    """A scene file's mapping (as read from YAML) checked; mesh paths resolved against ``folder``."""
+    if not isinstance(d, Mapping):
+        raise SceneError(None, "scene", type(d).__name__, "expected a mapping with an 'obstacles' list")
+    for key in d:
+        if key not in SCENE_KEYS:
+            raise SceneError(None, str(key), d[key], f"unknown key; expected one of {', '.join(SCENE_KEYS)}")
+    L, A = _units(d.get("units"))
+    rows = d.get("obstacles", [])
+    if not isinstance(rows, list) or len(rows) > MAX_OBSTACLES:
+        raise SceneError(None, "obstacles", type(rows).__name__, f"expected a list of at most {MAX_OBSTACLES}")
+    out = {"obstacles": [_obstacle(r, k + 1, L, A, folder) for k, r in enumerate(rows)]}
+    for key, scale in (("resolution", None), ("margin", L)):
+        if key in d:
+            v = d[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise SceneError(None, key, v, "expected a number")
+            out[key] = float(v) * (scale or 1.0)
+    return out
+
+
+def _units(u) -> tuple[float, float]:
+    if u is None:
+        return 1.0, 1.0
+    if not isinstance(u, Mapping) or set(u) - {"length", "angle"}:
+        raise SceneError(None, "units", u, "expected {length: m|mm, angle: deg|rad}")
+    length, angle = u.get("length", "m"), u.get("angle", "rad")
+    if length not in LENGTH_UNITS:
+        raise SceneError(None, "units.length", length, f"expected one of {', '.join(LENGTH_UNITS)}")
+    if angle not in ANGLE_UNITS:
+        raise SceneError(None, "units.angle", angle, f"expected one of {', '.join(ANGLE_UNITS)}")
+    return LENGTH_UNITS[length], ANGLE_UNITS[angle]
+
+
+def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]:
+    if not isinstance(r, Mapping):
+        raise SceneError(row, "obstacle", type(r).__name__, "expected a mapping {name, box|sphere|..., xyz, rpy}")
+    for key in r:
+        if key not in OBSTACLE_KEYS:
+            raise SceneError(
+                r.get("name", row), str(key), r[key], f"unknown key; expected one of {', '.join(OBSTACLE_KEYS)}"
+            )
+    name = r.get("name", row)
+    kinds = [k for k in KINDS if k in r]
+    if len(kinds) != 1:
+        raise SceneError(name, "shape", kinds, f"exactly one of {', '.join(KINDS)}")
+    kind = kinds[0]
+    xyz = _numbers(r.get("xyz", [0, 0, 0]), 3, name, "xyz") * L
+    rpy = _numbers(r.get("rpy", [0, 0, 0]), 3, name, "rpy") * A
+    T = transform(euler_to_rot("xyz", rpy), xyz)
+    if kind == "mesh":
+        if not isinstance(r["mesh"], str):
+            raise SceneError(name, "mesh", r["mesh"], "expected a file path")
+        p = Path(r["mesh"])
+        return kind, {"name": name, "path": p if p.is_absolute() else folder / p, "T": T, "scale": r.get("scale", 1.0)}
+    if "scale" in r:
+        raise SceneError(name, "scale", r["scale"], "only a mesh has a scale")
+    n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}[kind]
+    size = (_numbers(r[kind] if isinstance(r[kind], list) else [r[kind]], n, name, kind) * L).tolist()
+    if kind == "box":
+        return kind, {"name": name, "size": size, "T": T}
+    if kind == "sphere":
+        return kind, {"name": name, "radius": size[0], "T": T}
+    return kind, {"name": name, "radius": size[0], "length": size[1], "T": T}
+
+
+def _numbers(v, n: int, name, field: str) -> np.ndarray:
+    if not isinstance(v, list) or len(v) != n or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in v):
+        raise SceneError(name, field, v, f"expected a list of {n} numbers")
+    a = np.array(v, dtype=float)
+    if not np.isfinite(a).all():
+        raise SceneError(name, field, v, "expected finite numbers")
+    return a
+
+
+__all__ = ["read", "parse", "SCENE_KEYS", "OBSTACLE_KEYS"]
