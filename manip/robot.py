@@ -127,7 +127,7 @@ class Robot(RobotDynamics):
         rel = join(loader.path, loader.urdf_subpath, loader.urdf_filename)
         model_path = loader.model_path or rl.getModelPath(rel)
         root = pin.JointModelFreeFlyer() if loader.free_flyer else None
-        srdf = join(model_path, loader.path, loader.srdf_subpath, loader.srdf_filename) if loader.srdf_filename else None
+        srdf = loader.srdf_filename and join(model_path, loader.path, loader.srdf_subpath, loader.srdf_filename)
         return cls.from_urdf(join(model_path, rel), package_dirs=[join(model_path, "../..")],
                              ee=ee or NAMED_EE.get(name), name=name, root_joint=root,
                              srdf=srdf if srdf and os.path.isfile(srdf) else None)  # fmt: skip

@@ -42,10 +42,10 @@ class PairInfo:
 
 def read_srdf(path: str) -> dict[frozenset, str]:
     """{frozenset({link1, link2}): reason} of an SRDF's ``disable_collisions`` entries, read strictly."""
+    from lxml import etree
+
     from ..errors import ManipError
     from ..urdf.read import _PARSER_OPTIONS
-
-    from lxml import etree
 
     try:
         with open(path, "rb") as f:
