@@ -209,8 +209,15 @@ class DHTable:
             return NotImplemented
         return (
             (self.joints, self.convention, self.name, self.gravity, self.poses, self.inertia_check, self.radius)
-            == (other.joints, other.convention, other.name, other.gravity, other.poses, other.inertia_check,
-                other.radius)
+            == (
+                other.joints,
+                other.convention,
+                other.name,
+                other.gravity,
+                other.poses,
+                other.inertia_check,
+                other.radius,
+            )
             and np.array_equal(self.base, other.base)
             and np.array_equal(self.tool, other.tool)
         )
