@@ -28,7 +28,7 @@ from . import shapes
 from .pairs import PairInfo
 from .shapes import Obstacle
 
-DEFAULT_RESOLUTION = 0.01  # [rad or m] between checked configurations of a segment
+DEFAULT_RESOLUTION = 0.02  # [rad or m] between checked configurations of a segment (1.1 deg; 2 cm at 1 m)
 MAX_CHECKS = 10_000_000  # configurations one path query may check
 
 

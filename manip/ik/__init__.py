@@ -4,15 +4,18 @@
 * :func:`analytic`: every closed-form solution of a DH table (PUMA 560 and relatives, spherical
   RRP, Stanford, SCARA), each verified by FK;
 * :func:`solve`, :func:`solve_batch`: damped least squares / Levenberg-Marquardt for any robot, with a
-  verified :class:`IKResult` that never claims a solution it does not have.
+  verified :class:`IKResult` that never claims a solution it does not have (collision-free too, given a
+  ``scene``);
+* :func:`choose`: the notes' pick among several solutions (closest, obstacles, moving smaller joints).
 """
 
 from .analytic import AnalyticSolution, analytic
 from .batch import BatchIKResult, solve_batch
+from .choose import Choice, choose
 from .closed import trig, two_link
 from .numerical import IKResult, solve, verify
 
 __all__ = [
     "two_link", "trig", "analytic", "AnalyticSolution", "solve", "IKResult", "verify",
-    "solve_batch", "BatchIKResult",
+    "solve_batch", "BatchIKResult", "choose", "Choice",
 ]  # fmt: skip

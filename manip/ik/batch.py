@@ -107,15 +107,17 @@ def _jlog3(r: np.ndarray) -> np.ndarray:
 
 def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: float = 1e-9,
                 rot_tol: float = 1e-9, max_iter: int = 30, restarts: int = 30, seed: int | None = 0,
-                progress: bool | None = None) -> BatchIKResult:  # fmt: skip
+                progress: bool | None = None, scene=None) -> BatchIKResult:  # fmt: skip
     """Solve IK for targets ``Ts`` [N x 4 x 4] (world poses of ``frame``); see :func:`~manip.ik.solve`.
 
     Args:
         q0: a common initial guess [nq], one per target [N x nq], or None (nearest library poses).
         progress: a tqdm progress bar (None: shown for N >= 2000 on a terminal).
+        scene: a :class:`~manip.collision.Scene`: solutions in collision are solved again one by one
+            (:func:`~manip.ik.solve` with the scene, further restarts) and are no success if they stay so.
 
     Returns:
-        BatchIKResult with verified ``success`` per target.
+        BatchIKResult with verified (and, with a scene, collision-free) ``success`` per target.
     """
     from tqdm import tqdm
 
@@ -217,6 +219,14 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
     bar.close()
     pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, rows)
     success = (pos <= tol) & (rot <= rot_tol) & inside
+    if scene is not None:
+        for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
+            res = solve(robot, T, frame=frame, mask=mask, tol=tol, rot_tol=rot_tol, max_iter=max_iter,
+                        restarts=restarts, seed=None if seed is None else seed + int(i), scene=scene)  # fmt: skip
+            Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
+            total[i] += res.iterations
     return BatchIKResult(Q, success, pos, rot, total)
 
 

@@ -267,7 +267,7 @@ def _step(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
 
 
 def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1e-9, rot_tol: float = 1e-9,
-          max_iter: int = 30, restarts: int = 30, seed: int | None = 0) -> IKResult:  # fmt: skip
+          max_iter: int = 30, restarts: int = 30, seed: int | None = 0, scene=None) -> IKResult:  # fmt: skip
     """Joint values placing ``frame`` (default: the end effector) at the pose ``T`` [4x4, world].
 
     Args:
@@ -278,9 +278,12 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
         tol, rot_tol: verified position [m] and rotation [rad] tolerances.
         max_iter: iterations per attempt; restarts: further attempts after a failed one.
         seed: seed of the random restarts.
+        scene: a :class:`~manip.collision.Scene`: a solution in collision (with an obstacle or
+            itself) is no success, and the restarts go on (notes, chapter 4: "the presence of obstacles").
 
     Returns:
-        IKResult; ``success`` is True only when verified (see the module doc).
+        IKResult; ``success`` is True only when verified (see the module doc) and, with a scene,
+        collision-free.
 
     Example:
         >>> from manip import Robot
@@ -303,7 +306,7 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
         lib = seed_library(robot, frame)
         seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[0]]]  # the others only when needed
     rng = None  # made on the first random restart (it costs as much as an iteration)
-    best_q, best_err, iterations = seeds[0], np.inf, 0
+    best_q, best_err, iterations, colliding = seeds[0], np.inf, 0, 0
     for attempt in range(restarts + 1):
         if attempt == 1 and lib is not None:
             seeds = list(lib[0][nearest_seeds(lib, R_t, p_t, _N_SEEDS, use_rot)])
@@ -315,17 +318,26 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
         q, err, its, converged = _lm(robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi,
                                      tol, rot_tol, max_iter)  # fmt: skip
         iterations += its
-        if err < best_err:
-            best_q, best_err = q, err
+        hit = False
         if converged or err <= min(tol, rot_tol) ** 2:
             pos, rot, inside = _verify(robot, q, fid, R_t, p_t, rows)
             if pos <= tol and rot <= rot_tol and inside:
-                return IKResult(q, True, pos, rot, iterations, "converged", attempt)
+                hit = scene is not None and scene.in_collision(q)
+                if not hit:
+                    return IKResult(q, True, pos, rot, iterations, "converged", attempt)
+                colliding += 1
+        if err < best_err and not hit:
+            best_q, best_err = q, err
     pos, rot, inside = _verify(robot, best_q, fid, R_t, p_t, rows)
-    if pos <= tol and rot <= rot_tol and inside:
+    if pos <= tol and rot <= rot_tol and inside and (scene is None or not scene.in_collision(best_q)):
         return IKResult(best_q, True, pos, rot, iterations, "converged", restarts)
-    reason = (f"no solution within tolerance after {restarts} restarts ({iterations} iterations): best "
-              f"position error {pos:.2e} m, rotation error {rot:.2e} rad")  # fmt: skip
+    if colliding and best_err == np.inf:
+        reason = (f"no collision-free solution after {restarts} restarts ({iterations} iterations): the "
+                  f"{colliding} solutions found were all in collision")  # fmt: skip
+    else:
+        reason = (f"no solution within tolerance after {restarts} restarts ({iterations} iterations): best "
+                  f"position error {pos:.2e} m, rotation error {rot:.2e} rad"
+                  + (f"; {colliding} solutions found were in collision" if colliding else ""))  # fmt: skip
     return IKResult(best_q, False, pos, rot, iterations, reason, restarts)
 
 

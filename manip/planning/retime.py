@@ -1,0 +1,105 @@
+"""Time-optimal retiming that keeps a planned path collision-free (course notes, chapter 7).
+
+toppra retimes a smooth curve through the waypoints (:func:`manip.trajectory.time_optimal`), and a
+smooth curve through the corners of a collision-free polyline leaves the polyline: near a corner it
+cuts inside (or swings outside), and can pass through the obstacle that the corner went around. So
+the timed trajectory is checked densely (at the scene's resolution in joint space, not only at the
+waypoints); where it collides or leaves the joint limits, points of the straight segments next to the
+nearest corner are inserted, so that the curve hugs the polyline there, and the path is retimed. After
+:data:`MAX_REPAIRS` such rounds the path is retimed segment by segment (rest at each waypoint): that
+motion is the checked polyline itself.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..collision.scene import segment_steps
+from ..errors import ManipError
+from ..trajectory import Trajectory, time_optimal
+
+MAX_REPAIRS = 6
+HUG = (0.05, 0.2, 0.5, 0.8, 0.95)  # fractions of a segment inserted next to a corner, one more each round
+
+
+def retime(robot, scene, W: np.ndarray, resolution: float, torque: bool = True, acc=None, gridpoints: int = 200):
+    """A time-optimal trajectory along the waypoints W [m x nq] whose dense re-check is free.
+
+    Returns:
+        (trajectory, info) with info = {"repairs": rounds of inserted points, "segmentwise": bool,
+        "dense_checks": configurations checked, "hit": None, or the PathHit of the returned trajectory
+        (possible only after the segment-by-segment retiming, whose polyline is the checked path)}.
+    """
+    path, info = np.array(W, dtype=float), {"repairs": 0, "segmentwise": False, "dense_checks": 0, "hit": None}
+    inserted: dict[int, int] = {}
+    for _ in range(MAX_REPAIRS + 1):
+        traj = time_optimal(robot, path, torque=torque, acc=acc, gridpoints=gridpoints)
+        hit, n = dense_check(robot, scene, traj, resolution)
+        info["dense_checks"] += n
+        if hit is None:
+            info["hit"] = None
+            return traj, info
+        info["hit"] = hit
+        info["repairs"] += 1
+        path = _hug(path, W, hit.q, inserted)
+    info["segmentwise"] = True
+    parts = [time_optimal(robot, W[k : k + 2], torque=torque, acc=acc, gridpoints=max(50, gridpoints // 4))
+             for k in range(len(W) - 1) if np.abs(W[k + 1] - W[k]).max() > 0]  # fmt: skip
+    traj = Trajectory.concatenate(parts)
+    hit, n = dense_check(robot, scene, traj, resolution)
+    info["dense_checks"] += n
+    info["hit"] = hit
+    return traj, info
+
+
+def dense_check(robot, scene, traj: Trajectory, resolution: float):
+    """(first PathHit or None, configurations checked) of ``traj`` sampled so that consecutive samples
+    are at most ``resolution`` apart in every joint; a sample outside the joint limits is a hit too."""
+    from ..collision.scene import PathHit
+
+    vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)
+    n = max(2, math.ceil(traj.duration * vmax / resolution) + 1)
+    if n > 5_000_000:
+        raise ManipError(f"dense check: {n} samples for a {traj.duration:.1f} s trajectory; use a coarser resolution")
+    t = np.linspace(0.0, traj.duration, n)
+    Q = traj(t)[0]
+    lo, hi = robot.lower - 1e-9, robot.upper + 1e-9
+    out = np.flatnonzero(((Q < lo) | (Q > hi)).any(axis=1))
+    hit = scene.first_collision(Q, resolution)
+    if out.size and (hit is None or out[0] <= hit.segment):
+        k = int(out[0])
+        hit = PathHit(max(k - 1, 0), 1.0, Q[k].copy(), [("joint limits", "")])
+    checks = int(segment_steps(Q, resolution).sum()) + 1 if hit is None else hit.segment + 2
+    return hit, checks
+
+
+def _hug(path: np.ndarray, W: np.ndarray, q_hit: np.ndarray, inserted: dict) -> np.ndarray:
+    """The waypoints W with more points of the two segments at the corner nearest to q_hit."""
+    corner = _nearest_corner(W, q_hit)
+    inserted[corner] = inserted.get(corner, 0) + 1
+    pts = [W[0]]
+    for k in range(len(W) - 1):
+        fractions = set()
+        for c, rounds in inserted.items():
+            f = HUG[: min(rounds, len(HUG))]
+            if c == k + 1:  # the segment ends at that corner: points near its end
+                fractions |= {1.0 - x for x in f} if rounds < len(HUG) else set(np.linspace(0, 1, 11)[1:-1])
+            if c == k:  # it starts there
+                fractions |= set(f) if rounds < len(HUG) else set(np.linspace(0, 1, 11)[1:-1])
+        for s in sorted(fractions):
+            pts.append(W[k] + s * (W[k + 1] - W[k]))
+        pts.append(W[k + 1])
+    return np.array(pts)
+
+
+def _nearest_corner(W: np.ndarray, q: np.ndarray) -> int:
+    """Index of the inner waypoint of W nearest to q (1 .. m-2), or the nearest end for two points."""
+    if len(W) <= 2:
+        return int(np.argmin(np.linalg.norm(W - q, axis=1)))
+    d = np.linalg.norm(W[1:-1] - q, axis=1)
+    return int(np.argmin(d)) + 1
+
+
+__all__ = ["retime", "dense_check", "MAX_REPAIRS"]

@@ -1,0 +1,42 @@
+"""An independent dense re-check of a timed trajectory with plain Pinocchio + coal (no manip code).
+
+The robot's collision geometry is built again from its URDF, the obstacles are added as coal shapes,
+self pairs are Pinocchio's all-pairs less the SRDF's less parent/child joints, and the trajectory is
+sampled so that consecutive samples are at most ``resolution`` / 2 apart in every joint.
+"""
+
+from __future__ import annotations
+
+import math
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+SHAPES = {"box": lambda s: coal.Box(*s), "sphere": lambda s: coal.Sphere(*s), "cylinder": lambda s: coal.Cylinder(*s),
+          "capsule": lambda s: coal.Capsule(*s)}  # fmt: skip
+
+
+def colliding_samples(model, urdf, package_dirs, srdf, obstacles, traj, resolution, vmax, self_collision=True):
+    """(samples of ``traj`` in collision, samples); ``obstacles`` = [(kind, size, T)] (no meshes);
+    ``self_collision=False`` checks the robot against the obstacles only."""
+    geom = pin.buildGeomFromUrdfString(model, urdf, pin.GeometryType.COLLISION, None, package_dirs)
+    n_robot = geom.ngeoms
+    geom.addAllCollisionPairs()
+    if srdf:
+        pin.removeCollisionPairs(model, geom, srdf)
+    parents, joint = model.parents, [o.parentJoint for o in geom.geometryObjects]
+    keep = [p for p in geom.collisionPairs if self_collision
+            and parents[joint[p.first]] != joint[p.second] and parents[joint[p.second]] != joint[p.first]]  # fmt: skip
+    geom.removeAllCollisionPairs()
+    for p in keep:
+        geom.addCollisionPair(p)
+    for k, (kind, size, T) in enumerate(obstacles):
+        geom.addGeometryObject(pin.GeometryObject(f"obstacle{k}", 0, 0, pin.SE3(np.array(T)), SHAPES[kind](size)))
+        for i in range(n_robot):
+            if joint[i] != 0:
+                geom.addCollisionPair(pin.CollisionPair(i, n_robot + k))
+    data, gdata = model.createData(), geom.createData()
+    n = max(2, math.ceil(traj.duration * vmax / (resolution / 2)) + 1)
+    Q = traj(np.linspace(0.0, traj.duration, n))[0]
+    return sum(bool(pin.computeCollisions(model, data, geom, gdata, q, True)) for q in Q), n
