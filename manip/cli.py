@@ -140,6 +140,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--latex", action="store_true", help="print LaTeX")
     p.set_defaults(run=_cmd_derive)
+    from . import _plan_cmd
+
+    _plan_cmd.add_parser(sub)
     return parser  # fmt: skip
 
 

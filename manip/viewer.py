@@ -196,6 +196,57 @@ class Viewer:
             node.set_object(g.triad(length))
             node.set_transform(poses[name])
 
+    def show_scene(self, scene, color=0x3377CC, opacity: float = 0.6) -> None:
+        """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
+        import meshcat.geometry as g
+
+        for ob in scene.obstacles.values():
+            material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1.0)
+            node, T = self.meshcat[f"obstacles/{ob.name}"], np.array(ob.T)
+            if ob.kind == "box":
+                node.set_object(g.Box(list(ob.size)), material)
+            elif ob.kind == "sphere":
+                node.set_object(g.Sphere(ob.size[0]), material)
+            elif ob.kind in ("cylinder", "capsule"):  # meshcat's cylinder runs along its y axis
+                r, length = ob.size
+                node.set_object(g.Cylinder(length, r), material)
+                T = T @ np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
+                if ob.kind == "capsule":
+                    for end, z in (("a", length / 2), ("b", -length / 2)):
+                        cap = self.meshcat[f"obstacles/{ob.name}_{end}"]
+                        cap.set_object(g.Sphere(r), material)
+                        cap.set_transform(np.array(ob.T) @ np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, z],
+                                                                     [0, 0, 0, 1]]))  # fmt: skip
+            else:
+                node.set_object(_mesh_geometry(ob), material)
+                T = T @ np.diag([*ob.scale, 1.0])
+            node.set_transform(T)
+
+    def highlight(self, scene, q, color=0xFF2222) -> list[tuple[str, str]]:
+        """Show the robot at q with its colliding links drawn over in red; returns the colliding pairs."""
+        import meshcat.geometry as g
+
+        pairs = scene.collisions(q)
+        self.display(q)
+        bodies = {b for pair in pairs for b in pair}
+        self.meshcat["highlight"].delete()
+        for name, T in self._transforms(self.robot._q(q)).items():
+            obj = next(o for o in self.visual_model.geometryObjects
+                       if self._viz.getViewerNodeName(o, self._pin.GeometryType.VISUAL) == name)  # fmt: skip
+            link = self.robot.model.frames[obj.parentFrame].name
+            if link in bodies or link.removesuffix("_root") in bodies:
+                shape = obj.geometry
+                kind = type(shape).__name__
+                geom = (g.Box(list(2 * shape.halfSide)) if kind == "Box" else g.Sphere(shape.radius) if kind == "Sphere"
+                        else g.Cylinder(2 * shape.halfLength, shape.radius) if kind == "Cylinder" else None)  # fmt: skip
+                if geom is None:
+                    continue
+                node = self.meshcat[f"highlight/{name.replace('/', '_')}"]
+                node.set_object(geom, g.MeshLambertMaterial(color=color, opacity=0.8, transparent=True))
+                turn = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]]) if kind == "Cylinder" else np.eye(4)
+                node.set_transform(T @ np.diag([1 / s for s in obj.meshScale] + [1.0]) @ turn)
+        return pairs
+
     def trace(self, points, color=0xDD2222, name: str = "trace") -> None:
         """Draw a polyline through points [N x 3, m, world] (e.g. an end-effector path)."""
         import meshcat.geometry as g
@@ -246,6 +297,16 @@ def _visual_model(robot, pin):
     if exc is not None:
         raise ManipError(f"{robot.name}: cannot load the visual meshes: {detail.strip() or exc}")
     return model
+
+
+def _mesh_geometry(ob):
+    import meshcat.geometry as g
+
+    suffix = Path(ob.path).suffix.lower()
+    loader = {".stl": g.StlMeshGeometry, ".obj": g.ObjMeshGeometry, ".dae": g.DaeMeshGeometry}.get(suffix)
+    if loader is None:
+        raise ManipError(f"viewer: obstacle {ob.name!r}: meshcat shows .stl, .obj and .dae meshes, not {suffix}")
+    return loader.from_file(ob.path)
 
 
 def _reach(robot) -> float:

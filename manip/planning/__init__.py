@@ -97,7 +97,6 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
     Raises:
         ShapeError, OptionError: malformed arguments (shapes, NaN, an unknown planner).
     """
-    t_start = time.perf_counter()
     if scene.robot is not robot:
         raise ManipError("plan: the scene was built for another Robot object")
     res = scene.resolution if resolution is None else _checks.scalar(resolution, "resolution")
