@@ -243,7 +243,11 @@ class Viewer:
                     continue
                 node = self.meshcat[f"highlight/{name.replace('/', '_')}"]
                 node.set_object(geom, g.MeshLambertMaterial(color=color, opacity=0.8, transparent=True))
-                turn = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]]) if kind == "Cylinder" else np.eye(4)
+                turn = (
+                    np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
+                    if kind == "Cylinder"
+                    else np.eye(4)
+                )
                 node.set_transform(T @ np.diag([1 / s for s in obj.meshScale] + [1.0]) @ turn)
         return pairs
 

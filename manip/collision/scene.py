@@ -13,6 +13,7 @@ and that requires obstacle avoidance planning").
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -28,6 +29,7 @@ from . import shapes
 from .pairs import PairInfo
 from .shapes import Obstacle
 
+_F64, _isfinite, _fsum, _collide = np.dtype(np.float64), math.isfinite, math.fsum, pin.computeCollisions
 DEFAULT_RESOLUTION = 0.02  # [rad or m] between checked configurations of a segment (1.1 deg; 2 cm at 1 m)
 MAX_CHECKS = 10_000_000  # configurations one path query may check
 
@@ -97,6 +99,7 @@ class Scene:
             raise ManipError(f"{robot.name}: a collision scene needs the robot's URDF (Robot.load/from_urdf/from_dh)")
         self.robot = robot
         self._model = robot.model
+        self._shape = (robot.model.nq,)
         self.resolution = _positive(resolution, "resolution")
         self.margin = _checks.scalar(margin, "margin")
         if self.margin < 0:
@@ -120,6 +123,8 @@ class Scene:
         self._self_rules = self._self_pair_rules(disabled, int(samples), seed)
         self._obstacles: dict[str, Obstacle] = {}
         self._rebuild({})
+        #: collision checks (configurations) this scene's queries have made: read it before and after a call
+        self.checks = 0
 
     def _self_pair_rules(self, disabled, samples: int, seed) -> list[tuple[int, int, str]]:
         rules = _pairs.self_pairs(self._model, self._robot_geom, self._bodies, disabled)
@@ -243,11 +248,16 @@ class Scene:
 
     def in_collision(self, q) -> bool:
         """True if any checked pair collides at q [nq] (stops at the first hit)."""
-        return pin.computeCollisions(self._model, self._data, self._geom, self._gdata, self._q(q), True)
+        self.checks += 1
+        # fast path: a float ndarray of the right shape whose sum is finite (no NaN, no inf) goes straight in
+        if not (type(q) is np.ndarray and q.shape == self._shape and q.dtype == _F64 and _isfinite(_fsum(q.tolist()))):
+            q = self._q(q)
+        return _collide(self._model, self._data, self._geom, self._gdata, q, True)
 
     def in_collision_batch(self, Q) -> np.ndarray:
         """[N] bool: :meth:`in_collision` of each row of Q [N x nq]."""
         Q = _checks.array(Q, (-1, self._model.nq), "Q")
+        self.checks += len(Q)
         m, d, g, gd, cc = self._model, self._data, self._geom, self._gdata, pin.computeCollisions
         return np.fromiter((cc(m, d, g, gd, q, True) for q in Q), dtype=bool, count=len(Q))
 
@@ -278,7 +288,7 @@ class Scene:
         [rad or m; default the scene's]: both ends and every configuration between, at most
         ``resolution`` apart in each joint."""
         path = np.stack([self._q(q0, "q0"), self._q(q1, "q1")])
-        return self.first_collision(path, resolution) is None
+        return self._scan(path, self._resolution(resolution)) is None
 
     def first_collision(self, path, resolution: float | None = None) -> PathHit | None:
         """The first colliding configuration along the joint-space polyline ``path`` [k x nq] (each
@@ -286,20 +296,37 @@ class Scene:
         P = _checks.array(path, (-1, self._model.nq), "path")
         if len(P) == 0:
             raise SceneError(None, "path", "0 waypoints", "a path needs at least one configuration")
-        res = self.resolution if resolution is None else _positive(resolution, "resolution")
+        found = self._scan(P, self._resolution(resolution))
+        if found is None:
+            return None
+        k, n = found
+        return self._hit(0, 0.0, P[0]) if k < 0 else self._first_on_segment(k, n, P)
+
+    def _resolution(self, resolution) -> float:
+        return self.resolution if resolution is None else _positive(resolution, "resolution")
+
+    def _scan(self, P: np.ndarray, res: float):
+        """None if the polyline P is free; else (segment, steps) of the first colliding segment, or
+        (-1, 0) when P[0] collides. Each segment's far end is checked first (a blocked goal is found at
+        once), then its inside, coarse to fine (a collision is found after few checks)."""
         counts = segment_steps(P, res)
         if counts.sum() > MAX_CHECKS:
             raise SceneError(None, "resolution", res, f"the path would take {int(counts.sum())} checks "
                              f"(more than {MAX_CHECKS}); use a coarser resolution")  # fmt: skip
         m, d, g, gd, cc = self._model, self._data, self._geom, self._gdata, pin.computeCollisions
+        self.checks += 1
         if cc(m, d, g, gd, P[0], True):
-            return self._hit(0, 0.0, P[0])
-        for k, n in enumerate(counts):
-            # the segment's far end first (a blocked goal is found at once), then the inside, coarse to fine
-            for s in _van_der_corput(n):
-                q = P[k] + s * (P[k + 1] - P[k])
-                if cc(m, d, g, gd, q, True):
-                    return self._first_on_segment(k, n, P)
+            return -1, 0
+        done = 0
+        try:
+            for k, n in enumerate(counts.tolist()):
+                a, dq = P[k], P[k + 1] - P[k]
+                for s in _bisection_order(n):
+                    done += 1
+                    if cc(m, d, g, gd, a + s * dq, True):
+                        return k, n
+        finally:
+            self.checks += done
         return None
 
     def _first_on_segment(self, k: int, n: int, P: np.ndarray) -> PathHit:
@@ -322,17 +349,18 @@ def segment_steps(P: np.ndarray, resolution: float) -> np.ndarray:
     return np.maximum(1, np.ceil(np.abs(np.diff(P, axis=0)).max(axis=1) / resolution - 1e-9)).astype(int)
 
 
-def _van_der_corput(n: int):
-    """The fractions i / n, i = 1..n, the last first, then bisection order (1/2, 1/4, 3/4, ...)."""
-    yield 1.0
-    seen = {n}
+@functools.lru_cache(maxsize=4096)
+def _bisection_order(n: int) -> tuple[float, ...]:
+    """The fractions i / n, i = 1..n: the last first, then in bisection order (1/2, 1/4, 3/4, ...)."""
+    out, seen = [1.0], {n}
     step = 1 << max(0, math.ceil(math.log2(max(n, 1))))
     while step >= 1:
         for i in range(step, n, step):
             if i not in seen:
                 seen.add(i)
-                yield i / n
+                out.append(i / n)
         step //= 2
+    return tuple(out)
 
 
 def _body(frame: str, dh: bool) -> str:

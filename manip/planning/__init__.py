@@ -21,7 +21,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _checks
-from ..collision.scene import segment_steps
 from ..errors import ManipError, ShapeError
 from . import _ompl
 from .retime import dense_check, retime
@@ -115,7 +114,7 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
     else:
         goals, goal_note = _pose_goals(robot, scene, _checks.pose(goal, "goal"), q0, frame)
     base = dict(planner=planner, goals_tried=len(goals))
-    checks = [0]
+    checks0 = scene.checks
     lo, hi = robot.lower, robot.upper
     if ((q0 < lo - 1e-12) | (q0 > hi + 1e-12)).any():
         return PlanResult(False, "start: outside the joint limits", **base)
@@ -135,34 +134,37 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
     fixed, fa, fb = q0.copy(), q0.copy(), q0.copy()
 
     def valid(x) -> bool:
-        checks[0] += 1
         fixed[joints] = x
         return not scene.in_collision(fixed)
 
-    def motion(xa, xb) -> bool:  # the end states are checked by OMPL on their own; the scene checks the rest
+    def motion(xa, xb) -> bool:  # checked exactly as the final re-check does
         fa[joints], fb[joints] = xa, xb
-        checks[0] += int(segment_steps(np.stack([fa, fb]), res)[0])
         return scene.path_free(fa, fb, res)
 
+    def polyline_free(W) -> bool:
+        P = np.repeat(q0[None, :], len(W), axis=0)
+        P[:, joints] = W
+        return scene.first_collision(P, res) is None
+
     status, W, t_plan, t_simp = _ompl.solve(lo[joints], hi[joints], valid, motion, q0[joints],
-                                            [g[joints] for g in free], planner, limit, seed, simplify)  # fmt: skip
+                                            [g[joints] for g in free], planner, limit, seed,
+                                            polyline_free if simplify else None)  # fmt: skip
     time_s = t_plan + t_simp
     if W is None:
         return PlanResult(False, f"time limit: {planner} found {status} in {limit:g} s", time_s=time_s,
-                          checks=checks[0], joints=tuple(joints), **base)  # fmt: skip
+                          checks=scene.checks - checks0, joints=tuple(joints), **base)  # fmt: skip
     P = np.repeat(q0[None, :], len(W), axis=0)
     P[:, joints] = W
     reached = free[int(np.argmin([np.abs(g[joints] - W[-1]).max() for g in free]))]
     P[-1] = reached  # the goal state itself (OMPL's copy is a float copy of it)
     hit = scene.first_collision(P, res)  # our own check of the planner's polyline
-    checks[0] += _steps(P, res)
     length = float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
     common = dict(time_s=time_s, joints=tuple(joints), goal=reached, path_length=length, **base)
     if hit is not None:
         return PlanResult(False, f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}",
-                          checks=checks[0], **common)  # fmt: skip
+                          checks=scene.checks - checks0, **common)  # fmt: skip
     if not retime_path:
-        return PlanResult(True, "planned (not retimed)", path=P, checks=checks[0], **common)
+        return PlanResult(True, "planned (not retimed)", path=P, checks=scene.checks - checks0, **common)
     t0 = time.perf_counter()
     acc = None
     if not torque:
@@ -172,12 +174,11 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
     try:
         traj, info = retime(robot, scene, P, res, torque=torque, acc=acc)
     except ManipError as exc:  # toppra: no parametrization under the limits
-        return PlanResult(False, f"retiming: {exc}", path=P, checks=checks[0], retime_s=time.perf_counter() - t0,
+        return PlanResult(False, f"retiming: {exc}", path=P, checks=scene.checks - checks0, retime_s=time.perf_counter() - t0,
                           **common)  # fmt: skip
     v_ratio, tau_ratio = _ratios(robot, traj, torque)
     retime_s = time.perf_counter() - t0
-    n_checks = checks[0] + info["dense_checks"]
-    out = dict(path=P, trajectory=traj, checks=n_checks, dense_checks=info["dense_checks"], repairs=info["repairs"],
+    out = dict(path=P, trajectory=traj, checks=scene.checks - checks0, dense_checks=info["dense_checks"], repairs=info["repairs"],
                segmentwise=info["segmentwise"], velocity_ratio=v_ratio, torque_ratio=tau_ratio, retime_s=retime_s,
                **common)  # fmt: skip
     if info["hit"] is not None and info["segmentwise"]:
@@ -186,10 +187,6 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
         return PlanResult(False, f"retimed trajectory exceeds a limit (velocity {v_ratio:.4f}, torque "
                           f"{tau_ratio:.4f} of the limits)", **out)  # fmt: skip
     return PlanResult(True, "planned" + (" (stops at every waypoint)" if info["segmentwise"] else ""), **out)
-
-
-def _steps(P, res) -> int:
-    return int(segment_steps(P, res).sum()) + 1
 
 
 def _ratios(robot, traj, torque: bool) -> tuple[float, float]:

@@ -37,13 +37,15 @@ def planners() -> tuple[str, ...]:
     )
 
 
-def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: float, seed, simplify: bool):
+def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: float, seed, simplify=None):
     """Plan from ``start`` [k] to any of ``goals`` [g x k] inside the box [lower, upper].
 
     Args:
         valid: fn(q [k]) -> bool, the state validity check (collision-free).
         motion: fn(qa [k], qb [k]) -> bool, the motion check (the straight segment is free): OMPL's
             motions are checked exactly as the scene re-checks the final path, so that the two agree.
+        simplify: None (keep the planner's path), or fn(W [m x k]) -> bool, the path check that each
+            step of OMPL's simplifier must pass (else the path before that step is kept).
 
     Returns:
         (status, waypoints [m x k] or None, planning seconds, simplification seconds)
@@ -101,27 +103,42 @@ def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: f
         return status, None, t_plan, 0.0
     path = pdef.getSolutionPath()
     t0 = time.perf_counter()
-    if simplify:  # fixed work (no time budget), so that a seed gives one answer
+    W = _waypoints(path, k)
+    if simplify is not None:  # fixed work (no time budget), so that a seed gives one answer
         ps = og.PathSimplifier(si)
-        ps.reduceVertices(path)
-        ps.ropeShortcutPath(path)
+        for step in ("ropeShortcutPath", "reduceVertices"):
+            getattr(ps, step)(path)
+            W_next = _waypoints(path, k)
+            if not simplify(W_next):  # seen: ropeShortcutPath after reduceVertices returns colliding paths
+                break
+            W = W_next
     t_simp = time.perf_counter() - t0
-    W = np.array([[path.getState(j)[i] for i in range(k)] for j in range(path.getStateCount())])
     _release(si, pdef, algo, validator)
     return "exact", W, t_plan, t_simp
 
 
 def _release(si, *objects) -> None:
-    """Break the Python <-> C++ reference cycles (the validators hold the SpaceInformation), so that
-    nothing is alive at exit for nanobind to report as leaked."""
-    import gc
+    """Break the Python <-> C++ reference cycles (the validators hold the SpaceInformation) so that the
+    garbage collector frees them; at exit, one collection runs before nanobind looks for leaks (it
+    would print a report of every OMPL object still alive)."""
+    si.setStateValidityChecker(_always_valid)
+    if not _AT_EXIT:
+        import atexit
+        import gc
 
-    si.setStateValidityChecker(lambda state: True)
-    si.setMotionValidator(_ompl()[0].DiscreteMotionValidator(si)) if hasattr(
-        _ompl()[0], "DiscreteMotionValidator"
-    ) else None
-    del objects
-    gc.collect()
+        atexit.register(gc.collect)
+        _AT_EXIT.append(True)
+
+
+def _always_valid(state) -> bool:
+    return True
+
+
+_AT_EXIT: list = []
+
+
+def _waypoints(path, k: int) -> np.ndarray:
+    return np.array([[path.getState(j)[i] for i in range(k)] for j in range(path.getStateCount())])
 
 
 def _state(space, values):

@@ -16,7 +16,6 @@ import math
 
 import numpy as np
 
-from ..collision.scene import segment_steps
 from ..errors import ManipError
 from ..trajectory import Trajectory, time_optimal
 
@@ -67,12 +66,12 @@ def dense_check(robot, scene, traj: Trajectory, resolution: float):
     Q = traj(t)[0]
     lo, hi = robot.lower - 1e-9, robot.upper + 1e-9
     out = np.flatnonzero(((Q < lo) | (Q > hi)).any(axis=1))
+    before = getattr(scene, "checks", 0)
     hit = scene.first_collision(Q, resolution)
     if out.size and (hit is None or out[0] <= hit.segment):
         k = int(out[0])
         hit = PathHit(max(k - 1, 0), 1.0, Q[k].copy(), [("joint limits", "")])
-    checks = int(segment_steps(Q, resolution).sum()) + 1 if hit is None else hit.segment + 2
-    return hit, checks
+    return hit, getattr(scene, "checks", 0) - before
 
 
 def _hug(path: np.ndarray, W: np.ndarray, q_hit: np.ndarray, inserted: dict) -> np.ndarray:
