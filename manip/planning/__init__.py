@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import _checks
-from ..errors import ManipError, ShapeError
+from ..control import max_inertia
+from ..errors import ManipError, OptionError, ShapeError
 from . import _ompl
 from .retime import dense_check, retime
 
@@ -105,8 +106,6 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
     if not 0 < limit <= MAX_TIME_LIMIT:
         raise ShapeError("time_limit", f"a budget in (0, {MAX_TIME_LIMIT:g}] s", limit)
     if planner not in planners():
-        from ..errors import OptionError
-
         raise OptionError("planner", planner, planners())
     q0 = _checks.array(start, (robot.nq,), "start")
     if np.ndim(goal) == 1:
@@ -168,19 +167,17 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
     t0 = time.perf_counter()
     acc = None
     if not torque:
-        from ..control import max_inertia
-
         acc = robot.effort_limit / max_inertia(robot, 200)[0]
     try:
         traj, info = retime(robot, scene, P, res, torque=torque, acc=acc)
     except ManipError as exc:  # toppra: no parametrization under the limits
-        return PlanResult(False, f"retiming: {exc}", path=P, checks=scene.checks - checks0, retime_s=time.perf_counter() - t0,
-                          **common)  # fmt: skip
+        return PlanResult(False, f"retiming: {exc}", path=P, checks=scene.checks - checks0,
+                          retime_s=time.perf_counter() - t0, **common)  # fmt: skip
     v_ratio, tau_ratio = _ratios(robot, traj, torque)
     retime_s = time.perf_counter() - t0
-    out = dict(path=P, trajectory=traj, checks=scene.checks - checks0, dense_checks=info["dense_checks"], repairs=info["repairs"],
-               segmentwise=info["segmentwise"], velocity_ratio=v_ratio, torque_ratio=tau_ratio, retime_s=retime_s,
-               **common)  # fmt: skip
+    out = dict(path=P, trajectory=traj, checks=scene.checks - checks0, dense_checks=info["dense_checks"],
+               repairs=info["repairs"], segmentwise=info["segmentwise"], velocity_ratio=v_ratio,
+               torque_ratio=tau_ratio, retime_s=retime_s, **common)  # fmt: skip
     if info["hit"] is not None and info["segmentwise"]:
         return PlanResult(False, f"retimed trajectory collides: {_pairs(info['hit'].pairs)}", **out)
     if v_ratio > 1.0 + 1e-3 or (torque and tau_ratio > 1.0 + 1e-3):
