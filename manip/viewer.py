@@ -210,45 +210,40 @@ class Viewer:
             elif ob.kind in ("cylinder", "capsule"):  # meshcat's cylinder runs along its y axis
                 r, length = ob.size
                 node.set_object(g.Cylinder(length, r), material)
-                T = T @ np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
+                T = T @ _Y_TO_Z
                 if ob.kind == "capsule":
                     for end, z in (("a", length / 2), ("b", -length / 2)):
                         cap = self.meshcat[f"obstacles/{ob.name}_{end}"]
                         cap.set_object(g.Sphere(r), material)
-                        cap.set_transform(np.array(ob.T) @ np.array([[1.0, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, z],
-                                                                     [0, 0, 0, 1]]))  # fmt: skip
+                        cap.set_transform(np.array(ob.T) @ _translate_z(z))
             else:
                 node.set_object(_mesh_geometry(ob), material)
                 T = T @ np.diag([*ob.scale, 1.0])
             node.set_transform(T)
 
     def highlight(self, scene, q, color=0xFF2222) -> list[tuple[str, str]]:
-        """Show the robot at q with its colliding links drawn over in red; returns the colliding pairs."""
+        """Show the robot at q with its colliding links drawn over in translucent red (a copy of each of
+        their visual shapes); returns the colliding pairs (:meth:`Scene.collisions`)."""
         import meshcat.geometry as g
 
+        q = self.robot._q(q)
         pairs = scene.collisions(q)
         self.display(q)
         bodies = {b for pair in pairs for b in pair}
         self.meshcat["highlight"].delete()
-        for name, T in self._transforms(self.robot._q(q)).items():
-            obj = next(o for o in self.visual_model.geometryObjects
-                       if self._viz.getViewerNodeName(o, self._pin.GeometryType.VISUAL) == name)  # fmt: skip
+        material = g.MeshLambertMaterial(color=color, opacity=0.8, transparent=True)
+        placed = self._transforms(q)
+        for obj in self.visual_model.geometryObjects:
             link = self.robot.model.frames[obj.parentFrame].name
-            if link in bodies or link.removesuffix("_root") in bodies:
-                shape = obj.geometry
-                kind = type(shape).__name__
-                geom = (g.Box(list(2 * shape.halfSide)) if kind == "Box" else g.Sphere(shape.radius) if kind == "Sphere"
-                        else g.Cylinder(2 * shape.halfLength, shape.radius) if kind == "Cylinder" else None)  # fmt: skip
-                if geom is None:
-                    continue
-                node = self.meshcat[f"highlight/{name.replace('/', '_')}"]
-                node.set_object(geom, g.MeshLambertMaterial(color=color, opacity=0.8, transparent=True))
-                turn = (
-                    np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
-                    if kind == "Cylinder"
-                    else np.eye(4)
-                )
-                node.set_transform(T @ np.diag([1 / s for s in obj.meshScale] + [1.0]) @ turn)
+            if link not in bodies and link.removesuffix("_root") not in bodies:
+                continue
+            shape = _primitive(obj)
+            if shape is None:
+                continue
+            name = self._viz.getViewerNodeName(obj, self._pin.GeometryType.VISUAL)
+            node = self.meshcat[f"highlight/{name.replace('/', '_')}"]
+            node.set_object(shape[0], material)
+            node.set_transform(placed[name] @ shape[1])
         return pairs
 
     def trace(self, points, color=0xDD2222, name: str = "trace") -> None:
@@ -303,13 +298,48 @@ def _visual_model(robot, pin):
     return model
 
 
-def _mesh_geometry(ob):
+def _primitive(obj):
+    """(meshcat geometry, 4x4 correction) of a visual GeometryObject; the correction undoes the mesh
+    scale that :meth:`Viewer._transforms` applies and turns meshcat's y-axis cylinder onto z."""
     import meshcat.geometry as g
 
-    suffix = Path(ob.path).suffix.lower()
-    loader = {".stl": g.StlMeshGeometry, ".obj": g.ObjMeshGeometry, ".dae": g.DaeMeshGeometry}.get(suffix)
+    shape, kind = obj.geometry, type(obj.geometry).__name__
+    unscale = np.diag([1.0 / s if s else 1.0 for s in obj.meshScale] + [1.0])
+    if kind == "Box":
+        return g.Box(list(2 * shape.halfSide)), unscale
+    if kind == "Sphere":
+        return g.Sphere(shape.radius), unscale
+    if kind == "Cylinder":
+        return g.Cylinder(2 * shape.halfLength, shape.radius), unscale @ _Y_TO_Z
+    path = getattr(obj, "meshPath", "")
+    loader = _mesh_loader(path)
+    return (loader.from_file(path), np.eye(4)) if loader and os.path.isfile(path) else None
+
+
+def _mesh_loader(path: str):
+    """meshcat's loader class for a mesh file by its suffix (.stl, .obj, .dae), or None."""
+    import meshcat.geometry as g
+
+    return {".stl": g.StlMeshGeometry, ".obj": g.ObjMeshGeometry, ".dae": g.DaeMeshGeometry}.get(
+        Path(path).suffix.lower()
+    )
+
+
+_Y_TO_Z = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])  # meshcat's cylinder axis y -> z
+
+
+def _translate_z(z: float) -> np.ndarray:
+    T = np.eye(4)
+    T[2, 3] = z
+    return T
+
+
+def _mesh_geometry(ob):
+    loader = _mesh_loader(ob.path)
     if loader is None:
-        raise ManipError(f"viewer: obstacle {ob.name!r}: meshcat shows .stl, .obj and .dae meshes, not {suffix}")
+        raise ManipError(
+            f"viewer: obstacle {ob.name!r}: meshcat shows .stl, .obj and .dae meshes, not {Path(ob.path).suffix}"
+        )
     return loader.from_file(ob.path)
 
 
