@@ -1,7 +1,8 @@
 """The main job behind ``manip demo`` (and ``make demo``): the course's pipeline on one robot.
 
 On the bundled PUMA 560 by default (``--robot`` for any other): its DH table to URDF and back, FK at
-the named poses, every closed-form IK solution of a target and the numerical one, the Jacobian and
+the named poses, every closed-form IK solution of a target and the numerical one, a planned path
+around a box that the straight path runs into (retimed, tracked, re-checked), the Jacobian and
 manipulability with the nearest singularity along a path, a via-point trajectory retimed
 time-optimally under the robot's limits, and closed-loop tracking of it under computed torque and
 PD. Every number is computed at run time. Outputs go to ``out/``: the animation page, the plots and
@@ -19,6 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import _demo_planning
 from . import _report as rp
 from .errors import ManipError
 
@@ -131,7 +133,7 @@ def _inner(robot, fraction):
 def _jacobian(robot, table, out_dir):
     from . import kinematics, plot
 
-    lines = [rp.section("3. Jacobian, manipulability and singularities (course ch. 5)")]
+    lines = [rp.section("4. Jacobian, manipulability and singularities (course ch. 5)")]
     poses = table.poses or {}
     qa = np.array(poses.get("qn", _inner(robot, 0.3)))
     qb = qa.copy()
@@ -162,7 +164,7 @@ def _trajectory(robot, table, out_dir, quick):
     from . import plot
     from . import trajectory as tr
 
-    lines = [rp.section("4. A via-point trajectory, retimed time-optimally (course ch. 7; toppra)")]
+    lines = [rp.section("5. A via-point trajectory, retimed time-optimally (course ch. 7; toppra)")]
     poses = table.poses or {}
     P = np.array([poses[k] for k in ("qz", "qn", "qs") if k in poses]) if len(poses) >= 3 else None
     if P is None:
@@ -202,7 +204,7 @@ def _trajectory(robot, table, out_dir, quick):
 def _control(robot, ref, out_dir, quick):
     from . import control, plot, sim
 
-    lines = [rp.section("5. Closed-loop tracking: computed torque vs independent-joint PD (course ch. 8)")]
+    lines = [rp.section("6. Closed-loop tracking: computed torque vs independent-joint PD (course ch. 8)")]
     q0 = ref(0.0)[0]
     ts = 0.3
     kp, kd = control.independent_joint_gains(robot, settling_time=ts, samples=200 if quick else 1000)
@@ -283,7 +285,7 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") ->
     out_dir.mkdir(parents=True, exist_ok=True)
     print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
           + (" (quick)" if quick else ""))  # fmt: skip
-    steps = _Steps(["DH and URDF", "IK", "Jacobian", "trajectory", "control", "animation"])
+    steps = _Steps(["DH and URDF", "IK", "planning", "Jacobian", "trajectory", "control", "animation"])
     summary: dict = {"robot": bot.name, "dof": bot.nq, "quick": quick}
     outputs = []
     try:
@@ -291,6 +293,9 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") ->
         print("\n".join(lines))
         lines, summary["ik"] = steps.run("IK", _ik, bot, table, quick)
         print("\n".join(lines))
+        lines, summary["planning"], pages = steps.run("planning", _demo_planning.run, bot, out_dir, quick)
+        print("\n".join(lines))
+        outputs += pages
         lines, summary["jacobian"], pngs = steps.run("Jacobian", _jacobian, bot, table, out_dir)
         print("\n".join(lines))
         outputs += pngs
