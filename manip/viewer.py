@@ -196,7 +196,7 @@ class Viewer:
             node.set_object(g.triad(length))
             node.set_transform(poses[name])
 
-    def show_scene(self, scene, color=0x3377CC, opacity: float = 0.6) -> None:
+    def show_scene(self, scene, color=0xB07D48, opacity: float = 0.7) -> None:
         """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
         import meshcat.geometry as g
 

@@ -226,3 +226,44 @@ def test_demo_steps_redraw_their_bar_during_a_long_step(monkeypatch):
         return err.getvalue().count("manip demo")
 
     assert draws(1.3) >= draws(0.0) + 2  # redrawn at 0.5 s and 1.0 s
+
+
+def test_demo_planning_step(tmp_path, capsys):
+    """The obstacle step: the straight path collides (named), the planned, retimed and tracked motion does not."""
+    import json
+
+    assert cli.main(["demo", "--quick", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    p = json.loads((tmp_path / "summary.json").read_text())["planning"]
+    assert p["success"] and p["straight_path_collides"] and all("box" in pair for pair in p["straight_path_collides"])
+    assert p["dense_checks"] > 50 and p["tracked_collision_free"] and p["tracking_peak_error"] < 1e-2
+    assert "3. Obstacle avoidance planning" in out and "collides at s =" in out
+    assert (tmp_path / "puma560_planning.html").exists()
+
+
+SCENE = "obstacles:\n  - {name: wall, box: [0.2, 0.6, 0.3], xyz: [1.4, 0.0, 0.0]}\n"
+
+
+def test_plan_command_writes_page_and_trajectory(tmp_path, capsys):
+    import json
+
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(SCENE)
+    out = tmp_path / "out"
+    argv = ["plan", "planar2", "--scene", str(scene), "--start", "-40", "0", "--goal", "40", "0", "--deg",
+            "--out", str(out)]  # fmt: skip
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "straight joint-space path: collides (link2 with wall)" in text and "success: planned" in text
+    data = json.loads((out / "plan.json").read_text())
+    assert data["q"][0] == pytest.approx([-0.6981317, 0.0]) and data["q"][-1] == pytest.approx([0.6981317, 0.0])
+    assert (out / "plan.html").stat().st_size > 1000
+    assert cli.main(argv) == 2  # the outputs exist: refused without --force
+    assert "exists; use --force" in capsys.readouterr().err
+    assert cli.main([*argv, "--force", "--planner", "NoSuchPlanner"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "RRTConnect" in err
+    blocked = ["plan", "planar2", "--scene", str(scene), "--start", "0", "0", "--goal", "40", "0", "--deg",
+               "--out", str(tmp_path / "o2")]  # fmt: skip
+    assert cli.main(blocked) == 1 and "start in collision" in capsys.readouterr().out
+    assert not (tmp_path / "o2").exists()

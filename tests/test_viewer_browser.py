@@ -58,3 +58,31 @@ def test_robot_is_drawn_and_animation_advances(name, tmp_path):
     centre = (slice(h // 8, 7 * h // 8), slice(w // 8, 7 * w // 8))  # where the robot stands
     assert _changed(shots["t0"], shots["empty"], centre) > 0.01, "the robot is not drawn"
     assert _changed(shots["t0"], shots["t1"], centre) > 0.002, "the animation did not move"
+
+
+def test_obstacles_and_colliding_links_are_drawn(tmp_path):
+    from manip.collision import Scene
+    from manip.spatial import transform
+
+    robot = Robot.load("planar2")
+    scene = Scene(robot)
+    scene.add_box("wall", [0.2, 0.6, 0.3], transform(p=[1.4, 0.0, 0.0]))
+    pages = {}
+    with Viewer(robot, verbose=False) as viewer:
+        viewer.display([1.2, 0.0])
+        pages["plain"] = viewer.static_html()
+        viewer.show_scene(scene)
+        pages["scene"] = viewer.static_html()
+        assert viewer.highlight(scene, [0.0, 0.0]) == [("link2", "wall")]
+        pages["highlight"] = viewer.static_html()
+    shots = {}
+    for key, html in pages.items():
+        (tmp_path / f"{key}.html").write_text(html)
+        shots[key] = _image(_browser.screenshot(tmp_path / f"{key}.html", tmp_path / f"{key}.png"))
+    # the translucent blue box on the blue background: a smaller colour step than the robot's
+    assert (np.abs(shots["scene"] - shots["plain"]).max(axis=2) > 12).mean() > 0.002, "the obstacle is not drawn"
+
+    def red(img):
+        return ((img[..., 0] > 180) & (img[..., 1] < 90) & (img[..., 2] < 90)).mean()
+
+    assert red(shots["highlight"]) > red(shots["scene"]) + 0.001, "the colliding link is not highlighted"
