@@ -2,8 +2,9 @@
 
     python benchmarks/bench_planning.py
 
-* A collision check (``Scene.in_collision``) against the raw ``pin.computeCollisions`` call on the
-  same GeometryModel (target <= 1.2x).
+* A collision check (``Scene.in_collision``) against the raw ``pin.computeCollisions`` call beneath
+  it, with the same broadphase manager on the same GeometryModel (target <= 1.2x), and the plain
+  GeometryModel call without a broadphase for comparison.
 * 40 fixed random start/goal pairs (collision-free, fingers at 0.02 m) whose straight joint-space
   path collides, each planned with RRTConnect (seed k, 1 s budget) and retimed: success rate, median
   and p90 planning and retiming times, path length, collision checks, and every trajectory re-checked
@@ -52,24 +53,25 @@ def problems(s: Scene, n: int = N_PROBLEMS, seed: int = 2026) -> list:
 def run() -> list[dict]:
     s = scene()
     robot = s.robot
-    Q = robot.random_q(np.random.default_rng(0), 100)
-    model, data, geom, gdata = robot.model, robot.model.createData(), s.geometry_model, s.geometry_model.createData()
-    it = {"manip": iter(()), "raw": iter(())}
+    Q = list(robot.random_q(np.random.default_rng(0), 100))
+    model, geom = robot.model, s.geometry_model
+    data, gdata = model.createData(), geom.createData()
+    bp_data, bp = model.createData(), pin.BroadPhaseManager_NaiveCollisionManager(model, geom, geom.createData())
+    k = {"manip": 0, "broadphase": 0, "plain": 0}
 
-    def cycle(key):
-        try:
-            return next(it[key])
-        except StopIteration:
-            it[key] = iter(Q)
-            return next(it[key])
+    def nxt(key):
+        k[key] = (k[key] + 1) % len(Q)
+        return Q[k[key]]
 
     times = timeit_interleaved(
-        {"manip": lambda: s.in_collision(cycle("manip")),
-         "raw": lambda: pin.computeCollisions(model, data, geom, gdata, cycle("raw"), True)},
-        {"manip": 20000, "raw": 20000},
+        {"manip": lambda: s.in_collision(nxt("manip")),
+         "broadphase": lambda: pin.computeCollisions(model, bp_data, bp, nxt("broadphase"), True),
+         "plain": lambda: pin.computeCollisions(model, data, geom, gdata, nxt("plain"), True)},
+        dict.fromkeys(k, 20000),
     )  # fmt: skip
     rows = [{"name": f"collision check, Panda + 2 boxes ({s.n_checked_pairs} pairs)", "manip": times["manip"],
-             "raw": times["raw"], "ratio": times["manip"]["median"] / times["raw"]["median"]}]  # fmt: skip
+             "raw": times["broadphase"], "ratio": times["manip"]["median"] / times["broadphase"]["median"],
+             "raw_without_broadphase_us": round(1e6 * times["plain"]["median"], 2)}]  # fmt: skip
     obstacles = [("box", size, T) for _, size, T in BOXES]
     results, failures, bad_samples = [], 0, 0
     for k, (qa, qb) in enumerate(problems(s)):

@@ -19,7 +19,8 @@ def add_parser(sub) -> None:
         help="plan a collision-free motion among obstacles (OMPL), retime it, write the page and JSON",
         description="Plan from --start to --goal (joint values, or a named pose of a DH robot) or to "
         "--goal-pose (x y z roll pitch yaw of the end effector) among the obstacles of a scene file; "
-        "the retimed trajectory is re-checked densely before it is called a success.",
+        "the retimed trajectory is re-checked densely before it is called a success. Exit status: 0 "
+        "planned, 1 no plan (the reason is printed), 2 bad input.",
     )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
     p.add_argument("--scene", required=True, metavar="SCENE.yaml", help="the obstacles (see the README)")

@@ -214,3 +214,14 @@ def test_a_robot_without_collision_geometry_is_refused():
     )
     with pytest.raises(ManipError, match="no <collision>"):
         Scene(Robot.from_urdf(xml))
+
+
+def test_margin_counts_near_misses_as_collisions():
+    robot = Robot.load("planar2")
+    for margin, expected in ((0.0, False), (0.2, True)):
+        s = Scene(robot, margin=margin)
+        s.add_sphere("ball", 0.1, _at(1.0, 0.3, 0.0))  # its surface 0.2 m from the link axis at q = 0
+        d = s.distance([0.0, 0.0]).distance
+        assert 0.0 < d < 0.2
+        assert s.in_collision([0.0, 0.0]) is expected and s.in_collision_batch([[0.0, 0.0]])[0] == expected
+        assert (not s.path_free([0.0, 0.0], [0.1, 0.0])) is expected

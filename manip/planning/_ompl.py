@@ -17,6 +17,10 @@ import numpy as np
 from ..errors import ManipError, OptionError
 
 
+#: OMPL's PathSimplifier steps, in order, each re-checked (see :func:`solve`)
+SIMPLIFY_STEPS = ("ropeShortcutPath", "reduceVertices")
+
+
 @functools.cache
 def _ompl():
     try:
@@ -106,7 +110,7 @@ def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: f
     W = _waypoints(path, k)
     if simplify is not None:  # fixed work (no time budget), so that a seed gives one answer
         ps = og.PathSimplifier(si)
-        for step in ("ropeShortcutPath", "reduceVertices"):
+        for step in SIMPLIFY_STEPS:
             getattr(ps, step)(path)
             W_next = _waypoints(path, k)
             if not simplify(W_next):  # seen: ropeShortcutPath after reduceVertices returns colliding paths
