@@ -60,9 +60,31 @@ def test_panda_plans_are_collision_free_when_rechecked_densely(panda_scene):
 
 def test_same_seed_same_plan(panda_scene):
     qa, qb = _problems(panda_scene, 1, 5)[0]
-    a = plan(panda_scene.robot, panda_scene, qa, qb, seed=3, retime_path=False)
-    b = plan(panda_scene.robot, panda_scene, qa, qb, seed=3, retime_path=False)
+    a = plan(panda_scene.robot, panda_scene, qa, qb, seed=3, retime=False)
+    b = plan(panda_scene.robot, panda_scene, qa, qb, seed=3, retime=False)
     assert a.success and np.array_equal(a.path, b.path)
+
+
+@pytest.mark.parametrize("planner", ["BITstar", "PRM", "KPIECE1", "AORRTC"])
+def test_other_ompl_planners_by_name(panda_scene, planner):
+    qa, qb = _problems(panda_scene, 1, 1)[0]
+    res = plan(panda_scene.robot, panda_scene, qa, qb, planner=planner, time_limit=0.5, seed=1)
+    assert res.success and res.planner == planner, res.reason
+    assert _recheck(panda_scene, res.trajectory, BOXES)[0] == 0
+
+
+def test_a_dh_robot_plan_rechecked_and_se3_poses_accepted():
+    import pinocchio as pin
+
+    robot = Robot.load("planar2")
+    s = Scene(robot)
+    s.add_box("wall", [0.2, 0.6, 0.3], pin.SE3(np.eye(3), np.array([1.4, 0.0, 0.0])))
+    start, goal = np.radians([-40.0, 0.0]), np.radians([40.0, 0.0])
+    assert not s.path_free(start, goal)
+    res = plan(robot, s, start, goal, seed=0)
+    assert res.success, res.reason
+    obstacles = [("box", (0.2, 0.6, 0.3), s.obstacles["wall"].T)]
+    assert _recheck(s, res.trajectory, obstacles)[0] == 0
 
 
 def test_unsolvable_problems_say_why(panda_scene):

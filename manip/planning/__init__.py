@@ -24,7 +24,8 @@ from .. import _checks
 from ..control import max_inertia
 from ..errors import ManipError, OptionError, ShapeError
 from . import _ompl
-from .retime import dense_check, retime
+from .retime import dense_check
+from .retime import retime as _retime
 
 MAX_TIME_LIMIT = 600.0  # [s]
 
@@ -73,8 +74,8 @@ def planners() -> tuple[str, ...]:
     return _ompl.planners()
 
 
-def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: float = 1.0, seed: int | None = 0,
-         resolution: float | None = None, retime_path: bool = True, torque: bool = True, frame: str | None = None,
+def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: float = 1.0, seed: int | None = None,
+         resolution: float | None = None, retime: bool = True, torque: bool = True, frame: str | None = None,
          simplify: bool = True) -> PlanResult:  # fmt: skip
     """A collision-free motion from ``start`` to ``goal`` (see the module doc).
 
@@ -84,10 +85,11 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
         goal: a goal configuration [nq], or a pose [4x4 or pin.SE3, world] of ``frame`` (default
             the end effector): its collision-free IK solutions are all goal states.
         planner: an OMPL geometric planner by name (:func:`planners`).
-        time_limit: the planner's budget [s].  seed: OMPL's seed (None: not seeded).
+        time_limit: the planner's budget [s].  seed: OMPL's seed: the same seed gives the same plan
+            (None: OMPL's own random seed).
         resolution: joint-space step of every collision check of a motion [rad or m] (default:
             the scene's).
-        retime_path: retime with toppra (False: return the checked waypoints only).
+        retime: retime with toppra (False: return the checked waypoints only).
         torque: bound the torques by the robot's effort limits while retiming (else its
             velocity limits and accelerations of effort / largest m_ii).
 
@@ -162,14 +164,14 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
     if hit is not None:
         return PlanResult(False, f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}",
                           checks=scene.checks - checks0, **common)  # fmt: skip
-    if not retime_path:
+    if not retime:
         return PlanResult(True, "planned (not retimed)", path=P, checks=scene.checks - checks0, **common)
     t0 = time.perf_counter()
     acc = None
     if not torque:
         acc = robot.effort_limit / max_inertia(robot, 200)[0]
     try:
-        traj, info = retime(robot, scene, P, res, torque=torque, acc=acc)
+        traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc)
     except ManipError as exc:  # toppra: no parametrization under the limits
         return PlanResult(False, f"retiming: {exc}", path=P, checks=scene.checks - checks0,
                           retime_s=time.perf_counter() - t0, **common)  # fmt: skip
