@@ -1,5 +1,6 @@
 """Regenerate the README's pictures: docs/demo_animation.png (the demo's animation page in headless
-Chromium, mid-motion) and docs/tracking.png (the demo's tracking plot).
+Chromium, mid-motion), docs/demo_planning.png (its obstacle-avoidance page, mid-motion) and
+docs/tracking.png (the demo's tracking plot).
 
     python tools/docs_pictures.py      # needs Chromium (Debian: apt-get install chromium)
 """
@@ -24,8 +25,10 @@ def main() -> int:
         demo.run(quick=True, out=tmp)
         page = Path(tmp) / "puma560_animation.html"
         _browser.screenshot(page, docs / "demo_animation.png", size=(960, 600), seek=1.2)
+        planning = Path(tmp) / "puma560_planning.html"
+        _browser.screenshot(planning, docs / "demo_planning.png", size=(960, 600), seek=0.6)
         shutil.copy(Path(tmp) / "tracking.png", docs / "tracking.png")
-    print(f"wrote {docs / 'demo_animation.png'} and {docs / 'tracking.png'}")
+    print(f"wrote {docs / 'demo_animation.png'}, {docs / 'demo_planning.png'} and {docs / 'tracking.png'}")
     return 0
 
 
