@@ -22,7 +22,10 @@ INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 def _number(value, row, fld: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise DHTableError(row, fld, value, "expected a number")
-    x = float(value)
+    try:
+        x = float(value)
+    except OverflowError:  # an integer of hundreds of digits
+        raise DHTableError(row, fld, f"an integer of {len(str(abs(int(value))))} digits", "out of range") from None
     if not math.isfinite(x):
         raise DHTableError(row, fld, value, "expected a finite number")
     return x

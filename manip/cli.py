@@ -309,6 +309,9 @@ def _cmd_show(args) -> int:
 
     if args.html and Path(args.html).exists() and not args.force:
         raise ManipError(f"{args.html} exists; pass --force to overwrite it")
+    from .limits import MAX_FPS, check_rate
+
+    check_rate("--fps", args.fps, MAX_FPS)
     robot = Robot.load(args.robot)
     traj = _read_samples(args.traj, robot, args.fps) if args.traj else None
     q = _configuration(robot, args.q, args.deg, args.pose) if (args.q or args.pose) else None

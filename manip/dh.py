@@ -32,6 +32,7 @@ import numpy as np
 from . import _checks
 from ._dhcheck import _number, _pose, _triangle, _validate_joint, _vector
 from .errors import DHTableError
+from .limits import MAX_DH_JOINTS
 
 CONVENTIONS = ("standard", "modified")
 JOINT_TYPES = ("revolute", "prismatic")
@@ -163,6 +164,8 @@ class DHTable:
         joints = tuple(self.joints)
         if not joints:
             raise DHTableError(None, "joints", [], "a table needs at least one joint")
+        if len(joints) > MAX_DH_JOINTS:
+            raise DHTableError(None, "joints", f"{len(joints)} rows", f"more than the limit of {MAX_DH_JOINTS} joints")
         for i, j in enumerate(joints):
             if not isinstance(j, DHJoint):
                 raise DHTableError(i + 1, "joint", j, "expected a DHJoint")

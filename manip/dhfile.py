@@ -27,6 +27,7 @@ from .dh import (
     Motor,
 )
 from .errors import DHTableError, ManipError
+from .limits import MAX_DH_JOINTS
 
 
 def table_from_dict(d: Any) -> DHTable:
@@ -48,6 +49,8 @@ def table_from_dict(d: Any) -> DHTable:
         raise DHTableError(None, "joints", rows, "expected a list of joints")
     if not rows:
         raise DHTableError(None, "joints", rows, "a table needs at least one joint")
+    if len(rows) > MAX_DH_JOINTS:
+        raise DHTableError(None, "joints", f"{len(rows)} rows", f"more than the limit of {MAX_DH_JOINTS} joints")
     joints = [_joint(r, i + 1, L, A) for i, r in enumerate(rows)]
     gravity = d.get("gravity", (0.0, 0.0, -9.81))
     gravity = _vector(gravity, 3, None, "gravity")
@@ -234,36 +237,85 @@ def dump_yaml(d: dict) -> str:
 # ---------------------------------------------------------------------------- reading
 
 
+MAX_FILE_BYTES = 1 << 20  #: a DH or scene file larger than 1 MiB is refused before it is parsed
+MAX_DEPTH = 64  #: nesting of YAML collections
+
+
 class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader that rejects duplicate keys instead of keeping the last one silently."""
+    """SafeLoader that rejects duplicate keys (instead of keeping the last one silently), aliases
+    (a few hundred bytes of nested aliases expand to gigabytes: "billion laughs") and nesting deeper
+    than :data:`MAX_DEPTH`; floats are read as YAML 1.2 reads them (``1.0e300``, not a string)."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            where = f"line {event.start_mark.line + 1}"
+            raise DHTableError(None, "yaml", f"*{str(event.anchor)[:40]}",
+                               f"{where}: YAML aliases are not accepted (write the values out)")  # fmt: skip
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark
+                raise DHTableError(None, "yaml", f"line {mark.line + 1}", f"nested deeper than {MAX_DEPTH} levels")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
 
 
 def _mapping(loader, node, deep=False):
     seen = set()
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise DHTableError(None, str(key), None, f"duplicate key at line {key_node.start_mark.line + 1}")
+        try:
+            duplicate = key in seen
+        except TypeError:  # a list or a mapping as a key
+            raise DHTableError(None, "yaml", f"line {key_node.start_mark.line + 1}", "a key must be a name") from None
+        if duplicate:
+            raise DHTableError(None, str(key)[:80], None, f"duplicate key at line {key_node.start_mark.line + 1}")
         seen.add(key)
     return loader.construct_mapping(node, deep=deep)
 
 
 _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
+# YAML 1.2 floats: PyYAML's YAML 1.1 rule wants a dot and a signed exponent, so 1.0e300 and 1e-3 were strings
+_StrictLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    __import__("re").compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
 
 
 def parse_yaml(text: str, source: str = "<string>") -> Any:
-    """Parse YAML text strictly (safe types only, no duplicate keys)."""
+    """Parse YAML text strictly (safe types only, no duplicate keys, no aliases, bounded nesting)."""
+    if len(text) > MAX_FILE_BYTES:
+        raise DHTableError(None, "file", source, f"larger than {MAX_FILE_BYTES // 1024} KiB")
     try:
         return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+    except DHTableError:
+        raise
     except yaml.YAMLError as exc:
-        raise DHTableError(None, "yaml", source, str(exc).replace("\n", " ")) from None
+        raise DHTableError(None, "yaml", source, str(exc).replace("\n", " ")[:300]) from None
+    except RecursionError:  # pragma: no cover - MAX_DEPTH stops nesting first
+        raise DHTableError(None, "yaml", source, "nested too deeply") from None
+    except (ValueError, TypeError) as exc:  # e.g. an integer of more than 4300 digits
+        raise DHTableError(None, "yaml", source, str(exc)[:160]) from None
 
 
 def read_yaml(path: str | Path) -> Any:
-    """Read and parse a YAML file strictly."""
+    """Read and parse a YAML file strictly: UTF-8 text of at most :data:`MAX_FILE_BYTES`."""
     path = Path(path)
     try:
-        text = path.read_text()
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
-        raise ManipError(f"cannot read DH file {path}: {exc.strerror}") from None
+        raise ManipError(f"cannot read {path}: {exc.strerror}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise DHTableError(None, "file", str(path), f"larger than {MAX_FILE_BYTES // 1024} KiB")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DHTableError(
+            None, "encoding", f"byte {exc.start}", "the file is not UTF-8 text; save it as UTF-8"
+        ) from None
     return parse_yaml(text, str(path))

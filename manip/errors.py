@@ -46,10 +46,16 @@ class DHTableError(ManipError, ValueError):
         self.value = value
         self.reason = reason
         where = "table" if row is None else f"row {row}"
-        msg = f"DH {where}, field {field!r}: invalid value {_plain(value)!r}"
+        msg = f"DH {where}, field {_short(field)!r}: invalid value {_short(repr(_plain(value)))}"
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)
+
+
+def _short(text: Any, limit: int = 80) -> str:
+    """``text`` (a str) cut to ``limit`` characters: no message repeats unbounded input."""
+    text = text if isinstance(text, str) else str(text)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _plain(value: Any) -> Any:
@@ -147,6 +153,18 @@ class OptionError(ManipError, ValueError):
         super().__init__(f"{argument}: unknown value {value!r}; valid: {', '.join(map(str, self.valid))}")
 
 
+class SizeLimitError(ManipError, ValueError):
+    """An input asks for more than a stated limit (:mod:`manip.limits`): refused before allocating.
+
+    Attributes:
+        argument: the offending argument.  value: its value (shortened in the message).  reason: what it asks for.
+    """
+
+    def __init__(self, argument: str, value: Any, reason: str):
+        self.argument, self.value, self.reason = argument, value, reason
+        super().__init__(f"{argument} = {_short(repr(_plain(value)))}: {reason}")
+
+
 class SceneError(ManipError, ValueError):
     """A collision scene (an obstacle, or a scene file) is malformed; the scene is left unchanged.
 
@@ -159,12 +177,12 @@ class SceneError(ManipError, ValueError):
     def __init__(self, obstacle: Any, field: str, value: Any, reason: str = ""):
         self.obstacle, self.field, self.value, self.reason = obstacle, field, value, reason
         where = "scene" if obstacle is None else f"obstacle {obstacle!r}"
-        text = repr(_plain(value))
-        text = text if len(text) <= 80 else text[:77] + "..."
+        text = _short(repr(_plain(value)))
         super().__init__(f"{where}, field {field!r}: invalid value {text}" + (f" ({reason})" if reason else ""))
 
 
 __all__ = [
+    "SizeLimitError",
     "SceneError",
     "ManipError",
     "ShapeError",

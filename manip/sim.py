@@ -23,6 +23,7 @@ import pinocchio as pin
 
 from . import _checks
 from .errors import ManipError, OptionError
+from .limits import MAX_STEPS, check_count
 
 
 class SimulationDiverged(ManipError):
@@ -86,6 +87,7 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
     duration, dt = _checks.scalar(duration, "duration"), _checks.scalar(dt, "dt")
     if dt <= 0 or duration <= 0:
         raise ManipError(f"simulate: duration and dt must be positive, got duration = {duration}, dt = {dt}")
+    check_count("dt", dt, duration / dt, MAX_STEPS, f"steps for duration = {duration:g} s")
     n = int(round(duration / dt))
     if abs(n * dt - duration) > 1e-9 * max(1.0, duration):
         raise ManipError(f"simulate: duration {duration} s is not a whole number of steps dt = {dt} s")

@@ -267,7 +267,7 @@ class Viewer:
         import meshcat.animation as ma
 
         t, Q = _frames(motion, fps, self.robot.nq)
-        anim = ma.Animation(default_framerate=fps)
+        anim = ma.Animation(default_framerate=float(fps))
         for k, q in enumerate(Q):
             with anim.at_frame(self.meshcat, k) as frame:
                 for name, T in self._transforms(q).items():
@@ -354,9 +354,14 @@ def _y_up(v: np.ndarray) -> np.ndarray:
 
 
 def _frames(motion, fps: float, nq: int):
+    from .limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
     from .sim import SimResult
     from .trajectory import Trajectory
 
+    fps = check_rate("fps", fps, MAX_FPS)
+    if isinstance(motion, (Trajectory, SimResult)):
+        duration = motion.duration if isinstance(motion, Trajectory) else float(motion.t[-1])
+        check_count("fps", fps, duration * fps + 1, MAX_FRAMES, "animation frames")
     if isinstance(motion, Trajectory):
         t = np.arange(0.0, motion.duration + 1e-12, 1.0 / fps)
         return t, motion(t)[0]

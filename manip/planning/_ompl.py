@@ -16,7 +16,6 @@ import numpy as np
 
 from ..errors import ManipError, OptionError
 
-
 #: OMPL's PathSimplifier steps, in order, each re-checked (see :func:`solve`)
 SIMPLIFY_STEPS = ("ropeShortcutPath", "reduceVertices")
 

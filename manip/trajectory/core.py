@@ -14,6 +14,7 @@ import numpy as np
 
 from .. import _checks
 from ..errors import ManipError
+from ..limits import MAX_SAMPLES, check_count
 
 
 class Trajectory:
@@ -161,6 +162,7 @@ class Trajectory:
         dt = _checks.scalar(dt, "dt")
         if dt <= 0:
             raise ManipError(f"sample: dt must be positive, got {dt}")
+        check_count("dt", dt, self.duration / dt + 1, MAX_SAMPLES, "samples")
         n = int(np.floor(self.duration / dt + 1e-9))
         t = np.arange(n + 1) * dt
         if self.duration - t[-1] > 1e-9 * max(1.0, self.duration):

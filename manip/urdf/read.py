@@ -15,6 +15,7 @@ import tempfile
 from pathlib import Path
 
 from ..errors import URDFError
+from ..limits import MAX_URDF_BYTES, MAX_URDF_JOINTS, MAX_URDF_LINKS
 
 _PARSER_OPTIONS = dict(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False)
 
@@ -22,16 +23,42 @@ _PARSER_OPTIONS = dict(resolve_entities=False, no_network=True, load_dtd=False, 
 def read_source(source) -> tuple[str, str | None]:
     """(XML text, path or None) of a URDF given as a path or as XML text."""
     if isinstance(source, bytes):
-        source = source.decode()
+        if len(source) > MAX_URDF_BYTES:
+            raise URDFError(f"larger than the limit of {MAX_URDF_BYTES >> 20} MiB")
+        source = decode(source)
+    if isinstance(source, str) and len(source) > MAX_URDF_BYTES:
+        raise URDFError(f"larger than the limit of {MAX_URDF_BYTES >> 20} MiB")
     if isinstance(source, str) and source.lstrip().startswith("<"):
         return source, None
     if not isinstance(source, (str, os.PathLike)):
         raise URDFError(f"expected a path or URDF XML text, got {type(source).__name__}")
     path = Path(source)
     try:
-        return path.read_text(), str(path)
+        with open(path, "rb") as f:
+            data = f.read(MAX_URDF_BYTES + 1)
     except OSError as exc:
         raise URDFError(f"cannot read file: {exc.strerror}", source=str(path)) from None
+    if len(data) > MAX_URDF_BYTES:
+        raise URDFError(f"larger than the limit of {MAX_URDF_BYTES >> 20} MiB", source=str(path))
+    return decode(data, str(path)), str(path)
+
+
+def decode(data: bytes, source: str | None = None) -> str:
+    """URDF bytes as text, in the encoding its XML declaration names (UTF-8 by default; a UTF-16
+    byte-order mark is honoured); a named URDFError when they do not decode."""
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        encoding = "utf-16"
+    else:
+        m = re.match(rb"\s*<\?xml[^>]*encoding\s*=\s*[\"']([A-Za-z0-9._-]{1,40})[\"']", data)
+        encoding = m.group(1).decode() if m else "utf-8"
+    try:
+        text = data.decode(encoding)
+    except LookupError:
+        raise URDFError(f"unknown encoding {encoding!r} in the XML declaration", source=source) from None
+    except UnicodeDecodeError as exc:
+        raise URDFError(f"not {encoding} text (byte {exc.start}); save the file as UTF-8", source=source) from None
+    # the declaration's encoding is spent once decoded: drop it, so that lxml reads the text as it is
+    return re.sub(r"^\s*<\?xml[^>]*\?>", "", text, count=1) if encoding.lower().replace("-", "") != "utf8" else text
 
 
 def parse_strict(xml: str, source: str | None = None):
@@ -46,13 +73,19 @@ def parse_strict(xml: str, source: str | None = None):
         raise URDFError("DOCTYPE and entity declarations are not accepted", source=source)
     parser = etree.XMLParser(**_PARSER_OPTIONS)
     try:
-        root = etree.fromstring(xml.encode(), parser=parser)
+        # the text is decoded already: whatever encoding its declaration names, its bytes here are UTF-8
+        data = re.sub(r"^(\s*<\?xml[^>]*encoding\s*=\s*[\"'])[^\"']*", r"\g<1>utf-8", xml, count=1).encode()
+        root = etree.fromstring(data, parser=parser)
     except etree.XMLSyntaxError as exc:
         raise URDFError(f"malformed XML: {exc}", source=source) from None
     if root.tag != "robot":
         raise URDFError(f"root element is <{root.tag}>, expected <robot>", source=source)
     if root.getroottree().docinfo.doctype:
         raise URDFError("DOCTYPE declarations are not accepted", source=source)
+    joints, links = len(root.findall("joint")), len(root.findall("link"))
+    if joints > MAX_URDF_JOINTS or links > MAX_URDF_LINKS:
+        raise URDFError(f"{joints} joints and {links} links: more than the limits of {MAX_URDF_JOINTS} joints and "
+                        f"{MAX_URDF_LINKS} links (manip.limits)", source=source)  # fmt: skip
     return root
 
 

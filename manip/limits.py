@@ -1,0 +1,46 @@
+"""Stated limits on the size of input, checked before anything is allocated or built.
+
+Each is far above what a real robot or motion needs, and far below what would exhaust this kind of
+machine's memory (a 300-row DH table already takes 1.9 GB in Pinocchio; 2,000 rows crash it).
+Exceeding one raises :class:`~manip.errors.SizeLimitError` naming the argument, its value and the limit.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .errors import SizeLimitError
+
+MAX_DH_JOINTS = 64  #: rows of a DH table
+MAX_URDF_JOINTS = 256  #: <joint> elements of a URDF (fixed ones included)
+MAX_URDF_LINKS = 512  #: <link> elements of a URDF
+MAX_URDF_BYTES = 32 << 20  #: a URDF file or text [bytes]
+MAX_SAMPLES = 2_000_000  #: samples of a Trajectory (Trajectory.sample) or of a dense check
+MAX_STEPS = 2_000_000  #: steps of one simulation (2000 s at 1 kHz)
+MAX_FPS = 1000.0  #: frames per second of an animation
+MAX_FRAMES = 100_000  #: frames of one animation
+
+
+def check_count(argument: str, value, count: float, limit: float, what: str) -> None:
+    """Raise SizeLimitError if ``count`` (what ``argument = value`` asks for) is above ``limit``."""
+    if not count <= limit:  # NaN is refused too
+        raise SizeLimitError(argument, value, f"{_fmt(count)} {what}, more than the limit of {_fmt(limit)}")
+
+
+def check_rate(argument: str, value, limit: float) -> float:
+    """A rate (e.g. frames per second) in (0, limit], as a float."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise SizeLimitError(argument, value, "expected a number") from None
+    if not (math.isfinite(x) and 0 < x <= limit):
+        raise SizeLimitError(argument, value, f"expected a rate in (0, {_fmt(limit)}]")
+    return x
+
+
+def _fmt(x) -> str:
+    return f"{x:,.0f}" if isinstance(x, (int, float)) and math.isfinite(x) and x >= 1 else f"{x}"
+
+
+__all__ = ["MAX_DH_JOINTS", "MAX_URDF_JOINTS", "MAX_URDF_LINKS", "MAX_URDF_BYTES", "MAX_SAMPLES", "MAX_STEPS",
+           "MAX_FPS", "MAX_FRAMES", "check_count", "check_rate"]  # fmt: skip
