@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	@touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/manip demo
+	$(BIN)/manip demo --force
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q

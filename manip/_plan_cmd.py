@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._io import check_target, output_dir, write_atomic
 from .errors import ManipError
 
 MAX_SAMPLES = 100_000
@@ -75,9 +76,10 @@ def run(args) -> int:
         goal = _q(robot, args.goal, args.deg, "goal")
     out = Path(args.out)
     page, data = out / "plan.html", out / "plan.json"
+    if out.exists() and not out.is_dir():
+        raise ManipError(f"--out {out}: a file, not a folder")
     for p in (page, data):
-        if p.exists() and not args.force:
-            raise ManipError(f"{p} exists; use --force to overwrite it")
+        check_target(p, force=args.force) if out.is_dir() else None
     res = plan(robot, scene, start, goal, planner=args.planner, time_limit=args.time_limit, seed=args.seed)
     print(f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
           f"{scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad or m")  # fmt: skip
@@ -92,12 +94,11 @@ def run(args) -> int:
           f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks")  # fmt: skip
     print(f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
           f"peak velocity {res.velocity_ratio:.3f} and torque {res.torque_ratio:.3f} of the limits")  # fmt: skip
-    from .cli import write_atomic
     from .viewer import Viewer
 
     t = np.linspace(0.0, traj.duration, min(MAX_SAMPLES, max(2, int(traj.duration * 100) + 1)))
     Q = traj(t)[0]
-    out.mkdir(parents=True, exist_ok=True)
+    output_dir(out)
     record = {"robot": robot.name, "planner": res.planner, "joints": robot.joint_names, "waypoints": res.path.tolist(),
               "t": t.tolist(), "q": Q.tolist(), "duration": traj.duration, "planning_s": res.time_s,
               "retime_s": res.retime_s, "checks": res.checks, "dense_checks": res.dense_checks}  # fmt: skip

@@ -1,7 +1,8 @@
 """The ``manip`` command line: ``main(argv=None) -> int``.
 
 Every sub-command turns a :class:`~manip.errors.ManipError` into one line on stderr and exit
-status 2, with no traceback; files are written atomically (see :func:`write_atomic`).
+status 2, with no traceback; files are written atomically (:func:`manip._io.write_atomic`), and
+SIGTERM / SIGHUP end a command through its clean-up (no temporary file, no viewer process left).
 """
 
 from __future__ import annotations
@@ -9,35 +10,10 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 from pathlib import Path
 
+from ._io import check_target, write_atomic  # write_atomic is also imported from here by older code
 from .errors import ManipError
-
-
-def write_atomic(path: str | os.PathLike, text: str, force: bool = False) -> Path:
-    """Write ``text`` to ``path`` through a temporary file and a rename: never a half-written file.
-
-    Raises:
-        ManipError: ``path`` exists and ``force`` is False, or its directory does not exist.
-    """
-    path = Path(path)
-    if path.exists() and not force:
-        raise ManipError(f"{path} exists; pass --force to overwrite it")
-    if not path.parent.is_dir():
-        raise ManipError(f"{path}: directory {path.parent} does not exist")
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600 files; give the usual mode
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,6 +29,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--robot", default="puma560", metavar="NAME|PATH",
                    help="robot to run on (default: the bundled puma560)")  # fmt: skip
     p.add_argument("--out", default="out", metavar="DIR", help="where to write the page, plots and summary.json")
+    p.add_argument("--force", action="store_true", help="overwrite the outputs of an earlier run in DIR")
     p.set_defaults(run=_cmd_demo)
 
     p = sub.add_parser(
@@ -149,16 +126,24 @@ def build_parser() -> argparse.ArgumentParser:
 def _cmd_demo(args) -> int:
     from . import demo
 
-    return demo.run(quick=args.quick, robot=args.robot, out=args.out)
+    return demo.run(quick=args.quick, robot=args.robot, out=args.out, force=args.force)
+
+
+def _table_path(name: str) -> str:
+    """A DH file path, or the bundled table of that name (``manip dh2urdf puma560``)."""
+    from .robot import robots_dir
+
+    bundled = robots_dir() / f"{name}.dh.yaml"
+    return str(bundled) if not Path(name).exists() and os.sep not in name and bundled.exists() else name
 
 
 def _cmd_dh2urdf(args) -> int:
     from .dh import DHTable
     from .urdf import check_round_trip, from_dh
 
-    table = DHTable.load(args.table)
-    if args.output and Path(args.output).exists() and not args.force:
-        raise ManipError(f"{args.output} exists; pass --force to overwrite it")
+    table = DHTable.load(_table_path(args.table))
+    if args.output:
+        check_target(args.output, args.force)
     xml = from_dh(table)
     if args.check:
         err = check_round_trip(table, xml, n=100)
@@ -307,8 +292,8 @@ def _cmd_show(args) -> int:
     from .robot import Robot
     from .viewer import Viewer
 
-    if args.html and Path(args.html).exists() and not args.force:
-        raise ManipError(f"{args.html} exists; pass --force to overwrite it")
+    if args.html:
+        check_target(args.html, args.force)
     from .limits import MAX_FPS, check_rate
 
     check_rate("--fps", args.fps, MAX_FPS)
@@ -378,6 +363,25 @@ def _cmd_derive(args) -> int:
     return 0
 
 
+def _exit_on_signals() -> None:
+    """SIGTERM and SIGHUP end the command through its clean-up (temporary files removed, the viewer's
+    server stopped), as Ctrl-C does; a file size limit (SIGXFSZ) becomes a write error, named."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():  # signal handlers belong to the main thread
+        return
+
+    def leave(signum, frame):
+        raise SystemExit(128 + signum)
+
+    for name in ("SIGTERM", "SIGHUP"):
+        if hasattr(signal, name):
+            signal.signal(getattr(signal, name), leave)
+    if hasattr(signal, "SIGXFSZ"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``manip`` console script; returns the exit status."""
     parser = build_parser()
@@ -387,6 +391,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
     elif extra:
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    _exit_on_signals()
     try:
         return int(args.run(args) or 0)
     except ManipError as exc:

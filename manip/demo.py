@@ -22,6 +22,7 @@ import numpy as np
 
 from . import _demo_planning
 from . import _report as rp
+from ._io import check_target, output_dir, write_atomic
 from .errors import ManipError
 
 
@@ -263,12 +264,21 @@ def _animation(robot, result, out_dir):
     return page
 
 
-def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") -> int:
-    """Run the demo on ``robot`` and print the report; outputs go to ``out``. Returns the exit status."""
+def output_names(name: str) -> list[str]:
+    """The files the demo writes for robot ``name``, in its output folder."""
+    return [f"{name}_planning.html", "manipulability.png", "trajectory.png", "tracking.png", f"{name}_animation.html",
+            "summary.json"]  # fmt: skip
+
+
+def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", force: bool = False) -> int:
+    """Run the demo on ``robot`` and print the report; outputs go to ``out``. Returns the exit status.
+
+    Raises:
+        ManipError: ``out`` is a file or below one, or holds outputs of an earlier run and ``force`` is False.
+    """
     from .robot import Robot
 
     t_start = time.perf_counter()
-    out_dir = Path(out)
     bot = Robot.load(robot)
     m = bot.model
     other = [f"{m.names[i]!r} ({j.shortname()})" for i, j in enumerate(m.joints) if i > 0 and (j.nq != 1 or j.nv != 1)]
@@ -282,7 +292,15 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") ->
     if stuck:  # the via points, the IK seeds and the gain design all sample within the limits
         raise ManipError(f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
                          + ", ".join(repr(n) for n in stuck))  # fmt: skip
-    out_dir.mkdir(parents=True, exist_ok=True)
+    if Path(out).exists() and not Path(out).is_dir():
+        raise ManipError(f"--out {out}: a file, not a folder")
+    there = [n for n in output_names(bot.name) if (Path(out) / n).exists() or (Path(out) / n).is_symlink()]
+    for n in there:
+        check_target(Path(out) / n, force=True)  # a folder or a device of that name is refused, --force or not
+    if there and not force:
+        raise ManipError(f"{out} holds the outputs of an earlier run ({', '.join(there[:3])}"
+                         + (", ..." if len(there) > 3 else "") + "); pass --force to overwrite them")  # fmt: skip
+    out_dir = output_dir(out)
     print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
           + (" (quick)" if quick else ""))  # fmt: skip
     steps = _Steps(["DH and URDF", "IK", "planning", "Jacobian", "trajectory", "control", "animation"])
@@ -311,8 +329,6 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out") ->
     summary["timings_s"] = steps.timings
     summary["outputs"] = [str(p) for p in outputs]
     summary_path = out_dir / "summary.json"
-    from .cli import write_atomic
-
     write_atomic(summary_path, json.dumps(summary, indent=2, default=_json) + "\n", force=True)
     print(rp.section("Outputs"))
     for p in [*outputs, summary_path]:

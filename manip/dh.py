@@ -31,6 +31,7 @@ import numpy as np
 
 from . import _checks
 from ._dhcheck import _number, _pose, _triangle, _validate_joint, _vector
+from ._io import write_atomic
 from .errors import DHTableError
 from .limits import MAX_DH_JOINTS
 
@@ -303,8 +304,6 @@ class DHTable:
         Raises:
             ManipError: ``path`` exists and ``force`` is False.
         """
-        from .cli import write_atomic
-
         return write_atomic(path, self.to_yaml(), force=force)
 
 

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._io import write_atomic
 from .errors import ManipError
 
 
@@ -19,13 +20,16 @@ def _plt():
     return plt
 
 
-def _save(fig, path) -> Path:
-    path = Path(path)
-    if not path.parent.is_dir():
-        raise ManipError(f"{path}: directory {path.parent} does not exist")
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    _plt().close(fig)
-    return path
+def _save(fig, path, force: bool = True) -> Path:
+    """The figure as a PNG at ``path``, written atomically (see :func:`manip._io.write_atomic`)."""
+    import io
+
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    finally:
+        _plt().close(fig)
+    return write_atomic(path, buf.getvalue(), force=force)
 
 
 def _units(robot, n):

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._io import write_atomic
 from .errors import ManipError
 
 _CAMERA = "/Cameras/default"
@@ -45,7 +46,7 @@ class _Server:
     """A MeshCat server child process on 127.0.0.1, its output drained."""
 
     def __init__(self):
-        env = dict(os.environ)
+        env = dict(os.environ, MANIP_VIEWER_PARENT=str(os.getpid()))
         self.proc = subprocess.Popen(
             [sys.executable, "-u", "-m", "manip._meshcat_server"],
             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
@@ -281,8 +282,6 @@ class Viewer:
 
     def save_html(self, path: str | os.PathLike, force: bool = True) -> Path:
         """Write :meth:`static_html` to ``path`` atomically; returns the path."""
-        from .cli import write_atomic
-
         return write_atomic(path, self.static_html(), force=force)
 
 

@@ -259,7 +259,7 @@ def test_plan_command_writes_page_and_trajectory(tmp_path, capsys):
     assert data["q"][0] == pytest.approx([-0.6981317, 0.0]) and data["q"][-1] == pytest.approx([0.6981317, 0.0])
     assert (out / "plan.html").stat().st_size > 1000
     assert cli.main(argv) == 2  # the outputs exist: refused without --force
-    assert "exists; use --force" in capsys.readouterr().err
+    assert "exists; pass --force" in capsys.readouterr().err
     assert cli.main([*argv, "--force", "--planner", "NoSuchPlanner"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "RRTConnect" in err

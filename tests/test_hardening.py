@@ -146,3 +146,99 @@ def test_messages_do_not_repeat_unbounded_input():
     with pytest.raises(ManipError) as exc:
         DHTable.from_dict({"joints": [{"type": "revolute", "a": "x" * 100000}]})
     assert len(str(exc.value)) < 300
+
+
+# ---------------------------------------------------------------- files and processes
+
+ROOT = Path(__file__).resolve().parent.parent
+TABLE = str(ROOT / "urdf" / "planar2.dh.yaml")
+
+
+def test_only_regular_files_are_replaced(tmp_path, capsys):
+    import os
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    for target, what in (("/dev/null", "character device"), (str(fifo), "FIFO"), (str(folder), "directory"),
+                         (str(tmp_path / "newdir") + "/", "names a folder")):  # fmt: skip
+        assert cli.main(["dh2urdf", TABLE, "-o", target, "--force"]) == 2
+        assert what in capsys.readouterr().err
+    assert Path("/dev/null").is_char_device() and fifo.is_fifo() and folder.is_dir()
+    assert not (tmp_path / "newdir").exists()
+    assert cli.main(["dh2urdf", TABLE, "-o", str(tmp_path / ("x" * 300 + ".urdf"))]) == 2
+    assert "longer than 255 bytes" in capsys.readouterr().err
+    assert cli.main(["dh2urdf", TABLE, "-o", str(tmp_path / "no" / "such" / "a.urdf")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo", "folder"]  # nothing left behind
+
+
+def test_demo_out_refuses_earlier_outputs_and_files(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "summary.json").write_text("earlier")
+    assert cli.main(["demo", "--quick", "--out", str(out)]) == 2
+    assert "--force" in capsys.readouterr().err and (out / "summary.json").read_text() == "earlier"
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    for target in (a_file, a_file / "below"):
+        assert cli.main(["demo", "--quick", "--out", str(target)]) == 2
+        assert capsys.readouterr().err.count("\n") == 1
+    assert a_file.read_text() == "x"
+
+
+def _child(code: str) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=ROOT)  # fmt: skip
+
+
+def test_sigterm_during_a_write_leaves_no_temporary_file(tmp_path):
+    import signal
+
+    out = tmp_path / "planar2.urdf"
+    child = _child(f"""
+        import os, time
+        os.replace = lambda a, b: (print("writing", flush=True), time.sleep(60))  # stop inside the write
+        from manip import cli
+        cli.main(["dh2urdf", {TABLE!r}, "-o", {str(out)!r}])
+    """)
+    assert child.stdout.readline().strip() == "writing"
+    assert any(p.name.endswith(".tmp") for p in tmp_path.iterdir())
+    child.send_signal(signal.SIGTERM)
+    assert child.wait(timeout=20) == 128 + signal.SIGTERM
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("how", ["SIGTERM", "SIGHUP", "SIGKILL"])
+def test_the_viewer_server_dies_with_its_parent(how):
+    import signal
+
+    psutil = pytest.importorskip("psutil")
+    child = _child("""
+        import time
+        from manip import Robot
+        from manip.viewer import Viewer
+        viewer = Viewer(Robot.load("planar2"), verbose=False)
+        print(viewer.server_pid, flush=True)
+        time.sleep(60)
+    """)
+    server = psutil.Process(int(child.stdout.readline()))
+    assert server.is_running()
+    child.send_signal(getattr(signal, how))
+    child.wait(timeout=20)
+    gone, _ = psutil.wait_procs([server], timeout=10)
+    assert gone, f"the MeshCat server outlived its parent after {how}"
+
+
+def test_a_file_size_limit_is_a_named_write_error(tmp_path):
+    out = tmp_path / "puma.urdf"
+    child = _child(f"""
+        import resource
+        resource.setrlimit(resource.RLIMIT_FSIZE, (1000, 1000))
+        from manip import cli
+        raise SystemExit(cli.main(["dh2urdf", {str(ROOT / "urdf" / "puma560.dh.yaml")!r}, "-o", {str(out)!r}]))
+    """)
+    _, err = child.communicate(timeout=60)
+    assert child.returncode == 2 and "File too large" in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
