@@ -22,11 +22,14 @@ def _describe_bad(a: np.ndarray) -> str:
 
 
 def array(x, shape: tuple, name: str) -> np.ndarray:
-    """Float array of exactly ``shape`` (use -1 for any length in that axis), all finite."""
+    """Float array of exactly ``shape`` (use -1 for any length in that axis), all finite and real."""
     try:
-        a = np.asarray(x, dtype=float)
-    except (TypeError, ValueError):
-        raise ShapeError(name, f"a numeric array of shape {_fmt(shape)}", repr(x)) from None
+        raw = np.asarray(x)
+        if raw.dtype.kind in "cUSV":
+            raise TypeError  # complex (the imaginary part would be dropped), strings, bytes, records
+        a = raw.astype(float) if raw.dtype != np.float64 else raw
+    except (TypeError, ValueError, OverflowError):
+        raise ShapeError(name, f"a real numeric array of shape {_fmt(shape)}", _short(repr(x))) from None
     if a.ndim != len(shape) or any(s != -1 and s != n for s, n in zip(shape, a.shape)):
         raise ShapeError(name, f"shape {_fmt(shape)}", f"shape {a.shape}")
     if not np.isfinite(a).all():
@@ -69,6 +72,10 @@ def pose(T, name: str) -> np.ndarray:
     if abs(b[0]) > 1e-12 or abs(b[1]) > 1e-12 or abs(b[2]) > 1e-12 or abs(b[3] - 1.0) > 1e-12:
         raise ShapeError(name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}")
     return a
+
+
+def _short(text: str, limit: int = 80) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _fmt(shape: tuple) -> str:

@@ -45,7 +45,8 @@ def sentinel(call, states: list[list[np.ndarray]]) -> int | None:
 
 def find(model: pin.Model, data: pin.Data, ee: int) -> dict[str, int | None]:
     """The sentinel of each fast path of a Robot, by name (None: the path sums instead): the end
-    effector ``ee``'s pose and world Jacobian, gravity, NLE, Coriolis, RNEA and ABA. The mass matrix
+    effector ``ee``'s pose and world Jacobian, gravity, Coriolis (with a bound on v), NLE and RNEA (ABA
+    sums its whole result: an overflow of its accelerations need not reach any one entry). The mass matrix
     has none (M does not depend on the first joint's q: the whole robot turns with it). They depend
     on the model's joints and tree only, not on its numbers (2-12 ms for an arm, 42 ms for the 62
     coordinates of romeo)."""
@@ -68,8 +69,7 @@ def find(model: pin.Model, data: pin.Data, ee: int) -> dict[str, int | None]:
         "fk": probe(pose, 1),
         "jacobian": probe(jacobian, 1) if nv > 1 else None,  # nv = 1: Pinocchio returns J 1-D
         "gravity": probe(pin.computeGeneralizedGravity, 1),
+        "coriolis": probe(pin.computeCoriolisMatrix, 2),  # with a bound on v (see RobotDynamics.coriolis)
         "nle": probe(pin.nonLinearEffects, 2),
-        "coriolis": probe(pin.computeCoriolisMatrix, 2),
         "rnea": probe(pin.rnea, 3),
-        "aba": probe(pin.aba, 3),
     }

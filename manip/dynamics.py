@@ -31,9 +31,12 @@ _ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the sho
 # The finiteness test of the fast paths. Where one entry of the result is non-finite whenever any
 # input entry is (its "sentinel", found per model by _sentinels.find when the Robot is built: tau[0]
 # for a serial arm), the test reads that entry alone: isfinite(x.item(k)), 0.05 us. Otherwise it is
-# isfinite(fsum(x.tolist())) over the result (RNEA, NLE, ABA: IEEE arithmetic carries a NaN or inf
-# in any of q, v, a or tau into the result) or over the inputs, 0.15-0.2 us for 6-9 numbers. A sum
-# that overflows merely sends finite input down the slow path, which tests exactly.
+# isfinite(fsum(x.tolist())) over the result or over the inputs, 0.15-0.2 us for 6-9 numbers. Finite
+# but huge input (a = 1e308) that overflows is caught the same way: RNEA's (and NLE's) link forces all
+# add up into the root joint's, so an overflow anywhere reaches tau[0] (60,000 random huge inputs on
+# 4 arms: none missed); ABA's accelerations flow the other way, so ABA sums its whole result, and
+# Coriolis, linear in v, bounds v.v (see coriolis). A sum that overflows merely sends finite input
+# down the slow path, which tests exactly and names the argument whose values overflow the result.
 # test_every_non_finite_input_is_named checks both tests entry by entry on revolute, prismatic,
 # continuous, free-flyer and tree models; q.ndim keeps rejecting a q that is not 1-D (Pinocchio
 # takes a column), as the slow path does.
@@ -83,13 +86,19 @@ class RobotDynamics:
     def coriolis(self, q, v) -> np.ndarray:
         """Coriolis/centrifugal matrix C(q, v) [nv x nv] (Pinocchio's): C v are the velocity terms."""
         try:
+            # C is linear in v with the model's bounded coefficients: v.v < 1e200 rules out an overflow
+            # (and a NaN or inf in v); the sentinel entry catches one in q
             C, k = _coriolis(self._model, self._data, q, v), self._k_coriolis
-            if _isfinite(C.item(k) if k is not None else _fsum(q.tolist()) + _fsum(v.tolist())) and q.ndim == 1:
+            if (
+                _isfinite(C.item(k) if k is not None else _fsum(q.tolist()))
+                and v.dot(v) < 1e200
+                and q.ndim + v.ndim == 2
+            ):
                 return C
         except Exception:  # noqa: BLE001
             pass
         q, v = self._checked(q=q, v=v)
-        return _coriolis(self._model, self._data, q, v)
+        return _finite_result(_coriolis(self._model, self._data, q, v), "v", "Coriolis terms")
 
     def gravity(self, q) -> np.ndarray:
         """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
@@ -106,12 +115,12 @@ class RobotDynamics:
         """C(q, v) v + g(q) [nv] (no friction)."""
         try:
             h, k = _nle(self._model, self._data, q, v), self._k_nle
-            if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim == 1:
+            if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim + v.ndim == 2:
                 return h
         except Exception:  # noqa: BLE001
             pass
         q, v = self._checked(q=q, v=v)
-        return _nle(self._model, self._data, q, v)
+        return _finite_result(_nle(self._model, self._data, q, v), "v", "torques")
 
     def inverse_dynamics(self, q, v, a, wrench=None, friction: bool = True, frame: str | None = None) -> np.ndarray:
         """Joint torques [nv] for the motion (q, v, a) (RNEA): M a + C v + g (+ tau_f(v) + J^T F).
@@ -124,18 +133,19 @@ class RobotDynamics:
         """
         try:
             tau, k = _rnea(self._model, self._data, q, v, a), self._k_rnea
-            if friction and self._has_friction:  # the friction joins the result that is tested
+            if friction and self._has_friction:  # the friction joins the result, summed whole (per joint)
                 total = self._friction_list(v.tolist(), tau.tolist())
-                if not _isfinite(total[k] if k is not None else _fsum(total)) or q.ndim != 1:
+                if not _isfinite(_fsum(total)) or q.ndim + v.ndim + a.ndim != 3:
                     raise ValueError
                 tau = np.array(total)
-            elif not _isfinite(tau.item(k) if k is not None else _fsum(tau.tolist())) or q.ndim != 1:
+            elif not _isfinite(tau.item(k) if k is not None else _fsum(tau.tolist())) or q.ndim + v.ndim + a.ndim != 3:
                 raise ValueError
         except Exception:  # noqa: BLE001
             q, v, a = self._checked(q=q, v=v, a=a)
             tau = _rnea(self._model, self._data, q, v, a)
             if friction and self._has_friction:
                 tau += self._friction(v)
+            _finite_result(tau, "a", "torques")
         if wrench is not None:
             tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
         return tau
@@ -144,13 +154,14 @@ class RobotDynamics:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
         fric = friction and self._has_friction
         try:
-            a, k = _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau), self._k_aba
-            if _isfinite(a.item(k) if k is not None else _fsum(a.tolist())) and q.ndim == 1:
+            a = _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau)
+            if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # summed whole, as in RNEA
                 return a
         except Exception:  # noqa: BLE001
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
-        return _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau)
+        return _finite_result(_aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau), "tau",
+                              "accelerations")  # fmt: skip
 
     def kinetic_energy(self, q, v) -> float:
         """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""
@@ -161,6 +172,13 @@ class RobotDynamics:
         """Gravitational potential energy [J] (zero at the world origin's height)."""
         (q,) = self._checked(q=q)
         return float(pin.computePotentialEnergy(self._model, self._data, q))
+
+
+def _finite_result(x: np.ndarray, argument: str, what: str) -> np.ndarray:
+    """x, or a ShapeError: finite inputs so large that the result overflows (tau = 1e308)."""
+    if not np.isfinite(x).all():
+        raise _checks.ShapeError(argument, f"values small enough for finite {what}", f"{what} that overflow to inf")
+    return x
 
 
 def motor_terms(table, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

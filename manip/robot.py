@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from . import _sentinels
+from . import _checks, _sentinels
 from ._ee import default_ee
 from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
-from .errors import FrameNotFound, ManipError, OptionError, ShapeError
+from .errors import FrameNotFound, ManipError, OptionError
 
 _isfinite, _fsum = math.isfinite, math.fsum
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
@@ -306,12 +306,7 @@ class Robot(RobotDynamics):
             raise FrameNotFound(frame, self._frames) from None
 
     def _q(self, q, name: str = "q") -> np.ndarray:
-        q = np.asarray(q, dtype=float)
-        if q.shape != (self._model.nq,):
-            raise ShapeError(name, f"shape ({self._model.nq},)", f"shape {q.shape}")
-        if not np.isfinite(q).all():
-            raise ShapeError(name, "finite values", q.tolist())
-        return q
+        return _checks.array(q, (self._model.nq,), name)
 
     def fk(self, q, frame: str | None = None) -> np.ndarray:
         """Pose ``T_world_frame`` [4x4] of ``frame`` (default: the end effector) at ``q`` [nq].

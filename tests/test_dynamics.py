@@ -200,3 +200,26 @@ def test_fast_paths_reject_what_the_slow_path_rejects():
         with pytest.raises(ShapeError) as info:
             call()
         assert info.value.argument == "q"
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered")  # numpy's, on the way to the named error
+@pytest.mark.parametrize("name", ["puma560", "panda", "stanford"])
+def test_finite_inputs_that_overflow_the_result_are_named(name):
+    """tau = 1e308 (or a, v near the top of the float range) overflows; the result is never returned."""
+    from manip.errors import ShapeError
+
+    robot = Robot.load(name)
+    rng = np.random.default_rng(1)
+    q, nv = robot.neutral(), robot.nv
+    named = 0
+    for _ in range(300):
+        big = rng.uniform(-1, 1, nv) * 10.0 ** rng.uniform(150, 308, nv)
+        for call in (lambda: robot.inverse_dynamics(q, np.zeros(nv), big), lambda: robot.forward_dynamics(q, np.zeros(nv), big),
+                     lambda: robot.nonlinear_effects(q, big), lambda: robot.coriolis(q, big)):  # fmt: skip
+            try:
+                out = call()
+            except ShapeError:
+                named += 1
+                continue
+            assert np.isfinite(out).all()
+    assert named > 100
