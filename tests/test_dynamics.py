@@ -214,10 +214,11 @@ def test_finite_inputs_that_overflow_the_result_are_named(name):
     named = 0
     for _ in range(300):
         big = rng.uniform(-1, 1, nv) * 10.0 ** rng.uniform(150, 308, nv)
-        for call in (lambda: robot.inverse_dynamics(q, np.zeros(nv), big), lambda: robot.forward_dynamics(q, np.zeros(nv), big),
-                     lambda: robot.nonlinear_effects(q, big), lambda: robot.coriolis(q, big)):  # fmt: skip
+        zero = np.zeros(nv)
+        for call, args in ((robot.inverse_dynamics, (q, zero, big)), (robot.forward_dynamics, (q, zero, big)),
+                           (robot.nonlinear_effects, (q, big)), (robot.coriolis, (q, big))):  # fmt: skip
             try:
-                out = call()
+                out = call(*args)
             except ShapeError:
                 named += 1
                 continue
