@@ -11,7 +11,7 @@ import numbers
 
 import numpy as np
 
-from .errors import ShapeError
+from .errors import ShapeError, shorten
 
 
 def _describe_bad(a: np.ndarray) -> str:
@@ -29,7 +29,7 @@ def array(x, shape: tuple, name: str) -> np.ndarray:
             raise TypeError  # complex (the imaginary part would be dropped), strings, bytes, records
         a = raw.astype(float) if raw.dtype != np.float64 else raw
     except (TypeError, ValueError, OverflowError):
-        raise ShapeError(name, f"a real numeric array of shape {_fmt(shape)}", _short(repr(x))) from None
+        raise ShapeError(name, f"a real numeric array of shape {_fmt(shape)}", shorten(repr(x))) from None
     if a.ndim != len(shape) or any(s != -1 and s != n for s, n in zip(shape, a.shape)):
         raise ShapeError(name, f"shape {_fmt(shape)}", f"shape {a.shape}")
     if not np.isfinite(a).all():
@@ -47,6 +47,27 @@ def scalar(x, name: str) -> float:
     if not np.isfinite(a):
         raise ShapeError(name, "a finite number", float(a))
     return float(a)
+
+
+def positive(x, name: str, allow_zero: bool = False, allow_inf: bool = False) -> float:
+    """A real number > 0 (>= 0 with ``allow_zero``; +inf with ``allow_inf``); ShapeError naming it."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)) or np.ndim(x) != 0:
+        raise ShapeError(name, "a real number", shorten(repr(x)))
+    v = float(x)
+    ok = (v >= 0 if allow_zero else v > 0) and (np.isfinite(v) or (allow_inf and v == np.inf))
+    if not ok:
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ShapeError(name, f"a {'' if allow_inf else 'finite '}number {bound}", v)
+    return v
+
+
+def integer(x, name: str, lo: int, hi: int) -> int:
+    """A whole number in [lo, hi] (a bool or a float is refused); ShapeError naming it."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        raise ShapeError(name, f"a whole number in [{lo}, {hi}]", shorten(repr(x)))
+    if not lo <= int(x) <= hi:
+        raise ShapeError(name, f"a whole number in [{lo}, {hi}]", int(x))
+    return int(x)
 
 
 def points(x, name: str) -> tuple[np.ndarray, bool]:
@@ -72,10 +93,6 @@ def pose(T, name: str) -> np.ndarray:
     if abs(b[0]) > 1e-12 or abs(b[1]) > 1e-12 or abs(b[2]) > 1e-12 or abs(b[3] - 1.0) > 1e-12:
         raise ShapeError(name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}")
     return a
-
-
-def _short(text: str, limit: int = 80) -> str:
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _fmt(shape: tuple) -> str:

@@ -51,13 +51,32 @@ def _pose(T, key: str) -> np.ndarray:
     return A
 
 
+MAX_NAME = 100
+
+
+def check_name(name, row, fld: str) -> str:
+    """A robot or joint name that can go into XML (attributes and comments) and into a file name:
+    a non-empty string of at most 100 characters, no control characters, no '--', no '/' or '\\',
+    not starting with '.' or '-'."""
+    if not isinstance(name, str) or not name.strip():
+        raise DHTableError(row, fld, name, "expected a non-empty string")
+    bad = next((c for c in name if ord(c) < 32 or ord(c) == 127 or c in "/\\"), None)
+    if len(name) > MAX_NAME:
+        raise DHTableError(row, fld, name, f"longer than {MAX_NAME} characters")
+    if bad is not None:
+        raise DHTableError(row, fld, name, f"holds {bad!r}, which cannot go into XML or a file name")
+    if "--" in name or name[0] in ".-":
+        raise DHTableError(row, fld, name, "'--' and a leading '.' or '-' cannot go into an XML comment or a file name")
+    return name
+
+
 def _validate_joint(j: DHJoint, row) -> None:
     from .dh import JOINT_TYPES, Motor
 
     if j.type not in JOINT_TYPES:
         raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
-    if j.name is not None and (not isinstance(j.name, str) or not j.name.strip()):
-        raise DHTableError(row, "name", j.name, "expected a non-empty string")
+    if j.name is not None:
+        check_name(j.name, row, "name")
     for fld in ("a", "alpha", "d", "theta"):
         object.__setattr__(j, fld, _number(getattr(j, fld), row, fld))
     if j.limits is not None:

@@ -30,7 +30,7 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 
 from . import _checks
-from ._dhcheck import _number, _pose, _triangle, _validate_joint, _vector
+from ._dhcheck import _number, _pose, _triangle, _validate_joint, _vector, check_name
 from ._io import write_atomic
 from .errors import DHTableError
 from .limits import MAX_DH_JOINTS
@@ -172,6 +172,8 @@ class DHTable:
                 raise DHTableError(i + 1, "joint", j, "expected a DHJoint")
         if self.convention not in CONVENTIONS:
             raise DHTableError(None, "convention", self.convention, f"expected one of {', '.join(CONVENTIONS)}")
+        if self.name is not None:
+            check_name(self.name, None, "name")
         named = [j if j.name else _renamed(j, f"j{i + 1}") for i, j in enumerate(joints)]
         seen: dict[str, int] = {}
         for i, j in enumerate(named):

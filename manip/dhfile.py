@@ -13,7 +13,7 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 import yaml
 
-from ._dhcheck import INERTIA_KEYS, _number, _vector
+from ._dhcheck import INERTIA_KEYS, _number, _vector, check_name
 from .dh import (
     ANGLE_UNITS,
     CONVENTIONS,
@@ -40,8 +40,8 @@ def table_from_dict(d: Any) -> DHTable:
     if convention not in CONVENTIONS:
         raise DHTableError(None, "convention", convention, f"expected one of {', '.join(CONVENTIONS)}")
     name = d.get("name")
-    if name is not None and not isinstance(name, str):
-        raise DHTableError(None, "name", name, "expected a string")
+    if name is not None:
+        check_name(name, None, "name")
     if "joints" not in d:
         raise DHTableError(None, "joints", None, "missing")
     rows = d["joints"]
@@ -52,6 +52,9 @@ def table_from_dict(d: Any) -> DHTable:
     if len(rows) > MAX_DH_JOINTS:
         raise DHTableError(None, "joints", f"{len(rows)} rows", f"more than the limit of {MAX_DH_JOINTS} joints")
     joints = [_joint(r, i + 1, L, A) for i, r in enumerate(rows)]
+    if not (isinstance(d.get("units"), Mapping) and "angle" in d["units"]):
+        for i, r in enumerate(rows):
+            _degrees_trap(r, i + 1)
     gravity = d.get("gravity", (0.0, 0.0, -9.81))
     gravity = _vector(gravity, 3, None, "gravity")
     base = _pose(d.get("base"), "base", L, A)
@@ -87,6 +90,21 @@ def _units(u) -> tuple[float, float]:
     if angle not in ANGLE_UNITS:
         raise DHTableError(None, "units.angle", angle, f"expected one of {', '.join(ANGLE_UNITS)}")
     return LENGTH_UNITS[length], ANGLE_UNITS[angle]
+
+
+TURN = 2 * math.pi
+
+
+def _degrees_trap(r: Mapping, row: int) -> None:
+    """Radians by default: an alpha or theta beyond 2 pi, or revolute limits beyond two turns, are
+    almost surely degrees in a file that forgot ``units: {angle: deg}``; refused (a file that declares
+    ``angle: rad`` keeps them)."""
+    hint = "almost surely degrees: add units: {angle: deg} (or units: {angle: rad} to keep radians)"
+    for fld in ("alpha", "theta"):
+        if abs(r.get(fld, 0.0)) > TURN + 1e-9:
+            raise DHTableError(row, fld, r[fld], f"{abs(r[fld]):g} rad is more than a turn, {hint}")
+    if r.get("type") == "revolute" and r.get("limits") is not None and max(map(abs, r["limits"])) > 2 * TURN:
+        raise DHTableError(row, "limits", r["limits"], f"more than two turns in radians, {hint}")
 
 
 def _joint(r: Any, row: int, L: float, A: float) -> DHJoint:

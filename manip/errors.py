@@ -46,13 +46,13 @@ class DHTableError(ManipError, ValueError):
         self.value = value
         self.reason = reason
         where = "table" if row is None else f"row {row}"
-        msg = f"DH {where}, field {_short(field)!r}: invalid value {_short(repr(_plain(value)))}"
+        msg = f"DH {where}, field {shorten(field)!r}: invalid value {shorten(repr(_plain(value)))}"
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)
 
 
-def _short(text: Any, limit: int = 80) -> str:
+def shorten(text: Any, limit: int = 80) -> str:
     """``text`` (a str) cut to ``limit`` characters: no message repeats unbounded input."""
     text = text if isinstance(text, str) else str(text)
     return text if len(text) <= limit else text[: limit - 3] + "..."
@@ -153,6 +153,18 @@ class OptionError(ManipError, ValueError):
         super().__init__(f"{argument}: unknown value {value!r}; valid: {', '.join(map(str, self.valid))}")
 
 
+class ArgumentTypeError(ManipError, TypeError):
+    """An argument has the wrong type (e.g. a controller that is not callable).
+
+    Attributes:
+        argument: its name.  expected: what was expected.  got: the type received.
+    """
+
+    def __init__(self, argument: str, expected: str, got: Any):
+        self.argument, self.expected, self.got = argument, expected, got
+        super().__init__(f"{argument}: expected {expected}, got {shorten(str(got))}")
+
+
 class SizeLimitError(ManipError, ValueError):
     """An input asks for more than a stated limit (:mod:`manip.limits`): refused before allocating.
 
@@ -162,7 +174,7 @@ class SizeLimitError(ManipError, ValueError):
 
     def __init__(self, argument: str, value: Any, reason: str):
         self.argument, self.value, self.reason = argument, value, reason
-        super().__init__(f"{argument} = {_short(repr(_plain(value)))}: {reason}")
+        super().__init__(f"{argument} = {shorten(repr(_plain(value)))}: {reason}")
 
 
 class SceneError(ManipError, ValueError):
@@ -177,11 +189,13 @@ class SceneError(ManipError, ValueError):
     def __init__(self, obstacle: Any, field: str, value: Any, reason: str = ""):
         self.obstacle, self.field, self.value, self.reason = obstacle, field, value, reason
         where = "scene" if obstacle is None else f"obstacle {obstacle!r}"
-        text = _short(repr(_plain(value)))
+        text = shorten(repr(_plain(value)))
         super().__init__(f"{where}, field {field!r}: invalid value {text}" + (f" ({reason})" if reason else ""))
 
 
 __all__ = [
+    "shorten",
+    "ArgumentTypeError",
     "SizeLimitError",
     "SceneError",
     "ManipError",

@@ -174,7 +174,10 @@ def resolved_rate(robot, q, twist, frame: str | None = None, rows="full", dampin
 
     Args:
         twist: task velocity for the chosen ``rows`` of [vx vy vz wx wy wz] (world axes).
+        damping [rad/s-ish, >= 0], threshold [> 0]: the damped least-squares terms above.
     """
+    damping = _checks.positive(damping, "damping", allow_zero=True)
+    threshold = _checks.positive(threshold, "threshold")
     idx = task_rows(rows)
     J = robot.jacobian(q, frame)[idx]
     xd = _checks.array(twist, (len(idx),), "twist")

@@ -21,6 +21,7 @@ from ._ee import default_ee
 from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
 from .errors import FrameNotFound, ManipError, OptionError
+from .limits import MAX_SAMPLES
 
 _isfinite, _fsum = math.isfinite, math.fsum
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
@@ -134,16 +135,19 @@ class Robot(RobotDynamics):
 
     @classmethod
     def from_urdf(cls, path_or_xml, package_dirs=None, ee: str | None = None, name: str | None = None,
-                  root_joint=None, srdf: str | os.PathLike | None = None) -> Robot:  # fmt: skip
+                  root_joint=None, srdf: str | os.PathLike | None = None,
+                  inertia_check: str | None = None) -> Robot:  # fmt: skip
         """A Robot from a URDF file or XML text, read strictly (see :func:`manip.urdf.load`).
 
         ``srdf``: the robot's SRDF (self-collision pairs to skip); by default ``NAME.srdf`` beside a
         URDF file ``NAME.urdf`` or in ``../srdf/`` (:func:`manip.urdf.read.find_srdf`).
+        ``inertia_check``: ``"physical"`` or ``"psd"`` (:func:`manip.urdf.read.check_inertias`; None:
+        as the file declares, see :func:`manip.urdf.load`).
         """
         from .urdf.read import find_srdf, load, package_roots, read_source
 
         xml, path = read_source(path_or_xml)
-        model = load(xml, root_joint=root_joint) if path is None else load(path, root_joint=root_joint)
+        model = load(xml if path is None else path, root_joint=root_joint, inertia_check=inertia_check)
         dirs = list(package_dirs or []) + (package_roots(xml, Path(path).parent) if path else [])
         if srdf is None and path is not None:
             srdf = find_srdf(path)
@@ -159,7 +163,7 @@ class Robot(RobotDynamics):
 
         table = table_or_path if isinstance(table_or_path, DHTable) else DHTable.load(table_or_path)
         xml = from_dh(table)
-        model = load(xml)
+        model = load(xml, inertia_check=table.inertia_check)
         model.gravity.linear = np.array(table.gravity)
         return cls(model, ee=ee or "tool", name=table.name, table=table, urdf=xml)
 
@@ -256,6 +260,8 @@ class Robot(RobotDynamics):
         spherical joint's rotation. A coordinate whose limits do not bound it (a free flyer's default translation
         limits are +-1.8e308) has no uniform distribution: that raises, naming the joint.
         """
+        if n is not None:
+            n = _checks.integer(n, "n", 0, MAX_SAMPLES)
         rng = np.random.default_rng(rng)
         lo, hi = self._model.lowerPositionLimit, self._model.upperPositionLimit
         m = 1 if n is None else n

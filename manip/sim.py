@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import _checks
-from .errors import ManipError, OptionError
+from .errors import ArgumentTypeError, ManipError, OptionError, ShapeError, shorten
 from .limits import MAX_STEPS, check_count
 
 
@@ -97,6 +97,9 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
         raise ManipError(f"{robot.name}: simulate supports robots with nq = nv")
     q = _checks.array(q0, (nq,), "q0").copy()
     v = np.zeros(nv) if v0 is None else _checks.array(v0, (nv,), "v0").copy()
+    if controller is not None and not callable(controller):
+        raise ArgumentTypeError("controller", "a callable (t, q, v) -> tau, or None", type(controller).__name__)
+    runaway = _checks.positive(runaway, "runaway", allow_inf=True)
     ctrl = controller if controller is not None else (lambda t, q, v: np.zeros(nv))
     dist = _disturbance(disturbance, nv)
     use_friction = friction and robot.has_friction
@@ -114,7 +117,14 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
     try:
         for k in range(n + 1):
             t = T[k]
-            tau = np.asarray(ctrl(t, q, v), dtype=float)
+            raw = ctrl(t, q, v)
+            try:
+                tau = np.asarray(raw, dtype=float)
+            except (TypeError, ValueError):
+                got = f"{shorten(repr(raw), 60)} at t = {t:g} s"
+                raise ShapeError("controller", f"torques [{nv}] from (t, q, v)", got) from None
+            if tau.shape != (nv,):
+                raise ShapeError("controller", f"torques of shape ({nv},)", f"shape {tau.shape} at t = {t:g} s")
             if dist is not None:
                 tau = tau + dist(t, q, v)
             if lim is not None:

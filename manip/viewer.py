@@ -288,12 +288,13 @@ class Viewer:
 def _visual_model(robot, pin):
     if robot.urdf is None:
         raise ManipError(f"{robot.name}: the viewer needs the robot's URDF (load it with Robot.load/from_urdf/from_dh)")
-    from .urdf.read import capture_stderr
+    from .urdf.read import capture_stderr, check_meshes, clean_detail
 
+    check_meshes(robot.urdf, robot.package_dirs, robot.name)
     model, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL,
                                         None, robot.package_dirs)  # fmt: skip
     if exc is not None:
-        raise ManipError(f"{robot.name}: cannot load the visual meshes: {detail.strip() or exc}")
+        raise ManipError(f"{robot.name}: cannot load the visual meshes: {clean_detail(detail, exc)}")
     return model
 
 

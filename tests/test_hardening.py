@@ -242,3 +242,144 @@ def test_a_file_size_limit_is_a_named_write_error(tmp_path):
     _, err = child.communicate(timeout=60)
     assert child.returncode == 2 and "File too large" in err and err.count("\n") == 1
     assert list(tmp_path.iterdir()) == []
+
+
+# ---------------------------------------------------------------- API arguments
+
+ONE_JOINT = (
+    '<robot name="one"><link name="a"/><link name="b"/><joint name="j" type="revolute"><parent link="a"/>'
+    '<child link="b"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1"/></joint>'
+    '<link name="c"/><joint name="t" type="fixed"><parent link="b"/><child link="c"/><origin xyz="1 0 0"/></joint></robot>'
+)
+
+
+def _api_cases():
+    from manip import control, ik, kinematics, sim
+
+    r = Robot.load("puma560")
+    T, q, z = r.fk(np.full(6, 0.3)), np.full(6, 0.3), np.zeros(6)
+    line = np.array([z, q])
+    return {
+        "ik max_iter=0": (lambda: ik.solve(r, T, max_iter=0), "max_iter"),
+        "ik tol='x'": (lambda: ik.solve(r, T, tol="x"), "tol"),
+        "ik tol<0": (lambda: ik.solve(r, T, tol=-1e-9), "tol"),
+        "ik rot_tol=nan": (lambda: ik.solve(r, T, rot_tol=float("nan")), "rot_tol"),
+        "ik restarts<0": (lambda: ik.solve(r, T, restarts=-1), "restarts"),
+        "batch max_iter=0": (lambda: ik.solve_batch(r, T[None], max_iter=0), "max_iter"),
+        "quintic T=1e-70": (lambda: tr.quintic([0.0], [1.0], 1e-70), "T"),
+        "cubic T=1e-300": (lambda: tr.cubic([0.0], [1.0], 1e-300), "T"),
+        "derivative order 10": (lambda: tr.quintic([0.0], [1.0], 1.0).derivative(np.array([0.5]), 10), "order"),
+        "derivative order -1": (lambda: tr.quintic([0.0], [1.0], 1.0).derivative(np.array([0.5]), -1), "order"),
+        "controller shape": (lambda: sim.simulate(r, lambda t, q, v: np.zeros(3), 0.01, 1e-3, z), "controller"),
+        "controller string": (lambda: sim.simulate(r, lambda t, q, v: "x", 0.01, 1e-3, z), "controller"),
+        "controller not callable": (lambda: sim.simulate(r, 5, 0.01, 1e-3, z), "controller"),
+        "runaway nan": (lambda: sim.simulate(r, None, 0.01, 1e-3, z, runaway=float("nan")), "runaway"),
+        "q a string": (lambda: r.fk("abcdef"), "q"),
+        "q complex": (lambda: r.fk(z + 1j), "q"),
+        "v a column": (lambda: r.inverse_dynamics(z, z[:, None], z), "v"),
+        "a a column": (lambda: r.inverse_dynamics(z, z, z[:, None]), "a"),
+        "tau a scalar": (lambda: r.forward_dynamics(z, z, 1.0), "tau"),
+        "tau 1e308": (lambda: r.forward_dynamics(z, z, np.full(6, 1e308)), "tau"),
+        "PD kp='x'": (lambda: control.PD("x", 1.0, z), "kp"),
+        "PID integral_limit=nan": (
+            lambda: control.PID(1.0, 1.0, 1.0, z, 1e-3, integral_limit=float("nan")),
+            "integral_limit",
+        ),
+        "resolved_rate damping=-1": (lambda: kinematics.resolved_rate(r, q, z, damping=-1), "damping"),
+        "resolved_rate damping=nan": (lambda: kinematics.resolved_rate(r, q, z, damping=float("nan")), "damping"),
+        "time_optimal gridpoints=-5": (lambda: tr.time_optimal(r, line, torque=True, gridpoints=-5), "gridpoints"),
+        "random_q n=-1": (lambda: r.random_q(0, n=-1), "n"),
+    }
+
+
+@pytest.mark.parametrize("case", list(_api_cases()))
+def test_bad_api_arguments_are_named(case):
+    call, argument = _api_cases()[case]
+    with pytest.raises(ManipError) as exc:
+        call()
+    assert isinstance(exc.value, (ValueError, TypeError))
+    assert getattr(exc.value, "argument", None) == argument, exc.value
+
+
+def test_the_toolbox_mask_and_a_one_joint_robot():
+    from manip import ik
+
+    puma = Robot.load("puma560")
+    T = puma.fk(np.full(6, 0.3))
+    res = ik.solve(puma, T, mask=[1, 1, 1, 0, 0, 0])  # six 0/1 flags, as the Toolbox takes them
+    assert res.success and np.abs(puma.fk(res.q)[:3, 3] - T[:3, 3]).max() < 1e-9
+    one = Robot.from_urdf(ONE_JOINT, ee="c")
+    target = one.fk([0.7])
+    assert ik.solve(one, target, mask="planar").success
+    assert ik.solve_batch(one, np.array([target] * 30), mask="planar").success.all()
+
+
+def test_symbolic_unknown_bodies_is_an_option_error():
+    from manip import symbolic as sy
+    from manip.errors import OptionError
+
+    with pytest.raises(OptionError):
+        sy.mass_matrix({"joints": [{"type": "revolute", "a": "l1"}]}, bodies="bogus")
+
+
+# ---------------------------------------------------------------- text, names, URDF physics and paths
+
+PLANAR2 = (ROOT / "urdf" / "planar2.urdf").read_text()
+
+
+@pytest.mark.parametrize(
+    "d, row, field",
+    [
+        ({"joints": [{"type": "revolute", "alpha": 90}]}, 1, "alpha"),  # degrees in a file without units
+        ({"joints": [{"type": "revolute", "limits": [-180, 180]}]}, 1, "limits"),
+        ({"name": "arm--2", "joints": [{"type": "revolute"}]}, None, "name"),  # ends an XML comment
+        ({"name": "../evil", "joints": [{"type": "revolute"}]}, None, "name"),  # a file name
+        ({"joints": [{"type": "revolute", "name": "j\x01"}]}, 1, "name"),  # no control characters in XML
+        ({"joints": [{"type": "revolute", "name": "x" * 200}]}, 1, "name"),
+    ],
+)
+def test_the_degree_trap_and_unusable_names_are_refused_with_their_row(d, row, field):
+    with pytest.raises(DHTableError) as exc:
+        DHTable.from_dict(d)
+    assert (exc.value.row, exc.value.field) == (row, field)
+
+
+def test_radians_declared_keep_large_angles():
+    t = DHTable.from_dict({"units": {"angle": "rad"}, "joints": [{"type": "revolute", "alpha": 7.0}]})
+    assert t.joints[0].alpha == 7.0
+
+
+@pytest.mark.parametrize(
+    "old, new, names",
+    [
+        ('<mass value="1.0"/>', '<mass value="-2"/>', "mass"),
+        ('<mass value="1.0"/>', '<mass value="nan"/>', "mass"),
+        ('ixx="0.0"', 'ixx="-1"', "positive semi-definite"),
+        ('<axis xyz="0.0 0.0 1.0"/>', '<axis xyz="0 0 0"/>', "axis"),
+        ('lower="-3.141592653589793" upper="3.141592653589793"', 'lower="1" upper="-1"', "lower limit"),
+    ],
+)
+def test_urdf_physics_is_checked_naming_the_link_or_joint(old, new, names):
+    assert old in PLANAR2, old
+    with pytest.raises(URDFError, match=names):
+        Robot.from_urdf(PLANAR2.replace(old, new, 1))
+
+
+def test_meshes_outside_the_urdf_folder_are_not_read(tmp_path):
+    from manip.collision import Scene
+    from manip.viewer import Viewer
+
+    secret = tmp_path / "secret"
+    secret.mkdir()
+    (secret / "x.stl").write_text("solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+                                  "endloop\nendfacet\nendsolid t\n")  # fmt: skip
+    robot_dir = tmp_path / "robot"
+    robot_dir.mkdir()
+    for ref in ("../secret/x.stl", str(secret / "x.stl")):
+        urdf = PLANAR2.replace('<cylinder radius="0.05" length="1.0"/>', f'<mesh filename="{ref}"/>')
+        (robot_dir / "arm.urdf").write_text(urdf)
+        robot = Robot.from_urdf(robot_dir / "arm.urdf")
+        with pytest.raises(URDFError, match="not a file inside the URDF's folder"):
+            Viewer(robot, verbose=False)
+        with pytest.raises(URDFError, match="not a file inside the URDF's folder"):
+            Scene(robot)

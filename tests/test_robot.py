@@ -223,7 +223,7 @@ def test_package_meshes_of_a_urdf_file_are_found_as_ros_would(tmp_path):
     assert str((tmp_path / "ws" / "src").resolve()) in robot.package_dirs
     geoms = _visual_model(robot, pin)
     assert any(g.meshPath.endswith("tri.stl") for g in geoms.geometryObjects)
-    with pytest.raises(ManipError, match="cannot load the visual meshes"):
+    with pytest.raises(ManipError, match="not a file inside the URDF's folder or its package roots"):
         _visual_model(Robot.from_urdf(urdf), pin)  # XML text: no file, so no folder to search
 
 

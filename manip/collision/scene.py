@@ -94,7 +94,7 @@ class Scene:
 
     def __init__(self, robot, srdf: str | None = "auto", resolution: float = DEFAULT_RESOLUTION,
                  margin: float = 0.0, samples: int = 1000, seed: int = 0):  # fmt: skip
-        from ..urdf.read import capture_stderr
+        from ..urdf.read import capture_stderr, check_meshes, clean_detail
 
         if robot.urdf is None:
             raise ManipError(f"{robot.name}: a collision scene needs the robot's URDF (Robot.load/from_urdf/from_dh)")
@@ -107,11 +107,11 @@ class Scene:
             raise SceneError(None, "margin", margin, "a distance >= 0 [m]")
         if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 0 <= samples <= 100_000:
             raise SceneError(None, "samples", samples, "a whole number of configurations in [0, 100000]")
+        check_meshes(robot.urdf, robot.package_dirs, robot.name)
         geom, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, self._model, robot.urdf,
                                            pin.GeometryType.COLLISION, None, robot.package_dirs)  # fmt: skip
         if exc is not None:
-            first = (detail.strip().splitlines() or [str(exc)])[0][:200]
-            raise ManipError(f"{robot.name}: cannot load the collision geometry: {first}")
+            raise ManipError(f"{robot.name}: cannot load the collision geometry: {clean_detail(detail, exc)}")
         if geom.ngeoms == 0:
             raise ManipError(f"{robot.name}: its URDF has no <collision> elements, so there is nothing to check")
         self._robot_geom = geom

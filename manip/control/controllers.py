@@ -32,9 +32,10 @@ class _Reference:
 
 
 def _gain(g, n: int, name: str) -> np.ndarray:
-    a = np.full(n, float(g)) if np.ndim(g) == 0 else _checks.array(g, (n,), name)
-    if not np.isfinite(a).all() or (a < 0).any():
-        raise ManipError(f"{name}: gains must be finite and non-negative, got {np.asarray(g).tolist()}")
+    """Gains [n] from a number or an array: finite and non-negative (a string or NaN is named)."""
+    a = np.full(n, _checks.positive(g, name, allow_zero=True)) if np.ndim(g) == 0 else _checks.array(g, (n,), name)
+    if (a < 0).any():
+        raise _checks.ShapeError(name, "non-negative gains", a.tolist())
     return a
 
 
@@ -76,10 +77,12 @@ class PID(PD):
         self.dt = _checks.scalar(dt, "dt")
         if self.dt <= 0:
             raise ManipError(f"PID: dt must be positive, got {dt}")
-        self.integral_limit = np.full(n, float(integral_limit)) if np.ndim(integral_limit) == 0 else _checks.array(
-            integral_limit, (n,), "integral_limit")  # fmt: skip
-        if (self.integral_limit < 0).any():
-            raise ManipError("PID: integral_limit must be non-negative")
+        if np.ndim(integral_limit) == 0:  # inf (no clamp) allowed; NaN, a string or a negative number are not
+            self.integral_limit = np.full(n, _checks.positive(integral_limit, "integral_limit", True, True))
+        else:
+            self.integral_limit = _checks.array(integral_limit, (n,), "integral_limit")
+            if (self.integral_limit < 0).any():
+                raise _checks.ShapeError("integral_limit", "non-negative limits", self.integral_limit.tolist())
         self.integral = np.zeros(n)
 
     def reset(self) -> None:

@@ -26,6 +26,7 @@ from .numerical import (
     _limits,
     _mask,
     nearest_seeds,
+    options,
     seed_library,
     solve,
 )
@@ -122,6 +123,7 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
     from tqdm import tqdm
 
     lo, hi = _limits(robot)
+    tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
     rows = _mask(mask)
     m = len(rows)
     R_t, p_t = _targets(Ts)
@@ -245,7 +247,7 @@ def _pose_jacobian_loop(model, data, fid, Q):
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, fid)
         R[i], p[i] = M.rotation, M.translation
-        J[i] = pin.getFrameJacobian(model, data, fid, _LWA)
+        J[i] = pin.getFrameJacobian(model, data, fid, _LWA).reshape(6, -1)
     return R, p, J
 
 

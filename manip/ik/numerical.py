@@ -57,6 +57,8 @@ def _mask(mask) -> np.ndarray:
 
         return np.array(task_rows(mask))
     m = np.asarray(mask)
+    if m.dtype != bool and m.shape == (6,) and set(m.tolist()) <= {0, 1} and not (m == np.arange(6)).all():
+        m = m.astype(bool)  # the Toolbox's habit: six 0/1 flags over [x y z rx ry rz]
     if m.dtype == bool:
         if m.shape != (6,) or not m.any():
             raise ShapeError("mask", "6 booleans over [x y z rx ry rz], at least one True", m.tolist())
@@ -240,6 +242,8 @@ def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, tol, rot_tol, max_it
                 return q, err, k + 1, False
             last = err
         J = pin.getFrameJacobian(model, data, fid, _LWA)
+        if J.ndim == 1:  # eigenpy returns a 6 x 1 Jacobian (a one-joint robot) as a 1-D array
+            J = J.reshape(6, 1)
         J[3:] = pin.Jlog3(R_err).dot(J[3:])
         if not full:
             J = J[rows]
@@ -264,6 +268,16 @@ def _step(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
     A = J.dot(Jt)
     A.ravel()[:: A.shape[0] + 1] += lam
     return Jt.dot(dposv(A, e)[1])
+
+
+MAX_ITER, MAX_RESTARTS = 10_000, 10_000
+
+
+def options(tol, rot_tol, max_iter, restarts) -> tuple[float, float, int, int]:
+    """The solvers' numeric options, checked: tolerances > 0, 1 <= max_iter, 0 <= restarts."""
+    tols = _checks.positive(tol, "tol"), _checks.positive(rot_tol, "rot_tol")
+    return (*tols, _checks.integer(max_iter, "max_iter", 1, MAX_ITER),
+            _checks.integer(restarts, "restarts", 0, MAX_RESTARTS))  # fmt: skip
 
 
 def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1e-9, rot_tol: float = 1e-9,
@@ -294,6 +308,7 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
         (True, True)
     """
     lo, hi = _limits(robot)
+    tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
     rows = _ALL_ROWS if mask is None else _mask(mask)
     full = len(rows) == 6
     R_t, p_t = _target(T)
@@ -341,4 +356,4 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
     return IKResult(best_q, False, pos, rot, iterations, reason, restarts)
 
 
-__all__ = ["IKResult", "solve", "verify", "seed_library", "nearest_seeds"]
+__all__ = ["IKResult", "solve", "verify", "seed_library", "nearest_seeds", "options"]

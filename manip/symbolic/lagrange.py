@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from ..errors import OptionError
 from .chain import _axes, _tidy, frames
 from .table import SymTable, _sympy, _table
 
@@ -28,8 +29,6 @@ def _bodies(t: SymTable, bodies: str, F):
             I = sp.Matrix(3, 3, j.inertia) if j.inertia is not None else sp.zeros(3, 3)  # noqa: E741
             out.append((m, o + R * com, R * I * R.T))
         else:
-            from .errors import OptionError
-
             raise OptionError("bodies", bodies, ("point", "rod", "table"))
     return out
 

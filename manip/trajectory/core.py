@@ -13,7 +13,7 @@ from bisect import bisect_right
 import numpy as np
 
 from .. import _checks
-from ..errors import ManipError
+from ..errors import ManipError, OptionError
 from ..limits import MAX_SAMPLES, check_count
 
 
@@ -148,6 +148,8 @@ class Trajectory:
 
     def derivative(self, ts: np.ndarray, order: int) -> np.ndarray:
         """Only q (order 0), qd (1) or qdd (2) at the times ts [N] (inside [0, duration]) -> [N x n]."""
+        if isinstance(order, bool) or order not in (0, 1, 2):
+            raise OptionError("order", order, (0, 1, 2))
         b = self._breaks
         tc = np.clip(ts, 0.0, b[-1])
         k = (

@@ -17,10 +17,13 @@ def _ends(q0, q1):
     return q0, q1
 
 
+MIN_DURATION, MAX_DURATION = 1e-6, 1e6  # [s]: a polynomial's coefficients grow as 1 / T^5
+
+
 def _duration(T) -> float:
     T = _checks.scalar(T, "T")
-    if T <= 0:
-        raise ManipError(f"the duration T must be positive, got {T}")
+    if not MIN_DURATION <= T <= MAX_DURATION:
+        raise _checks.ShapeError("T", f"a duration in [{MIN_DURATION:g}, {MAX_DURATION:g}] s", T)
     return T
 
 

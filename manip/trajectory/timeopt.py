@@ -96,6 +96,7 @@ def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoin
     Raises:
         Infeasible: toppra's reason, with the gridpoint where the path stops being controllable.
     """
+    gridpoints = _checks.integer(gridpoints, "gridpoints", 2, 100_000)
     ta = _toppra()
     n = robot.nv
     traj = _as_path(path, n)

@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._dhcheck import _triangle
+from .._ee import default_ee
 from ..dh import DHJoint, DHTable
 from ..errors import URDFError
 
@@ -56,10 +57,11 @@ def to_dh(source, base_link: str | None = None, tip_link: str | None = None, nam
     """
     import pinocchio as pin
 
-    from ..robot import default_ee
     from .read import load
 
-    model = source if isinstance(source, pin.Model) else load(source)
+    # the chain's kinematics (and its inertias, as they are) are what is extracted: published models
+    # whose inertias break the triangle inequality are read too
+    model = source if isinstance(source, pin.Model) else load(source, inertia_check="psd")
     frames = {f.name: k for k, f in enumerate(model.frames)}
     if base_link is None:  # the URDF's root link, attached to Pinocchio's universe
         base_link = model.frames[1].name if model.nframes > 1 else "universe"

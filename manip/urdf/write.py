@@ -71,6 +71,8 @@ def from_dh(table: DHTable) -> str:
 
         raise ManipError(f"from_dh expects a DHTable, got {type(table).__name__}")
     notes: list[str] = []
+    if table.inertia_check != "physical":  # read back by manip.urdf.load, so that the URDF loads as the table did
+        notes.append(f"inertia_check={table.inertia_check} (the table's: its inertias are a published model's)")
     r = _radius(table)
     visuals: dict[str, list] = defaultdict(list)
     inertials: dict[str, object] = {}
@@ -230,7 +232,7 @@ def check_round_trip(table: DHTable, xml: str | None = None, n: int = 100, seed:
 
     from .read import load
 
-    model = load(from_dh(table) if xml is None else xml)
+    model = load(from_dh(table) if xml is None else xml, inertia_check=table.inertia_check)
     data = model.createData()
     ids = [model.getFrameId(name) for name in link_names(table) + ["tool"]]
     rng = np.random.default_rng(seed)
