@@ -22,6 +22,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="manip",
         description="Robot algorithms of the robotics course on Pinocchio.",
     )
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"manip {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
 
     p = sub.add_parser("demo", help="run the main job on the bundled default robot and report")
@@ -170,11 +173,14 @@ def _cmd_urdf2dh(args) -> int:
     robot = Robot.load(args.robot)
     tip = args.tip or robot.ee
     table = to_dh(robot.model, base_link=args.base, tip_link=tip, name=robot.name)
-    idx = [robot.model.joints[robot.model.getJointId(j.name)].idx_q for j in table.joints]
+    model = robot.model
+    joints = [model.joints[model.getJointId(j.name)] for j in table.joints]
     rng = np.random.default_rng(0)
     err = 0.0
     for q in robot.random_q(rng, 100):
-        err = max(err, float(np.abs(robot.fk(q, tip) - table.fk(q[idx])).max()))
+        # each row's angle or offset: q itself, or atan2(sin, cos) of a continuous joint's (cos, sin)
+        x = [q[jm.idx_q] if jm.nq == 1 else np.arctan2(q[jm.idx_q + 1], q[jm.idx_q]) for jm in joints]
+        err = max(err, float(np.abs(robot.fk(q, tip) - table.fk(np.array(x))).max()))
     print(f"# standard DH table of {args.robot}, chain {args.base or robot.model.frames[1].name} -> {tip}")
     print(f"# FK of this table vs the URDF at 100 random configurations: largest error {err:.2e}")
     sys.stdout.write(table.to_yaml())
@@ -233,12 +239,33 @@ def _configuration(robot, values, deg: bool, pose: str | None):
         return np.array(poses[pose])
     q = np.array(values, dtype=float)
     if q.shape != (robot.nq,):
-        raise ManipError(f"expected {robot.nq} joint values for {robot.name}, got {q.size}")
+        chain = robot.chain_joints(None) if robot.nq == robot.nv else []
+        also = f" (or {len(chain)} for the chain to {robot.ee})" if chain and len(chain) != robot.nq else ""
+        raise ManipError(f"expected {robot.nq} joint values for {robot.name}{also}, got {q.size}")
     if deg:
         if robot.nq != robot.nv:
             raise ManipError(f"--deg needs one value per joint velocity (nq = nv); {robot.name} has nq = {robot.nq}")
         q[~robot.prismatic] = np.radians(q[~robot.prismatic])
     return q
+
+
+def _chain_configuration(robot, values, deg: bool, pose, frame: str):
+    """q from the values of all joints, or of the joints of the chain to ``frame`` (the Panda's seven
+    arm joints without its fingers): the others at their neutral values, which is said on stderr."""
+    import numpy as np
+
+    chain = robot.chain_joints(frame) if values is not None else []
+    if values is not None and len(values) != robot.nq and len(values) == len(chain):
+        q = robot.neutral()
+        sub = np.array(values, dtype=float)
+        if deg:
+            sub[~robot.prismatic[chain]] = np.radians(sub[~robot.prismatic[chain]])
+        q[chain] = sub
+        rest = [n for i, n in enumerate(robot.joint_names) if i not in set(chain)]
+        print(f"({len(chain)} values for the chain to {frame}; {', '.join(rest)} at their neutral values)",
+              file=sys.stderr)  # fmt: skip
+        return q
+    return _configuration(robot, values, deg, pose)
 
 
 def _cmd_fk(args) -> int:
@@ -249,8 +276,12 @@ def _cmd_fk(args) -> int:
     from .robot import Robot
 
     robot = Robot.load(args.robot)
-    q = _configuration(robot, args.q, args.deg, args.pose)
     frame = args.frame or robot.ee
+    if not args.q and args.pose is None:
+        q = robot.neutral()
+        print(f"(no joint values: the neutral configuration of {robot.name})", file=sys.stderr)
+    else:
+        q = _chain_configuration(robot, args.q, args.deg, args.pose, frame)
     T = robot.fk(q, frame)
     print(f"T_world_{frame} at q = {np.round(q, 6).tolist()}:")
     print(rp.matrix(T, digits=6))

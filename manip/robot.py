@@ -314,6 +314,21 @@ class Robot(RobotDynamics):
     def _q(self, q, name: str = "q") -> np.ndarray:
         return _checks.array(q, (self._model.nq,), name)
 
+    def frame_id(self, frame: str | None = None) -> int:
+        """Index of ``frame`` in ``model.frames`` (default: the end effector); FrameNotFound lists them all."""
+        return self._frame_id(frame)
+
+    def chain_joints(self, frame: str | None = None) -> list[int]:
+        """Indices in v of the joints that move ``frame`` (default: the end effector), base first: the
+        chain from the root to it (the Panda's hand: its seven arm joints, not its fingers)."""
+        j = self._model.frames[self._frame_id(frame)].parentJoint
+        out = []
+        while j > 0:
+            jm = self._model.joints[j]
+            out[:0] = range(jm.idx_v, jm.idx_v + jm.nv)
+            j = self._model.parents[j]
+        return out
+
     def fk(self, q, frame: str | None = None) -> np.ndarray:
         """Pose ``T_world_frame`` [4x4] of ``frame`` (default: the end effector) at ``q`` [nq].
 

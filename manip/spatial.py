@@ -147,8 +147,8 @@ def to_axis_angle(R) -> tuple[np.ndarray, float]:
     if theta < 1e-15:
         return np.array([0.0, 0.0, 1.0]), 0.0
     k = rv / theta
-    if theta > np.pi - 1e-9:
-        theta = min(theta, np.pi)
+    if theta >= np.pi:  # only there are k and -k the same rotation (just below pi, -k would turn the other way)
+        theta = np.pi
         nz = k[np.abs(k) > 1e-12]
         if nz.size and nz[0] < 0:
             k = -k
@@ -259,7 +259,9 @@ def rot_to_euler(R, seq: str, on_degenerate: str = "warn", tol: float = DEGENERA
     difference of the outer angles is defined. As the notes do, the angle of the leftmost factor of
     the matrix product is set to zero (alpha = 0 for Z-Y-X Euler and for X-Y-Z fixed, where alpha is
     the last angle listed) and the other outer angle is solved for, so the returned angles still
-    reproduce R. This is signalled according to ``on_degenerate``: ``"warn"`` (a
+    reproduce R. Near it (within ``tol``, where the outer angles are still defined but ill-conditioned)
+    the exact angles are returned when the zeroed form would not reproduce R to 1e-13. The outer
+    angles lie in [-pi, pi). The degeneracy is signalled according to ``on_degenerate``: ``"warn"`` (a
     :class:`GimbalLockWarning`), ``"raise"`` (:class:`GimbalLock`) or ``"ignore"``.
 
     Raises:
@@ -289,7 +291,11 @@ def rot_to_euler(R, seq: str, on_degenerate: str = "warn", tol: float = DEGENERA
     out = np.empty(3)
     out[left] = 0.0
     out[1] = beta
-    out[right] = _principal(axes[right], M)
+    out[right] = _wrap(_principal(axes[right], M))
+    if np.abs(euler_to_rot(seq, out) - R).max() > 1e-13:
+        # near, not at, the degeneracy (|cos beta| up to the tolerance): the outer angles are still
+        # defined, and the exact ones reproduce R to 1e-16 where the zeroed form would miss it by ~|cos beta|
+        out = angles
     msg = (
         f"degenerate rotation for angle set {seq!r} (beta = {np.degrees(beta):.6g} deg): "
         f"angle {left + 1} set to 0 as in the notes; only a combination of the outer angles is defined"

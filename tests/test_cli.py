@@ -159,7 +159,7 @@ def test_info_and_fk(capsys):
     assert "6 DOF" in out and "-160 deg" in out and "23.45 kg" in out and "qr" in out
     assert cli.main(["fk", "puma560", "--pose", "qr"]) == 0
     out = capsys.readouterr().out
-    assert "[0.0203, -0.15005, 1.5354]" in out  # arm straight up: a2 + a3, d3, d1 + d4
+    assert "[0.0203, -0.15005, 1.53543]" in out  # arm straight up: a2 + a3, d3, d1 + a2 + d4 (d1 = 0.67183)
     assert cli.main(["fk", "planar2", "90", "-90", "--deg"]) == 0
     assert "[1.0, 1.0, 0.0]" in capsys.readouterr().out
     # the joint values may follow an option too (two unit links: 90 deg then -90 deg reach (1, 1))

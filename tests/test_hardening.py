@@ -383,3 +383,86 @@ def test_meshes_outside_the_urdf_folder_are_not_read(tmp_path):
             Viewer(robot, verbose=False)
         with pytest.raises(URDFError, match="not a file inside the URDF's folder"):
             Scene(robot)
+
+
+# ---------------------------------------------------------------- precision edges
+
+
+@pytest.mark.parametrize("gap", [0.0, 1e-12, 1e-10, 5e-10, 2e-9, 1e-6])
+def test_axis_angle_round_trip_near_pi(gap):
+    from manip import spatial
+
+    k = np.array([-0.48, 0.6, 0.64])
+    k /= np.linalg.norm(k)
+    R = spatial.axis_angle(k, np.pi - gap)
+    k2, t2 = spatial.to_axis_angle(R)
+    assert 0.0 <= t2 <= np.pi
+    assert np.abs(spatial.axis_angle(k2, t2) - R).max() < 1e-14
+
+
+@pytest.mark.parametrize("seq", ["ZYX", "ZYZ", "xyz", "zyz", "XYZ", "zxz"])
+@pytest.mark.parametrize("eps", [0.0, 1e-12, 1e-10, 5e-10])
+def test_rot_to_euler_reproduces_r_in_the_degenerate_band(seq, eps):
+    import warnings
+
+    from manip import spatial
+
+    proper = seq.lower()[0] == seq.lower()[2]
+    R = spatial.euler_to_rot(seq, [0.3, (eps if proper else np.pi / 2 - eps), -0.7])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spatial.GimbalLockWarning)
+        a = spatial.rot_to_euler(R, seq)
+    assert np.abs(spatial.euler_to_rot(seq, a) - R).max() < 1e-14
+    assert -np.pi <= a[0] < np.pi and -np.pi <= a[2] < np.pi
+
+
+def test_outer_angles_wrap_to_one_interval():
+    import warnings
+
+    from manip import spatial
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", spatial.GimbalLockWarning)
+        assert spatial.rot_to_euler(spatial.rotx(np.pi), "xyz")[0] == -np.pi
+        assert spatial.rot_to_euler(spatial.rotz(np.pi), "ZYZ")[2] == -np.pi  # the degenerate branch too
+
+
+# ---------------------------------------------------------------- robots that should work
+
+
+def test_continuous_joints_extract_to_a_dh_table(capsys):
+    assert cli.main(["urdf2dh", "kinova"]) == 0
+    out = capsys.readouterr().out
+    err = float(out.split("largest error ")[1].split()[0])
+    assert err < 1e-9 and "name: kinova" in out
+
+
+def test_fk_takes_the_arm_joints_or_none(capsys):
+    panda = Robot.load("panda")
+    assert cli.main(["fk", "panda", "--deg", "0", "0", "0", "-90", "0", "90", "45"]) == 0
+    out, err = capsys.readouterr()
+    q = panda.neutral()
+    q[:7] = np.radians([0, 0, 0, -90, 0, 90, 45])
+    assert str(np.round(panda.fk(q)[:3, 3], 4).tolist()) in out and "panda_finger_joint1" in err
+    assert cli.main(["fk", "panda"]) == 0
+    assert str(np.round(panda.fk(panda.neutral())[:3, 3], 4).tolist()) in capsys.readouterr().out
+    assert cli.main(["fk", "panda", "1", "2"]) == 2
+    assert "or 7 for the chain" in capsys.readouterr().err
+
+
+def test_analytic_takes_a_robot_and_bundled_names_and_version(tmp_path, capsys):
+    from manip import ik
+
+    puma = Robot.load("puma560")
+    assert len(ik.analytic(puma, puma.fk(puma.table.poses["qn"]))) == 8
+    with pytest.raises(ManipError, match="use ik.solve"):
+        ik.analytic(Robot.load("ur5"), np.eye(4))
+    assert cli.main(["dh2urdf", "puma560", "-o", str(tmp_path / "p.urdf")]) == 0
+    assert (tmp_path / "p.urdf").read_text() == (ROOT / "urdf" / "puma560.urdf").read_text()
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as exc:
+        cli.main(["--version"])
+    assert exc.value.code == 0
+    import manip
+
+    assert capsys.readouterr().out.strip() == f"manip {manip.__version__}"

@@ -23,7 +23,7 @@ def test_two_link_points_lie_in_the_ring():
 def test_bounds_and_return_q():
     puma = Robot.load("puma560")
     lo, hi = workspace.bounds(puma, 2000)
-    assert (hi > lo).all() and hi[2] < 0.6718 + 0.4318 + 0.4318 + 1e-9
+    assert (hi > lo).all() and hi[2] < 0.67183 + 0.4318 + 0.4318 + 1e-9
     P, Q = workspace.sample(puma, 10, seed=0, return_q=True)
     np.testing.assert_allclose(P[3], puma.fk(Q[3])[:3, 3])
     with pytest.raises(ManipError, match="positive integer"):

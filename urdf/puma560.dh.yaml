@@ -9,7 +9,8 @@
 #   Joint limits: Corke's qlim. Torque limits: the joint peak torques commonly quoted with this model.
 #   Velocity limits: nominal values (not from the sources above), used for time-optimal retiming.
 #
-# d1 = 0.6718 m puts the base frame at the floor (shoulder height); Corke's default model has d1 = 0.
+# d1 = 0.67183 m (26.45 in, as in the Robotics Toolbox for Python's Puma560) puts the base frame at
+# the floor (shoulder height); Corke's MATLAB mdl_puma560 has d1 = 0.
 # The notes' symbolic table (d1, a2, -d2, d4, d6 with a3 = 0) is a simplified form of this arm:
 # tests/course/test_ch3_dh.py shows the shoulder offset may sit on joint 2 or joint 3 (z1 || z2).
 #
@@ -32,7 +33,7 @@ joints:
     type: revolute
     a: 0
     alpha: 90
-    d: 0.6718
+    d: 0.67183
     theta: 0
     limits: [-160, 160]
     velocity: 130

@@ -6,24 +6,24 @@
   <link name="link0">
     <visual>
       <geometry>
-        <cylinder radius="0.04264375" length="0.6718"/>
+        <cylinder radius="0.0426445" length="0.67183"/>
       </geometry>
-      <origin xyz="0.0 0.0 0.3359" rpy="-0.0 -0.0 -1.5707963267948966"/>
+      <origin xyz="0.0 0.0 0.335915" rpy="-0.0 -0.0 -1.5707963267948966"/>
       <material name="manip_link">
         <color rgba="0.62 0.66 0.72 1.0"/>
       </material>
     </visual>
     <collision name="link0_0">
       <geometry>
-        <cylinder radius="0.04264375" length="0.6718"/>
+        <cylinder radius="0.0426445" length="0.67183"/>
       </geometry>
-      <origin xyz="0.0 0.0 0.3359" rpy="-0.0 -0.0 -1.5707963267948966"/>
+      <origin xyz="0.0 0.0 0.335915" rpy="-0.0 -0.0 -1.5707963267948966"/>
     </collision>
   </link>
   <link name="link1_root">
     <visual>
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <material name="manip_joint">
@@ -32,7 +32,7 @@
     </visual>
     <collision name="link1_root_0">
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     </collision>
@@ -47,7 +47,7 @@
   <link name="link2_root">
     <visual>
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <material name="manip_joint">
@@ -56,7 +56,7 @@
     </visual>
     <visual>
       <geometry>
-        <cylinder radius="0.04264375" length="0.4318"/>
+        <cylinder radius="0.0426445" length="0.4318"/>
       </geometry>
       <origin xyz="0.2159 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
       <material name="manip_link">
@@ -65,13 +65,13 @@
     </visual>
     <collision name="link2_root_0">
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     </collision>
     <collision name="link2_root_1">
       <geometry>
-        <cylinder radius="0.04264375" length="0.4318"/>
+        <cylinder radius="0.0426445" length="0.4318"/>
       </geometry>
       <origin xyz="0.2159 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
     </collision>
@@ -84,7 +84,7 @@
     </inertial>
     <visual>
       <geometry>
-        <cylinder radius="0.04264375" length="0.15005"/>
+        <cylinder radius="0.0426445" length="0.15005"/>
       </geometry>
       <origin xyz="0.0 0.0 0.075025" rpy="-0.0 -0.0 -1.5707963267948966"/>
       <material name="manip_link">
@@ -93,7 +93,7 @@
     </visual>
     <collision name="link2_0">
       <geometry>
-        <cylinder radius="0.04264375" length="0.15005"/>
+        <cylinder radius="0.0426445" length="0.15005"/>
       </geometry>
       <origin xyz="0.0 0.0 0.075025" rpy="-0.0 -0.0 -1.5707963267948966"/>
     </collision>
@@ -101,7 +101,7 @@
   <link name="link3_root">
     <visual>
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <material name="manip_joint">
@@ -110,7 +110,7 @@
     </visual>
     <visual>
       <geometry>
-        <cylinder radius="0.04264375" length="0.0203"/>
+        <cylinder radius="0.0426445" length="0.0203"/>
       </geometry>
       <origin xyz="0.01015 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
       <material name="manip_link">
@@ -119,13 +119,13 @@
     </visual>
     <collision name="link3_root_0">
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     </collision>
     <collision name="link3_root_1">
       <geometry>
-        <cylinder radius="0.04264375" length="0.0203"/>
+        <cylinder radius="0.0426445" length="0.0203"/>
       </geometry>
       <origin xyz="0.01015 0.0 0.0" rpy="-0.0 1.5707963267948966 0.0"/>
     </collision>
@@ -138,7 +138,7 @@
     </inertial>
     <visual>
       <geometry>
-        <cylinder radius="0.04264375" length="0.4318"/>
+        <cylinder radius="0.0426445" length="0.4318"/>
       </geometry>
       <origin xyz="0.0 0.0 0.2159" rpy="-0.0 -0.0 -1.5707963267948966"/>
       <material name="manip_link">
@@ -147,7 +147,7 @@
     </visual>
     <collision name="link3_0">
       <geometry>
-        <cylinder radius="0.04264375" length="0.4318"/>
+        <cylinder radius="0.0426445" length="0.4318"/>
       </geometry>
       <origin xyz="0.0 0.0 0.2159" rpy="-0.0 -0.0 -1.5707963267948966"/>
     </collision>
@@ -155,7 +155,7 @@
   <link name="link4_root">
     <visual>
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <material name="manip_joint">
@@ -164,7 +164,7 @@
     </visual>
     <collision name="link4_root_0">
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     </collision>
@@ -179,7 +179,7 @@
   <link name="link5_root">
     <visual>
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <material name="manip_joint">
@@ -188,7 +188,7 @@
     </visual>
     <collision name="link5_root_0">
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     </collision>
@@ -203,7 +203,7 @@
   <link name="link6_root">
     <visual>
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <material name="manip_joint">
@@ -212,7 +212,7 @@
     </visual>
     <collision name="link6_root_0">
       <geometry>
-        <cylinder radius="0.06823" length="0.170575"/>
+        <cylinder radius="0.0682312" length="0.170578"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     </collision>
@@ -225,7 +225,7 @@
     </inertial>
     <visual>
       <geometry>
-        <sphere radius="0.055436875000000004"/>
+        <sphere radius="0.055437850000000004"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
       <material name="manip_tool">
@@ -234,7 +234,7 @@
     </visual>
     <collision name="link6_0">
       <geometry>
-        <sphere radius="0.055436875000000004"/>
+        <sphere radius="0.055437850000000004"/>
       </geometry>
       <origin xyz="0.0 0.0 0.0" rpy="0.0 -0.0 0.0"/>
     </collision>
@@ -248,7 +248,7 @@
   <joint name="j1" type="revolute">
     <parent link="link0"/>
     <child link="link1_root"/>
-    <origin xyz="0.0 0.0 0.6718" rpy="0.0 -0.0 0.0"/>
+    <origin xyz="0.0 0.0 0.67183" rpy="0.0 -0.0 0.0"/>
     <axis xyz="0.0 0.0 1.0"/>
     <limit effort="97.6" velocity="2.2689280275926285" lower="-2.792526803190927" upper="2.792526803190927"/>
     <dynamics damping="5.8018217679508" friction="25.983606500000004"/>

@@ -153,7 +153,8 @@ def _wrist(t: DHTable, R36: np.ndarray) -> list[tuple[tuple[float, float, float]
 
 
 def analytic(table: DHTable, T, tol: float = 1e-9) -> list[AnalyticSolution]:
-    """Every closed-form solution of ``table`` reaching the pose ``T`` [4x4, world] (see module doc).
+    """Every closed-form solution of ``table`` (a DHTable, or a Robot built from one) reaching the pose
+    ``T`` [4x4, world] (see the module doc).
 
     Each solution is checked by ``table.fk``: only those reproducing the target to ``tol`` (position
     [m] and, for six joints, rotation [rad]) are returned, each flagged for the joint limits. A PUMA
@@ -169,8 +170,13 @@ def analytic(table: DHTable, T, tol: float = 1e-9) -> list[AnalyticSolution]:
         >>> len(sols), any(np.allclose(s.q, puma.poses["qn"]) for s in sols)
         (8, True)
     """
+    if not isinstance(table, DHTable) and isinstance(getattr(table, "table", None), DHTable):
+        table = table.table  # a Robot built from a DH table: its table
     if not isinstance(table, DHTable):
-        raise ManipError(f"ik.analytic expects a DHTable, got {type(table).__name__}")
+        raise ManipError(
+            f"ik.analytic expects a DHTable or a Robot built from one, got {type(table).__name__}"
+            + (" without a DH table (a URDF robot: use ik.solve)" if hasattr(table, "model") else "")
+        )
     if table.convention != "standard":
         raise ManipError("ik.analytic: closed forms are written for standard DH tables")
     if table.n not in (3, 6):

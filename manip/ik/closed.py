@@ -82,7 +82,7 @@ def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
     if scale == 0.0:
         raise ManipError("trig: 0 cos(theta) + 0 sin(theta) = 0 holds for every theta")
     a, b, c = a / scale, b / scale, c / scale
-    disc = a * a + b * b - c * c  # = b^2 - (a + c)(c - a)
+    disc = b * b - (a + c) * (c - a)  # = a^2 + b^2 - c^2, without its cancellation when |a| = |c|
     if disc < -tol:
         return np.array([])
     root = math.sqrt(max(disc, 0.0))
@@ -91,9 +91,11 @@ def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
         roots.append(math.pi)
         if abs(b) > tol:
             roots.append(2.0 * math.atan((c - a) / (2.0 * b)))
-    else:
-        for sign in (1.0, -1.0) if root > 0 else (1.0,):
-            roots.append(2.0 * math.atan2(b + sign * root, a + c))
+    else:  # u = (b +- root) / (a + c); the second root as (c - a) / (b + sign(b) root): no cancellation
+        q = b + math.copysign(root, b)
+        roots.append(2.0 * math.atan2(q, a + c))
+        if q != 0.0:
+            roots.append(2.0 * math.atan2(c - a, q))
     out = sorted({_wrap(t) for t in roots})
     merged = [t for k, t in enumerate(out) if k == 0 or t - out[k - 1] > 1e-12]
     return np.array(merged)

@@ -75,10 +75,10 @@ def test_puma560_zero_position_all_x_axes_parallel():
     # the literature's table
     t = robot.table
     assert [j.a for j in t.joints] == [0, 0.4318, 0.0203, 0, 0, 0]
-    assert [j.d for j in t.joints] == [0.6718, 0, 0.15005, 0.4318, 0, 0]
+    assert [j.d for j in t.joints] == [0.67183, 0, 0.15005, 0.4318, 0, 0]
     assert np.degrees([j.alpha for j in t.joints]).round(9).tolist() == [90, 0, -90, 90, -90, 0]
     # and the wrist centre at zero: a2 + a3 forward, d3 sideways, d1 + d4 up
-    np.testing.assert_allclose(poses["link4"][:3, 3], [0.4318 + 0.0203, -0.15005, 0.6718 + 0.4318], atol=1e-15)
+    np.testing.assert_allclose(poses["link4"][:3, 3], [0.4318 + 0.0203, -0.15005, 0.67183 + 0.4318], atol=1e-15)
 
 
 def test_notes_symbolic_puma_is_the_literature_arm_with_a3_zero():
@@ -86,7 +86,7 @@ def test_notes_symbolic_puma_is_the_literature_arm_with_a3_zero():
     puts it on joint 3 (d3). With a3 = 0 both give the same FK, because z1 || z2 (alpha2 = 0)."""
     from dataclasses import replace
 
-    d1, a2, d2, d4 = 0.6718, 0.4318, -0.15005, 0.4318  # the notes' symbols, in the bundled arm's sizes
+    d1, a2, d2, d4 = 0.67183, 0.4318, -0.15005, 0.4318  # the notes' symbols, in the bundled arm's sizes
     deg = np.radians
     notes = DHTable((
         DHJoint("revolute", alpha=deg(90), d=d1),
