@@ -394,23 +394,24 @@ def _cmd_derive(args) -> int:
     return 0
 
 
-def _exit_on_signals() -> None:
+def _exit_on_signals() -> dict:
     """SIGTERM and SIGHUP end the command through its clean-up (temporary files removed, the viewer's
-    server stopped), as Ctrl-C does; a file size limit (SIGXFSZ) becomes a write error, named."""
+    server stopped), as Ctrl-C does; a file size limit (SIGXFSZ) becomes a write error, named.
+    Returns the handlers it replaced (main() puts them back when the command ends)."""
     import signal
     import threading
 
     if threading.current_thread() is not threading.main_thread():  # signal handlers belong to the main thread
-        return
+        return {}
 
     def leave(signum, frame):
         raise SystemExit(128 + signum)
 
-    for name in ("SIGTERM", "SIGHUP"):
+    saved = {}
+    for name, handler in (("SIGTERM", leave), ("SIGHUP", leave), ("SIGXFSZ", signal.SIG_IGN)):
         if hasattr(signal, name):
-            signal.signal(getattr(signal, name), leave)
-    if hasattr(signal, "SIGXFSZ"):
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+            saved[getattr(signal, name)] = signal.signal(getattr(signal, name), handler)
+    return saved
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -422,7 +423,7 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
     elif extra:
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
-    _exit_on_signals()
+    saved = _exit_on_signals()
     try:
         return int(args.run(args) or 0)
     except ManipError as exc:
@@ -430,6 +431,11 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except BrokenPipeError:  # e.g. `manip ... | head`
         return 0
+    finally:
+        import signal
+
+        for signum, handler in saved.items():
+            signal.signal(signum, handler)
 
 
 if __name__ == "__main__":  # pragma: no cover

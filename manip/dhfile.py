@@ -7,6 +7,7 @@ See :mod:`manip.dh` for the fields and the README for a complete example. Every 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any, Mapping  # noqa: UP035
 
@@ -299,7 +300,7 @@ _StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _m
 _StrictLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
 _StrictLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
-    __import__("re").compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
     list("-+0123456789"),
 )
 
@@ -310,7 +311,11 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
         raise DHTableError(None, "file", source, f"larger than {MAX_FILE_BYTES // 1024} KiB")
     try:
         return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
-    except DHTableError:
+    except DHTableError as exc:
+        line = re.match(r"duplicate key at line (\d+)", exc.reason)
+        row = _row_at(text, int(line.group(1)) - 1) if line else None
+        if row is not None:  # a duplicate inside a joint's row: name the row
+            raise DHTableError(row, exc.field, exc.value, exc.reason) from None
         raise
     except yaml.YAMLError as exc:
         raise DHTableError(None, "yaml", source, str(exc).replace("\n", " ")[:300]) from None
@@ -318,6 +323,22 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
         raise DHTableError(None, "yaml", source, "nested too deeply") from None
     except (ValueError, TypeError) as exc:  # e.g. an integer of more than 4300 digits
         raise DHTableError(None, "yaml", source, str(exc)[:160]) from None
+
+
+def _row_at(text: str, line: int) -> int | None:
+    """The 1-based joint row whose mapping spans ``line`` (0-based) of the YAML text, or None."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError:
+        return None
+    if not isinstance(root, yaml.MappingNode):
+        return None
+    for key, value in root.value:
+        if getattr(key, "value", None) == "joints" and isinstance(value, yaml.SequenceNode):
+            for i, item in enumerate(value.value):
+                if item.start_mark.line <= line <= item.end_mark.line:
+                    return i + 1
+    return None
 
 
 def read_yaml(path: str | Path) -> Any:

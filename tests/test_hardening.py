@@ -466,3 +466,75 @@ def test_analytic_takes_a_robot_and_bundled_names_and_version(tmp_path, capsys):
     import manip
 
     assert capsys.readouterr().out.strip() == f"manip {manip.__version__}"
+
+
+@pytest.mark.parametrize("name", ["kinova", "tiago"])
+def test_ik_on_continuous_joints_and_on_the_chain_alone(name):
+    """Kinova's arm has continuous joints; Tiago's wheels are continuous but not in the arm's chain."""
+    from manip import ik
+
+    robot = Robot.load(name)
+    Q = robot.random_q(np.random.default_rng(2), 20)
+    Ts = np.array([robot.fk(q) for q in Q])
+    res = ik.solve(robot, Ts[0], q0=Q[1])
+    assert res.success and res.q.shape == (robot.nq,) and np.abs(robot.fk(res.q) - Ts[0]).max() < 1e-8
+    batch = ik.solve_batch(robot, Ts)
+    assert batch.success.mean() >= 0.95
+    for q, T in zip(batch.q[batch.success], Ts[batch.success]):
+        assert np.abs(robot.fk(q) - T).max() < 1e-8
+
+
+def test_a_duplicate_key_in_a_row_names_the_row():
+    with pytest.raises(DHTableError) as exc:
+        parse_yaml("joints:\n  - {type: revolute, a: 1}\n  - type: revolute\n    a: 1\n    a: 2\n")
+    assert (exc.value.row, exc.value.field) == (2, "a")
+
+
+# ---------------------------------------------------------------- symbolic tables
+
+
+@pytest.mark.parametrize(
+    "change, field",
+    [
+        ({"a": "9**9**9**9"}, "a"),
+        ({"a": "2**99999999"}, "a"),
+        ({"a": "l1 l2"}, "a"),
+        ({"a": "1/0"}, "a"),
+        ({"a": "__import__('os').system('true')"}, "a"),
+        ({"a": "x" * 300}, "a"),
+        ({"a": float("nan")}, "a"),
+        ({"mass": 1, "com": 5}, "com"),
+        ({"colour": "red"}, "colour"),
+        ({"mass": -1}, "mass"),
+    ],
+)
+def test_symbolic_tables_are_checked_by_the_one_validator(change, field):
+    import time
+
+    from manip import symbolic as sy
+
+    d = {"joints": [{"type": "revolute", "a": "l1", **change}, {"type": "revolute", "a": "l2"}]}
+    t0 = time.perf_counter()
+    with pytest.raises(DHTableError) as exc:
+        sy.fk(d)
+    assert exc.value.field == field and time.perf_counter() - t0 < 5.0 and len(str(exc.value)) < 300
+
+
+@pytest.mark.parametrize("units, field", [("deg", "units"), ({"length": "furlong"}, "units.length")])
+def test_symbolic_units_are_checked(units, field):
+    from manip import symbolic as sy
+
+    with pytest.raises(DHTableError) as exc:
+        sy.fk({"units": units, "joints": [{"type": "revolute", "a": "l1"}]})
+    assert exc.value.field == field
+
+
+def test_symbolic_expressions_keep_their_meaning():
+    import sympy
+
+    from manip.symbolic.table import parse_expr
+
+    l1, l2 = sympy.symbols("l1 l2", real=True)
+    assert parse_expr("sin(l1)*2 + pi/2 - l2^2", 1, "a") == 2 * sympy.sin(l1) + sympy.pi / 2 - l2**2
+    assert parse_expr("-(l1 + 0.5) / 2", 1, "a") == -(l1 + sympy.Float(0.5)) / 2
+    assert parse_expr("l1**-2", 1, "a") == l1**-2

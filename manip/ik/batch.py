@@ -16,6 +16,7 @@ import pinocchio as pin
 
 from .. import _checks
 from ..errors import NotARotation
+from . import _view
 from ._chain import chain
 from .numerical import (
     _LWA,
@@ -29,6 +30,7 @@ from .numerical import (
     options,
     seed_library,
     solve,
+    through_view,
 )
 
 _HANDOVER = 24  # below this many unsolved targets, finish them one by one
@@ -122,6 +124,9 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
     """
     from tqdm import tqdm
 
+    if _view.needed(robot):  # see manip.ik._view
+        return through_view(robot, solve_batch, Ts, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
+                            max_iter=max_iter, restarts=restarts, seed=seed, progress=progress)  # fmt: skip
     lo, hi = _limits(robot)
     tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
     rows = _mask(mask)

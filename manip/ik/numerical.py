@@ -23,6 +23,7 @@ from scipy.linalg.lapack import dposv
 
 from .. import _checks
 from ..errors import ManipError, ShapeError
+from . import _view
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -273,6 +274,42 @@ def _step(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
 MAX_ITER, MAX_RESTARTS = 10_000, 10_000
 
 
+class _SceneOfView:
+    """A scene seen from a ChainView: the view's configurations are checked as the robot's."""
+
+    def __init__(self, scene, view, reference):
+        self.scene, self.view, self.reference = scene, view, reference
+
+    def in_collision(self, x) -> bool:
+        return self.scene.in_collision(self.view.embed(np.asarray(x, dtype=float), self.reference))
+
+    def in_collision_batch(self, X) -> np.ndarray:
+        return np.array([self.in_collision(x) for x in X], dtype=bool)
+
+
+def through_view(robot, solver, T, q0, frame, scene, **options):
+    """``solver`` (solve or solve_batch) on the robot's ChainView for ``frame`` (see manip.ik._view),
+    its configurations embedded back into the robot's q; the other joints keep q0's values (or the
+    neutral ones)."""
+    from dataclasses import replace
+
+    v = _view.view(robot, frame)
+    single = solver is solve
+    if q0 is None:
+        reference, x0 = None, None
+    elif single or np.ndim(q0) == 1:
+        reference = robot._q(q0, "q0")
+        x0 = v.restrict(reference)
+    else:
+        Q0 = _checks.array(q0, (-1, robot.nq), "q0")
+        reference, x0 = Q0[0], np.array([v.restrict(q) for q in Q0])
+    sub_scene = None if scene is None else _SceneOfView(scene, v, reference)
+    res = solver(v.robot, T, q0=x0, frame=None, scene=sub_scene, **options)
+    if single:
+        return replace(res, q=v.embed(res.q, reference))
+    return replace(res, q=np.array([v.embed(x, reference) for x in res.q]).reshape(len(res.q), robot.nq))
+
+
 def options(tol, rot_tol, max_iter, restarts) -> tuple[float, float, int, int]:
     """The solvers' numeric options, checked: tolerances > 0, 1 <= max_iter, 0 <= restarts."""
     tols = _checks.positive(tol, "tol"), _checks.positive(rot_tol, "rot_tol")
@@ -307,6 +344,9 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
         >>> result.success, result.position_error < 1e-9
         (True, True)
     """
+    if _view.needed(robot):  # other joints, continuous joints, a free-flying base: solve on the chain alone
+        return through_view(robot, solve, T, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
+                            max_iter=max_iter, restarts=restarts, seed=seed)  # fmt: skip
     lo, hi = _limits(robot)
     tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
     rows = _ALL_ROWS if mask is None else _mask(mask)

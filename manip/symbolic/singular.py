@@ -48,21 +48,30 @@ def _det_spherical_wrist(t: SymTable):
     determinant is 1. At w the wrist joints move no point, so J_w = [[A, 0], [B, C]] and
     det J = det A det C: the arm's position Jacobian at w times the wrist's axes (notes, chapter 5,
     kinematic decoupling)."""
+    from dataclasses import replace
+
     sp = _sympy()
-    axes = _axes(t, frames(t))
+    # the table's decimal lengths become one positive symbol per magnitude before any arithmetic, so
+    # that the algebra is exact (0.15005 - 0.15005 cancels, and no sum of floats rounds two ways: in
+    # floats, d1 = 0.67183 left a 1e-17 residue where 0.6718 cancelled) and factors as the textbooks
+    # print it; the numbers go back in at the end
+    entries = [x for j in t.joints for x in (j.a, j.alpha, j.d, j.theta)]
+    floats = {f for x in entries for f in sp.sympify(x).atoms(sp.Float) if f != 0}
+    floats |= {f for T in (t.base, t.tool) for f in T.atoms(sp.Float) if f != 0}
+    k = {m: sp.Dummy(positive=True) for m in sorted({abs(f) for f in floats}, key=float)}
+    sub = {f: k[abs(f)] if f > 0 else -k[abs(f)] for f in floats}
+    exact_t = replace(t, joints=[replace(j, a=sp.sympify(j.a).xreplace(sub), alpha=sp.sympify(j.alpha).xreplace(sub),
+                                         d=sp.sympify(j.d).xreplace(sub), theta=sp.sympify(j.theta).xreplace(sub))
+                                 for j in t.joints], base=t.base.xreplace(sub), tool=t.tool.xreplace(sub))  # fmt: skip
+    axes = _axes(exact_t, frames(exact_t))
     w = axes[4][:3, 3]  # on joint 5's axis: where the wrist axes meet, for a spherical wrist
     cols = []
-    for A, j in zip(axes, t.joints):
+    for A, j in zip(axes, exact_t.joints):
         z, o = A[:3, 2], A[:3, 3]
         cols.append(z.cross(w - o).col_join(z) if j.type == "revolute" else z.col_join(sp.zeros(3, 1)))
-    Jw = sp.Matrix.hstack(*cols)
-    if any(sp.simplify(sp.expand_trig(e)) != 0 for e in Jw[:3, 3:]):
+    exact = sp.Matrix.hstack(*cols)
+    if any(sp.simplify(sp.expand_trig(e)) != 0 for e in exact[:3, 3:]):
         return None  # not a spherical wrist
-    # a table's decimal lengths become one positive symbol per magnitude, so that the algebra is
-    # exact (0.15005 - 0.15005 cancels) and factors as the textbooks print it; then back to numbers
-    floats = [f for f in Jw.atoms(sp.Float) if f != 0]
-    k = {m: sp.Dummy(positive=True) for m in sorted({abs(f) for f in floats}, key=float)}
-    exact = Jw.xreplace({f: k[abs(f)] if f > 0 else -k[abs(f)] for f in floats})
 
     def det3(M):
         return sp.factor(sp.trigsimp(sp.expand(sp.expand_trig(M.det()))))

@@ -10,9 +10,6 @@ from typing import Any
 
 from ..errors import DHTableError, ManipError
 
-_EXPR = re.compile(r"^[A-Za-z0-9_+\-*/(). ]+$")
-_CALL = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\s*\(")
-
 
 def _sympy():
     try:
@@ -62,6 +59,106 @@ class SymTable:
         return out - set(self.q)
 
 
+MAX_EXPR = 200  # characters of one symbolic entry
+MAX_POWER = 12  # the largest integer exponent
+_NUMBER = r"\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?"
+_TOKEN = re.compile(rf"\s*(?:({_NUMBER})|([A-Za-z_][A-Za-z0-9_]*)|(\*\*|[-+*/^()]))")
+_FUNCTIONS = ("sin", "cos")
+
+
+def parse_expr(text: str, row, field: str):
+    """A symbolic entry as sympy, without evaluating arbitrary arithmetic: numbers, names (symbols),
+    pi, + - * /, parentheses, integer powers up to 12 (``**`` or ``^``), sin and cos; at most 200
+    characters. ``9**9**9**9`` and ``2**99999999`` are refused at once; a division by zero is too.
+
+    Raises:
+        DHTableError: naming the row and the field.
+    """
+    sp = _sympy()
+    if len(text) > MAX_EXPR:
+        raise DHTableError(row, field, text, f"a symbolic entry of more than {MAX_EXPR} characters")
+    tokens, pos = [], 0
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if not m or m.end() == pos:
+            if text[pos:].strip() == "":
+                break
+            raise DHTableError(row, field, text, f"unexpected {text[pos:pos + 10]!r}: use numbers, names, + - * /, "
+                               f"powers up to {MAX_POWER}, pi, sin, cos")  # fmt: skip
+        tokens.append(m.group(1) and ("num", m.group(1)) or m.group(2) and ("name", m.group(2)) or ("op", m.group(3)))
+        pos = m.end()
+    at = [0]
+
+    def peek():
+        return tokens[at[0]] if at[0] < len(tokens) else (None, None)
+
+    def take(kind=None, value=None):
+        tok = peek()
+        if tok[0] is None or (kind and tok[0] != kind) or (value and tok[1] != value):
+            raise DHTableError(row, field, text, f"incomplete or malformed expression at token {at[0] + 1}")
+        at[0] += 1
+        return tok
+
+    def expr(depth):
+        if depth > 20:
+            raise DHTableError(row, field, text, "nested too deeply")
+        out = term(depth)
+        while peek() in (("op", "+"), ("op", "-")):
+            out = out + term(depth) if take()[1] == "+" else out - term(depth)
+        return out
+
+    def term(depth):
+        out = factor(depth)
+        while peek() in (("op", "*"), ("op", "/")):
+            op = take()[1]
+            rhs = factor(depth)
+            if op == "/" and rhs == 0:
+                raise DHTableError(row, field, text, "a division by zero")
+            out = out * rhs if op == "*" else out / rhs
+        return out
+
+    def factor(depth):
+        if peek() in (("op", "+"), ("op", "-")):
+            return factor(depth) if take()[1] == "+" else -factor(depth)
+        base = atom(depth)
+        if peek() in (("op", "**"), ("op", "^")):
+            take()
+            sign = -1 if peek() == ("op", "-") and take() else 1
+            kind, value = take("num")
+            if not value.isdigit() or int(value) > MAX_POWER:
+                raise DHTableError(row, field, text, f"only integer powers up to {MAX_POWER}")
+            if base == 0 and sign < 0:
+                raise DHTableError(row, field, text, "a division by zero")
+            base = base ** (sign * int(value))
+        return base
+
+    def atom(depth):
+        kind, value = take()
+        if kind == "num":
+            return sp.nsimplify(value) if "." not in value and "e" not in value.lower() else sp.Float(value)
+        if kind == "name":
+            if value == "pi":
+                return sp.pi
+            if value in _FUNCTIONS and peek() == ("op", "("):
+                take()
+                inner = expr(depth + 1)
+                take("op", ")")
+                return getattr(sp, value)(inner)
+            return sp.Symbol(value, real=True)
+        if (kind, value) == ("op", "("):
+            inner = expr(depth + 1)
+            take("op", ")")
+            return inner
+        raise DHTableError(row, field, text, f"unexpected {value!r}")
+
+    if not tokens:
+        raise DHTableError(row, field, text, "an empty expression")
+    out = expr(0)
+    if at[0] != len(tokens):
+        raise DHTableError(row, field, text, f"unexpected {tokens[at[0]][1]!r} after a complete expression")
+    return out
+
+
 def _value(x, row, field, scale=None):
     """A number or a name / small expression -> sympy; numbers are scaled by ``scale`` (exactly)."""
     sp = _sympy()
@@ -71,18 +168,52 @@ def _value(x, row, field, scale=None):
         v = sp.nsimplify(x) if float(x).is_integer() or scale is not None else sp.Float(x)
         return v * scale if scale is not None else v
     if isinstance(x, str):
-        if not _EXPR.match(x) or _CALL.search(x) or "__" in x:
-            raise DHTableError(row, field, x, "expected a number, a name or +-*/ of names and numbers")
-        names = set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", x))
-        return sp.sympify(x, locals={n: sp.Symbol(n, real=True) for n in names})
+        return parse_expr(x, row, field)  # an expression is in the file's units as written (not scaled)
     raise DHTableError(row, field, x, "expected a number or a symbol name")
 
 
+def _placeholders(d):
+    """The table with each symbolic entry (a string) replaced by a number that passes the numeric
+    checks, so that the one DH validator (:func:`manip.dhfile.table_from_dict`) checks the structure,
+    units, keys, numbers and limits of a symbolic table too."""
+    if not isinstance(d, dict):
+        return d
+    out = dict(d)
+    if isinstance(d.get("gravity"), list):
+        out["gravity"] = [0.0 if isinstance(x, str) else x for x in d["gravity"]]
+    if isinstance(d.get("joints"), list):
+        rows = []
+        for r in d["joints"]:
+            if not isinstance(r, dict):
+                rows.append(r)
+                continue
+            r = dict(r)
+            for f in ("a", "alpha", "d", "theta"):
+                if isinstance(r.get(f), str):
+                    r[f] = 0.1 if f in ("a", "d") else 0.0
+            if isinstance(r.get("mass"), str):
+                r["mass"] = 1.0
+            if isinstance(r.get("com"), list):
+                r["com"] = [0.0 if isinstance(c, str) else c for c in r["com"]]
+            if isinstance(r.get("inertia"), dict) and any(isinstance(v, str) for v in r["inertia"].values()):
+                r["inertia"] = {k: 0.0 for k in r["inertia"]}
+            rows.append(r)
+        out["joints"] = rows
+    return out
+
+
 def from_dict(d: dict) -> SymTable:
-    """A symbolic table from the DH file format (see the module doc); names become symbols."""
+    """A symbolic table from the DH file format (see the module doc); names become symbols.
+
+    The table is first checked by the DH format's one validator (:func:`manip.dhfile.table_from_dict`)
+    with its symbolic entries standing in as numbers: unknown keys, units, types, shapes, negative
+    masses or NaN are refused as for a numeric table; then each symbolic entry is parsed by
+    :func:`parse_expr`.
+    """
     sp = _sympy()
-    if not isinstance(d, dict) or not isinstance(d.get("joints"), list) or not d["joints"]:
-        raise DHTableError(None, "joints", d.get("joints") if isinstance(d, dict) else d, "expected a list of joints")
+    from ..dhfile import table_from_dict
+
+    table_from_dict(_placeholders(d))
     units = d.get("units") or {}
     deg = sp.pi / 180 if units.get("angle") == "deg" else None
     mm = sp.Rational(1, 1000) if units.get("length") == "mm" else None
