@@ -8,6 +8,7 @@ import numpy as np
 
 from . import _report as rp
 from .collision import Scene
+from .errors import ManipError
 from .spatial import transform
 
 
@@ -29,7 +30,10 @@ def _box_between(robot, qa, qb):
     and the goal are free (None if no such box)."""
     reach = max(float(np.linalg.norm(robot.fk(q)[:3, 3])) for q in (qa, qb))
     centre = robot.fk(0.5 * (qa + qb))[:3, 3]
-    scene = Scene(robot)
+    try:
+        scene = Scene(robot)
+    except ManipError:  # e.g. a URDF without <collision> elements
+        return None
     if scene.in_collision(qa) or scene.in_collision(qb):
         return None
     size = 0.25 * reach
@@ -52,7 +56,7 @@ def run(robot, out_dir, quick: bool):
     qa, qb = _poses(robot)
     scene = _box_between(robot, qa, qb)
     if scene is None:
-        lines.append("skipped: no box fits between two free poses of this robot")
+        lines.append("skipped: the robot has no collision geometry, or no box fits between two free poses of it")
         return lines, {"skipped": True}, []
     box = scene.obstacles["box"]
     hit = scene.first_collision(np.stack([qa, qb]))

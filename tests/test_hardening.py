@@ -538,3 +538,31 @@ def test_symbolic_expressions_keep_their_meaning():
     assert parse_expr("sin(l1)*2 + pi/2 - l2^2", 1, "a") == 2 * sympy.sin(l1) + sympy.pi / 2 - l2**2
     assert parse_expr("-(l1 + 0.5) / 2", 1, "a") == -(l1 + sympy.Float(0.5)) / 2
     assert parse_expr("l1**-2", 1, "a") == l1**-2
+
+
+def test_read_only_folder_and_one_joint_demo(tmp_path, monkeypatch, capsys):
+    """A folder refusing the write (root ignores permission bits, so the refusal is simulated) is one
+    named error; the demo runs on a one-joint URDF without collision geometry (its planning step skipped)."""
+    import errno
+    import tempfile
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(errno.EACCES, "Permission denied")
+
+    with monkeypatch.context() as m:
+        m.setattr(tempfile, "mkstemp", refuse)
+        assert cli.main(["dh2urdf", TABLE, "-o", str(tmp_path / "x.urdf")]) == 2
+        assert "Permission denied" in capsys.readouterr().err
+    one = tmp_path / "one.urdf"
+    one.write_text(ONE_JOINT.replace('<link name="b"/>', '<link name="b"><inertial><mass value="1"/><inertia ixx="0.01" '
+                                     'iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>'))  # fmt: skip
+    assert cli.main(["demo", "--quick", "--robot", str(one), "--out", str(tmp_path / "out")]) == 0
+    assert "skipped: the robot has no collision geometry" in capsys.readouterr().out
+
+
+def test_an_empty_scene_file_has_no_obstacles(tmp_path):
+    from manip.collision import load_scene
+
+    empty = tmp_path / "empty.yaml"
+    empty.write_text("")
+    assert len(load_scene(Robot.load("planar2"), empty).obstacles) == 0

@@ -45,7 +45,10 @@ def read(path) -> dict:
 
 
 def parse(d, folder: Path = Path(".")) -> dict:
-    """A scene file's mapping (as read from YAML) checked; mesh paths resolved against ``folder``."""
+    """A scene file's mapping (as read from YAML) checked; mesh paths resolved against ``folder``. An
+    empty file is a scene without obstacles."""
+    if d is None:
+        d = {}
     if not isinstance(d, Mapping):
         raise SceneError(None, "scene", type(d).__name__, "expected a mapping with an 'obstacles' list")
     for key in d:
