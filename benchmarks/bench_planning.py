@@ -24,7 +24,7 @@ from manip import Robot
 from manip.collision import Scene
 from manip.planning import plan
 from manip.spatial import transform
-from tests.recheck import colliding_samples
+from tests.recheck import colliding_samples, panda_problems
 
 BOXES = [
     ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
@@ -41,13 +41,7 @@ def scene() -> Scene:
 
 
 def problems(s: Scene, n: int = N_PROBLEMS, seed: int = 2026) -> list:
-    robot, rng, out = s.robot, np.random.default_rng(seed), []
-    while len(out) < n:
-        qa, qb = robot.random_q(rng), robot.random_q(rng)
-        qa[7:] = qb[7:] = 0.02
-        if not s.in_collision(qa) and not s.in_collision(qb) and not s.path_free(qa, qb):
-            out.append((qa, qb))
-    return out
+    return panda_problems(s, n, seed)
 
 
 def run() -> list[dict]:

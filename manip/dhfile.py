@@ -79,6 +79,12 @@ def _no_unknown(d: Mapping, allowed, row, prefix: str) -> None:
             raise DHTableError(row, prefix + str(key), d[key], f"unknown key; expected one of {', '.join(allowed)}")
 
 
+def units(u) -> tuple[float, float]:
+    """(length, angle) factors to SI of a file's ``units`` mapping ({length: m|mm, angle: deg|rad}; None:
+    metres and radians); DHTableError naming ``units``, ``units.length`` or ``units.angle``."""
+    return _units(u)
+
+
 def _units(u) -> tuple[float, float]:
     if u is None:
         return 1.0, 1.0

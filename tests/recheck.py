@@ -40,3 +40,15 @@ def colliding_samples(model, urdf, package_dirs, srdf, obstacles, traj, resoluti
     n = max(2, math.ceil(traj.duration * vmax / (resolution / 2)) + 1)
     Q = traj(np.linspace(0.0, traj.duration, n))[0]
     return sum(bool(pin.computeCollisions(model, data, geom, gdata, q, True)) for q in Q), n
+
+
+def panda_problems(scene, n: int, seed: int) -> list:
+    """n (start, goal) pairs of the Panda (fingers at 0.02 m), both collision-free, whose straight
+    joint-space path collides: the planning benchmark's and the tests' problems."""
+    robot, rng, out = scene.robot, np.random.default_rng(seed), []
+    while len(out) < n:
+        qa, qb = robot.random_q(rng), robot.random_q(rng)
+        qa[7:] = qb[7:] = 0.02
+        if not scene.in_collision(qa) and not scene.in_collision(qb) and not scene.path_free(qa, qb):
+            out.append((qa, qb))
+    return out

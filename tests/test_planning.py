@@ -11,7 +11,7 @@ from manip.errors import OptionError, ShapeError, Unreachable
 from manip.planning import plan, planners
 from manip.planning.retime import dense_check, retime
 from manip.spatial import transform
-from tests.recheck import colliding_samples
+from tests.recheck import colliding_samples, panda_problems
 
 BOXES = [
     ("box", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
@@ -28,14 +28,7 @@ def panda_scene():
     return s
 
 
-def _problems(scene, n, seed):
-    robot, rng, out = scene.robot, np.random.default_rng(seed), []
-    while len(out) < n:
-        qa, qb = robot.random_q(rng), robot.random_q(rng)
-        qa[7:] = qb[7:] = 0.02
-        if not scene.in_collision(qa) and not scene.in_collision(qb) and not scene.path_free(qa, qb):
-            out.append((qa, qb))
-    return out
+_problems = panda_problems
 
 
 def _recheck(scene, traj, obstacles, self_collision=True):

@@ -22,8 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..dh import ANGLE_UNITS, LENGTH_UNITS
-from ..dhfile import read_yaml
+from ..dhfile import read_yaml, units
 from ..errors import DHTableError, SceneError
 from ..spatial import euler_to_rot, transform
 from .shapes import KINDS
@@ -69,16 +68,11 @@ def parse(d, folder: Path = Path(".")) -> dict:
 
 
 def _units(u) -> tuple[float, float]:
-    if u is None:
-        return 1.0, 1.0
-    if not isinstance(u, Mapping) or set(u) - {"length", "angle"}:
-        raise SceneError(None, "units", u, "expected {length: m|mm, angle: deg|rad}")
-    length, angle = u.get("length", "m"), u.get("angle", "rad")
-    if length not in LENGTH_UNITS:
-        raise SceneError(None, "units.length", length, f"expected one of {', '.join(LENGTH_UNITS)}")
-    if angle not in ANGLE_UNITS:
-        raise SceneError(None, "units.angle", angle, f"expected one of {', '.join(ANGLE_UNITS)}")
-    return LENGTH_UNITS[length], ANGLE_UNITS[angle]
+    """The DH format's units (one reader of them), its errors as SceneErrors."""
+    try:
+        return units(u)
+    except DHTableError as exc:
+        raise SceneError(None, exc.field, exc.value, exc.reason) from None
 
 
 def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]:
