@@ -11,6 +11,7 @@ from typing import Any
 
 from .errors import (
     AngleSetError,
+    ArgumentTypeError,
     DHTableError,
     FrameLoopError,
     FrameNotFound,
@@ -19,7 +20,9 @@ from .errors import (
     ManipError,
     NotARotation,
     OptionError,
+    SceneError,
     ShapeError,
+    SizeLimitError,
     Unreachable,
     URDFError,
 )
@@ -41,6 +44,9 @@ _SUBMODULES = (
     "kinematics",
     "ik",
     "workspace",
+    "collision",
+    "planning",
+    "limits",
     "trajectory",
     "control",
     "sim",
@@ -63,6 +69,11 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'manip' has no attribute {name!r}")
 
 
+def __dir__() -> list[str]:
+    """The module's names and the lazily loaded ones (Robot, DHTable, the sub-modules), for tab completion."""
+    return sorted(set(globals()) | set(_LAZY) | set(_SUBMODULES))
+
+
 __all__ = [
     "__version__",
     "DHTable",
@@ -80,4 +91,7 @@ __all__ = [
     "Unreachable",
     "LimitError",
     "OptionError",
+    "SceneError",
+    "SizeLimitError",
+    "ArgumentTypeError",
 ]
