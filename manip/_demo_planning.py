@@ -25,6 +25,11 @@ def _poses(robot):
     return np.clip(qa, lo, hi), np.clip(qb, lo, hi)
 
 
+def _shown(robot, q) -> list:
+    """q for the report: revolute joints in degrees (1 decimal), prismatic ones in metres (4)."""
+    return [round(float(x), 4) if p else round(float(np.degrees(x)), 1) for x, p in zip(q, robot.prismatic)]
+
+
 def _box_between(robot, qa, qb):
     """A scene with a box around the tool at the middle of the straight path, shrunk until the start
     and the goal are free (None if no such box)."""
@@ -60,8 +65,9 @@ def run(robot, out_dir, quick: bool):
         return lines, {"skipped": True}, []
     box = scene.obstacles["box"]
     hit = scene.first_collision(np.stack([qa, qb]))
+    unit = "deg" if not robot.prismatic.any() else "deg; m for prismatic joints"
     lines.append(f"a {box.size[0]:.3f} m box at {np.round(box.T[:3, 3], 3).tolist()} m, between q_start = "
-                 f"{np.degrees(qa).round(1).tolist()} and q_goal = {np.degrees(qb).round(1).tolist()} deg "
+                 f"{_shown(robot, qa)} and q_goal = {_shown(robot, qb)} [{unit}] "
                  f"({scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad)")  # fmt: skip
     lines.append(f"straight joint-space path q_start -> q_goal: collides at s = {hit.s:.3f}: "
                  + ", ".join(f"{a} with {b}" for a, b in hit.pairs))  # fmt: skip
