@@ -136,11 +136,36 @@ class NotARotation(ManipError, ValueError):
 
 
 class Unreachable(ManipError, ValueError):
-    """A target lies outside the workspace."""
+    """A target lies outside the workspace (or no candidate solution is left).
+
+    Attributes:
+        distance: the target's distance from the base [m], where one applies, else None.
+        ring: the reachable (inner, outer) radii [m] of a two-link arm, else None.
+    """
+
+    def __init__(self, message: str, distance: float | None = None, ring: tuple | None = None):
+        self.distance, self.ring = distance, ring
+        super().__init__(message)
 
 
-class LimitError(ManipError, ValueError):
-    """A value lies outside a joint, velocity or torque limit."""
+class SimulationDiverged(ManipError):
+    """The simulated state became non-finite or ran away (|v| above the runaway bound)."""
+
+
+class Infeasible(ManipError):
+    """toppra found no parametrization under the limits (its reason is in the message)."""
+
+
+class SingularPath(ManipError):
+    """A pose of a Cartesian path comes within the tolerance of a singularity."""
+
+
+class GimbalLockWarning(UserWarning):
+    """rot_to_euler met a degenerate rotation: only a sum or difference of two angles is defined."""
+
+
+class GimbalLock(ManipError, ValueError):
+    """Raised by rot_to_euler(..., on_degenerate="raise") at a degenerate rotation."""
 
 
 class OptionError(ManipError, ValueError):
@@ -208,6 +233,10 @@ __all__ = [
     "AngleSetError",
     "NotARotation",
     "Unreachable",
-    "LimitError",
+    "SimulationDiverged",
+    "Infeasible",
+    "SingularPath",
+    "GimbalLockWarning",
+    "GimbalLock",
     "OptionError",
 ]

@@ -22,12 +22,15 @@ import numpy as np
 import pinocchio as pin
 
 from . import _checks
-from .errors import ArgumentTypeError, ManipError, OptionError, ShapeError, shorten
+from .errors import (  # defined there, exported here too
+    ArgumentTypeError,
+    ManipError,
+    OptionError,
+    ShapeError,
+    SimulationDiverged,
+    shorten,
+)
 from .limits import MAX_STEPS, check_count
-
-
-class SimulationDiverged(ManipError):
-    """The simulated state became non-finite or ran away (|v| above the runaway bound)."""
 
 
 @dataclass(frozen=True)

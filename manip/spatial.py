@@ -25,7 +25,14 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import _checks
-from .errors import AngleSetError, ManipError, NotARotation, OptionError, ShapeError
+from .errors import (  # defined there, exported here too
+    AngleSetError,
+    GimbalLock,
+    GimbalLockWarning,
+    NotARotation,
+    OptionError,
+    ShapeError,
+)
 
 _TAIT_BRYAN = ("xyz", "xzy", "yxz", "yzx", "zxy", "zyx")
 _PROPER = ("xyx", "xzx", "yxy", "yzy", "zxz", "zyz")
@@ -35,14 +42,6 @@ ANGLE_SETS: tuple[str, ...] = tuple(s for s in _TAIT_BRYAN + _PROPER) + tuple(s.
 #: Below this |cos(beta)| (Tait-Bryan sets) or |sin(beta)| (proper Euler sets) a rotation is treated
 #: as degenerate (gimbal lock) by :func:`rot_to_euler`.
 DEGENERACY_TOL = 1e-9
-
-
-class GimbalLockWarning(UserWarning):
-    """rot_to_euler met a degenerate rotation: only a sum or difference of two angles is defined."""
-
-
-class GimbalLock(ManipError, ValueError):
-    """Raised by rot_to_euler(..., on_degenerate="raise") at a degenerate rotation."""
 
 
 # --------------------------------------------------------------------------------------------

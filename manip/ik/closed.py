@@ -40,16 +40,14 @@ def two_link(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> np
     c2 = (r2 - l1 * l1 - l2 * l2) / (2 * l1 * l2)
     scale = tol * max(1.0, outer)
     if r > outer + scale or r < inner - scale:
-        err = Unreachable(
+        raise Unreachable(
             f"({x:g}, {y:g}) is at distance {r:.6g} m from the base, outside the reachable ring "
-            f"{inner:.6g} <= r <= {outer:.6g} m"
-        )
-        err.distance, err.ring = r, (inner, outer)
-        raise err
+            f"{inner:.6g} <= r <= {outer:.6g} m",
+            distance=r, ring=(inner, outer),
+        )  # fmt: skip
     if r < scale:
-        err = Unreachable("the base point is reached with every theta1 (l1 = l2): no isolated solution")
-        err.distance, err.ring = r, (inner, outer)
-        raise err
+        raise Unreachable("the base point is reached with every theta1 (l1 = l2): no isolated solution",
+                          distance=r, ring=(inner, outer))  # fmt: skip
     c2 = min(1.0, max(-1.0, c2))
     s2 = math.sqrt(max(0.0, 1.0 - c2 * c2))
     boundary = abs(r - outer) <= scale or abs(r - inner) <= scale

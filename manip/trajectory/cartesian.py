@@ -7,13 +7,9 @@ import numpy as np
 import pinocchio as pin
 
 from .. import _checks
-from ..errors import ManipError, Unreachable
+from ..errors import ManipError, SingularPath, Unreachable  # defined there, exported here too
 from .core import Trajectory
 from .poly import quintic, via_points
-
-
-class SingularPath(ManipError):
-    """A pose of a Cartesian path comes within the tolerance of a singularity."""
 
 
 def cartesian_line(robot, T0, T1, duration: float, n: int = 50, frame: str | None = None, q0=None,

@@ -14,12 +14,8 @@ import functools
 import numpy as np
 
 from .. import _checks
-from ..errors import ManipError
+from ..errors import Infeasible, ManipError  # defined there, exported here too
 from .core import Trajectory
-
-
-class Infeasible(ManipError):
-    """toppra found no parametrization under the limits (its reason is in the message)."""
 
 
 @functools.cache
