@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from . import scenefile
 from .pairs import PairInfo
 from .scene import DEFAULT_RESOLUTION, Distance, PathHit, Scene
 from .shapes import Obstacle
@@ -22,8 +23,6 @@ def load_scene(robot, path, **kwargs) -> Scene:
     ``kwargs`` go to :class:`Scene` (``srdf``, ``samples``, ...); the file's ``resolution`` and
     ``margin`` are used unless given there.
     """
-    from . import scenefile
-
     spec = scenefile.read(Path(path))
     for key in ("resolution", "margin"):
         if key in spec and key not in kwargs:

@@ -19,6 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import ManipError
+from ..urdf.read import PARSER_OPTIONS
+
 ALWAYS = 0.95  # fraction of random configurations in which a pair collides for "always in collision"
 
 
@@ -44,9 +47,6 @@ def read_srdf(path: str) -> dict[frozenset, str]:
     """{frozenset({link1, link2}): reason} of an SRDF's ``disable_collisions`` entries, read strictly."""
     from lxml import etree
 
-    from ..errors import ManipError
-    from ..urdf.read import _PARSER_OPTIONS
-
     try:
         with open(path, "rb") as f:
             text = f.read(8 * 2**20 + 1)
@@ -55,7 +55,7 @@ def read_srdf(path: str) -> dict[frozenset, str]:
     if len(text) > 8 * 2**20 or b"<!DOCTYPE" in text or b"<!ENTITY" in text:
         raise ManipError(f"SRDF {path}: larger than 8 MiB, or has a DOCTYPE (not accepted)")
     try:
-        root = etree.fromstring(text, parser=etree.XMLParser(**_PARSER_OPTIONS))
+        root = etree.fromstring(text, parser=etree.XMLParser(**PARSER_OPTIONS))
     except etree.XMLSyntaxError as exc:
         raise ManipError(f"SRDF {path}: malformed XML: {exc}") from None
     out = {}

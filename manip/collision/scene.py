@@ -24,6 +24,7 @@ import pinocchio as pin
 
 from .. import _checks
 from ..errors import ManipError, SceneError
+from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import pairs as _pairs
 from . import shapes
 from .pairs import PairInfo
@@ -94,8 +95,6 @@ class Scene:
 
     def __init__(self, robot, srdf: str | None = "auto", resolution: float = DEFAULT_RESOLUTION,
                  margin: float = 0.0, samples: int = 1000, seed: int = 0):  # fmt: skip
-        from ..urdf.read import capture_stderr, check_meshes, clean_detail
-
         if robot.urdf is None:
             raise ManipError(f"{robot.name}: a collision scene needs the robot's URDF (Robot.load/from_urdf/from_dh)")
         self.robot = robot

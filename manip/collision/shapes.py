@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import _checks
 from ..errors import ManipError, SceneError, ShapeError
+from ..urdf.read import capture_stderr
 
 KINDS = ("box", "sphere", "cylinder", "capsule", "mesh")
 MAX_SIZE = 1e3  # [m]: an obstacle larger than a kilometre is a unit mistake
@@ -104,8 +105,6 @@ def geometry(ob: Obstacle):
 def load_mesh(name: str, path: str, scale) -> object:
     """A coal BVH of a mesh file; SceneError with one short line when the file cannot be read."""
     import coal
-
-    from ..urdf.read import capture_stderr
 
     mesh, exc, detail = capture_stderr(coal.MeshLoader().load, str(path), np.asarray(scale, dtype=float))
     if exc is not None or mesh is None or mesh.num_tris == 0:

@@ -22,7 +22,8 @@ import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
 from .. import _checks
-from ..errors import ManipError, ShapeError
+from ..errors import ManipError, NotARotation, ShapeError
+from ..kinematics import task_rows
 from . import _view
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -54,8 +55,6 @@ def _mask(mask) -> np.ndarray:
     if mask is None:
         return np.arange(6)
     if isinstance(mask, str):
-        from ..kinematics import task_rows
-
         return np.array(task_rows(mask))
     m = np.asarray(mask)
     if m.dtype != bool and m.shape == (6,) and set(m.tolist()) <= {0, 1} and not (m == np.arange(6)).all():
@@ -64,8 +63,6 @@ def _mask(mask) -> np.ndarray:
         if m.shape != (6,) or not m.any():
             raise ShapeError("mask", "6 booleans over [x y z rx ry rz], at least one True", m.tolist())
         return np.flatnonzero(m)
-    from ..kinematics import task_rows
-
     return np.array(task_rows(m.tolist()))
 
 
@@ -90,8 +87,6 @@ def _target(T) -> tuple[np.ndarray, np.ndarray]:
     err = np.abs(G).max()
     (a, b, c), (d, e, f), (g, h, i) = R.tolist()
     if err > 1e-6 or a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) < 0:
-        from ..errors import NotARotation
-
         raise NotARotation("T[:3, :3]", err)
     return R.copy(), T[:3, 3].copy()
 

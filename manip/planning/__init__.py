@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import _checks
+from .. import _checks, ik
 from ..control import max_inertia
 from ..errors import ManipError, OptionError, ShapeError
 from . import _ompl
@@ -228,8 +228,6 @@ def _planned_joints(robot, frame, q0, goals) -> np.ndarray:
 def _pose_goals(robot, scene, T, q0, frame):
     """Goal configurations for a pose: every closed-form branch (DH robots that have one) and
     numerical solutions from several seeds, the unplanned joints at their start values."""
-    from .. import ik
-
     candidates = []
     if robot.table is not None and frame is None:
         try:

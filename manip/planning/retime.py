@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from ..collision.scene import PathHit
 from ..errors import ManipError
 from ..trajectory import Trajectory, time_optimal
 
@@ -56,8 +57,6 @@ def retime(robot, scene, W: np.ndarray, resolution: float, torque: bool = True, 
 def dense_check(robot, scene, traj: Trajectory, resolution: float):
     """(first PathHit or None, configurations checked) of ``traj`` sampled so that consecutive samples
     are at most ``resolution`` apart in every joint; a sample outside the joint limits is a hit too."""
-    from ..collision.scene import PathHit
-
     vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)
     n = max(2, math.ceil(traj.duration * vmax / resolution) + 1)
     if n > 5_000_000:

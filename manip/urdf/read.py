@@ -20,7 +20,7 @@ import numpy as np
 from ..errors import URDFError
 from ..limits import MAX_URDF_BYTES, MAX_URDF_JOINTS, MAX_URDF_LINKS
 
-_PARSER_OPTIONS = dict(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False)
+PARSER_OPTIONS = dict(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False)
 
 
 def read_source(source) -> tuple[str, str | None]:
@@ -74,7 +74,7 @@ def parse_strict(xml: str, source: str | None = None):
 
     if re.search(r"<!DOCTYPE|<!ENTITY", xml, flags=re.I):
         raise URDFError("DOCTYPE and entity declarations are not accepted", source=source)
-    parser = etree.XMLParser(**_PARSER_OPTIONS)
+    parser = etree.XMLParser(**PARSER_OPTIONS)
     try:
         # the text is decoded already: whatever encoding its declaration names, its bytes here are UTF-8
         data = re.sub(r"^(\s*<\?xml[^>]*encoding\s*=\s*[\"'])[^\"']*", r"\g<1>utf-8", xml, count=1).encode()
