@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ._io import write_atomic
-from .errors import ManipError
+from .errors import ArgumentTypeError, ManipError
 
 _CAMERA = "/Cameras/default"
 
@@ -201,6 +201,8 @@ class Viewer:
         """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
         import meshcat.geometry as g
 
+        if not hasattr(scene, "obstacles"):
+            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__)
         for ob in scene.obstacles.values():
             material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1.0)
             node, T = self.meshcat[f"obstacles/{ob.name}"], np.array(ob.T)

@@ -20,6 +20,7 @@ from ..urdf.read import capture_stderr
 
 KINDS = ("box", "sphere", "cylinder", "capsule", "mesh")
 MAX_SIZE = 1e3  # [m]: an obstacle larger than a kilometre is a unit mistake
+MAX_MESH_BYTES = 256 << 20  # a mesh file read for an obstacle
 
 
 @dataclass(frozen=True)
@@ -106,6 +107,11 @@ def load_mesh(name: str, path: str, scale) -> object:
     """A coal BVH of a mesh file; SceneError with one short line when the file cannot be read."""
     import coal
 
+    size = Path(path).stat().st_size
+    if size > MAX_MESH_BYTES:
+        raise SceneError(
+            name, "mesh", Path(path).name, f"{size >> 20} MiB, more than the limit of {MAX_MESH_BYTES >> 20} MiB"
+        )
     mesh, exc, detail = capture_stderr(coal.MeshLoader().load, str(path), np.asarray(scale, dtype=float))
     if exc is not None or mesh is None or mesh.num_tris == 0:
         first = (detail.strip().splitlines() or [str(exc or "no triangles")])[0][:160]
