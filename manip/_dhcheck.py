@@ -42,10 +42,10 @@ def _pose(T, key: str) -> np.ndarray:
         A = _checks.pose(T, key)
     except ManipError as exc:
         raise DHTableError(None, key, T, str(exc)) from None
-    from .spatial import _rotation
+    from .spatial import as_rotation
 
     try:
-        _rotation(A[:3, :3], key)
+        as_rotation(A[:3, :3], key)
     except NotARotation as exc:
         raise DHTableError(None, key, T, str(exc)) from None
     return A

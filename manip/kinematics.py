@@ -84,7 +84,7 @@ def euler_rate_matrix(seq: str, angles) -> np.ndarray:
     :mod:`manip.spatial` (angles in the order applied)."""
     from . import spatial as sp
 
-    seq = sp._seq(seq)
+    seq = sp.angle_set(seq)
     a = _checks.array(angles, (3,), "angles")
     axes = [{"x": 0, "y": 1, "z": 2}[c] for c in seq.lower()]
     E = np.zeros((3, 3))
