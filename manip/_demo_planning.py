@@ -7,9 +7,12 @@ from __future__ import annotations
 import numpy as np
 
 from . import _report as rp
+from . import control, sim
 from .collision import Scene
 from .errors import ManipError
+from .planning import plan
 from .spatial import transform
+from .viewer import Viewer
 
 
 def _poses(robot):
@@ -53,10 +56,6 @@ def _box_between(robot, qa, qb):
 
 def run(robot, out_dir, quick: bool):
     """(report lines, summary, output paths) of the planning step."""
-    from . import control, sim
-    from .planning import plan
-    from .viewer import Viewer
-
     lines = [rp.section("3. Obstacle avoidance planning (course ch. 4 and 7; OMPL RRTConnect, coal)")]
     qa, qb = _poses(robot)
     scene = _box_between(robot, qa, qb)

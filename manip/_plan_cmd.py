@@ -39,15 +39,15 @@ def add_parser(sub) -> None:
 
 
 def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
-    from .cli import _configuration
+    from ._cli_args import configuration
 
     if tokens is None:
         return robot.neutral()
     if len(tokens) == 1 and not _number(tokens[0]):
-        return _configuration(robot, None, deg, tokens[0])
+        return configuration(robot, None, deg, tokens[0])
     if not all(_number(t) for t in tokens):
         raise ManipError(f"--{what}: expected {robot.nq} numbers or one pose name, got {' '.join(tokens[:8])[:80]}")
-    return _configuration(robot, [float(t) for t in tokens], deg, None)
+    return configuration(robot, [float(t) for t in tokens], deg, None)
 
 
 def _number(token: str) -> bool:

@@ -8,9 +8,7 @@ SIGTERM / SIGHUP end a command through its clean-up (no temporary file, no viewe
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-from pathlib import Path
 
 from ._io import check_target, write_atomic  # write_atomic is also imported from here by older code
 from .errors import ManipError
@@ -132,19 +130,12 @@ def _cmd_demo(args) -> int:
     return demo.run(quick=args.quick, robot=args.robot, out=args.out, force=args.force)
 
 
-def _table_path(name: str) -> str:
-    """A DH file path, or the bundled table of that name (``manip dh2urdf puma560``)."""
-    from .robot import robots_dir
-
-    bundled = robots_dir() / f"{name}.dh.yaml"
-    return str(bundled) if not Path(name).exists() and os.sep not in name and bundled.exists() else name
-
-
 def _cmd_dh2urdf(args) -> int:
+    from . import _cli_args as _args
     from .dh import DHTable
     from .urdf import check_round_trip, from_dh
 
-    table = DHTable.load(_table_path(args.table))
+    table = DHTable.load(_args.table_path(args.table))
     if args.output:
         check_target(args.output, args.force)
     xml = from_dh(table)
@@ -228,49 +219,10 @@ _JOINT_KINDS = {"JointModelFreeFlyer": "free flyer", "JointModelSpherical": "sph
                 "JointModelRevoluteUnboundedUnaligned": "continuous"}  # fmt: skip
 
 
-def _configuration(robot, values, deg: bool, pose: str | None):
-    """q from --pose NAME or from joint values (degrees for revolute joints with --deg)."""
-    import numpy as np
-
-    if pose is not None:
-        poses = robot.table.poses if robot.table is not None else {}
-        if pose not in poses:
-            raise ManipError(f"unknown pose {pose!r}; named poses: {', '.join(poses) or 'none'}")
-        return np.array(poses[pose])
-    q = np.array(values, dtype=float)
-    if q.shape != (robot.nq,):
-        chain = robot.chain_joints(None) if robot.nq == robot.nv else []
-        also = f" (or {len(chain)} for the chain to {robot.ee})" if chain and len(chain) != robot.nq else ""
-        raise ManipError(f"expected {robot.nq} joint values for {robot.name}{also}, got {q.size}")
-    if deg:
-        if robot.nq != robot.nv:
-            raise ManipError(f"--deg needs one value per joint velocity (nq = nv); {robot.name} has nq = {robot.nq}")
-        q[~robot.prismatic] = np.radians(q[~robot.prismatic])
-    return q
-
-
-def _chain_configuration(robot, values, deg: bool, pose, frame: str):
-    """q from the values of all joints, or of the joints of the chain to ``frame`` (the Panda's seven
-    arm joints without its fingers): the others at their neutral values, which is said on stderr."""
-    import numpy as np
-
-    chain = robot.chain_joints(frame) if values is not None else []
-    if values is not None and len(values) != robot.nq and len(values) == len(chain):
-        q = robot.neutral()
-        sub = np.array(values, dtype=float)
-        if deg:
-            sub[~robot.prismatic[chain]] = np.radians(sub[~robot.prismatic[chain]])
-        q[chain] = sub
-        rest = [n for i, n in enumerate(robot.joint_names) if i not in set(chain)]
-        print(f"({len(chain)} values for the chain to {frame}; {', '.join(rest)} at their neutral values)",
-              file=sys.stderr)  # fmt: skip
-        return q
-    return _configuration(robot, values, deg, pose)
-
-
 def _cmd_fk(args) -> int:
     import numpy as np
 
+    from . import _cli_args as _args
     from . import _report as rp
     from . import spatial as sp
     from .robot import Robot
@@ -281,7 +233,7 @@ def _cmd_fk(args) -> int:
         q = robot.neutral()
         print(f"(no joint values: the neutral configuration of {robot.name})", file=sys.stderr)
     else:
-        q = _chain_configuration(robot, args.q, args.deg, args.pose, frame)
+        q = _args.chain_configuration(robot, args.q, args.deg, args.pose, frame)
     T = robot.fk(q, frame)
     print(f"T_world_{frame} at q = {np.round(q, 6).tolist()}:")
     print(rp.matrix(T, digits=6))
@@ -291,35 +243,10 @@ def _cmd_fk(args) -> int:
     return 0
 
 
-def _read_samples(path: str, robot, fps: float):
-    """A Trajectory through joint samples of a CSV (t, q1..qn) or .npy (N x nq at fps) file."""
-    import numpy as np
-
-    from .trajectory import via_points
-
-    p = Path(path)
-    try:
-        if p.suffix == ".npy":
-            Q = np.load(p, allow_pickle=False)
-            t = np.arange(len(Q)) / fps
-        else:
-            data = np.genfromtxt(p, delimiter=",", dtype=float)
-            data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data  # a header line reads as NaN
-            if data.ndim != 2 or data.shape[1] != robot.nq + 1:
-                raise ManipError(f"{p}: expected {robot.nq + 1} columns (t, q1..q{robot.nq}), got shape {data.shape}")
-            t, Q = data[:, 0] - data[0, 0], data[:, 1:]
-    except OSError as exc:
-        raise ManipError(f"cannot read {p}: {exc}") from None
-    except ValueError as exc:
-        raise ManipError(f"{p}: not a table of numbers ({exc})") from None
-    if Q.ndim != 2 or Q.shape[1] != robot.nq or len(Q) < 2:
-        raise ManipError(f"{p}: expected at least 2 samples of {robot.nq} joint values, got shape {Q.shape}")
-    return via_points(Q, t, velocities="spline")
-
-
 def _cmd_show(args) -> int:
     import time
 
+    from . import _cli_args as _args
     from .robot import Robot
     from .viewer import Viewer
 
@@ -329,8 +256,8 @@ def _cmd_show(args) -> int:
 
     check_rate("--fps", args.fps, MAX_FPS)
     robot = Robot.load(args.robot)
-    traj = _read_samples(args.traj, robot, args.fps) if args.traj else None
-    q = _configuration(robot, args.q, args.deg, args.pose) if (args.q or args.pose) else None
+    traj = _args.read_samples(args.traj, robot, args.fps) if args.traj else None
+    q = _args.configuration(robot, args.q, args.deg, args.pose) if (args.q or args.pose) else None
     with Viewer(robot, verbose=not args.html) as viewer:
         if args.frames:
             viewer.show_frames(q=q)

@@ -318,16 +318,19 @@ class Robot(RobotDynamics):
         """Index of ``frame`` in ``model.frames`` (default: the end effector); FrameNotFound lists them all."""
         return self._frame_id(frame)
 
-    def chain_joints(self, frame: str | None = None) -> list[int]:
-        """Indices in v of the joints that move ``frame`` (default: the end effector), base first: the
-        chain from the root to it (the Panda's hand: its seven arm joints, not its fingers)."""
-        j = self._model.frames[self._frame_id(frame)].parentJoint
-        out = []
+    def chain_joint_ids(self, frame: str | None = None) -> list[int]:
+        """Pinocchio ids of the joints that move ``frame`` (default: the end effector), root first: the
+        chain from the base to it (the Panda's hand: its seven arm joints, not its fingers)."""
+        j, out = self._model.frames[self._frame_id(frame)].parentJoint, []
         while j > 0:
-            jm = self._model.joints[j]
-            out[:0] = range(jm.idx_v, jm.idx_v + jm.nv)
+            out.append(j)
             j = self._model.parents[j]
-        return out
+        return out[::-1]
+
+    def chain_joints(self, frame: str | None = None) -> list[int]:
+        """Indices in v of the joints of :meth:`chain_joint_ids`, root first."""
+        joints = self._model.joints
+        return [i for j in self.chain_joint_ids(frame) for i in range(joints[j].idx_v, joints[j].idx_v + joints[j].nv)]
 
     def fk(self, q, frame: str | None = None) -> np.ndarray:
         """Pose ``T_world_frame`` [4x4] of ``frame`` (default: the end effector) at ``q`` [nq].

@@ -18,6 +18,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ManipError
+from ..robot import Robot
 
 _CONTINUOUS = {
     "JointModelRUBX": pin.JointModelRX,
@@ -30,15 +31,9 @@ class ChainView:
     """A Robot over the chain to one frame, and the maps between its q and the robot's."""
 
     def __init__(self, robot, frame: str | None):
-        from ..robot import Robot
-
         model = robot.model
         name = model.frames[robot.frame_id(frame)].name
-        chain = set()
-        j = model.frames[robot.frame_id(frame)].parentJoint
-        while j > 0:
-            chain.add(j)
-            j = model.parents[j]
+        chain = set(robot.chain_joint_ids(frame))
         if not chain:
             raise ManipError(f"{robot.name}: no joint moves frame {name!r}")
         for jid in sorted(chain):

@@ -207,12 +207,7 @@ def _pairs(pairs) -> str:
 def _planned_joints(robot, frame, q0, goals) -> np.ndarray:
     """Indices in q of the chain to ``frame`` and of every joint some goal moves (1-DoF joints only)."""
     model = robot.model
-    fid = robot.frame_id(frame) if hasattr(robot, "frame_id") else robot._frame_id(frame)
-    j = model.frames[fid].parentJoint
-    chain = set()
-    while j > 0:
-        chain.add(j)
-        j = model.parents[j]
+    chain = set(robot.chain_joint_ids(frame))
     idx = set()
     for jid in range(1, model.njoints):
         jm = model.joints[jid]
