@@ -39,7 +39,7 @@ def add_parser(sub) -> None:
 
 
 def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
-    from ._cli_args import configuration
+    from ._cli_args import configuration  # (a sub-command's import, see run)
 
     if tokens is None:
         return robot.neutral()
@@ -59,6 +59,7 @@ def _number(token: str) -> bool:
 
 
 def run(args) -> int:
+    # a sub-command's imports: loaded when the command runs, not whenever the parser is built
     from .collision import load_scene
     from .planning import plan
     from .robot import Robot

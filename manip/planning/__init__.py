@@ -98,6 +98,16 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
 
     Raises:
         ShapeError, OptionError: malformed arguments (shapes, NaN, an unknown planner).
+
+    Example (the notes' two-link arm swings past a wall that its straight joint-space path hits):
+        >>> from manip import Robot
+        >>> from manip.collision import Scene
+        >>> arm = Robot.load("planar2")
+        >>> scene = Scene(arm)
+        >>> _ = scene.add_box("wall", [0.2, 0.6, 0.3], [[1, 0, 0, 1.4], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+        >>> result = plan(arm, scene, [-0.7, 0.0], [0.7, 0.0], seed=0)
+        >>> scene.path_free([-0.7, 0.0], [0.7, 0.0]), result.success, result.dense_checks > 0
+        (False, True, True)
     """
     if scene.robot is not robot:
         raise ManipError("plan: the scene was built for another Robot object")
