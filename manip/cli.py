@@ -8,7 +8,10 @@ SIGTERM / SIGHUP end a command through its clean-up (no temporary file, no viewe
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
+import time
 
 from ._io import check_target, write_atomic  # write_atomic is also imported from here by older code
 from .errors import ManipError
@@ -244,8 +247,6 @@ def _cmd_fk(args) -> int:
 
 
 def _cmd_show(args) -> int:
-    import time
-
     from . import _cli_args as _args
     from .robot import Robot
     from .viewer import Viewer
@@ -258,6 +259,15 @@ def _cmd_show(args) -> int:
     robot = Robot.load(args.robot)
     traj = _args.read_samples(args.traj, robot, args.fps) if args.traj else None
     q = _args.configuration(robot, args.q, args.deg, args.pose) if (args.q or args.pose) else None
+    try:
+        return _show(robot, args, traj, q, Viewer)
+    except KeyboardInterrupt:  # Ctrl-C once the viewer is up (even while it still loads) is the way to stop it
+        if args.html:
+            raise
+        return 0
+
+
+def _show(robot, args, traj, q, Viewer) -> int:
     with Viewer(robot, verbose=not args.html) as viewer:
         if args.frames:
             viewer.show_frames(q=q)
@@ -270,11 +280,8 @@ def _cmd_show(args) -> int:
             print(f"wrote {args.html}", file=sys.stderr)
             return 0
         print("serving on 127.0.0.1 only; Ctrl-C stops the viewer", file=sys.stderr)
-        try:
-            while True:
-                time.sleep(3600)
-        except KeyboardInterrupt:
-            return 0
+        while True:
+            time.sleep(3600)
 
 
 def _cmd_derive(args) -> int:
@@ -325,9 +332,6 @@ def _exit_on_signals() -> dict:
     """SIGTERM and SIGHUP end the command through its clean-up (temporary files removed, the viewer's
     server stopped), as Ctrl-C does; a file size limit (SIGXFSZ) becomes a write error, named.
     Returns the handlers it replaced (main() puts them back when the command ends)."""
-    import signal
-    import threading
-
     if threading.current_thread() is not threading.main_thread():  # signal handlers belong to the main thread
         return {}
 
@@ -358,9 +362,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     except BrokenPipeError:  # e.g. `manip ... | head`
         return 0
+    except KeyboardInterrupt:  # Ctrl-C: the clean-up has run (files, viewer); no traceback, the shell's status
+        print(f"manip {args.command}: interrupted", file=sys.stderr)
+        return 130
     finally:
-        import signal
-
         for signum, handler in saved.items():
             signal.signal(signum, handler)
 

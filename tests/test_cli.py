@@ -204,6 +204,19 @@ def test_show_writes_a_page_and_live_mode_stops_cleanly(tmp_path, capsys):
         assert not child.is_running() or child.status() == psutil.STATUS_ZOMBIE
 
 
+def test_ctrl_c_in_any_command_is_one_line_and_status_130(monkeypatch, capsys):
+    """Ctrl-C while a command runs ends it through its clean-up with the shell's status for SIGINT
+    (128 + 2) and one line, not a traceback; the live viewer is the exception: Ctrl-C is how it stops (0)."""
+
+    def interrupted(args):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_cmd_info", interrupted)  # build_parser binds the name when main() calls it
+    assert cli.main(["info", "planar2"]) == 130
+    err = capsys.readouterr().err
+    assert err.strip() == "manip info: interrupted"
+
+
 def test_demo_steps_redraw_their_bar_during_a_long_step(monkeypatch):
     """On a terminal the demo's step bar is redrawn twice a second while a step runs, so its clock
     keeps going through a step longer than a second."""
