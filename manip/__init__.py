@@ -9,6 +9,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from ._version import __version__
 from .errors import (
     AngleSetError,
     ArgumentTypeError,
@@ -25,8 +26,6 @@ from .errors import (
     Unreachable,
     URDFError,
 )
-
-__version__ = "0.1.0"
 
 _LAZY = {
     "DHTable": ("manip.dh", "DHTable"),

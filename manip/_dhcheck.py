@@ -12,10 +12,23 @@ import numpy as np
 
 from . import _checks
 from .errors import DHTableError, ManipError, NotARotation
+from .spatial import as_rotation
 
 if TYPE_CHECKING:
-    from .dh import DHJoint, Motor
+    from .dh import DHJoint
 
+# The DH schema: conventions, joint types, units and the keys of a DH file (re-exported by manip.dh).
+CONVENTIONS = ("standard", "modified")
+JOINT_TYPES = ("revolute", "prismatic")
+LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
+ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
+MOTOR_KEYS = ("inertia", "gear", "viscous", "coulomb")
+JOINT_KEYS = (
+    "name", "type", "a", "alpha", "d", "theta", "limits", "velocity", "effort",
+    "mass", "com", "inertia", "motor",
+)  # fmt: skip
+TABLE_KEYS = ("name", "convention", "units", "gravity", "base", "tool", "inertia_check", "radius", "poses", "joints")
+INERTIA_CHECKS = ("physical", "psd")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 
 
@@ -42,7 +55,6 @@ def _pose(T, key: str) -> np.ndarray:
         A = _checks.pose(T, key)
     except ManipError as exc:
         raise DHTableError(None, key, T, str(exc)) from None
-    from .spatial import as_rotation
 
     try:
         as_rotation(A[:3, :3], key)
@@ -71,8 +83,7 @@ def check_name(name, row, fld: str) -> str:
 
 
 def _validate_joint(j: DHJoint, row) -> None:
-    from .dh import JOINT_TYPES, Motor
-
+    """Checks and normalises a DHJoint's fields as it is built (its own ``__post_init__``)."""
     if j.type not in JOINT_TYPES:
         raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
     if j.name is not None:
@@ -102,10 +113,6 @@ def _validate_joint(j: DHJoint, row) -> None:
         if j.mass is None:
             raise DHTableError(row, "inertia", j.inertia, "an inertia needs a mass")
         object.__setattr__(j, "inertia", _inertia(j.inertia, row))
-    if j.motor is not None:
-        if not isinstance(j.motor, Motor):
-            raise DHTableError(row, "motor", j.motor, "expected a Motor")
-        _validate_motor(j.motor, row)
 
 
 def _inertia(value, row) -> tuple:
@@ -145,23 +152,21 @@ def _triangle(inertia: np.ndarray) -> bool:
     return bool(e[0] + e[1] >= e[2] - 1e-9 * max(1e-300, e[2]))
 
 
-def _validate_motor(m: Motor, row) -> None:
-    jm = _number(m.inertia, row, "motor.inertia")
+def check_motor(inertia, gear, viscous, coulomb, row) -> tuple:
+    """A motor's (inertia, gear, viscous, (Tc+, Tc-)) as floats; a single Coulomb value c means (c, -c)."""
+    jm = _number(inertia, row, "motor.inertia")
     if jm < 0:
-        raise DHTableError(row, "motor.inertia", m.inertia, "must be >= 0")
-    g = _number(m.gear, row, "motor.gear")
+        raise DHTableError(row, "motor.inertia", inertia, "must be >= 0")
+    g = _number(gear, row, "motor.gear")
     if g == 0:
-        raise DHTableError(row, "motor.gear", m.gear, "a gear ratio cannot be 0")
-    b = _number(m.viscous, row, "motor.viscous")
+        raise DHTableError(row, "motor.gear", gear, "a gear ratio cannot be 0")
+    b = _number(viscous, row, "motor.viscous")
     if b < 0:
-        raise DHTableError(row, "motor.viscous", m.viscous, "must be >= 0")
-    tc = m.coulomb
+        raise DHTableError(row, "motor.viscous", viscous, "must be >= 0")
+    tc = coulomb
     if isinstance(tc, (int, float)) and not isinstance(tc, bool):
         tc = (tc, -tc)
     tc = _vector(tc, 2, row, "motor.coulomb")
     if tc[0] < 0 or tc[1] > 0:
-        raise DHTableError(row, "motor.coulomb", m.coulomb, "expected [Tc+ >= 0, Tc- <= 0]")
-    object.__setattr__(m, "inertia", jm)
-    object.__setattr__(m, "gear", g)
-    object.__setattr__(m, "viscous", b)
-    object.__setattr__(m, "coulomb", (float(tc[0]), float(tc[1])))
+        raise DHTableError(row, "motor.coulomb", coulomb, "expected [Tc+ >= 0, Tc- <= 0]")
+    return jm, g, b, (float(tc[0]), float(tc[1]))

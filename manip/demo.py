@@ -20,10 +20,16 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _demo_planning
+from . import _demo_planning, control, ik, kinematics, plot, sim
 from . import _report as rp
+from . import trajectory as tr
 from ._io import check_target, output_dir, write_atomic
+from .control import max_inertia
 from .errors import ManipError
+from .robot import Robot
+from .spatial import rot_to_euler
+from .urdf import check_round_trip, to_dh
+from .viewer import Viewer
 
 
 class _Steps:
@@ -60,9 +66,6 @@ class _Steps:
 
 
 def _dh(robot):
-    from .robot import Robot
-    from .urdf import check_round_trip, to_dh
-
     table = robot.table
     lines = [rp.section(f"1. {robot.name}: DH table -> URDF -> Pinocchio (course ch. 3)")]
     if table is None:
@@ -78,7 +81,6 @@ def _dh(robot):
     dh_robot = robot if robot.table is not None else Robot.from_dh(table)
     poses = dict(table.poses) or {"zero": tuple(np.zeros(table.n))}
     rows, fk = [], {}
-    from .spatial import rot_to_euler
 
     for name, q in poses.items():
         T = dh_robot.fk(q)
@@ -91,9 +93,6 @@ def _dh(robot):
 
 
 def _ik(robot, table, quick):
-    from . import ik
-    from .errors import ManipError
-
     lines = [rp.section("2. Inverse kinematics (course ch. 4)")]
     q_target = np.array(table.poses["qn"]) if "qn" in (table.poses or {}) else _inner(robot, 0.3)
     T = robot.fk(q_target)
@@ -132,8 +131,6 @@ def _inner(robot, fraction):
 
 
 def _jacobian(robot, table, out_dir):
-    from . import kinematics, plot
-
     lines = [rp.section("4. Jacobian, manipulability and singularities (course ch. 5)")]
     poses = table.poses or {}
     qa = np.array(poses.get("qn", _inner(robot, 0.3)))
@@ -162,9 +159,6 @@ def _jacobian(robot, table, out_dir):
 
 
 def _trajectory(robot, table, out_dir, quick):
-    from . import plot
-    from . import trajectory as tr
-
     lines = [rp.section("5. A via-point trajectory, retimed time-optimally (course ch. 7; toppra)")]
     poses = table.poses or {}
     P = np.array([poses[k] for k in ("qz", "qn", "qs") if k in poses]) if len(poses) >= 3 else None
@@ -176,8 +170,6 @@ def _trajectory(robot, table, out_dir, quick):
     try:
         fast, limits = tr.time_optimal(robot, path, torque=True, acc=None, gridpoints=grid), "velocity and torque"
     except tr.Infeasible as e:  # e.g. a path on which gravity alone comes close to a joint's effort limit
-        from .control import max_inertia
-
         acc = robot.effort_limit / max_inertia(robot, 200)[0]
         lines.append(f"under the torque limits: {e}; retimed instead under the velocity limits and accelerations "
                      "of effort limit / largest m_ii (the torques below may then exceed the limits)")  # fmt: skip
@@ -203,8 +195,6 @@ def _trajectory(robot, table, out_dir, quick):
 
 
 def _control(robot, ref, out_dir, quick):
-    from . import control, plot, sim
-
     lines = [rp.section("6. Closed-loop tracking: computed torque vs independent-joint PD (course ch. 8)")]
     q0 = ref(0.0)[0]
     ts = 0.3
@@ -252,8 +242,6 @@ def _control(robot, ref, out_dir, quick):
 
 
 def _animation(robot, result, out_dir):
-    from .viewer import Viewer
-
     with Viewer(robot, verbose=False) as viewer:
         if robot.table is not None:
             viewer.show_frames()
@@ -276,8 +264,6 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
     Raises:
         ManipError: ``out`` is a file or below one, or holds outputs of an earlier run and ``force`` is False.
     """
-    from .robot import Robot
-
     t_start = time.perf_counter()
     bot = Robot.load(robot)
     m = bot.model

@@ -30,22 +30,26 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 
 from . import _checks
-from ._dhcheck import _number, _pose, _triangle, _validate_joint, _vector, check_name
+from ._dhcheck import (  # the schema's names live with its validator; re-exported here (__all__)
+    ANGLE_UNITS,
+    CONVENTIONS,
+    INERTIA_CHECKS,
+    JOINT_KEYS,
+    JOINT_TYPES,
+    LENGTH_UNITS,
+    MOTOR_KEYS,
+    TABLE_KEYS,
+    _number,
+    _pose,
+    _triangle,
+    _validate_joint,
+    _vector,
+    check_motor,
+    check_name,
+)
 from ._io import write_atomic
 from .errors import DHTableError
 from .limits import MAX_DH_JOINTS
-
-CONVENTIONS = ("standard", "modified")
-JOINT_TYPES = ("revolute", "prismatic")
-LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
-ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
-MOTOR_KEYS = ("inertia", "gear", "viscous", "coulomb")
-JOINT_KEYS = (
-    "name", "type", "a", "alpha", "d", "theta", "limits", "velocity", "effort",
-    "mass", "com", "inertia", "motor",
-)  # fmt: skip
-TABLE_KEYS = ("name", "convention", "units", "gravity", "base", "tool", "inertia_check", "radius", "poses", "joints")
-INERTIA_CHECKS = ("physical", "psd")
 
 
 @dataclass(frozen=True)
@@ -58,6 +62,11 @@ class Motor:
     gear: float = 1.0
     viscous: float = 0.0
     coulomb: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self):  # a Motor validates itself: numbers, signs, a nonzero gear
+        values = check_motor(self.inertia, self.gear, self.viscous, self.coulomb, row=None)
+        for name, value in zip(("inertia", "gear", "viscous", "coulomb"), values):
+            object.__setattr__(self, name, value)
 
 
 @dataclass(frozen=True)
@@ -89,6 +98,8 @@ class DHJoint:
     motor: Motor | None = None
 
     def __post_init__(self):
+        if self.motor is not None and not isinstance(self.motor, Motor):
+            raise DHTableError(self.name or "?", "motor", self.motor, "expected a Motor")
         _validate_joint(self, self.name or "?")
 
     @property
@@ -315,4 +326,7 @@ def _renamed(j: DHJoint, name: str) -> DHJoint:
     return replace(j, name=name)
 
 
-__all__ = ["DHJoint", "DHTable", "Motor", "dh_matrix", "CONVENTIONS", "JOINT_TYPES"]
+__all__ = [
+    "DHJoint", "DHTable", "Motor", "dh_matrix", "CONVENTIONS", "JOINT_TYPES",
+    "ANGLE_UNITS", "LENGTH_UNITS", "INERTIA_CHECKS", "JOINT_KEYS", "MOTOR_KEYS", "TABLE_KEYS",
+]  # fmt: skip

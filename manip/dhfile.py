@@ -14,21 +14,23 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 import yaml
 
-from ._dhcheck import INERTIA_KEYS, _number, _vector, check_name
-from .dh import (
+from ._dhcheck import (
     ANGLE_UNITS,
     CONVENTIONS,
+    INERTIA_KEYS,
     JOINT_KEYS,
     JOINT_TYPES,
     LENGTH_UNITS,
     MOTOR_KEYS,
     TABLE_KEYS,
-    DHJoint,
-    DHTable,
-    Motor,
+    _number,
+    _vector,
+    check_name,
 )
+from .dh import DHJoint, DHTable, Motor
 from .errors import DHTableError, ManipError
 from .limits import MAX_DH_JOINTS
+from .spatial import euler_to_rot, rot_to_euler, transform
 
 
 def table_from_dict(d: Any) -> DHTable:
@@ -36,7 +38,7 @@ def table_from_dict(d: Any) -> DHTable:
     if not isinstance(d, Mapping):
         raise DHTableError(None, "table", d, "expected a mapping with a 'joints' list")
     _no_unknown(d, TABLE_KEYS, None, "")
-    L, A = _units(d.get("units"))
+    L, A = units(d.get("units"))
     convention = d.get("convention", "standard")
     if convention not in CONVENTIONS:
         raise DHTableError(None, "convention", convention, f"expected one of {', '.join(CONVENTIONS)}")
@@ -58,14 +60,14 @@ def table_from_dict(d: Any) -> DHTable:
             _degrees_trap(r, i + 1)
     gravity = d.get("gravity", (0.0, 0.0, -9.81))
     gravity = _vector(gravity, 3, None, "gravity")
-    base = _pose(d.get("base"), "base", L, A)
-    tool = _pose(d.get("tool"), "tool", L, A)
+    base = read_pose(d.get("base"), "base", L, A)
+    tool = read_pose(d.get("tool"), "tool", L, A)
     poses = d.get("poses")
     if poses is not None:
         if not isinstance(poses, Mapping):
             raise DHTableError(None, "poses", poses, "expected {name: [q1, ..., qn]}")
-        units = [A if j.revolute else L for j in joints]
-        poses = {k: _vector(q, len(joints), None, f"poses.{k}") * units for k, q in poses.items()}
+        scale = [A if j.revolute else L for j in joints]
+        poses = {k: _vector(q, len(joints), None, f"poses.{k}") * scale for k, q in poses.items()}
     return DHTable(
         tuple(joints), convention=convention, name=name, base=base, tool=tool, gravity=gravity,
         poses=poses, inertia_check=d.get("inertia_check", "physical"),
@@ -82,10 +84,6 @@ def _no_unknown(d: Mapping, allowed, row, prefix: str) -> None:
 def units(u) -> tuple[float, float]:
     """(length, angle) factors to SI of a file's ``units`` mapping ({length: m|mm, angle: deg|rad}; None:
     metres and radians); DHTableError naming ``units``, ``units.length`` or ``units.angle``."""
-    return _units(u)
-
-
-def _units(u) -> tuple[float, float]:
     if u is None:
         return 1.0, 1.0
     if not isinstance(u, Mapping):
@@ -151,12 +149,16 @@ def _motor(m: Any, row: int) -> Motor:
     if not isinstance(m, Mapping):
         raise DHTableError(row, "motor", m, f"expected a mapping of {', '.join(MOTOR_KEYS)}")
     _no_unknown(m, MOTOR_KEYS, row, "motor.")
-    return Motor(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in m.items()})
+    values = {k: (tuple(v) if isinstance(v, list) else v) for k, v in m.items()}
+    try:
+        return Motor(**values)
+    except DHTableError as exc:  # a Motor checks itself without knowing its row: name the row
+        raise DHTableError(row, exc.field, exc.value, exc.reason) from None
 
 
-def _pose(p: Any, key: str, L: float, A: float) -> np.ndarray | None:
-    from .spatial import euler_to_rot, transform
-
+def read_pose(p: Any, key: str, L: float = 1.0, A: float = 1.0) -> np.ndarray | None:
+    """The pose [4x4, m] of a file's ``base`` or ``tool`` entry ({xyz, rpy} or {matrix}) in lengths
+    times ``L`` and angles times ``A`` (the factors of :func:`units`); None for None. DHTableError naming ``key``."""
     if p is None:
         return None
     if not isinstance(p, Mapping):
@@ -203,8 +205,6 @@ def table_to_dict(t: DHTable) -> dict:
 
 def _pose_dict(T: np.ndarray) -> dict:
     """xyz/rpy when they reproduce T bit for bit, else the matrix (so that save -> load is exact)."""
-    from .spatial import euler_to_rot, rot_to_euler, transform
-
     rpy = rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
     if np.array_equal(transform(euler_to_rot("xyz", rpy), T[:3, 3]), T):
         return {"xyz": T[:3, 3].tolist(), "rpy": rpy.tolist()}

@@ -9,9 +9,13 @@ only some rows (the notes' planar arm uses vx, vy), pass ``rows``.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 from . import _checks
+from . import spatial as sp
 from .errors import ManipError, OptionError, ShapeError
+from .robot import REFERENCES
+from .spatial import rot_to_euler
 
 _TASKS = {"full": [0, 1, 2, 3, 4, 5], "position": [0, 1, 2], "orientation": [3, 4, 5], "planar": [0, 1]}
 
@@ -82,8 +86,6 @@ def is_singular(robot, q, tol: float = 1e-6, frame: str | None = None, rows="ful
 def euler_rate_matrix(seq: str, angles) -> np.ndarray:
     """E [3x3] with omega = E(angles) d(angles)/dt, omega in world axes, for an angle set of
     :mod:`manip.spatial` (angles in the order applied)."""
-    from . import spatial as sp
-
     seq = sp.angle_set(seq)
     a = _checks.array(angles, (3,), "angles")
     axes = [{"x": 0, "y": 1, "z": 2}[c] for c in seq.lower()]
@@ -112,8 +114,6 @@ def analytic_jacobian(robot, q, seq: str = "ZYX", frame: str | None = None) -> n
     Raises:
         ManipError: at a degenerate orientation of ``seq`` (E singular: the angle rates are unbounded).
     """
-    from .spatial import rot_to_euler
-
     T = robot.fk(q, frame)
     angles = rot_to_euler(T[:3, :3], seq, on_degenerate="ignore")
     E = euler_rate_matrix(seq, angles)
@@ -128,13 +128,9 @@ def analytic_jacobian(robot, q, seq: str = "ZYX", frame: str | None = None) -> n
 def jacobian_derivative(robot, q, v, frame: str | None = None, reference: str = "world") -> np.ndarray:
     """Time derivative dJ/dt [6 x nv] of :meth:`Robot.jacobian` along the joint velocity ``v``
     (Pinocchio's ``computeJointJacobiansTimeVariation``)."""
-    import pinocchio as pin
-
-    from .robot import _REFERENCES
-
-    rf = _REFERENCES.get(reference)
+    rf = REFERENCES.get(reference)
     if rf is None:
-        raise OptionError("reference", reference, _REFERENCES)
+        raise OptionError("reference", reference, REFERENCES)
     q, v = robot._checked(q=q, v=v)
     fid = robot._frame_id(frame)
     pin.computeJointJacobiansTimeVariation(robot.model, robot.data, q, v)

@@ -3,11 +3,13 @@ and returns it; titles, axis labels with units and legends are set."""
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
 
 import numpy as np
 
 from ._io import write_atomic
+from .control import response_metrics
 from .errors import ManipError
 
 
@@ -22,8 +24,6 @@ def _plt():
 
 def _save(fig, path, force: bool = True) -> Path:
     """The figure as a PNG at ``path``, written atomically (see :func:`manip._io.write_atomic`)."""
-    import io
-
     buf = io.BytesIO()
     try:
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
@@ -91,8 +91,6 @@ def tracking(results: dict, path, title: str = "tracking error") -> Path:
 
 def step_response(t, y, target, path, title: str = "step response", y0=None) -> Path:
     """A response with its measured overshoot and 2% settling time marked."""
-    from .control import response_metrics
-
     plt = _plt()
     t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
     m = response_metrics(t, y, target, y0=y0)

@@ -22,11 +22,14 @@ from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
 from .errors import FrameNotFound, ManipError, OptionError
 from .limits import MAX_SAMPLES
+from .urdf import from_dh, load
+from .urdf.read import find_srdf, package_roots, read_source
 
 _isfinite, _fsum = math.isfinite, math.fsum
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_REFERENCES = {"world": _LWA, "local": pin.ReferenceFrame.LOCAL}
+#: the Jacobian reference frames a user may name: "world" (LOCAL_WORLD_ALIGNED, the notes' ^0J) and "local"
+REFERENCES = {"world": _LWA, "local": pin.ReferenceFrame.LOCAL}
 #: default end-effector frames of the example-robot-data robots we name in the docs
 NAMED_EE = {"panda": "panda_hand_tcp", "ur5": "tool0", "ur10": "tool0", "ur3": "tool0"}
 
@@ -109,8 +112,6 @@ class Robot(RobotDynamics):
 
     @classmethod
     def _from_example_robot_data(cls, name: str, ee: str | None) -> Robot:
-        from os.path import join
-
         try:
             from example_robot_data import robots_loader as rl
         except ImportError:  # pragma: no cover - a dependency
@@ -125,11 +126,11 @@ class Robot(RobotDynamics):
         loader = rl.ROBOTS[name]
         if not loader.urdf_filename:
             raise ManipError(f"example-robot-data robot {name!r} has no URDF model")
-        rel = join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+        rel = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
         model_path = loader.model_path or rl.getModelPath(rel)
         root = pin.JointModelFreeFlyer() if loader.free_flyer else None
-        srdf = loader.srdf_filename and join(model_path, loader.path, loader.srdf_subpath, loader.srdf_filename)
-        return cls.from_urdf(join(model_path, rel), package_dirs=[join(model_path, "../..")],
+        srdf = loader.srdf_filename and os.path.join(model_path, loader.path, loader.srdf_subpath, loader.srdf_filename)
+        return cls.from_urdf(os.path.join(model_path, rel), package_dirs=[os.path.join(model_path, "../..")],
                              ee=ee or NAMED_EE.get(name), name=name, root_joint=root,
                              srdf=srdf if srdf and os.path.isfile(srdf) else None)  # fmt: skip
 
@@ -144,8 +145,6 @@ class Robot(RobotDynamics):
         ``inertia_check``: ``"physical"`` or ``"psd"`` (:func:`manip.urdf.read.check_inertias`; None:
         as the file declares, see :func:`manip.urdf.load`).
         """
-        from .urdf.read import find_srdf, load, package_roots, read_source
-
         xml, path = read_source(path_or_xml)
         model = load(xml if path is None else path, root_joint=root_joint, inertia_check=inertia_check)
         dirs = list(package_dirs or []) + (package_roots(xml, Path(path).parent) if path else [])
@@ -159,8 +158,6 @@ class Robot(RobotDynamics):
 
         The default end effector is the ``tool`` frame; ``link{i}`` is DH frame i.
         """
-        from .urdf import from_dh, load
-
         table = table_or_path if isinstance(table_or_path, DHTable) else DHTable.load(table_or_path)
         xml = from_dh(table)
         model = load(xml, inertia_check=table.inertia_check)
@@ -369,9 +366,9 @@ class Robot(RobotDynamics):
         if frame is None and reference == "world":
             fid, rf, k = self._ee, _LWA, self._k_jacobian
         else:
-            rf = _REFERENCES.get(reference) if isinstance(reference, str) else None
+            rf = REFERENCES.get(reference) if isinstance(reference, str) else None
             if rf is None:
-                raise OptionError("reference", reference, _REFERENCES)
+                raise OptionError("reference", reference, REFERENCES)
             fid, k = self._frame_id(frame), None
         try:
             J = _frame_jacobian(self._model, self._data, q, fid, rf)

@@ -16,6 +16,8 @@ Example:
 from __future__ import annotations
 
 import atexit
+import contextlib
+import io
 import os
 import subprocess
 import sys
@@ -24,8 +26,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ._checks import array
 from ._io import write_atomic
-from .errors import ArgumentTypeError, ManipError
+from .errors import ArgumentTypeError, FrameNotFound, ManipError
+from .limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
+from .sim import SimResult
+from .trajectory import Trajectory
+from .urdf.read import capture_stderr, check_meshes, clean_detail
 
 _CAMERA = "/Cameras/default"
 
@@ -100,8 +107,6 @@ class Viewer:
         self.robot = robot
         self._pin = pin
         self._server = _Server()
-        import contextlib
-        import io
 
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat's own "You can open ..." banner
             self.meshcat = meshcat.Visualizer(zmq_url=self._server.zmq_url)
@@ -190,8 +195,6 @@ class Viewer:
         length = scale or 0.12 * _reach(self.robot)
         for name in frames:
             if name not in poses:
-                from .errors import FrameNotFound
-
                 raise FrameNotFound(name, poses)
             node = self.meshcat[f"frames/{name}"]
             node.set_object(g.triad(length))
@@ -253,8 +256,6 @@ class Viewer:
         """Draw a polyline through points [N x 3, m, world] (e.g. an end-effector path)."""
         import meshcat.geometry as g
 
-        from ._checks import array
-
         P = array(points, (-1, 3), "points")
         geometry = g.PointsGeometry(P.T.astype(np.float32))
         self.meshcat[f"traces/{name}"].set_object(g.Line(geometry, g.LineBasicMaterial(color=color, linewidth=2)))
@@ -290,7 +291,6 @@ class Viewer:
 def _visual_model(robot, pin):
     if robot.urdf is None:
         raise ManipError(f"{robot.name}: the viewer needs the robot's URDF (load it with Robot.load/from_urdf/from_dh)")
-    from .urdf.read import capture_stderr, check_meshes, clean_detail
 
     check_meshes(robot.urdf, robot.package_dirs, robot.name)
     model, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL,
@@ -356,10 +356,6 @@ def _y_up(v: np.ndarray) -> np.ndarray:
 
 
 def _frames(motion, fps: float, nq: int):
-    from .limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
-    from .sim import SimResult
-    from .trajectory import Trajectory
-
     fps = check_rate("fps", fps, MAX_FPS)
     if isinstance(motion, (Trajectory, SimResult)):
         duration = motion.duration if isinstance(motion, Trajectory) else float(motion.t[-1])

@@ -8,15 +8,16 @@ Every controller exposes ``reference_q(t)``, so the simulation records the refer
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 from .. import _checks
 from ..errors import ManipError
+from ..kinematics import resolved_rate, task_rows
+from ..trajectory import Trajectory
 
 
 class _Reference:
     def __init__(self, reference, n: int):
-        from ..trajectory import Trajectory
-
         self.traj = reference if isinstance(reference, Trajectory) else None
         if self.traj is not None:
             if reference.n != n:
@@ -165,15 +166,11 @@ class ResolvedRate:
 
     def task_error(self, t: float, q) -> np.ndarray:
         """[p* - p, log3(R* R^T)] [6] at time t (world axes)."""
-        import pinocchio as pin
-
         T_star = self._target(t)
         T = self.robot.fk(q, self.frame)
         return np.concatenate([T_star[:3, 3] - T[:3, 3], pin.log3(T_star[:3, :3] @ T[:3, :3].T)])
 
     def __call__(self, t, q, v):
-        from ..kinematics import resolved_rate, task_rows
-
         e = self.task_error(t, q)[task_rows(self.rows)]
         qd_d = resolved_rate(self.robot, q, self.gain * e, frame=self.frame, rows=self.rows)
         tau = self.robot.gravity(q) + self.kv * (qd_d - v)

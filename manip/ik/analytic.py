@@ -26,7 +26,7 @@ import numpy as np
 from .. import _checks
 from ..dh import DHTable, dh_matrix
 from ..errors import ManipError, Unreachable
-from ..spatial import rotation_angle
+from ..spatial import rot_to_euler, rotation_angle, rotx
 from .closed import _wrap, trig, two_link
 
 _TOL = 1e-9
@@ -136,8 +136,6 @@ def _arm(t: DHTable, kind: str, p: np.ndarray) -> list[tuple[tuple[float, float,
 
 def _wrist(t: DHTable, R36: np.ndarray) -> list[tuple[tuple[float, float, float], str]]:
     """(theta4, theta5, theta6) of R_3_6 = Rz(t4) Rx(a4) Rz(t5) Rx(a5) Rz(t6) Rx(a6)."""
-    from ..spatial import rot_to_euler, rotx
-
     j4, j5, j6 = t.joints[3:]
     s = math.copysign(1.0, math.sin(j4.alpha))
     same = _close(j4.alpha + j5.alpha, 0.0)  # Rx(a4) Rx(a5) = I, else Rx(pi)

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from ..errors import ManipError
+from ..kinematics import task_rows
 from .chain import _axes, frames, jacobian
 from .table import SymTable, _sympy, _table
 
@@ -10,7 +13,6 @@ from .table import SymTable, _sympy, _table
 def _rows(n: int, rows):
     if rows is None:
         return {2: [0, 1], 3: [0, 1, 2], 6: list(range(6))}.get(n)
-    from ..kinematics import task_rows
 
     return task_rows(rows)
 
@@ -48,8 +50,6 @@ def _det_spherical_wrist(t: SymTable):
     determinant is 1. At w the wrist joints move no point, so J_w = [[A, 0], [B, C]] and
     det J = det A det C: the arm's position Jacobian at w times the wrist's axes (notes, chapter 5,
     kinematic decoupling)."""
-    from dataclasses import replace
-
     sp = _sympy()
     # the table's decimal lengths become one positive symbol per magnitude before any arithmetic, so
     # that the algebra is exact (0.15005 - 0.15005 cancels, and no sum of floats rounds two ways: in

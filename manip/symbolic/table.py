@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .. import dhfile
+from ..dh import DHJoint, DHTable
 from ..errors import DHTableError, ManipError
 
 
@@ -211,9 +213,7 @@ def from_dict(d: dict) -> SymTable:
     :func:`parse_expr`.
     """
     sp = _sympy()
-    from ..dhfile import table_from_dict
-
-    table_from_dict(_placeholders(d))
+    dhfile.table_from_dict(_placeholders(d))
     units = d.get("units") or {}
     deg = sp.pi / 180 if units.get("angle") == "deg" else None
     mm = sp.Rational(1, 1000) if units.get("length") == "mm" else None
@@ -244,19 +244,15 @@ def from_dict(d: dict) -> SymTable:
         if d.get(key) is None:
             poses.append(sp.eye(4))
             continue
-        from ..dhfile import _pose, _units
-
-        L, A = _units(units or None)
-        T = _pose(d[key], key, L, A)
+        L, A = dhfile.units(units or None)
+        T = dhfile.read_pose(d[key], key, L, A)
         poses.append(sp.Matrix(4, 4, [sp.nsimplify(x, tolerance=1e-12, rational=True) for x in T.ravel()]))
     return SymTable(joints, convention, q, gravity, poses[0], poses[1])
 
 
 def load(path: str | Path) -> SymTable:
     """Read a DH YAML file whose parameters may be names (see :func:`from_dict`)."""
-    from ..dhfile import read_yaml
-
-    return from_dict(read_yaml(path))
+    return from_dict(dhfile.read_yaml(path))
 
 
 def from_table(table) -> SymTable:
@@ -273,8 +269,6 @@ def from_table(table) -> SymTable:
 def _table(t) -> SymTable:
     if isinstance(t, SymTable):
         return t
-    from ..dh import DHTable
-
     if isinstance(t, DHTable):
         return from_table(t)
     if isinstance(t, dict):
@@ -306,8 +300,6 @@ def shorthand(expr) -> str:
 def to_numeric(table: SymTable, values: dict):
     """A numeric :class:`~manip.dh.DHTable` with the table's symbols replaced by ``values``
     {name: number} (for checks against Pinocchio)."""
-    from ..dh import DHJoint, DHTable
-
     sp = _sympy()
     sub = {sp.Symbol(k, real=True): v for k, v in values.items()}
     sub.update({sp.Symbol(k, positive=True): v for k, v in values.items()})

@@ -8,6 +8,7 @@ import pinocchio as pin
 
 from .. import _checks
 from ..errors import ManipError, SingularPath, Unreachable  # defined there, exported here too
+from ..ik import solve
 from .core import Trajectory
 from .poly import quintic, via_points
 
@@ -27,8 +28,6 @@ def cartesian_line(robot, T0, T1, duration: float, n: int = 50, frame: str | Non
         SingularPath: naming the first pose whose Jacobian's smallest singular value is below
             ``singular_tol`` (the joint rates would grow without bound).
     """
-    from ..ik import solve
-
     T0, T1 = _checks.pose(T0, "T0"), _checks.pose(T1, "T1")
     duration = _checks.scalar(duration, "duration")
     if not isinstance(n, (int, np.integer)) or n < 1:

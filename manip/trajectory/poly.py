@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _checks
-from ..errors import ManipError
+from ..errors import ManipError, OptionError
 from .core import Trajectory
 
 
@@ -120,8 +120,6 @@ def via_points(points, times, velocities="heuristic", v0=0.0, v1=0.0) -> Traject
             sp = CubicSpline(t, P, bc_type=bc)
             return Trajectory(t, np.moveaxis(sp.c[::-1], 0, 1), name="via points (spline)")
         else:
-            from ..errors import OptionError
-
             raise OptionError("velocities", velocities, ("heuristic", "spline", "an [m x n] array"))
     else:
         V = _checks.array(velocities, (m, n), "velocities")

@@ -24,11 +24,13 @@ treated as parallel, which costs up to ~1e-9 m of FK accuracy in that case only.
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 
 from .._dhcheck import _triangle
 from .._ee import default_ee
-from ..dh import DHJoint, DHTable
+from ..dh import DHJoint, DHTable, dh_matrix
 from ..errors import URDFError
+from .read import load
 
 _EPS = 1e-9  # |z_prev x z_next| below this: parallel axes
 _EPS_LEN = 1e-9  # [m] distances below this (1 nm): intersecting / coincident
@@ -55,10 +57,6 @@ def to_dh(source, base_link: str | None = None, tip_link: str | None = None, nam
         >>> [round(j.a, 6) for j in back.joints]
         [1.0, 0.5]
     """
-    import pinocchio as pin
-
-    from .read import load
-
     # the chain's kinematics (and its inertias, as they are) are what is extracted: published models
     # whose inertias break the triangle inequality are read too
     model = source if isinstance(source, pin.Model) else load(source, inertia_check="psd")
@@ -104,8 +102,6 @@ def to_dh(source, base_link: str | None = None, tip_link: str | None = None, nam
 
 
 def _bodies(model) -> list[str]:
-    import pinocchio as pin
-
     return [f.name for f in model.frames if f.type == pin.FrameType.BODY]
 
 
@@ -201,8 +197,6 @@ def _dh_frames(lines, tip: np.ndarray) -> list[np.ndarray]:
 
 def _dh_params(A: np.ndarray) -> tuple[float, float, float, float]:
     """(theta, d, a, alpha) of a transform Rz(theta) Tz(d) Tx(a) Rx(alpha), checked."""
-    from ..dh import dh_matrix
-
     theta = float(np.arctan2(A[1, 0], A[0, 0]))
     alpha = float(np.arctan2(A[2, 1], A[2, 2]))
     d = float(A[2, 3])

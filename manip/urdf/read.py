@@ -16,8 +16,10 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
+from lxml import etree
 
-from ..errors import URDFError
+from ..errors import OptionError, URDFError
 from ..limits import MAX_URDF_BYTES, MAX_URDF_JOINTS, MAX_URDF_LINKS
 
 PARSER_OPTIONS = dict(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False)
@@ -70,8 +72,6 @@ def parse_strict(xml: str, source: str | None = None):
     Raises:
         URDFError: malformed XML, a DOCTYPE (and so any entity), or a root other than <robot>.
     """
-    from lxml import etree
-
     if re.search(r"<!DOCTYPE|<!ENTITY", xml, flags=re.I):
         raise URDFError("DOCTYPE and entity declarations are not accepted", source=source)
     parser = etree.XMLParser(**PARSER_OPTIONS)
@@ -250,8 +250,6 @@ def check_inertias(model, source=None, inertia_check: str = "physical") -> None:
         URDFError: naming the body's joint; OptionError: an unknown ``inertia_check``.
     """
     if inertia_check not in INERTIA_CHECKS:
-        from ..errors import OptionError
-
         raise OptionError("inertia_check", inertia_check, INERTIA_CHECKS)
     for k in range(1, model.njoints):
         inertia = model.inertias[k]
@@ -288,8 +286,6 @@ def load(source, root_joint=None, inertia_check: str | None = None):
         URDFError: unreadable, malformed or invalid URDF, with Pinocchio's parser detail, or bad
             inertial or joint data naming the link or joint.
     """
-    import pinocchio as pin
-
     xml, path = read_source(source)
     check_physics(parse_strict(xml, path), path)
     args = (xml,) if root_joint is None else (xml, root_joint)

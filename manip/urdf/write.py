@@ -30,9 +30,14 @@ import math
 from collections import defaultdict
 
 import numpy as np
+import pinocchio as pin
+from lxml import etree
 
+from .._version import __version__
 from ..dh import DHTable, dh_matrix
+from ..errors import ManipError
 from ..spatial import transform
+from .read import load
 
 DEFAULT_LIMITS = {"revolute": (-math.pi, math.pi), "prismatic": (-1.0, 1.0)}
 DEFAULT_VELOCITY = {"revolute": 3.0, "prismatic": 1.0}  # rad/s, m/s
@@ -62,13 +67,8 @@ def from_dh(table: DHTable) -> str:
         (6, True)
     """
     import yourdfpy as yd
-    from lxml import etree
-
-    from .. import __version__
 
     if not isinstance(table, DHTable):
-        from ..errors import ManipError
-
         raise ManipError(f"from_dh expects a DHTable, got {type(table).__name__}")
     notes: list[str] = []
     if table.inertia_check != "physical":  # read back by manip.urdf.load, so that the URDF loads as the table did
@@ -228,10 +228,6 @@ def check_round_trip(table: DHTable, xml: str | None = None, n: int = 100, seed:
     tool, at configurations drawn uniformly within the joint limits (the written defaults where the
     table has none). A faithful conversion gives ~1e-15.
     """
-    import pinocchio as pin
-
-    from .read import load
-
     model = load(from_dh(table) if xml is None else xml, inertia_check=table.inertia_check)
     data = model.createData()
     ids = [model.getFrameId(name) for name in link_names(table) + ["tool"]]
