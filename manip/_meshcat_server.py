@@ -11,7 +11,9 @@ thread exits as soon as the parent process is gone (its parent id changes), on a
 
 from __future__ import annotations
 
+import ctypes
 import os
+import signal
 import sys
 import threading
 import time
@@ -19,9 +21,6 @@ import time
 
 def _die_with(parent: int) -> None:
     try:  # Linux: SIGTERM to this process when the parent dies
-        import ctypes
-        import signal
-
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG = 1
     except (OSError, AttributeError):  # pragma: no cover - not Linux
         pass

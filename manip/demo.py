@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
 from . import _demo_planning, control, ik, kinematics, plot, sim
 from . import _report as rp
@@ -38,8 +39,6 @@ class _Steps:
     than a second adds its own bar below it)."""
 
     def __init__(self, names: list[str]):
-        from tqdm import tqdm
-
         self.bar = tqdm(total=len(names), desc="manip demo", unit="step", file=sys.stderr, disable=None, leave=False)
         self.timings: dict[str, float] = {}
 

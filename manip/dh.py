@@ -23,7 +23,7 @@ File format (YAML), keys = the dataclass fields; see the README for a complete e
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Mapping  # noqa: UP035
 
@@ -284,13 +284,13 @@ class DHTable:
         Raises:
             DHTableError: naming the row, field and value of the first problem found.
         """
-        from .dhfile import table_from_dict
+        from .dhfile import table_from_dict  # noqa: PLC0415 - the declared facade over dhfile (which imports dh)
 
         return table_from_dict(d)
 
     def to_dict(self) -> dict:
         """The table in the file format, in SI units (m, rad); ``from_dict(to_dict())`` is exact."""
-        from .dhfile import table_to_dict
+        from .dhfile import table_to_dict  # noqa: PLC0415 - the declared facade over dhfile (which imports dh)
 
         return table_to_dict(self)
 
@@ -301,13 +301,13 @@ class DHTable:
         Raises:
             ManipError: the file cannot be read.  DHTableError: the table is malformed.
         """
-        from .dhfile import read_yaml, table_from_dict
+        from .dhfile import read_yaml, table_from_dict  # noqa: PLC0415 - the declared facade over dhfile (which imports dh)
 
         return table_from_dict(read_yaml(path))
 
     def to_yaml(self) -> str:
         """The table as YAML text, in SI units (m, rad)."""
-        from .dhfile import dump_yaml
+        from .dhfile import dump_yaml  # noqa: PLC0415 - the declared facade over dhfile (which imports dh)
 
         return dump_yaml(self.to_dict())
 
@@ -321,8 +321,6 @@ class DHTable:
 
 
 def _renamed(j: DHJoint, name: str) -> DHJoint:
-    from dataclasses import replace
-
     return replace(j, name=name)
 
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from tqdm import tqdm
 
 from . import _checks
 from .errors import (  # defined there, exported here too
@@ -172,7 +173,6 @@ def _progress_bar(n: int, progress: bool | None, controller):
     labelled with the controller's class (``simulate PD``), unless that is a plain function."""
     if progress is False:
         return None
-    from tqdm import tqdm
 
     name = type(controller).__name__
     desc = "simulate" if controller is None or name in ("function", "partial", "method") else f"simulate {name}"

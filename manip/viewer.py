@@ -22,9 +22,11 @@ import os
 import subprocess
 import sys
 import threading
+import webbrowser
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from ._checks import array
 from ._io import write_atomic
@@ -42,7 +44,6 @@ def _imports():
         import meshcat
         import meshcat.animation  # noqa: F401
         import meshcat.geometry  # noqa: F401
-        import pinocchio as pin
         from pinocchio.visualize import MeshcatVisualizer
     except ImportError as exc:  # pragma: no cover - a dependency
         raise ManipError(f"the viewer needs meshcat: pip install meshcat ({exc})") from None
@@ -126,8 +127,6 @@ class Viewer:
         if verbose:
             print(f"MeshCat viewer of {robot.name}: {self.url}")
         if open:
-            import webbrowser
-
             webbrowser.open(self.url, new=2)
 
     # ---------------------------------------------------------------- basics

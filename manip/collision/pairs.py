@@ -18,6 +18,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
+from lxml import etree
 
 from ..errors import ManipError
 from ..urdf.read import PARSER_OPTIONS
@@ -45,8 +47,6 @@ class PairInfo:
 
 def read_srdf(path: str) -> dict[frozenset, str]:
     """{frozenset({link1, link2}): reason} of an SRDF's ``disable_collisions`` entries, read strictly."""
-    from lxml import etree
-
     try:
         with open(path, "rb") as f:
             text = f.read(8 * 2**20 + 1)
@@ -88,8 +88,6 @@ def self_pairs(model, geom, bodies: list[str], disabled: dict[frozenset, str]) -
 
 def always_colliding(model, geom, candidates: list[tuple[int, int]], Q: np.ndarray) -> dict[tuple[int, int], int]:
     """{pair: the number of configurations Q [N x nq] in which it collides} for the candidate pairs."""
-    import pinocchio as pin
-
     g = pin.GeometryModel()
     for obj in geom.geometryObjects:
         g.addGeometryObject(obj)

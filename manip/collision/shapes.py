@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import coal
 import numpy as np
 
 from .. import _checks
@@ -90,8 +91,6 @@ def _positive(values, n: int, name: str, field: str) -> tuple[float, ...]:
 
 def geometry(ob: Obstacle):
     """The coal collision geometry of an obstacle."""
-    import coal
-
     if ob.kind == "box":
         return coal.Box(*ob.size)
     if ob.kind == "sphere":
@@ -105,8 +104,6 @@ def geometry(ob: Obstacle):
 
 def load_mesh(name: str, path: str, scale) -> object:
     """A coal BVH of a mesh file; SceneError with one short line when the file cannot be read."""
-    import coal
-
     size = Path(path).stat().st_size
     if size > MAX_MESH_BYTES:
         raise SceneError(

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
+from tqdm import tqdm
 
 from .. import _checks
 from ..errors import NotARotation
@@ -122,8 +123,6 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
     Returns:
         BatchIKResult with verified (and, with a scene, collision-free) ``success`` per target.
     """
-    from tqdm import tqdm
-
     if _view.needed(robot):  # see manip.ik._view
         return through_view(robot, solve_batch, Ts, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
                             max_iter=max_iter, restarts=restarts, seed=seed, progress=progress)  # fmt: skip

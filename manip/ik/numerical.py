@@ -15,7 +15,7 @@ its FK reaches the target within ``tol`` [m] and ``rot_tol`` [rad] on the reques
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -286,8 +286,6 @@ def through_view(robot, solver, T, q0, frame, scene, **options):
     """``solver`` (solve or solve_batch) on the robot's ChainView for ``frame`` (see manip.ik._view),
     its configurations embedded back into the robot's q; the other joints keep q0's values (or the
     neutral ones)."""
-    from dataclasses import replace
-
     v = _view.view(robot, frame)
     single = solver is solve
     if q0 is None:

@@ -9,7 +9,9 @@ silenced (its messages would reach the user's terminal); its RNG is seeded per c
 
 from __future__ import annotations
 
+import atexit
 import functools
+import gc
 import time
 
 import numpy as np
@@ -126,9 +128,6 @@ def _release(si, *objects) -> None:
     would print a report of every OMPL object still alive)."""
     si.setStateValidityChecker(_always_valid)
     if not _AT_EXIT:
-        import atexit
-        import gc
-
         atexit.register(gc.collect)
         _AT_EXIT.append(True)
 

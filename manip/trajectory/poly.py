@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from .. import _checks
 from ..errors import ManipError, OptionError
@@ -114,8 +115,6 @@ def via_points(points, times, velocities="heuristic", v0=0.0, v1=0.0) -> Traject
             inner[np.sign(slopes[:-1]) != np.sign(slopes[1:])] = 0.0
             V[1:-1] = inner
         elif velocities == "spline":
-            from scipy.interpolate import CubicSpline
-
             bc = ((1, _per_joint(v0, P[0], "v0")), (1, _per_joint(v1, P[0], "v1")))
             sp = CubicSpline(t, P, bc_type=bc)
             return Trajectory(t, np.moveaxis(sp.c[::-1], 0, 1), name="via points (spline)")

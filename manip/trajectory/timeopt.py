@@ -10,8 +10,10 @@ converted exactly into a :class:`Trajectory` of degree 2d (6 for a cubic path).
 from __future__ import annotations
 
 import functools
+import logging
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from .. import _checks
 from ..errors import Infeasible, ManipError  # defined there, exported here too
@@ -26,7 +28,6 @@ def _toppra():
         import toppra.constraint
     except ImportError:  # pragma: no cover - a dependency
         raise ManipError("time_optimal needs toppra: pip install toppra") from None
-    import logging
 
     logging.getLogger("toppra").setLevel(logging.ERROR)  # its own setup_logging adds a handler per call
     return toppra
@@ -40,8 +41,6 @@ def _as_path(path, n: int) -> Trajectory:
     s = 0 and lets toppra pick a huge one. A Trajectory's geometry is kept by resampling it (its
     breakpoints and 8 points inside each piece); its timing is discarded.
     """
-    from scipy.interpolate import CubicSpline
-
     if isinstance(path, Trajectory):
         if path.n != n:
             raise ManipError(f"time_optimal: the path has {path.n} joints, the robot {n}")

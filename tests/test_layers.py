@@ -1,0 +1,58 @@
+"""The one-way layers (README, "Architecture"): the import-linter contract and ruff's
+import-outside-top-level rule run here, so a new back-edge or a hidden internal import fails CI."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+try:
+    import tomllib
+except ImportError:  # Python 3.10: mypy's dependency
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+
+
+def _run(*cmd: str) -> subprocess.CompletedProcess:
+    return subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+
+
+def test_the_import_linter_contract_is_kept():
+    out = _run(str(BIN / "lint-imports"), "--no-cache")
+    assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-2000:]
+    assert "1 kept, 0 broken" in out.stdout
+
+
+def test_imports_sit_at_the_top_but_for_the_declared_exceptions():
+    out = _run(str(BIN / "ruff"), "check", "--select", "PLC0415,TID253", "manip")
+    assert out.returncode == 0, out.stdout[-4000:]
+
+
+def test_the_readme_states_the_layers_of_the_contract():
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"][0]
+    readme = (ROOT / "README.md").read_text()
+    block = re.search(r"## Architecture\n.*?```text\n(.*?)```", readme, re.S).group(1)
+    assert block.split("\n")[:-1] == config["layers"]
+    modules = {p.stem if p.suffix else p.name for p in (ROOT / "manip").iterdir() if p.suffix == ".py" or p.is_dir()}
+    modules -= {"__init__", "__pycache__", "robots", "py"}
+    named = {m.strip() for layer in config["layers"] for m in layer.split("|")}
+    assert modules <= named, f"modules in no layer: {sorted(modules - named)}"
+
+
+def test_a_back_edge_breaks_the_contract(tmp_path):
+    """The contract can fail: a copy of the package where spatial imports robot is refused."""
+    import shutil
+
+    pkg = tmp_path / "manip"
+    shutil.copytree(ROOT / "manip", pkg, ignore=shutil.ignore_patterns("__pycache__", "robots"))
+    target = pkg / "spatial" / "angles.py"
+    target.write_text(target.read_text() + "\nfrom ..robot import Robot  # a back-edge\n")
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    out = subprocess.run([str(BIN / "lint-imports"), "--no-cache"], cwd=tmp_path, capture_output=True, text=True,
+                         timeout=300, env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"})  # fmt: skip
+    assert out.returncode != 0
+    assert "manip.spatial is not allowed to import manip.robot" in out.stdout
