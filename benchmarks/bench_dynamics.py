@@ -26,7 +26,7 @@ def calls(robot):
     m, d = robot.model, robot.data
     rng = np.random.default_rng(0)
     q, v, a = robot.random_q(rng), rng.uniform(-1, 1, robot.nv), rng.uniform(-1, 1, robot.nv)
-    fid = robot._frame_id(None)
+    fid = robot.frame_id(None)
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     return q, v, a, [
         ("fk", lambda: robot.fk(q),
@@ -39,9 +39,9 @@ def calls(robot):
         ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
         ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
     ] + ([("inverse_dynamics + friction", lambda: robot.inverse_dynamics(q, v, a),
-           lambda: pin.rnea(m, d, q, v, a) + robot._friction(v)),
+           lambda: pin.rnea(m, d, q, v, a) + robot.friction(v)),
           ("forward_dynamics + friction", lambda: robot.forward_dynamics(q, v, a),
-           lambda: pin.aba(m, d, q, v, a - robot._friction(v)))] if robot.has_friction else [])  # fmt: skip
+           lambda: pin.aba(m, d, q, v, a - robot.friction(v)))] if robot.has_friction else [])  # fmt: skip
 
 
 def toolbox_calls(rtb, q, v, a):

@@ -289,14 +289,14 @@ def _cmd_derive(args) -> int:
 
     from . import symbolic as sy
 
-    table = sy.load(args.table)
-    sp = sy._sympy()
+    table = sy.load(args.table)  # says how to install sympy when it is missing
+    import sympy
 
     def show(name, expr):
         if args.latex:
-            print(f"{name} = {sp.latex(expr)}")
+            print(f"{name} = {sympy.latex(expr)}")
             return
-        expr = sp.sympify(expr)
+        expr = sympy.sympify(expr)
         entries = [(idx, sy.shorthand(e)) for idx, e in zip(np.ndindex(*expr.shape), expr)] if hasattr(expr, "shape") \
             else [((), sy.shorthand(expr))]  # fmt: skip
         if max(len(text) for _, text in entries) <= 40 and hasattr(expr, "shape"):

@@ -50,14 +50,16 @@ class RobotDynamics:
     """
 
     def _checked(self, **arrays) -> list[np.ndarray]:
+        """The named arrays (q: nq entries, any other name: nv) as finite float arrays; ShapeError naming one."""
         out = []
         for name, x in arrays.items():
             n = self._model.nq if name == "q" else self._model.nv
             out.append(_checks.array(x, (n,), name))
         return out
 
-    def _friction(self, v) -> np.ndarray:
-        """Joint friction torques tau_f(v) [nv]: G^2 B v + |G| Tc(sign v) (zero where v = 0)."""
+    def friction(self, v) -> np.ndarray:
+        """Joint friction torques tau_f(v) [nv, N m or N] of the motor model (a DH table's ``motor``
+        data): G^2 B v + |G| Tc(sign v), zero where v = 0 (notes, chapter 5); zeros without motor data."""
         return np.array(self._friction_list(np.asarray(v, dtype=float).tolist()))
 
     def _friction_list(self, v: list, plus=_ZEROS) -> list:
@@ -144,7 +146,7 @@ class RobotDynamics:
             q, v, a = self._checked(q=q, v=v, a=a)
             tau = _rnea(self._model, self._data, q, v, a)
             if friction and self._has_friction:
-                tau += self._friction(v)
+                tau += self.friction(v)
             _finite_result(tau, "a", "torques")
         if wrench is not None:
             tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
@@ -154,13 +156,13 @@ class RobotDynamics:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
         fric = friction and self._has_friction
         try:
-            a = _aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau)
+            a = _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau)
             if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # summed whole, as in RNEA
                 return a
         except Exception:  # noqa: BLE001
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
-        return _finite_result(_aba(self._model, self._data, q, v, tau - self._friction(v) if fric else tau), "tau",
+        return _finite_result(_aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau",
                               "accelerations")  # fmt: skip
 
     def kinetic_energy(self, q, v) -> float:

@@ -131,8 +131,8 @@ def jacobian_derivative(robot, q, v, frame: str | None = None, reference: str = 
     rf = REFERENCES.get(reference)
     if rf is None:
         raise OptionError("reference", reference, REFERENCES)
-    q, v = robot._checked(q=q, v=v)
-    fid = robot._frame_id(frame)
+    q, v = robot.check_q(q), robot.check_v(v)
+    fid = robot.frame_id(frame)
     pin.computeJointJacobiansTimeVariation(robot.model, robot.data, q, v)
     pin.updateFramePlacements(robot.model, robot.data)
     dJ = pin.getFrameJacobianTimeVariation(robot.model, robot.data, fid, rf)

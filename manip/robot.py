@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +52,25 @@ def bundled_robots() -> list[str]:
     return sorted(p.name[: -len(".dh.yaml")] for p in robots_dir().glob("*.dh.yaml"))
 
 
+@dataclass(eq=False)
+class Caches:
+    """Per-robot results of the solvers above :class:`Robot`, computed on first use and kept for the
+    robot's life (its model does not change). Owned by the robot (``robot.caches``); the solvers read
+    and fill their own field and nothing else writes into the robot.
+
+    Attributes:
+        ik_limits: the (lower, upper) joint bounds numerical IK clips to (infinite limits made finite).
+        ik_seeds: numerical IK's seed libraries (configurations and their poses), by frame id.
+        ik_chains: batch IK's chain views (the moving joints' slices), by frame id.
+        ik_views: reduced models for IK (continuous joints as revolute), by frame id.
+    """
+
+    ik_limits: tuple[np.ndarray, np.ndarray] | None = None
+    ik_seeds: dict = field(default_factory=dict)
+    ik_chains: dict = field(default_factory=dict)
+    ik_views: dict = field(default_factory=dict)
+
+
 class Robot(RobotDynamics):
     """One robot model (a ``pin.Model``) with its ``pin.Data``; answers kinematic questions.
 
@@ -86,10 +106,13 @@ class Robot(RobotDynamics):
         self.package_dirs = list(package_dirs or [])
         #: path of the robot's SRDF (its disabled self-collision pairs), found beside the URDF, or None
         self.srdf = None if srdf is None else str(srdf)
-        self._ee = self._frame_id(ee) if ee is not None else self._frame_id(default_ee(self._model))
-        # the fast paths' finiteness tests read one entry of their result (_sentinels): self._k_rnea, ...
-        for call, k in _sentinels.find(self._model, self._data, self._ee).items():
-            setattr(self, f"_k_{call}", k)
+        self._ee = self.frame_id(ee) if ee is not None else self.frame_id(default_ee(self._model))
+        # the fast paths' finiteness tests read one entry of their result (_sentinels)
+        k = _sentinels.find(self._model, self._data, self._ee)
+        self._k_rnea, self._k_nle, self._k_gravity, self._k_coriolis = k["rnea"], k["nle"], k["gravity"], k["coriolis"]
+        self._k_fk, self._k_jacobian = k["fk"], k["jacobian"]
+        #: what the solvers above Robot compute once for this robot and keep (see :class:`Caches`)
+        self.caches = Caches()
 
     # ---------------------------------------------------------------- loaders
 
@@ -300,7 +323,8 @@ class Robot(RobotDynamics):
 
     # ---------------------------------------------------------------- kinematics
 
-    def _frame_id(self, frame: str | None) -> int:
+    def frame_id(self, frame: str | None = None) -> int:
+        """Index of ``frame`` in ``model.frames`` (default: the end effector); FrameNotFound lists them all."""
         if frame is None:
             return self._ee
         try:
@@ -308,17 +332,18 @@ class Robot(RobotDynamics):
         except (KeyError, TypeError):
             raise FrameNotFound(frame, self._frames) from None
 
-    def _q(self, q, name: str = "q") -> np.ndarray:
+    def check_q(self, q, name: str = "q") -> np.ndarray:
+        """``q`` as a float array of nq finite values; ShapeError naming ``name`` otherwise."""
         return _checks.array(q, (self._model.nq,), name)
 
-    def frame_id(self, frame: str | None = None) -> int:
-        """Index of ``frame`` in ``model.frames`` (default: the end effector); FrameNotFound lists them all."""
-        return self._frame_id(frame)
+    def check_v(self, v, name: str = "v") -> np.ndarray:
+        """``v`` (a velocity, acceleration or torque) as nv finite values; ShapeError naming ``name``."""
+        return _checks.array(v, (self._model.nv,), name)
 
     def chain_joint_ids(self, frame: str | None = None) -> list[int]:
         """Pinocchio ids of the joints that move ``frame`` (default: the end effector), root first: the
         chain from the base to it (the Panda's hand: its seven arm joints, not its fingers)."""
-        j, out = self._model.frames[self._frame_id(frame)].parentJoint, []
+        j, out = self._model.frames[self.frame_id(frame)].parentJoint, []
         while j > 0:
             out.append(j)
             j = self._model.parents[j]
@@ -338,7 +363,7 @@ class Robot(RobotDynamics):
         if frame is None:
             fid, k = self._ee, self._k_fk
         else:
-            fid, k = self._frame_id(frame), None
+            fid, k = self.frame_id(frame), None
         try:  # fast path: Pinocchio checks the size, one finiteness test (see dynamics.py)
             _fkin(self._model, self._data, q)
             if k is not None:  # the sentinel entry of the end effector's pose
@@ -349,12 +374,12 @@ class Robot(RobotDynamics):
                 return _place(self._model, self._data, fid).homogeneous
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass
-        _fkin(self._model, self._data, self._q(q))
+        _fkin(self._model, self._data, self.check_q(q))
         return _place(self._model, self._data, fid).homogeneous
 
     def poses(self, q) -> dict[str, np.ndarray]:
         """``{frame: T_world_frame}`` [4x4] of every frame at ``q``."""
-        pin.framesForwardKinematics(self._model, self._data, self._q(q))
+        pin.framesForwardKinematics(self._model, self._data, self.check_q(q))
         return {f.name: self._data.oMf[k].homogeneous for k, f in enumerate(self._model.frames)}
 
     def jacobian(self, q, frame: str | None = None, reference: str = "world") -> np.ndarray:
@@ -369,7 +394,7 @@ class Robot(RobotDynamics):
             rf = REFERENCES.get(reference) if isinstance(reference, str) else None
             if rf is None:
                 raise OptionError("reference", reference, REFERENCES)
-            fid, k = self._frame_id(frame), None
+            fid, k = self.frame_id(frame), None
         try:
             J = _frame_jacobian(self._model, self._data, q, fid, rf)
             if k is not None:  # the sentinel entry (a 2-D J)
@@ -379,7 +404,7 @@ class Robot(RobotDynamics):
                 return J
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass
-        J = _frame_jacobian(self._model, self._data, self._q(q), fid, rf)
+        J = _frame_jacobian(self._model, self._data, self.check_q(q), fid, rf)
         return J if J.ndim == 2 else J.reshape(6, 1)  # eigenpy returns 6 x 1 as a 1-D array
 
     def __repr__(self) -> str:

@@ -114,7 +114,7 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
     Q, V, A, TAU = np.empty((n + 1, nq)), np.empty((n + 1, nv)), np.empty((n + 1, nv)), np.empty((n + 1, nv))
     LIM = np.zeros((n + 1, nv), dtype=bool)
     QR = np.empty((n + 1, nq)) if track is not None else None
-    aba, fric = pin.aba, robot._friction
+    aba, fric = pin.aba, robot.friction
     half, sixth = 0.5 * dt, dt / 6.0
     isfinite = math.isfinite
     bar, stride = _progress_bar(n, progress, controller), max(1, n // 100)

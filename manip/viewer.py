@@ -166,7 +166,7 @@ class Viewer:
 
     def display(self, q) -> None:
         """Show the robot at configuration q [nq]."""
-        q = self.robot._q(q)
+        q = self.robot.check_q(q)
         self._viz.display(q)
 
     def _transforms(self, q) -> dict[str, np.ndarray]:
@@ -187,7 +187,7 @@ class Viewer:
         a DH robot, else every joint) at configuration q, as in the notes' frame figures."""
         import meshcat.geometry as g
 
-        q = self.robot.neutral() if q is None else self.robot._q(q)
+        q = self.robot.neutral() if q is None else self.robot.check_q(q)
         if frames is None:
             frames = [f"link{i}" for i in range(self.robot.table.n + 1)] if self.robot.table else self.robot.joint_names
         poses = self.robot.poses(q)
@@ -231,7 +231,7 @@ class Viewer:
         their visual shapes); returns the colliding pairs (:meth:`Scene.collisions`)."""
         import meshcat.geometry as g
 
-        q = self.robot._q(q)
+        q = self.robot.check_q(q)
         pairs = scene.collisions(q)
         self.display(q)
         bodies = {b for pair in pairs for b in pair}

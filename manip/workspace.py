@@ -22,7 +22,7 @@ def sample(robot, n: int = 10000, frame: str | None = None, seed: int | None = N
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise ManipError(f"workspace.sample: n must be a positive integer, got {n!r}")
-    fid = robot._frame_id(frame)
+    fid = robot.frame_id(frame)
     Q = robot.random_q(seed, int(n))
     model, data = robot.model, robot.data
     P = np.empty((len(Q), 3))

@@ -148,7 +148,7 @@ def test_stacked_chain_matches_pinocchio(name):
     from manip.ik._chain import chain
 
     robot = Robot.load(name)
-    fid = robot._frame_id(None)
+    fid = robot.frame_id(None)
     c = chain(robot.model, fid, robot.lower, robot.upper)
     assert c is not None
     Q = robot.random_q(np.random.default_rng(11), 1100)  # more than one chunk of 512

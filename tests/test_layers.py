@@ -56,3 +56,33 @@ def test_a_back_edge_breaks_the_contract(tmp_path):
                          timeout=300, env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"})  # fmt: skip
     assert out.returncode != 0
     assert "manip.spatial is not allowed to import manip.robot" in out.stdout
+
+
+# Private attributes read on objects other than self: os._exit, a class's own instances, and toppra's
+# parametrizer output (no public accessor for its grid). Nothing reads a Robot's private state.
+_PRIVATE_READS_ALLOWED = {
+    ("_meshcat_server.py", "os._exit"),
+    ("trajectory/core.py", "other._c"),
+    ("trajectory/core.py", "other._breaks"),
+    ("trajectory/timeopt.py", "path._traj"),
+    ("trajectory/timeopt.py", "geometric._traj"),
+    ("trajectory/timeopt.py", "out._ss"),
+    ("trajectory/timeopt.py", "out._velocities"),
+    ("trajectory/timeopt.py", "out._ts"),
+    ("trajectory/timeopt.py", "out._us"),
+}
+
+
+def test_modules_use_public_seams_not_private_attributes():
+    import ast
+
+    found = set()
+    for path in (ROOT / "manip").rglob("*.py"):
+        rel = path.relative_to(ROOT / "manip").as_posix()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Attribute) and node.attr.startswith("_") and not node.attr.startswith("__"):
+                owner = ast.unparse(node.value)
+                if owner not in ("self", "cls"):
+                    found.add((rel, f"{owner}.{node.attr}"))
+    assert found <= _PRIVATE_READS_ALLOWED, sorted(found - _PRIVATE_READS_ALLOWED)
+    assert "__dict__" not in "".join(p.read_text() for p in (ROOT / "manip").rglob("*.py"))

@@ -138,7 +138,7 @@ class ComputedTorque:
         qd, vd, ad = self._ref(t)
         m = self.model
         tau = m.mass_matrix(q) @ (ad + self.kd * (vd - v) + self.kp * (qd - q)) + m.nonlinear_effects(q, v)
-        return tau + m._friction(vd) if self.friction else tau
+        return tau + m.friction(vd) if self.friction else tau
 
 
 class ResolvedRate:
@@ -174,4 +174,4 @@ class ResolvedRate:
         e = self.task_error(t, q)[task_rows(self.rows)]
         qd_d = resolved_rate(self.robot, q, self.gain * e, frame=self.frame, rows=self.rows)
         tau = self.robot.gravity(q) + self.kv * (qd_d - v)
-        return tau + self.robot._friction(qd_d) if self.robot.has_friction else tau
+        return tau + self.robot.friction(qd_d) if self.robot.has_friction else tau

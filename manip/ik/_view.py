@@ -78,7 +78,7 @@ def needed(robot) -> bool:
 
 def view(robot, frame: str | None) -> ChainView:
     """The robot's ChainView for ``frame`` (cached on the robot)."""
-    cache = robot.__dict__.setdefault("_ik_views", {})
+    cache = robot.caches.ik_views
     fid = robot.frame_id(frame)
     if fid not in cache:
         cache[fid] = ChainView(robot, frame)

@@ -27,7 +27,7 @@ from .. import _checks
 from ..dh import DHTable, dh_matrix
 from ..errors import ManipError, Unreachable
 from ..spatial import rot_to_euler, rotation_angle, rotx
-from .closed import _wrap, trig, two_link
+from .closed import _wrap_to_pi, trig, two_link
 
 _TOL = 1e-9
 
@@ -223,7 +223,7 @@ def _variables(table: DHTable, values: np.ndarray, start: int) -> np.ndarray:
     q = np.array(values, dtype=float)
     for k, v in enumerate(values):
         j = table.joints[start + k]
-        q[k] = _wrap(v - j.theta) if j.revolute else v - j.d
+        q[k] = _wrap_to_pi(v - j.theta) if j.revolute else v - j.d
     return q
 
 

@@ -20,17 +20,17 @@ from ..errors import NotARotation
 from . import _view
 from ._chain import chain
 from .numerical import (
-    _LWA,
-    _N_SEEDS,
-    _NEAR,
+    LWA,
+    N_SEEDS,
+    NEAR,
     STALL_PERIOD,
     STALL_RATIO,
-    _limits,
-    _mask,
+    finite_bounds,
     nearest_seeds,
     options,
     seed_library,
     solve,
+    task_mask,
     through_view,
 )
 
@@ -126,20 +126,20 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
     if _view.needed(robot):  # see manip.ik._view
         return through_view(robot, solve_batch, Ts, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
                             max_iter=max_iter, restarts=restarts, seed=seed, progress=progress)  # fmt: skip
-    lo, hi = _limits(robot)
+    lo, hi = finite_bounds(robot)
     tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
-    rows = _mask(mask)
+    rows = task_mask(mask)
     m = len(rows)
     R_t, p_t = _targets(Ts)
     N, nq = len(R_t), robot.nq
-    fid = robot._frame_id(frame)
+    fid = robot.frame_id(frame)
     model, data = robot.model, robot.data
     rng = np.random.default_rng(seed)
     use_rot = bool(set(rows) & {3, 4, 5})
     if q0 is None:
         lib = seed_library(robot, frame)
         Q = lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[:, 0]].copy()  # the next seeds on restart
-        n_seeds = _N_SEEDS
+        n_seeds = N_SEEDS
         seed_order = np.full((N, n_seeds), -1)
     else:
         q0 = _checks.array(q0, (nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, nq), "q0")
@@ -174,7 +174,7 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
         conv = err <= stop
         # stalled (see STALL_RATIO) or out of iterations: the next seed
         check = inner[act] % STALL_PERIOD == 0
-        stalled = check & (err > STALL_RATIO * last[act]) & (err > _NEAR)
+        stalled = check & (err > STALL_RATIO * last[act]) & (err > NEAR)
         last[act[check]] = err[check]
         give_up = ~conv & (stalled | (inner[act] >= max_iter))
         newly = act[conv | (give_up & (attempt[act] >= restarts))]
@@ -238,7 +238,7 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
 
 def _stacked_chain(robot, fid, lo, hi):
     """The robot's :class:`~manip.ik._chain.Chain` to frame fid (cached), or None."""
-    cache = robot.__dict__.setdefault("_ik_chain", {})
+    cache = robot.caches.ik_chains
     if fid not in cache:
         cache[fid] = chain(robot.model, fid, lo, hi)
     return cache[fid]
@@ -251,7 +251,7 @@ def _pose_jacobian_loop(model, data, fid, Q):
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, fid)
         R[i], p[i] = M.rotation, M.translation
-        J[i] = pin.getFrameJacobian(model, data, fid, _LWA).reshape(6, -1)
+        J[i] = pin.getFrameJacobian(model, data, fid, LWA).reshape(6, -1)
     return R, p, J
 
 

@@ -94,12 +94,12 @@ def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
         roots.append(2.0 * math.atan2(q, a + c))
         if q != 0.0:
             roots.append(2.0 * math.atan2(c - a, q))
-    out = sorted({_wrap(t) for t in roots})
+    out = sorted({_wrap_to_pi(t) for t in roots})
     merged = [t for k, t in enumerate(out) if k == 0 or t - out[k - 1] > 1e-12]
     return np.array(merged)
 
 
-def _wrap(t: float) -> float:
+def _wrap_to_pi(t: float) -> float:
     """Into (-pi, pi]."""
     t = math.remainder(t, 2 * math.pi)
     return math.pi if t <= -math.pi else t

@@ -26,7 +26,7 @@ from ..errors import ManipError, NotARotation, ShapeError
 from ..kinematics import task_rows
 from . import _view
 
-_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True)
@@ -51,7 +51,8 @@ class IKResult:
     restarts: int = 0
 
 
-def _mask(mask) -> np.ndarray:
+def task_mask(mask) -> np.ndarray:
+    """The task rows [vx vy vz wx wy wz] an IK solve holds: all six for None, else the indices of a 6-entry mask."""
     if mask is None:
         return np.arange(6)
     if isinstance(mask, str):
@@ -94,9 +95,9 @@ def _target(T) -> tuple[np.ndarray, np.ndarray]:
 _EYE3 = np.eye(3)
 
 
-def _limits(robot):
+def finite_bounds(robot):
     """(lower, upper) joint limits, checked once per Robot (numerical IK needs them finite)."""
-    cached = robot.__dict__.get("_ik_limits")
+    cached = robot.caches.ik_limits
     if cached is not None:
         return cached
     lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
@@ -106,15 +107,15 @@ def _limits(robot):
         raise ManipError(
             f"{robot.name}: numerical IK supports robots with nq = nv (no free-flyer or continuous joints)"
         )
-    robot.__dict__["_ik_limits"] = (lo.copy(), hi.copy())
-    return robot.__dict__["_ik_limits"]
+    robot.caches.ik_limits = (lo.copy(), hi.copy())
+    return robot.caches.ik_limits
 
 
 def verify(robot, q, T, frame=None, mask=None) -> tuple[float, float, bool]:
     """(position_error [m], rotation_error [rad], inside_limits) of configuration q against pose T,
     computed by :meth:`Robot.fk` (independently of the solver)."""
     R_t, p_t = _target(T)
-    return _verify(robot, robot._q(q), robot._frame_id(frame), R_t, p_t, _mask(mask))
+    return _verify(robot, robot.check_q(q), robot.frame_id(frame), R_t, p_t, task_mask(mask))
 
 
 def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
@@ -132,8 +133,8 @@ def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
 
 
 STALL_PERIOD, STALL_RATIO = 2, 0.7  # an attempt ends when |e|^2 fell by less than 30% in 2 iterations
-_N_SEEDS = 16  # nearest library poses tried before random restarts
-_NEAR = 1e-8  # |e|^2 below this (|e| < 1e-4): close, let the attempt run to max_iter
+N_SEEDS = 16  # nearest library poses tried before random restarts
+NEAR = 1e-8  # |e|^2 below this (|e| < 1e-4): close, let the attempt run to max_iter
 _LIBRARY_SIZE = 4096
 _ROT_WEIGHT = 0.2**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle)
 
@@ -141,10 +142,10 @@ _ROT_WEIGHT = 0.2**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle
 def seed_library(robot, frame: str | None = None):
     """(Q [K x nq], G [K x 12], n [K]): sampled configurations, their pose features [p, R flat] and
     |p|^2, cached on the Robot (K = 4096, a fixed seed). See :func:`nearest_seeds`."""
-    fid = robot._frame_id(frame)
-    cache = robot.__dict__.setdefault("_ik_seed_library", {})
+    fid = robot.frame_id(frame)
+    cache = robot.caches.ik_seeds
     if fid not in cache:
-        lo, hi = _limits(robot)
+        lo, hi = finite_bounds(robot)
         Q = np.random.default_rng(12345).uniform(lo, hi, size=(_LIBRARY_SIZE, robot.nq))
         P, Rf = np.empty((len(Q), 3)), np.empty((len(Q), 9))
         model, data = robot.model, robot.data
@@ -234,10 +235,10 @@ def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, tol, rot_tol, max_it
         if err <= stop:  # then every component is within half its tolerance
             return q, err, k + 1, True
         if k % STALL_PERIOD == STALL_PERIOD - 1:  # stalled far from the target (see STALL_RATIO)
-            if err > STALL_RATIO * last and err > _NEAR:
+            if err > STALL_RATIO * last and err > NEAR:
                 return q, err, k + 1, False
             last = err
-        J = pin.getFrameJacobian(model, data, fid, _LWA)
+        J = pin.getFrameJacobian(model, data, fid, LWA)
         if J.ndim == 1:  # eigenpy returns a 6 x 1 Jacobian (a one-joint robot) as a 1-D array
             J = J.reshape(6, 1)
         J[3:] = pin.Jlog3(R_err).dot(J[3:])
@@ -291,7 +292,7 @@ def through_view(robot, solver, T, q0, frame, scene, **options):
     if q0 is None:
         reference, x0 = None, None
     elif single or np.ndim(q0) == 1:
-        reference = robot._q(q0, "q0")
+        reference = robot.check_q(q0, "q0")
         x0 = v.restrict(reference)
     else:
         Q0 = _checks.array(q0, (-1, robot.nq), "q0")
@@ -340,16 +341,16 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
     if _view.needed(robot):  # other joints, continuous joints, a free-flying base: solve on the chain alone
         return through_view(robot, solve, T, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
                             max_iter=max_iter, restarts=restarts, seed=seed)  # fmt: skip
-    lo, hi = _limits(robot)
+    lo, hi = finite_bounds(robot)
     tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
-    rows = _ALL_ROWS if mask is None else _mask(mask)
+    rows = _ALL_ROWS if mask is None else task_mask(mask)
     full = len(rows) == 6
     R_t, p_t = _target(T)
     R_tT = R_t.T.copy()
-    fid = robot._frame_id(frame)
+    fid = robot.frame_id(frame)
     use_rot = full or bool(set(rows.tolist()) & {3, 4, 5})
     if q0 is not None:
-        seeds, lib = [np.clip(robot._q(q0, "q0"), lo, hi)], None
+        seeds, lib = [np.clip(robot.check_q(q0, "q0"), lo, hi)], None
     else:
         lib = seed_library(robot, frame)
         seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[0]]]  # the others only when needed
@@ -357,7 +358,7 @@ def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1
     best_q, best_err, iterations, colliding = seeds[0], np.inf, 0, 0
     for attempt in range(restarts + 1):
         if attempt == 1 and lib is not None:
-            seeds = list(lib[0][nearest_seeds(lib, R_t, p_t, _N_SEEDS, use_rot)])
+            seeds = list(lib[0][nearest_seeds(lib, R_t, p_t, N_SEEDS, use_rot)])
         if attempt < len(seeds):
             q = seeds[attempt]
         else:

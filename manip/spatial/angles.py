@@ -102,10 +102,11 @@ def _extrinsic_angles(R: np.ndarray, seq: str) -> np.ndarray:
     if not proper:
         t3 *= eps
         t2 -= np.pi / 2
-    return np.array([_wrap(t1), t2, _wrap(t3)])
+    return np.array([_wrap_from_minus_pi(t1), t2, _wrap_from_minus_pi(t3)])
 
 
-def _wrap(t: float) -> float:
+def _wrap_from_minus_pi(t: float) -> float:
+    """Into [-pi, pi) (the angle sets' first and third angles)."""
     return float((t + np.pi) % (2 * np.pi) - np.pi)
 
 
@@ -159,7 +160,7 @@ def rot_to_euler(R, seq: str, on_degenerate: str = "warn", tol: float = DEGENERA
     out = np.empty(3)
     out[left] = 0.0
     out[1] = beta
-    out[right] = _wrap(_principal(axes[right], M))
+    out[right] = _wrap_from_minus_pi(_principal(axes[right], M))
     if np.abs(euler_to_rot(seq, out) - R).max() > 1e-13:
         # near, not at, the degeneracy (|cos beta| up to the tolerance): the outer angles are still
         # defined, and the exact ones reproduce R to 1e-16 where the zeroed form would miss it by ~|cos beta|

@@ -32,15 +32,14 @@ def frames(table) -> list:
     """The frames base @ ^0T_i, i = 0..n (sympy matrices, simplified; computed once per table)."""
     sp = _sympy()
     t = _table(table)
-    cached = t.__dict__.get("_frames")
-    if cached is not None:
-        return cached
+    if t.frames is not None:
+        return t.frames
     T = t.base
     out = [T]
     for j, qi in zip(t.joints, t.q):
         T = (T * link_transform(j, qi, t.convention)).applyfunc(lambda e: _tidy(sp.expand_trig(e)))
         out.append(T)
-    t.__dict__["_frames"] = out
+    t.frames = out
     return out
 
 

@@ -4,7 +4,7 @@ shorthand (c1, s12) for printing."""
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -45,6 +45,8 @@ class SymTable:
     gravity: Any
     base: Any
     tool: Any
+    #: the frames base @ ^0T_i, computed once by :func:`manip.symbolic.frames` (None until then)
+    frames: list | None = field(default=None, compare=False, repr=False)
 
     @property
     def n(self) -> int:

@@ -61,7 +61,7 @@ def _as_path(path, n: int) -> Trajectory:
     return Trajectory(s, np.moveaxis(sp.c[::-1], 0, 1), name="path")
 
 
-def _limits(value, robot_value, n, name):
+def _limit_vector(value, robot_value, n, name):
     if value is None:
         lim = np.asarray(robot_value, dtype=float)
     else:
@@ -95,15 +95,15 @@ def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoin
     ta = _toppra()
     n = robot.nv
     traj = _as_path(path, n)
-    limits = {"velocity": _limits(vel, robot.velocity_limit, n, "velocity")}
+    limits = {"velocity": _limit_vector(vel, robot.velocity_limit, n, "velocity")}
     if acc is not None:
-        limits["acceleration"] = _limits(acc, None, n, "acceleration")
+        limits["acceleration"] = _limit_vector(acc, None, n, "acceleration")
     elif not torque:
         raise ManipError(
             "time_optimal: give acceleration limits (acc=...) or torque=True; robots carry no acceleration limits"
         )
     if torque:
-        limits["torque"] = _limits(None, robot.effort_limit, n, "effort")
+        limits["torque"] = _limit_vector(None, robot.effort_limit, n, "effort")
     geometric = _GeometricPath(traj, ta)
     grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
     scale = dict.fromkeys(limits, 1.0)
