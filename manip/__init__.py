@@ -12,17 +12,22 @@ from typing import Any
 from ._version import __version__
 from .errors import (
     AngleSetError,
+    ArgumentError,
     ArgumentTypeError,
     DHTableError,
+    FileError,
     FrameLoopError,
     FrameNotFound,
     FramesNotConnected,
     ManipError,
+    MissingDependency,
     NotARotation,
     OptionError,
+    RobotError,
     SceneError,
     ShapeError,
     SizeLimitError,
+    ToolError,
     Unreachable,
     URDFError,
 )
@@ -91,4 +96,9 @@ __all__ = [
     "SceneError",
     "SizeLimitError",
     "ArgumentTypeError",
+    "ArgumentError",
+    "RobotError",
+    "FileError",
+    "MissingDependency",
+    "ToolError",
 ]

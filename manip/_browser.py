@@ -8,7 +8,7 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-from .errors import ManipError
+from .errors import MissingDependency, ToolError
 
 _FLAGS = [
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
@@ -67,7 +67,7 @@ def screenshot(html_path, png_path, size=(1024, 768), seek: float | None = None,
     """
     exe = find_chromium()
     if exe is None:
-        raise ManipError("no Chromium found (Debian: apt-get install chromium)")
+        raise MissingDependency("no Chromium found (Debian: apt-get install chromium)", package="chromium")
     try:
         from playwright.sync_api import sync_playwright
     except ImportError:
@@ -111,5 +111,5 @@ def _cli_screenshot(exe, html_path: Path, png_path: Path, size, timeout: float, 
                Path(html_path).resolve().as_uri()]  # fmt: skip
         out = subprocess.run(cmd, capture_output=True, timeout=timeout, env=dict(os.environ, HOME=profile))
     if not png_path.exists():
-        raise ManipError(f"Chromium made no screenshot (status {out.returncode}): {out.stderr.decode()[-500:]}")
+        raise ToolError(f"Chromium made no screenshot (status {out.returncode}): {out.stderr.decode()[-500:]}")
     return png_path

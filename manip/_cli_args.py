@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ManipError
+from .errors import ArgumentError, FileError
 from .robot import robots_dir
 from .trajectory import via_points
 
@@ -27,16 +27,21 @@ def configuration(robot, values, deg: bool, pose: str | None):
     if pose is not None:
         poses = robot.table.poses if robot.table is not None else {}
         if pose not in poses:
-            raise ManipError(f"unknown pose {pose!r}; named poses: {', '.join(poses) or 'none'}")
+            raise ArgumentError(
+                f"unknown pose {pose!r}; named poses: {', '.join(poses) or 'none'}", argument="--pose", value=pose
+            )
         return np.array(poses[pose])
     q = np.array(values, dtype=float)
     if q.shape != (robot.nq,):
         chain = robot.chain_joints(None) if robot.nq == robot.nv else []
         also = f" (or {len(chain)} for the chain to {robot.ee})" if chain and len(chain) != robot.nq else ""
-        raise ManipError(f"expected {robot.nq} joint values for {robot.name}{also}, got {q.size}")
+        raise ArgumentError(f"expected {robot.nq} joint values for {robot.name}{also}, got {q.size}", argument="q")
     if deg:
         if robot.nq != robot.nv:
-            raise ManipError(f"--deg needs one value per joint velocity (nq = nv); {robot.name} has nq = {robot.nq}")
+            raise ArgumentError(
+                f"--deg needs one value per joint velocity (nq = nv); {robot.name} has nq = {robot.nq}",
+                argument="--deg",
+            )
         q[~robot.prismatic] = np.radians(q[~robot.prismatic])
     return q
 
@@ -62,7 +67,7 @@ def read_samples(path: str, robot, fps: float):
     """A Trajectory through joint samples of a CSV (t, q1..qn) or .npy (N x nq at fps) file."""
     p = Path(path)
     if p.is_file() and p.stat().st_size > MAX_SAMPLE_FILE:
-        raise ManipError(f"{p}: larger than the limit of {MAX_SAMPLE_FILE >> 20} MiB for joint samples")
+        raise FileError(f"{p}: larger than the limit of {MAX_SAMPLE_FILE >> 20} MiB for joint samples", path=p)
     try:
         if p.suffix == ".npy":
             Q = np.load(p, allow_pickle=False)
@@ -71,12 +76,14 @@ def read_samples(path: str, robot, fps: float):
             data = np.genfromtxt(p, delimiter=",", dtype=float)
             data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data  # a header line reads as NaN
             if data.ndim != 2 or data.shape[1] != robot.nq + 1:
-                raise ManipError(f"{p}: expected {robot.nq + 1} columns (t, q1..q{robot.nq}), got shape {data.shape}")
+                raise FileError(
+                    f"{p}: expected {robot.nq + 1} columns (t, q1..q{robot.nq}), got shape {data.shape}", path=p
+                )
             t, Q = data[:, 0] - data[0, 0], data[:, 1:]
     except OSError as exc:
-        raise ManipError(f"cannot read {p}: {exc}") from None
+        raise FileError(f"cannot read {p}: {exc}", path=p) from None
     except ValueError as exc:
-        raise ManipError(f"{p}: not a table of numbers ({exc})") from None
+        raise FileError(f"{p}: not a table of numbers ({exc})", path=p) from None
     if Q.ndim != 2 or Q.shape[1] != robot.nq or len(Q) < 2:
-        raise ManipError(f"{p}: expected at least 2 samples of {robot.nq} joint values, got shape {Q.shape}")
+        raise FileError(f"{p}: expected at least 2 samples of {robot.nq} joint values, got shape {Q.shape}", path=p)
     return via_points(Q, t, velocities="spline")

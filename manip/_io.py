@@ -14,7 +14,7 @@ import stat
 import tempfile
 from pathlib import Path
 
-from .errors import ManipError
+from .errors import FileError
 
 MAX_NAME_BYTES = 255  # the longest file name most file systems take
 
@@ -32,26 +32,26 @@ def check_target(path: str | os.PathLike, force: bool = False) -> Path:
     existing regular file. Raises ManipError saying what the path is otherwise."""
     text = os.fspath(path)
     if not text or text.endswith(("/", os.sep)):
-        raise ManipError(f"{text or repr(text)}: names a folder (ends with '/'); give a file name")
+        raise FileError(f"{text or repr(text)}: names a folder (ends with '/'); give a file name")
     p = Path(text)
     if len(os.fsencode(p.name)) > MAX_NAME_BYTES:
-        raise ManipError(f"{p.name[:40]}...: the file name is longer than {MAX_NAME_BYTES} bytes")
+        raise FileError(f"{p.name[:40]}...: the file name is longer than {MAX_NAME_BYTES} bytes")
     try:
         st = p.stat()
     except FileNotFoundError:
         st = None
     except OSError as exc:  # e.g. a path below a file (ENOTDIR), a loop of links
-        raise ManipError(f"{p}: {exc.strerror}") from None
+        raise FileError(f"{p}: {exc.strerror}") from None
     if st is not None:
         if not stat.S_ISREG(st.st_mode):
-            raise ManipError(f"{p} is {_kind(st.st_mode)}; manip writes regular files only")
+            raise FileError(f"{p} is {_kind(st.st_mode)}; manip writes regular files only")
         if not force:
-            raise ManipError(f"{p} exists; pass --force to overwrite it")
+            raise FileError(f"{p} exists; pass --force to overwrite it")
     parent = p.parent
     if not parent.exists():
-        raise ManipError(f"{p}: folder {parent} does not exist")
+        raise FileError(f"{p}: folder {parent} does not exist")
     if not parent.is_dir():
-        raise ManipError(f"{p}: {parent} is not a folder")
+        raise FileError(f"{p}: {parent} is not a folder")
     return p
 
 
@@ -67,7 +67,7 @@ def write_atomic(path: str | os.PathLike, data: str | bytes, force: bool = False
     try:
         fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name[:200]}.", suffix=".tmp")
     except OSError as exc:
-        raise ManipError(f"cannot write {p}: {exc.strerror} (in {p.parent})") from None
+        raise FileError(f"cannot write {p}: {exc.strerror} (in {p.parent})") from None
     try:
         umask = os.umask(0)
         os.umask(umask)
@@ -77,7 +77,7 @@ def write_atomic(path: str | os.PathLike, data: str | bytes, force: bool = False
         os.replace(tmp, p)
     except OSError as exc:
         Path(tmp).unlink(missing_ok=True)
-        raise ManipError(f"cannot write {p}: {exc.strerror}") from None
+        raise FileError(f"cannot write {p}: {exc.strerror}") from None
     except BaseException:  # KeyboardInterrupt, or SystemExit from a signal handler
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -88,11 +88,11 @@ def output_dir(path: str | os.PathLike) -> Path:
     """An output folder: created if missing (with its parents); ManipError if it or a parent is a file."""
     p = Path(path)
     if p.exists() and not p.is_dir():
-        raise ManipError(f"{p} is {_kind(p.stat().st_mode) if not p.is_file() else 'a file'}, not a folder")
+        raise FileError(f"{p} is {_kind(p.stat().st_mode) if not p.is_file() else 'a file'}, not a folder")
     try:
         p.mkdir(parents=True, exist_ok=True)
     except OSError as exc:  # a parent is a file (ENOTDIR / EEXIST), or read-only
-        raise ManipError(f"cannot make the folder {p}: {exc.strerror}") from None
+        raise FileError(f"cannot make the folder {p}: {exc.strerror}") from None
     return p
 
 

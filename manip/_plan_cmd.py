@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ._io import check_target, output_dir, write_atomic
-from .errors import ManipError
+from .errors import ArgumentError, FileError
 
 MAX_SAMPLES = 100_000
 
@@ -46,7 +46,10 @@ def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
     if len(tokens) == 1 and not _number(tokens[0]):
         return configuration(robot, None, deg, tokens[0])
     if not all(_number(t) for t in tokens):
-        raise ManipError(f"--{what}: expected {robot.nq} numbers or one pose name, got {' '.join(tokens[:8])[:80]}")
+        raise ArgumentError(
+            f"--{what}: expected {robot.nq} numbers or one pose name, got {' '.join(tokens[:8])[:80]}",
+            argument=f"--{what}",
+        )
     return configuration(robot, [float(t) for t in tokens], deg, None)
 
 
@@ -69,7 +72,10 @@ def run(args) -> int:
     scene = load_scene(robot, args.scene)
     start = _q(robot, args.start, args.deg, "start")
     if (args.goal is None) == (args.goal_pose is None):
-        raise ManipError("give one goal: --goal (joint values or a pose name) or --goal-pose X Y Z ROLL PITCH YAW")
+        raise ArgumentError(
+            "give one goal: --goal (joint values or a pose name) or --goal-pose X Y Z ROLL PITCH YAW",
+            argument="--goal, --goal-pose",
+        )
     if args.goal_pose is not None:
         xyz, rpy = np.array(args.goal_pose[:3]), np.array(args.goal_pose[3:])
         goal = transform(euler_to_rot("xyz", np.radians(rpy) if args.deg else rpy), xyz)
@@ -78,7 +84,7 @@ def run(args) -> int:
     out = Path(args.out)
     page, data = out / "plan.html", out / "plan.json"
     if out.exists() and not out.is_dir():
-        raise ManipError(f"--out {out}: a file, not a folder")
+        raise FileError(f"--out {out}: a file, not a folder", path=out)
     for p in (page, data):
         check_target(p, force=args.force) if out.is_dir() else None
     res = plan(robot, scene, start, goal, planner=args.planner, time_limit=args.time_limit, seed=args.seed)

@@ -14,7 +14,7 @@ import threading
 import time
 
 from ._io import check_target, write_atomic  # write_atomic is also imported from here by older code
-from .errors import ManipError
+from .errors import ManipError, ToolError
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -149,7 +149,7 @@ def _cmd_dh2urdf(args) -> int:
               f"{table.n + 2} frames each: largest error {err:.2e} ({'ok' if ok else 'FAILED'})",
               file=sys.stderr)  # fmt: skip
         if not ok:
-            raise ManipError(f"{args.table}: FK round trip error {err:.2e} exceeds 1e-9; nothing written")
+            raise ToolError(f"{args.table}: FK round trip error {err:.2e} exceeds 1e-9; nothing written")
     if args.output:
         write_atomic(args.output, xml, force=args.force)
         print(f"wrote {args.output}", file=sys.stderr)

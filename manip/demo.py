@@ -26,7 +26,7 @@ from . import _report as rp
 from . import trajectory as tr
 from ._io import check_target, output_dir, write_atomic
 from .control import max_inertia
-from .errors import ManipError
+from .errors import FileError, ManipError, RobotError
 from .robot import Robot
 from .spatial import rot_to_euler
 from .urdf import check_round_trip, to_dh
@@ -268,23 +268,25 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
     m = bot.model
     other = [f"{m.names[i]!r} ({j.shortname()})" for i, j in enumerate(m.joints) if i > 0 and (j.nq != 1 or j.nv != 1)]
     if other:  # DH extraction, the IK and the simulation all need a fixed-base chain of 1-DoF joints
-        raise ManipError(
+        raise RobotError(
             f"manip demo needs a fixed-base robot with revolute and prismatic joints only; {bot.name} has "
             + ", ".join(other[:3])
-            + (" ..." if len(other) > 3 else "")
+            + (" ..." if len(other) > 3 else ""),
+            robot=bot.name,
         )
     stuck = [n for n, lo, hi in zip(bot.joint_names, bot.lower, bot.upper) if not hi > lo]
     if stuck:  # the via points, the IK seeds and the gain design all sample within the limits
-        raise ManipError(f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
-                         + ", ".join(repr(n) for n in stuck))  # fmt: skip
+        raise RobotError(f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
+                         + ", ".join(repr(n) for n in stuck), robot=bot.name)  # fmt: skip
     if Path(out).exists() and not Path(out).is_dir():
-        raise ManipError(f"--out {out}: a file, not a folder")
+        raise FileError(f"--out {out}: a file, not a folder", path=out)
     there = [n for n in output_names(bot.name) if (Path(out) / n).exists() or (Path(out) / n).is_symlink()]
     for n in there:
         check_target(Path(out) / n, force=True)  # a folder or a device of that name is refused, --force or not
     if there and not force:
-        raise ManipError(f"{out} holds the outputs of an earlier run ({', '.join(there[:3])}"
-                         + (", ..." if len(there) > 3 else "") + "); pass --force to overwrite them")  # fmt: skip
+        listed = ", ".join(there[:3]) + (", ..." if len(there) > 3 else "")
+        message = f"{out} holds the outputs of an earlier run ({listed}); pass --force to overwrite them"
+        raise FileError(message, path=out)
     out_dir = output_dir(out)
     print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
           + (" (quick)" if quick else ""))  # fmt: skip

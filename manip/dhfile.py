@@ -28,7 +28,7 @@ from ._dhcheck import (
     check_name,
 )
 from .dh import DHJoint, DHTable, Motor
-from .errors import DHTableError, ManipError
+from .errors import DHTableError, FileError
 from .limits import MAX_DH_JOINTS
 from .spatial import euler_to_rot, rot_to_euler, transform
 
@@ -354,7 +354,7 @@ def read_yaml(path: str | Path) -> Any:
         with open(path, "rb") as f:
             data = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
-        raise ManipError(f"cannot read {path}: {exc.strerror}") from None
+        raise FileError(f"cannot read {path}: {exc.strerror}", path=path) from None
     if len(data) > MAX_FILE_BYTES:
         raise DHTableError(None, "file", str(path), f"larger than {MAX_FILE_BYTES // 1024} KiB")
     try:

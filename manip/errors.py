@@ -148,15 +148,15 @@ class Unreachable(ManipError, ValueError):
         super().__init__(message)
 
 
-class SimulationDiverged(ManipError):
+class SimulationDiverged(ManipError, RuntimeError):
     """The simulated state became non-finite or ran away (|v| above the runaway bound)."""
 
 
-class Infeasible(ManipError):
+class Infeasible(ManipError, ValueError):
     """toppra found no parametrization under the limits (its reason is in the message)."""
 
 
-class SingularPath(ManipError):
+class SingularPath(ManipError, ValueError):
     """A pose of a Cartesian path comes within the tolerance of a singularity."""
 
 
@@ -164,8 +164,58 @@ class GimbalLockWarning(UserWarning):
     """rot_to_euler met a degenerate rotation: only a sum or difference of two angles is defined."""
 
 
+class ResonanceWarning(UserWarning):
+    """The chosen natural frequency exceeds half the lowest structural resonance (the notes' rule)."""
+
+
 class GimbalLock(ManipError, ValueError):
     """Raised by rot_to_euler(..., on_degenerate="raise") at a degenerate rotation."""
+
+
+class ArgumentError(ManipError, ValueError):
+    """An argument's value is outside what the call accepts (a gain that is not positive, times that
+    do not increase, a table with no closed form...).
+
+    Attributes:
+        argument: the offending argument's name (several, comma-separated, when they conflict).
+        value: its value, where one applies, else None.
+    """
+
+    def __init__(self, message: str, argument: str | None = None, value: Any = None):
+        self.argument, self.value = argument, value
+        super().__init__(message)
+
+
+class RobotError(ManipError, ValueError):
+    """The robot cannot do what is asked (no URDF to draw, infinite joint limits for sampling, a joint
+    type a solver does not handle...). ``robot``: its name."""
+
+    def __init__(self, message: str, robot: str | None = None):
+        self.robot = robot
+        super().__init__(message)
+
+
+class FileError(ManipError, OSError):
+    """A file or folder cannot be read or written as asked (missing, not a regular file, exists
+    without ``force``, too large, not the expected table). ``path``: the file, where known."""
+
+    def __init__(self, message: str, path: Any = None):
+        self.path = None if path is None else str(path)
+        super().__init__(message)
+
+
+class MissingDependency(ManipError, ImportError):
+    """An optional dependency (sympy, OMPL, toppra, meshcat, Chromium...) is not installed; the message
+    says how to install it. ``package``: its name."""
+
+    def __init__(self, message: str, package: str | None = None):
+        self.package = package
+        super().__init__(message)
+
+
+class ToolError(ManipError, RuntimeError):
+    """A program manip runs failed (the MeshCat server, Chromium), or a result failed manip's own
+    independent check (the FK round trip of a generated URDF); the message says which."""
 
 
 class OptionError(ManipError, ValueError):
@@ -220,6 +270,12 @@ class SceneError(ManipError, ValueError):
 
 __all__ = [
     "shorten",
+    "ArgumentError",
+    "RobotError",
+    "FileError",
+    "MissingDependency",
+    "ToolError",
+    "ResonanceWarning",
     "ArgumentTypeError",
     "SizeLimitError",
     "SceneError",

@@ -13,7 +13,7 @@ import pinocchio as pin
 
 from . import _checks
 from . import spatial as sp
-from .errors import ManipError, OptionError, ShapeError
+from .errors import GimbalLock, OptionError, ShapeError
 from .robot import REFERENCES
 from .spatial import rot_to_euler
 
@@ -118,7 +118,7 @@ def analytic_jacobian(robot, q, seq: str = "ZYX", frame: str | None = None) -> n
     angles = rot_to_euler(T[:3, :3], seq, on_degenerate="ignore")
     E = euler_rate_matrix(seq, angles)
     if abs(np.linalg.det(E)) < 1e-9:
-        raise ManipError(f"analytic_jacobian: the {seq!r} angles are degenerate at this pose (gimbal lock)")
+        raise GimbalLock(f"analytic_jacobian: the {seq!r} angles are degenerate at this pose (gimbal lock)")
     J = robot.jacobian(q, frame)
     out = J.copy()
     out[3:] = np.linalg.solve(E, J[3:])

@@ -10,7 +10,7 @@ import numpy as np
 
 from ._io import write_atomic
 from .control import response_metrics
-from .errors import ManipError
+from .errors import ArgumentError
 
 
 def _plt():
@@ -78,7 +78,9 @@ def tracking(results: dict, path, title: str = "tracking error") -> Path:
     fig, ax = plt.subplots(figsize=(9, 4))
     for name, res in results.items():
         if res.q_ref is None:
-            raise ManipError(f"tracking: {name!r} has no reference (its controller has no reference_q)")
+            raise ArgumentError(
+                f"tracking: {name!r} has no reference (its controller has no reference_q)", argument="results"
+            )
         err = np.abs(res.tracking_error).max(axis=1)
         ax.semilogy(res.t, np.maximum(np.degrees(err), 1e-12), label=name)
     ax.set_xlabel("time [s]")

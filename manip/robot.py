@@ -21,7 +21,7 @@ from . import _checks, _sentinels
 from ._ee import default_ee
 from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
-from .errors import FrameNotFound, ManipError, OptionError
+from .errors import ArgumentError, FileError, FrameNotFound, MissingDependency, OptionError, RobotError
 from .limits import MAX_SAMPLES
 from .urdf import from_dh, load
 from .urdf.read import find_srdf, package_roots, read_source
@@ -44,7 +44,7 @@ def robots_dir() -> Path:
     for candidate in (here / "robots", here.parent / "urdf"):
         if candidate.is_dir():
             return candidate
-    raise ManipError("the bundled course robots are missing from this installation (manip/robots)")
+    raise FileError("the bundled course robots are missing from this installation (manip/robots)")
 
 
 def bundled_robots() -> list[str]:
@@ -138,17 +138,20 @@ class Robot(RobotDynamics):
         try:
             from example_robot_data import robots_loader as rl
         except ImportError:  # pragma: no cover - a dependency
-            raise ManipError(
-                "example-robot-data-loaders is not installed: pip install example-robot-data-loaders"
+            raise MissingDependency(
+                "example-robot-data-loaders is not installed: pip install example-robot-data-loaders",
+                package="example-robot-data-loaders",
             ) from None
         if name not in rl.ROBOTS:
-            raise ManipError(
+            raise ArgumentError(
                 f"unknown robot {name!r}: not a file, not a bundled robot ({', '.join(bundled_robots())}) "
-                f"and not an example-robot-data robot (e.g. panda, ur5; {len(rl.ROBOTS)} known)"
+                f"and not an example-robot-data robot (e.g. panda, ur5; {len(rl.ROBOTS)} known)",
+                argument="name_or_path",
+                value=name,
             )
         loader = rl.ROBOTS[name]
         if not loader.urdf_filename:
-            raise ManipError(f"example-robot-data robot {name!r} has no URDF model")
+            raise RobotError(f"example-robot-data robot {name!r} has no URDF model", robot=name)
         rel = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
         model_path = loader.model_path or rl.getModelPath(rel)
         root = pin.JointModelFreeFlyer() if loader.free_flyer else None
@@ -296,7 +299,9 @@ class Robot(RobotDynamics):
             tail = 2 if kind.startswith("JointModelRUB") or kind == "JointModelPlanar" else 0
             tail = 4 if kind in ("JointModelFreeFlyer", "JointModelSpherical") else tail
             if j.nq - tail != j.nv - {0: 0, 2: 1, 4: 3}[tail]:
-                raise ManipError(f"{self.name}: random_q does not know how to sample joint type {kind}")
+                raise RobotError(
+                    f"{self.name}: random_q does not know how to sample joint type {kind}", robot=self.name
+                )
             bounded, k = range(i, i + j.nq - tail), i + j.nq - tail
             self._check_bounded(lo, hi, bounded)
             Q[:, bounded] = rng.uniform(lo[bounded], hi[bounded], (m, len(bounded)))
@@ -316,9 +321,10 @@ class Robot(RobotDynamics):
                     for j in range(1, self._model.njoints)
                     if self._model.idx_qs[j] <= k < self._model.idx_qs[j] + self._model.nqs[j]
                 )
-                raise ManipError(
+                raise RobotError(
                     f"{self.name}: random_q needs finite limits, and joint {joint!r} has "
-                    f"[{lo[k]:.3g}, {hi[k]:.3g}] on q[{k}]"
+                    f"[{lo[k]:.3g}, {hi[k]:.3g}] on q[{k}]",
+                    robot=self.name,
                 )
 
     # ---------------------------------------------------------------- kinematics

@@ -23,10 +23,11 @@ import pinocchio as pin
 from tqdm import tqdm
 
 from . import _checks
-from .errors import (  # defined there, exported here too
+from .errors import (
+    ArgumentError,
     ArgumentTypeError,
-    ManipError,
     OptionError,
+    RobotError,  # defined there, exported here too
     ShapeError,
     SimulationDiverged,
     shorten,
@@ -90,15 +91,19 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
         raise OptionError("progress", progress, (None, True, False))
     duration, dt = _checks.scalar(duration, "duration"), _checks.scalar(dt, "dt")
     if dt <= 0 or duration <= 0:
-        raise ManipError(f"simulate: duration and dt must be positive, got duration = {duration}, dt = {dt}")
+        raise ArgumentError(
+            f"simulate: duration and dt must be positive, got duration = {duration}, dt = {dt}", argument="duration, dt"
+        )
     check_count("dt", dt, duration / dt, MAX_STEPS, f"steps for duration = {duration:g} s")
     n = int(round(duration / dt))
     if abs(n * dt - duration) > 1e-9 * max(1.0, duration):
-        raise ManipError(f"simulate: duration {duration} s is not a whole number of steps dt = {dt} s")
+        raise ArgumentError(
+            f"simulate: duration {duration} s is not a whole number of steps dt = {dt} s", argument="duration, dt"
+        )
     model, data = robot.model, robot.data
     nq, nv = robot.nq, robot.nv
     if nq != nv:
-        raise ManipError(f"{robot.name}: simulate supports robots with nq = nv")
+        raise RobotError(f"{robot.name}: simulate supports robots with nq = nv", robot=robot.name)
     q = _checks.array(q0, (nq,), "q0").copy()
     v = np.zeros(nv) if v0 is None else _checks.array(v0, (nv,), "v0").copy()
     if controller is not None and not callable(controller):

@@ -30,7 +30,14 @@ import pinocchio as pin
 
 from ._checks import array
 from ._io import write_atomic
-from .errors import ArgumentTypeError, FrameNotFound, ManipError
+from .errors import (
+    ArgumentError,
+    ArgumentTypeError,
+    FrameNotFound,
+    MissingDependency,
+    RobotError,
+    ToolError,
+)
 from .limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
 from .sim import SimResult
 from .trajectory import Trajectory
@@ -46,7 +53,7 @@ def _imports():
         import meshcat.geometry  # noqa: F401
         from pinocchio.visualize import MeshcatVisualizer
     except ImportError as exc:  # pragma: no cover - a dependency
-        raise ManipError(f"the viewer needs meshcat: pip install meshcat ({exc})") from None
+        raise MissingDependency(f"the viewer needs meshcat: pip install meshcat ({exc})", package="meshcat") from None
     return meshcat, pin, MeshcatVisualizer
 
 
@@ -65,7 +72,7 @@ class _Server:
             line = self.proc.stdout.readline().decode(errors="replace").strip()
             if not line:
                 if self.proc.poll() is not None:
-                    raise ManipError(f"the MeshCat server exited at start (status {self.proc.returncode})")
+                    raise ToolError(f"the MeshCat server exited at start (status {self.proc.returncode})")
                 continue
             key, _, value = line.partition("=")
             if key in ("zmq_url", "web_url"):
@@ -289,13 +296,16 @@ class Viewer:
 
 def _visual_model(robot, pin):
     if robot.urdf is None:
-        raise ManipError(f"{robot.name}: the viewer needs the robot's URDF (load it with Robot.load/from_urdf/from_dh)")
+        raise RobotError(
+            f"{robot.name}: the viewer needs the robot's URDF (load it with Robot.load/from_urdf/from_dh)",
+            robot=robot.name,
+        )
 
     check_meshes(robot.urdf, robot.package_dirs, robot.name)
     model, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL,
                                         None, robot.package_dirs)  # fmt: skip
     if exc is not None:
-        raise ManipError(f"{robot.name}: cannot load the visual meshes: {clean_detail(detail, exc)}")
+        raise RobotError(f"{robot.name}: cannot load the visual meshes: {clean_detail(detail, exc)}", robot=robot.name)
     return model
 
 
@@ -338,8 +348,9 @@ def _translate_z(z: float) -> np.ndarray:
 def _mesh_geometry(ob):
     loader = _mesh_loader(ob.path)
     if loader is None:
-        raise ManipError(
-            f"viewer: obstacle {ob.name!r}: meshcat shows .stl, .obj and .dae meshes, not {Path(ob.path).suffix}"
+        raise ArgumentError(
+            f"viewer: obstacle {ob.name!r}: meshcat shows .stl, .obj and .dae meshes, not {Path(ob.path).suffix}",
+            argument="scene",
         )
     return loader.from_file(ob.path)
 
@@ -366,7 +377,7 @@ def _frames(motion, fps: float, nq: int):
         t = np.arange(0.0, motion.t[-1] + 1e-12, 1.0 / fps)
         Q = np.column_stack([np.interp(t, motion.t, motion.q[:, j]) for j in range(nq)])
         return t, Q
-    raise ManipError(f"play: expected a Trajectory or a SimResult, got {type(motion).__name__}")
+    raise ArgumentTypeError("play: motion", "a Trajectory or a SimResult", type(motion).__name__)
 
 
 __all__ = ["Viewer"]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .errors import ManipError
+from .errors import ArgumentError
 
 
 def sample(robot, n: int = 10000, frame: str | None = None, seed: int | None = None,
@@ -21,7 +21,7 @@ def sample(robot, n: int = 10000, frame: str | None = None, seed: int | None = N
         ((1000, 3), True)
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
-        raise ManipError(f"workspace.sample: n must be a positive integer, got {n!r}")
+        raise ArgumentError(f"workspace.sample: n must be a positive integer, got {n!r}", argument="n", value=n)
     fid = robot.frame_id(frame)
     Q = robot.random_q(seed, int(n))
     model, data = robot.model, robot.data

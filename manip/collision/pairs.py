@@ -21,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from ..errors import ManipError
+from ..errors import FileError
 from ..urdf.read import PARSER_OPTIONS
 
 ALWAYS = 0.95  # fraction of random configurations in which a pair collides for "always in collision"
@@ -51,13 +51,13 @@ def read_srdf(path: str) -> dict[frozenset, str]:
         with open(path, "rb") as f:
             text = f.read(8 * 2**20 + 1)
     except OSError as exc:
-        raise ManipError(f"cannot read the SRDF {path}: {exc.strerror}") from None
+        raise FileError(f"cannot read the SRDF {path}: {exc.strerror}", path=path) from None
     if len(text) > 8 * 2**20 or b"<!DOCTYPE" in text or b"<!ENTITY" in text:
-        raise ManipError(f"SRDF {path}: larger than 8 MiB, or has a DOCTYPE (not accepted)")
+        raise FileError(f"SRDF {path}: larger than 8 MiB, or has a DOCTYPE (not accepted)", path=path)
     try:
         root = etree.fromstring(text, parser=etree.XMLParser(**PARSER_OPTIONS))
     except etree.XMLSyntaxError as exc:
-        raise ManipError(f"SRDF {path}: malformed XML: {exc}") from None
+        raise FileError(f"SRDF {path}: malformed XML: {exc}", path=path) from None
     out = {}
     for el in root.iter("disable_collisions"):
         a, b = el.get("link1"), el.get("link2")

@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from .. import _checks
-from ..errors import ManipError, SceneError
+from ..errors import RobotError, SceneError
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import pairs as _pairs
 from . import shapes
@@ -96,7 +96,10 @@ class Scene:
     def __init__(self, robot, srdf: str | None = "auto", resolution: float = DEFAULT_RESOLUTION,
                  margin: float = 0.0, samples: int = 1000, seed: int = 0):  # fmt: skip
         if robot.urdf is None:
-            raise ManipError(f"{robot.name}: a collision scene needs the robot's URDF (Robot.load/from_urdf/from_dh)")
+            raise RobotError(
+                f"{robot.name}: a collision scene needs the robot's URDF (Robot.load/from_urdf/from_dh)",
+                robot=robot.name,
+            )
         self.robot = robot
         self._model = robot.model
         self._shape = (robot.model.nq,)
@@ -110,9 +113,13 @@ class Scene:
         geom, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, self._model, robot.urdf,
                                            pin.GeometryType.COLLISION, None, robot.package_dirs)  # fmt: skip
         if exc is not None:
-            raise ManipError(f"{robot.name}: cannot load the collision geometry: {clean_detail(detail, exc)}")
+            raise RobotError(
+                f"{robot.name}: cannot load the collision geometry: {clean_detail(detail, exc)}", robot=robot.name
+            )
         if geom.ngeoms == 0:
-            raise ManipError(f"{robot.name}: its URDF has no <collision> elements, so there is nothing to check")
+            raise RobotError(
+                f"{robot.name}: its URDF has no <collision> elements, so there is nothing to check", robot=robot.name
+            )
         self._robot_geom = geom
         # a DH robot's link{i}_root and link{i} are one rigid link (link i of the table): named link{i}
         self._bodies = [_body(self._model.frames[o.parentFrame].name, robot.table is not None)

@@ -16,7 +16,7 @@ import coal
 import numpy as np
 
 from .. import _checks
-from ..errors import ManipError, SceneError, ShapeError
+from ..errors import ArgumentError, SceneError, ShapeError
 from ..urdf.read import capture_stderr
 
 KINDS = ("box", "sphere", "cylinder", "capsule", "mesh")
@@ -125,7 +125,7 @@ def bounding_radius(ob: Obstacle) -> float:
     if ob.kind in ("cylinder", "capsule"):
         r, length = ob.size
         return math.hypot(r, length / 2) + (r if ob.kind == "capsule" else 0.0)
-    raise ManipError("bounding_radius: a mesh has no closed-form bound")
+    raise ArgumentError("bounding_radius: a mesh has no closed-form bound", argument="shape")
 
 
 __all__ = ["Obstacle", "KINDS", "make", "rigid", "geometry", "load_mesh", "bounding_radius"]

@@ -11,7 +11,7 @@ import numpy as np
 import pinocchio as pin
 
 from .. import _checks
-from ..errors import ManipError
+from ..errors import ArgumentError
 from ..kinematics import resolved_rate, task_rows
 from ..trajectory import Trajectory
 
@@ -21,7 +21,9 @@ class _Reference:
         self.traj = reference if isinstance(reference, Trajectory) else None
         if self.traj is not None:
             if reference.n != n:
-                raise ManipError(f"reference: the trajectory has {reference.n} joints, expected {n}")
+                raise ArgumentError(
+                    f"reference: the trajectory has {reference.n} joints, expected {n}", argument="reference"
+                )
         else:
             self.q = _checks.array(reference, (n,), "reference")
             self.zero = np.zeros(n)
@@ -77,7 +79,7 @@ class PID(PD):
         self.ki = _gain(ki, n, "ki")
         self.dt = _checks.scalar(dt, "dt")
         if self.dt <= 0:
-            raise ManipError(f"PID: dt must be positive, got {dt}")
+            raise ArgumentError(f"PID: dt must be positive, got {dt}", argument="dt", value=dt)
         if np.ndim(integral_limit) == 0:  # inf (no clamp) allowed; NaN, a string or a negative number are not
             self.integral_limit = np.full(n, _checks.positive(integral_limit, "integral_limit", True, True))
         else:
@@ -126,7 +128,7 @@ class ComputedTorque:
         n = robot.nv
         self.robot, self.model = robot, model if model is not None else robot
         if self.model.nv != n:
-            raise ManipError("ComputedTorque: the model robot has a different number of joints")
+            raise ArgumentError("ComputedTorque: the model robot has a different number of joints", argument="model")
         self.kp, self.kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
         self._ref = _Reference(reference, n)
         self.friction = friction and self.model.has_friction

@@ -16,11 +16,7 @@ from scipy.linalg import eigh
 from scipy.optimize import brentq
 
 from .. import _checks
-from ..errors import ManipError
-
-
-class ResonanceWarning(UserWarning):
-    """The chosen natural frequency exceeds half the lowest structural resonance (the notes' rule)."""
+from ..errors import ArgumentError, ResonanceWarning
 
 
 @dataclass(frozen=True)
@@ -68,7 +64,9 @@ def second_order(zeta: float, wn: float, band: float = 0.02) -> SecondOrder:
     """
     zeta, wn = _checks.scalar(zeta, "zeta"), _checks.scalar(wn, "wn")
     if zeta <= 0 or wn <= 0:
-        raise ManipError(f"second_order: zeta and wn must be positive, got zeta = {zeta}, wn = {wn}")
+        raise ArgumentError(
+            f"second_order: zeta and wn must be positive, got zeta = {zeta}, wn = {wn}", argument="zeta, wn"
+        )
     wd = wn * math.sqrt(1 - zeta * zeta) if zeta < 1 else 0.0
     mp = math.exp(-zeta * math.pi / math.sqrt(1 - zeta * zeta)) if zeta < 1 else 0.0
     horizon = 50.0 / (zeta * wn) + 10.0 / wn
@@ -101,17 +99,19 @@ def pd_gains(mass, zeta: float = 1.0, wn=None, settling_time=None, resonance=Non
     m = _positive(mass, "mass")
     zeta = _checks.scalar(zeta, "zeta")
     if zeta <= 0:
-        raise ManipError(f"pd_gains: zeta must be positive, got {zeta}")
+        raise ArgumentError(f"pd_gains: zeta must be positive, got {zeta}", argument="zeta", value=zeta)
     if (wn is None) == (settling_time is None):
-        raise ManipError("pd_gains: give exactly one of wn and settling_time")
+        raise ArgumentError("pd_gains: give exactly one of wn and settling_time", argument="wn, settling_time")
     if wn is None:
         ts = _checks.scalar(settling_time, "settling_time")
         if ts <= 0:
-            raise ManipError(f"pd_gains: settling_time must be positive, got {ts}")
+            raise ArgumentError(
+                f"pd_gains: settling_time must be positive, got {ts}", argument="settling_time", value=ts
+            )
         wn = second_order(zeta, 1.0).settling_time / ts if exact else 4.0 / (zeta * ts)
     wn = _checks.scalar(wn, "wn")
     if wn <= 0:
-        raise ManipError(f"pd_gains: wn must be positive, got {wn}")
+        raise ArgumentError(f"pd_gains: wn must be positive, got {wn}", argument="wn", value=wn)
     if resonance is not None and wn > 0.5 * _checks.scalar(resonance, "resonance"):
         warnings.warn(f"wn = {wn:.4g} rad/s exceeds half the structural resonance ({resonance:.4g} rad/s)",
                       ResonanceWarning, stacklevel=2)  # fmt: skip
@@ -124,7 +124,7 @@ def _positive(x, name):
     if np.ndim(a):
         a = _checks.array(a, (-1,), name)
     if np.any(np.asarray(a) <= 0):
-        raise ManipError(f"{name} must be positive, got {np.asarray(a).tolist()}")
+        raise ArgumentError(f"{name} must be positive, got {np.asarray(a).tolist()}", argument=name)
     return a
 
 
@@ -179,7 +179,10 @@ def closed_loop_rate(robot, kp, kd, Q) -> float:
     kp = _checks.array(kp, (robot.nv,), "kp")
     kd = _checks.array(kd, (robot.nv,), "kd")
     if (kp < 0).any() or (kd < 0).any():
-        raise ManipError(f"closed_loop_rate: gains must be non-negative, got kp = {kp.tolist()}, kd = {kd.tolist()}")
+        raise ArgumentError(
+            f"closed_loop_rate: gains must be non-negative, got kp = {kp.tolist()}, kd = {kd.tolist()}",
+            argument="kp, kd",
+        )
     Q = _checks.array(Q, (robot.nq,) if np.ndim(Q) == 1 else (-1, robot.nq), "Q").reshape(-1, robot.nq)
     rate = 0.0
     for q in Q:  # eig(M^-1 K): the symmetric-definite generalised problem K x = lambda M x, real, >= 0
@@ -219,7 +222,7 @@ def response_metrics(t, y, target, y0=None, band: float = 0.02) -> Metrics:
     start = Y[0] if y0 is None else np.broadcast_to(np.asarray(y0, dtype=float), Y.shape[1:])
     step = target - start
     if np.any(step == 0):
-        raise ManipError("response_metrics: the step (target - y0) is zero for some joint")
+        raise ArgumentError("response_metrics: the step (target - y0) is zero for some joint", argument="target")
     z = (Y - start) / step  # normalised: 0 -> 1
     over = np.maximum(z.max(axis=0) - 1.0, 0.0)
     outside = np.abs(z - 1.0) > band

@@ -17,7 +17,7 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ManipError
+from ..errors import RobotError
 from ..robot import Robot
 
 _CONTINUOUS = {
@@ -35,12 +35,13 @@ class ChainView:
         name = model.frames[robot.frame_id(frame)].name
         chain = set(robot.chain_joint_ids(frame))
         if not chain:
-            raise ManipError(f"{robot.name}: no joint moves frame {name!r}")
+            raise RobotError(f"{robot.name}: no joint moves frame {name!r}", robot=robot.name)
         for jid in sorted(chain):
             jm = model.joints[jid]
             if not (jm.nq == jm.nv == 1 or jm.shortname() in _CONTINUOUS):
-                raise ManipError(f"{robot.name}: numerical IK needs revolute, continuous or prismatic joints in the "
-                                 f"chain to {name!r}; {model.names[jid]!r} is {jm.shortname()}")  # fmt: skip
+                raise RobotError(f"{robot.name}: numerical IK needs revolute, continuous or prismatic joints in the "
+                                 f"chain to {name!r}; {model.names[jid]!r} is {jm.shortname()}",
+                                 robot=robot.name)  # fmt: skip
         lock = [jid for jid in range(1, model.njoints) if jid not in chain]
         reduced = pin.buildReducedModel(model, lock, pin.neutral(model)) if lock else pin.Model(model)
         self.robot = Robot(_revolute(reduced), ee=name, name=f"{robot.name} (chain to {name})")

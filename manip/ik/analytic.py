@@ -25,7 +25,7 @@ import numpy as np
 
 from .. import _checks
 from ..dh import DHTable, dh_matrix
-from ..errors import ManipError, Unreachable
+from ..errors import ArgumentError, ArgumentTypeError, Unreachable
 from ..spatial import rot_to_euler, rotation_angle, rotx
 from .closed import _wrap_to_pi, trig, two_link
 
@@ -66,10 +66,11 @@ def _arm_kind(t: DHTable) -> str:
             return "spherical"
     if types == "RRP" and _close(j[0].alpha, 0) and abs(math.sin(j[1].alpha)) < 1e-9 and abs(j[2].a) < _TOL:
         return "scara"
-    raise ManipError(
+    raise ArgumentError(
         "ik.analytic: no closed form for this table (supported: RRR arms with a1 = 0 and joints 2, 3 "
         "parallel, like the PUMA 560; the spherical RRP / Stanford arm; the SCARA; each optionally with a "
-        "spherical wrist); use ik.solve"
+        "spherical wrist); use ik.solve",
+        argument="table",
     )
 
 
@@ -171,17 +172,20 @@ def analytic(table: DHTable, T, tol: float = 1e-9) -> list[AnalyticSolution]:
     if not isinstance(table, DHTable) and isinstance(getattr(table, "table", None), DHTable):
         table = table.table  # a Robot built from a DH table: its table
     if not isinstance(table, DHTable):
-        raise ManipError(
-            f"ik.analytic expects a DHTable or a Robot built from one, got {type(table).__name__}"
-            + (" without a DH table (a URDF robot: use ik.solve)" if hasattr(table, "model") else "")
-        )
+        hint = " without a DH table (a URDF robot: use ik.solve)" if hasattr(table, "model") else ""
+        expected = "a DHTable or a Robot built from one"
+        raise ArgumentTypeError("ik.analytic: table", expected, type(table).__name__ + hint)
     if table.convention != "standard":
-        raise ManipError("ik.analytic: closed forms are written for standard DH tables")
+        raise ArgumentError("ik.analytic: closed forms are written for standard DH tables", argument="table")
     if table.n not in (3, 6):
-        raise ManipError(f"ik.analytic: no closed form for {table.n} joints (3 or 6 with a spherical wrist)")
+        raise ArgumentError(
+            f"ik.analytic: no closed form for {table.n} joints (3 or 6 with a spherical wrist)", argument="table"
+        )
     kind = _arm_kind(table)
     if table.n == 6 and not _has_spherical_wrist(table):
-        raise ManipError("ik.analytic: joints 4-6 are not a spherical wrist (a4 = a5 = d5 = 0, alpha4,5 = +-90)")
+        raise ArgumentError(
+            "ik.analytic: joints 4-6 are not a spherical wrist (a4 = a5 = d5 = 0, alpha4,5 = +-90)", argument="table"
+        )
     T = _checks.pose(T, "T")
     T06 = np.linalg.solve(table.base, T) @ np.linalg.inv(table.tool)  # the target of frame n
     if table.n == 6:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from .. import _checks
-from ..errors import ManipError, Unreachable
+from ..errors import ArgumentError, Unreachable
 
 
 def two_link(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> np.ndarray:
@@ -33,7 +33,7 @@ def two_link(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> np
     l1, l2 = _checks.scalar(l1, "l1"), _checks.scalar(l2, "l2")
     x, y = _checks.scalar(x, "x"), _checks.scalar(y, "y")
     if l1 <= 0 or l2 <= 0:
-        raise ManipError(f"two_link: link lengths must be positive, got l1 = {l1}, l2 = {l2}")
+        raise ArgumentError(f"two_link: link lengths must be positive, got l1 = {l1}, l2 = {l2}", argument="l1, l2")
     r2 = x * x + y * y
     r = math.sqrt(r2)
     inner, outer = abs(l1 - l2), l1 + l2
@@ -78,7 +78,7 @@ def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
     a, b, c = (_checks.scalar(v, n) for v, n in ((a, "a"), (b, "b"), (c, "c")))
     scale = max(abs(a), abs(b), abs(c))
     if scale == 0.0:
-        raise ManipError("trig: 0 cos(theta) + 0 sin(theta) = 0 holds for every theta")
+        raise ArgumentError("trig: 0 cos(theta) + 0 sin(theta) = 0 holds for every theta", argument="a, b")
     a, b, c = a / scale, b / scale, c / scale
     disc = b * b - (a + c) * (c - a)  # = a^2 + b^2 - c^2, without its cancellation when |a| = |c|
     if disc < -tol:

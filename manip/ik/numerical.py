@@ -22,7 +22,7 @@ import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
 from .. import _checks
-from ..errors import ManipError, NotARotation, ShapeError
+from ..errors import NotARotation, RobotError, ShapeError
 from ..kinematics import task_rows
 from . import _view
 
@@ -102,10 +102,11 @@ def finite_bounds(robot):
         return cached
     lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
-        raise ManipError(f"{robot.name}: numerical IK needs finite joint limits")
+        raise RobotError(f"{robot.name}: numerical IK needs finite joint limits", robot=robot.name)
     if robot.nq != robot.nv:
-        raise ManipError(
-            f"{robot.name}: numerical IK supports robots with nq = nv (no free-flyer or continuous joints)"
+        raise RobotError(
+            f"{robot.name}: numerical IK supports robots with nq = nv (no free-flyer or continuous joints)",
+            robot=robot.name,
         )
     robot.caches.ik_limits = (lo.copy(), hi.copy())
     return robot.caches.ik_limits

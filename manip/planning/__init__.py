@@ -22,7 +22,7 @@ import numpy as np
 
 from .. import _checks, ik
 from ..control import max_inertia
-from ..errors import ManipError, OptionError, ShapeError
+from ..errors import ArgumentError, ManipError, OptionError, RobotError, ShapeError
 from . import _ompl
 from .retime import dense_check
 from .retime import retime as _retime
@@ -110,7 +110,7 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
         (False, True, True)
     """
     if scene.robot is not robot:
-        raise ManipError("plan: the scene was built for another Robot object")
+        raise ArgumentError("plan: the scene was built for another Robot object", argument="scene")
     res = scene.resolution if resolution is None else _checks.scalar(resolution, "resolution")
     if res <= 0:
         raise ShapeError("resolution", "a step > 0 [rad or m]", res)
@@ -224,8 +224,8 @@ def _planned_joints(robot, frame, q0, goals) -> np.ndarray:
         moves = any(np.abs(g[jm.idx_q : jm.idx_q + jm.nq] - q0[jm.idx_q : jm.idx_q + jm.nq]).max() > 0 for g in goals)
         if jid in chain or moves:
             if jm.nq != 1 or jm.nv != 1:
-                raise ManipError(f"plan: joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DoF joint; "
-                                 "planning supports revolute and prismatic joints")  # fmt: skip
+                raise RobotError(f"plan: joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DoF joint; "
+                                 "planning supports revolute and prismatic joints", robot=robot.name)  # fmt: skip
             idx.add(jm.idx_q)
     return np.array(sorted(idx), dtype=int)
 

@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from ..errors import ManipError, OptionError
+from ..errors import MissingDependency, OptionError
 
 #: OMPL's PathSimplifier steps, in order, each re-checked (see :func:`solve`)
 SIMPLIFY_STEPS = ("ropeShortcutPath", "reduceVertices")
@@ -29,7 +29,7 @@ def _ompl():
         from ompl import geometric as og
         from ompl import util as ou
     except ImportError:  # pragma: no cover - a dependency
-        raise ManipError("planning needs OMPL: pip install 'ompl>=2,<3'") from None
+        raise MissingDependency("planning needs OMPL: pip install 'ompl>=2,<3'", package="ompl") from None
     ou.setLogLevel(ou.LOG_NONE)
     return ob, og, ou
 

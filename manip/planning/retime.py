@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ..collision.scene import PathHit
-from ..errors import ManipError
+from ..errors import ArgumentError
 from ..trajectory import Trajectory, time_optimal
 
 MAX_REPAIRS = 6
@@ -60,7 +60,10 @@ def dense_check(robot, scene, traj: Trajectory, resolution: float):
     vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)
     n = max(2, math.ceil(traj.duration * vmax / resolution) + 1)
     if n > 5_000_000:
-        raise ManipError(f"dense check: {n} samples for a {traj.duration:.1f} s trajectory; use a coarser resolution")
+        raise ArgumentError(
+            f"dense check: {n} samples for a {traj.duration:.1f} s trajectory; use a coarser resolution",
+            argument="resolution",
+        )
     t = np.linspace(0.0, traj.duration, n)
     Q = traj(t)[0]
     lo, hi = robot.lower - 1e-9, robot.upper + 1e-9

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
-from ..errors import ManipError
+from ..errors import ArgumentError
 from ..kinematics import task_rows
 from .chain import _axes, frames, jacobian
 from .table import SymTable, _sympy, _table
@@ -25,7 +25,7 @@ def det(table, rows=None):
     t = _table(table)
     idx = _rows(t.n, rows)
     if idx is None or len(idx) != t.n:
-        raise ManipError(f"det: give {t.n} task rows for a {t.n}-joint table (rows=...)")
+        raise ArgumentError(f"det: give {t.n} task rows for a {t.n}-joint table (rows=...)", argument="rows")
     if t.n == 6 and idx == list(range(6)):
         D = _det_spherical_wrist(t)
         if D is not None:

@@ -10,15 +10,15 @@ from typing import Any
 
 from .. import dhfile
 from ..dh import DHJoint, DHTable
-from ..errors import DHTableError, ManipError
+from ..errors import ArgumentTypeError, DHTableError, MissingDependency
 
 
 def _sympy():
     try:
         import sympy
     except ImportError:  # pragma: no cover - an optional extra
-        raise ManipError(
-            "symbolic derivations need sympy: pip install 'manip[symbolic]' (or pip install sympy)"
+        raise MissingDependency(
+            "symbolic derivations need sympy: pip install 'manip[symbolic]' (or pip install sympy)", package="sympy"
         ) from None
     return sympy
 
@@ -277,7 +277,7 @@ def _table(t) -> SymTable:
         return from_dict(t)
     if isinstance(t, (str, Path)):
         return load(t)
-    raise ManipError(f"expected a symbolic table, a DHTable, a mapping or a path, got {type(t).__name__}")
+    raise ArgumentTypeError("table", "a symbolic table, a DHTable, a mapping or a path", type(t).__name__)
 
 
 def shorthand(expr) -> str:

@@ -7,7 +7,7 @@ import numpy as np
 import pinocchio as pin
 
 from .. import _checks
-from ..errors import ManipError, SingularPath, Unreachable  # defined there, exported here too
+from ..errors import ArgumentError, SingularPath, Unreachable  # defined there, exported here too
 from ..ik import solve
 from .core import Trajectory
 from .poly import quintic, via_points
@@ -31,7 +31,7 @@ def cartesian_line(robot, T0, T1, duration: float, n: int = 50, frame: str | Non
     T0, T1 = _checks.pose(T0, "T0"), _checks.pose(T1, "T1")
     duration = _checks.scalar(duration, "duration")
     if not isinstance(n, (int, np.integer)) or n < 1:
-        raise ManipError(f"cartesian_line: n must be a positive integer, got {n!r}")
+        raise ArgumentError(f"cartesian_line: n must be a positive integer, got {n!r}", argument="n", value=n)
     scale = quintic([0.0], [1.0], duration)
     t = np.linspace(0.0, duration, n + 1)
     s = scale(t)[0][:, 0]

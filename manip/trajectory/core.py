@@ -13,7 +13,7 @@ from bisect import bisect_right
 import numpy as np
 
 from .. import _checks
-from ..errors import ManipError, OptionError
+from ..errors import ArgumentError, OptionError
 from ..limits import MAX_SAMPLES, check_count
 
 
@@ -40,9 +40,11 @@ class Trajectory:
             breaks = _checks.array(breaks, (-1,), "breaks")
             coeffs = _checks.array(coeffs, (-1, -1, -1), "coeffs")
             if len(breaks) < 2 or coeffs.shape[0] != len(breaks) - 1:
-                raise ManipError(f"Trajectory: {len(breaks)} breaks for {coeffs.shape[0]} intervals")
+                raise ArgumentError(
+                    f"Trajectory: {len(breaks)} breaks for {coeffs.shape[0]} intervals", argument="breaks"
+                )
             if breaks[0] != 0.0 or (np.diff(breaks) <= 0).any():
-                raise ManipError("Trajectory: breaks must start at 0 and increase strictly")
+                raise ArgumentError("Trajectory: breaks must start at 0 and increase strictly", argument="breaks")
         self._breaks = breaks
         self._c = coeffs
         K, d1, n = coeffs.shape
@@ -163,7 +165,7 @@ class Trajectory:
         """(t [N], Q, QD, QDD [N x n]) at t = 0, dt, 2 dt, ..., duration (the last sample at duration)."""
         dt = _checks.scalar(dt, "dt")
         if dt <= 0:
-            raise ManipError(f"sample: dt must be positive, got {dt}")
+            raise ArgumentError(f"sample: dt must be positive, got {dt}", argument="dt", value=dt)
         check_count("dt", dt, self.duration / dt + 1, MAX_SAMPLES, "samples")
         n = int(np.floor(self.duration / dt + 1e-9))
         t = np.arange(n + 1) * dt
@@ -176,13 +178,14 @@ class Trajectory:
     def then(self, other: Trajectory) -> Trajectory:
         """This trajectory followed by ``other`` (which should start where this one ends)."""
         if not isinstance(other, Trajectory) or other.n != self.n:
-            raise ManipError("then: expected a Trajectory with the same number of joints")
+            raise ArgumentError("then: expected a Trajectory with the same number of joints", argument="other")
         q_end = self(self.duration)[0]
         q_start = other(0.0)[0]
         if np.abs(q_end - q_start).max() > 1e-9:
-            raise ManipError(
+            raise ArgumentError(
                 f"then: the second trajectory starts at {np.round(q_start, 6).tolist()}, "
-                f"not where the first ends ({np.round(q_end, 6).tolist()})"
+                f"not where the first ends ({np.round(q_end, 6).tolist()})",
+                argument="other",
             )
         d = max(self._c.shape[1], other._c.shape[1])
         c = np.concatenate([_pad(self._c, d), _pad(other._c, d)])
@@ -197,7 +200,7 @@ class Trajectory:
         """Segments one after the other (each starting where the previous ends)."""
         parts = list(parts)
         if not parts:
-            raise ManipError("concatenate: no trajectories given")
+            raise ArgumentError("concatenate: no trajectories given", argument="parts")
         out = parts[0]
         for p in parts[1:]:
             out = out.then(p)
@@ -213,7 +216,9 @@ class Trajectory:
         ``torque_limit`` [n each] and the worst ``velocity_ratio`` / ``torque_ratio`` (1 = at the limit).
         """
         if robot.nv != self.n:
-            raise ManipError(f"limits_report: the trajectory has {self.n} joints, {robot.name} has {robot.nv}")
+            raise ArgumentError(
+                f"limits_report: the trajectory has {self.n} joints, {robot.name} has {robot.nv}", argument="robot"
+            )
         t, Q, QD, QDD = self.sample(dt or self.duration / 2000)
         out = {
             "peak_velocity": np.abs(QD).max(axis=0),

@@ -6,7 +6,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .. import _checks
-from ..errors import ManipError, OptionError
+from ..errors import ArgumentError, OptionError
 from .core import Trajectory
 
 
@@ -102,9 +102,11 @@ def via_points(points, times, velocities="heuristic", v0=0.0, v1=0.0) -> Traject
     t = _checks.array(times, (-1,), "times")
     m, n = P.shape
     if m < 2 or len(t) != m:
-        raise ManipError(f"via_points: need >= 2 points and one time per point, got {m} points and {len(t)} times")
+        raise ArgumentError(
+            f"via_points: need >= 2 points and one time per point, got {m} points and {len(t)} times", argument="t"
+        )
     if t[0] != 0.0 or (np.diff(t) <= 0).any():
-        raise ManipError("via_points: times must start at 0 and increase strictly")
+        raise ArgumentError("via_points: times must start at 0 and increase strictly", argument="t")
     h = np.diff(t)[:, None]
     slopes = np.diff(P, axis=0) / h
     if isinstance(velocities, str):
@@ -150,9 +152,10 @@ def lspb(q0, q1, T: float, v_max=None) -> Trajectory:
         short = (v * T < dist * (1 - 1e-12)) & (dist > 0)
         if short.any():
             j = int(np.flatnonzero(short)[0])
-            raise ManipError(
+            raise ArgumentError(
                 f"lspb: joint {j} must travel {dist[j]:.6g} in {T:.6g} s; v_max = {v[j]:.6g} reaches at most "
-                f"{v[j] * T:.6g} (needs v_max > {dist[j] / T:.6g})"
+                f"{v[j] * T:.6g} (needs v_max > {dist[j] / T:.6g})",
+                argument="v_max",
             )
         v = np.minimum(v, 2 * dist / T)
     tb = np.where(dist > 0, T - np.divide(dist, v, out=np.zeros_like(dist), where=v > 0), T / 2)

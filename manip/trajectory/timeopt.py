@@ -16,7 +16,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .. import _checks
-from ..errors import Infeasible, ManipError  # defined there, exported here too
+from ..errors import ArgumentError, Infeasible, MissingDependency  # defined there, exported here too
 from .core import Trajectory
 
 
@@ -27,7 +27,7 @@ def _toppra():
         import toppra.algorithm
         import toppra.constraint
     except ImportError:  # pragma: no cover - a dependency
-        raise ManipError("time_optimal needs toppra: pip install toppra") from None
+        raise MissingDependency("time_optimal needs toppra: pip install toppra", package="toppra") from None
 
     logging.getLogger("toppra").setLevel(logging.ERROR)  # its own setup_logging adds a handler per call
     return toppra
@@ -43,17 +43,17 @@ def _as_path(path, n: int) -> Trajectory:
     """
     if isinstance(path, Trajectory):
         if path.n != n:
-            raise ManipError(f"time_optimal: the path has {path.n} joints, the robot {n}")
+            raise ArgumentError(f"time_optimal: the path has {path.n} joints, the robot {n}", argument="path")
         b = path.breaks
         t = np.unique(np.concatenate([b, (b[:-1, None] + np.diff(b)[:, None] * np.linspace(0, 1, 10)[1:-1]).ravel()]))
         P = path(t)[0]
     else:
         P = _checks.array(path, (-1, n), "path")
     if len(P) < 2:
-        raise ManipError("time_optimal: a path needs at least 2 waypoints")
+        raise ArgumentError("time_optimal: a path needs at least 2 waypoints", argument="path")
     chord = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(P, axis=0), axis=1))])
     if chord[-1] == 0:
-        raise ManipError("time_optimal: the waypoints do not move")
+        raise ArgumentError("time_optimal: the waypoints do not move", argument="path")
     s = chord / chord[-1]
     keep = np.concatenate([[True], np.diff(s) > 1e-12])  # drop repeated waypoints
     s, P = s[keep], P[keep]
@@ -71,7 +71,9 @@ def _limit_vector(value, robot_value, n, name):
             else _checks.array(value, (n,), name)
         )
     if not np.isfinite(lim).all() or (lim <= 0).any():
-        raise ManipError(f"time_optimal: {name} limits must be positive and finite, got {np.asarray(lim).tolist()}")
+        raise ArgumentError(
+            f"time_optimal: {name} limits must be positive and finite, got {np.asarray(lim).tolist()}", argument=name
+        )
     return np.column_stack([-lim, lim])
 
 
@@ -99,8 +101,9 @@ def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoin
     if acc is not None:
         limits["acceleration"] = _limit_vector(acc, None, n, "acceleration")
     elif not torque:
-        raise ManipError(
-            "time_optimal: give acceleration limits (acc=...) or torque=True; robots carry no acceleration limits"
+        raise ArgumentError(
+            "time_optimal: give acceleration limits (acc=...) or torque=True; robots carry no acceleration limits",
+            argument="acc",
         )
     if torque:
         limits["torque"] = _limit_vector(None, robot.effort_limit, n, "effort")
@@ -199,7 +202,7 @@ class _PathMethods:
 
     def __call__(self, ss, order=0):
         if order > 2:
-            raise ManipError("path derivatives above the second are not available")
+            raise ArgumentError("path derivatives above the second are not available", argument="order", value=order)
         q = self._traj.derivative(np.atleast_1d(np.asarray(ss, dtype=float)), order)
         return q[0] if np.ndim(ss) == 0 else q
 

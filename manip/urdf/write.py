@@ -35,7 +35,7 @@ from lxml import etree
 
 from .._version import __version__
 from ..dh import DHTable, dh_matrix
-from ..errors import ManipError
+from ..errors import ArgumentTypeError
 from ..spatial import transform
 from .read import load
 
@@ -69,7 +69,7 @@ def from_dh(table: DHTable) -> str:
     import yourdfpy as yd
 
     if not isinstance(table, DHTable):
-        raise ManipError(f"from_dh expects a DHTable, got {type(table).__name__}")
+        raise ArgumentTypeError("from_dh: table", "a DHTable", type(table).__name__)
     notes: list[str] = []
     if table.inertia_check != "physical":  # read back by manip.urdf.load, so that the URDF loads as the table did
         notes.append(f"inertia_check={table.inertia_check} (the table's: its inertias are a published model's)")
