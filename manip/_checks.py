@@ -7,6 +7,7 @@ shape comparison and one finiteness test.
 
 from __future__ import annotations
 
+import dataclasses
 import numbers
 
 import numpy as np
@@ -98,3 +99,23 @@ def pose(T, name: str) -> np.ndarray:
 def _fmt(shape: tuple) -> str:
     inner = ", ".join("N" if s == -1 else str(s) for s in shape)
     return f"({inner},)" if len(shape) == 1 else f"({inner})"
+
+
+def read_only_arrays(cls):
+    """Class decorator, placed under ``@dataclass(frozen=True)``: after ``__init__`` every ndarray
+    field holds a read-only view, so a frozen value is immutable all the way down (the caller's
+    own array, if it passed one, stays writable)."""
+    post = vars(cls).get("__post_init__")
+
+    def __post_init__(self):
+        if post is not None:
+            post(self)
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, np.ndarray) and value.flags.writeable:
+                view = value.view()
+                view.setflags(write=False)
+                object.__setattr__(self, f.name, view)
+
+    cls.__post_init__ = __post_init__
+    return cls

@@ -82,37 +82,38 @@ def check_name(name, row, fld: str) -> str:
     return name
 
 
-def _validate_joint(j: DHJoint, row) -> None:
-    """Checks and normalises a DHJoint's fields as it is built (its own ``__post_init__``)."""
+def check_joint(j: DHJoint, row) -> dict:
+    """The checked, normalised fields of a DHJoint as it is built (its ``__post_init__`` sets them;
+    nothing here writes into the joint)."""
     if j.type not in JOINT_TYPES:
         raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
     if j.name is not None:
         check_name(j.name, row, "name")
-    for fld in ("a", "alpha", "d", "theta"):
-        object.__setattr__(j, fld, _number(getattr(j, fld), row, fld))
+    out: dict = {fld: _number(getattr(j, fld), row, fld) for fld in ("a", "alpha", "d", "theta")}
     if j.limits is not None:
         lo, hi = _vector(j.limits, 2, row, "limits")
         if lo > hi:
             raise DHTableError(row, "limits", j.limits, "lower limit above upper limit")
-        object.__setattr__(j, "limits", (float(lo), float(hi)))
+        out["limits"] = (float(lo), float(hi))
     for fld in ("velocity", "effort"):
         v = getattr(j, fld)
         if v is not None:
             v = _number(v, row, fld)
             if v <= 0:
                 raise DHTableError(row, fld, v, "a limit must be positive")
-            object.__setattr__(j, fld, v)
+            out[fld] = v
     if j.mass is not None:
         m = _number(j.mass, row, "mass")
         if m < 0:
             raise DHTableError(row, "mass", j.mass, "mass must be >= 0")
-        object.__setattr__(j, "mass", m)
+        out["mass"] = m
     if j.com is not None:
-        object.__setattr__(j, "com", tuple(float(c) for c in _vector(j.com, 3, row, "com")))
+        out["com"] = tuple(float(c) for c in _vector(j.com, 3, row, "com"))
     if j.inertia is not None:
         if j.mass is None:
             raise DHTableError(row, "inertia", j.inertia, "an inertia needs a mass")
-        object.__setattr__(j, "inertia", _inertia(j.inertia, row))
+        out["inertia"] = _inertia(j.inertia, row)
+    return out
 
 
 def _inertia(value, row) -> tuple:

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Mapping  # noqa: UP035
 
 import numpy as np
@@ -42,8 +43,8 @@ from ._dhcheck import (  # the schema's names live with its validator; re-export
     _number,
     _pose,
     _triangle,
-    _validate_joint,
     _vector,
+    check_joint,
     check_motor,
     check_name,
 )
@@ -100,7 +101,8 @@ class DHJoint:
     def __post_init__(self):
         if self.motor is not None and not isinstance(self.motor, Motor):
             raise DHTableError(self.name or "?", "motor", self.motor, "expected a Motor")
-        _validate_joint(self, self.name or "?")
+        for name, value in check_joint(self, self.name or "?").items():
+            object.__setattr__(self, name, value)
 
     @property
     def revolute(self) -> bool:
@@ -144,6 +146,7 @@ def dh_matrix(a: float, alpha: float, d: float, theta: float, convention: str = 
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class DHTable:
     """A serial robot as a DH table (SI units), with optional base and tool transforms.
 
@@ -194,7 +197,9 @@ class DHTable:
         object.__setattr__(self, "joints", tuple(named))
         for key in ("base", "tool"):
             T = getattr(self, key)
-            object.__setattr__(self, key, np.eye(4) if T is None else _pose(T, key))
+            A = np.eye(4) if T is None else _pose(T, key).copy()
+            A.setflags(write=False)  # a frozen table is immutable all the way down
+            object.__setattr__(self, key, A)
         g = _vector(self.gravity, 3, None, "gravity")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
         if self.inertia_check not in INERTIA_CHECKS:
@@ -219,7 +224,17 @@ class DHTable:
             if not isinstance(key, str):
                 raise DHTableError(None, "poses", key, "pose names must be strings")
             poses[key] = tuple(float(x) for x in _vector(q, len(named), None, f"poses.{key}"))
-        object.__setattr__(self, "poses", poses)
+        object.__setattr__(self, "poses", MappingProxyType(poses))
+
+    def __getstate__(self) -> dict:  # a mappingproxy does not pickle: a plain dict travels (e.g. to a Dask worker)
+        return {**vars(self), "poses": dict(self.poses)}
+
+    def __setstate__(self, state: dict) -> None:
+        for key, value in state.items():
+            if key in ("base", "tool"):
+                value = np.array(value)
+                value.setflags(write=False)
+            object.__setattr__(self, key, MappingProxyType(dict(value)) if key == "poses" else value)
 
     def __eq__(self, other) -> bool:
         if not isinstance(other, DHTable):

@@ -36,6 +36,7 @@ from .limits import MAX_STEPS, check_count
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class SimResult:
     """Sampled closed-loop motion, N + 1 samples at t = 0, dt, ..., duration.
 

@@ -85,4 +85,7 @@ def test_modules_use_public_seams_not_private_attributes():
                 if owner not in ("self", "cls"):
                     found.add((rel, f"{owner}.{node.attr}"))
     assert found <= _PRIVATE_READS_ALLOWED, sorted(found - _PRIVATE_READS_ALLOWED)
-    assert "__dict__" not in "".join(p.read_text() for p in (ROOT / "manip").rglob("*.py"))
+    source = "".join(p.read_text() for p in (ROOT / "manip").rglob("*.py"))
+    assert not re.search(
+        r"__dict__\s*\[|__dict__\.(setdefault|get|update)|setattr\(robot", source
+    )  # no caches poked in

@@ -56,6 +56,7 @@ class Distance:
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class PathHit:
     """Where a joint-space path first collides (see :meth:`Scene.first_collision`).
 

@@ -25,6 +25,7 @@ MAX_MESH_BYTES = 256 << 20  # a mesh file read for an obstacle
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class Obstacle:
     """One obstacle of a :class:`~manip.collision.Scene`.
 

@@ -193,6 +193,7 @@ def closed_loop_rate(robot, kp, kd, Q) -> float:
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class Metrics:
     """Measured step-response figures (arrays for several joints).
 

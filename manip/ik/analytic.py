@@ -33,6 +33,7 @@ _TOL = 1e-9
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class AnalyticSolution:
     """One closed-form solution, verified by FK.
 

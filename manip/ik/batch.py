@@ -39,6 +39,7 @@ DAMPING = 0.1  # lam = DAMPING * |e|^2 (+ 1e-12), as in the scalar solver
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class BatchIKResult:
     """The outcome of :func:`solve_batch`, one row per target.
 

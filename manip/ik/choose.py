@@ -20,6 +20,7 @@ RULES = ("closest", "smallest_joints")
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class Choice:
     """The outcome of :func:`choose`.
 

@@ -30,6 +30,7 @@ LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class IKResult:
     """The outcome of :func:`solve`.
 

@@ -31,6 +31,7 @@ MAX_TIME_LIMIT = 600.0  # [s]
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class PlanResult:
     """The outcome of :func:`plan`.
 

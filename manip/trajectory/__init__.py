@@ -5,12 +5,12 @@ generator: :func:`linear`, :func:`cubic`, :func:`quintic`, :func:`via_points`, :
 :func:`cartesian_line` (task-space line through IK) and :func:`time_optimal` (toppra retiming).
 """
 
-from .cartesian import SingularPath, cartesian_line
+from .cartesian import CartesianLine, SingularPath, cartesian_line
 from .core import Trajectory
 from .poly import cubic, linear, lspb, quintic, via_points
 from .timeopt import Infeasible, time_optimal
 
 __all__ = [
-    "Trajectory", "linear", "cubic", "quintic", "via_points", "lspb", "cartesian_line", "time_optimal",
+    "Trajectory", "linear", "cubic", "quintic", "via_points", "lspb", "cartesian_line", "CartesianLine", "time_optimal",
     "SingularPath", "Infeasible",
 ]  # fmt: skip

@@ -20,8 +20,8 @@ def cartesian_line(robot, T0, T1, duration: float, n: int = 50, frame: str | Non
     The position follows the segment and the rotation the geodesic R0 exp(s log(R0^T R1)), with a
     rest-to-rest quintic time scaling s(t) over ``duration`` [s]. The n + 1 poses at equal times are
     solved by IK, each seeded with the previous solution (the first with ``q0``, or the IK's own
-    seeds), and joined by a clamped cubic spline. The knot times and poses are kept on the result
-    (``knot_times`` [n + 1], ``knot_poses`` [n + 1 x 4 x 4], ``knot_q`` [n + 1 x nq]).
+    seeds), and joined by a clamped cubic spline: a :class:`CartesianLine`, which keeps the knot times,
+    poses and joint values (``knot_times`` [n + 1], ``knot_poses`` [n + 1 x 4 x 4], ``knot_q`` [n + 1 x nq]).
 
     Raises:
         Unreachable: naming the first pose that IK cannot reach (e.g. a line leaving the workspace).
@@ -59,10 +59,24 @@ def cartesian_line(robot, T0, T1, duration: float, n: int = 50, frame: str | Non
                 f"is at a singularity (smallest singular value {sigma:.2e} < {singular_tol:g})"
             )
         Q[k] = seed = res.q
-    traj = via_points(Q, t, velocities="spline")
-    traj.name = "cartesian line"
-    traj.knot_times, traj.knot_poses, traj.knot_q = t, poses, Q
-    return traj
+    spline = via_points(Q, t, velocities="spline")
+    return CartesianLine(spline.breaks, spline.coeffs, t, poses, Q)
 
 
-__all__ = ["cartesian_line", "SingularPath"]
+class CartesianLine(Trajectory):
+    """The joint trajectory of :func:`cartesian_line`, with its knots: ``knot_times`` [n + 1, s],
+    ``knot_poses`` [n + 1 x 4 x 4, the poses on the line] and ``knot_q`` [n + 1 x nq, their IK
+    solutions] (read-only)."""
+
+    def __init__(self, breaks, coeffs, knot_times, knot_poses, knot_q):
+        super().__init__(breaks, coeffs, name="cartesian line", _checked=True)
+        self.knot_times, self.knot_poses, self.knot_q = (_read_only(x) for x in (knot_times, knot_poses, knot_q))
+
+
+def _read_only(x: np.ndarray) -> np.ndarray:
+    view = np.asarray(x, dtype=float).view()
+    view.setflags(write=False)
+    return view
+
+
+__all__ = ["cartesian_line", "CartesianLine", "SingularPath"]
