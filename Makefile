@@ -25,6 +25,8 @@ bench: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check manip tests tools benchmarks
 	$(BIN)/ruff format --check manip tests tools benchmarks
+	$(BIN)/lint-imports
+	$(BIN)/mypy
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .hypothesis

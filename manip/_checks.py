@@ -52,7 +52,7 @@ def scalar(x, name: str) -> float:
 
 def positive(x, name: str, allow_zero: bool = False, allow_inf: bool = False) -> float:
     """A real number > 0 (>= 0 with ``allow_zero``; +inf with ``allow_inf``); ShapeError naming it."""
-    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)) or np.ndim(x) != 0:
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)) or getattr(x, "ndim", 0) != 0:
         raise ShapeError(name, "a real number", shorten(repr(x)))
     v = float(x)
     ok = (v >= 0 if allow_zero else v > 0) and (np.isfinite(v) or (allow_inf and v == np.inf))

@@ -77,9 +77,10 @@ def run(robot, out_dir, quick: bool):
     if not res.success:
         lines.append(f"{res.planner}: {res.reason}")
         return lines, summary, []
-    traj = res.trajectory
+    traj, path = res.trajectory, res.path
+    assert traj is not None and path is not None  # a successful plan has both
     straight = float(np.linalg.norm(qb - qa))
-    lines.append(f"{res.planner}: {len(res.path)} waypoints after simplification, joint-space length "
+    lines.append(f"{res.planner}: {len(path)} waypoints after simplification, joint-space length "
                  f"{res.path_length:.3f} rad (straight {straight:.3f}); planning {1e3 * res.time_s:.0f} ms, "
                  f"{res.checks} collision checks")  # fmt: skip
     lines.append(f"retimed time-optimally (toppra, velocity and torque limits): {traj.duration:.3f} s; dense "
@@ -90,12 +91,14 @@ def run(robot, out_dir, quick: bool):
     run_ = sim.simulate(
         robot, ct, round(traj.duration + 0.3, 3), 1e-3, qa, integrator="semi-implicit" if quick else "rk4"
     )
-    err = float(np.abs(run_.tracking_error).max())
+    track_err = run_.tracking_error
+    assert track_err is not None  # computed torque follows a reference
+    err = float(np.abs(track_err).max())
     tracked = scene.first_collision(run_.q)
     verdict = "collision-free" if tracked is None else "IN COLLISION: " + ", ".join(map(str, tracked.pairs))
     lines.append(f"tracked by computed torque (simulated, 1 kHz): peak error {np.degrees(err):.4f} deg; the "
                  f"executed motion ({len(run_.q)} states) is {verdict}")  # fmt: skip
-    summary.update(waypoints=len(res.path), path_length=res.path_length, duration=traj.duration,
+    summary.update(waypoints=len(path), path_length=res.path_length, duration=traj.duration,
                    tracking_peak_error=err, tracked_collision_free=tracked is None)  # fmt: skip
     with Viewer(robot, verbose=False) as viewer:
         viewer.set_camera(target=0.5 * box.T[:3, 3])

@@ -14,7 +14,6 @@ from __future__ import annotations
 import ctypes
 import os
 import signal
-import sys
 import threading
 import time
 
@@ -45,7 +44,7 @@ def main() -> None:
     def listen_on_loopback(self, port, address="127.0.0.1", **kwargs):
         return original(self, port, address="127.0.0.1", **kwargs)
 
-    tornado.web.Application.listen = listen_on_loopback
+    tornado.web.Application.listen = listen_on_loopback  # type: ignore[method-assign]  # loopback only
 
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
@@ -59,4 +58,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    main()

@@ -96,8 +96,9 @@ def run(args) -> int:
     print(f"{res.planner}: {'success' if res.success else 'FAILED'}: {res.reason}")
     if not res.success:
         return 1
-    traj = res.trajectory
-    print(f"  {len(res.path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
+    traj, path = res.trajectory, res.path
+    assert traj is not None and path is not None  # a successful plan has both
+    print(f"  {len(path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
           f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks")  # fmt: skip
     print(f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
           f"peak velocity {res.velocity_ratio:.3f} and torque {res.torque_ratio:.3f} of the limits")  # fmt: skip
@@ -106,7 +107,7 @@ def run(args) -> int:
     t = np.linspace(0.0, traj.duration, min(MAX_SAMPLES, max(2, int(traj.duration * 100) + 1)))
     Q = traj(t)[0]
     output_dir(out)
-    record = {"robot": robot.name, "planner": res.planner, "joints": robot.joint_names, "waypoints": res.path.tolist(),
+    record = {"robot": robot.name, "planner": res.planner, "joints": robot.joint_names, "waypoints": path.tolist(),
               "t": t.tolist(), "q": Q.tolist(), "duration": traj.duration, "planning_s": res.time_s,
               "retime_s": res.retime_s, "checks": res.checks, "dense_checks": res.dense_checks}  # fmt: skip
     write_atomic(data, json.dumps(record) + "\n", force=args.force)

@@ -74,7 +74,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--deg", action="store_true", help="revolute joint values are in degrees")
     p.add_argument("--pose", help="a named pose of a DH robot (e.g. qr for the puma560) instead of q")
     p.set_defaults(run=_cmd_fk, command="fk")
-    parser.intermixed = {"fk": p}  # q may follow an option: manip fk puma560 --deg 0 45 -180 0 45 0
+    parser.intermixed = {"fk": p}  # type: ignore[attr-defined]  # q may follow an option: manip fk puma560 --deg 0 45 -180 0 45 0
 
     p = sub.add_parser(
         "show",
@@ -350,8 +350,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     argv = sys.argv[1:] if argv is None else list(argv)
     args, extra = parser.parse_known_args(argv)
-    if extra and args.command in parser.intermixed:  # argparse stops q at the first option after it
-        args = parser.intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
+    intermixed = parser.intermixed  # type: ignore[attr-defined]  # set by build_parser
+    if extra and args.command in intermixed:  # argparse stops q at the first option after it
+        args = intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
     elif extra:
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
     saved = _exit_on_signals()

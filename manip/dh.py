@@ -168,14 +168,15 @@ class DHTable:
     joints: tuple[DHJoint, ...]
     convention: str = "standard"
     name: str | None = None
-    base: np.ndarray | None = field(default=None, compare=False)
-    tool: np.ndarray | None = field(default=None, compare=False)
+    # None gives the identity: always a read-only 4x4 array once built
+    base: np.ndarray = field(default_factory=lambda: np.eye(4), compare=False)
+    tool: np.ndarray = field(default_factory=lambda: np.eye(4), compare=False)
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
-    poses: dict | None = field(default=None, compare=False)
+    poses: Mapping[str, tuple[float, ...]] = field(default_factory=dict, compare=False)
     inertia_check: str = "physical"
     radius: float | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         joints = tuple(self.joints)
         if not joints:
             raise DHTableError(None, "joints", [], "a table needs at least one joint")
@@ -191,9 +192,10 @@ class DHTable:
         named = [j if j.name else _renamed(j, f"j{i + 1}") for i, j in enumerate(joints)]
         seen: dict[str, int] = {}
         for i, j in enumerate(named):
-            if j.name in seen:
-                raise DHTableError(i + 1, "name", j.name, f"duplicate of row {seen[j.name]}")
-            seen[j.name] = i + 1
+            name = str(j.name)
+            if name in seen:
+                raise DHTableError(i + 1, "name", name, f"duplicate of row {seen[name]}")
+            seen[name] = i + 1
         object.__setattr__(self, "joints", tuple(named))
         for key in ("base", "tool"):
             T = getattr(self, key)
@@ -254,7 +256,7 @@ class DHTable:
             and np.array_equal(self.tool, other.tool)
         )
 
-    __hash__ = None
+    __hash__ = None  # type: ignore[assignment]  # equal tables need not be one object: unhashable, as dicts
 
     @property
     def n(self) -> int:
@@ -263,7 +265,7 @@ class DHTable:
 
     @property
     def joint_names(self) -> list[str]:
-        return [j.name for j in self.joints]
+        return [str(j.name) for j in self.joints]  # every row is named once built
 
     def link_transforms(self, q) -> list[np.ndarray]:
         """[^0T_1, ^1T_2, ..., ^{n-1}T_n] at joint values ``q`` [n; rad or m] (base and tool excluded)."""

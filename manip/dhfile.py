@@ -69,8 +69,9 @@ def table_from_dict(d: Any) -> DHTable:
         scale = [A if j.revolute else L for j in joints]
         poses = {k: _vector(q, len(joints), None, f"poses.{k}") * scale for k, q in poses.items()}
     return DHTable(
-        tuple(joints), convention=convention, name=name, base=base, tool=tool, gravity=gravity,
-        poses=poses, inertia_check=d.get("inertia_check", "physical"),
+        tuple(joints), convention=convention, name=name, base=np.eye(4) if base is None else base,
+        tool=np.eye(4) if tool is None else tool, gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
+        poses=poses or {}, inertia_check=d.get("inertia_check", "physical"),
         radius=None if d.get("radius") is None else _number(d["radius"], None, "radius") * L,
     )  # fmt: skip
 
@@ -149,7 +150,7 @@ def _motor(m: Any, row: int) -> Motor:
     if not isinstance(m, Mapping):
         raise DHTableError(row, "motor", m, f"expected a mapping of {', '.join(MOTOR_KEYS)}")
     _no_unknown(m, MOTOR_KEYS, row, "motor.")
-    values = {k: (tuple(v) if isinstance(v, list) else v) for k, v in m.items()}
+    values: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in m.items()}
     try:
         return Motor(**values)
     except DHTableError as exc:  # a Motor checks itself without knowing its row: name the row

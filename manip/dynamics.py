@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -48,6 +49,20 @@ class RobotDynamics:
     Each call first tries Pinocchio directly with one finiteness test; on any failure the inputs are
     validated (a ShapeError names the argument) and the call is made again.
     """
+
+    # set by Robot.__init__ (declared here for the type checker)
+    _model: pin.Model
+    _data: pin.Data
+    _has_friction: bool
+    _friction_terms: list[tuple[float, float, float]]
+    _k_rnea: int | None
+    _k_nle: int | None
+    _k_gravity: int | None
+    _k_coriolis: int | None
+
+    if TYPE_CHECKING:  # Robot's, used by inverse_dynamics' wrench term
+
+        def jacobian(self, q, frame: str | None = None, reference: str = "world") -> np.ndarray: ...
 
     def _checked(self, **arrays) -> list[np.ndarray]:
         """The named arrays (q: nq entries, any other name: nv) as finite float arrays; ShapeError naming one."""

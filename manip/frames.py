@@ -95,14 +95,15 @@ class FrameGraph:
         return path
 
     def _path(self, a: str, b: str) -> list[str] | None:
-        previous = {a: None}
+        previous: dict[str, str | None] = {a: None}
         queue = deque([a])
         while queue:
             node = queue.popleft()
             if node == b:
-                out = [b]
-                while previous[out[-1]] is not None:
-                    out.append(previous[out[-1]])
+                out, at = [b], previous[b]
+                while at is not None:
+                    out.append(at)
+                    at = previous[at]
                 return out[::-1]
             for nxt in self._edges[node]:
                 if nxt not in previous:

@@ -176,7 +176,7 @@ class Robot(RobotDynamics):
         dirs = list(package_dirs or []) + (package_roots(xml, Path(path).parent) if path else [])
         if srdf is None and path is not None:
             srdf = find_srdf(path)
-        return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs, srdf=srdf)
+        return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs, srdf=None if srdf is None else str(srdf))
 
     @classmethod
     def from_dh(cls, table_or_path, ee: str | None = None) -> Robot:

@@ -144,7 +144,7 @@ def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integra
             Q[k], V[k], TAU[k] = q, v, tau
             if bar is not None and k % stride == 0:
                 bar.update(k - bar.n)
-            if QR is not None:
+            if QR is not None and track is not None:
                 QR[k] = track(t)
             if integrator == "semi-implicit":
                 a = aba(model, data, q, v, tau - fric(v) if use_friction else tau)

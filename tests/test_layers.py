@@ -32,6 +32,11 @@ def test_imports_sit_at_the_top_but_for_the_declared_exceptions():
     assert out.returncode == 0, out.stdout[-4000:]
 
 
+def test_the_type_checker_is_clean_on_manip():
+    out = _run(str(BIN / "mypy"), "--no-incremental")
+    assert out.returncode == 0, out.stdout[-4000:]
+
+
 def test_the_readme_states_the_layers_of_the_contract():
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"][0]
     readme = (ROOT / "README.md").read_text()

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -57,7 +58,7 @@ def parse(d, folder: Path = Path(".")) -> dict:
     rows = d.get("obstacles", [])
     if not isinstance(rows, list) or len(rows) > MAX_OBSTACLES:
         raise SceneError(None, "obstacles", type(rows).__name__, f"expected a list of at most {MAX_OBSTACLES}")
-    out = {"obstacles": [_obstacle(r, k + 1, L, A, folder) for k, r in enumerate(rows)]}
+    out: dict[str, Any] = {"obstacles": [_obstacle(r, k + 1, L, A, folder) for k, r in enumerate(rows)]}
     for key, scale in (("resolution", None), ("margin", L)):
         if key in d:
             v = d[key]

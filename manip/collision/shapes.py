@@ -63,7 +63,7 @@ def make(name, kind: str, size, T, path=None, scale=1.0) -> Obstacle:
     p = Path(path) if isinstance(path, (str, Path)) else None
     if p is None or not p.is_file():
         raise SceneError(name, "mesh", str(path), "no such file")
-    return Obstacle(name, kind, (), pose, str(p.resolve()), s)
+    return Obstacle(name, kind, (), pose, str(p.resolve()), (s[0], s[1], s[2]))
 
 
 def rigid(T, name) -> np.ndarray:
@@ -100,7 +100,7 @@ def geometry(ob: Obstacle):
         return coal.Cylinder(*ob.size)
     if ob.kind == "capsule":
         return coal.Capsule(*ob.size)
-    return load_mesh(ob.name, ob.path, ob.scale)
+    return load_mesh(ob.name, str(ob.path), ob.scale)  # a mesh always has its path
 
 
 def load_mesh(name: str, path: str, scale) -> object:

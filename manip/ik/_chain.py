@@ -35,7 +35,8 @@ class Chain:
         frame = model.frames[fid]
         self.nv = model.nv
         cols, revolutes = [], []
-        self._steps = []  # (idx_q, revolute, the constant products of the joint, axis alignment)
+        # (idx_q, revolute, the constant products of the joint, axis alignment)
+        self._steps: list[tuple[int, bool, np.ndarray, tuple[int, int, int, float] | None]] = []
         for j in (j for j in model.supports[frame.parentJoint] if j > 0):
             jm = model.joints[j]
             if jm.nq != 1 or jm.nv != 1:
@@ -66,7 +67,8 @@ class Chain:
         if len(Q) <= _CHUNK:
             return self._pose_jacobian(Q)
         parts = [self._pose_jacobian(Q[i : i + _CHUNK]) for i in range(0, len(Q), _CHUNK)]
-        return tuple(np.concatenate(a) for a in zip(*parts))
+        R, p, J = (np.concatenate(a) for a in zip(*parts))
+        return R, p, J
 
     def _pose_jacobian(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # component-major layout: R [3 x 3 x N], p [3 x N], so every product is a long contiguous one

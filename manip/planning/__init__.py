@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from .. import _checks, ik
 from ..control import max_inertia
 from ..errors import ArgumentError, ManipError, OptionError, RobotError, ShapeError
+from ..trajectory import Trajectory
 from . import _ompl
 from .retime import dense_check
 from .retime import retime as _retime
@@ -53,7 +55,7 @@ class PlanResult:
     success: bool
     reason: str
     path: np.ndarray | None = None
-    trajectory: object | None = None
+    trajectory: Trajectory | None = None
     time_s: float = 0.0
     retime_s: float = 0.0
     planner: str = "RRTConnect"
@@ -125,7 +127,7 @@ def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: flo
         goals, goal_note = [_checks.array(goal, (robot.nq,), "goal")], "the goal configuration"
     else:
         goals, goal_note = _pose_goals(robot, scene, _checks.pose(goal, "goal"), q0, frame)
-    base = dict(planner=planner, goals_tried=len(goals))
+    base: dict[str, Any] = dict(planner=planner, goals_tried=len(goals))
     checks0 = scene.checks
     lo, hi = robot.lower, robot.upper
     if ((q0 < lo - 1e-12) | (q0 > hi + 1e-12)).any():

@@ -78,7 +78,7 @@ def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: f
 
     qa, qb = np.empty(k), np.empty(k)
 
-    class Motion(ob.MotionValidator):
+    class Motion(ob.MotionValidator):  # type: ignore[name-defined]  # OMPL is imported at run time
         def checkMotion(self, s1, s2, *last):
             for i in range(k):
                 qa[i], qb[i] = s1[i], s2[i]

@@ -13,6 +13,7 @@ motion is the checked polyline itself.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -32,7 +33,8 @@ def retime(robot, scene, W: np.ndarray, resolution: float, torque: bool = True, 
         "dense_checks": configurations checked, "hit": None, or the PathHit of the returned trajectory
         (possible only after the segment-by-segment retiming, whose polyline is the checked path)}.
     """
-    path, info = np.array(W, dtype=float), {"repairs": 0, "segmentwise": False, "dense_checks": 0, "hit": None}
+    path = np.array(W, dtype=float)
+    info: dict[str, Any] = {"repairs": 0, "segmentwise": False, "dense_checks": 0, "hit": None}
     inserted: dict[int, int] = {}
     for _ in range(MAX_REPAIRS + 1):
         traj = time_optimal(robot, path, torque=torque, acc=acc, gridpoints=gridpoints)

@@ -95,7 +95,7 @@ def singularities(table, rows=None) -> list:
     sp = _sympy()
     t = _table(table)
     revolute = {q for q, j in zip(t.q, t.joints) if j.type == "revolute"}
-    out = []
+    out: list = []
     for f in sp.Mul.make_args(det(t, rows)):
         if f.is_Pow:
             if not f.exp.is_positive:

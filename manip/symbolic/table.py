@@ -248,6 +248,7 @@ def from_dict(d: dict) -> SymTable:
             continue
         L, A = dhfile.units(units or None)
         T = dhfile.read_pose(d[key], key, L, A)
+        assert T is not None  # d[key] is not None
         poses.append(sp.Matrix(4, 4, [sp.nsimplify(x, tolerance=1e-12, rational=True) for x in T.ravel()]))
     return SymTable(joints, convention, q, gravity, poses[0], poses[1])
 

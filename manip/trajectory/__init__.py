@@ -7,10 +7,11 @@ generator: :func:`linear`, :func:`cubic`, :func:`quintic`, :func:`via_points`, :
 
 from .cartesian import CartesianLine, SingularPath, cartesian_line
 from .core import Trajectory
-from .poly import cubic, linear, lspb, quintic, via_points
+from .poly import LSPBTrajectory, cubic, linear, lspb, quintic, via_points
 from .timeopt import Infeasible, time_optimal
 
 __all__ = [
-    "Trajectory", "linear", "cubic", "quintic", "via_points", "lspb", "cartesian_line", "CartesianLine", "time_optimal",
+    "Trajectory", "linear", "cubic", "quintic", "via_points", "lspb", "LSPBTrajectory",
+    "cartesian_line", "CartesianLine", "time_optimal",
     "SingularPath", "Infeasible",
 ]  # fmt: skip

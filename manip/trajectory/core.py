@@ -57,7 +57,9 @@ class Trajectory:
             else np.zeros((K, 1, n))
         )
         self.name = name
-        self._one = None  # what evaluation at one time needs, built on its first use (see _at)
+        self._one: tuple[list, float, np.ndarray] | None = (
+            None  # what evaluation at one time needs, built on its first use (see _at)
+        )
 
     # ------------------------------------------------------------------ properties
 
@@ -151,7 +153,7 @@ class Trajectory:
     def derivative(self, ts: np.ndarray, order: int) -> np.ndarray:
         """Only q (order 0), qd (1) or qdd (2) at the times ts [N] (inside [0, duration]) -> [N x n]."""
         if isinstance(order, bool) or order not in (0, 1, 2):
-            raise OptionError("order", order, (0, 1, 2))
+            raise OptionError("order", order, ("0", "1", "2"))
         b = self._breaks
         tc = np.clip(ts, 0.0, b[-1])
         k = (

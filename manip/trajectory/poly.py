@@ -183,9 +183,19 @@ def lspb(q0, q1, T: float, v_max=None) -> Trajectory:
     q, qd, qdd = state(starts)
     _, _, qdd_mid = state(mid)  # the acceleration inside the interval (not at its boundary)
     c = np.stack([q, qd, 0.5 * qdd_mid], axis=1)
-    traj = Trajectory(breaks, c, name="lspb")
-    traj.blend_time, traj.cruise_velocity = tb, vel
-    return traj
+    return LSPBTrajectory(breaks, c, tb, vel)
+
+
+class LSPBTrajectory(Trajectory):
+    """The trajectory of :func:`lspb`, with its ``blend_time`` [n, s] and ``cruise_velocity`` [n]
+    per joint (read-only)."""
+
+    def __init__(self, breaks, coeffs, blend_time, cruise_velocity):
+        super().__init__(breaks, coeffs, name="lspb")
+        self.blend_time = np.array(blend_time, dtype=float)
+        self.cruise_velocity = np.array(cruise_velocity, dtype=float)
+        self.blend_time.setflags(write=False)
+        self.cruise_velocity.setflags(write=False)
 
 
 __all__ = ["linear", "cubic", "quintic", "via_points", "lspb"]

@@ -188,6 +188,8 @@ def _GeometricPath(traj: Trajectory, ta):
 class _PathMethods:
     """The AbstractGeometricPath interface over a Trajectory (mixed into toppra's base class)."""
 
+    _traj: Trajectory  # set by _GeometricPath
+
     @property
     def dof(self) -> int:
         return self._traj.n

@@ -23,6 +23,8 @@ treated as parallel, which costs up to ~1e-9 m of FK accuracy in that case only.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
@@ -218,7 +220,7 @@ def _joint(model, jid, revolute, params, F_i, data, T_base_w) -> DHJoint:
     vel = float(model.velocityLimit[model.joints[jid].idx_v])
     eff = float(model.effortLimit[model.joints[jid].idx_v])
     inertia = model.inertias[jid]
-    kw = {}
+    kw: dict[str, Any] = {}
     if inertia.mass > 0:
         T_i_j = np.linalg.solve(F_i, T_base_w @ data.oMi[jid].homogeneous)  # body frame in DH frame i
         R = T_i_j[:3, :3]

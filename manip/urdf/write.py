@@ -154,7 +154,7 @@ def _radius(table: DHTable) -> float:
 def link_radius(table: DHTable) -> float:
     """Default radius [m] of the generated links: 2.5% of the reach (sum of |a| + |d| and the tool
     offset), within [8, 50] mm."""
-    reach = sum(abs(j.a) + abs(j.d) for j in table.joints) + np.linalg.norm(table.tool[:3, 3])
+    reach = sum(abs(j.a) + abs(j.d) for j in table.joints) + float(np.linalg.norm(table.tool[:3, 3]))
     return float(np.clip(0.025 * max(reach, 0.2), 0.008, 0.05))
 
 
