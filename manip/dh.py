@@ -23,6 +23,7 @@ File format (YAML), keys = the dataclass fields; see the README for a complete e
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
@@ -49,6 +50,7 @@ from ._dhcheck import (  # the schema's names live with its validator; re-export
     check_name,
 )
 from ._io import write_atomic
+from ._types import ArrayLike
 from .errors import DHTableError
 from .limits import MAX_DH_JOINTS
 
@@ -267,12 +269,12 @@ class DHTable:
     def joint_names(self) -> list[str]:
         return [str(j.name) for j in self.joints]  # every row is named once built
 
-    def link_transforms(self, q) -> list[np.ndarray]:
+    def link_transforms(self, q: ArrayLike) -> list[np.ndarray]:
         """[^0T_1, ^1T_2, ..., ^{n-1}T_n] at joint values ``q`` [n; rad or m] (base and tool excluded)."""
         q = _checks.array(q, (self.n,), "q")
         return [j.transform(qi, self.convention) for j, qi in zip(self.joints, q)]
 
-    def frames(self, q) -> list[np.ndarray]:
+    def frames(self, q: ArrayLike) -> list[np.ndarray]:
         """World poses of the DH frames [base @ ^0T_i for i = 0..n] at ``q``, then the tool."""
         T = self.base.copy()
         out = [T]
@@ -282,7 +284,7 @@ class DHTable:
         out.append(T @ self.tool)
         return out
 
-    def fk(self, q) -> np.ndarray:
+    def fk(self, q: ArrayLike) -> np.ndarray:
         """``T_base_tool`` [4x4]: the textbook product base @ ^0T_1 ... ^{n-1}T_n @ tool (pure numpy).
 
         Example (notes, chapter 3: the two-link planar arm, a1 = a2 = 1, at theta = (90, -90) deg):
@@ -312,7 +314,7 @@ class DHTable:
         return table_to_dict(self)
 
     @classmethod
-    def load(cls, path: str | Path) -> DHTable:
+    def load(cls, path: str | os.PathLike[str]) -> DHTable:
         """Read a DH YAML file (see the README for the format).
 
         Raises:

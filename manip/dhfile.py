@@ -7,6 +7,7 @@ See :mod:`manip.dh` for the fields and the README for a complete example. Every 
 from __future__ import annotations
 
 import math
+import os
 import re
 from pathlib import Path
 from typing import Any, Mapping  # noqa: UP035
@@ -348,7 +349,7 @@ def _row_at(text: str, line: int) -> int | None:
     return None
 
 
-def read_yaml(path: str | Path) -> Any:
+def read_yaml(path: str | os.PathLike[str]) -> Any:
     """Read and parse a YAML file strictly: UTF-8 text of at most :data:`MAX_FILE_BYTES`."""
     path = Path(path)
     try:

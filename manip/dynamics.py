@@ -18,12 +18,13 @@ from __future__ import annotations
 
 import itertools
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 
 from . import _checks
+from ._types import ArrayLike
 
 _isfinite, _fsum = math.isfinite, math.fsum
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
@@ -47,7 +48,9 @@ class RobotDynamics:
     """The dynamics queries of :class:`~manip.robot.Robot` (a mixin; see the module doc).
 
     Each call first tries Pinocchio directly with one finiteness test; on any failure the inputs are
-    validated (a ShapeError names the argument) and the call is made again.
+    validated (a ShapeError names the argument) and the call is made again. (Inputs are ArrayLike;
+    the fast paths read array attributes only after Pinocchio accepted them as arrays, hence their
+    ``type: ignore[union-attr]``: a list raises there and takes the validating path.)
     """
 
     # set by Robot.__init__ (declared here for the type checker)
@@ -72,7 +75,7 @@ class RobotDynamics:
             out.append(_checks.array(x, (n,), name))
         return out
 
-    def friction(self, v) -> np.ndarray:
+    def friction(self, v: ArrayLike) -> np.ndarray:
         """Joint friction torques tau_f(v) [nv, N m or N] of the motor model (a DH table's ``motor``
         data): G^2 B v + |G| Tc(sign v), zero where v = 0 (notes, chapter 5); zeros without motor data."""
         return np.array(self._friction_list(np.asarray(v, dtype=float).tolist()))
@@ -89,27 +92,27 @@ class RobotDynamics:
         """True when the model has motor friction (from a DH table's motor data)."""
         return self._has_friction
 
-    def mass_matrix(self, q) -> np.ndarray:
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia M(q) [nv x nv], full and symmetric (CRBA), including rotor inertia."""
         try:
             M = _crba(self._model, self._data, q)
-            if _isfinite(_fsum(q.tolist())):
+            if _isfinite(_fsum(q.tolist())):  # type: ignore[union-attr]
                 return M
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass
         (q,) = self._checked(q=q)
         return _crba(self._model, self._data, q)
 
-    def coriolis(self, q, v) -> np.ndarray:
+    def coriolis(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         """Coriolis/centrifugal matrix C(q, v) [nv x nv] (Pinocchio's): C v are the velocity terms."""
         try:
             # C is linear in v with the model's bounded coefficients: v.v < 1e200 rules out an overflow
             # (and a NaN or inf in v); the sentinel entry catches one in q
             C, k = _coriolis(self._model, self._data, q, v), self._k_coriolis
             if (
-                _isfinite(C.item(k) if k is not None else _fsum(q.tolist()))
-                and v.dot(v) < 1e200
-                and q.ndim + v.ndim == 2
+                _isfinite(C.item(k) if k is not None else _fsum(q.tolist()))  # type: ignore[union-attr]
+                and v.dot(v) < 1e200  # type: ignore[union-attr]
+                and q.ndim + v.ndim == 2  # type: ignore[union-attr]
             ):
                 return C
         except Exception:  # noqa: BLE001
@@ -117,29 +120,37 @@ class RobotDynamics:
         q, v = self._checked(q=q, v=v)
         return _finite_result(_coriolis(self._model, self._data, q, v), "v", "Coriolis terms")
 
-    def gravity(self, q) -> np.ndarray:
+    def gravity(self, q: ArrayLike) -> np.ndarray:
         """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
         try:
             g, k = _gravity(self._model, self._data, q), self._k_gravity
-            if _isfinite(g.item(k) if k is not None else _fsum(q.tolist())) and q.ndim == 1:
+            if _isfinite(g.item(k) if k is not None else _fsum(q.tolist())) and q.ndim == 1:  # type: ignore[union-attr]
                 return g
         except Exception:  # noqa: BLE001
             pass
         (q,) = self._checked(q=q)
         return _gravity(self._model, self._data, q)
 
-    def nonlinear_effects(self, q, v) -> np.ndarray:
+    def nonlinear_effects(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         """C(q, v) v + g(q) [nv] (no friction)."""
         try:
             h, k = _nle(self._model, self._data, q, v), self._k_nle
-            if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim + v.ndim == 2:
+            if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim + v.ndim == 2:  # type: ignore[union-attr]
                 return h
         except Exception:  # noqa: BLE001
             pass
         q, v = self._checked(q=q, v=v)
         return _finite_result(_nle(self._model, self._data, q, v), "v", "torques")
 
-    def inverse_dynamics(self, q, v, a, wrench=None, friction: bool = True, frame: str | None = None) -> np.ndarray:
+    def inverse_dynamics(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        a: ArrayLike,
+        wrench: ArrayLike | None = None,
+        friction: bool = True,
+        frame: str | None = None,
+    ) -> np.ndarray:
         """Joint torques [nv] for the motion (q, v, a) (RNEA): M a + C v + g (+ tau_f(v) + J^T F).
 
         Args:
@@ -151,11 +162,11 @@ class RobotDynamics:
         try:
             tau, k = _rnea(self._model, self._data, q, v, a), self._k_rnea
             if friction and self._has_friction:  # the friction joins the result, summed whole (per joint)
-                total = self._friction_list(v.tolist(), tau.tolist())
-                if not _isfinite(_fsum(total)) or q.ndim + v.ndim + a.ndim != 3:
+                total = self._friction_list(v.tolist(), tau.tolist())  # type: ignore[union-attr]
+                if not _isfinite(_fsum(total)) or q.ndim + v.ndim + a.ndim != 3:  # type: ignore[union-attr]
                     raise ValueError
                 tau = np.array(total)
-            elif not _isfinite(tau.item(k) if k is not None else _fsum(tau.tolist())) or q.ndim + v.ndim + a.ndim != 3:
+            elif not _isfinite(tau.item(k) if k is not None else _fsum(tau.tolist())) or q.ndim + v.ndim + a.ndim != 3:  # type: ignore[union-attr]
                 raise ValueError
         except Exception:  # noqa: BLE001
             q, v, a = self._checked(q=q, v=v, a=a)
@@ -167,12 +178,12 @@ class RobotDynamics:
             tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
         return tau
 
-    def forward_dynamics(self, q, v, tau, friction: bool = True) -> np.ndarray:
+    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, friction: bool = True) -> np.ndarray:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
         fric = friction and self._has_friction
         try:
             a = _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau)
-            if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # summed whole, as in RNEA
+            if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]  # summed whole, as in RNEA
                 return a
         except Exception:  # noqa: BLE001
             pass
@@ -180,12 +191,12 @@ class RobotDynamics:
         return _finite_result(_aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau",
                               "accelerations")  # fmt: skip
 
-    def kinetic_energy(self, q, v) -> float:
+    def kinetic_energy(self, q: ArrayLike, v: ArrayLike) -> float:
         """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""
         q, v = self._checked(q=q, v=v)
         return float(pin.computeKineticEnergy(self._model, self._data, q, v))
 
-    def potential_energy(self, q) -> float:
+    def potential_energy(self, q: ArrayLike) -> float:
         """Gravitational potential energy [J] (zero at the world origin's height)."""
         (q,) = self._checked(q=q)
         return float(pin.computePotentialEnergy(self._model, self._data, q))
@@ -198,7 +209,7 @@ def _finite_result(x: np.ndarray, argument: str, what: str) -> np.ndarray:
     return x
 
 
-def motor_terms(table, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(armature G^2 Jm, viscous G^2 B, Coulomb |G| Tc+, Coulomb |G| Tc-) [nv each] of a DH table."""
     arm, vis, cp, cn = (np.zeros(nv) for _ in range(4))
     for i, j in enumerate(table.joints):

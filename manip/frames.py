@@ -13,6 +13,7 @@ from collections import deque
 import numpy as np
 
 from . import _checks
+from ._types import PoseLike
 from .errors import FrameLoopError, FrameNotFound, FramesNotConnected, ShapeError
 from .spatial import inv, rotation_angle
 
@@ -45,7 +46,7 @@ class FrameGraph:
     def __contains__(self, name: str) -> bool:
         return name in self._edges
 
-    def add(self, parent: str, child: str, T_parent_child) -> None:
+    def add(self, parent: str, child: str, T_parent_child: PoseLike) -> None:
         """Record that frame ``child`` is at ``T_parent_child`` relative to ``parent``.
 
         If the two frames are already linked through other transforms, the new one closes a loop:

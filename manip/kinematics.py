@@ -8,19 +8,26 @@ only some rows (the notes' planar arm uses vx, vy), pass ``rows``.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
 
 from . import _checks
 from . import spatial as sp
+from ._types import ArrayLike
 from .errors import GimbalLock, OptionError, ShapeError
 from .robot import REFERENCES
 from .spatial import rot_to_euler
 
+if TYPE_CHECKING:
+    from .robot import Robot
+
 _TASKS = {"full": [0, 1, 2, 3, 4, 5], "position": [0, 1, 2], "orientation": [3, 4, 5], "planar": [0, 1]}
 
 
-def task_rows(rows) -> list[int]:
+def task_rows(rows: Iterable[int] | str) -> list[int]:
     """Row indices of a task: ``"full"``, ``"position"``, ``"orientation"``, ``"planar"`` (vx, vy) or a
     list of indices into [vx vy vz wx wy wz]."""
     if isinstance(rows, str):
@@ -37,7 +44,7 @@ def _matrix(J, name: str = "J") -> np.ndarray:
     return _checks.array(J, (-1, -1), name)
 
 
-def manipulability(J) -> float:
+def manipulability(J: ArrayLike) -> float:
     """Yoshikawa's manipulability: the product of the singular values of ``J`` [m x n].
 
     Equals sqrt(det(J J^T)) for m <= n (and |det J| for a square J): the volume of the velocity
@@ -52,13 +59,13 @@ def manipulability(J) -> float:
     return float(np.prod(s))
 
 
-def condition_number(J) -> float:
+def condition_number(J: ArrayLike) -> float:
     """sigma_max / sigma_min of ``J`` (inf at a singularity)."""
     s = np.linalg.svd(_matrix(J), compute_uv=False)
     return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
 
 
-def singular_directions(J, tol: float = 1e-6) -> np.ndarray:
+def singular_directions(J: ArrayLike, tol: float = 1e-6) -> np.ndarray:
     """The task-space directions [k x m] that ``J`` [m x n] cannot move along (sigma < tol * sigma_max).
 
     Rows are unit vectors in the task space (the left singular vectors of the lost directions), e.g.
@@ -71,7 +78,9 @@ def singular_directions(J, tol: float = 1e-6) -> np.ndarray:
     return U[:, lost].T
 
 
-def is_singular(robot, q, tol: float = 1e-6, frame: str | None = None, rows="full") -> bool:
+def is_singular(
+    robot: Robot, q: ArrayLike, tol: float = 1e-6, frame: str | None = None, rows: Iterable[int] | str = "full"
+) -> bool:
     """True when the Jacobian's task ``rows`` lose rank at ``q``: sigma_min < tol * sigma_max, over the
     min(m, n) singular values of the m x n task Jacobian.
 
@@ -83,7 +92,7 @@ def is_singular(robot, q, tol: float = 1e-6, frame: str | None = None, rows="ful
     return bool(s[-1] < tol * max(s[0], 1e-300))
 
 
-def euler_rate_matrix(seq: str, angles) -> np.ndarray:
+def euler_rate_matrix(seq: str, angles: ArrayLike) -> np.ndarray:
     """E [3x3] with omega = E(angles) d(angles)/dt, omega in world axes, for an angle set of
     :mod:`manip.spatial` (angles in the order applied)."""
     seq = sp.angle_set(seq)
@@ -104,7 +113,7 @@ def euler_rate_matrix(seq: str, angles) -> np.ndarray:
     return E
 
 
-def analytic_jacobian(robot, q, seq: str = "ZYX", frame: str | None = None) -> np.ndarray:
+def analytic_jacobian(robot: Robot, q: ArrayLike, seq: str = "ZYX", frame: str | None = None) -> np.ndarray:
     """Analytic Jacobian [6 x nv]: rates of the frame's position and of its ``seq`` angles.
 
     J_a = blockdiag(I, E^-1) J, with J the geometric (world) Jacobian and E the angle-rate matrix
@@ -125,7 +134,9 @@ def analytic_jacobian(robot, q, seq: str = "ZYX", frame: str | None = None) -> n
     return out
 
 
-def jacobian_derivative(robot, q, v, frame: str | None = None, reference: str = "world") -> np.ndarray:
+def jacobian_derivative(
+    robot: Robot, q: ArrayLike, v: ArrayLike, frame: str | None = None, reference: str = "world"
+) -> np.ndarray:
     """Time derivative dJ/dt [6 x nv] of :meth:`Robot.jacobian` along the joint velocity ``v``
     (Pinocchio's ``computeJointJacobiansTimeVariation``)."""
     rf = REFERENCES.get(reference)
@@ -139,7 +150,9 @@ def jacobian_derivative(robot, q, v, frame: str | None = None, reference: str = 
     return dJ.reshape(6, robot.nv)
 
 
-def static_torques(robot, q, wrench, frame: str | None = None, reference: str = "world") -> np.ndarray:
+def static_torques(
+    robot: Robot, q: ArrayLike, wrench: ArrayLike, frame: str | None = None, reference: str = "world"
+) -> np.ndarray:
     """Joint torques/forces [nv; N m or N] that balance a wrench at a frame: tau = J^T F (notes, ch. 5).
 
     Args:
@@ -159,8 +172,15 @@ def static_torques(robot, q, wrench, frame: str | None = None, reference: str = 
     return robot.jacobian(q, frame, reference).T @ w
 
 
-def resolved_rate(robot, q, twist, frame: str | None = None, rows="full", damping: float = 0.05,
-                  threshold: float = 0.05) -> np.ndarray:  # fmt: skip
+def resolved_rate(
+    robot: Robot,
+    q: ArrayLike,
+    twist: ArrayLike,
+    frame: str | None = None,
+    rows: Iterable[int] | str = "full",
+    damping: float = 0.05,
+    threshold: float = 0.05,
+) -> np.ndarray:
     """Joint rates [nv] for a task twist (the notes' resolved motion rate control): qd = J^+ xd.
 
     Far from singularities this is the exact (minimum-norm) solution of J qd = xd. When the smallest

@@ -5,12 +5,18 @@ from __future__ import annotations
 
 import io
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ._io import write_atomic
+from ._types import ArrayLike, PathLike
 from .control import response_metrics
 from .errors import ArgumentError
+
+if TYPE_CHECKING:
+    from .robot import Robot
+    from .trajectory import Trajectory
 
 
 def _plt():
@@ -38,7 +44,9 @@ def _units(robot, n):
     return ["m" if p else "rad" for p in robot.prismatic]
 
 
-def trajectory(traj, path, robot=None, dt: float | None = None, title: str | None = None) -> Path:
+def trajectory(
+    traj: Trajectory, path: PathLike, robot: Robot | None = None, dt: float | None = None, title: str | None = None
+) -> Path:
     """q, qd, qdd of each joint against time, with the robot's position and velocity limits dashed."""
     plt = _plt()
     t, Q, QD, QDD = traj.sample(dt or traj.duration / 1000)
@@ -70,7 +78,7 @@ def trajectory(traj, path, robot=None, dt: float | None = None, title: str | Non
     return _save(fig, path)
 
 
-def tracking(results: dict, path, title: str = "tracking error") -> Path:
+def tracking(results: dict, path: PathLike, title: str = "tracking error") -> Path:
     """Tracking error |q_ref - q| (the largest over the joints) of SimResults, on a log scale."""
     plt = _plt()
     if not isinstance(results, dict):
@@ -91,7 +99,14 @@ def tracking(results: dict, path, title: str = "tracking error") -> Path:
     return _save(fig, path)
 
 
-def step_response(t, y, target, path, title: str = "step response", y0=None) -> Path:
+def step_response(
+    t: ArrayLike,
+    y: ArrayLike,
+    target: float,
+    path: PathLike,
+    title: str = "step response",
+    y0: float | None = None,
+) -> Path:
     """A response with its measured overshoot and 2% settling time marked."""
     plt = _plt()
     t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
@@ -114,7 +129,9 @@ def step_response(t, y, target, path, title: str = "step response", y0=None) -> 
     return _save(fig, path)
 
 
-def workspace(points, path, title: str = "reachable workspace", planar: bool | None = None) -> Path:
+def workspace(
+    points: ArrayLike, path: PathLike, title: str = "reachable workspace", planar: bool | None = None
+) -> Path:
     """Sampled workspace points [N x 3, m]: a 2-D scatter for planar robots (z constant), else 3-D."""
     plt = _plt()
     P = np.asarray(points, dtype=float)
@@ -138,7 +155,11 @@ def workspace(points, path, title: str = "reachable workspace", planar: bool | N
 
 
 def manipulability(
-    t, values, path, title: str = "manipulability along the path", label: str = "w = sqrt(det J J^T)"
+    t: ArrayLike,
+    values: ArrayLike,
+    path: PathLike,
+    title: str = "manipulability along the path",
+    label: str = "w = sqrt(det J J^T)",
 ) -> Path:
     """Yoshikawa's manipulability against time (or path parameter), its minimum marked."""
     plt = _plt()

@@ -13,12 +13,14 @@ import math
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from . import _checks, _sentinels
 from ._ee import default_ee
+from ._types import ArrayLike, PathLike
 from .dh import DHTable
 from .dynamics import RobotDynamics, motor_terms
 from .errors import ArgumentError, FileError, FrameNotFound, MissingDependency, OptionError, RobotError
@@ -87,7 +89,7 @@ class Robot(RobotDynamics):
     """
 
     def __init__(self, model: pin.Model, ee: str | None = None, name: str | None = None,
-                 table: DHTable | None = None, urdf: str | None = None, package_dirs=None,
+                 table: DHTable | None = None, urdf: str | None = None, package_dirs: list[str] | None = None,
                  srdf: str | None = None):  # fmt: skip
         self._model = pin.Model(model)
         if table is not None:  # motor data: rotor inertia into the model, friction kept here
@@ -161,9 +163,16 @@ class Robot(RobotDynamics):
                              srdf=srdf if srdf and os.path.isfile(srdf) else None)  # fmt: skip
 
     @classmethod
-    def from_urdf(cls, path_or_xml, package_dirs=None, ee: str | None = None, name: str | None = None,
-                  root_joint=None, srdf: str | os.PathLike | None = None,
-                  inertia_check: str | None = None) -> Robot:  # fmt: skip
+    def from_urdf(
+        cls,
+        path_or_xml: str | PathLike,
+        package_dirs: list[str] | None = None,
+        ee: str | None = None,
+        name: str | None = None,
+        root_joint: Any | None = None,
+        srdf: str | os.PathLike | None = None,
+        inertia_check: str | None = None,
+    ) -> Robot:
         """A Robot from a URDF file or XML text, read strictly (see :func:`manip.urdf.load`).
 
         ``srdf``: the robot's SRDF (self-collision pairs to skip); by default ``NAME.srdf`` beside a
@@ -179,7 +188,7 @@ class Robot(RobotDynamics):
         return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs, srdf=None if srdf is None else str(srdf))
 
     @classmethod
-    def from_dh(cls, table_or_path, ee: str | None = None) -> Robot:
+    def from_dh(cls, table_or_path: DHTable | PathLike, ee: str | None = None) -> Robot:
         """A Robot from a :class:`~manip.dh.DHTable` or a DH YAML file, through :func:`manip.urdf.from_dh`.
 
         The default end effector is the ``tool`` frame; ``link{i}`` is DH frame i.
@@ -338,11 +347,11 @@ class Robot(RobotDynamics):
         except (KeyError, TypeError):
             raise FrameNotFound(frame, self._frames) from None
 
-    def check_q(self, q, name: str = "q") -> np.ndarray:
+    def check_q(self, q: ArrayLike, name: str = "q") -> np.ndarray:
         """``q`` as a float array of nq finite values; ShapeError naming ``name`` otherwise."""
         return _checks.array(q, (self._model.nq,), name)
 
-    def check_v(self, v, name: str = "v") -> np.ndarray:
+    def check_v(self, v: ArrayLike, name: str = "v") -> np.ndarray:
         """``v`` (a velocity, acceleration or torque) as nv finite values; ShapeError naming ``name``."""
         return _checks.array(v, (self._model.nv,), name)
 
@@ -360,7 +369,7 @@ class Robot(RobotDynamics):
         joints = self._model.joints
         return [i for j in self.chain_joint_ids(frame) for i in range(joints[j].idx_v, joints[j].idx_v + joints[j].nv)]
 
-    def fk(self, q, frame: str | None = None) -> np.ndarray:
+    def fk(self, q: ArrayLike, frame: str | None = None) -> np.ndarray:
         """Pose ``T_world_frame`` [4x4] of ``frame`` (default: the end effector) at ``q`` [nq].
 
         For a DH robot, ``fk(q, "link{i}")`` is the notes' base @ ^0T_i and ``fk(q)`` is
@@ -374,21 +383,21 @@ class Robot(RobotDynamics):
             _fkin(self._model, self._data, q)
             if k is not None:  # the sentinel entry of the end effector's pose
                 T = _place(self._model, self._data, fid).homogeneous
-                if _isfinite(T.item(k)) and q.ndim == 1:
+                if _isfinite(T.item(k)) and q.ndim == 1:  # type: ignore[union-attr]
                     return T
-            elif _isfinite(_fsum(q.tolist())):
+            elif _isfinite(_fsum(q.tolist())):  # type: ignore[union-attr]
                 return _place(self._model, self._data, fid).homogeneous
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass
         _fkin(self._model, self._data, self.check_q(q))
         return _place(self._model, self._data, fid).homogeneous
 
-    def poses(self, q) -> dict[str, np.ndarray]:
+    def poses(self, q: ArrayLike) -> dict[str, np.ndarray]:
         """``{frame: T_world_frame}`` [4x4] of every frame at ``q``."""
         pin.framesForwardKinematics(self._model, self._data, self.check_q(q))
         return {f.name: self._data.oMf[k].homogeneous for k, f in enumerate(self._model.frames)}
 
-    def jacobian(self, q, frame: str | None = None, reference: str = "world") -> np.ndarray:
+    def jacobian(self, q: ArrayLike, frame: str | None = None, reference: str = "world") -> np.ndarray:
         """Geometric Jacobian [6 x nv] of ``frame`` at ``q``: rows [vx vy vz wx wy wz].
 
         ``reference="world"``: velocity of the frame's origin and angular velocity in world axes (the
@@ -404,9 +413,9 @@ class Robot(RobotDynamics):
         try:
             J = _frame_jacobian(self._model, self._data, q, fid, rf)
             if k is not None:  # the sentinel entry (a 2-D J)
-                if _isfinite(J.item(k)) and q.ndim == 1:
+                if _isfinite(J.item(k)) and q.ndim == 1:  # type: ignore[union-attr]
                     return J
-            elif _isfinite(_fsum(q.tolist())) and J.ndim == 2:
+            elif _isfinite(_fsum(q.tolist())) and J.ndim == 2:  # type: ignore[union-attr]
                 return J
         except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
             pass

@@ -16,13 +16,16 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 from tqdm import tqdm
 
 from . import _checks
+from ._types import ArrayLike
 from .errors import (
     ArgumentError,
     ArgumentTypeError,
@@ -33,6 +36,9 @@ from .errors import (
     shorten,
 )
 from .limits import MAX_STEPS, check_count
+
+if TYPE_CHECKING:
+    from .robot import Robot
 
 
 @dataclass(frozen=True)
@@ -68,9 +74,10 @@ class SimResult:
 _INTEGRATORS = ("rk4", "semi-implicit")
 
 
-def simulate(robot, controller, duration: float, dt: float, q0, v0=None, integrator: str = "rk4",
-             disturbance=None, torque_limits: bool = False, friction: bool = True,
-             runaway: float = 1e6, progress: bool | None = None) -> SimResult:  # fmt: skip
+def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray], ArrayLike], duration: float,
+             dt: float, q0: ArrayLike, v0: ArrayLike | None = None, integrator: str = "rk4",
+             disturbance: Callable[[float], ArrayLike] | ArrayLike | None = None, torque_limits: bool = False,
+             friction: bool = True, runaway: float = 1e6, progress: bool | None = None) -> SimResult:  # fmt: skip
     """Simulate ``robot`` under ``controller`` for ``duration`` [s] with step ``dt`` [s].
 
     Args:
@@ -212,7 +219,7 @@ def _disturbance(d, nv: int):
     return lambda t, q, v: const
 
 
-def energy(robot, result: SimResult) -> np.ndarray:
+def energy(robot: Robot, result: SimResult) -> np.ndarray:
     """Total mechanical energy [J] (kinetic incl. rotors + potential) at each sample of a result."""
     return np.array([robot.kinetic_energy(q, v) + robot.potential_energy(q) for q, v in zip(result.q, result.v)])
 

@@ -24,12 +24,14 @@ import sys
 import threading
 import webbrowser
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from ._checks import array
 from ._io import write_atomic
+from ._types import ArrayLike
 from .errors import (
     ArgumentError,
     ArgumentTypeError,
@@ -42,6 +44,10 @@ from .limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
 from .sim import SimResult
 from .trajectory import Trajectory
 from .urdf.read import capture_stderr, check_meshes, clean_detail
+
+if TYPE_CHECKING:
+    from .collision import Scene
+    from .robot import Robot
 
 _CAMERA = "/Cameras/default"
 
@@ -110,7 +116,7 @@ class Viewer:
         open: open the page in the default browser.
     """
 
-    def __init__(self, robot, open: bool = False, verbose: bool = True):
+    def __init__(self, robot: Robot, open: bool = False, verbose: bool = True):
         meshcat, pin, MeshcatVisualizer = _imports()
         self.robot = robot
         self._pin = pin
@@ -157,7 +163,7 @@ class Viewer:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def set_camera(self, position=None, target=None) -> None:
+    def set_camera(self, position: ArrayLike | None = None, target: ArrayLike | None = None) -> None:
         """Place the camera [m, world] (Pinocchio's setCameraPosition fails with meshcat 0.3.2: the
         /Cameras/default node is set directly)."""
         import meshcat.transformations as tf
@@ -171,7 +177,7 @@ class Viewer:
             "position", [float(x) for x in _y_up(position - target)]
         )
 
-    def display(self, q) -> None:
+    def display(self, q: ArrayLike) -> None:
         """Show the robot at configuration q [nq]."""
         q = self.robot.check_q(q)
         self._viz.display(q)
@@ -189,7 +195,9 @@ class Viewer:
 
     # ---------------------------------------------------------------- decorations
 
-    def show_frames(self, frames=None, q=None, scale: float | None = None) -> None:
+    def show_frames(
+        self, frames: list[str] | None = None, q: ArrayLike | None = None, scale: float | None = None
+    ) -> None:
         """Draw x (red), y (green), z (blue) axes at ``frames`` (default: the DH frames link0..link{n} of
         a DH robot, else every joint) at configuration q, as in the notes' frame figures."""
         import meshcat.geometry as g
@@ -206,7 +214,7 @@ class Viewer:
             node.set_object(g.triad(length))
             node.set_transform(poses[name])
 
-    def show_scene(self, scene, color=0xB07D48, opacity: float = 0.7) -> None:
+    def show_scene(self, scene: Scene, color: int = 0xB07D48, opacity: float = 0.7) -> None:
         """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
         import meshcat.geometry as g
 
@@ -233,7 +241,7 @@ class Viewer:
                 T = T @ np.diag([*ob.scale, 1.0])
             node.set_transform(T)
 
-    def highlight(self, scene, q, color=0xFF2222) -> list[tuple[str, str]]:
+    def highlight(self, scene: Scene, q: ArrayLike, color: int = 0xFF2222) -> list[tuple[str, str]]:
         """Show the robot at q with its colliding links drawn over in translucent red (a copy of each of
         their visual shapes); returns the colliding pairs (:meth:`Scene.collisions`)."""
         import meshcat.geometry as g
@@ -258,7 +266,7 @@ class Viewer:
             node.set_transform(placed[name] @ shape[1])
         return pairs
 
-    def trace(self, points, color=0xDD2222, name: str = "trace") -> None:
+    def trace(self, points: ArrayLike, color: int = 0xDD2222, name: str = "trace") -> None:
         """Draw a polyline through points [N x 3, m, world] (e.g. an end-effector path)."""
         import meshcat.geometry as g
 
@@ -268,7 +276,7 @@ class Viewer:
 
     # ---------------------------------------------------------------- motion
 
-    def play(self, motion, fps: float = 30.0, loop: bool = True) -> None:
+    def play(self, motion: Trajectory | SimResult, fps: float = 30.0, loop: bool = True) -> None:
         """Animate a Trajectory or a SimResult at ``fps`` frames per second of motion time.
 
         The animation lives in the scene: the live page can play, pause and scrub it, and

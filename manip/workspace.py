@@ -3,14 +3,26 @@ the end-effector can reach"; for the two-link arm, the ring |l1 - l2| <= r <= l1
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Literal, overload
+
 import numpy as np
 import pinocchio as pin
 
+from ._types import ArrayLike, KinematicModel
 from .errors import ArgumentError
 
+if TYPE_CHECKING:
+    from .robot import Robot
 
-def sample(robot, n: int = 10000, frame: str | None = None, seed: int | None = None,
-           return_q: bool = False):  # fmt: skip
+
+@overload
+def sample(robot: KinematicModel, n: int = ..., frame: str | None = ..., seed: int | None = ...,
+           return_q: Literal[False] = ...) -> np.ndarray: ...  # fmt: skip
+@overload
+def sample(robot: KinematicModel, n: int = ..., frame: str | None = ..., seed: int | None = ...,
+           *, return_q: Literal[True]) -> tuple[np.ndarray, np.ndarray]: ...  # fmt: skip
+def sample(robot: KinematicModel, n: int = 10000, frame: str | None = None, seed: int | None = None,
+           return_q: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """End-effector (or ``frame``) origins [n x 3, m, world] of n configurations drawn uniformly
     within the joint limits; with ``return_q`` also the configurations [n x nq].
 
@@ -32,14 +44,16 @@ def sample(robot, n: int = 10000, frame: str | None = None, seed: int | None = N
     return (P, Q) if return_q else P
 
 
-def bounds(robot, n: int = 10000, frame: str | None = None, seed: int | None = 0) -> tuple[np.ndarray, np.ndarray]:
+def bounds(
+    robot: Robot, n: int = 10000, frame: str | None = None, seed: int | None = 0
+) -> tuple[np.ndarray, np.ndarray]:
     """Axis-aligned bounds (lower [3], upper [3]) [m] of the sampled workspace (an inner estimate)."""
     P = sample(robot, n, frame, seed)
     return P.min(axis=0), P.max(axis=0)
 
 
-def radial_range(robot, n: int = 10000, frame: str | None = None, seed: int | None = 0,
-                 center=(0.0, 0.0, 0.0)) -> tuple[float, float]:  # fmt: skip
+def radial_range(robot: Robot, n: int = 10000, frame: str | None = None, seed: int | None = 0,
+                 center: ArrayLike = (0.0, 0.0, 0.0)) -> tuple[float, float]:  # fmt: skip
     """(min, max) distance [m] of sampled workspace points from ``center`` (the two-link ring's radii)."""
     P = sample(robot, n, frame, seed) - np.asarray(center, dtype=float)
     r = np.linalg.norm(P, axis=1)

@@ -10,14 +10,19 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from .._types import PathLike
 from . import scenefile
 from .pairs import PairInfo
 from .scene import DEFAULT_RESOLUTION, Distance, PathHit, Scene
 from .shapes import Obstacle
 
+if TYPE_CHECKING:
+    from ..robot import Robot
 
-def load_scene(robot, path, **kwargs) -> Scene:
+
+def load_scene(robot: Robot, path: PathLike, **kwargs) -> Scene:
     """A :class:`Scene` of ``robot`` with the obstacles of the scene file ``path`` (see the README).
 
     ``kwargs`` go to :class:`Scene` (``srdf``, ``samples``, ...); the file's ``resolution`` and

@@ -16,6 +16,7 @@ a robot's base plate standing on a table): their contact does not depend on q (`
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -66,7 +67,7 @@ def read_srdf(path: str) -> dict[frozenset, str]:
     return out
 
 
-def self_pairs(model, geom, bodies: list[str], disabled: dict[frozenset, str]) -> list[tuple[int, int, str]]:
+def self_pairs(model: Any, geom: Any, bodies: list[str], disabled: dict[frozenset, str]) -> list[tuple[int, int, str]]:
     """(i, j, rule) for every pair of robot geometries, by rules 1-3 (``"candidate"`` when none applies)."""
     out = []
     parents = model.parents
@@ -86,7 +87,9 @@ def self_pairs(model, geom, bodies: list[str], disabled: dict[frozenset, str]) -
     return out
 
 
-def always_colliding(model, geom, candidates: list[tuple[int, int]], Q: np.ndarray) -> dict[tuple[int, int], int]:
+def always_colliding(
+    model: Any, geom: Any, candidates: list[tuple[int, int]], Q: np.ndarray
+) -> dict[tuple[int, int], int]:
     """{pair: the number of configurations Q [N x nq] in which it collides} for the candidate pairs."""
     g = pin.GeometryModel()
     for obj in geom.geometryObjects:

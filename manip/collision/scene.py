@@ -18,17 +18,22 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from .. import _checks
+from .._types import ArrayLike, PathLike, PoseLike
 from ..errors import RobotError, SceneError
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import pairs as _pairs
 from . import shapes
 from .pairs import PairInfo
 from .shapes import Obstacle
+
+if TYPE_CHECKING:
+    from ..robot import Robot
 
 _F64, _isfinite, _fsum, _collide = np.dtype(np.float64), math.isfinite, math.fsum, pin.computeCollisions
 # pin.computeCollisions(model, data, broadphase_manager, q, stop_at_first) is the call beneath the yes/no queries
@@ -94,7 +99,7 @@ class Scene:
         [('link2', 'wall')]
     """
 
-    def __init__(self, robot, srdf: str | None = "auto", resolution: float = DEFAULT_RESOLUTION,
+    def __init__(self, robot: Robot, srdf: str | None = "auto", resolution: float = DEFAULT_RESOLUTION,
                  margin: float = 0.0, samples: int = 1000, seed: int = 0):  # fmt: skip
         if robot.urdf is None:
             raise RobotError(
@@ -156,23 +161,25 @@ class Scene:
         """{name: Obstacle}, read-only, in the order they were added."""
         return MappingProxyType(self._obstacles)
 
-    def add_box(self, name: str, size, T=None) -> Obstacle:
+    def add_box(self, name: str, size: ArrayLike, T: PoseLike | None = None) -> Obstacle:
         """A box of full side lengths ``size`` [3, m], centred at ``T`` [4x4 or pin.SE3, world]."""
         return self._add(shapes.make(name, "box", size, _eye(T)))
 
-    def add_sphere(self, name: str, radius: float, T=None) -> Obstacle:
+    def add_sphere(self, name: str, radius: float, T: PoseLike | None = None) -> Obstacle:
         """A sphere of ``radius`` [m] centred at ``T``'s origin."""
         return self._add(shapes.make(name, "sphere", [radius], _eye(T)))
 
-    def add_cylinder(self, name: str, radius: float, length: float, T=None) -> Obstacle:
+    def add_cylinder(self, name: str, radius: float, length: float, T: PoseLike | None = None) -> Obstacle:
         """A cylinder along ``T``'s z axis, centred on its origin [m]."""
         return self._add(shapes.make(name, "cylinder", [radius, length], _eye(T)))
 
-    def add_capsule(self, name: str, radius: float, length: float, T=None) -> Obstacle:
+    def add_capsule(self, name: str, radius: float, length: float, T: PoseLike | None = None) -> Obstacle:
         """A capsule along ``T``'s z axis: a cylinder of ``length`` capped by two half-spheres [m]."""
         return self._add(shapes.make(name, "capsule", [radius, length], _eye(T)))
 
-    def add_mesh(self, name: str, path, T=None, scale=1.0) -> Obstacle:
+    def add_mesh(
+        self, name: str, path: PathLike, T: PoseLike | None = None, scale: ArrayLike | float = 1.0
+    ) -> Obstacle:
         """A mesh file (STL, OBJ, DAE, ... as coal reads them), scaled by ``scale`` (a number or 3), at ``T``."""
         return self._add(shapes.make(name, "mesh", None, _eye(T), path=path, scale=scale))
 
@@ -263,7 +270,7 @@ class Scene:
     def _q(self, q, name="q") -> np.ndarray:
         return _checks.array(q, (self._model.nq,), name)
 
-    def in_collision(self, q) -> bool:
+    def in_collision(self, q: ArrayLike) -> bool:
         """True if any checked pair collides at q [nq] (stops at the first hit)."""
         self.checks += 1
         # fast path: a float ndarray of the right shape whose sum is finite (no NaN, no inf) goes straight in
@@ -271,14 +278,14 @@ class Scene:
             q = self._q(q)
         return _collide(self._model, self._bp_data, self._bp, q, True)
 
-    def in_collision_batch(self, Q) -> np.ndarray:
+    def in_collision_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N] bool: :meth:`in_collision` of each row of Q [N x nq]."""
         Q = _checks.array(Q, (-1, self._model.nq), "Q")
         self.checks += len(Q)
         m, d, bp = self._model, self._bp_data, self._bp
         return np.fromiter((_collide(m, d, bp, q, True) for q in Q), dtype=bool, count=len(Q))
 
-    def collisions(self, q) -> list[tuple[str, str]]:
+    def collisions(self, q: ArrayLike) -> list[tuple[str, str]]:
         """Every colliding (body, body) pair at q (links by name, obstacles by name), without repeats."""
         pin.computeCollisions(self._model, self._data, self._geom, self._gdata, self._q(q), False)
         return self._colliding()
@@ -292,7 +299,7 @@ class Scene:
                     out.append(pair)
         return out
 
-    def distance(self, q) -> Distance:
+    def distance(self, q: ArrayLike) -> Distance:
         """The minimum distance over the checked pairs at q, its pair and witness points (world)."""
         k = pin.computeDistances(self._model, self._data, self._geom, self._gdata, self._q(q))
         i, j = self._checked[k]
@@ -300,14 +307,14 @@ class Scene:
         return Distance(float(r.min_distance), self._all_bodies[i], self._all_bodies[j], self._names[i],
                         self._names[j], np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()))  # fmt: skip
 
-    def path_free(self, q0, q1, resolution: float | None = None) -> bool:
+    def path_free(self, q0: ArrayLike, q1: ArrayLike, resolution: float | None = None) -> bool:
         """True if the straight joint-space segment q0 -> q1 is collision-free at ``resolution``
         [rad or m; default the scene's]: both ends and every configuration between, at most
         ``resolution`` apart in each joint."""
         path = np.stack([self._q(q0, "q0"), self._q(q1, "q1")])
         return self._scan(path, self._resolution(resolution)) is None
 
-    def first_collision(self, path, resolution: float | None = None) -> PathHit | None:
+    def first_collision(self, path: ArrayLike, resolution: float | None = None) -> PathHit | None:
         """The first colliding configuration along the joint-space polyline ``path`` [k x nq] (each
         segment straight in joint space, checked as :meth:`path_free` does), or None if it is free."""
         P = _checks.array(path, (-1, self._model.nq), "path")

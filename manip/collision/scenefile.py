@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from .._types import PathLike
 from ..dhfile import read_yaml, units
 from ..errors import DHTableError, SceneError
 from ..spatial import euler_to_rot, transform
@@ -33,7 +34,7 @@ OBSTACLE_KEYS = ("name", *KINDS, "xyz", "rpy", "scale")
 MAX_OBSTACLES = 10_000
 
 
-def read(path) -> dict:
+def read(path: PathLike) -> dict:
     """The scene file at ``path`` as {"obstacles": [(kind, keyword arguments of Scene.add_KIND)],
     "resolution": ..., "margin": ...} (the last two when the file gives them)."""
     path = Path(path)
@@ -44,7 +45,7 @@ def read(path) -> dict:
     return parse(d, path.parent)
 
 
-def parse(d, folder: Path = Path(".")) -> dict:
+def parse(d: Any, folder: Path = Path(".")) -> dict:
     """A scene file's mapping (as read from YAML) checked; mesh paths resolved against ``folder``. An
     empty file is a scene without obstacles."""
     if d is None:

@@ -11,11 +11,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import coal
 import numpy as np
 
 from .. import _checks
+from .._types import ArrayLike, PathLike, PoseLike
 from ..errors import ArgumentError, SceneError, ShapeError
 from ..urdf.read import capture_stderr
 
@@ -48,7 +50,14 @@ class Obstacle:
         return f"Obstacle({self.name!r}, {self.kind}, size={self.size}, xyz={self.T[:3, 3].round(4).tolist()}{extra})"
 
 
-def make(name, kind: str, size, T, path=None, scale=1.0) -> Obstacle:
+def make(
+    name: str,
+    kind: str,
+    size: ArrayLike | None,
+    T: PoseLike,
+    path: PathLike | None = None,
+    scale: ArrayLike | float = 1.0,
+) -> Obstacle:
     """A validated :class:`Obstacle` (raises SceneError naming the obstacle and the field)."""
     if not isinstance(name, str) or not name or len(name) > 200 or any(c in name for c in "/\n\r\t\0"):
         raise SceneError(None, "name", name, "a non-empty string of at most 200 characters, without '/'")
@@ -66,7 +75,7 @@ def make(name, kind: str, size, T, path=None, scale=1.0) -> Obstacle:
     return Obstacle(name, kind, (), pose, str(p.resolve()), (s[0], s[1], s[2]))
 
 
-def rigid(T, name) -> np.ndarray:
+def rigid(T: PoseLike, name: str) -> np.ndarray:
     """A read-only 4x4 rigid transform (a pin.SE3 accepted): finite, bottom row [0 0 0 1], R a rotation."""
     try:
         a = _checks.pose(T, "T").copy()
@@ -90,7 +99,7 @@ def _positive(values, n: int, name: str, field: str) -> tuple[float, ...]:
     return tuple(float(x) for x in a)
 
 
-def geometry(ob: Obstacle):
+def geometry(ob: Obstacle) -> Any:
     """The coal collision geometry of an obstacle."""
     if ob.kind == "box":
         return coal.Box(*ob.size)
@@ -103,7 +112,7 @@ def geometry(ob: Obstacle):
     return load_mesh(ob.name, str(ob.path), ob.scale)  # a mesh always has its path
 
 
-def load_mesh(name: str, path: str, scale) -> object:
+def load_mesh(name: str, path: str, scale: ArrayLike | float) -> object:
     """A coal BVH of a mesh file; SceneError with one short line when the file cannot be read."""
     size = Path(path).stat().st_size
     if size > MAX_MESH_BYTES:

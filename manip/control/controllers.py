@@ -7,13 +7,20 @@ Every controller exposes ``reference_q(t)``, so the simulation records the refer
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import ArgumentError
 from ..kinematics import resolved_rate, task_rows
 from ..trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from ..robot import Robot
 
 
 class _Reference:
@@ -53,7 +60,7 @@ def _size(reference, robot=None) -> int:
 class PD:
     """tau = Kp (q_d - q) + Kd (qd_d - v): independent-joint PD (the notes' PD law)."""
 
-    def __init__(self, kp, kd, reference):
+    def __init__(self, kp: ArrayLike, kd: ArrayLike, reference: Trajectory | ArrayLike):
         n = _size(reference)
         self.kp, self.kd = _gain(kp, n, "kp"), _gain(kd, n, "kd")
         self._ref = _Reference(reference, n)
@@ -61,7 +68,7 @@ class PD:
     def reference_q(self, t: float) -> np.ndarray:
         return self._ref(t)[0]
 
-    def __call__(self, t, q, v):
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         qd, vd, _ = self._ref(t)
         return self.kp * (qd - q) + self.kd * (vd - v)
 
@@ -73,7 +80,15 @@ class PID(PD):
     :func:`manip.sim.simulate` does with the same dt). ``reset()`` clears it.
     """
 
-    def __init__(self, kp, ki, kd, reference, dt: float, integral_limit=np.inf):
+    def __init__(
+        self,
+        kp: ArrayLike,
+        ki: ArrayLike,
+        kd: ArrayLike,
+        reference: Trajectory | ArrayLike,
+        dt: float,
+        integral_limit: ArrayLike | float = np.inf,
+    ):
         super().__init__(kp, kd, reference)
         n = len(self.kp)
         self.ki = _gain(ki, n, "ki")
@@ -91,7 +106,7 @@ class PID(PD):
     def reset(self) -> None:
         self.integral[:] = 0.0
 
-    def __call__(self, t, q, v):
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         qd, vd, _ = self._ref(t)
         e = qd - q
         self.integral = np.clip(self.integral + e * self.dt, -self.integral_limit, self.integral_limit)
@@ -102,11 +117,11 @@ class GravityCompensatedPD(PD):
     """tau = Kp e + Kd e_dot + g(q): PD with the model's gravity torques added (zero steady-state
     error at a set point when the model's gravity is right)."""
 
-    def __init__(self, robot, kp, kd, reference):
+    def __init__(self, robot: Robot, kp: ArrayLike, kd: ArrayLike, reference: Trajectory | ArrayLike):
         super().__init__(kp, kd, reference)
         self.robot = robot
 
-    def __call__(self, t, q, v):
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         return PD.__call__(self, t, q, v) + self.robot.gravity(q)
 
 
@@ -124,7 +139,15 @@ class ComputedTorque:
             robot with friction tracks with a friction-induced error.
     """
 
-    def __init__(self, robot, kp, kd, reference, model=None, friction: bool = True):
+    def __init__(
+        self,
+        robot: Robot,
+        kp: ArrayLike,
+        kd: ArrayLike,
+        reference: Trajectory | ArrayLike,
+        model: Robot | None = None,
+        friction: bool = True,
+    ):
         n = robot.nv
         self.robot, self.model = robot, model if model is not None else robot
         if self.model.nv != n:
@@ -136,7 +159,7 @@ class ComputedTorque:
     def reference_q(self, t: float) -> np.ndarray:
         return self._ref(t)[0]
 
-    def __call__(self, t, q, v):
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         qd, vd, ad = self._ref(t)
         m = self.model
         tau = m.mass_matrix(q) @ (ad + self.kd * (vd - v) + self.kp * (qd - q)) + m.nonlinear_effects(q, v)
@@ -156,23 +179,32 @@ class ResolvedRate:
         target: a 4x4 pose, or a callable t -> 4x4 pose.
     """
 
-    def __init__(self, robot, target, gain: float = 2.0, kv=20.0, frame: str | None = None, rows="full"):
+    def __init__(
+        self,
+        robot: Robot,
+        target: ArrayLike,
+        gain: float = 2.0,
+        kv: ArrayLike | float = 20.0,
+        frame: str | None = None,
+        rows: Iterable[int] | str = "full",
+    ):
         self.robot, self.frame, self.rows = robot, frame, rows
         self.gain = _gain(gain, 1, "gain")[0]
         self.kv = _gain(kv, robot.nv, "kv")
+        self._target: Callable[[float], np.ndarray]
         if callable(target):
             self._target = target
         else:
             pose = _checks.pose(target, "target")
             self._target = lambda t: pose
 
-    def task_error(self, t: float, q) -> np.ndarray:
+    def task_error(self, t: float, q: np.ndarray) -> np.ndarray:
         """[p* - p, log3(R* R^T)] [6] at time t (world axes)."""
         T_star = self._target(t)
         T = self.robot.fk(q, self.frame)
         return np.concatenate([T_star[:3, 3] - T[:3, 3], pin.log3(T_star[:3, :3] @ T[:3, :3].T)])
 
-    def __call__(self, t, q, v):
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         e = self.task_error(t, q)[task_rows(self.rows)]
         qd_d = resolved_rate(self.robot, q, self.gain * e, frame=self.frame, rows=self.rows)
         tau = self.robot.gravity(q) + self.kv * (qd_d - v)

@@ -10,13 +10,18 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import ArgumentError, ResonanceWarning
+
+if TYPE_CHECKING:
+    from ..robot import Robot
 
 
 @dataclass(frozen=True)
@@ -40,7 +45,7 @@ class SecondOrder:
     rise_time: float
 
 
-def step_response(zeta: float, wn: float, t) -> np.ndarray:
+def step_response(zeta: float, wn: float, t: ArrayLike) -> np.ndarray:
     """Unit step response y(t) of the standard second-order system (zeta > 0, wn > 0)."""
     t = np.asarray(t, dtype=float)
     x = wn * t
@@ -81,7 +86,14 @@ def second_order(zeta: float, wn: float, band: float = 0.02) -> SecondOrder:
     return SecondOrder(zeta, wn, wd, mp, 4.0 / (zeta * wn), float(ts), float(t90 - t10))
 
 
-def pd_gains(mass, zeta: float = 1.0, wn=None, settling_time=None, resonance=None, exact: bool = False):
+def pd_gains(
+    mass: ArrayLike,
+    zeta: float = 1.0,
+    wn: float | None = None,
+    settling_time: float | None = None,
+    resonance: float | None = None,
+    exact: bool = False,
+) -> tuple[np.ndarray | float, np.ndarray | float]:
     """(kp, kd) placing the poles of m s^2 + kd s + kp at zeta, wn: kp = m wn^2, kd = 2 zeta m wn.
 
     Args:
@@ -128,7 +140,7 @@ def _positive(x, name):
     return a
 
 
-def max_inertia(robot, samples: int = 2000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def max_inertia(robot: Robot, samples: int = 2000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """The largest diagonal inertia m_ii [nv] over configurations within the limits, and where it
     occurs [nv x nq]: a random search refined by coordinate ascent (the notes' m11max)."""
     rng = np.random.default_rng(seed)
@@ -157,15 +169,18 @@ def max_inertia(robot, samples: int = 2000, seed: int = 0) -> tuple[np.ndarray, 
     return best, best_q
 
 
-def independent_joint_gains(robot, settling_time: float, zeta: float = 1.0, exact: bool = False, samples: int = 2000):
+def independent_joint_gains(
+    robot: Robot, settling_time: float, zeta: float = 1.0, exact: bool = False, samples: int = 2000
+) -> tuple[np.ndarray, np.ndarray]:
     """Per-joint (kp [nv], kd [nv]) for independent-joint PD control: each joint designed as a single
     link with the largest diagonal inertia it meets within the limits (:func:`max_inertia`, the
     notes' m11max at full extension), so every configuration settles at least as fast."""
     m, _ = max_inertia(robot, samples)
-    return pd_gains(m, zeta=zeta, settling_time=settling_time, exact=exact)
+    kp, kd = pd_gains(m, zeta=zeta, settling_time=settling_time, exact=exact)
+    return np.asarray(kp), np.asarray(kd)  # arrays already: m has one entry per joint
 
 
-def closed_loop_rate(robot, kp, kd, Q) -> float:
+def closed_loop_rate(robot: Robot, kp: ArrayLike, kd: ArrayLike, Q: ArrayLike) -> float:
     """The fastest rate [1/s] of the PD loop M(q) e'' + Kd e' + Kp e = 0 at the configurations Q [N x nq]
     (or one [nq]): the largest of max eig(M^-1 Kd) and sqrt(max eig(M^-1 Kp)) over Q.
 
@@ -210,7 +225,9 @@ class Metrics:
     steady_state_error: np.ndarray | float
 
 
-def response_metrics(t, y, target, y0=None, band: float = 0.02) -> Metrics:
+def response_metrics(
+    t: ArrayLike, y: ArrayLike, target: ArrayLike, y0: ArrayLike | None = None, band: float = 0.02
+) -> Metrics:
     """Overshoot, 2% settling time, 10-90% rise time and steady-state error of a response y(t)
     [N] or [N x n] towards ``target`` (from ``y0``, default y[0])."""
     t = _checks.array(t, (-1,), "t")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _checks
+from .._types import PoseLike
 from ..dh import DHTable, dh_matrix
 from ..errors import ArgumentError, ArgumentTypeError, Unreachable
 from ..spatial import rot_to_euler, rotation_angle, rotx
@@ -152,7 +153,7 @@ def _wrist(t: DHTable, R36: np.ndarray) -> list[tuple[tuple[float, float, float]
     return sols
 
 
-def analytic(table: DHTable, T, tol: float = 1e-9) -> list[AnalyticSolution]:
+def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSolution]:
     """Every closed-form solution of ``table`` (a DHTable, or a Robot built from one) reaching the pose
     ``T`` [4x4, world] (see the module doc).
 

@@ -10,12 +10,14 @@ restarts -- runs on stacked numpy arrays. The results are verified by Pinocchio'
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 from tqdm import tqdm
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import NotARotation
 from . import _view
 from ._chain import chain
@@ -33,6 +35,10 @@ from .numerical import (
     task_mask,
     through_view,
 )
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+    from ..robot import Robot
 
 _HANDOVER = 24  # below this many unsolved targets, finish them one by one
 DAMPING = 0.1  # lam = DAMPING * |e|^2 (+ 1e-12), as in the scalar solver
@@ -110,9 +116,20 @@ def _jlog3(r: np.ndarray) -> np.ndarray:
     return np.eye(3) + 0.5 * S + coef[:, None, None] * (S @ S)
 
 
-def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: float = 1e-9,
-                rot_tol: float = 1e-9, max_iter: int = 30, restarts: int = 30, seed: int | None = 0,
-                progress: bool | None = None, scene=None) -> BatchIKResult:  # fmt: skip
+def solve_batch(
+    robot: Robot,
+    Ts: ArrayLike,
+    q0: ArrayLike | None = None,
+    frame: str | None = None,
+    mask: ArrayLike | None = None,
+    tol: float = 1e-9,
+    rot_tol: float = 1e-9,
+    max_iter: int = 30,
+    restarts: int = 30,
+    seed: int | None = 0,
+    progress: bool | None = None,
+    scene: Scene | None = None,
+) -> BatchIKResult:
     """Solve IK for targets ``Ts`` [N x 4 x 4] (world poses of ``frame``); see :func:`~manip.ik.solve`.
 
     Args:
@@ -189,6 +206,7 @@ def solve_batch(robot, Ts, q0=None, frame: str | None = None, mask=None, tol: fl
             k = attempt[restart]
             from_lib = k < n_seeds
             if from_lib.any():
+                assert lib is not None  # library seeds exist only when there is a library (no q0)
                 sub = restart[from_lib]
                 fresh = sub[seed_order[sub, 0] < 0]  # first restart: rank the library for these once
                 if fresh.size:

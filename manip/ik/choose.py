@@ -9,12 +9,18 @@ the big proximal joints least (the wrist may turn more).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import OptionError, Unreachable
+
+if TYPE_CHECKING:
+    from ..collision import Scene
 
 RULES = ("closest", "smallest_joints")
 
@@ -35,7 +41,13 @@ class Choice:
     removed: dict
 
 
-def choose(solutions, q_current, rule: str = "closest", weights=None, scene=None) -> Choice:
+def choose(
+    solutions: Sequence[Any],  # IKResults, AnalyticSolutions or configurations
+    q_current: ArrayLike,
+    rule: str = "closest",
+    weights: ArrayLike | None = None,
+    scene: Scene | None = None,
+) -> Choice:
     """The IK solution the notes would pick (see the module doc).
 
     Args:

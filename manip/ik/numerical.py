@@ -16,15 +16,21 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 from scipy.linalg.lapack import dposv
 
 from .. import _checks
+from .._types import ArrayLike, PoseLike
 from ..errors import NotARotation, RobotError, ShapeError
 from ..kinematics import task_rows
 from . import _view
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+    from ..robot import Robot
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -52,7 +58,7 @@ class IKResult:
     restarts: int = 0
 
 
-def task_mask(mask) -> np.ndarray:
+def task_mask(mask: ArrayLike | None) -> np.ndarray:
     """The task rows [vx vy vz wx wy wz] an IK solve holds: all six for None, else the indices of a 6-entry mask."""
     if mask is None:
         return np.arange(6)
@@ -96,7 +102,7 @@ def _target(T) -> tuple[np.ndarray, np.ndarray]:
 _EYE3 = np.eye(3)
 
 
-def finite_bounds(robot):
+def finite_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) joint limits, checked once per Robot (numerical IK needs them finite)."""
     cached = robot.caches.ik_limits
     if cached is not None:
@@ -113,7 +119,9 @@ def finite_bounds(robot):
     return robot.caches.ik_limits
 
 
-def verify(robot, q, T, frame=None, mask=None) -> tuple[float, float, bool]:
+def verify(
+    robot: Robot, q: ArrayLike, T: PoseLike, frame: str | None = None, mask: ArrayLike | None = None
+) -> tuple[float, float, bool]:
     """(position_error [m], rotation_error [rad], inside_limits) of configuration q against pose T,
     computed by :meth:`Robot.fk` (independently of the solver)."""
     R_t, p_t = _target(T)
@@ -141,7 +149,7 @@ _LIBRARY_SIZE = 4096
 _ROT_WEIGHT = 0.2**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle)
 
 
-def seed_library(robot, frame: str | None = None):
+def seed_library(robot: Robot, frame: str | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(Q [K x nq], G [K x 12], n [K]): sampled configurations, their pose features [p, R flat] and
     |p|^2, cached on the Robot (K = 4096, a fixed seed). See :func:`nearest_seeds`."""
     fid = robot.frame_id(frame)
@@ -179,7 +187,7 @@ _AUG_CACHE_SIZE = 8  # libraries (0.6 MB each)
 _CHUNK = 64  # targets per distance matrix (it stays in cache)
 
 
-def nearest_seeds(library, R_t: np.ndarray, p_t: np.ndarray, k: int, use_rotation: bool = True) -> np.ndarray:
+def nearest_seeds(library: tuple, R_t: np.ndarray, p_t: np.ndarray, k: int, use_rotation: bool = True) -> np.ndarray:
     """Indices [(N x) k] of the k library poses nearest to the target(s) R_t [(N x) 3 x 3], p_t [(N x) 3],
     nearest first: by |p - p*|^2 + w (3 - trace(R^T R*)), w = 0.04 m^2 (or position only)."""
     w = _ROT_WEIGHT if use_rotation else 0.0
@@ -285,7 +293,9 @@ class _SceneOfView:
         return np.array([self.in_collision(x) for x in X], dtype=bool)
 
 
-def through_view(robot, solver, T, q0, frame, scene, **options):
+def through_view(
+    robot: Robot, solver: Any, T: PoseLike, q0: ArrayLike | None, frame: str | None, scene: Scene | None, **options: Any
+) -> Any:
     """``solver`` (solve or solve_batch) on the robot's ChainView for ``frame`` (see manip.ik._view),
     its configurations embedded back into the robot's q; the other joints keep q0's values (or the
     neutral ones)."""
@@ -306,15 +316,26 @@ def through_view(robot, solver, T, q0, frame, scene, **options):
     return replace(res, q=np.array([v.embed(x, reference) for x in res.q]).reshape(len(res.q), robot.nq))
 
 
-def options(tol, rot_tol, max_iter, restarts) -> tuple[float, float, int, int]:
+def options(tol: float, rot_tol: float, max_iter: int, restarts: int) -> tuple[float, float, int, int]:
     """The solvers' numeric options, checked: tolerances > 0, 1 <= max_iter, 0 <= restarts."""
     tols = _checks.positive(tol, "tol"), _checks.positive(rot_tol, "rot_tol")
     return (*tols, _checks.integer(max_iter, "max_iter", 1, MAX_ITER),
             _checks.integer(restarts, "restarts", 0, MAX_RESTARTS))  # fmt: skip
 
 
-def solve(robot, T, q0=None, frame: str | None = None, mask=None, tol: float = 1e-9, rot_tol: float = 1e-9,
-          max_iter: int = 30, restarts: int = 30, seed: int | None = 0, scene=None) -> IKResult:  # fmt: skip
+def solve(
+    robot: Robot,
+    T: PoseLike,
+    q0: ArrayLike | None = None,
+    frame: str | None = None,
+    mask: ArrayLike | None = None,
+    tol: float = 1e-9,
+    rot_tol: float = 1e-9,
+    max_iter: int = 30,
+    restarts: int = 30,
+    seed: int | None = 0,
+    scene: Scene | None = None,
+) -> IKResult:
     """Joint values placing ``frame`` (default: the end effector) at the pose ``T`` [4x4, world].
 
     Args:

@@ -17,17 +17,22 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .. import _checks, ik
+from .._types import ArrayLike, PoseLike
 from ..control import max_inertia
 from ..errors import ArgumentError, ManipError, OptionError, RobotError, ShapeError
 from ..trajectory import Trajectory
 from . import _ompl
 from .retime import dense_check
 from .retime import retime as _retime
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+    from ..robot import Robot
 
 MAX_TIME_LIMIT = 600.0  # [s]
 
@@ -77,9 +82,20 @@ def planners() -> tuple[str, ...]:
     return _ompl.planners()
 
 
-def plan(robot, scene, start, goal, planner: str = "RRTConnect", time_limit: float = 1.0, seed: int | None = None,
-         resolution: float | None = None, retime: bool = True, torque: bool = True, frame: str | None = None,
-         simplify: bool = True) -> PlanResult:  # fmt: skip
+def plan(
+    robot: Robot,
+    scene: Scene,
+    start: ArrayLike,
+    goal: ArrayLike | PoseLike,
+    planner: str = "RRTConnect",
+    time_limit: float = 1.0,
+    seed: int | None = None,
+    resolution: float | None = None,
+    retime: bool = True,
+    torque: bool = True,
+    frame: str | None = None,
+    simplify: bool = True,
+) -> PlanResult:
     """A collision-free motion from ``start`` to ``goal`` (see the module doc).
 
     Args:

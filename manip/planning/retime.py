@@ -13,19 +13,32 @@ motion is the checked polyline itself.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._types import ArrayLike
 from ..collision.scene import PathHit
 from ..errors import ArgumentError
 from ..trajectory import Trajectory, time_optimal
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+    from ..robot import Robot
 
 MAX_REPAIRS = 6
 HUG = (0.05, 0.2, 0.5, 0.8, 0.95)  # fractions of a segment inserted next to a corner, one more each round
 
 
-def retime(robot, scene, W: np.ndarray, resolution: float, torque: bool = True, acc=None, gridpoints: int = 200):
+def retime(
+    robot: Robot,
+    scene: Scene,
+    W: np.ndarray,
+    resolution: float,
+    torque: bool = True,
+    acc: ArrayLike | None = None,
+    gridpoints: int = 200,
+) -> tuple[Trajectory, dict[str, Any]]:
     """A time-optimal trajectory along the waypoints W [m x nq] whose dense re-check is free.
 
     Returns:
@@ -56,7 +69,7 @@ def retime(robot, scene, W: np.ndarray, resolution: float, torque: bool = True, 
     return traj, info
 
 
-def dense_check(robot, scene, traj: Trajectory, resolution: float):
+def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float) -> tuple[Any, int]:
     """(first PathHit or None, configurations checked) of ``traj`` sampled so that consecutive samples
     are at most ``resolution`` apart in every joint; a sample outside the joint limits is a hit too."""
     vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)

@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import AngleSetError, GimbalLock, GimbalLockWarning, OptionError
 from .rotation import as_rotation, rotx, roty, rotz
 
@@ -26,14 +27,14 @@ DEGENERACY_TOL = 1e-9
 # angle sets (notes, section 2.8: X-Y-Z fixed, Z-Y-X Euler, Z-Y-Z Euler, and the other 24)
 
 
-def angle_set(seq) -> str:
+def angle_set(seq: str) -> str:
     """``seq`` if it names one of the 24 angle sets (:data:`ANGLE_SETS`), else AngleSetError listing them."""
     if not isinstance(seq, str) or seq not in ANGLE_SETS:
         raise AngleSetError(seq, ANGLE_SETS)
     return seq
 
 
-def euler_to_rot(seq: str, angles) -> np.ndarray:
+def euler_to_rot(seq: str, angles: ArrayLike) -> np.ndarray:
     """Rotation matrix of an angle set ``seq`` (one of :data:`ANGLE_SETS`) with ``angles`` [3, rad].
 
     Angles are listed in the order the rotations are applied (see the module conventions):
@@ -62,7 +63,7 @@ def _principal(axis: str, M: np.ndarray) -> float:
 _ROT = {"x": rotx, "y": roty, "z": rotz}
 
 
-def is_degenerate(R, seq: str, tol: float = DEGENERACY_TOL) -> bool:
+def is_degenerate(R: ArrayLike, seq: str, tol: float = DEGENERACY_TOL) -> bool:
     """True when ``R`` is a degenerate (gimbal-lock) rotation of the angle set ``seq``.
 
     Tait-Bryan sets (three distinct axes, e.g. Z-Y-X) degenerate at beta = +-90 deg; proper Euler sets
@@ -117,7 +118,7 @@ def _degenerate(seq: str, beta: float, tol: float) -> bool:
     return abs(np.cos(beta)) < tol
 
 
-def rot_to_euler(R, seq: str, on_degenerate: str = "warn", tol: float = DEGENERACY_TOL) -> np.ndarray:
+def rot_to_euler(R: ArrayLike, seq: str, on_degenerate: str = "warn", tol: float = DEGENERACY_TOL) -> np.ndarray:
     """Angles [3, rad] of the angle set ``seq`` such that ``euler_to_rot(seq, angles) == R``.
 
     The middle angle beta lies in [-pi/2, pi/2] for Tait-Bryan sets (e.g. the notes' Z-Y-X Euler /

@@ -9,6 +9,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import _checks
+from .._types import ArrayLike, PoseLike
 from ..errors import NotARotation, ShapeError
 
 # --------------------------------------------------------------------------------------------
@@ -48,7 +49,7 @@ def rotz(theta: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def is_rotation(R, tol: float = 1e-9) -> bool:
+def is_rotation(R: ArrayLike, tol: float = 1e-9) -> bool:
     """True when ``R`` [3x3] is orthonormal with determinant +1, to within ``tol``."""
     R = _checks.array(R, (3, 3), "R")
     return _rotation_error(R) <= tol
@@ -58,7 +59,7 @@ def _rotation_error(R: np.ndarray) -> float:
     return float(np.abs(R.T @ R - np.eye(3)).max() + abs(np.linalg.det(R) - 1.0))
 
 
-def as_rotation(R, name: str = "R", tol: float = 1e-6) -> np.ndarray:
+def as_rotation(R: ArrayLike, name: str = "R", tol: float = 1e-6) -> np.ndarray:
     """R [3x3] as a float array, checked: finite, orthonormal with det +1 to ``tol`` (NotARotation
     naming ``name`` otherwise)."""
     R = _checks.array(R, (3, 3), name)
@@ -78,7 +79,7 @@ def rotation_angle(R: np.ndarray) -> float:
 # axis-angle (notes, section 2.8, "Rotation about an arbitrary axis", eq. 2.80; Example 2.8)
 
 
-def axis_angle(k, theta: float) -> np.ndarray:
+def axis_angle(k: ArrayLike, theta: float) -> np.ndarray:
     """Rotation by ``theta`` [rad] about the axis ``k`` [3] (normalised here), right-hand rule.
 
     R_K(theta) of the notes (eq. 2.80): entries k_i k_j v + c (diagonal) and k_i k_j v -+ k s.
@@ -97,7 +98,7 @@ def axis_angle(k, theta: float) -> np.ndarray:
     return Rotation.from_rotvec(k / n * t).as_matrix()
 
 
-def to_axis_angle(R) -> tuple[np.ndarray, float]:
+def to_axis_angle(R: ArrayLike) -> tuple[np.ndarray, float]:
     """Axis ``k`` [3, unit] and angle ``theta`` [rad, in [0, pi]] of a rotation matrix.
 
     The notes' inverse (theta = acos((r11 + r22 + r33 - 1) / 2), k = (r32 - r23, ...) / (2 sin theta))
@@ -127,7 +128,7 @@ def to_axis_angle(R) -> tuple[np.ndarray, float]:
 # quaternions (w, x, y, z)
 
 
-def quat_to_rot(q_wxyz) -> np.ndarray:
+def quat_to_rot(q_wxyz: ArrayLike) -> np.ndarray:
     """Rotation matrix of the quaternion ``(w, x, y, z)``; a non-unit quaternion is normalised.
 
     Raises:
@@ -141,7 +142,7 @@ def quat_to_rot(q_wxyz) -> np.ndarray:
     return Rotation.from_quat([x, y, z, w]).as_matrix()
 
 
-def rot_to_quat(R) -> np.ndarray:
+def rot_to_quat(R: ArrayLike) -> np.ndarray:
     """Unit quaternion ``(w, x, y, z)`` with w >= 0 of a rotation matrix."""
     R = as_rotation(R)
     x, y, z, w = Rotation.from_matrix(R).as_quat()
@@ -153,7 +154,7 @@ def rot_to_quat(R) -> np.ndarray:
 # homogeneous transforms (notes, sections 2.3-2.6)
 
 
-def transform(R=None, p=None) -> np.ndarray:
+def transform(R: ArrayLike | None = None, p: ArrayLike | None = None) -> np.ndarray:
     """The 4x4 homogeneous transform [[R, p], [0, 0, 0, 1]] (notes, section 2.3, eq. 2.19).
 
     Args:
@@ -173,7 +174,7 @@ def transform(R=None, p=None) -> np.ndarray:
     return T
 
 
-def inv(T) -> np.ndarray:
+def inv(T: PoseLike) -> np.ndarray:
     """Inverse of a homogeneous transform in closed form: [[R^T, -R^T p], [0, 1]] (notes, eq. 2.45).
 
     Example (notes, Example 2.5):
@@ -191,7 +192,7 @@ def inv(T) -> np.ndarray:
     return out
 
 
-def apply(T, points) -> np.ndarray:
+def apply(T: PoseLike, points: ArrayLike) -> np.ndarray:
     """Map points by a homogeneous transform: ``T @ [p; 1]`` for one point (3,) or a batch (N, 3).
 
     With ``T = T_a_b`` this maps b-coordinates to a-coordinates (notes, eq. 2.19); read as an

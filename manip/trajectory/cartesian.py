@@ -3,18 +3,24 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import pinocchio as pin
 
 from .. import _checks
+from .._types import ArrayLike, PoseLike
 from ..errors import ArgumentError, SingularPath, Unreachable  # defined there, exported here too
 from ..ik import solve
 from .core import Trajectory
 from .poly import quintic, via_points
 
+if TYPE_CHECKING:
+    from ..robot import Robot
 
-def cartesian_line(robot, T0, T1, duration: float, n: int = 50, frame: str | None = None, q0=None,
-                   singular_tol: float = 1e-3) -> Trajectory:  # fmt: skip
+
+def cartesian_line(robot: Robot, T0: PoseLike, T1: PoseLike, duration: float, n: int = 50, frame: str | None = None,
+                   q0: ArrayLike | None = None, singular_tol: float = 1e-3) -> CartesianLine:  # fmt: skip
     """Move ``frame`` (default: the end effector) along the straight line from pose T0 to T1 [4x4].
 
     The position follows the segment and the rotation the geodesic R0 exp(s log(R0^T R1)), with a
@@ -68,12 +74,14 @@ class CartesianLine(Trajectory):
     ``knot_poses`` [n + 1 x 4 x 4, the poses on the line] and ``knot_q`` [n + 1 x nq, their IK
     solutions] (read-only)."""
 
-    def __init__(self, breaks, coeffs, knot_times, knot_poses, knot_q):
+    def __init__(
+        self, breaks: ArrayLike, coeffs: ArrayLike, knot_times: ArrayLike, knot_poses: ArrayLike, knot_q: ArrayLike
+    ):
         super().__init__(breaks, coeffs, name="cartesian line", _checked=True)
         self.knot_times, self.knot_poses, self.knot_q = (_read_only(x) for x in (knot_times, knot_poses, knot_q))
 
 
-def _read_only(x: np.ndarray) -> np.ndarray:
+def _read_only(x: ArrayLike) -> np.ndarray:
     view = np.asarray(x, dtype=float).view()
     view.setflags(write=False)
     return view

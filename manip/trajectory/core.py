@@ -9,12 +9,18 @@ from __future__ import annotations
 
 import math
 from bisect import bisect_right
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import ArgumentError, OptionError
 from ..limits import MAX_SAMPLES, check_count
+
+if TYPE_CHECKING:
+    from ..robot import Robot
 
 
 class Trajectory:
@@ -35,7 +41,7 @@ class Trajectory:
         (0.5, 0.75)
     """
 
-    def __init__(self, breaks, coeffs, name: str = "trajectory", _checked: bool = False):
+    def __init__(self, breaks: ArrayLike, coeffs: ArrayLike, name: str = "trajectory", _checked: bool = False):
         if not _checked:  # the generators pass arrays they have already checked
             breaks = _checks.array(breaks, (-1,), "breaks")
             coeffs = _checks.array(coeffs, (-1, -1, -1), "coeffs")
@@ -45,8 +51,9 @@ class Trajectory:
                 )
             if breaks[0] != 0.0 or (np.diff(breaks) <= 0).any():
                 raise ArgumentError("Trajectory: breaks must start at 0 and increase strictly", argument="breaks")
-        self._breaks = breaks
-        self._c = coeffs
+        self._breaks: np.ndarray = np.asarray(breaks)  # arrays already (checked above, or by a generator)
+        self._c: np.ndarray = np.asarray(coeffs)
+        coeffs = self._c
         K, d1, n = coeffs.shape
         p = np.arange(d1, dtype=float)
         flat = coeffs.reshape(K, d1 * n)  # rows of contiguous coefficients: one fast product each
@@ -88,7 +95,7 @@ class Trajectory:
 
     # ------------------------------------------------------------------ evaluation
 
-    def __call__(self, t):
+    def __call__(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, qd, qdd) at time(s) t [s]: shapes (n,) for a scalar t, (N, n) for an array."""
         if isinstance(t, float):  # one time (np.float64 too): a controller's call at every step
             return self._at(t)
@@ -163,7 +170,7 @@ class Trajectory:
         )
         return _horner((self._c, self._c1, self._c2)[order], k, (tc - b[k])[:, None])
 
-    def sample(self, dt: float):
+    def sample(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(t [N], Q, QD, QDD [N x n]) at t = 0, dt, 2 dt, ..., duration (the last sample at duration)."""
         dt = _checks.scalar(dt, "dt")
         if dt <= 0:
@@ -198,7 +205,7 @@ class Trajectory:
         return self.then(other)
 
     @classmethod
-    def concatenate(cls, parts) -> Trajectory:
+    def concatenate(cls, parts: Iterable[Trajectory]) -> Trajectory:
         """Segments one after the other (each starting where the previous ends)."""
         parts = list(parts)
         if not parts:
@@ -210,7 +217,7 @@ class Trajectory:
 
     # ------------------------------------------------------------------ limits
 
-    def limits_report(self, robot, dt: float | None = None, torque: bool = True) -> dict:
+    def limits_report(self, robot: Robot, dt: float | None = None, torque: bool = True) -> dict:
         """Peak |qd|, |qdd| (and |tau| by RNEA, friction excluded) per joint against the robot's limits.
 
         Sampled every ``dt`` (default: 2000 samples over the duration). Returns a dict with

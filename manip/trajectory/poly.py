@@ -6,11 +6,12 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import ArgumentError, OptionError
 from .core import Trajectory
 
 
-def _ends(q0, q1):
+def _ends(q0, q1) -> tuple[np.ndarray, np.ndarray]:
     q0 = _checks.array(q0, (-1,), "q0") if np.ndim(q0) else _checks.array([q0], (1,), "q0")
     q1 = _checks.array(q1, (-1,), "q1") if np.ndim(q1) else _checks.array([q1], (1,), "q1")
     if q0.shape != q1.shape:
@@ -28,7 +29,7 @@ def _duration(T) -> float:
     return T
 
 
-def _like(x, q0, name):
+def _like(x, q0, name) -> np.ndarray | float:
     """A boundary condition: a scalar (for every joint) or one value per joint."""
     if isinstance(x, (int, float)) and not isinstance(x, bool):
         if not np.isfinite(x):
@@ -42,7 +43,7 @@ def _per_joint(x, q0, name) -> np.ndarray:
     return np.broadcast_to(_like(x, q0, name), q0.shape).astype(float)
 
 
-def linear(q0, q1, T: float) -> Trajectory:
+def linear(q0: ArrayLike, q1: ArrayLike, T: float) -> Trajectory:
     """The notes' straight line u(t) = a0 + a1 t from q0 to q1 in T [s] (velocity jumps at the ends).
 
     Example:
@@ -54,7 +55,7 @@ def linear(q0, q1, T: float) -> Trajectory:
     return Trajectory(np.array([0.0, T]), np.stack([q0, (q1 - q0) / T])[None], name="linear", _checked=True)
 
 
-def cubic(q0, q1, T: float, v0=0.0, v1=0.0) -> Trajectory:
+def cubic(q0: ArrayLike, q1: ArrayLike, T: float, v0: ArrayLike = 0.0, v1: ArrayLike = 0.0) -> Trajectory:
     """The notes' cubic u(t) = a0 + a1 t + a2 t^2 + a3 t^3 with u(0) = q0, u(T) = q1, u'(0) = v0,
     u'(T) = v1 (chapter 7):
 
@@ -72,7 +73,15 @@ def cubic(q0, q1, T: float, v0=0.0, v1=0.0) -> Trajectory:
     return Trajectory(np.array([0.0, T]), c, name="cubic", _checked=True)
 
 
-def quintic(q0, q1, T: float, v0=0.0, v1=0.0, a0=0.0, a1=0.0) -> Trajectory:
+def quintic(
+    q0: ArrayLike,
+    q1: ArrayLike,
+    T: float,
+    v0: ArrayLike = 0.0,
+    v1: ArrayLike = 0.0,
+    a0: ArrayLike = 0.0,
+    a1: ArrayLike = 0.0,
+) -> Trajectory:
     """The fifth-order polynomial of the notes (chapter 7, note 2) with position, velocity and
     acceleration given at both ends."""
     q0, q1 = _ends(q0, q1)
@@ -87,7 +96,13 @@ def quintic(q0, q1, T: float, v0=0.0, v1=0.0, a0=0.0, a1=0.0) -> Trajectory:
     return Trajectory(np.array([0.0, T]), c, name="quintic", _checked=True)
 
 
-def via_points(points, times, velocities="heuristic", v0=0.0, v1=0.0) -> Trajectory:
+def via_points(
+    points: ArrayLike,
+    times: ArrayLike,
+    velocities: str | ArrayLike = "heuristic",
+    v0: ArrayLike = 0.0,
+    v1: ArrayLike = 0.0,
+) -> Trajectory:
     """Cubic segments through via points with continuous velocity (notes, chapter 7, note 3).
 
     Args:
@@ -132,7 +147,7 @@ def via_points(points, times, velocities="heuristic", v0=0.0, v1=0.0) -> Traject
     return Trajectory(t, c, name="via points")
 
 
-def lspb(q0, q1, T: float, v_max=None) -> Trajectory:
+def lspb(q0: ArrayLike, q1: ArrayLike, T: float, v_max: ArrayLike | None = None) -> Trajectory:
     """Linear segment with parabolic blends (trapezoidal velocity) from q0 to q1 in T [s], at rest at
     both ends. Each joint cruises at v = 1.5 |q1 - q0| / T by default (blends of T / 3), or at
     ``v_max`` (scalar or per joint) when given, with blends of tb = T - |q1 - q0| / v; a v_max above
@@ -190,7 +205,7 @@ class LSPBTrajectory(Trajectory):
     """The trajectory of :func:`lspb`, with its ``blend_time`` [n, s] and ``cruise_velocity`` [n]
     per joint (read-only)."""
 
-    def __init__(self, breaks, coeffs, blend_time, cruise_velocity):
+    def __init__(self, breaks: ArrayLike, coeffs: ArrayLike, blend_time: ArrayLike, cruise_velocity: ArrayLike):
         super().__init__(breaks, coeffs, name="lspb")
         self.blend_time = np.array(blend_time, dtype=float)
         self.cruise_velocity = np.array(cruise_velocity, dtype=float)

@@ -11,13 +11,18 @@ from __future__ import annotations
 
 import functools
 import logging
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .. import _checks
+from .._types import ArrayLike
 from ..errors import ArgumentError, Infeasible, MissingDependency  # defined there, exported here too
 from .core import Trajectory
+
+if TYPE_CHECKING:
+    from ..robot import Robot
 
 
 @functools.cache
@@ -77,7 +82,14 @@ def _limit_vector(value, robot_value, n, name):
     return np.column_stack([-lim, lim])
 
 
-def time_optimal(robot, path, vel=None, acc=None, torque: bool = False, gridpoints: int = 1000) -> Trajectory:
+def time_optimal(
+    robot: Robot,
+    path: Trajectory | ArrayLike,
+    vel: ArrayLike | None = None,
+    acc: ArrayLike | None = None,
+    torque: bool = False,
+    gridpoints: int = 1000,
+) -> Trajectory:
     """The fastest rest-to-rest motion along ``path`` under the robot's limits (toppra, ConstAccel).
 
     Args:
@@ -209,7 +221,7 @@ class _PathMethods:
         return q[0] if np.ndim(ss) == 0 else q
 
 
-def compose(path: Trajectory, ss, vs, ts, us) -> Trajectory:
+def compose(path: Trajectory, ss: ArrayLike, vs: ArrayLike, ts: ArrayLike, us: ArrayLike) -> Trajectory:
     """q(s(t)) as a Trajectory, with s(t) = ss[i] + vs[i] tau + us[i] tau^2 / 2 on [ts[i], ts[i+1]]
     (toppra's ConstAccel output) and every [ss[i], ss[i+1]] inside one piece of the path."""
     ss, vs, ts, us = (np.asarray(x, dtype=float) for x in (ss, vs, ts, us))
