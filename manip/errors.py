@@ -27,7 +27,7 @@ class ShapeError(ManipError, ValueError):
     def __init__(self, argument: str, expected: Any, got: Any):
         self.argument = argument
         self.expected = expected
-        self.got = got
+        self.got = self.value = got  # ``value``: as every bad-argument error names it
         super().__init__(f"{argument}: expected {expected}, got {got}")
 
 
@@ -42,7 +42,7 @@ class DHTableError(ManipError, ValueError):
 
     def __init__(self, row: Any, field: str, value: Any, reason: str = ""):
         self.row = row
-        self.field = field
+        self.field = self.argument = field  # ``argument``: as every bad-argument error names it
         self.value = value
         self.reason = reason
         where = "table" if row is None else f"row {row}"
@@ -118,7 +118,8 @@ class AngleSetError(ManipError, ValueError):
     """An angle-set name is not one of the 24 conventions."""
 
     def __init__(self, seq: Any, valid: Iterable[str]):
-        self.seq = seq
+        self.seq = self.value = seq
+        self.argument = "seq"
         self.valid = list(valid)
         super().__init__(
             f"unknown angle set {seq!r}; valid: {', '.join(self.valid)} "
@@ -131,7 +132,7 @@ class NotARotation(ManipError, ValueError):
 
     def __init__(self, argument: str, error: float):
         self.argument = argument
-        self.error = float(error)
+        self.error = self.value = float(error)  # ``value``: how far from a rotation
         super().__init__(f"{argument} is not a rotation matrix (|R^T R - I| + |det R - 1| = {self.error:.3g})")
 
 
@@ -237,6 +238,7 @@ class ArgumentTypeError(ManipError, TypeError):
 
     def __init__(self, argument: str, expected: str, got: Any):
         self.argument, self.expected, self.got = argument, expected, got
+        self.value = got
         super().__init__(f"{argument}: expected {expected}, got {shorten(str(got))}")
 
 
@@ -263,6 +265,7 @@ class SceneError(ManipError, ValueError):
 
     def __init__(self, obstacle: Any, field: str, value: Any, reason: str = ""):
         self.obstacle, self.field, self.value, self.reason = obstacle, field, value, reason
+        self.argument = field
         where = "scene" if obstacle is None else f"obstacle {obstacle!r}"
         text = shorten(repr(_plain(value)))
         super().__init__(f"{where}, field {field!r}: invalid value {text}" + (f" ({reason})" if reason else ""))

@@ -70,6 +70,23 @@ def test_bad_arguments_raise_the_builtin_a_user_catches(planar, call, cls, attrs
         assert getattr(err, name) == value
 
 
+def test_bad_argument_errors_all_name_the_argument_and_its_value():
+    from manip import spatial
+
+    cases = [
+        (lambda: spatial.rotz([1.0, 2.0]), errors.ShapeError, "theta"),
+        (lambda: spatial.rot_to_euler(np.eye(3), "xyq"), errors.AngleSetError, "seq"),
+        (lambda: spatial.rot_to_euler(2 * np.eye(3), "xyz"), errors.NotARotation, "R"),
+        (lambda: control.pd_gains(np.ones(2), zeta=-1.0, wn=2.0), errors.ArgumentError, "zeta"),
+        (lambda: manip.DHJoint("revolute", a="x"), errors.DHTableError, "a"),
+    ]
+    for call, cls, argument in cases:
+        with pytest.raises(cls) as info:
+            call()
+        assert isinstance(info.value, ValueError)
+        assert info.value.argument == argument and hasattr(info.value, "value")
+
+
 def test_a_file_error_names_its_path(tmp_path):
     target = tmp_path / "exists.urdf"
     target.write_text("x")

@@ -9,35 +9,37 @@ from .table import SymJoint, SymTable, _sympy, _table, shorthand  # noqa: F401 -
 def _tidy(e):
     """Expanded, then fully simplified when small (the notes' examples print as the notes do); a large
     expression is left expanded, as simplify() costs seconds on it."""
-    sp = _sympy()
-    ex = sp.expand(e)
-    return sp.simplify(ex) if sp.count_ops(ex) <= 60 else ex
+    sympy = _sympy()
+    ex = sympy.expand(e)
+    return sympy.simplify(ex) if sympy.count_ops(ex) <= 60 else ex
 
 
 def link_transform(joint: SymJoint, qi, convention: str):
     """^{i-1}T_i of a row: Rz(theta) Tz(d) Tx(a) Rx(alpha) (standard) or Rx(alpha) Tx(a) Rz(theta) Tz(d)."""
-    sp = _sympy()
+    sympy = _sympy()
     theta = joint.theta + qi if joint.type == "revolute" else joint.theta
     d = joint.d + qi if joint.type == "prismatic" else joint.d
-    ct, st, ca, sa = sp.cos(theta), sp.sin(theta), sp.cos(joint.alpha), sp.sin(joint.alpha)
+    ct, st, ca, sa = sympy.cos(theta), sympy.sin(theta), sympy.cos(joint.alpha), sympy.sin(joint.alpha)
     a = joint.a
     if convention == "standard":
-        return sp.Matrix(
+        return sympy.Matrix(
             [[ct, -st * ca, st * sa, a * ct], [st, ct * ca, -ct * sa, a * st], [0, sa, ca, d], [0, 0, 0, 1]]
         )
-    return sp.Matrix([[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]])
+    return sympy.Matrix(
+        [[ct, -st, 0, a], [st * ca, ct * ca, -sa, -sa * d], [st * sa, ct * sa, ca, ca * d], [0, 0, 0, 1]]
+    )
 
 
 def frames(table) -> list:
     """The frames base @ ^0T_i, i = 0..n (sympy matrices, simplified; computed once per table)."""
-    sp = _sympy()
+    sympy = _sympy()
     t = _table(table)
     if t.frames is not None:
         return t.frames
     T = t.base
     out = [T]
     for j, qi in zip(t.joints, t.q):
-        T = (T * link_transform(j, qi, t.convention)).applyfunc(lambda e: _tidy(sp.expand_trig(e)))
+        T = (T * link_transform(j, qi, t.convention)).applyfunc(lambda e: _tidy(sympy.expand_trig(e)))
         out.append(T)
     t.frames = out
     return out
@@ -65,13 +67,13 @@ def fk(table, simplify: bool = True):
 def jacobian(table, simplify: bool = True):
     """The geometric Jacobian [6 x n] of the tool origin in the base frame: rows [v; w]; column i is
     [z_{i-1} x (p - o_{i-1}); z_{i-1}] (revolute) or [z_{i-1}; 0] (prismatic) (notes, chapter 5)."""
-    sp = _sympy()
+    sympy = _sympy()
     t = _table(table)
     F = frames(t)
     p = (F[-1] * t.tool)[:3, 3]
     cols = []
     for A, j in zip(_axes(t, F), t.joints):
         z, o = A[:3, 2], A[:3, 3]
-        cols.append(z.cross(p - o).col_join(z) if j.type == "revolute" else z.col_join(sp.zeros(3, 1)))
-    J = sp.Matrix.hstack(*cols)
+        cols.append(z.cross(p - o).col_join(z) if j.type == "revolute" else z.col_join(sympy.zeros(3, 1)))
+    J = sympy.Matrix.hstack(*cols)
     return J.applyfunc(_tidy) if simplify else J

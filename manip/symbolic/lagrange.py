@@ -12,21 +12,21 @@ from .table import SymTable, _sympy, _table
 
 def _bodies(t: SymTable, bodies: str, F):
     """[(mass, com [3, world], inertia about the com [3x3, world]) per link]."""
-    sp = _sympy()
+    sympy = _sympy()
     out = []
     for i, j in enumerate(t.joints, start=1):
         R, o = F[i][:3, :3], F[i][:3, 3]
-        m = j.mass if (bodies == "table" and j.mass is not None) else sp.Symbol(f"m{i}", positive=True)
+        m = j.mass if (bodies == "table" and j.mass is not None) else sympy.Symbol(f"m{i}", positive=True)
         if bodies == "point":
-            out.append((m, o, sp.zeros(3, 3)))
+            out.append((m, o, sympy.zeros(3, 3)))
         elif bodies == "rod":  # a uniform rod from o_{i-1} to o_i
             a, b = F[i - 1][:3, 3], o
             u = b - a
             L2 = (u.T * u)[0]
-            out.append((m, (a + b) / 2, m / 12 * (L2 * sp.eye(3) - u * u.T)))
+            out.append((m, (a + b) / 2, m / 12 * (L2 * sympy.eye(3) - u * u.T)))
         elif bodies == "table":
-            com = sp.Matrix(j.com or [0, 0, 0])
-            I = sp.Matrix(3, 3, j.inertia) if j.inertia is not None else sp.zeros(3, 3)  # noqa: E741
+            com = sympy.Matrix(j.com or [0, 0, 0])
+            I = sympy.Matrix(3, 3, j.inertia) if j.inertia is not None else sympy.zeros(3, 3)  # noqa: E741
             out.append((m, o + R * com, R * I * R.T))
         else:
             raise OptionError("bodies", bodies, ("point", "rod", "table"))
@@ -41,10 +41,10 @@ def mass_matrix(table, bodies: str = "point"):
             (a uniform rod from o_{i-1} to o_i) or ``"table"`` (the table's masses, centres of mass and
             inertias); masses not in the table are symbols m1, m2, ...
     """
-    sp = _sympy()
+    sympy = _sympy()
     t = _table(table)
     F = frames(t)
-    M = sp.zeros(t.n, t.n)
+    M = sympy.zeros(t.n, t.n)
     for k, (m, c, I) in enumerate(_bodies(t, bodies, F)):  # noqa: E741
         Jv, Jw = _com_jacobian(t, F, k, c)
         M += m * Jv.T * Jv + Jw.T * I * Jw
@@ -52,8 +52,8 @@ def mass_matrix(table, bodies: str = "point"):
 
 
 def _com_jacobian(t, F, k, c):
-    sp = _sympy()
-    Jv, Jw = sp.zeros(3, t.n), sp.zeros(3, t.n)
+    sympy = _sympy()
+    Jv, Jw = sympy.zeros(3, t.n), sympy.zeros(3, t.n)
     axes = _axes(t, F)
     for i in range(k + 1):  # joints 1..k+1 move link k+1
         z, o = axes[i][:3, 2], axes[i][:3, 3]
@@ -81,26 +81,26 @@ def equations_of_motion(table, bodies: str = "point") -> EquationsOfMotion:
     """By Lagrange: L = K - P with K = qd^T M qd / 2 and P = -sum m_i g . c_i; tau_k =
     d/dt dL/dqd_k - dL/dq_k (notes, chapter 6). C comes from the Christoffel symbols of M and G = dP/dq.
     Gravity is the table's (symbol g for a name)."""
-    sp = _sympy()
+    sympy = _sympy()
     t = _table(table)
     F = frames(t)
     M = mass_matrix(t, bodies)
     q = t.q
-    qd = [sp.Symbol(f"{v.name}_dot", real=True) for v in q]
-    qdd = [sp.Symbol(f"{v.name}_ddot", real=True) for v in q]
-    P = -sum((m * (t.gravity.T * c)[0] for m, c, _ in _bodies(t, bodies, F)), sp.Integer(0))
-    K = (sp.Matrix(qd).T * M * sp.Matrix(qd))[0] / 2
+    qd = [sympy.Symbol(f"{v.name}_dot", real=True) for v in q]
+    qdd = [sympy.Symbol(f"{v.name}_ddot", real=True) for v in q]
+    P = -sum((m * (t.gravity.T * c)[0] for m, c, _ in _bodies(t, bodies, F)), sympy.Integer(0))
+    K = (sympy.Matrix(qd).T * M * sympy.Matrix(qd))[0] / 2
     L = K - P
     tau = []
     for k in range(t.n):
-        dL_dqd = sp.diff(L, qd[k])
-        ddt = sum(sp.diff(dL_dqd, q[i]) * qd[i] + sp.diff(dL_dqd, qd[i]) * qdd[i] for i in range(t.n))
-        tau.append(_tidy(ddt - sp.diff(L, q[k])))
-    G = sp.Matrix([_tidy(sp.diff(P, v)) for v in q])
-    C = sp.zeros(t.n, t.n)
+        dL_dqd = sympy.diff(L, qd[k])
+        ddt = sum(sympy.diff(dL_dqd, q[i]) * qd[i] + sympy.diff(dL_dqd, qd[i]) * qdd[i] for i in range(t.n))
+        tau.append(_tidy(ddt - sympy.diff(L, q[k])))
+    G = sympy.Matrix([_tidy(sympy.diff(P, v)) for v in q])
+    C = sympy.zeros(t.n, t.n)
     for k in range(t.n):
         for j in range(t.n):
-            C[k, j] = _tidy(sum(
-                sp.Rational(1, 2) * (sp.diff(M[k, j], q[i]) + sp.diff(M[k, i], q[j]) - sp.diff(M[i, j], q[k])) * qd[i]
-                for i in range(t.n)))  # fmt: skip
-    return EquationsOfMotion(M, C, G, sp.Matrix(tau), q, qd, qdd)
+            half, d = sympy.Rational(1, 2), sympy.diff
+            C[k, j] = _tidy(sum(half * (d(M[k, j], q[i]) + d(M[k, i], q[j]) - d(M[i, j], q[k])) * qd[i]
+                                for i in range(t.n)))  # fmt: skip
+    return EquationsOfMotion(M, C, G, sympy.Matrix(tau), q, qd, qdd)

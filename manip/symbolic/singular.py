@@ -21,7 +21,7 @@ def det(table, rows=None):
     """det of the square task Jacobian, simplified: rows (default: vx, vy for 2 joints; for 3 the
     position rows, or vx, vy, wz for a planar arm, whose vz, wx and wy rows are zero; all six for 6).
     The notes' two-link arm gives l1 l2 sin(theta2)."""
-    sp = _sympy()
+    sympy = _sympy()
     t = _table(table)
     idx = _rows(t.n, rows)
     if idx is None or len(idx) != t.n:
@@ -33,13 +33,13 @@ def det(table, rows=None):
     J = jacobian(t)
     if rows is None and t.n == 3 and all(e == 0 for e in J[2:5, :]):
         idx = [0, 1, 5]  # a planar arm: x, y and the angle in the plane
-    return _integral_floats(sp.factor(sp.trigsimp(sp.simplify(J.extract(idx, list(range(t.n))).det()))))
+    return _integral_floats(sympy.factor(sympy.trigsimp(sympy.simplify(J.extract(idx, list(range(t.n))).det()))))
 
 
 def _integral_floats(expr):
     """1.0 * (1.0 d3 + 0.3) as 1 * (d3 + 0.3): floats that are whole numbers become integers."""
-    sp = _sympy()
-    return expr.xreplace({f: sp.Integer(int(f)) for f in expr.atoms(sp.Float) if float(f).is_integer()})
+    sympy = _sympy()
+    return expr.xreplace({f: sympy.Integer(int(f)) for f in expr.atoms(sympy.Float) if float(f).is_integer()})
 
 
 def _det_spherical_wrist(t: SymTable):
@@ -50,31 +50,32 @@ def _det_spherical_wrist(t: SymTable):
     determinant is 1. At w the wrist joints move no point, so J_w = [[A, 0], [B, C]] and
     det J = det A det C: the arm's position Jacobian at w times the wrist's axes (notes, chapter 5,
     kinematic decoupling)."""
-    sp = _sympy()
+    sympy = _sympy()
     # the table's decimal lengths become one positive symbol per magnitude before any arithmetic, so
     # that the algebra is exact (0.15005 - 0.15005 cancels, and no sum of floats rounds two ways: in
     # floats, d1 = 0.67183 left a 1e-17 residue where 0.6718 cancelled) and factors as the textbooks
     # print it; the numbers go back in at the end
     entries = [x for j in t.joints for x in (j.a, j.alpha, j.d, j.theta)]
-    floats = {f for x in entries for f in sp.sympify(x).atoms(sp.Float) if f != 0}
-    floats |= {f for T in (t.base, t.tool) for f in T.atoms(sp.Float) if f != 0}
-    k = {m: sp.Dummy(positive=True) for m in sorted({abs(f) for f in floats}, key=float)}
+    floats = {f for x in entries for f in sympy.sympify(x).atoms(sympy.Float) if f != 0}
+    floats |= {f for T in (t.base, t.tool) for f in T.atoms(sympy.Float) if f != 0}
+    k = {m: sympy.Dummy(positive=True) for m in sorted({abs(f) for f in floats}, key=float)}
     sub = {f: k[abs(f)] if f > 0 else -k[abs(f)] for f in floats}
-    exact_t = replace(t, joints=[replace(j, a=sp.sympify(j.a).xreplace(sub), alpha=sp.sympify(j.alpha).xreplace(sub),
-                                         d=sp.sympify(j.d).xreplace(sub), theta=sp.sympify(j.theta).xreplace(sub))
+    sympify = sympy.sympify
+    exact_t = replace(t, joints=[replace(j, a=sympify(j.a).xreplace(sub), alpha=sympify(j.alpha).xreplace(sub),
+                                         d=sympify(j.d).xreplace(sub), theta=sympify(j.theta).xreplace(sub))
                                  for j in t.joints], base=t.base.xreplace(sub), tool=t.tool.xreplace(sub))  # fmt: skip
     axes = _axes(exact_t, frames(exact_t))
     w = axes[4][:3, 3]  # on joint 5's axis: where the wrist axes meet, for a spherical wrist
     cols = []
     for A, j in zip(axes, exact_t.joints):
         z, o = A[:3, 2], A[:3, 3]
-        cols.append(z.cross(w - o).col_join(z) if j.type == "revolute" else z.col_join(sp.zeros(3, 1)))
-    exact = sp.Matrix.hstack(*cols)
-    if any(sp.simplify(sp.expand_trig(e)) != 0 for e in exact[:3, 3:]):
+        cols.append(z.cross(w - o).col_join(z) if j.type == "revolute" else z.col_join(sympy.zeros(3, 1)))
+    exact = sympy.Matrix.hstack(*cols)
+    if any(sympy.simplify(sympy.expand_trig(e)) != 0 for e in exact[:3, 3:]):
         return None  # not a spherical wrist
 
     def det3(M):
-        return sp.factor(sp.trigsimp(sp.expand(sp.expand_trig(M.det()))))
+        return sympy.factor(sympy.trigsimp(sympy.expand(sympy.expand_trig(M.det()))))
 
     D = det3(exact[:3, :3]) * det3(exact[3:, 3:])
     return D.xreplace({s: m for m, s in k.items()})
@@ -92,11 +93,11 @@ def singularities(table, rows=None) -> list:
     values that are no roots). The notes' two-link arm gives [{theta2: 0}, {theta2: pi}]; the Puma
     its elbow (two theta3), its shoulder (an equation in theta2, theta3) and its wrist (theta5 = 0, pi).
     """
-    sp = _sympy()
+    sympy = _sympy()
     t = _table(table)
     revolute = {q for q, j in zip(t.q, t.joints) if j.type == "revolute"}
     out: list = []
-    for f in sp.Mul.make_args(det(t, rows)):
+    for f in sympy.Mul.make_args(det(t, rows)):
         if f.is_Pow:
             if not f.exp.is_positive:
                 continue  # a denominator is never zero
@@ -107,10 +108,12 @@ def singularities(table, rows=None) -> list:
         roots = None
         if len(free) == 1:
             v = free[0]
-            roots = sp.solveset(f, v, domain=sp.Interval.Lopen(-sp.pi, sp.pi) if v in revolute else sp.S.Reals)
-        if isinstance(roots, sp.FiniteSet):
-            found = ({v: r.evalf() if r.atoms(sp.Float) else r} for r in roots)
+            roots = sympy.solveset(
+                f, v, domain=sympy.Interval.Lopen(-sympy.pi, sympy.pi) if v in revolute else sympy.S.Reals
+            )
+        if isinstance(roots, sympy.FiniteSet):
+            found = ({v: r.evalf() if r.atoms(sympy.Float) else r} for r in roots)
             out.extend(x for x in found if x not in out)
         else:
-            out.append(sp.Eq(f, 0))
+            out.append(sympy.Eq(f, 0))
     return out

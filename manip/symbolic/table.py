@@ -78,7 +78,7 @@ def parse_expr(text: str, row, field: str):
     Raises:
         DHTableError: naming the row and the field.
     """
-    sp = _sympy()
+    sympy = _sympy()
     if len(text) > MAX_EXPR:
         raise DHTableError(row, field, text, f"a symbolic entry of more than {MAX_EXPR} characters")
     tokens, pos = [], 0
@@ -139,16 +139,16 @@ def parse_expr(text: str, row, field: str):
     def atom(depth):
         kind, value = take()
         if kind == "num":
-            return sp.nsimplify(value) if "." not in value and "e" not in value.lower() else sp.Float(value)
+            return sympy.nsimplify(value) if "." not in value and "e" not in value.lower() else sympy.Float(value)
         if kind == "name":
             if value == "pi":
-                return sp.pi
+                return sympy.pi
             if value in _FUNCTIONS and peek() == ("op", "("):
                 take()
                 inner = expr(depth + 1)
                 take("op", ")")
-                return getattr(sp, value)(inner)
-            return sp.Symbol(value, real=True)
+                return getattr(sympy, value)(inner)
+            return sympy.Symbol(value, real=True)
         if (kind, value) == ("op", "("):
             inner = expr(depth + 1)
             take("op", ")")
@@ -165,11 +165,11 @@ def parse_expr(text: str, row, field: str):
 
 def _value(x, row, field, scale=None):
     """A number or a name / small expression -> sympy; numbers are scaled by ``scale`` (exactly)."""
-    sp = _sympy()
+    sympy = _sympy()
     if isinstance(x, bool) or x is None:
         raise DHTableError(row, field, x, "expected a number or a symbol name")
     if isinstance(x, (int, float)):
-        v = sp.nsimplify(x) if float(x).is_integer() or scale is not None else sp.Float(x)
+        v = sympy.nsimplify(x) if float(x).is_integer() or scale is not None else sympy.Float(x)
         return v * scale if scale is not None else v
     if isinstance(x, str):
         return parse_expr(x, row, field)  # an expression is in the file's units as written (not scaled)
@@ -214,11 +214,11 @@ def from_dict(d: dict) -> SymTable:
     masses or NaN are refused as for a numeric table; then each symbolic entry is parsed by
     :func:`parse_expr`.
     """
-    sp = _sympy()
+    sympy = _sympy()
     dhfile.table_from_dict(_placeholders(d))
     units = d.get("units") or {}
-    deg = sp.pi / 180 if units.get("angle") == "deg" else None
-    mm = sp.Rational(1, 1000) if units.get("length") == "mm" else None
+    deg = sympy.pi / 180 if units.get("angle") == "deg" else None
+    mm = sympy.Rational(1, 1000) if units.get("length") == "mm" else None
     convention = d.get("convention", "standard")
     if convention not in ("standard", "modified"):
         raise DHTableError(None, "convention", convention, "expected standard or modified")
@@ -238,18 +238,18 @@ def from_dict(d: dict) -> SymTable:
             }
             inertia = [v["ixx"], v["ixy"], v["ixz"], v["ixy"], v["iyy"], v["iyz"], v["ixz"], v["iyz"], v["izz"]]
         joints.append(SymJoint(r["type"], mass=mass, com=com, inertia=inertia, **vals))
-        q.append(sp.Symbol(f"theta{i}" if r["type"] == "revolute" else f"d{i}", real=True))
+        q.append(sympy.Symbol(f"theta{i}" if r["type"] == "revolute" else f"d{i}", real=True))
     g = d.get("gravity", [0, 0, "-g"])
-    gravity = sp.Matrix([_value(x, None, "gravity") for x in g])
+    gravity = sympy.Matrix([_value(x, None, "gravity") for x in g])
     poses = []
     for key in ("base", "tool"):  # numeric poses, read as in the DH file format, made exact where they are
         if d.get(key) is None:
-            poses.append(sp.eye(4))
+            poses.append(sympy.eye(4))
             continue
         L, A = dhfile.units(units or None)
         T = dhfile.read_pose(d[key], key, L, A)
         assert T is not None  # d[key] is not None
-        poses.append(sp.Matrix(4, 4, [sp.nsimplify(x, tolerance=1e-12, rational=True) for x in T.ravel()]))
+        poses.append(sympy.Matrix(4, 4, [sympy.nsimplify(x, tolerance=1e-12, rational=True) for x in T.ravel()]))
     return SymTable(joints, convention, q, gravity, poses[0], poses[1])
 
 
@@ -264,8 +264,8 @@ def from_table(table) -> SymTable:
     for key in ("base", "tool"):
         d.pop(key, None)
     sym = from_dict(d)
-    sp = _sympy()
-    sym.base, sym.tool = sp.Matrix(table.base), sp.Matrix(table.tool)
+    sympy = _sympy()
+    sym.base, sym.tool = sympy.Matrix(table.base), sympy.Matrix(table.tool)
     return sym
 
 
@@ -283,12 +283,12 @@ def _table(t) -> SymTable:
 
 def shorthand(expr) -> str:
     """The expression printed with the notes' shorthand: cos(theta1) -> c1, sin(theta1 + theta2) -> s12."""
-    sp = _sympy()
-    expr = sp.sympify(expr)
+    sympy = _sympy()
+    expr = sympy.sympify(expr)
     subs = {}
-    for f in expr.atoms(sp.cos, sp.sin):
+    for f in expr.atoms(sympy.cos, sympy.sin):
         arg = f.args[0]
-        terms = sp.Add.make_args(arg)
+        terms = sympy.Add.make_args(arg)
         idx = []
         for term in terms:
             m = re.fullmatch(r"theta(\d+)", str(term))
@@ -296,19 +296,19 @@ def shorthand(expr) -> str:
                 break
             idx.append(m.group(1))
         else:
-            subs[f] = sp.Symbol(("c" if isinstance(f, sp.cos) else "s") + "".join(sorted(idx, key=int)))
+            subs[f] = sympy.Symbol(("c" if isinstance(f, sympy.cos) else "s") + "".join(sorted(idx, key=int)))
     return str(expr.xreplace(subs))
 
 
 def to_numeric(table: SymTable, values: dict):
     """A numeric :class:`~manip.dh.DHTable` with the table's symbols replaced by ``values``
     {name: number} (for checks against Pinocchio)."""
-    sp = _sympy()
-    sub = {sp.Symbol(k, real=True): v for k, v in values.items()}
-    sub.update({sp.Symbol(k, positive=True): v for k, v in values.items()})
+    sympy = _sympy()
+    sub = {sympy.Symbol(k, real=True): v for k, v in values.items()}
+    sub.update({sympy.Symbol(k, positive=True): v for k, v in values.items()})
 
     def num(x):
-        return None if x is None else float(sp.sympify(x).xreplace(sub))
+        return None if x is None else float(sympy.sympify(x).xreplace(sub))
 
     joints = []
     for j in table.joints:

@@ -133,8 +133,8 @@ def via_points(
             V[1:-1] = inner
         elif velocities == "spline":
             bc = ((1, _per_joint(v0, P[0], "v0")), (1, _per_joint(v1, P[0], "v1")))
-            sp = CubicSpline(t, P, bc_type=bc)
-            return Trajectory(t, np.moveaxis(sp.c[::-1], 0, 1), name="via points (spline)")
+            spline = CubicSpline(t, P, bc_type=bc)
+            return Trajectory(t, np.moveaxis(spline.c[::-1], 0, 1), name="via points (spline)")
         else:
             raise OptionError("velocities", velocities, ("heuristic", "spline", "an [m x n] array"))
     else:

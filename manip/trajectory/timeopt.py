@@ -62,8 +62,8 @@ def _as_path(path, n: int) -> Trajectory:
     s = chord / chord[-1]
     keep = np.concatenate([[True], np.diff(s) > 1e-12])  # drop repeated waypoints
     s, P = s[keep], P[keep]
-    sp = CubicSpline(s, P, bc_type="not-a-knot" if len(s) > 3 else "natural")
-    return Trajectory(s, np.moveaxis(sp.c[::-1], 0, 1), name="path")
+    spline = CubicSpline(s, P, bc_type="not-a-knot" if len(s) > 3 else "natural")
+    return Trajectory(s, np.moveaxis(spline.c[::-1], 0, 1), name="path")
 
 
 def _limit_vector(value, robot_value, n, name):
