@@ -9,6 +9,7 @@ the same in the frame's own axes (Pinocchio's LOCAL).
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 from dataclasses import dataclass, field
@@ -17,6 +18,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+import yaml
 
 from . import _checks, _sentinels
 from ._ee import default_ee
@@ -71,6 +73,47 @@ class Caches:
     ik_seeds: dict = field(default_factory=dict)
     ik_chains: dict = field(default_factory=dict)
     ik_views: dict = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """What rebuilds a :class:`Robot` in another process (a Dask worker): its DH table as YAML or its
+    URDF text, with the end effector, name, package folders and SRDF path. ``key`` is a SHA-256 of
+    that content: a worker keeps the Robot it built under it (:meth:`build`), so two specs of the
+    same model share one Robot, whatever object they came from."""
+
+    kind: str  # "dh" or "urdf"
+    text: str
+    ee: str
+    name: str | None = None
+    package_dirs: tuple[str, ...] = ()
+    srdf: str | None = None
+    free_flyer: bool = False
+
+    @property
+    def key(self) -> str:
+        parts = (self.kind, self.text, self.ee, self.name or "", "\0".join(self.package_dirs), self.srdf or "",
+                 str(self.free_flyer))  # fmt: skip
+        return hashlib.sha256("\x1f".join(parts).encode()).hexdigest()
+
+    def build(self) -> Robot:
+        """The Robot of this spec, built once per process (kept for the process's life, at most 8)."""
+        key = self.key
+        robot = _BUILT.get(key)
+        if robot is None:
+            if self.kind == "dh":
+                robot = Robot.from_dh(DHTable.from_dict(yaml.safe_load(self.text)), ee=self.ee)
+            else:
+                root = pin.JointModelFreeFlyer() if self.free_flyer else None
+                robot = Robot.from_urdf(self.text, package_dirs=list(self.package_dirs), ee=self.ee, name=self.name,
+                                        root_joint=root, srdf=self.srdf)  # fmt: skip
+            if len(_BUILT) >= 8:
+                _BUILT.pop(next(iter(_BUILT)))
+            _BUILT[key] = robot
+        return robot
+
+
+_BUILT: dict[str, Robot] = {}  # RobotSpec.key -> Robot, in this process (a worker's cache)
 
 
 class Robot(RobotDynamics):
@@ -422,8 +465,19 @@ class Robot(RobotDynamics):
         J = _frame_jacobian(self._model, self._data, self.check_q(q), fid, rf)
         return J if J.ndim == 2 else J.reshape(6, 1)  # eigenpy returns 6 x 1 as a 1-D array
 
+    def spec(self) -> RobotSpec:
+        """A :class:`RobotSpec` that rebuilds this robot elsewhere (a Dask worker); RobotError for a
+        Robot built from a bare Pinocchio model (no URDF text or DH table to send)."""
+        if self.table is not None:
+            return RobotSpec("dh", self.table.to_yaml(), self.ee, self.name)
+        if self.urdf is None:
+            raise RobotError(f"{self.name}: built from a Pinocchio model without its URDF: it cannot be sent to "
+                             "workers (load it with Robot.load/from_urdf/from_dh)", robot=self.name)  # fmt: skip
+        free = self._model.njoints > 1 and self._model.joints[1].shortname() == "JointModelFreeFlyer"
+        return RobotSpec("urdf", self.urdf, self.ee, self.name, tuple(self.package_dirs), self.srdf, free)
+
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, ee={self.ee!r})"
 
 
-__all__ = ["Robot", "default_ee", "bundled_robots", "robots_dir", "NAMED_EE"]
+__all__ = ["Robot", "RobotSpec", "Caches", "default_ee", "bundled_robots", "robots_dir", "NAMED_EE"]

@@ -14,6 +14,7 @@ and that requires obstacle avoidance planning").
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -26,6 +27,7 @@ import pinocchio as pin
 from .. import _checks
 from .._types import ArrayLike, PathLike, PoseLike
 from ..errors import RobotError, SceneError
+from ..robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import pairs as _pairs
 from . import shapes
@@ -133,6 +135,7 @@ class Scene:
         path = robot.srdf if srdf == "auto" else srdf
         self.srdf = None if path is None else str(path)
         disabled = _pairs.read_srdf(self.srdf) if self.srdf else {}
+        self._samples, self._seed = int(samples), seed
         self._self_rules = self._self_pair_rules(disabled, int(samples), seed)
         self._obstacles: dict[str, Obstacle] = {}
         self._rebuild({})
@@ -153,6 +156,12 @@ class Scene:
                 r = f"always in collision ({k} of {samples})" if samples and k >= _pairs.ALWAYS * samples else "checked"
             out.append((i, j, r))
         return out
+
+    def spec(self) -> SceneSpec:
+        """A :class:`SceneSpec` that rebuilds this scene in another process (a Dask worker): the robot's
+        spec, the options and the obstacles (a mesh obstacle's file must exist there too)."""
+        return SceneSpec(self.robot.spec(), self.srdf, self.resolution, self.margin, self._samples, self._seed,
+                         tuple(self._obstacles.values()))  # fmt: skip
 
     # ---------------------------------------------------------------- obstacles
 
@@ -402,4 +411,39 @@ def _positive(x, name: str) -> float:
     return v
 
 
-__all__ = ["Scene", "Distance", "PathHit", "DEFAULT_RESOLUTION", "segment_steps"]
+@dataclass(frozen=True)
+class SceneSpec:
+    """What rebuilds a :class:`Scene` elsewhere; :meth:`build` keeps one Scene per content in a process."""
+
+    robot: RobotSpec
+    srdf: str | None
+    resolution: float
+    margin: float
+    samples: int
+    seed: int
+    obstacles: tuple[Obstacle, ...]
+
+    @property
+    def key(self) -> str:
+        obs = [(o.name, o.kind, o.size, np.asarray(o.T).tolist(), o.path, o.scale) for o in self.obstacles]
+        text = repr((self.robot.key, self.srdf, self.resolution, self.margin, self.samples, self.seed, obs))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+    def build(self) -> Scene:
+        key = self.key
+        scene = _BUILT.get(key)
+        if scene is None:
+            scene = Scene(self.robot.build(), srdf=self.srdf, resolution=self.resolution, margin=self.margin,
+                          samples=self.samples, seed=self.seed)  # fmt: skip
+            for ob in self.obstacles:
+                scene.add(ob)
+            if len(_BUILT) >= 8:
+                _BUILT.pop(next(iter(_BUILT)))
+            _BUILT[key] = scene
+        return scene
+
+
+_BUILT: dict[str, Scene] = {}  # SceneSpec.key -> Scene, in this process (a worker's cache)
+
+
+__all__ = ["Scene", "SceneSpec", "Distance", "PathHit", "DEFAULT_RESOLUTION", "segment_steps"]

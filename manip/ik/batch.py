@@ -10,13 +10,13 @@ restarts -- runs on stacked numpy arrays. The results are verified by Pinocchio'
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
 from tqdm import tqdm
 
-from .. import _checks
+from .. import _checks, _parallel
 from .._types import ArrayLike
 from ..errors import NotARotation
 from . import _view
@@ -129,6 +129,7 @@ def solve_batch(
     seed: int | None = 0,
     progress: bool | None = None,
     scene: Scene | None = None,
+    client: Any = None,
 ) -> BatchIKResult:
     """Solve IK for targets ``Ts`` [N x 4 x 4] (world poses of ``frame``); see :func:`~manip.ik.solve`.
 
@@ -137,10 +138,17 @@ def solve_batch(
         progress: a tqdm progress bar (None: shown for N >= 2000 on a terminal).
         scene: a :class:`~manip.collision.Scene`: solutions in collision are solved again one by one
             (:func:`~manip.ik.solve` with the scene, further restarts) and are no success if they stay so.
+        client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the targets are
+            solved in chunks of :data:`CHUNK_TARGETS` on the cluster's workers, chunk k seeded with
+            ``manip._parallel.chunk_seed(seed, k)`` (equal to solving those chunks here); None: here,
+            in one batch.
 
     Returns:
         BatchIKResult with verified (and, with a scene, collision-free) ``success`` per target.
     """
+    if client is not None:
+        return _on_cluster(robot, Ts, q0, scene, client, progress, seed, dict(frame=frame, mask=mask, tol=tol,
+                           rot_tol=rot_tol, max_iter=max_iter, restarts=restarts))  # fmt: skip
     if _view.needed(robot):  # see manip.ik._view
         return through_view(robot, solve_batch, Ts, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
                             max_iter=max_iter, restarts=restarts, seed=seed, progress=progress)  # fmt: skip
@@ -253,6 +261,33 @@ def solve_batch(
             Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
             total[i] += res.iterations
     return BatchIKResult(Q, success, pos, rot, total)
+
+
+#: targets per chunk on a cluster: about 0.6 s of work at 27,000 targets/s (manip._parallel.CHUNK_SECONDS)
+CHUNK_TARGETS = 16384
+
+
+def _on_cluster(robot, Ts, q0, scene, client, progress, seed, options) -> BatchIKResult:
+    Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
+    N = len(Ts)
+    if q0 is not None:
+        q0 = _checks.array(q0, (robot.nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, robot.nq), "q0")
+    spec, scene_spec = robot.spec(), None if scene is None else scene.spec()
+    jobs = [(spec, scene_spec, Ts[a:b], q0 if q0 is None or q0.ndim == 1 else q0[a:b],
+             {**options, "seed": _parallel.chunk_seed(seed, k)}) for k, (a, b) in enumerate(
+                 _parallel.chunk_bounds(N, CHUNK_TARGETS))]  # fmt: skip
+    parts = _parallel.run(_solve_chunk, jobs, client, desc="ik.solve_batch", progress=progress)
+    if not parts:
+        return solve_batch(robot, Ts, q0=q0, scene=scene, progress=False, **options, seed=seed)
+    return BatchIKResult(*(np.concatenate(x) for x in zip(*parts)))
+
+
+def _solve_chunk(job) -> tuple[np.ndarray, ...]:
+    """One chunk of a cluster solve, on a worker: the robot (and scene) built once per worker."""
+    spec, scene_spec, Ts, q0, options = job
+    scene = None if scene_spec is None else scene_spec.build()
+    r = solve_batch(spec.build() if scene is None else scene.robot, Ts, q0=q0, scene=scene, progress=False, **options)
+    return r.q, r.success, r.position_error, r.rotation_error, r.iterations
 
 
 def _stacked_chain(robot, fid, lo, hi):

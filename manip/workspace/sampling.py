@@ -3,28 +3,31 @@ the end-effector can reach"; for the two-link arm, the ring |l1 - l2| <= r <= l1
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Literal, overload
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 import pinocchio as pin
 
-from ._types import ArrayLike, KinematicModel
-from .errors import ArgumentError
+from .. import _parallel
+from .._types import ArrayLike, KinematicModel
+from ..errors import ArgumentError
 
 if TYPE_CHECKING:
-    from .robot import Robot
+    from ..robot import Robot
 
 
 @overload
 def sample(robot: KinematicModel, n: int = ..., frame: str | None = ..., seed: int | None = ...,
-           return_q: Literal[False] = ...) -> np.ndarray: ...  # fmt: skip
+           return_q: Literal[False] = ..., client: Any = ...) -> np.ndarray: ...  # fmt: skip
 @overload
 def sample(robot: KinematicModel, n: int = ..., frame: str | None = ..., seed: int | None = ...,
-           *, return_q: Literal[True]) -> tuple[np.ndarray, np.ndarray]: ...  # fmt: skip
+           *, return_q: Literal[True], client: Any = ...) -> tuple[np.ndarray, np.ndarray]: ...  # fmt: skip
 def sample(robot: KinematicModel, n: int = 10000, frame: str | None = None, seed: int | None = None,
-           return_q: bool = False) -> np.ndarray | tuple[np.ndarray, np.ndarray]:  # fmt: skip
+           return_q: bool = False, client: Any = None) -> np.ndarray | tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """End-effector (or ``frame``) origins [n x 3, m, world] of n configurations drawn uniformly
-    within the joint limits; with ``return_q`` also the configurations [n x nq].
+    within the joint limits; with ``return_q`` also the configurations [n x nq]. With ``client`` (a
+    ``dask.distributed.Client``, an address or ``"local"``) the configurations are drawn here and
+    their FK runs on the cluster in chunks: the same points.
 
     Example (the notes' two-link arm, l1 = l2 = 1: every point within r <= 2):
         >>> from manip import Robot
@@ -36,12 +39,31 @@ def sample(robot: KinematicModel, n: int = 10000, frame: str | None = None, seed
         raise ArgumentError(f"workspace.sample: n must be a positive integer, got {n!r}", argument="n", value=n)
     fid = robot.frame_id(frame)
     Q = robot.random_q(seed, int(n))
-    model, data = robot.model, robot.data
+    if client is not None:
+        spec, name = robot.spec(), robot.model.frames[fid].name  # type: ignore[attr-defined]
+        jobs = [(spec, name, Q[a:b]) for a, b in _parallel.chunk_bounds(len(Q), FK_CHUNK)]
+        P = np.concatenate(_parallel.run(_fk_chunk, jobs, client, desc="workspace.sample"))
+    else:
+        P = _points(robot.model, robot.data, fid, Q)
+    return (P, Q) if return_q else P
+
+
+#: configurations per chunk on a cluster (FK costs ~1 us: about 0.2 s)
+FK_CHUNK = 200_000
+
+
+def _points(model, data, fid: int, Q: np.ndarray) -> np.ndarray:
     P = np.empty((len(Q), 3))
     for k, q in enumerate(Q):
         pin.forwardKinematics(model, data, q)
         P[k] = pin.updateFramePlacement(model, data, fid).translation
-    return (P, Q) if return_q else P
+    return P
+
+
+def _fk_chunk(job) -> np.ndarray:
+    spec, frame, Q = job
+    robot = spec.build()
+    return _points(robot.model, robot.data, robot.frame_id(frame), Q)
 
 
 def bounds(
