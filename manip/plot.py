@@ -17,6 +17,7 @@ from .errors import ArgumentError
 if TYPE_CHECKING:
     from .robot import Robot
     from .trajectory import Trajectory
+    from .workspace import ReachabilityMap
 
 
 def _plt():
@@ -176,4 +177,44 @@ def manipulability(
     return _save(fig, path)
 
 
-__all__ = ["trajectory", "tracking", "step_response", "workspace", "manipulability"]
+_PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
+
+
+def reachability(map: ReachabilityMap, path: PathLike, plane: str = "xz", offset: float = 0.0,
+                 title: str | None = None) -> Path:  # fmt: skip
+    """A slice of a :class:`~manip.workspace.ReachabilityMap` as a heat map of the reachability index
+    (0: not reached, 1: every orientation; grey: not reached at all), axes in m, with a colour bar.
+
+    ``plane``: ``"xy"``, ``"xz"`` or ``"yz"``, at ``offset`` [m] along the third axis (the nearest
+    voxel layer); a planar map is drawn in its plane.
+    """
+    plt = _plt()
+    if map.planar:
+        plane = "xy"
+    if plane not in _PLANES:
+        raise ArgumentError(f"reachability: plane must be one of {', '.join(_PLANES)}, got {plane!r}", argument="plane")
+    a, b, c = _PLANES[plane]
+    grid = map.reachability.reshape(map.shape)
+    k = 0 if map.planar else int(np.clip(round((offset - map.origin[c]) / map.resolution), 0, map.shape[c] - 1))
+    layer = np.take(grid, k, axis=c)  # axes (a, b) in order
+    if a > b:
+        layer = layer.T
+    at = map.origin[c] + k * map.resolution
+    lo = map.origin[[a, b]] - 0.5 * map.resolution
+    hi = lo + np.array([map.shape[a], map.shape[b]]) * map.resolution
+    fig, ax = plt.subplots(figsize=(7, 6))
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
+    shown = np.ma.masked_where(layer.T <= 0, layer.T)
+    im = ax.imshow(shown, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), vmin=0.0, vmax=1.0, cmap=cmap,
+                   interpolation="nearest")  # fmt: skip
+    fig.colorbar(im, ax=ax, label=f"reachability index ({map.orientations} orientation(s) per voxel)")
+    names = "xyz"
+    ax.set_xlabel(f"{names[a]} [m]")
+    ax.set_ylabel(f"{names[b]} [m]")
+    ax.set_aspect("equal")
+    where = "" if map.planar else f" at {names[c]} = {at:.3g} m"
+    ax.set_title(title or f"{map.robot}: reachability, {map.task} task, {map.resolution:g} m voxels{where}")
+    return _save(fig, path)
+
+
+__all__ = ["reachability", "trajectory", "tracking", "step_response", "workspace", "manipulability"]

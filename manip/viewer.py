@@ -48,6 +48,7 @@ from .urdf.read import capture_stderr, check_meshes, clean_detail
 if TYPE_CHECKING:
     from .collision import Scene
     from .robot import Robot
+    from .workspace import ReachabilityMap
 
 _CAMERA = "/Cameras/default"
 
@@ -273,6 +274,22 @@ class Viewer:
         P = array(points, (-1, 3), "points")
         geometry = g.PointsGeometry(P.T.astype(np.float32))
         self.meshcat[f"traces/{name}"].set_object(g.Line(geometry, g.LineBasicMaterial(color=color, linewidth=2)))
+
+    def show_map(self, map: ReachabilityMap, min_reachability: float = 0.0, size: float | None = None,
+                 name: str = "reachability") -> int:  # fmt: skip
+        """Draw a :class:`~manip.workspace.ReachabilityMap`'s reached voxels (index above
+        ``min_reachability``) as points coloured by their index (viridis: dark for few orientations,
+        yellow for all), ``size`` [m] (default: the map's resolution). Kept in :meth:`save_html`.
+        Returns the number of points drawn."""
+        import meshcat.geometry as g
+        from matplotlib import colormaps
+
+        keep = np.flatnonzero(map.reachability > float(min_reachability))
+        P = map.centers[keep]
+        colors = colormaps["viridis"](map.reachability[keep])[:, :3]
+        cloud = g.PointCloud(P.T.astype(np.float32), colors.T.astype(np.float32), size=float(size or map.resolution))
+        self.meshcat[f"maps/{name}"].set_object(cloud)
+        return len(keep)
 
     # ---------------------------------------------------------------- motion
 

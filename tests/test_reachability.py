@@ -240,3 +240,38 @@ def test_robots_travel_as_specs_and_are_built_once_per_process():
 
     with pytest.raises(RobotError):
         Robot(pin.buildSampleModelManipulator()).spec()
+
+
+def test_plots_and_the_viewer_show_a_map(tmp_path):
+    from manip import plot
+    from manip.viewer import Viewer
+
+    m = workspace.reachability_map(Robot.load("planar3"), resolution=0.2, orientations=4, progress=False)
+    png = plot.reachability(m, tmp_path / "map.png")
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    spatial = workspace.reachability_map(Robot.load("puma560"), resolution=0.4, orientations=2, progress=False)
+    assert plot.reachability(spatial, tmp_path / "xz.png", plane="xz", offset=0.0).stat().st_size > 10_000
+    with pytest.raises(ValueError, match="plane"):
+        plot.reachability(spatial, tmp_path / "x.png", plane="ab")
+    with Viewer(Robot.load("planar3"), verbose=False) as viewer:
+        bare = viewer.save_html(tmp_path / "bare.html").stat().st_size
+        n = viewer.show_map(m)
+        page = viewer.save_html(tmp_path / "map.html").stat().st_size
+    assert n == int((m.reachability > 0).sum()) > 100
+    assert page - bare > n * 24  # the page carries the points: 3 positions and 3 colours of 4 bytes each
+
+
+def test_the_workspace_command_writes_the_map_its_plots_and_a_page(tmp_path, capsys):
+    from manip import cli
+
+    out = tmp_path / "ws"
+    assert cli.main(["workspace", "planar2", "--resolution", "0.2", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "planar-position task" in text and "reachable 12." in text  # pi 2^2 = 12.57 m^2 at 0.2 m voxels
+    m = ReachabilityMap.load(out / "planar2_reachability.npz")
+    assert m.robot == "planar2" and m.resolution == 0.2
+    assert (out / "planar2_reachability_xy.png").stat().st_size > 10_000
+    assert (out / "planar2_reachability.html").stat().st_size > 100_000
+    assert cli.main(["workspace", "planar2", "--resolution", "0.2", "--out", str(out)]) == 2  # no --force
+    assert "exists" in capsys.readouterr().err
+    assert cli.main(["workspace", "planar2", "--resolution", "-1", "--out", str(tmp_path / "o")]) == 2
