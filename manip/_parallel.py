@@ -14,7 +14,9 @@ Dask is an optional dependency (the ``cluster`` extra), imported only when a cli
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import os
+import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
@@ -70,11 +72,33 @@ def connect(client: Any) -> Iterator[Any]:
 
 def local_cluster(n_workers: int | None = None) -> Any:
     """A LocalCluster bound to 127.0.0.1 (scheduler, workers and no dashboard: Dask's default dashboard
-    listens on 0.0.0.0:8787), one single-threaded worker process per core."""
+    listens on 0.0.0.0:8787), one single-threaded worker process per core, started without Dask's
+    default ``MALLOC_TRIM_THRESHOLD_=65536`` (see :func:`worker_setup`)."""
     distributed = _dask()
+    import dask
+
     n = n_workers or max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
-    return distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                    dashboard_address=None, silence_logs=40)  # fmt: skip
+    environ = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        return distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                        dashboard_address=None, silence_logs=40)  # fmt: skip
+
+
+_SETUP: list[bool] = []
+
+
+def worker_setup() -> None:
+    """Once per process, before a chunk runs: undo Dask's default ``MALLOC_TRIM_THRESHOLD_=65536``
+    for its worker processes, which has glibc hand every freed array above 64 KiB back to the OS and
+    measured here to halve batch IK's speed (the chunk functions call this on any cluster)."""
+    if _SETUP:
+        return
+    _SETUP.append(True)
+    if os.environ.get("MALLOC_TRIM_THRESHOLD_") and sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL("libc.so.6").mallopt(-1, 256 * 2**20)  # M_TRIM_THRESHOLD = -1: trim above 256 MiB
+        except (OSError, AttributeError):  # pragma: no cover - not glibc
+            pass
 
 
 def run(fn: Callable[[Any], Any], chunks: Sequence[Any], client: Any = None, desc: str = "",
@@ -99,4 +123,4 @@ def run(fn: Callable[[Any], Any], chunks: Sequence[Any], client: Any = None, des
         bar.close()
 
 
-__all__ = ["run", "connect", "local_cluster", "chunk_bounds", "chunk_seed", "CHUNK_SECONDS"]
+__all__ = ["run", "connect", "local_cluster", "worker_setup", "chunk_bounds", "chunk_seed", "CHUNK_SECONDS"]

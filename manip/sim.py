@@ -295,6 +295,7 @@ def monte_carlo(robot: Robot, controller: Callable[[Robot], Callable], n: int, d
 
 def _monte_carlo_chunk(job) -> tuple[np.ndarray, ...]:
     spec, controller, runs, o = job
+    _parallel.worker_setup()
     robot = spec.build()
     ctrl = controller(robot)
     if getattr(ctrl, "reference_q", None) is None:

@@ -285,6 +285,7 @@ def _on_cluster(robot, Ts, q0, scene, client, progress, seed, options) -> BatchI
 def _solve_chunk(job) -> tuple[np.ndarray, ...]:
     """One chunk of a cluster solve, on a worker: the robot (and scene) built once per worker."""
     spec, scene_spec, Ts, q0, options = job
+    _parallel.worker_setup()
     scene = None if scene_spec is None else scene_spec.build()
     r = solve_batch(spec.build() if scene is None else scene.robot, Ts, q0=q0, scene=scene, progress=False, **options)
     return r.q, r.success, r.position_error, r.rotation_error, r.iterations

@@ -277,6 +277,7 @@ def reachability_map(
 def _map_chunk(job) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One chunk of voxels (on a worker or here): (reachability, branches, manipulability) per voxel."""
     spec, scene_spec, centers, rotations, task, frame, restarts, seed = job
+    _parallel.worker_setup()
     scene = None if scene_spec is None else scene_spec.build()
     robot = spec.build() if scene is None else scene.robot
     nv, no = len(centers), len(rotations)

@@ -62,6 +62,7 @@ def _points(model, data, fid: int, Q: np.ndarray) -> np.ndarray:
 
 def _fk_chunk(job) -> np.ndarray:
     spec, frame, Q = job
+    _parallel.worker_setup()
     robot = spec.build()
     return _points(robot.model, robot.data, robot.frame_id(frame), Q)
 
