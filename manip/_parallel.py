@@ -80,8 +80,10 @@ def local_cluster(n_workers: int | None = None) -> Any:
     n = n_workers or max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1)
     environ = {"OMP_NUM_THREADS": 1, "MKL_NUM_THREADS": 1, "OPENBLAS_NUM_THREADS": 1}
     with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        # no dashboard; the scheduler's small HTTP server (health, metrics) on a free loopback port
+        http = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
         return distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                        dashboard_address=None, silence_logs=40)  # fmt: skip
+                                        dashboard_address=None, silence_logs=40, scheduler_kwargs=http)  # fmt: skip
 
 
 _SETUP: list[bool] = []

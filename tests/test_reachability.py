@@ -75,22 +75,55 @@ def test_a_planar_arm_of_three_joints_maps_orientations_about_z():
     assert 0 < m.dexterous_volume < m.reachable_volume
 
 
-def test_puma_map_is_verified_pose_by_pose():
-    """A voxel's reached orientations are IK solutions verified by FK: redo one voxel by hand."""
+def test_puma_map_counts_the_closed_form_branches_voxel_by_voxel():
+    """The Puma's map uses its closed form (8 branches): redo voxels by the scalar ik.analytic."""
     puma = Robot.load("puma560")
     m = workspace.reachability_map(puma, resolution=0.3, orientations=6, progress=False)
     assert m.task == "pose" and m.orientations == 6
-    k = int(np.argmax(m.reachability))
     R = workspace.so3(6)
-    hits = 0
-    for Rk in R:
-        T = transform(Rk, m.centers[k])
-        res = ik.solve(puma, T)
-        hits += res.success
-    assert hits >= round(m.reachability[k] * 6)  # the map is a lower bound of what IK reaches
-    assert m.dexterous_volume <= m.reachable_volume
+    rng = np.random.default_rng(1)
+    for k in rng.choice(np.flatnonzero(m.reachability > 0), 12, replace=False):
+        counts = []
+        for Rk in R:
+            try:
+                sols = ik.analytic(puma.table, transform(Rk, m.centers[k]))
+            except ValueError:  # Unreachable
+                sols = []
+            counts.append(sum(s.within_limits for s in sols))
+        assert m.reachability[k] == np.mean(np.array(counts) > 0) and m.branches[k] == max(counts)
+    assert 0 < m.dexterous_volume <= m.reachable_volume and m.branches.max() == 8
     assert np.isnan(m.manipulability[m.reachability == 0]).all()
     assert (m.manipulability[m.reachability > 0] >= 0).all()
+
+
+def test_a_numerical_map_is_verified_pose_by_pose():
+    """The Panda has no closed form: its map's reached orientations are batch-IK solutions verified
+    by FK, a lower bound of what IK reaches with more restarts."""
+    panda = Robot.load("panda")
+    m = workspace.reachability_map(panda, resolution=0.35, orientations=4, progress=False)
+    assert m.task == "pose" and (m.branches == -1).all()
+    k = int(np.argmax(m.reachability))
+    hits = sum(ik.solve(panda, transform(Rk, m.centers[k])).success for Rk in workspace.so3(4))
+    assert hits >= round(m.reachability[k] * 4) > 0
+
+
+def test_batch_closed_form_equals_the_scalar_one_and_pinocchio():
+    puma = Robot.load("puma560")
+    Q = puma.random_q(5, 400)
+    Ts = np.array([puma.fk(q) for q in Q])
+    batch = ik.analytic_batch(puma.table, Ts)
+    assert batch.q.shape == (400, 8, 6) and (batch.count(within_limits=False) == 8).all()
+    for i in range(0, 400, 20):
+        scalar = ik.analytic(puma.table, Ts[i])
+        mine = [batch.q[i, b] for b in np.flatnonzero(batch.valid[i])]
+        assert len(scalar) == len(mine) and all(np.allclose(s.q, q, atol=1e-9) for s, q in zip(scalar, mine))
+    for i, b in np.argwhere(batch.valid)[::37]:  # independently: Pinocchio's FK of the URDF
+        assert np.abs(puma.fk(batch.q[i, b]) - Ts[i]).max() < 1e-9
+    for i in range(10):  # the configuration each target came from is one of its branches (mod 2 pi)
+        gaps = [np.abs(np.remainder(q - Q[i] + np.pi, 2 * np.pi) - np.pi).max() for q in batch.q[i][batch.valid[i]]]
+        assert min(gaps) < 1e-7
+    with pytest.raises(ValueError, match="PUMA family"):
+        ik.analytic_batch(Robot.load("stanford").table, Ts[:2])
 
 
 def test_a_scene_removes_reach(tmp_path):
@@ -159,10 +192,17 @@ def cluster():
 
 
 def test_local_cluster_is_loopback_only(cluster):
+    """Every socket the scheduler (in this process) and the workers listen on is 127.0.0.1's (Dask's
+    default dashboard would listen on 0.0.0.0:8787)."""
+    import psutil
+
     c, client = cluster
     assert client.scheduler_info()["address"].startswith("tcp://127.0.0.1:")
     assert all(w.startswith("tcp://127.0.0.1:") for w in client.scheduler_info()["workers"])
-    assert c.dashboard_link in ("", None) or "127.0.0.1" in c.dashboard_link
+    pids = [os.getpid(), *client.run(os.getpid).values()]
+    listening = [s.laddr for pid in pids for s in psutil.Process(pid).net_connections(kind="inet")
+                 if s.status == psutil.CONN_LISTEN]  # fmt: skip
+    assert listening and all(addr.ip == "127.0.0.1" for addr in listening), listening
 
 
 def test_cluster_results_equal_in_process_ones_even_when_a_worker_dies(cluster):

@@ -10,12 +10,15 @@
 """
 
 from .analytic import AnalyticSolution, analytic
+from .analytic_batch import AnalyticBatch, analytic_batch
 from .batch import BatchIKResult, solve_batch
 from .choose import Choice, choose
 from .closed import trig, two_link
 from .numerical import IKResult, solve, verify
 
 __all__ = [
+    "analytic_batch",
+    "AnalyticBatch",
     "two_link", "trig", "analytic", "AnalyticSolution", "solve", "IKResult", "verify",
     "solve_batch", "BatchIKResult", "choose", "Choice",
 ]  # fmt: skip

@@ -26,8 +26,10 @@ import numpy as np
 from .. import _checks
 from .._types import PoseLike
 from ..dh import DHTable, dh_matrix
-from ..errors import ArgumentError, ArgumentTypeError, Unreachable
+from ..errors import Unreachable
 from ..spatial import rot_to_euler, rotation_angle, rotx
+from ._dhkind import _close, check_table
+from .analytic_batch import rrr_candidates, verify
 from .closed import _wrap_to_pi, trig, two_link
 
 _TOL = 1e-9
@@ -51,37 +53,6 @@ class AnalyticSolution:
     position_error: float
     rotation_error: float
     branch: str
-
-
-def _close(x: float, y: float) -> bool:
-    return abs(math.remainder(x - y, 2 * math.pi)) < 1e-9
-
-
-def _arm_kind(t: DHTable) -> str:
-    j = t.joints
-    types = "".join("R" if x.revolute else "P" for x in j[:3])
-    if types == "RRR" and abs(j[0].a) < _TOL and _close(j[1].alpha, 0) and abs(j[1].a) > _TOL:
-        if abs(math.sin(j[0].alpha)) > 1e-6:
-            return "RRR"
-    if types == "RRP" and all(abs(x.a) < _TOL for x in j[:3]) and _close(abs(j[1].alpha), math.pi / 2):
-        if _close(j[2].alpha, 0) and abs(math.sin(j[0].alpha)) > 1e-6:
-            return "spherical"
-    if types == "RRP" and _close(j[0].alpha, 0) and abs(math.sin(j[1].alpha)) < 1e-9 and abs(j[2].a) < _TOL:
-        return "scara"
-    raise ArgumentError(
-        "ik.analytic: no closed form for this table (supported: RRR arms with a1 = 0 and joints 2, 3 "
-        "parallel, like the PUMA 560; the spherical RRP / Stanford arm; the SCARA; each optionally with a "
-        "spherical wrist); use ik.solve",
-        argument="table",
-    )
-
-
-def _has_spherical_wrist(t: DHTable) -> bool:
-    j = t.joints
-    return (
-        t.n == 6 and all(x.revolute for x in j[3:]) and abs(j[3].a) < _TOL and abs(j[4].a) < _TOL
-        and abs(j[4].d) < _TOL and _close(abs(j[3].alpha), math.pi / 2) and _close(abs(j[4].alpha), math.pi / 2)
-    )  # fmt: skip
 
 
 def _theta1(t: DHTable, p: np.ndarray, h: float) -> np.ndarray:
@@ -171,25 +142,16 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
         >>> len(sols), any(np.allclose(s.q, puma.poses["qn"]) for s in sols)
         (8, True)
     """
-    if not isinstance(table, DHTable) and isinstance(getattr(table, "table", None), DHTable):
-        table = table.table  # a Robot built from a DH table: its table
-    if not isinstance(table, DHTable):
-        hint = " without a DH table (a URDF robot: use ik.solve)" if hasattr(table, "model") else ""
-        expected = "a DHTable or a Robot built from one"
-        raise ArgumentTypeError("ik.analytic: table", expected, type(table).__name__ + hint)
-    if table.convention != "standard":
-        raise ArgumentError("ik.analytic: closed forms are written for standard DH tables", argument="table")
-    if table.n not in (3, 6):
-        raise ArgumentError(
-            f"ik.analytic: no closed form for {table.n} joints (3 or 6 with a spherical wrist)", argument="table"
-        )
-    kind = _arm_kind(table)
-    if table.n == 6 and not _has_spherical_wrist(table):
-        raise ArgumentError(
-            "ik.analytic: joints 4-6 are not a spherical wrist (a4 = a5 = d5 = 0, alpha4,5 = +-90)", argument="table"
-        )
+    table, kind = check_table(table)
     T = _checks.pose(T, "T")
     T06 = np.linalg.solve(table.base, T) @ np.linalg.inv(table.tool)  # the target of frame n
+    if kind == "RRR":  # the vectorised formulas for one target (manip.ik.analytic_batch), ~10x faster
+        values, exists, names = rrr_candidates(table, T06[None])
+        if exists.any():  # else the scalar path below says why (out of reach, no shoulder angle)
+            q, valid, within, pos, rot = verify(table, values, exists, T[None], tol)
+            return [AnalyticSolution(q=q[0, b], within_limits=bool(within[0, b]), position_error=float(pos[0, b]),
+                                     rotation_error=float(rot[0, b]), branch=names[b])
+                    for b in np.flatnonzero(valid[0])]  # fmt: skip
     if table.n == 6:
         j6 = table.joints[5]
         z5 = T06[:3, :3] @ np.array([0.0, math.sin(j6.alpha), math.cos(j6.alpha)])

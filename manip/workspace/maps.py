@@ -39,6 +39,7 @@ from .._io import write_atomic
 from .._types import ArrayLike, PathLike
 from .._version import __version__
 from ..errors import ArgumentError, FileError, Unreachable
+from ..ik._dhkind import check_table
 from ..ik.batch import CHUNK_TARGETS
 from ..limits import MAX_SAMPLES, check_count
 from . import orientations as _orient
@@ -266,7 +267,8 @@ def reachability_map(
     if parts:
         r, b, w = (np.concatenate(x) for x in zip(*parts))
         reach[todo], branches[todo], manip[todo] = r, b, w
-    if _two_link(spec.build()) is not None:  # a closed form: the voxels not solved have 0 branches
+    if _two_link(spec.build()) is not None or (task == "pose" and _puma_family(spec.build(), frame_name)):
+        # a closed form: the voxels not solved have 0 branches
         unsolved = np.ones(len(centers), dtype=bool)
         unsolved[todo] = False
         branches[unsolved] = 0
@@ -289,6 +291,8 @@ def _map_chunk(job) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     Ts[:, :, :3, :3] = rotations[None]
     Ts[:, :, :3, 3] = centers[:, None]
     Ts[:, :, 3, 3] = 1.0
+    if task == "pose" and _puma_family(robot, frame):
+        return _closed_form_chunk(robot, Ts.reshape(-1, 4, 4), nv, no, scene, frame)
     res = ik.solve_batch(robot, Ts.reshape(-1, 4, 4), frame=frame, mask=_MASKS[task], restarts=restarts, seed=seed,
                          scene=scene, progress=False)  # fmt: skip
     ok = res.success.reshape(nv, no)
@@ -299,6 +303,36 @@ def _map_chunk(job) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     W = w.reshape(nv, no)
     best = np.where(ok.any(axis=1), np.nanmax(np.where(ok, W, -np.inf), axis=1), np.nan)
     return ok.mean(axis=1), np.full(nv, -1, dtype=np.int64), best
+
+
+def _puma_family(robot, frame: str) -> bool:
+    """The robot's DH table has the vectorised closed form (ik.analytic_batch) and the map is of its tool."""
+    if robot.table is None or frame != "tool" or robot.table.n != 6:
+        return False
+    try:
+        check_table(robot.table, batch=True)
+    except ArgumentError:
+        return False
+    return True
+
+
+def _closed_form_chunk(robot, Ts, nv, no, scene, frame):
+    """Every closed-form branch of every target (ik.analytic_batch, verified): reached where one is
+    inside the limits (and collision-free); branches: the most such of one orientation."""
+    sols = ik.analytic_batch(robot.table, Ts)
+    ok = sols.valid & sols.within_limits
+    if scene is not None:
+        for i, b in np.argwhere(ok):
+            ok[i, b] = not scene.in_collision(sols.q[i, b])
+    w = np.full(ok.shape, np.nan)
+    for i, b in np.argwhere(ok):
+        J = robot.jacobian(sols.q[i, b], frame)
+        w[i, b] = math.sqrt(max(0.0, float(np.linalg.det(J @ J.T))))
+    reached = ok.any(axis=1).reshape(nv, no)
+    count = ok.sum(axis=1).reshape(nv, no)
+    W = np.where(ok, w, -np.inf).max(axis=1).reshape(nv, no)
+    best = np.where(reached.any(axis=1), W.max(axis=1), np.nan)
+    return reached.mean(axis=1), count.max(axis=1).astype(np.int64), best
 
 
 def _two_link(robot) -> tuple[float, float, np.ndarray] | None:
