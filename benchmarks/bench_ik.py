@@ -55,6 +55,16 @@ def run(n: int = 10000) -> list[dict]:
     T = puma.fk(puma.table.poses["qn"])
     t = timeit(lambda: ik.analytic(puma.table, T), n=2000, warmup=50)
     rows.append({"name": "ik.analytic puma560 (8 solutions)", "manip": t})
+    Ts = np.array([puma.fk(q) for q in puma.random_q(np.random.default_rng(7), 10000)])
+    ik.analytic_batch(puma.table, Ts[:100])
+    laps = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        batch = ik.analytic_batch(puma.table, Ts)
+        laps.append(time.perf_counter() - t0)
+    rows.append({"name": "ik.analytic_batch puma560, 10,000 targets (8 branches each, verified)",
+                 "us_per_target": round(1e6 * float(np.median(laps)) / len(Ts), 2),
+                 "solutions_per_target": round(float(batch.count(within_limits=False).mean()), 3)})  # fmt: skip
     rtb = toolbox()
     if rtb is not None:
         rows.append(_toolbox_row(rtb, puma, min(n, 2000)))
