@@ -218,7 +218,7 @@ def reachability_map(
     task = task_of(robot, frame)
     fid = robot.frame_id(frame)
     frame_name = robot.model.frames[fid].name
-    n_or = _orient._count(orientations) if task in ("pose", "planar") else 1
+    n_or = _orient.orientation_count(orientations) if task in ("pose", "planar") else 1
     P = sample(robot, 20000, frame_name, seed=0 if seed is None else seed)
     if bounds is None:
         lo, hi = P.min(axis=0) - res, P.max(axis=0) + res

@@ -17,7 +17,8 @@ _PHI = math.sqrt(2.0)
 _PSI = 1.533751168755204288118041  # the root of x^4 = x + 4 of the paper
 
 
-def _count(n) -> int:
+def orientation_count(n) -> int:
+    """``n`` as a number of orientations (a positive whole number); ArgumentError naming ``orientations``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
         raise ArgumentError(f"orientations: a positive whole number, got {n!r}", argument="orientations", value=n)
     return int(n)
@@ -31,7 +32,7 @@ def so3(n: int) -> np.ndarray:
         >>> bool(np.allclose(R @ R.transpose(0, 2, 1), np.eye(3))), bool(np.allclose(np.linalg.det(R), 1.0))
         (True, True)
     """
-    n = _count(n)
+    n = orientation_count(n)
     if n == 1:
         return np.eye(3)[None]
     s = np.arange(n) + 0.5
@@ -47,7 +48,7 @@ def so3(n: int) -> np.ndarray:
 
 def about_z(n: int) -> np.ndarray:
     """n rotations [n x 3 x 3] about z by the angles -pi + 2 pi (k + 1/2) / n (a planar task's orientations)."""
-    n = _count(n)
+    n = orientation_count(n)
     t = -np.pi + 2.0 * np.pi * (np.arange(n) + 0.5) / n
     c, s = np.cos(t), np.sin(t)
     R = np.zeros((n, 3, 3))
@@ -55,4 +56,4 @@ def about_z(n: int) -> np.ndarray:
     return R
 
 
-__all__ = ["so3", "about_z"]
+__all__ = ["so3", "about_z", "orientation_count"]
