@@ -55,12 +55,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "urdf2dh",
         help="extract a standard DH table from a serial URDF chain",
-        description="Print the standard DH table (YAML) of a URDF's serial chain; its FK "
-        "equals the URDF's (base and tool transforms absorb the rest).",
+        description="Print the standard DH table of a URDF's serial chain, as the notes write it (or "
+        "write it as a DH YAML file with -o); its FK equals the URDF's (base and tool transforms absorb "
+        "the rest).",
     )
     p.add_argument("robot", metavar="ROBOT", help="a URDF file, or a robot name (e.g. ur5)")
     p.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
     p.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end effector)")
+    p.add_argument("-o", "--output", metavar="OUT.dh.yaml", help="write the table as a DH YAML file")
+    p.add_argument("--force", action="store_true", help="overwrite OUT.dh.yaml if it exists")
     p.set_defaults(run=_cmd_urdf2dh)
 
     p = sub.add_parser("info", help="joints, limits, frames, DOF and mass of a robot")
@@ -165,6 +168,8 @@ def _cmd_urdf2dh(args) -> int:
     from .robot import Robot
     from .urdf import to_dh
 
+    if args.output:
+        check_target(args.output, args.force)
     robot = Robot.load(args.robot)
     tip = args.tip or robot.ee
     table = to_dh(robot.model, base_link=args.base, tip_link=tip, name=robot.name)
@@ -176,51 +181,24 @@ def _cmd_urdf2dh(args) -> int:
         # each row's angle or offset: q itself, or atan2(sin, cos) of a continuous joint's (cos, sin)
         x = [q[jm.idx_q] if jm.nq == 1 else np.arctan2(q[jm.idx_q + 1], q[jm.idx_q]) for jm in joints]
         err = max(err, float(np.abs(robot.fk(q, tip) - table.fk(np.array(x))).max()))
-    print(f"# standard DH table of {args.robot}, chain {args.base or robot.model.frames[1].name} -> {tip}")
-    print(f"# FK of this table vs the URDF at 100 random configurations: largest error {err:.2e}")
-    sys.stdout.write(table.to_yaml())
+    chain = f"standard DH table of {args.robot}, chain {args.base or robot.model.frames[1].name} -> {tip}"
+    check = f"FK of this table vs the URDF at 100 random configurations: largest error {err:.2e}"
+    if args.output:
+        write_atomic(args.output, f"# {chain}\n# {check}\n" + table.to_yaml(), force=args.force)
+        print(f"wrote {args.output} ({check})")
+        return 0
+    print(f"{chain}\n{check}\n{table.describe()}")
     return 0
 
 
 def _cmd_info(args) -> int:
-    import numpy as np
 
-    from . import _report as rp
     from .robot import Robot
 
     robot = Robot.load(args.robot)
-    m = robot.model
-    print(f"{robot.name}: {robot.nv} DOF (nq = {robot.nq}, nv = {robot.nv}), total mass {robot.mass:.4g} kg, "
-          f"end effector {robot.ee!r}")  # fmt: skip
-    rows = []
-    metres = robot.prismatic
-
-    def limit(x, scale, unit):  # "-" for no limit (inf, or Pinocchio's +-1.8e308 default)
-        return f"{x * scale:.4g} {unit}" if abs(x) < 1e300 else "-"
-
-    for name in robot.joint_names:
-        j = m.joints[m.getJointId(name)]
-        kind = _JOINT_KINDS.get(j.shortname()) or ("prismatic" if metres[j.idx_v] else "revolute")
-        scale, unit = (1.0, "m") if metres[j.idx_v] else (180 / np.pi, "deg")
-        vel, eff = limit(m.velocityLimit[j.idx_v], scale, unit + "/s"), limit(m.effortLimit[j.idx_v], 1, "")
-        if j.nq == 1 and j.nv == 1:  # revolute or prismatic: one value of each, in deg or m
-            lo, hi = (limit(x[j.idx_q], scale, unit) for x in (m.lowerPositionLimit, m.upperPositionLimit))
-        else:  # several coordinates: the first velocity slot's limits, when it has them
-            lo = hi = "-"
-            more = " ..." if j.nv > 1 else ""  # the other slots' limits are in the model
-            vel, eff = (x if x == "-" else x + more for x in (vel, eff))
-        rows.append([name, kind, lo, hi, vel, eff.strip()])
-    print(rp.table(["joint", "type", "lower", "upper", "velocity", "effort [N m|N]"], rows))
+    print(robot.describe())
     print(f"links: {', '.join(robot.link_names)}")
-    if robot.table is not None and robot.table.poses:
-        print(f"named poses: {', '.join(robot.table.poses)}")
     return 0
-
-
-_JOINT_KINDS = {"JointModelFreeFlyer": "free flyer", "JointModelSpherical": "spherical", "JointModelPlanar": "planar",
-                "JointModelSphericalZYX": "spherical", "JointModelTranslation": "translation",
-                "JointModelRUBX": "continuous", "JointModelRUBY": "continuous", "JointModelRUBZ": "continuous",
-                "JointModelRevoluteUnboundedUnaligned": "continuous"}  # fmt: skip
 
 
 def _cmd_fk(args) -> int:

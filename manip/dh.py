@@ -117,6 +117,14 @@ class DHJoint:
         return dh_matrix(self.a, self.alpha, d, theta, convention)
 
 
+def _aligned(rows: list[list[str]]) -> list[str]:
+    """Rows of cells as aligned text lines (the first row a header, underlined)."""
+    widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
+    out = ["  " + "  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
+    out.insert(1, "  " + "  ".join("-" * w for w in widths))
+    return out
+
+
 def dh_matrix(a: float, alpha: float, d: float, theta: float, convention: str = "standard") -> np.ndarray:
     """One DH link transform [4x4].
 
@@ -165,6 +173,8 @@ class DHTable:
             lumped or estimated inertias are not physically consistent (the Puma 560's links 1 and 3).
         radius: radius [m] of the links' cylinders in the generated URDF, visual and collision alike
             (None: 2.5% of the reach, within [8, 50] mm; see :func:`manip.urdf.from_dh`).
+        units: (length, angle) in which :meth:`describe` and ``print(table)`` show the table: a DH
+            file's own units, else ("m", "deg"). The values themselves are always SI.
     """
 
     joints: tuple[DHJoint, ...]
@@ -177,6 +187,7 @@ class DHTable:
     poses: Mapping[str, tuple[float, ...]] = field(default_factory=dict, compare=False)
     inertia_check: str = "physical"
     radius: float | None = None
+    units: tuple[str, str] = field(default=("m", "deg"), compare=False)
 
     def __post_init__(self) -> None:
         joints = tuple(self.joints)
@@ -218,6 +229,11 @@ class DHTable:
                         "principal moments violate the triangle inequality (set inertia_check: psd for a "
                         "published model that is not physically consistent)",
                     )  # fmt: skip
+        units = tuple(self.units) if isinstance(self.units, (tuple, list)) else ()
+        if len(units) != 2 or units[0] not in LENGTH_UNITS or units[1] not in ANGLE_UNITS:
+            raise DHTableError(None, "units", self.units,
+                               f"expected (length, angle) in {tuple(LENGTH_UNITS)} x {tuple(ANGLE_UNITS)}")  # fmt: skip
+        object.__setattr__(self, "units", units)
         if self.radius is not None:
             r = _number(self.radius, None, "radius")
             if not 0.0 < r <= 1.0:
@@ -323,6 +339,63 @@ class DHTable:
         from .dhfile import read_yaml, table_from_dict  # noqa: PLC0415 - the declared facade over dhfile (which imports dh)
 
         return table_from_dict(read_yaml(path))
+
+    def describe(self, dynamics: bool = False) -> str:
+        """The table as the notes print it: one aligned row per joint (a, alpha, d, theta, the joint
+        variable shown as q_i plus its offset, and the limits), in :attr:`units`, the convention
+        stated; with ``dynamics`` also each link's mass, centre of mass, inertia and motor."""
+        L, A = self.units
+        fl, fa = LENGTH_UNITS[L], ANGLE_UNITS[A]
+        conv = ("standard (the notes, Spong): Rz(theta) Tz(d) Tx(a) Rx(alpha)" if self.convention == "standard"
+                else "modified (Craig): Rx(alpha) Tx(a) Rz(theta) Tz(d)")  # fmt: skip
+        lines = [f"{self.name or 'DH table'}: {self.n} joints, {conv}; lengths in {L}, angles in {A}"]
+
+        def num(x: float) -> str:  # 6 significant digits; below 1e-9 (of a m, mm, rad or deg) is 0
+            return f"{x:.6g}" if abs(x) >= 1e-9 else "0"
+
+        def var(k: int, offset: float) -> str:
+            return f"q{k}" if abs(offset) < 1e-9 else f"q{k} {'+' if offset > 0 else '-'} {num(abs(offset))}"
+
+        rows = [["", "joint", "type", f"a [{L}]", f"alpha [{A}]", f"d [{L}]", f"theta [{A}]", "limits"]]
+        for k, j in enumerate(self.joints, 1):
+            if j.limits is None:
+                limits = "none"
+            else:
+                f = fa if j.revolute else fl
+                limits = f"[{num(j.limits[0] / f)}, {num(j.limits[1] / f)}] {A if j.revolute else L}"
+            d = var(k, j.d / fl) if not j.revolute else num(j.d / fl)
+            theta = var(k, j.theta / fa) if j.revolute else num(j.theta / fa)
+            rows.append([str(k), str(j.name), j.type, num(j.a / fl), num(j.alpha / fa), d, theta, limits])
+        lines += _aligned(rows)
+        if not np.allclose(self.base, np.eye(4)) or not np.allclose(self.tool, np.eye(4)):
+            for key in ("base", "tool"):
+                T = getattr(self, key)
+                if not np.allclose(T, np.eye(4)):
+                    lines.append(f"{key}: translation {[float(num(x / fl)) for x in T[:3, 3]]} {L}, rotation "
+                                 f"{(np.round(T[:3, :3], 6) + 0.0).tolist()}")  # fmt: skip
+        if self.poses:
+            lines.append("poses: " + ", ".join(self.poses))
+        if dynamics:
+            rows = [
+                ["", "joint", "mass [kg]", "com [m]", "Ixx, Iyy, Izz [kg m^2]", "Ixy, Ixz, Iyz", "motor Jm, G, B, Tc"]
+            ]
+            for k, j in enumerate(self.joints, 1):
+                I = np.array(j.inertia) if j.inertia is not None else None
+                m = j.motor
+                rows.append([
+                    str(k), str(j.name), "-" if j.mass is None else num(j.mass),
+                    "-" if j.com is None else ", ".join(num(c) for c in j.com),
+                    "-" if I is None else ", ".join(num(x) for x in np.diag(I)),
+                    "-" if I is None else ", ".join(num(x) for x in (I[0, 1], I[0, 2], I[1, 2])),
+                    "-" if m is None else f"{num(m.inertia)}, {num(m.gear)}, {num(m.viscous)}, "
+                                          f"({num(m.coulomb[0])}, {num(m.coulomb[1])})",
+                ])  # fmt: skip
+            lines.append("dynamics (SI; inertia about the centre of mass, frame i axes):")
+            lines += _aligned(rows)
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.describe()
 
     def to_yaml(self) -> str:
         """The table as YAML text, in SI units (m, rad)."""

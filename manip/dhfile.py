@@ -74,7 +74,14 @@ def table_from_dict(d: Any) -> DHTable:
         tool=np.eye(4) if tool is None else tool, gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
         poses=poses or {}, inertia_check=d.get("inertia_check", "physical"),
         radius=None if d.get("radius") is None else _number(d["radius"], None, "radius") * L,
+        units=_unit_names(d.get("units")),
     )  # fmt: skip
+
+
+def _unit_names(u) -> tuple[str, str]:
+    """The (length, angle) names of a file's ``units`` (already checked by :func:`units`)."""
+    u = u or {}
+    return str(u.get("length", "m")), str(u.get("angle", "rad"))
 
 
 def _no_unknown(d: Mapping, allowed, row, prefix: str) -> None:

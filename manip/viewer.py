@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import html
 import io
 import os
 import subprocess
@@ -317,6 +318,12 @@ class Viewer:
     def save_html(self, path: str | os.PathLike, force: bool = True) -> Path:
         """Write :meth:`static_html` to ``path`` atomically; returns the path."""
         return write_atomic(path, self.static_html(), force=force)
+
+    def _repr_html_(self) -> str:
+        """Jupyter: the scene inline, as an iframe whose ``srcdoc`` is :meth:`static_html` (it works
+        offline and in a saved notebook; the live view stays at :attr:`url`)."""
+        page = html.escape(self.static_html(), quote=True)
+        return f'<iframe srcdoc="{page}" style="width: 100%; height: 480px; border: 0"></iframe>'
 
 
 def _visual_model(robot, pin):

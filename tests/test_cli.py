@@ -125,9 +125,11 @@ def test_urdf2dh_prints_a_table_with_the_same_fk(capsys, tmp_path):
 
     assert cli.main(["urdf2dh", "ur5", "--tip", "tool0"]) == 0
     text = capsys.readouterr().out
-    assert text.startswith("# standard DH table of ur5")
+    assert text.startswith("standard DH table of ur5") and "q1" in text and "alpha [deg]" in text
     path = tmp_path / "ur5.dh.yaml"
-    path.write_text(text)
+    assert cli.main(["urdf2dh", "ur5", "--tip", "tool0", "-o", str(path)]) == 0
+    assert path.read_text().startswith("# standard DH table of ur5")
+    assert cli.main(["urdf2dh", "ur5", "--tip", "tool0", "-o", str(path)]) == 2  # exists: --force
     table = DHTable.load(path)
     robot = Robot.load("ur5")
     q = robot.random_q(7)

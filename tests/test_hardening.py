@@ -434,7 +434,7 @@ def test_continuous_joints_extract_to_a_dh_table(capsys):
     assert cli.main(["urdf2dh", "kinova"]) == 0
     out = capsys.readouterr().out
     err = float(out.split("largest error ")[1].split()[0])
-    assert err < 1e-9 and "name: kinova" in out
+    assert err < 1e-9 and "kinova: 6 joints, standard" in out
 
 
 def test_fk_takes_the_arm_joints_or_none(capsys):
