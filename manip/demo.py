@@ -151,9 +151,9 @@ def _jacobian(robot, table, out_dir):
                  f"{np.degrees(qb).round(1).tolist()} deg) its minimum is {w[k]:.3g} at s = {s[k]:.3f}")  # fmt: skip
     if len(lost):
         lines.append(f"  nearest singularity there: lost task direction {np.round(lost[0], 3).tolist()}")
-    png = plot.manipulability(
-        s, w, out_dir / "manipulability.png", title=f"{robot.name}: manipulability along q_a -> q_b"
-    )
+    png = plot.manipulability(s, w, out_dir / "manipulability.png",
+                              title=f"{robot.name}: manipulability along q_a -> q_b",
+                              xlabel="path parameter s (q = q_a + s (q_b - q_a))")  # fmt: skip
     return lines, {"manipulability": w_a, "min_manipulability": float(w[k]), "min_at_s": float(s[k])}, [png]
 
 

@@ -62,17 +62,16 @@ def trajectory(
         if robot is not None:
             for lim in (robot.lower[j], robot.upper[j]):
                 if abs(lim) < 1e6:
-                    axes[0].axhline(lim, color=c, ls="--", lw=0.7)
-            axes[1].axhline(robot.velocity_limit[j], color=c, ls="--", lw=0.7)
-            axes[1].axhline(-robot.velocity_limit[j], color=c, ls="--", lw=0.7)
+                    axes[0].axhline(lim, color=c, ls="--", lw=0.7, alpha=0.5, zorder=0)
+            for lim in (robot.velocity_limit[j], -robot.velocity_limit[j]):
+                axes[1].axhline(lim, color=c, ls="--", lw=0.7, alpha=0.5, zorder=0)
     unit = units[0] if len(set(units)) == 1 else "rad or m"
     axes[0].set_ylabel(f"position [{unit}]")
     axes[1].set_ylabel(f"velocity [{unit}/s]")
     axes[2].set_ylabel(f"acceleration [{unit}/s$^2$]")
     axes[2].set_xlabel("time [s]")
-    axes[0].set_title(
-        title or f"{traj.name} ({traj.duration:.3g} s)" + (" - dashed: limits" if robot is not None else "")
-    )
+    dashed = " (dashed: each joint's position and velocity limits)" if robot is not None else ""
+    axes[0].set_title((title or f"{traj.name} ({traj.duration:.3g} s)") + dashed)
     axes[0].legend(loc="upper right", fontsize=8, ncol=min(traj.n, 4))
     for ax in axes:
         ax.grid(alpha=0.3)
@@ -90,8 +89,10 @@ def tracking(results: dict, path: PathLike, title: str = "tracking error") -> Pa
             raise ArgumentError(
                 f"tracking: {name!r} has no reference (its controller has no reference_q)", argument="results"
             )
-        err = np.abs(res.tracking_error).max(axis=1)
-        ax.semilogy(res.t, np.maximum(np.degrees(err), 1e-12), label=name)
+        err = np.degrees(np.abs(res.tracking_error).max(axis=1))
+        # exact zeros (at t = 0, where the reference starts at q0) are left out, not floored: a floor
+        # of 1e-12 would stretch the log axis over ten decades of nothing
+        ax.semilogy(res.t, np.where(err > 0, err, np.nan), label=name)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("max joint error [deg]")
     ax.set_title(title)
@@ -161,15 +162,16 @@ def manipulability(
     path: PathLike,
     title: str = "manipulability along the path",
     label: str = "w = sqrt(det J J^T)",
+    xlabel: str = "time [s]",
 ) -> Path:
-    """Yoshikawa's manipulability against time (or path parameter), its minimum marked."""
+    """Yoshikawa's manipulability against time, or a path parameter (``xlabel``), its minimum marked."""
     plt = _plt()
     t, w = np.asarray(t, dtype=float), np.asarray(values, dtype=float)
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(t, w, label=label)
     k = int(np.argmin(w))
     ax.plot(t[k], w[k], "ro", label=f"minimum {w[k]:.3g} at {t[k]:.3g}")
-    ax.set_xlabel("time [s]")
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("manipulability")
     ax.set_title(title)
     ax.grid(alpha=0.3)

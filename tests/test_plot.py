@@ -37,3 +37,23 @@ def test_errors(tmp_path):
         plot.tracking({"passive": res}, tmp_path / "x.png")
     with pytest.raises(ManipError, match="does not exist"):
         plot.manipulability([0, 1], [1, 2], tmp_path / "missing" / "w.png")
+
+
+def test_figures_read_well(tmp_path, monkeypatch):
+    """The tracking plot's log axis is not stretched by a floor under exact zeros (the error at
+    t = 0), the manipulability plot names its x axis, the trajectory plot says what is dashed."""
+    figures = []
+    save = plot._save
+    monkeypatch.setattr(plot, "_save", lambda fig, path, force=True: figures.append(fig) or save(fig, path, force))
+    arm = Robot.load("planar2")
+    ref = tr.quintic([0.0, 0.0], [0.5, -0.5], 1.0)
+    run = sim.simulate(arm, control.PD(200.0, 30.0, ref), 1.0, 1e-3, [0.0, 0.0])
+    assert run.tracking_error[0].max() == 0.0  # an exact zero to plot
+    plot.tracking({"PD": run}, tmp_path / "t.png")
+    low = figures[-1].axes[0].get_ylim()[0]
+    positive = np.degrees(np.abs(run.tracking_error).max(axis=1))
+    assert low > 0.1 * positive[positive > 0].min()
+    plot.manipulability(np.linspace(0, 1, 11), np.linspace(1, 2, 11), tmp_path / "m.png", xlabel="path parameter s")
+    assert figures[-1].axes[0].get_xlabel() == "path parameter s"
+    plot.trajectory(ref, tmp_path / "q.png", robot=arm)
+    assert "dashed: each joint's position and velocity limits" in figures[-1].axes[0].get_title()
