@@ -8,6 +8,8 @@ import subprocess
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from .errors import MissingDependency, ToolError
 
 _FLAGS = [
@@ -102,6 +104,49 @@ def screenshot(html_path, png_path, size=(1024, 768), seek: float | None = None,
         finally:
             browser.close()
     return png_path
+
+
+_MATRICES = """([t, paths]) => {
+  if (t !== null) { viewer.animator.pause(); viewer.animator.seek(t); }
+  viewer.scene.updateMatrixWorld(true);
+  // relative to the "meshcat" root, whose own transform turns MeshCat's z-up world into three.js's y-up
+  const root = viewer.scene_tree.find(["meshcat"]).object.matrixWorld.clone().invert();
+  const out = {};
+  for (const p of paths) {
+    const m = viewer.scene_tree.find(["meshcat", ...p.split("/")]).object.matrixWorld.clone();
+    out[p] = Array.from(root.clone().multiply(m).elements);
+  }
+  return out;
+}"""
+
+
+def world_matrices(html_path, paths: list[str], times: list[float], timeout: float = 120.0) -> dict:
+    """{t: {path: 4x4 pose in the world}} of the scene nodes ``paths`` (e.g. "frames/link3") of a
+    saved MeshCat page, its animation paused at each time t [s]: what the page draws, read from
+    three.js (relative to MeshCat's root node, so in the robot's z-up world). A time None: the page
+    as it stands (no animation)."""
+    from playwright.sync_api import sync_playwright
+
+    exe = find_chromium()
+    if exe is None:
+        raise MissingDependency("no Chromium found (Debian: apt-get install chromium)", package="chromium")
+    out: dict = {}
+    with sync_playwright() as p:
+        browser = p.chromium.launch(executable_path=exe, args=[a for a in _FLAGS if a != "--headless"])
+        try:
+            page = browser.new_page()
+            page.add_init_script(_COUNT_COMMANDS)
+            commands = Path(html_path).read_text().count("viewer.handle_command_bytearray(")
+            page.goto(Path(html_path).resolve().as_uri(), timeout=timeout * 1000)
+            page.wait_for_function(f"window.__manip_handled >= {commands}", timeout=timeout * 1000)
+            if any(t is not None for t in times):
+                page.wait_for_function("viewer.animator.actions.length > 0", timeout=timeout * 1000)
+            for t in times:
+                got = page.evaluate(_MATRICES, [None if t is None else float(t), list(paths)])
+                out[t] = {k: np.array(v).reshape(4, 4).T for k, v in got.items()}  # three.js is column-major
+        finally:
+            browser.close()
+    return out
 
 
 def _cli_screenshot(exe, html_path: Path, png_path: Path, size, timeout: float, budget_ms: int = 20000) -> Path:

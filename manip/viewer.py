@@ -133,6 +133,7 @@ class Viewer:
         self._viz.loadViewerModel(rootNodeName=self._root)
         self._visual_data = self.visual_model.createData()
         self._data = robot.model.createData()
+        self._frames: dict[str, int] = {}  # frames drawn by show_frames: node name -> frame id
         self.set_camera()
         self.display(
             robot.neutral()
@@ -180,9 +181,20 @@ class Viewer:
         )
 
     def display(self, q: ArrayLike) -> None:
-        """Show the robot at configuration q [nq]."""
+        """Show the robot at configuration q [nq] (and the frames drawn by :meth:`show_frames` with it)."""
         q = self.robot.check_q(q)
         self._viz.display(q)
+        for path, T in self._frame_poses(q).items():
+            self.meshcat[path].set_transform(T)
+
+    def _frame_poses(self, q) -> dict[str, np.ndarray]:
+        """World poses of the frames drawn by show_frames at q (their nodes carry the axes and labels)."""
+        if not self._frames:
+            return {}
+        pin, model = self._pin, self.robot.model
+        pin.forwardKinematics(model, self._data, q)
+        return {f"frames/{name}": pin.updateFramePlacement(model, self._data, fid).homogeneous
+                for name, fid in self._frames.items()}  # fmt: skip
 
     def _transforms(self, q) -> dict[str, np.ndarray]:
         pin = self._pin
@@ -193,6 +205,7 @@ class Viewer:
             name = self._viz.getViewerNodeName(obj, pin.GeometryType.VISUAL)
             S = np.diag(np.concatenate([obj.meshScale, [1.0]]))
             out[name] = self._visual_data.oMg[k].homogeneous @ S
+        out.update(self._frame_poses(q))  # the frames move with their links, in the animation too
         return out
 
     # ---------------------------------------------------------------- decorations
@@ -200,21 +213,38 @@ class Viewer:
     def show_frames(
         self, frames: list[str] | None = None, q: ArrayLike | None = None, scale: float | None = None
     ) -> None:
-        """Draw x (red), y (green), z (blue) axes at ``frames`` (default: the DH frames link0..link{n} of
-        a DH robot, else every joint) at configuration q, as in the notes' frame figures."""
+        """Draw x (red), y (green), z (blue) axes at ``frames`` (default: the DH frames link0..link{n}
+        and the tool of a DH robot, else every joint), labelled as in the notes' frame figures ({0},
+        {1}, ..., {tool}), with axes thick enough to see beside the links (``scale``: their length
+        [m], default 12% of the reach). The frames belong to their links: :meth:`display` and
+        :meth:`play` move them with the robot. The "frames" entry of MeshCat's controls hides them."""
         import meshcat.geometry as g
 
         q = self.robot.neutral() if q is None else self.robot.check_q(q)
         if frames is None:
-            frames = [f"link{i}" for i in range(self.robot.table.n + 1)] if self.robot.table else self.robot.joint_names
-        poses = self.robot.poses(q)
-        length = scale or 0.12 * _reach(self.robot)
+            frames = ([f"link{i}" for i in range(self.robot.table.n + 1)] + ["tool"] if self.robot.table
+                      else self.robot.joint_names)  # fmt: skip
+        known = set(self.robot.frame_names)
+        length = float(scale or 0.2 * _reach(self.robot))
+        radius = 0.04 * length
         for name in frames:
-            if name not in poses:
-                raise FrameNotFound(name, poses)
-            node = self.meshcat[f"frames/{name}"]
-            node.set_object(g.triad(length))
-            node.set_transform(poses[name])
+            if name not in known:
+                raise FrameNotFound(name, known)
+            base = f"frames/{name}"
+            for axis, color, R in (("x", 0xE03030, _ROT_Y_TO_X), ("y", 0x30B030, np.eye(4)), ("z", 0x3060E0, _Y_TO_Z)):
+                node = self.meshcat[f"{base}/{axis}"]  # meshcat's cylinder runs along its y axis
+                node.set_object(g.Cylinder(length, radius), g.MeshLambertMaterial(color=color))
+                T = R.copy()
+                T[:3, 3] = R[:3, :3] @ np.array([0.0, 0.5 * length, 0.0])
+                node.set_transform(T)
+            label = self.meshcat[f"{base}/label"]
+            label.set_object(g.Box([0.6 * length, 0.001, 0.3 * length]),
+                             g.MeshBasicMaterial(map=g.ImageTexture(g.PngImage(_label_png(_frame_label(name)))),
+                                                 transparent=True))  # fmt: skip
+            label.set_transform(_translate_z(0.3 * length) @ _translate_x(0.45 * length))
+            self._frames[name] = self.robot.frame_id(name)
+        for path, T in self._frame_poses(q).items():
+            self.meshcat[path].set_transform(T)
 
     def show_scene(self, scene: Scene, color: int = 0xB07D48, opacity: float = 0.7) -> None:
         """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
@@ -385,6 +415,34 @@ def _mesh_geometry(ob):
             argument="scene",
         )
     return loader.from_file(ob.path)
+
+
+def _frame_label(name: str) -> str:
+    """The notes' label of a frame: {i} for the DH frame link{i}, {tool}, else the frame's name."""
+    if name.startswith("link") and name[4:].isdigit():
+        return "{" + name[4:] + "}"
+    return "{tool}" if name == "tool" else name
+
+
+def _label_png(text: str) -> bytes:
+    """A label as a PNG (dark text on transparent), for a texture."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    font = ImageFont.load_default(size=96) if hasattr(ImageFont, "load_default") else None
+    img = Image.new("RGBA", (256, 128), (255, 255, 255, 0))
+    ImageDraw.Draw(img).text((128, 64), text, fill=(20, 20, 20, 255), font=font, anchor="mm")
+    buf = io.BytesIO()
+    img.save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def _translate_x(x: float) -> np.ndarray:
+    T = np.eye(4)
+    T[0, 3] = x
+    return T
+
+
+_ROT_Y_TO_X = np.array([[0.0, 1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
 
 
 def _reach(robot) -> float:

@@ -86,3 +86,33 @@ def test_obstacles_and_colliding_links_are_drawn(tmp_path):
         return ((img[..., 0] > 180) & (img[..., 1] < 90) & (img[..., 2] < 90)).mean()
 
     assert red(shots["highlight"]) > red(shots["scene"]) + 0.001, "the colliding link is not highlighted"
+
+
+@pytest.mark.parametrize("name", ["puma560", "stanford"])
+def test_drawn_frames_move_with_their_links(name, tmp_path):
+    """The DH frames drawn by show_frames belong to their links: read from the page's three.js scene
+    at two animation times, and after display(q), each frame is at its link's pose (Pinocchio's FK of
+    the configuration at that time; float32 in the page)."""
+    robot = Robot.load(name)
+    q_a, q_b = robot.table.poses["qz"] if "qz" in robot.table.poses else robot.neutral(), robot.random_q(3)
+    motion = tr.quintic(q_a, q_b, 2.0)
+    frames = [f"frames/link{i}" for i in range(robot.table.n + 1)] + ["frames/tool"]
+    with Viewer(robot, verbose=False) as viewer:
+        viewer.show_frames()
+        viewer.play(motion, fps=30)
+        viewer.save_html(tmp_path / "anim.html")
+    drawn = _browser.world_matrices(tmp_path / "anim.html", frames, [0.5, 1.5])  # key frames 15 and 45
+    for t, poses in drawn.items():
+        fk = robot.poses(motion(t)[0])
+        for path, T in poses.items():
+            assert np.abs(T - fk[path.split("/")[1]]).max() < 1e-5, (t, path)
+    assert np.abs(drawn[0.5]["frames/tool"] - drawn[1.5]["frames/tool"]).max() > 0.01  # they did move
+    q = robot.random_q(4)
+    with Viewer(robot, verbose=False) as viewer:
+        viewer.show_frames()
+        viewer.display(q)
+        viewer.save_html(tmp_path / "still.html")
+    still = _browser.world_matrices(tmp_path / "still.html", frames, [None])[None]
+    fk = robot.poses(q)
+    for path, T in still.items():
+        assert np.abs(T - fk[path.split("/")[1]]).max() < 1e-5, path
