@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test bench lint notebooks clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -21,6 +21,10 @@ test: $(STAMP)
 bench: $(STAMP)
 	-$(BIN)/python -m pip install --quiet -e '.[test,symbolic,bench]' || echo "bench extra (roboticstoolbox-python) not installable: comparing against Pinocchio only"
 	$(BIN)/python benchmarks/run.py
+
+notebooks: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e '.[test,symbolic,notebooks]'
+	$(BIN)/jupyter lab examples
 
 lint: $(STAMP)
 	$(BIN)/ruff check manip tests tools benchmarks
