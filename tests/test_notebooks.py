@@ -23,7 +23,9 @@ def test_notebook_runs(path, tmp_path):
     nb = nbformat.read(path, as_version=4)
     assert all(not c.get("outputs") and c.get("execution_count") is None for c in nb.cells if c.cell_type == "code"), \
         f"{path.name} is committed with outputs"  # fmt: skip
-    client = nbclient.NotebookClient(nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}})
+    client = nbclient.NotebookClient(
+        nb, timeout=300, kernel_name="python3", resources={"metadata": {"path": str(tmp_path)}}
+    )
     client.execute()  # raises CellExecutionError naming the cell on any error
     images = sum("image/png" in o.get("data", {}) for c in nb.cells for o in c.get("outputs", []))
     text = "".join(o.get("text", "") for c in nb.cells for o in c.get("outputs", []))
