@@ -124,10 +124,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--latex", action="store_true", help="print LaTeX")
     p.set_defaults(run=_cmd_derive)
-    from . import _plan_cmd, _workspace_cmd
+    from . import _plan_cmd, _teach_cmd, _workspace_cmd
 
     _plan_cmd.add_parser(sub)
     _workspace_cmd.add_parser(sub)
+    _teach_cmd.add_parser(sub)
     return parser  # fmt: skip
 
 
