@@ -170,18 +170,20 @@ class Viewer:
         self.close()
 
     def set_camera(self, position: ArrayLike | None = None, target: ArrayLike | None = None) -> None:
-        """Place the camera [m, world] (Pinocchio's setCameraPosition fails with meshcat 0.3.2: the
-        /Cameras/default node is set directly)."""
-        import meshcat.transformations as tf
-
+        """Place the camera at ``position`` [m, world], looking at ``target`` (default: the centre
+        of the robot's frames at its neutral pose, so that the robot fills the middle of the page).
+        Pinocchio's setCameraPosition fails with meshcat 0.3.2: the camera node is set directly, and
+        the saved page (:meth:`static_html`) sets the orbit controls' target, which meshcat-python cannot."""
         reach = _reach(self.robot)
-        target = np.zeros(3) if target is None else np.asarray(target, dtype=float)
-        position = np.array([1.6, 1.3, 1.0]) * reach if position is None else np.asarray(position, dtype=float)
-        # meshcat's camera looks along -x of /Cameras/default/rotated, with y up
-        self.meshcat[_CAMERA].set_transform(tf.translation_matrix(target))
-        self.meshcat[_CAMERA + "/rotated/<object>"].set_property(
-            "position", [float(x) for x in _y_up(position - target)]
+        if target is None:
+            P = np.array([T[:3, 3] for T in self.robot.poses(self.robot.neutral()).values()])
+            target = 0.5 * (P.min(axis=0) + P.max(axis=0))
+        self._target = np.asarray(target, dtype=float)
+        position = (
+            self._target + np.array([1.25, 1.0, 0.45]) * reach if position is None else np.asarray(position, float)
         )
+        # meshcat's camera is a child of /Cameras/default/rotated, whose frame is y-up
+        self.meshcat[_CAMERA + "/rotated/<object>"].set_property("position", [float(x) for x in _y_up(position)])
 
     def display(self, q: ArrayLike) -> None:
         """Show the robot at configuration q [nq] (and the frames drawn by :meth:`show_frames` with it)."""
@@ -347,7 +349,13 @@ class Viewer:
 
     def static_html(self) -> str:
         """One self-contained HTML page of the current scene (animation included), usable offline."""
-        return self.meshcat.static_html()
+        page = self.meshcat.static_html()
+        target = [float(x) for x in _y_up(self._target)]
+        x, y, z = target
+        script = (f"<script>(function f() {{ if (typeof viewer === 'undefined' || !viewer.controls) "
+                  f"{{ setTimeout(f, 50); return; }} viewer.controls.target.set({x}, {y}, {z}); "
+                  "viewer.controls.update(); viewer.set_dirty(); })();</script>")  # fmt: skip
+        return page.replace("</body>", script + "</body>") if "</body>" in page else page + script
 
     def save_html(self, path: str | os.PathLike, force: bool = True) -> Path:
         """Write :meth:`static_html` to ``path`` atomically; returns the path."""
