@@ -21,6 +21,7 @@ if _browser.find_chromium() is None:
 playwright = pytest.importorskip("playwright.sync_api")
 
 _ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader"]
+_DRAG = "(e, v) => { e.value = v; e.dispatchEvent(new Event('input')); }"
 
 
 def _manipulability(robot, q) -> float:
@@ -55,14 +56,19 @@ def test_sliders_move_the_robot_and_the_readout_is_its_fk(name, tmp_path):
             K = page.evaluate("window.manipTeach.kinematics")
             assert [j["name"] for j in K["joints"]] == robot.joint_names
             rng = np.random.default_rng(11)
-            for _ in range(20):
+            for k in range(20):
                 shown = []
                 for i, j in enumerate(K["joints"]):
                     lo, hi = j["lower"] / j["unit"], j["upper"] / j["unit"]
                     x = round(float(rng.uniform(lo + 1e-3 * (hi - lo), hi - 1e-3 * (hi - lo))), 6)
                     shown.append(x)
-                    page.fill(f"#q{i}", repr(x))  # a user typing into the joint's number box
-                q = np.array([x * j["unit"] for x, j in zip(shown, K["joints"])])
+                    if k % 2 == 0:  # a user dragging the joint's slider (it snaps to its step)
+                        page.eval_on_selector(f"#s{i}", _DRAG, repr(x))
+                    else:  # or typing into its number box
+                        page.fill(f"#q{i}", repr(x))
+                q = np.array(page.evaluate("window.manipTeach.values()"))
+                step = np.array([0.1 * j["unit"] if j["kind"] == "R" else 0.001 for j in K["joints"]])
+                assert (np.abs(q - np.array(shown) * [j["unit"] for j in K["joints"]]) <= step).all()
                 T = np.array(json.loads(page.get_attribute("#pose", "data-pose"))).reshape(4, 4)
                 assert np.abs(T - robot.fk(q)).max() < 1e-9
                 w = float(page.inner_text("#manip"))
