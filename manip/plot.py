@@ -125,7 +125,7 @@ def step_response(
     ax.plot(t[k], y[k], "rv", label=f"overshoot {100 * m.overshoot:.2f} %")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("position [rad]")
-    ax.set_title(title)
+    ax.set_title(title + (" (dashed: the 2% settling time)" if np.isfinite(m.settling_time) else ""))
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     return _save(fig, path)
