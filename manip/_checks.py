@@ -106,16 +106,19 @@ def read_only_arrays(cls):
     field holds a read-only view, so a frozen value is immutable all the way down (the caller's
     own array, if it passed one, stays writable)."""
     post = vars(cls).get("__post_init__")
+    names: list[tuple[str, ...]] = []  # the field names, read once (dataclasses.fields costs ~3 us a call)
 
     def __post_init__(self):
         if post is not None:
             post(self)
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
+        if not names:
+            names.append(tuple(f.name for f in dataclasses.fields(self)))
+        for name in names[0]:
+            value = getattr(self, name)
             if isinstance(value, np.ndarray) and value.flags.writeable:
                 view = value.view()
                 view.setflags(write=False)
-                object.__setattr__(self, f.name, view)
+                object.__setattr__(self, name, view)
 
     cls.__post_init__ = __post_init__
     return cls

@@ -29,7 +29,6 @@ from ..dh import DHTable, dh_matrix
 from ..errors import Unreachable
 from ..spatial import rot_to_euler, rotation_angle, rotx
 from ._dhkind import _close, check_table
-from .analytic_batch import rrr_candidates, verify
 from .closed import _wrap_to_pi, trig, two_link
 
 _TOL = 1e-9
@@ -145,13 +144,10 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
     table, kind = check_table(table)
     T = _checks.pose(T, "T")
     T06 = np.linalg.solve(table.base, T) @ np.linalg.inv(table.tool)  # the target of frame n
-    if kind == "RRR":  # the vectorised formulas for one target (manip.ik.analytic_batch), ~10x faster
-        values, exists, names = rrr_candidates(table, T06[None])
-        if exists.any():  # else the scalar path below says why (out of reach, no shoulder angle)
-            q, valid, within, pos, rot = verify(table, values, exists, T[None], tol)
-            return [AnalyticSolution(q=q[0, b], within_limits=bool(within[0, b]), position_error=float(pos[0, b]),
-                                     rotation_error=float(rot[0, b]), branch=names[b])
-                    for b in np.flatnonzero(valid[0])]  # fmt: skip
+    if kind == "RRR" and table.convention == "standard":  # plain floats: ~5x faster than the general path
+        fast = _rrr_floats(table, T06, T, tol)
+        if fast is not None:  # else the general path below says why (out of reach, no shoulder angle)
+            return fast
     if table.n == 6:
         j6 = table.joints[5]
         z5 = T06[:3, :3] @ np.array([0.0, math.sin(j6.alpha), math.cos(j6.alpha)])
@@ -183,6 +179,129 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
         sol = _verify(table, q, T, branch)
         if sol.position_error <= tol and (table.n == 3 or sol.rotation_error <= tol):
             out.append(sol)
+    return out
+
+
+def _affine(a: float, alpha: float, d: float, theta: float) -> tuple:
+    """A standard DH row as a 3x4 affine matrix of floats (rows r0, r1, r2)."""
+    ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
+    return ((ct, -st * ca, st * sa, a * ct), (st, ct * ca, -ct * sa, a * st), (0.0, sa, ca, d))
+
+
+def _compose(A: tuple, B: tuple) -> tuple:
+    """A @ B of 3x4 affine matrices (rows), unrolled: the verification's inner loop."""
+    (a00, a01, a02, a03), (a10, a11, a12, a13), (a20, a21, a22, a23) = A
+    (b00, b01, b02, b03), (b10, b11, b12, b13), (b20, b21, b22, b23) = B
+    return (
+        (a00 * b00 + a01 * b10 + a02 * b20, a00 * b01 + a01 * b11 + a02 * b21, a00 * b02 + a01 * b12 + a02 * b22,
+         a00 * b03 + a01 * b13 + a02 * b23 + a03),
+        (a10 * b00 + a11 * b10 + a12 * b20, a10 * b01 + a11 * b11 + a12 * b21, a10 * b02 + a11 * b12 + a12 * b22,
+         a10 * b03 + a11 * b13 + a12 * b23 + a13),
+        (a20 * b00 + a21 * b10 + a22 * b20, a20 * b01 + a21 * b11 + a22 * b21, a20 * b02 + a21 * b12 + a22 * b22,
+         a20 * b03 + a21 * b13 + a22 * b23 + a23),
+    )  # fmt: skip
+
+
+def _transpose3(A) -> list:
+    return [[A[0][r], A[1][r], A[2][r]] for r in range(3)]
+
+
+def _mul3(A, B) -> list:
+    """A @ B of the 3x3 rotation parts (of 3x3 or 3x4 row lists)."""
+    return [[a[0] * B[0][c] + a[1] * B[1][c] + a[2] * B[2][c] for c in range(3)] for a in A]
+
+
+def _wrist_floats(t: DHTable, R36: list) -> list[tuple[tuple[float, float, float], str]]:
+    """:func:`_wrist` on floats: the Z-Y-Z angles of R_3_6 Rx(a6)^T (and Rx(pi)^T) by their formulas
+    (beta in [0, pi]; the first angle 0 where sin(beta) < 1e-9, as rot_to_euler's "ignore")."""
+    j4, j5, j6 = t.joints[3:]
+    s = math.copysign(1.0, math.sin(j4.alpha))
+    same = _close(j4.alpha + j5.alpha, 0.0)
+    c, sn = math.cos(j6.alpha), math.sin(j6.alpha)
+    R = [[r[0], r[1] * c + r[2] * sn, -r[1] * sn + r[2] * c] for r in R36]  # R36 @ Rx(a6)^T
+    if not same:
+        R = [[r[0], -r[1], -r[2]] for r in R]  # @ Rx(pi)^T
+    sb = math.hypot(R[2][0], R[2][1])
+    B = math.atan2(sb, R[2][2])
+    if sb < 1e-9:
+        A, C = 0.0, (math.atan2(R[1][0], R[0][0]) if R[2][2] > 0 else math.atan2(R[0][1], -R[0][0]))
+    else:
+        A, C = math.atan2(R[1][2], R[0][2]), math.atan2(R[2][1], -R[2][0])
+    kappa = 1.0 if same else -1.0
+    return [((a, -s * b, kappa * g), "wrist=" + ("noflip", "flip")[flip])
+            for flip, (a, b, g) in enumerate(((A, B, C), (A + math.pi, -B, C + math.pi)))]  # fmt: skip
+
+
+def _rrr_floats(t: DHTable, T06: np.ndarray, T: np.ndarray, tol: float) -> list[AnalyticSolution] | None:
+    """The RRR-arm closed form (with its spherical wrist) on Python floats for one target: the same
+    formulas as :func:`_arm` and :func:`_wrist`, then each candidate verified by the DH product, also
+    on floats. None when some step has no candidate (the general path then raises the same error)."""
+    j = t.joints
+    j1, j2, j3 = j[:3]
+    R06 = T06[:3, :3].tolist()
+    if t.n == 6:
+        j6 = j[5]
+        s6, c6 = math.sin(j6.alpha), math.cos(j6.alpha)
+        p = [T06[i, 3] - j6.d * (R06[i][1] * s6 + R06[i][2] * c6) - j6.a * R06[i][0] for i in range(3)]
+    else:
+        p = T06[:3, 3].tolist()
+    d4 = j[3].d if t.n == 6 else 0.0
+    reach = (j3.a, -math.sin(j3.alpha) * d4)
+    h = j2.d + j3.d + math.cos(j3.alpha) * d4
+    l3, phi = math.hypot(*reach), math.atan2(reach[1], reach[0])
+    g = _ang(j2.a)
+    s1, c1 = math.sin(j1.alpha), math.cos(j1.alpha)
+    arms = []
+    try:
+        for s_idx, t1 in enumerate(trig(-s1 * p[1], s1 * p[0], h - c1 * (p[2] - j1.d)).tolist()):
+            ct, st = math.cos(t1), math.sin(t1)
+            u = (p[0], p[1], p[2] - j1.d)
+            x1, y1 = ct * u[0] + st * u[1], c1 * (-st * u[0] + ct * u[1]) + s1 * u[2]
+            for k, (A, B) in enumerate(two_link(abs(j2.a), l3, x1, y1).tolist()):
+                arms.append(((t1, A - g, B + g - phi), f"shoulder={s_idx} elbow={('down', 'up')[k]}"))
+    except Unreachable:
+        return None
+    if not arms:
+        return None
+    candidates: list[tuple[tuple[float, ...], str]] = []
+    for (t1, t2, t3), branch in arms:
+        if t.n == 3:
+            candidates.append(((t1, t2, t3), branch))
+            continue
+        A03 = _compose(_compose(_affine(0.0, j1.alpha, 0.0, t1), _affine(0.0, j2.alpha, 0.0, t2)),
+                       _affine(0.0, j3.alpha, 0.0, t3))  # fmt: skip
+        R36 = _mul3(_transpose3(A03), R06)
+        for (t4, t5, t6), wb in _wrist_floats(t, R36):
+            candidates.append(((t1, t2, t3, t4, t5, t6), f"{branch} {wb}"))
+    lo_hi = [j_.limits for j_ in j]
+    base = tuple(tuple(r) for r in t.base[:3].tolist())
+    tool = None if np.array_equal(t.tool, np.eye(4)) else tuple(tuple(r) for r in t.tool[:3].tolist())
+    Tl = T[:3].tolist()
+    out = []
+    for values, branch in candidates:
+        q = []
+        for k, (v, row) in enumerate(zip(values, j)):
+            x = _wrap_to_pi(v - row.theta)
+            lim = lo_hi[k]
+            if lim is not None:
+                for shift in (0.0, 2 * math.pi, -2 * math.pi):
+                    if lim[0] - 1e-12 <= x + shift <= lim[1] + 1e-12:
+                        x += shift
+                        break
+            q.append(x)
+        F = base
+        for x, row in zip(q, j):
+            F = _compose(F, _affine(row.a, row.alpha, row.d, row.theta + x))
+        if tool is not None:
+            F = _compose(F, tool)
+        pos = math.sqrt(sum((F[i][3] - Tl[i][3]) ** 2 for i in range(3)))
+        E = _mul3(_transpose3(F), Tl)  # F^T T
+        rot = math.atan2(0.5 * math.hypot(E[2][1] - E[1][2], E[0][2] - E[2][0], E[1][0] - E[0][1]),
+                         (E[0][0] + E[1][1] + E[2][2] - 1.0) / 2.0)  # fmt: skip
+        if pos <= tol and (t.n == 3 or rot <= tol):
+            inside = all(lim is None or lim[0] - 1e-12 <= x <= lim[1] + 1e-12 for lim, x in zip(lo_hi, q))
+            out.append(AnalyticSolution(q=np.array(q), within_limits=inside, position_error=pos, rotation_error=rot,
+                                        branch=branch))  # fmt: skip
     return out
 
 
