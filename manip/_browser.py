@@ -83,11 +83,7 @@ def screenshot(html_path, png_path, size=(1024, 768), seek: float | None = None,
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=[a for a in _FLAGS if a != "--headless"])
         try:
-            page = browser.new_page(viewport={"width": size[0], "height": size[1]})
-            page.add_init_script(_COUNT_COMMANDS)
-            commands = Path(html_path).read_text().count("viewer.handle_command_bytearray(")
-            page.goto(Path(html_path).resolve().as_uri(), timeout=timeout * 1000)
-            page.wait_for_function(f"window.__manip_handled >= {commands}", timeout=timeout * 1000)
+            page = _loaded(browser, html_path, timeout, viewport={"width": size[0], "height": size[1]})
             last, stable = -1, 0
             for _ in range(int(timeout / 0.5)):  # until the mesh count has not changed for 1.5 s
                 n = page.evaluate(_MESHES)
@@ -120,6 +116,16 @@ _MATRICES = """([t, paths]) => {
 }"""
 
 
+def _loaded(browser, html_path, timeout: float, viewport: dict | None = None):
+    """A new page of ``browser`` showing the saved MeshCat page once it has handled all its commands."""
+    page = browser.new_page(viewport=viewport) if viewport else browser.new_page()
+    page.add_init_script(_COUNT_COMMANDS)
+    commands = Path(html_path).read_text().count("viewer.handle_command_bytearray(")
+    page.goto(Path(html_path).resolve().as_uri(), timeout=timeout * 1000)
+    page.wait_for_function(f"window.__manip_handled >= {commands}", timeout=timeout * 1000)
+    return page
+
+
 def world_matrices(html_path, paths: list[str], times: list[float], timeout: float = 120.0) -> dict:
     """{t: {path: 4x4 pose in the world}} of the scene nodes ``paths`` (e.g. "frames/link3") of a
     saved MeshCat page, its animation paused at each time t [s]: what the page draws, read from
@@ -134,11 +140,7 @@ def world_matrices(html_path, paths: list[str], times: list[float], timeout: flo
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=exe, args=[a for a in _FLAGS if a != "--headless"])
         try:
-            page = browser.new_page()
-            page.add_init_script(_COUNT_COMMANDS)
-            commands = Path(html_path).read_text().count("viewer.handle_command_bytearray(")
-            page.goto(Path(html_path).resolve().as_uri(), timeout=timeout * 1000)
-            page.wait_for_function(f"window.__manip_handled >= {commands}", timeout=timeout * 1000)
+            page = _loaded(browser, html_path, timeout)
             if any(t is not None for t in times):
                 page.wait_for_function("viewer.animator.actions.length > 0", timeout=timeout * 1000)
             for t in times:

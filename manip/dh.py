@@ -31,7 +31,7 @@ from typing import Any, Mapping  # noqa: UP035
 
 import numpy as np
 
-from . import _checks
+from . import _checks, _report
 from ._dhcheck import (  # the schema's names live with its validator; re-exported here (__all__)
     ANGLE_UNITS,
     CONVENTIONS,
@@ -115,14 +115,6 @@ class DHJoint:
         theta = self.theta + q if self.revolute else self.theta
         d = self.d + q if not self.revolute else self.d
         return dh_matrix(self.a, self.alpha, d, theta, convention)
-
-
-def _aligned(rows: list[list[str]]) -> list[str]:
-    """Rows of cells as aligned text lines (the first row a header, underlined)."""
-    widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
-    out = ["  " + "  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
-    out.insert(1, "  " + "  ".join("-" * w for w in widths))
-    return out
 
 
 def dh_matrix(a: float, alpha: float, d: float, theta: float, convention: str = "standard") -> np.ndarray:
@@ -356,7 +348,8 @@ class DHTable:
         def var(k: int, offset: float) -> str:
             return f"q{k}" if abs(offset) < 1e-9 else f"q{k} {'+' if offset > 0 else '-'} {num(abs(offset))}"
 
-        rows = [["", "joint", "type", f"a [{L}]", f"alpha [{A}]", f"d [{L}]", f"theta [{A}]", "limits"]]
+        head = ["", "joint", "type", f"a [{L}]", f"alpha [{A}]", f"d [{L}]", f"theta [{A}]", "limits"]
+        rows = []
         for k, j in enumerate(self.joints, 1):
             if j.limits is None:
                 limits = "none"
@@ -366,7 +359,7 @@ class DHTable:
             d = var(k, j.d / fl) if not j.revolute else num(j.d / fl)
             theta = var(k, j.theta / fa) if j.revolute else num(j.theta / fa)
             rows.append([str(k), str(j.name), j.type, num(j.a / fl), num(j.alpha / fa), d, theta, limits])
-        lines += _aligned(rows)
+        lines.append(_report.table(head, rows))
         if not np.allclose(self.base, np.eye(4)) or not np.allclose(self.tool, np.eye(4)):
             for key in ("base", "tool"):
                 T = getattr(self, key)
@@ -376,9 +369,16 @@ class DHTable:
         if self.poses:
             lines.append("poses: " + ", ".join(self.poses))
         if dynamics:
-            rows = [
-                ["", "joint", "mass [kg]", "com [m]", "Ixx, Iyy, Izz [kg m^2]", "Ixy, Ixz, Iyz", "motor Jm, G, B, Tc"]
+            head = [
+                "",
+                "joint",
+                "mass [kg]",
+                "com [m]",
+                "Ixx, Iyy, Izz [kg m^2]",
+                "Ixy, Ixz, Iyz",
+                "motor Jm, G, B, Tc",
             ]
+            rows = []
             for k, j in enumerate(self.joints, 1):
                 I = np.array(j.inertia) if j.inertia is not None else None
                 m = j.motor
@@ -391,7 +391,7 @@ class DHTable:
                                           f"({num(m.coulomb[0])}, {num(m.coulomb[1])})",
                 ])  # fmt: skip
             lines.append("dynamics (SI; inertia about the centre of mass, frame i axes):")
-            lines += _aligned(rows)
+            lines.append(_report.table(head, rows))
         return "\n".join(lines)
 
     def __str__(self) -> str:

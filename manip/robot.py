@@ -114,10 +114,6 @@ class RobotSpec:
         return robot
 
 
-_JOINT_KINDS = {"JointModelFreeFlyer": "free flyer", "JointModelSpherical": "spherical", "JointModelPlanar": "planar",
-                "JointModelSphericalZYX": "spherical", "JointModelTranslation": "translation",
-                "JointModelRUBX": "continuous", "JointModelRUBY": "continuous", "JointModelRUBZ": "continuous",
-                "JointModelRevoluteUnboundedUnaligned": "continuous"}  # fmt: skip
 _BUILT: dict[str, Robot] = {}  # RobotSpec.key -> Robot, in this process (a worker's cache)
 
 
@@ -487,28 +483,7 @@ class Robot(RobotDynamics):
     def describe(self) -> str:
         """The robot as ``manip info`` and ``print(robot)`` show it: DOF, mass, end effector, each
         joint's type and limits (deg and m), and for a DH robot its DH table (:meth:`DHTable.describe`)."""
-        m, metres = self._model, self.prismatic
-        head = (f"{self.name}: {self.nv} DOF (nq = {self.nq}, nv = {self.nv}), total mass {self.mass:.4g} kg, "
-                f"end effector {self.ee!r}")  # fmt: skip
-
-        def limit(x, scale, unit):  # "-" for no limit (inf, or Pinocchio's +-1.8e308 default)
-            return f"{x * scale:.4g} {unit}" if abs(x) < 1e300 else "-"
-
-        rows = []
-        for name in self.joint_names:
-            j = m.joints[m.getJointId(name)]
-            kind = _JOINT_KINDS.get(j.shortname()) or ("prismatic" if metres[j.idx_v] else "revolute")
-            scale, unit = (1.0, "m") if metres[j.idx_v] else (180 / math.pi, "deg")
-            vel, eff = limit(m.velocityLimit[j.idx_v], scale, unit + "/s"), limit(m.effortLimit[j.idx_v], 1, "")
-            if j.nq == 1 and j.nv == 1:  # revolute or prismatic: one value of each, in deg or m
-                lo, hi = (limit(x[j.idx_q], scale, unit) for x in (m.lowerPositionLimit, m.upperPositionLimit))
-            else:  # several coordinates: the first velocity slot's limits, when it has them
-                lo = hi = "-"
-                more = " ..." if j.nv > 1 else ""  # the other slots' limits are in the model
-                vel, eff = (x if x == "-" else x + more for x in (vel, eff))
-            rows.append([name, kind, lo, hi, vel, eff.strip()])
-        text = head + "\n" + _report.table(["joint", "type", "lower", "upper", "velocity", "effort [N m|N]"], rows)
-        return text if self.table is None else text + "\n" + self.table.describe()
+        return _report.robot_text(self)
 
     def __str__(self) -> str:
         return self.describe()

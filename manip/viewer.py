@@ -19,7 +19,6 @@ import atexit
 import contextlib
 import html
 import io
-import math
 import os
 import subprocess
 import sys
@@ -368,60 +367,9 @@ class Viewer:
         DH table of a DH robot; the manipulability and a "near a singularity" flag; the frames and
         obstacles drawn here toggled. Forward kinematics runs in the page, from the model's kinematic
         tree exported here: no server is needed (``manip teach ROBOT``)."""
-        pin, robot, model = self._pin, self.robot, self.robot.model
-        q = robot.neutral() if q is None else robot.check_q(q)
-        data = model.createData()
-        pin.forwardKinematics(model, data, robot.neutral())
-
-        def value(jm, x) -> float:  # one value per joint: q_i, or the angle of a continuous joint's (cos, sin)
-            return float(x[jm.idx_q]) if jm.nq == 1 else float(math.atan2(x[jm.idx_q + 1], x[jm.idx_q]))
-
-        joints = []
-        for j in range(1, model.njoints):
-            jm = model.joints[j]
-            if jm.nv != 1:
-                raise RobotError(f"{robot.name}: the teach page moves 1-DoF joints; {model.names[j]!r} is "
-                                 f"{jm.shortname()}", robot=robot.name)  # fmt: skip
-            S = np.array(data.joints[j].S).reshape(6)  # the motion subspace [v, w] in the joint's frame
-            kind = "P" if np.linalg.norm(S[3:]) < 1e-12 else "R"
-            lo, hi = (float(robot.lower[jm.idx_q]), float(robot.upper[jm.idx_q])) if jm.nq == 1 else (-math.pi, math.pi)
-            if not (math.isfinite(hi - lo) and hi - lo < 1e6):
-                lo, hi = (-math.pi, math.pi) if kind == "R" else (-1.0, 1.0)
-            joints.append({"name": model.names[j], "parent": int(model.parents[j]), "kind": kind,
-                           "axis": (S[:3] if kind == "P" else S[3:]).tolist(), "lower": lo, "upper": hi,
-                           "unit": 1.0 if kind == "P" else math.pi / 180, "start": value(jm, q),
-                           "M": model.jointPlacements[j].homogeneous.ravel().tolist()})  # fmt: skip
-        visuals = []
-        for obj in self.visual_model.geometryObjects:
-            S = np.diag(np.concatenate([obj.meshScale, [1.0]]))
-            visuals.append(
-                {
-                    "path": self._viz.getViewerNodeName(obj, pin.GeometryType.VISUAL),
-                    "joint": int(obj.parentJoint),
-                    "M": (obj.placement.homogeneous @ S).ravel().tolist(),
-                }
-            )
-        for name, fid in self._frames.items():
-            f = model.frames[fid]
-            visuals.append({"path": f"frames/{name}", "joint": int(f.parentJoint),
-                            "M": f.placement.homogeneous.ravel().tolist()})  # fmt: skip
-        ee = model.frames[robot.frame_id()]
-        poses = {}
-        if robot.table is not None:
-            poses = {k: [value(model.joints[j], np.asarray(v)) for j in range(1, model.njoints)]
-                     for k, v in robot.table.poses.items()}  # fmt: skip
-        # "near a singularity": manipulability below 1e-3 of its median over random configurations
-        sample = robot.random_q(np.random.default_rng(0), 200)
-        cols = robot.chain_joints()
-        w = [float(np.prod(np.linalg.svd(robot.jacobian(x)[:, cols], compute_uv=False))) for x in sample]
-        kinematics = {
-            "title": f"{robot.name}: teach", "joints": joints, "visuals": visuals, "poses": poses,
-            "ee": {"name": ee.name, "joint": int(ee.parentJoint), "M": ee.placement.homogeneous.ravel().tolist()},
-            "chain": [j - 1 for j in robot.chain_joint_ids()],
-            "dh": None if robot.table is None else robot.table.describe(),
-            "toggles": (["frames"] if self._frames else []) + (["obstacles"] if self._obstacles_shown else []),
-            "near": 1e-3, "w_ref": float(np.median(w)) or 1.0,
-        }  # fmt: skip
+        q = self.robot.neutral() if q is None else self.robot.check_q(q)
+        kinematics = _teach.kinematics(self.robot, self.visual_model, self._viz.getViewerNodeName, self._frames,
+                                       self._obstacles_shown, q, self._pin)  # fmt: skip
         return _teach.page(self.static_html(), kinematics)
 
     def _repr_html_(self) -> str:

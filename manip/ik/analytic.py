@@ -29,7 +29,7 @@ from ..dh import DHTable, dh_matrix
 from ..errors import Unreachable
 from ..spatial import rot_to_euler, rotation_angle, rotx
 from ._dhkind import _close, check_table
-from .closed import _wrap_to_pi, trig, two_link
+from .closed import _wrap_to_pi, into_limits, trig, two_link
 
 _TOL = 1e-9
 
@@ -283,12 +283,7 @@ def _rrr_floats(t: DHTable, T06: np.ndarray, T: np.ndarray, tol: float) -> list[
         for k, (v, row) in enumerate(zip(values, j)):
             x = _wrap_to_pi(v - row.theta)
             lim = lo_hi[k]
-            if lim is not None:
-                for shift in (0.0, 2 * math.pi, -2 * math.pi):
-                    if lim[0] - 1e-12 <= x + shift <= lim[1] + 1e-12:
-                        x += shift
-                        break
-            q.append(x)
+            q.append(x if lim is None else into_limits(x, *lim))
         F = base
         for x, row in zip(q, j):
             F = _compose(F, _affine(row.a, row.alpha, row.d, row.theta + x))
@@ -325,11 +320,7 @@ def _into_limits(table: DHTable, q: np.ndarray) -> np.ndarray:
     q = q.copy()
     for k, j in enumerate(table.joints):
         if j.revolute and j.limits is not None:
-            lo, hi = j.limits
-            for shift in (0.0, 2 * math.pi, -2 * math.pi):
-                if lo - 1e-12 <= q[k] + shift <= hi + 1e-12:
-                    q[k] += shift
-                    break
+            q[k] = into_limits(float(q[k]), *j.limits)
     return q
 
 

@@ -99,6 +99,15 @@ def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
     return np.array(merged)
 
 
+def into_limits(angle: float, lo: float, hi: float) -> float:
+    """``angle`` [rad] moved by the first of 0, +2 pi, -2 pi that brings it into [lo, hi]; unchanged
+    where none does (closed-form solutions are wrapped into (-pi, pi] first, the limits may span more)."""
+    for shift in (0.0, 2 * math.pi, -2 * math.pi):
+        if lo - 1e-12 <= angle + shift <= hi + 1e-12:
+            return angle + shift
+    return angle
+
+
 def _wrap_to_pi(t: float) -> float:
     """Into (-pi, pi]."""
     t = math.remainder(t, 2 * math.pi)

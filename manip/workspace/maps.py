@@ -41,6 +41,7 @@ from .._version import __version__
 from ..errors import ArgumentError, FileError, Unreachable
 from ..ik._dhkind import check_table
 from ..ik.batch import CHUNK_TARGETS
+from ..ik.closed import into_limits
 from ..limits import MAX_SAMPLES, check_count
 from . import orientations as _orient
 from .sampling import sample
@@ -267,7 +268,7 @@ def reachability_map(
     if parts:
         r, b, w = (np.concatenate(x) for x in zip(*parts))
         reach[todo], branches[todo], manip[todo] = r, b, w
-    if _two_link(spec.build()) is not None or (task == "pose" and _puma_family(spec.build(), frame_name)):
+    if _two_link(robot) is not None or (task == "pose" and _puma_family(robot, frame_name)):
         # a closed form: the voxels not solved have 0 branches
         unsolved = np.ones(len(centers), dtype=bool)
         unsolved[todo] = False
@@ -369,7 +370,7 @@ def _two_link_chunk(robot, closed, centers, scene, frame, rows):
                 continue
         good = []
         for th in sols:
-            q = np.array([_wrap(th[i] - t.joints[i].theta, lo[i], hi[i]) for i in range(2)])
+            q = np.array([into_limits(th[i] - t.joints[i].theta, lo[i], hi[i]) for i in range(2)])
             if ((q >= lo - 1e-12) & (q <= hi + 1e-12)).all() and (scene is None or not scene.in_collision(q)):
                 good.append(q)
         if good:
@@ -377,14 +378,6 @@ def _two_link_chunk(robot, closed, centers, scene, frame, rows):
             manip[k] = max(math.sqrt(max(0.0, float(np.linalg.det(J @ J.T))))
                            for J in (robot.jacobian(q, frame)[rows] for q in good))  # fmt: skip
     return reach, branches, manip
-
-
-def _wrap(angle: float, lo: float, hi: float) -> float:
-    """``angle`` moved by a multiple of 2 pi into [lo, hi] where one fits."""
-    for shift in (0.0, 2 * math.pi, -2 * math.pi):
-        if lo - 1e-12 <= angle + shift <= hi + 1e-12:
-            return angle + shift
-    return angle
 
 
 __all__ = ["reachability_map", "ReachabilityMap", "task_of", "TASKS", "MAX_VOXELS"]
