@@ -566,3 +566,31 @@ def test_an_empty_scene_file_has_no_obstacles(tmp_path):
     empty = tmp_path / "empty.yaml"
     empty.write_text("")
     assert len(load_scene(Robot.load("planar2"), empty).obstacles) == 0
+
+
+def test_a_reachability_map_bomb_is_refused_before_its_arrays_are_read(tmp_path):
+    """A small .npz whose reachability array unpacks to 1.25 GB (above MAX_MAP_BYTES): refused from
+    the archive's directory, under the 2 GiB limit, instead of filling the memory."""
+    import zipfile
+
+    path = tmp_path / "bomb.npz"
+    n = 5 * 2**30 // 4 // 8  # 1.25 GiB of float64 zeros
+    with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1) as z:
+        with z.open("reachability.npy", "w", force_zip64=True) as f:
+            np.lib.format.write_array_header_2_0(f, {"descr": "<f8", "fortran_order": False, "shape": (n,)})
+            chunk = bytes(64 << 20)
+            for _ in range(n * 8 // len(chunk)):
+                f.write(chunk)
+    assert path.stat().st_size < 8 << 20
+    out = _limited(
+        f"""
+        from manip.errors import FileError
+        from manip.workspace import ReachabilityMap
+        try:
+            ReachabilityMap.load({str(path)!r})
+        except FileError as exc:
+            print("refused:", exc)
+    """,
+        timeout=120,
+    )
+    assert "refused:" in out and "above the limit" in out

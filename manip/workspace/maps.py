@@ -29,6 +29,7 @@ from __future__ import annotations
 import io
 import json
 import math
+import zipfile
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -56,6 +57,8 @@ _MASKS = {"pose": None, "planar": [1, 1, 0, 0, 0, 1], "planar-position": [1, 1, 
 _ROWS = {"pose": [0, 1, 2, 3, 4, 5], "planar": [0, 1, 5], "planar-position": [0, 1], "position": [0, 1, 2]}
 #: at most this many voxels (x orientations: MAX_SAMPLES targets) in one map
 MAX_VOXELS = 20_000_000
+#: a map file's arrays, uncompressed [bytes] (20M voxels of centres, index, branches, manipulability)
+MAX_MAP_BYTES = 1 << 30
 
 
 @dataclass(frozen=True)
@@ -145,16 +148,23 @@ class ReachabilityMap:
 
     @classmethod
     def load(cls, path: PathLike) -> ReachabilityMap:
-        """A map written by :meth:`save` (no pickles are read)."""
+        """A map written by :meth:`save` (no pickles are read; at most :data:`MAX_MAP_BYTES` once
+        uncompressed, checked from the archive's directory before any array is read)."""
         try:
             with np.load(path, allow_pickle=False) as z:
+                size = sum(info.file_size for info in z.zip.infolist())
+                if size > MAX_MAP_BYTES:
+                    raise FileError(f"{path}: {size >> 20} MiB uncompressed, above the limit of "
+                                    f"{MAX_MAP_BYTES >> 20} MiB for a reachability map", path=path)  # fmt: skip
                 arrays = {
                     k: np.array(z[k]) for k in ("centers", "reachability", "branches", "manipulability", "origin")
                 }
                 meta = json.loads(str(z["meta"]))
+        except FileError:
+            raise
         except OSError as exc:
             raise FileError(f"cannot read {path}: {exc}", path=path) from None
-        except (KeyError, ValueError) as exc:
+        except (KeyError, ValueError, zipfile.BadZipFile) as exc:
             raise FileError(f"{path}: not a reachability map ({exc})", path=path) from None
         n = len(arrays["reachability"])
         nx, ny, nz = (int(x) for x in meta["shape"])
@@ -380,4 +390,4 @@ def _two_link_chunk(robot, closed, centers, scene, frame, rows):
     return reach, branches, manip
 
 
-__all__ = ["reachability_map", "ReachabilityMap", "task_of", "TASKS", "MAX_VOXELS"]
+__all__ = ["reachability_map", "ReachabilityMap", "task_of", "TASKS", "MAX_VOXELS", "MAX_MAP_BYTES"]
