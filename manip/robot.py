@@ -68,12 +68,14 @@ class Caches:
         ik_seeds: numerical IK's seed libraries (configurations and their poses), by frame id.
         ik_chains: batch IK's chain views (the moving joints' slices), by frame id.
         ik_views: reduced models for IK (continuous joints as revolute), by frame id.
+        ik_turns: [nq] bool, the revolute joints whose limits span a full turn (IK may wrap them by 2 pi).
     """
 
     ik_limits: tuple[np.ndarray, np.ndarray] | None = None
     ik_seeds: dict = field(default_factory=dict)
     ik_chains: dict = field(default_factory=dict)
     ik_views: dict = field(default_factory=dict)
+    ik_turns: np.ndarray | None = None
 
 
 @dataclass(frozen=True)

@@ -213,15 +213,7 @@ def test_stacked_chain_on_unaligned_axes():
     from manip.ik._chain import chain
 
     rng = np.random.default_rng(8)
-    model, parent = pin.Model(), 0
-    for i, joint in enumerate([pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
-                               pin.JointModelPrismaticUnaligned(*rng.normal(size=3)),
-                               pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
-                               pin.JointModelRY()]):  # fmt: skip
-        placement = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
-        parent = model.addJoint(parent, joint, placement, f"j{i}")
-    fid = model.addFrame(pin.Frame("tip", parent, 0, pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3)),
-                                   pin.FrameType.OP_FRAME))  # fmt: skip
+    model, fid = _oblique_chain(rng)
     lo, hi = -np.ones(model.nq), np.ones(model.nq)
     c = chain(model, fid, lo, hi)
     assert c is not None
@@ -256,3 +248,152 @@ def test_seed_ranking_follows_the_library_it_is_given():
         del lib  # its arrays are freed: the next arrays made may take their place (and id)
         lib = (second[0], second[1].copy(), second[2].copy())
         assert set(nearest_seeds(lib, T[:3, :3], T[:3, 3], 8).tolist()) == brute(lib, T, 8)
+
+
+def _oblique_chain(rng):
+    """A model of joints about oblique axes (revolute and prismatic) after random placements, and a tip frame."""
+    import pinocchio as pin
+
+    model, parent = pin.Model(), 0
+    for i, joint in enumerate([pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
+                               pin.JointModelPrismaticUnaligned(*rng.normal(size=3)),
+                               pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
+                               pin.JointModelRY(), pin.JointModelPX(), pin.JointModelRX()]):  # fmt: skip
+        placement = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
+        parent = model.addJoint(parent, joint, placement, f"j{i}")
+    fid = model.addFrame(pin.Frame("tip", parent, 0, pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3)),
+                                   pin.FrameType.OP_FRAME))  # fmt: skip
+    return model, fid
+
+
+@pytest.mark.parametrize("name", ["puma560", "ur5", "panda", "stanford", "scara", "cartesian", "oblique"])
+def test_compiled_kernel_chain_matches_pinocchio(name):
+    """The compiled kernel's FK and world-aligned Jacobian (manip/ik/_kernel.py: axis-aligned and
+    Rodrigues branches, prismatic joints) against Pinocchio's, configuration by configuration."""
+    import pinocchio as pin
+
+    from manip.ik import _kernel
+    from manip.ik._chain import chain
+
+    rng = np.random.default_rng(21)
+    if name == "oblique":
+        model, fid = _oblique_chain(rng)
+        lo, hi = -np.ones(model.nq), np.ones(model.nq)
+    else:
+        robot = Robot.load(name)
+        model, fid, lo, hi = robot.model, robot.frame_id(None), robot.lower, robot.upper
+    c = chain(model, fid, lo, hi)
+    assert c is not None
+    nj, data = len(c.arrays[0]), model.createData()
+    R, p, J, z, o, Rc, pc, B = (np.empty((3, 3)), np.empty(3), np.empty((6, model.nv)), np.empty((nj, 3)),
+                                np.empty((nj, 3)), np.empty((3, 3)), np.empty(3), np.empty((3, 3)))  # fmt: skip
+    for q in rng.uniform(lo, hi, size=(40, model.nq)):
+        _kernel._fk_jacobian(q, *c.arrays, R, p, J, z, o, Rc, pc, B)
+        pin.computeJointJacobians(model, data, q)
+        M = pin.updateFramePlacement(model, data, fid)
+        np.testing.assert_allclose(R, M.rotation, atol=1e-12)
+        np.testing.assert_allclose(p, M.translation, atol=1e-12)
+        np.testing.assert_allclose(J, pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
+                                   atol=1e-12)  # fmt: skip
+
+
+@pytest.mark.parametrize("name", ["puma560", "panda"])
+def test_compiled_kernel_and_numpy_path_solve_alike(name, monkeypatch):
+    """The same 400 targets through the compiled kernel and through the stacked numpy loop (forced
+    by KERNEL_TARGETS): both verified by Pinocchio's FK, the same success, the first attempts taking
+    the same iterations (the same LM, to round-off), and the kernel deterministic for a seed."""
+    import manip.ik.batch as batch
+
+    robot = Robot.load(name)
+    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(17), 400)])
+    Ts[0, :3, 3] = [5.0, 0.0, 0.0]  # out of reach: a failure on both paths
+    monkeypatch.setattr(batch, "KERNEL_TARGETS", 1)
+    fast = ik.solve_batch(robot, Ts, progress=False, restarts=20)
+    again = ik.solve_batch(robot, Ts, progress=False, restarts=20)
+    monkeypatch.setattr(batch, "KERNEL_TARGETS", 10**9)
+    slow = ik.solve_batch(robot, Ts, progress=False, restarts=20)
+    np.testing.assert_array_equal(fast.q, again.q)
+    assert not fast.success[0] and not slow.success[0]
+    assert fast.success[1:].mean() >= 0.99 and slow.success[1:].mean() >= 0.99
+    for k in range(0, 400, 23):
+        pos, rot, inside = ik.verify(robot, fast.q[k], Ts[k])
+        assert (pos <= 1e-9 and rot <= 1e-9 and inside) == bool(fast.success[k])
+    quick = (fast.iterations <= 12) & (slow.iterations <= 12)  # (a stall ends an attempt after 4 to 8)
+    assert quick.mean() > 0.5 and (fast.iterations[quick] == slow.iterations[quick]).mean() >= 0.98
+
+
+def test_compiled_kernel_with_a_start_a_mask_and_a_prismatic_joint(monkeypatch):
+    """The kernel from a given q0 (no library) and with a position-only mask (rows), on the Stanford
+    arm (a prismatic joint) and on the spherical arm (3 joints, the tool point only)."""
+    import manip.ik.batch as batch
+
+    monkeypatch.setattr(batch, "KERNEL_TARGETS", 1)
+    robot = Robot.load("stanford")
+    Q = robot.random_q(np.random.default_rng(4), 60)
+    Ts = np.array([robot.fk(q) for q in Q])
+    start = np.clip(Q + 0.05, robot.lower, robot.upper)
+    out = ik.solve_batch(robot, Ts, q0=start, progress=False)
+    assert out.success.all()
+    assert np.abs(out.q - Q).max() < 0.5  # from nearby starts, the nearby solutions
+    sph = Robot.load("spherical")
+    Ts = np.array([sph.fk(q) for q in sph.random_q(np.random.default_rng(4), 60)])
+    out = ik.solve_batch(sph, Ts, mask="position", progress=False)
+    assert out.success.all() and (out.position_error <= 1e-9).all()
+
+
+def test_compiled_ranking_equals_nearest_seeds():
+    """The kernel's library ranking (for restarts) gives the same 16 nearest poses as nearest_seeds."""
+    from manip.ik import _kernel
+    from manip.ik.numerical import nearest_seeds, seed_features, seed_library, seed_matrix
+
+    robot = Robot.load("panda")
+    lib = seed_library(robot)
+    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(9), 200)])
+    R, p = Ts[:, :3, :3].copy(), Ts[:, :3, 3].copy()
+    out = np.empty((200, 16), dtype=np.int64)
+    _kernel.nearest(seed_matrix(lib), seed_features(R, p), out)
+    ref = nearest_seeds(lib, R, p, 16)
+    assert all(set(a) == set(b) for a, b in zip(out.tolist(), ref.tolist()))
+    assert (out == ref).mean() > 0.99  # the same order but for float32 ties
+
+
+def test_full_turn_joints_wrap_instead_of_stopping():
+    """A joint whose limits span a full turn re-enters them a turn away (the pose is the same)."""
+    from manip.ik.numerical import full_turns, wrap_turns
+
+    ur5, puma, panda = Robot.load("ur5"), Robot.load("puma560"), Robot.load("panda")
+    assert full_turns(ur5).sum() == 6 and not full_turns(panda).any()
+    assert full_turns(puma).tolist() == [False, False, False, False, False, True]  # the wrist's +-266 deg
+    lo, hi = ur5.lower, ur5.upper
+    q = np.array([hi[0] + 0.3, lo[1] - 0.2, 0.1, 0.0, 0.0, 0.0])
+    w = q.copy()
+    wrap_turns(w, full_turns(ur5), lo, hi)
+    np.testing.assert_allclose(w[:2], [hi[0] + 0.3 - 2 * np.pi, lo[1] - 0.2 + 2 * np.pi])
+    assert ((w >= lo) & (w <= hi)).all()
+    np.testing.assert_allclose(ur5.fk(w), ur5.fk(q), atol=1e-12)
+
+
+def test_analytic_float_path_equals_the_general_path(monkeypatch):
+    """ik.analytic's plain-float PUMA path (with its own DH product and verification) gives the same
+    branches, joint values and limit flags as the general numpy path, on a table with a base and a
+    tool, over 100 random configurations."""
+    import dataclasses
+    import importlib
+
+    from manip.spatial import rotx, rotz, transform
+
+    analytic = importlib.import_module("manip.ik.analytic")
+    puma = Robot.load("puma560").table
+    table = dataclasses.replace(puma, base=transform(rotz(0.3) @ rotx(0.2), [0.1, -0.2, 0.5]),
+                                tool=transform(rotx(0.4), [0.0, 0.02, 0.1]))  # fmt: skip
+    rng = np.random.default_rng(12)
+    Ts = [table.fk(q) for q in rng.uniform(-2.5, 2.5, size=(100, 6))]
+    fast = [ik.analytic(table, T) for T in Ts]
+    monkeypatch.setattr(analytic, "_rrr_floats", lambda *args: None)
+    for T, quick in zip(Ts, fast):
+        slow = ik.analytic(table, T)
+        assert sorted(s.branch for s in quick) == sorted(s.branch for s in slow) and len(slow) >= 2
+        for a, b in zip(sorted(quick, key=lambda s: s.branch), sorted(slow, key=lambda s: s.branch)):
+            assert a.within_limits == b.within_limits and not a.q.flags.writeable
+            np.testing.assert_allclose(a.q, b.q, atol=1e-10)
+            assert a.position_error <= 1e-9 and a.rotation_error <= 1e-9

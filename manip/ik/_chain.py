@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 _EYE3 = np.eye(3)[:, :, None]
-_CHUNK = 512  # configurations per pass: the temporaries stay in cache
+_CHUNK = 2048  # configurations per pass: the temporaries stay in cache
 
 
 class Chain:
@@ -35,6 +35,7 @@ class Chain:
         frame = model.frames[fid]
         self.nv = model.nv
         cols, revolutes = [], []
+        placements, axes, iqs = [], [], []
         # (idx_q, revolute, the constant products of the joint, axis alignment)
         self._steps: list[tuple[int, bool, np.ndarray, tuple[int, int, int, float] | None]] = []
         for j in (j for j in model.supports[frame.parentJoint] if j > 0):
@@ -58,23 +59,46 @@ class Chain:
                 self._steps.append((jm.idx_q, revolute, B.T, None))
             cols.append(jm.idx_v)
             revolutes.append(revolute)
+            placements.append((R_M, p_M))
+            axes.append(axis)
+            iqs.append(jm.idx_q)
         self.cols = np.array(cols, dtype=int)
         self.revolute = np.array(revolutes, dtype=bool)
         self._frame_t = np.column_stack([frame.placement.rotation, frame.placement.translation]).T
+        n = len(iqs)
+        #: the chain as constant arrays for the compiled kernel (manip.ik._kernel): kinds (0 revolute,
+        #: 1 prismatic), the coordinate axis along each joint's axis (-1: none), q and v indices, joint
+        #: placements R_M [n x 3 x 3] and p_M [n x 3], unit axes [n x 3], the frame's placement R_F, p_F
+        self.arrays = (
+            np.array([0 if r else 1 for r in revolutes], dtype=np.int64),
+            np.array([int(np.abs(a).argmax()) if np.abs(a).max() == 1.0 else -1 for a in axes], dtype=np.int64),
+            np.array(iqs, dtype=np.int64),
+            np.array(cols, dtype=np.int64),
+            np.array([P[0] for P in placements], dtype=float).reshape(n, 3, 3),
+            np.array([P[1] for P in placements], dtype=float).reshape(n, 3),
+            np.array(axes, dtype=float).reshape(n, 3),
+            np.array(frame.placement.rotation, dtype=float),
+            np.array(frame.placement.translation, dtype=float),
+        )
 
     def pose_jacobian(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(R [N x 3 x 3], p [N x 3], J [N x 6 x nv]) of the frame at configurations Q [N x nq]."""
-        if len(Q) <= _CHUNK:
-            return self._pose_jacobian(Q)
-        parts = [self._pose_jacobian(Q[i : i + _CHUNK]) for i in range(0, len(Q), _CHUNK)]
-        R, p, J = (np.concatenate(a) for a in zip(*parts))
+        R, p, J = self.pose_jacobian_t(np.ascontiguousarray(Q.T))
+        return R.transpose(2, 0, 1), p.T, J.transpose(2, 0, 1)
+
+    def pose_jacobian_t(self, Qt: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The same, component-major: (R [3 x 3 x N], p [3 x N], J [6 x nv x N]) at Qt [nq x N]."""
+        N = Qt.shape[1]
+        if N <= _CHUNK:
+            return self._pose_jacobian_t(Qt)
+        parts = [self._pose_jacobian_t(Qt[:, i : i + _CHUNK]) for i in range(0, N, _CHUNK)]
+        R, p, J = (np.concatenate(a, axis=-1) for a in zip(*parts))
         return R, p, J
 
-    def _pose_jacobian(self, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _pose_jacobian_t(self, Qt: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         # component-major layout: R [3 x 3 x N], p [3 x N], so every product is a long contiguous one
-        N, n = len(Q), len(self._steps)
-        Qt = Q.T
-        S, Co = np.sin(Q).T, np.cos(Q).T  # (on the contiguous Q: much faster than on Q.T)
+        N, n = Qt.shape[1], len(self._steps)
+        S, Co = np.sin(Qt), np.cos(Qt)
         C1 = 1.0 - Co
         R = np.broadcast_to(_EYE3, (3, 3, N))
         p = np.zeros((3, N))
@@ -117,7 +141,7 @@ class Chain:
             J[3:, c] = Zr.transpose(1, 0, 2)
         if not rev.all():
             J[:3, cols[~rev]] = Z[~rev].transpose(1, 0, 2)
-        return R_e.transpose(2, 0, 1), p_e.T, J.transpose(2, 0, 1)
+        return R_e, p_e, J
 
 
 def chain(model: pin.Model, fid: int, lo: np.ndarray, hi: np.ndarray) -> Chain | None:

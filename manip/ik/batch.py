@@ -1,10 +1,19 @@
-"""Numerical IK for many targets at once: the LM of :mod:`manip.ik.numerical`, stacked.
+"""Numerical IK for many targets at once: the LM of :mod:`manip.ik.numerical`, over a batch.
 
-Per iteration, every active target's frame pose and world-aligned Jacobian come from one stacked
-pass over the kinematic chain (:mod:`manip.ik._chain`, built from the Pinocchio model and checked
-against it; Pinocchio per target for joints it does not model). Everything else -- errors (log3),
-their Jacobians (Jlog3), the damped normal equations and their solution, the joint-limit handling,
-restarts -- runs on stacked numpy arrays. The results are verified by Pinocchio's FK per target.
+Two paths, chosen by the batch's size alone (the same targets always take the same one):
+
+- :data:`KERNEL_TARGETS` targets or more, on a chain of revolute and prismatic joints: the compiled
+  kernel (:mod:`manip.ik._kernel`, numba), one target at a time in machine code -- every first
+  attempt from the nearest library pose, then, for the targets not yet solved, the next library
+  poses and random restarts. About 1 us per target and iteration.
+- otherwise, stacked numpy: per iteration, every active target's frame pose and world-aligned
+  Jacobian from one pass over the kinematic chain (:mod:`manip.ik._chain`, built from the Pinocchio
+  model and checked against it; Pinocchio per target for joints it does not model), and errors
+  (log3), their Jacobians (Jlog3), the damped normal equations (a Cholesky written out over the
+  targets), the joint limits and the restarts on [component x target] arrays; the last few targets
+  go to the scalar solver. About 2.5 us per target and iteration, and no compilation.
+
+Both verify every result by Pinocchio's FK per target (independent of the solver).
 """
 
 from __future__ import annotations
@@ -28,12 +37,16 @@ from .numerical import (
     STALL_PERIOD,
     STALL_RATIO,
     finite_bounds,
+    full_turns,
     nearest_seeds,
     options,
+    seed_features,
     seed_library,
+    seed_matrix,
     solve,
     task_mask,
     through_view,
+    wrap_turns,
 )
 
 if TYPE_CHECKING:
@@ -41,6 +54,8 @@ if TYPE_CHECKING:
     from ..robot import Robot
 
 _HANDOVER = 24  # below this many unsolved targets, finish them one by one
+KERNEL_TARGETS = 2000  # batches this large use the compiled kernel (numba loads once per process, ~1 s)
+KERNEL_CHUNK = 2048  # targets per kernel call
 DAMPING = 0.1  # lam = DAMPING * |e|^2 (+ 1e-12), as in the scalar solver
 
 
@@ -98,22 +113,66 @@ def _log3(R: np.ndarray) -> np.ndarray:
     return r
 
 
-def _skew(r: np.ndarray) -> np.ndarray:
-    S = np.zeros((len(r), 3, 3))
-    S[:, 0, 1], S[:, 0, 2], S[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
-    S[:, 1, 0], S[:, 2, 0], S[:, 2, 1] = r[:, 2], -r[:, 1], r[:, 0]
-    return S
+def _log3_t(R: np.ndarray) -> np.ndarray:
+    """Rotation vectors [3 x N] of rotation matrices R [3 x 3 x N] (component-major), exact near 0 and
+    near pi (as :func:`_log3`)."""
+    s = 0.5 * np.stack([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    sn = np.sqrt(np.einsum("in,in->n", s, s))
+    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
+    theta = np.arctan2(sn, c)
+    r = s * np.where(theta < 1e-6, 1.0 + theta * theta / 6.0, theta / np.where(sn > 0, sn, 1.0))
+    near_pi = theta > np.pi - 1e-3  # sin(theta) is too small there: the axis from (R + I) / 2 = k k^T
+    if near_pi.any():
+        r[:, near_pi] = _log3(R[:, :, near_pi].transpose(2, 0, 1)).T
+    return r
 
 
-def _jlog3(r: np.ndarray) -> np.ndarray:
-    """Jlog3 of exp(r): I + [r]/2 + (1/t^2 - (1 + cos t) / (2 t sin t)) [r]^2, t = |r| (series near 0)."""
-    t = np.linalg.norm(r, axis=1)
-    small = t < 1e-4
+def _jlog3_times_t(r: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Jlog3(exp(r)) W for r [3 x N], W [3 x k x N] (component-major): Jlog3 = I + [r]/2 + c [r]^2,
+    c = 1/t^2 - (1 + cos t) / (2 t sin t), t = |r| (its series below 1e-2); [r]^2 = r r^T - t^2 I."""
+    t2 = np.einsum("in,in->n", r, r)
+    t = np.sqrt(t2)
+    small = t < 1e-2
     ts = np.where(small, 1.0, t)
-    coef = np.where(small, 1.0 / 12.0 + t * t / 720.0,
+    coef = np.where(small, 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
                     1.0 / ts**2 - (1.0 + np.cos(ts)) / (2.0 * ts * np.maximum(np.sin(ts), 1e-12)))  # fmt: skip
-    S = _skew(r)
-    return np.eye(3) + 0.5 * S + coef[:, None, None] * (S @ S)
+    Jl = (coef * r)[:, None, :] * r[None, :, :]  # c r r^T
+    d = 1.0 - coef * t2
+    h = 0.5 * r
+    Jl[0, 0] += d
+    Jl[1, 1] += d
+    Jl[2, 2] += d
+    Jl[0, 1] -= h[2]
+    Jl[1, 0] += h[2]
+    Jl[0, 2] += h[1]
+    Jl[2, 0] -= h[1]
+    Jl[1, 2] -= h[0]
+    Jl[2, 1] += h[0]
+    return np.einsum("ikn,kjn->ijn", Jl, W)
+
+
+def _steps_t(J: np.ndarray, e: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """LM steps J^T (J J^T + lam I)^-1 e for J [m x n x N], e [m x N], lam [N] (component-major):
+    A = J J^T + lam I is positive definite, solved by a Cholesky factorisation written out over the
+    targets (pivots floored at 1e-14 of their diagonal: a singular J cannot make a NaN)."""
+    m = len(e)
+    A = np.einsum("ikn,jkn->ijn", J, J)
+    A[np.arange(m), np.arange(m)] += lam
+    L = np.zeros_like(A)
+    for j in range(m):
+        d = A[j, j] - np.einsum("kn,kn->n", L[j, :j], L[j, :j]) if j else A[j, j]
+        L[j, j] = ljj = np.sqrt(np.maximum(d, 1e-14 * A[j, j]))
+        if j + 1 < m:
+            below = A[j + 1 :, j] - np.einsum("ikn,kn->in", L[j + 1 :, :j], L[j, :j]) if j else A[j + 1 :, j]
+            L[j + 1 :, j] = below / ljj
+    y = np.empty_like(e)
+    for i in range(m):  # L y = e
+        y[i] = (e[i] - np.einsum("kn,kn->n", L[i, :i], y[:i])) / L[i, i] if i else e[i] / L[i, i]
+    for i in reversed(range(m)):  # L^T x = y, in place
+        if i + 1 < m:
+            y[i] -= np.einsum("kn,kn->n", L[i + 1 :, i], y[i + 1 :])
+        y[i] /= L[i, i]
+    return np.einsum("ikn,in->kn", J, y)
 
 
 def solve_batch(
@@ -155,46 +214,72 @@ def solve_batch(
     lo, hi = finite_bounds(robot)
     tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
     rows = task_mask(mask)
-    m = len(rows)
     R_t, p_t = _targets(Ts)
     N, nq = len(R_t), robot.nq
     fid = robot.frame_id(frame)
-    model, data = robot.model, robot.data
-    rng = np.random.default_rng(seed)
     use_rot = bool(set(rows) & {3, 4, 5})
     if q0 is None:
         lib = seed_library(robot, frame)
         Q = lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[:, 0]].copy()  # the next seeds on restart
         n_seeds = N_SEEDS
-        seed_order = np.full((N, n_seeds), -1)
     else:
         q0 = _checks.array(q0, (nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, nq), "q0")
         Q, lib, n_seeds = np.clip(np.broadcast_to(q0, (N, nq)), lo, hi), None, 1
-    R_tT = R_t.transpose(0, 2, 1)
+    stop = 0.25 * min(tol, rot_tol) ** 2
+    turns = full_turns(robot) if full_turns(robot).any() else None
+    stacked = _stacked_chain(robot, fid, lo, hi)
+    show = (N >= 2000) if progress is None else progress
+    bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
+    problem = (R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot)
+    if stacked is not None and N >= KERNEL_TARGETS:  # by N alone: the same targets, the same path
+        Q, total = _solve_compiled(stacked, Q, problem, seed, bar)
+    else:
+        Q, total = _solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol)
+    bar.close()
+    pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, rows)
+    success = (pos <= tol) & (rot <= rot_tol) & inside
+    if scene is not None:
+        for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
+            res = solve(robot, T, frame=frame, mask=mask, tol=tol, rot_tol=rot_tol, max_iter=max_iter,
+                        restarts=restarts, seed=None if seed is None else seed + int(i), scene=scene)  # fmt: skip
+            Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
+            total[i] += res.iterations
+    return BatchIKResult(Q, success, pos, rot, total)
+
+
+def _solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol):
+    """The LM over all targets at once on stacked numpy arrays (the chain's stacked FK and Jacobian, or
+    Pinocchio per configuration without one); the last few targets go to the scalar solver. Returns
+    (Q [N x nq], iterations [N])."""
+    R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot = problem
+    N, nq = Q.shape
+    model, data = robot.model, robot.data
+    rng = np.random.default_rng(seed)
+    seed_order = np.full((N, n_seeds), -1)
+    # component-major (structure of arrays): every quantity of the loop is [component x target], so
+    # each numpy call below is one long contiguous operation over the active targets
+    Qt = np.ascontiguousarray(Q.T)
+    RT, PT = np.ascontiguousarray(R_t.transpose(1, 2, 0)), np.ascontiguousarray(p_t.T)
+    lo_c, hi_c = lo[:, None], hi[:, None]
     attempt = np.zeros(N, dtype=int)
     inner = np.zeros(N, dtype=int)  # iterations in the current attempt
     total = np.zeros(N, dtype=int)
     last = np.full(N, np.inf)
     done = np.zeros(N, dtype=bool)
-    stop = 0.25 * min(tol, rot_tol) ** 2
-    stacked = _stacked_chain(robot, fid, lo, hi)
-    show = (N >= 2000) if progress is None else progress
-    bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
-    eye = np.eye(m)
-    while True:
-        act = np.flatnonzero(~done)
-        if act.size <= _HANDOVER:
-            break
+    act = np.arange(N)
+    while act.size > _HANDOVER:
+        q = Qt[:, act]
         if stacked is not None:
-            R_a, p_a, J_a = stacked.pose_jacobian(Q[act])
+            R_a, p_a, J_a = stacked.pose_jacobian_t(q)
         else:
-            R_a, p_a, J_a = _pose_jacobian_loop(model, data, fid, Q[act])
-        R_err = R_a @ R_tT[act]
-        e = np.empty((act.size, 6))
-        e[:, :3] = p_a - p_t[act]
-        e[:, 3:] = _log3(R_err)
-        em = e[:, rows]
-        err = np.einsum("ij,ij->i", em, em)
+            R_a, p_a, J_a = _pose_jacobian_loop(model, data, fid, q)
+        e = np.empty((6, act.size))
+        e[:3] = p_a - PT[:, act]
+        e[3:] = _log3_t(np.einsum("ikn,jkn->ijn", R_a, RT[:, :, act]))  # log3(R R*^T)
+        em = e[rows]
+        err = np.einsum("in,in->n", em, em)
         total[act] += 1
         inner[act] += 1
         conv = err <= stop
@@ -219,27 +304,35 @@ def solve_batch(
                 fresh = sub[seed_order[sub, 0] < 0]  # first restart: rank the library for these once
                 if fresh.size:
                     seed_order[fresh] = nearest_seeds(lib, R_t[fresh], p_t[fresh], n_seeds, use_rot)
-                Q[sub] = lib[0][seed_order[sub, k[from_lib]]]
+                Qt[:, sub] = lib[0][seed_order[sub, k[from_lib]]].T
             rand = restart[~from_lib]
-            Q[rand] = rng.uniform(lo, hi, size=(rand.size, nq))
+            Qt[:, rand] = rng.uniform(lo, hi, size=(rand.size, nq)).T
         step_mask = ~conv & ~give_up
         idx = act[step_mask]
+        act = np.flatnonzero(~done)
         if idx.size == 0:
             continue
-        Jr = J_a[step_mask]
-        Jr[:, 3:] = _jlog3(e[step_mask, 3:]) @ Jr[:, 3:]
-        Jm = Jr[:, rows]
+        J = J_a[:, :, step_mask]
+        J[3:] = _jlog3_times_t(e[3:, step_mask], J[3:])  # d log3 / dq = Jlog3 J_w
+        Jm = J[rows]
+        e_s = em[:, step_mask]
         lam = DAMPING * err[step_mask] + 1e-12
-        q = Q[idx]
-        step = _steps(Jm, em[step_mask], lam, eye)
+        q = q[:, step_mask]
+        step = _steps_t(Jm, e_s, lam)
         q_new = q - step
-        blocked = ((q <= lo) & (step > 0)) | ((q >= hi) & (step < 0))
-        redo = blocked.any(axis=1) & ((q_new < lo) | (q_new > hi)).any(axis=1)
+        # joints on a limit that the step pushes outwards are frozen, and the step recomputed; a
+        # full-turn joint re-enters its limits a turn away instead (see numerical.full_turns)
+        blocked = ((q <= lo_c) & (step > 0)) | ((q >= hi_c) & (step < 0))
+        if turns is not None:
+            blocked[turns] = False
+        redo = blocked.any(axis=0) & ((q_new < lo_c) | (q_new > hi_c)).any(axis=0)
         if redo.any():
-            Jb = Jm[redo].copy()
-            Jb[blocked[redo][:, None, :].repeat(m, axis=1)] = 0.0
-            q_new[redo] = q[redo] - _steps(Jb, em[step_mask][redo], lam[redo], eye)
-        Q[idx] = np.minimum(np.maximum(q_new, lo), hi)
+            Jb = Jm[:, :, redo] * ~blocked[None, :, redo]
+            q_new[:, redo] = q[:, redo] - _steps_t(Jb, e_s[:, redo], lam[redo])
+        if turns is not None:
+            wrap_turns(q_new, turns, lo, hi)
+        Qt[:, idx] = np.minimum(np.maximum(q_new, lo_c), hi_c)
+    Q = np.ascontiguousarray(Qt.T)
     for i in act:  # the last few stragglers: the scalar solver has less overhead per iteration
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
@@ -249,18 +342,47 @@ def solve_batch(
         Q[i] = res.q
         total[i] += res.iterations
         bar.update(1)
-    bar.close()
-    pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, rows)
-    success = (pos <= tol) & (rot <= rot_tol) & inside
-    if scene is not None:
-        for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
-            T = np.eye(4)
-            T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
-            res = solve(robot, T, frame=frame, mask=mask, tol=tol, rot_tol=rot_tol, max_iter=max_iter,
-                        restarts=restarts, seed=None if seed is None else seed + int(i), scene=scene)  # fmt: skip
-            Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
-            total[i] += res.iterations
-    return BatchIKResult(Q, success, pos, rot, total)
+    return Q, total
+
+
+def _solve_compiled(stacked, Q0, problem, seed, bar):
+    """The same LM, one target at a time in the compiled kernel (manip.ik._kernel), in chunks of
+    KERNEL_CHUNK targets (the bar advances, and Ctrl-C is seen, between chunks): first every target's
+    first attempt, then the library ranking (nearest_seeds) and the further attempts for those that
+    did not converge. Returns (Q [N x nq], iterations [N])."""
+    from . import _kernel  # numba: imported (and its machine code loaded) on the first large batch
+
+    R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot = problem
+    N, nq = Q0.shape
+    Q0 = np.ascontiguousarray(Q0, dtype=float)
+    Q, best = Q0.copy(), np.full(N, np.inf)
+    iterations, attempts = np.zeros(N, dtype=np.int64), np.full(N, -1, dtype=np.int64)
+    seeds = np.random.default_rng(seed).integers(0, 2**31, size=N)  # the random restarts of target i
+    order = np.zeros((N, n_seeds), dtype=np.int64)
+    library = np.zeros((1, nq)) if lib is None else lib[0]
+    constants = (np.asarray(rows, dtype=np.int64), *stacked.arrays, lo, hi,
+                 np.zeros(nq, dtype=bool) if turns is None else turns, stop, max_iter)  # fmt: skip
+    for a, b in _parallel.chunk_bounds(N, KERNEL_CHUNK):
+        sl = slice(a, b)
+        _kernel.solve_all(R_t[sl], p_t[sl], Q0[sl], library, order[sl], *constants, 0, 0, n_seeds, seeds[sl],
+                          Q[sl], best[sl], iterations[sl], attempts[sl])  # fmt: skip
+        bar.update(int((attempts[sl] >= 0).sum()))
+    left = np.flatnonzero(attempts < 0)
+    if restarts and left.size:
+        if lib is not None:  # the library ranked for these targets (as nearest_seeds does)
+            ranked = np.empty((left.size, min(n_seeds, len(lib[0]))), dtype=np.int64)
+            _kernel.nearest(seed_matrix(lib), seed_features(R_t[left], p_t[left], use_rot), ranked)
+            order[left, : ranked.shape[1]] = ranked
+        for a, b in _parallel.chunk_bounds(left.size, KERNEL_CHUNK):
+            sub = left[a:b]
+            Q_s, best_s, it_s, at_s = Q[sub], best[sub], iterations[sub], attempts[sub]
+            _kernel.solve_all(R_t[sub], p_t[sub], Q0[sub], library, order[sub], *constants, 1, restarts, n_seeds,
+                              seeds[sub], Q_s, best_s, it_s, at_s)  # fmt: skip
+            Q[sub], best[sub], iterations[sub], attempts[sub] = Q_s, best_s, it_s, at_s
+            bar.update(sub.size)
+    else:
+        bar.update(left.size)
+    return Q, iterations
 
 
 #: targets per chunk on a cluster: about 0.6 s of work at 27,000 targets/s (manip._parallel.CHUNK_SECONDS)
@@ -299,21 +421,17 @@ def _stacked_chain(robot, fid, lo, hi):
     return cache[fid]
 
 
-def _pose_jacobian_loop(model, data, fid, Q):
-    """(R, p, J) like Chain.pose_jacobian, by Pinocchio per configuration (any joint types)."""
-    R, p, J = np.empty((len(Q), 3, 3)), np.empty((len(Q), 3)), np.empty((len(Q), 6, model.nv))
-    for i, q in enumerate(Q):
+def _pose_jacobian_loop(model, data, fid, Qt):
+    """(R, p, J) like Chain.pose_jacobian_t (component-major), by Pinocchio per configuration (any
+    joint types)."""
+    N = Qt.shape[1]
+    R, p, J = np.empty((N, 3, 3)), np.empty((N, 3)), np.empty((N, 6, model.nv))
+    for i, q in enumerate(Qt.T):
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, fid)
         R[i], p[i] = M.rotation, M.translation
         J[i] = pin.getFrameJacobian(model, data, fid, LWA).reshape(6, -1)
-    return R, p, J
-
-
-def _steps(J: np.ndarray, e: np.ndarray, lam: np.ndarray, eye: np.ndarray) -> np.ndarray:
-    """Stacked LM steps J^T (J J^T + lam I)^-1 e."""
-    A = J @ J.transpose(0, 2, 1) + lam[:, None, None] * eye
-    return np.einsum("nij,ni->nj", J, np.linalg.solve(A, e[..., None])[..., 0])
+    return R.transpose(1, 2, 0), p.T, J.transpose(1, 2, 0)
 
 
 def _verify_all(robot, Q, fid, R_t, p_t, rows):

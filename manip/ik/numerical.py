@@ -119,6 +119,35 @@ def finite_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     return robot.caches.ik_limits
 
 
+def full_turns(robot: Robot) -> np.ndarray:
+    """[nq] bool: the revolute joints whose limits span at least a full turn (the UR5's +-2 pi, the
+    Puma's wrist). q and q -+ 2 pi give the same pose there, so a step that leaves the limits on one
+    side re-enters them a turn away instead of stopping at the limit (cached on the Robot)."""
+    cached = robot.caches.ik_turns
+    if cached is None:
+        lo, hi = finite_bounds(robot)
+        revolute = np.zeros(robot.nq, dtype=bool)
+        for j in robot.model.joints[1:]:
+            if j.nq == 1 and j.nv == 1 and j.shortname().startswith("JointModelR"):
+                revolute[j.idx_q] = True
+        cached = robot.caches.ik_turns = revolute & (hi - lo >= TWO_PI)
+    return cached
+
+
+def wrap_turns(q: np.ndarray, turns: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Move the full-turn joints (rows ``turns`` of q [nq] or [nq x N]) that left their limits by one
+    turn back inside, in place (the pose is unchanged; see :func:`full_turns`)."""
+    qw, lw, hw = q[turns], lo[turns], hi[turns]
+    if q.ndim == 2:
+        lw, hw = lw[:, None], hw[:, None]
+    qw -= TWO_PI * ((qw > hw) & (qw - TWO_PI >= lw))
+    qw += TWO_PI * ((qw < lw) & (qw + TWO_PI <= hw))
+    q[turns] = qw
+
+
+TWO_PI = 2.0 * math.pi
+
+
 def verify(
     robot: Robot, q: ArrayLike, T: PoseLike, frame: str | None = None, mask: ArrayLike | None = None
 ) -> tuple[float, float, bool]:
@@ -167,7 +196,7 @@ def seed_library(robot: Robot, frame: str | None = None) -> tuple[np.ndarray, np
     return cache[fid]
 
 
-def _augmented(library) -> np.ndarray:
+def seed_matrix(library) -> np.ndarray:
     """[-2 G^T; n] [13 x K] in float32: one matmul with [p*, (w/2) R*, 1] ranks the library (cached;
     single precision is ample to rank seeds, and halves the memory traffic)."""
     G = library[1]
@@ -184,7 +213,19 @@ def _augmented(library) -> np.ndarray:
 
 _AUG_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(G) -> (G, A), several robots in turn
 _AUG_CACHE_SIZE = 8  # libraries (0.6 MB each)
-_CHUNK = 64  # targets per distance matrix (it stays in cache)
+_CHUNK = 16  # targets per distance matrix (16 x 4096 float32: it stays in cache)
+
+
+def seed_features(R_t: np.ndarray, p_t: np.ndarray, use_rotation: bool = True) -> np.ndarray:
+    """[N x 13] float32 rows [p*, (w/2) R* flat, 1] of targets R_t [N x 3 x 3], p_t [N x 3]: the
+    distances of :func:`nearest_seeds`, up to a constant, are their products with :func:`seed_matrix`."""
+    w = _ROT_WEIGHT if use_rotation else 0.0
+    p_t, R_t = np.atleast_2d(p_t), R_t.reshape(-1, 3, 3)
+    u = np.empty((len(p_t), 13), dtype=np.float32)
+    u[:, :3] = p_t
+    u[:, 3:12] = (0.5 * w) * R_t.reshape(-1, 9)
+    u[:, 12] = 1.0
+    return u
 
 
 def nearest_seeds(library: tuple, R_t: np.ndarray, p_t: np.ndarray, k: int, use_rotation: bool = True) -> np.ndarray:
@@ -192,7 +233,7 @@ def nearest_seeds(library: tuple, R_t: np.ndarray, p_t: np.ndarray, k: int, use_
     nearest first: by |p - p*|^2 + w (3 - trace(R^T R*)), w = 0.04 m^2 (or position only)."""
     w = _ROT_WEIGHT if use_rotation else 0.0
     k = min(k, len(library[0]))
-    A = _augmented(library)
+    A = seed_matrix(library)
     if p_t.ndim == 1:
         u = np.empty(13, dtype=np.float32)
         u[:3] = p_t
@@ -204,11 +245,7 @@ def nearest_seeds(library: tuple, R_t: np.ndarray, p_t: np.ndarray, k: int, use_
             return np.array([d.argmin()])
         idx = np.argpartition(d, k - 1)[:k]
         return idx[d[idx].argsort()]
-    p_t, R_t = np.atleast_2d(p_t), R_t.reshape(-1, 3, 3)
-    u = np.empty((len(p_t), 13), dtype=np.float32)
-    u[:, :3] = p_t
-    u[:, 3:12] = (0.5 * w) * R_t.reshape(-1, 9)
-    u[:, 12] = 1.0
+    u = seed_features(R_t, p_t, use_rotation)
     out = np.empty((len(p_t), k), dtype=int)
     for start in range(0, len(p_t), _CHUNK):
         sl = slice(start, start + _CHUNK)
@@ -222,7 +259,7 @@ def nearest_seeds(library: tuple, R_t: np.ndarray, p_t: np.ndarray, k: int, use_
     return out
 
 
-def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, tol, rot_tol, max_iter):
+def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, turns, tol, rot_tol, max_iter):
     """One Levenberg-Marquardt attempt from q: (q_end, error^2 at q_end, iterations, converged).
 
     Written for speed (about 10 us per iteration on a 6R arm): Pinocchio's calls take about 1.5 us,
@@ -258,12 +295,17 @@ def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, tol, rot_tol, max_it
         step = _step(J, e, lam)
         q_new = q - step
         if (np.abs(q_new - mid) > half).any():
-            # joints on a limit that the step pushes outwards are frozen, and the step recomputed
+            # joints on a limit that the step pushes outwards are frozen, and the step recomputed; a
+            # full-turn joint is never blocked: it re-enters its limits a turn away (see full_turns)
             blocked = ((q <= lo) & (step > 0)) | ((q >= hi) & (step < 0))
+            if turns is not None:
+                blocked &= ~turns
             if blocked.any():
                 J = J.copy()
                 J[:, blocked] = 0.0
                 q_new = q - _step(J, e, lam)
+            if turns is not None:
+                wrap_turns(q_new, turns, lo, hi)
             q_new = np.minimum(np.maximum(q_new, lo), hi)
         q = q_new
     return q, err, max_iter, False
@@ -365,6 +407,7 @@ def solve(
         return through_view(robot, solve, T, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
                             max_iter=max_iter, restarts=restarts, seed=seed)  # fmt: skip
     lo, hi = finite_bounds(robot)
+    turns = full_turns(robot) if full_turns(robot).any() else None
     tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
     rows = _ALL_ROWS if mask is None else task_mask(mask)
     full = len(rows) == 6
@@ -388,7 +431,7 @@ def solve(
             rng = np.random.default_rng(seed) if rng is None else rng
             q = rng.uniform(lo, hi)
         q, err, its, converged = _lm(robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi,
-                                     tol, rot_tol, max_iter)  # fmt: skip
+                                     turns, tol, rot_tol, max_iter)  # fmt: skip
         iterations += its
         hit = False
         if converged or err <= min(tol, rot_tol) ** 2:
