@@ -4,7 +4,8 @@ targets (FK of random configurations within the limits) for the Puma 560, UR5 an
     python benchmarks/bench_ik.py [--n 10000]
 
 Targets: verified success >= 99.9% (1e-9 m, 1e-9 rad, inside limits); single-target median
-<= 0.15 ms; batch >= 20,000 targets/s on one core (the median of three whole batches). When
+<= 0.15 ms; batch >= 50,000 targets/s on one core (the median of three whole batches, through the
+compiled kernel); ik.analytic's eight PUMA 560 solutions <= 150 us. When
 roboticstoolbox-python is importable, its ik_LM runs on the same Puma targets and is verified by
 the same check.
 """

@@ -34,6 +34,12 @@ def two_link(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> np
     x, y = _checks.scalar(x, "x"), _checks.scalar(y, "y")
     if l1 <= 0 or l2 <= 0:
         raise ArgumentError(f"two_link: link lengths must be positive, got l1 = {l1}, l2 = {l2}", argument="l1, l2")
+    return np.array(two_link_floats(l1, l2, x, y, tol))
+
+
+def two_link_floats(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> list[tuple[float, float]]:
+    """:func:`two_link` on checked floats (l1, l2 > 0), its rows as a list of tuples (the closed-form
+    IK's inner step, without the argument checks)."""
     r2 = x * x + y * y
     r = math.sqrt(r2)
     inner, outer = abs(l1 - l2), l1 + l2
@@ -55,7 +61,7 @@ def two_link(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> np
     for s in (s2, -s2) if not boundary else (0.0,):
         k1, k2 = l1 + l2 * c2, l2 * s
         out.append((math.atan2(k1 * y - k2 * x, k1 * x + k2 * y), math.atan2(s, c2)))
-    return np.array(out)
+    return out
 
 
 def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
@@ -76,13 +82,19 @@ def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
         array([ 0., 90.])
     """
     a, b, c = (_checks.scalar(v, n) for v, n in ((a, "a"), (b, "b"), (c, "c")))
-    scale = max(abs(a), abs(b), abs(c))
-    if scale == 0.0:
+    if max(abs(a), abs(b), abs(c)) == 0.0:
         raise ArgumentError("trig: 0 cos(theta) + 0 sin(theta) = 0 holds for every theta", argument="a, b")
+    return np.array(trig_floats(a, b, c, tol))
+
+
+def trig_floats(a: float, b: float, c: float, tol: float = 1e-12) -> list[float]:
+    """:func:`trig` on checked floats (not all zero), its roots as a sorted list (the closed-form IK's
+    inner step, without the argument checks)."""
+    scale = max(abs(a), abs(b), abs(c))
     a, b, c = a / scale, b / scale, c / scale
     disc = b * b - (a + c) * (c - a)  # = a^2 + b^2 - c^2, without its cancellation when |a| = |c|
     if disc < -tol:
-        return np.array([])
+        return []
     root = math.sqrt(max(disc, 0.0))
     roots: list[float] = []
     if abs(a + c) <= tol:
@@ -95,8 +107,7 @@ def trig(a: float, b: float, c: float, tol: float = 1e-12) -> np.ndarray:
         if q != 0.0:
             roots.append(2.0 * math.atan2(c - a, q))
     out = sorted({_wrap_to_pi(t) for t in roots})
-    merged = [t for k, t in enumerate(out) if k == 0 or t - out[k - 1] > 1e-12]
-    return np.array(merged)
+    return [t for k, t in enumerate(out) if k == 0 or t - out[k - 1] > 1e-12]
 
 
 def into_limits(angle: float, lo: float, hi: float) -> float:
