@@ -233,7 +233,7 @@ def test_seed_ranking_follows_the_library_it_is_given():
     """nearest_seeds ranks the library it is passed, against a float64 brute force of
     |p - p*|^2 + w (3 - trace(R^T R*)), also when the previous library was freed and the new one
     takes its memory (a cache keyed on id() once ranked the UR5's poses for the Panda)."""
-    from manip.ik.numerical import nearest_seeds, seed_library
+    from manip.ik._seeds import nearest_seeds, seed_library
 
     def brute(lib, T, k):
         G = lib[1]
@@ -344,7 +344,7 @@ def test_compiled_kernel_with_a_start_a_mask_and_a_prismatic_joint(monkeypatch):
 def test_compiled_ranking_equals_nearest_seeds():
     """The kernel's library ranking (for restarts) gives the same 16 nearest poses as nearest_seeds."""
     from manip.ik import _kernel
-    from manip.ik.numerical import nearest_seeds, seed_features, seed_library, seed_matrix
+    from manip.ik._seeds import nearest_seeds, seed_features, seed_library, seed_matrix
 
     robot = Robot.load("panda")
     lib = seed_library(robot)
@@ -359,7 +359,7 @@ def test_compiled_ranking_equals_nearest_seeds():
 
 def test_full_turn_joints_wrap_instead_of_stopping():
     """A joint whose limits span a full turn re-enters them a turn away (the pose is the same)."""
-    from manip.ik.numerical import full_turns, wrap_turns
+    from manip.ik._limits import full_turns, wrap_turns
 
     ur5, puma, panda = Robot.load("ur5"), Robot.load("puma560"), Robot.load("panda")
     assert full_turns(ur5).sum() == 6 and not full_turns(panda).any()
@@ -389,7 +389,7 @@ def test_analytic_float_path_equals_the_general_path(monkeypatch):
     rng = np.random.default_rng(12)
     Ts = [table.fk(q) for q in rng.uniform(-2.5, 2.5, size=(100, 6))]
     fast = [ik.analytic(table, T) for T in Ts]
-    monkeypatch.setattr(analytic, "_rrr_floats", lambda *args: None)
+    monkeypatch.setattr(analytic, "rrr_floats", lambda *args: None)
     for T, quick in zip(Ts, fast):
         slow = ik.analytic(table, T)
         assert sorted(s.branch for s in quick) == sorted(s.branch for s in slow) and len(slow) >= 2

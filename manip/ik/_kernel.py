@@ -289,7 +289,7 @@ def solve_all(Rts, pts, Q0, lib, order, rows, kinds, aligned, iqs, cols, RM, pM,
 @njit(cache=True, nogil=True)
 def nearest(A, U, out):
     """The k = out.shape[1] columns of A [13 x K] with the least U[t] . A (nearest first) for each row
-    t of U [n x 13] (see manip.ik.numerical.seed_features and seed_matrix), in place: the distances in
+    t of U [n x 13] (see manip.ik._seeds.seed_features and seed_matrix), in place: the distances in
     one pass over the library, the k least kept by insertion."""
     K = A.shape[1]
     k = out.shape[1]

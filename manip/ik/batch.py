@@ -30,33 +30,17 @@ from .._types import ArrayLike
 from ..errors import NotARotation
 from . import _view
 from ._chain import chain
-from .numerical import (
-    LWA,
-    N_SEEDS,
-    NEAR,
-    STALL_PERIOD,
-    STALL_RATIO,
-    finite_bounds,
-    full_turns,
-    nearest_seeds,
-    options,
-    seed_features,
-    seed_library,
-    seed_matrix,
-    solve,
-    task_mask,
-    through_view,
-    wrap_turns,
-)
+from ._limits import finite_bounds, full_turns
+from ._seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
+from ._stacked import log3_batch, solve_stacked
+from .numerical import options, solve, task_mask, through_view
 
 if TYPE_CHECKING:
     from ..collision import Scene
     from ..robot import Robot
 
-_HANDOVER = 24  # below this many unsolved targets, finish them one by one
 KERNEL_TARGETS = 2000  # batches this large use the compiled kernel (numba loads once per process, ~1 s)
 KERNEL_CHUNK = 2048  # targets per kernel call
-DAMPING = 0.1  # lam = DAMPING * |e|^2 (+ 1e-12), as in the scalar solver
 
 
 @dataclass(frozen=True)
@@ -93,86 +77,6 @@ def _targets(Ts) -> tuple[np.ndarray, np.ndarray]:
         k = int(np.flatnonzero(bad)[0])
         raise NotARotation(f"Ts[{k}][:3, :3]", err[k])
     return R.copy(), Ts[:, :3, 3].copy()
-
-
-def _log3(R: np.ndarray) -> np.ndarray:
-    """Rotation vectors [N x 3] of rotation matrices [N x 3 x 3], exact near 0 and near pi."""
-    s = 0.5 * np.stack([R[:, 2, 1] - R[:, 1, 2], R[:, 0, 2] - R[:, 2, 0], R[:, 1, 0] - R[:, 0, 1]], axis=1)
-    sn = np.linalg.norm(s, axis=1)
-    c = 0.5 * (R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2] - 1.0)
-    theta = np.arctan2(sn, c)
-    factor = np.where(theta < 1e-6, 1.0 + theta * theta / 6.0, theta / np.where(sn > 0, sn, 1.0))
-    r = factor[:, None] * s
-    near_pi = theta > np.pi - 1e-3  # sin(theta) is too small there: the axis from (R + I) / 2 = k k^T
-    if near_pi.any():
-        B = 0.5 * (R[near_pi] + np.eye(3))
-        j = np.argmax(np.diagonal(B, axis1=1, axis2=2), axis=1)
-        k = B[np.arange(len(j)), :, j] / np.sqrt(B[np.arange(len(j)), j, j])[:, None]
-        k *= np.where(np.einsum("ij,ij->i", k, s[near_pi]) < 0, -1.0, 1.0)[:, None]
-        r[near_pi] = theta[near_pi, None] * k / np.linalg.norm(k, axis=1)[:, None]
-    return r
-
-
-def _log3_t(R: np.ndarray) -> np.ndarray:
-    """Rotation vectors [3 x N] of rotation matrices R [3 x 3 x N] (component-major), exact near 0 and
-    near pi (as :func:`_log3`)."""
-    s = 0.5 * np.stack([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    sn = np.sqrt(np.einsum("in,in->n", s, s))
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    theta = np.arctan2(sn, c)
-    r = s * np.where(theta < 1e-6, 1.0 + theta * theta / 6.0, theta / np.where(sn > 0, sn, 1.0))
-    near_pi = theta > np.pi - 1e-3  # sin(theta) is too small there: the axis from (R + I) / 2 = k k^T
-    if near_pi.any():
-        r[:, near_pi] = _log3(R[:, :, near_pi].transpose(2, 0, 1)).T
-    return r
-
-
-def _jlog3_times_t(r: np.ndarray, W: np.ndarray) -> np.ndarray:
-    """Jlog3(exp(r)) W for r [3 x N], W [3 x k x N] (component-major): Jlog3 = I + [r]/2 + c [r]^2,
-    c = 1/t^2 - (1 + cos t) / (2 t sin t), t = |r| (its series below 1e-2); [r]^2 = r r^T - t^2 I."""
-    t2 = np.einsum("in,in->n", r, r)
-    t = np.sqrt(t2)
-    small = t < 1e-2
-    ts = np.where(small, 1.0, t)
-    coef = np.where(small, 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
-                    1.0 / ts**2 - (1.0 + np.cos(ts)) / (2.0 * ts * np.maximum(np.sin(ts), 1e-12)))  # fmt: skip
-    Jl = (coef * r)[:, None, :] * r[None, :, :]  # c r r^T
-    d = 1.0 - coef * t2
-    h = 0.5 * r
-    Jl[0, 0] += d
-    Jl[1, 1] += d
-    Jl[2, 2] += d
-    Jl[0, 1] -= h[2]
-    Jl[1, 0] += h[2]
-    Jl[0, 2] += h[1]
-    Jl[2, 0] -= h[1]
-    Jl[1, 2] -= h[0]
-    Jl[2, 1] += h[0]
-    return np.einsum("ikn,kjn->ijn", Jl, W)
-
-
-def _steps_t(J: np.ndarray, e: np.ndarray, lam: np.ndarray) -> np.ndarray:
-    """LM steps J^T (J J^T + lam I)^-1 e for J [m x n x N], e [m x N], lam [N] (component-major):
-    A = J J^T + lam I is positive definite, solved by a Cholesky factorisation written out over the
-    targets (pivots floored at 1e-14 of their diagonal: a singular J cannot make a NaN)."""
-    m = len(e)
-    A = np.einsum("ikn,jkn->ijn", J, J)
-    A[np.arange(m), np.arange(m)] += lam
-    L = np.zeros_like(A)
-    for j in range(m):
-        d = A[j, j] - np.einsum("kn,kn->n", L[j, :j], L[j, :j]) if j else A[j, j]
-        L[j, j] = ljj = np.sqrt(np.maximum(d, 1e-14 * A[j, j]))
-        if j + 1 < m:
-            below = A[j + 1 :, j] - np.einsum("ikn,kn->in", L[j + 1 :, :j], L[j, :j]) if j else A[j + 1 :, j]
-            L[j + 1 :, j] = below / ljj
-    y = np.empty_like(e)
-    for i in range(m):  # L y = e
-        y[i] = (e[i] - np.einsum("kn,kn->n", L[i, :i], y[:i])) / L[i, i] if i else e[i] / L[i, i]
-    for i in reversed(range(m)):  # L^T x = y, in place
-        if i + 1 < m:
-            y[i] -= np.einsum("kn,kn->n", L[i + 1 :, i], y[i + 1 :])
-        y[i] /= L[i, i]
-    return np.einsum("ikn,in->kn", J, y)
 
 
 def solve_batch(
@@ -234,7 +138,7 @@ def solve_batch(
     if stacked is not None and N >= KERNEL_TARGETS:  # by N alone: the same targets, the same path
         Q, total = _solve_compiled(stacked, Q, problem, seed, bar)
     else:
-        Q, total = _solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol)
+        Q, total = solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol)
     bar.close()
     pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, rows)
     success = (pos <= tol) & (rot <= rot_tol) & inside
@@ -247,102 +151,6 @@ def solve_batch(
             Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
             total[i] += res.iterations
     return BatchIKResult(Q, success, pos, rot, total)
-
-
-def _solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol):
-    """The LM over all targets at once on stacked numpy arrays (the chain's stacked FK and Jacobian, or
-    Pinocchio per configuration without one); the last few targets go to the scalar solver. Returns
-    (Q [N x nq], iterations [N])."""
-    R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot = problem
-    N, nq = Q.shape
-    model, data = robot.model, robot.data
-    rng = np.random.default_rng(seed)
-    seed_order = np.full((N, n_seeds), -1)
-    # component-major (structure of arrays): every quantity of the loop is [component x target], so
-    # each numpy call below is one long contiguous operation over the active targets
-    Qt = np.ascontiguousarray(Q.T)
-    RT, PT = np.ascontiguousarray(R_t.transpose(1, 2, 0)), np.ascontiguousarray(p_t.T)
-    lo_c, hi_c = lo[:, None], hi[:, None]
-    attempt = np.zeros(N, dtype=int)
-    inner = np.zeros(N, dtype=int)  # iterations in the current attempt
-    total = np.zeros(N, dtype=int)
-    last = np.full(N, np.inf)
-    done = np.zeros(N, dtype=bool)
-    act = np.arange(N)
-    while act.size > _HANDOVER:
-        q = Qt[:, act]
-        if stacked is not None:
-            R_a, p_a, J_a = stacked.pose_jacobian_t(q)
-        else:
-            R_a, p_a, J_a = _pose_jacobian_loop(model, data, fid, q)
-        e = np.empty((6, act.size))
-        e[:3] = p_a - PT[:, act]
-        e[3:] = _log3_t(np.einsum("ikn,jkn->ijn", R_a, RT[:, :, act]))  # log3(R R*^T)
-        em = e[rows]
-        err = np.einsum("in,in->n", em, em)
-        total[act] += 1
-        inner[act] += 1
-        conv = err <= stop
-        # stalled (see STALL_RATIO) or out of iterations: the next seed
-        check = inner[act] % STALL_PERIOD == 0
-        stalled = check & (err > STALL_RATIO * last[act]) & (err > NEAR)
-        last[act[check]] = err[check]
-        give_up = ~conv & (stalled | (inner[act] >= max_iter))
-        newly = act[conv | (give_up & (attempt[act] >= restarts))]
-        done[newly] = True
-        bar.update(newly.size)
-        restart = act[give_up & (attempt[act] < restarts)]
-        if restart.size:
-            attempt[restart] += 1
-            inner[restart] = 0
-            last[restart] = np.inf
-            k = attempt[restart]
-            from_lib = k < n_seeds
-            if from_lib.any():
-                assert lib is not None  # library seeds exist only when there is a library (no q0)
-                sub = restart[from_lib]
-                fresh = sub[seed_order[sub, 0] < 0]  # first restart: rank the library for these once
-                if fresh.size:
-                    seed_order[fresh] = nearest_seeds(lib, R_t[fresh], p_t[fresh], n_seeds, use_rot)
-                Qt[:, sub] = lib[0][seed_order[sub, k[from_lib]]].T
-            rand = restart[~from_lib]
-            Qt[:, rand] = rng.uniform(lo, hi, size=(rand.size, nq)).T
-        step_mask = ~conv & ~give_up
-        idx = act[step_mask]
-        act = np.flatnonzero(~done)
-        if idx.size == 0:
-            continue
-        J = J_a[:, :, step_mask]
-        J[3:] = _jlog3_times_t(e[3:, step_mask], J[3:])  # d log3 / dq = Jlog3 J_w
-        Jm = J[rows]
-        e_s = em[:, step_mask]
-        lam = DAMPING * err[step_mask] + 1e-12
-        q = q[:, step_mask]
-        step = _steps_t(Jm, e_s, lam)
-        q_new = q - step
-        # joints on a limit that the step pushes outwards are frozen, and the step recomputed; a
-        # full-turn joint re-enters its limits a turn away instead (see numerical.full_turns)
-        blocked = ((q <= lo_c) & (step > 0)) | ((q >= hi_c) & (step < 0))
-        if turns is not None:
-            blocked[turns] = False
-        redo = blocked.any(axis=0) & ((q_new < lo_c) | (q_new > hi_c)).any(axis=0)
-        if redo.any():
-            Jb = Jm[:, :, redo] * ~blocked[None, :, redo]
-            q_new[:, redo] = q[:, redo] - _steps_t(Jb, e_s[:, redo], lam[redo])
-        if turns is not None:
-            wrap_turns(q_new, turns, lo, hi)
-        Qt[:, idx] = np.minimum(np.maximum(q_new, lo_c), hi_c)
-    Q = np.ascontiguousarray(Qt.T)
-    for i in act:  # the last few stragglers: the scalar solver has less overhead per iteration
-        T = np.eye(4)
-        T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
-        left = max(restarts - attempt[i], 0)
-        res = solve(robot, T, q0=Q[i], frame=frame, mask=mask, tol=tol, rot_tol=rot_tol, max_iter=max_iter,
-                    restarts=left, seed=None if seed is None else seed + int(i))  # fmt: skip
-        Q[i] = res.q
-        total[i] += res.iterations
-        bar.update(1)
-    return Q, total
 
 
 def _solve_compiled(stacked, Q0, problem, seed, bar):
@@ -385,8 +193,10 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     return Q, iterations
 
 
-#: targets per chunk on a cluster: about 0.6 s of work at 27,000 targets/s (manip._parallel.CHUNK_SECONDS)
-CHUNK_TARGETS = 16384
+#: targets per chunk on a cluster: about 0.6-0.7 s of work at 70,000-80,000 reachable targets/s (the
+#: compiled kernel), about a second for a reachability map's mix of reachable and unreachable targets
+#: (manip._parallel.CHUNK_SECONDS)
+CHUNK_TARGETS = 49152
 
 
 def _on_cluster(robot, Ts, q0, scene, client, progress, seed, options) -> BatchIKResult:
@@ -421,19 +231,6 @@ def _stacked_chain(robot, fid, lo, hi):
     return cache[fid]
 
 
-def _pose_jacobian_loop(model, data, fid, Qt):
-    """(R, p, J) like Chain.pose_jacobian_t (component-major), by Pinocchio per configuration (any
-    joint types)."""
-    N = Qt.shape[1]
-    R, p, J = np.empty((N, 3, 3)), np.empty((N, 3)), np.empty((N, 6, model.nv))
-    for i, q in enumerate(Qt.T):
-        pin.computeJointJacobians(model, data, q)
-        M = pin.updateFramePlacement(model, data, fid)
-        R[i], p[i] = M.rotation, M.translation
-        J[i] = pin.getFrameJacobian(model, data, fid, LWA).reshape(6, -1)
-    return R.transpose(1, 2, 0), p.T, J.transpose(1, 2, 0)
-
-
 def _verify_all(robot, Q, fid, R_t, p_t, rows):
     """Errors of every configuration by an independent FK pass (forwardKinematics per target)."""
     model, data = robot.model, robot.data
@@ -442,7 +239,7 @@ def _verify_all(robot, Q, fid, R_t, p_t, rows):
         pin.forwardKinematics(model, data, q)
         H[i] = pin.updateFramePlacement(model, data, fid).homogeneous  # one conversion, not two
     R, P = H[:, :3, :3], H[:, :3, 3]
-    e = np.concatenate([P - p_t, _log3(R @ R_t.transpose(0, 2, 1))], axis=1)
+    e = np.concatenate([P - p_t, log3_batch(R @ R_t.transpose(0, 2, 1))], axis=1)
     pos_rows = [r for r in rows if r < 3]
     rot_rows = [r for r in rows if r >= 3]
     pos = np.linalg.norm(e[:, pos_rows], axis=1) if pos_rows else np.zeros(len(Q))

@@ -24,9 +24,11 @@ from scipy.linalg.lapack import dposv
 
 from .. import _checks
 from .._types import ArrayLike, PoseLike
-from ..errors import NotARotation, RobotError, ShapeError
+from ..errors import NotARotation, ShapeError
 from ..kinematics import task_rows
 from . import _view
+from ._limits import finite_bounds, full_turns, wrap_turns
+from ._seeds import N_SEEDS, nearest_seeds, seed_library
 
 if TYPE_CHECKING:
     from ..collision import Scene
@@ -102,52 +104,6 @@ def _target(T) -> tuple[np.ndarray, np.ndarray]:
 _EYE3 = np.eye(3)
 
 
-def finite_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
-    """(lower, upper) joint limits, checked once per Robot (numerical IK needs them finite)."""
-    cached = robot.caches.ik_limits
-    if cached is not None:
-        return cached
-    lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
-        raise RobotError(f"{robot.name}: numerical IK needs finite joint limits", robot=robot.name)
-    if robot.nq != robot.nv:
-        raise RobotError(
-            f"{robot.name}: numerical IK supports robots with nq = nv (no free-flyer or continuous joints)",
-            robot=robot.name,
-        )
-    robot.caches.ik_limits = (lo.copy(), hi.copy())
-    return robot.caches.ik_limits
-
-
-def full_turns(robot: Robot) -> np.ndarray:
-    """[nq] bool: the revolute joints whose limits span at least a full turn (the UR5's +-2 pi, the
-    Puma's wrist). q and q -+ 2 pi give the same pose there, so a step that leaves the limits on one
-    side re-enters them a turn away instead of stopping at the limit (cached on the Robot)."""
-    cached = robot.caches.ik_turns
-    if cached is None:
-        lo, hi = finite_bounds(robot)
-        revolute = np.zeros(robot.nq, dtype=bool)
-        for j in robot.model.joints[1:]:
-            if j.nq == 1 and j.nv == 1 and j.shortname().startswith("JointModelR"):
-                revolute[j.idx_q] = True
-        cached = robot.caches.ik_turns = revolute & (hi - lo >= TWO_PI)
-    return cached
-
-
-def wrap_turns(q: np.ndarray, turns: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:
-    """Move the full-turn joints (rows ``turns`` of q [nq] or [nq x N]) that left their limits by one
-    turn back inside, in place (the pose is unchanged; see :func:`full_turns`)."""
-    qw, lw, hw = q[turns], lo[turns], hi[turns]
-    if q.ndim == 2:
-        lw, hw = lw[:, None], hw[:, None]
-    qw -= TWO_PI * ((qw > hw) & (qw - TWO_PI >= lw))
-    qw += TWO_PI * ((qw < lw) & (qw + TWO_PI <= hw))
-    q[turns] = qw
-
-
-TWO_PI = 2.0 * math.pi
-
-
 def verify(
     robot: Robot, q: ArrayLike, T: PoseLike, frame: str | None = None, mask: ArrayLike | None = None
 ) -> tuple[float, float, bool]:
@@ -172,91 +128,7 @@ def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
 
 
 STALL_PERIOD, STALL_RATIO = 2, 0.7  # an attempt ends when |e|^2 fell by less than 30% in 2 iterations
-N_SEEDS = 16  # nearest library poses tried before random restarts
 NEAR = 1e-8  # |e|^2 below this (|e| < 1e-4): close, let the attempt run to max_iter
-_LIBRARY_SIZE = 4096
-_ROT_WEIGHT = 0.2**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle)
-
-
-def seed_library(robot: Robot, frame: str | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(Q [K x nq], G [K x 12], n [K]): sampled configurations, their pose features [p, R flat] and
-    |p|^2, cached on the Robot (K = 4096, a fixed seed). See :func:`nearest_seeds`."""
-    fid = robot.frame_id(frame)
-    cache = robot.caches.ik_seeds
-    if fid not in cache:
-        lo, hi = finite_bounds(robot)
-        Q = np.random.default_rng(12345).uniform(lo, hi, size=(_LIBRARY_SIZE, robot.nq))
-        P, Rf = np.empty((len(Q), 3)), np.empty((len(Q), 9))
-        model, data = robot.model, robot.data
-        for k, q in enumerate(Q):
-            pin.forwardKinematics(model, data, q)
-            M = pin.updateFramePlacement(model, data, fid)
-            P[k], Rf[k] = M.translation, M.rotation.ravel()
-        cache[fid] = (Q, np.hstack([P, Rf]), (P * P).sum(axis=1))
-    return cache[fid]
-
-
-def seed_matrix(library) -> np.ndarray:
-    """[-2 G^T; n] [13 x K] in float32: one matmul with [p*, (w/2) R*, 1] ranks the library (cached;
-    single precision is ample to rank seeds, and halves the memory traffic)."""
-    G = library[1]
-    hit = _AUG_CACHE.get(id(G))
-    # each entry holds its G, so no other array can take that id while it is cached (an id() alone
-    # is reused once its array is freed: it once ranked a freed UR5 library's poses for the Panda)
-    if hit is None or hit[0] is not G:
-        if len(_AUG_CACHE) >= _AUG_CACHE_SIZE:
-            del _AUG_CACHE[next(iter(_AUG_CACHE))]  # the oldest
-        A = np.ascontiguousarray(np.vstack([-2.0 * G.T, library[2][None, :]]), dtype=np.float32)
-        _AUG_CACHE[id(G)] = hit = (G, A)
-    return hit[1]
-
-
-_AUG_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # id(G) -> (G, A), several robots in turn
-_AUG_CACHE_SIZE = 8  # libraries (0.6 MB each)
-_CHUNK = 16  # targets per distance matrix (16 x 4096 float32: it stays in cache)
-
-
-def seed_features(R_t: np.ndarray, p_t: np.ndarray, use_rotation: bool = True) -> np.ndarray:
-    """[N x 13] float32 rows [p*, (w/2) R* flat, 1] of targets R_t [N x 3 x 3], p_t [N x 3]: the
-    distances of :func:`nearest_seeds`, up to a constant, are their products with :func:`seed_matrix`."""
-    w = _ROT_WEIGHT if use_rotation else 0.0
-    p_t, R_t = np.atleast_2d(p_t), R_t.reshape(-1, 3, 3)
-    u = np.empty((len(p_t), 13), dtype=np.float32)
-    u[:, :3] = p_t
-    u[:, 3:12] = (0.5 * w) * R_t.reshape(-1, 9)
-    u[:, 12] = 1.0
-    return u
-
-
-def nearest_seeds(library: tuple, R_t: np.ndarray, p_t: np.ndarray, k: int, use_rotation: bool = True) -> np.ndarray:
-    """Indices [(N x) k] of the k library poses nearest to the target(s) R_t [(N x) 3 x 3], p_t [(N x) 3],
-    nearest first: by |p - p*|^2 + w (3 - trace(R^T R*)), w = 0.04 m^2 (or position only)."""
-    w = _ROT_WEIGHT if use_rotation else 0.0
-    k = min(k, len(library[0]))
-    A = seed_matrix(library)
-    if p_t.ndim == 1:
-        u = np.empty(13, dtype=np.float32)
-        u[:3] = p_t
-        u[3:12] = R_t.ravel()
-        u[3:12] *= 0.5 * w
-        u[12] = 1.0
-        d = u.dot(A)  # the distance up to a constant
-        if k == 1:
-            return np.array([d.argmin()])
-        idx = np.argpartition(d, k - 1)[:k]
-        return idx[d[idx].argsort()]
-    u = seed_features(R_t, p_t, use_rotation)
-    out = np.empty((len(p_t), k), dtype=int)
-    for start in range(0, len(p_t), _CHUNK):
-        sl = slice(start, start + _CHUNK)
-        d = u[sl] @ A
-        if k == 1:
-            out[sl, 0] = d.argmin(axis=1)
-        else:
-            idx = np.argpartition(d, k - 1, axis=1)[:, :k]
-            order = np.take_along_axis(d, idx, axis=1).argsort(axis=1)
-            out[sl] = np.take_along_axis(idx, order, axis=1)
-    return out
 
 
 def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, turns, tol, rot_tol, max_iter):
