@@ -6,7 +6,8 @@ LocalCluster of 1 and of 2 workers (this machine's 2 cores).
 Reports the wall time, the voxels solved and the cost per voxel and per IK target, the speed-up of
 2 workers over 1 (target >= 1.7x) and whether the three maps are equal (they must be: the chunks and
 their seeds do not depend on the executor). The workers are warmed up first (each builds the Panda
-and its IK seed library once, as a long run would), so the figures are those of the solving.
+and its IK seed library once and loads the compiled IK kernel, as a long run would), so the figures are
+those of the solving.
 """
 
 from __future__ import annotations
@@ -34,6 +35,17 @@ def _unpin() -> None:
         os.sched_setaffinity(0, set(range(os.cpu_count() or 1)))
 
 
+def _warm_up(spec) -> None:
+    """On a worker: build the robot from its spec (the worker's cache, as a chunk does) and solve one
+    batch large enough for the compiled IK kernel, so that numba and the seed library are loaded."""
+    from manip import ik
+
+    _parallel.worker_setup()
+    robot = spec.build()
+    Q = robot.random_q(np.random.default_rng(0), 2000)
+    ik.solve_batch(robot, np.array([robot.fk(q) for q in Q]), progress=False)
+
+
 def run(resolution: float = 0.05) -> list[dict]:
     import distributed
 
@@ -54,7 +66,7 @@ def run(resolution: float = 0.05) -> list[dict]:
         try:
             with _parallel.local_cluster(n) as cluster, distributed.Client(cluster) as client:
                 client.run(_unpin)  # a worker re-imports this script, and _harness pins it to core 0 again
-                reachability_map(panda, resolution=0.5, orientations=2, client=client, progress=False)  # warm-up
+                client.run(_warm_up, panda.spec())  # every worker: the Panda, its seed library, the IK kernel
                 t = time.perf_counter()
                 there = reachability_map(panda, resolution=resolution, orientations=ORIENTATIONS, client=client,
                                          progress=False)  # fmt: skip

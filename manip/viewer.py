@@ -30,12 +30,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from . import _teach
+from . import _shapes, _teach
 from ._checks import array
 from ._io import write_atomic
 from ._types import ArrayLike
 from .errors import (
-    ArgumentError,
     ArgumentTypeError,
     FrameNotFound,
     MissingDependency,
@@ -173,7 +172,7 @@ class Viewer:
         of the robot's frames at its neutral pose, so that the robot fills the middle of the page).
         Pinocchio's setCameraPosition fails with meshcat 0.3.2: the camera node is set directly, and
         the saved page (:meth:`static_html`) sets the orbit controls' target, which meshcat-python cannot."""
-        reach = _reach(self.robot)
+        reach = _shapes.reach(self.robot)
         if target is None:
             P = np.array([T[:3, 3] for T in self.robot.poses(self.robot.neutral()).values()])
             target = 0.5 * (P.min(axis=0) + P.max(axis=0))
@@ -182,7 +181,7 @@ class Viewer:
             self._target + np.array([1.25, 1.0, 0.45]) * reach if position is None else np.asarray(position, float)
         )
         # meshcat's camera is a child of /Cameras/default/rotated, whose frame is y-up
-        self.meshcat[_CAMERA + "/rotated/<object>"].set_property("position", [float(x) for x in _y_up(position)])
+        self.meshcat[_CAMERA + "/rotated/<object>"].set_property("position", [float(x) for x in _shapes.y_up(position)])
 
     def display(self, q: ArrayLike) -> None:
         """Show the robot at configuration q [nq] (and the frames drawn by :meth:`show_frames` with it)."""
@@ -229,13 +228,16 @@ class Viewer:
             frames = ([f"link{i}" for i in range(self.robot.table.n + 1)] + ["tool"] if self.robot.table
                       else self.robot.joint_names)  # fmt: skip
         known = set(self.robot.frame_names)
-        length = float(scale or 0.2 * _reach(self.robot))
+        length = float(scale or 0.2 * _shapes.reach(self.robot))
         radius = 0.04 * length
         for name in frames:
             if name not in known:
                 raise FrameNotFound(name, known)
+        stack = _shapes.stacking(self.robot, frames)
+        for name in frames:
             base = f"frames/{name}"
-            for axis, color, R in (("x", 0xE03030, _ROT_Y_TO_X), ("y", 0x30B030, np.eye(4)), ("z", 0x3060E0, _Y_TO_Z)):
+            axes = (("x", 0xE03030, _shapes.ROT_Y_TO_X), ("y", 0x30B030, np.eye(4)), ("z", 0x3060E0, _shapes.Y_TO_Z))
+            for axis, color, R in axes:
                 node = self.meshcat[f"{base}/{axis}"]  # meshcat's cylinder runs along its y axis
                 node.set_object(g.Cylinder(length, radius), g.MeshLambertMaterial(color=color))
                 T = R.copy()
@@ -243,9 +245,11 @@ class Viewer:
                 node.set_transform(T)
             label = self.meshcat[f"{base}/label"]
             label.set_object(g.Box([0.6 * length, 0.001, 0.3 * length]),
-                             g.MeshBasicMaterial(map=g.ImageTexture(g.PngImage(_label_png(_frame_label(name)))),
+                             g.MeshBasicMaterial(map=g.ImageTexture(g.PngImage(_shapes.label_png(_shapes.frame_label(name)))),
                                                  transparent=True))  # fmt: skip
-            label.set_transform(_translate_z(0.3 * length) @ _translate_x(0.45 * length))
+            # frames that share an origin (the Puma's {4} {5} {6} at the wrist) stack their labels
+            up = (0.3 + 0.35 * stack[name]) * length
+            label.set_transform(_shapes.translate_z(up) @ _shapes.translate_x(0.45 * length))
             self._frames[name] = self.robot.frame_id(name)
         for path, T in self._frame_poses(q).items():
             self.meshcat[path].set_transform(T)
@@ -267,14 +271,14 @@ class Viewer:
             elif ob.kind in ("cylinder", "capsule"):  # meshcat's cylinder runs along its y axis
                 r, length = ob.size
                 node.set_object(g.Cylinder(length, r), material)
-                T = T @ _Y_TO_Z
+                T = T @ _shapes.Y_TO_Z
                 if ob.kind == "capsule":
                     for end, z in (("a", length / 2), ("b", -length / 2)):
                         cap = self.meshcat[f"obstacles/{ob.name}_{end}"]
                         cap.set_object(g.Sphere(r), material)
-                        cap.set_transform(np.array(ob.T) @ _translate_z(z))
+                        cap.set_transform(np.array(ob.T) @ _shapes.translate_z(z))
             else:
-                node.set_object(_mesh_geometry(ob), material)
+                node.set_object(_shapes.mesh_geometry(ob), material)
                 T = T @ np.diag([*ob.scale, 1.0])
             node.set_transform(T)
 
@@ -294,7 +298,7 @@ class Viewer:
             link = self.robot.model.frames[obj.parentFrame].name
             if link not in bodies and link.removesuffix("_root") not in bodies:
                 continue
-            shape = _primitive(obj)
+            shape = _shapes.primitive(obj)
             if shape is None:
                 continue
             name = self._viz.getViewerNodeName(obj, self._pin.GeometryType.VISUAL)
@@ -349,7 +353,7 @@ class Viewer:
     def static_html(self) -> str:
         """One self-contained HTML page of the current scene (animation included), usable offline."""
         page = self.meshcat.static_html()
-        target = [float(x) for x in _y_up(self._target)]
+        target = [float(x) for x in _shapes.y_up(self._target)]
         x, y, z = target
         script = (f"<script>(function f() {{ if (typeof viewer === 'undefined' || !viewer.controls) "
                   f"{{ setTimeout(f, 50); return; }} viewer.controls.target.set({x}, {y}, {z}); "
@@ -392,90 +396,6 @@ def _visual_model(robot, pin):
     if exc is not None:
         raise RobotError(f"{robot.name}: cannot load the visual meshes: {clean_detail(detail, exc)}", robot=robot.name)
     return model
-
-
-def _primitive(obj):
-    """(meshcat geometry, 4x4 correction) of a visual GeometryObject; the correction undoes the mesh
-    scale that :meth:`Viewer._transforms` applies and turns meshcat's y-axis cylinder onto z."""
-    import meshcat.geometry as g
-
-    shape, kind = obj.geometry, type(obj.geometry).__name__
-    unscale = np.diag([1.0 / s if s else 1.0 for s in obj.meshScale] + [1.0])
-    if kind == "Box":
-        return g.Box(list(2 * shape.halfSide)), unscale
-    if kind == "Sphere":
-        return g.Sphere(shape.radius), unscale
-    if kind == "Cylinder":
-        return g.Cylinder(2 * shape.halfLength, shape.radius), unscale @ _Y_TO_Z
-    path = getattr(obj, "meshPath", "")
-    loader = _mesh_loader(path)
-    return (loader.from_file(path), np.eye(4)) if loader and os.path.isfile(path) else None
-
-
-def _mesh_loader(path: str):
-    """meshcat's loader class for a mesh file by its suffix (.stl, .obj, .dae), or None."""
-    import meshcat.geometry as g
-
-    return {".stl": g.StlMeshGeometry, ".obj": g.ObjMeshGeometry, ".dae": g.DaeMeshGeometry}.get(
-        Path(path).suffix.lower()
-    )
-
-
-_Y_TO_Z = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])  # meshcat's cylinder axis y -> z
-
-
-def _translate_z(z: float) -> np.ndarray:
-    T = np.eye(4)
-    T[2, 3] = z
-    return T
-
-
-def _mesh_geometry(ob):
-    loader = _mesh_loader(ob.path)
-    if loader is None:
-        raise ArgumentError(
-            f"viewer: obstacle {ob.name!r}: meshcat shows .stl, .obj and .dae meshes, not {Path(ob.path).suffix}",
-            argument="scene",
-        )
-    return loader.from_file(ob.path)
-
-
-def _frame_label(name: str) -> str:
-    """The notes' label of a frame: {i} for the DH frame link{i}, {tool}, else the frame's name."""
-    if name.startswith("link") and name[4:].isdigit():
-        return "{" + name[4:] + "}"
-    return "{tool}" if name == "tool" else name
-
-
-def _label_png(text: str) -> bytes:
-    """A label as a PNG (dark text on transparent), for a texture."""
-    from PIL import Image, ImageDraw, ImageFont
-
-    font = ImageFont.load_default(size=96) if hasattr(ImageFont, "load_default") else None
-    img = Image.new("RGBA", (256, 128), (255, 255, 255, 0))
-    ImageDraw.Draw(img).text((128, 64), text, fill=(20, 20, 20, 255), font=font, anchor="mm")
-    buf = io.BytesIO()
-    img.save(buf, format="PNG")
-    return buf.getvalue()
-
-
-def _translate_x(x: float) -> np.ndarray:
-    T = np.eye(4)
-    T[0, 3] = x
-    return T
-
-
-_ROT_Y_TO_X = np.array([[0.0, 1.0, 0.0, 0.0], [-1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]])
-
-
-def _reach(robot) -> float:
-    pts = np.array([T[:3, 3] for T in robot.poses(robot.neutral()).values()])
-    return float(max(np.linalg.norm(pts, axis=1).max(), 0.3))
-
-
-def _y_up(v: np.ndarray) -> np.ndarray:
-    """meshcat's camera frame has y up: world (x, y, z) -> (x, z, -y)."""
-    return np.array([v[0], v[2], -v[1]])
 
 
 def _frames(motion, fps: float, nq: int):

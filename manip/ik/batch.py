@@ -193,10 +193,10 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     return Q, iterations
 
 
-#: targets per chunk on a cluster: about 0.6-0.7 s of work at 70,000-80,000 reachable targets/s (the
-#: compiled kernel), about a second for a reachability map's mix of reachable and unreachable targets
-#: (manip._parallel.CHUNK_SECONDS)
-CHUNK_TARGETS = 49152
+#: targets per chunk on a cluster: about 0.5 s of work at 70,000 reachable targets/s (the compiled
+#: kernel), about 1.3 s for a reachability map's mix of reachable and unreachable targets (the map
+#: also computes each solution's manipulability; manip._parallel.CHUNK_SECONDS)
+CHUNK_TARGETS = 32768
 
 
 def _on_cluster(robot, Ts, q0, scene, client, progress, seed, options) -> BatchIKResult:
