@@ -93,3 +93,17 @@ def test_page_of_a_6_dof_dh_robot_with_a_5_s_animation_is_under_2_MB(tmp_path):
         viewer.play(tr.quintic(puma.table.poses["qz"], puma.table.poses["qn"], 5.0), fps=30)
         size = viewer.save_html(tmp_path / "puma.html").stat().st_size
     assert size < 2e6, size
+
+
+def test_labels_of_frames_sharing_an_origin_are_stacked():
+    """The PUMA 560's frames {4}, {5}, {6} and {tool} sit at the wrist centre in every configuration
+    (a4 = a5 = d5 = d6 = 0 and no tool offset, course ch. 3): their labels are raised one above the
+    other, so that none hides another; the Stanford arm's {3}, {4}, {5} share one origin (a4 = d4 = d5 = 0), as
+    do {6} and {tool}."""
+    from manip import _shapes
+
+    frames = [f"link{i}" for i in range(7)] + ["tool"]
+    puma = _shapes.stacking(Robot.load("puma560"), frames)
+    assert [puma[f] for f in frames] == [0, 0, 0, 0, 0, 1, 2, 3]
+    stanford = _shapes.stacking(Robot.load("stanford"), frames)
+    assert [stanford[f] for f in frames] == [0, 0, 0, 0, 1, 2, 0, 1]
