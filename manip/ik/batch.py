@@ -6,12 +6,13 @@ Two paths, chosen by the batch's size alone (the same targets always take the sa
   kernel (:mod:`manip.ik._kernel`, numba), one target at a time in machine code -- every first
   attempt from the nearest library pose, then, for the targets not yet solved, the next library
   poses and random restarts. About 1 us per target and iteration.
-- otherwise, stacked numpy: per iteration, every active target's frame pose and world-aligned
-  Jacobian from one pass over the kinematic chain (:mod:`manip.ik._chain`, built from the Pinocchio
-  model and checked against it; Pinocchio per target for joints it does not model), and errors
-  (log3), their Jacobians (Jlog3), the damped normal equations (a Cholesky written out over the
-  targets), the joint limits and the restarts on [component x target] arrays; the last few targets
-  go to the scalar solver. About 2.5 us per target and iteration, and no compilation.
+- otherwise, stacked numpy (:mod:`manip.ik._stacked`): per iteration, every active target's frame
+  pose and world-aligned Jacobian from one pass over the kinematic chain (:mod:`manip.ik._chain`,
+  built from the Pinocchio model and checked against it; Pinocchio per target for joints it does
+  not model), and errors (log3), their Jacobians (Jlog3), the damped normal equations (a Cholesky
+  written out over the targets), the joint limits and the restarts on [component x target] arrays;
+  the last few targets go to the scalar solver. About 2.5 us per target and iteration, and no
+  compilation.
 
 Both verify every result by Pinocchio's FK per target (independent of the solver).
 """
