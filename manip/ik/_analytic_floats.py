@@ -12,7 +12,7 @@ import numpy as np
 from ..dh import DHTable
 from ..errors import Unreachable
 from ._dhkind import _close
-from .closed import trig_floats, two_link_floats
+from .closed import _wrap_to_pi, into_limits, trig_floats, two_link_floats
 
 
 def _ang(a: float) -> float:
@@ -62,9 +62,8 @@ def _compose_columns(A: tuple, B: tuple) -> tuple:
 
 def _plan(t: DHTable) -> tuple:
     """What the float path needs of a table, read once per table (cached; tables are frozen): the DH
-    rows (a, cos alpha, sin alpha, d), the angle offsets theta, the limits (widened by 1e-12; None:
-    none), base and tool with their inverses as column floats (None for the identity), and the
-    constants of the arm."""
+    rows (a, cos alpha, sin alpha, d), the angle offsets theta, the limits (None: none), base and tool
+    with their inverses as column floats (None for the identity), and the constants of the arm."""
     hit = _PLANS.get(id(t))
     if hit is not None and hit[0] is t:  # each entry holds its table: no other can take that id
         return hit[1]
@@ -77,8 +76,7 @@ def _plan(t: DHTable) -> tuple:
     reach = (j[2].a, -math.sin(j[2].alpha) * d4)
     h = j[1].d + j[2].d + math.cos(j[2].alpha) * d4
     arm = (h, math.hypot(*reach), math.atan2(reach[1], reach[0]), _ang(j[1].a))
-    limits = [None if r.limits is None else (r.limits[0] - 1e-12, r.limits[1] + 1e-12) for r in j]
-    plan = (rows, [r.theta for r in j], limits, base, tool, arm)
+    plan = (rows, [r.theta for r in j], [r.limits for r in j], base, tool, arm)
     if len(_PLANS) >= 16:
         del _PLANS[next(iter(_PLANS))]  # the oldest
     _PLANS[id(t)] = (t, plan)
@@ -86,25 +84,14 @@ def _plan(t: DHTable) -> tuple:
 
 
 _PLANS: dict[int, tuple] = {}
-_TWO_PI = 2.0 * math.pi
 
 
 def _joint_values(values, offsets, limits) -> list[float]:
-    """Joint variables from the closed form's DH angles: less the offset, into (-pi, pi], then moved by
-    the first of 0, +2 pi, -2 pi that brings it into the limits (as :func:`_variables` and
-    :func:`_into_limits`, on floats; limits widened by 1e-12 in the plan)."""
-    out = []
-    for v, off, lim in zip(values, offsets, limits):
-        x = math.remainder(v - off, _TWO_PI)
-        if x <= -math.pi:
-            x = math.pi
-        if lim is not None and not lim[0] <= x <= lim[1]:
-            if lim[0] <= x + _TWO_PI <= lim[1]:
-                x += _TWO_PI
-            elif lim[0] <= x - _TWO_PI <= lim[1]:
-                x -= _TWO_PI
-        out.append(x)
-    return out
+    """Joint variables from the closed form's DH angles: less the offset, into (-pi, pi], then into
+    the limits (:func:`~manip.ik.closed.into_limits`), as :func:`_variables` and :func:`_into_limits`
+    do on arrays."""
+    return [_wrap_to_pi(v - off) if lim is None else into_limits(_wrap_to_pi(v - off), *lim)
+            for v, off, lim in zip(values, offsets, limits)]  # fmt: skip
 
 
 def _wrist_floats(t: DHTable, R36: list) -> list[tuple[tuple[float, float, float], str]]:
@@ -182,7 +169,7 @@ def rrr_floats(t: DHTable, T: np.ndarray, tol: float) -> list[tuple] | None:
         trace = x0 * G0 + x1 * G1 + x2 * G2 + y0 * H0 + y1 * H1 + y2 * H2 + z0 * K0 + z1 * K1 + z2 * K2
         rot = math.atan2(0.5 * math.hypot(e21 - e12, e02 - e20, e10 - e01), (trace - 1.0) / 2.0)
         if t.n == 3 or rot <= tol:
-            inside = all(lim is None or lim[0] <= x <= lim[1] for lim, x in zip(limits, q))
+            inside = all(lim is None or lim[0] - 1e-12 <= x <= lim[1] + 1e-12 for lim, x in zip(limits, q))
             qa = np.array(q)
             qa.flags.writeable = False
             out.append((qa, inside, pos, rot, branch))

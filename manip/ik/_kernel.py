@@ -14,10 +14,11 @@ parent,
 and the frame's pose is (R R_F, p + R p_F) after the last joint. The Jacobian columns (course ch. 5,
 at the frame origin, world axes) are [z x (p_e - o); z] for a revolute and [z; 0] for a prismatic joint.
 Per iteration (as :func:`manip.ik.numerical._lm`): e = [p - p*; log3(R R*^T)], J_r = Jlog3 J_w, the
-damped step J^T (J J^T + lam I)^-1 e with lam = 0.1 |e|^2 + 1e-12 (Cholesky), joints on a limit that
-the step pushes out frozen, full-turn joints wrapped by 2 pi, the rest clipped; an attempt ends
-converged (|e|^2 <= tol^2 / 4), stalled (|e|^2 fell by less than 30% in 2 iterations while above 1e-8)
-or after max_iter iterations.
+damped step J^T (J J^T + lam I)^-1 e with lam = DAMPING |e|^2 + 1e-12 (Cholesky), joints on a limit
+that the step pushes out frozen, full-turn joints wrapped by 2 pi, the rest clipped; an attempt ends
+converged (|e|^2 <= tol^2 / 4), stalled (|e|^2 fell by less than 1 - STALL_RATIO in STALL_PERIOD
+iterations while above NEAR) or after max_iter iterations. Those constants are numerical's, passed
+in as ``lm`` = (STALL_PERIOD, STALL_RATIO, NEAR, DAMPING): the cached machine code holds none.
 
 numba compiles the kernel on its first call (a few seconds) and caches the machine code on disk
 (``cache=True``: beside this file, or in numba's user cache when that is read-only).
@@ -132,9 +133,11 @@ def _log3(Re, r):
 
 
 @njit(cache=True, nogil=True)
-def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop, max_iter, work):
+def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop, max_iter, lm,
+             work):  # fmt: skip
     """One LM attempt from q (changed in place): (|e|^2 at the end, iterations, converged)."""
     R, p, J, z, o, Re, r, e, Jr, A, L, y, step, qn, blocked, full, Rc, pc, B = work
+    stall_period, stall_ratio, near, damping = lm
     m = rows.shape[0]
     nv = J.shape[1]
     last = np.inf
@@ -153,8 +156,8 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
             err += e[i] * e[i]
         if err <= stop:
             return err, it + 1, True
-        if it % 2 == 1:  # STALL_PERIOD = 2, STALL_RATIO = 0.7, NEAR = 1e-8
-            if err > 0.7 * last and err > 1e-8:
+        if it % stall_period == stall_period - 1:  # stalled far from the target (numerical.STALL_RATIO)
+            if err > stall_ratio * last and err > near:
                 return err, it + 1, False
             last = err
         # Jlog3 = I + [r]/2 + c [r]^2 applied to the angular rows
@@ -174,7 +177,7 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
         for i in range(m):
             for c in range(nv):
                 Jr[i, c] = J[rows[i], c]
-        lam = 0.1 * err + 1e-12
+        lam = damping * err + 1e-12
         _damped_step(Jr, e, lam, A, L, y, step)
         outside = False
         for c in range(nv):
@@ -248,11 +251,11 @@ def _damped_step(Jr, e, lam, A, L, y, step):
 
 @njit(cache=True, nogil=True)
 def solve_all(Rts, pts, Q0, lib, order, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop,
-              max_iter, first, last, n_seeds, seeds, Q, best_err, iterations, attempts):  # fmt: skip
-    """Attempts first..last of every target i still unsolved (attempts[i] < 0): attempt 0 from Q0[i],
-    attempt a < n_seeds from the library pose lib[order[i, a]], later ones from uniform random
-    configurations (numpy's legacy generator, seeded with seeds[i] + a); the first converged attempt
-    stops. In place: Q [N x nq] the converged configuration (or the attempt of least error, best_err
+              max_iter, lm, first, last, n_seeds, seeds, Q, best_err, iterations, attempts):  # fmt: skip
+    """Attempts first..last of every target i still unsolved (attempts[i] < 0; ``lm``: see the module
+    doc): attempt 0 from Q0[i], attempt a < n_seeds from the library pose lib[order[i, a]], later ones
+    from uniform random configurations (numpy's legacy generator, seeded with seeds[i] + a); the first
+    converged attempt stops. In place: Q [N x nq] the converged configuration (or the attempt of least error, best_err
     [N] its |e|^2), iterations [N] summed, attempts [N] the attempt that converged (-1: none yet)."""
     N = Rts.shape[0]
     nq = Q0.shape[1]
@@ -276,7 +279,7 @@ def solve_all(Rts, pts, Q0, lib, order, rows, kinds, aligned, iqs, cols, RM, pM,
                 for c in range(nq):
                     q[c] = lo[c] + (hi[c] - lo[c]) * np.random.random()  # noqa: NPY002
             err, its, conv = _attempt(q, Rts[i], pts[i], rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi,
-                                      turns, stop, max_iter, work)  # fmt: skip
+                                      turns, stop, max_iter, lm, work)  # fmt: skip
             iterations[i] += its
             if conv or err < best_err[i]:
                 best_err[i] = err

@@ -16,10 +16,9 @@ import pinocchio as pin
 
 from ._limits import wrap_turns
 from ._seeds import nearest_seeds
-from .numerical import LWA, NEAR, STALL_PERIOD, STALL_RATIO, solve
+from .numerical import DAMPING, LWA, NEAR, STALL_PERIOD, STALL_RATIO, solve
 
 _HANDOVER = 24  # below this many unsolved targets, finish them one by one
-DAMPING = 0.1  # lam = DAMPING * |e|^2 (+ 1e-12), as in the scalar solver
 
 
 def log3_batch(R: np.ndarray) -> np.ndarray:

@@ -34,7 +34,7 @@ from ._chain import chain
 from ._limits import finite_bounds, full_turns
 from ._seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
 from ._stacked import log3_batch, solve_stacked
-from .numerical import options, solve, task_mask, through_view
+from .numerical import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, options, solve, task_mask, through_view
 
 if TYPE_CHECKING:
     from ..collision import Scene
@@ -131,7 +131,8 @@ def solve_batch(
         q0 = _checks.array(q0, (nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, nq), "q0")
         Q, lib, n_seeds = np.clip(np.broadcast_to(q0, (N, nq)), lo, hi), None, 1
     stop = 0.25 * min(tol, rot_tol) ** 2
-    turns = full_turns(robot) if full_turns(robot).any() else None
+    wraps = full_turns(robot)
+    turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
     stacked = _stacked_chain(robot, fid, lo, hi)
     show = (N >= 2000) if progress is None else progress
     bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
@@ -169,8 +170,9 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     seeds = np.random.default_rng(seed).integers(0, 2**31, size=N)  # the random restarts of target i
     order = np.zeros((N, n_seeds), dtype=np.int64)
     library = np.zeros((1, nq)) if lib is None else lib[0]
+    lm = (STALL_PERIOD, float(STALL_RATIO), float(NEAR), float(DAMPING))  # the scalar solver's constants
     constants = (np.asarray(rows, dtype=np.int64), *stacked.arrays, lo, hi,
-                 np.zeros(nq, dtype=bool) if turns is None else turns, stop, max_iter)  # fmt: skip
+                 np.zeros(nq, dtype=bool) if turns is None else turns, stop, max_iter, lm)  # fmt: skip
     for a, b in _parallel.chunk_bounds(N, KERNEL_CHUNK):
         sl = slice(a, b)
         _kernel.solve_all(R_t[sl], p_t[sl], Q0[sl], library, order[sl], *constants, 0, 0, n_seeds, seeds[sl],

@@ -129,6 +129,7 @@ def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
 
 STALL_PERIOD, STALL_RATIO = 2, 0.7  # an attempt ends when |e|^2 fell by less than 30% in 2 iterations
 NEAR = 1e-8  # |e|^2 below this (|e| < 1e-4): close, let the attempt run to max_iter
+DAMPING = 0.1  # lam = DAMPING * |e|^2 + 1e-12 (the three solvers: scalar, stacked numpy, compiled)
 
 
 def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, turns, tol, rot_tol, max_iter):
@@ -163,7 +164,7 @@ def _lm(model, data, fid, q, R_tT, p_t, rows, full, lo, hi, turns, tol, rot_tol,
         J[3:] = pin.Jlog3(R_err).dot(J[3:])
         if not full:
             J = J[rows]
-        lam = 0.1 * err + 1e-12
+        lam = DAMPING * err + 1e-12
         step = _step(J, e, lam)
         q_new = q - step
         if (np.abs(q_new - mid) > half).any():
@@ -279,7 +280,8 @@ def solve(
         return through_view(robot, solve, T, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
                             max_iter=max_iter, restarts=restarts, seed=seed)  # fmt: skip
     lo, hi = finite_bounds(robot)
-    turns = full_turns(robot) if full_turns(robot).any() else None
+    wraps = full_turns(robot)
+    turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
     tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
     rows = _ALL_ROWS if mask is None else task_mask(mask)
     full = len(rows) == 6
