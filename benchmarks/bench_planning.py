@@ -8,7 +8,7 @@
 * 40 fixed random start/goal pairs (collision-free, fingers at 0.02 m) whose straight joint-space
   path collides, each planned with RRTConnect (seed k, 1 s budget) and retimed: success rate, median
   and p90 planning and retiming times, path length, collision checks, and every trajectory re-checked
-  densely by plain Pinocchio + coal (tests/recheck.py; must find 0 colliding samples).
+  densely by plain Pinocchio + coal (tests/support/recheck.py; must find 0 colliding samples).
   Targets: >= 97.5% solved within 1 s each; median planning + retiming <= 250 ms.
 """
 
@@ -24,7 +24,7 @@ from manip import Robot
 from manip.collision import Scene
 from manip.planning import plan
 from manip.spatial import transform
-from tests.recheck import colliding_samples, panda_problems
+from tests.support.recheck import colliding_samples, panda_problems
 
 BOXES = [
     ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),

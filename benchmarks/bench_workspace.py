@@ -19,7 +19,8 @@ import time
 import numpy as np
 from _harness import print_rows, write
 
-from manip import Robot, _parallel
+from manip import Robot
+from manip.distributed import runner as _parallel
 from manip.workspace import reachability_map
 
 ORIENTATIONS = 50

@@ -14,15 +14,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from . import _checks
 from . import spatial as sp
-from ._types import ArrayLike
+from ._util import checks as _checks
+from ._util.types import ArrayLike
 from .errors import GimbalLock, OptionError, ShapeError
-from .robot import REFERENCES
+from .robot.robot import REFERENCES
 from .spatial import rot_to_euler
 
 if TYPE_CHECKING:
-    from .robot import Robot
+    from .robot.robot import Robot
 
 _TASKS = {"full": [0, 1, 2, 3, 4, 5], "position": [0, 1, 2], "orientation": [3, 4, 5], "planar": [0, 1]}
 

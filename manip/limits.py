@@ -20,6 +20,10 @@ MAX_STEPS = 2_000_000  #: steps of one simulation (2000 s at 1 kHz)
 MAX_FPS = 1000.0  #: frames per second of an animation
 MAX_FRAMES = 100_000  #: frames of one animation
 
+#: [rad or m] how far past a joint limit a value still counts as inside it (:meth:`Robot.within_limits`):
+#: the rounding of an interpolated or retimed path, far below any joint's resolution
+LIMIT_SLACK = 1e-9
+
 
 def check_count(argument: str, value, count: float, limit: float, what: str) -> None:
     """Raise SizeLimitError if ``count`` (what ``argument = value`` asks for) is above ``limit``."""

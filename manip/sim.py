@@ -24,8 +24,9 @@ import numpy as np
 import pinocchio as pin
 from tqdm import tqdm
 
-from . import _checks, _parallel
-from ._types import ArrayLike
+from ._util import checks as _checks
+from ._util.types import ArrayLike
+from .distributed import runner as _parallel
 from .errors import (
     ArgumentError,
     ArgumentTypeError,
@@ -36,7 +37,7 @@ from .errors import (
     shorten,
 )
 from .limits import MAX_STEPS, check_count
-from .robot import Robot
+from .robot.robot import Robot
 
 
 @dataclass(frozen=True)

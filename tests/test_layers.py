@@ -40,12 +40,15 @@ def test_the_type_checker_is_clean_on_manip():
 def test_the_readme_states_the_layers_of_the_contract():
     config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["importlinter"]["contracts"][0]
     readme = (ROOT / "README.md").read_text()
-    block = re.search(r"## Architecture\n.*?```text\n(.*?)```", readme, re.S).group(1)
+    block = re.search(r"## Architecture\n.*?From the top:\n\n```text\n(.*?)```", readme, re.S).group(1)
     assert block.split("\n")[:-1] == config["layers"]
     modules = {p.stem if p.suffix else p.name for p in (ROOT / "manip").iterdir() if p.suffix == ".py" or p.is_dir()}
     modules -= {"__init__", "__pycache__", "robots", "py"}
     named = {m.strip() for layer in config["layers"] for m in layer.split("|")}
     assert modules <= named, f"modules in no layer: {sorted(modules - named)}"
+    tree = re.search(r"## Architecture\n.*?```text\n(.*?)```", readme, re.S).group(1)
+    listed = {m.group(1) for m in re.finditer(r"^  (\w+)(?:/|\.py)", tree, re.M)}
+    assert listed - {"__init__"} == modules, "the README's tree and manip/ differ"
 
 
 def test_a_back_edge_breaks_the_contract(tmp_path):
@@ -66,7 +69,7 @@ def test_a_back_edge_breaks_the_contract(tmp_path):
 # Private attributes read on objects other than self: os._exit, a class's own instances, and toppra's
 # parametrizer output (no public accessor for its grid). Nothing reads a Robot's private state.
 _PRIVATE_READS_ALLOWED = {
-    ("_meshcat_server.py", "os._exit"),
+    ("viewer/server.py", "os._exit"),
     ("trajectory/core.py", "other._c"),
     ("trajectory/core.py", "other._breaks"),
     ("trajectory/timeopt.py", "path._traj"),

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from manip import ik, sim, trajectory
-from manip.collision.shapes import make
+from manip.collision.obstacles import make
 from manip.dh import DHJoint, DHTable, Motor
 from manip.robot import Robot
 

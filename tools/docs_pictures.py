@@ -15,7 +15,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from manip import _browser, demo  # noqa: E402
+from manip.cli import demo  # noqa: E402
+from tests.support import browser as _browser  # noqa: E402
 
 
 def main() -> int:

@@ -13,7 +13,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from manip._io import write_atomic  # noqa: E402
+from manip._util.io import write_atomic  # noqa: E402
 from manip.dh import DHTable  # noqa: E402
 from manip.urdf import from_dh  # noqa: E402
 

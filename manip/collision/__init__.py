@@ -12,14 +12,14 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from .._types import PathLike
+from .._util.types import PathLike
 from . import scenefile
+from .obstacles import Obstacle
 from .pairs import PairInfo
 from .scene import DEFAULT_RESOLUTION, Distance, PathHit, Scene
-from .shapes import Obstacle
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 
 def load_scene(robot: Robot, path: PathLike, **kwargs) -> Scene:

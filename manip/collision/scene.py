@@ -24,18 +24,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from .. import _checks
-from .._types import ArrayLike, PathLike, PoseLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike, PathLike, PoseLike
 from ..errors import RobotError, SceneError
-from ..robot import RobotSpec
+from ..robot.robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
+from . import obstacles as shapes
 from . import pairs as _pairs
-from . import shapes
+from .obstacles import Obstacle
 from .pairs import PairInfo
-from .shapes import Obstacle
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 _F64, _isfinite, _fsum, _collide = np.dtype(np.float64), math.isfinite, math.fsum, pin.computeCollisions
 # pin.computeCollisions(model, data, broadphase_manager, q, stop_at_first) is the call beneath the yes/no queries

@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from .._types import PathLike
-from ..dhfile import read_yaml, units
+from .._util.types import PathLike
+from ..dh.file import read_yaml, units
 from ..errors import DHTableError, SceneError
 from ..spatial import euler_to_rot, transform
-from .shapes import KINDS
+from .obstacles import KINDS
 
 SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
 OBSTACLE_KEYS = ("name", *KINDS, "xyz", "rpy", "scale")

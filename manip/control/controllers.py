@@ -13,14 +13,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from .. import _checks
-from .._types import ArrayLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike
 from ..errors import ArgumentError
 from ..kinematics import resolved_rate, task_rows
 from ..trajectory import Trajectory
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 
 class _Reference:

@@ -16,12 +16,12 @@ import numpy as np
 from scipy.linalg import eigh
 from scipy.optimize import brentq
 
-from .. import _checks
-from .._types import ArrayLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike
 from ..errors import ArgumentError, ResonanceWarning
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 
 @dataclass(frozen=True)

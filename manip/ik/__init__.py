@@ -9,12 +9,12 @@
 * :func:`choose`: the notes' pick among several solutions (closest, obstacles, moving smaller joints).
 """
 
-from .analytic import AnalyticSolution, analytic
-from .analytic_batch import AnalyticBatch, analytic_batch
-from .batch import BatchIKResult, solve_batch
 from .choose import Choice, choose
 from .closed import trig, two_link
-from .numerical import IKResult, solve, verify
+from .closed_form.batch import AnalyticBatch, analytic_batch
+from .closed_form.general import AnalyticSolution, analytic
+from .numerical.batch import BatchIKResult, solve_batch
+from .numerical.scalar import IKResult, solve, verify
 
 __all__ = [
     "analytic_batch",

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from .. import _checks
+from .._util import checks as _checks
 from ..errors import ArgumentError, Unreachable
 
 

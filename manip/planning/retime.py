@@ -17,14 +17,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._types import ArrayLike
+from .._util.types import ArrayLike
 from ..collision.scene import PathHit
 from ..errors import ArgumentError
 from ..trajectory import Trajectory, time_optimal
 
 if TYPE_CHECKING:
     from ..collision import Scene
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 MAX_REPAIRS = 6
 HUG = (0.05, 0.2, 0.5, 0.8, 0.95)  # fractions of a segment inserted next to a corner, one more each round
@@ -81,8 +81,7 @@ def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float)
         )
     t = np.linspace(0.0, traj.duration, n)
     Q = traj(t)[0]
-    lo, hi = robot.lower - 1e-9, robot.upper + 1e-9
-    out = np.flatnonzero(((Q < lo) | (Q > hi)).any(axis=1))
+    out = np.flatnonzero(~robot.within_limits(Q))
     before = getattr(scene, "checks", 0)
     hit = scene.first_collision(Q, resolution)
     if out.size and (hit is None or out[0] <= hit.segment):

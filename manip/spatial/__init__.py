@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from ..errors import GimbalLock, GimbalLockWarning  # defined there, exported here too
 from .angles import ANGLE_SETS, DEGENERACY_TOL, angle_set, euler_to_rot, is_degenerate, rot_to_euler
+from .frames import FrameGraph
 from .rotation import (
     apply,
     as_rotation,
@@ -40,6 +41,7 @@ from .rotation import (
 )
 
 __all__ = [
+    "FrameGraph",
     "ANGLE_SETS",
     "DEGENERACY_TOL",
     "GimbalLock",

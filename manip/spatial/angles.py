@@ -8,8 +8,8 @@ import warnings
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .. import _checks
-from .._types import ArrayLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike
 from ..errors import AngleSetError, GimbalLock, GimbalLockWarning, OptionError
 from .rotation import as_rotation, rotx, roty, rotz
 

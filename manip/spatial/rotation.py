@@ -8,8 +8,8 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .. import _checks
-from .._types import ArrayLike, PoseLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike, PoseLike
 from ..errors import NotARotation, ShapeError
 
 # --------------------------------------------------------------------------------------------

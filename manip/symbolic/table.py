@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import dhfile
-from ..dh import DHJoint, DHTable
+from ..dh import file as dhfile
+from ..dh.table import DHJoint, DHTable
 from ..errors import ArgumentTypeError, DHTableError, MissingDependency
 
 

@@ -8,15 +8,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from .. import _checks
-from .._types import ArrayLike, PoseLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike, PoseLike
 from ..errors import ArgumentError, SingularPath, Unreachable  # defined there, exported here too
 from ..ik import solve
 from .core import Trajectory
 from .poly import quintic, via_points
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 
 def cartesian_line(robot: Robot, T0: PoseLike, T1: PoseLike, duration: float, n: int = 50, frame: str | None = None,

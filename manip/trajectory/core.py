@@ -14,13 +14,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import _checks
-from .._types import ArrayLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike
 from ..errors import ArgumentError, OptionError
 from ..limits import MAX_SAMPLES, check_count
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 
 class Trajectory:

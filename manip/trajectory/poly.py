@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .. import _checks
-from .._types import ArrayLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike
 from ..errors import ArgumentError, OptionError
 from .core import Trajectory
 

@@ -16,13 +16,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from .. import _checks
-from .._types import ArrayLike
+from .._util import checks as _checks
+from .._util.types import ArrayLike
 from ..errors import ArgumentError, Infeasible, MissingDependency  # defined there, exported here too
 from .core import Trajectory
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 
 @functools.cache

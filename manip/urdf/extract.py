@@ -28,10 +28,10 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._dhcheck import _triangle
-from .._ee import default_ee
-from ..dh import DHJoint, DHTable, dh_matrix
+from ..dh.table import DHJoint, DHTable, dh_matrix
+from ..dh.validate import _triangle
 from ..errors import URDFError
+from .ee import default_ee
 from .read import load
 
 _EPS = 1e-9  # |z_prev x z_next| below this: parallel axes

@@ -33,8 +33,8 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from .._version import __version__
-from ..dh import DHTable, dh_matrix
+from .._util.version import __version__
+from ..dh.table import DHTable, dh_matrix
 from ..errors import ArgumentTypeError
 from ..spatial import transform
 from .read import load

@@ -35,21 +35,23 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .. import _checks, _parallel, ik
-from .._io import write_atomic
-from .._types import ArrayLike, PathLike
-from .._version import __version__
+from .. import ik
+from .._util import checks as _checks
+from .._util.io import write_atomic
+from .._util.types import ArrayLike, PathLike
+from .._util.version import __version__
+from ..distributed import runner as _parallel
 from ..errors import ArgumentError, FileError, Unreachable
-from ..ik._dhkind import check_table
-from ..ik.batch import CHUNK_TARGETS
 from ..ik.closed import into_limits
+from ..ik.closed_form.tables import check_table
+from ..ik.numerical.batch import CHUNK_TARGETS
 from ..limits import MAX_SAMPLES, check_count
 from . import orientations as _orient
 from .sampling import sample
 
 if TYPE_CHECKING:
     from ..collision import Scene
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 TASKS = ("pose", "planar", "planar-position", "position")
 _MASKS = {"pose": None, "planar": [1, 1, 0, 0, 0, 1], "planar-position": [1, 1, 0, 0, 0, 0],

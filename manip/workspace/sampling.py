@@ -8,12 +8,12 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 import numpy as np
 import pinocchio as pin
 
-from .. import _parallel
-from .._types import ArrayLike, KinematicModel
+from .._util.types import ArrayLike, KinematicModel
+from ..distributed import runner as _parallel
 from ..errors import ArgumentError
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ..robot.robot import Robot
 
 
 @overload

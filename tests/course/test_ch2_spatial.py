@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from manip import spatial as sp
-from manip.frames import FrameGraph
+from manip.spatial.frames import FrameGraph
 
 d = np.radians
 

@@ -1,0 +1,1 @@
+"""Helpers every layer may use: argument checks, atomic file writes, the report table, types, the version."""

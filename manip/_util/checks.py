@@ -1,0 +1,124 @@
+"""Input validation shared by every public function (private module).
+
+Each helper turns its argument into a float numpy array of the stated shape, or raises
+:class:`~manip.errors.ShapeError` naming the argument. They are cheap: one ``np.asarray``, one
+shape comparison and one finiteness test.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import numbers
+
+import numpy as np
+
+from ..errors import ShapeError, shorten
+
+
+def _describe_bad(a: np.ndarray) -> str:
+    bad = np.argwhere(~np.isfinite(a))
+    idx = tuple(int(i) for i in bad[0]) if a.ndim else ()
+    value = a[idx] if a.ndim else a
+    return f"non-finite value {value} at index {idx if len(idx) != 1 else idx[0]}"
+
+
+def array(x, shape: tuple, name: str) -> np.ndarray:
+    """Float array of exactly ``shape`` (use -1 for any length in that axis), all finite and real."""
+    try:
+        raw = np.asarray(x)
+        if raw.dtype.kind in "cUSV":
+            raise TypeError  # complex (the imaginary part would be dropped), strings, bytes, records
+        a = raw.astype(float) if raw.dtype != np.float64 else raw
+    except (TypeError, ValueError, OverflowError):
+        raise ShapeError(name, f"a real numeric array of shape {_fmt(shape)}", shorten(repr(x))) from None
+    if a.ndim != len(shape) or any(s != -1 and s != n for s, n in zip(shape, a.shape)):
+        raise ShapeError(name, f"shape {_fmt(shape)}", f"shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ShapeError(name, "finite values", _describe_bad(a))
+    return a
+
+
+def scalar(x, name: str) -> float:
+    """A finite real number."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)):
+        raise ShapeError(name, "a real number", repr(x))
+    a = np.asarray(x, dtype=float)
+    if a.shape != ():
+        raise ShapeError(name, "a scalar", f"shape {a.shape}")
+    if not np.isfinite(a):
+        raise ShapeError(name, "a finite number", float(a))
+    return float(a)
+
+
+def positive(x, name: str, allow_zero: bool = False, allow_inf: bool = False) -> float:
+    """A real number > 0 (>= 0 with ``allow_zero``; +inf with ``allow_inf``); ShapeError naming it."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)) or getattr(x, "ndim", 0) != 0:
+        raise ShapeError(name, "a real number", shorten(repr(x)))
+    v = float(x)
+    ok = (v >= 0 if allow_zero else v > 0) and (np.isfinite(v) or (allow_inf and v == np.inf))
+    if not ok:
+        bound = ">= 0" if allow_zero else "> 0"
+        raise ShapeError(name, f"a {'' if allow_inf else 'finite '}number {bound}", v)
+    return v
+
+
+def integer(x, name: str, lo: int, hi: int) -> int:
+    """A whole number in [lo, hi] (a bool or a float is refused); ShapeError naming it."""
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        raise ShapeError(name, f"a whole number in [{lo}, {hi}]", shorten(repr(x)))
+    if not lo <= int(x) <= hi:
+        raise ShapeError(name, f"a whole number in [{lo}, {hi}]", int(x))
+    return int(x)
+
+
+def points(x, name: str) -> tuple[np.ndarray, bool]:
+    """A point (3,) or a batch (N, 3); returns the (N, 3) array and whether the input was one point."""
+    try:
+        a = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ShapeError(name, "shape (3,) or (N, 3)", repr(x)) from None
+    single = a.ndim == 1
+    if not (a.shape == (3,) or (a.ndim == 2 and a.shape[1] == 3)):
+        raise ShapeError(name, "shape (3,) or (N, 3)", f"shape {a.shape}")
+    if not np.isfinite(a).all():
+        raise ShapeError(name, "finite values", _describe_bad(a))
+    return (a[None, :] if single else a), single
+
+
+def pose(T, name: str) -> np.ndarray:
+    """A 4x4 homogeneous transform (a ``pin.SE3`` is accepted), bottom row [0, 0, 0, 1]."""
+    if hasattr(T, "homogeneous") and not isinstance(T, np.ndarray):
+        T = T.homogeneous
+    a = array(T, (4, 4), name)
+    b = a[3]
+    if abs(b[0]) > 1e-12 or abs(b[1]) > 1e-12 or abs(b[2]) > 1e-12 or abs(b[3] - 1.0) > 1e-12:
+        raise ShapeError(name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}")
+    return a
+
+
+def _fmt(shape: tuple) -> str:
+    inner = ", ".join("N" if s == -1 else str(s) for s in shape)
+    return f"({inner},)" if len(shape) == 1 else f"({inner})"
+
+
+def read_only_arrays(cls):
+    """Class decorator, placed under ``@dataclass(frozen=True)``: after ``__init__`` every ndarray
+    field holds a read-only view, so a frozen value is immutable all the way down (the caller's
+    own array, if it passed one, stays writable)."""
+    post = vars(cls).get("__post_init__")
+    names: list[tuple[str, ...]] = []  # the field names, read once (dataclasses.fields costs ~3 us a call)
+
+    def __post_init__(self):
+        if post is not None:
+            post(self)
+        if not names:
+            names.append(tuple(f.name for f in dataclasses.fields(self)))
+        for name in names[0]:
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray) and value.flags.writeable:
+                view = value.view()
+                view.setflags(write=False)
+                object.__setattr__(self, name, view)
+
+    cls.__post_init__ = __post_init__
+    return cls

@@ -1,0 +1,89 @@
+"""The command line's argument readers (private): joint values, named poses, bundled table names and
+joint-sample files, each checked and refused with a ManipError naming the problem."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ArgumentError, FileError
+from ..robot.robot import robots_dir
+from ..trajectory import via_points
+
+MAX_SAMPLE_FILE = 64 << 20  # a joint-sample file for manip show --traj [bytes]
+
+
+def table_path(name: str) -> str:
+    """A DH file path, or the bundled table of that name (``manip dh2urdf puma560``)."""
+    bundled = robots_dir() / f"{name}.dh.yaml"
+    return str(bundled) if not Path(name).exists() and os.sep not in name and bundled.exists() else name
+
+
+def configuration(robot, values, deg: bool, pose: str | None):
+    """q from --pose NAME or from joint values (degrees for revolute joints with --deg)."""
+    if pose is not None:
+        poses = robot.table.poses if robot.table is not None else {}
+        if pose not in poses:
+            raise ArgumentError(
+                f"unknown pose {pose!r}; named poses: {', '.join(poses) or 'none'}", argument="--pose", value=pose
+            )
+        return np.array(poses[pose])
+    q = np.array(values, dtype=float)
+    if q.shape != (robot.nq,):
+        chain = robot.chain_joints(None) if robot.nq == robot.nv else []
+        also = f" (or {len(chain)} for the chain to {robot.ee})" if chain and len(chain) != robot.nq else ""
+        raise ArgumentError(f"expected {robot.nq} joint values for {robot.name}{also}, got {q.size}", argument="q")
+    if deg:
+        if robot.nq != robot.nv:
+            raise ArgumentError(
+                f"--deg needs one value per joint velocity (nq = nv); {robot.name} has nq = {robot.nq}",
+                argument="--deg",
+            )
+        q[~robot.prismatic] = np.radians(q[~robot.prismatic])
+    return q
+
+
+def chain_configuration(robot, values, deg: bool, pose, frame: str):
+    """q from the values of all joints, or of the joints of the chain to ``frame`` (the Panda's seven
+    arm joints without its fingers): the others at their neutral values, which is said on stderr."""
+    chain = robot.chain_joints(frame) if values is not None and robot.nq == robot.nv else []
+    if values is not None and len(values) != robot.nq and len(values) == len(chain):
+        q = robot.neutral()
+        sub = np.array(values, dtype=float)
+        if deg:
+            sub[~robot.prismatic[chain]] = np.radians(sub[~robot.prismatic[chain]])
+        q[chain] = sub
+        rest = [n for i, n in enumerate(robot.joint_names) if i not in set(chain)]
+        print(f"({len(chain)} values for the chain to {frame}; {', '.join(rest)} at their neutral values)",
+              file=sys.stderr)  # fmt: skip
+        return q
+    return configuration(robot, values, deg, pose)
+
+
+def read_samples(path: str, robot, fps: float):
+    """A Trajectory through joint samples of a CSV (t, q1..qn) or .npy (N x nq at fps) file."""
+    p = Path(path)
+    if p.is_file() and p.stat().st_size > MAX_SAMPLE_FILE:
+        raise FileError(f"{p}: larger than the limit of {MAX_SAMPLE_FILE >> 20} MiB for joint samples", path=p)
+    try:
+        if p.suffix == ".npy":
+            Q = np.load(p, allow_pickle=False)
+            t = np.arange(len(Q)) / fps
+        else:
+            data = np.genfromtxt(p, delimiter=",", dtype=float)
+            data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data  # a header line reads as NaN
+            if data.ndim != 2 or data.shape[1] != robot.nq + 1:
+                raise FileError(
+                    f"{p}: expected {robot.nq + 1} columns (t, q1..q{robot.nq}), got shape {data.shape}", path=p
+                )
+            t, Q = data[:, 0] - data[0, 0], data[:, 1:]
+    except OSError as exc:
+        raise FileError(f"cannot read {p}: {exc}", path=p) from None
+    except ValueError as exc:
+        raise FileError(f"{p}: not a table of numbers ({exc})", path=p) from None
+    if Q.ndim != 2 or Q.shape[1] != robot.nq or len(Q) < 2:
+        raise FileError(f"{p}: expected at least 2 samples of {robot.nq} joint values, got shape {Q.shape}", path=p)
+    return via_points(Q, t, velocities="spline")

@@ -1,0 +1,120 @@
+"""``manip plan``: plan a collision-free motion among a scene file's obstacles, print the result,
+write the animation page and the trajectory (JSON). A sub-command module of :mod:`manip.cli`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .._util.io import check_target, output_dir, write_atomic
+from ..errors import ArgumentError, FileError
+
+MAX_SAMPLES = 100_000
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "plan",
+        help="plan a collision-free motion among obstacles (OMPL), retime it, write the page and JSON",
+        description="Plan from --start to --goal (joint values, or a named pose of a DH robot) or to "
+        "--goal-pose (x y z roll pitch yaw of the end effector) among the obstacles of a scene file; "
+        "the retimed trajectory is re-checked densely before it is called a success. Exit status: 0 "
+        "planned, 1 no plan (the reason is printed), 2 bad input.",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.add_argument("--scene", required=True, metavar="SCENE.yaml", help="the obstacles (see the README)")
+    p.add_argument("--start", nargs="+", metavar="Q", help="start: joint values or a pose name (default: neutral)")
+    p.add_argument("--goal", nargs="+", metavar="Q", help="goal: joint values or a pose name")
+    p.add_argument("--goal-pose", nargs=6, type=float, metavar=("X", "Y", "Z", "ROLL", "PITCH", "YAW"),
+                   help="goal pose of the end effector [m; rad, or deg with --deg; X-Y-Z fixed angles]")  # fmt: skip
+    p.add_argument("--deg", action="store_true", help="angles are in degrees")
+    p.add_argument("--planner", default="RRTConnect", help="an OMPL planner (default RRTConnect)")
+    p.add_argument("--time-limit", type=float, default=1.0, help="planning budget [s] (default 1)")
+    p.add_argument("--seed", type=int, default=0, help="OMPL's seed (default 0)")
+    p.add_argument("--out", default="out", metavar="DIR", help="where to write plan.html and plan.json")
+    p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.set_defaults(run=run)
+
+
+def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
+    from .args import configuration  # (a sub-command's import, see run)
+
+    if tokens is None:
+        return robot.neutral()
+    if len(tokens) == 1 and not _number(tokens[0]):
+        return configuration(robot, None, deg, tokens[0])
+    if not all(_number(t) for t in tokens):
+        raise ArgumentError(
+            f"--{what}: expected {robot.nq} numbers or one pose name, got {' '.join(tokens[:8])[:80]}",
+            argument=f"--{what}",
+        )
+    return configuration(robot, [float(t) for t in tokens], deg, None)
+
+
+def _number(token: str) -> bool:
+    try:
+        float(token)
+    except ValueError:
+        return False
+    return True
+
+
+def run(args) -> int:
+    # a sub-command's imports: loaded when the command runs, not whenever the parser is built
+    from ..collision import load_scene
+    from ..planning.planner import plan
+    from ..robot.robot import Robot
+    from ..spatial import euler_to_rot, transform
+
+    robot = Robot.load(args.robot)
+    scene = load_scene(robot, args.scene)
+    start = _q(robot, args.start, args.deg, "start")
+    if (args.goal is None) == (args.goal_pose is None):
+        raise ArgumentError(
+            "give one goal: --goal (joint values or a pose name) or --goal-pose X Y Z ROLL PITCH YAW",
+            argument="--goal, --goal-pose",
+        )
+    if args.goal_pose is not None:
+        xyz, rpy = np.array(args.goal_pose[:3]), np.array(args.goal_pose[3:])
+        goal = transform(euler_to_rot("xyz", np.radians(rpy) if args.deg else rpy), xyz)
+    else:
+        goal = _q(robot, args.goal, args.deg, "goal")
+    out = Path(args.out)
+    page, data = out / "plan.html", out / "plan.json"
+    if out.exists() and not out.is_dir():
+        raise FileError(f"--out {out}: a file, not a folder", path=out)
+    for p in (page, data):
+        check_target(p, force=args.force) if out.is_dir() else None
+    res = plan(robot, scene, start, goal, planner=args.planner, time_limit=args.time_limit, seed=args.seed)
+    print(f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
+          f"{scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad or m")  # fmt: skip
+    straight = scene.first_collision(np.stack([start, res.goal if res.goal is not None else start]))
+    if straight is not None:
+        print("straight joint-space path: collides (" + ", ".join(f"{a} with {b}" for a, b in straight.pairs) + ")")
+    print(f"{res.planner}: {'success' if res.success else 'FAILED'}: {res.reason}")
+    if not res.success:
+        return 1
+    traj, path = res.trajectory, res.path
+    assert traj is not None and path is not None  # a successful plan has both
+    print(f"  {len(path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
+          f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks")  # fmt: skip
+    print(f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
+          f"peak velocity {res.velocity_ratio:.3f} and torque {res.torque_ratio:.3f} of the limits")  # fmt: skip
+    from ..viewer.viewer import Viewer
+
+    t = np.linspace(0.0, traj.duration, min(MAX_SAMPLES, max(2, int(traj.duration * 100) + 1)))
+    Q = traj(t)[0]
+    output_dir(out)
+    record = {"robot": robot.name, "planner": res.planner, "joints": robot.joint_names, "waypoints": path.tolist(),
+              "t": t.tolist(), "q": Q.tolist(), "duration": traj.duration, "planning_s": res.time_s,
+              "retime_s": res.retime_s, "checks": res.checks, "dense_checks": res.dense_checks}  # fmt: skip
+    write_atomic(data, json.dumps(record) + "\n", force=args.force)
+    with Viewer(robot, verbose=False) as viewer:
+        viewer.show_scene(scene)
+        viewer.play(traj, fps=30)
+        viewer.trace(np.array([robot.fk(q)[:3, 3] for q in Q[:: max(1, len(Q) // 200)]]))
+        viewer.save_html(page, force=args.force)
+    print(f"wrote {page} and {data}")
+    return 0

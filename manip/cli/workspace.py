@@ -1,0 +1,70 @@
+"""``manip workspace``: the reachability map of a robot, in process or on a Dask cluster; writes the
+map (.npz), slice plots (PNG) and a page of the voxels in MeshCat. A sub-command module of :mod:`manip.cli`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .._util.io import check_target, output_dir
+from ..errors import FileError
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "workspace",
+        help="the reachability map of a robot (voxels x orientations by IK), its plots and page",
+        description="Lay a voxel grid over the robot's workspace and solve IK for --orientations tool "
+        "orientations per voxel (course ch. 4: reachable where one is reached, dexterous where all are). "
+        "Writes ROBOT_reachability.npz, slice plots and ROBOT_reachability.html to --out. With "
+        "--scheduler ADDRESS the voxels are solved on a Dask cluster ('local': this machine's cores).",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.add_argument("--resolution", type=float, default=0.05, help="voxel edge [m] (default 0.05)")
+    p.add_argument("--orientations", type=int, default=50, help="orientations per voxel (default 50)")
+    p.add_argument("--scene", metavar="SCENE.yaml", help="obstacles: only collision-free solutions count")
+    p.add_argument("--seed", type=int, default=0, help="seed of the IK restarts (default 0)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="a Dask scheduler (tcp://host:8786) or 'local'")
+    p.add_argument("--out", default="out", metavar="DIR", help="where to write the map, plots and page")
+    p.add_argument("--force", action="store_true", help="overwrite existing outputs")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    import numpy as np
+
+    from ..collision import load_scene
+    from ..robot.robot import Robot
+    from ..viewer import plot
+    from ..viewer.viewer import Viewer
+    from ..workspace import reachability_map, task_of
+
+    robot = Robot.load(args.robot)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise FileError(f"--out {out}: a file, not a folder", path=out)
+    stem = robot.name.replace(" ", "_")
+    data, page = out / f"{stem}_reachability.npz", out / f"{stem}_reachability.html"
+    planes = ["xy"] if task_of(robot).startswith("planar") else ["xz", "xy"]
+    pngs = [out / f"{stem}_reachability_{plane}.png" for plane in planes]
+    if out.is_dir():  # refused before the (long) computation
+        for p in (data, page, *pngs):
+            check_target(p, force=args.force)
+    scene = load_scene(robot, args.scene) if args.scene else None
+    m = reachability_map(robot, resolution=args.resolution, orientations=args.orientations, scene=scene,
+                         seed=args.seed, client=args.scheduler, progress=True)  # fmt: skip
+    print(m.summary())
+    reached = m.reachability > 0
+    if reached.any():
+        print(f"  reachability index over the reached voxels: mean {m.reachability[reached].mean():.3f}; "
+              f"best manipulability {np.nanmax(m.manipulability):.4g}")  # fmt: skip
+    output_dir(out)
+    m.save(data, force=args.force)
+    layers = (m.reachability.reshape(m.shape) > 0).sum(axis=(0, 1))  # reached voxels per z layer
+    z_best = float(m.origin[2] + int(np.argmax(layers)) * m.resolution)
+    for plane, png in zip(planes, pngs):  # xz through y = 0; xy through the z layer with the most reached
+        plot.reachability(m, png, plane=plane, offset=0.0 if plane == "xz" else z_best)
+    with Viewer(robot, verbose=False) as viewer:
+        viewer.show_map(m)
+        viewer.save_html(page, force=args.force)
+    print(f"wrote {data}, {', '.join(map(str, pngs))} and {page}")
+    return 0

@@ -1,0 +1,141 @@
+"""Obstacles: their value type, validation, and their coal geometry (private to the collision package).
+
+An :class:`Obstacle` is immutable (its pose is a read-only array). Sizes are full lengths [m]: a box
+``size = (x, y, z)`` is centred on its pose's origin; a cylinder or a capsule of ``length`` runs along
+its pose's z axis, centred on the origin (a capsule's length is that of its cylinder part, without
+the two half-spheres, as in coal); a mesh is read by coal's loader (STL, OBJ, DAE, ...) and scaled.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import coal
+import numpy as np
+
+from .._util import checks as _checks
+from .._util.types import ArrayLike, PathLike, PoseLike
+from ..errors import ArgumentError, SceneError, ShapeError
+from ..urdf.read import capture_stderr
+
+KINDS = ("box", "sphere", "cylinder", "capsule", "mesh")
+MAX_SIZE = 1e3  # [m]: an obstacle larger than a kilometre is a unit mistake
+MAX_MESH_BYTES = 256 << 20  # a mesh file read for an obstacle
+
+
+@dataclass(frozen=True)
+@_checks.read_only_arrays
+class Obstacle:
+    """One obstacle of a :class:`~manip.collision.Scene`.
+
+    Attributes:
+        name: its unique name.  kind: one of ``box, sphere, cylinder, capsule, mesh``.
+        size: box (x, y, z); sphere (radius,); cylinder and capsule (radius, length) [m].
+        T: ``T_world_obstacle`` [4x4], read-only.
+        path: the mesh file (meshes only).  scale: the mesh's scale per axis (meshes only).
+    """
+
+    name: str
+    kind: str
+    size: tuple[float, ...]
+    T: np.ndarray
+    path: str | None = None
+    scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+
+    def __repr__(self) -> str:
+        extra = f", path={self.path!r}" if self.path else ""
+        return f"Obstacle({self.name!r}, {self.kind}, size={self.size}, xyz={self.T[:3, 3].round(4).tolist()}{extra})"
+
+
+def make(
+    name: str,
+    kind: str,
+    size: ArrayLike | None,
+    T: PoseLike,
+    path: PathLike | None = None,
+    scale: ArrayLike | float = 1.0,
+) -> Obstacle:
+    """A validated :class:`Obstacle` (raises SceneError naming the obstacle and the field)."""
+    if not isinstance(name, str) or not name or len(name) > 200 or any(c in name for c in "/\n\r\t\0"):
+        raise SceneError(None, "name", name, "a non-empty string of at most 200 characters, without '/'")
+    if kind not in KINDS:
+        raise SceneError(name, "kind", kind, f"expected one of {', '.join(KINDS)}")
+    pose = rigid(T, name)
+    n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2, "mesh": 0}[kind]
+    values = _positive(size, n, name, kind) if n else ()
+    if kind != "mesh":
+        return Obstacle(name, kind, values, pose)
+    s = _positive(np.broadcast_to(scale, 3) if np.ndim(scale) == 0 else scale, 3, name, "scale")
+    p = Path(path) if isinstance(path, (str, Path)) else None
+    if p is None or not p.is_file():
+        raise SceneError(name, "mesh", str(path), "no such file")
+    return Obstacle(name, kind, (), pose, str(p.resolve()), (s[0], s[1], s[2]))
+
+
+def rigid(T: PoseLike, name: str) -> np.ndarray:
+    """A read-only 4x4 rigid transform (a pin.SE3 accepted): finite, bottom row [0 0 0 1], R a rotation."""
+    try:
+        a = _checks.pose(T, "T").copy()
+    except ShapeError as exc:
+        raise SceneError(name, "T", exc.got, f"expected {exc.expected}") from None
+    R = a[:3, :3]
+    err = float(np.abs(R.T @ R - np.eye(3)).max())
+    if err > 1e-6 or np.linalg.det(R) < 0:
+        raise SceneError(name, "T", R.round(6).tolist(), "its 3x3 part is not a rotation")
+    a.setflags(write=False)
+    return a
+
+
+def _positive(values, n: int, name: str, field: str) -> tuple[float, ...]:
+    try:
+        a = np.asarray(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise SceneError(name, field, values, f"expected {n} positive numbers [m]") from None
+    if a.size != n or not np.isfinite(a).all() or (a <= 0).any() or (a > MAX_SIZE).any():
+        raise SceneError(name, field, values, f"expected {n} positive numbers of at most {MAX_SIZE:g} m")
+    return tuple(float(x) for x in a)
+
+
+def geometry(ob: Obstacle) -> Any:
+    """The coal collision geometry of an obstacle."""
+    if ob.kind == "box":
+        return coal.Box(*ob.size)
+    if ob.kind == "sphere":
+        return coal.Sphere(ob.size[0])
+    if ob.kind == "cylinder":
+        return coal.Cylinder(*ob.size)
+    if ob.kind == "capsule":
+        return coal.Capsule(*ob.size)
+    return load_mesh(ob.name, str(ob.path), ob.scale)  # a mesh always has its path
+
+
+def load_mesh(name: str, path: str, scale: ArrayLike | float) -> object:
+    """A coal BVH of a mesh file; SceneError with one short line when the file cannot be read."""
+    size = Path(path).stat().st_size
+    if size > MAX_MESH_BYTES:
+        raise SceneError(
+            name, "mesh", Path(path).name, f"{size >> 20} MiB, more than the limit of {MAX_MESH_BYTES >> 20} MiB"
+        )
+    mesh, exc, detail = capture_stderr(coal.MeshLoader().load, str(path), np.asarray(scale, dtype=float))
+    if exc is not None or mesh is None or mesh.num_tris == 0:
+        first = (detail.strip().splitlines() or [str(exc or "no triangles")])[0][:160]
+        raise SceneError(name, "mesh", Path(path).name, f"cannot be read as a mesh: {first}")
+    return mesh
+
+
+def bounding_radius(ob: Obstacle) -> float:
+    """Radius [m] of a sphere about the obstacle's origin that holds it (for view framing)."""
+    if ob.kind == "box":
+        return 0.5 * math.sqrt(sum(x * x for x in ob.size))
+    if ob.kind == "sphere":
+        return ob.size[0]
+    if ob.kind in ("cylinder", "capsule"):
+        r, length = ob.size
+        return math.hypot(r, length / 2) + (r if ob.kind == "capsule" else 0.0)
+    raise ArgumentError("bounding_radius: a mesh has no closed-form bound", argument="shape")
+
+
+__all__ = ["Obstacle", "KINDS", "make", "rigid", "geometry", "load_mesh", "bounding_radius"]

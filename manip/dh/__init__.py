@@ -1,0 +1,32 @@
+"""Denavit-Hartenberg tables (course notes, chapter 3): the table and its joints (:mod:`.table`), the
+YAML file format (:mod:`.file`) and its validation (:mod:`.validate`)."""
+
+from .table import (
+    ANGLE_UNITS,
+    CONVENTIONS,
+    INERTIA_CHECKS,
+    JOINT_KEYS,
+    JOINT_TYPES,
+    LENGTH_UNITS,
+    MOTOR_KEYS,
+    TABLE_KEYS,
+    DHJoint,
+    DHTable,
+    Motor,
+    dh_matrix,
+)
+
+__all__ = [
+    "ANGLE_UNITS",
+    "CONVENTIONS",
+    "DHJoint",
+    "DHTable",
+    "INERTIA_CHECKS",
+    "JOINT_KEYS",
+    "JOINT_TYPES",
+    "LENGTH_UNITS",
+    "MOTOR_KEYS",
+    "Motor",
+    "TABLE_KEYS",
+    "dh_matrix",
+]

@@ -1,0 +1,375 @@
+"""The DH file format (YAML): parsing with units, strict YAML reading, writing in SI units.
+
+See :mod:`manip.dh` for the fields and the README for a complete example. Every problem raises
+:class:`~manip.errors.DHTableError` naming the row (1-based joint number), the field and the value.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+from pathlib import Path
+from typing import Any, Mapping  # noqa: UP035
+
+import numpy as np
+import yaml
+
+from ..errors import DHTableError, FileError
+from ..limits import MAX_DH_JOINTS
+from ..spatial import euler_to_rot, rot_to_euler, transform
+from .table import DHJoint, DHTable, Motor
+from .validate import (
+    ANGLE_UNITS,
+    CONVENTIONS,
+    INERTIA_KEYS,
+    JOINT_KEYS,
+    JOINT_TYPES,
+    LENGTH_UNITS,
+    MOTOR_KEYS,
+    TABLE_KEYS,
+    _number,
+    _vector,
+    check_name,
+)
+
+
+def table_from_dict(d: Any) -> DHTable:
+    """A :class:`DHTable` from the file format (see :mod:`manip.dh`)."""
+    if not isinstance(d, Mapping):
+        raise DHTableError(None, "table", d, "expected a mapping with a 'joints' list")
+    _no_unknown(d, TABLE_KEYS, None, "")
+    L, A = units(d.get("units"))
+    convention = d.get("convention", "standard")
+    if convention not in CONVENTIONS:
+        raise DHTableError(None, "convention", convention, f"expected one of {', '.join(CONVENTIONS)}")
+    name = d.get("name")
+    if name is not None:
+        check_name(name, None, "name")
+    if "joints" not in d:
+        raise DHTableError(None, "joints", None, "missing")
+    rows = d["joints"]
+    if not isinstance(rows, list):
+        raise DHTableError(None, "joints", rows, "expected a list of joints")
+    if not rows:
+        raise DHTableError(None, "joints", rows, "a table needs at least one joint")
+    if len(rows) > MAX_DH_JOINTS:
+        raise DHTableError(None, "joints", f"{len(rows)} rows", f"more than the limit of {MAX_DH_JOINTS} joints")
+    joints = [_joint(r, i + 1, L, A) for i, r in enumerate(rows)]
+    if not (isinstance(d.get("units"), Mapping) and "angle" in d["units"]):
+        for i, r in enumerate(rows):
+            _degrees_trap(r, i + 1)
+    gravity = d.get("gravity", (0.0, 0.0, -9.81))
+    gravity = _vector(gravity, 3, None, "gravity")
+    base = read_pose(d.get("base"), "base", L, A)
+    tool = read_pose(d.get("tool"), "tool", L, A)
+    poses = d.get("poses")
+    if poses is not None:
+        if not isinstance(poses, Mapping):
+            raise DHTableError(None, "poses", poses, "expected {name: [q1, ..., qn]}")
+        scale = [A if j.revolute else L for j in joints]
+        poses = {k: _vector(q, len(joints), None, f"poses.{k}") * scale for k, q in poses.items()}
+    return DHTable(
+        tuple(joints), convention=convention, name=name, base=np.eye(4) if base is None else base,
+        tool=np.eye(4) if tool is None else tool, gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
+        poses=poses or {}, inertia_check=d.get("inertia_check", "physical"),
+        radius=None if d.get("radius") is None else _number(d["radius"], None, "radius") * L,
+        units=_unit_names(d.get("units")),
+    )  # fmt: skip
+
+
+def _unit_names(u) -> tuple[str, str]:
+    """The (length, angle) names of a file's ``units`` (already checked by :func:`units`)."""
+    u = u or {}
+    return str(u.get("length", "m")), str(u.get("angle", "rad"))
+
+
+def _no_unknown(d: Mapping, allowed, row, prefix: str) -> None:
+    for key in d:
+        if key not in allowed:
+            raise DHTableError(row, prefix + str(key), d[key], f"unknown key; expected one of {', '.join(allowed)}")
+
+
+def units(u) -> tuple[float, float]:
+    """(length, angle) factors to SI of a file's ``units`` mapping ({length: m|mm, angle: deg|rad}; None:
+    metres and radians); DHTableError naming ``units``, ``units.length`` or ``units.angle``."""
+    if u is None:
+        return 1.0, 1.0
+    if not isinstance(u, Mapping):
+        raise DHTableError(None, "units", u, "expected {length: m|mm, angle: deg|rad}")
+    _no_unknown(u, ("length", "angle"), None, "units.")
+    length, angle = u.get("length", "m"), u.get("angle", "rad")
+    if length not in LENGTH_UNITS:
+        raise DHTableError(None, "units.length", length, f"expected one of {', '.join(LENGTH_UNITS)}")
+    if angle not in ANGLE_UNITS:
+        raise DHTableError(None, "units.angle", angle, f"expected one of {', '.join(ANGLE_UNITS)}")
+    return LENGTH_UNITS[length], ANGLE_UNITS[angle]
+
+
+TURN = 2 * math.pi
+
+
+def _degrees_trap(r: Mapping, row: int) -> None:
+    """Radians by default: an alpha or theta beyond 2 pi, or revolute limits beyond two turns, are
+    almost surely degrees in a file that forgot ``units: {angle: deg}``; refused (a file that declares
+    ``angle: rad`` keeps them)."""
+    hint = "almost surely degrees: add units: {angle: deg} (or units: {angle: rad} to keep radians)"
+    for fld in ("alpha", "theta"):
+        if abs(r.get(fld, 0.0)) > TURN + 1e-9:
+            raise DHTableError(row, fld, r[fld], f"{abs(r[fld]):g} rad is more than a turn, {hint}")
+    if r.get("type") == "revolute" and r.get("limits") is not None and max(map(abs, r["limits"])) > 2 * TURN:
+        raise DHTableError(row, "limits", r["limits"], f"more than two turns in radians, {hint}")
+
+
+def _joint(r: Any, row: int, L: float, A: float) -> DHJoint:
+    if not isinstance(r, Mapping):
+        raise DHTableError(row, "joint", r, "expected a mapping of DH fields")
+    _no_unknown(r, JOINT_KEYS, row, "")
+    if "type" not in r:
+        raise DHTableError(row, "type", None, f"missing; expected one of {', '.join(JOINT_TYPES)}")
+    jtype = r["type"]
+    if jtype not in JOINT_TYPES:
+        raise DHTableError(row, "type", jtype, f"expected one of {', '.join(JOINT_TYPES)}")
+    var = A if jtype == "revolute" else L  # the unit of the joint variable
+    kw: dict[str, Any] = {"type": jtype}
+    for fld, unit in (("a", L), ("alpha", A), ("d", L), ("theta", A)):
+        if fld in r:
+            kw[fld] = _number(r[fld], row, fld) * unit
+    if "name" in r:
+        kw["name"] = r["name"]
+    if r.get("limits") is not None:
+        kw["limits"] = tuple(_vector(r["limits"], 2, row, "limits") * var)
+    if r.get("velocity") is not None:
+        kw["velocity"] = _number(r["velocity"], row, "velocity") * var
+    for fld in ("effort", "mass", "inertia"):
+        if r.get(fld) is not None:
+            kw[fld] = r[fld]
+    if r.get("com") is not None:
+        kw["com"] = tuple(_vector(r["com"], 3, row, "com") * L)
+    if r.get("motor") is not None:
+        kw["motor"] = _motor(r["motor"], row)
+    try:
+        return DHJoint(**kw)
+    except DHTableError as exc:  # the dataclass names the joint; name its row
+        raise DHTableError(row, exc.field, exc.value, exc.reason) from None
+
+
+def _motor(m: Any, row: int) -> Motor:
+    if not isinstance(m, Mapping):
+        raise DHTableError(row, "motor", m, f"expected a mapping of {', '.join(MOTOR_KEYS)}")
+    _no_unknown(m, MOTOR_KEYS, row, "motor.")
+    values: dict[str, Any] = {k: (tuple(v) if isinstance(v, list) else v) for k, v in m.items()}
+    try:
+        return Motor(**values)
+    except DHTableError as exc:  # a Motor checks itself without knowing its row: name the row
+        raise DHTableError(row, exc.field, exc.value, exc.reason) from None
+
+
+def read_pose(p: Any, key: str, L: float = 1.0, A: float = 1.0) -> np.ndarray | None:
+    """The pose [4x4, m] of a file's ``base`` or ``tool`` entry ({xyz, rpy} or {matrix}) in lengths
+    times ``L`` and angles times ``A`` (the factors of :func:`units`); None for None. DHTableError naming ``key``."""
+    if p is None:
+        return None
+    if not isinstance(p, Mapping):
+        raise DHTableError(None, key, p, "expected {xyz: [..], rpy: [..]} or {matrix: 4x4}")
+    _no_unknown(p, ("xyz", "rpy", "matrix"), None, key + ".")
+    if "matrix" in p:
+        if "xyz" in p or "rpy" in p:
+            raise DHTableError(None, key, p, "give either matrix or xyz/rpy, not both")
+        M = p["matrix"]
+        if not isinstance(M, list) or len(M) != 4:
+            raise DHTableError(None, key + ".matrix", M, "expected 4 rows of 4 numbers")
+        T = np.array([_vector(row, 4, None, key + ".matrix") for row in M])
+        T[:3, 3] *= L
+        return T
+    xyz = _vector(p.get("xyz", (0, 0, 0)), 3, None, key + ".xyz") * L
+    rpy = _vector(p.get("rpy", (0, 0, 0)), 3, None, key + ".rpy") * A
+    return transform(euler_to_rot("xyz", rpy), xyz)  # URDF rpy: Rz(y) Ry(p) Rx(r)
+
+
+# ---------------------------------------------------------------------------- writing
+
+
+def table_to_dict(t: DHTable) -> dict:
+    """The file format of ``t`` in SI units; :func:`table_from_dict` of it gives back ``t`` exactly."""
+    out: dict[str, Any] = {}
+    if t.name:
+        out["name"] = t.name
+    out["convention"] = t.convention
+    out["units"] = {"length": "m", "angle": "rad"}
+    out["gravity"] = list(t.gravity)
+    if t.inertia_check != "physical":
+        out["inertia_check"] = t.inertia_check
+    if t.radius is not None:
+        out["radius"] = t.radius
+    for key in ("base", "tool"):
+        T = getattr(t, key)
+        if not np.array_equal(T, np.eye(4)):
+            out[key] = _pose_dict(T)
+    if t.poses:
+        out["poses"] = {k: list(q) for k, q in t.poses.items()}
+    out["joints"] = [_joint_dict(j) for j in t.joints]
+    return out
+
+
+def _pose_dict(T: np.ndarray) -> dict:
+    """xyz/rpy when they reproduce T bit for bit, else the matrix (so that save -> load is exact)."""
+    rpy = rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
+    if np.array_equal(transform(euler_to_rot("xyz", rpy), T[:3, 3]), T):
+        return {"xyz": T[:3, 3].tolist(), "rpy": rpy.tolist()}
+    return {"matrix": T.tolist()}
+
+
+def _joint_dict(j: DHJoint) -> dict:
+    d: dict[str, Any] = {
+        "name": j.name,
+        "type": j.type,
+        "a": j.a,
+        "alpha": j.alpha,
+        "d": j.d,
+        "theta": j.theta,
+    }
+    if j.limits is not None:
+        d["limits"] = list(j.limits)
+    for fld in ("velocity", "effort", "mass"):
+        if getattr(j, fld) is not None:
+            d[fld] = getattr(j, fld)
+    if j.com is not None:
+        d["com"] = list(j.com)
+    if j.inertia is not None:
+        I = j.inertia  # noqa: E741
+        d["inertia"] = dict(zip(INERTIA_KEYS, (I[0][0], I[1][1], I[2][2], I[0][1], I[0][2], I[1][2])))
+    if j.motor is not None:
+        m = j.motor
+        d["motor"] = {"inertia": m.inertia, "gear": m.gear, "viscous": m.viscous, "coulomb": list(m.coulomb)}
+    return d
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+def _flow_lists(dumper, data):
+    flow = all(isinstance(x, (int, float)) for x in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+def _float(dumper, x: float):
+    text = repr(float(x)) if math.isfinite(x) else str(x)
+    return dumper.represent_scalar("tag:yaml.org,2002:float", text)
+
+
+_Dumper.add_representer(list, _flow_lists)
+_Dumper.add_representer(float, _float)
+
+
+def dump_yaml(d: dict) -> str:
+    """YAML text of a file-format mapping; floats written with ``repr`` (exact round trip)."""
+    return yaml.dump(d, Dumper=_Dumper, sort_keys=False, default_flow_style=False, width=120)
+
+
+# ---------------------------------------------------------------------------- reading
+
+
+MAX_FILE_BYTES = 1 << 20  #: a DH or scene file larger than 1 MiB is refused before it is parsed
+MAX_DEPTH = 64  #: nesting of YAML collections
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys (instead of keeping the last one silently), aliases
+    (a few hundred bytes of nested aliases expand to gigabytes: "billion laughs") and nesting deeper
+    than :data:`MAX_DEPTH`; floats are read as YAML 1.2 reads them (``1.0e300``, not a string)."""
+
+    def compose_node(self, parent, index):
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            where = f"line {event.start_mark.line + 1}"
+            raise DHTableError(None, "yaml", f"*{str(event.anchor)[:40]}",
+                               f"{where}: YAML aliases are not accepted (write the values out)")  # fmt: skip
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._depth > MAX_DEPTH:
+                mark = self.peek_event().start_mark
+                raise DHTableError(None, "yaml", f"line {mark.line + 1}", f"nested deeper than {MAX_DEPTH} levels")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+def _mapping(loader, node, deep=False):
+    seen = set()
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            duplicate = key in seen
+        except TypeError:  # a list or a mapping as a key
+            raise DHTableError(None, "yaml", f"line {key_node.start_mark.line + 1}", "a key must be a name") from None
+        if duplicate:
+            raise DHTableError(None, str(key)[:80], None, f"duplicate key at line {key_node.start_mark.line + 1}")
+        seen.add(key)
+    return loader.construct_mapping(node, deep=deep)
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
+# YAML 1.2 floats: PyYAML's YAML 1.1 rule wants a dot and a signed exponent, so 1.0e300 and 1e-3 were strings
+_StrictLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_StrictLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def parse_yaml(text: str, source: str = "<string>") -> Any:
+    """Parse YAML text strictly (safe types only, no duplicate keys, no aliases, bounded nesting)."""
+    if len(text) > MAX_FILE_BYTES:
+        raise DHTableError(None, "file", source, f"larger than {MAX_FILE_BYTES // 1024} KiB")
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
+    except DHTableError as exc:
+        line = re.match(r"duplicate key at line (\d+)", exc.reason)
+        row = _row_at(text, int(line.group(1)) - 1) if line else None
+        if row is not None:  # a duplicate inside a joint's row: name the row
+            raise DHTableError(row, exc.field, exc.value, exc.reason) from None
+        raise
+    except yaml.YAMLError as exc:
+        raise DHTableError(None, "yaml", source, str(exc).replace("\n", " ")[:300]) from None
+    except RecursionError:  # pragma: no cover - MAX_DEPTH stops nesting first
+        raise DHTableError(None, "yaml", source, "nested too deeply") from None
+    except (ValueError, TypeError) as exc:  # e.g. an integer of more than 4300 digits
+        raise DHTableError(None, "yaml", source, str(exc)[:160]) from None
+
+
+def _row_at(text: str, line: int) -> int | None:
+    """The 1-based joint row whose mapping spans ``line`` (0-based) of the YAML text, or None."""
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
+    except yaml.YAMLError:
+        return None
+    if not isinstance(root, yaml.MappingNode):
+        return None
+    for key, value in root.value:
+        if getattr(key, "value", None) == "joints" and isinstance(value, yaml.SequenceNode):
+            for i, item in enumerate(value.value):
+                if item.start_mark.line <= line <= item.end_mark.line:
+                    return i + 1
+    return None
+
+
+def read_yaml(path: str | os.PathLike[str]) -> Any:
+    """Read and parse a YAML file strictly: UTF-8 text of at most :data:`MAX_FILE_BYTES`."""
+    path = Path(path)
+    try:
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise FileError(f"cannot read {path}: {exc.strerror}", path=path) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise DHTableError(None, "file", str(path), f"larger than {MAX_FILE_BYTES // 1024} KiB")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise DHTableError(
+            None, "encoding", f"byte {exc.start}", "the file is not UTF-8 text; save it as UTF-8"
+        ) from None
+    return parse_yaml(text, str(path))

@@ -1,0 +1,173 @@
+"""Validation of DH rows and tables (private; used by :mod:`manip.dh` and :mod:`manip.dhfile`).
+
+Every check raises :class:`~manip.errors.DHTableError` naming the row, the field and the value.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Mapping  # noqa: UP035
+
+import numpy as np
+
+from .._util import checks as _checks
+from ..errors import DHTableError, ManipError, NotARotation
+from ..spatial import as_rotation
+
+if TYPE_CHECKING:
+    from .table import DHJoint
+
+# The DH schema: conventions, joint types, units and the keys of a DH file (re-exported by manip.dh).
+CONVENTIONS = ("standard", "modified")
+JOINT_TYPES = ("revolute", "prismatic")
+LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
+ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
+MOTOR_KEYS = ("inertia", "gear", "viscous", "coulomb")
+JOINT_KEYS = (
+    "name", "type", "a", "alpha", "d", "theta", "limits", "velocity", "effort",
+    "mass", "com", "inertia", "motor",
+)  # fmt: skip
+TABLE_KEYS = ("name", "convention", "units", "gravity", "base", "tool", "inertia_check", "radius", "poses", "joints")
+INERTIA_CHECKS = ("physical", "psd")
+INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+
+
+def _number(value, row, fld: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise DHTableError(row, fld, value, "expected a number")
+    try:
+        x = float(value)
+    except OverflowError:  # an integer of hundreds of digits
+        raise DHTableError(row, fld, f"an integer of {len(str(abs(int(value))))} digits", "out of range") from None
+    if not math.isfinite(x):
+        raise DHTableError(row, fld, value, "expected a finite number")
+    return x
+
+
+def _vector(value, n: int, row, fld: str) -> np.ndarray:
+    if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__") or len(value) != n:
+        raise DHTableError(row, fld, value, f"expected a list of {n} numbers")
+    return np.array([_number(v, row, fld) for v in value])
+
+
+def _pose(T, key: str) -> np.ndarray:
+    try:
+        A = _checks.pose(T, key)
+    except ManipError as exc:
+        raise DHTableError(None, key, T, str(exc)) from None
+
+    try:
+        as_rotation(A[:3, :3], key)
+    except NotARotation as exc:
+        raise DHTableError(None, key, T, str(exc)) from None
+    return A
+
+
+MAX_NAME = 100
+
+
+def check_name(name, row, fld: str) -> str:
+    """A robot or joint name that can go into XML (attributes and comments) and into a file name:
+    a non-empty string of at most 100 characters, no control characters, no '--', no '/' or '\\',
+    not starting with '.' or '-'."""
+    if not isinstance(name, str) or not name.strip():
+        raise DHTableError(row, fld, name, "expected a non-empty string")
+    bad = next((c for c in name if ord(c) < 32 or ord(c) == 127 or c in "/\\"), None)
+    if len(name) > MAX_NAME:
+        raise DHTableError(row, fld, name, f"longer than {MAX_NAME} characters")
+    if bad is not None:
+        raise DHTableError(row, fld, name, f"holds {bad!r}, which cannot go into XML or a file name")
+    if "--" in name or name[0] in ".-":
+        raise DHTableError(row, fld, name, "'--' and a leading '.' or '-' cannot go into an XML comment or a file name")
+    return name
+
+
+def check_joint(j: DHJoint, row) -> dict:
+    """The checked, normalised fields of a DHJoint as it is built (its ``__post_init__`` sets them;
+    nothing here writes into the joint)."""
+    if j.type not in JOINT_TYPES:
+        raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
+    if j.name is not None:
+        check_name(j.name, row, "name")
+    out: dict = {fld: _number(getattr(j, fld), row, fld) for fld in ("a", "alpha", "d", "theta")}
+    if j.limits is not None:
+        lo, hi = _vector(j.limits, 2, row, "limits")
+        if lo > hi:
+            raise DHTableError(row, "limits", j.limits, "lower limit above upper limit")
+        out["limits"] = (float(lo), float(hi))
+    for fld in ("velocity", "effort"):
+        v = getattr(j, fld)
+        if v is not None:
+            v = _number(v, row, fld)
+            if v <= 0:
+                raise DHTableError(row, fld, v, "a limit must be positive")
+            out[fld] = v
+    if j.mass is not None:
+        m = _number(j.mass, row, "mass")
+        if m < 0:
+            raise DHTableError(row, "mass", j.mass, "mass must be >= 0")
+        out["mass"] = m
+    if j.com is not None:
+        out["com"] = tuple(float(c) for c in _vector(j.com, 3, row, "com"))
+    if j.inertia is not None:
+        if j.mass is None:
+            raise DHTableError(row, "inertia", j.inertia, "an inertia needs a mass")
+        out["inertia"] = _inertia(j.inertia, row)
+    return out
+
+
+def _inertia(value, row) -> tuple:
+    """An inertia about the com: 3x3 matrix, or mapping ixx..iyz; symmetric positive semi-definite."""
+    if isinstance(value, Mapping):
+        unknown = set(value) - set(INERTIA_KEYS)
+        if unknown:
+            raise DHTableError(row, "inertia", value, f"unknown keys {sorted(unknown)}; expected {INERTIA_KEYS}")
+        for k in ("ixx", "iyy", "izz"):
+            if k not in value:
+                raise DHTableError(row, "inertia", value, f"missing {k}")
+        v = {k: _number(value.get(k, 0.0), row, f"inertia.{k}") for k in INERTIA_KEYS}
+        inertia = np.array([
+            [v["ixx"], v["ixy"], v["ixz"]],
+            [v["ixy"], v["iyy"], v["iyz"]],
+            [v["ixz"], v["iyz"], v["izz"]],
+        ])  # fmt: skip
+    else:
+        try:
+            inertia = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise DHTableError(row, "inertia", value, "expected a 3x3 matrix or ixx..iyz") from None
+        if inertia.shape != (3, 3) or not np.isfinite(inertia).all():
+            raise DHTableError(row, "inertia", value, "expected a finite 3x3 matrix or ixx..iyz")
+    if np.abs(inertia - inertia.T).max() > 1e-12 * max(1.0, np.abs(inertia).max()):
+        raise DHTableError(row, "inertia", value, "not symmetric")
+    eig = np.linalg.eigvalsh(inertia)
+    scale = max(1e-300, np.abs(eig).max())
+    if eig.min() < -1e-12 * scale:
+        raise DHTableError(row, "inertia", value, f"not positive semi-definite (eigenvalue {eig.min():.3g})")
+    return tuple(tuple(float(x) for x in r) for r in inertia)
+
+
+def _triangle(inertia: np.ndarray) -> bool:
+    """Principal moments of a rigid body: each at most the sum of the other two."""
+    e = np.sort(np.linalg.eigvalsh(inertia))
+    return bool(e[0] + e[1] >= e[2] - 1e-9 * max(1e-300, e[2]))
+
+
+def check_motor(inertia, gear, viscous, coulomb, row) -> tuple:
+    """A motor's (inertia, gear, viscous, (Tc+, Tc-)) as floats; a single Coulomb value c means (c, -c)."""
+    jm = _number(inertia, row, "motor.inertia")
+    if jm < 0:
+        raise DHTableError(row, "motor.inertia", inertia, "must be >= 0")
+    g = _number(gear, row, "motor.gear")
+    if g == 0:
+        raise DHTableError(row, "motor.gear", gear, "a gear ratio cannot be 0")
+    b = _number(viscous, row, "motor.viscous")
+    if b < 0:
+        raise DHTableError(row, "motor.viscous", viscous, "must be >= 0")
+    tc = coulomb
+    if isinstance(tc, (int, float)) and not isinstance(tc, bool):
+        tc = (tc, -tc)
+    tc = _vector(tc, 2, row, "motor.coulomb")
+    if tc[0] < 0 or tc[1] > 0:
+        raise DHTableError(row, "motor.coulomb", coulomb, "expected [Tc+ >= 0, Tc- <= 0]")
+    return jm, g, b, (float(tc[0]), float(tc[1]))

@@ -1,0 +1,254 @@
+"""Numerical IK for many targets at once: the LM of :mod:`manip.ik.numerical`, over a batch.
+
+Two paths, chosen by the batch's size alone (the same targets always take the same one):
+
+- :data:`KERNEL_TARGETS` targets or more, on a chain of revolute and prismatic joints: the compiled
+  kernel (:mod:`manip.ik._kernel`, numba), one target at a time in machine code -- every first
+  attempt from the nearest library pose, then, for the targets not yet solved, the next library
+  poses and random restarts. About 1 us per target and iteration.
+- otherwise, stacked numpy (:mod:`manip.ik._stacked`): per iteration, every active target's frame
+  pose and world-aligned Jacobian from one pass over the kinematic chain (:mod:`manip.ik._chain`,
+  built from the Pinocchio model and checked against it; Pinocchio per target for joints it does
+  not model), and errors (log3), their Jacobians (Jlog3), the damped normal equations (a Cholesky
+  written out over the targets), the joint limits and the restarts on [component x target] arrays;
+  the last few targets go to the scalar solver. About 2.5 us per target and iteration, and no
+  compilation.
+
+Both verify every result by Pinocchio's FK per target (independent of the solver).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+from tqdm import tqdm
+
+from ..._util import checks as _checks
+from ..._util.types import ArrayLike
+from ...distributed import runner as _parallel
+from ...errors import NotARotation
+from . import view as _view
+from .chain import chain
+from .limits import finite_bounds, full_turns
+from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, options, solve, task_mask, through_view
+from .seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
+from .stacked import log3_batch, solve_stacked
+
+if TYPE_CHECKING:
+    from ...collision import Scene
+    from ...robot.robot import Robot
+
+KERNEL_TARGETS = 2000  # batches this large use the compiled kernel (numba loads once per process, ~1 s)
+KERNEL_CHUNK = 2048  # targets per kernel call
+
+
+@dataclass(frozen=True)
+@_checks.read_only_arrays
+class BatchIKResult:
+    """The outcome of :func:`solve_batch`, one row per target.
+
+    Attributes:
+        q [N x nq], success [N] (verified, as for :class:`IKResult`), position_error [N, m],
+        rotation_error [N, rad], iterations [N].
+    """
+
+    q: np.ndarray
+    success: np.ndarray
+    position_error: np.ndarray
+    rotation_error: np.ndarray
+    iterations: np.ndarray
+
+    @property
+    def success_rate(self) -> float:
+        return float(self.success.mean()) if self.success.size else 1.0
+
+
+def _targets(Ts) -> tuple[np.ndarray, np.ndarray]:
+    Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
+    bottom = np.abs(Ts[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1)
+    if (bottom > 1e-12).any():
+        raise _checks.ShapeError("Ts", "homogeneous transforms (bottom row [0 0 0 1])", f"row {int(bottom.argmax())}")
+    R = Ts[:, :3, :3]
+    err = np.abs(R.transpose(0, 2, 1) @ R - np.eye(3)).max(axis=(1, 2))
+    det = np.linalg.det(R) if len(R) else np.ones(0)
+    bad = (err > 1e-6) | (det < 0)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise NotARotation(f"Ts[{k}][:3, :3]", err[k])
+    return R.copy(), Ts[:, :3, 3].copy()
+
+
+def solve_batch(
+    robot: Robot,
+    Ts: ArrayLike,
+    q0: ArrayLike | None = None,
+    frame: str | None = None,
+    mask: ArrayLike | None = None,
+    tol: float = 1e-9,
+    rot_tol: float = 1e-9,
+    max_iter: int = 30,
+    restarts: int = 30,
+    seed: int | None = 0,
+    progress: bool | None = None,
+    scene: Scene | None = None,
+    client: Any = None,
+) -> BatchIKResult:
+    """Solve IK for targets ``Ts`` [N x 4 x 4] (world poses of ``frame``); see :func:`~manip.ik.solve`.
+
+    Args:
+        q0: a common initial guess [nq], one per target [N x nq], or None (nearest library poses).
+        progress: a tqdm progress bar (None: shown for N >= 2000 on a terminal).
+        scene: a :class:`~manip.collision.Scene`: solutions in collision are solved again one by one
+            (:func:`~manip.ik.solve` with the scene, further restarts) and are no success if they stay so.
+        client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the targets are
+            solved in chunks of :data:`CHUNK_TARGETS` on the cluster's workers, chunk k seeded with
+            ``manip._parallel.chunk_seed(seed, k)`` (equal to solving those chunks here); None: here,
+            in one batch.
+
+    Returns:
+        BatchIKResult with verified (and, with a scene, collision-free) ``success`` per target.
+    """
+    if client is not None:
+        return _on_cluster(robot, Ts, q0, scene, client, progress, seed, dict(frame=frame, mask=mask, tol=tol,
+                           rot_tol=rot_tol, max_iter=max_iter, restarts=restarts))  # fmt: skip
+    if _view.needed(robot):  # see manip.ik._view
+        return through_view(robot, solve_batch, Ts, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
+                            max_iter=max_iter, restarts=restarts, seed=seed, progress=progress)  # fmt: skip
+    lo, hi = finite_bounds(robot)
+    tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
+    rows = task_mask(mask)
+    R_t, p_t = _targets(Ts)
+    N, nq = len(R_t), robot.nq
+    fid = robot.frame_id(frame)
+    use_rot = bool(set(rows) & {3, 4, 5})
+    if q0 is None:
+        lib = seed_library(robot, frame)
+        Q = lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[:, 0]].copy()  # the next seeds on restart
+        n_seeds = N_SEEDS
+    else:
+        q0 = _checks.array(q0, (nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, nq), "q0")
+        Q, lib, n_seeds = np.clip(np.broadcast_to(q0, (N, nq)), lo, hi), None, 1
+    stop = 0.25 * min(tol, rot_tol) ** 2
+    wraps = full_turns(robot)
+    turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
+    stacked = _stacked_chain(robot, fid, lo, hi)
+    show = (N >= 2000) if progress is None else progress
+    bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
+    problem = (R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot)
+    if stacked is not None and N >= KERNEL_TARGETS:  # by N alone: the same targets, the same path
+        Q, total = _solve_compiled(stacked, Q, problem, seed, bar)
+    else:
+        Q, total = solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol)
+    bar.close()
+    pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, rows)
+    success = (pos <= tol) & (rot <= rot_tol) & inside
+    if scene is not None:
+        for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
+            T = np.eye(4)
+            T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
+            res = solve(robot, T, frame=frame, mask=mask, tol=tol, rot_tol=rot_tol, max_iter=max_iter,
+                        restarts=restarts, seed=None if seed is None else seed + int(i), scene=scene)  # fmt: skip
+            Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
+            total[i] += res.iterations
+    return BatchIKResult(Q, success, pos, rot, total)
+
+
+def _solve_compiled(stacked, Q0, problem, seed, bar):
+    """The same LM, one target at a time in the compiled kernel (manip.ik._kernel), in chunks of
+    KERNEL_CHUNK targets (the bar advances, and Ctrl-C is seen, between chunks): first every target's
+    first attempt, then the library ranking (nearest_seeds) and the further attempts for those that
+    did not converge. Returns (Q [N x nq], iterations [N])."""
+    from . import kernel as _kernel  # numba: imported (and its machine code loaded) on the first large batch
+
+    R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot = problem
+    N, nq = Q0.shape
+    Q0 = np.ascontiguousarray(Q0, dtype=float)
+    Q, best = Q0.copy(), np.full(N, np.inf)
+    iterations, attempts = np.zeros(N, dtype=np.int64), np.full(N, -1, dtype=np.int64)
+    seeds = np.random.default_rng(seed).integers(0, 2**31, size=N)  # the random restarts of target i
+    order = np.zeros((N, n_seeds), dtype=np.int64)
+    library = np.zeros((1, nq)) if lib is None else lib[0]
+    lm = (STALL_PERIOD, float(STALL_RATIO), float(NEAR), float(DAMPING))  # the scalar solver's constants
+    constants = (np.asarray(rows, dtype=np.int64), *stacked.arrays, lo, hi,
+                 np.zeros(nq, dtype=bool) if turns is None else turns, stop, max_iter, lm)  # fmt: skip
+    for a, b in _parallel.chunk_bounds(N, KERNEL_CHUNK):
+        sl = slice(a, b)
+        _kernel.solve_all(R_t[sl], p_t[sl], Q0[sl], library, order[sl], *constants, 0, 0, n_seeds, seeds[sl],
+                          Q[sl], best[sl], iterations[sl], attempts[sl])  # fmt: skip
+        bar.update(int((attempts[sl] >= 0).sum()))
+    left = np.flatnonzero(attempts < 0)
+    if restarts and left.size:
+        if lib is not None:  # the library ranked for these targets (as nearest_seeds does)
+            ranked = np.empty((left.size, min(n_seeds, len(lib[0]))), dtype=np.int64)
+            _kernel.nearest(seed_matrix(lib), seed_features(R_t[left], p_t[left], use_rot), ranked)
+            order[left, : ranked.shape[1]] = ranked
+        for a, b in _parallel.chunk_bounds(left.size, KERNEL_CHUNK):
+            sub = left[a:b]
+            Q_s, best_s, it_s, at_s = Q[sub], best[sub], iterations[sub], attempts[sub]
+            _kernel.solve_all(R_t[sub], p_t[sub], Q0[sub], library, order[sub], *constants, 1, restarts, n_seeds,
+                              seeds[sub], Q_s, best_s, it_s, at_s)  # fmt: skip
+            Q[sub], best[sub], iterations[sub], attempts[sub] = Q_s, best_s, it_s, at_s
+            bar.update(sub.size)
+    else:
+        bar.update(left.size)
+    return Q, iterations
+
+
+#: targets per chunk on a cluster: about 0.5 s of work at 70,000 reachable targets/s (the compiled
+#: kernel), about 1.3 s for a reachability map's mix of reachable and unreachable targets (the map
+#: also computes each solution's manipulability; manip._parallel.CHUNK_SECONDS)
+CHUNK_TARGETS = 32768
+
+
+def _on_cluster(robot, Ts, q0, scene, client, progress, seed, options) -> BatchIKResult:
+    Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
+    N = len(Ts)
+    if q0 is not None:
+        q0 = _checks.array(q0, (robot.nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, robot.nq), "q0")
+    spec, scene_spec = robot.spec(), None if scene is None else scene.spec()
+    jobs = [(spec, scene_spec, Ts[a:b], q0 if q0 is None or q0.ndim == 1 else q0[a:b],
+             {**options, "seed": _parallel.chunk_seed(seed, k)}) for k, (a, b) in enumerate(
+                 _parallel.chunk_bounds(N, CHUNK_TARGETS))]  # fmt: skip
+    parts = _parallel.run(_solve_chunk, jobs, client, desc="ik.solve_batch", progress=progress)
+    if not parts:
+        return solve_batch(robot, Ts, q0=q0, scene=scene, progress=False, **options, seed=seed)
+    return BatchIKResult(*(np.concatenate(x) for x in zip(*parts)))
+
+
+def _solve_chunk(job) -> tuple[np.ndarray, ...]:
+    """One chunk of a cluster solve, on a worker: the robot (and scene) built once per worker."""
+    spec, scene_spec, Ts, q0, options = job
+    _parallel.worker_setup()
+    scene = None if scene_spec is None else scene_spec.build()
+    r = solve_batch(spec.build() if scene is None else scene.robot, Ts, q0=q0, scene=scene, progress=False, **options)
+    return r.q, r.success, r.position_error, r.rotation_error, r.iterations
+
+
+def _stacked_chain(robot, fid, lo, hi):
+    """The robot's :class:`~manip.ik._chain.Chain` to frame fid (cached), or None."""
+    cache = robot.caches.ik_chains
+    if fid not in cache:
+        cache[fid] = chain(robot.model, fid, lo, hi)
+    return cache[fid]
+
+
+def _verify_all(robot, Q, fid, R_t, p_t, rows):
+    """Errors of every configuration by an independent FK pass (forwardKinematics per target)."""
+    model, data = robot.model, robot.data
+    H = np.empty((len(Q), 4, 4))
+    for i, q in enumerate(Q):
+        pin.forwardKinematics(model, data, q)
+        H[i] = pin.updateFramePlacement(model, data, fid).homogeneous  # one conversion, not two
+    R, P = H[:, :3, :3], H[:, :3, 3]
+    e = np.concatenate([P - p_t, log3_batch(R @ R_t.transpose(0, 2, 1))], axis=1)
+    pos_rows = [r for r in rows if r < 3]
+    rot_rows = [r for r in rows if r >= 3]
+    pos = np.linalg.norm(e[:, pos_rows], axis=1) if pos_rows else np.zeros(len(Q))
+    rot = np.linalg.norm(e[:, rot_rows], axis=1) if rot_rows else np.zeros(len(Q))
+    return pos, rot, robot.within_limits(Q)
+
+
+__all__ = ["BatchIKResult", "solve_batch"]

@@ -1,0 +1,224 @@
+"""Rigid-body dynamics of a Robot, thin over Pinocchio (course notes, chapter 6).
+
+The equations of motion are M(q) a + C(q, v) v + g(q) + tau_f(v) = tau (+ J^T F for a wrench F the
+end effector exerts), with
+
+* M the joint-space inertia (CRBA), including the reflected rotor inertia G^2 Jm of the motors
+  (Pinocchio's ``armature``) when the DH table has motor data;
+* C the Coriolis/centrifugal matrix (C v the velocity terms; dM/dt - 2C is skew-symmetric) and g
+  the gravity torques (g = dP/dq);
+* tau_f the joint friction from the motor data, reflected through the gear: viscous G^2 B v and
+  Coulomb |G| Tc+ (v > 0) or |G| Tc- (v < 0), zero at v = 0 (as in Corke's toolbox).
+
+Each method's docstring says which of these terms it includes. Inputs are checked with one shape
+test (Pinocchio's own, turned into a ShapeError) and one finiteness test; results are new arrays.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._util import checks as _checks
+from .._util.types import ArrayLike
+
+_isfinite, _fsum = math.isfinite, math.fsum
+_crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
+_gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
+_ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the shorter list)
+# The finiteness test of the fast paths. Where one entry of the result is non-finite whenever any
+# input entry is (its "sentinel", found per model by _sentinels.find when the Robot is built: tau[0]
+# for a serial arm), the test reads that entry alone: isfinite(x.item(k)), 0.05 us. Otherwise it is
+# isfinite(fsum(x.tolist())) over the result or over the inputs, 0.15-0.2 us for 6-9 numbers. Finite
+# but huge input (a = 1e308) that overflows is caught the same way: RNEA's (and NLE's) link forces all
+# add up into the root joint's, so an overflow anywhere reaches tau[0] (60,000 random huge inputs on
+# 4 arms: none missed); ABA's accelerations flow the other way, so ABA sums its whole result, and
+# Coriolis, linear in v, bounds v.v (see coriolis). A sum that overflows merely sends finite input
+# down the slow path, which tests exactly and names the argument whose values overflow the result.
+# test_every_non_finite_input_is_named checks both tests entry by entry on revolute, prismatic,
+# continuous, free-flyer and tree models; q.ndim keeps rejecting a q that is not 1-D (Pinocchio
+# takes a column), as the slow path does.
+
+
+class RobotDynamics:
+    """The dynamics queries of :class:`~manip.robot.Robot` (a mixin; see the module doc).
+
+    Each call first tries Pinocchio directly with one finiteness test; on any failure the inputs are
+    validated (a ShapeError names the argument) and the call is made again. (Inputs are ArrayLike;
+    the fast paths read array attributes only after Pinocchio accepted them as arrays, hence their
+    ``type: ignore[union-attr]``: a list raises there and takes the validating path.)
+    """
+
+    # set by Robot.__init__ (declared here for the type checker)
+    _model: pin.Model
+    _data: pin.Data
+    _has_friction: bool
+    _friction_terms: list[tuple[float, float, float]]
+    _k_rnea: int | None
+    _k_nle: int | None
+    _k_gravity: int | None
+    _k_coriolis: int | None
+
+    if TYPE_CHECKING:  # Robot's, used by inverse_dynamics' wrench term
+
+        def jacobian(self, q, frame: str | None = None, reference: str = "world") -> np.ndarray: ...
+
+    def _checked(self, **arrays) -> list[np.ndarray]:
+        """The named arrays (q: nq entries, any other name: nv) as finite float arrays; ShapeError naming one."""
+        out = []
+        for name, x in arrays.items():
+            n = self._model.nq if name == "q" else self._model.nv
+            out.append(_checks.array(x, (n,), name))
+        return out
+
+    def friction(self, v: ArrayLike) -> np.ndarray:
+        """Joint friction torques tau_f(v) [nv, N m or N] of the motor model (a DH table's ``motor``
+        data): G^2 B v + |G| Tc(sign v), zero where v = 0 (notes, chapter 5); zeros without motor data."""
+        return np.array(self._friction_list(np.asarray(v, dtype=float).tolist()))
+
+    def _friction_list(self, v: list, plus=_ZEROS) -> list:
+        """``plus + tau_f(v)`` on Python floats (lists): 6 joints cost about 1 us, half of what the
+        same in numpy calls costs (this runs in every inverse and forward dynamics call with friction,
+        and at every simulation step)."""
+        return [t + b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0))
+                for t, x, (b, p, n) in zip(plus, v, self._friction_terms)]  # fmt: skip
+
+    @property
+    def has_friction(self) -> bool:
+        """True when the model has motor friction (from a DH table's motor data)."""
+        return self._has_friction
+
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """Joint-space inertia M(q) [nv x nv], full and symmetric (CRBA), including rotor inertia."""
+        try:
+            M = _crba(self._model, self._data, q)
+            if _isfinite(_fsum(q.tolist())):  # type: ignore[union-attr]
+                return M
+        except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
+            pass
+        (q,) = self._checked(q=q)
+        return _crba(self._model, self._data, q)
+
+    def coriolis(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
+        """Coriolis/centrifugal matrix C(q, v) [nv x nv] (Pinocchio's): C v are the velocity terms."""
+        try:
+            # C is linear in v with the model's bounded coefficients: v.v < 1e200 rules out an overflow
+            # (and a NaN or inf in v); the sentinel entry catches one in q
+            C, k = _coriolis(self._model, self._data, q, v), self._k_coriolis
+            if (
+                _isfinite(C.item(k) if k is not None else _fsum(q.tolist()))  # type: ignore[union-attr]
+                and v.dot(v) < 1e200  # type: ignore[union-attr]
+                and q.ndim + v.ndim == 2  # type: ignore[union-attr]
+            ):
+                return C
+        except Exception:  # noqa: BLE001
+            pass
+        q, v = self._checked(q=q, v=v)
+        return _finite_result(_coriolis(self._model, self._data, q, v), "v", "Coriolis terms")
+
+    def gravity(self, q: ArrayLike) -> np.ndarray:
+        """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
+        try:
+            g, k = _gravity(self._model, self._data, q), self._k_gravity
+            if _isfinite(g.item(k) if k is not None else _fsum(q.tolist())) and q.ndim == 1:  # type: ignore[union-attr]
+                return g
+        except Exception:  # noqa: BLE001
+            pass
+        (q,) = self._checked(q=q)
+        return _gravity(self._model, self._data, q)
+
+    def nonlinear_effects(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
+        """C(q, v) v + g(q) [nv] (no friction)."""
+        try:
+            h, k = _nle(self._model, self._data, q, v), self._k_nle
+            if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim + v.ndim == 2:  # type: ignore[union-attr]
+                return h
+        except Exception:  # noqa: BLE001
+            pass
+        q, v = self._checked(q=q, v=v)
+        return _finite_result(_nle(self._model, self._data, q, v), "v", "torques")
+
+    def inverse_dynamics(
+        self,
+        q: ArrayLike,
+        v: ArrayLike,
+        a: ArrayLike,
+        wrench: ArrayLike | None = None,
+        friction: bool = True,
+        frame: str | None = None,
+    ) -> np.ndarray:
+        """Joint torques [nv] for the motion (q, v, a) (RNEA): M a + C v + g (+ tau_f(v) + J^T F).
+
+        Args:
+            wrench: [fx fy fz mx my mz] [N, N m] that ``frame`` (default: the end effector) exerts on
+                its environment, at its origin in world axes (as in
+                :func:`~manip.kinematics.static_torques`); None for free motion.
+            friction: add the motor friction tau_f(v) (when the model has it).
+        """
+        try:
+            tau, k = _rnea(self._model, self._data, q, v, a), self._k_rnea
+            if friction and self._has_friction:  # the friction joins the result, summed whole (per joint)
+                total = self._friction_list(v.tolist(), tau.tolist())  # type: ignore[union-attr]
+                if not _isfinite(_fsum(total)) or q.ndim + v.ndim + a.ndim != 3:  # type: ignore[union-attr]
+                    raise ValueError
+                tau = np.array(total)
+            elif not _isfinite(tau.item(k) if k is not None else _fsum(tau.tolist())) or q.ndim + v.ndim + a.ndim != 3:  # type: ignore[union-attr]
+                raise ValueError
+        except Exception:  # noqa: BLE001
+            q, v, a = self._checked(q=q, v=v, a=a)
+            tau = _rnea(self._model, self._data, q, v, a)
+            if friction and self._has_friction:
+                tau += self.friction(v)
+            _finite_result(tau, "a", "torques")
+        if wrench is not None:
+            tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
+        return tau
+
+    def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, friction: bool = True) -> np.ndarray:
+        """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
+        fric = friction and self._has_friction
+        try:
+            a = _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau)
+            if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]  # summed whole, as in RNEA
+                return a
+        except Exception:  # noqa: BLE001
+            pass
+        q, v, tau = self._checked(q=q, v=v, tau=tau)
+        return _finite_result(_aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau",
+                              "accelerations")  # fmt: skip
+
+    def kinetic_energy(self, q: ArrayLike, v: ArrayLike) -> float:
+        """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""
+        q, v = self._checked(q=q, v=v)
+        return float(pin.computeKineticEnergy(self._model, self._data, q, v))
+
+    def potential_energy(self, q: ArrayLike) -> float:
+        """Gravitational potential energy [J] (zero at the world origin's height)."""
+        (q,) = self._checked(q=q)
+        return float(pin.computePotentialEnergy(self._model, self._data, q))
+
+
+def _finite_result(x: np.ndarray, argument: str, what: str) -> np.ndarray:
+    """x, or a ShapeError: finite inputs so large that the result overflows (tau = 1e308)."""
+    if not np.isfinite(x).all():
+        raise _checks.ShapeError(argument, f"values small enough for finite {what}", f"{what} that overflow to inf")
+    return x
+
+
+def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(armature G^2 Jm, viscous G^2 B, Coulomb |G| Tc+, Coulomb |G| Tc-) [nv each] of a DH table."""
+    arm, vis, cp, cn = (np.zeros(nv) for _ in range(4))
+    for i, j in enumerate(table.joints):
+        m = j.motor
+        if m is not None:
+            G = m.gear
+            arm[i], vis[i] = G * G * m.inertia, G * G * m.viscous
+            cp[i], cn[i] = abs(G) * m.coulomb[0], abs(G) * m.coulomb[1]
+    return arm, vis, cp, cn
+
+
+__all__ = ["RobotDynamics", "motor_terms"]

@@ -1,0 +1,222 @@
+"""matplotlib figures saved as PNG (Agg backend: no display needed). Each function writes ``path``
+and returns it; titles, axis labels with units and legends are set."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._util.io import write_atomic
+from .._util.types import ArrayLike, PathLike
+from ..control import response_metrics
+from ..errors import ArgumentError
+
+if TYPE_CHECKING:
+    from ..robot.robot import Robot
+    from ..trajectory import Trajectory
+    from ..workspace import ReachabilityMap
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path, force: bool = True) -> Path:
+    """The figure as a PNG at ``path``, written atomically (see :func:`manip._io.write_atomic`)."""
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    finally:
+        _plt().close(fig)
+    return write_atomic(path, buf.getvalue(), force=force)
+
+
+def _units(robot, n):
+    if robot is None:
+        return ["rad"] * n
+    return ["m" if p else "rad" for p in robot.prismatic]
+
+
+def trajectory(
+    traj: Trajectory, path: PathLike, robot: Robot | None = None, dt: float | None = None, title: str | None = None
+) -> Path:
+    """q, qd, qdd of each joint against time, with the robot's position and velocity limits dashed."""
+    plt = _plt()
+    t, Q, QD, QDD = traj.sample(dt or traj.duration / 1000)
+    names = robot.joint_names if robot is not None else [f"q{j + 1}" for j in range(traj.n)]
+    units = _units(robot, traj.n)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for j in range(traj.n):
+        c = colors[j % len(colors)]
+        for ax, data in zip(axes, (Q, QD, QDD)):
+            ax.plot(t, data[:, j], color=c, label=names[j])
+        if robot is not None:
+            for lim in (robot.lower[j], robot.upper[j]):
+                if abs(lim) < 1e6:
+                    axes[0].axhline(lim, color=c, ls="--", lw=0.7, alpha=0.5, zorder=0)
+            for lim in (robot.velocity_limit[j], -robot.velocity_limit[j]):
+                axes[1].axhline(lim, color=c, ls="--", lw=0.7, alpha=0.5, zorder=0)
+    unit = units[0] if len(set(units)) == 1 else "rad or m"
+    axes[0].set_ylabel(f"position [{unit}]")
+    axes[1].set_ylabel(f"velocity [{unit}/s]")
+    axes[2].set_ylabel(f"acceleration [{unit}/s$^2$]")
+    axes[2].set_xlabel("time [s]")
+    dashed = " (dashed: each joint's position and velocity limits)" if robot is not None else ""
+    axes[0].set_title((title or f"{traj.name} ({traj.duration:.3g} s)") + dashed)
+    axes[0].legend(loc="upper right", fontsize=8, ncol=min(traj.n, 4))
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return _save(fig, path)
+
+
+def tracking(results: dict, path: PathLike, title: str = "tracking error") -> Path:
+    """Tracking error |q_ref - q| (the largest over the joints) of SimResults, on a log scale."""
+    plt = _plt()
+    if not isinstance(results, dict):
+        results = {"simulation": results}
+    fig, ax = plt.subplots(figsize=(9, 4))
+    for name, res in results.items():
+        if res.q_ref is None:
+            raise ArgumentError(
+                f"tracking: {name!r} has no reference (its controller has no reference_q)", argument="results"
+            )
+        err = np.degrees(np.abs(res.tracking_error).max(axis=1))
+        # exact zeros (at t = 0, where the reference starts at q0) are left out, not floored: a floor
+        # of 1e-12 would stretch the log axis over ten decades of nothing
+        ax.semilogy(res.t, np.where(err > 0, err, np.nan), label=name)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("max joint error [deg]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    return _save(fig, path)
+
+
+def step_response(
+    t: ArrayLike,
+    y: ArrayLike,
+    target: float,
+    path: PathLike,
+    title: str = "step response",
+    y0: float | None = None,
+) -> Path:
+    """A response with its measured overshoot and 2% settling time marked."""
+    plt = _plt()
+    t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
+    m = response_metrics(t, y, target, y0=y0)
+    start = y[0] if y0 is None else y0
+    fig, ax = plt.subplots(figsize=(8, 4))
+    ax.plot(t, y, label="response")
+    ax.axhline(target, color="k", lw=0.8, label="target")
+    band = 0.02 * abs(target - start)
+    ax.axhspan(target - band, target + band, color="g", alpha=0.15, label="2% band")
+    if np.isfinite(m.settling_time):
+        ax.axvline(m.settling_time, color="g", ls="--", label=f"settling time {m.settling_time:.3g} s")
+    k = int(np.argmax((y - start) * np.sign(target - start)))
+    ax.plot(t[k], y[k], "rv", label=f"overshoot {100 * m.overshoot:.2f} %")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("position [rad]")
+    ax.set_title(title + (" (dashed: the 2% settling time)" if np.isfinite(m.settling_time) else ""))
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def workspace(
+    points: ArrayLike, path: PathLike, title: str = "reachable workspace", planar: bool | None = None
+) -> Path:
+    """Sampled workspace points [N x 3, m]: a 2-D scatter for planar robots (z constant), else 3-D."""
+    plt = _plt()
+    P = np.asarray(points, dtype=float)
+    planar = bool(np.ptp(P[:, 2]) < 1e-9) if planar is None else planar
+    if planar:
+        fig, ax = plt.subplots(figsize=(6, 6))
+        ax.scatter(P[:, 0], P[:, 1], s=1, alpha=0.4, label=f"{len(P)} samples")
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+    else:
+        fig = plt.figure(figsize=(7, 6))
+        ax = fig.add_subplot(projection="3d")
+        ax.scatter(P[:, 0], P[:, 1], P[:, 2], s=1, alpha=0.3, label=f"{len(P)} samples")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.set_zlabel("z [m]")
+    ax.set_title(title)
+    ax.legend(loc="upper right")
+    return _save(fig, path)
+
+
+def manipulability(
+    t: ArrayLike,
+    values: ArrayLike,
+    path: PathLike,
+    title: str = "manipulability along the path",
+    label: str = "w = sqrt(det J J^T)",
+    xlabel: str = "time [s]",
+) -> Path:
+    """Yoshikawa's manipulability against time, or a path parameter (``xlabel``), its minimum marked."""
+    plt = _plt()
+    t, w = np.asarray(t, dtype=float), np.asarray(values, dtype=float)
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(t, w, label=label)
+    k = int(np.argmin(w))
+    ax.plot(t[k], w[k], "ro", label=f"minimum {w[k]:.3g} at {t[k]:.3g}")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("manipulability")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return _save(fig, path)
+
+
+_PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
+
+
+def reachability(map: ReachabilityMap, path: PathLike, plane: str = "xz", offset: float = 0.0,
+                 title: str | None = None) -> Path:  # fmt: skip
+    """A slice of a :class:`~manip.workspace.ReachabilityMap` as a heat map of the reachability index
+    (0: not reached, 1: every orientation; grey: not reached at all), axes in m, with a colour bar.
+
+    ``plane``: ``"xy"``, ``"xz"`` or ``"yz"``, at ``offset`` [m] along the third axis (the nearest
+    voxel layer); a planar map is drawn in its plane.
+    """
+    plt = _plt()
+    if map.planar:
+        plane = "xy"
+    if plane not in _PLANES:
+        raise ArgumentError(f"reachability: plane must be one of {', '.join(_PLANES)}, got {plane!r}", argument="plane")
+    a, b, c = _PLANES[plane]
+    grid = map.reachability.reshape(map.shape)
+    k = 0 if map.planar else int(np.clip(round((offset - map.origin[c]) / map.resolution), 0, map.shape[c] - 1))
+    layer = np.take(grid, k, axis=c)  # axes (a, b) in order
+    if a > b:
+        layer = layer.T
+    at = map.origin[c] + k * map.resolution
+    lo = map.origin[[a, b]] - 0.5 * map.resolution
+    hi = lo + np.array([map.shape[a], map.shape[b]]) * map.resolution
+    fig, ax = plt.subplots(figsize=(7, 6))
+    cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
+    shown = np.ma.masked_where(layer.T <= 0, layer.T)
+    im = ax.imshow(shown, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), vmin=0.0, vmax=1.0, cmap=cmap,
+                   interpolation="nearest")  # fmt: skip
+    fig.colorbar(im, ax=ax, label=f"reachability index ({map.orientations} orientation(s) per voxel)")
+    names = "xyz"
+    ax.set_xlabel(f"{names[a]} [m]")
+    ax.set_ylabel(f"{names[b]} [m]")
+    ax.set_aspect("equal")
+    where = "" if map.planar else f" at {names[c]} = {at:.3g} m"
+    ax.set_title(title or f"{map.robot}: reachability, {map.task} task, {map.resolution:g} m voxels{where}")
+    return _save(fig, path)
+
+
+__all__ = ["reachability", "trajectory", "tracking", "step_response", "workspace", "manipulability"]

@@ -1,0 +1,89 @@
+"""The teach page (private; built by :meth:`manip.viewer.Viewer.teach`): a saved MeshCat page plus a
+panel of joint sliders whose forward kinematics runs in the page, from the model's kinematic tree
+exported by Python (joint placements, axes, types; the visuals' placements). No server is needed.
+
+The page's FK is Pinocchio's recursion oMi = oMi[parent] M_i X_i(q_i) with X_i a rotation about (or
+a translation along) the joint's axis; the pose readout keeps the full-precision matrix in the
+``data-pose`` attribute of ``#pose`` (row-major), for tests and for copying.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import RobotError
+
+_PANEL = (Path(__file__).with_name("teach_panel.html")).read_text(encoding="utf-8")  # the panel's HTML, CSS and JS
+
+
+def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bool, q, pin) -> dict:
+    """The kinematic tree the page's FK needs: per joint its parent, placement, type and axis (from
+    its motion subspace), limits and starting value; per visual (and drawn frame) its joint and
+    placement; the end effector; the DH table and named poses; the manipulability's reference."""
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, robot.neutral())
+
+    def value(jm, x) -> float:  # one value per joint: q_i, or the angle of a continuous joint's (cos, sin)
+        return float(x[jm.idx_q]) if jm.nq == 1 else float(math.atan2(x[jm.idx_q + 1], x[jm.idx_q]))
+
+    joints = []
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        if jm.nv != 1:
+            raise RobotError(f"{robot.name}: the teach page moves 1-DoF joints; {model.names[j]!r} is "
+                             f"{jm.shortname()}", robot=robot.name)  # fmt: skip
+        S = np.array(data.joints[j].S).reshape(6)  # the motion subspace [v, w] in the joint's frame
+        kind = "P" if np.linalg.norm(S[3:]) < 1e-12 else "R"
+        lo, hi = (float(robot.lower[jm.idx_q]), float(robot.upper[jm.idx_q])) if jm.nq == 1 else (-math.pi, math.pi)
+        if not (math.isfinite(hi - lo) and hi - lo < 1e6):
+            lo, hi = (-math.pi, math.pi) if kind == "R" else (-1.0, 1.0)
+        joints.append({"name": model.names[j], "parent": int(model.parents[j]), "kind": kind,
+                       "axis": (S[:3] if kind == "P" else S[3:]).tolist(), "lower": lo, "upper": hi,
+                       "unit": 1.0 if kind == "P" else math.pi / 180, "start": value(jm, q),
+                       "M": model.jointPlacements[j].homogeneous.ravel().tolist()})  # fmt: skip
+    visuals = []
+    for obj in visual_model.geometryObjects:
+        S = np.diag(np.concatenate([obj.meshScale, [1.0]]))
+        visuals.append(
+            {
+                "path": node_name(obj, pin.GeometryType.VISUAL),
+                "joint": int(obj.parentJoint),
+                "M": (obj.placement.homogeneous @ S).ravel().tolist(),
+            }
+        )
+    for name, fid in frames.items():
+        f = model.frames[fid]
+        visuals.append({"path": f"frames/{name}", "joint": int(f.parentJoint),
+                        "M": f.placement.homogeneous.ravel().tolist()})  # fmt: skip
+    ee = model.frames[robot.frame_id()]
+    poses = {}
+    if robot.table is not None:
+        poses = {k: [value(model.joints[j], np.asarray(v)) for j in range(1, model.njoints)]
+                 for k, v in robot.table.poses.items()}  # fmt: skip
+    # "near a singularity": manipulability below 1e-3 of its median over random configurations
+    sample = robot.random_q(np.random.default_rng(0), 200)
+    cols = robot.chain_joints()
+    w = [float(np.prod(np.linalg.svd(robot.jacobian(x)[:, cols], compute_uv=False))) for x in sample]
+    kinematics = {
+        "title": f"{robot.name}: teach", "joints": joints, "visuals": visuals, "poses": poses,
+        "ee": {"name": ee.name, "joint": int(ee.parentJoint), "M": ee.placement.homogeneous.ravel().tolist()},
+        "chain": [j - 1 for j in robot.chain_joint_ids()],
+        "dh": None if robot.table is None else robot.table.describe(),
+        "toggles": (["frames"] if frames else []) + (["obstacles"] if obstacles_shown else []),
+        "near": 1e-3, "w_ref": float(np.median(w)) or 1.0,
+    }  # fmt: skip
+    return kinematics
+
+
+def page(static_html: str, kinematics: dict) -> str:
+    """The teach page: ``static_html`` (a saved MeshCat page) with the slider panel and its FK."""
+    panel = _PANEL.replace("__KINEMATICS__", json.dumps(kinematics).replace("</", "<\\/"))
+    return static_html.replace("</body>", panel + "</body>") if "</body>" in static_html else static_html + panel
+
+
+__all__ = ["page"]

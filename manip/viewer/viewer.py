@@ -1,0 +1,411 @@
+"""MeshCat in the browser: a live view of a Robot, animations, and one self-contained HTML page.
+
+The viewer starts its own MeshCat server process bound to 127.0.0.1 only (meshcat's stock launcher
+listens on every interface and stops once nobody reads its output pipes: here stdout and stderr are
+drained by a thread), draws the robot through Pinocchio's MeshcatVisualizer (the meshes of a URDF
+robot, the converter's cylinders for a DH robot), and stops the server on :meth:`Viewer.close` (or
+at the end of a ``with`` block).
+
+Example:
+    >>> from manip import Robot
+    >>> with Viewer(Robot.load("planar2"), verbose=False) as viewer:  # doctest: +SKIP
+    ...     viewer.display([0.3, 0.5])
+    ...     viewer.save_html("planar2.html")
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import html
+import io
+import os
+import subprocess
+import sys
+import threading
+import webbrowser
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from .._util.checks import array
+from .._util.io import write_atomic
+from .._util.types import ArrayLike
+from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotError, ToolError
+from ..limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
+from ..sim import SimResult
+from ..trajectory import Trajectory
+from ..urdf.read import capture_stderr, check_meshes, clean_detail
+from . import drawing as _shapes
+from . import teach as _teach
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+    from ..robot.robot import Robot
+    from ..workspace import ReachabilityMap
+
+_CAMERA = "/Cameras/default"
+
+
+def _imports():
+    try:
+        import meshcat
+        import meshcat.animation  # noqa: F401
+        import meshcat.geometry  # noqa: F401
+        from pinocchio.visualize import MeshcatVisualizer
+    except ImportError as exc:  # pragma: no cover - a dependency
+        raise MissingDependency(f"the viewer needs meshcat: pip install meshcat ({exc})", package="meshcat") from None
+    return meshcat, pin, MeshcatVisualizer
+
+
+class _Server:
+    """A MeshCat server child process on 127.0.0.1, its output drained."""
+
+    def __init__(self):
+        env = dict(os.environ, MANIP_VIEWER_PARENT=str(os.getpid()))
+        self.proc = subprocess.Popen(
+            [sys.executable, "-u", "-m", "manip.viewer.server"],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
+            start_new_session=True,
+        )  # fmt: skip
+        urls = {}
+        while len(urls) < 2:
+            line = self.proc.stdout.readline().decode(errors="replace").strip()
+            if not line:
+                if self.proc.poll() is not None:
+                    raise ToolError(f"the MeshCat server exited at start (status {self.proc.returncode})")
+                continue
+            key, _, value = line.partition("=")
+            if key in ("zmq_url", "web_url"):
+                urls[key] = value
+        self.zmq_url, self.web_url = urls["zmq_url"], urls["web_url"]
+        self._drain = threading.Thread(target=self._read_all, daemon=True)
+        self._drain.start()
+        atexit.register(self.stop)
+
+    def _read_all(self):
+        for _ in iter(self.proc.stdout.readline, b""):
+            pass
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self.proc.stdout:
+            self.proc.stdout.close()
+
+
+class Viewer:
+    """A MeshCat view of ``robot`` on a loopback-only server; prints its URL unless ``verbose=False``.
+
+    Args:
+        robot: a :class:`~manip.robot.Robot` (its URDF gives the visuals).
+        open: open the page in the default browser.
+    """
+
+    def __init__(self, robot: Robot, open: bool = False, verbose: bool = True):
+        meshcat, pin, MeshcatVisualizer = _imports()
+        self.robot = robot
+        self._pin = pin
+        self._server = _Server()
+
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat's own "You can open ..." banner
+            self.meshcat = meshcat.Visualizer(zmq_url=self._server.zmq_url)
+        self.visual_model = _visual_model(robot, pin)
+        self._viz = MeshcatVisualizer(robot.model, self.visual_model, self.visual_model)
+        self._viz.initViewer(viewer=self.meshcat, loadModel=False)
+        self._root = robot.name or "robot"
+        self._viz.loadViewerModel(rootNodeName=self._root)
+        self._visual_data = self.visual_model.createData()
+        self._data = robot.model.createData()
+        self._frames: dict[str, int] = {}  # frames drawn by show_frames: node name -> frame id
+        self._obstacles_shown = False
+        self.set_camera()
+        self.display(
+            robot.neutral()
+            if robot.table is None or not robot.table.poses
+            else np.array(next(iter(robot.table.poses.values())))
+        )
+        if verbose:
+            print(f"MeshCat viewer of {robot.name}: {self.url}")
+        if open:
+            webbrowser.open(self.url, new=2)
+
+    # ---------------------------------------------------------------- basics
+
+    @property
+    def url(self) -> str:
+        """The page to open (http://127.0.0.1:PORT/static/)."""
+        return self._server.web_url
+
+    @property
+    def server_pid(self) -> int:
+        return self._server.pid
+
+    def close(self) -> None:
+        """Stop the server (no process or port is left behind)."""
+        self._server.stop()
+
+    def __enter__(self) -> Viewer:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def set_camera(self, position: ArrayLike | None = None, target: ArrayLike | None = None) -> None:
+        """Place the camera at ``position`` [m, world], looking at ``target`` (default: the centre
+        of the robot's frames at its neutral pose, so that the robot fills the middle of the page).
+        Pinocchio's setCameraPosition fails with meshcat 0.3.2: the camera node is set directly, and
+        the saved page (:meth:`static_html`) sets the orbit controls' target, which meshcat-python cannot."""
+        reach = _shapes.reach(self.robot)
+        if target is None:
+            P = np.array([T[:3, 3] for T in self.robot.poses(self.robot.neutral()).values()])
+            target = 0.5 * (P.min(axis=0) + P.max(axis=0))
+        self._target = np.asarray(target, dtype=float)
+        position = (
+            self._target + np.array([1.25, 1.0, 0.45]) * reach if position is None else np.asarray(position, float)
+        )
+        # meshcat's camera is a child of /Cameras/default/rotated, whose frame is y-up
+        self.meshcat[_CAMERA + "/rotated/<object>"].set_property("position", [float(x) for x in _shapes.y_up(position)])
+
+    def display(self, q: ArrayLike) -> None:
+        """Show the robot at configuration q [nq] (and the frames drawn by :meth:`show_frames` with it)."""
+        q = self.robot.check_q(q)
+        self._viz.display(q)
+        for path, T in self._frame_poses(q).items():
+            self.meshcat[path].set_transform(T)
+
+    def _frame_poses(self, q) -> dict[str, np.ndarray]:
+        """World poses of the frames drawn by show_frames at q (their nodes carry the axes and labels)."""
+        if not self._frames:
+            return {}
+        pin, model = self._pin, self.robot.model
+        pin.forwardKinematics(model, self._data, q)
+        return {f"frames/{name}": pin.updateFramePlacement(model, self._data, fid).homogeneous
+                for name, fid in self._frames.items()}  # fmt: skip
+
+    def _transforms(self, q) -> dict[str, np.ndarray]:
+        pin = self._pin
+        pin.forwardKinematics(self.robot.model, self._data, q)
+        pin.updateGeometryPlacements(self.robot.model, self._data, self.visual_model, self._visual_data)
+        out = {}
+        for k, obj in enumerate(self.visual_model.geometryObjects):
+            name = self._viz.getViewerNodeName(obj, pin.GeometryType.VISUAL)
+            S = np.diag(np.concatenate([obj.meshScale, [1.0]]))
+            out[name] = self._visual_data.oMg[k].homogeneous @ S
+        out.update(self._frame_poses(q))  # the frames move with their links, in the animation too
+        return out
+
+    # ---------------------------------------------------------------- decorations
+
+    def show_frames(
+        self, frames: list[str] | None = None, q: ArrayLike | None = None, scale: float | None = None
+    ) -> None:
+        """Draw x (red), y (green), z (blue) axes at ``frames`` (default: the DH frames link0..link{n}
+        and the tool of a DH robot, else every joint), labelled as in the notes' frame figures ({0},
+        {1}, ..., {tool}), with axes thick enough to see beside the links (``scale``: their length
+        [m], default 12% of the reach). The frames belong to their links: :meth:`display` and
+        :meth:`play` move them with the robot. The "frames" entry of MeshCat's controls hides them."""
+        import meshcat.geometry as g
+
+        q = self.robot.neutral() if q is None else self.robot.check_q(q)
+        if frames is None:
+            frames = ([f"link{i}" for i in range(self.robot.table.n + 1)] + ["tool"] if self.robot.table
+                      else self.robot.joint_names)  # fmt: skip
+        known = set(self.robot.frame_names)
+        length = float(scale or 0.2 * _shapes.reach(self.robot))
+        radius = 0.04 * length
+        for name in frames:
+            if name not in known:
+                raise FrameNotFound(name, known)
+        stack = _shapes.stacking(self.robot, frames)
+        for name in frames:
+            base = f"frames/{name}"
+            axes = (("x", 0xE03030, _shapes.ROT_Y_TO_X), ("y", 0x30B030, np.eye(4)), ("z", 0x3060E0, _shapes.Y_TO_Z))
+            for axis, color, R in axes:
+                node = self.meshcat[f"{base}/{axis}"]  # meshcat's cylinder runs along its y axis
+                node.set_object(g.Cylinder(length, radius), g.MeshLambertMaterial(color=color))
+                T = R.copy()
+                T[:3, 3] = R[:3, :3] @ np.array([0.0, 0.5 * length, 0.0])
+                node.set_transform(T)
+            label = self.meshcat[f"{base}/label"]
+            label.set_object(g.Box([0.6 * length, 0.001, 0.3 * length]),
+                             g.MeshBasicMaterial(map=g.ImageTexture(g.PngImage(_shapes.label_png(_shapes.frame_label(name)))),
+                                                 transparent=True))  # fmt: skip
+            # frames that share an origin (the Puma's {4} {5} {6} at the wrist) stack their labels
+            up = (0.3 + 0.35 * stack[name]) * length
+            label.set_transform(_shapes.translate_z(up) @ _shapes.translate_x(0.45 * length))
+            self._frames[name] = self.robot.frame_id(name)
+        for path, T in self._frame_poses(q).items():
+            self.meshcat[path].set_transform(T)
+
+    def show_scene(self, scene: Scene, color: int = 0xB07D48, opacity: float = 0.7) -> None:
+        """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
+        import meshcat.geometry as g
+
+        if not hasattr(scene, "obstacles"):
+            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__)
+        self._obstacles_shown = self._obstacles_shown or bool(scene.obstacles)
+        for ob in scene.obstacles.values():
+            material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1.0)
+            node, T = self.meshcat[f"obstacles/{ob.name}"], np.array(ob.T)
+            if ob.kind == "box":
+                node.set_object(g.Box(list(ob.size)), material)
+            elif ob.kind == "sphere":
+                node.set_object(g.Sphere(ob.size[0]), material)
+            elif ob.kind in ("cylinder", "capsule"):  # meshcat's cylinder runs along its y axis
+                r, length = ob.size
+                node.set_object(g.Cylinder(length, r), material)
+                T = T @ _shapes.Y_TO_Z
+                if ob.kind == "capsule":
+                    for end, z in (("a", length / 2), ("b", -length / 2)):
+                        cap = self.meshcat[f"obstacles/{ob.name}_{end}"]
+                        cap.set_object(g.Sphere(r), material)
+                        cap.set_transform(np.array(ob.T) @ _shapes.translate_z(z))
+            else:
+                node.set_object(_shapes.mesh_geometry(ob), material)
+                T = T @ np.diag([*ob.scale, 1.0])
+            node.set_transform(T)
+
+    def highlight(self, scene: Scene, q: ArrayLike, color: int = 0xFF2222) -> list[tuple[str, str]]:
+        """Show the robot at q with its colliding links drawn over in translucent red (a copy of each of
+        their visual shapes); returns the colliding pairs (:meth:`Scene.collisions`)."""
+        import meshcat.geometry as g
+
+        q = self.robot.check_q(q)
+        pairs = scene.collisions(q)
+        self.display(q)
+        bodies = {b for pair in pairs for b in pair}
+        self.meshcat["highlight"].delete()
+        material = g.MeshLambertMaterial(color=color, opacity=0.8, transparent=True)
+        placed = self._transforms(q)
+        for obj in self.visual_model.geometryObjects:
+            link = self.robot.model.frames[obj.parentFrame].name
+            if link not in bodies and link.removesuffix("_root") not in bodies:
+                continue
+            shape = _shapes.primitive(obj)
+            if shape is None:
+                continue
+            name = self._viz.getViewerNodeName(obj, self._pin.GeometryType.VISUAL)
+            node = self.meshcat[f"highlight/{name.replace('/', '_')}"]
+            node.set_object(shape[0], material)
+            node.set_transform(placed[name] @ shape[1])
+        return pairs
+
+    def trace(self, points: ArrayLike, color: int = 0xDD2222, name: str = "trace") -> None:
+        """Draw a polyline through points [N x 3, m, world] (e.g. an end-effector path)."""
+        import meshcat.geometry as g
+
+        P = array(points, (-1, 3), "points")
+        geometry = g.PointsGeometry(P.T.astype(np.float32))
+        self.meshcat[f"traces/{name}"].set_object(g.Line(geometry, g.LineBasicMaterial(color=color, linewidth=2)))
+
+    def show_map(self, map: ReachabilityMap, min_reachability: float = 0.0, size: float | None = None,
+                 name: str = "reachability") -> int:  # fmt: skip
+        """Draw a :class:`~manip.workspace.ReachabilityMap`'s reached voxels (index above
+        ``min_reachability``) as points coloured by their index (viridis: dark for few orientations,
+        yellow for all), ``size`` [m] (default: the map's resolution). Kept in :meth:`save_html`.
+        Returns the number of points drawn."""
+        import meshcat.geometry as g
+        from matplotlib import colormaps
+
+        keep = np.flatnonzero(map.reachability > float(min_reachability))
+        P = map.centers[keep]
+        colors = colormaps["viridis"](map.reachability[keep])[:, :3]
+        cloud = g.PointCloud(P.T.astype(np.float32), colors.T.astype(np.float32), size=float(size or map.resolution))
+        self.meshcat[f"maps/{name}"].set_object(cloud)
+        return len(keep)
+
+    # ---------------------------------------------------------------- motion
+
+    def play(self, motion: Trajectory | SimResult, fps: float = 30.0, loop: bool = True) -> None:
+        """Animate a Trajectory or a SimResult at ``fps`` frames per second of motion time.
+
+        The animation lives in the scene: the live page can play, pause and scrub it, and
+        :meth:`save_html` keeps it.
+        """
+        import meshcat.animation as ma
+
+        t, Q = _frames(motion, fps, self.robot.nq)
+        anim = ma.Animation(default_framerate=float(fps))
+        for k, q in enumerate(Q):
+            with anim.at_frame(self.meshcat, k) as frame:
+                for name, T in self._transforms(q).items():
+                    frame[name].set_transform(T)
+        # three.js repeats a looping clip `repetitions` times: Infinity (a msgpack float) loops forever
+        self.meshcat.set_animation(anim, play=True, repetitions=float("inf") if loop else 1)
+
+    def static_html(self) -> str:
+        """One self-contained HTML page of the current scene (animation included), usable offline."""
+        page = self.meshcat.static_html()
+        target = [float(x) for x in _shapes.y_up(self._target)]
+        x, y, z = target
+        script = (f"<script>(function f() {{ if (typeof viewer === 'undefined' || !viewer.controls) "
+                  f"{{ setTimeout(f, 50); return; }} viewer.controls.target.set({x}, {y}, {z}); "
+                  "viewer.controls.update(); viewer.set_dirty(); })();</script>")  # fmt: skip
+        return page.replace("</body>", script + "</body>") if "</body>" in page else page + script
+
+    def save_html(self, path: str | os.PathLike, force: bool = True) -> Path:
+        """Write :meth:`static_html` to ``path`` atomically; returns the path."""
+        return write_atomic(path, self.static_html(), force=force)
+
+    def teach(self, q: ArrayLike | None = None) -> str:
+        """The teach page: this viewer's scene as one self-contained HTML page with a slider (and a
+        number box) per joint within its limits, in deg or m; the end effector's pose read out live
+        (position, the notes' X-Y-Z fixed angles, the 4x4 matrix); the named poses as buttons; the
+        DH table of a DH robot; the manipulability and a "near a singularity" flag; the frames and
+        obstacles drawn here toggled. Forward kinematics runs in the page, from the model's kinematic
+        tree exported here: no server is needed (``manip teach ROBOT``)."""
+        q = self.robot.neutral() if q is None else self.robot.check_q(q)
+        kinematics = _teach.kinematics(self.robot, self.visual_model, self._viz.getViewerNodeName, self._frames,
+                                       self._obstacles_shown, q, self._pin)  # fmt: skip
+        return _teach.page(self.static_html(), kinematics)
+
+    def _repr_html_(self) -> str:
+        """Jupyter: the scene inline, as an iframe whose ``srcdoc`` is :meth:`static_html` (it works
+        offline and in a saved notebook; the live view stays at :attr:`url`)."""
+        page = html.escape(self.static_html(), quote=True)
+        return f'<iframe srcdoc="{page}" style="width: 100%; height: 480px; border: 0"></iframe>'
+
+
+def _visual_model(robot, pin):
+    if robot.urdf is None:
+        raise RobotError(
+            f"{robot.name}: the viewer needs the robot's URDF (load it with Robot.load/from_urdf/from_dh)",
+            robot=robot.name,
+        )
+
+    check_meshes(robot.urdf, robot.package_dirs, robot.name)
+    model, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL,
+                                        None, robot.package_dirs)  # fmt: skip
+    if exc is not None:
+        raise RobotError(f"{robot.name}: cannot load the visual meshes: {clean_detail(detail, exc)}", robot=robot.name)
+    return model
+
+
+def _frames(motion, fps: float, nq: int):
+    fps = check_rate("fps", fps, MAX_FPS)
+    if isinstance(motion, (Trajectory, SimResult)):
+        duration = motion.duration if isinstance(motion, Trajectory) else float(motion.t[-1])
+        check_count("fps", fps, duration * fps + 1, MAX_FRAMES, "animation frames")
+    if isinstance(motion, Trajectory):
+        t = np.arange(0.0, motion.duration + 1e-12, 1.0 / fps)
+        return t, motion(t)[0]
+    if isinstance(motion, SimResult):
+        t = np.arange(0.0, motion.t[-1] + 1e-12, 1.0 / fps)
+        Q = np.column_stack([np.interp(t, motion.t, motion.q[:, j]) for j in range(nq)])
+        return t, Q
+    raise ArgumentTypeError("play: motion", "a Trajectory or a SimResult", type(motion).__name__)
+
+
+__all__ = ["Viewer"]
