@@ -20,18 +20,35 @@ from manip.robot import robots_dir
 THREE = {
     "gravity": [0, 0, "-g"],
     "joints": [
-        {"type": "revolute", "alpha": "alpha1", "d": "d1", "mass": "m1", "com": [0, "c1y", 0],
-         "inertia": {"ixx": "i1", "iyy": "i1", "izz": "i1"}},
-        {"type": "revolute", "a": "a2", "mass": "m2", "com": ["-a2/2", 0, 0], "inertia": {"ixx": "j2", "iyy": "k2", "izz": "k2"}},
+        {
+            "type": "revolute",
+            "alpha": "alpha1",
+            "d": "d1",
+            "mass": "m1",
+            "com": [0, "c1y", 0],
+            "inertia": {"ixx": "i1", "iyy": "i1", "izz": "i1"},
+        },
+        {
+            "type": "revolute",
+            "a": "a2",
+            "mass": "m2",
+            "com": ["-a2/2", 0, 0],
+            "inertia": {"ixx": "j2", "iyy": "k2", "izz": "k2"},
+        },
         {"type": "prismatic", "theta": "phi3", "a": "a3", "mass": "m3", "com": [0, 0, "c3z"]},
     ],
-}  # fmt: skip
+}
 PUMA = {
     "units": {"angle": "deg"},
-    "joints": [{"type": "revolute", "alpha": 90, "d": "d1"}, {"type": "revolute", "a": "a2", "d": "-d2"},
-               {"type": "revolute", "alpha": -90}, {"type": "revolute", "alpha": 90, "d": "d4"},
-               {"type": "revolute", "alpha": -90}, {"type": "revolute", "d": "d6"}],
-}  # fmt: skip
+    "joints": [
+        {"type": "revolute", "alpha": 90, "d": "d1"},
+        {"type": "revolute", "a": "a2", "d": "-d2"},
+        {"type": "revolute", "alpha": -90},
+        {"type": "revolute", "alpha": 90, "d": "d4"},
+        {"type": "revolute", "alpha": -90},
+        {"type": "revolute", "d": "d6"},
+    ],
+}
 
 
 def _three() -> None:
@@ -55,8 +72,8 @@ def _timed(name: str, fn, n: int, target: float) -> dict:
         samples.append(time.perf_counter() - t0)
     samples.sort()
     stats = {"median": samples[len(samples) // 2], "p90": samples[int(0.9 * (len(samples) - 1))], "n": n}
-    return {"name": name, "manip": stats, "first_call_s": first, "target_s": target,
-            "meets_target": stats["median"] < target and first < target}  # fmt: skip
+    meets = stats["median"] < target and first < target
+    return {"name": name, "manip": stats, "first_call_s": first, "target_s": target, "meets_target": meets}
 
 
 def run() -> list[dict]:

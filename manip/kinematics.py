@@ -3,13 +3,15 @@
 Course notes, chapter 5 ("Jacobians: velocities and static forces"). Jacobians are 6 x nv with rows
 [vx vy vz wx wy wz]; ``reference="world"`` is the course's Jacobian (velocity of the frame's origin
 and angular velocity, in world axes), ``"local"`` the same in the frame's own axes. Where a task uses
-only some rows (the notes' planar arm uses vx, vy), pass ``rows``.
+only some rows (the notes' planar arm uses vx, vy), pass ``task`` (a name of :data:`TASKS` or row
+indices).
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -24,20 +26,60 @@ from .spatial import rot_to_euler
 if TYPE_CHECKING:
     from .robot.robot import Robot
 
-_TASKS = {"full": [0, 1, 2, 3, 4, 5], "position": [0, 1, 2], "orientation": [3, 4, 5], "planar": [0, 1]}
+#: The task vocabulary that ik, kinematics, control and workspace share: the rows of
+#: [vx vy vz wx wy wz] (or of a pose error [x y z rx ry rz]) that a task holds. "planar" is a pose in
+#: the x-y plane (x, y and the angle about z: a planar arm of 3 or more joints); "planar-position" is a
+#: point in that plane (the notes' two-link arm).
+TASKS: dict[str, tuple[int, ...]] = {
+    "pose": (0, 1, 2, 3, 4, 5),
+    "position": (0, 1, 2),
+    "orientation": (3, 4, 5),
+    "planar": (0, 1, 5),
+    "planar-position": (0, 1),
+}
 
 
-def task_rows(rows: Iterable[int] | str) -> list[int]:
-    """Row indices of a task: ``"full"``, ``"position"``, ``"orientation"``, ``"planar"`` (vx, vy) or a
-    list of indices into [vx vy vz wx wy wz]."""
-    if isinstance(rows, str):
-        if rows not in _TASKS:
-            raise OptionError("rows", rows, list(_TASKS))
-        return _TASKS[rows]
-    idx = [int(r) for r in rows]
+def task_rows(task: Iterable[int] | str | None = None, argument: str = "task") -> list[int]:
+    """Row indices of a task: None (all six), a name of :data:`TASKS`, a list of distinct indices into
+    [vx vy vz wx wy wz], or six booleans / 0-1 flags over them (the Robotics Toolbox's ``mask``).
+
+    Example (the notes' two-link arm holds x and y):
+        >>> task_rows("planar-position"), task_rows([1, 1, 0, 0, 0, 1])
+        ([0, 1], [0, 1, 5])
+    """
+    if task is None:
+        return list(TASKS["pose"])
+    if isinstance(task, str):
+        if task not in TASKS:
+            raise OptionError(argument, task, list(TASKS))
+        return list(TASKS[task])
+    try:
+        m = np.asarray(task)
+        flags = m.dtype == bool or (m.shape == (6,) and set(m.tolist()) <= {0, 1} and not (m == np.arange(6)).all())
+        if flags:
+            if m.shape != (6,) or not m.astype(bool).any():
+                raise ShapeError(argument, "6 booleans over [x y z rx ry rz], at least one True", m.tolist())
+            return np.flatnonzero(m.astype(bool)).tolist()
+        idx = [int(r) for r in task]
+    except (TypeError, ValueError):
+        raise ShapeError(argument, f"a task name ({', '.join(TASKS)}) or row indices", repr(task)) from None
     if not idx or any(r < 0 or r > 5 for r in idx) or len(set(idx)) != len(idx):
-        raise ShapeError("rows", "distinct indices in 0..5", idx)
+        raise ShapeError(argument, "distinct indices in 0..5", idx)
     return idx
+
+
+def legacy_task(value: Any, argument: str, replacement: str = "task") -> list[int]:
+    """The rows of an old spelling (``rows=`` in kinematics and control, ``mask=`` in ik), with a
+    DeprecationWarning: its ``"full"`` is ``"pose"`` and its ``"planar"`` was (x, y), which the task
+    vocabulary calls ``"planar-position"``. Kept for one release."""
+    warnings.warn(
+        f"{argument}= is deprecated; use {replacement}= (its 'full' is 'pose', its 'planar' is 'planar-position')",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    if isinstance(value, str):
+        value = {"full": "pose", "planar": "planar-position"}.get(value, value)
+    return task_rows(value, argument)
 
 
 def _matrix(J, name: str = "J") -> np.ndarray:
@@ -79,15 +121,22 @@ def singular_directions(J: ArrayLike, tol: float = 1e-6) -> np.ndarray:
 
 
 def is_singular(
-    robot: Robot, q: ArrayLike, tol: float = 1e-6, frame: str | None = None, rows: Iterable[int] | str = "full"
+    robot: Robot,
+    q: ArrayLike,
+    tol: float = 1e-6,
+    frame: str | None = None,
+    task: Iterable[int] | str | None = None,
+    *,
+    rows: Any = None,
 ) -> bool:
-    """True when the Jacobian's task ``rows`` lose rank at ``q``: sigma_min < tol * sigma_max, over the
-    min(m, n) singular values of the m x n task Jacobian.
+    """True when the Jacobian's ``task`` rows (default: all six) lose rank at ``q``: sigma_min <
+    tol * sigma_max, over the min(m, n) singular values of the m x n task Jacobian.
 
-    For the notes' two-link planar arm, ``rows="planar"`` (vx, vy) gives det J = l1 l2 sin(theta2) = 0
-    at theta2 = 0 and pi.
+    For the notes' two-link planar arm, ``task="planar-position"`` (vx, vy) gives det J = l1 l2
+    sin(theta2) = 0 at theta2 = 0 and pi. ``rows=`` is the deprecated spelling of ``task=``.
     """
-    J = robot.jacobian(q, frame)[task_rows(rows)]
+    idx = legacy_task(rows, "rows") if rows is not None else task_rows(task)
+    J = robot.jacobian(q, frame)[idx]
     s = np.linalg.svd(J, compute_uv=False)
     return bool(s[-1] < tol * max(s[0], 1e-300))
 
@@ -177,9 +226,11 @@ def resolved_rate(
     q: ArrayLike,
     twist: ArrayLike,
     frame: str | None = None,
-    rows: Iterable[int] | str = "full",
+    task: Iterable[int] | str | None = None,
     damping: float = 0.05,
     threshold: float = 0.05,
+    *,
+    rows: Any = None,
 ) -> np.ndarray:
     """Joint rates [nv] for a task twist (the notes' resolved motion rate control): qd = J^+ xd.
 
@@ -189,12 +240,12 @@ def resolved_rate(
     stay bounded at and near singularities (Nakamura & Hanafusa 1986).
 
     Args:
-        twist: task velocity for the chosen ``rows`` of [vx vy vz wx wy wz] (world axes).
+        twist: task velocity for the ``task`` rows of [vx vy vz wx wy wz] (world axes; default all six).
         damping [rad/s-ish, >= 0], threshold [> 0]: the damped least-squares terms above.
     """
     damping = _checks.positive(damping, "damping", allow_zero=True)
     threshold = _checks.positive(threshold, "threshold")
-    idx = task_rows(rows)
+    idx = legacy_task(rows, "rows") if rows is not None else task_rows(task)
     J = robot.jacobian(q, frame)[idx]
     xd = _checks.array(twist, (len(idx),), "twist")
     s = np.linalg.svd(J, compute_uv=False)
@@ -215,4 +266,6 @@ __all__ = [
     "static_torques",
     "resolved_rate",
     "task_rows",
+    "legacy_task",
+    "TASKS",
 ]

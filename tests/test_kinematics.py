@@ -75,9 +75,9 @@ def test_resolved_rate_is_exact_away_from_singularities(puma):
 def test_bad_input(puma):
     with pytest.raises(ShapeError, match="wrench"):
         kinematics.static_torques(puma, np.zeros(6), [1, 2])
-    with pytest.raises(OptionError, match="rows"):
-        kinematics.is_singular(puma, np.zeros(6), rows="xy")
-    with pytest.raises(ShapeError, match="rows"):
+    with pytest.raises(OptionError, match="task"):
+        kinematics.is_singular(puma, np.zeros(6), task="xy")
+    with pytest.raises(ShapeError, match="task"):
         kinematics.task_rows([0, 7])
     with pytest.raises(ShapeError, match="twist"):
         kinematics.resolved_rate(puma, np.zeros(6), [0.1, 0.2])
@@ -85,3 +85,17 @@ def test_bad_input(puma):
         kinematics.manipulability([1.0, 2.0])
     with pytest.raises(OptionError):
         kinematics.jacobian_derivative(puma, np.zeros(6), np.zeros(6), reference="world_aligned")
+
+
+def test_one_task_vocabulary_and_the_old_spellings_warn(puma):
+    """TASKS is the one vocabulary (ik, kinematics, control, workspace); rows= still works for one
+    release, with its own words: its "planar" is (vx, vy), "planar-position" in the vocabulary."""
+    assert kinematics.task_rows("planar") == [0, 1, 5] and kinematics.task_rows("planar-position") == [0, 1]
+    assert kinematics.task_rows(None) == kinematics.task_rows("pose") == [0, 1, 2, 3, 4, 5]
+    assert kinematics.task_rows([True, True, False, False, False, True]) == [0, 1, 5]
+    arm = Robot.load("planar2")
+    with pytest.warns(DeprecationWarning, match="task="):
+        old = kinematics.resolved_rate(arm, [0.3, 1.0], [1.0, 0.0], rows="planar")
+    np.testing.assert_array_equal(old, kinematics.resolved_rate(arm, [0.3, 1.0], [1.0, 0.0], task="planar-position"))
+    with pytest.warns(DeprecationWarning):
+        assert kinematics.is_singular(puma, np.zeros(6), rows="full") == kinematics.is_singular(puma, np.zeros(6))

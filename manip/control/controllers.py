@@ -8,7 +8,7 @@ Every controller exposes ``reference_q(t)``, so the simulation records the refer
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -16,7 +16,7 @@ import pinocchio as pin
 from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError
-from ..kinematics import resolved_rate, task_rows
+from ..kinematics import legacy_task, resolved_rate, task_rows
 from ..trajectory import Trajectory
 
 if TYPE_CHECKING:
@@ -186,9 +186,12 @@ class ResolvedRate:
         gain: float = 2.0,
         kv: ArrayLike | float = 20.0,
         frame: str | None = None,
-        rows: Iterable[int] | str = "full",
+        task: Iterable[int] | str | None = None,
+        *,
+        rows: Any = None,
     ):
-        self.robot, self.frame, self.rows = robot, frame, rows
+        self.robot, self.frame = robot, frame
+        self.task = legacy_task(rows, "rows") if rows is not None else task_rows(task)  # the rows, checked once
         self.gain = _gain(gain, 1, "gain")[0]
         self.kv = _gain(kv, robot.nv, "kv")
         self._target: Callable[[float], np.ndarray]
@@ -205,7 +208,7 @@ class ResolvedRate:
         return np.concatenate([T_star[:3, 3] - T[:3, 3], pin.log3(T_star[:3, :3] @ T[:3, :3].T)])
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        e = self.task_error(t, q)[task_rows(self.rows)]
-        qd_d = resolved_rate(self.robot, q, self.gain * e, frame=self.frame, rows=self.rows)
+        e = self.task_error(t, q)[self.task]
+        qd_d = resolved_rate(self.robot, q, self.gain * e, frame=self.frame, task=self.task)
         tau = self.robot.gravity(q) + self.kv * (qd_d - v)
         return tau + self.robot.friction(qd_d) if self.robot.has_friction else tau

@@ -27,13 +27,13 @@ def test_two_link_jacobian_and_its_determinant(arm, q):
     np.testing.assert_allclose(J[5], [1.0, 1.0], atol=1e-15)  # phi = theta1 + theta2
     assert np.linalg.det(J[:2]) == pytest.approx(1.0 * 1.0 * np.sin(q[1]), abs=1e-14)
     assert kinematics.manipulability(J[:2]) == pytest.approx(abs(np.sin(q[1])), abs=1e-14)
-    assert not kinematics.is_singular(arm, q, rows="planar")
+    assert not kinematics.is_singular(arm, q, task="planar-position")
 
 
 @pytest.mark.parametrize("t2", [0.0, np.pi, -np.pi])
 def test_two_link_singular_stretched_and_folded(arm, t2):
     q = (0.4, t2)
-    assert kinematics.is_singular(arm, q, rows="planar")
+    assert kinematics.is_singular(arm, q, task="planar-position")
     (lost,) = kinematics.singular_directions(arm.jacobian(q)[:2])
     np.testing.assert_allclose(abs(lost @ [c(0.4), s(0.4)]), 1.0, atol=1e-12)  # along the arm
     assert kinematics.condition_number(arm.jacobian(q)[:2]) > 1e12
@@ -42,13 +42,13 @@ def test_two_link_singular_stretched_and_folded(arm, t2):
 def test_inverse_jacobian_rates_of_the_notes(arm):
     """xdot = 1 m/s, ydot = 0: theta1dot = c12 / (l1 s2), theta2dot = -c1 / (l2 s2) - c12 / (l1 s2)."""
     t1, t2 = 0.3, 1.1
-    qd = kinematics.resolved_rate(arm, (t1, t2), [1.0, 0.0], rows="planar")
+    qd = kinematics.resolved_rate(arm, (t1, t2), [1.0, 0.0], task="planar-position")
     expected = np.linalg.solve(notes_J(1, 1, t1, t2), [1.0, 0.0])
     np.testing.assert_allclose(qd, expected, atol=1e-12)
     assert qd[0] == pytest.approx(c(t1 + t2) / s(t2))
     assert qd[1] == pytest.approx(-c(t1) / s(t2) - c(t1 + t2) / s(t2))
     # near the singularity the damped rates stay bounded where J^-1 would blow up
-    near = kinematics.resolved_rate(arm, (t1, 1e-6), [1.0, 0.0], rows="planar")
+    near = kinematics.resolved_rate(arm, (t1, 1e-6), [1.0, 0.0], task="planar-position")
     assert np.abs(near).max() < 50
 
 

@@ -64,8 +64,8 @@ def task_mask(mask: ArrayLike | None) -> np.ndarray:
     """The task rows [vx vy vz wx wy wz] an IK solve holds: all six for None, else the indices of a 6-entry mask."""
     if mask is None:
         return np.arange(6)
-    if isinstance(mask, str):
-        return np.array(task_rows(mask))
+    if isinstance(mask, str):  # mask's own words ("planar": x, y) in the shared task vocabulary
+        return np.array(task_rows({"full": "pose", "planar": "planar-position"}.get(mask, mask), "mask"))
     m = np.asarray(mask)
     if m.dtype != bool and m.shape == (6,) and set(m.tolist()) <= {0, 1} and not (m == np.arange(6)).all():
         m = m.astype(bool)  # the Toolbox's habit: six 0/1 flags over [x y z rx ry rz]
@@ -73,7 +73,7 @@ def task_mask(mask: ArrayLike | None) -> np.ndarray:
         if m.shape != (6,) or not m.any():
             raise ShapeError("mask", "6 booleans over [x y z rx ry rz], at least one True", m.tolist())
         return np.flatnonzero(m)
-    return np.array(task_rows(m.tolist()))
+    return np.array(task_rows(m.tolist(), "mask"))
 
 
 _ALL_ROWS = np.arange(6)
