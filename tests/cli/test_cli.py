@@ -2,7 +2,7 @@
 
 import pytest
 
-from manip import cli
+from manip.cli import main as cli  # the module: its helpers are patched below
 from manip.errors import ManipError
 
 
