@@ -13,6 +13,7 @@ import pytest
 
 import manip
 from manip import control, errors, ik, sim, trajectory
+from manip._util import io as util_io
 from manip.robot import Robot
 
 ROOT = Path(manip.__file__).resolve().parent
@@ -57,7 +58,7 @@ def planar():
         (lambda r: ik.closed.two_link(1.0, -1.0, 1.0, 1.0), errors.ArgumentError, {"argument": "l1, l2"}),
         (lambda r: ik.analytic(object(), np.eye(4)), errors.ArgumentTypeError, {"argument": "ik.analytic: table"}),
         (lambda r: Robot.load("no_such_robot_anywhere"), errors.ArgumentError, {"argument": "name_or_path"}),
-        (lambda r: manip._io.check_target(str(ROOT / "robot.py"), force=False), errors.FileError, {}),
+        (lambda r: util_io.check_target(str(ROOT / "kinematics.py"), force=False), errors.FileError, {}),
     ],
 )
 def test_bad_arguments_raise_the_builtin_a_user_catches(planar, call, cls, attrs):
@@ -91,5 +92,5 @@ def test_a_file_error_names_its_path(tmp_path):
     target = tmp_path / "exists.urdf"
     target.write_text("x")
     with pytest.raises(OSError) as info:
-        manip._io.check_target(str(target), force=False)
+        util_io.check_target(str(target), force=False)
     assert isinstance(info.value, errors.FileError) and "--force" in str(info.value)

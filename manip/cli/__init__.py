@@ -1,8 +1,8 @@
-"""The ``manip`` command line: the entry point and parser (:mod:`.main`), one module per larger
+"""The ``manip`` command line: the entry point and parser (:mod:`.app`), one module per larger
 sub-command (:mod:`.plan`, :mod:`.teach`, :mod:`.workspace`, :mod:`.demo`) and their shared arguments
 (:mod:`.args`)."""
 
-from .main import (
+from .app import (
     main,
 )
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from manip.cli import main as cli  # the module: its helpers are patched below
+from manip.cli import app as cli  # the module: its helpers are patched below
 from manip.errors import ManipError
 
 
