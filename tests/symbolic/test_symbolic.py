@@ -1,6 +1,5 @@
 """manip.symbolic: the notes' derivations by hand (chapters 3, 5, 6), and agreement with Pinocchio."""
 
-
 import numpy as np
 import pytest
 
