@@ -97,3 +97,20 @@ def test_modules_use_public_seams_not_private_attributes():
     assert not re.search(
         r"__dict__\s*\[|__dict__\.(setdefault|get|update)|setattr\(robot", source
     )  # no caches poked in
+
+
+def test_public_modules_keep_their_first_names():
+    """manip.frames, manip.plot and manip.demo moved into spatial/, viewer/ and cli/: the first
+    names import the same module objects, by attribute and by import statement."""
+    import importlib
+
+    import manip
+
+    for old, new in {"frames": "spatial.frames", "plot": "viewer.plot", "demo": "cli.demo"}.items():
+        real = importlib.import_module(f"manip.{new}")
+        assert importlib.import_module(f"manip.{old}") is real is getattr(manip, old)
+        assert real.__spec__.name == f"manip.{new}"  # the alias leaves the module's own spec alone
+    from manip.frames import FrameGraph
+    from manip.spatial import FrameGraph as same
+
+    assert FrameGraph is same
