@@ -19,6 +19,7 @@ from scipy.optimize import brentq
 from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, ResonanceWarning
+from ..robot.dynamics import max_inertia
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -138,35 +139,6 @@ def _positive(x, name):
     if np.any(np.asarray(a) <= 0):
         raise ArgumentError(f"{name} must be positive, got {np.asarray(a).tolist()}", argument=name)
     return a
-
-
-def max_inertia(robot: Robot, samples: int = 2000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
-    """The largest diagonal inertia m_ii [nv] over configurations within the limits, and where it
-    occurs [nv x nq]: a random search refined by coordinate ascent (the notes' m11max)."""
-    rng = np.random.default_rng(seed)
-    Q = robot.random_q(rng, samples)
-    D = np.array([np.diag(robot.mass_matrix(q)) for q in Q])
-    best_q = Q[D.argmax(axis=0)].copy()
-    best = D.max(axis=0)
-    lo, hi = robot.lower, robot.upper
-    # the coordinates of 1-DoF joints: a continuous joint's (cos, sin) or a quaternion is not moved
-    # one coordinate at a time (that would leave the configuration space)
-    single = [j.idx_q for j in robot.model.joints[1:] if j.nq == 1]
-    for i in range(robot.nv):  # refine joint i's maximiser one coordinate at a time
-        q = best_q[i]
-        for _ in range(3):
-            for j in single:
-                grid = np.linspace(lo[j], hi[j], 61)
-                vals = []
-                for g in grid:
-                    q2 = q.copy()
-                    q2[j] = g
-                    vals.append(robot.mass_matrix(q2)[i, i])
-                k = int(np.argmax(vals))
-                if vals[k] > best[i]:
-                    best[i], q[j] = vals[k], grid[k]
-        best_q[i] = q
-    return best, best_q
 
 
 def independent_joint_gains(

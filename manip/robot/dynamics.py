@@ -26,6 +26,9 @@ import pinocchio as pin
 from .._util import checks as _checks
 from .._util.types import ArrayLike
 
+if TYPE_CHECKING:
+    from .robot import Robot
+
 _isfinite, _fsum = math.isfinite, math.fsum
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 _gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
@@ -221,4 +224,47 @@ def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return arm, vis, cp, cn
 
 
-__all__ = ["RobotDynamics", "motor_terms"]
+def max_inertia(robot: Robot, samples: int = 2000, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The largest diagonal inertia m_ii of M(q) over configurations within the limits, per joint.
+
+    m_ii is the effective moment of inertia seen at joint i (its motor); it depends on the joints
+    after i (course notes, chapter 6, "effective moment of inertia seen at each joint"). Its largest
+    value is what independent-joint PD design sizes joint i's gains for (the notes' m11max, chapter 8).
+    Found by a random search over ``samples`` configurations, then refined by coordinate ascent (3
+    sweeps of a 61-point grid over every 1-DoF joint's range): samples + 3 * 61 * nv * (1-DoF joints)
+    mass matrices (6,788 for the PUMA 560 with 200 samples).
+
+    Args:
+        robot: the Robot (its mass matrix includes the rotor inertia, see the module doc).
+        samples: random configurations within the limits.  seed: their random generator's seed.
+
+    Returns:
+        (m [nv; kg m^2 or kg], where [nv x nq]: row i the configuration at which m_ii was found).
+    """
+    rng = np.random.default_rng(seed)
+    Q = robot.random_q(rng, samples)
+    D = np.array([np.diag(robot.mass_matrix(q)) for q in Q])
+    best_q = Q[D.argmax(axis=0)].copy()
+    best = D.max(axis=0)
+    lo, hi = robot.lower, robot.upper
+    # the coordinates of 1-DoF joints: a continuous joint's (cos, sin) or a quaternion is not moved
+    # one coordinate at a time (that would leave the configuration space)
+    single = [j.idx_q for j in robot.model.joints[1:] if j.nq == 1]
+    for i in range(robot.nv):  # refine joint i's maximiser one coordinate at a time
+        q = best_q[i]
+        for _ in range(3):
+            for j in single:
+                grid = np.linspace(lo[j], hi[j], 61)
+                vals = []
+                for g in grid:
+                    q2 = q.copy()
+                    q2[j] = g
+                    vals.append(robot.mass_matrix(q2)[i, i])
+                k = int(np.argmax(vals))
+                if vals[k] > best[i]:
+                    best[i], q[j] = vals[k], grid[k]
+        best_q[i] = q
+    return best, best_q
+
+
+__all__ = ["RobotDynamics", "max_inertia", "motor_terms"]
