@@ -15,7 +15,12 @@ MAX_DH_JOINTS = 64  #: rows of a DH table
 MAX_URDF_JOINTS = 256  #: <joint> elements of a URDF (fixed ones included)
 MAX_URDF_LINKS = 512  #: <link> elements of a URDF
 MAX_URDF_BYTES = 32 << 20  #: a URDF file or text [bytes]
-MAX_SAMPLES = 2_000_000  #: samples of a Trajectory (Trajectory.sample) or of a dense check
+MAX_SAMPLES = 2_000_000  #: samples of a Trajectory (Trajectory.sample) or random configurations (Robot.random_q)
+#: configurations one joint-space path query (Scene.path_free, Scene.first_collision) or one dense check
+#: of a timed trajectory (planning.dense_check) may visit. Bounds the time (the Panda's check costs
+#: 7-25 us: 35 s to 2 minutes) and the dense check's memory, which holds q, qd and qdd at every sample
+#: (3 x 8 x nq bytes a sample: 0.7 GB for 6 joints, 1.1 GB for the Panda's 9)
+MAX_PATH_CHECKS = 5_000_000
 MAX_STEPS = 2_000_000  #: steps of one simulation (2000 s at 1 kHz)
 MAX_FPS = 1000.0  #: frames per second of an animation
 MAX_FRAMES = 100_000  #: frames of one animation
@@ -43,8 +48,10 @@ def check_rate(argument: str, value, limit: float) -> float:
 
 
 def _fmt(x) -> str:
-    return f"{x:,.0f}" if isinstance(x, (int, float)) and math.isfinite(x) and x >= 1 else f"{x}"
+    if isinstance(x, (int, float)) and math.isfinite(x) and x >= 1:
+        return f"{x:,.0f}" if x < 1e15 else f"{x:.3g}"  # 1e300 checks: not 300 digits
+    return f"{x}"
 
 
-__all__ = ["MAX_DH_JOINTS", "MAX_URDF_JOINTS", "MAX_URDF_LINKS", "MAX_URDF_BYTES", "MAX_SAMPLES", "MAX_STEPS",
-           "MAX_FPS", "MAX_FRAMES", "check_count", "check_rate"]  # fmt: skip
+__all__ = ["MAX_DH_JOINTS", "MAX_URDF_JOINTS", "MAX_URDF_LINKS", "MAX_URDF_BYTES", "MAX_SAMPLES", "MAX_PATH_CHECKS",
+           "MAX_STEPS", "MAX_FPS", "MAX_FRAMES", "check_count", "check_rate"]  # fmt: skip

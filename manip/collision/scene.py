@@ -27,6 +27,7 @@ import pinocchio as pin
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..errors import RobotError, SceneError
+from ..limits import MAX_PATH_CHECKS, check_count
 from ..robot.robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import obstacles as shapes
@@ -40,7 +41,6 @@ if TYPE_CHECKING:
 _F64, _isfinite, _fsum, _collide = np.dtype(np.float64), math.isfinite, math.fsum, pin.computeCollisions
 # pin.computeCollisions(model, data, broadphase_manager, q, stop_at_first) is the call beneath the yes/no queries
 DEFAULT_RESOLUTION = 0.02  # [rad or m] between checked configurations of a segment (1.1 deg; 2 cm at 1 m)
-MAX_CHECKS = 10_000_000  # configurations one path query may check
 
 
 @dataclass(frozen=True)
@@ -343,9 +343,6 @@ class Scene:
         (-1, 0) when P[0] collides. Each segment's far end is checked first (a blocked goal is found at
         once), then its inside, coarse to fine (a collision is found after few checks)."""
         counts = segment_steps(P, res)
-        if counts.sum() > MAX_CHECKS:
-            raise SceneError(None, "resolution", res, f"the path would take {int(counts.sum())} checks "
-                             f"(more than {MAX_CHECKS}); use a coarser resolution")  # fmt: skip
         m, d, bp = self._model, self._bp_data, self._bp
         self.checks += 1
         if _collide(m, d, bp, P[0], True):
@@ -376,10 +373,17 @@ class Scene:
 
 
 def segment_steps(P: np.ndarray, resolution: float) -> np.ndarray:
-    """[k - 1] steps per segment of P [k x nq] so that each step moves every joint by <= resolution."""
+    """[k - 1] steps per segment of P [k x nq] so that each step moves every joint by <= resolution.
+
+    Raises:
+        SizeLimitError: more than :data:`~manip.limits.MAX_PATH_CHECKS` steps in all (counted in
+            floats, so that a tiny resolution cannot overflow the integers into a path claimed free).
+    """
     if len(P) < 2:
         return np.zeros(0, dtype=int)
-    return np.maximum(1, np.ceil(np.abs(np.diff(P, axis=0)).max(axis=1) / resolution - 1e-9)).astype(int)
+    steps = np.maximum(1.0, np.ceil(np.abs(np.diff(P, axis=0)).max(axis=1) / resolution - 1e-9))
+    check_count("resolution", resolution, float(steps.sum()), MAX_PATH_CHECKS, "collision checks along the path")
+    return steps.astype(int)
 
 
 @functools.lru_cache(maxsize=4096)

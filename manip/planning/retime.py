@@ -17,9 +17,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..collision.scene import PathHit
 from ..errors import ArgumentError
+from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
 
 if TYPE_CHECKING:
@@ -41,11 +43,20 @@ def retime(
 ) -> tuple[Trajectory, dict[str, Any]]:
     """A time-optimal trajectory along the waypoints W [m x nq] whose dense re-check is free.
 
+    Args:
+        W: the checked waypoints [m x nq]; resolution: the dense check's step [rad or m, > 0].
+        torque, acc, gridpoints: as :func:`~manip.trajectory.time_optimal` takes them.
+
     Returns:
         (trajectory, info) with info = {"repairs": rounds of inserted points, "segmentwise": bool,
         "dense_checks": configurations checked, "hit": None, or the PathHit of the returned trajectory
         (possible only after the segment-by-segment retiming, whose polyline is the checked path)}.
+
+    Raises:
+        ArgumentError: a resolution that is not > 0.  Infeasible: toppra found no timing under the
+        limits.  SizeLimitError: a dense check of more than :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
+    check_resolution(resolution, "retime")
     path = np.array(W, dtype=float)
     info: dict[str, Any] = {"repairs": 0, "segmentwise": False, "dense_checks": 0, "hit": None}
     inserted: dict[int, int] = {}
@@ -60,8 +71,11 @@ def retime(
         info["repairs"] += 1
         path = _hug(path, W, hit.q, inserted)
     info["segmentwise"] = True
-    parts = [time_optimal(robot, W[k : k + 2], torque=torque, acc=acc, gridpoints=max(50, gridpoints // 4))
-             for k in range(len(W) - 1) if np.abs(W[k + 1] - W[k]).max() > 0]  # fmt: skip
+    parts = [
+        time_optimal(robot, W[k : k + 2], torque=torque, acc=acc, gridpoints=max(50, gridpoints // 4))
+        for k in range(len(W) - 1)
+        if np.abs(W[k + 1] - W[k]).max() > 0
+    ]
     traj = Trajectory.concatenate(parts)
     hit, n = dense_check(robot, scene, traj, resolution)
     info["dense_checks"] += n
@@ -71,14 +85,18 @@ def retime(
 
 def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float) -> tuple[Any, int]:
     """(first PathHit or None, configurations checked) of ``traj`` sampled so that consecutive samples
-    are at most ``resolution`` apart in every joint; a sample outside the joint limits is a hit too."""
+    are at most ``resolution`` apart in every joint; a sample outside the joint limits
+    (:meth:`~manip.robot.Robot.within_limits`, the one test) is a hit too.
+
+    Raises:
+        ArgumentError: a resolution that is not > 0.  SizeLimitError (naming ``resolution``): more than
+        :data:`~manip.limits.MAX_PATH_CHECKS` samples.
+    """
+    resolution = check_resolution(resolution, "dense_check")
     vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)
-    n = max(2, math.ceil(traj.duration * vmax / resolution) + 1)
-    if n > 5_000_000:
-        raise ArgumentError(
-            f"dense check: {n} samples for a {traj.duration:.1f} s trajectory; use a coarser resolution",
-            argument="resolution",
-        )
+    steps = traj.duration * vmax / resolution
+    check_count("resolution", resolution, steps + 1, MAX_PATH_CHECKS, f"samples of a {traj.duration:.3g} s trajectory")
+    n = max(2, math.ceil(steps) + 1)
     t = np.linspace(0.0, traj.duration, n)
     Q = traj(t)[0]
     out = np.flatnonzero(~robot.within_limits(Q))
@@ -88,6 +106,15 @@ def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float)
         k = int(out[0])
         hit = PathHit(max(k - 1, 0), 1.0, Q[k].copy(), [("joint limits", "")])
     return hit, getattr(scene, "checks", 0) - before
+
+
+def check_resolution(resolution: float, func: str) -> float:
+    """``resolution`` [rad or m] as a float > 0: ShapeError if it is not a finite number, ArgumentError
+    ("func: resolution = value: expected ...") if it is not positive."""
+    res = _checks.scalar(resolution, "resolution")
+    if not res > 0:
+        raise ArgumentError(f"{func}: resolution = {res!r}: expected a step > 0 [rad or m]", "resolution", res)
+    return res
 
 
 def _hug(path: np.ndarray, W: np.ndarray, q_hit: np.ndarray, inserted: dict) -> np.ndarray:
@@ -117,4 +144,4 @@ def _nearest_corner(W: np.ndarray, q: np.ndarray) -> int:
     return int(np.argmin(d)) + 1
 
 
-__all__ = ["retime", "dense_check", "MAX_REPAIRS"]
+__all__ = ["retime", "dense_check", "check_resolution", "MAX_REPAIRS"]
