@@ -58,14 +58,22 @@ def run() -> list[dict]:
         return Q[k[key]]
 
     times = timeit_interleaved(
-        {"manip": lambda: s.in_collision(nxt("manip")),
-         "broadphase": lambda: pin.computeCollisions(model, bp_data, bp, nxt("broadphase"), True),
-         "plain": lambda: pin.computeCollisions(model, data, geom, gdata, nxt("plain"), True)},
+        {
+            "manip": lambda: s.in_collision(nxt("manip")),
+            "broadphase": lambda: pin.computeCollisions(model, bp_data, bp, nxt("broadphase"), True),
+            "plain": lambda: pin.computeCollisions(model, data, geom, gdata, nxt("plain"), True),
+        },
         dict.fromkeys(k, 20000),
-    )  # fmt: skip
-    rows = [{"name": f"collision check, Panda + 2 boxes ({s.n_checked_pairs} pairs)", "manip": times["manip"],
-             "raw": times["broadphase"], "ratio": times["manip"]["median"] / times["broadphase"]["median"],
-             "raw_without_broadphase_us": round(1e6 * times["plain"]["median"], 2)}]  # fmt: skip
+    )
+    rows = [
+        {
+            "name": f"collision check, Panda + 2 boxes ({s.n_checked_pairs} pairs)",
+            "manip": times["manip"],
+            "raw": times["broadphase"],
+            "ratio": times["manip"]["median"] / times["broadphase"]["median"],
+            "raw_without_broadphase_us": round(1e6 * times["plain"]["median"], 2),
+        }
+    ]
     obstacles = [("box", size, T) for _, size, T in BOXES]
     results, failures, bad_samples = [], 0, 0
     for k, (qa, qb) in enumerate(problems(s)):
@@ -73,29 +81,56 @@ def run() -> list[dict]:
         r = plan(robot, s, qa, qb, seed=k, time_limit=1.0)
         wall = time.perf_counter() - t0
         if r.success:
-            bad, _ = colliding_samples(robot.model, robot.urdf, robot.package_dirs, robot.srdf, obstacles,
-                                       r.trajectory, s.resolution, float(robot.velocity_limit.max()))  # fmt: skip
+            bad, _ = colliding_samples(
+                robot.model,
+                robot.urdf,
+                robot.package_dirs,
+                robot.srdf,
+                obstacles,
+                r.trajectory,
+                s.resolution,
+                float(robot.velocity_limit.max()),
+            )
             bad_samples += bad
             failures += bad > 0
-        results.append((r.success and r.time_s <= 1.0, r.time_s, r.retime_s, wall, r.path_length, r.checks,
-                        r.dense_checks, r.repairs, r.trajectory.duration if r.success else np.nan))  # fmt: skip
+        results.append(
+            (
+                r.success and r.time_s <= 1.0,
+                r.time_s,
+                r.retime_s,
+                wall,
+                r.path_length,
+                r.checks,
+                r.dense_checks,
+                r.repairs,
+                r.trajectory.duration if r.success else np.nan,
+            )
+        )
     R = np.array(results, dtype=float)
     ok = R[:, 0] > 0
 
     def q(col, p):
         return float(np.percentile(R[ok, col], p))
 
-    rows.append({
-        "name": f"plan Panda among a wall and a table, {len(R)} problems (RRTConnect, 1 s)",
-        "success_rate": f"{100 * ok.mean():.1f}%",
-        "plan_ms_median": round(1e3 * q(1, 50), 1), "plan_ms_p90": round(1e3 * q(1, 90), 1),
-        "retime_ms_median": round(1e3 * q(2, 50), 1), "retime_ms_p90": round(1e3 * q(2, 90), 1),
-        "total_ms_median": round(1e3 * q(3, 50), 1), "total_ms_p90": round(1e3 * q(3, 90), 1),
-        "path_length_median": round(q(4, 50), 3), "checks_median": int(q(5, 50)),
-        "dense_checks_median": int(q(6, 50)), "repaired": int((R[ok, 7] > 0).sum()),
-        "duration_s_median": round(q(8, 50), 3),
-        "recheck_failures": failures, "recheck_colliding_samples": bad_samples,
-    })  # fmt: skip
+    rows.append(
+        {
+            "name": f"plan Panda among a wall and a table, {len(R)} problems (RRTConnect, 1 s)",
+            "success_rate": f"{100 * ok.mean():.1f}%",
+            "plan_ms_median": round(1e3 * q(1, 50), 1),
+            "plan_ms_p90": round(1e3 * q(1, 90), 1),
+            "retime_ms_median": round(1e3 * q(2, 50), 1),
+            "retime_ms_p90": round(1e3 * q(2, 90), 1),
+            "total_ms_median": round(1e3 * q(3, 50), 1),
+            "total_ms_p90": round(1e3 * q(3, 90), 1),
+            "path_length_median": round(q(4, 50), 3),
+            "checks_median": int(q(5, 50)),
+            "dense_checks_median": int(q(6, 50)),
+            "repaired": int((R[ok, 7] > 0).sum()),
+            "duration_s_median": round(q(8, 50), 3),
+            "recheck_failures": failures,
+            "recheck_colliding_samples": bad_samples,
+        }
+    )
     return rows
 
 

@@ -1,26 +1,26 @@
 """Motion planning around obstacles (course notes, chapter 4 "the presence of obstacles", chapter 7
 "via points ... could be obstacles and that requires obstacle avoidance planning").
 
-:func:`plan` chains: collision-free goal states (the configuration given, or every collision-free
-IK solution of a goal pose: all closed-form branches where the robot has them) -> an OMPL planner in
-joint space (RRTConnect by default) -> OMPL's path simplifier -> the polyline re-checked by the scene
--> time-optimal retiming under the velocity and torque limits (toppra) -> the timed trajectory
-re-checked densely and repaired (:mod:`manip.planning.retime`). ``success=True`` means that the
-trajectory a controller will follow is collision-free at the scene's resolution, inside the joint
-limits and within the velocity and torque limits; never a path claimed free that is not.
+:func:`plan` (:mod:`.planner`) chains: collision-free goal states (the configuration given, or every
+collision-free IK solution of a goal pose: all closed-form branches where the robot has them) -> an
+OMPL planner in joint space (:mod:`.ompl`; RRTConnect by default) -> OMPL's path simplifier -> the
+polyline re-checked by the scene -> time-optimal retiming under the velocity and torque limits
+(toppra) -> the timed trajectory re-checked densely and repaired (:mod:`.retime`). ``success=True``
+means that the trajectory a controller will follow is collision-free at the scene's resolution,
+inside the joint limits and within the velocity and torque limits; never a path claimed free that is
+not. :class:`PlanResult` (:mod:`.result`) says how the call ended as a :class:`PlanStatus` and in words.
 
 The planned joints are the chain to the end effector, plus any joint whose goal differs from its
 start; the others (e.g. the Panda's fingers) stay at their start values."""
 
-from .planner import (
-    PlanResult,
-    dense_check,
-    plan,
-    planners,
-)
+from .planner import acceleration_limits, plan, planners
+from .result import PlanResult, PlanStatus
+from .retime import dense_check
 
 __all__ = [
     "PlanResult",
+    "PlanStatus",
+    "acceleration_limits",
     "dense_check",
     "plan",
     "planners",

@@ -1,13 +1,22 @@
 """Motion planning around obstacles (course notes, chapter 4 "the presence of obstacles", chapter 7
 "via points ... could be obstacles and that requires obstacle avoidance planning").
 
-:func:`plan` chains: collision-free goal states (the configuration given, or every collision-free
-IK solution of a goal pose: all closed-form branches where the robot has them) -> an OMPL planner in
-joint space (RRTConnect by default) -> OMPL's path simplifier -> the polyline re-checked by the scene
--> time-optimal retiming under the velocity and torque limits (toppra) -> the timed trajectory
-re-checked densely and repaired (:mod:`manip.planning.retime`). ``success=True`` means that the
-trajectory a controller will follow is collision-free at the scene's resolution, inside the joint
-limits and within the velocity and torque limits; never a path claimed free that is not.
+:func:`plan` is a pipeline of named steps, each a function below, run in this order:
+
+1. :func:`_validate` the arguments (a malformed one raises; everything after is a result);
+2. :func:`_goal_states`: the configuration given, or every collision-free IK solution of a goal pose
+   (all closed-form branches where the robot has them);
+3. :func:`_check_start` and :func:`_free_goals`: inside the limits and collision-free;
+4. :func:`_search`: an OMPL planner in joint space (RRTConnect by default), then OMPL's path simplifier;
+5. :func:`_polyline`: the waypoints re-checked by the scene;
+6. retiming (:func:`manip.planning.retime.retime`): time-optimal under the velocity and torque limits
+   (toppra), the timed trajectory re-checked densely and repaired where it leaves the checked path;
+7. :func:`_certify`: the verdict on the executed trajectory (that dense check, and its peak velocity and
+   torque against the limits).
+
+``success=True`` means that the trajectory a controller will follow is collision-free at the scene's
+resolution, inside the joint limits and within the velocity and torque limits; never a path claimed
+free that is not. Each way out has its :class:`~manip.planning.PlanStatus`.
 
 The planned joints are the chain to the end effector, plus any joint whose goal differs from its
 start; the others (e.g. the Panda's fingers) stay at their start values.
@@ -16,7 +25,7 @@ start; the others (e.g. the Panda's fingers) stay at their start values.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+import weakref
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -24,11 +33,11 @@ import numpy as np
 from .. import ik
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PoseLike
-from ..control import max_inertia
-from ..errors import ArgumentError, ManipError, OptionError, RobotError, ShapeError
-from ..trajectory import Trajectory
+from ..errors import ArgumentError, ManipError, OptionError, RobotError
+from ..robot.dynamics import max_inertia
 from . import ompl as _ompl
-from .retime import dense_check
+from .result import PlanResult, PlanStatus
+from .retime import check_resolution, dense_check
 from .retime import retime as _retime
 
 if TYPE_CHECKING:
@@ -36,46 +45,8 @@ if TYPE_CHECKING:
     from ..robot.robot import Robot
 
 MAX_TIME_LIMIT = 600.0  # [s]
-
-
-@dataclass(frozen=True)
-@_checks.read_only_arrays
-class PlanResult:
-    """The outcome of :func:`plan`.
-
-    Attributes:
-        success: True only if ``trajectory`` was re-checked densely and is collision-free, inside the
-            joint limits and within the velocity and torque limits.
-        reason: ``"planned"``, or why not (start in collision, no collision-free goal, time limit, ...).
-        path: the simplified collision-free waypoints [k x nq] (None on failure).
-        trajectory: the retimed Trajectory (None on failure).
-        time_s: planning and simplification [s].  retime_s: retiming and the dense re-check [s].
-        planner: the OMPL planner's name.  checks: collision checks made in all.
-        dense_checks: those of the final re-check of the trajectory.  repairs: retiming rounds that
-            inserted points; ``segmentwise``: the trajectory stops at every waypoint (last resort).
-        goal: the goal configuration reached [nq].  joints: indices of the planned joints in q.
-        path_length: of the waypoints in joint space [rad or m, Euclidean].
-        velocity_ratio, torque_ratio: the trajectory's peak |qd| and |tau| over the limits.
-    """
-
-    success: bool
-    reason: str
-    path: np.ndarray | None = None
-    trajectory: Trajectory | None = None
-    time_s: float = 0.0
-    retime_s: float = 0.0
-    planner: str = "RRTConnect"
-    checks: int = 0
-    dense_checks: int = 0
-    repairs: int = 0
-    segmentwise: bool = False
-    goal: np.ndarray | None = None
-    joints: tuple = ()
-    path_length: float = 0.0
-    velocity_ratio: float = float("nan")
-    torque_ratio: float = float("nan")
-    goals_tried: int = 0
-    extra: dict = field(default_factory=dict)
+RATIO_SLACK = 1e-3  #: a certified trajectory's peak |qd| and |tau| may exceed the limits by this fraction
+INERTIA_SAMPLES = 200  #: max_inertia's random configurations for the accelerations of ``torque=False``
 
 
 def planners() -> tuple[str, ...]:
@@ -111,13 +82,16 @@ def plan(
             the scene's).
         retime: retime with toppra (False: return the checked waypoints only).
         torque: bound the torques by the robot's effort limits while retiming (else its
-            velocity limits and accelerations of effort / largest m_ii).
+            velocity limits and accelerations of effort / largest m_ii, :func:`acceleration_limits`).
 
     Returns:
-        PlanResult; ``success`` as stated there. Unsolvable problems are a result, not an error.
+        PlanResult; ``success`` as stated there, ``status`` the :class:`~manip.planning.PlanStatus` of
+        the outcome. Unsolvable problems are a result, not an error.
 
     Raises:
-        ShapeError, OptionError: malformed arguments (shapes, NaN, an unknown planner).
+        ShapeError: a malformed argument (shape, NaN, type).  ArgumentError: an argument out of range
+        (a resolution or time limit that is not positive, a scene of another robot).  OptionError:
+        an unknown planner.
 
     Example (the notes' two-link arm swings past a wall that its straight joint-space path hits):
         >>> from manip import Robot
@@ -126,43 +100,106 @@ def plan(
         >>> scene = Scene(arm)
         >>> _ = scene.add_box("wall", [0.2, 0.6, 0.3], [[1, 0, 0, 1.4], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
         >>> result = plan(arm, scene, [-0.7, 0.0], [0.7, 0.0], seed=0)
-        >>> scene.path_free([-0.7, 0.0], [0.7, 0.0]), result.success, result.dense_checks > 0
-        (False, True, True)
+        >>> scene.path_free([-0.7, 0.0], [0.7, 0.0]), result.success, result.status.value, result.dense_checks > 0
+        (False, True, 'success', True)
     """
+    res, limit, q_start = _validate(robot, scene, start, planner, time_limit, resolution)
+    goals, note = _goal_states(robot, scene, goal, q_start, frame)
+    run = _Run(scene, planner=planner, goals_tried=len(goals))  # counts checks from here, after IK
+    refused = _check_start(robot, scene, q_start)
+    if refused is not None:
+        return run.result(*refused, checks=0)
+    free, note = _free_goals(robot, scene, goals, note)
+    if not free:
+        status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
+        return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
+    joints = _planned_joints(robot, frame, q_start, free)
+    found, W, time_s = _search(robot, scene, q_start, free, joints, res, planner, limit, seed, simplify)
+    run.fields.update(time_s=time_s, joints=tuple(joints))
+    if W is None:
+        return run.result(PlanStatus.SEARCH_FAILED, f"time limit: {planner} found {found} in {limit:g} s")
+    P, reached, hit = _polyline(scene, q_start, free, joints, W, res)
+    run.fields.update(goal=reached, path_length=float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()))
+    if hit is not None:
+        reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
+        return run.result(PlanStatus.PATH_COLLIDES, reason)
+    if not retime:
+        return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
+    t0 = time.perf_counter()
+    acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
+    try:
+        traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc)
+    except ManipError as exc:  # toppra found no timing (Infeasible), or a dense check over its cap
+        return run.result(PlanStatus.RETIME_FAILED, f"retiming: {exc}", path=P, retime_s=time.perf_counter() - t0)
+    status, reason, certified = _certify(robot, traj, info, torque)
+    return run.result(status, reason, path=P, retime_s=time.perf_counter() - t0, **certified)
+
+
+class _Run:
+    """One :func:`plan` call's bookkeeping: the fields its results carry and the checks it made."""
+
+    def __init__(self, scene: Scene, **fields: Any):
+        self.scene, self.checks0, self.fields = scene, scene.checks, fields
+
+    def result(self, status: PlanStatus, reason: str, **more: Any) -> PlanResult:
+        """The PlanResult of ``status``; ``checks`` counted now unless given (the refusals of the start
+        and of the goals report 0, as they always have)."""
+        more.setdefault("checks", self.scene.checks - self.checks0)
+        return PlanResult(status is PlanStatus.SUCCESS, reason, status, **self.fields, **more)
+
+
+def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[float, float, np.ndarray]:
+    """(resolution [rad or m], time limit [s], start [nq]) checked, or the error naming the argument."""
     if scene.robot is not robot:
         raise ArgumentError("plan: the scene was built for another Robot object", argument="scene")
-    res = scene.resolution if resolution is None else _checks.scalar(resolution, "resolution")
-    if res <= 0:
-        raise ShapeError("resolution", "a step > 0 [rad or m]", res)
+    res = scene.resolution if resolution is None else check_resolution(resolution, "plan")
     limit = _checks.scalar(time_limit, "time_limit")
     if not 0 < limit <= MAX_TIME_LIMIT:
-        raise ShapeError("time_limit", f"a budget in (0, {MAX_TIME_LIMIT:g}] s", limit)
+        raise ArgumentError(
+            f"plan: time_limit = {limit!r}: expected a budget in (0, {MAX_TIME_LIMIT:g}] s",
+            argument="time_limit",
+            value=limit,
+        )
     if planner not in planners():
         raise OptionError("planner", planner, planners())
-    q0 = _checks.array(start, (robot.nq,), "start")
+    return res, limit, _checks.array(start, (robot.nq,), "start")
+
+
+def _goal_states(robot, scene, goal, q_start, frame) -> tuple[list[np.ndarray], str]:
+    """(goal configurations, what they are in words): the configuration given, or a pose's IK
+    solutions (an empty list when none reaches it)."""
     if np.ndim(goal) == 1:
-        goals, goal_note = [_checks.array(goal, (robot.nq,), "goal")], "the goal configuration"
-    else:
-        goals, goal_note = _pose_goals(robot, scene, _checks.pose(goal, "goal"), q0, frame)
-    base: dict[str, Any] = dict(planner=planner, goals_tried=len(goals))
-    checks0 = scene.checks
-    lo, hi = robot.lower, robot.upper
-    if not robot.within_limits(q0):
-        return PlanResult(False, "start: outside the joint limits", **base)
-    if scene.in_collision(q0):
-        return PlanResult(False, f"start in collision: {_pairs(scene.collisions(q0))}", **base)
+        return [_checks.array(goal, (robot.nq,), "goal")], "the goal configuration"
+    return _pose_goals(robot, scene, _checks.pose(goal, "goal"), q_start, frame)
+
+
+def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:
+    """None if the start is inside the limits and collision-free, else (status, reason)."""
+    if not robot.within_limits(q_start):
+        return PlanStatus.START_OUTSIDE_LIMITS, "start: outside the joint limits"
+    if scene.in_collision(q_start):
+        return PlanStatus.START_IN_COLLISION, f"start in collision: {_pairs(scene.collisions(q_start))}"
+    return None
+
+
+def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
+    """(the goals inside the limits and collision-free, ``note`` with the collisions of the others)."""
     free = []
     for g in goals:
         if not robot.within_limits(g):
             continue
         if scene.in_collision(g):
-            goal_note = f"{goal_note} in collision: {_pairs(scene.collisions(g))}"
+            note = f"{note} in collision: {_pairs(scene.collisions(g))}"
             continue
         free.append(g)
-    if not free:
-        return PlanResult(False, f"goal: no collision-free goal state ({goal_note})", **base)
-    joints = _planned_joints(robot, frame, q0, free)
-    fixed, fa, fb = q0.copy(), q0.copy(), q0.copy()
+    return free, note
+
+
+def _search(robot, scene, q_start, goals, joints, res, planner, limit, seed, simplify):
+    """(OMPL's status, waypoints of the planned joints [m x len(joints)] or None, seconds): OMPL's
+    search with every state and motion checked by the scene, then its simplifier (each step kept
+    only if the whole path stays free)."""
+    fixed, fa, fb = q_start.copy(), q_start.copy(), q_start.copy()
 
     def valid(x) -> bool:
         fixed[joints] = x
@@ -173,49 +210,67 @@ def plan(
         return scene.path_free(fa, fb, res)
 
     def polyline_free(W) -> bool:
-        P = np.repeat(q0[None, :], len(W), axis=0)
-        P[:, joints] = W
-        return scene.first_collision(P, res) is None
+        return scene.first_collision(_full(q_start, joints, W), res) is None
 
-    status, W, t_plan, t_simp = _ompl.solve(lo[joints], hi[joints], valid, motion, q0[joints],
-                                            [g[joints] for g in free], planner, limit, seed,
-                                            polyline_free if simplify else None)  # fmt: skip
-    time_s = t_plan + t_simp
-    if W is None:
-        return PlanResult(False, f"time limit: {planner} found {status} in {limit:g} s", time_s=time_s,
-                          checks=scene.checks - checks0, joints=tuple(joints), **base)  # fmt: skip
-    P = np.repeat(q0[None, :], len(W), axis=0)
-    P[:, joints] = W
-    reached = free[int(np.argmin([np.abs(g[joints] - W[-1]).max() for g in free]))]
+    lo, hi, targets = robot.lower[joints], robot.upper[joints], [g[joints] for g in goals]
+    path_check = polyline_free if simplify else None
+    found, W, t_plan, t_simp = _ompl.solve(
+        lo, hi, valid, motion, q_start[joints], targets, planner, limit, seed, path_check
+    )
+    return found, W, t_plan + t_simp
+
+
+def _polyline(scene, q_start, goals, joints, W, res):
+    """(the path P [m x nq], the goal reached, the first PathHit of P or None): OMPL's waypoints as
+    full configurations, ending on the goal state itself, re-checked by the scene."""
+    P = _full(q_start, joints, W)
+    reached = goals[int(np.argmin([np.abs(g[joints] - W[-1]).max() for g in goals]))]
     P[-1] = reached  # the goal state itself (OMPL's copy is a float copy of it)
-    hit = scene.first_collision(P, res)  # our own check of the planner's polyline
-    length = float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
-    common = dict(time_s=time_s, joints=tuple(joints), goal=reached, path_length=length, **base)
-    if hit is not None:
-        return PlanResult(False, f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}",
-                          checks=scene.checks - checks0, **common)  # fmt: skip
-    if not retime:
-        return PlanResult(True, "planned (not retimed)", path=P, checks=scene.checks - checks0, **common)
-    t0 = time.perf_counter()
-    acc = None
-    if not torque:
-        acc = robot.effort_limit / max_inertia(robot, 200)[0]
-    try:
-        traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc)
-    except ManipError as exc:  # toppra: no parametrization under the limits
-        return PlanResult(False, f"retiming: {exc}", path=P, checks=scene.checks - checks0,
-                          retime_s=time.perf_counter() - t0, **common)  # fmt: skip
+    return P, reached, scene.first_collision(P, res)
+
+
+def _certify(robot, traj, info, torque: bool) -> tuple[PlanStatus, str, dict[str, Any]]:
+    """(status, reason, the result's fields) of the executed trajectory: the retiming's final dense
+    check (collisions and the joint limits) and its peak velocity and torque over the limits."""
     v_ratio, tau_ratio = _ratios(robot, traj, torque)
-    retime_s = time.perf_counter() - t0
-    out = dict(path=P, trajectory=traj, checks=scene.checks - checks0, dense_checks=info["dense_checks"],
-               repairs=info["repairs"], segmentwise=info["segmentwise"], velocity_ratio=v_ratio,
-               torque_ratio=tau_ratio, retime_s=retime_s, **common)  # fmt: skip
+    fields = dict(
+        trajectory=traj,
+        dense_checks=info["dense_checks"],
+        repairs=info["repairs"],
+        segmentwise=info["segmentwise"],
+        velocity_ratio=v_ratio,
+        torque_ratio=tau_ratio,
+    )
     if info["hit"] is not None and info["segmentwise"]:
-        return PlanResult(False, f"retimed trajectory collides: {_pairs(info['hit'].pairs)}", **out)
-    if v_ratio > 1.0 + 1e-3 or (torque and tau_ratio > 1.0 + 1e-3):
-        return PlanResult(False, f"retimed trajectory exceeds a limit (velocity {v_ratio:.4f}, torque "
-                          f"{tau_ratio:.4f} of the limits)", **out)  # fmt: skip
-    return PlanResult(True, "planned" + (" (stops at every waypoint)" if info["segmentwise"] else ""), **out)
+        return PlanStatus.TRAJECTORY_COLLIDES, f"retimed trajectory collides: {_pairs(info['hit'].pairs)}", fields
+    if v_ratio > 1.0 + RATIO_SLACK or (torque and tau_ratio > 1.0 + RATIO_SLACK):
+        reason = f"retimed trajectory exceeds a limit (velocity {v_ratio:.4f}, torque {tau_ratio:.4f} of the limits)"
+        return PlanStatus.TRAJECTORY_OVER_LIMITS, reason, fields
+    return PlanStatus.SUCCESS, "planned" + (" (stops at every waypoint)" if info["segmentwise"] else ""), fields
+
+
+_ACCELERATIONS: weakref.WeakKeyDictionary[Robot, np.ndarray] = weakref.WeakKeyDictionary()  # acceleration_limits
+
+
+def acceleration_limits(robot: Robot) -> np.ndarray:
+    """The accelerations [nv; rad/s^2 or m/s^2] that ``plan(torque=False)`` retimes under: each
+    joint's effort limit over its largest m_ii (:func:`~manip.robot.dynamics.max_inertia`, 200
+    samples): what its motor can give the joint at its largest inertia, gravity and coupling aside.
+    Computed once per robot (6,788 mass matrices on the PUMA 560) and kept for the robot's life (its
+    model does not change); read-only."""
+    acc = _ACCELERATIONS.get(robot)
+    if acc is None:
+        acc = robot.effort_limit / max_inertia(robot, INERTIA_SAMPLES)[0]
+        acc.setflags(write=False)
+        _ACCELERATIONS[robot] = acc
+    return acc
+
+
+def _full(q_start: np.ndarray, joints: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Waypoints of the planned joints W [m x k] as full configurations [m x nq], the rest at the start."""
+    P = np.repeat(q_start[None, :], len(W), axis=0)
+    P[:, joints] = W
+    return P
 
 
 def _ratios(robot, traj, torque: bool) -> tuple[float, float]:
@@ -234,46 +289,57 @@ def _pairs(pairs) -> str:
     return ", ".join(f"{a} and {b}" if b else a for a, b in pairs) or "?"
 
 
-def _planned_joints(robot, frame, q0, goals) -> np.ndarray:
+def _planned_joints(robot, frame, q_start, goals) -> np.ndarray:
     """Indices in q of the chain to ``frame`` and of every joint some goal moves (1-DoF joints only)."""
     model = robot.model
     chain = set(robot.chain_joint_ids(frame))
     idx = set()
     for jid in range(1, model.njoints):
         jm = model.joints[jid]
-        moves = any(np.abs(g[jm.idx_q : jm.idx_q + jm.nq] - q0[jm.idx_q : jm.idx_q + jm.nq]).max() > 0 for g in goals)
-        if jid in chain or moves:
+        span = slice(jm.idx_q, jm.idx_q + jm.nq)
+        if jid in chain or any(np.abs(g[span] - q_start[span]).max() > 0 for g in goals):
             if jm.nq != 1 or jm.nv != 1:
-                raise RobotError(f"plan: joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DoF joint; "
-                                 "planning supports revolute and prismatic joints", robot=robot.name)  # fmt: skip
+                raise RobotError(
+                    f"plan: joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DoF joint; "
+                    "planning supports revolute and prismatic joints",
+                    robot=robot.name,
+                )
             idx.add(jm.idx_q)
     return np.array(sorted(idx), dtype=int)
 
 
-def _pose_goals(robot, scene, T, q0, frame):
+def _pose_goals(robot, scene, T, q_start, frame) -> tuple[list[np.ndarray], str]:
     """Goal configurations for a pose: every closed-form branch (DH robots that have one) and
     numerical solutions from several seeds, the unplanned joints at their start values."""
     candidates = []
     if robot.table is not None and frame is None:
         try:
-            candidates += [s.q for s in ik.analytic(robot.table, T) if s.within_limits]
-        except ManipError:
-            pass  # no closed form for this table
+            # inside the limits by the one test (Robot.within_limits), not the closed form's own flag
+            candidates += [s.q for s in ik.analytic(robot.table, T) if robot.within_limits(s.q)]
+        except ManipError:  # ik.analytic's documented refusals: no closed form for this table, Unreachable
+            pass
     for seed in range(4):
-        r = ik.solve(robot, T, frame=frame, seed=seed, scene=scene, restarts=10 if seed else 30,
-                     q0=None if seed == 0 else robot.random_q(np.random.default_rng(seed)))  # fmt: skip
+        r = ik.solve(
+            robot,
+            T,
+            frame=frame,
+            seed=seed,
+            scene=scene,
+            restarts=10 if seed else 30,
+            q0=None if seed == 0 else robot.random_q(np.random.default_rng(seed)),
+        )
         if r.success:
             candidates.append(r.q)
     if not candidates:
         return [], "the goal pose: no IK solution (unreachable)"
-    chain = _planned_joints(robot, frame, q0, [])
-    goals = []
+    chain = _planned_joints(robot, frame, q_start, [])
+    goals: list[np.ndarray] = []
     for q in candidates:
-        g = q0.copy()
+        g = q_start.copy()
         g[chain] = q[chain]
         if not any(np.abs(g - h).max() < 1e-6 for h in goals):
             goals.append(g)
     return goals, f"the goal pose's {len(goals)} IK solutions"
 
 
-__all__ = ["plan", "PlanResult", "planners", "dense_check"]
+__all__ = ["plan", "PlanResult", "PlanStatus", "planners", "dense_check", "acceleration_limits"]

@@ -8,7 +8,7 @@ import pytest
 from manip import Robot, ik
 from manip.collision import Scene
 from manip.errors import OptionError, ShapeError, Unreachable
-from manip.planning import plan, planners
+from manip.planning import PlanStatus, plan, planners
 from manip.planning.retime import dense_check, retime
 from manip.spatial import transform
 from tests.support.recheck import colliding_samples, panda_problems
@@ -33,8 +33,17 @@ _problems = panda_problems
 
 def _recheck(scene, traj, obstacles, self_collision=True):
     r = scene.robot
-    bad, n = colliding_samples(r.model, r.urdf, r.package_dirs, r.srdf, obstacles, traj, scene.resolution,
-                               float(r.velocity_limit.max()), self_collision)  # fmt: skip
+    bad, n = colliding_samples(
+        r.model,
+        r.urdf,
+        r.package_dirs,
+        r.srdf,
+        obstacles,
+        traj,
+        scene.resolution,
+        float(r.velocity_limit.max()),
+        self_collision,
+    )
     return bad, n
 
 
@@ -86,14 +95,17 @@ def test_unsolvable_problems_say_why(panda_scene):
     inside = robot.neutral()
     inside[1], inside[3] = 1.2, -0.5  # leaning into the wall
     assert s.in_collision(inside)
-    assert plan(robot, s, inside, qb).reason.startswith("start in collision")
+    r = plan(robot, s, inside, qb)
+    assert r.reason.startswith("start in collision") and r.status is PlanStatus.START_IN_COLLISION
     r = plan(robot, s, qa, inside)
     assert not r.success and r.reason.startswith("goal: no collision-free goal state") and "wall" in r.reason
+    assert r.status is PlanStatus.NO_FREE_GOAL
     far = transform(p=[3.0, 0.0, 0.5])
     r = plan(robot, s, qa, far)
-    assert not r.success and "unreachable" in r.reason
+    assert not r.success and "unreachable" in r.reason and r.status is PlanStatus.NO_IK_SOLUTION
     r = plan(robot, s, qa, qb, time_limit=1e-7)
     assert not r.success and r.reason.startswith("time limit") and r.trajectory is None
+    assert r.status is PlanStatus.SEARCH_FAILED
     with pytest.raises(OptionError):
         plan(robot, s, qa, qb, planner="LazyRRT-typo")
     with pytest.raises(ShapeError):
@@ -122,7 +134,7 @@ def _puma_blocked(seed):
 def test_pose_goal_on_the_puma_uses_collision_free_branches():
     robot, s, T, sols, start = _puma_blocked(3)
     res = plan(robot, s, start, T, seed=0)
-    assert res.success, res.reason
+    assert res.success and res.status is PlanStatus.SUCCESS, res.reason
     assert np.abs(robot.fk(res.goal) - T).max() < 1e-8 and not s.in_collision(res.goal)
     bad, _ = _recheck(s, res.trajectory, [("box", (0.3, 0.3, 0.3), s.obstacles["block"].T)], self_collision=False)
     assert bad == 0
