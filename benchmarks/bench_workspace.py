@@ -27,8 +27,10 @@ ORIENTATIONS = 50
 
 
 def _equal(a, b) -> bool:
-    return all(np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True)
-               for k in ("reachability", "branches", "manipulability"))  # fmt: skip
+    return all(
+        np.array_equal(getattr(a, k), getattr(b, k), equal_nan=True)
+        for k in ("reachability", "branches", "manipulability")
+    )
 
 
 def _unpin() -> None:
@@ -56,10 +58,16 @@ def run(resolution: float = 0.05) -> list[dict]:
     here = reachability_map(panda, resolution=resolution, orientations=ORIENTATIONS, progress=False)
     t_here = time.perf_counter() - t
     voxels = len(here.reachability)
-    rows = [{"name": f"Panda map {resolution:g} m x {ORIENTATIONS} orientations, in process (1 core)",
-             "wall_s": round(t_here, 2), "voxels": voxels, "reachable_m3": round(here.reachable_volume, 3),
-             "dexterous_m3": round(here.dexterous_volume, 3),
-             "us_per_voxel": round(1e6 * t_here / voxels, 1)}]  # fmt: skip
+    rows = [
+        {
+            "name": f"Panda map {resolution:g} m x {ORIENTATIONS} orientations, in process (1 core)",
+            "wall_s": round(t_here, 2),
+            "voxels": voxels,
+            "reachable_m3": round(here.reachable_volume, 3),
+            "dexterous_m3": round(here.dexterous_volume, 3),
+            "us_per_voxel": round(1e6 * t_here / voxels, 1),
+        }
+    ]
     times = {}
     for n in (1, 2):
         if pinned is not None:  # the harness pins this process to one core; the workers get them all
@@ -69,14 +77,20 @@ def run(resolution: float = 0.05) -> list[dict]:
                 client.run(_unpin)  # a worker re-imports this script, and _harness pins it to core 0 again
                 client.run(_warm_up, panda.spec())  # every worker: the Panda, its seed library, the IK kernel
                 t = time.perf_counter()
-                there = reachability_map(panda, resolution=resolution, orientations=ORIENTATIONS, client=client,
-                                         progress=False)  # fmt: skip
+                there = reachability_map(
+                    panda, resolution=resolution, orientations=ORIENTATIONS, client=client, progress=False
+                )
                 times[n] = time.perf_counter() - t
         finally:
             if pinned is not None:
                 os.sched_setaffinity(0, pinned)
-        rows.append({"name": f"Panda map on a LocalCluster of {n} worker(s)", "wall_s": round(times[n], 2),
-                     "equal_to_in_process": _equal(here, there)})  # fmt: skip
+        rows.append(
+            {
+                "name": f"Panda map on a LocalCluster of {n} worker(s)",
+                "wall_s": round(times[n], 2),
+                "equal_to_in_process": _equal(here, there),
+            }
+        )
     rows.append({"name": "speed-up of 2 workers over 1", "ratio": round(times[1] / times[2], 2)})
     return rows
 

@@ -97,8 +97,19 @@ def manipulability(J: ArrayLike) -> float:
         >>> round(manipulability(J), 12)
         1.0
     """
-    s = np.linalg.svd(_matrix(J), compute_uv=False)
-    return float(np.prod(s))
+    return float(manipulability_batch(_matrix(J)[None])[0])
+
+
+def manipulability_batch(J: ArrayLike) -> np.ndarray:
+    """:func:`manipulability` of each of a stack of Jacobians ``J`` [M x m x n]: [M], by one batched
+    SVD (equal to M calls; for the many solutions of a reachability map).
+
+    Example (the two-link J of :func:`manipulability`, and one at a singularity):
+        >>> manipulability_batch([[[-1.0, -1.0], [1.0, 0.0]], [[1.0, 1.0], [0.0, 0.0]]]).round(12).tolist()
+        [1.0, 0.0]
+    """
+    s = np.linalg.svd(_checks.array(J, (-1, -1, -1), "J"), compute_uv=False)
+    return np.prod(s, axis=-1)
 
 
 def condition_number(J: ArrayLike) -> float:
@@ -257,6 +268,7 @@ def resolved_rate(
 
 __all__ = [
     "manipulability",
+    "manipulability_batch",
     "condition_number",
     "singular_directions",
     "is_singular",

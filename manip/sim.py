@@ -288,16 +288,15 @@ def monte_carlo(robot: Robot, controller: Callable[[Robot], Callable], n: int, d
     per_chunk = max(1, int(_parallel.CHUNK_SECONDS / (steps * 4e-5)))  # ~40 us per rk4 step of a 6-joint arm
     options = dict(duration=duration, dt=dt, q0=q0, mass_error=mass_error, payload=payload, seed=int(seed),
                    integrator=integrator, torque_limits=torque_limits)  # fmt: skip
-    jobs = [(robot.spec(), controller, range(a, b), options) for a, b in _parallel.chunk_bounds(int(n), per_chunk)]
-    parts = _parallel.run(_monte_carlo_chunk, jobs, client, desc="monte carlo", progress=progress)
+    jobs = [(controller, range(a, b), options) for a, b in _parallel.chunk_bounds(int(n), per_chunk)]
+    parts = _parallel.run(_monte_carlo_chunk, jobs, client, desc="monte carlo", progress=progress, objects=(robot,))
     scale, load, peak, rms, ratio, diverged = (np.concatenate(x) for x in zip(*parts))
     return MonteCarloResult(scale, load, peak, rms, ratio, diverged, int(seed))
 
 
-def _monte_carlo_chunk(job) -> tuple[np.ndarray, ...]:
-    spec, controller, runs, o = job
-    _parallel.worker_setup()
-    robot = spec.build()
+def _monte_carlo_chunk(robot: Robot, job) -> tuple[np.ndarray, ...]:
+    """Runs range(a, b) of a Monte-Carlo job on ``robot`` (the caller's here; on a worker, rebuilt from its spec)."""
+    controller, runs, o = job
     ctrl = controller(robot)
     if getattr(ctrl, "reference_q", None) is None:
         raise ArgumentError("monte_carlo: the controller tracks no reference (reference_q)", argument="controller")

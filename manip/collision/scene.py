@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PathLike, PoseLike
+from ..distributed import built
 from ..errors import RobotError, SceneError
 from ..robot.robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
@@ -430,20 +431,22 @@ class SceneSpec:
         return hashlib.sha256(text.encode()).hexdigest()
 
     def build(self) -> Scene:
-        key = self.key
-        scene = _BUILT.get(key)
-        if scene is None:
-            scene = Scene(self.robot.build(), srdf=self.srdf, resolution=self.resolution, margin=self.margin,
-                          samples=self.samples, seed=self.seed)  # fmt: skip
-            for ob in self.obstacles:
-                scene.add(ob)
-            if len(_BUILT) >= 8:
-                _BUILT.pop(next(iter(_BUILT)))
-            _BUILT[key] = scene
+        """The Scene of this spec, built once per process (:func:`manip.distributed.built`, the cache
+        its robot's spec uses too: the scene's robot is the one ``self.robot.build()`` returns)."""
+        return built(self.key, self._construct)
+
+    def _construct(self) -> Scene:
+        scene = Scene(
+            self.robot.build(),
+            srdf=self.srdf,
+            resolution=self.resolution,
+            margin=self.margin,
+            samples=self.samples,
+            seed=self.seed,
+        )
+        for ob in self.obstacles:
+            scene.add(ob)
         return scene
-
-
-_BUILT: dict[str, Scene] = {}  # SceneSpec.key -> Scene, in this process (a worker's cache)
 
 
 __all__ = ["Scene", "SceneSpec", "Distance", "PathHit", "DEFAULT_RESOLUTION", "segment_steps"]

@@ -1,1 +1,17 @@
-"""Chunked batch work, in process or on a Dask cluster (the ``client=`` of the batch functions; :mod:`.runner`)."""
+"""Chunked batch work, in process or on a Dask cluster (the ``client=`` of the batch functions;
+:mod:`.runner`), and the per-process cache of objects rebuilt from specs on the workers (:mod:`.cache`)."""
+
+from .cache import MAX_BUILT, built
+from .runner import CHUNK_SECONDS, chunk_bounds, chunk_seed, connect, local_cluster, run, worker_setup
+
+__all__ = [
+    "run",
+    "connect",
+    "local_cluster",
+    "worker_setup",
+    "chunk_bounds",
+    "chunk_seed",
+    "CHUNK_SECONDS",
+    "built",
+    "MAX_BUILT",
+]

@@ -1,12 +1,14 @@
 """Chunked batch work, in process or on a Dask cluster (the ``client=`` of the batch functions).
 
-A job is a list of chunks and a module-level function ``fn(chunk)``: without a client the chunks run
-here one after the other; with a ``dask.distributed.Client`` (or a scheduler address, or ``"local"``
-for a loopback LocalCluster of this machine's cores) they are mapped over the cluster's workers.
-Either way the results come back in chunk order, a tqdm bar advances per finished chunk, and the
-chunking and each chunk's seed do not depend on the executor, so the results are equal. A worker lost
-mid-run has its chunks run again elsewhere (Dask reschedules them; ``retries`` covers errors raised
-inside a task).
+A job is a list of chunks, the live objects they share (a Robot, a Scene) and a module-level function
+``fn(*objects, chunk)``. Without a client the chunks run here one after the other on the objects as
+given. With a ``dask.distributed.Client`` (or a scheduler address, or ``"local"`` for a loopback
+LocalCluster of this machine's cores) each object travels as its spec (``obj.spec()``: a DH table or
+URDF text, see :class:`~manip.robot.RobotSpec`), is rebuilt once per worker process
+(:func:`manip.distributed.cache.built`) and the chunks are mapped over the workers. Either way the
+results come back in chunk order, a tqdm bar advances per finished chunk, and the chunking and each
+chunk's seed do not depend on the executor, so the results are equal. A worker lost mid-run has its
+chunks run again elsewhere (Dask reschedules them; ``retries`` covers errors raised inside a task).
 
 Dask is an optional dependency (the ``cluster`` extra), imported only when a client is given.
 """
@@ -92,7 +94,7 @@ _SETUP: list[bool] = []
 def worker_setup() -> None:
     """Once per process, before a chunk runs: undo Dask's default ``MALLOC_TRIM_THRESHOLD_=65536``
     for its worker processes, which has glibc hand every freed array above 64 KiB back to the OS and
-    measured here to halve batch IK's speed (the chunk functions call this on any cluster)."""
+    measured here to halve batch IK's speed (:func:`run` calls this before every chunk on a cluster)."""
     if _SETUP:
         return
     _SETUP.append(True)
@@ -103,26 +105,52 @@ def worker_setup() -> None:
             pass
 
 
-def run(fn: Callable[[Any], Any], chunks: Sequence[Any], client: Any = None, desc: str = "",
-        progress: bool | None = None, retries: int = 2) -> list[Any]:  # fmt: skip
-    """``[fn(c) for c in chunks]``, in process (client None) or on a Dask cluster; see the module doc."""
+def run(
+    fn: Callable[..., Any],
+    chunks: Sequence[Any],
+    client: Any = None,
+    desc: str = "",
+    progress: bool | None = None,
+    retries: int = 2,
+    *,
+    objects: Sequence[Any] = (),
+) -> list[Any]:
+    """``[fn(*objects, c) for c in chunks]``, in process (client None) or on a Dask cluster; see the module doc.
+
+    Args:
+        fn: a module-level function (a worker imports it by name) of the objects and one chunk.
+        chunks: picklable pieces of the job, each run once (twice or more only when a worker is lost).
+        client: a ``dask.distributed.Client``, a scheduler address or ``"local"``; None: in process.
+        objects: the live objects every chunk shares (a Robot, a Scene; None entries stay None). In
+            process ``fn`` gets them as they are. With a client each one's ``spec()`` (picklable, with
+            a ``key`` and a ``build()`` that returns the object again) is made first, so a Robot
+            without one (built from a bare ``pin.Model``) is refused with its RobotError before any
+            cluster starts.
+    """
+    specs = None if client is None else tuple(None if o is None else o.spec() for o in objects)
     show = (len(chunks) > 1) if progress is None else progress
     bar = tqdm(total=len(chunks), desc=desc, unit="chunk", disable=None if show else True, leave=False)
     try:
-        if client is None:
+        if specs is None:
             out = []
             for c in chunks:
-                out.append(fn(c))
+                out.append(fn(*objects, c))
                 bar.update(1)
             return out
         distributed = _dask()
         with connect(client) as c:
-            futures = c.map(fn, list(chunks), pure=False, retries=retries)
+            futures = c.map(_remote, list(chunks), fn=fn, specs=specs, pure=False, retries=retries)
             for _ in distributed.as_completed(futures):
                 bar.update(1)
             return c.gather(futures)
     finally:
         bar.close()
+
+
+def _remote(chunk: Any, fn: Callable[..., Any], specs: tuple[Any, ...]) -> Any:
+    """One chunk on a worker: the process set up, the objects rebuilt from their specs (once per process)."""
+    worker_setup()
+    return fn(*(None if s is None else s.build() for s in specs), chunk)
 
 
 __all__ = ["run", "connect", "local_cluster", "worker_setup", "chunk_bounds", "chunk_seed", "CHUNK_SECONDS"]

@@ -25,6 +25,7 @@ from .._util import checks as _checks
 from .._util import report as _report
 from .._util.types import ArrayLike, PathLike
 from ..dh.table import DHTable
+from ..distributed import built
 from ..errors import ArgumentError, FileError, FrameNotFound, MissingDependency, OptionError, RobotError
 from ..limits import LIMIT_SLACK, MAX_SAMPLES
 from ..urdf import from_dh, load
@@ -102,23 +103,17 @@ class RobotSpec:
         return hashlib.sha256("\x1f".join(parts).encode()).hexdigest()
 
     def build(self) -> Robot:
-        """The Robot of this spec, built once per process (kept for the process's life, at most 8)."""
-        key = self.key
-        robot = _BUILT.get(key)
-        if robot is None:
-            if self.kind == "dh":
-                robot = Robot.from_dh(DHTable.from_dict(yaml.safe_load(self.text)), ee=self.ee)
-            else:
-                root = pin.JointModelFreeFlyer() if self.free_flyer else None
-                robot = Robot.from_urdf(self.text, package_dirs=list(self.package_dirs), ee=self.ee, name=self.name,
-                                        root_joint=root, srdf=self.srdf)  # fmt: skip
-            if len(_BUILT) >= 8:
-                _BUILT.pop(next(iter(_BUILT)))
-            _BUILT[key] = robot
-        return robot
+        """The Robot of this spec, built once per process (:func:`manip.distributed.built`: kept for
+        the process's life, at most ``MAX_BUILT`` objects)."""
+        return built(self.key, self._construct)
 
-
-_BUILT: dict[str, Robot] = {}  # RobotSpec.key -> Robot, in this process (a worker's cache)
+    def _construct(self) -> Robot:
+        if self.kind == "dh":
+            return Robot.from_dh(DHTable.from_dict(yaml.safe_load(self.text)), ee=self.ee)
+        root = pin.JointModelFreeFlyer() if self.free_flyer else None
+        return Robot.from_urdf(
+            self.text, list(self.package_dirs), ee=self.ee, name=self.name, root_joint=root, srdf=self.srdf
+        )
 
 
 class Robot(RobotDynamics):

@@ -5,5 +5,14 @@ from .maps import TASKS, ReachabilityMap, reachability_map, task_of
 from .orientations import about_z, so3
 from .sampling import bounds, radial_range, sample
 
-__all__ = ["sample", "bounds", "radial_range", "reachability_map", "ReachabilityMap", "task_of", "TASKS", "so3",
-           "about_z"]  # fmt: skip
+__all__ = [
+    "sample",
+    "bounds",
+    "radial_range",
+    "reachability_map",
+    "ReachabilityMap",
+    "task_of",
+    "TASKS",
+    "so3",
+    "about_z",
+]

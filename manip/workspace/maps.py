@@ -5,9 +5,11 @@ limits restrict it further).
 
 :func:`reachability_map` lays a voxel grid over the workspace and, at every voxel centre, asks for
 ``orientations`` tool orientations spread evenly (:mod:`manip.workspace.orientations`), each solved
-by batch IK (verified, inside the limits, collision-free with a scene). Per voxel it keeps the
-reachability index (the fraction of the orientations reached), the number of distinct closed-form
-branches where a closed form exists, and the best manipulability. The task follows the robot:
+by the method :mod:`manip.workspace.strategies` chooses for the robot (the two-link arm's closed
+form, the PUMA family's, or batch IK; verified, inside the limits, collision-free with a scene). Per
+voxel it keeps the reachability index (the fraction of the orientations reached), the number of
+distinct closed-form branches where a closed form exists, and the best manipulability. The task
+follows the robot:
 
 * ``"pose"`` (6 or more joints): position and orientation, orientations over SO(3);
 * ``"planar"`` (a planar arm of 3 or more joints): position in the plane and the angle about its
@@ -35,28 +37,25 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .. import ik
+from .. import kinematics
 from .._util import checks as _checks
 from .._util.io import write_atomic
 from .._util.types import ArrayLike, PathLike
 from .._util.version import __version__
 from ..distributed import runner as _parallel
-from ..errors import ArgumentError, FileError, Unreachable
-from ..ik.closed import into_limits
-from ..ik.closed_form.tables import check_table
+from ..errors import ArgumentError, FileError
 from ..ik.numerical.batch import CHUNK_TARGETS
 from ..limits import MAX_SAMPLES, check_count
 from . import orientations as _orient
+from . import strategies as _strategies
 from .sampling import sample
 
 if TYPE_CHECKING:
     from ..collision import Scene
     from ..robot.robot import Robot
 
-TASKS = ("pose", "planar", "planar-position", "position")
-_MASKS = {"pose": None, "planar": [1, 1, 0, 0, 0, 1], "planar-position": [1, 1, 0, 0, 0, 0],
-          "position": [1, 1, 1, 0, 0, 0]}  # fmt: skip
-_ROWS = {"pose": [0, 1, 2, 3, 4, 5], "planar": [0, 1, 5], "planar-position": [0, 1], "position": [0, 1, 2]}
+#: the tasks a map has (:data:`manip.kinematics.TASKS` but "orientation": a map is of positions)
+TASKS = tuple(t for t in kinematics.TASKS if t != "orientation")
 #: at most this many voxels (x orientations: MAX_SAMPLES targets) in one map
 MAX_VOXELS = 20_000_000
 #: a map file's arrays, uncompressed [bytes] (20M voxels of centres, index, branches, manipulability)
@@ -75,8 +74,8 @@ class ReachabilityMap:
         branches [N]: the most distinct closed-form solutions of one orientation (the two-link arm:
             2 inside its ring, 1 on its boundary, 0 outside); -1 where no closed form is used, or where
             the solutions are not isolated (the base point of a two-link arm with l1 = l2).
-        manipulability [N]: the best Yoshikawa measure sqrt(det J J^T) of the task rows among the
-            solutions found (NaN where nothing is reached).
+        manipulability [N]: the best Yoshikawa measure (:func:`manip.kinematics.manipulability`,
+            sqrt(det J J^T)) of the task rows among the solutions found (NaN where nothing is reached).
         shape: the grid's (nx, ny, nz); ``origin``: the centre of voxel (0, 0, 0) [m].
         robot, frame, resolution [m], orientations (per voxel), task (see the module doc), seed,
         version (manip's).
@@ -134,18 +133,28 @@ class ReachabilityMap:
     def summary(self) -> str:
         unit = "m^2" if self.planar else "m^3"
         reached = int((self.reachability > 0).sum())
-        return (f"{self.robot} ({self.frame}), {self.task} task, {self.orientations} orientation(s) per voxel, "
-                f"{self.resolution:g} m voxels: {reached} of {len(self.reachability)} reached; reachable "
-                f"{self.reachable_volume:.4g} {unit}, dexterous {self.dexterous_volume:.4g} {unit}")  # fmt: skip
+        return (
+            f"{self.robot} ({self.frame}), {self.task} task, {self.orientations} orientation(s) per voxel, "
+            f"{self.resolution:g} m voxels: {reached} of {len(self.reachability)} reached; reachable "
+            f"{self.reachable_volume:.4g} {unit}, dexterous {self.dexterous_volume:.4g} {unit}"
+        )
 
     def save(self, path: PathLike, force: bool = False) -> None:
         """Write the map as one ``.npz`` (arrays and a JSON header), atomically."""
-        meta = {k: getattr(self, k) for k in ("shape", "robot", "frame", "resolution", "orientations", "task",
-                                              "seed", "version")}  # fmt: skip
+        meta = {
+            k: getattr(self, k)
+            for k in ("shape", "robot", "frame", "resolution", "orientations", "task", "seed", "version")
+        }
         buf = io.BytesIO()
-        np.savez_compressed(buf, centers=self.centers, reachability=self.reachability, branches=self.branches,
-                            manipulability=self.manipulability, origin=self.origin,
-                            meta=np.array(json.dumps(meta)))  # fmt: skip
+        np.savez_compressed(
+            buf,
+            centers=self.centers,
+            reachability=self.reachability,
+            branches=self.branches,
+            manipulability=self.manipulability,
+            origin=self.origin,
+            meta=np.array(json.dumps(meta)),
+        )
         write_atomic(path, buf.getvalue(), force=force)
 
     @classmethod
@@ -156,8 +165,11 @@ class ReachabilityMap:
             with np.load(path, allow_pickle=False) as z:
                 size = sum(info.file_size for info in z.zip.infolist())
                 if size > MAX_MAP_BYTES:
-                    raise FileError(f"{path}: {size >> 20} MiB uncompressed, above the limit of "
-                                    f"{MAX_MAP_BYTES >> 20} MiB for a reachability map", path=path)  # fmt: skip
+                    raise FileError(
+                        f"{path}: {size >> 20} MiB uncompressed, above the limit of "
+                        f"{MAX_MAP_BYTES >> 20} MiB for a reachability map",
+                        path=path,
+                    )
                 arrays = {
                     k: np.array(z[k]) for k in ("centers", "reachability", "branches", "manipulability", "origin")
                 }
@@ -172,9 +184,21 @@ class ReachabilityMap:
         nx, ny, nz = (int(x) for x in meta["shape"])
         if nx * ny * nz != n or arrays["centers"].shape != (n, 3) or meta.get("task") not in TASKS:
             raise FileError(f"{path}: its arrays do not match its grid {meta['shape']}", path=path)
-        return cls(arrays["centers"], arrays["reachability"], arrays["branches"], arrays["manipulability"],
-                   (nx, ny, nz), arrays["origin"], str(meta["robot"]), str(meta["frame"]), float(meta["resolution"]),
-                   int(meta["orientations"]), str(meta["task"]), meta["seed"], str(meta["version"]))  # fmt: skip
+        return cls(
+            arrays["centers"],
+            arrays["reachability"],
+            arrays["branches"],
+            arrays["manipulability"],
+            (nx, ny, nz),
+            arrays["origin"],
+            str(meta["robot"]),
+            str(meta["frame"]),
+            float(meta["resolution"]),
+            int(meta["orientations"]),
+            str(meta["task"]),
+            meta["seed"],
+            str(meta["version"]),
+        )
 
 
 def task_of(robot: Robot, frame: str | None = None) -> str:
@@ -205,6 +229,9 @@ def reachability_map(
 ) -> ReachabilityMap:
     """The reachability map of ``frame`` (default: the end effector); see the module doc.
 
+    Three steps: the voxel grid (:func:`_grid`), the method of solving its voxels, chosen in one place
+    (:func:`manip.workspace.strategies.choose`), and the execution in chunks (:func:`_execute`).
+
     Args:
         resolution: the voxel edge [m].
         orientations: per voxel (``pose`` and ``planar`` tasks; the position tasks ask one).
@@ -212,12 +239,19 @@ def reachability_map(
             bounds, one voxel wider.
         scene: a :class:`~manip.collision.Scene`: only collision-free solutions count.
         seed: of the IK restarts and the sampling (the same seed gives the same map, with or without a client).
-        client: a ``dask.distributed.Client``, a scheduler address or ``"local"``; None: in process.
+        client: a ``dask.distributed.Client``, a scheduler address or ``"local"``; None: in process, on
+            ``robot`` and ``scene`` themselves (with a client they travel as their specs, so a Robot
+            built from a bare ``pin.Model`` maps in process only).
         restarts: IK restarts per target beyond the library seeds (a target not reached after them
             counts as unreachable: the index is a lower bound, as for any sampling-based map).
         chunk_targets: IK targets per chunk (about a second of work by default); chunk k is seeded
             from (seed, k), in process and on a cluster alike, so the chunking, not the executor,
             fixes the result.
+
+    Raises:
+        ArgumentError: a resolution, orientations or chunk_targets that is not positive, or bounds
+            whose upper corner is below the lower one. SizeLimitError: a grid above :data:`MAX_VOXELS`
+            voxels (or its IK targets above 20 :data:`~manip.limits.MAX_SAMPLES`).
 
     Example (the notes' two-link arm, l1 = l2 = 1: the disc r <= 2, one orientation per point):
         >>> from manip import Robot
@@ -227,168 +261,119 @@ def reachability_map(
     """
     res = _checks.scalar(resolution, "resolution")
     if not res > 0:
-        raise ArgumentError(f"reachability_map: resolution must be positive, got {resolution}", argument="resolution")
+        raise ArgumentError(
+            f"reachability_map: resolution = {res:g}: expected a positive length [m]", argument="resolution", value=res
+        )
     task = task_of(robot, frame)
-    fid = robot.frame_id(frame)
-    frame_name = robot.model.frames[fid].name
+    frame_name = robot.model.frames[robot.frame_id(frame)].name
     n_or = _orient.orientation_count(orientations) if task in ("pose", "planar") else 1
-    P = sample(robot, 20000, frame_name, seed=0 if seed is None else seed)
+    grid = _grid(robot, frame_name, task, res, bounds, seed, (orientations, n_or))
+    if isinstance(chunk_targets, bool) or not isinstance(chunk_targets, (int, np.integer)) or chunk_targets < 1:
+        raise ArgumentError(
+            f"reachability_map: chunk_targets = {chunk_targets!r}: expected a positive whole number",
+            argument="chunk_targets",
+            value=chunk_targets,
+        )
+    job = _strategies.choose(robot, task, frame_name, _rotations(robot, frame_name, task, n_or), restarts)
+    per_chunk = max(1, int(chunk_targets) // n_or)
+    values = _execute(robot, scene, job, grid, per_chunk, seed, client, progress)
+    return ReachabilityMap(
+        grid.centers, *values, grid.shape, grid.origin, robot.name, frame_name, res, n_or, task, seed
+    )
+
+
+@dataclass(frozen=True)
+class _Grid:
+    """A map's voxel grid: the centres [N x 3] (C order over ``shape``), the centre of voxel (0, 0, 0)
+    [m] and the indices of the voxels within reach, the ones solved."""
+
+    centers: np.ndarray
+    shape: tuple[int, int, int]
+    origin: np.ndarray
+    todo: np.ndarray
+
+
+def _grid(
+    robot: Robot,
+    frame: str,
+    task: str,
+    res: float,
+    bounds: ArrayLike | None,
+    seed: int | None,
+    orientations: tuple[Any, int],
+) -> _Grid:
+    """The grid of multiples of ``res`` over ``bounds`` (None: the sampled workspace, one voxel wider);
+    a planar task's grid is one layer at the plane's height. Its size is checked before any array is
+    made (``orientations``: as given, and the count per voxel). Voxels beyond the sampled reach from
+    the chain's first joint, plus two voxels, are not solved."""
+    P = sample(robot, 20000, frame, seed=0 if seed is None else seed)
     if bounds is None:
         lo, hi = P.min(axis=0) - res, P.max(axis=0) + res
     else:
         B = _checks.array(bounds, (2, 3), "bounds")
         lo, hi = B[0], B[1]
         if (hi < lo).any():
-            raise ArgumentError("reachability_map: bounds' upper corner below its lower one", argument="bounds")
+            raise ArgumentError(
+                f"reachability_map: bounds = {B.tolist()}: expected the upper corner (second row) "
+                "at or above the lower one",
+                argument="bounds",
+                value=B.tolist(),
+            )
     k_lo, k_hi = np.floor(lo / res).astype(np.int64), np.ceil(hi / res).astype(np.int64)
-    plane_z = float(np.median(P[:, 2]))
-    if task.startswith("planar"):
+    planar = task.startswith("planar")
+    if planar:
         k_lo[2] = k_hi[2] = 0
     nx, ny, nz = (int(x) for x in (k_hi - k_lo + 1))
     shape = (nx, ny, nz)
     check_count("resolution", res, math.prod(shape), MAX_VOXELS, "voxels")
-    check_count("orientations", orientations, math.prod(shape) * n_or, MAX_SAMPLES * 20, "IK targets")
+    check_count("orientations", orientations[0], math.prod(shape) * orientations[1], MAX_SAMPLES * 20, "IK targets")
     origin = k_lo * res
-    if task.startswith("planar"):
-        origin[2] = plane_z
+    if planar:
+        origin[2] = float(np.median(P[:, 2]))
     K = np.stack(np.meshgrid(*(np.arange(s) for s in shape), indexing="ij"), axis=-1).reshape(-1, 3)
     centers = origin + K * res
-    # voxels beyond the sampled reach (from the chain's first joint), plus two voxels, are not solved
-    root = robot.chain_joint_ids(frame_name)[0]
     robot.fk(robot.neutral())
-    base = robot.data.oMi[root].translation.copy()
+    base = robot.data.oMi[robot.chain_joint_ids(frame)[0]].translation.copy()
     r_max = np.linalg.norm(P - base, axis=1).max() + 2 * res
     todo = np.flatnonzero(np.linalg.norm(centers - base, axis=1) <= r_max)
-    if task in ("pose", "planar"):
-        R0 = robot.fk(robot.neutral(), frame_name)[:3, :3]
-        rotations = _orient.so3(n_or) if task == "pose" else _orient.about_z(n_or) @ R0
-    else:
-        rotations = np.eye(3)[None]
-    spec, scene_spec = robot.spec(), None if scene is None else scene.spec()
-    if isinstance(chunk_targets, bool) or not isinstance(chunk_targets, (int, np.integer)) or chunk_targets < 1:
-        raise ArgumentError(f"reachability_map: chunk_targets must be a positive whole number, got {chunk_targets!r}",
-                            argument="chunk_targets", value=chunk_targets)  # fmt: skip
-    per_chunk = max(1, int(chunk_targets) // n_or)
-    pieces = _parallel.chunk_bounds(len(todo), per_chunk)
-    jobs = [(spec, scene_spec, centers[todo[a:b]], rotations, task, frame_name, restarts, _parallel.chunk_seed(seed, k))
-            for k, (a, b) in enumerate(pieces)]  # fmt: skip
-    show = (len(jobs) > 1) if progress is None else progress
-    parts = _parallel.run(_map_chunk, jobs, client, desc="reachability map", progress=show)
-    reach = np.zeros(len(centers))
-    branches = np.full(len(centers), -1, dtype=np.int64)
-    manip = np.full(len(centers), np.nan)
+    return _Grid(centers, shape, origin, todo)
+
+
+def _rotations(robot: Robot, frame: str, task: str, n: int) -> np.ndarray:
+    """The orientations [n x 3 x 3] asked at every voxel: spread over SO(3) for a pose, about z from
+    the frame's neutral orientation for a planar task, one (any: not asked) for a position task."""
+    if task == "pose":
+        return _orient.so3(n)
+    if task == "planar":
+        return _orient.about_z(n) @ robot.fk(robot.neutral(), frame)[:3, :3]
+    return np.eye(3)[None]
+
+
+def _execute(
+    robot: Robot,
+    scene: Scene | None,
+    job: _strategies.MapJob,
+    grid: _Grid,
+    per_chunk: int,
+    seed: int | None,
+    client: Any,
+    progress: bool | None,
+) -> _strategies.Result:
+    """Solve the grid's voxels within reach in chunks of ``per_chunk`` (chunk k seeded from (seed, k)),
+    here or on the cluster, and lay the results over the whole grid: the voxels not solved are not
+    reached and, for a closed form, have 0 branches (-1 when none is counted)."""
+    pieces = _parallel.chunk_bounds(len(grid.todo), per_chunk)
+    chunks = [(job, grid.centers[grid.todo[a:b]], _parallel.chunk_seed(seed, k)) for k, (a, b) in enumerate(pieces)]
+    parts = _parallel.run(
+        _strategies.solve_chunk, chunks, client, desc="reachability map", progress=progress, objects=(robot, scene)
+    )
+    n = len(grid.centers)
+    reach = np.zeros(n)
+    branches = np.full(n, 0 if job.method.closed_form else -1, dtype=np.int64)
+    manip = np.full(n, np.nan)
     if parts:
         r, b, w = (np.concatenate(x) for x in zip(*parts))
-        reach[todo], branches[todo], manip[todo] = r, b, w
-    if _two_link(robot) is not None or (task == "pose" and _puma_family(robot, frame_name)):
-        # a closed form: the voxels not solved have 0 branches
-        unsolved = np.ones(len(centers), dtype=bool)
-        unsolved[todo] = False
-        branches[unsolved] = 0
-    return ReachabilityMap(centers, reach, branches, manip, shape, origin, robot.name, frame_name, float(res), n_or,
-                           task, seed)  # fmt: skip
-
-
-def _map_chunk(job) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """One chunk of voxels (on a worker or here): (reachability, branches, manipulability) per voxel."""
-    spec, scene_spec, centers, rotations, task, frame, restarts, seed = job
-    _parallel.worker_setup()
-    scene = None if scene_spec is None else scene_spec.build()
-    robot = spec.build() if scene is None else scene.robot
-    nv, no = len(centers), len(rotations)
-    rows = _ROWS[task]
-    closed = _two_link(robot) if task == "planar-position" else None
-    if closed is not None:
-        return _two_link_chunk(robot, closed, centers, scene, frame, rows)
-    Ts = np.zeros((nv, no, 4, 4))
-    Ts[:, :, :3, :3] = rotations[None]
-    Ts[:, :, :3, 3] = centers[:, None]
-    Ts[:, :, 3, 3] = 1.0
-    if task == "pose" and _puma_family(robot, frame):
-        return _closed_form_chunk(robot, Ts.reshape(-1, 4, 4), nv, no, scene, frame)
-    res = ik.solve_batch(robot, Ts.reshape(-1, 4, 4), frame=frame, mask=_MASKS[task], restarts=restarts, seed=seed,
-                         scene=scene, progress=False)  # fmt: skip
-    ok = res.success.reshape(nv, no)
-    w = np.full(nv * no, np.nan)
-    for i in np.flatnonzero(res.success):
-        J = robot.jacobian(res.q[i], frame)[rows]
-        w[i] = math.sqrt(max(0.0, float(np.linalg.det(J @ J.T))))
-    W = w.reshape(nv, no)
-    best = np.where(ok.any(axis=1), np.nanmax(np.where(ok, W, -np.inf), axis=1), np.nan)
-    return ok.mean(axis=1), np.full(nv, -1, dtype=np.int64), best
-
-
-def _puma_family(robot, frame: str) -> bool:
-    """The robot's DH table has the vectorised closed form (ik.analytic_batch) and the map is of its tool."""
-    if robot.table is None or frame != "tool" or robot.table.n != 6:
-        return False
-    try:
-        check_table(robot.table, batch=True)
-    except ArgumentError:
-        return False
-    return True
-
-
-def _closed_form_chunk(robot, Ts, nv, no, scene, frame):
-    """Every closed-form branch of every target (ik.analytic_batch, verified): reached where one is
-    inside the limits (and collision-free); branches: the most such of one orientation."""
-    sols = ik.analytic_batch(robot.table, Ts)
-    ok = sols.valid & sols.within_limits
-    if scene is not None:
-        for i, b in np.argwhere(ok):
-            ok[i, b] = not scene.in_collision(sols.q[i, b])
-    w = np.full(ok.shape, np.nan)
-    for i, b in np.argwhere(ok):
-        J = robot.jacobian(sols.q[i, b], frame)
-        w[i, b] = math.sqrt(max(0.0, float(np.linalg.det(J @ J.T))))
-    reached = ok.any(axis=1).reshape(nv, no)
-    count = ok.sum(axis=1).reshape(nv, no)
-    W = np.where(ok, w, -np.inf).max(axis=1).reshape(nv, no)
-    best = np.where(reached.any(axis=1), W.max(axis=1), np.nan)
-    return reached.mean(axis=1), count.max(axis=1).astype(np.int64), best
-
-
-def _two_link(robot) -> tuple[float, float, np.ndarray] | None:
-    """(l1, l2, inverse base) when the robot is the notes' two-link planar arm (a DH table of two
-    revolute rows with alpha = 0 and a tool without offset), else None."""
-    t = robot.table
-    if t is None or t.n != 2 or not all(j.revolute for j in t.joints) or t.convention != "standard":
-        return None
-    if any(abs(math.sin(j.alpha)) > 1e-12 or j.a == 0 for j in t.joints) or np.abs(t.tool[:3, 3]).max() > 1e-12:
-        return None
-    return abs(t.joints[0].a), abs(t.joints[1].a), np.linalg.inv(t.base)
-
-
-def _two_link_chunk(robot, closed, centers, scene, frame, rows):
-    """The notes' closed form (ik.two_link) per voxel: reached iff a solution is inside the limits
-    (and collision-free); branches: how many are; manipulability |l1 l2 sin theta2| at the best."""
-    l1, l2, inv_base = closed
-    t = robot.table
-    lo, hi = robot.lower, robot.upper
-    reach, branches, manip = (
-        np.zeros(len(centers)),
-        np.zeros(len(centers), dtype=np.int64),
-        np.full(len(centers), np.nan),
-    )
-    for k, c in enumerate(centers):
-        x, y, _ = inv_base[:3, :3] @ c + inv_base[:3, 3]
-        if abs(l1 - l2) <= 1e-12 and math.hypot(x, y) <= 1e-9 * (l1 + l2):
-            sols, continuum = np.array([[0.0, math.pi]]), True  # folded back: every theta1 reaches the base point
-        else:
-            continuum = False
-            try:
-                sols = ik.two_link(l1, l2, x, y, tol=1e-9)
-            except Unreachable:
-                continue
-        good = []
-        for th in sols:
-            q = np.array([into_limits(th[i] - t.joints[i].theta, lo[i], hi[i]) for i in range(2)])
-            if ((q >= lo - 1e-12) & (q <= hi + 1e-12)).all() and (scene is None or not scene.in_collision(q)):
-                good.append(q)
-        if good:
-            reach[k], branches[k] = 1.0, -1 if continuum else len(good)
-            manip[k] = max(math.sqrt(max(0.0, float(np.linalg.det(J @ J.T))))
-                           for J in (robot.jacobian(q, frame)[rows] for q in good))  # fmt: skip
+        reach[grid.todo], branches[grid.todo], manip[grid.todo] = r, b, w
     return reach, branches, manip
 
 

@@ -20,7 +20,7 @@ _PSI = 1.533751168755204288118041  # the root of x^4 = x + 4 of the paper
 def orientation_count(n) -> int:
     """``n`` as a number of orientations (a positive whole number); ArgumentError naming ``orientations``."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ArgumentError(f"orientations: a positive whole number, got {n!r}", argument="orientations", value=n)
+        raise ArgumentError(f"orientations = {n!r}: expected a positive whole number", argument="orientations", value=n)
     return int(n)
 
 

@@ -17,13 +17,32 @@ if TYPE_CHECKING:
 
 
 @overload
-def sample(robot: KinematicModel, n: int = ..., frame: str | None = ..., seed: int | None = ...,
-           return_q: Literal[False] = ..., client: Any = ...) -> np.ndarray: ...  # fmt: skip
+def sample(
+    robot: KinematicModel,
+    n: int = ...,
+    frame: str | None = ...,
+    seed: int | None = ...,
+    return_q: Literal[False] = ...,
+    client: Any = ...,
+) -> np.ndarray: ...
 @overload
-def sample(robot: KinematicModel, n: int = ..., frame: str | None = ..., seed: int | None = ...,
-           *, return_q: Literal[True], client: Any = ...) -> tuple[np.ndarray, np.ndarray]: ...  # fmt: skip
-def sample(robot: KinematicModel, n: int = 10000, frame: str | None = None, seed: int | None = None,
-           return_q: bool = False, client: Any = None) -> np.ndarray | tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def sample(
+    robot: KinematicModel,
+    n: int = ...,
+    frame: str | None = ...,
+    seed: int | None = ...,
+    *,
+    return_q: Literal[True],
+    client: Any = ...,
+) -> tuple[np.ndarray, np.ndarray]: ...
+def sample(
+    robot: KinematicModel,
+    n: int = 10000,
+    frame: str | None = None,
+    seed: int | None = None,
+    return_q: bool = False,
+    client: Any = None,
+) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
     """End-effector (or ``frame``) origins [n x 3, m, world] of n configurations drawn uniformly
     within the joint limits; with ``return_q`` also the configurations [n x nq]. With ``client`` (a
     ``dask.distributed.Client``, an address or ``"local"``) the configurations are drawn here and
@@ -36,13 +55,13 @@ def sample(robot: KinematicModel, n: int = 10000, frame: str | None = None, seed
         ((1000, 3), True)
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
-        raise ArgumentError(f"workspace.sample: n must be a positive integer, got {n!r}", argument="n", value=n)
+        raise ArgumentError(f"workspace.sample: n = {n!r}: expected a positive integer", argument="n", value=n)
     fid = robot.frame_id(frame)
     Q = robot.random_q(seed, int(n))
     if client is not None:
-        spec, name = robot.spec(), robot.model.frames[fid].name  # type: ignore[attr-defined]
-        jobs = [(spec, name, Q[a:b]) for a, b in _parallel.chunk_bounds(len(Q), FK_CHUNK)]
-        P = np.concatenate(_parallel.run(_fk_chunk, jobs, client, desc="workspace.sample"))
+        name = robot.model.frames[fid].name
+        jobs = [(name, Q[a:b]) for a, b in _parallel.chunk_bounds(len(Q), FK_CHUNK)]
+        P = np.concatenate(_parallel.run(_fk_chunk, jobs, client, desc="workspace.sample", objects=(robot,)))
     else:
         P = _points(robot.model, robot.data, fid, Q)
     return (P, Q) if return_q else P
@@ -60,10 +79,9 @@ def _points(model, data, fid: int, Q: np.ndarray) -> np.ndarray:
     return P
 
 
-def _fk_chunk(job) -> np.ndarray:
-    spec, frame, Q = job
-    _parallel.worker_setup()
-    robot = spec.build()
+def _fk_chunk(robot: Robot, job) -> np.ndarray:
+    """The points of one chunk of configurations, on a worker (``robot`` rebuilt there from its spec)."""
+    frame, Q = job
     return _points(robot.model, robot.data, robot.frame_id(frame), Q)
 
 
@@ -75,8 +93,9 @@ def bounds(
     return P.min(axis=0), P.max(axis=0)
 
 
-def radial_range(robot: Robot, n: int = 10000, frame: str | None = None, seed: int | None = 0,
-                 center: ArrayLike = (0.0, 0.0, 0.0)) -> tuple[float, float]:  # fmt: skip
+def radial_range(
+    robot: Robot, n: int = 10000, frame: str | None = None, seed: int | None = 0, center: ArrayLike = (0.0, 0.0, 0.0)
+) -> tuple[float, float]:
     """(min, max) distance [m] of sampled workspace points from ``center`` (the two-link ring's radii)."""
     P = sample(robot, n, frame, seed) - np.asarray(center, dtype=float)
     r = np.linalg.norm(P, axis=1)

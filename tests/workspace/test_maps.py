@@ -16,18 +16,22 @@ import time
 import numpy as np
 import pytest
 
-from manip import DHJoint, DHTable, Robot, control, ik, sim, workspace
+from manip import DHJoint, DHTable, Robot, control, ik, kinematics, sim, workspace
 from manip import trajectory as tr
 from manip.collision import Scene
+from manip.distributed import MAX_BUILT, built
 from manip.distributed import runner as _parallel
-from manip.errors import ArgumentError, FileError, RobotError
+from manip.errors import ArgumentError, FileError, RobotError, ShapeError, SizeLimitError
 from manip.spatial import transform
-from manip.workspace import ReachabilityMap
+from manip.workspace import ReachabilityMap, strategies
+from manip.workspace.strategies import Method
 
 
 def _two_link(l1, l2, limits2=(-math.pi, math.pi)):
-    table = DHTable((DHJoint("revolute", a=l1, limits=(-math.pi, math.pi)), DHJoint("revolute", a=l2, limits=limits2)),
-                    name=f"two_link_{l1}_{l2}")  # fmt: skip
+    table = DHTable(
+        (DHJoint("revolute", a=l1, limits=(-math.pi, math.pi)), DHJoint("revolute", a=l2, limits=limits2)),
+        name=f"two_link_{l1}_{l2}",
+    )
     return Robot.from_dh(table)
 
 
@@ -158,15 +162,92 @@ def test_map_saves_loads_and_looks_up(tmp_path):
 
 def test_bad_map_arguments_are_named():
     robot = _two_link(1.0, 0.5)
-    for kwargs, arg in (({"resolution": 0.0}, "resolution"), ({"orientations": 0}, "orientations"),
-                        ({"chunk_targets": 0}, "chunk_targets")):  # fmt: skip
-        with pytest.raises(ValueError) as info:
+    for kwargs, arg in (
+        ({"resolution": 0.0}, "resolution"),
+        ({"orientations": 0}, "orientations"),
+        ({"chunk_targets": 0}, "chunk_targets"),
+    ):
+        with pytest.raises(ArgumentError) as info:  # out of range: an ArgumentError (a ValueError)
             workspace.reachability_map(Robot.load("planar3"), progress=False, **kwargs)
-        assert arg in str(info.value)
+        assert info.value.argument == arg and f"{arg} = " in str(info.value)
     with pytest.raises(ArgumentError):
+        workspace.reachability_map(robot, resolution=-0.1, progress=False)
+    with pytest.raises(ShapeError):  # NaN or not a number: a ShapeError
+        workspace.reachability_map(robot, resolution=float("nan"), progress=False)
+    with pytest.raises(ArgumentError, match="bounds"):
         workspace.reachability_map(robot, bounds=[[1, 1, 1], [0, 0, 0]], progress=False)
-    with pytest.raises(ValueError):  # a grid of 10^12 voxels is refused before anything is allocated
+    with pytest.raises(SizeLimitError):  # a grid of 10^12 voxels is refused before anything is allocated
         workspace.reachability_map(robot, resolution=1e-6, progress=False)
+
+
+def test_the_map_tasks_are_the_shared_task_vocabulary():
+    assert set(workspace.TASKS) == set(kinematics.TASKS) - {"orientation"}  # a map is of positions
+    tasks = {workspace.task_of(Robot.load(name)) for name in ("planar2", "planar3", "puma560", "elbow")}
+    assert tasks == set(workspace.TASKS)
+
+
+def test_one_table_chooses_how_a_map_is_solved():
+    one = np.eye(3)[None]
+    expected = {
+        "planar2": Method.TWO_LINK,
+        "puma560": Method.CLOSED_FORM,
+        "planar3": Method.BATCH_IK,
+        "stanford": Method.BATCH_IK,
+        "elbow": Method.BATCH_IK,
+    }
+    for name, method in expected.items():
+        robot = Robot.load(name)
+        job = strategies.choose(robot, workspace.task_of(robot), robot.ee, one, 4)
+        assert job.method is method and job.method.closed_form == (method is not Method.BATCH_IK)
+        assert (job.arm is not None) == (method is Method.TWO_LINK)
+    puma = Robot.load("puma560")
+    assert strategies.choose(Robot(puma.model), "pose", "tool", one, 4).method is Method.BATCH_IK  # no DH table
+    assert set(strategies.SOLVERS) == set(Method)
+
+
+def test_map_manipulability_is_the_notes_measure():
+    """The two-link arm's manipulability |det J| = l1 l2 |sin theta2| (notes, chapter 5), with
+    cos theta2 = (r^2 - l1^2 - l2^2) / (2 l1 l2), at every voxel it reaches."""
+    m = workspace.reachability_map(_two_link(1.0, 0.5), resolution=0.1, progress=False)
+    r = _radii(m)
+    reached = m.reachability > 0
+    c2 = np.clip((r[reached] ** 2 - 1.25) / 1.0, -1.0, 1.0)
+    assert np.allclose(m.manipulability[reached], 0.5 * np.sqrt(1.0 - c2**2), atol=1e-9)
+    assert np.isnan(m.manipulability[~reached]).all()
+
+
+def test_in_process_maps_run_on_the_live_robot_even_without_a_spec():
+    """A Robot built from a bare pin.Model (no URDF text, no DH table: nothing to send to a worker)
+    maps in process, equal to the map of the robot it was made from; only a client needs its spec,
+    and that is refused (before any cluster starts) with the RobotError that says so."""
+    panda = Robot.load("panda")
+    bare = Robot(panda.model, ee=panda.ee)
+    options = dict(resolution=0.35, orientations=4, progress=False)
+    here, loaded = workspace.reachability_map(bare, **options), workspace.reachability_map(panda, **options)
+    for name in ("centers", "reachability", "branches", "manipulability"):
+        assert np.array_equal(getattr(here, name), getattr(loaded, name), equal_nan=True)
+    assert here.reachable_volume > 0
+    with pytest.raises(RobotError, match="cannot be sent to workers"):
+        workspace.reachability_map(bare, client="local", **options)
+    with pytest.raises(RobotError, match="cannot be sent to workers"):
+        ik.solve_batch(bare, panda.fk(panda.neutral())[None], client="local", progress=False)
+    with pytest.raises(RobotError, match="cannot be sent to workers"):
+        workspace.sample(bare, 10, client="local")
+
+
+def test_monte_carlo_runs_in_process_on_a_robot_without_a_spec():
+    puma = Robot.load("puma560")
+    bare = Robot(puma.model, ee=puma.ee)
+    ref = tr.quintic(puma.table.poses["qz"], puma.table.poses["qn"], 0.2)
+
+    def controller(robot):
+        return control.ComputedTorque(robot, 100.0, 20.0, ref)
+
+    exact = sim.monte_carlo(bare, controller, 2, 0.2, 1e-3, ref(0.0)[0], mass_error=0.0, progress=False)
+    nominal = sim.simulate(bare, controller(bare), 0.2, 1e-3, ref(0.0)[0])
+    assert np.allclose(exact.peak_error, np.abs(nominal.tracking_error).max())  # no error: the nominal run
+    with pytest.raises(RobotError, match="cannot be sent to workers"):
+        sim.monte_carlo(bare, controller, 2, 0.2, 1e-3, ref(0.0)[0], client="local", progress=False)
 
 
 def test_so3_orientations_are_spread_evenly():
@@ -201,8 +282,12 @@ def test_local_cluster_is_loopback_only(cluster):
     assert client.scheduler_info()["address"].startswith("tcp://127.0.0.1:")
     assert all(w.startswith("tcp://127.0.0.1:") for w in client.scheduler_info()["workers"])
     pids = [os.getpid(), *client.run(os.getpid).values()]
-    listening = [s.laddr for pid in pids for s in psutil.Process(pid).net_connections(kind="inet")
-                 if s.status == psutil.CONN_LISTEN]  # fmt: skip
+    listening = [
+        s.laddr
+        for pid in pids
+        for s in psutil.Process(pid).net_connections(kind="inet")
+        if s.status == psutil.CONN_LISTEN
+    ]
     assert listening and all(addr.ip == "127.0.0.1" for addr in listening), listening
 
 
@@ -213,8 +298,9 @@ def test_cluster_results_equal_in_process_ones_even_when_a_worker_dies(cluster):
     box = {}
 
     def run():
-        box["map"] = workspace.reachability_map(puma, resolution=0.3, orientations=6, client=client, progress=False,
-                                                chunk_targets=120)  # fmt: skip
+        box["map"] = workspace.reachability_map(
+            puma, resolution=0.3, orientations=6, client=client, progress=False, chunk_targets=120
+        )
 
     thread = threading.Thread(target=run)
     thread.start()
@@ -261,8 +347,9 @@ def test_monte_carlo_over_model_errors(cluster):
     nominal = sim.simulate(puma, controller(puma), 0.5, 1e-3, ref(0.0)[0])
     assert np.allclose(exact.peak_error, np.abs(nominal.tracking_error).max())  # no error: the nominal run
     here = sim.monte_carlo(puma, controller, 6, 0.5, 1e-3, ref(0.0)[0], mass_error=0.3, payload=3.0, progress=False)
-    there = sim.monte_carlo(puma, controller, 6, 0.5, 1e-3, ref(0.0)[0], mass_error=0.3, payload=3.0, client=client,
-                            progress=False)  # fmt: skip
+    there = sim.monte_carlo(
+        puma, controller, 6, 0.5, 1e-3, ref(0.0)[0], mass_error=0.3, payload=3.0, client=client, progress=False
+    )
     assert np.array_equal(here.peak_error, there.peak_error) and np.array_equal(here.mass_scale, there.mass_scale)
     assert (here.peak_error > exact.peak_error.max()).all()  # a model error shows in the tracking
     assert ((here.payload >= 0) & (here.payload <= 3.0)).all() and not here.diverged.any()
@@ -281,6 +368,26 @@ def test_robots_travel_as_specs_and_are_built_once_per_process():
 
     with pytest.raises(RobotError):
         Robot(pin.buildSampleModelManipulator()).spec()
+
+
+def _never():
+    raise AssertionError("built again: the cache missed")
+
+
+def test_robot_and_scene_specs_share_one_bounded_build_cache():
+    puma = Robot.load("puma560")
+    scene = Scene(puma)
+    scene.add_box("box", [0.2, 0.2, 0.2], transform(p=[0.6, 0.0, 0.3]))
+    spec = scene.spec()
+    rebuilt = spec.build()
+    assert rebuilt is not scene and rebuilt is spec.build() is built(spec.key, _never)
+    assert rebuilt.robot is puma.spec().build() is built(puma.spec().key, _never)  # one cache for both
+    q = puma.neutral()
+    assert list(rebuilt.obstacles) == ["box"] and rebuilt.in_collision(q) == scene.in_collision(q)
+    first = built("a test's first object", object)
+    for k in range(MAX_BUILT):  # bounded: the oldest goes first
+        built(f"a test's object {k}", object)
+    assert built("a test's first object", object) is not first
 
 
 def test_plots_and_the_viewer_show_a_map(tmp_path):

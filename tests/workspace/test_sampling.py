@@ -5,13 +5,14 @@ import pytest
 
 from manip import Robot, workspace
 from manip.dh import DHJoint, DHTable
-from manip.errors import ManipError
+from manip.errors import ArgumentError
 
 
 def test_two_link_points_lie_in_the_ring():
     l1, l2 = 1.0, 0.6
-    arm = Robot.from_dh(DHTable((DHJoint("revolute", a=l1, limits=(-np.pi, np.pi)),
-                                 DHJoint("revolute", a=l2, limits=(-np.pi, np.pi)))))  # fmt: skip
+    arm = Robot.from_dh(
+        DHTable((DHJoint("revolute", a=l1, limits=(-np.pi, np.pi)), DHJoint("revolute", a=l2, limits=(-np.pi, np.pi))))
+    )
     P = workspace.sample(arm, 20000, seed=1)
     r = np.linalg.norm(P[:, :2], axis=1)
     assert (r >= abs(l1 - l2) - 1e-12).all() and (r <= l1 + l2 + 1e-12).all()
@@ -26,5 +27,5 @@ def test_bounds_and_return_q():
     assert (hi > lo).all() and hi[2] < 0.67183 + 0.4318 + 0.4318 + 1e-9
     P, Q = workspace.sample(puma, 10, seed=0, return_q=True)
     np.testing.assert_allclose(P[3], puma.fk(Q[3])[:3, 3])
-    with pytest.raises(ManipError, match="positive integer"):
+    with pytest.raises(ArgumentError, match="positive integer"):
         workspace.sample(puma, 0)

@@ -105,7 +105,7 @@ def solve_batch(
             (:func:`~manip.ik.solve` with the scene, further restarts) and are no success if they stay so.
         client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the targets are
             solved in chunks of :data:`CHUNK_TARGETS` on the cluster's workers, chunk k seeded with
-            ``manip._parallel.chunk_seed(seed, k)`` (equal to solving those chunks here); None: here,
+            ``manip.distributed.chunk_seed(seed, k)`` (equal to solving those chunks here); None: here,
             in one batch.
 
     Returns:
@@ -199,31 +199,30 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
 
 #: targets per chunk on a cluster: about 0.5 s of work at 70,000 reachable targets/s (the compiled
 #: kernel), about 1.3 s for a reachability map's mix of reachable and unreachable targets (the map
-#: also computes each solution's manipulability; manip._parallel.CHUNK_SECONDS)
+#: also computes each solution's manipulability; manip.distributed.CHUNK_SECONDS)
 CHUNK_TARGETS = 32768
 
 
 def _on_cluster(robot, Ts, q0, scene, client, progress, seed, options) -> BatchIKResult:
+    """The targets in chunks of CHUNK_TARGETS on the cluster (the robot and scene sent as their specs)."""
     Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
     N = len(Ts)
     if q0 is not None:
         q0 = _checks.array(q0, (robot.nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, robot.nq), "q0")
-    spec, scene_spec = robot.spec(), None if scene is None else scene.spec()
-    jobs = [(spec, scene_spec, Ts[a:b], q0 if q0 is None or q0.ndim == 1 else q0[a:b],
-             {**options, "seed": _parallel.chunk_seed(seed, k)}) for k, (a, b) in enumerate(
-                 _parallel.chunk_bounds(N, CHUNK_TARGETS))]  # fmt: skip
-    parts = _parallel.run(_solve_chunk, jobs, client, desc="ik.solve_batch", progress=progress)
+    jobs = []
+    for k, (a, b) in enumerate(_parallel.chunk_bounds(N, CHUNK_TARGETS)):
+        q0_k = q0 if q0 is None or q0.ndim == 1 else q0[a:b]
+        jobs.append((Ts[a:b], q0_k, {**options, "seed": _parallel.chunk_seed(seed, k)}))
+    parts = _parallel.run(_solve_chunk, jobs, client, desc="ik.solve_batch", progress=progress, objects=(robot, scene))
     if not parts:
         return solve_batch(robot, Ts, q0=q0, scene=scene, progress=False, **options, seed=seed)
     return BatchIKResult(*(np.concatenate(x) for x in zip(*parts)))
 
 
-def _solve_chunk(job) -> tuple[np.ndarray, ...]:
-    """One chunk of a cluster solve, on a worker: the robot (and scene) built once per worker."""
-    spec, scene_spec, Ts, q0, options = job
-    _parallel.worker_setup()
-    scene = None if scene_spec is None else scene_spec.build()
-    r = solve_batch(spec.build() if scene is None else scene.robot, Ts, q0=q0, scene=scene, progress=False, **options)
+def _solve_chunk(robot, scene, job) -> tuple[np.ndarray, ...]:
+    """One chunk of a cluster solve, on a worker (the robot and scene rebuilt there once per process)."""
+    Ts, q0, options = job
+    r = solve_batch(robot if scene is None else scene.robot, Ts, q0=q0, scene=scene, progress=False, **options)
     return r.q, r.success, r.position_error, r.rotation_error, r.iterations
 
 
@@ -251,4 +250,4 @@ def _verify_all(robot, Q, fid, R_t, p_t, rows):
     return pos, rot, robot.within_limits(Q)
 
 
-__all__ = ["BatchIKResult", "solve_batch"]
+__all__ = ["BatchIKResult", "solve_batch", "CHUNK_TARGETS"]
