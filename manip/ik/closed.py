@@ -106,7 +106,7 @@ def trig_floats(a: float, b: float, c: float, tol: float = 1e-12) -> list[float]
         roots.append(2.0 * math.atan2(q, a + c))
         if q != 0.0:
             roots.append(2.0 * math.atan2(c - a, q))
-    out = sorted({_wrap_to_pi(t) for t in roots})
+    out = sorted({wrap_to_pi(t) for t in roots})
     return [t for k, t in enumerate(out) if k == 0 or t - out[k - 1] > 1e-12]
 
 
@@ -119,7 +119,7 @@ def into_limits(angle: float, lo: float, hi: float) -> float:
     return angle
 
 
-def _wrap_to_pi(t: float) -> float:
-    """Into (-pi, pi]."""
+def wrap_to_pi(t: float) -> float:
+    """The angle ``t`` [rad] moved by a multiple of 2 pi into (-pi, pi]."""
     t = math.remainder(t, 2 * math.pi)
     return math.pi if t <= -math.pi else t

@@ -50,7 +50,7 @@ class AnalyticBatch:
 
 
 def _wrap(t: np.ndarray) -> np.ndarray:
-    """Into (-pi, pi] (as closed._wrap_to_pi)."""
+    """Into (-pi, pi] (as closed.wrap_to_pi)."""
     t = np.remainder(t + np.pi, 2 * np.pi) - np.pi
     return np.where(t <= -np.pi, np.pi, t)
 

@@ -11,12 +11,13 @@ import numpy as np
 
 from ...dh.table import DHTable
 from ...errors import Unreachable
-from ..closed import _wrap_to_pi, into_limits, trig_floats, two_link_floats
-from .tables import _close
+from ..closed import into_limits, trig_floats, two_link_floats, wrap_to_pi
+from .tables import same_angle
 
 
-def _ang(a: float) -> float:
-    """A negative link length points its x axis backwards: a planar angle of pi."""
+def link_angle(a: float) -> float:
+    """The planar angle [rad] a link of length ``a`` adds: 0, or pi for a negative length (its x axis
+    points backwards)."""
     return 0.0 if a >= 0 else math.pi
 
 
@@ -75,7 +76,7 @@ def _plan(t: DHTable) -> tuple:
     d4 = j[3].d if t.n == 6 else 0.0
     reach = (j[2].a, -math.sin(j[2].alpha) * d4)
     h = j[1].d + j[2].d + math.cos(j[2].alpha) * d4
-    arm = (h, math.hypot(*reach), math.atan2(reach[1], reach[0]), _ang(j[1].a))
+    arm = (h, math.hypot(*reach), math.atan2(reach[1], reach[0]), link_angle(j[1].a))
     plan = (rows, [r.theta for r in j], [r.limits for r in j], base, tool, arm)
     if len(_PLANS) >= 16:
         del _PLANS[next(iter(_PLANS))]  # the oldest
@@ -90,7 +91,7 @@ def _joint_values(values, offsets, limits) -> list[float]:
     """Joint variables from the closed form's DH angles: less the offset, into (-pi, pi], then into
     the limits (:func:`~manip.ik.closed.into_limits`), as :func:`_variables` and :func:`_into_limits`
     do on arrays."""
-    return [_wrap_to_pi(v - off) if lim is None else into_limits(_wrap_to_pi(v - off), *lim)
+    return [wrap_to_pi(v - off) if lim is None else into_limits(wrap_to_pi(v - off), *lim)
             for v, off, lim in zip(values, offsets, limits)]  # fmt: skip
 
 
@@ -99,7 +100,7 @@ def _wrist_floats(t: DHTable, R36: list) -> list[tuple[tuple[float, float, float
     (beta in [0, pi]; the first angle 0 where sin(beta) < 1e-9, as rot_to_euler's "ignore")."""
     j4, j5, j6 = t.joints[3:]
     s = math.copysign(1.0, math.sin(j4.alpha))
-    same = _close(j4.alpha + j5.alpha, 0.0)
+    same = same_angle(j4.alpha + j5.alpha, 0.0)
     c, sn = math.cos(j6.alpha), math.sin(j6.alpha)
     R = [[r[0], r[1] * c + r[2] * sn, -r[1] * sn + r[2] * c] for r in R36]  # R36 @ Rx(a6)^T
     if not same:
@@ -121,6 +122,9 @@ def rrr_floats(t: DHTable, T: np.ndarray, tol: float) -> list[tuple] | None:
     against T, also on floats (the first three joints' product shared by the two wrists of an arm).
     Returns (q read-only [6], within_limits, position_error, rotation_error, branch) per verified
     solution, or None when some step has no candidate (the general path then raises the same error)."""
+    # One function of 70-odd lines on purpose: the wrist centre, the arm's branches and their check
+    # read the same twenty-odd floats (the target's columns, the plan of the arm); split, they would
+    # travel as tuples, the overhead this plain-float path exists to avoid (see the module doc).
     rows, offsets, limits, (base, base_inv), (tool, tool_inv), (h, l3, phi, g) = _plan(t)
     j1, j2 = t.joints[0], t.joints[1]
     Tc = _columns(T[:3].tolist())

@@ -28,9 +28,9 @@ from ..._util.types import PoseLike
 from ...dh.table import DHTable, dh_matrix
 from ...errors import Unreachable
 from ...spatial import rot_to_euler, rotation_angle, rotx
-from ..closed import _wrap_to_pi, into_limits, trig, two_link
-from .floats import _ang, rrr_floats
-from .tables import _close, check_table
+from ..closed import into_limits, trig, two_link, wrap_to_pi
+from .floats import link_angle, rrr_floats
+from .tables import check_table, same_angle
 
 _TOL = 1e-9
 
@@ -86,7 +86,7 @@ def _arm(t: DHTable, kind: str, p: np.ndarray) -> list[tuple[tuple[float, float,
     if kind == "scara":  # planar angles (theta1 + ang1, theta1 + theta2 + ang2), height from d3
         for k, (A, B) in enumerate(two_link(abs(j1.a), abs(j2.a), p[0], p[1])):
             d3 = (p[2] - j1.d - j2.d) / math.cos(j2.alpha)
-            t1, t2 = A - _ang(j1.a), B + _ang(j1.a) - _ang(j2.a)
+            t1, t2 = A - link_angle(j1.a), B + link_angle(j1.a) - link_angle(j2.a)
             out.append(((t1, t2, d3), "elbow=" + ("down", "up")[k]))
         return out
     if kind == "RRR":  # the wrist centre in frame 2 is Rz(theta3) [a3, -s_alpha3 d4, d3 + c_alpha3 d4]
@@ -94,7 +94,7 @@ def _arm(t: DHTable, kind: str, p: np.ndarray) -> list[tuple[tuple[float, float,
         reach = (j3.a, -math.sin(j3.alpha) * d4)
         h = j2.d + j3.d + math.cos(j3.alpha) * d4
         l3, phi = math.hypot(*reach), math.atan2(reach[1], reach[0])
-        g = _ang(j2.a)
+        g = link_angle(j2.a)
         for s_idx, t1 in enumerate(_theta1(t, p, h)):
             x1, y1, _ = _in_frame1(t, t1, p)
             for k, (A, B) in enumerate(two_link(abs(j2.a), l3, x1, y1)):
@@ -118,7 +118,7 @@ def _wrist(t: DHTable, R36: np.ndarray) -> list[tuple[tuple[float, float, float]
     """(theta4, theta5, theta6) of R_3_6 = Rz(t4) Rx(a4) Rz(t5) Rx(a5) Rz(t6) Rx(a6)."""
     j4, j5, j6 = t.joints[3:]
     s = math.copysign(1.0, math.sin(j4.alpha))
-    same = _close(j4.alpha + j5.alpha, 0.0)  # Rx(a4) Rx(a5) = I, else Rx(pi)
+    same = same_angle(j4.alpha + j5.alpha, 0.0)  # Rx(a4) Rx(a5) = I, else Rx(pi)
     R = R36 @ rotx(j6.alpha).T
     if not same:
         R = R @ rotx(math.pi).T
@@ -194,7 +194,7 @@ def _variables(table: DHTable, values: np.ndarray, start: int) -> np.ndarray:
     q = np.array(values, dtype=float)
     for k, v in enumerate(values):
         j = table.joints[start + k]
-        q[k] = _wrap_to_pi(v - j.theta) if j.revolute else v - j.d
+        q[k] = wrap_to_pi(v - j.theta) if j.revolute else v - j.d
     return q
 
 

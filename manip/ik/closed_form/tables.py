@@ -10,20 +10,21 @@ from ...errors import ArgumentError, ArgumentTypeError
 _TOL = 1e-9
 
 
-def _close(x: float, y: float) -> bool:
+def same_angle(x: float, y: float) -> bool:
+    """Whether angles x and y [rad] are the same (equal modulo 2 pi, to 1e-9)."""
     return abs(math.remainder(x - y, 2 * math.pi)) < 1e-9
 
 
 def arm_kind(t: DHTable) -> str:
     j = t.joints
     types = "".join("R" if x.revolute else "P" for x in j[:3])
-    if types == "RRR" and abs(j[0].a) < _TOL and _close(j[1].alpha, 0) and abs(j[1].a) > _TOL:
+    if types == "RRR" and abs(j[0].a) < _TOL and same_angle(j[1].alpha, 0) and abs(j[1].a) > _TOL:
         if abs(math.sin(j[0].alpha)) > 1e-6:
             return "RRR"
-    if types == "RRP" and all(abs(x.a) < _TOL for x in j[:3]) and _close(abs(j[1].alpha), math.pi / 2):
-        if _close(j[2].alpha, 0) and abs(math.sin(j[0].alpha)) > 1e-6:
+    if types == "RRP" and all(abs(x.a) < _TOL for x in j[:3]) and same_angle(abs(j[1].alpha), math.pi / 2):
+        if same_angle(j[2].alpha, 0) and abs(math.sin(j[0].alpha)) > 1e-6:
             return "spherical"
-    if types == "RRP" and _close(j[0].alpha, 0) and abs(math.sin(j[1].alpha)) < 1e-9 and abs(j[2].a) < _TOL:
+    if types == "RRP" and same_angle(j[0].alpha, 0) and abs(math.sin(j[1].alpha)) < 1e-9 and abs(j[2].a) < _TOL:
         return "scara"
     raise ArgumentError(
         "ik.analytic: no closed form for this table (supported: RRR arms with a1 = 0 and joints 2, 3 "
@@ -37,7 +38,7 @@ def has_spherical_wrist(t: DHTable) -> bool:
     j = t.joints
     return (
         t.n == 6 and all(x.revolute for x in j[3:]) and abs(j[3].a) < _TOL and abs(j[4].a) < _TOL
-        and abs(j[4].d) < _TOL and _close(abs(j[3].alpha), math.pi / 2) and _close(abs(j[4].alpha), math.pi / 2)
+        and abs(j[4].d) < _TOL and same_angle(abs(j[3].alpha), math.pi / 2) and same_angle(abs(j[4].alpha), math.pi / 2)
     )  # fmt: skip
 
 
