@@ -43,12 +43,22 @@ _ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the sho
 # continuous, free-flyer and tree models; q.ndim keeps rejecting a q that is not 1-D (Pinocchio
 # takes a column), as the slow path does.
 
+#: What a fast path raises on input the validating path must see (found by trying each call on lists,
+#: strings, None, complex, 0-d and 2-D arrays, wrong sizes and non-finite values): Pinocchio's
+#: bindings raise a TypeError (Boost.Python.ArgumentError) for what is not a real numpy array of
+#: one or two dimensions and a ValueError for a wrong size; ``fsum`` raises a ValueError for inf - inf
+#: and an OverflowError for finite values whose sum overflows; a column's ``tolist()`` makes nested
+#: lists, which ``fsum`` and the friction's arithmetic refuse with a TypeError; and the finiteness
+#: tests themselves raise ValueError. Anything else is a bug and propagates.
+FAST_PATH_ERRORS = (TypeError, ValueError, OverflowError)
+
 
 class RobotDynamics:
     """The dynamics queries of :class:`~manip.robot.Robot` (a mixin; see the module doc).
 
-    Each call first tries Pinocchio directly with one finiteness test; on any failure the inputs are
-    validated (a ShapeError names the argument) and the call is made again. (Inputs are ArrayLike;
+    Each call first tries Pinocchio directly with one finiteness test; when that raises one of
+    :data:`FAST_PATH_ERRORS` or the test fails, the inputs are validated (a ShapeError names the
+    argument) and the call is made again. (Inputs are ArrayLike;
     the fast paths read array attributes only after Pinocchio accepted them as arrays, hence their
     ``type: ignore[union-attr]``: a list raises there and takes the validating path.)
     """
@@ -98,7 +108,7 @@ class RobotDynamics:
             M = _crba(self._model, self._data, q)
             if _isfinite(_fsum(q.tolist())):  # type: ignore[union-attr]
                 return M
-        except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
+        except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
         (q,) = self._checked(q=q)
         return _crba(self._model, self._data, q)
@@ -115,7 +125,7 @@ class RobotDynamics:
                 and q.ndim + v.ndim == 2  # type: ignore[union-attr]
             ):
                 return C
-        except Exception:  # noqa: BLE001
+        except FAST_PATH_ERRORS:
             pass
         q, v = self._checked(q=q, v=v)
         return _finite_result(_coriolis(self._model, self._data, q, v), "v", "Coriolis terms")
@@ -126,7 +136,7 @@ class RobotDynamics:
             g, k = _gravity(self._model, self._data, q), self._k_gravity
             if _isfinite(g.item(k) if k is not None else _fsum(q.tolist())) and q.ndim == 1:  # type: ignore[union-attr]
                 return g
-        except Exception:  # noqa: BLE001
+        except FAST_PATH_ERRORS:
             pass
         (q,) = self._checked(q=q)
         return _gravity(self._model, self._data, q)
@@ -137,7 +147,7 @@ class RobotDynamics:
             h, k = _nle(self._model, self._data, q, v), self._k_nle
             if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim + v.ndim == 2:  # type: ignore[union-attr]
                 return h
-        except Exception:  # noqa: BLE001
+        except FAST_PATH_ERRORS:
             pass
         q, v = self._checked(q=q, v=v)
         return _finite_result(_nle(self._model, self._data, q, v), "v", "torques")
@@ -168,7 +178,7 @@ class RobotDynamics:
                 tau = np.array(total)
             elif not _isfinite(tau.item(k) if k is not None else _fsum(tau.tolist())) or q.ndim + v.ndim + a.ndim != 3:  # type: ignore[union-attr]
                 raise ValueError
-        except Exception:  # noqa: BLE001
+        except FAST_PATH_ERRORS:
             q, v, a = self._checked(q=q, v=v, a=a)
             tau = _rnea(self._model, self._data, q, v, a)
             if friction and self._has_friction:
@@ -185,7 +195,7 @@ class RobotDynamics:
             a = _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau)
             if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]  # summed whole, as in RNEA
                 return a
-        except Exception:  # noqa: BLE001
+        except FAST_PATH_ERRORS:
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
         return _finite_result(_aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau",
@@ -221,4 +231,4 @@ def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray
     return arm, vis, cp, cn
 
 
-__all__ = ["RobotDynamics", "motor_terms"]
+__all__ = ["FAST_PATH_ERRORS", "RobotDynamics", "motor_terms"]

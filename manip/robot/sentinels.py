@@ -10,6 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from .dynamics import FAST_PATH_ERRORS
+
 
 def sentinel(call, states: list[list[np.ndarray]]) -> int | None:
     """The flat index of one entry of ``call(*inputs)``'s result that is non-finite whenever any
@@ -35,7 +37,7 @@ def sentinel(call, states: list[list[np.ndarray]]) -> int | None:
                     args[p][i] = bad
                     try:
                         hit = ~np.isfinite(np.asarray(call(*args), dtype=float).ravel())
-                    except Exception:  # noqa: BLE001 - a call that refuses the entry is safe
+                    except FAST_PATH_ERRORS:  # a call that refuses the entry as the fast path would: safe
                         continue
                     reach = hit if reach is None else reach & hit
                     if not reach.any():

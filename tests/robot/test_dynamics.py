@@ -1,5 +1,7 @@
 """Robot dynamics: Pinocchio's algorithms against each other on the course robots and the Panda."""
 
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -173,8 +175,10 @@ def test_sentinel():
     assert sentinel(lambda x: np.array([x[1], x[0] * 0.0 + x[1]]), [x]) == 1
     assert sentinel(lambda x: np.array([x[0] + x[1], x[0] - x[1]]), [x]) == 0  # inf - inf too
     assert sentinel(lambda x: np.array([x[1], x[1] * 2.0]), [x]) is None  # x0 reaches nothing
-    # a call that refuses a NaN needs no sentinel for it; one with a non-finite result at rest has none
-    assert sentinel(lambda x: np.array([x[0] + float(np.isfinite(x[1]) or 1 / 0)]), [x]) == 0
+    # a call that refuses a NaN (as Pinocchio refuses bad input: a ValueError) needs no sentinel for it;
+    # one with a non-finite result at rest has none
+    refuses = lambda x: np.array([x[0] + (1.0 if np.isfinite(x[1]) else math.sqrt(-1.0))])  # noqa: E731
+    assert sentinel(refuses, [x]) == 0
     assert sentinel(lambda x: np.array([x[0] / 0.0]), [x]) is None
     # two inputs, two states: an entry must be reached from every entry of every input at each state
     f = lambda a, b: np.array([a[0] * b[0], a[0] + a[1] * b[1] + b[0]])  # noqa: E731
@@ -224,3 +228,65 @@ def test_finite_inputs_that_overflow_the_result_are_named(name):
                 continue
             assert np.isfinite(out).all()
     assert named > 100
+
+
+_FAST_PATHS = [  # (call, its arguments by name): every fast path of Robot and RobotDynamics
+    ("fk", lambda r, q: r.fk(q), "q"),
+    ("jacobian", lambda r, q: r.jacobian(q), "q"),
+    ("jacobian local", lambda r, q: r.jacobian(q, reference="local"), "q"),
+    ("mass_matrix", lambda r, q: r.mass_matrix(q), "q"),
+    ("gravity", lambda r, q: r.gravity(q), "q"),
+    ("coriolis", lambda r, q, v: r.coriolis(q, v), "qv"),
+    ("nonlinear_effects", lambda r, q, v: r.nonlinear_effects(q, v), "qv"),
+    ("inverse_dynamics", lambda r, q, v, a: r.inverse_dynamics(q, v, a), "qva"),
+    ("inverse_dynamics, no friction", lambda r, q, v, a: r.inverse_dynamics(q, v, a, friction=False), "qva"),
+    ("forward_dynamics", lambda r, q, v, tau: r.forward_dynamics(q, v, tau), ("q", "v", "tau")),
+    (
+        "forward_dynamics, no friction",
+        lambda r, q, v, t: r.forward_dynamics(q, v, t, friction=False),
+        ("q", "v", "tau"),
+    ),
+]
+
+
+@pytest.mark.filterwarnings("ignore::numpy.exceptions.ComplexWarning")  # friction(v)'s, on the way to the error
+@pytest.mark.parametrize("name, call, arguments", _FAST_PATHS, ids=[p[0] for p in _FAST_PATHS])
+def test_each_fast_path_names_a_wrong_type_and_a_wrong_size(name, call, arguments):
+    """The fast paths catch only what Pinocchio, eigenpy and the finiteness test raise on bad input
+    (manip.robot.dynamics.FAST_PATH_ERRORS): a wrong type (TypeError there) and a wrong size
+    (ValueError there) both reach the validating path, whose ShapeError names the argument. The Puma
+    has motor friction, so the friction branches run too."""
+    from manip.robot.dynamics import FAST_PATH_ERRORS
+
+    assert FAST_PATH_ERRORS == (TypeError, ValueError, OverflowError)
+    puma = Robot.load("puma560")
+    assert puma.has_friction
+    good = [np.full(6, 0.1)] * len(arguments)
+    call(puma, *good)  # the fast path itself works
+    for k, argument in enumerate(arguments):
+        for bad in ("abc", None, {"q": 1}, np.zeros(5), np.zeros(7), np.zeros((6, 2)), np.zeros(6, dtype=complex)):
+            args = list(good)
+            args[k] = bad
+            with pytest.raises(ShapeError) as info:
+                call(puma, *args)
+            assert info.value.argument == argument, (name, argument, bad)
+
+
+def test_a_fast_path_does_not_hide_an_unexpected_error(monkeypatch):
+    """Only FAST_PATH_ERRORS send a call down the validating path: any other exception is a bug and
+    reaches the caller (it used to be swallowed, and the call silently made again)."""
+    import manip.robot.dynamics as dynamics
+
+    calls = []
+
+    def crba_failing_once(model, data, q):
+        calls.append(1)
+        if len(calls) == 1:
+            raise RuntimeError("an unexpected failure")
+        return pin.crba(model, data, q)
+
+    monkeypatch.setattr(dynamics, "_crba", crba_failing_once)
+    puma = Robot.load("puma560")
+    with pytest.raises(RuntimeError, match="unexpected"):
+        puma.mass_matrix(np.zeros(6))
+    assert puma.mass_matrix(np.zeros(6)).shape == (6, 6)
