@@ -52,8 +52,8 @@ def test_a_motor_checks_itself_and_cannot_be_changed():
 def test_result_arrays_are_read_only():
     robot = Robot.load("planar2")
     T = robot.fk([0.3, 0.4])
-    res = ik.solve(robot, T, mask=[1, 1, 0, 0, 0, 1])
-    batch = ik.solve_batch(robot, np.stack([T, T]), mask=[1, 1, 0, 0, 0, 1])
+    res = ik.solve(robot, T, task=[1, 1, 0, 0, 0, 1])
+    batch = ik.solve_batch(robot, np.stack([T, T]), task=[1, 1, 0, 0, 0, 1])
     out = sim.simulate(robot, lambda t, q, v: np.zeros(2), 0.01, 0.001, np.zeros(2))
     puma = Robot.load("puma560")
     q0 = np.radians([5, 45, -170, 10, 50, 5])

@@ -5,7 +5,7 @@
   RRP, Stanford, SCARA), each verified by FK;
 * :func:`solve`, :func:`solve_batch`: damped least squares / Levenberg-Marquardt for any robot, with a
   verified :class:`IKResult` that never claims a solution it does not have (collision-free too, given a
-  ``scene``);
+  ``scene``); their options (task, tolerances, iterations, restarts) as one :class:`IKOptions`;
 * :func:`choose`: the notes' pick among several solutions (closest, obstacles, moving smaller joints).
 """
 
@@ -14,11 +14,12 @@ from .closed import trig, two_link
 from .closed_form.batch import AnalyticBatch, analytic_batch
 from .closed_form.general import AnalyticSolution, analytic
 from .numerical.batch import BatchIKResult, solve_batch
+from .numerical.options import IKOptions
 from .numerical.scalar import IKResult, solve, verify
 
 __all__ = [
     "analytic_batch",
     "AnalyticBatch",
-    "two_link", "trig", "analytic", "AnalyticSolution", "solve", "IKResult", "verify",
+    "two_link", "trig", "analytic", "AnalyticSolution", "solve", "IKResult", "IKOptions", "verify",
     "solve_batch", "BatchIKResult", "choose", "Choice",
 ]  # fmt: skip

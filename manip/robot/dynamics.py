@@ -43,14 +43,16 @@ _ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the sho
 # continuous, free-flyer and tree models; q.ndim keeps rejecting a q that is not 1-D (Pinocchio
 # takes a column), as the slow path does.
 
-#: What a fast path raises on input the validating path must see (found by trying each call on lists,
-#: strings, None, complex, 0-d and 2-D arrays, wrong sizes and non-finite values): Pinocchio's
-#: bindings raise a TypeError (Boost.Python.ArgumentError) for what is not a real numpy array of
-#: one or two dimensions and a ValueError for a wrong size; ``fsum`` raises a ValueError for inf - inf
-#: and an OverflowError for finite values whose sum overflows; a column's ``tolist()`` makes nested
-#: lists, which ``fsum`` and the friction's arithmetic refuse with a TypeError; and the finiteness
-#: tests themselves raise ValueError. Anything else is a bug and propagates.
-FAST_PATH_ERRORS = (TypeError, ValueError, OverflowError)
+#: What a fast path raises on input the validating path must see (found by trying every call on
+#: scalars, lists, tuples, strings, None, dicts, complex, object, 0-d and 2-D arrays, wrong sizes and
+#: non-finite values): Pinocchio's bindings raise a TypeError (Boost.Python.ArgumentError) for what
+#: is not a real numpy array of one or two dimensions and a ValueError for a wrong size; ``fsum``
+#: raises a ValueError for inf - inf and an OverflowError for finite values whose sum overflows; a
+#: column's ``tolist()`` makes nested lists, which ``fsum`` and the friction's arithmetic refuse with
+#: a TypeError; an input that reached Pinocchio only through arithmetic (a list or scalar ``tau``
+#: minus the friction torques) has no ``ndim``: AttributeError; and the finiteness tests raise
+#: ValueError. Anything else is a bug and propagates.
+FAST_PATH_ERRORS = (TypeError, ValueError, OverflowError, AttributeError)
 
 
 class RobotDynamics:

@@ -13,7 +13,7 @@ import hashlib
 import html
 import math
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,16 +22,18 @@ import pinocchio as pin
 import yaml
 
 from .._util import checks as _checks
-from .._util import report as _report
 from .._util.types import ArrayLike, PathLike
 from ..dh.table import DHTable
 from ..errors import ArgumentError, FileError, FrameNotFound, MissingDependency, OptionError, RobotError
 from ..limits import LIMIT_SLACK, MAX_SAMPLES
 from ..urdf import from_dh, load
 from ..urdf.ee import default_ee
+from ..urdf.joints import JointKind, joint_kind
 from ..urdf.read import find_srdf, package_roots, read_source
 from . import sentinels as _sentinels
-from .dynamics import RobotDynamics, motor_terms
+from .describe import robot_text
+from .dynamics import FAST_PATH_ERRORS, RobotDynamics, motor_terms
+from .sampling import random_configurations
 
 _isfinite, _fsum = math.isfinite, math.fsum
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
@@ -57,27 +59,6 @@ def robots_dir() -> Path:
 def bundled_robots() -> list[str]:
     """Names of the bundled course robots."""
     return sorted(p.name[: -len(".dh.yaml")] for p in robots_dir().glob("*.dh.yaml"))
-
-
-@dataclass(eq=False)
-class Caches:
-    """Per-robot results of the solvers above :class:`Robot`, computed on first use and kept for the
-    robot's life (its model does not change). Owned by the robot (``robot.caches``); the solvers read
-    and fill their own field and nothing else writes into the robot.
-
-    Attributes:
-        ik_limits: the (lower, upper) joint bounds numerical IK clips to (infinite limits made finite).
-        ik_seeds: numerical IK's seed libraries (configurations and their poses), by frame id.
-        ik_chains: batch IK's chain views (the moving joints' slices), by frame id.
-        ik_views: reduced models for IK (continuous joints as revolute), by frame id.
-        ik_turns: [nq] bool, the revolute joints whose limits span a full turn (IK may wrap them by 2 pi).
-    """
-
-    ik_limits: tuple[np.ndarray, np.ndarray] | None = None
-    ik_seeds: dict = field(default_factory=dict)
-    ik_chains: dict = field(default_factory=dict)
-    ik_views: dict = field(default_factory=dict)
-    ik_turns: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -161,8 +142,6 @@ class Robot(RobotDynamics):
         k = _sentinels.find(self._model, self._data, self._ee)
         self._k_rnea, self._k_nle, self._k_gravity, self._k_coriolis = k["rnea"], k["nle"], k["gravity"], k["coriolis"]
         self._k_fk, self._k_jacobian = k["fk"], k["jacobian"]
-        #: what the solvers above Robot compute once for this robot and keep (see :class:`Caches`)
-        self.caches = Caches()
 
     # ---------------------------------------------------------------- loaders
 
@@ -298,13 +277,7 @@ class Robot(RobotDynamics):
         free flyer, planar or translation joint), False for those in radians."""
         out = np.zeros(self._model.nv, dtype=bool)
         for j in self._model.joints[1:]:
-            kind = j.shortname()
-            if kind in ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelTranslation") or kind.startswith(
-                "JointModelPrismatic"
-            ):
-                out[j.idx_v : j.idx_v + j.nv] = True
-            elif kind in ("JointModelFreeFlyer", "JointModelPlanar"):
-                out[j.idx_v : j.idx_v + (3 if kind == "JointModelFreeFlyer" else 2)] = True
+            out[j.idx_v : j.idx_v + joint_kind(j).metres] = True  # (the table's leading slots in metres)
         return out
 
     @property
@@ -342,47 +315,7 @@ class Robot(RobotDynamics):
         """
         if n is not None:
             n = _checks.integer(n, "n", 0, MAX_SAMPLES)
-        rng = np.random.default_rng(rng)
-        lo, hi = self._model.lowerPositionLimit, self._model.upperPositionLimit
-        m = 1 if n is None else n
-        if self._model.nq == self._model.nv and all(j.nq == 1 for j in self._model.joints[1:]):
-            self._check_bounded(lo, hi, range(self.nq))  # every joint 1-DoF: the whole vector at once
-            return rng.uniform(lo, hi, size=None if n is None else (n, self.nq))
-        Q = np.empty((m, self.nq))
-        for j in self._model.joints[1:]:
-            i, kind = j.idx_q, j.shortname()
-            # the joint's last coordinates: (cos, sin) of an angle (1 velocity), a quaternion (x, y, z, w;
-            # 3 velocities), or none; the rest are bounded by the limits, one velocity each
-            tail = 2 if kind.startswith("JointModelRUB") or kind == "JointModelPlanar" else 0
-            tail = 4 if kind in ("JointModelFreeFlyer", "JointModelSpherical") else tail
-            if j.nq - tail != j.nv - {0: 0, 2: 1, 4: 3}[tail]:
-                raise RobotError(
-                    f"{self.name}: random_q does not know how to sample joint type {kind}", robot=self.name
-                )
-            bounded, k = range(i, i + j.nq - tail), i + j.nq - tail
-            self._check_bounded(lo, hi, bounded)
-            Q[:, bounded] = rng.uniform(lo[bounded], hi[bounded], (m, len(bounded)))
-            if tail == 2:
-                t = rng.uniform(-np.pi, np.pi, m)
-                Q[:, k], Q[:, k + 1] = np.cos(t), np.sin(t)
-            elif tail == 4:  # a normalized 4-D Gaussian is uniform on SO(3)
-                g = rng.standard_normal((m, 4))
-                Q[:, k : k + 4] = g / np.linalg.norm(g, axis=1, keepdims=True)
-        return Q[0] if n is None else Q
-
-    def _check_bounded(self, lo, hi, indices) -> None:
-        for k in indices:
-            if not math.isfinite(float(hi[k]) - float(lo[k])):  # an infinite limit, or +-1.8e308
-                joint = next(
-                    self._model.names[j]
-                    for j in range(1, self._model.njoints)
-                    if self._model.idx_qs[j] <= k < self._model.idx_qs[j] + self._model.nqs[j]
-                )
-                raise RobotError(
-                    f"{self.name}: random_q needs finite limits, and joint {joint!r} has "
-                    f"[{lo[k]:.3g}, {hi[k]:.3g}] on q[{k}]",
-                    robot=self.name,
-                )
+        return random_configurations(self._model, self.name, np.random.default_rng(rng), n)
 
     # ---------------------------------------------------------------- kinematics
 
@@ -444,7 +377,7 @@ class Robot(RobotDynamics):
                     return T
             elif _isfinite(_fsum(q.tolist())):  # type: ignore[union-attr]
                 return _place(self._model, self._data, fid).homogeneous
-        except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
+        except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
         _fkin(self._model, self._data, self.check_q(q))
         return _place(self._model, self._data, fid).homogeneous
@@ -474,7 +407,7 @@ class Robot(RobotDynamics):
                     return J
             elif _isfinite(_fsum(q.tolist())) and J.ndim == 2:  # type: ignore[union-attr]
                 return J
-        except Exception:  # noqa: BLE001 - re-validated below, with an error naming the argument
+        except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
         J = _frame_jacobian(self._model, self._data, self.check_q(q), fid, rf)
         return J if J.ndim == 2 else J.reshape(6, 1)  # eigenpy returns 6 x 1 as a 1-D array
@@ -487,7 +420,7 @@ class Robot(RobotDynamics):
         if self.urdf is None:
             raise RobotError(f"{self.name}: built from a Pinocchio model without its URDF: it cannot be sent to "
                              "workers (load it with Robot.load/from_urdf/from_dh)", robot=self.name)  # fmt: skip
-        free = self._model.njoints > 1 and self._model.joints[1].shortname() == "JointModelFreeFlyer"
+        free = self._model.njoints > 1 and joint_kind(self._model.joints[1]) is JointKind.FREE_FLYER
         return RobotSpec("urdf", self.urdf, self.ee, self.name, tuple(self.package_dirs), self.srdf, free)
 
     def __repr__(self) -> str:
@@ -496,7 +429,7 @@ class Robot(RobotDynamics):
     def describe(self) -> str:
         """The robot as ``manip info`` and ``print(robot)`` show it: DOF, mass, end effector, each
         joint's type and limits (deg and m), and for a DH robot its DH table (:meth:`DHTable.describe`)."""
-        return _report.robot_text(self)
+        return robot_text(self)
 
     def __str__(self) -> str:
         return self.describe()
@@ -506,4 +439,4 @@ class Robot(RobotDynamics):
         return f"<pre>{html.escape(str(self))}</pre>"
 
 
-__all__ = ["Robot", "RobotSpec", "Caches", "default_ee", "bundled_robots", "robots_dir", "NAMED_EE"]
+__all__ = ["Robot", "RobotSpec", "default_ee", "bundled_robots", "robots_dir", "NAMED_EE"]

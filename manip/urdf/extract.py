@@ -32,6 +32,7 @@ from ..dh.table import DHJoint, DHTable, dh_matrix
 from ..dh.validate import _triangle
 from ..errors import URDFError
 from .ee import default_ee
+from .joints import JointKind, joint_kind
 from .read import load
 
 _EPS = 1e-9  # |z_prev x z_next| below this: parallel axes
@@ -121,17 +122,12 @@ def _chain(model, base_joint: int, tip_joint: int, base_link: str, tip_link: str
         raise URDFError(f"base_link {base_link!r} is moved by joint {model.names[base_joint]!r}; choose a fixed link")
     for jid in chain:
         jm = model.joints[jid]
-        if not (jm.nq == 1 or _continuous(jm)) or jm.nv != 1:
+        if not (jm.nq == 1 or joint_kind(jm) is JointKind.CONTINUOUS) or jm.nv != 1:
             raise URDFError(f"joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DOF revolute, continuous or "
                             "prismatic joint")  # fmt: skip
     if not chain:
         raise URDFError(f"no movable joint between {base_link!r} and {tip_link!r}")
     return chain
-
-
-def _continuous(jm) -> bool:
-    """A continuous (unbounded revolute) joint: Pinocchio stores its angle as (cos, sin), nq = 2, nv = 1."""
-    return jm.nq == 2 and jm.nv == 1 and ("RUB" in jm.shortname() or "RevoluteUnbounded" in jm.shortname())
 
 
 def _unit(v):
@@ -215,7 +211,8 @@ def _joint(model, jid, revolute, params, F_i, data, T_base_w) -> DHJoint:
         model.lowerPositionLimit[model.joints[jid].idx_q],
         model.upperPositionLimit[model.joints[jid].idx_q],
     )
-    bounded = np.isfinite([lo, hi]).all() and hi - lo < 1e10 and not _continuous(model.joints[jid])
+    continuous = joint_kind(model.joints[jid]) is JointKind.CONTINUOUS
+    bounded = np.isfinite([lo, hi]).all() and hi - lo < 1e10 and not continuous
     limits = (float(lo), float(hi)) if bounded else None  # a continuous joint's table row has none
     vel = float(model.velocityLimit[model.joints[jid].idx_v])
     eff = float(model.effortLimit[model.joints[jid].idx_v])

@@ -68,6 +68,9 @@ def from_dh(table: DHTable) -> str:
     """
     import yourdfpy as yd
 
+    # One function of 60-odd lines on purpose: a single pass down the table writes, per joint, its
+    # URDF joint, the fixed joint after it, the links' visuals and inertials and the notes on defaults,
+    # in URDF order; each step reads the previous link's name and fills the same four collections.
     if not isinstance(table, DHTable):
         raise ArgumentTypeError("from_dh: table", "a DHTable", type(table).__name__)
     notes: list[str] = []

@@ -307,12 +307,12 @@ def test_the_toolbox_mask_and_a_one_joint_robot():
 
     puma = Robot.load("puma560")
     T = puma.fk(np.full(6, 0.3))
-    res = ik.solve(puma, T, mask=[1, 1, 1, 0, 0, 0])  # six 0/1 flags, as the Toolbox takes them
+    res = ik.solve(puma, T, task=[1, 1, 1, 0, 0, 0])  # six 0/1 flags, as the Toolbox's mask
     assert res.success and np.abs(puma.fk(res.q)[:3, 3] - T[:3, 3]).max() < 1e-9
     one = Robot.from_urdf(ONE_JOINT, ee="c")
     target = one.fk([0.7])
-    assert ik.solve(one, target, mask="planar").success
-    assert ik.solve_batch(one, np.array([target] * 30), mask="planar").success.all()
+    assert ik.solve(one, target, task="planar-position").success
+    assert ik.solve_batch(one, np.array([target] * 30), task="planar-position").success.all()
 
 
 def test_symbolic_unknown_bodies_is_an_option_error():

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from manip import Robot, ik
+from manip import Robot, ik, urdf
 from manip.dh import DHJoint, DHTable
 from manip.errors import ManipError, NotARotation, ShapeError, Unreachable
 
@@ -95,12 +95,12 @@ def test_masked_targets_for_robots_with_fewer_joints():
     arm = Robot.load("planar2")
     T = np.eye(4)
     T[:3, 3] = [1.2, 0.7, 0.0]
-    res = ik.solve(arm, T, mask="planar")
+    res = ik.solve(arm, T, task="planar-position")
     assert res.success
     np.testing.assert_allclose(arm.fk(res.q)[:2, 3], [1.2, 0.7], atol=1e-9)
     sph = Robot.load("spherical")
     T[:3, 3] = [0.3, -0.2, 0.9]
-    res = ik.solve(sph, T, mask="position")
+    res = ik.solve(sph, T, task="position")
     assert res.success and res.position_error <= 1e-9
     res = ik.solve(sph, T)  # the full pose is not reachable by 3 joints: reported, not claimed
     assert not res.success
@@ -130,8 +130,8 @@ def test_bad_targets():
         ik.solve(robot, np.eye(3))
     with pytest.raises(NotARotation):
         ik.solve(robot, np.diag([1.0, 1.0, -1.0, 1.0]))
-    with pytest.raises(ShapeError, match="mask"):
-        ik.solve(robot, np.eye(4), mask=[False] * 6)
+    with pytest.raises(ShapeError, match="task"):
+        ik.solve(robot, np.eye(4), task=[False] * 6)
     with pytest.raises(ShapeError, match="Ts"):
         ik.solve_batch(robot, np.eye(4))
     with pytest.raises(ShapeError, match="q0"):
@@ -322,8 +322,8 @@ def test_compiled_kernel_and_numpy_path_solve_alike(name, monkeypatch):
     assert quick.mean() > 0.5 and (fast.iterations[quick] == slow.iterations[quick]).mean() >= 0.98
 
 
-def test_compiled_kernel_with_a_start_a_mask_and_a_prismatic_joint(monkeypatch):
-    """The kernel from a given q0 (no library) and with a position-only mask (rows), on the Stanford
+def test_compiled_kernel_with_a_start_a_task_and_a_prismatic_joint(monkeypatch):
+    """The kernel from a given q0 (no library) and with a position-only task (rows), on the Stanford
     arm (a prismatic joint) and on the spherical arm (3 joints, the tool point only)."""
     import manip.ik.numerical.batch as batch
 
@@ -337,7 +337,7 @@ def test_compiled_kernel_with_a_start_a_mask_and_a_prismatic_joint(monkeypatch):
     assert np.abs(out.q - Q).max() < 0.5  # from nearby starts, the nearby solutions
     sph = Robot.load("spherical")
     Ts = np.array([sph.fk(q) for q in sph.random_q(np.random.default_rng(4), 60)])
-    out = ik.solve_batch(sph, Ts, mask="position", progress=False)
+    out = ik.solve_batch(sph, Ts, task="position", progress=False)
     assert out.success.all() and (out.position_error <= 1e-9).all()
 
 
@@ -397,3 +397,179 @@ def test_analytic_float_path_equals_the_general_path(monkeypatch):
             assert a.within_limits == b.within_limits and not a.q.flags.writeable
             np.testing.assert_allclose(a.q, b.q, atol=1e-10)
             assert a.position_error <= 1e-9 and a.rotation_error <= 1e-9
+
+
+def test_ik_caches_belong_to_ik_and_go_with_their_robot():
+    """What numerical IK keeps per robot (bounds, full turns, seed libraries, chains, views) lives in
+    ik's own weak table, not on the Robot: a robot, and the view robot of its chain, are still
+    garbage-collected after solving, taking their entries with them."""
+    import gc
+    import weakref
+
+    from manip.ik.numerical import cache
+
+    gc.collect()
+    before = len(cache._CACHES)
+    robot = Robot.load("puma560")
+    T = robot.fk([0.1, 0.7, -2.0, 0.3, 0.5, -0.2])
+    assert ik.solve(robot, T).success and ik.solve_batch(robot, np.array([T] * 30), progress=False).success.all()
+    entry = cache.cache_of(robot)
+    assert entry.limits is not None and entry.turns is not None and entry.seeds and entry.chains
+    assert not hasattr(robot, "caches") and not any("cache" in k for k in vars(robot))
+    wheel = Robot(_continuous_arm_model(), ee="tip")  # solved through a view: a second robot, cached too
+    assert ik.solve(wheel, wheel.fk(wheel.random_q(3)), task="position").success
+    (view,) = cache.cache_of(wheel).views.values()
+    alive = [weakref.ref(robot), weakref.ref(wheel), weakref.ref(view.robot)]
+    assert len(cache._CACHES) == before + 3
+    del robot, wheel, entry, view
+    gc.collect()
+    assert [r() for r in alive] == [None, None, None]
+    assert len(cache._CACHES) == before
+
+
+def test_a_pickled_or_rebuilt_robot_solves_alike():
+    """A pickled robot carries no IK cache (the copy computes its own, on first use), and it, like
+    the robot a worker rebuilds from the spec, solves to the same result."""
+    import pickle
+
+    from manip.ik.numerical import cache
+
+    robot = Robot.load("puma560")
+    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(1), 40)])
+    ref = ik.solve(robot, Ts[0])
+    batch = ik.solve_batch(robot, Ts, progress=False)
+    copy = pickle.loads(pickle.dumps(robot))
+    rebuilt = robot.spec().build()
+    for other in (copy, rebuilt):
+        assert other is not robot and cache._CACHES.get(other) is None
+        res = ik.solve(other, Ts[0])
+        np.testing.assert_array_equal(res.q, ref.q)
+        assert res.iterations == ref.iterations
+        again = ik.solve_batch(other, Ts, progress=False)
+        np.testing.assert_array_equal(again.q, batch.q)
+        np.testing.assert_array_equal(again.iterations, batch.iterations)
+
+
+def test_ik_options_are_validated_once_and_passed_as_one():
+    """IKOptions: frozen, validated when made (the same errors as the keywords), the task kept as its
+    rows; solve and solve_batch take it as options= with the same results as the keywords, and refuse
+    both at once."""
+    import dataclasses
+    import pickle
+
+    from manip.errors import ArgumentError, ArgumentTypeError
+
+    opts = ik.IKOptions(task=[1, 1, 1, 0, 0, 0], restarts=5, tol=1e-8)
+    assert opts.task == (0, 1, 2) and opts.rows.tolist() == [0, 1, 2] and not opts.rows.flags.writeable
+    assert opts == ik.IKOptions(task=(0, 1, 2), restarts=5, tol=1e-8) and hash(opts) == hash(
+        pickle.loads(pickle.dumps(opts))
+    )
+    assert ik.IKOptions(task="planar").rows.tolist() == [0, 1, 5] and ik.IKOptions().full
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        opts.tol = 1.0  # type: ignore[misc]
+    bad_options = dict(tol=-1.0, rot_tol="x", max_iter=0, restarts=1.5, task="sideways")
+    for argument, bad in [*bad_options.items(), ("task", [7])]:
+        with pytest.raises(ManipError) as info:
+            ik.IKOptions(**{argument: bad})
+        assert info.value.argument == argument
+    robot = Robot.load("puma560")
+    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(2), 30)])
+    a, b = ik.solve(robot, Ts[0], options=opts), ik.solve(robot, Ts[0], task=[1, 1, 1, 0, 0, 0], restarts=5, tol=1e-8)
+    np.testing.assert_array_equal(a.q, b.q)
+    assert a.iterations == b.iterations and a.success and a.rotation_error == 0.0
+    A = ik.solve_batch(robot, Ts, options=opts, progress=False)
+    B = ik.solve_batch(robot, Ts, task=[1, 1, 1, 0, 0, 0], restarts=5, tol=1e-8, progress=False)
+    np.testing.assert_array_equal(A.q, B.q)
+    np.testing.assert_array_equal(A.iterations, B.iterations)
+    with pytest.raises(ArgumentError, match="not both"):
+        ik.solve(robot, Ts[0], options=opts, restarts=3)
+    with pytest.raises(ArgumentError, match="not both"):
+        ik.solve_batch(robot, Ts, options=opts, task="position")
+    with pytest.raises(ArgumentTypeError, match="options"):
+        ik.solve(robot, Ts[0], options={"tol": 1e-9})
+
+
+def test_the_deprecated_mask_still_works_and_warns():
+    """mask= is the old spelling of task=, with its old words (mask="planar" meant x, y: the task
+    "planar-position"): it warns, and solves as task= does; both at once are refused."""
+    from manip.errors import ArgumentError
+
+    arm = Robot.load("planar2")
+    T = np.eye(4)
+    T[:3, 3] = [1.2, 0.7, 0.0]
+    with pytest.warns(DeprecationWarning, match="mask= is deprecated; use task="):
+        old = ik.solve(arm, T, mask="planar")
+    new = ik.solve(arm, T, task="planar-position")
+    assert old.success and np.array_equal(old.q, new.q) and old.iterations == new.iterations
+    with pytest.warns(DeprecationWarning):
+        batch = ik.solve_batch(arm, np.array([T] * 3), mask=[1, 1, 0, 0, 0, 0], progress=False)
+    np.testing.assert_array_equal(batch.q, ik.solve_batch(arm, np.array([T] * 3), task=[0, 1], progress=False).q)
+    with pytest.warns(DeprecationWarning):
+        assert ik.verify(arm, new.q, T, mask="planar") == ik.verify(arm, new.q, T, task="planar-position")
+    with pytest.raises(ArgumentError, match="not both"):
+        ik.solve(arm, T, task="planar-position", mask="planar")
+
+
+def test_one_target_check_for_solve_and_solve_batch():
+    """solve and solve_batch check their targets with one validator: the same error class for the
+    same fault, naming T (solve) or Ts and the target (solve_batch)."""
+    import pinocchio as pin
+
+    robot = Robot.load("puma560")
+    good = robot.fk(np.full(6, 0.3))
+    assert ik.solve(robot, pin.SE3(good)).success  # a pin.SE3 is a pose
+    faults = {"non-finite": (0, 3, np.nan), "bottom row": (3, 1, 0.5), "not a rotation": (0, 0, 1.5)}
+    for fault, (i, j, value) in faults.items():
+        T = good.copy()
+        T[i, j] = value
+        error = NotARotation if fault == "not a rotation" else ShapeError
+        with pytest.raises(error) as one:
+            ik.solve(robot, T)
+        with pytest.raises(error) as many:
+            ik.solve_batch(robot, np.array([good, T]), progress=False)
+        assert one.value.argument.startswith("T") and not one.value.argument.startswith("Ts")
+        assert many.value.argument.startswith("Ts"), fault
+        assert fault != "not a rotation" or many.value.argument == "Ts[1][:3, :3]"
+    reflection = good.copy()
+    reflection[:3, 0] *= -1.0
+    with pytest.raises(NotARotation):
+        ik.solve(robot, reflection)
+    with pytest.raises(NotARotation):
+        ik.solve_batch(robot, reflection[None])
+
+
+def _continuous_arm_model():
+    """A model of four continuous joints about unaligned and aligned axes (Pinocchio's
+    RevoluteUnboundedUnaligned and RUBZ), with a tip frame: nq = 8, nv = 4."""
+    joint = (
+        '<joint name="j{k}" type="continuous"><parent link="l{k}"/><child link="l{n}"/><origin xyz="{x} 0 0.1"/>'
+        '<axis xyz="{axis}"/><limit effort="1" velocity="1"/></joint><link name="l{n}"><inertial><mass value="1"/>'
+        '<inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+    )
+    axes = ["0 0 1", "0 0.6 0.8", "1 0 0", "0 -0.8 0.6"]
+    body = "".join(joint.format(k=k, n=k + 1, x=0.3 if k else 0.0, axis=a) for k, a in enumerate(axes))
+    tip = (
+        '<link name="tip"/><joint name="t" type="fixed"><parent link="l4"/><child link="tip"/><origin xyz="0.25 0 0"/>'
+    )
+    xml = f'<robot name="wheels"><link name="l0"/>{body}{tip}</joint></robot>'
+    return urdf.load(xml)
+
+
+def test_continuous_joints_about_any_axis_are_one_kind():
+    """Continuous joints are one kind in the joint table, about a coordinate axis or not: random_q
+    samples both on the circle, and numerical IK solves through both (its view makes each a revolute
+    joint about the same axis, limits [-pi, pi])."""
+    from manip.urdf.joints import JointKind, joint_kind
+
+    model = _continuous_arm_model()
+    kinds = [joint_kind(j) for j in model.joints[1:]]
+    names = [j.shortname() for j in model.joints[1:]]
+    assert set(kinds) == {JointKind.CONTINUOUS} and "JointModelRevoluteUnboundedUnaligned" in names
+    robot = Robot(model, ee="tip")
+    Q = robot.random_q(np.random.default_rng(0), 50)
+    np.testing.assert_allclose(np.hypot(Q[:, 0::2], Q[:, 1::2]), 1.0, atol=1e-12)
+    for q in Q[:10]:
+        T = robot.fk(q)
+        res = ik.solve(robot, T, task="position")
+        assert res.success and np.abs(robot.fk(res.q)[:3, 3] - T[:3, 3]).max() < 1e-9
+    assert ik.solve_batch(robot, np.array([robot.fk(q) for q in Q]), task="position", progress=False).success.all()

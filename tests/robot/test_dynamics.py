@@ -254,17 +254,19 @@ _FAST_PATHS = [  # (call, its arguments by name): every fast path of Robot and R
 def test_each_fast_path_names_a_wrong_type_and_a_wrong_size(name, call, arguments):
     """The fast paths catch only what Pinocchio, eigenpy and the finiteness test raise on bad input
     (manip.robot.dynamics.FAST_PATH_ERRORS): a wrong type (TypeError there) and a wrong size
-    (ValueError there) both reach the validating path, whose ShapeError names the argument. The Puma
-    has motor friction, so the friction branches run too."""
+    (ValueError there) both reach the validating path, whose ShapeError names the argument; so does a
+    scalar, which Pinocchio sees only through the friction's arithmetic (AttributeError on its
+    ``ndim``). The Puma has motor friction, so the friction branches run too."""
     from manip.robot.dynamics import FAST_PATH_ERRORS
 
-    assert FAST_PATH_ERRORS == (TypeError, ValueError, OverflowError)
+    assert FAST_PATH_ERRORS == (TypeError, ValueError, OverflowError, AttributeError)
     puma = Robot.load("puma560")
     assert puma.has_friction
     good = [np.full(6, 0.1)] * len(arguments)
     call(puma, *good)  # the fast path itself works
+    call(puma, *[x.tolist() for x in good])  # and lists take the validating path
     for k, argument in enumerate(arguments):
-        for bad in ("abc", None, {"q": 1}, np.zeros(5), np.zeros(7), np.zeros((6, 2)), np.zeros(6, dtype=complex)):
+        for bad in ("abc", None, {"q": 1}, 1.0, np.zeros(5), np.zeros(7), np.zeros((6, 2)), np.zeros(6, dtype=complex)):
             args = list(good)
             args[k] = bad
             with pytest.raises(ShapeError) as info:

@@ -189,3 +189,53 @@ def test_to_dh_rejects_bad_chains():
         urdf.to_dh(xml, base_link="link1", tip_link="tool")
     with pytest.raises(URDFError, match="no movable joint"):
         urdf.to_dh(xml, base_link="base", tip_link="link0")
+
+
+def test_the_joint_kind_table_agrees_with_pinocchio():
+    """Every joint type Pinocchio builds has a kind whose nq and nv are the joint's, and whose
+    velocity slots in metres are those the joint's motion subspace translates along alone (its
+    linear rows, where the angular rows are zero); a kind is compared as an enum member."""
+    from manip.urdf.joints import JointKind, joint_kind
+
+    axis = np.array([0.0, 0.6, 0.8])
+    joints = [
+        pin.JointModelRX(),
+        pin.JointModelRY(),
+        pin.JointModelRZ(),
+        pin.JointModelRevoluteUnaligned(axis),
+        pin.JointModelPX(),
+        pin.JointModelPY(),
+        pin.JointModelPZ(),
+        pin.JointModelPrismaticUnaligned(axis),
+        pin.JointModelRUBX(),
+        pin.JointModelRUBY(),
+        pin.JointModelRUBZ(),
+        pin.JointModelRevoluteUnboundedUnaligned(),
+        pin.JointModelHX(0.1),
+        pin.JointModelHY(0.1),
+        pin.JointModelHZ(0.1),
+        pin.JointModelHelicalUnaligned(axis, 0.1),
+        pin.JointModelUniversal(np.array([1.0, 0, 0]), np.array([0, 1.0, 0])),
+        pin.JointModelSpherical(),
+        pin.JointModelSphericalZYX(),
+        pin.JointModelPlanar(),
+        pin.JointModelTranslation(),
+        pin.JointModelFreeFlyer(),
+        pin.JointModelEllipsoid(0.1, 0.2, 0.3),
+    ]
+    seen = set()
+    for joint in joints:
+        kind = joint_kind(joint)
+        assert kind is not JointKind.OTHER, joint.shortname()
+        assert (kind.nq, kind.nv, len(kind.units)) == (joint.nq, joint.nv, joint.nv), joint.shortname()
+        model = pin.Model()
+        model.addJoint(0, joint, pin.SE3.Identity(), "j")
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        S = np.asarray(data.joints[1].S).reshape(6, -1)
+        metres = [bool(np.abs(S[3:, k]).max() == 0 and np.abs(S[:3, k]).max() > 0) for k in range(joint.nv)]
+        assert [u == "m" for u in kind.units] == metres, joint.shortname()
+        seen.add(kind)
+    assert seen == set(JointKind) - {JointKind.OTHER}
+    assert joint_kind(pin.JointModelComposite()) is JointKind.OTHER and JointKind.OTHER.nq is None
+    assert JointKind.FREE_FLYER.label == "free flyer" and JointKind.CONTINUOUS.normalized == 2

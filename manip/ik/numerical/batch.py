@@ -19,6 +19,7 @@ Both verify every result by Pinocchio's FK per target (independent of the solver
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -29,11 +30,13 @@ from tqdm import tqdm
 from ..._util import checks as _checks
 from ..._util.types import ArrayLike
 from ...distributed import runner as _parallel
-from ...errors import NotARotation
+from ...kinematics import legacy_task
 from . import view as _view
+from .cache import cache_of
 from .chain import chain
 from .limits import finite_bounds, full_turns
-from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, options, solve, task_mask, through_view
+from .options import BatchProblem, IKOptions, resolve, targets
+from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, one_of_task_or_mask, solve, through_view
 from .seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
 from .stacked import log3_batch, solve_stacked
 
@@ -66,27 +69,12 @@ class BatchIKResult:
         return float(self.success.mean()) if self.success.size else 1.0
 
 
-def _targets(Ts) -> tuple[np.ndarray, np.ndarray]:
-    Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
-    bottom = np.abs(Ts[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1)
-    if (bottom > 1e-12).any():
-        raise _checks.ShapeError("Ts", "homogeneous transforms (bottom row [0 0 0 1])", f"row {int(bottom.argmax())}")
-    R = Ts[:, :3, :3]
-    err = np.abs(R.transpose(0, 2, 1) @ R - np.eye(3)).max(axis=(1, 2))
-    det = np.linalg.det(R) if len(R) else np.ones(0)
-    bad = (err > 1e-6) | (det < 0)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise NotARotation(f"Ts[{k}][:3, :3]", err[k])
-    return R.copy(), Ts[:, :3, 3].copy()
-
-
 def solve_batch(
     robot: Robot,
     Ts: ArrayLike,
     q0: ArrayLike | None = None,
     frame: str | None = None,
-    mask: ArrayLike | None = None,
+    task: Iterable[int] | str | None = None,
     tol: float = 1e-9,
     rot_tol: float = 1e-9,
     max_iter: int = 30,
@@ -95,8 +83,13 @@ def solve_batch(
     progress: bool | None = None,
     scene: Scene | None = None,
     client: Any = None,
+    *,
+    options: IKOptions | None = None,
+    mask: Any = None,
 ) -> BatchIKResult:
-    """Solve IK for targets ``Ts`` [N x 4 x 4] (world poses of ``frame``); see :func:`~manip.ik.solve`.
+    """Solve IK for targets ``Ts`` [N x 4 x 4] (world poses of ``frame``); see :func:`~manip.ik.solve`
+    (``task``, the tolerances, ``max_iter``, ``restarts``, ``seed``, ``options`` and the deprecated
+    ``mask`` mean the same here).
 
     Args:
         q0: a common initial guess [nq], one per target [N x nq], or None (nearest library poses).
@@ -111,48 +104,59 @@ def solve_batch(
     Returns:
         BatchIKResult with verified (and, with a scene, collision-free) ``success`` per target.
     """
+    if mask is not None:  # the old spelling, with its own words
+        one_of_task_or_mask(task)
+        task = legacy_task(mask, "mask")
+    opts = resolve(options, tol, rot_tol, max_iter, restarts, task)
     if client is not None:
-        return _on_cluster(robot, Ts, q0, scene, client, progress, seed, dict(frame=frame, mask=mask, tol=tol,
-                           rot_tol=rot_tol, max_iter=max_iter, restarts=restarts))  # fmt: skip
-    if _view.needed(robot):  # see manip.ik._view
-        return through_view(robot, solve_batch, Ts, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
-                            max_iter=max_iter, restarts=restarts, seed=seed, progress=progress)  # fmt: skip
+        return _on_cluster(robot, Ts, q0, scene, client, progress, seed, dict(frame=frame, options=opts))
+    if _view.needed(robot):  # see manip.ik.numerical.view
+        return through_view(robot, solve_batch, Ts, q0, frame, scene, opts, seed=seed, progress=progress)
     lo, hi = finite_bounds(robot)
-    tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
-    rows = task_mask(mask)
-    R_t, p_t = _targets(Ts)
+    R_t, p_t = targets(Ts)
+    N, fid = len(R_t), robot.frame_id(frame)
+    problem, Q = _problem(robot, frame, R_t, p_t, q0, lo, hi, opts)
+    stacked = _stacked_chain(robot, fid, lo, hi)
+    show = (N >= 2000) if progress is None else progress
+    bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
+    if stacked is not None and N >= KERNEL_TARGETS:  # by N alone: the same targets, the same path
+        Q, total = _solve_compiled(stacked, Q, problem, seed, bar)
+    else:
+        Q, total = solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame)
+    bar.close()
+    pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, opts.rows)
+    result = BatchIKResult(Q, (pos <= opts.tol) & (rot <= opts.rot_tol) & inside, pos, rot, total)
+    return result if scene is None else _free_of_collisions(robot, result, problem, frame, seed, scene)
+
+
+def _problem(robot, frame, R_t, p_t, q0, lo, hi, opts) -> tuple[BatchProblem, np.ndarray]:
+    """The BatchProblem of checked targets, and the first configurations Q [N x nq]: the nearest
+    library pose of each target, or q0 (one for all, or one per target) clipped to the limits."""
     N, nq = len(R_t), robot.nq
-    fid = robot.frame_id(frame)
-    use_rot = bool(set(rows) & {3, 4, 5})
     if q0 is None:
         lib = seed_library(robot, frame)
-        Q = lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[:, 0]].copy()  # the next seeds on restart
+        Q = lib[0][nearest_seeds(lib, R_t, p_t, 1, opts.uses_rotation)[:, 0]].copy()  # the next seeds on restart
         n_seeds = N_SEEDS
     else:
         q0 = _checks.array(q0, (nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, nq), "q0")
         Q, lib, n_seeds = np.clip(np.broadcast_to(q0, (N, nq)), lo, hi), None, 1
-    stop = 0.25 * min(tol, rot_tol) ** 2
     wraps = full_turns(robot)
     turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
-    stacked = _stacked_chain(robot, fid, lo, hi)
-    show = (N >= 2000) if progress is None else progress
-    bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
-    problem = (R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot)
-    if stacked is not None and N >= KERNEL_TARGETS:  # by N alone: the same targets, the same path
-        Q, total = _solve_compiled(stacked, Q, problem, seed, bar)
-    else:
-        Q, total = solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol)
-    bar.close()
-    pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, rows)
-    success = (pos <= tol) & (rot <= rot_tol) & inside
-    if scene is not None:
-        for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
-            T = np.eye(4)
-            T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
-            res = solve(robot, T, frame=frame, mask=mask, tol=tol, rot_tol=rot_tol, max_iter=max_iter,
-                        restarts=restarts, seed=None if seed is None else seed + int(i), scene=scene)  # fmt: skip
-            Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
-            total[i] += res.iterations
+    return BatchProblem(R_t, p_t, lo, hi, turns, lib, n_seeds, opts), Q
+
+
+def _free_of_collisions(robot, result: BatchIKResult, problem: BatchProblem, frame, seed, scene) -> BatchIKResult:
+    """``result`` with each solution found in collision solved again by :func:`solve` with the scene
+    (seed + i for target i): collision-free, or no success."""
+    Q, success = result.q.copy(), result.success.copy()
+    pos, rot, total = result.position_error.copy(), result.rotation_error.copy(), result.iterations.copy()
+    for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = problem.R_t[i], problem.p_t[i]
+        seed_i = None if seed is None else seed + int(i)
+        res = solve(robot, T, frame=frame, options=problem.options, seed=seed_i, scene=scene)
+        Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
+        total[i] += res.iterations
     return BatchIKResult(Q, success, pos, rot, total)
 
 
@@ -163,7 +167,9 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     did not converge. Returns (Q [N x nq], iterations [N])."""
     from . import kernel as _kernel  # numba: imported (and its machine code loaded) on the first large batch
 
-    R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot = problem
+    R_t, p_t, lo, hi, turns, lib = problem.R_t, problem.p_t, problem.lo, problem.hi, problem.turns, problem.lib
+    n_seeds = problem.n_seeds
+    rows, max_iter, restarts = problem.options.rows, problem.options.max_iter, problem.options.restarts
     N, nq = Q0.shape
     Q0 = np.ascontiguousarray(Q0, dtype=float)
     Q, best = Q0.copy(), np.full(N, np.inf)
@@ -173,7 +179,7 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     library = np.zeros((1, nq)) if lib is None else lib[0]
     lm = (STALL_PERIOD, float(STALL_RATIO), float(NEAR), float(DAMPING))  # the scalar solver's constants
     constants = (np.asarray(rows, dtype=np.int64), *stacked.arrays, lo, hi,
-                 np.zeros(nq, dtype=bool) if turns is None else turns, stop, max_iter, lm)  # fmt: skip
+                 np.zeros(nq, dtype=bool) if turns is None else turns, problem.stop, max_iter, lm)  # fmt: skip
     for a, b in _parallel.chunk_bounds(N, KERNEL_CHUNK):
         sl = slice(a, b)
         _kernel.solve_all(R_t[sl], p_t[sl], Q0[sl], library, order[sl], *constants, 0, 0, n_seeds, seeds[sl],
@@ -183,7 +189,8 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     if restarts and left.size:
         if lib is not None:  # the library ranked for these targets (as nearest_seeds does)
             ranked = np.empty((left.size, min(n_seeds, len(lib[0]))), dtype=np.int64)
-            _kernel.nearest(seed_matrix(lib), seed_features(R_t[left], p_t[left], use_rot), ranked)
+            features = seed_features(R_t[left], p_t[left], problem.options.uses_rotation)
+            _kernel.nearest(seed_matrix(lib), features, ranked)
             order[left, : ranked.shape[1]] = ranked
         for a, b in _parallel.chunk_bounds(left.size, KERNEL_CHUNK):
             sub = left[a:b]
@@ -228,8 +235,8 @@ def _solve_chunk(job) -> tuple[np.ndarray, ...]:
 
 
 def _stacked_chain(robot, fid, lo, hi):
-    """The robot's :class:`~manip.ik._chain.Chain` to frame fid (cached), or None."""
-    cache = robot.caches.ik_chains
+    """The robot's :class:`~.chain.Chain` to frame fid (cached per robot), or None."""
+    cache = cache_of(robot).chains
     if fid not in cache:
         cache[fid] = chain(robot.model, fid, lo, hi)
     return cache[fid]

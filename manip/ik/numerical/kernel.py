@@ -38,6 +38,9 @@ _EPS_SERIES = 1e-2  # |r| below which Jlog3's coefficient uses its series
 def _fk_jacobian(q, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, R, p, J, z, o, Rc, pc, B):
     """Frame pose (R [3 x 3], p [3]) and world-aligned Jacobian J [6 x nv] at q, in place (z, o: the
     joints' world axes and origins; Rc, pc, B: scratch)."""
+    # One function of 60-odd lines on purpose: the three joint branches of the forward pass and the
+    # Jacobian columns after it share the scratch arrays z, o, Rc, pc, B, written out element by element
+    # so that numba keeps them in registers and caches; helpers would only pass them around.
     for i in range(3):
         pc[i] = 0.0
         for j in range(3):
@@ -136,6 +139,9 @@ def _log3(Re, r):
 def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop, max_iter, lm,
              work):  # fmt: skip
     """One LM attempt from q (changed in place): (|e|^2 at the end, iterations, converged)."""
+    # One function of 70-odd lines on purpose: it is the kernel's iteration loop, the compiled twin of
+    # manip.ik.numerical.scalar._lm step for step (error, stall test, Jacobian, damped step, limits), on
+    # one set of scratch arrays (``work``); split, each part would take most of them as arguments.
     R, p, J, z, o, Re, r, e, Jr, A, L, y, step, qn, blocked, full, Rc, pc, B = work
     stall_period, stall_ratio, near, damping = lm
     m = rows.shape[0]

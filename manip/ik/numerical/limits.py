@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ...errors import RobotError
+from ...urdf.joints import JointKind, joint_kind
+from .cache import cache_of
 
 if TYPE_CHECKING:
     from ...robot.robot import Robot
@@ -18,9 +20,9 @@ TWO_PI = 2.0 * math.pi
 
 def finite_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
     """(lower, upper) joint limits, checked once per Robot (numerical IK needs them finite)."""
-    cached = robot.caches.ik_limits
-    if cached is not None:
-        return cached
+    cache = cache_of(robot)
+    if cache.limits is not None:
+        return cache.limits
     lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
     if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
         raise RobotError(f"{robot.name}: numerical IK needs finite joint limits", robot=robot.name)
@@ -29,23 +31,23 @@ def finite_bounds(robot: Robot) -> tuple[np.ndarray, np.ndarray]:
             f"{robot.name}: numerical IK supports robots with nq = nv (no free-flyer or continuous joints)",
             robot=robot.name,
         )
-    robot.caches.ik_limits = (lo.copy(), hi.copy())
-    return robot.caches.ik_limits
+    cache.limits = (lo.copy(), hi.copy())
+    return cache.limits
 
 
 def full_turns(robot: Robot) -> np.ndarray:
     """[nq] bool: the revolute joints whose limits span at least a full turn (the UR5's +-2 pi, the
     Puma's wrist). q and q -+ 2 pi give the same pose there, so a step that leaves the limits on one
-    side re-enters them a turn away instead of stopping at the limit (cached on the Robot)."""
-    cached = robot.caches.ik_turns
-    if cached is None:
+    side re-enters them a turn away instead of stopping at the limit (cached per Robot)."""
+    cache = cache_of(robot)
+    if cache.turns is None:
         lo, hi = finite_bounds(robot)
         revolute = np.zeros(robot.nq, dtype=bool)
         for j in robot.model.joints[1:]:
-            if j.nq == 1 and j.nv == 1 and j.shortname().startswith("JointModelR"):
+            if joint_kind(j) is JointKind.REVOLUTE:
                 revolute[j.idx_q] = True
-        cached = robot.caches.ik_turns = revolute & (hi - lo >= TWO_PI)
-    return cached
+        cache.turns = revolute & (hi - lo >= TWO_PI)
+    return cache.turns
 
 
 def wrap_turns(q: np.ndarray, turns: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> None:

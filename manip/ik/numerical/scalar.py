@@ -15,6 +15,7 @@ its FK reaches the target within ``tol`` [m] and ``rot_tol`` [rad] on the reques
 from __future__ import annotations
 
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -24,10 +25,11 @@ from scipy.linalg.lapack import dposv
 
 from ..._util import checks as _checks
 from ..._util.types import ArrayLike, PoseLike
-from ...errors import NotARotation, ShapeError
-from ...kinematics import task_rows
+from ...errors import ArgumentError
+from ...kinematics import legacy_task, task_rows
 from . import view as _view
 from .limits import finite_bounds, full_turns, wrap_turns
+from .options import IKOptions, resolve, target
 from .seeds import N_SEEDS, nearest_seeds, seed_library
 
 if TYPE_CHECKING:
@@ -60,57 +62,38 @@ class IKResult:
     restarts: int = 0
 
 
-def task_mask(mask: ArrayLike | None) -> np.ndarray:
-    """The task rows [vx vy vz wx wy wz] an IK solve holds: all six for None, else the indices of a 6-entry mask."""
-    if mask is None:
-        return np.arange(6)
-    if isinstance(mask, str):  # mask's own words ("planar": x, y) in the shared task vocabulary
-        return np.array(task_rows({"full": "pose", "planar": "planar-position"}.get(mask, mask), "mask"))
-    m = np.asarray(mask)
-    if m.dtype != bool and m.shape == (6,) and set(m.tolist()) <= {0, 1} and not (m == np.arange(6)).all():
-        m = m.astype(bool)  # the Toolbox's habit: six 0/1 flags over [x y z rx ry rz]
-    if m.dtype == bool:
-        if m.shape != (6,) or not m.any():
-            raise ShapeError("mask", "6 booleans over [x y z rx ry rz], at least one True", m.tolist())
-        return np.flatnonzero(m)
-    return np.array(task_rows(m.tolist(), "mask"))
-
-
-_ALL_ROWS = np.arange(6)
-
-
 def _errors(rows: np.ndarray, e: np.ndarray) -> tuple[float, float]:
-    """(position, rotation) error norms of the masked components of e [6]."""
+    """(position, rotation) error norms of the task's components of e [6]."""
     pos = [r for r in rows if r < 3]
     rot = [r for r in rows if r >= 3]
     return float(np.linalg.norm(e[pos])) if pos else 0.0, float(np.linalg.norm(e[rot])) if rot else 0.0
 
 
-def _target(T) -> tuple[np.ndarray, np.ndarray]:
-    """(R*, p*) of a target pose, checked: finite 4x4, bottom row [0 0 0 1], R* a rotation (1e-6)."""
-    fast = type(T) is np.ndarray and T.shape == (4, 4) and T.dtype == np.float64
-    if not (fast and math.isfinite(T.sum()) and T[3, 3] == 1.0 and not T[3, :3].any()):
-        T = _checks.pose(T, "T")  # converts, or names the non-finite value or the bad bottom row
-    R = T[:3, :3]
-    G = R.T.dot(R)
-    G -= _EYE3
-    err = np.abs(G).max()
-    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
-    if err > 1e-6 or a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) < 0:
-        raise NotARotation("T[:3, :3]", err)
-    return R.copy(), T[:3, 3].copy()
-
-
-_EYE3 = np.eye(3)
-
-
 def verify(
-    robot: Robot, q: ArrayLike, T: PoseLike, frame: str | None = None, mask: ArrayLike | None = None
+    robot: Robot,
+    q: ArrayLike,
+    T: PoseLike,
+    frame: str | None = None,
+    task: Iterable[int] | str | None = None,
+    *,
+    mask: Any = None,
 ) -> tuple[float, float, bool]:
-    """(position_error [m], rotation_error [rad], inside_limits) of configuration q against pose T,
-    computed by :meth:`Robot.fk` (independently of the solver)."""
-    R_t, p_t = _target(T)
-    return _verify(robot, robot.check_q(q), robot.frame_id(frame), R_t, p_t, task_mask(mask))
+    """(position_error [m], rotation_error [rad], inside_limits) of configuration q against pose T on
+    the ``task``'s components (as in :func:`solve`), computed by :meth:`Robot.fk` (independently of
+    the solver). ``mask=`` is the deprecated spelling of ``task=`` (its "planar" was x, y)."""
+    if mask is not None:
+        one_of_task_or_mask(task)
+        rows = legacy_task(mask, "mask")
+    else:
+        rows = task_rows(task)
+    R_t, p_t = target(T)
+    return _verify(robot, robot.check_q(q), robot.frame_id(frame), R_t, p_t, np.array(rows))
+
+
+def one_of_task_or_mask(task: Any) -> None:
+    """ArgumentError when ``task`` is given beside the deprecated ``mask``."""
+    if task is not None:
+        raise ArgumentError("ik: pass task= or the deprecated mask=, not both", argument="mask")
 
 
 def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
@@ -191,9 +174,6 @@ def _step(J: np.ndarray, e: np.ndarray, lam: float) -> np.ndarray:
     return Jt.dot(dposv(A, e)[1])
 
 
-MAX_ITER, MAX_RESTARTS = 10_000, 10_000
-
-
 class _SceneOfView:
     """A scene seen from a ChainView: the view's configurations are checked as the robot's."""
 
@@ -208,11 +188,18 @@ class _SceneOfView:
 
 
 def through_view(
-    robot: Robot, solver: Any, T: PoseLike, q0: ArrayLike | None, frame: str | None, scene: Scene | None, **options: Any
+    robot: Robot,
+    solver: Any,
+    T: PoseLike,
+    q0: ArrayLike | None,
+    frame: str | None,
+    scene: Scene | None,
+    options: IKOptions,
+    **call: Any,
 ) -> Any:
-    """``solver`` (solve or solve_batch) on the robot's ChainView for ``frame`` (see manip.ik._view),
+    """``solver`` (solve or solve_batch) on the robot's ChainView for ``frame`` (see :mod:`.view`),
     its configurations embedded back into the robot's q; the other joints keep q0's values (or the
-    neutral ones)."""
+    neutral ones). ``call``: the solver's other arguments (seed, progress)."""
     v = _view.view(robot, frame)
     single = solver is solve
     if q0 is None:
@@ -224,17 +211,10 @@ def through_view(
         Q0 = _checks.array(q0, (-1, robot.nq), "q0")
         reference, x0 = Q0[0], np.array([v.restrict(q) for q in Q0])
     sub_scene = None if scene is None else _SceneOfView(scene, v, reference)
-    res = solver(v.robot, T, q0=x0, frame=None, scene=sub_scene, **options)
+    res = solver(v.robot, T, q0=x0, frame=None, scene=sub_scene, options=options, **call)
     if single:
         return replace(res, q=v.embed(res.q, reference))
     return replace(res, q=np.array([v.embed(x, reference) for x in res.q]).reshape(len(res.q), robot.nq))
-
-
-def options(tol: float, rot_tol: float, max_iter: int, restarts: int) -> tuple[float, float, int, int]:
-    """The solvers' numeric options, checked: tolerances > 0, 1 <= max_iter, 0 <= restarts."""
-    tols = _checks.positive(tol, "tol"), _checks.positive(rot_tol, "rot_tol")
-    return (*tols, _checks.integer(max_iter, "max_iter", 1, MAX_ITER),
-            _checks.integer(restarts, "restarts", 0, MAX_RESTARTS))  # fmt: skip
 
 
 def solve(
@@ -242,26 +222,33 @@ def solve(
     T: PoseLike,
     q0: ArrayLike | None = None,
     frame: str | None = None,
-    mask: ArrayLike | None = None,
+    task: Iterable[int] | str | None = None,
     tol: float = 1e-9,
     rot_tol: float = 1e-9,
     max_iter: int = 30,
     restarts: int = 30,
     seed: int | None = 0,
     scene: Scene | None = None,
+    *,
+    options: IKOptions | None = None,
+    mask: Any = None,
 ) -> IKResult:
     """Joint values placing ``frame`` (default: the end effector) at the pose ``T`` [4x4, world].
 
     Args:
         q0: initial guess [nq] (default: the nearest poses of the seed library, see the module doc).
-        mask: the error components to enforce: None (all six), ``"position"``, ``"planar"`` (x, y),
-            or 6 booleans / indices over [x y z rx ry rz] (world axes), for robots with fewer than six
-            joints or position-only targets.
+        task: the error components to hold, in the task vocabulary of :data:`manip.kinematics.TASKS`:
+            None (all six), ``"position"``, ``"planar"`` (x, y, rot z), ``"planar-position"`` (x, y),
+            ... or indices / six 0-1 flags over [x y z rx ry rz] (world axes), for robots with fewer
+            than six joints or position-only targets.
         tol, rot_tol: verified position [m] and rotation [rad] tolerances.
         max_iter: iterations per attempt; restarts: further attempts after a failed one.
         seed: seed of the random restarts.
         scene: a :class:`~manip.collision.Scene`: a solution in collision (with an obstacle or
             itself) is no success, and the restarts go on (notes, chapter 4: "the presence of obstacles").
+        options: an :class:`IKOptions` (task, tolerances, iterations, restarts) made once, instead of
+            those keywords (which then keep their defaults).
+        mask: the deprecated spelling of ``task`` (DeprecationWarning; its ``"planar"`` was x, y).
 
     Returns:
         IKResult; ``success`` is True only when verified (see the module doc) and, with a scene,
@@ -275,29 +262,38 @@ def solve(
         >>> result.success, result.position_error < 1e-9
         (True, True)
     """
+    if mask is not None:  # the old spelling, with its own words
+        one_of_task_or_mask(task)
+        task = legacy_task(mask, "mask")
+    opts = resolve(options, tol, rot_tol, max_iter, restarts, task)
     if _view.needed(robot):  # other joints, continuous joints, a free-flying base: solve on the chain alone
-        return through_view(robot, solve, T, q0, frame, scene, mask=mask, tol=tol, rot_tol=rot_tol,
-                            max_iter=max_iter, restarts=restarts, seed=seed)  # fmt: skip
+        return through_view(robot, solve, T, q0, frame, scene, opts, seed=seed)
     lo, hi = finite_bounds(robot)
-    wraps = full_turns(robot)
-    turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
-    tol, rot_tol, max_iter, restarts = options(tol, rot_tol, max_iter, restarts)
-    rows = _ALL_ROWS if mask is None else task_mask(mask)
-    full = len(rows) == 6
-    R_t, p_t = _target(T)
-    R_tT = R_t.T.copy()
+    R_t, p_t = target(T)
     fid = robot.frame_id(frame)
-    use_rot = full or bool(set(rows.tolist()) & {3, 4, 5})
     if q0 is not None:
         seeds, lib = [np.clip(robot.check_q(q0, "q0"), lo, hi)], None
     else:
         lib = seed_library(robot, frame)
-        seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, use_rot)[0]]]  # the others only when needed
+        seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, opts.uses_rotation)[0]]]  # the others only when needed
+    return _search(robot, fid, R_t, p_t, seeds, lib, opts, seed, scene)
+
+
+def _search(robot, fid, R_t, p_t, seeds, lib, opts: IKOptions, seed, scene) -> IKResult:
+    """solve's attempts: LM from each seed (the first given; the library's next nearest poses on the
+    first restart, when there is a library), then from random configurations, until one is verified
+    (and collision-free, with a scene) or the restarts run out."""
+    lo, hi = finite_bounds(robot)
+    wraps = full_turns(robot)
+    turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
+    tol, rot_tol, max_iter, restarts, rows = opts.tol, opts.rot_tol, opts.max_iter, opts.restarts, opts.rows
+    full = len(rows) == 6
+    R_tT = R_t.T.copy()
     rng = None  # made on the first random restart (it costs as much as an iteration)
     best_q, best_err, iterations, colliding = seeds[0], np.inf, 0, 0
     for attempt in range(restarts + 1):
         if attempt == 1 and lib is not None:
-            seeds = list(lib[0][nearest_seeds(lib, R_t, p_t, N_SEEDS, use_rot)])
+            seeds = list(lib[0][nearest_seeds(lib, R_t, p_t, N_SEEDS, opts.uses_rotation)])
         if attempt < len(seeds):
             q = seeds[attempt]
         else:
@@ -316,7 +312,13 @@ def solve(
                 colliding += 1
         if err < best_err and not hit:
             best_q, best_err = q, err
-    pos, rot, inside = _verify(robot, best_q, fid, R_t, p_t, rows)
+    return _best(robot, fid, R_t, p_t, opts, scene, best_q, best_err, iterations, colliding)
+
+
+def _best(robot, fid, R_t, p_t, opts: IKOptions, scene, best_q, best_err, iterations, colliding) -> IKResult:
+    """The IKResult after every attempt failed: the best configuration, verified once more, and why."""
+    tol, rot_tol, restarts = opts.tol, opts.rot_tol, opts.restarts
+    pos, rot, inside = _verify(robot, best_q, fid, R_t, p_t, opts.rows)
     if pos <= tol and rot <= rot_tol and inside and (scene is None or not scene.in_collision(best_q)):
         return IKResult(best_q, True, pos, rot, iterations, "converged", restarts)
     if colliding and best_err == np.inf:
@@ -329,4 +331,4 @@ def solve(
     return IKResult(best_q, False, pos, rot, iterations, reason, restarts)
 
 
-__all__ = ["IKResult", "solve", "verify", "seed_library", "nearest_seeds", "options"]
+__all__ = ["IKResult", "solve", "verify", "seed_library", "nearest_seeds"]

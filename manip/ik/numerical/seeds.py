@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from .cache import cache_of
 from .limits import finite_bounds
 
 if TYPE_CHECKING:
@@ -21,9 +22,9 @@ _ROT_WEIGHT = 0.2**2  # [m^2] per unit of (3 - trace(R^T R*)) = 2 (1 - cos angle
 
 def seed_library(robot: Robot, frame: str | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(Q [K x nq], G [K x 12], n [K]): sampled configurations, their pose features [p, R flat] and
-    |p|^2, cached on the Robot (K = 4096, a fixed seed). See :func:`nearest_seeds`."""
+    |p|^2, cached per Robot (K = 4096, a fixed seed). See :func:`nearest_seeds`."""
     fid = robot.frame_id(frame)
-    cache = robot.caches.ik_seeds
+    cache = cache_of(robot).seeds
     if fid not in cache:
         lo, hi = finite_bounds(robot)
         Q = np.random.default_rng(12345).uniform(lo, hi, size=(_LIBRARY_SIZE, robot.nq))

@@ -11,10 +11,14 @@ overhead per iteration. About 2.5 us per target and iteration.
 
 from __future__ import annotations
 
+from dataclasses import replace
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
 from .limits import wrap_turns
+from .options import BatchProblem
 from .scalar import DAMPING, LWA, NEAR, STALL_PERIOD, STALL_RATIO, solve
 from .seeds import nearest_seeds
 
@@ -101,100 +105,142 @@ def _steps_t(J: np.ndarray, e: np.ndarray, lam: np.ndarray) -> np.ndarray:
     return np.einsum("ikn,in->kn", J, y)
 
 
-def solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame, mask, tol, rot_tol):
+class _Stack:
+    """The stacked LM's state over N targets, component-major (see :func:`solve_stacked`): the
+    configurations Qt [nq x N], the targets, and per target its attempt, its iterations in that
+    attempt and in all, its error at the last stall check, and whether it is done."""
+
+    def __init__(self, Q: np.ndarray, problem: BatchProblem, seed: int | None):
+        N = len(Q)
+        self.problem = problem
+        self.rng = np.random.default_rng(seed)
+        self.seed_order = np.full((N, problem.n_seeds), -1)  # each target's library ranking, made on its first restart
+        self.Qt = np.ascontiguousarray(Q.T)
+        self.RT = np.ascontiguousarray(problem.R_t.transpose(1, 2, 0))
+        self.PT = np.ascontiguousarray(problem.p_t.T)
+        self.attempt = np.zeros(N, dtype=int)
+        self.inner = np.zeros(N, dtype=int)  # iterations in the current attempt
+        self.total = np.zeros(N, dtype=int)
+        self.last = np.full(N, np.inf)
+        self.done = np.zeros(N, dtype=bool)
+
+    def errors(self, act: np.ndarray, R_a: np.ndarray, p_a: np.ndarray) -> np.ndarray:
+        """e = [p - p*; log3(R R*^T)] [6 x len(act)] of the active targets at their poses (R_a, p_a)."""
+        e = np.empty((6, act.size))
+        e[:3] = p_a - self.PT[:, act]
+        e[3:] = _log3_t(np.einsum("ikn,jkn->ijn", R_a, self.RT[:, :, act]))
+        return e
+
+    def end_attempts(self, act: np.ndarray, err: np.ndarray, bar: Any) -> tuple[np.ndarray, np.ndarray]:
+        """Counts an iteration of the active targets at squared errors ``err``: those converged, or
+        out of attempts, are done; those whose attempt stalled (see STALL_RATIO) or ran out of
+        iterations restart from their next seed. Returns (converged, gave up) over ``act``."""
+        options = self.problem.options
+        self.total[act] += 1
+        self.inner[act] += 1
+        conv = err <= self.problem.stop
+        check = self.inner[act] % STALL_PERIOD == 0
+        stalled = check & (err > STALL_RATIO * self.last[act]) & (err > NEAR)
+        self.last[act[check]] = err[check]
+        give_up = ~conv & (stalled | (self.inner[act] >= options.max_iter))
+        newly = act[conv | (give_up & (self.attempt[act] >= options.restarts))]
+        self.done[newly] = True
+        bar.update(newly.size)
+        restart = act[give_up & (self.attempt[act] < options.restarts)]
+        if restart.size:
+            self._restart(restart)
+        return conv, give_up
+
+    def _restart(self, restart: np.ndarray) -> None:
+        """The next attempt of targets ``restart``: from the library's next nearest pose while there is
+        one, then from a random configuration."""
+        problem, lib = self.problem, self.problem.lib
+        self.attempt[restart] += 1
+        self.inner[restart] = 0
+        self.last[restart] = np.inf
+        k = self.attempt[restart]
+        from_lib = k < problem.n_seeds
+        if from_lib.any():
+            assert lib is not None  # library seeds exist only when there is a library (no q0)
+            sub = restart[from_lib]
+            fresh = sub[self.seed_order[sub, 0] < 0]  # first restart: rank the library for these once
+            if fresh.size:
+                R_f, p_f, use_rot = problem.R_t[fresh], problem.p_t[fresh], problem.options.uses_rotation
+                self.seed_order[fresh] = nearest_seeds(lib, R_f, p_f, problem.n_seeds, use_rot)
+            self.Qt[:, sub] = lib[0][self.seed_order[sub, k[from_lib]]].T
+        rand = restart[~from_lib]
+        self.Qt[:, rand] = self.rng.uniform(problem.lo, problem.hi, size=(rand.size, len(problem.lo))).T
+
+
+def _steps_within_limits(J: np.ndarray, e: np.ndarray, err: np.ndarray, q: np.ndarray, problem: BatchProblem):
+    """The LM step of each target (columns of q [nq x n], J [6 x nv x n] its world Jacobians, e its
+    errors [6 x n] and err = |e_task|^2), inside the joint limits: joints on a limit that the step
+    pushes outwards are frozen and the step recomputed; a full-turn joint re-enters its limits a turn
+    away instead (see :func:`.limits.full_turns`); the rest is clipped. Returns the new q [nq x n]."""
+    rows, lo, hi, turns = problem.options.rows, problem.lo, problem.hi, problem.turns
+    lo_c, hi_c = lo[:, None], hi[:, None]
+    J[3:] = _jlog3_times_t(e[3:], J[3:])  # d log3 / dq = Jlog3 J_w
+    Jm = J[rows]
+    e_s = e[rows]
+    lam = DAMPING * err + 1e-12
+    step = _steps_t(Jm, e_s, lam)
+    q_new = q - step
+    blocked = ((q <= lo_c) & (step > 0)) | ((q >= hi_c) & (step < 0))
+    if turns is not None:
+        blocked[turns] = False
+    redo = blocked.any(axis=0) & ((q_new < lo_c) | (q_new > hi_c)).any(axis=0)
+    if redo.any():
+        Jb = Jm[:, :, redo] * ~blocked[None, :, redo]
+        q_new[:, redo] = q[:, redo] - _steps_t(Jb, e_s[:, redo], lam[redo])
+    if turns is not None:
+        wrap_turns(q_new, turns, lo, hi)
+    return np.minimum(np.maximum(q_new, lo_c), hi_c)
+
+
+def solve_stacked(robot, fid, stacked, Q, problem: BatchProblem, seed, bar, frame):
     """The LM over all targets at once on stacked numpy arrays (the chain's stacked FK and Jacobian, or
     Pinocchio per configuration without one); the last few targets go to the scalar solver. Returns
     (Q [N x nq], iterations [N])."""
-    R_t, p_t, rows, lo, hi, turns, stop, max_iter, restarts, lib, n_seeds, use_rot = problem
-    N, nq = Q.shape
     model, data = robot.model, robot.data
-    rng = np.random.default_rng(seed)
-    seed_order = np.full((N, n_seeds), -1)
+    rows = problem.options.rows
     # component-major (structure of arrays): every quantity of the loop is [component x target], so
     # each numpy call below is one long contiguous operation over the active targets
-    Qt = np.ascontiguousarray(Q.T)
-    RT, PT = np.ascontiguousarray(R_t.transpose(1, 2, 0)), np.ascontiguousarray(p_t.T)
-    lo_c, hi_c = lo[:, None], hi[:, None]
-    attempt = np.zeros(N, dtype=int)
-    inner = np.zeros(N, dtype=int)  # iterations in the current attempt
-    total = np.zeros(N, dtype=int)
-    last = np.full(N, np.inf)
-    done = np.zeros(N, dtype=bool)
-    act = np.arange(N)
+    st = _Stack(Q, problem, seed)
+    act = np.arange(len(Q))
     while act.size > _HANDOVER:
-        q = Qt[:, act]
+        q = st.Qt[:, act]
         if stacked is not None:
             R_a, p_a, J_a = stacked.pose_jacobian_t(q)
         else:
             R_a, p_a, J_a = pose_jacobian_loop(model, data, fid, q)
-        e = np.empty((6, act.size))
-        e[:3] = p_a - PT[:, act]
-        e[3:] = _log3_t(np.einsum("ikn,jkn->ijn", R_a, RT[:, :, act]))  # log3(R R*^T)
+        e = st.errors(act, R_a, p_a)
         em = e[rows]
         err = np.einsum("in,in->n", em, em)
-        total[act] += 1
-        inner[act] += 1
-        conv = err <= stop
-        # stalled (see STALL_RATIO) or out of iterations: the next seed
-        check = inner[act] % STALL_PERIOD == 0
-        stalled = check & (err > STALL_RATIO * last[act]) & (err > NEAR)
-        last[act[check]] = err[check]
-        give_up = ~conv & (stalled | (inner[act] >= max_iter))
-        newly = act[conv | (give_up & (attempt[act] >= restarts))]
-        done[newly] = True
-        bar.update(newly.size)
-        restart = act[give_up & (attempt[act] < restarts)]
-        if restart.size:
-            attempt[restart] += 1
-            inner[restart] = 0
-            last[restart] = np.inf
-            k = attempt[restart]
-            from_lib = k < n_seeds
-            if from_lib.any():
-                assert lib is not None  # library seeds exist only when there is a library (no q0)
-                sub = restart[from_lib]
-                fresh = sub[seed_order[sub, 0] < 0]  # first restart: rank the library for these once
-                if fresh.size:
-                    seed_order[fresh] = nearest_seeds(lib, R_t[fresh], p_t[fresh], n_seeds, use_rot)
-                Qt[:, sub] = lib[0][seed_order[sub, k[from_lib]]].T
-            rand = restart[~from_lib]
-            Qt[:, rand] = rng.uniform(lo, hi, size=(rand.size, nq)).T
+        conv, give_up = st.end_attempts(act, err, bar)
         step_mask = ~conv & ~give_up
         idx = act[step_mask]
-        act = np.flatnonzero(~done)
-        if idx.size == 0:
-            continue
-        J = J_a[:, :, step_mask]
-        J[3:] = _jlog3_times_t(e[3:, step_mask], J[3:])  # d log3 / dq = Jlog3 J_w
-        Jm = J[rows]
-        e_s = em[:, step_mask]
-        lam = DAMPING * err[step_mask] + 1e-12
-        q = q[:, step_mask]
-        step = _steps_t(Jm, e_s, lam)
-        q_new = q - step
-        # joints on a limit that the step pushes outwards are frozen, and the step recomputed; a
-        # full-turn joint re-enters its limits a turn away instead (see manip.ik._limits.full_turns)
-        blocked = ((q <= lo_c) & (step > 0)) | ((q >= hi_c) & (step < 0))
-        if turns is not None:
-            blocked[turns] = False
-        redo = blocked.any(axis=0) & ((q_new < lo_c) | (q_new > hi_c)).any(axis=0)
-        if redo.any():
-            Jb = Jm[:, :, redo] * ~blocked[None, :, redo]
-            q_new[:, redo] = q[:, redo] - _steps_t(Jb, e_s[:, redo], lam[redo])
-        if turns is not None:
-            wrap_turns(q_new, turns, lo, hi)
-        Qt[:, idx] = np.minimum(np.maximum(q_new, lo_c), hi_c)
-    Q = np.ascontiguousarray(Qt.T)
-    for i in act:  # the last few stragglers: the scalar solver has less overhead per iteration
+        act = np.flatnonzero(~st.done)
+        if idx.size:
+            J, e, err, q = J_a[:, :, step_mask], e[:, step_mask], err[step_mask], q[:, step_mask]
+            st.Qt[:, idx] = _steps_within_limits(J, e, err, q, problem)
+    return _stragglers(robot, st, act, seed, bar, frame)
+
+
+def _stragglers(robot, st: _Stack, act: np.ndarray, seed, bar, frame) -> tuple[np.ndarray, np.ndarray]:
+    """The last few targets ``act``, by the scalar solver (it has less overhead per iteration), with
+    the attempts they have left; returns (Q [N x nq], iterations [N])."""
+    problem = st.problem
+    Q = np.ascontiguousarray(st.Qt.T)
+    for i in act:
         T = np.eye(4)
-        T[:3, :3], T[:3, 3] = R_t[i], p_t[i]
-        left = max(restarts - attempt[i], 0)
-        res = solve(robot, T, q0=Q[i], frame=frame, mask=mask, tol=tol, rot_tol=rot_tol, max_iter=max_iter,
-                    restarts=left, seed=None if seed is None else seed + int(i))  # fmt: skip
+        T[:3, :3], T[:3, 3] = problem.R_t[i], problem.p_t[i]
+        left = max(problem.options.restarts - st.attempt[i], 0)
+        res = solve(robot, T, q0=Q[i], frame=frame, options=replace(problem.options, restarts=int(left)),
+                    seed=None if seed is None else seed + int(i))  # fmt: skip
         Q[i] = res.q
-        total[i] += res.iterations
+        st.total[i] += res.iterations
         bar.update(1)
-    return Q, total
+    return Q, st.total
 
 
 def pose_jacobian_loop(model, data, fid, Qt):

@@ -19,12 +19,10 @@ import pinocchio as pin
 
 from ...errors import RobotError
 from ...robot.robot import Robot
+from ...urdf.joints import JointKind, joint_kind
+from .cache import cache_of
 
-_CONTINUOUS = {
-    "JointModelRUBX": pin.JointModelRX,
-    "JointModelRUBY": pin.JointModelRY,
-    "JointModelRUBZ": pin.JointModelRZ,
-}
+_CONTINUOUS = JointKind.CONTINUOUS
 
 
 class ChainView:
@@ -38,7 +36,7 @@ class ChainView:
             raise RobotError(f"{robot.name}: no joint moves frame {name!r}", robot=robot.name)
         for jid in sorted(chain):
             jm = model.joints[jid]
-            if not (jm.nq == jm.nv == 1 or jm.shortname() in _CONTINUOUS):
+            if not (jm.nq == jm.nv == 1 or joint_kind(jm) is _CONTINUOUS):
                 raise RobotError(f"{robot.name}: numerical IK needs revolute, continuous or prismatic joints in the "
                                  f"chain to {name!r}; {model.names[jid]!r} is {jm.shortname()}",
                                  robot=robot.name)  # fmt: skip
@@ -50,7 +48,7 @@ class ChainView:
         self._map = []
         for jid in sorted(chain):
             jm, sub = model.joints[jid], self.robot.model.joints[self.robot.model.getJointId(model.names[jid])]
-            self._map.append((jm.idx_q, sub.idx_q, jm.shortname() in _CONTINUOUS))
+            self._map.append((jm.idx_q, sub.idx_q, joint_kind(jm) is _CONTINUOUS))
         self._neutral = pin.neutral(model)
 
     def restrict(self, q: np.ndarray) -> np.ndarray:
@@ -78,8 +76,8 @@ def needed(robot) -> bool:
 
 
 def view(robot, frame: str | None) -> ChainView:
-    """The robot's ChainView for ``frame`` (cached on the robot)."""
-    cache = robot.caches.ik_views
+    """The robot's ChainView for ``frame`` (cached per robot)."""
+    cache = cache_of(robot).views
     fid = robot.frame_id(frame)
     if fid not in cache:
         cache[fid] = ChainView(robot, frame)
@@ -87,17 +85,18 @@ def view(robot, frame: str | None) -> ChainView:
 
 
 def _revolute(model: pin.Model) -> pin.Model:
-    """A copy of ``model`` whose continuous joints (RUBX/Y/Z) are revolute with limits [-pi, pi]."""
-    if not any(j.shortname() in _CONTINUOUS for j in model.joints[1:]):
+    """A copy of ``model`` whose continuous joints are revolute about the same axes, with limits [-pi, pi]."""
+    if not any(joint_kind(j) is _CONTINUOUS for j in model.joints[1:]):
         return model
     out = pin.Model()
     out.name = model.name
     out.gravity = model.gravity
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.neutral(model))  # (the motion subspaces S)
     for jid in range(1, model.njoints):
         jm = model.joints[jid]
-        kind = jm.shortname()
-        if kind in _CONTINUOUS:
-            new, lo, hi = _CONTINUOUS[kind](), np.array([-math.pi]), np.array([math.pi])
+        if joint_kind(jm) is _CONTINUOUS:
+            new, lo, hi = _revolute_joint(data, jid), np.array([-math.pi]), np.array([math.pi])
         else:
             new = jm
             lo = model.lowerPositionLimit[jm.idx_q : jm.idx_q + jm.nq]
@@ -109,3 +108,16 @@ def _revolute(model: pin.Model) -> pin.Model:
     for f in list(model.frames)[1:]:
         out.addFrame(pin.Frame(f.name, f.parentJoint, f.parentFrame, f.placement, f.type, f.inertia), False)
     return out
+
+
+_ALIGNED = (pin.JointModelRX, pin.JointModelRY, pin.JointModelRZ)
+
+
+def _revolute_joint(data: pin.Data, jid: int):
+    """The revolute joint about continuous joint ``jid``'s axis (its motion subspace, in the joint's
+    frame): RX, RY or RZ along a coordinate axis (RUBX, RUBY, RUBZ), else about the unit axis."""
+    axis = np.asarray(data.joints[jid].S).reshape(6)[3:]
+    k = int(np.abs(axis).argmax())
+    if axis[k] == 1.0:
+        return _ALIGNED[k]()
+    return pin.JointModelRevoluteUnaligned(*axis)
