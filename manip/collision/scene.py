@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._util import checks as _checks
+from .._util.deprecation import renamed_keywords
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..errors import RobotError, SceneError
 from ..robot.robot import RobotSpec
@@ -316,11 +317,12 @@ class Scene:
         return Distance(float(r.min_distance), self._all_bodies[i], self._all_bodies[j], self._names[i],
                         self._names[j], np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()))  # fmt: skip
 
-    def path_free(self, q0: ArrayLike, q1: ArrayLike, resolution: float | None = None) -> bool:
-        """True if the straight joint-space segment q0 -> q1 is collision-free at ``resolution``
-        [rad or m; default the scene's]: both ends and every configuration between, at most
-        ``resolution`` apart in each joint."""
-        path = np.stack([self._q(q0, "q0"), self._q(q1, "q1")])
+    @renamed_keywords(q0="start", q1="goal")
+    def path_free(self, start: ArrayLike, goal: ArrayLike, resolution: float | None = None) -> bool:
+        """True if the straight joint-space segment start -> goal [nq each] is collision-free at
+        ``resolution`` [rad or m; default the scene's]: both ends and every configuration between, at
+        most ``resolution`` apart in each joint. (``q0=``, ``q1=`` are the deprecated keywords.)"""
+        path = np.stack([self._q(start, "start"), self._q(goal, "goal")])
         return self._scan(path, self._resolution(resolution)) is None
 
     def first_collision(self, path: ArrayLike, resolution: float | None = None) -> PathHit | None:

@@ -48,10 +48,10 @@ def cartesian_line(robot: Robot, T0: PoseLike, T1: PoseLike, duration: float, n:
         poses[k][:3, :3] = T0[:3, :3] @ pin.exp3(sk * dR)
         poses[k][:3, 3] = T0[:3, 3] + sk * (T1[:3, 3] - T0[:3, 3])
     Q = np.empty((n + 1, robot.nq))
-    seed = q0
+    guess = q0  # the IK's initial guess: q0, then the previous knot's solution
     for k, T in enumerate(poses):
-        res = solve(robot, T, q0=seed, frame=frame, restarts=0 if (seed is not None and k) else 30)
-        if not res.success and seed is not None and k:
+        res = solve(robot, T, q0=guess, frame=frame, restarts=0 if (guess is not None and k) else 30)
+        if not res.success and guess is not None and k:
             res = solve(robot, T, frame=frame)  # lost the branch: try the IK's own seeds
         if not res.success:
             raise Unreachable(
@@ -64,7 +64,7 @@ def cartesian_line(robot: Robot, T0: PoseLike, T1: PoseLike, duration: float, n:
                 f"cartesian_line: pose {k} of {n} (s = {s[k]:.3f}, position {np.round(T[:3, 3], 4).tolist()} m) "
                 f"is at a singularity (smallest singular value {sigma:.2e} < {singular_tol:g})"
             )
-        Q[k] = seed = res.q
+        Q[k] = guess = res.q
     spline = via_points(Q, t, velocities="spline")
     return CartesianLine(spline.breaks, spline.coeffs, t, poses, Q)
 

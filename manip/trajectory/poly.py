@@ -1,4 +1,8 @@
-"""Polynomial trajectories of the notes (chapter 7): straight line, cubic, quintic, via points, LSPB."""
+"""Polynomial trajectories of the notes (chapter 7): straight line, cubic, quintic, via points, LSPB.
+
+Each generator goes from ``start`` to ``goal`` [n] in ``duration`` [s]; in the formulas tf = duration
+is the notes' final time t_f. (``q0``, ``q1`` and ``T``, the old keywords, are deprecated.)
+"""
 
 from __future__ import annotations
 
@@ -6,94 +10,104 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from .._util import checks as _checks
+from .._util.deprecation import renamed_keywords
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, OptionError
 from .core import Trajectory
 
-
-def _ends(q0, q1) -> tuple[np.ndarray, np.ndarray]:
-    q0 = _checks.array(q0, (-1,), "q0") if np.ndim(q0) else _checks.array([q0], (1,), "q0")
-    q1 = _checks.array(q1, (-1,), "q1") if np.ndim(q1) else _checks.array([q1], (1,), "q1")
-    if q0.shape != q1.shape:
-        raise _checks.ShapeError("q1", f"shape {q0.shape} like q0", f"shape {q1.shape}")
-    return q0, q1
+#: the old keywords of the generators' end points and duration (deprecated for one release)
+_RENAMED = {"q0": "start", "q1": "goal", "T": "duration"}
 
 
-MIN_DURATION, MAX_DURATION = 1e-6, 1e6  # [s]: a polynomial's coefficients grow as 1 / T^5
+def _ends(start, goal) -> tuple[np.ndarray, np.ndarray]:
+    start = _checks.array(start, (-1,), "start") if np.ndim(start) else _checks.array([start], (1,), "start")
+    goal = _checks.array(goal, (-1,), "goal") if np.ndim(goal) else _checks.array([goal], (1,), "goal")
+    if start.shape != goal.shape:
+        raise _checks.ShapeError("goal", f"shape {start.shape} like start", f"shape {goal.shape}")
+    return start, goal
 
 
-def _duration(T) -> float:
-    T = _checks.scalar(T, "T")
-    if not MIN_DURATION <= T <= MAX_DURATION:
-        raise _checks.ShapeError("T", f"a duration in [{MIN_DURATION:g}, {MAX_DURATION:g}] s", T)
-    return T
+MIN_DURATION, MAX_DURATION = 1e-6, 1e6  # [s]: a polynomial's coefficients grow as 1 / duration^5
 
 
-def _like(x, q0, name) -> np.ndarray | float:
-    """A boundary condition: a scalar (for every joint) or one value per joint."""
+def _duration(duration) -> float:
+    duration = _checks.scalar(duration, "duration")
+    if not MIN_DURATION <= duration <= MAX_DURATION:
+        raise _checks.ShapeError("duration", f"a duration in [{MIN_DURATION:g}, {MAX_DURATION:g}] s", duration)
+    return duration
+
+
+def _like(x, q, name) -> np.ndarray | float:
+    """A boundary condition: a scalar (for every joint) or one value per joint (shaped like ``q``)."""
     if isinstance(x, (int, float)) and not isinstance(x, bool):
         if not np.isfinite(x):
             raise _checks.ShapeError(name, "finite values", x)
         return float(x)  # broadcasts over the joints
-    return _checks.array(x, q0.shape, name)
+    return _checks.array(x, q.shape, name)
 
 
-def _per_joint(x, q0, name) -> np.ndarray:
+def _per_joint(x, q, name) -> np.ndarray:
     """A boundary condition as an array of one value per joint."""
-    return np.broadcast_to(_like(x, q0, name), q0.shape).astype(float)
+    return np.broadcast_to(_like(x, q, name), q.shape).astype(float)
 
 
-def linear(q0: ArrayLike, q1: ArrayLike, T: float) -> Trajectory:
-    """The notes' straight line u(t) = a0 + a1 t from q0 to q1 in T [s] (velocity jumps at the ends).
+@renamed_keywords(**_RENAMED)
+def linear(start: ArrayLike, goal: ArrayLike, duration: float) -> Trajectory:
+    """The notes' straight line u(t) = a0 + a1 t from ``start`` to ``goal`` in ``duration`` [s]
+    (the velocity jumps at the ends).
 
     Example:
         >>> linear([0.0, 1.0], [1.0, 3.0], 2.0)(1.0)[0].tolist()
         [0.5, 2.0]
     """
-    q0, q1 = _ends(q0, q1)
-    T = _duration(T)
-    return Trajectory(np.array([0.0, T]), np.stack([q0, (q1 - q0) / T])[None], name="linear", _checked=True)
+    start, goal = _ends(start, goal)
+    tf = _duration(duration)
+    coeffs = np.stack([start, (goal - start) / tf])[None]
+    return Trajectory(np.array([0.0, tf]), coeffs, name="linear", _checked=True)
 
 
-def cubic(q0: ArrayLike, q1: ArrayLike, T: float, v0: ArrayLike = 0.0, v1: ArrayLike = 0.0) -> Trajectory:
-    """The notes' cubic u(t) = a0 + a1 t + a2 t^2 + a3 t^3 with u(0) = q0, u(T) = q1, u'(0) = v0,
-    u'(T) = v1 (chapter 7):
+@renamed_keywords(**_RENAMED)
+def cubic(start: ArrayLike, goal: ArrayLike, duration: float, v0: ArrayLike = 0.0, v1: ArrayLike = 0.0) -> Trajectory:
+    """The notes' cubic u(t) = a0 + a1 t + a2 t^2 + a3 t^3 with u(0) = start, u(tf) = goal,
+    u'(0) = v0, u'(tf) = v1, tf = ``duration`` [s] (chapter 7):
 
-        a0 = q0, a1 = v0, a2 = 3 (q1 - q0) / T^2 - 2 v0 / T - v1 / T,
-        a3 = -2 (q1 - q0) / T^3 + (v1 + v0) / T^2
+        a0 = start, a1 = v0, a2 = 3 (goal - start) / tf^2 - 2 v0 / tf - v1 / tf,
+        a3 = -2 (goal - start) / tf^3 + (v1 + v0) / tf^2
 
-    (the notes print a3 with "+2 (uf - ui) / tf^3"; the sign must be minus for u(T) = q1).
+    (the notes print a3 with "+2 (uf - ui) / tf^3"; the sign must be minus for u(tf) = goal).
     """
-    q0, q1 = _ends(q0, q1)
-    T = _duration(T)
-    v0, v1 = _like(v0, q0, "v0"), _like(v1, q0, "v1")
-    h = q1 - q0
-    c = np.empty((1, 4, len(q0)))
-    c[0, 0], c[0, 1], c[0, 2], c[0, 3] = q0, v0, 3 * h / T**2 - 2 * v0 / T - v1 / T, -2 * h / T**3 + (v1 + v0) / T**2
-    return Trajectory(np.array([0.0, T]), c, name="cubic", _checked=True)
+    start, goal = _ends(start, goal)
+    tf = _duration(duration)
+    v0, v1 = _like(v0, start, "v0"), _like(v1, start, "v1")
+    h = goal - start
+    c = np.empty((1, 4, len(start)))
+    c[0, 0], c[0, 1] = start, v0
+    c[0, 2], c[0, 3] = 3 * h / tf**2 - 2 * v0 / tf - v1 / tf, -2 * h / tf**3 + (v1 + v0) / tf**2
+    return Trajectory(np.array([0.0, tf]), c, name="cubic", _checked=True)
 
 
+@renamed_keywords(**_RENAMED)
 def quintic(
-    q0: ArrayLike,
-    q1: ArrayLike,
-    T: float,
+    start: ArrayLike,
+    goal: ArrayLike,
+    duration: float,
     v0: ArrayLike = 0.0,
     v1: ArrayLike = 0.0,
     a0: ArrayLike = 0.0,
     a1: ArrayLike = 0.0,
 ) -> Trajectory:
-    """The fifth-order polynomial of the notes (chapter 7, note 2) with position, velocity and
-    acceleration given at both ends."""
-    q0, q1 = _ends(q0, q1)
-    T = _duration(T)
-    v0, v1, a0, a1 = (_like(x, q0, n) for x, n in ((v0, "v0"), (v1, "v1"), (a0, "a0"), (a1, "a1")))
-    h = q1 - q0
-    c = np.empty((1, 6, len(q0)))
-    c[0, 0], c[0, 1], c[0, 2] = q0, v0, a0 / 2
-    c[0, 3] = (20 * h - (8 * v1 + 12 * v0) * T - (3 * a0 - a1) * T**2) / (2 * T**3)
-    c[0, 4] = (-30 * h + (14 * v1 + 16 * v0) * T + (3 * a0 - 2 * a1) * T**2) / (2 * T**4)
-    c[0, 5] = (12 * h - 6 * (v1 + v0) * T + (a1 - a0) * T**2) / (2 * T**5)
-    return Trajectory(np.array([0.0, T]), c, name="quintic", _checked=True)
+    """The fifth-order polynomial of the notes (chapter 7, note 2) from ``start`` to ``goal`` in
+    ``duration`` [s], with the velocities v0, v1 and accelerations a0, a1 given at both ends."""
+    start, goal = _ends(start, goal)
+    tf = _duration(duration)
+    v0, v1, a0, a1 = (_like(x, start, n) for x, n in ((v0, "v0"), (v1, "v1"), (a0, "a0"), (a1, "a1")))
+    h = goal - start
+    c = np.empty((1, 6, len(start)))
+    c[0, 0], c[0, 1], c[0, 2] = start, v0, a0 / 2
+    c[0, 3] = (20 * h - (8 * v1 + 12 * v0) * tf - (3 * a0 - a1) * tf**2) / (2 * tf**3)
+    c[0, 4] = (-30 * h + (14 * v1 + 16 * v0) * tf + (3 * a0 - 2 * a1) * tf**2) / (2 * tf**4)
+    c[0, 5] = (12 * h - 6 * (v1 + v0) * tf + (a1 - a0) * tf**2) / (2 * tf**5)
+    return Trajectory(np.array([0.0, tf]), c, name="quintic", _checked=True)
 
 
 def via_points(
@@ -147,55 +161,57 @@ def via_points(
     return Trajectory(t, c, name="via points")
 
 
-def lspb(q0: ArrayLike, q1: ArrayLike, T: float, v_max: ArrayLike | None = None) -> Trajectory:
-    """Linear segment with parabolic blends (trapezoidal velocity) from q0 to q1 in T [s], at rest at
-    both ends. Each joint cruises at v = 1.5 |q1 - q0| / T by default (blends of T / 3), or at
-    ``v_max`` (scalar or per joint) when given, with blends of tb = T - |q1 - q0| / v; a v_max above
-    2 |q1 - q0| / T gives the triangular profile (tb = T / 2).
+@renamed_keywords(**_RENAMED)
+def lspb(start: ArrayLike, goal: ArrayLike, duration: float, v_max: ArrayLike | None = None) -> Trajectory:
+    """Linear segment with parabolic blends (trapezoidal velocity) from ``start`` to ``goal`` in
+    tf = ``duration`` [s], at rest at both ends. Each joint cruises at v = 1.5 |goal - start| / tf by
+    default (blends of tf / 3), or at ``v_max`` (scalar or per joint) when given, with blends of
+    tb = tf - |goal - start| / v; a v_max above 2 |goal - start| / tf gives the triangular profile
+    (tb = tf / 2).
 
     Raises:
-        ManipError: a joint's v_max is below |q1 - q0| / T: it cannot reach q1 in T.
+        ManipError: a joint's v_max is below |goal - start| / tf: it cannot reach the goal in time.
     """
-    q0, q1 = _ends(q0, q1)
-    T = _duration(T)
-    h = q1 - q0
+    start, goal = _ends(start, goal)
+    tf = _duration(duration)
+    h = goal - start
     dist = np.abs(h)
     if v_max is None:
-        v = 1.5 * dist / T
+        v = 1.5 * dist / tf
     else:
-        v = np.abs(_per_joint(v_max, q0, "v_max"))
-        short = (v * T < dist * (1 - 1e-12)) & (dist > 0)
+        v = np.abs(_per_joint(v_max, start, "v_max"))
+        short = (v * tf < dist * (1 - 1e-12)) & (dist > 0)
         if short.any():
             j = int(np.flatnonzero(short)[0])
             raise ArgumentError(
-                f"lspb: joint {j} must travel {dist[j]:.6g} in {T:.6g} s; v_max = {v[j]:.6g} reaches at most "
-                f"{v[j] * T:.6g} (needs v_max > {dist[j] / T:.6g})",
+                f"lspb: joint {j} must travel {dist[j]:.6g} in {tf:.6g} s; v_max = {v[j]:.6g} reaches at most "
+                f"{v[j] * tf:.6g} (needs v_max > {dist[j] / tf:.6g})",
                 argument="v_max",
             )
-        v = np.minimum(v, 2 * dist / T)
-    tb = np.where(dist > 0, T - np.divide(dist, v, out=np.zeros_like(dist), where=v > 0), T / 2)
+        v = np.minimum(v, 2 * dist / tf)
+    tb = np.where(dist > 0, tf - np.divide(dist, v, out=np.zeros_like(dist), where=v > 0), tf / 2)
     acc = np.where(dist > 0, np.divide(v, tb, out=np.zeros_like(v), where=tb > 0), 0.0) * np.sign(h)
     vel = v * np.sign(h)
-    breaks = np.unique(np.concatenate([[0.0, T], tb, T - tb]))
-    breaks = breaks[(breaks >= 0) & (breaks <= T)]
-    starts = breaks[:-1]
+    breaks = np.unique(np.concatenate([[0.0, tf], tb, tf - tb]))
+    breaks = breaks[(breaks >= 0) & (breaks <= tf)]
+    piece_starts = breaks[:-1]
 
     def state(t):  # per joint: position, velocity, acceleration at times t [K] -> [K x n]
         t = t[:, None]
         accel_phase = t < tb
-        decel_phase = t >= T - tb
+        decel_phase = t >= tf - tb
         q = np.where(
             accel_phase,
-            q0 + 0.5 * acc * t**2,
-            np.where(decel_phase, q1 - 0.5 * acc * (T - t) ** 2, q0 + 0.5 * acc * tb**2 + vel * (t - tb)),
+            start + 0.5 * acc * t**2,
+            np.where(decel_phase, goal - 0.5 * acc * (tf - t) ** 2, start + 0.5 * acc * tb**2 + vel * (t - tb)),
         )
-        qd = np.where(accel_phase, acc * t, np.where(decel_phase, acc * (T - t), vel))
+        qd = np.where(accel_phase, acc * t, np.where(decel_phase, acc * (tf - t), vel))
         qdd = np.where(accel_phase, acc, np.where(decel_phase, -acc, 0.0))
-        return q, qd, qdd  # fmt: skip
+        return q, qd, qdd
 
     # each joint is one quadratic on every interval of the union of the joints' breakpoints
-    mid = 0.5 * (starts + breaks[1:])
-    q, qd, qdd = state(starts)
+    mid = 0.5 * (piece_starts + breaks[1:])
+    q, qd, qdd = state(piece_starts)
     _, _, qdd_mid = state(mid)  # the acceleration inside the interval (not at its boundary)
     c = np.stack([q, qd, 0.5 * qdd_mid], axis=1)
     return LSPBTrajectory(breaks, c, tb, vel)
