@@ -92,6 +92,28 @@ def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray],
     Raises:
         SimulationDiverged: at the first step whose state is non-finite or beyond ``runaway``.
     """
+    n, dt = _step_count(duration, dt, integrator, progress)
+    q, v = _initial_state(robot, q0, v0)
+    if controller is not None and not callable(controller):
+        raise ArgumentTypeError("controller", "a callable (t, q, v) -> tau, or None", type(controller).__name__)
+    runaway = _checks.positive(runaway, "runaway", allow_inf=True)
+    nv = robot.nv
+    ctrl = controller if controller is not None else (lambda t, q, v: np.zeros(nv))
+    track = getattr(controller, "reference_q", None)
+    rec = _Samples(n, dt, robot.nq, nv, track is not None)
+    command = _command(ctrl, nv, _disturbance(disturbance, nv), robot.effort_limit if torque_limits else None, rec)
+    bar = _progress_bar(n, progress, controller)
+    try:
+        semi_implicit, use_friction = integrator == "semi-implicit", friction and robot.has_friction
+        _integrate(robot, command, track, semi_implicit, use_friction, q, v, dt, runaway, rec, bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    return SimResult(rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref, rec.limited)
+
+
+def _step_count(duration, dt, integrator, progress) -> tuple[int, float]:
+    """The options checked; (the number of steps, dt): ``duration`` must be a whole number of ``dt``."""
     if integrator not in _INTEGRATORS:
         raise OptionError("integrator", integrator, _INTEGRATORS)
     if not (progress is None or isinstance(progress, bool)):
@@ -107,77 +129,112 @@ def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray],
         raise ArgumentError(
             f"simulate: duration {duration} s is not a whole number of steps dt = {dt} s", argument="duration, dt"
         )
-    model, data = robot.model, robot.data
-    nq, nv = robot.nq, robot.nv
-    if nq != nv:
-        raise RobotError(f"{robot.name}: simulate supports robots with nq = nv", robot=robot.name)
-    q = _checks.array(q0, (nq,), "q0").copy()
-    v = np.zeros(nv) if v0 is None else _checks.array(v0, (nv,), "v0").copy()
-    if controller is not None and not callable(controller):
-        raise ArgumentTypeError("controller", "a callable (t, q, v) -> tau, or None", type(controller).__name__)
-    runaway = _checks.positive(runaway, "runaway", allow_inf=True)
-    ctrl = controller if controller is not None else (lambda t, q, v: np.zeros(nv))
-    dist = _disturbance(disturbance, nv)
-    use_friction = friction and robot.has_friction
-    lim = robot.effort_limit if torque_limits else None
-    track = getattr(controller, "reference_q", None)
+    return n, dt
 
-    T = np.arange(n + 1) * dt
-    Q, V, A, TAU = np.empty((n + 1, nq)), np.empty((n + 1, nv)), np.empty((n + 1, nv)), np.empty((n + 1, nv))
-    LIM = np.zeros((n + 1, nv), dtype=bool)
-    QR = np.empty((n + 1, nq)) if track is not None else None
+
+def _initial_state(robot: Robot, q0, v0) -> tuple[np.ndarray, np.ndarray]:
+    """(q, v): copies of the initial state, checked (robots with nq = nv only)."""
+    if robot.nq != robot.nv:
+        raise RobotError(f"{robot.name}: simulate supports robots with nq = nv", robot=robot.name)
+    q = _checks.array(q0, (robot.nq,), "q0").copy()
+    v = np.zeros(robot.nv) if v0 is None else _checks.array(v0, (robot.nv,), "v0").copy()
+    return q, v
+
+
+class _Samples:
+    """The arrays a run fills, one row per sample k = 0..n at t = k dt."""
+
+    __slots__ = ("t", "q", "v", "a", "tau", "limited", "q_ref")
+
+    def __init__(self, n: int, dt: float, nq: int, nv: int, tracked: bool):
+        self.t = np.arange(n + 1) * dt
+        self.q = np.empty((n + 1, nq))
+        self.v, self.a, self.tau = np.empty((n + 1, nv)), np.empty((n + 1, nv)), np.empty((n + 1, nv))
+        self.limited = np.zeros((n + 1, nv), dtype=bool)
+        self.q_ref = np.empty((n + 1, nq)) if tracked else None
+
+
+def _command(ctrl, nv: int, dist, lim, rec: _Samples) -> Callable[[int, float, np.ndarray, np.ndarray], np.ndarray]:
+    """The torque applied over step k: the controller's output checked, plus the disturbance, clipped to
+    ``lim`` when given (where it clipped is written into ``rec.limited[k]``)."""
+    limited = rec.limited
+
+    def command(k: int, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        raw = ctrl(t, q, v)
+        try:
+            tau = np.asarray(raw, dtype=float)
+        except (TypeError, ValueError):
+            got = f"{shorten(repr(raw), 60)} at t = {t:g} s"
+            raise ShapeError("controller", f"torques [{nv}] from (t, q, v)", got) from None
+        if tau.shape != (nv,):
+            raise ShapeError("controller", f"torques of shape ({nv},)", f"shape {tau.shape} at t = {t:g} s")
+        if dist is not None:
+            tau = tau + dist(t, q, v)
+        if lim is not None:
+            clipped = np.clip(tau, -lim, lim)
+            limited[k] = clipped != tau
+            tau = clipped
+        return tau
+
+    return command
+
+
+def _integrate(
+    robot: Robot,
+    command: Callable[[int, float, np.ndarray, np.ndarray], np.ndarray],
+    track: Callable[[float], ArrayLike] | None,
+    semi_implicit: bool,
+    use_friction: bool,
+    q: np.ndarray,
+    v: np.ndarray,
+    dt: float,
+    runaway: float,
+    rec: _Samples,
+    bar: Any,
+) -> None:
+    """The time loop: at each sample record (q, v, tau, the reference), then step the state by the
+    chosen integrator under the held torque; stop with SimulationDiverged at a runaway state."""
+    model, data = robot.model, robot.data
     aba, fric = pin.aba, robot.friction
     half, sixth = 0.5 * dt, dt / 6.0
     isfinite = math.isfinite
-    bar, stride = _progress_bar(n, progress, controller), max(1, n // 100)
-    try:
-        for k in range(n + 1):
-            t = T[k]
-            raw = ctrl(t, q, v)
-            try:
-                tau = np.asarray(raw, dtype=float)
-            except (TypeError, ValueError):
-                got = f"{shorten(repr(raw), 60)} at t = {t:g} s"
-                raise ShapeError("controller", f"torques [{nv}] from (t, q, v)", got) from None
-            if tau.shape != (nv,):
-                raise ShapeError("controller", f"torques of shape ({nv},)", f"shape {tau.shape} at t = {t:g} s")
-            if dist is not None:
-                tau = tau + dist(t, q, v)
-            if lim is not None:
-                clipped = np.clip(tau, -lim, lim)
-                LIM[k] = clipped != tau
-                tau = clipped
-            Q[k], V[k], TAU[k] = q, v, tau
-            if bar is not None and k % stride == 0:
-                bar.update(k - bar.n)
-            if QR is not None and track is not None:
-                QR[k] = track(t)
-            if integrator == "semi-implicit":
-                a = aba(model, data, q, v, tau - fric(v) if use_friction else tau)
-                A[k] = a
-                if k == n:
-                    break
-                v = v + a * dt
-                q = q + v * dt
-            else:
-                a1, q, v = _rk4(aba, model, data, q, v, tau, dt, half, sixth, fric if use_friction else None)
-                A[k] = a1
-                if k == n:
-                    break
-            vl = v.tolist()
-            if not isfinite(sum(vl) + sum(q.tolist())) or max(vl) > runaway or min(vl) < -runaway:
-                finite = bool(np.isfinite(v).all() and np.isfinite(q).all())
-                raise SimulationDiverged(
-                    f"simulation diverged at step {k + 1} (t = {T[k + 1]:.6g} s): "
-                    + (f"|v| = {np.abs(v).max():.3g} > {runaway:g}" if finite else "non-finite state")
-                    + f"; the last applied torque was {np.round(tau, 4).tolist()}"
-                    + " (a controller too stiff for this dt diverges: control.closed_loop_rate gives a PD loop's rate;"
-                    " keep dt * rate below 0.5)"
-                )
-    finally:
-        if bar is not None:
-            bar.close()
-    return SimResult(T, Q, V, A, TAU, QR, LIM)
+    ts, Q, V, A, TAU, QR = rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref
+    n = len(ts) - 1
+    stride = max(1, n // 100)
+    for k in range(n + 1):
+        t = ts[k]
+        tau = command(k, t, q, v)
+        Q[k], V[k], TAU[k] = q, v, tau
+        if bar is not None and k % stride == 0:
+            bar.update(k - bar.n)
+        if QR is not None and track is not None:
+            QR[k] = track(t)
+        if semi_implicit:
+            a = aba(model, data, q, v, tau - fric(v) if use_friction else tau)
+            A[k] = a
+            if k == n:
+                break
+            v = v + a * dt
+            q = q + v * dt
+        else:
+            a1, q, v = _rk4(aba, model, data, q, v, tau, dt, half, sixth, fric if use_friction else None)
+            A[k] = a1
+            if k == n:
+                break
+        vl = v.tolist()
+        if not isfinite(sum(vl) + sum(q.tolist())) or max(vl) > runaway or min(vl) < -runaway:
+            raise _diverged(k + 1, ts[k + 1], q, v, tau, runaway)
+
+
+def _diverged(step: int, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, runaway: float) -> SimulationDiverged:
+    finite = bool(np.isfinite(v).all() and np.isfinite(q).all())
+    return SimulationDiverged(
+        f"simulation diverged at step {step} (t = {t:.6g} s): "
+        + (f"|v| = {np.abs(v).max():.3g} > {runaway:g}" if finite else "non-finite state")
+        + f"; the last applied torque was {np.round(tau, 4).tolist()}"
+        + " (a controller too stiff for this dt diverges: control.closed_loop_rate gives a PD loop's rate;"
+        " keep dt * rate below 0.5)"
+    )
 
 
 def _progress_bar(n: int, progress: bool | None, controller):
