@@ -1,4 +1,4 @@
-"""Frozen value types are immutable all the way down (issue 18): a DHTable's base, tool and poses,
+"""Frozen value types are immutable all the way down (issue 18): a DHTable's base, tool and configurations,
 the arrays of results (IK, simulation, plans), a Cartesian line's knots; the caller's own arrays
 stay writable, and a table still pickles (it travels to worker processes)."""
 
@@ -19,7 +19,7 @@ def _table():
     base = np.eye(4)
     base[2, 3] = 0.5
     return DHTable((DHJoint("revolute", a=1.0), DHJoint("revolute", a=1.0)), base=base,
-                   poses={"home": [0.1, 0.2]}), base  # fmt: skip
+                   configurations={"home": [0.1, 0.2]}), base  # fmt: skip
 
 
 def test_a_dh_table_is_immutable_all_the_way_down():
@@ -29,13 +29,13 @@ def test_a_dh_table_is_immutable_all_the_way_down():
     with pytest.raises(ValueError):
         table.tool[0, 3] = 1.0
     with pytest.raises(TypeError):
-        table.poses["home"] = (0.0, 0.0)
+        table.configurations["home"] = (0.0, 0.0)
     with pytest.raises(AttributeError):
         table.joints[0].a = 2.0
     base[0, 3] = 9.0  # the caller's array is the caller's
     assert table.base[0, 3] == 0.0
     copy = pickle.loads(pickle.dumps(table))
-    assert copy == table and np.array_equal(copy.base, table.base) and dict(copy.poses) == dict(table.poses)
+    assert copy == table and np.array_equal(copy.base, table.base) and dict(copy.configurations) == dict(table.configurations)
     with pytest.raises(ValueError):
         copy.base[0, 3] = 1.0
 

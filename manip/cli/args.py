@@ -25,7 +25,7 @@ def table_path(name: str) -> str:
 def configuration(robot, values, deg: bool, pose: str | None):
     """q from --pose NAME or from joint values (degrees for revolute joints with --deg)."""
     if pose is not None:
-        poses = robot.table.poses if robot.table is not None else {}
+        poses = robot.table.configurations if robot.table is not None else {}
         if pose not in poses:
             raise ArgumentError(
                 f"unknown pose {pose!r}; named poses: {', '.join(poses) or 'none'}", argument="--pose", value=pose

@@ -80,7 +80,7 @@ def _dh(robot):
     lines.append(f"round trip: Pinocchio FK of the generated URDF vs the DH product, 100 random q, "
                  f"{table.n + 2} frames each: largest error {err:.1e}")  # fmt: skip
     dh_robot = robot if robot.table is not None else Robot.from_dh(table)
-    poses = dict(table.poses) or {"zero": tuple(np.zeros(table.n))}
+    poses = dict(table.configurations) or {"zero": tuple(np.zeros(table.n))}
     rows, fk = [], {}
 
     for name, q in poses.items():
@@ -95,7 +95,7 @@ def _dh(robot):
 
 def _ik(robot, table, quick):
     lines = [rp.section("2. Inverse kinematics (course ch. 4)")]
-    q_target = np.array(table.poses["qn"]) if "qn" in (table.poses or {}) else _inner(robot, 0.3)
+    q_target = np.array(table.configurations["qn"]) if "qn" in (table.configurations or {}) else _inner(robot, 0.3)
     T = robot.fk(q_target)
     lines.append(f"target: the tool pose at q = {np.degrees(q_target).round(1).tolist()} deg")
     summary = {}
@@ -133,7 +133,7 @@ def _inner(robot, fraction):
 
 def _jacobian(robot, table, out_dir):
     lines = [rp.section("4. Jacobian, manipulability and singularities (course ch. 5)")]
-    poses = table.poses or {}
+    poses = table.configurations or {}
     qa = np.array(poses.get("qn", _inner(robot, 0.3)))
     qb = qa.copy()
     if robot.table is not None and robot.nq == 6:
@@ -161,7 +161,7 @@ def _jacobian(robot, table, out_dir):
 
 def _trajectory(robot, table, out_dir, quick):
     lines = [rp.section("5. A via-point trajectory, retimed time-optimally (course ch. 7; toppra)")]
-    poses = table.poses or {}
+    poses = table.configurations or {}
     P = np.array([poses[k] for k in ("qz", "qn", "qs") if k in poses]) if len(poses) >= 3 else None
     if P is None:
         P = np.array([_inner(robot, 0.0), _inner(robot, 0.4), _inner(robot, -0.4)])

@@ -21,7 +21,7 @@ def _poses(robot):
     swings the tool through the working pose, where the box will stand."""
     lo, hi = robot.lower, robot.upper
     mid, half = (lo + hi) / 2, (hi - lo) / 2
-    poses = robot.table.poses if robot.table is not None and robot.table.poses else {}
+    poses = robot.table.configurations if robot.table is not None and robot.table.configurations else {}
     q = np.array(poses["qn"]) if "qn" in poses else mid + 0.35 * half * np.sin(np.arange(robot.nq) + 1.0)
     qa, qb = q.copy(), q.copy()
     qa[0], qb[0] = q[0] - 0.45 * half[0], q[0] + 0.45 * half[0]

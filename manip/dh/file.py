@@ -2,6 +2,7 @@
 
 See :mod:`manip.dh` for the fields and the README for a complete example. Every problem raises
 :class:`~manip.errors.DHTableError` naming the row (1-based joint number), the field and the value.
+The file's ``poses`` are the table's named configurations (:attr:`manip.dh.DHTable.configurations`).
 """
 
 from __future__ import annotations
@@ -28,9 +29,9 @@ from .validate import (
     LENGTH_UNITS,
     MOTOR_KEYS,
     TABLE_KEYS,
-    _number,
-    _vector,
     check_name,
+    check_number,
+    check_vector,
 )
 
 
@@ -60,20 +61,20 @@ def table_from_dict(d: Any) -> DHTable:
         for i, r in enumerate(rows):
             _degrees_trap(r, i + 1)
     gravity = d.get("gravity", (0.0, 0.0, -9.81))
-    gravity = _vector(gravity, 3, None, "gravity")
+    gravity = check_vector(gravity, 3, None, "gravity")
     base = read_pose(d.get("base"), "base", L, A)
     tool = read_pose(d.get("tool"), "tool", L, A)
-    poses = d.get("poses")
-    if poses is not None:
-        if not isinstance(poses, Mapping):
-            raise DHTableError(None, "poses", poses, "expected {name: [q1, ..., qn]}")
+    named = d.get("poses")  # the file's key for the table's named configurations
+    if named is not None:
+        if not isinstance(named, Mapping):
+            raise DHTableError(None, "poses", named, "expected {name: [q1, ..., qn]}")
         scale = [A if j.revolute else L for j in joints]
-        poses = {k: _vector(q, len(joints), None, f"poses.{k}") * scale for k, q in poses.items()}
+        named = {k: check_vector(q, len(joints), None, f"poses.{k}") * scale for k, q in named.items()}
     return DHTable(
         tuple(joints), convention=convention, name=name, base=np.eye(4) if base is None else base,
         tool=np.eye(4) if tool is None else tool, gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
-        poses=poses or {}, inertia_check=d.get("inertia_check", "physical"),
-        radius=None if d.get("radius") is None else _number(d["radius"], None, "radius") * L,
+        configurations=named or {}, inertia_check=d.get("inertia_check", "physical"),
+        radius=None if d.get("radius") is None else check_number(d["radius"], None, "radius") * L,
         units=_unit_names(d.get("units")),
     )  # fmt: skip
 
@@ -134,18 +135,18 @@ def _joint(r: Any, row: int, L: float, A: float) -> DHJoint:
     kw: dict[str, Any] = {"type": jtype}
     for fld, unit in (("a", L), ("alpha", A), ("d", L), ("theta", A)):
         if fld in r:
-            kw[fld] = _number(r[fld], row, fld) * unit
+            kw[fld] = check_number(r[fld], row, fld) * unit
     if "name" in r:
         kw["name"] = r["name"]
     if r.get("limits") is not None:
-        kw["limits"] = tuple(_vector(r["limits"], 2, row, "limits") * var)
+        kw["limits"] = tuple(check_vector(r["limits"], 2, row, "limits") * var)
     if r.get("velocity") is not None:
-        kw["velocity"] = _number(r["velocity"], row, "velocity") * var
+        kw["velocity"] = check_number(r["velocity"], row, "velocity") * var
     for fld in ("effort", "mass", "inertia"):
         if r.get(fld) is not None:
             kw[fld] = r[fld]
     if r.get("com") is not None:
-        kw["com"] = tuple(_vector(r["com"], 3, row, "com") * L)
+        kw["com"] = tuple(check_vector(r["com"], 3, row, "com") * L)
     if r.get("motor") is not None:
         kw["motor"] = _motor(r["motor"], row)
     try:
@@ -179,11 +180,11 @@ def read_pose(p: Any, key: str, L: float = 1.0, A: float = 1.0) -> np.ndarray | 
         M = p["matrix"]
         if not isinstance(M, list) or len(M) != 4:
             raise DHTableError(None, key + ".matrix", M, "expected 4 rows of 4 numbers")
-        T = np.array([_vector(row, 4, None, key + ".matrix") for row in M])
+        T = np.array([check_vector(row, 4, None, key + ".matrix") for row in M])
         T[:3, 3] *= L
         return T
-    xyz = _vector(p.get("xyz", (0, 0, 0)), 3, None, key + ".xyz") * L
-    rpy = _vector(p.get("rpy", (0, 0, 0)), 3, None, key + ".rpy") * A
+    xyz = check_vector(p.get("xyz", (0, 0, 0)), 3, None, key + ".xyz") * L
+    rpy = check_vector(p.get("rpy", (0, 0, 0)), 3, None, key + ".rpy") * A
     return transform(euler_to_rot("xyz", rpy), xyz)  # URDF rpy: Rz(y) Ry(p) Rx(r)
 
 
@@ -206,8 +207,8 @@ def table_to_dict(t: DHTable) -> dict:
         T = getattr(t, key)
         if not np.array_equal(T, np.eye(4)):
             out[key] = _pose_dict(T)
-    if t.poses:
-        out["poses"] = {k: list(q) for k, q in t.poses.items()}
+    if t.configurations:
+        out["poses"] = {k: list(q) for k, q in t.configurations.items()}
     out["joints"] = [_joint_dict(j) for j in t.joints]
     return out
 

@@ -23,6 +23,7 @@ File format (YAML), keys = the dataclass fields; see the README for a complete e
 from __future__ import annotations
 
 import math
+import operator
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -32,11 +33,12 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 
 from .._util import checks as _checks
-from .._util import report as _report
+from .._util.deprecation import renamed_keywords, warn_renamed
 from .._util.io import write_atomic
 from .._util.types import ArrayLike
 from ..errors import DHTableError
 from ..limits import MAX_DH_JOINTS
+from .describe import describe
 from .validate import (
     ANGLE_UNITS,
     CONVENTIONS,
@@ -46,13 +48,13 @@ from .validate import (
     LENGTH_UNITS,
     MOTOR_KEYS,
     TABLE_KEYS,
-    _number,
-    _pose,
-    _triangle,
-    _vector,
     check_joint,
     check_motor,
     check_name,
+    check_number,
+    check_pose,
+    check_vector,
+    moments_are_physical,
 )
 
 
@@ -159,7 +161,9 @@ class DHTable:
         name: robot name.
         base: ``T_world_0`` [4x4] (identity when None).  tool: ``T_n_tool`` [4x4].
         gravity: [3, m/s^2] in the base (world) frame.
-        poses: named configurations {name: q [n; rad or m]} (e.g. the Puma's qz, qr, qs, qn).
+        configurations: named joint configurations {name: q [n; rad or m]} (e.g. the Puma's qz, qr,
+            qs, qn): a read-only mapping. The DH file keeps them under its key ``poses``; ``poses=``
+            and :attr:`poses` are the deprecated spellings (:meth:`manip.Robot.poses` is frame poses).
         inertia_check: ``"physical"`` (default): every inertia must be symmetric positive
             semi-definite and its principal moments must satisfy the triangle inequality, as for any
             rigid body; ``"psd"``: only symmetric positive semi-definite, for published models whose
@@ -177,7 +181,7 @@ class DHTable:
     base: np.ndarray = field(default_factory=lambda: np.eye(4), compare=False)
     tool: np.ndarray = field(default_factory=lambda: np.eye(4), compare=False)
     gravity: tuple[float, float, float] = (0.0, 0.0, -9.81)
-    poses: Mapping[str, tuple[float, ...]] = field(default_factory=dict, compare=False)
+    configurations: Mapping[str, tuple[float, ...]] = field(default_factory=dict, compare=False)
     inertia_check: str = "physical"
     radius: float | None = None
     units: tuple[str, str] = field(default=("m", "deg"), compare=False)
@@ -205,10 +209,10 @@ class DHTable:
         object.__setattr__(self, "joints", tuple(named))
         for key in ("base", "tool"):
             T = getattr(self, key)
-            A = np.eye(4) if T is None else _pose(T, key).copy()
+            A = np.eye(4) if T is None else check_pose(T, key).copy()
             A.setflags(write=False)  # a frozen table is immutable all the way down
             object.__setattr__(self, key, A)
-        g = _vector(self.gravity, 3, None, "gravity")
+        g = check_vector(self.gravity, 3, None, "gravity")
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
         if self.inertia_check not in INERTIA_CHECKS:
             raise DHTableError(
@@ -216,7 +220,7 @@ class DHTable:
             )
         if self.inertia_check == "physical":
             for i, j in enumerate(named):
-                if j.inertia is not None and not _triangle(np.array(j.inertia)):
+                if j.inertia is not None and not moments_are_physical(np.array(j.inertia)):
                     raise DHTableError(
                         i + 1, "inertia", j.inertia,
                         "principal moments violate the triangle inequality (set inertia_check: psd for a "
@@ -228,41 +232,36 @@ class DHTable:
                                f"expected (length, angle) in {tuple(LENGTH_UNITS)} x {tuple(ANGLE_UNITS)}")  # fmt: skip
         object.__setattr__(self, "units", units)
         if self.radius is not None:
-            r = _number(self.radius, None, "radius")
+            r = check_number(self.radius, None, "radius")
             if not 0.0 < r <= 1.0:
                 raise DHTableError(None, "radius", r, "a link radius in metres, in (0, 1]")
             object.__setattr__(self, "radius", r)
-        poses = {}
-        for key, q in (self.poses or {}).items():
-            if not isinstance(key, str):
-                raise DHTableError(None, "poses", key, "pose names must be strings")
-            poses[key] = tuple(float(x) for x in _vector(q, len(named), None, f"poses.{key}"))
-        object.__setattr__(self, "poses", MappingProxyType(poses))
+        object.__setattr__(self, "configurations", _configurations(self.configurations, len(named)))
+
+    @property
+    def poses(self) -> Mapping[str, tuple[float, ...]]:
+        """Deprecated: the named configurations are :attr:`configurations` (frame poses are
+        :meth:`manip.Robot.poses`)."""
+        warn_renamed("DHTable.poses", "DHTable.configurations")
+        return self.configurations
 
     def __getstate__(self) -> dict:  # a mappingproxy does not pickle: a plain dict travels (e.g. to a Dask worker)
-        return {**vars(self), "poses": dict(self.poses)}
+        return {**vars(self), "configurations": dict(self.configurations)}
 
     def __setstate__(self, state: dict) -> None:
         for key, value in state.items():
             if key in ("base", "tool"):
                 value = np.array(value)
                 value.setflags(write=False)
-            object.__setattr__(self, key, MappingProxyType(dict(value)) if key == "poses" else value)
+            if key == "poses":  # pickled before the rename
+                key = "configurations"
+            object.__setattr__(self, key, MappingProxyType(dict(value)) if key == "configurations" else value)
 
     def __eq__(self, other) -> bool:
         if not isinstance(other, DHTable):
             return NotImplemented
         return (
-            (self.joints, self.convention, self.name, self.gravity, self.poses, self.inertia_check, self.radius)
-            == (
-                other.joints,
-                other.convention,
-                other.name,
-                other.gravity,
-                other.poses,
-                other.inertia_check,
-                other.radius,
-            )
+            _COMPARED(self) == _COMPARED(other)
             and np.array_equal(self.base, other.base)
             and np.array_equal(self.tool, other.tool)
         )
@@ -337,63 +336,7 @@ class DHTable:
         """The table as the notes print it: one aligned row per joint (a, alpha, d, theta, the joint
         variable shown as q_i plus its offset, and the limits), in :attr:`units`, the convention
         stated; with ``dynamics`` also each link's mass, centre of mass, inertia and motor."""
-        L, A = self.units
-        fl, fa = LENGTH_UNITS[L], ANGLE_UNITS[A]
-        conv = ("standard (the notes, Spong): Rz(theta) Tz(d) Tx(a) Rx(alpha)" if self.convention == "standard"
-                else "modified (Craig): Rx(alpha) Tx(a) Rz(theta) Tz(d)")  # fmt: skip
-        lines = [f"{self.name or 'DH table'}: {self.n} joints, {conv}; lengths in {L}, angles in {A}"]
-
-        def num(x: float) -> str:  # 6 significant digits; below 1e-9 (of a m, mm, rad or deg) is 0
-            return f"{x:.6g}" if abs(x) >= 1e-9 else "0"
-
-        def var(k: int, offset: float) -> str:
-            return f"q{k}" if abs(offset) < 1e-9 else f"q{k} {'+' if offset > 0 else '-'} {num(abs(offset))}"
-
-        head = ["", "joint", "type", f"a [{L}]", f"alpha [{A}]", f"d [{L}]", f"theta [{A}]", "limits"]
-        rows = []
-        for k, j in enumerate(self.joints, 1):
-            if j.limits is None:
-                limits = "none"
-            else:
-                f = fa if j.revolute else fl
-                limits = f"[{num(j.limits[0] / f)}, {num(j.limits[1] / f)}] {A if j.revolute else L}"
-            d = var(k, j.d / fl) if not j.revolute else num(j.d / fl)
-            theta = var(k, j.theta / fa) if j.revolute else num(j.theta / fa)
-            rows.append([str(k), str(j.name), j.type, num(j.a / fl), num(j.alpha / fa), d, theta, limits])
-        lines.append(_report.table(head, rows))
-        if not np.allclose(self.base, np.eye(4)) or not np.allclose(self.tool, np.eye(4)):
-            for key in ("base", "tool"):
-                T = getattr(self, key)
-                if not np.allclose(T, np.eye(4)):
-                    lines.append(f"{key}: translation {[float(num(x / fl)) for x in T[:3, 3]]} {L}, rotation "
-                                 f"{(np.round(T[:3, :3], 6) + 0.0).tolist()}")  # fmt: skip
-        if self.poses:
-            lines.append("poses: " + ", ".join(self.poses))
-        if dynamics:
-            head = [
-                "",
-                "joint",
-                "mass [kg]",
-                "com [m]",
-                "Ixx, Iyy, Izz [kg m^2]",
-                "Ixy, Ixz, Iyz",
-                "motor Jm, G, B, Tc",
-            ]
-            rows = []
-            for k, j in enumerate(self.joints, 1):
-                I = np.array(j.inertia) if j.inertia is not None else None
-                m = j.motor
-                rows.append([
-                    str(k), str(j.name), "-" if j.mass is None else num(j.mass),
-                    "-" if j.com is None else ", ".join(num(c) for c in j.com),
-                    "-" if I is None else ", ".join(num(x) for x in np.diag(I)),
-                    "-" if I is None else ", ".join(num(x) for x in (I[0, 1], I[0, 2], I[1, 2])),
-                    "-" if m is None else f"{num(m.inertia)}, {num(m.gear)}, {num(m.viscous)}, "
-                                          f"({num(m.coulomb[0])}, {num(m.coulomb[1])})",
-                ])  # fmt: skip
-            lines.append("dynamics (SI; inertia about the centre of mass, frame i axes):")
-            lines.append(_report.table(head, rows))
-        return "\n".join(lines)
+        return describe(self, dynamics)
 
     def __str__(self) -> str:
         return self.describe()
@@ -413,8 +356,27 @@ class DHTable:
         return write_atomic(path, self.to_yaml(), force=force)
 
 
+#: the fields two equal tables share (base and tool compared as arrays; units are only for display)
+_COMPARED = operator.attrgetter("joints", "convention", "name", "gravity", "configurations", "inertia_check", "radius")
+
+
 def _renamed(j: DHJoint, name: str) -> DHJoint:
     return replace(j, name=name)
+
+
+def _configurations(value: Any, n: int) -> MappingProxyType:
+    """Named configurations {name: q [n]} checked, as a read-only mapping of float tuples."""
+    out = {}
+    for key, q in (value or {}).items():
+        if not isinstance(key, str):
+            raise DHTableError(None, "poses", key, "pose names must be strings")
+        out[key] = tuple(float(x) for x in check_vector(q, n, None, f"poses.{key}"))
+    return MappingProxyType(out)
+
+
+# ``DHTable(..., poses=...)``: the old keyword of ``configurations``, for one release (the position is
+# the same, so positional calls are unchanged)
+DHTable.__init__ = renamed_keywords(poses="configurations")(DHTable.__init__)  # type: ignore[method-assign]
 
 
 __all__ = [

@@ -1,4 +1,5 @@
-"""Validation of DH rows and tables (private; used by :mod:`manip.dh` and :mod:`manip.dhfile`).
+"""Validation of DH rows and tables: the checks that :mod:`manip.dh.table`, :mod:`manip.dh.file` and
+:mod:`manip.urdf` share (one validator for the DH format).
 
 Every check raises :class:`~manip.errors.DHTableError` naming the row, the field and the value.
 """
@@ -32,7 +33,8 @@ INERTIA_CHECKS = ("physical", "psd")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
 
 
-def _number(value, row, fld: str) -> float:
+def check_number(value, row, fld: str) -> float:
+    """A finite real number (not a bool, not a string) as a float."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise DHTableError(row, fld, value, "expected a number")
     try:
@@ -44,13 +46,15 @@ def _number(value, row, fld: str) -> float:
     return x
 
 
-def _vector(value, n: int, row, fld: str) -> np.ndarray:
+def check_vector(value, n: int, row, fld: str) -> np.ndarray:
+    """A list of ``n`` finite numbers as a float array [n]."""
     if isinstance(value, (str, bytes, Mapping)) or not hasattr(value, "__len__") or len(value) != n:
         raise DHTableError(row, fld, value, f"expected a list of {n} numbers")
-    return np.array([_number(v, row, fld) for v in value])
+    return np.array([check_number(v, row, fld) for v in value])
 
 
-def _pose(T, key: str) -> np.ndarray:
+def check_pose(T, key: str) -> np.ndarray:
+    """A 4x4 homogeneous transform whose rotation block is a rotation (the ``base`` or ``tool``)."""
     try:
         A = _checks.pose(T, key)
     except ManipError as exc:
@@ -89,26 +93,26 @@ def check_joint(j: DHJoint, row) -> dict:
         raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
     if j.name is not None:
         check_name(j.name, row, "name")
-    out: dict = {fld: _number(getattr(j, fld), row, fld) for fld in ("a", "alpha", "d", "theta")}
+    out: dict = {fld: check_number(getattr(j, fld), row, fld) for fld in ("a", "alpha", "d", "theta")}
     if j.limits is not None:
-        lo, hi = _vector(j.limits, 2, row, "limits")
+        lo, hi = check_vector(j.limits, 2, row, "limits")
         if lo > hi:
             raise DHTableError(row, "limits", j.limits, "lower limit above upper limit")
         out["limits"] = (float(lo), float(hi))
     for fld in ("velocity", "effort"):
         v = getattr(j, fld)
         if v is not None:
-            v = _number(v, row, fld)
+            v = check_number(v, row, fld)
             if v <= 0:
                 raise DHTableError(row, fld, v, "a limit must be positive")
             out[fld] = v
     if j.mass is not None:
-        m = _number(j.mass, row, "mass")
+        m = check_number(j.mass, row, "mass")
         if m < 0:
             raise DHTableError(row, "mass", j.mass, "mass must be >= 0")
         out["mass"] = m
     if j.com is not None:
-        out["com"] = tuple(float(c) for c in _vector(j.com, 3, row, "com"))
+        out["com"] = tuple(float(c) for c in check_vector(j.com, 3, row, "com"))
     if j.inertia is not None:
         if j.mass is None:
             raise DHTableError(row, "inertia", j.inertia, "an inertia needs a mass")
@@ -125,7 +129,7 @@ def _inertia(value, row) -> tuple:
         for k in ("ixx", "iyy", "izz"):
             if k not in value:
                 raise DHTableError(row, "inertia", value, f"missing {k}")
-        v = {k: _number(value.get(k, 0.0), row, f"inertia.{k}") for k in INERTIA_KEYS}
+        v = {k: check_number(value.get(k, 0.0), row, f"inertia.{k}") for k in INERTIA_KEYS}
         inertia = np.array([
             [v["ixx"], v["ixy"], v["ixz"]],
             [v["ixy"], v["iyy"], v["iyz"]],
@@ -147,27 +151,28 @@ def _inertia(value, row) -> tuple:
     return tuple(tuple(float(x) for x in r) for r in inertia)
 
 
-def _triangle(inertia: np.ndarray) -> bool:
-    """Principal moments of a rigid body: each at most the sum of the other two."""
+def moments_are_physical(inertia: np.ndarray) -> bool:
+    """The triangle inequality of a rigid body's principal moments [3x3 inertia]: each at most the
+    sum of the other two."""
     e = np.sort(np.linalg.eigvalsh(inertia))
     return bool(e[0] + e[1] >= e[2] - 1e-9 * max(1e-300, e[2]))
 
 
 def check_motor(inertia, gear, viscous, coulomb, row) -> tuple:
     """A motor's (inertia, gear, viscous, (Tc+, Tc-)) as floats; a single Coulomb value c means (c, -c)."""
-    jm = _number(inertia, row, "motor.inertia")
+    jm = check_number(inertia, row, "motor.inertia")
     if jm < 0:
         raise DHTableError(row, "motor.inertia", inertia, "must be >= 0")
-    g = _number(gear, row, "motor.gear")
+    g = check_number(gear, row, "motor.gear")
     if g == 0:
         raise DHTableError(row, "motor.gear", gear, "a gear ratio cannot be 0")
-    b = _number(viscous, row, "motor.viscous")
+    b = check_number(viscous, row, "motor.viscous")
     if b < 0:
         raise DHTableError(row, "motor.viscous", viscous, "must be >= 0")
     tc = coulomb
     if isinstance(tc, (int, float)) and not isinstance(tc, bool):
         tc = (tc, -tc)
-    tc = _vector(tc, 2, row, "motor.coulomb")
+    tc = check_vector(tc, 2, row, "motor.coulomb")
     if tc[0] < 0 or tc[1] > 0:
         raise DHTableError(row, "motor.coulomb", coulomb, "expected [Tc+ >= 0, Tc- <= 0]")
     return jm, g, b, (float(tc[0]), float(tc[1]))

@@ -29,7 +29,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..dh.table import DHJoint, DHTable, dh_matrix
-from ..dh.validate import _triangle
+from ..dh.validate import moments_are_physical
 from ..errors import URDFError
 from .ee import default_ee
 from .read import load
@@ -96,7 +96,7 @@ def to_dh(source, base_link: str | None = None, tip_link: str | None = None, nam
         A = np.linalg.solve(F[k], F[k + 1])
         theta, d, a, alpha = _dh_params(A)
         joints.append(_joint(model, jid, lines[k][2], (theta, d, a, alpha), F[k + 1], data, T_base_w))
-    physical = all(j.inertia is None or _triangle(np.array(j.inertia)) for j in joints)
+    physical = all(j.inertia is None or moments_are_physical(np.array(j.inertia)) for j in joints)
     return DHTable(
         tuple(joints), convention="standard", name=name or model.name, base=F[0],
         tool=np.linalg.solve(F[-1], T_base_tip), inertia_check="physical" if physical else "psd",

@@ -64,7 +64,7 @@ def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bo
     poses = {}
     if robot.table is not None:
         poses = {k: [value(model.joints[j], np.asarray(v)) for j in range(1, model.njoints)]
-                 for k, v in robot.table.poses.items()}  # fmt: skip
+                 for k, v in robot.table.configurations.items()}  # fmt: skip
     # "near a singularity": manipulability below 1e-3 of its median over random configurations
     sample = robot.random_q(np.random.default_rng(0), 200)
     cols = robot.chain_joints()

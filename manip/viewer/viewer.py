@@ -133,8 +133,8 @@ class Viewer:
         self.set_camera()
         self.display(
             robot.neutral()
-            if robot.table is None or not robot.table.poses
-            else np.array(next(iter(robot.table.poses.values())))
+            if robot.table is None or not robot.table.configurations
+            else np.array(next(iter(robot.table.configurations.values())))
         )
         if verbose:
             print(f"MeshCat viewer of {robot.name}: {self.url}")

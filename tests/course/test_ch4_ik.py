@@ -101,7 +101,7 @@ def _same_angles(a, b, tol=1e-7):
 
 def test_puma_has_up_to_eight_solutions_all_reproducing_the_pose():
     puma = Robot.load("puma560").table
-    T = puma.fk(puma.poses["qn"])
+    T = puma.fk(puma.configurations["qn"])
     sols = ik.analytic(puma, T)
     assert len(sols) == 8
     assert len({s.branch for s in sols}) == 8

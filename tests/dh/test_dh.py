@@ -79,7 +79,7 @@ def test_default_names_and_units():
     assert j1.com == pytest.approx((0.01, 0, 0))
     assert j2.d == pytest.approx(0.05) and j2.limits == pytest.approx((0.0, 0.2)) and j2.velocity == pytest.approx(0.1)
     np.testing.assert_allclose(t.tool, Rz(np.pi / 2) @ Tz(0.02), atol=1e-15)
-    assert t.poses["home"] == pytest.approx((np.pi / 4, 0.1))
+    assert t.configurations["home"] == pytest.approx((np.pi / 4, 0.1))
 
 
 def _full_table():
@@ -92,7 +92,7 @@ def _full_table():
             DHJoint("prismatic", a=0.0203, alpha=-0.1, d=0.15005, theta=1 / 3, limits=(0.0, 0.5)),
         ),
         convention="modified", name="full", base=Rz(0.1) @ Tx(0.2), tool=Rx(1 / 7) @ Tz(0.05),
-        gravity=(0.0, 0.0, -9.80665), poses={"home": (0.1, 0.2)},
+        gravity=(0.0, 0.0, -9.80665), configurations={"home": (0.1, 0.2)},
     )  # fmt: skip
 
 

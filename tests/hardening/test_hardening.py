@@ -455,7 +455,7 @@ def test_analytic_takes_a_robot_and_bundled_names_and_version(tmp_path, capsys):
     from manip import ik
 
     puma = Robot.load("puma560")
-    assert len(ik.analytic(puma, puma.fk(puma.table.poses["qn"]))) == 8
+    assert len(ik.analytic(puma, puma.fk(puma.table.configurations["qn"]))) == 8
     with pytest.raises(ManipError, match="use ik.solve"):
         ik.analytic(Robot.load("ur5"), np.eye(4))
     assert cli.main(["dh2urdf", "puma560", "-o", str(tmp_path / "p.urdf")]) == 0

@@ -15,7 +15,7 @@ def _is_png(path):
 
 def test_all_figures(tmp_path):
     puma = Robot.load("puma560")
-    traj = tr.quintic(puma.table.poses["qz"], puma.table.poses["qn"], 2.0)
+    traj = tr.quintic(puma.table.configurations["qz"], puma.table.configurations["qn"], 2.0)
     assert _is_png(plot.trajectory(traj, tmp_path / "traj.png", robot=puma))
     arm = Robot.load("planar2")
     ref = tr.quintic([0.0, 0.0], [0.5, -0.5], 1.0)

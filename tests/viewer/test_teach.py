@@ -76,11 +76,11 @@ def test_sliders_move_the_robot_and_the_readout_is_its_fk(name, tmp_path):
                 assert w == pytest.approx(_manipulability(robot, q), rel=1e-3, abs=1e-9)
             if robot.table is not None:
                 assert "q1" in page.text_content("#dh")  # the DH table, in the page
-            if robot.table is not None and robot.table.poses:  # a named pose's button
-                first = next(iter(robot.table.poses))
+            if robot.table is not None and robot.table.configurations:  # a named pose's button
+                first = next(iter(robot.table.configurations))
                 page.click(f"#pose-{first}")
                 T = np.array(json.loads(page.get_attribute("#pose", "data-pose"))).reshape(4, 4)
-                assert np.abs(T - robot.fk(robot.table.poses[first])).max() < 1e-9
+                assert np.abs(T - robot.fk(robot.table.configurations[first])).max() < 1e-9
             page.wait_for_timeout(500)
             page.screenshot(path=str(tmp_path / "teach.png"))
             assert not errors, errors

@@ -87,7 +87,7 @@ def test_scene_api(planar_viewer, tmp_path):
 def test_page_of_a_6_dof_dh_robot_with_a_5_s_animation_is_under_2_MB(tmp_path):
     puma = Robot.load("puma560")
     with Viewer(puma, verbose=False) as viewer:
-        viewer.play(tr.quintic(puma.table.poses["qz"], puma.table.poses["qn"], 5.0), fps=30)
+        viewer.play(tr.quintic(puma.table.configurations["qz"], puma.table.configurations["qn"], 5.0), fps=30)
         size = viewer.save_html(tmp_path / "puma.html").stat().st_size
     assert size < 2e6, size
 

@@ -252,7 +252,7 @@ def test_batch_ik_and_sampling_on_the_cluster(cluster):
 def test_monte_carlo_over_model_errors(cluster):
     _, client = cluster
     puma = Robot.load("puma560")
-    ref = tr.quintic(puma.table.poses["qz"], puma.table.poses["qn"], 0.5)
+    ref = tr.quintic(puma.table.configurations["qz"], puma.table.configurations["qn"], 0.5)
 
     def controller(robot):
         return control.ComputedTorque(robot, 100.0, 20.0, ref)

@@ -144,8 +144,8 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
     Example (the bundled PUMA 560 at its nominal pose qn: 8 solutions, qn among them):
         >>> from manip import Robot
         >>> puma = Robot.load("puma560").table
-        >>> sols = analytic(puma, puma.fk(puma.poses["qn"]))
-        >>> len(sols), any(np.allclose(s.q, puma.poses["qn"]) for s in sols)
+        >>> sols = analytic(puma, puma.fk(puma.configurations["qn"]))
+        >>> len(sols), any(np.allclose(s.q, puma.configurations["qn"]) for s in sols)
         (8, True)
     """
     table, kind = check_table(table)
