@@ -14,7 +14,7 @@ from __future__ import annotations
 from .chain import fk, frames, jacobian, link_transform  # noqa: F401 - link_transform: one row's ^{i-1}T_i
 from .lagrange import EquationsOfMotion, equations_of_motion, mass_matrix
 from .singular import det, manipulability, singularities
-from .table import SymJoint, SymTable, _sympy, from_dict, from_table, load, shorthand, to_numeric  # noqa: F401
+from .table import SymJoint, SymTable, from_dict, from_table, load, shorthand, to_numeric  # noqa: F401 - SymJoint: a row's type
 
 __all__ = [
     "SymTable", "from_dict", "load", "from_table", "fk", "frames", "jacobian", "det", "manipulability",

@@ -3,20 +3,20 @@
 
 from __future__ import annotations
 
-from .table import SymJoint, SymTable, _sympy, _table, shorthand  # noqa: F401 - shorthand: the doctest
+from .table import SymJoint, SymTable, as_table, shorthand, sympy_module  # noqa: F401 - shorthand: the doctest
 
 
-def _tidy(e):
-    """Expanded, then fully simplified when small (the notes' examples print as the notes do); a large
-    expression is left expanded, as simplify() costs seconds on it."""
-    sympy = _sympy()
+def tidy(e):
+    """An expression expanded, then fully simplified when small (the notes' examples print as the
+    notes do); a large expression is left expanded, as simplify() costs seconds on it."""
+    sympy = sympy_module()
     ex = sympy.expand(e)
     return sympy.simplify(ex) if sympy.count_ops(ex) <= 60 else ex
 
 
 def link_transform(joint: SymJoint, qi, convention: str):
     """^{i-1}T_i of a row: Rz(theta) Tz(d) Tx(a) Rx(alpha) (standard) or Rx(alpha) Tx(a) Rz(theta) Tz(d)."""
-    sympy = _sympy()
+    sympy = sympy_module()
     theta = joint.theta + qi if joint.type == "revolute" else joint.theta
     d = joint.d + qi if joint.type == "prismatic" else joint.d
     ct, st, ca, sa = sympy.cos(theta), sympy.sin(theta), sympy.cos(joint.alpha), sympy.sin(joint.alpha)
@@ -32,20 +32,20 @@ def link_transform(joint: SymJoint, qi, convention: str):
 
 def frames(table) -> list:
     """The frames base @ ^0T_i, i = 0..n (sympy matrices, simplified; computed once per table)."""
-    sympy = _sympy()
-    t = _table(table)
+    sympy = sympy_module()
+    t = as_table(table)
     if t.frames is not None:
         return t.frames
     T = t.base
     out = [T]
     for j, qi in zip(t.joints, t.q):
-        T = (T * link_transform(j, qi, t.convention)).applyfunc(lambda e: _tidy(sympy.expand_trig(e)))
+        T = (T * link_transform(j, qi, t.convention)).applyfunc(lambda e: tidy(sympy.expand_trig(e)))
         out.append(T)
     t.frames = out
     return out
 
 
-def _axes(t: SymTable, F: list) -> list:
+def joint_axes(t: SymTable, F: list) -> list:
     """The frame whose z axis is joint i's, i = 1..n: frame i-1 in the standard convention (the
     notes'), frame i in the modified one (Craig's, where Rz(theta_i) comes last)."""
     return F[:-1] if t.convention == "standard" else F[1:]
@@ -59,21 +59,21 @@ def fk(table, simplify: bool = True):
         >>> shorthand(T[0, 3])
         'a1*c1 + a2*c12'
     """
-    t = _table(table)
+    t = as_table(table)
     T = frames(t)[-1] * t.tool
-    return T.applyfunc(_tidy) if simplify else T
+    return T.applyfunc(tidy) if simplify else T
 
 
 def jacobian(table, simplify: bool = True):
     """The geometric Jacobian [6 x n] of the tool origin in the base frame: rows [v; w]; column i is
     [z_{i-1} x (p - o_{i-1}); z_{i-1}] (revolute) or [z_{i-1}; 0] (prismatic) (notes, chapter 5)."""
-    sympy = _sympy()
-    t = _table(table)
+    sympy = sympy_module()
+    t = as_table(table)
     F = frames(t)
     p = (F[-1] * t.tool)[:3, 3]
     cols = []
-    for A, j in zip(_axes(t, F), t.joints):
+    for A, j in zip(joint_axes(t, F), t.joints):
         z, o = A[:3, 2], A[:3, 3]
         cols.append(z.cross(p - o).col_join(z) if j.type == "revolute" else z.col_join(sympy.zeros(3, 1)))
     J = sympy.Matrix.hstack(*cols)
-    return J.applyfunc(_tidy) if simplify else J
+    return J.applyfunc(tidy) if simplify else J

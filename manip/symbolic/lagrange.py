@@ -6,13 +6,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import OptionError
-from .chain import _axes, _tidy, frames
-from .table import SymTable, _sympy, _table
+from .chain import frames, joint_axes, tidy
+from .table import SymTable, as_table, sympy_module
 
 
 def _bodies(t: SymTable, bodies: str, F):
     """[(mass, com [3, world], inertia about the com [3x3, world]) per link]."""
-    sympy = _sympy()
+    sympy = sympy_module()
     out = []
     for i, j in enumerate(t.joints, start=1):
         R, o = F[i][:3, :3], F[i][:3, 3]
@@ -41,20 +41,20 @@ def mass_matrix(table, bodies: str = "point"):
             (a uniform rod from o_{i-1} to o_i) or ``"table"`` (the table's masses, centres of mass and
             inertias); masses not in the table are symbols m1, m2, ...
     """
-    sympy = _sympy()
-    t = _table(table)
+    sympy = sympy_module()
+    t = as_table(table)
     F = frames(t)
     M = sympy.zeros(t.n, t.n)
     for k, (m, c, I) in enumerate(_bodies(t, bodies, F)):  # noqa: E741
         Jv, Jw = _com_jacobian(t, F, k, c)
         M += m * Jv.T * Jv + Jw.T * I * Jw
-    return M.applyfunc(_tidy)
+    return M.applyfunc(tidy)
 
 
 def _com_jacobian(t, F, k, c):
-    sympy = _sympy()
+    sympy = sympy_module()
     Jv, Jw = sympy.zeros(3, t.n), sympy.zeros(3, t.n)
-    axes = _axes(t, F)
+    axes = joint_axes(t, F)
     for i in range(k + 1):  # joints 1..k+1 move link k+1
         z, o = axes[i][:3, 2], axes[i][:3, 3]
         if t.joints[i].type == "revolute":
@@ -81,8 +81,8 @@ def equations_of_motion(table, bodies: str = "point") -> EquationsOfMotion:
     """By Lagrange: L = K - P with K = qd^T M qd / 2 and P = -sum m_i g . c_i; tau_k =
     d/dt dL/dqd_k - dL/dq_k (notes, chapter 6). C comes from the Christoffel symbols of M and G = dP/dq.
     Gravity is the table's (symbol g for a name)."""
-    sympy = _sympy()
-    t = _table(table)
+    sympy = sympy_module()
+    t = as_table(table)
     F = frames(t)
     M = mass_matrix(t, bodies)
     q = t.q
@@ -95,12 +95,12 @@ def equations_of_motion(table, bodies: str = "point") -> EquationsOfMotion:
     for k in range(t.n):
         dL_dqd = sympy.diff(L, qd[k])
         ddt = sum(sympy.diff(dL_dqd, q[i]) * qd[i] + sympy.diff(dL_dqd, qd[i]) * qdd[i] for i in range(t.n))
-        tau.append(_tidy(ddt - sympy.diff(L, q[k])))
-    G = sympy.Matrix([_tidy(sympy.diff(P, v)) for v in q])
+        tau.append(tidy(ddt - sympy.diff(L, q[k])))
+    G = sympy.Matrix([tidy(sympy.diff(P, v)) for v in q])
     C = sympy.zeros(t.n, t.n)
     for k in range(t.n):
         for j in range(t.n):
             half, d = sympy.Rational(1, 2), sympy.diff
-            C[k, j] = _tidy(sum(half * (d(M[k, j], q[i]) + d(M[k, i], q[j]) - d(M[i, j], q[k])) * qd[i]
+            C[k, j] = tidy(sum(half * (d(M[k, j], q[i]) + d(M[k, i], q[j]) - d(M[i, j], q[k])) * qd[i]
                                 for i in range(t.n)))  # fmt: skip
     return EquationsOfMotion(M, C, G, sympy.Matrix(tau), q, qd, qdd)

@@ -1,44 +1,47 @@
-"""det J of a symbolic table and its zeros, the singular configurations (notes, chapter 5)."""
+"""det J of a symbolic table and its zeros, the singular configurations (notes, chapter 5).
+
+The rows of the square task Jacobian are a ``task`` of :data:`manip.kinematics.TASKS` (or row
+indices); by default they follow the joint count (:data:`DEFAULT_TASKS`). ``rows=`` is the deprecated
+spelling of ``task=`` (its ``"planar"`` was x, y: ``"planar-position"``).
+"""
 
 from __future__ import annotations
 
 from dataclasses import replace
 
 from ..errors import ArgumentError
-from ..kinematics import task_rows
-from .chain import _axes, frames, jacobian
-from .table import SymTable, _sympy, _table
+from ..kinematics import legacy_task, task_rows
+from .chain import frames, jacobian, joint_axes
+from .table import SymTable, as_table, sympy_module
+
+#: the task of det J by joint count when none is given: x, y for two joints, the position for three
+#: (x, y and the angle about z for a planar arm, whose vz, wx and wy rows are zero), all six for six
+DEFAULT_TASKS = {2: "planar-position", 3: "position", 6: "pose"}
 
 
-def _rows(n: int, rows):
-    if rows is None:
-        return {2: [0, 1], 3: [0, 1, 2], 6: list(range(6))}.get(n)
-
-    return task_rows(rows)
-
-
-def det(table, rows=None):
-    """det of the square task Jacobian, simplified: rows (default: vx, vy for 2 joints; for 3 the
-    position rows, or vx, vy, wz for a planar arm, whose vz, wx and wy rows are zero; all six for 6).
-    The notes' two-link arm gives l1 l2 sin(theta2)."""
-    sympy = _sympy()
-    t = _table(table)
-    idx = _rows(t.n, rows)
+def det(table, task=None, *, rows=None):
+    """det of the square task Jacobian, simplified: the ``task`` rows (default: :data:`DEFAULT_TASKS`
+    for the joint count). The notes' two-link arm gives l1 l2 sin(theta2)."""
+    task = legacy_task(rows, "rows") if rows is not None else task
+    sympy = sympy_module()
+    t = as_table(table)
+    chosen = task if task is not None else DEFAULT_TASKS.get(t.n)
+    idx = task_rows(chosen) if chosen is not None else None
     if idx is None or len(idx) != t.n:
-        raise ArgumentError(f"det: give {t.n} task rows for a {t.n}-joint table (rows=...)", argument="rows")
+        raise ArgumentError(f"det: give {t.n} task rows for a {t.n}-joint table (task=...)", argument="task")
     if t.n == 6 and idx == list(range(6)):
         D = _det_spherical_wrist(t)
         if D is not None:
             return _integral_floats(D)
     J = jacobian(t)
-    if rows is None and t.n == 3 and all(e == 0 for e in J[2:5, :]):
-        idx = [0, 1, 5]  # a planar arm: x, y and the angle in the plane
+    if task is None and t.n == 3 and all(e == 0 for e in J[2:5, :]):
+        idx = task_rows("planar")  # a planar arm: x, y and the angle in the plane
     return _integral_floats(sympy.factor(sympy.trigsimp(sympy.simplify(J.extract(idx, list(range(t.n))).det()))))
 
 
 def _integral_floats(expr):
     """1.0 * (1.0 d3 + 0.3) as 1 * (d3 + 0.3): floats that are whole numbers become integers."""
-    sympy = _sympy()
+    sympy = sympy_module()
     return expr.xreplace({f: sympy.Integer(int(f)) for f in expr.atoms(sympy.Float) if float(f).is_integer()})
 
 
@@ -50,7 +53,7 @@ def _det_spherical_wrist(t: SymTable):
     determinant is 1. At w the wrist joints move no point, so J_w = [[A, 0], [B, C]] and
     det J = det A det C: the arm's position Jacobian at w times the wrist's axes (notes, chapter 5,
     kinematic decoupling)."""
-    sympy = _sympy()
+    sympy = sympy_module()
     # the table's decimal lengths become one positive symbol per magnitude before any arithmetic, so
     # that the algebra is exact (0.15005 - 0.15005 cancels, and no sum of floats rounds two ways: in
     # floats, d1 = 0.67183 left a 1e-17 residue where 0.6718 cancelled) and factors as the textbooks
@@ -64,7 +67,7 @@ def _det_spherical_wrist(t: SymTable):
     exact_t = replace(t, joints=[replace(j, a=sympify(j.a).xreplace(sub), alpha=sympify(j.alpha).xreplace(sub),
                                          d=sympify(j.d).xreplace(sub), theta=sympify(j.theta).xreplace(sub))
                                  for j in t.joints], base=t.base.xreplace(sub), tool=t.tool.xreplace(sub))  # fmt: skip
-    axes = _axes(exact_t, frames(exact_t))
+    axes = joint_axes(exact_t, frames(exact_t))
     w = axes[4][:3, 3]  # on joint 5's axis: where the wrist axes meet, for a spherical wrist
     cols = []
     for A, j in zip(axes, exact_t.joints):
@@ -81,23 +84,26 @@ def _det_spherical_wrist(t: SymTable):
     return D.xreplace({s: m for m, s in k.items()})
 
 
-def manipulability(table, rows=None):
-    """|det J| of the square task Jacobian (Yoshikawa's measure for square J)."""
-    return _sympy().Abs(det(table, rows))
+def manipulability(table, task=None, *, rows=None):
+    """|det J| of the square task Jacobian (Yoshikawa's measure for square J); ``task`` as in :func:`det`."""
+    task = legacy_task(rows, "rows") if rows is not None else task
+    return sympy_module().Abs(det(table, task))
 
 
-def singularities(table, rows=None) -> list:
+def singularities(table, task=None, *, rows=None) -> list:
     """Where det J = 0, factor by factor: ``{variable: value}`` for each root of a factor in one
     joint variable (angles in (-pi, pi]), and ``Eq(factor, 0)`` for a factor in several, unsolved
     (sympy's general solve takes minutes on the Puma's shoulder factor, and solving all at once gave
     values that are no roots). The notes' two-link arm gives [{theta2: 0}, {theta2: pi}]; the Puma
     its elbow (two theta3), its shoulder (an equation in theta2, theta3) and its wrist (theta5 = 0, pi).
+    ``task`` as in :func:`det`.
     """
-    sympy = _sympy()
-    t = _table(table)
+    task = legacy_task(rows, "rows") if rows is not None else task
+    sympy = sympy_module()
+    t = as_table(table)
     revolute = {q for q, j in zip(t.q, t.joints) if j.type == "revolute"}
     out: list = []
-    for f in sympy.Mul.make_args(det(t, rows)):
+    for f in sympy.Mul.make_args(det(t, task)):
         if f.is_Pow:
             if not f.exp.is_positive:
                 continue  # a denominator is never zero

@@ -13,7 +13,12 @@ from ..dh.table import DHJoint, DHTable
 from ..errors import ArgumentTypeError, DHTableError, MissingDependency
 
 
-def _sympy():
+def sympy_module():
+    """The sympy module, imported on first use (the optional ``symbolic`` extra).
+
+    Raises:
+        MissingDependency: sympy is not installed (the message says how to install it).
+    """
     try:
         import sympy
     except ImportError:  # pragma: no cover - an optional extra
@@ -78,9 +83,20 @@ def parse_expr(text: str, row, field: str):
     Raises:
         DHTableError: naming the row and the field.
     """
-    sympy = _sympy()
+    sympy = sympy_module()
     if len(text) > MAX_EXPR:
         raise DHTableError(row, field, text, f"a symbolic entry of more than {MAX_EXPR} characters")
+    parser = _Parser(sympy, _tokens(text, row, field), text, row, field)
+    if not parser.tokens:
+        raise parser.error("an empty expression")
+    out = parser.expr(0)
+    if parser.at != len(parser.tokens):
+        raise parser.error(f"unexpected {parser.tokens[parser.at][1]!r} after a complete expression")
+    return out
+
+
+def _tokens(text: str, row, field: str) -> list[tuple[str, str]]:
+    """The (kind, text) tokens of an entry: ``num``, ``name`` or ``op``."""
     tokens, pos = [], 0
     while pos < len(text):
         m = _TOKEN.match(text, pos)
@@ -91,81 +107,91 @@ def parse_expr(text: str, row, field: str):
                                f"powers up to {MAX_POWER}, pi, sin, cos")  # fmt: skip
         tokens.append(m.group(1) and ("num", m.group(1)) or m.group(2) and ("name", m.group(2)) or ("op", m.group(3)))
         pos = m.end()
-    at = [0]
+    return tokens
 
-    def peek():
-        return tokens[at[0]] if at[0] < len(tokens) else (None, None)
 
-    def take(kind=None, value=None):
-        tok = peek()
+class _Parser:
+    """Recursive descent over the tokens of one entry, building the sympy expression:
+
+    expr = term {(+ | -) term};  term = factor {(* | /) factor}
+    factor = (+ | -) factor | atom [(** | ^) [-] integer]
+    atom = number | pi | name | sin(expr) | cos(expr) | (expr)
+    """
+
+    def __init__(self, sympy, tokens: list[tuple[str, str]], text: str, row, field: str):
+        self.sympy, self.tokens, self.text, self.row, self.field = sympy, tokens, text, row, field
+        self.at = 0  # the next token
+
+    def error(self, reason: str) -> DHTableError:
+        return DHTableError(self.row, self.field, self.text, reason)
+
+    def peek(self):
+        return self.tokens[self.at] if self.at < len(self.tokens) else (None, None)
+
+    def take(self, kind=None, value=None):
+        tok = self.peek()
         if tok[0] is None or (kind and tok[0] != kind) or (value and tok[1] != value):
-            raise DHTableError(row, field, text, f"incomplete or malformed expression at token {at[0] + 1}")
-        at[0] += 1
+            raise self.error(f"incomplete or malformed expression at token {self.at + 1}")
+        self.at += 1
         return tok
 
-    def expr(depth):
+    def expr(self, depth: int):
         if depth > 20:
-            raise DHTableError(row, field, text, "nested too deeply")
-        out = term(depth)
-        while peek() in (("op", "+"), ("op", "-")):
-            out = out + term(depth) if take()[1] == "+" else out - term(depth)
+            raise self.error("nested too deeply")
+        out = self.term(depth)
+        while self.peek() in (("op", "+"), ("op", "-")):
+            out = out + self.term(depth) if self.take()[1] == "+" else out - self.term(depth)
         return out
 
-    def term(depth):
-        out = factor(depth)
-        while peek() in (("op", "*"), ("op", "/")):
-            op = take()[1]
-            rhs = factor(depth)
+    def term(self, depth: int):
+        out = self.factor(depth)
+        while self.peek() in (("op", "*"), ("op", "/")):
+            op = self.take()[1]
+            rhs = self.factor(depth)
             if op == "/" and rhs == 0:
-                raise DHTableError(row, field, text, "a division by zero")
+                raise self.error("a division by zero")
             out = out * rhs if op == "*" else out / rhs
         return out
 
-    def factor(depth):
-        if peek() in (("op", "+"), ("op", "-")):
-            return factor(depth) if take()[1] == "+" else -factor(depth)
-        base = atom(depth)
-        if peek() in (("op", "**"), ("op", "^")):
-            take()
-            sign = -1 if peek() == ("op", "-") and take() else 1
-            kind, value = take("num")
+    def factor(self, depth: int):
+        if self.peek() in (("op", "+"), ("op", "-")):
+            return self.factor(depth) if self.take()[1] == "+" else -self.factor(depth)
+        base = self.atom(depth)
+        if self.peek() in (("op", "**"), ("op", "^")):
+            self.take()
+            sign = -1 if self.peek() == ("op", "-") and self.take() else 1
+            kind, value = self.take("num")
             if not value.isdigit() or int(value) > MAX_POWER:
-                raise DHTableError(row, field, text, f"only integer powers up to {MAX_POWER}")
+                raise self.error(f"only integer powers up to {MAX_POWER}")
             if base == 0 and sign < 0:
-                raise DHTableError(row, field, text, "a division by zero")
+                raise self.error("a division by zero")
             base = base ** (sign * int(value))
         return base
 
-    def atom(depth):
-        kind, value = take()
+    def atom(self, depth: int):
+        sympy = self.sympy
+        kind, value = self.take()
         if kind == "num":
             return sympy.nsimplify(value) if "." not in value and "e" not in value.lower() else sympy.Float(value)
         if kind == "name":
             if value == "pi":
                 return sympy.pi
-            if value in _FUNCTIONS and peek() == ("op", "("):
-                take()
-                inner = expr(depth + 1)
-                take("op", ")")
+            if value in _FUNCTIONS and self.peek() == ("op", "("):
+                self.take()
+                inner = self.expr(depth + 1)
+                self.take("op", ")")
                 return getattr(sympy, value)(inner)
             return sympy.Symbol(value, real=True)
         if (kind, value) == ("op", "("):
-            inner = expr(depth + 1)
-            take("op", ")")
+            inner = self.expr(depth + 1)
+            self.take("op", ")")
             return inner
-        raise DHTableError(row, field, text, f"unexpected {value!r}")
-
-    if not tokens:
-        raise DHTableError(row, field, text, "an empty expression")
-    out = expr(0)
-    if at[0] != len(tokens):
-        raise DHTableError(row, field, text, f"unexpected {tokens[at[0]][1]!r} after a complete expression")
-    return out
+        raise self.error(f"unexpected {value!r}")
 
 
 def _value(x, row, field, scale=None):
     """A number or a name / small expression -> sympy; numbers are scaled by ``scale`` (exactly)."""
-    sympy = _sympy()
+    sympy = sympy_module()
     if isinstance(x, bool) or x is None:
         raise DHTableError(row, field, x, "expected a number or a symbol name")
     if isinstance(x, (int, float)):
@@ -214,7 +240,7 @@ def from_dict(d: dict) -> SymTable:
     masses or NaN are refused as for a numeric table; then each symbolic entry is parsed by
     :func:`parse_expr`.
     """
-    sympy = _sympy()
+    sympy = sympy_module()
     dhfile.table_from_dict(_placeholders(d))
     units = d.get("units") or {}
     deg = sympy.pi / 180 if units.get("angle") == "deg" else None
@@ -264,12 +290,14 @@ def from_table(table) -> SymTable:
     for key in ("base", "tool"):
         d.pop(key, None)
     sym = from_dict(d)
-    sympy = _sympy()
+    sympy = sympy_module()
     sym.base, sym.tool = sympy.Matrix(table.base), sympy.Matrix(table.tool)
     return sym
 
 
-def _table(t) -> SymTable:
+def as_table(t) -> SymTable:
+    """The symbolic table of ``t``: a SymTable itself, a numeric :class:`~manip.dh.DHTable`, a mapping
+    in the DH file format or the path of a DH file (every function of :mod:`manip.symbolic` takes these)."""
     if isinstance(t, SymTable):
         return t
     if isinstance(t, DHTable):
@@ -283,7 +311,7 @@ def _table(t) -> SymTable:
 
 def shorthand(expr) -> str:
     """The expression printed with the notes' shorthand: cos(theta1) -> c1, sin(theta1 + theta2) -> s12."""
-    sympy = _sympy()
+    sympy = sympy_module()
     expr = sympy.sympify(expr)
     subs = {}
     for f in expr.atoms(sympy.cos, sympy.sin):
@@ -303,7 +331,7 @@ def shorthand(expr) -> str:
 def to_numeric(table: SymTable, values: dict):
     """A numeric :class:`~manip.dh.DHTable` with the table's symbols replaced by ``values``
     {name: number} (for checks against Pinocchio)."""
-    sympy = _sympy()
+    sympy = sympy_module()
     sub = {sympy.Symbol(k, real=True): v for k, v in values.items()}
     sub.update({sympy.Symbol(k, positive=True): v for k, v in values.items()})
 
