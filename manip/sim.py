@@ -112,7 +112,7 @@ def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray],
     return SimResult(rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref, rec.limited)
 
 
-def _step_count(duration, dt, integrator, progress) -> tuple[int, float]:
+def _step_count(duration: float, dt: float, integrator: str, progress: bool | None) -> tuple[int, float]:
     """The options checked; (the number of steps, dt): ``duration`` must be a whole number of ``dt``."""
     if integrator not in _INTEGRATORS:
         raise OptionError("integrator", integrator, _INTEGRATORS)
@@ -132,7 +132,7 @@ def _step_count(duration, dt, integrator, progress) -> tuple[int, float]:
     return n, dt
 
 
-def _initial_state(robot: Robot, q0, v0) -> tuple[np.ndarray, np.ndarray]:
+def _initial_state(robot: Robot, q0: ArrayLike, v0: ArrayLike | None) -> tuple[np.ndarray, np.ndarray]:
     """(q, v): copies of the initial state, checked (robots with nq = nv only)."""
     if robot.nq != robot.nv:
         raise RobotError(f"{robot.name}: simulate supports robots with nq = nv", robot=robot.name)

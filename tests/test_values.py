@@ -35,7 +35,11 @@ def test_a_dh_table_is_immutable_all_the_way_down():
     base[0, 3] = 9.0  # the caller's array is the caller's
     assert table.base[0, 3] == 0.0
     copy = pickle.loads(pickle.dumps(table))
-    assert copy == table and np.array_equal(copy.base, table.base) and dict(copy.configurations) == dict(table.configurations)
+    assert (
+        copy == table
+        and np.array_equal(copy.base, table.base)
+        and dict(copy.configurations) == dict(table.configurations)
+    )
     with pytest.raises(ValueError):
         copy.base[0, 3] = 1.0
 

@@ -46,8 +46,9 @@ def renamed_keywords(**old_to_new: str) -> Callable[[F], F]:
         @functools.wraps(fn)
         def wrapper(*args: Any, **kwargs: Any) -> Any:
             if kwargs and not old_names.isdisjoint(kwargs):  # the common call pays one set test
-                for old in old_names.intersection(kwargs):
-                    new = old_to_new[old]
+                for old, new in old_to_new.items():
+                    if old not in kwargs:
+                        continue
                     if new in kwargs:
                         raise TypeError(f"{name}() got both {new}= and its deprecated spelling {old}=")
                     warn_renamed(f"{name}: {old}=", f"{new}=", stacklevel=2)

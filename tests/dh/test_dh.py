@@ -254,3 +254,22 @@ def test_radius_key_sets_the_generated_links_and_round_trips(tmp_path):
         with pytest.raises(DHTableError) as exc:
             DHTable.from_dict({**d, "radius": bad})
         assert exc.value.field == "radius"
+
+
+def test_named_configurations_are_not_frame_poses():
+    """DHTable.configurations (the file's ``poses``) are named joint values; Robot.poses(q) are frame
+    poses. The table's old name, ``poses``, works for one release and warns."""
+    import pickle
+
+    t = _full_table()
+    assert dict(t.configurations) == {"home": (0.1, 0.2)}
+    with pytest.warns(DeprecationWarning, match="DHTable.poses is deprecated; use DHTable.configurations"):
+        assert t.poses is t.configurations
+    with pytest.warns(DeprecationWarning, match="DHTable: poses= is deprecated; use configurations="):
+        old = DHTable(t.joints, t.convention, t.name, t.base, t.tool, t.gravity, poses={"home": (0.1, 0.2)})
+    assert old == t
+    state = t.__getstate__()
+    state["poses"] = state.pop("configurations")  # a table pickled before the rename
+    back = DHTable.__new__(DHTable)
+    back.__setstate__(state)
+    assert back == t and pickle.loads(pickle.dumps(back)) == t

@@ -1,6 +1,5 @@
 """manip.symbolic: the notes' derivations by hand (chapters 3, 5, 6), and agreement with Pinocchio."""
 
-
 import numpy as np
 import pytest
 
@@ -242,3 +241,19 @@ def test_rod_bodies_and_derive_cli(tmp_path, capsys):
     assert "G =" in capsys.readouterr().out
     path.write_text("joints:\n  - {type: revolute, a: os.system(1)}\n")
     assert cli.main(["derive", str(path), "--fk"]) == 2
+
+
+def test_task_rows_and_the_deprecated_rows():
+    """task= is the task vocabulary of manip.kinematics; rows= still works for one release, its
+    "planar" meaning x, y ("planar-position")."""
+    expected = l1 * l2 * sp.sin(t2)
+    assert sp.simplify(sy.det(TWO, "planar-position") - expected) == 0
+    assert sp.simplify(sy.det(TWO, task=[0, 1]) - expected) == 0
+    with pytest.warns(DeprecationWarning, match="rows= is deprecated; use task="):
+        assert sp.simplify(sy.det(TWO, rows="planar") - expected) == 0
+    with pytest.warns(DeprecationWarning, match="rows= is deprecated"):
+        assert {s[t2] for s in sy.singularities(TWO, rows=[0, 1])} == {0, sp.pi}
+    with pytest.warns(DeprecationWarning, match="rows= is deprecated"):
+        assert sp.simplify(sy.manipulability(TWO, rows=[0, 1]) - sp.Abs(expected)) == 0
+    with pytest.raises(ValueError, match="give 2 task rows"):
+        sy.det(TWO, "planar")  # x, y and the angle about z: three rows for two joints

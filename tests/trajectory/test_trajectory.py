@@ -163,3 +163,22 @@ def test_cartesian_line_stops_at_a_singularity():
     qb[4] = -qa[4]
     with pytest.raises(tr.SingularPath, match=r"pose 5 of 10 .* singular"):
         tr.cartesian_line(puma, puma.fk(qa), puma.fk(qb), 1.0, n=10, q0=qa)
+
+
+@pytest.mark.parametrize("generator", [tr.linear, tr.cubic, tr.quintic, tr.lspb])
+def test_the_old_keywords_q0_q1_T_still_work_and_warn(generator):
+    """start, goal, duration are the names; q0=, q1=, T= are kept for one release (README, Conventions)."""
+    start, goal = np.zeros(3), np.array([0.5, -1.0, 2.0])
+    new = generator(start=start, goal=goal, duration=2.0)
+    assert np.array_equal(generator(start, goal, 2.0).coeffs, new.coeffs)  # positions unchanged
+    with pytest.warns(DeprecationWarning) as caught:
+        old = generator(q0=start, q1=goal, T=2.0)
+    assert [str(w.message).split(" (")[0] for w in caught] == [
+        f"{generator.__name__}: {a}= is deprecated; use {b}="
+        for a, b in (("q0", "start"), ("q1", "goal"), ("T", "duration"))
+    ]
+    assert np.array_equal(old.coeffs, new.coeffs) and np.array_equal(old.breaks, new.breaks)
+    with pytest.raises(TypeError, match="both duration= and its deprecated spelling T="):
+        generator(start, goal, duration=2.0, T=2.0)
+    with pytest.raises(ShapeError, match="duration"):
+        generator(start, goal, 0.0)

@@ -28,7 +28,9 @@ def _image(path):
 
 def _pages(robot, tmp_path, name):
     """Screenshots of the empty scene and of the robot's animation seeked at two times."""
-    q_end = robot.table.configurations["qn"] if robot.table else np.clip(robot.neutral() + 0.6, robot.lower, robot.upper)
+    q_end = (
+        robot.table.configurations["qn"] if robot.table else np.clip(robot.neutral() + 0.6, robot.lower, robot.upper)
+    )
     q_start = robot.table.configurations["qz"] if robot.table else robot.neutral()
     traj = tr.quintic(q_start, q_end, 2.0)
     with Viewer(robot, verbose=False) as viewer:
@@ -95,7 +97,10 @@ def test_drawn_frames_move_with_their_links(name, tmp_path):
     at two animation times, and after display(q), each frame is at its link's pose (Pinocchio's FK of
     the configuration at that time; float32 in the page)."""
     robot = Robot.load(name)
-    q_a, q_b = robot.table.configurations["qz"] if "qz" in robot.table.configurations else robot.neutral(), robot.random_q(3)
+    q_a, q_b = (
+        robot.table.configurations["qz"] if "qz" in robot.table.configurations else robot.neutral(),
+        robot.random_q(3),
+    )
     motion = tr.quintic(q_a, q_b, 2.0)
     frames = [f"frames/link{i}" for i in range(robot.table.n + 1)] + ["frames/tool"]
     with Viewer(robot, verbose=False) as viewer:
