@@ -53,7 +53,7 @@ def run(n: int = 10000) -> list[dict]:
             "targets": n,
         })  # fmt: skip
     puma = Robot.load("puma560")
-    T = puma.fk(puma.table.poses["qn"])
+    T = puma.fk(puma.table.configurations["qn"])
     t = timeit(lambda: ik.analytic(puma.table, T), n=2000, warmup=50)
     rows.append({"name": "ik.analytic puma560 (8 solutions)", "manip": t})
     Ts = np.array([puma.fk(q) for q in puma.random_q(np.random.default_rng(7), 10000)])
