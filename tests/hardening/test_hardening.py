@@ -267,8 +267,8 @@ def _api_cases():
         "ik rot_tol=nan": (lambda: ik.solve(r, T, rot_tol=float("nan")), "rot_tol"),
         "ik restarts<0": (lambda: ik.solve(r, T, restarts=-1), "restarts"),
         "batch max_iter=0": (lambda: ik.solve_batch(r, T[None], max_iter=0), "max_iter"),
-        "quintic T=1e-70": (lambda: tr.quintic([0.0], [1.0], 1e-70), "T"),
-        "cubic T=1e-300": (lambda: tr.cubic([0.0], [1.0], 1e-300), "T"),
+        "quintic duration=1e-70": (lambda: tr.quintic([0.0], [1.0], 1e-70), "duration"),
+        "cubic duration=1e-300": (lambda: tr.cubic([0.0], [1.0], 1e-300), "duration"),
         "derivative order 10": (lambda: tr.quintic([0.0], [1.0], 1.0).derivative(np.array([0.5]), 10), "order"),
         "derivative order -1": (lambda: tr.quintic([0.0], [1.0], 1.0).derivative(np.array([0.5]), -1), "order"),
         "controller shape": (lambda: sim.simulate(r, lambda t, q, v: np.zeros(3), 0.01, 1e-3, z), "controller"),
@@ -455,7 +455,7 @@ def test_analytic_takes_a_robot_and_bundled_names_and_version(tmp_path, capsys):
     from manip import ik
 
     puma = Robot.load("puma560")
-    assert len(ik.analytic(puma, puma.fk(puma.table.poses["qn"]))) == 8
+    assert len(ik.analytic(puma, puma.fk(puma.table.configurations["qn"]))) == 8
     with pytest.raises(ManipError, match="use ik.solve"):
         ik.analytic(Robot.load("ur5"), np.eye(4))
     assert cli.main(["dh2urdf", "puma560", "-o", str(tmp_path / "p.urdf")]) == 0
