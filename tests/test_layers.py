@@ -111,6 +111,7 @@ def test_public_modules_keep_their_first_names():
         assert importlib.import_module(f"manip.{old}") is real is getattr(manip, old)
         assert real.__spec__.name == f"manip.{new}"  # the alias leaves the module's own spec alone
     from manip.frames import FrameGraph
+
     from manip.spatial import FrameGraph as same
 
     assert FrameGraph is same
