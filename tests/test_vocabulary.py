@@ -33,12 +33,7 @@ from manip._util.deprecation import renamed_keywords
 # (the callable's module.qualname, the rule). Emptied when their branches merge; an entry that no
 # longer fails fails the test below, so the set cannot go stale.
 PENDING = {
-    ("manip.planning.planner.plan", "seed"),  # seed=None
-    ("manip.workspace.sampling.sample", "seed"),  # seed=None
     ("manip.viewer.viewer.Viewer.save_html", "force"),  # force=True
-    ("manip.ik.numerical.scalar.solve", "task"),  # mask= not yet keyword-only
-    ("manip.ik.numerical.batch.solve_batch", "task"),
-    ("manip.ik.numerical.scalar.verify", "task"),
 }
 
 _POSE_NAME = re.compile(r"^T(s|\d+|_\w+)?$")
@@ -144,7 +139,12 @@ def violations(entry: Entry) -> list[tuple[str, str]]:
             out.append(("seed", f"seed={p.default!r}, not 0"))
         if p.name == "force" and p.default is not inspect.Parameter.empty and p.default is not False:
             out.append(("force", f"force={p.default!r}, not False"))
-        if p.name in ("mask", "rows") and (p.kind is not inspect.Parameter.KEYWORD_ONLY or p.default is not None):
+        spelling = not entry.name.endswith(" fields")  # a field read back (IKOptions.rows) is no spelling of task=
+        if (
+            spelling
+            and p.name in ("mask", "rows")
+            and (p.kind is not inspect.Parameter.KEYWORD_ONLY or p.default is not None)
+        ):
             out.append(("task", f"{p.name}= is the old task spelling: keyword-only, default None, deprecated"))
     if "q0" in names and names & _END_POINTS:
         out.append(("end points", f"q0 beside {sorted(names & _END_POINTS)}: end points are start and goal"))

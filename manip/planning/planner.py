@@ -61,7 +61,7 @@ def plan(
     goal: ArrayLike | PoseLike,
     planner: str = "RRTConnect",
     time_limit: float = 1.0,
-    seed: int | None = None,
+    seed: int | None = 0,
     resolution: float | None = None,
     retime: bool = True,
     torque: bool = True,
@@ -77,7 +77,7 @@ def plan(
             the end effector): its collision-free IK solutions are all goal states.
         planner: an OMPL geometric planner by name (:func:`planners`).
         time_limit: the planner's budget [s].  seed: OMPL's seed: the same seed gives the same plan
-            (None: OMPL's own random seed).
+            (default 0; None: OMPL's own random seed).
         resolution: joint-space step of every collision check of a motion [rad or m] (default:
             the scene's).
         retime: retime with toppra (False: return the checked waypoints only).

@@ -39,7 +39,7 @@ def sample(
     robot: KinematicModel,
     n: int = 10000,
     frame: str | None = None,
-    seed: int | None = None,
+    seed: int | None = 0,
     return_q: bool = False,
     client: Any = None,
 ) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
