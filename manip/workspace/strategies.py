@@ -115,12 +115,11 @@ def _targets(centers: np.ndarray, rotations: np.ndarray) -> np.ndarray:
 def _batch_ik_chunk(robot: Robot, scene: Scene | None, job: MapJob, centers: np.ndarray, seed: int | None) -> Result:
     """Verified batch IK of every orientation at every centre; no branches counted (-1)."""
     nv, no = len(centers), len(job.rotations)
-    flags = [r in task_rows(job.task) for r in range(6)]
     res = ik.solve_batch(
         robot,
         _targets(centers, job.rotations),
         frame=job.frame,
-        mask=None if all(flags) else flags,
+        task=job.task,
         restarts=job.restarts,
         seed=seed,
         scene=scene,
