@@ -3,32 +3,266 @@
 Every failure caused by user input is a :class:`ManipError`; each subclass carries the offending
 input as attributes and names it in its message, so a caller (or the CLI, which prints one line and
 exits with status 2) can say exactly what was wrong.
+
+The policy for a bad argument (each such error has ``argument`` and ``value`` attributes):
+
+- the wrong shape, NaN or infinity, something that is not a number: :class:`ShapeError`; an object of
+  the wrong kind (a controller that is not callable): :class:`ArgumentTypeError`, a ``TypeError``;
+- a number out of range (not positive, too large, outside an interval): :class:`ArgumentError`, and
+  its two kinds :class:`SizeLimitError` (above a stated limit of :mod:`manip.limits`) and
+  :class:`OptionError` (not one of the accepted option values);
+- the content of a DH table or a scene file, by row (obstacle) and field: :class:`DHTableError`,
+  :class:`SceneError`.
+
+Their messages have one format, ``func: argument = value: expected ...``, e.g.
+``trajectory.quintic: T = -1.0: expected a duration in [1e-06, 1e+06] s``: ``value`` is shown
+bounded (:func:`show`), and ``func`` (also an attribute) is the public function the failing call came
+through, read from the stack when the error is built (:func:`entry_point`). The checks on the success
+path therefore take no function name and pay nothing for one.
 """
 
 from __future__ import annotations
 
+import reprlib
+import sys
 from collections.abc import Iterable
+from types import FrameType
 from typing import Any
+
+_UNSET: Any = object()  # "no value given" (None is a value an argument can have)
 
 
 class ManipError(Exception):
     """Base class of every error manip raises for bad input or impossible requests."""
 
+    def __reduce__(self):
+        # the constructors take fields, not the message: rebuilt without them (Dask sends errors back
+        # from its workers), then the attributes are restored as pickle restores any object's state
+        return (_rebuild, (type(self), self.args), self.__dict__)
+
+
+def _rebuild(cls, args):
+    err = cls.__new__(cls, *args)
+    err.args = args  # OSError's __new__ (FileError) leaves them to __init__
+    return err
+
+
+# ---------------------------------------------------------------- the message format
+
+
+def shorten(text: Any, limit: int = 80) -> str:
+    """``text`` (a str) cut to ``limit`` characters: no message repeats unbounded input."""
+    text = text if isinstance(text, str) else str(text)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+class _Bounded(reprlib.Repr):
+    """repr() that looks at a bounded part of its input: a few items of a list, the start of a
+    string, numpy scalars and small arrays as Python numbers and lists, a large array by its shape."""
+
+    def __init__(self):
+        super().__init__()
+        self.maxlevel, self.maxdict, self.maxstring, self.maxother, self.maxlong = 3, 4, 60, 60, 40
+        self.maxlist = self.maxtuple = self.maxset = self.maxfrozenset = self.maxdeque = self.maxarray = 6
+
+    def repr1(self, x, level):
+        if type(x).__module__ == "numpy" and hasattr(x, "tolist") and hasattr(x, "shape"):
+            if getattr(x, "size", 1) <= 8:
+                return super().repr1(x.tolist(), level)
+            return f"<array of shape {tuple(x.shape)}>"
+        return super().repr1(x, level)
+
+    def repr_int(self, x, level):  # str() of an int of more than 4300 digits raises
+        return super().repr_int(x, level) if x.bit_length() < 256 else f"<a {x.bit_length()}-bit integer>"
+
+
+_BOUNDED = _Bounded()
+
+
+def show(value: Any, limit: int = 80) -> str:
+    """``value`` as a message shows it: a bounded repr on one line, at most ``limit`` characters
+    (``show([1.0, float("nan")])`` is ``"[1.0, nan]"``; a 10^6-element list costs no more than a short one)."""
+    try:
+        text = _BOUNDED.repr(value)
+    except Exception:  # a message must not fail: a user object whose repr (or tolist) raises
+        text = f"<{type(value).__name__}>"
+    return shorten(" ".join(text.split()), limit)
+
+
+_NEVER_NAMED = ("manip.errors", "manip.limits")  # the error classes and the shared checks: public, never "called"
+
+
+def entry_point() -> str | None:
+    """The public manip function that the call being made came through, as ``package.name``
+    (``trajectory.quintic``, ``Robot.fk``, ``collision.Scene.path_free``), or None.
+
+    Walking out from the caller: the outermost public function of the innermost run of manip frames
+    that holds one. A run ends at a frame outside manip (the user's code, a user callback that
+    :func:`manip.sim.simulate` calls, a test) or in :mod:`manip.cli` (the command line is a user of
+    the library and says its command itself); private helpers (``_util.checks``, ``_name``), the
+    checks of :mod:`manip.limits` and the error classes are walked through but never named. Called
+    only while an error is built.
+    """
+    frame: FrameType | None = sys._getframe(1)
+    entry = None
+    for _ in range(200):  # deeper than any manip call chain; a recursive user program is cut short
+        if frame is None:
+            break
+        module = frame.f_globals.get("__name__", "")
+        if not module.startswith("manip.") or module == "manip.cli" or module.startswith("manip.cli."):
+            if entry is not None:
+                break
+        elif module not in _NEVER_NAMED and _public(module, _qualname(frame)):
+            entry = frame
+        frame = frame.f_back
+    return None if entry is None else _public_name(entry.f_globals, _qualname(entry))
+
+
+def _qualname(frame: FrameType) -> str:
+    code = frame.f_code
+    if hasattr(code, "co_qualname"):  # Python >= 3.11
+        return code.co_qualname
+    first = code.co_varnames[0] if code.co_argcount else None  # 3.10: a method's class from its self
+    owner = frame.f_locals.get(first) if first in ("self", "cls") else None
+    if owner is None:
+        return code.co_name
+    return f"{(owner if first == 'cls' else type(owner)).__qualname__}.{code.co_name}"
+
+
+def _public(module: str, qualname: str) -> bool:
+    parts = module.split(".")[1:] + qualname.split(".")  # no _private part; dunders (__init__, __call__) are public
+    return "<" not in qualname and all(not p.startswith("_") or p.endswith("__") for p in parts)
+
+
+def _public_name(scope: dict, qualname: str) -> str:
+    """``qualname`` after the shortest public module that exports it (``manip.trajectory.poly``'s
+    ``quintic`` is ``trajectory.quintic``; ``Robot``, exported by ``manip``, stays ``Robot``)."""
+    parts = qualname.split(".")
+    if len(parts) > 1 and parts[-1] in ("__init__", "__post_init__", "__new__"):
+        parts = parts[:-1]  # a constructor: the class
+    head, obj, names = parts[0], scope.get(parts[0]), scope["__name__"].split(".")
+    if head in getattr(sys.modules.get("manip"), "__all__", ()):
+        return ".".join(parts)
+    for i in range(2, len(names) + 1):
+        package = sys.modules.get(".".join(names[:i]))
+        if obj is not None and package is not None and vars(package).get(head) is obj:
+            return ".".join(names[1:i] + parts)
+    return ".".join(names[1:] + parts)
+
+
+def _located(argument: Any) -> tuple[str | None, str]:
+    """(func, argument): the entry point, else the ``func`` of an argument given as "func: name"."""
+    text = str(argument)
+    explicit, sep, name = text.rpartition(": ")
+    return entry_point() or (explicit if sep else None), (name if sep else text)
+
+
+def _message(func: str | None, argument: str, shown: str, expected: Any, got: Any = None) -> str:
+    head = f"{func}: " if func else ""
+    tail = "" if got is None else f", got {shorten(got)}"
+    return f"{head}{shorten(argument)} = {shown}: expected {expected}{tail}"
+
+
+# ---------------------------------------------------------------- bad arguments
+
 
 class ShapeError(ManipError, ValueError):
-    """An array argument has the wrong shape, or holds NaN / infinite values.
+    """An argument has the wrong shape, holds NaN / infinite values, or is not a number.
 
     Attributes:
         argument: name of the offending argument.
+        value: the argument as given (or, from a caller that gives none, ``got``).
         expected: what was expected (a shape tuple or a description).
-        got: what was received (its shape, or a description such as "NaN at index 2").
+        got: what was wrong with it (its shape, or a description such as "non-finite value nan at index 2").
+        func: the public function the call came through (:func:`entry_point`), or None.
     """
 
-    def __init__(self, argument: str, expected: Any, got: Any):
-        self.argument = argument
-        self.expected = expected
-        self.got = self.value = got  # ``value``: as every bad-argument error names it
-        super().__init__(f"{argument}: expected {expected}, got {got}")
+    def __init__(self, argument: str, expected: Any, got: Any = None, value: Any = _UNSET):
+        self.func, self.argument = _located(argument)
+        self.expected, self.got = expected, got
+        if value is _UNSET:  # a caller that gives only ``got``: it is the value, or describes it
+            self.value = got
+            shown, got = (shorten(got) if isinstance(got, str) else show(got)), None
+        else:
+            self.value, shown = value, show(value)
+        super().__init__(_message(self.func, self.argument, shown, expected, got))
+
+
+class ArgumentError(ManipError, ValueError):
+    """An argument's value is outside what the call accepts: a gain that is not positive, a count
+    above its bound, times that do not increase, a table with no closed form...
+
+    ``ArgumentError(argument=..., value=..., expected=...)`` writes the message in the common format;
+    ``ArgumentError(message, argument, value)`` takes it as written (for arguments that conflict,
+    or a reason that is not a range).
+
+    Attributes:
+        argument: the offending argument's name (several, comma-separated, when they conflict).
+        value: its value, where one applies, else None.
+        expected: what was expected (None with a written message).
+        func: the public function the call came through (:func:`entry_point`), or None.
+    """
+
+    def __init__(
+        self,
+        message: str | None = None,
+        argument: str | None = None,
+        value: Any = None,
+        *,
+        expected: str | None = None,
+        got: Any = None,
+    ):
+        self.func: str | None = None
+        self.argument: str | None = None
+        if argument is not None:
+            self.func, self.argument = _located(argument)
+        self.value, self.expected, self.got = value, expected, got
+        if message is None:
+            if self.argument is None or expected is None:
+                raise TypeError("ArgumentError: give a message, or argument= and expected=")
+            message = _message(self.func, self.argument, show(value), expected, got)
+        super().__init__(message)
+
+
+class SizeLimitError(ArgumentError):
+    """An input asks for more than a stated limit (:mod:`manip.limits`): refused before allocating.
+
+    Attributes:
+        argument: the offending argument.  value: its value (shown bounded).  reason: what it asks for
+        ("expected at most 2,000,000 samples, got ...").  func: as for every bad argument.
+    """
+
+    def __init__(self, argument: str, value: Any, reason: str):
+        self.func, self.argument = _located(argument)
+        self.value, self.reason, self.expected, self.got = value, reason, reason, None
+        ValueError.__init__(self, f"{self.func + ': ' if self.func else ''}{self.argument} = {show(value)}: {reason}")
+
+
+class OptionError(ArgumentError):
+    """An option string (or value) is not one of the accepted values, listed in ``valid``."""
+
+    def __init__(self, argument: str, value: Any, valid: Iterable[Any]):
+        self.func, self.argument = _located(argument)
+        self.value, self.valid, self.got = value, list(valid), None
+        self.expected = f"one of {', '.join(map(str, self.valid))}"
+        ValueError.__init__(self, _message(self.func, self.argument, show(value), self.expected))
+
+
+class ArgumentTypeError(ManipError, TypeError):
+    """An argument has the wrong type (e.g. a controller that is not callable).
+
+    Attributes:
+        argument: its name.  expected: what was expected.  got: the type received (its name).
+        value: the argument (or, from a caller that gives none, ``got``).  func: as for every bad argument.
+    """
+
+    def __init__(self, argument: str, expected: str, got: Any, value: Any = _UNSET):
+        self.func, self.argument = _located(argument)
+        self.expected, self.got = expected, got
+        self.value = got if value is _UNSET else value
+        shown = f"<{shorten(str(got))}>" if value is _UNSET else show(value)
+        tail = None if value is _UNSET else got
+        super().__init__(_message(self.func, self.argument, shown, expected, tail))
 
 
 class DHTableError(ManipError, ValueError):
@@ -50,12 +284,6 @@ class DHTableError(ManipError, ValueError):
         if reason:
             msg += f" ({reason})"
         super().__init__(msg)
-
-
-def shorten(text: Any, limit: int = 80) -> str:
-    """``text`` (a str) cut to ``limit`` characters: no message repeats unbounded input."""
-    text = text if isinstance(text, str) else str(text)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _plain(value: Any) -> Any:
@@ -173,20 +401,6 @@ class GimbalLock(ManipError, ValueError):
     """Raised by rot_to_euler(..., on_degenerate="raise") at a degenerate rotation."""
 
 
-class ArgumentError(ManipError, ValueError):
-    """An argument's value is outside what the call accepts (a gain that is not positive, times that
-    do not increase, a table with no closed form...).
-
-    Attributes:
-        argument: the offending argument's name (several, comma-separated, when they conflict).
-        value: its value, where one applies, else None.
-    """
-
-    def __init__(self, message: str, argument: str | None = None, value: Any = None):
-        self.argument, self.value = argument, value
-        super().__init__(message)
-
-
 class RobotError(ManipError, ValueError):
     """The robot cannot do what is asked (no URDF to draw, infinite joint limits for sampling, a joint
     type a solver does not handle...). ``robot``: its name."""
@@ -219,41 +433,6 @@ class ToolError(ManipError, RuntimeError):
     independent check (the FK round trip of a generated URDF); the message says which."""
 
 
-class OptionError(ManipError, ValueError):
-    """An option string is not one of the accepted values."""
-
-    def __init__(self, argument: str, value: Any, valid: Iterable[str]):
-        self.argument = argument
-        self.value = value
-        self.valid = list(valid)
-        super().__init__(f"{argument}: unknown value {value!r}; valid: {', '.join(map(str, self.valid))}")
-
-
-class ArgumentTypeError(ManipError, TypeError):
-    """An argument has the wrong type (e.g. a controller that is not callable).
-
-    Attributes:
-        argument: its name.  expected: what was expected.  got: the type received.
-    """
-
-    def __init__(self, argument: str, expected: str, got: Any):
-        self.argument, self.expected, self.got = argument, expected, got
-        self.value = got
-        super().__init__(f"{argument}: expected {expected}, got {shorten(str(got))}")
-
-
-class SizeLimitError(ManipError, ValueError):
-    """An input asks for more than a stated limit (:mod:`manip.limits`): refused before allocating.
-
-    Attributes:
-        argument: the offending argument.  value: its value (shortened in the message).  reason: what it asks for.
-    """
-
-    def __init__(self, argument: str, value: Any, reason: str):
-        self.argument, self.value, self.reason = argument, value, reason
-        super().__init__(f"{argument} = {shorten(repr(_plain(value)))}: {reason}")
-
-
 class SceneError(ManipError, ValueError):
     """A collision scene (an obstacle, or a scene file) is malformed; the scene is left unchanged.
 
@@ -273,6 +452,8 @@ class SceneError(ManipError, ValueError):
 
 __all__ = [
     "shorten",
+    "show",
+    "entry_point",
     "ArgumentError",
     "RobotError",
     "FileError",

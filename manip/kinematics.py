@@ -19,7 +19,7 @@ import pinocchio as pin
 from . import spatial as sp
 from ._util import checks as _checks
 from ._util.types import ArrayLike
-from .errors import GimbalLock, OptionError, ShapeError
+from .errors import ArgumentError, GimbalLock, OptionError, ShapeError
 from .robot.robot import REFERENCES
 from .spatial import rot_to_euler
 
@@ -64,7 +64,7 @@ def task_rows(task: Iterable[int] | str | None = None, argument: str = "task") -
     except (TypeError, ValueError):
         raise ShapeError(argument, f"a task name ({', '.join(TASKS)}) or row indices", repr(task)) from None
     if not idx or any(r < 0 or r > 5 for r in idx) or len(set(idx)) != len(idx):
-        raise ShapeError(argument, "distinct indices in 0..5", idx)
+        raise ArgumentError(argument=argument, value=idx, expected="distinct indices in 0..5")
     return idx
 
 

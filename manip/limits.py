@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 
-from .errors import SizeLimitError
+from .errors import ShapeError, SizeLimitError
 
 MAX_DH_JOINTS = 64  #: rows of a DH table
 MAX_URDF_JOINTS = 256  #: <joint> elements of a URDF (fixed ones included)
@@ -28,16 +28,19 @@ LIMIT_SLACK = 1e-9
 def check_count(argument: str, value, count: float, limit: float, what: str) -> None:
     """Raise SizeLimitError if ``count`` (what ``argument = value`` asks for) is above ``limit``."""
     if not count <= limit:  # NaN is refused too
-        raise SizeLimitError(argument, value, f"{_fmt(count)} {what}, more than the limit of {_fmt(limit)}")
+        raise SizeLimitError(argument, value, f"expected at most {_fmt(limit)} {what}, got {_fmt(count)}")
 
 
 def check_rate(argument: str, value, limit: float) -> float:
-    """A rate (e.g. frames per second) in (0, limit], as a float."""
+    """A rate (e.g. frames per second) in (0, limit], as a float: ShapeError for what is not a finite
+    number, SizeLimitError (an ArgumentError) for one outside the interval."""
     try:
         x = float(value)
     except (TypeError, ValueError):
-        raise SizeLimitError(argument, value, "expected a number") from None
-    if not (math.isfinite(x) and 0 < x <= limit):
+        raise ShapeError(argument, "a number", value=value) from None
+    if not math.isfinite(x):
+        raise ShapeError(argument, f"a finite rate in (0, {_fmt(limit)}]", value=value)
+    if not 0 < x <= limit:
         raise SizeLimitError(argument, value, f"expected a rate in (0, {_fmt(limit)}]")
     return x
 

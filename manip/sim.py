@@ -96,17 +96,11 @@ def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray],
         raise OptionError("integrator", integrator, _INTEGRATORS)
     if not (progress is None or isinstance(progress, bool)):
         raise OptionError("progress", progress, (None, True, False))
-    duration, dt = _checks.scalar(duration, "duration"), _checks.scalar(dt, "dt")
-    if dt <= 0 or duration <= 0:
-        raise ArgumentError(
-            f"simulate: duration and dt must be positive, got duration = {duration}, dt = {dt}", argument="duration, dt"
-        )
+    duration, dt = _checks.positive(duration, "duration"), _checks.positive(dt, "dt")
     check_count("dt", dt, duration / dt, MAX_STEPS, f"steps for duration = {duration:g} s")
     n = int(round(duration / dt))
     if abs(n * dt - duration) > 1e-9 * max(1.0, duration):
-        raise ArgumentError(
-            f"simulate: duration {duration} s is not a whole number of steps dt = {dt} s", argument="duration, dt"
-        )
+        raise ArgumentError(argument="duration", value=duration, expected=f"a whole number of steps dt = {dt:g} s")
     model, data = robot.model, robot.data
     nq, nv = robot.nq, robot.nv
     if nq != nv:
@@ -114,7 +108,9 @@ def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray],
     q = _checks.array(q0, (nq,), "q0").copy()
     v = np.zeros(nv) if v0 is None else _checks.array(v0, (nv,), "v0").copy()
     if controller is not None and not callable(controller):
-        raise ArgumentTypeError("controller", "a callable (t, q, v) -> tau, or None", type(controller).__name__)
+        raise ArgumentTypeError(
+            "controller", "a callable (t, q, v) -> tau or None", type(controller).__name__, controller
+        )
     runaway = _checks.positive(runaway, "runaway", allow_inf=True)
     ctrl = controller if controller is not None else (lambda t, q, v: np.zeros(nv))
     dist = _disturbance(disturbance, nv)
@@ -140,7 +136,7 @@ def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray],
                 got = f"{shorten(repr(raw), 60)} at t = {t:g} s"
                 raise ShapeError("controller", f"torques [{nv}] from (t, q, v)", got) from None
             if tau.shape != (nv,):
-                raise ShapeError("controller", f"torques of shape ({nv},)", f"shape {tau.shape} at t = {t:g} s")
+                raise ShapeError("controller", f"torques of shape ({nv},)", f"shape {tau.shape} at t = {t:g} s", tau)
             if dist is not None:
                 tau = tau + dist(t, q, v)
             if lim is not None:
@@ -269,19 +265,13 @@ def monte_carlo(robot: Robot, controller: Callable[[Robot], Callable], n: int, d
     the same in process.
     """
     if not isinstance(robot, Robot):
-        raise ArgumentTypeError("monte_carlo: robot", "a Robot", type(robot).__name__)
+        raise ArgumentTypeError("robot", "a Robot", type(robot).__name__, robot)
     if not callable(controller):
-        raise ArgumentTypeError("monte_carlo: controller", "a function robot -> controller", type(controller).__name__)
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ArgumentError(f"monte_carlo: n must be a positive whole number, got {n!r}", argument="n", value=n)
-    mass_error = _checks.scalar(mass_error, "mass_error")
-    payload = _checks.scalar(payload, "payload")
-    if mass_error < 0 or payload < 0:
-        raise ArgumentError("monte_carlo: mass_error and payload are >= 0", argument="mass_error, payload")
-    duration, dt = _checks.scalar(duration, "duration"), _checks.scalar(dt, "dt")
-    if not (duration > 0 and dt > 0):
-        raise ArgumentError(f"monte_carlo: duration and dt must be positive, got {duration}, {dt}",
-                            argument="duration, dt")  # fmt: skip
+        raise ArgumentTypeError("controller", "a function robot -> controller", type(controller).__name__, controller)
+    n = _checks.integer(n, "n", 1)
+    mass_error = _checks.positive(mass_error, "mass_error", allow_zero=True)
+    payload = _checks.positive(payload, "payload", allow_zero=True)
+    duration, dt = _checks.positive(duration, "duration"), _checks.positive(dt, "dt")
     check_count("n", n, int(n) * duration / dt, MAX_STEPS * 100, "steps in all runs")
     q0 = _checks.array(q0, (robot.nq,), "q0")
     steps = duration / dt

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from manip import Robot, kinematics, spatial
-from manip.errors import ManipError, OptionError, ShapeError
+from manip.errors import ArgumentError, ManipError, OptionError, ShapeError
 
 
 @pytest.fixture(scope="module")
@@ -77,7 +77,7 @@ def test_bad_input(puma):
         kinematics.static_torques(puma, np.zeros(6), [1, 2])
     with pytest.raises(OptionError, match="task"):
         kinematics.is_singular(puma, np.zeros(6), task="xy")
-    with pytest.raises(ShapeError, match="task"):
+    with pytest.raises(ArgumentError, match="task"):
         kinematics.task_rows([0, 7])
     with pytest.raises(ShapeError, match="twist"):
         kinematics.resolved_rate(puma, np.zeros(6), [0.1, 0.2])

@@ -70,6 +70,7 @@ def test_a_back_edge_breaks_the_contract(tmp_path):
 # parametrizer output (no public accessor for its grid). Nothing reads a Robot's private state.
 _PRIVATE_READS_ALLOWED = {
     ("viewer/server.py", "os._exit"),
+    ("errors.py", "sys._getframe"),  # errors.entry_point walks the stack (only while an error is built)
     ("trajectory/core.py", "other._c"),
     ("trajectory/core.py", "other._breaks"),
     ("trajectory/timeopt.py", "path._traj"),

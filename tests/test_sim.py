@@ -79,7 +79,7 @@ def test_bad_arguments():
         sim.simulate(robot, None, 1.0, 0.3, [0, 0])
     with pytest.raises(ShapeError, match="q0"):
         sim.simulate(robot, None, 1.0, 0.01, [0, 0, 0])
-    with pytest.raises(ManipError, match="positive"):
+    with pytest.raises(ManipError, match="dt = -0.01: expected a finite number > 0"):
         sim.simulate(robot, None, 1.0, -0.01, [0, 0])
 
 

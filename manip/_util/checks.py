@@ -1,18 +1,21 @@
 """Input validation shared by every public function (private module).
 
-Each helper turns its argument into a float numpy array of the stated shape, or raises
-:class:`~manip.errors.ShapeError` naming the argument. They are cheap: one ``np.asarray``, one
-shape comparison and one finiteness test.
+Each helper turns its argument into a float numpy array of the stated shape (or a number in range),
+or raises naming the argument, by the policy of :mod:`manip.errors`: the wrong shape, NaN / infinity
+or not a number is a :class:`~manip.errors.ShapeError`; a number out of range an
+:class:`~manip.errors.ArgumentError`. They are cheap: one ``np.asarray``, one shape comparison and
+one finiteness test; the message's function name is found only when one is raised.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 import numbers
 
 import numpy as np
 
-from ..errors import ShapeError, shorten
+from ..errors import ArgumentError, ShapeError
 
 
 def _describe_bad(a: np.ndarray) -> str:
@@ -30,44 +33,48 @@ def array(x, shape: tuple, name: str) -> np.ndarray:
             raise TypeError  # complex (the imaginary part would be dropped), strings, bytes, records
         a = raw.astype(float) if raw.dtype != np.float64 else raw
     except (TypeError, ValueError, OverflowError):
-        raise ShapeError(name, f"a real numeric array of shape {_fmt(shape)}", shorten(repr(x))) from None
+        raise ShapeError(name, f"a real numeric array of shape {_fmt(shape)}", value=x) from None
     if a.ndim != len(shape) or any(s != -1 and s != n for s, n in zip(shape, a.shape)):
-        raise ShapeError(name, f"shape {_fmt(shape)}", f"shape {a.shape}")
+        raise ShapeError(name, f"shape {_fmt(shape)}", f"shape {a.shape}", x)
     if not np.isfinite(a).all():
-        raise ShapeError(name, "finite values", _describe_bad(a))
+        raise ShapeError(name, "finite values", _describe_bad(a), x)
     return a
 
 
 def scalar(x, name: str) -> float:
     """A finite real number."""
     if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)):
-        raise ShapeError(name, "a real number", repr(x))
+        raise ShapeError(name, "a real number", value=x)
     a = np.asarray(x, dtype=float)
     if a.shape != ():
-        raise ShapeError(name, "a scalar", f"shape {a.shape}")
+        raise ShapeError(name, "a scalar", f"shape {a.shape}", x)
     if not np.isfinite(a):
-        raise ShapeError(name, "a finite number", float(a))
+        raise ShapeError(name, "a finite number", value=float(a))
     return float(a)
 
 
 def positive(x, name: str, allow_zero: bool = False, allow_inf: bool = False) -> float:
-    """A real number > 0 (>= 0 with ``allow_zero``; +inf with ``allow_inf``); ShapeError naming it."""
+    """A real number > 0 (>= 0 with ``allow_zero``; +inf with ``allow_inf``): ShapeError for what is
+    not a number (or NaN, or an infinity not allowed), ArgumentError for a number out of range."""
     if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)) or getattr(x, "ndim", 0) != 0:
-        raise ShapeError(name, "a real number", shorten(repr(x)))
+        raise ShapeError(name, "a real number", value=x)
     v = float(x)
-    ok = (v >= 0 if allow_zero else v > 0) and (np.isfinite(v) or (allow_inf and v == np.inf))
-    if not ok:
-        bound = ">= 0" if allow_zero else "> 0"
-        raise ShapeError(name, f"a {'' if allow_inf else 'finite '}number {bound}", v)
+    expected = f"a {'' if allow_inf else 'finite '}number {'>= 0' if allow_zero else '> 0'}"
+    if math.isnan(v) or (math.isinf(v) and not allow_inf):
+        raise ShapeError(name, expected, value=v)
+    if not (v >= 0 if allow_zero else v > 0):
+        raise ArgumentError(argument=name, value=v, expected=expected)
     return v
 
 
-def integer(x, name: str, lo: int, hi: int) -> int:
-    """A whole number in [lo, hi] (a bool or a float is refused); ShapeError naming it."""
+def integer(x, name: str, lo: int = 0, hi: int | None = None) -> int:
+    """A whole number in [lo, hi] (>= lo without ``hi``; a bool or a float is refused): ShapeError for
+    what is not a whole number, ArgumentError for one out of range."""
+    expected = f"a whole number >= {lo}" if hi is None else f"a whole number in [{lo}, {hi}]"
     if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
-        raise ShapeError(name, f"a whole number in [{lo}, {hi}]", shorten(repr(x)))
-    if not lo <= int(x) <= hi:
-        raise ShapeError(name, f"a whole number in [{lo}, {hi}]", int(x))
+        raise ShapeError(name, expected, value=x)
+    if not (lo <= int(x) and (hi is None or int(x) <= hi)):
+        raise ArgumentError(argument=name, value=int(x), expected=expected)
     return int(x)
 
 
@@ -76,12 +83,12 @@ def points(x, name: str) -> tuple[np.ndarray, bool]:
     try:
         a = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
-        raise ShapeError(name, "shape (3,) or (N, 3)", repr(x)) from None
+        raise ShapeError(name, "shape (3,) or (N, 3)", value=x) from None
     single = a.ndim == 1
     if not (a.shape == (3,) or (a.ndim == 2 and a.shape[1] == 3)):
-        raise ShapeError(name, "shape (3,) or (N, 3)", f"shape {a.shape}")
+        raise ShapeError(name, "shape (3,) or (N, 3)", f"shape {a.shape}", x)
     if not np.isfinite(a).all():
-        raise ShapeError(name, "finite values", _describe_bad(a))
+        raise ShapeError(name, "finite values", _describe_bad(a), x)
     return (a[None, :] if single else a), single
 
 
@@ -92,7 +99,7 @@ def pose(T, name: str) -> np.ndarray:
     a = array(T, (4, 4), name)
     b = a[3]
     if abs(b[0]) > 1e-12 or abs(b[1]) > 1e-12 or abs(b[2]) > 1e-12 or abs(b[3] - 1.0) > 1e-12:
-        raise ShapeError(name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}")
+        raise ShapeError(name, "a homogeneous transform with bottom row [0, 0, 0, 1]", f"bottom row {a[3].tolist()}", T)
     return a
 
 

@@ -26,7 +26,8 @@ import pinocchio as pin
 
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PathLike, PoseLike
-from ..errors import RobotError, SceneError
+from ..errors import ArgumentError, RobotError, SceneError
+from ..limits import check_count
 from ..robot.robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import obstacles as shapes
@@ -114,9 +115,8 @@ class Scene:
         self.resolution = _positive(resolution, "resolution")
         self.margin = _checks.scalar(margin, "margin")
         if self.margin < 0:
-            raise SceneError(None, "margin", margin, "a distance >= 0 [m]")
-        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 0 <= samples <= 100_000:
-            raise SceneError(None, "samples", samples, "a whole number of configurations in [0, 100000]")
+            raise ArgumentError(argument="margin", value=self.margin, expected="a distance >= 0 [m]")
+        samples = _checks.integer(samples, "samples", 0, 100_000)
         check_meshes(robot.urdf, robot.package_dirs, robot.name)
         geom, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, self._model, robot.urdf,
                                            pin.GeometryType.COLLISION, None, robot.package_dirs)  # fmt: skip
@@ -328,7 +328,7 @@ class Scene:
         segment straight in joint space, checked as :meth:`path_free` does), or None if it is free."""
         P = _checks.array(path, (-1, self._model.nq), "path")
         if len(P) == 0:
-            raise SceneError(None, "path", "0 waypoints", "a path needs at least one configuration")
+            raise _checks.ShapeError("path", f"shape (N, {self._model.nq}) with N >= 1", "0 waypoints", P)
         found = self._scan(P, self._resolution(resolution))
         if found is None:
             return None
@@ -344,8 +344,7 @@ class Scene:
         once), then its inside, coarse to fine (a collision is found after few checks)."""
         counts = segment_steps(P, res)
         if counts.sum() > MAX_CHECKS:
-            raise SceneError(None, "resolution", res, f"the path would take {int(counts.sum())} checks "
-                             f"(more than {MAX_CHECKS}); use a coarser resolution")  # fmt: skip
+            check_count("resolution", res, int(counts.sum()), MAX_CHECKS, "checks along the path")
         m, d, bp = self._model, self._bp_data, self._bp
         self.checks += 1
         if _collide(m, d, bp, P[0], True):
@@ -407,7 +406,7 @@ def _eye(T):
 def _positive(x, name: str) -> float:
     v = _checks.scalar(x, name)
     if v <= 0:
-        raise SceneError(None, name, v, "a step > 0 [rad or m]")
+        raise ArgumentError(argument=name, value=v, expected="a step > 0 [rad or m]")
     return v
 
 

@@ -65,6 +65,8 @@ def parse(d: Any, folder: Path = Path(".")) -> dict:
             v = d[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
                 raise SceneError(None, key, v, "expected a number")
+            if v < 0 or (key == "resolution" and v == 0):  # the file's field, named as such (not Scene's argument)
+                raise SceneError(None, key, v, "expected a number " + ("> 0" if key == "resolution" else ">= 0"))
             out[key] = float(v) * (scale or 1.0)
     return out
 

@@ -45,7 +45,7 @@ def _gain(g, n: int, name: str) -> np.ndarray:
     """Gains [n] from a number or an array: finite and non-negative (a string or NaN is named)."""
     a = np.full(n, _checks.positive(g, name, allow_zero=True)) if np.ndim(g) == 0 else _checks.array(g, (n,), name)
     if (a < 0).any():
-        raise _checks.ShapeError(name, "non-negative gains", a.tolist())
+        raise ArgumentError(argument=name, value=g, expected="non-negative gains (>= 0)")
     return a
 
 
@@ -94,13 +94,13 @@ class PID(PD):
         self.ki = _gain(ki, n, "ki")
         self.dt = _checks.scalar(dt, "dt")
         if self.dt <= 0:
-            raise ArgumentError(f"PID: dt must be positive, got {dt}", argument="dt", value=dt)
+            raise ArgumentError(argument="dt", value=self.dt, expected="a finite time step > 0 [s]")
         if np.ndim(integral_limit) == 0:  # inf (no clamp) allowed; NaN, a string or a negative number are not
             self.integral_limit = np.full(n, _checks.positive(integral_limit, "integral_limit", True, True))
         else:
             self.integral_limit = _checks.array(integral_limit, (n,), "integral_limit")
             if (self.integral_limit < 0).any():
-                raise _checks.ShapeError("integral_limit", "non-negative limits", self.integral_limit.tolist())
+                raise ArgumentError(argument="integral_limit", value=integral_limit, expected="limits >= 0")
         self.integral = np.zeros(n)
 
     def reset(self) -> None:

@@ -70,7 +70,7 @@ def second_order(zeta: float, wn: float, band: float = 0.02) -> SecondOrder:
     zeta, wn = _checks.scalar(zeta, "zeta"), _checks.scalar(wn, "wn")
     if zeta <= 0 or wn <= 0:
         raise ArgumentError(
-            f"second_order: zeta and wn must be positive, got zeta = {zeta}, wn = {wn}", argument="zeta, wn"
+            argument="zeta" if zeta <= 0 else "wn", value=zeta if zeta <= 0 else wn, expected="a finite number > 0"
         )
     wd = wn * math.sqrt(1 - zeta * zeta) if zeta < 1 else 0.0
     mp = math.exp(-zeta * math.pi / math.sqrt(1 - zeta * zeta)) if zeta < 1 else 0.0
@@ -111,19 +111,17 @@ def pd_gains(
     m = _positive(mass, "mass")
     zeta = _checks.scalar(zeta, "zeta")
     if zeta <= 0:
-        raise ArgumentError(f"pd_gains: zeta must be positive, got {zeta}", argument="zeta", value=zeta)
+        raise ArgumentError(argument="zeta", value=zeta, expected="a finite number > 0")
     if (wn is None) == (settling_time is None):
         raise ArgumentError("pd_gains: give exactly one of wn and settling_time", argument="wn, settling_time")
     if wn is None:
         ts = _checks.scalar(settling_time, "settling_time")
         if ts <= 0:
-            raise ArgumentError(
-                f"pd_gains: settling_time must be positive, got {ts}", argument="settling_time", value=ts
-            )
+            raise ArgumentError(argument="settling_time", value=ts, expected="a finite time > 0 [s]")
         wn = second_order(zeta, 1.0).settling_time / ts if exact else 4.0 / (zeta * ts)
     wn = _checks.scalar(wn, "wn")
     if wn <= 0:
-        raise ArgumentError(f"pd_gains: wn must be positive, got {wn}", argument="wn", value=wn)
+        raise ArgumentError(argument="wn", value=wn, expected="a finite number > 0 [rad/s]")
     if resonance is not None and wn > 0.5 * _checks.scalar(resonance, "resonance"):
         warnings.warn(f"wn = {wn:.4g} rad/s exceeds half the structural resonance ({resonance:.4g} rad/s)",
                       ResonanceWarning, stacklevel=2)  # fmt: skip
@@ -136,7 +134,7 @@ def _positive(x, name):
     if np.ndim(a):
         a = _checks.array(a, (-1,), name)
     if np.any(np.asarray(a) <= 0):
-        raise ArgumentError(f"{name} must be positive, got {np.asarray(a).tolist()}", argument=name)
+        raise ArgumentError(argument=name, value=x, expected="values > 0")
     return a
 
 
@@ -194,10 +192,8 @@ def closed_loop_rate(robot: Robot, kp: ArrayLike, kd: ArrayLike, Q: ArrayLike) -
     kp = _checks.array(kp, (robot.nv,), "kp")
     kd = _checks.array(kd, (robot.nv,), "kd")
     if (kp < 0).any() or (kd < 0).any():
-        raise ArgumentError(
-            f"closed_loop_rate: gains must be non-negative, got kp = {kp.tolist()}, kd = {kd.tolist()}",
-            argument="kp, kd",
-        )
+        bad = "kp" if (kp < 0).any() else "kd"
+        raise ArgumentError(argument=bad, value=kp if bad == "kp" else kd, expected="non-negative gains (>= 0)")
     Q = _checks.array(Q, (robot.nq,) if np.ndim(Q) == 1 else (-1, robot.nq), "Q").reshape(-1, robot.nq)
     rate = 0.0
     for q in Q:  # eig(M^-1 K): the symmetric-definite generalised problem K x = lambda M x, real, >= 0
@@ -235,7 +231,7 @@ def response_metrics(
     single = Y.ndim == 1
     Y = Y[:, None] if single else Y
     if Y.shape[0] != len(t):
-        raise _checks.ShapeError("y", f"{len(t)} samples like t", f"shape {np.shape(y)}")
+        raise _checks.ShapeError("y", f"{len(t)} samples like t", f"shape {np.shape(y)}", y)
     target = np.broadcast_to(np.asarray(target, dtype=float), Y.shape[1:])
     start = Y[0] if y0 is None else np.broadcast_to(np.asarray(y0, dtype=float), Y.shape[1:])
     step = target - start

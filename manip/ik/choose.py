@@ -79,7 +79,7 @@ def choose(
     else:
         w = _checks.array(weights, (n,), "weights")
         if (w <= 0).any():
-            raise _checks.ShapeError("weights", "positive weights", w.tolist())
+            raise _checks.ArgumentError(argument="weights", value=weights, expected="positive weights (> 0)")
     candidates, removed = [], {}
     for k, s in enumerate(solutions):
         if hasattr(s, "within_limits") and not s.within_limits:

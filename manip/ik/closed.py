@@ -33,7 +33,7 @@ def two_link(l1: float, l2: float, x: float, y: float, tol: float = 1e-12) -> np
     l1, l2 = _checks.scalar(l1, "l1"), _checks.scalar(l2, "l2")
     x, y = _checks.scalar(x, "x"), _checks.scalar(y, "y")
     if l1 <= 0 or l2 <= 0:
-        raise ArgumentError(f"two_link: link lengths must be positive, got l1 = {l1}, l2 = {l2}", argument="l1, l2")
+        raise ArgumentError(argument="l1" if l1 <= 0 else "l2", value=min(l1, l2), expected="a link length > 0 [m]")
     return np.array(two_link_floats(l1, l2, x, y, tol))
 
 

@@ -25,7 +25,7 @@ from .. import ik
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PoseLike
 from ..control import max_inertia
-from ..errors import ArgumentError, ManipError, OptionError, RobotError, ShapeError
+from ..errors import ArgumentError, ManipError, OptionError, RobotError
 from ..trajectory import Trajectory
 from . import ompl as _ompl
 from .retime import dense_check
@@ -117,7 +117,7 @@ def plan(
         PlanResult; ``success`` as stated there. Unsolvable problems are a result, not an error.
 
     Raises:
-        ShapeError, OptionError: malformed arguments (shapes, NaN, an unknown planner).
+        ShapeError, ArgumentError, OptionError: shapes or NaN; a value out of range; an unknown planner.
 
     Example (the notes' two-link arm swings past a wall that its straight joint-space path hits):
         >>> from manip import Robot
@@ -133,10 +133,10 @@ def plan(
         raise ArgumentError("plan: the scene was built for another Robot object", argument="scene")
     res = scene.resolution if resolution is None else _checks.scalar(resolution, "resolution")
     if res <= 0:
-        raise ShapeError("resolution", "a step > 0 [rad or m]", res)
+        raise ArgumentError(argument="resolution", value=res, expected="a step > 0 [rad or m]")
     limit = _checks.scalar(time_limit, "time_limit")
     if not 0 < limit <= MAX_TIME_LIMIT:
-        raise ShapeError("time_limit", f"a budget in (0, {MAX_TIME_LIMIT:g}] s", limit)
+        raise ArgumentError(argument="time_limit", value=limit, expected=f"a budget in (0, {MAX_TIME_LIMIT:g}] s")
     if planner not in planners():
         raise OptionError("planner", planner, planners())
     q0 = _checks.array(start, (robot.nq,), "start")

@@ -10,7 +10,7 @@ from scipy.spatial.transform import Rotation
 
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PoseLike
-from ..errors import NotARotation, ShapeError
+from ..errors import ArgumentError, NotARotation
 
 # --------------------------------------------------------------------------------------------
 # principal rotations (notes, Appendix A, eqs. A.1-A.3)
@@ -94,7 +94,7 @@ def axis_angle(k: ArrayLike, theta: float) -> np.ndarray:
     t = _checks.scalar(theta, "theta")
     n = np.linalg.norm(k)
     if n < 1e-12:
-        raise ShapeError("k", "a non-zero axis", k.tolist())
+        raise ArgumentError(argument="k", value=k, expected="a non-zero axis")
     return Rotation.from_rotvec(k / n * t).as_matrix()
 
 
@@ -132,12 +132,12 @@ def quat_to_rot(q_wxyz: ArrayLike) -> np.ndarray:
     """Rotation matrix of the quaternion ``(w, x, y, z)``; a non-unit quaternion is normalised.
 
     Raises:
-        ShapeError: not 4 finite numbers, or the zero quaternion.
+        ShapeError: not 4 finite numbers.  ArgumentError: the zero quaternion.
     """
     q = _checks.array(q_wxyz, (4,), "q_wxyz")
     n = np.linalg.norm(q)
     if n < 1e-12:
-        raise ShapeError("q_wxyz", "a non-zero quaternion", q.tolist())
+        raise ArgumentError(argument="q_wxyz", value=q, expected="a non-zero quaternion")
     w, x, y, z = q / n
     return Rotation.from_quat([x, y, z, w]).as_matrix()
 

@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PoseLike
-from ..errors import ArgumentError, SingularPath, Unreachable  # defined there, exported here too
+from ..errors import SingularPath, Unreachable  # defined there, exported here too
 from ..ik import solve
 from .core import Trajectory
 from .poly import quintic, via_points
@@ -36,8 +36,7 @@ def cartesian_line(robot: Robot, T0: PoseLike, T1: PoseLike, duration: float, n:
     """
     T0, T1 = _checks.pose(T0, "T0"), _checks.pose(T1, "T1")
     duration = _checks.scalar(duration, "duration")
-    if not isinstance(n, (int, np.integer)) or n < 1:
-        raise ArgumentError(f"cartesian_line: n must be a positive integer, got {n!r}", argument="n", value=n)
+    n = _checks.integer(n, "n", 1)
     scale = quintic([0.0], [1.0], duration)
     t = np.linspace(0.0, duration, n + 1)
     s = scale(t)[0][:, 0]

@@ -102,7 +102,7 @@ class Trajectory:
         scalar = np.ndim(t) == 0
         ts = np.atleast_1d(np.asarray(t, dtype=float))
         if ts.ndim != 1 or not np.isfinite(ts).all():
-            raise _checks.ShapeError("t", "a finite time or 1-D array of times", f"shape {np.shape(t)}")
+            raise _checks.ShapeError("t", "a finite time or 1-D array of times", value=t)
         q, qd, qdd = self._eval(ts)
         return (q[0], qd[0], qdd[0]) if scalar else (q, qd, qdd)
 
@@ -136,7 +136,7 @@ class Trajectory:
         of the local time with the interval's coefficients of q, qd and qdd side by side (about 3 us,
         against about 25 us through the vectorised path)."""
         if not math.isfinite(t):
-            raise _checks.ShapeError("t", "a finite time or 1-D array of times", repr(t))
+            raise _checks.ShapeError("t", "a finite time or 1-D array of times", value=t)
         if self._one is None:
             K, d1, n = self._c.shape
             c1 = np.zeros((K, d1, n))
@@ -172,9 +172,7 @@ class Trajectory:
 
     def sample(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(t [N], Q, QD, QDD [N x n]) at t = 0, dt, 2 dt, ..., duration (the last sample at duration)."""
-        dt = _checks.scalar(dt, "dt")
-        if dt <= 0:
-            raise ArgumentError(f"sample: dt must be positive, got {dt}", argument="dt", value=dt)
+        dt = _checks.positive(dt, "dt")
         check_count("dt", dt, self.duration / dt + 1, MAX_SAMPLES, "samples")
         n = int(np.floor(self.duration / dt + 1e-9))
         t = np.arange(n + 1) * dt

@@ -15,7 +15,7 @@ def _ends(q0, q1) -> tuple[np.ndarray, np.ndarray]:
     q0 = _checks.array(q0, (-1,), "q0") if np.ndim(q0) else _checks.array([q0], (1,), "q0")
     q1 = _checks.array(q1, (-1,), "q1") if np.ndim(q1) else _checks.array([q1], (1,), "q1")
     if q0.shape != q1.shape:
-        raise _checks.ShapeError("q1", f"shape {q0.shape} like q0", f"shape {q1.shape}")
+        raise _checks.ShapeError("q1", f"shape {q0.shape} like q0", f"shape {q1.shape}", q1)
     return q0, q1
 
 
@@ -25,7 +25,7 @@ MIN_DURATION, MAX_DURATION = 1e-6, 1e6  # [s]: a polynomial's coefficients grow 
 def _duration(T) -> float:
     T = _checks.scalar(T, "T")
     if not MIN_DURATION <= T <= MAX_DURATION:
-        raise _checks.ShapeError("T", f"a duration in [{MIN_DURATION:g}, {MAX_DURATION:g}] s", T)
+        raise ArgumentError(argument="T", value=T, expected=f"a duration in [{MIN_DURATION:g}, {MAX_DURATION:g}] s")
     return T
 
 
@@ -121,7 +121,7 @@ def via_points(
             f"via_points: need >= 2 points and one time per point, got {m} points and {len(t)} times", argument="t"
         )
     if t[0] != 0.0 or (np.diff(t) <= 0).any():
-        raise ArgumentError("via_points: times must start at 0 and increase strictly", argument="t")
+        raise ArgumentError(argument="t", value=t, expected="times that start at 0 and increase strictly")
     h = np.diff(t)[:, None]
     slopes = np.diff(P, axis=0) / h
     if isinstance(velocities, str):
@@ -167,10 +167,9 @@ def lspb(q0: ArrayLike, q1: ArrayLike, T: float, v_max: ArrayLike | None = None)
         short = (v * T < dist * (1 - 1e-12)) & (dist > 0)
         if short.any():
             j = int(np.flatnonzero(short)[0])
+            need = f"a speed above {dist[j] / T:.6g} for joint {j}: it travels {dist[j]:.6g} in {T:.6g} s"
             raise ArgumentError(
-                f"lspb: joint {j} must travel {dist[j]:.6g} in {T:.6g} s; v_max = {v[j]:.6g} reaches at most "
-                f"{v[j] * T:.6g} (needs v_max > {dist[j] / T:.6g})",
-                argument="v_max",
+                argument="v_max", value=v_max, expected=f"{need}; {v[j]:.6g} reaches at most {v[j] * T:.6g}"
             )
         v = np.minimum(v, 2 * dist / T)
     tb = np.where(dist > 0, T - np.divide(dist, v, out=np.zeros_like(dist), where=v > 0), T / 2)

@@ -76,9 +76,7 @@ def _limit_vector(value, robot_value, n, name):
             else _checks.array(value, (n,), name)
         )
     if not np.isfinite(lim).all() or (lim <= 0).any():
-        raise ArgumentError(
-            f"time_optimal: {name} limits must be positive and finite, got {np.asarray(lim).tolist()}", argument=name
-        )
+        raise ArgumentError(argument=name, value=value if value is not None else lim, expected="finite limits > 0")
     return np.column_stack([-lim, lim])
 
 
@@ -109,9 +107,9 @@ def time_optimal(
     ta = _toppra()
     n = robot.nv
     traj = _as_path(path, n)
-    limits = {"velocity": _limit_vector(vel, robot.velocity_limit, n, "velocity")}
+    limits = {"velocity": _limit_vector(vel, robot.velocity_limit, n, "vel")}
     if acc is not None:
-        limits["acceleration"] = _limit_vector(acc, None, n, "acceleration")
+        limits["acceleration"] = _limit_vector(acc, None, n, "acc")
     elif not torque:
         raise ArgumentError(
             "time_optimal: give acceleration limits (acc=...) or torque=True; robots carry no acceleration limits",
@@ -216,7 +214,7 @@ class _PathMethods:
 
     def __call__(self, ss, order=0):
         if order > 2:
-            raise ArgumentError("path derivatives above the second are not available", argument="order", value=order)
+            raise ArgumentError(argument="order", value=order, expected="a derivative order of 0, 1 or 2")
         q = self._traj.derivative(np.atleast_1d(np.asarray(ss, dtype=float)), order)
         return q[0] if np.ndim(ss) == 0 else q
 

@@ -227,7 +227,7 @@ def reachability_map(
     """
     res = _checks.scalar(resolution, "resolution")
     if not res > 0:
-        raise ArgumentError(f"reachability_map: resolution must be positive, got {resolution}", argument="resolution")
+        raise ArgumentError(argument="resolution", value=res, expected="a voxel edge > 0 [m]")
     task = task_of(robot, frame)
     fid = robot.frame_id(frame)
     frame_name = robot.model.frames[fid].name
@@ -265,9 +265,7 @@ def reachability_map(
     else:
         rotations = np.eye(3)[None]
     spec, scene_spec = robot.spec(), None if scene is None else scene.spec()
-    if isinstance(chunk_targets, bool) or not isinstance(chunk_targets, (int, np.integer)) or chunk_targets < 1:
-        raise ArgumentError(f"reachability_map: chunk_targets must be a positive whole number, got {chunk_targets!r}",
-                            argument="chunk_targets", value=chunk_targets)  # fmt: skip
+    chunk_targets = _checks.integer(chunk_targets, "chunk_targets", 1)
     per_chunk = max(1, int(chunk_targets) // n_or)
     pieces = _parallel.chunk_bounds(len(todo), per_chunk)
     jobs = [(spec, scene_spec, centers[todo[a:b]], rotations, task, frame_name, restarts, _parallel.chunk_seed(seed, k))

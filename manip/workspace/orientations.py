@@ -11,17 +11,15 @@ import math
 
 import numpy as np
 
-from ..errors import ArgumentError
+from .._util import checks as _checks
 
 _PHI = math.sqrt(2.0)
 _PSI = 1.533751168755204288118041  # the root of x^4 = x + 4 of the paper
 
 
 def orientation_count(n) -> int:
-    """``n`` as a number of orientations (a positive whole number); ArgumentError naming ``orientations``."""
-    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ArgumentError(f"orientations: a positive whole number, got {n!r}", argument="orientations", value=n)
-    return int(n)
+    """``n`` as a number of orientations (a whole number >= 1); ShapeError / ArgumentError naming ``orientations``."""
+    return _checks.integer(n, "orientations", 1)
 
 
 def so3(n: int) -> np.ndarray:

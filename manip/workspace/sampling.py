@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 import numpy as np
 import pinocchio as pin
 
+from .._util import checks as _checks
 from .._util.types import ArrayLike, KinematicModel
 from ..distributed import runner as _parallel
-from ..errors import ArgumentError
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -35,8 +35,7 @@ def sample(robot: KinematicModel, n: int = 10000, frame: str | None = None, seed
         >>> points.shape, bool((np.linalg.norm(points, axis=1) <= 2 + 1e-12).all())
         ((1000, 3), True)
     """
-    if not isinstance(n, (int, np.integer)) or n < 1:
-        raise ArgumentError(f"workspace.sample: n must be a positive integer, got {n!r}", argument="n", value=n)
+    n = _checks.integer(n, "n", 1)
     fid = robot.frame_id(frame)
     Q = robot.random_q(seed, int(n))
     if client is not None:

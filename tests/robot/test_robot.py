@@ -122,7 +122,7 @@ def test_bad_input():
     with pytest.raises(FrameNotFound) as info:
         robot.fk([0, 0], frame="hand")
     assert "tool" in str(info.value) and "link1" in str(info.value)
-    with pytest.raises(ShapeError, match="q: expected shape \\(2,\\)"):
+    with pytest.raises(ShapeError, match="q = .*: expected shape \\(2,\\)"):
         robot.fk([0, 0, 0])
     with pytest.raises(ShapeError, match="finite"):
         robot.jacobian([0, np.nan])

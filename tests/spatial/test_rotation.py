@@ -151,13 +151,11 @@ def test_is_rotation():
         (lambda: sp.roty(float("nan")), "theta"),
         (lambda: sp.rotz("30"), "theta"),
         (lambda: sp.axis_angle([1, 0], 0.3), "k"),
-        (lambda: sp.axis_angle([0, 0, 0], 0.3), "k"),
         (lambda: sp.axis_angle([1, 0, np.inf], 0.3), "k"),
         (lambda: sp.to_axis_angle(np.eye(4)), "R"),
         (lambda: sp.to_axis_angle(np.full((3, 3), np.nan)), "R"),
         (lambda: sp.euler_to_rot("ZYX", [1.0, 2.0]), "angles"),
         (lambda: sp.quat_to_rot([1, 0, 0]), "q_wxyz"),
-        (lambda: sp.quat_to_rot([0, 0, 0, 0]), "q_wxyz"),
         (lambda: sp.transform(p=[1, 2]), "p"),
         (lambda: sp.inv(np.eye(3)), "T"),
         (lambda: sp.inv(np.ones((4, 4))), "T"),
@@ -170,6 +168,15 @@ def test_bad_shapes_and_values_raise_shape_error_naming_the_argument(call, argum
         call()
     assert info.value.argument == argument
     assert argument in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "call, argument", [(lambda: sp.axis_angle([0, 0, 0], 0.3), "k"), (lambda: sp.quat_to_rot([0, 0, 0, 0]), "q_wxyz")]
+)
+def test_a_zero_axis_or_quaternion_is_out_of_range(call, argument):
+    with pytest.raises(errors.ArgumentError) as info:
+        call()
+    assert info.value.argument == argument and f"{argument} = [0.0, 0.0, 0.0" in str(info.value)
 
 
 def test_non_orthonormal_matrices_are_rejected():

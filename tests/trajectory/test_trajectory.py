@@ -122,7 +122,7 @@ def test_time_optimal_errors():
     W[1, 0], W[2, 0] = 0.5, 1.0
     with pytest.raises(ManipError, match="acceleration limits"):
         tr.time_optimal(ur5, W)
-    with pytest.raises(ManipError, match="positive"):
+    with pytest.raises(ManipError, match="acc = .*: expected finite limits > 0"):
         tr.time_optimal(ur5, W, acc=np.zeros(6))
     with pytest.raises(ShapeError):
         tr.time_optimal(ur5, np.zeros((3, 5)), acc=1.0)

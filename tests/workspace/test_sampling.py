@@ -26,5 +26,5 @@ def test_bounds_and_return_q():
     assert (hi > lo).all() and hi[2] < 0.67183 + 0.4318 + 0.4318 + 1e-9
     P, Q = workspace.sample(puma, 10, seed=0, return_q=True)
     np.testing.assert_allclose(P[3], puma.fk(Q[3])[:3, 3])
-    with pytest.raises(ManipError, match="positive integer"):
+    with pytest.raises(ManipError, match="n = 0: expected a whole number >= 1"):
         workspace.sample(puma, 0)

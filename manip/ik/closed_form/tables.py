@@ -49,7 +49,7 @@ def check_table(table, batch: bool = False) -> tuple[DHTable, str]:
     if not isinstance(table, DHTable):
         hint = " without a DH table (a URDF robot: use ik.solve)" if hasattr(table, "model") else ""
         expected = "a DHTable or a Robot built from one"
-        raise ArgumentTypeError("ik.analytic: table", expected, type(table).__name__ + hint)
+        raise ArgumentTypeError("ik.analytic: table", expected, type(table).__name__ + hint, table)
     if table.convention != "standard":
         raise ArgumentError("ik.analytic: closed forms are written for standard DH tables", argument="table")
     if table.n not in (3, 6):

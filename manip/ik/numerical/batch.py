@@ -70,7 +70,7 @@ def _targets(Ts) -> tuple[np.ndarray, np.ndarray]:
     Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
     bottom = np.abs(Ts[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1)
     if (bottom > 1e-12).any():
-        raise _checks.ShapeError("Ts", "homogeneous transforms (bottom row [0 0 0 1])", f"row {int(bottom.argmax())}")
+        raise _checks.ShapeError("Ts", "transforms with bottom row [0 0 0 1]", f"row {int(bottom.argmax())}", Ts)
     R = Ts[:, :3, :3]
     err = np.abs(R.transpose(0, 2, 1) @ R - np.eye(3)).max(axis=(1, 2))
     det = np.linalg.det(R) if len(R) else np.ones(0)
