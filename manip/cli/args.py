@@ -27,15 +27,14 @@ def configuration(robot, values, deg: bool, pose: str | None):
     if pose is not None:
         poses = robot.table.poses if robot.table is not None else {}
         if pose not in poses:
-            raise ArgumentError(
-                f"unknown pose {pose!r}; named poses: {', '.join(poses) or 'none'}", argument="--pose", value=pose
-            )
+            named = f"one of the named poses: {', '.join(poses)}" if poses else f"a named pose ({robot.name} has none)"
+            raise ArgumentError(argument="--pose", value=pose, expected=named)
         return np.array(poses[pose])
     q = np.array(values, dtype=float)
     if q.shape != (robot.nq,):
         chain = robot.chain_joints(None) if robot.nq == robot.nv else []
         also = f" (or {len(chain)} for the chain to {robot.ee})" if chain and len(chain) != robot.nq else ""
-        raise ArgumentError(f"expected {robot.nq} joint values for {robot.name}{also}, got {q.size}", argument="q")
+        raise ArgumentError(argument="q", value=values, expected=f"{robot.nq} joint values for {robot.name}{also}")
     if deg:
         if robot.nq != robot.nv:
             raise ArgumentError(

@@ -249,7 +249,7 @@ def _animation(robot, result, out_dir):
         viewer.play(result, fps=30)
         tool = np.array([robot.fk(q)[:3, 3] for q in result.q[::20]])
         viewer.trace(tool)
-        page = viewer.save_html(out_dir / f"{robot.name}_animation.html")
+        page = viewer.save_html(out_dir / f"{robot.name}_animation.html", force=True)  # run() checked out/ first
     return page
 
 
@@ -257,6 +257,39 @@ def output_names(name: str) -> list[str]:
     """The files the demo writes for robot ``name``, in its output folder."""
     return [f"{name}_planning.html", "manipulability.png", "trajectory.png", "tracking.png", f"{name}_animation.html",
             "summary.json"]  # fmt: skip
+
+
+def _check_robot(bot) -> None:
+    """RobotError unless the demo can run on ``bot``: a fixed-base chain of 1-DoF joints (DH extraction,
+    the IK and the simulation need one) with lower < upper limits (the via points, the IK seeds and the
+    gain design sample within them)."""
+    m = bot.model
+    other = [f"{m.names[i]!r} ({j.shortname()})" for i, j in enumerate(m.joints) if i > 0 and (j.nq != 1 or j.nv != 1)]
+    if other:
+        raise RobotError(
+            f"manip demo needs a fixed-base robot with revolute and prismatic joints only; {bot.name} has "
+            + ", ".join(other[:3])
+            + (" ..." if len(other) > 3 else ""),
+            robot=bot.name,
+        )
+    stuck = [n for n, lo, hi in zip(bot.joint_names, bot.lower, bot.upper) if not hi > lo]
+    if stuck:
+        raise RobotError(f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
+                         + ", ".join(repr(n) for n in stuck), robot=bot.name)  # fmt: skip
+
+
+def _check_out(out: str | Path, names: list[str], force: bool) -> None:
+    """FileError, before anything runs, if ``out`` is a file or holds any of ``names`` without ``force``
+    (a folder or a device of one of those names is refused, ``force`` or not)."""
+    if Path(out).exists() and not Path(out).is_dir():
+        raise FileError(f"--out {out}: a file, not a folder", path=out)
+    there = [n for n in names if (Path(out) / n).exists() or (Path(out) / n).is_symlink()]
+    for n in there:
+        check_target(Path(out) / n, force=True)
+    if there and not force:
+        listed = ", ".join(there[:3]) + (", ..." if len(there) > 3 else "")
+        message = f"{out} holds the outputs of an earlier run ({listed}); pass --force to overwrite them"
+        raise FileError(message, path=out)
 
 
 def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", force: bool = False) -> int:
@@ -267,28 +300,8 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
     """
     t_start = time.perf_counter()
     bot = Robot.load(robot)
-    m = bot.model
-    other = [f"{m.names[i]!r} ({j.shortname()})" for i, j in enumerate(m.joints) if i > 0 and (j.nq != 1 or j.nv != 1)]
-    if other:  # DH extraction, the IK and the simulation all need a fixed-base chain of 1-DoF joints
-        raise RobotError(
-            f"manip demo needs a fixed-base robot with revolute and prismatic joints only; {bot.name} has "
-            + ", ".join(other[:3])
-            + (" ..." if len(other) > 3 else ""),
-            robot=bot.name,
-        )
-    stuck = [n for n, lo, hi in zip(bot.joint_names, bot.lower, bot.upper) if not hi > lo]
-    if stuck:  # the via points, the IK seeds and the gain design all sample within the limits
-        raise RobotError(f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
-                         + ", ".join(repr(n) for n in stuck), robot=bot.name)  # fmt: skip
-    if Path(out).exists() and not Path(out).is_dir():
-        raise FileError(f"--out {out}: a file, not a folder", path=out)
-    there = [n for n in output_names(bot.name) if (Path(out) / n).exists() or (Path(out) / n).is_symlink()]
-    for n in there:
-        check_target(Path(out) / n, force=True)  # a folder or a device of that name is refused, --force or not
-    if there and not force:
-        listed = ", ".join(there[:3]) + (", ..." if len(there) > 3 else "")
-        message = f"{out} holds the outputs of an earlier run ({listed}); pass --force to overwrite them"
-        raise FileError(message, path=out)
+    _check_robot(bot)
+    _check_out(out, output_names(bot.name), force)
     out_dir = output_dir(out)
     print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
           + (" (quick)" if quick else ""))  # fmt: skip

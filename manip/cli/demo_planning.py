@@ -105,5 +105,5 @@ def run(robot, out_dir, quick: bool):
         viewer.show_scene(scene)
         viewer.play(run_, fps=30)
         viewer.trace(np.array([robot.fk(q)[:3, 3] for q in run_.q[::20]]))
-        page = viewer.save_html(out_dir / f"{robot.name}_planning.html")
+        page = viewer.save_html(out_dir / f"{robot.name}_planning.html", force=True)  # demo.run checked out/ first
     return lines, summary, [page]

@@ -1,7 +1,7 @@
 """The ``manip`` command line: ``main(argv=None) -> int``.
 
 Every sub-command turns a :class:`~manip.errors.ManipError` into one line on stderr and exit
-status 2, with no traceback; files are written atomically (:func:`manip._io.write_atomic`), and
+status 2, with no traceback; files are written atomically (:func:`manip._util.io.write_atomic`), and
 SIGTERM / SIGHUP end a command through its clean-up (no temporary file, no viewer process left).
 """
 
@@ -14,28 +14,32 @@ import threading
 import time
 
 from .._util.io import check_target, write_atomic  # write_atomic is also imported from here by older code
+from .._util.version import __version__
 from ..errors import ManipError, ToolError
+from . import plan as _plan
+from . import teach as _teach
+from . import workspace as _workspace
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of every sub-command."""
-    parser = argparse.ArgumentParser(
-        prog="manip",
-        description="Robot algorithms of the robotics course on Pinocchio.",
-    )
-    from .. import __version__
-
-    parser.add_argument("--version", action="version", version=f"manip {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-
+def _demo_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="run the main job on the bundled default robot and report")
     p.add_argument("--quick", action="store_true", help="a shorter run (used by the test suite)")
-    p.add_argument("--robot", default="puma560", metavar="NAME|PATH",
-                   help="robot to run on (default: the bundled puma560)")  # fmt: skip
+    p.add_argument(
+        "--robot", default="puma560", metavar="NAME|PATH", help="robot to run on (default: the bundled puma560)"
+    )
     p.add_argument("--out", default="out", metavar="DIR", help="where to write the page, plots and summary.json")
     p.add_argument("--force", action="store_true", help="overwrite the outputs of an earlier run in DIR")
     p.set_defaults(run=_cmd_demo)
+    return p
 
+
+def _cmd_demo(args) -> int:
+    from . import demo
+
+    return demo.run(quick=args.quick, robot=args.robot, out=args.out, force=args.force)
+
+
+def _dh2urdf_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "dh2urdf",
         help="convert a DH table (YAML) to URDF",
@@ -51,93 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
         "configurations; print the largest error",
     )
     p.set_defaults(run=_cmd_dh2urdf)
-
-    p = sub.add_parser(
-        "urdf2dh",
-        help="extract a standard DH table from a serial URDF chain",
-        description="Print the standard DH table of a URDF's serial chain, as the notes write it (or "
-        "write it as a DH YAML file with -o); its FK equals the URDF's (base and tool transforms absorb "
-        "the rest).",
-    )
-    p.add_argument("robot", metavar="ROBOT", help="a URDF file, or a robot name (e.g. ur5)")
-    p.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
-    p.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end effector)")
-    p.add_argument("-o", "--output", metavar="OUT.dh.yaml", help="write the table as a DH YAML file")
-    p.add_argument("--force", action="store_true", help="overwrite OUT.dh.yaml if it exists")
-    p.set_defaults(run=_cmd_urdf2dh)
-
-    p = sub.add_parser("info", help="joints, limits, frames, DOF and mass of a robot")
-    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
-    p.set_defaults(run=_cmd_info)
-
-    p = sub.add_parser("fk", help="print the end-effector pose at a configuration")
-    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
-    p.add_argument("q", nargs="*", type=float, help="joint values (rad and m; see --deg)")
-    p.add_argument("--frame", help="frame to report (default: the end effector)")
-    p.add_argument("--deg", action="store_true", help="revolute joint values are in degrees")
-    p.add_argument("--pose", help="a named pose of a DH robot (e.g. qr for the puma560) instead of q")
-    p.set_defaults(run=_cmd_fk, command="fk")
-    parser.intermixed = {"fk": p}  # type: ignore[attr-defined]  # q may follow an option: manip fk puma560 --deg 0 45 -180 0 45 0
-
-    p = sub.add_parser(
-        "show",
-        help="show a robot in the browser (MeshCat), or write a self-contained page",
-        description="Open a live MeshCat view of ROBOT on 127.0.0.1 (Ctrl-C stops it), or, "
-        "with --html, write one self-contained page (animation included) and exit.",
-    )
-    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
-    p.add_argument("--q", nargs="+", type=float, metavar="Q", help="joint values (rad and m; see --deg)")
-    p.add_argument("--deg", action="store_true", help="revolute values of --q are in degrees")
-    p.add_argument("--pose", help="a named pose of a DH robot (e.g. qn for the puma560)")
-    p.add_argument(
-        "--traj",
-        metavar="FILE",
-        help="animate joint samples: CSV with columns t, q1..qn (a header line is allowed) or .npy [N x nq] at --fps",
-    )
-    p.add_argument("--fps", type=float, default=30.0, help="frames per second of the animation (default 30)")
-    p.add_argument("--frames", action="store_true", help="draw the DH frames (or the joint frames)")
-    p.add_argument("--html", metavar="OUT.html", help="write the page here and exit")
-    p.add_argument("--force", action="store_true", help="overwrite OUT.html if it exists")
-    p.set_defaults(run=_cmd_show)
-
-    p = sub.add_parser(
-        "derive",
-        help="symbolic FK, Jacobian, mass matrix or equations of motion of a DH table",
-        description="Derive ^0T_n, the Jacobian, the mass matrix or the equations of motion of a DH "
-        "table whose parameters may be names (a: l1), with sympy; printed with the "
-        "notes' shorthand (c1, s12) or as LaTeX.",
-    )
-    p.add_argument("table", metavar="TABLE.yaml")
-    what = p.add_mutually_exclusive_group(required=True)
-    for flag, text in (
-        ("--fk", "^0T_n"),
-        ("--jacobian", "the geometric Jacobian and det J"),
-        ("--mass", "the mass matrix"),
-        ("--eom", "M, C, G and the Lagrange equations"),
-    ):
-        what.add_argument(flag, action="store_true", help=text)
-    p.add_argument(
-        "--bodies",
-        choices=("point", "rod", "table"),
-        default="point",
-        help="link masses: point masses at the frame origins (default), uniform rods, or the table's",
-    )
-    p.add_argument("--latex", action="store_true", help="print LaTeX")
-    p.set_defaults(run=_cmd_derive)
-    from . import plan as _plan_cmd
-    from . import teach as _teach_cmd
-    from . import workspace as _workspace_cmd
-
-    _plan_cmd.add_parser(sub)
-    _workspace_cmd.add_parser(sub)
-    _teach_cmd.add_parser(sub)
-    return parser  # fmt: skip
-
-
-def _cmd_demo(args) -> int:
-    from . import demo
-
-    return demo.run(quick=args.quick, robot=args.robot, out=args.out, force=args.force)
+    return p
 
 
 def _cmd_dh2urdf(args) -> int:
@@ -163,6 +81,23 @@ def _cmd_dh2urdf(args) -> int:
     else:
         sys.stdout.write(xml)
     return 0
+
+
+def _urdf2dh_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "urdf2dh",
+        help="extract a standard DH table from a serial URDF chain",
+        description="Print the standard DH table of a URDF's serial chain, as the notes write it (or "
+        "write it as a DH YAML file with -o); its FK equals the URDF's (base and tool transforms absorb "
+        "the rest).",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="a URDF file, or a robot name (e.g. ur5)")
+    p.add_argument("--base", metavar="LINK", help="first link of the chain (default: the root link)")
+    p.add_argument("--tip", metavar="LINK", help="last link of the chain (default: the end effector)")
+    p.add_argument("-o", "--output", metavar="OUT.dh.yaml", help="write the table as a DH YAML file")
+    p.add_argument("--force", action="store_true", help="overwrite OUT.dh.yaml if it exists")
+    p.set_defaults(run=_cmd_urdf2dh)
+    return p
 
 
 def _cmd_urdf2dh(args) -> int:
@@ -194,6 +129,13 @@ def _cmd_urdf2dh(args) -> int:
     return 0
 
 
+def _info_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("info", help="joints, limits, frames, DOF and mass of a robot")
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.set_defaults(run=_cmd_info)
+    return p
+
+
 def _cmd_info(args) -> int:
 
     from ..robot.robot import Robot
@@ -202,6 +144,17 @@ def _cmd_info(args) -> int:
     print(robot.describe())
     print(f"links: {', '.join(robot.link_names)}")
     return 0
+
+
+def _fk_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser("fk", help="print the end-effector pose at a configuration")
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.add_argument("q", nargs="*", type=float, help="joint values (rad and m; see --deg)")
+    p.add_argument("--frame", help="frame to report (default: the end effector)")
+    p.add_argument("--deg", action="store_true", help="revolute joint values are in degrees")
+    p.add_argument("--pose", help="a named pose of a DH robot (e.g. qr for the puma560) instead of q")
+    p.set_defaults(run=_cmd_fk, command="fk")  # command: set again when main() parses fk intermixed
+    return p
 
 
 def _cmd_fk(args) -> int:
@@ -226,6 +179,30 @@ def _cmd_fk(args) -> int:
     print(f"position [m]: {np.round(T[:3, 3], 6).tolist()}   rpy (URDF, X-Y-Z fixed) [deg]: "
           f"{np.round(np.degrees(rpy), 4).tolist()}")  # fmt: skip
     return 0
+
+
+def _show_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "show",
+        help="show a robot in the browser (MeshCat), or write a self-contained page",
+        description="Open a live MeshCat view of ROBOT on 127.0.0.1 (Ctrl-C stops it), or, "
+        "with --html, write one self-contained page (animation included) and exit.",
+    )
+    p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
+    p.add_argument("--q", nargs="+", type=float, metavar="Q", help="joint values (rad and m; see --deg)")
+    p.add_argument("--deg", action="store_true", help="revolute values of --q are in degrees")
+    p.add_argument("--pose", help="a named pose of a DH robot (e.g. qn for the puma560)")
+    p.add_argument(
+        "--traj",
+        metavar="FILE",
+        help="animate joint samples: CSV with columns t, q1..qn (a header line is allowed) or .npy [N x nq] at --fps",
+    )
+    p.add_argument("--fps", type=float, default=30.0, help="frames per second of the animation (default 30)")
+    p.add_argument("--frames", action="store_true", help="draw the DH frames (or the joint frames)")
+    p.add_argument("--html", metavar="OUT.html", help="write the page here and exit")
+    p.add_argument("--force", action="store_true", help="overwrite OUT.html if it exists")
+    p.set_defaults(run=_cmd_show)
+    return p
 
 
 def _cmd_show(args) -> int:
@@ -264,6 +241,34 @@ def _show(robot, args, traj, q, Viewer) -> int:
         print("serving on 127.0.0.1 only; Ctrl-C stops the viewer", file=sys.stderr)
         while True:
             time.sleep(3600)
+
+
+def _derive_parser(sub) -> argparse.ArgumentParser:
+    p = sub.add_parser(
+        "derive",
+        help="symbolic FK, Jacobian, mass matrix or equations of motion of a DH table",
+        description="Derive ^0T_n, the Jacobian, the mass matrix or the equations of motion of a DH "
+        "table whose parameters may be names (a: l1), with sympy; printed with the "
+        "notes' shorthand (c1, s12) or as LaTeX.",
+    )
+    p.add_argument("table", metavar="TABLE.yaml")
+    what = p.add_mutually_exclusive_group(required=True)
+    for flag, text in (
+        ("--fk", "^0T_n"),
+        ("--jacobian", "the geometric Jacobian and det J"),
+        ("--mass", "the mass matrix"),
+        ("--eom", "M, C, G and the Lagrange equations"),
+    ):
+        what.add_argument(flag, action="store_true", help=text)
+    p.add_argument(
+        "--bodies",
+        choices=("point", "rod", "table"),
+        default="point",
+        help="link masses: point masses at the frame origins (default), uniform rods, or the table's",
+    )
+    p.add_argument("--latex", action="store_true", help="print LaTeX")
+    p.set_defaults(run=_cmd_derive)
+    return p
 
 
 def _cmd_derive(args) -> int:
@@ -308,6 +313,36 @@ def _cmd_derive(args) -> int:
         show("G", eom.G)
         show("tau", eom.tau)
     return 0
+
+
+#: The sub-commands, in the order ``manip --help`` lists them: each entry builds its parser (with the
+#: function that runs it as the ``run`` default). The small ones live in this module, the others in
+#: their own (plan, workspace, teach).
+COMMANDS = (
+    ("demo", _demo_parser),
+    ("dh2urdf", _dh2urdf_parser),
+    ("urdf2dh", _urdf2dh_parser),
+    ("info", _info_parser),
+    ("fk", _fk_parser),
+    ("show", _show_parser),
+    ("derive", _derive_parser),
+    ("plan", _plan.add_parser),
+    ("workspace", _workspace.add_parser),
+    ("teach", _teach.add_parser),
+)
+#: Sub-commands whose positional values may follow an option (``manip fk puma560 --deg 0 45 -180 0 45 0``):
+#: argparse stops ``q`` at the first option, so main() parses them again, intermixed.
+INTERMIXED = ("fk",)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of every sub-command (:data:`COMMANDS`)."""
+    parser = argparse.ArgumentParser(prog="manip", description="Robot algorithms of the robotics course on Pinocchio.")
+    parser.add_argument("--version", action="version", version=f"manip {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    built = {name: add(sub) for name, add in COMMANDS}
+    parser.intermixed = {name: built[name] for name in INTERMIXED}  # type: ignore[attr-defined]  # read by main()
+    return parser
 
 
 def _exit_on_signals() -> dict:

@@ -3,6 +3,7 @@ write the animation page and the trajectory (JSON). A sub-command module of :mod
 
 from __future__ import annotations
 
+import argparse
 import json
 from pathlib import Path
 
@@ -14,7 +15,8 @@ from ..errors import ArgumentError, FileError
 MAX_SAMPLES = 100_000
 
 
-def add_parser(sub) -> None:
+def add_parser(sub) -> argparse.ArgumentParser:
+    """The sub-command's parser, added to ``sub`` (registered in :data:`manip.cli.main.COMMANDS`)."""
     p = sub.add_parser(
         "plan",
         help="plan a collision-free motion among obstacles (OMPL), retime it, write the page and JSON",
@@ -36,6 +38,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", default="out", metavar="DIR", help="where to write plan.html and plan.json")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.set_defaults(run=run)
+    return p
 
 
 def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
@@ -47,8 +50,7 @@ def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
         return configuration(robot, None, deg, tokens[0])
     if not all(_number(t) for t in tokens):
         raise ArgumentError(
-            f"--{what}: expected {robot.nq} numbers or one pose name, got {' '.join(tokens[:8])[:80]}",
-            argument=f"--{what}",
+            argument=f"--{what}", value=" ".join(tokens[:8]), expected=f"{robot.nq} numbers or one pose name"
         )
     return configuration(robot, [float(t) for t in tokens], deg, None)
 

@@ -3,13 +3,15 @@ table, named poses), one offline HTML file, or served on 127.0.0.1. A sub-comman
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
 from .._util.io import check_target, write_atomic
 
 
-def add_parser(sub) -> None:
+def add_parser(sub) -> argparse.ArgumentParser:
+    """The sub-command's parser, added to ``sub`` (registered in :data:`manip.cli.main.COMMANDS`)."""
     p = sub.add_parser(
         "teach",
         help="a teach page: one slider per joint, the end effector's pose live (offline HTML)",
@@ -25,6 +27,7 @@ def add_parser(sub) -> None:
     p.add_argument("--serve", action="store_true", help="serve the page on 127.0.0.1 (Ctrl-C stops)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
     p.set_defaults(run=run)
+    return p
 
 
 def run(args) -> int:

@@ -3,13 +3,15 @@ map (.npz), slice plots (PNG) and a page of the voxels in MeshCat. A sub-command
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 
 from .._util.io import check_target, output_dir
 from ..errors import FileError
 
 
-def add_parser(sub) -> None:
+def add_parser(sub) -> argparse.ArgumentParser:
+    """The sub-command's parser, added to ``sub`` (registered in :data:`manip.cli.main.COMMANDS`)."""
     p = sub.add_parser(
         "workspace",
         help="the reachability map of a robot (voxels x orientations by IK), its plots and page",
@@ -27,6 +29,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", default="out", metavar="DIR", help="where to write the map, plots and page")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.set_defaults(run=run)
+    return p
 
 
 def run(args) -> int:

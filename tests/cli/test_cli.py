@@ -1,9 +1,14 @@
 """manip.cli: the demo runs; errors become one line and exit status 2; atomic writes."""
 
+import importlib
+
 import pytest
 
 from manip import cli
+from manip._util.io import write_atomic
 from manip.errors import ManipError
+
+cli_main = importlib.import_module("manip.cli.main")  # the module (manip.cli.main is also the function's name)
 
 
 def test_demo_quick_end_to_end(tmp_path, capsys):
@@ -53,11 +58,11 @@ def test_demo_refuses_a_floating_base_by_name(tmp_path, capsys):
 
 def test_write_atomic_refuses_to_overwrite(tmp_path):
     path = tmp_path / "x.txt"
-    cli.write_atomic(path, "one")
+    write_atomic(path, "one")
     with pytest.raises(ManipError, match="--force"):
-        cli.write_atomic(path, "two")
+        write_atomic(path, "two")
     assert path.read_text() == "one"
-    cli.write_atomic(path, "two", force=True)
+    write_atomic(path, "two", force=True)
     assert path.read_text() == "two"
     assert [p.name for p in tmp_path.iterdir()] == ["x.txt"]  # no temporary left behind
 
@@ -213,7 +218,7 @@ def test_ctrl_c_in_any_command_is_one_line_and_status_130(monkeypatch, capsys):
     def interrupted(args):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_cmd_info", interrupted)  # build_parser binds the name when main() calls it
+    monkeypatch.setattr(cli_main, "_cmd_info", interrupted)  # build_parser binds the name when main() calls it
     assert cli.main(["info", "planar2"]) == 130
     err = capsys.readouterr().err
     assert err.strip() == "manip info: interrupted"
