@@ -1,5 +1,6 @@
 """matplotlib figures saved as PNG (Agg backend: no display needed). Each function writes ``path``
-and returns it; titles, axis labels with units and legends are set."""
+(replacing a file there, as matplotlib's ``savefig`` does: a figure has no ``force``) and returns it;
+titles, axis labels with units and legends are set."""
 
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import numpy as np
 from .._util.io import write_atomic
 from .._util.types import ArrayLike, PathLike
 from ..control import response_metrics
-from ..errors import ArgumentError
+from ..errors import ArgumentError, OptionError
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -29,14 +30,15 @@ def _plt():
     return plt
 
 
-def _save(fig, path, force: bool = True) -> Path:
-    """The figure as a PNG at ``path``, written atomically (see :func:`manip._io.write_atomic`)."""
+def _save(fig, path) -> Path:
+    """The figure as a PNG at ``path``, written atomically (see :func:`manip._util.io.write_atomic`),
+    replacing a file there (the module's contract: see its docstring)."""
     buf = io.BytesIO()
     try:
         fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
     finally:
         _plt().close(fig)
-    return write_atomic(path, buf.getvalue(), force=force)
+    return write_atomic(path, buf.getvalue(), force=True)
 
 
 def _units(robot, n):
@@ -194,7 +196,7 @@ def reachability(map: ReachabilityMap, path: PathLike, plane: str = "xz", offset
     if map.planar:
         plane = "xy"
     if plane not in _PLANES:
-        raise ArgumentError(f"reachability: plane must be one of {', '.join(_PLANES)}, got {plane!r}", argument="plane")
+        raise OptionError("plane", plane, _PLANES)
     a, b, c = _PLANES[plane]
     grid = map.reachability.reshape(map.shape)
     k = 0 if map.planar else int(np.clip(round((offset - map.origin[c]) / map.resolution), 0, map.shape[c] - 1))

@@ -1,4 +1,5 @@
-"""The MeshCat server process started by :class:`manip.viewer.Viewer` (private; run as a module).
+"""The MeshCat server process of :class:`manip.viewer.Viewer`: run as a module in a child process, and
+:class:`Server`, the viewer's handle that starts and stops it.
 
 meshcat-python's own server passes no address to tornado's ``listen``, so its web port is open on
 every interface. In this child process alone, ``listen`` is given 127.0.0.1, then the stock bridge
@@ -11,11 +12,62 @@ thread exits as soon as the parent process is gone (its parent id changes), on a
 
 from __future__ import annotations
 
+import atexit
 import ctypes
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
+
+from ..errors import ToolError
+
+
+class Server:
+    """The parent's handle on the server: this module run as a child process on 127.0.0.1, its
+    output drained by a thread (meshcat's stock launcher stops once nobody reads its pipes)."""
+
+    def __init__(self):
+        env = dict(os.environ, MANIP_VIEWER_PARENT=str(os.getpid()))
+        self.proc = subprocess.Popen(
+            [sys.executable, "-u", "-m", "manip.viewer.server"],
+            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
+            start_new_session=True,
+        )  # fmt: skip
+        urls = {}
+        while len(urls) < 2:
+            line = self.proc.stdout.readline().decode(errors="replace").strip()
+            if not line:
+                if self.proc.poll() is not None:
+                    raise ToolError(f"the MeshCat server exited at start (status {self.proc.returncode})")
+                continue
+            key, _, value = line.partition("=")
+            if key in ("zmq_url", "web_url"):
+                urls[key] = value
+        self.zmq_url, self.web_url = urls["zmq_url"], urls["web_url"]
+        self._drain = threading.Thread(target=self._read_all, daemon=True)
+        self._drain.start()
+        atexit.register(self.stop)
+
+    def _read_all(self):
+        for _ in iter(self.proc.stdout.readline, b""):
+            pass
+
+    @property
+    def pid(self) -> int:
+        return self.proc.pid
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.terminate()
+            try:
+                self.proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        if self.proc.stdout:
+            self.proc.stdout.close()
 
 
 def _die_with(parent: int) -> None:

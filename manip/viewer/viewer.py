@@ -15,14 +15,10 @@ Example:
 
 from __future__ import annotations
 
-import atexit
 import contextlib
 import html
 import io
 import os
-import subprocess
-import sys
-import threading
 import webbrowser
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -33,13 +29,14 @@ import pinocchio as pin
 from .._util.checks import array
 from .._util.io import write_atomic
 from .._util.types import ArrayLike
-from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotError, ToolError
+from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotError
 from ..limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
 from ..sim import SimResult
 from ..trajectory import Trajectory
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import drawing as _shapes
 from . import teach as _teach
+from .server import Server
 
 if TYPE_CHECKING:
     from ..collision import Scene
@@ -60,51 +57,6 @@ def _imports():
     return meshcat, pin, MeshcatVisualizer
 
 
-class _Server:
-    """A MeshCat server child process on 127.0.0.1, its output drained."""
-
-    def __init__(self):
-        env = dict(os.environ, MANIP_VIEWER_PARENT=str(os.getpid()))
-        self.proc = subprocess.Popen(
-            [sys.executable, "-u", "-m", "manip.viewer.server"],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
-            start_new_session=True,
-        )  # fmt: skip
-        urls = {}
-        while len(urls) < 2:
-            line = self.proc.stdout.readline().decode(errors="replace").strip()
-            if not line:
-                if self.proc.poll() is not None:
-                    raise ToolError(f"the MeshCat server exited at start (status {self.proc.returncode})")
-                continue
-            key, _, value = line.partition("=")
-            if key in ("zmq_url", "web_url"):
-                urls[key] = value
-        self.zmq_url, self.web_url = urls["zmq_url"], urls["web_url"]
-        self._drain = threading.Thread(target=self._read_all, daemon=True)
-        self._drain.start()
-        atexit.register(self.stop)
-
-    def _read_all(self):
-        for _ in iter(self.proc.stdout.readline, b""):
-            pass
-
-    @property
-    def pid(self) -> int:
-        return self.proc.pid
-
-    def stop(self):
-        if self.proc.poll() is None:
-            self.proc.terminate()
-            try:
-                self.proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-                self.proc.wait()
-        if self.proc.stdout:
-            self.proc.stdout.close()
-
-
 class Viewer:
     """A MeshCat view of ``robot`` on a loopback-only server; prints its URL unless ``verbose=False``.
 
@@ -117,7 +69,7 @@ class Viewer:
         meshcat, pin, MeshcatVisualizer = _imports()
         self.robot = robot
         self._pin = pin
-        self._server = _Server()
+        self._server = Server()
 
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat's own "You can open ..." banner
             self.meshcat = meshcat.Visualizer(zmq_url=self._server.zmq_url)
@@ -254,7 +206,7 @@ class Viewer:
         import meshcat.geometry as g
 
         if not hasattr(scene, "obstacles"):
-            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__)
+            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__, scene)
         self._obstacles_shown = self._obstacles_shown or bool(scene.obstacles)
         for ob in scene.obstacles.values():
             material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1.0)
@@ -355,8 +307,9 @@ class Viewer:
                   "viewer.controls.update(); viewer.set_dirty(); })();</script>")  # fmt: skip
         return page.replace("</body>", script + "</body>") if "</body>" in page else page + script
 
-    def save_html(self, path: str | os.PathLike, force: bool = True) -> Path:
-        """Write :meth:`static_html` to ``path`` atomically; returns the path."""
+    def save_html(self, path: str | os.PathLike, force: bool = False) -> Path:
+        """Write :meth:`static_html` to ``path`` atomically; returns the path. An existing file is
+        replaced only with ``force=True`` (FileError otherwise), as every writer of manip does."""
         return write_atomic(path, self.static_html(), force=force)
 
     def teach(self, q: ArrayLike | None = None) -> str:
@@ -405,7 +358,7 @@ def _frames(motion, fps: float, nq: int):
         t = np.arange(0.0, motion.t[-1] + 1e-12, 1.0 / fps)
         Q = np.column_stack([np.interp(t, motion.t, motion.q[:, j]) for j in range(nq)])
         return t, Q
-    raise ArgumentTypeError("play: motion", "a Trajectory or a SimResult", type(motion).__name__)
+    raise ArgumentTypeError("motion", "a Trajectory or a SimResult", type(motion).__name__, motion)
 
 
 __all__ = ["Viewer"]

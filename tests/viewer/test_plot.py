@@ -45,7 +45,7 @@ def test_figures_read_well(tmp_path, monkeypatch):
     t = 0), the manipulability plot names its x axis, the trajectory plot says what is dashed."""
     figures = []
     save = plot._save
-    monkeypatch.setattr(plot, "_save", lambda fig, path, force=True: figures.append(fig) or save(fig, path, force))
+    monkeypatch.setattr(plot, "_save", lambda fig, path: figures.append(fig) or save(fig, path))
     arm = Robot.load("planar2")
     ref = tr.quintic([0.0, 0.0], [0.5, -0.5], 1.0)
     run = sim.simulate(arm, control.PD(200.0, 30.0, ref), 1.0, 1e-3, [0.0, 0.0])
