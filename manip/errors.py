@@ -203,6 +203,9 @@ class ArgumentError(ManipError, ValueError):
         func: the public function the call came through (:func:`entry_point`), or None.
     """
 
+    func: str | None
+    argument: str | None
+
     def __init__(
         self,
         message: str | None = None,
@@ -212,10 +215,7 @@ class ArgumentError(ManipError, ValueError):
         expected: str | None = None,
         got: Any = None,
     ):
-        self.func: str | None = None
-        self.argument: str | None = None
-        if argument is not None:
-            self.func, self.argument = _located(argument)
+        self.func, self.argument = (None, None) if argument is None else _located(argument)
         self.value, self.expected, self.got = value, expected, got
         if message is None:
             if self.argument is None or expected is None:

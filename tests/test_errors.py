@@ -58,7 +58,11 @@ def planar():
             {"argument": "duration"},
         ),
         (lambda r: ik.closed.two_link(1.0, -1.0, 1.0, 1.0), errors.ArgumentError, {"argument": "l2"}),
-        (lambda r: ik.analytic(object(), np.eye(4)), errors.ArgumentTypeError, {"argument": "table", "func": "ik.analytic"}),
+        (
+            lambda r: ik.analytic(object(), np.eye(4)),
+            errors.ArgumentTypeError,
+            {"argument": "table", "func": "ik.analytic"},
+        ),
         (lambda r: Robot.load("no_such_robot_anywhere"), errors.ArgumentError, {"argument": "name_or_path"}),
         (lambda r: manip._util.io.check_target(str(ROOT / "errors.py"), force=False), errors.FileError, {}),
     ],
@@ -109,7 +113,10 @@ NAN = float("nan")
 Z2 = np.zeros(2)
 SHAPE, RANGE = errors.ShapeError, errors.ArgumentError
 POSE = np.eye(4)
-FAR = spatial.transform(p=[3.0, 0.0, 0.0])  # beyond planar2's reach (it does not matter: refused before)
+
+
+def PUMA():
+    return Robot.load("puma560")  # built once (the robot cache): a 6-DOF arm, whose map has orientations
 
 
 @pytest.fixture(scope="module")
@@ -118,122 +125,166 @@ def scene(planar):
 
 
 def _cases():
-    """(id, func, argument, class, call(robot, scene)): the table the policy is walked over."""
+    """(func, argument, kind, call(robot, scene)): the table the policy is walked over. The kind says
+    what is wrong and so the class: NaN or a wrong shape, a ShapeError; a value that is negative, too
+    large, too small or zero, an ArgumentError."""
     tr, ctl = trajectory, control
     return [
         # trajectory
-        ("quintic T nan", "trajectory.quintic", "T", SHAPE, lambda r, s: tr.quintic([0.0], [1.0], NAN)),
-        ("quintic q1 shape", "trajectory.quintic", "q1", SHAPE, lambda r, s: tr.quintic([0.0, 0.0], [1.0], 1.0)),
-        ("quintic T negative", "trajectory.quintic", "T", RANGE, lambda r, s: tr.quintic([0.0], [1.0], -1.0)),
-        ("quintic T large", "trajectory.quintic", "T", RANGE, lambda r, s: tr.quintic([0.0], [1.0], 1e7)),
-        ("cubic v0 nan", "trajectory.cubic", "v0", SHAPE, lambda r, s: tr.cubic([0.0], [1.0], 1.0, v0=NAN)),
-        ("sample dt nan", "trajectory.Trajectory.sample", "dt", SHAPE, lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(NAN)),
-        ("sample dt negative", "trajectory.Trajectory.sample", "dt", RANGE,
-         lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(-0.1)),
-        ("sample dt tiny", "trajectory.Trajectory.sample", "dt", RANGE,
-         lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(1e-12)),
-        ("traj t shape", "trajectory.Trajectory.__call__", "t", SHAPE, lambda r, s: tr.linear([0.0], [1.0], 1.0)(np.zeros((2, 2)))),
-        ("lspb v_max small", "trajectory.lspb", "v_max", RANGE, lambda r, s: tr.lspb([0.0], [1.0], 1.0, v_max=0.5)),
-        ("cartesian_line n negative", "trajectory.cartesian_line", "n", RANGE,
-         lambda r, s: tr.cartesian_line(r, r.fk(Z2), r.fk(Z2 + 0.1), 1.0, n=-1)),
-        ("time_optimal gridpoints large", "trajectory.time_optimal", "gridpoints", RANGE,
-         lambda r, s: tr.time_optimal(r, np.array([Z2, Z2 + 0.1]), acc=1.0, gridpoints=10**9)),
-        ("time_optimal acc negative", "trajectory.time_optimal", "acc", RANGE,
-         lambda r, s: tr.time_optimal(r, np.array([Z2, Z2 + 0.1]), acc=-1.0)),
+        ("trajectory.quintic", "T", "nan", lambda r, s: tr.quintic([0.0], [1.0], NAN)),
+        ("trajectory.quintic", "q1", "shape", lambda r, s: tr.quintic([0.0, 0.0], [1.0], 1.0)),
+        ("trajectory.quintic", "T", "negative", lambda r, s: tr.quintic([0.0], [1.0], -1.0)),
+        ("trajectory.quintic", "T", "large", lambda r, s: tr.quintic([0.0], [1.0], 1e7)),
+        ("trajectory.cubic", "v0", "nan", lambda r, s: tr.cubic([0.0], [1.0], 1.0, v0=NAN)),
+        ("trajectory.Trajectory.sample", "dt", "nan", lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(NAN)),
+        ("trajectory.Trajectory.sample", "dt", "negative", lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(-0.1)),
+        ("trajectory.Trajectory.sample", "dt", "small", lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(1e-12)),
+        ("trajectory.Trajectory.__call__", "t", "shape", lambda r, s: tr.linear([0.0], [1.0], 1.0)(np.zeros((2, 2)))),
+        ("trajectory.lspb", "v_max", "small", lambda r, s: tr.lspb([0.0], [1.0], 1.0, v_max=0.5)),
+        (
+            "trajectory.cartesian_line",
+            "n",
+            "negative",
+            lambda r, s: tr.cartesian_line(r, r.fk(Z2), r.fk(Z2 + 0.1), 1.0, n=-1),
+        ),
+        (
+            "trajectory.time_optimal",
+            "gridpoints",
+            "large",
+            lambda r, s: tr.time_optimal(r, np.array([Z2, Z2 + 0.1]), acc=1.0, gridpoints=10**9),
+        ),
+        (
+            "trajectory.time_optimal",
+            "acc",
+            "negative",
+            lambda r, s: tr.time_optimal(r, np.array([Z2, Z2 + 0.1]), acc=-1.0),
+        ),
         # control
-        ("pd_gains zeta nan", "control.pd_gains", "zeta", SHAPE, lambda r, s: ctl.pd_gains(1.0, zeta=NAN, wn=2.0)),
-        ("pd_gains zeta negative", "control.pd_gains", "zeta", RANGE, lambda r, s: ctl.pd_gains(1.0, zeta=-1.0, wn=2.0)),
-        ("pd_gains wn negative", "control.pd_gains", "wn", RANGE, lambda r, s: ctl.pd_gains(1.0, wn=-2.0)),
-        ("pd_gains mass negative", "control.pd_gains", "mass", RANGE, lambda r, s: ctl.pd_gains(-1.0, wn=2.0)),
-        ("pd_gains mass shape", "control.pd_gains", "mass", SHAPE, lambda r, s: ctl.pd_gains(np.ones((2, 2)), wn=2.0)),
-        ("second_order wn negative", "control.second_order", "wn", RANGE, lambda r, s: ctl.second_order(1.0, -1.0)),
-        ("PD kp negative", "control.PD", "kp", RANGE, lambda r, s: ctl.PD(-1.0, 1.0, Z2)),
-        ("PD kp nan", "control.PD", "kp", SHAPE, lambda r, s: ctl.PD(NAN, 1.0, Z2)),
-        ("PD kd shape", "control.PD", "kd", SHAPE, lambda r, s: ctl.PD(1.0, np.ones(3), Z2)),
-        ("PD kd negative entry", "control.PD", "kd", RANGE, lambda r, s: ctl.PD(1.0, [1.0, -1.0], Z2)),
-        ("PID dt negative", "control.PID", "dt", RANGE, lambda r, s: ctl.PID(1.0, 1.0, 1.0, Z2, -1e-3)),
-        ("PID dt nan", "control.PID", "dt", SHAPE, lambda r, s: ctl.PID(1.0, 1.0, 1.0, Z2, NAN)),
-        ("closed_loop_rate kp negative", "control.closed_loop_rate", "kp", RANGE,
-         lambda r, s: ctl.closed_loop_rate(r, [-1.0, 1.0], [1.0, 1.0], Z2)),
+        ("control.pd_gains", "zeta", "nan", lambda r, s: ctl.pd_gains(1.0, zeta=NAN, wn=2.0)),
+        ("control.pd_gains", "zeta", "negative", lambda r, s: ctl.pd_gains(1.0, zeta=-1.0, wn=2.0)),
+        ("control.pd_gains", "wn", "negative", lambda r, s: ctl.pd_gains(1.0, wn=-2.0)),
+        ("control.pd_gains", "mass", "negative", lambda r, s: ctl.pd_gains(-1.0, wn=2.0)),
+        ("control.pd_gains", "mass", "shape", lambda r, s: ctl.pd_gains(np.ones((2, 2)), wn=2.0)),
+        ("control.second_order", "wn", "negative", lambda r, s: ctl.second_order(1.0, -1.0)),
+        ("control.PD", "kp", "negative", lambda r, s: ctl.PD(-1.0, 1.0, Z2)),
+        ("control.PD", "kp", "nan", lambda r, s: ctl.PD(NAN, 1.0, Z2)),
+        ("control.PD", "kd", "shape", lambda r, s: ctl.PD(1.0, np.ones(3), Z2)),
+        ("control.PD", "kd", "negative", lambda r, s: ctl.PD(1.0, [1.0, -1.0], Z2)),
+        ("control.PID", "dt", "negative", lambda r, s: ctl.PID(1.0, 1.0, 1.0, Z2, -1e-3)),
+        ("control.PID", "dt", "nan", lambda r, s: ctl.PID(1.0, 1.0, 1.0, Z2, NAN)),
+        (
+            "control.closed_loop_rate",
+            "kp",
+            "negative",
+            lambda r, s: ctl.closed_loop_rate(r, [-1.0, 1.0], [1.0, 1.0], Z2),
+        ),
         # sim
-        ("simulate duration nan", "sim.simulate", "duration", SHAPE, lambda r, s: sim.simulate(r, None, NAN, 1e-3, Z2)),
-        ("simulate duration negative", "sim.simulate", "duration", RANGE,
-         lambda r, s: sim.simulate(r, None, -1.0, 1e-3, Z2)),
-        ("simulate dt negative", "sim.simulate", "dt", RANGE, lambda r, s: sim.simulate(r, None, 1.0, -1e-3, Z2)),
-        ("simulate dt tiny", "sim.simulate", "dt", RANGE, lambda r, s: sim.simulate(r, None, 1.0, 1e-12, Z2)),
-        ("simulate q0 shape", "sim.simulate", "q0", SHAPE, lambda r, s: sim.simulate(r, None, 0.01, 1e-3, np.zeros(3))),
-        ("simulate runaway negative", "sim.simulate", "runaway", RANGE,
-         lambda r, s: sim.simulate(r, None, 0.01, 1e-3, Z2, runaway=-1.0)),
-        ("monte_carlo n negative", "sim.monte_carlo", "n", RANGE,
-         lambda r, s: sim.monte_carlo(r, lambda m: None, -1, 0.01, 1e-3, Z2)),
-        ("monte_carlo payload negative", "sim.monte_carlo", "payload", RANGE,
-         lambda r, s: sim.monte_carlo(r, lambda m: None, 2, 0.01, 1e-3, Z2, payload=-1.0)),
+        ("sim.simulate", "duration", "nan", lambda r, s: sim.simulate(r, None, NAN, 1e-3, Z2)),
+        ("sim.simulate", "duration", "negative", lambda r, s: sim.simulate(r, None, -1.0, 1e-3, Z2)),
+        ("sim.simulate", "dt", "negative", lambda r, s: sim.simulate(r, None, 1.0, -1e-3, Z2)),
+        ("sim.simulate", "dt", "small", lambda r, s: sim.simulate(r, None, 1.0, 1e-12, Z2)),
+        ("sim.simulate", "q0", "shape", lambda r, s: sim.simulate(r, None, 0.01, 1e-3, np.zeros(3))),
+        ("sim.simulate", "runaway", "negative", lambda r, s: sim.simulate(r, None, 0.01, 1e-3, Z2, runaway=-1.0)),
+        ("sim.monte_carlo", "n", "negative", lambda r, s: sim.monte_carlo(r, lambda m: None, -1, 0.01, 1e-3, Z2)),
+        (
+            "sim.monte_carlo",
+            "payload",
+            "negative",
+            lambda r, s: sim.monte_carlo(r, lambda m: None, 2, 0.01, 1e-3, Z2, payload=-1.0),
+        ),
+        ("sim.monte_carlo", "n", "large", lambda r, s: sim.monte_carlo(r, lambda m: None, 10**9, 0.01, 1e-3, Z2)),
         # ik
-        ("solve tol nan", "ik.solve", "tol", SHAPE, lambda r, s: ik.solve(r, r.fk(Z2), tol=NAN)),
-        ("solve tol negative", "ik.solve", "tol", RANGE, lambda r, s: ik.solve(r, r.fk(Z2), tol=-1e-9)),
-        ("solve max_iter large", "ik.solve", "max_iter", RANGE, lambda r, s: ik.solve(r, r.fk(Z2), max_iter=10**9)),
-        ("solve T shape", "ik.solve", "T", SHAPE, lambda r, s: ik.solve(r, np.eye(3))),
-        ("solve_batch restarts negative", "ik.solve_batch", "restarts", RANGE,
-         lambda r, s: ik.solve_batch(r, r.fk(Z2)[None], restarts=-1)),
-        ("two_link l1 negative", "ik.two_link", "l1", RANGE, lambda r, s: ik.two_link(-1.0, 1.0, 1.0, 1.0)),
-        ("two_link x nan", "ik.two_link", "x", SHAPE, lambda r, s: ik.two_link(1.0, 1.0, NAN, 1.0)),
+        ("ik.solve", "tol", "nan", lambda r, s: ik.solve(r, r.fk(Z2), tol=NAN)),
+        ("ik.solve", "tol", "negative", lambda r, s: ik.solve(r, r.fk(Z2), tol=-1e-9)),
+        ("ik.solve", "max_iter", "large", lambda r, s: ik.solve(r, r.fk(Z2), max_iter=10**9)),
+        ("ik.solve", "T", "shape", lambda r, s: ik.solve(r, np.eye(3))),
+        ("ik.solve_batch", "restarts", "negative", lambda r, s: ik.solve_batch(r, r.fk(Z2)[None], restarts=-1)),
+        ("ik.two_link", "l1", "negative", lambda r, s: ik.two_link(-1.0, 1.0, 1.0, 1.0)),
+        ("ik.two_link", "x", "nan", lambda r, s: ik.two_link(1.0, 1.0, NAN, 1.0)),
         # kinematics (and the Robot beneath it)
-        ("manipulability J nan", "kinematics.manipulability", "J", SHAPE,
-         lambda r, s: kinematics.manipulability(np.full((2, 2), NAN))),
-        ("resolved_rate damping negative", "kinematics.resolved_rate", "damping", RANGE,
-         lambda r, s: kinematics.resolved_rate(r, Z2, np.zeros(6), damping=-1.0)),
-        ("resolved_rate threshold nan", "kinematics.resolved_rate", "threshold", SHAPE,
-         lambda r, s: kinematics.resolved_rate(r, Z2, np.zeros(6), threshold=NAN)),
-        ("resolved_rate twist shape", "kinematics.resolved_rate", "twist", SHAPE,
-         lambda r, s: kinematics.resolved_rate(r, Z2, np.zeros(5))),
-        ("fk q shape", "Robot.fk", "q", SHAPE, lambda r, s: r.fk(np.zeros(3))),
-        ("fk q nan", "Robot.fk", "q", SHAPE, lambda r, s: r.fk([NAN, 0.0])),
-        ("random_q n negative", "Robot.random_q", "n", RANGE, lambda r, s: r.random_q(0, n=-1)),
-        ("random_q n large", "Robot.random_q", "n", RANGE, lambda r, s: r.random_q(0, n=10**12)),
+        ("kinematics.manipulability", "J", "nan", lambda r, s: kinematics.manipulability(np.full((2, 2), NAN))),
+        (
+            "kinematics.resolved_rate",
+            "damping",
+            "negative",
+            lambda r, s: kinematics.resolved_rate(r, Z2, np.zeros(6), damping=-1.0),
+        ),
+        (
+            "kinematics.resolved_rate",
+            "threshold",
+            "nan",
+            lambda r, s: kinematics.resolved_rate(r, Z2, np.zeros(6), threshold=NAN),
+        ),
+        ("kinematics.resolved_rate", "twist", "shape", lambda r, s: kinematics.resolved_rate(r, Z2, np.zeros(5))),
+        ("Robot.fk", "q", "shape", lambda r, s: r.fk(np.zeros(3))),
+        ("Robot.fk", "q", "nan", lambda r, s: r.fk([NAN, 0.0])),
+        ("Robot.random_q", "n", "negative", lambda r, s: r.random_q(0, n=-1)),
+        ("Robot.random_q", "n", "large", lambda r, s: r.random_q(0, n=10**12)),
         # collision
-        ("Scene margin negative", "collision.Scene", "margin", RANGE, lambda r, s: collision.Scene(r, margin=-1.0)),
-        ("Scene resolution nan", "collision.Scene", "resolution", SHAPE, lambda r, s: collision.Scene(r, resolution=NAN)),
-        ("Scene samples large", "collision.Scene", "samples", RANGE, lambda r, s: collision.Scene(r, samples=10**9)),
-        ("path_free resolution negative", "collision.Scene.path_free", "resolution", RANGE,
-         lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=-0.1)),
-        ("path_free resolution nan", "collision.Scene.path_free", "resolution", SHAPE,
-         lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=NAN)),
-        ("path_free resolution tiny", "collision.Scene.path_free", "resolution", RANGE,
-         lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=1e-12)),
-        ("path_free q1 shape", "collision.Scene.path_free", "q1", SHAPE, lambda r, s: s.path_free(Z2, np.zeros(3))),
-        ("in_collision q nan", "collision.Scene.in_collision", "q", SHAPE, lambda r, s: s.in_collision([NAN, 0.0])),
+        ("collision.Scene", "margin", "negative", lambda r, s: collision.Scene(r, margin=-1.0)),
+        ("collision.Scene", "resolution", "nan", lambda r, s: collision.Scene(r, resolution=NAN)),
+        ("collision.Scene", "samples", "large", lambda r, s: collision.Scene(r, samples=10**9)),
+        (
+            "collision.Scene.path_free",
+            "resolution",
+            "negative",
+            lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=-0.1),
+        ),
+        ("collision.Scene.path_free", "resolution", "nan", lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=NAN)),
+        ("collision.Scene.path_free", "resolution", "small", lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=1e-12)),
+        ("collision.Scene.path_free", "q1", "shape", lambda r, s: s.path_free(Z2, np.zeros(3))),
+        ("collision.Scene.in_collision", "q", "nan", lambda r, s: s.in_collision([NAN, 0.0])),
         # planning
-        ("plan resolution negative", "planning.plan", "resolution", RANGE,
-         lambda r, s: planning.plan(r, s, Z2, Z2 + 0.1, resolution=-1.0)),
-        ("plan resolution nan", "planning.plan", "resolution", SHAPE,
-         lambda r, s: planning.plan(r, s, Z2, Z2 + 0.1, resolution=NAN)),
-        ("plan time_limit large", "planning.plan", "time_limit", RANGE,
-         lambda r, s: planning.plan(r, s, Z2, Z2 + 0.1, time_limit=1e9)),
-        ("plan start shape", "planning.plan", "start", SHAPE, lambda r, s: planning.plan(r, s, np.zeros(3), Z2)),
+        ("planning.plan", "resolution", "negative", lambda r, s: planning.plan(r, s, Z2, Z2 + 0.1, resolution=-1.0)),
+        ("planning.plan", "resolution", "nan", lambda r, s: planning.plan(r, s, Z2, Z2 + 0.1, resolution=NAN)),
+        ("planning.plan", "time_limit", "large", lambda r, s: planning.plan(r, s, Z2, Z2 + 0.1, time_limit=1e9)),
+        ("planning.plan", "start", "shape", lambda r, s: planning.plan(r, s, np.zeros(3), Z2)),
         # workspace
-        ("map resolution negative", "workspace.reachability_map", "resolution", RANGE,
-         lambda r, s: workspace.reachability_map(r, resolution=-0.1)),
-        ("map resolution nan", "workspace.reachability_map", "resolution", SHAPE,
-         lambda r, s: workspace.reachability_map(r, resolution=NAN)),
-        ("map resolution tiny", "workspace.reachability_map", "resolution", RANGE,
-         lambda r, s: workspace.reachability_map(r, resolution=1e-6)),
-        ("map chunk_targets negative", "workspace.reachability_map", "chunk_targets", RANGE,
-         lambda r, s: workspace.reachability_map(r, resolution=0.5, chunk_targets=-1)),
-        ("map bounds shape", "workspace.reachability_map", "bounds", SHAPE,
-         lambda r, s: workspace.reachability_map(r, resolution=0.5, bounds=np.zeros(3))),
-        ("sample n negative", "workspace.sample", "n", RANGE, lambda r, s: workspace.sample(r, -1)),
+        (
+            "workspace.reachability_map",
+            "resolution",
+            "negative",
+            lambda r, s: workspace.reachability_map(r, resolution=-0.1),
+        ),
+        ("workspace.reachability_map", "resolution", "nan", lambda r, s: workspace.reachability_map(r, resolution=NAN)),
+        (
+            "workspace.reachability_map",
+            "resolution",
+            "large",
+            lambda r, s: workspace.reachability_map(r, resolution=1e-6),
+        ),
+        (
+            "workspace.reachability_map",
+            "chunk_targets",
+            "negative",
+            lambda r, s: workspace.reachability_map(r, resolution=0.5, chunk_targets=-1),
+        ),
+        (
+            "workspace.reachability_map",
+            "bounds",
+            "shape",
+            lambda r, s: workspace.reachability_map(r, resolution=0.5, bounds=np.zeros(3)),
+        ),
+        (
+            "workspace.reachability_map",
+            "orientations",
+            "large",
+            lambda r, s: workspace.reachability_map(PUMA(), 0.2, 10**9),
+        ),
+        ("workspace.sample", "n", "negative", lambda r, s: workspace.sample(r, -1)),
         # spatial
-        ("rotz theta nan", "spatial.rotz", "theta", SHAPE, lambda r, s: spatial.rotz(NAN)),
-        ("rotz theta shape", "spatial.rotz", "theta", SHAPE, lambda r, s: spatial.rotz([1.0, 2.0])),
-        ("axis_angle k zero", "spatial.axis_angle", "k", RANGE, lambda r, s: spatial.axis_angle([0.0, 0.0, 0.0], 1.0)),
-        ("axis_angle k shape", "spatial.axis_angle", "k", SHAPE, lambda r, s: spatial.axis_angle([1.0, 0.0], 1.0)),
-        ("transform p shape", "spatial.transform", "p", SHAPE, lambda r, s: spatial.transform(p=[1.0, 2.0])),
-        ("quat_to_rot zero", "spatial.quat_to_rot", "q_wxyz", RANGE, lambda r, s: spatial.quat_to_rot(np.zeros(4))),
-        ("apply points nan", "spatial.apply", "points", SHAPE, lambda r, s: spatial.apply(POSE, [1.0, NAN, 0.0])),
+        ("spatial.rotz", "theta", "nan", lambda r, s: spatial.rotz(NAN)),
+        ("spatial.rotz", "theta", "shape", lambda r, s: spatial.rotz([1.0, 2.0])),
+        ("spatial.axis_angle", "k", "zero", lambda r, s: spatial.axis_angle([0.0, 0.0, 0.0], 1.0)),
+        ("spatial.axis_angle", "k", "shape", lambda r, s: spatial.axis_angle([1.0, 0.0], 1.0)),
+        ("spatial.transform", "p", "shape", lambda r, s: spatial.transform(p=[1.0, 2.0])),
+        ("spatial.quat_to_rot", "q_wxyz", "zero", lambda r, s: spatial.quat_to_rot(np.zeros(4))),
+        ("spatial.apply", "points", "nan", lambda r, s: spatial.apply(POSE, [1.0, NAN, 0.0])),
     ]
 
 
-CASES = {case[0]: case[1:] for case in _cases()}
+KIND = {"nan": SHAPE, "shape": SHAPE, "negative": RANGE, "large": RANGE, "small": RANGE, "zero": RANGE}
+CASES = {f"{func} {argument} {kind}": (func, argument, KIND[kind], call) for func, argument, kind, call in _cases()}
 FORMAT = re.compile(r"^(?P<func>[\w.]+): (?P<argument>\w+) = (?P<value>.+?): expected (?P<expected>.+)$")
 
 
@@ -255,14 +306,18 @@ def test_the_error_policy_holds_over_the_public_api(planar, scene, case):
 
 
 def test_the_walk_covers_every_package_and_each_kind():
-    """The table above touches each package named in the policy with NaN (or a non-number), a wrong
-    shape and an out-of-range value, so that the test cannot pass by leaving one out."""
-    seen = {}
-    for func, _argument, cls, _call in CASES.values():
-        package = func.split(".")[0] if func[0].islower() else "robot"
-        seen.setdefault(package, set()).add(cls)
-    for package in ("trajectory", "control", "sim", "ik", "kinematics", "collision", "planning", "workspace", "spatial"):
-        assert seen.get(package) == {SHAPE, RANGE}, package
+    """The table above gives each package named in the policy a NaN, a wrong shape and a value out of
+    range (negative, too large, too small or zero), and holds each kind somewhere, so that the test
+    cannot pass by leaving one out."""
+    seen: dict[str, set] = {}
+    for func, _argument, kind, _call in _cases():
+        seen.setdefault(func.split(".")[0] if func[0].islower() else "robot", set()).add(kind)
+    for package in POLICY_PACKAGES:
+        assert {"nan", "shape"} <= seen[package] and seen[package] & {"negative", "large", "small", "zero"}, package
+    assert set().union(*seen.values()) == set(KIND)
+
+
+POLICY_PACKAGES = ("trajectory", "control", "sim", "ik", "kinematics", "collision", "planning", "workspace", "spatial")
 
 
 def test_the_checks_split_shape_from_range():
@@ -275,7 +330,9 @@ def test_the_checks_split_shape_from_range():
         with pytest.raises(errors.ArgumentError) as info:
             checks.positive(bad, "x", allow_inf=bad == -math.inf)
         assert not isinstance(info.value, errors.ShapeError) and info.value.value == bad
-    assert checks.positive(0.0, "x", allow_zero=True) == 0.0 and checks.positive(math.inf, "x", allow_inf=True) == math.inf
+    assert (
+        checks.positive(0.0, "x", allow_zero=True) == 0.0 and checks.positive(math.inf, "x", allow_inf=True) == math.inf
+    )
     for bad in (1.5, "2", True, None):
         with pytest.raises(errors.ShapeError):
             checks.integer(bad, "n", 0, 10)
@@ -321,10 +378,17 @@ def test_the_function_is_the_one_called_not_a_callback_that_fails_inside_it(plan
 
 def test_errors_survive_pickling_with_their_attributes():
     """A Dask worker's error reaches the client whole."""
-    for err in (errors.ShapeError("q", "shape (2,)", "shape (3,)", [1, 2, 3]), errors.ArgumentError(argument="n", value=-1, expected="n > 0"),
-                errors.SizeLimitError("dt", 1e-12, "expected at most 5 samples"), errors.OptionError("rule", "x", ["a"]),
-                errors.ArgumentTypeError("controller", "a callable", "int", 5), errors.FrameNotFound("f", ["a"]),
-                errors.DHTableError(1, "a", "x"), errors.FileError("nope", path="/x")):  # fmt: skip
+    made = [
+        errors.ShapeError("q", "shape (2,)", "shape (3,)", [1, 2, 3]),
+        errors.ArgumentError(argument="n", value=-1, expected="n > 0"),
+        errors.SizeLimitError("dt", 1e-12, "expected at most 5 samples"),
+        errors.OptionError("rule", "x", ["a"]),
+        errors.ArgumentTypeError("controller", "a callable", "int", 5),
+        errors.FrameNotFound("f", ["a"]),
+        errors.DHTableError(1, "a", "x"),
+        errors.FileError("nope", path="/x"),
+    ]
+    for err in made:
         back = pickle.loads(pickle.dumps(err))
         assert type(back) is type(err) and str(back) == str(err) and vars(back) == vars(err)
 
