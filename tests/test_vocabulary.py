@@ -33,7 +33,6 @@ from manip._util.deprecation import renamed_keywords
 # (the callable's module.qualname, the rule). Emptied when their branches merge; an entry that no
 # longer fails fails the test below, so the set cannot go stale.
 PENDING = {
-    ("manip.viewer.viewer.Viewer.save_html", "force"),  # force=True
 }
 
 _POSE_NAME = re.compile(r"^T(s|\d+|_\w+)?$")

@@ -28,7 +28,7 @@ from .._util import checks as _checks
 from .._util.deprecation import renamed_keywords
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..distributed import built
-from ..errors import RobotError, SceneError
+from ..errors import ArgumentError, RobotError, SceneError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..robot.robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
@@ -116,9 +116,8 @@ class Scene:
         self.resolution = _positive(resolution, "resolution")
         self.margin = _checks.scalar(margin, "margin")
         if self.margin < 0:
-            raise SceneError(None, "margin", margin, "a distance >= 0 [m]")
-        if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 0 <= samples <= 100_000:
-            raise SceneError(None, "samples", samples, "a whole number of configurations in [0, 100000]")
+            raise ArgumentError(argument="margin", value=self.margin, expected="a distance >= 0 [m]")
+        samples = _checks.integer(samples, "samples", 0, 100_000)
         check_meshes(robot.urdf, robot.package_dirs, robot.name)
         geom, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, self._model, robot.urdf,
                                            pin.GeometryType.COLLISION, None, robot.package_dirs)  # fmt: skip
@@ -331,7 +330,7 @@ class Scene:
         segment straight in joint space, checked as :meth:`path_free` does), or None if it is free."""
         P = _checks.array(path, (-1, self._model.nq), "path")
         if len(P) == 0:
-            raise SceneError(None, "path", "0 waypoints", "a path needs at least one configuration")
+            raise _checks.ShapeError("path", f"shape (N, {self._model.nq}) with N >= 1", "0 waypoints", P)
         found = self._scan(P, self._resolution(resolution))
         if found is None:
             return None
@@ -414,7 +413,7 @@ def _eye(T):
 def _positive(x, name: str) -> float:
     v = _checks.scalar(x, name)
     if v <= 0:
-        raise SceneError(None, name, v, "a step > 0 [rad or m]")
+        raise ArgumentError(argument=name, value=v, expected="a step > 0 [rad or m]")
     return v
 
 

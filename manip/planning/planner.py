@@ -155,11 +155,7 @@ def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[flo
     res = scene.resolution if resolution is None else check_resolution(resolution, "plan")
     limit = _checks.scalar(time_limit, "time_limit")
     if not 0 < limit <= MAX_TIME_LIMIT:
-        raise ArgumentError(
-            f"plan: time_limit = {limit!r}: expected a budget in (0, {MAX_TIME_LIMIT:g}] s",
-            argument="time_limit",
-            value=limit,
-        )
+        raise ArgumentError(argument="time_limit", value=limit, expected=f"a budget in (0, {MAX_TIME_LIMIT:g}] s")
     if planner not in planners():
         raise OptionError("planner", planner, planners())
     return res, limit, _checks.array(start, (robot.nq,), "start")

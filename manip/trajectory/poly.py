@@ -23,7 +23,7 @@ def _ends(start, goal) -> tuple[np.ndarray, np.ndarray]:
     start = _checks.array(start, (-1,), "start") if np.ndim(start) else _checks.array([start], (1,), "start")
     goal = _checks.array(goal, (-1,), "goal") if np.ndim(goal) else _checks.array([goal], (1,), "goal")
     if start.shape != goal.shape:
-        raise _checks.ShapeError("goal", f"shape {start.shape} like start", f"shape {goal.shape}")
+        raise _checks.ShapeError("goal", f"shape {start.shape} like start", f"shape {goal.shape}", goal)
     return start, goal
 
 
@@ -33,7 +33,9 @@ MIN_DURATION, MAX_DURATION = 1e-6, 1e6  # [s]: a polynomial's coefficients grow 
 def _duration(duration) -> float:
     duration = _checks.scalar(duration, "duration")
     if not MIN_DURATION <= duration <= MAX_DURATION:
-        raise _checks.ShapeError("duration", f"a duration in [{MIN_DURATION:g}, {MAX_DURATION:g}] s", duration)
+        raise ArgumentError(
+            argument="duration", value=duration, expected=f"a duration in [{MIN_DURATION:g}, {MAX_DURATION:g}] s"
+        )
     return duration
 
 
@@ -135,7 +137,7 @@ def via_points(
             f"via_points: need >= 2 points and one time per point, got {m} points and {len(t)} times", argument="t"
         )
     if t[0] != 0.0 or (np.diff(t) <= 0).any():
-        raise ArgumentError("via_points: times must start at 0 and increase strictly", argument="t")
+        raise ArgumentError(argument="t", value=t, expected="times that start at 0 and increase strictly")
     h = np.diff(t)[:, None]
     slopes = np.diff(P, axis=0) / h
     if isinstance(velocities, str):
@@ -183,10 +185,9 @@ def lspb(start: ArrayLike, goal: ArrayLike, duration: float, v_max: ArrayLike | 
         short = (v * tf < dist * (1 - 1e-12)) & (dist > 0)
         if short.any():
             j = int(np.flatnonzero(short)[0])
+            need = f"a speed above {dist[j] / tf:.6g} for joint {j}: it travels {dist[j]:.6g} in {tf:.6g} s"
             raise ArgumentError(
-                f"lspb: joint {j} must travel {dist[j]:.6g} in {tf:.6g} s; v_max = {v[j]:.6g} reaches at most "
-                f"{v[j] * tf:.6g} (needs v_max > {dist[j] / tf:.6g})",
-                argument="v_max",
+                argument="v_max", value=v_max, expected=f"{need}; {v[j]:.6g} reaches at most {v[j] * tf:.6g}"
             )
         v = np.minimum(v, 2 * dist / tf)
     tb = np.where(dist > 0, tf - np.divide(dist, v, out=np.zeros_like(dist), where=v > 0), tf / 2)

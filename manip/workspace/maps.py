@@ -261,19 +261,12 @@ def reachability_map(
     """
     res = _checks.scalar(resolution, "resolution")
     if not res > 0:
-        raise ArgumentError(
-            f"reachability_map: resolution = {res:g}: expected a positive length [m]", argument="resolution", value=res
-        )
+        raise ArgumentError(argument="resolution", value=res, expected="a voxel edge > 0 [m]")
     task = task_of(robot, frame)
     frame_name = robot.model.frames[robot.frame_id(frame)].name
     n_or = _orient.orientation_count(orientations) if task in ("pose", "planar") else 1
     grid = _grid(robot, frame_name, task, res, bounds, seed, (orientations, n_or))
-    if isinstance(chunk_targets, bool) or not isinstance(chunk_targets, (int, np.integer)) or chunk_targets < 1:
-        raise ArgumentError(
-            f"reachability_map: chunk_targets = {chunk_targets!r}: expected a positive whole number",
-            argument="chunk_targets",
-            value=chunk_targets,
-        )
+    chunk_targets = _checks.integer(chunk_targets, "chunk_targets", 1)
     job = _strategies.choose(robot, task, frame_name, _rotations(robot, frame_name, task, n_or), restarts)
     per_chunk = max(1, int(chunk_targets) // n_or)
     values = _execute(robot, scene, job, grid, per_chunk, seed, client, progress)

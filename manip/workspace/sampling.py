@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING, Any, Literal, overload
 import numpy as np
 import pinocchio as pin
 
+from .._util import checks as _checks
 from .._util.types import ArrayLike, KinematicModel
 from ..distributed import runner as _parallel
-from ..errors import ArgumentError
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -54,8 +54,7 @@ def sample(
         >>> points.shape, bool((np.linalg.norm(points, axis=1) <= 2 + 1e-12).all())
         ((1000, 3), True)
     """
-    if not isinstance(n, (int, np.integer)) or n < 1:
-        raise ArgumentError(f"workspace.sample: n = {n!r}: expected a positive integer", argument="n", value=n)
+    n = _checks.integer(n, "n", 1)
     fid = robot.frame_id(frame)
     Q = robot.random_q(seed, int(n))
     if client is not None:
