@@ -132,10 +132,10 @@ def _cases():
     tr, ctl = trajectory, control
     return [
         # trajectory
-        ("trajectory.quintic", "T", "nan", lambda r, s: tr.quintic([0.0], [1.0], NAN)),
-        ("trajectory.quintic", "q1", "shape", lambda r, s: tr.quintic([0.0, 0.0], [1.0], 1.0)),
-        ("trajectory.quintic", "T", "negative", lambda r, s: tr.quintic([0.0], [1.0], -1.0)),
-        ("trajectory.quintic", "T", "large", lambda r, s: tr.quintic([0.0], [1.0], 1e7)),
+        ("trajectory.quintic", "duration", "nan", lambda r, s: tr.quintic([0.0], [1.0], NAN)),
+        ("trajectory.quintic", "goal", "shape", lambda r, s: tr.quintic([0.0, 0.0], [1.0], 1.0)),
+        ("trajectory.quintic", "duration", "negative", lambda r, s: tr.quintic([0.0], [1.0], -1.0)),
+        ("trajectory.quintic", "duration", "large", lambda r, s: tr.quintic([0.0], [1.0], 1e7)),
         ("trajectory.cubic", "v0", "nan", lambda r, s: tr.cubic([0.0], [1.0], 1.0, v0=NAN)),
         ("trajectory.Trajectory.sample", "dt", "nan", lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(NAN)),
         ("trajectory.Trajectory.sample", "dt", "negative", lambda r, s: tr.linear([0.0], [1.0], 1.0).sample(-0.1)),
@@ -233,7 +233,7 @@ def _cases():
         ),
         ("collision.Scene.path_free", "resolution", "nan", lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=NAN)),
         ("collision.Scene.path_free", "resolution", "small", lambda r, s: s.path_free(Z2, Z2 + 1.0, resolution=1e-12)),
-        ("collision.Scene.path_free", "q1", "shape", lambda r, s: s.path_free(Z2, np.zeros(3))),
+        ("collision.Scene.path_free", "goal", "shape", lambda r, s: s.path_free(Z2, np.zeros(3))),
         ("collision.Scene.in_collision", "q", "nan", lambda r, s: s.in_collision([NAN, 0.0])),
         # planning
         ("planning.plan", "resolution", "negative", lambda r, s: planning.plan(r, s, Z2, Z2 + 0.1, resolution=-1.0)),

@@ -32,8 +32,7 @@ from manip._util.deprecation import renamed_keywords
 # Violations that other parts of issue 24 are removing in parallel (each engineer owns the module):
 # (the callable's module.qualname, the rule). Emptied when their branches merge; an entry that no
 # longer fails fails the test below, so the set cannot go stale.
-PENDING = {
-}
+PENDING: set[tuple[str, str]] = set()
 
 _POSE_NAME = re.compile(r"^T(s|\d+|_\w+)?$")
 _POSE_TYPE = re.compile(r"PoseLike|SE3|pose", re.I)

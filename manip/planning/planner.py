@@ -152,7 +152,7 @@ def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[flo
     """(resolution [rad or m], time limit [s], start [nq]) checked, or the error naming the argument."""
     if scene.robot is not robot:
         raise ArgumentError("plan: the scene was built for another Robot object", argument="scene")
-    res = scene.resolution if resolution is None else check_resolution(resolution, "plan")
+    res = scene.resolution if resolution is None else check_resolution(resolution)
     limit = _checks.scalar(time_limit, "time_limit")
     if not 0 < limit <= MAX_TIME_LIMIT:
         raise ArgumentError(argument="time_limit", value=limit, expected=f"a budget in (0, {MAX_TIME_LIMIT:g}] s")

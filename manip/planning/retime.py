@@ -56,7 +56,7 @@ def retime(
         ArgumentError: a resolution that is not > 0.  Infeasible: toppra found no timing under the
         limits.  SizeLimitError: a dense check of more than :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
-    check_resolution(resolution, "retime")
+    check_resolution(resolution)
     path = np.array(W, dtype=float)
     info: dict[str, Any] = {"repairs": 0, "segmentwise": False, "dense_checks": 0, "hit": None}
     inserted: dict[int, int] = {}
@@ -92,7 +92,7 @@ def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float)
         ArgumentError: a resolution that is not > 0.  SizeLimitError (naming ``resolution``): more than
         :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
-    resolution = check_resolution(resolution, "dense_check")
+    resolution = check_resolution(resolution)
     vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)
     steps = traj.duration * vmax / resolution
     check_count("resolution", resolution, steps + 1, MAX_PATH_CHECKS, f"samples of a {traj.duration:.3g} s trajectory")
@@ -108,12 +108,12 @@ def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float)
     return hit, getattr(scene, "checks", 0) - before
 
 
-def check_resolution(resolution: float, func: str) -> float:
+def check_resolution(resolution: float) -> float:
     """``resolution`` [rad or m] as a float > 0: ShapeError if it is not a finite number, ArgumentError
-    ("func: resolution = value: expected ...") if it is not positive."""
+    (named for the public function called, as every bad-argument error) if it is not positive."""
     res = _checks.scalar(resolution, "resolution")
     if not res > 0:
-        raise ArgumentError(f"{func}: resolution = {res!r}: expected a step > 0 [rad or m]", "resolution", res)
+        raise ArgumentError(argument="resolution", value=res, expected="a step > 0 [rad or m]")
     return res
 
 

@@ -89,7 +89,7 @@ def test_retiming_failures_are_a_result(wall):
     arm = wall.robot
     r = plan(arm, _Free(arm), START, GOAL, seed=0, resolution=1e-9)  # a dense check over the cap
     assert r.status is PlanStatus.RETIME_FAILED and not r.success and r.path is not None
-    assert r.reason.startswith("retiming: resolution = 1e-09: ") and f"{MAX_PATH_CHECKS:,}" in r.reason
+    assert r.reason.startswith("retiming: planning.plan: resolution = 1e-09: ") and f"{MAX_PATH_CHECKS:,}" in r.reason
 
 
 def test_a_trajectory_over_the_velocity_limits(wall, monkeypatch):
@@ -121,7 +121,7 @@ def test_out_of_range_options_are_argument_errors(wall):
             plan(arm, wall, START, GOAL, **kwargs)
         name, value = next(iter(kwargs.items()))
         assert not isinstance(exc.value, ShapeError) and exc.value.argument == name
-        assert str(exc.value).startswith(f"plan: {name} = {value!r}: expected ")
+        assert str(exc.value).startswith(f"planning.plan: {name} = {value!r}: expected ")
     with pytest.raises(ShapeError):  # not a number: a type, not a range
         plan(arm, wall, START, GOAL, resolution="fine")
     with pytest.raises(ShapeError):
@@ -129,9 +129,9 @@ def test_out_of_range_options_are_argument_errors(wall):
     with pytest.raises(OptionError):
         plan(arm, wall, START, GOAL, planner="RRTConect")
     traj = time_optimal(arm, np.array([START, GOAL]), torque=True, gridpoints=50)
-    with pytest.raises(ArgumentError, match=r"^dense_check: resolution = 0\.0: expected "):
+    with pytest.raises(ArgumentError, match=r"^planning\.dense_check: resolution = 0\.0: expected "):
         dense_check(arm, wall, traj, 0.0)
-    with pytest.raises(ArgumentError, match=r"^retime: resolution = -0\.1: expected "):
+    with pytest.raises(ArgumentError, match=r"^planning\.retime\.retime: resolution = -0\.1: expected "):
         retime(arm, wall, np.array([START, GOAL]), -0.1)
 
 

@@ -5,7 +5,7 @@ import pytest
 
 from manip import Robot
 from manip import trajectory as tr
-from manip.errors import ManipError, ShapeError, Unreachable
+from manip.errors import ArgumentError, ManipError, ShapeError, Unreachable
 
 
 def test_shapes_and_sampling():
@@ -180,5 +180,5 @@ def test_the_old_keywords_q0_q1_T_still_work_and_warn(generator):
     assert np.array_equal(old.coeffs, new.coeffs) and np.array_equal(old.breaks, new.breaks)
     with pytest.raises(TypeError, match="both duration= and its deprecated spelling T="):
         generator(start, goal, duration=2.0, T=2.0)
-    with pytest.raises(ShapeError, match="duration"):
+    with pytest.raises(ArgumentError, match="duration"):
         generator(start, goal, 0.0)
