@@ -28,20 +28,41 @@ def calls(robot):
     q, v, a = robot.random_q(rng), rng.uniform(-1, 1, robot.nv), rng.uniform(-1, 1, robot.nv)
     fid = robot.frame_id(None)
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    return q, v, a, [
-        ("fk", lambda: robot.fk(q),
-         lambda: (pin.forwardKinematics(m, d, q), pin.updateFramePlacement(m, d, fid).homogeneous)),
-        ("jacobian", lambda: robot.jacobian(q), lambda: pin.computeFrameJacobian(m, d, q, fid, lwa)),
-        ("mass_matrix", lambda: robot.mass_matrix(q), lambda: pin.crba(m, d, q)),
-        ("gravity", lambda: robot.gravity(q), lambda: pin.computeGeneralizedGravity(m, d, q)),
-        ("nonlinear_effects", lambda: robot.nonlinear_effects(q, v), lambda: pin.nonLinearEffects(m, d, q, v)),
-        ("coriolis", lambda: robot.coriolis(q, v), lambda: pin.computeCoriolisMatrix(m, d, q, v)),
-        ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
-        ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
-    ] + ([("inverse_dynamics + friction", lambda: robot.inverse_dynamics(q, v, a),
-           lambda: pin.rnea(m, d, q, v, a) + robot.friction(v)),
-          ("forward_dynamics + friction", lambda: robot.forward_dynamics(q, v, a),
-           lambda: pin.aba(m, d, q, v, a - robot.friction(v)))] if robot.has_friction else [])  # fmt: skip
+    return (
+        q,
+        v,
+        a,
+        [
+            (
+                "fk",
+                lambda: robot.fk(q),
+                lambda: (pin.forwardKinematics(m, d, q), pin.updateFramePlacement(m, d, fid).homogeneous),
+            ),
+            ("jacobian", lambda: robot.jacobian(q), lambda: pin.computeFrameJacobian(m, d, q, fid, lwa)),
+            ("mass_matrix", lambda: robot.mass_matrix(q), lambda: pin.crba(m, d, q)),
+            ("gravity", lambda: robot.gravity(q), lambda: pin.computeGeneralizedGravity(m, d, q)),
+            ("nonlinear_effects", lambda: robot.nonlinear_effects(q, v), lambda: pin.nonLinearEffects(m, d, q, v)),
+            ("coriolis", lambda: robot.coriolis(q, v), lambda: pin.computeCoriolisMatrix(m, d, q, v)),
+            ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
+            ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
+        ]
+        + (
+            [
+                (
+                    "inverse_dynamics + friction",
+                    lambda: robot.inverse_dynamics(q, v, a),
+                    lambda: pin.rnea(m, d, q, v, a) + robot.friction(v),
+                ),
+                (
+                    "forward_dynamics + friction",
+                    lambda: robot.forward_dynamics(q, v, a),
+                    lambda: pin.aba(m, d, q, v, a - robot.friction(v)),
+                ),
+            ]
+            if robot.has_friction
+            else []
+        ),
+    )
 
 
 def toolbox_calls(rtb, q, v, a):
@@ -51,12 +72,17 @@ def toolbox_calls(rtb, q, v, a):
     pn = p.nofriction()
     z = np.zeros_like(a)
     return {
-        "fk": lambda: p.fkine(q), "jacobian": lambda: p.jacob0(q), "mass_matrix": lambda: p.inertia(q),
-        "gravity": lambda: p.gravload(q), "coriolis": lambda: p.coriolis(q, v),
-        "inverse_dynamics": lambda: pn.rne(q, v, a), "forward_dynamics": lambda: pn.accel(q, v, a),
-        "nonlinear_effects": lambda: pn.rne(q, v, z), "inverse_dynamics + friction": lambda: p.rne(q, v, a),
+        "fk": lambda: p.fkine(q),
+        "jacobian": lambda: p.jacob0(q),
+        "mass_matrix": lambda: p.inertia(q),
+        "gravity": lambda: p.gravload(q),
+        "coriolis": lambda: p.coriolis(q, v),
+        "inverse_dynamics": lambda: pn.rne(q, v, a),
+        "forward_dynamics": lambda: pn.accel(q, v, a),
+        "nonlinear_effects": lambda: pn.rne(q, v, z),
+        "inverse_dynamics + friction": lambda: p.rne(q, v, a),
         "forward_dynamics + friction": lambda: p.accel(q, v, a),
-    }  # fmt: skip
+    }
 
 
 def wrapper_rows() -> list[dict]:
@@ -128,11 +154,15 @@ def sim_rows() -> list[dict]:
             bare_loop(robot, target, q0.copy(), np.zeros(robot.nv), 1e-3, 10000, integrator == "rk4")
             best_bare = min(best_bare, time.perf_counter() - t0)
         assert np.abs(res.q[-1] - target).max() < 1e-6  # computed torque reached the set point
-        rows.append({
-            "name": f"simulate panda 10 s @ 1 kHz, computed torque, {integrator}",
-            "wall_s": round(best, 4), "bare_loop_s": round(best_bare, 4),
-            "x_real_time": round(10.0 / best, 1), "ratio": best / best_bare,
-        })  # fmt: skip
+        rows.append(
+            {
+                "name": f"simulate panda 10 s @ 1 kHz, computed torque, {integrator}",
+                "wall_s": round(best, 4),
+                "bare_loop_s": round(best_bare, 4),
+                "x_real_time": round(10.0 / best, 1),
+                "ratio": best / best_bare,
+            }
+        )
     return rows
 
 

@@ -42,16 +42,18 @@ def run(n: int = 10000) -> list[dict]:
             batch = ik.solve_batch(robot, Ts, progress=False)
             runs.append(time.perf_counter() - t0)
         dt = float(np.median(runs))
-        rows.append({
-            "name": f"ik.solve {name}",
-            "single_success": ok / n,
-            "single_median_ms": round(float(np.median(times)) * 1e3, 4),
-            "single_p90_ms": round(float(np.percentile(times, 90)) * 1e3, 4),
-            "batch_success": batch.success_rate,
-            "batch_targets_per_s": round(n / dt),
-            "batch_mean_iterations": round(float(batch.iterations.mean()), 2),
-            "targets": n,
-        })  # fmt: skip
+        rows.append(
+            {
+                "name": f"ik.solve {name}",
+                "single_success": ok / n,
+                "single_median_ms": round(float(np.median(times)) * 1e3, 4),
+                "single_p90_ms": round(float(np.percentile(times, 90)) * 1e3, 4),
+                "batch_success": batch.success_rate,
+                "batch_targets_per_s": round(n / dt),
+                "batch_mean_iterations": round(float(batch.iterations.mean()), 2),
+                "targets": n,
+            }
+        )
     puma = Robot.load("puma560")
     T = puma.fk(puma.table.configurations["qn"])
     t = timeit(lambda: ik.analytic(puma.table, T), n=2000, warmup=50)
@@ -63,9 +65,13 @@ def run(n: int = 10000) -> list[dict]:
         t0 = time.perf_counter()
         batch = ik.analytic_batch(puma.table, Ts)
         laps.append(time.perf_counter() - t0)
-    rows.append({"name": "ik.analytic_batch puma560, 10,000 targets (8 branches each, verified)",
-                 "us_per_target": round(1e6 * float(np.median(laps)) / len(Ts), 2),
-                 "solutions_per_target": round(float(batch.count(within_limits=False).mean()), 3)})  # fmt: skip
+    rows.append(
+        {
+            "name": "ik.analytic_batch puma560, 10,000 targets (8 branches each, verified)",
+            "us_per_target": round(1e6 * float(np.median(laps)) / len(Ts), 2),
+            "solutions_per_target": round(float(batch.count(within_limits=False).mean()), 3),
+        }
+    )
     rtb = toolbox()
     if rtb is not None:
         rows.append(_toolbox_row(rtb, puma, min(n, 2000)))
@@ -91,8 +97,11 @@ def _toolbox_row(rtb, puma, n):
         pos = np.linalg.norm(F[:3, 3] - T[:3, 3])
         rot = np.linalg.norm(pin.log3(F[:3, :3] @ T[:3, :3].T))
         ok += bool(pos <= 1e-9 and rot <= 1e-9 and np.all(qt >= lo) and np.all(qt <= hi))
-    return {"name": "toolbox ik_LM puma560 (own model)", "single_success": ok / n,
-            "single_median_ms": round(float(np.median(times)) * 1e3, 4)}  # fmt: skip
+    return {
+        "name": "toolbox ik_LM puma560 (own model)",
+        "single_success": ok / n,
+        "single_median_ms": round(float(np.median(times)) * 1e3, 4),
+    }
 
 
 if __name__ == "__main__":

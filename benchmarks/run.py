@@ -18,8 +18,10 @@ from _harness import toolbox, write  # noqa: E402
 def main() -> int:
     names = sorted(p.stem for p in HERE.glob("bench_*.py"))
     if toolbox() is None:
-        print("roboticstoolbox-python is not importable: comparing against Pinocchio only "
-              "(pip install -e '.[bench]' to add the Toolbox)")  # fmt: skip
+        print(
+            "roboticstoolbox-python is not importable: comparing against Pinocchio only "
+            "(pip install -e '.[bench]' to add the Toolbox)"
+        )
     everything = []
     for name in names:
         module = importlib.import_module(name)
@@ -39,11 +41,13 @@ def table(rows: list[dict]) -> str:
     header = (
         "| benchmark | manip [us] | raw Pinocchio/toppra [us] | manip / raw | Toolbox [us] | Toolbox / manip | other |"
     )
-    lines = [header,
-             "|---|---:|---:|---:|---:|---:|---|"]  # fmt: skip
+    lines = [header, "|---|---:|---:|---:|---:|---:|---|"]
     for r in rows:
-        other = ", ".join(f"{k} {v}" for k, v in r.items() if k not in ("name", "manip", "raw", "toolbox", "ratio",
-                                                                         "speedup_vs_toolbox"))  # fmt: skip
+        other = ", ".join(
+            f"{k} {v}"
+            for k, v in r.items()
+            if k not in ("name", "manip", "raw", "toolbox", "ratio", "speedup_vs_toolbox")
+        )
         lines.append(
             f"| {r['name']} | {_us(r.get('manip'))} | {_us(r.get('raw'))} | {r['ratio']:.2f} | "
             if "ratio" in r

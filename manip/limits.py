@@ -56,5 +56,16 @@ def _fmt(x) -> str:
     return f"{x}"
 
 
-__all__ = ["MAX_DH_JOINTS", "MAX_URDF_JOINTS", "MAX_URDF_LINKS", "MAX_URDF_BYTES", "MAX_SAMPLES", "MAX_PATH_CHECKS",
-           "MAX_STEPS", "MAX_FPS", "MAX_FRAMES", "check_count", "check_rate"]  # fmt: skip
+__all__ = [
+    "MAX_DH_JOINTS",
+    "MAX_URDF_JOINTS",
+    "MAX_URDF_LINKS",
+    "MAX_URDF_BYTES",
+    "MAX_SAMPLES",
+    "MAX_PATH_CHECKS",
+    "MAX_STEPS",
+    "MAX_FPS",
+    "MAX_FRAMES",
+    "check_count",
+    "check_rate",
+]

@@ -73,10 +73,20 @@ class SimResult:
 _INTEGRATORS = ("rk4", "semi-implicit")
 
 
-def simulate(robot: Robot, controller: Callable[[float, np.ndarray, np.ndarray], ArrayLike], duration: float,
-             dt: float, q0: ArrayLike, v0: ArrayLike | None = None, integrator: str = "rk4",
-             disturbance: Callable[[float], ArrayLike] | ArrayLike | None = None, torque_limits: bool = False,
-             friction: bool = True, runaway: float = 1e6, progress: bool | None = None) -> SimResult:  # fmt: skip
+def simulate(
+    robot: Robot,
+    controller: Callable[[float, np.ndarray, np.ndarray], ArrayLike],
+    duration: float,
+    dt: float,
+    q0: ArrayLike,
+    v0: ArrayLike | None = None,
+    integrator: str = "rk4",
+    disturbance: Callable[[float], ArrayLike] | ArrayLike | None = None,
+    torque_limits: bool = False,
+    friction: bool = True,
+    runaway: float = 1e6,
+    progress: bool | None = None,
+) -> SimResult:
     """Simulate ``robot`` under ``controller`` for ``duration`` [s] with step ``dt`` [s].
 
     Args:
@@ -241,8 +251,16 @@ def _progress_bar(n: int, progress: bool | None, controller):
 
     name = type(controller).__name__
     desc = "simulate" if controller is None or name in ("function", "partial", "method") else f"simulate {name}"
-    bar = tqdm(total=n, desc=desc, unit="step", unit_scale=True, file=sys.stderr, leave=False,
-               disable=None if progress is None else False, delay=1.0 if progress is None else 0.0)  # fmt: skip
+    bar = tqdm(
+        total=n,
+        desc=desc,
+        unit="step",
+        unit_scale=True,
+        file=sys.stderr,
+        leave=False,
+        disable=None if progress is None else False,
+        delay=1.0 if progress is None else 0.0,
+    )
     return None if bar.disable else bar
 
 
@@ -303,10 +321,21 @@ class MonteCarloResult:
         return len(self.peak_error)
 
 
-def monte_carlo(robot: Robot, controller: Callable[[Robot], Callable], n: int, duration: float, dt: float,
-                q0: ArrayLike, mass_error: float = 0.1, payload: float = 0.0, seed: int = 0, client: Any = None,
-                integrator: str = "rk4", torque_limits: bool = False,
-                progress: bool | None = None) -> MonteCarloResult:  # fmt: skip
+def monte_carlo(
+    robot: Robot,
+    controller: Callable[[Robot], Callable],
+    n: int,
+    duration: float,
+    dt: float,
+    q0: ArrayLike,
+    mass_error: float = 0.1,
+    payload: float = 0.0,
+    seed: int = 0,
+    client: Any = None,
+    integrator: str = "rk4",
+    torque_limits: bool = False,
+    progress: bool | None = None,
+) -> MonteCarloResult:
     """``n`` closed-loop simulations of ``robot`` with perturbed dynamics (model errors), for the
     spread of a controller's tracking (notes, chapter 8: a controller designed on a model meets the
     real arm).
@@ -333,8 +362,16 @@ def monte_carlo(robot: Robot, controller: Callable[[Robot], Callable], n: int, d
     q0 = _checks.array(q0, (robot.nq,), "q0")
     steps = duration / dt
     per_chunk = max(1, int(_parallel.CHUNK_SECONDS / (steps * 4e-5)))  # ~40 us per rk4 step of a 6-joint arm
-    options = dict(duration=duration, dt=dt, q0=q0, mass_error=mass_error, payload=payload, seed=int(seed),
-                   integrator=integrator, torque_limits=torque_limits)  # fmt: skip
+    options = dict(
+        duration=duration,
+        dt=dt,
+        q0=q0,
+        mass_error=mass_error,
+        payload=payload,
+        seed=int(seed),
+        integrator=integrator,
+        torque_limits=torque_limits,
+    )
     jobs = [(controller, range(a, b), options) for a, b in _parallel.chunk_bounds(int(n), per_chunk)]
     parts = _parallel.run(_monte_carlo_chunk, jobs, client, desc="monte carlo", progress=progress, objects=(robot,))
     scale, load, peak, rms, ratio, diverged = (np.concatenate(x) for x in zip(*parts))
@@ -348,8 +385,14 @@ def _monte_carlo_chunk(robot: Robot, job) -> tuple[np.ndarray, ...]:
     if getattr(ctrl, "reference_q", None) is None:
         raise ArgumentError("monte_carlo: the controller tracks no reference (reference_q)", argument="controller")
     nb = robot.model.njoints - 1
-    out = [np.empty((len(runs), nb)), np.empty(len(runs)), np.empty(len(runs)), np.empty(len(runs)),
-           np.empty(len(runs)), np.zeros(len(runs), dtype=bool)]  # fmt: skip
+    out = [
+        np.empty((len(runs), nb)),
+        np.empty(len(runs)),
+        np.empty(len(runs)),
+        np.empty(len(runs)),
+        np.empty(len(runs)),
+        np.zeros(len(runs), dtype=bool),
+    ]
     for i, k in enumerate(runs):
         rng = np.random.default_rng([o["seed"], k])
         scale = np.maximum(0.1, 1.0 + o["mass_error"] * rng.standard_normal(nb))
@@ -357,8 +400,16 @@ def _monte_carlo_chunk(robot: Robot, job) -> tuple[np.ndarray, ...]:
         plant = _perturbed(robot, scale, extra)
         out[0][i], out[1][i] = scale, extra
         try:
-            res = simulate(plant, ctrl, o["duration"], o["dt"], o["q0"], integrator=o["integrator"],
-                           torque_limits=o["torque_limits"], progress=False)  # fmt: skip
+            res = simulate(
+                plant,
+                ctrl,
+                o["duration"],
+                o["dt"],
+                o["q0"],
+                integrator=o["integrator"],
+                torque_limits=o["torque_limits"],
+                progress=False,
+            )
         except SimulationDiverged:
             out[2][i] = out[3][i] = out[4][i] = np.inf
             out[5][i] = True

@@ -60,8 +60,14 @@ def test_a_back_edge_breaks_the_contract(tmp_path):
     target = pkg / "spatial" / "angles.py"
     target.write_text(target.read_text() + "\nfrom ..robot import Robot  # a back-edge\n")
     shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
-    out = subprocess.run([str(BIN / "lint-imports"), "--no-cache"], cwd=tmp_path, capture_output=True, text=True,
-                         timeout=300, env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"})  # fmt: skip
+    out = subprocess.run(
+        [str(BIN / "lint-imports"), "--no-cache"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"},
+    )
     assert out.returncode != 0
     assert "manip.spatial is not allowed to import manip.robot" in out.stdout
 
@@ -116,3 +122,63 @@ def test_public_modules_keep_their_first_names():
     from manip.spatial import FrameGraph as same
 
     assert FrameGraph is same
+
+
+def _private_imports(root: Path) -> list[str]:
+    """``from x import _name`` of a manip module's private name, anywhere under ``root``."""
+    import ast
+
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("manip")):
+                found += [
+                    f"{path.relative_to(root)}:{node.lineno}: {a.name}"
+                    for a in node.names
+                    if a.name.startswith("_") and not a.name.startswith("__")
+                ]
+    return found
+
+
+#: a function whose body (its docstring not counted) is longer than this says why at its top, in a
+#: comment that reads "... on purpose: <why>" (HABITS: short orchestrators)
+LONG_FUNCTION = 60
+
+
+def _long_functions(root: Path) -> list[str]:
+    import ast
+
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        lines = path.read_text().splitlines()
+        for fn in ast.walk(ast.parse("\n".join(lines))):
+            if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                continue
+            body = fn.body
+            doc = isinstance(body[0], ast.Expr) and isinstance(getattr(body[0], "value", None), ast.Constant)
+            start = body[1].lineno if doc and len(body) > 1 else body[0].lineno
+            top = lines[(body[0].end_lineno if doc else fn.lineno) : start + 3]
+            if fn.end_lineno - start + 1 > LONG_FUNCTION and not any("on purpose:" in line for line in top):
+                found.append(f"{path.relative_to(root)}:{fn.lineno} {fn.name}: {fn.end_lineno - start + 1} lines")
+    return found
+
+
+def test_no_module_imports_another_modules_private_names():
+    """A leading underscore keeps a name to its module: another module that needs it asks for a public
+    seam (HABITS: private stays private). A module bound under a private alias (``from . import view
+    as _view``) is fine."""
+    assert not _private_imports(ROOT / "manip")
+
+
+def test_long_functions_say_why():
+    assert not _long_functions(ROOT / "manip")
+
+
+def test_both_checks_can_fail(tmp_path):
+    body = "".join(f"    x{i} = {i}\n" for i in range(LONG_FUNCTION + 1))
+    (tmp_path / "long.py").write_text(
+        f'def f():\n    """Doc."""\n{body}\n\ndef g():\n    # short on purpose: no\n    pass\n'
+    )
+    (tmp_path / "private.py").write_text("from .long import _hidden\nfrom . import view as _view\n")
+    assert _long_functions(tmp_path) == ["long.py:1 f: 61 lines"]
+    assert _private_imports(tmp_path) == ["private.py:1: _hidden"]

@@ -18,8 +18,9 @@ from manip.robot import Robot
 def _table():
     base = np.eye(4)
     base[2, 3] = 0.5
-    return DHTable((DHJoint("revolute", a=1.0), DHJoint("revolute", a=1.0)), base=base,
-                   configurations={"home": [0.1, 0.2]}), base  # fmt: skip
+    return DHTable(
+        (DHJoint("revolute", a=1.0), DHJoint("revolute", a=1.0)), base=base, configurations={"home": [0.1, 0.2]}
+    ), base
 
 
 def test_a_dh_table_is_immutable_all_the_way_down():

@@ -27,14 +27,19 @@ def main() -> None:
         qd = rng.uniform(-1.5, 1.5, 6)
         qdd = rng.uniform(-3.0, 3.0, 6)
         tau = rng.uniform(-20.0, 20.0, 6)
-        cases.append({
-            "q": q.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist(), "tau": tau.tolist(),
-            "rne": np.asarray(puma.rne(q, qd, qdd)).tolist(),
-            "inertia": np.asarray(puma.inertia(q)).tolist(),
-            "gravload": np.asarray(puma.gravload(q)).tolist(),
-            "coriolis": np.asarray(puma.coriolis(q, qd)).tolist(),
-            "accel": np.asarray(puma.accel(q, qd, tau)).tolist(),
-        })  # fmt: skip
+        cases.append(
+            {
+                "q": q.tolist(),
+                "qd": qd.tolist(),
+                "qdd": qdd.tolist(),
+                "tau": tau.tolist(),
+                "rne": np.asarray(puma.rne(q, qd, qdd)).tolist(),
+                "inertia": np.asarray(puma.inertia(q)).tolist(),
+                "gravload": np.asarray(puma.gravload(q)).tolist(),
+                "coriolis": np.asarray(puma.coriolis(q, qd)).tolist(),
+                "accel": np.asarray(puma.accel(q, qd, tau)).tolist(),
+            }
+        )
     meta = {
         "source": "roboticstoolbox-python " + rtb.__version__ + ", rtb.models.DH.Puma560()",
         "gravity": list(puma.gravity),

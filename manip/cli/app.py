@@ -70,9 +70,11 @@ def _cmd_dh2urdf(args) -> int:
     if args.check:
         err = check_round_trip(table, xml, n=100)
         ok = err < 1e-9
-        print(f"round trip: Pinocchio FK of the URDF vs the DH product at 100 random configurations, "
-              f"{table.n + 2} frames each: largest error {err:.2e} ({'ok' if ok else 'FAILED'})",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"round trip: Pinocchio FK of the URDF vs the DH product at 100 random configurations, "
+            f"{table.n + 2} frames each: largest error {err:.2e} ({'ok' if ok else 'FAILED'})",
+            file=sys.stderr,
+        )
         if not ok:
             raise ToolError(f"{args.table}: FK round trip error {err:.2e} exceeds 1e-9; nothing written")
     if args.output:
@@ -176,8 +178,10 @@ def _cmd_fk(args) -> int:
     print(f"T_world_{frame} at q = {np.round(q, 6).tolist()}:")
     print(rp.matrix(T, digits=6))
     rpy = sp.rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
-    print(f"position [m]: {np.round(T[:3, 3], 6).tolist()}   rpy (URDF, X-Y-Z fixed) [deg]: "
-          f"{np.round(np.degrees(rpy), 4).tolist()}")  # fmt: skip
+    print(
+        f"position [m]: {np.round(T[:3, 3], 6).tolist()}   rpy (URDF, X-Y-Z fixed) [deg]: "
+        f"{np.round(np.degrees(rpy), 4).tolist()}"
+    )
     return 0
 
 
@@ -284,8 +288,11 @@ def _cmd_derive(args) -> int:
             print(f"{name} = {sympy.latex(expr)}")
             return
         expr = sympy.sympify(expr)
-        entries = [(idx, sy.shorthand(e)) for idx, e in zip(np.ndindex(*expr.shape), expr)] if hasattr(expr, "shape") \
-            else [((), sy.shorthand(expr))]  # fmt: skip
+        entries = (
+            [(idx, sy.shorthand(e)) for idx, e in zip(np.ndindex(*expr.shape), expr)]
+            if hasattr(expr, "shape")
+            else [((), sy.shorthand(expr))]
+        )
         if max(len(text) for _, text in entries) <= 40 and hasattr(expr, "shape"):
             width = max(len(text) for _, text in entries)
             rows = [[text.rjust(width) for (i, _j), text in entries if i == r] for r in range(expr.shape[0])]

@@ -56,8 +56,10 @@ def chain_configuration(robot, values, deg: bool, pose, frame: str):
             sub[~robot.prismatic[chain]] = np.radians(sub[~robot.prismatic[chain]])
         q[chain] = sub
         rest = [n for i, n in enumerate(robot.joint_names) if i not in set(chain)]
-        print(f"({len(chain)} values for the chain to {frame}; {', '.join(rest)} at their neutral values)",
-              file=sys.stderr)  # fmt: skip
+        print(
+            f"({len(chain)} values for the chain to {frame}; {', '.join(rest)} at their neutral values)",
+            file=sys.stderr,
+        )
         return q
     return configuration(robot, values, deg, pose)
 

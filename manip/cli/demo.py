@@ -72,13 +72,17 @@ def _dh(robot):
     if table is None:
         table = to_dh(robot.model, tip_link=robot.ee, name=robot.name)
         lines.append(f"URDF -> standard DH table of the chain to {robot.ee!r} ({table.n} joints)")
-    rows = [[j.name, j.type, rp.num(j.a), rp.num(np.degrees(j.alpha), 1), rp.num(j.d), rp.num(np.degrees(j.theta), 1)]
-            for j in table.joints]  # fmt: skip
+    rows = [
+        [j.name, j.type, rp.num(j.a), rp.num(np.degrees(j.alpha), 1), rp.num(j.d), rp.num(np.degrees(j.theta), 1)]
+        for j in table.joints
+    ]
     lines.append(f"{table.convention} DH table [m, deg]")
     lines.append(rp.table(["joint", "type", "a", "alpha", "d", "theta"], rows))
     err = check_round_trip(table, n=100)
-    lines.append(f"round trip: Pinocchio FK of the generated URDF vs the DH product, 100 random q, "
-                 f"{table.n + 2} frames each: largest error {err:.1e}")  # fmt: skip
+    lines.append(
+        f"round trip: Pinocchio FK of the generated URDF vs the DH product, 100 random q, "
+        f"{table.n + 2} frames each: largest error {err:.1e}"
+    )
     dh_robot = robot if robot.table is not None else Robot.from_dh(table)
     poses = dict(table.configurations) or {"zero": tuple(np.zeros(table.n))}
     rows, fk = [], {}
@@ -102,8 +106,15 @@ def _ik(robot, table, quick):
     if robot.table is not None:
         try:
             sols = ik.analytic(table, T)
-            rows = [[s.branch, " ".join(f"{v:7.1f}" for v in np.degrees(s.q)), "yes" if s.within_limits else "no",
-                     f"{s.position_error:.1e}"] for s in sols]  # fmt: skip
+            rows = [
+                [
+                    s.branch,
+                    " ".join(f"{v:7.1f}" for v in np.degrees(s.q)),
+                    "yes" if s.within_limits else "no",
+                    f"{s.position_error:.1e}",
+                ]
+                for s in sols
+            ]
             lines.append(f"closed form: {len(sols)} solutions, each verified by FK")
             lines.append(rp.table(["branch", "q [deg]", "in limits", "pos. error [m]"], rows))
             summary["analytic_solutions"] = len(sols)
@@ -112,17 +123,25 @@ def _ik(robot, table, quick):
     else:
         lines.append("closed form: a URDF robot has no DH closed form here; numerical IK only")
     res = ik.solve(robot, T)
-    lines.append(f"numerical (LM on Pinocchio): success {res.success}, position error {res.position_error:.1e} m, "
-                 f"rotation error {res.rotation_error:.1e} rad, {res.iterations} iterations, {res.reason}")  # fmt: skip
+    lines.append(
+        f"numerical (LM on Pinocchio): success {res.success}, position error {res.position_error:.1e} m, "
+        f"rotation error {res.rotation_error:.1e} rad, {res.iterations} iterations, {res.reason}"
+    )
     n = 200 if quick else 2000
     Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(4), n)])
     t0 = time.perf_counter()
     batch = ik.solve_batch(robot, Ts, progress=False)
     dt = time.perf_counter() - t0
-    lines.append(f"batch: {n} random reachable targets, verified success {100 * batch.success_rate:.2f}% "
-                 f"({n / dt:.0f} targets/s)")  # fmt: skip
-    summary.update(numeric_success=res.success, numeric_position_error=res.position_error,
-                   batch_targets=n, batch_success_rate=batch.success_rate)  # fmt: skip
+    lines.append(
+        f"batch: {n} random reachable targets, verified success {100 * batch.success_rate:.2f}% "
+        f"({n / dt:.0f} targets/s)"
+    )
+    summary.update(
+        numeric_success=res.success,
+        numeric_position_error=res.position_error,
+        batch_targets=n,
+        batch_success_rate=batch.success_rate,
+    )
     return lines, summary
 
 
@@ -149,13 +168,19 @@ def _jacobian(robot, table, out_dir):
     w = np.array([kinematics.manipulability(robot.jacobian(q)) for q in path])
     k = int(np.argmin(w))
     lost = kinematics.singular_directions(robot.jacobian(path[k]), tol=1e-3)
-    lines.append(f"manipulability at q_a: {w_a:.4g}; along the joint-space line q_a -> q_b (q_b = "
-                 f"{np.degrees(qb).round(1).tolist()} deg) its minimum is {w[k]:.3g} at s = {s[k]:.3f}")  # fmt: skip
+    lines.append(
+        f"manipulability at q_a: {w_a:.4g}; along the joint-space line q_a -> q_b (q_b = "
+        f"{np.degrees(qb).round(1).tolist()} deg) its minimum is {w[k]:.3g} at s = {s[k]:.3f}"
+    )
     if len(lost):
         lines.append(f"  nearest singularity there: lost task direction {np.round(lost[0], 3).tolist()}")
-    png = plot.manipulability(s, w, out_dir / "manipulability.png",
-                              title=f"{robot.name}: manipulability along q_a -> q_b",
-                              xlabel="path parameter s (q = q_a + s (q_b - q_a))")  # fmt: skip
+    png = plot.manipulability(
+        s,
+        w,
+        out_dir / "manipulability.png",
+        title=f"{robot.name}: manipulability along q_a -> q_b",
+        xlabel="path parameter s (q = q_a + s (q_b - q_a))",
+    )
     return lines, {"manipulability": w_a, "min_manipulability": float(w[k]), "min_at_s": float(s[k])}, [png]
 
 
@@ -172,16 +197,27 @@ def _trajectory(robot, table, out_dir, quick):
         fast, limits = tr.time_optimal(robot, path, torque=True, acc=None, gridpoints=grid), "velocity and torque"
     except tr.Infeasible as e:  # e.g. a path on which gravity alone comes close to a joint's effort limit
         acc = robot.effort_limit / max_inertia(robot, 200)[0]
-        lines.append(f"under the torque limits: {e}; retimed instead under the velocity limits and accelerations "
-                     "of effort limit / largest m_ii (the torques below may then exceed the limits)")  # fmt: skip
+        lines.append(
+            f"under the torque limits: {e}; retimed instead under the velocity limits and accelerations "
+            "of effort limit / largest m_ii (the torques below may then exceed the limits)"
+        )
         fast = tr.time_optimal(robot, path, torque=False, acc=acc, gridpoints=grid)
         limits = "velocity and acceleration"
     report = fast.limits_report(robot, dt=fast.duration / (500 if quick else 2000))
-    rows = [[name, rp.num(report["peak_velocity"][j], 3), rp.num(report["velocity_limit"][j], 3),
-             rp.num(report["peak_torque"][j], 1), rp.num(report["torque_limit"][j], 1)]
-            for j, name in enumerate(robot.joint_names)]  # fmt: skip
-    lines.append(f"through {len(P)} via points; time-optimal under the {limits} limits: "
-                 f"{fast.duration:.3f} s (the via-point spline took {path.duration:.1f} s)")  # fmt: skip
+    rows = [
+        [
+            name,
+            rp.num(report["peak_velocity"][j], 3),
+            rp.num(report["velocity_limit"][j], 3),
+            rp.num(report["peak_torque"][j], 1),
+            rp.num(report["torque_limit"][j], 1),
+        ]
+        for j, name in enumerate(robot.joint_names)
+    ]
+    lines.append(
+        f"through {len(P)} via points; time-optimal under the {limits} limits: "
+        f"{fast.duration:.3f} s (the via-point spline took {path.duration:.1f} s)"
+    )
     lines.append(rp.table(["joint", "peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"], rows))
     lines.append(
         f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f}"
@@ -196,6 +232,8 @@ def _trajectory(robot, table, out_dir, quick):
 
 
 def _control(robot, ref, out_dir, quick):
+    # One function of 60-odd lines on purpose: the report's section 6 in the order it is printed (gains,
+    # control rate, the three controllers' runs, the table, the plot); its values feed each other.
     lines = [rp.section("6. Closed-loop tracking: computed torque vs independent-joint PD (course ch. 8)")]
     q0 = ref(0.0)[0]
     ts = 0.3
@@ -218,18 +256,36 @@ def _control(robot, ref, out_dir, quick):
         runs[name] = res
         err = np.abs(res.tracking_error)
         final = np.abs(res.q[-1] - ref(ref.duration)[0]).max()
-        summary[name] = {"peak_error": float(err.max()), "rms_error": float(np.sqrt((err**2).mean())),
-                         "final_error": float(final)}  # fmt: skip
-        rows.append([name, f"{np.degrees(err.max()):.4f}", f"{np.degrees(summary[name]['rms_error']):.4f}",
-                     f"{np.degrees(final):.5f}", f"{np.abs(res.tau).max():.1f}"])  # fmt: skip
+        summary[name] = {
+            "peak_error": float(err.max()),
+            "rms_error": float(np.sqrt((err**2).mean())),
+            "final_error": float(final),
+        }
+        rows.append(
+            [
+                name,
+                f"{np.degrees(err.max()):.4f}",
+                f"{np.degrees(summary[name]['rms_error']):.4f}",
+                f"{np.degrees(final):.5f}",
+                f"{np.abs(res.tau).max():.1f}",
+            ]
+        )
     hold = duration - ref.duration
-    lines.append(f"reference: the time-optimal trajectory, then {hold:.1f} s holding; PD gains from the largest "
-                 f"m_ii over the workspace for ts = {ts} s; computed torque wn = {wn:.1f} rad/s, zeta = 1")  # fmt: skip
-    lines.append(f"control rate {1 / dt / 1000:g} kHz: the PD loop's fastest mode along the reference is "
-                 f"{rate:.0f} 1/s (control.closed_loop_rate)"
-                 + ("" if steps == 1 else f": too fast for a 1 ms step (1 ms x {rate:.0f} 1/s = {rate * 1e-3:.2f}"
-                    " > 0.5): the gains are sized for each joint's largest m_ii on its own, and M along the"
-                    " path, coupling included, is lighter"))  # fmt: skip
+    lines.append(
+        f"reference: the time-optimal trajectory, then {hold:.1f} s holding; PD gains from the largest "
+        f"m_ii over the workspace for ts = {ts} s; computed torque wn = {wn:.1f} rad/s, zeta = 1"
+    )
+    lines.append(
+        f"control rate {1 / dt / 1000:g} kHz: the PD loop's fastest mode along the reference is "
+        f"{rate:.0f} 1/s (control.closed_loop_rate)"
+        + (
+            ""
+            if steps == 1
+            else f": too fast for a 1 ms step (1 ms x {rate:.0f} 1/s = {rate * 1e-3:.2f}"
+            " > 0.5): the gains are sized for each joint's largest m_ii on its own, and M along the"
+            " path, coupling included, is lighter"
+        )
+    )
     lines.append(
         rp.table(["controller", "peak error [deg]", "rms error [deg]", "final error [deg]", "peak |tau| [N m]"], rows)
     )
@@ -255,8 +311,14 @@ def _animation(robot, result, out_dir):
 
 def output_names(name: str) -> list[str]:
     """The files the demo writes for robot ``name``, in its output folder."""
-    return [f"{name}_planning.html", "manipulability.png", "trajectory.png", "tracking.png", f"{name}_animation.html",
-            "summary.json"]  # fmt: skip
+    return [
+        f"{name}_planning.html",
+        "manipulability.png",
+        "trajectory.png",
+        "tracking.png",
+        f"{name}_animation.html",
+        "summary.json",
+    ]
 
 
 def _check_robot(bot) -> None:
@@ -274,8 +336,11 @@ def _check_robot(bot) -> None:
         )
     stuck = [n for n, lo, hi in zip(bot.joint_names, bot.lower, bot.upper) if not hi > lo]
     if stuck:
-        raise RobotError(f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
-                         + ", ".join(repr(n) for n in stuck), robot=bot.name)  # fmt: skip
+        raise RobotError(
+            f"manip demo needs joint limits with lower < upper; {bot.name} has none for "
+            + ", ".join(repr(n) for n in stuck),
+            robot=bot.name,
+        )
 
 
 def _check_out(out: str | Path, names: list[str], force: bool) -> None:
@@ -303,8 +368,10 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
     _check_robot(bot)
     _check_out(out, output_names(bot.name), force)
     out_dir = output_dir(out)
-    print(f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
-          + (" (quick)" if quick else ""))  # fmt: skip
+    print(
+        f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
+        + (" (quick)" if quick else "")
+    )
     steps = _Steps(["DH and URDF", "IK", "planning", "Jacobian", "trajectory", "control", "animation"])
     summary: dict = {"robot": bot.name, "dof": bot.nq, "quick": quick}
     outputs = []

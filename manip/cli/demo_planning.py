@@ -56,6 +56,9 @@ def _box_between(robot, qa, qb):
 
 def run(robot, out_dir, quick: bool):
     """(report lines, summary, output paths) of the planning step."""
+    # One function of 70-odd lines on purpose: the report's section 3, printed in the order it runs
+    # (the scene, the straight path's hit, the plan, the re-check, the tracking, the page); each part
+    # adds lines and summary entries that the next ones refer to.
     lines = [rp.section("3. Obstacle avoidance planning (course ch. 4 and 7; OMPL RRTConnect, coal)")]
     qa, qb = _poses(robot)
     scene = _box_between(robot, qa, qb)
@@ -65,27 +68,42 @@ def run(robot, out_dir, quick: bool):
     box = scene.obstacles["box"]
     hit = scene.first_collision(np.stack([qa, qb]))
     unit = "deg" if not robot.prismatic.any() else "deg; m for prismatic joints"
-    lines.append(f"a {box.size[0]:.3f} m box at {np.round(box.T[:3, 3], 3).tolist()} m, between q_start = "
-                 f"{_shown(robot, qa)} and q_goal = {_shown(robot, qb)} [{unit}] "
-                 f"({scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad)")  # fmt: skip
-    lines.append(f"straight joint-space path q_start -> q_goal: collides at s = {hit.s:.3f}: "
-                 + ", ".join(f"{a} with {b}" for a, b in hit.pairs))  # fmt: skip
+    lines.append(
+        f"a {box.size[0]:.3f} m box at {np.round(box.T[:3, 3], 3).tolist()} m, between q_start = "
+        f"{_shown(robot, qa)} and q_goal = {_shown(robot, qb)} [{unit}] "
+        f"({scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad)"
+    )
+    lines.append(
+        f"straight joint-space path q_start -> q_goal: collides at s = {hit.s:.3f}: "
+        + ", ".join(f"{a} with {b}" for a, b in hit.pairs)
+    )
     res = plan(robot, scene, qa, qb, seed=0, time_limit=2.0)
-    summary = {"planner": res.planner, "success": res.success, "reason": res.reason, "planning_s": res.time_s,
-               "retime_s": res.retime_s, "checks": res.checks, "dense_checks": res.dense_checks,
-               "straight_path_collides": [list(p) for p in hit.pairs]}  # fmt: skip
+    summary = {
+        "planner": res.planner,
+        "success": res.success,
+        "reason": res.reason,
+        "planning_s": res.time_s,
+        "retime_s": res.retime_s,
+        "checks": res.checks,
+        "dense_checks": res.dense_checks,
+        "straight_path_collides": [list(p) for p in hit.pairs],
+    }
     if not res.success:
         lines.append(f"{res.planner}: {res.reason}")
         return lines, summary, []
     traj, path = res.trajectory, res.path
     assert traj is not None and path is not None  # a successful plan has both
     straight = float(np.linalg.norm(qb - qa))
-    lines.append(f"{res.planner}: {len(path)} waypoints after simplification, joint-space length "
-                 f"{res.path_length:.3f} rad (straight {straight:.3f}); planning {1e3 * res.time_s:.0f} ms, "
-                 f"{res.checks} collision checks")  # fmt: skip
-    lines.append(f"retimed time-optimally (toppra, velocity and torque limits): {traj.duration:.3f} s; dense "
-                 f"re-check of the timed trajectory: {res.dense_checks} configurations, all free"
-                 + (f" after {res.repairs} repair(s) of the corners" if res.repairs else ""))  # fmt: skip
+    lines.append(
+        f"{res.planner}: {len(path)} waypoints after simplification, joint-space length "
+        f"{res.path_length:.3f} rad (straight {straight:.3f}); planning {1e3 * res.time_s:.0f} ms, "
+        f"{res.checks} collision checks"
+    )
+    lines.append(
+        f"retimed time-optimally (toppra, velocity and torque limits): {traj.duration:.3f} s; dense "
+        f"re-check of the timed trajectory: {res.dense_checks} configurations, all free"
+        + (f" after {res.repairs} repair(s) of the corners" if res.repairs else "")
+    )
     wn = 4.0 / 0.3
     ct = control.ComputedTorque(robot, wn**2, 2 * wn, traj)
     run_ = sim.simulate(
@@ -96,10 +114,17 @@ def run(robot, out_dir, quick: bool):
     err = float(np.abs(track_err).max())
     tracked = scene.first_collision(run_.q)
     verdict = "collision-free" if tracked is None else "IN COLLISION: " + ", ".join(map(str, tracked.pairs))
-    lines.append(f"tracked by computed torque (simulated, 1 kHz): peak error {np.degrees(err):.4f} deg; the "
-                 f"executed motion ({len(run_.q)} states) is {verdict}")  # fmt: skip
-    summary.update(waypoints=len(path), path_length=res.path_length, duration=traj.duration,
-                   tracking_peak_error=err, tracked_collision_free=tracked is None)  # fmt: skip
+    lines.append(
+        f"tracked by computed torque (simulated, 1 kHz): peak error {np.degrees(err):.4f} deg; the "
+        f"executed motion ({len(run_.q)} states) is {verdict}"
+    )
+    summary.update(
+        waypoints=len(path),
+        path_length=res.path_length,
+        duration=traj.duration,
+        tracking_peak_error=err,
+        tracked_collision_free=tracked is None,
+    )
     with Viewer(robot, verbose=False) as viewer:
         viewer.set_camera(target=0.5 * box.T[:3, 3])
         viewer.show_scene(scene)

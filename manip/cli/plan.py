@@ -29,8 +29,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--scene", required=True, metavar="SCENE.yaml", help="the obstacles (see the README)")
     p.add_argument("--start", nargs="+", metavar="Q", help="start: joint values or a pose name (default: neutral)")
     p.add_argument("--goal", nargs="+", metavar="Q", help="goal: joint values or a pose name")
-    p.add_argument("--goal-pose", nargs=6, type=float, metavar=("X", "Y", "Z", "ROLL", "PITCH", "YAW"),
-                   help="goal pose of the end effector [m; rad, or deg with --deg; X-Y-Z fixed angles]")  # fmt: skip
+    p.add_argument(
+        "--goal-pose",
+        nargs=6,
+        type=float,
+        metavar=("X", "Y", "Z", "ROLL", "PITCH", "YAW"),
+        help="goal pose of the end effector [m; rad, or deg with --deg; X-Y-Z fixed angles]",
+    )
     p.add_argument("--deg", action="store_true", help="angles are in degrees")
     p.add_argument("--planner", default="RRTConnect", help="an OMPL planner (default RRTConnect)")
     p.add_argument("--time-limit", type=float, default=1.0, help="planning budget [s] (default 1)")
@@ -64,6 +69,8 @@ def _number(token: str) -> bool:
 
 
 def run(args) -> int:
+    # One function of 70-odd lines on purpose: the command's steps in the order it prints them (robot,
+    # scene, start and goal, plan, plan.json, page), each reading the arguments the previous ones checked.
     # a sub-command's imports: loaded when the command runs, not whenever the parser is built
     from ..collision import load_scene
     from ..planning.planner import plan
@@ -90,8 +97,10 @@ def run(args) -> int:
     for p in (page, data):
         check_target(p, force=args.force) if out.is_dir() else None
     res = plan(robot, scene, start, goal, planner=args.planner, time_limit=args.time_limit, seed=args.seed)
-    print(f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
-          f"{scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad or m")  # fmt: skip
+    print(
+        f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
+        f"{scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad or m"
+    )
     straight = scene.first_collision(np.stack([start, res.goal if res.goal is not None else start]))
     if straight is not None:
         print("straight joint-space path: collides (" + ", ".join(f"{a} with {b}" for a, b in straight.pairs) + ")")
@@ -100,18 +109,32 @@ def run(args) -> int:
         return 1
     traj, path = res.trajectory, res.path
     assert traj is not None and path is not None  # a successful plan has both
-    print(f"  {len(path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
-          f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks")  # fmt: skip
-    print(f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
-          f"peak velocity {res.velocity_ratio:.3f} and torque {res.torque_ratio:.3f} of the limits")  # fmt: skip
+    print(
+        f"  {len(path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
+        f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks"
+    )
+    print(
+        f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
+        f"peak velocity {res.velocity_ratio:.3f} and torque {res.torque_ratio:.3f} of the limits"
+    )
     from ..viewer.viewer import Viewer
 
     t = np.linspace(0.0, traj.duration, min(MAX_SAMPLES, max(2, int(traj.duration * 100) + 1)))
     Q = traj(t)[0]
     output_dir(out)
-    record = {"robot": robot.name, "planner": res.planner, "joints": robot.joint_names, "waypoints": path.tolist(),
-              "t": t.tolist(), "q": Q.tolist(), "duration": traj.duration, "planning_s": res.time_s,
-              "retime_s": res.retime_s, "checks": res.checks, "dense_checks": res.dense_checks}  # fmt: skip
+    record = {
+        "robot": robot.name,
+        "planner": res.planner,
+        "joints": robot.joint_names,
+        "waypoints": path.tolist(),
+        "t": t.tolist(),
+        "q": Q.tolist(),
+        "duration": traj.duration,
+        "planning_s": res.time_s,
+        "retime_s": res.retime_s,
+        "checks": res.checks,
+        "dense_checks": res.dense_checks,
+    }
     write_atomic(data, json.dumps(record) + "\n", force=args.force)
     with Viewer(robot, verbose=False) as viewer:
         viewer.show_scene(scene)

@@ -63,8 +63,11 @@ def _serve(path: Path) -> int:
     server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
-    print(f"serving http://127.0.0.1:{server.server_address[1]}/{path.name} on 127.0.0.1 only; Ctrl-C stops",
-          file=sys.stderr, flush=True)  # fmt: skip
+    print(
+        f"serving http://127.0.0.1:{server.server_address[1]}/{path.name} on 127.0.0.1 only; Ctrl-C stops",
+        file=sys.stderr,
+        flush=True,
+    )
     try:
         thread.join()
     except KeyboardInterrupt:

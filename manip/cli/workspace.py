@@ -53,13 +53,22 @@ def run(args) -> int:
         for p in (data, page, *pngs):
             check_target(p, force=args.force)
     scene = load_scene(robot, args.scene) if args.scene else None
-    m = reachability_map(robot, resolution=args.resolution, orientations=args.orientations, scene=scene,
-                         seed=args.seed, client=args.scheduler, progress=True)  # fmt: skip
+    m = reachability_map(
+        robot,
+        resolution=args.resolution,
+        orientations=args.orientations,
+        scene=scene,
+        seed=args.seed,
+        client=args.scheduler,
+        progress=True,
+    )
     print(m.summary())
     reached = m.reachability > 0
     if reached.any():
-        print(f"  reachability index over the reached voxels: mean {m.reachability[reached].mean():.3f}; "
-              f"best manipulability {np.nanmax(m.manipulability):.4g}")  # fmt: skip
+        print(
+            f"  reachability index over the reached voxels: mean {m.reachability[reached].mean():.3f}; "
+            f"best manipulability {np.nanmax(m.manipulability):.4g}"
+        )
     output_dir(out)
     m.save(data, force=args.force)
     layers = (m.reachability.reshape(m.shape) > 0).sum(axis=(0, 1))  # reached voxels per z layer

@@ -103,8 +103,15 @@ class Scene:
         [('link2', 'wall')]
     """
 
-    def __init__(self, robot: Robot, srdf: str | None = "auto", resolution: float = DEFAULT_RESOLUTION,
-                 margin: float = 0.0, samples: int = 1000, seed: int = 0):  # fmt: skip
+    def __init__(
+        self,
+        robot: Robot,
+        srdf: str | None = "auto",
+        resolution: float = DEFAULT_RESOLUTION,
+        margin: float = 0.0,
+        samples: int = 1000,
+        seed: int = 0,
+    ):
         if robot.urdf is None:
             raise RobotError(
                 f"{robot.name}: a collision scene needs the robot's URDF (Robot.load/from_urdf/from_dh)",
@@ -119,8 +126,9 @@ class Scene:
             raise ArgumentError(argument="margin", value=self.margin, expected="a distance >= 0 [m]")
         samples = _checks.integer(samples, "samples", 0, 100_000)
         check_meshes(robot.urdf, robot.package_dirs, robot.name)
-        geom, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, self._model, robot.urdf,
-                                           pin.GeometryType.COLLISION, None, robot.package_dirs)  # fmt: skip
+        geom, exc, detail = capture_stderr(
+            pin.buildGeomFromUrdfString, self._model, robot.urdf, pin.GeometryType.COLLISION, None, robot.package_dirs
+        )
         if exc is not None:
             raise RobotError(
                 f"{robot.name}: cannot load the collision geometry: {clean_detail(detail, exc)}", robot=robot.name
@@ -131,8 +139,9 @@ class Scene:
             )
         self._robot_geom = geom
         # a DH robot's link{i}_root and link{i} are one rigid link (link i of the table): named link{i}
-        self._bodies = [_body(self._model.frames[o.parentFrame].name, robot.table is not None)
-                        for o in geom.geometryObjects]  # fmt: skip
+        self._bodies = [
+            _body(self._model.frames[o.parentFrame].name, robot.table is not None) for o in geom.geometryObjects
+        ]
         path = robot.srdf if srdf == "auto" else srdf
         self.srdf = None if path is None else str(path)
         disabled = _pairs.read_srdf(self.srdf) if self.srdf else {}
@@ -161,8 +170,15 @@ class Scene:
     def spec(self) -> SceneSpec:
         """A :class:`SceneSpec` that rebuilds this scene in another process (a Dask worker): the robot's
         spec, the options and the obstacles (a mesh obstacle's file must exist there too)."""
-        return SceneSpec(self.robot.spec(), self.srdf, self.resolution, self.margin, self._samples, self._seed,
-                         tuple(self._obstacles.values()))  # fmt: skip
+        return SceneSpec(
+            self.robot.spec(),
+            self.srdf,
+            self.resolution,
+            self.margin,
+            self._samples,
+            self._seed,
+            tuple(self._obstacles.values()),
+        )
 
     # ---------------------------------------------------------------- obstacles
 
@@ -197,8 +213,16 @@ class Scene:
         """Add an :class:`Obstacle` (e.g. one of another scene's)."""
         if not isinstance(obstacle, Obstacle):
             raise SceneError(None, "obstacle", type(obstacle).__name__, "expected an Obstacle")
-        return self._add(shapes.make(obstacle.name, obstacle.kind, obstacle.size or None, obstacle.T,
-                                     path=obstacle.path, scale=obstacle.scale))  # fmt: skip
+        return self._add(
+            shapes.make(
+                obstacle.name,
+                obstacle.kind,
+                obstacle.size or None,
+                obstacle.T,
+                path=obstacle.path,
+                scale=obstacle.scale,
+            )
+        )
 
     def remove(self, name: str) -> None:
         """Remove the obstacle ``name``."""
@@ -246,8 +270,11 @@ class Scene:
         self._geom, self._gdata, self._data = g, gdata, self._model.createData()
         # the yes/no queries go through a broadphase (axis-aligned boxes first; 3-5x faster on the Panda,
         # the same answers): the naive one for a few geometries, a dynamic AABB tree for many
-        manager = pin.BroadPhaseManager_NaiveCollisionManager if g.ngeoms <= 64 else (
-            pin.BroadPhaseManager_DynamicAABBTreeCollisionManager)  # fmt: skip
+        manager = (
+            pin.BroadPhaseManager_NaiveCollisionManager
+            if g.ngeoms <= 64
+            else (pin.BroadPhaseManager_DynamicAABBTreeCollisionManager)
+        )
         bp_gdata = g.createData()
         for req in bp_gdata.collisionRequests:
             req.security_margin = self.margin
@@ -264,16 +291,20 @@ class Scene:
 
     def pairs(self) -> list[PairInfo]:
         """Every pair of geometries (robot-robot, robot-obstacle), checked or not, with the rule that decided."""
-        return [PairInfo(self._names[i], self._names[j], self._all_bodies[i], self._all_bodies[j], rule == "checked",
-                         rule) for i, j, rule in self._info]  # fmt: skip
+        return [
+            PairInfo(self._names[i], self._names[j], self._all_bodies[i], self._all_bodies[j], rule == "checked", rule)
+            for i, j, rule in self._info
+        ]
 
     @property
     def n_checked_pairs(self) -> int:
         return len(self._checked)
 
     def __repr__(self) -> str:
-        return (f"Scene({self.robot.name!r}: {self._robot_geom.ngeoms} robot geometries, {len(self._obstacles)} "
-                f"obstacles, {len(self._checked)} pairs checked)")  # fmt: skip
+        return (
+            f"Scene({self.robot.name!r}: {self._robot_geom.ngeoms} robot geometries, {len(self._obstacles)} "
+            f"obstacles, {len(self._checked)} pairs checked)"
+        )
 
     # ---------------------------------------------------------------- queries
 
@@ -314,8 +345,15 @@ class Scene:
         k = pin.computeDistances(self._model, self._data, self._geom, self._gdata, self._q(q))
         i, j = self._checked[k]
         r = self._gdata.distanceResults[k]
-        return Distance(float(r.min_distance), self._all_bodies[i], self._all_bodies[j], self._names[i],
-                        self._names[j], np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2()))  # fmt: skip
+        return Distance(
+            float(r.min_distance),
+            self._all_bodies[i],
+            self._all_bodies[j],
+            self._names[i],
+            self._names[j],
+            np.array(r.getNearestPoint1()),
+            np.array(r.getNearestPoint2()),
+        )
 
     @renamed_keywords(q0="start", q1="goal")
     def path_free(self, start: ArrayLike, goal: ArrayLike, resolution: float | None = None) -> bool:

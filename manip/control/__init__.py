@@ -21,8 +21,19 @@ from .design import (
 )
 
 __all__ = [
-    "pd_gains", "second_order", "step_response", "independent_joint_gains", "max_inertia", "closed_loop_rate",
+    "pd_gains",
+    "second_order",
+    "step_response",
+    "independent_joint_gains",
+    "max_inertia",
+    "closed_loop_rate",
     "response_metrics",
-    "SecondOrder", "Metrics", "ResonanceWarning", "PD", "PID", "GravityCompensatedPD", "ComputedTorque",
+    "SecondOrder",
+    "Metrics",
+    "ResonanceWarning",
+    "PD",
+    "PID",
+    "GravityCompensatedPD",
+    "ComputedTorque",
     "ResolvedRate",
-]  # fmt: skip
+]

@@ -124,8 +124,11 @@ def pd_gains(
     if wn <= 0:
         raise ArgumentError(argument="wn", value=wn, expected="a finite number > 0 [rad/s]")
     if resonance is not None and wn > 0.5 * _checks.scalar(resonance, "resonance"):
-        warnings.warn(f"wn = {wn:.4g} rad/s exceeds half the structural resonance ({resonance:.4g} rad/s)",
-                      ResonanceWarning, stacklevel=2)  # fmt: skip
+        warnings.warn(
+            f"wn = {wn:.4g} rad/s exceeds half the structural resonance ({resonance:.4g} rad/s)",
+            ResonanceWarning,
+            stacklevel=2,
+        )
     kp, kd = m * wn * wn, 2.0 * zeta * m * wn
     return (float(kp), float(kd)) if np.ndim(kp) == 0 else (kp, kd)
 
@@ -212,8 +215,14 @@ def response_metrics(
     z = (Y - start) / step  # normalised: 0 -> 1
     over = np.maximum(z.max(axis=0) - 1.0, 0.0)
     outside = np.abs(z - 1.0) > band
-    settle = np.array([t[np.flatnonzero(col)[-1] + 1] if col.any() and np.flatnonzero(col)[-1] + 1 < len(t)
-                       else (t[0] if not col.any() else np.nan) for col in outside.T])  # fmt: skip
+    settle = np.array(
+        [
+            t[np.flatnonzero(col)[-1] + 1]
+            if col.any() and np.flatnonzero(col)[-1] + 1 < len(t)
+            else (t[0] if not col.any() else np.nan)
+            for col in outside.T
+        ]
+    )
     rise = np.array([_cross(t, z[:, j], 0.9) - _cross(t, z[:, j], 0.1) for j in range(z.shape[1])])
     sse = target - Y[-1]
     if single:

@@ -71,12 +71,17 @@ def table_from_dict(d: Any) -> DHTable:
         scale = [A if j.revolute else L for j in joints]
         named = {k: check_vector(q, len(joints), None, f"poses.{k}") * scale for k, q in named.items()}
     return DHTable(
-        tuple(joints), convention=convention, name=name, base=np.eye(4) if base is None else base,
-        tool=np.eye(4) if tool is None else tool, gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
-        configurations=named or {}, inertia_check=d.get("inertia_check", "physical"),
+        tuple(joints),
+        convention=convention,
+        name=name,
+        base=np.eye(4) if base is None else base,
+        tool=np.eye(4) if tool is None else tool,
+        gravity=(float(gravity[0]), float(gravity[1]), float(gravity[2])),
+        configurations=named or {},
+        inertia_check=d.get("inertia_check", "physical"),
         radius=None if d.get("radius") is None else check_number(d["radius"], None, "radius") * L,
         units=_unit_names(d.get("units")),
-    )  # fmt: skip
+    )
 
 
 def _unit_names(u) -> tuple[str, str]:
@@ -285,8 +290,12 @@ class _StrictLoader(yaml.SafeLoader):
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
             where = f"line {event.start_mark.line + 1}"
-            raise DHTableError(None, "yaml", f"*{str(event.anchor)[:40]}",
-                               f"{where}: YAML aliases are not accepted (write the values out)")  # fmt: skip
+            raise DHTableError(
+                None,
+                "yaml",
+                f"*{str(event.anchor)[:40]}",
+                f"{where}: YAML aliases are not accepted (write the values out)",
+            )
         self._depth = getattr(self, "_depth", 0) + 1
         try:
             if self._depth > MAX_DEPTH:

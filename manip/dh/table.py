@@ -134,19 +134,23 @@ def dh_matrix(a: float, alpha: float, d: float, theta: float, convention: str = 
     """
     ct, st, ca, sa = math.cos(theta), math.sin(theta), math.cos(alpha), math.sin(alpha)
     if convention == "standard":
-        return np.array([
-            [ct, -st * ca, st * sa, a * ct],
-            [st, ct * ca, -ct * sa, a * st],
-            [0.0, sa, ca, d],
-            [0.0, 0.0, 0.0, 1.0],
-        ])  # fmt: skip
+        return np.array(
+            [
+                [ct, -st * ca, st * sa, a * ct],
+                [st, ct * ca, -ct * sa, a * st],
+                [0.0, sa, ca, d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
     if convention == "modified":
-        return np.array([
-            [ct, -st, 0.0, a],
-            [st * ca, ct * ca, -sa, -sa * d],
-            [st * sa, ct * sa, ca, ca * d],
-            [0.0, 0.0, 0.0, 1.0],
-        ])  # fmt: skip
+        return np.array(
+            [
+                [ct, -st, 0.0, a],
+                [st * ca, ct * ca, -sa, -sa * d],
+                [st * sa, ct * sa, ca, ca * d],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
     raise DHTableError(None, "convention", convention, f"expected one of {', '.join(CONVENTIONS)}")
 
 
@@ -222,14 +226,17 @@ class DHTable:
             for i, j in enumerate(named):
                 if j.inertia is not None and not moments_are_physical(np.array(j.inertia)):
                     raise DHTableError(
-                        i + 1, "inertia", j.inertia,
+                        i + 1,
+                        "inertia",
+                        j.inertia,
                         "principal moments violate the triangle inequality (set inertia_check: psd for a "
                         "published model that is not physically consistent)",
-                    )  # fmt: skip
+                    )
         units = tuple(self.units) if isinstance(self.units, (tuple, list)) else ()
         if len(units) != 2 or units[0] not in LENGTH_UNITS or units[1] not in ANGLE_UNITS:
-            raise DHTableError(None, "units", self.units,
-                               f"expected (length, angle) in {tuple(LENGTH_UNITS)} x {tuple(ANGLE_UNITS)}")  # fmt: skip
+            raise DHTableError(
+                None, "units", self.units, f"expected (length, angle) in {tuple(LENGTH_UNITS)} x {tuple(ANGLE_UNITS)}"
+            )
         object.__setattr__(self, "units", units)
         if self.radius is not None:
             r = check_number(self.radius, None, "radius")
@@ -380,6 +387,16 @@ DHTable.__init__ = renamed_keywords(poses="configurations")(DHTable.__init__)  #
 
 
 __all__ = [
-    "DHJoint", "DHTable", "Motor", "dh_matrix", "CONVENTIONS", "JOINT_TYPES",
-    "ANGLE_UNITS", "LENGTH_UNITS", "INERTIA_CHECKS", "JOINT_KEYS", "MOTOR_KEYS", "TABLE_KEYS",
-]  # fmt: skip
+    "DHJoint",
+    "DHTable",
+    "Motor",
+    "dh_matrix",
+    "CONVENTIONS",
+    "JOINT_TYPES",
+    "ANGLE_UNITS",
+    "LENGTH_UNITS",
+    "INERTIA_CHECKS",
+    "JOINT_KEYS",
+    "MOTOR_KEYS",
+    "TABLE_KEYS",
+]

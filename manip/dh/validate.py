@@ -25,9 +25,20 @@ LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
 ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
 MOTOR_KEYS = ("inertia", "gear", "viscous", "coulomb")
 JOINT_KEYS = (
-    "name", "type", "a", "alpha", "d", "theta", "limits", "velocity", "effort",
-    "mass", "com", "inertia", "motor",
-)  # fmt: skip
+    "name",
+    "type",
+    "a",
+    "alpha",
+    "d",
+    "theta",
+    "limits",
+    "velocity",
+    "effort",
+    "mass",
+    "com",
+    "inertia",
+    "motor",
+)
 TABLE_KEYS = ("name", "convention", "units", "gravity", "base", "tool", "inertia_check", "radius", "poses", "joints")
 INERTIA_CHECKS = ("physical", "psd")
 INERTIA_KEYS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
@@ -130,11 +141,13 @@ def _inertia(value, row) -> tuple:
             if k not in value:
                 raise DHTableError(row, "inertia", value, f"missing {k}")
         v = {k: check_number(value.get(k, 0.0), row, f"inertia.{k}") for k in INERTIA_KEYS}
-        inertia = np.array([
-            [v["ixx"], v["ixy"], v["ixz"]],
-            [v["ixy"], v["iyy"], v["iyz"]],
-            [v["ixz"], v["iyz"], v["izz"]],
-        ])  # fmt: skip
+        inertia = np.array(
+            [
+                [v["ixx"], v["ixy"], v["ixz"]],
+                [v["ixy"], v["iyy"], v["iyz"]],
+                [v["ixz"], v["iyz"], v["izz"]],
+            ]
+        )
     else:
         try:
             inertia = np.asarray(value, dtype=float)

@@ -84,8 +84,15 @@ def local_cluster(n_workers: int | None = None) -> Any:
     with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
         # no dashboard; the scheduler's small HTTP server (health, metrics) on a free loopback port
         http = {"dashboard": False, "dashboard_address": "127.0.0.1:0"}
-        return distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                        dashboard_address=None, silence_logs=40, scheduler_kwargs=http)  # fmt: skip
+        return distributed.LocalCluster(
+            n_workers=n,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            silence_logs=40,
+            scheduler_kwargs=http,
+        )
 
 
 _SETUP: list[bool] = []

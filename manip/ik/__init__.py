@@ -20,6 +20,16 @@ from .numerical.scalar import IKResult, solve, verify
 __all__ = [
     "analytic_batch",
     "AnalyticBatch",
-    "two_link", "trig", "analytic", "AnalyticSolution", "solve", "IKResult", "IKOptions", "verify",
-    "solve_batch", "BatchIKResult", "choose", "Choice",
-]  # fmt: skip
+    "two_link",
+    "trig",
+    "analytic",
+    "AnalyticSolution",
+    "solve",
+    "IKResult",
+    "IKOptions",
+    "verify",
+    "solve_batch",
+    "BatchIKResult",
+    "choose",
+    "Choice",
+]

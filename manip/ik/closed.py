@@ -49,11 +49,15 @@ def two_link_floats(l1: float, l2: float, x: float, y: float, tol: float = 1e-12
         raise Unreachable(
             f"({x:g}, {y:g}) is at distance {r:.6g} m from the base, outside the reachable ring "
             f"{inner:.6g} <= r <= {outer:.6g} m",
-            distance=r, ring=(inner, outer),
-        )  # fmt: skip
+            distance=r,
+            ring=(inner, outer),
+        )
     if r < scale:
-        raise Unreachable("the base point is reached with every theta1 (l1 = l2): no isolated solution",
-                          distance=r, ring=(inner, outer))  # fmt: skip
+        raise Unreachable(
+            "the base point is reached with every theta1 (l1 = l2): no isolated solution",
+            distance=r,
+            ring=(inner, outer),
+        )
     c2 = min(1.0, max(-1.0, c2))
     s2 = math.sqrt(max(0.0, 1.0 - c2 * c2))
     boundary = abs(r - outer) <= scale or abs(r - inner) <= scale

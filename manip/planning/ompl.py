@@ -42,26 +42,11 @@ def planners() -> tuple[str, ...]:
     )
 
 
-def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: float, seed, simplify=None):
-    """Plan from ``start`` [k] to any of ``goals`` [g x k] inside the box [lower, upper].
-
-    Args:
-        valid: fn(q [k]) -> bool, the state validity check (collision-free).
-        motion: fn(qa [k], qb [k]) -> bool, the motion check (the straight segment is free): OMPL's
-            motions are checked exactly as the scene re-checks the final path, so that the two agree.
-        simplify: None (keep the planner's path), or fn(W [m x k]) -> bool, the path check that each
-            step of OMPL's simplifier must pass (else the path before that step is kept).
-
-    Returns:
-        (status, waypoints [m x k] or None, planning seconds, simplification seconds)
-    """
-    ob, og, ou = _ompl()
-    names = planners()
-    if planner not in names:
-        raise OptionError("planner", planner, names)
-    if seed is not None:
-        ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)  # OMPL refuses 0; new RNGs below draw from this seed
-    k = len(start)
+def _space_information(ob, lower, upper, valid, motion):
+    """(space, space information, checks) of the box [lower, upper] with the state and motion checks
+    set; the checks (the state check and the motion validator) are returned so that the caller keeps
+    them alive as long as OMPL may call them, and releases the validator with the problem."""
+    k = len(lower)
     space = ob.RealVectorStateSpace(k)
     bounds = ob.RealVectorBounds(k)
     for i in range(k):
@@ -90,6 +75,30 @@ def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: f
     validator = Motion(si)
     si.setMotionValidator(validator)
     si.setup()
+    return space, si, (check, validator)
+
+
+def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: float, seed, simplify=None):
+    """Plan from ``start`` [k] to any of ``goals`` [g x k] inside the box [lower, upper].
+
+    Args:
+        valid: fn(q [k]) -> bool, the state validity check (collision-free).
+        motion: fn(qa [k], qb [k]) -> bool, the motion check (the straight segment is free): OMPL's
+            motions are checked exactly as the scene re-checks the final path, so that the two agree.
+        simplify: None (keep the planner's path), or fn(W [m x k]) -> bool, the path check that each
+            step of OMPL's simplifier must pass (else the path before that step is kept).
+
+    Returns:
+        (status, waypoints [m x k] or None, planning seconds, simplification seconds)
+    """
+    ob, og, ou = _ompl()
+    names = planners()
+    if planner not in names:
+        raise OptionError("planner", planner, names)
+    if seed is not None:
+        ou.RNG.setSeed(int(seed) % (2**31 - 1) + 1)  # OMPL refuses 0; new RNGs below draw from this seed
+    k = len(start)
+    space, si, (check, validator) = _space_information(ob, lower, upper, valid, motion)
     pdef = ob.ProblemDefinition(si)
     pdef.addStartState(_state(space, start))
     goal = ob.GoalStates(si)

@@ -16,8 +16,10 @@ if TYPE_CHECKING:
 def robot_text(robot: Robot) -> str:
     """What ``manip info`` and ``print(robot)`` show (see :meth:`manip.robot.Robot.describe`)."""
     m, metres = robot.model, robot.prismatic
-    head = (f"{robot.name}: {robot.nv} DOF (nq = {robot.nq}, nv = {robot.nv}), total mass {robot.mass:.4g} kg, "
-            f"end effector {robot.ee!r}")  # fmt: skip
+    head = (
+        f"{robot.name}: {robot.nv} DOF (nq = {robot.nq}, nv = {robot.nv}), total mass {robot.mass:.4g} kg, "
+        f"end effector {robot.ee!r}"
+    )
 
     def limit(x, scale, unit):  # "-" for no limit (inf, or Pinocchio's +-1.8e308 default)
         return f"{x * scale:.4g} {unit}" if abs(x) < 1e300 else "-"

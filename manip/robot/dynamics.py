@@ -99,8 +99,10 @@ class RobotDynamics:
         """``plus + tau_f(v)`` on Python floats (lists): 6 joints cost about 1 us, half of what the
         same in numpy calls costs (this runs in every inverse and forward dynamics call with friction,
         and at every simulation step)."""
-        return [t + b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0))
-                for t, x, (b, p, n) in zip(plus, v, self._friction_terms)]  # fmt: skip
+        return [
+            t + b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0))
+            for t, x, (b, p, n) in zip(plus, v, self._friction_terms)
+        ]
 
     @property
     def has_friction(self) -> bool:
@@ -203,8 +205,9 @@ class RobotDynamics:
         except FAST_PATH_ERRORS:
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
-        return _finite_result(_aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau",
-                              "accelerations")  # fmt: skip
+        return _finite_result(
+            _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau", "accelerations"
+        )
 
     def kinetic_energy(self, q: ArrayLike, v: ArrayLike) -> float:
         """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""

@@ -79,8 +79,15 @@ class RobotSpec:
 
     @property
     def key(self) -> str:
-        parts = (self.kind, self.text, self.ee, self.name or "", "\0".join(self.package_dirs), self.srdf or "",
-                 str(self.free_flyer))  # fmt: skip
+        parts = (
+            self.kind,
+            self.text,
+            self.ee,
+            self.name or "",
+            "\0".join(self.package_dirs),
+            self.srdf or "",
+            str(self.free_flyer),
+        )
         return hashlib.sha256("\x1f".join(parts).encode()).hexdigest()
 
     def build(self) -> Robot:
@@ -112,9 +119,16 @@ class Robot(RobotDynamics):
         [2.0, 0.0, 0.0]
     """
 
-    def __init__(self, model: pin.Model, ee: str | None = None, name: str | None = None,
-                 table: DHTable | None = None, urdf: str | None = None, package_dirs: list[str] | None = None,
-                 srdf: str | None = None):  # fmt: skip
+    def __init__(
+        self,
+        model: pin.Model,
+        ee: str | None = None,
+        name: str | None = None,
+        table: DHTable | None = None,
+        urdf: str | None = None,
+        package_dirs: list[str] | None = None,
+        srdf: str | None = None,
+    ):
         self._model = pin.Model(model)
         if table is not None:  # motor data: rotor inertia into the model, friction kept here
             arm, *friction = motor_terms(table, self._model.nv)
@@ -180,9 +194,14 @@ class Robot(RobotDynamics):
         model_path = loader.model_path or rl.getModelPath(rel)
         root = pin.JointModelFreeFlyer() if loader.free_flyer else None
         srdf = loader.srdf_filename and os.path.join(model_path, loader.path, loader.srdf_subpath, loader.srdf_filename)
-        return cls.from_urdf(os.path.join(model_path, rel), package_dirs=[os.path.join(model_path, "../..")],
-                             ee=ee or NAMED_EE.get(name), name=name, root_joint=root,
-                             srdf=srdf if srdf and os.path.isfile(srdf) else None)  # fmt: skip
+        return cls.from_urdf(
+            os.path.join(model_path, rel),
+            package_dirs=[os.path.join(model_path, "../..")],
+            ee=ee or NAMED_EE.get(name),
+            name=name,
+            root_joint=root,
+            srdf=srdf if srdf and os.path.isfile(srdf) else None,
+        )
 
     @classmethod
     def from_urdf(
@@ -413,8 +432,11 @@ class Robot(RobotDynamics):
         if self.table is not None:
             return RobotSpec("dh", self.table.to_yaml(), self.ee, self.name)
         if self.urdf is None:
-            raise RobotError(f"{self.name}: built from a Pinocchio model without its URDF: it cannot be sent to "
-                             "workers (load it with Robot.load/from_urdf/from_dh)", robot=self.name)  # fmt: skip
+            raise RobotError(
+                f"{self.name}: built from a Pinocchio model without its URDF: it cannot be sent to "
+                "workers (load it with Robot.load/from_urdf/from_dh)",
+                robot=self.name,
+            )
         free = self._model.njoints > 1 and joint_kind(self._model.joints[1]) is JointKind.FREE_FLYER
         return RobotSpec("urdf", self.urdf, self.ee, self.name, tuple(self.package_dirs), self.srdf, free)
 

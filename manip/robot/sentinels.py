@@ -54,8 +54,10 @@ def find(model: pin.Model, data: pin.Data, ee: int) -> dict[str, int | None]:
     coordinates of romeo)."""
     m, d, nv = model, data, model.nv
     rng = np.random.default_rng(0)
-    states = [[pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, nv)), rng.uniform(-1, 1, nv),
-               rng.uniform(-1, 1, nv)] for _ in range(2)]  # fmt: skip
+    states = [
+        [pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, nv)), rng.uniform(-1, 1, nv), rng.uniform(-1, 1, nv)]
+        for _ in range(2)
+    ]
 
     def probe(call, n):  # call(model, data, the first n of q, v, a/tau)
         return sentinel(lambda *x: call(m, d, *x), [s[:n] for s in states])

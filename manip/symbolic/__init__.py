@@ -17,6 +17,19 @@ from .singular import det, manipulability, singularities
 from .table import SymJoint, SymTable, from_dict, from_table, load, shorthand, to_numeric  # noqa: F401 - SymJoint: a row's type
 
 __all__ = [
-    "SymTable", "from_dict", "load", "from_table", "fk", "frames", "jacobian", "det", "manipulability",
-    "singularities", "mass_matrix", "equations_of_motion", "EquationsOfMotion", "shorthand", "to_numeric",
-]  # fmt: skip
+    "SymTable",
+    "from_dict",
+    "load",
+    "from_table",
+    "fk",
+    "frames",
+    "jacobian",
+    "det",
+    "manipulability",
+    "singularities",
+    "mass_matrix",
+    "equations_of_motion",
+    "EquationsOfMotion",
+    "shorthand",
+    "to_numeric",
+]

@@ -101,6 +101,7 @@ def equations_of_motion(table, bodies: str = "point") -> EquationsOfMotion:
     for k in range(t.n):
         for j in range(t.n):
             half, d = sympy.Rational(1, 2), sympy.diff
-            C[k, j] = tidy(sum(half * (d(M[k, j], q[i]) + d(M[k, i], q[j]) - d(M[i, j], q[k])) * qd[i]
-                                for i in range(t.n)))  # fmt: skip
+            C[k, j] = tidy(
+                sum(half * (d(M[k, j], q[i]) + d(M[k, i], q[j]) - d(M[i, j], q[k])) * qd[i] for i in range(t.n))
+            )
     return EquationsOfMotion(M, C, G, sympy.Matrix(tau), q, qd, qdd)

@@ -64,9 +64,21 @@ def _det_spherical_wrist(t: SymTable):
     k = {m: sympy.Dummy(positive=True) for m in sorted({abs(f) for f in floats}, key=float)}
     sub = {f: k[abs(f)] if f > 0 else -k[abs(f)] for f in floats}
     sympify = sympy.sympify
-    exact_t = replace(t, joints=[replace(j, a=sympify(j.a).xreplace(sub), alpha=sympify(j.alpha).xreplace(sub),
-                                         d=sympify(j.d).xreplace(sub), theta=sympify(j.theta).xreplace(sub))
-                                 for j in t.joints], base=t.base.xreplace(sub), tool=t.tool.xreplace(sub))  # fmt: skip
+    exact_t = replace(
+        t,
+        joints=[
+            replace(
+                j,
+                a=sympify(j.a).xreplace(sub),
+                alpha=sympify(j.alpha).xreplace(sub),
+                d=sympify(j.d).xreplace(sub),
+                theta=sympify(j.theta).xreplace(sub),
+            )
+            for j in t.joints
+        ],
+        base=t.base.xreplace(sub),
+        tool=t.tool.xreplace(sub),
+    )
     axes = joint_axes(exact_t, frames(exact_t))
     w = axes[4][:3, 3]  # on joint 5's axis: where the wrist axes meet, for a spherical wrist
     cols = []

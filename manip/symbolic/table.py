@@ -103,8 +103,13 @@ def _tokens(text: str, row, field: str) -> list[tuple[str, str]]:
         if not m or m.end() == pos:
             if text[pos:].strip() == "":
                 break
-            raise DHTableError(row, field, text, f"unexpected {text[pos:pos + 10]!r}: use numbers, names, + - * /, "
-                               f"powers up to {MAX_POWER}, pi, sin, cos")  # fmt: skip
+            raise DHTableError(
+                row,
+                field,
+                text,
+                f"unexpected {text[pos : pos + 10]!r}: use numbers, names, + - * /, "
+                f"powers up to {MAX_POWER}, pi, sin, cos",
+            )
         tokens.append(m.group(1) and ("num", m.group(1)) or m.group(2) and ("name", m.group(2)) or ("op", m.group(3)))
         pos = m.end()
     return tokens

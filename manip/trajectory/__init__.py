@@ -11,7 +11,16 @@ from .poly import LSPBTrajectory, cubic, linear, lspb, quintic, via_points
 from .timeopt import Infeasible, time_optimal
 
 __all__ = [
-    "Trajectory", "linear", "cubic", "quintic", "via_points", "lspb", "LSPBTrajectory",
-    "cartesian_line", "CartesianLine", "time_optimal",
-    "SingularPath", "Infeasible",
-]  # fmt: skip
+    "Trajectory",
+    "linear",
+    "cubic",
+    "quintic",
+    "via_points",
+    "lspb",
+    "LSPBTrajectory",
+    "cartesian_line",
+    "CartesianLine",
+    "time_optimal",
+    "SingularPath",
+    "Infeasible",
+]

@@ -19,8 +19,16 @@ if TYPE_CHECKING:
     from ..robot.robot import Robot
 
 
-def cartesian_line(robot: Robot, T0: PoseLike, T1: PoseLike, duration: float, n: int = 50, frame: str | None = None,
-                   q0: ArrayLike | None = None, singular_tol: float = 1e-3) -> CartesianLine:  # fmt: skip
+def cartesian_line(
+    robot: Robot,
+    T0: PoseLike,
+    T1: PoseLike,
+    duration: float,
+    n: int = 50,
+    frame: str | None = None,
+    q0: ArrayLike | None = None,
+    singular_tol: float = 1e-3,
+) -> CartesianLine:
     """Move ``frame`` (default: the end effector) along the straight line from pose T0 to T1 [4x4].
 
     The position follows the segment and the rotation the geodesic R0 exp(s log(R0^T R1)), with a

@@ -150,8 +150,9 @@ def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
         )
     # "seidel" is what toppra picks itself for linear constraints (the first solver, always available);
     # naming it skips its per-call search of sys.path for optional solvers
-    instance = ta.algorithm.TOPPRA(constraints, geometric, gridpoints=grid, solver_wrapper="seidel",
-                                   parametrizer="ParametrizeConstAccel")  # fmt: skip
+    instance = ta.algorithm.TOPPRA(
+        constraints, geometric, gridpoints=grid, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"
+    )
     out = instance.compute_trajectory(0.0, 0.0)
     if out is None:
         data = instance.problem_data

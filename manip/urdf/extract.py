@@ -99,9 +99,13 @@ def to_dh(source, base_link: str | None = None, tip_link: str | None = None, nam
         joints.append(_joint(model, jid, lines[k][2], (theta, d, a, alpha), F[k + 1], data, T_base_w))
     physical = all(j.inertia is None or moments_are_physical(np.array(j.inertia)) for j in joints)
     return DHTable(
-        tuple(joints), convention="standard", name=name or model.name, base=F[0],
-        tool=np.linalg.solve(F[-1], T_base_tip), inertia_check="physical" if physical else "psd",
-    )  # fmt: skip
+        tuple(joints),
+        convention="standard",
+        name=name or model.name,
+        base=F[0],
+        tool=np.linalg.solve(F[-1], T_base_tip),
+        inertia_check="physical" if physical else "psd",
+    )
 
 
 def _bodies(model) -> list[str]:
@@ -123,8 +127,9 @@ def _chain(model, base_joint: int, tip_joint: int, base_link: str, tip_link: str
     for jid in chain:
         jm = model.joints[jid]
         if not (jm.nq == 1 or joint_kind(jm) is JointKind.CONTINUOUS) or jm.nv != 1:
-            raise URDFError(f"joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DOF revolute, continuous or "
-                            "prismatic joint")  # fmt: skip
+            raise URDFError(
+                f"joint {model.names[jid]!r} ({jm.shortname()}) is not a 1-DOF revolute, continuous or prismatic joint"
+            )
     if not chain:
         raise URDFError(f"no movable joint between {base_link!r} and {tip_link!r}")
     return chain
@@ -228,7 +233,14 @@ def _joint(model, jid, revolute, params, F_i, data, T_base_w) -> DHJoint:
             inertia=tuple(tuple(float(x) for x in row) for row in 0.5 * (I_c + I_c.T)),
         )
     return DHJoint(
-        "revolute" if revolute else "prismatic", a=a, alpha=alpha, d=d, theta=theta,
-        name=model.names[jid], limits=limits,
-        velocity=vel if 0 < vel < 1e10 else None, effort=eff if 0 < eff < 1e10 else None, **kw,
-    )  # fmt: skip
+        "revolute" if revolute else "prismatic",
+        a=a,
+        alpha=alpha,
+        d=d,
+        theta=theta,
+        name=model.names[jid],
+        limits=limits,
+        velocity=vel if 0 < vel < 1e10 else None,
+        effort=eff if 0 < eff < 1e10 else None,
+        **kw,
+    )

@@ -87,8 +87,11 @@ def parse_strict(xml: str, source: str | None = None):
         raise URDFError("DOCTYPE declarations are not accepted", source=source)
     joints, links = len(root.findall("joint")), len(root.findall("link"))
     if joints > MAX_URDF_JOINTS or links > MAX_URDF_LINKS:
-        raise URDFError(f"{joints} joints and {links} links: more than the limits of {MAX_URDF_JOINTS} joints and "
-                        f"{MAX_URDF_LINKS} links (manip.limits)", source=source)  # fmt: skip
+        raise URDFError(
+            f"{joints} joints and {links} links: more than the limits of {MAX_URDF_JOINTS} joints and "
+            f"{MAX_URDF_LINKS} links (manip.limits)",
+            source=source,
+        )
     return root
 
 
@@ -177,8 +180,10 @@ def check_meshes(xml: str, package_dirs, source=None) -> list[str]:
                 break
         if found is None:
             where = ", ".join(str(r) for r in roots[:3]) or "none (a URDF given as text: pass package_dirs)"
-            raise URDFError(f"mesh {name[:120]!r} is not a file inside the URDF's folder or its package roots "
-                            f"({where})", source=source)  # fmt: skip
+            raise URDFError(
+                f"mesh {name[:120]!r} is not a file inside the URDF's folder or its package roots ({where})",
+                source=source,
+            )
         out.append(found)
     return out
 
@@ -258,12 +263,18 @@ def check_inertias(model, source=None, inertia_check: str = "physical") -> None:
         eig = np.sort(np.linalg.eigvalsh(inertia.inertia))
         tol = 1e-12 + 1e-9 * abs(eig[2])
         if eig[0] < -tol:
-            raise URDFError(f"body of joint {model.names[k]!r}: inertia not positive semi-definite "
-                            f"(eigenvalue {eig[0]:.3g} kg m^2)", source=source)  # fmt: skip
+            raise URDFError(
+                f"body of joint {model.names[k]!r}: inertia not positive semi-definite "
+                f"(eigenvalue {eig[0]:.3g} kg m^2)",
+                source=source,
+            )
         if inertia_check == "physical" and eig[0] + eig[1] < eig[2] - tol:
-            raise URDFError(f"body of joint {model.names[k]!r}: principal moments {eig.round(9).tolist()} kg m^2 "
-                            "violate the triangle inequality (inertia_check='psd' accepts a published model "
-                            "that does)", source=source)  # fmt: skip
+            raise URDFError(
+                f"body of joint {model.names[k]!r}: principal moments {eig.round(9).tolist()} kg m^2 "
+                "violate the triangle inequality (inertia_check='psd' accepts a published model "
+                "that does)",
+                source=source,
+            )
 
 
 _DECLARED = re.compile(r"<!--\s*manip:\s*inertia_check=(\w+)")

@@ -96,10 +96,17 @@ def from_dh(table: DHTable) -> str:
         else:
             origin, moving = dh_matrix(j.a, j.alpha, j.d, j.theta, "modified"), f"link{i}"
         joints.append(
-            yd.Joint(j.name, type=j.type, parent=prev, child=moving, origin=origin,
-                     axis=np.array([0.0, 0.0, 1.0]), dynamics=_dynamics(j),
-                     limit=yd.Limit(effort=eff, velocity=vel, lower=lo, upper=hi))
-        )  # fmt: skip
+            yd.Joint(
+                j.name,
+                type=j.type,
+                parent=prev,
+                child=moving,
+                origin=origin,
+                axis=np.array([0.0, 0.0, 1.0]),
+                dynamics=_dynamics(j),
+                limit=yd.Limit(effort=eff, velocity=vel, lower=lo, upper=hi),
+            )
+        )
         visuals[prev] += _segment(origin[:3, 3], r, "manip_link")
         visuals[moving] += _joint_visual(j.type, r, lo, hi)
         if table.convention == "standard":
@@ -116,9 +123,15 @@ def from_dh(table: DHTable) -> str:
     visuals[prev].append(_visual(transform(p=table.tool[:3, 3]), yd.Sphere(1.3 * r), "manip_tool"))
     joints.append(_fixed(f"link{table.n}_to_tool", prev, "tool", table.tool))
     order.append("tool")
-    links = [yd.Link(name, inertial=inertials.get(name), visuals=visuals[name],
-                     collisions=_collisions(name, [v for v in visuals[name] if v.geometry.box is None]))
-             for name in order]  # fmt: skip
+    links = [
+        yd.Link(
+            name,
+            inertial=inertials.get(name),
+            visuals=visuals[name],
+            collisions=_collisions(name, [v for v in visuals[name] if v.geometry.box is None]),
+        )
+        for name in order
+    ]
 
     name = table.name or "dh_robot"
     robot = yd.Robot(name=name, links=links, joints=joints)

@@ -184,8 +184,9 @@ def manipulability(
 _PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
 
 
-def reachability(map: ReachabilityMap, path: PathLike, plane: str = "xz", offset: float = 0.0,
-                 title: str | None = None) -> Path:  # fmt: skip
+def reachability(
+    map: ReachabilityMap, path: PathLike, plane: str = "xz", offset: float = 0.0, title: str | None = None
+) -> Path:
     """A slice of a :class:`~manip.workspace.ReachabilityMap` as a heat map of the reachability index
     (0: not reached, 1: every orientation; grey: not reached at all), axes in m, with a colour bar.
 
@@ -209,8 +210,15 @@ def reachability(map: ReachabilityMap, path: PathLike, plane: str = "xz", offset
     fig, ax = plt.subplots(figsize=(7, 6))
     cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
     shown = np.ma.masked_where(layer.T <= 0, layer.T)
-    im = ax.imshow(shown, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), vmin=0.0, vmax=1.0, cmap=cmap,
-                   interpolation="nearest")  # fmt: skip
+    im = ax.imshow(
+        shown,
+        origin="lower",
+        extent=(lo[0], hi[0], lo[1], hi[1]),
+        vmin=0.0,
+        vmax=1.0,
+        cmap=cmap,
+        interpolation="nearest",
+    )
     fig.colorbar(im, ax=ax, label=f"reachability index ({map.orientations} orientation(s) per voxel)")
     names = "xyz"
     ax.set_xlabel(f"{names[a]} [m]")

@@ -32,9 +32,12 @@ class Server:
         env = dict(os.environ, MANIP_VIEWER_PARENT=str(os.getpid()))
         self.proc = subprocess.Popen(
             [sys.executable, "-u", "-m", "manip.viewer.server"],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, stdin=subprocess.DEVNULL, env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.DEVNULL,
+            stdin=subprocess.DEVNULL,
+            env=env,
             start_new_session=True,
-        )  # fmt: skip
+        )
         urls = {}
         while len(urls) < 2:
             line = self.proc.stdout.readline().decode(errors="replace").strip()

@@ -24,6 +24,8 @@ def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bo
     """The kinematic tree the page's FK needs: per joint its parent, placement, type and axis (from
     its motion subspace), limits and starting value; per visual (and drawn frame) its joint and
     placement; the end effector; the DH table and named poses; the manipulability's reference."""
+    # One function of 70-odd lines on purpose: it writes one JSON document for the page's script, field
+    # by field in the order the page reads them; its parts share the model, its data and the q start.
     model = robot.model
     data = model.createData()
     pin.forwardKinematics(model, data, robot.neutral())
@@ -35,17 +37,28 @@ def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bo
     for j in range(1, model.njoints):
         jm = model.joints[j]
         if jm.nv != 1:
-            raise RobotError(f"{robot.name}: the teach page moves 1-DoF joints; {model.names[j]!r} is "
-                             f"{jm.shortname()}", robot=robot.name)  # fmt: skip
+            raise RobotError(
+                f"{robot.name}: the teach page moves 1-DoF joints; {model.names[j]!r} is {jm.shortname()}",
+                robot=robot.name,
+            )
         S = np.array(data.joints[j].S).reshape(6)  # the motion subspace [v, w] in the joint's frame
         kind = "P" if np.linalg.norm(S[3:]) < 1e-12 else "R"
         lo, hi = (float(robot.lower[jm.idx_q]), float(robot.upper[jm.idx_q])) if jm.nq == 1 else (-math.pi, math.pi)
         if not (math.isfinite(hi - lo) and hi - lo < 1e6):
             lo, hi = (-math.pi, math.pi) if kind == "R" else (-1.0, 1.0)
-        joints.append({"name": model.names[j], "parent": int(model.parents[j]), "kind": kind,
-                       "axis": (S[:3] if kind == "P" else S[3:]).tolist(), "lower": lo, "upper": hi,
-                       "unit": 1.0 if kind == "P" else math.pi / 180, "start": value(jm, q),
-                       "M": model.jointPlacements[j].homogeneous.ravel().tolist()})  # fmt: skip
+        joints.append(
+            {
+                "name": model.names[j],
+                "parent": int(model.parents[j]),
+                "kind": kind,
+                "axis": (S[:3] if kind == "P" else S[3:]).tolist(),
+                "lower": lo,
+                "upper": hi,
+                "unit": 1.0 if kind == "P" else math.pi / 180,
+                "start": value(jm, q),
+                "M": model.jointPlacements[j].homogeneous.ravel().tolist(),
+            }
+        )
     visuals = []
     for obj in visual_model.geometryObjects:
         S = np.diag(np.concatenate([obj.meshScale, [1.0]]))
@@ -58,25 +71,32 @@ def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bo
         )
     for name, fid in frames.items():
         f = model.frames[fid]
-        visuals.append({"path": f"frames/{name}", "joint": int(f.parentJoint),
-                        "M": f.placement.homogeneous.ravel().tolist()})  # fmt: skip
+        visuals.append(
+            {"path": f"frames/{name}", "joint": int(f.parentJoint), "M": f.placement.homogeneous.ravel().tolist()}
+        )
     ee = model.frames[robot.frame_id()]
     poses = {}
     if robot.table is not None:
-        poses = {k: [value(model.joints[j], np.asarray(v)) for j in range(1, model.njoints)]
-                 for k, v in robot.table.configurations.items()}  # fmt: skip
+        poses = {
+            k: [value(model.joints[j], np.asarray(v)) for j in range(1, model.njoints)]
+            for k, v in robot.table.configurations.items()
+        }
     # "near a singularity": manipulability below 1e-3 of its median over random configurations
     sample = robot.random_q(np.random.default_rng(0), 200)
     cols = robot.chain_joints()
     w = [float(np.prod(np.linalg.svd(robot.jacobian(x)[:, cols], compute_uv=False))) for x in sample]
     kinematics = {
-        "title": f"{robot.name}: teach", "joints": joints, "visuals": visuals, "poses": poses,
+        "title": f"{robot.name}: teach",
+        "joints": joints,
+        "visuals": visuals,
+        "poses": poses,
         "ee": {"name": ee.name, "joint": int(ee.parentJoint), "M": ee.placement.homogeneous.ravel().tolist()},
         "chain": [j - 1 for j in robot.chain_joint_ids()],
         "dh": None if robot.table is None else robot.table.describe(),
         "toggles": (["frames"] if frames else []) + (["obstacles"] if obstacles_shown else []),
-        "near": 1e-3, "w_ref": float(np.median(w)) or 1.0,
-    }  # fmt: skip
+        "near": 1e-3,
+        "w_ref": float(np.median(w)) or 1.0,
+    }
     return kinematics
 
 

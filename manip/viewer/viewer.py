@@ -143,8 +143,10 @@ class Viewer:
             return {}
         pin, model = self._pin, self.robot.model
         pin.forwardKinematics(model, self._data, q)
-        return {f"frames/{name}": pin.updateFramePlacement(model, self._data, fid).homogeneous
-                for name, fid in self._frames.items()}  # fmt: skip
+        return {
+            f"frames/{name}": pin.updateFramePlacement(model, self._data, fid).homogeneous
+            for name, fid in self._frames.items()
+        }
 
     def _transforms(self, q) -> dict[str, np.ndarray]:
         pin = self._pin
@@ -172,8 +174,11 @@ class Viewer:
 
         q = self.robot.neutral() if q is None else self.robot.check_q(q)
         if frames is None:
-            frames = ([f"link{i}" for i in range(self.robot.table.n + 1)] + ["tool"] if self.robot.table
-                      else self.robot.joint_names)  # fmt: skip
+            frames = (
+                [f"link{i}" for i in range(self.robot.table.n + 1)] + ["tool"]
+                if self.robot.table
+                else self.robot.joint_names
+            )
         known = set(self.robot.frame_names)
         length = float(scale or 0.2 * _shapes.reach(self.robot))
         radius = 0.04 * length
@@ -191,9 +196,12 @@ class Viewer:
                 T[:3, 3] = R[:3, :3] @ np.array([0.0, 0.5 * length, 0.0])
                 node.set_transform(T)
             label = self.meshcat[f"{base}/label"]
-            label.set_object(g.Box([0.6 * length, 0.001, 0.3 * length]),
-                             g.MeshBasicMaterial(map=g.ImageTexture(g.PngImage(_shapes.label_png(_shapes.frame_label(name)))),
-                                                 transparent=True))  # fmt: skip
+            label.set_object(
+                g.Box([0.6 * length, 0.001, 0.3 * length]),
+                g.MeshBasicMaterial(
+                    map=g.ImageTexture(g.PngImage(_shapes.label_png(_shapes.frame_label(name)))), transparent=True
+                ),
+            )
             # frames that share an origin (the Puma's {4} {5} {6} at the wrist) stack their labels
             up = (0.3 + 0.35 * stack[name]) * length
             label.set_transform(_shapes.translate_z(up) @ _shapes.translate_x(0.45 * length))
@@ -262,8 +270,9 @@ class Viewer:
         geometry = g.PointsGeometry(P.T.astype(np.float32))
         self.meshcat[f"traces/{name}"].set_object(g.Line(geometry, g.LineBasicMaterial(color=color, linewidth=2)))
 
-    def show_map(self, map: ReachabilityMap, min_reachability: float = 0.0, size: float | None = None,
-                 name: str = "reachability") -> int:  # fmt: skip
+    def show_map(
+        self, map: ReachabilityMap, min_reachability: float = 0.0, size: float | None = None, name: str = "reachability"
+    ) -> int:
         """Draw a :class:`~manip.workspace.ReachabilityMap`'s reached voxels (index above
         ``min_reachability``) as points coloured by their index (viridis: dark for few orientations,
         yellow for all), ``size`` [m] (default: the map's resolution). Kept in :meth:`save_html`.
@@ -302,9 +311,11 @@ class Viewer:
         page = self.meshcat.static_html()
         target = [float(x) for x in _shapes.y_up(self._target)]
         x, y, z = target
-        script = (f"<script>(function f() {{ if (typeof viewer === 'undefined' || !viewer.controls) "
-                  f"{{ setTimeout(f, 50); return; }} viewer.controls.target.set({x}, {y}, {z}); "
-                  "viewer.controls.update(); viewer.set_dirty(); })();</script>")  # fmt: skip
+        script = (
+            f"<script>(function f() {{ if (typeof viewer === 'undefined' || !viewer.controls) "
+            f"{{ setTimeout(f, 50); return; }} viewer.controls.target.set({x}, {y}, {z}); "
+            "viewer.controls.update(); viewer.set_dirty(); })();</script>"
+        )
         return page.replace("</body>", script + "</body>") if "</body>" in page else page + script
 
     def save_html(self, path: str | os.PathLike, force: bool = False) -> Path:
@@ -320,8 +331,15 @@ class Viewer:
         obstacles drawn here toggled. Forward kinematics runs in the page, from the model's kinematic
         tree exported here: no server is needed (``manip teach ROBOT``)."""
         q = self.robot.neutral() if q is None else self.robot.check_q(q)
-        kinematics = _teach.kinematics(self.robot, self.visual_model, self._viz.getViewerNodeName, self._frames,
-                                       self._obstacles_shown, q, self._pin)  # fmt: skip
+        kinematics = _teach.kinematics(
+            self.robot,
+            self.visual_model,
+            self._viz.getViewerNodeName,
+            self._frames,
+            self._obstacles_shown,
+            q,
+            self._pin,
+        )
         return _teach.page(self.static_html(), kinematics)
 
     def _repr_html_(self) -> str:
@@ -339,8 +357,9 @@ def _visual_model(robot, pin):
         )
 
     check_meshes(robot.urdf, robot.package_dirs, robot.name)
-    model, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL,
-                                        None, robot.package_dirs)  # fmt: skip
+    model, exc, detail = capture_stderr(
+        pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL, None, robot.package_dirs
+    )
     if exc is not None:
         raise RobotError(f"{robot.name}: cannot load the visual meshes: {clean_detail(detail, exc)}", robot=robot.name)
     return model

@@ -170,8 +170,11 @@ def test_info_and_fk(capsys):
     assert cli.main(["fk", "planar2", "90", "-90", "--deg"]) == 0
     assert "[1.0, 1.0, 0.0]" in capsys.readouterr().out
     # the joint values may follow an option too (two unit links: 90 deg then -90 deg reach (1, 1))
-    for argv in (["fk", "planar2", "--deg", "90", "-90"], ["fk", "--deg", "planar2", "90", "-90"],
-                 ["fk", "planar2", "--frame", "tool", "--deg", "90", "-90"]):  # fmt: skip
+    for argv in (
+        ["fk", "planar2", "--deg", "90", "-90"],
+        ["fk", "--deg", "planar2", "90", "-90"],
+        ["fk", "planar2", "--frame", "tool", "--deg", "90", "-90"],
+    ):
         assert cli.main(argv) == 0, argv
         assert "[1.0, 1.0, 0.0]" in capsys.readouterr().out, argv
     with pytest.raises(SystemExit):  # still refused: a word where a joint value goes, an extra argument
@@ -200,8 +203,12 @@ def test_show_writes_a_page_and_live_mode_stops_cleanly(tmp_path, capsys):
     assert cli.main(["show", "planar2", "--html", str(out)]) == 2  # no --force
     assert cli.main(["show", "planar2", "--traj", str(tmp_path / "none.csv"), "--html", str(tmp_path / "y.html")]) == 2
     capsys.readouterr()
-    proc = subprocess.Popen([sys.executable, "-m", "manip.cli", "show", "planar2"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "manip.cli", "show", "planar2"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     line = proc.stdout.readline()
     assert "http://127.0.0.1:" in line
     children = psutil.Process(proc.pid).children(recursive=True)
@@ -270,8 +277,21 @@ def test_plan_command_writes_page_and_trajectory(tmp_path, capsys):
     scene = tmp_path / "scene.yaml"
     scene.write_text(SCENE)
     out = tmp_path / "out"
-    argv = ["plan", "planar2", "--scene", str(scene), "--start", "-40", "0", "--goal", "40", "0", "--deg",
-            "--out", str(out)]  # fmt: skip
+    argv = [
+        "plan",
+        "planar2",
+        "--scene",
+        str(scene),
+        "--start",
+        "-40",
+        "0",
+        "--goal",
+        "40",
+        "0",
+        "--deg",
+        "--out",
+        str(out),
+    ]
     assert cli.main(argv) == 0
     text = capsys.readouterr().out
     assert "straight joint-space path: collides (link2 with wall)" in text and "success: planned" in text
@@ -283,7 +303,20 @@ def test_plan_command_writes_page_and_trajectory(tmp_path, capsys):
     assert cli.main([*argv, "--force", "--planner", "NoSuchPlanner"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "RRTConnect" in err
-    blocked = ["plan", "planar2", "--scene", str(scene), "--start", "0", "0", "--goal", "40", "0", "--deg",
-               "--out", str(tmp_path / "o2")]  # fmt: skip
+    blocked = [
+        "plan",
+        "planar2",
+        "--scene",
+        str(scene),
+        "--start",
+        "0",
+        "0",
+        "--goal",
+        "40",
+        "0",
+        "--deg",
+        "--out",
+        str(tmp_path / "o2"),
+    ]
     assert cli.main(blocked) == 1 and "start in collision" in capsys.readouterr().out
     assert not (tmp_path / "o2").exists()

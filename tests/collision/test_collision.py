@@ -161,12 +161,29 @@ def test_mesh_obstacle_and_remove(tmp_path):
     robot = Robot.load("planar2")
     # a unit cube as ASCII STL, scaled to 0.2 m and centred on (1.5, 0, 0)
     v = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1], [1, 1, 1], [0, 1, 1]]) - 0.5
-    faces = [(0, 2, 1), (0, 3, 2), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4), (1, 2, 6), (1, 6, 5), (2, 3, 7),
-             (2, 7, 6), (3, 0, 4), (3, 4, 7)]  # fmt: skip
+    faces = [
+        (0, 2, 1),
+        (0, 3, 2),
+        (4, 5, 6),
+        (4, 6, 7),
+        (0, 1, 5),
+        (0, 5, 4),
+        (1, 2, 6),
+        (1, 6, 5),
+        (2, 3, 7),
+        (2, 7, 6),
+        (3, 0, 4),
+        (3, 4, 7),
+    ]
     lines = ["solid cube"]
     for f in faces:
-        lines += ["facet normal 0 0 0", "outer loop", *(f"vertex {x} {y} {z}" for x, y, z in v[list(f)]), "endloop",
-                  "endfacet"]  # fmt: skip
+        lines += [
+            "facet normal 0 0 0",
+            "outer loop",
+            *(f"vertex {x} {y} {z}" for x, y, z in v[list(f)]),
+            "endloop",
+            "endfacet",
+        ]
     (tmp_path / "cube.stl").write_text("\n".join(lines + ["endsolid cube"]) + "\n")
     s = Scene(robot)
     s.add_mesh("cube", tmp_path / "cube.stl", _at(1.5, 0.0, 0.0), scale=0.2)

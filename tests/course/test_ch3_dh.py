@@ -18,12 +18,14 @@ def two_link(a1, a2):
 def test_two_link_T02_is_the_notes_matrix(q):
     a1, a2 = 0.7, 0.4
     t1, t2 = q
-    expected = np.array([
-        [c(t1 + t2), -s(t1 + t2), 0, a1 * c(t1) + a2 * c(t1 + t2)],
-        [s(t1 + t2), c(t1 + t2), 0, a1 * s(t1) + a2 * s(t1 + t2)],
-        [0, 0, 1, 0],
-        [0, 0, 0, 1],
-    ])  # fmt: skip
+    expected = np.array(
+        [
+            [c(t1 + t2), -s(t1 + t2), 0, a1 * c(t1) + a2 * c(t1 + t2)],
+            [s(t1 + t2), c(t1 + t2), 0, a1 * s(t1) + a2 * s(t1 + t2)],
+            [0, 0, 1, 0],
+            [0, 0, 0, 1],
+        ]
+    )
     table = two_link(a1, a2)
     np.testing.assert_allclose(table.fk(q), expected, atol=1e-15)
     robot = Robot.from_dh(table)
@@ -88,14 +90,16 @@ def test_notes_symbolic_puma_is_the_literature_arm_with_a3_zero():
 
     d1, a2, d2, d4 = 0.67183, 0.4318, -0.15005, 0.4318  # the notes' symbols, in the bundled arm's sizes
     deg = np.radians
-    notes = DHTable((
-        DHJoint("revolute", alpha=deg(90), d=d1),
-        DHJoint("revolute", a=a2, d=-d2),  # the notes' row 2: a2, -d2
-        DHJoint("revolute", alpha=deg(-90)),
-        DHJoint("revolute", alpha=deg(90), d=d4),
-        DHJoint("revolute", alpha=deg(-90)),
-        DHJoint("revolute"),  # d6 = 0: no tool offset in the bundled model
-    ))  # fmt: skip
+    notes = DHTable(
+        (
+            DHJoint("revolute", alpha=deg(90), d=d1),
+            DHJoint("revolute", a=a2, d=-d2),  # the notes' row 2: a2, -d2
+            DHJoint("revolute", alpha=deg(-90)),
+            DHJoint("revolute", alpha=deg(90), d=d4),
+            DHJoint("revolute", alpha=deg(-90)),
+            DHJoint("revolute"),  # d6 = 0: no tool offset in the bundled model
+        )
+    )
     bundled = Robot.load("puma560").table
     assert bundled.joints[2].a == 0.0203 and bundled.joints[2].d == 0.15005
     joints = list(bundled.joints)

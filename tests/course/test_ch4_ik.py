@@ -112,11 +112,16 @@ def test_puma_has_up_to_eight_solutions_all_reproducing_the_pose():
 def test_stanford_arm_example_of_the_notes():
     """The notes' H (Spong's Stanford example) with d2 = 0.154: find theta1, theta2, d3, theta4..6."""
     d2 = 0.154
-    stanford = DHTable((
-        DHJoint("revolute", alpha=-np.pi / 2), DHJoint("revolute", alpha=np.pi / 2, d=d2),
-        DHJoint("prismatic"), DHJoint("revolute", alpha=-np.pi / 2), DHJoint("revolute", alpha=np.pi / 2),
-        DHJoint("revolute", d=0.263),
-    ))  # fmt: skip
+    stanford = DHTable(
+        (
+            DHJoint("revolute", alpha=-np.pi / 2),
+            DHJoint("revolute", alpha=np.pi / 2, d=d2),
+            DHJoint("prismatic"),
+            DHJoint("revolute", alpha=-np.pi / 2),
+            DHJoint("revolute", alpha=np.pi / 2),
+            DHJoint("revolute", d=0.263),
+        )
+    )
     H = np.array([[0, 1, 0, -0.154], [0, 0, 1, 0.763], [1, 0, 0, 0], [0, 0, 0, 1.0]])
     sols = ik.analytic(stanford, H)
     assert sols

@@ -9,10 +9,12 @@ c, s = np.cos, np.sin
 
 
 def notes_J(l1, l2, t1, t2):
-    return np.array([
-        [-l1 * s(t1) - l2 * s(t1 + t2), -l2 * s(t1 + t2)],
-        [l1 * c(t1) + l2 * c(t1 + t2), l2 * c(t1 + t2)],
-    ])  # fmt: skip
+    return np.array(
+        [
+            [-l1 * s(t1) - l2 * s(t1 + t2), -l2 * s(t1 + t2)],
+            [l1 * c(t1) + l2 * c(t1 + t2), l2 * c(t1 + t2)],
+        ]
+    )
 
 
 @pytest.fixture(scope="module")
@@ -64,11 +66,13 @@ def test_statics_example(arm):
 
 def spherical_J(t1, t2, d2, d3):
     """The notes' Jacobian by partial derivatives of x, y, z."""
-    return np.array([
-        [-s(t1) * s(t2) * d3 - c(t1) * d2, c(t1) * c(t2) * d3, c(t1) * s(t2)],
-        [c(t1) * s(t2) * d3 - s(t1) * d2, s(t1) * c(t2) * d3, s(t1) * s(t2)],
-        [0.0, -s(t2) * d3, c(t2)],
-    ])  # fmt: skip
+    return np.array(
+        [
+            [-s(t1) * s(t2) * d3 - c(t1) * d2, c(t1) * c(t2) * d3, c(t1) * s(t2)],
+            [c(t1) * s(t2) * d3 - s(t1) * d2, s(t1) * c(t2) * d3, s(t1) * s(t2)],
+            [0.0, -s(t2) * d3, c(t2)],
+        ]
+    )
 
 
 @pytest.mark.parametrize("q", [(0.3, 0.4, 0.5), (-1.2, 1.0, 0.8), (2.0, -0.6, 0.35)])

@@ -15,8 +15,9 @@ c, s = np.cos, np.sin
 
 def test_two_link_point_masses_equal_the_notes_closed_form():
     m1, m2, l1, l2 = 1.3, 0.7, 0.9, 0.6
-    arm = Robot.from_dh(DHTable((DHJoint("revolute", a=l1, mass=m1, com=(0, 0, 0)),
-                                 DHJoint("revolute", a=l2, mass=m2, com=(0, 0, 0)))))  # fmt: skip
+    arm = Robot.from_dh(
+        DHTable((DHJoint("revolute", a=l1, mass=m1, com=(0, 0, 0)), DHJoint("revolute", a=l2, mass=m2, com=(0, 0, 0))))
+    )
     rng = np.random.default_rng(0)
     for t1, t2 in rng.uniform(-np.pi, np.pi, size=(50, 2)):
         M = arm.mass_matrix([t1, t2])
@@ -36,10 +37,13 @@ def cart_pendulum(M_cart, m, l):
     """The notes' Ex. 1: a cart (prismatic x) carrying a pendulum (theta from the downward vertical)."""
     base = np.array([[0.0, 0, 1, 0], [0, 1, 0, 0], [-1, 0, 0, 0], [0, 0, 0, 1]])  # z0 along the rail (world x)
     return DHTable(
-        (DHJoint("prismatic", alpha=np.pi / 2, mass=M_cart, com=(0, 0, 0), limits=(-5, 5)),  # x1 points down
-         DHJoint("revolute", a=l, mass=m, com=(0, 0, 0))),
-        base=base, gravity=(0, 0, -9.81),
-    )  # fmt: skip
+        (
+            DHJoint("prismatic", alpha=np.pi / 2, mass=M_cart, com=(0, 0, 0), limits=(-5, 5)),  # x1 points down
+            DHJoint("revolute", a=l, mass=m, com=(0, 0, 0)),
+        ),
+        base=base,
+        gravity=(0, 0, -9.81),
+    )
 
 
 def test_cart_pendulum_mass_matrix_and_lagrange_equations():
@@ -63,8 +67,9 @@ def test_cart_pendulum_mass_matrix_and_lagrange_equations():
 
 def test_uniform_rod_about_its_end_is_m_l2_over_3():
     m, l = 2.0, 1.5
-    rod = DHTable((DHJoint("revolute", a=l, mass=m, com=(-l / 2, 0, 0),
-                           inertia=np.diag([0.0, m * l**2 / 12, m * l**2 / 12])),))  # fmt: skip
+    rod = DHTable(
+        (DHJoint("revolute", a=l, mass=m, com=(-l / 2, 0, 0), inertia=np.diag([0.0, m * l**2 / 12, m * l**2 / 12])),)
+    )
     robot = Robot.from_dh(rod)
     assert robot.mass_matrix([0.3])[0, 0] == pytest.approx(m * l**2 / 3)
     # K = m l^2 thd^2 / 6, four times the energy of a rod turning about its centre

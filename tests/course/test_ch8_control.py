@@ -86,12 +86,18 @@ def test_gravity_compensation_removes_the_steady_state_error(two_link_runs):
 @pytest.fixture(scope="module")
 def puma_runs():
     puma = Robot.load("puma560")
-    P = np.radians([[0, 45, -180, 0, 45, 0], [20, 60, -150, 30, 30, 20], [-10, 30, -120, -20, 60, 40],
-                    [0, 45, -180, 0, 45, 0]])  # fmt: skip
+    P = np.radians(
+        [[0, 45, -180, 0, 45, 0], [20, 60, -150, 30, 30, 20], [-10, 30, -120, -20, 60, 40], [0, 45, -180, 0, 45, 0]]
+    )
     ref = tr.via_points(P, [0.0, 1.0, 2.0, 3.0], velocities="spline")
     exact = sim.simulate(puma, control.ComputedTorque(puma, 400.0, 40.0, ref), 3.0, 1e-3, P[0])
-    heavy = replace(puma.table, joints=tuple(
-        replace(j, mass=1.2 * j.mass, inertia=tuple(tuple(1.2 * x for x in r) for r in j.inertia)) for j in puma.table.joints))  # fmt: skip
+    heavy = replace(
+        puma.table,
+        joints=tuple(
+            replace(j, mass=1.2 * j.mass, inertia=tuple(tuple(1.2 * x for x in r) for r in j.inertia))
+            for j in puma.table.joints
+        ),
+    )
     wrong = sim.simulate(
         puma, control.ComputedTorque(puma, 400.0, 40.0, ref, model=Robot.from_dh(heavy)), 3.0, 1e-3, P[0]
     )

@@ -38,10 +38,12 @@ num = st.floats(-2, 2)
 
 @given(a=num, alpha=num, d=num, theta=num)
 def test_dh_matrix_is_the_product_of_elementary_transforms(a, alpha, d, theta):
-    np.testing.assert_allclose(dh_matrix(a, alpha, d, theta, "standard"), Rz(theta) @ Tz(d) @ Tx(a) @ Rx(alpha),
-                               atol=1e-14)  # fmt: skip
-    np.testing.assert_allclose(dh_matrix(a, alpha, d, theta, "modified"), Rx(alpha) @ Tx(a) @ Rz(theta) @ Tz(d),
-                               atol=1e-14)  # fmt: skip
+    np.testing.assert_allclose(
+        dh_matrix(a, alpha, d, theta, "standard"), Rz(theta) @ Tz(d) @ Tx(a) @ Rx(alpha), atol=1e-14
+    )
+    np.testing.assert_allclose(
+        dh_matrix(a, alpha, d, theta, "modified"), Rx(alpha) @ Tx(a) @ Rz(theta) @ Tz(d), atol=1e-14
+    )
 
 
 def test_revolute_and_prismatic_variables_add_to_the_offsets():
@@ -63,15 +65,25 @@ def test_fk_includes_base_and_tool_and_frames_are_cumulative():
 
 
 def test_default_names_and_units():
-    t = DHTable.from_dict({
-        "units": {"length": "mm", "angle": "deg"},
-        "joints": [
-            {"type": "revolute", "a": 100, "alpha": 90, "theta": 30, "limits": [-90, 90], "velocity": 180, "com": [10, 0, 0]},
-            {"type": "prismatic", "d": 50, "limits": [0, 200], "velocity": 100},
-        ],
-        "tool": {"xyz": [0, 0, 20], "rpy": [0, 0, 90]},
-        "poses": {"home": [45, 100]},
-    })  # fmt: skip
+    t = DHTable.from_dict(
+        {
+            "units": {"length": "mm", "angle": "deg"},
+            "joints": [
+                {
+                    "type": "revolute",
+                    "a": 100,
+                    "alpha": 90,
+                    "theta": 30,
+                    "limits": [-90, 90],
+                    "velocity": 180,
+                    "com": [10, 0, 0],
+                },
+                {"type": "prismatic", "d": 50, "limits": [0, 200], "velocity": 100},
+            ],
+            "tool": {"xyz": [0, 0, 20], "rpy": [0, 0, 90]},
+            "poses": {"home": [45, 100]},
+        }
+    )
     j1, j2 = t.joints
     assert t.joint_names == ["j1", "j2"]
     assert j1.a == pytest.approx(0.1) and j1.alpha == pytest.approx(np.pi / 2) and j1.theta == pytest.approx(np.pi / 6)
@@ -85,15 +97,30 @@ def test_default_names_and_units():
 def _full_table():
     return DHTable(
         (
-            DHJoint("revolute", a=0.1, alpha=np.pi / 2, d=0.6718, theta=0.3, name="shoulder", limits=(-2.0, 2.5),
-                    velocity=2.0, effort=97.6, mass=17.4, com=(-0.3638, 0.006, 0.2275),
-                    inertia=((0.13, 0.0, 0.01), (0.0, 0.524, 0.0), (0.01, 0.0, 0.539)),
-                    motor=Motor(inertia=2e-4, gear=-62.6111, viscous=1.48e-3, coulomb=(0.395, -0.435))),
+            DHJoint(
+                "revolute",
+                a=0.1,
+                alpha=np.pi / 2,
+                d=0.6718,
+                theta=0.3,
+                name="shoulder",
+                limits=(-2.0, 2.5),
+                velocity=2.0,
+                effort=97.6,
+                mass=17.4,
+                com=(-0.3638, 0.006, 0.2275),
+                inertia=((0.13, 0.0, 0.01), (0.0, 0.524, 0.0), (0.01, 0.0, 0.539)),
+                motor=Motor(inertia=2e-4, gear=-62.6111, viscous=1.48e-3, coulomb=(0.395, -0.435)),
+            ),
             DHJoint("prismatic", a=0.0203, alpha=-0.1, d=0.15005, theta=1 / 3, limits=(0.0, 0.5)),
         ),
-        convention="modified", name="full", base=Rz(0.1) @ Tx(0.2), tool=Rx(1 / 7) @ Tz(0.05),
-        gravity=(0.0, 0.0, -9.80665), configurations={"home": (0.1, 0.2)},
-    )  # fmt: skip
+        convention="modified",
+        name="full",
+        base=Rz(0.1) @ Tx(0.2),
+        tool=Rx(1 / 7) @ Tz(0.05),
+        gravity=(0.0, 0.0, -9.80665),
+        configurations={"home": (0.1, 0.2)},
+    )
 
 
 def test_save_load_is_exact(tmp_path):

@@ -30,8 +30,12 @@ sys.path.insert(0, {root!r})
 def _limited(code: str, timeout: float = 60.0) -> str:
     """Run ``code`` in a child under a 2 GiB address-space limit; its stdout (it must exit 0)."""
     root = str(Path(__file__).resolve().parents[2])
-    out = subprocess.run([sys.executable, "-c", LIMITED.format(root=root) + textwrap.dedent(code)],
-                         capture_output=True, text=True, timeout=timeout)  # fmt: skip
+    out = subprocess.run(
+        [sys.executable, "-c", LIMITED.format(root=root) + textwrap.dedent(code)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     return out.stdout
 
@@ -162,8 +166,12 @@ def test_only_regular_files_are_replaced(tmp_path, capsys):
     os.mkfifo(fifo)
     folder = tmp_path / "folder"
     folder.mkdir()
-    for target, what in (("/dev/null", "character device"), (str(fifo), "FIFO"), (str(folder), "directory"),
-                         (str(tmp_path / "newdir") + "/", "names a folder")):  # fmt: skip
+    for target, what in (
+        ("/dev/null", "character device"),
+        (str(fifo), "FIFO"),
+        (str(folder), "directory"),
+        (str(tmp_path / "newdir") + "/", "names a folder"),
+    ):
         assert cli.main(["dh2urdf", TABLE, "-o", target, "--force"]) == 2
         assert what in capsys.readouterr().err
     assert Path("/dev/null").is_char_device() and fifo.is_fifo() and folder.is_dir()
@@ -190,8 +198,13 @@ def test_demo_out_refuses_earlier_outputs_and_files(tmp_path, capsys):
 
 
 def _child(code: str) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-c", textwrap.dedent(code)], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, cwd=ROOT)  # fmt: skip
+    return subprocess.Popen(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=ROOT,
+    )
 
 
 def test_sigterm_during_a_write_leaves_no_temporary_file(tmp_path):
@@ -372,8 +385,10 @@ def test_meshes_outside_the_urdf_folder_are_not_read(tmp_path):
 
     secret = tmp_path / "secret"
     secret.mkdir()
-    (secret / "x.stl").write_text("solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
-                                  "endloop\nendfacet\nendsolid t\n")  # fmt: skip
+    (secret / "x.stl").write_text(
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n"
+        "endloop\nendfacet\nendsolid t\n"
+    )
     robot_dir = tmp_path / "robot"
     robot_dir.mkdir()
     for ref in ("../secret/x.stl", str(secret / "x.stl")):
@@ -552,8 +567,13 @@ def test_read_only_folder_and_one_joint_demo(tmp_path, monkeypatch, capsys):
         assert cli.main(["dh2urdf", TABLE, "-o", str(tmp_path / "x.urdf")]) == 2
         assert "Permission denied" in capsys.readouterr().err
     one = tmp_path / "one.urdf"
-    one.write_text(ONE_JOINT.replace('<link name="b"/>', '<link name="b"><inertial><mass value="1"/><inertia ixx="0.01" '
-                                     'iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>'))  # fmt: skip
+    one.write_text(
+        ONE_JOINT.replace(
+            '<link name="b"/>',
+            '<link name="b"><inertial><mass value="1"/><inertia ixx="0.01" '
+            'iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link>',
+        )
+    )
     assert cli.main(["demo", "--quick", "--robot", str(one), "--out", str(tmp_path / "out")]) == 0
     assert "skipped: the robot has no collision geometry" in capsys.readouterr().out
 

@@ -15,8 +15,9 @@ def same_q(table, a, b, tol=1e-7):
     return np.abs(d).max() < tol
 
 
-@pytest.mark.parametrize("name, n_max, count", [("puma560", 8, 1000), ("stanford", 8, 200), ("spherical", 4, 200),
-                                                ("scara", 2, 200)])  # fmt: skip
+@pytest.mark.parametrize(
+    "name, n_max, count", [("puma560", 8, 1000), ("stanford", 8, 200), ("spherical", 4, 200), ("scara", 2, 200)]
+)
 def test_analytic_contains_the_configuration_and_every_solution_reproduces_the_pose(name, n_max, count):
     robot = Robot.load(name)
     table = robot.table
@@ -48,8 +49,7 @@ def test_analytic_flags_limits_and_wraps_into_them():
 
 def test_analytic_rejects_what_it_cannot_solve():
     with pytest.raises(ManipError, match="no closed form"):
-        ik.analytic(Robot.load("elbow").table.__class__((DHJoint("revolute", a=1.0, alpha=0.3),) * 3),
-                    np.eye(4))  # fmt: skip
+        ik.analytic(Robot.load("elbow").table.__class__((DHJoint("revolute", a=1.0, alpha=0.3),) * 3), np.eye(4))
     with pytest.raises(ManipError, match="6 with a spherical wrist|no closed form"):
         ik.analytic(DHTable((DHJoint("revolute", a=1.0),) * 2), np.eye(4))
     puma = Robot.load("puma560").table
@@ -138,8 +138,9 @@ def test_bad_targets():
         ik.solve(robot, np.eye(4), q0=[0.0])
 
 
-@pytest.mark.parametrize("name", ["puma560", "ur5", "panda", "stanford", "scara", "cartesian", "cylindrical",
-                                  "spherical", "planar3"])  # fmt: skip
+@pytest.mark.parametrize(
+    "name", ["puma560", "ur5", "panda", "stanford", "scara", "cartesian", "cylindrical", "spherical", "planar3"]
+)
 def test_stacked_chain_matches_pinocchio(name):
     """solve_batch's stacked FK and world-aligned Jacobian (manip/ik/_chain.py) against Pinocchio's,
     configuration by configuration (independent: forwardKinematics + getFrameJacobian)."""
@@ -225,8 +226,9 @@ def test_stacked_chain_on_unaligned_axes():
         M = pin.updateFramePlacement(model, data, fid)
         np.testing.assert_allclose(R[k], M.rotation, atol=1e-12)
         np.testing.assert_allclose(p[k], M.translation, atol=1e-12)
-        np.testing.assert_allclose(J[k], pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
-                                   atol=1e-12)  # fmt: skip
+        np.testing.assert_allclose(
+            J[k], pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED), atol=1e-12
+        )
 
 
 def test_seed_ranking_follows_the_library_it_is_given():
@@ -255,14 +257,21 @@ def _oblique_chain(rng):
     import pinocchio as pin
 
     model, parent = pin.Model(), 0
-    for i, joint in enumerate([pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
-                               pin.JointModelPrismaticUnaligned(*rng.normal(size=3)),
-                               pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
-                               pin.JointModelRY(), pin.JointModelPX(), pin.JointModelRX()]):  # fmt: skip
+    for i, joint in enumerate(
+        [
+            pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
+            pin.JointModelPrismaticUnaligned(*rng.normal(size=3)),
+            pin.JointModelRevoluteUnaligned(*rng.normal(size=3)),
+            pin.JointModelRY(),
+            pin.JointModelPX(),
+            pin.JointModelRX(),
+        ]
+    ):
         placement = pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3))
         parent = model.addJoint(parent, joint, placement, f"j{i}")
-    fid = model.addFrame(pin.Frame("tip", parent, 0, pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3)),
-                                   pin.FrameType.OP_FRAME))  # fmt: skip
+    fid = model.addFrame(
+        pin.Frame("tip", parent, 0, pin.SE3(pin.exp3(rng.normal(size=3)), rng.normal(size=3)), pin.FrameType.OP_FRAME)
+    )
     return model, fid
 
 
@@ -285,16 +294,25 @@ def test_compiled_kernel_chain_matches_pinocchio(name):
     c = chain(model, fid, lo, hi)
     assert c is not None
     nj, data = len(c.arrays[0]), model.createData()
-    R, p, J, z, o, Rc, pc, B = (np.empty((3, 3)), np.empty(3), np.empty((6, model.nv)), np.empty((nj, 3)),
-                                np.empty((nj, 3)), np.empty((3, 3)), np.empty(3), np.empty((3, 3)))  # fmt: skip
+    R, p, J, z, o, Rc, pc, B = (
+        np.empty((3, 3)),
+        np.empty(3),
+        np.empty((6, model.nv)),
+        np.empty((nj, 3)),
+        np.empty((nj, 3)),
+        np.empty((3, 3)),
+        np.empty(3),
+        np.empty((3, 3)),
+    )
     for q in rng.uniform(lo, hi, size=(40, model.nq)):
         _kernel._fk_jacobian(q, *c.arrays, R, p, J, z, o, Rc, pc, B)
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, fid)
         np.testing.assert_allclose(R, M.rotation, atol=1e-12)
         np.testing.assert_allclose(p, M.translation, atol=1e-12)
-        np.testing.assert_allclose(J, pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED),
-                                   atol=1e-12)  # fmt: skip
+        np.testing.assert_allclose(
+            J, pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED), atol=1e-12
+        )
 
 
 @pytest.mark.parametrize("name", ["puma560", "panda"])
@@ -384,8 +402,9 @@ def test_analytic_float_path_equals_the_general_path(monkeypatch):
 
     analytic = importlib.import_module("manip.ik.closed_form.general")
     puma = Robot.load("puma560").table
-    table = dataclasses.replace(puma, base=transform(rotz(0.3) @ rotx(0.2), [0.1, -0.2, 0.5]),
-                                tool=transform(rotx(0.4), [0.0, 0.02, 0.1]))  # fmt: skip
+    table = dataclasses.replace(
+        puma, base=transform(rotz(0.3) @ rotx(0.2), [0.1, -0.2, 0.5]), tool=transform(rotx(0.4), [0.0, 0.02, 0.1])
+    )
     rng = np.random.default_rng(12)
     Ts = [table.fk(q) for q in rng.uniform(-2.5, 2.5, size=(100, 6))]
     fast = [ik.analytic(table, T) for T in Ts]

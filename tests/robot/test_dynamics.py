@@ -219,8 +219,12 @@ def test_finite_inputs_that_overflow_the_result_are_named(name):
     for _ in range(300):
         big = rng.uniform(-1, 1, nv) * 10.0 ** rng.uniform(150, 308, nv)
         zero = np.zeros(nv)
-        for call, args in ((robot.inverse_dynamics, (q, zero, big)), (robot.forward_dynamics, (q, zero, big)),
-                           (robot.nonlinear_effects, (q, big)), (robot.coriolis, (q, big))):  # fmt: skip
+        for call, args in (
+            (robot.inverse_dynamics, (q, zero, big)),
+            (robot.forward_dynamics, (q, zero, big)),
+            (robot.nonlinear_effects, (q, big)),
+            (robot.coriolis, (q, big)),
+        ):
             try:
                 out = call(*args)
             except ShapeError:

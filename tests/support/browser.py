@@ -13,10 +13,18 @@ import numpy as np
 from manip.errors import MissingDependency, ToolError
 
 _FLAGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--enable-unsafe-swiftshader", "--hide-scrollbars", "--mute-audio",
-]  # fmt: skip
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--enable-unsafe-swiftshader",
+    "--hide-scrollbars",
+    "--mute-audio",
+]
 
 # The page's commands arrive as data-URL fetches that resolve in no fixed order (a large mesh can land
 # after the animation), so the pose is re-applied every 100 ms rather than once.
@@ -153,9 +161,15 @@ def world_matrices(html_path, paths: list[str], times: list[float], timeout: flo
 
 def _cli_screenshot(exe, html_path: Path, png_path: Path, size, timeout: float, budget_ms: int = 20000) -> Path:
     with tempfile.TemporaryDirectory() as profile:
-        cmd = [exe, *_FLAGS, f"--user-data-dir={profile}", f"--screenshot={png_path}",
-               f"--window-size={size[0]},{size[1]}", f"--virtual-time-budget={budget_ms}",
-               Path(html_path).resolve().as_uri()]  # fmt: skip
+        cmd = [
+            exe,
+            *_FLAGS,
+            f"--user-data-dir={profile}",
+            f"--screenshot={png_path}",
+            f"--window-size={size[0]},{size[1]}",
+            f"--virtual-time-budget={budget_ms}",
+            Path(html_path).resolve().as_uri(),
+        ]
         out = subprocess.run(cmd, capture_output=True, timeout=timeout, env=dict(os.environ, HOME=profile))
     if not png_path.exists():
         raise ToolError(f"Chromium made no screenshot (status {out.returncode}): {out.stderr.decode()[-500:]}")

@@ -13,8 +13,12 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-SHAPES = {"box": lambda s: coal.Box(*s), "sphere": lambda s: coal.Sphere(*s), "cylinder": lambda s: coal.Cylinder(*s),
-          "capsule": lambda s: coal.Capsule(*s)}  # fmt: skip
+SHAPES = {
+    "box": lambda s: coal.Box(*s),
+    "sphere": lambda s: coal.Sphere(*s),
+    "cylinder": lambda s: coal.Cylinder(*s),
+    "capsule": lambda s: coal.Capsule(*s),
+}
 
 
 def colliding_samples(model, urdf, package_dirs, srdf, obstacles, traj, resolution, vmax, self_collision=True):
@@ -26,8 +30,11 @@ def colliding_samples(model, urdf, package_dirs, srdf, obstacles, traj, resoluti
     if srdf:
         pin.removeCollisionPairs(model, geom, srdf)
     parents, joint = model.parents, [o.parentJoint for o in geom.geometryObjects]
-    keep = [p for p in geom.collisionPairs if self_collision
-            and parents[joint[p.first]] != joint[p.second] and parents[joint[p.second]] != joint[p.first]]  # fmt: skip
+    keep = [
+        p
+        for p in geom.collisionPairs
+        if self_collision and parents[joint[p.first]] != joint[p.second] and parents[joint[p.second]] != joint[p.first]
+    ]
     geom.removeAllCollisionPairs()
     for p in keep:
         geom.addCollisionPair(p)

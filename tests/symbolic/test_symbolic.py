@@ -79,8 +79,11 @@ def test_modified_dh_puma_det():
     from manip.dh import DHTable
 
     rows = [(0, 0, 0), (-90, 0, 0), (0, 0.4318, 0.15005), (-90, 0.0203, 0.4318), (90, 0, 0), (-90, 0, 0)]
-    d = {"convention": "modified", "units": {"length": "m", "angle": "deg"},
-         "joints": [{"type": "revolute", "alpha": al, "a": a, "d": dd} for al, a, dd in rows]}  # fmt: skip
+    d = {
+        "convention": "modified",
+        "units": {"length": "m", "angle": "deg"},
+        "joints": [{"type": "revolute", "alpha": al, "a": a, "d": dd} for al, a, dd in rows],
+    }
     t = sy.from_dict(d)
     D = sy.det(t)
     # the textbook form: -a2 s5 (d4 c3 + a3 s3)(a2 c2 + a3 c23 - d4 s23), a2 = d4 = 0.4318, a3 = 0.0203
@@ -124,8 +127,12 @@ def test_two_link_point_mass_matrix_is_the_notes_closed_form():
     m1, m2 = sp.symbols("m1 m2", positive=True)
     c2 = sp.cos(t2)
     M = sy.mass_matrix(TWO, "point")
-    expected = sp.Matrix([[m1 * l1**2 + m2 * (l1**2 + l2**2 + 2 * l1 * l2 * c2), m2 * (l1 * l2 * c2 + l2**2)],
-                          [m2 * (l1 * l2 * c2 + l2**2), m2 * l2**2]])  # fmt: skip
+    expected = sp.Matrix(
+        [
+            [m1 * l1**2 + m2 * (l1**2 + l2**2 + 2 * l1 * l2 * c2), m2 * (l1 * l2 * c2 + l2**2)],
+            [m2 * (l1 * l2 * c2 + l2**2), m2 * l2**2],
+        ]
+    )
     assert all(zero(e) for e in M - expected)
 
 
@@ -149,25 +156,47 @@ def test_cart_pendulum_equations_are_the_notes_two_equations():
 
 
 def test_spherical_rrp_jacobian_is_the_notes_matrix():
-    sph = {"units": {"angle": "deg"},
-           "joints": [{"type": "revolute", "alpha": -90, "d": "d1"}, {"type": "revolute", "alpha": 90, "d": "d2"},
-                      {"type": "prismatic"}]}  # fmt: skip
+    sph = {
+        "units": {"angle": "deg"},
+        "joints": [
+            {"type": "revolute", "alpha": -90, "d": "d1"},
+            {"type": "revolute", "alpha": 90, "d": "d2"},
+            {"type": "prismatic"},
+        ],
+    }
     d2, d3 = sp.symbols("d2 d3", **R)
     c1, s1, c2, s2 = sp.cos(t1), sp.sin(t1), sp.cos(t2), sp.sin(t2)
-    expected = sp.Matrix([[-s1 * s2 * d3 - c1 * d2, c1 * c2 * d3, c1 * s2], [c1 * s2 * d3 - s1 * d2, s1 * c2 * d3, s1 * s2],
-                          [0, -s2 * d3, c2]])  # fmt: skip
+    expected = sp.Matrix(
+        [
+            [-s1 * s2 * d3 - c1 * d2, c1 * c2 * d3, c1 * s2],
+            [c1 * s2 * d3 - s1 * d2, s1 * c2 * d3, s1 * s2],
+            [0, -s2 * d3, c2],
+        ]
+    )
     assert all(zero(e) for e in sy.jacobian(sph)[:3, :] - expected)
 
 
 THREE = {
     "gravity": [0, 0, "-g"],
     "joints": [
-        {"type": "revolute", "alpha": "alpha1", "d": "d1", "mass": "m1", "com": [0, "c1y", 0],
-         "inertia": {"ixx": "i1", "iyy": "i1", "izz": "i1"}},
-        {"type": "revolute", "a": "a2", "mass": "m2", "com": ["-a2/2", 0, 0], "inertia": {"ixx": "j2", "iyy": "k2", "izz": "k2"}},
+        {
+            "type": "revolute",
+            "alpha": "alpha1",
+            "d": "d1",
+            "mass": "m1",
+            "com": [0, "c1y", 0],
+            "inertia": {"ixx": "i1", "iyy": "i1", "izz": "i1"},
+        },
+        {
+            "type": "revolute",
+            "a": "a2",
+            "mass": "m2",
+            "com": ["-a2/2", 0, 0],
+            "inertia": {"ixx": "j2", "iyy": "k2", "izz": "k2"},
+        },
         {"type": "prismatic", "theta": "phi3", "a": "a3", "mass": "m3", "com": [0, 0, "c3z"]},
     ],
-}  # fmt: skip
+}
 
 
 @pytest.mark.parametrize("convention", ["standard", "modified"])
@@ -179,9 +208,22 @@ def test_numbers_agree_with_pinocchio(convention):
     eom = within(600, lambda: sy.equations_of_motion(table, bodies="table"))  # a hang guard; its time: bench_symbolic
     rng = np.random.default_rng(0)
     for _ in range(3):
-        values = {"alpha1": rng.uniform(-2, 2), "d1": rng.uniform(0.1, 1), "a2": rng.uniform(0.2, 1),
-                  "a3": rng.uniform(-0.5, 0.5), "phi3": rng.uniform(-2, 2), "m1": 1.3, "m2": 2.1, "m3": 0.7,
-                  "c1y": 0.05, "i1": 0.02, "j2": 0.01, "k2": 0.05, "c3z": -0.1, "g": 9.81}  # fmt: skip
+        values = {
+            "alpha1": rng.uniform(-2, 2),
+            "d1": rng.uniform(0.1, 1),
+            "a2": rng.uniform(0.2, 1),
+            "a3": rng.uniform(-0.5, 0.5),
+            "phi3": rng.uniform(-2, 2),
+            "m1": 1.3,
+            "m2": 2.1,
+            "m3": 0.7,
+            "c1y": 0.05,
+            "i1": 0.02,
+            "j2": 0.01,
+            "k2": 0.05,
+            "c3z": -0.1,
+            "g": 9.81,
+        }
         robot = Robot.from_dh(sy.to_numeric(table, values))
         q, v = rng.uniform(-1, 1, 3), rng.uniform(-1, 1, 3)
         sub = {s: values[s.name] for s in table.symbols if s.name in values}
@@ -202,19 +244,33 @@ def test_numbers_agree_with_pinocchio(convention):
 
 
 def test_six_dof_fk_derives():
-    puma = {"units": {"angle": "deg"},
-            "joints": [{"type": "revolute", "alpha": 90, "d": "d1"}, {"type": "revolute", "a": "a2", "d": "-d2"},
-                       {"type": "revolute", "alpha": -90}, {"type": "revolute", "alpha": 90, "d": "d4"},
-                       {"type": "revolute", "alpha": -90}, {"type": "revolute", "d": "d6"}]}  # fmt: skip
+    puma = {
+        "units": {"angle": "deg"},
+        "joints": [
+            {"type": "revolute", "alpha": 90, "d": "d1"},
+            {"type": "revolute", "a": "a2", "d": "-d2"},
+            {"type": "revolute", "alpha": -90},
+            {"type": "revolute", "alpha": 90, "d": "d4"},
+            {"type": "revolute", "alpha": -90},
+            {"type": "revolute", "d": "d6"},
+        ],
+    }
     T = within(600, lambda: sy.fk(puma))  # a hang guard; its time: bench_symbolic
     # the notes' symbolic Puma against the numeric DH product
     from manip.dh import DHJoint, DHTable
 
     vals = {"d1": 0.6718, "a2": 0.4318, "d2": -0.15005, "d4": 0.4318, "d6": 0.05}
     q = np.array([0.3, -0.4, 0.5, 0.6, -0.7, 0.8])
-    numeric = DHTable((DHJoint("revolute", alpha=np.pi / 2, d=0.6718), DHJoint("revolute", a=0.4318, d=0.15005),
-                       DHJoint("revolute", alpha=-np.pi / 2), DHJoint("revolute", alpha=np.pi / 2, d=0.4318),
-                       DHJoint("revolute", alpha=-np.pi / 2), DHJoint("revolute", d=0.05)))  # fmt: skip
+    numeric = DHTable(
+        (
+            DHJoint("revolute", alpha=np.pi / 2, d=0.6718),
+            DHJoint("revolute", a=0.4318, d=0.15005),
+            DHJoint("revolute", alpha=-np.pi / 2),
+            DHJoint("revolute", alpha=np.pi / 2, d=0.4318),
+            DHJoint("revolute", alpha=-np.pi / 2),
+            DHJoint("revolute", d=0.05),
+        )
+    )
     sub = {sp.Symbol(k, real=True): v for k, v in vals.items()}
     sub.update({sp.Symbol(f"theta{i + 1}", real=True): qi for i, qi in enumerate(q)})
     np.testing.assert_allclose(np.array(T.xreplace(sub).evalf(), dtype=float), numeric.fk(q), atol=1e-10)

@@ -106,8 +106,11 @@ def test_time_optimal_is_feasible_and_saturates_a_limit(name, torque):
 
 def test_time_optimal_keeps_the_geometric_path():
     ur5 = Robot.load("ur5")
-    path = tr.via_points(np.array([[0.0] * 6, [0.5, -0.3, 0.4, 0.2, 0.1, 0.0], [0.8, -0.5, 0.9, 0.1, 0.4, 0.3]]),
-                         np.array([0.0, 1.0, 2.0]), "spline")  # fmt: skip
+    path = tr.via_points(
+        np.array([[0.0] * 6, [0.5, -0.3, 0.4, 0.2, 0.1, 0.0], [0.8, -0.5, 0.9, 0.1, 0.4, 0.3]]),
+        np.array([0.0, 1.0, 2.0]),
+        "spline",
+    )
     fast = tr.time_optimal(ur5, path, acc=np.full(6, 3.0))
     # every sample of the retimed motion lies on the original path: q(t) = path(s) for some s
     s = np.linspace(0, 2, 4001)

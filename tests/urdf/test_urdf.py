@@ -27,8 +27,14 @@ row = st.builds(
     lambda kind, a, alpha, d, theta, zero_a, zero_d: DHJoint(
         kind, a=0.0 if zero_a else a, alpha=alpha, d=0.0 if zero_d else d, theta=theta
     ),
-    st.sampled_from(["revolute", "prismatic"]), length, twist, length, angle, st.booleans(), st.booleans(),
-)  # fmt: skip
+    st.sampled_from(["revolute", "prismatic"]),
+    length,
+    twist,
+    length,
+    angle,
+    st.booleans(),
+    st.booleans(),
+)
 
 
 def _pose(draw_angles, draw_xyz):
@@ -41,8 +47,11 @@ def _pose(draw_angles, draw_xyz):
 pose = st.builds(_pose, st.tuples(angle, angle, angle), st.tuples(*[st.floats(-1.0, 1.0)] * 3))
 tables = st.builds(
     lambda joints, conv, base, tool: DHTable(tuple(joints), convention=conv, base=base, tool=tool),
-    st.lists(row, min_size=1, max_size=7), st.sampled_from(["standard", "modified"]), pose, pose,
-)  # fmt: skip
+    st.lists(row, min_size=1, max_size=7),
+    st.sampled_from(["standard", "modified"]),
+    pose,
+    pose,
+)
 
 
 def pinocchio_fk(model, data, q, frame):

@@ -173,8 +173,9 @@ def rrr_candidates(table: DHTable, T06: np.ndarray) -> tuple[np.ndarray, np.ndar
     a, b, c = _zyz(R)
     s, kappa = math.copysign(1.0, math.sin(j4.alpha)), 1.0 if same else -1.0
     # [N, 2 shoulders, 2 elbows, 2 wrists, 3]: (a, -s b, kappa c) and its flip (a + pi, s b, kappa (c + pi))
-    wrist = np.stack([np.stack([a, -s * b, kappa * c], axis=-1),
-                      np.stack([a + np.pi, s * b, kappa * (c + np.pi)], axis=-1)], axis=-2)  # fmt: skip
+    wrist = np.stack(
+        [np.stack([a, -s * b, kappa * c], axis=-1), np.stack([a + np.pi, s * b, kappa * (c + np.pi)], axis=-1)], axis=-2
+    )
     values = np.concatenate([np.broadcast_to(arms[..., None, :], (*arms.shape[:3], 2, 3)), wrist], axis=-1)
     ok = np.broadcast_to(arm_ok[..., None], (*arm_ok.shape, 2))
     full = [f"{n} wrist={w}" for n in names for w in ("noflip", "flip")]
@@ -203,8 +204,9 @@ def verify(table: DHTable, values: np.ndarray, exists: np.ndarray, Ts: np.ndarra
     F = fk_many(table, np.where(exists[..., None], q, 0.0))
     pos = np.linalg.norm(F[..., :3, 3] - Ts[:, None, :3, 3], axis=-1)
     E = np.swapaxes(F[..., :3, :3], -1, -2) @ Ts[:, None, :3, :3]
-    skew = 0.5 * np.sqrt((E[..., 2, 1] - E[..., 1, 2]) ** 2 + (E[..., 0, 2] - E[..., 2, 0]) ** 2
-                         + (E[..., 1, 0] - E[..., 0, 1]) ** 2)  # fmt: skip
+    skew = 0.5 * np.sqrt(
+        (E[..., 2, 1] - E[..., 1, 2]) ** 2 + (E[..., 0, 2] - E[..., 2, 0]) ** 2 + (E[..., 1, 0] - E[..., 0, 1]) ** 2
+    )
     rot = np.arctan2(skew, (np.trace(E, axis1=-2, axis2=-1) - 1.0) / 2.0)
     pos, rot = np.where(exists, pos, np.inf), np.where(exists, rot, np.inf)
     valid = exists & (pos <= tol) & ((rot <= tol) if table.n == 6 else True)

@@ -45,8 +45,14 @@ def _dh_product(F: tuple, rows: list, offsets: list, q: list) -> tuple:
             t0, t1, t2 = t0 + d * z0, t1 + d * z1, t2 + d * z2
         if a:
             t0, t1, t2 = t0 + a * u0, t1 + a * u1, t2 + a * u2
-        y0, y1, y2, z0, z1, z2 = (ca * v0 + sa * z0, ca * v1 + sa * z1, ca * v2 + sa * z2,
-                                  ca * z0 - sa * v0, ca * z1 - sa * v1, ca * z2 - sa * v2)  # fmt: skip
+        y0, y1, y2, z0, z1, z2 = (
+            ca * v0 + sa * z0,
+            ca * v1 + sa * z1,
+            ca * v2 + sa * z2,
+            ca * z0 - sa * v0,
+            ca * z1 - sa * v1,
+            ca * z2 - sa * v2,
+        )
         x0, x1, x2 = u0, u1, u2
     return (x0, x1, x2, y0, y1, y2, z0, z1, z2, t0, t1, t2)
 
@@ -70,9 +76,10 @@ def _plan(t: DHTable) -> tuple:
         return hit[1]
     j = t.joints
     rows = [(r.a, math.cos(r.alpha), math.sin(r.alpha), r.d) for r in j]
-    base, tool = ((None, None) if np.array_equal(M, np.eye(4))
-                  else (_columns(M.tolist()), _columns(np.linalg.inv(M).tolist()))
-                  for M in (t.base, t.tool))  # fmt: skip
+    base, tool = (
+        (None, None) if np.array_equal(M, np.eye(4)) else (_columns(M.tolist()), _columns(np.linalg.inv(M).tolist()))
+        for M in (t.base, t.tool)
+    )
     d4 = j[3].d if t.n == 6 else 0.0
     reach = (j[2].a, -math.sin(j[2].alpha) * d4)
     h = j[1].d + j[2].d + math.cos(j[2].alpha) * d4
@@ -91,8 +98,10 @@ def _joint_values(values, offsets, limits) -> list[float]:
     """Joint variables from the closed form's DH angles: less the offset, into (-pi, pi], then into
     the limits (:func:`~manip.ik.closed.into_limits`), as :func:`_variables` and :func:`_into_limits`
     do on arrays."""
-    return [wrap_to_pi(v - off) if lim is None else into_limits(wrap_to_pi(v - off), *lim)
-            for v, off, lim in zip(values, offsets, limits)]  # fmt: skip
+    return [
+        wrap_to_pi(v - off) if lim is None else into_limits(wrap_to_pi(v - off), *lim)
+        for v, off, lim in zip(values, offsets, limits)
+    ]
 
 
 def _wrist_floats(t: DHTable, R36: list) -> list[tuple[tuple[float, float, float], str]]:
@@ -112,8 +121,10 @@ def _wrist_floats(t: DHTable, R36: list) -> list[tuple[tuple[float, float, float
     else:
         A, C = math.atan2(R[1][2], R[0][2]), math.atan2(R[2][1], -R[2][0])
     kappa = 1.0 if same else -1.0
-    return [((a, -s * b, kappa * g), "wrist=" + ("noflip", "flip")[flip])
-            for flip, (a, b, g) in enumerate(((A, B, C), (A + math.pi, -B, C + math.pi)))]  # fmt: skip
+    return [
+        ((a, -s * b, kappa * g), "wrist=" + ("noflip", "flip")[flip])
+        for flip, (a, b, g) in enumerate(((A, B, C), (A + math.pi, -B, C + math.pi)))
+    ]
 
 
 def rrr_floats(t: DHTable, T: np.ndarray, tol: float) -> list[tuple] | None:
@@ -137,8 +148,11 @@ def rrr_floats(t: DHTable, T: np.ndarray, tol: float) -> list[tuple] | None:
     X0, X1, X2, Y0, Y1, Y2, Z0, Z1, Z2 = T06[:9]  # R_0_6 by columns
     if t.n == 6:  # the wrist centre
         a6, ca6, sa6, d6 = rows[5]
-        p = [o0 - d6 * (y0 * sa6 + z0 * ca6) - a6 * x0, o1 - d6 * (y1 * sa6 + z1 * ca6) - a6 * x1,
-             o2 - d6 * (y2 * sa6 + z2 * ca6) - a6 * x2]  # fmt: skip
+        p = [
+            o0 - d6 * (y0 * sa6 + z0 * ca6) - a6 * x0,
+            o1 - d6 * (y1 * sa6 + z1 * ca6) - a6 * x1,
+            o2 - d6 * (y2 * sa6 + z2 * ca6) - a6 * x2,
+        ]
     else:
         p = [o0, o1, o2]
     c1, s1 = rows[0][1], rows[0][2]
@@ -185,9 +199,11 @@ def rrr_floats(t: DHTable, T: np.ndarray, tol: float) -> list[tuple] | None:
             check(q3, F3, branch)
             continue
         a0, a1, a2, b0, b1, b2, c0, c1, c2 = F3[:9]  # R_0_3 by columns (base excluded, as R_0_6)
-        R36 = [[a0 * X0 + a1 * X1 + a2 * X2, a0 * Y0 + a1 * Y1 + a2 * Y2, a0 * Z0 + a1 * Z1 + a2 * Z2],
-               [b0 * X0 + b1 * X1 + b2 * X2, b0 * Y0 + b1 * Y1 + b2 * Y2, b0 * Z0 + b1 * Z1 + b2 * Z2],
-               [c0 * X0 + c1 * X1 + c2 * X2, c0 * Y0 + c1 * Y1 + c2 * Y2, c0 * Z0 + c1 * Z1 + c2 * Z2]]  # fmt: skip
+        R36 = [
+            [a0 * X0 + a1 * X1 + a2 * X2, a0 * Y0 + a1 * Y1 + a2 * Y2, a0 * Z0 + a1 * Z1 + a2 * Z2],
+            [b0 * X0 + b1 * X1 + b2 * X2, b0 * Y0 + b1 * Y1 + b2 * Y2, b0 * Z0 + b1 * Z1 + b2 * Z2],
+            [c0 * X0 + c1 * X1 + c2 * X2, c0 * Y0 + c1 * Y1 + c2 * Y2, c0 * Z0 + c1 * Z1 + c2 * Z2],
+        ]
         for wrist, wb in _wrist_floats(t, R36):
             q6 = q3 + _joint_values(wrist, offsets[3:], limits[3:])
             F6 = _dh_product(F3, rows[3:], offsets[3:], q6[3:])

@@ -55,13 +55,19 @@ class AnalyticSolution:
     branch: str
 
     @classmethod
-    def of_checked(cls, q: np.ndarray, within_limits: bool, position_error: float, rotation_error: float,
-                   branch: str) -> AnalyticSolution:  # fmt: skip
+    def of_checked(
+        cls, q: np.ndarray, within_limits: bool, position_error: float, rotation_error: float, branch: str
+    ) -> AnalyticSolution:
         """The solver's own construction: q already a read-only float array, the others plain values
         (what ``__init__`` and the read-only check would do, without their cost: 8 solutions a call)."""
         self = object.__new__(cls)
-        for name, value in (("q", q), ("within_limits", within_limits), ("position_error", position_error),
-                            ("rotation_error", rotation_error), ("branch", branch)):  # fmt: skip
+        for name, value in (
+            ("q", q),
+            ("within_limits", within_limits),
+            ("position_error", position_error),
+            ("rotation_error", rotation_error),
+            ("branch", branch),
+        ):
             object.__setattr__(self, name, value)
         return self
 

@@ -37,9 +37,14 @@ def arm_kind(t: DHTable) -> str:
 def has_spherical_wrist(t: DHTable) -> bool:
     j = t.joints
     return (
-        t.n == 6 and all(x.revolute for x in j[3:]) and abs(j[3].a) < _TOL and abs(j[4].a) < _TOL
-        and abs(j[4].d) < _TOL and same_angle(abs(j[3].alpha), math.pi / 2) and same_angle(abs(j[4].alpha), math.pi / 2)
-    )  # fmt: skip
+        t.n == 6
+        and all(x.revolute for x in j[3:])
+        and abs(j[3].a) < _TOL
+        and abs(j[4].a) < _TOL
+        and abs(j[4].d) < _TOL
+        and same_angle(abs(j[3].alpha), math.pi / 2)
+        and same_angle(abs(j[4].alpha), math.pi / 2)
+    )
 
 
 def check_table(table, batch: bool = False) -> tuple[DHTable, str]:
@@ -63,6 +68,9 @@ def check_table(table, batch: bool = False) -> tuple[DHTable, str]:
             "ik.analytic: joints 4-6 are not a spherical wrist (a4 = a5 = d5 = 0, alpha4,5 = +-90)", argument="table"
         )
     if batch and kind != "RRR":
-        raise ArgumentError(f"ik.analytic_batch: vectorised for the PUMA family (RRR arms), not {kind} arms: use "
-                            "ik.analytic per target", argument="table")  # fmt: skip
+        raise ArgumentError(
+            f"ik.analytic_batch: vectorised for the PUMA family (RRR arms), not {kind} arms: use "
+            "ik.analytic per target",
+            argument="table",
+        )
     return table, kind

@@ -165,6 +165,8 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     KERNEL_CHUNK targets (the bar advances, and Ctrl-C is seen, between chunks): first every target's
     first attempt, then the library ranking (nearest_seeds) and the further attempts for those that
     did not converge. Returns (Q [N x nq], iterations [N])."""
+    # One function of 70-odd lines on purpose: it marshals the problem into the kernel's flat arrays
+    # once and runs the two passes (first attempts, then further seeds) over the same arrays.
     from . import kernel as _kernel  # numba: imported (and its machine code loaded) on the first large batch
 
     R_t, p_t, lo, hi, turns, lib = problem.R_t, problem.p_t, problem.lo, problem.hi, problem.turns, problem.lib
@@ -178,12 +180,34 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     order = np.zeros((N, n_seeds), dtype=np.int64)
     library = np.zeros((1, nq)) if lib is None else lib[0]
     lm = (STALL_PERIOD, float(STALL_RATIO), float(NEAR), float(DAMPING))  # the scalar solver's constants
-    constants = (np.asarray(rows, dtype=np.int64), *stacked.arrays, lo, hi,
-                 np.zeros(nq, dtype=bool) if turns is None else turns, problem.stop, max_iter, lm)  # fmt: skip
+    constants = (
+        np.asarray(rows, dtype=np.int64),
+        *stacked.arrays,
+        lo,
+        hi,
+        np.zeros(nq, dtype=bool) if turns is None else turns,
+        problem.stop,
+        max_iter,
+        lm,
+    )
     for a, b in _parallel.chunk_bounds(N, KERNEL_CHUNK):
         sl = slice(a, b)
-        _kernel.solve_all(R_t[sl], p_t[sl], Q0[sl], library, order[sl], *constants, 0, 0, n_seeds, seeds[sl],
-                          Q[sl], best[sl], iterations[sl], attempts[sl])  # fmt: skip
+        _kernel.solve_all(
+            R_t[sl],
+            p_t[sl],
+            Q0[sl],
+            library,
+            order[sl],
+            *constants,
+            0,
+            0,
+            n_seeds,
+            seeds[sl],
+            Q[sl],
+            best[sl],
+            iterations[sl],
+            attempts[sl],
+        )
         bar.update(int((attempts[sl] >= 0).sum()))
     left = np.flatnonzero(attempts < 0)
     if restarts and left.size:
@@ -195,8 +219,22 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
         for a, b in _parallel.chunk_bounds(left.size, KERNEL_CHUNK):
             sub = left[a:b]
             Q_s, best_s, it_s, at_s = Q[sub], best[sub], iterations[sub], attempts[sub]
-            _kernel.solve_all(R_t[sub], p_t[sub], Q0[sub], library, order[sub], *constants, 1, restarts, n_seeds,
-                              seeds[sub], Q_s, best_s, it_s, at_s)  # fmt: skip
+            _kernel.solve_all(
+                R_t[sub],
+                p_t[sub],
+                Q0[sub],
+                library,
+                order[sub],
+                *constants,
+                1,
+                restarts,
+                n_seeds,
+                seeds[sub],
+                Q_s,
+                best_s,
+                it_s,
+                at_s,
+            )
             Q[sub], best[sub], iterations[sub], attempts[sub] = Q_s, best_s, it_s, at_s
             bar.update(sub.size)
     else:

@@ -157,8 +157,11 @@ def chain(model: pin.Model, fid: int, lo: np.ndarray, hi: np.ndarray) -> Chain |
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, fid)
         J_pin = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        if (np.abs(M.rotation - R[k]).max() > 1e-12 or np.abs(M.translation - p[k]).max() > 1e-12
-                or np.abs(J_pin - J[k]).max() > 1e-12):  # fmt: skip
+        if (
+            np.abs(M.rotation - R[k]).max() > 1e-12
+            or np.abs(M.translation - p[k]).max() > 1e-12
+            or np.abs(J_pin - J[k]).max() > 1e-12
+        ):
             return None
     return c
 

@@ -136,8 +136,7 @@ def _log3(Re, r):
 
 
 @njit(cache=True, nogil=True)
-def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop, max_iter, lm,
-             work):  # fmt: skip
+def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop, max_iter, lm, work):
     """One LM attempt from q (changed in place): (|e|^2 at the end, iterations, converged)."""
     # One function of 70-odd lines on purpose: it is the kernel's iteration loop, the compiled twin of
     # manip.ik.numerical.scalar._lm step for step (error, stall test, Jacobian, damped step, limits), on
@@ -256,21 +255,69 @@ def _damped_step(Jr, e, lam, A, L, y, step):
 
 
 @njit(cache=True, nogil=True)
-def solve_all(Rts, pts, Q0, lib, order, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop,
-              max_iter, lm, first, last, n_seeds, seeds, Q, best_err, iterations, attempts):  # fmt: skip
+def solve_all(
+    Rts,
+    pts,
+    Q0,
+    lib,
+    order,
+    rows,
+    kinds,
+    aligned,
+    iqs,
+    cols,
+    RM,
+    pM,
+    axes,
+    RF,
+    pF,
+    lo,
+    hi,
+    turns,
+    stop,
+    max_iter,
+    lm,
+    first,
+    last,
+    n_seeds,
+    seeds,
+    Q,
+    best_err,
+    iterations,
+    attempts,
+):
     """Attempts first..last of every target i still unsolved (attempts[i] < 0; ``lm``: see the module
     doc): attempt 0 from Q0[i], attempt a < n_seeds from the library pose lib[order[i, a]], later ones
     from uniform random configurations (numpy's legacy generator, seeded with seeds[i] + a); the first
     converged attempt stops. In place: Q [N x nq] the converged configuration (or the attempt of least error, best_err
     [N] its |e|^2), iterations [N] summed, attempts [N] the attempt that converged (-1: none yet)."""
+    # One function of 60-odd lines on purpose: the loop over targets allocates the scratch arrays once
+    # and runs each target's attempts on them in machine code; a split would pass them all back out.
     N = Rts.shape[0]
     nq = Q0.shape[1]
     nj = kinds.shape[0]
     m = rows.shape[0]
-    work = (np.empty((3, 3)), np.empty(3), np.empty((6, nq)), np.empty((nj, 3)), np.empty((nj, 3)),
-            np.empty((3, 3)), np.empty(3), np.empty(m), np.empty((m, nq)), np.zeros((m, m)), np.zeros((m, m)),
-            np.empty(m), np.empty(nq), np.empty(nq), np.zeros(nq, dtype=np.bool_), np.empty(6),
-            np.empty((3, 3)), np.empty(3), np.empty((3, 3)))  # fmt: skip
+    work = (
+        np.empty((3, 3)),
+        np.empty(3),
+        np.empty((6, nq)),
+        np.empty((nj, 3)),
+        np.empty((nj, 3)),
+        np.empty((3, 3)),
+        np.empty(3),
+        np.empty(m),
+        np.empty((m, nq)),
+        np.zeros((m, m)),
+        np.zeros((m, m)),
+        np.empty(m),
+        np.empty(nq),
+        np.empty(nq),
+        np.zeros(nq, dtype=np.bool_),
+        np.empty(6),
+        np.empty((3, 3)),
+        np.empty(3),
+        np.empty((3, 3)),
+    )
     q = np.empty(nq)
     for i in range(N):
         if attempts[i] >= 0:
@@ -284,8 +331,28 @@ def solve_all(Rts, pts, Q0, lib, order, rows, kinds, aligned, iqs, cols, RM, pM,
                 np.random.seed(seeds[i] + a)  # noqa: NPY002 - numba compiles only the legacy generator
                 for c in range(nq):
                     q[c] = lo[c] + (hi[c] - lo[c]) * np.random.random()  # noqa: NPY002
-            err, its, conv = _attempt(q, Rts[i], pts[i], rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi,
-                                      turns, stop, max_iter, lm, work)  # fmt: skip
+            err, its, conv = _attempt(
+                q,
+                Rts[i],
+                pts[i],
+                rows,
+                kinds,
+                aligned,
+                iqs,
+                cols,
+                RM,
+                pM,
+                axes,
+                RF,
+                pF,
+                lo,
+                hi,
+                turns,
+                stop,
+                max_iter,
+                lm,
+                work,
+            )
             iterations[i] += its
             if conv or err < best_err[i]:
                 best_err[i] = err

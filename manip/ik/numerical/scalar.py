@@ -299,8 +299,9 @@ def _search(robot, fid, R_t, p_t, seeds, lib, opts: IKOptions, seed, scene) -> I
         else:
             rng = np.random.default_rng(seed) if rng is None else rng
             q = rng.uniform(lo, hi)
-        q, err, its, converged = _lm(robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi,
-                                     turns, tol, rot_tol, max_iter)  # fmt: skip
+        q, err, its, converged = _lm(
+            robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi, turns, tol, rot_tol, max_iter
+        )
         iterations += its
         hit = False
         if converged or err <= min(tol, rot_tol) ** 2:
@@ -322,12 +323,16 @@ def _best(robot, fid, R_t, p_t, opts: IKOptions, scene, best_q, best_err, iterat
     if pos <= tol and rot <= rot_tol and inside and (scene is None or not scene.in_collision(best_q)):
         return IKResult(best_q, True, pos, rot, iterations, "converged", restarts)
     if colliding and best_err == np.inf:
-        reason = (f"no collision-free solution after {restarts} restarts ({iterations} iterations): the "
-                  f"{colliding} solutions found were all in collision")  # fmt: skip
+        reason = (
+            f"no collision-free solution after {restarts} restarts ({iterations} iterations): the "
+            f"{colliding} solutions found were all in collision"
+        )
     else:
-        reason = (f"no solution within tolerance after {restarts} restarts ({iterations} iterations): best "
-                  f"position error {pos:.2e} m, rotation error {rot:.2e} rad"
-                  + (f"; {colliding} solutions found were in collision" if colliding else ""))  # fmt: skip
+        reason = (
+            f"no solution within tolerance after {restarts} restarts ({iterations} iterations): best "
+            f"position error {pos:.2e} m, rotation error {rot:.2e} rad"
+            + (f"; {colliding} solutions found were in collision" if colliding else "")
+        )
     return IKResult(best_q, False, pos, rot, iterations, reason, restarts)
 
 

@@ -64,8 +64,11 @@ def _jlog3_times_t(r: np.ndarray, W: np.ndarray) -> np.ndarray:
     t = np.sqrt(t2)
     small = t < 1e-2
     ts = np.where(small, 1.0, t)
-    coef = np.where(small, 1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
-                    1.0 / ts**2 - (1.0 + np.cos(ts)) / (2.0 * ts * np.maximum(np.sin(ts), 1e-12)))  # fmt: skip
+    coef = np.where(
+        small,
+        1.0 / 12.0 + t2 / 720.0 + t2 * t2 / 30240.0,
+        1.0 / ts**2 - (1.0 + np.cos(ts)) / (2.0 * ts * np.maximum(np.sin(ts), 1e-12)),
+    )
     Jl = (coef * r)[:, None, :] * r[None, :, :]  # c r r^T
     d = 1.0 - coef * t2
     h = 0.5 * r
@@ -235,8 +238,14 @@ def _stragglers(robot, st: _Stack, act: np.ndarray, seed, bar, frame) -> tuple[n
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = problem.R_t[i], problem.p_t[i]
         left = max(problem.options.restarts - st.attempt[i], 0)
-        res = solve(robot, T, q0=Q[i], frame=frame, options=replace(problem.options, restarts=int(left)),
-                    seed=None if seed is None else seed + int(i))  # fmt: skip
+        res = solve(
+            robot,
+            T,
+            q0=Q[i],
+            frame=frame,
+            options=replace(problem.options, restarts=int(left)),
+            seed=None if seed is None else seed + int(i),
+        )
         Q[i] = res.q
         st.total[i] += res.iterations
         bar.update(1)

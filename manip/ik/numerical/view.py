@@ -37,9 +37,11 @@ class ChainView:
         for jid in sorted(chain):
             jm = model.joints[jid]
             if not (jm.nq == jm.nv == 1 or joint_kind(jm) is _CONTINUOUS):
-                raise RobotError(f"{robot.name}: numerical IK needs revolute, continuous or prismatic joints in the "
-                                 f"chain to {name!r}; {model.names[jid]!r} is {jm.shortname()}",
-                                 robot=robot.name)  # fmt: skip
+                raise RobotError(
+                    f"{robot.name}: numerical IK needs revolute, continuous or prismatic joints in the "
+                    f"chain to {name!r}; {model.names[jid]!r} is {jm.shortname()}",
+                    robot=robot.name,
+                )
         lock = [jid for jid in range(1, model.njoints) if jid not in chain]
         reduced = pin.buildReducedModel(model, lock, pin.neutral(model)) if lock else pin.Model(model)
         self.robot = Robot(_revolute(reduced), ee=name, name=f"{robot.name} (chain to {name})")
