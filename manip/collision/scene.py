@@ -268,8 +268,8 @@ class Scene:
             req.security_margin = self.margin
         self._obstacles = dict(obstacles)
         self._geom, self._gdata, self._data = g, gdata, self._model.createData()
-        # the yes/no queries go through a broadphase (axis-aligned boxes first; 3-5x faster on the Panda,
-        # the same answers): the naive one for a few geometries, a dynamic AABB tree for many
+        # the yes/no queries go through a broadphase (axis-aligned boxes first; the same answers, faster by
+        # what benchmarks/bench_planning.py measures): the naive one for a few geometries, a dynamic AABB tree for many
         manager = (
             pin.BroadPhaseManager_NaiveCollisionManager
             if g.ngeoms <= 64

@@ -156,7 +156,7 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
     """
     table, kind = check_table(table)
     T = _checks.pose(T, "T")
-    if kind == "RRR":  # plain floats: ~6x faster than the general path
+    if kind == "RRR":  # plain floats: faster than the general path (benchmarks/bench_ik.py)
         fast = rrr_floats(table, T, tol)
         if fast is not None:  # else the general path below says why (out of reach, no shoulder angle)
             return [AnalyticSolution.of_checked(*solution) for solution in fast]
