@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, cast
 import numpy as np
 
 from .. import ik
+from .._util import checks as _checks
 from ..errors import ArgumentError, Unreachable
 from ..ik.closed import into_limits
 from ..ik.closed_form.tables import check_table
@@ -61,6 +62,7 @@ class TwoLinkArm(NamedTuple):
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class MapJob:
     """What every chunk of one map shares: the method, the task (a name of :data:`manip.workspace.TASKS`),
     the frame, the orientations asked at each voxel [K x 3 x 3], the IK restarts, and for
@@ -168,8 +170,9 @@ def _two_link_arm(robot: Robot) -> TwoLinkArm | None:
         return None
     if any(abs(math.sin(j.alpha)) > 1e-12 or j.a == 0 for j in t.joints) or np.abs(t.tool[:3, 3]).max() > 1e-12:
         return None
-    offsets = (t.joints[0].theta, t.joints[1].theta)
-    return TwoLinkArm(abs(t.joints[0].a), abs(t.joints[1].a), np.linalg.inv(t.base), offsets)
+    inv_base = np.linalg.inv(t.base)
+    inv_base.setflags(write=False)
+    return TwoLinkArm(abs(t.joints[0].a), abs(t.joints[1].a), inv_base, (t.joints[0].theta, t.joints[1].theta))
 
 
 def _two_link_chunk(robot: Robot, scene: Scene | None, job: MapJob, centers: np.ndarray, seed: int | None) -> Result:
@@ -196,11 +199,8 @@ def _two_link_chunk(robot: Robot, scene: Scene | None, job: MapJob, centers: np.
             reach[k], branches[k] = 1.0, -1 if continuum else len(good)
             Q += good
             voxel += [k] * len(good)
-    return (
-        reach,
-        branches,
-        best_manipulability(robot, job.frame, job.task, Q, np.array(voxel, dtype=np.int64), len(centers)),
-    )
+    best = best_manipulability(robot, job.frame, job.task, Q, np.array(voxel, dtype=np.int64), len(centers))
+    return reach, branches, best
 
 
 def _joint_angles(robot: Robot, arm: TwoLinkArm, theta: np.ndarray) -> np.ndarray:
@@ -210,8 +210,8 @@ def _joint_angles(robot: Robot, arm: TwoLinkArm, theta: np.ndarray) -> np.ndarra
 
 
 def _admissible(robot: Robot, scene: Scene | None, q: np.ndarray) -> bool:
-    inside = ((q >= robot.lower - 1e-12) & (q <= robot.upper + 1e-12)).all()
-    return bool(inside) and (scene is None or not scene.in_collision(q))
+    """Inside the limits (to into_limits' 1e-12) and, with a scene, collision-free."""
+    return robot.within_limits(q, 1e-12) and (scene is None or not scene.in_collision(q))
 
 
 #: the strategy table: a chunk solver per method
