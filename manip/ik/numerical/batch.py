@@ -3,11 +3,11 @@
 Two paths, chosen by the batch's size alone (the same targets always take the same one):
 
 - :data:`KERNEL_TARGETS` targets or more, on a chain of revolute and prismatic joints: the compiled
-  kernel (:mod:`manip.ik._kernel`, numba), one target at a time in machine code -- every first
+  kernel (:mod:`.kernel`, numba), one target at a time in machine code -- every first
   attempt from the nearest library pose, then, for the targets not yet solved, the next library
   poses and random restarts. About 1 us per target and iteration.
-- otherwise, stacked numpy (:mod:`manip.ik._stacked`): per iteration, every active target's frame
-  pose and world-aligned Jacobian from one pass over the kinematic chain (:mod:`manip.ik._chain`,
+- otherwise, stacked numpy (:mod:`.stacked`): per iteration, every active target's frame
+  pose and world-aligned Jacobian from one pass over the kinematic chain (:mod:`.chain`,
   built from the Pinocchio model and checked against it; Pinocchio per target for joints it does
   not model), and errors (log3), their Jacobians (Jlog3), the damped normal equations (a Cholesky
   written out over the targets), the joint limits and the restarts on [component x target] arrays;
@@ -98,7 +98,7 @@ def solve_batch(
             (:func:`~manip.ik.solve` with the scene, further restarts) and are no success if they stay so.
         client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the targets are
             solved in chunks of :data:`CHUNK_TARGETS` on the cluster's workers, chunk k seeded with
-            ``manip._parallel.chunk_seed(seed, k)`` (equal to solving those chunks here); None: here,
+            ``manip.distributed.runner.chunk_seed(seed, k)`` (equal to solving those chunks here); None: here,
             in one batch.
 
     Returns:
@@ -161,7 +161,7 @@ def _free_of_collisions(robot, result: BatchIKResult, problem: BatchProblem, fra
 
 
 def _solve_compiled(stacked, Q0, problem, seed, bar):
-    """The same LM, one target at a time in the compiled kernel (manip.ik._kernel), in chunks of
+    """The same LM, one target at a time in the compiled kernel (:mod:`.kernel`), in chunks of
     KERNEL_CHUNK targets (the bar advances, and Ctrl-C is seen, between chunks): first every target's
     first attempt, then the library ranking (nearest_seeds) and the further attempts for those that
     did not converge. Returns (Q [N x nq], iterations [N])."""

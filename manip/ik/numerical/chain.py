@@ -66,7 +66,7 @@ class Chain:
         self.revolute = np.array(revolutes, dtype=bool)
         self._frame_t = np.column_stack([frame.placement.rotation, frame.placement.translation]).T
         n = len(iqs)
-        #: the chain as constant arrays for the compiled kernel (manip.ik._kernel): kinds (0 revolute,
+        #: the chain as constant arrays for the compiled kernel (:mod:`.kernel`): kinds (0 revolute,
         #: 1 prismatic), the coordinate axis along each joint's axis (-1: none), q and v indices, joint
         #: placements R_M [n x 3 x 3] and p_M [n x 3], unit axes [n x 3], the frame's placement R_F, p_F
         self.arrays = (

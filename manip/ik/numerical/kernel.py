@@ -1,11 +1,11 @@
 """Batch IK's compiled kernel (private): the Levenberg-Marquardt of :mod:`manip.ik.numerical`, one
 target at a time in machine code (numba), over a serial chain given as constant arrays.
 
-The stacked numpy version (:mod:`manip.ik.batch`) spends about 3 us per target and iteration, most of
+The stacked numpy version (:mod:`.stacked`) spends about 3 us per target and iteration, most of
 it in numpy's per-call cost on short arrays: the same arithmetic compiled runs in about 0.3 us, and each
 target runs its own attempts (library seeds, then random restarts) with no bookkeeping across targets.
 
-The chain (from :class:`manip.ik._chain.Chain`, checked against Pinocchio when it is built): joint k
+The chain (from :class:`.chain.Chain`, checked against Pinocchio when it is built): joint k
 has its placement (R_M, p_M) in its parent, a unit axis a and a type; with R, p the pose of its
 parent,
 
@@ -13,7 +13,7 @@ parent,
 
 and the frame's pose is (R R_F, p + R p_F) after the last joint. The Jacobian columns (course ch. 5,
 at the frame origin, world axes) are [z x (p_e - o); z] for a revolute and [z; 0] for a prismatic joint.
-Per iteration (as :func:`manip.ik.numerical._lm`): e = [p - p*; log3(R R*^T)], J_r = Jlog3 J_w, the
+Per iteration (as :func:`manip.ik.numerical.scalar._lm`): e = [p - p*; log3(R R*^T)], J_r = Jlog3 J_w, the
 damped step J^T (J J^T + lam I)^-1 e with lam = DAMPING |e|^2 + 1e-12 (Cholesky), joints on a limit
 that the step pushes out frozen, full-turn joints wrapped by 2 pi, the rest clipped; an attempt ends
 converged (|e|^2 <= tol^2 / 4), stalled (|e|^2 fell by less than 1 - STALL_RATIO in STALL_PERIOD
@@ -298,7 +298,7 @@ def solve_all(Rts, pts, Q0, lib, order, rows, kinds, aligned, iqs, cols, RM, pM,
 @njit(cache=True, nogil=True)
 def nearest(A, U, out):
     """The k = out.shape[1] columns of A [13 x K] with the least U[t] . A (nearest first) for each row
-    t of U [n x 13] (see manip.ik._seeds.seed_features and seed_matrix), in place: the distances in
+    t of U [n x 13] (see .seeds.seed_features and seed_matrix), in place: the distances in
     one pass over the library, the k least kept by insertion."""
     K = A.shape[1]
     k = out.shape[1]

@@ -276,14 +276,13 @@ def solve(
     else:
         lib = seed_library(robot, frame)
         seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, opts.uses_rotation)[0]]]  # the others only when needed
-    return _search(robot, fid, R_t, p_t, seeds, lib, opts, seed, scene)
+    return _search(robot, fid, R_t, p_t, seeds, lib, lo, hi, opts, seed, scene)
 
 
-def _search(robot, fid, R_t, p_t, seeds, lib, opts: IKOptions, seed, scene) -> IKResult:
-    """solve's attempts: LM from each seed (the first given; the library's next nearest poses on the
-    first restart, when there is a library), then from random configurations, until one is verified
-    (and collision-free, with a scene) or the restarts run out."""
-    lo, hi = finite_bounds(robot)
+def _search(robot, fid, R_t, p_t, seeds, lib, lo, hi, opts: IKOptions, seed, scene) -> IKResult:
+    """solve's attempts within the bounds lo, hi: LM from each seed (the first given; the library's
+    next nearest poses on the first restart, when there is a library), then from random
+    configurations, until one is verified (and collision-free, with a scene) or the restarts run out."""
     wraps = full_turns(robot)
     turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
     tol, rot_tol, max_iter, restarts, rows = opts.tol, opts.rot_tol, opts.max_iter, opts.restarts, opts.rows

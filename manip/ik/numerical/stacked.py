@@ -1,8 +1,8 @@
 """Batch IK on stacked numpy arrays (private; the path of batches below
-:data:`manip.ik.batch.KERNEL_TARGETS` targets, and of chains the compiled kernel does not model).
+:data:`manip.ik.numerical.batch.KERNEL_TARGETS` targets, and of chains the compiled kernel does not model).
 
 Per iteration, every active target's frame pose and world-aligned Jacobian come from one pass over
-the kinematic chain (:mod:`manip.ik._chain`; Pinocchio per configuration without one); the errors
+the kinematic chain (:mod:`.chain`; Pinocchio per configuration without one); the errors
 (log3), their Jacobians (Jlog3), the damped normal equations (a Cholesky written out over the
 targets), the joint limits and the restarts run on [component x target] arrays, so that each numpy
 call is one long contiguous operation. The last few targets go to the scalar solver, which has less
