@@ -47,6 +47,8 @@ class IKOptions:
     restarts: int = 30
     task: str | Iterable[int] | None = None
     rows: np.ndarray = field(init=False, repr=False, compare=False)
+    _full: bool = field(init=False, repr=False, compare=False)  # (read by every solve: worked out once)
+    _uses_rotation: bool = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         put = object.__setattr__  # (frozen: the validated values replace the given ones once, here)
@@ -62,16 +64,18 @@ class IKOptions:
             if not isinstance(self.task, str):
                 put(self, "task", tuple(rows.tolist()))
         put(self, "rows", rows)
+        put(self, "_full", len(rows) == 6)
+        put(self, "_uses_rotation", bool((rows >= 3).any()))
 
     @property
     def full(self) -> bool:
         """True when the task holds all six components (the full pose)."""
-        return len(self.rows) == 6
+        return self._full
 
     @property
     def uses_rotation(self) -> bool:
         """True when the task holds a rotation component (the seed ranking then weighs the rotation)."""
-        return bool((self.rows >= 3).any())
+        return self._uses_rotation
 
     def __reduce__(self) -> tuple[Any, ...]:  # to a worker: made (and validated) again there
         return IKOptions, (self.tol, self.rot_tol, self.max_iter, self.restarts, self.task)
