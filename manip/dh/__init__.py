@@ -1,5 +1,6 @@
 """Denavit-Hartenberg tables (course notes, chapter 3): the table and its joints (:mod:`.table`), the
-YAML file format (:mod:`.file`) and its validation (:mod:`.validate`)."""
+YAML file format (:mod:`.file`), its validation (:mod:`.validate`) and the printed table
+(:mod:`.describe`)."""
 
 from .table import (
     ANGLE_UNITS,
