@@ -63,7 +63,7 @@ def _space_information(ob, lower, upper, valid, motion):
 
     qa, qb = np.empty(k), np.empty(k)
 
-    class Motion(ob.MotionValidator):  # type: ignore[name-defined]  # OMPL is imported at run time
+    class Motion(ob.MotionValidator):  # OMPL is imported at run time
         def checkMotion(self, s1, s2, *last):
             for i in range(k):
                 qa[i], qb[i] = s1[i], s2[i]
