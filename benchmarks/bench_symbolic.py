@@ -16,39 +16,7 @@ from _harness import print_rows, write
 
 from manip import symbolic as sy
 from manip.robot import robots_dir
-
-THREE = {
-    "gravity": [0, 0, "-g"],
-    "joints": [
-        {
-            "type": "revolute",
-            "alpha": "alpha1",
-            "d": "d1",
-            "mass": "m1",
-            "com": [0, "c1y", 0],
-            "inertia": {"ixx": "i1", "iyy": "i1", "izz": "i1"},
-        },
-        {
-            "type": "revolute",
-            "a": "a2",
-            "mass": "m2",
-            "com": ["-a2/2", 0, 0],
-            "inertia": {"ixx": "j2", "iyy": "k2", "izz": "k2"},
-        },
-        {"type": "prismatic", "theta": "phi3", "a": "a3", "mass": "m3", "com": [0, 0, "c3z"]},
-    ],
-}
-PUMA = {
-    "units": {"angle": "deg"},
-    "joints": [
-        {"type": "revolute", "alpha": 90, "d": "d1"},
-        {"type": "revolute", "a": "a2", "d": "-d2"},
-        {"type": "revolute", "alpha": -90},
-        {"type": "revolute", "alpha": 90, "d": "d4"},
-        {"type": "revolute", "alpha": -90},
-        {"type": "revolute", "d": "d6"},
-    ],
-}
+from tests.support.tables import PUMA, THREE
 
 
 def _three() -> None:

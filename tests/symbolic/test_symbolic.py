@@ -9,6 +9,7 @@ from manip import Robot, cli  # noqa: E402
 from manip import symbolic as sy  # noqa: E402
 from manip.errors import DHTableError  # noqa: E402
 from tests.support.guard import within  # noqa: E402
+from tests.support.tables import PUMA, THREE  # noqa: E402
 
 R = {"real": True}
 l1, l2, g = sp.symbols("l1 l2 g", **R)
@@ -176,29 +177,6 @@ def test_spherical_rrp_jacobian_is_the_notes_matrix():
     assert all(zero(e) for e in sy.jacobian(sph)[:3, :] - expected)
 
 
-THREE = {
-    "gravity": [0, 0, "-g"],
-    "joints": [
-        {
-            "type": "revolute",
-            "alpha": "alpha1",
-            "d": "d1",
-            "mass": "m1",
-            "com": [0, "c1y", 0],
-            "inertia": {"ixx": "i1", "iyy": "i1", "izz": "i1"},
-        },
-        {
-            "type": "revolute",
-            "a": "a2",
-            "mass": "m2",
-            "com": ["-a2/2", 0, 0],
-            "inertia": {"ixx": "j2", "iyy": "k2", "izz": "k2"},
-        },
-        {"type": "prismatic", "theta": "phi3", "a": "a3", "mass": "m3", "com": [0, 0, "c3z"]},
-    ],
-}
-
-
 @pytest.mark.parametrize("convention", ["standard", "modified"])
 def test_numbers_agree_with_pinocchio(convention):
     """FK, Jacobian, M and C v + g of a symbolic table against Pinocchio on its numbers, in both DH
@@ -244,17 +222,7 @@ def test_numbers_agree_with_pinocchio(convention):
 
 
 def test_six_dof_fk_derives():
-    puma = {
-        "units": {"angle": "deg"},
-        "joints": [
-            {"type": "revolute", "alpha": 90, "d": "d1"},
-            {"type": "revolute", "a": "a2", "d": "-d2"},
-            {"type": "revolute", "alpha": -90},
-            {"type": "revolute", "alpha": 90, "d": "d4"},
-            {"type": "revolute", "alpha": -90},
-            {"type": "revolute", "d": "d6"},
-        ],
-    }
+    puma = PUMA
     T = within(600, lambda: sy.fk(puma))  # a hang guard; its time: bench_symbolic
     # the notes' symbolic Puma against the numeric DH product
     from manip.dh import DHJoint, DHTable
