@@ -238,7 +238,7 @@ def test_in_process_maps_run_on_the_live_robot_even_without_a_spec():
 def test_monte_carlo_runs_in_process_on_a_robot_without_a_spec():
     puma = Robot.load("puma560")
     bare = Robot(puma.model, ee=puma.ee)
-    ref = tr.quintic(puma.table.poses["qz"], puma.table.poses["qn"], 0.2)
+    ref = tr.quintic(puma.table.configurations["qz"], puma.table.configurations["qn"], 0.2)
 
     def controller(robot):
         return control.ComputedTorque(robot, 100.0, 20.0, ref)
