@@ -49,6 +49,7 @@ _SUBMODULES = {
         "urdf",
         "robot",
         "kinematics",
+        "taskspace",
         "ik",
         "workspace",
         "collision",

@@ -393,6 +393,10 @@ class GimbalLockWarning(UserWarning):
     """rot_to_euler met a degenerate rotation: only a sum or difference of two angles is defined."""
 
 
+class SingularityWarning(UserWarning):
+    """A task is at (or near) a singularity: a damped inverse was used; the message names the lost directions."""
+
+
 class ResonanceWarning(UserWarning):
     """The chosen natural frequency exceeds half the lowest structural resonance (the notes' rule)."""
 
@@ -460,6 +464,7 @@ __all__ = [
     "MissingDependency",
     "ToolError",
     "ResonanceWarning",
+    "SingularityWarning",
     "ArgumentTypeError",
     "SizeLimitError",
     "SceneError",

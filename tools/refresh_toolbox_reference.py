@@ -3,7 +3,8 @@
     python tools/refresh_toolbox_reference.py   # needs roboticstoolbox-python (the `bench` extra)
 
 Writes tests/data/puma560_toolbox.json: rne (with friction and rotor inertia), inertia, gravload,
-coriolis and accel of rtb.models.DH.Puma560 at fixed configurations. The values are the toolbox's,
+coriolis and accel of rtb.models.DH.Puma560 at fixed configurations, and the operational-space
+terms inertia_x, coriolis_x, gravload_x (with the geometric world Jacobian jacob0, recorded too). The values are the toolbox's,
 computed independently of manip; tests/course/test_ch6_dynamics.py compares manip's against them.
 """
 
@@ -38,6 +39,12 @@ def main() -> None:
                 "gravload": np.asarray(puma.gravload(q)).tolist(),
                 "coriolis": np.asarray(puma.coriolis(q, qd)).tolist(),
                 "accel": np.asarray(puma.accel(q, qd, tau)).tolist(),
+                # task space (geometric Jacobian: representation=None), for manip.taskspace
+                "jacob0": np.asarray(puma.jacob0(q)).tolist(),
+                "jacob0_dot": np.asarray(puma.jacob0_dot(q, qd)).tolist(),
+                "inertia_x": np.asarray(puma.inertia_x(q, representation=None)).tolist(),
+                "coriolis_x": np.asarray(puma.coriolis_x(q, qd, representation=None)).tolist(),
+                "gravload_x": np.asarray(puma.gravload_x(q, representation=None)).tolist(),
             }
         )
     meta = {
