@@ -165,7 +165,7 @@ def test_the_walk_sees_the_public_api(api):
         "manip.collision.scene.Scene.path_free",
         "manip.dh.table.DHTable.__init__",
         "manip.dh.table.DHTable fields",
-        "manip.sim.simulate",
+        "manip.sim.core.simulate",
         "manip.symbolic.singular.det",
         "manip.ik.numerical.scalar.solve",
     ):
