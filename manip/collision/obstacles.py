@@ -3,7 +3,9 @@
 An :class:`Obstacle` is immutable (its pose is a read-only array). Sizes are full lengths [m]: a box
 ``size = (x, y, z)`` is centred on its pose's origin; a cylinder or a capsule of ``length`` runs along
 its pose's z axis, centred on the origin (a capsule's length is that of its cylinder part, without
-the two half-spheres, as in coal); a mesh is read by coal's loader (STL, OBJ, DAE, ...) and scaled.
+the two half-spheres, as in coal); a mesh is read by coal's loader (STL, OBJ, DAE, ...) and scaled;
+a plane is the half-space below the x-y plane of its pose (solid where z < 0 in the pose's axes;
+coal's Halfspace), without a size.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from .._util.types import ArrayLike, PathLike, PoseLike
 from ..errors import ArgumentError, SceneError, ShapeError
 from ..urdf.read import capture_stderr
 
-KINDS = ("box", "sphere", "cylinder", "capsule", "mesh")
+KINDS = ("box", "sphere", "cylinder", "capsule", "mesh", "plane")
 MAX_SIZE = 1e3  # [m]: an obstacle larger than a kilometre is a unit mistake
 MAX_MESH_BYTES = 256 << 20  # a mesh file read for an obstacle
 
@@ -32,8 +34,9 @@ class Obstacle:
     """One obstacle of a :class:`~manip.collision.Scene`.
 
     Attributes:
-        name: its unique name.  kind: one of ``box, sphere, cylinder, capsule, mesh``.
-        size: box (x, y, z); sphere (radius,); cylinder and capsule (radius, length) [m].
+        name: its unique name.  kind: one of ``box, sphere, cylinder, capsule, mesh, plane``.
+        size: box (x, y, z); sphere (radius,); cylinder and capsule (radius, length) [m]; () for a
+            mesh or a plane (a plane's outward normal is T's z axis, its surface through T's origin).
         T: ``T_world_obstacle`` [4x4], read-only.
         path: the mesh file (meshes only).  scale: the mesh's scale per axis (meshes only).
     """
@@ -64,7 +67,7 @@ def make(
     if kind not in KINDS:
         raise SceneError(name, "kind", kind, f"expected one of {', '.join(KINDS)}")
     pose = rigid(T, name)
-    n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2, "mesh": 0}[kind]
+    n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2, "mesh": 0, "plane": 0}[kind]
     values = _positive(size, n, name, kind) if n else ()
     if kind != "mesh":
         return Obstacle(name, kind, values, pose)
@@ -109,6 +112,8 @@ def geometry(ob: Obstacle) -> Any:
         return coal.Cylinder(*ob.size)
     if ob.kind == "capsule":
         return coal.Capsule(*ob.size)
+    if ob.kind == "plane":  # solid below z = 0 of the obstacle's pose
+        return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
     return load_mesh(ob.name, str(ob.path), ob.scale)  # a mesh always has its path
 
 
@@ -135,7 +140,28 @@ def bounding_radius(ob: Obstacle) -> float:
     if ob.kind in ("cylinder", "capsule"):
         r, length = ob.size
         return math.hypot(r, length / 2) + (r if ob.kind == "capsule" else 0.0)
-    raise ArgumentError("bounding_radius: a mesh has no closed-form bound", argument="shape")
+    raise ArgumentError(f"bounding_radius: a {ob.kind} has no closed-form bound", argument="shape")
 
 
-__all__ = ["Obstacle", "KINDS", "make", "rigid", "geometry", "load_mesh", "bounding_radius"]
+def plane_pose(normal: ArrayLike, offset: float, name: str) -> np.ndarray:
+    """The pose of the plane {x : n . x = offset} (n = normal / |normal|): z axis n, origin offset n."""
+    try:
+        n = np.asarray(normal, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise SceneError(name, "normal", normal, "expected 3 numbers") from None
+    norm = float(np.linalg.norm(n)) if n.size == 3 and np.isfinite(n).all() else 0.0
+    if norm < 1e-9:
+        raise SceneError(name, "normal", normal, "expected 3 finite numbers, not all zero")
+    if isinstance(offset, bool) or not isinstance(offset, (int, float, np.floating, np.integer)):
+        raise SceneError(name, "offset", offset, "expected a number [m]")
+    if not math.isfinite(offset) or abs(offset) > MAX_SIZE:
+        raise SceneError(name, "offset", offset, f"expected a finite number of at most {MAX_SIZE:g} m")
+    z = n / norm
+    x = np.cross([0.0, 1.0, 0.0] if abs(z[0]) > 0.9 else [1.0, 0.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 1], T[:3, 2], T[:3, 3] = x, np.cross(z, x), z, float(offset) * z
+    return T
+
+
+__all__ = ["Obstacle", "KINDS", "make", "rigid", "geometry", "load_mesh", "bounding_radius", "plane_pose"]

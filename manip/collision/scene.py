@@ -203,6 +203,11 @@ class Scene:
         """A capsule along ``T``'s z axis: a cylinder of ``length`` capped by two half-spheres [m]."""
         return self._add(shapes.make(name, "capsule", [radius, length], _eye(T)))
 
+    def add_plane(self, name: str, normal: ArrayLike = (0.0, 0.0, 1.0), offset: float = 0.0) -> Obstacle:
+        """The plane {x : n . x = offset} [m, world], n = ``normal`` normalised; the half-space below it
+        (n . x < offset) is solid: a table top, a wall, the floor. Its pose's z axis is n."""
+        return self._add(shapes.make(name, "plane", None, shapes.plane_pose(normal, offset, name)))
+
     def add_mesh(
         self, name: str, path: PathLike, T: PoseLike | None = None, scale: ArrayLike | float = 1.0
     ) -> Obstacle:

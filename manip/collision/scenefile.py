@@ -30,7 +30,8 @@ from ..spatial import euler_to_rot, transform
 from .obstacles import KINDS
 
 SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
-OBSTACLE_KEYS = ("name", *KINDS, "xyz", "rpy", "scale")
+FILE_KINDS = tuple(k for k in KINDS if k != "plane")  # a plane is added in code (Scene.add_plane), not read
+OBSTACLE_KEYS = ("name", *FILE_KINDS, "xyz", "rpy", "scale")
 MAX_OBSTACLES = 10_000
 
 
@@ -88,9 +89,9 @@ def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]
                 r.get("name", row), str(key), r[key], f"unknown key; expected one of {', '.join(OBSTACLE_KEYS)}"
             )
     name = r.get("name", row)
-    kinds = [k for k in KINDS if k in r]
+    kinds = [k for k in FILE_KINDS if k in r]
     if len(kinds) != 1:
-        raise SceneError(name, "shape", kinds, f"exactly one of {', '.join(KINDS)}")
+        raise SceneError(name, "shape", kinds, f"exactly one of {', '.join(FILE_KINDS)}")
     kind = kinds[0]
     xyz = _numbers(r.get("xyz", [0, 0, 0]), 3, name, "xyz") * L
     rpy = _numbers(r.get("rpy", [0, 0, 0]), 3, name, "rpy") * A
