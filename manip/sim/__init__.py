@@ -11,7 +11,22 @@
 from __future__ import annotations
 
 from ..errors import RobotError, SimulationDiverged
+from .contact import Contact, ContactSphere
 from .core import SimResult, energy, simulate
 from .montecarlo import MonteCarloResult, monte_carlo
+from .record import ContactRecord
+from .sensor import ForceSensor
 
-__all__ = ["simulate", "SimResult", "SimulationDiverged", "energy", "monte_carlo", "MonteCarloResult", "RobotError"]
+__all__ = [
+    "simulate",
+    "SimResult",
+    "SimulationDiverged",
+    "energy",
+    "monte_carlo",
+    "MonteCarloResult",
+    "RobotError",
+    "Contact",
+    "ContactSphere",
+    "ContactRecord",
+    "ForceSensor",
+]

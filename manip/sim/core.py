@@ -8,8 +8,16 @@ clipped to the torque limits, and the motion is integrated with
 * ``"semi-implicit"``: symplectic Euler, v += a dt then q += v dt (one ABA call per step).
 
 The forward dynamics are Pinocchio's ABA with the robot's rotor inertia, minus its motor friction
-(when the model has it and ``friction=True``). A simulation that produces NaN or runs away stops with
+(when the model has it and ``friction=True``), plus, with ``contact=``, the generalized contact force
+J_c^T F of :mod:`manip.sim.contact`, evaluated at every stage at that stage's state (the four of
+rk4 each at their own). A simulation that produces NaN or runs away stops with
 :class:`SimulationDiverged` naming the step and the time.
+
+The controller protocol: ``tau = controller(t, q, v)``; a controller with the class attribute
+``reads_wrench = True`` and a ``sensor_frame`` is called ``controller(t, q, v, wrench)`` with the
+force/torque sensor's reading at the sample (:mod:`manip.sim.sensor`: the wrench the environment
+exerts on the robot, sensor axes, about its origin), held over the step like the torque. A
+controller's ``reset()``, when it has one, is called before the run.
 """
 
 from __future__ import annotations
@@ -37,6 +45,9 @@ from ..errors import (
 )
 from ..limits import MAX_STEPS, check_count
 from ..robot.robot import Robot
+from .contact import Contact, ContactModel
+from .record import ContactRecord, Samples
+from .sensor import ForceSensor, SensorState
 
 
 @dataclass(frozen=True)
@@ -48,7 +59,9 @@ class SimResult:
         t [N+1, s]; q [N+1 x nq]; v, a [N+1 x nv]; tau [N+1 x nv] (the applied torque held from each
         sample to the next; the last row repeats the last command); q_ref [N+1 x nq] or None, when
         the controller tracks a reference (it has ``reference_q(t)``); limited [N+1 x nv] bool:
-        where the torque limits clipped the command (all False when limits are off).
+        where the torque limits clipped the command (all False when limits are off); contact: the
+        :class:`~manip.sim.record.ContactRecord` of a run with ``contact=`` (else None); wrench
+        [N+1 x 6]: the force/torque sensor's readings, what the controller saw (None without a sensor).
     """
 
     t: np.ndarray
@@ -58,6 +71,8 @@ class SimResult:
     tau: np.ndarray
     q_ref: np.ndarray | None
     limited: np.ndarray
+    contact: ContactRecord | None = None
+    wrench: np.ndarray | None = None
 
     @property
     def dt(self) -> float:
@@ -74,7 +89,7 @@ _INTEGRATORS = ("rk4", "semi-implicit")
 
 def simulate(
     robot: Robot,
-    controller: Callable[[float, np.ndarray, np.ndarray], ArrayLike],
+    controller: Callable[..., ArrayLike] | None,
     duration: float,
     dt: float,
     q0: ArrayLike,
@@ -85,11 +100,14 @@ def simulate(
     friction: bool = True,
     runaway: float = 1e6,
     progress: bool | None = None,
+    contact: Contact | None = None,
+    sensor: ForceSensor | None = None,
 ) -> SimResult:
     """Simulate ``robot`` under ``controller`` for ``duration`` [s] with step ``dt`` [s].
 
     Args:
-        controller: any callable ``(t, q, v) -> tau [nv]`` (``None`` or a zero torque: a passive robot).
+        controller: a callable ``(t, q, v) -> tau [nv]`` (``None`` or a zero torque: a passive robot),
+            or ``(t, q, v, wrench) -> tau`` when it has ``reads_wrench = True`` (see the module doc).
         q0 [nq], v0 [nv] (default 0): the initial state.
         integrator: ``"rk4"`` or ``"semi-implicit"`` (see the module doc).
         disturbance: an extra joint torque, ``(t, q, v) -> [nv]`` or a constant [nv].
@@ -97,8 +115,13 @@ def simulate(
         friction: subtract the model's motor friction in the forward dynamics.
         runaway: |v| [rad/s or m/s] above which the simulation is declared diverged.
         progress: a progress bar on stderr (None: on a terminal, once the run has taken 1 s).
+        contact: a :class:`~manip.sim.contact.Contact` (compliant contact with the Scene's obstacles).
+        sensor: a :class:`~manip.sim.sensor.ForceSensor`; default, for a controller that reads the
+            wrench, an ideal one at its ``sensor_frame``.
 
     Raises:
+        ArgumentError: a dt too large for the contact's stiffness (the stable dt stated), a sensor at
+            another frame than the controller's ``sensor_frame``; all checks come before the first step.
         SimulationDiverged: at the first step whose state is non-finite or beyond ``runaway``.
     """
     n, dt = _step_count(duration, dt, integrator, progress)
@@ -110,17 +133,59 @@ def simulate(
     runaway = _checks.positive(runaway, "runaway", allow_inf=True)
     nv = robot.nv
     ctrl = controller if controller is not None else (lambda t, q, v: np.zeros(nv))
+    model = _contact_model(robot, contact, q, dt, integrator)
+    state = _sensor_state(robot, controller, sensor, dt, model)
     track = getattr(controller, "reference_q", None)
-    rec = _Samples(n, dt, robot.nq, nv, track is not None)
-    command = _command(ctrl, nv, _disturbance(disturbance, nv), robot.effort_limit if torque_limits else None, rec)
+    rec = Samples(n, dt, robot.nq, nv, track is not None, state is not None, model is not None)
+    lim = robot.effort_limit if torque_limits else None
+    command = _command(ctrl, nv, _disturbance(disturbance, nv), lim, rec, state is not None and _reads(controller))
+    reset = getattr(controller, "reset", None)
+    if callable(reset):
+        reset()
     bar = _progress_bar(n, progress, controller)
     try:
         semi_implicit, use_friction = integrator == "semi-implicit", friction and robot.has_friction
-        _integrate(robot, command, track, semi_implicit, use_friction, q, v, dt, runaway, rec, bar)
+        _integrate(robot, command, track, semi_implicit, use_friction, q, v, dt, runaway, rec, bar, model, state)
     finally:
         if bar is not None:
             bar.close()
-    return SimResult(rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref, rec.limited)
+    record = None if rec.contact is None else rec.contact.record()
+    return SimResult(rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref, rec.limited, record, rec.wrench)
+
+
+def _reads(controller) -> bool:
+    return getattr(type(controller), "reads_wrench", getattr(controller, "reads_wrench", False)) is True
+
+
+def _contact_model(robot: Robot, contact, q0: np.ndarray, dt: float, integrator: str) -> ContactModel | None:
+    """The contact bound to the robot and its step checked at q0, or None without contact."""
+    if contact is None:
+        return None
+    if not isinstance(contact, Contact):
+        raise ArgumentTypeError("contact", "a manip.sim.Contact or None", type(contact).__name__, contact)
+    model = ContactModel(contact, robot)
+    model.check_step(q0, dt, integrator)
+    return model
+
+
+def _sensor_state(robot: Robot, controller, sensor, dt: float, model: ContactModel | None) -> SensorState | None:
+    """The run's sensor (the given one, or an ideal one for a controller that reads the wrench), or None."""
+    if sensor is not None and not isinstance(sensor, ForceSensor):
+        raise ArgumentTypeError("sensor", "a manip.sim.ForceSensor or None", type(sensor).__name__, sensor)
+    if _reads(controller):
+        frame = getattr(controller, "sensor_frame", None)
+        if not isinstance(frame, str):
+            raise ArgumentTypeError("controller.sensor_frame", "a robot frame name", type(frame).__name__, frame)
+        robot.frame_id(frame)  # FrameNotFound
+        if sensor is None:
+            sensor = ForceSensor(frame)
+        elif (sensor.frame or robot.ee) != frame:
+            raise ArgumentError(
+                f"the sensor is at {sensor.frame or robot.ee!r} but the controller reads one at {frame!r}",
+                argument="sensor",
+                value=sensor.frame,
+            )
+    return None if sensor is None else sensor.bind(robot, dt, model)
 
 
 def _step_count(duration: float, dt: float, integrator: str, progress: bool | None) -> tuple[int, float]:
@@ -146,26 +211,14 @@ def _initial_state(robot: Robot, q0: ArrayLike, v0: ArrayLike | None) -> tuple[n
     return q, v
 
 
-class _Samples:
-    """The arrays a run fills, one row per sample k = 0..n at t = k dt."""
-
-    __slots__ = ("t", "q", "v", "a", "tau", "limited", "q_ref")
-
-    def __init__(self, n: int, dt: float, nq: int, nv: int, tracked: bool):
-        self.t = np.arange(n + 1) * dt
-        self.q = np.empty((n + 1, nq))
-        self.v, self.a, self.tau = np.empty((n + 1, nv)), np.empty((n + 1, nv)), np.empty((n + 1, nv))
-        self.limited = np.zeros((n + 1, nv), dtype=bool)
-        self.q_ref = np.empty((n + 1, nq)) if tracked else None
-
-
-def _command(ctrl, nv: int, dist, lim, rec: _Samples) -> Callable[[int, float, np.ndarray, np.ndarray], np.ndarray]:
-    """The torque applied over step k: the controller's output checked, plus the disturbance, clipped to
-    ``lim`` when given (where it clipped is written into ``rec.limited[k]``)."""
+def _command(ctrl, nv: int, dist, lim, rec: Samples, wrench: bool) -> Callable[..., np.ndarray]:
+    """The torque applied over step k: the controller's output checked (called with the sensor's
+    reading w when ``wrench``), plus the disturbance, clipped to ``lim`` when given (where it clipped
+    is written into ``rec.limited[k]``)."""
     limited = rec.limited
 
-    def command(k: int, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
-        raw = ctrl(t, q, v)
+    def command(k: int, t: float, q: np.ndarray, v: np.ndarray, w: np.ndarray | None) -> np.ndarray:
+        raw = ctrl(t, q, v, w) if wrench else ctrl(t, q, v)
         try:
             tau = np.asarray(raw, dtype=float)
         except (TypeError, ValueError):
@@ -186,7 +239,7 @@ def _command(ctrl, nv: int, dist, lim, rec: _Samples) -> Callable[[int, float, n
 
 def _integrate(
     robot: Robot,
-    command: Callable[[int, float, np.ndarray, np.ndarray], np.ndarray],
+    command: Callable[..., np.ndarray],
     track: Callable[[float], ArrayLike] | None,
     semi_implicit: bool,
     use_friction: bool,
@@ -194,35 +247,50 @@ def _integrate(
     v: np.ndarray,
     dt: float,
     runaway: float,
-    rec: _Samples,
+    rec: Samples,
     bar: Any,
+    contact: ContactModel | None = None,
+    sensor: SensorState | None = None,
 ) -> None:
-    """The time loop: at each sample record (q, v, tau, the reference), then step the state by the
-    chosen integrator under the held torque; stop with SimulationDiverged at a runaway state."""
+    """The time loop: at each sample evaluate the contact and read the sensor (at the sample's state),
+    record (q, v, tau, the reference, the contact), then step the state by the chosen integrator under
+    the held torque; stop with SimulationDiverged at a runaway state."""
+    # long on purpose: the per-step hot loop, kept in one frame (no call per sample beyond the needed ones)
     model, data = robot.model, robot.data
-    aba, fric = pin.aba, robot.friction
-    half, sixth = 0.5 * dt, dt / 6.0
+    aba, fric = pin.aba, robot.friction if use_friction else None
     isfinite = math.isfinite
-    ts, Q, V, A, TAU, QR = rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref
+    ts, Q, V, A, TAU, QR, W = rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref, rec.wrench
+    log, tool = rec.contact, robot.frame_id()
+    evaluate = contact.evaluate if contact is not None else None
     n = len(ts) - 1
     stride = max(1, n // 100)
+    w = None
     for k in range(n + 1):
         t = ts[k]
-        tau = command(k, t, q, v)
+        tc = None
+        if evaluate is not None:
+            tc = evaluate(q, v)
+            if log is not None and tc is not None:
+                log.write(k, contact, tool)
+        if sensor is not None:
+            w = sensor.read()
+            W[k] = w
+        tau = command(k, t, q, v, w)
         Q[k], V[k], TAU[k] = q, v, tau
         if bar is not None and k % stride == 0:
             bar.update(k - bar.n)
         if QR is not None and track is not None:
             QR[k] = track(t)
         if semi_implicit:
-            a = aba(model, data, q, v, tau - fric(v) if use_friction else tau)
+            u = tau if fric is None else tau - fric(v)
+            a = aba(model, data, q, v, u if tc is None else u + tc)
             A[k] = a
             if k == n:
                 break
             v = v + a * dt
             q = q + v * dt
         else:
-            a1, q, v = _rk4(aba, model, data, q, v, tau, dt, half, sixth, fric if use_friction else None)
+            a1, q, v = _rk4(aba, model, data, q, v, tau, dt, fric, evaluate, tc)
             A[k] = a1
             if k == n:
                 break
@@ -263,19 +331,29 @@ def _progress_bar(n: int, progress: bool | None, controller):
     return None if bar.disable else bar
 
 
-def _rk4(aba, model, data, q, v, tau, dt, half, sixth, fric):
-    """One classic Runge-Kutta step of (q, v) under the held torque tau: (a at the start, q, v)."""
+def _rk4(aba, model, data, q, v, tau, dt, fric, contact, tc):
+    """One classic Runge-Kutta step of (q, v) under the held torque tau: (a at the start, q, v). With
+    ``contact`` (the contact model's evaluate) each stage adds the contact force at its own state; the
+    first stage's, at the sample, is ``tc`` (already evaluated; None out of contact)."""
+    half = 0.5 * dt
 
-    def f(qq, vv):
-        return aba(model, data, qq, vv, tau - fric(vv) if fric is not None else tau)
+    def f(qq, vv, tcc):
+        u = tau if fric is None else tau - fric(vv)
+        return aba(model, data, qq, vv, u if tcc is None else u + tcc)
 
-    a1 = f(q, v)
+    def g(qq, vv):
+        return f(qq, vv, contact(qq, vv) if contact is not None else None)
+
+    a1 = f(q, v, tc)
     v2 = v + half * a1
-    a2 = f(q + half * v, v2)
+    q2 = q + half * v
+    a2 = g(q2, v2)
     v3 = v + half * a2
-    a3 = f(q + half * v2, v3)
+    q3 = q + half * v2
+    a3 = g(q3, v3)
     v4 = v + dt * a3
-    a4 = f(q + dt * v3, v4)
+    a4 = g(q + dt * v3, v4)
+    sixth = dt / 6.0
     return a1, q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4), v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
 
 

@@ -1,0 +1,270 @@
+"""Compliant contact between spheres on the robot and the Scene's obstacles (notes, ch. 1 Fig. 1.13/1.14).
+
+A :class:`ContactSphere` is rigidly attached to a robot frame (radius 0: the point itself, e.g. the
+tool point). Against each obstacle (plane, box, sphere, capsule, cylinder: :mod:`manip.sim.geometry`)
+it penetrates by ``d = radius - signed distance`` of its centre; where d > 0 the environment pushes
+on the robot at the sphere's deepest point ``p = c - radius n`` (n the obstacle's outward normal)
+with F = f_n n + f_t:
+
+* normal force, never pulling (f_n >= 0), from the penetration d [m] and its rate d' = -n . v_p:
+  ``"kelvin-voigt"``: f_n = max(0, k_e d + c d'), c = ``damping`` [N s/m];
+  ``"hunt-crossley"``: f_n = max(0, k_e d (1 + c d')), c = ``damping`` [s/m] (Hunt and Crossley 1975
+  with exponent 1; c = 3 (1 - e) / (2 v_in) gives the restitution e at the impact speed v_in).
+  k_e is the environment stiffness [N/m] of Craig's "mass against a spring of stiffness k_e" (ch. 9);
+* Coulomb friction, regularised: f_t = -mu f_n v_t / max(|v_t|, v_s), v_t the tangential (slip)
+  velocity of p: the full mu f_n against the slip beyond the stick band |v_t| > v_s =
+  ``stick_velocity``, a viscous mu f_n / v_s within it (a stuck contact creeps at v_t = |f_t| v_s /
+  (mu f_n) under a tangential load f_t).
+
+F acts on the robot through J_c^T F, J_c the world-aligned linear Jacobian of the point p (the frame
+Jacobian shifted to p: v_p = v_o + w x (p - o)); :func:`manip.sim.simulate` adds it to the joint
+torque at every integrator stage, each at its own state.
+
+Stability: an explicit step rings the contact mode omega = sqrt(k_e / m_eff) (m_eff the robot's
+effective mass along the normal at the sphere, 1 / (n^T J_c M^-1 J_c^T n)) and its damping rate
+c / m_eff; :meth:`ContactModel.check_step` refuses a dt with dt omega or dt c / m_eff above
+:data:`STEP_LIMITS` (rk4: 2.0, inside its stability bound 2.83 on the imaginary axis and 2.78 on the
+real one; semi-implicit Euler: 1.0, inside its 2.0), evaluated at q0 for every sphere and obstacle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .._util import checks as _checks
+from ..collision import Scene
+from ..errors import ArgumentError, ArgumentTypeError, OptionError
+from ..robot.robot import Robot
+from . import geometry
+
+LAWS = ("kelvin-voigt", "hunt-crossley")
+STEP_LIMITS = {"rk4": 2.0, "semi-implicit": 1.0}  # max dt * omega and dt * c / m_eff, per integrator
+HUNT_CROSSLEY_DEPTH = 0.01  # [m]: the depth at which the step check takes Hunt-Crossley's damping k_e c d
+_LWA = pin.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class ContactSphere:
+    """A contact sphere of ``radius`` [m] (0: a point) centred at ``offset`` [3, m, in the frame's axes]
+    from the origin of the robot frame ``frame``."""
+
+    frame: str
+    radius: float = 0.0
+    offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    def __post_init__(self):
+        if not isinstance(self.frame, str):
+            raise ArgumentTypeError("frame", "a robot frame name", type(self.frame).__name__, self.frame)
+        object.__setattr__(self, "radius", _checks.positive(self.radius, "radius", allow_zero=True))
+        off = _checks.array(self.offset, (3,), "offset")
+        object.__setattr__(self, "offset", (float(off[0]), float(off[1]), float(off[2])))
+
+
+class Contact:
+    """Compliant contact of the robot of ``scene`` with its obstacles, for ``simulate(..., contact=)``.
+
+    Args:
+        scene: a :class:`~manip.collision.Scene`; its obstacles are read when the simulation starts.
+        spheres: :class:`ContactSphere` s (or frame names: points); default the end effector's point.
+        stiffness: k_e [N/m] > 0.  damping: c >= 0 ([N s/m] Kelvin-Voigt, [s/m] Hunt-Crossley).
+        law: ``"kelvin-voigt"`` or ``"hunt-crossley"`` (see the module doc).
+        friction: the Coulomb coefficient mu >= 0 (0: frictionless).
+        stick_velocity: v_s [m/s] > 0, the regularisation band of the friction law.
+        obstacles: the names of the obstacles touched (default all of the scene's).
+
+    Raises:
+        ArgumentError: no obstacle in the scene, an unknown obstacle name, a mesh obstacle, a value out
+            of range (ShapeError for NaN); FrameNotFound: a sphere's frame.
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        spheres: Sequence[ContactSphere | str] | None = None,
+        stiffness: float = 1e5,
+        damping: float = 0.0,
+        law: str = "kelvin-voigt",
+        friction: float = 0.0,
+        stick_velocity: float = 1e-3,
+        obstacles: Sequence[str] | None = None,
+    ):
+        if not isinstance(scene, Scene):
+            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__, scene)
+        if law not in LAWS:
+            raise OptionError("law", law, LAWS)
+        self.scene, self.law = scene, law
+        self.stiffness = _checks.positive(stiffness, "stiffness")
+        self.damping = _checks.positive(damping, "damping", allow_zero=True)
+        self.friction = _checks.positive(friction, "friction", allow_zero=True)
+        self.stick_velocity = _checks.positive(stick_velocity, "stick_velocity")
+        robot = scene.robot
+        if spheres is None:
+            spheres = [ContactSphere(robot.ee)]
+        if isinstance(spheres, (str, ContactSphere)) or not isinstance(spheres, Sequence) or not spheres:
+            raise ArgumentTypeError("spheres", "a non-empty list of ContactSphere", type(spheres).__name__, spheres)
+        self.spheres = tuple(s if isinstance(s, ContactSphere) else ContactSphere(s) for s in spheres)
+        for s in self.spheres:
+            robot.frame_id(s.frame)  # FrameNotFound names the frame and lists the robot's
+        self.obstacles = None if obstacles is None else tuple(obstacles)
+        self.touched()  # checked now: nothing is simulated with a bad obstacle
+
+    def touched(self) -> list:
+        """The scene's obstacles this contact touches, as they are now (checked: named, not meshes)."""
+        known = self.scene.obstacles
+        if not known:
+            raise ArgumentError("contact requested with no obstacle in the scene", argument="scene")
+        names = list(known) if self.obstacles is None else list(self.obstacles)
+        unknown = [n for n in names if n not in known]
+        if unknown or not names:
+            raise ArgumentError(
+                argument="obstacles",
+                value=unknown or names,
+                expected=f"names of the scene's obstacles: {', '.join(known)}",
+            )
+        for n in names:
+            geometry.signed_distance(known[n])  # a mesh is refused by name here
+        return [known[n] for n in names]
+
+    def __repr__(self) -> str:
+        return (
+            f"Contact({len(self.spheres)} sphere(s) on {', '.join(dict.fromkeys(s.frame for s in self.spheres))}; "
+            f"{self.law}, k_e = {self.stiffness:g} N/m, damping = {self.damping:g}, mu = {self.friction:g})"
+        )
+
+
+class Hit:
+    """One sphere touching one obstacle at a state: depth [m], point [3, world], normal n [3], the force
+    F [3, N, on the robot at the point], slip velocity [3, m/s], f_n [N] and the sphere's index."""
+
+    __slots__ = ("depth", "point", "normal", "force", "slip", "normal_force", "sphere")
+
+    def __init__(self, depth, point, normal, force, slip, normal_force, sphere):
+        self.depth, self.point, self.normal, self.force = depth, point, normal, force
+        self.slip, self.normal_force, self.sphere = slip, normal_force, sphere
+
+
+class ContactModel:
+    """A :class:`Contact` bound to the simulated robot: :meth:`evaluate` is called at every stage."""
+
+    def __init__(self, contact: Contact, robot: Robot):
+        ref = contact.scene.robot
+        if robot is not ref and (robot.nv != ref.nv or robot.frame_names != ref.frame_names):
+            raise ArgumentError(
+                f"contact: its scene is of robot {ref.name!r}, not of the simulated {robot.name!r}", argument="contact"
+            )
+        self.model, self.data = robot.model, robot.model.createData()
+        self.spheres = [(robot.frame_id(s.frame), s.radius, s.offset, any(s.offset)) for s in contact.spheres]
+        self.frames = [s.frame for s in contact.spheres]
+        obs = contact.touched()
+        self.obstacle_names = [ob.name for ob in obs]
+        self.shapes = [geometry.signed_distance(ob) for ob in obs]
+        self.k, self.c, self.mu, self.vs = contact.stiffness, contact.damping, contact.friction, contact.stick_velocity
+        self.hunt_crossley = contact.law == "hunt-crossley"
+        self.hits: list[Hit] = []
+
+    def centre(self, s: int) -> tuple[pin.SE3, float, float, float]:
+        """(the frame's placement, the world centre of sphere s) from the kinematics in ``self.data``."""
+        fid, _, off, shifted = self.spheres[s]
+        M = pin.updateFramePlacement(self.model, self.data, fid)
+        x, y, z = M.translation.tolist()
+        if shifted:
+            dx, dy, dz = (M.rotation @ np.array(off)).tolist()
+            x, y, z = x + dx, y + dy, z + dz
+        return M, x, y, z
+
+    def evaluate(self, q: np.ndarray, v: np.ndarray) -> np.ndarray | None:
+        """The generalized contact force sum J_c^T F [nv] at (q, v), or None out of contact; the
+        touching spheres are left in ``self.hits``."""
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, q)
+        hits: list[Hit] = []
+        tau = None
+        for s, (fid, radius, _, _) in enumerate(self.spheres):
+            M, x, y, z = self.centre(s)
+            for shape in self.shapes:
+                sd, nx, ny, nz = shape(x, y, z)
+                depth = radius - sd
+                if depth > 0.0:
+                    g = self._push(
+                        q, v, fid, M, (x - radius * nx, y - radius * ny, z - radius * nz), (nx, ny, nz), depth, s, hits
+                    )
+                    tau = g if tau is None else tau + g
+        self.hits = hits
+        return tau
+
+    def _push(self, q, v, fid, M, p, n, depth, s, hits) -> np.ndarray:
+        """J_c^T F of one touching sphere (its Hit appended to ``hits``)."""
+        J = pin.computeFrameJacobian(self.model, self.data, q, fid, _LWA)
+        ox, oy, oz = M.translation.tolist()
+        rx, ry, rz = p[0] - ox, p[1] - oy, p[2] - oz
+        vx, vy, vz, wx, wy, wz = (J @ v).tolist()
+        vx, vy, vz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx  # v_p = v_o + w x r
+        nx, ny, nz = n
+        vn = vx * nx + vy * ny + vz * nz
+        rate = -vn
+        fn = self.k * depth * (1.0 + self.c * rate) if self.hunt_crossley else self.k * depth + self.c * rate
+        fn = max(fn, 0.0)
+        tx, ty, tz = vx - vn * nx, vy - vn * ny, vz - vn * nz
+        scale = 0.0
+        if self.mu > 0.0:
+            scale = -self.mu * fn / max(math.sqrt(tx * tx + ty * ty + tz * tz), self.vs)
+        fx, fy, fz = fn * nx + scale * tx, fn * ny + scale * ty, fn * nz + scale * tz
+        hits.append(Hit(depth, p, n, (fx, fy, fz), (tx, ty, tz), fn, s))
+        wrench = np.array([fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx])
+        return J.T @ wrench
+
+    def check_step(self, q0: np.ndarray, dt: float, integrator: str) -> None:
+        """Refuse a dt that the stiffest contact mode near q0 makes unstable (see the module doc)."""
+        limit = STEP_LIMITS[integrator]
+        m, where = self.smallest_mass(q0)
+        if not math.isfinite(m):
+            return
+        omega = math.sqrt(self.k / m)
+        c = self.k * self.c * HUNT_CROSSLEY_DEPTH if self.hunt_crossley else self.c
+        rate = c / m
+        if dt * omega <= limit and dt * rate <= limit:
+            return
+        if dt * omega > limit:
+            why = (
+                f"k_e = {self.k:g} N/m on an effective mass of {m:.3g} kg ({where}) rings at "
+                f"{omega / (2 * math.pi):.4g} Hz (omega = {omega:.4g} rad/s)"
+            )
+            fix, bound = "a softer stiffness", limit / omega
+        else:
+            why = f"its damping {c:g} N s/m on an effective mass of {m:.3g} kg ({where}) decays at {rate:.4g} 1/s"
+            fix, bound = "less damping", limit / rate
+        raise ArgumentError(
+            f"dt = {dt:g} s is too large for this contact: {why}; {integrator} is stable here for "
+            f"dt * omega and dt * c / m_eff <= {limit:g}: use dt <= {bound:.3g} s or {fix}",
+            argument="dt",
+            value=dt,
+        )
+
+    def smallest_mass(self, q0: np.ndarray) -> tuple[float, str]:
+        """The smallest effective mass [kg] along an obstacle's normal over the spheres and obstacles at
+        q0 (each obstacle's normal at the point nearest to the sphere), and where it is."""
+        model, data = self.model, self.data
+        Minv = pin.computeMinverse(model, data, q0)
+        Minv = np.triu(Minv) + np.triu(Minv, 1).T  # Pinocchio fills the upper triangle
+        pin.forwardKinematics(model, data, q0)
+        best, where = math.inf, ""
+        for s, (fid, radius, _, _) in enumerate(self.spheres):
+            M, x, y, z = self.centre(s)
+            J = pin.computeFrameJacobian(model, data, q0, fid, _LWA)
+            for shape, name in zip(self.shapes, self.obstacle_names):
+                _, nx, ny, nz = shape(x, y, z)
+                r = np.array([x - radius * nx, y - radius * ny, z - radius * nz]) - M.translation
+                n = np.array([nx, ny, nz])
+                row = n @ J[:3] + np.cross(r, n) @ J[3:]  # n^T J_c: n . (v_o + w x r) = n . v_o + (r x n) . w
+                inv = float(row @ Minv @ row)
+                if inv > 1e-12 and 1.0 / inv < best:
+                    best, where = 1.0 / inv, f"sphere {s} on {self.frames[s]!r} against {name!r}"
+        return best, where
+
+
+__all__ = ["Contact", "ContactSphere", "ContactModel", "Hit", "LAWS", "STEP_LIMITS", "HUNT_CROSSLEY_DEPTH"]
