@@ -199,7 +199,7 @@ class ContactModel:
 
     def _push(self, q, v, fid, M, p, n, depth, s, hits) -> np.ndarray:
         """J_c^T F of one touching sphere (its Hit appended to ``hits``)."""
-        J = pin.computeFrameJacobian(self.model, self.data, q, fid, _LWA)
+        J = pin.computeFrameJacobian(self.model, self.data, q, fid, _LWA).reshape(6, -1)  # (6,) when nv = 1
         ox, oy, oz = M.translation.tolist()
         rx, ry, rz = p[0] - ox, p[1] - oy, p[2] - oz
         vx, vy, vz, wx, wy, wz = (J @ v).tolist()
@@ -249,13 +249,13 @@ class ContactModel:
         """The smallest effective mass [kg] along an obstacle's normal over the spheres and obstacles at
         q0 (each obstacle's normal at the point nearest to the sphere), and where it is."""
         model, data = self.model, self.data
-        Minv = pin.computeMinverse(model, data, q0)
+        Minv = np.array(pin.computeMinverse(model, data, q0)).reshape(model.nv, model.nv)
         Minv = np.triu(Minv) + np.triu(Minv, 1).T  # Pinocchio fills the upper triangle
         pin.forwardKinematics(model, data, q0)
         best, where = math.inf, ""
         for s, (fid, radius, _, _) in enumerate(self.spheres):
             M, x, y, z = self.centre(s)
-            J = pin.computeFrameJacobian(model, data, q0, fid, _LWA)
+            J = pin.computeFrameJacobian(model, data, q0, fid, _LWA).reshape(6, -1)
             for shape, name in zip(self.shapes, self.obstacle_names):
                 _, nx, ny, nz = shape(x, y, z)
                 r = np.array([x - radius * nx, y - radius * ny, z - radius * nz]) - M.translation
