@@ -96,15 +96,17 @@ class SensorState:
 
 def wrench_about(hits, origin: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
     """[6]: the summed contact forces of ``hits`` and their moment about ``origin`` [3, world], in world
-    axes, or in the axes of the rotation R [3x3, world <- frame] when given."""
-    f = np.zeros(3)
-    m = np.zeros(3)
+    axes, or in the axes of the rotation R [3x3, world <- frame] when given (plain floats: per sample)."""
+    ox, oy, oz = origin.tolist()
+    fx = fy = fz = mx = my = mz = 0.0
     for h in hits:
-        F = np.array(h.force)
-        f += F
-        m += np.cross(np.array(h.point) - origin, F)
-    if R is not None:
-        f, m = R.T @ f, R.T @ m
+        (ax, ay, az), (px, py, pz) = h.force, h.point
+        rx, ry, rz = px - ox, py - oy, pz - oz
+        fx, fy, fz = fx + ax, fy + ay, fz + az
+        mx, my, mz = mx + ry * az - rz * ay, my + rz * ax - rx * az, mz + rx * ay - ry * ax
+    if R is None:
+        return np.array([fx, fy, fz, mx, my, mz])
+    f, m = R.T @ np.array([fx, fy, fz]), R.T @ np.array([mx, my, mz])
     return np.concatenate([f, m])
 
 
