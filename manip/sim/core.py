@@ -270,9 +270,9 @@ def _integrate(
         tc = None
         if evaluate is not None:
             tc = evaluate(q, v)
-            if log is not None and tc is not None:
+            if log is not None and contact is not None and tc is not None:
                 log.write(k, contact, tool)
-        if sensor is not None:
+        if sensor is not None and W is not None:
             w = sensor.read()
             W[k] = w
         tau = command(k, t, q, v, w)

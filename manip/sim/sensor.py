@@ -77,7 +77,9 @@ class SensorState:
     def true_wrench(self) -> np.ndarray:
         """The seen contacts' wrench at the contact model's last evaluated state (sensor axes, about its origin)."""
         c = self.contact
-        hits = [h for h in c.hits if h.sphere in self.seen] if c is not None else []
+        if c is None:
+            return np.zeros(6)
+        hits = [h for h in c.hits if h.sphere in self.seen]
         if not hits:
             return np.zeros(6)
         M = pin.updateFramePlacement(c.model, c.data, self.fid)
