@@ -14,7 +14,9 @@ with F = f_n n + f_t:
 * Coulomb friction, regularised: f_t = -mu f_n v_t / max(|v_t|, v_s), v_t the tangential (slip)
   velocity of p: the full mu f_n against the slip beyond the stick band |v_t| > v_s =
   ``stick_velocity``, a viscous mu f_n / v_s within it (a stuck contact creeps at v_t = |f_t| v_s /
-  (mu f_n) under a tangential load f_t).
+  (mu f_n) under a tangential load f_t). The band is a damping rate mu f_n / (v_s m_eff) that the
+  step must resolve (dt below ~2 / that rate with rk4); a smaller v_s chatters within the band
+  (bounded by mu f_n, not checked by :meth:`ContactModel.check_step`).
 
 F acts on the robot through J_c^T F, J_c the world-aligned linear Jacobian of the point p (the frame
 Jacobian shifted to p: v_p = v_o + w x (p - o)); :func:`manip.sim.simulate` adds it to the joint
