@@ -397,6 +397,11 @@ class ResonanceWarning(UserWarning):
     """The chosen natural frequency exceeds half the lowest structural resonance (the notes' rule)."""
 
 
+class ControlRateWarning(UserWarning):
+    """A loop's natural frequency is a large fraction of the control rate: the sampled (zero-order
+    hold) response departs from the continuous design (manip.control.force_gains states the bound)."""
+
+
 class GimbalLock(ManipError, ValueError):
     """Raised by rot_to_euler(..., on_degenerate="raise") at a degenerate rotation."""
 
@@ -460,6 +465,7 @@ __all__ = [
     "MissingDependency",
     "ToolError",
     "ResonanceWarning",
+    "ControlRateWarning",
     "ArgumentTypeError",
     "SizeLimitError",
     "SceneError",
