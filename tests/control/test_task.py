@@ -191,3 +191,19 @@ def test_task_controllers_refuse_bad_input(panda):
         control.CartesianImpedance(panda, T0, stiffness=100.0, axes="sideways")
     with pytest.raises(FrameNotFound):
         control.CartesianImpedance(panda, T0, stiffness=100.0, sensor_frame="nowhere")
+
+
+def test_terms_agree_with_taskspace_task_dynamics():
+    """The controllers' per-step kernel and manip.taskspace (written separately, on the same Pinocchio
+    calls' definitions): tau = J^T (Lambda a + mu + p) for the non-redundant Puma, and Lambda."""
+    from manip import taskspace
+
+    puma = Robot.load("puma560")
+    rng = np.random.default_rng(7)
+    tt = TaskTerms(puma, None, [0, 1, 2, 3, 4, 5])
+    for _ in range(3):
+        q, v, a = puma.random_q(rng), rng.uniform(-1, 1, 6), rng.uniform(-1, 1, 6)
+        td = taskspace.task_dynamics(puma, q, v)
+        tt.update(q, v)
+        np.testing.assert_allclose(tt.inertia(), td.Lambda, rtol=1e-8, atol=1e-8)
+        np.testing.assert_allclose(tt.torque(a), td.J.T @ (td.Lambda @ a + td.mu + td.p), rtol=1e-7, atol=1e-7)
