@@ -70,7 +70,13 @@ class PoseLine:
         self._dp = T1[:3, 3] - T0[:3, 3]
         self._w = pin.log3(T0[:3, :3].T @ T1[:3, :3])  # body axis-angle of the rotation
         self._w_world = T0[:3, :3] @ self._w  # R(s) w = R0 w: the world angular direction
-        self._s = lspb([0.0], [1.0], self.duration, v_max=None if v_max is None else self._scale(v_max))
+        spline = lspb([0.0], [1.0], self.duration, v_max=None if v_max is None else self._scale(v_max))
+        # the same profile in closed form (a Trajectory call costs ~10 us, the hot path's budget):
+        # cruise rate V, blends of tb, acceleration V / tb, read off the spline's first piece
+        self._tb = float(spline.breaks[1])
+        self._V = float(spline(self._tb)[1][0])
+        self._a = self._V / self._tb
+        self._rotates = bool(np.any(self._w))
 
     def _scale(self, v_max: float) -> float:
         """v_max [m/s] of the tool as the rate of s [1/s] (of the rotation [rad/s] for a pure rotation)."""
@@ -78,13 +84,26 @@ class PoseLine:
         length = float(np.linalg.norm(self._dp)) or float(np.linalg.norm(self._w))
         return v / length if length > 0 else 1.0
 
+    def timing(self, t: float) -> tuple[float, float, float]:
+        """(s, s', s'') of the LSPB time scaling at t (at rest before 0 and after ``duration``)."""
+        tf, tb, a = self.duration, self._tb, self._a
+        if t < 0.0:
+            return 0.0, 0.0, 0.0
+        if t > tf:
+            return 1.0, 0.0, 0.0
+        if t < tb:
+            return 0.5 * a * t * t, a * t, a
+        if t <= tf - tb:
+            return self._V * (t - 0.5 * tb), self._V, 0.0
+        r = tf - t
+        return 1.0 - 0.5 * a * r * r, a * r, -a
+
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        s, sd, sdd = (x[0] for x in self._s(min(max(t, 0.0), self.duration)))
-        if t >= self.duration:
-            sd = sdd = 0.0
-        T = np.eye(4)
-        T[:3, :3] = self.T0[:3, :3] @ pin.exp3(s * self._w)
-        T[:3, 3] = self.T0[:3, 3] + s * self._dp
+        s, sd, sdd = self.timing(t)
+        T = self.T0.copy()
+        if self._rotates:
+            T[:3, :3] = self.T0[:3, :3] @ pin.exp3(s * self._w)
+        T[:3, 3] += s * self._dp
         twist = np.concatenate((sd * self._dp, sd * self._w_world))
         accel = np.concatenate((sdd * self._dp, sdd * self._w_world))
         return T, twist, accel

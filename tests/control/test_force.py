@@ -83,6 +83,7 @@ def test_integral_removes_the_error_of_a_wrong_feed_forward(slider):
     for ki in (0.0, 20.0):
         wall = Wall(slider, slider.fk(Q_SLIDER)[:3, 3], [-1.0, 0.0, 0.0], ke)
         c = control.ForceControl(slider, [1, 0, 0], fd, kp=g.kp, ki=ki, kd=g.kd, task="position")
+
         def push(t, q, v, wall=wall):
             return wall.disturbance(t, q, v) + slider.jacobian(q).T @ np.r_[2.0, 0, 0, 0, 0, 0]
 

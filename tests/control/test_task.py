@@ -157,6 +157,11 @@ def test_pose_line_moves_at_the_asked_speed():
     assert tw[0] == pytest.approx(0.1) and T[0, 3] == pytest.approx(0.15)
     assert tw[5] == pytest.approx(0.1 * 0.5 / 0.3)  # the rotation keeps pace with s
     np.testing.assert_allclose(line(5.0)[0], T1, atol=1e-12)
+    from manip import trajectory
+
+    s_ref = trajectory.lspb([0.0], [1.0], 4.0, v_max=0.1 / 0.3)  # the closed form is the library's profile
+    for t in np.linspace(0.0, 4.0, 41):
+        np.testing.assert_allclose(line.timing(t), [x[0] for x in s_ref(t)], atol=1e-12)
     h = 1e-6  # the twist is the derivative of the pose
     Ta, Tb = line(1.5 + h)[0], line(1.5 - h)[0]
     np.testing.assert_allclose((Ta[:3, 3] - Tb[:3, 3]) / (2 * h), line(1.5)[1][:3], atol=1e-6)
