@@ -4,8 +4,9 @@ On the bundled PUMA 560 by default (``--robot`` for any other): its DH table to 
 the named poses, every closed-form IK solution of a target and the numerical one, a planned path
 around a box that the straight path runs into (retimed, tracked, re-checked), the Jacobian and
 manipulability with the nearest singularity along a path, a via-point trajectory retimed
-time-optimally under the robot's limits, and closed-loop tracking of it under computed torque and
-PD. Every number is computed at run time. Outputs go to ``out/``: the animation page, the plots and
+time-optimally under the robot's limits, closed-loop tracking of it under computed torque and
+PD, and the tool sliding across a table at 10 N under hybrid position/force control (against
+impedance and position control alone). Every number is computed at run time. Outputs go to ``out/``: the animation page, the plots and
 ``summary.json``.
 """
 
@@ -32,6 +33,7 @@ from ..spatial import rot_to_euler
 from ..urdf import check_round_trip, to_dh
 from ..viewer import plot
 from ..viewer.viewer import Viewer
+from . import demo_force as _demo_force
 from . import demo_planning as _demo_planning
 
 
@@ -316,6 +318,8 @@ def output_names(name: str) -> list[str]:
         "manipulability.png",
         "trajectory.png",
         "tracking.png",
+        f"{name}_force.html",
+        "force.png",
         f"{name}_animation.html",
         "summary.json",
     ]
@@ -372,7 +376,7 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
         f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
         + (" (quick)" if quick else "")
     )
-    steps = _Steps(["DH and URDF", "IK", "planning", "Jacobian", "trajectory", "control", "animation"])
+    steps = _Steps(["DH and URDF", "IK", "planning", "Jacobian", "trajectory", "control", "force", "animation"])
     summary: dict = {"robot": bot.name, "dof": bot.nq, "quick": quick}
     outputs = []
     try:
@@ -392,6 +396,9 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
         lines, summary["control"], ct_run, pngs = steps.run("control", _control, bot, ref, out_dir, quick)
         print("\n".join(lines))
         outputs += pngs
+        lines, summary["force"], files = steps.run("force", _demo_force.run, bot, out_dir, quick)
+        print("\n".join(lines))
+        outputs += files
         outputs.append(steps.run("animation", _animation, bot, ct_run, out_dir))
     finally:
         steps.close()

@@ -106,3 +106,63 @@ def reach(robot) -> float:
 def y_up(v: np.ndarray) -> np.ndarray:
     """meshcat's camera frame has y up: world (x, y, z) -> (x, z, -y)."""
     return np.array([v[0], v[2], -v[1]])
+
+
+def rotation_y_to(u: np.ndarray) -> np.ndarray:
+    """A rotation [3x3] whose y axis is the unit vector u (meshcat's cylinders run along y)."""
+    a = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    x = np.cross(u, a)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, u, np.cross(x, u)])
+
+
+def plane_box(ob, extent: float):
+    """(meshcat Box, 4x4) drawing a plane obstacle as a thin square slab of side 2 ``extent`` whose top
+    face is the plane (the solid half-space lies below it)."""
+    import meshcat.geometry as g
+
+    return g.Box([2 * extent, 2 * extent, 0.004]), np.array(ob.T) @ translate_z(-0.002)
+
+
+ARROW_HEAD = 0.2  # the head's share of an arrow's length
+
+
+def contact_nodes(meshcat, size: float) -> None:
+    """The contact point (a red sphere) and the contact-force arrow (a shaft and a head, along y, of
+    unit length before the animation scales it), under ``contact/``."""
+    import meshcat.geometry as g
+
+    red = g.MeshLambertMaterial(color=0xE02020)
+    meshcat["contact/point"].set_object(g.Sphere(0.6 * size), red)
+    yellow = g.MeshLambertMaterial(color=0xF0B000)
+    shaft = meshcat["contact/arrow/shaft"]
+    shaft.set_object(g.Cylinder(1.0 - ARROW_HEAD, 0.25 * size), yellow)
+    shaft.set_transform(_translate_y((1.0 - ARROW_HEAD) / 2))
+    head = meshcat["contact/arrow/head"]
+    head.set_object(g.Cylinder(ARROW_HEAD, radiusTop=0.0, radiusBottom=0.6 * size), yellow)
+    head.set_transform(_translate_y(1.0 - ARROW_HEAD / 2))
+
+
+def contact_frame(frame, point: np.ndarray, force: np.ndarray, scale: float) -> None:
+    """One animation frame of the contact nodes: the point at ``point`` and the arrow from it along the
+    contact force (the environment's on the robot) of length |force| * scale; both hidden (scaled to
+    nothing) out of contact (``point`` NaN)."""
+    hidden = [1e-6, 1e-6, 1e-6]
+    magnitude = float(np.linalg.norm(force))
+    if not np.isfinite(point).all() or magnitude == 0.0:
+        for node in ("contact/point", "contact/arrow"):
+            frame[node].set_property("scale", "vector3", hidden)
+        return
+    T = np.eye(4)
+    T[:3, 3] = point
+    frame["contact/point"].set_transform(T)
+    frame["contact/point"].set_property("scale", "vector3", [1.0, 1.0, 1.0])
+    T[:3, :3] = rotation_y_to(force / magnitude)
+    frame["contact/arrow"].set_transform(T)
+    frame["contact/arrow"].set_property("scale", "vector3", [1.0, magnitude * scale, 1.0])
+
+
+def _translate_y(y: float) -> np.ndarray:
+    T = np.eye(4)
+    T[1, 3] = y
+    return T

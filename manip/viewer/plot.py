@@ -103,6 +103,42 @@ def tracking(results: dict, path: PathLike, title: str = "tracking error") -> Pa
     return _save(fig, path)
 
 
+def contact_forces(
+    results: dict, desired: float, path: PathLike, errors: dict | None = None, title: str = "contact force"
+) -> Path:
+    """The normal contact force [N] against time of SimResults with contact (the desired force
+    dashed) and, with ``errors`` = {name: (along [N+1], across [N+1])} [m], the position errors along
+    and across the surface below it (the demo's force step, notes Fig. 1.14)."""
+    plt = _plt()
+    rows = 3 if errors else 1
+    fig, axes = plt.subplots(rows, 1, figsize=(9, 3.2 * rows), sharex=True, squeeze=False)
+    ax = axes[0, 0]
+    for name, res in results.items():
+        if getattr(res, "contact", None) is None:
+            raise ArgumentError(f"contact_forces: {name!r} has no contact record", argument="results")
+        ax.plot(res.t, res.contact.normal_force, label=name)
+    t = next(iter(results.values())).t
+    ax.plot(t, np.full_like(t, float(desired)), "k--", label=f"desired {desired:g} N")
+    top = max(3.0 * float(desired), 1.0)
+    peak = max(float(r.contact.normal_force.max()) for r in results.values())
+    ax.set_ylim(0.0, min(top, 1.1 * peak) if peak > 0 else top)  # a runaway force is clipped, said below
+    ax.set_ylabel("normal force [N]")
+    if peak > top:
+        ax.set_title(f"{title} (axis clipped at {top:g} N; the peak is {peak:.0f} N)")
+    else:
+        ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    for k, label in enumerate(("along the slide", "across the slide") if errors else ()):
+        ax = axes[k + 1, 0]
+        for name, res in results.items():
+            ax.plot(res.t, 1000.0 * np.asarray(errors[name][k]), label=name)
+        ax.set_ylabel(f"error {label} [mm]")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    return _save(fig, path)
+
+
 def step_response(
     t: ArrayLike,
     y: ArrayLike,

@@ -26,7 +26,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from .._util.checks import array
+from .._util.checks import array, positive
 from .._util.io import write_atomic
 from .._util.types import ArrayLike
 from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotError
@@ -232,6 +232,9 @@ class Viewer:
                         cap = self.meshcat[f"obstacles/{ob.name}_{end}"]
                         cap.set_object(g.Sphere(r), material)
                         cap.set_transform(np.array(ob.T) @ _shapes.translate_z(z))
+            elif ob.kind == "plane":  # a slab reaching past the robot, its top face the plane
+                box, T = _shapes.plane_box(ob, 1.5 * _shapes.reach(self.robot))
+                node.set_object(box, material)
             else:
                 node.set_object(_shapes.mesh_geometry(ob), material)
                 T = T @ np.diag([*ob.scale, 1.0])
@@ -289,20 +292,37 @@ class Viewer:
 
     # ---------------------------------------------------------------- motion
 
-    def play(self, motion: Trajectory | SimResult, fps: float = 30.0, loop: bool = True) -> None:
+    def play(
+        self, motion: Trajectory | SimResult, fps: float = 30.0, loop: bool = True, force_scale: float | None = None
+    ) -> None:
         """Animate a Trajectory or a SimResult at ``fps`` frames per second of motion time.
 
+        A SimResult with contact (``simulate(..., contact=)``) also shows the contact point (red) and
+        the contact force on the robot as an arrow from it, ``force_scale`` [m/N] long per newton
+        (default: the largest force drawn a third of the robot's reach long), moving with the robot.
         The animation lives in the scene: the live page can play, pause and scrub it, and
         :meth:`save_html` keeps it.
         """
         import meshcat.animation as ma
 
         t, Q = _frames(motion, fps, self.robot.nq)
+        contact = getattr(motion, "contact", None) if isinstance(motion, SimResult) else None
+        if contact is not None:
+            at = np.clip(np.searchsorted(motion.t, t - 1e-12), 0, len(motion.t) - 1)  # type: ignore[union-attr]
+            points, forces = contact.point[at], contact.wrench_world[at, :3]
+            reach = _shapes.reach(self.robot)
+            if force_scale is None:
+                peak = float(np.nanmax(np.linalg.norm(forces, axis=1), initial=0.0))
+                force_scale = reach / 3 / peak if peak > 0 else 0.0
+            force_scale = float(positive(force_scale, "force_scale", allow_zero=True))
+            _shapes.contact_nodes(self.meshcat, 0.02 * reach)
         anim = ma.Animation(default_framerate=float(fps))
         for k, q in enumerate(Q):
             with anim.at_frame(self.meshcat, k) as frame:
                 for name, T in self._transforms(q).items():
                     frame[name].set_transform(T)
+                if contact is not None:
+                    _shapes.contact_frame(frame, points[k], forces[k], force_scale)
         # three.js repeats a looping clip `repetitions` times: Infinity (a msgpack float) loops forever
         self.meshcat.set_animation(anim, play=True, repetitions=float("inf") if loop else 1)
 
