@@ -37,6 +37,8 @@ FRICTION = 0.2  # Coulomb's mu between tool and table
 SLIDE, SPEED = 0.3, 0.1  # [m], [m/s]: across the table along world y
 PRESS, HOLD = 0.6, 0.4  # [s] pressing before the slide, holding after it
 OFFSET = 0.005  # [m] the position-only runs' table error
+APPROACH = 0.01  # [m] the position-only runs start this far above the modelled table
+KP = 2500.0  # [1/s^2] the position loop: omega_n = 50 rad/s, zeta = 1
 DOWN = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])  # tool z axis along -world z
 #: where the bundled arms start: the tool point over the table (other robots: the tool's position at
 #: their mid-range configuration)
@@ -63,13 +65,12 @@ def run(robot: Robot, out_dir, quick: bool):
     gains = control.force_gains(m_z, STIFFNESS, wn=1.5 * math.sqrt(STIFFNESS / m_z), zeta=1.0, dt=dt)
     table_z = T0[2, 3]
     runs = {}
-    for name, (controller, offset) in _controllers(robot, q0, T0, line, gains, m_z).items():
+    for name, (controller, offset, q_start) in _controllers(robot, q0, T0, line, gains).items():
         scene = Scene(robot)
         scene.add_plane("table", normal=(0.0, 0.0, 1.0), offset=table_z + offset)
         contact = sim.Contact(scene, stiffness=STIFFNESS, damping=DAMPING, friction=FRICTION)
-        runs[name] = sim.simulate(
-            robot, controller, duration, dt, q0, contact=contact, integrator="semi-implicit" if quick else "rk4"
-        )
+        integrator = "semi-implicit" if quick else "rk4"
+        runs[name] = sim.simulate(robot, controller, duration, dt, q_start, contact=contact, integrator=integrator)
     summary, rows = {}, []
     for name, res in runs.items():
         figures = _figures(robot, res, line)
@@ -134,8 +135,10 @@ def _start(robot: Robot):
     return q0, T0
 
 
-def _controllers(robot, q0, T0, line, gains, m_z):
-    """{name: (controller, table offset [m])}: the three schemes of the module doc."""
+def _controllers(robot, q0, T0, line, gains):
+    """{name: (controller, table offset [m], initial q)}: the schemes of the module doc. The position
+    loop is stiff (omega_n = 50 rad/s), as a position-controlled arm's is; the position-only runs start
+    with the tool APPROACH above the modelled table and come down onto it while pressing."""
     press = lambda t: FORCE * _ramp(t / 0.3)  # noqa: E731  the desired force rises over 0.3 s
     ref = lambda t: line(t - PRESS)  # noqa: E731  T0 while pressing, the line, then T1
     posture = q0 if robot.nv > 6 else None
@@ -144,7 +147,7 @@ def _controllers(robot, q0, T0, line, gains, m_z):
         ref,
         S=[0, 0, 1, 0, 0, 0],
         wrench=lambda t: np.array([0.0, 0.0, -press(t), 0.0, 0.0, 0.0]),
-        kp=400.0,
+        kp=KP,
         force_kp=gains.kp,
         force_kd=gains.kd,
         force_ki=20.0,
@@ -156,13 +159,17 @@ def _controllers(robot, q0, T0, line, gains, m_z):
     impedance = control.CartesianImpedance(
         robot, sunk, stiffness=[4000.0, 4000.0, kz, 300.0, 300.0, 300.0], posture=posture
     )
-    depth = lambda t: _shift(ref(t), -press(t) / STIFFNESS)  # noqa: E731  the modelled 10 N depth
-    position = control.OperationalSpace(robot, depth, kp=400.0, posture=posture)
+    # the modelled 10 N depth, reached from APPROACH above the surface during the press
+    depth = lambda t: _shift(ref(t), APPROACH * (1.0 - _ramp(t / PRESS)) - press(t) / STIFFNESS)  # noqa: E731
+    position = control.OperationalSpace(robot, depth, kp=KP, posture=posture)
+    up = T0.copy()
+    up[2, 3] += APPROACH
+    q_up = ik.solve(robot, up, q0=q0).q
     return {
-        "hybrid position/force": (hybrid, 0.0),
-        "impedance only": (impedance, 0.0),
-        "position only, table +5 mm": (position, OFFSET),
-        "position only, table -5 mm": (position, -OFFSET),
+        "hybrid position/force": (hybrid, 0.0, q0),
+        "impedance only": (impedance, 0.0, q0),
+        "position only, table +5 mm": (position, OFFSET, q_up),
+        "position only, table -5 mm": (position, -OFFSET, q_up),
     }
 
 
