@@ -57,10 +57,8 @@ def run(robot: Robot, out_dir, quick: bool):
     q0, T0 = start
     T1 = T0.copy()
     T1[1, 3] += SLIDE
-    slide_time = SLIDE / SPEED
-    line = control.pose_line(T0, T1, slide_time + 1.0, v_max=SPEED)  # 0.5 s blends at both ends
-    duration = PRESS + line.duration + HOLD
-    dt = 1e-3
+    line = control.pose_line(T0, T1, SLIDE / SPEED + 1.0, v_max=SPEED)  # 0.5 s blends at both ends
+    duration, dt = PRESS + line.duration + HOLD, 1e-3
     m_z = ts.task_mass(robot, q0, [0.0, 0.0, 1.0])
     gains = control.force_gains(m_z, STIFFNESS, wn=1.5 * math.sqrt(STIFFNESS / m_z), zeta=1.0, dt=dt)
     table_z = T0[2, 3]
@@ -71,19 +69,6 @@ def run(robot: Robot, out_dir, quick: bool):
         contact = sim.Contact(scene, stiffness=STIFFNESS, damping=DAMPING, friction=FRICTION)
         integrator = "semi-implicit" if quick else "rk4"
         runs[name] = sim.simulate(robot, controller, duration, dt, q_start, contact=contact, integrator=integrator)
-    summary, rows = {}, []
-    for name, res in runs.items():
-        figures = _figures(robot, res, line)
-        summary[name] = figures
-        rows.append(
-            [
-                name,
-                rp.num(figures["peak_force_error"], 2),
-                rp.num(figures["rms_force_error"], 2),
-                rp.num(1000 * figures["peak_position_error"], 2),
-                rp.num(figures["lift_off"], 3),
-            ]
-        )
     lines.append(
         f"{robot.name}: tool down on a table at z = {table_z:.3f} m (k_e = {STIFFNESS:g} N/m, damping "
         f"{DAMPING:g} N s/m, mu = {FRICTION}); press {FORCE:g} N, then {SLIDE} m along y at {SPEED} m/s; "
@@ -94,23 +79,34 @@ def run(robot: Robot, out_dir, quick: bool):
         f"{gains.contact_frequency:.1f} rad/s; wn = {gains.wn:.1f} rad/s, zeta = {gains.zeta:g}: "
         f"force kp = {gains.kp:.3f}, kd = {gains.kd:.1f} N s/m (control.force_gains)"
     )
-    lines.append(
-        rp.table(
-            ["controller", "peak |f - 10 N| [N]", "rms [N]", "peak error in the plane [mm]", "lift-off [s]"],
-            rows,
-        )
-    )
-    lines.append(
-        "(errors while sliding, from the slide's start; position error: in the table's plane, against the path)"
-    )
-    pngs = [
-        plot.contact_forces(
-            runs, FORCE, out_dir / "force.png", _errors(robot, runs, line), title=f"{robot.name}: sliding at 10 N"
-        )
+    table, summary = _table(robot, runs, line)
+    lines += [
+        table,
+        "(errors while sliding, from the slide's start; position error: in the table's plane, against the path)",
     ]
+    errors = _errors(robot, runs, line)
+    png = plot.contact_forces(runs, FORCE, out_dir / "force.png", errors, title=f"{robot.name}: sliding at 10 N")
     page = _page(robot, runs["hybrid position/force"], table_z, out_dir)
     summary["task_mass"], summary["force_gains"] = m_z, {"kp": gains.kp, "kd": gains.kd, "wn": gains.wn}
-    return lines, summary, [page, *pngs]
+    return lines, summary, [page, png]
+
+
+def _table(robot, runs: dict, line) -> tuple[str, dict]:
+    """The side-by-side table of the runs' figures, and the figures by run."""
+    summary, rows = {}, []
+    for name, res in runs.items():
+        figures = summary[name] = _figures(robot, res, line)
+        rows.append(
+            [
+                name,
+                rp.num(figures["peak_force_error"], 2),
+                rp.num(figures["rms_force_error"], 2),
+                rp.num(1000 * figures["peak_position_error"], 2),
+                rp.num(figures["lift_off"], 3),
+            ]
+        )
+    headers = ["controller", "peak |f - 10 N| [N]", "rms [N]", "peak error in the plane [mm]", "lift-off [s]"]
+    return rp.table(headers, rows), summary
 
 
 def _start(robot: Robot):

@@ -129,10 +129,10 @@ def contact_forces(
         ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    for k, label in enumerate(("along the slide", "across the slide") if errors else ()):
+    for k, label in enumerate(("along the slide", "across the slide") if errors is not None else ()):
         ax = axes[k + 1, 0]
         for name, res in results.items():
-            ax.plot(res.t, 1000.0 * np.asarray(errors[name][k]), label=name)
+            ax.plot(res.t, 1000.0 * np.asarray(errors[name][k]), label=name)  # type: ignore[index]
         ax.set_ylabel(f"error {label} [mm]")
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("time [s]")

@@ -314,7 +314,7 @@ class Viewer:
             if force_scale is None:
                 peak = float(np.nanmax(np.linalg.norm(forces, axis=1), initial=0.0))
                 force_scale = reach / 3 / peak if peak > 0 else 0.0
-            force_scale = float(positive(force_scale, "force_scale", allow_zero=True))
+            scale = float(positive(force_scale, "force_scale", allow_zero=True))
             _shapes.contact_nodes(self.meshcat, 0.02 * reach)
         anim = ma.Animation(default_framerate=float(fps))
         for k, q in enumerate(Q):
@@ -322,7 +322,7 @@ class Viewer:
                 for name, T in self._transforms(q).items():
                     frame[name].set_transform(T)
                 if contact is not None:
-                    _shapes.contact_frame(frame, points[k], forces[k], force_scale)
+                    _shapes.contact_frame(frame, points[k], forces[k], scale)
         # three.js repeats a looping clip `repetitions` times: Infinity (a msgpack float) loops forever
         self.meshcat.set_animation(anim, play=True, repetitions=float("inf") if loop else 1)
 
