@@ -2,7 +2,7 @@
 
 "In order for a manipulator to slide across a surface while applying a constant force, a hybrid
 position-force control system must be used." The robot, its tool pointing down, touches a table (a
-half-space of stiffness k_e, Coulomb friction), presses with 10 N along the table's normal and moves
+slab of stiffness k_e, Coulomb friction), presses with 10 N along the table's normal and moves
 0.3 m across it at 0.1 m/s. Side by side, under the same contact:
 
 * hybrid position/force (Raibert and Craig, decoupled through Lambda): force along the normal, position
@@ -27,6 +27,7 @@ from .. import taskspace as ts
 from .._util import report as rp
 from ..collision import Scene
 from ..robot.robot import Robot
+from ..spatial import transform
 from ..viewer import plot
 from ..viewer.viewer import Viewer
 
@@ -38,6 +39,7 @@ SLIDE, SPEED = 0.3, 0.1  # [m], [m/s]: across the table along world y
 PRESS, HOLD = 0.6, 0.4  # [s] pressing before the slide, holding after it
 OFFSET = 0.005  # [m] the position-only runs' table error
 APPROACH = 0.01  # [m] the position-only runs start this far above the modelled table
+TABLE_THICKNESS = 0.05  # [m]
 KP = 2500.0  # [1/s^2] the position loop: omega_n = 50 rad/s, zeta = 1
 DOWN = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])  # tool z axis along -world z
 #: where the bundled arms start: the tool point over the table (other robots: the tool's position at
@@ -64,8 +66,7 @@ def run(robot: Robot, out_dir, quick: bool):
     table_z = T0[2, 3]
     runs = {}
     for name, (controller, offset, q_start) in _controllers(robot, q0, T0, line, gains).items():
-        scene = Scene(robot)
-        scene.add_plane("table", normal=(0.0, 0.0, 1.0), offset=table_z + offset)
+        scene = _table_scene(robot, T0, offset)
         contact = sim.Contact(scene, stiffness=STIFFNESS, damping=DAMPING, friction=FRICTION)
         integrator = "semi-implicit" if quick else "rk4"
         runs[name] = sim.simulate(robot, controller, duration, dt, q_start, contact=contact, integrator=integrator)
@@ -86,7 +87,7 @@ def run(robot: Robot, out_dir, quick: bool):
     ]
     errors = _errors(robot, runs, line)
     png = plot.contact_forces(runs, FORCE, out_dir / "force.png", errors, title=f"{robot.name}: sliding at 10 N")
-    page = _page(robot, runs["hybrid position/force"], table_z, out_dir)
+    page = _page(robot, runs["hybrid position/force"], _table_scene(robot, T0, 0.0), out_dir)
     summary["task_mass"], summary["force_gains"] = m_z, {"kp": gains.kp, "kd": gains.kd, "wn": gains.wn}
     return lines, summary, [page, png]
 
@@ -211,11 +212,19 @@ def _errors(robot, runs: dict, line) -> dict:
     return out
 
 
-def _page(robot, res, table_z: float, out_dir):
-    """The hybrid run's animation page: the table, the contact point and the force arrow."""
+def _table_scene(robot, T0, offset: float) -> Scene:
+    """The table: a slab in front of the robot whose top is ``offset`` above the tool point at T0,
+    reaching 0.25 m around the slide (a half-space would cut through the robot's base)."""
     scene = Scene(robot)
-    scene.add_plane("table", normal=(0.0, 0.0, 1.0), offset=table_z)
+    size = (0.5, SLIDE + 0.5, TABLE_THICKNESS)
+    centre = T0[:3, 3] + (0.0, SLIDE / 2, offset - TABLE_THICKNESS / 2)
+    scene.add_box("table", size, transform(p=centre))
+    return scene
+
+
+def _page(robot, res, scene: Scene, out_dir):
+    """The hybrid run's animation page: the table, the contact point and the force arrow."""
     with Viewer(robot, verbose=False) as viewer:
-        viewer.show_scene(scene, opacity=0.5)
+        viewer.show_scene(scene, opacity=0.6)
         viewer.play(res, fps=30)
         return viewer.save_html(out_dir / f"{robot.name}_force.html", force=True)

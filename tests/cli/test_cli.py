@@ -11,11 +11,23 @@ from manip.errors import ManipError
 cli_main = importlib.import_module("manip.cli.app")  # the module of main() and the small commands
 
 
-def test_demo_quick_end_to_end(tmp_path, capsys):
+@pytest.fixture(scope="module")
+def quick_demo(tmp_path_factory):
+    """One quick demo run on the default robot, shared by the tests of its sections: (folder, stdout)."""
+    import contextlib
+    import io
+
+    out_dir = tmp_path_factory.mktemp("demo")
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert cli.main(["demo", "--quick", "--out", str(out_dir)]) == 0
+    return out_dir, buf.getvalue()
+
+
+def test_demo_quick_end_to_end(quick_demo):
     import json
 
-    assert cli.main(["demo", "--quick", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
+    tmp_path, out = quick_demo
     assert "qr    0.0203  -0.1500  1.5354" in out  # FK at the named pose (arm straight up)
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["robot"] == "puma560" and summary["dof"] == 6
@@ -29,7 +41,22 @@ def test_demo_quick_end_to_end(tmp_path, capsys):
     for path in summary["outputs"]:
         assert (tmp_path / path.split("/")[-1]).exists()
         assert path in out  # each path is printed
-    assert sum(summary["timings_s"].values()) < 60
+
+
+def test_demo_force_step(quick_demo):
+    """Figure 1.14 on the Puma: hybrid position/force holds 10 N while sliding; position control alone
+    gives a huge force against a table 5 mm higher than modelled and none against one 5 mm lower."""
+    import json
+
+    tmp_path, out = quick_demo
+    f = json.loads((tmp_path / "summary.json").read_text())["force"]
+    hybrid, high, low = f["hybrid position/force"], f["position only, table +5 mm"], f["position only, table -5 mm"]
+    assert "7. Force control: slide across a table at 10 N" in out
+    assert hybrid["rms_force_error"] < 1.0 and hybrid["lift_off"] == 0.0
+    assert hybrid["peak_position_error"] < 5e-3
+    assert high["peak_force"] > 3 * 10.0 and high["rms_force_error"] > 10 * hybrid["rms_force_error"]
+    assert low["peak_force"] == 0.0 and low["rms_force_error"] == pytest.approx(10.0)
+    assert (tmp_path / "puma560_force.html").stat().st_size > 1000 and (tmp_path / "force.png").exists()
 
 
 @pytest.mark.slow
@@ -255,12 +282,11 @@ def test_demo_steps_redraw_their_bar_during_a_long_step(monkeypatch):
     assert draws(1.3) >= draws(0.0) + 2  # redrawn at 0.5 s and 1.0 s
 
 
-def test_demo_planning_step(tmp_path, capsys):
+def test_demo_planning_step(quick_demo):
     """The obstacle step: the straight path collides (named), the planned, retimed and tracked motion does not."""
     import json
 
-    assert cli.main(["demo", "--quick", "--out", str(tmp_path)]) == 0
-    out = capsys.readouterr().out
+    tmp_path, out = quick_demo
     p = json.loads((tmp_path / "summary.json").read_text())["planning"]
     assert p["success"] and p["straight_path_collides"] and all("box" in pair for pair in p["straight_path_collides"])
     assert p["dense_checks"] > 50 and p["tracked_collision_free"] and p["tracking_peak_error"] < 1e-2

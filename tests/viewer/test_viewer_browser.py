@@ -144,3 +144,31 @@ def test_the_saved_page_looks_at_the_robot(tmp_path):
         finally:
             browser.close()
     assert np.allclose(t, [centre[0], centre[2], -centre[1]])  # three.js is y-up: (x, z, -y)
+
+
+def test_the_contact_point_and_force_arrow_move_with_the_contact(tmp_path):
+    """A point mass dropped on a plane: in the saved page, before the touch both contact nodes are
+    scaled to nothing; resting, the red point sits at the contact point and the arrow points up from
+    it, |F| * force_scale long (its world matrix's y column), F = m g at rest (the sim's own record is
+    checked against m g here too, an independent value)."""
+    from manip import sim
+    from manip.collision import Scene
+    from tests.sim.robots import point_mass
+
+    robot = point_mass("z", mass=2.0)
+    scene = Scene(robot)
+    scene.add_plane("floor", normal=(0.0, 0.0, 1.0), offset=0.0)
+    contact = sim.Contact(scene, stiffness=1e4, damping=100.0)
+    res = sim.simulate(robot, None, 1.5, 1e-3, [0.05], contact=contact)
+    assert res.contact.normal_force[-1] == pytest.approx(2.0 * 9.81, rel=1e-3)  # at rest: m g
+    with Viewer(robot, verbose=False) as viewer:
+        viewer.show_scene(scene)
+        viewer.play(res, fps=30, force_scale=0.01)
+        viewer.save_html(tmp_path / "contact.html")
+    drawn = _browser.world_matrices(tmp_path / "contact.html", ["contact/point", "contact/arrow"], [0.0, 1.4])
+    before, resting = drawn[0.0], drawn[1.4]
+    assert np.abs(before["contact/point"][:3, :3]).max() < 1e-5  # out of contact: hidden
+    assert np.abs(before["contact/arrow"][:3, :3]).max() < 1e-5
+    depth = 2.0 * 9.81 / 1e4
+    np.testing.assert_allclose(resting["contact/point"][:3, 3], [0.0, 0.0, -depth], atol=1e-4)
+    np.testing.assert_allclose(resting["contact/arrow"][:3, 1], [0.0, 0.0, 0.01 * 2.0 * 9.81], atol=1e-4)
