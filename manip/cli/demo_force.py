@@ -32,7 +32,7 @@ from ..viewer import plot
 from ..viewer.viewer import Viewer
 
 FORCE = 10.0  # [N] the robot presses on the table
-STIFFNESS = 5e4  # [N/m] the table's k_e
+STIFFNESS = 2e4  # [N/m] the table's k_e: 10 N presses it 0.5 mm
 DAMPING = 200.0  # [N s/m] the table's contact damping (Kelvin-Voigt)
 FRICTION = 0.2  # Coulomb's mu between tool and table
 SLIDE, SPEED = 0.3, 0.1  # [m], [m/s]: across the table along world y
@@ -62,7 +62,7 @@ def run(robot: Robot, out_dir, quick: bool):
     line = control.pose_line(T0, T1, SLIDE / SPEED + 1.0, v_max=SPEED)  # 0.5 s blends at both ends
     duration, dt = PRESS + line.duration + HOLD, 1e-3
     m_z = ts.task_mass(robot, q0, [0.0, 0.0, 1.0])
-    gains = control.force_gains(m_z, STIFFNESS, wn=1.5 * math.sqrt(STIFFNESS / m_z), zeta=1.0, dt=dt)
+    gains = control.force_gains(m_z, STIFFNESS, wn=_force_wn(m_z, dt), zeta=1.0, dt=dt)
     table_z = T0[2, 3]
     runs = {}
     for name, (controller, offset, q_start) in _controllers(robot, q0, T0, line, gains).items():
@@ -90,6 +90,13 @@ def run(robot: Robot, out_dir, quick: bool):
     page = _page(robot, runs["hybrid position/force"], _table_scene(robot, T0, 0.0), out_dir)
     summary["task_mass"], summary["force_gains"] = m_z, {"kp": gains.kp, "kd": gains.kd, "wn": gains.wn}
     return lines, summary, [page, png]
+
+
+def _force_wn(m_z: float, dt: float) -> float:
+    """The force loop's omega_n: 1.4 times the contact's own sqrt(k_e / m) (a positive force gain),
+    kept within a tenth of the control rate (force_gains warns beyond it) when the contact allows."""
+    contact = math.sqrt(STIFFNESS / m_z)
+    return max(1.05 * contact, min(1.4 * contact, 0.095 / dt))
 
 
 def _table(robot, runs: dict, line) -> tuple[str, dict]:
