@@ -9,7 +9,8 @@ ch. 9, ``tau = J^T F``), and the tool sits on the plane less each engine's own p
 Kelvin-Voigt F / k_e (0.2 mm here), MuJoCo's soft constraint (mujoco_ref.steady_penetration: 0.6 um
 for the Puma, 0.31 mm for the 3 g Cartesian robot).
 
-Stated tolerances, steady state (the last sample):
+Stated tolerances; before contact: the same joint motion within 1e-9 and the same landing step; at
+steady state (the last sample):
 * normal force: MuJoCo within 0.01 N of the commanded force; manip within 1 % of MuJoCo's;
 * tool position: manip and MuJoCo within 1 mm raw, and within 20 um once each engine's penetration
   is added back along the normal; manip's penetration within 1 % of F / k_e.
@@ -149,12 +150,16 @@ def test_mujoco_reproduces_the_statics(case, mujoco_run):
     assert run.normal_force[0] == 0 and run.normal_force.max() > case.force  # it started apart and landed
 
 
-@pytest.mark.slow
 def test_manip_contact_agrees_with_mujoco(case, mujoco_run, manip_run):
-    """Steady normal force, penetration and tool position of manip's compliant contact against MuJoCo's."""
+    """Free flight, landing step, steady normal force, penetration and tool position of manip's compliant
+    contact against MuJoCo's. Both integrate RK4 with the torque held over each step, so until contact
+    the two runs are the same motion to round-off."""
     _, ref = mujoco_run
     rec = manip_run.contact
-    assert rec.in_contact[-1] and not rec.in_contact[0]
+    first = int(np.argmax(rec.in_contact))
+    assert first > 0 and rec.in_contact[first:].all()  # landed once, stayed
+    assert first == int(np.argmax(ref.penetration > 0))  # on the same step as in MuJoCo
+    np.testing.assert_allclose(manip_run.q[:first], ref.q[:first], rtol=0, atol=1e-9)
     assert abs(rec.normal_force[-1] - ref.normal_force[-1]) < 0.01 * ref.normal_force[-1]
     assert abs(rec.penetration[-1] - case.force / case.k_e) < 0.01 * case.force / case.k_e  # Kelvin-Voigt at rest
     np.testing.assert_allclose(rec.wrench_world[-1], [0, 0, ref.normal_force[-1], 0, 0, 0], atol=0.01 * case.force)
