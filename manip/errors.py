@@ -393,8 +393,17 @@ class GimbalLockWarning(UserWarning):
     """rot_to_euler met a degenerate rotation: only a sum or difference of two angles is defined."""
 
 
+class SingularityWarning(UserWarning):
+    """A task is at (or near) a singularity: a damped inverse was used; the message names the lost directions."""
+
+
 class ResonanceWarning(UserWarning):
     """The chosen natural frequency exceeds half the lowest structural resonance (the notes' rule)."""
+
+
+class ControlRateWarning(UserWarning):
+    """A loop's natural frequency is a large fraction of the control rate: the sampled (zero-order
+    hold) response departs from the continuous design (manip.control.force_gains states the bound)."""
 
 
 class GimbalLock(ManipError, ValueError):
@@ -460,6 +469,8 @@ __all__ = [
     "MissingDependency",
     "ToolError",
     "ResonanceWarning",
+    "ControlRateWarning",
+    "SingularityWarning",
     "ArgumentTypeError",
     "SizeLimitError",
     "SceneError",
