@@ -1,5 +1,5 @@
-"""The course notebooks (examples/, one per chapter of the notes) run from top to bottom in a fresh
-kernel, without errors; they are committed without outputs."""
+"""The course notebooks (examples/, at least one per chapter of the notes, ``ch<N>_<topic>.ipynb``) run
+from top to bottom in a fresh kernel, without errors; they are committed without outputs."""
 
 from __future__ import annotations
 
@@ -11,9 +11,10 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 NOTEBOOKS = sorted(EXAMPLES.glob("*.ipynb"))
 
 
-def test_there_is_one_notebook_per_chapter():
-    chapters = sorted(int(p.name[2]) for p in NOTEBOOKS)
+def test_there_is_a_notebook_for_every_chapter():
+    chapters = sorted({int(p.name[2]) for p in NOTEBOOKS})
     assert chapters == [2, 3, 4, 5, 6, 7, 8]
+    assert "ch8_force_control.ipynb" in {p.name for p in NOTEBOOKS}  # chapter 8's second: force control
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
