@@ -5,6 +5,7 @@ titles, axis labels with units and legends are set."""
 from __future__ import annotations
 
 import io
+import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -24,7 +25,8 @@ if TYPE_CHECKING:
 def _plt():
     import matplotlib
 
-    matplotlib.use("Agg", force=False)
+    if "matplotlib.pyplot" not in sys.modules:  # a backend already chosen (a notebook's inline one) is kept
+        matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
     return plt
