@@ -1,6 +1,7 @@
 """Regenerate the README's pictures: docs/demo_animation.png (the demo's animation page in headless
 Chromium, mid-motion), docs/demo_planning.png (its obstacle-avoidance page, mid-motion) and
-docs/tracking.png (the demo's tracking plot).
+docs/tracking.png (the demo's tracking plot), docs/demo_force.png (its force-control page, the tool
+sliding on the table) and docs/force.png (the force step's plot).
 
     python tools/docs_pictures.py      # needs Chromium (Debian: apt-get install chromium)
 """
@@ -29,7 +30,11 @@ def main() -> int:
         planning = Path(tmp) / "puma560_planning.html"
         _browser.screenshot(planning, docs / "demo_planning.png", size=(960, 600), seek=0.6)
         shutil.copy(Path(tmp) / "tracking.png", docs / "tracking.png")
-    print(f"wrote {docs / 'demo_animation.png'}, {docs / 'demo_planning.png'} and {docs / 'tracking.png'}")
+        force = Path(tmp) / "puma560_force.html"
+        _browser.screenshot(force, docs / "demo_force.png", size=(960, 600), seek=2.5)
+        shutil.copy(Path(tmp) / "force.png", docs / "force.png")
+    names = ("demo_animation.png", "demo_planning.png", "tracking.png", "demo_force.png", "force.png")
+    print("wrote " + ", ".join(str(docs / n) for n in names))
     return 0
 
 

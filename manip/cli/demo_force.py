@@ -231,7 +231,9 @@ def _table_scene(robot, T0, offset: float) -> Scene:
 
 def _page(robot, res, scene: Scene, out_dir):
     """The hybrid run's animation page: the table, the contact point and the force arrow."""
+    centre = np.array(scene.obstacles["table"].T[:3, 3])
     with Viewer(robot, verbose=False) as viewer:
         viewer.show_scene(scene, opacity=0.6)
+        viewer.set_camera(position=centre + (1.0, -1.2, 0.8), target=centre)  # the table, from the side
         viewer.play(res, fps=30)
         return viewer.save_html(out_dir / f"{robot.name}_force.html", force=True)
