@@ -145,13 +145,18 @@ class Hit:
 
     __slots__ = ("depth", "point", "normal", "force", "slip", "normal_force", "sphere")
 
-    def __init__(self, depth, point, normal, force, slip, normal_force, sphere):
-        self.depth, self.point, self.normal, self.force = depth, point, normal, force
-        self.slip, self.normal_force, self.sphere = slip, normal_force, sphere
+    def __init__(self, row: np.ndarray):
+        self.sphere, self.depth, self.normal_force = int(row[0]), float(row[1]), float(row[14])
+        self.point, self.normal, self.force, self.slip = row[2:5], row[5:8], row[8:11], row[11:14]
 
 
 class ContactModel:
-    """A :class:`Contact` bound to the simulated robot: :meth:`evaluate` is called at every stage."""
+    """A :class:`Contact` bound to the simulated robot: :meth:`evaluate` is called at every stage.
+
+    The arithmetic runs in the compiled :func:`manip.sim.kernel.evaluate`, once per frame carrying
+    spheres, from Pinocchio's frame Jacobian and placement (``computeFrameJacobian`` computes the
+    kinematics of the frame's chain); the hits of the last evaluation stay in ``self.hit_rows[:count]``.
+    """
 
     def __init__(self, contact: Contact, robot: Robot):
         ref = contact.scene.robot
@@ -159,15 +164,34 @@ class ContactModel:
             raise ArgumentError(
                 f"contact: its scene is of robot {ref.name!r}, not of the simulated {robot.name!r}", argument="contact"
             )
+        from . import kernel  # numba: imported (and compiled) with the first contact
+
+        self.kernel = kernel
         self.model, self.data = robot.model, robot.model.createData()
         self.spheres = [(robot.frame_id(s.frame), s.radius, s.offset, any(s.offset)) for s in contact.spheres]
         self.frames = [s.frame for s in contact.spheres]
         obs = contact.touched()
         self.obstacle_names = [ob.name for ob in obs]
         self.shapes = [geometry.signed_distance(ob) for ob in obs]
+        self.shape_rows = np.array([geometry.encode(ob) for ob in obs]).reshape(-1, kernel.SHAPE_COLS)
         self.k, self.c, self.mu, self.vs = contact.stiffness, contact.damping, contact.friction, contact.stick_velocity
         self.hunt_crossley = contact.law == "hunt-crossley"
-        self.hits: list[Hit] = []
+        self.law = np.array([self.k, self.c, self.mu, self.vs, float(self.hunt_crossley)])
+        fids = list(dict.fromkeys(fid for fid, *_ in self.spheres))
+        rows = [[r, *off, float(s)] for s, (_, r, off, _) in enumerate(self.spheres)]
+        self.groups = [(fid, np.array([rows[s] for s, sp in enumerate(self.spheres) if sp[0] == fid])) for fid in fids]
+        model = self.model
+        self.chain = {j for fid in fids for j in model.supports[model.frames[fid].parentJoint]}
+        self.placements: dict[int, np.ndarray] = {}
+        self.tau = np.zeros(model.nv)
+        self.hit_rows = np.zeros((len(self.spheres) * len(obs), kernel.HIT_COLS))
+        self.count = 0
+        self.q: np.ndarray | None = None
+
+    @property
+    def hits(self) -> list[Hit]:
+        """The touching spheres of the last evaluation (views of ``hit_rows``)."""
+        return [Hit(row) for row in self.hit_rows[: self.count]]
 
     def centre(self, s: int) -> tuple[pin.SE3, float, float, float]:
         """(the frame's placement, the world centre of sphere s) from the kinematics in ``self.data``."""
@@ -180,45 +204,28 @@ class ContactModel:
         return M, x, y, z
 
     def evaluate(self, q: np.ndarray, v: np.ndarray) -> np.ndarray | None:
-        """The generalized contact force sum J_c^T F [nv] at (q, v), or None out of contact; the
-        touching spheres are left in ``self.hits``."""
-        model, data = self.model, self.data
-        pin.forwardKinematics(model, data, q)
-        hits: list[Hit] = []
-        tau = None
-        for s, (fid, radius, _, _) in enumerate(self.spheres):
-            M, x, y, z = self.centre(s)
-            for shape in self.shapes:
-                sd, nx, ny, nz = shape(x, y, z)
-                depth = radius - sd
-                if depth > 0.0:
-                    g = self._push(
-                        q, v, fid, M, (x - radius * nx, y - radius * ny, z - radius * nz), (nx, ny, nz), depth, s, hits
-                    )
-                    tau = g if tau is None else tau + g
-        self.hits = hits
-        return tau
+        """The generalized contact force sum J_c^T F [nv] at (q, v) (a buffer that the next call
+        overwrites), or None out of contact; the hits are left in ``hit_rows[:count]``."""
+        model, data, evaluate, placements = self.model, self.data, self.kernel.evaluate, self.placements
+        shapes, law, tau, hits = self.shape_rows, self.law, self.tau, self.hit_rows
+        row = 0
+        for fid, spheres in self.groups:
+            J = pin.computeFrameJacobian(model, data, q, fid, _LWA)
+            H = pin.updateFramePlacement(model, data, fid).homogeneous
+            placements[fid] = H
+            row = evaluate(H, J if J.ndim == 2 else J.reshape(6, -1), v, spheres, shapes, law, tau, hits, row)
+        self.count, self.q = row, q
+        return tau if row else None
 
-    def _push(self, q, v, fid, M, p, n, depth, s, hits) -> np.ndarray:
-        """J_c^T F of one touching sphere (its Hit appended to ``hits``)."""
-        J = pin.computeFrameJacobian(self.model, self.data, q, fid, _LWA).reshape(6, -1)  # (6,) when nv = 1
-        ox, oy, oz = M.translation.tolist()
-        rx, ry, rz = p[0] - ox, p[1] - oy, p[2] - oz
-        vx, vy, vz, wx, wy, wz = (J @ v).tolist()
-        vx, vy, vz = vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx  # v_p = v_o + w x r
-        nx, ny, nz = n
-        vn = vx * nx + vy * ny + vz * nz
-        rate = -vn
-        fn = self.k * depth * (1.0 + self.c * rate) if self.hunt_crossley else self.k * depth + self.c * rate
-        fn = max(fn, 0.0)
-        tx, ty, tz = vx - vn * nx, vy - vn * ny, vz - vn * nz
-        scale = 0.0
-        if self.mu > 0.0:
-            scale = -self.mu * fn / max(math.sqrt(tx * tx + ty * ty + tz * tz), self.vs)
-        fx, fy, fz = fn * nx + scale * tx, fn * ny + scale * ty, fn * nz + scale * tz
-        hits.append(Hit(depth, p, n, (fx, fy, fz), (tx, ty, tz), fn, s))
-        wrench = np.array([fx, fy, fz, ry * fz - rz * fy, rz * fx - rx * fz, rx * fy - ry * fx])
-        return J.T @ wrench
+    def placement(self, fid: int) -> np.ndarray:
+        """H [4x4]: the world placement of frame ``fid`` at the last evaluated state."""
+        H = self.placements.get(fid)
+        if H is not None:
+            return H
+        model, data = self.model, self.data
+        if model.frames[fid].parentJoint not in self.chain:  # its joints were not moved by evaluate
+            pin.forwardKinematics(model, data, self.q)
+        return pin.updateFramePlacement(model, data, fid).homogeneous
 
     def check_step(self, q0: np.ndarray, dt: float, integrator: str) -> None:
         """Refuse a dt that the stiffest contact mode near q0 makes unstable (see the module doc)."""

@@ -136,7 +136,7 @@ def simulate(
     model = _contact_model(robot, contact, q, dt, integrator)
     state = _sensor_state(robot, controller, sensor, dt, model)
     track = getattr(controller, "reference_q", None)
-    rec = Samples(n, dt, robot.nq, nv, track is not None, state is not None, model is not None)
+    rec = Samples(n, dt, robot.nq, nv, track is not None, state is not None, model)
     lim = robot.effort_limit if torque_limits else None
     command = _command(ctrl, nv, _disturbance(disturbance, nv), lim, rec, state is not None and _reads(controller))
     reset = getattr(controller, "reset", None)

@@ -18,6 +18,7 @@ from ..errors import ArgumentError
 
 SignedDistance = Callable[[float, float, float], tuple[float, float, float, float]]
 SHAPES = ("plane", "box", "sphere", "capsule", "cylinder")
+_KIND = {"plane": 0, "sphere": 1, "box": 2, "capsule": 3, "cylinder": 4}  # the kernel's codes
 
 
 def signed_distance(ob) -> SignedDistance:
@@ -38,6 +39,25 @@ def signed_distance(ob) -> SignedDistance:
         return _sphere(p, ob.size[0])
     local = _local_shape(ob.kind, ob.size)
     return _in_frame(R, p, local)
+
+
+def encode(ob) -> list[float]:
+    """The obstacle as the compiled kernel's row (:mod:`manip.sim.kernel`): [kind, R (9), p (3), size (3)],
+    kind 0 plane, 1 sphere (radius), 2 box (half extents), 3 capsule / 4 cylinder (radius, half length)."""
+    signed_distance(ob)  # a mesh is refused by name
+    T = ob.T.tolist()
+    R = [x for row in T[:3] for x in row[:3]]
+    p = [T[0][3], T[1][3], T[2][3]]
+    kind = _KIND[ob.kind]
+    if kind == 0:
+        size = [0.0, 0.0, 0.0]
+    elif kind == 1:
+        size = [ob.size[0], 0.0, 0.0]
+    elif kind == 2:
+        size = [0.5 * s for s in ob.size]
+    else:
+        size = [ob.size[0], 0.5 * ob.size[1], 0.0]
+    return [float(kind), *R, *p, *(float(x) for x in size)]
 
 
 def _plane(R, p) -> SignedDistance:
@@ -127,4 +147,4 @@ def _cylinder(radius: float, half: float) -> SignedDistance:
     return cylinder
 
 
-__all__ = ["signed_distance", "SignedDistance", "SHAPES"]
+__all__ = ["signed_distance", "encode", "SignedDistance", "SHAPES"]

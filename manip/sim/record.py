@@ -5,11 +5,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from .._util import checks as _checks
 from .contact import ContactModel
-from .sensor import wrench_about
 
 
 @dataclass(frozen=True)
@@ -43,56 +41,35 @@ class Samples:
 
     __slots__ = ("t", "q", "v", "a", "tau", "limited", "q_ref", "wrench", "contact")
 
-    def __init__(self, n: int, dt: float, nq: int, nv: int, tracked: bool, sensed: bool, contact: bool):
+    def __init__(self, n: int, dt: float, nq: int, nv: int, tracked: bool, sensed: bool, contact: ContactModel | None):
         self.t = np.arange(n + 1) * dt
         self.q = np.empty((n + 1, nq))
         self.v, self.a, self.tau = np.empty((n + 1, nv)), np.empty((n + 1, nv)), np.empty((n + 1, nv))
         self.limited = np.zeros((n + 1, nv), dtype=bool)
         self.q_ref = np.empty((n + 1, nq)) if tracked else None
         self.wrench = np.empty((n + 1, 6)) if sensed else None
-        self.contact = ContactSamples(n) if contact else None
+        self.contact = ContactSamples(n, contact) if contact is not None else None
 
 
 class ContactSamples:
-    """The arrays of a :class:`ContactRecord`, filled row by row."""
+    """The arrays of a :class:`ContactRecord`, packed in one [N+1 x RECORD_COLS] array filled row by
+    row by the compiled :func:`manip.sim.kernel.record` (columns in its doc)."""
 
-    def __init__(self, n: int):
-        nan3 = np.full((n + 1, 3), np.nan)
-        self.wrench_world, self.wrench_tool = np.zeros((n + 1, 6)), np.zeros((n + 1, 6))
-        self.penetration, self.normal_force = np.zeros(n + 1), np.zeros(n + 1)
-        self.point, self.normal, self.slip = nan3, nan3.copy(), nan3.copy()
-        self.in_contact = np.zeros(n + 1, dtype=bool)
+    def __init__(self, n: int, contact: ContactModel):
+        self.rows = np.zeros((n + 1, contact.kernel.RECORD_COLS))
+        self.rows[:, 13:22] = np.nan
+        self.all = np.ones(len(contact.spheres), dtype=bool)
+        self.record_row = contact.kernel.record
 
     def write(self, k: int, contact: ContactModel, tool: int) -> None:
         """Row k from the contact model's last evaluation (the sample's state); nothing out of contact."""
-        hits = contact.hits
-        if not hits:
-            return
-        deep = max(hits, key=lambda h: h.depth)
-        M = pin.updateFramePlacement(contact.model, contact.data, tool)
-        w = wrench_about(hits, M.translation)
-        self.wrench_world[k] = w
-        R = M.rotation
-        self.wrench_tool[k, :3], self.wrench_tool[k, 3:] = R.T @ w[:3], R.T @ w[3:]
-        self.penetration[k], self.point[k], self.normal[k], self.slip[k] = (
-            deep.depth,
-            deep.point,
-            deep.normal,
-            deep.slip,
-        )
-        self.in_contact[k] = True
-        self.normal_force[k] = sum(h.normal_force for h in hits)
+        if contact.count:
+            self.record_row(contact.hit_rows, contact.count, self.all, contact.placement(tool), self.rows[k])
 
     def record(self) -> ContactRecord:
+        r = self.rows
         return ContactRecord(
-            self.wrench_world,
-            self.wrench_tool,
-            self.penetration,
-            self.point,
-            self.normal,
-            self.slip,
-            self.in_contact,
-            self.normal_force,
+            r[:, 0:6], r[:, 6:12], r[:, 12], r[:, 13:16], r[:, 16:19], r[:, 19:22], r[:, 23] > 0.5, r[:, 22]
         )
 
 

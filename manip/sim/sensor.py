@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from .._util import checks as _checks
 from ..errors import ArgumentError, ArgumentTypeError
@@ -69,6 +68,7 @@ class SensorState:
                     argument="sensor",
                 )
         self.contact = contact
+        self.mask = np.array([s in self.seen for s in range(len(contact.spheres))]) if contact is not None else None
         self.std = sensor.noise if sensor.noise.any() else None
         self.rng = np.random.default_rng(sensor.seed)
         self.alpha = None if sensor.cutoff is None else 1.0 - math.exp(-2.0 * math.pi * sensor.cutoff * dt)
@@ -77,13 +77,11 @@ class SensorState:
     def true_wrench(self) -> np.ndarray:
         """The seen contacts' wrench at the contact model's last evaluated state (sensor axes, about its origin)."""
         c = self.contact
-        if c is None:
+        if c is None or not c.count:
             return np.zeros(6)
-        hits = [h for h in c.hits if h.sphere in self.seen]
-        if not hits:
-            return np.zeros(6)
-        M = pin.updateFramePlacement(c.model, c.data, self.fid)
-        return wrench_about(hits, M.translation, M.rotation)
+        out = np.empty(12)
+        c.kernel.wrench(c.hit_rows, c.count, self.mask, c.placement(self.fid), out)
+        return out[6:]
 
     def read(self) -> np.ndarray:
         x = self.true_wrench()
@@ -94,22 +92,6 @@ class SensorState:
         out = self.y.copy()
         self.y += self.alpha * (x - self.y)
         return out
-
-
-def wrench_about(hits, origin: np.ndarray, R: np.ndarray | None = None) -> np.ndarray:
-    """[6]: the summed contact forces of ``hits`` and their moment about ``origin`` [3, world], in world
-    axes, or in the axes of the rotation R [3x3, world <- frame] when given (plain floats: per sample)."""
-    ox, oy, oz = origin.tolist()
-    fx = fy = fz = mx = my = mz = 0.0
-    for h in hits:
-        (ax, ay, az), (px, py, pz) = h.force, h.point
-        rx, ry, rz = px - ox, py - oy, pz - oz
-        fx, fy, fz = fx + ax, fy + ay, fz + az
-        mx, my, mz = mx + ry * az - rz * ay, my + rz * ax - rx * az, mz + rx * ay - ry * ax
-    if R is None:
-        return np.array([fx, fy, fz, mx, my, mz])
-    f, m = R.T @ np.array([fx, fy, fz]), R.T @ np.array([mx, my, mz])
-    return np.concatenate([f, m])
 
 
 def _std(noise) -> np.ndarray:
@@ -123,4 +105,4 @@ def _std(noise) -> np.ndarray:
     return np.repeat(a, 3) if a.size == 2 else np.broadcast_to(a, 6).copy()
 
 
-__all__ = ["ForceSensor", "SensorState", "wrench_about"]
+__all__ = ["ForceSensor", "SensorState"]
