@@ -22,7 +22,6 @@ controller's ``reset()``, when it has one, is called before the run.
 
 from __future__ import annotations
 
-import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -150,7 +149,8 @@ def simulate(
         if bar is not None:
             bar.close()
     record = None if rec.contact is None else rec.contact.record()
-    return SimResult(rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref, rec.limited, record, rec.wrench)
+    c = np.ascontiguousarray
+    return SimResult(rec.t, c(rec.q), c(rec.v), c(rec.a), c(rec.tau), rec.q_ref, rec.limited, record, rec.wrench)
 
 
 def _reads(controller) -> bool:
@@ -253,21 +253,27 @@ def _integrate(
     sensor: SensorState | None = None,
 ) -> None:
     """The time loop: at each sample evaluate the contact and read the sensor (at the sample's state),
-    record (q, v, tau, the reference, the contact), then step the state by the chosen integrator under
-    the held torque; stop with SimulationDiverged at a runaway state."""
+    record (the reference, the contact), then step the state by the chosen integrator under the held
+    torque (:mod:`manip.sim.steps` records q, v, a, tau and writes the next row); stop with
+    SimulationDiverged at a runaway state. The controller sees row k's q and v (views, never changed)."""
     # long on purpose: the per-step hot loop, kept in one frame (no call per sample beyond the needed ones)
+    from . import steps  # numba: compiled on the first run
+
     model, data = robot.model, robot.data
     aba, fric = pin.aba, robot.friction if use_friction else None
-    isfinite = math.isfinite
-    ts, Q, V, A, TAU, QR, W = rec.t, rec.q, rec.v, rec.a, rec.tau, rec.q_ref, rec.wrench
+    ts, S, QR, W = rec.t, rec.state, rec.q_ref, rec.wrench
+    nq = q.shape[0]
+    S[0, :nq], S[0, nq : 2 * nq] = q, v
     log, tool = rec.contact, robot.frame_id()
     evaluate = contact.evaluate if contact is not None else None
+    euler, rk4 = steps.euler, _rk4(steps, aba, model, data, fric, evaluate, nq)
     n = len(ts) - 1
     stride = max(1, n // 100)
-    w = None
+    w = tc = None
     for k in range(n + 1):
+        row = S[k]
+        q, v = row[:nq], row[nq : 2 * nq]
         t = ts[k]
-        tc = None
         if evaluate is not None:
             tc = evaluate(q, v)
             if log is not None and contact is not None and tc is not None:
@@ -276,27 +282,17 @@ def _integrate(
             w = sensor.read()
             W[k] = w
         tau = command(k, t, q, v, w)
-        Q[k], V[k], TAU[k] = q, v, tau
         if bar is not None and k % stride == 0:
             bar.update(k - bar.n)
         if QR is not None and track is not None:
             QR[k] = track(t)
         if semi_implicit:
             u = tau if fric is None else tau - fric(v)
-            a = aba(model, data, q, v, u if tc is None else u + tc)
-            A[k] = a
-            if k == n:
-                break
-            v = v + a * dt
-            q = q + v * dt
+            ok = euler(S, k, aba(model, data, q, v, u if tc is None else u + tc), tau, dt, runaway)
         else:
-            a1, q, v = _rk4(aba, model, data, q, v, tau, dt, fric, evaluate, tc)
-            A[k] = a1
-            if k == n:
-                break
-        vl = v.tolist()
-        if not isfinite(sum(vl) + sum(q.tolist())) or max(vl) > runaway or min(vl) < -runaway:
-            raise _diverged(k + 1, ts[k + 1], q, v, tau, runaway)
+            ok = rk4(S, k, q, v, tau, dt, runaway, tc)
+        if not ok:
+            raise _diverged(k + 1, ts[k + 1], S[k + 1, :nq], S[k + 1, nq : 2 * nq], tau, runaway)
 
 
 def _diverged(step: int, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, runaway: float) -> SimulationDiverged:
@@ -331,30 +327,34 @@ def _progress_bar(n: int, progress: bool | None, controller):
     return None if bar.disable else bar
 
 
-def _rk4(aba, model, data, q, v, tau, dt, fric, contact, tc):
-    """One classic Runge-Kutta step of (q, v) under the held torque tau: (a at the start, q, v). With
-    ``contact`` (the contact model's evaluate) each stage adds the contact force at its own state; the
-    first stage's, at the sample, is ``tc`` (already evaluated; None out of contact)."""
-    half = 0.5 * dt
+def _rk4(steps, aba, model, data, fric, contact, nq: int):
+    """One classic Runge-Kutta step of row k under the held torque tau (``rk4(S, k, q, v, tau, dt,
+    runaway, tc) -> ok``). With ``contact`` (the contact model's evaluate) each stage adds the contact
+    force at its own state; the first stage's, at the sample, is ``tc`` (already evaluated; None out
+    of contact). The stages' states live in buffers reused from step to step."""
+    Qs, Vs = np.empty((3, nq)), np.empty((3, nq))
+    (q2, q3, q4), (v2, v3, v4) = Qs, Vs
+    stage, combine = steps.stage, steps.rk4
 
-    def f(qq, vv, tcc):
+    def f(qq, vv, tcc, tau):
         u = tau if fric is None else tau - fric(vv)
         return aba(model, data, qq, vv, u if tcc is None else u + tcc)
 
-    def g(qq, vv):
-        return f(qq, vv, contact(qq, vv) if contact is not None else None)
+    def g(qq, vv, tau):
+        return f(qq, vv, contact(qq, vv) if contact is not None else None, tau)
 
-    a1 = f(q, v, tc)
-    v2 = v + half * a1
-    q2 = q + half * v
-    a2 = g(q2, v2)
-    v3 = v + half * a2
-    q3 = q + half * v2
-    a3 = g(q3, v3)
-    v4 = v + dt * a3
-    a4 = g(q + dt * v3, v4)
-    sixth = dt / 6.0
-    return a1, q + sixth * (v + 2.0 * v2 + 2.0 * v3 + v4), v + sixth * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    def rk4(S, k, q, v, tau, dt, runaway, tc):
+        half = 0.5 * dt
+        a1 = f(q, v, tc, tau)
+        stage(S, k, v, a1, half, q2, v2)
+        a2 = g(q2, v2, tau)
+        stage(S, k, v2, a2, half, q3, v3)
+        a3 = g(q3, v3, tau)
+        stage(S, k, v3, a3, dt, q4, v4)
+        a4 = g(q4, v4, tau)
+        return combine(S, k, a1, a2, a3, a4, tau, dt, runaway, Vs)
+
+    return rk4
 
 
 def _disturbance(d, nv: int):

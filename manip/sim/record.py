@@ -39,12 +39,13 @@ class ContactRecord:
 class Samples:
     """The arrays a run fills, one row per sample k = 0..n at t = k dt."""
 
-    __slots__ = ("t", "q", "v", "a", "tau", "limited", "q_ref", "wrench", "contact")
+    __slots__ = ("t", "state", "q", "v", "a", "tau", "limited", "q_ref", "wrench", "contact")
 
     def __init__(self, n: int, dt: float, nq: int, nv: int, tracked: bool, sensed: bool, contact: ContactModel | None):
         self.t = np.arange(n + 1) * dt
-        self.q = np.empty((n + 1, nq))
-        self.v, self.a, self.tau = np.empty((n + 1, nv)), np.empty((n + 1, nv)), np.empty((n + 1, nv))
+        self.state = np.empty((n + 1, nq + 3 * nv))  # rows [q | v | a | tau], filled by manip.sim.steps
+        self.q, self.v = self.state[:, :nq], self.state[:, nq : nq + nv]
+        self.a, self.tau = self.state[:, nq + nv : nq + 2 * nv], self.state[:, nq + 2 * nv :]
         self.limited = np.zeros((n + 1, nv), dtype=bool)
         self.q_ref = np.empty((n + 1, nq)) if tracked else None
         self.wrench = np.empty((n + 1, 6)) if sensed else None
