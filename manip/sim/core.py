@@ -11,7 +11,10 @@ The forward dynamics are Pinocchio's ABA with the robot's rotor inertia, minus i
 (when the model has it and ``friction=True``), plus, with ``contact=``, the generalized contact force
 J_c^T F of :mod:`manip.sim.contact`, evaluated at every stage at that stage's state (the four of
 rk4 each at their own). A simulation that produces NaN or runs away stops with
-:class:`SimulationDiverged` naming the step and the time.
+:class:`SimulationDiverged` naming the step and the time. Between Pinocchio's calls, the
+integrators' vector updates and the contact's arithmetic run compiled (:mod:`manip.sim.steps`,
+:mod:`manip.sim.kernel`): on a slow machine a Panda step with a table costs ~50 us with
+semi-implicit Euler, ~130 us with rk4, plus the controller.
 
 The controller protocol: ``tau = controller(t, q, v)``; a controller with the class attribute
 ``reads_wrench = True`` and a ``sensor_frame`` is called ``controller(t, q, v, wrench)`` with the
