@@ -2,7 +2,7 @@
 
 "In order for a manipulator to slide across a surface while applying a constant force, a hybrid
 position-force control system must be used." The robot, its tool pointing down, touches a table (a
-half-space of stiffness k_e, Coulomb friction), presses with 10 N along the table's normal and moves
+slab of stiffness k_e, Coulomb friction), presses with 10 N along the table's normal and moves
 0.3 m across it at 0.1 m/s. Side by side, under the same contact:
 
 * hybrid position/force (Raibert and Craig, decoupled through Lambda): force along the normal, position
@@ -27,17 +27,19 @@ from .. import taskspace as ts
 from .._util import report as rp
 from ..collision import Scene
 from ..robot.robot import Robot
+from ..spatial import transform
 from ..viewer import plot
 from ..viewer.viewer import Viewer
 
 FORCE = 10.0  # [N] the robot presses on the table
-STIFFNESS = 5e4  # [N/m] the table's k_e
+STIFFNESS = 2e4  # [N/m] the table's k_e: 10 N presses it 0.5 mm
 DAMPING = 200.0  # [N s/m] the table's contact damping (Kelvin-Voigt)
 FRICTION = 0.2  # Coulomb's mu between tool and table
 SLIDE, SPEED = 0.3, 0.1  # [m], [m/s]: across the table along world y
 PRESS, HOLD = 0.6, 0.4  # [s] pressing before the slide, holding after it
 OFFSET = 0.005  # [m] the position-only runs' table error
 APPROACH = 0.01  # [m] the position-only runs start this far above the modelled table
+TABLE_THICKNESS = 0.05  # [m]
 KP = 2500.0  # [1/s^2] the position loop: omega_n = 50 rad/s, zeta = 1
 DOWN = np.array([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]])  # tool z axis along -world z
 #: where the bundled arms start: the tool point over the table (other robots: the tool's position at
@@ -57,33 +59,17 @@ def run(robot: Robot, out_dir, quick: bool):
     q0, T0 = start
     T1 = T0.copy()
     T1[1, 3] += SLIDE
-    slide_time = SLIDE / SPEED
-    line = control.pose_line(T0, T1, slide_time + 1.0, v_max=SPEED)  # 0.5 s blends at both ends
-    duration = PRESS + line.duration + HOLD
-    dt = 1e-3
+    line = control.pose_line(T0, T1, SLIDE / SPEED + 1.0, v_max=SPEED)  # 0.5 s blends at both ends
+    duration, dt = PRESS + line.duration + HOLD, 1e-3
     m_z = ts.task_mass(robot, q0, [0.0, 0.0, 1.0])
-    gains = control.force_gains(m_z, STIFFNESS, wn=1.5 * math.sqrt(STIFFNESS / m_z), zeta=1.0, dt=dt)
+    gains = control.force_gains(m_z, STIFFNESS, wn=_force_wn(m_z, dt), zeta=1.0, dt=dt)
     table_z = T0[2, 3]
     runs = {}
     for name, (controller, offset, q_start) in _controllers(robot, q0, T0, line, gains).items():
-        scene = Scene(robot)
-        scene.add_plane("table", normal=(0.0, 0.0, 1.0), offset=table_z + offset)
+        scene = _table_scene(robot, T0, offset)
         contact = sim.Contact(scene, stiffness=STIFFNESS, damping=DAMPING, friction=FRICTION)
         integrator = "semi-implicit" if quick else "rk4"
         runs[name] = sim.simulate(robot, controller, duration, dt, q_start, contact=contact, integrator=integrator)
-    summary, rows = {}, []
-    for name, res in runs.items():
-        figures = _figures(robot, res, line)
-        summary[name] = figures
-        rows.append(
-            [
-                name,
-                rp.num(figures["peak_force_error"], 2),
-                rp.num(figures["rms_force_error"], 2),
-                rp.num(1000 * figures["peak_position_error"], 2),
-                rp.num(figures["lift_off"], 3),
-            ]
-        )
     lines.append(
         f"{robot.name}: tool down on a table at z = {table_z:.3f} m (k_e = {STIFFNESS:g} N/m, damping "
         f"{DAMPING:g} N s/m, mu = {FRICTION}); press {FORCE:g} N, then {SLIDE} m along y at {SPEED} m/s; "
@@ -94,23 +80,41 @@ def run(robot: Robot, out_dir, quick: bool):
         f"{gains.contact_frequency:.1f} rad/s; wn = {gains.wn:.1f} rad/s, zeta = {gains.zeta:g}: "
         f"force kp = {gains.kp:.3f}, kd = {gains.kd:.1f} N s/m (control.force_gains)"
     )
-    lines.append(
-        rp.table(
-            ["controller", "peak |f - 10 N| [N]", "rms [N]", "peak error in the plane [mm]", "lift-off [s]"],
-            rows,
-        )
-    )
-    lines.append(
-        "(errors while sliding, from the slide's start; position error: in the table's plane, against the path)"
-    )
-    pngs = [
-        plot.contact_forces(
-            runs, FORCE, out_dir / "force.png", _errors(robot, runs, line), title=f"{robot.name}: sliding at 10 N"
-        )
+    table, summary = _table(robot, runs, line)
+    lines += [
+        table,
+        "(errors while sliding, from the slide's start; position error: in the table's plane, against the path)",
     ]
-    page = _page(robot, runs["hybrid position/force"], table_z, out_dir)
+    errors = _errors(robot, runs, line)
+    png = plot.contact_forces(runs, FORCE, out_dir / "force.png", errors, title=f"{robot.name}: sliding at 10 N")
+    page = _page(robot, runs["hybrid position/force"], _table_scene(robot, T0, 0.0), out_dir)
     summary["task_mass"], summary["force_gains"] = m_z, {"kp": gains.kp, "kd": gains.kd, "wn": gains.wn}
-    return lines, summary, [page, *pngs]
+    return lines, summary, [page, png]
+
+
+def _force_wn(m_z: float, dt: float) -> float:
+    """The force loop's omega_n: 1.4 times the contact's own sqrt(k_e / m) (a positive force gain),
+    kept within a tenth of the control rate (force_gains warns beyond it) when the contact allows."""
+    contact = math.sqrt(STIFFNESS / m_z)
+    return max(1.05 * contact, min(1.4 * contact, 0.095 / dt))
+
+
+def _table(robot, runs: dict, line) -> tuple[str, dict]:
+    """The side-by-side table of the runs' figures, and the figures by run."""
+    summary, rows = {}, []
+    for name, res in runs.items():
+        figures = summary[name] = _figures(robot, res, line)
+        rows.append(
+            [
+                name,
+                rp.num(figures["peak_force_error"], 2),
+                rp.num(figures["rms_force_error"], 2),
+                rp.num(1000 * figures["peak_position_error"], 2),
+                rp.num(figures["lift_off"], 3),
+            ]
+        )
+    headers = ["controller", "peak |f - 10 N| [N]", "rms [N]", "peak error in the plane [mm]", "lift-off [s]"]
+    return rp.table(headers, rows), summary
 
 
 def _start(robot: Robot):
@@ -215,11 +219,19 @@ def _errors(robot, runs: dict, line) -> dict:
     return out
 
 
-def _page(robot, res, table_z: float, out_dir):
-    """The hybrid run's animation page: the table, the contact point and the force arrow."""
+def _table_scene(robot, T0, offset: float) -> Scene:
+    """The table: a slab in front of the robot whose top is ``offset`` above the tool point at T0,
+    reaching 0.25 m around the slide (a half-space would cut through the robot's base)."""
     scene = Scene(robot)
-    scene.add_plane("table", normal=(0.0, 0.0, 1.0), offset=table_z)
+    size = (0.5, SLIDE + 0.5, TABLE_THICKNESS)
+    centre = T0[:3, 3] + (0.0, SLIDE / 2, offset - TABLE_THICKNESS / 2)
+    scene.add_box("table", size, transform(p=centre))
+    return scene
+
+
+def _page(robot, res, scene: Scene, out_dir):
+    """The hybrid run's animation page: the table, the contact point and the force arrow."""
     with Viewer(robot, verbose=False) as viewer:
-        viewer.show_scene(scene, opacity=0.5)
+        viewer.show_scene(scene, opacity=0.6)
         viewer.play(res, fps=30)
         return viewer.save_html(out_dir / f"{robot.name}_force.html", force=True)
