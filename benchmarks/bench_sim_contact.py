@@ -22,13 +22,14 @@ from manip.cli import demo_force
 from manip.collision import Scene
 
 DURATION, DT = 0.5, 1e-3
+OFFSET = -0.002  # [m] the table under the tool
 
 
 def _setup():
     panda = Robot.load("panda")
     q0, T0 = demo_force._start(panda)  # the demo's tool-down start over the table
     scene = Scene(panda, samples=0)
-    scene.add_plane("table", offset=T0[2, 3] - 0.002)
+    scene.add_plane("table", offset=T0[2, 3] + OFFSET)
     contact = sim.Contact(
         scene, stiffness=demo_force.STIFFNESS, damping=demo_force.DAMPING, friction=demo_force.FRICTION
     )
