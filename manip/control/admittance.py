@@ -23,9 +23,10 @@ import numpy as np
 import pinocchio as pin
 
 from .._util.types import ArrayLike
+from ..errors import ArgumentTypeError
 from ..kinematics import resolved_rate
 from .reference import as_reference, compliance_frame, per_direction
-from .terms import block, pose_error, sensor_to_world
+from .terms import FrictionModel, block, pose_error, sensor_to_world
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -42,6 +43,10 @@ class Admittance:
         kp [1/s^2], kd [1/s]: the inner computed-torque loop's gains (kd default 2 sqrt(kp)).
         ik_gain [1/s]: the differential IK's pull of q_r towards the compliant pose.
         sensor_frame: the F/T sensor's frame (default: ``frame``).
+        friction: feed the robot's motor friction forward at the joint reference rate qd_r (when
+            ``robot.has_friction``; :class:`~manip.control.terms.FrictionModel`), as
+            :class:`~manip.control.ComputedTorque` does: qd_r is the damped least-squares J^+ of the
+            compliant twist, the inner loop's own reference.
 
     Attributes:
         offset [6], offset_rate [6]: delta and delta' (axes frame); q_ref [nq], qd_ref [nv]: the joint
@@ -63,8 +68,13 @@ class Admittance:
         ik_gain: float = 50.0,
         frame: str | None = None,
         sensor_frame: str | None = None,
+        friction: bool = True,
     ):
         self.robot, self.frame = robot, frame
+        if not isinstance(friction, (bool, np.bool_)):
+            raise ArgumentTypeError("friction", "True or False", type(friction).__name__, friction)
+        self.friction = bool(friction) and robot.has_friction
+        self._friction = FrictionModel(robot) if self.friction else None
         self._fid = robot.frame_id(frame)
         self._ref = as_reference(target, "target")
         self.mass = per_direction(mass, 6, "mass", allow_zero=False)
@@ -123,7 +133,8 @@ class Admittance:
             self.offset = self.offset + self.offset_rate * dt
             self._track(t, R_a, dt)
         M = robot.mass_matrix(q)
-        return M @ (self.kp * (self.q_ref - q) + self.kd * (self.qd_ref - v)) + robot.nonlinear_effects(q, v)
+        tau = M @ (self.kp * (self.q_ref - q) + self.kd * (self.qd_ref - v)) + robot.nonlinear_effects(q, v)
+        return tau if self._friction is None or self.qd_ref is None else tau + self._friction(self.qd_ref)
 
     def _track(self, t: float, R_a: np.ndarray, dt: float) -> None:
         """One differential-IK step of q_r towards the compliant pose."""

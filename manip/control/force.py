@@ -71,6 +71,8 @@ class HybridForcePosition(TaskController):
         task: "pose" (default) or "position" (a robot that cannot turn its tool, e.g. the Cartesian PPP).
         q0: when given, the desired wrench is checked against the effort limits there
             (:meth:`check_effort`); integral_limit: clamp of the force integral [N s].
+        friction: feed the robot's motor friction model forward at the joint rates of the position
+            rows' reference twist (when ``robot.has_friction``; see :class:`TaskController`).
     """
 
     reads_wrench = True
@@ -95,10 +97,11 @@ class HybridForcePosition(TaskController):
         posture_kd: ArrayLike | float | None = None,
         q0: ArrayLike | None = None,
         integral_limit: float = np.inf,
+        friction: bool = True,
     ):
         if task not in ("pose", "position"):
             raise ArgumentError(argument="task", value=task, expected='"pose" or "position"')
-        super().__init__(robot, target, frame, task, posture, posture_kp, posture_kd)
+        super().__init__(robot, target, frame, task, posture, posture_kp, posture_kd, friction)
         m = self.m = len(self.task)
         self.s = selection(S, m)
         self._wrench = _desired(wrench, m)
@@ -175,7 +178,10 @@ class HybridForcePosition(TaskController):
             self.integral = np.clip(self.integral + ef * dt, -lim, lim)
         damping = self.force_kd * (R6.T @ self.terms.xdot)
         f_cmd = s * (f_d + self.force_kp * ef + self.force_ki * self.integral - damping)
-        return self.terms.torque(R6 @ a_c, R6 @ f_cmd, self._tau0(q, v))
+        tau = self.terms.torque(R6 @ a_c, R6 @ f_cmd, self._tau0(q, v))
+        if self._friction is None:
+            return tau
+        return self._feed_forward(tau, R6 @ ((1.0 - s) * (R6.T @ self._xd)))  # the position rows' twist
 
 
 class ForceControl(HybridForcePosition):
@@ -198,6 +204,7 @@ class ForceControl(HybridForcePosition):
         target: the pose held in the other directions (None: the pose at the first call); pose_kp
             [1/s^2], pose_kd [1/s]: its PD gains.  task: "pose" or "position".
         q0: when given, the force is checked against the effort limits there.
+        friction: the friction feed-forward of :class:`HybridForcePosition`.
     """
 
     def __init__(
@@ -217,6 +224,7 @@ class ForceControl(HybridForcePosition):
         posture: ArrayLike | None = None,
         q0: ArrayLike | None = None,
         integral_limit: float = np.inf,
+        friction: bool = True,
     ):
         m = 6 if task == "pose" else 3
         compliance, axis, sign = _direction(direction)
@@ -228,7 +236,7 @@ class ForceControl(HybridForcePosition):
         super().__init__(
             robot, np.eye(4) if target is None else target, S, w, pose_kp, pose_kd, fkp, fki, fkd,
             compliance=compliance, frame=frame, sensor_frame=sensor_frame, task=task, posture=posture,
-            integral_limit=integral_limit,
+            integral_limit=integral_limit, friction=friction,
         )  # fmt: skip
         self.direction, self.force = direction, f
         if q0 is not None:

@@ -17,9 +17,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._util.types import ArrayLike
+from ..errors import ArgumentTypeError
 from ..kinematics import task_rows
 from .reference import as_reference, compliance_frame, per_direction
-from .terms import TaskTerms, block, pose_error, sensor_to_world
+from .terms import FrictionModel, TaskTerms, block, pose_error, sensor_to_world
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -32,12 +33,28 @@ class TaskController:
     tau0 = posture_kp (q_n - q) - posture_kd v [N m] (joint-space PD towards ``posture``; gains
     in N m/rad and N m s/rad, default kd = 2 sqrt(kp), critically damped for a unit joint inertia):
     it cannot disturb the task's acceleration (see :mod:`manip.control.terms`).
+
+    The friction feed-forward (``friction=True``, on a robot with motor friction: ``robot.has_friction``)
+    adds tau_f(qd_ref), the robot's friction model (:class:`~manip.control.terms.FrictionModel`) at the
+    reference joint rates qd_ref = J_bar xd_ref (the dynamically consistent inverse of the reference
+    twist xd_ref, its force-controlled rows zero; J^-1 on a non-redundant arm): what the controller
+    knows is its reference and its model, not the friction the joints feel. It is evaluated on the
+    reference, not the measured v, so Coulomb's sign(v) cannot chatter with the velocity's noise near
+    rest, and an over-estimated viscous term cannot turn into negative damping; the price is that what
+    the reference does not ask for (a joint the reference holds still, the force directions) is left to
+    the feedback.
     """
 
     reads_wrench = False
 
-    def __init__(self, robot: Robot, target: Any, frame: str | None, task: Any, posture: Any, posture_kp, posture_kd):
+    def __init__(
+        self, robot: Robot, target: Any, frame: str | None, task: Any, posture: Any, posture_kp, posture_kd, friction
+    ):
         self.robot, self.frame = robot, frame
+        if not isinstance(friction, (bool, np.bool_)):
+            raise ArgumentTypeError("friction", "True or False", type(friction).__name__, friction)
+        self.friction = bool(friction) and robot.has_friction
+        self._friction = FrictionModel(robot) if self.friction else None
         self.task = task_rows(task)
         self.terms = TaskTerms(robot, frame, self.task)  # FrameNotFound for an unknown frame
         self._ref = as_reference(target, "target")
@@ -57,15 +74,23 @@ class TaskController:
         return self.posture_kp * (self.posture - q) - self.posture_kd * v
 
     def _errors(self, t: float, q: np.ndarray, v: np.ndarray):
-        """terms updated at (q, v); (e [m], e_dot [m], xdd_d [m]) in world axes for the task rows."""
+        """terms updated at (q, v); (e [m], e_dot [m], xdd_d [m]) in world axes for the task rows (the
+        reference twist of the rows is kept as ``_xd``)."""
         tt = self.terms
         tt.update(q, v)
         T, xd, xdd = self._ref(t)
         e = pose_error(T, tt.R, tt.p)
-        if tt.full:
-            return e, xd - tt.xdot, xdd
-        rows = self.task
-        return e[rows], xd[rows] - tt.xdot, xdd[rows]
+        if not tt.full:
+            rows = self.task
+            e, xd, xdd = e[rows], np.asarray(xd)[rows], np.asarray(xdd)[rows]
+        self._xd = xd
+        return e, xd - tt.xdot, xdd
+
+    def _feed_forward(self, tau: np.ndarray, xd_ref: np.ndarray) -> np.ndarray:
+        """tau + tau_f(J_bar xd_ref) with the friction feed-forward (class doc), tau otherwise."""
+        if self._friction is None:
+            return tau
+        return tau + self._friction(self.terms.joint_rates(xd_ref))
 
 
 class OperationalSpace(TaskController):
@@ -85,6 +110,8 @@ class OperationalSpace(TaskController):
             (:func:`manip.kinematics.task_rows`: "pose", "position", indices or six flags).
         posture: q_n [nq] for the null-space posture task (None: none); posture_kp, posture_kd:
             its gains (see :class:`TaskController`).
+        friction: feed the robot's motor friction model forward at the reference joint rates (when
+            ``robot.has_friction``; see :class:`TaskController`).
     """
 
     def __init__(
@@ -98,15 +125,17 @@ class OperationalSpace(TaskController):
         posture: ArrayLike | None = None,
         posture_kp: ArrayLike | float = 10.0,
         posture_kd: ArrayLike | float | None = None,
+        friction: bool = True,
     ):
-        super().__init__(robot, target, frame, task, posture, posture_kp, posture_kd)
+        super().__init__(robot, target, frame, task, posture, posture_kp, posture_kd, friction)
         m = len(self.task)
         self.kp = per_direction(kp, m, "kp")
         self.kd = 2.0 * np.sqrt(self.kp) if kd is None else per_direction(kd, m, "kd")
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         e, ed, xdd = self._errors(t, q, v)
-        return self.terms.torque(xdd + self.kd * ed + self.kp * e, None, self._tau0(q, v))
+        tau = self.terms.torque(xdd + self.kd * ed + self.kp * e, None, self._tau0(q, v))
+        return self._feed_forward(tau, self._xd)
 
 
 class CartesianImpedance(TaskController):
@@ -131,6 +160,8 @@ class CartesianImpedance(TaskController):
         inertia: Lambda_d [kg, kg m^2] per direction [6] for inertia shaping, or None.
         sensor_frame: the F/T sensor's frame (default: ``frame``); used with inertia shaping.
         posture, posture_kp, posture_kd: the null-space posture task of :class:`OperationalSpace`.
+        friction: feed the robot's motor friction model forward at the reference joint rates (when
+            ``robot.has_friction``; see :class:`TaskController`).
     """
 
     def __init__(
@@ -147,8 +178,9 @@ class CartesianImpedance(TaskController):
         posture: ArrayLike | None = None,
         posture_kp: ArrayLike | float = 10.0,
         posture_kd: ArrayLike | float | None = None,
+        friction: bool = True,
     ):
-        super().__init__(robot, target, frame, "pose", posture, posture_kp, posture_kd)
+        super().__init__(robot, target, frame, "pose", posture, posture_kp, posture_kd, friction)
         self.stiffness = per_direction(stiffness, 6, "stiffness")
         self.damping = None if damping is None else per_direction(damping, 6, "damping")
         self.damping_ratio = float(per_direction(damping_ratio, 1, "damping_ratio")[0])
@@ -181,10 +213,10 @@ class CartesianImpedance(TaskController):
         f_c = self.stiffness * (R6.T @ e) + D * (R6.T @ ed)  # the spring and damper, in the axes frame
         tau0 = self._tau0(q, v)
         if self.inertia is None:
-            return self.terms.torque(xdd, R6 @ f_c, tau0)
+            return self._feed_forward(self.terms.torque(xdd, R6 @ f_c, tau0), self._xd)
         F_ext = self.external_wrench(np.zeros(6) if wrench is None else wrench)
         a = xdd + R6 @ ((f_c + R6.T @ F_ext) / self.inertia)
-        return self.terms.torque(a, -F_ext, tau0)
+        return self._feed_forward(self.terms.torque(a, -F_ext, tau0), self._xd)
 
 
 __all__ = ["TaskController", "OperationalSpace", "CartesianImpedance"]

@@ -94,10 +94,39 @@ class TaskTerms:
         tau = self.J.T @ F + self.nle
         return tau if tau0 is None else tau + tau0
 
+    def joint_rates(self, xd: np.ndarray) -> np.ndarray:
+        """qd [nv] = J_bar xd = M^-1 J^T Lambda xd: the dynamically consistent joint rates of the task
+        twist xd [m] (the inverse J^-1 for a non-redundant arm; the least-kinetic-energy rates of a
+        redundant one)."""
+        return self._JM.T @ self.solve(xd)
+
     def frame_pose(self, fid: int) -> tuple[np.ndarray, np.ndarray]:
         """(R, p) of another frame at the state of the last update (one updateFramePlacement)."""
         M = pin.updateFramePlacement(self.model, self.data, fid)
         return M.rotation, M.translation
+
+
+#: [rad/s or m/s] the band below which a friction feed-forward ramps its Coulomb term linearly to zero
+#: (a joint whose reference rate is zero, or numerically so, gets no Coulomb torque of a random sign)
+FRICTION_BAND = 1e-3
+
+
+class FrictionModel:
+    """The robot's motor friction tau_f(qd) = b qd + c(sign qd) (viscous and Coulomb, per joint: notes,
+    ch. 5; :meth:`~manip.robot.Robot.friction`), its coefficients read once from ``robot.friction``, for a
+    feed-forward: the Coulomb term ramps linearly to zero within :data:`FRICTION_BAND` of rest."""
+
+    __slots__ = ("b", "c_pos", "c_neg")
+
+    def __init__(self, robot: Robot):
+        one = np.ones(robot.nv)
+        f1, f2, fm = robot.friction(one), robot.friction(2.0 * one), robot.friction(-one)
+        self.b = f2 - f1  # the model is b qd + c(sign qd): two positive rates give b, then c
+        self.c_pos, self.c_neg = f1 - self.b, fm + self.b
+
+    def __call__(self, qd: np.ndarray) -> np.ndarray:
+        ramp = np.clip(qd / FRICTION_BAND, -1.0, 1.0)
+        return self.b * qd + np.where(ramp > 0.0, self.c_pos * ramp, -self.c_neg * ramp)
 
 
 def pose_error(T_star: np.ndarray, R: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -124,4 +153,4 @@ def block(R: np.ndarray, m: int) -> np.ndarray:
     return out
 
 
-__all__ = ["TaskTerms", "pose_error", "sensor_to_world", "block"]
+__all__ = ["TaskTerms", "FrictionModel", "FRICTION_BAND", "pose_error", "sensor_to_world", "block"]
