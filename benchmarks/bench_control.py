@@ -1,8 +1,10 @@
 """Task-space and force control benchmark: one control step of OperationalSpace, HybridForcePosition
 and CartesianImpedance on the Panda (and the Puma 560), against the raw Pinocchio calls a step needs
-(forwardKinematics with v, computeJointJacobians, updateFramePlacement, getFrameJacobian,
-getFrameClassicalAcceleration, computeMinverse, nonLinearEffects: no Python arithmetic around them),
-medians of 5,000 calls timed in turns, same process.
+(forwardKinematics with v, computeJointJacobians, updateFramePlacement(...).homogeneous, getFrameJacobian,
+getFrameClassicalAcceleration(...).vector, crba, rnea(q, v, 0): the calls the compiled step of
+manip.control.fast makes, with no Python arithmetic around them), medians of 5,000 calls timed in
+turns, same process. OperationalSpace and HybridForcePosition run Pinocchio plus one compiled kernel
+call; CartesianImpedance still takes the numpy path.
 
     python benchmarks/bench_control.py
 
@@ -31,11 +33,11 @@ def raw_calls(robot, q, v):
     def raw():
         pin.forwardKinematics(m, d, q, v, zero)
         pin.computeJointJacobians(m, d)
-        pin.updateFramePlacement(m, d, fid)
+        _ = pin.updateFramePlacement(m, d, fid).homogeneous
         pin.getFrameJacobian(m, d, fid, lwa)
-        pin.getFrameClassicalAcceleration(m, d, fid, lwa)
-        pin.computeMinverse(m, d, q)
-        pin.nonLinearEffects(m, d, q, v)
+        _ = pin.getFrameClassicalAcceleration(m, d, fid, lwa).vector
+        pin.crba(m, d, q)
+        pin.rnea(m, d, q, v, zero)
 
     return raw
 

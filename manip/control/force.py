@@ -19,6 +19,7 @@ import numpy as np
 from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, ShapeError
+from . import fast
 from .reference import compliance_frame, per_direction
 from .task import TaskController
 from .terms import block, sensor_to_world
@@ -104,23 +105,37 @@ class HybridForcePosition(TaskController):
         super().__init__(robot, target, frame, task, posture, posture_kp, posture_kd, friction)
         m = self.m = len(self.task)
         self.s = selection(S, m)
-        self._wrench = _desired(wrench, m)
+        self._wrench, self._fd_const = _desired(wrench, m)
         self.kp = per_direction(kp, m, "kp")
         self.kd = 2.0 * np.sqrt(self.kp) if kd is None else per_direction(kd, m, "kd")
         self.force_kp, self.force_ki = per_direction(force_kp, m, "force_kp"), per_direction(force_ki, m, "force_ki")
         self.force_kd = per_direction(force_kd, m, "force_kd")
         self.integral_limit = _checks.positive(integral_limit, "integral_limit", allow_inf=True)
         self._frame = compliance_frame(compliance, "compliance")
+        # R_c(t), written into the compiled step at each call (a constant R_c is written once)
+        self._turning = self._frame if callable(compliance) and not isinstance(self._frame, str) else None
         self.sensor_frame = sensor_frame if sensor_frame is not None else robot.frame_names[self.terms.fid]
         self._sensor = robot.frame_id(self.sensor_frame)
+        G = self._step.G
+        self._step.frames(self._sensor, isinstance(self._frame, str))
+        if not isinstance(self._frame, str) and self._turning is None:
+            self._step.Rc[:] = self._frame(0.0)
+        G[fast.S], G[fast.KP], G[fast.KD] = self.s, self.kp, self.kd
+        G[fast.FKP], G[fast.FKI], G[fast.FKD] = self.force_kp, self.force_ki, self.force_kd
+        if self._fd_const is not None:
+            G[fast.FD] = self._fd_const
         self.reset()
         if q0 is not None:
             self.check_effort(q0)
 
     def reset(self) -> None:
         """Clear the force integral and the time of the last call."""
-        self.integral = np.zeros(self.m)
-        self._t: float | None = None
+        self._step.reset(self.integral_limit)
+
+    @property
+    def integral(self) -> np.ndarray:
+        """The force error's integral [m] (N s, N m s; compliance axes)."""
+        return self._step.state[: self.m]
 
     def desired_wrench(self, t: float) -> np.ndarray:
         """f_d [m] (compliance axes) at t."""
@@ -152,9 +167,9 @@ class HybridForcePosition(TaskController):
         return tau
 
     def _dt(self, t: float) -> float:
-        dt = 0.0 if self._t is None else max(t - self._t, 0.0)
-        self._t = t
-        return dt
+        state, k = self._step.state, self.m + 1
+        last, state[k] = state[k], t
+        return 0.0 if np.isnan(last) else max(t - last, 0.0)
 
     def measured_force(self, wrench: ArrayLike) -> np.ndarray:
         """-F_ext [6] in world axes about ``frame``'s origin: the wrench the robot applies, measured
@@ -165,6 +180,20 @@ class HybridForcePosition(TaskController):
         return -sensor_to_world(np.asarray(wrench, dtype=float), R_s, p_s, tt.p, same)
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray, wrench: ArrayLike) -> np.ndarray:
+        if self._compiled:
+            step = self._step
+            if self._fd_const is None:
+                step.G[fast.FD] = self._wrench(t)
+            if self._turning is not None:
+                step.Rc[:] = self._turning(t)
+            tau = step(t, q, v, self._ref, np.ascontiguousarray(wrench, dtype=float))
+            if tau is not None:
+                return tau
+        return self.reference_torque(t, q, v, wrench)
+
+    def reference_torque(self, t: float, q: np.ndarray, v: np.ndarray, wrench: ArrayLike) -> np.ndarray:
+        """The torque of :meth:`__call__` by the numpy path (see
+        :meth:`~manip.control.OperationalSpace.reference_torque`); it advances the force integral too."""
         e, ed, xdd = self._errors(t, q, v)
         R6 = block(self.compliance_rotation(t), self.m)
         s = self.s
@@ -175,7 +204,7 @@ class HybridForcePosition(TaskController):
         dt = self._dt(t)
         if dt > 0.0:
             lim = self.integral_limit
-            self.integral = np.clip(self.integral + ef * dt, -lim, lim)
+            self.integral[:] = np.clip(self.integral + ef * dt, -lim, lim)
         damping = self.force_kd * (R6.T @ self.terms.xdot)
         f_cmd = s * (f_d + self.force_kp * ef + self.force_ki * self.integral - damping)
         tau = self.terms.torque(R6 @ a_c, R6 @ f_cmd, self._tau0(q, v))
@@ -280,11 +309,12 @@ def _frame_with_z(n: np.ndarray) -> np.ndarray:
 
 
 def _desired(wrench: Any, m: int):
+    """(t -> f_d [m], the constant f_d or None)."""
     if callable(wrench):
         _checks.array(wrench(0.0), (m,), "wrench")
-        return lambda t: np.asarray(wrench(t), dtype=float)
+        return (lambda t: np.asarray(wrench(t), dtype=float)), None
     w = _checks.array(wrench, (m,), "wrench").copy()
-    return lambda t: w
+    return (lambda t: w), w
 
 
 __all__ = ["HybridForcePosition", "ForceControl", "selection"]

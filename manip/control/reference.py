@@ -76,7 +76,17 @@ class PoseLine:
         self._tb = float(spline.breaks[1])
         self._V = float(spline(self._tb)[1][0])
         self._a = self._V / self._tb
-        self._rotates = bool(np.any(self._w))
+        self._packed = np.concatenate(
+            (
+                T0[:3, :3].ravel(),
+                T0[:3, 3],
+                self._dp,
+                self._w,
+                self._w_world,
+                [self.duration, self._tb, self._V, self._a],
+            )
+        )
+        self._line: Callable | None = None
 
     def _scale(self, v_max: float) -> float:
         """v_max [m/s] of the tool as the rate of s [1/s] (of the rotation [rad/s] for a pure rotation)."""
@@ -98,14 +108,18 @@ class PoseLine:
         r = tf - t
         return 1.0 - 0.5 * a * r * r, a * r, -a
 
+    def packed(self) -> np.ndarray:
+        """The line as the controllers' compiled step reads it (:func:`manip.control.kernel.line`):
+        [R0 (9, row-major), p0 (3), dp (3), w (3, body axes), R0 w (3), duration, tb, V, a] [25]."""
+        return self._packed.copy()
+
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        s, sd, sdd = self.timing(t)
-        T = self.T0.copy()
-        if self._rotates:
-            T[:3, :3] = self.T0[:3, :3] @ pin.exp3(s * self._w)
-        T[:3, 3] += s * self._dp
-        twist = np.concatenate((sd * self._dp, sd * self._w_world))
-        accel = np.concatenate((sdd * self._dp, sdd * self._w_world))
+        T, twist, accel = np.empty((4, 4)), np.empty(6), np.empty(6)
+        if self._line is None:
+            from . import kernel  # numba: compiled (or loaded from its cache) on the first call
+
+            self._line = kernel.line
+        self._line(self._packed, float(t), T, twist, accel)
         return T, twist, accel
 
 

@@ -19,8 +19,11 @@ import numpy as np
 from .._util.types import ArrayLike
 from ..errors import ArgumentTypeError
 from ..kinematics import task_rows
+from .fast import KD, KP, KernelStep
 from .reference import as_reference, compliance_frame, per_direction
 from .terms import FrictionModel, TaskTerms, block, pose_error, sensor_to_world
+
+_ZERO6 = np.zeros(6)
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -63,6 +66,12 @@ class TaskController:
         self.posture_kd = (
             2.0 * np.sqrt(self.posture_kp) if posture_kd is None else per_direction(posture_kd, robot.nv, "posture_kd")
         )
+        self._step = KernelStep(robot, self.terms.fid, self.task, target)
+        self._step.posture(self.posture, self.posture_kp, self.posture_kd)
+        self._step.friction(self._friction)
+        # the compiled step reads q_n - q per joint: a robot whose q is not its v (nq != nv) with a posture
+        # task takes the numpy path
+        self._compiled = self.posture is None or robot.nq == robot.nv
 
     def target_pose(self, t: float) -> np.ndarray:
         """The reference pose [4x4] at t."""
@@ -131,8 +140,19 @@ class OperationalSpace(TaskController):
         m = len(self.task)
         self.kp = per_direction(kp, m, "kp")
         self.kd = 2.0 * np.sqrt(self.kp) if kd is None else per_direction(kd, m, "kd")
+        self._step.G[KP], self._step.G[KD] = self.kp, self.kd
 
     def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        if self._compiled:
+            tau = self._step(t, q, v, self._ref, _ZERO6)
+            if tau is not None:
+                return tau
+        return self.reference_torque(t, q, v)
+
+    def reference_torque(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The torque of :meth:`__call__` by the numpy path of :class:`~manip.control.terms.TaskTerms`
+        (M^-1 from Pinocchio, a least-squares solve where the task is singular): what a step falls back
+        to where J M^-1 J^T is singular, and the compiled step's check."""
         e, ed, xdd = self._errors(t, q, v)
         tau = self.terms.torque(xdd + self.kd * ed + self.kp * e, None, self._tau0(q, v))
         return self._feed_forward(tau, self._xd)
