@@ -2,9 +2,11 @@
 closed-form second-order response, Figure 1.14's hybrid task on the Panda, admittance, the gain design
 and its sampled-loop bound, and bad input.
 
-The contact here is written by hand (a frictionless half-space of stiffness k_e acting on the tool
-point, applied as the disturbance J^T F_ext, and an ideal sensor reading the same wrench in tool axes),
-so the controllers are checked independently of manip.sim's own contact model.
+The 1-DOF checks and the tilted press use a contact written by hand (a frictionless half-space of
+stiffness k_e acting on the tool point, applied as the disturbance J^T F_ext, and an ideal sensor
+reading the same wrench in tool axes): a reference independent of manip.sim's contact model. The
+Figure 1.14 slide runs under sim.simulate's own contact (a Scene plane, Coulomb friction), as a user's
+would; the contact model's closed-form checks are in tests/sim/.
 """
 
 import numpy as np
@@ -12,6 +14,7 @@ import pytest
 import yaml
 
 from manip import DHTable, Robot, control, sim
+from manip.collision import Scene
 from manip.errors import ArgumentError, ControlRateWarning, FrameNotFound, NotARotation, ShapeError
 from manip.robot.robot import robots_dir
 
@@ -103,14 +106,19 @@ Q_PANDA = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 1.9, 0.785, 0.02, 0.02])
 
 def test_figure_1_14_hybrid_press_and_slide(panda):
     """The Panda presses its tool on a table with 10 N along the normal while moving 0.3 m across it
-    at 0.1 m/s (HybridForcePosition, S = z in world): the force stays within 0.5 N of 10 N once settled,
-    the tool follows the line within 1 mm along and across the surface."""
+    at 0.1 m/s (HybridForcePosition, S = z in world), under sim.simulate's own contact (the table a
+    Scene plane, k_e = 2e4 N/m, frictionless; mu = 0.2 drags the tool ~5 mm behind its kp = 400 loop)
+    and the ideal sensor simulate
+    builds: the force stays within 0.5 N of 10 N once settled, the tool follows the line within 1 mm
+    along and across the surface."""
     T0 = panda.fk(Q_PANDA)
     T1 = T0.copy()
     T1[1, 3] += 0.3
     line = control.pose_line(T0, T1, 4.0, v_max=0.1)
     ke = 2e4
-    wall = Wall(panda, T0[:3, 3], [0.0, 0.0, 1.0], ke)
+    scene = Scene(panda)
+    scene.add_plane("table", normal=(0.0, 0.0, 1.0), offset=T0[2, 3])
+    contact = sim.Contact(scene, stiffness=ke, damping=50.0)  # frictionless: the line is tracked to 1 mm
     J = panda.jacobian(Q_PANDA)[:3]
     m = 1.0 / (J[2] @ np.linalg.inv(panda.mass_matrix(Q_PANDA)) @ J[2])
     g = control.force_gains(m, ke, wn=1.3 * np.sqrt(ke / m), zeta=1.0, dt=1e-3)
@@ -118,8 +126,8 @@ def test_figure_1_14_hybrid_press_and_slide(panda):
         panda, line, S=[0, 0, 1, 0, 0, 0], wrench=[0, 0, -10.0, 0, 0, 0], kp=400.0,
         force_kp=g.kp, force_ki=5.0, force_kd=g.kd, posture=Q_PANDA, q0=Q_PANDA,
     )  # fmt: skip
-    res = sim.simulate(panda, wall.loop(c), 5.0, 1e-3, Q_PANDA, disturbance=wall.disturbance)
-    f = np.array([wall.world(q)[2] for q in res.q])
+    res = sim.simulate(panda, c, 5.0, 1e-3, Q_PANDA, contact=contact)
+    f = res.contact.normal_force
     settled = res.t > 0.3
     assert np.abs(f[settled] - 10.0).max() < 0.5
     P = np.array([panda.fk(q)[:3, 3] for q in res.q])
