@@ -36,19 +36,19 @@ NM, NNV, FPOSTURE, FFRICTION, FLINE, FTOOL, FSENSOR, OROWS, OG, OP, OLINE, OT, O
 
 
 class KernelStep:
-    """The compiled step of one controller (``fid``: its frame, ``sid``: the sensor's, ``rows``: the task
+    """The compiled step of one controller (``fid``: its frame, ``sid``: the sensor's, ``task``: the task
     rows, m of them): the packed array ``C`` of :func:`manip.control.kernel.step` and numpy views into
     it (``G``, ``P``, ``Rc``, ``state``) that the controller sets once, or per step where they vary."""
 
     __slots__ = ("model", "data", "fid", "sid", "m", "nv", "zero", "C", "G", "P", "Rc", "Hs", "state", "T",
                  "xd", "xdd", "step", "tool")  # fmt: skip
 
-    def __init__(self, robot: Robot, fid: int, rows: list[int], target: Any):
+    def __init__(self, robot: Robot, fid: int, task: list[int], target: Any):
         from . import kernel  # numba: compiled (or loaded from its cache) on the first use
 
         self.step = kernel.step
         self.model, self.data, self.fid, self.sid = robot.model, robot.data, fid, fid
-        m, nv = self.m, self.nv = len(rows), robot.nv
+        m, nv = self.m, self.nv = len(task), robot.nv
         self.zero = np.zeros(nv)
         sizes = {OROWS: m, OG: 7 * m, OP: 6 * nv, OLINE: 25, OT: 28, ORC: 9, OHS: 16, OSTATE: m + 3}
         offsets, at = {}, OSTATE + 1
@@ -62,7 +62,7 @@ class KernelStep:
         def view(k, shape):
             return C[offsets[k] : offsets[k] + sizes[k]].reshape(shape)
 
-        view(OROWS, (m,))[:] = rows
+        view(OROWS, (m,))[:] = task
         self.G, self.P, self.Rc, self.Hs = view(OG, (7, m)), view(OP, (6, nv)), view(ORC, (3, 3)), view(OHS, (4, 4))
         self.Rc[:] = np.eye(3)
         self.state = view(OSTATE, (m + 3,))
