@@ -6,8 +6,8 @@ around a box that the straight path runs into (retimed, tracked, re-checked), th
 manipulability with the nearest singularity along a path, a via-point trajectory retimed
 time-optimally under the robot's limits, closed-loop tracking of it under computed torque and
 PD, and the tool sliding across a table at 10 N under hybrid position/force control (against
-impedance and position control alone). Every number is computed at run time. Outputs go to ``out/``: the animation page, the plots and
-``summary.json``.
+impedance and position control alone). Every number is computed at run time. Outputs go to
+``out/``: the animation, planning and force pages, the plots and ``summary.json``.
 """
 
 from __future__ import annotations

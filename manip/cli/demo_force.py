@@ -59,7 +59,8 @@ def run(robot: Robot, out_dir, quick: bool):
     q0, T0 = start
     T1 = T0.copy()
     T1[1, 3] += SLIDE
-    line = control.pose_line(T0, T1, SLIDE / SPEED + 1.0, v_max=SPEED)  # 0.5 s blends at both ends
+    # 0.5 s blends at both ends; the line leaves T0 after the press
+    line = control.pose_line(T0, T1, SLIDE / SPEED + 1.0, v_max=SPEED, start=PRESS)
     duration, dt = PRESS + line.duration + HOLD, 1e-3
     m_z = ts.task_mass(robot, q0, [0.0, 0.0, 1.0])
     gains = control.force_gains(m_z, STIFFNESS, wn=_force_wn(m_z, dt), zeta=1.0, dt=dt)
@@ -144,11 +145,11 @@ def _controllers(robot, q0, T0, line, gains):
     loop is stiff (omega_n = 50 rad/s), as a position-controlled arm's is; the position-only runs start
     with the tool APPROACH above the modelled table and come down onto it while pressing."""
     press = lambda t: FORCE * _ramp(t / 0.3)  # noqa: E731  the desired force rises over 0.3 s
-    ref = lambda t: line(t - PRESS)  # noqa: E731  T0 while pressing, the line, then T1
+    ref = line  # T0 while pressing, the line, then T1
     posture = q0 if robot.nv > 6 else None
     hybrid = control.HybridForcePosition(
         robot,
-        ref,
+        line,
         S=[0, 0, 1, 0, 0, 0],
         wrench=lambda t: np.array([0.0, 0.0, -press(t), 0.0, 0.0, 0.0]),
         kp=KP,
@@ -214,7 +215,7 @@ def _errors(robot, runs: dict, line) -> dict:
     out = {}
     for name, res in runs.items():
         tool = np.array([robot.fk(q)[:3, 3] for q in res.q])
-        goal = np.array([line(t - PRESS)[0][:3, 3] for t in res.t])
+        goal = np.array([line(t)[0][:3, 3] for t in res.t])
         out[name] = ((tool - goal)[:, 1], (tool - goal)[:, 0])
     return out
 

@@ -30,7 +30,7 @@ S, KP, KD, FKP, FKI, FKD, FD = range(7)
 QN, PKP, PKD, FB, FCP, FCN = range(6)
 #: the packed array's header: m, nv; the flags (> 0: on) posture task, friction feed-forward, the
 #: reference is a pose line, the compliance frame is the tool's, the sensor frame is another; then the
-#: offsets of rows [m], G [7 x m], P [6 x nv], the line [25], T [16] xd [6] xdd [6], Rc [9], Hs [16],
+#: offsets of rows [m], G [7 x m], P [6 x nv], the line [26], T [16] xd [6] xdd [6], Rc [9], Hs [16],
 #: state [m + 3] (row-major)
 NM, NNV, FPOSTURE, FFRICTION, FLINE, FTOOL, FSENSOR, OROWS, OG, OP, OLINE, OT, ORC, OHS, OSTATE = range(15)
 
@@ -50,7 +50,7 @@ class KernelStep:
         self.model, self.data, self.fid, self.sid = robot.model, robot.data, fid, fid
         m, nv = self.m, self.nv = len(task), robot.nv
         self.zero = np.zeros(nv)
-        sizes = {OROWS: m, OG: 7 * m, OP: 6 * nv, OLINE: 25, OT: 28, ORC: 9, OHS: 16, OSTATE: m + 3}
+        sizes = {OROWS: m, OG: 7 * m, OP: 6 * nv, OLINE: 26, OT: 28, ORC: 9, OHS: 16, OSTATE: m + 3}
         offsets, at = {}, OSTATE + 1
         for k, n in sizes.items():
             offsets[k], at = at, at + n
@@ -70,7 +70,7 @@ class KernelStep:
         ref = view(OT, (28,))
         self.T, self.xd, self.xdd = ref[:16].reshape(4, 4), ref[16:22], ref[22:]
         if isinstance(target, PoseLine):
-            view(OLINE, (25,))[:] = target.packed()
+            view(OLINE, (26,))[:] = target.packed()
             C[FLINE] = 1.0
         self.tool = False
 
@@ -104,6 +104,8 @@ class KernelStep:
         J6 = pin.getFrameJacobian(m, d, fid, _LWA)
         acc = pin.getFrameClassicalAcceleration(m, d, fid, _LWA).vector
         M = pin.crba(m, d, q)
+        if self.nv == 1:  # eigenpy hands a 6 x 1 Jacobian (and a 1 x 1 M) back with fewer dimensions
+            J6, M = J6.reshape(6, 1), np.reshape(M, (1, 1))
         h = pin.rnea(m, d, q, v, self.zero)
         if not self.C[FLINE]:
             self.T[:], self.xd[:], self.xdd[:] = ref(t)

@@ -14,7 +14,7 @@ the force direction (:func:`manip.taskspace.task_mass`, or 1 / (n^T J M^-1 J^T n
 The control rate bounds wn. The controller samples f and x' every dt and holds its command (zero-order
 hold) while the contact spring acts continuously; :func:`force_loop_radius` is the exact spectral
 radius of that sampled loop. ``force_gains(..., dt=...)`` refuses a design whose sampled loop is
-unstable (radius >= 1: about wn dt > 1 for zeta = 1, 1.2 for zeta = 0.7) and warns
+unstable (radius >= 1: about wn dt > 1.0 for zeta = 1, 1.43 for zeta = 0.7) and warns
 (:class:`~manip.errors.ControlRateWarning`) above wn dt = 0.1, i.e. wn above a fraction 0.1 / (2 pi)
 = 1/63 of the control rate 1/dt [Hz]: there the sampled step response departs from the continuous
 second-order one by more than about 2-3% of the step (it grows about as wn dt / 4).

@@ -79,8 +79,9 @@ def log3(R, out, o):
 @njit(cache=True, nogil=True)
 def line(L, t, T, xd, xdd):
     """A :class:`~manip.control.PoseLine` at t into T [4x4], xd [6], xdd [6]; L = [R0 (9, row-major),
-    p0 (3), dp (3), w (3, body), w_world (3), duration, tb, V, a]."""
+    p0 (3), dp (3), w (3, body), w_world (3), duration, tb, V, a, start]."""
     tf, tb, V, a = L[21], L[22], L[23], L[24]
+    t = t - L[25]
     if t < 0.0:
         s, sd, sdd = 0.0, 0.0, 0.0
     elif t > tf:
@@ -182,7 +183,7 @@ def step(t, q, v, H, J6, dJ6v, M, h, wrench, C, tau):
     o = int(C[OT])
     T, xd, xdd = C[o : o + 16].reshape((4, 4)), C[o + 16 : o + 22], C[o + 22 : o + 28]
     if C[FLINE] > 0.0:
-        line(C[int(C[OLINE]) : int(C[OLINE]) + 25], t, T, xd, xdd)
+        line(C[int(C[OLINE]) : int(C[OLINE]) + 26], t, T, xd, xdd)
     o = int(C[ORC])
     Rc = np.empty((3, 3))
     for i in range(3):

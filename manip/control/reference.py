@@ -52,7 +52,8 @@ class PoseLine:
     """A straight line of a frame from pose T0 to T1 [4x4] in ``duration`` [s], with trapezoidal
     (LSPB) timing s(t) at rest at both ends (:func:`manip.trajectory.lspb`): the position moves along
     the segment, the rotation along the geodesic R0 exp(s log(R0^T R1)). Callable: t -> (T [4x4],
-    twist [6], accel [6]) in world axes, held at T1 after ``duration``; a pose reference.
+    twist [6], accel [6]) in world axes; held at T0 until ``start`` [s] (default 0) and at T1 from
+    ``start + duration`` on; a pose reference.
 
     Example (the notes' Figure 1.14 stroke: 0.3 m across a table at 0.1 m/s, 1 s blends):
         >>> T0 = np.eye(4); T1 = np.eye(4); T1[0, 3] = 0.3
@@ -61,8 +62,11 @@ class PoseLine:
         [0.15, 0.1]
     """
 
-    def __init__(self, T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None):
+    def __init__(
+        self, T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None, start: float = 0.0
+    ):
         T0, T1 = _checks.pose(T0, "T0"), _checks.pose(T1, "T1")
+        self.start = _checks.positive(start, "start", allow_zero=True)
         rotation(T0[:3, :3], "T0")
         rotation(T1[:3, :3], "T1")
         self.duration = _checks.positive(duration, "duration")
@@ -83,7 +87,7 @@ class PoseLine:
                 self._dp,
                 self._w,
                 self._w_world,
-                [self.duration, self._tb, self._V, self._a],
+                [self.duration, self._tb, self._V, self._a, self.start],
             )
         )
         self._line: Callable | None = None
@@ -95,8 +99,10 @@ class PoseLine:
         return v / length if length > 0 else 1.0
 
     def timing(self, t: float) -> tuple[float, float, float]:
-        """(s, s', s'') of the LSPB time scaling at t (at rest before 0 and after ``duration``)."""
+        """(s, s', s'') of the LSPB time scaling at t (at rest before ``start`` and after ``start +
+        duration``)."""
         tf, tb, a = self.duration, self._tb, self._a
+        t = t - self.start
         if t < 0.0:
             return 0.0, 0.0, 0.0
         if t > tf:
@@ -110,7 +116,7 @@ class PoseLine:
 
     def packed(self) -> np.ndarray:
         """The line as the controllers' compiled step reads it (:func:`manip.control.kernel.line`):
-        [R0 (9, row-major), p0 (3), dp (3), w (3, body axes), R0 w (3), duration, tb, V, a] [25]."""
+        [R0 (9, row-major), p0 (3), dp (3), w (3, body axes), R0 w (3), duration, tb, V, a, start] [26]."""
         return self._packed.copy()
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -123,10 +129,12 @@ class PoseLine:
         return T, twist, accel
 
 
-def pose_line(T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None) -> PoseLine:
+def pose_line(
+    T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None, start: float = 0.0
+) -> PoseLine:
     """A :class:`PoseLine` from T0 to T1 in ``duration`` [s] (cruise speed ``v_max`` [m/s] of the
-    tool, default 1.5 |p1 - p0| / duration)."""
-    return PoseLine(T0, T1, duration, v_max)
+    tool, default 1.5 |p1 - p0| / duration), leaving T0 at time ``start`` [s] (held there before)."""
+    return PoseLine(T0, T1, duration, v_max, start)
 
 
 def rotation(R: ArrayLike, name: str) -> np.ndarray:

@@ -61,9 +61,9 @@ class TaskTerms:
         pin.computeJointJacobians(m, d)
         M = pin.updateFramePlacement(m, d, fid)
         self.R, self.p = M.rotation, M.translation
-        self.J6 = J6 = pin.getFrameJacobian(m, d, fid, _LWA)
+        self.J6 = J6 = pin.getFrameJacobian(m, d, fid, _LWA).reshape(6, -1)  # 6 x 1 comes back as [6]
         acc = pin.getFrameClassicalAcceleration(m, d, fid, _LWA).vector
-        Minv = pin.computeMinverse(m, d, q)
+        Minv = np.reshape(pin.computeMinverse(m, d, q), (self.robot.nv, self.robot.nv))
         self.Minv = Minv if self._symmetric else np.triu(Minv) + np.triu(Minv, 1).T
         self.nle = pin.nonLinearEffects(m, d, q, v)
         if self.full:

@@ -264,3 +264,23 @@ def test_effort_check_names_the_joint():
     with pytest.raises(ArgumentError, match="joint '") as err:
         control.ForceControl(puma, [0, 0, -1.0], 2000.0, q0=q0)
     assert err.value.argument == "wrench"
+
+
+def test_a_one_joint_robot_presses_with_the_commanded_force():
+    """nv = 1 (Pinocchio returns its 6 x 1 Jacobian as a vector): a 2 kg slider against a wall of
+    1e4 N/m under ForceControl settles at the commanded 5 N (the feed-forward: no steady error), both
+    on the compiled step and on the numpy path."""
+    from manip import DHJoint
+
+    table = DHTable([DHJoint("prismatic", limits=(-1.0, 1.0), mass=2.0, effort=100.0)], name="slider")
+    robot = Robot.from_dh(table)
+    axis = robot.fk([0.0])[:3, 2]  # the slide's direction, the wall's inward normal
+    scene = Scene(robot)
+    scene.add_plane("wall", normal=-axis, offset=0.0)
+    gains = control.force_gains(2.0, 1e4, wn=100.0, dt=1e-3)
+    ctrl = control.ForceControl(robot, list(axis), 5.0, kp=gains.kp, kd=gains.kd, task="position")
+    res = sim.simulate(robot, ctrl, 1.0, 1e-3, [-0.01], contact=sim.Contact(scene, stiffness=1e4))
+    assert res.contact.normal_force[-1] == pytest.approx(5.0, abs=1e-6)
+    assert res.contact.penetration[-1] == pytest.approx(5.0 / 1e4, rel=1e-6)
+    q, v = res.q[-1], res.v[-1]
+    np.testing.assert_allclose(ctrl.reference_torque(res.t[-1], q, v, res.wrench[-1]), res.tau[-1], atol=1e-6)

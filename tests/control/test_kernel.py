@@ -41,6 +41,11 @@ def test_pose_line_is_its_closed_form():
         np.testing.assert_allclose(T[:3, 3], T0[:3, 3] + s * (T1[:3, 3] - T0[:3, 3]), atol=1e-14)
         np.testing.assert_allclose(xd, np.r_[sd * (T1[:3, 3] - T0[:3, 3]), sd * T0[:3, :3] @ w], atol=1e-14)
         np.testing.assert_allclose(xdd, np.r_[sdd * (T1[:3, 3] - T0[:3, 3]), sdd * T0[:3, :3] @ w], atol=1e-14)
+    late = control.pose_line(T0, T1, 4.0, v_max=0.1, start=0.6)  # the same line, leaving T0 at 0.6 s
+    for t in (-1.0, 0.3, 0.6, 2.0, 4.3, 5.0):
+        for a, b in zip(late(t + 0.6), line(t)):
+            np.testing.assert_allclose(a, b, atol=1e-14)
+        assert late.timing(t + 0.6) == pytest.approx(line.timing(t), abs=1e-14)
 
 
 @pytest.mark.parametrize("name", ["panda", "puma560"])
