@@ -4,8 +4,9 @@
 
 Writes tests/data/puma560_toolbox.json: rne (with friction and rotor inertia), inertia, gravload,
 coriolis and accel of rtb.models.DH.Puma560 at fixed configurations, and the operational-space
-terms inertia_x, coriolis_x, gravload_x (with the geometric world Jacobian jacob0, recorded too). The values are the toolbox's,
-computed independently of manip; tests/course/test_ch6_dynamics.py compares manip's against them.
+terms inertia_x, coriolis_x, gravload_x (with the geometric world Jacobian jacob0, recorded too).
+The values are the toolbox's, computed independently of manip; tests/course/test_ch6_dynamics.py
+and tests/test_taskspace.py compare manip's against them.
 """
 
 from __future__ import annotations

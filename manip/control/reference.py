@@ -62,9 +62,7 @@ class PoseLine:
         [0.15, 0.1]
     """
 
-    def __init__(
-        self, T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None, start: float = 0.0
-    ):
+    def __init__(self, T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None, start: float = 0.0):
         T0, T1 = _checks.pose(T0, "T0"), _checks.pose(T1, "T1")
         self.start = _checks.positive(start, "start", allow_zero=True)
         rotation(T0[:3, :3], "T0")
@@ -129,9 +127,7 @@ class PoseLine:
         return T, twist, accel
 
 
-def pose_line(
-    T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None, start: float = 0.0
-) -> PoseLine:
+def pose_line(T0: PoseLike, T1: PoseLike, duration: float, v_max: float | None = None, start: float = 0.0) -> PoseLine:
     """A :class:`PoseLine` from T0 to T1 in ``duration`` [s] (cruise speed ``v_max`` [m/s] of the
     tool, default 1.5 |p1 - p0| / duration), leaving T0 at time ``start`` [s] (held there before)."""
     return PoseLine(T0, T1, duration, v_max, start)
