@@ -77,6 +77,25 @@ def test_one_dof_force_step_is_the_closed_form_second_order(slider, zeta):
     assert abs(met.steady_state_error) < 1e-6 * fd
 
 
+def test_one_dof_force_step_under_the_simulated_contact(slider):
+    """The same step with manip.sim's own contact (a Scene plane, Kelvin-Voigt without damping, the
+    sensor simulate builds) in place of the hand-written wall: the same closed form, the same bounds."""
+    ke, fd, dt, zeta = 1e4, 10.0, 2e-4, 0.7
+    g = control.force_gains(1.0, ke, wn=150.0, zeta=zeta, dt=dt)
+    x0 = slider.fk(Q_SLIDER)[0, 3]
+    scene = Scene(slider)
+    scene.add_plane("wall", normal=(-1.0, 0.0, 0.0), offset=-x0)  # solid beyond x = x0
+    c = control.ForceControl(slider, [1.0, 0.0, 0.0], fd, kp=g.kp, kd=g.kd, task="position", pose_kp=400.0)
+    res = sim.simulate(slider, c, 0.3, dt, Q_SLIDER, contact=sim.Contact(scene, stiffness=ke))
+    f = res.contact.normal_force
+    np.testing.assert_allclose(f, fd * control.step_response(zeta, g.wn, res.t), atol=0.015 * fd)
+    met = control.response_metrics(res.t, f, fd, 0.0)
+    assert met.overshoot == pytest.approx(g.response.overshoot, abs=0.01)
+    assert met.settling_time == pytest.approx(g.response.settling_time, rel=0.1)
+    assert abs(met.steady_state_error) < 1e-6 * fd
+    np.testing.assert_allclose(res.contact.wrench_world[-1], [-fd, 0, 0, 0, 0, 0], atol=1e-6 * fd)
+
+
 def test_integral_removes_the_error_of_a_wrong_feed_forward(slider):
     """With a disturbance force of 2 N along the normal (a model error the feed-forward does not know)
     the P law leaves an error (1 + kp) f = (1 + kp) f_d + 2 N; the integral term removes it."""
