@@ -74,6 +74,10 @@ def test_demo_quick_on_the_panda(tmp_path, capsys):
     assert c["computed torque"]["peak_error"] < 1e-3 and c["PD"]["peak_error"] < 0.5
     assert summary["trajectory"]["velocity_ratio"] <= 1.001 and summary["trajectory"]["torque_ratio"] <= 1.001
     assert (tmp_path / "panda_animation.html").exists()
+    force = summary["force"]  # Figure 1.14 on the redundant arm, its posture held in the null space
+    assert force["hybrid position/force"]["rms_force_error"] < 0.5 and force["hybrid position/force"]["lift_off"] == 0
+    assert force["position only, table +5 mm"]["peak_force"] > 3 * 10.0
+    assert (tmp_path / "panda_force.html").exists()
 
 
 def test_demo_refuses_a_floating_base_by_name(tmp_path, capsys):
