@@ -42,6 +42,7 @@ from .._util import checks as _checks
 from ..collision import Scene
 from ..errors import ArgumentError, ArgumentTypeError, OptionError
 from ..robot.robot import Robot
+from ..taskspace import task_mass
 from . import geometry
 
 LAWS = ("kelvin-voigt", "hunt-crossley")
@@ -166,7 +167,7 @@ class ContactModel:
             )
         from . import kernel  # numba: imported (and compiled) with the first contact
 
-        self.kernel = kernel
+        self.kernel, self.robot = kernel, robot
         self.model, self.data = robot.model, robot.model.createData()
         self.spheres = [(robot.frame_id(s.frame), s.radius, s.offset, any(s.offset)) for s in contact.spheres]
         self.frames = [s.frame for s in contact.spheres]
@@ -256,23 +257,20 @@ class ContactModel:
 
     def smallest_mass(self, q0: np.ndarray) -> tuple[float, str]:
         """The smallest effective mass [kg] along an obstacle's normal over the spheres and obstacles at
-        q0 (each obstacle's normal at the point nearest to the sphere), and where it is."""
-        model, data = self.model, self.data
-        Minv = np.array(pin.computeMinverse(model, data, q0)).reshape(model.nv, model.nv)
-        Minv = np.triu(Minv) + np.triu(Minv, 1).T  # Pinocchio fills the upper triangle
-        pin.forwardKinematics(model, data, q0)
+        q0 (each obstacle's normal at the point nearest to the sphere; :func:`manip.taskspace.task_mass`
+        at the sphere's deepest point), and where it is."""
+        pin.forwardKinematics(self.model, self.data, q0)
         best, where = math.inf, ""
-        for s, (fid, radius, _, _) in enumerate(self.spheres):
-            M, x, y, z = self.centre(s)
-            J = pin.computeFrameJacobian(model, data, q0, fid, _LWA).reshape(6, -1)
+        for s, (_, radius, _, _) in enumerate(self.spheres):
+            _, x, y, z = self.centre(s)
             for shape, name in zip(self.shapes, self.obstacle_names):
                 _, nx, ny, nz = shape(x, y, z)
-                r = np.array([x - radius * nx, y - radius * ny, z - radius * nz]) - M.translation
-                n = np.array([nx, ny, nz])
-                row = n @ J[:3] + np.cross(r, n) @ J[3:]  # n^T J_c: n . (v_o + w x r) = n . v_o + (r x n) . w
-                inv = float(row @ Minv @ row)
-                if inv > 1e-12 and 1.0 / inv < best:
-                    best, where = 1.0 / inv, f"sphere {s} on {self.frames[s]!r} against {name!r}"
+                if abs(nx * nx + ny * ny + nz * nz - 1.0) > 1e-6:  # no normal there (a centre on an axis)
+                    continue
+                point = (x - radius * nx, y - radius * ny, z - radius * nz)
+                m = task_mass(self.robot, q0, (nx, ny, nz), self.frames[s], point=point)
+                if m < best:
+                    best, where = m, f"sphere {s} on {self.frames[s]!r} against {name!r}"
         return best, where
 
 
