@@ -81,12 +81,12 @@ def run(robot: Robot, out_dir, quick: bool):
         f"{gains.contact_frequency:.1f} rad/s; wn = {gains.wn:.1f} rad/s, zeta = {gains.zeta:g}: "
         f"force kp = {gains.kp:.3f}, kd = {gains.kd:.1f} N s/m (control.force_gains)"
     )
-    table, summary = _table(robot, runs, line)
+    errors = _errors(robot, runs, line)  # the tool against the path, once: for the table and the plot
+    table, summary = _table(runs, errors)
     lines += [
         table,
         "(errors while sliding, from the slide's start; position error: in the table's plane, against the path)",
     ]
-    errors = _errors(robot, runs, line)
     png = plot.contact_forces(runs, FORCE, out_dir / "force.png", errors, title=f"{robot.name}: sliding at 10 N")
     page = _page(robot, runs["hybrid position/force"], _table_scene(robot, T0, 0.0), out_dir)
     summary["task_mass"], summary["force_gains"] = m_z, {"kp": gains.kp, "kd": gains.kd, "wn": gains.wn}
@@ -100,11 +100,11 @@ def _force_wn(m_z: float, dt: float) -> float:
     return max(1.05 * contact, min(1.4 * contact, 0.095 / dt))
 
 
-def _table(robot, runs: dict, line) -> tuple[str, dict]:
+def _table(runs: dict, errors: dict) -> tuple[str, dict]:
     """The side-by-side table of the runs' figures, and the figures by run."""
     summary, rows = {}, []
     for name, res in runs.items():
-        figures = summary[name] = _figures(robot, res, line)
+        figures = summary[name] = _figures(res, *errors[name])
         rows.append(
             [
                 name,
@@ -191,13 +191,12 @@ def _shift(ref, dz: float):
     return T, twist, accel
 
 
-def _figures(robot, res, line) -> dict:
+def _figures(res, along: np.ndarray, across: np.ndarray) -> dict:
     """Peak and RMS |f_n - FORCE| and the peak in-plane position error while sliding, and the time out
     of contact after the first touch."""
     c = res.contact
     sliding = res.t >= PRESS
     err = np.abs(c.normal_force[sliding] - FORCE)
-    along, across = _errors(robot, {"": res}, line)[""]
     touched = np.flatnonzero(c.in_contact)
     lift = float((~c.in_contact[touched[0] :]).sum() * res.dt) if touched.size else float(res.t[-1])
     return {
@@ -212,11 +211,12 @@ def _figures(robot, res, line) -> dict:
 def _errors(robot, runs: dict, line) -> dict:
     """{name: (along, across)} [N+1, m]: the tool's position error against the path, along the slide
     (world y) and across it in the table's plane (world x)."""
+    t = next(iter(runs.values())).t  # every run samples the same times
+    goal = np.array([line(tk)[0][:3, 3] for tk in t])
     out = {}
     for name, res in runs.items():
-        tool = np.array([robot.fk(q)[:3, 3] for q in res.q])
-        goal = np.array([line(t)[0][:3, 3] for t in res.t])
-        out[name] = ((tool - goal)[:, 1], (tool - goal)[:, 0])
+        error = np.array([robot.fk(q)[:3, 3] for q in res.q]) - goal
+        out[name] = (error[:, 1], error[:, 0])
     return out
 
 
