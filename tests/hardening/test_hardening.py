@@ -19,26 +19,7 @@ from manip import trajectory as tr
 from manip.dh.file import parse_yaml
 from manip.errors import DHTableError, ManipError, SizeLimitError, URDFError
 from tests.support.guard import within
-
-LIMITED = """
-import resource, sys
-resource.setrlimit(resource.RLIMIT_AS, (2 << 30, 2 << 30))
-sys.path.insert(0, {root!r})
-"""
-
-
-def _limited(code: str, timeout: float = 60.0) -> str:
-    """Run ``code`` in a child under a 2 GiB address-space limit; its stdout (it must exit 0)."""
-    root = str(Path(__file__).resolve().parents[2])
-    out = subprocess.run(
-        [sys.executable, "-c", LIMITED.format(root=root) + textwrap.dedent(code)],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-    )
-    assert out.returncode == 0, out.stderr[-2000:]
-    return out.stdout
-
+from tests.support.limited import limited as _limited
 
 LAUGHS = "".join(f"{c}: &{c} [{', '.join([f'*{p}'] * 9)}]\n" for p, c in zip("abcdefgh", "bcdefghi"))
 BOMB = "a: &a [x, x, x, x, x, x, x, x, x]\n" + LAUGHS  # 9^9 strings once expanded
