@@ -356,12 +356,22 @@ class AngleSetError(ManipError, ValueError):
 
 
 class NotARotation(ManipError, ValueError):
-    """A 3x3 matrix is not a proper rotation (orthonormal with determinant +1)."""
+    """A 3x3 matrix is not a proper rotation (orthonormal with determinant +1), or not one to the
+    tolerance asked for (``got``, ``expected``: the message in the common format).
 
-    def __init__(self, argument: str, error: float):
-        self.argument = argument
+    Attributes:
+        argument: the matrix's name.  error, value: its distance from a rotation.  func: the public
+            function the call came through (with ``got`` and ``expected``), or None.
+    """
+
+    def __init__(self, argument: str, error: float, *, got: str | None = None, expected: str | None = None):
         self.error = self.value = float(error)  # ``value``: how far from a rotation
-        super().__init__(f"{argument} is not a rotation matrix (|R^T R - I| + |det R - 1| = {self.error:.3g})")
+        if got is None or expected is None:
+            self.func, self.argument = None, argument
+            super().__init__(f"{argument} is not a rotation matrix (|R^T R - I| + |det R - 1| = {self.error:.3g})")
+            return
+        self.func, self.argument = _located(argument)  # the common format: "func: argument = got: expected ..."
+        super().__init__(_message(self.func, self.argument, got, expected))
 
 
 class Unreachable(ManipError, ValueError):

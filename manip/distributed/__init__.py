@@ -2,7 +2,7 @@
 :mod:`.runner`), and the per-process cache of objects rebuilt from specs on the workers (:mod:`.cache`)."""
 
 from .cache import MAX_BUILT, built
-from .runner import CHUNK_SECONDS, chunk_bounds, chunk_seed, connect, local_cluster, run, worker_setup
+from .runner import CHUNK_SECONDS, chunk_bounds, chunk_seed, connect, local_cluster, run, seeded_chunks, worker_setup
 
 __all__ = [
     "run",
@@ -11,6 +11,7 @@ __all__ = [
     "worker_setup",
     "chunk_bounds",
     "chunk_seed",
+    "seeded_chunks",
     "CHUNK_SECONDS",
     "built",
     "MAX_BUILT",

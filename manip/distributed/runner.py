@@ -42,6 +42,18 @@ def chunk_seed(seed: int | None, k: int) -> int | None:
     return None if seed is None else int(seed) * 1_000_003 + 7919 * k
 
 
+def seeded_chunks(n: int, size: int, seed: int | None) -> list[tuple[int, int, int | None]]:
+    """The one chunking rule of a seeded batch job, in process and on a cluster alike: [(start, stop,
+    seed)] splitting range(n) into pieces of ``size`` (the last one shorter), chunk k seeded with
+    :func:`chunk_seed` (seed, k).
+
+    Example:
+        >>> seeded_chunks(5, 2, 1)
+        [(0, 2, 1000003), (2, 4, 1007922), (4, 5, 1015841)]
+    """
+    return [(a, b, chunk_seed(seed, k)) for k, (a, b) in enumerate(chunk_bounds(n, size))]
+
+
 def _dask():
     try:
         import distributed
@@ -160,4 +172,13 @@ def _remote(chunk: Any, fn: Callable[..., Any], specs: tuple[Any, ...]) -> Any:
     return fn(*(None if s is None else s.build() for s in specs), chunk)
 
 
-__all__ = ["run", "connect", "local_cluster", "worker_setup", "chunk_bounds", "chunk_seed", "CHUNK_SECONDS"]
+__all__ = [
+    "run",
+    "connect",
+    "local_cluster",
+    "worker_setup",
+    "chunk_bounds",
+    "chunk_seed",
+    "seeded_chunks",
+    "CHUNK_SECONDS",
+]

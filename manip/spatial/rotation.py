@@ -69,6 +69,34 @@ def as_rotation(R: ArrayLike, name: str = "R", tol: float = 1e-6) -> np.ndarray:
     return R
 
 
+def nearest_rotation(M: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """The rotation nearest to ``M`` [3x3, or N x 3 x 3 stacked] and ``M``'s distance from it.
+
+    With the singular values s1 >= s2 >= s3 of M = U diag(s) V^T and d = sign(det M), the nearest
+    rotation (in the Frobenius and the spectral norm) is R = U diag(1, 1, d) V^T, and the distance is
+    ||M - R||_2 = max(|s1 - 1|, |s2 - 1|, |d s3 - 1|) [dimensionless; for a small departure it bounds
+    the angle by which M moves a unit vector off R's image]: 0 for a rotation, 2 for a reflection.
+
+    Returns:
+        (R [3x3 or N x 3 x 3], distance [scalar array, or N]).
+
+    Example (an orthonormal matrix scaled by 1 + 1e-3):
+        >>> R, distance = nearest_rotation(1.001 * rotz(0.3))
+        >>> bool(np.allclose(R, rotz(0.3))), round(float(distance), 6)
+        (True, 0.001)
+    """
+    A = np.asarray(M)
+    A = _checks.array(M, (3, 3) if A.ndim == 2 else (-1, 3, 3), "M")
+    U, s, Vt = np.linalg.svd(A)
+    d = np.sign(np.linalg.det(U @ Vt))  # the sign of det M (0 for a singular M counts as +1)
+    d = np.where(d == 0, 1.0, d)
+    s = s.copy()
+    s[..., 2] *= d
+    U = U.copy()
+    U[..., :, 2] *= d[..., None]
+    return U @ Vt, np.abs(s - 1.0).max(axis=-1)
+
+
 def rotation_angle(R: np.ndarray) -> float:
     """Angle [rad, in [0, pi]] of a rotation matrix, exact near 0 (atan2 of the skew part, not arccos)."""
     s = 0.5 * math.hypot(R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1])

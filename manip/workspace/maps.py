@@ -355,8 +355,8 @@ def _execute(
     """Solve the grid's voxels within reach in chunks of ``per_chunk`` (chunk k seeded from (seed, k)),
     here or on the cluster, and lay the results over the whole grid: the voxels not solved are not
     reached and, for a closed form, have 0 branches (-1 when none is counted)."""
-    pieces = _parallel.chunk_bounds(len(grid.todo), per_chunk)
-    chunks = [(job, grid.centers[grid.todo[a:b]], _parallel.chunk_seed(seed, k)) for k, (a, b) in enumerate(pieces)]
+    pieces = _parallel.seeded_chunks(len(grid.todo), per_chunk, seed)
+    chunks = [(job, grid.centers[grid.todo[a:b]], seed_k) for a, b, seed_k in pieces]
     parts = _parallel.run(
         _strategies.solve_chunk, chunks, client, desc="reachability map", progress=progress, objects=(robot, scene)
     )

@@ -17,6 +17,7 @@ import numpy as np
 from ..._util import checks as _checks
 from ..._util.types import ArrayLike
 from ...dh.table import DHTable
+from ..targets import check_targets
 from .tables import check_table
 
 _TOL = 1e-12  # the scalar code's trig / two_link tolerance
@@ -182,8 +183,10 @@ def rrr_candidates(table: DHTable, T06: np.ndarray) -> tuple[np.ndarray, np.ndar
     return values.reshape(N, 8, 6), ok.reshape(N, 8), tuple(full)
 
 
-def verify(table: DHTable, values: np.ndarray, exists: np.ndarray, Ts: np.ndarray, tol: float):
-    """(q, valid, within_limits, position_error, rotation_error) of candidate DH values [N x B x n]."""
+def verify(table: DHTable, values: np.ndarray, exists: np.ndarray, Ts: np.ndarray, tol: float, gap: np.ndarray):
+    """(q, valid, within_limits, position_error, rotation_error) of candidate DH values [N x B x n]
+    against the targets Ts [N x 4 x 4] (rotations), the rotation error plus each given target's
+    distance ``gap`` [N] from Ts's rotation."""
     q = values.copy()
     lo = np.array([j.limits[0] if j.limits is not None else -np.inf for j in table.joints])
     hi = np.array([j.limits[1] if j.limits is not None else np.inf for j in table.joints])
@@ -207,7 +210,7 @@ def verify(table: DHTable, values: np.ndarray, exists: np.ndarray, Ts: np.ndarra
     skew = 0.5 * np.sqrt(
         (E[..., 2, 1] - E[..., 1, 2]) ** 2 + (E[..., 0, 2] - E[..., 2, 0]) ** 2 + (E[..., 1, 0] - E[..., 0, 1]) ** 2
     )
-    rot = np.arctan2(skew, (np.trace(E, axis1=-2, axis2=-1) - 1.0) / 2.0)
+    rot = np.arctan2(skew, (np.trace(E, axis1=-2, axis2=-1) - 1.0) / 2.0) + gap[:, None]
     pos, rot = np.where(exists, pos, np.inf), np.where(exists, rot, np.inf)
     valid = exists & (pos <= tol) & ((rot <= tol) if table.n == 6 else True)
     within = ((q >= lo - 1e-12) & (q <= hi + 1e-12)).all(axis=-1)
@@ -218,14 +221,22 @@ def analytic_batch(table: DHTable, Ts: ArrayLike, tol: float = 1e-9) -> Analytic
     """Every closed-form solution of N targets Ts [N x 4 x 4, world] of a PUMA-type table (see the
     module doc), vectorised: about 10 us per target here, against ~1 ms for the scalar loop.
 
+    The targets are checked as :func:`manip.ik.analytic` checks its one (:mod:`manip.ik.targets`), the
+    rotation errors measured against each target's rotation as given.
+
     Raises:
         ArgumentError: the table is not of that family (use :func:`manip.ik.analytic` per target).
+        ShapeError, NotARotation: a target that is no pose, or (six joints) whose rotation is farther
+            from one than ``tol``.
     """
     table, _ = check_table(table, batch=True)
-    Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
+    tol = _checks.positive(tol, "tol")
+    R_t, p_t, gap = check_targets(Ts, "Ts", tol if table.n == 6 else None, tol_name="tol")
+    Ts = np.zeros((len(R_t), 4, 4))
+    Ts[:, :3, :3], Ts[:, :3, 3], Ts[:, 3, 3] = R_t, p_t, 1.0
     T06 = np.linalg.solve(table.base, Ts) @ np.linalg.inv(table.tool)
     values, exists, names = rrr_candidates(table, T06)
-    q, valid, within, pos, rot = verify(table, values, exists, Ts, tol)
+    q, valid, within, pos, rot = verify(table, values, exists, Ts, tol, gap)
     return AnalyticBatch(q, valid, within, pos, rot, names)
 
 

@@ -127,10 +127,11 @@ def _wrist_floats(t: DHTable, R36: list) -> list[tuple[tuple[float, float, float
     ]
 
 
-def rrr_floats(t: DHTable, T: np.ndarray, tol: float) -> list[tuple] | None:
+def rrr_floats(t: DHTable, T: np.ndarray, tol: float, gap: float = 0.0) -> list[tuple] | None:
     """The RRR-arm closed form (with its spherical wrist) on Python floats for one target T (world):
     the same formulas as :func:`_arm` and :func:`_wrist`, then each candidate verified by the DH product
-    against T, also on floats (the first three joints' product shared by the two wrists of an arm).
+    against T, also on floats (the first three joints' product shared by the two wrists of an arm); the
+    rotation error is the angle to T's rotation plus ``gap``, the given target's distance from it.
     Returns (q read-only [6], within_limits, position_error, rotation_error, branch) per verified
     solution, or None when some step has no candidate (the general path then raises the same error)."""
     # One function of 70-odd lines on purpose: the wrist centre, the arm's branches and their check
@@ -185,7 +186,7 @@ def rrr_floats(t: DHTable, T: np.ndarray, tol: float) -> list[tuple] | None:
         e02, e20 = x0 * K0 + x1 * K1 + x2 * K2, z0 * G0 + z1 * G1 + z2 * G2
         e10, e01 = y0 * G0 + y1 * G1 + y2 * G2, x0 * H0 + x1 * H1 + x2 * H2
         trace = x0 * G0 + x1 * G1 + x2 * G2 + y0 * H0 + y1 * H1 + y2 * H2 + z0 * K0 + z1 * K1 + z2 * K2
-        rot = math.atan2(0.5 * math.hypot(e21 - e12, e02 - e20, e10 - e01), (trace - 1.0) / 2.0)
+        rot = math.atan2(0.5 * math.hypot(e21 - e12, e02 - e20, e10 - e01), (trace - 1.0) / 2.0) + gap
         if t.n == 3 or rot <= tol:
             inside = all(lim is None or lim[0] - 1e-12 <= x <= lim[1] + 1e-12 for lim, x in zip(limits, q))
             qa = np.array(q)

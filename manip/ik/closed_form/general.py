@@ -29,6 +29,7 @@ from ...dh.table import DHTable, dh_matrix
 from ...errors import Unreachable
 from ...spatial import rot_to_euler, rotation_angle, rotx
 from ..closed import into_limits, trig, two_link, wrap_to_pi
+from ..targets import check_target
 from .floats import link_angle, rrr_floats
 from .tables import check_table, same_angle
 
@@ -43,8 +44,8 @@ class AnalyticSolution:
     Attributes:
         q: joint values [n; rad or m] (offsets removed, wrapped into the limits where possible).
         within_limits: q lies inside the table's joint limits.
-        position_error [m], rotation_error [rad]: of table.fk(q) against the target (rotation not
-            constrained, and only reported, for three-joint arms).
+        position_error [m], rotation_error [rad]: of table.fk(q) against the target as given (the
+            rotation not constrained, and only reported, for three-joint arms; see :mod:`manip.ik.targets`).
         branch: e.g. ``"shoulder=1 elbow=down wrist=flip"``.
     """
 
@@ -141,11 +142,14 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
     ``T`` [4x4, world] (see the module doc).
 
     Each solution is checked by ``table.fk``: only those reproducing the target to ``tol`` (position
-    [m] and, for six joints, rotation [rad]) are returned, each flagged for the joint limits. A PUMA
-    560 target inside the workspace gives up to 8 (2 shoulders x 2 elbows x 2 wrists).
+    [m] and, for six joints, rotation [rad], against T's rotation as given: :mod:`manip.ik.targets`)
+    are returned, each flagged for the joint limits. A PUMA 560 target inside the workspace gives up
+    to 8 (2 shoulders x 2 elbows x 2 wrists).
 
     Raises:
         ManipError: the table has no closed form here.  Unreachable: the target is out of reach.
+        ShapeError: T is not a finite pose.  NotARotation: T's rotation is none, or (six joints) is
+            farther from one than ``tol``, which no solution could then meet.
 
     Example (the bundled PUMA 560 at its nominal pose qn: 8 solutions, qn among them):
         >>> from manip import Robot
@@ -155,9 +159,12 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
         (8, True)
     """
     table, kind = check_table(table)
-    T = _checks.pose(T, "T")
+    tol = _checks.positive(tol, "tol")
+    R_t, p_t, gap = check_target(T, "T", tol if table.n == 6 else None, tol_name="tol")
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R_t, p_t  # the nearest rotation (T's own, to rounding); gap: T's distance from it
     if kind == "RRR":  # plain floats: faster than the general path (benchmarks/bench_ik.py)
-        fast = rrr_floats(table, T, tol)
+        fast = rrr_floats(table, T, tol, gap)
         if fast is not None:  # else the general path below says why (out of reach, no shoulder angle)
             return [AnalyticSolution.of_checked(*solution) for solution in fast]
     T06 = np.linalg.solve(table.base, T) @ np.linalg.inv(table.tool)  # the target of frame n
@@ -189,7 +196,7 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
     for values, branch in candidates:
         q = _variables(table, values, 0)
         q = _into_limits(table, q)
-        sol = _verify(table, q, T, branch)
+        sol = _verify(table, q, T, branch, gap)
         if sol.position_error <= tol and (table.n == 3 or sol.rotation_error <= tol):
             out.append(sol)
     return out
@@ -219,9 +226,11 @@ def _into_limits(table: DHTable, q: np.ndarray) -> np.ndarray:
     return q
 
 
-def _verify(table: DHTable, q: np.ndarray, T: np.ndarray, branch: str) -> AnalyticSolution:
+def _verify(table: DHTable, q: np.ndarray, T: np.ndarray, branch: str, gap: float) -> AnalyticSolution:
+    """The solution q, checked by the table's FK against T (the rotation error plus the given
+    rotation's distance ``gap`` from T's)."""
     F = table.fk(q)
     pos = float(np.linalg.norm(F[:3, 3] - T[:3, 3]))
-    rot = rotation_angle(F[:3, :3].T @ T[:3, :3])
+    rot = rotation_angle(F[:3, :3].T @ T[:3, :3]) + gap
     inside = all(j.limits is None or j.limits[0] - 1e-12 <= qi <= j.limits[1] + 1e-12 for j, qi in zip(table.joints, q))
     return AnalyticSolution(q=q, within_limits=inside, position_error=pos, rotation_error=rot, branch=branch)

@@ -1,6 +1,8 @@
 """Numerical IK for many targets at once: the LM of :mod:`manip.ik.numerical`, over a batch.
 
-Two paths, chosen by the batch's size alone (the same targets always take the same one):
+The targets are cut into chunks by one rule (:func:`manip.distributed.seeded_chunks`), solved here
+or on a cluster's workers, and each chunk takes one of two paths, chosen by the whole batch's size
+alone (the same targets always take the same one, whichever chunk they are in and wherever it runs):
 
 - :data:`KERNEL_TARGETS` targets or more, on a chain of revolute and prismatic joints: the compiled
   kernel (:mod:`.kernel`, numba), one target at a time in machine code -- every first
@@ -31,11 +33,12 @@ from ..._util import checks as _checks
 from ..._util.types import ArrayLike
 from ...distributed import runner as _parallel
 from ...kinematics import legacy_task
+from ..targets import as_poses, check_targets
 from . import view as _view
 from .cache import cache_of
 from .chain import chain
 from .limits import finite_bounds, full_turns
-from .options import BatchProblem, IKOptions, resolve, targets
+from .options import BatchProblem, IKOptions, resolve
 from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, one_of_task_or_mask, solve, through_view
 from .seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
 from .stacked import log3_batch, solve_stacked
@@ -46,6 +49,11 @@ if TYPE_CHECKING:
 
 KERNEL_TARGETS = 2000  # batches this large use the compiled kernel (numba loads once per process, ~1 s)
 KERNEL_CHUNK = 2048  # targets per kernel call
+#: targets per chunk of :func:`solve_batch` (here and on a cluster): about 0.5 s of work at 70,000
+#: reachable targets/s (the compiled kernel), about 1.3 s for a reachability map's mix of reachable
+#: and unreachable targets (the map also computes each solution's manipulability;
+#: manip.distributed.CHUNK_SECONDS)
+CHUNK_TARGETS = 32768
 
 
 @dataclass(frozen=True)
@@ -86,20 +94,25 @@ def solve_batch(
     *,
     options: IKOptions | None = None,
     mask: Any = None,
+    chunk_targets: int = CHUNK_TARGETS,
 ) -> BatchIKResult:
     """Solve IK for targets ``Ts`` [N x 4 x 4] (world poses of ``frame``); see :func:`~manip.ik.solve`
     (``task``, the tolerances, ``max_iter``, ``restarts``, ``seed``, ``options`` and the deprecated
-    ``mask`` mean the same here).
+    ``mask`` mean the same here; the targets are checked as there, :mod:`manip.ik.targets`).
+
+    The targets are solved in chunks of ``chunk_targets`` by one rule
+    (:func:`manip.distributed.seeded_chunks`: chunk k seeded with ``chunk_seed(seed, k)``), here one
+    after the other or on a cluster's workers, each chunk by the path the whole batch's size chooses
+    (see the module doc): the results are the same, bit for bit, wherever the chunks run.
 
     Args:
         q0: a common initial guess [nq], one per target [N x nq], or None (nearest library poses).
         progress: a tqdm progress bar (None: shown for N >= 2000 on a terminal).
         scene: a :class:`~manip.collision.Scene`: solutions in collision are solved again one by one
             (:func:`~manip.ik.solve` with the scene, further restarts) and are no success if they stay so.
-        client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the targets are
-            solved in chunks of :data:`CHUNK_TARGETS` on the cluster's workers, chunk k seeded with
-            ``manip.distributed.chunk_seed(seed, k)`` (equal to solving those chunks here); None: here,
-            in one batch.
+        client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the chunks run on the
+            cluster's workers; None: here.
+        chunk_targets: targets per chunk (default :data:`CHUNK_TARGETS`, about half a second of work).
 
     Returns:
         BatchIKResult with verified (and, with a scene, collision-free) ``success`` per target.
@@ -108,30 +121,73 @@ def solve_batch(
         one_of_task_or_mask(task)
         task = legacy_task(mask, "mask")
     opts = resolve(options, tol, rot_tol, max_iter, restarts, task)
+    size = _checks.integer(chunk_targets, "chunk_targets", 1)
+    check_targets(Ts, "Ts", opts.rot_tol if opts.uses_rotation else None)  # here, before any chunk runs
+    Ts = as_poses(Ts, "Ts")[0]  # float64 [N x 4 x 4], to cut into chunks
+    N = len(Ts)
+    if q0 is not None:
+        q0 = _checks.array(q0, (robot.nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, robot.nq), "q0")
+    kernel = N >= KERNEL_TARGETS  # by the batch's size alone: every chunk takes the same path
+    jobs = [
+        (Ts[a:b], q0 if q0 is None or q0.ndim == 1 else q0[a:b], frame, opts, seed_k, kernel)
+        for a, b, seed_k in _parallel.seeded_chunks(N, size, seed)
+    ]
     if client is not None:
-        return _on_cluster(robot, Ts, q0, scene, client, progress, seed, dict(frame=frame, options=opts))
+        parts = _parallel.run(
+            _solve_chunk, jobs, client, desc="ik.solve_batch", progress=progress, objects=(robot, scene)
+        )
+    else:
+        show = (N >= 2000) if progress is None else progress
+        bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
+        with bar:
+            parts = [_chunk(robot, scene, job, bar) for job in jobs]
+    if not parts:
+        empty = np.zeros(0)
+        return BatchIKResult(
+            np.zeros((0, robot.nq)), np.zeros(0, dtype=bool), empty, empty, np.zeros(0, dtype=np.int64)
+        )
+    return BatchIKResult(*(np.concatenate(x) for x in zip(*parts)))
+
+
+def _solve_chunk(robot, scene, job) -> tuple[np.ndarray, ...]:
+    """One chunk on a worker (the robot and scene rebuilt there once per process), without a bar."""
+    return _chunk(robot if scene is None else scene.robot, scene, job, None)
+
+
+def _chunk(robot, scene, job, bar) -> tuple[np.ndarray, ...]:
+    """One chunk of :func:`solve_batch`, here or on a worker: (q, success, position_error,
+    rotation_error, iterations) of its targets. ``job``: (Ts, q0, frame, options, seed, kernel)."""
+    Ts, q0, frame, opts, seed, kernel = job
+    r = _here(robot, Ts, q0=q0, frame=frame, scene=scene, options=opts, seed=seed, bar=bar, kernel=kernel)
+    return r.q, r.success, r.position_error, r.rotation_error, r.iterations
+
+
+def _here(robot, Ts, q0=None, frame=None, scene=None, options=None, seed=0, bar=None, kernel=False) -> BatchIKResult:
+    """The targets Ts of one chunk, here: by the compiled kernel when ``kernel`` and the chain has one,
+    else by stacked numpy; then verified (and solved again where in collision, with a scene)."""
+    opts = options
     if _view.needed(robot):  # see manip.ik.numerical.view
-        return through_view(robot, solve_batch, Ts, q0, frame, scene, opts, seed=seed, progress=progress)
+        return through_view(robot, _here, Ts, q0, frame, scene, opts, seed=seed, bar=bar, kernel=kernel)
+    bar = tqdm(disable=True) if bar is None else bar
     lo, hi = finite_bounds(robot)
-    R_t, p_t = targets(Ts)
-    N, fid = len(R_t), robot.frame_id(frame)
-    problem, Q = _problem(robot, frame, R_t, p_t, q0, lo, hi, opts)
+    R_t, p_t, gap = check_targets(Ts, "Ts", opts.rot_tol if opts.uses_rotation else None)
+    fid = robot.frame_id(frame)
+    problem, Q = _problem(robot, frame, (R_t, p_t, gap), q0, lo, hi, opts)
     stacked = _stacked_chain(robot, fid, lo, hi)
-    show = (N >= 2000) if progress is None else progress
-    bar = tqdm(total=N, desc="ik.solve_batch", unit="target", disable=None if show else True, leave=False)
-    if stacked is not None and N >= KERNEL_TARGETS:  # by N alone: the same targets, the same path
+    if stacked is not None and kernel:
         Q, total = _solve_compiled(stacked, Q, problem, seed, bar)
     else:
         Q, total = solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame)
-    bar.close()
-    pos, rot, inside = _verify_all(robot, Q, fid, R_t, p_t, opts.rows)
+    pos, rot, inside = _verify_all(robot, Q, fid, problem, opts.rows)
     result = BatchIKResult(Q, (pos <= opts.tol) & (rot <= opts.rot_tol) & inside, pos, rot, total)
-    return result if scene is None else _free_of_collisions(robot, result, problem, frame, seed, scene)
+    return result if scene is None else _free_of_collisions(robot, result, Ts, problem, frame, seed, scene)
 
 
-def _problem(robot, frame, R_t, p_t, q0, lo, hi, opts) -> tuple[BatchProblem, np.ndarray]:
-    """The BatchProblem of checked targets, and the first configurations Q [N x nq]: the nearest
-    library pose of each target, or q0 (one for all, or one per target) clipped to the limits."""
+def _problem(robot, frame, goal, q0, lo, hi, opts) -> tuple[BatchProblem, np.ndarray]:
+    """The BatchProblem of checked targets ``goal`` (R_t, p_t, gap), and the first configurations Q
+    [N x nq]: the nearest library pose of each target, or q0 (one for all, or one per target) clipped
+    to the limits."""
+    R_t, p_t, gap = goal
     N, nq = len(R_t), robot.nq
     if q0 is None:
         lib = seed_library(robot, frame)
@@ -142,19 +198,17 @@ def _problem(robot, frame, R_t, p_t, q0, lo, hi, opts) -> tuple[BatchProblem, np
         Q, lib, n_seeds = np.clip(np.broadcast_to(q0, (N, nq)), lo, hi), None, 1
     wraps = full_turns(robot)
     turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
-    return BatchProblem(R_t, p_t, lo, hi, turns, lib, n_seeds, opts), Q
+    return BatchProblem(R_t, p_t, gap, lo, hi, turns, lib, n_seeds, opts), Q
 
 
-def _free_of_collisions(robot, result: BatchIKResult, problem: BatchProblem, frame, seed, scene) -> BatchIKResult:
+def _free_of_collisions(robot, result: BatchIKResult, Ts, problem: BatchProblem, frame, seed, scene) -> BatchIKResult:
     """``result`` with each solution found in collision solved again by :func:`solve` with the scene
-    (seed + i for target i): collision-free, or no success."""
+    (seed + i for target i, the target Ts[i] as given): collision-free, or no success."""
     Q, success = result.q.copy(), result.success.copy()
     pos, rot, total = result.position_error.copy(), result.rotation_error.copy(), result.iterations.copy()
     for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
-        T = np.eye(4)
-        T[:3, :3], T[:3, 3] = problem.R_t[i], problem.p_t[i]
         seed_i = None if seed is None else seed + int(i)
-        res = solve(robot, T, frame=frame, options=problem.options, seed=seed_i, scene=scene)
+        res = solve(robot, Ts[i], frame=frame, options=problem.options, seed=seed_i, scene=scene)
         Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
         total[i] += res.iterations
     return BatchIKResult(Q, success, pos, rot, total)
@@ -242,35 +296,6 @@ def _solve_compiled(stacked, Q0, problem, seed, bar):
     return Q, iterations
 
 
-#: targets per chunk on a cluster: about 0.5 s of work at 70,000 reachable targets/s (the compiled
-#: kernel), about 1.3 s for a reachability map's mix of reachable and unreachable targets (the map
-#: also computes each solution's manipulability; manip.distributed.CHUNK_SECONDS)
-CHUNK_TARGETS = 32768
-
-
-def _on_cluster(robot, Ts, q0, scene, client, progress, seed, options) -> BatchIKResult:
-    """The targets in chunks of CHUNK_TARGETS on the cluster (the robot and scene sent as their specs)."""
-    Ts = _checks.array(Ts, (-1, 4, 4), "Ts")
-    N = len(Ts)
-    if q0 is not None:
-        q0 = _checks.array(q0, (robot.nq,), "q0") if np.ndim(q0) == 1 else _checks.array(q0, (N, robot.nq), "q0")
-    jobs = []
-    for k, (a, b) in enumerate(_parallel.chunk_bounds(N, CHUNK_TARGETS)):
-        q0_k = q0 if q0 is None or q0.ndim == 1 else q0[a:b]
-        jobs.append((Ts[a:b], q0_k, {**options, "seed": _parallel.chunk_seed(seed, k)}))
-    parts = _parallel.run(_solve_chunk, jobs, client, desc="ik.solve_batch", progress=progress, objects=(robot, scene))
-    if not parts:
-        return solve_batch(robot, Ts, q0=q0, scene=scene, progress=False, **options, seed=seed)
-    return BatchIKResult(*(np.concatenate(x) for x in zip(*parts)))
-
-
-def _solve_chunk(robot, scene, job) -> tuple[np.ndarray, ...]:
-    """One chunk of a cluster solve, on a worker (the robot and scene rebuilt there once per process)."""
-    Ts, q0, options = job
-    r = solve_batch(robot if scene is None else scene.robot, Ts, q0=q0, scene=scene, progress=False, **options)
-    return r.q, r.success, r.position_error, r.rotation_error, r.iterations
-
-
 def _stacked_chain(robot, fid, lo, hi):
     """The robot's :class:`~.chain.Chain` to frame fid (cached per robot), or None."""
     cache = cache_of(robot).chains
@@ -279,9 +304,11 @@ def _stacked_chain(robot, fid, lo, hi):
     return cache[fid]
 
 
-def _verify_all(robot, Q, fid, R_t, p_t, rows):
-    """Errors of every configuration by an independent FK pass (forwardKinematics per target)."""
+def _verify_all(robot, Q, fid, problem: BatchProblem, rows):
+    """Errors of every configuration by an independent FK pass (forwardKinematics per target), the
+    rotation's against each target's rotation as given (the angle to R_t plus its gap)."""
     model, data = robot.model, robot.data
+    R_t, p_t = problem.R_t, problem.p_t
     H = np.empty((len(Q), 4, 4))
     for i, q in enumerate(Q):
         pin.forwardKinematics(model, data, q)
@@ -291,8 +318,8 @@ def _verify_all(robot, Q, fid, R_t, p_t, rows):
     pos_rows = [r for r in rows if r < 3]
     rot_rows = [r for r in rows if r >= 3]
     pos = np.linalg.norm(e[:, pos_rows], axis=1) if pos_rows else np.zeros(len(Q))
-    rot = np.linalg.norm(e[:, rot_rows], axis=1) if rot_rows else np.zeros(len(Q))
+    rot = np.linalg.norm(e[:, rot_rows], axis=1) + problem.gap if rot_rows else np.zeros(len(Q))
     return pos, rot, robot.within_limits(Q)
 
 
-__all__ = ["BatchIKResult", "solve_batch", "CHUNK_TARGETS"]
+__all__ = ["BatchIKResult", "solve_batch", "CHUNK_TARGETS", "KERNEL_TARGETS"]

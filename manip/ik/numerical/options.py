@@ -1,9 +1,8 @@
-"""The options of numerical IK, validated once (:class:`IKOptions`), and the one check of its targets
-(:func:`targets`), shared by :func:`~manip.ik.solve` and :func:`~manip.ik.solve_batch`."""
+"""The options of numerical IK, validated once (:class:`IKOptions`), and what both paths of batch IK
+solve (:class:`BatchProblem`); the targets are checked by :mod:`manip.ik.targets`."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
@@ -11,11 +10,11 @@ from typing import Any
 import numpy as np
 
 from ..._util import checks as _checks
-from ...errors import ArgumentError, ArgumentTypeError, NotARotation, ShapeError
+from ...errors import ArgumentError, ArgumentTypeError
 from ...kinematics import task_rows
+from ..targets import lm_rot_tol
 
 MAX_ITER, MAX_RESTARTS = 10_000, 10_000
-ROTATION_TOL = 1e-6  # a target's R: max |R^T R - I| above this, or det R < 0, is no rotation
 _ALL_ROWS = np.arange(6)
 _ALL_ROWS.setflags(write=False)
 
@@ -104,58 +103,13 @@ def resolve(options: IKOptions | None, tol: Any, rot_tol: Any, max_iter: Any, re
     return options
 
 
-def targets(Ts: Any, argument: str = "Ts", single: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """(R* [N x 3 x 3], p* [N x 3]) of target poses Ts [N x 4 x 4] (``single``: one pose T [4 x 4] or
-    a ``pin.SE3``, as N = 1), checked: finite, bottom rows [0 0 0 1] (1e-12), each R* a rotation
-    (max |R^T R - I| <= 1e-6, det R > 0). ShapeError or NotARotation naming the argument (and the
-    target) otherwise."""
-    if single:
-        if hasattr(Ts, "homogeneous") and not isinstance(Ts, np.ndarray):
-            Ts = Ts.homogeneous
-        Ts = _checks.array(Ts, (4, 4), argument)[None]
-    else:
-        Ts = _checks.array(Ts, (-1, 4, 4), argument)
-    bottom = np.abs(Ts[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1)
-    if (bottom > 1e-12).any():
-        k = int(bottom.argmax())
-        where = "" if single else f" (target {k})"
-        got = f"bottom row {Ts[k, 3].tolist()}{where}"
-        raise ShapeError(argument, "homogeneous transforms, bottom row [0, 0, 0, 1]", got)
-    R = Ts[:, :3, :3]
-    err = np.abs(R.transpose(0, 2, 1) @ R - np.eye(3)).max(axis=(1, 2))
-    det = np.linalg.det(R) if len(R) else np.ones(0)
-    bad = (err > ROTATION_TOL) | (det < 0)
-    if bad.any():
-        k = int(np.flatnonzero(bad)[0])
-        raise NotARotation(f"{argument}[:3, :3]" if single else f"{argument}[{k}][:3, :3]", err[k])
-    return R.copy(), Ts[:, :3, 3].copy()
-
-
-_EYE3 = np.eye(3)
-
-
-def target(T: Any, argument: str = "T") -> tuple[np.ndarray, np.ndarray]:
-    """(R* [3 x 3], p* [3]) of one target pose: :func:`targets` with ``single``, after a fast path
-    (about 2 us) that accepts a finite float 4 x 4 array whose bottom row is exactly [0 0 0 1] and
-    whose R* passes the same test; anything else takes the full check, which names what is wrong."""
-    if type(T) is np.ndarray and T.shape == (4, 4) and T.dtype == np.float64:
-        if math.isfinite(T.sum()) and T[3, 3] == 1.0 and not T[3, :3].any():
-            R = T[:3, :3]
-            G = R.T.dot(R)
-            G -= _EYE3
-            (a, b, c), (d, e, f), (g, h, i) = R.tolist()
-            if np.abs(G).max() <= ROTATION_TOL and a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) >= 0:
-                return R.copy(), T[:3, 3].copy()
-    R, p = targets(T, argument, single=True)
-    return R[0], p[0]
-
-
 @dataclass(frozen=True, eq=False)
 class BatchProblem:
     """What both paths of :func:`~manip.ik.solve_batch` (the compiled kernel and stacked numpy) solve.
 
     Attributes:
-        R_t [N x 3 x 3], p_t [N x 3]: the checked targets (:func:`targets`).
+        R_t [N x 3 x 3], p_t [N x 3], gap [N]: the checked targets (:func:`manip.ik.targets.check_targets`:
+            the rotations aimed at, and each given rotation's distance from its R_t).
         lo, hi [nq]: the finite joint bounds; turns: [nq] bool, the full-turn joints, or None when
             there are none (:func:`.limits.full_turns`).
         lib: the seed library (:func:`.seeds.seed_library`), or None (the first seeds are q0's).
@@ -165,6 +119,7 @@ class BatchProblem:
 
     R_t: np.ndarray
     p_t: np.ndarray
+    gap: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
     turns: np.ndarray | None
@@ -174,8 +129,11 @@ class BatchProblem:
 
     @property
     def stop(self) -> float:
-        """|e|^2 at which an attempt has converged: every component within half its tolerance."""
-        return 0.25 * min(self.options.tol, self.options.rot_tol) ** 2
+        """|e|^2 at which an attempt has converged: every component within half its tolerance (the
+        rotation's less the targets' largest gap, :func:`~manip.ik.targets.lm_rot_tol`)."""
+        o = self.options
+        gap = float(self.gap.max()) if o.uses_rotation and self.gap.size else 0.0
+        return 0.25 * min(o.tol, lm_rot_tol(o.rot_tol, gap)) ** 2
 
 
-__all__ = ["BatchProblem", "IKOptions", "MAX_ITER", "MAX_RESTARTS", "resolve", "target", "targets"]
+__all__ = ["BatchProblem", "IKOptions", "MAX_ITER", "MAX_RESTARTS", "resolve"]

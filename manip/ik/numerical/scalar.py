@@ -9,7 +9,9 @@ the configurations of a cached library of 4096 sampled poses nearest to the targ
 rotation angle weighted by 0.2 m), then random configurations (seeded).
 
 ``success`` is only ever True after an independent check: the returned q is inside the limits and
-its FK reaches the target within ``tol`` [m] and ``rot_tol`` [rad] on the requested components.
+its FK reaches the target within ``tol`` [m] and ``rot_tol`` [rad] on the requested components, the
+rotation error measured against the target's rotation as given (:mod:`manip.ik.targets`: a target
+farther from a rotation than ``rot_tol`` is refused).
 """
 
 from __future__ import annotations
@@ -27,9 +29,10 @@ from ..._util import checks as _checks
 from ..._util.types import ArrayLike, PoseLike
 from ...errors import ArgumentError
 from ...kinematics import legacy_task, task_rows
+from ..targets import check_target, lm_rot_tol
 from . import view as _view
 from .limits import finite_bounds, full_turns, wrap_turns
-from .options import IKOptions, resolve, target
+from .options import IKOptions, resolve
 from .seeds import N_SEEDS, nearest_seeds, seed_library
 
 if TYPE_CHECKING:
@@ -80,14 +83,15 @@ def verify(
 ) -> tuple[float, float, bool]:
     """(position_error [m], rotation_error [rad], inside_limits) of configuration q against pose T on
     the ``task``'s components (as in :func:`solve`), computed by :meth:`Robot.fk` (independently of
-    the solver). ``mask=`` is the deprecated spelling of ``task=`` (its "planar" was x, y)."""
+    the solver; the rotation error against T's rotation as given, see :mod:`manip.ik.targets`).
+    ``mask=`` is the deprecated spelling of ``task=`` (its "planar" was x, y)."""
     if mask is not None:
         one_of_task_or_mask(task)
         rows = legacy_task(mask, "mask")
     else:
         rows = task_rows(task)
-    R_t, p_t = target(T)
-    return _verify(robot, robot.check_q(q), robot.frame_id(frame), R_t, p_t, np.array(rows))
+    R_t, p_t, gap = check_target(T)
+    return _verify(robot, robot.check_q(q), robot.frame_id(frame), R_t, p_t, np.array(rows), gap)
 
 
 def one_of_task_or_mask(task: Any) -> None:
@@ -96,16 +100,19 @@ def one_of_task_or_mask(task: Any) -> None:
         raise ArgumentError("ik: pass task= or the deprecated mask=, not both", argument="mask")
 
 
-def _verify(robot, q, fid, R_t, p_t, rows) -> tuple[float, float, bool]:
+def _verify(robot, q, fid, R_t, p_t, rows, gap) -> tuple[float, float, bool]:
+    """(position error, rotation error, inside the limits) of q: the rotation error against R_t plus
+    the given rotation's distance ``gap`` from R_t (on a task holding a rotation)."""
     model, data = robot.model, robot.data
     pin.forwardKinematics(model, data, q)
     M = pin.updateFramePlacement(model, data, fid)
     dp = M.translation - p_t
     r = pin.log3(M.rotation.dot(R_t.T))
     if len(rows) == 6:  # rot is then the rotation angle
-        pos, rot = math.sqrt(dp.dot(dp)), math.sqrt(r.dot(r))
+        pos, rot = math.sqrt(dp.dot(dp)), math.sqrt(r.dot(r)) + gap
     else:
         pos, rot = _errors(rows, np.concatenate((dp, r)))
+        rot += gap if max(rows) >= 3 else 0.0
     return pos, rot, robot.within_limits(q)
 
 
@@ -269,23 +276,26 @@ def solve(
     if _view.needed(robot):  # other joints, continuous joints, a free-flying base: solve on the chain alone
         return through_view(robot, solve, T, q0, frame, scene, opts, seed=seed)
     lo, hi = finite_bounds(robot)
-    R_t, p_t = target(T)
+    R_t, p_t, gap = check_target(T, rot_tol=opts.rot_tol if opts.uses_rotation else None)
     fid = robot.frame_id(frame)
     if q0 is not None:
         seeds, lib = [np.clip(robot.check_q(q0, "q0"), lo, hi)], None
     else:
         lib = seed_library(robot, frame)
         seeds = [lib[0][nearest_seeds(lib, R_t, p_t, 1, opts.uses_rotation)[0]]]  # the others only when needed
-    return _search(robot, fid, R_t, p_t, seeds, lib, lo, hi, opts, seed, scene)
+    return _search(robot, fid, (R_t, p_t, gap), seeds, lib, lo, hi, opts, seed, scene)
 
 
-def _search(robot, fid, R_t, p_t, seeds, lib, lo, hi, opts: IKOptions, seed, scene) -> IKResult:
+def _search(robot, fid, goal, seeds, lib, lo, hi, opts: IKOptions, seed, scene) -> IKResult:
     """solve's attempts within the bounds lo, hi: LM from each seed (the first given; the library's
     next nearest poses on the first restart, when there is a library), then from random
-    configurations, until one is verified (and collision-free, with a scene) or the restarts run out."""
+    configurations, until one is verified (and collision-free, with a scene) or the restarts run out.
+    ``goal``: the checked target (R_t, p_t, gap)."""
+    R_t, p_t, gap = goal
     wraps = full_turns(robot)
     turns = wraps if wraps.any() else None  # (most arms: no joint to wrap)
     tol, rot_tol, max_iter, restarts, rows = opts.tol, opts.rot_tol, opts.max_iter, opts.restarts, opts.rows
+    aim = lm_rot_tol(rot_tol, gap)  # the LM's rotation tolerance: rot_tol less the target's gap
     full = len(rows) == 6
     R_tT = R_t.T.copy()
     rng = None  # made on the first random restart (it costs as much as an iteration)
@@ -299,12 +309,12 @@ def _search(robot, fid, R_t, p_t, seeds, lib, lo, hi, opts: IKOptions, seed, sce
             rng = np.random.default_rng(seed) if rng is None else rng
             q = rng.uniform(lo, hi)
         q, err, its, converged = _lm(
-            robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi, turns, tol, rot_tol, max_iter
+            robot.model, robot.data, fid, q.copy(), R_tT, p_t, rows, full, lo, hi, turns, tol, aim, max_iter
         )
         iterations += its
         hit = False
-        if converged or err <= min(tol, rot_tol) ** 2:
-            pos, rot, inside = _verify(robot, q, fid, R_t, p_t, rows)
+        if converged or err <= min(tol, aim) ** 2:
+            pos, rot, inside = _verify(robot, q, fid, R_t, p_t, rows, gap)
             if pos <= tol and rot <= rot_tol and inside:
                 hit = scene is not None and scene.in_collision(q)
                 if not hit:
@@ -312,13 +322,13 @@ def _search(robot, fid, R_t, p_t, seeds, lib, lo, hi, opts: IKOptions, seed, sce
                 colliding += 1
         if err < best_err and not hit:
             best_q, best_err = q, err
-    return _best(robot, fid, R_t, p_t, opts, scene, best_q, best_err, iterations, colliding)
+    return _best(robot, fid, goal, opts, scene, best_q, best_err, iterations, colliding)
 
 
-def _best(robot, fid, R_t, p_t, opts: IKOptions, scene, best_q, best_err, iterations, colliding) -> IKResult:
+def _best(robot, fid, goal, opts: IKOptions, scene, best_q, best_err, iterations, colliding) -> IKResult:
     """The IKResult after every attempt failed: the best configuration, verified once more, and why."""
     tol, rot_tol, restarts = opts.tol, opts.rot_tol, opts.restarts
-    pos, rot, inside = _verify(robot, best_q, fid, R_t, p_t, opts.rows)
+    pos, rot, inside = _verify(robot, best_q, fid, goal[0], goal[1], opts.rows, goal[2])
     if pos <= tol and rot <= rot_tol and inside and (scene is None or not scene.in_collision(best_q)):
         return IKResult(best_q, True, pos, rot, iterations, "converged", restarts)
     if colliding and best_err == np.inf:

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from ..targets import lm_rot_tol
 from .limits import wrap_turns
 from .options import BatchProblem
 from .scalar import DAMPING, LWA, NEAR, STALL_PERIOD, STALL_RATIO, solve
@@ -236,14 +237,16 @@ def _stragglers(robot, st: _Stack, act: np.ndarray, seed, bar, frame) -> tuple[n
     Q = np.ascontiguousarray(st.Qt.T)
     for i in act:
         T = np.eye(4)
-        T[:3, :3], T[:3, 3] = problem.R_t[i], problem.p_t[i]
-        left = max(problem.options.restarts - st.attempt[i], 0)
+        T[:3, :3], T[:3, 3] = problem.R_t[i], problem.p_t[i]  # R_t: a rotation; its gap is added by the caller's check
+        opts = problem.options
+        left = max(opts.restarts - st.attempt[i], 0)
+        aim = lm_rot_tol(opts.rot_tol, float(problem.gap[i])) if opts.uses_rotation else opts.rot_tol
         res = solve(
             robot,
             T,
             q0=Q[i],
             frame=frame,
-            options=replace(problem.options, restarts=int(left)),
+            options=replace(opts, restarts=int(left), rot_tol=aim),
             seed=None if seed is None else seed + int(i),
         )
         Q[i] = res.q
