@@ -479,7 +479,7 @@ class SceneSpec:
         return hashlib.sha256(text.encode()).hexdigest()
 
     def build(self) -> Scene:
-        """The Scene of this spec, built once per process (:func:`manip.distributed.built`, the cache
+        """The Scene of this spec, built once per thread (:func:`manip.distributed.built`, the cache
         its robot's spec uses too: the scene's robot is the one ``self.robot.build()`` returns)."""
         return built(self.key, self._construct)
 

@@ -1,5 +1,5 @@
 """Chunked batch work, in process or on a Dask cluster (the ``client=`` of the batch functions;
-:mod:`.runner`), and the per-process cache of objects rebuilt from specs on the workers (:mod:`.cache`)."""
+:mod:`.runner`), and the per-thread cache of objects rebuilt from specs on the workers (:mod:`.cache`)."""
 
 from .cache import MAX_BUILT, built
 from .runner import CHUNK_SECONDS, chunk_bounds, chunk_seed, connect, local_cluster, run, seeded_chunks, worker_setup

@@ -4,7 +4,7 @@ A job is a list of chunks, the live objects they share (a Robot, a Scene) and a 
 ``fn(*objects, chunk)``. Without a client the chunks run here one after the other on the objects as
 given. With a ``dask.distributed.Client`` (or a scheduler address, or ``"local"`` for a loopback
 LocalCluster of this machine's cores) each object travels as its spec (``obj.spec()``: a DH table or
-URDF text, see :class:`~manip.robot.RobotSpec`), is rebuilt once per worker process
+URDF text, see :class:`~manip.robot.RobotSpec`), is rebuilt once per worker thread
 (:func:`manip.distributed.cache.built`) and the chunks are mapped over the workers. Either way the
 results come back in chunk order, a tqdm bar advances per finished chunk, and the chunking and each
 chunk's seed do not depend on the executor, so the results are equal. A worker lost mid-run has its
@@ -167,7 +167,7 @@ def run(
 
 
 def _remote(chunk: Any, fn: Callable[..., Any], specs: tuple[Any, ...]) -> Any:
-    """One chunk on a worker: the process set up, the objects rebuilt from their specs (once per process)."""
+    """One chunk on a worker: the process set up, the objects rebuilt from their specs (once per thread)."""
     worker_setup()
     return fn(*(None if s is None else s.build() for s in specs), chunk)
 

@@ -91,8 +91,8 @@ class RobotSpec:
         return hashlib.sha256("\x1f".join(parts).encode()).hexdigest()
 
     def build(self) -> Robot:
-        """The Robot of this spec, built once per process (:func:`manip.distributed.built`: kept for
-        the process's life, at most ``MAX_BUILT`` objects)."""
+        """The Robot of this spec, built once per thread (:func:`manip.distributed.built`: kept for
+        the thread's life, at most ``MAX_BUILT`` objects; one pin.Data is never shared by two threads)."""
         return built(self.key, self._construct)
 
     def _construct(self) -> Robot:

@@ -150,7 +150,7 @@ def solve_batch(
 
 
 def _solve_chunk(robot, scene, job) -> tuple[np.ndarray, ...]:
-    """One chunk on a worker (the robot and scene rebuilt there once per process), without a bar."""
+    """One chunk on a worker (the robot and scene rebuilt there once per thread), without a bar."""
     return _chunk(robot if scene is None else scene.robot, scene, job, None)
 
 
