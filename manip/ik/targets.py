@@ -110,10 +110,20 @@ def check_target(
     return R[0], p[0], float(gap[0])
 
 
+def checked_pose(T: Any, argument: str = "T", rot_tol: float | None = 1e-9, tol_name: str = "rot_tol") -> np.ndarray:
+    """The pose [4x4] that the solvers aim at for the target T (:func:`check_target`): its nearest
+    rotation (T's own, to rounding) and its position; for callers that pass the pose on (planning's
+    goal pose, Cartesian lines), the default ``rot_tol`` being :func:`~manip.ik.solve`'s."""
+    R, p, _ = check_target(T, argument, rot_tol, tol_name)
+    out = np.eye(4)
+    out[:3, :3], out[:3, 3] = R, p
+    return out
+
+
 def lm_rot_tol(rot_tol: float, gap: float) -> float:
     """The rotation tolerance the solvers aim at so that angle + gap stays within ``rot_tol``: rot_tol -
     gap, but no less than rot_tol / 4 (the check after the solve decides success either way)."""
     return max(rot_tol - gap, 0.25 * rot_tol)
 
 
-__all__ = ["as_poses", "check_targets", "check_target", "lm_rot_tol", "ROTATION_TOL", "ROUNDING"]
+__all__ = ["as_poses", "check_targets", "check_target", "checked_pose", "lm_rot_tol", "ROTATION_TOL", "ROUNDING"]

@@ -34,6 +34,7 @@ from .. import ik
 from .._util import checks as _checks
 from .._util.types import ArrayLike, PoseLike
 from ..errors import ArgumentError, ManipError, OptionError, RobotError
+from ..ik.targets import checked_pose
 from ..robot.dynamics import max_inertia
 from . import ompl as _ompl
 from .result import PlanResult, PlanStatus
@@ -166,7 +167,7 @@ def _goal_states(robot, scene, goal, q_start, frame) -> tuple[list[np.ndarray], 
     solutions (an empty list when none reaches it)."""
     if np.ndim(goal) == 1:
         return [_checks.array(goal, (robot.nq,), "goal")], "the goal configuration"
-    return _pose_goals(robot, scene, _checks.pose(goal, "goal"), q_start, frame)
+    return _pose_goals(robot, scene, checked_pose(goal, "goal"), q_start, frame)  # refused here, by name
 
 
 def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:

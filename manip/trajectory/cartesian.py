@@ -12,6 +12,7 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike, PoseLike
 from ..errors import SingularPath, Unreachable  # defined there, exported here too
 from ..ik import solve
+from ..ik.targets import checked_pose
 from .core import Trajectory
 from .poly import quintic, via_points
 
@@ -38,11 +39,13 @@ def cartesian_line(
     poses and joint values (``knot_times`` [n + 1], ``knot_poses`` [n + 1 x 4 x 4], ``knot_q`` [n + 1 x nq]).
 
     Raises:
+        ShapeError, NotARotation: T0 or T1 is no pose, or its rotation is farther from one than IK's
+            rotation tolerance (1e-9; :mod:`manip.ik.targets`).
         Unreachable: naming the first pose that IK cannot reach (e.g. a line leaving the workspace).
         SingularPath: naming the first pose whose Jacobian's smallest singular value is below
             ``singular_tol`` (the joint rates would grow without bound).
     """
-    T0, T1 = _checks.pose(T0, "T0"), _checks.pose(T1, "T1")
+    T0, T1 = checked_pose(T0, "T0"), checked_pose(T1, "T1")  # IK targets: rotations to solve's rot_tol
     duration = _checks.scalar(duration, "duration")
     n = _checks.integer(n, "n", 1)
     scale = quintic([0.0], [1.0], duration)
