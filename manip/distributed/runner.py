@@ -4,7 +4,7 @@ A job is a list of chunks, the live objects they share (a Robot, a Scene) and a 
 ``fn(*objects, chunk)``. Without a client the chunks run here one after the other on the objects as
 given. With a ``dask.distributed.Client`` (or a scheduler address, or ``"local"`` for a loopback
 LocalCluster of this machine's cores) each object travels as its spec (``obj.spec()``: a DH table or
-URDF text, see :class:`~manip.robot.RobotSpec`), is rebuilt once per worker process
+URDF text, see :class:`~manip.robot.RobotSpec`), is rebuilt once per worker thread
 (:func:`manip.distributed.cache.built`) and the chunks are mapped over the workers. Either way the
 results come back in chunk order, a tqdm bar advances per finished chunk, and the chunking and each
 chunk's seed do not depend on the executor, so the results are equal. A worker lost mid-run has its
@@ -40,6 +40,18 @@ def chunk_bounds(n: int, size: int) -> list[tuple[int, int]]:
 def chunk_seed(seed: int | None, k: int) -> int | None:
     """The seed of chunk k of a job seeded with ``seed`` (None stays None: fresh entropy)."""
     return None if seed is None else int(seed) * 1_000_003 + 7919 * k
+
+
+def seeded_chunks(n: int, size: int, seed: int | None) -> list[tuple[int, int, int | None]]:
+    """The one chunking rule of a seeded batch job, in process and on a cluster alike: [(start, stop,
+    seed)] splitting range(n) into pieces of ``size`` (the last one shorter), chunk k seeded with
+    :func:`chunk_seed` (seed, k).
+
+    Example:
+        >>> seeded_chunks(5, 2, 1)
+        [(0, 2, 1000003), (2, 4, 1007922), (4, 5, 1015841)]
+    """
+    return [(a, b, chunk_seed(seed, k)) for k, (a, b) in enumerate(chunk_bounds(n, size))]
 
 
 def _dask():
@@ -155,9 +167,18 @@ def run(
 
 
 def _remote(chunk: Any, fn: Callable[..., Any], specs: tuple[Any, ...]) -> Any:
-    """One chunk on a worker: the process set up, the objects rebuilt from their specs (once per process)."""
+    """One chunk on a worker: the process set up, the objects rebuilt from their specs (once per thread)."""
     worker_setup()
     return fn(*(None if s is None else s.build() for s in specs), chunk)
 
 
-__all__ = ["run", "connect", "local_cluster", "worker_setup", "chunk_bounds", "chunk_seed", "CHUNK_SECONDS"]
+__all__ = [
+    "run",
+    "connect",
+    "local_cluster",
+    "worker_setup",
+    "chunk_bounds",
+    "chunk_seed",
+    "seeded_chunks",
+    "CHUNK_SECONDS",
+]
