@@ -15,7 +15,7 @@ import numbers
 
 import numpy as np
 
-from ..errors import ArgumentError, ShapeError
+from ..errors import ArgumentError, ShapeError, URDFError
 
 
 def _describe_bad(a: np.ndarray) -> str:
@@ -129,3 +129,60 @@ def read_only_arrays(cls):
 
     cls.__post_init__ = __post_init__
     return cls
+
+
+# ---------------------------------------------------------------- names
+
+MAX_NAME = 100
+NAME_RULE = (
+    f"at most {MAX_NAME} letters, digits, '_', '-', '.', ':' and spaces, not starting with '.', '-' "
+    "or a space, not ending with a space, without '--'"
+)
+
+
+def name_problem(name) -> str | None:
+    """The one rule for the names of robots, joints, links and frames, named poses and obstacles
+    (they reach HTML pages, XML attributes and comments, file names): None if ``name`` keeps it,
+    else what is wrong, for the caller's error (DHTableError, URDFError, SceneError) to name.
+
+    A name is a non-empty string of at most 100 characters: letters and digits (Unicode ones too),
+    '_', '-', '.', ':' and spaces; not starting with '.', '-' or a space (a hidden or option-like
+    file name), not ending with a space, without '--' (it ends an XML comment). So no markup
+    (``< > " ' &``), no path separators, no control or invisible formatting characters.
+    """
+    if not isinstance(name, str) or not name:
+        return "expected a non-empty string"
+    if len(name) > MAX_NAME:
+        return f"longer than {MAX_NAME} characters; expected {NAME_RULE}"
+    bad = next((c for c in name if not (c.isalnum() or c in _NAME_PUNCTUATION)), None)
+    if bad is not None:
+        return f"holds {bad!r}; expected {NAME_RULE}"
+    if name[0] in ".- " or name[-1] == " " or "--" in name:
+        return f"expected {NAME_RULE}"
+    return None
+
+
+_NAME_PUNCTUATION = frozenset("_-.: ")
+
+
+def check_urdf_names(root, source: str | None = None) -> None:
+    """The names of a parsed URDF (an lxml ``<robot>`` element) by :func:`name_problem`: the robot's,
+    every link's and joint's, and those a ``<visual>`` or ``<collision>`` gives its geometry (they
+    become the viewer's node names). Namespaced elements are judged by their local name.
+
+    Raises:
+        URDFError: naming the element and the name.
+    """
+    for el in root.iter():
+        tag = el.tag.rpartition("}")[2] if isinstance(el.tag, str) else None
+        if tag not in _NAMED_ELEMENTS:
+            continue
+        name = el.get("name")
+        if name is None or (name == "" and tag in ("visual", "collision")):
+            continue  # a missing robot, link or joint name is Pinocchio's parser's to refuse
+        problem = name_problem(name)
+        if problem is not None:
+            raise URDFError(f"<{tag}> name {name[:120]!r}: {problem}", source=source)
+
+
+_NAMED_ELEMENTS = frozenset(("robot", "link", "joint", "visual", "collision"))

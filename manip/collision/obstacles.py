@@ -62,8 +62,9 @@ def make(
     scale: ArrayLike | float = 1.0,
 ) -> Obstacle:
     """A validated :class:`Obstacle` (raises SceneError naming the obstacle and the field)."""
-    if not isinstance(name, str) or not name or len(name) > 200 or any(c in name for c in "/\n\r\t\0"):
-        raise SceneError(None, "name", name, "a non-empty string of at most 200 characters, without '/'")
+    problem = _checks.name_problem(name)  # the one rule for names: obstacle names reach the pages
+    if problem is not None:
+        raise SceneError(None, "name", name, problem)
     if kind not in KINDS:
         raise SceneError(name, "kind", kind, f"expected one of {', '.join(KINDS)}")
     pose = rigid(T, name)

@@ -377,6 +377,7 @@ def _configurations(value: Any, n: int) -> MappingProxyType:
     for key, q in (value or {}).items():
         if not isinstance(key, str):
             raise DHTableError(None, "poses", key, "pose names must be strings")
+        check_name(key, None, "poses")  # the one rule for names: pose names reach the teach page
         out[key] = tuple(float(x) for x in check_vector(q, n, None, f"poses.{key}"))
     return MappingProxyType(out)
 

@@ -78,22 +78,15 @@ def check_pose(T, key: str) -> np.ndarray:
     return A
 
 
-MAX_NAME = 100
+MAX_NAME = _checks.MAX_NAME
 
 
 def check_name(name, row, fld: str) -> str:
-    """A robot or joint name that can go into XML (attributes and comments) and into a file name:
-    a non-empty string of at most 100 characters, no control characters, no '--', no '/' or '\\',
-    not starting with '.' or '-'."""
-    if not isinstance(name, str) or not name.strip():
-        raise DHTableError(row, fld, name, "expected a non-empty string")
-    bad = next((c for c in name if ord(c) < 32 or ord(c) == 127 or c in "/\\"), None)
-    if len(name) > MAX_NAME:
-        raise DHTableError(row, fld, name, f"longer than {MAX_NAME} characters")
-    if bad is not None:
-        raise DHTableError(row, fld, name, f"holds {bad!r}, which cannot go into XML or a file name")
-    if "--" in name or name[0] in ".-":
-        raise DHTableError(row, fld, name, "'--' and a leading '.' or '-' cannot go into an XML comment or a file name")
+    """A robot, joint or pose name by the one rule for names (:func:`manip._util.checks.name_problem`:
+    letters, digits, '_', '-', '.', ':' and spaces; no markup, no path separators, no '--')."""
+    problem = _checks.name_problem(name)
+    if problem is not None:
+        raise DHTableError(row, fld, name, problem)
     return name
 
 

@@ -19,6 +19,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
+from .._util.checks import check_urdf_names
 from ..errors import OptionError, URDFError
 from ..limits import MAX_URDF_BYTES, MAX_URDF_JOINTS, MAX_URDF_LINKS
 
@@ -298,7 +299,9 @@ def load(source, root_joint=None, inertia_check: str | None = None):
             inertial or joint data naming the link or joint.
     """
     xml, path = read_source(source)
-    check_physics(parse_strict(xml, path), path)
+    root = parse_strict(xml, path)
+    check_urdf_names(root, path)  # the one rule for names (manip._util.checks.name_problem)
+    check_physics(root, path)
     args = (xml,) if root_joint is None else (xml, root_joint)
     model, exc, detail = capture_stderr(pin.buildModelFromXML, *args)
     if exc is not None:

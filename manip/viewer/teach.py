@@ -100,9 +100,28 @@ def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bo
     return kinematics
 
 
+def script_json(data) -> str:
+    """``data`` as JSON text that can stand inside an HTML ``<script>`` element whatever its strings
+    hold: ``<``, ``>`` and ``&`` are written ``\\u003c``, ``\\u003e``, ``\\u0026`` (so no ``</script>``,
+    ``<!--`` or ``<script`` can end or re-open the element), U+2028 and U+2029 as escapes too. Not a
+    number (NaN, inf) is refused by name: it is not JSON."""
+    try:
+        text = json.dumps(data, allow_nan=False)
+    except ValueError:
+        raise RobotError("teach page: the model's kinematics hold a number that is not finite (NaN or inf)") from None
+    for c, escaped in _SCRIPT_ESCAPES.items():
+        text = text.replace(c, escaped)
+    return text
+
+
+_SCRIPT_ESCAPES = {"<": "\\u003c", ">": "\\u003e", "&": "\\u0026", "\u2028": "\\u2028", "\u2029": "\\u2029"}
+
+
 def page(static_html: str, kinematics: dict) -> str:
-    """The teach page: ``static_html`` (a saved MeshCat page) with the slider panel and its FK."""
-    panel = _PANEL.replace("__KINEMATICS__", json.dumps(kinematics).replace("</", "<\\/"))
+    """The teach page: ``static_html`` (a saved MeshCat page) with the slider panel and its FK. The
+    kinematics travel as inert JSON (:func:`script_json`, read with ``JSON.parse``) and every name is
+    put into the page as text (the panel's script builds its DOM with text nodes, never markup)."""
+    panel = _PANEL.replace("__KINEMATICS__", script_json(kinematics))
     return static_html.replace("</body>", panel + "</body>") if "</body>" in static_html else static_html + panel
 
 
