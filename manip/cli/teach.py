@@ -4,8 +4,10 @@ table, named poses), one offline HTML file, or served on 127.0.0.1. A sub-comman
 from __future__ import annotations
 
 import argparse
+import http.server
 import sys
 from pathlib import Path
+from urllib.parse import quote, unquote
 
 from .._util.io import check_target, write_atomic
 
@@ -54,17 +56,13 @@ def run(args) -> int:
 
 
 def _serve(path: Path) -> int:
-    import functools
-    import http.server
     import threading
 
-    handler = functools.partial(http.server.SimpleHTTPRequestHandler, directory=str(path.parent))
-    handler.log_message = lambda *a, **k: None  # type: ignore[attr-defined]  # quiet
-    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    server = page_server(path.read_bytes(), path.name)
     thread = threading.Thread(target=server.serve_forever, daemon=True)
     thread.start()
     print(
-        f"serving http://127.0.0.1:{server.server_address[1]}/{path.name} on 127.0.0.1 only; Ctrl-C stops",
+        f"serving http://127.0.0.1:{server.server_address[1]}/{quote(path.name)} on 127.0.0.1 only; Ctrl-C stops",
         file=sys.stderr,
         flush=True,
     )
@@ -76,3 +74,52 @@ def _serve(path: Path) -> int:
         server.shutdown()
         server.server_close()
     return 0
+
+
+class _PageHandler(http.server.BaseHTTPRequestHandler):
+    """Answers GET and HEAD of the one page (at ``/`` and ``/NAME``) and nothing else: no folder, no
+    other file (404); a request whose Host is not this server's 127.0.0.1:PORT or localhost:PORT
+    (DNS rebinding: a foreign site's name resolved to 127.0.0.1) gets 403. It logs nothing."""
+
+    page: bytes = b""
+    name: str = ""
+    server_version = "manip-teach"
+    sys_version = ""
+    timeout = 10  # seconds a connection may sit idle (one slow client cannot hold a thread forever)
+
+    def log_message(self, format, *args) -> None:  # noqa: A002 - the base class's signature
+        pass  # quiet: requests are not logged
+
+    def _answer(self, body: bool) -> None:
+        port = self.server.server_address[1]
+        hosts = [h.strip().lower() for h in self.headers.get_all("Host") or []]
+        if len(hosts) != 1 or hosts[0] not in (f"127.0.0.1:{port}", f"localhost:{port}"):
+            self.send_error(403, "Forbidden")
+            return
+        target = unquote(self.path.split("?", 1)[0])  # no other normalising: /../NAME is not the page
+        if target not in ("/", "/" + self.name):
+            self.send_error(404, "Not Found")
+            return
+        self.send_response(200)
+        self.send_header("Content-Type", "text/html; charset=utf-8")
+        self.send_header("Content-Length", str(len(self.page)))
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        self.end_headers()
+        if body:
+            self.wfile.write(self.page)
+
+    def do_GET(self) -> None:  # noqa: N802 - http.server's name
+        self._answer(body=True)
+
+    def do_HEAD(self) -> None:  # noqa: N802 - http.server's name
+        self._answer(body=False)
+
+
+def page_server(page: bytes, name: str) -> http.server.ThreadingHTTPServer:
+    """A server on 127.0.0.1 (a free port: ``server.server_address[1]``) of ``page`` alone, at ``/``
+    and ``/name`` (see :class:`_PageHandler`); not started: call its ``serve_forever``."""
+    handler = type("PageHandler", (_PageHandler,), {"page": bytes(page), "name": str(name)})
+    server = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
+    server.daemon_threads = True
+    return server
