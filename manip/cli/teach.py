@@ -91,7 +91,7 @@ class _PageHandler(http.server.BaseHTTPRequestHandler):
         pass  # quiet: requests are not logged
 
     def _answer(self, body: bool) -> None:
-        port = self.server.server_address[1]
+        port = self.server.server_address[1]  # type: ignore[index]  # an (address, port) pair: AF_INET
         hosts = [h.strip().lower() for h in self.headers.get_all("Host") or []]
         if len(hosts) != 1 or hosts[0] not in (f"127.0.0.1:{port}", f"localhost:{port}"):
             self.send_error(403, "Forbidden")
