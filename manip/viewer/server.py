@@ -2,8 +2,10 @@
 :class:`Server`, the viewer's handle that starts and stops it.
 
 meshcat-python's own server passes no address to tornado's ``listen``, so its web port is open on
-every interface. In this child process alone, ``listen`` is given 127.0.0.1, then the stock bridge
-runs. The two URLs are printed on the first two lines of stdout; the parent drains the rest.
+every interface. In this child process alone, ``listen`` is given 127.0.0.1, every request whose Host
+header is not 127.0.0.1:PORT or localhost:PORT is answered 403 (DNS rebinding: a foreign site's name
+resolved to 127.0.0.1 must not reach the scene or its websocket), then the stock bridge runs. The
+two URLs are printed on the first two lines of stdout; the parent drains the rest.
 
 The server dies with its parent however that ends (SIGTERM, SIGHUP, SIGKILL, killed for memory): the
 kernel sends it SIGTERM when the parent thread exits (Linux ``PR_SET_PDEATHSIG``), and a watcher
@@ -95,11 +97,19 @@ def main() -> None:
     import tornado.web
 
     original = tornado.web.Application.listen
+    hosts: set[str] = set()  # the Host headers answered: this server's own names, with its port
 
     def listen_on_loopback(self, port, address="127.0.0.1", **kwargs):
-        return original(self, port, address="127.0.0.1", **kwargs)
+        server = original(self, port, address="127.0.0.1", **kwargs)
+        hosts.update((f"127.0.0.1:{port}", f"localhost:{port}"))
+        return server
+
+    def prepare_checks_host(self) -> None:  # DNS rebinding: a foreign site's name resolved to 127.0.0.1
+        if self.request.host.lower() not in hosts:
+            raise tornado.web.HTTPError(403)
 
     tornado.web.Application.listen = listen_on_loopback  # type: ignore[method-assign]  # loopback only
+    tornado.web.RequestHandler.prepare = prepare_checks_host  # type: ignore[method-assign]  # every handler
 
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
 
