@@ -87,6 +87,21 @@ def self_pairs(model: Any, geom: Any, bodies: list[str], disabled: dict[frozense
     return out
 
 
+def configure(gdata: Any, margin: float) -> None:
+    """Every collision request of ``gdata`` as the scene's yes/no queries need it: coal's penetration
+    (contact) computation on, and the security ``margin`` [m].
+
+    On purpose: Pinocchio's default request (``enable_contact=False``) lets coal's GJK stop early and
+    answer "no collision" for shallow overlaps (a 1.4 mm cylinder-cylinder overlap whose signed distance
+    is -1.4 mm); with contact on, a yes/no answer is never looser than the signed distance. Its cost is
+    paid only on a hit (EPA after GJK found the overlap).
+    """
+    for req in gdata.collisionRequests:
+        req.enable_contact = True
+        req.num_max_contacts = 1
+        req.security_margin = margin
+
+
 def always_colliding(
     model: Any, geom: Any, candidates: list[tuple[int, int]], Q: np.ndarray
 ) -> dict[tuple[int, int], int]:
@@ -97,6 +112,7 @@ def always_colliding(
     for i, j in candidates:
         g.addCollisionPair(pin.CollisionPair(i, j))
     data, gdata = model.createData(), g.createData()
+    configure(gdata, 0.0)
     hits = np.zeros(len(candidates), dtype=int)
     for q in Q:
         pin.computeCollisions(model, data, g, gdata, q, False)
@@ -104,4 +120,4 @@ def always_colliding(
     return dict(zip(candidates, hits.tolist()))
 
 
-__all__ = ["PairInfo", "ALWAYS", "read_srdf", "self_pairs", "always_colliding"]
+__all__ = ["PairInfo", "ALWAYS", "read_srdf", "self_pairs", "configure", "always_colliding"]

@@ -269,8 +269,7 @@ class Scene:
                 g.addCollisionPair(pin.CollisionPair(i, j))
                 checked.append((i, j))
         gdata = g.createData()
-        for req in gdata.collisionRequests:
-            req.security_margin = self.margin
+        _pairs.configure(gdata, self.margin)
         self._obstacles = dict(obstacles)
         self._geom, self._gdata, self._data = g, gdata, self._model.createData()
         # the yes/no queries go through a broadphase (axis-aligned boxes first; the same answers, faster by
@@ -281,8 +280,7 @@ class Scene:
             else (pin.BroadPhaseManager_DynamicAABBTreeCollisionManager)
         )
         bp_gdata = g.createData()
-        for req in bp_gdata.collisionRequests:
-            req.security_margin = self.margin
+        _pairs.configure(bp_gdata, self.margin)
         self._bp_gdata, self._bp_data = bp_gdata, self._model.createData()
         self._bp = manager(self._model, g, bp_gdata)
         self._names, self._all_bodies, self._info, self._checked = names, bodies, info, checked
