@@ -406,6 +406,13 @@ class ControlRateWarning(UserWarning):
     hold) response departs from the continuous design (manip.control.force_gains states the bound)."""
 
 
+class CollisionCoverageWarning(UserWarning):
+    """Part of a collision scene is never checked although it could touch something: a link with mass
+    but no collision geometry (:attr:`manip.collision.Scene.links_without_geometry`), or an obstacle
+    that overlaps a link fixed to the world (that pair's rule is ``fixed to the world (overlapping)``).
+    Turn it into an error with ``warnings.simplefilter("error", CollisionCoverageWarning)``."""
+
+
 class GimbalLock(ManipError, ValueError):
     """Raised by rot_to_euler(..., on_degenerate="raise") at a degenerate rotation."""
 
@@ -488,6 +495,7 @@ __all__ = [
     "Infeasible",
     "SingularPath",
     "GimbalLockWarning",
+    "CollisionCoverageWarning",
     "GimbalLock",
     "OptionError",
 ]

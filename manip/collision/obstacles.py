@@ -24,7 +24,9 @@ from ..errors import ArgumentError, SceneError, ShapeError
 from ..urdf.read import capture_stderr
 
 KINDS = ("box", "sphere", "cylinder", "capsule", "mesh", "plane")
-MAX_SIZE = 1e3  # [m]: an obstacle larger than a kilometre is a unit mistake
+MAX_SIZE = 1e3  # [m]: an obstacle larger than a kilometre, or farther than that from the origin, is a unit mistake
+MIN_SIZE = 1e-6  # [m]: a size (or a scaled mesh) below a micrometre is a unit mistake, and coal's tolerances are larger
+SCALE_RANGE = (1e-6, 1e6)  # a mesh's scale per axis
 MAX_MESH_BYTES = 256 << 20  # a mesh file read for an obstacle
 
 
@@ -67,11 +69,18 @@ def make(
     if kind not in KINDS:
         raise SceneError(name, "kind", kind, f"expected one of {', '.join(KINDS)}")
     pose = rigid(T, name)
+    if float(np.abs(pose[:3, 3]).max()) > MAX_SIZE:
+        raise SceneError(
+            name,
+            "T",
+            pose[:3, 3].tolist(),
+            f"its position is more than {MAX_SIZE:g} m from the origin (a unit mistake?)",
+        )
     n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2, "mesh": 0, "plane": 0}[kind]
     values = _positive(size, n, name, kind) if n else ()
     if kind != "mesh":
         return Obstacle(name, kind, values, pose)
-    s = _positive(np.broadcast_to(scale, 3) if np.ndim(scale) == 0 else scale, 3, name, "scale")
+    s = _scale(scale, name)
     p = Path(path) if isinstance(path, (str, Path)) else None
     if p is None or not p.is_file():
         raise SceneError(name, "mesh", str(path), "no such file")
@@ -97,9 +106,21 @@ def _positive(values, n: int, name: str, field: str) -> tuple[float, ...]:
         a = np.asarray(values, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         raise SceneError(name, field, values, f"expected {n} positive numbers [m]") from None
-    if a.size != n or not np.isfinite(a).all() or (a <= 0).any() or (a > MAX_SIZE).any():
-        raise SceneError(name, field, values, f"expected {n} positive numbers of at most {MAX_SIZE:g} m")
+    if a.size != n or not np.isfinite(a).all() or (a < MIN_SIZE).any() or (a > MAX_SIZE).any():
+        raise SceneError(name, field, values, f"expected {n} numbers from {MIN_SIZE:g} to {MAX_SIZE:g} m")
     return tuple(float(x) for x in a)
+
+
+def _scale(scale, name: str) -> tuple[float, float, float]:
+    lo, hi = SCALE_RANGE
+    try:
+        a = np.asarray(scale, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        a = np.zeros(0)
+    if isinstance(scale, bool) or a.size not in (1, 3) or not np.isfinite(a).all() or (a < lo).any() or (a > hi).any():
+        raise SceneError(name, "scale", scale, f"expected a number or 3 numbers from {lo:g} to {hi:g}")
+    a = np.broadcast_to(a, 3)
+    return (float(a[0]), float(a[1]), float(a[2]))
 
 
 def geometry(ob: Obstacle) -> Any:
@@ -128,7 +149,37 @@ def load_mesh(name: str, path: str, scale: ArrayLike | float) -> object:
     if exc is not None or mesh is None or mesh.num_tris == 0:
         first = (detail.strip().splitlines() or [str(exc or "no triangles")])[0][:160]
         raise SceneError(name, "mesh", Path(path).name, f"cannot be read as a mesh: {first}")
+    v = np.asarray(mesh.vertices(), dtype=float)
+    if not np.isfinite(v).all() or np.abs(v).max() > MAX_SIZE:
+        raise SceneError(name, "mesh", Path(path).name, f"a vertex not finite or farther than {MAX_SIZE:g} m (scaled)")
+    if float(np.ptp(v, axis=0).max()) < MIN_SIZE:
+        raise SceneError(
+            name, "mesh", Path(path).name, f"smaller than {MIN_SIZE:g} m once scaled: it would not collide"
+        )
     return mesh
+
+
+def degenerate(shape: Any) -> str | None:
+    """Why a coal geometry cannot collide as it should (a size not finite or below :data:`MIN_SIZE`, a
+    mesh without extent), or None. Coal's distance sees such a shape while its collision test does not."""
+    sizes = {
+        "Box": lambda: 2 * np.asarray(shape.halfSide),
+        "Sphere": lambda: [shape.radius],
+        "Cylinder": lambda: [shape.radius, 2 * shape.halfLength],
+        "Capsule": lambda: [shape.radius, 2 * shape.halfLength],
+        "Cone": lambda: [shape.radius, 2 * shape.halfLength],
+        "Ellipsoid": lambda: 1 * np.asarray(shape.radii),
+    }.get(type(shape).__name__)
+    if sizes is not None:
+        a = np.asarray(sizes(), dtype=float)
+        if not np.isfinite(a).all() or (a < MIN_SIZE).any():
+            return f"a {type(shape).__name__.lower()} of sizes {a.tolist()} m (each must be >= {MIN_SIZE:g} m)"
+        return None
+    if hasattr(shape, "vertices") and hasattr(shape, "num_vertices"):
+        v = np.asarray(shape.vertices(), dtype=float).reshape(-1, 3)
+        if len(v) == 0 or not np.isfinite(v).all() or float(np.ptp(v, axis=0).max()) < MIN_SIZE:
+            return f"a mesh of {len(v)} vertices without a finite extent of at least {MIN_SIZE:g} m"
+    return None
 
 
 def bounding_radius(ob: Obstacle) -> float:
@@ -164,4 +215,15 @@ def plane_pose(normal: ArrayLike, offset: float, name: str) -> np.ndarray:
     return T
 
 
-__all__ = ["Obstacle", "KINDS", "make", "rigid", "geometry", "load_mesh", "bounding_radius", "plane_pose"]
+__all__ = [
+    "Obstacle",
+    "KINDS",
+    "MIN_SIZE",
+    "degenerate",
+    "make",
+    "rigid",
+    "geometry",
+    "load_mesh",
+    "bounding_radius",
+    "plane_pose",
+]

@@ -16,11 +16,13 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -28,7 +30,7 @@ from .._util import checks as _checks
 from .._util.deprecation import renamed_keywords
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..distributed import built
-from ..errors import ArgumentError, RobotError, SceneError
+from ..errors import ArgumentError, CollisionCoverageWarning, RobotError, SceneError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..robot.robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
@@ -42,6 +44,8 @@ if TYPE_CHECKING:
 
 _F64, _isfinite, _fsum, _collide = np.dtype(np.float64), math.isfinite, math.fsum, pin.computeCollisions
 # pin.computeCollisions(model, data, broadphase_manager, q, stop_at_first) is the call beneath the yes/no queries
+FIXED_TOUCH = 1e-3  # [m]: an obstacle that overlaps a fixed link by less touches it (a base on its table)
+FIXED_OVERLAP = "fixed to the world (overlapping)"  # the rule of a fixed link - obstacle pair deeper than that
 DEFAULT_RESOLUTION = 0.02  # [rad or m] between checked configurations of a segment (1.1 deg; 2 cm at 1 m)
 
 
@@ -142,6 +146,7 @@ class Scene:
         self._bodies = [
             _body(self._model.frames[o.parentFrame].name, robot.table is not None) for o in geom.geometryObjects
         ]
+        self._check_robot_geometry()
         path = robot.srdf if srdf == "auto" else srdf
         self.srdf = None if path is None else str(path)
         disabled = _pairs.read_srdf(self.srdf) if self.srdf else {}
@@ -151,6 +156,52 @@ class Scene:
         self._rebuild({})
         #: collision checks (configurations) this scene's queries have made: read it before and after a call
         self.checks = 0
+
+    def _check_robot_geometry(self) -> None:
+        """Refuse robot geometry that cannot collide (a zero radius: coal's distance sees it, its collision
+        test does not); warn about links with mass but no collision geometry; place the fixed geometries."""
+        for obj, body in zip(self._robot_geom.geometryObjects, self._bodies):
+            why = shapes.degenerate(obj.geometry)
+            if why is not None:
+                raise RobotError(
+                    f"{self.robot.name}: link {body!r}, collision geometry {obj.name!r}: {why}; it would never "
+                    "collide (fix or remove that <collision> element)",
+                    robot=self.robot.name,
+                )
+        have = set(self._bodies)
+        dh = self.robot.table is not None
+        bare = {o.parentJoint for o in self._robot_geom.geometryObjects} ^ set(range(self._model.njoints))
+        missing, heavy = [], []
+        for f in self._model.frames:
+            name = _body(f.name, dh)
+            if f.type != pin.FrameType.BODY or name in have or name in missing:
+                continue
+            missing.append(name)
+            # a link's mass: its own (welded by a fixed joint), or its joint's when no link of that joint has geometry
+            if f.inertia.mass > 0 or (f.parentJoint in bare and self._model.inertias[f.parentJoint].mass > 0):
+                heavy.append(name)
+        self._missing = tuple(missing)
+        if heavy:
+            warnings.warn(
+                f"{self.robot.name}: the links {', '.join(heavy)} have mass but no collision geometry: the scene "
+                "never checks them (Scene.links_without_geometry)",
+                CollisionCoverageWarning,
+                stacklevel=4,
+            )
+        data, gdata = self._model.createData(), self._robot_geom.createData()
+        pin.updateGeometryPlacements(self._model, data, self._robot_geom, gdata, pin.neutral(self._model))
+        self._fixed = {
+            i: coal.Transform3s(gdata.oMg[i].rotation, gdata.oMg[i].translation)
+            for i, o in enumerate(self._robot_geom.geometryObjects)
+            if o.parentJoint == 0
+        }
+
+    @property
+    def links_without_geometry(self) -> tuple[str, ...]:
+        """The robot's links that carry no collision geometry, in model order: the scene never checks
+        them (a link with mass among them warns, :class:`~manip.errors.CollisionCoverageWarning`, when
+        the scene is built). A DH robot's ``link{i}_root`` counts as ``link{i}``."""
+        return self._missing
 
     def _self_pair_rules(self, disabled, samples: int, seed) -> list[tuple[int, int, str]]:
         rules = _pairs.self_pairs(self._model, self._robot_geom, self._bodies, disabled)
@@ -243,6 +294,14 @@ class Scene:
         if ob.name in self._bodies or ob.name in self.robot.frame_names:
             raise SceneError(ob.name, "name", ob.name, "the name of one of the robot's links or frames")
         self._rebuild({**self._obstacles, ob.name: ob})  # the geometry is built first: a bad mesh changes nothing
+        hit = [self._all_bodies[i] for i, j, r in self._info if self._names[j] == ob.name and r == FIXED_OVERLAP]
+        if hit:
+            warnings.warn(
+                f"obstacle {ob.name!r} overlaps {', '.join(repr(b) for b in dict.fromkeys(hit))}, fixed to the world: "
+                f"that contact is never reported (pairs() rule {FIXED_OVERLAP!r})",
+                CollisionCoverageWarning,
+                stacklevel=3,
+            )
         return ob
 
     def _rebuild(self, obstacles: dict[str, Obstacle]) -> None:
@@ -260,10 +319,9 @@ class Scene:
         bodies = self._bodies + [ob.name for ob, _ in built]
         for i, j, rule in self._self_rules:
             info.append((i, j, rule))
-        for k in range(len(built)):
+        for k, (ob, shape) in enumerate(built):
             for i in range(n):
-                fixed = g.geometryObjects[i].parentJoint == 0
-                info.append((i, n + k, "fixed to the world" if fixed else "checked"))
+                info.append((i, n + k, self._obstacle_rule(i, ob, shape)))
         for i, j, rule in info:
             if rule == "checked":
                 g.addCollisionPair(pin.CollisionPair(i, j))
@@ -284,6 +342,19 @@ class Scene:
         self._bp_gdata, self._bp_data = bp_gdata, self._model.createData()
         self._bp = manager(self._model, g, bp_gdata)
         self._names, self._all_bodies, self._info, self._checked = names, bodies, info, checked
+
+    def _obstacle_rule(self, i: int, ob: Obstacle, shape) -> str:
+        """``checked``, or for a geometry fixed to the world ``fixed to the world`` (apart, or touching
+        within :data:`FIXED_TOUCH`: a base on its table) or :data:`FIXED_OVERLAP` (deeper)."""
+        if i not in self._fixed:
+            return "checked"
+        req = coal.CollisionRequest()
+        req.enable_contact, req.num_max_contacts = True, 256  # a mesh's contacts: one per triangle
+        res = coal.CollisionResult()
+        T = coal.Transform3s(np.array(ob.T[:3, :3]), np.array(ob.T[:3, 3]))
+        coal.collide(self._robot_geom.geometryObjects[i].geometry, self._fixed[i], shape, T, req, res)
+        deepest = min((c.penetration_depth for c in res.getContacts()), default=0.0)  # < 0: overlapping
+        return FIXED_OVERLAP if deepest < -FIXED_TOUCH else "fixed to the world"
 
     # ---------------------------------------------------------------- reading the scene
 

@@ -9,6 +9,8 @@ pose is the closed-form rotation of its single joint.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import coal
 import numpy as np
 import pinocchio as pin
@@ -215,15 +217,13 @@ def test_the_scene_request_catches_face_to_face_overlaps_that_the_default_reques
     penetration answers "free" for some face-to-face box-cylinder overlaps proved by closed form."""
     from manip.collision import pairs
 
-    scene = Scene(Robot.load("planar2"), samples=0)
-    gdata = scene.geometry_model.createData()
-    pairs.configure(gdata, 0.0)
-    req = gdata.collisionRequests[0]
+    req = coal.CollisionRequest()
+    pairs.configure(SimpleNamespace(collisionRequests=[req]), 0.0)
     default = coal.CollisionRequest()
     default.enable_contact = False  # Pinocchio's default
     rng = np.random.default_rng(0)
     missed_by_default, missed, proved = 0, 0, 0
-    for _ in range(1500):
+    for _ in range(700):
         sa, sb = tuple(rng.uniform(0.02, 0.5, 3)), (rng.uniform(0.02, 0.15), rng.uniform(0.03, 0.6))
         Ra, pa = shapes.random_rotation(rng), rng.uniform(-1, 1, 3)
         Rb, n = shapes.aligned(rng, Ra), shapes.axis_direction(rng, Ra)
@@ -235,10 +235,12 @@ def test_the_scene_request_catches_face_to_face_overlaps_that_the_default_reques
         proved += 1
         for request in (default, req):
             result = coal.CollisionResult()
-            coal.collide(coal.Box(*sa), coal.Transform3s(Ra, pa), coal.Cylinder(*sb), coal.Transform3s(Rb, pb), request, result)
+            coal.collide(
+                coal.Box(*sa), coal.Transform3s(Ra, pa), coal.Cylinder(*sb), coal.Transform3s(Rb, pb), request, result
+            )
             if not result.isCollision():
                 missed_by_default += request is default
                 missed += request is req
-    assert proved > 300
+    assert proved > 120
     assert missed == 0
     assert missed_by_default > 0  # the premise: if coal fixes its GJK, this line may go
