@@ -4,7 +4,8 @@ signed distance (issue 26, "a false 'free' from coal").
 The reference is closed-form geometry (tests/collision/shapes.py), not coal: a second shape is placed
 so that its extreme point lies a known depth inside the first one's (a point inside both is checked
 by the shapes' signed distance functions), or a known gap outside it (separated by a plane). The link's
-pose is the closed-form rotation of its single joint.
+pose is Pinocchio's placement of its geometry (checked against the closed-form rotation of its single
+joint): face-to-face cases need the very numbers coal is given, as nearly aligned frames are GJK's trap.
 """
 
 from __future__ import annotations
@@ -90,11 +91,13 @@ def _one_case(scene, link, ob_kind, rng, folder, depth, ob_mesh, face_on):
     """Place one obstacle against the link at a random q; the answers of every query (overlap when
     depth > 0, else a gap of -depth). Returns ok = False when no point lies depth / 4 inside both
     (then the overlap is not proved independently and the case is skipped)."""
-    kind, size, R_local = link
+    kind, size, R_local, placement = link
     q = np.array([rng.uniform(-3.0, 3.0)])
     c, s = np.cos(q[0]), np.sin(q[0])
     Rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    a = (kind, size, Rz @ R_local, Rz @ LINK_XYZ)
+    R, p = placement(q)  # Pinocchio's placement of the link's geometry, bit for bit what coal is given
+    assert np.allclose(R, Rz @ R_local, atol=1e-12) and np.allclose(p, Rz @ LINK_XYZ, atol=1e-12)
+    a = (kind, size, R, p)
     n = shapes.axis_direction(rng, a[2]) if face_on else shapes.unit(rng)
     if ob_kind == "plane":
         extreme = shapes.support(*a, n)
@@ -123,13 +126,23 @@ def _one_case(scene, link, ob_kind, rng, folder, depth, ob_mesh, face_on):
         scene.remove("ob")
 
 
+def _setup(robot_kind, rng, folder):
+    robot, size, R_local = _robot(robot_kind, rng, folder)
+    g = pin.buildGeomFromUrdfString(robot.model, robot.urdf, pin.GeometryType.COLLISION)
+    data, gdata = robot.model.createData(), g.createData()
+
+    def placement(q):
+        pin.updateGeometryPlacements(robot.model, data, g, gdata, q)
+        return gdata.oMg[0].rotation.copy(), gdata.oMg[0].translation.copy()
+
+    return Scene(robot, samples=0), (robot_kind, size, R_local, placement)
+
+
 @pytest.mark.parametrize("robot_kind", ROBOT_KINDS)
 def test_shallow_overlaps_collide_and_shallow_gaps_do_not(robot_kind, tmp_path):
     rng = np.random.default_rng(ROBOT_KINDS.index(robot_kind))
-    robot, size, R_local = _robot(robot_kind, rng, tmp_path)
-    scene = Scene(robot, samples=0)
+    scene, link = _setup(robot_kind, rng, tmp_path)
     ob_mesh = _shape_size("mesh", rng, tmp_path, "ob_mesh")[0]  # one obstacle mesh per test
-    link = (robot_kind, size, R_local)
     misses, false_hits, checked = [], [], 0
     for ob_kind in OBSTACLE_KINDS:
         for k in range(100):
@@ -147,6 +160,23 @@ def test_shallow_overlaps_collide_and_shallow_gaps_do_not(robot_kind, tmp_path):
     assert checked > 200
     assert not misses, misses[:5]
     assert not false_hits, false_hits[:5]
+
+
+@pytest.mark.parametrize("robot_kind, ob_kind", [("box", "cylinder"), ("cylinder", "box")])
+def test_face_to_face_box_cylinder_overlaps_collide(robot_kind, ob_kind, tmp_path):
+    """The pair where coal's GJK without penetration said "free" for 6 % of face-to-face overlaps."""
+    rng = np.random.default_rng(11)
+    misses, checked = [], 0
+    for _ in range(5):  # robots of several sizes
+        scene, link = _setup(robot_kind, rng, tmp_path)
+        for _ in range(80):
+            depth = rng.uniform(5e-5, 5e-3)
+            ok, answers, distance = _one_case(scene, link, ob_kind, rng, tmp_path, depth, None, True)
+            checked += ok
+            if ok and not all(answers):
+                misses.append((depth, answers, distance))
+    assert checked > 100
+    assert not misses, (len(misses), misses[:3])
 
 
 def test_a_shallow_overlap_with_a_puma_link_is_reported():
