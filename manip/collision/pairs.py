@@ -11,6 +11,9 @@ The rules, in the order they are applied (MoveIt's setup assistant applies the s
 
 Obstacles are checked against every robot geometry except those fixed to the world (joint 0, e.g.
 a robot's base plate standing on a table): their contact does not depend on q (``fixed to the world``).
+An obstacle that overlaps such a geometry by more than :data:`manip.collision.scene.FIXED_TOUCH` (a post
+through the Puma's pedestal, not the table it stands on) is listed as ``fixed to the world
+(overlapping)`` and warns when added (:class:`manip.errors.CollisionCoverageWarning`, naming both).
 """
 
 from __future__ import annotations
