@@ -179,6 +179,7 @@ def test_face_to_face_box_cylinder_overlaps_collide(robot_kind, ob_kind, tmp_pat
     assert not misses, (len(misses), misses[:3])
 
 
+@pytest.mark.filterwarnings("ignore::manip.errors.CollisionCoverageWarning")  # some also cross the pedestal
 def test_a_shallow_overlap_with_a_puma_link_is_reported():
     """The issue's case: a Puma link cylinder (its world pose from Pinocchio's own placement of the URDF's
     geometry) overlapped by 0.05-5 mm by a cylinder or a box, at random and face to face."""
