@@ -21,6 +21,11 @@ MAX_SAMPLES = 2_000_000  #: samples of a Trajectory (Trajectory.sample) or rando
 #: 7-25 us: 35 s to 2 minutes) and the dense check's memory, which holds q, qd and qdd at every sample
 #: (3 x 8 x nq bytes a sample: 0.7 GB for 6 joints, 1.1 GB for the Panda's 9)
 MAX_PATH_CHECKS = 5_000_000
+#: [rad or m] the coarsest joint-space step of a path query or a plan's checks (Scene(resolution=),
+#: a scene file's ``resolution``, plan(resolution=)): 5 times the default 0.02. A plan's trajectory is
+#: certified at a step of its own whatever this is (manip.planning.certify); a coarser step only hid
+#: obstacles (at 2 rad a 0.2 m wall was crossed unseen)
+MAX_RESOLUTION = 0.1
 MAX_STEPS = 2_000_000  #: steps of one simulation (2000 s at 1 kHz)
 MAX_FPS = 1000.0  #: frames per second of an animation
 MAX_FRAMES = 100_000  #: frames of one animation
@@ -63,6 +68,7 @@ __all__ = [
     "MAX_URDF_BYTES",
     "MAX_SAMPLES",
     "MAX_PATH_CHECKS",
+    "MAX_RESOLUTION",
     "MAX_STEPS",
     "MAX_FPS",
     "MAX_FRAMES",

@@ -16,7 +16,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import TYPE_CHECKING
@@ -29,7 +29,7 @@ from .._util.deprecation import renamed_keywords
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..distributed import built
 from ..errors import ArgumentError, RobotError, SceneError
-from ..limits import MAX_PATH_CHECKS, check_count
+from ..limits import MAX_PATH_CHECKS, MAX_RESOLUTION, check_count
 from ..robot.robot import RobotSpec
 from ..urdf.read import capture_stderr, check_meshes, clean_detail
 from . import obstacles as shapes
@@ -87,7 +87,8 @@ class Scene:
     Args:
         robot: a :class:`~manip.robot.Robot` with a URDF (``<collision>`` elements).
         srdf: ``"auto"`` (the robot's own SRDF, ``robot.srdf``), a path, or None (no SRDF rule).
-        resolution: default joint-space step of the path queries [rad or m].
+        resolution: default joint-space step of the path queries [rad or m], at most
+            :data:`~manip.limits.MAX_RESOLUTION` (0.1).
         margin: security margin [m]: geometries closer than this count as colliding.
         samples: random configurations for the "always in collision" rule (0: rule off).
         seed: their seed.
@@ -120,7 +121,7 @@ class Scene:
         self.robot = robot
         self._model = robot.model
         self._shape = (robot.model.nq,)
-        self.resolution = _positive(resolution, "resolution")
+        self.resolution = check_resolution(resolution)
         self.margin = _checks.scalar(margin, "margin")
         if self.margin < 0:
             raise ArgumentError(argument="margin", value=self.margin, expected="a distance >= 0 [m]")
@@ -324,6 +325,28 @@ class Scene:
             q = self._q(q)
         return _collide(self._model, self._bp_data, self._bp, q, True)
 
+    def clearance_check(self, clearance: float) -> Callable[[np.ndarray], bool]:
+        """A yes/no query like :meth:`in_collision` that also counts as colliding every checked pair
+        closer than ``clearance`` [m, >= 0] beyond the scene's margin: ``f(q)`` [q: float64, nq] -> bool,
+        each call counted in :attr:`checks`. Built for the scene as it is now (add or remove an
+        obstacle: build another); the collision requests are the scene's own, only their security
+        margin grows. :mod:`manip.planning.certify` certifies a trajectory with it."""
+        c = _checks.scalar(clearance, "clearance")
+        if not c >= 0:
+            raise ArgumentError(argument="clearance", value=c, expected="a distance >= 0 [m]")
+        model, geom = self._model, self._geom
+        gdata, data = geom.createData(), model.createData()
+        for new, old in zip(gdata.collisionRequests, self._bp_gdata.collisionRequests):
+            new.loadFromString(old.saveToString())  # every setting of the scene's request, then the margin
+            new.security_margin = old.security_margin + c
+        manager = type(self._bp)(model, geom, gdata)
+
+        def collides(q: np.ndarray) -> bool:
+            self.checks += 1
+            return _collide(model, data, manager, q, True)
+
+        return collides
+
     def in_collision_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N] bool: :meth:`in_collision` of each row of Q [N x nq]."""
         Q = _checks.array(Q, (-1, self._model.nq), "Q")
@@ -381,7 +404,7 @@ class Scene:
         return self._hit(0, 0.0, P[0]) if k < 0 else self._first_on_segment(k, n, P)
 
     def _resolution(self, resolution) -> float:
-        return self.resolution if resolution is None else _positive(resolution, "resolution")
+        return self.resolution if resolution is None else check_resolution(resolution)
 
     def _scan(self, P: np.ndarray, res: float):
         """None if the polyline P is free; else (segment, steps) of the first colliding segment, or
@@ -453,11 +476,17 @@ def _eye(T):
     return np.eye(4) if T is None else T
 
 
-def _positive(x, name: str) -> float:
-    v = _checks.scalar(x, name)
-    if v <= 0:
-        raise ArgumentError(argument=name, value=v, expected="a step > 0 [rad or m]")
-    return v
+def check_resolution(resolution: float) -> float:
+    """``resolution`` [rad or m] as a float in (0, :data:`~manip.limits.MAX_RESOLUTION`]: ShapeError if
+    it is not a finite number, ArgumentError (named for the public function called, as every
+    bad-argument error) if it is out of that range. The one check of every joint-space step (Scene,
+    its path queries, planning.plan, planning.dense_check)."""
+    res = _checks.scalar(resolution, "resolution")
+    if not 0 < res <= MAX_RESOLUTION:
+        raise ArgumentError(
+            argument="resolution", value=res, expected=f"a step in (0, {MAX_RESOLUTION:g}] [rad or m]"
+        )
+    return res
 
 
 @dataclass(frozen=True)
@@ -497,4 +526,4 @@ class SceneSpec:
         return scene
 
 
-__all__ = ["Scene", "SceneSpec", "Distance", "PathHit", "DEFAULT_RESOLUTION", "segment_steps"]
+__all__ = ["Scene", "SceneSpec", "Distance", "PathHit", "DEFAULT_RESOLUTION", "segment_steps", "check_resolution"]

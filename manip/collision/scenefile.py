@@ -3,7 +3,7 @@
 .. code-block:: yaml
 
     units: {length: m, angle: deg}     # optional; m and rad by default (mm and deg accepted)
-    resolution: 0.01                   # optional: the path queries' joint-space step [rad or m]
+    resolution: 0.01                   # optional: the path queries' joint-space step [rad or m], <= 0.1
     margin: 0.0                        # optional: security margin [m]
     obstacles:
       - {name: table, box: [1.0, 1.2, 0.04], xyz: [0.5, 0, -0.02], rpy: [0, 0, 0]}
@@ -26,6 +26,7 @@ import numpy as np
 from .._util.types import PathLike
 from ..dh.file import read_yaml, units
 from ..errors import DHTableError, SceneError
+from ..limits import MAX_RESOLUTION
 from ..spatial import euler_to_rot, transform
 from .obstacles import KINDS
 
@@ -66,8 +67,10 @@ def parse(d: Any, folder: Path = Path(".")) -> dict:
             v = d[key]
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
                 raise SceneError(None, key, v, "expected a number")
-            if v < 0 or (key == "resolution" and v == 0):  # the file's field, named as such (not Scene's argument)
-                raise SceneError(None, key, v, "expected a number " + ("> 0" if key == "resolution" else ">= 0"))
+            if key == "resolution" and not 0 < v <= MAX_RESOLUTION:  # the file's field, named as such
+                raise SceneError(None, key, v, f"expected a step in (0, {MAX_RESOLUTION:g}] [rad or m]")
+            if v < 0:
+                raise SceneError(None, key, v, "expected a number >= 0")
             out[key] = float(v) * (scale or 1.0)
     return out
 

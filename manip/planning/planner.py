@@ -10,13 +10,15 @@
 4. :func:`_search`: an OMPL planner in joint space (RRTConnect by default), then OMPL's path simplifier;
 5. :func:`_polyline`: the waypoints re-checked by the scene;
 6. retiming (:func:`manip.planning.retime.retime`): time-optimal under the velocity and torque limits
-   (toppra), the timed trajectory re-checked densely and repaired where it leaves the checked path;
-7. :func:`_certify`: the verdict on the executed trajectory (that dense check, and its peak velocity and
-   torque against the limits).
+   (toppra), the timed trajectory re-checked densely, certified free between its samples
+   (:func:`manip.planning.certify.certify`) and repaired where it leaves the checked path;
+7. :func:`_certify`: the verdict on the executed trajectory (that dense check, its certificate, and its
+   peak velocity and torque against the limits).
 
-``success=True`` means that the trajectory a controller will follow is collision-free at the scene's
-resolution, inside the joint limits and within the velocity and torque limits; never a path claimed
-free that is not. Each way out has its :class:`~manip.planning.PlanStatus`.
+``success=True`` means that the trajectory a controller will follow is proven collision-free (its
+certificate: at steps derived from the robot's geometry, whatever the resolution of the search),
+inside the joint limits at the scene's resolution and within the velocity and torque limits; never a
+path claimed free that is not. Each way out has its :class:`~manip.planning.PlanStatus`.
 
 The planned joints are the chain to the end effector, plus any joint whose goal differs from its
 start; the others (e.g. the Panda's fingers) stay at their start values.
@@ -78,8 +80,9 @@ def plan(
         planner: an OMPL geometric planner by name (:func:`planners`).
         time_limit: the planner's budget [s].  seed: OMPL's seed: the same seed gives the same plan
             (default 0; None: OMPL's own random seed).
-        resolution: joint-space step of every collision check of a motion [rad or m] (default:
-            the scene's).
+        resolution: joint-space step of the search's collision checks of a motion and of the dense
+            check [rad or m], at most :data:`~manip.limits.MAX_RESOLUTION` (0.1; default: the
+            scene's). The executed trajectory is certified at steps of its own whatever this is.
         retime: retime with toppra (False: return the checked waypoints only).
         torque: bound the torques by the robot's effort limits while retiming (else its
             velocity limits and accelerations of effort / largest m_ii, :func:`acceleration_limits`).
@@ -90,7 +93,7 @@ def plan(
 
     Raises:
         ShapeError: a malformed argument (shape, NaN, type).  ArgumentError: an argument out of range
-        (a resolution or time limit that is not positive, a scene of another robot).  OptionError:
+        (a resolution not in (0, 0.1], a time limit that is not positive, a scene of another robot).  OptionError:
         an unknown planner.
 
     Example (the notes' two-link arm swings past a wall that its straight joint-space path hits):
@@ -227,18 +230,26 @@ def _polyline(scene, q_start, goals, joints, W, res):
 
 def _certify(robot, traj, info, torque: bool) -> tuple[PlanStatus, str, dict[str, Any]]:
     """(status, reason, the result's fields) of the executed trajectory: the retiming's final dense
-    check (collisions and the joint limits) and its peak velocity and torque over the limits."""
+    check (collisions and the joint limits), its certificate (free between the samples,
+    :mod:`manip.planning.certify`) and its peak velocity and torque over the limits."""
     v_ratio, tau_ratio = _ratios(robot, traj, torque)
+    cert, hit = info.get("certificate"), info["hit"]
     fields = dict(
         trajectory=traj,
         dense_checks=info["dense_checks"],
+        certify_checks=info.get("certify_checks", 0),
         repairs=info["repairs"],
         segmentwise=info["segmentwise"],
         velocity_ratio=v_ratio,
         torque_ratio=tau_ratio,
     )
-    if info["hit"] is not None and info["segmentwise"]:
-        return PlanStatus.TRAJECTORY_COLLIDES, f"retimed trajectory collides: {_pairs(info['hit'].pairs)}", fields
+    if cert is not None and cert.hit is not None:
+        hit = cert.hit
+    if hit is not None and (cert is None or cert.hit is not hit or cert.collides):
+        return PlanStatus.TRAJECTORY_COLLIDES, f"retimed trajectory collides: {_pairs(hit.pairs)}", fields
+    if cert is None or not cert.certified:
+        why = cert.reason if cert is not None else "no certificate"
+        return PlanStatus.TRAJECTORY_NOT_CERTIFIED, f"retimed trajectory not certified free: {why}", fields
     if v_ratio > 1.0 + RATIO_SLACK or (torque and tau_ratio > 1.0 + RATIO_SLACK):
         reason = f"retimed trajectory exceeds a limit (velocity {v_ratio:.4f}, torque {tau_ratio:.4f} of the limits)"
         return PlanStatus.TRAJECTORY_OVER_LIMITS, reason, fields

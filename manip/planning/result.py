@@ -29,6 +29,10 @@ class PlanStatus(enum.Enum):
     PATH_COLLIDES = "path collides"  #: our own check of the planner's polyline found a collision
     RETIME_FAILED = "retime failed"  #: toppra found no timing under the limits (or a cap was hit)
     TRAJECTORY_COLLIDES = "trajectory collides"  #: the dense check of the timed trajectory found a hit
+    #: no collision found, but the timed trajectory is not proven free between its samples: it passes
+    #: closer than 0.3 mm to an obstacle or to itself, or its certificate is over its budget
+    #: (:mod:`manip.planning.certify`)
+    TRAJECTORY_NOT_CERTIFIED = "trajectory not certified"
     TRAJECTORY_OVER_LIMITS = "trajectory over limits"  #: its peak velocity or torque exceeds a limit
 
 
@@ -38,16 +42,17 @@ class PlanResult:
     """The outcome of :func:`~manip.planning.plan`.
 
     Attributes:
-        success: True only if ``trajectory`` was re-checked densely and is collision-free, inside the
-            joint limits and within the velocity and torque limits; always ``status is
-            PlanStatus.SUCCESS``.
+        success: True only if ``trajectory`` was re-checked densely, is certified collision-free
+            between its samples (:mod:`manip.planning.certify`), inside the joint limits and within
+            the velocity and torque limits; always ``status is PlanStatus.SUCCESS``.
         reason: ``"planned"``, or why not (start in collision, no collision-free goal, time limit, ...).
         status: the outcome as a :class:`PlanStatus`.
         path: the simplified collision-free waypoints [k x nq] (None on failure).
         trajectory: the retimed Trajectory (None on failure).
         time_s: planning and simplification [s].  retime_s: retiming and the dense re-check [s].
         planner: the OMPL planner's name.  checks: collision checks made in all.
-        dense_checks: those of the final re-check of the trajectory.  repairs: retiming rounds that
+        dense_checks: those of the dense re-checks of the trajectory.  certify_checks: those of its
+            certificates (clearance checks at steps derived from the robot's geometry).  repairs: retiming rounds that
             inserted points; ``segmentwise``: the trajectory stops at every waypoint (last resort).
         goal: the goal configuration reached [nq].  joints: indices of the planned joints in q.
         path_length: of the waypoints in joint space [rad or m, Euclidean].
@@ -64,6 +69,7 @@ class PlanResult:
     planner: str = "RRTConnect"
     checks: int = 0
     dense_checks: int = 0
+    certify_checks: int = 0
     repairs: int = 0
     segmentwise: bool = False
     goal: np.ndarray | None = None

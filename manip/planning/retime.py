@@ -4,7 +4,8 @@ toppra retimes a smooth curve through the waypoints (:func:`manip.trajectory.tim
 smooth curve through the corners of a collision-free polyline leaves the polyline: near a corner it
 cuts inside (or swings outside), and can pass through the obstacle that the corner went around. So
 the timed trajectory is checked densely (at the scene's resolution in joint space, not only at the
-waypoints); where it collides or leaves the joint limits, points of the straight segments next to the
+waypoints) and certified free between its samples (:mod:`manip.planning.certify`, at steps derived
+from the robot's geometry, whatever the resolution); where it collides or leaves the joint limits, points of the straight segments next to the
 nearest corner are inserted, so that the curve hugs the polyline there, and the path is retimed. After
 :data:`MAX_REPAIRS` such rounds the path is retimed segment by segment (rest at each waypoint): that
 motion is the checked polyline itself.
@@ -19,10 +20,11 @@ import numpy as np
 
 from .._util import checks as _checks
 from .._util.types import ArrayLike
-from ..collision.scene import PathHit
+from ..collision.scene import PathHit, check_resolution
 from ..errors import ArgumentError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
+from .certify import certify
 
 if TYPE_CHECKING:
     from ..collision import Scene
@@ -40,34 +42,46 @@ def retime(
     torque: bool = True,
     acc: ArrayLike | None = None,
     gridpoints: int = 200,
+    certified: bool = True,
 ) -> tuple[Trajectory, dict[str, Any]]:
-    """A time-optimal trajectory along the waypoints W [m x nq] whose dense re-check is free.
+    """A time-optimal trajectory along the waypoints W [m x nq] whose dense re-check is free and
+    which :func:`~manip.planning.certify.certify` proves free between its samples.
 
     Args:
-        W: the checked waypoints [m x nq]; resolution: the dense check's step [rad or m, > 0].
+        W: the checked waypoints [m x nq]; resolution: the dense check's step [rad or m, in (0,
+            :data:`~manip.limits.MAX_RESOLUTION`]].
         torque, acc, gridpoints: as :func:`~manip.trajectory.time_optimal` takes them.
+        certified: certify each free trajectory (False: the dense check only, for a stand-in scene
+            without collision geometry; :func:`~manip.planning.plan` always certifies).
 
     Returns:
         (trajectory, info) with info = {"repairs": rounds of inserted points, "segmentwise": bool,
-        "dense_checks": configurations checked, "hit": None, or the PathHit of the returned trajectory
-        (possible only after the segment-by-segment retiming, whose polyline is the checked path)}.
+        "dense_checks": configurations checked densely, "certify_checks": checks of the certificates,
+        "certificate": the returned trajectory's :class:`~manip.planning.certify.Certificate` (None if
+        not certified: its dense check failed, or ``certified=False``), "hit": None, or the PathHit of
+        the returned trajectory (possible only after the segment-by-segment retiming, whose polyline
+        is the checked path, or when the certificate fails without a configuration to repair)}.
 
     Raises:
-        ArgumentError: a resolution that is not > 0.  Infeasible: toppra found no timing under the
+        ArgumentError: a resolution out of range.  Infeasible: toppra found no timing under the
         limits.  SizeLimitError: a dense check of more than :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
     check_resolution(resolution)
     path = np.array(W, dtype=float)
-    info: dict[str, Any] = {"repairs": 0, "segmentwise": False, "dense_checks": 0, "hit": None}
+    info: dict[str, Any] = {
+        "repairs": 0,
+        "segmentwise": False,
+        "dense_checks": 0,
+        "certify_checks": 0,
+        "certificate": None,
+        "hit": None,
+    }
     inserted: dict[int, int] = {}
     for _ in range(MAX_REPAIRS + 1):
         traj = time_optimal(robot, path, torque=torque, acc=acc, gridpoints=gridpoints)
-        hit, n = dense_check(robot, scene, traj, resolution)
-        info["dense_checks"] += n
-        if hit is None:
-            info["hit"] = None
+        hit = _check(robot, scene, traj, resolution, certified, info)
+        if hit is None:  # free (or a certificate failed with nothing a repair could move)
             return traj, info
-        info["hit"] = hit
         info["repairs"] += 1
         path = _hug(path, W, hit.q, inserted)
     info["segmentwise"] = True
@@ -77,10 +91,23 @@ def retime(
         if np.abs(W[k + 1] - W[k]).max() > 0
     ]
     traj = Trajectory.concatenate(parts)
+    _check(robot, scene, traj, resolution, certified, info)
+    return traj, info
+
+
+def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -> PathHit | None:
+    """The dense check of ``traj``, then (if it is free) its certificate: the first hit or None (also
+    None for a certificate failed without a configuration, e.g. over its budget), counted into info."""
     hit, n = dense_check(robot, scene, traj, resolution)
     info["dense_checks"] += n
+    info["certificate"] = None
+    if hit is None and certified:
+        cert = certify(scene, traj)
+        info["certify_checks"] += cert.checks
+        info["certificate"] = cert
+        hit = cert.hit
     info["hit"] = hit
-    return traj, info
+    return hit
 
 
 def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float) -> tuple[Any, int]:
@@ -106,15 +133,6 @@ def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float)
         k = int(out[0])
         hit = PathHit(max(k - 1, 0), 1.0, Q[k].copy(), [("joint limits", "")])
     return hit, getattr(scene, "checks", 0) - before
-
-
-def check_resolution(resolution: float) -> float:
-    """``resolution`` [rad or m] as a float > 0: ShapeError if it is not a finite number, ArgumentError
-    (named for the public function called, as every bad-argument error) if it is not positive."""
-    res = _checks.scalar(resolution, "resolution")
-    if not res > 0:
-        raise ArgumentError(argument="resolution", value=res, expected="a step > 0 [rad or m]")
-    return res
 
 
 def _hug(path: np.ndarray, W: np.ndarray, q_hit: np.ndarray, inserted: dict) -> np.ndarray:

@@ -17,10 +17,11 @@ from manip.collision.scene import PathHit
 from manip.errors import ArgumentError, OptionError, ShapeError, SizeLimitError
 from manip.limits import MAX_PATH_CHECKS
 from manip.planning import PlanResult, PlanStatus, acceleration_limits, dense_check, plan
+from manip.planning.certify import certify
 from manip.planning.retime import MAX_REPAIRS, retime
 from manip.robot.dynamics import max_inertia
 from manip.spatial import transform
-from manip.trajectory import time_optimal
+from manip.trajectory import Trajectory, time_optimal
 
 START, GOAL = [-0.7, 0.0], [0.7, 0.0]  # planar2: the straight path between them hits the wall
 
@@ -95,9 +96,11 @@ def test_retiming_failures_are_a_result(wall):
 def test_a_trajectory_over_the_velocity_limits(wall, monkeypatch):
     arm = wall.robot
 
-    def too_fast(robot, scene, P, resolution, torque=True, acc=None):
-        traj = time_optimal(robot, P, vel=2.0 * robot.velocity_limit, torque=True, gridpoints=100)
-        return traj, {"hit": None, "segmentwise": False, "dense_checks": 1, "repairs": 0}
+    def too_fast(robot, scene, P, resolution, torque=True, acc=None):  # the certified path, twice as fast
+        traj, info = retime(robot, scene, P, resolution, torque=torque, acc=acc)
+        c = traj.coeffs * (2.0 ** np.arange(traj.coeffs.shape[1]))[None, :, None]
+        fast = Trajectory(traj.breaks / 2.0, c)
+        return fast, {**info, "certificate": certify(scene, fast)}
 
     monkeypatch.setattr(planner_module, "_retime", too_fast)
     r = plan(arm, wall, START, GOAL, seed=0)

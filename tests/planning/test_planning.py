@@ -166,7 +166,7 @@ def test_retiming_repairs_a_spline_that_cuts_into_an_obstacle():
 
     plain = time_optimal(robot, W, torque=True, gridpoints=200)
     assert dense_check(robot, box, plain, 0.01)[0] is not None  # the smooth curve swings into the box
-    traj, info = retime(robot, box, W, 0.01)
+    traj, info = retime(robot, box, W, 0.01, certified=False)  # a joint-space box: no geometry to certify
     assert info["repairs"] >= 1 and info["hit"] is None or info["segmentwise"]
     assert dense_check(robot, box, traj, 0.01)[0] is None
 
