@@ -22,7 +22,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help="plan a collision-free motion among obstacles (OMPL), retime it, write the page and JSON",
         description="Plan from --start to --goal (joint values, or a named pose of a DH robot) or to "
         "--goal-pose (x y z roll pitch yaw of the end effector) among the obstacles of a scene file; "
-        "the retimed trajectory is re-checked densely before it is called a success. Exit status: 0 "
+        "the retimed trajectory is re-checked densely and certified free between its samples before it is "
+        "called a success. Exit status: 0 "
         "planned, 1 no plan (the reason is printed), 2 bad input.",
     )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
@@ -115,6 +116,7 @@ def run(args) -> int:
     )
     print(
         f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
+        f"certified free between its samples by {res.certify_checks} clearance checks; "
         f"peak velocity {res.velocity_ratio:.3f} and torque {res.torque_ratio:.3f} of the limits"
     )
     from ..viewer.viewer import Viewer
@@ -134,6 +136,7 @@ def run(args) -> int:
         "retime_s": res.retime_s,
         "checks": res.checks,
         "dense_checks": res.dense_checks,
+        "certify_checks": res.certify_checks,
     }
     write_atomic(data, json.dumps(record) + "\n", force=args.force)
     with Viewer(robot, verbose=False) as viewer:

@@ -325,10 +325,11 @@ class Scene:
             q = self._q(q)
         return _collide(self._model, self._bp_data, self._bp, q, True)
 
-    def clearance_check(self, clearance: float) -> Callable[[np.ndarray], bool]:
+    def clearance_check(self, clearance: float, pairs: ArrayLike | None = None) -> Callable[[np.ndarray], bool]:
         """A yes/no query like :meth:`in_collision` that also counts as colliding every checked pair
         closer than ``clearance`` [m, >= 0] beyond the scene's margin: ``f(q)`` [q: float64, nq] -> bool,
-        each call counted in :attr:`checks`. Built for the scene as it is now (add or remove an
+        each call counted in :attr:`checks`. ``pairs``: indices into ``geometry_model.collisionPairs``
+        to check (default: all the checked pairs). Built for the scene as it is now (add or remove an
         obstacle: build another); the collision requests are the scene's own, only their security
         margin grows. :mod:`manip.planning.certify` certifies a trajectory with it."""
         c = _checks.scalar(clearance, "clearance")
@@ -339,6 +340,11 @@ class Scene:
         for new, old in zip(gdata.collisionRequests, self._bp_gdata.collisionRequests):
             new.loadFromString(old.saveToString())  # every setting of the scene's request, then the margin
             new.security_margin = old.security_margin + c
+        if pairs is not None:
+            keep = set(np.asarray(pairs, dtype=int).tolist())
+            for k in range(len(geom.collisionPairs)):
+                if k not in keep:
+                    gdata.deactivateCollisionPair(k)
         manager = type(self._bp)(model, geom, gdata)
 
         def collides(q: np.ndarray) -> bool:

@@ -11,12 +11,16 @@ V_j the variation of joint j along the motion (the integral of |qd_j|) and R[g, 
 arm on g (:func:`lever_arms`): 1 for a prismatic joint; for a revolute one the largest distance from
 its axis to a point of g that any configuration can give, the lengths of the joint placements down
 the chain to g, the travel of the prismatic joints among them and the radius of g's bounding sphere
-about its joint's origin. If at q every checked pair is more than m apart beyond the scene's margin
+about its joint's origin. Two geometries a and b approach each other at most by (1) summed over the
+joints that move one of them and not the other (a joint moving both moves them as one rigid body).
+If at q every checked pair is more than m apart beyond the scene's margin
 (:meth:`~manip.collision.Scene.clearance_check`), the motion from q stays free until the pair's two
 geometries have moved m in all: conservative advancement (Schwarzer, Saha and Latombe, IEEE T-RO
 2005), here with yes/no checks at a few clearances (:data:`CLEARANCES`, 10 cm down to 0.3 mm), so that
-the step is long far from the obstacles and short near them. V_j over a piece of the trajectory is
-bounded by its exact polynomial: |qd_j(tau)| <= sum_p |c_p| h^p on [0, h].
+the step is long far from the obstacles and short near them, and separately for the robot-obstacle
+pairs and the self pairs (close to each other, but slow relative to each other). V_j over an interval
+of the trajectory is bounded by its exact polynomial: |qd_j(tau0 + s)| <= sum_r |a_r| h^r for s in
+[0, h], a_r the Taylor coefficients of qd_j at tau0.
 
 A trajectory that passes within :data:`CLEARANCES` [0] (0.3 mm) of an obstacle or of itself is not
 certified (it may be free; it is not proven free), nor one whose certificate would take more than
@@ -26,17 +30,19 @@ certified (it may be free; it is not proven free), nor one whose certificate wou
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+import weakref
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..collision.scene import PathHit
 from ..urdf.joints import JointKind, joint_kind
 
+from ..trajectory import Trajectory
+
 if TYPE_CHECKING:
     from ..collision import Scene
-    from ..trajectory import Trajectory
 
 #: [m] the clearances of the yes/no checks, smallest first: a sample free at clearance m certifies
 #: the motion after it until its pairs have moved m (1); below the first nothing is certified
@@ -46,6 +52,7 @@ _ROTATIONS = (JointKind.REVOLUTE, JointKind.CONTINUOUS, JointKind.SPHERICAL, Joi
 LOOKAHEAD = 0.01  #: [m] of motion (1) searched for a collision after a sample too close to certify
 _PARTS = 256  #: a trajectory's duration over this is the longest interval of one speed bound
 _STEP = 1.0 - 1e-9  # of a clearance: an advance never beyond it in rounding
+_PATIENCE = 3  # steps free at one clearance before the next larger one is tried
 
 
 @dataclass(frozen=True)
@@ -72,25 +79,49 @@ def lever_arms(scene: Scene) -> np.ndarray:
     """R [ngeoms x nq]: R[g, j] bounds how far a point of geometry g moves per unit of joint j's
     motion [m/rad, or m/m for a prismatic joint], at every configuration: (1) of the module doc. Zero
     for the joints that do not move g and for obstacles; inf where no bound is known (a joint other
-    than revolute or prismatic moving g, or one whose travel down the chain is unbounded)."""
-    model, geom = scene.robot.model, scene.geometry_model
+    than revolute or prismatic moving g, or one whose travel down the chain is unbounded). Read-only,
+    computed once per geometry of the scene."""
+    return _tables(scene)["R"]
+
+
+def _tables(scene: Scene) -> dict[str, Any]:
+    """What the certificates of ``scene`` reuse, built once per geometry model (a new obstacle builds
+    a new one): the lever arms R, the joints moving each geometry, the pair groups, the checks."""
+    geom = scene.geometry_model
+    cached = _CACHE.get(scene)
+    if cached is not None and cached["geom"] is geom:
+        return cached
+    model = scene.robot.model
     reach = [0.0] + [_reach(model, jid) for jid in range(1, model.njoints)]
     R = np.zeros((geom.ngeoms, model.nq))
+    moves = np.zeros((geom.ngeoms, model.nq), dtype=bool)
     for g, obj in enumerate(geom.geometryObjects):
         shape = obj.geometry
         shape.computeLocalAABB()  # idempotent: coal's own bounding box of the shape, in its frame
-        tail = float(np.linalg.norm(obj.placement.act(np.asarray(shape.aabb_center)))) + float(shape.aabb_radius)
+        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)  # the box holds the shape
+        tail = float(np.linalg.norm(obj.placement.act((lo + hi) / 2)) + np.linalg.norm(hi - lo) / 2)
         for jid in reversed(list(model.supports[obj.parentJoint])[1:]):  # from the geometry's joint up
             jm = model.joints[jid]
-            kind = joint_kind(jm)
-            if kind is JointKind.REVOLUTE:
-                R[g, jm.idx_q] = tail
-            elif kind is JointKind.PRISMATIC:
-                R[g, jm.idx_q] = 1.0
-            else:
-                R[g, jm.idx_q : jm.idx_q + jm.nq] = math.inf
+            kind, span = joint_kind(jm), slice(jm.idx_q, jm.idx_q + jm.nq)
+            R[g, span] = tail if kind is JointKind.REVOLUTE else 1.0 if kind is JointKind.PRISMATIC else math.inf
+            moves[g, span] = True
             tail += reach[jid]
-    return R
+    R.setflags(write=False)
+    obstacles = set(scene.obstacles)
+    names = [o.name for o in geom.geometryObjects]
+    pairs = [(p.first, p.second) for p in geom.collisionPairs]
+    with_obstacle = [names[a] in obstacles or names[b] in obstacles for a, b in pairs]
+    groups = [
+        (label, np.array([k for k, o in enumerate(with_obstacle) if o is want], dtype=int))
+        for label, want in (("obstacles", True), ("self", False))
+    ]
+    cached = {"geom": geom, "R": R, "moves": moves, "pairs": pairs, "groups": [g for g in groups if len(g[1])]}
+    cached["checks"] = {}
+    _CACHE[scene] = cached
+    return cached
+
+
+_CACHE: weakref.WeakKeyDictionary[Any, dict[str, Any]] = weakref.WeakKeyDictionary()  # _tables, per scene
 
 
 def _reach(model, jid: int) -> float:
@@ -109,41 +140,50 @@ def _reach(model, jid: int) -> float:
     return math.inf
 
 
-def motion_rates(scene: Scene, traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
-    """(times [K + 1], w [K]): on each of K intervals (the trajectory's pieces, the long ones cut into
-    parts of at most 1/:data:`_PARTS` of its duration), a bound w [m/s] on how fast the two geometries
-    of any checked pair can approach each other: sum_j (R[a, j] + R[b, j]) max |qd_j| (1), with max
-    |qd_j| <= sum_r |a_r| h^r from the velocity's Taylor coefficients a_r at the interval's start."""
+def speed_bounds(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(times [K + 1], S [K x n]): S[k, j] >= |qd_j(t)| for t in [times[k], times[k + 1]], on the
+    trajectory's pieces, the long ones cut into parts of at most 1/256 of its duration; from qd's
+    Taylor coefficients a_r at each interval's start, S = sum_r |a_r| h^r (h: the interval's width)."""
     c, breaks = np.asarray(traj.coeffs, dtype=float), np.asarray(traj.breaks, dtype=float)
     K, d1, n = c.shape
-    if n != scene.robot.nq:
-        raise ValueError(f"certify: a trajectory of {n} joints for a robot of nq = {scene.robot.nq}")
     h = np.diff(breaks)
     parts = np.clip(np.ceil(h / (breaks[-1] / _PARTS)), 1, _PARTS).astype(int)
     piece = np.repeat(np.arange(K), parts)
-    i = np.concatenate([np.arange(m) for m in parts])
     width = h[piece] / parts[piece]
-    tau0 = i * width  # each interval's start, in its piece's local time
-    times = np.concatenate([breaks[piece] + tau0, breaks[-1:]])
-    speed = np.zeros((len(piece), n))
-    for r in range(d1 - 1):  # a_r = sum_p binom(p - 1, r) p c_p tau0^(p - 1 - r): qd's Taylor coefficients
+    tau0 = (np.arange(len(piece)) - np.repeat(np.cumsum(parts) - parts, parts)) * width  # in the piece's time
+    S = np.zeros((len(piece), n))
+    for r in range(d1 - 1):  # a_r = sum_p binom(p - 1, r) p c_p tau0^(p - 1 - r)
         a = sum(math.comb(p - 1, r) * p * c[piece, p, :] * (tau0 ** (p - 1 - r))[:, None] for p in range(r + 1, d1))
-        speed += np.abs(a) * (width**r)[:, None]
-    R = lever_arms(scene)
-    moving = speed[:, None, :] > 0
-    G = np.where(moving, speed[:, None, :] * np.where(moving, R[None, :, :], 0.0), 0.0).sum(axis=2)
-    a_, b_ = _pairs(scene)
-    return times, (G[:, a_] + G[:, b_]).max(axis=1) if len(a_) else np.zeros(len(piece))
+        S += np.abs(a) * (width**r)[:, None]
+    return np.concatenate([breaks[piece] + tau0, breaks[-1:]]), S
 
 
-def _pairs(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    pairs = scene.geometry_model.collisionPairs
-    return np.array([p.first for p in pairs], dtype=int), np.array([p.second for p in pairs], dtype=int)
+def motion_rates(scene: Scene, traj: Trajectory, pairs: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(times [K + 1], w [K]): on each interval of :func:`speed_bounds`, a bound w [m/s] on how fast
+    the two geometries of any of the checked pairs ``pairs`` (indices into the geometry model's
+    collision pairs; default all) approach each other: sum_j (R[a, j] + R[b, j]) max |qd_j| over the
+    joints j that move a or b but not both, (1) of the module doc."""
+    if traj.n != scene.robot.nq:
+        raise ValueError(f"certify: a trajectory of {traj.n} joints for a robot of nq = {scene.robot.nq}")
+    tables = _tables(scene)
+    times, S = speed_bounds(traj)
+    every = tables["pairs"]
+    chosen = [every[k] for k in (range(len(every)) if pairs is None else pairs)]
+    if not chosen:
+        return times, np.zeros(len(S))
+    a, b = np.array(chosen).T
+    R, moves = tables["R"], tables["moves"]
+    P = (R[a] + R[b]) * (moves[a] ^ moves[b])  # [pairs x nq]; 0 * inf is nan: replaced below
+    unbounded = ~np.isfinite(P) & (moves[a] ^ moves[b])
+    w = (S @ np.where(np.isfinite(P), P, 0.0).T).max(axis=1)
+    w[((S > 0) @ unbounded.T).any(axis=1)] = math.inf
+    return times, w
 
 
 def certify(scene: Scene, traj: Trajectory, budget: int = MAX_CERTIFY_CHECKS) -> Certificate:
     """Prove ``traj`` (q(t) [nq]) collision-free in ``scene`` between every two of its samples, the
-    samples chosen by (1) of the module doc; the checks count in ``scene.checks``.
+    samples chosen by (1) of the module doc, the robot-obstacle pairs and the self pairs each on their
+    own; the checks count in ``scene.checks``.
 
     Example (the two-link arm sweeps past a wall it stays clear of, then through one):
         >>> import numpy as np
@@ -159,31 +199,57 @@ def certify(scene: Scene, traj: Trajectory, budget: int = MAX_CERTIFY_CHECKS) ->
         >>> bad.certified, bad.collides, bad.hit.pairs
         (False, True, [('link2', 'wall')])
     """
-    if len(_pairs(scene)[0]) == 0:
-        return Certificate(True, "certified (no pair to check)", 0)
-    times, w = motion_rates(scene, traj)
-    if not np.isfinite(w).all():
-        return Certificate(False, "a moving joint that is neither revolute nor prismatic (no bound on its motion)", 0)
-    C = np.concatenate([[0.0], np.cumsum(w * np.diff(times))])  # the bound (1) from t = 0, at each time
-    checks: dict[int, object] = {}
-    t, c, level, n, top = 0.0, 0.0, len(CLEARANCES) - 1, 0, len(CLEARANCES) - 1
+    total = 0
+    for label, pairs in _tables(scene)["groups"]:
+        times, w = motion_rates(scene, traj, pairs)
+        if not np.isfinite(w).all():
+            why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
+            return Certificate(False, why, total)
+        cert = _advance(scene, traj, label, (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w), budget - total)
+        total += cert.checks
+        if not cert.certified:
+            return replace(cert, checks=total)
+    return Certificate(True, "certified", total)
+
+
+def certify_path(scene: Scene, path: np.ndarray) -> Certificate:
+    """:func:`certify` of the joint-space polyline ``path`` [m x nq] (each segment straight, one unit
+    of time each: ``hit.segment`` is the waypoint segment, ``hit.s`` the fraction along it)."""
+    P = np.asarray(path, dtype=float)
+    if len(P) < 2:
+        P = np.vstack([P, P])
+    coeffs = np.stack([P[:-1], P[1:] - P[:-1]], axis=1)  # [m - 1 x 2 x nq]: q = P_k + s (P_k+1 - P_k)
+    return certify(scene, Trajectory(np.arange(len(P), dtype=float), coeffs, name="polyline"))
+
+
+def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int) -> Certificate:
+    """Conservative advancement of one group of pairs: ``bound`` = (times, C, w), C the bound (1)
+    from t = 0 at each time."""
+    times, C, w = bound
+    checks, top = _tables(scene)["checks"], len(CLEARANCES) - 1
+    pairs = dict(_tables(scene)["groups"])[label]
+    t, c, level, streak, n = 0.0, 0.0, top, 0, 0
     while True:
         q = traj(t)[0]
-        level = min(level + 1, top)  # try a larger clearance first: a longer step
-        while level >= 0:
-            f = checks.get(level) or checks.setdefault(level, scene.clearance_check(CLEARANCES[level]))
+        trial = level + 1 if streak >= _PATIENCE and level < top else level
+        while trial >= 0:
+            f = checks.get((label, trial))
+            if f is None:
+                f = checks[(label, trial)] = scene.clearance_check(CLEARANCES[trial], pairs)
             n += 1
-            if not f(q):  # type: ignore[operator]
+            if not f(q):
                 break
-            level -= 1
-        if level < 0:
-            return _refused(scene, traj, (times, C, w), t, c, n)
+            trial -= 1
+        if trial < 0:
+            return _refused(scene, traj, bound, t, c, n)
+        streak = streak + 1 if trial == level else 0
+        level = trial
         c += CLEARANCES[level] * _STEP
         if c >= C[-1]:
             return Certificate(True, "certified", n)
         if n >= budget:
-            return Certificate(False, f"its certificate needs more than {budget:,} checks", n)
-        t = _time_at((times, C, w), c, t)
+            return Certificate(False, f"its certificate needs more than {MAX_CERTIFY_CHECKS:,} checks", n)
+        t = _time_at(bound, c, t)
 
 
 def _time_at(bound, c: float, after: float) -> float:
@@ -225,4 +291,4 @@ def _refused(scene: Scene, traj: Trajectory, bound, t: float, c: float, n: int) 
     return Certificate(False, reason, n, PathHit(k, s, q, pairs), t_hit is not None)
 
 
-__all__ = ["Certificate", "certify", "lever_arms", "motion_rates", "CLEARANCES", "MAX_CERTIFY_CHECKS"]
+__all__ = ["Certificate", "certify", "certify_path", "speed_bounds", "lever_arms", "motion_rates", "CLEARANCES", "MAX_CERTIFY_CHECKS"]

@@ -38,6 +38,7 @@ from .._util.types import ArrayLike, PoseLike
 from ..errors import ArgumentError, ManipError, OptionError, RobotError
 from ..robot.dynamics import max_inertia
 from . import ompl as _ompl
+from .certify import certify_path
 from .result import PlanResult, PlanStatus
 from .retime import check_resolution, dense_check
 from .retime import retime as _retime
@@ -121,12 +122,15 @@ def plan(
     run.fields.update(time_s=time_s, joints=tuple(joints))
     if W is None:
         return run.result(PlanStatus.SEARCH_FAILED, f"time limit: {planner} found {found} in {limit:g} s")
-    P, reached, hit = _polyline(scene, q_start, free, joints, W, res)
+    P, reached, hit, cert = _polyline(scene, q_start, free, joints, W, res)
     run.fields.update(goal=reached, path_length=float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()))
     if hit is not None:
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason)
     if not retime:
+        if cert is None or not cert.certified:
+            why = f"the planner's path is not certified free: {cert.reason if cert else 'no certificate'}"
+            return run.result(PlanStatus.TRAJECTORY_NOT_CERTIFIED, why, path=P)
         return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
     t0 = time.perf_counter()
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
@@ -220,12 +224,19 @@ def _search(robot, scene, q_start, goals, joints, res, planner, limit, seed, sim
 
 
 def _polyline(scene, q_start, goals, joints, W, res):
-    """(the path P [m x nq], the goal reached, the first PathHit of P or None): OMPL's waypoints as
-    full configurations, ending on the goal state itself, re-checked by the scene."""
+    """(the path P [m x nq], the goal reached, the first PathHit of P or None, P's Certificate or None):
+    OMPL's waypoints as
+    full configurations, ending on the goal state itself, re-checked by the scene at ``res`` and then
+    by its certificate (:func:`~manip.planning.certify.certify_path`: a collision between the samples
+    is a hit; a pass too close to certify is left to the trajectory's certificate)."""
     P = _full(q_start, joints, W)
     reached = goals[int(np.argmin([np.abs(g[joints] - W[-1]).max() for g in goals]))]
     P[-1] = reached  # the goal state itself (OMPL's copy is a float copy of it)
-    return P, reached, scene.first_collision(P, res)
+    hit, cert = scene.first_collision(P, res), None
+    if hit is None:  # free at the samples: certified between them too (a collision there is a hit)
+        cert = certify_path(scene, P)
+        hit = cert.hit if cert.collides else None
+    return P, reached, hit, cert
 
 
 def _certify(robot, traj, info, torque: bool) -> tuple[PlanStatus, str, dict[str, Any]]:

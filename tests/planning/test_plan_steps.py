@@ -40,6 +40,10 @@ class _Free:
 
     def __init__(self, robot, hit_if=lambda P: False, resolution=0.02):
         self.robot, self.hit_if, self.resolution, self.checks = robot, hit_if, resolution, 0
+        self._free = Scene(robot)  # no obstacle, no checked pair: what the certificate reads
+
+    def __getattr__(self, name):  # the certificate's queries (geometry_model, clearance_check, ...)
+        return getattr(self.__dict__["_free"], name)
 
     def in_collision(self, q) -> bool:
         return False
