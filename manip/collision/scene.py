@@ -16,6 +16,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import math
+import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
@@ -346,9 +347,12 @@ class Scene:
                 if k not in keep:
                     gdata.deactivateCollisionPair(k)
         manager = type(self._bp)(model, geom, gdata)
+        me = weakref.ref(self)  # a checker kept by a cache does not keep its scene alive
 
-        def collides(q: np.ndarray) -> bool:
-            self.checks += 1
+        def collides(q: np.ndarray, _refs=(geom, gdata)) -> bool:  # _refs: the manager refers to both
+            scene = me()
+            if scene is not None:
+                scene.checks += 1
             return _collide(model, data, manager, q, True)
 
         return collides
@@ -489,9 +493,7 @@ def check_resolution(resolution: float) -> float:
     its path queries, planning.plan, planning.dense_check)."""
     res = _checks.scalar(resolution, "resolution")
     if not 0 < res <= MAX_RESOLUTION:
-        raise ArgumentError(
-            argument="resolution", value=res, expected=f"a step in (0, {MAX_RESOLUTION:g}] [rad or m]"
-        )
+        raise ArgumentError(argument="resolution", value=res, expected=f"a step in (0, {MAX_RESOLUTION:g}] [rad or m]")
     return res
 
 

@@ -37,9 +37,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ..collision.scene import PathHit
-from ..urdf.joints import JointKind, joint_kind
-
 from ..trajectory import Trajectory
+from ..urdf.joints import JointKind, joint_kind
 
 if TYPE_CHECKING:
     from ..collision import Scene
@@ -205,7 +204,9 @@ def certify(scene: Scene, traj: Trajectory, budget: int = MAX_CERTIFY_CHECKS) ->
         if not np.isfinite(w).all():
             why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
             return Certificate(False, why, total)
-        cert = _advance(scene, traj, label, (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w), budget - total)
+        cert = _advance(
+            scene, traj, label, (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w), budget - total
+        )
         total += cert.checks
         if not cert.certified:
             return replace(cert, checks=total)
@@ -248,7 +249,7 @@ def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int) -> 
         if c >= C[-1]:
             return Certificate(True, "certified", n)
         if n >= budget:
-            return Certificate(False, f"its certificate needs more than {MAX_CERTIFY_CHECKS:,} checks", n)
+            return Certificate(False, f"its certificate is over its budget of checks ({label} pairs: {n:,})", n)
         t = _time_at(bound, c, t)
 
 
@@ -291,4 +292,13 @@ def _refused(scene: Scene, traj: Trajectory, bound, t: float, c: float, n: int) 
     return Certificate(False, reason, n, PathHit(k, s, q, pairs), t_hit is not None)
 
 
-__all__ = ["Certificate", "certify", "certify_path", "speed_bounds", "lever_arms", "motion_rates", "CLEARANCES", "MAX_CERTIFY_CHECKS"]
+__all__ = [
+    "Certificate",
+    "certify",
+    "certify_path",
+    "speed_bounds",
+    "lever_arms",
+    "motion_rates",
+    "CLEARANCES",
+    "MAX_CERTIFY_CHECKS",
+]

@@ -5,8 +5,9 @@ smooth curve through the corners of a collision-free polyline leaves the polylin
 cuts inside (or swings outside), and can pass through the obstacle that the corner went around. So
 the timed trajectory is checked densely (at the scene's resolution in joint space, not only at the
 waypoints) and certified free between its samples (:mod:`manip.planning.certify`, at steps derived
-from the robot's geometry, whatever the resolution); where it collides or leaves the joint limits, points of the straight segments next to the
-nearest corner are inserted, so that the curve hugs the polyline there, and the path is retimed. After
+from the robot's geometry, whatever the resolution); where it collides or leaves the joint limits,
+points of the straight segments next to the nearest corner are inserted, so that the curve hugs the
+polyline there, and the path is retimed. After
 :data:`MAX_REPAIRS` such rounds the path is retimed segment by segment (rest at each waypoint): that
 motion is the checked polyline itself.
 """
@@ -18,10 +19,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..collision.scene import PathHit, check_resolution
-from ..errors import ArgumentError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
 from .certify import certify

@@ -9,7 +9,7 @@ import pytest
 
 from manip import Robot
 from manip.collision import Scene, load_scene
-from manip.errors import ManipError, SceneError
+from manip.errors import ArgumentError, ManipError, SceneError
 from manip.spatial import transform
 
 
@@ -124,9 +124,9 @@ def test_path_free_finds_a_thin_obstacle_at_the_stated_resolution():
     assert not s.path_free(q0, q1, resolution=0.01)
     hit = s.first_collision(np.stack([q0, q1]), resolution=0.01)
     assert hit.segment == 0 and 0.3 < hit.s < 0.7 and ("link2", "sheet") in hit.pairs
-    # every configuration between the checked ones is within the resolution: a step as coarse as the
-    # whole segment sees only its free ends
-    assert s.path_free(q0, q1, resolution=2.0)
+    # a step as coarse as the whole segment would see only its free ends: refused (limits.MAX_RESOLUTION)
+    with pytest.raises(ArgumentError, match=r"resolution = 2.0: expected a step in \(0, 0.1\]"):
+        s.path_free(q0, q1, resolution=2.0)
 
 
 def test_bad_input_is_named_and_leaves_the_scene_unchanged(tmp_path, panda_scene):

@@ -71,7 +71,9 @@ def independent_hits(robot, obstacles, traj) -> tuple[int, int]:
     moving = [i for i, o in enumerate(geom.geometryObjects) if o.parentJoint != 0]
     n_robot = geom.ngeoms
     for k, (kind, size, M) in enumerate(obstacles):
-        geom.addGeometryObject(pin.GeometryObject(f"obstacle{k}", 0, 0, pin.SE3(np.asarray(M, dtype=float)), _shape(kind, size)))
+        geom.addGeometryObject(
+            pin.GeometryObject(f"obstacle{k}", 0, 0, pin.SE3(np.asarray(M, dtype=float)), _shape(kind, size))
+        )
         for i in moving:
             geom.addCollisionPair(pin.CollisionPair(i, n_robot + k))
     data, gdata = model.createData(), geom.createData()
@@ -116,7 +118,22 @@ def test_a_coarse_resolution_is_refused_by_name(tmp_path, capsys):
     with pytest.raises(SceneError) as exc:
         load_scene(arm, path)
     assert exc.value.field == "resolution" and "0.1" in str(exc.value)
-    code = cli.main(["plan", "planar2", "--scene", str(path), "--start", "-0.7", "0", "--goal", "0.7", "0", "--out", str(tmp_path / "o")])
+    code = cli.main(
+        [
+            "plan",
+            "planar2",
+            "--scene",
+            str(path),
+            "--start",
+            "-0.7",
+            "0",
+            "--goal",
+            "0.7",
+            "0",
+            "--out",
+            str(tmp_path / "o"),
+        ]
+    )
     err = capsys.readouterr().err
     assert code == 2 and "resolution" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "o").exists()
@@ -168,7 +185,14 @@ def test_the_wall_case_by_the_command_line(coarse, tmp_path, capsys):
         pin.updateGeometryPlacements(model, data, geom, gdata, q)
         for i, o in enumerate(geom.geometryObjects):
             M = gdata.oMg[i]
-            d = coal.distance(o.geometry, coal.Transform3s(M.rotation, M.translation), wall, T_wall, coal.DistanceRequest(), coal.DistanceResult())
+            d = coal.distance(
+                o.geometry,
+                coal.Transform3s(M.rotation, M.translation),
+                wall,
+                T_wall,
+                coal.DistanceRequest(),
+                coal.DistanceResult(),
+            )
             assert d > 0.0
 
 
@@ -201,13 +225,13 @@ def test_every_success_at_a_coarse_resolution_is_free_by_an_independent_check(co
     for robot, obstacles, qa, qb in cases:
         s = _scene(robot, obstacles, samples=200)
         for res in (MAX_RESOLUTION, 0.5, 2.0, 100.0):
-            r = within(120, lambda: plan(robot, s, qa, qb, resolution=res, seed=1, time_limit=0.5))
+            r = within(120, lambda s=s, qa=qa, qb=qb, res=res: plan(s.robot, s, qa, qb, resolution=res, seed=1))
             if r.success:
                 successes += 1
                 bad, n = independent_hits(robot, obstacles, r.trajectory)
                 assert bad == 0, (robot.name, res, n)
-            elif r.trajectory is not None:
-                refused += 1
+            else:  # the coarse search's path through the box, refused by its certificate
+                refused += r.status in (PlanStatus.PATH_COLLIDES, PlanStatus.TRAJECTORY_COLLIDES)
     assert successes >= 4 and refused >= 2  # both happen: coarse searches go through, and are refused
 
 
@@ -263,7 +287,12 @@ def test_lever_arms_bound_the_motion_of_every_point(name):
         X = []
         for q in (qa, qb):
             pin.forwardKinematics(model, data, q)
-            X.append({i: np.array([data.oMi[o.parentJoint].act(p) for p in pts[i]]) for i, o in enumerate(geom.geometryObjects)})
+            X.append(
+                {
+                    i: np.array([data.oMi[o.parentJoint].act(p) for p in pts[i]])
+                    for i, o in enumerate(geom.geometryObjects)
+                }
+            )
         for i in range(geom.ngeoms):
             moved = np.linalg.norm(X[1][i] - X[0][i], axis=1).max()
             bound = R[i] @ np.abs(qb - qa)  # a straight segment: each joint's variation is |dq_j|
@@ -300,7 +329,11 @@ def test_speed_bounds_and_pair_rates_bound_the_trajectory():
 
 def test_the_clearance_check_agrees_with_coal_distances():
     robot = Robot.load("puma560")
-    s = _scene(robot, [("box", (0.3, 0.3, 0.3), transform(p=[0.5, 0.0, 0.3])), ("sphere", 0.1, transform(p=[0, 0.5, 0.6]))], samples=0)
+    s = _scene(
+        robot,
+        [("box", (0.3, 0.3, 0.3), transform(p=[0.5, 0.0, 0.3])), ("sphere", 0.1, transform(p=[0, 0.5, 0.6]))],
+        samples=0,
+    )
     geom = s.geometry_model
     model, data, gdata = robot.model, robot.model.createData(), geom.createData()
     rng = np.random.default_rng(11)
