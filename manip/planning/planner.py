@@ -122,15 +122,16 @@ def plan(
     run.fields.update(time_s=time_s, joints=tuple(joints))
     if W is None:
         return run.result(PlanStatus.SEARCH_FAILED, f"time limit: {planner} found {found} in {limit:g} s")
-    P, reached, hit, cert = _polyline(scene, q_start, free, joints, W, res)
+    P, reached, hit = _polyline(scene, q_start, free, joints, W, res)
     run.fields.update(goal=reached, path_length=float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()))
     if hit is not None:
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason)
     if not retime:
-        if cert is None or not cert.certified:
-            why = f"the planner's path is not certified free: {cert.reason if cert else 'no certificate'}"
-            return run.result(PlanStatus.TRAJECTORY_NOT_CERTIFIED, why, path=P)
+        cert = certify_path(scene, P)
+        if not cert.certified:
+            status = PlanStatus.PATH_COLLIDES if cert.collides else PlanStatus.TRAJECTORY_NOT_CERTIFIED
+            return run.result(status, f"the planner's path is not certified free: {cert.reason}")
         return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
     t0 = time.perf_counter()
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
@@ -138,6 +139,11 @@ def plan(
         traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc)
     except ManipError as exc:  # toppra found no timing (Infeasible), or a dense check over its cap
         return run.result(PlanStatus.RETIME_FAILED, f"retiming: {exc}", path=P, retime_s=time.perf_counter() - t0)
+    path_cert = info.get("path_certificate")
+    if path_cert is not None and path_cert.collides:  # found between the samples of the search's checks
+        hit = path_cert.hit
+        reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
+        return run.result(PlanStatus.PATH_COLLIDES, reason, retime_s=time.perf_counter() - t0)
     status, reason, certified = _certify(robot, traj, info, torque)
     return run.result(status, reason, path=P, retime_s=time.perf_counter() - t0, **certified)
 
@@ -224,19 +230,14 @@ def _search(robot, scene, q_start, goals, joints, res, planner, limit, seed, sim
 
 
 def _polyline(scene, q_start, goals, joints, W, res):
-    """(the path P [m x nq], the goal reached, the first PathHit of P or None, P's Certificate or None):
-    OMPL's waypoints as
-    full configurations, ending on the goal state itself, re-checked by the scene at ``res`` and then
-    by its certificate (:func:`~manip.planning.certify.certify_path`: a collision between the samples
-    is a hit; a pass too close to certify is left to the trajectory's certificate)."""
+    """(the path P [m x nq], the goal reached, the first PathHit of P or None): OMPL's waypoints as
+    full configurations, ending on the goal state itself, re-checked by the scene at ``res`` (and
+    certified by :func:`~manip.planning.certify.certify_path` where it is executed as it is: with
+    ``retime=False``, or when the trajectory's certificate finds a collision)."""
     P = _full(q_start, joints, W)
     reached = goals[int(np.argmin([np.abs(g[joints] - W[-1]).max() for g in goals]))]
     P[-1] = reached  # the goal state itself (OMPL's copy is a float copy of it)
-    hit, cert = scene.first_collision(P, res), None
-    if hit is None:  # free at the samples: certified between them too (a collision there is a hit)
-        cert = certify_path(scene, P)
-        hit = cert.hit if cert.collides else None
-    return P, reached, hit, cert
+    return P, reached, scene.first_collision(P, res)
 
 
 def _certify(robot, traj, info, torque: bool) -> tuple[PlanStatus, str, dict[str, Any]]:

@@ -23,7 +23,7 @@ from .._util.types import ArrayLike
 from ..collision.scene import PathHit, check_resolution
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
-from .certify import certify
+from .certify import certify, certify_path
 
 if TYPE_CHECKING:
     from ..collision import Scene
@@ -59,7 +59,9 @@ def retime(
         "certificate": the returned trajectory's :class:`~manip.planning.certify.Certificate` (None if
         not certified: its dense check failed, or ``certified=False``), "hit": None, or the PathHit of
         the returned trajectory (possible only after the segment-by-segment retiming, whose polyline
-        is the checked path, or when the certificate fails without a configuration to repair)}.
+        is the checked path, or when the certificate fails without a configuration to repair), and
+        "path_certificate" when the certificate found a collision: the polyline W's own certificate (a
+        collision of W itself ends the repairs)}.
 
     Raises:
         ArgumentError: a resolution out of range.  Infeasible: toppra found no timing under the
@@ -81,6 +83,8 @@ def retime(
         hit = _check(robot, scene, traj, resolution, certified, info)
         if hit is None:  # free (or a certificate failed with nothing a repair could move)
             return traj, info
+        if _path_collides(scene, W, info):  # no repair can help: the waypoints' polyline itself collides
+            return traj, info
         info["repairs"] += 1
         path = _hug(path, W, hit.q, inserted)
     info["segmentwise"] = True
@@ -92,6 +96,19 @@ def retime(
     traj = Trajectory.concatenate(parts)
     _check(robot, scene, traj, resolution, certified, info)
     return traj, info
+
+
+def _path_collides(scene, W: np.ndarray, info: dict) -> bool:
+    """After a collision that only the certificate found: is it the polyline W's own (found between the
+    samples of the search's checks)? Certified once (info["path_certificate"])."""
+    cert = info["certificate"]
+    if cert is None or not cert.collides:
+        return False
+    if "path_certificate" not in info:
+        path_cert = certify_path(scene, W)
+        info["certify_checks"] += path_cert.checks
+        info["path_certificate"] = path_cert
+    return bool(info["path_certificate"].collides)
 
 
 def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -> PathHit | None:
