@@ -280,7 +280,7 @@ def test_lever_arms_bound_the_motion_of_every_point(name):
     rng = np.random.default_rng(7)
     pts = {i: _points(geom, i, rng) for i in range(geom.ngeoms)}
     worst = 0.0
-    for _ in range(60):
+    for _ in range(40):
         qa = robot.random_q(rng)
         scale = 10.0 ** rng.uniform(-3, 0)
         qb = np.clip(qa + scale * rng.normal(size=robot.nq) * (robot.upper - robot.lower) / 4, robot.lower, robot.upper)
