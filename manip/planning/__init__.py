@@ -5,8 +5,9 @@
 collision-free IK solution of a goal pose: all closed-form branches where the robot has them) -> an
 OMPL planner in joint space (:mod:`.ompl`; RRTConnect by default) -> OMPL's path simplifier -> the
 polyline re-checked by the scene -> time-optimal retiming under the velocity and torque limits
-(toppra) -> the timed trajectory re-checked densely and repaired (:mod:`.retime`). ``success=True``
-means that the trajectory a controller will follow is collision-free at the scene's resolution,
+(toppra) -> the timed trajectory re-checked densely, certified free between its samples
+(:mod:`.certify`, at steps derived from the robot's geometry) and repaired (:mod:`.retime`).
+``success=True`` means that the trajectory a controller will follow is proven collision-free,
 inside the joint limits and within the velocity and torque limits; never a path claimed free that is
 not. :class:`PlanResult` (:mod:`.result`) says how the call ended as a :class:`PlanStatus` and in words.
 
