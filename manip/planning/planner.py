@@ -10,13 +10,15 @@
 4. :func:`_search`: an OMPL planner in joint space (RRTConnect by default), then OMPL's path simplifier;
 5. :func:`_polyline`: the waypoints re-checked by the scene;
 6. retiming (:func:`manip.planning.retime.retime`): time-optimal under the velocity and torque limits
-   (toppra), the timed trajectory re-checked densely and repaired where it leaves the checked path;
-7. :func:`_certify`: the verdict on the executed trajectory (that dense check, and its peak velocity and
-   torque against the limits).
+   (toppra), the timed trajectory re-checked densely, certified free between its samples
+   (:func:`manip.planning.certify.certify`) and repaired where it leaves the checked path;
+7. :func:`_certify`: the verdict on the executed trajectory (that dense check, its certificate, and its
+   peak velocity and torque against the limits).
 
-``success=True`` means that the trajectory a controller will follow is collision-free at the scene's
-resolution, inside the joint limits and within the velocity and torque limits; never a path claimed
-free that is not. Each way out has its :class:`~manip.planning.PlanStatus`.
+``success=True`` means that the trajectory a controller will follow is proven collision-free (its
+certificate: at steps derived from the robot's geometry, whatever the resolution of the search),
+inside the joint limits at the scene's resolution and within the velocity and torque limits; never a
+path claimed free that is not. Each way out has its :class:`~manip.planning.PlanStatus`.
 
 The planned joints are the chain to the end effector, plus any joint whose goal differs from its
 start; the others (e.g. the Panda's fingers) stay at their start values.
@@ -37,6 +39,7 @@ from ..errors import ArgumentError, ManipError, OptionError, RobotError
 from ..ik.targets import checked_pose
 from ..robot.dynamics import max_inertia
 from . import ompl as _ompl
+from .certify import certify_path
 from .result import PlanResult, PlanStatus
 from .retime import check_resolution, dense_check
 from .retime import retime as _retime
@@ -79,8 +82,9 @@ def plan(
         planner: an OMPL geometric planner by name (:func:`planners`).
         time_limit: the planner's budget [s].  seed: OMPL's seed: the same seed gives the same plan
             (default 0; None: OMPL's own random seed).
-        resolution: joint-space step of every collision check of a motion [rad or m] (default:
-            the scene's).
+        resolution: joint-space step of the search's collision checks of a motion and of the dense
+            check [rad or m], at most :data:`~manip.limits.MAX_RESOLUTION` (0.1; default: the
+            scene's). The executed trajectory is certified at steps of its own whatever this is.
         retime: retime with toppra (False: return the checked waypoints only).
         torque: bound the torques by the robot's effort limits while retiming (else its
             velocity limits and accelerations of effort / largest m_ii, :func:`acceleration_limits`).
@@ -91,7 +95,7 @@ def plan(
 
     Raises:
         ShapeError: a malformed argument (shape, NaN, type).  ArgumentError: an argument out of range
-        (a resolution or time limit that is not positive, a scene of another robot).  OptionError:
+        (a resolution not in (0, 0.1], a time limit that is not positive, a scene of another robot).  OptionError:
         an unknown planner.
 
     Example (the notes' two-link arm swings past a wall that its straight joint-space path hits):
@@ -125,6 +129,10 @@ def plan(
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason)
     if not retime:
+        cert = certify_path(scene, P)
+        if not cert.certified:
+            status = PlanStatus.PATH_COLLIDES if cert.collides else PlanStatus.TRAJECTORY_NOT_CERTIFIED
+            return run.result(status, f"the planner's path is not certified free: {cert.reason}")
         return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
     t0 = time.perf_counter()
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
@@ -132,6 +140,11 @@ def plan(
         traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc)
     except ManipError as exc:  # toppra found no timing (Infeasible), or a dense check over its cap
         return run.result(PlanStatus.RETIME_FAILED, f"retiming: {exc}", path=P, retime_s=time.perf_counter() - t0)
+    path_cert = info.get("path_certificate")
+    if path_cert is not None and path_cert.collides:  # found between the samples of the search's checks
+        hit = path_cert.hit
+        reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
+        return run.result(PlanStatus.PATH_COLLIDES, reason, retime_s=time.perf_counter() - t0)
     status, reason, certified = _certify(robot, traj, info, torque)
     return run.result(status, reason, path=P, retime_s=time.perf_counter() - t0, **certified)
 
@@ -219,7 +232,9 @@ def _search(robot, scene, q_start, goals, joints, res, planner, limit, seed, sim
 
 def _polyline(scene, q_start, goals, joints, W, res):
     """(the path P [m x nq], the goal reached, the first PathHit of P or None): OMPL's waypoints as
-    full configurations, ending on the goal state itself, re-checked by the scene."""
+    full configurations, ending on the goal state itself, re-checked by the scene at ``res`` (and
+    certified by :func:`~manip.planning.certify.certify_path` where it is executed as it is: with
+    ``retime=False``, or when the trajectory's certificate finds a collision)."""
     P = _full(q_start, joints, W)
     reached = goals[int(np.argmin([np.abs(g[joints] - W[-1]).max() for g in goals]))]
     P[-1] = reached  # the goal state itself (OMPL's copy is a float copy of it)
@@ -228,18 +243,26 @@ def _polyline(scene, q_start, goals, joints, W, res):
 
 def _certify(robot, traj, info, torque: bool) -> tuple[PlanStatus, str, dict[str, Any]]:
     """(status, reason, the result's fields) of the executed trajectory: the retiming's final dense
-    check (collisions and the joint limits) and its peak velocity and torque over the limits."""
+    check (collisions and the joint limits), its certificate (free between the samples,
+    :mod:`manip.planning.certify`) and its peak velocity and torque over the limits."""
     v_ratio, tau_ratio = _ratios(robot, traj, torque)
+    cert, hit = info.get("certificate"), info["hit"]
     fields = dict(
         trajectory=traj,
         dense_checks=info["dense_checks"],
+        certify_checks=info.get("certify_checks", 0),
         repairs=info["repairs"],
         segmentwise=info["segmentwise"],
         velocity_ratio=v_ratio,
         torque_ratio=tau_ratio,
     )
-    if info["hit"] is not None and info["segmentwise"]:
-        return PlanStatus.TRAJECTORY_COLLIDES, f"retimed trajectory collides: {_pairs(info['hit'].pairs)}", fields
+    if cert is not None and cert.hit is not None:
+        hit = cert.hit
+    if hit is not None and (cert is None or cert.hit is not hit or cert.collides):
+        return PlanStatus.TRAJECTORY_COLLIDES, f"retimed trajectory collides: {_pairs(hit.pairs)}", fields
+    if cert is None or not cert.certified:
+        why = cert.reason if cert is not None else "no certificate"
+        return PlanStatus.TRAJECTORY_NOT_CERTIFIED, f"retimed trajectory not certified free: {why}", fields
     if v_ratio > 1.0 + RATIO_SLACK or (torque and tau_ratio > 1.0 + RATIO_SLACK):
         reason = f"retimed trajectory exceeds a limit (velocity {v_ratio:.4f}, torque {tau_ratio:.4f} of the limits)"
         return PlanStatus.TRAJECTORY_OVER_LIMITS, reason, fields

@@ -17,10 +17,11 @@ from manip.collision.scene import PathHit
 from manip.errors import ArgumentError, OptionError, ShapeError, SizeLimitError
 from manip.limits import MAX_PATH_CHECKS
 from manip.planning import PlanResult, PlanStatus, acceleration_limits, dense_check, plan
+from manip.planning.certify import certify
 from manip.planning.retime import MAX_REPAIRS, retime
 from manip.robot.dynamics import max_inertia
 from manip.spatial import transform
-from manip.trajectory import time_optimal
+from manip.trajectory import Trajectory, time_optimal
 
 START, GOAL = [-0.7, 0.0], [0.7, 0.0]  # planar2: the straight path between them hits the wall
 
@@ -39,6 +40,10 @@ class _Free:
 
     def __init__(self, robot, hit_if=lambda P: False, resolution=0.02):
         self.robot, self.hit_if, self.resolution, self.checks = robot, hit_if, resolution, 0
+        self._free = Scene(robot)  # no obstacle, no checked pair: what the certificate reads
+
+    def __getattr__(self, name):  # the certificate's queries (geometry_model, clearance_check, ...)
+        return getattr(self.__dict__["_free"], name)
 
     def in_collision(self, q) -> bool:
         return False
@@ -95,9 +100,11 @@ def test_retiming_failures_are_a_result(wall):
 def test_a_trajectory_over_the_velocity_limits(wall, monkeypatch):
     arm = wall.robot
 
-    def too_fast(robot, scene, P, resolution, torque=True, acc=None):
-        traj = time_optimal(robot, P, vel=2.0 * robot.velocity_limit, torque=True, gridpoints=100)
-        return traj, {"hit": None, "segmentwise": False, "dense_checks": 1, "repairs": 0}
+    def too_fast(robot, scene, P, resolution, torque=True, acc=None):  # the certified path, twice as fast
+        traj, info = retime(robot, scene, P, resolution, torque=torque, acc=acc)
+        c = traj.coeffs * (2.0 ** np.arange(traj.coeffs.shape[1]))[None, :, None]
+        fast = Trajectory(traj.breaks / 2.0, c)
+        return fast, {**info, "certificate": certify(scene, fast)}
 
     monkeypatch.setattr(planner_module, "_retime", too_fast)
     r = plan(arm, wall, START, GOAL, seed=0)

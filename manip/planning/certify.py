@@ -1,0 +1,304 @@
+"""The certificate that a timed trajectory is collision-free between its samples, whatever step the
+search and the dense check used (course notes, chapter 7: the trajectory a controller follows).
+
+A check at samples proves nothing between them: at a step of 2 rad a 0.2 m wall is crossed unseen.
+The certificate rests on a bound instead. Along any joint-space motion, every point x of a robot
+geometry g moves by at most
+
+    |dx| <= sum_j R[g, j] V_j                                                    (1)
+
+V_j the variation of joint j along the motion (the integral of |qd_j|) and R[g, j] joint j's lever
+arm on g (:func:`lever_arms`): 1 for a prismatic joint; for a revolute one the largest distance from
+its axis to a point of g that any configuration can give, the lengths of the joint placements down
+the chain to g, the travel of the prismatic joints among them and the radius of g's bounding sphere
+about its joint's origin. Two geometries a and b approach each other at most by (1) summed over the
+joints that move one of them and not the other (a joint moving both moves them as one rigid body).
+If at q every checked pair is more than m apart beyond the scene's margin
+(:meth:`~manip.collision.Scene.clearance_check`), the motion from q stays free until the pair's two
+geometries have moved m in all: conservative advancement (Schwarzer, Saha and Latombe, IEEE T-RO
+2005), here with yes/no checks at a few clearances (:data:`CLEARANCES`, 10 cm down to 0.3 mm), so that
+the step is long far from the obstacles and short near them, and separately for the robot-obstacle
+pairs and the self pairs (close to each other, but slow relative to each other). V_j over an interval
+of the trajectory is bounded by its exact polynomial: |qd_j(tau0 + s)| <= sum_r |a_r| h^r for s in
+[0, h], a_r the Taylor coefficients of qd_j at tau0.
+
+A trajectory that passes within :data:`CLEARANCES` [0] (0.3 mm) of an obstacle or of itself is not
+certified (it may be free; it is not proven free), nor one whose certificate would take more than
+:data:`MAX_CERTIFY_CHECKS` checks.
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..collision.scene import PathHit
+from ..trajectory import Trajectory
+from ..urdf.joints import JointKind, joint_kind
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+
+#: [m] the clearances of the yes/no checks, smallest first: a sample free at clearance m certifies
+#: the motion after it until its pairs have moved m (1); below the first nothing is certified
+CLEARANCES = (3e-4, 1e-3, 3e-3, 1e-2, 3e-2, 1e-1)
+MAX_CERTIFY_CHECKS = 200_000  #: checks of one certificate (the Panda's cost 25-150 us each: 5-30 s)
+_ROTATIONS = (JointKind.REVOLUTE, JointKind.CONTINUOUS, JointKind.SPHERICAL, JointKind.SPHERICAL_ZYX)
+LOOKAHEAD = 0.01  #: [m] of motion (1) searched for a collision after a sample too close to certify
+_PARTS = 256  #: a trajectory's duration over this is the longest interval of one speed bound
+_STEP = 1.0 - 1e-9  # of a clearance: an advance never beyond it in rounding
+_PATIENCE = 3  # steps free at one clearance before the next larger one is tried
+
+
+@dataclass(frozen=True)
+class Certificate:
+    """The verdict of :func:`certify` on a trajectory.
+
+    Attributes:
+        certified: True if the whole trajectory is proven collision-free by (1).
+        reason: ``"certified"``, or why not (a collision, a pass closer than :data:`CLEARANCES` [0],
+            a motion that (1) cannot bound, more than :data:`MAX_CERTIFY_CHECKS` checks).
+        checks: the yes/no checks made.
+        hit: where it failed (segment: the trajectory's piece, s: the fraction along it), or None.
+        collides: the configuration at ``hit`` collides (else it is only too close to certify).
+    """
+
+    certified: bool
+    reason: str
+    checks: int
+    hit: PathHit | None = None
+    collides: bool = False
+
+
+def lever_arms(scene: Scene) -> np.ndarray:
+    """R [ngeoms x nq]: R[g, j] bounds how far a point of geometry g moves per unit of joint j's
+    motion [m/rad, or m/m for a prismatic joint], at every configuration: (1) of the module doc. Zero
+    for the joints that do not move g and for obstacles; inf where no bound is known (a joint other
+    than revolute or prismatic moving g, or one whose travel down the chain is unbounded). Read-only,
+    computed once per geometry of the scene."""
+    return _tables(scene)["R"]
+
+
+def _tables(scene: Scene) -> dict[str, Any]:
+    """What the certificates of ``scene`` reuse, built once per geometry model (a new obstacle builds
+    a new one): the lever arms R, the joints moving each geometry, the pair groups, the checks."""
+    geom = scene.geometry_model
+    cached = _CACHE.get(scene)
+    if cached is not None and cached["geom"] is geom:
+        return cached
+    model = scene.robot.model
+    reach = [0.0] + [_reach(model, jid) for jid in range(1, model.njoints)]
+    R = np.zeros((geom.ngeoms, model.nq))
+    moves = np.zeros((geom.ngeoms, model.nq), dtype=bool)
+    for g, obj in enumerate(geom.geometryObjects):
+        shape = obj.geometry
+        shape.computeLocalAABB()  # idempotent: coal's own bounding box of the shape, in its frame
+        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)  # the box holds the shape
+        tail = float(np.linalg.norm(obj.placement.act((lo + hi) / 2)) + np.linalg.norm(hi - lo) / 2)
+        for jid in reversed(list(model.supports[obj.parentJoint])[1:]):  # from the geometry's joint up
+            jm = model.joints[jid]
+            kind, span = joint_kind(jm), slice(jm.idx_q, jm.idx_q + jm.nq)
+            R[g, span] = tail if kind is JointKind.REVOLUTE else 1.0 if kind is JointKind.PRISMATIC else math.inf
+            moves[g, span] = True
+            tail += reach[jid]
+    R.setflags(write=False)
+    obstacles = set(scene.obstacles)
+    names = [o.name for o in geom.geometryObjects]
+    pairs = [(p.first, p.second) for p in geom.collisionPairs]
+    with_obstacle = [names[a] in obstacles or names[b] in obstacles for a, b in pairs]
+    groups = [
+        (label, np.array([k for k, o in enumerate(with_obstacle) if o is want], dtype=int))
+        for label, want in (("obstacles", True), ("self", False))
+    ]
+    cached = {"geom": geom, "R": R, "moves": moves, "pairs": pairs, "groups": [g for g in groups if len(g[1])]}
+    cached["checks"] = {}
+    _CACHE[scene] = cached
+    return cached
+
+
+_CACHE: weakref.WeakKeyDictionary[Any, dict[str, Any]] = weakref.WeakKeyDictionary()  # _tables, per scene
+
+
+def _reach(model, jid: int) -> float:
+    """The largest distance [m] from joint jid's parent's origin to its own: its placement's length
+    plus its own travel (0 for a rotation; a prismatic joint's largest |q| within its limits)."""
+    jm = model.joints[jid]
+    kind = joint_kind(jm)
+    length = float(np.linalg.norm(model.jointPlacements[jid].translation))
+    if kind in _ROTATIONS or kind is JointKind.UNIVERSAL:
+        return length
+    span = slice(jm.idx_q, jm.idx_q + jm.nq)
+    if kind in (JointKind.PRISMATIC, JointKind.TRANSLATION):
+        lo, hi = model.lowerPositionLimit[span], model.upperPositionLimit[span]
+        travel = float(np.linalg.norm(np.maximum(np.abs(lo), np.abs(hi))))
+        return length + travel * (1.0 + 1e-6) + 1e-9  # a retimed q may pass its limit by rounding
+    return math.inf
+
+
+def speed_bounds(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """(times [K + 1], S [K x n]): S[k, j] >= |qd_j(t)| for t in [times[k], times[k + 1]], on the
+    trajectory's pieces, the long ones cut into parts of at most 1/256 of its duration; from qd's
+    Taylor coefficients a_r at each interval's start, S = sum_r |a_r| h^r (h: the interval's width)."""
+    c, breaks = np.asarray(traj.coeffs, dtype=float), np.asarray(traj.breaks, dtype=float)
+    K, d1, n = c.shape
+    h = np.diff(breaks)
+    parts = np.clip(np.ceil(h / (breaks[-1] / _PARTS)), 1, _PARTS).astype(int)
+    piece = np.repeat(np.arange(K), parts)
+    width = h[piece] / parts[piece]
+    tau0 = (np.arange(len(piece)) - np.repeat(np.cumsum(parts) - parts, parts)) * width  # in the piece's time
+    S = np.zeros((len(piece), n))
+    for r in range(d1 - 1):  # a_r = sum_p binom(p - 1, r) p c_p tau0^(p - 1 - r)
+        a = sum(math.comb(p - 1, r) * p * c[piece, p, :] * (tau0 ** (p - 1 - r))[:, None] for p in range(r + 1, d1))
+        S += np.abs(a) * (width**r)[:, None]
+    return np.concatenate([breaks[piece] + tau0, breaks[-1:]]), S
+
+
+def motion_rates(scene: Scene, traj: Trajectory, pairs: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(times [K + 1], w [K]): on each interval of :func:`speed_bounds`, a bound w [m/s] on how fast
+    the two geometries of any of the checked pairs ``pairs`` (indices into the geometry model's
+    collision pairs; default all) approach each other: sum_j (R[a, j] + R[b, j]) max |qd_j| over the
+    joints j that move a or b but not both, (1) of the module doc."""
+    if traj.n != scene.robot.nq:
+        raise ValueError(f"certify: a trajectory of {traj.n} joints for a robot of nq = {scene.robot.nq}")
+    tables = _tables(scene)
+    times, S = speed_bounds(traj)
+    every = tables["pairs"]
+    chosen = [every[k] for k in (range(len(every)) if pairs is None else pairs)]
+    if not chosen:
+        return times, np.zeros(len(S))
+    a, b = np.array(chosen).T
+    R, moves = tables["R"], tables["moves"]
+    P = (R[a] + R[b]) * (moves[a] ^ moves[b])  # [pairs x nq]; 0 * inf is nan: replaced below
+    unbounded = ~np.isfinite(P) & (moves[a] ^ moves[b])
+    w = (S @ np.where(np.isfinite(P), P, 0.0).T).max(axis=1)
+    w[((S > 0) @ unbounded.T).any(axis=1)] = math.inf
+    return times, w
+
+
+def certify(scene: Scene, traj: Trajectory, budget: int = MAX_CERTIFY_CHECKS) -> Certificate:
+    """Prove ``traj`` (q(t) [nq]) collision-free in ``scene`` between every two of its samples, the
+    samples chosen by (1) of the module doc, the robot-obstacle pairs and the self pairs each on their
+    own; the checks count in ``scene.checks``.
+
+    Example (the two-link arm sweeps past a wall it stays clear of, then through one):
+        >>> import numpy as np
+        >>> from manip import Robot
+        >>> from manip.collision import Scene
+        >>> from manip.trajectory import cubic
+        >>> arm = Robot.load("planar2")
+        >>> scene = Scene(arm)
+        >>> _ = scene.add_box("wall", [0.2, 0.6, 0.3], [[1, 0, 0, 1.4], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
+        >>> certify(scene, cubic([1.0, 0.0], [2.0, 0.0], 1.0)).certified
+        True
+        >>> bad = certify(scene, cubic([-0.7, 0.0], [0.7, 0.0], 1.0))
+        >>> bad.certified, bad.collides, bad.hit.pairs
+        (False, True, [('link2', 'wall')])
+    """
+    total = 0
+    for label, pairs in _tables(scene)["groups"]:
+        times, w = motion_rates(scene, traj, pairs)
+        if not np.isfinite(w).all():
+            why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
+            return Certificate(False, why, total)
+        cert = _advance(
+            scene, traj, label, (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w), budget - total
+        )
+        total += cert.checks
+        if not cert.certified:
+            return replace(cert, checks=total)
+    return Certificate(True, "certified", total)
+
+
+def certify_path(scene: Scene, path: np.ndarray) -> Certificate:
+    """:func:`certify` of the joint-space polyline ``path`` [m x nq] (each segment straight, one unit
+    of time each: ``hit.segment`` is the waypoint segment, ``hit.s`` the fraction along it)."""
+    P = np.asarray(path, dtype=float)
+    if len(P) < 2:
+        P = np.vstack([P, P])
+    coeffs = np.stack([P[:-1], P[1:] - P[:-1]], axis=1)  # [m - 1 x 2 x nq]: q = P_k + s (P_k+1 - P_k)
+    return certify(scene, Trajectory(np.arange(len(P), dtype=float), coeffs, name="polyline"))
+
+
+def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int) -> Certificate:
+    """Conservative advancement of one group of pairs: ``bound`` = (times, C, w), C the bound (1)
+    from t = 0 at each time."""
+    times, C, w = bound
+    checks, top = _tables(scene)["checks"], len(CLEARANCES) - 1
+    pairs = dict(_tables(scene)["groups"])[label]
+    t, c, level, streak, n = 0.0, 0.0, top, 0, 0
+    while True:
+        q = traj(t)[0]
+        trial = level + 1 if streak >= _PATIENCE and level < top else level
+        while trial >= 0:
+            f = checks.get((label, trial))
+            if f is None:
+                f = checks[(label, trial)] = scene.clearance_check(CLEARANCES[trial], pairs)
+            n += 1
+            if not f(q):
+                break
+            trial -= 1
+        if trial < 0:
+            return _refused(scene, traj, bound, t, c, n)
+        streak = streak + 1 if trial == level else 0
+        level = trial
+        c += CLEARANCES[level] * _STEP
+        if c >= C[-1]:
+            return Certificate(True, "certified", n)
+        if n >= budget:
+            return Certificate(False, f"its certificate is over its budget of checks ({label} pairs: {n:,})", n)
+        t = _time_at(bound, c, t)
+
+
+def _time_at(bound, c: float, after: float) -> float:
+    """The time [s] at which the bound (1) from t = 0 reaches c (< C[-1]), and at least just after
+    ``after``; ``bound`` = (times, C, w) of :func:`certify`."""
+    times, C, w = bound
+    k = min(int(np.searchsorted(C, c, side="right")) - 1, len(w) - 1)  # C[k] <= c < C[k + 1]: w[k] > 0
+    return max(min(times[k] + (c - C[k]) / w[k], times[k + 1]), math.nextafter(after, math.inf))
+
+
+def _refused(scene: Scene, traj: Trajectory, bound, t: float, c: float, n: int) -> Certificate:
+    """The certificate of the sample at t, not free at the smallest clearance: the first collision in
+    the next :data:`LOOKAHEAD` of motion (1) at steps of :data:`CLEARANCES` [0], or else too close."""
+    t_near, t_hit = t, None
+    for _ in range(int(LOOKAHEAD / CLEARANCES[0]) + 1):
+        n += 1
+        if scene.in_collision(traj(t)[0]):
+            t_hit = t
+            break
+        c += CLEARANCES[0]
+        if c >= bound[1][-1]:
+            break
+        t = _time_at(bound, c, t)
+    at = t_near if t_hit is None else t_hit
+    q = traj(at)[0]
+    breaks = np.asarray(traj.breaks)
+    k = min(int(np.searchsorted(breaks, at, side="right")) - 1, len(breaks) - 2)
+    s = float((at - breaks[k]) / (breaks[k + 1] - breaks[k]))
+    if t_hit is not None:
+        pairs = scene.collisions(q)
+        reason = f"collides at t = {at:.4g} s: " + ", ".join(f"{a} and {b}" for a, b in pairs)
+    else:
+        d = scene.distance(q)
+        pairs = [(d.a, d.b)]
+        reason = (
+            f"passes {1e3 * d.distance:.3g} mm from {d.a} and {d.b} at t = {at:.4g} s, closer than the "
+            f"{1e3 * CLEARANCES[0]:g} mm it can certify"
+        )
+    return Certificate(False, reason, n, PathHit(k, s, q, pairs), t_hit is not None)
+
+
+__all__ = [
+    "Certificate",
+    "certify",
+    "certify_path",
+    "speed_bounds",
+    "lever_arms",
+    "motion_rates",
+    "CLEARANCES",
+    "MAX_CERTIFY_CHECKS",
+]
