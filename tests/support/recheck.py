@@ -44,6 +44,8 @@ def colliding_samples(model, urdf, package_dirs, srdf, obstacles, traj, resoluti
             if joint[i] != 0:
                 geom.addCollisionPair(pin.CollisionPair(i, n_robot + k))
     data, gdata = model.createData(), geom.createData()
+    for req in gdata.collisionRequests:  # coal's default request can miss shallow overlaps (issue 26)
+        req.enable_contact = True
     n = max(2, math.ceil(traj.duration * vmax / (resolution / 2)) + 1)
     Q = traj(np.linspace(0.0, traj.duration, n))[0]
     return sum(bool(pin.computeCollisions(model, data, geom, gdata, q, True)) for q in Q), n
