@@ -20,6 +20,7 @@ import pytest
 from manip import Robot
 from manip.collision import Scene
 from tests.collision import shapes
+from tests.support.limited import limited
 
 ROBOT_KINDS = ("box", "sphere", "cylinder", "mesh")
 OBSTACLE_KINDS = ("box", "sphere", "cylinder", "capsule", "mesh", "plane")
@@ -243,9 +244,9 @@ def _T(p):
     return T
 
 
-def test_the_scene_request_catches_face_to_face_overlaps_that_the_default_request_misses():
-    """Why the scene's requests compute contacts (manip.collision.pairs.configure): coal's GJK without
-    penetration answers "free" for some face-to-face box-cylinder overlaps proved by closed form."""
+def face_to_face_counts() -> tuple[int, int, int]:
+    """(overlaps proved by closed form, missed by the scene's request, missed by Pinocchio's default)
+    over 700 random face-to-face box-cylinder placements."""
     from manip.collision import pairs
 
     req = coal.CollisionRequest()
@@ -272,6 +273,21 @@ def test_the_scene_request_catches_face_to_face_overlaps_that_the_default_reques
             if not result.isCollision():
                 missed_by_default += request is default
                 missed += request is req
+    return proved, missed, missed_by_default
+
+
+def test_the_scene_request_catches_face_to_face_overlaps_that_the_default_request_misses():
+    """Why the scene's requests compute contacts (manip.collision.pairs.configure): coal's GJK without
+    penetration answers "free" for some face-to-face box-cylinder overlaps proved by closed form.
+
+    In a fresh process: after other libraries are loaded (the planning tests' OMPL), the default request
+    was seen to miss none of them, so the premise is checked where nothing else has changed coal's
+    floating-point environment."""
+    out = limited("""
+        from tests.collision.test_shallow import face_to_face_counts
+        print(*face_to_face_counts())
+    """)
+    proved, missed, missed_by_default = map(int, out.split())
     assert proved > 120
     assert missed == 0
     assert missed_by_default > 0  # the premise: if coal fixes its GJK, this line may go
