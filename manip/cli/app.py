@@ -8,12 +8,13 @@ SIGTERM / SIGHUP end a command through its clean-up (no temporary file, no viewe
 from __future__ import annotations
 
 import argparse
+import contextlib
 import signal
 import sys
 import threading
 import time
 
-from .._util.io import check_target, write_atomic  # write_atomic is also imported from here by older code
+from .._util.io import Terminated, check_target, on_signal, signal_state, write_atomic  # write_atomic: older code
 from .._util.version import __version__
 from ..errors import ManipError, ToolError
 from . import plan as _plan
@@ -354,32 +355,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _exit_on_signals() -> dict:
     """SIGTERM and SIGHUP end the command through its clean-up (temporary files removed, the viewer's
-    server stopped), as Ctrl-C does; a file size limit (SIGXFSZ) becomes a write error, named.
+    server stopped), as Ctrl-C does, and the exit status is 128 + the signal's number wherever it lands
+    (:func:`manip._util.io.on_signal`); a file size limit (SIGXFSZ) becomes a write error, named.
     Returns the handlers it replaced (main() puts them back when the command ends)."""
     if threading.current_thread() is not threading.main_thread():  # signal handlers belong to the main thread
         return {}
-
-    def leave(signum, frame):
-        raise SystemExit(128 + signum)
-
+    state = signal_state()
+    state.received, state.raised, state.holding, state.armed = None, False, 0, False
     saved = {}
-    for name, handler in (("SIGTERM", leave), ("SIGHUP", leave), ("SIGXFSZ", signal.SIG_IGN)):
+    for name, handler in (("SIGTERM", on_signal), ("SIGHUP", on_signal), ("SIGXFSZ", signal.SIG_IGN)):
         if hasattr(signal, name):
             saved[getattr(signal, name)] = signal.signal(getattr(signal, name), handler)
     return saved
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``manip`` console script; returns the exit status."""
-    parser = build_parser()
-    argv = sys.argv[1:] if argv is None else list(argv)
-    args, extra = parser.parse_known_args(argv)
-    intermixed = parser.intermixed  # type: ignore[attr-defined]  # set by build_parser
-    if extra and args.command in intermixed:  # argparse stops q at the first option after it
-        args = intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
-    elif extra:
-        parser.error(f"unrecognized arguments: {' '.join(extra)}")
-    saved = _exit_on_signals()
+def _run(args) -> int:
+    """The command's exit status: ManipError -> 2 (one line), Ctrl-C -> 130, a closed pipe -> 0."""
     try:
         return int(args.run(args) or 0)
     except ManipError as exc:
@@ -390,9 +381,80 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:  # Ctrl-C: the clean-up has run (files, viewer); no traceback, the shell's status
         print(f"manip {args.command}: interrupted", file=sys.stderr)
         return 130
-    finally:
-        for signum, handler in saved.items():
-            signal.signal(signum, handler)
+
+
+def _parse(parser, argv: list[str]):
+    args, extra = parser.parse_known_args(argv)
+    intermixed = parser.intermixed  # type: ignore[attr-defined]  # set by build_parser
+    if extra and args.command in intermixed:  # argparse stops q at the first option after it
+        args = intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
+    elif extra:
+        parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``manip`` console script; returns the exit status.
+
+    SIGTERM / SIGHUP while the command runs: its clean-up runs, then the status is 128 + the signal
+    (143 for SIGTERM). Called without ``argv`` (the console script, ``python -m manip.cli``) main()
+    ends the process itself once the command is done (atexit handlers run, then ``os._exit``), so that
+    a signal landing at interpreter shutdown still gives that status; with ``argv`` it returns (or,
+    after a signal, raises SystemExit with that status), the caller's handlers put back.
+    """
+    console = argv is None
+    saved = _exit_on_signals()  # first: a signal from now on is counted
+    state = signal_state()
+    status: int | str | None = 1
+    try:
+        try:
+            args = _parse(build_parser(), sys.argv[1:] if argv is None else list(argv))
+            state.armed = True
+            status = _run(args)
+        finally:
+            state.armed = False  # from here a signal is only counted
+    except Terminated:
+        pass
+    except SystemExit as exc:  # argparse: --help, --version, a usage error
+        if not console:
+            raise
+        status = exc.code
+    if state.received is not None:
+        with contextlib.suppress(OSError, ValueError):
+            print(f"manip: terminated by signal {state.received}", file=sys.stderr)
+        status = 128 + state.received
+    if console:
+        _leave(status)
+    for signum, handler in saved.items():
+        signal.signal(signum, handler)
+    if state.received is not None:
+        raise SystemExit(status)
+    return int(status or 0)  # type: ignore[arg-type]  # an int unless argparse's (console only)
+
+
+def _leave(status) -> None:
+    """End the process with ``status`` (or 128 + a signal that arrives meanwhile): atexit handlers,
+    flushed streams, then ``os._exit`` (no interpreter shutdown for a signal to land in unseen)."""
+    import atexit
+    import os
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe
+            pass
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM, signal.SIGHUP})
+    # a signal the C handler caught before the block runs its Python handler (on_signal: counted) at
+    # the latest when the next Python function starts
+    state = signal_state()
+    if state.received is not None:
+        status = 128 + state.received
+    elif isinstance(status, str):  # argparse's message
+        print(status, file=sys.stderr)
+        status = 1
+    os._exit(int(status or 0))
 
 
 if __name__ == "__main__":  # pragma: no cover

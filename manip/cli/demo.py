@@ -25,7 +25,7 @@ from tqdm import tqdm
 from .. import control, ik, kinematics, sim
 from .. import trajectory as tr
 from .._util import report as rp
-from .._util.io import check_target, output_dir, write_atomic
+from .._util.io import OutputSet, check_target, safe_name, write_atomic
 from ..control import max_inertia
 from ..errors import FileError, ManipError, RobotError
 from ..robot.robot import Robot
@@ -152,7 +152,7 @@ def _inner(robot, fraction):
     return (lo + hi) / 2 + fraction * (hi - lo) / 2 * np.sin(np.arange(robot.nq) + 1.0)
 
 
-def _jacobian(robot, table, out_dir):
+def _jacobian(robot, table, outs):
     lines = [rp.section("4. Jacobian, manipulability and singularities (course ch. 5)")]
     poses = table.configurations or {}
     qa = np.array(poses.get("qn", _inner(robot, 0.3)))
@@ -179,14 +179,14 @@ def _jacobian(robot, table, out_dir):
     png = plot.manipulability(
         s,
         w,
-        out_dir / "manipulability.png",
+        outs.path("manipulability.png"),
         title=f"{robot.name}: manipulability along q_a -> q_b",
         xlabel="path parameter s (q = q_a + s (q_b - q_a))",
     )
     return lines, {"manipulability": w_a, "min_manipulability": float(w[k]), "min_at_s": float(s[k])}, [png]
 
 
-def _trajectory(robot, table, out_dir, quick):
+def _trajectory(robot, table, outs, quick):
     lines = [rp.section("5. A via-point trajectory, retimed time-optimally (course ch. 7; toppra)")]
     poses = table.configurations or {}
     P = np.array([poses[k] for k in ("qz", "qn", "qs") if k in poses]) if len(poses) >= 3 else None
@@ -224,7 +224,7 @@ def _trajectory(robot, table, out_dir, quick):
     lines.append(
         f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f}"
     )
-    png = plot.trajectory(fast, out_dir / "trajectory.png", robot=robot, title=f"{robot.name}: time-optimal trajectory")
+    png = plot.trajectory(fast, outs.path("trajectory.png"), robot=robot, title=f"{robot.name}: time-optimal trajectory")
     summary = {
         "duration": fast.duration,
         "velocity_ratio": report["velocity_ratio"],
@@ -233,7 +233,7 @@ def _trajectory(robot, table, out_dir, quick):
     return lines, summary, fast, [png]
 
 
-def _control(robot, ref, out_dir, quick):
+def _control(robot, ref, outs, quick):
     # One function of 60-odd lines on purpose: the report's section 6 in the order it is printed (gains,
     # control rate, the three controllers' runs, the table, the plot); its values feed each other.
     lines = [rp.section("6. Closed-loop tracking: computed torque vs independent-joint PD (course ch. 8)")]
@@ -296,23 +296,25 @@ def _control(robot, ref, out_dir, quick):
             "(final errors while holding are Coulomb friction's dead band, about |G| Tc / kp;"
             " PD also sags under gravity)"
         )
-    png = plot.tracking(runs, out_dir / "tracking.png", title=f"{robot.name}: tracking error")
+    png = plot.tracking(runs, outs.path("tracking.png"), title=f"{robot.name}: tracking error")
     return lines, summary, runs["computed torque"], [png]
 
 
-def _animation(robot, result, out_dir):
+def _animation(robot, result, outs):
     with Viewer(robot, verbose=False) as viewer:
         if robot.table is not None:
             viewer.show_frames()
         viewer.play(result, fps=30)
         tool = np.array([robot.fk(q)[:3, 3] for q in result.q[::20]])
         viewer.trace(tool)
-        page = viewer.save_html(out_dir / f"{robot.name}_animation.html", force=True)  # run() checked out/ first
+        page = viewer.save_html(outs.path(f"{safe_name(robot.name)}_animation.html"))
     return page
 
 
 def output_names(name: str) -> list[str]:
-    """The files the demo writes for robot ``name``, in its output folder."""
+    """The files the demo writes for robot ``name`` (made a file name by :func:`safe_name`), in its
+    output folder."""
+    name = safe_name(name)
     return [
         f"{name}_planning.html",
         "manipulability.png",
@@ -371,7 +373,13 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
     bot = Robot.load(robot)
     _check_robot(bot)
     _check_out(out, output_names(bot.name), force)
-    out_dir = output_dir(out)
+    with OutputSet(out, output_names(bot.name), force=force) as outs:  # all files, or none on an error or signal
+        return _run(bot, outs, quick, t_start)
+
+
+def _run(bot, outs: OutputSet, quick: bool, t_start: float) -> int:
+    # One function of 60-odd lines on purpose: the demo's steps in the order they print, each one's
+    # results (the table, the reference trajectory, the tracked run) feeding the next ones.
     print(
         f"manip demo on {bot.name}: {bot.nq} joints, {bot.mass:.2f} kg, end effector {bot.ee!r}"
         + (" (quick)" if quick else "")
@@ -384,31 +392,31 @@ def run(quick: bool = False, robot: str = "puma560", out: str | Path = "out", fo
         print("\n".join(lines))
         lines, summary["ik"] = steps.run("IK", _ik, bot, table, quick)
         print("\n".join(lines))
-        lines, summary["planning"], pages = steps.run("planning", _demo_planning.run, bot, out_dir, quick)
+        lines, summary["planning"], pages = steps.run("planning", _demo_planning.run, bot, outs, quick)
         print("\n".join(lines))
         outputs += pages
-        lines, summary["jacobian"], pngs = steps.run("Jacobian", _jacobian, bot, table, out_dir)
+        lines, summary["jacobian"], pngs = steps.run("Jacobian", _jacobian, bot, table, outs)
         print("\n".join(lines))
         outputs += pngs
-        lines, summary["trajectory"], ref, pngs = steps.run("trajectory", _trajectory, bot, table, out_dir, quick)
+        lines, summary["trajectory"], ref, pngs = steps.run("trajectory", _trajectory, bot, table, outs, quick)
         print("\n".join(lines))
         outputs += pngs
-        lines, summary["control"], ct_run, pngs = steps.run("control", _control, bot, ref, out_dir, quick)
+        lines, summary["control"], ct_run, pngs = steps.run("control", _control, bot, ref, outs, quick)
         print("\n".join(lines))
         outputs += pngs
-        lines, summary["force"], files = steps.run("force", _demo_force.run, bot, out_dir, quick)
+        lines, summary["force"], files = steps.run("force", _demo_force.run, bot, outs, quick)
         print("\n".join(lines))
         outputs += files
-        outputs.append(steps.run("animation", _animation, bot, ct_run, out_dir))
+        outputs.append(steps.run("animation", _animation, bot, ct_run, outs))
     finally:
         steps.close()
     summary["timings_s"] = steps.timings
-    summary["outputs"] = [str(p) for p in outputs]
-    summary_path = out_dir / "summary.json"
-    write_atomic(summary_path, json.dumps(summary, indent=2, default=_json) + "\n", force=True)
+    summary["outputs"] = [str(outs.final(p)) for p in outputs]
+    write_atomic(outs.path("summary.json"), json.dumps(summary, indent=2, default=_json) + "\n")
+    outs.commit()
     print(rp.section("Outputs"))
-    for p in [*outputs, summary_path]:
-        print(f"  {p}")
+    for p in [*outputs, "summary.json"]:
+        print(f"  {outs.final(p)}")
     timing = ", ".join(f"{k} {v:.1f} s" for k, v in steps.timings.items())
     print(f"done in {time.perf_counter() - t_start:.1f} s ({timing}); open the animation page in a browser")
     return 0

@@ -25,6 +25,7 @@ import numpy as np
 from .. import control, ik, sim
 from .. import taskspace as ts
 from .._util import report as rp
+from .._util.io import safe_name
 from ..collision import Scene
 from ..robot.robot import Robot
 from ..spatial import transform
@@ -48,7 +49,7 @@ STARTS = {"puma560": (0.5, -0.15, 0.1), "panda": (0.45, -0.15, 0.25)}
 PANDA_READY = (0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4, 0.02, 0.02)
 
 
-def run(robot: Robot, out_dir, quick: bool):
+def run(robot: Robot, outs, quick: bool):
     """(report lines, summary, the hybrid run's page and plot paths) of the step; a robot that cannot
     do it (fewer than six joints, no tool-down start) gets a line saying why, nothing else."""
     lines = [rp.section("7. Force control: slide across a table at 10 N (course ch. 1, Fig. 1.14)")]
@@ -87,8 +88,8 @@ def run(robot: Robot, out_dir, quick: bool):
         table,
         "(errors while sliding, from the slide's start; position error: in the table's plane, against the path)",
     ]
-    png = plot.contact_forces(runs, FORCE, out_dir / "force.png", errors, title=f"{robot.name}: sliding at 10 N")
-    page = _page(robot, runs["hybrid position/force"], _table_scene(robot, T0, 0.0), out_dir)
+    png = plot.contact_forces(runs, FORCE, outs.path("force.png"), errors, title=f"{robot.name}: sliding at 10 N")
+    page = _page(robot, runs["hybrid position/force"], _table_scene(robot, T0, 0.0), outs)
     summary["task_mass"], summary["force_gains"] = m_z, {"kp": gains.kp, "kd": gains.kd, "wn": gains.wn}
     return lines, summary, [page, png]
 
@@ -230,11 +231,11 @@ def _table_scene(robot, T0, offset: float) -> Scene:
     return scene
 
 
-def _page(robot, res, scene: Scene, out_dir):
+def _page(robot, res, scene: Scene, outs):
     """The hybrid run's animation page: the table, the contact point and the force arrow."""
     centre = np.array(scene.obstacles["table"].T[:3, 3])
     with Viewer(robot, verbose=False) as viewer:
         viewer.show_scene(scene, opacity=0.6)
         viewer.set_camera(position=centre + (1.0, -1.2, 0.8), target=centre)  # the table, from the side
         viewer.play(res, fps=30)
-        return viewer.save_html(out_dir / f"{robot.name}_force.html", force=True)
+        return viewer.save_html(outs.path(f"{safe_name(robot.name)}_force.html"))

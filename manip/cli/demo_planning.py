@@ -8,6 +8,7 @@ import numpy as np
 
 from .. import control, sim
 from .._util import report as rp
+from .._util.io import safe_name
 from ..collision import Scene
 from ..errors import ManipError
 from ..planning.planner import plan
@@ -54,8 +55,8 @@ def _box_between(robot, qa, qb):
     return None
 
 
-def run(robot, out_dir, quick: bool):
-    """(report lines, summary, output paths) of the planning step."""
+def run(robot, outs, quick: bool):
+    """(report lines, summary, output paths) of the planning step; its page goes to ``outs`` (an OutputSet)."""
     # One function of 70-odd lines on purpose: the report's section 3, printed in the order it runs
     # (the scene, the straight path's hit, the plan, the re-check, the tracking, the page); each part
     # adds lines and summary entries that the next ones refer to.
@@ -130,5 +131,5 @@ def run(robot, out_dir, quick: bool):
         viewer.show_scene(scene)
         viewer.play(run_, fps=30)
         viewer.trace(np.array([robot.fk(q)[:3, 3] for q in run_.q[::20]]))
-        page = viewer.save_html(out_dir / f"{robot.name}_planning.html", force=True)  # demo.run checked out/ first
+        page = viewer.save_html(outs.path(f"{safe_name(robot.name)}_planning.html"))
     return lines, summary, [page]

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._util.io import check_target, output_dir, write_atomic
-from ..errors import ArgumentError, FileError
+from .._util.io import OutputSet, write_atomic
+from ..errors import ArgumentError
 
 MAX_SAMPLES = 100_000
 
@@ -69,11 +69,8 @@ def _number(token: str) -> bool:
 
 
 def run(args) -> int:
-    # One function of 70-odd lines on purpose: the command's steps in the order it prints them (robot,
-    # scene, start and goal, plan, plan.json, page), each reading the arguments the previous ones checked.
     # a sub-command's imports: loaded when the command runs, not whenever the parser is built
     from ..collision import load_scene
-    from ..planning.planner import plan
     from ..robot.robot import Robot
     from ..spatial import euler_to_rot, transform
 
@@ -90,12 +87,16 @@ def run(args) -> int:
         goal = transform(euler_to_rot("xyz", np.radians(rpy) if args.deg else rpy), xyz)
     else:
         goal = _q(robot, args.goal, args.deg, "goal")
-    out = Path(args.out)
-    page, data = out / "plan.html", out / "plan.json"
-    if out.exists() and not out.is_dir():
-        raise FileError(f"--out {out}: a file, not a folder", path=out)
-    for p in (page, data):
-        check_target(p, force=args.force) if out.is_dir() else None
+    outs = OutputSet(Path(args.out), ["plan.json", "plan.html"], force=args.force)  # refused before planning
+    with outs:
+        return _plan_and_write(robot, scene, start, goal, args, outs)
+
+
+def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
+    # One function of 60-odd lines on purpose: the command's report in the order it prints it (plan,
+    # re-check, plan.json, page), each step reading the results of the previous one.
+    from ..planning.planner import plan
+
     res = plan(robot, scene, start, goal, planner=args.planner, time_limit=args.time_limit, seed=args.seed)
     print(
         f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
@@ -121,7 +122,6 @@ def run(args) -> int:
 
     t = np.linspace(0.0, traj.duration, min(MAX_SAMPLES, max(2, int(traj.duration * 100) + 1)))
     Q = traj(t)[0]
-    output_dir(out)
     record = {
         "robot": robot.name,
         "planner": res.planner,
@@ -135,11 +135,12 @@ def run(args) -> int:
         "checks": res.checks,
         "dense_checks": res.dense_checks,
     }
-    write_atomic(data, json.dumps(record) + "\n", force=args.force)
+    write_atomic(outs.path("plan.json"), json.dumps(record) + "\n")
     with Viewer(robot, verbose=False) as viewer:
         viewer.show_scene(scene)
         viewer.play(traj, fps=30)
         viewer.trace(np.array([robot.fk(q)[:3, 3] for q in Q[:: max(1, len(Q) // 200)]]))
-        viewer.save_html(page, force=args.force)
+        viewer.save_html(outs.path("plan.html"))
+    data, page = outs.commit()
     print(f"wrote {page} and {data}")
     return 0

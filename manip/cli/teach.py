@@ -7,7 +7,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from .._util.io import check_target, write_atomic
+from .._util.io import check_target, output_path, safe_name, write_atomic
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -36,7 +36,7 @@ def run(args) -> int:
     from ..viewer.viewer import Viewer
 
     robot = Robot.load(args.robot)
-    out = Path(args.out) if args.out else Path("out") / f"{robot.name.replace(' ', '_')}_teach.html"
+    out = Path(args.out) if args.out else output_path("out", f"{safe_name(robot.name)}_teach.html")
     if out.parent.is_dir():
         check_target(out, force=args.force)
     with Viewer(robot, verbose=False) as viewer:

@@ -6,8 +6,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from .._util.io import check_target, output_dir
-from ..errors import FileError
+from .._util.io import OutputSet, safe_name
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -43,40 +42,36 @@ def run(args) -> int:
 
     robot = Robot.load(args.robot)
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise FileError(f"--out {out}: a file, not a folder", path=out)
-    stem = robot.name.replace(" ", "_")
-    data, page = out / f"{stem}_reachability.npz", out / f"{stem}_reachability.html"
+    stem = safe_name(robot.name)
     planes = ["xy"] if task_of(robot).startswith("planar") else ["xz", "xy"]
-    pngs = [out / f"{stem}_reachability_{plane}.png" for plane in planes]
-    if out.is_dir():  # refused before the (long) computation
-        for p in (data, page, *pngs):
-            check_target(p, force=args.force)
-    scene = load_scene(robot, args.scene) if args.scene else None
-    m = reachability_map(
-        robot,
-        resolution=args.resolution,
-        orientations=args.orientations,
-        scene=scene,
-        seed=args.seed,
-        client=args.scheduler,
-        progress=True,
-    )
-    print(m.summary())
-    reached = m.reachability > 0
-    if reached.any():
-        print(
-            f"  reachability index over the reached voxels: mean {m.reachability[reached].mean():.3f}; "
-            f"best manipulability {np.nanmax(m.manipulability):.4g}"
+    data, page = f"{stem}_reachability.npz", f"{stem}_reachability.html"
+    pngs = [f"{stem}_reachability_{plane}.png" for plane in planes]
+    with OutputSet(out, [data, *pngs, page], force=args.force) as outs:  # refused before the (long) computation
+        scene = load_scene(robot, args.scene) if args.scene else None
+        m = reachability_map(
+            robot,
+            resolution=args.resolution,
+            orientations=args.orientations,
+            scene=scene,
+            seed=args.seed,
+            client=args.scheduler,
+            progress=True,
         )
-    output_dir(out)
-    m.save(data, force=args.force)
-    layers = (m.reachability.reshape(m.shape) > 0).sum(axis=(0, 1))  # reached voxels per z layer
-    z_best = float(m.origin[2] + int(np.argmax(layers)) * m.resolution)
-    for plane, png in zip(planes, pngs):  # xz through y = 0; xy through the z layer with the most reached
-        plot.reachability(m, png, plane=plane, offset=0.0 if plane == "xz" else z_best)
-    with Viewer(robot, verbose=False) as viewer:
-        viewer.show_map(m)
-        viewer.save_html(page, force=args.force)
-    print(f"wrote {data}, {', '.join(map(str, pngs))} and {page}")
+        print(m.summary())
+        reached = m.reachability > 0
+        if reached.any():
+            print(
+                f"  reachability index over the reached voxels: mean {m.reachability[reached].mean():.3f}; "
+                f"best manipulability {np.nanmax(m.manipulability):.4g}"
+            )
+        m.save(outs.path(data))
+        layers = (m.reachability.reshape(m.shape) > 0).sum(axis=(0, 1))  # reached voxels per z layer
+        z_best = float(m.origin[2] + int(np.argmax(layers)) * m.resolution)
+        for plane, png in zip(planes, pngs):  # xz through y = 0; xy through the z layer with the most reached
+            plot.reachability(m, outs.path(png), plane=plane, offset=0.0 if plane == "xz" else z_best)
+        with Viewer(robot, verbose=False) as viewer:
+            viewer.show_map(m)
+            viewer.save_html(outs.path(page))
+        written = outs.commit()
+    print(f"wrote {', '.join(map(str, written[:-1]))} and {written[-1]}")
     return 0

@@ -1,0 +1,155 @@
+"""Output names made from input text (issue 26, "the robot's name picks where files go"): every command
+that names a file after what it read (teach, workspace, demo) goes through one rule, safe_name, and
+writes inside its output folder whatever the robot's name: ../, absolute, newline, control characters,
+empty, very long, unicode, '.' and '..'."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from manip._util.io import MAX_STEM, OutputSet, output_path, safe_name
+from manip.errors import FileError
+from tests.support.limited import limited
+
+ROOT = Path(__file__).resolve().parents[2]
+PLAIN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")
+
+#: robot names as a URDF spells them (XML character references where XML needs them)
+HOSTILE_URDF = [
+    "../../ESCAPED",
+    "../../../../../../tmp/ESCAPED_ABS",
+    "/tmp/ESCAPED_ABS",
+    "a&#10;b",
+    "&#10;",
+    "a&#13;b&#9;c&#x7f;d&#x85;e",
+    "",
+    " ",
+    "x" * 400,
+    "y" * 5000,
+    "ロボット",
+    "Robôt",
+    ".",
+    "..",
+    "...",
+    ".hidden",
+    "-rf",
+    "a/b/../c",
+    "..\\..\\win",
+    "~",
+    "$HOME",
+    "*?",
+    "planar2",
+]
+
+
+def _hostile_texts() -> list[str]:
+    """The URDF names as Python text, plus control characters XML cannot carry (a DH or API name)."""
+    import html
+
+    texts = [html.unescape(n) for n in HOSTILE_URDF]
+    texts += ["\x01\x02\x1f", "a\x1bb", "\u202e\u200b", "\ufeff", "a" * 100 + ".html", "_", "__.__"]
+    rng = np.random.default_rng(26)
+    pool = list("./\\_-. \n\t\x01aZ9éロ%~") + ["..", "../"]
+    texts += ["".join(rng.choice(pool, size=rng.integers(0, 40))) for _ in range(3000)]
+    return texts
+
+
+def test_safe_name_gives_one_plain_bounded_name(tmp_path):
+    for text in _hostile_texts():
+        name = safe_name(text)
+        assert PLAIN.fullmatch(name), (text, name)
+        assert len(name) <= MAX_STEM and name not in (".", "..") and not name.endswith((".", "_"))
+        p = output_path(tmp_path, f"{name}_reachability_xz.png")
+        assert p.parent == tmp_path and p.resolve().parent == tmp_path.resolve()
+    assert safe_name("") == safe_name("ロボット") == safe_name("../..") == "robot"  # the fallback
+    assert safe_name("Robôt arm") == "Robot_arm" and safe_name("../../ESCAPED") == "ESCAPED"
+    assert safe_name("puma560") == "puma560" and safe_name("ur5e.v2") == "ur5e.v2"  # plain names unchanged
+
+
+def test_output_path_refuses_what_leaves_the_folder(tmp_path):
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "link.html").symlink_to(tmp_path / "elsewhere.html")
+    for name in ("", ".", "..", "../x.html", "/tmp/x.html", "a/b.html", "link.html"):
+        with pytest.raises(FileError):
+            output_path(tmp_path / "out", name)
+    with pytest.raises(FileError):
+        OutputSet(tmp_path / "out", ["../x.html"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_demo_output_names_are_plain():
+    from manip.cli.demo import output_names
+
+    for text in _hostile_texts()[:200]:
+        for name in output_names(text):
+            assert PLAIN.fullmatch(name) and len(name) <= 255, (text, name)
+
+
+# The commands themselves, in a child under a memory limit and a timeout: for each hostile name a URDF
+# (the planar2 arm renamed), `manip teach` (its default out/NAME_teach.html) and `manip workspace`
+# (--out o) run in a fresh folder, and the files there before and after are listed. The MeshCat server
+# is replaced by a stand-in that writes a small page (the page's path is still the command's own).
+SWEEP = """
+import json, os, sys
+from pathlib import Path
+import manip.viewer.viewer as vw
+from manip._util.io import write_atomic
+from manip import cli
+
+class PageOnly:
+    def __init__(self, robot, **kw): pass
+    def __enter__(self): return self
+    def __exit__(self, *exc): return False
+    def __getattr__(self, name): return lambda *a, **k: None
+    def teach(self, q=None): return "<html>teach</html>"
+    def save_html(self, path, force=False): return write_atomic(path, "<html>page</html>", force=force)
+
+vw.Viewer = PageOnly
+names, tmp = json.loads(sys.argv[1]), Path(sys.argv[2])
+src = (Path({root!r}) / "urdf" / "planar2.urdf").read_text()
+report = []
+for i, name in enumerate(names):
+    home = tmp / f"case{{i}}" / "a" / "b"
+    home.mkdir(parents=True)
+    (home / "r.urdf").write_text(src.replace('<robot name="planar2">', f'<robot name="{{name}}">'))
+    os.chdir(home)
+    before = {{str(p) for p in tmp.parent.rglob("*")}} | {{str(p) for p in Path("/tmp").glob("ESCAPED*")}}
+    codes = [
+        cli.main(["teach", "r.urdf"]),
+        cli.main(["workspace", "r.urdf", "--resolution", "0.5", "--orientations", "1", "--out", "o"]),
+    ]
+    after = {{str(p) for p in tmp.parent.rglob("*")}} | {{str(p) for p in Path("/tmp").glob("ESCAPED*")}}
+    report.append({{"name": name, "codes": codes, "new": sorted(after - before)}})
+print(json.dumps(report))
+"""
+
+
+def test_commands_write_inside_their_output_folder_whatever_the_robot_name(tmp_path):
+    import sys
+
+    tmp = tmp_path / "t"
+    tmp.mkdir()
+    code = SWEEP.format(root=str(ROOT))
+    child = "import sys; sys.argv = ['x', %r, %r]\n" % (json.dumps(HOSTILE_URDF), str(tmp)) + code
+    report = json.loads(limited(child, timeout=600).splitlines()[-1])
+    assert len(report) == len(HOSTILE_URDF)
+    for i, case in enumerate(report):
+        home = tmp / f"case{i}" / "a" / "b"
+        assert case["codes"] == [0, 0], case
+        new = [Path(p) for p in case["new"]]
+        outside = [p for p in new if home not in p.parents]
+        assert not outside, (case["name"], outside)
+        teach = [p for p in new if p.parent == home / "out"]
+        work = sorted(p.name for p in new if p.parent == home / "o")
+        assert len(teach) == 1 and PLAIN.fullmatch(teach[0].name) and teach[0].name.endswith("_teach.html")
+        stem = teach[0].name[: -len("_teach.html")]
+        expect = sorted(f"{stem}_reachability{s}" for s in (".npz", ".html", "_xy.png"))
+        assert work == expect, (case["name"], work)
+        assert sorted(new) == sorted([home / "out", home / "out" / teach[0].name, home / "o", *(home / "o" / w for w in work)])
+    assert not list(Path("/tmp").glob("ESCAPED*")) and os.path.exists(tmp)
