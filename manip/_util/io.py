@@ -160,7 +160,7 @@ class _Signals:
     armed = False  # True while a command runs (main() sets it); otherwise a signal is only recorded
 
 
-def signal_state() -> _Signals:
+def signal_state() -> type[_Signals]:
     """The process's signal state (read by the command line's main())."""
     return _Signals
 

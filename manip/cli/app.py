@@ -8,7 +8,9 @@ SIGTERM / SIGHUP end a command through its clean-up (no temporary file, no viewe
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
+import os
 import signal
 import sys
 import threading
@@ -385,7 +387,7 @@ def _run(args) -> int:
 
 def _parse(parser, argv: list[str]):
     args, extra = parser.parse_known_args(argv)
-    intermixed = parser.intermixed  # type: ignore[attr-defined]  # set by build_parser
+    intermixed = parser.intermixed  # set by build_parser
     if extra and args.command in intermixed:  # argparse stops q at the first option after it
         args = intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
     elif extra:
@@ -398,27 +400,29 @@ def main(argv: list[str] | None = None) -> int:
 
     SIGTERM / SIGHUP while the command runs: its clean-up runs, then the status is 128 + the signal
     (143 for SIGTERM). Called without ``argv`` (the console script, ``python -m manip.cli``) main()
-    ends the process itself once the command is done (atexit handlers run, then ``os._exit``), so that
-    a signal landing at interpreter shutdown still gives that status; with ``argv`` it returns (or,
-    after a signal, raises SystemExit with that status), the caller's handlers put back.
+    ends the process itself once the command is done (:func:`_leave`: the exit handlers, then
+    ``os._exit``), so that a signal landing in the interpreter's exit still gives that status; with
+    ``argv`` it returns, the caller's handlers put back (after a signal: SystemExit with that status).
     """
     console = argv is None
     saved = _exit_on_signals()  # first: a signal from now on is counted
     state = signal_state()
-    status: int | str | None = 1
+    status = 1
     try:
         try:
             args = _parse(build_parser(), sys.argv[1:] if argv is None else list(argv))
             state.armed = True
+            if state.received is not None:  # a signal while the arguments were read
+                raise Terminated(state.received)
             status = _run(args)
         finally:
             state.armed = False  # from here a signal is only counted
     except Terminated:
         pass
-    except SystemExit as exc:  # argparse: --help, --version, a usage error
+    except SystemExit as exc:  # argparse: --help, --version, a usage error (its message printed)
         if not console:
             raise
-        status = exc.code
+        status = exc.code if isinstance(exc.code, int) else 2
     if state.received is not None:
         with contextlib.suppress(OSError, ValueError):
             print(f"manip: terminated by signal {state.received}", file=sys.stderr)
@@ -429,15 +433,13 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signum, handler)
     if state.received is not None:
         raise SystemExit(status)
-    return int(status or 0)  # type: ignore[arg-type]  # an int unless argparse's (console only)
+    return status
 
 
-def _leave(status) -> None:
-    """End the process with ``status`` (or 128 + a signal that arrives meanwhile): atexit handlers,
-    flushed streams, then ``os._exit`` (no interpreter shutdown for a signal to land in unseen)."""
-    import atexit
-    import os
-
+def _leave(status: int) -> None:
+    """End the process with ``status``, or 128 + a signal that arrives meanwhile: the exit handlers
+    (the viewer's server stopped, ...), flushed streams, then ``os._exit``. The rest of the
+    interpreter's shutdown, where a signal's exception would be "ignored" and the status 0, is skipped."""
     atexit._run_exitfuncs()
     for stream in (sys.stdout, sys.stderr):
         try:
@@ -449,12 +451,7 @@ def _leave(status) -> None:
     # a signal the C handler caught before the block runs its Python handler (on_signal: counted) at
     # the latest when the next Python function starts
     state = signal_state()
-    if state.received is not None:
-        status = 128 + state.received
-    elif isinstance(status, str):  # argparse's message
-        print(status, file=sys.stderr)
-        status = 1
-    os._exit(int(status or 0))
+    os._exit(128 + state.received if state.received is not None else status)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -224,7 +224,9 @@ def _trajectory(robot, table, outs, quick):
     lines.append(
         f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f}"
     )
-    png = plot.trajectory(fast, outs.path("trajectory.png"), robot=robot, title=f"{robot.name}: time-optimal trajectory")
+    png = plot.trajectory(
+        fast, outs.path("trajectory.png"), robot=robot, title=f"{robot.name}: time-optimal trajectory"
+    )
     summary = {
         "duration": fast.duration,
         "velocity_ratio": report["velocity_ratio"],

@@ -94,11 +94,13 @@ def test_demo_output_names_are_plain():
 # The commands themselves, in a child under a memory limit and a timeout: for each hostile name a URDF
 # (the planar2 arm renamed), `manip teach` (its default out/NAME_teach.html) and `manip workspace`
 # (--out o) run in a fresh folder, and the files there before and after are listed. The MeshCat server
-# is replaced by a stand-in that writes a small page (the page's path is still the command's own).
+# and the slice plot are replaced by stand-ins that write small files at the paths the commands give
+# them (the real ones run in test_interrupted_outputs.py).
 SWEEP = """
 import json, os, sys
 from pathlib import Path
 import manip.viewer.viewer as vw
+from manip.viewer import plot
 from manip._util.io import write_atomic
 from manip import cli
 
@@ -111,37 +113,39 @@ class PageOnly:
     def save_html(self, path, force=False): return write_atomic(path, "<html>page</html>", force=force)
 
 vw.Viewer = PageOnly
+plot.reachability = lambda m, path, **kw: write_atomic(path, b"png", force=True)  # matplotlib: 3 s a figure
 names, tmp = json.loads(sys.argv[1]), Path(sys.argv[2])
 src = (Path({root!r}) / "urdf" / "planar2.urdf").read_text()
 report = []
+WORKSPACE = {workspace!r}
 for i, name in enumerate(names):
     home = tmp / f"case{{i}}" / "a" / "b"
     home.mkdir(parents=True)
     (home / "r.urdf").write_text(src.replace('<robot name="planar2">', f'<robot name="{{name}}">'))
     os.chdir(home)
     before = {{str(p) for p in tmp.parent.rglob("*")}} | {{str(p) for p in Path("/tmp").glob("ESCAPED*")}}
-    codes = [
-        cli.main(["teach", "r.urdf"]),
-        cli.main(["workspace", "r.urdf", "--resolution", "0.5", "--orientations", "1", "--out", "o"]),
-    ]
+    codes = [cli.main(["teach", "r.urdf"])]
+    if i in WORKSPACE:  # a second each: on the names of each kind
+        codes.append(cli.main(["workspace", "r.urdf", "--resolution", "0.5", "--orientations", "1", "--out", "o"]))
     after = {{str(p) for p in tmp.parent.rglob("*")}} | {{str(p) for p in Path("/tmp").glob("ESCAPED*")}}
     report.append({{"name": name, "codes": codes, "new": sorted(after - before)}})
 print(json.dumps(report))
 """
 
 
-def test_commands_write_inside_their_output_folder_whatever_the_robot_name(tmp_path):
-    import sys
+WORKSPACE = (0, 2, 3, 5, 6, 9, 10, 12, 13)  # ../, absolute, newlines, control, empty, long, unicode, '.', '..'
 
+
+def test_commands_write_inside_their_output_folder_whatever_the_robot_name(tmp_path):
     tmp = tmp_path / "t"
     tmp.mkdir()
-    code = SWEEP.format(root=str(ROOT))
-    child = "import sys; sys.argv = ['x', %r, %r]\n" % (json.dumps(HOSTILE_URDF), str(tmp)) + code
+    code = SWEEP.format(root=str(ROOT), workspace=WORKSPACE)
+    child = f"import sys; sys.argv = ['x', {json.dumps(HOSTILE_URDF)!r}, {str(tmp)!r}]\n" + code
     report = json.loads(limited(child, timeout=600).splitlines()[-1])
     assert len(report) == len(HOSTILE_URDF)
     for i, case in enumerate(report):
         home = tmp / f"case{i}" / "a" / "b"
-        assert case["codes"] == [0, 0], case
+        assert case["codes"] == [0, 0] if i in WORKSPACE else [0], case
         new = [Path(p) for p in case["new"]]
         outside = [p for p in new if home not in p.parents]
         assert not outside, (case["name"], outside)
@@ -149,7 +153,8 @@ def test_commands_write_inside_their_output_folder_whatever_the_robot_name(tmp_p
         work = sorted(p.name for p in new if p.parent == home / "o")
         assert len(teach) == 1 and PLAIN.fullmatch(teach[0].name) and teach[0].name.endswith("_teach.html")
         stem = teach[0].name[: -len("_teach.html")]
-        expect = sorted(f"{stem}_reachability{s}" for s in (".npz", ".html", "_xy.png"))
+        expect = sorted(f"{stem}_reachability{s}" for s in (".npz", ".html", "_xy.png")) if i in WORKSPACE else []
         assert work == expect, (case["name"], work)
-        assert sorted(new) == sorted([home / "out", home / "out" / teach[0].name, home / "o", *(home / "o" / w for w in work)])
+        folders = [home / "out", *([home / "o"] if i in WORKSPACE else [])]
+        assert sorted(new) == sorted([*folders, home / "out" / teach[0].name, *(home / "o" / w for w in work)])
     assert not list(Path("/tmp").glob("ESCAPED*")) and os.path.exists(tmp)
