@@ -149,10 +149,11 @@ def test_sigterm_at_each_stage_of_workspace_exits_143_with_the_whole_set_or_noth
     assert [p.name for p in tmp_path.iterdir()] in ([], ["o"])
 
 
-@pytest.mark.slow  # four real runs of manip workspace (about 10 s each)
+@pytest.mark.slow  # five real runs of manip workspace (up to 10 s each)
 def test_sigterm_after_a_delay_exits_143_with_the_whole_set_or_nothing(tmp_path):
-    """Unpatched `manip workspace`, SIGTERM 0, 0.5, 1.5 and 3 s after its handler is installed."""
-    for i, delay in enumerate((0.0, 0.5, 1.5, 3.0)):
+    """Unpatched `manip workspace`, SIGTERM 0, 0.5, 2, 5 and 9 s after its handler is installed (from
+    the start to the writing of its files on an idle machine)."""
+    for i, delay in enumerate((0.0, 0.5, 2.0, 5.0, 9.0)):
         cwd = tmp_path / f"run{i}"
         cwd.mkdir()
         child = _Child(WORKSPACE, cwd)
