@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import re
+import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -47,11 +48,14 @@ HOSTILE_URDF = [
 ]
 
 
+def _xml_text(attribute: str) -> str:
+    """The value an XML parser reads from ``name="attribute"``."""
+    return ET.fromstring(f'<robot name="{attribute}"/>').get("name") or ""
+
+
 def _hostile_texts() -> list[str]:
     """The URDF names as Python text, plus control characters XML cannot carry (a DH or API name)."""
-    import html
-
-    texts = [html.unescape(n) for n in HOSTILE_URDF]
+    texts = [_xml_text(n) for n in HOSTILE_URDF]
     texts += ["\x01\x02\x1f", "a\x1bb", "\u202e\u200b", "\ufeff", "a" * 100 + ".html", "_", "__.__"]
     rng = np.random.default_rng(26)
     pool = list("./\\_-. \n\t\x01aZ9éロ%~") + ["..", "../"]
@@ -144,16 +148,21 @@ def test_commands_write_inside_their_output_folder_whatever_the_robot_name(tmp_p
     assert len(report) == len(HOSTILE_URDF)
     for i, case in enumerate(report):
         home = tmp / f"case{i}" / "a" / "b"
-        assert case["codes"] == [0, 0] if i in WORKSPACE else [0], case
         new = [Path(p) for p in case["new"]]
         outside = [p for p in new if home not in p.parents]
         assert not outside, (case["name"], outside)
-        teach = [p for p in new if p.parent == home / "out"]
-        work = sorted(p.name for p in new if p.parent == home / "o")
-        assert len(teach) == 1 and PLAIN.fullmatch(teach[0].name) and teach[0].name.endswith("_teach.html")
-        stem = teach[0].name[: -len("_teach.html")]
-        expect = sorted(f"{stem}_reachability{s}" for s in (".npz", ".html", "_xy.png")) if i in WORKSPACE else []
-        assert work == expect, (case["name"], work)
-        folders = [home / "out", *([home / "o"] if i in WORKSPACE else [])]
-        assert sorted(new) == sorted([*folders, home / "out" / teach[0].name, *(home / "o" / w for w in work)])
+        # each command either refuses the name (the URDF name rule, status 2, nothing written) or writes
+        # inside its output folder under the one safe name
+        assert set(case["codes"]) <= {0, 2}, case
+        stem = safe_name(_xml_text(case["name"]))
+        expect = {home / "out": [f"{stem}_teach.html"] if case["codes"][0] == 0 else []}
+        if i in WORKSPACE:
+            ws = sorted(f"{stem}_reachability{s}" for s in (".npz", ".html", "_xy.png"))
+            expect[home / "o"] = ws if case["codes"][1] == 0 else []
+        for folder, names in expect.items():
+            assert sorted(p.name for p in new if p.parent == folder) == names, (case["name"], folder)
+            assert all(PLAIN.fullmatch(n) for n in names)
+        wanted = {f for f, names in expect.items() if names} | {f / n for f, names in expect.items() for n in names}
+        assert set(new) - {home / "out", home / "o"} == wanted - {home / "out", home / "o"}, case["name"]
+    assert any(c["codes"][0] == 0 and c["name"] != "planar2" for c in report)  # some hostile names written
     assert tmp.exists()
