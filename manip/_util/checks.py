@@ -41,6 +41,25 @@ def array(x, shape: tuple, name: str) -> np.ndarray:
     return a
 
 
+def overflow(argument: str, value, what: str, got: str = "an overflow to inf") -> ShapeError:
+    """The error for finite input whose result overflows (tau = 1e308 in forward dynamics, v = 1e160 in
+    the kinetic energy, zeta = 1e-300 in pd_gains): it names ``argument`` (several, comma-separated,
+    when they overflow only together) and ``what`` overflowed ("the torques", "the gains kp, kd").
+    Every public numeric result goes through one such test: none is returned as inf or NaN."""
+    return ShapeError(argument, f"values that keep {what} finite", got, value)
+
+
+def finite(x, argument: str, value, what: str):
+    """``x`` (a number or an array) when it is finite, else :func:`overflow`'s error (the first
+    non-finite entry shown)."""
+    if isinstance(x, float) and math.isfinite(x):
+        return x
+    a = np.asarray(x, dtype=float)
+    if np.isfinite(a).all():
+        return x
+    raise overflow(argument, value, what, f"{_describe_bad(a) if a.ndim else float(a)} (an overflow)")
+
+
 def scalar(x, name: str) -> float:
     """A finite real number."""
     if isinstance(x, bool) or not isinstance(x, (numbers.Real, np.ndarray, np.generic)):

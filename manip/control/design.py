@@ -7,6 +7,7 @@ settling time ts = 4 / (zeta wn) (the envelope estimate) and keep wn <= w_resona
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass
@@ -48,43 +49,83 @@ class SecondOrder:
 
 def step_response(zeta: float, wn: float, t: ArrayLike) -> np.ndarray:
     """Unit step response y(t) of the standard second-order system (zeta > 0, wn > 0)."""
-    t = np.asarray(t, dtype=float)
-    x = wn * t
+    zeta, wn = _checks.positive(zeta, "zeta"), _checks.positive(wn, "wn")
+    t = _checks.array(t, (-1,) * np.ndim(t), "t")
+    with np.errstate(over="ignore", invalid="ignore"):
+        y = _unit_step(zeta, wn * t)
+    return _checks.finite(y, "zeta, wn, t", (zeta, wn, t), "the response")
+
+
+def _unit_step(zeta: float, x):
+    """y at the dimensionless times x = wn t."""
     if abs(zeta - 1.0) < 1e-12:
         return 1.0 - (1.0 + x) * np.exp(-x)
     if zeta < 1.0:
         r = math.sqrt(1.0 - zeta * zeta)
         return 1.0 - np.exp(-zeta * x) * (np.cos(r * x) + zeta / r * np.sin(r * x))
-    r = math.sqrt(zeta * zeta - 1.0)
-    s1, s2 = -zeta + r, -zeta - r  # in units of wn
+    r = zeta * math.sqrt(1.0 - (1.0 / zeta) ** 2)  # sqrt(zeta^2 - 1) without squaring a large zeta
+    s2 = -(zeta + r)
+    s1 = 1.0 / s2  # = -zeta + r (s1 s2 = 1), without its cancellation
     return 1.0 - (s2 * np.exp(s1 * x) - s1 * np.exp(s2 * x)) / (s2 - s1)
 
 
 def second_order(zeta: float, wn: float, band: float = 0.02) -> SecondOrder:
     """Step response figures of a second-order system (see :class:`SecondOrder`).
 
+    The times scale as 1 / wn: they are found at wn = 1 and divided by wn. The 2% settling time is
+    the last exit from the band, searched where it must lie (before the envelope, exp(-zeta x) /
+    sqrt(1 - zeta^2) or the slow pole's, enters the band; within two damped periods of that time when
+    the response rings), so a light or a heavy damping is measured as finely as zeta = 1.
+
     Example (notes: zeta = 1, wn = 10 rad/s; the envelope says 0.4 s, the response takes 0.583 s):
         >>> r = second_order(1.0, 10.0)
         >>> round(r.settling_time_notes, 3), round(r.settling_time, 3), r.overshoot
         (0.4, 0.583, 0.0)
     """
-    zeta, wn = _checks.scalar(zeta, "zeta"), _checks.scalar(wn, "wn")
-    if zeta <= 0 or wn <= 0:
-        raise ArgumentError(
-            argument="zeta" if zeta <= 0 else "wn", value=zeta if zeta <= 0 else wn, expected="a finite number > 0"
-        )
+    zeta, wn = _checks.positive(zeta, "zeta"), _checks.positive(wn, "wn")
+    band = _checks.positive(band, "band")
+    if band >= 1.0:
+        raise ArgumentError(argument="band", value=band, expected="a fraction of the step in (0, 1)")
+    ts, tr = _unit_times(zeta, band)
     wd = wn * math.sqrt(1 - zeta * zeta) if zeta < 1 else 0.0
     mp = math.exp(-zeta * math.pi / math.sqrt(1 - zeta * zeta)) if zeta < 1 else 0.0
-    horizon = 50.0 / (zeta * wn) + 10.0 / wn
-    t = np.linspace(0.0, horizon, 200001)
-    err = np.abs(step_response(zeta, wn, t) - 1.0) - band
-    outside = np.flatnonzero(err > 0)
-    k = outside[-1]  # the last sample outside the band; the crossing lies just after it
-    ts = brentq(lambda s: abs(step_response(zeta, wn, s) - 1.0) - band, t[k], t[k + 1])
-    y = step_response(zeta, wn, t)
-    t10 = brentq(lambda s: step_response(zeta, wn, s) - 0.1, 0.0, t[np.argmax(y >= 0.1)])
-    t90 = brentq(lambda s: step_response(zeta, wn, s) - 0.9, 0.0, t[np.argmax(y >= 0.9)])
-    return SecondOrder(zeta, wn, wd, mp, 4.0 / (zeta * wn), float(ts), float(t90 - t10))
+    with np.errstate(over="ignore"):
+        times = [4.0 / zeta / wn, ts / wn, tr / wn]
+    _checks.finite(np.array(times), "zeta, wn", (zeta, wn), "the response times")
+    return SecondOrder(zeta, wn, wd, mp, times[0], times[1], times[2])
+
+
+def _unit_times(zeta: float, band: float) -> tuple[float, float]:
+    """(2% settling time, 10-90% rise time) at wn = 1."""
+    f = functools.partial(_unit_step, zeta)
+    if zeta < 1.0:
+        r = math.sqrt(1.0 - zeta * zeta)
+        # |y - 1| <= exp(-zeta x) / r: inside the band after x_in; a peak above it lies within a period
+        x_in = math.log(1.0 / (band * r)) / zeta
+        lo, hi = max(0.0, x_in - 4.0 * math.pi / r), x_in
+        rise_end = math.pi / r  # y first reaches 1 before half a damped period
+    else:
+        slow = zeta + math.sqrt(zeta * zeta - 1.0) if zeta < 1e150 else 2.0 * zeta  # 1 / |s1|
+        lo, hi = 0.0, (math.log(1.0 / band) + 10.0) * slow + 10.0
+        rise_end = hi
+        if not math.isfinite(hi):  # zeta near the top of the float range: times that overflow (named)
+            return math.inf, math.inf
+    with np.errstate(over="ignore", invalid="ignore"):
+        if hi - lo < 1e-12 * hi:  # zeta < ~1e-12: the exit lies within the float resolution of x_in
+            ts = hi
+        else:
+            t = np.linspace(lo, hi, 200001)
+            k = np.flatnonzero(np.abs(f(t) - 1.0) > band)[-1]  # the last sample outside; the exit just after it
+            ts = brentq(lambda s: abs(f(s) - 1.0) - band, t[k], t[k + 1])
+        tr = np.linspace(0.0, rise_end, 200001)
+        t10, t90 = (_first_crossing(f, tr, f(tr), level) for level in (0.1, 0.9))
+    return float(ts), float(t90 - t10)
+
+
+def _first_crossing(f, t: np.ndarray, y: np.ndarray, level: float) -> float:
+    """The first time f(t) = level, on the samples (t, y) of f (y[0] < level), refined by brentq."""
+    k = int(np.argmax(y >= level))
+    return brentq(lambda s: f(s) - level, t[k - 1], t[k])
 
 
 def pd_gains(
@@ -119,7 +160,11 @@ def pd_gains(
         ts = _checks.scalar(settling_time, "settling_time")
         if ts <= 0:
             raise ArgumentError(argument="settling_time", value=ts, expected="a finite time > 0 [s]")
-        wn = second_order(zeta, 1.0).settling_time / ts if exact else 4.0 / (zeta * ts)
+        wn = second_order(zeta, 1.0).settling_time / ts if exact else 4.0 / zeta / ts
+        _checks.finite(wn, "zeta, settling_time", (zeta, ts), "wn")  # 4 / (zeta ts) = inf for zeta = 1e-300
+        given = ("mass, zeta, settling_time", (mass, zeta, ts))
+    else:
+        given = ("mass, zeta, wn", (mass, zeta, wn))
     wn = _checks.scalar(wn, "wn")
     if wn <= 0:
         raise ArgumentError(argument="wn", value=wn, expected="a finite number > 0 [rad/s]")
@@ -129,7 +174,10 @@ def pd_gains(
             ResonanceWarning,
             stacklevel=2,
         )
-    kp, kd = m * wn * wn, 2.0 * zeta * m * wn
+    with np.errstate(over="ignore"):
+        kp, kd = m * wn * wn, 2.0 * zeta * m * wn
+    for gain in (kp, kd):  # a finite mass and wn whose gains overflow (m = 1e300, wn = 1e10) are named
+        _checks.finite(gain, *given, "the gains kp, kd")
     return (float(kp), float(kd)) if np.ndim(kp) == 0 else (kp, kd)
 
 
@@ -175,7 +223,7 @@ def closed_loop_rate(robot: Robot, kp: ArrayLike, kd: ArrayLike, Q: ArrayLike) -
         M = robot.mass_matrix(q)
         lam_d, lam_p = (eigh(np.diag(K), M, eigvals_only=True)[-1] for K in (kd, kp))
         rate = max(rate, lam_d, math.sqrt(max(lam_p, 0.0)))
-    return rate
+    return _checks.finite(float(rate), "kp, kd", (kp, kd), "the rate")
 
 
 @dataclass(frozen=True)

@@ -75,8 +75,11 @@ def force_loop_radius(mass: float, stiffness: float, kp: float, kd: float, dt: f
     A = np.array([[0.0, 1.0, 0.0], [-k / m, 0.0, 1.0 / m], [0.0, 0.0, 0.0]])
     E = expm(A * dt)
     Ad, Bd = E[:2, :2], E[:2, 2:]
-    K = np.array([[kp * k, kd]])
-    return float(np.abs(np.linalg.eigvals(Ad - Bd @ K)).max())
+    given = ("mass, stiffness, kp, kd, dt", (m, k, kp, kd, dt))
+    with np.errstate(over="ignore", invalid="ignore"):
+        K = _checks.finite(np.array([[kp * k, kd]]), *given, "the loop's gains")
+        A_cl = _checks.finite(Ad - Bd @ K, *given, "the sampled loop")
+    return float(np.abs(np.linalg.eigvals(A_cl)).max())
 
 
 def force_gains(
@@ -107,8 +110,14 @@ def force_gains(
     zeta = _checks.positive(zeta, "zeta")
     if (wn is None) == (settling_time is None):
         raise ArgumentError("force_gains: give exactly one of wn and settling_time", argument="wn, settling_time")
-    wn = 4.0 / (zeta * _checks.positive(settling_time, "settling_time")) if wn is None else _checks.positive(wn, "wn")
-    wc = math.sqrt(k / m)
+    if wn is None:
+        ts = _checks.positive(settling_time, "settling_time")
+        wn, given = 4.0 / zeta / ts, ("mass, stiffness, zeta, settling_time", (m, k, zeta, ts))
+    else:
+        wn = _checks.positive(wn, "wn")
+        given = ("mass, stiffness, zeta, wn", (m, k, zeta, wn))
+    wc = _checks.finite(math.sqrt(k / m), "mass, stiffness", (m, k), "the contact frequency sqrt(k_e / m)")
+    _checks.finite(wn, *given, "wn")
     if wn < wc * (1.0 - 1e-12):
         raise ArgumentError(
             argument="wn",
@@ -116,7 +125,11 @@ def force_gains(
             expected=f"wn >= sqrt(k_e / m) = {wc:.4g} rad/s, the contact's own frequency (a slower force loop needs "
             "a softer contact or a heavier task mass)",
         )
-    kp, kd = max(m * wn * wn / k - 1.0, 0.0), 2.0 * zeta * wn * m
+    kp = m * wn * wn / k
+    kp = max((kp if math.isfinite(kp) else (wn / wc) * (wn / wc)) - 1.0, 0.0)  # m wn^2 alone may overflow
+    kd = 2.0 * zeta * wn * m
+    for gain in (kp, kd):
+        _checks.finite(gain, *given, "the gains kp, kd")
     radius = None
     if dt is not None:
         dt = _checks.positive(dt, "dt")

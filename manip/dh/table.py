@@ -48,6 +48,7 @@ from .validate import (
     LENGTH_UNITS,
     MOTOR_KEYS,
     TABLE_KEYS,
+    check_gravity,
     check_joint,
     check_motor,
     check_name,
@@ -216,7 +217,7 @@ class DHTable:
             A = np.eye(4) if T is None else check_pose(T, key).copy()
             A.setflags(write=False)  # a frozen table is immutable all the way down
             object.__setattr__(self, key, A)
-        g = check_vector(self.gravity, 3, None, "gravity")
+        g = check_gravity(self.gravity)
         object.__setattr__(self, "gravity", tuple(float(x) for x in g))
         if self.inertia_check not in INERTIA_CHECKS:
             raise DHTableError(

@@ -64,6 +64,19 @@ def check_vector(value, n: int, row, fld: str) -> np.ndarray:
     return np.array([check_number(v, row, fld) for v in value])
 
 
+#: [m/s^2] the largest gravity a DH table takes (about 100,000 g, far above any load an arm is built
+#: for): a gravity near the top of the float range (1e308) overflows every torque and energy
+MAX_GRAVITY = 1e6
+
+
+def check_gravity(value) -> np.ndarray:
+    """The table's gravity [3; m/s^2]: three finite numbers whose norm is at most :data:`MAX_GRAVITY`."""
+    g = check_vector(value, 3, None, "gravity")
+    if not (np.abs(g).max() <= MAX_GRAVITY and np.linalg.norm(g) <= MAX_GRAVITY):  # first: no overflow in the norm
+        raise DHTableError(None, "gravity", value, f"expected a norm of at most {MAX_GRAVITY:g} m/s^2 (100,000 g)")
+    return g
+
+
 def check_pose(T, key: str) -> np.ndarray:
     """A 4x4 homogeneous transform whose rotation block is a rotation (the ``base`` or ``tool``)."""
     try:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -93,7 +94,13 @@ class RobotDynamics:
     def friction(self, v: ArrayLike) -> np.ndarray:
         """Joint friction torques tau_f(v) [nv, N m or N] of the motor model (a DH table's ``motor``
         data): G^2 B v + |G| Tc(sign v), zero where v = 0 (notes, chapter 5); zeros without motor data."""
-        return np.array(self._friction_list(np.asarray(v, dtype=float).tolist()))
+        (v,) = self._checked(v=v)
+        return self._finite(
+            np.array(self._friction_list(v.tolist())), self._friction_array, "the friction torques", v=v
+        )
+
+    def _friction_array(self, v: np.ndarray) -> np.ndarray:
+        return np.array(self._friction_list(v.tolist()))
 
     def _friction_list(self, v: list, plus=_ZEROS) -> list:
         """``plus + tau_f(v)`` on Python floats (lists): 6 joints cost about 1 us, half of what the
@@ -112,12 +119,18 @@ class RobotDynamics:
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia M(q) [nv x nv], full and symmetric (CRBA), including rotor inertia."""
         try:
+            # the diagonal is finite only if every entry is: M is positive definite, |M_ij| <= sqrt(M_ii M_jj)
+            # (a huge prismatic q overflows it); q is summed too, as M does not depend on q[0]. One fsum
+            # over both lists: M.trace() costs 3x more (numpy's reduction)
             M = _crba(self._model, self._data, q)
-            if _isfinite(_fsum(q.tolist())):  # type: ignore[union-attr]
+            if _isfinite(_fsum(q.tolist() + M.diagonal().tolist())):  # type: ignore[union-attr]
                 return M
         except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
         (q,) = self._checked(q=q)
+        return self._finite(self._crba(q), self._crba, "the mass matrix", q=q)
+
+    def _crba(self, q: np.ndarray) -> np.ndarray:
         return _crba(self._model, self._data, q)
 
     def coriolis(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
@@ -135,7 +148,8 @@ class RobotDynamics:
         except FAST_PATH_ERRORS:
             pass
         q, v = self._checked(q=q, v=v)
-        return _finite_result(_coriolis(self._model, self._data, q, v), "v", "Coriolis terms")
+        C = _coriolis(self._model, self._data, q, v)
+        return self._finite(C, lambda q, v: _coriolis(self._model, self._data, q, v), "the Coriolis terms", q=q, v=v)
 
     def gravity(self, q: ArrayLike) -> np.ndarray:
         """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
@@ -146,7 +160,9 @@ class RobotDynamics:
         except FAST_PATH_ERRORS:
             pass
         (q,) = self._checked(q=q)
-        return _gravity(self._model, self._data, q)
+        return self._finite(
+            _gravity(self._model, self._data, q), lambda q: _gravity(self._model, self._data, q), "the torques", q=q
+        )
 
     def nonlinear_effects(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         """C(q, v) v + g(q) [nv] (no friction)."""
@@ -157,7 +173,8 @@ class RobotDynamics:
         except FAST_PATH_ERRORS:
             pass
         q, v = self._checked(q=q, v=v)
-        return _finite_result(_nle(self._model, self._data, q, v), "v", "torques")
+        h = _nle(self._model, self._data, q, v)
+        return self._finite(h, lambda q, v: _nle(self._model, self._data, q, v), "the torques", q=q, v=v)
 
     def inverse_dynamics(
         self,
@@ -187,44 +204,74 @@ class RobotDynamics:
                 raise ValueError
         except FAST_PATH_ERRORS:
             q, v, a = self._checked(q=q, v=v, a=a)
-            tau = _rnea(self._model, self._data, q, v, a)
-            if friction and self._has_friction:
-                tau += self.friction(v)
-            _finite_result(tau, "a", "torques")
+            fric = friction and self._has_friction
+
+            def call(q, v, a):
+                tau = _rnea(self._model, self._data, q, v, a)
+                return np.array(self._friction_list(v.tolist(), tau.tolist())) if fric else tau
+
+            tau = self._finite(call(q, v, a), call, "the torques", q=q, v=v, a=a)
         if wrench is not None:
-            tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
+            F = _checks.array(wrench, (6,), "wrench")
+            with np.errstate(over="ignore", invalid="ignore"):
+                tau = tau + self.jacobian(q, frame).T @ F
+            if not np.isfinite(tau).all():
+                raise _checks.overflow("wrench", F, "the torques")
         return tau
 
     def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, friction: bool = True) -> np.ndarray:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
         fric = friction and self._has_friction
         try:
-            a = _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau)
+            a = _aba(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
             if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]  # summed whole, as in RNEA
                 return a
         except FAST_PATH_ERRORS:
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
-        return _finite_result(
-            _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau", "accelerations"
-        )
+
+        def call(q, v, tau):
+            return _aba(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)
+
+        return self._finite(call(q, v, tau), call, "the accelerations", q=q, v=v, tau=tau)
 
     def kinetic_energy(self, q: ArrayLike, v: ArrayLike) -> float:
         """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""
         q, v = self._checked(q=q, v=v)
-        return float(pin.computeKineticEnergy(self._model, self._data, q, v))
+        e = pin.computeKineticEnergy(self._model, self._data, q, v)
+        if _isfinite(e):
+            return float(e)
+        energy = pin.computeKineticEnergy
+        raise self._overflow(lambda q, v: energy(self._model, self._data, q, v), "the kinetic energy", q=q, v=v)
 
     def potential_energy(self, q: ArrayLike) -> float:
         """Gravitational potential energy [J] (zero at the world origin's height)."""
         (q,) = self._checked(q=q)
-        return float(pin.computePotentialEnergy(self._model, self._data, q))
+        e = pin.computePotentialEnergy(self._model, self._data, q)
+        if _isfinite(e):
+            return float(e)
+        raise self._overflow(
+            lambda q: pin.computePotentialEnergy(self._model, self._data, q), "the potential energy", q=q
+        )
 
+    def _finite(self, x: np.ndarray, call: Callable[..., Any], what: str, **arrays: np.ndarray) -> np.ndarray:
+        """x when it is finite, else the ShapeError of :meth:`_overflow` (``x = call(*arrays)``)."""
+        if np.isfinite(x).all():
+            return x
+        raise self._overflow(call, what, **arrays)
 
-def _finite_result(x: np.ndarray, argument: str, what: str) -> np.ndarray:
-    """x, or a ShapeError: finite inputs so large that the result overflows (tau = 1e308)."""
-    if not np.isfinite(x).all():
-        raise _checks.ShapeError(argument, f"values small enough for finite {what}", f"{what} that overflow to inf")
-    return x
+    def _overflow(self, call: Callable[..., Any], what: str, **arrays: np.ndarray) -> _checks.ShapeError:
+        """The ShapeError for finite inputs whose result ``call(*arrays)`` overflows (tau = 1e308, v =
+        1e160 in the kinetic energy, a prismatic q = 1e200 in M): it names the first argument that,
+        made moderate (q: the neutral configuration; v, a, tau: clipped to [-1, 1]), makes the
+        result finite, or all of them (comma-separated) when none alone does."""
+        for name, x in arrays.items():
+            trial = dict(arrays, **{name: pin.neutral(self._model) if name == "q" else np.clip(x, -1.0, 1.0)})
+            with np.errstate(all="ignore"):
+                if np.isfinite(call(*trial.values())).all():
+                    return _checks.overflow(name, x, what)
+        names = ", ".join(arrays)
+        return _checks.overflow(names, tuple(arrays.values()), what)
 
 
 def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
