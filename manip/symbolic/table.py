@@ -207,6 +207,46 @@ def _value(x, row, field, scale=None):
     raise DHTableError(row, field, x, "expected a number or a symbol name")
 
 
+#: names of sympy's constants as they print (a parameter so named could not be told from them)
+_CONSTANTS = frozenset({"I", "E", "oo", "zoo", "nan", "sin", "cos"})
+
+
+def reserved(name: str, row, field: str, prismatic: frozenset) -> str | None:
+    """Why ``name`` may not name a parameter of row ``row``'s ``field`` (None: it may). Reserved are the
+    symbols manip makes itself, which a parameter of the same name would silently become: the joint
+    variables (theta<k> of any row, d<k> of a prismatic row k: ``prismatic`` holds those k), the
+    printed shorthand c<k...> / s<k...> of cos / sin(theta...) (:func:`shorthand`), the velocity and
+    acceleration symbols <name>_dot / <name>_ddot and the link masses m<k> of
+    :func:`~manip.symbolic.equations_of_motion` (m<k> is row k's ``mass`` only), the gravity
+    symbol g (``gravity`` only) and the names of sympy's constants and functions."""
+    if m := re.fullmatch(r"theta(\d+)", name):
+        return f"theta{m.group(1)} is the name of joint {m.group(1)}'s angle variable; name the parameter otherwise"
+    if (m := re.fullmatch(r"d(\d+)", name)) and int(m.group(1)) in prismatic:
+        return f"{name} is the variable of prismatic joint {m.group(1)}; name the parameter otherwise"
+    if m := re.fullmatch(r"([cs])(\d+)", name):
+        fn = "cos" if m.group(1) == "c" else "sin"
+        return (
+            f"{name} is the printed shorthand of {fn}(theta{'+theta'.join(m.group(2))}); name the parameter otherwise"
+        )
+    if re.fullmatch(r"\w+_d?dot", name):
+        return f"{name} reads as a joint velocity or acceleration of equations_of_motion; name the parameter otherwise"
+    if (m := re.fullmatch(r"m(\d+)", name)) and (field != "mass" or int(m.group(1)) != row):
+        return f"{name} is the symbol of link {m.group(1)}'s mass (row {m.group(1)}'s mass only); name the parameter otherwise"
+    if name == "g" and field != "gravity":
+        return "g is the gravity symbol; name the parameter otherwise"
+    if name in _CONSTANTS:
+        return f"{name} prints as sympy's {name}; name the parameter otherwise"
+    return None
+
+
+def _check_names(expr, row, field: str, text, prismatic: frozenset) -> None:
+    """DHTableError naming the row and the field when ``expr`` uses a reserved name (:func:`reserved`)."""
+    for sym in sorted(getattr(expr, "free_symbols", ()), key=str):
+        why = reserved(str(sym), row, field, prismatic)
+        if why is not None:
+            raise DHTableError(row, field, text, why)
+
+
 def _placeholders(d):
     """The table with each symbolic entry (a string) replaced by a number that passes the numeric
     checks, so that the one DH validator (:func:`manip.dhfile.table_from_dict`) checks the structure,
@@ -254,24 +294,34 @@ def from_dict(d: dict) -> SymTable:
     if convention not in ("standard", "modified"):
         raise DHTableError(None, "convention", convention, "expected standard or modified")
     joints, q = [], []
-    for i, r in enumerate(d["joints"], start=1):
+    rows = d["joints"]
+    prismatic = frozenset(
+        i for i, r in enumerate(rows, start=1) if isinstance(r, dict) and r.get("type") == "prismatic"
+    )
+
+    def value(x, i, f, scale=None):  # a parsed entry whose names are not manip's own (reserved)
+        out = _value(x, i, f, scale)
+        _check_names(out, i, f, x, prismatic)
+        return out
+
+    for i, r in enumerate(rows, start=1):
         if not isinstance(r, dict) or r.get("type") not in ("revolute", "prismatic"):
             raise DHTableError(i, "type", r.get("type") if isinstance(r, dict) else r, "expected revolute or prismatic")
         vals = {
-            f: _value(r.get(f, 0), i, f, deg if f in ("alpha", "theta") else mm) for f in ("a", "alpha", "d", "theta")
+            f: value(r.get(f, 0), i, f, deg if f in ("alpha", "theta") else mm) for f in ("a", "alpha", "d", "theta")
         }
-        mass = _value(r["mass"], i, "mass") if r.get("mass") is not None else None
-        com = [_value(c, i, "com", mm) for c in r["com"]] if r.get("com") is not None else None
+        mass = value(r["mass"], i, "mass") if r.get("mass") is not None else None
+        com = [value(c, i, "com", mm) for c in r["com"]] if r.get("com") is not None else None
         inertia = None
         if isinstance(r.get("inertia"), dict):
             v = {
-                k: _value(r["inertia"].get(k, 0), i, f"inertia.{k}") for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+                k: value(r["inertia"].get(k, 0), i, f"inertia.{k}") for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
             }
             inertia = [v["ixx"], v["ixy"], v["ixz"], v["ixy"], v["iyy"], v["iyz"], v["ixz"], v["iyz"], v["izz"]]
         joints.append(SymJoint(r["type"], mass=mass, com=com, inertia=inertia, **vals))
         q.append(sympy.Symbol(f"theta{i}" if r["type"] == "revolute" else f"d{i}", real=True))
     g = d.get("gravity", [0, 0, "-g"])
-    gravity = sympy.Matrix([_value(x, None, "gravity") for x in g])
+    gravity = sympy.Matrix([value(x, None, "gravity") for x in g])
     poses = []
     for key in ("base", "tool"):  # numeric poses, read as in the DH file format, made exact where they are
         if d.get(key) is None:

@@ -119,19 +119,46 @@ def time_optimal(
         limits["torque"] = _limit_vector(None, robot.effort_limit, n, "effort")
     geometric = _GeometricPath(traj, ta)
     grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
-    scale = dict.fromkeys(limits, 1.0)
-    for _ in range(3):  # verified: a limit exceeded between gridpoints is tightened by its overshoot
+    scale = dict.fromkeys(limits, 1.0 - MARGIN)
+    for _ in range(4):  # verified against the true limits; one exceeded is tightened by its overshoot
         result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()})
-        over = _overshoot(robot, result, limits, samples=max(2 * len(grid), 2000))
-        if all(r <= 1.0 + _TOL for r in over.values()):
-            break
+        over = peak_ratios(robot, result, limits)
+        if all(r <= 1.0 - _ROOM for r in over.values()):
+            return result
         for k, r in over.items():
-            if r > 1.0 + _TOL:
-                scale[k] /= r * (1.0 + _TOL)
-    return result
+            if r > 1.0 - _ROOM:
+                scale[k] *= (1.0 - MARGIN) / r
+    return _slowed(robot, result, limits)
 
 
-_TOL = 1e-4  # accepted overshoot of a limit between gridpoints
+#: the limits toppra is given are the true ones scaled by (1 - MARGIN): its gridpoints bound the
+#: motion, the ConstAccel pieces between them overshoot by up to ~2e-4 (velocity) and ~1e-4 (torque)
+MARGIN = 5e-4
+#: the result is accepted when every sampled ratio (:func:`peak_ratios`) is at most 1 - _ROOM: the
+#: room for a peak between its samples (9 per piece for qd and qdd, 3 for the torques)
+_ROOM = 1e-5
+
+
+def _slowed(robot, traj: Trajectory, limits: dict) -> Trajectory:
+    """``traj`` run slower, q(t / k), by the least factor k found that brings every ratio to at most
+    1 - _ROOM: qd scales by 1 / k, qdd by 1 / k^2, the torques' velocity and acceleration terms by 1 / k^2
+    (gravity not at all; the torque limits hold at rest wherever toppra found a timing)."""
+    k = 1.0
+    for _ in range(40):
+        over = peak_ratios(robot, _stretched(traj, k), limits)
+        worst = max(over.values())
+        if worst <= 1.0 - _ROOM:
+            return _stretched(traj, k)
+        k *= max(worst / (1.0 - 2.0 * _ROOM), 1.0 + 1e-4) ** 0.5
+    raise Infeasible(f"time_optimal: the retimed motion stays above its limits (ratios {over}) when slowed")
+
+
+def _stretched(traj: Trajectory, k: float) -> Trajectory:
+    """q(t / k): the same motion, k times as long (coefficient p of each piece divided by k^p)."""
+    if k == 1.0:
+        return traj
+    c = traj.coeffs / k ** np.arange(traj.coeffs.shape[1])[None, :, None]
+    return Trajectory(traj.breaks * k, c, name=traj.name, _checked=True)
 
 
 def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
@@ -168,20 +195,37 @@ def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
     return compose(geometric._traj, out._ss, out._velocities, out._ts, out._us)
 
 
-def _overshoot(robot, traj: Trajectory, limits: dict, samples: int) -> dict:
-    """Largest |value| / limit of each limited quantity, sampled densely."""
-    t = np.linspace(0.0, traj.duration, samples)
-    QD = traj.derivative(t, 1)
+def peak_ratios(robot: Robot, traj: Trajectory, limits: dict) -> dict[str, float]:
+    """The largest |value| / limit of each limited quantity ("velocity", "acceleration", "torque": the
+    keys of ``limits``, each [n x 2] of (-limit, limit)), sampled in every piece of the piecewise
+    polynomial on both sides of its breaks (where qdd jumps): 9 points a piece for qd and qdd, its ends
+    and middle for the torques (RNEA, friction excluded)."""
+    Q, QD, QDD = _piece_points(traj, np.linspace(0.0, 1.0, 9))
     out = {"velocity": float((np.abs(QD) / limits["velocity"][:, 1]).max())}
-    if "acceleration" in limits or "torque" in limits:
-        QDD = traj.derivative(t, 2)
     if "acceleration" in limits:
         out["acceleration"] = float((np.abs(QDD) / limits["acceleration"][:, 1]).max())
     if "torque" in limits:
-        Q = traj.derivative(t, 0)
-        tau = np.array([robot.inverse_dynamics(q, v, a, friction=False) for q, v, a in zip(Q, QD, QDD)])
+        rnea = functools.partial(robot.inverse_dynamics, friction=False)
+        Q, QD, QDD = (x.reshape(-1, 9, x.shape[-1])[:, ::4].reshape(-1, x.shape[-1]) for x in (Q, QD, QDD))
+        tau = np.array([rnea(q, v, a) for q, v, a in zip(Q, QD, QDD)])
         out["torque"] = float((np.abs(tau) / limits["torque"][:, 1]).max())
     return out
+
+
+def _piece_points(traj: Trajectory, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(q, qd, qdd) [K F x n] at the ``fractions`` [F] of each of the K pieces, from the piece's own
+    polynomial (so a fraction of 1 is the value just before the next break, not after it)."""
+    c, b = traj.coeffs, traj.breaks  # K x (d + 1) x n
+    p = np.arange(c.shape[1], dtype=float)
+    tau = np.diff(b)[:, None] * fractions[None, :]  # K x F
+    T = tau[:, :, None] ** p  # K x F x (d + 1)
+    Tm1 = np.concatenate([np.zeros_like(T[:, :, :1]), T[:, :, :-1]], axis=2)  # tau^(p-1)
+    Tm2 = np.concatenate([np.zeros_like(T[:, :, :2]), T[:, :, :-2]], axis=2)[:, :, : c.shape[1]]  # tau^(p-2)
+    n = c.shape[2]
+    q = (T @ c).reshape(-1, n)
+    qd = ((Tm1 * p) @ c).reshape(-1, n)
+    qdd = ((Tm2 * p * (p - 1)) @ c).reshape(-1, n)
+    return q, qd, qdd
 
 
 _PATH_CLASS: list = []
@@ -240,4 +284,4 @@ def compose(path: Trajectory, ss: ArrayLike, vs: ArrayLike, ts: ArrayLike, us: A
     return Trajectory(ts, out, name="time-optimal")
 
 
-__all__ = ["time_optimal", "compose", "Infeasible"]
+__all__ = ["time_optimal", "compose", "peak_ratios", "Infeasible", "MARGIN"]
