@@ -30,6 +30,7 @@ from ..control import max_inertia
 from ..errors import FileError, ManipError, RobotError
 from ..robot.robot import Robot
 from ..spatial import rot_to_euler
+from ..trajectory.timeopt import MARGIN
 from ..urdf import check_round_trip, to_dh
 from ..viewer import plot
 from ..viewer.viewer import Viewer
@@ -222,7 +223,8 @@ def _trajectory(robot, table, out_dir, quick):
     )
     lines.append(rp.table(["joint", "peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"], rows))
     lines.append(
-        f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f}"
+        f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f} "
+        f"(<= 1: time_optimal plans at {1 - MARGIN:g} of the limits and checks every piece against them)"
     )
     png = plot.trajectory(fast, out_dir / "trajectory.png", robot=robot, title=f"{robot.name}: time-optimal trajectory")
     summary = {

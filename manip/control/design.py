@@ -111,11 +111,14 @@ def _unit_times(zeta: float, band: float) -> tuple[float, float]:
         if not math.isfinite(hi):  # zeta near the top of the float range: times that overflow (named)
             return math.inf, math.inf
     with np.errstate(over="ignore", invalid="ignore"):
-        if hi - lo < 1e-12 * hi:  # zeta < ~1e-12: the exit lies within the float resolution of x_in
+        t = np.linspace(lo, hi, 200001)
+        outside = np.flatnonzero(np.abs(f(t) - 1.0) > band) if zeta > 1e-8 else []
+        if len(outside) == 0 or outside[-1] + 1 == len(t):
+            # zeta <= 1e-8: the envelope exceeds the band by a factor below exp(4 pi zeta) in the whole
+            # window, finer than its samples resolve; the exit lies within 4 pi / r of x_in (3e-7 of it)
             ts = hi
         else:
-            t = np.linspace(lo, hi, 200001)
-            k = np.flatnonzero(np.abs(f(t) - 1.0) > band)[-1]  # the last sample outside; the exit just after it
+            k = outside[-1]  # the last sample outside the band; the exit lies just after it
             ts = brentq(lambda s: abs(f(s) - 1.0) - band, t[k], t[k + 1])
         tr = np.linspace(0.0, rise_end, 200001)
         t10, t90 = (_first_crossing(f, tr, f(tr), level) for level in (0.1, 0.9))

@@ -126,7 +126,9 @@ def force_gains(
             "a softer contact or a heavier task mass)",
         )
     kp = m * wn * wn / k
-    kp = max((kp if math.isfinite(kp) else (wn / wc) * (wn / wc)) - 1.0, 0.0)  # m wn^2 alone may overflow
+    if not math.isfinite(kp) and wc > 0.0:  # m wn^2 alone may overflow: (wn / wc)^2 is the same
+        kp = (wn / wc) * (wn / wc)
+    kp = max(kp - 1.0, 0.0)
     kd = 2.0 * zeta * wn * m
     for gain in (kp, kd):
         _checks.finite(gain, *given, "the gains kp, kd")

@@ -211,7 +211,7 @@ def _value(x, row, field, scale=None):
 _CONSTANTS = frozenset({"I", "E", "oo", "zoo", "nan", "sin", "cos"})
 
 
-def reserved(name: str, row, field: str, prismatic: frozenset) -> str | None:
+def _reserved(name: str, row, field: str, prismatic: frozenset) -> str | None:
     """Why ``name`` may not name a parameter of row ``row``'s ``field`` (None: it may). Reserved are the
     symbols manip makes itself, which a parameter of the same name would silently become: the joint
     variables (theta<k> of any row, d<k> of a prismatic row k: ``prismatic`` holds those k), the
@@ -220,31 +220,29 @@ def reserved(name: str, row, field: str, prismatic: frozenset) -> str | None:
     :func:`~manip.symbolic.equations_of_motion` (m<k> is row k's ``mass`` only), the gravity
     symbol g (``gravity`` only) and the names of sympy's constants and functions."""
     if m := re.fullmatch(r"theta(\d+)", name):
-        return f"theta{m.group(1)} is the name of joint {m.group(1)}'s angle variable; name the parameter otherwise"
+        return f"theta{m.group(1)} is the name of joint {m.group(1)}'s angle variable"
     if (m := re.fullmatch(r"d(\d+)", name)) and int(m.group(1)) in prismatic:
-        return f"{name} is the variable of prismatic joint {m.group(1)}; name the parameter otherwise"
+        return f"{name} is the variable of prismatic joint {m.group(1)}"
     if m := re.fullmatch(r"([cs])(\d+)", name):
         fn = "cos" if m.group(1) == "c" else "sin"
-        return (
-            f"{name} is the printed shorthand of {fn}(theta{'+theta'.join(m.group(2))}); name the parameter otherwise"
-        )
+        return f"{name} is the printed shorthand of {fn}(theta{'+theta'.join(m.group(2))})"
     if re.fullmatch(r"\w+_d?dot", name):
-        return f"{name} reads as a joint velocity or acceleration of equations_of_motion; name the parameter otherwise"
+        return f"{name} reads as a joint velocity or acceleration of equations_of_motion"
     if (m := re.fullmatch(r"m(\d+)", name)) and (field != "mass" or int(m.group(1)) != row):
-        return f"{name} is the symbol of link {m.group(1)}'s mass (row {m.group(1)}'s mass only); name the parameter otherwise"
+        return f"{name} is the symbol of link {m.group(1)}'s mass (row {m.group(1)}'s mass only)"
     if name == "g" and field != "gravity":
-        return "g is the gravity symbol; name the parameter otherwise"
+        return "g is the gravity symbol"
     if name in _CONSTANTS:
-        return f"{name} prints as sympy's {name}; name the parameter otherwise"
+        return f"{name} prints as sympy's {name}"
     return None
 
 
 def _check_names(expr, row, field: str, text, prismatic: frozenset) -> None:
-    """DHTableError naming the row and the field when ``expr`` uses a reserved name (:func:`reserved`)."""
+    """DHTableError naming the row and the field when ``expr`` uses a reserved name (:func:`_reserved`)."""
     for sym in sorted(getattr(expr, "free_symbols", ()), key=str):
-        why = reserved(str(sym), row, field, prismatic)
+        why = _reserved(str(sym), row, field, prismatic)
         if why is not None:
-            raise DHTableError(row, field, text, why)
+            raise DHTableError(row, field, text, f"{why}: reserved, name the parameter otherwise")
 
 
 def _placeholders(d):
