@@ -45,7 +45,7 @@ if TYPE_CHECKING:
     from ..robot.robot import Robot
 
 MAX_TIME_LIMIT = 600.0  # [s]
-RATIO_SLACK = 1e-3  #: a certified trajectory's peak |qd| and |tau| may exceed the limits by this fraction
+RATIO_SLACK = 0.0  #: how far a certified peak |qd| and |tau| may exceed the limits: not at all (time_optimal)
 INERTIA_SAMPLES = 200  #: max_inertia's random configurations for the accelerations of ``torque=False``
 
 
