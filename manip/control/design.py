@@ -112,7 +112,7 @@ def _unit_times(zeta: float, band: float) -> tuple[float, float]:
             return math.inf, math.inf
     with np.errstate(over="ignore", invalid="ignore"):
         t = np.linspace(lo, hi, 200001)
-        outside = np.flatnonzero(np.abs(f(t) - 1.0) > band) if zeta > 1e-8 else []
+        outside = np.flatnonzero(np.abs(f(t) - 1.0) > band) if zeta > 1e-8 else np.zeros(0, dtype=int)
         if len(outside) == 0 or outside[-1] + 1 == len(t):
             # zeta <= 1e-8: the envelope exceeds the band by a factor below exp(4 pi zeta) in the whole
             # window, finer than its samples resolve; the exit lies within 4 pi / r of x_in (3e-7 of it)

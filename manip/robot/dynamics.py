@@ -78,6 +78,7 @@ class RobotDynamics:
     _k_nle: int | None
     _k_gravity: int | None
     _k_coriolis: int | None
+    _m_check: bool  # mass_matrix_can_overflow(model)
 
     if TYPE_CHECKING:  # Robot's, used by inverse_dynamics' wrench term
 
@@ -119,11 +120,13 @@ class RobotDynamics:
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia M(q) [nv x nv], full and symmetric (CRBA), including rotor inertia."""
         try:
-            # the diagonal is finite only if every entry is: M is positive definite, |M_ij| <= sqrt(M_ii M_jj)
-            # (a huge prismatic q overflows it); q is summed too, as M does not depend on q[0]. One fsum
-            # over both lists: M.trace() costs 3x more (numpy's reduction)
+            # q is summed, as M does not depend on q[0]. Where a joint translates (a huge prismatic q
+            # overflows M), M's diagonal is summed too: it is finite only if every entry is (M is
+            # positive definite, |M_ij| <= sqrt(M_ii M_jj)); one fsum over both lists (M.trace() costs
+            # 3x more). Without one, M is bounded whatever q is (see mass_matrix_can_overflow)
             M = _crba(self._model, self._data, q)
-            if _isfinite(_fsum(q.tolist() + M.diagonal().tolist())):  # type: ignore[union-attr]
+            qs = q.tolist()  # type: ignore[union-attr]
+            if _isfinite(_fsum(qs + M.diagonal().tolist()) if self._m_check else _fsum(qs)):
                 return M
         except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
@@ -274,6 +277,22 @@ class RobotDynamics:
         return _checks.overflow(names, tuple(arrays.values()), what)
 
 
+def mass_matrix_can_overflow(model: pin.Model) -> bool:
+    """Whether M(q) may overflow at some finite q: where a joint is not a rotation (a prismatic, planar
+    or free-flyer joint carries the bodies after it arbitrarily far), or where the bound of M's entries
+    over all configurations, sum of (inertia + mass (reach + lever)^2), is not far below the float range."""
+    turning = ("JointModelR", "JointModelSpherical")  # RX..RZ, RevoluteUnaligned, RUBX..; Spherical(ZYX)
+    if not all(j.shortname().startswith(turning) for j in model.joints[1:]):
+        return True
+    reach = sum(float(np.linalg.norm(p.translation)) for p in model.jointPlacements)
+    bound = 0.0
+    for Y in model.inertias:
+        arm = reach + float(np.linalg.norm(Y.lever))
+        bound += float(np.abs(Y.inertia).sum()) + Y.mass * arm * arm
+    bound += float(np.abs(model.armature).sum())
+    return not bound * max(model.nv, 1) ** 2 < 1e300
+
+
 def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(armature G^2 Jm, viscous G^2 B, Coulomb |G| Tc+, Coulomb |G| Tc-) [nv each] of a DH table."""
     arm, vis, cp, cn = (np.zeros(nv) for _ in range(4))
@@ -329,4 +348,4 @@ def max_inertia(robot: Robot, samples: int = 2000, seed: int = 0) -> tuple[np.nd
     return best, best_q
 
 
-__all__ = ["FAST_PATH_ERRORS", "RobotDynamics", "max_inertia", "motor_terms"]
+__all__ = ["FAST_PATH_ERRORS", "RobotDynamics", "mass_matrix_can_overflow", "max_inertia", "motor_terms"]

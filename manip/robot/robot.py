@@ -33,7 +33,7 @@ from ..urdf.joints import JointKind, joint_kind
 from ..urdf.read import find_srdf, package_roots, read_source
 from . import sentinels as _sentinels
 from .describe import robot_text
-from .dynamics import FAST_PATH_ERRORS, RobotDynamics, motor_terms
+from .dynamics import FAST_PATH_ERRORS, RobotDynamics, mass_matrix_can_overflow, motor_terms
 from .sampling import random_configurations
 
 _isfinite, _fsum = math.isfinite, math.fsum
@@ -151,6 +151,7 @@ class Robot(RobotDynamics):
         k = _sentinels.find(self._model, self._data, self._ee)
         self._k_rnea, self._k_nle, self._k_gravity, self._k_coriolis = k["rnea"], k["nle"], k["gravity"], k["coriolis"]
         self._k_fk, self._k_jacobian = k["fk"], k["jacobian"]
+        self._m_check = mass_matrix_can_overflow(self._model)  # the mass matrix's fast path sums M's diagonal
 
     # ---------------------------------------------------------------- loaders
 
