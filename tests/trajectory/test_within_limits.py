@@ -42,7 +42,6 @@ def _random_paths(robot, rng, count):
         yield mid + rng.uniform(-0.45, 0.45, (m, robot.nq)) * span
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("name", ["puma560", "panda"])
 def test_time_optimal_within_velocity_torque_and_acceleration_limits(name):
     """Dozens of random multi-waypoint paths (2-6 waypoints), with torque limits and with acceleration
@@ -54,7 +53,7 @@ def test_time_optimal_within_velocity_torque_and_acceleration_limits(name):
     np.testing.assert_allclose(pin.rnea(model, data, q0, v0, a0), robot.inverse_dynamics(q0, v0, a0, friction=False))
     rng = np.random.default_rng(26)
     worst = [0.0, 0.0, 0.0]
-    for k, W in enumerate(_random_paths(robot, rng, 16)):
+    for k, W in enumerate(_random_paths(robot, rng, 24)):
         acc = np.full(robot.nv, 3.0) if k % 2 else None
         traj = tr.time_optimal(robot, W, acc=acc, torque=acc is None, gridpoints=int(rng.integers(50, 400)))
         vel, QDD, torque = _independent_ratios(robot, traj)
@@ -67,3 +66,28 @@ def test_time_optimal_within_velocity_torque_and_acceleration_limits(name):
         assert reached >= 0.99, (k, reached)  # still time-optimal: some limit is ridden
         worst = [max(w, x) for w, x in zip(worst, (vel, accel, torque if acc is None else 0.0))]
     assert max(worst) <= 1.0 + ROUNDING
+
+
+class _Free:
+    """A scene with no obstacles (planning.retime's dense check then always passes)."""
+
+    checks = 0
+
+    def first_collision(self, Q, resolution):
+        return None
+
+
+@pytest.mark.parametrize("name", ["puma560", "panda"])
+def test_retimed_plans_within_their_limits(name):
+    """planning.retime (time_optimal on the waypoints, or segment by segment) under the torque limits:
+    within them, and the planner certifies without slack (RATIO_SLACK = 0)."""
+    from manip.planning import planner
+    from manip.planning.retime import retime
+
+    assert planner.RATIO_SLACK == 0.0
+    robot = Robot.load(name)
+    rng = np.random.default_rng(49)
+    for W in _random_paths(robot, rng, 8):
+        traj, info = retime(robot, _Free(), W, 0.05)
+        vel, _, torque = _independent_ratios(robot, traj)
+        assert vel <= 1.0 + ROUNDING and torque <= 1.0 + ROUNDING, (vel, torque, info)
