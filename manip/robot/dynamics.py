@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -77,6 +78,7 @@ class RobotDynamics:
     _k_nle: int | None
     _k_gravity: int | None
     _k_coriolis: int | None
+    _m_check: bool  # mass_matrix_can_overflow(model)
 
     if TYPE_CHECKING:  # Robot's, used by inverse_dynamics' wrench term
 
@@ -93,7 +95,13 @@ class RobotDynamics:
     def friction(self, v: ArrayLike) -> np.ndarray:
         """Joint friction torques tau_f(v) [nv, N m or N] of the motor model (a DH table's ``motor``
         data): G^2 B v + |G| Tc(sign v), zero where v = 0 (notes, chapter 5); zeros without motor data."""
-        return np.array(self._friction_list(np.asarray(v, dtype=float).tolist()))
+        (v,) = self._checked(v=v)
+        return self._finite(
+            np.array(self._friction_list(v.tolist())), self._friction_array, "the friction torques", v=v
+        )
+
+    def _friction_array(self, v: np.ndarray) -> np.ndarray:
+        return np.array(self._friction_list(v.tolist()))
 
     def _friction_list(self, v: list, plus=_ZEROS) -> list:
         """``plus + tau_f(v)`` on Python floats (lists): 6 joints cost about 1 us, half of what the
@@ -112,12 +120,20 @@ class RobotDynamics:
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia M(q) [nv x nv], full and symmetric (CRBA), including rotor inertia."""
         try:
+            # q is summed, as M does not depend on q[0]. Where a joint translates (a huge prismatic q
+            # overflows M), M's diagonal is summed too: it is finite only if every entry is (M is
+            # positive definite, |M_ij| <= sqrt(M_ii M_jj)); one fsum over both lists (M.trace() costs
+            # 3x more). Without one, M is bounded whatever q is (see mass_matrix_can_overflow)
             M = _crba(self._model, self._data, q)
-            if _isfinite(_fsum(q.tolist())):  # type: ignore[union-attr]
+            qs = q.tolist()  # type: ignore[union-attr]
+            if _isfinite(_fsum(qs + M.diagonal().tolist()) if self._m_check else _fsum(qs)):
                 return M
         except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
         (q,) = self._checked(q=q)
+        return self._finite(self._crba(q), self._crba, "the mass matrix", q=q)
+
+    def _crba(self, q: np.ndarray) -> np.ndarray:
         return _crba(self._model, self._data, q)
 
     def coriolis(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
@@ -135,7 +151,8 @@ class RobotDynamics:
         except FAST_PATH_ERRORS:
             pass
         q, v = self._checked(q=q, v=v)
-        return _finite_result(_coriolis(self._model, self._data, q, v), "v", "Coriolis terms")
+        C = _coriolis(self._model, self._data, q, v)
+        return self._finite(C, lambda q, v: _coriolis(self._model, self._data, q, v), "the Coriolis terms", q=q, v=v)
 
     def gravity(self, q: ArrayLike) -> np.ndarray:
         """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
@@ -146,7 +163,9 @@ class RobotDynamics:
         except FAST_PATH_ERRORS:
             pass
         (q,) = self._checked(q=q)
-        return _gravity(self._model, self._data, q)
+        return self._finite(
+            _gravity(self._model, self._data, q), lambda q: _gravity(self._model, self._data, q), "the torques", q=q
+        )
 
     def nonlinear_effects(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         """C(q, v) v + g(q) [nv] (no friction)."""
@@ -157,7 +176,8 @@ class RobotDynamics:
         except FAST_PATH_ERRORS:
             pass
         q, v = self._checked(q=q, v=v)
-        return _finite_result(_nle(self._model, self._data, q, v), "v", "torques")
+        h = _nle(self._model, self._data, q, v)
+        return self._finite(h, lambda q, v: _nle(self._model, self._data, q, v), "the torques", q=q, v=v)
 
     def inverse_dynamics(
         self,
@@ -187,44 +207,90 @@ class RobotDynamics:
                 raise ValueError
         except FAST_PATH_ERRORS:
             q, v, a = self._checked(q=q, v=v, a=a)
-            tau = _rnea(self._model, self._data, q, v, a)
-            if friction and self._has_friction:
-                tau += self.friction(v)
-            _finite_result(tau, "a", "torques")
+            fric = friction and self._has_friction
+
+            def call(q, v, a):
+                tau = _rnea(self._model, self._data, q, v, a)
+                return np.array(self._friction_list(v.tolist(), tau.tolist())) if fric else tau
+
+            tau = self._finite(call(q, v, a), call, "the torques", q=q, v=v, a=a)
         if wrench is not None:
-            tau += self.jacobian(q, frame).T @ _checks.array(wrench, (6,), "wrench")
+            F = _checks.array(wrench, (6,), "wrench")
+            with np.errstate(over="ignore", invalid="ignore"):
+                tau = tau + self.jacobian(q, frame).T @ F
+            if not np.isfinite(tau).all():
+                raise _checks.overflow("wrench", F, "the torques")
         return tau
 
     def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, friction: bool = True) -> np.ndarray:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
         fric = friction and self._has_friction
         try:
-            a = _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau)
+            a = _aba(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
             if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]  # summed whole, as in RNEA
                 return a
         except FAST_PATH_ERRORS:
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
-        return _finite_result(
-            _aba(self._model, self._data, q, v, tau - self.friction(v) if fric else tau), "tau", "accelerations"
-        )
+
+        def call(q, v, tau):
+            return _aba(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)
+
+        return self._finite(call(q, v, tau), call, "the accelerations", q=q, v=v, tau=tau)
 
     def kinetic_energy(self, q: ArrayLike, v: ArrayLike) -> float:
         """Kinetic energy [J] = v^T M v / 2, rotors included (Pinocchio adds armature v^2 / 2)."""
         q, v = self._checked(q=q, v=v)
-        return float(pin.computeKineticEnergy(self._model, self._data, q, v))
+        e = pin.computeKineticEnergy(self._model, self._data, q, v)
+        if _isfinite(e):
+            return float(e)
+        energy = pin.computeKineticEnergy
+        raise self._overflow(lambda q, v: energy(self._model, self._data, q, v), "the kinetic energy", q=q, v=v)
 
     def potential_energy(self, q: ArrayLike) -> float:
         """Gravitational potential energy [J] (zero at the world origin's height)."""
         (q,) = self._checked(q=q)
-        return float(pin.computePotentialEnergy(self._model, self._data, q))
+        e = pin.computePotentialEnergy(self._model, self._data, q)
+        if _isfinite(e):
+            return float(e)
+        raise self._overflow(
+            lambda q: pin.computePotentialEnergy(self._model, self._data, q), "the potential energy", q=q
+        )
+
+    def _finite(self, x: np.ndarray, call: Callable[..., Any], what: str, **arrays: np.ndarray) -> np.ndarray:
+        """x when it is finite, else the ShapeError of :meth:`_overflow` (``x = call(*arrays)``)."""
+        if np.isfinite(x).all():
+            return x
+        raise self._overflow(call, what, **arrays)
+
+    def _overflow(self, call: Callable[..., Any], what: str, **arrays: np.ndarray) -> _checks.ShapeError:
+        """The ShapeError for finite inputs whose result ``call(*arrays)`` overflows (tau = 1e308, v =
+        1e160 in the kinetic energy, a prismatic q = 1e200 in M): it names the first argument that,
+        made moderate (q: the neutral configuration; v, a, tau: clipped to [-1, 1]), makes the
+        result finite, or all of them (comma-separated) when none alone does."""
+        for name, x in arrays.items():
+            trial = dict(arrays, **{name: pin.neutral(self._model) if name == "q" else np.clip(x, -1.0, 1.0)})
+            with np.errstate(all="ignore"):
+                if np.isfinite(call(*trial.values())).all():
+                    return _checks.overflow(name, x, what)
+        names = ", ".join(arrays)
+        return _checks.overflow(names, tuple(arrays.values()), what)
 
 
-def _finite_result(x: np.ndarray, argument: str, what: str) -> np.ndarray:
-    """x, or a ShapeError: finite inputs so large that the result overflows (tau = 1e308)."""
-    if not np.isfinite(x).all():
-        raise _checks.ShapeError(argument, f"values small enough for finite {what}", f"{what} that overflow to inf")
-    return x
+def mass_matrix_can_overflow(model: pin.Model) -> bool:
+    """Whether M(q) may overflow at some finite q: where a joint is not a rotation (a prismatic, planar
+    or free-flyer joint carries the bodies after it arbitrarily far), or where the bound of M's entries
+    over all configurations, sum of (inertia + mass (reach + lever)^2), is not far below the float range."""
+    turning = ("JointModelR", "JointModelSpherical")  # RX..RZ, RevoluteUnaligned, RUBX..; Spherical(ZYX)
+    if not all(j.shortname().startswith(turning) for j in model.joints[1:]):
+        return True
+    reach = sum(float(np.linalg.norm(p.translation)) for p in model.jointPlacements)
+    bound = 0.0
+    for Y in model.inertias:
+        arm = reach + float(np.linalg.norm(Y.lever))
+        bound += float(np.abs(Y.inertia).sum()) + Y.mass * arm * arm
+    bound += float(np.abs(model.armature).sum())
+    return not bound * max(model.nv, 1) ** 2 < 1e300
 
 
 def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -282,4 +348,4 @@ def max_inertia(robot: Robot, samples: int = 2000, seed: int = 0) -> tuple[np.nd
     return best, best_q
 
 
-__all__ = ["FAST_PATH_ERRORS", "RobotDynamics", "max_inertia", "motor_terms"]
+__all__ = ["FAST_PATH_ERRORS", "RobotDynamics", "mass_matrix_can_overflow", "max_inertia", "motor_terms"]
