@@ -151,16 +151,22 @@ def test_sigterm_at_each_stage_of_workspace_exits_143_with_the_whole_set_or_noth
 
 @pytest.mark.slow  # five real runs of manip workspace (up to 10 s each)
 def test_sigterm_after_a_delay_exits_143_with_the_whole_set_or_nothing(tmp_path):
-    """Unpatched `manip workspace`, SIGTERM 0, 0.5, 2, 5 and 9 s after its handler is installed (from
+    """Unpatched `manip workspace`, SIGTERM 0, 0.5, 1, 2 and 4 s after its handler is installed (from
     the start to the writing of its files on an idle machine)."""
-    for i, delay in enumerate((0.0, 0.5, 2.0, 5.0, 9.0)):
+    stopped = 0
+    for i, delay in enumerate((0.0, 0.5, 1.0, 2.0, 4.0)):
         cwd = tmp_path / f"run{i}"
         cwd.mkdir()
         child = _Child(WORKSPACE, cwd)
         child.wait_for_handler()
         time.sleep(delay)
+        if child.proc.poll() is not None:  # done before the signal (a quiet machine): a whole, clean run
+            assert child.proc.returncode == 0 and _whole_or_nothing(cwd / "o", WORKSPACE_SET) == "whole"
+            continue
         assert child.terminate() == 143, (delay, child.err[-2000:])
         _whole_or_nothing(cwd / "o", WORKSPACE_SET)
+        stopped += 1
+    assert stopped >= 2  # the early signals always land while the command runs
 
 
 @pytest.mark.slow  # manip demo --quick up to its 4th file (about 15 s)

@@ -88,6 +88,6 @@ def test_retimed_plans_within_their_limits(name):
     robot = Robot.load(name)
     rng = np.random.default_rng(49)
     for W in _random_paths(robot, rng, 8):
-        traj, info = retime(robot, _Free(), W, 0.05)
+        traj, info = retime(robot, _Free(), W, 0.05, certified=False)  # limits only: no scene to certify
         vel, _, torque = _independent_ratios(robot, traj)
         assert vel <= 1.0 + ROUNDING and torque <= 1.0 + ROUNDING, (vel, torque, info)
