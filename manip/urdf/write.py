@@ -21,7 +21,13 @@ Visuals: a cylinder along each joint axis and one between consecutive frame orig
 ``radius`` (default :func:`link_radius`). Each visual is also written as a ``<collision>`` element of
 the same shape and pose, so that :class:`manip.collision.Scene` checks what the viewer shows, except
 a prismatic joint's stroke rod: it slides through the previous link's housing by design (the
-Stanford arm's boom through its shoulder), so it would collide with it in most configurations.
+Stanford arm's boom through its shoulder), so it would collide with it in most configurations; and
+except where joints meet at one point (the Puma's shoulder and wrist): there the housings are one
+ball and the other links keep clear of it (:mod:`manip.urdf.clearance`), so that no two links that
+are not neighbours touch in every configuration. Each such point is noted in the file.
+
+:func:`check_model` compares a model built from the table with the table's DH product;
+:meth:`manip.Robot.from_dh` calls it on every build.
 """
 
 from __future__ import annotations
@@ -35,8 +41,9 @@ from lxml import etree
 
 from .._util.version import __version__
 from ..dh.table import DHTable, dh_matrix
-from ..errors import ArgumentTypeError
+from ..errors import ArgumentTypeError, DHTableError
 from ..spatial import transform
+from . import clearance
 from .read import load
 
 DEFAULT_LIMITS = {"revolute": (-math.pi, math.pi), "prismatic": (-1.0, 1.0)}
@@ -77,6 +84,7 @@ def from_dh(table: DHTable) -> str:
     if table.inertia_check != "physical":  # read back by manip.urdf.load, so that the URDF loads as the table did
         notes.append(f"inertia_check={table.inertia_check} (the table's: its inertias are a published model's)")
     r = _radius(table)
+    notes += clearance.notes(table, r)
     visuals: dict[str, list] = defaultdict(list)
     inertials: dict[str, object] = {}
     order = ["base", "link0"]  # link names, parents first
@@ -123,12 +131,13 @@ def from_dh(table: DHTable) -> str:
     visuals[prev].append(_visual(transform(p=table.tool[:3, 3]), yd.Sphere(1.3 * r), "manip_tool"))
     joints.append(_fixed(f"link{table.n}_to_tool", prev, "tool", table.tool))
     order.append("tool")
+    zoned = clearance.link_zones(table, r)
     links = [
         yd.Link(
             name,
             inertial=inertials.get(name),
             visuals=visuals[name],
-            collisions=_collisions(name, [v for v in visuals[name] if v.geometry.box is None]),
+            collisions=_collisions(name, clearance.shapes(visuals[name], zoned.get(name), r)),
         )
         for name in order
     ]
@@ -155,11 +164,11 @@ def _fixed(name, parent, child, origin):
     return yd.Joint(name, type="fixed", parent=parent, child=child, origin=np.array(origin, dtype=float))
 
 
-def _collisions(link: str, visuals: list) -> list:
-    """The link's visuals again, as collision elements (same shapes, same origins)."""
+def _collisions(link: str, shapes: list) -> list:
+    """The link's collision elements [(origin, geometry)], named ``{link}_{k}``."""
     import yourdfpy as yd
 
-    return [yd.Collision(name=f"{link}_{k}", origin=v.origin, geometry=v.geometry) for k, v in enumerate(visuals)]
+    return [yd.Collision(name=f"{link}_{k}", origin=T, geometry=g) for k, (T, g) in enumerate(shapes)]
 
 
 def _radius(table: DHTable) -> float:
@@ -210,7 +219,8 @@ def _joint_visual(jtype: str, r: float, lo: float, hi: float) -> list:
     import yourdfpy as yd
 
     if jtype == "revolute":
-        return [_visual(np.eye(4), yd.Cylinder(radius=1.6 * r, length=4.0 * r), "manip_joint")]
+        housing = yd.Cylinder(radius=clearance.HOUSING_RADIUS * r, length=clearance.HOUSING_LENGTH * r)
+        return [_visual(np.eye(4), housing, clearance.HOUSING_MATERIAL)]
     stroke = max(hi - lo, 2.0 * r)
     return [
         _visual(transform(p=[0.0, 0.0, -stroke / 2]), yd.Box(size=np.array([1.4 * r, 1.4 * r, stroke])), "manip_joint")
@@ -237,6 +247,65 @@ def _dynamics(j):
     return yd.Dynamics(damping=m.gear**2 * m.viscous, friction=abs(m.gear) * (m.coulomb[0] - m.coulomb[1]) / 2)
 
 
+#: largest entry-wise |Pinocchio FK - DH product| [m, per metre of the robot's size] that a model built
+#: from a table may show (:func:`check_model`); a faithful conversion gives ~1e-15
+FK_TOL = 1e-9
+CHECK_NAMED = 2  #: named configurations of a table that :func:`check_model` compares at (the first ones)
+_PATTERN = np.array([0.7, -1.3, 2.1, -0.4, 1.7, -2.6, 0.2, -0.9])  # check configurations, rad (x 0.2: m)
+
+
+def fk_error(table: DHTable, model: pin.Model, Q: np.ndarray) -> tuple[float, np.ndarray, str]:
+    """(largest |FK - DH product| entry, the configuration, the frame) over the configurations Q [N x n]
+    and the frames ``link0`` .. ``link{n}`` and ``tool`` of a model built from ``table``. A NaN counts as
+    infinitely far."""
+    data = model.createData()
+    names = link_names(table) + ["tool"]
+    ids = [model.getFrameId(name) for name in names]
+    worst, where = -1.0, (Q[0], names[0])
+    for q in Q:
+        pin.framesForwardKinematics(model, data, q)
+        got = np.array([data.oMf[fid].homogeneous for fid in ids])
+        err = np.abs(got - np.array(table.frames(q))).max(axis=(1, 2))
+        err[np.isnan(err)] = math.inf
+        k = int(np.argmax(err))
+        if err[k] > worst:
+            worst, where = float(err[k]), (q, names[k])
+    return worst, where[0], where[1]
+
+
+def check_configurations(table: DHTable, model: pin.Model) -> np.ndarray:
+    """The configurations [N x n] at which :func:`check_model` compares: zero, the table's first
+    :data:`CHECK_NAMED` named configurations, and two inside the joint limits."""
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    scale = np.array([1.0 if j.revolute else 0.2 for j in table.joints])
+    pattern = np.resize(_PATTERN, table.n) * scale
+    named = list(table.configurations.values())[:CHECK_NAMED]
+    rows = [np.zeros(table.n), *(np.array(q) for q in named)]
+    rows += [np.clip(pattern, lo, hi), np.clip(-0.5 * pattern[::-1], lo, hi)]
+    return np.array(rows)
+
+
+def check_model(table: DHTable, model: pin.Model) -> float:
+    """Refuse a model whose FK is not the table's DH product (to :data:`FK_TOL` per metre of size) at
+    :func:`check_configurations`; returns the largest difference found.
+
+    Raises:
+        DHTableError: naming the table, the configuration, the frame and the difference.
+    """
+    worst, q, frame = fk_error(table, model, check_configurations(table, model))
+    size = 1.0 + sum(abs(j.a) + abs(j.d) for j in table.joints)
+    size += float(np.abs(table.base[:3, 3]).sum() + np.abs(table.tool[:3, 3]).sum())
+    if not worst <= FK_TOL * size:
+        raise DHTableError(
+            None,
+            "table",
+            table.name or "dh_robot",
+            f"the model built from it is not its DH product: frame {frame} differs by {worst:.3g} at q = "
+            f"{np.array2string(np.asarray(q), precision=4, threshold=12)} (tolerance {FK_TOL * size:.3g})",
+        )
+    return worst
+
+
 def check_round_trip(table: DHTable, xml: str | None = None, n: int = 100, seed: int = 0) -> float:
     """Largest |Pinocchio FK of the URDF - the DH product| over ``n`` random configurations.
 
@@ -245,13 +314,6 @@ def check_round_trip(table: DHTable, xml: str | None = None, n: int = 100, seed:
     table has none). A faithful conversion gives ~1e-15.
     """
     model = load(from_dh(table) if xml is None else xml, inertia_check=table.inertia_check)
-    data = model.createData()
-    ids = [model.getFrameId(name) for name in link_names(table) + ["tool"]]
     rng = np.random.default_rng(seed)
-    worst = 0.0
-    for q in rng.uniform(model.lowerPositionLimit, model.upperPositionLimit, size=(n, table.n)):
-        pin.framesForwardKinematics(model, data, q)
-        expected = table.frames(q)
-        for fid, T in zip(ids, expected):
-            worst = max(worst, float(np.abs(data.oMf[fid].homogeneous - T).max()))
-    return worst
+    Q = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit, size=(n, table.n))
+    return fk_error(table, model, Q)[0] if n else 0.0

@@ -88,12 +88,20 @@ def test_self_pairs_are_pinocchios_srdf_pairs_less_adjacent_links(panda):
     assert rules == {"checked", "same body", "adjacent", "srdf"}
 
 
-def test_always_in_collision_rule_removes_the_puma_wrist_pairs():
-    s = Scene(Robot.load("puma560"), samples=300)
+def test_always_in_collision_rule_removes_a_built_in_contact():
+    # a DH robot's generated geometry keeps non-neighbour links apart (tests/dh/test_clearance.py): give
+    # link1 of planar3 a ball that holds the whole arm, so that link3 touches it in every configuration
+    xml = Robot.load("planar3").urdf
+    ball = '<collision name="ball"><origin xyz="0 0 0"/><geometry><sphere radius="3.0"/></geometry></collision>'
+    at = xml.index("<visual>", xml.index('<link name="link1_root">'))
+    robot = Robot.from_urdf(xml[:at] + ball + xml[at:], name="planar3_ball")
+    s = Scene(robot, samples=300)
     always = [p for p in s.pairs() if p.rule.startswith("always in collision")]
     assert always and all(not p.checked for p in always)
-    # the wrist's three joint cylinders meet at the wrist centre: links 4 and 6 always touch
-    assert any({p.body_a, p.body_b} == {"link4", "link6"} for p in always)
+    # exactly the ball (link1_root's first geometry) against each of link 3's three
+    assert sorted((p.a, p.b) for p in always) == [
+        ("link1_root_0", g) for g in ("link3_0", "link3_root_0", "link3_root_1")
+    ]
     Q = s.robot.random_q(np.random.default_rng(0), 100)
     assert not s.in_collision_batch(Q).all()
 
