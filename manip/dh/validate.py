@@ -7,6 +7,7 @@ Every check raises :class:`~manip.errors.DHTableError` naming the row, the field
 from __future__ import annotations
 
 import math
+import re
 from typing import TYPE_CHECKING, Mapping  # noqa: UP035
 
 import numpy as np
@@ -64,17 +65,32 @@ def check_vector(value, n: int, row, fld: str) -> np.ndarray:
     return np.array([check_number(v, row, fld) for v in value])
 
 
+#: how far [|R^T R - I| + |det R - 1|] a base or tool rotation may be from a rotation: Pinocchio builds
+#: the nearest rotation, so the model's FK would differ from the table's product by about this much
+ROTATION_TOL = 1e-10
+#: [rad] largest |alpha| or |theta| of a row: two turns (a DH twist or offset is an angle in (-pi, pi]; far
+#: beyond, sin and cos of it no longer give the same model in the URDF as in the table's product)
+MAX_ANGLE = 4 * math.pi
+
+
 def check_pose(T, key: str) -> np.ndarray:
-    """A 4x4 homogeneous transform whose rotation block is a rotation (the ``base`` or ``tool``)."""
+    """A 4x4 homogeneous transform whose rotation block is a rotation to :data:`ROTATION_TOL` (the
+    ``base`` or ``tool``)."""
     try:
         A = _checks.pose(T, key)
     except ManipError as exc:
         raise DHTableError(None, key, T, str(exc)) from None
 
     try:
-        as_rotation(A[:3, :3], key)
+        as_rotation(A[:3, :3], key, tol=ROTATION_TOL)
     except NotARotation as exc:
-        raise DHTableError(None, key, T, str(exc)) from None
+        raise DHTableError(
+            None,
+            key,
+            T,
+            f"{exc} beyond {ROTATION_TOL:g}: a model built from it would not be the table's (give xyz/rpy, or "
+            "the matrix to full precision)",
+        ) from None
     return A
 
 
@@ -97,14 +113,46 @@ def check_name(name, row, fld: str) -> str:
     return name
 
 
+#: the names that :func:`manip.urdf.from_dh` gives to what it generates around the table's joints (and
+#: Pinocchio's root frame): a joint of the same name would make two frames of one name, so that
+#: ``robot.fk(q, "link1")`` returns the joint's frame instead of DH frame 1
+GENERATED_NAMES = ("universe", "base", "tool", "base_to_link0")
+_GENERATED = re.compile(r"link[0-9]+(_root|_root_to_link[0-9]+|_to_tool)?")
+
+
+def check_name_free(name: str, row, fld: str = "name") -> str:
+    """A joint name that is none of the names the URDF generator gives its links and fixed joints:
+    ``base``, ``tool``, ``base_to_link0``, ``link<k>``, ``link<k>_root``, ``link<k>_root_to_link<k>``,
+    ``link<k>_to_tool``, nor Pinocchio's ``universe`` (DHTableError naming the clash)."""
+    if name in GENERATED_NAMES or _GENERATED.fullmatch(name):
+        m = re.fullmatch(r"link([0-9]+)", name)
+        what = f"the generated link of DH frame {int(m.group(1))}" if m else "a generated link or fixed joint"
+        raise DHTableError(
+            row,
+            fld,
+            name,
+            f"clashes with {what} (the URDF generator names them base, tool, link<k>, link<k>_root, base_to_link0, "
+            "link<k>_root_to_link<k>, link<k>_to_tool; Pinocchio's root is universe): rename the joint",
+        )
+    return name
+
+
 def check_joint(j: DHJoint, row) -> dict:
     """The checked, normalised fields of a DHJoint as it is built (its ``__post_init__`` sets them;
     nothing here writes into the joint)."""
     if j.type not in JOINT_TYPES:
         raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
     if j.name is not None:
-        check_name(j.name, row, "name")
+        check_name_free(check_name(j.name, row, "name"), row)
     out: dict = {fld: check_number(getattr(j, fld), row, fld) for fld in ("a", "alpha", "d", "theta")}
+    for fld in ("alpha", "theta"):
+        if abs(out[fld]) > MAX_ANGLE:
+            raise DHTableError(
+                row,
+                fld,
+                out[fld],
+                f"more than two turns ({MAX_ANGLE:.6g} rad) is not a DH angle: reduce it modulo 2 pi",
+            )
     if j.limits is not None:
         lo, hi = check_vector(j.limits, 2, row, "limits")
         if lo > hi:

@@ -27,7 +27,7 @@ from ..dh.table import DHTable
 from ..distributed import built
 from ..errors import ArgumentError, FileError, FrameNotFound, MissingDependency, OptionError, RobotError
 from ..limits import LIMIT_SLACK, MAX_SAMPLES
-from ..urdf import from_dh, load
+from ..urdf import check_model, from_dh, load
 from ..urdf.ee import default_ee
 from ..urdf.joints import JointKind, joint_kind
 from ..urdf.read import find_srdf, package_roots, read_source
@@ -232,11 +232,16 @@ class Robot(RobotDynamics):
     def from_dh(cls, table_or_path: DHTable | PathLike, ee: str | None = None) -> Robot:
         """A Robot from a :class:`~manip.dh.DHTable` or a DH YAML file, through :func:`manip.urdf.from_dh`.
 
-        The default end effector is the ``tool`` frame; ``link{i}`` is DH frame i.
+        The default end effector is the ``tool`` frame; ``link{i}`` is DH frame i. The model's FK is
+        compared with the table's DH product at a few configurations (:func:`manip.urdf.check_model`).
+
+        Raises:
+            DHTableError: the table is invalid, or the model built from it differs from its DH product.
         """
         table = table_or_path if isinstance(table_or_path, DHTable) else DHTable.load(table_or_path)
         xml = from_dh(table)
         model = load(xml, inertia_check=table.inertia_check)
+        check_model(table, model)  # the model is the table's DH product, or a DHTableError says where not
         model.gravity.linear = np.array(table.gravity)
         return cls(model, ee=ee or "tool", name=table.name, table=table, urdf=xml)
 
