@@ -12,15 +12,16 @@ So the collision geometry (not the visuals) keeps the links apart at such a poin
 run of revolute joints k..m whose points P_k .. P_m (the origins of the moving URDF links) lie within
 :data:`CLUSTER` link radii of each other along the chain:
 
-* link k (the cluster's first moving link) carries one ball about P_k that holds every housing of
-  the cluster: radius the housing's half diagonal plus the chain length of the cluster;
-* links k+1..m carry no housing, and every rod and the tool ball of theirs is cut back to outside a
-  ball about their own joint point, :data:`GAP` link radii (plus a rod's radius where the rod does
-  not point away from the joint) beyond the first ball.
+* link m (the cluster's last moving link: the Puma's hand, its upper arm) carries one ball about P_m
+  that holds every housing of the cluster: radius the housing's half diagonal plus the chain length
+  of the cluster;
+* links k..m-1 carry no housing, and every rod of theirs and of link k-1 (the link that leads into
+  the cluster: the Puma's forearm, its pedestal) is cut back to outside that ball, :data:`GAP` link
+  radii beyond it (plus a rod's radius where the rod does not point at the ball's centre).
 
-The link before the cluster (k-1) and link k are neighbours (a checker skips that pair), link k-1
-and links k+1..m are kept :data:`GAP` radii apart where the arm is stretched, and touch only where
-it really folds. A joint alone at its point is unchanged: its collision geometry is its visuals.
+So the links that meet at the point are kept :data:`GAP` radii apart where the arm is stretched, and
+touch only where it really folds; the ball covers what was cut away but that gap. A joint alone at
+its point is unchanged: its collision geometry is its visuals.
 """
 
 from __future__ import annotations
@@ -42,13 +43,15 @@ HOUSING_MATERIAL = "manip_joint"  #: the material of the housings (and stroke ro
 
 @dataclass(frozen=True)
 class Zone:
-    """The clearance rule of one moving link of a cluster: ``owner`` (link k: its housing becomes a
-    ball of ``radius`` [m] about its joint point) or not (its shapes are cut back to outside the
-    ball of ``radius`` about its own joint point); ``rows`` are the cluster's joints (1-based)."""
+    """A clearance rule of one moving link at one cluster: ``owner`` (link m: its housing becomes the
+    ball of ``radius`` [m] about its joint point) or not (link k-1 .. m-1: its rods are cut back to
+    outside the ball of ``radius`` about the centre given with the rule; links k..m-1 lose their
+    housings); ``rows`` are the cluster's joints (1-based)."""
 
     owner: bool
     radius: float
     rows: tuple[int, ...]
+    keeps_housing: bool = False  #: link k-1 keeps its own housing (it is not at the cluster's point)
 
 
 def _step(table: DHTable, i: int) -> float:
@@ -60,94 +63,113 @@ def _step(table: DHTable, i: int) -> float:
     return math.hypot(nxt.a, nxt.d)
 
 
-def zones(table: DHTable, r: float) -> dict[int, Zone]:
-    """{joint (1-based): Zone} for the joints of every cluster of two or more joints."""
-    out: dict[int, Zone] = {}
-    i = 1
-    while i <= table.n:
-        m, chain = i, [0.0]  # chain[j]: the chain length from P_i to P_{i + j}
+def zones(table: DHTable, r: float) -> list[tuple[int, int, Zone]]:
+    """(link j, centre joint c, Zone) for every cluster of two or more joints: the rule of link j
+    (0 = the base), whose centre is joint c's point."""
+    out: list[tuple[int, int, Zone]] = []
+    k = 1
+    while k <= table.n:
+        m, chain = k, [0.0]  # chain[j]: the chain length from P_k to P_{k + j}
         while (
             table.joints[m - 1].revolute and m < table.n and table.joints[m].revolute and _step(table, m) <= CLUSTER * r
         ):
             chain.append(chain[-1] + _step(table, m))
             m += 1
-        if m > i:
+        if m > k:
             ball = math.hypot(HOUSING_RADIUS, HOUSING_LENGTH / 2) * r + chain[-1]
-            rows = tuple(range(i, m + 1))
-            out[i] = Zone(True, ball, rows)
-            for j in range(i + 1, m + 1):
-                out[j] = Zone(False, ball + chain[j - i] + GAP * r, rows)
-        i = m + 1
+            rows = tuple(range(k, m + 1))
+            out.append((m, m, Zone(True, ball, rows)))
+            out.append((k - 1, k, Zone(False, ball + chain[-1] + GAP * r, rows, keeps_housing=True)))
+            out += [(j, j, Zone(False, ball + chain[-1] - chain[j - k] + GAP * r, rows)) for j in range(k, m)]
+        k = m + 1
     return out
 
 
-def link_zones(table: DHTable, r: float) -> dict[str, tuple[np.ndarray, Zone]]:
-    """{URDF link name: (its joint point [3, in that link's frame], Zone)} for the links of clusters."""
-    out = {}
-    for i, zone in zones(table, r).items():
-        if table.convention == "standard":
-            j = table.joints[i - 1]
-            fixed = dh_matrix(j.a, j.alpha, 0.0, 0.0)  # link{i}_root -> link{i}
-            out[f"link{i}_root"] = (np.zeros(3), zone)
-            out[f"link{i}"] = (-fixed[:3, :3].T @ fixed[:3, 3], zone)
-        else:
-            out[f"link{i}"] = (np.zeros(3), zone)
+def _point(table: DHTable, link: int, joint: int) -> dict[str, np.ndarray]:
+    """{URDF link of body ``link``: the point of ``joint`` (``link`` or ``link`` + 1) in its frame}."""
+    if joint == link:  # the body's own joint point: the origin of its moving link
+        if table.convention == "modified":
+            return {f"link{link}": np.zeros(3)}
+        j = table.joints[link - 1]
+        fixed = dh_matrix(j.a, j.alpha, 0.0, 0.0)  # link{i}_root -> link{i}
+        return {f"link{link}_root": np.zeros(3), f"link{link}": -fixed[:3, :3].T @ fixed[:3, 3]}
+    j = table.joints[joint - 1]
+    if table.convention == "standard":
+        p = np.array([0.0, 0.0, j.d])  # joint k's origin in link{k-1}: Rz(theta) Tz(d)
+    else:
+        p = dh_matrix(j.a, j.alpha, j.d, j.theta, "modified")[:3, 3]
+    out = {f"link{link}": p}
+    if link == 0:
+        out["base"] = table.base[:3, :3] @ p + table.base[:3, 3]
+    elif table.convention == "standard":
+        k = table.joints[link - 1]
+        fixed = dh_matrix(k.a, k.alpha, 0.0, 0.0)
+        out[f"link{link}_root"] = fixed[:3, :3] @ p + fixed[:3, 3]
+    return out
+
+
+def link_zones(table: DHTable, r: float) -> dict[str, list[tuple[np.ndarray, Zone]]]:
+    """{URDF link name: [(the rule's centre [3, in that link's frame], Zone)]} for the links of clusters."""
+    out: dict[str, list[tuple[np.ndarray, Zone]]] = {}
+    for link, joint, zone in zones(table, r):
+        for name, centre in _point(table, link, joint).items():
+            out.setdefault(name, []).append((centre, zone))
     return out
 
 
 def notes(table: DHTable, r: float) -> list[str]:
     """One line per cluster for the generated file's comments."""
     out = []
-    for zone in zones(table, r).values():
+    for link, _, zone in zones(table, r):
         if zone.owner:
             names = ", ".join(str(table.joints[k - 1].name) for k in zone.rows)
             out.append(
-                f"joints {names} meet at one point: in <collision>, one ball of radius {zone.radius:.6g} m on the "
-                f"first of their links holds their housings, and the other links keep {GAP:g} link radii clear of it"
+                f"joints {names} meet at one point: in <collision>, one ball of radius {zone.radius:.6g} m on "
+                f"link{link} holds their housings, and the links before it keep {GAP:g} link radii clear of it"
             )
     return out
 
 
-def shapes(visuals: list, where: tuple[np.ndarray, Zone] | None, r: float) -> list[tuple[np.ndarray, object]]:
+def shapes(visuals: list, rules: list[tuple[np.ndarray, Zone]], r: float) -> list[tuple[np.ndarray, object]]:
     """(origin [4x4], yourdfpy Geometry) of a link's collision elements: its visuals without the
-    prismatic stroke rods (boxes), with the clearance rule of its ``where`` (see the module doc)."""
+    prismatic stroke rods (boxes), with the clearance ``rules`` of the link (see the module doc)."""
     import yourdfpy as yd
 
+    owner = [(c, z) for c, z in rules if z.owner]
+    cuts = [(c, z) for c, z in rules if not z.owner]
+    member = any(not z.keeps_housing for _, z in cuts)
     out = []
     for v in visuals:
         g = v.geometry
         if g.box is not None:
             continue
-        if where is None:
-            out.append((v.origin, g))
-            continue
-        centre, zone = where
         if v.material is not None and v.material.name == HOUSING_MATERIAL:
-            if zone.owner:
+            if owner:
                 T = np.eye(4)
-                T[:3, 3] = centre
-                out.append((T, yd.Geometry(sphere=yd.Sphere(zone.radius))))
+                T[:3, 3] = owner[0][0]
+                out.append((T, yd.Geometry(sphere=yd.Sphere(owner[0][1].radius))))
+            elif not member:
+                out.append((v.origin, g))
             continue
         if g.sphere is not None:
-            reach = float(np.linalg.norm(v.origin[:3, 3] - centre)) - zone.radius
-            radius = min(g.sphere.radius, reach)
+            radius = min([g.sphere.radius] + [float(np.linalg.norm(v.origin[:3, 3] - c)) - z.radius for c, z in cuts])
             if radius > MIN_ROD:
                 out.append((v.origin, yd.Geometry(sphere=yd.Sphere(radius))))
             continue
-        out += [
-            (T, yd.Geometry(cylinder=yd.Cylinder(radius=g.cylinder.radius, length=L)))
-            for T, L in _cut(v, centre, zone, r)
-        ]
+        pieces = [(v.origin, float(g.cylinder.length))]
+        for c, z in cuts:
+            pieces = [p for T, L in pieces for p in _cut(T, L, c, z.radius, r)]
+        out += [(T, yd.Geometry(cylinder=yd.Cylinder(radius=g.cylinder.radius, length=L))) for T, L in pieces]
     return out
 
 
-def _cut(v, centre: np.ndarray, zone: Zone, r: float) -> list[tuple[np.ndarray, float]]:
-    """The parts [(origin, length)] of a rod (a cylinder along its origin's z) outside the zone's ball."""
-    T, L = v.origin, float(v.geometry.cylinder.length)
+def _cut(T: np.ndarray, L: float, centre: np.ndarray, radius: float, r: float) -> list[tuple[np.ndarray, float]]:
+    """The parts [(origin, length)] of a rod (a cylinder of length L along its origin T's z) outside the
+    ball about ``centre``: ``radius``, plus ``r`` where the rod's line misses the centre."""
     z = T[:3, 2]
     a = T[:3, 3] - z * L / 2
-    off_axis = np.linalg.norm(np.cross(a - centre, z)) > 1e-9  # the rod's line misses the joint point
-    radius = zone.radius if zone.owner else zone.radius + (r if off_axis else 0.0)
+    if np.linalg.norm(np.cross(a - centre, z)) > 1e-9:
+        radius += r
     # |a + t z - centre|^2 = radius^2: t^2 + 2 b t + c = 0
     b = float(np.dot(a - centre, z))
     c = float(np.dot(a - centre, a - centre)) - radius**2

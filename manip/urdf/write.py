@@ -137,7 +137,7 @@ def from_dh(table: DHTable) -> str:
             name,
             inertial=inertials.get(name),
             visuals=visuals[name],
-            collisions=_collisions(name, clearance.shapes(visuals[name], zoned.get(name), r)),
+            collisions=_collisions(name, clearance.shapes(visuals[name], zoned.get(name, []), r)),
         )
         for name in order
     ]

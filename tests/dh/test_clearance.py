@@ -19,6 +19,7 @@ from manip.collision import Scene
 from manip.collision.pairs import ALWAYS
 from manip.dh import DHJoint, DHTable
 from manip.robot.robot import bundled_robots
+from manip.spatial import transform
 from tests.course.test_ch3_dh import two_link
 from tests.course.test_ch6_dynamics import cart_pendulum
 
@@ -117,11 +118,11 @@ def test_the_puma_shoulder_and_wrist_pairs_are_checked_and_can_collide():
     # the upper arm folded down onto the pedestal (q2 = -90 deg, outside the Puma's limits but a
     # configuration of the model) collides with it
     assert ("link0", "link2") in scene.collisions(np.radians([0, -90, 0, 0, 0, 0]))
-    # with a tool, the flange's rod and the forearm are a checked pair (the wrist's three housings are
-    # one ball on link 4, the forearm's neighbour)
-    table = DHTable.from_dict({**robot.table.to_dict(), "tool": {"xyz": [0, 0, 0.2]}})
-    tooled = Scene(Robot.from_dh(table), samples=300)
-    assert frozenset(("link3", "link6")) in {frozenset((p.body_a, p.body_b)) for p in tooled.pairs() if p.checked}
+    # the wrist's three housings are one ball on link 6 (the hand), and the forearm keeps clear of it:
+    # forearm - hand is a checked pair, and a box at the hand is reported on link6
+    assert frozenset(("link3", "link6")) in checked
+    scene.add_box("box", [0.05, 0.05, 0.05], transform(p=robot.fk(np.zeros(6))[:3, 3]))
+    assert ("link6", "box") in scene.collisions(np.zeros(6))
 
 
 @pytest.mark.parametrize("name", sorted(COURSE))

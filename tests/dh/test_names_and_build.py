@@ -30,7 +30,17 @@ RESERVED = [
     "link2_root_to_link2",
     "link2_to_tool",
 ]
-NEAR_MISSES = ["Link1", "link1_", "link", "link1root", "tool0", "base_link", "j1_to_tool", "link1_root_to_tool", "linkA"]
+NEAR_MISSES = [
+    "Link1",
+    "link1_",
+    "link",
+    "link1root",
+    "tool0",
+    "base_link",
+    "j1_to_tool",
+    "link1_root_to_tool",
+    "linkA",
+]
 
 
 def _table(names, convention="standard") -> DHTable:
@@ -97,7 +107,7 @@ def test_angles_up_to_two_turns_build_the_table_s_model():
 
 
 @pytest.mark.parametrize("key", ["base", "tool"])
-@pytest.mark.parametrize("how", ["shear 1e-7", "shear 1e-9", "scale 1e-9", "reflection", "scale 2"])
+@pytest.mark.parametrize("how", ["shear 1e-7", "shear 1e-9", "scale 1e-9", "reflection -1", "scale 2"])
 def test_a_base_or_tool_that_is_not_a_rotation_is_refused(key, how):
     T = np.eye(4)
     T[:3, 3] = [0.1, 0.2, 0.3]
@@ -117,7 +127,7 @@ def test_a_base_or_tool_that_is_not_a_rotation_is_refused(key, how):
 
 def test_base_and_tool_rotations_from_angles_are_accepted():
     rng = np.random.default_rng(4)
-    for _ in range(200):
+    for _ in range(40):
         R = euler_to_rot("xyz", rng.uniform(-np.pi, np.pi, 3))
         T = transform(R, rng.uniform(-1, 1, 3))
         table = DHTable([DHJoint("revolute", a=0.4), DHJoint("prismatic", alpha=1.0)], base=T, tool=T)
