@@ -85,6 +85,16 @@ def zones(table: DHTable, r: float) -> list[tuple[int, int, Zone]]:
     return out
 
 
+def covered_links(table: DHTable, r: float) -> dict[str, str]:
+    """{link{j}: link{m}} for the links k..m-1 of every cluster: they carry no collision geometry of
+    their own, because their housings lie inside the ball on link m (``r``: the link radius [m])."""
+    return {
+        f"link{j}": f"link{zone.rows[-1]}"
+        for j, _, zone in zones(table, r)
+        if not zone.keeps_housing and not zone.owner
+    }
+
+
 def _point(table: DHTable, link: int, joint: int) -> dict[str, np.ndarray]:
     """{URDF link of body ``link``: the point of ``joint`` (``link`` or ``link`` + 1) in its frame}."""
     if joint == link:  # the body's own joint point: the origin of its moving link

@@ -187,3 +187,16 @@ def test_joints_meeting_at_a_point_get_clearance_in_random_tables():
         frac = _hit_fraction(Robot.from_dh(table), 120, seed=t)
         worst[t] = max(frac.values(), default=0.0)
     assert max(worst.values()) < ALWAYS, worst
+
+
+def test_the_links_inside_a_cluster_ball_are_named():
+    from manip.urdf.clearance import covered_links
+    from manip.urdf.write import link_radius
+
+    puma = Robot.load("puma560").table
+    assert covered_links(puma, link_radius(puma)) == {"link1": "link2", "link4": "link6", "link5": "link6"}
+    model, geom = _geometry(Robot.load("puma560"))
+    bare = {model.names[j] for j in range(1, model.njoints)} - {
+        model.names[o.parentJoint] for o in geom.geometryObjects
+    }
+    assert bare == {"j1", "j4", "j5"}  # the joints of link1, link4 and link5
