@@ -15,6 +15,10 @@ MAX_DH_JOINTS = 64  #: rows of a DH table
 MAX_URDF_JOINTS = 256  #: <joint> elements of a URDF (fixed ones included)
 MAX_URDF_LINKS = 512  #: <link> elements of a URDF
 MAX_URDF_BYTES = 32 << 20  #: a URDF file or text [bytes]
+MAX_URDF_LENGTH = 1e4  #: [m] a URDF origin's offset, a centre of mass, a geometry's size
+MIN_URDF_SIZE = 1e-9  #: [m] a URDF shape's smallest size (radius, side): manip.urdf.write drops shorter segments
+MAX_URDF_MASS = 1e6  #: [kg] a URDF link's mass
+MAX_URDF_INERTIA = 1e9  #: [kg m^2] a URDF link's inertia entries
 MAX_SAMPLES = 2_000_000  #: samples of a Trajectory (Trajectory.sample) or random configurations (Robot.random_q)
 #: configurations one joint-space path query (Scene.path_free, Scene.first_collision) or one dense check
 #: of a timed trajectory (planning.dense_check) may visit. Bounds the time (the Panda's check costs
@@ -61,6 +65,10 @@ __all__ = [
     "MAX_URDF_JOINTS",
     "MAX_URDF_LINKS",
     "MAX_URDF_BYTES",
+    "MAX_URDF_LENGTH",
+    "MIN_URDF_SIZE",
+    "MAX_URDF_MASS",
+    "MAX_URDF_INERTIA",
     "MAX_SAMPLES",
     "MAX_PATH_CHECKS",
     "MAX_STEPS",

@@ -31,7 +31,7 @@ from ..distributed import built
 from ..errors import ArgumentError, RobotError, SceneError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..robot.robot import RobotSpec
-from ..urdf.read import capture_stderr, check_meshes, clean_detail
+from ..urdf.geometry import build_geometry
 from . import obstacles as shapes
 from . import pairs as _pairs
 from .obstacles import Obstacle
@@ -125,14 +125,10 @@ class Scene:
         if self.margin < 0:
             raise ArgumentError(argument="margin", value=self.margin, expected="a distance >= 0 [m]")
         samples = _checks.integer(samples, "samples", 0, 100_000)
-        check_meshes(robot.urdf, robot.package_dirs, robot.name)
-        geom, exc, detail = capture_stderr(
-            pin.buildGeomFromUrdfString, self._model, robot.urdf, pin.GeometryType.COLLISION, None, robot.package_dirs
+        # every <collision> element becomes an object, its meshes inside the allowed folders, or URDFError
+        geom = build_geometry(
+            self._model, robot.urdf, "collision", getattr(robot, "urdf_dir", None), robot.package_dirs, robot.name
         )
-        if exc is not None:
-            raise RobotError(
-                f"{robot.name}: cannot load the collision geometry: {clean_detail(detail, exc)}", robot=robot.name
-            )
         if geom.ngeoms == 0:
             raise RobotError(
                 f"{robot.name}: its URDF has no <collision> elements, so there is nothing to check", robot=robot.name

@@ -10,7 +10,7 @@
       - {name: ball, sphere: 0.08, xyz: [0.4, 0.3, 0.5]}
       - {name: post, cylinder: [0.05, 0.8], xyz: [0.6, -0.4, 0.4]}     # [radius, length], along z
       - {name: bar, capsule: [0.03, 0.5], xyz: [0.5, 0, 0.9], rpy: [90, 0, 0]}
-      - {name: part, mesh: part.stl, scale: 0.001, xyz: [0.5, 0.2, 0.0]}  # relative to this file
+      - {name: part, mesh: part.stl, scale: 0.001, xyz: [0.5, 0.2, 0.0]}  # inside this file's folder
 
 ``rpy`` is the URDF convention (X-Y-Z fixed angles: R = Rz(yaw) Ry(pitch) Rx(roll)).
 """
@@ -27,6 +27,7 @@ from .._util.types import PathLike
 from ..dh.file import read_yaml, units
 from ..errors import DHTableError, SceneError
 from ..spatial import euler_to_rot, transform
+from ..urdf.geometry import mesh_file
 from .obstacles import KINDS
 
 SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
@@ -99,8 +100,13 @@ def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]
     if kind == "mesh":
         if not isinstance(r["mesh"], str):
             raise SceneError(name, "mesh", r["mesh"], "expected a file path")
-        p = Path(r["mesh"])
-        return kind, {"name": name, "path": p if p.is_absolute() else folder / p, "T": T, "scale": r.get("scale", 1.0)}
+        # the one rule of URDF meshes too: inside the scene file's folder, else refused
+        real, reason = mesh_file(r["mesh"], folder)
+        if real is None:
+            raise SceneError(
+                name, "mesh", r["mesh"], f"not a file inside the scene file's folder {str(folder)!r}: {reason}"
+            )
+        return kind, {"name": name, "path": Path(real), "T": T, "scale": r.get("scale", 1.0)}
     if "scale" in r:
         raise SceneError(name, "scale", r["scale"], "only a mesh has a scale")
     n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}[kind]

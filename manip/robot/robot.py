@@ -76,6 +76,7 @@ class RobotSpec:
     package_dirs: tuple[str, ...] = ()
     srdf: str | None = None
     free_flyer: bool = False
+    urdf_dir: str | None = None  # the URDF file's folder: where its meshes may be (manip.urdf.geometry)
 
     @property
     def key(self) -> str:
@@ -87,6 +88,7 @@ class RobotSpec:
             "\0".join(self.package_dirs),
             self.srdf or "",
             str(self.free_flyer),
+            self.urdf_dir or "",
         )
         return hashlib.sha256("\x1f".join(parts).encode()).hexdigest()
 
@@ -99,9 +101,11 @@ class RobotSpec:
         if self.kind == "dh":
             return Robot.from_dh(DHTable.from_dict(yaml.safe_load(self.text)), ee=self.ee)
         root = pin.JointModelFreeFlyer() if self.free_flyer else None
-        return Robot.from_urdf(
+        robot = Robot.from_urdf(
             self.text, list(self.package_dirs), ee=self.ee, name=self.name, root_joint=root, srdf=self.srdf
         )
+        robot.urdf_dir = self.urdf_dir
+        return robot
 
 
 class Robot(RobotDynamics):
@@ -128,6 +132,7 @@ class Robot(RobotDynamics):
         urdf: str | None = None,
         package_dirs: list[str] | None = None,
         srdf: str | None = None,
+        urdf_dir: str | None = None,
     ):
         self._model = pin.Model(model)
         if table is not None:  # motor data: rotor inertia into the model, friction kept here
@@ -144,6 +149,9 @@ class Robot(RobotDynamics):
         self.table = table
         self.urdf = urdf
         self.package_dirs = list(package_dirs or [])
+        #: the folder of the URDF file the robot was read from (None: from text or a DH table): its
+        #: meshes must lie inside it or inside ``package_dirs`` (:func:`manip.urdf.geometry.mesh_file`)
+        self.urdf_dir = None if urdf_dir is None else str(urdf_dir)
         #: path of the robot's SRDF (its disabled self-collision pairs), found beside the URDF, or None
         self.srdf = None if srdf is None else str(srdf)
         self._ee = self.frame_id(ee) if ee is not None else self.frame_id(default_ee(self._model))
@@ -226,7 +234,9 @@ class Robot(RobotDynamics):
         dirs = list(package_dirs or []) + (package_roots(xml, Path(path).parent) if path else [])
         if srdf is None and path is not None:
             srdf = find_srdf(path)
-        return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs, srdf=None if srdf is None else str(srdf))
+        folder = None if path is None else str(Path(path).parent.resolve())
+        srdf = None if srdf is None else str(srdf)
+        return cls(model, ee=ee, name=name, urdf=xml, package_dirs=dirs, srdf=srdf, urdf_dir=folder)
 
     @classmethod
     def from_dh(cls, table_or_path: DHTable | PathLike, ee: str | None = None) -> Robot:
@@ -438,7 +448,8 @@ class Robot(RobotDynamics):
                 robot=self.name,
             )
         free = self._model.njoints > 1 and joint_kind(self._model.joints[1]) is JointKind.FREE_FLYER
-        return RobotSpec("urdf", self.urdf, self.ee, self.name, tuple(self.package_dirs), self.srdf, free)
+        dirs = tuple(self.package_dirs)
+        return RobotSpec("urdf", self.urdf, self.ee, self.name, dirs, self.srdf, free, self.urdf_dir)
 
     def __repr__(self) -> str:
         return f"Robot({self.name!r}, nq={self.nq}, ee={self.ee!r})"

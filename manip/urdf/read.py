@@ -20,7 +20,16 @@ import pinocchio as pin
 from lxml import etree
 
 from ..errors import OptionError, URDFError
-from ..limits import MAX_URDF_BYTES, MAX_URDF_JOINTS, MAX_URDF_LINKS
+from ..limits import (
+    MAX_URDF_BYTES,
+    MAX_URDF_INERTIA,
+    MAX_URDF_JOINTS,
+    MAX_URDF_LENGTH,
+    MAX_URDF_LINKS,
+    MAX_URDF_MASS,
+    MIN_URDF_SIZE,
+)
+from .joints import JointKind, joint_kind
 
 PARSER_OPTIONS = dict(resolve_entities=False, no_network=True, load_dtd=False, dtd_validation=False, huge_tree=False)
 
@@ -81,6 +90,7 @@ def parse_strict(xml: str, source: str | None = None):
         root = etree.fromstring(data, parser=parser)
     except etree.XMLSyntaxError as exc:
         raise URDFError(f"malformed XML: {exc}", source=source) from None
+    check_namespaces(root, source)
     if root.tag != "robot":
         raise URDFError(f"root element is <{root.tag}>, expected <robot>", source=source)
     if root.getroottree().docinfo.doctype:
@@ -93,6 +103,25 @@ def parse_strict(xml: str, source: str | None = None):
             source=source,
         )
     return root
+
+
+def check_namespaces(root, source=None) -> None:
+    """Refuse an element in a default XML namespace (``<mesh xmlns="urn:x" .../>``). Pinocchio's parser
+    (urdfdom, TinyXML) ignores namespaces and reads such an element as a plain ``<mesh>``, while a
+    namespace-aware reader would pass over it: every rule here must see what Pinocchio builds. An
+    element with a prefix (``<gazebo:plugin>``, ``<xacro:property>``) is ignored by both, and allowed.
+
+    Raises:
+        URDFError: naming the element, its line and its namespace.
+    """
+    for el in root.iter():
+        if isinstance(el.tag, str) and el.tag.startswith("{") and el.prefix is None:
+            ns, _, local = el.tag[1:].partition("}")
+            raise URDFError(
+                f"<{local[:40]}> on line {el.sourceline}: in the XML namespace {ns[:80]!r} (xmlns=...), which "
+                "Pinocchio's parser ignores; remove the xmlns attribute or give the element a prefix",
+                source=source,
+            )
 
 
 def capture_stderr(fn, *args):
@@ -130,15 +159,19 @@ def clean_detail(detail: str, exc: BaseException | None = None, limit: int = 200
 
 def package_roots(xml: str, folder: Path) -> list[str]:
     """Where the ``package://NAME/...`` meshes of a URDF file may live, as ROS would find them: the
-    file's own folder, and for each NAME the nearest folder above the file that is NAME (its parent
-    is then a package root) or that holds NAME."""
+    file's own folder, and for each NAME the nearest folder above the file that is the package NAME
+    (its parent is then a package root) or that holds it. A package is a folder with a ``package.xml``
+    (ROS's own definition): without it, ``package://u/.ssh/id_rsa`` in a file below ``/home/u`` would
+    make the home folder a "package"."""
     folder = folder.resolve()
     roots = [str(folder)]
     for name in dict.fromkeys(re.findall(r"package://([^/\"'<>\s]+)/", xml)):
+        if name in (".", ".."):
+            continue
         for up in [folder, *folder.parents]:
-            root = up.parent if up.name == name else (up if (up / name).is_dir() else None)
-            if root is not None:
-                roots.append(str(root))
+            pkg = up if up.name == name else up / name
+            if (pkg / "package.xml").is_file():
+                roots.append(str(pkg.parent))
                 break
     return list(dict.fromkeys(roots))
 
@@ -153,46 +186,22 @@ def find_srdf(urdf_path) -> str | None:
     return None
 
 
-def check_meshes(xml: str, package_dirs, source=None) -> list[str]:
-    """The mesh files a URDF refers to, each resolved inside its folder or one of its package roots
-    (``package_dirs``: the URDF's own folder first, as :meth:`Robot.from_urdf` gives them). A mesh that
-    leaves them (``../secret/x.stl``, an absolute path elsewhere) or does not exist is refused, so no
-    file outside them is read or embedded in a page.
-
-    Raises:
-        URDFError: naming the mesh and the folders searched.
-    """
-    roots = [Path(d).resolve() for d in package_dirs]
-    out = []
-    for el in parse_strict(xml, source).iter("mesh"):
-        name = el.get("filename", "")
-        if name.startswith("package://"):
-            candidates = [root / name[len("package://") :] for root in roots]
-        elif name.startswith("file://"):
-            candidates = [Path(name[len("file://") :])]
-        else:
-            candidates = [Path(name)] if Path(name).is_absolute() else [root / name for root in roots[:1]]
-        found = None
-        for c in candidates:
-            real = c.resolve()
-            if real.is_file() and any(real.is_relative_to(r) for r in roots):
-                found = str(real)
-                break
-        if found is None:
-            where = ", ".join(str(r) for r in roots[:3]) or "none (a URDF given as text: pass package_dirs)"
-            raise URDFError(
-                f"mesh {name[:120]!r} is not a file inside the URDF's folder or its package roots ({where})",
-                source=source,
-            )
-        out.append(found)
-    return out
-
-
 INERTIA_CHECKS = ("physical", "psd")
+#: the shapes a URDF ``<geometry>`` may hold, with their attributes and how many numbers each has
+SHAPES = {
+    "box": (("size", 3),),
+    "sphere": (("radius", 1),),
+    "cylinder": (("radius", 1), ("length", 1)),
+    "capsule": (("radius", 1), ("length", 1)),
+    "mesh": (),
+}
+MAX_MESH_SCALE = 1e6  #: a mesh's scale factors lie in [1 / MAX_MESH_SCALE, MAX_MESH_SCALE] (by magnitude)
+GEOMETRY_KINDS = ("collision", "visual")
 
 
-def _floats(el, attr: str, n: int, what: str, source) -> list[float] | None:
-    """The ``n`` numbers of attribute ``attr`` of element ``el`` (None when absent), all finite."""
+def numbers(el, attr: str, n: int, what: str, source, bound: float | None = None) -> list[float] | None:
+    """The ``n`` numbers of attribute ``attr`` of element ``el`` (None when absent), all finite and,
+    with ``bound``, at most ``bound`` in magnitude: a URDFError naming ``what`` and the attribute."""
     text = el.get(attr)
     if text is None:
         return None
@@ -202,46 +211,183 @@ def _floats(el, attr: str, n: int, what: str, source) -> list[float] | None:
         vals = []
     if len(vals) != n or not all(math.isfinite(x) for x in vals):
         raise URDFError(f"{what}: {attr}={text[:60]!r} is not {n} finite number(s)", source=source)
+    if bound is not None and any(abs(x) > bound for x in vals):
+        raise URDFError(f"{what}: {attr}={text[:60]!r} is beyond {bound:g} (manip.limits)", source=source)
     return vals
 
 
-def check_physics(root, source=None) -> None:
-    """The inertial and joint data of a parsed URDF element by element: masses and inertia entries
-    finite, masses >= 0; joint axes non-zero; lower <= upper; effort and velocity >= 0.
+def check_origin(el, what: str, source) -> None:
+    """An ``<origin>`` child of ``el`` (if any): xyz finite within MAX_URDF_LENGTH [m], rpy finite."""
+    origin = el.find("origin")
+    if origin is not None:
+        numbers(origin, "xyz", 3, f"{what} origin", source, MAX_URDF_LENGTH)
+        numbers(origin, "rpy", 3, f"{what} origin", source, 1e6)
+
+
+def check_geometry(root, source=None) -> None:
+    """Every ``<collision>`` and ``<visual>`` element of every link of a parsed URDF: a finite origin and
+    one known shape (:data:`SHAPES`) whose sizes are finite numbers in [MIN_URDF_SIZE, MAX_URDF_LENGTH] m
+    (a capsule's length may be 0), a mesh with a file name and a finite, non-zero scale.
 
     Raises:
-        URDFError: naming the link or joint and the value.
+        URDFError: naming the link, the element (``collision 2`` is the link's second) and the attribute.
+    """
+    for link in root.findall("link"):
+        for kind in GEOMETRY_KINDS:
+            for k, el in enumerate(link.findall(kind), 1):
+                what = f"link {link.get('name', '?')!r} {kind} {k}"
+                check_origin(el, what, source)
+                _check_shape(el, what, source)
+
+
+def _check_shape(el, what: str, source) -> None:
+    geometry = el.find("geometry")
+    shapes = [] if geometry is None else [c for c in geometry if isinstance(c.tag, str)]
+    if len(shapes) != 1:
+        found = ", ".join(f"<{c.tag}>" for c in shapes) or "nothing"
+        raise URDFError(f"{what}: <geometry> holds {found}; expected exactly one of {', '.join(SHAPES)}", source=source)
+    shape = shapes[0]
+    if shape.tag not in SHAPES:
+        raise URDFError(f"{what}: unknown geometry <{shape.tag}>; expected one of {', '.join(SHAPES)}", source=source)
+    for attr, n in SHAPES[shape.tag]:
+        vals = numbers(shape, attr, n, f"{what} <{shape.tag}>", source, MAX_URDF_LENGTH)
+        if vals is None:
+            raise URDFError(f"{what}: <{shape.tag}> has no {attr} attribute", source=source)
+        low = 0.0 if (shape.tag, attr) == ("capsule", "length") else MIN_URDF_SIZE
+        if min(vals) < low:
+            raise URDFError(
+                f"{what}: <{shape.tag}> {attr}={shape.get(attr)[:60]!r}: expected sizes >= {low:g} m "
+                "(a smaller or negative size never collides)",
+                source=source,
+            )
+    if shape.tag == "mesh":
+        if not shape.get("filename", "").strip():
+            raise URDFError(f"{what}: <mesh> has no filename", source=source)
+        scale = numbers(shape, "scale", 3, f"{what} <mesh>", source, MAX_MESH_SCALE)
+        if scale is not None and min(abs(s) for s in scale) < 1.0 / MAX_MESH_SCALE:
+            raise URDFError(
+                f"{what}: <mesh> scale={shape.get('scale')[:60]!r}: expected factors of magnitude in "
+                f"[{1 / MAX_MESH_SCALE:g}, {MAX_MESH_SCALE:g}]",
+                source=source,
+            )
+
+
+def check_physics(root, source=None) -> None:
+    """The inertial, joint and geometry data of a parsed URDF element by element (:func:`check_links`,
+    :func:`check_joints`, :func:`check_geometry`).
+
+    Raises:
+        URDFError: naming the link or joint, the element and the value.
+    """
+    check_links(root, source)
+    check_joints(root, source)
+    check_geometry(root, source)
+
+
+def check_links(root, source=None) -> None:
+    """Each link's ``<inertial>``: a finite origin (within MAX_URDF_LENGTH), a ``<mass value>`` in
+    [0, MAX_URDF_MASS] kg, an ``<inertia>`` with all six entries finite within MAX_URDF_INERTIA kg m^2.
+    urdfdom drops a link's geometry when its inertial does not parse, so nothing of it may be missing.
+
+    Raises:
+        URDFError: naming the link and the value.
     """
     for link in root.findall("link"):
         name = link.get("name", "?")
         inertial = link.find("inertial")
         if inertial is None:
             continue
-        mass = inertial.find("mass")
-        m = _floats(mass, "value", 1, f"link {name!r} mass", source) if mass is not None else None
-        if m is not None and m[0] < 0:
+        check_origin(inertial, f"link {name!r} inertial", source)
+        mass, el = inertial.find("mass"), inertial.find("inertia")
+        if mass is None or el is None:
+            raise URDFError(f"link {name!r}: <inertial> needs both <mass> and <inertia>", source=source)
+        m = numbers(mass, "value", 1, f"link {name!r} mass", source)
+        if m is None:
+            raise URDFError(f"link {name!r}: <mass> has no value attribute", source=source)
+        if m[0] < 0:
             raise URDFError(f"link {name!r}: mass {m[0]:g} kg is negative", source=source)
-        el = inertial.find("inertia")
-        if el is not None:
-            for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
-                _floats(el, k, 1, f"link {name!r} inertia", source)
+        if m[0] > MAX_URDF_MASS:
+            raise URDFError(
+                f"link {name!r}: mass {m[0]:g} kg is beyond {MAX_URDF_MASS:g} kg (manip.limits)", source=source
+            )
+        for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz"):
+            if numbers(el, k, 1, f"link {name!r} inertia", source, MAX_URDF_INERTIA) is None:
+                raise URDFError(f"link {name!r}: <inertia> has no {k} attribute", source=source)
+
+
+def check_joints(root, source=None) -> None:
+    """Each joint: a finite origin (within MAX_URDF_LENGTH), a non-zero axis for a moving joint,
+    lower <= upper with a finite range, effort and velocity >= 0, finite dynamics and mimic terms.
+
+    Raises:
+        URDFError: naming the joint and the value.
+    """
     for joint in root.findall("joint"):
         name, kind = joint.get("name", "?"), joint.get("type", "?")
+        check_origin(joint, f"joint {name!r}", source)
+        for tag, attrs in (("dynamics", ("damping", "friction")), ("mimic", ("multiplier", "offset"))):
+            sub = joint.find(tag)
+            for k in attrs if sub is not None else ():
+                numbers(sub, k, 1, f"joint {name!r} {tag}", source, 1e12)
         if kind in ("revolute", "continuous", "prismatic"):
             axis = joint.find("axis")
-            xyz = _floats(axis, "xyz", 3, f"joint {name!r} axis", source) if axis is not None else None
+            xyz = numbers(axis, "xyz", 3, f"joint {name!r} axis", source) if axis is not None else None
             if xyz is not None and math.hypot(*xyz) < 1e-12:
                 raise URDFError(f"joint {name!r}: axis {xyz} is zero", source=source)
         limit = joint.find("limit")
         if limit is None:
             continue
-        lo, hi = (_floats(limit, k, 1, f"joint {name!r} limit", source) for k in ("lower", "upper"))
-        if kind in ("revolute", "prismatic") and lo is not None and hi is not None and lo[0] > hi[0]:
-            raise URDFError(f"joint {name!r}: lower limit {lo[0]:g} above upper limit {hi[0]:g}", source=source)
+        lo, hi = (numbers(limit, k, 1, f"joint {name!r} limit", source) for k in ("lower", "upper"))
+        if kind in ("revolute", "prismatic") and lo is not None and hi is not None:
+            if lo[0] > hi[0]:
+                raise URDFError(f"joint {name!r}: lower limit {lo[0]:g} above upper limit {hi[0]:g}", source=source)
+            if not math.isfinite(hi[0] - lo[0]):
+                raise URDFError(f"joint {name!r}: limits [{lo[0]:g}, {hi[0]:g}]: their range overflows", source=source)
         for k in ("effort", "velocity"):
-            x = _floats(limit, k, 1, f"joint {name!r} limit", source)
+            x = numbers(limit, k, 1, f"joint {name!r} limit", source)
             if x is not None and x[0] < 0:
                 raise URDFError(f"joint {name!r}: {k} limit {x[0]:g} is negative", source=source)
+
+
+def check_built(model, source=None) -> None:
+    """The rules of :func:`check_links` and :func:`check_joints` once more on what Pinocchio built (the
+    model is what every later computation reads, whatever the parser made of the text): at most
+    MAX_URDF_JOINTS joints and MAX_URDF_LINKS bodies; each joint placement and frame placement finite
+    within MAX_URDF_LENGTH; each body's mass in [0, MAX_URDF_MASS], its centre of mass within
+    MAX_URDF_LENGTH; lower <= upper; a non-zero axis.
+
+    Raises:
+        URDFError: naming the joint or frame.
+    """
+    if model.njoints - 1 > MAX_URDF_JOINTS or model.nframes > 2 * MAX_URDF_LINKS + MAX_URDF_JOINTS + 2:
+        raise URDFError(f"{model.njoints - 1} joints and {model.nframes} frames: beyond manip.limits", source=source)
+    for k in range(1, model.njoints):
+        t, lever = model.jointPlacements[k].translation, model.inertias[k].lever
+        if not (np.isfinite(t).all() and np.abs(t).max() <= MAX_URDF_LENGTH):
+            raise URDFError(
+                f"joint {model.names[k]!r}: origin {t.tolist()} m beyond {MAX_URDF_LENGTH:g} m", source=source
+            )
+        if not (0 <= model.inertias[k].mass <= MAX_URDF_MASS and np.abs(lever).max() <= MAX_URDF_LENGTH):
+            raise URDFError(
+                f"body of joint {model.names[k]!r}: mass {model.inertias[k].mass:g} kg, centre of mass "
+                f"{lever.tolist()} m: beyond manip.limits ({MAX_URDF_MASS:g} kg, {MAX_URDF_LENGTH:g} m)",
+                source=source,
+            )
+        axis = getattr(model.joints[k].extract(), "axis", None)
+        if axis is not None and not np.linalg.norm(axis) > 1e-12:
+            raise URDFError(f"joint {model.names[k]!r}: axis {np.asarray(axis).tolist()} is zero", source=source)
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    for k in range(1, model.njoints):  # the rule of check_joints, on the bounded coordinates
+        j = model.joints[k]
+        if joint_kind(j) in (JointKind.REVOLUTE, JointKind.PRISMATIC) and (lo[j.idx_q] > hi[j.idx_q]):
+            raise URDFError(
+                f"joint {model.names[k]!r}: lower limit {lo[j.idx_q]:g} above upper limit {hi[j.idx_q]:g}",
+                source=source,
+            )
+    for f in model.frames:
+        t = f.placement.translation
+        if not (np.isfinite(t).all() and np.abs(t).max() <= MAX_URDF_LENGTH):
+            raise URDFError(f"frame {f.name!r}: placement {t.tolist()} m beyond {MAX_URDF_LENGTH:g} m", source=source)
 
 
 def check_inertias(model, source=None, inertia_check: str = "physical") -> None:
@@ -307,5 +453,6 @@ def load(source, root_joint=None, inertia_check: str | None = None):
     if inertia_check is None:
         declared = _DECLARED.search(xml[:4096])
         inertia_check = declared.group(1) if declared else "physical"
+    check_built(model, path)
     check_inertias(model, path, inertia_check)
     return model

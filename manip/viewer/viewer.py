@@ -33,7 +33,7 @@ from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotE
 from ..limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
 from ..sim import SimResult
 from ..trajectory import Trajectory
-from ..urdf.read import capture_stderr, check_meshes, clean_detail
+from ..urdf.geometry import build_geometry
 from . import drawing as _shapes
 from . import teach as _teach
 from .server import Server
@@ -69,11 +69,11 @@ class Viewer:
         meshcat, pin, MeshcatVisualizer = _imports()
         self.robot = robot
         self._pin = pin
+        self.visual_model = _visual_model(robot, pin)  # checked first: a refused mesh starts no server
         self._server = Server()
 
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat's own "You can open ..." banner
             self.meshcat = meshcat.Visualizer(zmq_url=self._server.zmq_url)
-        self.visual_model = _visual_model(robot, pin)
         self._viz = MeshcatVisualizer(robot.model, self.visual_model, self.visual_model)
         self._viz.initViewer(viewer=self.meshcat, loadModel=False)
         self._root = robot.name or "robot"
@@ -376,13 +376,10 @@ def _visual_model(robot, pin):
             robot=robot.name,
         )
 
-    check_meshes(robot.urdf, robot.package_dirs, robot.name)
-    model, exc, detail = capture_stderr(
-        pin.buildGeomFromUrdfString, robot.model, robot.urdf, pin.GeometryType.VISUAL, None, robot.package_dirs
+    # the meshes checked (inside the URDF's folder or its packages) are the files read and embedded
+    return build_geometry(
+        robot.model, robot.urdf, "visual", getattr(robot, "urdf_dir", None), robot.package_dirs, robot.name
     )
-    if exc is not None:
-        raise RobotError(f"{robot.name}: cannot load the visual meshes: {clean_detail(detail, exc)}", robot=robot.name)
-    return model
 
 
 def _frames(motion, fps: float, nq: int):

@@ -205,7 +205,8 @@ def test_random_q_planar_joint():
 
 def test_package_meshes_of_a_urdf_file_are_found_as_ros_would(tmp_path):
     """A URDF file inside its package, meshes as package://mypkg/...: Robot.from_urdf finds the
-    package root above the file, so the viewer's mesh loading works without package_dirs."""
+    package root above the file, so the viewer's mesh loading works without package_dirs. A package is
+    a folder with a package.xml, as ROS defines it (tests/urdf/test_paths.py: without it, refused)."""
     from manip.viewer.viewer import _visual_model
 
     urdf = (ROOT / "urdf" / "planar2.urdf").read_text()
@@ -219,6 +220,7 @@ def test_package_meshes_of_a_urdf_file_are_found_as_ros_would(tmp_path):
         "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n"
     )
     (pkg / "urdf" / "arm.urdf").write_text(urdf)
+    (pkg / "package.xml").write_text("<package><name>mypkg</name></package>")
     robot = Robot.from_urdf(pkg / "urdf" / "arm.urdf")
     assert str((tmp_path / "ws" / "src").resolve()) in robot.package_dirs
     geoms = _visual_model(robot, pin)

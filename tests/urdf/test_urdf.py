@@ -167,7 +167,10 @@ GOOD = """<robot name="r"><link name="a"/><link name="b"/>
             "does not specify limits",
         ),
         (GOOD.replace('<child link="b"/>', '<child link="zz"/>'), "child link [zz]"),
-        (GOOD.replace('<axis xyz="0 0 1"/>', '<origin xyz="0 0 x"/>'), "Unable to parse component [x]"),
+        (
+            GOOD.replace('<axis xyz="0 0 1"/>', '<origin xyz="0 0 x"/>'),
+            "joint 'j' origin: xyz='0 0 x'",
+        ),  # named before Pinocchio
         ('<robot name="r"></robot>', "No link elements"),
     ],
 )

@@ -1,0 +1,149 @@
+"""A URDF's ``<collision>`` and ``<visual>`` geometry: checked element by element, its mesh files found by
+one rule, built by Pinocchio and compared with the file, so that no element vanishes silently.
+
+urdfdom (beneath Pinocchio) drops every geometry of a link when one of its elements does not parse (a
+``<capsule>``, ``size="nan ..."``, an empty or unknown ``<geometry>``, a bad ``<inertial>``), and it
+accepts sizes that never collide (negative, zero). Here each element is checked before the build
+(:func:`check_geometry`, a URDFError naming the link, the element and the attribute), a ``<capsule>``
+becomes coal's capsule (the same solid: a cylinder of ``length`` capped by two half-spheres of
+``radius``, through Pinocchio's own ``<collision_checking>`` rule), and the built GeometryModel must hold
+as many objects per link as the file has elements (:func:`build_geometry`).
+
+Mesh files, of URDFs and of scene files alike, are found by :func:`mesh_file`: inside the model's (or
+scene's) folder, or inside the package folders a ``package://NAME/...`` names, or inside a folder given
+explicitly in ``package_dirs``; a file elsewhere (``../secret.stl``, an absolute path, a symbolic link
+out) is refused, so no file outside them is read or embedded in a page.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+
+import pinocchio as pin
+from lxml import etree
+
+from ..errors import URDFError
+from .read import capture_stderr, check_geometry, clean_detail, package_roots, parse_strict
+
+
+def mesh_file(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None, str]:
+    """Where a mesh reference of a URDF or a scene file is, by the one rule of both: ``(real path, "")``,
+    or ``(None, reason)`` when it is refused.
+
+    * ``package://NAME/rest``: ``D/NAME/rest`` for the first folder ``D`` of ``package_dirs`` (with
+      ``folder``, then the package roots :func:`manip.urdf.read.package_roots` finds) where it exists; it
+      must lie inside ``D/NAME`` (the package).
+    * a relative path: ``folder/rest`` (without a folder: the first ``D/rest`` that exists), inside it.
+    * an absolute path or ``file://``: inside ``folder`` or one of the ``package_dirs`` given explicitly.
+
+    The first file found decides (as Pinocchio would load it), its symbolic links resolved: a link
+    pointing out of the folder is refused, not passed over for another file.
+    """
+    if not isinstance(ref, str) or not ref.strip() or "\0" in ref or len(ref) > 4096:
+        return None, "expected a file name"
+    base = None if folder is None else Path(folder).resolve()
+    dirs = [Path(d).resolve() for d in package_dirs]
+    candidates: list[tuple[Path, Path]] = []  # (file, the folder it must lie inside)
+    if ref.startswith("package://"):
+        name, _, rest = ref[len("package://") :].partition("/")
+        if not name or name in (".", "..") or not rest:
+            return None, "expected package://NAME/path"
+        candidates = [(d / name / rest, (d / name).resolve()) for d in ([base] if base else []) + dirs]
+    else:
+        path = Path(ref[len("file://") :] if ref.startswith("file://") else ref)
+        if path.is_absolute():
+            candidates = [(path, root) for root in ([base] if base else []) + dirs]
+        elif base is not None:
+            candidates = [(base / path, base)]
+        else:
+            candidates = [(d / path, d) for d in dirs]
+    where = ", ".join(str(r)[:120] for r in ([base] if base else []) + dirs) or "none"
+    absolute = not ref.startswith("package://") and Path(ref.removeprefix("file://")).is_absolute()
+    for file, inside in candidates:
+        if file.is_file():
+            real = file.resolve()
+            if real.is_relative_to(inside):
+                return str(real), ""
+            if absolute:
+                continue  # an absolute path: inside one of the folders, whichever
+            return None, f"it resolves to {str(real)[:200]!r}, outside {str(inside)[:200]!r}"
+    if absolute and Path(ref.removeprefix("file://")).is_file():
+        real = Path(ref.removeprefix("file://")).resolve()
+        return None, f"it resolves to {str(real)[:200]!r}, outside the allowed folders ({where})"
+    shown = str(candidates[0][0])[:200] if candidates else ref[:200]
+    return None, f"no such file {shown!r} inside the allowed folders ({where})"
+
+
+def explicit_dirs(xml: str, folder, package_dirs: Sequence) -> list[str]:
+    """The folders of ``package_dirs`` a user gave (not the URDF's folder or the package roots that
+    :func:`~manip.urdf.read.package_roots` found above it): the folders where an absolute mesh path may be."""
+    found = set(package_roots(xml, Path(folder))) if folder is not None else set()
+    return [d for d in package_dirs if str(Path(d).resolve()) not in found]
+
+
+def build_geometry(model, urdf: str, kind: str, folder=None, package_dirs: Sequence = (), source=None):
+    """The ``pin.GeometryModel`` of a URDF's ``kind`` ("collision" or "visual") elements.
+
+    Meshes are found by :func:`mesh_file` and handed to Pinocchio as the absolute paths checked (so the
+    file Pinocchio reads, and a page embeds, is the one checked); a capsule becomes coal's capsule; each
+    link's objects are counted against its elements.
+
+    Raises:
+        URDFError: a mesh outside the allowed folders (naming the link, the element and the path), an
+            element Pinocchio could not build, or a link whose built objects differ from its elements.
+    """
+    root = parse_strict(urdf, source)
+    check_geometry(root, source)
+    explicit = explicit_dirs(urdf, folder, package_dirs)
+    search = list(package_dirs)
+    expected: Counter = Counter()
+    for link in root.findall("link"):
+        lname = link.get("name", "?")
+        capsules = []
+        for k, el in enumerate(link.findall(kind), 1):
+            expected[lname] += 1
+            shape = next(c for c in el.find("geometry") if isinstance(c.tag, str))
+            if shape.tag == "mesh":
+                _resolve(shape, f"link {lname!r} {kind} {k}", folder, search, explicit, source)
+            elif shape.tag == "capsule":  # Pinocchio's rule: a named cylinder listed as a capsule
+                shape.tag = "cylinder"
+                el.set("name", f"manip_capsule_{k}")
+                capsules.append(f"manip_capsule_{k}")
+        if capsules:
+            for old in link.findall("collision_checking"):  # manip's capsules replace any such list
+                link.remove(old)
+            checking = etree.SubElement(link, "collision_checking")
+            for name in capsules:
+                etree.SubElement(checking, "capsule", name=name)
+    xml = etree.tostring(root, encoding="unicode")
+    gtype = pin.GeometryType.COLLISION if kind == "collision" else pin.GeometryType.VISUAL
+    geom, exc, detail = capture_stderr(pin.buildGeomFromUrdfString, model, xml, gtype, None, search)
+    if exc is not None:
+        raise URDFError(f"Pinocchio cannot build the {kind} geometry: {clean_detail(detail, exc)}", source=source)
+    built = Counter(model.frames[o.parentFrame].name for o in geom.geometryObjects)
+    for lname in sorted(set(expected) | set(built)):
+        if expected[lname] != built[lname]:
+            why = clean_detail(detail) if detail.strip() else "no detail from Pinocchio"
+            raise URDFError(
+                f"link {lname!r}: {expected[lname]} <{kind}> element(s) in the URDF, {built[lname]} built by "
+                f"Pinocchio ({why})",
+                source=source,
+            )
+    return geom
+
+
+def _resolve(shape, what: str, folder, search, explicit, source) -> None:
+    ref = shape.get("filename", "")
+    real, reason = mesh_file(ref, folder, search if ref.startswith("package://") or folder is None else explicit)
+    if real is None:
+        hint = "" if folder is not None or search else " (a URDF given as text: pass package_dirs)"
+        raise URDFError(
+            f"{what}: mesh {ref[:200]!r} is not a file inside the URDF's folder or its package roots{hint}: {reason}",
+            source=source,
+        )
+    shape.set("filename", real)
+
+
+__all__ = ["mesh_file", "build_geometry", "explicit_dirs"]
