@@ -390,6 +390,25 @@ def check_built(model, source=None) -> None:
             raise URDFError(f"frame {f.name!r}: placement {t.tolist()} m beyond {MAX_URDF_LENGTH:g} m", source=source)
 
 
+def check_counts(root, model, root_joint: bool = False, source=None) -> None:
+    """As many links (BODY frames) and joints (JOINT and FIXED_JOINT frames, less the universe and a
+    root joint) in the built model as ``<link>`` and ``<joint>`` elements in the file: none dropped.
+
+    Raises:
+        URDFError: naming both counts.
+    """
+    kinds = [f.type for f in model.frames]
+    bodies = kinds.count(pin.FrameType.BODY)
+    joints = kinds.count(pin.FrameType.JOINT) + kinds.count(pin.FrameType.FIXED_JOINT) - 1 - int(root_joint)
+    links_xml, joints_xml = len(root.findall("link")), len(root.findall("joint"))
+    if (bodies, joints) != (links_xml, joints_xml):
+        raise URDFError(
+            f"{links_xml} <link> and {joints_xml} <joint> elements, but Pinocchio built {bodies} links and "
+            f"{joints} joints",
+            source=source,
+        )
+
+
 def check_inertias(model, source=None, inertia_check: str = "physical") -> None:
     """Each body's inertia as Pinocchio assembles it (links welded by fixed joints summed), by the DH
     tables' rules: symmetric positive semi-definite and, with ``"physical"``, principal moments that
@@ -444,7 +463,8 @@ def load(source, root_joint=None, inertia_check: str | None = None):
             inertial or joint data naming the link or joint.
     """
     xml, path = read_source(source)
-    check_physics(parse_strict(xml, path), path)
+    root = parse_strict(xml, path)
+    check_physics(root, path)
     args = (xml,) if root_joint is None else (xml, root_joint)
     model, exc, detail = capture_stderr(pin.buildModelFromXML, *args)
     if exc is not None:
@@ -454,5 +474,6 @@ def load(source, root_joint=None, inertia_check: str | None = None):
         declared = _DECLARED.search(xml[:4096])
         inertia_check = declared.group(1) if declared else "physical"
     check_built(model, path)
+    check_counts(root, model, root_joint is not None, path)
     check_inertias(model, path, inertia_check)
     return model

@@ -139,10 +139,9 @@ def test_a_capsule_becomes_coals_capsule_and_collides_where_it_is():
     assert not scene2.in_collision([0.0])  # 0.03 beyond the tip: apart (a cylinder would end at 0.8)
 
 
-def test_every_collision_element_of_the_course_robots_and_panda_is_built():
-    """The per-link count rule holds on the bundled robots and example-robot-data's Panda (their
-    meshes found through package://)."""
-    for name in ("planar2", "puma560", "stanford", "panda"):
+def test_every_collision_element_of_the_course_robots_is_built():
+    """The per-link count, made here with lxml on the file, holds on the bundled robots."""
+    for name in ("planar2", "puma560", "stanford"):  # the Panda and the UR5: test_paths.py
         robot = Robot.load(name)
         geom = Scene(robot, samples=0).geometry_model
         built: dict[str, int] = {}
@@ -223,3 +222,17 @@ def test_hostile_urdfs_under_a_memory_limit():
     assert "collision 1" in msgs[0] and "size" in msgs[0]
     assert "length" in msgs[1]
     assert all("namespace" in m for m in msgs[2:]), msgs
+
+
+def test_a_link_or_joint_pinocchio_did_not_build_is_named():
+    """check_counts compares the file's <link> and <joint> elements with the built frames: a model that
+    lacks one (here: built from the file less its last link and joint) is refused."""
+    from manip.urdf.read import check_counts, parse_strict
+
+    full = arm().replace(
+        "</robot>",
+        '<link name="tip"/><joint name="weld" type="fixed"><parent link="l1"/><child link="tip"/></joint></robot>',
+    )
+    check_counts(parse_strict(full), pin.buildModelFromXML(full))
+    with pytest.raises(URDFError, match="3 <link> and 2 <joint> elements, but Pinocchio built 2 links and 1 joints"):
+        check_counts(parse_strict(full), pin.buildModelFromXML(arm()))
