@@ -41,15 +41,22 @@ def mesh_file(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None
     The first file found decides (as Pinocchio would load it), its symbolic links resolved: a link
     pointing out of the folder is refused, not passed over for another file.
     """
+    real, _, reason = locate(ref, folder, package_dirs)
+    return real, reason
+
+
+def locate(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None, Path | None, str]:
+    """:func:`mesh_file`'s answer with the folder the file was found inside: ``(real path, folder, "")``
+    or ``(None, None, reason)``."""
     if not isinstance(ref, str) or not ref.strip() or "\0" in ref or len(ref) > 4096:
-        return None, "expected a file name"
+        return None, None, "expected a file name"
     base = None if folder is None else Path(folder).resolve()
     dirs = [Path(d).resolve() for d in package_dirs]
     candidates: list[tuple[Path, Path]] = []  # (file, the folder it must lie inside)
     if ref.startswith("package://"):
         name, _, rest = ref[len("package://") :].partition("/")
         if not name or name in (".", "..") or not rest:
-            return None, "expected package://NAME/path"
+            return None, None, "expected package://NAME/path"
         candidates = [(d / name / rest, (d / name).resolve()) for d in ([base] if base else []) + dirs]
     else:
         path = Path(ref[len("file://") :] if ref.startswith("file://") else ref)
@@ -65,15 +72,15 @@ def mesh_file(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None
         if file.is_file():
             real = file.resolve()
             if real.is_relative_to(inside):
-                return str(real), ""
+                return str(real), inside, ""
             if absolute:
                 continue  # an absolute path: inside one of the folders, whichever
-            return None, f"it resolves to {str(real)[:200]!r}, outside {str(inside)[:200]!r}"
+            return None, None, f"it resolves to {str(real)[:200]!r}, outside {str(inside)[:200]!r}"
     if absolute and Path(ref.removeprefix("file://")).is_file():
         real = Path(ref.removeprefix("file://")).resolve()
-        return None, f"it resolves to {str(real)[:200]!r}, outside the allowed folders ({where})"
+        return None, None, f"it resolves to {str(real)[:200]!r}, outside the allowed folders ({where})"
     shown = str(candidates[0][0])[:200] if candidates else ref[:200]
-    return None, f"no such file {shown!r} inside the allowed folders ({where})"
+    return None, None, f"no such file {shown!r} inside the allowed folders ({where})"
 
 
 def explicit_dirs(xml: str, folder, package_dirs: Sequence) -> list[str]:
@@ -106,7 +113,7 @@ def build_geometry(model, urdf: str, kind: str, folder=None, package_dirs: Seque
             expected[lname] += 1
             shape = next(c for c in el.find("geometry") if isinstance(c.tag, str))
             if shape.tag == "mesh":
-                _resolve(shape, f"link {lname!r} {kind} {k}", folder, search, explicit, source)
+                _resolve(shape, f"link {lname!r} {kind} {k}", folder, search, explicit, source, kind == "visual")
             elif shape.tag == "capsule":  # Pinocchio's rule: a named cylinder listed as a capsule
                 shape.tag = "cylinder"
                 el.set("name", f"manip_capsule_{k}")
@@ -134,9 +141,12 @@ def build_geometry(model, urdf: str, kind: str, folder=None, package_dirs: Seque
     return geom
 
 
-def _resolve(shape, what: str, folder, search, explicit, source) -> None:
+def _resolve(shape, what: str, folder, search, explicit, source, textures: bool) -> None:
     ref = shape.get("filename", "")
-    real, reason = mesh_file(ref, folder, search if ref.startswith("package://") or folder is None else explicit)
+    real, inside, reason = locate(ref, folder, search if ref.startswith("package://") or folder is None else explicit)
+    if real is not None and inside is not None and textures and real.lower().endswith(".dae"):
+        reason = _texture_escape(Path(real), inside)
+        real = None if reason else real
     if real is None:
         hint = "" if folder is not None or search else " (a URDF given as text: pass package_dirs)"
         raise URDFError(
@@ -146,4 +156,22 @@ def _resolve(shape, what: str, folder, search, explicit, source) -> None:
     shape.set("filename", real)
 
 
-__all__ = ["mesh_file", "build_geometry", "explicit_dirs"]
+def _texture_escape(dae: Path, inside: Path) -> str:
+    """Why a Collada file's textures (``<library_images>``' ``<init_from>``, which Pinocchio's viewer
+    reads and embeds in the page as base64, relative to the file's folder) are refused, or "": each must
+    be a file inside the folder the mesh itself was allowed in."""
+    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=True)
+    try:
+        root = etree.parse(str(dae), parser).getroot()
+    except (etree.XMLSyntaxError, OSError) as exc:
+        return f"its Collada text does not parse ({str(exc)[:120]})"
+    for images in root.iter("{*}library_images"):
+        for el in images.iter("{*}init_from"):
+            p = Path((el.text or "").strip())
+            real = (p if p.is_absolute() else dae.parent / p).resolve()
+            if not real.is_relative_to(inside):
+                return f"its texture {str(p)[:200]!r} resolves to {str(real)[:200]!r}, outside {str(inside)[:200]!r}"
+    return ""
+
+
+__all__ = ["mesh_file", "locate", "build_geometry", "explicit_dirs"]

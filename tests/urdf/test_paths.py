@@ -209,3 +209,41 @@ def test_example_robot_data_meshes_still_resolve(name):
         assert meshes and all(Path(m).is_file() for m in meshes)
     spec = robot.spec()
     assert spec.urdf_dir == robot.urdf_dir and spec.build().urdf_dir == robot.urdf_dir
+
+
+DAE = """<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+<library_images><image id="t"><init_from>{texture}</init_from></image></library_images>
+<library_geometries><geometry id="g"><mesh>
+<source id="p"><float_array id="pa" count="9">0 0 0 0.1 0 0 0 0.1 0</float_array>
+<technique_common><accessor source="#pa" count="3" stride="3"><param name="X" type="float"/>
+<param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+<vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+</mesh></geometry></library_geometries>
+<library_visual_scenes><visual_scene id="s"><node><instance_geometry url="#g"/></node></visual_scene>
+</library_visual_scenes><scene><instance_visual_scene url="#s"/></scene></COLLADA>
+"""
+
+
+def test_a_collada_texture_outside_the_folder_is_refused(layout):
+    """Pinocchio's viewer embeds a .dae's textures (base64) in the page: a texture that leaves the
+    mesh's folder (``../outside/secret.png``, an absolute path) refuses the mesh, naming the texture;
+    one beside it is allowed."""
+    from manip.urdf.geometry import build_geometry
+
+    def _visual_model(robot):
+        return build_geometry(robot.model, robot.urdf, "visual", robot.urdf_dir, robot.package_dirs, robot.name)
+
+    model = layout / "model"
+    (layout / "outside" / "secret.png").write_bytes(b"\x89PNG" + MARK.encode())
+    (model / "tex.png").write_bytes(b"\x89PNG")
+    urdf = model / "arm.urdf"
+    urdf.write_text(_urdf_with('<mesh filename="m.dae"/>'))
+    (model / "m.dae").write_text(DAE.format(texture="tex.png"))
+    assert _visual_model(Robot.from_urdf(urdf)).ngeoms > 0
+    for texture in ("../outside/secret.png", str(layout / "outside" / "secret.png")):
+        (model / "m.dae").write_text(DAE.format(texture=texture))
+        with pytest.raises(URDFError, match="texture") as info:
+            _visual_model(Robot.from_urdf(urdf))
+        assert "secret.png" in str(info.value)
