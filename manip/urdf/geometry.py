@@ -54,7 +54,7 @@ def locate(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None, P
     dirs = [Path(d).resolve() for d in package_dirs]
     candidates: list[tuple[Path, Path]] = []  # (file, the folder it must lie inside)
     if ref.startswith("package://"):
-        name, _, rest = ref[len("package://") :].partition("/")
+        name, _, rest = ref[len("package://") :].lstrip("/").partition("/")  # package:///NAME: as Pinocchio
         if not name or name in (".", "..") or not rest:
             return None, None, "expected package://NAME/path"
         candidates = [(d / name / rest, (d / name).resolve()) for d in ([base] if base else []) + dirs]

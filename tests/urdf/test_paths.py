@@ -168,6 +168,10 @@ def test_the_rule_itself(layout):
         real, reason = mesh_file(ref, model)
         assert real is None and reason, ref
     assert "outside" in mesh_file("link.obj", model)[1]  # the symbolic link's target is named
+    ok = str((model / "ok.obj").resolve())
+    for ref in ("package://model/ok.obj", "package:///model/ok.obj"):  # talos_full writes package:///
+        assert mesh_file(ref, None, [layout]) == (ok, "")
+    assert mesh_file("package://model/../outside/secret.obj", None, [layout])[0] is None
 
 
 def test_teach_scene_never_embeds_a_mesh_outside_the_scene_folder(layout, capsys):
