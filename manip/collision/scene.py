@@ -34,7 +34,9 @@ from ..distributed import built
 from ..errors import ArgumentError, CollisionCoverageWarning, RobotError, SceneError
 from ..limits import MAX_PATH_CHECKS, MAX_RESOLUTION, check_count
 from ..robot.robot import RobotSpec
+from ..urdf.clearance import covered_links
 from ..urdf.geometry import build_geometry
+from ..urdf.write import link_radius
 from . import obstacles as shapes
 from . import pairs as _pairs
 from .obstacles import Obstacle
@@ -170,11 +172,14 @@ class Scene:
         dh = self.robot.table is not None
         bare = {o.parentJoint for o in self._robot_geom.geometryObjects} ^ set(range(self._model.njoints))
         missing, heavy = [], []
+        covered = _covered(self.robot.table) if dh else {}
         for f in self._model.frames:
             name = _body(f.name, dh)
             if f.type != pin.FrameType.BODY or name in have or name in missing:
                 continue
             missing.append(name)
+            if name in covered:  # a DH joint cluster's housings, inside the ball on a later link
+                continue
             # a link's mass: its own (welded by a fixed joint), or its joint's when no link of that joint has geometry
             if f.inertia.mass > 0 or (f.parentJoint in bare and self._model.inertias[f.parentJoint].mass > 0):
                 heavy.append(name)
@@ -539,6 +544,13 @@ def _bisection_order(n: int) -> tuple[float, ...]:
                 out.append(i / n)
         step //= 2
     return tuple(out)
+
+
+def _covered(table) -> dict[str, str]:
+    """{link: the link whose ball holds its housings} of a DH robot (manip.urdf.clearance): links that
+    carry no geometry of their own on purpose, where joints meet at one point."""
+    t = table.radius if table.radius is not None else link_radius(table)
+    return covered_links(table, t)
 
 
 def _body(frame: str, dh: bool) -> str:

@@ -190,7 +190,7 @@ def test_a_shallow_overlap_with_a_puma_link_is_reported():
     data, gdata = puma.model.createData(), g.createData()
     rng = np.random.default_rng(7)
     misses, tried = [], 0
-    for q in puma.random_q(rng, 12):
+    for q in puma.random_q(rng, 30):  # 30: the DH clearance leaves the Puma fewer link cylinders
         pin.updateGeometryPlacements(puma.model, data, g, gdata, q)
         for k, obj in enumerate(g.geometryObjects):
             if obj.parentJoint == 0 or not isinstance(obj.geometry, coal.Cylinder):
