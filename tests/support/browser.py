@@ -174,3 +174,20 @@ def _cli_screenshot(exe, html_path: Path, png_path: Path, size, timeout: float, 
     if not png_path.exists():
         raise ToolError(f"Chromium made no screenshot (status {out.returncode}): {out.stderr.decode()[-500:]}")
     return png_path
+
+
+#: Chromium's flags for Playwright here (swiftshader: no GPU on the test machines)
+PLAYWRIGHT_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader"]
+
+
+def require_chromium(playwright: bool = True):
+    """For a browser test module, at import: its Chromium path (a failure on CI, where .ci/run installs
+    it; else the module is skipped) and, with ``playwright``, ``playwright.sync_api`` (or a skip)."""
+    import pytest  # test-only: tools/docs_pictures.py imports this module without pytest's plugins
+
+    path = find_chromium()
+    if path is None:
+        if os.environ.get("CI") == "true":
+            pytest.fail("Chromium is missing on CI (.ci/run should install it)", pytrace=False)
+        pytest.skip("Chromium is not installed (Debian: apt-get install chromium)", allow_module_level=True)
+    return pytest.importorskip("playwright.sync_api") if playwright else path

@@ -12,10 +12,7 @@ inert JSON) is what is tested. One Chromium serves every page.
 
 from __future__ import annotations
 
-import os
-
 import numpy as np
-import pytest
 
 from manip import Robot
 from manip._util import checks
@@ -26,13 +23,9 @@ from manip.viewer import Viewer
 from manip.viewer import teach as teach_page
 from tests.support import browser as _browser
 
-if _browser.find_chromium() is None:
-    if os.environ.get("CI") == "true":
-        pytest.fail("Chromium is missing on CI (.ci/run should install it)", pytrace=False)
-    pytest.skip("Chromium is not installed (Debian: apt-get install chromium)", allow_module_level=True)
-playwright = pytest.importorskip("playwright.sync_api")
+playwright = _browser.require_chromium()
 
-_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader"]
+_ARGS = _browser.PLAYWRIGHT_ARGS
 
 # Each payload, run, counts itself in window.__pwn and opens a dialog; each planted element is marked
 # data-pwn. Tags that close or re-open a <script> element, attribute break-outs, comments, entities.

@@ -6,7 +6,6 @@ screenshot shows the robot."""
 from __future__ import annotations
 
 import json
-import os
 
 import numpy as np
 import pytest
@@ -15,13 +14,9 @@ from manip import Robot, cli
 from manip.viewer import Viewer
 from tests.support import browser as _browser
 
-if _browser.find_chromium() is None:
-    if os.environ.get("CI") == "true":
-        pytest.fail("Chromium is missing on CI (.ci/run should install it)", pytrace=False)
-    pytest.skip("Chromium is not installed (Debian: apt-get install chromium)", allow_module_level=True)
-playwright = pytest.importorskip("playwright.sync_api")
+playwright = _browser.require_chromium()
 
-_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--enable-unsafe-swiftshader"]
+_ARGS = _browser.PLAYWRIGHT_ARGS
 _DRAG = "(e, v) => { e.value = v; e.dispatchEvent(new Event('input')); }"
 
 

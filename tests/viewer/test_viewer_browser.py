@@ -4,8 +4,6 @@ Chromium comes from Debian's package (.ci/run installs it). Without it this test
 and is skipped elsewhere.
 """
 
-import os
-
 import numpy as np
 import pytest
 
@@ -14,10 +12,7 @@ from manip import trajectory as tr
 from manip.viewer import Viewer
 from tests.support import browser as _browser
 
-if _browser.find_chromium() is None:
-    if os.environ.get("CI") == "true":
-        pytest.fail("Chromium is missing on CI (.ci/run should install it)", pytrace=False)
-    pytest.skip("Chromium is not installed (Debian: apt-get install chromium)", allow_module_level=True)
+_browser.require_chromium(playwright=False)
 
 
 def _image(path):
