@@ -191,7 +191,7 @@ def _dh_frames(lines, tip: np.ndarray) -> list[np.ndarray]:
         r = np.zeros(3)
     x = _unit(r) if np.linalg.norm(r) > 0 else xs[-1]
     zn = tip[:3, 2] - (tip[:3, 2] @ x) * x  # as close to the tip's z as x_n allows
-    zn = _unit(zn) if np.linalg.norm(zn) > _EPS else z
+    zn = _unit(zn) if np.linalg.norm(zn) > 1e-6 else z  # below: the tip's z along x_n, zn ill-conditioned
     origins.append(o + d * z + r)
     xs.append(x)
     zs.append(zn)

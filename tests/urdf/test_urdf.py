@@ -76,6 +76,18 @@ def test_random_tables_round_trip_through_urdf_and_back(table, seed):
             np.testing.assert_allclose(pinocchio_fk(model, data, q, f"link{i}"), Ti, atol=1e-10)
 
 
+def test_a_tool_whose_z_lies_almost_along_x_n_extracts_to_a_rotation():
+    """A tool turned 1.2e-7 rad about y on a last joint twisted by 90 deg: the tool's z lies within 1.2e-7
+    of x_n, where fitting z_n to it amplified rounding to 2e-9 (and the table then refused the tool)."""
+    table = DHTable(
+        (DHJoint("revolute", theta=1.0), DHJoint("revolute", alpha=np.pi / 2)),
+        tool=[[1, 0, 1.1920929e-07, 0], [0, 1, 0, 0], [-1.1920929e-07, 0, 1, 1], [0, 0, 0, 1]],
+    )
+    back = urdf.to_dh(urdf.from_dh(table), tip_link="tool")
+    for q in np.random.default_rng(0).uniform(-1.0, 1.0, size=(5, 2)):
+        np.testing.assert_allclose(back.fk(q), table.fk(q), atol=1e-12)
+
+
 @pytest.mark.parametrize("name", bundled_robots())
 def test_course_robots_round_trip_and_extract(name):
     table = DHTable.load(ROOT / "urdf" / f"{name}.dh.yaml")
