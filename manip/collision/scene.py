@@ -298,7 +298,9 @@ class Scene:
             raise SceneError(ob.name, "name", ob.name, "the name of one of the robot's links or frames")
         self._rebuild({**self._obstacles, ob.name: ob})  # the geometry is built first: a bad mesh changes nothing
         hit = [self._all_bodies[i] for i, j, r in self._info if self._names[j] == ob.name and r == FIXED_OVERLAP]
-        if hit:
+        # a plane is a half-space: a table's plane always holds the pedestal of an arm on the floor beside
+        # it (the force demo's); pairs() still names the pair and its rule
+        if hit and ob.kind != "plane":
             warnings.warn(
                 f"obstacle {ob.name!r} overlaps {', '.join(repr(b) for b in dict.fromkeys(hit))}, fixed to the world: "
                 f"that contact is never reported (pairs() rule {FIXED_OVERLAP!r})",

@@ -49,6 +49,17 @@ def test_a_floor_or_a_far_obstacle_does_not_warn(puma):
     }
 
 
+def test_a_table_plane_through_the_pedestal_is_listed_without_a_warning(puma):
+    """A plane is a half-space: a table's plane beside an arm on the floor always holds its pedestal (the
+    force demo's table), so it does not warn; pairs() still names the pair and its rule."""
+    scene = Scene(puma, samples=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CollisionCoverageWarning)
+        scene.add_plane("table", offset=0.3)
+    rules = {p.body_a: p.rule for p in scene.pairs() if p.b == "table"}
+    assert rules["link0"] == FIXED_OVERLAP
+
+
 def test_the_warning_agrees_with_closed_form_overlaps_of_the_pedestal(puma):
     """Spheres placed 2-20 mm into (or 2-20 mm clear of) the pedestal cylinder, its pose from the URDF."""
     scene = Scene(puma, samples=0)
