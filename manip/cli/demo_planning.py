@@ -104,6 +104,7 @@ def run(robot, outs, quick: bool):
         f"retimed time-optimally (toppra, velocity and torque limits): {traj.duration:.3f} s; dense "
         f"re-check of the timed trajectory: {res.dense_checks} configurations, all free"
         + (f" after {res.repairs} repair(s) of the corners" if res.repairs else "")
+        + f"; certified free between its samples by {res.certify_checks} clearance checks"
     )
     wn = 4.0 / 0.3
     ct = control.ComputedTorque(robot, wn**2, 2 * wn, traj)
