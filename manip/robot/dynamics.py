@@ -96,9 +96,7 @@ class RobotDynamics:
         """Joint friction torques tau_f(v) [nv, N m or N] of the motor model (a DH table's ``motor``
         data): G^2 B v + |G| Tc(sign v), zero where v = 0 (notes, chapter 5); zeros without motor data."""
         (v,) = self._checked(v=v)
-        return self._finite(
-            np.array(self._friction_list(v.tolist())), self._friction_array, "the friction torques", v=v
-        )
+        return self._finite(self._friction_array(v), self._friction_array, "the friction torques", v=v)
 
     def _friction_array(self, v: np.ndarray) -> np.ndarray:
         return np.array(self._friction_list(v.tolist()))
