@@ -334,6 +334,17 @@ class Robot(RobotDynamics):
         """The zero (neutral) configuration [nq]."""
         return pin.neutral(self._model)
 
+    def home(self) -> np.ndarray:
+        """A configuration inside the joint limits to start from [nq]: the neutral one, except that a
+        coordinate whose neutral value lies outside its (finite) limits is put at the middle of its
+        range. The Panda's fourth joint, whose range is [-176, -4] deg, starts at -90 deg instead of 0."""
+        q = pin.neutral(self._model)
+        lo, hi = self._model.lowerPositionLimit, self._model.upperPositionLimit
+        bounded = (np.abs(lo) < 1e300) & (np.abs(hi) < 1e300)  # (False for inf and NaN too)
+        outside = bounded & ((q < lo) | (q > hi))
+        q[outside] = 0.5 * (lo[outside] + hi[outside])
+        return q
+
     def random_q(self, rng: np.random.Generator | int | None = None, n: int | None = None) -> np.ndarray:
         """Random valid configuration(s): [nq], or [n, nq] when n is given.
 
