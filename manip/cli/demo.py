@@ -227,7 +227,12 @@ def _trajectory(robot, table, outs, quick):
         f"(<= 1: time_optimal plans at {1 - MARGIN:g} of the limits and checks every piece against them)"
     )
     png = plot.trajectory(
-        fast, outs.path("trajectory.png"), robot=robot, title=f"{robot.name}: time-optimal trajectory"
+        fast,
+        outs.path("trajectory.png"),
+        robot=robot,
+        title=f"{robot.name}: time-optimal trajectory",
+        via=_via_times(fast, P),
+        note=_pulse_note(robot, fast, limits),
     )
     summary = {
         "duration": fast.duration,
@@ -235,6 +240,27 @@ def _trajectory(robot, table, outs, quick):
         "torque_ratio": report["torque_ratio"],
     }
     return lines, summary, fast, [png]
+
+
+def _via_times(traj, P) -> list[float]:
+    """The times [s] at which the retimed trajectory passes the inner via points P[1:-1] (nearest sample)."""
+    t = np.linspace(0.0, traj.duration, 4001)
+    Q = traj(t)[0]
+    return [float(t[np.argmin(np.linalg.norm(Q - p, axis=1))]) for p in P[1:-1]]
+
+
+def _pulse_note(robot, traj, limits: str) -> str:
+    """What the acceleration panel's pulses are (the largest named with its joint)."""
+    t, _, _, QDD = traj.sample(traj.duration / 2000)
+    j = int(np.argmax(np.abs(QDD).max(axis=0)))
+    unit = "m/s^2" if robot.prismatic[j] else "rad/s^2"
+    bound = "torque limits allow" if "torque" in limits else "acceleration bounds allow"
+    return (
+        f"acceleration pulses (up to {np.abs(QDD[:, j]).max():.0f} {unit}, {robot.joint_names[j]}): the "
+        f"time-optimal retiming (toppra) speeds each joint up, turns it at a via point and stops it as hard "
+        f"as the {bound}, between stretches at its velocity limit: bang-bang, the linear segments with "
+        "parabolic blends of the notes' ch. 7 (trajectory.lspb) with the blends as short as the limits permit"
+    )
 
 
 def _control(robot, ref, outs, quick):

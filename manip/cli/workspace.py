@@ -37,6 +37,7 @@ def run(args) -> int:
     from ..collision import load_scene
     from ..robot.robot import Robot
     from ..viewer import plot
+    from ..viewer import voxels
     from ..viewer.viewer import Viewer
     from ..workspace import reachability_map, task_of
 
@@ -69,9 +70,8 @@ def run(args) -> int:
         z_best = float(m.origin[2] + int(np.argmax(layers)) * m.resolution)
         for plane, png in zip(planes, pngs):  # xz through y = 0; xy through the z layer with the most reached
             plot.reachability(m, outs.path(png), plane=plane, offset=0.0 if plane == "xz" else z_best)
-        with Viewer(robot, verbose=False) as viewer:
-            viewer.show_map(m)
-            viewer.save_html(outs.path(page))
+        with Viewer(robot, verbose=False) as viewer:  # translucent voxels above the floor, a cut-away and a legend
+            voxels.save_page(viewer, m, outs.path(page))
         written = outs.commit()
     print(f"wrote {', '.join(map(str, written[:-1]))} and {written[-1]}")
     return 0

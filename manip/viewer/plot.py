@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import io
 import sys
+import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -49,34 +50,110 @@ def _units(robot, n):
     return ["m" if p else "rad" for p in robot.prismatic]
 
 
+#: line styles cycled with the colours, so that a joint drawn over another (the Puma's j2 and j5 from
+#: qz to qn) still shows: no two joints share a colour and a style
+STYLES = ("-", "--", "-.", ":", (0, (5, 1, 1, 1)), (0, (2, 1)), (0, (8, 2)), (0, (3, 1, 1, 1, 1, 1)))
+#: a joint's limit is drawn where the joint comes within this fraction of it (of the position range,
+#: of the velocity limit)
+NEAR_LIMIT = 0.1
+
+
+def joint_styles(n: int) -> list[dict]:
+    """Line properties (colour, style, width) of n joints, no two alike: tab10's colours, and with them
+    a style that changes every joint (and a narrower width for the later ones, drawn on top)."""
+    plt = _plt()
+    colors = plt.get_cmap("tab10").colors if n <= 10 else plt.get_cmap("tab20").colors
+    return [
+        {"color": colors[j % len(colors)], "ls": STYLES[j % len(STYLES)], "lw": 2.2 - 1.0 * j / max(n - 1, 1)}
+        for j in range(n)
+    ]
+
+
+def _unit_label(units: list[str], names: list[str]) -> str:
+    """One axis unit for the joints: "rad", or "rad; m: j8, j9" when some are prismatic."""
+    if len(set(units)) == 1:
+        return units[0]
+    metres = [name for name, u in zip(names, units) if u == "m"]
+    return f"rad; m: {', '.join(metres)}"
+
+
+def _same_as(curves: np.ndarray, j: int) -> int | None:
+    """The first joint before j whose curves (q, qd, qdd: [3 x N x n]) equal joint j's (to 1e-9 of
+    their scale), or None: the legend says which joint hides which."""
+    scale = 1e-9 * max(float(np.abs(curves).max()), 1.0)
+    for i in range(j):
+        if np.abs(curves[:, :, i] - curves[:, :, j]).max() <= scale:
+            return i
+    return None
+
+
+def _limits(axes, robot, Q, QD, styles) -> int:
+    """Each limit a joint comes within NEAR_LIMIT of, as a thin line in the joint's colour with the
+    region beyond it lightly shaded (gid "limit"); returns how many are drawn."""
+    drawn = 0
+    for j in range(Q.shape[1]):
+        lo, hi, vmax = robot.lower[j], robot.upper[j], robot.velocity_limit[j]
+        near = []
+        if np.isfinite(hi - lo) and hi - lo < 1e6:
+            margin = NEAR_LIMIT * (hi - lo)
+            near += [(axes[0], lo, -1)] if Q[:, j].min() < lo + margin else []
+            near += [(axes[0], hi, 1)] if Q[:, j].max() > hi - margin else []
+        if np.isfinite(vmax) and vmax > 0:
+            near += [(axes[1], -vmax, -1)] if QD[:, j].min() < -(1 - NEAR_LIMIT) * vmax else []
+            near += [(axes[1], vmax, 1)] if QD[:, j].max() > (1 - NEAR_LIMIT) * vmax else []
+        for ax, lim, side in near:
+            c = styles[j]["color"]
+            ax.axhline(lim, color=c, ls=(0, (1, 1)), lw=0.9, zorder=0, gid="limit")
+            low, high = ax.get_ylim()
+            span = 0.04 * (high - low)
+            ax.axhspan(*sorted((lim, lim + side * span)), color=c, alpha=0.12, lw=0, zorder=0, gid="limit-band")
+            drawn += 1
+    return drawn
+
+
 def trajectory(
-    traj: Trajectory, path: PathLike, robot: Robot | None = None, dt: float | None = None, title: str | None = None
+    traj: Trajectory,
+    path: PathLike,
+    robot: Robot | None = None,
+    dt: float | None = None,
+    title: str | None = None,
+    via: ArrayLike | None = None,
+    note: str | None = None,
 ) -> Path:
-    """q, qd, qdd of each joint against time, with the robot's position and velocity limits dashed."""
+    """q, qd, qdd of each joint against time, every joint in its own colour and line style (a joint
+    whose curve equals another's says so in the legend); with ``robot``, a joint's position or
+    velocity limit is drawn (a thin line in its colour, the region beyond shaded) only where the
+    joint comes within 10 % of it. ``via``: times [s] of via points, marked in every panel; ``note``:
+    a sentence placed in the acceleration panel (what its peaks are: the demo explains the pulses of
+    a time-optimal retiming)."""
     plt = _plt()
     t, Q, QD, QDD = traj.sample(dt or traj.duration / 1000)
     names = robot.joint_names if robot is not None else [f"q{j + 1}" for j in range(traj.n)]
-    units = _units(robot, traj.n)
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    unit = _unit_label(_units(robot, traj.n), names)
+    styles = joint_styles(traj.n)
+    fig, axes = plt.subplots(3, 1, figsize=(10, 8.5), sharex=True, layout="constrained")
+    curves = np.stack([Q, QD, QDD])
     for j in range(traj.n):
-        c = colors[j % len(colors)]
+        twin = _same_as(curves, j)
+        label = names[j] if twin is None else f"{names[j]} (= {names[twin]}, on it)"
         for ax, data in zip(axes, (Q, QD, QDD)):
-            ax.plot(t, data[:, j], color=c, label=names[j])
-        if robot is not None:
-            for lim in (robot.lower[j], robot.upper[j]):
-                if abs(lim) < 1e6:
-                    axes[0].axhline(lim, color=c, ls="--", lw=0.7, alpha=0.5, zorder=0)
-            for lim in (robot.velocity_limit[j], -robot.velocity_limit[j]):
-                axes[1].axhline(lim, color=c, ls="--", lw=0.7, alpha=0.5, zorder=0)
-    unit = units[0] if len(set(units)) == 1 else "rad or m"
+            ax.plot(t, data[:, j], label=label if ax is axes[0] else None, **styles[j])
+    limits = _limits(axes, robot, Q, QD, styles) if robot is not None else 0
+    for k, tv in enumerate(np.asarray(via, dtype=float).ravel() if via is not None else ()):
+        for ax in axes:
+            ax.axvline(tv, color="0.4", ls=":", lw=0.8, zorder=0, gid="via", label="via point" if k == 0 else None)
     axes[0].set_ylabel(f"position [{unit}]")
-    axes[1].set_ylabel(f"velocity [{unit}/s]")
-    axes[2].set_ylabel(f"acceleration [{unit}/s$^2$]")
+    axes[1].set_ylabel(f"velocity [{unit}/s]".replace("m: ", "m/s: "))
+    axes[2].set_ylabel(f"acceleration [{unit}/s$^2$]".replace("m: ", "m/s$^2$: "))
     axes[2].set_xlabel("time [s]")
-    dashed = " (dashed: each joint's position and velocity limits)" if robot is not None else ""
-    axes[0].set_title((title or f"{traj.name} ({traj.duration:.3g} s)") + dashed)
-    axes[0].legend(loc="upper right", fontsize=8, ncol=min(traj.n, 4))
+    axes[0].set_title(title or f"{traj.name} ({traj.duration:.3g} s)")
+    handles, labels = axes[0].get_legend_handles_labels()
+    if limits:
+        handles.append(plt.Line2D([], [], color="0.3", ls=(0, (1, 1)), lw=0.9))
+        labels.append("a limit within 10 %\n(joint's colour)")
+    fig.legend(handles, labels, loc="outside right upper", fontsize=8)
+    if note:
+        axes[2].set_title(textwrap.fill(note, 120), fontsize=8, loc="left")
     for ax in axes:
         ax.grid(alpha=0.3)
     return _save(fig, path)
