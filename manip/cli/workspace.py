@@ -69,7 +69,8 @@ def run(args) -> int:
         layers = (m.reachability.reshape(m.shape) > 0).sum(axis=(0, 1))  # reached voxels per z layer
         z_best = float(m.origin[2] + int(np.argmax(layers)) * m.resolution)
         for plane, png in zip(planes, pngs):  # xz through y = 0; xy through the z layer with the most reached
-            plot.reachability(m, outs.path(png), plane=plane, offset=0.0 if plane == "xz" else z_best)
+            offset = 0.0 if plane == "xz" else z_best
+            plot.reachability(m, outs.path(png), plane=plane, offset=offset, floor=voxels.floor_height(robot))
         with Viewer(robot, verbose=False) as viewer:  # translucent voxels above the floor, a cut-away and a legend
             voxels.save_page(viewer, m, outs.path(page))
         written = outs.commit()

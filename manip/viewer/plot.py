@@ -300,13 +300,21 @@ _PLANES = {"xy": (0, 1, 2), "xz": (0, 2, 1), "yz": (1, 2, 0)}
 
 
 def reachability(
-    map: ReachabilityMap, path: PathLike, plane: str = "xz", offset: float = 0.0, title: str | None = None
+    map: ReachabilityMap,
+    path: PathLike,
+    plane: str = "xz",
+    offset: float = 0.0,
+    title: str | None = None,
+    floor: float | None = None,
 ) -> Path:
     """A slice of a :class:`~manip.workspace.ReachabilityMap` as a heat map of the reachability index
     (0: not reached, 1: every orientation; grey: not reached at all), axes in m, with a colour bar.
 
     ``plane``: ``"xy"``, ``"xz"`` or ``"yz"``, at ``offset`` [m] along the third axis (the nearest
-    voxel layer); a planar map is drawn in its plane.
+    voxel layer); a planar map is drawn in its plane. ``floor`` [m]: the height where the robot's base
+    stands (:func:`manip.viewer.voxels.floor_height`), drawn in a vertical slice with the region below
+    it hatched (voxels there are reached by IK, but lie under the floor). The title stands above the
+    axes and the colour bar together (constrained layout; two lines), never over the bar.
     """
     plt = _plt()
     if map.planar:
@@ -322,7 +330,7 @@ def reachability(
     at = map.origin[c] + k * map.resolution
     lo = map.origin[[a, b]] - 0.5 * map.resolution
     hi = lo + np.array([map.shape[a], map.shape[b]]) * map.resolution
-    fig, ax = plt.subplots(figsize=(7, 6))
+    fig, ax = plt.subplots(figsize=(7, 6.4), layout="constrained")
     cmap = plt.get_cmap("viridis").with_extremes(bad="0.85")
     shown = np.ma.masked_where(layer.T <= 0, layer.T)
     im = ax.imshow(
@@ -334,13 +342,17 @@ def reachability(
         cmap=cmap,
         interpolation="nearest",
     )
-    fig.colorbar(im, ax=ax, label=f"reachability index ({map.orientations} orientation(s) per voxel)")
+    fig.colorbar(im, ax=ax, shrink=0.85, label=f"reachability index: fraction of the {map.orientations} orientation(s) reached")
     names = "xyz"
     ax.set_xlabel(f"{names[a]} [m]")
     ax.set_ylabel(f"{names[b]} [m]")
     ax.set_aspect("equal")
-    where = "" if map.planar else f" at {names[c]} = {at:.3g} m"
-    ax.set_title(title or f"{map.robot}: reachability, {map.task} task, {map.resolution:g} m voxels{where}")
+    if floor is not None and b == 2 and not map.planar:
+        ax.axhline(floor, color="0.25", lw=1.2, label=f"floor (the base, z = {floor + 0.0:.3g} m)", gid="floor")
+        ax.axhspan(lo[1], floor, facecolor="none", edgecolor="0.4", hatch="//", lw=0, label="below the floor")
+        ax.legend(loc="lower right", fontsize=8, framealpha=0.9)
+    where = "" if map.planar else f" at {names[c]} = {at + 0.0:.3g} m"
+    fig.suptitle(title or f"{map.robot}: reachability, {map.task} task\n{map.resolution:g} m voxels{where}")
     return _save(fig, path)
 
 

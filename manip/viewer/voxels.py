@@ -215,6 +215,7 @@ _PANEL = """
     return e;
   }
   const n = data.orientations;
+  const fixed = (v) => (Math.abs(v) < 5e-4 ? 0 : v).toFixed(3);  // no "-0.000"
   el("b", "Reachability index");
   el("div", "colour = fraction of the " + n + " tool orientation(s) IK reached at the voxel (" +
      data.task + " task, " + data.resolution + " m voxels)", null, "note");
@@ -228,7 +229,7 @@ _PANEL = """
   el("div", "1 = dexterous (every orientation); unreached voxels are not drawn.", null, "note");
   const counts = data.drawn + " of " + data.reached + " reached voxels drawn";
   const floor = data.floor === null ? "; no floor (planar map)" :
-    "; " + data.below_floor + " below the floor (z < " + data.floor.toFixed(3) +
+    "; " + data.below_floor + " below the floor (z < " + fixed(data.floor) +
     " m, where the base stands; grey) not drawn";
   el("div", counts + floor + ".", null, "note").id = "manip-voxels-counts";
   // the cut-away
@@ -283,7 +284,7 @@ _PANEL = """
     cloud.geometry.setDrawRange(start, end - start);
     slider.disabled = mode.value === "all";
     readout.textContent = mode.value === "all" ? " all " + keys.length + " voxels" :
-      " " + axis.value + " = " + v.toFixed(3) + " m: " + (end - start) + " voxels shown";
+      " " + axis.value + " = " + fixed(v) + " m: " + (end - start) + " voxels shown";
     box.dataset.shown = String(end - start);
     viewer.set_dirty();
   }

@@ -57,4 +57,4 @@ def test_figures_read_well(tmp_path, monkeypatch):
     plot.manipulability(np.linspace(0, 1, 11), np.linspace(1, 2, 11), tmp_path / "m.png", xlabel="path parameter s")
     assert figures[-1].axes[0].get_xlabel() == "path parameter s"
     plot.trajectory(ref, tmp_path / "q.png", robot=arm)
-    assert "dashed: each joint's position and velocity limits" in figures[-1].axes[0].get_title()
+    assert figures[-1].legends  # the limits: see tests/viewer/test_figures.py
