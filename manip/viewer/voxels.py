@@ -114,7 +114,9 @@ def show(
         slab = g.Box([extent, extent, 0.002])
         root["floor"].set_object(slab, g.MeshLambertMaterial(color=0x9A9A9A, opacity=0.45, transparent=True))
         root["floor"].set_transform(_shapes.translate_z(drawn.floor - 0.001))
-    return legend(map, drawn, name)
+    out = legend(map, drawn, name)
+    out["floor_is_base"] = floor is True
+    return out
 
 
 def _height(z) -> float:
@@ -151,6 +153,7 @@ def legend(map: ReachabilityMap, drawn: DrawnVoxels, name: str = "reachability")
         "lower": [float(x) for x in lo],
         "upper": [float(x) for x in hi],
         "planar": bool(map.planar),
+        "floor_is_base": False,
     }
 
 
@@ -222,23 +225,26 @@ _PANEL = """
   const bar = el("div", null, null, "bar");
   bar.style.background = "linear-gradient(to right, " + data.stops.join(", ") + ")";
   const ticks = el("div", null, null, "ticks");
-  for (const x of [0, 0.25, 0.5, 0.75, 1]) {
-    const k = Math.round(x * n);
-    el("span", x + (n > 1 ? " (" + k + "/" + n + ")" : ""), ticks);
+  const marks = n <= 5 ? Array.from({length: n + 1}, (_, k) => k / n) : [0, 0.25, 0.5, 0.75, 1];
+  for (const x of marks) {  // each tick with the count it stands for where that is a whole number
+    const k = x * n, whole = Math.abs(k - Math.round(k)) < 1e-9;
+    el("span", +x.toFixed(2) + (whole ? " (" + Math.round(k) + "/" + n + ")" : ""), ticks);
   }
   el("div", "1 = dexterous (every orientation); unreached voxels are not drawn.", null, "note");
   const counts = data.drawn + " of " + data.reached + " reached voxels drawn";
   const floor = data.floor === null ? "; no floor (planar map)" :
     "; " + data.below_floor + " below the floor (z < " + fixed(data.floor) +
-    " m, where the base stands; grey) not drawn";
+    (data.floor_is_base ? " m, where the base stands" : " m") + "; drawn grey) not drawn";
   el("div", counts + floor + ".", null, "note").id = "manip-voxels-counts";
   // the cut-away
   const row = el("div", null, null, "row");
   el("span", "cut ", row);
   const axis = el("select", null, row);
+  axis.id = "manip-voxels-axis";
   for (const a of ["x", "y", "z"]) { const o = el("option", a, axis); o.value = a; }
   axis.value = data.planar ? "x" : "y";
   const mode = el("select", null, row);
+  mode.id = "manip-voxels-mode";
   for (const [v, t] of [["below", "show <= plane"], ["above", "show >= plane"], ["slab", "slab (one layer)"],
                         ["all", "show all"]]) { const o = el("option", t, mode); o.value = v; }
   const row2 = el("div", null, null, "row");
