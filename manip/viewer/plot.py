@@ -165,7 +165,7 @@ def tracking(results: dict, path: PathLike, title: str = "tracking error") -> Pa
     if not isinstance(results, dict):
         results = {"simulation": results}
     fig, ax = plt.subplots(figsize=(9, 4))
-    for name, res in results.items():
+    for (name, res), style in zip(results.items(), joint_styles(len(results))):
         if res.q_ref is None:
             raise ArgumentError(
                 f"tracking: {name!r} has no reference (its controller has no reference_q)", argument="results"
@@ -173,7 +173,7 @@ def tracking(results: dict, path: PathLike, title: str = "tracking error") -> Pa
         err = np.degrees(np.abs(res.tracking_error).max(axis=1))
         # exact zeros (at t = 0, where the reference starts at q0) are left out, not floored: a floor
         # of 1e-12 would stretch the log axis over ten decades of nothing
-        ax.semilogy(res.t, np.where(err > 0, err, np.nan), label=name)
+        ax.semilogy(res.t, np.where(err > 0, err, np.nan), label=name, **style)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("max joint error [deg]")
     ax.set_title(title)
@@ -192,15 +192,17 @@ def contact_forces(
     rows = 3 if errors else 1
     fig, axes = plt.subplots(rows, 1, figsize=(9, 3.2 * rows), sharex=True, squeeze=False)
     ax = axes[0, 0]
-    for name, res in results.items():
+    styles = joint_styles(len(results))  # a colour and a line style per run: one drawn over another shows
+    for (name, res), style in zip(results.items(), styles):
         if getattr(res, "contact", None) is None:
             raise ArgumentError(f"contact_forces: {name!r} has no contact record", argument="results")
-        ax.plot(res.t, res.contact.normal_force, label=name)
+        ax.plot(res.t, res.contact.normal_force, label=name, **style)
     t = next(iter(results.values())).t
     ax.plot(t, np.full_like(t, float(desired)), "k--", label=f"desired {desired:g} N")
     top = max(3.0 * float(desired), 1.0)
     peak = max(float(r.contact.normal_force.max()) for r in results.values())
-    ax.set_ylim(0.0, min(top, 1.1 * peak) if peak > 0 else top)  # a runaway force is clipped, said below
+    high = min(top, 1.1 * peak) if peak > 0 else top  # a runaway force is clipped, said below
+    ax.set_ylim(-0.03 * high, high)  # a little below 0: a run that never touches shows, not hidden by the axis
     ax.set_ylabel("normal force [N]")
     if peak > top:
         ax.set_title(f"{title} (axis clipped at {top:g} N; the peak is {peak:.0f} N)")
@@ -210,10 +212,11 @@ def contact_forces(
     ax.legend(fontsize=8)
     for k, label in enumerate(("along the slide", "across the slide") if errors is not None else ()):
         ax = axes[k + 1, 0]
-        for name, res in results.items():
-            ax.plot(res.t, 1000.0 * np.asarray(errors[name][k]), label=name)  # type: ignore[index]
+        for (name, res), style in zip(results.items(), styles):
+            ax.plot(res.t, 1000.0 * np.asarray(errors[name][k]), label=name, **style)  # type: ignore[index]
         ax.set_ylabel(f"error {label} [mm]")
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
     axes[-1, 0].set_xlabel("time [s]")
     return _save(fig, path)
 

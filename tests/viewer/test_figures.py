@@ -3,6 +3,8 @@ another artist, no line hidden by another of the same colour and style, units on
 wherever several curves share an axes; the trajectory figure's limits, via points and note; the
 reachability slice's title clear of its colour bar and its floor."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -64,6 +66,11 @@ def check_reads_well(fig):
         styles = [(str(ln.get_color()), str(ln.get_linestyle()), str(ln._unscaled_dash_pattern)) for ln in shown]
         if len(set(styles)) < len(styles):
             broken.append(f"two lines alike in {ax.get_ylabel()!r}")
+        low, high = ax.get_ylim()
+        for ln in shown:  # a curve on the frame's edge (a force of 0 on an axis from 0) is hidden by it
+            y = np.asarray(ln.get_ydata(), dtype=float)
+            if ax.get_yscale() == "linear" and len(y) and (np.all(y == low) or np.all(y == high)):
+                broken.append(f"{ln.get_label()!r} lies on the edge of {ax.get_ylabel()!r}")
         for i, a in enumerate(shown):  # a curve drawn exactly over another must let it show (its dashes)
             for b in shown[:i]:
                 same = np.array_equal(a.get_xydata(), b.get_xydata())
@@ -97,7 +104,14 @@ def test_every_figure_reads_well(tmp_path, figures, puma_map):
     plot.manipulability(t, 1 + np.sin(t), tmp_path / "w.png")
     plot.reachability(puma_map, tmp_path / "xz.png", floor=0.0)
     plot.reachability(puma_map, tmp_path / "xy.png", plane="xy", offset=0.6)
-    assert len(figures) == 8
+    runs = {  # the parts of a contact SimResult that the force figure reads
+        name: SimpleNamespace(t=t, contact=SimpleNamespace(normal_force=10.0 + k * np.sin(t)))
+        for k, name in enumerate(("force control", "impedance"))
+    }
+    runs["position only"] = SimpleNamespace(t=t, contact=SimpleNamespace(normal_force=0.0 * t))  # never touches
+    errors = {name: (1e-3 * np.cos(t), 1e-3 * np.sin(t) * k) for k, name in enumerate(runs)}
+    plot.contact_forces(runs, 10.0, tmp_path / "force.png", errors)
+    assert len(figures) == 9
     for fig in figures:
         assert check_reads_well(fig) == [], fig.get_suptitle() or fig.axes[0].get_title()
 
@@ -113,12 +127,14 @@ def test_the_checker_sees_the_old_defects(figures):
     ax.plot([0, 1], [1, 0], "C0-")
     ax.plot([0, 1], [0.5, 0.5], "C1-", label="j2")  # the old trajectory figure: j5 solid over j2
     ax.plot([0, 1], [0.5, 0.5], "C4-", label="j5")
+    ax.plot([0, 1], [-0.25, -0.25], "C2--", label="no contact")  # on the bottom edge (the old force figure)
+    ax.set_ylim(-0.25, 1.75)
     ax.set_xlabel("x")
     fig.canvas.draw()
     broken = " | ".join(check_reads_well(fig))
     plt.close(fig)
     assert "over the axes '<colorbar>'" in broken and "two lines alike" in broken and "without a unit" in broken
-    assert "'j5' hides 'j2'" in broken
+    assert "'j5' hides 'j2'" in broken and "'no contact' lies on the edge" in broken
 
 
 def test_trajectory_figure(tmp_path, figures):
