@@ -36,8 +36,7 @@ def run(args) -> int:
 
     from ..collision import load_scene
     from ..robot.robot import Robot
-    from ..viewer import plot
-    from ..viewer import voxels
+    from ..viewer import plot, voxels
     from ..viewer.viewer import Viewer
     from ..workspace import reachability_map, task_of
 

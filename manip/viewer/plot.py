@@ -345,7 +345,9 @@ def reachability(
         cmap=cmap,
         interpolation="nearest",
     )
-    fig.colorbar(im, ax=ax, shrink=0.85, label=f"reachability index: fraction of the {map.orientations} orientation(s) reached")
+    fig.colorbar(
+        im, ax=ax, shrink=0.85, label=f"reachability index: fraction of the {map.orientations} orientation(s) reached"
+    )
     names = "xyz"
     ax.set_xlabel(f"{names[a]} [m]")
     ax.set_ylabel(f"{names[b]} [m]")

@@ -133,9 +133,7 @@ def legend(map: ReachabilityMap, drawn: DrawnVoxels, name: str = "reachability")
     from matplotlib import colormaps
 
     cmap = colormaps[CMAP]
-    stops = [
-        "#" + "".join(f"{int(round(255 * c)):02x}" for c in cmap(x)[:3]) for x in np.linspace(0.0, 1.0, 11)
-    ]
+    stops = ["#" + "".join(f"{int(round(255 * c)):02x}" for c in cmap(x)[:3]) for x in np.linspace(0.0, 1.0, 11)]
     P = map.centers[drawn.indices]
     lo = P.min(axis=0) if len(P) else np.zeros(3)
     hi = P.max(axis=0) if len(P) else np.zeros(3)
@@ -264,7 +262,10 @@ _PANEL = """
     idx.sort((i, j) => orig.p[3 * i + a] - orig.p[3 * j + a]);
     keys = new Float64Array(m);
     idx.forEach((s, d) => {
-      for (let c = 0; c < 3; c++) { pos.array[3 * d + c] = orig.p[3 * s + c]; col.array[3 * d + c] = orig.c[3 * s + c]; }
+      for (let c = 0; c < 3; c++) {
+        pos.array[3 * d + c] = orig.p[3 * s + c];
+        col.array[3 * d + c] = orig.c[3 * s + c];
+      }
       keys[d] = orig.p[3 * s + a];
     });
     pos.needsUpdate = true; col.needsUpdate = true;

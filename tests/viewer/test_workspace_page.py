@@ -89,7 +89,12 @@ def test_the_page_in_a_browser(tmp_path, puma_map):
             page.wait_for_timeout(1500)
             before = page.screenshot(path=str(tmp_path / "before.png"))
             counts = {}
-            for axis, mode, value in (("y", "below", 0.0), ("y", "below", -0.3), ("x", "above", 0.3), ("z", "slab", 0.6)):
+            for axis, mode, value in (
+                ("y", "below", 0.0),
+                ("y", "below", -0.3),
+                ("x", "above", 0.3),
+                ("z", "slab", 0.6),
+            ):
                 _set(page, "#manip-voxels-axis", axis)
                 _set(page, "#manip-voxels-mode", mode)
                 _set(page, "#manip-voxels-plane", value)
