@@ -23,15 +23,17 @@ def puma_map():
 
 @pytest.fixture
 def figures(monkeypatch):
-    """The figures the plot functions make, laid out (drawn) before they are saved and closed."""
+    """The figures the plot functions make, laid out (drawn once, as savefig would) and not written:
+    these tests read the matplotlib objects (tests/viewer/test_plot.py checks the files)."""
     made = []
-    save = plot._save
+    plt = plot._plt()
 
     def keep(fig, path):
         fig.canvas.draw()
         fig.test_renderer = fig.canvas.get_renderer()  # kept: closing the figure drops its Agg canvas
         made.append(fig)
-        return save(fig, path)
+        plt.close(fig)
+        return path
 
     monkeypatch.setattr(plot, "_save", keep)
     return made
