@@ -42,7 +42,7 @@ def test_errors(tmp_path):
 
 def test_figures_read_well(tmp_path, monkeypatch):
     """The tracking plot's log axis is not stretched by a floor under exact zeros (the error at
-    t = 0), the manipulability plot names its x axis, the trajectory plot says what is dashed."""
+    t = 0), the manipulability plot names its x axis, the trajectory plot has its legend."""
     figures = []
     save = plot._save
     monkeypatch.setattr(plot, "_save", lambda fig, path: figures.append(fig) or save(fig, path))
