@@ -5,6 +5,7 @@ Chromium comes from Debian's package (.ci/run installs it). Without it the brows
 CI=true and is skipped elsewhere.
 """
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -122,3 +123,27 @@ def test_the_page_in_a_browser(tmp_path, puma_map):
         finally:
             browser.close()
     assert before != after  # the picture changed with the cut
+
+
+def test_show_refuses_bad_arguments_and_keeps_a_planar_map_whole(tmp_path):
+    """A map that is not one, an opacity outside (0, 1] and a floor that is not a number are refused
+    by name; a planar map (its plane at the base's height) is drawn whole, with no floor."""
+    from manip.errors import ManipError
+
+    arm = Robot.load("planar2")
+    m = workspace.reachability_map(arm, resolution=0.4, progress=False)
+    with Viewer(arm, verbose=False) as viewer:
+        for kwargs, match in (
+            ({"map": "not a map"}, "map"),
+            ({"map": m, "opacity": 2.0}, "opacity"),
+            ({"map": m, "opacity": 0.0}, "opacity"),
+            ({"map": m, "floor": float("nan")}, "floor"),
+        ):
+            with pytest.raises(ManipError, match=match):
+                voxels.show(viewer, **kwargs)
+        data = voxels.show(viewer, m)
+        path = voxels.save_page(viewer, m, tmp_path / "planar.html")
+    assert data["floor"] is None and data["below_floor"] == 0 and data["drawn"] == int((m.reachability > 0).sum())
+    text = path.read_text()  # the legend's data travel as inert JSON, read back as given
+    inert = text.split('<script type="application/json" id="manip-voxels-data">')[1].split("</script>")[0]
+    assert json.loads(inert) == data
