@@ -178,13 +178,11 @@ def _cmd_fk(args) -> int:
     else:
         q = _args.chain_configuration(robot, args.q, args.deg, args.pose, frame)
     T = robot.fk(q, frame)
-    print(f"T_world_{frame} at q = {np.round(q, 6).tolist()}:")
+    shown = rp.joint_values(q, robot.prismatic, "deg" if args.deg else "rad", 4 if args.deg else 6, 6)
+    print(f"T_world_{frame} at q = {shown}:")
     print(rp.matrix(T, digits=6))
     rpy = sp.rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
-    print(
-        f"position [m]: {np.round(T[:3, 3], 6).tolist()}   rpy (URDF, X-Y-Z fixed) [deg]: "
-        f"{np.round(np.degrees(rpy), 4).tolist()}"
-    )
+    print(f"position [m]: {rp.vector(T[:3, 3], 6)}   rpy (URDF, X-Y-Z fixed) [deg]: {rp.vector(np.degrees(rpy), 4)}")
     return 0
 
 
@@ -224,7 +222,7 @@ def _cmd_show(args) -> int:
     check_rate("--fps", args.fps, MAX_FPS)
     robot = Robot.load(args.robot)
     traj = _args.read_samples(args.traj, robot, args.fps) if args.traj else None
-    q = _args.configuration(robot, args.q, args.deg, args.pose) if (args.q or args.pose) else None
+    q = _args.configuration(robot, args.q, args.deg, args.pose, "--q") if (args.q or args.pose) else None
     try:
         return _show(robot, args, traj, q, Viewer)
     except KeyboardInterrupt:  # Ctrl-C once the viewer is up (even while it still loads) is the way to stop it

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._util import report as rp
 from ..errors import ArgumentError, FileError
 from ..robot.robot import robots_dir
 from ..trajectory import via_points
@@ -22,8 +23,49 @@ def table_path(name: str) -> str:
     return str(bundled) if not Path(name).exists() and os.sep not in name and bundled.exists() else name
 
 
-def configuration(robot, values, deg: bool, pose: str | None):
-    """q from --pose NAME or from joint values (degrees for revolute joints with --deg)."""
+#: how far past a joint limit a value given on the command line may lie unnoticed [rad or m]: the
+#: rounding of a limit printed in degrees (``manip info``) and typed back
+LIMIT_SLACK = 1e-6
+
+
+def outside_limits(robot, q, given, deg: bool, argument: str, refuse: bool = False) -> list[int]:
+    """The one rule for joint values typed on the command line (``fk``, ``show --q``, ``plan --start
+    / --goal``, ``ik --seed``): each of the coordinates ``given`` (indices into q) is checked against
+    its joint's limits. Outside them: one line on stderr naming the joints, their values and limits
+    (in deg, or rad, and m) or, with ``refuse``, an ArgumentError saying the same; when the values
+    read as degrees would all be inside, the line names ``--deg``. Returns the indices outside.
+    Robots with several coordinates per joint (nq != nv) are not checked (their q is not in deg)."""
+    if robot.nq != robot.nv:
+        return []
+    lo, hi = robot.lower, robot.upper
+    given = list(given)
+    out = [i for i in given if not lo[i] - LIMIT_SLACK <= q[i] <= hi[i] + LIMIT_SLACK]
+    if not out:
+        return []
+    metres = robot.prismatic
+    unit = "deg" if deg else "rad"
+
+    def shown(x, i):
+        return f"{rp.short(x, 6)} m" if metres[i] else f"{rp.short(np.degrees(x) if deg else x, 4)} {unit}"
+
+    names = robot.joint_names
+    parts = [f"{names[i]} = {shown(q[i], i)} not in [{shown(lo[i], i)}, {shown(hi[i], i)}]" for i in out[:4]]
+    text = f"{argument}: {'; '.join(parts)}{' ...' if len(out) > 4 else ''}: outside the joint limits"
+    if not deg and any(not metres[i] for i in out):
+        as_deg = np.array(q, dtype=float)
+        rev = [i for i in given if not metres[i]]
+        as_deg[rev] = np.radians(as_deg[rev])
+        if all(lo[i] - LIMIT_SLACK <= as_deg[i] <= hi[i] + LIMIT_SLACK for i in given):
+            text += " (the values are read in rad; in degrees they would be inside: did you mean --deg?)"
+    if refuse:
+        raise ArgumentError(text, argument=argument)
+    print(f"warning: {text}", file=sys.stderr)
+    return out
+
+
+def configuration(robot, values, deg: bool, pose: str | None, argument: str = "q", refuse: bool = False):
+    """q from --pose NAME or from joint values (degrees for revolute joints with --deg); values outside
+    the joint limits are said on stderr (:func:`outside_limits`; the caller refuses them if it must)."""
     if pose is not None:
         poses = robot.table.configurations if robot.table is not None else {}
         if pose not in poses:
@@ -42,6 +84,7 @@ def configuration(robot, values, deg: bool, pose: str | None):
                 argument="--deg",
             )
         q[~robot.prismatic] = np.radians(q[~robot.prismatic])
+    outside_limits(robot, q, range(robot.nq), deg, argument, refuse)
     return q
 
 
@@ -55,6 +98,7 @@ def chain_configuration(robot, values, deg: bool, pose, frame: str):
         if deg:
             sub[~robot.prismatic[chain]] = np.radians(sub[~robot.prismatic[chain]])
         q[chain] = sub
+        outside_limits(robot, q, chain, deg, "q")
         rest = [n for i, n in enumerate(robot.joint_names) if i not in set(chain)]
         print(
             f"({len(chain)} values for the chain to {frame}; {', '.join(rest)} at their neutral values)",

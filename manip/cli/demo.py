@@ -93,7 +93,7 @@ def _dh(robot):
     for name, q in poses.items():
         T = dh_robot.fk(q)
         rpy = rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")
-        fk[name] = T[:3, 3].round(6).tolist()
+        fk[name] = (T[:3, 3].round(6) + 0.0).tolist()
         rows.append([name, *(rp.num(x) for x in T[:3, 3]), *(rp.num(np.degrees(a), 1) for a in rpy)])
     lines.append("FK of the tool at the named poses [m, deg; rpy = X-Y-Z fixed angles]")
     lines.append(rp.table(["pose", "x", "y", "z", "roll", "pitch", "yaw"], rows))
@@ -104,7 +104,7 @@ def _ik(robot, table, quick):
     lines = [rp.section("2. Inverse kinematics (course ch. 4)")]
     q_target = np.array(table.configurations["qn"]) if "qn" in (table.configurations or {}) else _inner(robot, 0.3)
     T = robot.fk(q_target)
-    lines.append(f"target: the tool pose at q = {np.degrees(q_target).round(1).tolist()} deg")
+    lines.append(f"target: the tool pose at q = {rp.joint_values(q_target, robot.prismatic)}")
     summary = {}
     if robot.table is not None:
         try:
@@ -112,14 +112,14 @@ def _ik(robot, table, quick):
             rows = [
                 [
                     s.branch,
-                    " ".join(f"{v:7.1f}" for v in np.degrees(s.q)),
+                    rp.joint_values(s.q, robot.prismatic, width=6),
                     "yes" if s.within_limits else "no",
                     f"{s.position_error:.1e}",
                 ]
                 for s in sols
             ]
             lines.append(f"closed form: {len(sols)} solutions, each verified by FK")
-            lines.append(rp.table(["branch", "q [deg]", "in limits", "pos. error [m]"], rows))
+            lines.append(rp.table(["branch", "q", "in limits", "pos. error [m]"], rows))
             summary["analytic_solutions"] = len(sols)
         except ManipError as exc:
             lines.append(f"closed form: not available ({exc})")
@@ -163,6 +163,7 @@ def _jacobian(robot, table, outs):
     else:
         qb = np.clip(_inner(robot, -0.3), robot.lower, robot.upper)
     J = robot.jacobian(qa)
+    lines.append(f"q_a = {rp.joint_values(qa, robot.prismatic)}")
     lines.append("geometric Jacobian at q_a [rows vx vy vz wx wy wz; world axes]:")
     lines.append(rp.matrix(J, digits=3))
     w_a = kinematics.manipulability(J)
@@ -173,10 +174,10 @@ def _jacobian(robot, table, outs):
     lost = kinematics.singular_directions(robot.jacobian(path[k]), tol=1e-3)
     lines.append(
         f"manipulability at q_a: {w_a:.4g}; along the joint-space line q_a -> q_b (q_b = "
-        f"{np.degrees(qb).round(1).tolist()} deg) its minimum is {w[k]:.3g} at s = {s[k]:.3f}"
+        f"{rp.joint_values(qb, robot.prismatic)}) its minimum is {w[k]:.3g} at s = {s[k]:.3f}"
     )
     if len(lost):
-        lines.append(f"  nearest singularity there: lost task direction {np.round(lost[0], 3).tolist()}")
+        lines.append(f"  nearest singularity there: lost task direction {rp.vector(lost[0], 3)}")
     png = plot.manipulability(
         s,
         w,
@@ -207,6 +208,7 @@ def _trajectory(robot, table, outs, quick):
         fast = tr.time_optimal(robot, path, torque=False, acc=acc, gridpoints=grid)
         limits = "velocity and acceleration"
     report = fast.limits_report(robot, dt=fast.duration / (500 if quick else 2000))
+    mixed = robot.prismatic.any()  # then each row carries its units: rad/s and N m, or m/s and N
     rows = [
         [
             name,
@@ -215,13 +217,15 @@ def _trajectory(robot, table, outs, quick):
             rp.num(report["peak_torque"][j], 1),
             rp.num(report["torque_limit"][j], 1),
         ]
+        + ([("m/s, N" if robot.prismatic[j] else "rad/s, N m")] if mixed else [])
         for j, name in enumerate(robot.joint_names)
     ]
     lines.append(
         f"through {len(P)} via points; time-optimal under the {limits} limits: "
         f"{fast.duration:.3f} s (the via-point spline took {path.duration:.1f} s)"
     )
-    lines.append(rp.table(["joint", "peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"], rows))
+    head = ["peak |qd|", "limit", "peak |tau|", "limit", "units"] if mixed else ["peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"]
+    lines.append(rp.table(["joint", *head], rows))
     lines.append(
         f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f} "
         f"(<= 1: time_optimal plans at {1 - MARGIN:g} of the limits and checks every piece against them)"
@@ -267,15 +271,7 @@ def _control(robot, ref, outs, quick):
             "rms_error": float(np.sqrt((err**2).mean())),
             "final_error": float(final),
         }
-        rows.append(
-            [
-                name,
-                f"{np.degrees(err.max()):.4f}",
-                f"{np.degrees(summary[name]['rms_error']):.4f}",
-                f"{np.degrees(final):.5f}",
-                f"{np.abs(res.tau).max():.1f}",
-            ]
-        )
+        rows.append(_tracking_row(robot, name, res, ref))
     hold = duration - ref.duration
     lines.append(
         f"reference: the time-optimal trajectory, then {hold:.1f} s holding; PD gains from the largest "
@@ -292,9 +288,10 @@ def _control(robot, ref, outs, quick):
             " path, coupling included, is lighter"
         )
     )
-    lines.append(
-        rp.table(["controller", "peak error [deg]", "rms error [deg]", "final error [deg]", "peak |tau| [N m]"], rows)
-    )
+    fingers = ["peak error [mm]", "final error [mm]"] if robot.prismatic.any() else []
+    revolute = ["peak error [deg]", "rms error [deg]", "final error [deg]"]
+    lines.append(rp.table(["controller", *revolute, *fingers, "peak |tau| [N m|N]"], rows))
+    lines += _gravity_note(robot, runs)
     if robot.has_friction:
         lines.append(
             "(final errors while holding are Coulomb friction's dead band, about |G| Tc / kp;"
@@ -302,6 +299,36 @@ def _control(robot, ref, outs, quick):
         )
     png = plot.tracking(runs, outs.path("tracking.png"), title=f"{robot.name}: tracking error")
     return lines, summary, runs["computed torque"], [png]
+
+
+def _tracking_row(robot, name, res, ref) -> list:
+    """One row of section 6's table: the errors of the revolute joints in deg (peak, rms, final at the
+    end of the hold) and, for a robot with prismatic joints, theirs in mm (peak, final)."""
+    rev = ~robot.prismatic
+    err = np.abs(res.tracking_error)
+    final = np.abs(res.q[-1] - ref(ref.duration)[0])
+    row = [
+        name,
+        rp.num(np.degrees(err[:, rev].max()), 4),
+        rp.num(np.degrees(np.sqrt((err[:, rev] ** 2).mean())), 4),
+        rp.num(np.degrees(final[rev].max()), 5),
+    ]
+    if robot.prismatic.any():
+        row += [rp.num(1e3 * err[:, ~rev].max(), 3), rp.num(1e3 * final[~rev].max(), 3)]
+    return [*row, rp.num(np.abs(res.tau).max(), 1)]
+
+
+def _gravity_note(robot, runs) -> list[str]:
+    """Why PD + gravity can peak higher than PD (the Panda's wrist), when it does: said, with the joint."""
+    pd, pdg = (np.abs(runs[k].tracking_error[:, ~robot.prismatic]) for k in ("PD", "PD + gravity"))
+    if pdg.max() <= pd.max():
+        return []
+    j = robot.joint_names[int(np.flatnonzero(~robot.prismatic)[np.argmax(pdg.max(axis=0))])]
+    return [
+        f"(PD + gravity peaks higher than PD here, on {j}: g(q) removes the sag PD holds at rest (the"
+        " final errors), not the inertial and coupling torques of the motion, which set independent-joint"
+        " PD's peak; with g(q) the heavy joints follow another path and load that softly tuned joint more)"
+    ]
 
 
 def _animation(robot, result, outs):

@@ -134,7 +134,7 @@ def _start(robot: Robot):
         T[:3, :3], T[:3, 3] = DOWN, np.add(p0, (0.0, y, 0.0))
         res = ik.solve(robot, T, q0=q)
         if not res.success:
-            return f"no tool-down configuration reaches {np.round(T[:3, 3], 3).tolist()} ({res.reason})"
+            return f"no tool-down configuration reaches {rp.vector(T[:3, 3], 3)} ({res.reason})"
         if y == 0.0:
             q0, T0 = res.q, robot.fk(res.q)
         q = res.q

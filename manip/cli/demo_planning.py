@@ -29,11 +29,6 @@ def _poses(robot):
     return np.clip(qa, lo, hi), np.clip(qb, lo, hi)
 
 
-def _shown(robot, q) -> list:
-    """q for the report: revolute joints in degrees (1 decimal), prismatic ones in metres (4)."""
-    return [round(float(x), 4) if p else round(float(np.degrees(x)), 1) for x, p in zip(q, robot.prismatic)]
-
-
 def _box_between(robot, qa, qb):
     """A scene with a box around the tool at the middle of the straight path, shrunk until the start
     and the goal are free (None if no such box)."""
@@ -68,10 +63,9 @@ def run(robot, outs, quick: bool):
         return lines, {"skipped": True}, []
     box = scene.obstacles["box"]
     hit = scene.first_collision(np.stack([qa, qb]))
-    unit = "deg" if not robot.prismatic.any() else "deg; m for prismatic joints"
     lines.append(
-        f"a {box.size[0]:.3f} m box at {np.round(box.T[:3, 3], 3).tolist()} m, between q_start = "
-        f"{_shown(robot, qa)} and q_goal = {_shown(robot, qb)} [{unit}] "
+        f"a {box.size[0]:.3f} m box at {rp.vector(box.T[:3, 3], 3)} m, between q_start = "
+        f"{rp.joint_values(qa, robot.prismatic)} and q_goal = {rp.joint_values(qb, robot.prismatic)} "
         f"({scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad)"
     )
     lines.append(
@@ -117,7 +111,7 @@ def run(robot, outs, quick: bool):
     tracked = scene.first_collision(run_.q)
     verdict = "collision-free" if tracked is None else "IN COLLISION: " + ", ".join(map(str, tracked.pairs))
     lines.append(
-        f"tracked by computed torque (simulated, 1 kHz): peak error {np.degrees(err):.4f} deg; the "
+        f"tracked by computed torque (simulated, 1 kHz): peak error {rp.peak_text(track_err, robot.prismatic)}; the "
         f"executed motion ({len(run_.q)} states) is {verdict}"
     )
     summary.update(

@@ -58,7 +58,8 @@ def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
         raise ArgumentError(
             argument=f"--{what}", value=" ".join(tokens[:8]), expected=f"{robot.nq} numbers or one pose name"
         )
-    return configuration(robot, [float(t) for t in tokens], deg, None)
+    # a start or goal outside the joint limits cannot be planned: refused as input, naming --deg if it helps
+    return configuration(robot, [float(t) for t in tokens], deg, None, argument=f"--{what}", refuse=True)
 
 
 def _number(token: str) -> bool:

@@ -28,7 +28,7 @@ def test_demo_quick_end_to_end(quick_demo):
     import json
 
     tmp_path, out = quick_demo
-    assert "qr    0.0203  -0.1500  1.5354" in out  # FK at the named pose (arm straight up)
+    assert "qr    0.0203  -0.1501  1.5354" in out  # FK at the named pose (arm straight up); -0.15005 half up
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["robot"] == "puma560" and summary["dof"] == 6
     assert summary["dh"]["round_trip_error"] < 1e-12
