@@ -107,7 +107,7 @@ def table(headers: Sequence[str], rows: Iterable[Sequence], indent: str = "  ") 
     line = indent + "  ".join(h.rjust(w) if n else h.ljust(w) for h, w, n in zip(headers, widths, numeric))
     rule = indent + "  ".join("-" * w for w in widths)
     body = [indent + "  ".join(c.rjust(w) if _numeric(c) else c.ljust(w) for c, w in zip(r, widths)) for r in rows]
-    return "\n".join([line, rule, *body])
+    return "\n".join(text.rstrip() for text in [line, rule, *body])  # no trailing blanks after a text column
 
 
 def _cell(c) -> str:

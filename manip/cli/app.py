@@ -19,13 +19,22 @@ import time
 from .._util.io import Terminated, check_target, on_signal, signal_state, write_atomic  # write_atomic: older code
 from .._util.version import __version__
 from ..errors import ManipError, ToolError
+from . import ik as _ik
 from . import plan as _plan
+from . import robots as _robots
 from . import teach as _teach
 from . import workspace as _workspace
 
 
 def _demo_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("demo", help="run the main job on the bundled default robot and report")
+    p = sub.add_parser(
+        "demo",
+        help="run the main job on the bundled default robot and report",
+        description="Run the course's pipeline on one robot (the bundled puma560 by default): DH table "
+        "and URDF, FK, closed-form and numerical IK, a planned path around a box, the Jacobian and a "
+        "singularity, a time-optimal trajectory, tracking control and force control; print the report "
+        "and write the pages, plots and summary.json to DIR.",
+    )
     p.add_argument("--quick", action="store_true", help="a shorter run (used by the test suite)")
     p.add_argument(
         "--robot", default="puma560", metavar="NAME|PATH", help="robot to run on (default: the bundled puma560)"
@@ -135,7 +144,12 @@ def _cmd_urdf2dh(args) -> int:
 
 
 def _info_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("info", help="joints, limits, frames, DOF and mass of a robot")
+    p = sub.add_parser(
+        "info",
+        help="joints, limits, frames, DOF and mass of a robot",
+        description="Print ROBOT's joints (type, limits in deg or m, velocity and effort limits), DOF, "
+        "mass, end effector and links, and the DH table of a DH robot. `manip robots` lists the names.",
+    )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
     p.set_defaults(run=_cmd_info)
     return p
@@ -152,7 +166,13 @@ def _cmd_info(args) -> int:
 
 
 def _fk_parser(sub) -> argparse.ArgumentParser:
-    p = sub.add_parser("fk", help="print the end-effector pose at a configuration")
+    p = sub.add_parser(
+        "fk",
+        help="print the end-effector pose at a configuration",
+        description="Print the pose (4x4, position and X-Y-Z fixed angles) of the end effector, or of "
+        "--frame, in the world at joint values q (rad and m, or deg with --deg; values outside the "
+        "joint limits are said on stderr) or at a named --pose.",
+    )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
     p.add_argument("q", nargs="*", type=float, help="joint values (rad and m; see --deg)")
     p.add_argument("--frame", help="frame to report (default: the end effector)")
@@ -252,14 +272,14 @@ def _derive_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "derive",
         help="symbolic FK, Jacobian, mass matrix or equations of motion of a DH table",
-        description="Derive ^0T_n, the Jacobian, the mass matrix or the equations of motion of a DH "
+        description="Derive the forward kinematics (base * ^0T_n * tool), the Jacobian, the mass matrix or the equations of motion of a DH "
         "table whose parameters may be names (a: l1), with sympy; printed with the "
         "notes' shorthand (c1, s12) or as LaTeX.",
     )
     p.add_argument("table", metavar="TABLE.yaml")
     what = p.add_mutually_exclusive_group(required=True)
     for flag, text in (
-        ("--fk", "^0T_n"),
+        ("--fk", "the tool pose in the world: base * ^0T_n * tool (T_0_n without base and tool)"),
         ("--jacobian", "the geometric Jacobian and det J"),
         ("--mass", "the mass matrix"),
         ("--eom", "M, C, G and the Lagrange equations"),
@@ -305,7 +325,10 @@ def _cmd_derive(args) -> int:
             print()
 
     if args.fk:
-        show("T_0_n", sy.fk(table))
+        label, note = _fk_label(table)
+        if note:
+            print(note)
+        show(label, sy.fk(table))
     elif args.jacobian:
         show("J", sy.jacobian(table))
         try:
@@ -323,24 +346,38 @@ def _cmd_derive(args) -> int:
     return 0
 
 
+def _fk_label(table) -> tuple[str, str]:
+    """(the name of ``symbolic.fk(table)``, a line saying what it includes or ""): ``T_0_n`` (n the
+    number of joints) when the table's base and tool are the identity, else ``T_world_tool``, the
+    product base * T_0_n * tool that symbolic.fk returns (world frame -> tool frame)."""
+    import sympy
+
+    n = len(table.joints)
+    if table.base == sympy.eye(4) and table.tool == sympy.eye(4):
+        return f"T_0_{n}", ""
+    return "T_world_tool", f"T_world_tool = base * T_0_{n} * tool (the table's base and tool transforms included):"
+
+
 #: The sub-commands, in the order ``manip --help`` lists them: each entry builds its parser (with the
 #: function that runs it as the ``run`` default). The small ones live in this module, the others in
-#: their own (plan, workspace, teach).
+#: their own (ik, plan, workspace, teach, robots).
 COMMANDS = (
     ("demo", _demo_parser),
     ("dh2urdf", _dh2urdf_parser),
     ("urdf2dh", _urdf2dh_parser),
     ("info", _info_parser),
     ("fk", _fk_parser),
+    ("ik", _ik.add_parser),
     ("show", _show_parser),
     ("derive", _derive_parser),
     ("plan", _plan.add_parser),
     ("workspace", _workspace.add_parser),
     ("teach", _teach.add_parser),
+    ("robots", _robots.add_parser),
 )
 #: Sub-commands whose positional values may follow an option (``manip fk puma560 --deg 0 45 -180 0 45 0``):
 #: argparse stops ``q`` at the first option, so main() parses them again, intermixed.
-INTERMIXED = ("fk",)
+INTERMIXED = ("fk", "ik")
 
 
 def build_parser() -> argparse.ArgumentParser:

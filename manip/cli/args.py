@@ -25,7 +25,7 @@ def table_path(name: str) -> str:
 
 #: how far past a joint limit a value given on the command line may lie unnoticed [rad or m]: the
 #: rounding of a limit printed in degrees (``manip info``) and typed back
-LIMIT_SLACK = 1e-6
+TYPED_SLACK = 1e-6
 
 
 def outside_limits(robot, q, given, deg: bool, argument: str, refuse: bool = False) -> list[int]:
@@ -39,7 +39,7 @@ def outside_limits(robot, q, given, deg: bool, argument: str, refuse: bool = Fal
         return []
     lo, hi = robot.lower, robot.upper
     given = list(given)
-    out = [i for i in given if not lo[i] - LIMIT_SLACK <= q[i] <= hi[i] + LIMIT_SLACK]
+    out = [i for i in given if not lo[i] - TYPED_SLACK <= q[i] <= hi[i] + TYPED_SLACK]
     if not out:
         return []
     metres = robot.prismatic
@@ -55,7 +55,7 @@ def outside_limits(robot, q, given, deg: bool, argument: str, refuse: bool = Fal
         as_deg = np.array(q, dtype=float)
         rev = [i for i in given if not metres[i]]
         as_deg[rev] = np.radians(as_deg[rev])
-        if all(lo[i] - LIMIT_SLACK <= as_deg[i] <= hi[i] + LIMIT_SLACK for i in given):
+        if all(lo[i] - TYPED_SLACK <= as_deg[i] <= hi[i] + TYPED_SLACK for i in given):
             text += " (the values are read in rad; in degrees they would be inside: did you mean --deg?)"
     if refuse:
         raise ArgumentError(text, argument=argument)

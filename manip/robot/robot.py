@@ -9,6 +9,7 @@ the same in the frame's own axes (Pinocchio's LOCAL).
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import html
 import math
@@ -55,6 +56,15 @@ def robots_dir() -> Path:
         if candidate.is_dir():
             return candidate
     raise FileError("the bundled course robots are missing from this installation (manip/robots)")
+
+
+def _did_you_mean(name: str, known: list[str]) -> str:
+    """ " (did you mean 'puma560'?)" for a name that differs from a known one in case only (the
+    Toolbox's ``Puma560``), or is close to up to three (difflib); else ""."""
+    same = [k for k in known if k.lower() == name.lower()]
+    close = same or difflib.get_close_matches(name.lower(), [k.lower() for k in known], n=3, cutoff=0.75)
+    spelled = {k.lower(): k for k in known}
+    return f" (did you mean {' or '.join(repr(spelled[c.lower()]) for c in close)}?)" if close else ""
 
 
 def bundled_robots() -> list[str]:
@@ -191,8 +201,9 @@ class Robot(RobotDynamics):
             ) from None
         if name not in rl.ROBOTS:
             raise ArgumentError(
-                f"unknown robot {name!r}: not a file, not a bundled robot ({', '.join(bundled_robots())}) "
-                f"and not an example-robot-data robot (e.g. panda, ur5; {len(rl.ROBOTS)} known)",
+                f"unknown robot {name!r}{_did_you_mean(name, [*bundled_robots(), *rl.ROBOTS])}: not a file, "
+                f"not a bundled robot ({', '.join(bundled_robots())}) and not an example-robot-data robot "
+                f"(e.g. panda, ur5; {len(rl.ROBOTS)} known: `manip robots` lists them all)",
                 argument="name_or_path",
                 value=name,
             )
