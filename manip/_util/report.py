@@ -112,7 +112,7 @@ def table(headers: Sequence[str], rows: Iterable[Sequence], indent: str = "  ") 
 
 def _cell(c) -> str:
     if isinstance(c, float):
-        return f"{c:.4g}"
+        return f"{c + 0.0:.4g}"  # + 0.0: no "-0"
     return str(c)
 
 

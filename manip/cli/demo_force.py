@@ -73,7 +73,7 @@ def run(robot: Robot, outs, quick: bool):
         integrator = "semi-implicit" if quick else "rk4"
         runs[name] = sim.simulate(robot, controller, duration, dt, q_start, contact=contact, integrator=integrator)
     lines.append(
-        f"{robot.name}: tool down on a table at z = {table_z:.3f} m (k_e = {STIFFNESS:g} N/m, damping "
+        f"{robot.name}: tool down on a table at z = {rp.num(table_z, 3)} m (k_e = {STIFFNESS:g} N/m, damping "
         f"{DAMPING:g} N s/m, mu = {FRICTION}); press {FORCE:g} N, then {SLIDE} m along y at {SPEED} m/s; "
         f"{duration:.2f} s at {1 / dt:g} Hz"
     )

@@ -117,7 +117,7 @@ def _print_closed(robot, closed, deg: bool, q0) -> int:
     rows = [
         [
             str(k),
-            rp.joint_values(s.q, robot.prismatic, unit, 2 if deg else 6, 6, width=7 if deg else 9),
+            rp.joint_values(s.q, robot.prismatic, unit, 4 if deg else 6, 6, width=9),
             "yes" if s.within_limits else "no",
             f"{s.position_error:.1e}",
             f"{s.rotation_error:.1e}",

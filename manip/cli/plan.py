@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._util import report as rp
 from .._util.io import OutputSet, write_atomic
 from ..errors import ArgumentError
 
@@ -107,6 +108,8 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     straight = scene.first_collision(np.stack([start, res.goal if res.goal is not None else start]))
     if straight is not None:
         print("straight joint-space path: collides (" + ", ".join(f"{a} with {b}" for a, b in straight.pairs) + ")")
+    goal_q = res.goal if res.goal is not None else (goal if np.ndim(goal) == 1 else None)
+    print(f"start q = {rp.joint_values(start, robot.prismatic)}" + (f"; goal q = {rp.joint_values(goal_q, robot.prismatic)}" if goal_q is not None else ""))
     print(f"{res.planner}: {'success' if res.success else 'FAILED'}: {res.reason}")
     if not res.success:
         return 1

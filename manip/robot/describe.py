@@ -22,7 +22,7 @@ def robot_text(robot: Robot) -> str:
     )
 
     def limit(x, scale, unit):  # "-" for no limit (inf, or Pinocchio's +-1.8e308 default)
-        return f"{x * scale:.4g} {unit}" if abs(x) < 1e300 else "-"
+        return f"{x * scale + 0.0:.4g} {unit}" if abs(x) < 1e300 else "-"  # + 0.0: no "-0"
 
     rows = []
     for name in robot.joint_names:
