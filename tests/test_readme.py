@@ -42,7 +42,11 @@ def test_readme_shows_each_sub_command_help_as_it_is(monkeypatch, capsys):
 
     monkeypatch.setenv("COLUMNS", "100")
     text = README.read_text()
-    for command in ("dh2urdf", "urdf2dh", "info", "fk", "show", "derive", "demo", "plan", "workspace", "teach"):
+    import importlib
+
+    commands = [name for name, _ in importlib.import_module("manip.cli.app").COMMANDS]  # every one, new ones too
+    assert {"fk", "ik", "robots"} <= set(commands)
+    for command in commands:
         with pytest.raises(SystemExit):
             cli.main([command, "--help"])
         help_text = capsys.readouterr().out

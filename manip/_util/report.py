@@ -65,7 +65,9 @@ def joint_values(q, prismatic, angles: str = "deg", digits: int = 1, metre_digit
     units = ["m" if p else angles for p in mask]
     if len(set(units)) <= 1:
         return "[" + ", ".join(shown) + "]" + (f" {units[0]}" if units else "")
-    cells = [f"{v} {u}" if k + 1 == len(units) or units[k + 1] != u else v for k, (v, u) in enumerate(zip(shown, units))]
+    cells = [
+        f"{v} {u}" if k + 1 == len(units) or units[k + 1] != u else v for k, (v, u) in enumerate(zip(shown, units))
+    ]
     return "[" + ", ".join(cells) + "]"
 
 

@@ -272,7 +272,8 @@ def _derive_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "derive",
         help="symbolic FK, Jacobian, mass matrix or equations of motion of a DH table",
-        description="Derive the forward kinematics (base * ^0T_n * tool), the Jacobian, the mass matrix or the equations of motion of a DH "
+        description="Derive the forward kinematics (base * ^0T_n * tool), the Jacobian, the mass matrix "
+        "or the equations of motion of a DH "
         "table whose parameters may be names (a: l1), with sympy; printed with the "
         "notes' shorthand (c1, s12) or as LaTeX.",
     )

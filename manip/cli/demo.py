@@ -224,7 +224,11 @@ def _trajectory(robot, table, outs, quick):
         f"through {len(P)} via points; time-optimal under the {limits} limits: "
         f"{fast.duration:.3f} s (the via-point spline took {path.duration:.1f} s)"
     )
-    head = ["peak |qd|", "limit", "peak |tau|", "limit", "units"] if mixed else ["peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"]
+    head = (
+        ["peak |qd|", "limit", "peak |tau|", "limit", "units"]
+        if mixed
+        else ["peak |qd| [rad/s]", "limit", "peak |tau| [N m]", "limit"]
+    )
     lines.append(rp.table(["joint", *head], rows))
     lines.append(
         f"worst ratios to the limits: velocity {report['velocity_ratio']:.4f}, torque {report['torque_ratio']:.4f} "

@@ -30,9 +30,13 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "the position X Y Z alone: every closed-form solution of a DH robot with one, else the numerical "
         "one from --q0, each with its FK residual. Exit status: 0 solved, 1 out of reach or no solution "
         "inside the joint limits, 2 bad input.",
+        usage="%(prog)s [-h] [--deg] [--frame FRAME] [--q0 Q [Q ...]] [--seed SEED]\n"
+        "                ROBOT X Y Z [ROLL PITCH YAW]",
     )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
-    p.add_argument("pose", nargs="+", type=float, metavar="X Y Z [ROLL PITCH YAW]", help="the target pose")
+    p.add_argument(
+        "pose", nargs="+", type=float, metavar="POSE", help="X Y Z [m] of the target, then (optional) ROLL PITCH YAW"
+    )
     p.add_argument("--deg", action="store_true", help="ROLL PITCH YAW, --q0 and the printed q in degrees")
     p.add_argument("--frame", help="the frame to place (default: the end effector)")
     p.add_argument("--q0", nargs="+", type=float, metavar="Q", help="initial guess of numerical IK (joint values)")
@@ -47,7 +51,9 @@ def target(values, deg: bool) -> np.ndarray:
 
     v = np.array(values, dtype=float)
     if len(v) not in (3, 6):
-        raise ArgumentError(argument="pose", value=list(values), expected="3 values (X Y Z) or 6 (X Y Z ROLL PITCH YAW)")
+        raise ArgumentError(
+            argument="pose", value=list(values), expected="3 values (X Y Z) or 6 (X Y Z ROLL PITCH YAW)"
+        )
     if not np.isfinite(v).all():
         raise ShapeError("pose", "finite numbers", value=list(values))
     if np.abs(v[:3]).max() > MAX_TARGET:
@@ -155,4 +161,3 @@ def _numerical(robot, T, frame: str, position_only: bool, q0, args) -> int:
     rot = "" if position_only else f", rotation {res.rotation_error:.1e} rad"
     print(f"residual (FK of q against the target): position {res.position_error:.1e} m{rot}")
     return 0
-

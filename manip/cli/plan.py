@@ -109,7 +109,10 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     if straight is not None:
         print("straight joint-space path: collides (" + ", ".join(f"{a} with {b}" for a, b in straight.pairs) + ")")
     goal_q = res.goal if res.goal is not None else (goal if np.ndim(goal) == 1 else None)
-    print(f"start q = {rp.joint_values(start, robot.prismatic)}" + (f"; goal q = {rp.joint_values(goal_q, robot.prismatic)}" if goal_q is not None else ""))
+    print(
+        f"start q = {rp.joint_values(start, robot.prismatic)}"
+        + (f"; goal q = {rp.joint_values(goal_q, robot.prismatic)}" if goal_q is not None else "")
+    )
     print(f"{res.planner}: {'success' if res.success else 'FAILED'}: {res.reason}")
     if not res.success:
         return 1

@@ -4,7 +4,8 @@ standard DH table is extracted from it. A sub-command module of :mod:`manip.cli`
 
 The cost is stated in the help: the course robots' DH files are read (milliseconds); each
 example-robot-data URDF's kinematics is read by Pinocchio alone (no meshes, no strict manip reading,
-no collision geometry): about 0.05 s a robot, 3 to 10 s for all 72 (by the machine's load); ``--names`` prints the names only, at once.
+no collision geometry): about 0.05 s a robot, 3 to 10 s for all 72 (by the machine's load);
+``--names`` prints the names only, at once.
 """
 
 from __future__ import annotations
@@ -47,21 +48,24 @@ def _course_rows() -> list[list[str]]:
 def _erd_row(name: str, loader) -> list[str]:
     """One example-robot-data robot's row, from its URDF's kinematics alone (Pinocchio, no meshes)."""
     import pinocchio as pin
+    from example_robot_data import robots_loader as rl
 
     from ..errors import ManipError
     from ..robot.robot import NAMED_EE
     from ..urdf import to_dh
     from ..urdf.ee import default_ee
 
-    from example_robot_data import robots_loader as rl
-
     if not loader.urdf_filename:
         return [name, "example-robot-data", "-", "-", "no URDF model (not loadable)"]
     rel = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
     try:
         path = os.path.join(loader.model_path or rl.getModelPath(rel), rel)
-        model = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer()) if loader.free_flyer else pin.buildModelFromUrdf(path)
-    except (OSError, ValueError, RuntimeError, IOError) as exc:  # a missing package or an unreadable URDF
+        model = (
+            pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer())
+            if loader.free_flyer
+            else pin.buildModelFromUrdf(path)
+        )
+    except (OSError, ValueError, RuntimeError) as exc:  # a missing package or an unreadable URDF
         return [name, "example-robot-data", "-", "-", f"not readable here ({str(exc).splitlines()[0][:60]})"]
     if loader.free_flyer:
         return [name, "example-robot-data", str(model.nv), "yes", "no (a floating base)"]
