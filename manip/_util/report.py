@@ -24,8 +24,10 @@ SIGNIFICANT = 12
 def num(x: float, digits: int = 4) -> str:
     """``x`` with ``digits`` fixed decimals (see the module doc): no "-0.000", -0.15005 -> -0.1501."""
     x = float(x)
-    if not math.isfinite(x) or abs(x) >= 1e15:  # nan, inf, or past float's exact decimals anyway
-        return f"{x:.{digits}f}"
+    if not math.isfinite(x):
+        return f"{x}"  # nan, inf, -inf
+    if abs(x) >= 1e15:  # past float's exact decimals anyway: 6 significant digits, 1e+308 not 309 of them
+        return f"{x:.6g}"
     d = Decimal(f"{x:.{SIGNIFICANT}g}").quantize(Decimal(1).scaleb(-digits), rounding=ROUND_HALF_UP)
     return f"{abs(d) if d == 0 else d:.{digits}f}"
 

@@ -39,7 +39,8 @@ def outside_limits(robot, q, given, deg: bool, argument: str, refuse: bool = Fal
         return []
     lo, hi = robot.lower, robot.upper
     given = list(given)
-    out = [i for i in given if not lo[i] - TYPED_SLACK <= q[i] <= hi[i] + TYPED_SLACK]
+    finite = [i for i in given if np.isfinite(q[i])]  # NaN and inf: refused by the call that reads q, named there
+    out = [i for i in finite if not lo[i] - TYPED_SLACK <= q[i] <= hi[i] + TYPED_SLACK]
     if not out:
         return []
     metres = robot.prismatic

@@ -91,7 +91,8 @@ def run(robot, outs, quick: bool):
     straight = float(np.linalg.norm(qb - qa))
     lines.append(
         f"{res.planner}: {len(path)} waypoints after simplification, joint-space length "
-        f"{res.path_length:.3f} rad (straight {straight:.3f}); planning {1e3 * res.time_s:.0f} ms, "
+        f"{res.path_length:.3f} {'rad' if not robot.prismatic.any() else '(rad and m)'} (straight {straight:.3f}); "
+        f"planning {1e3 * res.time_s:.0f} ms, "
         f"{res.checks} collision checks"
     )
     lines.append(

@@ -176,3 +176,11 @@ def test_one_rule_for_every_joint_value_argument(puma, tmp_path):
     # ik --q0 goes through the same rule
     status, _, err = _run(["ik", "puma560", "0.5", "0.1", "0.3", "--q0", *map(str, values)])
     assert "--q0: " in err and "did you mean --deg?" in err
+
+
+def test_hostile_joint_values_stay_one_line():
+    status, out, err = _run(["fk", "puma560", "nan", "0", "0", "0", "0", "0"])
+    assert status == 2 and "warning" not in err and err.count("\n") == 1  # the finite check names it, alone
+    status, out, err = _run(["fk", "puma560", "1e308", "0", "0", "0", "0", "0"])
+    assert "j1 = 1e+308 rad not in" in err and "at q = [1e+308, 0.0," in out and len(out) < 1000
+    assert rp.short(-1e300) == "-1e+300" and rp.num(float("-inf"), 2) == "-inf"
