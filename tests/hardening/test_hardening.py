@@ -440,9 +440,10 @@ def test_fk_takes_the_arm_joints_or_none(capsys):
     out, err = capsys.readouterr()
     q = panda.neutral()
     q[:7] = np.radians([0, 0, 0, -90, 0, 90, 45])
-    assert str(np.round(panda.fk(q)[:3, 3], 4).tolist()) in out and "panda_finger_joint1" in err
+    # + 0.0: the CLI prints no -0.0 (issue 27), numpy's round keeps the sign of the y = -1e-17 here
+    assert str((np.round(panda.fk(q)[:3, 3], 4) + 0.0).tolist()) in out and "panda_finger_joint1" in err
     assert cli.main(["fk", "panda"]) == 0
-    assert str(np.round(panda.fk(panda.neutral())[:3, 3], 4).tolist()) in capsys.readouterr().out
+    assert str((np.round(panda.fk(panda.neutral())[:3, 3], 4) + 0.0).tolist()) in capsys.readouterr().out
     assert cli.main(["fk", "panda", "1", "2"]) == 2
     assert "or 7 for the chain" in capsys.readouterr().err
 
