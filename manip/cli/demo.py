@@ -294,7 +294,8 @@ def _control(robot, ref, outs, quick):
     )
     fingers = ["peak error [mm]", "final error [mm]"] if robot.prismatic.any() else []
     revolute = ["peak error [deg]", "rms error [deg]", "final error [deg]"]
-    lines.append(rp.table(["controller", *revolute, *fingers, "peak |tau| [N m|N]"], rows))
+    tau = "peak |tau| [N m|N]" if fingers else "peak |tau| [N m]"
+    lines.append(rp.table(["controller", *revolute, *fingers, tau], rows))
     lines += _gravity_note(robot, runs)
     if robot.has_friction:
         lines.append(
