@@ -78,7 +78,7 @@ def run(args) -> int:
     print(f"target {what} of {frame}: {_target_text(T, position_only)}")
     closed = _closed_form(robot, T, frame, position_only)
     if closed is not None:
-        return _print_closed(robot, closed, args.deg, q0)
+        return _print_closed(robot, closed, args.deg, q0, position_only)
     return _numerical(robot, T, frame, position_only, q0, args)
 
 
@@ -111,7 +111,7 @@ def _closed_form(robot, T, frame: str, position_only: bool):
         return None
 
 
-def _print_closed(robot, closed, deg: bool, q0) -> int:
+def _print_closed(robot, closed, deg: bool, q0, position_only: bool) -> int:
     from .._util import report as rp
 
     if isinstance(closed, Exception):
@@ -126,7 +126,7 @@ def _print_closed(robot, closed, deg: bool, q0) -> int:
             rp.joint_values(s.q, robot.prismatic, unit, 4 if deg else 6, 6, width=9),
             "yes" if s.within_limits else "no",
             f"{s.position_error:.1e}",
-            f"{s.rotation_error:.1e}",
+            "-" if position_only else f"{s.rotation_error:.1e}",  # a 3-joint arm's rotation is free
             s.branch,
         ]
         for k, s in enumerate(closed, 1)
@@ -134,7 +134,7 @@ def _print_closed(robot, closed, deg: bool, q0) -> int:
     inside = sum(s.within_limits for s in closed)
     print(f"closed form (ik.analytic): {len(closed)} solutions, {inside} inside the joint limits")
     print(rp.table(["", "q", "in limits", "residual [m]", "[rad]", "branch"], rows))
-    print("(residual: FK of each q against the target, position and rotation)")
+    print(f"(residual: FK of each q against the target, position{'' if position_only else ' and rotation'})")
     if not inside:
         print("no solution inside the joint limits")
         return 1

@@ -130,3 +130,17 @@ def test_unreachable_exits_1_with_one_clear_line():
 def test_bad_input_exits_2_in_one_line(argv, needle):
     status, out, err = _run(["ik", "puma560", *argv])
     assert status == 2 and needle in err and "Traceback" not in err and err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("name", ["elbow", "scara"])
+def test_three_joint_closed_form_places_the_position(name):
+    robot = Robot.load(name)
+    q_true = 0.5 * (robot.lower + robot.upper) + 0.2 * (robot.upper - robot.lower) * np.array([0.3, -0.4, 0.2])
+    p = _pin_pose(str(URDF / f"{name}.urdf"), "tool", q_true)[:3, 3]
+    status, out, _ = _run(["ik", name, *(f"{v:.12g}" for v in p)])
+    assert status == 0 and "closed form (ik.analytic)" in out and "(any orientation)" in out
+    rows = [line for line in out.splitlines() if re.match(r"^\s+\d+\s+\[", line)]
+    assert rows and all(" -  " in row for row in rows)  # no rotation residual: a 3-joint arm's rotation is free
+    for row in rows:
+        q = _values(row, False, robot.prismatic)
+        np.testing.assert_allclose(_pin_pose(str(URDF / f"{name}.urdf"), "tool", q)[:3, 3], p, atol=2e-6)
