@@ -73,7 +73,7 @@ def run(robot: Robot, outs, quick: bool):
         integrator = "semi-implicit" if quick else "rk4"
         runs[name] = sim.simulate(robot, controller, duration, dt, q_start, contact=contact, integrator=integrator)
     lines.append(
-        f"{robot.name}: tool down on a table at z = {table_z:.3f} m (k_e = {STIFFNESS:g} N/m, damping "
+        f"{robot.name}: tool down on a table at z = {rp.num(table_z, 3)} m (k_e = {STIFFNESS:g} N/m, damping "
         f"{DAMPING:g} N s/m, mu = {FRICTION}); press {FORCE:g} N, then {SLIDE} m along y at {SPEED} m/s; "
         f"{duration:.2f} s at {1 / dt:g} Hz"
     )
@@ -134,7 +134,7 @@ def _start(robot: Robot):
         T[:3, :3], T[:3, 3] = DOWN, np.add(p0, (0.0, y, 0.0))
         res = ik.solve(robot, T, q0=q)
         if not res.success:
-            return f"no tool-down configuration reaches {np.round(T[:3, 3], 3).tolist()} ({res.reason})"
+            return f"no tool-down configuration reaches {rp.vector(T[:3, 3], 3)} ({res.reason})"
         if y == 0.0:
             q0, T0 = res.q, robot.fk(res.q)
         q = res.q

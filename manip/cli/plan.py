@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .._util import report as rp
 from .._util.io import OutputSet, write_atomic
 from ..errors import ArgumentError
 
@@ -58,7 +59,8 @@ def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
         raise ArgumentError(
             argument=f"--{what}", value=" ".join(tokens[:8]), expected=f"{robot.nq} numbers or one pose name"
         )
-    return configuration(robot, [float(t) for t in tokens], deg, None)
+    # a start or goal outside the joint limits cannot be planned: refused as input, naming --deg if it helps
+    return configuration(robot, [float(t) for t in tokens], deg, None, argument=f"--{what}", refuse=True)
 
 
 def _number(token: str) -> bool:
@@ -106,6 +108,11 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     straight = scene.first_collision(np.stack([start, res.goal if res.goal is not None else start]))
     if straight is not None:
         print("straight joint-space path: collides (" + ", ".join(f"{a} with {b}" for a, b in straight.pairs) + ")")
+    goal_q = res.goal if res.goal is not None else (goal if np.ndim(goal) == 1 else None)
+    print(
+        f"start q = {rp.joint_values(start, robot.prismatic)}"
+        + (f"; goal q = {rp.joint_values(goal_q, robot.prismatic)}" if goal_q is not None else "")
+    )
     print(f"{res.planner}: {'success' if res.success else 'FAILED'}: {res.reason}")
     if not res.success:
         return 1
