@@ -1,5 +1,12 @@
-"""File output: atomic writes into regular files only, output folders, safe output names and sets
-of outputs written whole or not at all (a leaf: imports only errors).
+"""File input and output: regular files only, read bounded and written atomically, output folders,
+safe output names and sets of outputs written whole or not at all (a leaf: imports only errors).
+
+Every file manip reads that a user names (a DH table, a URDF, an SRDF, a scene file, joint samples, a
+reachability map) goes through :func:`open_input` / :func:`read_input`: the path is checked before it
+is opened (a regular file, not a FIFO, a device, a folder or a dangling link: refused, named, with the
+kind of input), opened without blocking and checked again on the open file (no race with a swap), and
+read up to a bound per kind of input. A path is first checked by :func:`check_path` (no empty path, no
+NUL, no name longer than NAME_MAX bytes, no path longer than PATH_MAX), which the outputs share.
 
 Every file manip writes goes through :func:`write_atomic`: the bytes go to a temporary file beside
 the target, then one rename puts them in place, so a reader never sees half a file and an error (or
@@ -18,6 +25,7 @@ whole set or nothing new (and no temporary folder). The command line's SIGTERM /
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import re
 import shutil
@@ -25,10 +33,14 @@ import stat
 import tempfile
 import unicodedata
 from pathlib import Path
+from typing import IO
+
+import numpy as np
 
 from ..errors import FileError
 
-MAX_NAME_BYTES = 255  # the longest file name most file systems take
+MAX_NAME_BYTES = 255  # the longest file name most file systems take (NAME_MAX)
+MAX_PATH_BYTES = 4095  # the longest path Linux takes (PATH_MAX, its terminating NUL apart)
 MAX_STEM = 100  # the longest name safe_name gives (leaves room for suffixes such as _reachability_xz.png)
 STAGING_PREFIX = ".manip-partial-"  # the temporary folder of an OutputSet, inside the output folder
 
@@ -46,32 +58,154 @@ def _kind(mode: int) -> str:
     return next((name for test, name in _KINDS if test(mode)), "not a regular file")
 
 
-def check_target(path: str | os.PathLike, force: bool = False) -> Path:
+def _shown(text: str) -> str:
+    return text if len(text) <= 80 else text[:60] + "..." + text[-16:]
+
+
+def check_path(path: str | os.PathLike, what: str = "path") -> str:
+    """``path`` as text, checked as a name the system can take: not empty, no NUL byte, each part at
+    most :data:`MAX_NAME_BYTES` bytes (NAME_MAX) and the whole at most :data:`MAX_PATH_BYTES` (PATH_MAX).
+    ``what`` names it in the error (an option such as ``--out``, or a kind of input).
+
+    Raises:
+        FileError: naming ``what`` and the part that is too long (before the system says ENAMETOOLONG).
+    """
+    if not isinstance(path, (str, bytes, os.PathLike)):
+        raise FileError(f"{what} = {type(path).__name__}: expected a path (str or os.PathLike)")
+    text = os.fsdecode(os.fspath(path))
+    if not text:
+        raise FileError(f"{what} = '': expected a path, got an empty one")
+    if "\0" in text:
+        raise FileError(f"{what} = {_shown(text)!r}: a path cannot hold a NUL byte", path=None)
+    raw = os.fsencode(text)
+    if len(raw) > MAX_PATH_BYTES:
+        raise FileError(f"{what} = {_shown(text)}: the path is longer than {MAX_PATH_BYTES} bytes ({len(raw)} bytes)")
+    for part in text.split(os.sep):
+        if len(os.fsencode(part)) > MAX_NAME_BYTES:
+            raise FileError(
+                f"{what} = {_shown(text)}: the name {_shown(part)!r} is longer than {MAX_NAME_BYTES} bytes "
+                f"({len(os.fsencode(part))} bytes; the file system's limit)"
+            )
+    return text
+
+
+def check_target(path: str | os.PathLike, force: bool = False, what: str = "") -> Path:
     """The path, checked as a file to write: a new name in an existing folder, or (with ``force``) an
-    existing regular file. Raises ManipError saying what the path is otherwise."""
-    text = os.fspath(path)
-    if not text or text.endswith(("/", os.sep)):
-        raise FileError(f"{text or repr(text)}: names a folder (ends with '/'); give a file name")
+    existing regular file. A dangling symbolic link exists (``force`` replaces the link itself); a
+    path ending in ``/`` names a folder. ``what``: the option it came from (``--html``), named in the
+    error. Raises ManipError saying what the path is otherwise."""
+    head = f"{what} " if what else ""
+    text = check_path(path, what or "path")
+    if text.endswith(("/", os.sep)):
+        raise FileError(f"{head}{text}: names a folder (ends with '/'); give a file name")
     p = Path(text)
-    if len(os.fsencode(p.name)) > MAX_NAME_BYTES:
-        raise FileError(f"{p.name[:40]}...: the file name is longer than {MAX_NAME_BYTES} bytes")
     try:
         st = p.stat()
     except FileNotFoundError:
         st = None
+        if p.is_symlink():  # a dangling link: writing would replace it (and not make its target)
+            if not force:
+                raise FileError(
+                    f"{head}{p} exists (a symbolic link to a missing file); pass --force to replace it"
+                ) from None
     except OSError as exc:  # e.g. a path below a file (ENOTDIR), a loop of links
-        raise FileError(f"{p}: {exc.strerror}") from None
+        raise FileError(f"{head}{p}: {exc.strerror}") from None
     if st is not None:
         if not stat.S_ISREG(st.st_mode):
-            raise FileError(f"{p} is {_kind(st.st_mode)}; manip writes regular files only")
+            raise FileError(f"{head}{p} is {_kind(st.st_mode)}; manip writes regular files only")
         if not force:
-            raise FileError(f"{p} exists; pass --force to overwrite it")
+            raise FileError(f"{head}{p} exists; pass --force to overwrite it")
     parent = p.parent
     if not parent.exists():
-        raise FileError(f"{p}: folder {parent} does not exist")
+        above = next((a for a in parent.parents if a.exists()), None)
+        if above is not None and not above.is_dir():
+            raise FileError(f"{head}{p}: {above} is a file, not a folder")
+        raise FileError(f"{head}{p}: folder {parent} does not exist")
     if not parent.is_dir():
-        raise FileError(f"{p}: {parent} is not a folder")
+        raise FileError(f"{head}{p}: {parent} is not a folder")
     return p
+
+
+# ---------------------------------------------------------------- input files
+
+
+def _input_mode(path: str, what: str) -> os.stat_result:
+    """``os.stat`` of an input, or FileError naming it: missing, a dangling link, not allowed."""
+    try:
+        return os.stat(path)
+    except FileNotFoundError:
+        if os.path.islink(path):
+            raise FileError(f"cannot read the {what} {path}: a symbolic link to a missing file", path=path) from None
+        raise FileError(f"cannot read the {what} {path}: No such file or directory", path=path) from None
+    except OSError as exc:  # ENOTDIR, ELOOP, EACCES on a folder above
+        raise FileError(f"cannot read the {what} {path}: {exc.strerror}", path=path) from None
+
+
+def _too_large(path: str, what: str, size: int, max_bytes: int) -> FileError:
+    return FileError(
+        f"cannot read the {what} {path}: {_bytes(size)}, larger than the limit of {_bytes(max_bytes)} for a {what}",
+        path=path,
+    )
+
+
+def _bytes(n: int) -> str:
+    for unit, shift in (("GiB", 30), ("MiB", 20), ("KiB", 10)):
+        if n >= 1 << shift:
+            return f"{n / (1 << shift):.3g} {unit}"
+    return f"{n} bytes"
+
+
+@contextlib.contextmanager
+def open_input(path: str | os.PathLike, what: str, max_bytes: int):
+    """The open binary file of a user's input (a DH file, an SRDF, joint samples...): a regular file
+    of at most ``max_bytes``, checked before it is opened and again on the open file.
+
+    It is opened with ``O_NONBLOCK`` (a FIFO swapped in after the check does not block the open) and
+    ``O_NOCTTY``, then ``fstat`` must show a regular file of at most ``max_bytes``; blocking mode is
+    restored for the reads. ``what`` names the input in every error ("DH file", "SRDF").
+
+    Raises:
+        FileError: ``cannot read the WHAT PATH: ...``: missing, a folder, a FIFO, a device, a socket,
+            a dangling link, unreadable, or larger than ``max_bytes``.
+    """
+    text = check_path(path, f"the {what}")
+    st = _input_mode(text, what)
+    if not stat.S_ISREG(st.st_mode):
+        raise FileError(f"cannot read the {what} {text}: {_kind(st.st_mode)}, not a regular file", path=text)
+    if st.st_size > max_bytes:
+        raise _too_large(text, what, st.st_size, max_bytes)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(text, flags)
+    except OSError as exc:
+        raise FileError(f"cannot read the {what} {text}: {exc.strerror}", path=text) from None
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):  # swapped between the check and the open
+            raise FileError(f"cannot read the {what} {text}: {_kind(st.st_mode)}, not a regular file", path=text)
+        if st.st_size > max_bytes:
+            raise _too_large(text, what, st.st_size, max_bytes)
+        if hasattr(os, "set_blocking"):
+            os.set_blocking(fd, True)
+        f = os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+    with f:
+        yield f
+
+
+def read_input(path: str | os.PathLike, what: str, max_bytes: int) -> bytes:
+    """The bytes of a user's input file (see :func:`open_input`): at most ``max_bytes``, read whole;
+    a file that grows past the bound while it is read is refused too."""
+    with open_input(path, what, max_bytes) as f:
+        try:
+            data = f.read(max_bytes + 1)
+        except OSError as exc:  # EISDIR cannot happen here; EIO, a file on a vanished mount
+            raise FileError(f"cannot read the {what} {os.fspath(path)}: {exc.strerror}", path=path) from None
+    if len(data) > max_bytes:
+        raise _too_large(os.fspath(path), what, len(data), max_bytes)
+    return data
 
 
 def write_atomic(path: str | os.PathLike, data: str | bytes, force: bool = False) -> Path:
@@ -103,9 +237,46 @@ def write_atomic(path: str | os.PathLike, data: str | bytes, force: bool = False
     return p
 
 
-def output_dir(path: str | os.PathLike) -> Path:
-    """An output folder: created if missing (with its parents); ManipError if it or a parent is a file."""
-    p = Path(path)
+def read_npy(f: IO[bytes], what: str, max_bytes: int, kinds: str = "biuf") -> np.ndarray:
+    """One array of an open ``.npy`` stream (a file, or a member of an ``.npz``), its header read and
+    checked before anything is allocated: format 1.0, 2.0 or 3.0, a dtype of one of the ``kinds``
+    (numpy's letters: b bool, i/u integers, f floats, U text; never an object, so never a pickle), at
+    most ``max_bytes`` of data, and that many bytes present. ``what`` names it in the errors
+    ("the joint samples x.npy", "array 'centers' of the map m.npz").
+
+    Raises:
+        FileError: naming ``what``: not a .npy array, a dtype not allowed, too large, truncated.
+    """
+    fmt = np.lib.format
+    try:
+        version = fmt.read_magic(f)
+        if version == (1, 0):
+            shape, fortran, dtype = fmt.read_array_header_1_0(f)
+        elif version in ((2, 0), (3, 0)):
+            shape, fortran, dtype = fmt.read_array_header_2_0(f)
+        else:
+            raise ValueError(f"format version {version[0]}.{version[1]}")
+    except (ValueError, EOFError, SyntaxError, TypeError) as exc:
+        raise FileError(f"{what}: not a .npy array ({_shown(str(exc))})") from None
+    if dtype.hasobject or dtype.kind not in kinds or dtype.itemsize == 0 or dtype.fields is not None:
+        raise FileError(f"{what}: its dtype {_shown(str(dtype))} is not allowed (expected one of kinds {kinds!r})")
+    count = math.prod(shape)  # Python integers: a header claiming 10^12 elements does not overflow
+    size = count * dtype.itemsize
+    if size > max_bytes:
+        raise FileError(
+            f"{what}: its header claims shape {_shown(str(shape))}, {_bytes(size)}, "
+            f"above the limit of {_bytes(max_bytes)}"
+        )
+    data = f.read(size)
+    if len(data) != size:
+        raise FileError(f"{what}: truncated: its header claims {_bytes(size)}, the file holds {_bytes(len(data))}")
+    return np.frombuffer(data, dtype=dtype).reshape(shape, order="F" if fortran else "C").copy()
+
+
+def output_dir(path: str | os.PathLike, what: str = "--out") -> Path:
+    """An output folder: created if missing (with its parents); ManipError if it or a parent is a file,
+    or its path is too long (``what``: the option, named in the error)."""
+    p = Path(check_path(path, what))
     if p.exists() and not p.is_dir():
         raise FileError(f"{p} is {_kind(p.stat().st_mode) if not p.is_file() else 'a file'}, not a folder")
     try:
@@ -214,7 +385,9 @@ class OutputSet:
     """
 
     def __init__(self, folder: str | os.PathLike, names: list[str], force: bool = False):
-        self.folder = Path(folder)
+        self.folder = Path(check_path(folder, "--out"))
+        for name in names:  # a name made from input (a robot's) is bounded by safe_name; this is the rest
+            check_path(self.folder / name, "--out")
         if self.folder.exists() and not self.folder.is_dir():
             raise FileError(f"--out {self.folder}: a file, not a folder", path=self.folder)
         self.targets = {name: output_path(self.folder, name) for name in names}
@@ -305,6 +478,10 @@ class OutputSet:
 __all__ = [
     "write_atomic",
     "check_target",
+    "check_path",
+    "open_input",
+    "read_input",
+    "read_npy",
     "output_dir",
     "safe_name",
     "output_path",
@@ -313,5 +490,6 @@ __all__ = [
     "on_signal",
     "signal_state",
     "MAX_NAME_BYTES",
+    "MAX_PATH_BYTES",
     "MAX_STEM",
 ]

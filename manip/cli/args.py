@@ -3,12 +3,14 @@ joint-sample files, each checked and refused with a ManipError naming the proble
 
 from __future__ import annotations
 
+import io
 import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from .._util.io import open_input, read_input, read_npy
 from ..errors import ArgumentError, FileError
 from ..robot.robot import robots_dir
 from ..trajectory import via_points
@@ -65,26 +67,48 @@ def chain_configuration(robot, values, deg: bool, pose, frame: str):
 
 
 def read_samples(path: str, robot, fps: float):
-    """A Trajectory through joint samples of a CSV (t, q1..qn) or .npy (N x nq at fps) file."""
-    p = Path(path)
-    if p.is_file() and p.stat().st_size > MAX_SAMPLE_FILE:
-        raise FileError(f"{p}: larger than the limit of {MAX_SAMPLE_FILE >> 20} MiB for joint samples", path=p)
+    """A Trajectory through joint samples of a CSV (t, q1..qn; a header line allowed) or .npy (N x nq
+    at fps) file: a regular file of at most :data:`MAX_SAMPLE_FILE` bytes (:func:`~manip._util.io.open_input`),
+    at least 2 samples, every value finite (FileError naming the file and the line otherwise)."""
+    if str(path).endswith(".npy"):
+        with open_input(path, "joint samples (--traj)", MAX_SAMPLE_FILE) as f:
+            Q = read_npy(f, f"--traj {path}", MAX_SAMPLE_FILE, kinds="iuf").astype(float)
+        if Q.ndim != 2 or Q.shape[1] != robot.nq or len(Q) < 2:
+            raise FileError(
+                f"--traj {path}: expected at least 2 samples of {robot.nq} joint values, got shape {Q.shape}"
+            )
+        bad = np.flatnonzero(~np.isfinite(Q).all(axis=1))
+        if bad.size:
+            raise FileError(f"--traj {path}: sample {bad[0] + 1} holds a value that is not finite", path=path)
+        return via_points(Q, np.arange(len(Q)) / fps, velocities="spline")
+    data = _csv_rows(path, robot.nq)
+    bad = np.flatnonzero(~np.isfinite(data).all(axis=1))
+    if bad.size:
+        raise FileError(f"--traj {path}: sample {bad[0] + 1} holds a value that is not finite", path=path)
+    if len(data) < 2:
+        raise FileError(f"--traj {path}: expected at least 2 samples (t, q1..q{robot.nq}), got {len(data)}", path=path)
+    return via_points(data[:, 1:], data[:, 0] - data[0, 0], velocities="spline")
+
+
+def _csv_rows(path: str, nq: int) -> np.ndarray:
+    """The numbers of a joint-sample CSV [N x (nq + 1)] (one header line skipped, ``#`` comments)."""
+    raw = read_input(path, "joint samples (--traj)", MAX_SAMPLE_FILE)
     try:
-        if p.suffix == ".npy":
-            Q = np.load(p, allow_pickle=False)
-            t = np.arange(len(Q)) / fps
-        else:
-            data = np.genfromtxt(p, delimiter=",", dtype=float)
-            data = data[~np.isnan(data).any(axis=1)] if data.ndim == 2 else data  # a header line reads as NaN
-            if data.ndim != 2 or data.shape[1] != robot.nq + 1:
-                raise FileError(
-                    f"{p}: expected {robot.nq + 1} columns (t, q1..q{robot.nq}), got shape {data.shape}", path=p
-                )
-            t, Q = data[:, 0] - data[0, 0], data[:, 1:]
-    except OSError as exc:
-        raise FileError(f"cannot read {p}: {exc}", path=p) from None
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise FileError(f"--traj {path}: not UTF-8 text (byte {exc.start})", path=path) from None
+    lines = text.splitlines()
+    first = next((k for k, ln in enumerate(lines) if ln.strip() and not ln.lstrip().startswith("#")), None)
+    if first is None:
+        raise FileError(f"--traj {path}: no samples (expected rows of t, q1..q{nq})", path=path)
+    try:
+        [float(c) for c in lines[first].split(",")]
+    except ValueError:
+        first += 1  # a header line
+    try:
+        data = np.loadtxt(io.StringIO("\n".join(lines[first:])), delimiter=",", comments="#", ndmin=2, dtype=float)
     except ValueError as exc:
-        raise FileError(f"{p}: not a table of numbers ({exc})", path=p) from None
-    if Q.ndim != 2 or Q.shape[1] != robot.nq or len(Q) < 2:
-        raise FileError(f"{p}: expected at least 2 samples of {robot.nq} joint values, got shape {Q.shape}", path=p)
-    return via_points(Q, t, velocities="spline")
+        raise FileError(f"--traj {path}: not a table of numbers after line {first} ({exc})", path=path) from None
+    if data.shape[1] != nq + 1 and data.size:
+        raise FileError(f"--traj {path}: expected {nq + 1} columns (t, q1..q{nq}), got {data.shape[1]}", path=path)
+    return data

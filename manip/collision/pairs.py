@@ -25,9 +25,11 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
+from .._util.io import read_input
 from ..errors import FileError
 from ..urdf.read import PARSER_OPTIONS
 
+MAX_SRDF_BYTES = 8 << 20  # an SRDF file [bytes]
 ALWAYS = 0.95  # fraction of random configurations in which a pair collides for "always in collision"
 
 
@@ -51,13 +53,9 @@ class PairInfo:
 
 def read_srdf(path: str) -> dict[frozenset, str]:
     """{frozenset({link1, link2}): reason} of an SRDF's ``disable_collisions`` entries, read strictly."""
-    try:
-        with open(path, "rb") as f:
-            text = f.read(8 * 2**20 + 1)
-    except OSError as exc:
-        raise FileError(f"cannot read the SRDF {path}: {exc.strerror}", path=path) from None
-    if len(text) > 8 * 2**20 or b"<!DOCTYPE" in text or b"<!ENTITY" in text:
-        raise FileError(f"SRDF {path}: larger than 8 MiB, or has a DOCTYPE (not accepted)", path=path)
+    text = read_input(path, "SRDF", MAX_SRDF_BYTES)  # a regular file only, bounded (FileError otherwise)
+    if b"<!DOCTYPE" in text or b"<!ENTITY" in text:
+        raise FileError(f"SRDF {path}: has a DOCTYPE or an entity declaration (not accepted)", path=path)
     try:
         root = etree.fromstring(text, parser=etree.XMLParser(**PARSER_OPTIONS))
     except etree.XMLSyntaxError as exc:

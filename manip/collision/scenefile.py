@@ -42,7 +42,7 @@ def read(path: PathLike) -> dict:
     "resolution": ..., "margin": ...} (the last two when the file gives them)."""
     path = Path(path)
     try:
-        d = read_yaml(path)
+        d = read_yaml(path, "scene file")
     except DHTableError as exc:  # the strict YAML reader's own errors (syntax, duplicate keys)
         raise SceneError(None, exc.field, exc.value, exc.reason) from None
     return parse(d, path.parent)

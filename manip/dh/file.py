@@ -16,7 +16,8 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 import yaml
 
-from ..errors import DHTableError, FileError
+from .._util.io import read_input
+from ..errors import DHTableError
 from ..limits import MAX_DH_JOINTS
 from ..spatial import euler_to_rot, rot_to_euler, transform
 from .table import DHJoint, DHTable, Motor
@@ -366,16 +367,11 @@ def _row_at(text: str, line: int) -> int | None:
     return None
 
 
-def read_yaml(path: str | os.PathLike[str]) -> Any:
-    """Read and parse a YAML file strictly: UTF-8 text of at most :data:`MAX_FILE_BYTES`."""
+def read_yaml(path: str | os.PathLike[str], what: str = "DH file") -> Any:
+    """Read and parse a YAML file strictly: UTF-8 text of at most :data:`MAX_FILE_BYTES`, a regular
+    file (:func:`manip._util.io.read_input`; ``what`` names it: "DH file", "scene file")."""
     path = Path(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_FILE_BYTES + 1)
-    except OSError as exc:
-        raise FileError(f"cannot read {path}: {exc.strerror}", path=path) from None
-    if len(data) > MAX_FILE_BYTES:
-        raise DHTableError(None, "file", str(path), f"larger than {MAX_FILE_BYTES // 1024} KiB")
+    data = read_input(path, what, MAX_FILE_BYTES)  # a regular file only, bounded (FileError otherwise)
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -171,6 +171,8 @@ def _texture_escape(dae: Path, inside: Path) -> str:
             real = (p if p.is_absolute() else dae.parent / p).resolve()
             if not real.is_relative_to(inside):
                 return f"its texture {str(p)[:200]!r} resolves to {str(real)[:200]!r}, outside {str(inside)[:200]!r}"
+            if real.exists() and not real.is_file():  # a FIFO or a device would hang the page's reader
+                return f"its texture {str(p)[:200]!r} is not a regular file"
     return ""
 
 

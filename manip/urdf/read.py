@@ -20,7 +20,8 @@ import pinocchio as pin
 from lxml import etree
 
 from .._util.checks import check_urdf_names
-from ..errors import OptionError, URDFError
+from .._util.io import read_input
+from ..errors import FileError, OptionError, URDFError
 from ..limits import (
     MAX_URDF_BYTES,
     MAX_URDF_INERTIA,
@@ -49,12 +50,10 @@ def read_source(source) -> tuple[str, str | None]:
         raise URDFError(f"expected a path or URDF XML text, got {type(source).__name__}")
     path = Path(source)
     try:
-        with open(path, "rb") as f:
-            data = f.read(MAX_URDF_BYTES + 1)
-    except OSError as exc:
-        raise URDFError(f"cannot read file: {exc.strerror}", source=str(path)) from None
-    if len(data) > MAX_URDF_BYTES:
-        raise URDFError(f"larger than the limit of {MAX_URDF_BYTES >> 20} MiB", source=str(path))
+        data = read_input(path, "URDF", MAX_URDF_BYTES)  # a regular file only, bounded
+    except FileError as exc:  # said once: "URDF PATH: cannot read the file: a FIFO, not a regular file"
+        reason = str(exc).removeprefix(f"cannot read the URDF {path}: ")
+        raise URDFError(f"cannot read the file: {reason}", source=str(path)) from None
     return decode(data, str(path)), str(path)
 
 

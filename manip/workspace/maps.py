@@ -31,7 +31,6 @@ from __future__ import annotations
 import io
 import json
 import math
-import zipfile
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -43,9 +42,10 @@ from .._util.io import write_atomic
 from .._util.types import ArrayLike, PathLike
 from .._util.version import __version__
 from ..distributed import runner as _parallel
-from ..errors import ArgumentError, FileError
+from ..errors import ArgumentError
 from ..ik.numerical.batch import CHUNK_TARGETS
 from ..limits import MAX_SAMPLES, check_count
+from . import mapfile as _mapfile
 from . import orientations as _orient
 from . import strategies as _strategies
 from .sampling import sample
@@ -159,46 +159,15 @@ class ReachabilityMap:
 
     @classmethod
     def load(cls, path: PathLike) -> ReachabilityMap:
-        """A map written by :meth:`save` (no pickles are read; at most :data:`MAX_MAP_BYTES` once
-        uncompressed, checked from the archive's directory before any array is read)."""
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                size = sum(info.file_size for info in z.zip.infolist())
-                if size > MAX_MAP_BYTES:
-                    raise FileError(
-                        f"{path}: {size >> 20} MiB uncompressed, above the limit of "
-                        f"{MAX_MAP_BYTES >> 20} MiB for a reachability map",
-                        path=path,
-                    )
-                arrays = {
-                    k: np.array(z[k]) for k in ("centers", "reachability", "branches", "manipulability", "origin")
-                }
-                meta = json.loads(str(z["meta"]))
-        except FileError:
-            raise
-        except OSError as exc:
-            raise FileError(f"cannot read {path}: {exc}", path=path) from None
-        except (KeyError, ValueError, zipfile.BadZipFile) as exc:
-            raise FileError(f"{path}: not a reachability map ({exc})", path=path) from None
-        n = len(arrays["reachability"])
-        nx, ny, nz = (int(x) for x in meta["shape"])
-        if nx * ny * nz != n or arrays["centers"].shape != (n, 3) or meta.get("task") not in TASKS:
-            raise FileError(f"{path}: its arrays do not match its grid {meta['shape']}", path=path)
-        return cls(
-            arrays["centers"],
-            arrays["reachability"],
-            arrays["branches"],
-            arrays["manipulability"],
-            (nx, ny, nz),
-            arrays["origin"],
-            str(meta["robot"]),
-            str(meta["frame"]),
-            float(meta["resolution"]),
-            int(meta["orientations"]),
-            str(meta["task"]),
-            meta["seed"],
-            str(meta["version"]),
-        )
+        """A map written by :meth:`save`, read strictly (:mod:`manip.workspace.mapfile`): a regular file
+        of at most :data:`MAX_MAP_BYTES` (its arrays too, uncompressed), every metadata field and every
+        array header checked before any array is allocated, no pickles.
+
+        Raises:
+            FileError: not a regular file, too large, not a map, or a field or array that is not valid,
+                named (``meta.resolution = -1.0: expected a voxel edge in (0, 1000] m``).
+        """
+        return cls(**_mapfile.read(path, MAX_MAP_BYTES, TASKS, MAX_VOXELS))
 
 
 def task_of(robot: Robot, frame: str | None = None) -> str:
