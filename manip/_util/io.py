@@ -83,17 +83,18 @@ def check_path(path: str | os.PathLike, what: str = "path") -> str:
     for part in text.split(os.sep):
         if len(os.fsencode(part)) > MAX_NAME_BYTES:
             raise FileError(
-                f"{what} = {_shown(text)}: the name {_shown(part)!r} is longer than {MAX_NAME_BYTES} bytes "
+                f"{what} = {_shown(text)}: a name in it ({_shown(part)[:24]}...) is longer than {MAX_NAME_BYTES} bytes "
                 f"({len(os.fsencode(part))} bytes; the file system's limit)"
             )
     return text
 
 
-def check_target(path: str | os.PathLike, force: bool = False, what: str = "") -> Path:
+def check_target(path: str | os.PathLike, force: bool = False, what: str = "", parents: bool = False) -> Path:
     """The path, checked as a file to write: a new name in an existing folder, or (with ``force``) an
     existing regular file. A dangling symbolic link exists (``force`` replaces the link itself); a
     path ending in ``/`` names a folder. ``what``: the option it came from (``--html``), named in the
-    error. Raises ManipError saying what the path is otherwise."""
+    error. ``parents``: a missing folder is fine (the caller makes it with :func:`output_dir`) unless
+    a file stands where one of its folders would be. Raises ManipError saying what the path is otherwise."""
     head = f"{what} " if what else ""
     text = check_path(path, what or "path")
     if text.endswith(("/", os.sep)):
@@ -108,7 +109,10 @@ def check_target(path: str | os.PathLike, force: bool = False, what: str = "") -
                 raise FileError(
                     f"{head}{p} exists (a symbolic link to a missing file); pass --force to replace it"
                 ) from None
-    except OSError as exc:  # e.g. a path below a file (ENOTDIR), a loop of links
+    except NotADirectoryError:  # a path below a file
+        above = next((a for a in p.parents if a.exists() and not a.is_dir()), p.parent)
+        raise FileError(f"{head}{p}: {above} is a file, not a folder") from None
+    except OSError as exc:  # e.g. a loop of links
         raise FileError(f"{head}{p}: {exc.strerror}") from None
     if st is not None:
         if not stat.S_ISREG(st.st_mode):
@@ -120,6 +124,8 @@ def check_target(path: str | os.PathLike, force: bool = False, what: str = "") -
         above = next((a for a in parent.parents if a.exists()), None)
         if above is not None and not above.is_dir():
             raise FileError(f"{head}{p}: {above} is a file, not a folder")
+        if parents:
+            return p
         raise FileError(f"{head}{p}: folder {parent} does not exist")
     if not parent.is_dir():
         raise FileError(f"{head}{p}: {parent} is not a folder")

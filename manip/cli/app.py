@@ -67,8 +67,8 @@ def _cmd_dh2urdf(args) -> int:
     from . import args as _args
 
     table = DHTable.load(_args.table_path(args.table))
-    if args.output:
-        check_target(args.output, args.force)
+    if args.output is not None:
+        check_target(args.output, args.force, what="--output")
     xml = from_dh(table)
     if args.check:
         err = check_round_trip(table, xml, n=100)
@@ -80,7 +80,7 @@ def _cmd_dh2urdf(args) -> int:
         )
         if not ok:
             raise ToolError(f"{args.table}: FK round trip error {err:.2e} exceeds 1e-9; nothing written")
-    if args.output:
+    if args.output is not None:
         write_atomic(args.output, xml, force=args.force)
         print(f"wrote {args.output}", file=sys.stderr)
     else:
@@ -111,10 +111,10 @@ def _cmd_urdf2dh(args) -> int:
     from ..robot.robot import Robot
     from ..urdf import to_dh
 
-    if args.output:
-        check_target(args.output, args.force)
+    if args.output is not None:
+        check_target(args.output, args.force, what="--output")
     robot = Robot.load(args.robot)
-    tip = args.tip or robot.ee
+    tip = robot.ee if args.tip is None else args.tip
     table = to_dh(robot.model, base_link=args.base, tip_link=tip, name=robot.name)
     model = robot.model
     joints = [model.joints[model.getJointId(j.name)] for j in table.joints]
@@ -126,7 +126,7 @@ def _cmd_urdf2dh(args) -> int:
         err = max(err, float(np.abs(robot.fk(q, tip) - table.fk(np.array(x))).max()))
     chain = f"standard DH table of {args.robot}, chain {args.base or robot.model.frames[1].name} -> {tip}"
     check = f"FK of this table vs the URDF at 100 random configurations: largest error {err:.2e}"
-    if args.output:
+    if args.output is not None:
         write_atomic(args.output, f"# {chain}\n# {check}\n" + table.to_yaml(), force=args.force)
         print(f"wrote {args.output} ({check})")
         return 0
@@ -171,7 +171,7 @@ def _cmd_fk(args) -> int:
     from . import args as _args
 
     robot = Robot.load(args.robot)
-    frame = args.frame or robot.ee
+    frame = robot.ee if args.frame is None else args.frame
     if not args.q and args.pose is None:
         q = robot.neutral()
         print(f"(no joint values: the neutral configuration of {robot.name})", file=sys.stderr)
@@ -217,18 +217,18 @@ def _cmd_show(args) -> int:
     from ..viewer.viewer import Viewer
     from . import args as _args
 
-    if args.html:
-        check_target(args.html, args.force)
+    if args.html is not None:
+        check_target(args.html, args.force, what="--html")
     from ..limits import MAX_FPS, check_rate
 
     check_rate("--fps", args.fps, MAX_FPS)
     robot = Robot.load(args.robot)
-    traj = _args.read_samples(args.traj, robot, args.fps) if args.traj else None
+    traj = _args.read_samples(args.traj, robot, args.fps) if args.traj is not None else None
     q = _args.configuration(robot, args.q, args.deg, args.pose) if (args.q or args.pose) else None
     try:
         return _show(robot, args, traj, q, Viewer)
     except KeyboardInterrupt:  # Ctrl-C once the viewer is up (even while it still loads) is the way to stop it
-        if args.html:
+        if args.html is not None:
             raise
         return 0
 
@@ -241,7 +241,7 @@ def _show(robot, args, traj, q, Viewer) -> int:
             viewer.play(traj, fps=args.fps)
         elif q is not None:
             viewer.display(q)
-        if args.html:
+        if args.html is not None:
             viewer.save_html(args.html, force=args.force)
             print(f"wrote {args.html}", file=sys.stderr)
             return 0
@@ -352,6 +352,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     built = {name: add(sub) for name, add in COMMANDS}
     parser.intermixed = {name: built[name] for name in INTERMIXED}  # type: ignore[attr-defined]  # read by main()
+    parser.commands = built  # type: ignore[attr-defined]  # read by _parse (the rule for empty arguments)
     return parser
 
 
@@ -392,6 +393,9 @@ def _parse(parser, argv: list[str]):
         args = intermixed[args.command].parse_intermixed_args(argv[argv.index(args.command) + 1 :])
     elif extra:
         parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    from .args import refuse_empty  # (a sub-command's import: after --help and --version)
+
+    refuse_empty(parser.commands[args.command], args)  # "" is refused, never read as "not given"
     return args
 
 

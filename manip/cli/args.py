@@ -1,8 +1,10 @@
 """The command line's argument readers (private): joint values, named poses, bundled table names and
-joint-sample files, each checked and refused with a ManipError naming the problem."""
+joint-sample files, each checked and refused with a ManipError naming the problem; and the one rule
+for empty arguments (:func:`refuse_empty`)."""
 
 from __future__ import annotations
 
+import argparse
 import io
 import os
 import sys
@@ -16,6 +18,19 @@ from ..robot.robot import robots_dir
 from ..trajectory import via_points
 
 MAX_SAMPLE_FILE = 64 << 20  # a joint-sample file for manip show --traj [bytes]
+
+
+def refuse_empty(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """The one rule for empty arguments: an empty (or blank) string given to any option or positional
+    of a sub-command is refused, naming it, as argparse refuses a bad value (usage, exit status 2).
+    An empty value is never "not given": ``--html ""`` is not the live server, ``-o ""`` not standard
+    output, ``--frame ""`` not the end effector."""
+    for action in parser._actions:  # argparse's list of the parser's arguments (no public accessor)
+        value = getattr(args, action.dest, None) if action.dest != argparse.SUPPRESS else None
+        values = value if isinstance(value, list) else [value]
+        if any(isinstance(v, str) and not v.strip() for v in values):
+            name = "/".join(action.option_strings) or str(action.metavar or action.dest)
+            parser.error(f"argument {name}: an empty value {value!r}: give a value, or leave the argument out")
 
 
 def table_path(name: str) -> str:

@@ -25,7 +25,7 @@ from tqdm import tqdm
 from .. import control, ik, kinematics, sim
 from .. import trajectory as tr
 from .._util import report as rp
-from .._util.io import OutputSet, check_target, safe_name, write_atomic
+from .._util.io import OutputSet, check_path, check_target, safe_name, write_atomic
 from ..control import max_inertia
 from ..errors import FileError, ManipError, RobotError
 from ..robot.robot import Robot
@@ -356,6 +356,8 @@ def _check_robot(bot) -> None:
 def _check_out(out: str | Path, names: list[str], force: bool) -> None:
     """FileError, before anything runs, if ``out`` is a file or holds any of ``names`` without ``force``
     (a folder or a device of one of those names is refused, ``force`` or not)."""
+    for name in names:  # a name too long for the file system: named, before any stat says ENAMETOOLONG
+        check_path(Path(out) / name, "--out")
     if Path(out).exists() and not Path(out).is_dir():
         raise FileError(f"--out {out}: a file, not a folder", path=out)
     there = [n for n in names if (Path(out) / n).exists() or (Path(out) / n).is_symlink()]

@@ -5,11 +5,12 @@ from __future__ import annotations
 
 import argparse
 import http.server
+import os
 import sys
 from pathlib import Path
 from urllib.parse import quote, unquote
 
-from .._util.io import check_target, output_path, safe_name, write_atomic
+from .._util.io import check_path, check_target, output_dir, output_path, safe_name, write_atomic
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -24,7 +25,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "same page is served on 127.0.0.1 until Ctrl-C.",
     )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
-    p.add_argument("--out", metavar="FILE", help="the page (default: out/ROBOT_teach.html)")
+    p.add_argument(
+        "--out", metavar="FILE", help="the page (default: out/ROBOT_teach.html; DIR/: DIR/ROBOT_teach.html)"
+    )
     p.add_argument("--scene", metavar="SCENE.yaml", help="obstacles to show (toggled in the page)")
     p.add_argument("--serve", action="store_true", help="serve the page on 127.0.0.1 (Ctrl-C stops)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")
@@ -38,21 +41,31 @@ def run(args) -> int:
     from ..viewer.viewer import Viewer
 
     robot = Robot.load(args.robot)
-    out = Path(args.out) if args.out else output_path("out", f"{safe_name(robot.name)}_teach.html")
-    if out.parent.is_dir():
-        check_target(out, force=args.force)
+    out = page_path(args.out, robot.name)
+    check_target(out, force=args.force, what="--out", parents=True)  # a file where a folder goes: refused
     with Viewer(robot, verbose=False) as viewer:
         if robot.table is not None:
             viewer.show_frames()
-        if args.scene:
+        if args.scene is not None:
             viewer.show_scene(load_scene(robot, args.scene))
         page = viewer.teach()
-    out.parent.mkdir(parents=True, exist_ok=True)
+    output_dir(out.parent)
     write_atomic(out, page, force=args.force)
     print(f"wrote {out} ({len(page) / 1e6:.1f} MB, offline)")
     if not args.serve:
         return 0
     return _serve(out)
+
+
+def page_path(given: str | None, robot: str) -> Path:
+    """Where ``--out`` puts the page: the file given, or ROBOT_teach.html inside the folder given with a
+    trailing ``/`` (``out/`` when none is given)."""
+    default = f"{safe_name(robot)}_teach.html"
+    if given is None:
+        return output_path("out", default)
+    if given.endswith(("/", os.sep)):
+        return output_path(check_path(given, "--out"), default)
+    return Path(check_path(given, "--out"))
 
 
 def _serve(path: Path) -> int:

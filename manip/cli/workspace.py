@@ -47,7 +47,7 @@ def run(args) -> int:
     data, page = f"{stem}_reachability.npz", f"{stem}_reachability.html"
     pngs = [f"{stem}_reachability_{plane}.png" for plane in planes]
     with OutputSet(out, [data, *pngs, page], force=args.force) as outs:  # refused before the (long) computation
-        scene = load_scene(robot, args.scene) if args.scene else None
+        scene = load_scene(robot, args.scene) if args.scene is not None else None
         m = reachability_map(
             robot,
             resolution=args.resolution,
