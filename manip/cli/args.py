@@ -120,6 +120,8 @@ def _csv_rows(path: str, nq: int) -> np.ndarray:
         [float(c) for c in lines[first].split(",")]
     except ValueError:
         first += 1  # a header line
+    if not any(ln.strip() and not ln.lstrip().startswith("#") for ln in lines[first:]):
+        return np.zeros((0, nq + 1))  # a header alone
     try:
         data = np.loadtxt(io.StringIO("\n".join(lines[first:])), delimiter=",", comments="#", ndmin=2, dtype=float)
     except ValueError as exc:

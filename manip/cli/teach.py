@@ -25,9 +25,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "same page is served on 127.0.0.1 until Ctrl-C.",
     )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
-    p.add_argument(
-        "--out", metavar="FILE", help="the page (default: out/ROBOT_teach.html; DIR/: DIR/ROBOT_teach.html)"
-    )
+    p.add_argument("--out", metavar="FILE", help="the page (default: out/ROBOT_teach.html; DIR/: DIR/ROBOT_teach.html)")
     p.add_argument("--scene", metavar="SCENE.yaml", help="obstacles to show (toggled in the page)")
     p.add_argument("--serve", action="store_true", help="serve the page on 127.0.0.1 (Ctrl-C stops)")
     p.add_argument("--force", action="store_true", help="overwrite FILE if it exists")

@@ -109,9 +109,8 @@ def _meta(r: _Reader, tasks: tuple[str, ...], max_voxels: int) -> dict[str, Any]
     missing = [k for k in META_FIELDS if k not in meta]
     extra = [k for k in meta if k not in META_FIELDS]
     if missing or extra:
-        raise r.bad(
-            "meta", sorted(meta)[:10], f"the fields {', '.join(META_FIELDS)} (missing {missing}, unknown {extra[:5]})"
-        )
+        fields = ", ".join(META_FIELDS)
+        raise r.bad("meta", f"missing {missing}, unknown {extra[:5]}", f"the fields {fields}")
     shape = meta["shape"]
     if not (isinstance(shape, list) and len(shape) == 3 and all(_is_int(x) and x >= 1 for x in shape)):
         raise r.bad("meta.shape", shape, "3 integers >= 1 (voxels along x, y, z)")

@@ -112,7 +112,10 @@ def test_the_cli_refuses_a_fifo_or_a_device_as_each_input(tmp_path):
         (["fk", fifo, "0", "0"], "cannot read the DH file"),
         (["dh2urdf", fifo], "cannot read the DH file"),
         (["urdf2dh", fifo], "cannot read the DH file"),
-        (["plan", "planar2", "--scene", fifo, "--goal", "1", "1", "--out", str(tmp_path)], "cannot read the scene file"),
+        (
+            ["plan", "planar2", "--scene", fifo, "--goal", "1", "1", "--out", str(tmp_path)],
+            "cannot read the scene file",
+        ),
         (["show", "planar2", "--traj", fifo, "--html", out], "a FIFO, not a regular file"),
         (["show", "planar2", "--traj", "/dev/zero", "--html", out], "a character device, not a regular file"),
         (["teach", "planar2", "--scene", "/dev/zero", "--out", out], "a character device, not a regular file"),
