@@ -86,13 +86,13 @@ def read(path: str | os.PathLike, max_bytes: int, tasks: tuple[str, ...], max_vo
         with zf:
             r = _Reader(text, zf)
             infos = zf.infolist()
+            size = sum(i.file_size for i in infos)
+            if size > max_bytes:  # from the archive's directory (zipfile reads no more than it states)
+                raise r.bad("its size", f"{size >> 20} MiB uncompressed", f"at most {max_bytes >> 20} MiB (above the limit)")
             names = sorted(i.filename for i in infos)
             wanted = sorted(f"{k}.npy" for k in (*ARRAYS, "meta"))
             if names != wanted:
                 raise r.bad("its arrays", names[:8], f"exactly {', '.join(wanted)} (a file of ReachabilityMap.save)")
-            size = sum(i.file_size for i in infos)
-            if size > max_bytes:
-                raise r.bad("its size", f"{size >> 20} MiB uncompressed", f"at most {max_bytes >> 20} MiB")
             meta = _meta(r, tasks, max_voxels)
             return {**_arrays(r, meta), **meta}
 
