@@ -121,9 +121,9 @@ def check_target(path: str | os.PathLike, force: bool = False, what: str = "", p
             raise FileError(f"{head}{p} exists; pass --force to overwrite it")
     parent = p.parent
     if not parent.exists():
-        above = next((a for a in parent.parents if a.exists()), None)
-        if above is not None and not above.is_dir():
-            raise FileError(f"{head}{p}: {above} is a file, not a folder")
+        existing = next((a for a in parent.parents if a.exists()), None)
+        if existing is not None and not existing.is_dir():
+            raise FileError(f"{head}{p}: {existing} is a file, not a folder")
         if parents:
             return p
         raise FileError(f"{head}{p}: folder {parent} does not exist")

@@ -88,7 +88,8 @@ def read(path: str | os.PathLike, max_bytes: int, tasks: tuple[str, ...], max_vo
             infos = zf.infolist()
             size = sum(i.file_size for i in infos)
             if size > max_bytes:  # from the archive's directory (zipfile reads no more than it states)
-                raise r.bad("its size", f"{size >> 20} MiB uncompressed", f"at most {max_bytes >> 20} MiB (above the limit)")
+                shown = f"{size >> 20} MiB uncompressed, above the limit"
+                raise r.bad("its size", shown, f"at most {max_bytes >> 20} MiB")
             names = sorted(i.filename for i in infos)
             wanted = sorted(f"{k}.npy" for k in (*ARRAYS, "meta"))
             if names != wanted:
