@@ -78,11 +78,8 @@ _PRIVATE_READS_ALLOWED = {
     ("viewer/server.py", "os._exit"),
     ("cli/app.py", "os._exit"),  # the console script's end: the exit status survives a late signal
     ("cli/app.py", "atexit._run_exitfuncs"),  # ... after the exit handlers ran
-    ("errors.py", "sys._getframe"),
-    (
-        "cli/args.py",
-        "parser._actions",
-    ),  # refuse_empty walks a parser's arguments (argparse has no public list)  # errors.entry_point walks the stack (only while an error is built)
+    ("errors.py", "sys._getframe"),  # errors.entry_point walks the stack (only while an error is built)
+    ("cli/args.py", "parser._actions"),  # refuse_empty walks a parser's arguments (no public list)
     ("trajectory/core.py", "other._c"),
     ("trajectory/core.py", "other._breaks"),
     ("trajectory/timeopt.py", "path._traj"),
