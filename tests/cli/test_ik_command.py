@@ -124,10 +124,10 @@ def test_unreachable_exits_1_with_one_clear_line():
         (["0.5", "0", "0.5", "0", "0", "1e300"], "angles within"),
         (["0.5", "0", "0.5", "--frame", "nope"], "frame 'nope' not found"),
         (["0.5", "0", "0.5", "--q0", "1", "2"], "6 joint values"),
-        (["0.5", "0", "0.5", "--frame", ""], "frame '' not found"),
     ],
 )
 def test_bad_input_exits_2_in_one_line(argv, needle):
+    # (an empty --frame is argparse's usage error, as for every option: tests/cli/test_empty_arguments.py)
     status, out, err = _run(["ik", "puma560", *argv])
     assert status == 2 and needle in err and "Traceback" not in err and err.count("\n") == 1, err
 
