@@ -25,8 +25,36 @@ def _describe_bad(a: np.ndarray) -> str:
     return f"non-finite value {value} at index {idx if len(idx) != 1 else idx[0]}"
 
 
+#: the element types of a list or tuple that :func:`as_float_array` converts at once: Python's and
+#: numpy's reals (a complex, a string, a nested sequence or any other object takes numpy's general path)
+REAL_TYPES = frozenset({float, int, bool, np.float64, np.float32, np.int64, np.int32, np.bool_})
+_ndarray, _isfinite, _fsum = np.ndarray, math.isfinite, math.fsum
+
+
+def as_float_array(x):
+    """``x`` as a new 1-D float array when it is a list or tuple of reals (:data:`REAL_TYPES`), else
+    ``x`` itself, untested: the fast paths of Robot call it before Pinocchio, whose bindings take only
+    arrays and refuse anything else slowly (a failed overload costs 40-70 us, against 0.3 us for this
+    conversion), so that ``robot.fk(table.poses["qn"])`` costs what an array costs."""
+    if (type(x) is tuple or type(x) is list) and REAL_TYPES.issuperset(map(type, x)):
+        try:
+            return np.array(x, dtype=float)
+        except OverflowError:  # an int beyond the float range: the validating path names it
+            return x
+    return x
+
+
 def array(x, shape: tuple, name: str) -> np.ndarray:
     """Float array of exactly ``shape`` (use -1 for any length in that axis), all finite and real."""
+    if (type(x) is tuple or type(x) is list) and len(shape) == 1 and (shape[0] == -1 or shape[0] == len(x)):
+        a = as_float_array(x)
+        if type(a) is _ndarray:  # a list or tuple of reals: one sum tests them all (0.2 us for 6)
+            try:
+                if _isfinite(_fsum(a.tolist())):
+                    return a
+            except (OverflowError, ValueError):  # inf - inf, or finite values whose sum overflows
+                pass
+            x = a  # the general path below names the non-finite entry
     try:
         raw = np.asarray(x)
         if raw.dtype.kind in "cUSV":

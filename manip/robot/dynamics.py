@@ -30,7 +30,7 @@ from .._util.types import ArrayLike
 if TYPE_CHECKING:
     from .robot import Robot
 
-_isfinite, _fsum = math.isfinite, math.fsum
+_isfinite, _fsum, _ndarray, _as_array = math.isfinite, math.fsum, np.ndarray, _checks.as_float_array
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 _gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
 _ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the shorter list)
@@ -117,6 +117,8 @@ class RobotDynamics:
 
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """Joint-space inertia M(q) [nv x nv], full and symmetric (CRBA), including rotor inertia."""
+        if type(q) is not _ndarray:  # a list or tuple of reals takes the fast path too
+            q = _as_array(q)
         try:
             # q is summed, as M does not depend on q[0]. Where a joint translates (a huge prismatic q
             # overflows M), M's diagonal is summed too: it is finite only if every entry is (M is
@@ -136,6 +138,8 @@ class RobotDynamics:
 
     def coriolis(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         """Coriolis/centrifugal matrix C(q, v) [nv x nv] (Pinocchio's): C v are the velocity terms."""
+        if type(q) is not _ndarray or type(v) is not _ndarray:  # lists, tuples: the fast path too
+            q, v = map(_as_array, (q, v))
         try:
             # C is linear in v with the model's bounded coefficients: v.v < 1e200 rules out an overflow
             # (and a NaN or inf in v); the sentinel entry catches one in q
@@ -154,6 +158,8 @@ class RobotDynamics:
 
     def gravity(self, q: ArrayLike) -> np.ndarray:
         """Gravity torques g(q) [nv; N m or N] (= rnea(q, 0, 0))."""
+        if type(q) is not _ndarray:  # a list or tuple of reals takes the fast path too
+            q = _as_array(q)
         try:
             g, k = _gravity(self._model, self._data, q), self._k_gravity
             if _isfinite(g.item(k) if k is not None else _fsum(q.tolist())) and q.ndim == 1:  # type: ignore[union-attr]
@@ -167,6 +173,8 @@ class RobotDynamics:
 
     def nonlinear_effects(self, q: ArrayLike, v: ArrayLike) -> np.ndarray:
         """C(q, v) v + g(q) [nv] (no friction)."""
+        if type(q) is not _ndarray or type(v) is not _ndarray:  # lists, tuples: the fast path too
+            q, v = map(_as_array, (q, v))
         try:
             h, k = _nle(self._model, self._data, q, v), self._k_nle
             if _isfinite(h.item(k) if k is not None else _fsum(h.tolist())) and q.ndim + v.ndim == 2:  # type: ignore[union-attr]
@@ -194,6 +202,10 @@ class RobotDynamics:
                 :func:`~manip.kinematics.static_torques`); None for free motion.
             friction: add the motor friction tau_f(v) (when the model has it).
         """
+        if (
+            type(q) is not _ndarray or type(v) is not _ndarray or type(a) is not _ndarray
+        ):  # lists, tuples: the fast path too
+            q, v, a = map(_as_array, (q, v, a))
         try:
             tau, k = _rnea(self._model, self._data, q, v, a), self._k_rnea
             if friction and self._has_friction:  # the friction joins the result, summed whole (per joint)
@@ -223,6 +235,10 @@ class RobotDynamics:
     def forward_dynamics(self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, friction: bool = True) -> np.ndarray:
         """Joint accelerations [nv] under torques ``tau`` (ABA): M^-1 (tau - C v - g - tau_f(v))."""
         fric = friction and self._has_friction
+        if (
+            type(q) is not _ndarray or type(v) is not _ndarray or type(tau) is not _ndarray
+        ):  # lists, tuples: the fast path too
+            q, v, tau = map(_as_array, (q, v, tau))
         try:
             a = _aba(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
             if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]  # summed whole, as in RNEA

@@ -36,7 +36,7 @@ from .describe import robot_text
 from .dynamics import FAST_PATH_ERRORS, RobotDynamics, mass_matrix_can_overflow, motor_terms
 from .sampling import random_configurations
 
-_isfinite, _fsum = math.isfinite, math.fsum
+_isfinite, _fsum, _ndarray, _as_array = math.isfinite, math.fsum, np.ndarray, _checks.as_float_array
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 #: the Jacobian reference frames a user may name: "world" (LOCAL_WORLD_ALIGNED, the notes' ^0J) and "local"
@@ -410,6 +410,8 @@ class Robot(RobotDynamics):
             fid, k = self._ee, self._k_fk
         else:
             fid, k = self.frame_id(frame), None
+        if type(q) is not _ndarray:  # a list or tuple of reals takes the fast path too
+            q = _as_array(q)
         try:  # fast path: Pinocchio checks the size, one finiteness test (see dynamics.py)
             _fkin(self._model, self._data, q)
             if k is not None:  # the sentinel entry of the end effector's pose
@@ -441,6 +443,8 @@ class Robot(RobotDynamics):
             if rf is None:
                 raise OptionError("reference", reference, REFERENCES)
             fid, k = self.frame_id(frame), None
+        if type(q) is not _ndarray:  # a list or tuple of reals takes the fast path too
+            q = _as_array(q)
         try:
             J = _frame_jacobian(self._model, self._data, q, fid, rf)
             if k is not None:  # the sentinel entry (a 2-D J)
