@@ -30,6 +30,7 @@ import pinocchio as pin
 from tqdm import tqdm
 
 from ..._util import checks as _checks
+from ..._util.blas import single_threaded
 from ..._util.types import ArrayLike
 from ...distributed import runner as _parallel
 from ...kinematics import legacy_task
@@ -156,9 +157,11 @@ def _solve_chunk(robot, scene, job) -> tuple[np.ndarray, ...]:
 
 def _chunk(robot, scene, job, bar) -> tuple[np.ndarray, ...]:
     """One chunk of :func:`solve_batch`, here or on a worker: (q, success, position_error,
-    rotation_error, iterations) of its targets. ``job``: (Ts, q0, frame, options, seed, kernel)."""
+        rotation_error, iterations) of its targets. ``job``: (Ts, q0, frame, options, seed, kernel). BLAS
+    runs on this thread alone meanwhile."""
     Ts, q0, frame, opts, seed, kernel = job
-    r = _here(robot, Ts, q0=q0, frame=frame, scene=scene, options=opts, seed=seed, bar=bar, kernel=kernel)
+    with single_threaded():  # the seed ranking's products are small for BLAS threads (manip._util.blas)
+        r = _here(robot, Ts, q0=q0, frame=frame, scene=scene, options=opts, seed=seed, bar=bar, kernel=kernel)
     return r.q, r.success, r.position_error, r.rotation_error, r.iterations
 
 

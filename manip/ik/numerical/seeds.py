@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from ..._util.blas import single_threaded
 from .cache import cache_of
 from .limits import finite_bounds
 
@@ -89,13 +90,14 @@ def nearest_seeds(library: tuple, R_t: np.ndarray, p_t: np.ndarray, k: int, use_
         return idx[d[idx].argsort()]
     u = seed_features(R_t, p_t, use_rotation)
     out = np.empty((len(p_t), k), dtype=int)
-    for start in range(0, len(p_t), _CHUNK):
-        sl = slice(start, start + _CHUNK)
-        d = u[sl] @ A
-        if k == 1:
-            out[sl, 0] = d.argmin(axis=1)
-        else:
-            idx = np.argpartition(d, k - 1, axis=1)[:, :k]
-            order = np.take_along_axis(d, idx, axis=1).argsort(axis=1)
-            out[sl] = np.take_along_axis(idx, order, axis=1)
+    with single_threaded():  # each product is too small for a thread pool (see manip._util.blas)
+        for start in range(0, len(p_t), _CHUNK):
+            sl = slice(start, start + _CHUNK)
+            d = u[sl] @ A
+            if k == 1:
+                out[sl, 0] = d.argmin(axis=1)
+            else:
+                idx = np.argpartition(d, k - 1, axis=1)[:, :k]
+                order = np.take_along_axis(d, idx, axis=1).argsort(axis=1)
+                out[sl] = np.take_along_axis(idx, order, axis=1)
     return out
