@@ -39,7 +39,16 @@ def add_parser(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("--deg", action="store_true", help="angles are in degrees")
     p.add_argument("--planner", default="RRTConnect", help="an OMPL planner (default RRTConnect)")
-    p.add_argument("--time-limit", type=float, default=1.0, help="planning budget [s] (default 1)")
+    p.add_argument(
+        "--time-limit", type=float, default=None, help="search budget [s] (default 1, none with --max-checks)"
+    )
+    p.add_argument(
+        "--max-checks",
+        type=int,
+        default=None,
+        metavar="N",
+        help="search budget in collision checks: the same --seed then gives the same plan under any load",
+    )
     p.add_argument("--seed", type=int, default=0, help="OMPL's seed (default 0)")
     p.add_argument("--out", default="out", metavar="DIR", help="where to write plan.html and plan.json")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
@@ -96,9 +105,21 @@ def run(args) -> int:
 def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     # One function of 60-odd lines on purpose: the command's report in the order it prints it (plan,
     # re-check, plan.json, page), each step reading the results of the previous one.
-    from ..planning.planner import plan
+    from .._util.checks import integer
+    from ..planning.planner import MAX_CHECKS, plan
 
-    res = plan(robot, scene, start, goal, planner=args.planner, time_limit=args.time_limit, seed=args.seed)
+    if args.max_checks is not None:  # refused under the option's name
+        integer(args.max_checks, "--max-checks", 1, MAX_CHECKS)
+    res = plan(
+        robot,
+        scene,
+        start,
+        goal,
+        planner=args.planner,
+        time_limit=args.time_limit,
+        seed=args.seed,
+        max_checks=args.max_checks,
+    )
     print(
         f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
         f"{scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad or m"

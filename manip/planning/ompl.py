@@ -78,10 +78,14 @@ def _space_information(ob, lower, upper, valid, motion):
     return space, si, (check, validator)
 
 
-def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: float, seed, simplify=None):
+def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit, seed, simplify=None, stop=None):
     """Plan from ``start`` [k] to any of ``goals`` [g x k] inside the box [lower, upper].
 
     Args:
+        time_limit: the search's budget [s], or None for none (then ``stop`` must be given).
+        stop: None, or fn() -> bool, a deterministic budget (the planner asks it once per iteration
+            through a ``PlannerTerminationCondition`` with that callable; with ``time_limit`` too, the
+            search ends on whichever comes first).
         valid: fn(q [k]) -> bool, the state validity check (collision-free).
         motion: fn(qa [k], qb [k]) -> bool, the motion check (the straight segment is free): OMPL's
             motions are checked exactly as the scene re-checks the final path, so that the two agree.
@@ -108,9 +112,11 @@ def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: f
     algo = getattr(og, planner)(si)
     algo.setProblemDefinition(pdef)
     algo.setup()
+    ptc = _termination(ob, time_limit, stop)
     t0 = time.perf_counter()
-    algo.solve(float(time_limit))
+    algo.solve(ptc)
     t_plan = time.perf_counter() - t0
+    del ptc  # it holds ``stop`` (a reference cycle through the planner's closure otherwise)
     if not pdef.hasExactSolution():
         status = "approximate only" if pdef.hasApproximateSolution() else "no solution"
         _release(si, pdef, algo, validator)
@@ -129,6 +135,16 @@ def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit: f
     t_simp = time.perf_counter() - t0
     _release(si, pdef, algo, validator)
     return "exact", W, t_plan, t_simp
+
+
+def _termination(ob, time_limit, stop):
+    """The planner's termination condition: OMPL's timed one, the callable ``stop``'s, or either."""
+    if stop is None:
+        return ob.timedPlannerTerminationCondition(float(time_limit))
+    by_budget = ob.PlannerTerminationCondition(stop)
+    if time_limit is None:
+        return by_budget
+    return ob.plannerOrTerminationCondition(by_budget, ob.timedPlannerTerminationCondition(float(time_limit)))
 
 
 def _release(si, *objects) -> None:

@@ -49,6 +49,8 @@ if TYPE_CHECKING:
     from ..robot.robot import Robot
 
 MAX_TIME_LIMIT = 600.0  # [s]
+MAX_CHECKS = 100_000_000  #: the largest ``max_checks`` (about 10-20 minutes of checks on the Panda)
+DEFAULT_TIME_LIMIT = 1.0  #: [s] the search's budget when neither ``time_limit`` nor ``max_checks`` is given
 RATIO_SLACK = 0.0  #: how far a certified peak |qd| and |tau| may exceed the limits: not at all (time_optimal)
 INERTIA_SAMPLES = 200  #: max_inertia's random configurations for the accelerations of ``torque=False``
 
@@ -64,13 +66,14 @@ def plan(
     start: ArrayLike,
     goal: ArrayLike | PoseLike,
     planner: str = "RRTConnect",
-    time_limit: float = 1.0,
+    time_limit: float | None = None,
     seed: int | None = 0,
     resolution: float | None = None,
     retime: bool = True,
     torque: bool = True,
     frame: str | None = None,
     simplify: bool = True,
+    max_checks: int | None = None,
 ) -> PlanResult:
     """A collision-free motion from ``start`` to ``goal`` (see the module doc).
 
@@ -80,8 +83,15 @@ def plan(
         goal: a goal configuration [nq], or a pose [4x4 or pin.SE3, world] of ``frame`` (default
             the end effector): its collision-free IK solutions are all goal states.
         planner: an OMPL geometric planner by name (:func:`planners`).
-        time_limit: the planner's budget [s].  seed: OMPL's seed: the same seed gives the same plan
-            (default 0; None: OMPL's own random seed).
+        time_limit: the search's budget [s] (default 1 s, or none when ``max_checks`` is given).
+        max_checks: the search's budget in collision checks (configurations the scene checks for
+            the planner's states and motions; the README's Panda plans take about 3,000): the
+            planner stops at the first iteration past it. This budget, alone, makes a plan
+            reproducible: the same seed then gives the same path under any load, while a time limit
+            cuts the search wherever the clock is when it runs out (a seed that plans at load 1 can
+            fail at load 5). With ``time_limit`` too, whichever comes first ends the search.
+        seed: OMPL's seed: the same seed gives the same plan within the same budget (default 0;
+            None: OMPL's own random seed).
         resolution: joint-space step of the search's collision checks of a motion and of the dense
             check [rad or m], at most :data:`~manip.limits.MAX_RESOLUTION` (0.1; default: the
             scene's). The executed trajectory is certified at steps of its own whatever this is.
@@ -109,6 +119,9 @@ def plan(
         (False, True, 'success', True)
     """
     res, limit, q_start = _validate(robot, scene, start, planner, time_limit, resolution)
+    budget = None if max_checks is None else _checks.integer(max_checks, "max_checks", 1, MAX_CHECKS)
+    if limit is None and budget is None:
+        limit = DEFAULT_TIME_LIMIT
     goals, note = _goal_states(robot, scene, goal, q_start, frame)
     run = _Run(scene, planner=planner, goals_tried=len(goals))  # counts checks from here, after IK
     refused = _check_start(robot, scene, q_start)
@@ -119,10 +132,10 @@ def plan(
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
     joints = _planned_joints(robot, frame, q_start, free)
-    found, W, time_s = _search(robot, scene, q_start, free, joints, res, planner, limit, seed, simplify)
+    found, W, time_s = _search(robot, scene, q_start, free, joints, res, planner, (limit, budget), seed, simplify)
     run.fields.update(time_s=time_s, joints=tuple(joints))
     if W is None:
-        return run.result(PlanStatus.SEARCH_FAILED, f"time limit: {planner} found {found} in {limit:g} s")
+        return run.result(PlanStatus.SEARCH_FAILED, f"{_budget_words(limit, budget)}: {planner} found {found}")
     P, reached, hit = _polyline(scene, q_start, free, joints, W, res)
     run.fields.update(goal=reached, path_length=float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()))
     if hit is not None:
@@ -162,13 +175,20 @@ class _Run:
         return PlanResult(status is PlanStatus.SUCCESS, reason, status, **self.fields, **more)
 
 
-def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[float, float, np.ndarray]:
-    """(resolution [rad or m], time limit [s], start [nq]) checked, or the error naming the argument."""
+def _budget_words(limit: float | None, budget: int | None) -> str:
+    """The budget that ended a failed search, in words ("time limit 1 s", "check budget 5000 checks")."""
+    words = [f"time limit {limit:g} s"] if limit is not None else []
+    words += [f"check budget {budget} collision checks"] if budget is not None else []
+    return " or ".join(words)
+
+
+def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[float, float | None, np.ndarray]:
+    """(resolution [rad or m], time limit [s] or None, start [nq]) checked, or the error naming the argument."""
     if scene.robot is not robot:
         raise ArgumentError("plan: the scene was built for another Robot object", argument="scene")
     res = scene.resolution if resolution is None else check_resolution(resolution)
-    limit = _checks.scalar(time_limit, "time_limit")
-    if not 0 < limit <= MAX_TIME_LIMIT:
+    limit = None if time_limit is None else _checks.scalar(time_limit, "time_limit")
+    if limit is not None and not 0 < limit <= MAX_TIME_LIMIT:
         raise ArgumentError(argument="time_limit", value=limit, expected=f"a budget in (0, {MAX_TIME_LIMIT:g}] s")
     if planner not in planners():
         raise OptionError("planner", planner, planners())
@@ -205,10 +225,13 @@ def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
     return free, note
 
 
-def _search(robot, scene, q_start, goals, joints, res, planner, limit, seed, simplify):
+def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, simplify):
     """(OMPL's status, waypoints of the planned joints [m x len(joints)] or None, seconds): OMPL's
     search with every state and motion checked by the scene, then its simplifier (each step kept
-    only if the whole path stays free)."""
+    only if the whole path stays free). ``budgets``: (time limit [s] or None, collision checks or None)."""
+    limit, budget = budgets
+    checks0 = scene.checks
+    stop = None if budget is None else (lambda: scene.checks - checks0 >= budget)
     fixed, fa, fb = q_start.copy(), q_start.copy(), q_start.copy()
 
     def valid(x) -> bool:
@@ -225,7 +248,7 @@ def _search(robot, scene, q_start, goals, joints, res, planner, limit, seed, sim
     lo, hi, targets = robot.lower[joints], robot.upper[joints], [g[joints] for g in goals]
     path_check = polyline_free if simplify else None
     found, W, t_plan, t_simp = _ompl.solve(
-        lo, hi, valid, motion, q_start[joints], targets, planner, limit, seed, path_check
+        lo, hi, valid, motion, q_start[joints], targets, planner, limit, seed, path_check, stop
     )
     return found, W, t_plan + t_simp
 
