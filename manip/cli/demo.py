@@ -132,18 +132,23 @@ def _ik(robot, table, quick):
     )
     n = 200 if quick else 2000
     Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(4), n)])
+    t0 = time.perf_counter()  # the first batch pays numba's compile (first run) or cache load: timed apart
+    ik.solve_batch(robot, Ts, progress=False)
+    first = time.perf_counter() - t0
     t0 = time.perf_counter()
     batch = ik.solve_batch(robot, Ts, progress=False)
     dt = time.perf_counter() - t0
     lines.append(
         f"batch: {n} random reachable targets, verified success {100 * batch.success_rate:.2f}% "
-        f"({n / dt:.0f} targets/s)"
+        f"({n / dt:,.0f} targets/s warm; the first batch, with its one-time setup, took {first:.2f} s)"
     )
     summary.update(
         numeric_success=res.success,
         numeric_position_error=res.position_error,
         batch_targets=n,
         batch_success_rate=batch.success_rate,
+        batch_targets_per_s=n / dt,
+        batch_first_s=first,
     )
     return lines, summary
 

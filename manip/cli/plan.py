@@ -135,6 +135,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     print(
         f"  {len(path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
         f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks"
+        + (f" (and {res.setup_s:.1f} s importing toppra, once per process)" if res.setup_s >= 0.05 else "")
     )
     print(
         f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
@@ -155,6 +156,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         "duration": traj.duration,
         "planning_s": res.time_s,
         "retime_s": res.retime_s,
+        "setup_s": res.setup_s,
         "checks": res.checks,
         "dense_checks": res.dense_checks,
         "certify_checks": res.certify_checks,

@@ -38,6 +38,7 @@ from .._util.types import ArrayLike, PoseLike
 from ..errors import ArgumentError, ManipError, OptionError, RobotError
 from ..ik.targets import checked_pose
 from ..robot.dynamics import max_inertia
+from ..trajectory.timeopt import load_toppra
 from . import ompl as _ompl
 from .certify import certify_path
 from .result import PlanResult, PlanStatus
@@ -147,6 +148,7 @@ def plan(
             status = PlanStatus.PATH_COLLIDES if cert.collides else PlanStatus.TRAJECTORY_NOT_CERTIFIED
             return run.result(status, f"the planner's path is not certified free: {cert.reason}")
         return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
+    run.fields.update(setup_s=load_toppra())  # once per process (about 1 s), not in retime_s
     t0 = time.perf_counter()
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
     try:

@@ -50,6 +50,8 @@ class PlanResult:
         path: the simplified collision-free waypoints [k x nq] (None on failure).
         trajectory: the retimed Trajectory (None on failure).
         time_s: planning and simplification [s].  retime_s: retiming and the dense re-check [s].
+        setup_s: one-time costs kept out of those [s]: importing toppra on the first retimed plan of
+            a process (about 1 s), 0.0 on later calls.
         planner: the OMPL planner's name.  checks: collision checks made in all.
         dense_checks: those of the dense re-checks of the trajectory.  certify_checks: those of its
             certificates (clearance checks at steps derived from the robot's geometry).  repairs: retiming rounds that
@@ -78,6 +80,7 @@ class PlanResult:
     velocity_ratio: float = float("nan")
     torque_ratio: float = float("nan")
     goals_tried: int = 0
+    setup_s: float = 0.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import time
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -36,6 +37,17 @@ def _toppra():
 
     logging.getLogger("toppra").setLevel(logging.ERROR)  # its own setup_logging adds a handler per call
     return toppra
+
+
+def load_toppra() -> float:
+    """Import toppra now, once per process: the seconds it took (about 1 s: toppra imports
+    matplotlib's pyplot), 0.0 when it was loaded before. Callers that time a retiming load it first,
+    so that the one-time import is reported apart from the retiming's own time."""
+    if _toppra.cache_info().currsize:
+        return 0.0
+    t0 = time.perf_counter()
+    _toppra()
+    return time.perf_counter() - t0
 
 
 def _as_path(path, n: int) -> Trajectory:
@@ -284,4 +296,4 @@ def compose(path: Trajectory, ss: ArrayLike, vs: ArrayLike, ts: ArrayLike, us: A
     return Trajectory(ts, out, name="time-optimal")
 
 
-__all__ = ["time_optimal", "compose", "peak_ratios", "Infeasible", "MARGIN"]
+__all__ = ["time_optimal", "compose", "peak_ratios", "load_toppra", "Infeasible", "MARGIN"]
