@@ -274,8 +274,16 @@ def _derive_parser(sub) -> argparse.ArgumentParser:
         help="link masses: point masses at the frame origins (default), uniform rods, or the table's",
     )
     p.add_argument("--latex", action="store_true", help="print LaTeX")
-    p.set_defaults(run=_cmd_derive)
+    p.set_defaults(run=_cmd_derive_with_progress)
     return p
+
+
+def _cmd_derive_with_progress(args) -> int:
+    """``manip derive`` with its progress on stderr (shown after a second: a six-row --eom takes minutes)."""
+    from .. import symbolic as sy
+
+    with sy.progress("manip derive"):
+        return _cmd_derive(args)
 
 
 def _cmd_derive(args) -> int:

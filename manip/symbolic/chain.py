@@ -3,7 +3,45 @@
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
+
+from tqdm import tqdm
+
 from .table import SymJoint, SymTable, as_table, shorthand, sympy_module  # noqa: F401 - shorthand: the doctest
+
+_BARS: list[Any] = []  # the bars of the progress() blocks running: each simplified entry advances them
+
+
+@contextmanager
+def progress(desc: str, file: Any = None, disable: bool | None = None, delay: float = 1.0) -> Iterator[Any]:
+    """Show the progress of the derivations run in the block: a bar on ``file`` (default stderr)
+    counting the simplified entries, with the step it is at ("frame 3 of 6", "C row 2 of 6"); shown
+    after ``delay`` seconds, on a terminal unless ``disable`` is False. A six-row --eom takes minutes.
+
+    Example:
+        >>> import io
+        >>> out = io.StringIO()
+        >>> with progress("fk", file=out, disable=False, delay=0.0):
+        ...     _ = fk({"joints": [{"type": "revolute", "a": "a1"}]})
+        >>> "entries" in out.getvalue()
+        True
+    """
+    bar = tqdm(desc=desc, unit=" entries", file=file or sys.stderr, disable=disable, delay=delay, leave=False)
+    _BARS.append(bar)
+    try:
+        yield bar
+    finally:
+        _BARS.remove(bar)
+        bar.close()
+
+
+def step(text: str) -> None:
+    """Name the step the derivations are at on the progress bars (see :func:`progress`)."""
+    for bar in _BARS:
+        bar.set_postfix_str(text, refresh=False)
 
 
 def tidy(e):
@@ -11,7 +49,10 @@ def tidy(e):
     notes do); a large expression is left expanded, as simplify() costs seconds on it."""
     sympy = sympy_module()
     ex = sympy.expand(e)
-    return sympy.simplify(ex) if sympy.count_ops(ex) <= 60 else ex
+    out = sympy.simplify(ex) if sympy.count_ops(ex) <= 60 else ex
+    for bar in _BARS:
+        bar.update(1)
+    return out
 
 
 def link_transform(joint: SymJoint, qi, convention: str):
@@ -38,7 +79,8 @@ def frames(table) -> list:
         return t.frames
     T = t.base
     out = [T]
-    for j, qi in zip(t.joints, t.q):
+    for i, (j, qi) in enumerate(zip(t.joints, t.q), start=1):
+        step(f"frame {i} of {t.n}")
         T = (T * link_transform(j, qi, t.convention)).applyfunc(lambda e: tidy(sympy.expand_trig(e)))
         out.append(T)
     t.frames = out
@@ -76,4 +118,5 @@ def jacobian(table, simplify: bool = True):
         z, o = A[:3, 2], A[:3, 3]
         cols.append(z.cross(p - o).col_join(z) if j.type == "revolute" else z.col_join(sympy.zeros(3, 1)))
     J = sympy.Matrix.hstack(*cols)
+    step("the Jacobian's entries")
     return J.applyfunc(tidy) if simplify else J

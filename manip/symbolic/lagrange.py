@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from ..errors import OptionError
-from .chain import frames, joint_axes, tidy
+from .chain import frames, joint_axes, step, tidy
 from .table import SymTable, as_table, sympy_module
 
 
@@ -48,6 +48,7 @@ def mass_matrix(table, bodies: str = "point"):
     for k, (m, c, I) in enumerate(_bodies(t, bodies, F)):  # noqa: E741
         Jv, Jw = _com_jacobian(t, F, k, c)
         M += m * Jv.T * Jv + Jw.T * I * Jw
+    step("the mass matrix's entries")
     return M.applyfunc(tidy)
 
 
@@ -93,12 +94,14 @@ def equations_of_motion(table, bodies: str = "point") -> EquationsOfMotion:
     L = K - P
     tau = []
     for k in range(t.n):
+        step(f"tau {k + 1} of {t.n}")
         dL_dqd = sympy.diff(L, qd[k])
         ddt = sum(sympy.diff(dL_dqd, q[i]) * qd[i] + sympy.diff(dL_dqd, qd[i]) * qdd[i] for i in range(t.n))
         tau.append(tidy(ddt - sympy.diff(L, q[k])))
     G = sympy.Matrix([tidy(sympy.diff(P, v)) for v in q])
     C = sympy.zeros(t.n, t.n)
     for k in range(t.n):
+        step(f"C row {k + 1} of {t.n}")
         for j in range(t.n):
             half, d = sympy.Rational(1, 2), sympy.diff
             C[k, j] = tidy(

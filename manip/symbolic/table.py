@@ -3,7 +3,9 @@ shorthand (c1, s12) for printing."""
 
 from __future__ import annotations
 
+import math
 import re
+import unicodedata
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -70,15 +72,25 @@ class SymTable:
 
 MAX_EXPR = 200  # characters of one symbolic entry
 MAX_POWER = 12  # the largest integer exponent
-_NUMBER = r"\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?"
-_TOKEN = re.compile(rf"\s*(?:({_NUMBER})|([A-Za-z_][A-Za-z0-9_]*)|(\*\*|[-+*/^()]))")
+#: the largest degree of an entry in its symbols, powers of powers multiplied ((x**12)**12 is x**144)
+MAX_DEGREE = 24
+#: the largest size of an entry's numbers [bits] (about the float range, 1.8e308), bounded as it is parsed
+MAX_BITS = 1024
+#: rows of a symbolic table: its derivations grow with the rows (six rows: --eom takes minutes)
+MAX_SYMBOLIC_ROWS = 12
+_NUMBER = r"[0-9]+\.?[0-9]*(?:[eE][-+]?[0-9]+)?|\.[0-9]+(?:[eE][-+]?[0-9]+)?"
+_TOKEN = re.compile(rf"\s*(?:({_NUMBER})|([A-Za-z_][A-Za-z0-9_]*)|(\*\*|[-+*/^()]))", re.ASCII)
 _FUNCTIONS = ("sin", "cos")
 
 
 def parse_expr(text: str, row, field: str):
     """A symbolic entry as sympy, without evaluating arbitrary arithmetic: numbers, names (symbols),
     pi, + - * /, parentheses, integer powers up to 12 (``**`` or ``^``), sin and cos; at most 200
-    characters. ``9**9**9**9`` and ``2**99999999`` are refused at once; a division by zero is too.
+    characters. Each sub-expression's degree in its symbols and the size of its numbers are bounded
+    as it is parsed, before sympy builds it: powers of powers multiply (``(((x**12)**12)**12)**12``
+    is x**20736, ``((2**12)**12)**12`` is 2**1728), so an entry of degree over :data:`MAX_DEGREE`
+    or with numbers over :data:`MAX_BITS` bits is refused, as are numbers outside the float range
+    (``1e-999999999``), digits that are not ASCII (a full-width ``１``) and a division by zero.
 
     Raises:
         DHTableError: naming the row and the field.
@@ -89,7 +101,7 @@ def parse_expr(text: str, row, field: str):
     parser = _Parser(sympy, _tokens(text, row, field), text, row, field)
     if not parser.tokens:
         raise parser.error("an empty expression")
-    out = parser.expr(0)
+    out = parser.expr(0).value
     if parser.at != len(parser.tokens):
         raise parser.error(f"unexpected {parser.tokens[parser.at][1]!r} after a complete expression")
     return out
@@ -103,16 +115,28 @@ def _tokens(text: str, row, field: str) -> list[tuple[str, str]]:
         if not m or m.end() == pos:
             if text[pos:].strip() == "":
                 break
+            bad = text[pos:].lstrip()[:1]
+            what = f" ({unicodedata.name(bad, f'U+{ord(bad):04X}')}: not ASCII)" if bad and not bad.isascii() else ""
             raise DHTableError(
                 row,
                 field,
                 text,
-                f"unexpected {text[pos : pos + 10]!r}: use numbers, names, + - * /, "
+                f"unexpected {text[pos : pos + 10].strip()!r}{what}: use ASCII numbers and names, + - * /, "
                 f"powers up to {MAX_POWER}, pi, sin, cos",
             )
         tokens.append(m.group(1) and ("num", m.group(1)) or m.group(2) and ("name", m.group(2)) or ("op", m.group(3)))
         pos = m.end()
     return tokens
+
+
+@dataclass(frozen=True)
+class _Node:
+    """A parsed sub-expression: its sympy value, a bound on its degree in its symbols and a bound on
+    the size of its numbers [bits] (both found before sympy builds the next step)."""
+
+    value: Any
+    degree: int
+    bits: int
 
 
 class _Parser:
@@ -121,6 +145,10 @@ class _Parser:
     expr = term {(+ | -) term};  term = factor {(* | /) factor}
     factor = (+ | -) factor | atom [(** | ^) [-] integer]
     atom = number | pi | name | sin(expr) | cos(expr) | (expr)
+
+    Bounds: a sum has the larger degree of its terms (and a bit more in its numbers), a product or
+    a quotient the sum of its factors', a power n times its base's; each is checked against
+    :data:`MAX_DEGREE` and :data:`MAX_BITS` before the operation runs.
     """
 
     def __init__(self, sympy, tokens: list[tuple[str, str]], text: str, row, field: str):
@@ -129,6 +157,16 @@ class _Parser:
 
     def error(self, reason: str) -> DHTableError:
         return DHTableError(self.row, self.field, self.text, reason)
+
+    def bounded(self, degree: int, bits: int) -> tuple[int, int]:
+        """(degree, bits) when within the bounds, else the error saying which is too large."""
+        if degree > MAX_DEGREE:
+            raise self.error(
+                f"an expression of degree {degree} in its symbols (at most {MAX_DEGREE}; powers of powers multiply)"
+            )
+        if bits > MAX_BITS:
+            raise self.error(f"numbers of more than {MAX_BITS} bits (about 1e308; powers of powers multiply)")
+        return degree, bits
 
     def peek(self):
         return self.tokens[self.at] if self.at < len(self.tokens) else (None, None)
@@ -140,27 +178,33 @@ class _Parser:
         self.at += 1
         return tok
 
-    def expr(self, depth: int):
+    def expr(self, depth: int) -> _Node:
         if depth > 20:
             raise self.error("nested too deeply")
         out = self.term(depth)
         while self.peek() in (("op", "+"), ("op", "-")):
-            out = out + self.term(depth) if self.take()[1] == "+" else out - self.term(depth)
+            plus = self.take()[1] == "+"
+            rhs = self.term(depth)
+            degree, bits = self.bounded(max(out.degree, rhs.degree), max(out.bits, rhs.bits) + 1)
+            out = _Node(out.value + rhs.value if plus else out.value - rhs.value, degree, bits)
         return out
 
-    def term(self, depth: int):
+    def term(self, depth: int) -> _Node:
         out = self.factor(depth)
         while self.peek() in (("op", "*"), ("op", "/")):
             op = self.take()[1]
             rhs = self.factor(depth)
-            if op == "/" and rhs == 0:
+            if op == "/" and rhs.value == 0:
                 raise self.error("a division by zero")
-            out = out * rhs if op == "*" else out / rhs
+            degree, bits = self.bounded(out.degree + rhs.degree, out.bits + rhs.bits)
+            out = _Node(out.value * rhs.value if op == "*" else out.value / rhs.value, degree, bits)
         return out
 
-    def factor(self, depth: int):
+    def factor(self, depth: int) -> _Node:
         if self.peek() in (("op", "+"), ("op", "-")):
-            return self.factor(depth) if self.take()[1] == "+" else -self.factor(depth)
+            plus = self.take()[1] == "+"
+            inner = self.factor(depth)
+            return inner if plus else _Node(-inner.value, inner.degree, inner.bits)
         base = self.atom(depth)
         if self.peek() in (("op", "**"), ("op", "^")):
             self.take()
@@ -168,30 +212,44 @@ class _Parser:
             kind, value = self.take("num")
             if not value.isdigit() or int(value) > MAX_POWER:
                 raise self.error(f"only integer powers up to {MAX_POWER}")
-            if base == 0 and sign < 0:
+            if base.value == 0 and sign < 0:
                 raise self.error("a division by zero")
-            base = base ** (sign * int(value))
+            n = int(value)
+            degree, bits = self.bounded(base.degree * n, base.bits * n)
+            base = _Node(base.value ** (sign * n), degree, bits)
         return base
 
-    def atom(self, depth: int):
+    def atom(self, depth: int) -> _Node:
         sympy = self.sympy
         kind, value = self.take()
         if kind == "num":
-            return sympy.nsimplify(value) if "." not in value and "e" not in value.lower() else sympy.Float(value)
+            return self.number(value)
         if kind == "name":
             if value == "pi":
-                return sympy.pi
+                return _Node(sympy.pi, 0, 2)
             if value in _FUNCTIONS and self.peek() == ("op", "("):
                 self.take()
                 inner = self.expr(depth + 1)
                 self.take("op", ")")
-                return getattr(sympy, value)(inner)
-            return sympy.Symbol(value, real=True)
+                return _Node(getattr(sympy, value)(inner.value), 1, 1)  # bounded by 1, of degree 1 at most
+            return _Node(sympy.Symbol(value, real=True), 1, 0)
         if (kind, value) == ("op", "("):
             inner = self.expr(depth + 1)
             self.take("op", ")")
             return inner
         raise self.error(f"unexpected {value!r}")
+
+    def number(self, text: str) -> _Node:
+        """A number token: an exact integer, or a float within the float range (not 1e-999999999)."""
+        if "." not in text and "e" not in text.lower():
+            n = int(text)
+            return _Node(self.sympy.Integer(n), 0, self.bounded(0, n.bit_length())[1])
+        x = float(text)
+        mantissa = re.split("[eE]", text)[0]
+        if not math.isfinite(x) or (x == 0.0 and mantissa.strip("0.") != ""):
+            raise self.error(f"{text}: a number outside the float range (1e-308 to 1e308)")
+        bits = 1 if x == 0.0 else max(1, abs(math.frexp(x)[1]))
+        return _Node(self.sympy.Float(text), 0, self.bounded(0, bits)[1])
 
 
 def _value(x, row, field, scale=None):
@@ -284,6 +342,9 @@ def from_dict(d: dict) -> SymTable:
     :func:`parse_expr`.
     """
     sympy = sympy_module()
+    rows = d.get("joints") if isinstance(d, dict) else None
+    if isinstance(rows, list) and len(rows) > MAX_SYMBOLIC_ROWS:  # before any row is read
+        raise DHTableError(None, "joints", f"{len(rows)} rows", f"at most {MAX_SYMBOLIC_ROWS} rows in a symbolic table")
     dhfile.table_from_dict(_placeholders(d))
     units = d.get("units") or {}
     deg = sympy.pi / 180 if units.get("angle") == "deg" else None
