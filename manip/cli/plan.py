@@ -40,7 +40,16 @@ def add_parser(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("--deg", action="store_true", help="angles are in degrees")
     p.add_argument("--planner", default="RRTConnect", help="an OMPL planner (default RRTConnect)")
-    p.add_argument("--time-limit", type=float, default=1.0, help="planning budget [s] (default 1)")
+    p.add_argument(
+        "--time-limit", type=float, default=None, help="search budget [s] (default 1, none with --max-checks)"
+    )
+    p.add_argument(
+        "--max-checks",
+        type=int,
+        default=None,
+        metavar="N",
+        help="search budget in collision checks: the same --seed then gives the same plan under any load",
+    )
     p.add_argument("--seed", type=int, default=0, help="OMPL's seed (default 0)")
     p.add_argument("--out", default="out", metavar="DIR", help="where to write plan.html and plan.json")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
@@ -98,9 +107,21 @@ def run(args) -> int:
 def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     # One function of 60-odd lines on purpose: the command's report in the order it prints it (plan,
     # re-check, plan.json, page), each step reading the results of the previous one.
-    from ..planning.planner import plan
+    from .._util.checks import integer
+    from ..planning.planner import MAX_CHECKS, plan
 
-    res = plan(robot, scene, start, goal, planner=args.planner, time_limit=args.time_limit, seed=args.seed)
+    if args.max_checks is not None:  # refused under the option's name
+        integer(args.max_checks, "--max-checks", 1, MAX_CHECKS)
+    res = plan(
+        robot,
+        scene,
+        start,
+        goal,
+        planner=args.planner,
+        time_limit=args.time_limit,
+        seed=args.seed,
+        max_checks=args.max_checks,
+    )
     print(
         f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
         f"{scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad or m"
@@ -121,6 +142,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     print(
         f"  {len(path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
         f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks"
+        + (f" (and {res.setup_s:.1f} s importing toppra, once per process)" if res.setup_s >= 0.05 else "")
     )
     print(
         f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
@@ -141,6 +163,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         "duration": traj.duration,
         "planning_s": res.time_s,
         "retime_s": res.retime_s,
+        "setup_s": res.setup_s,
         "checks": res.checks,
         "dense_checks": res.dense_checks,
         "certify_checks": res.certify_checks,
