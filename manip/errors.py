@@ -423,6 +423,18 @@ class CollisionCoverageWarning(UserWarning):
     Turn it into an error with ``warnings.simplefilter("error", CollisionCoverageWarning)``."""
 
 
+class UnitsWarning(UserWarning):
+    """A number of a DH file reads as if written in other units than the file declares (a velocity of
+    180 rad/s, limits of +-3.1 deg, a 400 m link): the message names the row, the field and the likely
+    fix (``units: {angle: deg}``, ``units: {length: mm}``). Turn it into an error with
+    ``warnings.simplefilter("error", UnitsWarning)``."""
+
+
+class MimicWarning(UserWarning):
+    """A URDF ``<mimic>`` joint is modelled as an independent joint: the message names the joint and the
+    joint it mimics; manip does not enforce the coupling (keep the two equal, times the multiplier)."""
+
+
 class GimbalLock(ManipError, ValueError):
     """Raised by rot_to_euler(..., on_degenerate="raise") at a degenerate rotation."""
 
@@ -506,6 +518,8 @@ __all__ = [
     "SingularPath",
     "GimbalLockWarning",
     "CollisionCoverageWarning",
+    "UnitsWarning",
+    "MimicWarning",
     "GimbalLock",
     "OptionError",
 ]

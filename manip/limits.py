@@ -3,11 +3,15 @@
 Each is far above what a real robot or motion needs, and far below what would exhaust this kind of
 machine's memory (a 300-row DH table already takes 1.9 GB in Pinocchio; 2,000 rows crash it).
 Exceeding one raises :class:`~manip.errors.SizeLimitError` naming the argument, its value and the limit.
+:data:`BOUNDS` holds the physical bounds of a DH table's and a URDF's numbers (lengths, masses,
+inertias, gears, friction, limits, gravity): a value beyond one is a DHTableError or URDFError naming
+the field.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 from .errors import ShapeError, SizeLimitError
 
@@ -15,10 +19,57 @@ MAX_DH_JOINTS = 64  #: rows of a DH table
 MAX_URDF_JOINTS = 256  #: <joint> elements of a URDF (fixed ones included)
 MAX_URDF_LINKS = 512  #: <link> elements of a URDF
 MAX_URDF_BYTES = 32 << 20  #: a URDF file or text [bytes]
-MAX_URDF_LENGTH = 1e4  #: [m] a URDF origin's offset, a centre of mass, a geometry's size
+
+
+class Bound(NamedTuple):
+    """The largest magnitude a physical quantity of a DH table or a URDF may have, its unit, and what
+    the bound is far above."""
+
+    limit: float
+    unit: str
+    why: str
+
+
+#: The physical bounds of every number a DH table (file or objects) or a URDF holds, one table for both
+#: (a DH table becomes a URDF: a value the table takes, the URDF takes). Each is far above any robot
+#: arm's, and far below where the float range runs out in a product (1e300 overflows an inertia's
+#: eigenvalues, a gear's square, a limit's range). A value beyond is refused, naming the field, by
+#: :func:`manip.dh.validate.check_bound` and :func:`manip.urdf.read.check_physics`. A velocity or effort
+#: limit is a real limit: "no limit" is not 1e308 (a DH row without one gets the URDF writer's default,
+#: :data:`manip.urdf.write.DEFAULT_VELOCITY`, and says so in the file).
+BOUNDS: dict[str, Bound] = {
+    "length": Bound(1e4, "m", "10 km: a, d, com, base/tool xyz, prismatic limits and poses, URDF origins, sizes"),
+    "angle": Bound(4 * math.pi, "rad", "two turns: a DH alpha or theta, a base or tool rpy (reduce modulo 2 pi)"),
+    "joint angle": Bound(1e3, "rad", "159 turns: a revolute joint's limits and named poses"),
+    "urdf angle": Bound(1e6, "rad", "a URDF origin's rpy (sin and cos still exact to 1e-10)"),
+    "velocity": Bound(1e4, "rad/s or m/s", "95,000 rpm: a joint's velocity limit"),
+    "effort": Bound(1e7, "N m or N", "an excavator's boom: a joint's effort limit"),
+    "mass": Bound(1e6, "kg", "1,000 t: a link's mass"),
+    "inertia": Bound(1e9, "kg m^2", "a link's inertia entries (1,000 t at 30 m)"),
+    "motor inertia": Bound(10.0, "kg m^2", "a motor rotor's inertia (the largest servo motors: 0.1)"),
+    "gear": Bound(1e4, "", "a gear ratio's magnitude (harmonic drives: 30-320)"),
+    "viscous": Bound(1e2, "N m s/rad", "a motor-side viscous friction (the Puma's: 1.5e-3)"),
+    "coulomb": Bound(1e3, "N m", "a motor-side Coulomb friction"),
+    # a DH motor's friction reaches the URDF joint side through the gear: G^2 B and |G| Tc
+    "damping": Bound(1e4**2 * 1e2, "N m s/rad or N s/m", "a URDF joint's damping (the largest gear^2 x viscous)"),
+    "friction": Bound(1e4 * 1e3, "N m or N", "a URDF joint's friction (the largest gear x Coulomb)"),
+    "gravity": Bound(1e6, "m/s^2", "100,000 g: a table's gravity (its norm)"),
+    "ratio": Bound(1e4, "", "a URDF mimic multiplier"),
+    "direction": Bound(1e6, "", "a URDF axis component (the axis is normalised)"),
+}
+MAX_URDF_LENGTH = BOUNDS["length"].limit  #: [m] a URDF origin's offset, a centre of mass, a geometry's size
 MIN_URDF_SIZE = 1e-9  #: [m] a URDF shape's smallest size (radius, side): manip.urdf.write drops shorter segments
-MAX_URDF_MASS = 1e6  #: [kg] a URDF link's mass
-MAX_URDF_INERTIA = 1e9  #: [kg m^2] a URDF link's inertia entries
+MAX_URDF_MASS = BOUNDS["mass"].limit  #: [kg] a URDF link's mass
+MAX_URDF_INERTIA = BOUNDS["inertia"].limit  #: [kg m^2] a URDF link's inertia entries
+#: <collision> or <visual> elements of one URDF (each kind): tiago_dual has 114; 20,000 spheres took
+#: minutes to build and check
+MAX_URDF_GEOMETRIES = 2000
+#: [bytes] a mesh file a URDF or a scene names (example-robot-data's largest, go1's trunk.dae: 29 MB);
+#: checked before the mesh is loaded
+MAX_MESH_BYTES = 48 << 20
+#: triangles of one mesh file, as its header or text declares them (binary and ASCII STL, OBJ, PLY,
+#: Collada), checked before the mesh is loaded
+MAX_MESH_TRIANGLES = 1_000_000
 MAX_SAMPLES = 2_000_000  #: samples of a Trajectory (Trajectory.sample) or random configurations (Robot.random_q)
 #: configurations one joint-space path query (Scene.path_free, Scene.first_collision) or one dense check
 #: of a timed trajectory (planning.dense_check) may visit. Bounds the time (the Panda's check costs
@@ -74,6 +125,11 @@ __all__ = [
     "MIN_URDF_SIZE",
     "MAX_URDF_MASS",
     "MAX_URDF_INERTIA",
+    "MAX_URDF_GEOMETRIES",
+    "MAX_MESH_BYTES",
+    "MAX_MESH_TRIANGLES",
+    "BOUNDS",
+    "Bound",
     "MAX_SAMPLES",
     "MAX_PATH_CHECKS",
     "MAX_RESOLUTION",

@@ -10,13 +10,14 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 from pathlib import Path
 from typing import Any, Mapping  # noqa: UP035
 
 import numpy as np
 import yaml
 
-from ..errors import DHTableError, FileError
+from ..errors import DHTableError, FileError, UnitsWarning
 from ..limits import MAX_DH_JOINTS
 from ..spatial import euler_to_rot, rot_to_euler, transform
 from .table import DHJoint, DHTable, Motor
@@ -29,6 +30,7 @@ from .validate import (
     LENGTH_UNITS,
     MOTOR_KEYS,
     TABLE_KEYS,
+    check_bound,
     check_name,
     check_number,
     check_vector,
@@ -57,9 +59,12 @@ def table_from_dict(d: Any) -> DHTable:
     if len(rows) > MAX_DH_JOINTS:
         raise DHTableError(None, "joints", f"{len(rows)} rows", f"more than the limit of {MAX_DH_JOINTS} joints")
     joints = [_joint(r, i + 1, L, A) for i, r in enumerate(rows)]
-    if not (isinstance(d.get("units"), Mapping) and "angle" in d["units"]):
+    declared = isinstance(d.get("units"), Mapping) and "angle" in d["units"]
+    if not declared:
         for i, r in enumerate(rows):
             _degrees_trap(r, i + 1)
+        _degrees_trap_table(d, joints)
+    unit_traps(rows, joints, _unit_names(d.get("units")))
     gravity = d.get("gravity", (0.0, 0.0, -9.81))
     gravity = check_vector(gravity, 3, None, "gravity")
     base = read_pose(d.get("base"), "base", L, A)
@@ -127,6 +132,92 @@ def _degrees_trap(r: Mapping, row: int) -> None:
         raise DHTableError(row, "limits", r["limits"], f"more than two turns in radians, {hint}")
 
 
+def _degrees_trap_table(d: Mapping, joints: list[DHJoint]) -> None:
+    """:func:`_degrees_trap` for the table's own angles: a base or tool rpy beyond a turn, a named pose of
+    a revolute joint beyond two turns, in a file that does not declare its angle unit."""
+    hint = "almost surely degrees: add units: {angle: deg} (or units: {angle: rad} to keep radians)"
+    for key in ("base", "tool"):
+        p = d.get(key)
+        rpy = p.get("rpy") if isinstance(p, Mapping) else None
+        if isinstance(rpy, list) and any(_big(x, TURN) for x in rpy):
+            raise DHTableError(None, f"{key}.rpy", rpy, f"an angle of more than a turn in radians, {hint}")
+    named = d.get("poses")
+    for name, q in named.items() if isinstance(named, Mapping) else ():
+        for i, (x, j) in enumerate(zip(q if isinstance(q, list) else (), joints)):
+            if j.revolute and _big(x, 2 * TURN):
+                raise DHTableError(i + 1, f"poses.{name}", x, f"joint {j.name}: more than two turns in radians, {hint}")
+
+
+def _big(x, limit: float) -> bool:
+    """``x`` is a finite number beyond ``limit`` in magnitude (what is not a number is checked elsewhere)."""
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and abs(x) > limit + 1e-9
+
+
+#: [rad/s] a revolute joint's velocity limit above this in a file in radians is read as degrees per
+#: second (the fastest arm joints, SCARA wrists, turn at 2,600 deg/s = 45 rad/s); one below SLOW_JOINT in
+#: a file in degrees is read as radians per second (2 deg/s: no arm joint is that slow)
+FAST_JOINT = 60.0
+SLOW_JOINT = 0.05
+#: [m] a link length (a, d, a prismatic limit) above this in a file in metres reads as millimetres; a
+#: file in millimetres whose every length is below SMALL_LINK (1 mm) reads as metres
+LONG_LINK = 50.0
+SMALL_LINK = 1e-3
+
+
+def unit_traps(rows: list, joints: list[DHJoint], units: tuple[str, str]) -> None:
+    """Warn (:class:`~manip.errors.UnitsWarning`, naming the row, the field and the fix) where a DH file's
+    numbers read as written in other units than ``units`` (length, angle) declares: velocities and
+    limits in degrees in a radian file or the reverse, lengths in millimetres in a metre file or the
+    reverse. ``rows`` are the file's rows, ``joints`` the joints built from them (SI)."""
+    length, angle = units
+    deg = angle == "deg"
+    for i, (r, j) in enumerate(zip(rows, joints), 1):
+        if j.revolute and j.velocity is not None and (j.velocity < SLOW_JOINT if deg else j.velocity > FAST_JOINT):
+            fix = (
+                "radians per second? the file's angles are degrees"
+                if deg
+                else "degrees per second? add units: {angle: deg}"
+            )
+            _warn_units(
+                i,
+                "velocity",
+                r.get("velocity"),
+                f"{j.velocity:.4g} rad/s ({math.degrees(j.velocity):.4g} deg/s): {fix}",
+            )
+        if j.revolute and j.limits is not None:
+            widest = max(map(abs, j.limits))
+            if deg and 0 < widest <= math.radians(2 * math.pi + 1e-6):
+                _warn_units(
+                    i,
+                    "limits",
+                    r.get("limits"),
+                    "a range within +-2 pi degrees: radians? the file's angles are degrees",
+                )
+            elif not deg and widest > 2 * TURN:
+                _warn_units(i, "limits", r.get("limits"), "more than two turns: degrees? say units: {angle: deg}")
+    lengths = [abs(x) for j in joints for x in (j.a, j.d, *(j.limits if j.limits and not j.revolute else ()))]
+    longest = max(lengths, default=0.0)
+    if length == "m" and longest > LONG_LINK:
+        row = next(
+            i
+            for i, j in enumerate(joints, 1)
+            if longest in (abs(j.a), abs(j.d)) or (j.limits and not j.revolute and longest in map(abs, j.limits))
+        )
+        _warn_units(row, "a/d/limits", longest, f"a length of {longest:g} m: millimetres? add units: {{length: mm}}")
+    if length == "mm" and 0 < longest < SMALL_LINK:
+        _warn_units(
+            None,
+            "units.length",
+            "mm",
+            f"every length is below 1 mm (the longest {longest * 1e3:g} mm): metres? say units: {{length: m}}",
+        )
+
+
+def _warn_units(row, fld: str, value, reason: str) -> None:
+    where = "table" if row is None else f"row {row}"
+    warnings.warn(f"DH {where}, field {fld!r}: {value!r} reads as {reason}", UnitsWarning, stacklevel=5)
+
+
 def _joint(r: Any, row: int, L: float, A: float) -> DHJoint:
     if not isinstance(r, Mapping):
         raise DHTableError(row, "joint", r, "expected a mapping of DH fields")
@@ -190,6 +281,9 @@ def read_pose(p: Any, key: str, L: float = 1.0, A: float = 1.0) -> np.ndarray | 
         return T
     xyz = check_vector(p.get("xyz", (0, 0, 0)), 3, None, key + ".xyz") * L
     rpy = check_vector(p.get("rpy", (0, 0, 0)), 3, None, key + ".rpy") * A
+    for x, y in zip(xyz, rpy):
+        check_bound(float(x), None, key + ".xyz", "length")
+        check_bound(float(y), None, key + ".rpy", "angle")
     return transform(euler_to_rot("xyz", rpy), xyz)  # URDF rpy: Rz(y) Ry(p) Rx(r)
 
 
@@ -308,7 +402,7 @@ class _StrictLoader(yaml.SafeLoader):
 
 def _mapping(loader, node, deep=False):
     seen = set()
-    for key_node, _ in node.value:
+    for key_node, value_node in node.value:
         key = loader.construct_object(key_node, deep=deep)
         try:
             duplicate = key in seen
@@ -317,17 +411,59 @@ def _mapping(loader, node, deep=False):
         if duplicate:
             raise DHTableError(None, str(key)[:80], None, f"duplicate key at line {key_node.start_mark.line + 1}")
         seen.add(key)
+        _no_yaml11_trap(value_node, str(key)[:80])
     return loader.construct_mapping(node, deep=deep)
 
 
-_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
-# YAML 1.2 floats: PyYAML's YAML 1.1 rule wants a dot and a signed exponent, so 1.0e300 and 1e-3 were strings
-_StrictLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-_StrictLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"),
+# YAML 1.1 (PyYAML's rules) reads these plain scalars as numbers or booleans, YAML 1.2 as text: either
+# reading of ``a: 1:30`` (90, base 60), ``on`` (true), ``010`` (8, octal), ``1_000`` (1000), ``0b11`` (3) is
+# a trap, so they are refused naming the key
+_YAML11_TRAPS = (
+    (re.compile(r"[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?"), "a base-60 number (1:30 is 90)"),
+    (re.compile(r"yes|Yes|YES|no|No|NO|on|On|ON|off|Off|OFF|y|Y|n|N"), "a boolean (write true or false)"),
+    (re.compile(r"[-+]?0[0-9_]+"), "an octal number (010 is 8; write it without leading zeros)"),
+    (re.compile(r"[-+]?0b[01_]+"), "a binary number (0b11 is 3)"),
+    (re.compile(r"[-+]?[0-9._]*_[0-9._]*(?:[eE][-+]?[0-9]+)?"), "a number without its '_' (write 1000, not 1_000)"),
 )
+
+
+def _no_yaml11_trap(node, key: str) -> None:
+    """Refuse a plain (unquoted) scalar under ``key`` (or in its lists) that YAML 1.1 and YAML 1.2 read
+    differently (:data:`_YAML11_TRAPS`): DHTableError naming the key and the line."""
+    if isinstance(node, yaml.SequenceNode):
+        for item in node.value:
+            _no_yaml11_trap(item, key)
+        return
+    if not isinstance(node, yaml.ScalarNode) or node.style is not None or node.tag != "tag:yaml.org,2002:str":
+        return
+    for pattern, what in _YAML11_TRAPS:
+        if pattern.fullmatch(node.value):
+            raise DHTableError(
+                None,
+                key,
+                node.value[:40],
+                f"at line {node.start_mark.line + 1}: YAML 1.1 reads it as {what}, YAML 1.2 as text: write the "
+                "number out in decimal, or quote it for text",
+            )
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _mapping)
+# YAML 1.2's core schema, not PyYAML's YAML 1.1 rules: no base-60, octal 010, binary, '_' digit groups,
+# yes/no/on/off booleans or timestamps (those are text, and refused by _no_yaml11_trap), and floats as
+# YAML 1.2 reads them (1.0e300 and 1e-3, which YAML 1.1 leaves as text)
+_StrictLoader.yaml_implicit_resolvers = {}
+for _tag, _pattern, _first in (
+    ("null", r"~|null|Null|NULL|", ["~", "n", "N", ""]),
+    ("bool", r"true|True|TRUE|false|False|FALSE", list("tTfF")),
+    ("int", r"[-+]?(?:0|[1-9][0-9]*)|0o[0-7]+|0x[0-9a-fA-F]+", list("-+0123456789")),
+    (
+        "float",
+        r"[-+]?(?:[0-9]+\.[0-9]*|\.[0-9]+)(?:[eE][-+]?[0-9]+)?|[-+]?[0-9]+[eE][-+]?[0-9]+"
+        r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)",
+        list("-+.0123456789"),
+    ),
+):
+    _StrictLoader.add_implicit_resolver(f"tag:yaml.org,2002:{_tag}", re.compile(f"^(?:{_pattern})$"), _first)
 
 
 def parse_yaml(text: str, source: str = "<string>") -> Any:
@@ -337,7 +473,7 @@ def parse_yaml(text: str, source: str = "<string>") -> Any:
     try:
         return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 (a SafeLoader subclass)
     except DHTableError as exc:
-        line = re.match(r"duplicate key at line (\d+)", exc.reason)
+        line = re.match(r"(?:duplicate key )?at line (\d+)", exc.reason)
         row = _row_at(text, int(line.group(1)) - 1) if line else None
         if row is not None:  # a duplicate inside a joint's row: name the row
             raise DHTableError(row, exc.field, exc.value, exc.reason) from None

@@ -48,13 +48,13 @@ from .validate import (
     LENGTH_UNITS,
     MOTOR_KEYS,
     TABLE_KEYS,
+    check_configuration,
     check_gravity,
     check_joint,
     check_motor,
     check_name,
     check_number,
     check_pose,
-    check_vector,
     moments_are_physical,
 )
 
@@ -244,7 +244,7 @@ class DHTable:
             if not 0.0 < r <= 1.0:
                 raise DHTableError(None, "radius", r, "a link radius in metres, in (0, 1]")
             object.__setattr__(self, "radius", r)
-        object.__setattr__(self, "configurations", _configurations(self.configurations, len(named)))
+        object.__setattr__(self, "configurations", _configurations(self.configurations, named))
 
     @property
     def poses(self) -> Mapping[str, tuple[float, ...]]:
@@ -372,14 +372,15 @@ def _renamed(j: DHJoint, name: str) -> DHJoint:
     return replace(j, name=name)
 
 
-def _configurations(value: Any, n: int) -> MappingProxyType:
-    """Named configurations {name: q [n]} checked, as a read-only mapping of float tuples."""
+def _configurations(value: Any, joints: tuple[DHJoint, ...]) -> MappingProxyType:
+    """Named configurations {name: q [n]} checked (within the joints' limits), as a read-only mapping of
+    float tuples."""
     out = {}
     for key, q in (value or {}).items():
         if not isinstance(key, str):
             raise DHTableError(None, "poses", key, "pose names must be strings")
         check_name(key, None, "poses")  # the one rule for names: pose names reach the teach page
-        out[key] = tuple(float(x) for x in check_vector(q, n, None, f"poses.{key}"))
+        out[key] = tuple(float(x) for x in check_configuration(q, joints, key))
     return MappingProxyType(out)
 
 

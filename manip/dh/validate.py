@@ -14,6 +14,7 @@ import numpy as np
 
 from .._util import checks as _checks
 from ..errors import DHTableError, ManipError, NotARotation
+from ..limits import BOUNDS, LIMIT_SLACK
 from ..spatial import as_rotation
 
 if TYPE_CHECKING:
@@ -65,9 +66,25 @@ def check_vector(value, n: int, row, fld: str) -> np.ndarray:
     return np.array([check_number(v, row, fld) for v in value])
 
 
+def check_bound(x: float, row, fld: str, kind: str) -> float:
+    """A finite number ``x`` at most :data:`manip.limits.BOUNDS` ``[kind]`` in magnitude (the one table of
+    physical bounds; its unit is SI), else a DHTableError naming ``row`` and ``fld``."""
+    b = BOUNDS[kind]
+    if not abs(x) <= b.limit:
+        raise DHTableError(
+            row, fld, x, f"beyond the bound of {b.limit:.6g} {b.unit} for a {kind} ({b.why}; manip.limits.BOUNDS)"
+        )
+    return x
+
+
+def check_bounded(value, row, fld: str, kind: str) -> float:
+    """:func:`check_number` then :func:`check_bound`."""
+    return check_bound(check_number(value, row, fld), row, fld, kind)
+
+
 #: [m/s^2] the largest gravity a DH table takes (about 100,000 g, far above any load an arm is built
 #: for): a gravity near the top of the float range (1e308) overflows every torque and energy
-MAX_GRAVITY = 1e6
+MAX_GRAVITY = BOUNDS["gravity"].limit
 
 
 def check_gravity(value) -> np.ndarray:
@@ -83,7 +100,7 @@ def check_gravity(value) -> np.ndarray:
 ROTATION_TOL = 1e-10
 #: [rad] largest |alpha| or |theta| of a row: two turns (a DH twist or offset is an angle in (-pi, pi]; far
 #: beyond, sin and cos of it no longer give the same model in the URDF as in the table's product)
-MAX_ANGLE = 4 * math.pi
+MAX_ANGLE = BOUNDS["angle"].limit
 
 
 def check_pose(T, key: str) -> np.ndarray:
@@ -93,6 +110,8 @@ def check_pose(T, key: str) -> np.ndarray:
         A = _checks.pose(T, key)
     except ManipError as exc:
         raise DHTableError(None, key, T, str(exc)) from None
+    for x in A[:3, 3]:
+        check_bound(float(x), None, f"{key} translation", "length")
 
     try:
         as_rotation(A[:3, :3], key, tol=ROTATION_TOL)
@@ -143,6 +162,32 @@ def check_name_free(name: str, row, fld: str = "name") -> str:
     return name
 
 
+def joint_variable(jtype: str) -> str:
+    """The :data:`manip.limits.BOUNDS` kind of a joint's variable: "joint angle" (revolute) or "length"."""
+    return "joint angle" if jtype == "revolute" else "length"
+
+
+def check_configuration(q, joints, key: str) -> np.ndarray:
+    """A named configuration ``q`` [n; rad or m] of a table whose rows are ``joints``: n finite numbers,
+    each within its joint's limits (:data:`manip.limits.LIMIT_SLACK`) when the joint has limits, else
+    within the bound of its variable. DHTableError naming the pose and the joint."""
+    q = check_vector(q, len(joints), None, f"poses.{key}")
+    for i, (x, j) in enumerate(zip(q, joints)):
+        check_bound(float(x), i + 1, f"poses.{key}", joint_variable(j.type))
+        if j.limits is not None and not j.limits[0] - LIMIT_SLACK <= x <= j.limits[1] + LIMIT_SLACK:
+            unit, k = ("rad", 180 / math.pi) if j.revolute else ("m", 1.0)
+            shown = f"{x:.6g} {unit}" + (f" ({x * k:.4g} deg)" if j.revolute else "")
+            raise DHTableError(
+                i + 1,
+                f"poses.{key}",
+                float(x),
+                f"pose {key!r}: joint {j.name or i + 1} at {shown} is outside its limits "
+                f"[{j.limits[0]:.6g}, {j.limits[1]:.6g}] {unit}"
+                + (" (a pose in degrees? say units: {angle: deg})" if j.revolute and abs(x) > 2 * math.pi else ""),
+            )
+    return q
+
+
 def check_joint(j: DHJoint, row) -> dict:
     """The checked, normalised fields of a DHJoint as it is built (its ``__post_init__`` sets them;
     nothing here writes into the joint)."""
@@ -150,7 +195,8 @@ def check_joint(j: DHJoint, row) -> dict:
         raise DHTableError(row, "type", j.type, f"expected one of {', '.join(JOINT_TYPES)}")
     if j.name is not None:
         check_name_free(check_name(j.name, row, "name"), row)
-    out: dict = {fld: check_number(getattr(j, fld), row, fld) for fld in ("a", "alpha", "d", "theta")}
+    out: dict = {fld: check_bounded(getattr(j, fld), row, fld, "length") for fld in ("a", "d")}
+    out.update({fld: check_number(getattr(j, fld), row, fld) for fld in ("alpha", "theta")})
     for fld in ("alpha", "theta"):
         if abs(out[fld]) > MAX_ANGLE:
             raise DHTableError(
@@ -161,6 +207,8 @@ def check_joint(j: DHJoint, row) -> dict:
             )
     if j.limits is not None:
         lo, hi = check_vector(j.limits, 2, row, "limits")
+        for x in (lo, hi):
+            check_bound(float(x), row, "limits", joint_variable(j.type))
         if lo > hi:
             raise DHTableError(row, "limits", j.limits, "lower limit above upper limit")
         out["limits"] = (float(lo), float(hi))
@@ -170,14 +218,23 @@ def check_joint(j: DHJoint, row) -> dict:
             v = check_number(v, row, fld)
             if v <= 0:
                 raise DHTableError(row, fld, v, "a limit must be positive")
+            if v > BOUNDS[fld].limit:  # on purpose: no "unbounded" 1e308; leave the key out for the default
+                raise DHTableError(
+                    row,
+                    fld,
+                    v,
+                    f"beyond the bound of {BOUNDS[fld].limit:g} {BOUNDS[fld].unit} ({BOUNDS[fld].why}; "
+                    "manip.limits.BOUNDS): give the joint's real limit (a huge one is not 'unbounded'), or leave "
+                    "the key out for manip.urdf.write's default",
+                )
             out[fld] = v
     if j.mass is not None:
         m = check_number(j.mass, row, "mass")
         if m < 0:
             raise DHTableError(row, "mass", j.mass, "mass must be >= 0")
-        out["mass"] = m
+        out["mass"] = check_bound(m, row, "mass", "mass")
     if j.com is not None:
-        out["com"] = tuple(float(c) for c in check_vector(j.com, 3, row, "com"))
+        out["com"] = tuple(check_bound(float(c), row, "com", "length") for c in check_vector(j.com, 3, row, "com"))
     if j.inertia is not None:
         if j.mass is None:
             raise DHTableError(row, "inertia", j.inertia, "an inertia needs a mass")
@@ -209,6 +266,8 @@ def _inertia(value, row) -> tuple:
             raise DHTableError(row, "inertia", value, "expected a 3x3 matrix or ixx..iyz") from None
         if inertia.shape != (3, 3) or not np.isfinite(inertia).all():
             raise DHTableError(row, "inertia", value, "expected a finite 3x3 matrix or ixx..iyz")
+    for x in inertia.ravel():  # before the eigenvalues: 1e300 entries overflow them
+        check_bound(float(x), row, "inertia", "inertia")
     if np.abs(inertia - inertia.T).max() > 1e-12 * max(1.0, np.abs(inertia).max()):
         raise DHTableError(row, "inertia", value, "not symmetric")
     eig = np.linalg.eigvalsh(inertia)
@@ -227,19 +286,21 @@ def moments_are_physical(inertia: np.ndarray) -> bool:
 
 def check_motor(inertia, gear, viscous, coulomb, row) -> tuple:
     """A motor's (inertia, gear, viscous, (Tc+, Tc-)) as floats; a single Coulomb value c means (c, -c)."""
-    jm = check_number(inertia, row, "motor.inertia")
+    jm = check_bounded(inertia, row, "motor.inertia", "motor inertia")
     if jm < 0:
         raise DHTableError(row, "motor.inertia", inertia, "must be >= 0")
-    g = check_number(gear, row, "motor.gear")
+    g = check_bounded(gear, row, "motor.gear", "gear")
     if g == 0:
         raise DHTableError(row, "motor.gear", gear, "a gear ratio cannot be 0")
-    b = check_number(viscous, row, "motor.viscous")
+    b = check_bounded(viscous, row, "motor.viscous", "viscous")
     if b < 0:
         raise DHTableError(row, "motor.viscous", viscous, "must be >= 0")
     tc = coulomb
     if isinstance(tc, (int, float)) and not isinstance(tc, bool):
         tc = (tc, -tc)
     tc = check_vector(tc, 2, row, "motor.coulomb")
+    for x in tc:
+        check_bound(float(x), row, "motor.coulomb", "coulomb")
     if tc[0] < 0 or tc[1] > 0:
         raise DHTableError(row, "motor.coulomb", coulomb, "expected [Tc+ >= 0, Tc- <= 0]")
     return jm, g, b, (float(tc[0]), float(tc[1]))
