@@ -72,7 +72,11 @@ def check_bound(x: float, row, fld: str, kind: str) -> float:
     b = BOUNDS[kind]
     if not abs(x) <= b.limit:
         raise DHTableError(
-            row, fld, x, f"beyond the bound of {b.limit:.6g} {b.unit} for a {kind} ({b.why}; manip.limits.BOUNDS)"
+            row,
+            fld,
+            x,
+            f"beyond the bound of {b.limit:.6g}{' ' * bool(b.unit)}{b.unit} for a {kind} "
+            f"({b.why}; manip.limits.BOUNDS)",
         )
     return x
 
@@ -91,7 +95,9 @@ def check_gravity(value) -> np.ndarray:
     """The table's gravity [3; m/s^2]: three finite numbers whose norm is at most :data:`MAX_GRAVITY`."""
     g = check_vector(value, 3, None, "gravity")
     if not (np.abs(g).max() <= MAX_GRAVITY and np.linalg.norm(g) <= MAX_GRAVITY):  # first: no overflow in the norm
-        raise DHTableError(None, "gravity", value, f"expected a norm of at most {MAX_GRAVITY:g} m/s^2 (100,000 g)")
+        raise DHTableError(
+            None, "gravity", value, f"expected a norm of at most {MAX_GRAVITY:g} m/s^2 (100,000 g; manip.limits.BOUNDS)"
+        )
     return g
 
 
@@ -251,7 +257,7 @@ def _inertia(value, row) -> tuple:
         for k in ("ixx", "iyy", "izz"):
             if k not in value:
                 raise DHTableError(row, "inertia", value, f"missing {k}")
-        v = {k: check_number(value.get(k, 0.0), row, f"inertia.{k}") for k in INERTIA_KEYS}
+        v = {k: check_bounded(value.get(k, 0.0), row, f"inertia.{k}", "inertia") for k in INERTIA_KEYS}
         inertia = np.array(
             [
                 [v["ixx"], v["ixy"], v["ixz"]],

@@ -17,6 +17,7 @@ out) is refused, so no file outside them is read or embedded in a page.
 
 from __future__ import annotations
 
+import re
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,6 +26,7 @@ import pinocchio as pin
 from lxml import etree
 
 from ..errors import URDFError
+from ..limits import MAX_MESH_BYTES, MAX_MESH_TRIANGLES
 from .read import capture_stderr, check_geometry, clean_detail, package_roots, parse_strict
 
 
@@ -72,7 +74,8 @@ def locate(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None, P
         if file.is_file():
             real = file.resolve()
             if real.is_relative_to(inside):
-                return str(real), inside, ""
+                problem = mesh_problem(real)
+                return (None, None, problem) if problem else (str(real), inside, "")
             if absolute:
                 continue  # an absolute path: inside one of the folders, whichever
             return None, None, f"it resolves to {str(real)[:200]!r}, outside {str(inside)[:200]!r}"
@@ -81,6 +84,46 @@ def locate(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None, P
         return None, None, f"it resolves to {str(real)[:200]!r}, outside the allowed folders ({where})"
     shown = str(candidates[0][0])[:200] if candidates else ref[:200]
     return None, None, f"no such file {shown!r} inside the allowed folders ({where})"
+
+
+_COUNTS = {  # how each mesh format declares its triangles (or polygons, at least as many triangles)
+    ".obj": re.compile(rb"^f\s", re.M),
+    ".dae": re.compile(rb"<(?:triangles|polylist|polygons|trifans|tristrips)\b[^>]*\bcount\s*=\s*[\"'](\d{1,12})"),
+    ".ply": re.compile(rb"^element\s+face\s+(\d{1,12})", re.M),
+}
+
+
+def mesh_triangles(path: Path) -> int | None:
+    """How many triangles (polygons) a mesh file declares, read from its header or counted in its text
+    without loading it: binary and ASCII STL, OBJ, PLY, Collada; None for another format."""
+    suffix = path.suffix.lower()
+    with open(path, "rb") as f:
+        data = f.read(MAX_MESH_BYTES + 1)
+    if suffix == ".stl":
+        if data[:5].lower() == b"solid" and b"facet" in data[:1024]:
+            return data.count(b"endfacet")
+        return int.from_bytes(data[80:84], "little") if len(data) >= 84 else 0
+    pattern = _COUNTS.get(suffix)
+    if pattern is None:
+        return None
+    if suffix == ".obj":
+        return len(pattern.findall(data))
+    return sum(int(n) for n in pattern.findall(data))
+
+
+def mesh_problem(path: Path) -> str:
+    """Why a mesh file is refused before it is loaded ("" if it is not): more than
+    :data:`~manip.limits.MAX_MESH_BYTES` or more than :data:`~manip.limits.MAX_MESH_TRIANGLES` declared."""
+    size = path.stat().st_size
+    if size > MAX_MESH_BYTES:
+        return f"too large: {size / 2**20:.1f} MiB, more than the limit of {MAX_MESH_BYTES >> 20} MiB (manip.limits)"
+    triangles = mesh_triangles(path)
+    if triangles is not None and triangles > MAX_MESH_TRIANGLES:
+        return (
+            f"too large: {triangles:,} triangles, more than the limit of {MAX_MESH_TRIANGLES:,} (manip.limits); "
+            "decimate it"
+        )
+    return ""
 
 
 def explicit_dirs(xml: str, folder, package_dirs: Sequence) -> list[str]:
@@ -147,6 +190,8 @@ def _resolve(shape, what: str, folder, search, explicit, source, textures: bool)
     if real is not None and inside is not None and textures and real.lower().endswith(".dae"):
         reason = _texture_escape(Path(real), inside)
         real = None if reason else real
+    if real is None and reason.startswith("too large"):
+        raise URDFError(f"{what}: mesh {ref[:200]!r} is {reason}", source=source)
     if real is None:
         hint = "" if folder is not None or search else " (a URDF given as text: pass package_dirs)"
         raise URDFError(
@@ -174,4 +219,4 @@ def _texture_escape(dae: Path, inside: Path) -> str:
     return ""
 
 
-__all__ = ["mesh_file", "locate", "build_geometry", "explicit_dirs"]
+__all__ = ["mesh_file", "locate", "build_geometry", "explicit_dirs", "mesh_problem", "mesh_triangles"]

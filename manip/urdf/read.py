@@ -8,11 +8,13 @@ ValueError. Here the XML is checked first, and Pinocchio's own detail is capture
 
 from __future__ import annotations
 
+import codecs
 import math
 import os
 import re
 import sys
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -20,9 +22,11 @@ import pinocchio as pin
 from lxml import etree
 
 from .._util.checks import check_urdf_names
-from ..errors import OptionError, URDFError
+from ..errors import MimicWarning, OptionError, URDFError
 from ..limits import (
+    BOUNDS,
     MAX_URDF_BYTES,
+    MAX_URDF_GEOMETRIES,
     MAX_URDF_INERTIA,
     MAX_URDF_JOINTS,
     MAX_URDF_LENGTH,
@@ -58,20 +62,36 @@ def read_source(source) -> tuple[str, str | None]:
     return decode(data, str(path)), str(path)
 
 
+#: the text encodings a URDF's XML declaration may name (Python's codec names): XML's own two, and
+#: ASCII and the Latin ones that editors write; any other (``punycode``, ``rot13``, ``idna``, ``cp037``, a
+#: codec that is not a text encoding) is refused before decoding
+ENCODINGS = ("utf_8", "utf_16", "utf_16_le", "utf_16_be", "ascii", "latin_1", "iso8859_15", "cp1252")
+
+
 def decode(data: bytes, source: str | None = None) -> str:
     """URDF bytes as text, in the encoding its XML declaration names (UTF-8 by default; a UTF-16
-    byte-order mark is honoured); a named URDFError when they do not decode."""
+    byte-order mark is honoured), one of :data:`ENCODINGS`; a named URDFError when the encoding is
+    another or the bytes do not decode."""
     if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
         encoding = "utf-16"
     else:
-        m = re.match(rb"\s*<\?xml[^>]*encoding\s*=\s*[\"']([A-Za-z0-9._-]{1,40})[\"']", data)
-        encoding = m.group(1).decode() if m else "utf-8"
+        m = re.match(rb"\s*<\?xml[^>]*encoding\s*=\s*[\"']([^\"']{0,41})[\"']", data)
+        encoding = m.group(1).decode("latin-1") if m else "utf-8"
+    try:
+        codec = codecs.lookup(encoding).name.replace("-", "_")
+    except LookupError:
+        codec = None
+    if codec not in {codecs.lookup(e).name.replace("-", "_") for e in ENCODINGS}:
+        raise URDFError(
+            f"encoding {encoding[:40]!r} in the XML declaration is not supported: expected UTF-8 (or UTF-16, "
+            "US-ASCII, ISO-8859-1, ISO-8859-15, windows-1252); save the file as UTF-8",
+            source=source,
+        )
     try:
         text = data.decode(encoding)
-    except LookupError:
-        raise URDFError(f"unknown encoding {encoding!r} in the XML declaration", source=source) from None
-    except UnicodeDecodeError as exc:
-        raise URDFError(f"not {encoding} text (byte {exc.start}); save the file as UTF-8", source=source) from None
+    except UnicodeError as exc:
+        where = f"byte {exc.start}" if isinstance(exc, UnicodeDecodeError) else str(exc)[:80]
+        raise URDFError(f"not {encoding} text ({where}); save the file as UTF-8", source=source) from None
     # the declaration's encoding is spent once decoded: drop it, so that lxml reads the text as it is
     return re.sub(r"^\s*<\?xml[^>]*\?>", "", text, count=1) if encoding.lower().replace("-", "") != "utf8" else text
 
@@ -200,9 +220,10 @@ MAX_MESH_SCALE = 1e6  #: a mesh's scale factors lie in [1 / MAX_MESH_SCALE, MAX_
 GEOMETRY_KINDS = ("collision", "visual")
 
 
-def numbers(el, attr: str, n: int, what: str, source, bound: float | None = None) -> list[float] | None:
+def numbers(el, attr: str, n: int, what: str, source, bound: float | str | None = None) -> list[float] | None:
     """The ``n`` numbers of attribute ``attr`` of element ``el`` (None when absent), all finite and,
-    with ``bound``, at most ``bound`` in magnitude: a URDFError naming ``what`` and the attribute."""
+    with ``bound`` (a number, or a kind of :data:`manip.limits.BOUNDS`), at most ``bound`` in
+    magnitude: a URDFError naming ``what`` and the attribute."""
     text = el.get(attr)
     if text is None:
         return None
@@ -212,17 +233,26 @@ def numbers(el, attr: str, n: int, what: str, source, bound: float | None = None
         vals = []
     if len(vals) != n or not all(math.isfinite(x) for x in vals):
         raise URDFError(f"{what}: {attr}={text[:60]!r} is not {n} finite number(s)", source=source)
-    if bound is not None and any(abs(x) > bound for x in vals):
+    if isinstance(bound, str):
+        b = BOUNDS[bound]
+        if any(abs(x) > b.limit for x in vals):
+            raise URDFError(
+                f"{what}: {attr}={text[:60]!r} is beyond the bound of {b.limit:.6g}"
+                f"{' ' * bool(b.unit)}{b.unit} for a {bound} ({b.why}; manip.limits.BOUNDS)",
+                source=source,
+            )
+    elif bound is not None and any(abs(x) > bound for x in vals):
         raise URDFError(f"{what}: {attr}={text[:60]!r} is beyond {bound:g} (manip.limits)", source=source)
     return vals
 
 
 def check_origin(el, what: str, source) -> None:
-    """An ``<origin>`` child of ``el`` (if any): xyz finite within MAX_URDF_LENGTH [m], rpy finite."""
+    """An ``<origin>`` child of ``el`` (if any): xyz finite within the length bound [m], rpy within the
+    URDF angle bound (:data:`manip.limits.BOUNDS`)."""
     origin = el.find("origin")
     if origin is not None:
-        numbers(origin, "xyz", 3, f"{what} origin", source, MAX_URDF_LENGTH)
-        numbers(origin, "rpy", 3, f"{what} origin", source, 1e6)
+        numbers(origin, "xyz", 3, f"{what} origin", source, "length")
+        numbers(origin, "rpy", 3, f"{what} origin", source, "urdf angle")
 
 
 def check_geometry(root, source=None) -> None:
@@ -233,6 +263,26 @@ def check_geometry(root, source=None) -> None:
     Raises:
         URDFError: naming the link, the element (``collision 2`` is the link's second) and the attribute.
     """
+    for kind in GEOMETRY_KINDS:
+        count = len(root.findall(f"link/{kind}"))
+        if count > MAX_URDF_GEOMETRIES:
+            raise URDFError(
+                f"{count:,} <{kind}> elements: more than the limit of {MAX_URDF_GEOMETRIES:,} (manip.limits)",
+                source=source,
+            )
+    for material in root.iter("material"):
+        color = material.find("color")
+        rgba = (
+            None
+            if color is None
+            else numbers(color, "rgba", 4, f"material {material.get('name', '?')!r} color", source)
+        )
+        if rgba is not None and not all(0.0 <= x <= 1.0 for x in rgba):
+            raise URDFError(
+                f"material {material.get('name', '?')!r} color: rgba={color.get('rgba')[:60]!r}: expected 4 numbers "
+                "in [0, 1]",
+                source=source,
+            )
     for link in root.findall("link"):
         for kind in GEOMETRY_KINDS:
             for k, el in enumerate(link.findall(kind), 1):
@@ -323,31 +373,93 @@ def check_joints(root, source=None) -> None:
     Raises:
         URDFError: naming the joint and the value.
     """
+    check_mimic(root, source)
     for joint in root.findall("joint"):
         name, kind = joint.get("name", "?"), joint.get("type", "?")
+        variable = "joint angle" if kind in ("revolute", "continuous") else "length"
         check_origin(joint, f"joint {name!r}", source)
-        for tag, attrs in (("dynamics", ("damping", "friction")), ("mimic", ("multiplier", "offset"))):
-            sub = joint.find(tag)
-            for k in attrs if sub is not None else ():
-                numbers(sub, k, 1, f"joint {name!r} {tag}", source, 1e12)
+        _bounded(joint, "dynamics", (("damping", "damping"), ("friction", "friction")), name, source)
+        _bounded(joint, "mimic", (("multiplier", "ratio"), ("offset", variable)), name, source)
+        _bounded(
+            joint,
+            "calibration",
+            (("rising", variable), ("falling", variable), ("reference_position", variable)),
+            name,
+            source,
+        )
+        _bounded(
+            joint,
+            "safety_controller",
+            (
+                ("soft_lower_limit", variable),
+                ("soft_upper_limit", variable),
+                ("k_position", None),  # gains Pinocchio does not read (the PR2's: 2e6): finite only
+                ("k_velocity", None),
+            ),
+            name,
+            source,
+        )
         if kind in ("revolute", "continuous", "prismatic"):
             axis = joint.find("axis")
-            xyz = numbers(axis, "xyz", 3, f"joint {name!r} axis", source) if axis is not None else None
+            xyz = numbers(axis, "xyz", 3, f"joint {name!r} axis", source, "direction") if axis is not None else None
             if xyz is not None and math.hypot(*xyz) < 1e-12:
                 raise URDFError(f"joint {name!r}: axis {xyz} is zero", source=source)
         limit = joint.find("limit")
         if limit is None:
             continue
-        lo, hi = (numbers(limit, k, 1, f"joint {name!r} limit", source) for k in ("lower", "upper"))
+        bounded = variable if kind in ("revolute", "prismatic") else None  # Pinocchio ignores the others' range
+        lo, hi = (numbers(limit, k, 1, f"joint {name!r} limit", source, bounded) for k in ("lower", "upper"))
         if kind in ("revolute", "prismatic") and lo is not None and hi is not None:
             if lo[0] > hi[0]:
                 raise URDFError(f"joint {name!r}: lower limit {lo[0]:g} above upper limit {hi[0]:g}", source=source)
             if not math.isfinite(hi[0] - lo[0]):
                 raise URDFError(f"joint {name!r}: limits [{lo[0]:g}, {hi[0]:g}]: their range overflows", source=source)
-        for k in ("effort", "velocity"):
-            x = numbers(limit, k, 1, f"joint {name!r} limit", source)
+        for k in ("effort", "velocity"):  # a real limit: a huge one is not "unbounded" (manip.limits.BOUNDS)
+            x = numbers(limit, k, 1, f"joint {name!r} limit", source, k)
             if x is not None and x[0] < 0:
                 raise URDFError(f"joint {name!r}: {k} limit {x[0]:g} is negative", source=source)
+
+
+def _bounded(joint, tag: str, attrs, name: str, source) -> None:
+    """The attributes ``attrs`` ((attribute, BOUNDS kind), ...) of a joint's ``<tag>`` child, if any."""
+    sub = joint.find(tag)
+    for attr, kind in attrs if sub is not None else ():
+        numbers(sub, attr, 1, f"joint {name!r} {tag}", source, kind)
+
+
+def check_mimic(root, source=None) -> None:
+    """The ``<mimic joint="...">`` joints of a parsed URDF are modelled as independent joints (Pinocchio's
+    default; its ``mimic=True`` would take their coordinates away, and every joint-space size with them):
+    one :class:`~manip.errors.MimicWarning` per file names them and the joints they mimic (or says the
+    file has no such moving joint: alex_psyonic_hands' ``index_q1``)."""
+    moving = {j.get("name") for j in root.findall("joint") if j.get("type", "fixed") != "fixed"}
+    said = []
+    for joint in root.findall("joint"):
+        mimic = joint.find("mimic")
+        if mimic is None:
+            continue
+        name, leader = str(joint.get("name", "?"))[:60], str(mimic.get("joint"))[:60]
+        if leader not in moving or leader == name:
+            said.append(f"{name!r} mimics {leader!r}, which is not another moving joint of the file")
+        else:
+            k, c = mimic.get("multiplier", "1")[:20], mimic.get("offset", "0")[:20]
+            said.append(f"{name!r} = {k} x {leader!r} + {c}")
+    if said:
+        shown = "; ".join(said[:4]) + (f"; and {len(said) - 4} more" if len(said) > 4 else "")
+        warnings.warn(
+            f"URDF{' ' + source if source else ''}: <mimic> joints are modelled as independent joints "
+            f"(manip does not enforce the coupling; keep them so yourself): {shown}",
+            MimicWarning,
+            stacklevel=_caller_level(),
+        )
+
+
+def _caller_level() -> int:
+    """The ``stacklevel`` of a warning that points at the first caller outside manip."""
+    level, frame = 1, sys._getframe(1)
+    while frame is not None and str(frame.f_globals.get("__name__", "")).startswith("manip."):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 def check_built(model, source=None) -> None:
