@@ -55,15 +55,16 @@ BOUNDS: dict[str, Bound] = {
     "friction": Bound(1e4 * 1e3, "N m or N", "a URDF joint's friction (the largest gear x Coulomb)"),
     "gravity": Bound(1e6, "m/s^2", "100,000 g: a table's gravity (its norm)"),
     "ratio": Bound(1e4, "", "a URDF mimic multiplier"),
+    "gain": Bound(1e9, "", "a URDF safety controller's k_position or k_velocity (the PR2's: 2e6)"),
     "direction": Bound(1e6, "", "a URDF axis component (the axis is normalised)"),
 }
 MAX_URDF_LENGTH = BOUNDS["length"].limit  #: [m] a URDF origin's offset, a centre of mass, a geometry's size
 MIN_URDF_SIZE = 1e-9  #: [m] a URDF shape's smallest size (radius, side): manip.urdf.write drops shorter segments
 MAX_URDF_MASS = BOUNDS["mass"].limit  #: [kg] a URDF link's mass
 MAX_URDF_INERTIA = BOUNDS["inertia"].limit  #: [kg m^2] a URDF link's inertia entries
-#: <collision> or <visual> elements of one URDF (each kind): tiago_dual has 114; 20,000 spheres took
-#: minutes to build and check
-MAX_URDF_GEOMETRIES = 2000
+#: <collision> or <visual> elements of one URDF (each kind): tiago_dual has 114. A scene checks pairs of
+#: them: 500 spheres on two links took 3 s to build, 2,000 took 90 s, 20,000 ran for many minutes
+MAX_URDF_GEOMETRIES = 512
 #: [bytes] a mesh file a URDF or a scene names (example-robot-data's largest, go1's trunk.dae: 29 MB);
 #: checked before the mesh is loaded
 MAX_MESH_BYTES = 48 << 20

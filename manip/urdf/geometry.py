@@ -87,7 +87,6 @@ def locate(ref: str, folder, package_dirs: Sequence = ()) -> tuple[str | None, P
 
 
 _COUNTS = {  # how each mesh format declares its triangles (or polygons, at least as many triangles)
-    ".obj": re.compile(rb"^f\s", re.M),
     ".dae": re.compile(rb"<(?:triangles|polylist|polygons|trifans|tristrips)\b[^>]*\bcount\s*=\s*[\"'](\d{1,12})"),
     ".ply": re.compile(rb"^element\s+face\s+(\d{1,12})", re.M),
 }
@@ -103,11 +102,11 @@ def mesh_triangles(path: Path) -> int | None:
         if data[:5].lower() == b"solid" and b"facet" in data[:1024]:
             return data.count(b"endfacet")
         return int.from_bytes(data[80:84], "little") if len(data) >= 84 else 0
+    if suffix == ".obj":  # a face per line "f v1 v2 v3 ...": at least one triangle each
+        return sum(data.count(b"\n" + c) for c in (b"f ", b"f\t")) + int(data[:2] in (b"f ", b"f\t"))
     pattern = _COUNTS.get(suffix)
     if pattern is None:
         return None
-    if suffix == ".obj":
-        return len(pattern.findall(data))
     return sum(int(n) for n in pattern.findall(data))
 
 

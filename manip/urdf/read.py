@@ -258,7 +258,10 @@ def check_origin(el, what: str, source) -> None:
 def check_geometry(root, source=None) -> None:
     """Every ``<collision>`` and ``<visual>`` element of every link of a parsed URDF: a finite origin and
     one known shape (:data:`SHAPES`) whose sizes are finite numbers in [MIN_URDF_SIZE, MAX_URDF_LENGTH] m
-    (a capsule's length may be 0), a mesh with a file name and a finite, non-zero scale.
+    (a capsule's length may be 0), a mesh with a file name and a finite, non-zero scale; at most
+    :data:`~manip.limits.MAX_URDF_GEOMETRIES` elements of each kind (before anything is built), and
+    material colours of four numbers in [0, 1]. Mesh files are capped where they are found
+    (:func:`manip.urdf.geometry.mesh_problem`: bytes and triangles, before they are loaded).
 
     Raises:
         URDFError: naming the link, the element (``collision 2`` is the link's second) and the attribute.
@@ -393,8 +396,8 @@ def check_joints(root, source=None) -> None:
             (
                 ("soft_lower_limit", variable),
                 ("soft_upper_limit", variable),
-                ("k_position", None),  # gains Pinocchio does not read (the PR2's: 2e6): finite only
-                ("k_velocity", None),
+                ("k_position", "gain"),
+                ("k_velocity", "gain"),
             ),
             name,
             source,

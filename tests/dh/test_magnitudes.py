@@ -141,3 +141,77 @@ def test_poses_outside_the_limits_are_refused_naming_pose_and_joint():
     with pytest.raises(DHTableError, match=r"joint j2 at 0.6 m is outside its limits") as info:
         DHTable(joints, configurations={"far": (0.0, 0.6)})
     assert info.value.row == 2
+
+
+URDF = """<robot name="r">
+<material name="grey"><color rgba="0.5 0.5 0.5 1"/></material>
+<link name="base"/>
+<link name="l1">
+  <inertial><origin xyz="0 0 0.1" rpy="0 0 0.1"/><mass value="1"/>
+    <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+  <visual><origin xyz="0 0 0.2" rpy="0 0.1 0"/><geometry><box size="0.1 0.1 0.4"/></geometry>
+    <material name="red"><color rgba="1 0 0 1"/></material></visual>
+  <collision><origin xyz="0 0 0.2" rpy="0.1 0 0"/><geometry><cylinder radius="0.05" length="0.4"/></geometry></collision>
+  <collision><geometry><sphere radius="0.06"/></geometry></collision>
+  <collision><geometry><capsule radius="0.05" length="0.2"/></geometry></collision>
+</link>
+<link name="l2">
+  <inertial><mass value="0.5"/><inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+</link>
+<link name="l3">
+  <inertial><mass value="0.5"/><inertia ixx="0.001" iyy="0.001" izz="0.001" ixy="0" ixz="0" iyz="0"/></inertial>
+</link>
+<joint name="j1" type="revolute"><origin xyz="0 0 0.1" rpy="0 0 0.2"/><parent link="base"/><child link="l1"/>
+  <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="10" velocity="2"/><dynamics damping="0.1" friction="0.2"/>
+  <safety_controller soft_lower_limit="-0.9" soft_upper_limit="0.9" k_position="10" k_velocity="1"/>
+  <calibration rising="0.1"/></joint>
+<joint name="j2" type="prismatic"><origin xyz="0 0 0.4"/><parent link="l1"/><child link="l2"/>
+  <axis xyz="1 0 0"/><limit lower="0" upper="0.5" effort="100" velocity="0.5"/></joint>
+<joint name="j3" type="prismatic"><origin xyz="0 0 0.1"/><parent link="l2"/><child link="l3"/>
+  <axis xyz="1 0 0"/><limit lower="0" upper="0.5" effort="100" velocity="0.5"/>
+  <mimic joint="j2" multiplier="1" offset="0"/></joint>
+</robot>"""
+
+URDF_SWEEP = r"""
+import json, re, warnings
+import pinocchio as pin
+from manip.errors import URDFError
+from manip.urdf import load
+from manip.urdf.geometry import build_geometry
+
+def build(xml):
+    model = load(xml)
+    for kind in ("collision", "visual"):
+        build_geometry(model, xml, kind)
+
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")
+    build(URDF)  # the base file is valid
+    bad, cases = [], 0
+    for m in re.finditer(r'(\w+)="([-0-9. ]+)"', URDF):
+        attr, tokens = m.group(1), m.group(2).split()
+        for i in range(len(tokens)):
+            for v in EXTREMES:
+                new = " ".join(repr(v) if k == i else t for k, t in enumerate(tokens))
+                xml = URDF[: m.start(2)] + new + URDF[m.end(2):]
+                cases += 1
+                owners = "material" if attr == "rgba" else "link|joint"
+                owner = re.findall(rf'<(?:{owners}) name="(\w+)"', URDF[: m.start()])[-1]
+                try:
+                    build(xml)
+                    bad.append([attr, owner, new, "accepted"])
+                except URDFError as exc:
+                    tag = re.findall(r"<(\w+)", URDF[: m.start()])[-1]
+                    if repr(owner) not in str(exc) or not (attr in str(exc) or tag in str(exc)):
+                        bad.append([attr, owner, new, str(exc)[:200]])
+                except Exception as exc:
+                    bad.append([attr, owner, new, f"{type(exc).__name__}: {exc}"[:200]])
+print(json.dumps({"cases": cases, "bad": bad}))
+"""
+
+
+def test_every_numeric_attribute_of_a_urdf_at_an_extreme_is_refused_naming_it():
+    code = f"inf, nan = float('inf'), float('nan')\nEXTREMES = {EXTREMES!r}\nURDF = {URDF!r}\n"
+    out = json.loads(limited(code + URDF_SWEEP, timeout=120).splitlines()[-1])
+    assert out["cases"] > 300
+    assert out["bad"] == []
