@@ -145,7 +145,9 @@ def _degrees_trap_table(d: Mapping, joints: list[DHJoint]) -> None:
     for name, q in named.items() if isinstance(named, Mapping) else ():
         for i, (x, j) in enumerate(zip(q if isinstance(q, list) else (), joints)):
             if j.revolute and _big(x, 2 * TURN):
-                raise DHTableError(i + 1, f"poses.{name}", x, f"joint {j.name}: more than two turns in radians, {hint}")
+                raise DHTableError(
+                    i + 1, f"poses.{name}", x, f"joint {j.name or f'j{i + 1}'}: more than two turns in radians, {hint}"
+                )
 
 
 def _big(x, limit: float) -> bool:
