@@ -28,7 +28,7 @@ import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Mapping  # noqa: UP035
+from typing import Any, Mapping, Sequence  # noqa: UP035
 
 import numpy as np
 
@@ -372,7 +372,7 @@ def _renamed(j: DHJoint, name: str) -> DHJoint:
     return replace(j, name=name)
 
 
-def _configurations(value: Any, joints: tuple[DHJoint, ...]) -> MappingProxyType:
+def _configurations(value: Any, joints: Sequence[DHJoint]) -> MappingProxyType:
     """Named configurations {name: q [n]} checked (within the joints' limits), as a read-only mapping of
     float tuples."""
     out = {}

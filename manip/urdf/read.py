@@ -9,6 +9,7 @@ ValueError. Here the XML is checked first, and Pinocchio's own detail is capture
 from __future__ import annotations
 
 import codecs
+import inspect
 import math
 import os
 import re
@@ -450,7 +451,7 @@ def check_mimic(root, source=None) -> None:
     if said:
         shown = "; ".join(said[:4]) + (f"; and {len(said) - 4} more" if len(said) > 4 else "")
         warnings.warn(
-            f"URDF{' ' + source if source else ''}: <mimic> joints are modelled as independent joints "
+            f"URDF robot {str(root.get('name'))[:60]!r}: <mimic> joints are modelled as independent joints "
             f"(manip does not enforce the coupling; keep them so yourself): {shown}",
             MimicWarning,
             stacklevel=_caller_level(),
@@ -459,8 +460,11 @@ def check_mimic(root, source=None) -> None:
 
 def _caller_level() -> int:
     """The ``stacklevel`` of a warning that points at the first caller outside manip."""
-    level, frame = 1, sys._getframe(1)
-    while frame is not None and str(frame.f_globals.get("__name__", "")).startswith("manip."):
+    level, frame = 1, inspect.currentframe()
+    frame = frame.f_back if frame is not None else None  # the function that warns
+    for _ in range(200):  # deeper than any manip call chain
+        if frame is None or not str(frame.f_globals.get("__name__", "")).startswith("manip."):
+            break
         frame, level = frame.f_back, level + 1
     return level
 
