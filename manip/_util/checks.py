@@ -10,6 +10,7 @@ one finiteness test; the message's function name is found only when one is raise
 from __future__ import annotations
 
 import dataclasses
+import inspect
 import math
 import numbers
 
@@ -205,3 +206,15 @@ def check_urdf_names(root, source: str | None = None) -> None:
 
 
 _NAMED_ELEMENTS = frozenset(("robot", "link", "joint", "visual", "collision"))
+
+
+def caller_stacklevel() -> int:
+    """The ``stacklevel`` that makes a warning issued by the function calling this one point at the first
+    caller outside manip (the user's line, not a manip internal)."""
+    level, frame = 1, inspect.currentframe()
+    frame = frame.f_back if frame is not None else None  # the function that warns
+    for _ in range(200):  # deeper than any manip call chain
+        if frame is None or not str(frame.f_globals.get("__name__", "")).startswith("manip."):
+            break
+        frame, level = frame.f_back, level + 1
+    return level

@@ -17,6 +17,7 @@ from typing import Any, Mapping  # noqa: UP035
 import numpy as np
 import yaml
 
+from .._util.checks import caller_stacklevel
 from ..errors import DHTableError, FileError, UnitsWarning
 from ..limits import MAX_DH_JOINTS
 from ..spatial import euler_to_rot, rot_to_euler, transform
@@ -217,7 +218,9 @@ def unit_traps(rows: list, joints: list[DHJoint], units: tuple[str, str]) -> Non
 
 def _warn_units(row, fld: str, value, reason: str) -> None:
     where = "table" if row is None else f"row {row}"
-    warnings.warn(f"DH {where}, field {fld!r}: {value!r} reads as {reason}", UnitsWarning, stacklevel=5)
+    warnings.warn(
+        f"DH {where}, field {fld!r}: {value!r} reads as {reason}", UnitsWarning, stacklevel=caller_stacklevel()
+    )
 
 
 def _joint(r: Any, row: int, L: float, A: float) -> DHJoint:

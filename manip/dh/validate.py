@@ -173,22 +173,28 @@ def joint_variable(jtype: str) -> str:
     return "joint angle" if jtype == "revolute" else "length"
 
 
+#: the limits a row without ``limits`` gets in the generated URDF (:mod:`manip.urdf.write`): +-pi rad, +-1 m
+DEFAULT_LIMITS = {"revolute": (-math.pi, math.pi), "prismatic": (-1.0, 1.0)}
+
+
 def check_configuration(q, joints, key: str) -> np.ndarray:
     """A named configuration ``q`` [n; rad or m] of a table whose rows are ``joints``: n finite numbers,
-    each within its joint's limits (:data:`manip.limits.LIMIT_SLACK`) when the joint has limits, else
-    within the bound of its variable. DHTableError naming the pose and the joint."""
+    each within its joint's limits (:data:`manip.limits.LIMIT_SLACK`), or the :data:`DEFAULT_LIMITS` its
+    URDF gets. DHTableError naming the pose and the joint."""
     q = check_vector(q, len(joints), None, f"poses.{key}")
     for i, (x, j) in enumerate(zip(q, joints)):
         check_bound(float(x), i + 1, f"poses.{key}", joint_variable(j.type))
-        if j.limits is not None and not j.limits[0] - LIMIT_SLACK <= x <= j.limits[1] + LIMIT_SLACK:
+        lo, hi = j.limits if j.limits is not None else DEFAULT_LIMITS[j.type]
+        if not lo - LIMIT_SLACK <= x <= hi + LIMIT_SLACK:
             unit, k = ("rad", 180 / math.pi) if j.revolute else ("m", 1.0)
             shown = f"{x:.6g} {unit}" + (f" ({x * k:.4g} deg)" if j.revolute else "")
             raise DHTableError(
                 i + 1,
                 f"poses.{key}",
                 float(x),
-                f"pose {key!r}: joint {j.name or i + 1} at {shown} is outside its limits "
-                f"[{j.limits[0]:.6g}, {j.limits[1]:.6g}] {unit}"
+                f"pose {key!r}: joint {j.name or i + 1} at {shown} is outside its "
+                f"{'limits' if j.limits is not None else 'default limits (the row gives none)'} "
+                f"[{lo:.6g}, {hi:.6g}] {unit}"
                 + (" (a pose in degrees? say units: {angle: deg})" if j.revolute and abs(x) > 2 * math.pi else ""),
             )
     return q

@@ -9,7 +9,6 @@ ValueError. Here the XML is checked first, and Pinocchio's own detail is capture
 from __future__ import annotations
 
 import codecs
-import inspect
 import math
 import os
 import re
@@ -22,7 +21,7 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
-from .._util.checks import check_urdf_names
+from .._util.checks import caller_stacklevel, check_urdf_names
 from ..errors import MimicWarning, OptionError, URDFError
 from ..limits import (
     BOUNDS,
@@ -454,19 +453,8 @@ def check_mimic(root, source=None) -> None:
             f"URDF robot {str(root.get('name'))[:60]!r}: <mimic> joints are modelled as independent joints "
             f"(manip does not enforce the coupling; keep them so yourself): {shown}",
             MimicWarning,
-            stacklevel=_caller_level(),
+            stacklevel=caller_stacklevel(),
         )
-
-
-def _caller_level() -> int:
-    """The ``stacklevel`` of a warning that points at the first caller outside manip."""
-    level, frame = 1, inspect.currentframe()
-    frame = frame.f_back if frame is not None else None  # the function that warns
-    for _ in range(200):  # deeper than any manip call chain
-        if frame is None or not str(frame.f_globals.get("__name__", "")).startswith("manip."):
-            break
-        frame, level = frame.f_back, level + 1
-    return level
 
 
 def check_built(model, source=None) -> None:

@@ -41,12 +41,12 @@ from lxml import etree
 
 from .._util.version import __version__
 from ..dh.table import DHTable, dh_matrix
+from ..dh.validate import DEFAULT_LIMITS  # a row without limits: +-pi rad, +-1 m (its poses are checked on them)
 from ..errors import ArgumentTypeError, DHTableError
 from ..spatial import transform
 from . import clearance
 from .read import load
 
-DEFAULT_LIMITS = {"revolute": (-math.pi, math.pi), "prismatic": (-1.0, 1.0)}
 DEFAULT_VELOCITY = {"revolute": 3.0, "prismatic": 1.0}  # rad/s, m/s
 DEFAULT_EFFORT = {"revolute": 100.0, "prismatic": 1000.0}  # N m, N
 DEFAULT_MASS = 1e-3  # kg

@@ -102,6 +102,10 @@ def test_poses_outside_the_limits_are_refused_naming_pose_and_joint():
     with pytest.raises(DHTableError, match=r"outside its limits .*degrees\? say units"):
         table(RAD, limits, extra="poses: {up: [90, 0.1]}")
     quiet(units=DEG, row=", limits: [-90, 90]", extra="poses: {up: [90, 0.5]}")  # at the limits: inside
+    with pytest.raises(DHTableError, match=r"joint j1 at 4 rad .* outside its default limits \(the row gives none\)"):
+        table(RAD, extra="poses: {up: [4, 0.1]}")  # the URDF gets +-pi: the pose would be outside the robot's
+    robot = Robot.from_dh(quiet(units=RAD, extra="poses: {up: [3, 0.1]}"))
+    assert robot.within_limits(robot.table.configurations["up"])  # independent: the built model's limits
 
 
 def test_the_course_tables_and_their_urdfs_load_without_warnings():
