@@ -425,7 +425,7 @@ def _mapping(loader, node, deep=False):
 # a trap, so they are refused naming the key
 _YAML11_TRAPS = (
     (re.compile(r"[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+(?:\.[0-9_]*)?"), "a base-60 number (1:30 is 90)"),
-    (re.compile(r"yes|Yes|YES|no|No|NO|on|On|ON|off|Off|OFF|y|Y|n|N"), "a boolean (write true or false)"),
+    (re.compile(r"yes|Yes|YES|no|No|NO|on|On|ON|off|Off|OFF"), "a boolean (write true or false)"),
     (re.compile(r"[-+]?0[0-9_]+"), "an octal number (010 is 8; write it without leading zeros)"),
     (re.compile(r"[-+]?0b[01_]+"), "a binary number (0b11 is 3)"),
     (re.compile(r"[-+]?[0-9._]*_[0-9._]*(?:[eE][-+]?[0-9]+)?"), "a number without its '_' (write 1000, not 1_000)"),

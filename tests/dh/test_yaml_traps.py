@@ -93,3 +93,8 @@ def test_the_course_tables_round_trip_through_the_yaml12_reader(tmp_path):
     for path in sorted(glob.glob(str(Path(__file__).parents[2] / "urdf" / "*.dh.yaml"))):
         table = DHTable.load(path)
         assert DHTable.load(table.save(tmp_path / Path(path).name)) == table
+
+
+def test_single_letters_stay_text_for_symbolic_tables():
+    """PyYAML (like YAML 1.2) reads y and n as text: a symbolic table may name a length n or y."""
+    assert yaml.safe_load("a: n\nb: y") == parse_yaml("a: n\nb: y") == {"a": "n", "b": "y"}
