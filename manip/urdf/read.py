@@ -429,11 +429,15 @@ def _bounded(joint, tag: str, attrs, name: str, source) -> None:
         numbers(sub, attr, 1, f"joint {name!r} {tag}", source, kind)
 
 
+_MIMIC_SAID: set[tuple[str, str]] = set()  # (source, what was said): once per process, not on every load
+
+
 def check_mimic(root, source=None) -> None:
     """The ``<mimic joint="...">`` joints of a parsed URDF are modelled as independent joints (Pinocchio's
     default; its ``mimic=True`` would take their coordinates away, and every joint-space size with them):
     one :class:`~manip.errors.MimicWarning` per file names them and the joints they mimic (or says the
-    file has no such moving joint: alex_psyonic_hands' ``index_q1``)."""
+    file has no such moving joint: alex_psyonic_hands' ``index_q1``), once per process for each file (the
+    Panda's fingers would otherwise repeat it on every load of a tour)."""
     moving = {j.get("name") for j in root.findall("joint") if j.get("type", "fixed") != "fixed"}
     said = []
     for joint in root.findall("joint"):
@@ -446,8 +450,9 @@ def check_mimic(root, source=None) -> None:
         else:
             k, c = mimic.get("multiplier", "1")[:20], mimic.get("offset", "0")[:20]
             said.append(f"{name!r} = {k} x {leader!r} + {c}")
-    if said:
-        shown = "; ".join(said[:4]) + (f"; and {len(said) - 4} more" if len(said) > 4 else "")
+    shown = "; ".join(said[:4]) + (f"; and {len(said) - 4} more" if len(said) > 4 else "")
+    if said and (str(source), shown) not in _MIMIC_SAID:
+        _MIMIC_SAID.add((str(source), shown))
         warnings.warn(
             f"URDF robot {str(root.get('name'))[:60]!r}: <mimic> joints are modelled as independent joints "
             f"(manip does not enforce the coupling; keep them so yourself): {shown}",

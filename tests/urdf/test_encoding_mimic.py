@@ -92,3 +92,12 @@ def test_many_mimic_joints_give_one_bounded_warning():
         load(body().replace("</robot>", joints + "</robot>"))
     (w,) = [w for w in record if w.category is MimicWarning]
     assert "and 36 more" in str(w.message) and len(str(w.message)) < 1000
+
+
+def test_the_mimic_warning_is_said_once_per_file_and_process():
+    import subprocess
+    import sys
+
+    code = "import manip\nfor _ in range(3):\n    manip.Robot.load('panda')\n"
+    err = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300).stderr
+    assert err.count("MimicWarning") == 1, err
