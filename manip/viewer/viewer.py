@@ -35,6 +35,7 @@ from ..sim import SimResult
 from ..trajectory import Trajectory
 from ..urdf.geometry import build_geometry
 from . import drawing as _shapes
+from . import page as _page
 from . import teach as _teach
 from .server import Server
 
@@ -74,10 +75,12 @@ class Viewer:
 
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat's own "You can open ..." banner
             self.meshcat = meshcat.Visualizer(zmq_url=self._server.zmq_url)
-        self._viz = MeshcatVisualizer(robot.model, self.visual_model, self.visual_model)
+        # no collision model: Pinocchio would draw every mesh a second time, hidden (half the page)
+        self._viz = MeshcatVisualizer(robot.model, None, self.visual_model)
         self._viz.initViewer(viewer=self.meshcat, loadModel=False)
         self._root = robot.name or "robot"
         self._viz.loadViewerModel(rootNodeName=self._root)
+        self._compact_meshes()
         self._visual_data = self.visual_model.createData()
         self._data = robot.model.createData()
         self._frames: dict[str, int] = {}  # frames drawn by show_frames: node name -> frame id
@@ -92,6 +95,23 @@ class Viewer:
             print(f"MeshCat viewer of {robot.name}: {self.url}")
         if open:
             webbrowser.open(self.url, new=2)
+
+    def _compact_meshes(self) -> None:
+        """Each Collada visual redrawn as indexed, quantized meshes (:mod:`.meshes`: the same
+        triangles and colours, a quarter of the bytes, no XML to parse in the page); a file outside
+        the subset read there keeps Pinocchio's Collada object."""
+        from . import meshes
+
+        cache: dict[str, dict | None] = {}
+        for obj in self.visual_model.geometryObjects:
+            path = getattr(obj, "meshPath", "")
+            if not path.lower().endswith(".dae") or getattr(obj, "overrideMaterial", False):
+                continue
+            if path not in cache:
+                cache[path] = meshes.collada_object(path)
+            if cache[path] is not None:
+                node = self.meshcat[self._viz.getViewerNodeName(obj, self._pin.GeometryType.VISUAL)]
+                node.window.send(_SetObject(node.path.lower(), cache[path]))
 
     # ---------------------------------------------------------------- basics
 
@@ -328,7 +348,7 @@ class Viewer:
 
     def static_html(self) -> str:
         """One self-contained HTML page of the current scene (animation included), usable offline."""
-        page = self.meshcat.static_html()
+        page = _page.compact(self.meshcat.static_html())
         target = [float(x) for x in _shapes.y_up(self._target)]
         x, y, z = target
         script = (
@@ -367,6 +387,17 @@ class Viewer:
         offline and in a saved notebook; the live view stays at :attr:`url`)."""
         page = html.escape(self.static_html(), quote=True)
         return f'<iframe srcdoc="{page}" style="width: 100%; height: 480px; border: 0"></iframe>'
+
+
+class _SetObject:
+    """A ``set_object`` command of a ready three.js JSON object (meshcat-python's ``window.send``
+    takes anything with ``lower()``)."""
+
+    def __init__(self, path: str, obj: dict):
+        self.path, self.obj = path, obj
+
+    def lower(self) -> dict:
+        return {"type": "set_object", "path": self.path, "object": self.obj}
 
 
 def _visual_model(robot, pin):

@@ -128,9 +128,13 @@ def _loaded(browser, html_path, timeout: float, viewport: dict | None = None):
     """A new page of ``browser`` showing the saved MeshCat page once it has handled all its commands."""
     page = browser.new_page(viewport=viewport) if viewport else browser.new_page()
     page.add_init_script(_COUNT_COMMANDS)
-    commands = Path(html_path).read_text().count("viewer.handle_command_bytearray(")
+    text = Path(html_path).read_text()
     page.goto(Path(html_path).resolve().as_uri(), timeout=timeout * 1000)
-    page.wait_for_function(f"window.__manip_handled >= {commands}", timeout=timeout * 1000)
+    if 'id="manip-scene"' in text:  # manip's packed scene (manip.viewer.page) says when it is done
+        page.wait_for_function("window.manipLoaded === true", timeout=timeout * 1000)
+    else:
+        commands = text.count("viewer.handle_command_bytearray(")
+        page.wait_for_function(f"window.__manip_handled >= {commands}", timeout=timeout * 1000)
     return page
 
 
