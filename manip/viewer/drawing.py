@@ -59,14 +59,17 @@ def mesh_geometry(ob):
     return loader.from_file(ob.path)
 
 
-def stacking(robot, frames: list[str]) -> dict[str, int]:
-    """Per frame, how many of the frames before it share its origin at every configuration (tested at
-    the neutral pose and two random ones: the DH structure, like a spherical wrist's, not a pose)."""
+def stacking(robot, frames: list[str], near: float = 1e-9) -> dict[str, int]:
+    """Per frame, how many of the frames before it lie within ``near`` [m] of its origin at every
+    configuration (tested at the neutral pose and two random ones: the DH structure, like a spherical
+    wrist's, not a pose): their labels would cover one another, so they are stacked."""
     Q = [robot.neutral(), *robot.random_q(np.random.default_rng(0), 2)]
     origins = {name: np.array([robot.fk(q, frame=name)[:3, 3] for q in Q]) for name in frames}
     out: dict[str, int] = {}
     for k, name in enumerate(frames):
-        out[name] = int(sum(np.abs(origins[name] - origins[other]).max() < 1e-9 for other in frames[:k]))
+        out[name] = int(
+            sum(np.linalg.norm(origins[name] - origins[other], axis=1).max() < near for other in frames[:k])
+        )
     return out
 
 
@@ -77,16 +80,76 @@ def frame_label(name: str) -> str:
     return "{tool}" if name == "tool" else name
 
 
-def label_png(text: str) -> bytes:
-    """A label as a PNG (dark text on transparent), for a texture."""
+def label_png(text: str, width: int = 256) -> bytes:
+    """A label as a PNG: dark text on a white rounded plate (readable on the blue background and on
+    the robot's grey links), ``width`` x 128 pixels, for a texture."""
     from PIL import Image, ImageDraw, ImageFont
 
-    font = ImageFont.load_default(size=96) if hasattr(ImageFont, "load_default") else None
-    img = Image.new("RGBA", (256, 128), (255, 255, 255, 0))
-    ImageDraw.Draw(img).text((128, 64), text, fill=(20, 20, 20, 255), font=font, anchor="mm")
+    font = ImageFont.load_default(size=80)
+    img = Image.new("RGBA", (width, 128), (255, 255, 255, 0))
+    draw = ImageDraw.Draw(img)
+    draw.rounded_rectangle((4, 14, width - 5, 113), radius=24, fill=(255, 255, 255, 215))
+    draw.text((width // 2, 64), text, fill=(20, 20, 20, 255), font=font, anchor="mm")
     buf = io.BytesIO()
     img.save(buf, format="PNG")
     return buf.getvalue()
+
+
+def label_width(text: str) -> int:
+    """The PNG width [px] that fits ``text`` at the label's font (128 px high)."""
+    return 256 if len(text) <= 5 else min(64 * ((len(text) * 48 + 80) // 64 + 1), 1024)
+
+
+def sprite(text: str) -> tuple[dict, float]:
+    """(meshcat ``set_object`` payload of a three.js Sprite showing ``text``, its width / height): a
+    label that always faces the camera, drawn over the robot (no depth test) so it is never hidden
+    inside a link. Its size is the node's scale (x: width, y: height, world metres)."""
+    import base64
+    import uuid
+
+    width = label_width(text)
+    png = base64.b64encode(label_png(text, width)).decode("ascii")
+    image, texture, material = (str(uuid.uuid4()) for _ in range(3))
+    payload = {
+        "metadata": {"version": 4.5, "type": "Object"},
+        "geometries": [],
+        "images": [{"uuid": image, "url": "data:image/png;base64," + png}],
+        "textures": [{"uuid": texture, "image": image, "wrap": [1001, 1001], "repeat": [1, 1]}],
+        "materials": [
+            {"uuid": material, "type": "SpriteMaterial", "map": texture, "transparent": True, "depthTest": False}
+        ],
+        "object": {"uuid": str(uuid.uuid4()), "type": "Sprite", "material": material, "renderOrder": 10},
+    }
+    return payload, width / 128
+
+
+def label_pose(origin, up: float, height: float, aspect: float) -> np.ndarray:
+    """The 4x4 of a label node: at ``origin`` [m, world] raised ``up`` [m] along world z (a stack of
+    labels at one origin reads top to bottom whatever the frames' orientation), scaled to the
+    sprite's size ``height`` [m] x ``aspect``."""
+    T = np.diag([aspect * height, height, 1.0, 1.0])
+    T[:3, 3] = np.asarray(origin, dtype=float) + [0.0, 0.0, up]
+    return T
+
+
+#: Obstacle colours by index (matplotlib's tab10 without its grey and the robot's orange: tell the
+#: obstacles apart, and from the robot)
+PALETTE = (0x1F77B4, 0x2CA02C, 0xD62728, 0x9467BD, 0x8C564B, 0xE377C2, 0xBCBD22, 0x17BECF)
+
+
+def floor_grid(meshcat, reach: float) -> None:
+    """meshcat's floor grid (z = 0) scaled to the robot: its 20 m of 0.5 m cells left a 1 m robot
+    standing on two lines, the rest bunched up at the horizon; here cells of about an eighth of the
+    reach (1, 2 or 5 x 10^k m), 40 of them across, so the floor reads at the default camera."""
+    cell = _nice(reach / 8)
+    s = cell / 0.5  # meshcat's GridHelper(20, 40): 40 cells of 0.5 m
+    meshcat["/Grid"].set_transform(np.diag([s, s, s, 1.0]))
+
+
+def _nice(x: float) -> float:
+    k = np.floor(np.log10(x))
+    m = x / 10**k
+    return float((1 if m < 1.5 else 2 if m < 3.5 else 5 if m < 7.5 else 10) * 10**k)
 
 
 def translate_x(x: float) -> np.ndarray:

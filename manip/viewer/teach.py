@@ -20,10 +20,12 @@ from ..errors import RobotError
 _PANEL = (Path(__file__).with_name("teach_panel.html")).read_text(encoding="utf-8")  # the panel's HTML, CSS and JS
 
 
-def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bool, q, pin) -> dict:
+def kinematics(robot, visual_model, node_name, frames: dict, labels: dict, obstacles_shown: bool, q, pin) -> dict:
     """The kinematic tree the page's FK needs: per joint its parent, placement, type and axis (from
-    its motion subspace), limits and starting value; per visual (and drawn frame) its joint and
-    placement; the end effector; the DH table and named poses; the manipulability's reference."""
+    its motion subspace), limits and starting value; per visual (and drawn frame, and frame label:
+    ``labels`` maps its node to (frame, rise, height, aspect)) its joint and placement; the end
+    effector; the DH table and named poses; the manipulability's reference; why the start is not
+    the neutral pose, when it is not."""
     # One function of 70-odd lines on purpose: it writes one JSON document for the page's script, field
     # by field in the order the page reads them; its parts share the model, its data and the q start.
     model = robot.model
@@ -74,6 +76,16 @@ def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bo
         visuals.append(
             {"path": f"frames/{name}", "joint": int(f.parentJoint), "M": f.placement.homogeneous.ravel().tolist()}
         )
+    for path, (name, up, height, aspect) in labels.items():
+        f = model.frames[frames[name]]
+        visuals.append(
+            {
+                "path": path,
+                "joint": int(f.parentJoint),
+                "M": f.placement.homogeneous.ravel().tolist(),
+                "label": [up, height, aspect],
+            }
+        )
     ee = model.frames[robot.frame_id()]
     poses = {}
     if robot.table is not None:
@@ -96,8 +108,34 @@ def kinematics(robot, visual_model, node_name, frames: dict, obstacles_shown: bo
         "toggles": (["frames"] if frames else []) + (["obstacles"] if obstacles_shown else []),
         "near": 1e-3,
         "w_ref": float(np.median(w)) or 1.0,
+        "start_note": start_note(robot, q),
     }
     return kinematics
+
+
+def start_note(robot, q) -> str:
+    """Why the page starts where it does, when that is not the neutral pose: the joints whose
+    neutral value lies outside their limits, moved to the middle of their range (``Robot.home``);
+    "" when the start is the neutral pose."""
+    neutral = robot.neutral()
+    q = np.asarray(q, dtype=float)
+    if np.allclose(q, neutral, atol=1e-12):
+        return ""
+    model = robot.model
+    outside = [
+        model.names[j]
+        for j in range(1, model.njoints)
+        for i in range(model.joints[j].idx_q, model.joints[j].idx_q + model.joints[j].nq)
+        if not (robot.lower[i] - 1e-12 <= neutral[i] <= robot.upper[i] + 1e-12)
+    ]
+    outside = list(dict.fromkeys(outside))
+    if outside and np.allclose(q, robot.home(), atol=1e-12):
+        return (
+            "Starts at the home pose, not the neutral one (all zeros): the neutral value of "
+            + ", ".join(outside)
+            + " lies outside its limits, so it starts at the middle of its range."
+        )
+    return "Starts at the configuration given, not the neutral one."
 
 
 def script_json(data) -> str:

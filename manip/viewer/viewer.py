@@ -84,10 +84,13 @@ class Viewer:
         self._visual_data = self.visual_model.createData()
         self._data = robot.model.createData()
         self._frames: dict[str, int] = {}  # frames drawn by show_frames: node name -> frame id
+        # the frames' labels: node -> (frame, rise [m], height [m], width / height)
+        self._labels: dict[str, tuple[str, float, float, float]] = {}
         self._obstacles_shown = False
         self.set_camera()
+        _shapes.floor_grid(self.meshcat, _shapes.reach(robot))
         self.display(
-            robot.neutral()
+            robot.home()
             if robot.table is None or not robot.table.configurations
             else np.array(next(iter(robot.table.configurations.values())))
         )
@@ -163,10 +166,13 @@ class Viewer:
             return {}
         pin, model = self._pin, self.robot.model
         pin.forwardKinematics(model, self._data, q)
-        return {
+        out = {
             f"frames/{name}": pin.updateFramePlacement(model, self._data, fid).homogeneous
             for name, fid in self._frames.items()
         }
+        for path, (name, up, height, aspect) in self._labels.items():
+            out[path] = _shapes.label_pose(out[f"frames/{name}"][:3, 3], up, height, aspect)
+        return out
 
     def _transforms(self, q) -> dict[str, np.ndarray]:
         pin = self._pin
@@ -192,7 +198,7 @@ class Viewer:
         :meth:`play` move them with the robot. The "frames" entry of MeshCat's controls hides them."""
         import meshcat.geometry as g
 
-        q = self.robot.neutral() if q is None else self.robot.check_q(q)
+        q = self.robot.home() if q is None else self.robot.check_q(q)
         if frames is None:
             frames = (
                 [f"link{i}" for i in range(self.robot.table.n + 1)] + ["tool"]
@@ -205,7 +211,7 @@ class Viewer:
         for name in frames:
             if name not in known:
                 raise FrameNotFound(name, known)
-        stack = _shapes.stacking(self.robot, frames)
+        stack = _shapes.stacking(self.robot, frames, near=length)  # labels a frame's length apart or less
         for name in frames:
             base = f"frames/{name}"
             axes = (("x", 0xE03030, _shapes.ROT_Y_TO_X), ("y", 0x30B030, np.eye(4)), ("z", 0x3060E0, _shapes.Y_TO_Z))
@@ -215,29 +221,32 @@ class Viewer:
                 T = R.copy()
                 T[:3, 3] = R[:3, :3] @ np.array([0.0, 0.5 * length, 0.0])
                 node.set_transform(T)
-            label = self.meshcat[f"{base}/label"]
-            label.set_object(
-                g.Box([0.6 * length, 0.001, 0.3 * length]),
-                g.MeshBasicMaterial(
-                    map=g.ImageTexture(g.PngImage(_shapes.label_png(_shapes.frame_label(name)))), transparent=True
-                ),
-            )
-            # frames that share an origin (the Puma's {4} {5} {6} at the wrist) stack their labels
-            up = (0.3 + 0.35 * stack[name]) * length
-            label.set_transform(_shapes.translate_z(up) @ _shapes.translate_x(0.45 * length))
+            # a sprite facing the camera, stacked along world z when frames share an origin (the
+            # Puma's {4} {5} {6} at the wrist), beside the origin rather than on it
+            payload, aspect = _shapes.sprite(_shapes.frame_label(name))
+            node = self.meshcat[f"frames/labels/{name}"]
+            node.window.send(_SetObject(node.path.lower(), payload))
+            self._labels[f"frames/labels/{name}"] = (name, (0.3 + 0.4 * stack[name]) * length, 0.34 * length, aspect)
             self._frames[name] = self.robot.frame_id(name)
         for path, T in self._frame_poses(q).items():
             self.meshcat[path].set_transform(T)
 
-    def show_scene(self, scene: Scene, color: int = 0xB07D48, opacity: float = 0.7) -> None:
-        """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
+    def show_scene(
+        self, scene: Scene, color: int | None = None, opacity: float = 0.7, labels: bool = True
+    ) -> None:
+        """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`),
+        each in its own colour (:data:`~.drawing.PALETTE` by obstacle index, or ``color`` for all)
+        and, with ``labels``, its name above it (a label facing the camera)."""
         import meshcat.geometry as g
 
         if not hasattr(scene, "obstacles"):
             raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__, scene)
         self._obstacles_shown = self._obstacles_shown or bool(scene.obstacles)
-        for ob in scene.obstacles.values():
-            material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1.0)
+        for k, ob in enumerate(scene.obstacles.values()):
+            shade = _shapes.PALETTE[k % len(_shapes.PALETTE)] if color is None else int(color)
+            material = g.MeshLambertMaterial(color=shade, opacity=opacity, transparent=opacity < 1.0)
+            if labels:
+                self._obstacle_label(ob)
             node, T = self.meshcat[f"obstacles/{ob.name}"], np.array(ob.T)
             if ob.kind == "box":
                 node.set_object(g.Box(list(ob.size)), material)
@@ -259,6 +268,17 @@ class Viewer:
                 node.set_object(_shapes.mesh_geometry(ob), material)
                 T = T @ np.diag([*ob.scale, 1.0])
             node.set_transform(T)
+
+    def _obstacle_label(self, ob) -> None:
+        """The obstacle's name on a sprite above its centre (a plane's: above its point nearest the
+        robot's base), a label as high as a frame's."""
+        payload, aspect = _shapes.sprite(ob.name)
+        node = self.meshcat[f"obstacles/labels/{ob.name}"]
+        node.window.send(_SetObject(node.path.lower(), payload))
+        height = 0.05 * _shapes.reach(self.robot)
+        T = np.array(ob.T)
+        top = T[:3, 3] + [0.0, 0.0, _half_height(ob) + 0.8 * height]
+        node.set_transform(_shapes.label_pose(top, 0.0, height, aspect))
 
     def highlight(self, scene: Scene, q: ArrayLike, color: int = 0xFF2222) -> list[tuple[str, str]]:
         """Show the robot at q with its colliding links drawn over in translucent red (a copy of each of
@@ -365,17 +385,21 @@ class Viewer:
 
     def teach(self, q: ArrayLike | None = None) -> str:
         """The teach page: this viewer's scene as one self-contained HTML page with a slider (and a
-        number box) per joint within its limits, in deg or m; the end effector's pose read out live
-        (position, the notes' X-Y-Z fixed angles, the 4x4 matrix); the named poses as buttons; the
+        number box) per joint within its limits, in deg or m, starting at ``q`` (default: the robot's
+        :meth:`~manip.robot.Robot.home`, the panel saying why when it is not the neutral pose); the
+        end effector's pose read out live (position, the X-Y-Z fixed angles by
+        :func:`~manip.spatial.rot_to_euler`'s convention, gimbal lock included, as ``manip fk``
+        prints them; the 4x4 matrix); the named poses as buttons; the
         DH table of a DH robot; the manipulability and a "near a singularity" flag; the frames and
         obstacles drawn here toggled. Forward kinematics runs in the page, from the model's kinematic
         tree exported here: no server is needed (``manip teach ROBOT``)."""
-        q = self.robot.neutral() if q is None else self.robot.check_q(q)
+        q = self.robot.home() if q is None else self.robot.check_q(q)
         kinematics = _teach.kinematics(
             self.robot,
             self.visual_model,
             self._viz.getViewerNodeName,
             self._frames,
+            self._labels,
             self._obstacles_shown,
             q,
             self._pin,
@@ -387,6 +411,20 @@ class Viewer:
         offline and in a saved notebook; the live view stays at :attr:`url`)."""
         page = html.escape(self.static_html(), quote=True)
         return f'<iframe srcdoc="{page}" style="width: 100%; height: 480px; border: 0"></iframe>'
+
+
+def _half_height(ob) -> float:
+    """How far an obstacle reaches above its centre along world z [m] (a bound for a label's place)."""
+    size = np.asarray(ob.size, dtype=float)
+    if ob.kind == "box":
+        return float(0.5 * np.abs(np.array(ob.T)[2, :3]) @ size)
+    if ob.kind == "sphere":
+        return float(size[0])
+    if ob.kind in ("cylinder", "capsule"):
+        return float(size[0] + 0.5 * size[1])
+    if ob.kind == "plane":
+        return 0.0
+    return float(np.max(np.abs(size))) if size.size else 0.1
 
 
 class _SetObject:
