@@ -151,6 +151,8 @@ def _parts(root):
     effects = {e.get("id"): e for e in root.iter(f"{_NS}effect")}
     scene = root.find(f"{_NS}scene/{_NS}instance_visual_scene")
     scenes = {s.get("id"): s for s in root.iter(f"{_NS}visual_scene")}
+    if not scenes:
+        raise _Unsupported("no visual scene")
     top = scenes[scene.get("url").lstrip("#")] if scene is not None else next(iter(scenes.values()))
 
     def walk(node, T):

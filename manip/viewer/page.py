@@ -19,7 +19,7 @@ _COMMAND = re.compile(
     r"\.then\(res => res\.arrayBuffer\(\)\)\s*"
     r"\.then\(buffer => viewer\.handle_command_bytearray\(new Uint8Array\(buffer\)\)\);"
 )
-_SHARED = 4096  # payloads this long or longer (bytes) are stored once
+_SHARED = 512  # payloads this long or longer (bytes) are stored once
 
 _LOADER = """<script type="application/octet-stream" id="manip-scene">%(data)s</script>
 <script type="application/json" id="manip-scene-spans">%(spans)s</script>
