@@ -4,8 +4,10 @@ manip's axes. meshcat and PIL are imported where they are used."""
 
 from __future__ import annotations
 
+import base64
 import io
 import os
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -104,9 +106,6 @@ def sprite(text: str) -> tuple[dict, float]:
     """(meshcat ``set_object`` payload of a three.js Sprite showing ``text``, its width / height): a
     label that always faces the camera, drawn over the robot (no depth test) so it is never hidden
     inside a link. Its size is the node's scale (x: width, y: height, world metres)."""
-    import base64
-    import uuid
-
     width = label_width(text)
     png = base64.b64encode(label_png(text, width)).decode("ascii")
     image, texture, material = (str(uuid.uuid4()) for _ in range(3))

@@ -20,6 +20,8 @@ import uuid
 from pathlib import Path
 
 import numpy as np
+import umsgpack
+from lxml import etree
 
 _NS = "{http://www.collada.org/2005/11/COLLADASchema}"
 
@@ -27,8 +29,6 @@ _NS = "{http://www.collada.org/2005/11/COLLADASchema}"
 def collada_object(path: str | Path) -> dict | None:
     """meshcat's ``set_object`` payload (three.js JSON, a Group with one Mesh per material) of the
     Collada file ``path``, or None when the file uses something outside the subset read here."""
-    from lxml import etree
-
     parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False, huge_tree=True)
     try:
         root = etree.parse(str(path), parser).getroot()
@@ -58,7 +58,12 @@ def collada_object(path: str | Path) -> dict | None:
                 "matrix": (matrix @ dequantize).T.ravel().tolist(),  # three.js: column-major
             }
         )
-    out["object"] = {"uuid": str(uuid.uuid4()), "type": "Group", "children": children, "matrix": np.eye(4).ravel().tolist()}
+    out["object"] = {
+        "uuid": str(uuid.uuid4()),
+        "type": "Group",
+        "children": children,
+        "matrix": np.eye(4).ravel().tolist(),
+    }
     return out
 
 
@@ -100,7 +105,9 @@ def _primitives(mesh):
             vcount = tag.find(f"{_NS}vcount")
             if vcount is not None and set((vcount.text or "").split()) - {"3"}:
                 raise _Unsupported("polygons")
-        inputs = {i.get("semantic"): (int(i.get("offset")), i.get("source").lstrip("#")) for i in tag.iter(f"{_NS}input")}
+        inputs = {
+            i.get("semantic"): (int(i.get("offset")), i.get("source").lstrip("#")) for i in tag.iter(f"{_NS}input")
+        }
         if set(inputs) - {"VERTEX", "NORMAL", "TEXCOORD"} or "VERTEX" not in inputs:
             raise _Unsupported("inputs")
         width = 1 + max(o for o, _ in inputs.values())
@@ -147,7 +154,9 @@ def _parts(root):
     """(positions, triangles, normals, material JSON, 4x4 placement) per drawn primitive of the
     file's visual scene (every node's matrices applied, as three.js's ColladaLoader does)."""
     geometries = {g.get("id"): g.find(f"{_NS}mesh") for g in root.iter(f"{_NS}geometry")}
-    materials = {m.get("id"): m.find(f"{_NS}instance_effect").get("url").lstrip("#") for m in root.iter(f"{_NS}material")}
+    materials = {
+        m.get("id"): m.find(f"{_NS}instance_effect").get("url").lstrip("#") for m in root.iter(f"{_NS}material")
+    }
     effects = {e.get("id"): e for e in root.iter(f"{_NS}effect")}
     scene = root.find(f"{_NS}scene/{_NS}instance_visual_scene")
     scenes = {s.get("id"): s for s in root.iter(f"{_NS}visual_scene")}
@@ -164,9 +173,7 @@ def _parts(root):
                 mesh = geometries[child.get("url").lstrip("#")]
                 if mesh is None:
                     raise _Unsupported("not a mesh")
-                bound = {
-                    im.get("symbol"): im.get("target").lstrip("#") for im in child.iter(f"{_NS}instance_material")
-                }
+                bound = {im.get("symbol"): im.get("target").lstrip("#") for im in child.iter(f"{_NS}instance_material")}
                 for symbol, positions, triangles, normals in _primitives(mesh):
                     target = bound.get(symbol)
                     effect = effects[materials[target]] if target in materials else None
@@ -217,7 +224,10 @@ def _material(effect) -> dict:
     opacity = _opacity(params)
     if opacity < 1.0:
         out.update(opacity=opacity, transparent=True)
-    if effect.find(f".//{_NS}double_sided") is not None and (effect.find(f".//{_NS}double_sided").text or "").strip() == "1":
+    if (
+        effect.find(f".//{_NS}double_sided") is not None
+        and (effect.find(f".//{_NS}double_sided").text or "").strip() == "1"
+    ):
         out["side"] = 2
     return out
 
@@ -244,8 +254,6 @@ def _opacity(params) -> float:
 def _geometry(positions: np.ndarray, triangles: np.ndarray, normals: np.ndarray | None):
     """(BufferGeometry JSON, 4x4 dequantization, flat?) of the triangles: the vertices used, as int16
     over their bounding box; normals dropped when each triangle has one (flat shading)."""
-    import umsgpack
-
     flat = normals is None or bool(np.all(np.abs(normals - normals[:, :1]).max(axis=(1, 2)) < 1e-6))
     if flat:
         used, index = np.unique(triangles.ravel(), return_inverse=True)
@@ -275,13 +283,22 @@ def _geometry(positions: np.ndarray, triangles: np.ndarray, normals: np.ndarray 
         # the quantized part is the real one scaled by 1/half per axis: its normals are N * half
         M = N * half
         n = np.round(M / np.linalg.norm(M, axis=1, keepdims=True).clip(1e-12) * 127).astype(np.int8)
-        attributes["normal"] = {"itemSize": 3, "type": "Int8Array", "array": umsgpack.Ext(0x11, n.tobytes()), "normalized": True}
+        attributes["normal"] = {
+            "itemSize": 3,
+            "type": "Int8Array",
+            "array": umsgpack.Ext(0x11, n.tobytes()),
+            "normalized": True,
+        }
     geometry = {
         "uuid": str(uuid.uuid4()),
         "type": "BufferGeometry",
         "data": {
             "attributes": attributes,
-            "index": {"itemSize": 1, "type": name, "array": umsgpack.Ext(code, index.astype(index_dtype).ravel().tobytes())},
+            "index": {
+                "itemSize": 1,
+                "type": name,
+                "array": umsgpack.Ext(code, index.astype(index_dtype).ravel().tobytes()),
+            },
         },
     }
     return geometry, dequantize, flat

@@ -14,6 +14,8 @@ import hashlib
 import json
 import re
 
+import umsgpack
+
 _COMMAND = re.compile(
     r'fetch\("data:application/octet-binary;base64,([A-Za-z0-9+/=]*)"\)\s*'
     r"\.then\(res => res\.arrayBuffer\(\)\)\s*"
@@ -48,8 +50,6 @@ _LOADER = """<script type="application/octet-stream" id="manip-scene">%(data)s</
 def _payloads(value, out: list[bytes]) -> None:
     """The long strings and byte blocks inside an unpacked msgpack value (what the packed command
     holds verbatim: a str's UTF-8 bytes, a bin's or an ext's bytes)."""
-    import umsgpack
-
     if isinstance(value, dict):
         for v in value.values():
             _payloads(v, out)
@@ -67,8 +67,6 @@ def _payloads(value, out: list[bytes]) -> None:
 def pack(commands: list[bytes]) -> tuple[bytes, list[list[list[int]]]]:
     """(one buffer, per command its spans [offset, length] in the buffer): each command is the
     concatenation of its spans; a long payload found in several commands is in the buffer once."""
-    import umsgpack
-
     buffer = bytearray()
     shared: dict[bytes, int] = {}  # digest -> offset
     table = []

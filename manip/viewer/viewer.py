@@ -35,6 +35,7 @@ from ..sim import SimResult
 from ..trajectory import Trajectory
 from ..urdf.geometry import build_geometry
 from . import drawing as _shapes
+from . import meshes as _meshes
 from . import page as _page
 from . import teach as _teach
 from .server import Server
@@ -103,15 +104,13 @@ class Viewer:
         """Each Collada visual redrawn as indexed, quantized meshes (:mod:`.meshes`: the same
         triangles and colours, a quarter of the bytes, no XML to parse in the page); a file outside
         the subset read there keeps Pinocchio's Collada object."""
-        from . import meshes
-
         cache: dict[str, dict | None] = {}
         for obj in self.visual_model.geometryObjects:
             path = getattr(obj, "meshPath", "")
             if not path.lower().endswith(".dae") or getattr(obj, "overrideMaterial", False):
                 continue
             if path not in cache:
-                cache[path] = meshes.collada_object(path)
+                cache[path] = _meshes.collada_object(path)
             if cache[path] is not None:
                 node = self.meshcat[self._viz.getViewerNodeName(obj, self._pin.GeometryType.VISUAL)]
                 node.window.send(_SetObject(node.path.lower(), cache[path]))
@@ -231,9 +230,7 @@ class Viewer:
         for path, T in self._frame_poses(q).items():
             self.meshcat[path].set_transform(T)
 
-    def show_scene(
-        self, scene: Scene, color: int | None = None, opacity: float = 0.7, labels: bool = True
-    ) -> None:
+    def show_scene(self, scene: Scene, color: int | None = None, opacity: float = 0.7, labels: bool = True) -> None:
         """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`),
         each in its own colour (:data:`~.drawing.PALETTE` by obstacle index, or ``color`` for all)
         and, with ``labels``, its name above it (a label facing the camera)."""

@@ -140,7 +140,11 @@ def test_panda_pages_are_small_and_load(tmp_path):
     commands = _commands(moving)
     unpacked = [umsgpack.unpackb(c) for c in commands]
     assert not any("/collisions/" in u.get("path", "") for u in unpacked)
-    fingers = [c for c, u in zip(commands, unpacked, strict=True) if u["type"] == "set_object" and u["path"].endswith("finger_0")]
+    fingers = [
+        c
+        for c, u in zip(commands, unpacked, strict=True)
+        if u["type"] == "set_object" and u["path"].endswith("finger_0")
+    ]
     assert len(fingers) == 2
     buffer = gzip.decompress(base64.b64decode(re.search(r'id="manip-scene">([^<]*)<', moving).group(1)))
     big = max(_meshes_payloads(fingers[0]), key=len)

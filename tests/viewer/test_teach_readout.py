@@ -91,3 +91,13 @@ def test_the_page_reads_angles_as_rot_to_euler_does(tmp_path, capsys):
     np.testing.assert_allclose(qn_angles, rot_to_euler(T_qn[:3, :3], "xyz", on_degenerate="ignore"), atol=1e-12)
     assert cli.main(["fk", "puma560", "--pose", "qn"]) == 0
     assert "[0.0, 90.0, 0.0]" in capsys.readouterr().out
+
+
+def test_the_start_note_says_why_the_start_is_not_neutral():
+    from manip.viewer import teach as _teach
+
+    panda, puma = Robot.load("panda"), Robot.load("puma560")
+    note = _teach.start_note(panda, panda.home())
+    assert "panda_joint4" in note and "outside its limits" in note and "panda_joint1" not in note
+    assert _teach.start_note(puma, puma.home()) == ""  # the Puma's neutral pose is inside its limits
+    assert "given" in _teach.start_note(puma, puma.table.configurations["qr"])
