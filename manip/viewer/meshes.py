@@ -35,7 +35,7 @@ def collada_object(path: str | Path) -> dict | None:
         if root.find(f"{_NS}library_images/{_NS}image") is not None or root.find(f".//{_NS}instance_node") is not None:
             return None
         parts = list(_parts(root))
-    except (etree.XMLSyntaxError, OSError, KeyError, ValueError, IndexError, _Unsupported):
+    except (etree.XMLSyntaxError, OSError, KeyError, ValueError, IndexError, TypeError, AttributeError):
         return None
     if not parts:
         return None
@@ -67,10 +67,6 @@ def collada_object(path: str | Path) -> dict | None:
     return out
 
 
-class _Unsupported(Exception):
-    pass
-
-
 def _floats(el) -> np.ndarray:
     return np.array((el.text or "").split(), dtype=float)
 
@@ -100,16 +96,16 @@ def _primitives(mesh):
         if name in ("source", "vertices", "extra", "lines", "linestrips"):
             continue  # lines: meshcat draws a Collada file's meshes alone (its merge_geometries)
         if name not in ("triangles", "polylist"):
-            raise _Unsupported(name)
+            raise ValueError(f"unsupported Collada: {name}")
         if name == "polylist":
             vcount = tag.find(f"{_NS}vcount")
             if vcount is not None and set((vcount.text or "").split()) - {"3"}:
-                raise _Unsupported("polygons")
+                raise ValueError("unsupported Collada: polygons")
         inputs = {
             i.get("semantic"): (int(i.get("offset")), i.get("source").lstrip("#")) for i in tag.iter(f"{_NS}input")
         }
         if set(inputs) - {"VERTEX", "NORMAL", "TEXCOORD"} or "VERTEX" not in inputs:
-            raise _Unsupported("inputs")
+            raise ValueError("unsupported Collada: inputs")
         width = 1 + max(o for o, _ in inputs.values())
         p = np.array((tag.find(f"{_NS}p").text or "").split(), dtype=np.int64).reshape(-1, 3, width)
         offset, src = inputs["VERTEX"]
@@ -130,7 +126,7 @@ def _node_matrix(node) -> np.ndarray:
     T = np.eye(4)
     for el in node:
         name = etree_name(el)
-        v = _floats(el) if name in ("matrix", "translate", "rotate", "scale") else None
+        v = _floats(el) if name in ("matrix", "translate", "rotate", "scale") else np.zeros(0)
         if name == "matrix":
             T = T @ v.reshape(4, 4)
         elif name == "translate":
@@ -138,7 +134,7 @@ def _node_matrix(node) -> np.ndarray:
             M[:3, 3] = v
             T = T @ M
         elif name == "scale":
-            T = T @ np.diag([*v, 1.0])
+            T = T @ np.diag(np.append(v, 1.0))
         elif name == "rotate":
             axis, angle = v[:3] / np.linalg.norm(v[:3]), np.radians(v[3])
             K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
@@ -146,7 +142,7 @@ def _node_matrix(node) -> np.ndarray:
             M[:3, :3] = np.eye(3) + np.sin(angle) * K + (1 - np.cos(angle)) * K @ K
             T = T @ M
         elif name in ("lookat", "skew"):
-            raise _Unsupported(name)
+            raise ValueError(f"unsupported Collada: {name}")
     return T
 
 
@@ -161,7 +157,7 @@ def _parts(root):
     scene = root.find(f"{_NS}scene/{_NS}instance_visual_scene")
     scenes = {s.get("id"): s for s in root.iter(f"{_NS}visual_scene")}
     if not scenes:
-        raise _Unsupported("no visual scene")
+        raise ValueError("unsupported Collada: no visual scene")
     top = scenes[scene.get("url").lstrip("#")] if scene is not None else next(iter(scenes.values()))
 
     def walk(node, T):
@@ -172,7 +168,7 @@ def _parts(root):
             elif name == "instance_geometry":
                 mesh = geometries[child.get("url").lstrip("#")]
                 if mesh is None:
-                    raise _Unsupported("not a mesh")
+                    raise ValueError("unsupported Collada: not a mesh")
                 bound = {im.get("symbol"): im.get("target").lstrip("#") for im in child.iter(f"{_NS}instance_material")}
                 for symbol, positions, triangles, normals in _primitives(mesh):
                     target = bound.get(symbol)
@@ -202,7 +198,7 @@ def _material(effect) -> dict:
     technique = effect.find(f"{_NS}profile_COMMON/{_NS}technique")
     shading = next((el for el in technique if etree_name(el) in ("phong", "blinn", "lambert", "constant")), None)
     if shading is None or effect.find(f".//{_NS}texture") is not None:
-        raise _Unsupported("shading")
+        raise ValueError("unsupported Collada: shading")
     kind = etree_name(shading)
     out: dict = {
         "type": {"phong": "MeshPhongMaterial", "blinn": "MeshPhongMaterial", "lambert": "MeshLambertMaterial"}.get(
@@ -260,7 +256,8 @@ def _geometry(positions: np.ndarray, triangles: np.ndarray, normals: np.ndarray 
         P = positions[used]
         N = None
     else:  # a smooth part: one vertex per (position, normal) corner
-        keys = np.concatenate([triangles.reshape(-1, 1).astype(float), np.round(normals.reshape(-1, 3), 6)], axis=1)
+        corners = np.asarray(normals, dtype=float).reshape(-1, 3)
+        keys = np.concatenate([triangles.reshape(-1, 1).astype(float), np.round(corners, 6)], axis=1)
         uniq, index = np.unique(keys, axis=0, return_inverse=True)
         P = positions[uniq[:, 0].astype(np.int64)]
         N = uniq[:, 1:]

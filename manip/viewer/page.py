@@ -71,7 +71,7 @@ def pack(commands: list[bytes]) -> tuple[bytes, list[list[list[int]]]]:
     shared: dict[bytes, int] = {}  # digest -> offset
     table = []
     for c in commands:
-        found = []
+        found: list[bytes] = []
         _payloads(umsgpack.unpackb(c), found)
         spans, at = [], 0
         for payload in sorted(set(found), key=lambda p: c.find(p)):

@@ -111,9 +111,10 @@ class Viewer:
                 continue
             if path not in cache:
                 cache[path] = _meshes.collada_object(path)
-            if cache[path] is not None:
+            compact = cache[path]
+            if compact is not None:
                 node = self.meshcat[self._viz.getViewerNodeName(obj, self._pin.GeometryType.VISUAL)]
-                node.window.send(_SetObject(node.path.lower(), cache[path]))
+                node.window.send(_SetObject(node.path.lower(), compact))
 
     # ---------------------------------------------------------------- basics
 
