@@ -108,4 +108,14 @@ def compact(page: str) -> str:
     return page[:start] + "</script>" + loader + "<script>" + page[end:]
 
 
-__all__ = ["compact", "pack"]
+def commands(page: str) -> list[bytes]:
+    """The drawing commands of a page written by :func:`compact`, in order (for tests and tools)."""
+    data = re.search(r'id="manip-scene">([^<]*)<', page)
+    spans = re.search(r'id="manip-scene-spans">([^<]*)<', page)
+    if data is None or spans is None:
+        return [base64.b64decode(m.group(1)) for m in _COMMAND.finditer(page)]
+    buffer = gzip.decompress(base64.b64decode(data.group(1)))
+    return [b"".join(buffer[o : o + n] for o, n in command) for command in json.loads(spans.group(1))]
+
+
+__all__ = ["commands", "compact", "pack"]

@@ -3,7 +3,7 @@
 One rule (:func:`manip.urdf.geometry.mesh_file`) for the meshes of URDFs and of scene files: inside the
 model's (scene's) folder, inside a ``package://NAME`` package (a folder with a package.xml), or inside
 a folder given in ``package_dirs``. The pages are searched for the secret's bytes, raw and in every
-base64 run (meshcat packs meshes as base64 msgpack); a positive control shows the search finds a mesh
+base64 run (meshcat packs meshes as base64 msgpack) and in a saved page's packed scene; a positive control shows the search finds a mesh
 that is allowed.
 """
 
@@ -33,6 +33,10 @@ def obj(marker: str) -> str:
 def leaks(page: str, marker: str) -> bool:
     """Whether ``marker`` is in the page, raw or inside any base64 run."""
     if marker in page:
+        return True
+    from manip.viewer import page as _page  # a saved page's scene: one gzip stream of its commands
+
+    if any(marker.encode() in command for command in _page.commands(page)):
         return True
     for run in re.findall(r"[A-Za-z0-9+/]{24,}={0,2}", page):
         for cut in range(4):  # a run may start inside a larger token: try each alignment

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import base64
 import gzip
-import json
 import re
 import time
 
@@ -114,13 +113,6 @@ def test_pack_rebuilds_every_command_and_stores_a_shared_payload_once():
     assert buffer.count(blob) == 1 and len(buffer) < len(blob) + 1000
 
 
-def _commands(html: str) -> list[bytes]:
-    data = re.search(r'id="manip-scene">([^<]*)<', html).group(1)
-    spans = json.loads(re.search(r'id="manip-scene-spans">([^<]*)<', html).group(1))
-    buffer = gzip.decompress(base64.b64decode(data))
-    return [b"".join(buffer[o : o + n] for o, n in s) for s in spans]
-
-
 @pytest.mark.slow
 def test_panda_pages_are_small_and_load(tmp_path):
     """The Panda's still, animated and teach pages: each under 3 MB (29 MB before), the animation
@@ -137,7 +129,7 @@ def test_panda_pages_are_small_and_load(tmp_path):
     sizes = {k: len(v.encode()) for k, v in {"still": still, "teach": teach, "moving": moving}.items()}
     assert max(sizes.values()) < 3.0e6, sizes
     assert sizes["moving"] - sizes["still"] < 0.1e6, sizes  # 121 frames of 11 transforms, compressed
-    commands = _commands(moving)
+    commands = _page.commands(moving)
     unpacked = [umsgpack.unpackb(c) for c in commands]
     assert not any("/collisions/" in u.get("path", "") for u in unpacked)
     fingers = [

@@ -403,9 +403,14 @@ def test_plots_and_the_viewer_show_a_map(tmp_path):
     with Viewer(Robot.load("planar3"), verbose=False) as viewer:
         bare = viewer.save_html(tmp_path / "bare.html").stat().st_size
         n = viewer.show_map(m)
-        page = viewer.save_html(tmp_path / "map.html").stat().st_size
+        page = viewer.save_html(tmp_path / "map.html")
     assert n == int((m.reachability > 0).sum()) > 100
-    assert page - bare > n * 24  # the page carries the points: 3 positions and 3 colours of 4 bytes each
+    assert page.stat().st_size > bare
+    # the page carries the points: 3 positions and 3 colours of 4 bytes each (compressed in the page)
+    from manip.viewer import page as _page
+
+    cloud = [c for c in _page.commands(page.read_text()) if b"maps/reachability" in c]
+    assert len(cloud) == 1 and len(cloud[0]) > n * 24
 
 
 def test_the_workspace_command_writes_the_map_its_plots_and_a_page(tmp_path, capsys):
