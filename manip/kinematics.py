@@ -60,7 +60,9 @@ def task_rows(task: Iterable[int] | str | None = None, argument: str = "task") -
             if m.shape != (6,) or not m.astype(bool).any():
                 raise ShapeError(argument, "6 booleans over [x y z rx ry rz], at least one True", m.tolist())
             return np.flatnonzero(m.astype(bool)).tolist()
-        idx = [int(r) for r in task]
+        if m.ndim != 1 or m.dtype.kind not in "iu":  # 1.7 is no row index (int() would truncate it)
+            raise TypeError
+        idx = [int(r) for r in m]
     except (TypeError, ValueError):
         raise ShapeError(argument, f"a task name ({', '.join(TASKS)}) or row indices", repr(task)) from None
     if not idx or any(r < 0 or r > 5 for r in idx) or len(set(idx)) != len(idx):

@@ -8,8 +8,9 @@ Exceeding one raises :class:`~manip.errors.SizeLimitError` naming the argument, 
 from __future__ import annotations
 
 import math
+import numbers
 
-from .errors import ShapeError, SizeLimitError
+from .errors import ArgumentError, ShapeError, SizeLimitError
 
 MAX_DH_JOINTS = 64  #: rows of a DH table
 MAX_URDF_JOINTS = 256  #: <joint> elements of a URDF (fixed ones included)
@@ -34,6 +35,20 @@ MAX_STEPS = 2_000_000  #: steps of one simulation (2000 s at 1 kHz)
 MAX_FPS = 1000.0  #: frames per second of an animation
 MAX_FRAMES = 100_000  #: frames of one animation
 
+#: poses of one Cartesian line (trajectory.cartesian_line's n): each is an IK solve (~50 us), so 100,000
+#: is about 5 s; 10**6 ran past a minute and 10**9 asked for 7.45 GiB
+MAX_CARTESIAN_POSES = 100_000
+#: obstacles of one Scene (added one by one or from a scene file): each adds a pair per robot link to
+#: every check; 1,000-10,000 ran past a minute
+MAX_OBSTACLES = 500
+#: [m or rad] the bounds of a verified tolerance (ik.solve's tol and rot_tol, the closed forms' tol):
+#: below MIN_TOLERANCE no double-precision pose can be verified (the rounding of a 1 m arm is 1e-16 m), above
+#: MAX_TOLERANCE (1 m, 1 rad, 57 deg) nothing is verified at all (tol = 1e300 overflowed)
+MIN_TOLERANCE, MAX_TOLERANCE = 1e-15, 1.0
+#: [rad or m] the largest |limit| of a joint that is sampled (Robot.random_q, workspace sampling, a plan's
+#: state space): 1e6 rad is 159,155 turns, 1e6 m a thousand km; +-1e308 overflowed numpy's uniform (its range is inf)
+MAX_LIMIT = 1e6
+
 #: [rad or m] how far past a joint limit a value still counts as inside it (:meth:`Robot.within_limits`):
 #: the rounding of an interpolated or retimed path, far below any joint's resolution
 LIMIT_SLACK = 1e-9
@@ -43,6 +58,20 @@ def check_count(argument: str, value, count: float, limit: float, what: str) -> 
     """Raise SizeLimitError if ``count`` (what ``argument = value`` asks for) is above ``limit``."""
     if not count <= limit:  # NaN is refused too
         raise SizeLimitError(argument, value, f"expected at most {_fmt(limit)} {what}, got {_fmt(count)}")
+
+
+def check_tolerance(argument: str, value) -> float:
+    """A verified tolerance in [:data:`MIN_TOLERANCE`, :data:`MAX_TOLERANCE`], as a float: ShapeError for
+    what is not a finite number, ArgumentError for one outside the interval."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ShapeError(argument, "a real number", value=value)
+    x = float(value)
+    expected = f"a tolerance in [{MIN_TOLERANCE:g}, {MAX_TOLERANCE:g}]"
+    if not math.isfinite(x):
+        raise ShapeError(argument, expected, value=value)
+    if not MIN_TOLERANCE <= x <= MAX_TOLERANCE:
+        raise ArgumentError(argument=argument, value=x, expected=expected)
+    return x
 
 
 def check_rate(argument: str, value, limit: float) -> float:
@@ -80,6 +109,12 @@ __all__ = [
     "MAX_STEPS",
     "MAX_FPS",
     "MAX_FRAMES",
+    "MAX_CARTESIAN_POSES",
+    "MAX_OBSTACLES",
+    "MIN_TOLERANCE",
+    "MAX_TOLERANCE",
+    "MAX_LIMIT",
     "check_count",
+    "check_tolerance",
     "check_rate",
 ]

@@ -12,10 +12,12 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
+import sys
+from typing import Any
 
 import numpy as np
 
-from ..errors import ArgumentError, ShapeError, URDFError
+from ..errors import ArgumentError, ArgumentTypeError, ShapeError, URDFError
 
 
 def _describe_bad(a: np.ndarray) -> str:
@@ -148,6 +150,61 @@ def read_only_arrays(cls):
 
     cls.__post_init__ = __post_init__
     return cls
+
+
+# ---------------------------------------------------------------- object arguments (one validator per kind)
+
+SEED_RULE = "a seed: None, a whole number >= 0 or a numpy.random.Generator"
+SEED_INT_RULE = "a seed: None or a whole number >= 0"
+
+
+def seed(x, name: str = "seed", generator: bool = True):
+    """The one check of a random seed: None (fresh entropy), a whole number >= 0 (a bool, a float,
+    NaN or a string is refused) or, with ``generator``, a ``numpy.random.Generator`` (returned as
+    given). Where a seed is cut into chunk seeds or handed to OMPL, ``generator=False``: a Generator
+    has no number to derive them from. ShapeError for what is not one, ArgumentError for a negative one."""
+    if x is None or (generator and isinstance(x, np.random.Generator)):
+        return x
+    if isinstance(x, bool) or not isinstance(x, (numbers.Integral, np.integer)):
+        raise ShapeError(name, SEED_RULE if generator else SEED_INT_RULE, value=x)
+    if int(x) < 0:
+        raise ArgumentError(argument=name, value=int(x), expected=SEED_RULE if generator else SEED_INT_RULE)
+    return int(x)
+
+
+def rng(x, name: str = "seed") -> np.random.Generator:
+    """``numpy.random.default_rng`` of a seed checked by :func:`seed`."""
+    return np.random.default_rng(seed(x, name))
+
+
+def instance(x, cls: type | tuple[type, ...], name: str, what: str, optional: bool = False):
+    """``x`` when it is an instance of ``cls`` (or None with ``optional``), else ArgumentTypeError
+    naming ``name`` and ``what`` was expected: the check of every result object or model argument."""
+    if (x is None and optional) or isinstance(x, cls):
+        return x
+    raise ArgumentTypeError(name, what + (" or None" if optional else ""), type(x).__name__, x)
+
+
+def _loaded(module: str, cls: str) -> Any:
+    """The class ``cls`` of ``module`` if that module is imported, else None. An object of a class
+    whose module was never imported cannot exist: a sibling layer checks the type without importing it."""
+    return getattr(sys.modules.get(module), cls, None)
+
+
+def scene(x, name: str = "scene", robot=None, optional: bool = True):
+    """The one check of a scene argument: a :class:`manip.collision.Scene` (built for ``robot``, when
+    given) or, with ``optional``, None. ArgumentTypeError for another object, ArgumentError for the
+    scene of another Robot object."""
+    cls = _loaded("manip.collision.scene", "Scene")
+    if x is None and optional:
+        return None
+    if cls is None or not isinstance(x, cls):
+        what = "a manip.collision.Scene" + (" or None" if optional else "")
+        raise ArgumentTypeError(name, what, type(x).__name__, x)
+    if robot is not None and x.robot is not robot:
+        expected = f"a Scene built for this Robot object ({robot.name!r}), not for another"
+        raise ArgumentError(argument=name, value=x, expected=expected)
+    return x
 
 
 # ---------------------------------------------------------------- names

@@ -28,7 +28,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
     p.add_argument("--scene", required=True, metavar="SCENE.yaml", help="the obstacles (see the README)")
-    p.add_argument("--start", nargs="+", metavar="Q", help="start: joint values or a pose name (default: neutral)")
+    p.add_argument(
+        "--start", nargs="+", metavar="Q", help="start: joint values or a pose name (default: the home pose)"
+    )
     p.add_argument("--goal", nargs="+", metavar="Q", help="goal: joint values or a pose name")
     p.add_argument(
         "--goal-pose",
@@ -51,7 +53,7 @@ def _q(robot, tokens, deg: bool, what: str) -> np.ndarray:
     from .args import configuration  # (a sub-command's import, see run)
 
     if tokens is None:
-        return robot.neutral()
+        return robot.home()  # the neutral pose with any coordinate outside its limits moved inside (the Panda's)
     if len(tokens) == 1 and not _number(tokens[0]):
         return configuration(robot, None, deg, tokens[0])
     if not all(_number(t) for t in tokens):

@@ -7,6 +7,8 @@ import argparse
 from pathlib import Path
 
 from .._util.io import OutputSet, safe_name
+from ..distributed import check_client
+from ..errors import ArgumentError, ManipError
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -40,6 +42,11 @@ def run(args) -> int:
     from ..viewer.viewer import Viewer
     from ..workspace import reachability_map, task_of
 
+    try:  # the one check of a client (manip.distributed.check_client), before the robot loads, naming the option
+        check_client(args.scheduler)
+    except ManipError:
+        expected = "a Dask scheduler address tcp://HOST:PORT or 'local'"
+        raise ArgumentError(argument="--scheduler", value=args.scheduler, expected=expected) from None
     robot = Robot.load(args.robot)
     out = Path(args.out)
     stem = safe_name(robot.name)

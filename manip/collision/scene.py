@@ -133,6 +133,7 @@ class Scene:
         if self.margin < 0:
             raise ArgumentError(argument="margin", value=self.margin, expected="a distance >= 0 [m]")
         samples = _checks.integer(samples, "samples", 0, 100_000)
+        seed = _checks.seed(seed, generator=False)  # kept in the scene's spec: a number, not a Generator
         # every <collision> element becomes an object, its meshes inside the allowed folders, or URDFError
         geom = build_geometry(
             self._model, robot.urdf, "collision", getattr(robot, "urdf_dir", None), robot.package_dirs, robot.name
@@ -394,7 +395,11 @@ class Scene:
         """True if any checked pair collides at q [nq] (stops at the first hit)."""
         self.checks += 1
         # fast path: a float ndarray of the right shape whose sum is finite (no NaN, no inf) goes straight in
-        if not (type(q) is np.ndarray and q.shape == self._shape and q.dtype == _F64 and _isfinite(_fsum(q.tolist()))):
+        try:
+            fast = type(q) is np.ndarray and q.shape == self._shape and q.dtype == _F64 and _isfinite(_fsum(q.tolist()))
+        except OverflowError:  # finite values whose sum overflows (1e308 twice): validated below
+            fast = False
+        if not fast:
             q = self._q(q)
         return _collide(self._model, self._bp_data, self._bp, q, True)
 

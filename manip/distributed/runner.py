@@ -18,13 +18,14 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import re
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 from tqdm import tqdm
 
-from ..errors import ArgumentTypeError, MissingDependency
+from ..errors import ArgumentError, ArgumentTypeError, MissingDependency
 
 #: the target duration of one chunk [s]: long enough that Dask's per-task overhead (~1 ms) is small,
 #: short enough that a lost worker costs little and the bar moves
@@ -38,7 +39,10 @@ def chunk_bounds(n: int, size: int) -> list[tuple[int, int]]:
 
 
 def chunk_seed(seed: int | None, k: int) -> int | None:
-    """The seed of chunk k of a job seeded with ``seed`` (None stays None: fresh entropy)."""
+    """The seed of chunk k of a job seeded with ``seed`` (None stays None: fresh entropy; the callers
+    checked it, ``manip._util.checks.seed``, which this layer does not import)."""
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
+        raise ArgumentTypeError("seed", "a seed: None or a whole number >= 0", type(seed).__name__, seed)
     return None if seed is None else int(seed) * 1_000_003 + 7919 * k
 
 
@@ -64,24 +68,66 @@ def _dask():
     return distributed
 
 
+CLIENT_RULE = "a dask.distributed.Client, a scheduler address tcp://HOST:PORT, 'local' or None"
+_ADDRESS = re.compile(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9](?:[A-Za-z0-9.-]{0,252}[A-Za-z0-9])?):([0-9]{1,5})")
+#: [s] how long :func:`connect` waits for a scheduler at an address to answer (Dask's own default is 30 s)
+CONNECT_TIMEOUT = 5.0
+
+
+def check_client(client: Any, name: str = "client") -> Any:
+    """The one check of a ``client=`` argument, made by every batch function before any work and
+    before Dask sees it: None (run here), ``"local"``, a ``dask.distributed.Client`` or a scheduler
+    address ``tcp://HOST:PORT`` (port 1-65535), returned as given. Another string is an ArgumentError,
+    another object an ArgumentTypeError. Dask is not imported: a Client can only exist once it is."""
+    if client is None or (isinstance(client, str) and client == "local"):
+        return client
+    if isinstance(client, str):
+        m = _ADDRESS.fullmatch(client)
+        if m is None or not 1 <= int(m.group(2)) <= 65535:
+            raise ArgumentError(argument=name, value=client, expected=CLIENT_RULE)
+        return client
+    cls = getattr(sys.modules.get("distributed"), "Client", None)
+    if cls is None or not isinstance(client, cls):
+        raise ArgumentTypeError(name, CLIENT_RULE, type(client).__name__, client)
+    return client
+
+
 @contextlib.contextmanager
 def connect(client: Any) -> Iterator[Any]:
-    """A Client for ``client``: a Client as given, a scheduler address (``tcp://host:8786``), or
-    ``"local"`` (a LocalCluster on 127.0.0.1 with one single-threaded worker process per core and no
-    dashboard, closed afterwards)."""
+    """A Client for ``client`` (:func:`check_client`): a Client as given, a scheduler address
+    (``tcp://host:8786``, refused naming it when no scheduler answers within :data:`CONNECT_TIMEOUT`),
+    or ``"local"`` (a LocalCluster on 127.0.0.1 with one single-threaded worker process per core and
+    no dashboard, closed afterwards)."""
+    c, close = _open(client)
+    try:
+        yield c
+    finally:
+        close()
+
+
+def _open(client: Any) -> tuple[Any, Callable[[], None]]:
+    """(a Client, the function that closes what was opened for it) for ``client``, see :func:`connect`:
+    called directly (not through contextlib), so that its errors name the public function called."""
+    if check_client(client) is None:
+        raise ArgumentTypeError("client", CLIENT_RULE.replace(" or None", ""), "NoneType", client)
     distributed = _dask()
     if isinstance(client, distributed.Client):
-        yield client
-        return
-    if not isinstance(client, str):
-        expected = "a dask.distributed.Client, a scheduler address or 'local'"
-        raise ArgumentTypeError("client", expected, type(client).__name__)
+        return client, lambda: None
     if client == "local":
-        with local_cluster() as cluster, distributed.Client(cluster) as c:
-            yield c
-        return
-    with distributed.Client(client) as c:
-        yield c
+        cluster = local_cluster()
+        c = distributed.Client(cluster)
+
+        def close() -> None:
+            c.close()
+            cluster.close()
+
+        return c, close
+    try:
+        c = distributed.Client(client, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:  # no scheduler there (Dask's own message names no option)
+        expected = f"a Dask scheduler answering within {CONNECT_TIMEOUT:g} s"
+        raise ArgumentError(argument="client", value=client, expected=expected, got=type(exc).__name__) from None
+    return c, c.close
 
 
 def local_cluster(n_workers: int | None = None) -> Any:
@@ -146,6 +192,7 @@ def run(
             without one (built from a bare ``pin.Model``) is refused with its RobotError before any
             cluster starts.
     """
+    client = check_client(client)
     specs = None if client is None else tuple(None if o is None else o.spec() for o in objects)
     show = (len(chunks) > 1) if progress is None else progress
     bar = tqdm(total=len(chunks), desc=desc, unit="chunk", disable=None if show else True, leave=False)
@@ -157,11 +204,14 @@ def run(
                 bar.update(1)
             return out
         distributed = _dask()
-        with connect(client) as c:
+        c, close = _open(client)
+        try:
             futures = c.map(_remote, list(chunks), fn=fn, specs=specs, pure=False, retries=retries)
             for _ in distributed.as_completed(futures):
                 bar.update(1)
             return c.gather(futures)
+        finally:
+            close()
     finally:
         bar.close()
 
@@ -175,6 +225,8 @@ def _remote(chunk: Any, fn: Callable[..., Any], specs: tuple[Any, ...]) -> Any:
 __all__ = [
     "run",
     "connect",
+    "check_client",
+    "CONNECT_TIMEOUT",
     "local_cluster",
     "worker_setup",
     "chunk_bounds",

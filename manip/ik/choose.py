@@ -73,6 +73,7 @@ def choose(
     if rule not in RULES:
         raise OptionError("rule", rule, RULES)
     q_now = _checks.array(q_current, (-1,), "q_current")
+    scene = _checks.scene(scene)
     n = len(q_now)
     if weights is None:
         w = np.ones(n) if rule == "closest" else np.arange(n, 0, -1, dtype=float)

@@ -37,6 +37,7 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike, PoseLike
 from ..errors import ArgumentError, ManipError, OptionError, RobotError
 from ..ik.targets import checked_pose
+from ..limits import LIMIT_SLACK, MAX_LIMIT
 from ..robot.dynamics import max_inertia
 from . import ompl as _ompl
 from .certify import certify_path
@@ -109,6 +110,7 @@ def plan(
         (False, True, 'success', True)
     """
     res, limit, q_start = _validate(robot, scene, start, planner, time_limit, resolution)
+    seed = _checks.seed(seed, generator=False)
     goals, note = _goal_states(robot, scene, goal, q_start, frame)
     run = _Run(scene, planner=planner, goals_tried=len(goals))  # counts checks from here, after IK
     refused = _check_start(robot, scene, q_start)
@@ -164,8 +166,7 @@ class _Run:
 
 def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[float, float, np.ndarray]:
     """(resolution [rad or m], time limit [s], start [nq]) checked, or the error naming the argument."""
-    if scene.robot is not robot:
-        raise ArgumentError("plan: the scene was built for another Robot object", argument="scene")
+    _checks.scene(scene, robot=robot, optional=False)
     res = scene.resolution if resolution is None else check_resolution(resolution)
     limit = _checks.scalar(time_limit, "time_limit")
     if not 0 < limit <= MAX_TIME_LIMIT:
@@ -186,10 +187,19 @@ def _goal_states(robot, scene, goal, q_start, frame) -> tuple[list[np.ndarray], 
 def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:
     """None if the start is inside the limits and collision-free, else (status, reason)."""
     if not robot.within_limits(q_start):
-        return PlanStatus.START_OUTSIDE_LIMITS, "start: outside the joint limits"
+        return PlanStatus.START_OUTSIDE_LIMITS, f"start: outside the joint limits ({_outside(robot, q_start)})"
     if scene.in_collision(q_start):
         return PlanStatus.START_IN_COLLISION, f"start in collision: {_pairs(scene.collisions(q_start))}"
     return None
+
+
+def _outside(robot, q) -> str:
+    """The first coordinate of ``q`` outside the joint limits, in words (the value and its limits)."""
+    lo, hi = robot.lower - LIMIT_SLACK, robot.upper + LIMIT_SLACK
+    k = int(np.flatnonzero(~((q >= lo) & (q <= hi)))[0])
+    m = robot.model
+    joint = next((m.names[j] for j in range(1, m.njoints) if m.idx_qs[j] <= k < m.idx_qs[j] + m.nqs[j]), "?")
+    return f"joint {joint!r} q[{k}] = {q[k]:.6g} not in [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]"
 
 
 def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
@@ -197,6 +207,7 @@ def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
     free = []
     for g in goals:
         if not robot.within_limits(g):
+            note = f"{note} outside the joint limits: {_outside(robot, g)}"
             continue
         if scene.in_collision(g):
             note = f"{note} in collision: {_pairs(scene.collisions(g))}"
@@ -223,6 +234,15 @@ def _search(robot, scene, q_start, goals, joints, res, planner, limit, seed, sim
         return scene.first_collision(_full(q_start, joints, W), res) is None
 
     lo, hi, targets = robot.lower[joints], robot.upper[joints], [g[joints] for g in goals]
+    if not (np.abs(np.concatenate([lo, hi])) <= MAX_LIMIT).all():  # OMPL samples in the box: +-1e308 overflowed
+        k = int(joints[np.argmax(np.maximum(np.abs(lo), np.abs(hi)))])
+        raise RobotError(
+            f"plan: joint q[{k}]'s limits [{robot.lower[k]:.3g}, {robot.upper[k]:.3g}] exceed +-{MAX_LIMIT:g} "
+            "(manip.limits.MAX_LIMIT): no state space to sample",
+            robot=robot.name,
+        )
+    if any(np.array_equal(g, q_start) for g in goals):  # a zero-length plan: nothing to search
+        return "the start itself", np.repeat(q_start[joints][None, :], 2, axis=0), 0.0
     path_check = polyline_free if simplify else None
     found, W, t_plan, t_simp = _ompl.solve(
         lo, hi, valid, motion, q_start[joints], targets, planner, limit, seed, path_check

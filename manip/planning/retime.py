@@ -19,8 +19,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..collision.scene import PathHit, check_resolution
+from ..errors import ArgumentTypeError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
 from .certify import certify, certify_path
@@ -77,6 +79,10 @@ def retime(
         "certificate": None,
         "hit": None,
     }
+    if np.abs(path - path[0]).max() == 0:  # a zero-length plan (start = goal): held, checked as any other
+        traj = hold(path[0])
+        _check(robot, scene, traj, resolution, certified, info)
+        return traj, info
     inserted: dict[int, int] = {}
     for _ in range(MAX_REPAIRS + 1):
         traj = time_optimal(robot, path, torque=torque, acc=acc, gridpoints=gridpoints)
@@ -96,6 +102,17 @@ def retime(
     traj = Trajectory.concatenate(parts)
     _check(robot, scene, traj, resolution, certified, info)
     return traj, info
+
+
+#: [s] the duration of a zero-length plan's trajectory (:func:`hold`): one period of a 1 kHz controller
+#: (a Trajectory holds its end points outside [0, duration] anyway)
+HOLD_DURATION = 1e-3
+
+
+def hold(q: np.ndarray) -> Trajectory:
+    """The constant trajectory at ``q`` [nq] over :data:`HOLD_DURATION`: zero velocity and acceleration."""
+    coeffs = np.asarray(q, dtype=float)[None, None, :]
+    return Trajectory(np.array([0.0, HOLD_DURATION]), coeffs, name="hold")
 
 
 def _path_collides(scene, W: np.ndarray, info: dict) -> bool:
@@ -135,6 +152,12 @@ def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float)
         ArgumentError: a resolution that is not > 0.  SizeLimitError (naming ``resolution``): more than
         :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
+    try:
+        _checks.scene(scene, robot=robot, optional=False)
+    except ArgumentTypeError:
+        if not callable(getattr(scene, "first_collision", None)):  # a stand-in of retime(certified=False) passes
+            raise
+    _checks.instance(traj, Trajectory, "traj", "a Trajectory")
     resolution = check_resolution(resolution)
     vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)
     steps = traj.duration * vmax / resolution

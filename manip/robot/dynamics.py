@@ -320,8 +320,7 @@ def max_inertia(robot: Robot, samples: int = 2000, seed: int = 0) -> tuple[np.nd
     Returns:
         (m [nv; kg m^2 or kg], where [nv x nq]: row i the configuration at which m_ii was found).
     """
-    rng = np.random.default_rng(seed)
-    Q = robot.random_q(rng, samples)
+    Q = robot.random_q(_checks.rng(seed), samples)
     D = np.array([np.diag(robot.mass_matrix(q)) for q in Q])
     best_q = Q[D.argmax(axis=0)].copy()
     best = D.max(axis=0)

@@ -356,7 +356,7 @@ class Robot(RobotDynamics):
         """
         if n is not None:
             n = _checks.integer(n, "n", 0, MAX_SAMPLES)
-        return random_configurations(self._model, self.name, np.random.default_rng(rng), n)
+        return random_configurations(self._model, self.name, _checks.rng(rng, "rng"), n)
 
     # ---------------------------------------------------------------- kinematics
 

@@ -3,12 +3,11 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 
 from ..errors import RobotError
+from ..limits import MAX_LIMIT
 from ..urdf.joints import joint_kind
 
 #: trailing q coordinates of a unit vector -> the velocities they take: (cos, sin) 1, a quaternion 3
@@ -45,12 +44,13 @@ def random_configurations(model: pin.Model, name: str, rng: np.random.Generator,
 def _check_bounded(model: pin.Model, name: str, indices) -> None:
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
     for k in indices:
-        if not math.isfinite(float(hi[k]) - float(lo[k])):  # an infinite limit, or +-1.8e308
+        if not max(abs(float(lo[k])), abs(float(hi[k]))) <= MAX_LIMIT:  # infinite, +-1.8e308 (a range of inf), NaN
             joint = next(
                 model.names[j] for j in range(1, model.njoints) if model.idx_qs[j] <= k < model.idx_qs[j] + model.nqs[j]
             )
             raise RobotError(
-                f"{name}: random_q needs finite limits, and joint {joint!r} has [{lo[k]:.3g}, {hi[k]:.3g}] on q[{k}]",
+                f"{name}: random_q needs finite limits within +-{MAX_LIMIT:g} (manip.limits.MAX_LIMIT), and joint "
+                f"{joint!r} has [{lo[k]:.3g}, {hi[k]:.3g}] on q[{k}]",
                 robot=name,
             )
 

@@ -96,8 +96,7 @@ class Contact:
         stick_velocity: float = 1e-3,
         obstacles: Sequence[str] | None = None,
     ):
-        if not isinstance(scene, Scene):
-            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__, scene)
+        _checks.scene(scene, optional=False)
         if law not in LAWS:
             raise OptionError("law", law, LAWS)
         self.scene, self.law = scene, law

@@ -371,6 +371,9 @@ def _disturbance(d, nv: int):
 
 def energy(robot: Robot, result: SimResult) -> np.ndarray:
     """Total mechanical energy [J] (kinetic incl. rotors + potential) at each sample of a result."""
+    _checks.instance(result, SimResult, "result", "a SimResult (sim.simulate's)")
+    if result.q.shape[1:] != (robot.nq,):
+        raise ArgumentError(argument="result", value=result, expected=f"a SimResult of a robot with nq = {robot.nq}")
     return np.array([robot.kinetic_energy(q, v) + robot.potential_energy(q) for q, v in zip(result.q, result.v)])
 
 

@@ -80,6 +80,9 @@ def monte_carlo(
     if not callable(controller):
         raise ArgumentTypeError("controller", "a function robot -> controller", type(controller).__name__, controller)
     n = _checks.integer(n, "n", 1)
+    seed = _checks.seed(seed, generator=False)
+    seed = 0 if seed is None else seed  # the runs draw from (seed, k): a job is always seeded
+    client = _parallel.check_client(client)
     mass_error = _checks.positive(mass_error, "mass_error", allow_zero=True)
     payload = _checks.positive(payload, "payload", allow_zero=True)
     duration, dt = _checks.positive(duration, "duration"), _checks.positive(dt, "dt")

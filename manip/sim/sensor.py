@@ -40,7 +40,7 @@ class ForceSensor:
         self.frame = frame
         self.noise = _std(noise)
         self.cutoff = None if cutoff is None else _checks.positive(cutoff, "cutoff")
-        self.seed = _checks.integer(seed, "seed", 0)
+        self.seed = _checks.seed(seed, generator=False)
 
     def __repr__(self) -> str:
         return f"ForceSensor({self.frame or 'ee'}, noise={self.noise.tolist()}, cutoff={self.cutoff}, seed={self.seed})"

@@ -39,9 +39,11 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
+from .._util import checks as _checks
 from .._util.version import __version__
 from ..dh.table import DHTable, dh_matrix
 from ..errors import ArgumentTypeError, DHTableError
+from ..limits import MAX_SAMPLES
 from ..spatial import transform
 from . import clearance
 from .read import load
@@ -313,7 +315,8 @@ def check_round_trip(table: DHTable, xml: str | None = None, n: int = 100, seed:
     tool, at configurations drawn uniformly within the joint limits (the written defaults where the
     table has none). A faithful conversion gives ~1e-15.
     """
+    n = _checks.integer(n, "n", 0, MAX_SAMPLES)
+    rng = _checks.rng(seed)
     model = load(from_dh(table) if xml is None else xml, inertia_check=table.inertia_check)
-    rng = np.random.default_rng(seed)
     Q = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit, size=(n, table.n))
     return fk_error(table, model, Q)[0] if n else 0.0

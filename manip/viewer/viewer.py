@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._util.checks import array, positive
+from .._util.checks import scene as checked_scene
 from .._util.io import write_atomic
 from .._util.types import ArrayLike
 from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotError
@@ -213,8 +214,7 @@ class Viewer:
         """Draw the obstacles of a :class:`~manip.collision.Scene` (live, and kept by :meth:`save_html`)."""
         import meshcat.geometry as g
 
-        if not hasattr(scene, "obstacles"):
-            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__, scene)
+        scene = checked_scene(scene, optional=False)
         self._obstacles_shown = self._obstacles_shown or bool(scene.obstacles)
         for ob in scene.obstacles.values():
             material = g.MeshLambertMaterial(color=color, opacity=opacity, transparent=opacity < 1.0)
@@ -245,6 +245,7 @@ class Viewer:
         their visual shapes); returns the colliding pairs (:meth:`Scene.collisions`)."""
         import meshcat.geometry as g
 
+        scene = checked_scene(scene, robot=self.robot, optional=False)
         q = self.robot.check_q(q)
         pairs = scene.collisions(q)
         self.display(q)

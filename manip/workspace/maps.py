@@ -58,6 +58,8 @@ if TYPE_CHECKING:
 TASKS = tuple(t for t in kinematics.TASKS if t != "orientation")
 #: at most this many voxels (x orientations: MAX_SAMPLES targets) in one map
 MAX_VOXELS = 20_000_000
+#: [m] the coarsest voxel edge: a 10 m voxel already holds any arm's workspace
+MAX_VOXEL_EDGE = 10.0
 #: a map file's arrays, uncompressed [bytes] (20M voxels of centres, index, branches, manipulability)
 MAX_MAP_BYTES = 1 << 30
 
@@ -260,8 +262,10 @@ def reachability_map(
         ('planar-position', True, 2)
     """
     res = _checks.scalar(resolution, "resolution")
-    if not res > 0:
-        raise ArgumentError(argument="resolution", value=res, expected="a voxel edge > 0 [m]")
+    if not 0 < res <= MAX_VOXEL_EDGE:  # 1e308 made centres of inf, then NaN targets deep in the solvers
+        raise ArgumentError(argument="resolution", value=res, expected=f"a voxel edge in (0, {MAX_VOXEL_EDGE:g}] m")
+    scene, client = _checks.scene(scene, robot=robot), _parallel.check_client(client)
+    seed = _checks.seed(seed, generator=False)  # cut into chunk seeds, kept in the map
     task = task_of(robot, frame)
     frame_name = robot.model.frames[robot.frame_id(frame)].name
     n_or = _orient.orientation_count(orientations) if task in ("pose", "planar") else 1

@@ -55,8 +55,9 @@ def sample(
         ((1000, 3), True)
     """
     n = _checks.integer(n, "n", 1)
+    client = _parallel.check_client(client)
     fid = robot.frame_id(frame)
-    Q = robot.random_q(seed, int(n))
+    Q = robot.random_q(_checks.rng(seed), int(n))
     if client is not None:
         name = robot.model.frames[fid].name
         jobs = [(name, Q[a:b]) for a, b in _parallel.chunk_bounds(len(Q), FK_CHUNK)]

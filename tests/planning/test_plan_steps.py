@@ -34,11 +34,12 @@ def wall():
     return scene
 
 
-class _Free:
+class _Free(Scene):
     """A stand-in scene with no obstacle for OMPL's checks, whose ``first_collision`` answers by a rule:
-    to reach the steps after the search (the polyline check, the retiming, the certification)."""
+    to reach the steps after the search (the polyline check, the retiming, the certification). A Scene
+    (plan takes no other object), built around one: what it does not answer itself, the inner scene does."""
 
-    def __init__(self, robot, hit_if=lambda P: False, resolution=0.02):
+    def __init__(self, robot, hit_if=lambda P: False, resolution=0.02):  # noqa: D107 - no Scene.__init__ on purpose
         self.robot, self.hit_if, self.resolution, self.checks = robot, hit_if, resolution, 0
         self._free = Scene(robot)  # no obstacle, no checked pair: what the certificate reads
 
@@ -63,7 +64,7 @@ def test_success_and_the_end_checks(wall):
     assert r.status is PlanStatus.SUCCESS and r.reason == "planned (not retimed)" and r.trajectory is None
     r = plan(arm, wall, [4.0, 0.0], GOAL)  # beyond theta1's +180 deg
     assert r.status is PlanStatus.START_OUTSIDE_LIMITS and not r.success and r.checks == 0
-    assert r.reason == "start: outside the joint limits"
+    assert r.reason == "start: outside the joint limits (joint 'theta1' q[0] = 4 not in [-3.14159, 3.14159])"
     inside = [0.0, 0.0]  # the arm stretched along x runs through the wall
     assert wall.in_collision(inside)
     r = plan(arm, wall, inside, GOAL)
@@ -72,7 +73,7 @@ def test_success_and_the_end_checks(wall):
     assert r.status is PlanStatus.NO_FREE_GOAL and "wall" in r.reason and r.checks == 0
     r = plan(arm, wall, START, [0.0, 4.0])
     assert r.status is PlanStatus.NO_FREE_GOAL
-    assert r.reason == "goal: no collision-free goal state (the goal configuration)"
+    assert r.reason.startswith("goal: no collision-free goal state (the goal configuration outside the joint limits: ")
 
 
 def test_a_path_the_scene_refuses_after_the_search(wall):

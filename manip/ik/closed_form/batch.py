@@ -17,6 +17,7 @@ import numpy as np
 from ..._util import checks as _checks
 from ..._util.types import ArrayLike
 from ...dh.table import DHTable
+from ...limits import check_tolerance
 from ..targets import check_targets
 from .tables import check_table
 
@@ -230,7 +231,7 @@ def analytic_batch(table: DHTable, Ts: ArrayLike, tol: float = 1e-9) -> Analytic
             from one than ``tol``.
     """
     table, _ = check_table(table, batch=True)
-    tol = _checks.positive(tol, "tol")
+    tol = check_tolerance("tol", tol)
     R_t, p_t, gap = check_targets(Ts, "Ts", tol if table.n == 6 else None, tol_name="tol")
     Ts = np.zeros((len(R_t), 4, 4))
     Ts[:, :3, :3], Ts[:, :3, 3], Ts[:, 3, 3] = R_t, p_t, 1.0

@@ -27,6 +27,7 @@ from ..._util import checks as _checks
 from ..._util.types import PoseLike
 from ...dh.table import DHTable, dh_matrix
 from ...errors import Unreachable
+from ...limits import check_tolerance
 from ...spatial import rot_to_euler, rotation_angle, rotx
 from ..closed import into_limits, trig, two_link, wrap_to_pi
 from ..targets import check_target
@@ -159,7 +160,7 @@ def analytic(table: DHTable, T: PoseLike, tol: float = 1e-9) -> list[AnalyticSol
         (8, True)
     """
     table, kind = check_table(table)
-    tol = _checks.positive(tol, "tol")
+    tol = check_tolerance("tol", tol)
     R_t, p_t, gap = check_target(T, "T", tol if table.n == 6 else None, tol_name="tol")
     T = np.eye(4)
     T[:3, :3], T[:3, 3] = R_t, p_t  # the nearest rotation (T's own, to rounding); gap: T's distance from it

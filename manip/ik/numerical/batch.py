@@ -39,7 +39,7 @@ from .cache import cache_of
 from .chain import chain
 from .limits import finite_bounds, full_turns
 from .options import BatchProblem, IKOptions, resolve
-from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, one_of_task_or_mask, solve, through_view
+from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, checked_scene, one_of_task_or_mask, solve, through_view
 from .seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
 from .stacked import log3_batch, solve_stacked
 
@@ -121,6 +121,8 @@ def solve_batch(
         one_of_task_or_mask(task)
         task = legacy_task(mask, "mask")
     opts = resolve(options, tol, rot_tol, max_iter, restarts, task)
+    seed, scene = _checks.seed(seed, generator=False), checked_scene(scene, robot)
+    client = _parallel.check_client(client)
     size = _checks.integer(chunk_targets, "chunk_targets", 1)
     check_targets(Ts, "Ts", opts.rot_tol if opts.uses_rotation else None)  # here, before any chunk runs
     Ts = as_poses(Ts, "Ts")[0]  # float64 [N x 4 x 4], to cut into chunks

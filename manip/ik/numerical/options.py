@@ -12,6 +12,7 @@ import numpy as np
 from ..._util import checks as _checks
 from ...errors import ArgumentError, ArgumentTypeError
 from ...kinematics import task_rows
+from ...limits import check_tolerance
 from ..targets import lm_rot_tol
 
 MAX_ITER, MAX_RESTARTS = 10_000, 10_000
@@ -51,8 +52,8 @@ class IKOptions:
 
     def __post_init__(self) -> None:
         put = object.__setattr__  # (frozen: the validated values replace the given ones once, here)
-        put(self, "tol", _checks.positive(self.tol, "tol"))
-        put(self, "rot_tol", _checks.positive(self.rot_tol, "rot_tol"))
+        put(self, "tol", check_tolerance("tol", self.tol))
+        put(self, "rot_tol", check_tolerance("rot_tol", self.rot_tol))
         put(self, "max_iter", _checks.integer(self.max_iter, "max_iter", 1, MAX_ITER))
         put(self, "restarts", _checks.integer(self.restarts, "restarts", 0, MAX_RESTARTS))
         if self.task is None:

@@ -194,6 +194,12 @@ class _SceneOfView:
         return np.array([self.in_collision(x) for x in X], dtype=bool)
 
 
+def checked_scene(scene: Any, robot: Robot) -> Any:
+    """The ``scene`` argument of solve and solve_batch: None, a Scene of ``robot`` (checks.scene), or
+    the view's own wrapper, which :func:`through_view` hands to the solver on the view's robot."""
+    return scene if isinstance(scene, _SceneOfView) else _checks.scene(scene, robot=robot)
+
+
 def through_view(
     robot: Robot,
     solver: Any,
@@ -273,6 +279,7 @@ def solve(
         one_of_task_or_mask(task)
         task = legacy_task(mask, "mask")
     opts = resolve(options, tol, rot_tol, max_iter, restarts, task)
+    seed, scene = _checks.seed(seed), checked_scene(scene, robot)
     if _view.needed(robot):  # other joints, continuous joints, a free-flying base: solve on the chain alone
         return through_view(robot, solve, T, q0, frame, scene, opts, seed=seed)
     lo, hi = finite_bounds(robot)
