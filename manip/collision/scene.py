@@ -31,8 +31,8 @@ from .._util import checks as _checks
 from .._util.deprecation import renamed_keywords
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..distributed import built
-from ..errors import ArgumentError, CollisionCoverageWarning, RobotError, SceneError
-from ..limits import MAX_PATH_CHECKS, MAX_RESOLUTION, check_count
+from ..errors import ArgumentError, CollisionCoverageWarning, RobotError, SceneError, SizeLimitError
+from ..limits import MAX_OBSTACLES, MAX_PATH_CHECKS, MAX_RESOLUTION, check_count
 from ..robot.robot import RobotSpec
 from ..urdf.clearance import covered_links
 from ..urdf.geometry import build_geometry
@@ -293,6 +293,10 @@ class Scene:
         self._rebuild(rest)
 
     def _add(self, ob: Obstacle) -> Obstacle:
+        if len(self._obstacles) >= MAX_OBSTACLES:  # each one rebuilds the scene: N obstacles cost ~N^2
+            raise SizeLimitError(
+                "obstacles", len(self._obstacles) + 1, f"expected at most {MAX_OBSTACLES} obstacles in one scene"
+            )
         if ob.name in self._obstacles:
             raise SceneError(ob.name, "name", ob.name, "an obstacle of that name is already in the scene")
         if ob.name in self._bodies or ob.name in self.robot.frame_names:

@@ -26,7 +26,7 @@ import numpy as np
 from .._util.types import PathLike
 from ..dh.file import read_yaml, units
 from ..errors import DHTableError, SceneError
-from ..limits import MAX_RESOLUTION
+from ..limits import MAX_OBSTACLES, MAX_RESOLUTION
 from ..spatial import euler_to_rot, transform
 from ..urdf.geometry import mesh_file
 from .obstacles import KINDS
@@ -34,7 +34,6 @@ from .obstacles import KINDS
 SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
 FILE_KINDS = tuple(k for k in KINDS if k != "plane")  # a plane is added in code (Scene.add_plane), not read
 OBSTACLE_KEYS = ("name", *FILE_KINDS, "xyz", "rpy", "scale")
-MAX_OBSTACLES = 10_000
 
 
 def read(path: PathLike) -> dict:
@@ -61,7 +60,10 @@ def parse(d: Any, folder: Path = Path(".")) -> dict:
     L, A = _units(d.get("units"))
     rows = d.get("obstacles", [])
     if not isinstance(rows, list) or len(rows) > MAX_OBSTACLES:
-        raise SceneError(None, "obstacles", type(rows).__name__, f"expected a list of at most {MAX_OBSTACLES}")
+        got = f"{len(rows)} obstacles" if isinstance(rows, list) else type(rows).__name__
+        raise SceneError(
+            None, "obstacles", got, f"expected a list of at most {MAX_OBSTACLES} (manip.limits.MAX_OBSTACLES)"
+        )
     out: dict[str, Any] = {"obstacles": [_obstacle(r, k + 1, L, A, folder) for k, r in enumerate(rows)]}
     for key, scale in (("resolution", None), ("margin", L)):
         if key in d:

@@ -13,6 +13,7 @@ from .._util.types import ArrayLike, PoseLike
 from ..errors import SingularPath, Unreachable  # defined there, exported here too
 from ..ik import solve
 from ..ik.targets import checked_pose
+from ..limits import MAX_CARTESIAN_POSES
 from .core import Trajectory
 from .poly import quintic, via_points
 
@@ -47,7 +48,7 @@ def cartesian_line(
     """
     T0, T1 = checked_pose(T0, "T0"), checked_pose(T1, "T1")  # IK targets: rotations to solve's rot_tol
     duration = _checks.scalar(duration, "duration")
-    n = _checks.integer(n, "n", 1)
+    n = _checks.integer(n, "n", 1, MAX_CARTESIAN_POSES)  # each pose an IK solve: 10**6 ran past a minute
     scale = quintic([0.0], [1.0], duration)
     t = np.linspace(0.0, duration, n + 1)
     s = scale(t)[0][:, 0]

@@ -32,6 +32,7 @@ from tqdm import tqdm
 from ..._util import checks as _checks
 from ..._util.types import ArrayLike
 from ...distributed import runner as _parallel
+from ...errors import ArgumentError
 from ...kinematics import legacy_task
 from ..targets import as_poses, check_targets
 from . import view as _view
@@ -74,7 +75,14 @@ class BatchIKResult:
 
     @property
     def success_rate(self) -> float:
-        return float(self.success.mean()) if self.success.size else 1.0
+        """The fraction of the targets solved, in [0, 1].
+
+        Raises:
+            ArgumentError: for an empty batch (0 targets), where it is undefined (not NaN, not a vacuous 1.0).
+        """
+        if not self.success.size:
+            raise ArgumentError("BatchIKResult.success_rate: undefined for an empty batch (0 targets)", argument="Ts")
+        return float(self.success.mean())
 
 
 def solve_batch(
