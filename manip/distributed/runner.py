@@ -25,7 +25,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from ..errors import ArgumentError, ArgumentTypeError, MissingDependency
+from ..errors import ArgumentError, ArgumentTypeError, MissingDependency, ShapeError
 
 #: the target duration of one chunk [s]: long enough that Dask's per-task overhead (~1 ms) is small,
 #: short enough that a lost worker costs little and the bar moves
@@ -38,11 +38,16 @@ def chunk_bounds(n: int, size: int) -> list[tuple[int, int]]:
     return [(a, min(a + size, n)) for a in range(0, n, size)]
 
 
+SEED_RULE = "a seed: None or a whole number >= 0"  # manip._util.checks.SEED_INT_RULE (not imported: a sibling)
+
+
 def chunk_seed(seed: int | None, k: int) -> int | None:
     """The seed of chunk k of a job seeded with ``seed`` (None stays None: fresh entropy; the callers
     checked it, ``manip._util.checks.seed``, which this layer does not import)."""
-    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int) or seed < 0):
-        raise ArgumentTypeError("seed", "a seed: None or a whole number >= 0", type(seed).__name__, seed)
+    if seed is not None and (isinstance(seed, bool) or not isinstance(seed, int)):
+        raise ShapeError("seed", SEED_RULE, value=seed)
+    if seed is not None and seed < 0:
+        raise ArgumentError(argument="seed", value=seed, expected=SEED_RULE)
     return None if seed is None else int(seed) * 1_000_003 + 7919 * k
 
 

@@ -81,7 +81,8 @@ def monte_carlo(
         raise ArgumentTypeError("controller", "a function robot -> controller", type(controller).__name__, controller)
     n = _checks.integer(n, "n", 1)
     seed = _checks.seed(seed, generator=False)
-    seed = 0 if seed is None else seed  # the runs draw from (seed, k): a job is always seeded
+    if seed is None:  # fresh entropy, recorded in the result: the runs draw from (seed, k)
+        seed = int(np.random.SeedSequence().entropy)
     client = _parallel.check_client(client)
     mass_error = _checks.positive(mass_error, "mass_error", allow_zero=True)
     payload = _checks.positive(payload, "payload", allow_zero=True)
