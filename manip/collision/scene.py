@@ -31,8 +31,8 @@ from .._util import checks as _checks
 from .._util.deprecation import renamed_keywords
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..distributed import built
-from ..errors import ArgumentError, CollisionCoverageWarning, RobotError, SceneError
-from ..limits import MAX_PATH_CHECKS, MAX_RESOLUTION, check_count
+from ..errors import ArgumentError, CollisionCoverageWarning, RobotError, SceneError, SizeLimitError
+from ..limits import MAX_OBSTACLES, MAX_PATH_CHECKS, MAX_RESOLUTION, check_count
 from ..robot.robot import RobotSpec
 from ..urdf.clearance import covered_links
 from ..urdf.geometry import build_geometry
@@ -133,6 +133,7 @@ class Scene:
         if self.margin < 0:
             raise ArgumentError(argument="margin", value=self.margin, expected="a distance >= 0 [m]")
         samples = _checks.integer(samples, "samples", 0, 100_000)
+        seed = _checks.seed(seed, generator=False)  # kept in the scene's spec: a number, not a Generator
         # every <collision> element becomes an object, its meshes inside the allowed folders, or URDFError
         geom = build_geometry(
             self._model, robot.urdf, "collision", getattr(robot, "urdf_dir", None), robot.package_dirs, robot.name
@@ -292,6 +293,10 @@ class Scene:
         self._rebuild(rest)
 
     def _add(self, ob: Obstacle) -> Obstacle:
+        if len(self._obstacles) >= MAX_OBSTACLES:  # each one rebuilds the scene: N obstacles cost ~N^2
+            raise SizeLimitError(
+                "obstacles", len(self._obstacles) + 1, f"expected at most {MAX_OBSTACLES} obstacles in one scene"
+            )
         if ob.name in self._obstacles:
             raise SceneError(ob.name, "name", ob.name, "an obstacle of that name is already in the scene")
         if ob.name in self._bodies or ob.name in self.robot.frame_names:
@@ -394,7 +399,11 @@ class Scene:
         """True if any checked pair collides at q [nq] (stops at the first hit)."""
         self.checks += 1
         # fast path: a float ndarray of the right shape whose sum is finite (no NaN, no inf) goes straight in
-        if not (type(q) is np.ndarray and q.shape == self._shape and q.dtype == _F64 and _isfinite(_fsum(q.tolist()))):
+        try:
+            fast = type(q) is np.ndarray and q.shape == self._shape and q.dtype == _F64 and _isfinite(_fsum(q.tolist()))
+        except OverflowError:  # finite values whose sum overflows (1e308 twice): validated below
+            fast = False
+        if not fast:
             q = self._q(q)
         return _collide(self._model, self._bp_data, self._bp, q, True)
 

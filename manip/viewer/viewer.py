@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._util.checks import array, positive
+from .._util.checks import scene as checked_scene
 from .._util.io import write_atomic
 from .._util.types import ArrayLike
 from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotError
@@ -237,8 +238,7 @@ class Viewer:
         and, with ``labels``, its name above it (a label facing the camera)."""
         import meshcat.geometry as g
 
-        if not hasattr(scene, "obstacles"):
-            raise ArgumentTypeError("scene", "a manip.collision.Scene", type(scene).__name__, scene)
+        scene = checked_scene(scene, optional=False)
         self._obstacles_shown = self._obstacles_shown or bool(scene.obstacles)
         for k, ob in enumerate(scene.obstacles.values()):
             shade = _shapes.PALETTE[k % len(_shapes.PALETTE)] if color is None else int(color)
@@ -283,6 +283,7 @@ class Viewer:
         their visual shapes); returns the colliding pairs (:meth:`Scene.collisions`)."""
         import meshcat.geometry as g
 
+        scene = checked_scene(scene, robot=self.robot, optional=False)
         q = self.robot.check_q(q)
         pairs = scene.collisions(q)
         self.display(q)

@@ -33,6 +33,7 @@ from ..._util import checks as _checks
 from ..._util.blas import single_threaded
 from ..._util.types import ArrayLike
 from ...distributed import runner as _parallel
+from ...errors import ArgumentError
 from ...kinematics import legacy_task
 from ..targets import as_poses, check_targets
 from . import view as _view
@@ -40,7 +41,7 @@ from .cache import cache_of
 from .chain import chain
 from .limits import finite_bounds, full_turns
 from .options import BatchProblem, IKOptions, resolve
-from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, one_of_task_or_mask, solve, through_view
+from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, checked_scene, one_of_task_or_mask, solve, through_view
 from .seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
 from .stacked import log3_batch, solve_stacked
 
@@ -75,7 +76,14 @@ class BatchIKResult:
 
     @property
     def success_rate(self) -> float:
-        return float(self.success.mean()) if self.success.size else 1.0
+        """The fraction of the targets solved, in [0, 1].
+
+        Raises:
+            ArgumentError: for an empty batch (0 targets), where it is undefined (not NaN, not a vacuous 1.0).
+        """
+        if not self.success.size:
+            raise ArgumentError("BatchIKResult.success_rate: undefined for an empty batch (0 targets)", argument="Ts")
+        return float(self.success.mean())
 
 
 def solve_batch(
@@ -122,6 +130,8 @@ def solve_batch(
         one_of_task_or_mask(task)
         task = legacy_task(mask, "mask")
     opts = resolve(options, tol, rot_tol, max_iter, restarts, task)
+    seed, scene = _checks.seed(seed, generator=False), checked_scene(scene, robot)
+    client = _parallel.check_client(client)
     size = _checks.integer(chunk_targets, "chunk_targets", 1)
     check_targets(Ts, "Ts", opts.rot_tol if opts.uses_rotation else None)  # here, before any chunk runs
     Ts = as_poses(Ts, "Ts")[0]  # float64 [N x 4 x 4], to cut into chunks
