@@ -97,6 +97,8 @@ class PageOnly:
     def __getattr__(self, name): return lambda *a, **k: None
     def save_html(self, path, force=False): return write_atomic(path, "<html>page</html>", force=force)
 vw.Viewer = PageOnly
+import manip.viewer.voxels as vx
+vx.save_page = lambda viewer, m, path, force=False, **kw: write_atomic(path, "<html>page</html>", force=force)
 plot.reachability = lambda m, path, **kw: write_atomic(path, b"png", force=True)
 """
 STAGES = {

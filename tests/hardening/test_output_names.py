@@ -116,6 +116,8 @@ class PageOnly:
     def save_html(self, path, force=False): return write_atomic(path, "<html>page</html>", force=force)
 
 vw.Viewer = PageOnly
+import manip.viewer.voxels as vx
+vx.save_page = lambda viewer, m, path, force=False, **kw: write_atomic(path, "<html>page</html>", force=force)
 plot.reachability = lambda m, path, **kw: write_atomic(path, b"png", force=True)  # matplotlib: 3 s a figure
 names, tmp = json.loads(sys.argv[1]), Path(sys.argv[2])
 src = (Path({root!r}) / "urdf" / "planar2.urdf").read_text()
