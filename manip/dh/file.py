@@ -472,6 +472,27 @@ for _tag, _pattern, _first in (
     _StrictLoader.add_implicit_resolver(f"tag:yaml.org,2002:{_tag}", re.compile(f"^(?:{_pattern})$"), _first)
 
 
+def _float(loader, node) -> float:
+    """A YAML float, refused where the double cannot hold it: ``1e-999999999`` (non-zero digits read as
+    0.0) and ``1e309`` (read as inf) would otherwise pass as a silently different number."""
+    value = loader.construct_yaml_float(node)
+    text = node.value.lower()
+    digits = text.lstrip("+-").split("e")[0]
+    if "inf" not in text and "nan" not in text:
+        if math.isinf(value) or (value == 0.0 and any(c in "123456789" for c in digits)):
+            raise DHTableError(
+                None,
+                "yaml",
+                node.value[:40],
+                f"at line {node.start_mark.line + 1}: outside the range of a float (read as {value}): write a number "
+                "within 1e-300 and 1e300 in magnitude, or 0",
+            )
+    return value
+
+
+_StrictLoader.add_constructor("tag:yaml.org,2002:float", _float)
+
+
 def parse_yaml(text: str, source: str = "<string>") -> Any:
     """Parse YAML text strictly (safe types only, no duplicate keys, no aliases, bounded nesting)."""
     if len(text) > MAX_FILE_BYTES:

@@ -98,3 +98,19 @@ def test_the_course_tables_round_trip_through_the_yaml12_reader(tmp_path):
 def test_single_letters_stay_text_for_symbolic_tables():
     """PyYAML (like YAML 1.2) reads y and n as text: a symbolic table may name a length n or y."""
     assert yaml.safe_load("a: n\nb: y") == parse_yaml("a: n\nb: y") == {"a": "n", "b": "y"}
+
+
+@pytest.mark.parametrize("value", ["1e-999999999", "-2.5e-400", "1e309", "-1.0e99999"])
+def test_a_float_the_double_cannot_hold_is_refused_naming_its_row(value):
+    # float() is the independent reading: non-zero digits that become 0.0, or a finite literal that becomes inf
+    assert float(value) == 0.0 or math.isinf(float(value))
+    with pytest.raises(DHTableError, match="outside the range of a float") as info:
+        parse_yaml(text(a=value))
+    assert info.value.row == 1  # the first row's a (ROW is repeated: the first one is read first)
+
+
+@pytest.mark.parametrize(
+    "value, expected", [("1e-3", 1e-3), ("0.0", 0.0), ("0e5", 0.0), ("-0.0", 0.0), ("1e300", 1e300)]
+)
+def test_floats_the_double_holds_read_as_before(value, expected):
+    assert parse_yaml(f"x: {value}")["x"] == expected
