@@ -39,6 +39,7 @@ from . import drawing as _shapes
 from . import meshes as _meshes
 from . import page as _page
 from . import teach as _teach
+from . import voxels as _voxels
 from .server import Server
 
 if TYPE_CHECKING:
@@ -313,21 +314,21 @@ class Viewer:
         self.meshcat[f"traces/{name}"].set_object(g.Line(geometry, g.LineBasicMaterial(color=color, linewidth=2)))
 
     def show_map(
-        self, map: ReachabilityMap, min_reachability: float = 0.0, size: float | None = None, name: str = "reachability"
+        self,
+        map: ReachabilityMap,
+        min_reachability: float = 0.0,
+        floor: bool | float | None = True,
+        opacity: float = _voxels.OPACITY,
+        name: str = "reachability",
     ) -> int:
         """Draw a :class:`~manip.workspace.ReachabilityMap`'s reached voxels (index above
-        ``min_reachability``) as points coloured by their index (viridis: dark for few orientations,
-        yellow for all), ``size`` [m] (default: the map's resolution). Kept in :meth:`save_html`.
+        ``min_reachability``) as the workspace page does (:func:`manip.viewer.voxels.show`): translucent
+        points coloured by their index (viridis: dark for few orientations, yellow for all), none below
+        the floor where the base stands (``floor=True``; a height [m]; None: every voxel). Kept in
+        :meth:`save_html`; :func:`manip.viewer.voxels.save_page` adds the legend and the cut-away panel.
         Returns the number of points drawn."""
-        import meshcat.geometry as g
-        from matplotlib import colormaps
-
-        keep = np.flatnonzero(map.reachability > float(min_reachability))
-        P = map.centers[keep]
-        colors = colormaps["viridis"](map.reachability[keep])[:, :3]
-        cloud = g.PointCloud(P.T.astype(np.float32), colors.T.astype(np.float32), size=float(size or map.resolution))
-        self.meshcat[f"maps/{name}"].set_object(cloud)
-        return len(keep)
+        drawn = _voxels.show(self, map, min_reachability, floor=floor, opacity=opacity, name=name)
+        return int(drawn["drawn"])
 
     # ---------------------------------------------------------------- motion
 
