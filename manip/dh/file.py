@@ -472,7 +472,7 @@ for _tag, _pattern, _first in (
     _StrictLoader.add_implicit_resolver(f"tag:yaml.org,2002:{_tag}", re.compile(f"^(?:{_pattern})$"), _first)
 
 
-def _float(loader, node) -> float:
+def _yaml_float(loader, node) -> float:
     """A YAML float, refused where the double cannot hold it: ``1e-999999999`` (non-zero digits read as
     0.0) and ``1e309`` (read as inf) would otherwise pass as a silently different number."""
     value = loader.construct_yaml_float(node)
@@ -490,7 +490,7 @@ def _float(loader, node) -> float:
     return value
 
 
-_StrictLoader.add_constructor("tag:yaml.org,2002:float", _float)
+_StrictLoader.add_constructor("tag:yaml.org,2002:float", _yaml_float)
 
 
 def parse_yaml(text: str, source: str = "<string>") -> Any:
