@@ -13,9 +13,10 @@ import argparse
 import numpy as np
 
 from ..errors import ArgumentError, ShapeError
+from ..limits import BOUNDS
 
-#: the largest |x|, |y|, |z| of a target [m] (a URDF's own bound on lengths, manip.limits.MAX_URDF_LENGTH)
-MAX_TARGET = 1e4
+#: the largest |x|, |y|, |z| of a target [m]: the bound on every length (manip.limits.BOUNDS["length"])
+MAX_TARGET = BOUNDS["length"].limit
 #: the largest |roll|, |pitch|, |yaw| of a target [rad]
 MAX_ANGLE = 1e4
 
