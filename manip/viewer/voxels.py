@@ -10,10 +10,18 @@ the robot stays visible and the colours read (``manip workspace`` writes it).
 * the floor: voxels whose centre lies below the robot's base (:func:`floor_height`) are not drawn,
   a translucent floor is drawn where the base stands, and the legend says both.
 
-Example:
-    >>> from manip import Robot, workspace  # doctest: +SKIP
-    >>> m = workspace.reachability_map(Robot.load("puma560"), resolution=0.1, orientations=10)
-    >>> with Viewer(Robot.load("puma560"), verbose=False) as viewer:
+Example (the page itself needs a Viewer, which starts a MeshCat server: skipped here):
+    >>> from manip import Robot, workspace
+    >>> robot = Robot.load("puma560")
+    >>> floor_height(robot)  # the Puma's base link stands at z = 0
+    0.0
+    >>> m = workspace.reachability_map(robot, resolution=0.4, orientations=2, progress=False)
+    >>> drawn = drawn_voxels(m, floor_height(robot))
+    >>> below = (m.reachability > 0) & (m.centers[:, 2] < 0.0)  # reached, centre below the floor
+    >>> bool((m.centers[drawn.indices][:, 2] >= 0.0).all()), drawn.below_floor == int(below.sum())
+    (True, True)
+    >>> from manip.viewer import Viewer
+    >>> with Viewer(robot, verbose=False) as viewer:  # doctest: +SKIP
     ...     save_page(viewer, m, "puma560_reachability.html")
 """
 
