@@ -39,6 +39,7 @@ from ..errors import ArgumentError, ManipError, OptionError, RobotError
 from ..ik.targets import checked_pose
 from ..limits import LIMIT_SLACK, MAX_LIMIT
 from ..robot.dynamics import max_inertia
+from ..robot.sampling import coordinate_joint
 from ..trajectory.timeopt import load_toppra
 from . import ompl as _ompl
 from .certify import certify_path
@@ -219,8 +220,7 @@ def _outside(robot, q) -> str:
     """The first coordinate of ``q`` outside the joint limits, in words (the value and its limits)."""
     lo, hi = robot.lower - LIMIT_SLACK, robot.upper + LIMIT_SLACK
     k = int(np.flatnonzero(~((q >= lo) & (q <= hi)))[0])
-    m = robot.model
-    joint = next((m.names[j] for j in range(1, m.njoints) if m.idx_qs[j] <= k < m.idx_qs[j] + m.nqs[j]), "?")
+    joint = coordinate_joint(robot.model, k)
     return f"joint {joint!r} q[{k}] = {q[k]:.6g} not in [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]"
 
 

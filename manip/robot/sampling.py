@@ -41,13 +41,19 @@ def random_configurations(model: pin.Model, name: str, rng: np.random.Generator,
     return Q[0] if n is None else Q
 
 
+def coordinate_joint(model: pin.Model, k: int) -> str:
+    """The name of the joint whose coordinates hold q[k] ("?" when k is not a coordinate of ``model``)."""
+    return next(
+        (model.names[j] for j in range(1, model.njoints) if model.idx_qs[j] <= k < model.idx_qs[j] + model.nqs[j]),
+        "?",
+    )
+
+
 def _check_bounded(model: pin.Model, name: str, indices) -> None:
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
     for k in indices:
         if not max(abs(float(lo[k])), abs(float(hi[k]))) <= MAX_LIMIT:  # infinite, +-1.8e308 (a range of inf), NaN
-            joint = next(
-                model.names[j] for j in range(1, model.njoints) if model.idx_qs[j] <= k < model.idx_qs[j] + model.nqs[j]
-            )
+            joint = coordinate_joint(model, k)
             raise RobotError(
                 f"{name}: random_q needs finite limits within +-{MAX_LIMIT:g} (manip.limits.MAX_LIMIT), and joint "
                 f"{joint!r} has [{lo[k]:.3g}, {hi[k]:.3g}] on q[{k}]",
@@ -55,4 +61,4 @@ def _check_bounded(model: pin.Model, name: str, indices) -> None:
             )
 
 
-__all__ = ["random_configurations"]
+__all__ = ["random_configurations", "coordinate_joint"]
