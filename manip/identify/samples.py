@@ -1,0 +1,126 @@
+"""Measured samples (q, v, a, tau) and their CSV file.
+
+The CSV format (``manip identify``): comma-separated, ``#`` starts a comment line, one sample a row.
+With a header row, the columns are found by name: ``q1 .. qn`` and ``tau1 .. taun`` (required),
+``v1 .. vn`` and ``a1 .. an`` (both or neither), ``t`` (required without v and a) [SI: s, rad or m,
+rad/s, rad/s^2, N m or N]. Without a header the column count says which: 4n columns are
+``q, v, a, tau``; 2n + 1 are ``t, q, tau``. Without v and a they are central differences of q
+over t (``numpy.gradient``, second order; t strictly increasing): measured positions are noisy, so
+filter them first or give v and a.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._util import checks
+from .._util.io import read_input
+from .._util.types import PathLike
+from ..errors import ArgumentError, FileError, ShapeError
+from ..robot.robot import Robot
+
+#: the largest samples file read [bytes]
+MAX_FILE_BYTES = 512 * 1024 * 1024
+
+
+@dataclass(frozen=True)
+class Samples:
+    """N measured samples: ``q``, ``v``, ``a``, ``tau`` [N x nv each]; ``t`` [N] or None."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+    t: np.ndarray | None = None
+
+    def __len__(self) -> int:
+        return len(self.q)
+
+
+def samples(robot: Robot, q, v=None, a=None, tau=None, t=None) -> Samples:
+    """Checked samples: q, tau [N x nv]; v, a [N x nv] or both None (then from ``t`` [N], increasing).
+
+    Raises:
+        ShapeError: an array of the wrong shape, NaN or infinity (the argument named).
+        ArgumentError: v without a (or a without v), no t to differentiate, t not increasing.
+    """
+    n = robot.nv
+    q = checks.array(q, (-1, n), "q")
+    tau = checks.array(tau, (len(q), n), "tau") if tau is not None else None
+    if tau is None:
+        raise ArgumentError(argument="tau", value=None, expected="the measured torques [N x nv]")
+    if (v is None) != (a is None):
+        raise ArgumentError("samples: give v and a, or neither (then t)", "v, a", None)
+    tt = None if t is None else checks.array(t, (len(q),), "t")
+    if v is None:
+        if tt is None:
+            raise ArgumentError(argument="t", value=None, expected="the sample times when v and a are not given")
+        if len(q) < 3 or not (np.diff(tt) > 0).all():
+            raise ArgumentError(argument="t", value=tt, expected="at least 3 strictly increasing times")
+        v = np.gradient(q, tt, axis=0, edge_order=2)
+        a = np.gradient(v, tt, axis=0, edge_order=2)
+    v, a = checks.array(v, (len(q), n), "v"), checks.array(a, (len(q), n), "a")
+    return Samples(q, v, a, tau, tt)
+
+
+def from_array(robot: Robot, X, names: list[str] | None = None) -> Samples:
+    """Samples from the columns of a table X [N x columns] (named by ``names``, or by their count: see
+    the module doc)."""
+    X = checks.array(X, (-1, -1), "samples")
+    n = robot.nv
+    if names is None:
+        if X.shape[1] == 4 * n:
+            return samples(robot, X[:, :n], X[:, n : 2 * n], X[:, 2 * n : 3 * n], X[:, 3 * n :])
+        if X.shape[1] == 2 * n + 1:
+            return samples(robot, X[:, 1 : n + 1], tau=X[:, n + 1 :], t=X[:, 0])
+        raise ShapeError(
+            "samples", f"{4 * n} columns (q, v, a, tau) or {2 * n + 1} (t, q, tau) for {n} joints", f"{X.shape[1]} columns", X
+        )
+    col = {name.strip(): k for k, name in enumerate(names)}
+
+    def block(letter: str, required: bool):
+        keys = [f"{letter}{i + 1}" for i in range(n)]
+        have = [k in col for k in keys]
+        if not any(have) and not required:
+            return None
+        if not all(have):
+            missing = [k for k, h in zip(keys, have) if not h]
+            raise ShapeError("samples", f"the columns {', '.join(keys)}", f"no column {missing[0]}", names)
+        return X[:, [col[k] for k in keys]]
+
+    extra = set(col) - {f"{x}{i + 1}" for x in ("q", "v", "a", "tau") for i in range(n)} - {"t"}
+    if extra:
+        raise ShapeError("samples", f"columns t, q1..q{n}, [v1..v{n}, a1..a{n},] tau1..tau{n}", f"column {sorted(extra)[0]!r}", names)
+    t = X[:, col["t"]] if "t" in col else None
+    return samples(robot, block("q", True), block("v", False), block("a", False), block("tau", True), t)
+
+
+def read_samples(robot: Robot, path: PathLike) -> Samples:
+    """Samples from a CSV file (see the module doc).
+
+    Raises:
+        FileError: the file cannot be read.  ShapeError: a row with another column count, a value that
+        is not a number, NaN, or the wrong columns for the robot's joints (the argument ``samples``).
+    """
+    text = read_input(path, "samples file", MAX_FILE_BYTES).decode("utf-8", errors="replace")
+    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    if not lines:
+        raise FileError(f"identify: {path}: no samples in the file", path)
+    names = None
+    first = [x.strip() for x in lines[0].split(",")]
+    try:
+        [float(x) for x in first]
+    except ValueError:
+        names, lines = first, lines[1:]
+    width = len(names) if names is not None else len(first)
+    for k, ln in enumerate(lines):
+        if ln.count(",") + 1 != width:
+            raise ShapeError("samples", f"{width} columns in every row", f"{ln.count(',') + 1} in data row {k + 1}", ln)
+    try:
+        X = np.loadtxt(io.StringIO("\n".join(lines)), delimiter=",", ndmin=2) if lines else np.zeros((0, width))
+    except ValueError as e:
+        raise ShapeError("samples", "numbers in every column", str(e).splitlines()[0], str(path)) from None
+    return from_array(robot, X, names)
