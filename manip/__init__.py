@@ -59,6 +59,7 @@ _SUBMODULES = {
         "control",
         "sim",
         "symbolic",
+        "identify",
         "viewer",
         "cli",
         "distributed",

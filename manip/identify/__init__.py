@@ -1,6 +1,6 @@
 """Inertial-parameter identification (issue 30): the joint-torque regressor extended by the motor
-terms (regress), base parameters (base), exciting trajectories (excitation), measured samples and
-their CSV file (samples), least-squares estimates and physical consistency (estimate), plots (plot).
+terms (regress), base parameters (base), exciting trajectories (fourier), measured samples and
+their CSV file (data), least-squares estimates and physical consistency (fit), plots (plot).
 
 Example:
     >>> from manip import identify
@@ -14,10 +14,11 @@ Example:
 """
 
 from .base import BaseParameters, base_parameters
-from .estimate import Estimate, consistency, estimate, pseudo_inertia
-from .excitation import Excitation, excitation
+from .data import Samples, from_array, read_samples, samples
+from .fit import Estimate, consistency, estimate, pseudo_inertia
+from .fourier import Excitation, excitation
+from .plot import plot_excitation, plot_residuals
 from .regress import INERTIAL, MOTOR, layout, names, parameters, regressor
-from .samples import Samples, from_array, read_samples, samples
 
 __all__ = [
     "INERTIAL",
@@ -34,6 +35,8 @@ __all__ = [
     "layout",
     "names",
     "parameters",
+    "plot_excitation",
+    "plot_residuals",
     "pseudo_inertia",
     "read_samples",
     "regressor",

@@ -19,7 +19,7 @@ import scipy.linalg
 
 from .._util import checks
 from ..robot.robot import Robot
-from .regress import Layout, _stacked, check_chain, layout
+from .regress import Layout, check_chain, layout, stacked
 
 #: a pivot's |R_ii| below this fraction of |R_00| ends the rank (random states: the base parameters'
 #: |R_ii| are 1e-4 .. 1 of R_00 on the Puma and the Panda, the dependent ones below 1e-12)
@@ -74,9 +74,7 @@ class BaseParameters:
         """The formulas, one a line, and the parameters that cannot be identified."""
         lines = [f"{self.b} base parameters of {len(self.names)} standard ones:"]
         lines += [f"  b{k + 1:<3d} = {f}" for k, f in enumerate(self.formulas(digits))]
-        lines.append(
-            "not identifiable (no torque depends on them): " + (", ".join(self.unidentifiable) or "none")
-        )
+        lines.append("not identifiable (no torque depends on them): " + (", ".join(self.unidentifiable) or "none"))
         return "\n".join(lines)
 
     def regressor(self, Y: np.ndarray) -> np.ndarray:
@@ -100,7 +98,7 @@ def base_parameters(robot: Robot, motor: bool | None = None, samples: int | None
     check_chain(robot)
     lay = layout(robot, motor)
     n = checks.integer(samples, "samples", lo=1) if samples is not None else 4 * lay.p // robot.nv + 20
-    W = _stacked(robot, lay, *random_states(robot, n, seed))
+    W = stacked(robot, lay, *random_states(robot, n, seed))
     return from_regressor(W, lay)
 
 

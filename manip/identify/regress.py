@@ -118,10 +118,10 @@ def regressor(robot: Robot, q, v, a, motor: bool | None = None) -> np.ndarray:
     """
     lay = layout(robot, motor)
     Q, V, A, _ = _states(robot, q, v, a)
-    return _stacked(robot, lay, Q, V, A)
+    return stacked(robot, lay, Q, V, A)
 
 
-def _stacked(robot: Robot, lay: Layout, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
+def stacked(robot: Robot, lay: Layout, Q: np.ndarray, V: np.ndarray, A: np.ndarray) -> np.ndarray:
     model, data, nv = robot.model, pin.Data(robot.model), robot.nv
     cols = [10 * (j - 1) for _, j in lay.bodies]  # Pinocchio's 10 columns of joint j
     Y = np.zeros((len(Q) * nv, lay.p))

@@ -27,7 +27,7 @@ from .._util.types import ArrayLike
 from ..errors import ArgumentError
 from ..robot.robot import Robot
 from .base import BaseParameters, base_parameters
-from .regress import _stacked, check_chain
+from .regress import check_chain, stacked
 
 #: the fraction of each joint's range kept free at either end (the trajectory's position margin)
 POSITION_MARGIN = 0.05
@@ -42,14 +42,15 @@ class Excitation:
     """One period of a Fourier-series trajectory (see the module doc).
 
     Attributes:
-        period: [s].  q0: [nv] offsets.  A, B: [nv x harmonics] coefficients [rad/s or m/s].
+        period: [s].  offset: [nv] the positions q0 about which the joints move.
+        A, B: [nv x harmonics] coefficients [rad/s or m/s].
         condition: the condition number of the stacked base regressor on ``GRID`` states per period
             (NaN when not evaluated).
         lower, upper, velocity, acceleration: the limits it was built for [nv each].
     """
 
     period: float
-    q0: np.ndarray
+    offset: np.ndarray
     A: np.ndarray
     B: np.ndarray
     lower: np.ndarray
@@ -66,7 +67,7 @@ class Excitation:
     def __call__(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(q, v, a) at the times ``t`` [N] (s): three [N x nv] arrays."""
         t = checks.array(t, (-1,), "t")
-        return _evaluate(self.period, self.q0, self.A, self.B, t)
+        return _evaluate(self.period, self.offset, self.A, self.B, t)
 
     def sample(self, dt: float, periods: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(t, q, v, a) every ``dt`` seconds over ``periods`` periods (the end excluded)."""
@@ -80,13 +81,13 @@ class Excitation:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """The closed-form bounds (lowest q, highest q, largest |v|, largest |a|) [nv each]."""
-        return _bounds(self.period, self.q0, self.A, self.B)
+        return _bounds(self.period, self.offset, self.A, self.B)
 
     def check(self) -> None:
         """ArgumentError (argument ``excitation``) naming the first joint whose bounds leave its limits."""
         lo, hi, vm, am = self.bounds()
         tol = 1e-9
-        for j in range(len(self.q0)):
+        for j in range(len(self.offset)):
             for what, bad, got, lim in (
                 ("position", lo[j] < self.lower[j] - tol, lo[j], self.lower[j]),
                 ("position", hi[j] > self.upper[j] + tol, hi[j], self.upper[j]),
@@ -142,7 +143,7 @@ def limits(robot: Robot, velocity=None, acceleration=None) -> tuple[np.ndarray, 
 
 def condition(robot: Robot, base: BaseParameters, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> float:
     """The condition number of the stacked base regressor of the states (q, v, a) [N x nv each]."""
-    W = base.regressor(_stacked(robot, base.layout, q, v, a))
+    W = base.regressor(stacked(robot, base.layout, q, v, a))
     s = np.linalg.svd(W, compute_uv=False)
     return float(s[0] / s[-1]) if s[-1] > 0 else float("inf")
 

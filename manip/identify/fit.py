@@ -13,7 +13,8 @@ needs) is the nominal model's (the prior: the robot's own inertias) changed the 
 K pi = beta (pi = pi0 + K^+ (beta - K pi0)); :func:`consistency` checks it is physical: per body a
 positive semidefinite pseudo-inertia J = [[Sigma, h], [h^T, m]] (Sigma = tr(I)/2 1 - I, h = m c;
 with m > 0 this is the inertia about the centre of mass positive semidefinite and satisfying the
-triangle inequalities, Wensing et al. 2017; a relative 1e-9 of rounding allowed), per motor Ia >= 0, fv >= 0 and Tc+ >= 0 >= Tc-.
+triangle inequalities, Wensing et al. 2017; a relative 1e-9 of rounding allowed), per motor
+Ia >= 0, fv >= 0 and Tc+ >= 0 >= Tc-.
 
 ``consistent=True`` fits the standard parameters with physical consistency built in: each body's
 J = U U^T + eps 1 with U upper triangular, its diagonal exp(d) (the log-Cholesky parametrisation
@@ -44,8 +45,8 @@ from ..errors import ArgumentError, RobotError, ShapeError
 from ..robot.robot import Robot
 from ..urdf.write import DEFAULT_INERTIA, DEFAULT_MASS, from_dh
 from .base import BaseParameters, base_parameters
-from .regress import _stacked, check_chain, parameters_of
-from .samples import Samples, from_array
+from .data import Samples, from_array
+from .regress import check_chain, parameters_of, stacked
 
 #: the prior's pull in the consistent fit, per parameter, relative to one sample's weighted torque
 PRIOR_WEIGHT = 1e-3
@@ -85,8 +86,10 @@ class Estimate:
 
     def predict(self, q, v, a) -> np.ndarray:
         """The identified model's torques [N x nv] for the states q, v, a [N x nv each]."""
-        Q, V, A = (np.atleast_2d(checks.array(x, (-1, self.robot_prior.nv), n)) for x, n in ((q, "q"), (v, "v"), (a, "a")))
-        W = self.base.regressor(_stacked(self.robot_prior, self.base.layout, Q, V, A))
+        Q, V, A = (
+            np.atleast_2d(checks.array(x, (-1, self.robot_prior.nv), n)) for x, n in ((q, "q"), (v, "v"), (a, "a"))
+        )
+        W = self.base.regressor(stacked(self.robot_prior, self.base.layout, Q, V, A))
         return (W @ self.beta).reshape(len(Q), -1)
 
     def problems(self) -> list[str]:
@@ -108,6 +111,13 @@ class Estimate:
             ArgumentError: the standard parameters are not physical (estimate with consistent=True).
             RobotError: a robot without a DH table whose motor friction was identified.
         """
+        self._check_physical()
+        prior = self.robot_prior
+        if prior.table is not None:
+            return Robot.from_dh(self.table(), ee=prior.ee)
+        return _urdf_robot(prior, self.base, self.standard)
+
+    def _check_physical(self) -> None:
         bad = self.problems()
         if bad:
             raise ArgumentError(
@@ -115,13 +125,15 @@ class Estimate:
                 value=bad[0],
                 expected="physically consistent standard parameters (estimate(..., consistent=True))",
             )
-        prior = self.robot_prior
-        if prior.table is not None:
-            return Robot.from_dh(self.table(), ee=prior.ee)
-        return _urdf_robot(prior, self.base, self.standard)
 
     def table(self) -> DHTable:
-        """The prior's DH table with the identified masses, centres of mass, inertias and motor data."""
+        """The prior's DH table with the identified masses, centres of mass, inertias and motor data.
+
+        Raises:
+            ArgumentError: the standard parameters are not physical (estimate with consistent=True).
+            RobotError: the prior has no DH table.
+        """
+        self._check_physical()
         if self.robot_prior.table is None:
             raise RobotError(
                 f"identify: robot {self.robot_prior.name!r} has no DH table: use robot()", robot=self.robot_prior.name
@@ -173,7 +185,7 @@ def estimate(
             expected=f"more than {b} equations for {b} base parameters ({b // n + 1} samples of {n} joints at least)",
         )
     with single_threaded():
-        W = base.regressor(_stacked(robot, base.layout, S.q, S.v, S.a))
+        W = base.regressor(stacked(robot, base.layout, S.q, S.v, S.a))
         y = S.tau.reshape(-1)
         _check_rank(W, base)
         beta, cov, sigma, w = _least_squares(W, y, n, weighted)
@@ -184,7 +196,9 @@ def estimate(
         else:
             pi = prior + np.linalg.lstsq(base.K, beta - base.K @ prior, rcond=None)[0]
     residuals = S.tau - (W @ beta).reshape(N, n)
-    return Estimate(robot, base, beta, np.sqrt(np.diag(cov)), cov, pi, residuals, sigma, bool(weighted), bool(consistent))
+    return Estimate(
+        robot, base, beta, np.sqrt(np.diag(cov)), cov, pi, residuals, sigma, bool(weighted), bool(consistent)
+    )
 
 
 def _check_rank(W: np.ndarray, base: BaseParameters) -> None:
@@ -280,22 +294,29 @@ def _log_cholesky(pi10) -> np.ndarray:
 
 
 _IU = np.triu_indices(4, 1)
+#: pi [10] = _L @ J.ravel() (J a 4 x 4 pseudo-inertia): the linear map of _from_pseudo
+_L = np.column_stack([_from_pseudo(e.reshape(4, 4)) for e in np.eye(16)])
+#: dU / dtheta_k [10 x 4 x 4] for U's off-diagonal entries (the diagonal's is U_kk e_k e_k^T)
+_DU = np.zeros((10, 4, 4))
+for _k in range(6):
+    _DU[4 + _k, _IU[0][_k], _IU[1][_k]] = 1.0
 
 
-def _from_log_cholesky(theta, eps: float) -> tuple[np.ndarray, np.ndarray]:
-    """(pi [10], d pi / d theta [10 x 10]) of J = U U^T + eps 1 (eps > 0: strictly physical)."""
-    U = np.diag(np.exp(theta[:4]))
-    U[_IU] = theta[4:]
-    pi = _from_pseudo(U @ U.T + eps * np.eye(4))
-    D = np.empty((10, 10))
-    for k in range(10):
-        dU = np.zeros((4, 4))
-        if k < 4:
-            dU[k, k] = U[k, k]
-        else:
-            dU[_IU[0][k - 4], _IU[1][k - 4]] = 1.0
-        dJ = dU @ U.T
-        D[:, k] = _from_pseudo(dJ + dJ.T)
+def _from_log_cholesky(theta: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(pi [nb x 10], d pi / d theta [nb x 10 x 10]) of J = U U^T + eps 1 for the bodies' theta
+    [nb x 10] (eps > 0: strictly physical), all bodies at once."""
+    nb = len(theta)
+    U = np.zeros((nb, 4, 4))
+    d = np.exp(theta[:, :4])
+    U[:, np.arange(4), np.arange(4)] = d
+    U[:, _IU[0], _IU[1]] = theta[:, 4:]
+    J = U @ U.transpose(0, 2, 1) + eps[:, None, None] * np.eye(4)
+    pi = J.reshape(nb, 16) @ _L.T
+    dU = np.broadcast_to(_DU, (nb, 10, 4, 4)).copy()
+    dU[:, np.arange(4), np.arange(4), np.arange(4)] = d
+    dJ = dU @ U[:, None].transpose(0, 1, 3, 2)
+    dJ = dJ + dJ.transpose(0, 1, 3, 2)  # [nb x 10 x 4 x 4]
+    D = (dJ.reshape(nb, 10, 16) @ _L.T).transpose(0, 2, 1)  # [nb x 10 (pi) x 10 (theta)]
     return pi, D
 
 
@@ -312,8 +333,8 @@ def _consistent_fit(base: BaseParameters, Ww: np.ndarray, yw: np.ndarray, prior:
     A = R @ base.K  # |R K pi - target| = the data residual, up to a constant
     col = np.linalg.norm(A, axis=0)  # a parameter's pull: PRIOR_WEIGHT of what the data would put on it alone
     scale = PRIOR_WEIGHT * np.where(col > 0, col, col[col > 0].mean() if (col > 0).any() else 1.0)
-    bodies0 = [prior[10 * k : 10 * k + 10] for k in range(nb)]
-    eps = [1e-9 * max(np.trace(pseudo_inertia(p)), 1e-9) for p in bodies0]
+    bodies0 = prior[: 10 * nb].reshape(nb, 10)
+    eps = np.array([1e-9 * max(np.trace(pseudo_inertia(p)), 1e-9) for p in bodies0])
     m0 = prior[10 * nb :].reshape(nm, 4)
     mv0 = (np.linalg.solve(_MOTOR_MAP, m0.T).T if nm else np.zeros((0, 4))).reshape(-1)
     lo = np.concatenate([np.full(10 * nb, -np.inf), np.tile([0.0, 0.0, 0.0, -np.inf], nm)])
@@ -322,9 +343,8 @@ def _consistent_fit(base: BaseParameters, Ww: np.ndarray, yw: np.ndarray, prior:
     Dm = np.kron(np.eye(nm), _MOTOR_MAP)
 
     def standard(x):
-        parts = [_from_log_cholesky(x[10 * k : 10 * k + 10], eps[k]) for k in range(nb)]
-        pi = np.concatenate([p for p, _ in parts] + [Dm @ x[10 * nb :]])
-        return pi, scipy.linalg.block_diag(*[D for _, D in parts], Dm)
+        pi, D = _from_log_cholesky(x[: 10 * nb].reshape(nb, 10), eps)
+        return np.concatenate([pi.reshape(-1), Dm @ x[10 * nb :]]), scipy.linalg.block_diag(*D, Dm)
 
     def residual(x):
         pi, _ = standard(x)
@@ -334,8 +354,17 @@ def _consistent_fit(base: BaseParameters, Ww: np.ndarray, yw: np.ndarray, prior:
         _, D = standard(x)
         return np.vstack([A @ D, scale[:, None] * D])
 
-    res = scipy.optimize.least_squares(residual, x0, jac=jacobian, bounds=(lo, hi), method="trf", x_scale="jac", max_nfev=500)
+    res = scipy.optimize.least_squares(
+        residual, x0, jac=jacobian, bounds=(lo, hi), method="trf", max_nfev=MAX_EVALUATIONS
+    )
     return standard(res.x)[0]
+
+
+#: the consistent fit's most evaluations of its residual (trust-region reflective). Data that want a
+#: body that is not physical put the fit on the boundary, which the log-Cholesky variables approach
+#: without reaching: the Puma's (58 base parameters, 6000 torques) ends within 0.1 of its least cost
+#: (3.2 against a data chi-square of 6000) after 100 evaluations, 3.17 after 300
+MAX_EVALUATIONS = 100
 
 
 # ---------------------------------------------------------------- the identified model
@@ -404,7 +433,9 @@ def _table(prior: Robot, base: BaseParameters, pi: np.ndarray) -> DHTable:
         row = joints[iv]
         G = row.motor.gear if row.motor is not None else 1.0
         coulomb = (max((fo + fc) / abs(G), 0.0), min((fo - fc) / abs(G), 0.0))
-        joints[iv] = dataclasses.replace(row, motor=Motor(inertia=max(ia, 0.0) / G**2, gear=G, viscous=max(fv, 0.0) / G**2, coulomb=coulomb))
+        joints[iv] = dataclasses.replace(
+            row, motor=Motor(inertia=max(ia, 0.0) / G**2, gear=G, viscous=max(fv, 0.0) / G**2, coulomb=coulomb)
+        )
     return dataclasses.replace(table, joints=tuple(joints))
 
 

@@ -20,6 +20,7 @@ from .._util import checks
 from .._util.io import read_input
 from .._util.types import PathLike
 from ..errors import ArgumentError, FileError, ShapeError
+from ..limits import LIMIT_SLACK
 from ..robot.robot import Robot
 
 #: the largest samples file read [bytes]
@@ -45,7 +46,8 @@ def samples(robot: Robot, q, v=None, a=None, tau=None, t=None) -> Samples:
 
     Raises:
         ShapeError: an array of the wrong shape, NaN or infinity (the argument named).
-        ArgumentError: v without a (or a without v), no t to differentiate, t not increasing.
+        ArgumentError: v without a (or a without v), no t to differentiate, t not increasing, a q
+            outside the joint limits (the sample and joint named).
     """
     n = robot.nv
     q = checks.array(q, (-1, n), "q")
@@ -63,7 +65,21 @@ def samples(robot: Robot, q, v=None, a=None, tau=None, t=None) -> Samples:
         v = np.gradient(q, tt, axis=0, edge_order=2)
         a = np.gradient(v, tt, axis=0, edge_order=2)
     v, a = checks.array(v, (len(q), n), "v"), checks.array(a, (len(q), n), "a")
+    _within_limits(robot, q)
     return Samples(q, v, a, tau, tt)
+
+
+def _within_limits(robot: Robot, q: np.ndarray) -> None:
+    """ArgumentError naming the first sample and joint outside the position limits (+- LIMIT_SLACK)."""
+    inside = robot.within_limits(q)
+    if not inside.all():
+        k = int(np.flatnonzero(~inside)[0])
+        j = int(np.flatnonzero((q[k] < robot.lower - LIMIT_SLACK) | (q[k] > robot.upper + LIMIT_SLACK))[0])
+        raise ArgumentError(
+            argument="q",
+            value=f"sample {k + 1}, joint {j + 1}: {q[k, j]:.6g}",
+            expected=f"positions within the joint limits [{robot.lower[j]:.6g}, {robot.upper[j]:.6g}]",
+        )
 
 
 def from_array(robot: Robot, X, names: list[str] | None = None) -> Samples:
@@ -77,7 +93,10 @@ def from_array(robot: Robot, X, names: list[str] | None = None) -> Samples:
         if X.shape[1] == 2 * n + 1:
             return samples(robot, X[:, 1 : n + 1], tau=X[:, n + 1 :], t=X[:, 0])
         raise ShapeError(
-            "samples", f"{4 * n} columns (q, v, a, tau) or {2 * n + 1} (t, q, tau) for {n} joints", f"{X.shape[1]} columns", X
+            "samples",
+            f"{4 * n} columns (q, v, a, tau) or {2 * n + 1} (t, q, tau) for {n} joints",
+            f"{X.shape[1]} columns",
+            X,
         )
     col = {name.strip(): k for k, name in enumerate(names)}
 
@@ -93,7 +112,9 @@ def from_array(robot: Robot, X, names: list[str] | None = None) -> Samples:
 
     extra = set(col) - {f"{x}{i + 1}" for x in ("q", "v", "a", "tau") for i in range(n)} - {"t"}
     if extra:
-        raise ShapeError("samples", f"columns t, q1..q{n}, [v1..v{n}, a1..a{n},] tau1..tau{n}", f"column {sorted(extra)[0]!r}", names)
+        raise ShapeError(
+            "samples", f"columns t, q1..q{n}, [v1..v{n}, a1..a{n},] tau1..tau{n}", f"column {sorted(extra)[0]!r}", names
+        )
     t = X[:, col["t"]] if "t" in col else None
     return samples(robot, block("q", True), block("v", False), block("a", False), block("tau", True), t)
 
