@@ -59,7 +59,7 @@ class BaseParameters:
         ``link2.mx + 0.4318 link3.m``."""
         out = []
         for k in range(self.b):
-            terms = []
+            terms: list[tuple[str, str]] = []
             for j in np.flatnonzero(np.abs(self.K[k]) > COEFF_TOL):
                 c = self.K[k, j]
                 if j == self.index[k]:

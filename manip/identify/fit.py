@@ -145,7 +145,7 @@ class Estimate:
         the inertias; manip reads no motor data from a URDF). Nothing is written on an error."""
         s = str(path)
         if s.endswith((".yaml", ".yml")):
-            return self.table().save(path, force=force)
+            return self.table().save(Path(path), force=force)
         if s.endswith(".urdf"):
             return write_atomic(path, from_dh(self.table()), force=force)
         raise ArgumentError(argument="path", value=s, expected="a .dh.yaml, .yaml, .yml or .urdf file")

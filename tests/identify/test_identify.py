@@ -117,18 +117,30 @@ def test_the_excitation_stays_within_the_limits_and_lowers_the_condition_number(
 
 @pytest.fixture(scope="module")
 def identified(puma, puma_base):
-    """The Puma driven by an optimised excitation (two periods at 50 Hz: the inverse dynamics of the
-    reference, i.e. what computed torque applies on an exact model), torques with NOISE; the prior is
-    a wrong model (every mass 30 % heavier)."""
+    """The Puma driven along an optimised excitation (two periods) by computed torque in manip's
+    simulator (RK4, dt = 10 ms; the notes' law with the exact model and friction fed forward), its
+    states and accelerations as the simulator records them, its applied torques with NOISE added;
+    the prior is a wrong model (every mass 30 % heavier)."""
     import dataclasses
 
+    from manip import sim
+
     exc = identify.excitation(puma, iterations=3, base=puma_base)
-    _, Q, V, A = exc.sample(0.02, periods=2)
-    tau = _torques(puma, Q, V, A) + NOISE * np.random.default_rng(7).standard_normal((len(Q), 6))
+    kp, kd = 100.0, 20.0
+
+    def computed_torque(t, q, v):
+        (qd,), (vd,), (ad,) = exc(np.array([t]))
+        M, h = puma.mass_matrix(q), puma.nonlinear_effects(q, v)
+        return M @ (ad + kd * (vd - v) + kp * (qd - q)) + h + puma.friction(vd)
+
+    start = exc(np.array([0.0]))
+    run = sim.simulate(puma, computed_torque, 2 * exc.period, 0.01, start[0][0], start[1][0])
+    assert np.abs(run.q - exc(run.t)[0]).max() < 0.01  # it tracks the excitation
+    tau = run.tau + NOISE * np.random.default_rng(7).standard_normal(run.tau.shape)
     table = puma.table
     heavy = [dataclasses.replace(j, mass=j.mass * 1.3) if j.mass else j for j in table.joints]
     prior = Robot.from_dh(dataclasses.replace(table, joints=tuple(heavy)))
-    samples = identify.samples(prior, Q, V, A, tau)
+    samples = identify.samples(prior, run.q, run.v, run.a, tau)
     return prior, samples
 
 
