@@ -177,6 +177,8 @@ def estimate(
     if S.q.shape[1] != robot.nv:
         raise ShapeError("samples", f"{robot.nv} joints", f"{S.q.shape[1]}", S.q.shape)
     base = base if base is not None else base_parameters(robot, motor)
+    if [j for _, j in base.layout.bodies] != list(range(1, robot.model.njoints)):
+        raise ArgumentError(argument="base", value=len(base.names), expected=f"the base parameters of {robot.name!r}")
     n, N, b = robot.nv, len(S), base.b
     if N * n <= b:
         raise ArgumentError(

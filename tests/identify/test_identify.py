@@ -191,6 +191,10 @@ def test_noise_free_samples_give_the_panda_s_base_parameters_exactly(panda):
     est = identify.estimate(panda, np.hstack([Q, V, A, _torques(panda, Q, V, A)]), base=base)
     truth = base.of(identify.parameters(panda))
     assert np.abs(est.beta - truth).max() < 1e-8 * np.abs(truth).max()
+    # a URDF robot's identified model is built in memory (its inertias set in a copy of the model)
+    again = est.robot()
+    Q, V, A = random_states(panda, 5, seed=8)
+    assert np.abs(_torques(again, Q, V, A) - est.predict(Q, V, A)).max() < 1e-8 * np.abs(_torques(panda, Q, V, A)).max()
 
 
 def test_pseudo_inertia_is_pinocchios(puma):
