@@ -5,6 +5,7 @@ Design: :func:`pd_gains`, :func:`force_gains` (a force loop against a surface of
 :func:`closed_loop_rate`, :func:`response_metrics`, and :func:`max_inertia` (the largest m_ii, the
 gain design's input; it lives in :mod:`manip.robot.dynamics`). Controllers (callables ``(t, q, v) -> tau``):
 :class:`PD`, :class:`PID`, :class:`GravityCompensatedPD`, :class:`ComputedTorque`, :class:`ResolvedRate`;
+the linear-quadratic regulator :func:`lqr` / :func:`dlqr` and :class:`PoseHold` (regulator);
 in task space :class:`OperationalSpace` and :class:`CartesianImpedance` (task), and the force
 controllers, which read the force/torque sensor (``reads_wrench = True``: called ``(t, q, v, wrench)``)
 :class:`HybridForcePosition`, :class:`ForceControl` (force) and :class:`Admittance`. Pose references:
@@ -28,6 +29,7 @@ from .design import (
 )
 from .force import ForceControl, HybridForcePosition
 from .force_design import ForceGains, force_gains, force_loop_radius
+from .regulator import LQRGain, PoseHold, dlqr, lqr
 from .reference import PoseLine, pose_line
 from .task import CartesianImpedance, OperationalSpace
 
@@ -58,4 +60,8 @@ __all__ = [
     "ControlRateWarning",
     "pose_line",
     "PoseLine",
+    "lqr",
+    "dlqr",
+    "LQRGain",
+    "PoseHold",
 ]

@@ -33,6 +33,7 @@ from ..urdf.ee import default_ee
 from ..urdf.joints import JointKind, joint_kind
 from ..urdf.read import find_srdf, package_roots, read_source
 from . import sentinels as _sentinels
+from .derivatives import RobotDerivatives
 from .describe import robot_text
 from .dynamics import FAST_PATH_ERRORS, RobotDynamics, mass_matrix_can_overflow, motor_terms
 from .sampling import random_configurations
@@ -118,7 +119,7 @@ class RobotSpec:
         return robot
 
 
-class Robot(RobotDynamics):
+class Robot(RobotDynamics, RobotDerivatives):
     """One robot model (a ``pin.Model``) with its ``pin.Data``; answers kinematic questions.
 
     Build it with :meth:`load`, :meth:`from_urdf` or :meth:`from_dh`. The model belongs to the

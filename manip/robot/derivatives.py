@@ -1,0 +1,201 @@
+"""Analytical derivatives of a Robot's inverse and forward dynamics, thin over Pinocchio.
+
+The equations of motion of :mod:`.dynamics` (course notes, chapter 6, "In general, the dynamics of
+a manipulator will be in the following form"), M(q) a + C(q, v) v + g(q) + tau_f(v) = tau, and
+their solution for the acceleration (chapter 6, "Important Note": qdd = M^-1 (tau - ...)), are
+differentiated here with Pinocchio's ``computeRNEADerivatives`` and ``computeABADerivatives``
+(Carpentier and Mansard, "Analytical derivatives of rigid body dynamics algorithms", RSS 2018):
+
+* :meth:`RobotDerivatives.inverse_dynamics_derivatives`: dtau/dq, dtau/dv and dtau/da = M(q);
+* :meth:`RobotDerivatives.forward_dynamics_derivatives`: dqdd/dq, dqdd/dv and dqdd/dtau = M(q)^-1.
+
+Both include the rotor inertia (Pinocchio's armature is part of M) and, with ``friction=True`` on
+a model with motor data, the derivative of the motor friction tau_f(v) = G^2 B v + |G| Tc(sign v):
+its viscous part G^2 B on the diagonal of dtau/dv, and -M^-1 diag(G^2 B) in dqdd/dv. The Coulomb
+part is constant on each side of v = 0 (derivative zero there) and jumps at v = 0, where it has no
+derivative: at v = 0 the derivatives returned are the viscous part's alone, as everywhere else (a
+finite difference across v = 0 sees the jump instead).
+
+Derivatives with respect to q are taken in the tangent space (nv columns: the configuration moved
+as ``pin.integrate(model, q, dq)``), which is dq itself for revolute and prismatic joints.
+
+Inputs are checked as in :mod:`.dynamics`: Pinocchio is called at once, the results are tested for
+finiteness with one sum of squares per matrix, and anything it refuses, or a non-finite result,
+takes the validating path (a ShapeError naming the argument). The results are new arrays.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from functools import cached_property
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+import pinocchio as pin
+
+from .._util import checks as _checks
+from .._util.types import ArrayLike
+from ..errors import ShapeError
+from .dynamics import FAST_PATH_ERRORS
+
+_isfinite, _vdot, _ndarray, _as_array = math.isfinite, np.vdot, np.ndarray, _checks.as_float_array
+_rnea_d, _aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
+
+
+class InverseDynamicsDerivatives(NamedTuple):
+    """The derivatives of the joint torques tau(q, v, a) (module doc); unpacks as (dtau_dq, dtau_dv, M).
+
+    Attributes:
+        dtau_dq [nv x nv]: d tau / d q (tangent space; N m/rad, N/m).
+        dtau_dv [nv x nv]: d tau / d v, the viscous friction G^2 B on its diagonal when included.
+        M [nv x nv]: d tau / d a, the joint-space inertia (symmetric, rotors included).
+    """
+
+    dtau_dq: np.ndarray
+    dtau_dv: np.ndarray
+    M: np.ndarray
+
+
+class ForwardDynamicsDerivatives(NamedTuple):
+    """The derivatives of the joint accelerations qdd(q, v, tau) (module doc); unpacks as
+    (dqdd_dq, dqdd_dv, Minv).
+
+    Attributes:
+        dqdd_dq [nv x nv]: d qdd / d q (tangent space).
+        dqdd_dv [nv x nv]: d qdd / d v, -M^-1 diag(G^2 B) included with the friction.
+        Minv [nv x nv]: d qdd / d tau = M(q)^-1 (symmetric).
+    """
+
+    dqdd_dq: np.ndarray
+    dqdd_dv: np.ndarray
+    Minv: np.ndarray
+
+
+class RobotDerivatives:
+    """The dynamics derivatives of :class:`~manip.robot.Robot` (a mixin; see the module doc)."""
+
+    # set by Robot.__init__ (declared here for the type checker)
+    _model: pin.Model
+    _data: pin.Data
+    _has_friction: bool
+    _friction_terms: list[tuple[float, float, float]]
+    _m_check: bool
+
+    if TYPE_CHECKING:  # RobotDynamics' (the other mixin of Robot)
+
+        def _checked(self, **arrays) -> list[np.ndarray]: ...
+        def _friction_array(self, v: np.ndarray) -> np.ndarray: ...
+        def _overflow(self, call: Callable[..., Any], what: str, **arrays: np.ndarray) -> ShapeError: ...
+
+    @cached_property
+    def _viscous(self) -> np.ndarray:
+        return np.array([b for b, _, _ in self._friction_terms], dtype=float).reshape(self._model.nv)
+
+    @property
+    def viscous_friction(self) -> np.ndarray:
+        """The viscous friction coefficients G^2 B [nv; N m s/rad or N s/m] of the motor model (a new
+        array; zeros without motor data): d tau_f / d v = diag(viscous_friction), the Coulomb part
+        |G| Tc (sign v) being tau_f(v) - viscous_friction * v."""
+        return self._viscous.copy()
+
+    @cached_property
+    def _viscous_matrix(self) -> np.ndarray:
+        """diag(G^2 B) [nv x nv]: d tau_f / d v (module doc: the Coulomb part contributes nothing)."""
+        return np.diag(self._viscous)
+
+    def inverse_dynamics_derivatives(
+        self, q: ArrayLike, v: ArrayLike, a: ArrayLike, friction: bool = True
+    ) -> InverseDynamicsDerivatives:
+        """d tau / d(q, v, a) of :meth:`~manip.robot.dynamics.RobotDynamics.inverse_dynamics` (RNEA).
+
+        Args:
+            q [nq], v [nv], a [nv]: the motion.
+            friction: include the motor friction's derivative (its viscous part; the module doc says
+                why the Coulomb part has none, also at v = 0).
+
+        Returns:
+            :class:`InverseDynamicsDerivatives` (dtau_dq, dtau_dv, M), new [nv x nv] arrays.
+
+        Example (the two-link arm: dtau/da is the mass matrix):
+            >>> from manip import Robot
+            >>> arm = Robot.load("planar2")
+            >>> dq, dv, M = arm.inverse_dynamics_derivatives([0.3, 0.5], [0.1, -0.2], [1.0, 0.0])
+            >>> bool(np.allclose(M, arm.mass_matrix([0.3, 0.5])))
+            True
+        """
+        if type(q) is not _ndarray or type(v) is not _ndarray or type(a) is not _ndarray:  # lists: fast too
+            q, v, a = map(_as_array, (q, v, a))
+        fric = friction and self._has_friction
+        try:
+            # one sum of squares per matrix is finite only if every entry is (a NaN in any input reaches
+            # dtau/dq); M is tested too where it may overflow (a prismatic joint), see dynamics.mass_matrix
+            dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
+            s = _vdot(dq, dq) + _vdot(dv, dv)
+            if self._m_check:
+                s += _vdot(M, M)
+            if _isfinite(s) and q.ndim + v.ndim + a.ndim == 3:  # type: ignore[union-attr]
+                return InverseDynamicsDerivatives(
+                    dq.copy(), dv + self._viscous_matrix if fric else dv.copy(), M.copy()
+                )
+        except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
+            pass
+        q, v, a = self._checked(q=q, v=v, a=a)
+
+        def call(q, v, a):
+            dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
+            return np.array((dq, dv + self._viscous_matrix if fric else dv, M))
+
+        out = self._all_finite(call, "the torques' derivatives", q=q, v=v, a=a)
+        return InverseDynamicsDerivatives(out[0], out[1], out[2])
+
+    def forward_dynamics_derivatives(
+        self, q: ArrayLike, v: ArrayLike, tau: ArrayLike, friction: bool = True
+    ) -> ForwardDynamicsDerivatives:
+        """d qdd / d(q, v, tau) of :meth:`~manip.robot.dynamics.RobotDynamics.forward_dynamics` (ABA).
+
+        With friction, qdd = ABA(q, v, tau - tau_f(v)): dqdd/dq is ABA's at the torque tau - tau_f(v),
+        dqdd/dv is ABA's minus M^-1 diag(G^2 B) (the viscous part; module doc for v = 0).
+
+        Args:
+            q [nq], v [nv], tau [nv]: the state and the applied torques.
+            friction: include the motor friction (as forward_dynamics does).
+
+        Returns:
+            :class:`ForwardDynamicsDerivatives` (dqdd_dq, dqdd_dv, Minv), new [nv x nv] arrays.
+
+        Example (dqdd/dtau is the inverse of the mass matrix):
+            >>> from manip import Robot
+            >>> arm = Robot.load("planar2")
+            >>> dq, dv, Minv = arm.forward_dynamics_derivatives([0.3, 0.5], [0.1, -0.2], [1.0, 0.0])
+            >>> bool(np.allclose(Minv @ arm.mass_matrix([0.3, 0.5]), np.eye(2)))
+            True
+        """
+        fric = friction and self._has_friction
+        if type(q) is not _ndarray or type(v) is not _ndarray or type(tau) is not _ndarray:  # lists: fast too
+            q, v, tau = map(_as_array, (q, v, tau))
+        try:
+            dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
+            if _isfinite(_vdot(dq, dq) + _vdot(dv, dv) + _vdot(Mi, Mi)) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
+                return ForwardDynamicsDerivatives(dq.copy(), dv - Mi * self._viscous if fric else dv.copy(), Mi.copy())
+        except FAST_PATH_ERRORS:
+            pass
+        q, v, tau = self._checked(q=q, v=v, tau=tau)
+
+        def call(q, v, tau):
+            dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)
+            return np.array((dq, dv - Mi * self._viscous if fric else dv, Mi))
+
+        out = self._all_finite(call, "the accelerations' derivatives", q=q, v=v, tau=tau)
+        return ForwardDynamicsDerivatives(out[0], out[1], out[2])
+
+    def _all_finite(self, call: Callable[..., np.ndarray], what: str, **arrays: np.ndarray) -> np.ndarray:
+        """``call(*arrays)`` (validated inputs) when it is finite, else the overflow's ShapeError."""
+        with np.errstate(all="ignore"):
+            out = call(*arrays.values())
+        if np.isfinite(out).all():
+            return out
+        raise self._overflow(call, what, **arrays)
+
+
+__all__ = ["ForwardDynamicsDerivatives", "InverseDynamicsDerivatives", "RobotDerivatives"]
