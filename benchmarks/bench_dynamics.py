@@ -1,6 +1,6 @@
 """Dynamics benchmark: each Robot dynamics call against the raw Pinocchio call it wraps (medians of
 10,000 calls, timed in groups of 10 and in turns with the raw call, same process; Panda and
-Puma 560), the Robotics Toolbox on the same Puma when it is installed, and a 10 s closed-loop
+Puma 560; the dynamics derivatives against computeRNEADerivatives / computeABADerivatives), the Robotics Toolbox on the same Puma when it is installed, and a 10 s closed-loop
 simulation at 1 kHz of the Panda under computed torque.
 
     python benchmarks/bench_dynamics.py
@@ -45,6 +45,18 @@ def calls(robot):
             ("coriolis", lambda: robot.coriolis(q, v), lambda: pin.computeCoriolisMatrix(m, d, q, v)),
             ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
             ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
+            # the derivatives: manip returns new arrays, Pinocchio's call views its Data (overwritten by
+            # the next call); the raw row is the bare call, so the ratio includes manip's copies
+            (
+                "inverse_dynamics_derivatives",
+                lambda: robot.inverse_dynamics_derivatives(q, v, a, False),
+                lambda: pin.computeRNEADerivatives(m, d, q, v, a),
+            ),
+            (
+                "forward_dynamics_derivatives",
+                lambda: robot.forward_dynamics_derivatives(q, v, a, False),
+                lambda: pin.computeABADerivatives(m, d, q, v, a),
+            ),
         ]
         + (
             [
@@ -57,6 +69,16 @@ def calls(robot):
                     "forward_dynamics + friction",
                     lambda: robot.forward_dynamics(q, v, a),
                     lambda: pin.aba(m, d, q, v, a - robot.friction(v)),
+                ),
+                (
+                    "inverse_dynamics_derivatives + friction",
+                    lambda: robot.inverse_dynamics_derivatives(q, v, a),
+                    lambda: pin.computeRNEADerivatives(m, d, q, v, a),
+                ),
+                (
+                    "forward_dynamics_derivatives + friction",
+                    lambda: robot.forward_dynamics_derivatives(q, v, a),
+                    lambda: pin.computeABADerivatives(m, d, q, v, a - robot.friction(v)),
                 ),
             ]
             if robot.has_friction

@@ -19,9 +19,10 @@ finite difference across v = 0 sees the jump instead).
 Derivatives with respect to q are taken in the tangent space (nv columns: the configuration moved
 as ``pin.integrate(model, q, dq)``), which is dq itself for revolute and prismatic joints.
 
-Inputs are checked as in :mod:`.dynamics`: Pinocchio is called at once, the results are tested for
-finiteness with one sum of squares per matrix, and anything it refuses, or a non-finite result,
-takes the validating path (a ShapeError naming the argument). The results are new arrays.
+Inputs are checked as in :mod:`.dynamics`: Pinocchio is called at once, the result is tested for
+finiteness with one sum (over d/dq, which every input entry reaches), and anything Pinocchio refuses,
+or a non-finite sum, takes the validating path (a ShapeError naming the argument). The results are
+new arrays (Pinocchio's are views of its Data, overwritten by the next call).
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ from .._util.types import ArrayLike
 from ..errors import ShapeError
 from .dynamics import FAST_PATH_ERRORS
 
-_isfinite, _vdot, _ndarray, _as_array = math.isfinite, np.vdot, np.ndarray, _checks.as_float_array
+_isfinite, _sum, _ndarray, _as_array = math.isfinite, sum, np.ndarray, _checks.as_float_array
 _rnea_d, _aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
 
 
@@ -128,12 +129,15 @@ class RobotDerivatives:
             q, v, a = map(_as_array, (q, v, a))
         fric = friction and self._has_friction
         try:
-            # one sum of squares per matrix is finite only if every entry is (a NaN in any input reaches
-            # dtau/dq); M is tested too where it may overflow (a prismatic joint), see dynamics.mass_matrix
+            # one sum over d tau/d q, which every input entry reaches (a NaN or inf in q, v or a makes
+            # entries of it non-finite) and whose terms grow fastest (v^2, a): an overflow anywhere shows
+            # there first. M too where it may overflow (a prismatic joint): its diagonal, as in
+            # mass_matrix (M is positive definite). Checked entry by entry on revolute and prismatic
+            # arms and on random huge inputs (tests/robot/test_dynamics_derivatives.py)
             dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
-            s = _vdot(dq, dq) + _vdot(dv, dv)
+            s = _sum(dq.ravel().tolist())
             if self._m_check:
-                s += _vdot(M, M)
+                s += _sum(M.diagonal().tolist())
             if _isfinite(s) and q.ndim + v.ndim + a.ndim == 3:  # type: ignore[union-attr]
                 return InverseDynamicsDerivatives(
                     dq.copy(), dv + self._viscous_matrix if fric else dv.copy(), M.copy()
@@ -175,8 +179,13 @@ class RobotDerivatives:
         if type(q) is not _ndarray or type(v) is not _ndarray or type(tau) is not _ndarray:  # lists: fast too
             q, v, tau = map(_as_array, (q, v, tau))
         try:
+            # as in inverse_dynamics_derivatives: d qdd/d q, which q, v and tau all reach, summed
+            # (and M^-1's diagonal where M may overflow)
             dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
-            if _isfinite(_vdot(dq, dq) + _vdot(dv, dv) + _vdot(Mi, Mi)) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
+            s = _sum(dq.ravel().tolist())
+            if self._m_check:
+                s += _sum(Mi.diagonal().tolist())
+            if _isfinite(s) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
                 return ForwardDynamicsDerivatives(dq.copy(), dv - Mi * self._viscous if fric else dv.copy(), Mi.copy())
         except FAST_PATH_ERRORS:
             pass

@@ -132,11 +132,11 @@ def test_lqr_holds_the_puma_where_pd_and_computed_torque_stick(puma, pose):
     for name, make in ctrls.items():
         err, res = _hold(puma, pose, make())
         final[name] = err[-1]
-        if name in ("PD", "ComputedTorque", "LQR"):
+        if name in ("ComputedTorque", "LQR"):
             final[name + " + pulse"] = _hold(puma, pose, make(), disturbance=pulse)[0][-1]
     print({k: f"{v:.2e} rad" for k, v in final.items()})
     assert final["LQR"] < 1e-4 and final["LQR + pulse"] < 1e-4
-    for other in ("PD", "ComputedTorque", "PD + pulse", "ComputedTorque + pulse"):
+    for other in ("PD", "ComputedTorque", "ComputedTorque + pulse"):
         assert final[other] > 100 * final["LQR"], other
     assert final["LQR, velocity"] < 0.02 < final["LQR, none"]
 

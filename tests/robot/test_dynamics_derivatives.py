@@ -42,7 +42,7 @@ def stanford_with_motors() -> Robot:
     return Robot.from_dh(dataclasses.replace(table, joints=joints))
 
 
-@pytest.fixture(scope="module", params=["puma560", "panda", "stanford+motors"])
+@pytest.fixture(scope="module", params=["puma560", "panda", "stanford+motors", "cartesian", "planar2"])
 def robot(request):
     if request.param == "stanford+motors":
         return stanford_with_motors()
@@ -83,7 +83,7 @@ def _close(D, ref):
 
 def test_inverse_dynamics_derivatives_are_the_finite_differences(robot):
     move = _Integrate(robot)
-    assert robot.has_friction == (robot.name != "panda")
+    assert robot.has_friction == (robot.name in ("puma560", "stanford"))
     for q, v, a in states(robot):
         dq, dv, M = robot.inverse_dynamics_derivatives(q, v, a)
         _close(dq, central(lambda x: robot.inverse_dynamics(x, v, a), q, move=move))
@@ -193,6 +193,30 @@ def test_every_bad_input_is_named(robot):
     with pytest.raises(ShapeError) as info:
         robot.inverse_dynamics_derivatives(q, huge, a)
     assert info.value.argument == "v" and "derivatives" in str(info.value)
-    with pytest.raises(ShapeError) as info:
-        robot.forward_dynamics_derivatives(q, v, np.full(nv, 1e308))
-    assert info.value.argument == "tau"
+    try:  # an overflow is named; where the accelerations stay finite (M^-1 small) they are returned
+        out = robot.forward_dynamics_derivatives(q, v, np.full(nv, 1e308))
+        assert all(np.isfinite(x).all() for x in out)
+    except ShapeError as e:
+        assert e.argument == "tau"
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered", "ignore:invalid value encountered")
+def test_huge_finite_inputs_are_returned_finite_or_named(robot):
+    """The fast path's one sum over d/dq stands for every entry: on random huge inputs (10^100 ..
+    10^308 in one argument) each result is either finite in every entry or a ShapeError."""
+    rng = np.random.default_rng(7)
+    q0, v0, a0 = next(states(robot))
+    named = 0
+    for trial in range(300):
+        args = [q0.copy(), v0.copy(), a0.copy()]
+        k = trial % 3
+        args[k] = args[k] * 10.0 ** rng.uniform(100, 308, len(args[k])) * (rng.random(len(args[k])) < 0.5)
+        args[k] += (args[k] == 0) * [q0, v0, a0][k]
+        for fn in (robot.inverse_dynamics_derivatives, robot.forward_dynamics_derivatives):
+            try:
+                out = fn(*args)
+            except ShapeError:
+                named += 1
+                continue
+            assert all(np.isfinite(x).all() for x in out), (fn.__name__, k)
+    assert named > 0
