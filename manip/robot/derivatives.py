@@ -20,8 +20,9 @@ Derivatives with respect to q are taken in the tangent space (nv columns: the co
 as ``pin.integrate(model, q, dq)``), which is dq itself for revolute and prismatic joints.
 
 Inputs are checked as in :mod:`.dynamics`: Pinocchio is called at once, the result is tested for
-finiteness with one sum (over d/dq, which every input entry reaches), and anything Pinocchio refuses,
-or a non-finite sum, takes the validating path (a ShapeError naming the argument). The results are
+finiteness on d/dq, which every input entry reaches (one entry of it, found per model as in
+:mod:`.sentinels`, for RNEA's; a sum for ABA's), and anything Pinocchio refuses, or a non-finite
+test, takes the validating path (a ShapeError naming the argument). The results are
 new arrays (Pinocchio's are views of its Data, overwritten by the next call).
 """
 
@@ -38,10 +39,12 @@ import pinocchio as pin
 from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ShapeError
+from . import sentinels as _sentinels
 from .dynamics import FAST_PATH_ERRORS
 
 _isfinite, _sum, _ndarray, _as_array = math.isfinite, sum, np.ndarray, _checks.as_float_array
 _rnea_d, _aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
+_new = tuple.__new__
 
 
 class InverseDynamicsDerivatives(NamedTuple):
@@ -101,6 +104,17 @@ class RobotDerivatives:
         return self._viscous.copy()
 
     @cached_property
+    def _k_rnea_dq(self) -> int | None:
+        """The sentinel entry of d tau/d q (:func:`.sentinels.sentinel`), found at the first call (~1 ms)."""
+        m, d, nv = self._model, self._data, self._model.nv
+        rng = np.random.default_rng(0)
+        states = [
+            [pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, nv)), rng.uniform(-1, 1, nv), rng.uniform(-1, 1, nv)]
+            for _ in range(2)
+        ]
+        return _sentinels.sentinel(lambda q, v, a: _rnea_d(m, d, q, v, a)[0], states)
+
+    @cached_property
     def _viscous_matrix(self) -> np.ndarray:
         """diag(G^2 B) [nv x nv]: d tau_f / d v (module doc: the Coulomb part contributes nothing)."""
         return np.diag(self._viscous)
@@ -129,18 +143,21 @@ class RobotDerivatives:
             q, v, a = map(_as_array, (q, v, a))
         fric = friction and self._has_friction
         try:
-            # one sum over d tau/d q, which every input entry reaches (a NaN or inf in q, v or a makes
-            # entries of it non-finite) and whose terms grow fastest (v^2, a): an overflow anywhere shows
-            # there first. M too where it may overflow (a prismatic joint): its diagonal, as in
-            # mass_matrix (M is positive definite). Checked entry by entry on revolute and prismatic
-            # arms and on random huge inputs (tests/robot/test_dynamics_derivatives.py)
+            # On an arm of rotations (M bounded, see mass_matrix_can_overflow): one entry of d tau/d q
+            # that every input entry reaches (its sentinel, as RNEA's tau[0]: a NaN or inf in q, v or a
+            # makes it non-finite, and so does an overflow, whose terms, v^2 and a, all add up into the
+            # root's row). Where a joint translates, the whole of d tau/d q is summed, and M's diagonal
+            # (as in mass_matrix): a huge v overflows other entries of a prismatic arm's first. Checked
+            # entry by entry and on random huge inputs (tests/robot/test_dynamics_derivatives.py)
             dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
-            s = _sum(dq.ravel().tolist())
             if self._m_check:
-                s += _sum(M.diagonal().tolist())
+                s = _sum(dq.ravel().tolist()) + _sum(M.diagonal().tolist())
+            else:
+                k = self._k_rnea_dq
+                s = dq.item(k) if k is not None else _sum(dq.ravel().tolist())
             if _isfinite(s) and q.ndim + v.ndim + a.ndim == 3:  # type: ignore[union-attr]
-                return InverseDynamicsDerivatives(
-                    dq.copy(), dv + self._viscous_matrix if fric else dv.copy(), M.copy()
+                return _new(  # a NamedTuple built as a tuple: its generated __new__ costs 0.7 us more
+                    InverseDynamicsDerivatives, (dq.copy(), dv + self._viscous_matrix if fric else dv.copy(), M.copy())
                 )
         except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
@@ -179,14 +196,15 @@ class RobotDerivatives:
         if type(q) is not _ndarray or type(v) is not _ndarray or type(tau) is not _ndarray:  # lists: fast too
             q, v, tau = map(_as_array, (q, v, tau))
         try:
-            # as in inverse_dynamics_derivatives: d qdd/d q, which q, v and tau all reach, summed
-            # (and M^-1's diagonal where M may overflow)
+            # d qdd/d q, which q, v and tau all reach, summed whole (ABA's accelerations flow the other
+            # way from RNEA's forces: an overflow need not reach any one entry), and M^-1's diagonal where
+            # M may overflow
             dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
             s = _sum(dq.ravel().tolist())
             if self._m_check:
                 s += _sum(Mi.diagonal().tolist())
             if _isfinite(s) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
-                return ForwardDynamicsDerivatives(dq.copy(), dv - Mi * self._viscous if fric else dv.copy(), Mi.copy())
+                return _new(ForwardDynamicsDerivatives, (dq.copy(), dv - Mi * self._viscous if fric else dv.copy(), Mi.copy()))
         except FAST_PATH_ERRORS:
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
