@@ -1,6 +1,7 @@
 """Dynamics benchmark: each Robot dynamics call against the raw Pinocchio call it wraps (medians of
 10,000 calls, timed in groups of 10 and in turns with the raw call, same process; Panda and
-Puma 560; the dynamics derivatives against computeRNEADerivatives / computeABADerivatives), the Robotics Toolbox on the same Puma when it is installed, and a 10 s closed-loop
+Puma 560; the dynamics derivatives against computeRNEADerivatives / computeABADerivatives), the
+Robotics Toolbox on the same Puma when it is installed, and a 10 s closed-loop
 simulation at 1 kHz of the Panda under computed torque.
 
     python benchmarks/bench_dynamics.py

@@ -29,8 +29,8 @@ from .design import (
 )
 from .force import ForceControl, HybridForcePosition
 from .force_design import ForceGains, force_gains, force_loop_radius
-from .regulator import LQRGain, PoseHold, dlqr, lqr
 from .reference import PoseLine, pose_line
+from .regulator import LQRGain, PoseHold, dlqr, lqr
 from .task import CartesianImpedance, OperationalSpace
 
 __all__ = [

@@ -121,7 +121,9 @@ def _checked(A, B, Q, R) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray
             raise ArgumentError(argument=name, value=W, expected="a symmetric matrix", got="W != W^T")
         low = float(np.linalg.eigvalsh((W + W.T) / 2).min())
         if (low <= 0.0) if definite else (low < -RTOL * scale):
-            kind = "positive definite (every eigenvalue > 0)" if definite else "positive semi-definite (eigenvalues >= 0)"
+            kind = (
+                "positive definite (every eigenvalue > 0)" if definite else "positive semi-definite (eigenvalues >= 0)"
+            )
             raise ArgumentError(argument=name, value=W, expected=f"a {kind} matrix", got=f"the eigenvalue {low:.6g}")
     return A, B, Q, R
 

@@ -204,7 +204,9 @@ class RobotDerivatives:
             if self._m_check:
                 s += _sum(Mi.diagonal().tolist())
             if _isfinite(s) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
-                return _new(ForwardDynamicsDerivatives, (dq.copy(), dv - Mi * self._viscous if fric else dv.copy(), Mi.copy()))
+                return _new(
+                    ForwardDynamicsDerivatives, (dq.copy(), dv - Mi * self._viscous if fric else dv.copy(), Mi.copy())
+                )
         except FAST_PATH_ERRORS:
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)

@@ -82,34 +82,39 @@ def _close(D, ref):
 
 
 def test_inverse_dynamics_derivatives_are_the_finite_differences(robot):
-    move = _Integrate(robot)
     assert robot.has_friction == (robot.name in ("puma560", "stanford"))
     for q, v, a in states(robot):
-        dq, dv, M = robot.inverse_dynamics_derivatives(q, v, a)
-        _close(dq, central(lambda x: robot.inverse_dynamics(x, v, a), q, move=move))
-        _close(dv, central(lambda x: robot.inverse_dynamics(q, x, a), v))
-        _close(M, central(lambda x: robot.inverse_dynamics(q, v, x), a))
-        np.testing.assert_allclose(M, robot.mass_matrix(q), atol=1e-12 * np.abs(M).max())
-        # without friction: the same as the frictionless torques' differences
-        dq0, dv0, _ = robot.inverse_dynamics_derivatives(q, v, a, friction=False)
-        _close(dv0, central(lambda x: robot.inverse_dynamics(q, x, a, friction=False), v))
-        np.testing.assert_allclose(dv - dv0, np.diag(robot.viscous_friction), atol=1e-12)
-        np.testing.assert_array_equal(dq, dq0)
+        _check_inverse(robot, q, v, a)
+
+
+def _check_inverse(robot, q, v, a):
+    dq, dv, M = robot.inverse_dynamics_derivatives(q, v, a)
+    _close(dq, central(lambda x: robot.inverse_dynamics(x, v, a), q, move=_Integrate(robot)))
+    _close(dv, central(lambda x: robot.inverse_dynamics(q, x, a), v))
+    _close(M, central(lambda x: robot.inverse_dynamics(q, v, x), a))
+    np.testing.assert_allclose(M, robot.mass_matrix(q), atol=1e-12 * np.abs(M).max())
+    # without friction: the same as the frictionless torques' differences
+    dq0, dv0, _ = robot.inverse_dynamics_derivatives(q, v, a, friction=False)
+    _close(dv0, central(lambda x: robot.inverse_dynamics(q, x, a, friction=False), v))
+    np.testing.assert_allclose(dv - dv0, np.diag(robot.viscous_friction), atol=1e-12)
+    np.testing.assert_array_equal(dq, dq0)
 
 
 def test_forward_dynamics_derivatives_are_the_finite_differences(robot):
-    move = _Integrate(robot)
     for q, v, a in states(robot, seed=1):
-        tau = robot.inverse_dynamics(q, v, a)
-        dq, dv, Minv = robot.forward_dynamics_derivatives(q, v, tau)
-        _close(dq, central(lambda x: robot.forward_dynamics(x, v, tau), q, move=move))
-        _close(dv, central(lambda x: robot.forward_dynamics(q, x, tau), v))
-        _close(Minv, central(lambda x: robot.forward_dynamics(q, v, x), tau))
-        M = robot.mass_matrix(q)
-        np.testing.assert_allclose(Minv @ M, np.eye(robot.nv), atol=1e-9)
-        np.testing.assert_allclose(Minv, Minv.T, atol=1e-12 * np.abs(Minv).max())
-        _, dv0, _ = robot.forward_dynamics_derivatives(q, v, tau, friction=False)
-        _close(dv0, central(lambda x: robot.forward_dynamics(q, x, tau, friction=False), v))
+        _check_forward(robot, q, v, robot.inverse_dynamics(q, v, a))
+
+
+def _check_forward(robot, q, v, tau):
+    dq, dv, Minv = robot.forward_dynamics_derivatives(q, v, tau)
+    _close(dq, central(lambda x: robot.forward_dynamics(x, v, tau), q, move=_Integrate(robot)))
+    _close(dv, central(lambda x: robot.forward_dynamics(q, x, tau), v))
+    _close(Minv, central(lambda x: robot.forward_dynamics(q, v, x), tau))
+    M = robot.mass_matrix(q)
+    np.testing.assert_allclose(Minv @ M, np.eye(robot.nv), atol=1e-9)
+    np.testing.assert_allclose(Minv, Minv.T, atol=1e-12 * np.abs(Minv).max())
+    _, dv0, _ = robot.forward_dynamics_derivatives(q, v, tau, friction=False)
+    _close(dv0, central(lambda x: robot.forward_dynamics(q, x, tau, friction=False), v))
 
 
 def test_the_two_derivatives_agree_through_the_implicit_function_theorem(robot):

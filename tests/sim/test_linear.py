@@ -34,14 +34,18 @@ def test_the_continuous_model_is_the_finite_difference_of_the_dynamics(puma):
     for q in puma.random_q(rng, 4):
         v = rng.uniform(0.2, 1.0, 6) * rng.choice([-1.0, 1.0], 6)  # away from v = 0 (Coulomb's jump)
         tau = rng.uniform(-20, 20, 6)
-        A, B = sim.linearize(puma, q, v, tau)
-        x = np.concatenate([q, v])
-        A_fd = central(lambda x: xdot(puma, x, tau), x)
-        B_fd = central(lambda u: xdot(puma, x, u), tau)
-        np.testing.assert_allclose(A, A_fd, atol=1e-6 * (1 + np.abs(A).max()))
-        np.testing.assert_allclose(B, B_fd, atol=1e-6 * (1 + np.abs(B).max()))
-        np.testing.assert_array_equal(A[:6, :6], 0.0)
-        np.testing.assert_array_equal(A[:6, 6:], np.eye(6))
+        _check(puma, q, v, tau)
+
+
+def _check(puma, q, v, tau):
+    A, B = sim.linearize(puma, q, v, tau)
+    x0 = np.concatenate([q, v])
+    A_fd = central(lambda x: xdot(puma, x, tau), x0)
+    B_fd = central(lambda u: xdot(puma, x0, u), tau)
+    np.testing.assert_allclose(A, A_fd, atol=1e-6 * (1 + np.abs(A).max()))
+    np.testing.assert_allclose(B, B_fd, atol=1e-6 * (1 + np.abs(B).max()))
+    np.testing.assert_array_equal(A[:6, :6], 0.0)
+    np.testing.assert_array_equal(A[:6, 6:], np.eye(6))
 
 
 def test_the_default_torque_is_the_equilibrium_at_rest(puma):
