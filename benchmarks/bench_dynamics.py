@@ -29,6 +29,7 @@ def calls(robot):
     q, v, a = robot.random_q(rng), rng.uniform(-1, 1, robot.nv), rng.uniform(-1, 1, robot.nv)
     fid = robot.frame_id(None)
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    viscous = np.diag(robot.viscous_friction)
     return (
         q,
         v,
@@ -71,10 +72,10 @@ def calls(robot):
                     lambda: robot.forward_dynamics(q, v, a),
                     lambda: pin.aba(m, d, q, v, a - robot.friction(v)),
                 ),
-                (
+                (  # raw: the bare call and the viscous G^2 B added to dtau/dv's diagonal
                     "inverse_dynamics_derivatives + friction",
                     lambda: robot.inverse_dynamics_derivatives(q, v, a),
-                    lambda: pin.computeRNEADerivatives(m, d, q, v, a),
+                    lambda: pin.computeRNEADerivatives(m, d, q, v, a)[1] + viscous,
                 ),
                 (
                     "forward_dynamics_derivatives + friction",

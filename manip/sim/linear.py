@@ -92,7 +92,9 @@ def linearize(
     n = 3 * nv
     S = np.zeros((n, n))
     S[: 2 * nv, : 2 * nv], S[: 2 * nv, 2 * nv :] = A * dt, B * dt
-    E = _checks.finite(expm(S), "dt", dt, "the discrete model")
+    with np.errstate(all="ignore"):  # a dt too long for the model's fastest mode overflows: named below
+        E = expm(S)
+    _checks.finite(E, "dt", dt, "the discrete model")
     return LinearModel(E[: 2 * nv, : 2 * nv], E[: 2 * nv, 2 * nv :])
 
 

@@ -81,7 +81,7 @@ def test_the_discrete_model_is_the_simulators_step_linearised(puma):
 
 
 def test_bad_inputs_are_named(puma):
-    q = puma.home()
+    q = np.array(puma.table.configurations["qn"])
     for kwargs, cls, name in [
         ({"q": np.zeros(5)}, ShapeError, "q"),
         ({"q": [np.nan] * 6}, ShapeError, "q"),
@@ -91,6 +91,7 @@ def test_bad_inputs_are_named(puma):
         ({"q": q, "dt": 0.0}, ArgumentError, "dt"),
         ({"q": q, "dt": np.nan}, ShapeError, "dt"),
         ({"q": q, "dt": "1 ms"}, ShapeError, "dt"),
+        ({"q": q, "dt": 1e6}, ShapeError, "dt"),  # exp(A dt) overflows: the arm at qn falls away at ~1.5/s
     ]:
         with pytest.raises(cls) as info:
             sim.linearize(puma, **kwargs)
