@@ -225,3 +225,37 @@ def test_huge_finite_inputs_are_returned_finite_or_named(robot):
                 continue
             assert all(np.isfinite(x).all() for x in out), (fn.__name__, k)
     assert named > 0
+
+
+@pytest.mark.parametrize("name", ["baxter", "solo12", "tiago", "cylindrical", "scara"])
+def test_trees_free_flyers_and_continuous_joints(name):
+    """Two arms on one body (baxter), a free flyer (solo12: nq = nv + 1, a quaternion), continuous
+    joints with nq = 2 (tiago's wheels): every non-finite input entry, at rest and in motion, is named,
+    and the derivatives match central differences taken in the tangent space (pin.integrate)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MimicWarning)
+        robot = Robot.load(name)
+    rng = np.random.default_rng(5)
+    pin.seed(5)
+    for moving in (False, True):
+        q = pin.randomConfiguration(robot.model, -np.ones(robot.nq), np.ones(robot.nq)) if moving else robot.neutral()
+        v, a = (rng.uniform(-1, 1, robot.nv), rng.uniform(-1, 1, robot.nv)) if moving else (np.zeros(robot.nv),) * 2
+        for fn, names in (
+            (robot.inverse_dynamics_derivatives, ("q", "v", "a")),
+            (robot.forward_dynamics_derivatives, ("q", "v", "tau")),
+        ):
+            for k, argname in enumerate(names):
+                for j in range(robot.nq if k == 0 else robot.nv):
+                    for bad in (np.nan, np.inf, -np.inf):
+                        x = [q.copy(), v.copy(), a.copy()]
+                        x[k][j] = bad
+                        with pytest.raises(ShapeError) as info:
+                            fn(*x)
+                        assert info.value.argument == argname, (fn.__name__, argname, j, bad, moving)
+    dq, dv, M = robot.inverse_dynamics_derivatives(q, v, a)
+    _close(dq, central(lambda x: robot.inverse_dynamics(x, v, a), q, move=_Integrate(robot)))
+    _close(dv, central(lambda x: robot.inverse_dynamics(q, x, a), v))
+    tau = robot.inverse_dynamics(q, v, a)
+    fq, fv, Minv = robot.forward_dynamics_derivatives(q, v, tau)
+    _close(fq, central(lambda x: robot.forward_dynamics(x, v, tau), q, move=_Integrate(robot)))
+    np.testing.assert_allclose(Minv @ M, np.eye(robot.nv), atol=1e-8)
