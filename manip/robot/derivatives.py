@@ -21,8 +21,8 @@ as ``pin.integrate(model, q, dq)``), which is dq itself for revolute and prismat
 
 Inputs are checked as in :mod:`.dynamics`: Pinocchio is called at once, the result is tested for
 finiteness on d/dq, which every entry of q reaches and where an overflow shows (one entry of it,
-found per model as in :mod:`.sentinels`, for RNEA's; a sum for ABA's), and on v.v and a.a (tau.tau),
-as the derivatives need not depend on every entry of those (the acceleration of a joint nothing hangs
+found per model as in :mod:`.sentinels`, for RNEA's; a sum for ABA's), and on the sums of v and a
+(tau), as the derivatives need not depend on every entry of those (the acceleration of a joint nothing hangs
 from changes no derivative); anything Pinocchio refuses, or a non-finite test, takes the validating
 path (a ShapeError naming the argument). The results are new arrays (Pinocchio's are views of its
 Data, overwritten by the next call).
@@ -151,16 +151,17 @@ class RobotDerivatives:
             # root's row). Where a joint translates, the whole of d tau/d q is summed, and M's diagonal
             # (as in mass_matrix): a huge v overflows other entries of a prismatic arm's first. Checked
             # entry by entry and on random huge inputs (tests/robot/test_dynamics_derivatives.py)
-            # v.v and a.a too: the derivatives need not depend on every entry of v and a (at rest a NaN
-            # in the velocity of a joint nothing hangs from, baxter's head, reaches d tau/d v alone; its
-            # acceleration reaches nothing), and a finite v.v bounds d tau/d v (linear in v)
+            # the sums of v and a too: the derivatives need not depend on every entry of v and a (at rest
+            # a NaN in the velocity of a joint nothing hangs from, baxter's head, reaches d tau/d v alone;
+            # its acceleration reaches nothing). A v so large that d tau/d v (linear in v) overflows has
+            # overflowed d tau/d q (quadratic in v) first
             dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
             if self._m_check:
                 s = _sum(dq.ravel().tolist()) + _sum(M.diagonal().tolist())
             else:
                 k = self._k_rnea_dq
                 s = dq.item(k) if k is not None else _sum(dq.ravel().tolist())
-            s += v.dot(v) + a.dot(a)  # type: ignore[union-attr]
+            s += _sum(v.tolist()) + _sum(a.tolist())  # type: ignore[union-attr]
             if _isfinite(s) and q.ndim + v.ndim + a.ndim == 3:  # type: ignore[union-attr]
                 return _new(  # a NamedTuple built as a tuple: its generated __new__ costs 0.7 us more
                     InverseDynamicsDerivatives, (dq.copy(), dv + self._viscous_matrix if fric else dv.copy(), M.copy())
@@ -206,7 +207,7 @@ class RobotDerivatives:
             # way from RNEA's forces: an overflow need not reach any one entry), and M^-1's diagonal where
             # M may overflow
             dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
-            s = _sum(dq.ravel().tolist()) + v.dot(v) + tau.dot(tau)  # type: ignore[union-attr]  # as in RNEA's
+            s = _sum(dq.ravel().tolist()) + _sum(v.tolist()) + _sum(tau.tolist())  # type: ignore[union-attr]
             if self._m_check:
                 s += _sum(Mi.diagonal().tolist())
             if _isfinite(s) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
