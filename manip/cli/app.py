@@ -19,6 +19,8 @@ import time
 from .._util.io import Terminated, check_target, on_signal, signal_state, write_atomic  # write_atomic: older code
 from .._util.version import __version__
 from ..errors import ManipError, ToolError
+from . import calibrate as _calibrate
+from . import identify as _identify
 from . import ik as _ik
 from . import plan as _plan
 from . import robots as _robots
@@ -369,7 +371,7 @@ def _fk_label(table) -> tuple[str, str]:
 
 #: The sub-commands, in the order ``manip --help`` lists them: each entry builds its parser (with the
 #: function that runs it as the ``run`` default). The small ones live in this module, the others in
-#: their own (ik, plan, workspace, teach, robots).
+#: their own (ik, plan, workspace, calibrate, identify, teach, robots).
 COMMANDS = (
     ("demo", _demo_parser),
     ("dh2urdf", _dh2urdf_parser),
@@ -381,6 +383,8 @@ COMMANDS = (
     ("derive", _derive_parser),
     ("plan", _plan.add_parser),
     ("workspace", _workspace.add_parser),
+    ("calibrate", _calibrate.add_parser),
+    ("identify", _identify.add_parser),
     ("teach", _teach.add_parser),
     ("robots", _robots.add_parser),
 )

@@ -55,6 +55,8 @@ PARALLEL = 1e-3
 #: a normalised Jacobian column whose part outside the span of the columns kept before it is smaller
 #: than this is a dependent (unidentifiable) parameter
 RANK_TOL = 1e-6
+#: the largest error a calibration estimates [m or rad]: beyond it the fit has run away
+MAX_ERROR = 0.5
 #: most measurements taken
 MAX_MEASUREMENTS = 100_000
 POSE_FIELDS = ("x", "y", "z", "rx", "ry", "rz")
@@ -350,12 +352,26 @@ def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
         sol = least_squares(sub, x[keep], jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=100 * n)
         x[keep] = sol.x
         again = keep if fitted is not None else _independent(model.jacobian(x, Q, M, w, range(n)))
-        if set(again) <= set(keep):
+        if again == keep:
             break
-        keep = sorted(set(keep) | set(again))
+        keep = again  # one independent set at the new point (a union of two would not be)
+    _check_converged(model, x, keep)
     J = model.jacobian(x, Q, M, w, keep)
     sv = np.linalg.svd(J / np.maximum(np.linalg.norm(J, axis=0), 1e-300), compute_uv=False)
     return x, keep, float(sv[0] / sv[-1])
+
+
+def _check_converged(model: _Model, x: np.ndarray, keep) -> None:
+    """ArgumentError when a fitted error is beyond :data:`MAX_ERROR` (a length [m] or an angle [rad]):
+    the fit ran away (measurements of another robot, in other units, or far from the nominal table)."""
+    k = max(keep, key=lambda k: abs(x[k]), default=None)
+    if k is not None and not abs(x[k]) <= MAX_ERROR:
+        raise ArgumentError(
+            argument="measured",
+            value=f"{model.names[k]} moved by {x[k]:.6g}",
+            expected=f"errors below {MAX_ERROR} m or rad: the measurements are not of this table "
+            "(another robot, other units or frames?), or too far from it for a calibration",
+        )
 
 
 def _enough(model: _Model, Q, params: int, rows: int) -> None:
@@ -371,15 +387,16 @@ def _enough(model: _Model, Q, params: int, rows: int) -> None:
 
 
 def _independent(J: np.ndarray) -> list[int]:
-    """The columns of ``J`` kept, in order, each when its normalised part outside the span of those
-    kept before it exceeds :data:`RANK_TOL` (a Gram-Schmidt pass: a rank-revealing QR with the
+    """The columns of ``J`` kept, in order, each when its norm is above :data:`RANK_TOL` times the
+    largest and its normalised part outside the span of those kept before it exceeds :data:`RANK_TOL`
+    (the columns are in m per m or per rad: comparable; a Gram-Schmidt pass: a rank-revealing QR with the
     priority of the column order instead of pivoting by size)."""
     basis: list[np.ndarray] = []
     keep = []
+    norms = np.linalg.norm(J, axis=0)
     for k in range(J.shape[1]):
-        c = J[:, k]
-        norm = np.linalg.norm(c)
-        if norm == 0.0:
+        c, norm = J[:, k], norms[k]
+        if not norm > RANK_TOL * norms.max():  # no effect (a rotation about an axis through the point)
             continue
         c = c / norm
         for _ in range(2):  # twice is enough (Kahan)

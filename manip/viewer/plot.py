@@ -182,6 +182,31 @@ def tracking(results: dict, path: PathLike, title: str = "tracking error") -> Pa
     return _save(fig, path)
 
 
+def residuals(panels: list[tuple[str, dict]], path: PathLike, title: str, xlabel: str = "measurement") -> Path:
+    """Residuals per measurement (or sample), one panel per entry of ``panels`` = [(y label with its
+    unit, {series label: values [N]})], each series a line with markers on a log scale when every
+    value is positive (before / after a calibration span decades), else linear. Used by ``manip
+    calibrate`` (position and rotation error before and after) and ``manip identify`` (torque residual
+    per joint)."""
+    plt = _plt()
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 3.2 * len(panels)), sharex=True, layout="constrained")
+    axes = np.atleast_1d(axes)
+    for ax, (ylabel, series) in zip(axes, panels):
+        positive = all(np.all(np.asarray(v) > 0) for v in series.values())
+        for (label, values), style in zip(series.items(), joint_styles(len(series))):
+            values = np.asarray(values, dtype=float)
+            rms = float(np.sqrt(np.mean(values**2)))
+            ax.plot(np.arange(1, len(values) + 1), values, marker=".", label=f"{label} (RMS {rms:.3g})", **style)
+        if positive:
+            ax.set_yscale("log")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(loc="best", fontsize=8)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel(xlabel)
+    return _save(fig, path)
+
+
 def contact_forces(
     results: dict, desired: float, path: PathLike, errors: dict | None = None, title: str = "contact force"
 ) -> Path:
