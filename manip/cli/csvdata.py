@@ -24,7 +24,9 @@ def read_columns(path: str, what: str, layouts: list[list[str]]) -> tuple[list[s
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
         raise FileError(f"{what} {path}: not UTF-8 text (byte {exc.start})", path=path) from None
-    lines = [(k + 1, ln.strip()) for k, ln in enumerate(text.splitlines()) if ln.strip() and not ln.lstrip().startswith("#")]
+    lines = [
+        (k + 1, ln.strip()) for k, ln in enumerate(text.splitlines()) if ln.strip() and not ln.lstrip().startswith("#")
+    ]
     shown = " or ".join(",".join(layout) for layout in layouts)
     if not lines:
         raise FileError(f"{what} {path}: empty (expected a header line {shown}, then rows of numbers)", path=path)
@@ -47,9 +49,14 @@ def read_columns(path: str, what: str, layouts: list[list[str]]) -> tuple[list[s
             try:
                 x = float(cell)
             except ValueError:
-                raise FileError(f"{what} {path}: line {number}, column {header[c]}: {cell.strip()[:40]!r} is not a number", path=path) from None
+                raise FileError(
+                    f"{what} {path}: line {number}, column {header[c]}: {cell.strip()[:40]!r} is not a number",
+                    path=path,
+                ) from None
             if not math.isfinite(x):
-                raise FileError(f"{what} {path}: line {number}, column {header[c]}: {x} (expected a finite number)", path=path)
+                raise FileError(
+                    f"{what} {path}: line {number}, column {header[c]}: {x} (expected a finite number)", path=path
+                )
             data[r, c] = x
     return header, data
 

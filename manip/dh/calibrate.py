@@ -36,8 +36,8 @@ from the first (the table written; its residual is the one printed "after").
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Callable
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -57,6 +57,8 @@ PARALLEL = 1e-3
 RANK_TOL = 1e-6
 #: the largest error a calibration estimates [m or rad]: beyond it the fit has run away
 MAX_ERROR = 0.5
+#: random configurations of the rank pass that finds what a model can identify
+GENERIC = 60
 #: most measurements taken
 MAX_MEASUREMENTS = 100_000
 POSE_FIELDS = ("x", "y", "z", "rx", "ry", "rz")
@@ -210,7 +212,8 @@ def _measurements(table: DHTable, q, measured) -> tuple[np.ndarray, np.ndarray, 
             raise ArgumentError(
                 argument=f"q[{k}]",
                 value=float(Q[k, i]),
-                expected=f"{j.name} within its limits [{lo:.6g}, {hi:.6g}] ({bad.size} configurations outside)",
+                expected=f"{j.name} within its limits [{lo:.6g}, {hi:.6g}] (measurement {k + 1}; "
+                f"{bad.size} configurations outside)",
             )
     return Q, M, M.ndim == 3
 
@@ -323,18 +326,19 @@ _POSE_KINDS = ("tx", "ty", "tz", "rx", "ry", "rz")
 
 
 def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
-    """(errors x, indices of the fitted parameters, condition number): the rank pass (the order of
-    :attr:`_Model.names` is the priority) at the start, Levenberg-Marquardt, and again while the rank
-    pass at the solution frees more parameters (a start where the tool point lies on an axis).
+    """(errors x, indices of the fitted parameters, condition number): the parameters the model can
+    identify (:func:`_identifiable`; the order of :attr:`_Model.names` is the priority), checked against
+    what the measurements see, then Levenberg-Marquardt; again while the rank pass at the solution
+    frees other parameters (a start where the tool point lies on an axis).
     ``fitted``: the names of the parameters to fit instead (no rank pass)."""
     n = len(model.names)
     x = np.zeros(n) if x0 is None else np.array(x0, dtype=float)
     if fitted is None:
-        keep = _independent(model.jacobian(x, Q, M, w, range(n)))
+        keep = _identifiable(model, x, M.ndim == 3, w)
     else:
         keep = [k for k, name in enumerate(model.names) if name in fitted]
     for _ in range(3):
-        _enough(model, Q, len(keep), len(model.residuals(x, Q, M, w)))
+        _enough(model, x, Q, M, w, keep)
 
         def sub(p, keep=keep):
             y = x.copy()
@@ -351,7 +355,7 @@ def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
 
         sol = least_squares(sub, x[keep], jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=100 * n)
         x[keep] = sol.x
-        again = keep if fitted is not None else _independent(model.jacobian(x, Q, M, w, range(n)))
+        again = keep if fitted is not None else _identifiable(model, x, M.ndim == 3, w)
         if again == keep:
             break
         keep = again  # one independent set at the new point (a union of two would not be)
@@ -359,6 +363,17 @@ def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
     J = model.jacobian(x, Q, M, w, keep)
     sv = np.linalg.svd(J / np.maximum(np.linalg.norm(J, axis=0), 1e-300), compute_uv=False)
     return x, keep, float(sv[0] / sv[-1])
+
+
+def _identifiable(model: _Model, x: np.ndarray, poses: bool, w: float) -> list[int]:
+    """The parameters the model can identify at errors ``x`` from generic measurements (poses or
+    positions): the rank pass over its Jacobian at :data:`GENERIC` random configurations within the
+    limits (seed 0), so that what the model cannot see is told apart from what the data do not."""
+    t = model.base_table
+    lo, hi = np.array([j.limits if j.limits is not None else DEFAULT_LIMITS[j.type] for j in t.joints]).T
+    Q = np.random.default_rng(0).uniform(lo, hi, (GENERIC, t.n))
+    T = model.fk(x, Q)
+    return _independent(model.jacobian(x, Q, T if poses else T[:, :3, 3], w if poses else 0.0, range(len(x))))
 
 
 def _check_converged(model: _Model, x: np.ndarray, keep) -> None:
@@ -374,15 +389,26 @@ def _check_converged(model: _Model, x: np.ndarray, keep) -> None:
         )
 
 
-def _enough(model: _Model, Q, params: int, rows: int) -> None:
-    """ArgumentError unless there are more residuals than parameters to fit."""
+def _enough(model: _Model, x: np.ndarray, Q, M, w: float, keep: list[int]) -> None:
+    """ArgumentError unless the measurements give more residuals than there are parameters to fit and
+    see every one of them (their Jacobian has full column rank: no repeated or too alike configurations)."""
+    rows, params = len(Q) * (6 if M.ndim == 3 else 3), len(keep)
+    per = 6 if M.ndim == 3 else 3
     if rows <= params:
-        per = rows // max(len(Q), 1)
         raise ArgumentError(
             argument="measured",
             value=f"{len(Q)} measurements ({rows} residuals)",
             expected=f"more residuals than the {params} identifiable parameters of "
             f"{model.base_table.name or 'the table'} (at least {params // per + 1} measurements)",
+        )
+    seen = len(_independent(model.jacobian(x, Q, M, w, keep)))
+    if seen < params:
+        raise ArgumentError(
+            argument="measured",
+            value=f"{len(Q)} measurements",
+            expected=f"configurations that see all {params} identifiable parameters of "
+            f"{model.base_table.name or 'the table'}; these see {seen} (too few distinct configurations, "
+            "or too alike: spread them over the joint ranges)",
         )
 
 
