@@ -55,8 +55,9 @@ PARALLEL = 1e-3
 #: a normalised Jacobian column whose part outside the span of the columns kept before it is smaller
 #: than this is a dependent (unidentifiable) parameter
 RANK_TOL = 1e-6
-#: the largest error a calibration estimates [m or rad]: beyond it the fit has run away
-MAX_ERROR = 0.5
+#: the largest error a calibration estimates, (length [m], angle [rad]): beyond it the fit has run
+#: away. An angle may take half a turn: the offset of a last joint that carries an unknown target.
+MAX_ERROR = (1.0, math.pi)
 #: random configurations of the rank pass that finds what a model can identify
 GENERIC = 60
 #: most measurements taken
@@ -337,7 +338,7 @@ def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
         keep = _identifiable(model, x, M.ndim == 3, w)
     else:
         keep = [k for k, name in enumerate(model.names) if name in fitted]
-    for _ in range(3):
+    for attempt in range(3):
         _enough(model, x, Q, M, w, keep)
 
         def sub(p, keep=keep):
@@ -356,8 +357,9 @@ def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
         sol = least_squares(sub, x[keep], jac=jac, method="lm", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=100 * n)
         x[keep] = sol.x
         again = keep if fitted is not None else _identifiable(model, x, M.ndim == 3, w)
-        if again == keep:
+        if again == keep or attempt == 2:
             break
+        x[[k for k in range(n) if k not in again]] = 0.0  # a parameter fixed is fixed at its nominal value
         keep = again  # one independent set at the new point (a union of two would not be)
     _check_converged(model, x, keep)
     J = model.jacobian(x, Q, M, w, keep)
@@ -377,16 +379,18 @@ def _identifiable(model: _Model, x: np.ndarray, poses: bool, w: float) -> list[i
 
 
 def _check_converged(model: _Model, x: np.ndarray, keep) -> None:
-    """ArgumentError when a fitted error is beyond :data:`MAX_ERROR` (a length [m] or an angle [rad]):
+    """ArgumentError when a fitted error is beyond :data:`MAX_ERROR` (a length [m], an angle [rad]):
     the fit ran away (measurements of another robot, in other units, or far from the nominal table)."""
-    k = max(keep, key=lambda k: abs(x[k]), default=None)
-    if k is not None and not abs(x[k]) <= MAX_ERROR:
-        raise ArgumentError(
-            argument="measured",
-            value=f"{model.names[k]} moved by {x[k]:.6g}",
-            expected=f"errors below {MAX_ERROR} m or rad: the measurements are not of this table "
-            "(another robot, other units or frames?), or too far from it for a calibration",
-        )
+    for k in keep:
+        angle = model.factors[model.slots[k]][0][0] == "r"
+        bound = MAX_ERROR[1 if angle else 0]
+        if not abs(x[k]) <= bound:
+            raise ArgumentError(
+                argument="measured",
+                value=f"{model.names[k]} moved by {x[k]:.6g} {'rad' if angle else 'm'}",
+                expected=f"errors below {bound:.4g} {'rad' if angle else 'm'}: the measurements are not of this "
+                "table (another robot, other units or frames?), or too far from it for a calibration",
+            )
 
 
 def _enough(model: _Model, x: np.ndarray, Q, M, w: float, keep: list[int]) -> None:

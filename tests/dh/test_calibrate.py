@@ -76,6 +76,7 @@ def test_the_perturbed_puma_is_recovered_to_the_noise_level(puma, positions):
     assert np.sqrt(np.mean(pred**2)) < noise and pred.max() < 3 * noise
     assert c.hayati == ("j2",)  # the Puma's z1 || z2: Hayati's beta there
     assert "j2.d" in c.fixed and "base.z" in c.fixed and "base.rz" in c.fixed
+    assert all(x == 0.0 for name, x in zip(c.names, c.delta) if name in c.fixed)  # fixed at the nominal value
     if positions:
         assert {"tool.rx", "tool.ry", "tool.rz"} <= set(c.fixed)  # a point has no orientation
         assert c.rotation_after is None
