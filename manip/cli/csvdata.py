@@ -61,8 +61,12 @@ def read_columns(path: str, what: str, layouts: list[list[str]]) -> tuple[list[s
     return header, data
 
 
-def write_columns(header: list[str], data: np.ndarray, comments: tuple[str, ...] = ()) -> str:
-    """The CSV text of ``data`` [N, columns] under ``header`` (exact floats: repr), comment lines first."""
+def write_columns(
+    header: list[str], data: np.ndarray, comments: tuple[str, ...] = (), digits: int | None = None
+) -> str:
+    """The CSV text of ``data`` [N, columns] under ``header``, comment lines first: exact floats (repr),
+    or ``digits`` significant digits."""
     lines = [f"# {c}" for c in comments] + [",".join(header)]
-    lines += [",".join(repr(float(x)) for x in row) for row in data]
+    cell = repr if digits is None else (lambda x: f"{x:.{digits}g}")
+    lines += [",".join(cell(float(x)) for x in row) for row in data]
     return "\n".join(lines) + "\n"
