@@ -21,11 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from .._util.io import OutputSet, check_target
-from ..errors import ArgumentError, FileError
-from .csvdata import read_columns
-
-#: the relative spread of the time steps of a ``t`` column accepted as equally spaced
-EVEN_STEPS = 1e-6
+from ..errors import ArgumentError
+from ..limits import LIMIT_SLACK
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -43,49 +40,31 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file (the nominal model)")
     p.add_argument("samples", metavar="SAMPLES.csv")
     p.add_argument("-o", "--output", required=True, metavar="OUT.urdf", help="the identified robot")
-    p.add_argument("--weighted", action="store_true", help="weighted least squares (each joint by its noise)")
     p.add_argument(
-        "--physical", action="store_true", help="enforce physical consistency (positive masses, valid inertias)"
+        "--ols", action="store_true", help="ordinary least squares (default: weighted, each joint by its noise)"
+    )
+    p.add_argument(
+        "--consistent",
+        action="store_true",
+        help="fit physically consistent parameters (positive masses, positive definite pseudo-inertias)",
     )
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.set_defaults(run=run)
     return p
 
 
-def read_samples(path: str, robot) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(q, v, a, tau) [N, n] of a sample file (module doc), q within the joint limits."""
-    n = robot.nv
-    if robot.nq != n:
-        raise ArgumentError(argument="ROBOT", value=robot.name, expected="a robot with one coordinate per joint")
-    cols = {c: [f"{c}{i + 1}" for i in range(n)] for c in ("q", "v", "a", "tau")}
-    full, timed = [*cols["q"], *cols["v"], *cols["a"], *cols["tau"]], ["t", *cols["q"], *cols["tau"]]
-    header, data = read_columns(path, "samples", [full, timed])
-    if header == timed:
-        t, Q, tau = data[:, 0], data[:, 1 : n + 1], data[:, n + 1 :]
-        V, A = _differentiate(path, t, Q)
-    else:
-        Q, V, A, tau = (data[:, k * n : (k + 1) * n] for k in range(4))
-    outside = (Q < robot.lower - 1e-9) | (Q > robot.upper + 1e-9)
+def check_limits(robot, samples, path: str) -> None:
+    """ArgumentError (argument ``samples``) when a sample's q leaves the joint limits."""
+    lo, hi = robot.lower - LIMIT_SLACK, robot.upper + LIMIT_SLACK
+    outside = (samples.q < lo) | (samples.q > hi)
     if outside.any():
         k, j = (int(x) for x in np.argwhere(outside)[0])
-        raise FileError(
-            f"samples {path}: sample {k + 1}: {robot.joint_names[j]} = {Q[k, j]:.6g} outside its limits "
-            f"[{robot.lower[j]:.6g}, {robot.upper[j]:.6g}] ({int(outside.any(axis=1).sum())} samples outside): "
-            "the trajectory leaves the joint limits",
-            path=path,
+        raise ArgumentError(
+            argument="samples",
+            value=f"{path}: sample {k + 1}: {robot.joint_names[j]} = {samples.q[k, j]:.6g}",
+            expected=f"q within the joint limits [{robot.lower[j]:.6g}, {robot.upper[j]:.6g}] (the trajectory "
+            f"leaves them in {int(outside.any(axis=1).sum())} samples)",
         )
-    return Q, V, A, tau
-
-
-def _differentiate(path: str, t: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(v, a) of equally spaced samples by central differences (one-sided at the ends)."""
-    if len(t) < 3:
-        raise FileError(f"samples {path}: {len(t)} samples: at least 3 to differentiate q", path=path)
-    dt = np.diff(t)
-    if not dt.min() > 0 or np.ptp(dt) > EVEN_STEPS * dt.mean():
-        raise FileError(f"samples {path}: the times t are not increasing in equal steps", path=path)
-    V = np.gradient(Q, dt.mean(), axis=0, edge_order=2)
-    return V, np.gradient(V, dt.mean(), axis=0, edge_order=2)
 
 
 def run(args) -> int:
@@ -99,4 +78,44 @@ def run(args) -> int:
 
 
 def _identify(args, out: Path, png: str, files) -> int:
-    raise NotImplementedError  # filled in on the identify module's API
+    from .. import identify
+    from ..robot.robot import Robot
+    from ..viewer import plot
+
+    robot = Robot.load(args.robot)
+    samples = identify.read_samples(robot, args.samples)
+    check_limits(robot, samples, args.samples)
+    est = identify.estimate(robot, samples, weighted=not args.ols, consistent=args.consistent)
+    prior = samples.tau - np.array(
+        [robot.inverse_dynamics(q, v, a) for q, v, a in zip(samples.q, samples.v, samples.a)]
+    )
+    before, after = (float(np.sqrt(np.mean(r**2))) for r in (prior, est.residuals))
+    how = "weighted" if est.weighted else "ordinary"
+    print(
+        f"{robot.name}: {est.base.b} base parameters from {len(samples)} samples ({how} least squares"
+        f"{', physically consistent' if est.consistent else ''}):"
+    )
+    print(est.describe())
+    if est.base.unidentifiable:
+        print(f"unidentifiable (no effect on the torques): {', '.join(est.base.unidentifiable)}")
+    print(
+        f"torque residual RMS: the model as given {before:.4g} N m, identified {after:.4g} N m "
+        f"(per joint: {', '.join(f'{x:.3g}' for x in np.sqrt(np.mean(est.residuals**2, axis=0)))})"
+    )
+    problems = est.problems()
+    if problems:
+        print(f"not physically consistent: {'; '.join(problems[:3])}{' ...' if len(problems) > 3 else ''}")
+        if not est.consistent:
+            raise ArgumentError(
+                f"the identified parameters are not physically consistent ({problems[0]}): pass --consistent "
+                "to fit consistent ones; nothing written",
+                argument="--consistent",
+            )
+    est.write(files.path(out.name), force=True)
+    norm = {"model as given": np.linalg.norm(prior, axis=1), "identified": np.linalg.norm(est.residuals, axis=1)}
+    joints = {name: est.residuals[:, j] for j, name in enumerate(robot.joint_names)}
+    panels = [("|tau residual| [N m]", norm), ("identified residual [N m]", joints)]
+    plot.residuals(panels, files.path(png), f"identification of {robot.name}: {Path(args.samples).name}", "sample")
+    written = files.commit()
+    print(f"wrote {', '.join(map(str, written))}")
+    return 0
