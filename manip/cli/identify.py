@@ -60,10 +60,11 @@ def check_limits(robot, samples, path: str) -> None:
     if outside.any():
         k, j = (int(x) for x in np.argwhere(outside)[0])
         raise ArgumentError(
+            f"samples {path}: sample {k + 1}: {robot.joint_names[j]} = {samples.q[k, j]:.6g} is outside the joint "
+            f"limits [{robot.lower[j]:.6g}, {robot.upper[j]:.6g}] (the trajectory leaves them in "
+            f"{int(outside.any(axis=1).sum())} samples)",
             argument="samples",
-            value=f"{path}: sample {k + 1}: {robot.joint_names[j]} = {samples.q[k, j]:.6g}",
-            expected=f"q within the joint limits [{robot.lower[j]:.6g}, {robot.upper[j]:.6g}] (the trajectory "
-            f"leaves them in {int(outside.any(axis=1).sum())} samples)",
+            value=float(samples.q[k, j]),
         )
 
 
