@@ -242,8 +242,8 @@ class _Model:
                 "alpha": ("rx", j.alpha, -1, f"{name}.alpha"),
                 "beta": ("ry", 0.0, -1, f"{name}.beta"),
             }
-            order = ("theta", "d", "a", "alpha", "beta") if std else ("alpha", "beta", "a", "theta", "d")
-            f += [parts[k] for k in order if k != "beta" or beta]
+            fields = ("theta", "d", "a", "alpha", "beta") if std else ("alpha", "beta", "a", "theta", "d")
+            f += [parts[k] for k in fields if k != "beta" or beta]
         f += [("T", table.tool, -1, None)]
         f += [(k, 0.0, -1, f"tool.{n}") for k, n in zip(_POSE_KINDS, POSE_FIELDS)]
         self.factors = tuple(f)
