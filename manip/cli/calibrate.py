@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .._util.io import OutputSet, check_target
-from ..errors import FileError
+from ..errors import ArgumentError, FileError
 from .csvdata import read_columns
 
 QUATERNION = ["qw", "qx", "qy", "qz"]
@@ -85,6 +85,10 @@ def read_measurements(path: str, table) -> tuple[np.ndarray, np.ndarray]:
 
 
 def run(args) -> int:
+    if not (args.rotation_weight > 0 and np.isfinite(args.rotation_weight)):
+        raise ArgumentError(
+            argument="--rotation-weight", value=args.rotation_weight, expected="a positive weight [m/rad]"
+        )
     out = Path(args.output)
     png = out.name.removesuffix(".yaml").removesuffix(".dh") + "_residuals.png"
     files = {out: out.parent / png}

@@ -145,3 +145,40 @@ def test_bad_measurements_are_refused_by_name(puma):
         calibrate(nominal, Q[:4], T[:4])  # 24 residuals for 29 parameters
     with pytest.raises(ArgumentError, match="identifiable parameters"):
         calibrate(nominal, Q[:8], T[:8, :3, 3])  # 24 residuals for 26
+
+
+def test_a_modified_table_with_a_prismatic_joint_is_recovered(puma):
+    """Craig's convention: a 5-joint arm (parallel z2 || z3, a prismatic joint 4, a target off the flange)."""
+    h = np.pi / 2
+    rows = [
+        ("revolute", 0, 0, 0.3),
+        ("revolute", h, 0.05, 0),
+        ("revolute", 0, 0.4, 0),
+        ("prismatic", h, 0.03, 0.2),
+        ("revolute", -h, 0, 0),
+    ]
+    nominal = DHTable(
+        [
+            DHJoint(k, a=a, alpha=al, d=d, limits=(0.0, 0.3) if k == "prismatic" else (-2.5, 2.5))
+            for k, al, a, d in rows
+        ],
+        convention="modified",
+        tool=_offset(np.eye(4), [0.03, 0.02, 0.1], [0, 0, 0]),
+    )
+    rng = np.random.default_rng(3)
+    joints = tuple(
+        replace(
+            j,
+            a=j.a + rng.choice([-1, 1]) * MM,
+            d=j.d + rng.choice([-1, 1]) * MM,
+            alpha=j.alpha + rng.choice([-1, 1]) * DEG,
+            theta=j.theta + rng.choice([-1, 1]) * DEG,
+        )
+        for j in nominal.joints
+    )
+    truth = replace(nominal, joints=joints)
+    Q = _configurations(nominal, 40, seed=8)
+    c = calibrate(nominal, Q, _measure(truth, Q, 9), rotation_weight=SIGMA / SIGMA_R)
+    assert c.hayati == ("j3",) and c.rms_before > 1e-3 and c.rms_after < 1.2 * SIGMA * np.sqrt(3)
+    pred = _prediction_errors(c.table, truth)
+    assert np.sqrt(np.mean(pred**2)) < SIGMA * np.sqrt(3)
