@@ -8,8 +8,9 @@ The sample file (CSV; ``#`` starts a comment line) has a header line, then one r
     q1,...,qn,v1,...,vn,a1,...,an,tau1,...,taun      positions, velocities, accelerations, torques
     t,q1,...,qn,tau1,...,taun                        times [s]: v and a by central differences of q
 
+(:func:`manip.identify.read_samples` reads it: also a file without a header, by its column count)
 q [rad or m] within the joint limits, v [rad/s or m/s], a [rad/s^2 or m/s^2], tau [N m or N]
-(the joint torques, motor friction included); with ``t`` the samples must be equally spaced.
+(the joint torques, motor friction included); ``t`` strictly increasing.
 """
 
 from __future__ import annotations
@@ -22,7 +23,6 @@ import numpy as np
 
 from .._util.io import OutputSet, check_target
 from ..errors import ArgumentError
-from ..limits import LIMIT_SLACK
 
 
 def add_parser(sub) -> argparse.ArgumentParser:
@@ -53,21 +53,6 @@ def add_parser(sub) -> argparse.ArgumentParser:
     return p
 
 
-def check_limits(robot, samples, path: str) -> None:
-    """ArgumentError (argument ``samples``) when a sample's q leaves the joint limits."""
-    lo, hi = robot.lower - LIMIT_SLACK, robot.upper + LIMIT_SLACK
-    outside = (samples.q < lo) | (samples.q > hi)
-    if outside.any():
-        k, j = (int(x) for x in np.argwhere(outside)[0])
-        raise ArgumentError(
-            f"samples {path}: sample {k + 1}: {robot.joint_names[j]} = {samples.q[k, j]:.6g} is outside the joint "
-            f"limits [{robot.lower[j]:.6g}, {robot.upper[j]:.6g}] (the trajectory leaves them in "
-            f"{int(outside.any(axis=1).sum())} samples)",
-            argument="samples",
-            value=float(samples.q[k, j]),
-        )
-
-
 def run(args) -> int:
     out = Path(args.output)
     stem = out.name.removesuffix(".urdf").removesuffix(".yaml").removesuffix(".dh")
@@ -85,7 +70,6 @@ def _identify(args, out: Path, png: str, files) -> int:
 
     robot = Robot.load(args.robot)
     samples = identify.read_samples(robot, args.samples)
-    check_limits(robot, samples, args.samples)
     est = identify.estimate(robot, samples, weighted=not args.ols, consistent=args.consistent)
     prior = samples.tau - np.array(
         [robot.inverse_dynamics(q, v, a) for q, v, a in zip(samples.q, samples.v, samples.a)]

@@ -86,7 +86,7 @@ def test_bad_samples_exit_2_naming_the_problem_and_write_nothing(tmp_path, case)
         "columns": "24 columns in every row",
         "few": "more than 58 equations",
         "alike": "rank-deficient excitation",
-        "limits": "sample 18: j2 = 4.5 is outside the joint limits [-0.785398, 3.92699]",
+        "limits": "sample 18, joint 2: 4.5': expected positions within the joint limits [-0.785398, 3.92699]",
         "inconsistent": "not physically consistent",
     }[case]
     assert expected in err, err
