@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -70,6 +71,11 @@ def _identify(args, out: Path, png: str, files) -> int:
 
     robot = Robot.load(args.robot)
     samples = identify.read_samples(robot, args.samples)
+    if args.consistent:  # identify.estimate has no progress hook: say what the wait is
+        print(
+            "fitting physically consistent parameters (log-Cholesky, least squares): this takes a while ...",
+            file=sys.stderr,
+        )
     est = identify.estimate(robot, samples, weighted=not args.ols, consistent=args.consistent)
     prior = samples.tau - np.array(
         [robot.inverse_dynamics(q, v, a) for q, v, a in zip(samples.q, samples.v, samples.a)]

@@ -1,6 +1,7 @@
 """Denavit-Hartenberg tables (course notes, chapter 3): the table and its joints (:mod:`.table`), the
-YAML file format (:mod:`.file`), its validation (:mod:`.validate`) and the printed table
-(:mod:`.describe`)."""
+YAML file format (:mod:`.file`), its validation (:mod:`.validate`), the printed table
+(:mod:`.describe`), and kinematic calibration (:mod:`.calibrate`, on the error model of
+:mod:`.errormodel`; imported on use: ``from manip.dh.calibrate import calibrate``)."""
 
 from .table import (
     ANGLE_UNITS,

@@ -1,5 +1,6 @@
 """Kinematic calibration of a DH table: the DH parameter errors and the base and tool transforms
-estimated from measured tool poses (4x4) or tool positions only (a laser tracker) at N configurations.
+estimated from measured tool poses (4x4) or tool positions only (a laser tracker) at N configurations
+(the model, its Jacobian and the rank pass: :mod:`.errormodel`).
 
 The model (the table's own product, :meth:`DHTable.fk`, evaluated for all N configurations at once)
 is ``T_base_tool(q; p) = base E(xi_base) A_1(q_1) ... A_n(q_n) tool E(xi_tool)``, where each row's
@@ -37,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -47,14 +48,10 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, ShapeError
 from ..limits import LIMIT_SLACK
+from .errormodel import PARALLEL, RANK_TOL, ErrorModel, independent
 from .table import DHTable
 from .validate import DEFAULT_LIMITS
 
-#: |sin alpha| below which two consecutive joint axes count as parallel (Hayati's beta replaces d)
-PARALLEL = 1e-3
-#: a normalised Jacobian column whose part outside the span of the columns kept before it is smaller
-#: than this is a dependent (unidentifiable) parameter
-RANK_TOL = 1e-6
 #: the largest error a calibration estimates, (length [m], angle [rad]): beyond it the fit has run
 #: away. An angle may take half a turn: the offset of a last joint that carries an unknown target.
 MAX_ERROR = (1.0, math.pi)
@@ -62,7 +59,6 @@ MAX_ERROR = (1.0, math.pi)
 GENERIC = 60
 #: most measurements taken
 MAX_MEASUREMENTS = 100_000
-POSE_FIELDS = ("x", "y", "z", "rx", "ry", "rz")
 
 
 @dataclass(frozen=True)
@@ -157,7 +153,7 @@ def calibrate(
     """
     Q, M, poses = _measurements(table, q, measured)
     w = _checks.positive(rotation_weight, "rotation_weight") if poses else 0.0
-    nominal = _Model(table, hayati=True)
+    nominal = ErrorModel(table, hayati=True)
     counter = [0]
     x, keep, cond = _fit(nominal, Q, M, w, None, counter, progress)
     complete, beta = None, {}
@@ -165,7 +161,7 @@ def calibrate(
     if nominal.hayati:
         beta = {n: float(v) for n, v in zip(nominal.names, x) if n.endswith(".beta")}
         complete = float(np.sqrt(np.mean(_position_errors(nominal, x, Q, M) ** 2)))
-        model = _Model(table, hayati=False)
+        model = ErrorModel(table, hayati=False)
         fitted = {nominal.names[k] for k in keep}  # the same parameters, beta apart: none starts to drift
         x, keep, cond = _fit(model, Q, M, w, nominal.transfer(x, model), counter, progress, fitted)
     J = model.jacobian(x, Q, M, w, keep)
@@ -219,116 +215,9 @@ def _measurements(table: DHTable, q, measured) -> tuple[np.ndarray, np.ndarray, 
     return Q, M, M.ndim == 3
 
 
-class _Model:
-    """The parameterised chain of one table as a product of elementary factors (a rotation about, or a
-    translation along, one axis of the frame before it), one per candidate parameter, with the base
-    and tool matrices between: the batched FK and the analytic identification Jacobian."""
-
-    def __init__(self, table: DHTable, hayati: bool):
-        self.base_table = table
-        std = table.convention == "standard"
-        rows = range(table.n - 1) if std else range(1, table.n)  # rows whose two z axes are both joint axes
-        self.hayati = tuple(i for i in rows if abs(math.sin(table.joints[i].alpha)) < PARALLEL) if hayati else ()
-        # factors: (kind, nominal value, joint index whose variable adds to it or -1, parameter name or None)
-        f: list[tuple] = [("T", table.base, -1, None)]
-        f += [(k, 0.0, -1, f"base.{n}") for k, n in zip(_POSE_KINDS, POSE_FIELDS)]
-        for i, j in enumerate(table.joints):
-            name = j.name
-            beta = i in self.hayati
-            parts = {
-                "theta": ("rz", j.theta, i if j.revolute else -1, f"{name}.theta"),
-                "d": ("tz", j.d, -1 if j.revolute else i, None if std and beta else f"{name}.d"),
-                "a": ("tx", j.a, -1, f"{name}.a"),
-                "alpha": ("rx", j.alpha, -1, f"{name}.alpha"),
-                "beta": ("ry", 0.0, -1, f"{name}.beta"),
-            }
-            fields = ("theta", "d", "a", "alpha", "beta") if std else ("alpha", "beta", "a", "theta", "d")
-            f += [parts[k] for k in fields if k != "beta" or beta]
-        f += [("T", table.tool, -1, None)]
-        f += [(k, 0.0, -1, f"tool.{n}") for k, n in zip(_POSE_KINDS, POSE_FIELDS)]
-        self.factors = tuple(f)
-        named = [(k, fac[3]) for k, fac in enumerate(f) if fac[3] is not None]
-        order = [k for k, n in named if not n.startswith(("base.", "tool."))]  # the rank pass's priority:
-        order += [k for k, n in named if n.startswith("tool.")] + [k for k, n in named if n.startswith("base.")]
-        self.slots = tuple(order)  # factor index of each parameter
-        self.names = tuple(str(f[k][3]) for k in order)
-
-    def transfer(self, x: np.ndarray, other: _Model) -> np.ndarray:
-        """``x`` mapped onto ``other``'s parameters by name (a parameter it lacks starts at 0)."""
-        value = dict(zip(self.names, x))
-        return np.array([value.get(n, 0.0) for n in other.names])
-
-    def _values(self, x: np.ndarray) -> list:
-        values = [f[1] for f in self.factors]
-        for k, v in zip(self.slots, x):
-            values[k] = values[k] + v
-        return values
-
-    def chain(self, x: np.ndarray, Q: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
-        """(T_base_tool [N, 4, 4], the world frame before each factor [N, 4, 4]) at errors ``x``."""
-        T = np.broadcast_to(np.eye(4), (len(Q), 4, 4))
-        before = []
-        for (kind, _, joint, _name), v in zip(self.factors, self._values(x)):
-            before.append(T)
-            E = v if kind == "T" else _elementary(kind, v + Q[:, joint] if joint >= 0 else np.full(len(Q), v))
-            T = T @ E
-        return T, before
-
-    def fk(self, x: np.ndarray, Q: np.ndarray) -> np.ndarray:
-        """T_base_tool [N, 4, 4] at every configuration of ``Q`` [N, n] (the table's product, batched)."""
-        return self.chain(x, Q)[0]
-
-    def residuals(self, x: np.ndarray, Q: np.ndarray, M: np.ndarray, w: float) -> np.ndarray:
-        T = self.fk(x, Q)
-        if M.ndim == 2:
-            return (T[:, :3, 3] - M).ravel()
-        dr = Rotation.from_matrix(np.swapaxes(M[:, :3, :3], 1, 2) @ T[:, :3, :3]).as_rotvec()
-        return np.hstack([T[:, :3, 3] - M[:, :3, 3], w * dr]).ravel()
-
-    def jacobian(self, x: np.ndarray, Q: np.ndarray, M: np.ndarray, w: float, cols) -> np.ndarray:
-        """d residuals / d x[cols], analytic: a factor's motion is the world twist of its axis in the
-        frame before it; a rotation residual r = log(R_measured^T R) moves by J_r^-1(r) R^T omega."""
-        T, before = self.chain(x, Q)
-        p = T[:, :3, 3]
-        Jinv = (
-            _right_jacobian_inverse(Rotation.from_matrix(np.swapaxes(M[:, :3, :3], 1, 2) @ T[:, :3, :3]).as_rotvec())
-            if M.ndim == 3
-            else None
-        )
-        out = []
-        for c in cols:
-            k = self.slots[c]
-            kind, F = self.factors[k][0], before[k]
-            u = F[:, :3, "xyz".index(kind[1])]  # the axis in world coordinates [N, 3]
-            if kind[0] == "r":
-                dp, omega = np.cross(u, p - F[:, :3, 3]), u
-            else:
-                dp, omega = u, np.zeros_like(u)
-            if Jinv is None:
-                out.append(dp.ravel())
-                continue
-            dr = np.einsum("nij,nkj,nk->ni", Jinv, T[:, :3, :3], omega)  # J_r^-1 (R^T omega)
-            out.append(np.hstack([dp, w * dr]).ravel())
-        return np.array(out).T
-
-    def table(self, x: np.ndarray) -> DHTable:
-        """The DH table at errors ``x`` (a Hayati model's beta is not part of it)."""
-        t = self.base_table
-        value = dict(zip(self.names, x))
-        joints = tuple(
-            replace(j, **{f: getattr(j, f) + value.get(f"{j.name}.{f}", 0.0) for f in ("theta", "d", "a", "alpha")})
-            for j in t.joints
-        )
-        pose = {part: _pose([value[f"{part}.{f}"] for f in POSE_FIELDS]) for part in ("base", "tool")}
-        return replace(t, joints=joints, base=t.base @ pose["base"], tool=t.tool @ pose["tool"])
-
-
-_POSE_KINDS = ("tx", "ty", "tz", "rx", "ry", "rz")
-
-
-def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
+def _fit(model: ErrorModel, Q, M, w, x0, counter, progress, fitted=None):
     """(errors x, indices of the fitted parameters, condition number): the parameters the model can
-    identify (:func:`_identifiable`; the order of :attr:`_Model.names` is the priority), checked against
+    identify (:func:`_identifiable`; the order of :attr:`ErrorModel.names` is the priority), checked against
     what the measurements see, then Levenberg-Marquardt; again while the rank pass at the solution
     frees other parameters (a start where the tool point lies on an axis).
     ``fitted``: the names of the parameters to fit instead (no rank pass)."""
@@ -367,7 +256,7 @@ def _fit(model: _Model, Q, M, w, x0, counter, progress, fitted=None):
     return x, keep, float(sv[0] / sv[-1])
 
 
-def _identifiable(model: _Model, x: np.ndarray, poses: bool, w: float) -> list[int]:
+def _identifiable(model: ErrorModel, x: np.ndarray, poses: bool, w: float) -> list[int]:
     """The parameters the model can identify at errors ``x`` from generic measurements (poses or
     positions): the rank pass over its Jacobian at :data:`GENERIC` random configurations within the
     limits (seed 0), so that what the model cannot see is told apart from what the data do not."""
@@ -375,10 +264,10 @@ def _identifiable(model: _Model, x: np.ndarray, poses: bool, w: float) -> list[i
     lo, hi = np.array([j.limits if j.limits is not None else DEFAULT_LIMITS[j.type] for j in t.joints]).T
     Q = np.random.default_rng(0).uniform(lo, hi, (GENERIC, t.n))
     T = model.fk(x, Q)
-    return _independent(model.jacobian(x, Q, T if poses else T[:, :3, 3], w if poses else 0.0, range(len(x))))
+    return independent(model.jacobian(x, Q, T if poses else T[:, :3, 3], w if poses else 0.0, range(len(x))))
 
 
-def _check_converged(model: _Model, x: np.ndarray, keep) -> None:
+def _check_converged(model: ErrorModel, x: np.ndarray, keep) -> None:
     """ArgumentError when a fitted error is beyond :data:`MAX_ERROR` (a length [m], an angle [rad]):
     the fit ran away (measurements of another robot, in other units, or far from the nominal table)."""
     for k in keep:
@@ -393,7 +282,7 @@ def _check_converged(model: _Model, x: np.ndarray, keep) -> None:
             )
 
 
-def _enough(model: _Model, x: np.ndarray, Q, M, w: float, keep: list[int]) -> None:
+def _enough(model: ErrorModel, x: np.ndarray, Q, M, w: float, keep: list[int]) -> None:
     """ArgumentError unless the measurements give more residuals than there are parameters to fit and
     see every one of them (their Jacobian has full column rank: no repeated or too alike configurations)."""
     rows, params = len(Q) * (6 if M.ndim == 3 else 3), len(keep)
@@ -405,7 +294,7 @@ def _enough(model: _Model, x: np.ndarray, Q, M, w: float, keep: list[int]) -> No
             expected=f"more residuals than the {params} identifiable parameters of "
             f"{model.base_table.name or 'the table'} (at least {params // per + 1} measurements)",
         )
-    seen = len(_independent(model.jacobian(x, Q, M, w, keep)))
+    seen = len(independent(model.jacobian(x, Q, M, w, keep)))
     if seen < params:
         raise ArgumentError(
             argument="measured",
@@ -416,71 +305,14 @@ def _enough(model: _Model, x: np.ndarray, Q, M, w: float, keep: list[int]) -> No
         )
 
 
-def _independent(J: np.ndarray) -> list[int]:
-    """The columns of ``J`` kept, in order, each when its norm is above :data:`RANK_TOL` times the
-    largest and its normalised part outside the span of those kept before it exceeds :data:`RANK_TOL`
-    (the columns are in m per m or per rad: comparable; a Gram-Schmidt pass: a rank-revealing QR with the
-    priority of the column order instead of pivoting by size)."""
-    basis: list[np.ndarray] = []
-    keep = []
-    norms = np.linalg.norm(J, axis=0)
-    for k in range(J.shape[1]):
-        c, norm = J[:, k], norms[k]
-        if not norm > RANK_TOL * norms.max():  # no effect (a rotation about an axis through the point)
-            continue
-        c = c / norm
-        for _ in range(2):  # twice is enough (Kahan)
-            for b in basis:
-                c = c - (b @ c) * b
-        r = np.linalg.norm(c)
-        if r > RANK_TOL:
-            basis.append(c / r)
-            keep.append(k)
-    return keep
-
-
-def _position_errors(model: _Model, x, Q, M) -> np.ndarray:
+def _position_errors(model: ErrorModel, x, Q, M) -> np.ndarray:
     P = model.fk(x, Q)[:, :3, 3]
     return np.linalg.norm(P - (M[:, :3, 3] if M.ndim == 3 else M), axis=1)
 
 
-def _rotation_errors(model: _Model, x, Q, M) -> np.ndarray:
+def _rotation_errors(model: ErrorModel, x, Q, M) -> np.ndarray:
     T = model.fk(x, Q)
     return np.linalg.norm(Rotation.from_matrix(np.swapaxes(M[:, :3, :3], 1, 2) @ T[:, :3, :3]).as_rotvec(), axis=1)
-
-
-def _elementary(kind: str, v: np.ndarray) -> np.ndarray:
-    """Batched Rx, Ry, Rz (``r?``) or Tx, Ty, Tz (``t?``) of values ``v`` [N] as [N, 4, 4]."""
-    E = np.zeros((len(v), 4, 4))
-    E[:, 0, 0] = E[:, 1, 1] = E[:, 2, 2] = E[:, 3, 3] = 1.0
-    axis = "xyz".index(kind[1])
-    if kind[0] == "t":
-        E[:, axis, 3] = v
-        return E
-    i, j = ((1, 2), (2, 0), (0, 1))[axis]
-    c, s = np.cos(v), np.sin(v)
-    E[:, i, i], E[:, i, j], E[:, j, i], E[:, j, j] = c, -s, s, c
-    return E
-
-
-def _pose(xi) -> np.ndarray:
-    """Tx(x) Ty(y) Tz(z) Rx(rx) Ry(ry) Rz(rz) [4x4]: a base or tool error (X-Y-Z moving axes)."""
-    T = np.eye(4)
-    for kind, v in zip(_POSE_KINDS, xi):
-        T = T @ _elementary(kind, np.array([v]))[0]
-    return T
-
-
-def _right_jacobian_inverse(r: np.ndarray) -> np.ndarray:
-    """J_r^-1(r) of SO(3) [N, 3, 3] for rotation vectors r [N, 3]: log(exp(r) exp(phi)) = r + J_r^-1 phi + O(phi^2)."""
-    th = np.linalg.norm(r, axis=1)
-    K = np.zeros((len(r), 3, 3))
-    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -r[:, 2], r[:, 1], -r[:, 0]
-    K = K - np.swapaxes(K, 1, 2)
-    small = th < 1e-4
-    ts = np.where(small, 1.0, th)
-    c = np.where(small, 1.0 / 12.0, 1.0 / ts**2 - (1.0 + np.cos(ts)) / (2.0 * ts * np.sin(ts)))
-    return np.eye(3) + 0.5 * K + c[:, None, None] * (K @ K)
 
 
 __all__ = ["Calibration", "calibrate", "PARALLEL", "RANK_TOL", "MAX_MEASUREMENTS"]

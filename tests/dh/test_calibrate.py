@@ -103,14 +103,14 @@ def test_the_calibrated_table_round_trips_through_a_dh_file_and_a_urdf(puma, tmp
 def test_the_batched_product_and_the_analytic_jacobian(puma, convention):
     """The model's product is the table's fk (both conventions, a prismatic joint) and its Jacobian is
     the central difference of its residuals."""
-    from manip.dh import calibrate as cal
+    from manip.dh.errormodel import ErrorModel
 
     nominal = replace(puma[1], convention=convention)
     joints = list(nominal.joints)
     joints[2] = DHJoint("prismatic", a=0.02, alpha=0.3, d=0.1, theta=0.2, limits=(0.0, 0.5), name="j3")
     table = replace(nominal, joints=tuple(joints), configurations={})
     Q = _configurations(table, 8, seed=6)
-    model = cal._Model(table, hayati=True)
+    model = ErrorModel(table, hayati=True)
     x = np.random.default_rng(0).normal(0, 1e-3, len(model.names))
     assert np.allclose(model.fk(np.zeros(len(x)), Q), [table.fk(q) for q in Q], atol=1e-12)
     for M in (np.array([table.fk(q) for q in Q]), np.array([table.fk(q)[:3, 3] for q in Q])):
