@@ -62,6 +62,7 @@ MAX_MEASUREMENTS = 100_000
 
 
 @dataclass(frozen=True)
+@_checks.read_only_arrays
 class Calibration:
     """The result of :func:`calibrate`.
 

@@ -68,6 +68,7 @@ def test_the_perturbed_puma_is_recovered_to_the_noise_level(puma, positions):
     Q = _configurations(nominal, 50, seed=1)
     c = calibrate(nominal, Q, _measure(truth, Q, 2, positions), rotation_weight=SIGMA / SIGMA_R)
     assert isinstance(c, Calibration)
+    assert not c.delta.flags.writeable and not c.after.flags.writeable  # a frozen result, all the way down
     noise = SIGMA * np.sqrt(3)  # RMS of the 3-D noise
     assert c.rms_before > 2e-3  # millimetres before
     assert c.rms_after < 1.2 * noise  # the noise level after (fewer dof left than rows: a little below it)
