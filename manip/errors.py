@@ -423,6 +423,12 @@ class CollisionCoverageWarning(UserWarning):
     Turn it into an error with ``warnings.simplefilter("error", CollisionCoverageWarning)``."""
 
 
+class CacheWarning(UserWarning):
+    """A cache file (a fitted sphere model, :mod:`manip.collision.spheres`) was refused (corrupt,
+    truncated, of another content or hostile) and rebuilt, or could not be written; nothing is read
+    from a refused file."""
+
+
 class UnitsWarning(UserWarning):
     """A number of a DH file reads as if written in other units than the file declares (a velocity of
     180 rad/s, limits of +-3.1 deg, a 400 m link): the message names the row, the field and the likely
@@ -518,6 +524,7 @@ __all__ = [
     "SingularPath",
     "GimbalLockWarning",
     "CollisionCoverageWarning",
+    "CacheWarning",
     "UnitsWarning",
     "MimicWarning",
     "GimbalLock",

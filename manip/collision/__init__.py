@@ -4,7 +4,9 @@
   Pinocchio and coal) plus obstacles, with ``in_collision``, ``collisions``, ``distance``,
   ``path_free`` / ``first_collision`` and a batch form;
 * :func:`load_scene`: a Scene from a scene file (YAML, :mod:`manip.collision.scenefile`);
-* :mod:`manip.collision.pairs`: which self-collision pairs are checked, and why the others are not.
+* :mod:`manip.collision.pairs`: which self-collision pairs are checked, and why the others are not;
+* :func:`sphere_model`, :func:`fit_shape`: spheres covering the robot's collision geometry (or one
+  shape), conservative by construction, cached on disk (:mod:`manip.collision.spheres`).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from . import scenefile
 from .obstacles import Obstacle
 from .pairs import PairInfo
 from .scene import DEFAULT_RESOLUTION, Distance, PathHit, Scene
+from .spheres import SphereModel, fit_shape, sphere_model
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -38,4 +41,15 @@ def load_scene(robot: Robot, path: PathLike, **kwargs) -> Scene:
     return scene
 
 
-__all__ = ["Scene", "Obstacle", "PairInfo", "Distance", "PathHit", "load_scene", "DEFAULT_RESOLUTION"]
+__all__ = [
+    "Scene",
+    "Obstacle",
+    "PairInfo",
+    "Distance",
+    "PathHit",
+    "load_scene",
+    "DEFAULT_RESOLUTION",
+    "SphereModel",
+    "sphere_model",
+    "fit_shape",
+]

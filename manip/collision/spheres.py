@@ -1,0 +1,469 @@
+"""A sphere model of a robot: spheres fitted to each collision geometry, conservative by construction.
+
+:func:`sphere_model` fits spheres to every robot geometry of a :class:`~manip.collision.Scene` (the
+robot part of ``scene.geometry_model``: meshes, boxes, cylinders, capsules, spheres), each sphere
+placed in the frame of the joint its geometry moves with; :func:`fit_shape` fits one shape (a coal
+geometry, or an :class:`~manip.collision.Obstacle`).
+
+Conservative: every point of a geometry's surface lies inside the union of its spheres. A sphere is
+kept exact and a capsule becomes a chain of spheres on its axis that holds it whole (closed form);
+the surface of a mesh, a box or a cylinder is sampled so that every surface point lies within
+``delta`` of a sample (the covering bound of :mod:`manip.collision.spherefit`), the spheres are fitted
+to hold every sample, and each radius is then grown by ``delta``: a surface point lies within
+``delta`` of a sample inside some sphere, so inside that sphere grown by ``delta``. That growth is the
+model's stated :attr:`SphereModel.margin` (the largest ``delta`` of its geometries; 0 when all are
+closed forms). ``delta`` is a quarter of the tolerance (at most 5 % of the shape's size).
+
+Tight: ``tolerance`` [m] bounds how far a sphere reaches beyond the geometry (its centre lies inside
+the geometry, its radius at most the centre's distance to the surface plus the tolerance, then the
+growth by ``delta``); ``per_link`` bounds the spheres of each link instead (the smallest tolerance
+that fits the budget, found by bisection; each geometry gets at least one sphere).
+:data:`DEFAULT_TOLERANCE` gives the Panda about 60 spheres.
+
+The fitted model is cached on disk (:func:`cache_dir`: ``$MANIP_CACHE_DIR`` or ``~/.cache/manip``,
+folder ``spheres``), keyed by the content of the geometry and the options (:attr:`SphereModel.key`).
+A cache file is read with ``allow_pickle=False`` after its size and its members are checked, and
+every array is validated (dtype, shape, finite, radius > 0, owners and joints as the scene has them,
+the key inside equal to the one asked for); a file that fails is refused with a
+:class:`~manip.errors.CacheWarning`, the model refitted and the file replaced atomically.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import math
+import os
+import warnings
+import zipfile
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._util import checks as _checks
+from .._util.blas import single_threaded
+from .._util.io import open_input
+from ..errors import ArgumentError, CacheWarning, FileError, RobotError, SizeLimitError
+from . import obstacles as shapes
+from . import spherefit as fit
+from .scene import Scene
+
+DEFAULT_TOLERANCE = 0.025  #: [m] how far a sphere may reach beyond its geometry, the sampling margin apart
+MIN_TOLERANCE = 1e-4  #: [m] the smallest tolerance (finer fits cost time and spheres for nothing)
+MAX_DELTA = 0.0025  #: [m] the sampling bound (the growth of the radii), at most
+MAX_PER_LINK = 1000  #: spheres of one link, at most, as a budget
+MAX_TRIANGLES = 100_000  #: triangles of one mesh fitted
+MAX_CACHE_BYTES = 16 << 20  #: a cache file read back, at most
+VERSION = 1  #: the fitting's version, part of every key (a change of the method refits)
+_ARRAYS = ("key", "geometry", "owner", "joint", "centre", "radius", "margin")
+
+
+@dataclass(frozen=True)
+@_checks.read_only_arrays
+class SphereModel:
+    """Spheres covering a robot's collision geometry (see the module doc).
+
+    Attributes:
+        geometry: the robot's collision geometry names, in the order of ``scene.geometry_model``.
+        owner: int64 [S]: index into ``geometry`` of the geometry each sphere covers (sorted).
+        joint: int64 [S]: the Pinocchio joint each sphere moves with (its geometry's parentJoint).
+        centre: float64 [S, 3]: centres in that joint's frame [m].  radius: float64 [S] [m].
+        margin: [m] the growth of the fitted radii that covers the surface between samples.
+        key: the content hash of the geometry and the fitting options (the cache's key).
+    """
+
+    geometry: tuple[str, ...]
+    owner: np.ndarray
+    joint: np.ndarray
+    centre: np.ndarray
+    radius: np.ndarray
+    margin: float
+    key: str
+
+    def __len__(self) -> int:
+        return len(self.radius)
+
+    def counts(self) -> dict[str, int]:
+        """{geometry name: its number of spheres}."""
+        n = np.bincount(self.owner, minlength=len(self.geometry))
+        return dict(zip(self.geometry, n.tolist()))
+
+    def world(self, robot: Any, q: Any) -> tuple[np.ndarray, np.ndarray]:
+        """(centres [S, 3] in the world at q, radii [S]) by Pinocchio's forward kinematics."""
+        q = robot.check_q(q)
+        data = robot.model.createData()
+        pin.forwardKinematics(robot.model, data, q)
+        out = np.empty_like(self.centre)
+        for j in np.unique(self.joint).tolist():
+            sel = self.joint == j
+            M = data.oMi[j]
+            out[sel] = self.centre[sel] @ M.rotation.T + M.translation
+        return out, np.array(self.radius)
+
+    def __repr__(self) -> str:
+        return f"SphereModel({len(self.geometry)} geometries, {len(self)} spheres, margin={self.margin:.4g} m)"
+
+
+# ---------------------------------------------------------------- options
+
+
+def _tolerance(tolerance: Any, default: float | None) -> float | None:
+    if tolerance is None:
+        return default
+    t = _checks.positive(tolerance, "tolerance")
+    if not MIN_TOLERANCE <= t <= shapes.MAX_SIZE:
+        raise ArgumentError(
+            argument="tolerance", value=t, expected=f"a distance in [{MIN_TOLERANCE:g}, {shapes.MAX_SIZE:g}] m"
+        )
+    return t
+
+
+def _budget(n: Any, name: str) -> int | None:
+    return None if n is None else _checks.integer(n, name, 1, MAX_PER_LINK)
+
+
+# ---------------------------------------------------------------- one shape
+
+
+def fit_shape(
+    shape: Any, T: Any = None, *, per_shape: int | None = None, tolerance: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Spheres holding the surface of one shape: (centres [k, 3] in the frame of ``T``, radii [k]) [m].
+
+    Args:
+        shape: a coal geometry (BVHModel, Convex, Box, Sphere, Cylinder, Capsule) or an
+            :class:`~manip.collision.Obstacle` (its pose ``T`` unless ``T`` is given; not a plane).
+        T: the shape's placement [4x4 or pin.SE3] (default: identity, or the obstacle's pose).
+        per_shape: at most that many spheres (the tightest fit within it).
+        tolerance: [m] how far a sphere may reach beyond the shape (default :data:`DEFAULT_TOLERANCE`
+            without ``per_shape``); the growth by the sampling bound comes on top (the module doc).
+    """
+    budget = _budget(per_shape, "per_shape")
+    tau = _tolerance(tolerance, None if budget is not None else DEFAULT_TOLERANCE)
+    if isinstance(shape, shapes.Obstacle):
+        if shape.kind == "plane":
+            raise ArgumentError(argument="shape", value=shape.name, expected="a bounded shape, not a plane")
+        T = shape.T if T is None else T
+        shape = shapes.geometry(shape)
+    M = _pose(T)
+    with single_threaded():
+        C, R, _ = fit_local(shape, tau, budget)
+    return C @ M[:3, :3].T + M[:3, 3], R
+
+
+def _pose(T: Any) -> np.ndarray:
+    if T is None:
+        return np.eye(4)
+    M = _checks.pose(T, "T")
+    R = M[:3, :3]
+    if float(np.abs(R.T @ R - np.eye(3)).max()) > 1e-6 or np.linalg.det(R) < 0:
+        raise ArgumentError(argument="T", value=R.round(6).tolist(), expected="a rigid transform (R a rotation)")
+    return M
+
+
+def fit_local(shape: Any, tau: float | None, budget: int | None) -> tuple[np.ndarray, np.ndarray, float]:
+    """(centres, radii, delta) of one coal shape in its own frame; ``delta`` the growth (0: closed form)."""
+    kind = type(shape).__name__
+    why = shapes.degenerate(shape)
+    if why is not None:
+        raise ArgumentError(argument="shape", value=kind, expected=f"a shape that can collide, not {why}")
+    t = DEFAULT_TOLERANCE if tau is None else tau
+    if kind == "Sphere":
+        return np.zeros((1, 3)), np.array([float(shape.radius)]), 0.0
+    if kind == "Capsule":
+        C, R = fit.capsule(float(shape.radius), float(shape.halfLength), t, budget)
+        return C, R, 0.0
+    if kind == "Box":
+        half = np.asarray(shape.halfSide, dtype=float)
+        surface = fit.box_surface(half, _delta(t, half))
+    elif kind == "Cylinder":
+        r, L = float(shape.radius), float(shape.halfLength)
+        surface = fit.cylinder_surface(r, L, _delta(t, np.array([r, r, L])))
+    else:
+        V, F = mesh_arrays(shape)
+        surface = fit.mesh_surface(V, F, _delta(t, 0.5 * np.ptp(V, axis=0)))
+    C, R = fit.cover(surface, MIN_TOLERANCE if tau is None else tau, budget)
+    return C, R, surface.delta
+
+
+def _delta(tau: float, half: np.ndarray) -> float:
+    """The sampling bound: a quarter of the tolerance, at most 5 % of the shape's largest half size."""
+    return min(0.25 * tau, MAX_DELTA, 0.1 * float(np.max(half)))
+
+
+def mesh_arrays(shape: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(vertices [n, 3], triangles [m, 3]) of a coal mesh (a BVHModel) or convex shape (its hull)."""
+    kind = type(shape).__name__
+    if hasattr(shape, "tri_indices") and hasattr(shape, "num_tris"):
+        m = int(shape.num_tris)
+        if m > MAX_TRIANGLES:
+            raise SizeLimitError("shape", m, f"expected a mesh of at most {MAX_TRIANGLES} triangles")
+        V = np.asarray(shape.vertices(), dtype=float).reshape(-1, 3)
+        F = np.array([[int(t[0]), int(t[1]), int(t[2])] for t in (shape.tri_indices(i) for i in range(m))])
+        F = F.reshape(-1, 3)
+    elif hasattr(shape, "points") and hasattr(shape, "num_points"):
+        from scipy.spatial import ConvexHull  # noqa: PLC0415 - scipy is a dependency of the fit of convex shapes only
+
+        V = np.asarray(shape.points(), dtype=float).reshape(-1, 3)
+        F = ConvexHull(V).simplices if len(V) >= 4 else np.zeros((0, 3), dtype=int)
+    else:
+        raise ArgumentError(
+            argument="shape",
+            value=kind,
+            expected="a mesh, convex, box, cylinder, capsule or sphere (spheres cannot be fitted to this kind)",
+        )
+    if len(F) == 0 or F.min() < 0 or F.max() >= len(V) or not np.isfinite(V).all():
+        raise ArgumentError(argument="shape", value=kind, expected="a mesh of finite vertices and valid triangles")
+    return V, F.astype(np.int64)
+
+
+# ---------------------------------------------------------------- the robot
+
+
+def robot_geometry(scene: Scene) -> list[Any]:
+    """The robot's GeometryObjects of ``scene.geometry_model`` (those before the obstacles)."""
+    g = scene.geometry_model
+    return list(g.geometryObjects)[: g.ngeoms - len(scene.obstacles)]
+
+
+def _scene(scene: Any) -> Scene:
+    if isinstance(scene, Scene):
+        return scene
+    if hasattr(scene, "model") and hasattr(scene, "urdf"):  # a Robot: its scene without obstacles
+        try:
+            return Scene(scene, samples=0)
+        except RobotError as exc:
+            raise RobotError(
+                f"{exc}: a sphere model is fitted to the robot's collision geometry", robot=exc.robot
+            ) from None
+    return _checks.scene(scene, optional=False)
+
+
+def _check_coverage(scene: Scene, objs: list[Any]) -> None:
+    """A robot whose moving links carry no collision geometry has nothing for spheres to cover."""
+    if any(o.parentJoint != 0 for o in objs) or scene.robot.model.njoints <= 1:
+        return
+    bare = ", ".join(scene.links_without_geometry) or "its moving links"
+    raise RobotError(
+        f"{scene.robot.name}: no moving link has collision geometry ({bare}): spheres are fitted to the "
+        "collision geometry, add <collision> elements",
+        robot=scene.robot.name,
+    )
+
+
+def _link_budgets(scene: Scene, objs: list[Any], per_link: int | None) -> list[int | None]:
+    """Each geometry's share of its link's budget, by surface size (at least one sphere each)."""
+    if per_link is None:
+        return [None] * len(objs)
+    dh = scene.robot.table is not None
+    links = [_link(scene.robot.model.frames[o.parentFrame].name, dh) for o in objs]
+    weight = [_size(o.geometry) for o in objs]
+    out: list[int | None] = []
+    for k, link in enumerate(links):
+        mates = [i for i, name in enumerate(links) if name == link]
+        total = sum(weight[i] for i in mates) or 1.0
+        out.append(max(1, math.floor(per_link * weight[k] / total)) if len(mates) > 1 else per_link)
+    return out
+
+
+def _link(frame: str, dh: bool) -> str:
+    return frame[: -len("_root")] if dh and frame.endswith("_root") else frame
+
+
+def _size(shape: Any) -> float:
+    """A rough surface size (the square of the largest extent of its local box)."""
+    try:
+        shape.computeLocalAABB()
+        box = shape.aabb_local
+        ext = np.asarray(box.max_) - np.asarray(box.min_)
+        return float(np.max(ext)) ** 2
+    except (AttributeError, RuntimeError):  # pragma: no cover - every coal shape has a local box
+        return 1.0
+
+
+def _hash_shape(h: Any, shape: Any) -> None:
+    kind = type(shape).__name__
+    h.update(kind.encode())
+    if kind == "Sphere":
+        h.update(np.float64(shape.radius).tobytes())
+    elif kind in ("Capsule", "Cylinder"):
+        h.update(np.array([shape.radius, shape.halfLength], dtype=np.float64).tobytes())
+    elif kind == "Box":
+        h.update(np.asarray(shape.halfSide, dtype=np.float64).tobytes())
+    else:
+        try:
+            V, F = mesh_arrays(shape)
+        except ArgumentError:
+            return  # cannot be fitted: the fit says so
+        h.update(np.ascontiguousarray(V).tobytes())
+        h.update(np.ascontiguousarray(F).tobytes())
+
+
+def model_key(objs: list[Any], per_link: int | None, tolerance: float | None) -> str:
+    """The content hash of the robot's geometry (names, joints, placements, shapes) and the options."""
+    h = hashlib.sha256(f"manip.spheres v{VERSION} per_link={per_link} tolerance={tolerance!r}".encode())
+    for o in objs:
+        h.update(o.name.encode() + b"\0")
+        h.update(np.int64(o.parentJoint).tobytes())
+        h.update(np.asarray(o.placement.homogeneous, dtype=np.float64).tobytes())
+        _hash_shape(h, o.geometry)
+    return h.hexdigest()
+
+
+def sphere_model(
+    scene: Any, *, per_link: int | None = None, tolerance: float | None = None, cache: bool = True
+) -> SphereModel:
+    """The sphere model of ``scene``'s robot (a :class:`~manip.collision.Scene`, or a Robot: its
+    collision geometry), cached on disk unless ``cache=False`` (see the module doc).
+
+    Args:
+        per_link: at most that many spheres per link (the tightest fit within; >= 1 per geometry).
+        tolerance: [m] how far a sphere may reach beyond its geometry, the sampling margin apart
+            (default :data:`DEFAULT_TOLERANCE` without ``per_link``; with it, the least tolerance).
+
+    Raises:
+        RobotError: no moving link of the robot has collision geometry.
+        ShapeError, ArgumentError: ``per_link`` not a whole number in [1, 1000], ``tolerance`` not a
+            distance in [1e-4, 1000] m, a geometry of a kind spheres cannot be fitted to.
+    """
+    budget = _budget(per_link, "per_link")
+    tau = _tolerance(tolerance, None if budget is not None else DEFAULT_TOLERANCE)
+    s = _scene(scene)
+    objs = robot_geometry(s)
+    _check_coverage(s, objs)
+    key = model_key(objs, budget, tau)
+    names = tuple(o.name for o in objs)
+    joints = np.array([o.parentJoint for o in objs], dtype=np.int64)
+    path = cache_dir() / f"{key}.npz" if cache else None
+    if path is not None and path.exists():
+        try:
+            return read_cache(path, key, names, joints)
+        except FileError as exc:
+            warnings.warn(f"{exc}; refitting and replacing it", CacheWarning, stacklevel=2)
+    with single_threaded():  # many mid-sized products: OpenBLAS's threads only wait for busy cores
+        model = _fit(objs, _link_budgets(s, objs, budget), tau, key)
+    if path is not None:
+        write_cache(path, model)
+    return model
+
+
+def _fit(objs: list[Any], budgets: list[int | None], tau: float | None, key: str) -> SphereModel:
+    owner, centre, radius, margin = [], [], [], 0.0
+    for k, (o, b) in enumerate(zip(objs, budgets)):
+        C, R, delta = fit_local(o.geometry, tau, b)
+        M = o.placement
+        centre.append(C @ M.rotation.T + M.translation)
+        radius.append(R)
+        owner.append(np.full(len(R), k, dtype=np.int64))
+        margin = max(margin, delta)
+    own = np.concatenate(owner)
+    joints = np.array([o.parentJoint for o in objs], dtype=np.int64)
+    return SphereModel(
+        tuple(o.name for o in objs),
+        own,
+        joints[own],
+        np.concatenate(centre).astype(np.float64),
+        np.concatenate(radius).astype(np.float64),
+        float(margin),
+        key,
+    )
+
+
+# ---------------------------------------------------------------- the cache
+
+
+def cache_dir() -> Path:
+    """The sphere models' cache folder: ``$MANIP_CACHE_DIR/spheres``, else ``~/.cache/manip/spheres``."""
+    root = os.environ.get("MANIP_CACHE_DIR") or str(Path.home() / ".cache" / "manip")
+    return Path(root) / "spheres"
+
+
+def write_cache(path: Path, model: SphereModel) -> None:
+    """Write ``model`` to ``path`` atomically (a temporary file, then one rename); a folder that cannot
+    be written warns (:class:`~manip.errors.CacheWarning`) and keeps nothing."""
+    buf = io.BytesIO()
+    np.savez(
+        buf,
+        key=np.array(model.key),
+        geometry=np.array(model.geometry, dtype=str),
+        owner=model.owner,
+        joint=model.joint,
+        centre=model.centre,
+        radius=model.radius,
+        margin=np.array(model.margin),
+    )
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(buf.getvalue())
+        os.replace(tmp, path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        warnings.warn(f"cannot write the sphere cache {path}: {exc.strerror}", CacheWarning, stacklevel=3)
+
+
+def read_cache(path: Path, key: str, names: tuple[str, ...], joints: np.ndarray) -> SphereModel:
+    """The model of a cache file, every array checked (FileError naming the file and what is wrong)."""
+    with open_input(path, "sphere cache", MAX_CACHE_BYTES) as f:
+        raw = f.read()
+    try:
+        with zipfile.ZipFile(io.BytesIO(raw)) as zf:
+            infos = zf.infolist()
+            members = sorted(i.filename for i in infos)
+            total = sum(i.file_size for i in infos)
+        if members != sorted(f"{a}.npy" for a in _ARRAYS):
+            raise FileError(f"sphere cache {path}: members {members[:8]}: expected {', '.join(_ARRAYS)}", path=path)
+        if total > MAX_CACHE_BYTES:
+            raise FileError(f"sphere cache {path}: {total} bytes uncompressed, above the limit", path=path)
+        with np.load(io.BytesIO(raw), allow_pickle=False) as z:
+            arrays = {a: z[a] for a in _ARRAYS}
+    except FileError:
+        raise
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, KeyError) as exc:
+        raise FileError(f"sphere cache {path}: cannot be read ({str(exc)[:120]})", path=path) from None
+    why = _invalid(arrays, key, names, joints)
+    if why is not None:
+        raise FileError(f"sphere cache {path}: {why}", path=path)
+    a = arrays
+    return SphereModel(
+        names,
+        a["owner"].astype(np.int64),
+        a["joint"].astype(np.int64),
+        a["centre"].astype(np.float64),
+        a["radius"].astype(np.float64),
+        float(a["margin"]),
+        key,
+    )
+
+
+def _invalid(a: dict[str, np.ndarray], key: str, names: tuple[str, ...], joints: np.ndarray) -> str | None:
+    """Why the arrays of a cache file are not the model asked for, or None."""
+    if a["key"].dtype.kind != "U" or a["key"].shape != () or str(a["key"]) != key:
+        return "its key is not the one asked for"
+    g = a["geometry"]
+    if g.dtype.kind != "U" or g.shape != (len(names),) or tuple(g.tolist()) != names:
+        return "its geometry names are not the scene's"
+    owner, joint, centre, radius, margin = (a[k] for k in ("owner", "joint", "centre", "radius", "margin"))
+    S = len(radius) if radius.ndim == 1 else -1
+    if S < len(names) or radius.dtype != np.float64 or centre.dtype != np.float64 or centre.shape != (S, 3):
+        return f"its spheres' arrays have dtypes or shapes {radius.dtype} {radius.shape}, {centre.dtype} {centre.shape}"
+    if owner.dtype != np.int64 or joint.dtype != np.int64 or owner.shape != (S,) or joint.shape != (S,):
+        return "its owner or joint array is not int64 of one entry per sphere"
+    if margin.dtype != np.float64 or margin.shape != () or not 0 <= float(margin) <= shapes.MAX_SIZE:
+        return "its margin is not a distance"
+    if not (np.isfinite(centre).all() and np.isfinite(radius).all()):
+        return "a centre or a radius is not finite"
+    if not ((radius > 0).all() and (radius <= shapes.MAX_SIZE).all() and (np.abs(centre) <= shapes.MAX_SIZE).all()):
+        return f"a radius not in (0, {shapes.MAX_SIZE:g}] m or a centre farther than that"
+    if owner.min() < 0 or owner.max() >= len(names) or (np.diff(owner) < 0).any():
+        return "its owners are not sorted geometry indices"
+    if len(np.unique(owner)) != len(names) or not np.array_equal(joint, joints[owner]):
+        return "a geometry without spheres, or joints not those of the geometry"
+    return None
+
+
+__all__ = ["SphereModel", "sphere_model", "fit_shape", "cache_dir", "DEFAULT_TOLERANCE", "VERSION"]
