@@ -35,13 +35,14 @@ GRID = 15  #: candidate centres along the longest axis of the shape's bounding b
 @dataclass(frozen=True)
 class Surface:
     """A shape's surface samples ``points`` [n, 3] (shape frame), every surface point within ``delta``
-    [m] of one, their outward ``normals`` [n, 3]; ``inside(X)`` [m, 3] -> bool [m] (solid); the
-    bounding box ``lo``, ``hi``."""
+    [m] of one, their outward ``normals`` [n, 3]; ``inside(X)`` [m, 3] -> bool [m] (solid);
+    ``distance(X)`` [m, 3] -> [m]: the distance to the surface; the bounding box ``lo``, ``hi``."""
 
     points: np.ndarray
     normals: np.ndarray
     delta: float
     inside: Callable[[np.ndarray], np.ndarray]
+    distance: Callable[[np.ndarray], np.ndarray]
     lo: np.ndarray
     hi: np.ndarray
 
@@ -102,36 +103,31 @@ def triangle_count(V: np.ndarray, F: np.ndarray, delta: float) -> int:
 
 
 def ray_inside(V: np.ndarray, F: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
-    """The inside test of a closed triangle mesh by the parity of crossings of a ray up the z axis,
-    one ray per (x, y) column of the points asked (a grid's columns: few rays). Only the choice of
-    candidate centres uses it: a wrong answer costs tightness, never coverage."""
-    A, B, C = V[F[:, 0]], V[F[:, 1]], V[F[:, 2]]
-    # a column's ray passes a hair off the grid (no ray through a vertex or an edge of a symmetric mesh)
+    """The inside test of a closed triangle mesh: the parity of the crossings of a ray up the z axis
+    (:func:`manip.collision.fitkernel.mesh_inside`), the ray a hair off the point (no ray through a vertex or an edge
+    of a symmetric mesh). Only the choice of candidate centres uses it: a wrong answer costs
+    tightness, never coverage."""
+    A, B, C = (np.ascontiguousarray(V[F[:, k]], dtype=np.float64) for k in range(3))
     tilt = np.array([1.234567e-7, 7.654321e-8]) * max(float(np.ptp(V, axis=0).max()), 1e-9)
 
     def inside(X: np.ndarray) -> np.ndarray:
-        out = np.zeros(len(X), dtype=bool)
-        cols, which = np.unique(np.round(X[:, :2], 12), axis=0, return_inverse=True)
-        which = which.reshape(-1)
-        for k, (x, y) in enumerate(cols + tilt):
-            z = _crossings(A, B, C, x, y)
-            sel = which == k
-            out[sel] = (z[None, :] > X[sel, 2:3]).sum(axis=1) % 2 == 1
-        return out
+        from . import fitkernel  # numba: compiled (or loaded from its cache) on the first fit
+
+        return fitkernel.mesh_inside(np.ascontiguousarray(X, dtype=np.float64), A, B, C, tilt[0], tilt[1])
 
     return inside
 
 
-def _crossings(A: np.ndarray, B: np.ndarray, C: np.ndarray, x: float, y: float) -> np.ndarray:
-    """The heights z where the vertical line through (x, y) crosses the triangles (A, B, C)."""
-    e1, e2 = B[:, :2] - A[:, :2], C[:, :2] - A[:, :2]
-    px, py = x - A[:, 0], y - A[:, 1]
-    det = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u = (px * e2[:, 1] - py * e2[:, 0]) / det
-        v = (e1[:, 0] * py - e1[:, 1] * px) / det
-    hit = (det != 0) & (u >= 0) & (v >= 0) & (u + v <= 1)
-    return A[hit, 2] + u[hit] * (B[hit, 2] - A[hit, 2]) + v[hit] * (C[hit, 2] - A[hit, 2])
+def triangle_distance(V: np.ndarray, F: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """The distance from points to a triangle mesh (:func:`manip.collision.fitkernel.mesh_distance`)."""
+    A, B, C = (np.ascontiguousarray(V[F[:, k]], dtype=np.float64) for k in range(3))
+
+    def distance(X: np.ndarray) -> np.ndarray:
+        from . import fitkernel
+
+        return fitkernel.mesh_distance(np.ascontiguousarray(X, dtype=np.float64), A, B, C)
+
+    return distance
 
 
 def mesh_surface(V: np.ndarray, F: np.ndarray, delta: float) -> Surface:
@@ -139,7 +135,7 @@ def mesh_surface(V: np.ndarray, F: np.ndarray, delta: float) -> Surface:
     while triangle_count(V, F, delta) > MAX_SAMPLES:
         delta *= 1.25
     P, N = triangle_points(V, F, delta)
-    return Surface(P, N, delta, ray_inside(V, F), V.min(axis=0), V.max(axis=0))
+    return Surface(P, N, delta, ray_inside(V, F), triangle_distance(V, F), V.min(axis=0), V.max(axis=0))
 
 
 def box_surface(half: np.ndarray, delta: float) -> Surface:
@@ -155,6 +151,9 @@ def box_surface(half: np.ndarray, delta: float) -> Surface:
             p, q, r, s = idx  # (-,-), (-,+), (+,-), (+,+)
             F += [[p, q, s], [p, s, r]]
     F_ = np.array(F)
+    cross = np.cross(V[F_[:, 1]] - V[F_[:, 0]], V[F_[:, 2]] - V[F_[:, 0]])
+    inward = (cross * V[F_].mean(axis=1)).sum(axis=1) < 0  # the box is convex about its centre
+    F_[inward] = F_[inward][:, ::-1]
     while triangle_count(V, F_, delta) > MAX_SAMPLES:
         delta *= 1.25
 
@@ -162,7 +161,12 @@ def box_surface(half: np.ndarray, delta: float) -> Surface:
         return np.all(np.abs(X) <= half, axis=1)
 
     P, N = triangle_points(V, F_, delta)
-    return Surface(P, N, delta, inside, -half, half)
+
+    def distance(X: np.ndarray) -> np.ndarray:  # inside: to the nearest face; outside: to the box
+        gap = np.abs(X) - half
+        return np.where((gap <= 0).all(axis=1), -gap.max(axis=1), np.linalg.norm(np.maximum(gap, 0.0), axis=1))
+
+    return Surface(P, N, delta, inside, distance, -half, half)
 
 
 def cylinder_surface(r: float, L: float, delta: float) -> Surface:
@@ -192,8 +196,13 @@ def cylinder_surface(r: float, L: float, delta: float) -> Surface:
     def inside(X: np.ndarray) -> np.ndarray:
         return (np.hypot(X[:, 0], X[:, 1]) <= r) & (np.abs(X[:, 2]) <= L)
 
+    def distance(X: np.ndarray) -> np.ndarray:
+        radial, axial = np.hypot(X[:, 0], X[:, 1]) - r, np.abs(X[:, 2]) - L
+        out = np.hypot(np.maximum(radial, 0.0), np.maximum(axial, 0.0))
+        return np.where((radial <= 0) & (axial <= 0), -np.maximum(radial, axial), out)
+
     half = np.array([r, r, L])
-    return Surface(P, N, delta, inside, -half, half)
+    return Surface(P, N, delta, inside, distance, -half, half)
 
 
 def _ring_count(rho: float, outer: float, delta: float) -> int:
@@ -273,41 +282,41 @@ def thin(P: np.ndarray, n: int) -> np.ndarray:
         cell *= 1.2
 
 
-def medial(S: np.ndarray, N: np.ndarray, limit: float) -> np.ndarray:
+def medial(S: np.ndarray, N: np.ndarray, limit: float) -> tuple[np.ndarray, np.ndarray]:
     """Centres of the shrinking balls of the samples S (outward normals N): for each sample p, the
     largest ball touching p from inside whose interior holds no other sample (radius
     min |q - p|^2 / (2 (p - q).n) over the samples q behind p), at most ``limit``: points near the
-    medial axis, the deepest centres for a given reach."""
-    out = np.empty_like(S)
-    for s in range(0, len(S), 500):
-        p, n = S[s : s + 500], N[s : s + 500]
-        along = (n * p).sum(axis=1)[:, None] - n @ S.T  # n . (p - q)
-        d2 = distances(p, S).astype(float) ** 2
-        with np.errstate(divide="ignore", invalid="ignore"):
-            r = np.where(along > 1e-9, d2 / (2 * along), np.inf)
-        radius = np.minimum(r.min(axis=1), limit)
-        out[s : s + 500] = p - radius[:, None] * n
-    return out
+    medial axis, the deepest centres for a given reach; and the balls' radii."""
+    S, N = np.ascontiguousarray(S, dtype=np.float64), np.ascontiguousarray(N, dtype=np.float64)
+    from . import fitkernel
+
+    ball = fitkernel.shrinking_balls(S, N, float(limit))
+    return S - ball[:, None] * N, ball
 
 
 def cover(surface: Surface, tau: float, budget: int | None) -> tuple[np.ndarray, np.ndarray]:
     """Spheres (centres [k, 3], radii [k]) holding every sample of ``surface``, grown by its delta.
 
-    With ``budget``: the smallest tolerance at or above ``tau`` whose cover has at most ``budget``
-    spheres (bisection on the tolerance; one sphere about the box's centre holds everything)."""
-    pick = thin(surface.points, GREEDY_SAMPLES)
-    S = surface.points[pick]
+    A candidate's depth is its distance to the surface, so a sphere of radius depth + tau about a
+    centre inside the shape reaches at most tau + delta beyond it once grown. With ``budget``: the
+    smallest tolerance at or above ``tau`` whose cover has at most ``budget`` spheres (bisection; one
+    sphere holds everything)."""
+    P = surface.points
+    pick = thin(P, GREEDY_SAMPLES)
+    S = P[pick]
     X = candidates(surface)
-    inner = medial(S, surface.normals[pick], 0.5 * float(np.linalg.norm(surface.hi - surface.lo)))
-    X = np.concatenate([X, inner])  # inside by construction (a wrong normal costs tightness only)
+    inner, ball = medial(S, surface.normals[pick], 0.5 * float(np.linalg.norm(surface.hi - surface.lo)))
+    X = np.concatenate([X, inner])
+    depth = surface.distance(X)
+    keep = np.concatenate([np.ones(len(X) - len(inner), dtype=bool), depth[len(X) - len(inner) :] >= 0.5 * ball])
+    X, depth = X[keep], depth[keep].astype(np.float32)  # an inner ball's centre, not one a wrong normal threw out
     D = distances(X, S)
-    depth = D.min(axis=1) if len(X) else np.zeros(0, dtype=np.float32)
-    centre, R = _greedy(X, D, depth, S, tau)
+    centre, R = _complete(X, D, depth, P, S, tau)
     if budget is not None and len(R) > budget:
         lo, hi = tau, float(np.linalg.norm(surface.hi - surface.lo))
         mid = 0.5 * (surface.lo + surface.hi)
-        best = (mid[None, :], np.array([float(np.linalg.norm(S - mid, axis=1).max())]))
-        for _ in range(12):
+        best = (mid[None, :], np.array([float(np.linalg.norm(P - mid, axis=1).max())]))
+        for _ in range(10):
             t = 0.5 * (lo + hi)
             trial = _greedy(X, D, depth, S, t)
             if len(trial[1]) <= budget:
@@ -315,7 +324,28 @@ def cover(surface: Surface, tau: float, budget: int | None) -> tuple[np.ndarray,
             else:
                 lo = t
         centre, R = best
-    return centre, fit_radii(surface.points, centre, R) + surface.delta
+    return centre, fit_radii(P, centre, R) + surface.delta  # within a budget the radii grow for missed samples
+
+
+def _complete(X, D, depth, P, S, tau: float) -> tuple[np.ndarray, np.ndarray]:
+    """The greedy cover of the spread samples S, then of the samples of P it misses (a few rounds)."""
+    centre, R = _greedy(X, D, depth, S, tau)
+    for _ in range(12):
+        miss = _missed(P, centre, R)
+        if not miss.any():
+            break
+        extra = P[miss][thin(P[miss], GREEDY_SAMPLES // 2)]
+        more = _greedy(X, distances(X, extra), depth, extra, tau)
+        centre, R = np.concatenate([centre, more[0]]), np.concatenate([R, more[1]])
+    return centre, R
+
+
+def _missed(P: np.ndarray, centre: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """[len(P)] bool: the samples outside every sphere (centre, R)."""
+    out = np.ones(len(P), dtype=bool)
+    for c, r in zip(centre, R):
+        out[out] = ((P[out] - c) ** 2).sum(axis=1) > r * r
+    return out
 
 
 def _greedy(X: np.ndarray, D: np.ndarray, depth: np.ndarray, S: np.ndarray, tau: float):

@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from scipy.spatial import ConvexHull
 
 from .._util import checks as _checks
 from .._util.blas import single_threaded
@@ -206,8 +207,6 @@ def mesh_arrays(shape: Any) -> tuple[np.ndarray, np.ndarray]:
         F = np.array([[int(t[0]), int(t[1]), int(t[2])] for t in (shape.tri_indices(i) for i in range(m))])
         F = F.reshape(-1, 3)
     elif hasattr(shape, "points") and hasattr(shape, "num_points"):
-        from scipy.spatial import ConvexHull  # noqa: PLC0415 - scipy is a dependency of the fit of convex shapes only
-
         V = np.asarray(shape.points(), dtype=float).reshape(-1, 3)
         F = ConvexHull(V).simplices if len(V) >= 4 else np.zeros((0, 3), dtype=int)
     else:
