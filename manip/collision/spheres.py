@@ -30,10 +30,12 @@ the key inside equal to the one asked for); a file that fails is refused with a
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import math
 import os
+import tempfile
 import warnings
 import zipfile
 import zlib
@@ -395,14 +397,18 @@ def write_cache(path: Path, model: SphereModel) -> None:
         radius=model.radius,
         margin=np.array(model.margin),
     )
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_bytes(buf.getvalue())
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            f.write(buf.getvalue())
         os.replace(tmp, path)
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        warnings.warn(f"cannot write the sphere cache {path}: {exc.strerror}", CacheWarning, stacklevel=3)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        warnings.warn(f"cannot write the sphere cache {path}: {exc.strerror or exc}", CacheWarning, stacklevel=3)
 
 
 def read_cache(path: Path, key: str, names: tuple[str, ...], joints: np.ndarray) -> SphereModel:
