@@ -224,6 +224,9 @@ def _show_parser(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("--fps", type=float, default=30.0, help="frames per second of the animation (default 30)")
     p.add_argument("--frames", action="store_true", help="draw the DH frames (or the joint frames)")
+    p.add_argument(
+        "--spheres", action="store_true", help="draw the collision sphere model (toggled in MeshCat's controls)"
+    )
     p.add_argument("--html", metavar="OUT.html", help="write the page here and exit")
     p.add_argument("--force", action="store_true", help="overwrite OUT.html if it exists")
     p.set_defaults(run=_cmd_show)
@@ -255,6 +258,8 @@ def _show(robot, args, traj, q, Viewer) -> int:
     with Viewer(robot, verbose=not args.html) as viewer:
         if args.frames:
             viewer.show_frames(q=q)
+        if args.spheres:
+            viewer.show_spheres()
         if traj is not None:
             viewer.play(traj, fps=args.fps)
         elif q is not None:

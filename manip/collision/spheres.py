@@ -61,7 +61,7 @@ MAX_DELTA = 0.0025  #: [m] the sampling bound (the growth of the radii), at most
 MAX_PER_LINK = 1000  #: spheres of one link, at most, as a budget
 MAX_TRIANGLES = 100_000  #: triangles of one mesh fitted
 MAX_CACHE_BYTES = 16 << 20  #: a cache file read back, at most
-VERSION = 1  #: the fitting's version, part of every key (a change of the method refits)
+VERSION = 2  #: the fitting's version, part of every key (a change of the method refits)
 _ARRAYS = ("key", "geometry", "owner", "joint", "centre", "radius", "margin")
 
 

@@ -45,6 +45,12 @@ def mesh_loader(path: str):
 Y_TO_Z = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])  # meshcat's cylinder axis y -> z
 
 
+def translate(p) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, 3] = p
+    return T
+
+
 def translate_z(z: float) -> np.ndarray:
     T = np.eye(4)
     T[2, 3] = z

@@ -30,7 +30,8 @@ from .._util.checks import array, positive
 from .._util.checks import scene as checked_scene
 from .._util.io import write_atomic
 from .._util.types import ArrayLike
-from ..errors import ArgumentTypeError, FrameNotFound, MissingDependency, RobotError
+from ..collision.spheres import SphereModel, sphere_model
+from ..errors import ArgumentError, ArgumentTypeError, FrameNotFound, MissingDependency, RobotError
 from ..limits import MAX_FPS, MAX_FRAMES, check_count, check_rate
 from ..sim import SimResult
 from ..trajectory import Trajectory
@@ -90,6 +91,7 @@ class Viewer:
         # the frames' labels: node -> (frame, rise [m], height [m], width / height)
         self._labels: dict[str, tuple[str, float, float, float]] = {}
         self._obstacles_shown = False
+        self._spheres: dict[str, int] = {}  # the sphere model's groups drawn by show_spheres: node -> joint id
         self.set_camera()
         _shapes.floor_grid(self.meshcat, _shapes.reach(robot))
         self.display(
@@ -159,7 +161,7 @@ class Viewer:
         """Show the robot at configuration q [nq] (and the frames drawn by :meth:`show_frames` with it)."""
         q = self.robot.check_q(q)
         self._viz.display(q)
-        for path, T in self._frame_poses(q).items():
+        for path, T in {**self._frame_poses(q), **self._sphere_poses(q)}.items():
             self.meshcat[path].set_transform(T)
 
     def _frame_poses(self, q) -> dict[str, np.ndarray]:
@@ -186,7 +188,15 @@ class Viewer:
             S = np.diag(np.concatenate([obj.meshScale, [1.0]]))
             out[name] = self._visual_data.oMg[k].homogeneous @ S
         out.update(self._frame_poses(q))  # the frames move with their links, in the animation too
+        out.update(self._sphere_poses(q))
         return out
+
+    def _sphere_poses(self, q) -> dict[str, np.ndarray]:
+        """World poses of the joints whose spheres show_spheres drew (each group's node)."""
+        if not self._spheres:
+            return {}
+        self._pin.forwardKinematics(self.robot.model, self._data, q)
+        return {path: self._data.oMi[j].homogeneous for path, j in self._spheres.items()}
 
     # ---------------------------------------------------------------- decorations
 
@@ -267,6 +277,44 @@ class Viewer:
                 node.set_object(_shapes.mesh_geometry(ob), material)
                 T = T @ np.diag([*ob.scale, 1.0])
             node.set_transform(T)
+
+    def show_spheres(
+        self,
+        spheres: SphereModel | Scene | None = None,
+        visible: bool = True,
+        color: int = 0x22AA88,
+        opacity: float = 0.35,
+    ) -> int:
+        """Draw the robot's sphere model (:func:`~manip.collision.sphere_model`: a SphereModel, or a
+        Scene's; default: the robot's own) as translucent spheres that move with their joints (in
+        :meth:`display`, :meth:`play` and :meth:`save_html`); the "spheres" entry of MeshCat's controls
+        toggles them, as ``visible`` does (``show_spheres(visible=False)`` hides the model drawn).
+        Returns the number of spheres drawn."""
+        import meshcat.geometry as g
+
+        root = self.meshcat["spheres"]
+        if spheres is None and self._spheres:
+            root.set_property("visible", bool(visible))
+            return 0
+        given = self.robot if spheres is None else spheres
+        model = spheres if isinstance(spheres, SphereModel) else sphere_model(given)
+        if model.joint.size and int(model.joint.max()) >= self.robot.model.njoints:
+            raise ArgumentError(argument="spheres", value=model, expected=f"the sphere model of {self.robot.name}")
+        root.delete()
+        self._spheres = {}
+        material = g.MeshLambertMaterial(color=int(color), opacity=float(opacity), transparent=opacity < 1.0)
+        names = self.robot.model.names
+        for k, (j, c, r) in enumerate(zip(model.joint.tolist(), model.centre, model.radius.tolist())):
+            group = f"spheres/{names[j]}"
+            self._spheres[group] = j
+            node = self.meshcat[f"{group}/{k}"]
+            node.set_object(g.Sphere(r), material)
+            node.set_transform(_shapes.translate(c))
+        q = self.robot.home()
+        for path, T in self._sphere_poses(q).items():
+            self.meshcat[path].set_transform(T)
+        root.set_property("visible", bool(visible))
+        return len(model)
 
     def _obstacle_label(self, ob) -> None:
         """The obstacle's name on a sprite above its centre (a plane's: above its point nearest the
