@@ -311,20 +311,30 @@ def cover(surface: Surface, tau: float, budget: int | None) -> tuple[np.ndarray,
     keep = np.concatenate([np.ones(len(X) - len(inner), dtype=bool), depth[len(X) - len(inner) :] >= 0.5 * ball])
     X, depth = X[keep], depth[keep].astype(np.float32)  # an inner ball's centre, not one a wrong normal threw out
     D = distances(X, S)
-    centre, R = _complete(X, D, depth, P, S, tau)
-    if budget is not None and len(R) > budget:
-        lo, hi = tau, float(np.linalg.norm(surface.hi - surface.lo))
-        mid = 0.5 * (surface.lo + surface.hi)
-        best = (mid[None, :], np.array([float(np.linalg.norm(P - mid, axis=1).max())]))
-        for _ in range(10):
-            t = 0.5 * (lo + hi)
-            trial = _greedy(X, D, depth, S, t)
-            if len(trial[1]) <= budget:
-                hi, best = t, trial
-            else:
-                lo = t
-        centre, R = best
+    if budget is None:
+        centre, R = _complete(X, D, depth, P, S, tau)
+    else:
+        centre, R = _within(X, D, depth, S, tau, budget, surface)
     return centre, fit_radii(P, centre, R) + surface.delta  # within a budget the radii grow for missed samples
+
+
+def _within(X, D, depth, S, tau: float, budget: int, surface: Surface) -> tuple[np.ndarray, np.ndarray]:
+    """The greedy cover of S with the least tolerance >= tau (bisection) that needs at most ``budget``
+    spheres; one sphere about the box's centre when none does."""
+    first = _greedy(X, D, depth, S, tau, budget)
+    if first is not None:
+        return first
+    mid = 0.5 * (surface.lo + surface.hi)
+    best = (mid[None, :], np.array([float(np.linalg.norm(surface.points - mid, axis=1).max())]))
+    lo, hi = tau, float(np.linalg.norm(surface.hi - surface.lo))
+    for _ in range(12):
+        t = 0.5 * (lo + hi)
+        trial = _greedy(X, D, depth, S, t, budget)
+        if trial is not None:
+            hi, best = t, trial
+        else:
+            lo = t
+    return best
 
 
 def _complete(X, D, depth, P, S, tau: float) -> tuple[np.ndarray, np.ndarray]:
@@ -348,27 +358,35 @@ def _missed(P: np.ndarray, centre: np.ndarray, R: np.ndarray) -> np.ndarray:
     return out
 
 
-def _greedy(X: np.ndarray, D: np.ndarray, depth: np.ndarray, S: np.ndarray, tau: float):
+def _greedy(X: np.ndarray, D: np.ndarray, depth: np.ndarray, S: np.ndarray, tau: float, limit: int | None = None):
     """(centres, radii) taken greedily: the candidate of X (radius depth + tau) covering most uncovered
-    samples S first; samples none covers get spheres of radius tau centred on samples, likewise."""
+    samples S first; samples none covers get spheres of radius tau centred on samples, likewise.
+    None once more than ``limit`` spheres would be needed."""
     R = depth + np.float32(tau)
     left = np.ones(len(S), dtype=np.float32)
-    picks = _pick((D <= R[:, None]).astype(np.float32), R, left)
+    picks = _pick((D <= R[:, None]).astype(np.float32), R, left, limit)
+    if picks is None:
+        return None
     centre, radius = [X[picks]], [R[picks].astype(float)]
     if left.any():  # thin parts: no inner candidate reaches these samples
         rest = S[left > 0]
         r = np.full(len(rest), np.float32(tau))
-        more = _pick((distances(rest, S) <= r[:, None]).astype(np.float32), r, left)
+        more = _pick((distances(rest, S) <= r[:, None]).astype(np.float32), r, left, None)
+        assert more is not None
         centre.append(rest[more])
         radius.append(r[more].astype(float))
-    return np.concatenate(centre), np.concatenate(radius)
+    out = np.concatenate(centre), np.concatenate(radius)
+    return None if limit is not None and len(out[1]) > limit else out
 
 
-def _pick(C: np.ndarray, R: np.ndarray, left: np.ndarray) -> np.ndarray:
-    """Rows of the coverage matrix C taken greedily while they cover some of ``left`` (updated)."""
+def _pick(C: np.ndarray, R: np.ndarray, left: np.ndarray, limit: int | None) -> np.ndarray | None:
+    """Rows of the coverage matrix C taken greedily while they cover some of ``left`` (updated); None
+    once more than ``limit`` are taken."""
     taken: list[int] = []
     scale = 1e-3 / max(float(R.max()), 1e-12) if len(R) else 0.0
     while len(C) and left.any():
+        if limit is not None and len(taken) >= limit:
+            return None
         gain = C @ left
         k = int(np.argmax(gain - scale * R))  # ties: the smaller sphere
         if gain[k] <= 0:
