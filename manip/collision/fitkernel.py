@@ -102,4 +102,17 @@ def shrinking_balls(S, N, limit):  # pragma: no cover - compiled
     return out
 
 
-__all__ = ["mesh_distance", "mesh_inside", "shrinking_balls"]
+@njit(cache=True, nogil=True)
+def coverage(X, S, R):  # pragma: no cover - compiled
+    """[m, n] float32: 1 where the sample S[j] lies within R[i] of the centre X[i], else 0."""
+    out = np.zeros((X.shape[0], S.shape[0]), dtype=np.float32)
+    for i in range(X.shape[0]):
+        r2 = R[i] * R[i]
+        for j in range(S.shape[0]):
+            dx, dy, dz = X[i, 0] - S[j, 0], X[i, 1] - S[j, 1], X[i, 2] - S[j, 2]
+            if dx * dx + dy * dy + dz * dz <= r2:
+                out[i, j] = 1.0
+    return out
+
+
+__all__ = ["mesh_distance", "mesh_inside", "shrinking_balls", "coverage"]

@@ -258,13 +258,12 @@ def candidates(surface: Surface) -> np.ndarray:
     return X[surface.inside(X)]
 
 
-def distances(X: np.ndarray, S: np.ndarray) -> np.ndarray:
-    """[len(X), len(S)] float32 distances (by the expanded square about S's mean, clipped at 0); only
-    for choosing spheres: the radii are fixed in float64 afterwards (:func:`fit_radii`)."""
-    o = S.mean(axis=0) if len(S) else np.zeros(3)
-    x, s = (X - o).astype(np.float32), (S - o).astype(np.float32)
-    d2 = (x * x).sum(axis=1)[:, None] + (s * s).sum(axis=1)[None, :] - 2.0 * (x @ s.T)
-    return np.sqrt(np.maximum(d2, 0.0, out=d2), out=d2)
+def covered(X: np.ndarray, S: np.ndarray, R: np.ndarray) -> np.ndarray:
+    """[len(X), len(S)] float32: 1 where sample S[j] lies within R[i] of X[i] (compiled)."""
+    from . import fitkernel
+
+    f = np.ascontiguousarray
+    return fitkernel.coverage(f(X, dtype=np.float64), f(S, dtype=np.float64), f(R, dtype=np.float64))
 
 
 def thin(P: np.ndarray, n: int) -> np.ndarray:
@@ -309,19 +308,18 @@ def cover(surface: Surface, tau: float, budget: int | None) -> tuple[np.ndarray,
     X = np.concatenate([X, inner])
     depth = surface.distance(X)
     keep = np.concatenate([np.ones(len(X) - len(inner), dtype=bool), depth[len(X) - len(inner) :] >= 0.5 * ball])
-    X, depth = X[keep], depth[keep].astype(np.float32)  # an inner ball's centre, not one a wrong normal threw out
-    D = distances(X, S)
+    X, depth = X[keep], depth[keep]  # an inner ball's centre, not one a wrong normal threw out
     if budget is None:
-        centre, R = _complete(X, D, depth, P, S, tau)
+        centre, R = _complete(X, depth, P, S, tau)
     else:
-        centre, R = _within(X, D, depth, S, tau, budget, surface)
+        centre, R = _within(X, depth, S, tau, budget, surface)
     return centre, fit_radii(P, centre, R) + surface.delta  # within a budget the radii grow for missed samples
 
 
-def _within(X, D, depth, S, tau: float, budget: int, surface: Surface) -> tuple[np.ndarray, np.ndarray]:
+def _within(X, depth, S, tau: float, budget: int, surface: Surface) -> tuple[np.ndarray, np.ndarray]:
     """The greedy cover of S with the least tolerance >= tau (bisection) that needs at most ``budget``
     spheres; one sphere about the box's centre when none does."""
-    first = _greedy(X, D, depth, S, tau, budget)
+    first = _greedy(X, depth, S, tau, budget)
     if first is not None:
         return first
     mid = 0.5 * (surface.lo + surface.hi)
@@ -329,7 +327,7 @@ def _within(X, D, depth, S, tau: float, budget: int, surface: Surface) -> tuple[
     lo, hi = tau, float(np.linalg.norm(surface.hi - surface.lo))
     for _ in range(12):
         t = 0.5 * (lo + hi)
-        trial = _greedy(X, D, depth, S, t, budget)
+        trial = _greedy(X, depth, S, t, budget)
         if trial is not None:
             hi, best = t, trial
         else:
@@ -337,15 +335,15 @@ def _within(X, D, depth, S, tau: float, budget: int, surface: Surface) -> tuple[
     return best
 
 
-def _complete(X, D, depth, P, S, tau: float) -> tuple[np.ndarray, np.ndarray]:
+def _complete(X, depth, P, S, tau: float) -> tuple[np.ndarray, np.ndarray]:
     """The greedy cover of the spread samples S, then of the samples of P it misses (a few rounds)."""
-    centre, R = _greedy(X, D, depth, S, tau)
+    centre, R = _greedy(X, depth, S, tau)
     for _ in range(12):
         miss = _missed(P, centre, R)
         if not miss.any():
             break
         extra = P[miss][thin(P[miss], GREEDY_SAMPLES // 2)]
-        more = _greedy(X, distances(X, extra), depth, extra, tau)
+        more = _greedy(X, depth, extra, tau)
         centre, R = np.concatenate([centre, more[0]]), np.concatenate([R, more[1]])
     return centre, R
 
@@ -358,20 +356,20 @@ def _missed(P: np.ndarray, centre: np.ndarray, R: np.ndarray) -> np.ndarray:
     return out
 
 
-def _greedy(X: np.ndarray, D: np.ndarray, depth: np.ndarray, S: np.ndarray, tau: float, limit: int | None = None):
+def _greedy(X: np.ndarray, depth: np.ndarray, S: np.ndarray, tau: float, limit: int | None = None):
     """(centres, radii) taken greedily: the candidate of X (radius depth + tau) covering most uncovered
     samples S first; samples none covers get spheres of radius tau centred on samples, likewise.
     None once more than ``limit`` spheres would be needed."""
-    R = depth + np.float32(tau)
+    R = depth + tau
     left = np.ones(len(S), dtype=np.float32)
-    picks = _pick((D <= R[:, None]).astype(np.float32), R, left, limit)
+    picks = _pick(covered(X, S, R), R, left, limit)
     if picks is None:
         return None
     centre, radius = [X[picks]], [R[picks].astype(float)]
     if left.any():  # thin parts: no inner candidate reaches these samples
         rest = S[left > 0]
-        r = np.full(len(rest), np.float32(tau))
-        more = _pick((distances(rest, S) <= r[:, None]).astype(np.float32), r, left, None)
+        r = np.full(len(rest), tau)
+        more = _pick(covered(rest, S, r), r, left, None)
         assert more is not None
         centre.append(rest[more])
         radius.append(r[more].astype(float))
