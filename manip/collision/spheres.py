@@ -257,17 +257,25 @@ def _check_coverage(scene: Scene, objs: list[Any]) -> None:
 
 
 def _link_budgets(scene: Scene, objs: list[Any], per_link: int | None) -> list[int | None]:
-    """Each geometry's share of its link's budget, by surface size (at least one sphere each)."""
+    """Each geometry's share of its link's budget: one sphere each, the rest by surface size (largest
+    remainders; a sphere needs one): the link's total is the budget, or its number of geometries."""
     if per_link is None:
         return [None] * len(objs)
     dh = scene.robot.table is not None
     links = [_link(scene.robot.model.frames[o.parentFrame].name, dh) for o in objs]
-    weight = [_size(o.geometry) for o in objs]
-    out: list[int | None] = []
-    for k, link in enumerate(links):
+    weight = [0.0 if type(o.geometry).__name__ == "Sphere" else _size(o.geometry) for o in objs]
+    out: list[int | None] = [1] * len(objs)
+    for link in dict.fromkeys(links):
         mates = [i for i, name in enumerate(links) if name == link]
-        total = sum(weight[i] for i in mates) or 1.0
-        out.append(max(1, math.floor(per_link * weight[k] / total)) if len(mates) > 1 else per_link)
+        extra, total = per_link - len(mates), sum(weight[i] for i in mates)
+        if extra <= 0 or total <= 0:
+            continue
+        share = {i: extra * weight[i] / total for i in mates}
+        for i in mates:
+            out[i] = 1 + math.floor(share[i])
+        left = extra - sum(math.floor(v) for v in share.values())
+        for i in sorted(mates, key=lambda i: share[i] - math.floor(share[i]), reverse=True)[:left]:
+            out[i] = int(out[i] or 0) + 1
     return out
 
 

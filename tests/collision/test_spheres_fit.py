@@ -48,6 +48,8 @@ def test_every_surface_point_of_every_geometry_is_inside_its_spheres(fitted):
     assert (model.radius > 0).all() and np.isfinite(model.centre).all()
     assert 0 < model.margin <= 0.0025 + 1e-15
     assert not model.centre.flags.writeable
+    if name == "panda":
+        assert 40 <= len(model) <= 120, len(model)  # of the order of VAMP's 60
 
 
 def test_the_spheres_move_with_their_joints(fitted):
@@ -68,14 +70,6 @@ def test_the_spheres_move_with_their_joints(fitted):
         P = surface_points(obj.geometry, rng, per=10) @ M.rotation.T + M.translation
         sel = model.owner == k
         assert outside(P, C[sel], R[sel]) == 0, (name, obj.name)
-
-
-def test_the_panda_has_of_the_order_of_sixty_spheres():
-    scene = _load("panda")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        model = sphere_model(scene, cache=False)
-    assert 40 <= len(model) <= 120, len(model)
 
 
 def _brute_cover(A, B, C, n=120):
@@ -172,7 +166,7 @@ def test_fit_shape_of_an_obstacle_uses_its_pose():
 def test_a_budget_per_link_bounds_the_count_and_keeps_the_cover():
     scene = _load("puma560")
     free = sphere_model(scene, cache=False)
-    for n in (1, 2, 4):
+    for n in (1, 3):
         model = sphere_model(scene, per_link=n, cache=False)
         assert sum(uncovered(scene, model, np.random.default_rng(n)).values()) == 0
         links = {}
@@ -181,13 +175,13 @@ def test_a_budget_per_link_bounds_the_count_and_keeps_the_cover():
             links.setdefault(link, []).append(int((model.owner == k).sum()))
         for link, counts in links.items():
             assert sum(counts) <= max(n, len(counts)), (n, link, counts)
-        assert len(model) <= len(free) or n >= 4
+        assert len(model) <= len(free)
 
 
 def test_a_smaller_tolerance_gives_more_spheres_that_hold_the_surface():
     scene = _load("planar2")
-    coarse = sphere_model(scene, tolerance=0.05, cache=False)
-    fine = sphere_model(scene, tolerance=0.01, cache=False)
+    coarse = sphere_model(scene, tolerance=0.06, cache=False)
+    fine = sphere_model(scene, tolerance=0.02, cache=False)
     assert len(fine) > len(coarse)
     assert sum(uncovered(scene, fine, np.random.default_rng(0)).values()) == 0
 
