@@ -12,13 +12,15 @@ the surface of a mesh, a box or a cylinder is sampled so that every surface poin
 to hold every sample, and each radius is then grown by ``delta``: a surface point lies within
 ``delta`` of a sample inside some sphere, so inside that sphere grown by ``delta``. That growth is the
 model's stated :attr:`SphereModel.margin` (the largest ``delta`` of its geometries; 0 when all are
-closed forms). ``delta`` is a quarter of the tolerance (at most 5 % of the shape's size).
+closed forms). ``delta`` is a quarter of the tolerance, at most :data:`MAX_DELTA` (2.5 mm) and 5 %
+of the shape's size.
 
 Tight: ``tolerance`` [m] bounds how far a sphere reaches beyond the geometry (its centre lies inside
 the geometry, its radius at most the centre's distance to the surface plus the tolerance, then the
 growth by ``delta``); ``per_link`` bounds the spheres of each link instead (the smallest tolerance
 that fits the budget, found by bisection; each geometry gets at least one sphere).
-:data:`DEFAULT_TOLERANCE` gives the Panda about 60 spheres.
+:data:`DEFAULT_TOLERANCE` gives the Panda 83 spheres (VAMP's Panda has about 60), the UR5 105.
+A budget gives the tightest fit within it, its radii grown where needed: no reach is stated then.
 
 The fitted model is cached on disk (:func:`cache_dir`: ``$MANIP_CACHE_DIR`` or ``~/.cache/manip``,
 folder ``spheres``), keyed by the content of the geometry and the options (:attr:`SphereModel.key`).

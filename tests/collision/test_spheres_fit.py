@@ -200,16 +200,16 @@ def _reach(shape, X):
     ids=["box", "stick", "slender-cylinder", "short-cylinder"],
 )
 @pytest.mark.parametrize("tol", [0.01, 0.025])
-def test_no_sphere_reaches_farther_than_the_tolerance_and_twice_the_margin(shape, tol):
+def test_no_sphere_reaches_farther_than_the_tolerance_and_the_margin(shape, tol):
     """The tightness bound of the module doc: a point of the union's boundary lies within
-    tolerance + 2 delta of the solid (delta = min(tol / 4, 2.5 mm), the shapes' sampling bound)."""
+    tolerance + delta of the solid (delta = min(tol / 4, 2.5 mm), the shapes' sampling bound)."""
     C, R = fit_shape(shape, tolerance=tol)
     rng = np.random.default_rng(0)
     u = rng.normal(size=(400, 3))
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     X = (C[:, None, :] + R[:, None, None] * u[None]).reshape(-1, 3)
     delta = min(tol / 4, 0.0025)
-    assert _reach(shape, X).max() <= tol + 2 * delta + 1e-9
+    assert _reach(shape, X).max() <= tol + delta + 1e-9
 
 
 def test_default_tolerance_is_stated():
