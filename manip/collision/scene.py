@@ -39,6 +39,7 @@ from ..urdf.geometry import build_geometry
 from ..urdf.write import link_radius
 from . import obstacles as shapes
 from . import pairs as _pairs
+from .fast import SphereChecker
 from .obstacles import Obstacle
 from .pairs import PairInfo
 
@@ -155,6 +156,7 @@ class Scene:
         self._self_rules = self._self_pair_rules(disabled, int(samples), seed)
         self._obstacles: dict[str, Obstacle] = {}
         self._rebuild({})
+        self._sphere: SphereChecker | None = None
         #: collision checks (configurations) this scene's queries have made: read it before and after a call
         self.checks = 0
 
@@ -379,6 +381,14 @@ class Scene:
             PairInfo(self._names[i], self._names[j], self._all_bodies[i], self._all_bodies[j], rule == "checked", rule)
             for i, j, rule in self._info
         ]
+
+    def sphere_checker(self) -> SphereChecker:
+        """The scene's :class:`~manip.collision.fast.SphereChecker` (compiled, conservative: free on
+        its spheres implies free here), built on first use and again after an obstacle is added or
+        removed. RobotError if the sphere checker cannot express the robot's joints."""
+        if self._sphere is None or self._sphere.geometry_model is not self._geom:
+            self._sphere = SphereChecker(self)
+        return self._sphere
 
     @property
     def n_checked_pairs(self) -> int:

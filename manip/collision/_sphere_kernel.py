@@ -1,0 +1,500 @@
+"""The sphere checker's compiled kernel (private; :class:`manip.collision.fast.SphereChecker` builds
+its input): forward kinematics of a fixed-base joint tree fused with sphere-vs-obstacle and
+sphere-vs-sphere tests, in machine code (numba).
+
+**The world.** Everything the kernel reads is one :class:`World` (a NamedTuple of arrays and
+constants, built once per scene by :func:`manip.collision.fast.build_world`):
+
+* the chain, in Pinocchio's joint order (joint 0 the universe): ``parents``, ``kinds`` (FIXED,
+  REVOLUTE, PRISMATIC, CONTINUOUS), ``iqs`` (first q index), ``axes`` (unit axis in the joint's
+  frame), ``aligned`` (0, 1, 2 for +-x, +-y, +-z, else -1), ``RM``, ``pM`` (the joint's placement
+  in its parent). A revolute joint turns by q about its axis, a continuous one by atan2(q1, q0) (its
+  (cos, sin) pair, normalised), a prismatic one slides by q along it: oMi = oMparent M exp(joint).
+* the robot's spheres: ``sjoint``, ``scentre`` [S x 3] (in that joint's frame), ``sradius`` (the
+  sphere model's margin included), ``lever`` [S x J] (see the bound below); grouped by geometry:
+  ``gstart`` [G + 1] (spheres gstart[g]:gstart[g + 1] cover geometry g), ``gjoint``, ``gcentre``,
+  ``gradius`` (a bounding sphere of each geometry's spheres, tested first).
+* the checked pairs: ``self_pairs`` [P x 2] (geometry, geometry), ``obs_pairs`` [Q x 2] (geometry,
+  obstacle).
+* the obstacles: ``okind`` (BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES), ``oR``, ``op`` (the pose
+  in the world), ``osize`` [O x 3] (box half sizes; radius; radius and half length; for SPHERES the
+  index of its set).
+* sets of spheres (meshes, point clouds) on uniform grids: ``set_origin``, ``set_cell``,
+  ``set_dims``, ``set_coff`` (set k's cells are ``cstart[set_coff[k] + c : ... + c + 2]``, indices
+  into ``items_c`` [M x 3] and ``items_r``), ``set_rmax``, ``set_lo``/``set_hi`` (the box of its
+  centres).
+* ``threshold`` [m]: the scene's margin plus :data:`~manip.collision.fast.SLACK`; two bodies closer
+  than that collide. ``delta`` [m]: the largest inflation of a sphere on an edge (below).
+
+**Tests.** The signed distance of a sphere (c, r) to a box, sphere, cylinder, capsule or half-space
+is the closed form of the point c to the solid, minus r; to a set of spheres, |c - c_i| - r - r_i
+over the set's spheres near c (the grid holds every sphere whose centre is within the searched
+cells). A configuration is free when every checked pair's spheres are more than ``threshold``
+apart; each geometry's bounding sphere is tested first and its spheres only where it is not clear.
+NaN anywhere reads as a collision.
+
+**Edges (the bound).** Along the straight joint-space segment q(t) = qa + t (qb - qa), t in [0, 1],
+the centre of robot sphere s moves, between any t and t', by at most
+
+    |c_s(t) - c_s(t')| <= |t - t'| V_s,   V_s = sum_j lever[s, j] u_j                      (1)
+
+u_j the change of joint j over the segment (|dq_j| for a revolute or prismatic joint; for a
+continuous one chord / rho, the chord between its two (cos, sin) points over its distance from
+the origin, which bounds the angle it sweeps) and lever[s, j] a bound on the distance from joint j's
+axis to the sphere's centre over every configuration (the centre's distance from its own joint,
+plus the length of each joint placement and the travel of each prismatic joint up the chain to j;
+1 m/m for a prismatic joint j). :func:`motion_free` checks the n + 1 configurations t = i / n,
+n = ceil(max_s V_s / (2 delta)), with every sphere s inflated by V_s / (2 n) <= delta: every t of
+the segment is within 1 / (2 n) of one of them, so a sphere there lies inside its inflated copy at
+that sample. Free at every inflated sample therefore means free at every configuration between.
+The samples are taken in a rake: the end, the start, the middle, the quarters, ... so that a hit
+is found after few checks.
+
+numba compiles the kernel on its first call (tens of seconds) and caches the machine code on disk
+(``cache=True``). Its functions take the world as an argument (no function-valued arguments), so
+other compiled code (the planner) can call :func:`config_free` and :func:`motion_free` directly.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+FIXED, REVOLUTE, PRISMATIC, CONTINUOUS = 0, 1, 2, 3  # joint kinds
+BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES = 0, 1, 2, 3, 4, 5  # obstacle kinds
+MAX_EDGE_SAMPLES = 1 << 20  # an edge needing more samples than this is not certified
+_BIG = 1e300
+
+
+class World(NamedTuple):
+    """The kernel's input (see the module doc); built by :func:`manip.collision.fast.build_world`."""
+
+    parents: np.ndarray
+    kinds: np.ndarray
+    iqs: np.ndarray
+    axes: np.ndarray
+    aligned: np.ndarray
+    RM: np.ndarray
+    pM: np.ndarray
+    sjoint: np.ndarray
+    scentre: np.ndarray
+    sradius: np.ndarray
+    lever: np.ndarray
+    gstart: np.ndarray
+    gjoint: np.ndarray
+    gcentre: np.ndarray
+    gradius: np.ndarray
+    self_pairs: np.ndarray
+    obs_pairs: np.ndarray
+    okind: np.ndarray
+    oR: np.ndarray
+    op: np.ndarray
+    osize: np.ndarray
+    set_origin: np.ndarray
+    set_cell: np.ndarray
+    set_dims: np.ndarray
+    set_coff: np.ndarray
+    cstart: np.ndarray
+    items_c: np.ndarray
+    items_r: np.ndarray
+    set_rmax: np.ndarray
+    set_lo: np.ndarray
+    set_hi: np.ndarray
+    threshold: float
+    delta: float
+    nq: int
+
+
+# ---------------------------------------------------------------- forward kinematics
+
+
+@njit(cache=True, nogil=True)
+def _rotate(oR, k, a0, a1, a2, ax, c, s):
+    """oR[k] <- oR[k] exp([a] theta) (cos theta = c, sin theta = s), in place."""
+    if ax >= 0:  # about +-x, +-y or +-z: two columns mix
+        b, d = (ax + 1) % 3, (ax + 2) % 3
+        s = s * (a0 + a1 + a2)  # the axis' sign
+        for i in range(3):
+            rb, rd = oR[k, i, b], oR[k, i, d]
+            oR[k, i, b] = c * rb + s * rd
+            oR[k, i, d] = c * rd - s * rb
+        return
+    c1 = 1.0 - c  # E = I + s K + (1 - c) K^2, K = [a], K^2 = a a^T - I
+    e00, e11, e22 = 1.0 + c1 * (a0 * a0 - 1.0), 1.0 + c1 * (a1 * a1 - 1.0), 1.0 + c1 * (a2 * a2 - 1.0)
+    e01, e10 = -s * a2 + c1 * a0 * a1, s * a2 + c1 * a0 * a1
+    e02, e20 = s * a1 + c1 * a0 * a2, -s * a1 + c1 * a0 * a2
+    e12, e21 = -s * a0 + c1 * a1 * a2, s * a0 + c1 * a1 * a2
+    for i in range(3):
+        r0, r1, r2 = oR[k, i, 0], oR[k, i, 1], oR[k, i, 2]
+        oR[k, i, 0] = r0 * e00 + r1 * e10 + r2 * e20
+        oR[k, i, 1] = r0 * e01 + r1 * e11 + r2 * e21
+        oR[k, i, 2] = r0 * e02 + r1 * e12 + r2 * e22
+
+
+@njit(cache=True, nogil=True)
+def forward(q, w, oR, op):
+    """Every joint's pose in the world at q, in place: oR [J x 3 x 3], op [J x 3] (Pinocchio's oMi)."""
+    for i in range(3):
+        op[0, i] = 0.0
+        for j in range(3):
+            oR[0, i, j] = 1.0 if i == j else 0.0
+    for k in range(1, w.parents.shape[0]):
+        p = w.parents[k]
+        for i in range(3):
+            op[k, i] = op[p, i] + oR[p, i, 0] * w.pM[k, 0] + oR[p, i, 1] * w.pM[k, 1] + oR[p, i, 2] * w.pM[k, 2]
+            for j in range(3):
+                oR[k, i, j] = oR[p, i, 0] * w.RM[k, 0, j] + oR[p, i, 1] * w.RM[k, 1, j] + oR[p, i, 2] * w.RM[k, 2, j]
+        kind = w.kinds[k]
+        if kind == FIXED:
+            continue
+        a0, a1, a2 = w.axes[k, 0], w.axes[k, 1], w.axes[k, 2]
+        x = q[w.iqs[k]]
+        if kind == PRISMATIC:
+            for i in range(3):
+                op[k, i] += x * (oR[k, i, 0] * a0 + oR[k, i, 1] * a1 + oR[k, i, 2] * a2)
+            continue
+        if kind == REVOLUTE:
+            c, s = math.cos(x), math.sin(x)
+        else:  # continuous: (cos, sin) normalised
+            y = q[w.iqs[k] + 1]
+            n = math.sqrt(x * x + y * y)
+            c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
+        _rotate(oR, k, a0, a1, a2, w.aligned[k], c, s)
+
+
+@njit(cache=True, nogil=True)
+def _place(oR, op, j, c, out, s):
+    """out[s] <- the point c (in joint j's frame) in the world."""
+    for i in range(3):
+        out[s, i] = op[j, i] + oR[j, i, 0] * c[0] + oR[j, i, 1] * c[1] + oR[j, i, 2] * c[2]
+
+
+# ---------------------------------------------------------------- distances
+
+
+@njit(cache=True, nogil=True)
+def primitive_distance(kind, R, p, size, x0, x1, x2):
+    """Signed distance [m] of the point x (world) to a box, sphere, cylinder, capsule or half-space
+    of pose (R, p) and sizes ``size`` (module doc): > 0 outside, < 0 inside."""
+    d0, d1, d2 = x0 - p[0], x1 - p[1], x2 - p[2]
+    l0 = R[0, 0] * d0 + R[1, 0] * d1 + R[2, 0] * d2  # R^T (x - p)
+    l1 = R[0, 1] * d0 + R[1, 1] * d1 + R[2, 1] * d2
+    l2 = R[0, 2] * d0 + R[1, 2] * d1 + R[2, 2] * d2
+    if kind == BOX:
+        e0, e1, e2 = abs(l0) - size[0], abs(l1) - size[1], abs(l2) - size[2]
+        m0, m1, m2 = max(e0, 0.0), max(e1, 0.0), max(e2, 0.0)
+        return math.sqrt(m0 * m0 + m1 * m1 + m2 * m2) + min(max(e0, max(e1, e2)), 0.0)
+    if kind == SPHERE:
+        return math.sqrt(l0 * l0 + l1 * l1 + l2 * l2) - size[0]
+    if kind == CYLINDER:
+        e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - size[0], abs(l2) - size[1]
+        m0, m1 = max(e0, 0.0), max(e1, 0.0)
+        return math.sqrt(m0 * m0 + m1 * m1) + min(max(e0, e1), 0.0)
+    if kind == CAPSULE:
+        z = l2 - min(max(l2, -size[1]), size[1])
+        return math.sqrt(l0 * l0 + l1 * l1 + z * z) - size[0]
+    return l2  # PLANE: solid where z < 0
+
+
+@njit(cache=True, nogil=True)
+def _box_gap(w, k, x0, x1, x2):
+    """Distance [m] from x to the box of set k's centres (0 inside)."""
+    g0 = max(w.set_lo[k, 0] - x0, 0.0, x0 - w.set_hi[k, 0])
+    g1 = max(w.set_lo[k, 1] - x1, 0.0, x1 - w.set_hi[k, 1])
+    g2 = max(w.set_lo[k, 2] - x2, 0.0, x2 - w.set_hi[k, 2])
+    return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+
+
+@njit(cache=True, nogil=True)
+def _cells(x, reach, origin, h, n):
+    """The cells [lo, hi] of one grid axis (n cells of width h from origin) that [x - reach, x + reach]
+    meets (lo > hi: none)."""
+    a = min(max((x - reach - origin) / h, -1.0), n + 1.0)
+    b = min(max((x + reach - origin) / h, -1.0), n + 1.0)
+    return max(int(math.floor(a)), 0), min(int(math.floor(b)), n - 1)
+
+
+@njit(cache=True, nogil=True)
+def set_distance(w, k, x0, x1, x2, r, cap, stop):
+    """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: exact where it
+    is below ``cap`` (every sphere that could be nearer than cap is searched), at most cap otherwise
+    and never below the gap to the set's box; returns as soon as a distance <= ``stop`` is found."""
+    rmax, h = w.set_rmax[k], w.set_cell[k]
+    gap = _box_gap(w, k, x0, x1, x2) - r - rmax
+    if gap >= cap:
+        return gap
+    reach = r + rmax + cap
+    lo0, hi0 = _cells(x0, reach, w.set_origin[k, 0], h, w.set_dims[k, 0])
+    lo1, hi1 = _cells(x1, reach, w.set_origin[k, 1], h, w.set_dims[k, 1])
+    lo2, hi2 = _cells(x2, reach, w.set_origin[k, 2], h, w.set_dims[k, 2])
+    if lo0 > hi0 or lo1 > hi1 or lo2 > hi2:
+        return max(cap, gap)
+    best = cap
+    ny, nz, off = w.set_dims[k, 1], w.set_dims[k, 2], w.set_coff[k]
+    for i in range(lo0, hi0 + 1):
+        for j in range(lo1, hi1 + 1):
+            cell = off + (i * ny + j) * nz
+            for m in range(w.cstart[cell + lo2], w.cstart[cell + hi2 + 1]):
+                e0, e1, e2 = w.items_c[m, 0] - x0, w.items_c[m, 1] - x1, w.items_c[m, 2] - x2
+                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r - w.items_r[m]
+                if d < best:
+                    best = d
+                    if best <= stop:
+                        return best
+    return max(best, gap)
+
+
+@njit(cache=True, nogil=True)
+def _obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
+    """Signed distance (a lower bound for sets; see :func:`set_distance`) of the sphere (x, r) to obstacle o."""
+    kind = w.okind[o]
+    if kind == SPHERES:
+        return set_distance(w, int(w.osize[o, 0]), x0, x1, x2, r, cap, stop)
+    return primitive_distance(kind, w.oR[o], w.op[o], w.osize[o], x0, x1, x2) - r
+
+
+@njit(cache=True, nogil=True)
+def _obstacle_bound(w, o, x0, x1, x2, r):
+    """A cheap lower bound of :func:`_obstacle_distance` (a bounding sphere's test)."""
+    kind = w.okind[o]
+    if kind == SPHERES:
+        k = int(w.osize[o, 0])
+        return _box_gap(w, k, x0, x1, x2) - r - w.set_rmax[k]
+    return primitive_distance(kind, w.oR[o], w.op[o], w.osize[o], x0, x1, x2) - r
+
+
+# ---------------------------------------------------------------- one configuration
+
+
+@njit(cache=True, nogil=True)
+def new_scratch(w):
+    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags)."""
+    J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
+    return (
+        np.empty((J, 3, 3)),
+        np.empty((J, 3)),
+        np.empty((S, 3)),
+        np.empty((G, 3)),
+        np.zeros(G, np.bool_),
+        np.zeros(S),
+        np.zeros(G),
+    )
+
+
+@njit(cache=True, nogil=True)
+def _spheres_of(w, g, oR, op, sx, placed):
+    """Place geometry g's spheres in the world (once per configuration)."""
+    if not placed[g]:
+        for s in range(w.gstart[g], w.gstart[g + 1]):
+            _place(oR, op, w.sjoint[s], w.scentre[s], sx, s)
+        placed[g] = True
+
+
+@njit(cache=True, nogil=True)
+def check(q, w, scratch, cap, stop):
+    """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
+    pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
+    as soon as a distance <= ``stop`` is found. The spheres are inflated by scratch's last two arrays
+    (per sphere and per geometry; zero for a configuration alone)."""
+    oR, op, sx, gx, placed, infl, ginfl = scratch
+    for i in range(q.shape[0]):
+        if not abs(q[i]) < _BIG:  # NaN or inf
+            return -_BIG
+    forward(q, w, oR, op)
+    G = w.gradius.shape[0]
+    for g in range(G):
+        _place(oR, op, w.gjoint[g], w.gcentre[g], gx, g)
+        placed[g] = False
+    best = cap
+    for t in range(w.obs_pairs.shape[0]):
+        g, o = w.obs_pairs[t, 0], w.obs_pairs[t, 1]
+        lb = _obstacle_bound(w, o, gx[g, 0], gx[g, 1], gx[g, 2], w.gradius[g] + ginfl[g])
+        if lb >= best:  # NaN: not skipped
+            continue
+        _spheres_of(w, g, oR, op, sx, placed)
+        for s in range(w.gstart[g], w.gstart[g + 1]):
+            d = _obstacle_distance(w, o, sx[s, 0], sx[s, 1], sx[s, 2], w.sradius[s] + infl[s], best, stop)
+            if not d > stop:
+                return d if d == d else -_BIG
+            if d < best:
+                best = d
+    for t in range(w.self_pairs.shape[0]):
+        a, b = w.self_pairs[t, 0], w.self_pairs[t, 1]
+        e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
+        lb = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - w.gradius[a] - w.gradius[b] - ginfl[a] - ginfl[b]
+        if lb >= best:
+            continue
+        _spheres_of(w, a, oR, op, sx, placed)
+        _spheres_of(w, b, oR, op, sx, placed)
+        for s in range(w.gstart[a], w.gstart[a + 1]):
+            rs = w.sradius[s] + infl[s]
+            for u in range(w.gstart[b], w.gstart[b + 1]):
+                e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
+                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - rs - w.sradius[u] - infl[u]
+                if not d > stop:
+                    return d if d == d else -_BIG
+                if d < best:
+                    best = d
+    return best
+
+
+@njit(cache=True, nogil=True)
+def free_with(q, w, scratch):
+    """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
+    thr = w.threshold
+    return check(q, w, scratch, thr + 1e-12, thr) > thr
+
+
+@njit(cache=True, nogil=True)
+def config_free(q, w):
+    """True if no checked pair's spheres come within ``w.threshold`` at q [nq] (NaN: False)."""
+    return free_with(q, w, new_scratch(w))
+
+
+@njit(cache=True, nogil=True)
+def free_batch(Q, w, out):
+    """out[i] <- :func:`config_free` of each row of Q [N x nq]."""
+    scratch = new_scratch(w)
+    for i in range(Q.shape[0]):
+        out[i] = free_with(Q[i], w, scratch)
+
+
+@njit(cache=True, nogil=True)
+def clearance_batch(Q, w, out):
+    """out[i] <- the smallest sphere distance [m] over the checked pairs at Q[i] (a lower bound of the
+    meshes'; capped at 1e3 m where nothing is near)."""
+    scratch = new_scratch(w)
+    for i in range(Q.shape[0]):
+        out[i] = check(Q[i], w, scratch, 1e3, -_BIG)
+
+
+# ---------------------------------------------------------------- edges
+
+
+@njit(cache=True, nogil=True)
+def _rates(qa, qb, w):
+    """u [J]: each joint's change over the segment qa -> qb, (1) of the module doc; -1 at the first
+    entry when a continuous joint's chord passes through the origin (no bound)."""
+    J = w.parents.shape[0]
+    u = np.zeros(J)
+    for k in range(1, J):
+        kind, i = w.kinds[k], w.iqs[k]
+        if kind == REVOLUTE or kind == PRISMATIC:
+            u[k] = abs(qb[i] - qa[i])
+        elif kind == CONTINUOUS:
+            c0, s0, dc, ds = qa[i], qa[i + 1], qb[i] - qa[i], qb[i + 1] - qa[i + 1]
+            chord = math.sqrt(dc * dc + ds * ds)
+            if chord == 0.0:
+                continue
+            t = min(max(-(c0 * dc + s0 * ds) / (chord * chord), 0.0), 1.0)  # nearest point to the origin
+            rho = math.hypot(c0 + t * dc, s0 + t * ds)
+            if not rho > 1e-9:
+                u[0] = -1.0
+                return u
+            u[k] = min(chord / rho, math.pi)
+    return u
+
+
+@njit(cache=True, nogil=True)
+def _inflate(qa, qb, w, scratch):
+    """n, the samples the edge needs, and the inflations in scratch (module doc); 0 if not bounded."""
+    infl, ginfl = scratch[5], scratch[6]
+    u = _rates(qa, qb, w)
+    if u[0] < 0.0:
+        return 0
+    S = w.sradius.shape[0]
+    vmax = 0.0
+    for s in range(S):
+        v = 0.0
+        for k in range(1, u.shape[0]):
+            if u[k] > 0.0:
+                v += w.lever[s, k] * u[k]
+        if not v < _BIG:  # inf (an unbounded travel) or NaN
+            return 0
+        infl[s] = v
+        vmax = max(vmax, v)
+    steps = math.ceil(vmax / (2.0 * w.delta))
+    if steps > MAX_EDGE_SAMPLES:
+        return 0
+    n = max(int(steps), 1)
+    for g in range(w.gradius.shape[0]):
+        e = 0.0
+        for s in range(w.gstart[g], w.gstart[g + 1]):
+            infl[s] = infl[s] / (2.0 * n)
+            e = max(e, infl[s])
+        ginfl[g] = e
+    return n
+
+
+@njit(cache=True, nogil=True)
+def _sample(qa, qb, i, n, q, w, scratch):
+    """True if the configuration qa + (i / n) (qb - qa) is free with the inflated spheres."""
+    t = i / n
+    for j in range(q.shape[0]):
+        q[j] = qa[j] + t * (qb[j] - qa[j])
+    thr = w.threshold
+    return check(q, w, scratch, thr + 1e-12, thr) > thr
+
+
+@njit(cache=True, nogil=True)
+def _rake(qa, qb, n, w, scratch):
+    """(free, checks) of the samples i / n, i = 0..n, in a rake: n, 0, then n / 2, n / 4, 3 n / 4, ...
+    (each i once, at the level of the largest power of two dividing it)."""
+    q = np.empty(qa.shape[0])
+    if not _sample(qa, qb, n, n, q, w, scratch):
+        return False, 1
+    if not _sample(qa, qb, 0, n, q, w, scratch):
+        return False, 2
+    count, level = 2, 1
+    while level < n:
+        level *= 2
+    level //= 2
+    while level >= 1:
+        i = level
+        while i < n:
+            count += 1
+            if not _sample(qa, qb, i, n, q, w, scratch):
+                return False, count
+            i += 2 * level
+        level //= 2
+    return True, count
+
+
+@njit(cache=True, nogil=True)
+def motion_count(qa, qb, w, scratch):
+    """(free, configurations checked) of the segment qa -> qb [nq each]: True if it is free at every
+    configuration between, by (1) of the module doc."""
+    n = _inflate(qa, qb, w, scratch)
+    if n == 0:
+        return False, 0
+    out = _rake(qa, qb, n, w, scratch)
+    scratch[5][:] = 0.0  # the inflations off again: the scratch serves single configurations too
+    scratch[6][:] = 0.0
+    return out
+
+
+@njit(cache=True, nogil=True)
+def motion_free(qa, qb, w):
+    """True if the straight segment qa -> qb [nq each] is free at every configuration between (1)."""
+    return motion_count(qa, qb, w, new_scratch(w))[0]
+
+
+@njit(cache=True, nogil=True)
+def first_unsafe(P, w):
+    """(k, checks): the first segment P[k] -> P[k + 1] of the polyline P [m x nq] that
+    :func:`motion_free` does not certify (-1 if none), and the configurations checked."""
+    scratch = new_scratch(w)
+    total = 0
+    for k in range(P.shape[0] - 1):
+        ok, n = motion_count(P[k], P[k + 1], w, scratch)
+        total += n
+        if not ok:
+            return k, total
+    if P.shape[0] == 1:
+        total += 1
+        if not free_with(P[0], w, scratch):
+            return 0, total
+    return -1, total

@@ -1,0 +1,396 @@
+"""The sphere checker: a scene's checked pairs tested on spheres in compiled code, many
+configurations at once (issue 28: planning in about a millisecond).
+
+:class:`SphereChecker` holds the robot's sphere model (every surface point of each collision
+geometry inside the union of its spheres), the scene's obstacles as closed-form primitives (box,
+sphere, cylinder, capsule, plane) or as sets of spheres on a uniform grid (meshes; point clouds),
+the scene's checked pairs (self pairs and robot-obstacle pairs, the same as
+``scene.geometry_model.collisionPairs``) and its margin. Its answers are conservative:
+
+* ``free(q)`` True implies ``not scene.in_collision(q)`` (the spheres hold the meshes, and two sets
+  more than ``margin + SLACK`` apart hold geometries that far apart); a sphere collision may be free
+  on the meshes.
+* ``clearance(q)`` is a lower bound on the meshes' smallest distance over the checked pairs.
+* ``motion_free(qa, qb)`` True implies every configuration of the straight segment between is free:
+  the bound (1) of :mod:`manip.collision._sphere_kernel` (a sphere's displacement is at most
+  sum_j lever[s, j] |dq_j|; samples spaced so that no sphere moves more than 2 delta between two,
+  each sphere inflated by half its displacement there).
+
+The kernel handles revolute (any axis), prismatic and continuous joints of a fixed-base tree; a
+robot with another joint (spherical, planar, free flyer, mimic, helical) is refused with a
+RobotError, so that a caller can fall back to the meshes. Until a fitted sphere model is given
+(``spheres=``), each geometry gets one bounding sphere of coal's local bounding box (conservative,
+loose) and each mesh obstacle one sphere per small triangle.
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .._util import checks as _checks
+from .._util.types import ArrayLike
+from ..errors import ArgumentError, RobotError, ShapeError
+from ..urdf.joints import JointKind, joint_kind
+
+if TYPE_CHECKING:
+    from .scene import Scene
+
+SLACK = 1e-5  #: [m] added to the scene's margin: a sphere gap below it counts as a collision (coal's tolerances)
+DEFAULT_DELTA = 0.01  #: [m] the largest inflation of a sphere on an edge (module doc of the kernel)
+MESH_SPHERE = 0.02  #: [m] a mesh obstacle's triangles are cut until each fits a sphere of this radius
+MAX_SET_SPHERES = 4_000_000  #: spheres of one obstacle's set
+_KINDS = {JointKind.REVOLUTE: 1, JointKind.PRISMATIC: 2, JointKind.CONTINUOUS: 3}
+_OBSTACLE_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3, "plane": 4, "mesh": 5}
+
+
+class SphereChecker:
+    """A scene's collision queries on spheres, compiled (see the module doc).
+
+    Args:
+        scene: the :class:`~manip.collision.Scene` as it is now (obstacles added later need a new
+            checker: :meth:`Scene.sphere_checker` keeps one up to date).
+        spheres: the robot's sphere model (a ``SphereModel``: ``geometry``, ``owner``, ``joint``,
+            ``centre``, ``radius``, ``margin``); default one bounding sphere per geometry.
+        delta: [m] the largest inflation of a sphere on an edge (> 0): smaller checks more
+            configurations per edge and refuses fewer near passes.
+
+    Attributes:
+        world: the kernel's input (:class:`manip.collision._sphere_kernel.World`), for compiled code.
+        checks: configurations checked so far.
+        geometry_model: the scene's GeometryModel it was built for.
+
+    Raises:
+        RobotError: a joint the kernel cannot express (only revolute, prismatic and continuous).
+    """
+
+    def __init__(self, scene: Scene, spheres: Any = None, delta: float = DEFAULT_DELTA):
+        self.geometry_model = scene.geometry_model
+        self.nq = scene.robot.nq
+        self.world = build_world(scene, spheres if spheres is not None else bounding_spheres(scene), delta)
+        self.checks = 0
+
+    def __repr__(self) -> str:
+        w = self.world
+        return (
+            f"SphereChecker({len(w.sradius)} robot spheres, {len(w.okind)} obstacles, "
+            f"{len(w.self_pairs) + len(w.obs_pairs)} pairs)"
+        )
+
+    def _q(self, q: ArrayLike, name: str = "q") -> np.ndarray:
+        return np.ascontiguousarray(_checks.array(q, (self.nq,), name))
+
+    def _Q(self, Q: ArrayLike, name: str = "Q") -> np.ndarray:
+        return np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name))
+
+    def free(self, q: ArrayLike) -> bool:
+        """True if q [nq] is free on the spheres (hence on the meshes)."""
+        from ._sphere_kernel import config_free
+
+        self.checks += 1
+        return bool(config_free(self._q(q), self.world))
+
+    def free_batch(self, Q: ArrayLike) -> np.ndarray:
+        """[N] bool: :meth:`free` of each row of Q [N x nq]."""
+        from ._sphere_kernel import free_batch
+
+        Q = self._Q(Q)
+        out = np.empty(len(Q), dtype=bool)
+        free_batch(Q, self.world, out)
+        self.checks += len(Q)
+        return out
+
+    def clearance(self, q: ArrayLike) -> float:
+        """[m] a lower bound on the smallest distance of the checked pairs at q [nq] (<= margin: colliding)."""
+        return float(self.clearance_batch(self._q(q)[None])[0])
+
+    def clearance_batch(self, Q: ArrayLike) -> np.ndarray:
+        """[N] :meth:`clearance` of each row of Q [N x nq] (capped at 1000 m)."""
+        from ._sphere_kernel import clearance_batch
+
+        Q = self._Q(Q)
+        out = np.empty(len(Q))
+        clearance_batch(Q, self.world, out)
+        self.checks += len(Q)
+        return out
+
+    def motion_free(self, qa: ArrayLike, qb: ArrayLike) -> bool:
+        """True if every configuration of the straight segment qa -> qb [nq each] is free (the
+        bound of the module doc); False if not proven (a collision, or a pass within about delta)."""
+        from ._sphere_kernel import motion_count, new_scratch
+
+        ok, n = motion_count(self._q(qa, "qa"), self._q(qb, "qb"), self.world, new_scratch(self.world))
+        self.checks += int(n)
+        return bool(ok)
+
+    def first_unsafe(self, path: ArrayLike) -> int | None:
+        """The index k of the first segment path[k] -> path[k + 1] of the polyline ``path`` [m x nq]
+        that :meth:`motion_free` does not certify (0 for a single waypoint that is not free), or None."""
+        from ._sphere_kernel import first_unsafe
+
+        P = self._Q(path, "path")
+        if len(P) == 0:
+            raise ShapeError("path", f"shape (N, {self.nq}) with N >= 1", "0 waypoints", P)
+        k, n = first_unsafe(P, self.world)
+        self.checks += int(n)
+        return None if k < 0 else int(k)
+
+
+# ---------------------------------------------------------------- the world
+
+
+def build_world(scene: Scene, spheres: Any, delta: float = DEFAULT_DELTA) -> Any:
+    """The kernel's :class:`~manip.collision._sphere_kernel.World` of ``scene`` with the robot's
+    sphere model ``spheres`` (module doc)."""
+    from ._sphere_kernel import World
+
+    d = _checks.scalar(delta, "delta")
+    if not 1e-6 <= d <= 1.0:
+        raise ArgumentError(argument="delta", value=d, expected="an inflation in [1e-6, 1] [m]")
+    model = scene.robot.model
+    chain = joint_chain(model, scene.robot.name)
+    robot = _robot_spheres(scene, spheres)
+    lever = lever_arms(model, robot["sjoint"], robot["scentre"])
+    pairs = _pairs(scene)
+    obstacles = _obstacles(scene)
+    threshold = float(scene.margin) + SLACK
+    return World(**chain, **robot, lever=lever, **pairs, **obstacles, threshold=threshold, delta=d, nq=int(model.nq))
+
+
+def joint_chain(model: Any, name: str = "robot") -> dict[str, np.ndarray]:
+    """The chain arrays of the kernel's world (parents, kinds, iqs, axes, aligned, RM, pM) of a
+    Pinocchio model; RobotError for a joint other than revolute, prismatic or continuous."""
+    J = model.njoints
+    out = {
+        "parents": np.array(list(model.parents), dtype=np.int64),
+        "kinds": np.zeros(J, np.int64),
+        "iqs": np.zeros(J, np.int64),
+        "axes": np.zeros((J, 3)),
+        "aligned": -np.ones(J, np.int64),
+        "RM": np.tile(np.eye(3), (J, 1, 1)),
+        "pM": np.zeros((J, 3)),
+    }
+    for k in range(1, J):
+        jm = model.joints[k]
+        kind = joint_kind(jm)
+        if kind not in _KINDS:
+            raise RobotError(
+                f"{name}: joint {model.names[k]!r} is {kind.label} ({jm.shortname()}): the sphere checker "
+                "handles only revolute, prismatic and continuous joints of a fixed base; check on the meshes",
+                robot=name,
+            )
+        axis = _axis(jm)
+        out["kinds"][k], out["iqs"][k], out["axes"][k] = _KINDS[kind], jm.idx_q, axis
+        big = np.flatnonzero(np.abs(axis) > 1 - 1e-12)
+        if len(big) == 1 and np.abs(axis).sum() <= 1 + 1e-12:
+            out["aligned"][k] = big[0]
+            out["axes"][k] = np.sign(axis) * (np.arange(3) == big[0])
+        M = model.jointPlacements[k]
+        out["RM"][k], out["pM"][k] = M.rotation, M.translation
+    return out
+
+
+def _axis(jm: Any) -> np.ndarray:
+    """A 1-dof joint's unit axis in its own frame."""
+    letter = jm.shortname()[-1]
+    if letter in "XYZ" and "Unaligned" not in jm.shortname():
+        return np.eye(3)["XYZ".index(letter)]
+    a = np.asarray(jm.extract().axis, dtype=float)
+    return a / np.linalg.norm(a)
+
+
+def lever_arms(model: Any, sjoint: np.ndarray, scentre: np.ndarray) -> np.ndarray:
+    """L [S x J]: L[s, j] bounds how far sphere s's centre moves per unit of joint j [m/rad, m/m],
+    over every configuration (the kernel's bound (1)); inf where a prismatic travel is unbounded."""
+    reach = np.zeros(model.njoints)
+    for k in range(1, model.njoints):
+        jm = model.joints[k]
+        reach[k] = float(np.linalg.norm(model.jointPlacements[k].translation))
+        if joint_kind(jm) is JointKind.PRISMATIC:
+            lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
+            travel = max(abs(lo), abs(hi))
+            reach[k] += travel * (1 + 1e-6) + 1e-9 if math.isfinite(travel) else math.inf
+    L = np.zeros((len(sjoint), model.njoints))
+    for s, (j, c) in enumerate(zip(sjoint.tolist(), scentre)):
+        tail = float(np.linalg.norm(c)) * (1 + 1e-9) + 1e-12
+        for k in reversed(list(model.supports[j])[1:]):
+            L[s, k] = 1.0 if joint_kind(model.joints[k]) is JointKind.PRISMATIC else tail
+            tail += reach[k]
+    return L
+
+
+def bounding_spheres(scene: Scene) -> Any:
+    """A sphere model of one sphere per robot geometry, about coal's local bounding box (conservative)."""
+    objs = robot_geometries(scene)
+    centre, radius = np.zeros((len(objs), 3)), np.zeros(len(objs))
+    for g, obj in enumerate(objs):
+        shape = obj.geometry
+        shape.computeLocalAABB()
+        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
+        centre[g] = obj.placement.act((lo + hi) / 2)
+        radius[g] = np.linalg.norm(hi - lo) / 2 * (1 + 1e-9) + 1e-9
+    return SimpleNamespace(
+        geometry=tuple(o.name for o in objs),
+        owner=np.arange(len(objs), dtype=np.int64),
+        joint=np.array([o.parentJoint for o in objs], dtype=np.int64),
+        centre=centre,
+        radius=radius,
+        margin=0.0,
+    )
+
+
+def robot_geometries(scene: Scene) -> list:
+    """The robot's geometry objects of the scene (those of its GeometryModel before the obstacles)."""
+    objs = list(scene.geometry_model.geometryObjects)
+    return objs[: len(objs) - len(scene.obstacles)]
+
+
+def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
+    """The robot part of the world from a sphere model, in the scene's geometry order."""
+    objs = robot_geometries(scene)
+    names = [o.name for o in objs]
+    geometry = tuple(sm.geometry)
+    owner = np.asarray(sm.owner, dtype=np.int64)
+    centre, radius = np.asarray(sm.centre, dtype=float), np.asarray(sm.radius, dtype=float)
+    if centre.shape != (len(owner), 3) or radius.shape != (len(owner),) or not np.isfinite(centre).all():
+        raise ShapeError("spheres", f"{len(owner)} centres [S x 3] and radii [S]", f"{centre.shape}, {radius.shape}")
+    if not (np.isfinite(radius).all() and (radius >= 0).all()):
+        raise ShapeError("spheres", "finite radii >= 0", "a radius that is not", sm)
+    margin = float(getattr(sm, "margin", 0.0))
+    index = {n: g for g, n in enumerate(geometry)}
+    missing = [n for n in names if n not in index]
+    if missing:
+        raise ArgumentError(argument="spheres", value=missing[:3], expected="a sphere model of this scene's robot")
+    starts, sj, sc, sr, gj, gc, gr = [0], [], [], [], [], [], []
+    for obj in objs:
+        mine = np.flatnonzero(owner == index[obj.name])
+        if len(mine) == 0:
+            raise ArgumentError(argument="spheres", value=obj.name, expected="at least one sphere per geometry")
+        c, r = centre[mine], radius[mine] + margin
+        sj += [obj.parentJoint] * len(mine)
+        sc.append(c)
+        sr.append(r)
+        starts.append(starts[-1] + len(mine))
+        mid = (c.min(axis=0) + c.max(axis=0)) / 2
+        gj.append(obj.parentJoint)
+        gc.append(mid)
+        gr.append(float((np.linalg.norm(c - mid, axis=1) + r).max()) * (1 + 1e-12) + 1e-12)
+    return {
+        "sjoint": np.array(sj, dtype=np.int64),
+        "scentre": np.concatenate(sc),
+        "sradius": np.concatenate(sr),
+        "gstart": np.array(starts, dtype=np.int64),
+        "gjoint": np.array(gj, dtype=np.int64),
+        "gcentre": np.array(gc),
+        "gradius": np.array(gr),
+    }
+
+
+def _pairs(scene: Scene) -> dict[str, np.ndarray]:
+    """The checked pairs of the scene's GeometryModel: (geometry, geometry) and (geometry, obstacle)."""
+    n = len(robot_geometries(scene))
+    self_pairs, obs_pairs = [], []
+    for p in scene.geometry_model.collisionPairs:
+        a, b = sorted((p.first, p.second))
+        (self_pairs if b < n else obs_pairs).append((a, b - n if b >= n else b))
+    return {
+        "self_pairs": np.array(self_pairs, dtype=np.int64).reshape(-1, 2),
+        "obs_pairs": np.array(obs_pairs, dtype=np.int64).reshape(-1, 2),
+    }
+
+
+def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
+    """The obstacle part of the world: primitives in closed form, meshes as grids of spheres."""
+    obs = list(scene.obstacles.values())
+    objs = list(scene.geometry_model.geometryObjects)[len(robot_geometries(scene)) :]
+    O = len(obs)
+    okind, oR, op, osize = np.zeros(O, np.int64), np.zeros((O, 3, 3)), np.zeros((O, 3)), np.zeros((O, 3))
+    sets = []
+    for o, (ob, obj) in enumerate(zip(obs, objs)):
+        okind[o], oR[o], op[o] = _OBSTACLE_KINDS[ob.kind], ob.T[:3, :3], ob.T[:3, 3]
+        if ob.kind == "box":
+            osize[o] = np.asarray(ob.size) / 2
+        elif ob.kind in ("sphere", "cylinder", "capsule"):
+            osize[o, 0] = ob.size[0]
+            osize[o, 1] = ob.size[1] / 2 if len(ob.size) > 1 else 0.0
+        elif ob.kind == "mesh":
+            osize[o, 0] = len(sets)
+            sets.append(mesh_spheres(obj.geometry, ob.T))
+    return {"okind": okind, "oR": oR, "op": op, "osize": osize, **sphere_grids(sets)}
+
+
+def mesh_spheres(mesh: Any, T: np.ndarray, radius: float = MESH_SPHERE) -> tuple[np.ndarray, np.ndarray]:
+    """(centres [k x 3], radii [k]) in the world of spheres covering every triangle of a coal mesh
+    placed at T: a triangle larger than ``radius`` is cut in four until each part fits its sphere
+    (the centroid, radius its farthest vertex)."""
+    v = np.asarray(mesh.vertices(), dtype=float) @ T[:3, :3].T + T[:3, 3]
+    tris = np.array([[t[0], t[1], t[2]] for t in (mesh.tri_indices(i) for i in range(mesh.num_tris))], dtype=int)
+    P = v[tris]  # [T x 3 x 3]
+    done_c, done_r = [], []
+    while len(P):
+        c = P.mean(axis=1)
+        r = np.linalg.norm(P - c[:, None], axis=2).max(axis=1)
+        small = r <= radius
+        done_c.append(c[small])
+        done_r.append(r[small])
+        big = P[~small]
+        if sum(len(x) for x in done_r) + 4 * len(big) > MAX_SET_SPHERES:
+            raise ArgumentError(argument="mesh", value=len(tris), expected=f"at most {MAX_SET_SPHERES} spheres")
+        a, b, d = big[:, 0], big[:, 1], big[:, 2]
+        ab, bd, da = (a + b) / 2, (b + d) / 2, (d + a) / 2
+        P = np.concatenate([np.stack(x, axis=1) for x in ((a, ab, da), (ab, b, bd), (da, bd, d), (ab, bd, da))])
+    r = np.concatenate(done_r) * (1 + 1e-9) + 1e-9
+    return np.concatenate(done_c).reshape(-1, 3), r
+
+
+def sphere_grids(sets: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, np.ndarray]:
+    """The grid arrays of the kernel's world for sets of spheres [(centres [k x 3], radii [k]), ...]:
+    each set on a uniform grid of about two cells per sphere (at most 2^22 cells)."""
+    K = len(sets)
+    out: dict[str, Any] = {
+        "set_origin": np.zeros((K, 3)),
+        "set_cell": np.ones(K),
+        "set_dims": np.ones((K, 3), np.int64),
+        "set_coff": np.zeros(K, np.int64),
+        "set_rmax": np.zeros(K),
+        "set_lo": np.zeros((K, 3)),
+        "set_hi": np.zeros((K, 3)),
+    }
+    cstarts, items_c, items_r, n_items, n_cells = [], [], [], 0, 0
+    for k, (c, r) in enumerate(sets):
+        lo, hi = c.min(axis=0), c.max(axis=0)
+        span = np.maximum(hi - lo, 1e-6)
+        h = max(float(np.prod(span) / (2 * len(c))) ** (1 / 3), float(span.max()) / 256, 1e-4)
+        dims = np.floor(span / h).astype(np.int64) + 1
+        cell = np.minimum(np.floor((c - lo) / h).astype(np.int64), dims - 1)
+        flat = (cell[:, 0] * dims[1] + cell[:, 1]) * dims[2] + cell[:, 2]
+        order = np.argsort(flat, kind="stable")
+        counts = np.bincount(flat, minlength=int(dims.prod()))
+        cstarts.append(n_items + np.concatenate([[0], np.cumsum(counts)]))
+        items_c.append(c[order])
+        items_r.append(r[order])
+        out["set_origin"][k], out["set_cell"][k], out["set_dims"][k] = lo, h, dims
+        out["set_coff"][k], out["set_rmax"][k], out["set_lo"][k], out["set_hi"][k] = n_cells, r.max(), lo, hi
+        n_items += len(c)
+        n_cells += len(cstarts[-1])
+    out["cstart"] = np.concatenate(cstarts).astype(np.int64) if cstarts else np.zeros(1, np.int64)
+    out["items_c"] = np.concatenate(items_c) if items_c else np.zeros((0, 3))
+    out["items_r"] = np.concatenate(items_r) if items_r else np.zeros(0)
+    return out
+
+
+__all__ = [
+    "SphereChecker",
+    "build_world",
+    "joint_chain",
+    "lever_arms",
+    "bounding_spheres",
+    "robot_geometries",
+    "mesh_spheres",
+    "sphere_grids",
+    "SLACK",
+    "DEFAULT_DELTA",
+]
