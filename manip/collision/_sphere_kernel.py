@@ -166,45 +166,32 @@ def forward(q, w, oR, op):
 
 
 @njit(cache=True, nogil=True)
-def _place(oR, op, j, c, out, s):
-    """out[s] <- the point c (in joint j's frame) in the world."""
-    for i in range(3):
-        out[s, i] = op[j, i] + oR[j, i, 0] * c[0] + oR[j, i, 1] * c[1] + oR[j, i, 2] * c[2]
-
-
-# ---------------------------------------------------------------- distances
-
-
-@njit(cache=True, nogil=True)
-def primitive_distance(kind, R, p, size, x0, x1, x2):
-    """Signed distance [m] of the point x (world) to a box, sphere, cylinder, capsule or half-space
-    of pose (R, p) and sizes ``size`` (module doc): > 0 outside, < 0 inside."""
-    d0, d1, d2 = x0 - p[0], x1 - p[1], x2 - p[2]
-    l0 = R[0, 0] * d0 + R[1, 0] * d1 + R[2, 0] * d2  # R^T (x - p)
-    l1 = R[0, 1] * d0 + R[1, 1] * d1 + R[2, 1] * d2
-    l2 = R[0, 2] * d0 + R[1, 2] * d1 + R[2, 2] * d2
+def local_distance(kind, l0, l1, l2, s0, s1, s2):
+    """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
+    (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
+    z = 0): > 0 outside, < 0 inside. Scalars only: the hot loop calls it without reference counting."""
     if kind == BOX:
-        e0, e1, e2 = abs(l0) - size[0], abs(l1) - size[1], abs(l2) - size[2]
+        e0, e1, e2 = abs(l0) - s0, abs(l1) - s1, abs(l2) - s2
         m0, m1, m2 = max(e0, 0.0), max(e1, 0.0), max(e2, 0.0)
         return math.sqrt(m0 * m0 + m1 * m1 + m2 * m2) + min(max(e0, max(e1, e2)), 0.0)
     if kind == SPHERE:
-        return math.sqrt(l0 * l0 + l1 * l1 + l2 * l2) - size[0]
+        return math.sqrt(l0 * l0 + l1 * l1 + l2 * l2) - s0
     if kind == CYLINDER:
-        e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - size[0], abs(l2) - size[1]
+        e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - s0, abs(l2) - s1
         m0, m1 = max(e0, 0.0), max(e1, 0.0)
         return math.sqrt(m0 * m0 + m1 * m1) + min(max(e0, e1), 0.0)
     if kind == CAPSULE:
-        z = l2 - min(max(l2, -size[1]), size[1])
-        return math.sqrt(l0 * l0 + l1 * l1 + z * z) - size[0]
-    return l2  # PLANE: solid where z < 0
+        z = l2 - min(max(l2, -s1), s1)
+        return math.sqrt(l0 * l0 + l1 * l1 + z * z) - s0
+    return l2  # PLANE
 
 
 @njit(cache=True, nogil=True)
-def _box_gap(w, k, x0, x1, x2):
-    """Distance [m] from x to the box of set k's centres (0 inside)."""
-    g0 = max(w.set_lo[k, 0] - x0, 0.0, x0 - w.set_hi[k, 0])
-    g1 = max(w.set_lo[k, 1] - x1, 0.0, x1 - w.set_hi[k, 1])
-    g2 = max(w.set_lo[k, 2] - x2, 0.0, x2 - w.set_hi[k, 2])
+def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
+    """Distance [m] from x to the box [lo, hi] (0 inside)."""
+    g0 = max(lo0 - x0, 0.0, x0 - hi0)
+    g1 = max(lo1 - x1, 0.0, x1 - hi1)
+    g2 = max(lo2 - x2, 0.0, x2 - hi2)
     return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
 
 
@@ -222,8 +209,8 @@ def set_distance(w, k, x0, x1, x2, r, cap, stop):
     """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: exact where it
     is below ``cap`` (every sphere that could be nearer than cap is searched), at most cap otherwise
     and never below the gap to the set's box; returns as soon as a distance <= ``stop`` is found."""
-    rmax, h = w.set_rmax[k], w.set_cell[k]
-    gap = _box_gap(w, k, x0, x1, x2) - r - rmax
+    rmax, h, lo, hi = w.set_rmax[k], w.set_cell[k], w.set_lo, w.set_hi
+    gap = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2) - r - rmax
     if gap >= cap:
         return gap
     reach = r + rmax + cap
@@ -234,12 +221,13 @@ def set_distance(w, k, x0, x1, x2, r, cap, stop):
         return max(cap, gap)
     best = cap
     ny, nz, off = w.set_dims[k, 1], w.set_dims[k, 2], w.set_coff[k]
+    cstart, items_c, items_r = w.cstart, w.items_c, w.items_r
     for i in range(lo0, hi0 + 1):
         for j in range(lo1, hi1 + 1):
             cell = off + (i * ny + j) * nz
-            for m in range(w.cstart[cell + lo2], w.cstart[cell + hi2 + 1]):
-                e0, e1, e2 = w.items_c[m, 0] - x0, w.items_c[m, 1] - x1, w.items_c[m, 2] - x2
-                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r - w.items_r[m]
+            for m in range(cstart[cell + lo2], cstart[cell + hi2 + 1]):
+                e0, e1, e2 = items_c[m, 0] - x0, items_c[m, 1] - x1, items_c[m, 2] - x2
+                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r - items_r[m]
                 if d < best:
                     best = d
                     if best <= stop:
@@ -248,22 +236,17 @@ def set_distance(w, k, x0, x1, x2, r, cap, stop):
 
 
 @njit(cache=True, nogil=True)
-def _obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
-    """Signed distance (a lower bound for sets; see :func:`set_distance`) of the sphere (x, r) to obstacle o."""
-    kind = w.okind[o]
-    if kind == SPHERES:
+def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
+    """Signed distance [m] of the sphere (x, r) to obstacle o (a lower bound for a set of spheres:
+    :func:`set_distance` with ``cap`` and ``stop``)."""
+    if w.okind[o] == SPHERES:
         return set_distance(w, int(w.osize[o, 0]), x0, x1, x2, r, cap, stop)
-    return primitive_distance(kind, w.oR[o], w.op[o], w.osize[o], x0, x1, x2) - r
-
-
-@njit(cache=True, nogil=True)
-def _obstacle_bound(w, o, x0, x1, x2, r):
-    """A cheap lower bound of :func:`_obstacle_distance` (a bounding sphere's test)."""
-    kind = w.okind[o]
-    if kind == SPHERES:
-        k = int(w.osize[o, 0])
-        return _box_gap(w, k, x0, x1, x2) - r - w.set_rmax[k]
-    return primitive_distance(kind, w.oR[o], w.op[o], w.osize[o], x0, x1, x2) - r
+    R, p = w.oR, w.op
+    d0, d1, d2 = x0 - p[o, 0], x1 - p[o, 1], x2 - p[o, 2]
+    l0 = R[o, 0, 0] * d0 + R[o, 1, 0] * d1 + R[o, 2, 0] * d2  # R^T (x - p)
+    l1 = R[o, 0, 1] * d0 + R[o, 1, 1] * d1 + R[o, 2, 1] * d2
+    l2 = R[o, 0, 2] * d0 + R[o, 1, 2] * d1 + R[o, 2, 2] * d2
+    return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2]) - r
 
 
 # ---------------------------------------------------------------- one configuration
@@ -271,7 +254,8 @@ def _obstacle_bound(w, o, x0, x1, x2, r):
 
 @njit(cache=True, nogil=True)
 def new_scratch(w):
-    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags)."""
+    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, and
+    the inflations per sphere and per geometry, zero but on an edge)."""
     J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
     return (
         np.empty((J, 3, 3)),
@@ -285,59 +269,85 @@ def new_scratch(w):
 
 
 @njit(cache=True, nogil=True)
-def _spheres_of(w, g, oR, op, sx, placed):
-    """Place geometry g's spheres in the world (once per configuration)."""
-    if not placed[g]:
-        for s in range(w.gstart[g], w.gstart[g + 1]):
-            _place(oR, op, w.sjoint[s], w.scentre[s], sx, s)
-        placed[g] = True
-
-
-@njit(cache=True, nogil=True)
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
-    as soon as a distance <= ``stop`` is found. The spheres are inflated by scratch's last two arrays
-    (per sphere and per geometry; zero for a configuration alone)."""
+    as soon as a distance <= ``stop`` is found (NaN or inf in q: -1e300). The spheres are inflated by
+    scratch's last two arrays (per sphere and per geometry; zero for a configuration alone)."""
+    # One function on purpose: its loops read the world's arrays as locals, and every call inside them
+    # takes scalars only (numba counts the references of each array passed to a call, and in this
+    # loop that cost more than the tests themselves).
     oR, op, sx, gx, placed, infl, ginfl = scratch
     for i in range(q.shape[0]):
-        if not abs(q[i]) < _BIG:  # NaN or inf
+        if not abs(q[i]) < _BIG:
             return -_BIG
     forward(q, w, oR, op)
-    G = w.gradius.shape[0]
-    for g in range(G):
-        _place(oR, op, w.gjoint[g], w.gcentre[g], gx, g)
+    gstart, sjoint, scentre, sradius, gradius = w.gstart, w.sjoint, w.scentre, w.sradius, w.gradius
+    okind, oRo, opo, osize = w.okind, w.oR, w.op, w.osize
+    for g in range(gradius.shape[0]):
+        j, c = w.gjoint[g], w.gcentre
+        for i in range(3):
+            gx[g, i] = op[j, i] + oR[j, i, 0] * c[g, 0] + oR[j, i, 1] * c[g, 1] + oR[j, i, 2] * c[g, 2]
         placed[g] = False
     best = cap
-    for t in range(w.obs_pairs.shape[0]):
-        g, o = w.obs_pairs[t, 0], w.obs_pairs[t, 1]
-        lb = _obstacle_bound(w, o, gx[g, 0], gx[g, 1], gx[g, 2], w.gradius[g] + ginfl[g])
+    obs_pairs, self_pairs = w.obs_pairs, w.self_pairs
+    n_obs = obs_pairs.shape[0]
+    for t in range(n_obs + self_pairs.shape[0]):  # the robot-obstacle pairs first, then the self pairs
+        self_pair = t >= n_obs
+        if self_pair:
+            a, b = self_pairs[t - n_obs, 0], self_pairs[t - n_obs, 1]
+        else:
+            a, b = obs_pairs[t, 0], obs_pairs[t, 1]
+        if self_pair:
+            e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
+            lb = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - gradius[a] - gradius[b] - ginfl[a] - ginfl[b]
+        elif okind[b] == SPHERES:
+            k = int(osize[b, 0])
+            lo, hi = w.set_lo, w.set_hi
+            lb = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], gx[a, 0], gx[a, 1], gx[a, 2])
+            lb -= gradius[a] + ginfl[a] + w.set_rmax[k]
+        else:
+            d0, d1, d2 = gx[a, 0] - opo[b, 0], gx[a, 1] - opo[b, 1], gx[a, 2] - opo[b, 2]
+            l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+            l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+            l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2])
+            lb -= gradius[a] + ginfl[a]
         if lb >= best:  # NaN: not skipped
             continue
-        _spheres_of(w, g, oR, op, sx, placed)
-        for s in range(w.gstart[g], w.gstart[g + 1]):
-            d = _obstacle_distance(w, o, sx[s, 0], sx[s, 1], sx[s, 2], w.sradius[s] + infl[s], best, stop)
-            if not d > stop:
-                return d if d == d else -_BIG
-            if d < best:
-                best = d
-    for t in range(w.self_pairs.shape[0]):
-        a, b = w.self_pairs[t, 0], w.self_pairs[t, 1]
-        e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
-        lb = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - w.gradius[a] - w.gradius[b] - ginfl[a] - ginfl[b]
-        if lb >= best:
-            continue
-        _spheres_of(w, a, oR, op, sx, placed)
-        _spheres_of(w, b, oR, op, sx, placed)
-        for s in range(w.gstart[a], w.gstart[a + 1]):
-            rs = w.sradius[s] + infl[s]
-            for u in range(w.gstart[b], w.gstart[b + 1]):
-                e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
-                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - rs - w.sradius[u] - infl[u]
+        for g in (a, b) if self_pair else (a, a):
+            if not placed[g]:
+                for s in range(gstart[g], gstart[g + 1]):
+                    j = sjoint[s]
+                    for i in range(3):
+                        sx[s, i] = (
+                            op[j, i]
+                            + oR[j, i, 0] * scentre[s, 0]
+                            + oR[j, i, 1] * scentre[s, 1]
+                            + oR[j, i, 2] * scentre[s, 2]
+                        )
+                placed[g] = True
+        for s in range(gstart[a], gstart[a + 1]):
+            rs = sradius[s] + infl[s]
+            if not self_pair:
+                if okind[b] == SPHERES:
+                    d = set_distance(w, int(osize[b, 0]), sx[s, 0], sx[s, 1], sx[s, 2], rs, best, stop)
+                else:
+                    d0, d1, d2 = sx[s, 0] - opo[b, 0], sx[s, 1] - opo[b, 1], sx[s, 2] - opo[b, 2]
+                    l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+                    l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+                    l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2]) - rs
                 if not d > stop:
                     return d if d == d else -_BIG
-                if d < best:
-                    best = d
+                best = min(best, d)
+                continue
+            for u in range(gstart[b], gstart[b + 1]):
+                e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
+                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - rs - sradius[u] - infl[u]
+                if not d > stop:
+                    return d if d == d else -_BIG
+                best = min(best, d)
     return best
 
 
