@@ -19,8 +19,9 @@ the scene's checked pairs (self pairs and robot-obstacle pairs, the same as
 The kernel handles revolute (any axis), prismatic and continuous joints of a fixed-base tree; a
 robot with another joint (spherical, planar, free flyer, mimic, helical) is refused with a
 RobotError, so that a caller can fall back to the meshes. Until a fitted sphere model is given
-(``spheres=``), each geometry gets one bounding sphere of coal's local bounding box (conservative,
-loose) and each mesh obstacle one sphere per small triangle.
+(``spheres=``), each geometry gets a row of spheres along its axis or its bounding box's longest
+side (:func:`cover_shape`: conservative, loose on meshes) and each mesh obstacle one sphere per
+small triangle.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ class SphereChecker:
         scene: the :class:`~manip.collision.Scene` as it is now (obstacles added later need a new
             checker: :meth:`Scene.sphere_checker` keeps one up to date).
         spheres: the robot's sphere model (a ``SphereModel``: ``geometry``, ``owner``, ``joint``,
-            ``centre``, ``radius``, ``margin``); default one bounding sphere per geometry.
+            ``centre``, ``radius``, ``margin``); default :func:`bounding_spheres`.
         delta: [m] the largest inflation of a sphere on an edge (> 0): smaller checks more
             configurations per edge and refuses fewer near passes.
 
@@ -223,23 +224,50 @@ def lever_arms(model: Any, sjoint: np.ndarray, scentre: np.ndarray) -> np.ndarra
 
 
 def bounding_spheres(scene: Scene) -> Any:
-    """A sphere model of one sphere per robot geometry, about coal's local bounding box (conservative)."""
+    """A sphere model that holds every robot geometry (conservative; a stand-in for a fitted one):
+    a sphere exactly, a cylinder or capsule by a row of spheres along its axis, anything else by a
+    row along the longest side of coal's local bounding box (:func:`cover_shape`)."""
     objs = robot_geometries(scene)
-    centre, radius = np.zeros((len(objs), 3)), np.zeros(len(objs))
+    owner, joint, centre, radius = [], [], [], []
     for g, obj in enumerate(objs):
-        shape = obj.geometry
-        shape.computeLocalAABB()
-        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
-        centre[g] = obj.placement.act((lo + hi) / 2)
-        radius[g] = np.linalg.norm(hi - lo) / 2 * (1 + 1e-9) + 1e-9
+        c, r = cover_shape(obj.geometry)
+        M = obj.placement
+        owner += [g] * len(r)
+        joint += [obj.parentJoint] * len(r)
+        centre.append(c @ M.rotation.T + M.translation)
+        radius.append(r)
     return SimpleNamespace(
         geometry=tuple(o.name for o in objs),
-        owner=np.arange(len(objs), dtype=np.int64),
-        joint=np.array([o.parentJoint for o in objs], dtype=np.int64),
-        centre=centre,
-        radius=radius,
+        owner=np.array(owner, dtype=np.int64),
+        joint=np.array(joint, dtype=np.int64),
+        centre=np.concatenate(centre),
+        radius=np.concatenate(radius),
         margin=0.0,
     )
+
+
+def cover_shape(shape: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(centres [k x 3], radii [k]) in the shape's frame whose union holds the coal shape: centres
+    spaced s along a segment of half length h, each of radius sqrt(w^2 + (s / 2)^2) for a cross
+    section within w of the segment (every point of the shape projects onto the segment within s / 2
+    of a centre, at most w from it)."""
+    name = type(shape).__name__
+    if name == "Sphere":
+        return np.zeros((1, 3)), np.array([shape.radius])
+    if name in ("Cylinder", "Capsule"):
+        mid, h, axis, width = np.zeros(3), float(shape.halfLength), 2, float(shape.radius)
+    else:
+        shape.computeLocalAABB()
+        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
+        half = (hi - lo) / 2
+        axis = int(np.argmax(half))
+        mid, h, width = (lo + hi) / 2, float(half[axis]), float(np.linalg.norm(np.delete(half, axis)))
+    k = max(1, int(math.ceil(2 * h / max(width, 1e-9))))  # k gaps of s = 2 h / k <= width
+    s = 2 * h / k
+    centres = np.tile(mid, (k + 1, 1))
+    centres[:, axis] += np.linspace(-h, h, k + 1)
+    r = math.sqrt(width * width + s * s / 4) * (1 + 1e-9) + 1e-9
+    return centres, np.full(k + 1, r)
 
 
 def robot_geometries(scene: Scene) -> list:
@@ -388,6 +416,7 @@ __all__ = [
     "joint_chain",
     "lever_arms",
     "bounding_spheres",
+    "cover_shape",
     "robot_geometries",
     "mesh_spheres",
     "sphere_grids",
