@@ -112,57 +112,106 @@ class World(NamedTuple):
 
 
 @njit(cache=True, nogil=True)
-def _rotate(oR, k, a0, a1, a2, ax, c, s):
-    """oR[k] <- oR[k] exp([a] theta) (cos theta = c, sin theta = s), in place."""
-    if ax >= 0:  # about +-x, +-y or +-z: two columns mix
-        b, d = (ax + 1) % 3, (ax + 2) % 3
-        s = s * (a0 + a1 + a2)  # the axis' sign
-        for i in range(3):
-            rb, rd = oR[k, i, b], oR[k, i, d]
-            oR[k, i, b] = c * rb + s * rd
-            oR[k, i, d] = c * rd - s * rb
-        return
+def _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, ax, c, s):
+    """B exp([a] theta) (cos theta = c, sin theta = s) as 9 scalars, row by row (scalars in and out:
+    no array traffic in the forward pass)."""
+    if ax == 0:  # about +-x: columns 1 and 2 mix
+        s = s * a0
+        c1, c2 = c * b01 + s * b02, c * b02 - s * b01
+        d1, d2 = c * b11 + s * b12, c * b12 - s * b11
+        e1, e2 = c * b21 + s * b22, c * b22 - s * b21
+        return b00, c1, c2, b10, d1, d2, b20, e1, e2
+    if ax == 1:  # about +-y: columns 2 and 0
+        s = s * a1
+        c2, c0 = c * b02 + s * b00, c * b00 - s * b02
+        d2, d0 = c * b12 + s * b10, c * b10 - s * b12
+        e2, e0 = c * b22 + s * b20, c * b20 - s * b22
+        return c0, b01, c2, d0, b11, d2, e0, b21, e2
+    if ax == 2:  # about +-z: columns 0 and 1
+        s = s * a2
+        c0, c1 = c * b00 + s * b01, c * b01 - s * b00
+        d0, d1 = c * b10 + s * b11, c * b11 - s * b10
+        e0, e1 = c * b20 + s * b21, c * b21 - s * b20
+        return c0, c1, b02, d0, d1, b12, e0, e1, b22
     c1 = 1.0 - c  # E = I + s K + (1 - c) K^2, K = [a], K^2 = a a^T - I
     e00, e11, e22 = 1.0 + c1 * (a0 * a0 - 1.0), 1.0 + c1 * (a1 * a1 - 1.0), 1.0 + c1 * (a2 * a2 - 1.0)
     e01, e10 = -s * a2 + c1 * a0 * a1, s * a2 + c1 * a0 * a1
     e02, e20 = s * a1 + c1 * a0 * a2, -s * a1 + c1 * a0 * a2
     e12, e21 = -s * a0 + c1 * a1 * a2, s * a0 + c1 * a1 * a2
-    for i in range(3):
-        r0, r1, r2 = oR[k, i, 0], oR[k, i, 1], oR[k, i, 2]
-        oR[k, i, 0] = r0 * e00 + r1 * e10 + r2 * e20
-        oR[k, i, 1] = r0 * e01 + r1 * e11 + r2 * e21
-        oR[k, i, 2] = r0 * e02 + r1 * e12 + r2 * e22
+    return (
+        b00 * e00 + b01 * e10 + b02 * e20,
+        b00 * e01 + b01 * e11 + b02 * e21,
+        b00 * e02 + b01 * e12 + b02 * e22,
+        b10 * e00 + b11 * e10 + b12 * e20,
+        b10 * e01 + b11 * e11 + b12 * e21,
+        b10 * e02 + b11 * e12 + b12 * e22,
+        b20 * e00 + b21 * e10 + b22 * e20,
+        b20 * e01 + b21 * e11 + b22 * e21,
+        b20 * e02 + b21 * e12 + b22 * e22,
+    )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def forward(q, w, oR, op):
     """Every joint's pose in the world at q, in place: oR [J x 3 x 3], op [J x 3] (Pinocchio's oMi)."""
+    # Long on purpose: the parent's pose and the placement are read into scalars once per joint and
+    # the product written out by hand (indexing the 3-D arrays element by element cost most of the time).
     for i in range(3):
         op[0, i] = 0.0
         for j in range(3):
             oR[0, i, j] = 1.0 if i == j else 0.0
+    RM, pM, axes = w.RM, w.pM, w.axes
     for k in range(1, w.parents.shape[0]):
         p = w.parents[k]
-        for i in range(3):
-            op[k, i] = op[p, i] + oR[p, i, 0] * w.pM[k, 0] + oR[p, i, 1] * w.pM[k, 1] + oR[p, i, 2] * w.pM[k, 2]
-            for j in range(3):
-                oR[k, i, j] = oR[p, i, 0] * w.RM[k, 0, j] + oR[p, i, 1] * w.RM[k, 1, j] + oR[p, i, 2] * w.RM[k, 2, j]
+        r00, r01, r02 = oR[p, 0, 0], oR[p, 0, 1], oR[p, 0, 2]
+        r10, r11, r12 = oR[p, 1, 0], oR[p, 1, 1], oR[p, 1, 2]
+        r20, r21, r22 = oR[p, 2, 0], oR[p, 2, 1], oR[p, 2, 2]
+        m00, m01, m02 = RM[k, 0, 0], RM[k, 0, 1], RM[k, 0, 2]
+        m10, m11, m12 = RM[k, 1, 0], RM[k, 1, 1], RM[k, 1, 2]
+        m20, m21, m22 = RM[k, 2, 0], RM[k, 2, 1], RM[k, 2, 2]
+        t0, t1, t2 = pM[k, 0], pM[k, 1], pM[k, 2]
+        o0 = op[p, 0] + r00 * t0 + r01 * t1 + r02 * t2
+        o1 = op[p, 1] + r10 * t0 + r11 * t1 + r12 * t2
+        o2 = op[p, 2] + r20 * t0 + r21 * t1 + r22 * t2
+        b00, b01, b02 = (
+            r00 * m00 + r01 * m10 + r02 * m20,
+            r00 * m01 + r01 * m11 + r02 * m21,
+            r00 * m02 + r01 * m12 + r02 * m22,
+        )
+        b10, b11, b12 = (
+            r10 * m00 + r11 * m10 + r12 * m20,
+            r10 * m01 + r11 * m11 + r12 * m21,
+            r10 * m02 + r11 * m12 + r12 * m22,
+        )
+        b20, b21, b22 = (
+            r20 * m00 + r21 * m10 + r22 * m20,
+            r20 * m01 + r21 * m11 + r22 * m21,
+            r20 * m02 + r21 * m12 + r22 * m22,
+        )
         kind = w.kinds[k]
-        if kind == FIXED:
-            continue
-        a0, a1, a2 = w.axes[k, 0], w.axes[k, 1], w.axes[k, 2]
+        a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
         x = q[w.iqs[k]]
         if kind == PRISMATIC:
-            for i in range(3):
-                op[k, i] += x * (oR[k, i, 0] * a0 + oR[k, i, 1] * a1 + oR[k, i, 2] * a2)
-            continue
-        if kind == REVOLUTE:
-            c, s = math.cos(x), math.sin(x)
-        else:  # continuous: (cos, sin) normalised
-            y = q[w.iqs[k] + 1]
-            n = math.sqrt(x * x + y * y)
-            c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
-        _rotate(oR, k, a0, a1, a2, w.aligned[k], c, s)
+            o0 += x * (b00 * a0 + b01 * a1 + b02 * a2)
+            o1 += x * (b10 * a0 + b11 * a1 + b12 * a2)
+            o2 += x * (b20 * a0 + b21 * a1 + b22 * a2)
+        elif kind == REVOLUTE or kind == CONTINUOUS:
+            if kind == REVOLUTE:
+                c, s = math.cos(x), math.sin(x)
+            else:  # (cos, sin) normalised
+                y = q[w.iqs[k] + 1]
+                n = math.sqrt(x * x + y * y)
+                c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
+            b00, b01, b02, b10, b11, b12, b20, b21, b22 = _turn(
+                b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, w.aligned[k], c, s
+            )
+        oR[k, 0, 0], oR[k, 0, 1], oR[k, 0, 2] = b00, b01, b02
+        oR[k, 1, 0], oR[k, 1, 1], oR[k, 1, 2] = b10, b11, b12
+        oR[k, 2, 0], oR[k, 2, 1], oR[k, 2, 2] = b20, b21, b22
+        op[k, 0], op[k, 1], op[k, 2] = o0, o1, o2
+
+
+# ---------------------------------------------------------------- distances
 
 
 @njit(cache=True, nogil=True)
@@ -268,7 +317,7 @@ def new_scratch(w):
     )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
@@ -282,12 +331,15 @@ def check(q, w, scratch, cap, stop):
         if not abs(q[i]) < _BIG:
             return -_BIG
     forward(q, w, oR, op)
-    gstart, sjoint, scentre, sradius, gradius = w.gstart, w.sjoint, w.scentre, w.sradius, w.gradius
+    gstart, scentre, sradius, gradius = w.gstart, w.scentre, w.sradius, w.gradius
     okind, oRo, opo, osize = w.okind, w.oR, w.op, w.osize
+    gcentre = w.gcentre
     for g in range(gradius.shape[0]):
-        j, c = w.gjoint[g], w.gcentre
-        for i in range(3):
-            gx[g, i] = op[j, i] + oR[j, i, 0] * c[g, 0] + oR[j, i, 1] * c[g, 1] + oR[j, i, 2] * c[g, 2]
+        j = w.gjoint[g]
+        c0, c1, c2 = gcentre[g, 0], gcentre[g, 1], gcentre[g, 2]
+        gx[g, 0] = op[j, 0] + oR[j, 0, 0] * c0 + oR[j, 0, 1] * c1 + oR[j, 0, 2] * c2
+        gx[g, 1] = op[j, 1] + oR[j, 1, 0] * c0 + oR[j, 1, 1] * c1 + oR[j, 1, 2] * c2
+        gx[g, 2] = op[j, 2] + oR[j, 2, 0] * c0 + oR[j, 2, 1] * c1 + oR[j, 2, 2] * c2
         placed[g] = False
     best = cap
     obs_pairs, self_pairs = w.obs_pairs, w.self_pairs
@@ -316,16 +368,22 @@ def check(q, w, scratch, cap, stop):
         if lb >= best:  # NaN: not skipped
             continue
         for g in (a, b) if self_pair else (a, a):
-            if not placed[g]:
+            if not placed[g]:  # a geometry's spheres share its joint
+                j = w.gjoint[g]
+                r00, r01, r02, r10, r11, r12 = (
+                    oR[j, 0, 0],
+                    oR[j, 0, 1],
+                    oR[j, 0, 2],
+                    oR[j, 1, 0],
+                    oR[j, 1, 1],
+                    oR[j, 1, 2],
+                )
+                r20, r21, r22, p0, p1, p2 = oR[j, 2, 0], oR[j, 2, 1], oR[j, 2, 2], op[j, 0], op[j, 1], op[j, 2]
                 for s in range(gstart[g], gstart[g + 1]):
-                    j = sjoint[s]
-                    for i in range(3):
-                        sx[s, i] = (
-                            op[j, i]
-                            + oR[j, i, 0] * scentre[s, 0]
-                            + oR[j, i, 1] * scentre[s, 1]
-                            + oR[j, i, 2] * scentre[s, 2]
-                        )
+                    c0, c1, c2 = scentre[s, 0], scentre[s, 1], scentre[s, 2]
+                    sx[s, 0] = p0 + r00 * c0 + r01 * c1 + r02 * c2
+                    sx[s, 1] = p1 + r10 * c0 + r11 * c1 + r12 * c2
+                    sx[s, 2] = p2 + r20 * c0 + r21 * c1 + r22 * c2
                 placed[g] = True
         for s in range(gstart[a], gstart[a + 1]):
             rs = sradius[s] + infl[s]

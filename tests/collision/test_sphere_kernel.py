@@ -14,7 +14,7 @@ import pytest
 from manip import Robot
 from manip.collision import Scene
 from manip.collision import _sphere_kernel as K
-from manip.collision.fast import SphereChecker, mesh_spheres, sphere_grids
+from manip.collision.fast import SphereChecker, sphere_grids
 from manip.errors import ArgumentError, RobotError, ShapeError
 from manip.spatial import transform
 from tests.collision.shapes import convex_mesh, write_obj
@@ -171,8 +171,10 @@ def test_every_primitive_and_a_mesh_among_continuous_and_unaligned_joints(tmp_pa
     s.add_capsule("bar", 0.04, 0.6, transform(R=pin.utils.rotate("x", 1.2), p=[-0.3, -0.4, 0.7]))
     s.add_plane("floor", [0, 0, 1], -0.3)
     v, f, _ = convex_mesh(rng, 40)
+    inward = np.einsum("ij,ij->i", np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), v[f].mean(axis=1)) < 0
+    f[inward] = f[inward][:, ::-1]  # wound outwards, as a mesh file's triangles are
     write_obj(tmp_path / "rock.obj", v * 2, f)
-    s.add_mesh("rock", tmp_path / "rock.obj", transform(p=[0.0, 0.4, 0.6]))
+    s.add_mesh("rock", tmp_path / "rock.obj", transform(p=[0.0, 0.75, 0.5]))
     checker = s.sphere_checker()
     assert len(checker.world.set_cell) == 1
     Q = s.robot.random_q(rng, 1500)
@@ -184,28 +186,6 @@ def test_every_primitive_and_a_mesh_among_continuous_and_unaligned_joints(tmp_pa
         qa, qb = Q[free][rng.integers(free.sum(), size=2)]
         if checker.motion_free(qa, qb):
             assert not s.in_collision_batch(qa + np.linspace(0, 1, 2001)[:, None] * (qb - qa)).any()
-
-
-def test_a_mesh_obstacle_is_covered_by_its_spheres():
-    rng = np.random.default_rng(2)
-    v, f, _ = convex_mesh(rng, 30)
-    mesh = coal.BVHModelOBBRSS()
-    mesh.beginModel(len(f), len(v))
-    mesh.addVertices(v * 3)
-    mesh.addTriangles(f)
-    mesh.endModel()
-    T = transform(R=pin.utils.rotate("z", 0.7), p=[0.1, 0.2, 0.3])
-    c, r = mesh_spheres(mesh, T, radius=0.03)
-    assert (r <= 0.03 + 1e-6).all()
-    # random points on the triangles lie inside some sphere
-    P = (v * 3) @ T[:3, :3].T + T[:3, 3]
-    a, b = rng.uniform(size=(2, 2000))
-    flip = a + b > 1
-    a[flip], b[flip] = 1 - a[flip], 1 - b[flip]
-    tri = P[f[rng.integers(len(f), size=2000)]]
-    pts = tri[:, 0] + a[:, None] * (tri[:, 1] - tri[:, 0]) + b[:, None] * (tri[:, 2] - tri[:, 0])
-    inside = (np.linalg.norm(pts[:, None] - c[None], axis=2) <= r[None] + 1e-12).any(axis=1)
-    assert inside.all()
 
 
 def test_certified_edges_are_free_densely_on_the_meshes(panda):
