@@ -18,7 +18,7 @@ constants, built once per scene by :func:`manip.collision.fast.build_world`):
   obstacle).
 * the obstacles: ``okind`` (BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES), ``oR``, ``op`` (the pose
   in the world), ``osize`` [O x 3] (box half sizes; radius; radius and half length; for SPHERES the
-  index of its set).
+  index of its set), ``obox`` [O x 6] (a box in the world's axes that holds it: lo, hi).
 * sets of spheres (meshes, point clouds) on uniform grids: ``set_origin``, ``set_cell``,
   ``set_dims``, ``set_coff`` (set k's cells are ``cstart[set_coff[k] + c : ... + c + 2]``, indices
   into ``items_c`` [M x 3] and ``items_r``), ``set_rmax``, ``set_lo``/``set_hi`` (the box of its
@@ -93,6 +93,7 @@ class World(NamedTuple):
     oR: np.ndarray
     op: np.ndarray
     osize: np.ndarray
+    obox: np.ndarray
     set_origin: np.ndarray
     set_cell: np.ndarray
     set_dims: np.ndarray
@@ -215,24 +216,41 @@ def forward(q, w, oR, op):
 
 
 @njit(cache=True, nogil=True)
-def local_distance(kind, l0, l1, l2, s0, s1, s2):
+def local_distance(kind, l0, l1, l2, s0, s1, s2, limit):
     """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
     (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
-    z = 0): > 0 outside, < 0 inside. Scalars only: the hot loop calls it without reference counting."""
+    z = 0): > 0 outside, < 0 inside; exact below ``limit``, else ``limit`` itself (no square root for a
+    pair that cannot matter). Scalars only: the hot loop calls it without reference counting."""
     if kind == BOX:
         e0, e1, e2 = abs(l0) - s0, abs(l1) - s1, abs(l2) - s2
+        inside = max(e0, max(e1, e2))
+        if inside <= 0.0:
+            return inside
         m0, m1, m2 = max(e0, 0.0), max(e1, 0.0), max(e2, 0.0)
-        return math.sqrt(m0 * m0 + m1 * m1 + m2 * m2) + min(max(e0, max(e1, e2)), 0.0)
-    if kind == SPHERE:
-        return math.sqrt(l0 * l0 + l1 * l1 + l2 * l2) - s0
+        d2 = m0 * m0 + m1 * m1 + m2 * m2
+        return limit if limit <= 0.0 or d2 >= limit * limit else math.sqrt(d2)
+    if kind == SPHERE or kind == CAPSULE:
+        z = l2 if kind == SPHERE else l2 - min(max(l2, -s1), s1)
+        d2, lim = l0 * l0 + l1 * l1 + z * z, limit + s0
+        return limit if lim <= 0.0 or d2 >= lim * lim else math.sqrt(d2) - s0
     if kind == CYLINDER:
         e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - s0, abs(l2) - s1
         m0, m1 = max(e0, 0.0), max(e1, 0.0)
         return math.sqrt(m0 * m0 + m1 * m1) + min(max(e0, e1), 0.0)
-    if kind == CAPSULE:
-        z = l2 - min(max(l2, -s1), s1)
-        return math.sqrt(l0 * l0 + l1 * l1 + z * z) - s0
     return l2  # PLANE
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _apart(x0, x1, x2, r, box, b):
+    """True if the ball (x, r > 0) misses box b = (lo, hi) of ``box`` [O x 6]."""
+    return (
+        x0 + r < box[b, 0]
+        or x0 - r > box[b, 3]
+        or x1 + r < box[b, 1]
+        or x1 - r > box[b, 4]
+        or x2 + r < box[b, 2]
+        or x2 - r > box[b, 5]
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -295,7 +313,7 @@ def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
     l0 = R[o, 0, 0] * d0 + R[o, 1, 0] * d1 + R[o, 2, 0] * d2  # R^T (x - p)
     l1 = R[o, 0, 1] * d0 + R[o, 1, 1] * d1 + R[o, 2, 1] * d2
     l2 = R[o, 0, 2] * d0 + R[o, 1, 2] * d1 + R[o, 2, 2] * d2
-    return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2]) - r
+    return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2], cap + r) - r
 
 
 # ---------------------------------------------------------------- one configuration
@@ -332,7 +350,7 @@ def check(q, w, scratch, cap, stop):
             return -_BIG
     forward(q, w, oR, op)
     gstart, scentre, sradius, gradius = w.gstart, w.scentre, w.sradius, w.gradius
-    okind, oRo, opo, osize = w.okind, w.oR, w.op, w.osize
+    okind, oRo, opo, osize, obox = w.okind, w.oR, w.op, w.osize, w.obox
     gcentre = w.gcentre
     for g in range(gradius.shape[0]):
         j = w.gjoint[g]
@@ -352,7 +370,11 @@ def check(q, w, scratch, cap, stop):
             a, b = obs_pairs[t, 0], obs_pairs[t, 1]
         if self_pair:
             e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
-            lb = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - gradius[a] - gradius[b] - ginfl[a] - ginfl[b]
+            lim = best + gradius[a] + gradius[b] + ginfl[a] + ginfl[b]  # skipped when |d| >= lim
+            d2 = e0 * e0 + e1 * e1 + e2 * e2
+            lb = best if lim <= 0.0 or d2 >= lim * lim else math.sqrt(d2) - (lim - best)
+        elif best > 0.0 and _apart(gx[a, 0], gx[a, 1], gx[a, 2], gradius[a] + ginfl[a] + best, obox, b):
+            continue  # the ball grown by best misses the obstacle's box in the world's axes
         elif okind[b] == SPHERES:
             k = int(osize[b, 0])
             lo, hi = w.set_lo, w.set_hi
@@ -363,8 +385,8 @@ def check(q, w, scratch, cap, stop):
             l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
             l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
             l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
-            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2])
-            lb -= gradius[a] + ginfl[a]
+            r = gradius[a] + ginfl[a]
+            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + r) - r
         if lb >= best:  # NaN: not skipped
             continue
         for g in (a, b) if self_pair else (a, a):
@@ -395,14 +417,18 @@ def check(q, w, scratch, cap, stop):
                     l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
                     l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
                     l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
-                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2]) - rs
+                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
                 if not d > stop:
                     return d if d == d else -_BIG
                 best = min(best, d)
                 continue
             for u in range(gstart[b], gstart[b + 1]):
                 e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
-                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - rs - sradius[u] - infl[u]
+                ru = rs + sradius[u] + infl[u]
+                lim, d2 = best + ru, e0 * e0 + e1 * e1 + e2 * e2
+                if lim <= 0.0 or d2 >= lim * lim:  # d >= best > stop
+                    continue
+                d = math.sqrt(d2) - ru
                 if not d > stop:
                     return d if d == d else -_BIG
                 best = min(best, d)

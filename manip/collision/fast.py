@@ -41,6 +41,7 @@ if TYPE_CHECKING:
 
 SLACK = 1e-5  #: [m] added to the scene's margin: a sphere gap below it counts as a collision (coal's tolerances)
 DEFAULT_DELTA = 0.01  #: [m] the largest inflation of a sphere on an edge (module doc of the kernel)
+_F64, _isfinite = np.dtype(np.float64), math.isfinite
 _KINDS = {JointKind.REVOLUTE: 1, JointKind.PRISMATIC: 2, JointKind.CONTINUOUS: 3}
 _OBSTACLE_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3, "plane": 4, "mesh": 5}
 
@@ -83,6 +84,16 @@ class SphereChecker:
         return np.ascontiguousarray(_checks.array(q, (self.nq,), name))
 
     def _Q(self, Q: ArrayLike, name: str = "Q") -> np.ndarray:
+        # fast path: a C-contiguous float64 array of the right shape whose sum is finite (no NaN, no inf)
+        if (
+            type(Q) is np.ndarray
+            and Q.dtype == _F64
+            and Q.ndim == 2
+            and Q.shape[1] == self.nq
+            and Q.flags.c_contiguous
+            and _isfinite(Q.sum())
+        ):
+            return Q
         return np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name))
 
     def free(self, q: ArrayLike) -> bool:
@@ -297,7 +308,17 @@ def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
         elif ob.kind == "mesh":
             osize[o, 0] = len(sets)
             sets.append(fit_shape(obj.geometry, ob.T))
-    return {"okind": okind, "oR": oR, "op": op, "osize": osize, **sphere_grids(sets)}
+    grids = sphere_grids(sets)
+    obox = np.tile([-np.inf, -np.inf, -np.inf, np.inf, np.inf, np.inf], (O, 1))  # a plane's
+    for o, ob in enumerate(obs):
+        if ob.kind == "mesh":
+            k = int(osize[o, 0])
+            grow = grids["set_rmax"][k]
+            obox[o] = np.concatenate([grids["set_lo"][k] - grow, grids["set_hi"][k] + grow])
+        elif ob.kind != "plane":
+            half = np.abs(oR[o]) @ osize[o] if ob.kind == "box" else np.abs(oR[o][:, 2]) * osize[o, 1] + osize[o, 0]
+            obox[o] = np.concatenate([op[o] - half, op[o] + half])
+    return {"okind": okind, "oR": oR, "op": op, "osize": osize, "obox": obox, **grids}
 
 
 def sphere_grids(sets: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, np.ndarray]:
