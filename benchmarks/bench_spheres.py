@@ -6,7 +6,9 @@
   numba's first call (compiled, or loaded from numba's cache).
 * One configuration checked by ``SphereChecker.free_batch`` in batches of 64 (amortised per
   configuration; target <= 1 us) beside ``Scene.in_collision`` (coal on the meshes) on the same
-  random configurations, timed in turns; ``clearance_batch`` likewise.
+  random configurations, timed in turns; ``clearance_batch`` likewise. On a busy host a batch's
+  longer samples are cut by time slicing more often than a single mesh check's, so the process's CPU
+  time of both is reported too (``cpu_us``, ``cpu_ratio``).
 * ``motion_free`` on edges of random length (N(0, 0.3 rad) per joint) from sphere-free
   configurations: time per edge and configurations checked per edge.
 * How often the two agree: the share of mesh-free configurations the spheres call free (never the
@@ -47,6 +49,21 @@ def first_use(s) -> tuple[SphereChecker, dict]:
     }
 
 
+def cpu_times(checker, s, batches, Q, rounds: int = 5) -> dict:
+    """Per configuration [us] of the process's CPU time, the two taken in turns (best round of each)."""
+    best = {"spheres": np.inf, "coal": np.inf}
+    for _ in range(rounds):
+        t = time.process_time()
+        for b in batches:
+            checker.free_batch(b)
+        best["spheres"] = min(best["spheres"], (time.process_time() - t) / (len(batches) * BATCH))
+        t = time.process_time()
+        for q in Q[:1000]:
+            s.in_collision(q)
+        best["coal"] = min(best["coal"], (time.process_time() - t) / 1000)
+    return {k: round(1e6 * v, 3) for k, v in best.items()}
+
+
 def run() -> list[dict]:
     s = planning_scene()
     checker, first = first_use(s)
@@ -69,6 +86,7 @@ def run() -> list[dict]:
         warmup=20,
         batch=1,  # one sample per call: a batch of 64 and one mesh check each fit a time slice of a busy host
     )
+    cpu = cpu_times(checker, s, batches, Q)
     per = {key: {m: v / BATCH for m, v in times[key].items() if m != "n"} for key in ("spheres", "clearance")}
     free = checker.free_batch(Q)
     hit = s.in_collision_batch(Q)
@@ -80,6 +98,8 @@ def run() -> list[dict]:
             "raw": times["coal"],
             "ratio": per["spheres"]["median"] / times["coal"]["median"],
             "clearance_us": round(1e6 * per["clearance"]["median"], 3),
+            "cpu_us": cpu,  # process CPU time: what a busy host's time slicing does not inflate
+            "cpu_ratio": round(cpu["spheres"] / cpu["coal"], 3),
             "target_us": 1.0,
         },
         {

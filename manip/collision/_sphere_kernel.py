@@ -273,9 +273,9 @@ def _cells(x, reach, origin, h, n):
 
 @njit(cache=True, nogil=True)
 def set_distance(w, k, x0, x1, x2, r, cap, stop):
-    """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: exact where it
-    is below ``cap`` (every sphere that could be nearer than cap is searched), at most cap otherwise
-    and never below the gap to the set's box; returns as soon as a distance <= ``stop`` is found."""
+    """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: the exact
+    distance where it is below ``cap`` (every sphere that could be nearer than cap is searched), a
+    value >= cap otherwise; returns as soon as a distance <= ``stop`` is found."""
     rmax, h, lo, hi = w.set_rmax[k], w.set_cell[k], w.set_lo, w.set_hi
     gap = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2) - r - rmax
     if gap >= cap:
@@ -435,7 +435,7 @@ def check(q, w, scratch, cap, stop):
     return best
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
     thr = w.threshold
@@ -523,7 +523,7 @@ def _inflate(qa, qb, w, scratch):
     return n
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _sample(qa, qb, i, n, q, w, scratch):
     """True if the configuration qa + (i / n) (qb - qa) is free with the inflated spheres."""
     t = i / n
