@@ -281,7 +281,8 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
 def _pairs(scene: Scene) -> dict[str, np.ndarray]:
     """The checked pairs of the scene's GeometryModel: (geometry, geometry) and (geometry, obstacle)."""
     n = len(robot_geometries(scene))
-    self_pairs, obs_pairs = [], []
+    self_pairs: list[tuple[int, int]] = []
+    obs_pairs: list[tuple[int, int]] = []
     for p in scene.geometry_model.collisionPairs:
         a, b = sorted((p.first, p.second))
         (self_pairs if b < n else obs_pairs).append((a, b - n if b >= n else b))
@@ -297,7 +298,7 @@ def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
     objs = list(scene.geometry_model.geometryObjects)[len(robot_geometries(scene)) :]
     O = len(obs)
     okind, oR, op, osize = np.zeros(O, np.int64), np.zeros((O, 3, 3)), np.zeros((O, 3)), np.zeros((O, 3))
-    sets = []
+    sets: list[tuple[np.ndarray, np.ndarray]] = []
     for o, (ob, obj) in enumerate(zip(obs, objs)):
         okind[o], oR[o], op[o] = _OBSTACLE_KINDS[ob.kind], ob.T[:3, :3], ob.T[:3, 3]
         if ob.kind == "box":
