@@ -44,6 +44,7 @@ from .pairs import PairInfo
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
+    from .fast import SphereChecker
 
 _F64, _isfinite, _fsum, _collide = np.dtype(np.float64), math.isfinite, math.fsum, pin.computeCollisions
 # pin.computeCollisions(model, data, broadphase_manager, q, stop_at_first) is the call beneath the yes/no queries
@@ -155,6 +156,7 @@ class Scene:
         self._self_rules = self._self_pair_rules(disabled, int(samples), seed)
         self._obstacles: dict[str, Obstacle] = {}
         self._rebuild({})
+        self._sphere: SphereChecker | None = None  # sphere_checker()'s
         #: collision checks (configurations) this scene's queries have made: read it before and after a call
         self.checks = 0
 
@@ -379,6 +381,16 @@ class Scene:
             PairInfo(self._names[i], self._names[j], self._all_bodies[i], self._all_bodies[j], rule == "checked", rule)
             for i, j, rule in self._info
         ]
+
+    def sphere_checker(self) -> SphereChecker:
+        """The scene's :class:`~manip.collision.fast.SphereChecker` (compiled, conservative: free on
+        its spheres implies free here), built on first use and again after an obstacle is added or
+        removed. RobotError if the sphere checker cannot express the robot's joints."""
+        from .fast import SphereChecker  # here on purpose: fast imports spheres, which imports this module
+
+        if self._sphere is None or self._sphere.geometry_model is not self._geom:
+            self._sphere = SphereChecker(self)
+        return self._sphere
 
     @property
     def n_checked_pairs(self) -> int:

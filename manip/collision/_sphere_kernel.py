@@ -1,0 +1,594 @@
+"""The sphere checker's compiled kernel (private; :class:`manip.collision.fast.SphereChecker` builds
+its input): forward kinematics of a fixed-base joint tree fused with sphere-vs-obstacle and
+sphere-vs-sphere tests, in machine code (numba).
+
+**The world.** Everything the kernel reads is one :class:`World` (a NamedTuple of arrays and
+constants, built once per scene by :func:`manip.collision.fast.build_world`):
+
+* the chain, in Pinocchio's joint order (joint 0 the universe): ``parents``, ``kinds`` (FIXED,
+  REVOLUTE, PRISMATIC, CONTINUOUS), ``iqs`` (first q index), ``axes`` (unit axis in the joint's
+  frame), ``aligned`` (0, 1, 2 for +-x, +-y, +-z, else -1), ``RM``, ``pM`` (the joint's placement
+  in its parent). A revolute joint turns by q about its axis, a continuous one by atan2(q1, q0) (its
+  (cos, sin) pair, normalised), a prismatic one slides by q along it: oMi = oMparent M exp(joint).
+* the robot's spheres: ``sjoint``, ``scentre`` [S x 3] (in that joint's frame), ``sradius`` (the
+  sphere model's margin included), ``lever`` [S x J] (see the bound below); grouped by geometry:
+  ``gstart`` [G + 1] (spheres gstart[g]:gstart[g + 1] cover geometry g), ``gjoint``, ``gcentre``,
+  ``gradius`` (a bounding sphere of each geometry's spheres, tested first).
+* the checked pairs: ``self_pairs`` [P x 2] (geometry, geometry), ``obs_pairs`` [Q x 2] (geometry,
+  obstacle).
+* the obstacles: ``okind`` (BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES), ``oR``, ``op`` (the pose
+  in the world), ``osize`` [O x 3] (box half sizes; radius; radius and half length; for SPHERES the
+  index of its set), ``obox`` [O x 6] (a box in the world's axes that holds it: lo, hi).
+* sets of spheres (meshes, point clouds) on uniform grids: ``set_origin``, ``set_cell``,
+  ``set_dims``, ``set_coff`` (set k's cells are ``cstart[set_coff[k] + c : ... + c + 2]``, indices
+  into ``items_c`` [M x 3] and ``items_r``), ``set_rmax``, ``set_lo``/``set_hi`` (the box of its
+  centres).
+* ``threshold`` [m]: the scene's margin plus :data:`~manip.collision.fast.SLACK`; two bodies closer
+  than that collide. ``delta`` [m]: the largest inflation of a sphere on an edge (below).
+
+**Tests.** The signed distance of a sphere (c, r) to a box, sphere, cylinder, capsule or half-space
+is the closed form of the point c to the solid, minus r; to a set of spheres, |c - c_i| - r - r_i
+over the set's spheres near c (the grid holds every sphere whose centre is within the searched
+cells). A configuration is free when every checked pair's spheres are more than ``threshold``
+apart; each geometry's bounding sphere is tested first and its spheres only where it is not clear.
+NaN anywhere reads as a collision.
+
+**Edges (the bound).** Along the straight joint-space segment q(t) = qa + t (qb - qa), t in [0, 1],
+the centre of robot sphere s moves, between any t and t', by at most
+
+    |c_s(t) - c_s(t')| <= |t - t'| V_s,   V_s = sum_j lever[s, j] u_j                      (1)
+
+u_j the change of joint j over the segment (|dq_j| for a revolute or prismatic joint; for a
+continuous one chord / rho, the chord between its two (cos, sin) points over its distance from
+the origin, which bounds the angle it sweeps) and lever[s, j] a bound on the distance from joint j's
+axis to the sphere's centre over every configuration (the centre's distance from its own joint,
+plus the length of each joint placement and the travel of each prismatic joint up the chain to j;
+1 m/m for a prismatic joint j). :func:`motion_free` checks the n + 1 configurations t = i / n,
+n = ceil(max_s V_s / (2 delta)), with every sphere s inflated by V_s / (2 n) <= delta: every t of
+the segment is within 1 / (2 n) of one of them, so a sphere there lies inside its inflated copy at
+that sample. Free at every inflated sample therefore means free at every configuration between.
+The samples are taken in a rake: the end, the start, the middle, the quarters, ... so that a hit
+is found after few checks.
+
+numba compiles the kernel on its first call (tens of seconds) and caches the machine code on disk
+(``cache=True``). Its functions take the world as an argument (no function-valued arguments), so
+other compiled code (the planner) can call :func:`config_free` and :func:`motion_free` directly.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+FIXED, REVOLUTE, PRISMATIC, CONTINUOUS = 0, 1, 2, 3  # joint kinds
+BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES = 0, 1, 2, 3, 4, 5  # obstacle kinds
+MAX_EDGE_SAMPLES = 1 << 20  # an edge needing more samples than this is not certified
+_BIG = 1e300
+
+
+class World(NamedTuple):
+    """The kernel's input (see the module doc); built by :func:`manip.collision.fast.build_world`."""
+
+    parents: np.ndarray
+    kinds: np.ndarray
+    iqs: np.ndarray
+    axes: np.ndarray
+    aligned: np.ndarray
+    RM: np.ndarray
+    pM: np.ndarray
+    sjoint: np.ndarray
+    scentre: np.ndarray
+    sradius: np.ndarray
+    lever: np.ndarray
+    gstart: np.ndarray
+    gjoint: np.ndarray
+    gcentre: np.ndarray
+    gradius: np.ndarray
+    self_pairs: np.ndarray
+    obs_pairs: np.ndarray
+    okind: np.ndarray
+    oR: np.ndarray
+    op: np.ndarray
+    osize: np.ndarray
+    obox: np.ndarray
+    set_origin: np.ndarray
+    set_cell: np.ndarray
+    set_dims: np.ndarray
+    set_coff: np.ndarray
+    cstart: np.ndarray
+    items_c: np.ndarray
+    items_r: np.ndarray
+    set_rmax: np.ndarray
+    set_lo: np.ndarray
+    set_hi: np.ndarray
+    threshold: float
+    delta: float
+    nq: int
+
+
+# ---------------------------------------------------------------- forward kinematics
+
+
+@njit(cache=True, nogil=True)
+def _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, ax, c, s):
+    """B exp([a] theta) (cos theta = c, sin theta = s) as 9 scalars, row by row (scalars in and out:
+    no array traffic in the forward pass)."""
+    if ax == 0:  # about +-x: columns 1 and 2 mix
+        s = s * a0
+        c1, c2 = c * b01 + s * b02, c * b02 - s * b01
+        d1, d2 = c * b11 + s * b12, c * b12 - s * b11
+        e1, e2 = c * b21 + s * b22, c * b22 - s * b21
+        return b00, c1, c2, b10, d1, d2, b20, e1, e2
+    if ax == 1:  # about +-y: columns 2 and 0
+        s = s * a1
+        c2, c0 = c * b02 + s * b00, c * b00 - s * b02
+        d2, d0 = c * b12 + s * b10, c * b10 - s * b12
+        e2, e0 = c * b22 + s * b20, c * b20 - s * b22
+        return c0, b01, c2, d0, b11, d2, e0, b21, e2
+    if ax == 2:  # about +-z: columns 0 and 1
+        s = s * a2
+        c0, c1 = c * b00 + s * b01, c * b01 - s * b00
+        d0, d1 = c * b10 + s * b11, c * b11 - s * b10
+        e0, e1 = c * b20 + s * b21, c * b21 - s * b20
+        return c0, c1, b02, d0, d1, b12, e0, e1, b22
+    c1 = 1.0 - c  # E = I + s K + (1 - c) K^2, K = [a], K^2 = a a^T - I
+    e00, e11, e22 = 1.0 + c1 * (a0 * a0 - 1.0), 1.0 + c1 * (a1 * a1 - 1.0), 1.0 + c1 * (a2 * a2 - 1.0)
+    e01, e10 = -s * a2 + c1 * a0 * a1, s * a2 + c1 * a0 * a1
+    e02, e20 = s * a1 + c1 * a0 * a2, -s * a1 + c1 * a0 * a2
+    e12, e21 = -s * a0 + c1 * a1 * a2, s * a0 + c1 * a1 * a2
+    return (
+        b00 * e00 + b01 * e10 + b02 * e20,
+        b00 * e01 + b01 * e11 + b02 * e21,
+        b00 * e02 + b01 * e12 + b02 * e22,
+        b10 * e00 + b11 * e10 + b12 * e20,
+        b10 * e01 + b11 * e11 + b12 * e21,
+        b10 * e02 + b11 * e12 + b12 * e22,
+        b20 * e00 + b21 * e10 + b22 * e20,
+        b20 * e01 + b21 * e11 + b22 * e21,
+        b20 * e02 + b21 * e12 + b22 * e22,
+    )
+
+
+@njit(cache=True, nogil=True, inline="always")
+def forward(q, w, oR, op):
+    """Every joint's pose in the world at q, in place: oR [J x 3 x 3], op [J x 3] (Pinocchio's oMi)."""
+    # Long on purpose: the parent's pose and the placement are read into scalars once per joint and
+    # the product written out by hand (indexing the 3-D arrays element by element cost most of the time).
+    for i in range(3):
+        op[0, i] = 0.0
+        for j in range(3):
+            oR[0, i, j] = 1.0 if i == j else 0.0
+    RM, pM, axes = w.RM, w.pM, w.axes
+    for k in range(1, w.parents.shape[0]):
+        p = w.parents[k]
+        r00, r01, r02 = oR[p, 0, 0], oR[p, 0, 1], oR[p, 0, 2]
+        r10, r11, r12 = oR[p, 1, 0], oR[p, 1, 1], oR[p, 1, 2]
+        r20, r21, r22 = oR[p, 2, 0], oR[p, 2, 1], oR[p, 2, 2]
+        m00, m01, m02 = RM[k, 0, 0], RM[k, 0, 1], RM[k, 0, 2]
+        m10, m11, m12 = RM[k, 1, 0], RM[k, 1, 1], RM[k, 1, 2]
+        m20, m21, m22 = RM[k, 2, 0], RM[k, 2, 1], RM[k, 2, 2]
+        t0, t1, t2 = pM[k, 0], pM[k, 1], pM[k, 2]
+        o0 = op[p, 0] + r00 * t0 + r01 * t1 + r02 * t2
+        o1 = op[p, 1] + r10 * t0 + r11 * t1 + r12 * t2
+        o2 = op[p, 2] + r20 * t0 + r21 * t1 + r22 * t2
+        b00, b01, b02 = (
+            r00 * m00 + r01 * m10 + r02 * m20,
+            r00 * m01 + r01 * m11 + r02 * m21,
+            r00 * m02 + r01 * m12 + r02 * m22,
+        )
+        b10, b11, b12 = (
+            r10 * m00 + r11 * m10 + r12 * m20,
+            r10 * m01 + r11 * m11 + r12 * m21,
+            r10 * m02 + r11 * m12 + r12 * m22,
+        )
+        b20, b21, b22 = (
+            r20 * m00 + r21 * m10 + r22 * m20,
+            r20 * m01 + r21 * m11 + r22 * m21,
+            r20 * m02 + r21 * m12 + r22 * m22,
+        )
+        kind = w.kinds[k]
+        a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
+        x = q[w.iqs[k]]
+        if kind == PRISMATIC:
+            o0 += x * (b00 * a0 + b01 * a1 + b02 * a2)
+            o1 += x * (b10 * a0 + b11 * a1 + b12 * a2)
+            o2 += x * (b20 * a0 + b21 * a1 + b22 * a2)
+        elif kind == REVOLUTE or kind == CONTINUOUS:
+            if kind == REVOLUTE:
+                c, s = math.cos(x), math.sin(x)
+            else:  # (cos, sin) normalised
+                y = q[w.iqs[k] + 1]
+                n = math.sqrt(x * x + y * y)
+                c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
+            b00, b01, b02, b10, b11, b12, b20, b21, b22 = _turn(
+                b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, w.aligned[k], c, s
+            )
+        oR[k, 0, 0], oR[k, 0, 1], oR[k, 0, 2] = b00, b01, b02
+        oR[k, 1, 0], oR[k, 1, 1], oR[k, 1, 2] = b10, b11, b12
+        oR[k, 2, 0], oR[k, 2, 1], oR[k, 2, 2] = b20, b21, b22
+        op[k, 0], op[k, 1], op[k, 2] = o0, o1, o2
+
+
+# ---------------------------------------------------------------- distances
+
+
+@njit(cache=True, nogil=True)
+def local_distance(kind, l0, l1, l2, s0, s1, s2, limit):
+    """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
+    (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
+    z = 0): > 0 outside, < 0 inside; exact below ``limit``, else ``limit`` itself (no square root for a
+    pair that cannot matter). Scalars only: the hot loop calls it without reference counting."""
+    if kind == BOX:
+        e0, e1, e2 = abs(l0) - s0, abs(l1) - s1, abs(l2) - s2
+        inside = max(e0, max(e1, e2))
+        if inside <= 0.0:
+            return inside
+        m0, m1, m2 = max(e0, 0.0), max(e1, 0.0), max(e2, 0.0)
+        d2 = m0 * m0 + m1 * m1 + m2 * m2
+        return limit if limit <= 0.0 or d2 >= limit * limit else math.sqrt(d2)
+    if kind == SPHERE or kind == CAPSULE:
+        z = l2 if kind == SPHERE else l2 - min(max(l2, -s1), s1)
+        d2, lim = l0 * l0 + l1 * l1 + z * z, limit + s0
+        return limit if lim <= 0.0 or d2 >= lim * lim else math.sqrt(d2) - s0
+    if kind == CYLINDER:
+        e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - s0, abs(l2) - s1
+        m0, m1 = max(e0, 0.0), max(e1, 0.0)
+        return math.sqrt(m0 * m0 + m1 * m1) + min(max(e0, e1), 0.0)
+    return l2  # PLANE
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _apart(x0, x1, x2, r, box, b):
+    """True if the ball (x, r > 0) misses box b = (lo, hi) of ``box`` [O x 6]."""
+    return (
+        x0 + r < box[b, 0]
+        or x0 - r > box[b, 3]
+        or x1 + r < box[b, 1]
+        or x1 - r > box[b, 4]
+        or x2 + r < box[b, 2]
+        or x2 - r > box[b, 5]
+    )
+
+
+@njit(cache=True, nogil=True)
+def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
+    """Distance [m] from x to the box [lo, hi] (0 inside)."""
+    g0 = max(lo0 - x0, 0.0, x0 - hi0)
+    g1 = max(lo1 - x1, 0.0, x1 - hi1)
+    g2 = max(lo2 - x2, 0.0, x2 - hi2)
+    return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+
+
+@njit(cache=True, nogil=True)
+def _cells(x, reach, origin, h, n):
+    """The cells [lo, hi] of one grid axis (n cells of width h from origin) that [x - reach, x + reach]
+    meets (lo > hi: none)."""
+    a = min(max((x - reach - origin) / h, -1.0), n + 1.0)
+    b = min(max((x + reach - origin) / h, -1.0), n + 1.0)
+    return max(int(math.floor(a)), 0), min(int(math.floor(b)), n - 1)
+
+
+@njit(cache=True, nogil=True)
+def set_distance(w, k, x0, x1, x2, r, cap, stop):
+    """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: the exact
+    distance where it is below ``cap`` (every sphere that could be nearer than cap is searched), a
+    value >= cap otherwise; returns as soon as a distance <= ``stop`` is found."""
+    rmax, h, lo, hi = w.set_rmax[k], w.set_cell[k], w.set_lo, w.set_hi
+    gap = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2) - r - rmax
+    if gap >= cap:
+        return gap
+    reach = r + rmax + cap
+    lo0, hi0 = _cells(x0, reach, w.set_origin[k, 0], h, w.set_dims[k, 0])
+    lo1, hi1 = _cells(x1, reach, w.set_origin[k, 1], h, w.set_dims[k, 1])
+    lo2, hi2 = _cells(x2, reach, w.set_origin[k, 2], h, w.set_dims[k, 2])
+    if lo0 > hi0 or lo1 > hi1 or lo2 > hi2:
+        return max(cap, gap)
+    best = cap
+    ny, nz, off = w.set_dims[k, 1], w.set_dims[k, 2], w.set_coff[k]
+    cstart, items_c, items_r = w.cstart, w.items_c, w.items_r
+    for i in range(lo0, hi0 + 1):
+        for j in range(lo1, hi1 + 1):
+            cell = off + (i * ny + j) * nz
+            for m in range(cstart[cell + lo2], cstart[cell + hi2 + 1]):
+                e0, e1, e2 = items_c[m, 0] - x0, items_c[m, 1] - x1, items_c[m, 2] - x2
+                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r - items_r[m]
+                if d < best:
+                    best = d
+                    if best <= stop:
+                        return best
+    return max(best, gap)
+
+
+@njit(cache=True, nogil=True)
+def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
+    """Signed distance [m] of the sphere (x, r) to obstacle o (a lower bound for a set of spheres:
+    :func:`set_distance` with ``cap`` and ``stop``)."""
+    if w.okind[o] == SPHERES:
+        return set_distance(w, int(w.osize[o, 0]), x0, x1, x2, r, cap, stop)
+    R, p = w.oR, w.op
+    d0, d1, d2 = x0 - p[o, 0], x1 - p[o, 1], x2 - p[o, 2]
+    l0 = R[o, 0, 0] * d0 + R[o, 1, 0] * d1 + R[o, 2, 0] * d2  # R^T (x - p)
+    l1 = R[o, 0, 1] * d0 + R[o, 1, 1] * d1 + R[o, 2, 1] * d2
+    l2 = R[o, 0, 2] * d0 + R[o, 1, 2] * d1 + R[o, 2, 2] * d2
+    return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2], cap + r) - r
+
+
+# ---------------------------------------------------------------- one configuration
+
+
+@njit(cache=True, nogil=True)
+def new_scratch(w):
+    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, and
+    the inflations per sphere and per geometry, zero but on an edge)."""
+    J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
+    return (
+        np.empty((J, 3, 3)),
+        np.empty((J, 3)),
+        np.empty((S, 3)),
+        np.empty((G, 3)),
+        np.zeros(G, np.bool_),
+        np.zeros(S),
+        np.zeros(G),
+    )
+
+
+@njit(cache=True, nogil=True, inline="always")
+def check(q, w, scratch, cap, stop):
+    """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
+    pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
+    as soon as a distance <= ``stop`` is found (NaN or inf in q: -1e300). The spheres are inflated by
+    scratch's last two arrays (per sphere and per geometry; zero for a configuration alone)."""
+    # One function on purpose: its loops read the world's arrays as locals, and every call inside them
+    # takes scalars only (numba counts the references of each array passed to a call, and in this
+    # loop that cost more than the tests themselves).
+    oR, op, sx, gx, placed, infl, ginfl = scratch
+    for i in range(q.shape[0]):
+        if not abs(q[i]) < _BIG:
+            return -_BIG
+    forward(q, w, oR, op)
+    gstart, scentre, sradius, gradius = w.gstart, w.scentre, w.sradius, w.gradius
+    okind, oRo, opo, osize, obox = w.okind, w.oR, w.op, w.osize, w.obox
+    gcentre = w.gcentre
+    for g in range(gradius.shape[0]):
+        j = w.gjoint[g]
+        c0, c1, c2 = gcentre[g, 0], gcentre[g, 1], gcentre[g, 2]
+        gx[g, 0] = op[j, 0] + oR[j, 0, 0] * c0 + oR[j, 0, 1] * c1 + oR[j, 0, 2] * c2
+        gx[g, 1] = op[j, 1] + oR[j, 1, 0] * c0 + oR[j, 1, 1] * c1 + oR[j, 1, 2] * c2
+        gx[g, 2] = op[j, 2] + oR[j, 2, 0] * c0 + oR[j, 2, 1] * c1 + oR[j, 2, 2] * c2
+        placed[g] = False
+    best = cap
+    obs_pairs, self_pairs = w.obs_pairs, w.self_pairs
+    n_obs = obs_pairs.shape[0]
+    for t in range(n_obs + self_pairs.shape[0]):  # the robot-obstacle pairs first, then the self pairs
+        self_pair = t >= n_obs
+        if self_pair:
+            a, b = self_pairs[t - n_obs, 0], self_pairs[t - n_obs, 1]
+        else:
+            a, b = obs_pairs[t, 0], obs_pairs[t, 1]
+        if self_pair:
+            e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
+            lim = best + gradius[a] + gradius[b] + ginfl[a] + ginfl[b]  # skipped when |d| >= lim
+            d2 = e0 * e0 + e1 * e1 + e2 * e2
+            lb = best if lim <= 0.0 or d2 >= lim * lim else math.sqrt(d2) - (lim - best)
+        elif best > 0.0 and _apart(gx[a, 0], gx[a, 1], gx[a, 2], gradius[a] + ginfl[a] + best, obox, b):
+            continue  # the ball grown by best misses the obstacle's box in the world's axes
+        elif okind[b] == SPHERES:
+            k = int(osize[b, 0])
+            lo, hi = w.set_lo, w.set_hi
+            lb = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], gx[a, 0], gx[a, 1], gx[a, 2])
+            lb -= gradius[a] + ginfl[a] + w.set_rmax[k]
+        else:
+            d0, d1, d2 = gx[a, 0] - opo[b, 0], gx[a, 1] - opo[b, 1], gx[a, 2] - opo[b, 2]
+            l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+            l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+            l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+            r = gradius[a] + ginfl[a]
+            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + r) - r
+        if lb >= best:  # NaN: not skipped
+            continue
+        for g in (a, b) if self_pair else (a, a):
+            if not placed[g]:  # a geometry's spheres share its joint
+                j = w.gjoint[g]
+                r00, r01, r02, r10, r11, r12 = (
+                    oR[j, 0, 0],
+                    oR[j, 0, 1],
+                    oR[j, 0, 2],
+                    oR[j, 1, 0],
+                    oR[j, 1, 1],
+                    oR[j, 1, 2],
+                )
+                r20, r21, r22, p0, p1, p2 = oR[j, 2, 0], oR[j, 2, 1], oR[j, 2, 2], op[j, 0], op[j, 1], op[j, 2]
+                for s in range(gstart[g], gstart[g + 1]):
+                    c0, c1, c2 = scentre[s, 0], scentre[s, 1], scentre[s, 2]
+                    sx[s, 0] = p0 + r00 * c0 + r01 * c1 + r02 * c2
+                    sx[s, 1] = p1 + r10 * c0 + r11 * c1 + r12 * c2
+                    sx[s, 2] = p2 + r20 * c0 + r21 * c1 + r22 * c2
+                placed[g] = True
+        for s in range(gstart[a], gstart[a + 1]):
+            rs = sradius[s] + infl[s]
+            if not self_pair:
+                if okind[b] == SPHERES:
+                    d = set_distance(w, int(osize[b, 0]), sx[s, 0], sx[s, 1], sx[s, 2], rs, best, stop)
+                else:
+                    d0, d1, d2 = sx[s, 0] - opo[b, 0], sx[s, 1] - opo[b, 1], sx[s, 2] - opo[b, 2]
+                    l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+                    l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+                    l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
+                if not d > stop:
+                    return d if d == d else -_BIG
+                best = min(best, d)
+                continue
+            for u in range(gstart[b], gstart[b + 1]):
+                e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
+                ru = rs + sradius[u] + infl[u]
+                lim, d2 = best + ru, e0 * e0 + e1 * e1 + e2 * e2
+                if lim <= 0.0 or d2 >= lim * lim:  # d >= best > stop
+                    continue
+                d = math.sqrt(d2) - ru
+                if not d > stop:
+                    return d if d == d else -_BIG
+                best = min(best, d)
+    return best
+
+
+@njit(cache=True, nogil=True, inline="always")
+def free_with(q, w, scratch):
+    """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
+    thr = w.threshold
+    return check(q, w, scratch, thr + 1e-12, thr) > thr
+
+
+@njit(cache=True, nogil=True)
+def config_free(q, w):
+    """True if no checked pair's spheres come within ``w.threshold`` at q [nq] (NaN: False)."""
+    return free_with(q, w, new_scratch(w))
+
+
+@njit(cache=True, nogil=True)
+def free_batch(Q, w, out):
+    """out[i] <- :func:`config_free` of each row of Q [N x nq]."""
+    scratch = new_scratch(w)
+    for i in range(Q.shape[0]):
+        out[i] = free_with(Q[i], w, scratch)
+
+
+@njit(cache=True, nogil=True)
+def clearance_batch(Q, w, out):
+    """out[i] <- the smallest sphere distance [m] over the checked pairs at Q[i] (a lower bound of the
+    meshes'; capped at 1e3 m where nothing is near)."""
+    scratch = new_scratch(w)
+    for i in range(Q.shape[0]):
+        out[i] = check(Q[i], w, scratch, 1e3, -_BIG)
+
+
+# ---------------------------------------------------------------- edges
+
+
+@njit(cache=True, nogil=True)
+def _rates(qa, qb, w):
+    """u [J]: each joint's change over the segment qa -> qb, (1) of the module doc; -1 at the first
+    entry when a continuous joint's chord passes through the origin (no bound)."""
+    J = w.parents.shape[0]
+    u = np.zeros(J)
+    for k in range(1, J):
+        kind, i = w.kinds[k], w.iqs[k]
+        if kind == REVOLUTE or kind == PRISMATIC:
+            u[k] = abs(qb[i] - qa[i])
+        elif kind == CONTINUOUS:
+            c0, s0, dc, ds = qa[i], qa[i + 1], qb[i] - qa[i], qb[i + 1] - qa[i + 1]
+            chord = math.sqrt(dc * dc + ds * ds)
+            if chord == 0.0:
+                continue
+            t = min(max(-(c0 * dc + s0 * ds) / (chord * chord), 0.0), 1.0)  # nearest point to the origin
+            rho = math.hypot(c0 + t * dc, s0 + t * ds)
+            if not rho > 1e-9:
+                u[0] = -1.0
+                return u
+            u[k] = min(chord / rho, math.pi)
+    return u
+
+
+@njit(cache=True, nogil=True)
+def _inflate(qa, qb, w, scratch):
+    """n, the samples the edge needs, and the inflations in scratch (module doc); 0 if not bounded."""
+    infl, ginfl = scratch[5], scratch[6]
+    u = _rates(qa, qb, w)
+    if u[0] < 0.0:
+        return 0
+    S = w.sradius.shape[0]
+    vmax = 0.0
+    for s in range(S):
+        v = 0.0
+        for k in range(1, u.shape[0]):
+            if u[k] > 0.0:
+                v += w.lever[s, k] * u[k]
+        if not v < _BIG:  # inf (an unbounded travel) or NaN
+            return 0
+        infl[s] = v
+        vmax = max(vmax, v)
+    steps = math.ceil(vmax / (2.0 * w.delta))
+    if steps > MAX_EDGE_SAMPLES:
+        return 0
+    n = max(int(steps), 1)
+    for g in range(w.gradius.shape[0]):
+        e = 0.0
+        for s in range(w.gstart[g], w.gstart[g + 1]):
+            infl[s] = infl[s] / (2.0 * n)
+            e = max(e, infl[s])
+        ginfl[g] = e
+    return n
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sample(qa, qb, i, n, q, w, scratch):
+    """True if the configuration qa + (i / n) (qb - qa) is free with the inflated spheres."""
+    t = i / n
+    for j in range(q.shape[0]):
+        q[j] = qa[j] + t * (qb[j] - qa[j])
+    thr = w.threshold
+    return check(q, w, scratch, thr + 1e-12, thr) > thr
+
+
+@njit(cache=True, nogil=True)
+def _rake(qa, qb, n, w, scratch):
+    """(free, checks) of the samples i / n, i = 0..n, in a rake: n, 0, then n / 2, n / 4, 3 n / 4, ...
+    (each i once, at the level of the largest power of two dividing it)."""
+    q = np.empty(qa.shape[0])
+    if not _sample(qa, qb, n, n, q, w, scratch):
+        return False, 1
+    if not _sample(qa, qb, 0, n, q, w, scratch):
+        return False, 2
+    count, level = 2, 1
+    while level < n:
+        level *= 2
+    level //= 2
+    while level >= 1:
+        i = level
+        while i < n:
+            count += 1
+            if not _sample(qa, qb, i, n, q, w, scratch):
+                return False, count
+            i += 2 * level
+        level //= 2
+    return True, count
+
+
+@njit(cache=True, nogil=True)
+def motion_count(qa, qb, w, scratch):
+    """(free, configurations checked) of the segment qa -> qb [nq each]: True if it is free at every
+    configuration between, by (1) of the module doc."""
+    n = _inflate(qa, qb, w, scratch)
+    if n == 0:
+        return False, 0
+    out = _rake(qa, qb, n, w, scratch)
+    scratch[5][:] = 0.0  # the inflations off again: the scratch serves single configurations too
+    scratch[6][:] = 0.0
+    return out
+
+
+@njit(cache=True, nogil=True)
+def motion_free(qa, qb, w):
+    """True if the straight segment qa -> qb [nq each] is free at every configuration between (1)."""
+    return motion_count(qa, qb, w, new_scratch(w))[0]
+
+
+@njit(cache=True, nogil=True)
+def first_unsafe(P, w):
+    """(k, checks): the first segment P[k] -> P[k + 1] of the polyline P [m x nq] that
+    :func:`motion_free` does not certify (-1 if none), and the configurations checked."""
+    scratch = new_scratch(w)
+    total = 0
+    for k in range(P.shape[0] - 1):
+        ok, n = motion_count(P[k], P[k + 1], w, scratch)
+        total += n
+        if not ok:
+            return k, total
+    if P.shape[0] == 1:
+        total += 1
+        if not free_with(P[0], w, scratch):
+            return 0, total
+    return -1, total
