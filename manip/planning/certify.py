@@ -22,6 +22,15 @@ pairs and the self pairs (close to each other, but slow relative to each other).
 of the trajectory is bounded by its exact polynomial: |qd_j(tau0 + s)| <= sum_r |a_r| h^r for s in
 [0, h], a_r the Taylor coefficients of qd_j at tau0.
 
+With a sphere checker (``clearance``: a LOWER bound of the distance of the checked pairs, e.g. the
+robot's conservative sphere model, :meth:`~manip.collision.Scene.sphere_checker`) the samples come
+first from it, many at once: a sample whose bound exceeds the scene's margin by m certifies the motion
+within m of it by (1), before it and after it, exactly as coal's "free at clearance m" does (the
+spheres hold the meshes, so their distance is at most the meshes'). Samples are added where the
+certified stretches leave a gap (:func:`sphere_cover`); coal's yes/no advancement runs only on the
+gaps left where the spheres are not clear (closer than :data:`CLEARANCES` [0] beyond the margin), so
+the verdict and its hit are coal's wherever the spheres cannot decide.
+
 A trajectory that passes within :data:`CLEARANCES` [0] (0.3 mm) of an obstacle or of itself is not
 certified (it may be free; it is not proven free), nor one whose certificate would take more than
 :data:`MAX_CERTIFY_CHECKS` checks.
@@ -31,6 +40,7 @@ from __future__ import annotations
 
 import math
 import weakref
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -52,6 +62,10 @@ LOOKAHEAD = 0.01  #: [m] of motion (1) searched for a collision after a sample t
 _PARTS = 256  #: a trajectory's duration over this is the longest interval of one speed bound
 _STEP = 1.0 - 1e-9  # of a clearance: an advance never beyond it in rounding
 _PATIENCE = 3  # steps free at one clearance before the next larger one is tried
+SPHERE_SPACING = 0.05  #: [m] of motion (1) between the first samples of :func:`sphere_cover`
+MAX_SPHERE_SAMPLES = 50_000  #: sphere clearances of one certificate (about 1 us each in batches)
+_SPHERE_ROUNDS = 12  # rounds of samples added in the gaps, each one batch
+_PER_GAP = 256  # samples added in one gap per round
 
 
 @dataclass(frozen=True)
@@ -65,6 +79,7 @@ class Certificate:
         checks: the yes/no checks made.
         hit: where it failed (segment: the trajectory's piece, s: the fraction along it), or None.
         collides: the configuration at ``hit`` collides (else it is only too close to certify).
+        sphere_checks: the sphere clearances among ``checks`` (0 without a sphere checker).
     """
 
     certified: bool
@@ -72,6 +87,7 @@ class Certificate:
     checks: int
     hit: PathHit | None = None
     collides: bool = False
+    sphere_checks: int = 0
 
 
 def lever_arms(scene: Scene) -> np.ndarray:
@@ -179,10 +195,17 @@ def motion_rates(scene: Scene, traj: Trajectory, pairs: np.ndarray | None = None
     return times, w
 
 
-def certify(scene: Scene, traj: Trajectory, budget: int = MAX_CERTIFY_CHECKS) -> Certificate:
+def certify(
+    scene: Scene,
+    traj: Trajectory,
+    budget: int = MAX_CERTIFY_CHECKS,
+    clearance: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> Certificate:
     """Prove ``traj`` (q(t) [nq]) collision-free in ``scene`` between every two of its samples, the
     samples chosen by (1) of the module doc, the robot-obstacle pairs and the self pairs each on their
-    own; the checks count in ``scene.checks``.
+    own; the checks count in ``scene.checks``. ``clearance``: Q [N x nq] -> [N] lower bounds [m] of
+    the distance of the checked pairs (a sphere checker's ``clearance_batch``), used first where it
+    is clear (:func:`sphere_cover`); coal only on what it leaves. None: coal only.
 
     Example (the two-link arm sweeps past a wall it stays clear of, then through one):
         >>> import numpy as np
@@ -198,19 +221,84 @@ def certify(scene: Scene, traj: Trajectory, budget: int = MAX_CERTIFY_CHECKS) ->
         >>> bad.certified, bad.collides, bad.hit.pairs
         (False, True, [('link2', 'wall')])
     """
-    total = 0
+    gaps, n_spheres = [(0.0, float(traj.duration))], 0
+    if clearance is not None:
+        times, w = motion_rates(scene, traj)
+        if np.isfinite(w).all():
+            gaps, n_spheres = sphere_cover(scene, traj, clearance, (times, w))
+    total = n_spheres
     for label, pairs in _tables(scene)["groups"]:
+        if not gaps:
+            break
         times, w = motion_rates(scene, traj, pairs)
         if not np.isfinite(w).all():
             why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
-            return Certificate(False, why, total)
-        cert = _advance(
-            scene, traj, label, (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w), budget - total
-        )
-        total += cert.checks
-        if not cert.certified:
-            return replace(cert, checks=total)
-    return Certificate(True, "certified", total)
+            return Certificate(False, why, total, sphere_checks=n_spheres)
+        bound = (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w)
+        for t_a, t_b in gaps:
+            cert = _advance(scene, traj, label, bound, budget - (total - n_spheres), (t_a, t_b))
+            total += cert.checks
+            if not cert.certified:
+                return replace(cert, checks=total, sphere_checks=n_spheres)
+    return Certificate(True, "certified", total, sphere_checks=n_spheres)
+
+
+def sphere_cover(scene: Scene, traj: Trajectory, clearance, rates) -> tuple[list[tuple[float, float]], int]:
+    """(the time intervals [(t_a, t_b)] of ``traj`` that the lower bounds ``clearance`` (Q [N x nq] ->
+    [N], m) leave uncertified, the samples taken): samples at :data:`SPHERE_SPACING` of motion (1)
+    (``rates`` = :func:`motion_rates` of all the checked pairs), then more in each gap between the
+    certified stretches, in batches, until they close or a sample there is not clear (bound - margin
+    below :data:`CLEARANCES` [0]: coal decides that gap). A sample u of the motion (1), clear by r,
+    certifies [u - r, u + r]."""
+    times, w = rates
+    C = np.concatenate([[0.0], np.cumsum(w * np.diff(times))])
+    total, floor, margin = float(C[-1]), CLEARANCES[0], float(getattr(scene, "margin", 0.0))
+    u = np.linspace(0.0, total, max(2, math.ceil(total / SPHERE_SPACING) + 1))
+    r = np.empty(0)
+    U = np.empty(0)
+    n = 0
+    for _ in range(_SPHERE_ROUNDS):
+        Q = traj(_time_of(u, C, times))[0]
+        d = (np.asarray(clearance(Q), dtype=float) - margin) * _STEP
+        n += len(u)
+        U, r = np.concatenate([U, u]), np.concatenate([r, np.where(d >= floor, d, 0.0)])
+        order = np.argsort(U, kind="stable")
+        U, r = U[order], r[order]
+        gaps = _gaps(U, r, total)
+        fill = [(a, b, s) for a, b, s in gaps if s >= floor]
+        if not fill or n >= MAX_SPHERE_SAMPLES:
+            break
+        u = np.concatenate([a + (b - a) * (np.arange(k) + 0.5) / k for a, b, k in _counts(fill)])
+    return [(float(_time_of(a, C, times)), float(_time_of(b, C, times))) for a, b, _ in _gaps(U, r, total)], n
+
+
+def _gaps(U: np.ndarray, r: np.ndarray, total: float) -> list[tuple[float, float, float]]:
+    """The stretches (a, b, s) of [0, total] that no [U_i - r_i, U_i + r_i] (r_i > 0, U sorted)
+    covers; s the smaller clearance of the samples next to it, or 0 where a sample that is not clear
+    (r = 0) lies in it or it reaches an end of the trajectory uncovered (coal decides those)."""
+    ok = r > 0
+    Uk, rk = U[ok], r[ok]
+    ends = np.maximum.accumulate(Uk + rk) if len(Uk) else np.empty(0)  # covered up to, from the left
+    starts = np.minimum.accumulate((Uk - rk)[::-1])[::-1] if len(Uk) else np.empty(0)  # from the right
+    lo, hi = np.concatenate([[0.0], ends]), np.concatenate([starts, [total]])
+    blocked = U[~ok]
+    out = []
+    for k in np.flatnonzero(lo < hi).tolist():
+        a, b = float(lo[k]), float(hi[k])
+        unclear = bool(((blocked >= a) & (blocked <= b)).any())
+        s = 0.0 if unclear or k == 0 or k == len(Uk) else float(min(rk[k - 1], rk[k]))
+        out.append((max(a - 1e-12, 0.0), min(b + 1e-12, total), s))
+    return out
+
+
+def _counts(fill) -> list[tuple[float, float, int]]:
+    """(a, b, samples) for each gap (a, b, s) to fill: pieces of at most 2 s, at most :data:`_PER_GAP`."""
+    return [(a, b, int(min(max(math.ceil((b - a) / (2.0 * s)), 1), _PER_GAP))) for a, b, s in fill]
+
+
+def _time_of(u, C: np.ndarray, times: np.ndarray):
+    """The time(s) at which the bound (1) from t = 0 reaches u (C nondecreasing over ``times``)."""
+    return np.interp(u, C, times)
 
 
 def certify_path(scene: Scene, path: np.ndarray) -> Certificate:
@@ -223,13 +311,15 @@ def certify_path(scene: Scene, path: np.ndarray) -> Certificate:
     return certify(scene, Trajectory(np.arange(len(P), dtype=float), coeffs, name="polyline"))
 
 
-def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int) -> Certificate:
+def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int, span=None) -> Certificate:
     """Conservative advancement of one group of pairs: ``bound`` = (times, C, w), C the bound (1)
-    from t = 0 at each time."""
+    from t = 0 at each time; over the times ``span`` = (t_a, t_b) (default the whole trajectory)."""
     times, C, w = bound
     checks, top = _tables(scene)["checks"], len(CLEARANCES) - 1
     pairs = dict(_tables(scene)["groups"])[label]
-    t, c, level, streak, n = 0.0, 0.0, top, 0, 0
+    t_a, t_b = (0.0, float(times[-1])) if span is None else span
+    c_end = float(C[-1]) if span is None else float(np.interp(t_b, times, C))
+    t, c, level, streak, n = t_a, float(np.interp(t_a, times, C)), top, 0, 0
     while True:
         q = traj(t)[0]
         trial = level + 1 if streak >= _PATIENCE and level < top else level
@@ -246,7 +336,7 @@ def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int) -> 
         streak = streak + 1 if trial == level else 0
         level = trial
         c += CLEARANCES[level] * _STEP
-        if c >= C[-1]:
+        if c >= c_end:
             return Certificate(True, "certified", n)
         if n >= budget:
             return Certificate(False, f"its certificate is over its budget of checks ({label} pairs: {n:,})", n)
@@ -299,6 +389,7 @@ __all__ = [
     "speed_bounds",
     "lever_arms",
     "motion_rates",
+    "sphere_cover",
     "CLEARANCES",
     "MAX_CERTIFY_CHECKS",
 ]

@@ -346,7 +346,9 @@ def _ratios(robot, traj, torque: bool) -> tuple[float, float]:
     if not torque:
         return v, float("nan")
     Q, QDD = traj.derivative(t, 0), traj.derivative(t, 2)
-    tau = np.array([robot.inverse_dynamics(q, qd, qdd, friction=False) for q, qd, qdd in zip(Q, QD, QDD)])
+    from ..trajectory.timeopt import BatchDynamics  # here: one local edit (the module's imports are the search's)
+
+    tau = BatchDynamics(robot)(Q, QD, QDD)  # robot.inverse_dynamics(friction=False) of each row, in one call
     return v, float((np.abs(tau) / robot.effort_limit).max())
 
 

@@ -15,14 +15,15 @@ motion is the checked polyline itself.
 from __future__ import annotations
 
 import math
+import time
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._util import checks as _checks
 from .._util.types import ArrayLike
-from ..collision.scene import PathHit, check_resolution
-from ..errors import ArgumentTypeError
+from ..collision.scene import PathHit, check_resolution, segment_steps
+from ..errors import ArgumentTypeError, ManipError, OptionError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
 from .certify import certify, certify_path
@@ -32,6 +33,13 @@ if TYPE_CHECKING:
     from ..robot.robot import Robot
 
 MAX_REPAIRS = 6
+#: toppra's grid sized by the path (:func:`grid_size`): a point per GRID_STEP [rad or m] of its
+#: joint-space length, GRID_PER_PIECE more per spline piece (between two waypoints), at least GRID_MIN
+#: and at most ``gridpoints``. Measured on the benchmark's Panda paths against a 1000-point grid: the
+#: trajectories come out 1-2 % longer in time (median), the retiming about twice as fast as at 200 points
+GRID_STEP = 0.125
+GRID_PER_PIECE = 4
+GRID_MIN = 20
 HUG = (0.05, 0.2, 0.5, 0.8, 0.95)  # fractions of a segment inserted next to a corner, one more each round
 
 
@@ -44,6 +52,7 @@ def retime(
     acc: ArrayLike | None = None,
     gridpoints: int = 200,
     certified: bool = True,
+    checker: str = "spheres",
 ) -> tuple[Trajectory, dict[str, Any]]:
     """A time-optimal trajectory along the waypoints W [m x nq] whose dense re-check is free and
     which :func:`~manip.planning.certify.certify` proves free between its samples.
@@ -51,9 +60,15 @@ def retime(
     Args:
         W: the checked waypoints [m x nq]; resolution: the dense check's step [rad or m, in (0,
             :data:`~manip.limits.MAX_RESOLUTION`]].
-        torque, acc, gridpoints: as :func:`~manip.trajectory.time_optimal` takes them.
+        torque, acc: as :func:`~manip.trajectory.time_optimal` takes them; gridpoints: the most
+            gridpoints toppra is given (the grid is sized by the path, :func:`grid_size`).
         certified: certify each free trajectory (False: the dense check only, for a stand-in scene
             without collision geometry; :func:`~manip.planning.plan` always certifies).
+        checker: ``"spheres"``: the dense check and the certificates ask the scene's sphere checker
+            first (:meth:`~manip.collision.Scene.sphere_checker`, conservative: sphere-free is
+            mesh-free, a sphere clearance is at most the meshes'), and coal only where the spheres are
+            not clear (the verdict is the same: a collision or a too-close pass is coal's); where the
+            scene has no sphere checker, or with ``"meshes"``, coal alone, as before.
 
     Returns:
         (trajectory, info) with info = {"repairs": rounds of inserted points, "segmentwise": bool,
@@ -63,14 +78,19 @@ def retime(
         the returned trajectory (possible only after the segment-by-segment retiming, whose polyline
         is the checked path, or when the certificate fails without a configuration to repair), and
         "path_certificate" when the certificate found a collision: the polyline W's own certificate (a
-        collision of W itself ends the repairs)}.
+        collision of W itself ends the repairs), "certify_s": seconds of the dense checks and the
+        certificates (part of the call's time), "toppra_s": seconds of toppra's retimings, "gridpoints":
+        the last toppra grid's size, "checker": "spheres" or "meshes" (what the checks asked first)}.
 
     Raises:
         ArgumentError: a resolution out of range.  Infeasible: toppra found no timing under the
         limits.  SizeLimitError: a dense check of more than :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
     check_resolution(resolution)
+    if not isinstance(checker, str) or checker not in CHECKERS:
+        raise OptionError("checker", checker, CHECKERS)
     path = np.array(W, dtype=float)
+    spheres = sphere_checker(scene) if checker == "spheres" else None
     info: dict[str, Any] = {
         "repairs": 0,
         "segmentwise": False,
@@ -78,6 +98,10 @@ def retime(
         "certify_checks": 0,
         "certificate": None,
         "hit": None,
+        "certify_s": 0.0,
+        "toppra_s": 0.0,
+        "checker": "meshes" if spheres is None else "spheres",
+        "spheres": spheres,
     }
     if np.abs(path - path[0]).max() == 0:  # a zero-length plan (start = goal): held, checked as any other
         traj = hold(path[0])
@@ -85,7 +109,7 @@ def retime(
         return traj, info
     inserted: dict[int, int] = {}
     for _ in range(MAX_REPAIRS + 1):
-        traj = time_optimal(robot, path, torque=torque, acc=acc, gridpoints=gridpoints)
+        traj = _timed(info, robot, path, torque, acc, grid_size(path, gridpoints))
         hit = _check(robot, scene, traj, resolution, certified, info)
         if hit is None:  # free (or a certificate failed with nothing a repair could move)
             return traj, info
@@ -95,13 +119,48 @@ def retime(
         path = _hug(path, W, hit.q, inserted)
     info["segmentwise"] = True
     parts = [
-        time_optimal(robot, W[k : k + 2], torque=torque, acc=acc, gridpoints=max(50, gridpoints // 4))
+        _timed(info, robot, W[k : k + 2], torque, acc, grid_size(W[k : k + 2], gridpoints))
         for k in range(len(W) - 1)
         if np.abs(W[k + 1] - W[k]).max() > 0
     ]
     traj = Trajectory.concatenate(parts)
     _check(robot, scene, traj, resolution, certified, info)
     return traj, info
+
+
+CHECKERS = ("spheres", "meshes")  #: what :func:`retime`'s checks ask first
+
+
+def sphere_checker(scene):
+    """The scene's sphere checker (:meth:`~manip.collision.Scene.sphere_checker`), or None where it
+    has none or cannot build one (a stand-in scene, a robot without collision geometry, an obstacle
+    the spheres cannot express): the checks then ask coal alone."""
+    make = getattr(scene, "sphere_checker", None)
+    if make is None:
+        return None
+    try:
+        return make()
+    except ManipError:
+        return None
+
+
+def _timed(info: dict, robot, path: np.ndarray, torque: bool, acc, gridpoints: int) -> Trajectory:
+    """time_optimal of ``path`` on ``gridpoints``, its seconds added to info["toppra_s"]."""
+    t0 = time.perf_counter()
+    try:
+        return time_optimal(robot, path, torque=torque, acc=acc, gridpoints=gridpoints)
+    finally:
+        info["toppra_s"] += time.perf_counter() - t0
+        info["gridpoints"] = gridpoints
+
+
+def grid_size(W: np.ndarray, gridpoints: int) -> int:
+    """toppra's gridpoints for the waypoints W [m x nq]: ceil(length / :data:`GRID_STEP`) +
+    :data:`GRID_PER_PIECE` (m - 1), in [:data:`GRID_MIN`, ``gridpoints``] (the path's breakpoints are
+    added to them by :func:`~manip.trajectory.time_optimal`)."""
+    length = float(np.linalg.norm(np.diff(W, axis=0), axis=1).sum())
+    wanted = math.ceil(length / GRID_STEP) + GRID_PER_PIECE * (len(W) - 1)
+    return min(max(wanted, GRID_MIN), _checks.integer(gridpoints, "gridpoints", 2, 100_000))
 
 
 #: [s] the duration of a zero-length plan's trajectory (:func:`hold`): one period of a 1 kHz controller
@@ -122,7 +181,9 @@ def _path_collides(scene, W: np.ndarray, info: dict) -> bool:
     if cert is None or not cert.collides:
         return False
     if "path_certificate" not in info:
+        t0 = time.perf_counter()
         path_cert = certify_path(scene, W)
+        info["certify_s"] += time.perf_counter() - t0
         info["certify_checks"] += path_cert.checks
         info["path_certificate"] = path_cert
     return bool(info["path_certificate"].collides)
@@ -130,23 +191,31 @@ def _path_collides(scene, W: np.ndarray, info: dict) -> bool:
 
 def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -> PathHit | None:
     """The dense check of ``traj``, then (if it is free) its certificate: the first hit or None (also
-    None for a certificate failed without a configuration, e.g. over its budget), counted into info."""
-    hit, n = dense_check(robot, scene, traj, resolution)
+    None for a certificate failed without a configuration, e.g. over its budget), counted into info
+    (their seconds into info["certify_s"]); the sphere checker info["spheres"] asked first if any."""
+    t0 = time.perf_counter()
+    spheres = info.get("spheres")
+    hit, n = dense_check(robot, scene, traj, resolution, spheres)
     info["dense_checks"] += n
     info["certificate"] = None
     if hit is None and certified:
-        cert = certify(scene, traj)
+        cert = certify(scene, traj, clearance=None if spheres is None else spheres.clearance_batch)
         info["certify_checks"] += cert.checks
         info["certificate"] = cert
         hit = cert.hit
     info["hit"] = hit
+    info["certify_s"] += time.perf_counter() - t0
     return hit
 
 
-def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float) -> tuple[Any, int]:
+def dense_check(
+    robot: Robot, scene: Scene, traj: Trajectory, resolution: float, spheres: Any = None
+) -> tuple[Any, int]:
     """(first PathHit or None, configurations checked) of ``traj`` sampled so that consecutive samples
     are at most ``resolution`` apart in every joint; a sample outside the joint limits
-    (:meth:`~manip.robot.Robot.within_limits`, the one test) is a hit too.
+    (:meth:`~manip.robot.Robot.within_limits`, the one test) is a hit too. ``spheres``: a sphere
+    checker (:class:`~manip.collision.fast.SphereChecker`) that clears the samples first, in one
+    batch; coal checks only the others (the same verdict: sphere-free is mesh-free).
 
     Raises:
         ArgumentError: a resolution that is not > 0.  SizeLimitError (naming ``resolution``): more than
@@ -167,11 +236,25 @@ def dense_check(robot: Robot, scene: Scene, traj: Trajectory, resolution: float)
     Q = traj(t)[0]
     out = np.flatnonzero(~robot.within_limits(Q))
     before = getattr(scene, "checks", 0)
-    hit = scene.first_collision(Q, resolution)
+    if spheres is not None and (segment_steps(Q, resolution) == 1).all():  # the samples are the whole check
+        hit, checked = _first_sample_hit(scene, Q, spheres.free_batch(Q)), n
+    else:
+        hit, checked = scene.first_collision(Q, resolution), 0
     if out.size and (hit is None or out[0] <= hit.segment):
         k = int(out[0])
         hit = PathHit(max(k - 1, 0), 1.0, Q[k].copy(), [("joint limits", "")])
-    return hit, getattr(scene, "checks", 0) - before
+    return hit, checked + getattr(scene, "checks", 0) - before
+
+
+def _first_sample_hit(scene: Scene, Q: np.ndarray, free: np.ndarray) -> PathHit | None:
+    """The PathHit of the first sample of Q [n x nq] that collides on the meshes (coal), checking only
+    those the spheres do not clear (``free`` [n]); as :meth:`~manip.collision.Scene.first_collision`
+    reports it (Q[0]: segment 0 at s = 0; Q[k]: segment k - 1 at s = 1), or None."""
+    for k in np.flatnonzero(~np.asarray(free, dtype=bool)).tolist():
+        if scene.in_collision(Q[k]):
+            q = Q[k].copy()
+            return PathHit(max(k - 1, 0), 1.0 if k else 0.0, q, scene.collisions(q))
+    return None
 
 
 def _hug(path: np.ndarray, W: np.ndarray, q_hit: np.ndarray, inserted: dict) -> np.ndarray:
@@ -201,4 +284,4 @@ def _nearest_corner(W: np.ndarray, q: np.ndarray) -> int:
     return int(np.argmin(d)) + 1
 
 
-__all__ = ["retime", "dense_check", "check_resolution", "MAX_REPAIRS"]
+__all__ = ["retime", "dense_check", "check_resolution", "grid_size", "sphere_checker", "MAX_REPAIRS", "CHECKERS"]

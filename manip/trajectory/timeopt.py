@@ -15,6 +15,7 @@ import time
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 from scipy.interpolate import CubicSpline
 
 from .._util import checks as _checks
@@ -36,6 +37,12 @@ def _toppra():
         raise MissingDependency("time_optimal needs toppra: pip install toppra", package="toppra") from None
 
     logging.getLogger("toppra").setLevel(logging.ERROR)  # its own setup_logging adds a handler per call
+    # every TOPPRA instance asks which optional solvers are installed (importlib's search of sys.path,
+    # ~1 ms), whatever solver it is given: asked once per process, the same answer
+    found = toppra.solverwrapper.available_solvers
+    toppra.solverwrapper.available_solvers = functools.wraps(found)(
+        functools.lru_cache(maxsize=2)(lambda output_msg=True: found(output_msg))
+    )
     return toppra
 
 
@@ -132,15 +139,16 @@ def time_optimal(
     geometric = _GeometricPath(traj, ta)
     grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
     scale = dict.fromkeys(limits, 1.0 - MARGIN)
+    dynamics = BatchDynamics(robot) if torque else None  # one batched RNEA for every solve and check
     for _ in range(4):  # verified against the true limits; one exceeded is tightened by its overshoot
-        result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()})
-        over = peak_ratios(robot, result, limits)
+        result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()}, dynamics)
+        over = peak_ratios(robot, result, limits, dynamics)
         if all(r <= 1.0 - _ROOM for r in over.values()):
             return result
         for k, r in over.items():
             if r > 1.0 - _ROOM:
                 scale[k] *= (1.0 - MARGIN) / r
-    return _slowed(robot, result, limits)
+    return _slowed(robot, result, limits, dynamics)
 
 
 #: the limits toppra is given are the true ones scaled by (1 - MARGIN): its gridpoints bound the
@@ -151,13 +159,13 @@ MARGIN = 5e-4
 _ROOM = 1e-5
 
 
-def _slowed(robot, traj: Trajectory, limits: dict) -> Trajectory:
+def _slowed(robot, traj: Trajectory, limits: dict, dynamics=None) -> Trajectory:
     """``traj`` run slower, q(t / k), by the least factor k found that brings every ratio to at most
     1 - _ROOM: qd scales by 1 / k, qdd by 1 / k^2, the torques' velocity and acceleration terms by 1 / k^2
     (gravity not at all; the torque limits hold at rest wherever toppra found a timing)."""
     k = 1.0
     for _ in range(40):
-        over = peak_ratios(robot, _stretched(traj, k), limits)
+        over = peak_ratios(robot, _stretched(traj, k), limits, dynamics)
         worst = max(over.values())
         if worst <= 1.0 - _ROOM:
             return _stretched(traj, k)
@@ -173,22 +181,15 @@ def _stretched(traj: Trajectory, k: float) -> Trajectory:
     return Trajectory(traj.breaks * k, c, name=traj.name, _checked=True)
 
 
-def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
+def _solve(ta, robot, geometric, grid, limits, dynamics=None) -> Trajectory:
     dc = ta.constraint.DiscretizationType.Interpolation  # constraints hold over each interval, not only at points
-    constraints = [ta.constraint.JointVelocityConstraint(limits["velocity"])]
+    constraints = [_constraint_classes(ta)[0](limits["velocity"])]
     if "acceleration" in limits:
         constraints.append(ta.constraint.JointAccelerationConstraint(limits["acceleration"], discretization_scheme=dc))
     if "torque" in limits:
-
-        def inv_dyn(q, qd, qdd):
-            return robot.inverse_dynamics(q, qd, qdd, friction=False)
-
-        n = robot.nv
-        constraints.append(
-            ta.constraint.JointTorqueConstraint(inv_dyn, limits["torque"], np.zeros(n), discretization_scheme=dc)
-        )
-    # "seidel" is what toppra picks itself for linear constraints (the first solver, always available);
-    # naming it skips its per-call search of sys.path for optional solvers
+        torque = _constraint_classes(ta)[1](limits["torque"], dynamics or BatchDynamics(robot), dc)
+        constraints.append(torque)
+    # "seidel" is what toppra picks itself for linear constraints (the first solver, always available)
     instance = ta.algorithm.TOPPRA(
         constraints, geometric, gridpoints=grid, solver_wrapper="seidel", parametrizer="ParametrizeConstAccel"
     )
@@ -207,21 +208,41 @@ def _solve(ta, robot, geometric, grid, limits) -> Trajectory:
     return compose(geometric._traj, out._ss, out._velocities, out._ts, out._us)
 
 
-def peak_ratios(robot: Robot, traj: Trajectory, limits: dict) -> dict[str, float]:
+def peak_ratios(robot: Robot, traj: Trajectory, limits: dict, dynamics: BatchDynamics | None = None) -> dict[str, float]:
     """The largest |value| / limit of each limited quantity ("velocity", "acceleration", "torque": the
     keys of ``limits``, each [n x 2] of (-limit, limit)), sampled in every piece of the piecewise
     polynomial on both sides of its breaks (where qdd jumps): 9 points a piece for qd and qdd, its ends
-    and middle for the torques (RNEA, friction excluded)."""
+    and middle for the torques (RNEA, friction excluded; ``dynamics``: a :class:`BatchDynamics` of
+    ``robot`` to reuse)."""
     Q, QD, QDD = _piece_points(traj, np.linspace(0.0, 1.0, 9))
     out = {"velocity": float((np.abs(QD) / limits["velocity"][:, 1]).max())}
     if "acceleration" in limits:
         out["acceleration"] = float((np.abs(QDD) / limits["acceleration"][:, 1]).max())
     if "torque" in limits:
-        rnea = functools.partial(robot.inverse_dynamics, friction=False)
         Q, QD, QDD = (x.reshape(-1, 9, x.shape[-1])[:, ::4].reshape(-1, x.shape[-1]) for x in (Q, QD, QDD))
-        tau = np.array([rnea(q, v, a) for q, v, a in zip(Q, QD, QDD)])
+        tau = (dynamics or BatchDynamics(robot))(Q, QD, QDD)
         out["torque"] = float((np.abs(tau) / limits["torque"][:, 1]).max())
     return out
+
+
+class BatchDynamics:
+    """``robot.inverse_dynamics(q, qd, qdd, friction=False)`` of many rows at once [N x nv]: Pinocchio's
+    RNEA over a batch in one C++ call (``rneaInParallel`` on one thread, the same arithmetic: equal to
+    the float), built from the robot's model as it is now. A batch with a non-finite torque is
+    evaluated row by row by the robot itself, whose error names the offending row's values."""
+
+    def __init__(self, robot: Robot):
+        self.robot, self.pool = robot, pin.ModelPool(robot.model, 1)
+
+    def __call__(self, Q: np.ndarray, QD: np.ndarray, QDD: np.ndarray) -> np.ndarray:
+        n, nv = len(Q), self.robot.model.nv
+        tau = np.zeros((nv, n), order="F")
+        if n:
+            pin.rneaInParallel(1, self.pool, *(np.asfortranarray(np.asarray(X, dtype=float).T) for X in (Q, QD, QDD)), tau)
+        if np.isfinite(tau).all():
+            return tau.T
+        rnea = functools.partial(self.robot.inverse_dynamics, friction=False)
+        return np.array([rnea(q, v, a) for q, v, a in zip(Q, QD, QDD)]).reshape(n, nv)
 
 
 def _piece_points(traj: Trajectory, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -238,6 +259,43 @@ def _piece_points(traj: Trajectory, fractions: np.ndarray) -> tuple[np.ndarray, 
     qd = ((Tm1 * p) @ c).reshape(-1, n)
     qdd = ((Tm2 * p * (p - 1)) @ c).reshape(-1, n)
     return q, qd, qdd
+
+
+_CONSTRAINT_CLASSES: list = []
+
+
+def _constraint_classes(ta) -> tuple[type, type]:
+    """(velocity, torque) constraints of toppra's own kinds, built without their per-instance string
+    formatting (a few ms per solve) and, for the torques, with the path's RNEA terms batched
+    (:class:`BatchDynamics`) instead of three Python calls per gridpoint; the same coefficients."""
+    if not _CONSTRAINT_CLASSES:
+        from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
+
+        class Velocity(ta.constraint.JointVelocityConstraint):
+            def __init__(self, vlim):  # vlim [n x 2] of (-limit, limit), finite and > 0 (_limit_vector)
+                ta.constraint.LinearConstraint.__init__(self)
+                self.vlim, self.dof, self._format_string = np.array(vlim, dtype=float), len(vlim), ""
+
+        class Torque(ta.constraint.JointTorqueConstraint):
+            def __init__(self, tau_lim, dynamics, scheme):
+                ta.constraint.LinearConstraint.__init__(self)
+                self.tau_lim, self.dynamics, self.dof = np.array(tau_lim, dtype=float), dynamics, len(tau_lim)
+                self.fs_coef, self.identical, self._format_string = np.zeros(self.dof), True, ""
+                self.set_discretization_type(scheme)
+
+            def compute_constraint_params(self, path, gridpoints):
+                # a(s) sdd + b(s) sd^2 + c(s) = tau (toppra's JointTorqueConstraint, no dry friction)
+                p, ps, pss = path(gridpoints, 0), path(gridpoints, 1), path(gridpoints, 2)
+                zero, n = np.zeros_like(p), self.dof
+                tau = self.dynamics(np.vstack([p, p, p]), np.vstack([zero, zero, ps]), np.vstack([zero, ps, pss]))
+                c, a, b = tau[: len(p)], tau[len(p) : 2 * len(p)], tau[2 * len(p) :]
+                F, g = np.vstack([np.eye(n), -np.eye(n)]), np.concatenate([self.tau_lim[:, 1], -self.tau_lim[:, 0]])
+                if self.discretization_type == ta.constraint.DiscretizationType.Collocation:
+                    return a - c, b - c, c, F, g, None, None
+                return canlinear_colloc_to_interpolate(a - c, b - c, c, F, g, None, None, gridpoints, identical=True)
+
+        _CONSTRAINT_CLASSES.extend([Velocity, Torque])
+    return _CONSTRAINT_CLASSES[0], _CONSTRAINT_CLASSES[1]
 
 
 _PATH_CLASS: list = []
@@ -296,4 +354,4 @@ def compose(path: Trajectory, ss: ArrayLike, vs: ArrayLike, ts: ArrayLike, us: A
     return Trajectory(ts, out, name="time-optimal")
 
 
-__all__ = ["time_optimal", "compose", "peak_ratios", "load_toppra", "Infeasible", "MARGIN"]
+__all__ = ["time_optimal", "compose", "peak_ratios", "load_toppra", "BatchDynamics", "Infeasible", "MARGIN"]
