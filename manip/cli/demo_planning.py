@@ -14,6 +14,7 @@ from ..errors import ManipError
 from ..planning.planner import plan
 from ..spatial import transform
 from ..viewer.viewer import Viewer
+from .plan import split, split_text
 
 
 def _poses(robot):
@@ -79,6 +80,8 @@ def run(robot, outs, quick: bool):
         "reason": res.reason,
         "planning_s": res.time_s,
         "retime_s": res.retime_s,
+        "split": split(res),
+        "checker": split(res)["checker"],
         "checks": res.checks,
         "dense_checks": res.dense_checks,
         "straight_path_collides": [list(p) for p in hit.pairs],
@@ -92,9 +95,9 @@ def run(robot, outs, quick: bool):
     lines.append(
         f"{res.planner}: {len(path)} waypoints after simplification, joint-space length "
         f"{res.path_length:.3f} {'rad' if not robot.prismatic.any() else '(rad and m)'} (straight {straight:.3f}); "
-        f"planning {1e3 * res.time_s:.0f} ms, "
         f"{res.checks} collision checks"
     )
+    lines.append(f"time: {split_text(res)}")
     lines.append(
         f"retimed time-optimally (toppra, velocity and torque limits): {traj.duration:.3f} s; dense "
         f"re-check of the timed trajectory: {res.dense_checks} configurations, all free"

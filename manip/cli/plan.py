@@ -82,6 +82,39 @@ def _number(token: str) -> bool:
     return True
 
 
+def split(res) -> dict:
+    """The plan's seconds by step: search, simplify, retime (toppra and the corner repairs), certify
+    (the dense re-check and the certificates), setup (first-use costs: toppra's import, numba's
+    compilation; never inside the others), and the checker the search used. Read with defaults where a
+    PlanResult carries no such field: an older result times search and simplification together
+    (``time_s`` as search_s, simplify_s None) and its certification inside ``retime_s`` (certify_s None)."""
+    certify_s = getattr(res, "certify_s", None)
+    return {
+        "search_s": float(getattr(res, "search_s", res.time_s)),
+        "simplify_s": None if getattr(res, "simplify_s", None) is None else float(res.simplify_s),
+        "retime_s": float(res.retime_s - (certify_s or 0.0)),
+        "certify_s": None if certify_s is None else float(certify_s),
+        "setup_s": float(res.setup_s),
+        "checker": str(getattr(res, "checker", "meshes")),
+    }
+
+
+def split_text(res) -> str:
+    """:func:`split` in words: "search 0.9 ms, simplify 0.3 ms, retime 3.1 ms, certify 2.0 ms (checker:
+    spheres)", the first-use setup apart when there was one."""
+    t = split(res)
+    certify = "in retime" if t["certify_s"] is None else f"{1e3 * t['certify_s']:.1f} ms"
+    search = (
+        f"search and simplify {1e3 * t['search_s']:.1f} ms"
+        if t["simplify_s"] is None
+        else f"search {1e3 * t['search_s']:.1f} ms, simplify {1e3 * t['simplify_s']:.1f} ms"
+    )
+    text = f"{search}, retime {1e3 * t['retime_s']:.1f} ms, certify {certify} (checker: {t['checker']})"
+    if t["setup_s"] >= 0.005:
+        text += f"; first use apart: {t['setup_s']:.2f} s (toppra's import, numba's compilation: once per process)"
+    return text
+
+
 def run(args) -> int:
     # a sub-command's imports: loaded when the command runs, not whenever the parser is built
     from ..collision import load_scene
@@ -141,11 +174,8 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         return 1
     traj, path = res.trajectory, res.path
     assert traj is not None and path is not None  # a successful plan has both
-    print(
-        f"  {len(path)} waypoints, path length {res.path_length:.3f}, planning {1e3 * res.time_s:.0f} ms, "
-        f"retiming and re-check {1e3 * res.retime_s:.0f} ms, {res.checks} collision checks"
-        + (f" (and {res.setup_s:.1f} s importing toppra, once per process)" if res.setup_s >= 0.05 else "")
-    )
+    print(f"  {len(path)} waypoints, path length {res.path_length:.3f}, {res.checks} collision checks")
+    print(f"  time: {split_text(res)}")
     print(
         f"  trajectory {traj.duration:.3f} s; dense re-check: {res.dense_checks} configurations, all free; "
         f"certified free between its samples by {res.certify_checks} clearance checks; "
@@ -166,6 +196,8 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         "planning_s": res.time_s,
         "retime_s": res.retime_s,
         "setup_s": res.setup_s,
+        "split": split(res),  # search, simplify, retime (toppra), certify [s]; setup apart; the checker
+        "checker": split(res)["checker"],
         "checks": res.checks,
         "dense_checks": res.dense_checks,
         "certify_checks": res.certify_checks,
