@@ -44,7 +44,7 @@ from ..trajectory.timeopt import load_toppra
 from . import ompl as _ompl
 from .certify import certify_path
 from .result import PlanResult, PlanStatus
-from .retime import check_resolution, dense_check
+from .retime import BatchDynamics, check_resolution, dense_check
 from .retime import retime as _retime
 
 if TYPE_CHECKING:
@@ -346,8 +346,6 @@ def _ratios(robot, traj, torque: bool) -> tuple[float, float]:
     if not torque:
         return v, float("nan")
     Q, QDD = traj.derivative(t, 0), traj.derivative(t, 2)
-    from ..trajectory.timeopt import BatchDynamics  # here: one local edit (the module's imports are the search's)
-
     tau = BatchDynamics(robot)(Q, QD, QDD)  # robot.inverse_dynamics(friction=False) of each row, in one call
     return v, float((np.abs(tau) / robot.effort_limit).max())
 

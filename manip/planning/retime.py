@@ -26,6 +26,7 @@ from ..collision.scene import PathHit, check_resolution, segment_steps
 from ..errors import ArgumentTypeError, ManipError, OptionError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
+from ..trajectory.timeopt import BatchDynamics
 from .certify import certify, certify_path
 
 if TYPE_CHECKING:
@@ -284,4 +285,13 @@ def _nearest_corner(W: np.ndarray, q: np.ndarray) -> int:
     return int(np.argmin(d)) + 1
 
 
-__all__ = ["retime", "dense_check", "check_resolution", "grid_size", "sphere_checker", "MAX_REPAIRS", "CHECKERS"]
+__all__ = [
+    "retime",
+    "BatchDynamics",
+    "dense_check",
+    "check_resolution",
+    "grid_size",
+    "sphere_checker",
+    "MAX_REPAIRS",
+    "CHECKERS",
+]

@@ -208,7 +208,9 @@ def _solve(ta, robot, geometric, grid, limits, dynamics=None) -> Trajectory:
     return compose(geometric._traj, out._ss, out._velocities, out._ts, out._us)
 
 
-def peak_ratios(robot: Robot, traj: Trajectory, limits: dict, dynamics: BatchDynamics | None = None) -> dict[str, float]:
+def peak_ratios(
+    robot: Robot, traj: Trajectory, limits: dict, dynamics: BatchDynamics | None = None
+) -> dict[str, float]:
     """The largest |value| / limit of each limited quantity ("velocity", "acceleration", "torque": the
     keys of ``limits``, each [n x 2] of (-limit, limit)), sampled in every piece of the piecewise
     polynomial on both sides of its breaks (where qdd jumps): 9 points a piece for qd and qdd, its ends
@@ -238,7 +240,8 @@ class BatchDynamics:
         n, nv = len(Q), self.robot.model.nv
         tau = np.zeros((nv, n), order="F")
         if n:
-            pin.rneaInParallel(1, self.pool, *(np.asfortranarray(np.asarray(X, dtype=float).T) for X in (Q, QD, QDD)), tau)
+            columns = (np.asfortranarray(np.asarray(X, dtype=float).T) for X in (Q, QD, QDD))
+            pin.rneaInParallel(1, self.pool, *columns, tau)
         if np.isfinite(tau).all():
             return tau.T
         rnea = functools.partial(self.robot.inverse_dynamics, friction=False)
