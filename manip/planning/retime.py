@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import time
+import weakref
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -81,7 +82,9 @@ def retime(
         "path_certificate" when the certificate found a collision: the polyline W's own certificate (a
         collision of W itself ends the repairs), "certify_s": seconds of the dense checks and the
         certificates (part of the call's time), "toppra_s": seconds of toppra's retimings, "gridpoints":
-        the last toppra grid's size, "checker": "spheres" or "meshes" (what the checks asked first)}.
+        the last toppra grid's size, "checker": "spheres" or "meshes" (what the checks asked first),
+        "setup_s": seconds of the sphere checker's first use (its build, numba's compilation), apart:
+        a caller timing the call subtracts them}.
 
     Raises:
         ArgumentError: a resolution out of range.  Infeasible: toppra found no timing under the
@@ -91,7 +94,7 @@ def retime(
     if not isinstance(checker, str) or checker not in CHECKERS:
         raise OptionError("checker", checker, CHECKERS)
     path = np.array(W, dtype=float)
-    spheres = sphere_checker(scene) if checker == "spheres" else None
+    spheres, setup_s = _warm(scene, robot) if checker == "spheres" else (None, 0.0)
     info: dict[str, Any] = {
         "repairs": 0,
         "segmentwise": False,
@@ -103,6 +106,7 @@ def retime(
         "toppra_s": 0.0,
         "checker": "meshes" if spheres is None else "spheres",
         "spheres": spheres,
+        "setup_s": setup_s,
     }
     if np.abs(path - path[0]).max() == 0:  # a zero-length plan (start = goal): held, checked as any other
         traj = hold(path[0])
@@ -143,6 +147,24 @@ def sphere_checker(scene):
         return make()
     except ManipError:
         return None
+
+
+_WARMED: weakref.WeakSet = weakref.WeakSet()  # the sphere checkers whose first use was timed apart
+
+
+def _warm(scene, robot) -> tuple[Any, float]:
+    """(the scene's sphere checker or None, the seconds of its first use: building it (the sphere fit
+    or its cache) and the first batch calls (numba's compilation or its on-disk cache); 0.0 for a
+    checker used before). The first use is reported apart (info["setup_s"]), never as retiming."""
+    t0 = time.perf_counter()
+    spheres = sphere_checker(scene)
+    if spheres is None or spheres in _WARMED:
+        return spheres, 0.0
+    q = np.asarray(robot.home() if hasattr(robot, "home") else robot.neutral(), dtype=float)[None, :]
+    spheres.free_batch(q)
+    spheres.clearance_batch(q)
+    _WARMED.add(spheres)
+    return spheres, time.perf_counter() - t0
 
 
 def _timed(info: dict, robot, path: np.ndarray, torque: bool, acc, gridpoints: int) -> Trajectory:
