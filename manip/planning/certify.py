@@ -269,6 +269,8 @@ def sphere_cover(scene: Scene, traj: Trajectory, clearance, rates) -> tuple[list
         if not fill or n >= MAX_SPHERE_SAMPLES:
             break
         u = np.concatenate([a + (b - a) * (np.arange(k) + 0.5) / k for a, b, k in _counts(fill)])
+    if total <= 0.0:  # no motion (1) at all: one configuration, certified only if it is clear
+        return ([] if (r > 0).all() else [(0.0, float(times[-1]))]), n
     return [(float(_time_of(a, C, times)), float(_time_of(b, C, times))) for a, b, _ in _gaps(U, r, total)], n
 
 

@@ -169,3 +169,16 @@ def test_batched_inverse_dynamics_is_the_robots():
     V[5, 2] = np.nan
     with pytest.raises(ShapeError):
         BatchDynamics(robot)(Q, V, A)
+
+
+def test_a_motionless_trajectory_is_certified_only_where_it_is_clear():
+    from manip.planning.retime import hold
+
+    arm = Robot.load("planar2")
+    s = _sheet(arm, -0.4)  # at x = 1.0 m: the arm at q = 0 passes through it
+    inside, outside = hold(np.array([0.0, 0.0])), hold(np.array([2.0, 0.0]))
+    assert s.in_collision(inside(0.0)[0]) and not s.in_collision(outside(0.0)[0])
+    for name, bound in _bounds(s).items():
+        bad, good = certify(s, inside, clearance=bound), certify(s, outside, clearance=bound)
+        assert not bad.certified and bad.collides, name
+        assert good.certified, name
