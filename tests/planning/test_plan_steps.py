@@ -14,7 +14,7 @@ import manip.planning.planner as planner_module
 from manip import Robot
 from manip.collision import Scene
 from manip.collision.scene import PathHit
-from manip.errors import ArgumentError, OptionError, ShapeError, SizeLimitError
+from manip.errors import ArgumentError, OptionError, RobotError, ShapeError, SizeLimitError
 from manip.limits import MAX_PATH_CHECKS
 from manip.planning import PlanResult, PlanStatus, acceleration_limits, dense_check, plan
 from manip.planning.certify import certify
@@ -54,6 +54,9 @@ class _Free(Scene):
 
     def first_collision(self, P, resolution=None):
         return PathHit(0, 0.5, np.array(P[0], dtype=float), [("link2", "box")]) if self.hit_if(P) else None
+
+    def sphere_checker(self):  # no sphere checker before the rule: the dense check asks first_collision
+        raise RobotError("_Free: a stand-in scene has no sphere checker")
 
 
 def test_success_and_the_end_checks(wall):
