@@ -156,8 +156,9 @@ def plan(
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
     try:
         traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc)
-        t0 += info["setup_s"]  # the sphere checker's first use (build, compilation) is setup, not retiming
-        run.fields["setup_s"] = run.fields.get("setup_s", 0.0) + info["setup_s"]
+        first_use = float(info.get("setup_s", 0.0))  # the sphere checker's build and compilation: setup
+        t0 += first_use
+        run.fields["setup_s"] = run.fields.get("setup_s", 0.0) + first_use
     except ManipError as exc:  # toppra found no timing (Infeasible), or a dense check over its cap
         return run.result(PlanStatus.RETIME_FAILED, f"retiming: {exc}", path=P, retime_s=time.perf_counter() - t0)
     path_cert = info.get("path_certificate")
