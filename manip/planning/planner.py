@@ -44,7 +44,7 @@ from ..trajectory.timeopt import load_toppra
 from . import ompl as _ompl
 from .certify import certify_path
 from .result import PlanResult, PlanStatus
-from .retime import check_resolution, dense_check
+from .retime import BatchDynamics, check_resolution, dense_check
 from .retime import retime as _retime
 
 if TYPE_CHECKING:
@@ -156,6 +156,9 @@ def plan(
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
     try:
         traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc)
+        first_use = float(info.get("setup_s", 0.0))  # the sphere checker's build and compilation: setup
+        t0 += first_use
+        run.fields["setup_s"] = run.fields.get("setup_s", 0.0) + first_use
     except ManipError as exc:  # toppra found no timing (Infeasible), or a dense check over its cap
         return run.result(PlanStatus.RETIME_FAILED, f"retiming: {exc}", path=P, retime_s=time.perf_counter() - t0)
     path_cert = info.get("path_certificate")
@@ -346,7 +349,7 @@ def _ratios(robot, traj, torque: bool) -> tuple[float, float]:
     if not torque:
         return v, float("nan")
     Q, QDD = traj.derivative(t, 0), traj.derivative(t, 2)
-    tau = np.array([robot.inverse_dynamics(q, qd, qdd, friction=False) for q, qd, qdd in zip(Q, QD, QDD)])
+    tau = BatchDynamics(robot)(Q, QD, QDD)  # robot.inverse_dynamics(friction=False) of each row, in one call
     return v, float((np.abs(tau) / robot.effort_limit).max())
 
 
