@@ -22,7 +22,7 @@ Both verify every result by Pinocchio's FK per target (independent of the solver
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -33,7 +33,7 @@ from ..._util import checks as _checks
 from ..._util.blas import single_threaded
 from ..._util.types import ArrayLike
 from ...distributed import runner as _parallel
-from ...errors import ArgumentError
+from ...errors import ArgumentError, SceneError
 from ...kinematics import legacy_task
 from ..targets import as_poses, check_targets
 from . import view as _view
@@ -56,6 +56,8 @@ KERNEL_CHUNK = 2048  # targets per kernel call
 #: and unreachable targets (the map also computes each solution's manipulability;
 #: manip.distributed.CHUNK_SECONDS)
 CHUNK_TARGETS = 32768
+#: what ``scene.sphere_checker()`` raises for a robot the sphere checker cannot express (then coal alone)
+SPHERELESS = (SceneError,)
 
 
 @dataclass(frozen=True)
@@ -187,13 +189,14 @@ def _here(robot, Ts, q0=None, frame=None, scene=None, options=None, seed=0, bar=
     fid = robot.frame_id(frame)
     problem, Q = _problem(robot, frame, (R_t, p_t, gap), q0, lo, hi, opts)
     stacked = _stacked_chain(robot, fid, lo, hi)
+    run = None
     if stacked is not None and kernel:
-        Q, total = _solve_compiled(stacked, Q, problem, seed, bar)
+        Q, total, run = _solve_compiled(stacked, Q, problem, seed, bar)
     else:
         Q, total = solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame)
     pos, rot, inside = _verify_all(robot, Q, fid, problem, opts.rows)
     result = BatchIKResult(Q, (pos <= opts.tol) & (rot <= opts.rot_tol) & inside, pos, rot, total)
-    return result if scene is None else _free_of_collisions(robot, result, Ts, problem, frame, seed, scene)
+    return result if scene is None else _free_of_collisions(robot, result, Ts, problem, frame, seed, scene, fid, run)
 
 
 def _problem(robot, frame, goal, q0, lo, hi, opts) -> tuple[BatchProblem, np.ndarray]:
@@ -214,12 +217,19 @@ def _problem(robot, frame, goal, q0, lo, hi, opts) -> tuple[BatchProblem, np.nda
     return BatchProblem(R_t, p_t, gap, lo, hi, turns, lib, n_seeds, opts), Q
 
 
-def _free_of_collisions(robot, result: BatchIKResult, Ts, problem: BatchProblem, frame, seed, scene) -> BatchIKResult:
-    """``result`` with each solution found in collision solved again by :func:`solve` with the scene
-    (seed + i for target i, the target Ts[i] as given): collision-free, or no success."""
+def _free_of_collisions(robot, result: BatchIKResult, Ts, problem: BatchProblem, frame, seed, scene, fid, run):
+    """``result`` with each solution found in collision solved again: collision-free, or no success.
+    On the kernel's path (``run``, a :class:`_Compiled`) by the target's further attempts in the
+    kernel (:func:`_retry_compiled`: the same budget of ``restarts`` attempts per target as without a
+    scene, every converged one verified and checked); on the numpy path, and for a kernel solution
+    that failed the verification, by :func:`solve` with the scene (seed + i for target i, the target
+    Ts[i] as given). Collision checks go to the scene's sphere checker first (:func:`_in_collision`)."""
     Q, success = result.q.copy(), result.success.copy()
     pos, rot, total = result.position_error.copy(), result.rotation_error.copy(), result.iterations.copy()
-    for i in np.flatnonzero(success & scene.in_collision_batch(Q)):  # found, but in collision: solve again
+    again = np.flatnonzero(success)[_in_collision(scene, Q[success])]  # found, but in collision
+    if run is not None and again.size:
+        again = _retry_compiled(robot, run, fid, problem, scene, again, (Q, success, pos, rot, total))
+    for i in again:  # solve again, one by one
         seed_i = None if seed is None else seed + int(i)
         res = solve(robot, Ts[i], frame=frame, options=problem.options, seed=seed_i, scene=scene)
         Q[i], success[i], pos[i], rot[i] = res.q, res.success, res.position_error, res.rotation_error
@@ -227,86 +237,146 @@ def _free_of_collisions(robot, result: BatchIKResult, Ts, problem: BatchProblem,
     return BatchIKResult(Q, success, pos, rot, total)
 
 
+def _retry_compiled(robot, run, fid, problem: BatchProblem, scene, left, out) -> np.ndarray:
+    """The targets ``left`` (solved, in collision) by their further attempts in the compiled kernel,
+    round after round: each round runs every such target from the attempt after the one that
+    converged to the next converged one, verifies it (:func:`_verify_all`) and checks it for
+    collisions; a target out of attempts, or whose further attempts do not converge, is no success
+    (:func:`solve` with the scene would spend another ``restarts`` attempts on it: tens of ms each,
+    for targets it rarely solves). ``out`` = (Q, success, pos, rot, iterations), written in place.
+    Returns the targets left for :func:`solve`: a converged attempt that failed the verification."""
+    Q, success, pos, rot, total = out
+    restarts, fallback = problem.options.restarts, []
+    run.rank(left)
+    while left.size:
+        success[left] = False
+        nxt = run.attempts[left] + 1
+        left, nxt = left[nxt <= restarts], nxt[nxt <= restarts]  # the others: out of attempts
+        for a in np.unique(nxt):
+            run.attempt(left[nxt == a], int(a), restarts)
+        Q[left], total[left] = run.Q[left], run.iterations[left]
+        left = left[run.attempts[left] >= 0]  # the others: no further attempt converged
+        p, r, inside = _verify_all(robot, Q[left], fid, _subset(problem, left), problem.options.rows)
+        pos[left], rot[left] = p, r
+        ok = (p <= problem.options.tol) & (r <= problem.options.rot_tol) & inside
+        fallback.append(left[~ok])
+        left = left[ok]
+        colliding = _in_collision(scene, Q[left])
+        success[left[~colliding]] = True
+        left = left[colliding]
+    return np.sort(np.concatenate(fallback)) if fallback else np.zeros(0, dtype=np.int64)
+
+
+def _subset(problem: BatchProblem, rows: np.ndarray) -> BatchProblem:
+    """``problem`` for its targets ``rows`` alone."""
+    return replace(problem, R_t=problem.R_t[rows], p_t=problem.p_t[rows], gap=problem.gap[rows])
+
+
+def _in_collision(scene, Q) -> np.ndarray:
+    """[N] bool: Q's rows in collision with ``scene``, as :meth:`~manip.collision.Scene.in_collision_batch`
+    finds them; the rows the scene's sphere checker calls free (conservative: free on the meshes too)
+    are not checked on the meshes again, the others are (coal). The checker is the scene's own
+    (``scene.sphere_checker()``: this layer does not import manip.collision); a scene without one, or
+    whose robot the checker cannot express, is checked on the meshes alone."""
+    out = np.zeros(len(Q), dtype=bool)
+    if not len(Q):
+        return out
+    checker = _sphere_checker(scene)
+    rest = np.arange(len(Q)) if checker is None else np.flatnonzero(~checker.free_batch(Q))
+    if rest.size:
+        out[rest] = scene.in_collision_batch(Q[rest])
+    return out
+
+
+def _sphere_checker(scene) -> Any:
+    """The scene's sphere checker, or None when it has none for its robot."""
+    make = getattr(scene, "sphere_checker", None)
+    if make is None:
+        return None
+    try:
+        return make()
+    except SPHERELESS:
+        return None
+
+
+class _Compiled:
+    """The compiled kernel's state for one chunk's targets (:func:`_solve_compiled`): the problem in
+    the kernel's flat arrays, and per target Q, best |e|^2, iterations, attempts (the attempt that
+    converged, -1: none), the random restarts' seeds and the library order."""
+
+    def __init__(self, stacked, Q0, problem: BatchProblem, seed):
+        R_t, p_t, lo, hi, turns, lib = problem.R_t, problem.p_t, problem.lo, problem.hi, problem.turns, problem.lib
+        self.problem = problem
+        N, nq = Q0.shape
+        self.Q0 = np.ascontiguousarray(Q0, dtype=float)
+        self.Q, self.best = self.Q0.copy(), np.full(N, np.inf)
+        self.iterations, self.attempts = np.zeros(N, dtype=np.int64), np.full(N, -1, dtype=np.int64)
+        self.seeds = np.random.default_rng(seed).integers(0, 2**31, size=N)  # the random restarts of target i
+        self.order = np.zeros((N, problem.n_seeds), dtype=np.int64)
+        self.ranked = np.zeros(N, dtype=bool)  # the library ranked for target i (order[i])
+        self.library = np.zeros((1, nq)) if lib is None else lib[0]
+        lm = (STALL_PERIOD, float(STALL_RATIO), float(NEAR), float(DAMPING))  # the scalar solver's constants
+        rows, max_iter = problem.options.rows, problem.options.max_iter
+        no_turns = np.zeros(nq, dtype=bool)
+        self.targets = (R_t, p_t)
+        self.constants = (np.asarray(rows, dtype=np.int64), *stacked.arrays, lo, hi)
+        self.constants += (no_turns if turns is None else turns, problem.stop, max_iter, lm)
+
+    def rank(self, sub: np.ndarray) -> None:
+        """The library ranked for the targets ``sub`` not ranked yet (as nearest_seeds does)."""
+        lib = self.problem.lib
+        sub = sub[~self.ranked[sub]]
+        if lib is None or not sub.size:
+            return
+        R_t, p_t = self.targets
+        ranked = np.empty((sub.size, min(self.problem.n_seeds, len(lib[0]))), dtype=np.int64)
+        _kernel().nearest(seed_matrix(lib), seed_features(R_t[sub], p_t[sub], self.problem.options.uses_rotation), ranked)
+        self.order[sub, : ranked.shape[1]] = ranked
+        self.ranked[sub] = True
+
+    def attempt(self, sub: np.ndarray, first: int, last: int) -> None:
+        """Attempts first..last of the targets ``sub`` (a converged attempt before forgotten), in chunks
+        of KERNEL_CHUNK; the first converged attempt of each stops (Q keeps the least error's
+        configuration of every attempt so far when none converges)."""
+        self.attempts[sub] = -1
+        R_t, p_t = self.targets
+        for a, b in _parallel.chunk_bounds(sub.size, KERNEL_CHUNK):
+            s = sub[a:b]
+            Q_s, best_s, it_s, at_s = self.Q[s], self.best[s], self.iterations[s], self.attempts[s]
+            _kernel().solve_all(
+                R_t[s], p_t[s], self.Q0[s], self.library, self.order[s], *self.constants,
+                first, last, self.problem.n_seeds, self.seeds[s], Q_s, best_s, it_s, at_s,
+            )  # fmt: skip
+            self.Q[s], self.best[s], self.iterations[s], self.attempts[s] = Q_s, best_s, it_s, at_s
+
+
+def _kernel():
+    """manip.ik.numerical.kernel: numba, imported (and its machine code loaded) on the first large batch."""
+    from . import kernel
+
+    return kernel
+
+
 def _solve_compiled(stacked, Q0, problem, seed, bar):
     """The same LM, one target at a time in the compiled kernel (:mod:`.kernel`), in chunks of
     KERNEL_CHUNK targets (the bar advances, and Ctrl-C is seen, between chunks): first every target's
     first attempt, then the library ranking (nearest_seeds) and the further attempts for those that
-    did not converge. Returns (Q [N x nq], iterations [N])."""
-    # One function of 70-odd lines on purpose: it marshals the problem into the kernel's flat arrays
-    # once and runs the two passes (first attempts, then further seeds) over the same arrays.
-    from . import kernel as _kernel  # numba: imported (and its machine code loaded) on the first large batch
-
-    R_t, p_t, lo, hi, turns, lib = problem.R_t, problem.p_t, problem.lo, problem.hi, problem.turns, problem.lib
-    n_seeds = problem.n_seeds
-    rows, max_iter, restarts = problem.options.rows, problem.options.max_iter, problem.options.restarts
-    N, nq = Q0.shape
-    Q0 = np.ascontiguousarray(Q0, dtype=float)
-    Q, best = Q0.copy(), np.full(N, np.inf)
-    iterations, attempts = np.zeros(N, dtype=np.int64), np.full(N, -1, dtype=np.int64)
-    seeds = np.random.default_rng(seed).integers(0, 2**31, size=N)  # the random restarts of target i
-    order = np.zeros((N, n_seeds), dtype=np.int64)
-    library = np.zeros((1, nq)) if lib is None else lib[0]
-    lm = (STALL_PERIOD, float(STALL_RATIO), float(NEAR), float(DAMPING))  # the scalar solver's constants
-    constants = (
-        np.asarray(rows, dtype=np.int64),
-        *stacked.arrays,
-        lo,
-        hi,
-        np.zeros(nq, dtype=bool) if turns is None else turns,
-        problem.stop,
-        max_iter,
-        lm,
-    )
+    did not converge. Returns (Q [N x nq], iterations [N], the :class:`_Compiled` state)."""
+    run = _Compiled(stacked, Q0, problem, seed)
+    N = len(Q0)
     for a, b in _parallel.chunk_bounds(N, KERNEL_CHUNK):
-        sl = slice(a, b)
-        _kernel.solve_all(
-            R_t[sl],
-            p_t[sl],
-            Q0[sl],
-            library,
-            order[sl],
-            *constants,
-            0,
-            0,
-            n_seeds,
-            seeds[sl],
-            Q[sl],
-            best[sl],
-            iterations[sl],
-            attempts[sl],
-        )
-        bar.update(int((attempts[sl] >= 0).sum()))
-    left = np.flatnonzero(attempts < 0)
+        run.attempt(np.arange(a, b), 0, 0)
+        bar.update(int((run.attempts[a:b] >= 0).sum()))
+    left = np.flatnonzero(run.attempts < 0)
+    restarts = problem.options.restarts
     if restarts and left.size:
-        if lib is not None:  # the library ranked for these targets (as nearest_seeds does)
-            ranked = np.empty((left.size, min(n_seeds, len(lib[0]))), dtype=np.int64)
-            features = seed_features(R_t[left], p_t[left], problem.options.uses_rotation)
-            _kernel.nearest(seed_matrix(lib), features, ranked)
-            order[left, : ranked.shape[1]] = ranked
+        run.rank(left)
         for a, b in _parallel.chunk_bounds(left.size, KERNEL_CHUNK):
-            sub = left[a:b]
-            Q_s, best_s, it_s, at_s = Q[sub], best[sub], iterations[sub], attempts[sub]
-            _kernel.solve_all(
-                R_t[sub],
-                p_t[sub],
-                Q0[sub],
-                library,
-                order[sub],
-                *constants,
-                1,
-                restarts,
-                n_seeds,
-                seeds[sub],
-                Q_s,
-                best_s,
-                it_s,
-                at_s,
-            )
-            Q[sub], best[sub], iterations[sub], attempts[sub] = Q_s, best_s, it_s, at_s
-            bar.update(sub.size)
+            run.attempt(left[a:b], 1, restarts)
+            bar.update(b - a)
     else:
         bar.update(left.size)
-    return Q, iterations
+    return run.Q.copy(), run.iterations.copy(), run
 
 
 def _stacked_chain(robot, fid, lo, hi):

@@ -193,6 +193,21 @@ class _SceneOfView:
     def in_collision_batch(self, X) -> np.ndarray:
         return np.array([self.in_collision(x) for x in X], dtype=bool)
 
+    def sphere_checker(self) -> Any:
+        """The scene's sphere checker seen from the view (only ``free_batch``), or None without one."""
+        make = getattr(self.scene, "sphere_checker", None)
+        return None if make is None else _CheckerOfView(make(), self.view, self.reference)
+
+
+class _CheckerOfView:
+    """A scene's sphere checker seen from a ChainView: the view's configurations checked as the robot's."""
+
+    def __init__(self, checker, view, reference):
+        self.checker, self.view, self.reference = checker, view, reference
+
+    def free_batch(self, X) -> np.ndarray:
+        return self.checker.free_batch(np.array([self.view.embed(x, self.reference) for x in X]))
+
 
 def checked_scene(scene: Any, robot: Robot) -> Any:
     """The ``scene`` argument of solve and solve_batch: None, a Scene of ``robot`` (checks.scene), or
