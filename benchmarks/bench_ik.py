@@ -1,11 +1,13 @@
 """IK benchmark (issue: inverse kinematics): verified success and speed on 10,000 random reachable
 targets (FK of random configurations within the limits) for the Puma 560, UR5 and Panda.
 
-    python benchmarks/bench_ik.py [--n 10000]
+    python benchmarks/bench_ik.py [--n 10000] [--only scene]
 
 Targets: verified success >= 99.9% (1e-9 m, 1e-9 rad, inside limits); single-target median
 <= 0.15 ms; batch >= 50,000 targets/s on one core (the median of three whole batches, through the
-compiled kernel); ik.analytic's eight PUMA 560 solutions <= 150 us. When
+compiled kernel); ik.analytic's eight PUMA 560 solutions <= 150 us; collision-free batch IK
+(``solve_batch(..., scene=)``, the Panda among benchmarks/bench_planning.py's boxes) >= 30,000
+verified, collision-free targets/s (issue 28; ``--only scene`` runs that row alone). When
 roboticstoolbox-python is importable, its ik_LM runs on the same Puma targets and is verified by
 the same check.
 """
@@ -19,9 +21,69 @@ import numpy as np
 from _harness import print_rows, timeit, toolbox, write
 
 from manip import Robot, ik
+from manip.ik.numerical import batch as _batch
 
 
-def run(n: int = 10000) -> list[dict]:
+def scene_row(n: int = 10000) -> dict:
+    """``ik.solve_batch(..., scene=)`` on the Panda among the planning benchmark's boxes: n targets, the
+    poses of random collision-free configurations (fingers included), the median of three whole
+    batches. Outside the timing: the sphere checker's first use (built, compiled or loaded from the
+    cache), a warm-up batch, and the check of every success on plain Pinocchio + coal (reaches its
+    target within 1e-9, inside the limits, collision-free with contact-enabled requests). Beside it,
+    the same batch with the sphere checker switched off (coal alone)."""
+    from bench_planning import scene
+
+    from tests.support.meshref import MeshReference
+
+    s = scene()
+    robot, rng = s.robot, np.random.default_rng(2028)
+    Q = robot.random_q(rng, 2 * n)
+    Q = Q[~MeshReference(s).colliding(Q)][:n]
+    Ts = np.array([robot.fk(q) for q in Q])
+    t0 = time.perf_counter()
+    checker = _batch._sphere_checker(s)
+    first_use = time.perf_counter() - t0
+    if checker is not None:
+        checker.free_batch(Q[:64])
+    ik.solve_batch(robot, Ts[:2000], scene=s, progress=False)  # the kernels loaded, the seed library built
+    row = {"name": f"ik.solve_batch(scene=) panda + 2 boxes, {n} collision-free targets"}
+    for label, off in (("spheres", False), ("coal_only", True)):
+        runs, make = [], _batch._sphere_checker
+        if off:
+            _batch._sphere_checker = lambda scene: None
+        try:
+            for _ in range(3):
+                t0 = time.perf_counter()
+                b = ik.solve_batch(robot, Ts, scene=s, progress=False)
+                runs.append(time.perf_counter() - t0)
+        finally:
+            _batch._sphere_checker = make
+        ok = _verified_free(s, b, Ts)
+        row[f"{label}_targets_per_s"] = round(n / float(np.median(runs)))
+        row[f"{label}_verified_free_per_s"] = round(int(ok.sum()) / float(np.median(runs)))
+        row[f"{label}_success"] = round(float(ok.mean()), 5)
+        assert ok.sum() == b.success.sum(), "a success in collision or off its target"
+    row["checker"] = "spheres" if checker is not None else "none (coal only)"
+    row["checker_first_use_s"] = round(first_use, 3)
+    return row
+
+
+def _verified_free(s, b, Ts) -> np.ndarray:
+    """[N] bool: b's successes that reach their targets (1e-9 m, 1e-9 rad, inside the limits) and are
+    free on plain Pinocchio + coal."""
+    from tests.support.meshref import MeshReference
+
+    ok = b.success.copy()
+    for i in np.flatnonzero(ok):
+        pos, rot, inside = ik.verify(s.robot, b.q[i], Ts[i])
+        ok[i] = pos <= 1e-9 and rot <= 1e-9 and inside
+    ok[ok] = ~MeshReference(s).colliding(b.q[ok])
+    return ok
+
+
+def run(n: int = 10000, only: str | None = None) -> list[dict]:
+    if only == "scene":
+        return [scene_row(n)]
     rows = []
     for name in ("puma560", "ur5", "panda"):
         robot = Robot.load(name)
@@ -72,6 +134,7 @@ def run(n: int = 10000) -> list[dict]:
             "solutions_per_target": round(float(batch.count(within_limits=False).mean()), 3),
         }
     )
+    rows.append(scene_row(n))
     rtb = toolbox()
     if rtb is not None:
         rows.append(_toolbox_row(rtb, puma, min(n, 2000)))
@@ -107,6 +170,8 @@ def _toolbox_row(rtb, puma, n):
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=10000)
-    rows = run(parser.parse_args().n)
+    parser.add_argument("--only", choices=["scene"], default=None, help="run the collision-free batch IK row alone")
+    args = parser.parse_args()
+    rows = run(args.n, args.only)
     print_rows("IK", rows)
-    print(f"wrote {write('ik', rows)}")
+    print(f"wrote {write('ik' if args.only is None else 'ik_' + args.only, rows)}")

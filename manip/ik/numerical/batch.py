@@ -33,7 +33,7 @@ from ..._util import checks as _checks
 from ..._util.blas import single_threaded
 from ..._util.types import ArrayLike
 from ...distributed import runner as _parallel
-from ...errors import ArgumentError, SceneError
+from ...errors import ArgumentError, RobotError
 from ...kinematics import legacy_task
 from ..targets import as_poses, check_targets
 from . import view as _view
@@ -57,7 +57,7 @@ KERNEL_CHUNK = 2048  # targets per kernel call
 #: manip.distributed.CHUNK_SECONDS)
 CHUNK_TARGETS = 32768
 #: what ``scene.sphere_checker()`` raises for a robot the sphere checker cannot express (then coal alone)
-SPHERELESS = (SceneError,)
+SPHERELESS = (RobotError,)
 
 
 @dataclass(frozen=True)
