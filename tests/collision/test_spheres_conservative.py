@@ -132,25 +132,30 @@ def test_sphere_free_is_mesh_free(scenes, name):
     assert free.any()
 
 
-@pytest.mark.parametrize("name", ROBOTS)
-def test_motion_free_is_free_between(scenes, name):
-    """Random short segments from sphere-free configurations (0.02-0.5 rad or m in the joint that moves
-    most): every segment motion_free certifies is free at every sample 1e-3 apart on the meshes."""
-    s = scenes[name]
-    robot, rng = s.robot, np.random.default_rng(2029)
-    checker, ref = s.sphere_checker(), MeshReference(s)
-    certified = tried = 0
-    while certified < N_SEGMENTS and tried < 40 * N_SEGMENTS:
-        tried += 1
+def _certified_segments(s: Scene, rng) -> list:
+    """Up to N_SEGMENTS (qa, qb) from sphere-free configurations qa, 0.02-0.5 rad (or m) in the joint
+    that moves most, that the sphere checker's motion_free certifies."""
+    robot, checker, out = s.robot, s.sphere_checker(), []
+    for _ in range(40 * N_SEGMENTS):
         qa = robot.random_q(rng)
         if not checker.free(qa):
             continue
         d = rng.normal(size=robot.nq)
         qb = np.clip(qa + d * rng.uniform(0.02, 0.5) / np.abs(d).max(), robot.lower, robot.upper)
-        if not checker.motion_free(qa, qb):
-            continue
-        certified += 1
-        assert not within(120, lambda: ref.motion_colliding(qa, qb)), (
-            f"{name}: motion_free certified a colliding segment {qa.tolist()} -> {qb.tolist()}"
-        )
-    assert certified >= N_SEGMENTS // 2, (name, certified, tried)
+        if checker.motion_free(qa, qb):
+            out.append((qa, qb))
+            if len(out) == N_SEGMENTS:
+                break
+    return out
+
+
+@pytest.mark.parametrize("name", ROBOTS)
+def test_motion_free_is_free_between(scenes, name):
+    """Every segment motion_free certifies (random, short, from sphere-free configurations) is free at
+    every sample 1e-3 rad (or m) apart on the meshes."""
+    s = scenes[name]
+    segments = within(600, lambda: _certified_segments(s, np.random.default_rng(2029)))
+    assert len(segments) >= N_SEGMENTS // 2, (name, len(segments))
+    ref = MeshReference(s)
+    hit = within(600, lambda: [k for k, (qa, qb) in enumerate(segments) if ref.motion_colliding(qa, qb)])
+    assert not hit, f"{name}: motion_free certified {len(hit)} colliding segments, e.g. {segments[hit[0]]}"

@@ -330,7 +330,8 @@ class _Compiled:
             return
         R_t, p_t = self.targets
         ranked = np.empty((sub.size, min(self.problem.n_seeds, len(lib[0]))), dtype=np.int64)
-        _kernel().nearest(seed_matrix(lib), seed_features(R_t[sub], p_t[sub], self.problem.options.uses_rotation), ranked)
+        features = seed_features(R_t[sub], p_t[sub], self.problem.options.uses_rotation)
+        _kernel().nearest(seed_matrix(lib), features, ranked)
         self.order[sub, : ranked.shape[1]] = ranked
         self.ranked[sub] = True
 
