@@ -119,8 +119,11 @@ def solve_batch(
     Args:
         q0: a common initial guess [nq], one per target [N x nq], or None (nearest library poses).
         progress: a tqdm progress bar (None: shown for N >= 2000 on a terminal).
-        scene: a :class:`~manip.collision.Scene`: solutions in collision are solved again one by one
-            (:func:`~manip.ik.solve` with the scene, further restarts) and are no success if they stay so.
+        scene: a :class:`~manip.collision.Scene`: each solution is checked on the scene's sphere checker
+            (conservative: free there is free on the meshes), and on the meshes (coal) where the spheres
+            do not clear it; solutions in collision are solved again -- on the compiled kernel's path by
+            the target's further attempts (``restarts`` in all, as without a scene), on the numpy path
+            one by one (:func:`~manip.ik.solve` with the scene) -- and are no success if they stay so.
         client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the chunks run on the
             cluster's workers; None: here.
         chunk_targets: targets per chunk (default :data:`CHUNK_TARGETS`, about half a second of work).
