@@ -24,6 +24,7 @@ from tests.support.guard import within
 from tests.support.meshref import MeshReference
 
 N_CONFIGURATIONS = 100_000
+N_RATE = 20_000  # configurations whose sphere-colliding ones are checked too (the false-positive rate)
 N_SEGMENTS = 150  # certified segments per robot, each checked every 1e-3 rad (or m)
 BOXES = [  # benchmarks/bench_planning.py's BOXES
     ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
@@ -119,17 +120,22 @@ def test_the_reference_agrees_with_the_scene(scenes):
 @pytest.mark.parametrize("name", ROBOTS)
 def test_sphere_free_is_mesh_free(scenes, name):
     """100,000 random configurations: none the spheres call free collides on the meshes (self pairs
-    included); the false-positive rate (sphere-colliding, mesh-free) is printed."""
+    included). The false-positive rate (sphere-colliding but mesh-free) is estimated on the first
+    N_RATE of them and printed; the test fails if the spheres call nothing free (a vacuous pass)."""
     s = scenes[name]
     Q = s.robot.random_q(np.random.default_rng(2028), N_CONFIGURATIONS)
     free = within(600, lambda: s.sphere_checker().free_batch(Q))
-    colliding = within(600, lambda: MeshReference(s).colliding(Q))
+    ref = MeshReference(s)
+    looked = free.copy()
+    looked[:N_RATE] = True  # every sphere-free one, and all of the first N_RATE for the rate
+    colliding = np.zeros(len(Q), dtype=bool)
+    colliding[looked] = within(600, lambda: ref.colliding(Q[looked]))
     bad = np.flatnonzero(free & colliding)
     assert not bad.size, f"{name}: {bad.size} sphere-free but mesh-colliding, e.g. q = {Q[bad[0]].tolist()}"
-    mesh_free = ~colliding
-    rate = float((~free & mesh_free).sum() / max(1, mesh_free.sum()))
+    mesh_free = ~colliding[:N_RATE]
+    rate = float((~free[:N_RATE] & mesh_free).sum() / max(1, mesh_free.sum()))
     print(f"\n{name}: {free.mean():.1%} sphere-free, {mesh_free.mean():.1%} mesh-free, false positives {rate:.1%}")
-    assert free.any()
+    assert free.any(), f"{name}: the spheres call none of {len(Q)} random configurations free"
 
 
 def _certified_segments(s: Scene, rng) -> list:
