@@ -47,6 +47,12 @@ def scene_row(n: int = 10000) -> dict:
         checker.free_batch(Q[:64])
     ik.solve_batch(robot, Ts[:2000], scene=s, progress=False)  # the kernels loaded, the seed library built
     row = {"name": f"ik.solve_batch(scene=) panda + 2 boxes, {n} collision-free targets"}
+    runs = []
+    for _ in range(3):  # the same batch without a scene, for scale
+        t0 = time.perf_counter()
+        ik.solve_batch(robot, Ts, progress=False)
+        runs.append(time.perf_counter() - t0)
+    row["no_scene_targets_per_s"] = round(n / float(np.median(runs)))
     for label, off in (("spheres", False), ("coal_only", True)):
         runs, make = [], _batch._sphere_checker
         if off:

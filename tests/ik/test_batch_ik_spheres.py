@@ -110,3 +110,26 @@ def test_the_kernel_retries_lose_no_target_the_plain_batch_solves_free(panda_sce
     posed_free[::20] = False  # out of reach
     assert got.success[posed_free].sum() >= 0.98 * posed_free.sum()
     _check_successes(s, got, Ts)
+
+
+def test_through_a_chain_view(monkeypatch):
+    """Tiago (wheels, a torso, continuous joints: IK on a ChainView of the arm): the view's solutions
+    are checked on the whole robot's sphere checker (embedded), every success free on the reference
+    and on target, the answers equal to the coal-only path's."""
+    from manip.ik.numerical import view as _view
+
+    robot = Robot.load("tiago")
+    s = Scene(robot, samples=30)  # the "always in collision" rule on a few samples (its cost grows with them)
+    v = _view.view(robot, None)
+    Q = np.array([v.embed(x, None) for x in v.robot.random_q(np.random.default_rng(4), 40)])
+    Q = Q[~MeshReference(s).colliding(Q)][:12]  # posed by collision-free configurations
+    Ts = np.array([robot.fk(q) for q in Q])
+    seen = []
+    make = _batch._sphere_checker
+    monkeypatch.setattr(_batch, "_sphere_checker", lambda scene: seen.append(type(scene).__name__) or make(scene))
+    got = ik.solve_batch(robot, Ts, scene=s, seed=1, progress=False)
+    assert seen and all(name == "_SceneOfView" for name in seen)
+    ref = _coal_only(monkeypatch, lambda: ik.solve_batch(robot, Ts, scene=s, seed=1, progress=False))
+    assert all(np.array_equal(getattr(got, f), getattr(ref, f)) for f in FIELDS)
+    assert got.success.sum() >= 9
+    _check_successes(s, got, Ts)
