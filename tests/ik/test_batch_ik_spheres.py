@@ -76,8 +76,9 @@ def _coal_only(monkeypatch, fn):
 @pytest.mark.parametrize("n", [2500, 300], ids=["kernel", "numpy"])
 def test_every_success_is_free_and_on_target_and_equals_coal_only(panda_scene, monkeypatch, n):
     """Both paths (the compiled kernel from KERNEL_TARGETS targets, stacked numpy below): every success
-    verified independently; the answers and the success count equal the coal-only path's; the spheres
-    sent fewer configurations to coal (scene.checks)."""
+    verified independently; the answers and the success count equal the coal-only path's; on the
+    kernel's path the spheres sent fewer configurations to coal (scene.checks), on the numpy path (a
+    small batch) the spheres are not used (their first use in a process would dwarf it)."""
     s = panda_scene
     Ts = _targets(s, n, 11)
     assert (n >= _batch.KERNEL_TARGETS) == (n == 2500)
@@ -90,7 +91,7 @@ def test_every_success_is_free_and_on_target_and_equals_coal_only(panda_scene, m
     assert all(np.array_equal(getattr(got, f), getattr(ref, f)) for f in FIELDS)
     assert 0.8 * n < got.success.sum() < n  # the targets out of reach are no success
     assert not got.success[::20].any()
-    assert with_spheres < coal_only, (with_spheres, coal_only)
+    assert (with_spheres < coal_only) if n >= _batch.KERNEL_TARGETS else (with_spheres == coal_only)
 
 
 def test_the_kernel_retries_lose_no_target_the_plain_batch_solves_free(panda_scene):
@@ -124,6 +125,7 @@ def test_through_a_chain_view(monkeypatch):
     Q = np.array([v.embed(x, None) for x in v.robot.random_q(np.random.default_rng(4), 40)])
     Q = Q[~MeshReference(s).colliding(Q)][:12]  # posed by collision-free configurations
     Ts = np.array([robot.fk(q) for q in Q])
+    monkeypatch.setattr(_batch, "KERNEL_TARGETS", 1)  # the kernel's path and the spheres for 12 targets
     seen = []
     make = _batch._sphere_checker
     monkeypatch.setattr(_batch, "_sphere_checker", lambda scene: seen.append(type(scene).__name__) or make(scene))

@@ -119,11 +119,12 @@ def solve_batch(
     Args:
         q0: a common initial guess [nq], one per target [N x nq], or None (nearest library poses).
         progress: a tqdm progress bar (None: shown for N >= 2000 on a terminal).
-        scene: a :class:`~manip.collision.Scene`: each solution is checked on the scene's sphere checker
-            (conservative: free there is free on the meshes), and on the meshes (coal) where the spheres
-            do not clear it; solutions in collision are solved again -- on the compiled kernel's path by
-            the target's further attempts (``restarts`` in all, as without a scene), on the numpy path
-            one by one (:func:`~manip.ik.solve` with the scene) -- and are no success if they stay so.
+        scene: a :class:`~manip.collision.Scene`: each solution is checked -- in batches of
+            :data:`KERNEL_TARGETS` or more on the scene's sphere checker first (conservative: free there
+            is free on the meshes) -- on the meshes (coal) where the spheres do not clear it; solutions
+            in collision are solved again -- on the compiled kernel's path by the target's further
+            attempts (``restarts`` in all, as without a scene), on the numpy path one by one
+            (:func:`~manip.ik.solve` with the scene) -- and are no success if they stay so.
         client: a ``dask.distributed.Client``, a scheduler address or ``"local"``: the chunks run on the
             cluster's workers; None: here.
         chunk_targets: targets per chunk (default :data:`CHUNK_TARGETS`, about half a second of work).
@@ -199,7 +200,9 @@ def _here(robot, Ts, q0=None, frame=None, scene=None, options=None, seed=0, bar=
         Q, total = solve_stacked(robot, fid, stacked, Q, problem, seed, bar, frame)
     pos, rot, inside = _verify_all(robot, Q, fid, problem, opts.rows)
     result = BatchIKResult(Q, (pos <= opts.tol) & (rot <= opts.rot_tol) & inside, pos, rot, total)
-    return result if scene is None else _free_of_collisions(robot, result, Ts, problem, frame, seed, scene, fid, run)
+    if scene is None:
+        return result
+    return _free_of_collisions(robot, result, Ts, problem, (frame, fid, seed), scene, run, kernel)
 
 
 def _problem(robot, frame, goal, q0, lo, hi, opts) -> tuple[BatchProblem, np.ndarray]:
@@ -220,18 +223,21 @@ def _problem(robot, frame, goal, q0, lo, hi, opts) -> tuple[BatchProblem, np.nda
     return BatchProblem(R_t, p_t, gap, lo, hi, turns, lib, n_seeds, opts), Q
 
 
-def _free_of_collisions(robot, result: BatchIKResult, Ts, problem: BatchProblem, frame, seed, scene, fid, run):
+def _free_of_collisions(robot, result: BatchIKResult, Ts, problem: BatchProblem, where, scene, run, spheres):
     """``result`` with each solution found in collision solved again: collision-free, or no success.
     On the kernel's path (``run``, a :class:`_Compiled`) by the target's further attempts in the
     kernel (:func:`_retry_compiled`: the same budget of ``restarts`` attempts per target as without a
     scene, every converged one verified and checked); on the numpy path, and for a kernel solution
     that failed the verification, by :func:`solve` with the scene (seed + i for target i, the target
-    Ts[i] as given). Collision checks go to the scene's sphere checker first (:func:`_in_collision`)."""
+    Ts[i] as given). ``where`` = (frame, its id, seed). With ``spheres`` (the batches of the kernel's
+    size: the checker's first use in a process, ~1 s, would dwarf a small batch) the collision checks
+    go to the scene's sphere checker first (:func:`_in_collision`); the answers are the same either way."""
+    frame, fid, seed = where
     Q, success = result.q.copy(), result.success.copy()
     pos, rot, total = result.position_error.copy(), result.rotation_error.copy(), result.iterations.copy()
-    again = np.flatnonzero(success)[_in_collision(scene, Q[success])]  # found, but in collision
+    again = np.flatnonzero(success)[_in_collision(scene, Q[success], spheres)]  # found, but in collision
     if run is not None and again.size:
-        again = _retry_compiled(robot, run, fid, problem, scene, again, (Q, success, pos, rot, total))
+        again = _retry_compiled(robot, run, fid, problem, scene, again, (Q, success, pos, rot, total), spheres)
     for i in again:  # solve again, one by one
         seed_i = None if seed is None else seed + int(i)
         res = solve(robot, Ts[i], frame=frame, options=problem.options, seed=seed_i, scene=scene)
@@ -240,7 +246,7 @@ def _free_of_collisions(robot, result: BatchIKResult, Ts, problem: BatchProblem,
     return BatchIKResult(Q, success, pos, rot, total)
 
 
-def _retry_compiled(robot, run, fid, problem: BatchProblem, scene, left, out) -> np.ndarray:
+def _retry_compiled(robot, run, fid, problem: BatchProblem, scene, left, out, spheres) -> np.ndarray:
     """The targets ``left`` (solved, in collision) by their further attempts in the compiled kernel,
     round after round: each round runs every such target from the attempt after the one that
     converged to the next converged one, verifies it (:func:`_verify_all`) and checks it for
@@ -264,7 +270,7 @@ def _retry_compiled(robot, run, fid, problem: BatchProblem, scene, left, out) ->
         ok = (p <= problem.options.tol) & (r <= problem.options.rot_tol) & inside
         fallback.append(left[~ok])
         left = left[ok]
-        colliding = _in_collision(scene, Q[left])
+        colliding = _in_collision(scene, Q[left], spheres)
         success[left[~colliding]] = True
         left = left[colliding]
     return np.sort(np.concatenate(fallback)) if fallback else np.zeros(0, dtype=np.int64)
@@ -275,7 +281,7 @@ def _subset(problem: BatchProblem, rows: np.ndarray) -> BatchProblem:
     return replace(problem, R_t=problem.R_t[rows], p_t=problem.p_t[rows], gap=problem.gap[rows])
 
 
-def _in_collision(scene, Q) -> np.ndarray:
+def _in_collision(scene, Q, spheres: bool = True) -> np.ndarray:
     """[N] bool: Q's rows in collision with ``scene``, as :meth:`~manip.collision.Scene.in_collision_batch`
     finds them; the rows the scene's sphere checker calls free (conservative: free on the meshes too)
     are not checked on the meshes again, the others are (coal). The checker is the scene's own
@@ -284,7 +290,7 @@ def _in_collision(scene, Q) -> np.ndarray:
     out = np.zeros(len(Q), dtype=bool)
     if not len(Q):
         return out
-    checker = _sphere_checker(scene)
+    checker = _sphere_checker(scene) if spheres else None
     rest = np.arange(len(Q)) if checker is None else np.flatnonzero(~checker.free_batch(Q))
     if rest.size:
         out[rest] = scene.in_collision_batch(Q[rest])
