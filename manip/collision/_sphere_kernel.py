@@ -112,99 +112,135 @@ class World(NamedTuple):
 
 
 @njit(cache=True, nogil=True)
-def _rotate(oR, k, a0, a1, a2, ax, c, s):
-    """oR[k] <- oR[k] exp([a] theta) (cos theta = c, sin theta = s), in place."""
-    if ax >= 0:  # about +-x, +-y or +-z: two columns mix
-        b, d = (ax + 1) % 3, (ax + 2) % 3
-        s = s * (a0 + a1 + a2)  # the axis' sign
-        for i in range(3):
-            rb, rd = oR[k, i, b], oR[k, i, d]
-            oR[k, i, b] = c * rb + s * rd
-            oR[k, i, d] = c * rd - s * rb
-        return
+def _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, ax, c, s):
+    """B exp([a] theta) (cos theta = c, sin theta = s) as 9 scalars, row by row (scalars in and out:
+    no array traffic in the forward pass)."""
+    if ax == 0:  # about +-x: columns 1 and 2 mix
+        s = s * a0
+        c1, c2 = c * b01 + s * b02, c * b02 - s * b01
+        d1, d2 = c * b11 + s * b12, c * b12 - s * b11
+        e1, e2 = c * b21 + s * b22, c * b22 - s * b21
+        return b00, c1, c2, b10, d1, d2, b20, e1, e2
+    if ax == 1:  # about +-y: columns 2 and 0
+        s = s * a1
+        c2, c0 = c * b02 + s * b00, c * b00 - s * b02
+        d2, d0 = c * b12 + s * b10, c * b10 - s * b12
+        e2, e0 = c * b22 + s * b20, c * b20 - s * b22
+        return c0, b01, c2, d0, b11, d2, e0, b21, e2
+    if ax == 2:  # about +-z: columns 0 and 1
+        s = s * a2
+        c0, c1 = c * b00 + s * b01, c * b01 - s * b00
+        d0, d1 = c * b10 + s * b11, c * b11 - s * b10
+        e0, e1 = c * b20 + s * b21, c * b21 - s * b20
+        return c0, c1, b02, d0, d1, b12, e0, e1, b22
     c1 = 1.0 - c  # E = I + s K + (1 - c) K^2, K = [a], K^2 = a a^T - I
     e00, e11, e22 = 1.0 + c1 * (a0 * a0 - 1.0), 1.0 + c1 * (a1 * a1 - 1.0), 1.0 + c1 * (a2 * a2 - 1.0)
     e01, e10 = -s * a2 + c1 * a0 * a1, s * a2 + c1 * a0 * a1
     e02, e20 = s * a1 + c1 * a0 * a2, -s * a1 + c1 * a0 * a2
     e12, e21 = -s * a0 + c1 * a1 * a2, s * a0 + c1 * a1 * a2
-    for i in range(3):
-        r0, r1, r2 = oR[k, i, 0], oR[k, i, 1], oR[k, i, 2]
-        oR[k, i, 0] = r0 * e00 + r1 * e10 + r2 * e20
-        oR[k, i, 1] = r0 * e01 + r1 * e11 + r2 * e21
-        oR[k, i, 2] = r0 * e02 + r1 * e12 + r2 * e22
+    return (
+        b00 * e00 + b01 * e10 + b02 * e20,
+        b00 * e01 + b01 * e11 + b02 * e21,
+        b00 * e02 + b01 * e12 + b02 * e22,
+        b10 * e00 + b11 * e10 + b12 * e20,
+        b10 * e01 + b11 * e11 + b12 * e21,
+        b10 * e02 + b11 * e12 + b12 * e22,
+        b20 * e00 + b21 * e10 + b22 * e20,
+        b20 * e01 + b21 * e11 + b22 * e21,
+        b20 * e02 + b21 * e12 + b22 * e22,
+    )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def forward(q, w, oR, op):
     """Every joint's pose in the world at q, in place: oR [J x 3 x 3], op [J x 3] (Pinocchio's oMi)."""
+    # Long on purpose: the parent's pose and the placement are read into scalars once per joint and
+    # the product written out by hand (indexing the 3-D arrays element by element cost most of the time).
     for i in range(3):
         op[0, i] = 0.0
         for j in range(3):
             oR[0, i, j] = 1.0 if i == j else 0.0
+    RM, pM, axes = w.RM, w.pM, w.axes
     for k in range(1, w.parents.shape[0]):
         p = w.parents[k]
-        for i in range(3):
-            op[k, i] = op[p, i] + oR[p, i, 0] * w.pM[k, 0] + oR[p, i, 1] * w.pM[k, 1] + oR[p, i, 2] * w.pM[k, 2]
-            for j in range(3):
-                oR[k, i, j] = oR[p, i, 0] * w.RM[k, 0, j] + oR[p, i, 1] * w.RM[k, 1, j] + oR[p, i, 2] * w.RM[k, 2, j]
+        r00, r01, r02 = oR[p, 0, 0], oR[p, 0, 1], oR[p, 0, 2]
+        r10, r11, r12 = oR[p, 1, 0], oR[p, 1, 1], oR[p, 1, 2]
+        r20, r21, r22 = oR[p, 2, 0], oR[p, 2, 1], oR[p, 2, 2]
+        m00, m01, m02 = RM[k, 0, 0], RM[k, 0, 1], RM[k, 0, 2]
+        m10, m11, m12 = RM[k, 1, 0], RM[k, 1, 1], RM[k, 1, 2]
+        m20, m21, m22 = RM[k, 2, 0], RM[k, 2, 1], RM[k, 2, 2]
+        t0, t1, t2 = pM[k, 0], pM[k, 1], pM[k, 2]
+        o0 = op[p, 0] + r00 * t0 + r01 * t1 + r02 * t2
+        o1 = op[p, 1] + r10 * t0 + r11 * t1 + r12 * t2
+        o2 = op[p, 2] + r20 * t0 + r21 * t1 + r22 * t2
+        b00, b01, b02 = (
+            r00 * m00 + r01 * m10 + r02 * m20,
+            r00 * m01 + r01 * m11 + r02 * m21,
+            r00 * m02 + r01 * m12 + r02 * m22,
+        )
+        b10, b11, b12 = (
+            r10 * m00 + r11 * m10 + r12 * m20,
+            r10 * m01 + r11 * m11 + r12 * m21,
+            r10 * m02 + r11 * m12 + r12 * m22,
+        )
+        b20, b21, b22 = (
+            r20 * m00 + r21 * m10 + r22 * m20,
+            r20 * m01 + r21 * m11 + r22 * m21,
+            r20 * m02 + r21 * m12 + r22 * m22,
+        )
         kind = w.kinds[k]
-        if kind == FIXED:
-            continue
-        a0, a1, a2 = w.axes[k, 0], w.axes[k, 1], w.axes[k, 2]
+        a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
         x = q[w.iqs[k]]
         if kind == PRISMATIC:
-            for i in range(3):
-                op[k, i] += x * (oR[k, i, 0] * a0 + oR[k, i, 1] * a1 + oR[k, i, 2] * a2)
-            continue
-        if kind == REVOLUTE:
-            c, s = math.cos(x), math.sin(x)
-        else:  # continuous: (cos, sin) normalised
-            y = q[w.iqs[k] + 1]
-            n = math.sqrt(x * x + y * y)
-            c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
-        _rotate(oR, k, a0, a1, a2, w.aligned[k], c, s)
-
-
-@njit(cache=True, nogil=True)
-def _place(oR, op, j, c, out, s):
-    """out[s] <- the point c (in joint j's frame) in the world."""
-    for i in range(3):
-        out[s, i] = op[j, i] + oR[j, i, 0] * c[0] + oR[j, i, 1] * c[1] + oR[j, i, 2] * c[2]
+            o0 += x * (b00 * a0 + b01 * a1 + b02 * a2)
+            o1 += x * (b10 * a0 + b11 * a1 + b12 * a2)
+            o2 += x * (b20 * a0 + b21 * a1 + b22 * a2)
+        elif kind == REVOLUTE or kind == CONTINUOUS:
+            if kind == REVOLUTE:
+                c, s = math.cos(x), math.sin(x)
+            else:  # (cos, sin) normalised
+                y = q[w.iqs[k] + 1]
+                n = math.sqrt(x * x + y * y)
+                c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
+            b00, b01, b02, b10, b11, b12, b20, b21, b22 = _turn(
+                b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, w.aligned[k], c, s
+            )
+        oR[k, 0, 0], oR[k, 0, 1], oR[k, 0, 2] = b00, b01, b02
+        oR[k, 1, 0], oR[k, 1, 1], oR[k, 1, 2] = b10, b11, b12
+        oR[k, 2, 0], oR[k, 2, 1], oR[k, 2, 2] = b20, b21, b22
+        op[k, 0], op[k, 1], op[k, 2] = o0, o1, o2
 
 
 # ---------------------------------------------------------------- distances
 
 
 @njit(cache=True, nogil=True)
-def primitive_distance(kind, R, p, size, x0, x1, x2):
-    """Signed distance [m] of the point x (world) to a box, sphere, cylinder, capsule or half-space
-    of pose (R, p) and sizes ``size`` (module doc): > 0 outside, < 0 inside."""
-    d0, d1, d2 = x0 - p[0], x1 - p[1], x2 - p[2]
-    l0 = R[0, 0] * d0 + R[1, 0] * d1 + R[2, 0] * d2  # R^T (x - p)
-    l1 = R[0, 1] * d0 + R[1, 1] * d1 + R[2, 1] * d2
-    l2 = R[0, 2] * d0 + R[1, 2] * d1 + R[2, 2] * d2
+def local_distance(kind, l0, l1, l2, s0, s1, s2):
+    """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
+    (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
+    z = 0): > 0 outside, < 0 inside. Scalars only: the hot loop calls it without reference counting."""
     if kind == BOX:
-        e0, e1, e2 = abs(l0) - size[0], abs(l1) - size[1], abs(l2) - size[2]
+        e0, e1, e2 = abs(l0) - s0, abs(l1) - s1, abs(l2) - s2
         m0, m1, m2 = max(e0, 0.0), max(e1, 0.0), max(e2, 0.0)
         return math.sqrt(m0 * m0 + m1 * m1 + m2 * m2) + min(max(e0, max(e1, e2)), 0.0)
     if kind == SPHERE:
-        return math.sqrt(l0 * l0 + l1 * l1 + l2 * l2) - size[0]
+        return math.sqrt(l0 * l0 + l1 * l1 + l2 * l2) - s0
     if kind == CYLINDER:
-        e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - size[0], abs(l2) - size[1]
+        e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - s0, abs(l2) - s1
         m0, m1 = max(e0, 0.0), max(e1, 0.0)
         return math.sqrt(m0 * m0 + m1 * m1) + min(max(e0, e1), 0.0)
     if kind == CAPSULE:
-        z = l2 - min(max(l2, -size[1]), size[1])
-        return math.sqrt(l0 * l0 + l1 * l1 + z * z) - size[0]
-    return l2  # PLANE: solid where z < 0
+        z = l2 - min(max(l2, -s1), s1)
+        return math.sqrt(l0 * l0 + l1 * l1 + z * z) - s0
+    return l2  # PLANE
 
 
 @njit(cache=True, nogil=True)
-def _box_gap(w, k, x0, x1, x2):
-    """Distance [m] from x to the box of set k's centres (0 inside)."""
-    g0 = max(w.set_lo[k, 0] - x0, 0.0, x0 - w.set_hi[k, 0])
-    g1 = max(w.set_lo[k, 1] - x1, 0.0, x1 - w.set_hi[k, 1])
-    g2 = max(w.set_lo[k, 2] - x2, 0.0, x2 - w.set_hi[k, 2])
+def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
+    """Distance [m] from x to the box [lo, hi] (0 inside)."""
+    g0 = max(lo0 - x0, 0.0, x0 - hi0)
+    g1 = max(lo1 - x1, 0.0, x1 - hi1)
+    g2 = max(lo2 - x2, 0.0, x2 - hi2)
     return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
 
 
@@ -222,8 +258,8 @@ def set_distance(w, k, x0, x1, x2, r, cap, stop):
     """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: exact where it
     is below ``cap`` (every sphere that could be nearer than cap is searched), at most cap otherwise
     and never below the gap to the set's box; returns as soon as a distance <= ``stop`` is found."""
-    rmax, h = w.set_rmax[k], w.set_cell[k]
-    gap = _box_gap(w, k, x0, x1, x2) - r - rmax
+    rmax, h, lo, hi = w.set_rmax[k], w.set_cell[k], w.set_lo, w.set_hi
+    gap = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2) - r - rmax
     if gap >= cap:
         return gap
     reach = r + rmax + cap
@@ -234,12 +270,13 @@ def set_distance(w, k, x0, x1, x2, r, cap, stop):
         return max(cap, gap)
     best = cap
     ny, nz, off = w.set_dims[k, 1], w.set_dims[k, 2], w.set_coff[k]
+    cstart, items_c, items_r = w.cstart, w.items_c, w.items_r
     for i in range(lo0, hi0 + 1):
         for j in range(lo1, hi1 + 1):
             cell = off + (i * ny + j) * nz
-            for m in range(w.cstart[cell + lo2], w.cstart[cell + hi2 + 1]):
-                e0, e1, e2 = w.items_c[m, 0] - x0, w.items_c[m, 1] - x1, w.items_c[m, 2] - x2
-                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r - w.items_r[m]
+            for m in range(cstart[cell + lo2], cstart[cell + hi2 + 1]):
+                e0, e1, e2 = items_c[m, 0] - x0, items_c[m, 1] - x1, items_c[m, 2] - x2
+                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r - items_r[m]
                 if d < best:
                     best = d
                     if best <= stop:
@@ -248,22 +285,17 @@ def set_distance(w, k, x0, x1, x2, r, cap, stop):
 
 
 @njit(cache=True, nogil=True)
-def _obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
-    """Signed distance (a lower bound for sets; see :func:`set_distance`) of the sphere (x, r) to obstacle o."""
-    kind = w.okind[o]
-    if kind == SPHERES:
+def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
+    """Signed distance [m] of the sphere (x, r) to obstacle o (a lower bound for a set of spheres:
+    :func:`set_distance` with ``cap`` and ``stop``)."""
+    if w.okind[o] == SPHERES:
         return set_distance(w, int(w.osize[o, 0]), x0, x1, x2, r, cap, stop)
-    return primitive_distance(kind, w.oR[o], w.op[o], w.osize[o], x0, x1, x2) - r
-
-
-@njit(cache=True, nogil=True)
-def _obstacle_bound(w, o, x0, x1, x2, r):
-    """A cheap lower bound of :func:`_obstacle_distance` (a bounding sphere's test)."""
-    kind = w.okind[o]
-    if kind == SPHERES:
-        k = int(w.osize[o, 0])
-        return _box_gap(w, k, x0, x1, x2) - r - w.set_rmax[k]
-    return primitive_distance(kind, w.oR[o], w.op[o], w.osize[o], x0, x1, x2) - r
+    R, p = w.oR, w.op
+    d0, d1, d2 = x0 - p[o, 0], x1 - p[o, 1], x2 - p[o, 2]
+    l0 = R[o, 0, 0] * d0 + R[o, 1, 0] * d1 + R[o, 2, 0] * d2  # R^T (x - p)
+    l1 = R[o, 0, 1] * d0 + R[o, 1, 1] * d1 + R[o, 2, 1] * d2
+    l2 = R[o, 0, 2] * d0 + R[o, 1, 2] * d1 + R[o, 2, 2] * d2
+    return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2]) - r
 
 
 # ---------------------------------------------------------------- one configuration
@@ -271,7 +303,8 @@ def _obstacle_bound(w, o, x0, x1, x2, r):
 
 @njit(cache=True, nogil=True)
 def new_scratch(w):
-    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags)."""
+    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, and
+    the inflations per sphere and per geometry, zero but on an edge)."""
     J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
     return (
         np.empty((J, 3, 3)),
@@ -284,60 +317,95 @@ def new_scratch(w):
     )
 
 
-@njit(cache=True, nogil=True)
-def _spheres_of(w, g, oR, op, sx, placed):
-    """Place geometry g's spheres in the world (once per configuration)."""
-    if not placed[g]:
-        for s in range(w.gstart[g], w.gstart[g + 1]):
-            _place(oR, op, w.sjoint[s], w.scentre[s], sx, s)
-        placed[g] = True
-
-
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
-    as soon as a distance <= ``stop`` is found. The spheres are inflated by scratch's last two arrays
-    (per sphere and per geometry; zero for a configuration alone)."""
+    as soon as a distance <= ``stop`` is found (NaN or inf in q: -1e300). The spheres are inflated by
+    scratch's last two arrays (per sphere and per geometry; zero for a configuration alone)."""
+    # One function on purpose: its loops read the world's arrays as locals, and every call inside them
+    # takes scalars only (numba counts the references of each array passed to a call, and in this
+    # loop that cost more than the tests themselves).
     oR, op, sx, gx, placed, infl, ginfl = scratch
     for i in range(q.shape[0]):
-        if not abs(q[i]) < _BIG:  # NaN or inf
+        if not abs(q[i]) < _BIG:
             return -_BIG
     forward(q, w, oR, op)
-    G = w.gradius.shape[0]
-    for g in range(G):
-        _place(oR, op, w.gjoint[g], w.gcentre[g], gx, g)
+    gstart, scentre, sradius, gradius = w.gstart, w.scentre, w.sradius, w.gradius
+    okind, oRo, opo, osize = w.okind, w.oR, w.op, w.osize
+    gcentre = w.gcentre
+    for g in range(gradius.shape[0]):
+        j = w.gjoint[g]
+        c0, c1, c2 = gcentre[g, 0], gcentre[g, 1], gcentre[g, 2]
+        gx[g, 0] = op[j, 0] + oR[j, 0, 0] * c0 + oR[j, 0, 1] * c1 + oR[j, 0, 2] * c2
+        gx[g, 1] = op[j, 1] + oR[j, 1, 0] * c0 + oR[j, 1, 1] * c1 + oR[j, 1, 2] * c2
+        gx[g, 2] = op[j, 2] + oR[j, 2, 0] * c0 + oR[j, 2, 1] * c1 + oR[j, 2, 2] * c2
         placed[g] = False
     best = cap
-    for t in range(w.obs_pairs.shape[0]):
-        g, o = w.obs_pairs[t, 0], w.obs_pairs[t, 1]
-        lb = _obstacle_bound(w, o, gx[g, 0], gx[g, 1], gx[g, 2], w.gradius[g] + ginfl[g])
+    obs_pairs, self_pairs = w.obs_pairs, w.self_pairs
+    n_obs = obs_pairs.shape[0]
+    for t in range(n_obs + self_pairs.shape[0]):  # the robot-obstacle pairs first, then the self pairs
+        self_pair = t >= n_obs
+        if self_pair:
+            a, b = self_pairs[t - n_obs, 0], self_pairs[t - n_obs, 1]
+        else:
+            a, b = obs_pairs[t, 0], obs_pairs[t, 1]
+        if self_pair:
+            e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
+            lb = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - gradius[a] - gradius[b] - ginfl[a] - ginfl[b]
+        elif okind[b] == SPHERES:
+            k = int(osize[b, 0])
+            lo, hi = w.set_lo, w.set_hi
+            lb = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], gx[a, 0], gx[a, 1], gx[a, 2])
+            lb -= gradius[a] + ginfl[a] + w.set_rmax[k]
+        else:
+            d0, d1, d2 = gx[a, 0] - opo[b, 0], gx[a, 1] - opo[b, 1], gx[a, 2] - opo[b, 2]
+            l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+            l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+            l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2])
+            lb -= gradius[a] + ginfl[a]
         if lb >= best:  # NaN: not skipped
             continue
-        _spheres_of(w, g, oR, op, sx, placed)
-        for s in range(w.gstart[g], w.gstart[g + 1]):
-            d = _obstacle_distance(w, o, sx[s, 0], sx[s, 1], sx[s, 2], w.sradius[s] + infl[s], best, stop)
-            if not d > stop:
-                return d if d == d else -_BIG
-            if d < best:
-                best = d
-    for t in range(w.self_pairs.shape[0]):
-        a, b = w.self_pairs[t, 0], w.self_pairs[t, 1]
-        e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
-        lb = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - w.gradius[a] - w.gradius[b] - ginfl[a] - ginfl[b]
-        if lb >= best:
-            continue
-        _spheres_of(w, a, oR, op, sx, placed)
-        _spheres_of(w, b, oR, op, sx, placed)
-        for s in range(w.gstart[a], w.gstart[a + 1]):
-            rs = w.sradius[s] + infl[s]
-            for u in range(w.gstart[b], w.gstart[b + 1]):
-                e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
-                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - rs - w.sradius[u] - infl[u]
+        for g in (a, b) if self_pair else (a, a):
+            if not placed[g]:  # a geometry's spheres share its joint
+                j = w.gjoint[g]
+                r00, r01, r02, r10, r11, r12 = (
+                    oR[j, 0, 0],
+                    oR[j, 0, 1],
+                    oR[j, 0, 2],
+                    oR[j, 1, 0],
+                    oR[j, 1, 1],
+                    oR[j, 1, 2],
+                )
+                r20, r21, r22, p0, p1, p2 = oR[j, 2, 0], oR[j, 2, 1], oR[j, 2, 2], op[j, 0], op[j, 1], op[j, 2]
+                for s in range(gstart[g], gstart[g + 1]):
+                    c0, c1, c2 = scentre[s, 0], scentre[s, 1], scentre[s, 2]
+                    sx[s, 0] = p0 + r00 * c0 + r01 * c1 + r02 * c2
+                    sx[s, 1] = p1 + r10 * c0 + r11 * c1 + r12 * c2
+                    sx[s, 2] = p2 + r20 * c0 + r21 * c1 + r22 * c2
+                placed[g] = True
+        for s in range(gstart[a], gstart[a + 1]):
+            rs = sradius[s] + infl[s]
+            if not self_pair:
+                if okind[b] == SPHERES:
+                    d = set_distance(w, int(osize[b, 0]), sx[s, 0], sx[s, 1], sx[s, 2], rs, best, stop)
+                else:
+                    d0, d1, d2 = sx[s, 0] - opo[b, 0], sx[s, 1] - opo[b, 1], sx[s, 2] - opo[b, 2]
+                    l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+                    l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+                    l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2]) - rs
                 if not d > stop:
                     return d if d == d else -_BIG
-                if d < best:
-                    best = d
+                best = min(best, d)
+                continue
+            for u in range(gstart[b], gstart[b + 1]):
+                e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
+                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - rs - sradius[u] - infl[u]
+                if not d > stop:
+                    return d if d == d else -_BIG
+                best = min(best, d)
     return best
 
 

@@ -18,15 +18,14 @@ the scene's checked pairs (self pairs and robot-obstacle pairs, the same as
 
 The kernel handles revolute (any axis), prismatic and continuous joints of a fixed-base tree; a
 robot with another joint (spherical, planar, free flyer, mimic, helical) is refused with a
-RobotError, so that a caller can fall back to the meshes. Until a fitted sphere model is given
-(``spheres=``), each geometry gets one bounding sphere of coal's local bounding box (conservative,
-loose) and each mesh obstacle one sphere per small triangle.
+RobotError, so that a caller can fall back to the meshes. The robot's spheres are
+:func:`manip.collision.sphere_model`'s unless given; a mesh obstacle becomes a set of spheres on a grid
+(:func:`manip.collision.fit_shape`, :func:`sphere_grids`).
 """
 
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -35,14 +34,13 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, RobotError, ShapeError
 from ..urdf.joints import JointKind, joint_kind
+from .spheres import fit_shape, sphere_model
 
 if TYPE_CHECKING:
     from .scene import Scene
 
 SLACK = 1e-5  #: [m] added to the scene's margin: a sphere gap below it counts as a collision (coal's tolerances)
 DEFAULT_DELTA = 0.01  #: [m] the largest inflation of a sphere on an edge (module doc of the kernel)
-MESH_SPHERE = 0.02  #: [m] a mesh obstacle's triangles are cut until each fits a sphere of this radius
-MAX_SET_SPHERES = 4_000_000  #: spheres of one obstacle's set
 _KINDS = {JointKind.REVOLUTE: 1, JointKind.PRISMATIC: 2, JointKind.CONTINUOUS: 3}
 _OBSTACLE_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3, "plane": 4, "mesh": 5}
 
@@ -54,7 +52,8 @@ class SphereChecker:
         scene: the :class:`~manip.collision.Scene` as it is now (obstacles added later need a new
             checker: :meth:`Scene.sphere_checker` keeps one up to date).
         spheres: the robot's sphere model (a ``SphereModel``: ``geometry``, ``owner``, ``joint``,
-            ``centre``, ``radius``, ``margin``); default one bounding sphere per geometry.
+            ``centre``, ``radius``, ``margin``); default :func:`manip.collision.sphere_model`
+            of the scene (fitted once, cached on disk).
         delta: [m] the largest inflation of a sphere on an edge (> 0): smaller checks more
             configurations per edge and refuses fewer near passes.
 
@@ -70,7 +69,7 @@ class SphereChecker:
     def __init__(self, scene: Scene, spheres: Any = None, delta: float = DEFAULT_DELTA):
         self.geometry_model = scene.geometry_model
         self.nq = scene.robot.nq
-        self.world = build_world(scene, spheres if spheres is not None else bounding_spheres(scene), delta)
+        self.world = build_world(scene, spheres if spheres is not None else sphere_model(scene), delta)
         self.checks = 0
 
     def __repr__(self) -> str:
@@ -222,26 +221,6 @@ def lever_arms(model: Any, sjoint: np.ndarray, scentre: np.ndarray) -> np.ndarra
     return L
 
 
-def bounding_spheres(scene: Scene) -> Any:
-    """A sphere model of one sphere per robot geometry, about coal's local bounding box (conservative)."""
-    objs = robot_geometries(scene)
-    centre, radius = np.zeros((len(objs), 3)), np.zeros(len(objs))
-    for g, obj in enumerate(objs):
-        shape = obj.geometry
-        shape.computeLocalAABB()
-        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
-        centre[g] = obj.placement.act((lo + hi) / 2)
-        radius[g] = np.linalg.norm(hi - lo) / 2 * (1 + 1e-9) + 1e-9
-    return SimpleNamespace(
-        geometry=tuple(o.name for o in objs),
-        owner=np.arange(len(objs), dtype=np.int64),
-        joint=np.array([o.parentJoint for o in objs], dtype=np.int64),
-        centre=centre,
-        radius=radius,
-        margin=0.0,
-    )
-
-
 def robot_geometries(scene: Scene) -> list:
     """The robot's geometry objects of the scene (those of its GeometryModel before the obstacles)."""
     objs = list(scene.geometry_model.geometryObjects)
@@ -259,7 +238,6 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
         raise ShapeError("spheres", f"{len(owner)} centres [S x 3] and radii [S]", f"{centre.shape}, {radius.shape}")
     if not (np.isfinite(radius).all() and (radius >= 0).all()):
         raise ShapeError("spheres", "finite radii >= 0", "a radius that is not", sm)
-    margin = float(getattr(sm, "margin", 0.0))
     index = {n: g for g, n in enumerate(geometry)}
     missing = [n for n in names if n not in index]
     if missing:
@@ -269,7 +247,7 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
         mine = np.flatnonzero(owner == index[obj.name])
         if len(mine) == 0:
             raise ArgumentError(argument="spheres", value=obj.name, expected="at least one sphere per geometry")
-        c, r = centre[mine], radius[mine] + margin
+        c, r = centre[mine], radius[mine]  # a SphereModel's radii hold its margin
         sj += [obj.parentJoint] * len(mine)
         sc.append(c)
         sr.append(r)
@@ -318,32 +296,8 @@ def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
             osize[o, 1] = ob.size[1] / 2 if len(ob.size) > 1 else 0.0
         elif ob.kind == "mesh":
             osize[o, 0] = len(sets)
-            sets.append(mesh_spheres(obj.geometry, ob.T))
+            sets.append(fit_shape(obj.geometry, ob.T))
     return {"okind": okind, "oR": oR, "op": op, "osize": osize, **sphere_grids(sets)}
-
-
-def mesh_spheres(mesh: Any, T: np.ndarray, radius: float = MESH_SPHERE) -> tuple[np.ndarray, np.ndarray]:
-    """(centres [k x 3], radii [k]) in the world of spheres covering every triangle of a coal mesh
-    placed at T: a triangle larger than ``radius`` is cut in four until each part fits its sphere
-    (the centroid, radius its farthest vertex)."""
-    v = np.asarray(mesh.vertices(), dtype=float) @ T[:3, :3].T + T[:3, 3]
-    tris = np.array([[t[0], t[1], t[2]] for t in (mesh.tri_indices(i) for i in range(mesh.num_tris))], dtype=int)
-    P = v[tris]  # [T x 3 x 3]
-    done_c, done_r = [], []
-    while len(P):
-        c = P.mean(axis=1)
-        r = np.linalg.norm(P - c[:, None], axis=2).max(axis=1)
-        small = r <= radius
-        done_c.append(c[small])
-        done_r.append(r[small])
-        big = P[~small]
-        if sum(len(x) for x in done_r) + 4 * len(big) > MAX_SET_SPHERES:
-            raise ArgumentError(argument="mesh", value=len(tris), expected=f"at most {MAX_SET_SPHERES} spheres")
-        a, b, d = big[:, 0], big[:, 1], big[:, 2]
-        ab, bd, da = (a + b) / 2, (b + d) / 2, (d + a) / 2
-        P = np.concatenate([np.stack(x, axis=1) for x in ((a, ab, da), (ab, b, bd), (da, bd, d), (ab, bd, da))])
-    r = np.concatenate(done_r) * (1 + 1e-9) + 1e-9
-    return np.concatenate(done_c).reshape(-1, 3), r
 
 
 def sphere_grids(sets: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, np.ndarray]:
@@ -387,9 +341,7 @@ __all__ = [
     "build_world",
     "joint_chain",
     "lever_arms",
-    "bounding_spheres",
     "robot_geometries",
-    "mesh_spheres",
     "sphere_grids",
     "SLACK",
     "DEFAULT_DELTA",

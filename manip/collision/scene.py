@@ -39,12 +39,12 @@ from ..urdf.geometry import build_geometry
 from ..urdf.write import link_radius
 from . import obstacles as shapes
 from . import pairs as _pairs
-from .fast import SphereChecker
 from .obstacles import Obstacle
 from .pairs import PairInfo
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
+    from .fast import SphereChecker
 
 _F64, _isfinite, _fsum, _collide = np.dtype(np.float64), math.isfinite, math.fsum, pin.computeCollisions
 # pin.computeCollisions(model, data, broadphase_manager, q, stop_at_first) is the call beneath the yes/no queries
@@ -156,7 +156,7 @@ class Scene:
         self._self_rules = self._self_pair_rules(disabled, int(samples), seed)
         self._obstacles: dict[str, Obstacle] = {}
         self._rebuild({})
-        self._sphere: SphereChecker | None = None
+        self._sphere: SphereChecker | None = None  # sphere_checker()'s
         #: collision checks (configurations) this scene's queries have made: read it before and after a call
         self.checks = 0
 
@@ -386,6 +386,8 @@ class Scene:
         """The scene's :class:`~manip.collision.fast.SphereChecker` (compiled, conservative: free on
         its spheres implies free here), built on first use and again after an obstacle is added or
         removed. RobotError if the sphere checker cannot express the robot's joints."""
+        from .fast import SphereChecker  # here on purpose: fast imports spheres, which imports this module
+
         if self._sphere is None or self._sphere.geometry_model is not self._geom:
             self._sphere = SphereChecker(self)
         return self._sphere
