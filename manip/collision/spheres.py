@@ -30,10 +30,12 @@ the key inside equal to the one asked for); a file that fails is refused with a
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import math
 import os
+import tempfile
 import warnings
 import zipfile
 import zlib
@@ -43,6 +45,7 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
+from scipy.spatial import ConvexHull
 
 from .._util import checks as _checks
 from .._util.blas import single_threaded
@@ -58,7 +61,7 @@ MAX_DELTA = 0.0025  #: [m] the sampling bound (the growth of the radii), at most
 MAX_PER_LINK = 1000  #: spheres of one link, at most, as a budget
 MAX_TRIANGLES = 100_000  #: triangles of one mesh fitted
 MAX_CACHE_BYTES = 16 << 20  #: a cache file read back, at most
-VERSION = 1  #: the fitting's version, part of every key (a change of the method refits)
+VERSION = 2  #: the fitting's version, part of every key (a change of the method refits)
 _ARRAYS = ("key", "geometry", "owner", "joint", "centre", "radius", "margin")
 
 
@@ -206,8 +209,6 @@ def mesh_arrays(shape: Any) -> tuple[np.ndarray, np.ndarray]:
         F = np.array([[int(t[0]), int(t[1]), int(t[2])] for t in (shape.tri_indices(i) for i in range(m))])
         F = F.reshape(-1, 3)
     elif hasattr(shape, "points") and hasattr(shape, "num_points"):
-        from scipy.spatial import ConvexHull  # noqa: PLC0415 - scipy is a dependency of the fit of convex shapes only
-
         V = np.asarray(shape.points(), dtype=float).reshape(-1, 3)
         F = ConvexHull(V).simplices if len(V) >= 4 else np.zeros((0, 3), dtype=int)
     else:
@@ -396,14 +397,18 @@ def write_cache(path: Path, model: SphereModel) -> None:
         radius=model.radius,
         margin=np.array(model.margin),
     )
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_bytes(buf.getvalue())
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            f.write(buf.getvalue())
         os.replace(tmp, path)
     except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        warnings.warn(f"cannot write the sphere cache {path}: {exc.strerror}", CacheWarning, stacklevel=3)
+        if tmp is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(tmp)
+        warnings.warn(f"cannot write the sphere cache {path}: {exc.strerror or exc}", CacheWarning, stacklevel=3)
 
 
 def read_cache(path: Path, key: str, names: tuple[str, ...], joints: np.ndarray) -> SphereModel:
