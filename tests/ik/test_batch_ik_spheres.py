@@ -113,6 +113,7 @@ def test_the_kernel_retries_lose_no_target_the_plain_batch_solves_free(panda_sce
     _check_successes(s, got, Ts)
 
 
+@pytest.mark.slow  # Tiago's sphere fit on first use (~1 min under load, then cached on disk), its meshes on coal
 def test_through_a_chain_view(monkeypatch):
     """Tiago (wheels, a torso, continuous joints: IK on a ChainView of the arm): the view's solutions
     are checked on the whole robot's sphere checker (embedded), every success free on the reference
