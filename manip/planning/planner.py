@@ -7,8 +7,13 @@
 2. :func:`_goal_states`: the configuration given, or every collision-free IK solution of a goal pose
    (all closed-form branches where the robot has them);
 3. :func:`_check_start` and :func:`_free_goals`: inside the limits and collision-free;
-4. :func:`_search`: an OMPL planner in joint space (RRTConnect by default), then OMPL's path simplifier;
-5. :func:`_polyline`: the waypoints re-checked by the scene;
+4. :func:`_search`: on the sphere checker (``checker="spheres"``, :mod:`manip.collision.fast`, the
+   default where it can express the robot) the compiled RRTConnect and shortcutting (:mod:`.rrt`), or
+   any other OMPL planner with validators calling that checker; on the meshes (``checker="meshes"``)
+   an OMPL planner (RRTConnect by default) checking each state and motion with coal, then OMPL's path
+   simplifier;
+5. :func:`_polyline`: the waypoints re-checked (by the spheres first, coal on the segments they do
+   not clear);
 6. retiming (:func:`manip.planning.retime.retime`): time-optimal under the velocity and torque limits
    (toppra), the timed trajectory re-checked densely, certified free between its samples
    (:func:`manip.planning.certify.certify`) and repaired where it leaves the checked path;
@@ -26,8 +31,10 @@ start; the others (e.g. the Panda's fingers) stay at their start values.
 
 from __future__ import annotations
 
+import random
 import time
 import weakref
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -42,6 +49,7 @@ from ..robot.dynamics import max_inertia
 from ..robot.sampling import coordinate_joint
 from ..trajectory.timeopt import load_toppra
 from . import ompl as _ompl
+from . import rrt as _rrt
 from .certify import certify_path
 from .result import PlanResult, PlanStatus
 from .retime import check_resolution, dense_check
@@ -56,6 +64,8 @@ MAX_CHECKS = 100_000_000  #: the largest ``max_checks`` (about 10-20 minutes of 
 DEFAULT_TIME_LIMIT = 1.0  #: [s] the search's budget when neither ``time_limit`` nor ``max_checks`` is given
 RATIO_SLACK = 0.0  #: how far a certified peak |qd| and |tau| may exceed the limits: not at all (time_optimal)
 INERTIA_SAMPLES = 200  #: max_inertia's random configurations for the accelerations of ``torque=False``
+CHECKERS = ("spheres", "meshes")  #: the collision checkers of the search (``plan(checker=...)``)
+COMPILED = "RRTConnect"  #: the planner that runs compiled (:mod:`.rrt`) on the sphere checker
 
 
 def planners() -> tuple[str, ...]:
@@ -77,6 +87,7 @@ def plan(
     frame: str | None = None,
     simplify: bool = True,
     max_checks: int | None = None,
+    checker: str = "spheres",
 ) -> PlanResult:
     """A collision-free motion from ``start`` to ``goal`` (see the module doc).
 
@@ -101,6 +112,12 @@ def plan(
         retime: retime with toppra (False: return the checked waypoints only).
         torque: bound the torques by the robot's effort limits while retiming (else its
             velocity limits and accelerations of effort / largest m_ii, :func:`acceleration_limits`).
+        checker: the search's collision checker: ``"spheres"`` (the robot's conservative sphere
+            model, :meth:`~manip.collision.Scene.sphere_checker`; every motion certified free
+            between its ends; RRTConnect then runs compiled) or ``"meshes"`` (coal on the collision
+            meshes at ``resolution``). Where the spheres cannot express the robot or the scene,
+            the meshes are used and ``result.checker_reason`` says why. Start and goal refusals,
+            the polyline's final word and the retimed trajectory's certificate are coal's either way.
 
     Returns:
         PlanResult; ``success`` as stated there, ``status`` the :class:`~manip.planning.PlanStatus` of
@@ -109,7 +126,7 @@ def plan(
     Raises:
         ShapeError: a malformed argument (shape, NaN, type).  ArgumentError: an argument out of range
         (a resolution not in (0, 0.1], a time limit that is not positive, a scene of another robot).  OptionError:
-        an unknown planner.
+        an unknown planner or checker.
 
     Example (the notes' two-link arm swings past a wall that its straight joint-space path hits):
         >>> from manip import Robot
@@ -121,13 +138,16 @@ def plan(
         >>> scene.path_free([-0.7, 0.0], [0.7, 0.0]), result.success, result.status.value, result.dense_checks > 0
         (False, True, 'success', True)
     """
-    res, limit, q_start = _validate(robot, scene, start, planner, time_limit, resolution)
+    res, limit, q_start = _validate(robot, scene, start, planner, time_limit, resolution, checker)
     seed = _checks.seed(seed, generator=False)
     budget = None if max_checks is None else _checks.integer(max_checks, "max_checks", 1, MAX_CHECKS)
     if limit is None and budget is None:
         limit = DEFAULT_TIME_LIMIT
     goals, note = _goal_states(robot, scene, goal, q_start, frame)
-    run = _Run(scene, planner=planner, goals_tried=len(goals))  # counts checks from here, after IK
+    spheres, checker_reason = _sphere_checker(scene, checker)
+    run = _Run(scene, spheres, planner=planner, goals_tried=len(goals), checker=checker, checker_reason=checker_reason)
+    if spheres is None:
+        run.fields["checker"] = "meshes"
     refused = _check_start(robot, scene, q_start)
     if refused is not None:
         return run.result(*refused, checks=0)
@@ -136,11 +156,14 @@ def plan(
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
     joints = _planned_joints(robot, frame, q_start, free)
-    found, W, time_s = _search(robot, scene, q_start, free, joints, res, planner, (limit, budget), seed, simplify)
-    run.fields.update(time_s=time_s, joints=tuple(joints))
+    run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
+    found, W, (search_s, simplify_s), run.compiled = _search(
+        robot, scene, q_start, free, joints, res, planner, (limit, budget), seed, simplify, spheres
+    )
+    run.fields.update(time_s=search_s + simplify_s, search_s=search_s, simplify_s=simplify_s, joints=tuple(joints))
     if W is None:
         return run.result(PlanStatus.SEARCH_FAILED, f"{_budget_words(limit, budget)}: {planner} found {found}")
-    P, reached, hit = _polyline(scene, q_start, free, joints, W, res)
+    P, reached, hit = _polyline(scene, q_start, free, joints, W, res, spheres)
     run.fields.update(goal=reached, path_length=float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()))
     if hit is not None:
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
@@ -151,7 +174,7 @@ def plan(
             status = PlanStatus.PATH_COLLIDES if cert.collides else PlanStatus.TRAJECTORY_NOT_CERTIFIED
             return run.result(status, f"the planner's path is not certified free: {cert.reason}")
         return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
-    run.fields.update(setup_s=load_toppra())  # once per process (about 1 s), not in retime_s
+    run.fields["setup_s"] += load_toppra()  # once per process (about 1 s), not in retime_s
     t0 = time.perf_counter()
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
     try:
@@ -164,19 +187,23 @@ def plan(
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason, retime_s=time.perf_counter() - t0)
     status, reason, certified = _certify(robot, traj, info, torque)
+    certified["certify_s"] = float(info.get("certify_s", 0.0))
     return run.result(status, reason, path=P, retime_s=time.perf_counter() - t0, **certified)
 
 
 class _Run:
     """One :func:`plan` call's bookkeeping: the fields its results carry and the checks it made."""
 
-    def __init__(self, scene: Scene, **fields: Any):
+    def __init__(self, scene: Scene, spheres, **fields: Any):
         self.scene, self.checks0, self.fields = scene, scene.checks, fields
+        self.spheres, self.spheres0 = spheres, 0 if spheres is None else spheres.checks
+        self.compiled = 0  # checks of the compiled search (its own count: the checker's does not see them)
 
     def result(self, status: PlanStatus, reason: str, **more: Any) -> PlanResult:
-        """The PlanResult of ``status``; ``checks`` counted now unless given (the refusals of the start
-        and of the goals report 0, as they always have)."""
-        more.setdefault("checks", self.scene.checks - self.checks0)
+        """The PlanResult of ``status``; ``checks`` (coal's and the spheres') counted now unless given
+        (the refusals of the start and of the goals report 0, as they always have)."""
+        sphere_checks = 0 if self.spheres is None else self.spheres.checks - self.spheres0
+        more.setdefault("checks", self.scene.checks - self.checks0 + sphere_checks + self.compiled)
         return PlanResult(status is PlanStatus.SUCCESS, reason, status, **self.fields, **more)
 
 
@@ -187,7 +214,7 @@ def _budget_words(limit: float | None, budget: int | None) -> str:
     return " or ".join(words)
 
 
-def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[float, float | None, np.ndarray]:
+def _validate(robot, scene, start, planner, time_limit, resolution, checker) -> tuple[float, float | None, np.ndarray]:
     """(resolution [rad or m], time limit [s] or None, start [nq]) checked, or the error naming the argument."""
     _checks.scene(scene, robot=robot, optional=False)
     res = scene.resolution if resolution is None else check_resolution(resolution)
@@ -196,6 +223,8 @@ def _validate(robot, scene, start, planner, time_limit, resolution) -> tuple[flo
         raise ArgumentError(argument="time_limit", value=limit, expected=f"a budget in (0, {MAX_TIME_LIMIT:g}] s")
     if planner not in planners():
         raise OptionError("planner", planner, planners())
+    if not isinstance(checker, str) or checker not in CHECKERS:
+        raise OptionError("checker", checker, CHECKERS)
     return res, limit, _checks.array(start, (robot.nq,), "start")
 
 
@@ -238,52 +267,100 @@ def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
     return free, note
 
 
-def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, simplify):
-    """(OMPL's status, waypoints of the planned joints [m x len(joints)] or None, seconds): OMPL's
-    search with every state and motion checked by the scene, then its simplifier (each step kept
-    only if the whole path stays free). ``budgets``: (time limit [s] or None, collision checks or None)."""
+def _sphere_checker(scene, checker: str):
+    """(the scene's sphere checker or None, why not in words or ""): None for ``checker="meshes"``,
+    or when the sphere model cannot express the robot or the scene (the search then runs on the meshes)."""
+    if checker == "meshes":
+        return None, ""
+    try:
+        return scene.sphere_checker(), ""
+    except ManipError as exc:  # e.g. a robot without collision geometry, an obstacle the spheres lack
+        return None, f"spheres unavailable, planned on the meshes: {exc}"
+
+
+def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, simplify, spheres):
+    """(the search's status in words, waypoints of the planned joints [m x len(joints)] or None,
+    (search [s], simplification [s]), the compiled search's checks): RRTConnect compiled on the sphere
+    checker (:mod:`.rrt`), or an OMPL planner with every state and motion checked by the spheres or by
+    the scene at ``res``, then its simplifier (each step kept only if the whole path stays free).
+    ``budgets``: (time limit [s] or None, collision checks or None)."""
     limit, budget = budgets
-    checks0 = scene.checks
-    stop = None if budget is None else (lambda: scene.checks - checks0 >= budget)
+    lo, hi, targets = robot.lower[joints], robot.upper[joints], [g[joints] for g in goals]
+    _check_box(robot, joints, lo, hi)
+    if any(np.array_equal(g, q_start) for g in goals):  # a zero-length plan: nothing to search
+        return "the start itself", np.repeat(q_start[joints][None, :], 2, axis=0), (0.0, 0.0), 0
+    if spheres is not None and planner == COMPILED:
+        rng_seed = random.getrandbits(63) if seed is None else seed  # None: a fresh seed, as OMPL's
+        found, W, t_plan, t_simp, n = _rrt.solve(
+            spheres.world, q_start, joints, lo, hi, np.array(targets), limit, budget, rng_seed, simplify
+        )
+        return found, W, (t_plan, t_simp), n
+    valid, motion, polyline_free, count = _validators(scene, spheres, q_start, joints, res)
+    checks0 = count()
+    stop = None if budget is None else (lambda: count() - checks0 >= budget)
+    path_check = polyline_free if simplify else None
+    found, W, t_plan, t_simp = _ompl.solve(
+        lo, hi, valid, motion, q_start[joints], targets, planner, limit, seed, path_check, stop
+    )
+    return found, W, (t_plan, t_simp), 0
+
+
+def _validators(scene, spheres, q_start, joints, res):
+    """OMPL's (state check, motion check, path check, the checks made so far) on the planned joints:
+    the sphere checker's (a motion certified free between its ends) or the scene's (coal at ``res``,
+    exactly as the final re-check samples it). OMPL's bindings call one state or motion at a time:
+    there is no batch to give the checker."""
     fixed, fa, fb = q_start.copy(), q_start.copy(), q_start.copy()
+    free = scene.in_collision if spheres is None else (lambda q: not spheres.free(q))
 
     def valid(x) -> bool:
         fixed[joints] = x
-        return not scene.in_collision(fixed)
+        return not free(fixed)
 
-    def motion(xa, xb) -> bool:  # checked exactly as the final re-check does
+    def motion(xa, xb) -> bool:
         fa[joints], fb[joints] = xa, xb
-        return scene.path_free(fa, fb, res)
+        return scene.path_free(fa, fb, res) if spheres is None else spheres.motion_free(fa, fb)
 
     def polyline_free(W) -> bool:
-        return scene.first_collision(_full(q_start, joints, W), res) is None
+        P = _full(q_start, joints, W)
+        return scene.first_collision(P, res) is None if spheres is None else spheres.first_unsafe(P) is None
 
-    lo, hi, targets = robot.lower[joints], robot.upper[joints], [g[joints] for g in goals]
-    if not (np.abs(np.concatenate([lo, hi])) <= MAX_LIMIT).all():  # OMPL samples in the box: +-1e308 overflowed
+    return valid, motion, polyline_free, (lambda: scene.checks) if spheres is None else (lambda: spheres.checks)
+
+
+def _check_box(robot, joints, lo, hi) -> None:
+    """The planned joints' limits are a box to sample (OMPL's +-1e308 overflowed), else RobotError."""
+    if not (np.abs(np.concatenate([lo, hi])) <= MAX_LIMIT).all():
         k = int(joints[np.argmax(np.maximum(np.abs(lo), np.abs(hi)))])
         raise RobotError(
             f"plan: joint q[{k}]'s limits [{robot.lower[k]:.3g}, {robot.upper[k]:.3g}] exceed +-{MAX_LIMIT:g} "
             "(manip.limits.MAX_LIMIT): no state space to sample",
             robot=robot.name,
         )
-    if any(np.array_equal(g, q_start) for g in goals):  # a zero-length plan: nothing to search
-        return "the start itself", np.repeat(q_start[joints][None, :], 2, axis=0), 0.0
-    path_check = polyline_free if simplify else None
-    found, W, t_plan, t_simp = _ompl.solve(
-        lo, hi, valid, motion, q_start[joints], targets, planner, limit, seed, path_check, stop
-    )
-    return found, W, t_plan + t_simp
 
 
-def _polyline(scene, q_start, goals, joints, W, res):
-    """(the path P [m x nq], the goal reached, the first PathHit of P or None): OMPL's waypoints as
-    full configurations, ending on the goal state itself, re-checked by the scene at ``res`` (and
-    certified by :func:`~manip.planning.certify.certify_path` where it is executed as it is: with
-    ``retime=False``, or when the trajectory's certificate finds a collision)."""
+def _polyline(scene, q_start, goals, joints, W, res, spheres=None):
+    """(the path P [m x nq], the goal reached, the first PathHit of P or None): the search's waypoints
+    as full configurations, ending on the goal state itself, re-checked: by the sphere checker first
+    (when given), and by the scene at ``res`` on each segment the spheres do not certify free (on every
+    segment without them); certified by :func:`~manip.planning.certify.certify_path` where it is
+    executed as it is (with ``retime=False``, or when the trajectory's certificate finds a collision)."""
     P = _full(q_start, joints, W)
     reached = goals[int(np.argmin([np.abs(g[joints] - W[-1]).max() for g in goals]))]
     P[-1] = reached  # the goal state itself (OMPL's copy is a float copy of it)
-    return P, reached, scene.first_collision(P, res)
+    if spheres is None:
+        return P, reached, scene.first_collision(P, res)
+    k = 0
+    while k < len(P) - 1:
+        unsafe = spheres.first_unsafe(P[k:])
+        if unsafe is None:
+            break
+        k += int(unsafe)
+        hit = scene.first_collision(P[k : k + 2], res)
+        if hit is not None:
+            return P, reached, replace(hit, segment=hit.segment + k)
+        k += 1
+    return P, reached, None
 
 
 def _certify(robot, traj, info, torque: bool) -> tuple[PlanStatus, str, dict[str, Any]]:

@@ -49,10 +49,17 @@ class PlanResult:
         status: the outcome as a :class:`PlanStatus`.
         path: the simplified collision-free waypoints [k x nq] (None on failure).
         trajectory: the retimed Trajectory (None on failure).
-        time_s: planning and simplification [s].  retime_s: retiming and the dense re-check [s].
+        time_s: the search and its simplification [s]: ``search_s + simplify_s``.
+        search_s: the search [s].  simplify_s: the simplification (shortcutting) of its path [s].
+        retime_s: retiming, the dense re-check and the certificate [s].  certify_s: the part of
+            ``retime_s`` spent certifying the trajectory (0.0 when not retimed).
         setup_s: one-time costs kept out of those [s]: importing toppra on the first retimed plan of
             a process (about 1 s), 0.0 on later calls.
-        planner: the OMPL planner's name.  checks: collision checks made in all.
+        planner: the planner's name (RRTConnect runs compiled on the spheres, the others in OMPL).
+        checker: the search's collision checker, ``"spheres"`` or ``"meshes"``.  checker_reason: why
+            the meshes were used where the spheres were asked for ("" otherwise).
+        checks: collision checks made in all (coal's and the spheres'; a compiled motion check
+            counts one).
         dense_checks: those of the dense re-checks of the trajectory.  certify_checks: those of its
             certificates (clearance checks at steps derived from the robot's geometry).  repairs: retiming rounds that
             inserted points; ``segmentwise``: the trajectory stops at every waypoint (last resort).
@@ -81,6 +88,11 @@ class PlanResult:
     torque_ratio: float = float("nan")
     goals_tried: int = 0
     setup_s: float = 0.0
+    checker: str = "meshes"
+    checker_reason: str = ""
+    search_s: float = 0.0
+    simplify_s: float = 0.0
+    certify_s: float = 0.0
     extra: dict = field(default_factory=dict)
 
     def __post_init__(self):

@@ -1,0 +1,297 @@
+"""The compiled search (private): RRTConnect (Kuffner and LaValle, ICRA 2000) and path shortcutting in
+machine code (numba), on the sphere checker's own compiled tests (:mod:`manip.collision._sphere_kernel`:
+``config_free(q, world)`` and ``motion_free(qa, qb, world)``, njit called from njit: no Python between
+two checks).
+
+The search runs over the planned joints only (``joints``: indices into q), the others held at the
+values of ``qfull`` (the start's). Two trees grow in ``nodes [2, cap, k]`` / ``parent [2, cap]``: tree 0
+from the start, tree 1 from every goal state at once (the goal set: its roots are the goals, parent -1).
+One iteration samples x uniformly in the box [lo, hi], EXTENDs one tree a step of at most ``step``
+towards x (the new node kept if it is free and the motion to it is free for every configuration
+between, by the checker's bound), then CONNECTs the other tree to the new node (repeated extensions
+until it is reached or blocked); then the trees swap roles. A connection ends the search.
+
+The state lives in arrays the caller owns (the trees, ``counters``, the random state ``rng``), so that
+the search can run in chunks of iterations with the clock read in Python between them (numba has no
+clock): the chunks do not change the search, which depends on the seed alone (a splitmix64 stream,
+not numba's global generator), and a check budget ends it at the first iteration past it.
+
+Shortcutting (:func:`shortcut`): greedy vertex reduction (from each vertex, the farthest later vertex
+that a free motion reaches), then random shortcuts between two points of the path (the motion between
+them kept when free: the new segment is checked, the rest of the path was), then the greedy pass
+again. Every segment of the result was certified free by ``motion_free``.
+
+numba compiles the kernels on their first call (a few seconds) and caches the machine code on disk.
+The cache of this file does not see a change of :mod:`manip.collision._sphere_kernel` alone (numba
+keys it by this file and the argument types); a changed ``world`` layout recompiles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ..collision._sphere_kernel import config_free, motion_free
+
+RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
+CHECKS, ITERATIONS, STATUS, TREE, LINK0, LINK1 = 0, 1, 2, 3, 4, 5  #: the slots of ``counters``
+N_COUNTERS = 6
+SIZE0, SIZE1 = 0, 1  # slots of ``sizes``
+_TRAPPED, _ADVANCED, _REACHED = 0, 1, 2
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
+_S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
+
+
+@njit(cache=True, nogil=True)
+def uniform(rng) -> float:
+    """A float in [0, 1) from the splitmix64 stream whose state is ``rng [1] uint64`` (advanced)."""
+    rng[0] += _GOLDEN
+    z = rng[0]
+    z = (z ^ (z >> _S30)) * _MIX1
+    z = (z ^ (z >> _S27)) * _MIX2
+    z = z ^ (z >> _S31)
+    return float(z >> _S11) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True, nogil=True)
+def _free(x, qa, joints, world, counters) -> bool:
+    """The configuration with the planned joints at x (the rest of qa as it is) is free: one check."""
+    for i in range(joints.shape[0]):
+        qa[joints[i]] = x[i]
+    counters[CHECKS] += 1
+    return config_free(qa, world)
+
+
+@njit(cache=True, nogil=True)
+def _motion(xa, xb, qa, qb, joints, world, counters) -> bool:
+    """Every configuration of the straight motion xa -> xb (planned joints) is free: one check."""
+    for i in range(joints.shape[0]):
+        qa[joints[i]] = xa[i]
+        qb[joints[i]] = xb[i]
+    counters[CHECKS] += 1
+    return motion_free(qa, qb, world)
+
+
+@njit(cache=True, nogil=True)
+def _nearest(nodes, t, n, x) -> int:
+    """Index of the node of tree t (its first n) nearest to x (Euclidean, joint space)."""
+    best, best_d = 0, np.inf
+    k = x.shape[0]
+    for i in range(n):
+        d = 0.0
+        for j in range(k):
+            e = nodes[t, i, j] - x[j]
+            d += e * e
+            if d >= best_d:
+                break
+        if d < best_d:
+            best, best_d = i, d
+    return best
+
+
+@njit(cache=True, nogil=True)
+def _extend(world, qa, qb, joints, nodes, parent, sizes, t, x, step, counters):
+    """(_TRAPPED / _ADVANCED / _REACHED, the new node's index or -1): tree t grown a step towards x."""
+    n = sizes[t]
+    near = _nearest(nodes, t, n, x)
+    k = x.shape[0]
+    d = 0.0
+    for j in range(k):
+        d += (x[j] - nodes[t, near, j]) ** 2
+    d = np.sqrt(d)
+    reached = d <= step
+    f = 1.0 if reached else step / d
+    for j in range(k):
+        nodes[t, n, j] = x[j] if reached else nodes[t, near, j] + f * (x[j] - nodes[t, near, j])
+    new = nodes[t, n]
+    if not _free(new, qa, joints, world, counters) or not _motion(nodes[t, near], new, qa, qb, joints, world, counters):
+        return _TRAPPED, -1
+    parent[t, n] = near
+    sizes[t] = n + 1
+    return (_REACHED if reached else _ADVANCED), n
+
+
+@njit(cache=True, nogil=True)
+def rrt_connect(
+    world, qfull, joints, lo, hi, step, nodes, parent, sizes, rng, counters, max_checks, iterations, reserve
+):  # noqa: E501
+    """Run up to ``iterations`` RRTConnect iterations on the state given (see the module doc).
+
+    Args:
+        world: the sphere checker's arrays.  qfull [nq]: the configuration whose other joints stay.
+        joints [k] int64: the planned joints.  lo, hi [k]: the box sampled.  step: the extension [rad or m].
+        nodes [2, cap, k], parent [2, cap] int64, sizes [2] int64: the trees (roots set by the caller).
+        rng [1] uint64: the random state.  counters [N_COUNTERS] int64: checks, iterations, status,
+            the tree extended next, and the two nodes joined once FOUND.
+        max_checks: the check budget (the search stops at the first iteration past it).
+        reserve: free slots each tree must have for an iteration to start (else FULL: the caller
+            grows the arrays and calls again; no state is consumed).
+
+    Returns:
+        the status (also in counters[STATUS]): RUNNING after ``iterations`` iterations, FOUND, BUDGET, FULL.
+    """
+    k = joints.shape[0]
+    qa, qb = qfull.copy(), qfull.copy()
+    x = np.empty(k)
+    cap = nodes.shape[1]
+    for _ in range(iterations):
+        if counters[CHECKS] >= max_checks:
+            counters[STATUS] = BUDGET
+            return BUDGET
+        if sizes[0] + reserve > cap or sizes[1] + reserve > cap:
+            counters[STATUS] = FULL
+            return FULL
+        counters[ITERATIONS] += 1
+        a = counters[TREE]
+        b = 1 - a
+        counters[TREE] = b
+        for j in range(k):
+            x[j] = lo[j] + uniform(rng) * (hi[j] - lo[j])
+        status, i_new = _extend(world, qa, qb, joints, nodes, parent, sizes, a, x, step, counters)
+        if status == _TRAPPED:
+            continue
+        target = nodes[a, i_new].copy()
+        status = _ADVANCED
+        i_b = -1
+        while status == _ADVANCED and sizes[b] < cap:
+            status, i_b = _extend(world, qa, qb, joints, nodes, parent, sizes, b, target, step, counters)
+        if status == _REACHED:
+            counters[LINK0] = i_new if a == 0 else i_b
+            counters[LINK1] = i_b if a == 0 else i_new
+            counters[STATUS] = FOUND
+            return FOUND
+    counters[STATUS] = RUNNING
+    return RUNNING
+
+
+@njit(cache=True, nogil=True)
+def path_of(nodes, parent, link0, link1):
+    """(waypoints [m, k] from the start to a goal, the goal's index): tree 0's branch to ``link0``,
+    then tree 1's from ``link1`` (the same configuration, not repeated) to its root."""
+    n0, i = 0, link0
+    while i >= 0:
+        n0 += 1
+        i = parent[0, i]
+    n1, i = 0, parent[1, link1]
+    root = link1
+    while i >= 0:
+        n1 += 1
+        root = i
+        i = parent[1, i]
+    k = nodes.shape[2]
+    W = np.empty((n0 + n1, k))
+    i = link0
+    for r in range(n0 - 1, -1, -1):
+        W[r] = nodes[0, i]
+        i = parent[0, i]
+    i = parent[1, link1]
+    for r in range(n0, n0 + n1):
+        W[r] = nodes[1, i]
+        i = parent[1, i]
+    return W, root
+
+
+@njit(cache=True, nogil=True)
+def _reduce(world, qa, qb, joints, W, counters):
+    """Greedy vertex reduction: from each kept vertex, the farthest later vertex a free motion reaches
+    (the next one, whose segment is free, otherwise). Returns the kept waypoints."""
+    m = W.shape[0]
+    keep = np.empty(m, dtype=np.int64)
+    keep[0] = 0
+    n, i = 1, 0
+    while i < m - 1:
+        j = m - 1
+        while j > i + 1 and not _motion(W[i], W[j], qa, qb, joints, world, counters):
+            j -= 1
+        keep[n] = j
+        n += 1
+        i = j
+    out = np.empty((n, W.shape[1]))
+    for r in range(n):
+        out[r] = W[keep[r]]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _point_at(W, cum, s, out):
+    """The point at arc length s of the polyline W (cumulative lengths ``cum``) into out; its segment."""
+    m = W.shape[0]
+    seg = 0
+    while seg < m - 2 and cum[seg + 1] < s:
+        seg += 1
+    length = cum[seg + 1] - cum[seg]
+    f = 0.0 if length <= 0.0 else min(1.0, max(0.0, (s - cum[seg]) / length))
+    for j in range(W.shape[1]):
+        out[j] = W[seg, j] + f * (W[seg + 1, j] - W[seg, j])
+    return seg
+
+
+@njit(cache=True, nogil=True)
+def _cumulative(W):
+    cum = np.zeros(W.shape[0])
+    for r in range(1, W.shape[0]):
+        cum[r] = cum[r - 1] + np.sqrt(((W[r] - W[r - 1]) ** 2).sum())
+    return cum
+
+
+@njit(cache=True, nogil=True)
+def _random_shortcut(world, qa, qb, joints, W, rng, counters):
+    """One random shortcut: two points at random arc lengths, joined by a free motion if they are on
+    different segments (the path between replaced); W itself when the motion is not free."""
+    m, k = W.shape
+    cum = _cumulative(W)
+    if m < 3 or cum[-1] <= 0.0:
+        return W
+    s1, s2 = uniform(rng) * cum[-1], uniform(rng) * cum[-1]
+    if s1 > s2:
+        s1, s2 = s2, s1
+    pa, pb = np.empty(k), np.empty(k)
+    ia, ib = _point_at(W, cum, s1, pa), _point_at(W, cum, s2, pb)
+    if ib <= ia:  # on one segment: nothing to cut
+        return W
+    if not _motion(pa, pb, qa, qb, joints, world, counters):
+        return W
+    out = np.empty((ia + 1 + 2 + (m - ib - 1), k))
+    out[: ia + 1] = W[: ia + 1]
+    out[ia + 1] = pa
+    out[ia + 2] = pb
+    out[ia + 3 :] = W[ib + 1 :]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def shortcut(world, qfull, joints, W, attempts, rng, counters):
+    """The polyline W [m, k] shortened (see the module doc): ``attempts`` random shortcuts between two
+    greedy reductions. Every segment of the result is certified free (checked by ``motion_free``, or a
+    part of a segment that was)."""
+    qa, qb = qfull.copy(), qfull.copy()
+    P = _reduce(world, qa, qb, joints, W, counters)
+    for _ in range(attempts):
+        P = _random_shortcut(world, qa, qb, joints, P, rng, counters)
+    return _reduce(world, qa, qb, joints, _dedupe(P), counters)
+
+
+@njit(cache=True, nogil=True)
+def _dedupe(W):
+    """W without consecutive repeated waypoints (a shortcut's end may fall on a vertex); its ends kept."""
+    m = W.shape[0]
+    keep = np.empty(m, dtype=np.int64)
+    keep[0] = 0
+    n = 1
+    for r in range(1, m):
+        if np.abs(W[r] - W[keep[n - 1]]).max() > 1e-12:
+            keep[n] = r
+            n += 1
+        elif r == m - 1:
+            if n == 1:  # the whole path one point: keep both ends
+                keep[n] = r
+                n += 1
+            else:
+                keep[n - 1] = r  # the end itself, not the copy before it
+    out = np.empty((n, W.shape[1]))
+    for r in range(n):
+        out[r] = W[keep[r]]
+    return out

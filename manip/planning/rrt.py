@@ -1,0 +1,109 @@
+"""The compiled RRTConnect behind :func:`manip.planning.plan` on the sphere checker (the driver of
+:mod:`._rrt_kernel`): the trees allocated and grown, the search run in chunks of iterations with the
+clock read between them, then the compiled shortcutting.
+
+Measured on the planning benchmark's 40 Panda problems (README, "Planning"): the same RRTConnect in
+OMPL with validators calling the sphere checker pays a Python callback per state and per motion
+(OMPL's bindings take no batch), several times the compiled check itself; the compiled search makes
+no Python call between two checks.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
+SHORTCUTS = 40  #: random shortcut attempts of the simplification (fixed work: a seed gives one path)
+_FIRST_CHUNK, _LAST_CHUNK = 8, 512  # iterations per kernel call: doubled from the first up to the last
+_CAPACITY = 1024  # nodes per tree at first (doubled when full)
+
+
+def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, simplify):
+    """RRTConnect from ``qfull[joints]`` to any of ``goals`` [g x k] in the box [lo, hi], then shortcut.
+
+    Args:
+        world: the sphere checker's arrays (``SphereChecker.world``).  qfull [nq]: the start; its
+            other joints stay.  joints [k]: the planned joints.  time_limit [s] or None; max_checks
+            or None (at least one given): whichever ends first ends the search (the clock is read
+            between chunks of iterations, so a time limit is kept to within a chunk, about a
+            millisecond; the check budget exactly, at the first iteration past it).
+        seed: an integer.  simplify: shortcut the path found.
+
+    Returns:
+        (status in words, waypoints [m x k] or None, search [s], simplification [s], checks made)
+    """
+    from . import _rrt_kernel as _k  # numba: its machine code loaded on the first compiled search
+
+    joints = np.ascontiguousarray(joints, dtype=np.int64)
+    lo, hi = np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
+    qfull = np.ascontiguousarray(qfull, dtype=float)
+    goals = np.ascontiguousarray(goals, dtype=float).reshape(-1, len(joints))
+    step = RANGE_FRACTION * float(np.linalg.norm(hi - lo))
+    reserve = math.ceil(float(np.linalg.norm(hi - lo)) / max(step, 1e-12)) + 2
+    cap = max(_CAPACITY, 2 * (len(goals) + reserve))
+    nodes, parent = np.empty((2, cap, len(joints))), np.full((2, cap), -1, dtype=np.int64)
+    nodes[0, 0] = qfull[joints]
+    nodes[1, : len(goals)] = goals
+    sizes = np.array([1, len(goals)], dtype=np.int64)
+    rng = np.array([np.uint64(int(seed) % 2**64)], dtype=np.uint64)
+    counters = np.zeros(_k.N_COUNTERS, dtype=np.int64)
+    budget = np.iinfo(np.int64).max if max_checks is None else int(max_checks)
+    deadline = math.inf if time_limit is None else float(time_limit)
+    chunk, status = _FIRST_CHUNK, _k.RUNNING
+    t0 = time.perf_counter()
+    while True:
+        trees = (nodes, parent, sizes)
+        status = _k.rrt_connect(world, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
+        if status == _k.FULL:
+            nodes, parent = _grown(nodes, parent)
+        elif status != _k.RUNNING or time.perf_counter() - t0 >= deadline:
+            break
+        chunk = min(2 * chunk, _LAST_CHUNK)
+    search_s = time.perf_counter() - t0
+    if status != _k.FOUND:
+        return f"no solution after {int(counters[_k.ITERATIONS])} iterations", None, search_s, 0.0, int(counters[0])
+    t0 = time.perf_counter()
+    W, _root = _k.path_of(nodes, parent, counters[_k.LINK0], counters[_k.LINK1])
+    if simplify:
+        W = _k.shortcut(world, qfull, joints, W, SHORTCUTS, rng, counters)
+    return "exact", W, search_s, time.perf_counter() - t0, int(counters[_k.CHECKS])
+
+
+def warm(world, qfull, joints) -> float:
+    """Compile (or load from numba's disk cache) the kernels for this ``world``'s array types, once per
+    process and layout: the seconds it took (0.0 when done before), kept out of the search's times."""
+    key = tuple((a.dtype.str, a.ndim) if isinstance(a, np.ndarray) else type(a).__name__ for a in world)
+    if key in _WARM:
+        return 0.0
+    t0 = time.perf_counter()
+    from . import _rrt_kernel as _k  # numba
+
+    joints = np.ascontiguousarray(joints, dtype=np.int64)
+    qfull = np.ascontiguousarray(qfull, dtype=float)
+    x = qfull[joints]
+    nodes, parent = np.empty((2, 8, len(joints))), np.full((2, 8), -1, dtype=np.int64)
+    nodes[0, 0] = nodes[1, 0] = x
+    sizes, rng = np.array([1, 1], dtype=np.int64), np.zeros(1, dtype=np.uint64)
+    counters = np.zeros(_k.N_COUNTERS, dtype=np.int64)
+    _k.rrt_connect(world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
+    _k.path_of(nodes, parent, 0, 0)
+    _k.shortcut(world, qfull, joints, np.stack([x, x]), 0, rng, counters)
+    _WARM.add(key)
+    return time.perf_counter() - t0
+
+
+_WARM: set = set()
+
+
+def _grown(nodes, parent):
+    """The trees' arrays at twice their capacity (the nodes kept)."""
+    two, cap, k = nodes.shape
+    bigger, up = np.empty((two, 2 * cap, k)), np.full((two, 2 * cap), -1, dtype=np.int64)
+    bigger[:, :cap], up[:, :cap] = nodes, parent
+    return bigger, up
+
+
+__all__ = ["solve", "warm"]
