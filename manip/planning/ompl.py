@@ -137,6 +137,30 @@ def solve(lower, upper, valid, motion, start, goals, planner: str, time_limit, s
     return "exact", W, t_plan, t_simp
 
 
+def validators(scene, spheres, q_start, joints, res):
+    """OMPL's (state check, motion check, path check, the checks made so far) on the planned joints:
+    the sphere checker's (a motion certified free between its ends) or the scene's (coal at ``res``,
+    exactly as the final re-check samples it). OMPL's bindings call one state or motion at a time:
+    there is no batch to give the checker."""
+    fixed, fa, fb = q_start.copy(), q_start.copy(), q_start.copy()
+    collides = scene.in_collision if spheres is None else (lambda q: not spheres.free(q))
+
+    def valid(x) -> bool:
+        fixed[joints] = x
+        return not collides(fixed)
+
+    def motion(xa, xb) -> bool:
+        fa[joints], fb[joints] = xa, xb
+        return scene.path_free(fa, fb, res) if spheres is None else spheres.motion_free(fa, fb)
+
+    def polyline_free(W) -> bool:
+        P = np.repeat(q_start[None, :], len(W), axis=0)
+        P[:, joints] = W
+        return scene.first_collision(P, res) is None if spheres is None else spheres.first_unsafe(P) is None
+
+    return valid, motion, polyline_free, (lambda: scene.checks) if spheres is None else (lambda: spheres.checks)
+
+
 def _termination(ob, time_limit, stop):
     """The planner's termination condition: OMPL's timed one, the callable ``stop``'s, or either."""
     if stop is None:
@@ -175,4 +199,4 @@ def _state(space, values):
     return s
 
 
-__all__ = ["solve", "planners"]
+__all__ = ["solve", "planners", "validators"]

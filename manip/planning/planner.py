@@ -295,7 +295,7 @@ def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, s
             spheres.world, q_start, joints, lo, hi, np.array(targets), limit, budget, rng_seed, simplify
         )
         return found, W, (t_plan, t_simp), n
-    valid, motion, polyline_free, count = _validators(scene, spheres, q_start, joints, res)
+    valid, motion, polyline_free, count = _ompl.validators(scene, spheres, q_start, joints, res)
     checks0 = count()
     stop = None if budget is None else (lambda: count() - checks0 >= budget)
     path_check = polyline_free if simplify else None
@@ -303,29 +303,6 @@ def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, s
         lo, hi, valid, motion, q_start[joints], targets, planner, limit, seed, path_check, stop
     )
     return found, W, (t_plan, t_simp), 0
-
-
-def _validators(scene, spheres, q_start, joints, res):
-    """OMPL's (state check, motion check, path check, the checks made so far) on the planned joints:
-    the sphere checker's (a motion certified free between its ends) or the scene's (coal at ``res``,
-    exactly as the final re-check samples it). OMPL's bindings call one state or motion at a time:
-    there is no batch to give the checker."""
-    fixed, fa, fb = q_start.copy(), q_start.copy(), q_start.copy()
-    free = scene.in_collision if spheres is None else (lambda q: not spheres.free(q))
-
-    def valid(x) -> bool:
-        fixed[joints] = x
-        return not free(fixed)
-
-    def motion(xa, xb) -> bool:
-        fa[joints], fb[joints] = xa, xb
-        return scene.path_free(fa, fb, res) if spheres is None else spheres.motion_free(fa, fb)
-
-    def polyline_free(W) -> bool:
-        P = _full(q_start, joints, W)
-        return scene.first_collision(P, res) is None if spheres is None else spheres.first_unsafe(P) is None
-
-    return valid, motion, polyline_free, (lambda: scene.checks) if spheres is None else (lambda: spheres.checks)
 
 
 def _check_box(robot, joints, lo, hi) -> None:

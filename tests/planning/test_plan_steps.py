@@ -78,7 +78,9 @@ def test_success_and_the_end_checks(wall):
 
 def test_a_path_the_scene_refuses_after_the_search(wall):
     arm = wall.robot
-    r = plan(arm, _Free(arm, hit_if=lambda P: True), START, GOAL, seed=0)
+    r = plan(
+        arm, _Free(arm, hit_if=lambda P: True), START, GOAL, seed=0, checker="meshes"
+    )  # coal's word on each segment
     assert r.status is PlanStatus.PATH_COLLIDES and not r.success and r.path is None and r.goal is not None
     assert r.reason == "the planner's path collides at waypoint segment 0: link2 and box"
 
