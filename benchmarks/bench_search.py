@@ -25,8 +25,8 @@ import numpy as np
 from _harness import print_rows, timeit, write
 from bench_planning import problems, scene
 
-from manip.planning import planner as _planner
 from manip.planning import plan
+from manip.planning import planner as _planner
 
 
 def _runs(s, probs, **kw) -> dict:
