@@ -1,14 +1,14 @@
 """The compiled search (private): RRTConnect (Kuffner and LaValle, ICRA 2000) and path shortcutting in
-machine code (numba), on the sphere checker's own compiled tests (:mod:`manip.collision._sphere_kernel`:
-``config_free(q, world)`` and ``motion_free(qa, qb, world)``, njit called from njit: no Python between
-two checks).
+machine code (numba), on the sphere checker's own compiled test of a motion
+(:mod:`manip.collision._sphere_kernel`'s ``motion_count``: ``motion_free`` with the caller's work
+arrays and the configurations it checked; njit called from njit: no Python between two checks).
 
 The search runs over the planned joints only (``joints``: indices into q), the others held at the
 values of ``qfull`` (the start's). Two trees grow in ``nodes [2, cap, k]`` / ``parent [2, cap]``: tree 0
 from the start, tree 1 from every goal state at once (the goal set: its roots are the goals, parent -1).
 One iteration samples x uniformly in the box [lo, hi], EXTENDs one tree a step of at most ``step``
-towards x (the new node kept if it is free and the motion to it is free for every configuration
-between, by the checker's bound), then CONNECTs the other tree to the new node (repeated extensions
+towards x (the new node kept if the motion to it is free for every configuration between, its end
+included and checked first, by the checker's bound), then CONNECTs the other tree to the new node (repeated extensions
 until it is reached or blocked); then the trees swap roles. A connection ends the search.
 
 The state lives in arrays the caller owns (the trees, ``counters``, the random state ``rng``), so that
@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..collision._sphere_kernel import config_free, motion_free
+from ..collision._sphere_kernel import motion_count, new_scratch
 
 RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
 CHECKS, ITERATIONS, STATUS, TREE, LINK0, LINK1 = 0, 1, 2, 3, 4, 5  #: the slots of ``counters``
@@ -57,22 +57,16 @@ def uniform(rng) -> float:
 
 
 @njit(cache=True, nogil=True)
-def _free(x, qa, joints, world, counters) -> bool:
-    """The configuration with the planned joints at x (the rest of qa as it is) is free: one check."""
-    for i in range(joints.shape[0]):
-        qa[joints[i]] = x[i]
-    counters[CHECKS] += 1
-    return config_free(qa, world)
-
-
-@njit(cache=True, nogil=True)
-def _motion(xa, xb, qa, qb, joints, world, counters) -> bool:
-    """Every configuration of the straight motion xa -> xb (planned joints) is free: one check."""
+def _motion(xa, xb, work, joints, world, counters) -> bool:
+    """Every configuration of the straight motion xa -> xb (planned joints; the others as in work's
+    qa, qb) is free, its ends included; the configurations checked counted in counters[CHECKS]."""
+    qa, qb, scratch = work
     for i in range(joints.shape[0]):
         qa[joints[i]] = xa[i]
         qb[joints[i]] = xb[i]
-    counters[CHECKS] += 1
-    return motion_free(qa, qb, world)
+    free, n = motion_count(qa, qb, world, scratch)
+    counters[CHECKS] += max(n, 1)
+    return free
 
 
 @njit(cache=True, nogil=True)
@@ -93,7 +87,7 @@ def _nearest(nodes, t, n, x) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _extend(world, qa, qb, joints, nodes, parent, sizes, t, x, step, counters):
+def _extend(world, work, joints, nodes, parent, sizes, t, x, step, counters):
     """(_TRAPPED / _ADVANCED / _REACHED, the new node's index or -1): tree t grown a step towards x."""
     n = sizes[t]
     near = _nearest(nodes, t, n, x)
@@ -107,7 +101,7 @@ def _extend(world, qa, qb, joints, nodes, parent, sizes, t, x, step, counters):
     for j in range(k):
         nodes[t, n, j] = x[j] if reached else nodes[t, near, j] + f * (x[j] - nodes[t, near, j])
     new = nodes[t, n]
-    if not _free(new, qa, joints, world, counters) or not _motion(nodes[t, near], new, qa, qb, joints, world, counters):
+    if not _motion(nodes[t, near], new, work, joints, world, counters):
         return _TRAPPED, -1
     parent[t, n] = near
     sizes[t] = n + 1
@@ -134,7 +128,7 @@ def rrt_connect(
         the status (also in counters[STATUS]): RUNNING after ``iterations`` iterations, FOUND, BUDGET, FULL.
     """
     k = joints.shape[0]
-    qa, qb = qfull.copy(), qfull.copy()
+    work = (qfull.copy(), qfull.copy(), new_scratch(world))
     x = np.empty(k)
     cap = nodes.shape[1]
     for _ in range(iterations):
@@ -150,14 +144,14 @@ def rrt_connect(
         counters[TREE] = b
         for j in range(k):
             x[j] = lo[j] + uniform(rng) * (hi[j] - lo[j])
-        status, i_new = _extend(world, qa, qb, joints, nodes, parent, sizes, a, x, step, counters)
+        status, i_new = _extend(world, work, joints, nodes, parent, sizes, a, x, step, counters)
         if status == _TRAPPED:
             continue
         target = nodes[a, i_new].copy()
         status = _ADVANCED
         i_b = -1
         while status == _ADVANCED and sizes[b] < cap:
-            status, i_b = _extend(world, qa, qb, joints, nodes, parent, sizes, b, target, step, counters)
+            status, i_b = _extend(world, work, joints, nodes, parent, sizes, b, target, step, counters)
         if status == _REACHED:
             counters[LINK0] = i_new if a == 0 else i_b
             counters[LINK1] = i_b if a == 0 else i_new
@@ -195,7 +189,7 @@ def path_of(nodes, parent, link0, link1):
 
 
 @njit(cache=True, nogil=True)
-def _reduce(world, qa, qb, joints, W, counters):
+def _reduce(world, work, joints, W, counters):
     """Greedy vertex reduction: from each kept vertex, the farthest later vertex a free motion reaches
     (the next one, whose segment is free, otherwise). Returns the kept waypoints."""
     m = W.shape[0]
@@ -204,7 +198,7 @@ def _reduce(world, qa, qb, joints, W, counters):
     n, i = 1, 0
     while i < m - 1:
         j = m - 1
-        while j > i + 1 and not _motion(W[i], W[j], qa, qb, joints, world, counters):
+        while j > i + 1 and not _motion(W[i], W[j], work, joints, world, counters):
             j -= 1
         keep[n] = j
         n += 1
@@ -238,7 +232,7 @@ def _cumulative(W):
 
 
 @njit(cache=True, nogil=True)
-def _random_shortcut(world, qa, qb, joints, W, rng, counters):
+def _random_shortcut(world, work, joints, W, rng, counters):
     """One random shortcut: two points at random arc lengths, joined by a free motion if they are on
     different segments (the path between replaced); W itself when the motion is not free."""
     m, k = W.shape
@@ -252,7 +246,7 @@ def _random_shortcut(world, qa, qb, joints, W, rng, counters):
     ia, ib = _point_at(W, cum, s1, pa), _point_at(W, cum, s2, pb)
     if ib <= ia:  # on one segment: nothing to cut
         return W
-    if not _motion(pa, pb, qa, qb, joints, world, counters):
+    if not _motion(pa, pb, work, joints, world, counters):
         return W
     out = np.empty((ia + 1 + 2 + (m - ib - 1), k))
     out[: ia + 1] = W[: ia + 1]
@@ -267,11 +261,11 @@ def shortcut(world, qfull, joints, W, attempts, rng, counters):
     """The polyline W [m, k] shortened (see the module doc): ``attempts`` random shortcuts between two
     greedy reductions. Every segment of the result is certified free (checked by ``motion_free``, or a
     part of a segment that was)."""
-    qa, qb = qfull.copy(), qfull.copy()
-    P = _reduce(world, qa, qb, joints, W, counters)
+    work = (qfull.copy(), qfull.copy(), new_scratch(world))
+    P = _reduce(world, work, joints, W, counters)
     for _ in range(attempts):
-        P = _random_shortcut(world, qa, qb, joints, P, rng, counters)
-    return _reduce(world, qa, qb, joints, _dedupe(P), counters)
+        P = _random_shortcut(world, work, joints, P, rng, counters)
+    return _reduce(world, work, joints, _dedupe(P), counters)
 
 
 @njit(cache=True, nogil=True)

@@ -145,9 +145,7 @@ def plan(
         limit = DEFAULT_TIME_LIMIT
     goals, note = _goal_states(robot, scene, goal, q_start, frame)
     spheres, checker_reason = _sphere_checker(scene, checker)
-    run = _Run(scene, spheres, planner=planner, goals_tried=len(goals), checker=checker, checker_reason=checker_reason)
-    if spheres is None:
-        run.fields["checker"] = "meshes"
+    run = _Run(scene, spheres, planner=planner, goals_tried=len(goals), checker="meshes", checker_reason=checker_reason)
     refused = _check_start(robot, scene, q_start)
     if refused is not None:
         return run.result(*refused, checks=0)
@@ -156,9 +154,11 @@ def plan(
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
     joints = _planned_joints(robot, frame, q_start, free)
+    spheres, searched, run.fields["checker_reason"] = _on_spheres(spheres, q_start, free, checker_reason)
+    run.fields["checker"] = "meshes" if spheres is None else "spheres"
     run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
     found, W, (search_s, simplify_s), run.compiled = _search(
-        robot, scene, q_start, free, joints, res, planner, (limit, budget), seed, simplify, spheres
+        robot, scene, q_start, searched, joints, res, planner, (limit, budget), seed, simplify, spheres
     )
     run.fields.update(time_s=search_s + simplify_s, search_s=search_s, simplify_s=simplify_s, joints=tuple(joints))
     if W is None:
@@ -276,6 +276,20 @@ def _sphere_checker(scene, checker: str):
         return scene.sphere_checker(), ""
     except ManipError as exc:  # e.g. a robot without collision geometry, an obstacle the spheres lack
         return None, f"spheres unavailable, planned on the meshes: {exc}"
+
+
+def _on_spheres(spheres, q_start, goals, reason: str):
+    """(the sphere checker or None, the goals to search, why not the spheres or ""): the spheres are
+    conservative, so a start or goal free on the meshes may collide on them: such goals are left out
+    while one remains, and the search runs on the meshes when the start or every goal is refused."""
+    if spheres is None:
+        return None, goals, reason
+    if not spheres.free(q_start):
+        return None, goals, "the start is free on the meshes, not on the spheres (conservative): planned on the meshes"
+    kept = [g for g in goals if spheres.free(g)]
+    if not kept:
+        return None, goals, "no goal is free on the spheres (conservative): planned on the meshes"
+    return spheres, kept, reason
 
 
 def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, simplify, spheres):

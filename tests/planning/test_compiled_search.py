@@ -9,7 +9,7 @@ import pytest
 
 from manip import Robot
 from manip.collision import Scene
-from manip.errors import OptionError, SceneError
+from manip.errors import OptionError, RobotError
 from manip.planning import PlanStatus, plan
 from manip.spatial import transform
 from tests.support.recheck import colliding_samples, panda_problems
@@ -140,7 +140,7 @@ def test_the_meshes_plan_as_before(wall, monkeypatch):
 
 def test_spheres_unavailable_fall_back_to_the_meshes(wall, monkeypatch):
     def unavailable(self, *args, **kwargs):
-        raise SceneError("Scene.sphere_checker: no sphere model of this robot")
+        raise RobotError("SphereChecker: joint 3 is not revolute, prismatic or continuous (no sphere model)", robot="planar2")
 
     monkeypatch.setattr(Scene, "sphere_checker", unavailable)
     r = plan(wall.robot, wall, START, GOAL, seed=0, retime=False, max_checks=2000)
