@@ -154,10 +154,14 @@ def test_the_wall_case_is_no_success_whatever_the_search_resolution(coarse):
     arm = Robot.load("planar2")
     s = _scene(arm, [WALL], resolution=2.0)
     for res in (None, 100.0, 2.0):
-        r = plan(arm, s, START, GOAL, resolution=res)
+        r = plan(arm, s, START, GOAL, resolution=res, checker="meshes")
         assert not r.success and "link2 and obstacle0" in r.reason
         # the search's path (checked at 2 rad) goes through the wall: its certificate finds the hit
         assert r.status is PlanStatus.PATH_COLLIDES and r.trajectory is None, r.reason
+        # on the spheres every motion of the search is certified whatever the step: a success, free
+        r = plan(arm, s, START, GOAL, resolution=res, seed=0)
+        assert r.success and r.checker == "spheres", r.reason
+        assert independent_hits(arm, [WALL], r.trajectory)[0] == 0
     good = plan(arm, _scene(arm, [WALL]), START, GOAL, seed=0)  # the default step: a certified success
     assert good.success and good.certify_checks > 0
     assert independent_hits(arm, [WALL], good.trajectory)[0] == 0
@@ -167,9 +171,9 @@ def test_the_wall_case_by_the_command_line(coarse, tmp_path, capsys):
     path = tmp_path / "c.yaml"
     path.write_text("resolution: 2\nobstacles:\n  - {name: wall, box: [0.2, 0.6, 0.3], xyz: [1.4, 0, 0]}\n")
     argv = ["plan", "planar2", "--scene", str(path), "--start", "-0.7", "0", "--goal", "0.7", "0"]
-    code = cli.main([*argv, "--out", str(tmp_path / "coarse")])
+    code = cli.main([*argv, "--out", str(tmp_path / "coarse")])  # the spheres' search: certified at any step
     out = capsys.readouterr().out
-    assert code == 1 and "FAILED" in out and not (tmp_path / "coarse" / "plan.json").exists()
+    assert code == 0 and (tmp_path / "coarse" / "plan.json").exists(), out
     path.write_text("obstacles:\n  - {name: wall, box: [0.2, 0.6, 0.3], xyz: [1.4, 0, 0]}\n")
     assert cli.main([*argv, "--out", str(tmp_path / "fine")]) == 0
     out = capsys.readouterr().out

@@ -140,7 +140,9 @@ def test_the_meshes_plan_as_before(wall, monkeypatch):
 
 def test_spheres_unavailable_fall_back_to_the_meshes(wall, monkeypatch):
     def unavailable(self, *args, **kwargs):
-        raise RobotError("SphereChecker: joint 3 is not revolute, prismatic or continuous (no sphere model)", robot="planar2")
+        raise RobotError(
+            "SphereChecker: joint 3 is not revolute, prismatic or continuous (no sphere model)", robot="planar2"
+        )
 
     monkeypatch.setattr(Scene, "sphere_checker", unavailable)
     r = plan(wall.robot, wall, START, GOAL, seed=0, retime=False, max_checks=2000)
