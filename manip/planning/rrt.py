@@ -35,7 +35,19 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     Returns:
         (status in words, waypoints [m x k] or None, search [s], simplification [s], checks made)
     """
-    from . import _rrt_kernel as _k  # numba: its machine code loaded on the first compiled search
+    from ._rrt_kernel import (  # numba: its machine code loaded on the first compiled search
+        CHECKS,
+        FOUND,
+        FULL,
+        ITERATIONS,
+        LINK0,
+        LINK1,
+        N_COUNTERS,
+        RUNNING,
+        path_of,
+        rrt_connect,
+        shortcut,
+    )
 
     joints = np.ascontiguousarray(joints, dtype=np.int64)
     lo, hi = np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
@@ -49,27 +61,27 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     nodes[1, : len(goals)] = goals
     sizes = np.array([1, len(goals)], dtype=np.int64)
     rng = np.array([np.uint64(int(seed) % 2**64)], dtype=np.uint64)
-    counters = np.zeros(_k.N_COUNTERS, dtype=np.int64)
+    counters = np.zeros(N_COUNTERS, dtype=np.int64)
     budget = np.iinfo(np.int64).max if max_checks is None else int(max_checks)
     deadline = math.inf if time_limit is None else float(time_limit)
-    chunk, status = _FIRST_CHUNK, _k.RUNNING
+    chunk, status = _FIRST_CHUNK, RUNNING
     t0 = time.perf_counter()
     while True:
         trees = (nodes, parent, sizes)
-        status = _k.rrt_connect(world, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
-        if status == _k.FULL:
+        status = rrt_connect(world, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
+        if status == FULL:
             nodes, parent = _grown(nodes, parent)
-        elif status != _k.RUNNING or time.perf_counter() - t0 >= deadline:
+        elif status != RUNNING or time.perf_counter() - t0 >= deadline:
             break
         chunk = min(2 * chunk, _LAST_CHUNK)
     search_s = time.perf_counter() - t0
-    if status != _k.FOUND:
-        return f"no solution after {int(counters[_k.ITERATIONS])} iterations", None, search_s, 0.0, int(counters[0])
+    if status != FOUND:
+        return f"no solution after {int(counters[ITERATIONS])} iterations", None, search_s, 0.0, int(counters[0])
     t0 = time.perf_counter()
-    W, _root = _k.path_of(nodes, parent, counters[_k.LINK0], counters[_k.LINK1])
+    W, _root = path_of(nodes, parent, counters[LINK0], counters[LINK1])
     if simplify:
-        W = _k.shortcut(world, qfull, joints, W, SHORTCUTS, rng, counters)
-    return "exact", W, search_s, time.perf_counter() - t0, int(counters[_k.CHECKS])
+        W = shortcut(world, qfull, joints, W, SHORTCUTS, rng, counters)
+    return "exact", W, search_s, time.perf_counter() - t0, int(counters[CHECKS])
 
 
 def warm(world, qfull, joints) -> float:
@@ -79,7 +91,7 @@ def warm(world, qfull, joints) -> float:
     if key in _WARM:
         return 0.0
     t0 = time.perf_counter()
-    from . import _rrt_kernel as _k  # numba
+    from ._rrt_kernel import N_COUNTERS, path_of, rrt_connect, shortcut  # numba
 
     joints = np.ascontiguousarray(joints, dtype=np.int64)
     qfull = np.ascontiguousarray(qfull, dtype=float)
@@ -87,10 +99,10 @@ def warm(world, qfull, joints) -> float:
     nodes, parent = np.empty((2, 8, len(joints))), np.full((2, 8), -1, dtype=np.int64)
     nodes[0, 0] = nodes[1, 0] = x
     sizes, rng = np.array([1, 1], dtype=np.int64), np.zeros(1, dtype=np.uint64)
-    counters = np.zeros(_k.N_COUNTERS, dtype=np.int64)
-    _k.rrt_connect(world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
-    _k.path_of(nodes, parent, 0, 0)
-    _k.shortcut(world, qfull, joints, np.stack([x, x]), 0, rng, counters)
+    counters = np.zeros(N_COUNTERS, dtype=np.int64)
+    rrt_connect(world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
+    path_of(nodes, parent, 0, 0)
+    shortcut(world, qfull, joints, np.stack([x, x]), 0, rng, counters)
     _WARM.add(key)
     return time.perf_counter() - t0
 
