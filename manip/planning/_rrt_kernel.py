@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from ..collision._sphere_kernel import motion_count, new_scratch
+from ..collision._sphere_kernel import free_with, motion_count, new_scratch
 
 RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
 CHECKS, ITERATIONS, STATUS, TREE, LINK0, LINK1 = 0, 1, 2, 3, 4, 5  #: the slots of ``counters``
@@ -54,6 +54,17 @@ def uniform(rng) -> float:
     z = (z ^ (z >> _S27)) * _MIX2
     z = z ^ (z >> _S31)
     return float(z >> _S11) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True, nogil=True)
+def _free(x, work, joints, world, counters) -> bool:
+    """The configuration with the planned joints at x is free (the spheres not inflated: cheaper than a
+    motion's end, and most rejected extensions end in collision): one check."""
+    qa, _, scratch = work
+    for i in range(joints.shape[0]):
+        qa[joints[i]] = x[i]
+    counters[CHECKS] += 1
+    return free_with(qa, world, scratch)
 
 
 @njit(cache=True, nogil=True)
@@ -101,7 +112,7 @@ def _extend(world, work, joints, nodes, parent, sizes, t, x, step, counters):
     for j in range(k):
         nodes[t, n, j] = x[j] if reached else nodes[t, near, j] + f * (x[j] - nodes[t, near, j])
     new = nodes[t, n]
-    if not _motion(nodes[t, near], new, work, joints, world, counters):
+    if not _free(new, work, joints, world, counters) or not _motion(nodes[t, near], new, work, joints, world, counters):
         return _TRAPPED, -1
     parent[t, n] = near
     sizes[t] = n + 1

@@ -2,10 +2,11 @@
 :mod:`._rrt_kernel`): the trees allocated and grown, the search run in chunks of iterations with the
 clock read between them, then the compiled shortcutting.
 
-Measured on the planning benchmark's 40 Panda problems (README, "Planning"): the same RRTConnect in
-OMPL with validators calling the sphere checker pays a Python callback per state and per motion
-(OMPL's bindings take no batch), several times the compiled check itself; the compiled search makes
-no Python call between two checks.
+Why compiled (benchmarks/bench_search.py; measured interleaved in one process on the benchmark's
+Panda problems, under load): OMPL's RRTConnect with validators calling the sphere checker pays a
+Python callback per state and per motion (OMPL's bindings take no batch), 18-64 us per configuration
+checked against 15-31 us compiled; the compiled search makes no Python call between two checks.
+OMPL's simplifier shortens more (more attempts), at a higher cost.
 """
 
 from __future__ import annotations
@@ -16,7 +17,8 @@ import time
 import numpy as np
 
 RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
-SHORTCUTS = 40  #: random shortcut attempts of the simplification (fixed work: a seed gives one path)
+SHORTCUTS = 40  #: random shortcut attempts of the simplification (fixed work: a seed gives one path; on a
+#: benchmark problem 0 / 10 / 40 / 200 attempts gave 21.1 / 19.1 / 17.7 / 14.3 rad for +0 / 1.4k / 2.2k / 6.1k checks)
 _FIRST_CHUNK, _LAST_CHUNK = 8, 512  # iterations per kernel call: doubled from the first up to the last
 _CAPACITY = 1024  # nodes per tree at first (doubled when full)
 
