@@ -96,7 +96,8 @@ def plan(
         start: the start configuration [nq].
         goal: a goal configuration [nq], or a pose [4x4 or pin.SE3, world] of ``frame`` (default
             the end effector): its collision-free IK solutions are all goal states.
-        planner: an OMPL geometric planner by name (:func:`planners`).
+        planner: an OMPL geometric planner by name (:func:`planners`); ``"RRTConnect"`` on the
+            spheres runs compiled (:mod:`.rrt`: the same algorithm, no Python call between checks).
         time_limit: the search's budget [s] (default 1 s, or none when ``max_checks`` is given).
         max_checks: the search's budget in collision checks (configurations the scene checks for
             the planner's states and motions; the README's Panda plans take about 3,000): the
@@ -104,8 +105,8 @@ def plan(
             reproducible: the same seed then gives the same path under any load, while a time limit
             cuts the search wherever the clock is when it runs out (a seed that plans at load 1 can
             fail at load 5). With ``time_limit`` too, whichever comes first ends the search.
-        seed: OMPL's seed: the same seed gives the same plan within the same budget (default 0;
-            None: OMPL's own random seed).
+        seed: the search's seed (OMPL's, or the compiled search's own stream): the same seed gives
+            the same plan within the same budget (default 0; None: a fresh random seed).
         resolution: joint-space step of the search's collision checks of a motion and of the dense
             check [rad or m], at most :data:`~manip.limits.MAX_RESOLUTION` (0.1; default: the
             scene's). The executed trajectory is certified at steps of its own whatever this is.

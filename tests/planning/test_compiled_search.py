@@ -90,10 +90,11 @@ def _on_spheres(panda, n):
 
 @pytest.fixture(scope="module")
 def solved(panda):
-    """Plans of four of the benchmark's problems on the spheres (a check budget: the same plans under any
-    load): most are solved (all 40 of them, with a time budget, in benchmarks/bench_planning.py)."""
+    """Plans of seven of the benchmark's problems on the spheres (a check budget: the same plans under any
+    load): some solved within it (the stand-in sphere model of the kernel branch leaves narrow passages;
+    all 40 problems, with a time budget, are benchmarks/bench_planning.py's)."""
     out = []
-    for k, (qa, qb) in enumerate(_on_spheres(panda, 4)):
+    for k, (qa, qb) in enumerate(_on_spheres(panda, 7)):
         out.append((qa, qb, plan(panda.robot, panda, qa, qb, seed=k, max_checks=30_000)))
     return out
 
