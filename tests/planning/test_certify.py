@@ -9,6 +9,7 @@ bound (lever arms) is checked against FK of points of the geometry.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -228,13 +229,18 @@ def test_every_success_at_a_coarse_resolution_is_free_by_an_independent_check(co
     refused = successes = 0
     for robot, obstacles, qa, qb in cases:
         s = _scene(robot, obstacles, samples=200)
-        for res in (MAX_RESOLUTION, 0.5, 2.0, 100.0):
-            r = within(120, lambda s=s, qa=qa, qb=qb, res=res: plan(s.robot, s, qa, qb, resolution=res, seed=1))
+        for res, checker in itertools.product((MAX_RESOLUTION, 0.5, 2.0, 100.0), ("meshes", "spheres")):
+            r = within(
+                120,
+                lambda s=s, qa=qa, qb=qb, res=res, c=checker: plan(
+                    s.robot, s, qa, qb, resolution=res, seed=1, checker=c
+                ),
+            )
             if r.success:
                 successes += 1
                 bad, n = independent_hits(robot, obstacles, r.trajectory)
-                assert bad == 0, (robot.name, res, n)
-            else:  # the coarse search's path through the box, refused by its certificate
+                assert bad == 0, (robot.name, res, checker, n)
+            else:  # the coarse search's path through the box (on the meshes), refused by its certificate
                 refused += r.status in (PlanStatus.PATH_COLLIDES, PlanStatus.TRAJECTORY_COLLIDES)
     assert successes >= 4 and refused >= 2  # both happen: coarse searches go through, and are refused
 
