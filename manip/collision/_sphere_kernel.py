@@ -18,7 +18,7 @@ constants, built once per scene by :func:`manip.collision.fast.build_world`):
   obstacle).
 * the obstacles: ``okind`` (BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES), ``oR``, ``op`` (the pose
   in the world), ``osize`` [O x 3] (box half sizes; radius; radius and half length; for SPHERES the
-  index of its set).
+  index of its set), ``obox`` [O x 6] (a box in the world's axes that holds it: lo, hi).
 * sets of spheres (meshes, point clouds) on uniform grids: ``set_origin``, ``set_cell``,
   ``set_dims``, ``set_coff`` (set k's cells are ``cstart[set_coff[k] + c : ... + c + 2]``, indices
   into ``items_c`` [M x 3] and ``items_r``), ``set_rmax``, ``set_lo``/``set_hi`` (the box of its
@@ -93,6 +93,7 @@ class World(NamedTuple):
     oR: np.ndarray
     op: np.ndarray
     osize: np.ndarray
+    obox: np.ndarray
     set_origin: np.ndarray
     set_cell: np.ndarray
     set_dims: np.ndarray
@@ -112,78 +113,144 @@ class World(NamedTuple):
 
 
 @njit(cache=True, nogil=True)
-def _rotate(oR, k, a0, a1, a2, ax, c, s):
-    """oR[k] <- oR[k] exp([a] theta) (cos theta = c, sin theta = s), in place."""
-    if ax >= 0:  # about +-x, +-y or +-z: two columns mix
-        b, d = (ax + 1) % 3, (ax + 2) % 3
-        s = s * (a0 + a1 + a2)  # the axis' sign
-        for i in range(3):
-            rb, rd = oR[k, i, b], oR[k, i, d]
-            oR[k, i, b] = c * rb + s * rd
-            oR[k, i, d] = c * rd - s * rb
-        return
+def _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, ax, c, s):
+    """B exp([a] theta) (cos theta = c, sin theta = s) as 9 scalars, row by row (scalars in and out:
+    no array traffic in the forward pass)."""
+    if ax == 0:  # about +-x: columns 1 and 2 mix
+        s = s * a0
+        c1, c2 = c * b01 + s * b02, c * b02 - s * b01
+        d1, d2 = c * b11 + s * b12, c * b12 - s * b11
+        e1, e2 = c * b21 + s * b22, c * b22 - s * b21
+        return b00, c1, c2, b10, d1, d2, b20, e1, e2
+    if ax == 1:  # about +-y: columns 2 and 0
+        s = s * a1
+        c2, c0 = c * b02 + s * b00, c * b00 - s * b02
+        d2, d0 = c * b12 + s * b10, c * b10 - s * b12
+        e2, e0 = c * b22 + s * b20, c * b20 - s * b22
+        return c0, b01, c2, d0, b11, d2, e0, b21, e2
+    if ax == 2:  # about +-z: columns 0 and 1
+        s = s * a2
+        c0, c1 = c * b00 + s * b01, c * b01 - s * b00
+        d0, d1 = c * b10 + s * b11, c * b11 - s * b10
+        e0, e1 = c * b20 + s * b21, c * b21 - s * b20
+        return c0, c1, b02, d0, d1, b12, e0, e1, b22
     c1 = 1.0 - c  # E = I + s K + (1 - c) K^2, K = [a], K^2 = a a^T - I
     e00, e11, e22 = 1.0 + c1 * (a0 * a0 - 1.0), 1.0 + c1 * (a1 * a1 - 1.0), 1.0 + c1 * (a2 * a2 - 1.0)
     e01, e10 = -s * a2 + c1 * a0 * a1, s * a2 + c1 * a0 * a1
     e02, e20 = s * a1 + c1 * a0 * a2, -s * a1 + c1 * a0 * a2
     e12, e21 = -s * a0 + c1 * a1 * a2, s * a0 + c1 * a1 * a2
-    for i in range(3):
-        r0, r1, r2 = oR[k, i, 0], oR[k, i, 1], oR[k, i, 2]
-        oR[k, i, 0] = r0 * e00 + r1 * e10 + r2 * e20
-        oR[k, i, 1] = r0 * e01 + r1 * e11 + r2 * e21
-        oR[k, i, 2] = r0 * e02 + r1 * e12 + r2 * e22
+    return (
+        b00 * e00 + b01 * e10 + b02 * e20,
+        b00 * e01 + b01 * e11 + b02 * e21,
+        b00 * e02 + b01 * e12 + b02 * e22,
+        b10 * e00 + b11 * e10 + b12 * e20,
+        b10 * e01 + b11 * e11 + b12 * e21,
+        b10 * e02 + b11 * e12 + b12 * e22,
+        b20 * e00 + b21 * e10 + b22 * e20,
+        b20 * e01 + b21 * e11 + b22 * e21,
+        b20 * e02 + b21 * e12 + b22 * e22,
+    )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def forward(q, w, oR, op):
     """Every joint's pose in the world at q, in place: oR [J x 3 x 3], op [J x 3] (Pinocchio's oMi)."""
+    # Long on purpose: the parent's pose and the placement are read into scalars once per joint and
+    # the product written out by hand (indexing the 3-D arrays element by element cost most of the time).
     for i in range(3):
         op[0, i] = 0.0
         for j in range(3):
             oR[0, i, j] = 1.0 if i == j else 0.0
+    RM, pM, axes = w.RM, w.pM, w.axes
     for k in range(1, w.parents.shape[0]):
         p = w.parents[k]
-        for i in range(3):
-            op[k, i] = op[p, i] + oR[p, i, 0] * w.pM[k, 0] + oR[p, i, 1] * w.pM[k, 1] + oR[p, i, 2] * w.pM[k, 2]
-            for j in range(3):
-                oR[k, i, j] = oR[p, i, 0] * w.RM[k, 0, j] + oR[p, i, 1] * w.RM[k, 1, j] + oR[p, i, 2] * w.RM[k, 2, j]
+        r00, r01, r02 = oR[p, 0, 0], oR[p, 0, 1], oR[p, 0, 2]
+        r10, r11, r12 = oR[p, 1, 0], oR[p, 1, 1], oR[p, 1, 2]
+        r20, r21, r22 = oR[p, 2, 0], oR[p, 2, 1], oR[p, 2, 2]
+        m00, m01, m02 = RM[k, 0, 0], RM[k, 0, 1], RM[k, 0, 2]
+        m10, m11, m12 = RM[k, 1, 0], RM[k, 1, 1], RM[k, 1, 2]
+        m20, m21, m22 = RM[k, 2, 0], RM[k, 2, 1], RM[k, 2, 2]
+        t0, t1, t2 = pM[k, 0], pM[k, 1], pM[k, 2]
+        o0 = op[p, 0] + r00 * t0 + r01 * t1 + r02 * t2
+        o1 = op[p, 1] + r10 * t0 + r11 * t1 + r12 * t2
+        o2 = op[p, 2] + r20 * t0 + r21 * t1 + r22 * t2
+        b00, b01, b02 = (
+            r00 * m00 + r01 * m10 + r02 * m20,
+            r00 * m01 + r01 * m11 + r02 * m21,
+            r00 * m02 + r01 * m12 + r02 * m22,
+        )
+        b10, b11, b12 = (
+            r10 * m00 + r11 * m10 + r12 * m20,
+            r10 * m01 + r11 * m11 + r12 * m21,
+            r10 * m02 + r11 * m12 + r12 * m22,
+        )
+        b20, b21, b22 = (
+            r20 * m00 + r21 * m10 + r22 * m20,
+            r20 * m01 + r21 * m11 + r22 * m21,
+            r20 * m02 + r21 * m12 + r22 * m22,
+        )
         kind = w.kinds[k]
-        if kind == FIXED:
-            continue
-        a0, a1, a2 = w.axes[k, 0], w.axes[k, 1], w.axes[k, 2]
+        a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
         x = q[w.iqs[k]]
         if kind == PRISMATIC:
-            for i in range(3):
-                op[k, i] += x * (oR[k, i, 0] * a0 + oR[k, i, 1] * a1 + oR[k, i, 2] * a2)
-            continue
-        if kind == REVOLUTE:
-            c, s = math.cos(x), math.sin(x)
-        else:  # continuous: (cos, sin) normalised
-            y = q[w.iqs[k] + 1]
-            n = math.sqrt(x * x + y * y)
-            c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
-        _rotate(oR, k, a0, a1, a2, w.aligned[k], c, s)
+            o0 += x * (b00 * a0 + b01 * a1 + b02 * a2)
+            o1 += x * (b10 * a0 + b11 * a1 + b12 * a2)
+            o2 += x * (b20 * a0 + b21 * a1 + b22 * a2)
+        elif kind == REVOLUTE or kind == CONTINUOUS:
+            if kind == REVOLUTE:
+                c, s = math.cos(x), math.sin(x)
+            else:  # (cos, sin) normalised
+                y = q[w.iqs[k] + 1]
+                n = math.sqrt(x * x + y * y)
+                c, s = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
+            b00, b01, b02, b10, b11, b12, b20, b21, b22 = _turn(
+                b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, w.aligned[k], c, s
+            )
+        oR[k, 0, 0], oR[k, 0, 1], oR[k, 0, 2] = b00, b01, b02
+        oR[k, 1, 0], oR[k, 1, 1], oR[k, 1, 2] = b10, b11, b12
+        oR[k, 2, 0], oR[k, 2, 1], oR[k, 2, 2] = b20, b21, b22
+        op[k, 0], op[k, 1], op[k, 2] = o0, o1, o2
+
+
+# ---------------------------------------------------------------- distances
 
 
 @njit(cache=True, nogil=True)
-def local_distance(kind, l0, l1, l2, s0, s1, s2):
+def local_distance(kind, l0, l1, l2, s0, s1, s2, limit):
     """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
     (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
-    z = 0): > 0 outside, < 0 inside. Scalars only: the hot loop calls it without reference counting."""
+    z = 0): > 0 outside, < 0 inside; exact below ``limit``, else ``limit`` itself (no square root for a
+    pair that cannot matter). Scalars only: the hot loop calls it without reference counting."""
     if kind == BOX:
         e0, e1, e2 = abs(l0) - s0, abs(l1) - s1, abs(l2) - s2
+        inside = max(e0, max(e1, e2))
+        if inside <= 0.0:
+            return inside
         m0, m1, m2 = max(e0, 0.0), max(e1, 0.0), max(e2, 0.0)
-        return math.sqrt(m0 * m0 + m1 * m1 + m2 * m2) + min(max(e0, max(e1, e2)), 0.0)
-    if kind == SPHERE:
-        return math.sqrt(l0 * l0 + l1 * l1 + l2 * l2) - s0
+        d2 = m0 * m0 + m1 * m1 + m2 * m2
+        return limit if limit <= 0.0 or d2 >= limit * limit else math.sqrt(d2)
+    if kind == SPHERE or kind == CAPSULE:
+        z = l2 if kind == SPHERE else l2 - min(max(l2, -s1), s1)
+        d2, lim = l0 * l0 + l1 * l1 + z * z, limit + s0
+        return limit if lim <= 0.0 or d2 >= lim * lim else math.sqrt(d2) - s0
     if kind == CYLINDER:
         e0, e1 = math.sqrt(l0 * l0 + l1 * l1) - s0, abs(l2) - s1
         m0, m1 = max(e0, 0.0), max(e1, 0.0)
         return math.sqrt(m0 * m0 + m1 * m1) + min(max(e0, e1), 0.0)
-    if kind == CAPSULE:
-        z = l2 - min(max(l2, -s1), s1)
-        return math.sqrt(l0 * l0 + l1 * l1 + z * z) - s0
     return l2  # PLANE
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _apart(x0, x1, x2, r, box, b):
+    """True if the ball (x, r > 0) misses box b = (lo, hi) of ``box`` [O x 6]."""
+    return (
+        x0 + r < box[b, 0]
+        or x0 - r > box[b, 3]
+        or x1 + r < box[b, 1]
+        or x1 - r > box[b, 4]
+        or x2 + r < box[b, 2]
+        or x2 - r > box[b, 5]
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -206,9 +273,9 @@ def _cells(x, reach, origin, h, n):
 
 @njit(cache=True, nogil=True)
 def set_distance(w, k, x0, x1, x2, r, cap, stop):
-    """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: exact where it
-    is below ``cap`` (every sphere that could be nearer than cap is searched), at most cap otherwise
-    and never below the gap to the set's box; returns as soon as a distance <= ``stop`` is found."""
+    """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: the exact
+    distance where it is below ``cap`` (every sphere that could be nearer than cap is searched), a
+    value >= cap otherwise; returns as soon as a distance <= ``stop`` is found."""
     rmax, h, lo, hi = w.set_rmax[k], w.set_cell[k], w.set_lo, w.set_hi
     gap = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2) - r - rmax
     if gap >= cap:
@@ -246,7 +313,7 @@ def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
     l0 = R[o, 0, 0] * d0 + R[o, 1, 0] * d1 + R[o, 2, 0] * d2  # R^T (x - p)
     l1 = R[o, 0, 1] * d0 + R[o, 1, 1] * d1 + R[o, 2, 1] * d2
     l2 = R[o, 0, 2] * d0 + R[o, 1, 2] * d1 + R[o, 2, 2] * d2
-    return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2]) - r
+    return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2], cap + r) - r
 
 
 # ---------------------------------------------------------------- one configuration
@@ -268,7 +335,7 @@ def new_scratch(w):
     )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
@@ -282,12 +349,15 @@ def check(q, w, scratch, cap, stop):
         if not abs(q[i]) < _BIG:
             return -_BIG
     forward(q, w, oR, op)
-    gstart, sjoint, scentre, sradius, gradius = w.gstart, w.sjoint, w.scentre, w.sradius, w.gradius
-    okind, oRo, opo, osize = w.okind, w.oR, w.op, w.osize
+    gstart, scentre, sradius, gradius = w.gstart, w.scentre, w.sradius, w.gradius
+    okind, oRo, opo, osize, obox = w.okind, w.oR, w.op, w.osize, w.obox
+    gcentre = w.gcentre
     for g in range(gradius.shape[0]):
-        j, c = w.gjoint[g], w.gcentre
-        for i in range(3):
-            gx[g, i] = op[j, i] + oR[j, i, 0] * c[g, 0] + oR[j, i, 1] * c[g, 1] + oR[j, i, 2] * c[g, 2]
+        j = w.gjoint[g]
+        c0, c1, c2 = gcentre[g, 0], gcentre[g, 1], gcentre[g, 2]
+        gx[g, 0] = op[j, 0] + oR[j, 0, 0] * c0 + oR[j, 0, 1] * c1 + oR[j, 0, 2] * c2
+        gx[g, 1] = op[j, 1] + oR[j, 1, 0] * c0 + oR[j, 1, 1] * c1 + oR[j, 1, 2] * c2
+        gx[g, 2] = op[j, 2] + oR[j, 2, 0] * c0 + oR[j, 2, 1] * c1 + oR[j, 2, 2] * c2
         placed[g] = False
     best = cap
     obs_pairs, self_pairs = w.obs_pairs, w.self_pairs
@@ -300,7 +370,11 @@ def check(q, w, scratch, cap, stop):
             a, b = obs_pairs[t, 0], obs_pairs[t, 1]
         if self_pair:
             e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
-            lb = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - gradius[a] - gradius[b] - ginfl[a] - ginfl[b]
+            lim = best + gradius[a] + gradius[b] + ginfl[a] + ginfl[b]  # skipped when |d| >= lim
+            d2 = e0 * e0 + e1 * e1 + e2 * e2
+            lb = best if lim <= 0.0 or d2 >= lim * lim else math.sqrt(d2) - (lim - best)
+        elif best > 0.0 and _apart(gx[a, 0], gx[a, 1], gx[a, 2], gradius[a] + ginfl[a] + best, obox, b):
+            continue  # the ball grown by best misses the obstacle's box in the world's axes
         elif okind[b] == SPHERES:
             k = int(osize[b, 0])
             lo, hi = w.set_lo, w.set_hi
@@ -311,21 +385,27 @@ def check(q, w, scratch, cap, stop):
             l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
             l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
             l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
-            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2])
-            lb -= gradius[a] + ginfl[a]
+            r = gradius[a] + ginfl[a]
+            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + r) - r
         if lb >= best:  # NaN: not skipped
             continue
         for g in (a, b) if self_pair else (a, a):
-            if not placed[g]:
+            if not placed[g]:  # a geometry's spheres share its joint
+                j = w.gjoint[g]
+                r00, r01, r02, r10, r11, r12 = (
+                    oR[j, 0, 0],
+                    oR[j, 0, 1],
+                    oR[j, 0, 2],
+                    oR[j, 1, 0],
+                    oR[j, 1, 1],
+                    oR[j, 1, 2],
+                )
+                r20, r21, r22, p0, p1, p2 = oR[j, 2, 0], oR[j, 2, 1], oR[j, 2, 2], op[j, 0], op[j, 1], op[j, 2]
                 for s in range(gstart[g], gstart[g + 1]):
-                    j = sjoint[s]
-                    for i in range(3):
-                        sx[s, i] = (
-                            op[j, i]
-                            + oR[j, i, 0] * scentre[s, 0]
-                            + oR[j, i, 1] * scentre[s, 1]
-                            + oR[j, i, 2] * scentre[s, 2]
-                        )
+                    c0, c1, c2 = scentre[s, 0], scentre[s, 1], scentre[s, 2]
+                    sx[s, 0] = p0 + r00 * c0 + r01 * c1 + r02 * c2
+                    sx[s, 1] = p1 + r10 * c0 + r11 * c1 + r12 * c2
+                    sx[s, 2] = p2 + r20 * c0 + r21 * c1 + r22 * c2
                 placed[g] = True
         for s in range(gstart[a], gstart[a + 1]):
             rs = sradius[s] + infl[s]
@@ -337,21 +417,25 @@ def check(q, w, scratch, cap, stop):
                     l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
                     l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
                     l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
-                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2]) - rs
+                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
                 if not d > stop:
                     return d if d == d else -_BIG
                 best = min(best, d)
                 continue
             for u in range(gstart[b], gstart[b + 1]):
                 e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
-                d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - rs - sradius[u] - infl[u]
+                ru = rs + sradius[u] + infl[u]
+                lim, d2 = best + ru, e0 * e0 + e1 * e1 + e2 * e2
+                if lim <= 0.0 or d2 >= lim * lim:  # d >= best > stop
+                    continue
+                d = math.sqrt(d2) - ru
                 if not d > stop:
                     return d if d == d else -_BIG
                 best = min(best, d)
     return best
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
     thr = w.threshold
@@ -439,7 +523,7 @@ def _inflate(qa, qb, w, scratch):
     return n
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _sample(qa, qb, i, n, q, w, scratch):
     """True if the configuration qa + (i / n) (qb - qa) is free with the inflated spheres."""
     t = i / n

@@ -18,16 +18,14 @@ the scene's checked pairs (self pairs and robot-obstacle pairs, the same as
 
 The kernel handles revolute (any axis), prismatic and continuous joints of a fixed-base tree; a
 robot with another joint (spherical, planar, free flyer, mimic, helical) is refused with a
-RobotError, so that a caller can fall back to the meshes. Until a fitted sphere model is given
-(``spheres=``), each geometry gets a row of spheres along its axis or its bounding box's longest
-side (:func:`cover_shape`: conservative, loose on meshes) and each mesh obstacle one sphere per
-small triangle.
+RobotError, so that a caller can fall back to the meshes. The robot's spheres are
+:func:`manip.collision.sphere_model`'s unless given; a mesh obstacle becomes a set of spheres on a grid
+(:func:`manip.collision.fit_shape`, :func:`sphere_grids`).
 """
 
 from __future__ import annotations
 
 import math
-from types import SimpleNamespace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -36,14 +34,14 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, RobotError, ShapeError
 from ..urdf.joints import JointKind, joint_kind
+from .spheres import fit_shape, sphere_model
 
 if TYPE_CHECKING:
     from .scene import Scene
 
 SLACK = 1e-5  #: [m] added to the scene's margin: a sphere gap below it counts as a collision (coal's tolerances)
 DEFAULT_DELTA = 0.01  #: [m] the largest inflation of a sphere on an edge (module doc of the kernel)
-MESH_SPHERE = 0.02  #: [m] a mesh obstacle's triangles are cut until each fits a sphere of this radius
-MAX_SET_SPHERES = 4_000_000  #: spheres of one obstacle's set
+_F64, _isfinite = np.dtype(np.float64), math.isfinite
 _KINDS = {JointKind.REVOLUTE: 1, JointKind.PRISMATIC: 2, JointKind.CONTINUOUS: 3}
 _OBSTACLE_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3, "plane": 4, "mesh": 5}
 
@@ -55,7 +53,8 @@ class SphereChecker:
         scene: the :class:`~manip.collision.Scene` as it is now (obstacles added later need a new
             checker: :meth:`Scene.sphere_checker` keeps one up to date).
         spheres: the robot's sphere model (a ``SphereModel``: ``geometry``, ``owner``, ``joint``,
-            ``centre``, ``radius``, ``margin``); default :func:`bounding_spheres`.
+            ``centre``, ``radius``, ``margin``); default :func:`manip.collision.sphere_model`
+            of the scene (fitted once, cached on disk).
         delta: [m] the largest inflation of a sphere on an edge (> 0): smaller checks more
             configurations per edge and refuses fewer near passes.
 
@@ -71,7 +70,7 @@ class SphereChecker:
     def __init__(self, scene: Scene, spheres: Any = None, delta: float = DEFAULT_DELTA):
         self.geometry_model = scene.geometry_model
         self.nq = scene.robot.nq
-        self.world = build_world(scene, spheres if spheres is not None else bounding_spheres(scene), delta)
+        self.world = build_world(scene, spheres if spheres is not None else sphere_model(scene), delta)
         self.checks = 0
 
     def __repr__(self) -> str:
@@ -85,6 +84,16 @@ class SphereChecker:
         return np.ascontiguousarray(_checks.array(q, (self.nq,), name))
 
     def _Q(self, Q: ArrayLike, name: str = "Q") -> np.ndarray:
+        # fast path: a C-contiguous float64 array of the right shape whose sum is finite (no NaN, no inf)
+        if (
+            type(Q) is np.ndarray
+            and Q.dtype == _F64
+            and Q.ndim == 2
+            and Q.shape[1] == self.nq
+            and Q.flags.c_contiguous
+            and _isfinite(Q.sum())
+        ):
+            return Q
         return np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name))
 
     def free(self, q: ArrayLike) -> bool:
@@ -223,53 +232,6 @@ def lever_arms(model: Any, sjoint: np.ndarray, scentre: np.ndarray) -> np.ndarra
     return L
 
 
-def bounding_spheres(scene: Scene) -> Any:
-    """A sphere model that holds every robot geometry (conservative; a stand-in for a fitted one):
-    a sphere exactly, a cylinder or capsule by a row of spheres along its axis, anything else by a
-    row along the longest side of coal's local bounding box (:func:`cover_shape`)."""
-    objs = robot_geometries(scene)
-    owner, joint, centre, radius = [], [], [], []
-    for g, obj in enumerate(objs):
-        c, r = cover_shape(obj.geometry)
-        M = obj.placement
-        owner += [g] * len(r)
-        joint += [obj.parentJoint] * len(r)
-        centre.append(c @ M.rotation.T + M.translation)
-        radius.append(r)
-    return SimpleNamespace(
-        geometry=tuple(o.name for o in objs),
-        owner=np.array(owner, dtype=np.int64),
-        joint=np.array(joint, dtype=np.int64),
-        centre=np.concatenate(centre),
-        radius=np.concatenate(radius),
-        margin=0.0,
-    )
-
-
-def cover_shape(shape: Any) -> tuple[np.ndarray, np.ndarray]:
-    """(centres [k x 3], radii [k]) in the shape's frame whose union holds the coal shape: centres
-    spaced s along a segment of half length h, each of radius sqrt(w^2 + (s / 2)^2) for a cross
-    section within w of the segment (every point of the shape projects onto the segment within s / 2
-    of a centre, at most w from it)."""
-    name = type(shape).__name__
-    if name == "Sphere":
-        return np.zeros((1, 3)), np.array([shape.radius])
-    if name in ("Cylinder", "Capsule"):
-        mid, h, axis, width = np.zeros(3), float(shape.halfLength), 2, float(shape.radius)
-    else:
-        shape.computeLocalAABB()
-        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
-        half = (hi - lo) / 2
-        axis = int(np.argmax(half))
-        mid, h, width = (lo + hi) / 2, float(half[axis]), float(np.linalg.norm(np.delete(half, axis)))
-    k = max(1, int(math.ceil(2 * h / max(width, 1e-9))))  # k gaps of s = 2 h / k <= width
-    s = 2 * h / k
-    centres = np.tile(mid, (k + 1, 1))
-    centres[:, axis] += np.linspace(-h, h, k + 1)
-    r = math.sqrt(width * width + s * s / 4) * (1 + 1e-9) + 1e-9
-    return centres, np.full(k + 1, r)
-
-
 def robot_geometries(scene: Scene) -> list:
     """The robot's geometry objects of the scene (those of its GeometryModel before the obstacles)."""
     objs = list(scene.geometry_model.geometryObjects)
@@ -287,7 +249,6 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
         raise ShapeError("spheres", f"{len(owner)} centres [S x 3] and radii [S]", f"{centre.shape}, {radius.shape}")
     if not (np.isfinite(radius).all() and (radius >= 0).all()):
         raise ShapeError("spheres", "finite radii >= 0", "a radius that is not", sm)
-    margin = float(getattr(sm, "margin", 0.0))
     index = {n: g for g, n in enumerate(geometry)}
     missing = [n for n in names if n not in index]
     if missing:
@@ -297,7 +258,7 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
         mine = np.flatnonzero(owner == index[obj.name])
         if len(mine) == 0:
             raise ArgumentError(argument="spheres", value=obj.name, expected="at least one sphere per geometry")
-        c, r = centre[mine], radius[mine] + margin
+        c, r = centre[mine], radius[mine]  # a SphereModel's radii hold its margin
         sj += [obj.parentJoint] * len(mine)
         sc.append(c)
         sr.append(r)
@@ -320,7 +281,8 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
 def _pairs(scene: Scene) -> dict[str, np.ndarray]:
     """The checked pairs of the scene's GeometryModel: (geometry, geometry) and (geometry, obstacle)."""
     n = len(robot_geometries(scene))
-    self_pairs, obs_pairs = [], []
+    self_pairs: list[tuple[int, int]] = []
+    obs_pairs: list[tuple[int, int]] = []
     for p in scene.geometry_model.collisionPairs:
         a, b = sorted((p.first, p.second))
         (self_pairs if b < n else obs_pairs).append((a, b - n if b >= n else b))
@@ -336,7 +298,7 @@ def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
     objs = list(scene.geometry_model.geometryObjects)[len(robot_geometries(scene)) :]
     O = len(obs)
     okind, oR, op, osize = np.zeros(O, np.int64), np.zeros((O, 3, 3)), np.zeros((O, 3)), np.zeros((O, 3))
-    sets = []
+    sets: list[tuple[np.ndarray, np.ndarray]] = []
     for o, (ob, obj) in enumerate(zip(obs, objs)):
         okind[o], oR[o], op[o] = _OBSTACLE_KINDS[ob.kind], ob.T[:3, :3], ob.T[:3, 3]
         if ob.kind == "box":
@@ -346,32 +308,18 @@ def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
             osize[o, 1] = ob.size[1] / 2 if len(ob.size) > 1 else 0.0
         elif ob.kind == "mesh":
             osize[o, 0] = len(sets)
-            sets.append(mesh_spheres(obj.geometry, ob.T))
-    return {"okind": okind, "oR": oR, "op": op, "osize": osize, **sphere_grids(sets)}
-
-
-def mesh_spheres(mesh: Any, T: np.ndarray, radius: float = MESH_SPHERE) -> tuple[np.ndarray, np.ndarray]:
-    """(centres [k x 3], radii [k]) in the world of spheres covering every triangle of a coal mesh
-    placed at T: a triangle larger than ``radius`` is cut in four until each part fits its sphere
-    (the centroid, radius its farthest vertex)."""
-    v = np.asarray(mesh.vertices(), dtype=float) @ T[:3, :3].T + T[:3, 3]
-    tris = np.array([[t[0], t[1], t[2]] for t in (mesh.tri_indices(i) for i in range(mesh.num_tris))], dtype=int)
-    P = v[tris]  # [T x 3 x 3]
-    done_c, done_r = [], []
-    while len(P):
-        c = P.mean(axis=1)
-        r = np.linalg.norm(P - c[:, None], axis=2).max(axis=1)
-        small = r <= radius
-        done_c.append(c[small])
-        done_r.append(r[small])
-        big = P[~small]
-        if sum(len(x) for x in done_r) + 4 * len(big) > MAX_SET_SPHERES:
-            raise ArgumentError(argument="mesh", value=len(tris), expected=f"at most {MAX_SET_SPHERES} spheres")
-        a, b, d = big[:, 0], big[:, 1], big[:, 2]
-        ab, bd, da = (a + b) / 2, (b + d) / 2, (d + a) / 2
-        P = np.concatenate([np.stack(x, axis=1) for x in ((a, ab, da), (ab, b, bd), (da, bd, d), (ab, bd, da))])
-    r = np.concatenate(done_r) * (1 + 1e-9) + 1e-9
-    return np.concatenate(done_c).reshape(-1, 3), r
+            sets.append(fit_shape(obj.geometry, ob.T))
+    grids = sphere_grids(sets)
+    obox = np.tile([-np.inf, -np.inf, -np.inf, np.inf, np.inf, np.inf], (O, 1))  # a plane's
+    for o, ob in enumerate(obs):
+        if ob.kind == "mesh":
+            k = int(osize[o, 0])
+            grow = grids["set_rmax"][k]
+            obox[o] = np.concatenate([grids["set_lo"][k] - grow, grids["set_hi"][k] + grow])
+        elif ob.kind != "plane":
+            half = np.abs(oR[o]) @ osize[o] if ob.kind == "box" else np.abs(oR[o][:, 2]) * osize[o, 1] + osize[o, 0]
+            obox[o] = np.concatenate([op[o] - half, op[o] + half])
+    return {"okind": okind, "oR": oR, "op": op, "osize": osize, "obox": obox, **grids}
 
 
 def sphere_grids(sets: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, np.ndarray]:
@@ -415,10 +363,7 @@ __all__ = [
     "build_world",
     "joint_chain",
     "lever_arms",
-    "bounding_spheres",
-    "cover_shape",
     "robot_geometries",
-    "mesh_spheres",
     "sphere_grids",
     "SLACK",
     "DEFAULT_DELTA",
