@@ -68,12 +68,12 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     deadline = math.inf if time_limit is None else float(time_limit)
     chunk, status = _FIRST_CHUNK, RUNNING
     t0 = time.perf_counter()
-    while True:
+    while time.perf_counter() - t0 < deadline:  # the clock read before each chunk, the first included
         trees = (nodes, parent, sizes)
         status = rrt_connect(world, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
         if status == FULL:
             nodes, parent = _grown(nodes, parent)
-        elif status != RUNNING or time.perf_counter() - t0 >= deadline:
+        elif status != RUNNING:
             break
         chunk = min(2 * chunk, _LAST_CHUNK)
     search_s = time.perf_counter() - t0
