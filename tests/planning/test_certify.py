@@ -9,6 +9,7 @@ bound (lever arms) is checked against FK of points of the geometry.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -154,10 +155,14 @@ def test_the_wall_case_is_no_success_whatever_the_search_resolution(coarse):
     arm = Robot.load("planar2")
     s = _scene(arm, [WALL], resolution=2.0)
     for res in (None, 100.0, 2.0):
-        r = plan(arm, s, START, GOAL, resolution=res)
+        r = plan(arm, s, START, GOAL, resolution=res, checker="meshes")
         assert not r.success and "link2 and obstacle0" in r.reason
         # the search's path (checked at 2 rad) goes through the wall: its certificate finds the hit
         assert r.status is PlanStatus.PATH_COLLIDES and r.trajectory is None, r.reason
+        # on the spheres every motion of the search is certified whatever the step: a success, free
+        r = plan(arm, s, START, GOAL, resolution=res, seed=0)
+        assert r.success and r.checker == "spheres", r.reason
+        assert independent_hits(arm, [WALL], r.trajectory)[0] == 0
     good = plan(arm, _scene(arm, [WALL]), START, GOAL, seed=0)  # the default step: a certified success
     assert good.success and good.certify_checks > 0
     assert independent_hits(arm, [WALL], good.trajectory)[0] == 0
@@ -167,9 +172,9 @@ def test_the_wall_case_by_the_command_line(coarse, tmp_path, capsys):
     path = tmp_path / "c.yaml"
     path.write_text("resolution: 2\nobstacles:\n  - {name: wall, box: [0.2, 0.6, 0.3], xyz: [1.4, 0, 0]}\n")
     argv = ["plan", "planar2", "--scene", str(path), "--start", "-0.7", "0", "--goal", "0.7", "0"]
-    code = cli.main([*argv, "--out", str(tmp_path / "coarse")])
+    code = cli.main([*argv, "--out", str(tmp_path / "coarse")])  # the spheres' search: certified at any step
     out = capsys.readouterr().out
-    assert code == 1 and "FAILED" in out and not (tmp_path / "coarse" / "plan.json").exists()
+    assert code == 0 and (tmp_path / "coarse" / "plan.json").exists(), out
     path.write_text("obstacles:\n  - {name: wall, box: [0.2, 0.6, 0.3], xyz: [1.4, 0, 0]}\n")
     assert cli.main([*argv, "--out", str(tmp_path / "fine")]) == 0
     out = capsys.readouterr().out
@@ -224,13 +229,18 @@ def test_every_success_at_a_coarse_resolution_is_free_by_an_independent_check(co
     refused = successes = 0
     for robot, obstacles, qa, qb in cases:
         s = _scene(robot, obstacles, samples=200)
-        for res in (MAX_RESOLUTION, 0.5, 2.0, 100.0):
-            r = within(120, lambda s=s, qa=qa, qb=qb, res=res: plan(s.robot, s, qa, qb, resolution=res, seed=1))
+        for res, checker in itertools.product((MAX_RESOLUTION, 0.5, 2.0, 100.0), ("meshes", "spheres")):
+            r = within(
+                120,
+                lambda s=s, qa=qa, qb=qb, res=res, c=checker: plan(
+                    s.robot, s, qa, qb, resolution=res, seed=1, checker=c
+                ),
+            )
             if r.success:
                 successes += 1
                 bad, n = independent_hits(robot, obstacles, r.trajectory)
-                assert bad == 0, (robot.name, res, n)
-            else:  # the coarse search's path through the box, refused by its certificate
+                assert bad == 0, (robot.name, res, checker, n)
+            else:  # the coarse search's path through the box (on the meshes), refused by its certificate
                 refused += r.status in (PlanStatus.PATH_COLLIDES, PlanStatus.TRAJECTORY_COLLIDES)
     assert successes >= 4 and refused >= 2  # both happen: coarse searches go through, and are refused
 

@@ -1,0 +1,123 @@
+"""The compiled RRTConnect behind :func:`manip.planning.plan` on the sphere checker (the driver of
+:mod:`._rrt_kernel`): the trees allocated and grown, the search run in chunks of iterations with the
+clock read between them, then the compiled shortcutting.
+
+Why compiled (benchmarks/bench_search.py; measured interleaved in one process on the benchmark's
+Panda problems, under load): OMPL's RRTConnect with validators calling the sphere checker pays a
+Python callback per state and per motion (OMPL's bindings take no batch), 18-64 us per configuration
+checked against 15-31 us compiled; the compiled search makes no Python call between two checks.
+OMPL's simplifier shortens more (more attempts), at a higher cost.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
+SHORTCUTS = 40  #: random shortcut attempts of the simplification (fixed work: a seed gives one path; on a
+#: benchmark problem 0 / 10 / 40 / 200 attempts gave 21.1 / 19.1 / 17.7 / 14.3 rad for +0 / 1.4k / 2.2k / 6.1k checks)
+_FIRST_CHUNK, _LAST_CHUNK = 8, 512  # iterations per kernel call: doubled from the first up to the last
+_CAPACITY = 1024  # nodes per tree at first (doubled when full)
+
+
+def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, simplify):
+    """RRTConnect from ``qfull[joints]`` to any of ``goals`` [g x k] in the box [lo, hi], then shortcut.
+
+    Args:
+        world: the sphere checker's arrays (``SphereChecker.world``).  qfull [nq]: the start; its
+            other joints stay.  joints [k]: the planned joints.  time_limit [s] or None; max_checks
+            or None (at least one given): whichever ends first ends the search (the clock is read
+            between chunks of iterations, so a time limit is kept to within a chunk, about a
+            millisecond; the check budget exactly, at the first iteration past it).
+        seed: an integer.  simplify: shortcut the path found.
+
+    Returns:
+        (status in words, waypoints [m x k] or None, search [s], simplification [s], checks made)
+    """
+    from ._rrt_kernel import (  # numba: its machine code loaded on the first compiled search
+        CHECKS,
+        FOUND,
+        FULL,
+        ITERATIONS,
+        LINK0,
+        LINK1,
+        N_COUNTERS,
+        RUNNING,
+        path_of,
+        rrt_connect,
+        shortcut,
+    )
+
+    joints = np.ascontiguousarray(joints, dtype=np.int64)
+    lo, hi = np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
+    qfull = np.ascontiguousarray(qfull, dtype=float)
+    goals = np.ascontiguousarray(goals, dtype=float).reshape(-1, len(joints))
+    step = RANGE_FRACTION * float(np.linalg.norm(hi - lo))
+    reserve = math.ceil(float(np.linalg.norm(hi - lo)) / max(step, 1e-12)) + 2
+    cap = max(_CAPACITY, 2 * (len(goals) + reserve))
+    nodes, parent = np.empty((2, cap, len(joints))), np.full((2, cap), -1, dtype=np.int64)
+    nodes[0, 0] = qfull[joints]
+    nodes[1, : len(goals)] = goals
+    sizes = np.array([1, len(goals)], dtype=np.int64)
+    rng = np.array([np.uint64(int(seed) % 2**64)], dtype=np.uint64)
+    counters = np.zeros(N_COUNTERS, dtype=np.int64)
+    budget = np.iinfo(np.int64).max if max_checks is None else int(max_checks)
+    deadline = math.inf if time_limit is None else float(time_limit)
+    chunk, status = _FIRST_CHUNK, RUNNING
+    t0 = time.perf_counter()
+    while time.perf_counter() - t0 < deadline:  # the clock read before each chunk, the first included
+        trees = (nodes, parent, sizes)
+        status = rrt_connect(world, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
+        if status == FULL:
+            nodes, parent = _grown(nodes, parent)
+        elif status != RUNNING:
+            break
+        chunk = min(2 * chunk, _LAST_CHUNK)
+    search_s = time.perf_counter() - t0
+    if status != FOUND:
+        return f"no solution after {int(counters[ITERATIONS])} iterations", None, search_s, 0.0, int(counters[0])
+    t0 = time.perf_counter()
+    W, _root = path_of(nodes, parent, counters[LINK0], counters[LINK1])
+    if simplify:
+        W = shortcut(world, qfull, joints, W, SHORTCUTS, rng, counters)
+    return "exact", W, search_s, time.perf_counter() - t0, int(counters[CHECKS])
+
+
+def warm(world, qfull, joints) -> float:
+    """Compile (or load from numba's disk cache) the kernels for this ``world``'s array types, once per
+    process and layout: the seconds it took (0.0 when done before), kept out of the search's times."""
+    key = tuple((a.dtype.str, a.ndim) if isinstance(a, np.ndarray) else type(a).__name__ for a in world)
+    if key in _WARM:
+        return 0.0
+    t0 = time.perf_counter()
+    from ._rrt_kernel import N_COUNTERS, path_of, rrt_connect, shortcut  # numba
+
+    joints = np.ascontiguousarray(joints, dtype=np.int64)
+    qfull = np.ascontiguousarray(qfull, dtype=float)
+    x = qfull[joints]
+    nodes, parent = np.empty((2, 8, len(joints))), np.full((2, 8), -1, dtype=np.int64)
+    nodes[0, 0] = nodes[1, 0] = x
+    sizes, rng = np.array([1, 1], dtype=np.int64), np.zeros(1, dtype=np.uint64)
+    counters = np.zeros(N_COUNTERS, dtype=np.int64)
+    rrt_connect(world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
+    path_of(nodes, parent, 0, 0)
+    shortcut(world, qfull, joints, np.stack([x, x]), 0, rng, counters)
+    _WARM.add(key)
+    return time.perf_counter() - t0
+
+
+_WARM: set = set()
+
+
+def _grown(nodes, parent):
+    """The trees' arrays at twice their capacity (the nodes kept)."""
+    two, cap, k = nodes.shape
+    bigger, up = np.empty((two, 2 * cap, k)), np.full((two, 2 * cap), -1, dtype=np.int64)
+    bigger[:, :cap], up[:, :cap] = nodes, parent
+    return bigger, up
+
+
+__all__ = ["solve", "warm"]
