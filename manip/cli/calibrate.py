@@ -109,7 +109,7 @@ def _calibrate(args, out: Path, png: str, sets: dict) -> int:
 
     table = DHTable.load(_args.table_path(args.table))
     Q, measured = read_measurements(args.measurements, table)
-    with _Progress() as bar:
+    with Progress() as bar:
         c = calibrate(table, Q, measured, rotation_weight=args.rotation_weight, progress=bar.update)
     print(c.summary())
     head = (
@@ -146,13 +146,16 @@ def _plot(c, path, source: str) -> None:
     plot.residuals(panels, path, f"calibration of {c.nominal.name or 'the table'}: {Path(source).name}")
 
 
-class _Progress:
+class Progress:
     """A progress bar on stderr for a long fit (tqdm, shown after 1 s): residual evaluations so far."""
+
+    def __init__(self, what: str = "calibrate", total: int | None = None):
+        self.what, self.total = what, total
 
     def __enter__(self):
         from tqdm import tqdm
 
-        self.bar = tqdm(desc="calibrate", unit=" evaluations", file=sys.stderr, delay=1.0, leave=False)
+        self.bar = tqdm(desc=self.what, total=self.total, unit=" evaluations", file=sys.stderr, delay=1.0, leave=False)
         return self
 
     def update(self, count: int) -> None:

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -66,17 +65,15 @@ def run(args) -> int:
 
 def _identify(args, out: Path, png: str, files) -> int:
     from .. import identify
+    from ..identify.fit import MAX_EVALUATIONS
     from ..robot.robot import Robot
     from ..viewer import plot
+    from .calibrate import Progress
 
     robot = Robot.load(args.robot)
     samples = identify.read_samples(robot, args.samples)
-    if args.consistent:  # identify.estimate has no progress hook: say what the wait is
-        print(
-            "fitting physically consistent parameters (log-Cholesky, least squares): this takes a while ...",
-            file=sys.stderr,
-        )
-    est = identify.estimate(robot, samples, weighted=not args.ols, consistent=args.consistent)
+    with Progress("identify", total=MAX_EVALUATIONS if args.consistent else None) as bar:
+        est = identify.estimate(robot, samples, weighted=not args.ols, consistent=args.consistent, progress=bar.update)
     prior = samples.tau - np.array(
         [robot.inverse_dynamics(q, v, a) for q, v, a in zip(samples.q, samples.v, samples.a)]
     )

@@ -28,6 +28,7 @@ residual (written |R (K pi - beta)|, R from the QR of the weighted W) plus a sma
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -158,6 +159,7 @@ def estimate(
     consistent: bool = False,
     base: BaseParameters | None = None,
     motor: bool | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> Estimate:
     """The base parameters of ``robot`` from measured ``samples`` (module doc).
 
@@ -166,6 +168,8 @@ def estimate(
         weighted: weighted least squares (per joint 1 / sigma_j) instead of ordinary.
         consistent: fit physically consistent standard parameters (log-Cholesky, module doc).
         base: the base parameters (default :func:`base_parameters` of ``robot`` and ``motor``).
+        progress: called with the consistent fit's residual evaluations so far (at most
+            :data:`MAX_EVALUATIONS`), once per Jacobian: a progress bar's hook (``manip identify``).
 
     Raises:
         ShapeError: samples with NaN or the wrong column count.
@@ -193,7 +197,7 @@ def estimate(
         beta, cov, sigma, w = _least_squares(W, y, n, weighted)
         prior = parameters_of(robot, base.layout)
         if consistent:
-            pi = _consistent_fit(base, W * w[:, None], y * w, prior)
+            pi = _consistent_fit(base, W * w[:, None], y * w, prior, progress)
             beta = base.K @ pi
         else:
             pi = prior + np.linalg.lstsq(base.K, beta - base.K @ prior, rcond=None)[0]
@@ -326,7 +330,9 @@ def _from_log_cholesky(theta: np.ndarray, eps: np.ndarray) -> tuple[np.ndarray, 
 _MOTOR_MAP = np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0.5, -0.5], [0, 0, 0.5, 0.5]])
 
 
-def _consistent_fit(base: BaseParameters, Ww: np.ndarray, yw: np.ndarray, prior: np.ndarray) -> np.ndarray:
+def _consistent_fit(
+    base: BaseParameters, Ww: np.ndarray, yw: np.ndarray, prior: np.ndarray, progress=None
+) -> np.ndarray:
     """Physically consistent standard parameters minimising |Ww K pi - yw|^2 + the prior's pull."""
     lay = base.layout
     nb, nm = len(lay.bodies), len(lay.motors)
@@ -348,11 +354,16 @@ def _consistent_fit(base: BaseParameters, Ww: np.ndarray, yw: np.ndarray, prior:
         pi, D = _from_log_cholesky(x[: 10 * nb].reshape(nb, 10), eps)
         return np.concatenate([pi.reshape(-1), Dm @ x[10 * nb :]]), scipy.linalg.block_diag(*D, Dm)
 
+    evaluations = [0]
+
     def residual(x):
+        evaluations[0] += 1
         pi, _ = standard(x)
         return np.concatenate([A @ pi - target, scale * (pi - prior)])
 
     def jacobian(x):
+        if progress is not None:
+            progress(evaluations[0])
         _, D = standard(x)
         return np.vstack([A @ D, scale[:, None] * D])
 

@@ -167,7 +167,9 @@ def test_the_consistent_estimate_is_physical_and_written_back(puma, puma_base, i
     with pytest.raises(ArgumentError) as info:
         plain.write(tmp_path / "plain.dh.yaml")
     assert info.value.argument == "estimate" and not (tmp_path / "plain.dh.yaml").exists()
-    est = identify.estimate(prior, samples, consistent=True, base=puma_base)
+    seen: list[int] = []  # the progress hook (manip identify's bar): evaluations so far, once per Jacobian
+    est = identify.estimate(prior, samples, consistent=True, base=puma_base, progress=seen.append)
+    assert seen and seen == sorted(seen) and 1 <= seen[-1] <= identify.fit.MAX_EVALUATIONS
     assert est.problems() == []
     assert identify.consistency(puma_base, est.standard) == []
     truth = puma_base.of(identify.parameters(puma))
