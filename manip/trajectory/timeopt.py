@@ -155,7 +155,7 @@ def time_optimal(
 #: motion, the ConstAccel pieces between them overshoot by up to ~2e-4 (velocity) and ~1e-4 (torque)
 MARGIN = 5e-4
 #: the result is accepted when every sampled ratio (:func:`peak_ratios`) is at most 1 - _ROOM: the
-#: room for a peak between its samples (9 per piece for qd and qdd, 3 for the torques)
+#: room for a peak between its samples (9 per piece)
 _ROOM = 1e-5
 
 
@@ -213,15 +213,15 @@ def peak_ratios(
 ) -> dict[str, float]:
     """The largest |value| / limit of each limited quantity ("velocity", "acceleration", "torque": the
     keys of ``limits``, each [n x 2] of (-limit, limit)), sampled in every piece of the piecewise
-    polynomial on both sides of its breaks (where qdd jumps): 9 points a piece for qd and qdd, its ends
-    and middle for the torques (RNEA, friction excluded; ``dynamics``: a :class:`BatchDynamics` of
-    ``robot`` to reuse)."""
+    polynomial on both sides of its breaks (where qdd jumps): 9 points a piece for qd, qdd and the
+    torques (RNEA, friction excluded; ``dynamics``: a :class:`BatchDynamics` of ``robot`` to reuse).
+    Three points a piece were too few for the torques once the grid is sized by the path (a piece of
+    a planar2 plan peaked 4.5e-5 above its three samples, past the 1e-5 of room)."""
     Q, QD, QDD = _piece_points(traj, np.linspace(0.0, 1.0, 9))
     out = {"velocity": float((np.abs(QD) / limits["velocity"][:, 1]).max())}
     if "acceleration" in limits:
         out["acceleration"] = float((np.abs(QDD) / limits["acceleration"][:, 1]).max())
     if "torque" in limits:
-        Q, QD, QDD = (x.reshape(-1, 9, x.shape[-1])[:, ::4].reshape(-1, x.shape[-1]) for x in (Q, QD, QDD))
         tau = (dynamics or BatchDynamics(robot))(Q, QD, QDD)
         out["torque"] = float((np.abs(tau) / limits["torque"][:, 1]).max())
     return out

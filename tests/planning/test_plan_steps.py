@@ -106,8 +106,8 @@ def test_retiming_failures_are_a_result(wall):
 def test_a_trajectory_over_the_velocity_limits(wall, monkeypatch):
     arm = wall.robot
 
-    def too_fast(robot, scene, P, resolution, torque=True, acc=None):  # the certified path, twice as fast
-        traj, info = retime(robot, scene, P, resolution, torque=torque, acc=acc)
+    def too_fast(robot, scene, P, resolution, torque=True, acc=None, **kwargs):  # the certified path, twice as fast
+        traj, info = retime(robot, scene, P, resolution, torque=torque, acc=acc, **kwargs)
         c = traj.coeffs * (2.0 ** np.arange(traj.coeffs.shape[1]))[None, :, None]
         fast = Trajectory(traj.breaks / 2.0, c)
         return fast, {**info, "certificate": certify(scene, fast)}
