@@ -22,6 +22,17 @@ that fits the budget, found by bisection; each geometry gets at least one sphere
 :data:`DEFAULT_TOLERANCE` gives the Panda 83 spheres (VAMP's Panda has about 60), the UR5 105.
 A budget gives the tightest fit within it, its radii grown where needed: no reach is stated then.
 
+Pair-aware: a fit at one tolerance can make the spheres of two geometries that are always close (the
+Puma 560's pedestal and shoulder, 10.7 mm apart at every configuration) meet at every configuration,
+so that a checker on spheres never says free. After a tolerance fit, each CHECKED self pair of the
+scene is tested at :data:`PAIR_SAMPLES` seeded random configurations (Pinocchio's forward kinematics),
+its sphere distance against its mesh distance (coal, the scene's own geometry): while the spheres
+meet (gap <= the scene's margin) with the meshes apart in more than :data:`PAIR_FRACTION` of them, both
+geometries of the pair are fitted again at half their tolerance (the same fit, only tighter: still
+conservative; a sphere stays exact), down to :data:`PAIR_FLOOR`. The pairs still meeting that often
+at the floor (or under a ``per_link`` budget, which is kept as asked and not refined) are listed in
+:attr:`SphereModel.unseparated`. The key holds the checked pairs, the margin and the kinematics.
+
 The fitted model is cached on disk (:func:`cache_dir`: ``$MANIP_CACHE_DIR`` or ``~/.cache/manip``,
 folder ``spheres``), keyed by the content of the geometry and the options (:attr:`SphereModel.key`).
 A cache file is read with ``allow_pickle=False`` after its size and its members are checked, and
@@ -63,8 +74,13 @@ MAX_DELTA = 0.0025  #: [m] the sampling bound (the growth of the radii), at most
 MAX_PER_LINK = 1000  #: spheres of one link, at most, as a budget
 MAX_TRIANGLES = 100_000  #: triangles of one mesh fitted
 MAX_CACHE_BYTES = 16 << 20  #: a cache file read back, at most
-VERSION = 2  #: the fitting's version, part of every key (a change of the method refits)
-_ARRAYS = ("key", "geometry", "owner", "joint", "centre", "radius", "margin")
+VERSION = 3  #: the fitting's version, part of every key (a change of the method refits)
+PAIR_SAMPLES = 200  #: random configurations (seeded) at which the checked self pairs are tested after the fit
+PAIR_SEED = 28  #: their seed
+PAIR_FRACTION = 0.05  #: a pair is refitted while its spheres meet with its meshes apart in more than this share
+PAIR_FLOOR = 0.002  #: [m] the smallest tolerance a pair's refit goes down to
+PAIR_SLACK = 1e-5  #: [m] a sphere gap below the scene's margin plus this counts as meeting (the checker's SLACK)
+_ARRAYS = ("key", "geometry", "owner", "joint", "centre", "radius", "margin", "unseparated")
 
 
 @dataclass(frozen=True)
@@ -79,6 +95,8 @@ class SphereModel:
         centre: float64 [S, 3]: centres in that joint's frame [m].  radius: float64 [S] [m].
         margin: [m] the growth of the fitted radii that covers the surface between samples.
         key: the content hash of the geometry and the fitting options (the cache's key).
+        unseparated: the checked self pairs (geometry names) whose spheres still meet with their
+            meshes apart in more than :data:`PAIR_FRACTION` of the test configurations (module doc).
     """
 
     geometry: tuple[str, ...]
@@ -88,6 +106,7 @@ class SphereModel:
     radius: np.ndarray
     margin: float
     key: str
+    unseparated: tuple[tuple[str, str], ...] = ()
 
     def __len__(self) -> int:
         return len(self.radius)
@@ -314,9 +333,13 @@ def _hash_shape(h: Any, shape: Any) -> None:
         h.update(np.ascontiguousarray(F).tobytes())
 
 
-def model_key(objs: list[Any], per_link: int | None, tolerance: float | None) -> str:
-    """The content hash of the robot's geometry (names, joints, placements, shapes) and the options."""
+def model_key(
+    objs: list[Any], per_link: int | None, tolerance: float | None, pairs: Any = (), context: bytes = b""
+) -> str:
+    """The content hash of the robot's geometry (names, joints, placements, shapes), the options, the
+    checked self pairs (names) the refinement tests and ``context`` (margin, kinematics: :func:`pair_context`)."""
     h = hashlib.sha256(f"manip.spheres v{VERSION} per_link={per_link} tolerance={tolerance!r}".encode())
+    h.update(repr(sorted(tuple(p) for p in pairs)).encode() + b"\0" + context)
     for o in objs:
         h.update(o.name.encode() + b"\0")
         h.update(np.int64(o.parentJoint).tobytes())
@@ -346,7 +369,9 @@ def sphere_model(
     s = _scene(scene)
     objs = robot_geometry(s)
     _check_coverage(s, objs)
-    key = model_key(objs, budget, tau)
+    pairs = self_pairs(s, len(objs))
+    named = [(objs[a].name, objs[b].name) for a, b, _ in pairs]
+    key = model_key(objs, budget, tau, named, pair_context(s))
     names = tuple(o.name for o in objs)
     joints = np.array([o.parentJoint for o in objs], dtype=np.int64)
     path = cache_dir() / f"{key}.npz" if cache else None
@@ -356,32 +381,127 @@ def sphere_model(
         except FileError as exc:
             warnings.warn(f"{exc}; refitting and replacing it", CacheWarning, stacklevel=2)
     with single_threaded():  # many mid-sized products: OpenBLAS's threads only wait for busy cores
-        model = _fit(objs, _link_budgets(s, objs, budget), tau, key)
+        model = _fit(s, objs, _link_budgets(s, objs, budget), tau, pairs, key)
     if path is not None:
         write_cache(path, model)
     return model
 
 
-def _fit(objs: list[Any], budgets: list[int | None], tau: float | None, key: str) -> SphereModel:
-    owner, centre, radius, margin = [], [], [], 0.0
-    for k, (o, b) in enumerate(zip(objs, budgets)):
-        C, R, delta = fit_local(o.geometry, tau, b)
-        M = o.placement
-        centre.append(C @ M.rotation.T + M.translation)
-        radius.append(R)
-        owner.append(np.full(len(R), k, dtype=np.int64))
-        margin = max(margin, delta)
-    own = np.concatenate(owner)
+Part = tuple[np.ndarray, np.ndarray, float]  # one geometry's (centres in its joint's frame, radii, delta)
+
+
+def _fit_one(o: Any, tau: float | None, budget: int | None) -> Part:
+    C, R, delta = fit_local(o.geometry, tau, budget)
+    M = o.placement
+    return C @ M.rotation.T + M.translation, R, delta
+
+
+def _fit(scene: Scene, objs: list[Any], budgets: list[int | None], tau: float | None, pairs: list, key: str) -> SphereModel:
+    """The model: every geometry fitted, then the checked self pairs refined (the module doc)."""
+    parts, unseparated = _fit_pairs(scene, objs, budgets, tau, pairs)
+    return _assemble(objs, parts, key, unseparated)
+
+
+def _assemble(objs: list[Any], parts: list[Part], key: str, unseparated: tuple = ()) -> SphereModel:
+    own = np.concatenate([np.full(len(R), k, dtype=np.int64) for k, (_, R, _) in enumerate(parts)])
     joints = np.array([o.parentJoint for o in objs], dtype=np.int64)
     return SphereModel(
         tuple(o.name for o in objs),
         own,
         joints[own],
-        np.concatenate(centre).astype(np.float64),
-        np.concatenate(radius).astype(np.float64),
-        float(margin),
+        np.concatenate([C for C, _, _ in parts]).astype(np.float64),
+        np.concatenate([R for _, R, _ in parts]).astype(np.float64),
+        float(max(d for _, _, d in parts)),
         key,
+        tuple(unseparated),
     )
+
+
+# ---------------------------------------------------------------- the checked self pairs
+
+
+def self_pairs(scene: Scene, n: int) -> list[tuple[int, int, int]]:
+    """The scene's checked robot-robot pairs: (geometry a, geometry b, index into collisionPairs)."""
+    out = []
+    for k, p in enumerate(scene.geometry_model.collisionPairs):
+        a, b = sorted((int(p.first), int(p.second)))
+        if b < n:
+            out.append((a, b, k))
+    return out
+
+
+def pair_context(scene: Scene) -> bytes:
+    """What the refinement depends on beyond the geometry: the margin, the limits, the joint placements."""
+    m = scene.robot.model
+    parts = [np.float64(scene.margin).tobytes(), np.asarray(m.lowerPositionLimit, dtype=np.float64).tobytes()]
+    parts.append(np.asarray(m.upperPositionLimit, dtype=np.float64).tobytes())
+    for j in range(1, m.njoints):
+        parts.append(m.joints[j].shortname().encode() + np.int64(m.parents[j]).tobytes())
+        parts.append(np.asarray(m.jointPlacements[j].homogeneous, dtype=np.float64).tobytes())
+    return b"".join(parts)
+
+
+def _fit_pairs(
+    scene: Scene, objs: list[Any], budgets: list[int | None], tau: float | None, pairs: list[tuple[int, int, int]]
+) -> tuple[list[Part], tuple[tuple[str, str], ...]]:
+    """The fit of every geometry, then the pair refinement of the module doc: (parts, unseparated)."""
+    parts = [_fit_one(o, tau, b) for o, b in zip(objs, budgets)]
+    if not pairs:
+        return parts, ()
+    Q = scene.robot.random_q(np.random.default_rng(PAIR_SEED), PAIR_SAMPLES).reshape(PAIR_SAMPLES, -1)
+    R, p = _joint_frames(scene.robot.model, Q)
+    apart = _mesh_distances(scene, [k for _, _, k in pairs], Q) > scene.margin
+    world = [_world(R, p, o.parentJoint, C) for o, (C, _, _) in zip(objs, parts)]
+    tol = [DEFAULT_TOLERANCE if tau is None else tau] * len(objs)  # (no refit under a budget)
+    while True:
+        meet = np.array([_meet(world[a], parts[a][1], world[b], parts[b][1], scene.margin) for a, b, _ in pairs])
+        bad = [i for i, f in enumerate((meet & apart.T).mean(axis=1)) if f > PAIR_FRACTION]
+        mates = {g for i in bad for g in pairs[i][:2]} if tau is not None else set()
+        changed = {g for g in mates if tol[g] > PAIR_FLOOR and type(objs[g].geometry).__name__ != "Sphere"}
+        for g in changed:  # once a round, however many of its pairs are bad
+            tol[g] = max(PAIR_FLOOR, 0.5 * tol[g])
+        if not changed:
+            return parts, tuple((objs[pairs[i][0]].name, objs[pairs[i][1]].name) for i in bad)
+        for g in sorted(changed):
+            parts[g] = _fit_one(objs[g], tol[g], None)
+            world[g] = _world(R, p, objs[g].parentJoint, parts[g][0])
+
+
+def _joint_frames(model: Any, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every joint's rotation [N, J, 3, 3] and translation [N, J, 3] at each row of Q (Pinocchio FK)."""
+    data = model.createData()
+    R = np.empty((len(Q), model.njoints, 3, 3))
+    p = np.empty((len(Q), model.njoints, 3))
+    for i, q in enumerate(Q):
+        pin.forwardKinematics(model, data, q)
+        for j in range(model.njoints):
+            R[i, j] = data.oMi[j].rotation
+            p[i, j] = data.oMi[j].translation
+    return R, p
+
+
+def _world(R: np.ndarray, p: np.ndarray, joint: int, C: np.ndarray) -> np.ndarray:
+    """Centres [S, 3] in joint ``joint``'s frame, in the world at each configuration: [N, S, 3]."""
+    return np.einsum("nab,sb->nsa", R[:, joint], C) + p[:, joint, None, :]
+
+
+def _meet(A: np.ndarray, ra: np.ndarray, B: np.ndarray, rb: np.ndarray, margin: float) -> np.ndarray:
+    """[N] bool: some sphere of A [N, Sa, 3] and some of B [N, Sb, 3] are within the margin (+ slack)."""
+    d2 = (A * A).sum(-1)[:, :, None] + (B * B).sum(-1)[:, None, :] - 2 * np.einsum("nia,nja->nij", A, B)
+    gap = np.sqrt(np.maximum(d2, 0.0)) - ra[None, :, None] - rb[None, None, :]
+    return gap.reshape(len(A), -1).min(axis=1) <= margin + PAIR_SLACK
+
+
+def _mesh_distances(scene: Scene, index: list[int], Q: np.ndarray) -> np.ndarray:
+    """[N, P] the mesh distance (coal, the scene's geometry) of each pair ``index`` at each row of Q."""
+    model, geom = scene.robot.model, scene.geometry_model
+    data, gdata = model.createData(), geom.createData()
+    out = np.empty((len(Q), len(index)))
+    for i, q in enumerate(Q):
+        pin.updateGeometryPlacements(model, data, geom, gdata, q)
+        for j, k in enumerate(index):
+            out[i, j] = pin.computeDistance(geom, gdata, k).min_distance
+    return out
 
 
 # ---------------------------------------------------------------- the cache
@@ -406,6 +526,7 @@ def write_cache(path: Path, model: SphereModel) -> None:
         centre=model.centre,
         radius=model.radius,
         margin=np.array(model.margin),
+        unseparated=np.array(model.unseparated, dtype=str).reshape(-1, 2),
     )
     tmp = None
     try:
@@ -452,6 +573,7 @@ def read_cache(path: Path, key: str, names: tuple[str, ...], joints: np.ndarray)
         a["radius"].astype(np.float64),
         float(a["margin"]),
         key,
+        tuple((str(x), str(y)) for x, y in a["unseparated"].tolist()),
     )
 
 
@@ -478,6 +600,9 @@ def _invalid(a: dict[str, np.ndarray], key: str, names: tuple[str, ...], joints:
         return "its owners are not sorted geometry indices"
     if len(np.unique(owner)) != len(names) or not np.array_equal(joint, joints[owner]):
         return "a geometry without spheres, or joints not those of the geometry"
+    u = a["unseparated"]
+    if u.dtype.kind != "U" or u.ndim != 2 or u.shape[1] != 2 or not set(u.ravel().tolist()) <= set(names):
+        return "its unseparated pairs are not pairs of the scene's geometry names"
     return None
 
 

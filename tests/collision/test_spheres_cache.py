@@ -95,6 +95,7 @@ def _arrays(model):
         "centre": np.array(model.centre),
         "radius": np.array(model.radius),
         "margin": np.array(model.margin),
+        "unseparated": np.array(model.unseparated, dtype=str).reshape(-1, 2),
     }
 
 
@@ -108,7 +109,7 @@ def _bomb():
     """A zip whose one member inflates past the cache's limit (a few kB on disk)."""
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
-        for name in ("key", "geometry", "owner", "joint", "centre", "radius", "margin"):
+        for name in sp._ARRAYS:
             zf.writestr(f"{name}.npy", b"\0" * (sp.MAX_CACHE_BYTES + (1 << 20)) if name == "centre" else b"x")
     return buf.getvalue()
 
