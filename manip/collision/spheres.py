@@ -19,7 +19,8 @@ Tight: ``tolerance`` [m] bounds how far a sphere reaches beyond the geometry (it
 the geometry, its radius at most the centre's distance to the surface plus the tolerance, then the
 growth by ``delta``); ``per_link`` bounds the spheres of each link instead (the smallest tolerance
 that fits the budget, found by bisection; each geometry gets at least one sphere).
-:data:`DEFAULT_TOLERANCE` gives the Panda 83 spheres (VAMP's Panda has about 60), the UR5 105.
+:data:`DEFAULT_TOLERANCE` gives the Panda 83 spheres (VAMP's Panda has about 60), the UR5 156 and
+the Puma 560 253 after the pair refinement below (105 and 44 before it).
 A budget gives the tightest fit within it, its radii grown where needed: no reach is stated then.
 
 Pair-aware: a fit at one tolerance can make the spheres of two geometries that are always close (the
@@ -129,7 +130,8 @@ class SphereModel:
         return out, np.array(self.radius)
 
     def __repr__(self) -> str:
-        return f"SphereModel({len(self.geometry)} geometries, {len(self)} spheres, margin={self.margin:.4g} m)"
+        apart = f", {len(self.unseparated)} pairs unseparated" if self.unseparated else ""
+        return f"SphereModel({len(self.geometry)} geometries, {len(self)} spheres, margin={self.margin:.4g} m{apart})"
 
 
 # ---------------------------------------------------------------- options
@@ -396,7 +398,9 @@ def _fit_one(o: Any, tau: float | None, budget: int | None) -> Part:
     return C @ M.rotation.T + M.translation, R, delta
 
 
-def _fit(scene: Scene, objs: list[Any], budgets: list[int | None], tau: float | None, pairs: list, key: str) -> SphereModel:
+def _fit(
+    scene: Scene, objs: list[Any], budgets: list[int | None], tau: float | None, pairs: list, key: str
+) -> SphereModel:
     """The model: every geometry fitted, then the checked self pairs refined (the module doc)."""
     parts, unseparated = _fit_pairs(scene, objs, budgets, tau, pairs)
     return _assemble(objs, parts, key, unseparated)
@@ -448,7 +452,7 @@ def _fit_pairs(
     parts = [_fit_one(o, tau, b) for o, b in zip(objs, budgets)]
     if not pairs:
         return parts, ()
-    Q = scene.robot.random_q(np.random.default_rng(PAIR_SEED), PAIR_SAMPLES).reshape(PAIR_SAMPLES, -1)
+    Q = _pair_configurations(scene.robot.model)
     R, p = _joint_frames(scene.robot.model, Q)
     apart = _mesh_distances(scene, [k for _, _, k in pairs], Q) > scene.margin
     world = [_world(R, p, o.parentJoint, C) for o, (C, _, _) in zip(objs, parts)]
@@ -465,6 +469,16 @@ def _fit_pairs(
         for g in sorted(changed):
             parts[g] = _fit_one(objs[g], tol[g], None)
             world[g] = _world(R, p, objs[g].parentJoint, parts[g][0])
+
+
+def _pair_configurations(model: Any) -> np.ndarray:
+    """[PAIR_SAMPLES, nq] seeded configurations: uniform within the limits (an unbounded coordinate,
+    e.g. a free flyer's, within [-pi, pi]), each normalised by Pinocchio (quaternions, unit complexes)."""
+    lo, hi = np.asarray(model.lowerPositionLimit, dtype=float), np.asarray(model.upperPositionLimit, dtype=float)
+    bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) <= shapes.MAX_SIZE) & (np.abs(hi) <= shapes.MAX_SIZE)
+    lo, hi = np.where(bounded, lo, -np.pi), np.where(bounded, hi, np.pi)
+    Q = np.random.default_rng(PAIR_SEED).uniform(lo, hi, size=(PAIR_SAMPLES, model.nq))
+    return np.array([pin.normalize(model, q) for q in Q])
 
 
 def _joint_frames(model: Any, Q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
