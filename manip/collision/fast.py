@@ -34,13 +34,14 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, RobotError, ShapeError
 from ..urdf.joints import JointKind, joint_kind
-from .spheres import fit_shape, sphere_model
+from .spheres import fit_shape, pair_gaps, sphere_model
 
 if TYPE_CHECKING:
     from .scene import Scene
 
 SLACK = 1e-5  #: [m] added to the scene's margin: a sphere gap below it counts as a collision (coal's tolerances)
 DEFAULT_DELTA = 0.01  #: [m] the largest inflation of a sphere on an edge (module doc of the kernel)
+MIN_DELTA = 1e-3  #: [m] the smallest inflation :func:`edge_delta` chooses
 _F64, _isfinite = np.dtype(np.float64), math.isfinite
 _KINDS = {JointKind.REVOLUTE: 1, JointKind.PRISMATIC: 2, JointKind.CONTINUOUS: 3}
 _OBSTACLE_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3, "plane": 4, "mesh": 5}
@@ -56,7 +57,7 @@ class SphereChecker:
             ``centre``, ``radius``, ``margin``); default :func:`manip.collision.sphere_model`
             of the scene (fitted once, cached on disk).
         delta: [m] the largest inflation of a sphere on an edge (> 0): smaller checks more
-            configurations per edge and refuses fewer near passes.
+            configurations per edge and refuses fewer near passes (default :func:`edge_delta`).
 
     Attributes:
         world: the kernel's input (:class:`manip.collision._sphere_kernel.World`), for compiled code.
@@ -67,10 +68,12 @@ class SphereChecker:
         RobotError: a joint the kernel cannot express (only revolute, prismatic and continuous).
     """
 
-    def __init__(self, scene: Scene, spheres: Any = None, delta: float = DEFAULT_DELTA):
+    def __init__(self, scene: Scene, spheres: Any = None, delta: float | None = None):
         self.geometry_model = scene.geometry_model
         self.nq = scene.robot.nq
-        self.world = build_world(scene, spheres if spheres is not None else sphere_model(scene), delta)
+        spheres = spheres if spheres is not None else sphere_model(scene)
+        self.delta = edge_delta(scene, spheres) if delta is None else delta
+        self.world = build_world(scene, spheres, self.delta)
         self.checks = 0
 
     def __repr__(self) -> str:
@@ -150,6 +153,26 @@ class SphereChecker:
 
 
 # ---------------------------------------------------------------- the world
+
+
+_DELTAS: dict[tuple[str, float], float] = {}  # edge_delta per (sphere model key, scene margin)
+
+
+def edge_delta(scene: Scene, spheres: Any) -> float:
+    """The default edge inflation of a scene [m]: :data:`DEFAULT_DELTA`, or less where two geometries
+    of a checked self pair sit close on the spheres at most configurations (the PUMA 560's pedestal and
+    shoulder, 10.7 mm apart on the meshes at every configuration): a third of the smallest median gap
+    of those pairs (:func:`manip.collision.spheres.pair_gaps`), at least :data:`MIN_DELTA`. Both spheres
+    of a pair grow by at most delta on an edge, so with 1 cm the PUMA's edges would never be certified.
+    Kept per sphere model and margin (the robot's part of a scene does not change with its obstacles)."""
+    key = (str(getattr(spheres, "key", id(spheres))), float(scene.margin))
+    if key not in _DELTAS:
+        gaps = pair_gaps(scene, spheres) - scene.margin
+        median = np.median(gaps, axis=0) if gaps.size else np.array([np.inf])
+        close = median[median > 0]
+        typical = float(close.min()) if close.size else math.inf
+        _DELTAS[key] = float(min(DEFAULT_DELTA, max(MIN_DELTA, typical / 3.0)))
+    return _DELTAS[key]
 
 
 def build_world(scene: Scene, spheres: Any, delta: float = DEFAULT_DELTA) -> Any:

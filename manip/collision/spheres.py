@@ -471,6 +471,28 @@ def _fit_pairs(
             world[g] = _world(R, p, objs[g].parentJoint, parts[g][0])
 
 
+def pair_gaps(scene: Scene, model: SphereModel) -> np.ndarray:
+    """[PAIR_SAMPLES, P] the sphere gap [m] (centre distance less both radii, the smallest over the two
+    geometries' spheres) of each of the scene's checked robot-robot pairs (:func:`self_pairs`) at the
+    refinement's seeded configurations: how close the spheres of a pair come, for the sphere checker's
+    edge inflation (:func:`manip.collision.fast.edge_delta`)."""
+    objs = robot_geometry(scene)
+    pairs = self_pairs(scene, len(objs))
+    if not pairs:
+        return np.zeros((PAIR_SAMPLES, 0))
+    Q = _pair_configurations(scene.robot.model)
+    R, p = _joint_frames(scene.robot.model, Q)
+    parts = [(model.centre[model.owner == g], model.radius[model.owner == g]) for g in range(len(objs))]
+    world = [_world(R, p, o.parentJoint, C) for o, (C, _) in zip(objs, parts)]
+    out = np.empty((len(Q), len(pairs)))
+    for i, (a, b, _) in enumerate(pairs):
+        A, B = world[a], world[b]
+        d2 = (A * A).sum(-1)[:, :, None] + (B * B).sum(-1)[:, None, :] - 2 * np.einsum("nia,nja->nij", A, B)
+        gap = np.sqrt(np.maximum(d2, 0.0)) - parts[a][1][None, :, None] - parts[b][1][None, None, :]
+        out[:, i] = gap.reshape(len(Q), -1).min(axis=1)
+    return out
+
+
 def _pair_configurations(model: Any) -> np.ndarray:
     """[PAIR_SAMPLES, nq] seeded configurations: uniform within the limits (an unbounded coordinate,
     e.g. a free flyer's, within [-pi, pi]), each normalised by Pinocchio (quaternions, unit complexes)."""

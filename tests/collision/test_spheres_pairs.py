@@ -128,3 +128,23 @@ def test_a_budget_is_kept_and_its_unseparated_pairs_are_named(puma):
     checked = {(objs[a].name, objs[b].name) for a, b, _ in sp.self_pairs(scene, len(objs))}
     assert model.unseparated and set(model.unseparated) <= checked
     assert any("link0_0" in pair for pair in model.unseparated)
+
+
+def test_the_edge_inflation_leaves_room_for_the_pumas_close_pairs():
+    """The Puma's pedestal and shoulder sit ~10.7 mm apart on the meshes at every configuration: an edge
+    inflation of 1 cm (the default) would certify none of its edges; the checker picks less there, and
+    keeps the default for the Panda, whose checked pairs are not that close."""
+    from manip.collision.fast import DEFAULT_DELTA, MIN_DELTA, edge_delta
+    from manip.collision.spheres import pair_gaps
+
+    puma = Scene(Robot.load("puma560"))
+    model = sphere_model(puma, cache=False)
+    delta = edge_delta(puma, model)
+    gaps = np.median(pair_gaps(puma, model), axis=0)
+    assert MIN_DELTA <= delta < DEFAULT_DELTA and 2 * delta < gaps[gaps > 0].min()
+    checker = puma.sphere_checker()
+    rng = np.random.default_rng(3)
+    Q = puma.robot.random_q(rng, 400)
+    free = Q[checker.free_batch(Q)]
+    certified = sum(checker.motion_free(a, a + rng.uniform(-0.05, 0.05, a.size)) for a in free[:40])
+    assert certified >= 30  # short edges from free configurations: certified, not refused for the inflation
