@@ -21,8 +21,8 @@ import numpy as np
 import pytest
 
 import manip
-from manip import Robot, distributed, ik, sim, urdf, workspace
-from manip.collision import Scene
+from manip import Robot, distributed, identify, ik, sim, urdf, workspace
+from manip.collision import Scene, sphere_model
 from manip.control import max_inertia
 from manip.errors import ManipError
 from manip.planning import dense_check, plan
@@ -111,12 +111,15 @@ def _calls(w) -> dict[str, object]:
     return {
         "Robot.random_q": lambda **kw: r.random_q(**kw),
         "collision.Scene": lambda **kw: Scene(r, **kw),
+        "collision.sphere_model": lambda **kw: sphere_model(**kw, cache=False),
         "control.max_inertia": lambda **kw: max_inertia(r, 5, **kw),
         "distributed.chunk_seed": lambda **kw: distributed.chunk_seed(k=1, **kw),
         "distributed.seeded_chunks": lambda **kw: distributed.seeded_chunks(4, 2, **kw),
         "distributed.connect": lambda **kw: distributed.connect(**kw).__enter__(),
         "distributed.run": lambda **kw: distributed.run(len, [[1]], **kw),
         "distributed.check_client": lambda **kw: distributed.check_client(**kw),
+        "identify.base_parameters": lambda **kw: identify.base_parameters(r, **kw),
+        "identify.excitation": lambda **kw: identify.excitation(r, iterations=0, **kw),
         "ik.choose": lambda **kw: ik.choose([q], q, **kw),
         "ik.solve": lambda **kw: ik.solve(r, T, **kw),
         "ik.solve_batch": lambda **kw: ik.solve_batch(r, [T], progress=False, **kw),
@@ -156,8 +159,13 @@ def test_hostile_values_are_refused_naming_the_argument(world):
             values.append(None)
         for value in values:
             value = world["other"] if isinstance(value, str) and value == "OTHER" else value
-            if value is world["other"] and function in ("viewer.Viewer.show_scene", "sim.Contact", "ik.choose"):
-                continue  # drawing or touching another robot's obstacles is allowed; choose takes no robot
+            if value is world["other"] and function in (
+                "viewer.Viewer.show_scene",
+                "sim.Contact",
+                "ik.choose",
+                "collision.sphere_model",
+            ):
+                continue  # drawing or touching another robot's obstacles is allowed; choose and sphere_model take no robot
             swept += 1
             try:
                 with warnings.catch_warnings():
