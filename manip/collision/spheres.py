@@ -75,11 +75,18 @@ MAX_DELTA = 0.0025  #: [m] the sampling bound (the growth of the radii), at most
 MAX_PER_LINK = 1000  #: spheres of one link, at most, as a budget
 MAX_TRIANGLES = 100_000  #: triangles of one mesh fitted
 MAX_CACHE_BYTES = 16 << 20  #: a cache file read back, at most
-VERSION = 3  #: the fitting's version, part of every key (a change of the method refits)
+VERSION = 4  #: the fitting's version, part of every key (a change of the method refits)
 PAIR_SAMPLES = 200  #: random configurations (seeded) at which the checked self pairs are tested after the fit
 PAIR_SEED = 28  #: their seed
 PAIR_FRACTION = 0.05  #: a pair is refitted while its spheres meet with its meshes apart in more than this share
-PAIR_FLOOR = 0.002  #: [m] the smallest tolerance a pair's refit goes down to
+PAIR_FLOOR = 0.005  #: [m] the smallest tolerance a pair's refit goes down to (25 -> 12.5 -> 6.25 -> 5 mm)
+#: refits of a geometry at most (each halves its tolerance): a fit costs ~1 / tolerance^2, and Tiago's
+#: many close checked pairs, refitted down to 2 mm, took over ten minutes
+PAIR_ROUNDS = 3
+#: the shapes a pair's refit tightens: primitives, whose fit is cheap at any tolerance (a sphere is exact
+#: already). Meshes keep their first fit: Tiago's, refitted for its close checked pairs, took over ten
+#: minutes (their pairs are named in ``unseparated`` when they stay close)
+PAIR_REFITTED = ("Box", "Cylinder", "Capsule")
 PAIR_SLACK = 1e-5  #: [m] a sphere gap below the scene's margin plus this counts as meeting (the checker's SLACK)
 _ARRAYS = ("key", "geometry", "owner", "joint", "centre", "radius", "margin", "unseparated")
 
@@ -457,18 +464,21 @@ def _fit_pairs(
     apart = _mesh_distances(scene, [k for _, _, k in pairs], Q) > scene.margin
     world = [_world(R, p, o.parentJoint, C) for o, (C, _, _) in zip(objs, parts)]
     tol = [DEFAULT_TOLERANCE if tau is None else tau] * len(objs)  # (no refit under a budget)
-    while True:
+    rounds = 0
+    while True:  # at most PAIR_ROUNDS refits; the last pass only names the pairs still unseparated
         meet = np.array([_meet(world[a], parts[a][1], world[b], parts[b][1], scene.margin) for a, b, _ in pairs])
         bad = [i for i, f in enumerate((meet & apart.T).mean(axis=1)) if f > PAIR_FRACTION]
         mates = {g for i in bad for g in pairs[i][:2]} if tau is not None else set()
-        changed = {g for g in mates if tol[g] > PAIR_FLOOR and type(objs[g].geometry).__name__ != "Sphere"}
+        changed = {g for g in mates if tol[g] > PAIR_FLOOR and type(objs[g].geometry).__name__ in PAIR_REFITTED}
+        if not changed or rounds == PAIR_ROUNDS:
+            break
+        rounds += 1
         for g in changed:  # once a round, however many of its pairs are bad
             tol[g] = max(PAIR_FLOOR, 0.5 * tol[g])
-        if not changed:
-            return parts, tuple((objs[pairs[i][0]].name, objs[pairs[i][1]].name) for i in bad)
         for g in sorted(changed):
             parts[g] = _fit_one(objs[g], tol[g], None)
             world[g] = _world(R, p, objs[g].parentJoint, parts[g][0])
+    return parts, tuple((objs[pairs[i][0]].name, objs[pairs[i][1]].name) for i in bad)
 
 
 def pair_gaps(scene: Scene, model: SphereModel) -> np.ndarray:
