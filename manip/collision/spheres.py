@@ -19,8 +19,8 @@ Tight: ``tolerance`` [m] bounds how far a sphere reaches beyond the geometry (it
 the geometry, its radius at most the centre's distance to the surface plus the tolerance, then the
 growth by ``delta``); ``per_link`` bounds the spheres of each link instead (the smallest tolerance
 that fits the budget, found by bisection; each geometry gets at least one sphere).
-:data:`DEFAULT_TOLERANCE` gives the Panda 83 spheres (VAMP's Panda has about 60), the UR5 156 and
-the Puma 560 253 after the pair refinement below (105 and 44 before it).
+:data:`DEFAULT_TOLERANCE` gives the Panda 83 spheres (VAMP's Panda has about 60), the UR5 105 (its
+meshes are not refitted) and the Puma 560 253 after the pair refinement below (44 before it).
 A budget gives the tightest fit within it, its radii grown where needed: no reach is stated then.
 
 Pair-aware: a fit at one tolerance can make the spheres of two geometries that are always close (the
