@@ -56,7 +56,7 @@ def run(robot, outs, quick: bool):
     # One function of 70-odd lines on purpose: the report's section 3, printed in the order it runs
     # (the scene, the straight path's hit, the plan, the re-check, the tracking, the page); each part
     # adds lines and summary entries that the next ones refer to.
-    lines = [rp.section("3. Obstacle avoidance planning (course ch. 4 and 7; OMPL RRTConnect, coal)")]
+    lines = [rp.section("3. Obstacle avoidance planning (course ch. 4 and 7; RRTConnect, certified on coal)")]
     qa, qb = _poses(robot)
     scene = _box_between(robot, qa, qb)
     if scene is None:
