@@ -5,35 +5,16 @@ the residuals of an estimate. Each function writes ``path`` (replacing a file th
 
 from __future__ import annotations
 
-import io
-import sys
 from pathlib import Path
 
 import numpy as np
 
-from .._util.io import write_atomic
+from .._util.figures import pyplot, save_png
 from .._util.types import PathLike
 from .fit import Estimate
 from .fourier import Excitation
 
-
-def _plt():
-    import matplotlib
-
-    if "matplotlib.pyplot" not in sys.modules:  # a backend already chosen (a notebook's inline one) is kept
-        matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path) -> Path:
-    buf = io.BytesIO()
-    try:
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    finally:
-        _plt().close(fig)
-    return write_atomic(path, buf.getvalue(), force=True)
+_plt, _save = pyplot, save_png  # the module's names for the shared helpers (manip._util.figures)
 
 
 def plot_excitation(excitation: Excitation, path: PathLike, points: int = 400) -> Path:

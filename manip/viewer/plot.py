@@ -4,15 +4,13 @@ titles, axis labels with units and legends are set."""
 
 from __future__ import annotations
 
-import io
-import sys
 import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._util.io import write_atomic
+from .._util.figures import pyplot, save_png
 from .._util.types import ArrayLike, PathLike
 from ..control import response_metrics
 from ..errors import ArgumentError, OptionError
@@ -23,25 +21,7 @@ if TYPE_CHECKING:
     from ..workspace import ReachabilityMap
 
 
-def _plt():
-    import matplotlib
-
-    if "matplotlib.pyplot" not in sys.modules:  # a backend already chosen (a notebook's inline one) is kept
-        matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path) -> Path:
-    """The figure as a PNG at ``path``, written atomically (see :func:`manip._util.io.write_atomic`),
-    replacing a file there (the module's contract: see its docstring)."""
-    buf = io.BytesIO()
-    try:
-        fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
-    finally:
-        _plt().close(fig)
-    return write_atomic(path, buf.getvalue(), force=True)
+_plt, _save = pyplot, save_png  # the module's names for the shared helpers (manip._util.figures)
 
 
 def _units(robot, n):
