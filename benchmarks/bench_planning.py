@@ -33,14 +33,10 @@ from manip import Robot
 from manip.collision import Scene
 from manip.planning import plan
 from manip.planning.retime import sphere_checker
-from manip.spatial import transform
 from manip.trajectory.timeopt import load_toppra
-from tests.support.recheck import colliding_samples, panda_problems
+from tests.support.recheck import BENCH_BOXES, colliding_samples, panda_problems
 
-BOXES = [
-    ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
-    ("wall", (0.05, 0.8, 0.6), transform(p=[0.45, 0.0, 0.3])),
-]
+BOXES = BENCH_BOXES  # the table and the wall (tests/support/recheck.py)
 N_PROBLEMS = 40
 RUNS = 3
 

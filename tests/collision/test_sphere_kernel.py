@@ -18,11 +18,9 @@ from manip.collision.fast import SphereChecker, sphere_grids
 from manip.errors import ArgumentError, RobotError, ShapeError
 from manip.spatial import transform
 from tests.collision.shapes import convex_mesh, write_obj
+from tests.support.recheck import BENCH_BOXES
 
-BOXES = [  # benchmarks/bench_planning.py's scene
-    ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
-    ("wall", (0.05, 0.8, 0.6), transform(p=[0.45, 0.0, 0.3])),
-]
+BOXES = BENCH_BOXES  # benchmarks/bench_planning.py's scene (tests/support/recheck.py)
 
 # continuous (RUBZ), unaligned revolute, a -z revolute, aligned and unaligned prismatic joints
 ODD_URDF = """<robot name="odd">

@@ -22,14 +22,12 @@ from manip.collision import Scene
 from manip.spatial import transform
 from tests.support.guard import within
 from tests.support.meshref import MeshReference
+from tests.support.recheck import BENCH_BOXES
 
 N_CONFIGURATIONS = 100_000
 N_RATE = 20_000  # configurations whose sphere-colliding ones are checked too (the false-positive rate)
 N_SEGMENTS = 150  # certified segments per robot, each checked every 1e-3 rad (or m)
-BOXES = [  # benchmarks/bench_planning.py's BOXES
-    ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
-    ("wall", (0.05, 0.8, 0.6), transform(p=[0.45, 0.0, 0.3])),
-]
+BOXES = BENCH_BOXES  # benchmarks/bench_planning.py's scene (tests/support/recheck.py)
 
 
 def _blob(path, seed: int = 3) -> str:

@@ -19,14 +19,11 @@ import pytest
 from manip import Robot, ik
 from manip.collision import Scene
 from manip.ik.numerical import batch as _batch
-from manip.spatial import transform
 from tests.support.meshref import MeshReference
+from tests.support.recheck import BENCH_BOXES
 
 FIELDS = ("q", "success", "position_error", "rotation_error", "iterations")
-BOXES = [  # benchmarks/bench_planning.py's BOXES
-    ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
-    ("wall", (0.05, 0.8, 0.6), transform(p=[0.45, 0.0, 0.3])),
-]
+BOXES = BENCH_BOXES  # benchmarks/bench_planning.py's scene (tests/support/recheck.py)
 
 
 @pytest.fixture(scope="module")

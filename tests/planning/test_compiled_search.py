@@ -12,12 +12,9 @@ from manip.collision import Scene
 from manip.errors import OptionError, RobotError
 from manip.planning import PlanStatus, plan
 from manip.spatial import transform
-from tests.support.recheck import colliding_samples, panda_problems
+from tests.support.recheck import BENCH_BOXES, colliding_samples, panda_problems
 
-BOXES = [  # the planning benchmark's scene (benchmarks/bench_planning.py)
-    ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
-    ("wall", (0.05, 0.8, 0.6), transform(p=[0.45, 0.0, 0.3])),
-]
+BOXES = BENCH_BOXES  # benchmarks/bench_planning.py's scene (tests/support/recheck.py)
 START, GOAL = [-0.7, 0.0], [0.7, 0.0]  # planar2: the straight path between them hits the wall
 #: what main's plan (OMPL RRTConnect on coal, before the sphere checker) returned for the planar2 wall,
 #: seed 0, retime=False, max_checks=2000: checker="meshes" must give it again

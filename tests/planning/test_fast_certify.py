@@ -21,12 +21,9 @@ from manip.planning.retime import GRID_MIN, dense_check, grid_size, retime, sphe
 from manip.spatial import transform
 from manip.trajectory import cubic, time_optimal
 from manip.trajectory.timeopt import BatchDynamics
-from tests.support.recheck import colliding_samples, panda_problems
+from tests.support.recheck import BENCH_BOXES, colliding_samples, panda_problems
 
-BOXES = [
-    ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
-    ("wall", (0.05, 0.8, 0.6), transform(p=[0.45, 0.0, 0.3])),
-]
+BOXES = BENCH_BOXES  # benchmarks/bench_planning.py's scene (tests/support/recheck.py)
 SHEET = (0.002, 0.6, 0.3)  # planar2: a 2 mm wall at x = 1.4 m that its straight path sweeps through
 
 

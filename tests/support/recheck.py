@@ -13,6 +13,14 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from manip.spatial import transform
+
+#: benchmarks/bench_planning.py's scene for the Panda: a table and a wall, (name, size [m], T_world)
+BENCH_BOXES = [
+    ("table", (1.0, 1.2, 0.04), transform(p=[0.5, 0.0, -0.03])),
+    ("wall", (0.05, 0.8, 0.6), transform(p=[0.45, 0.0, 0.3])),
+]
+
 SHAPES = {
     "box": lambda s: coal.Box(*s),
     "sphere": lambda s: coal.Sphere(*s),
