@@ -23,8 +23,9 @@ from ..errors import ArgumentError, FileError, ShapeError
 from ..limits import LIMIT_SLACK
 from ..robot.robot import Robot
 
-#: the largest samples file read [bytes]
-MAX_FILE_BYTES = 512 * 1024 * 1024
+#: the largest samples file read [bytes]: as manip calibrate's measurements (cli.csvdata), ~300,000
+#: samples of 7 joints (512 MiB, the bound before, parsed to lists of floats takes ~6 GB)
+MAX_FILE_BYTES = 64 << 20
 
 
 @dataclass(frozen=True)
