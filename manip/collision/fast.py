@@ -34,6 +34,7 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..errors import ArgumentError, RobotError, ShapeError
 from ..urdf.joints import JointKind, joint_kind
+from .pointcloud import spheres as cloud_spheres
 from .spheres import fit_shape, pair_gaps, sphere_model
 
 if TYPE_CHECKING:
@@ -44,7 +45,7 @@ DEFAULT_DELTA = 0.01  #: [m] the largest inflation of a sphere on an edge (modul
 MIN_DELTA = 1e-3  #: [m] the smallest inflation :func:`edge_delta` chooses
 _F64, _isfinite = np.dtype(np.float64), math.isfinite
 _KINDS = {JointKind.REVOLUTE: 1, JointKind.PRISMATIC: 2, JointKind.CONTINUOUS: 3}
-_OBSTACLE_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3, "plane": 4, "mesh": 5}
+_OBSTACLE_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3, "plane": 4, "mesh": 5, "point_cloud": 5}
 
 
 class SphereChecker:
@@ -332,10 +333,13 @@ def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
         elif ob.kind == "mesh":
             osize[o, 0] = len(sets)
             sets.append(fit_shape(obj.geometry, ob.T))
+        elif ob.kind == "point_cloud":  # the octree's cells' circumscribed spheres: they hold the octree
+            osize[o, 0] = len(sets)
+            sets.append(cloud_spheres(ob.points, *ob.size))
     grids = sphere_grids(sets)
     obox = np.tile([-np.inf, -np.inf, -np.inf, np.inf, np.inf, np.inf], (O, 1))  # a plane's
     for o, ob in enumerate(obs):
-        if ob.kind == "mesh":
+        if ob.kind in ("mesh", "point_cloud"):
             k = int(osize[o, 0])
             grow = grids["set_rmax"][k]
             obox[o] = np.concatenate([grids["set_lo"][k] - grow, grids["set_hi"][k] + grow])

@@ -5,7 +5,8 @@ An :class:`Obstacle` is immutable (its pose is a read-only array). Sizes are ful
 its pose's z axis, centred on the origin (a capsule's length is that of its cylinder part, without
 the two half-spheres, as in coal); a mesh is read by coal's loader (STL, OBJ, DAE, ...) and scaled;
 a plane is the half-space below the x-y plane of its pose (solid where z < 0 in the pose's axes;
-coal's Halfspace), without a size. Sizes run from :data:`MIN_SIZE` to :data:`MAX_SIZE`, positions
+coal's Halfspace), without a size; a point cloud (``point_cloud``) is its points [N x 3, world] inflated
+by a radius, checked on an octree of cells of its resolution (:mod:`manip.collision.pointcloud`). Sizes run from :data:`MIN_SIZE` to :data:`MAX_SIZE`, positions
 within :data:`MAX_SIZE` of the origin, a mesh's scale in :data:`SCALE_RANGE` (and the scaled mesh within
 the same sizes): anything else (1e308, 1e-300, NaN) is a SceneError naming the obstacle and the field.
 """
@@ -24,8 +25,9 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike, PathLike, PoseLike
 from ..errors import ArgumentError, SceneError, ShapeError
 from ..urdf.read import capture_stderr
+from . import pointcloud as _cloud
 
-KINDS = ("box", "sphere", "cylinder", "capsule", "mesh", "plane")
+KINDS = ("box", "sphere", "cylinder", "capsule", "mesh", "plane", "point_cloud")
 MAX_SIZE = 1e3  # [m]: an obstacle larger than a kilometre, or farther than that from the origin, is a unit mistake
 MIN_SIZE = 1e-6  # [m]: a size (or a scaled mesh) below a micrometre is a unit mistake, and coal's tolerances are larger
 SCALE_RANGE = (1e-6, 1e6)  # a mesh's scale per axis
@@ -38,11 +40,13 @@ class Obstacle:
     """One obstacle of a :class:`~manip.collision.Scene`.
 
     Attributes:
-        name: its unique name.  kind: one of ``box, sphere, cylinder, capsule, mesh, plane``.
+        name: its unique name.  kind: one of ``box, sphere, cylinder, capsule, mesh, plane, point_cloud``.
         size: box (x, y, z); sphere (radius,); cylinder and capsule (radius, length) [m]; () for a
-            mesh or a plane (a plane's outward normal is T's z axis, its surface through T's origin).
-        T: ``T_world_obstacle`` [4x4], read-only.
+            mesh or a plane (a plane's outward normal is T's z axis, its surface through T's origin);
+            a point cloud's (radius, resolution) [m].
+        T: ``T_world_obstacle`` [4x4], read-only (the identity for a point cloud).
         path: the mesh file (meshes only).  scale: the mesh's scale per axis (meshes only).
+        points: a point cloud's points [N x 3, m, world], read-only (point clouds only).
     """
 
     name: str
@@ -51,8 +55,11 @@ class Obstacle:
     T: np.ndarray
     path: str | None = None
     scale: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    points: np.ndarray | None = None
 
     def __repr__(self) -> str:
+        if self.points is not None:
+            return f"Obstacle({self.name!r}, {self.kind}, {len(self.points)} points, radius={self.size[0]:g})"
         extra = f", path={self.path!r}" if self.path else ""
         return f"Obstacle({self.name!r}, {self.kind}, size={self.size}, xyz={self.T[:3, 3].round(4).tolist()}{extra})"
 
@@ -64,8 +71,10 @@ def make(
     T: PoseLike,
     path: PathLike | None = None,
     scale: ArrayLike | float = 1.0,
+    points: ArrayLike | None = None,
 ) -> Obstacle:
-    """A validated :class:`Obstacle` (raises SceneError naming the obstacle and the field)."""
+    """A validated :class:`Obstacle` (raises SceneError naming the obstacle and the field; for a point
+    cloud's ``points``, ShapeError or SizeLimitError as :func:`manip.collision.pointcloud.check_points`)."""
     problem = _checks.name_problem(name)  # the one rule for names: obstacle names reach the pages
     if problem is not None:
         raise SceneError(None, "name", name, problem)
@@ -79,6 +88,8 @@ def make(
             pose[:3, 3].tolist(),
             f"its position is more than {MAX_SIZE:g} m from the origin (a unit mistake?)",
         )
+    if kind == "point_cloud":
+        return _point_cloud(name, size, pose, points)
     n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2, "mesh": 0, "plane": 0}[kind]
     values = _positive(size, n, name, kind) if n else ()
     if kind != "mesh":
@@ -88,6 +99,18 @@ def make(
     if p is None or not p.is_file():
         raise SceneError(name, "mesh", str(path), "no such file")
     return Obstacle(name, kind, (), pose, str(p.resolve()), (s[0], s[1], s[2]))
+
+
+def _point_cloud(name: str, size, pose: np.ndarray, points) -> Obstacle:
+    """A point cloud obstacle: its points moved by ``pose`` into the world, ``size`` (radius, resolution),
+    each None for its default (:func:`manip.collision.pointcloud.sizes`)."""
+    P = _cloud.check_points(points)
+    radius, resolution = (None, None) if size is None else tuple(size)
+    rho, r = _cloud.sizes(name, radius, resolution)
+    if not np.array_equal(pose, np.eye(4)):
+        P = P @ pose[:3, :3].T + pose[:3, 3]
+    _cloud.check_extent(name, P, rho, r)
+    return Obstacle(name, "point_cloud", (rho, r), rigid(np.eye(4), name), points=P)
 
 
 def rigid(T: PoseLike, name: str) -> np.ndarray:
@@ -138,6 +161,8 @@ def geometry(ob: Obstacle) -> Any:
         return coal.Capsule(*ob.size)
     if ob.kind == "plane":  # solid below z = 0 of the obstacle's pose
         return coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0)
+    if ob.kind == "point_cloud" and ob.points is not None:  # the octree holding every inflated point
+        return _cloud.octree(ob.points, *ob.size)
     return load_mesh(ob.name, str(ob.path), ob.scale)  # a mesh always has its path
 
 
@@ -194,6 +219,8 @@ def bounding_radius(ob: Obstacle) -> float:
     if ob.kind in ("cylinder", "capsule"):
         r, length = ob.size
         return math.hypot(r, length / 2) + (r if ob.kind == "capsule" else 0.0)
+    if ob.kind == "point_cloud" and ob.points is not None:
+        return float(np.linalg.norm(ob.points, axis=1).max()) + _cloud.bound(*ob.size)
     raise ArgumentError(f"bounding_radius: a {ob.kind} has no closed-form bound", argument="shape")
 
 

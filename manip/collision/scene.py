@@ -20,6 +20,7 @@ import warnings
 import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
@@ -41,6 +42,7 @@ from . import obstacles as shapes
 from . import pairs as _pairs
 from .obstacles import Obstacle
 from .pairs import PairInfo
+from .pointcloud import digest, read_points
 
 if TYPE_CHECKING:
     from ..robot.robot import Robot
@@ -271,6 +273,23 @@ class Scene:
         """A mesh file (STL, OBJ, DAE, ... as coal reads them), scaled by ``scale`` (a number or 3), at ``T``."""
         return self._add(shapes.make(name, "mesh", None, _eye(T), path=path, scale=scale))
 
+    def add_point_cloud(
+        self,
+        name: str,
+        points: ArrayLike | PathLike,
+        radius: float | None = None,
+        resolution: float | None = None,
+        T: PoseLike | None = None,
+    ) -> Obstacle:
+        """A point cloud: ``points`` [N x 3, m] (or a ``.npy`` / ``.ply`` / ``.pcd`` file), given in the
+        frame ``T`` (default the world), each inflated by ``radius`` [m] (default: the resolution) and
+        checked on an octree of ``resolution`` [m] cells (default: the radius, or 1 cm); the guarantees
+        are :mod:`manip.collision.pointcloud`'s. 100,000 points take about 0.1 s."""
+        if isinstance(points, (str, Path)):
+            points = read_points(points)
+        size = None if radius is None and resolution is None else (radius, resolution)
+        return self._add(shapes.make(name, "point_cloud", size, _eye(T), points=points))
+
     def add(self, obstacle: Obstacle) -> Obstacle:
         """Add an :class:`Obstacle` (e.g. one of another scene's)."""
         if not isinstance(obstacle, Obstacle):
@@ -283,6 +302,7 @@ class Scene:
                 obstacle.T,
                 path=obstacle.path,
                 scale=obstacle.scale,
+                points=obstacle.points,
             )
         )
 
@@ -609,7 +629,11 @@ class SceneSpec:
 
     @property
     def key(self) -> str:
-        obs = [(o.name, o.kind, o.size, np.asarray(o.T).tolist(), o.path, o.scale) for o in self.obstacles]
+        obs = [
+            (o.name, o.kind, o.size, np.asarray(o.T).tolist(), o.path, o.scale)
+            + (() if o.points is None else (digest(o.points, *o.size),))
+            for o in self.obstacles
+        ]
         text = repr((self.robot.key, self.srdf, self.resolution, self.margin, self.samples, self.seed, obs))
         return hashlib.sha256(text.encode()).hexdigest()
 

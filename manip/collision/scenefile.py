@@ -11,6 +11,10 @@
       - {name: post, cylinder: [0.05, 0.8], xyz: [0.6, -0.4, 0.4]}     # [radius, length], along z
       - {name: bar, capsule: [0.03, 0.5], xyz: [0.5, 0, 0.9], rpy: [90, 0, 0]}
       - {name: part, mesh: part.stl, scale: 0.001, xyz: [0.5, 0.2, 0.0]}  # inside this file's folder
+      - {name: scan, point_cloud: scan.ply, radius: 0.01, xyz: [0, 0, 0]}  # .npy/.ply/.pcd, this folder
+
+A point cloud's file holds its points in the entry's frame (``xyz``, ``rpy``), in the file's length
+unit; ``radius`` and ``resolution`` are optional (:meth:`Scene.add_point_cloud`'s defaults).
 
 ``rpy`` is the URDF convention (X-Y-Z fixed angles: R = Rz(yaw) Ry(pitch) Rx(roll)).
 """
@@ -25,15 +29,16 @@ import numpy as np
 
 from .._util.types import PathLike
 from ..dh.file import read_yaml, units
-from ..errors import DHTableError, SceneError
+from ..errors import DHTableError, FileError, SceneError
 from ..limits import MAX_OBSTACLES, MAX_RESOLUTION
 from ..spatial import euler_to_rot, transform
 from ..urdf.geometry import mesh_file
 from .obstacles import KINDS
+from .pointcloud import read_points
 
 SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
 FILE_KINDS = tuple(k for k in KINDS if k != "plane")  # a plane is added in code (Scene.add_plane), not read
-OBSTACLE_KEYS = ("name", *FILE_KINDS, "xyz", "rpy", "scale")
+OBSTACLE_KEYS = ("name", *FILE_KINDS, "xyz", "rpy", "scale", "radius", "resolution")
 
 
 def read(path: PathLike) -> dict:
@@ -99,6 +104,9 @@ def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]
     if len(kinds) != 1:
         raise SceneError(name, "shape", kinds, f"exactly one of {', '.join(FILE_KINDS)}")
     kind = kinds[0]
+    for key in ("radius", "resolution"):
+        if key in r and kind != "point_cloud":
+            raise SceneError(name, key, r[key], "only a point cloud has a radius or resolution (a sphere: sphere: R)")
     xyz = _numbers(r.get("xyz", [0, 0, 0]), 3, name, "xyz") * L
     rpy = _numbers(r.get("rpy", [0, 0, 0]), 3, name, "rpy") * A
     T = transform(euler_to_rot("xyz", rpy), xyz)
@@ -112,8 +120,11 @@ def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]
                 name, "mesh", r["mesh"], f"not a file inside the scene file's folder {str(folder)!r}: {reason}"
             )
         return kind, {"name": name, "path": Path(real), "T": T, "scale": r.get("scale", 1.0)}
+    if kind == "point_cloud":
+        return kind, _point_cloud(r, name, T, L, folder)
     if "scale" in r:
         raise SceneError(name, "scale", r["scale"], "only a mesh has a scale")
+
     n = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}[kind]
     size = (_numbers(r[kind] if isinstance(r[kind], list) else [r[kind]], n, name, kind) * L).tolist()
     if kind == "box":
@@ -121,6 +132,28 @@ def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]
     if kind == "sphere":
         return kind, {"name": name, "radius": size[0], "T": T}
     return kind, {"name": name, "radius": size[0], "length": size[1], "T": T}
+
+
+def _point_cloud(r: Mapping, name, T: np.ndarray, L: float, folder: Path) -> dict:
+    """A point_cloud entry: its file inside the scene file's folder (the meshes' rule), read and scaled
+    to metres, and its optional radius and resolution."""
+    ref = r["point_cloud"]
+    if not isinstance(ref, str):
+        raise SceneError(name, "point_cloud", ref, "expected a .npy, .ply or .pcd file path")
+    real, reason = mesh_file(ref, folder)
+    if real is None:
+        raise SceneError(name, "point_cloud", ref, f"not a file inside the scene file's folder {str(folder)!r}: {reason}")
+    if "scale" in r:
+        raise SceneError(name, "scale", r["scale"], "a point cloud has no scale (its points are in the file's unit)")
+    try:
+        points = read_points(real) * L
+    except FileError as exc:
+        raise SceneError(name, "point_cloud", ref, str(exc)) from None
+    out: dict[str, Any] = {"name": name, "points": points, "T": T}
+    for key in ("radius", "resolution"):
+        if key in r:
+            out[key] = float(_numbers([r[key]], 1, name, key)[0] * L)
+    return out
 
 
 def _numbers(v, n: int, name, field: str) -> np.ndarray:

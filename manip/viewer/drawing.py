@@ -67,6 +67,20 @@ def mesh_geometry(ob):
     return loader.from_file(ob.path)
 
 
+def cloud_points(ob, color: int):
+    """meshcat Points of a point cloud obstacle: every point (at most 200,000, evenly thinned), drawn as
+    wide as its inflation (2 x radius), in ``color``."""
+    import meshcat.geometry as g
+
+    P = np.asarray(ob.points, dtype=np.float32)
+    if len(P) > 200_000:
+        P = P[:: -(-len(P) // 200_000)]
+    rgb = np.array([(color >> 16) & 255, (color >> 8) & 255, color & 255], dtype=np.float32) / 255
+    colors = np.repeat(rgb[:, None], len(P), axis=1)
+    material = g.PointsMaterial(size=2 * float(ob.size[0]), color=color)
+    return g.Points(g.PointsGeometry(P.T, colors), material)
+
+
 def stacking(robot, frames: list[str], near: float = 1e-9) -> dict[str, int]:
     """Per frame, how many of the frames before it lie within ``near`` [m] of its origin at every
     configuration (tested at the neutral pose and two random ones: the DH structure, like a spherical

@@ -273,6 +273,8 @@ class Viewer:
             elif ob.kind == "plane":  # a slab reaching past the robot, its top face the plane
                 box, T = _shapes.plane_box(ob, 1.5 * _shapes.reach(self.robot))
                 node.set_object(box, material)
+            elif ob.kind == "point_cloud" and ob.points is not None:  # its points, as wide as their inflation
+                node.set_object(_shapes.cloud_points(ob, shade))
             else:
                 node.set_object(_shapes.mesh_geometry(ob), material)
                 T = T @ np.diag([*ob.scale, 1.0])
@@ -325,6 +327,9 @@ class Viewer:
         height = 0.05 * _shapes.reach(self.robot)
         T = np.array(ob.T)
         top = T[:3, 3] + [0.0, 0.0, _half_height(ob) + 0.8 * height]
+        if ob.kind == "point_cloud" and ob.points is not None:  # above the cloud's middle
+            lo, hi = ob.points.min(axis=0), ob.points.max(axis=0)
+            top = np.array([(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, hi[2] + ob.size[0] + 0.8 * height])
         node.set_transform(_shapes.label_pose(top, 0.0, height, aspect))
 
     def highlight(self, scene: Scene, q: ArrayLike, color: int = 0xFF2222) -> list[tuple[str, str]]:
