@@ -6,9 +6,10 @@ its pose's z axis, centred on the origin (a capsule's length is that of its cyli
 the two half-spheres, as in coal); a mesh is read by coal's loader (STL, OBJ, DAE, ...) and scaled;
 a plane is the half-space below the x-y plane of its pose (solid where z < 0 in the pose's axes;
 coal's Halfspace), without a size; a point cloud (``point_cloud``) is its points [N x 3, world] inflated
-by a radius, checked on an octree of cells of its resolution (:mod:`manip.collision.pointcloud`). Sizes run from :data:`MIN_SIZE` to :data:`MAX_SIZE`, positions
-within :data:`MAX_SIZE` of the origin, a mesh's scale in :data:`SCALE_RANGE` (and the scaled mesh within
-the same sizes): anything else (1e308, 1e-300, NaN) is a SceneError naming the obstacle and the field.
+by a radius, checked on an octree of cells of its resolution (:mod:`manip.collision.pointcloud`).
+Sizes run from :data:`MIN_SIZE` to :data:`MAX_SIZE`, positions within :data:`MAX_SIZE` of the origin,
+a mesh's scale in :data:`SCALE_RANGE` (and the scaled mesh within the same sizes): anything else
+(1e308, 1e-300, NaN) is a SceneError naming the obstacle and the field.
 """
 
 from __future__ import annotations

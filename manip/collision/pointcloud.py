@@ -177,6 +177,11 @@ def forms(points: np.ndarray, radius: float, resolution: float) -> tuple[np.ndar
     return centres, tree
 
 
+def clear_cache() -> None:
+    """Forget the cells and octrees kept for the last few clouds (a benchmark's cold start)."""
+    _CACHE.clear()
+
+
 def octree(points: np.ndarray, radius: float, resolution: float) -> Any:
     """The coal OcTree of a cloud (module doc: it holds every ball of ``radius`` about a point)."""
     return forms(points, radius, resolution)[1]
@@ -456,6 +461,7 @@ __all__ = [
     "cells",
     "forms",
     "octree",
+    "clear_cache",
     "spheres",
     "bound",
     "points_from_depth",

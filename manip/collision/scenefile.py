@@ -142,7 +142,9 @@ def _point_cloud(r: Mapping, name, T: np.ndarray, L: float, folder: Path) -> dic
         raise SceneError(name, "point_cloud", ref, "expected a .npy, .ply or .pcd file path")
     real, reason = mesh_file(ref, folder)
     if real is None:
-        raise SceneError(name, "point_cloud", ref, f"not a file inside the scene file's folder {str(folder)!r}: {reason}")
+        raise SceneError(
+            name, "point_cloud", ref, f"not a file inside the scene file's folder {str(folder)!r}: {reason}"
+        )
     if "scale" in r:
         raise SceneError(name, "scale", r["scale"], "a point cloud has no scale (its points are in the file's unit)")
     try:
