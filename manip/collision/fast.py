@@ -333,7 +333,7 @@ def _obstacles(scene: Scene) -> dict[str, np.ndarray]:
         elif ob.kind == "mesh":
             osize[o, 0] = len(sets)
             sets.append(fit_shape(obj.geometry, ob.T))
-        elif ob.kind == "point_cloud":  # the octree's cells' circumscribed spheres: they hold the octree
+        elif ob.kind == "point_cloud" and ob.points is not None:  # the octree cells' circumscribed spheres
             osize[o, 0] = len(sets)
             sets.append(cloud_spheres(ob.points, *ob.size))
     grids = sphere_grids(sets)

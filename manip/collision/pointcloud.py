@@ -127,8 +127,10 @@ def digest(points: np.ndarray, radius: float, resolution: float) -> str:
 
 # ---------------------------------------------------------------- the conservative forms
 
-_CACHE: OrderedDict[str, tuple[np.ndarray, Any]] = OrderedDict()  # digest -> (cell centres, octree), a few
-_CACHE_SIZE = 4
+# digest -> (cell centres, octree) of the last clouds (a scene rebuilds every obstacle's geometry when one
+# is added): at most _CACHE_SIZE of them and MAX_CELLS cells in all (the newest always kept)
+_CACHE: OrderedDict[str, tuple[np.ndarray, Any]] = OrderedDict()
+_CACHE_SIZE = 32
 
 
 def cells(points: np.ndarray, radius: float, resolution: float) -> np.ndarray:
@@ -172,7 +174,7 @@ def forms(points: np.ndarray, radius: float, resolution: float) -> tuple[np.ndar
     centres = cells(points, radius, resolution)
     tree = coal.makeOctree(centres, float(resolution))
     _CACHE[key] = (centres, tree)
-    while len(_CACHE) > _CACHE_SIZE:
+    while len(_CACHE) > 1 and (len(_CACHE) > _CACHE_SIZE or sum(len(c) for c, _ in _CACHE.values()) > MAX_CELLS):
         _CACHE.popitem(last=False)
     return centres, tree
 
@@ -210,7 +212,10 @@ def points_from_depth(
     ``T_world_camera`` [4x4]. Pixels without a depth are dropped: NaN, inf, 0 or negative, and beyond
     ``max_depth`` [m] (a sensor's "no return" value). ShapeError for a depth image that is not 2-D or
     holds no valid pixel, for a K that is not [3x3] with positive focal lengths."""
-    D = np.asarray(depth, dtype=float) if not isinstance(depth, np.ndarray) else depth.astype(float, copy=False)
+    try:
+        D = np.asarray(depth, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        raise ShapeError("depth", "an H x W image of depths [m]", f"{type(depth).__name__} of non-numbers") from None
     if D.ndim != 2 or D.size == 0:
         raise ShapeError("depth", "an H x W image of depths [m]", f"shape {D.shape}", D)
     if D.size > MAX_POINTS * 8:
@@ -265,18 +270,16 @@ def read_points(path: PathLike) -> np.ndarray:
             path=text,
         )
     reader = {".npy": _read_npy, ".ply": _read_ply, ".pcd": _read_pcd}[p.suffix.lower()]
-    try:
-        P = reader(p)
-    except _Bad as exc:
-        raise FileError(f"point cloud {text}: {exc}", path=text) from None
+    P = reader(p)
     try:
         return check_points(P, "points")
     except (ShapeError, SizeLimitError, SceneError) as exc:
         raise FileError(f"point cloud {text}: {_reason(exc)}", path=text) from None
 
 
-class _Bad(Exception):
-    """A malformed file (the reason; read_points names the file)."""
+def _bad(p: Path, reason: str) -> FileError:
+    """The error of a malformed file, naming it."""
+    return FileError(f"point cloud {p}: {reason}", path=str(p))
 
 
 def _reason(exc: Exception) -> str:
@@ -289,13 +292,13 @@ def _read_npy(p: Path) -> np.ndarray:
     try:
         a = np.load(p, mmap_mode="r", allow_pickle=False)
     except (ValueError, OSError, EOFError) as exc:
-        raise _Bad(f"not a .npy array ({str(exc)[:100]})") from None
+        raise _bad(p, f"not a .npy array ({str(exc)[:100]})") from None
     if not isinstance(a, np.ndarray) or a.dtype.kind not in "fiu":
-        raise _Bad(f"expected an array of numbers, got {getattr(a, 'dtype', type(a).__name__)}")
+        raise _bad(p, f"expected an array of numbers, got {getattr(a, 'dtype', type(a).__name__)}")
     if a.ndim != 2 or a.shape[1] != 3:
-        raise _Bad(f"shape {a.shape}; expected (N, 3)")
+        raise _bad(p, f"shape {a.shape}; expected (N, 3)")
     if a.shape[0] > MAX_POINTS:
-        raise _Bad(f"{a.shape[0]} points; expected at most {MAX_POINTS:,}")
+        raise _bad(p, f"{a.shape[0]} points; expected at most {MAX_POINTS:,}")
     return np.array(a, dtype=float)
 
 
@@ -310,17 +313,18 @@ def _header(p: Path, end: bytes, encoding: str = "ascii") -> tuple[list[str], in
     """The header lines of a .ply / .pcd file up to the line starting with ``end``, and the body's offset."""
     with open(p, "rb") as f:
         head = f.read(MAX_HEADER_BYTES)
-    lines, pos = [], 0
+    lines: list[str] = []
+    pos = 0
     while True:
         nl = head.find(b"\n", pos)
         if nl < 0:
-            raise _Bad(f"no {end.decode()!r} line in the first {MAX_HEADER_BYTES >> 10} KiB (a truncated header?)")
+            raise _bad(p, f"no {end.decode()!r} line in the first {MAX_HEADER_BYTES >> 10} KiB (a truncated header?)")
         raw = head[pos:nl].rstrip(b"\r")
         pos = nl + 1
         try:
             line = raw.decode(encoding).strip()
         except UnicodeDecodeError:
-            raise _Bad(f"header line {len(lines) + 1} is not text") from None
+            raise _bad(p, f"header line {len(lines) + 1} is not text") from None
         lines.append(line)
         if line.split()[:1] == [end.decode()] or line.startswith(end.decode()):
             return lines, pos
@@ -329,8 +333,9 @@ def _header(p: Path, end: bytes, encoding: str = "ascii") -> tuple[list[str], in
 def _read_ply(p: Path) -> np.ndarray:
     lines, body = _header(p, b"end_header")
     if lines[0] != "ply":
-        raise _Bad("the first line is not 'ply'")
-    fmt, elements = None, []  # elements: [name, count, [(prop, dtype or 'list')]]
+        raise _bad(p, "the first line is not 'ply'")
+    fmt = None
+    elements: list[tuple[str, int, list[tuple[str, str]]]] = []  # (name, count, [(property, dtype or 'list')])
     for k, line in enumerate(lines[1:-1], 2):
         w = line.split()
         if not w or w[0] in ("comment", "obj_info"):
@@ -338,30 +343,30 @@ def _read_ply(p: Path) -> np.ndarray:
         if w[0] == "format" and len(w) == 3 and w[2] == "1.0":
             fmt = w[1]
         elif w[0] == "element" and len(w) == 3 and re.fullmatch(r"\d{1,12}", w[2]):
-            elements.append([w[1], int(w[2]), []])
+            elements.append((w[1], int(w[2]), []))
         elif w[0] == "property" and elements and len(w) == 3 and w[1] in _PLY_TYPES:
             elements[-1][2].append((w[2], _PLY_TYPES[w[1]]))
         elif w[0] == "property" and elements and len(w) == 5 and w[1] == "list":
             elements[-1][2].append((w[4], "list"))
         else:
-            raise _Bad(f"header line {k} {line[:60]!r} is not PLY")
+            raise _bad(p, f"header line {k} {line[:60]!r} is not PLY")
     if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
-        raise _Bad(f"format {fmt!r}; expected ascii, binary_little_endian or binary_big_endian 1.0")
+        raise _bad(p, f"format {fmt!r}; expected ascii, binary_little_endian or binary_big_endian 1.0")
     names = [e[0] for e in elements]
     if "vertex" not in names:
-        raise _Bad("no 'vertex' element")
+        raise _bad(p, "no 'vertex' element")
     v = names.index("vertex")
     _, n, props = elements[v]
     if n > MAX_POINTS:
-        raise _Bad(f"{n} vertices; expected at most {MAX_POINTS:,}")
+        raise _bad(p, f"{n} vertices; expected at most {MAX_POINTS:,}")
     pnames = [q for q, _ in props]
     if not {"x", "y", "z"} <= set(pnames) or any(t == "list" for _, t in props):
-        raise _Bad(f"vertex properties {pnames[:8]}; expected x, y, z (and no list)")
+        raise _bad(p, f"vertex properties {pnames[:8]}; expected x, y, z (and no list)")
     before = elements[:v]
     if fmt == "ascii":
         return _ply_ascii(p, body, sum(e[1] for e in before), n, pnames)
     if any(t == "list" for e in before for _, t in e[2]):
-        raise _Bad("a list property in an element before 'vertex' (not read)")
+        raise _bad(p, "a list property in an element before 'vertex' (not read)")
     order = "<" if fmt == "binary_little_endian" else ">"
     dt = np.dtype([(q, order + t) for q, t in props])
     skip = sum(e[1] * np.dtype([(q, order + t) for q, t in e[2]]).itemsize for e in before)
@@ -372,7 +377,7 @@ def _binary(p: Path, offset: int, dt: np.dtype, n: int) -> np.ndarray:
     need = offset + n * dt.itemsize
     size = p.stat().st_size
     if size < need:
-        raise _Bad(f"{size} bytes, truncated: {n} points of {dt.itemsize} bytes need {need}")
+        raise _bad(p, f"{size} bytes, truncated: {n} points of {dt.itemsize} bytes need {need}")
     rec = np.fromfile(p, dtype=dt, count=n, offset=offset)
     return np.stack([rec["x"], rec["y"], rec["z"]], axis=1).astype(float)
 
@@ -391,14 +396,14 @@ def _ascii_rows(p: Path, body: int, skip: int, n: int, width: int, cols: list[in
             if not w:
                 continue
             if len(w) < width:
-                raise _Bad(f"body line {k + 1}: {len(w)} values; expected {width}")
+                raise _bad(p, f"body line {k + 1}: {len(w)} values; expected {width}")
             try:
                 out[row] = [float(w[c]) for c in cols]
             except ValueError:
-                raise _Bad(f"body line {k + 1}: {raw[:60]!r} is not numbers") from None
+                raise _bad(p, f"body line {k + 1}: {raw[:60]!r} is not numbers") from None
             row += 1
     if row < n:
-        raise _Bad(f"{row} points in the body; the header says {n} (truncated)")
+        raise _bad(p, f"{row} points in the body; the header says {n} (truncated)")
     return out
 
 
@@ -417,36 +422,36 @@ def _read_pcd(p: Path) -> np.ndarray:
         if not w or w[0].startswith("#"):
             continue
         if w[0] not in _PCD_KEYS or w[0] in h:
-            raise _Bad(f"header line {k} {line[:60]!r}: expected one each of {', '.join(_PCD_KEYS)}")
+            raise _bad(p, f"header line {k} {line[:60]!r}: expected one each of {', '.join(_PCD_KEYS)}")
         h[w[0]] = w[1:]
     fields = h.get("FIELDS", [])
     m = len(fields)
     size, types, count = h.get("SIZE", []), h.get("TYPE", []), h.get("COUNT", ["1"] * m)
     if not m or len(size) != m or len(types) != m or len(count) != m or not {"x", "y", "z"} <= set(fields):
-        raise _Bad(f"FIELDS {fields[:8]} with SIZE, TYPE, COUNT of as many; expected x, y, z among them")
+        raise _bad(p, f"FIELDS {fields[:8]} with SIZE, TYPE, COUNT of as many; expected x, y, z among them")
     try:
         n = int(h.get("POINTS", [""])[0])
         sizes_, counts = [int(s) for s in size], [int(c) for c in count]
     except (ValueError, IndexError):
-        raise _Bad("POINTS, SIZE, COUNT: expected whole numbers") from None
+        raise _bad(p, "POINTS, SIZE, COUNT: expected whole numbers") from None
     if not 0 <= n <= MAX_POINTS:
-        raise _Bad(f"POINTS {n}; expected from 0 to {MAX_POINTS:,}")
+        raise _bad(p, f"POINTS {n}; expected from 0 to {MAX_POINTS:,}")
     kinds = {"F": "f", "I": "i", "U": "u"}
     spec = []
     for f_, s, t, c in zip(fields, sizes_, types, counts):
         if t not in kinds or s not in (1, 2, 4, 8) or not 1 <= c <= 1024 or (t == "F" and s < 4):
-            raise _Bad(f"field {f_!r}: TYPE {t} SIZE {s} COUNT {c} is not a PCD field")
+            raise _bad(p, f"field {f_!r}: TYPE {t} SIZE {s} COUNT {c} is not a PCD field")
         if f_ in "xyz" and c != 1:
-            raise _Bad(f"field {f_!r}: COUNT {c}; expected 1")
+            raise _bad(p, f"field {f_!r}: COUNT {c}; expected 1")
         spec.append((f_, f"<{kinds[t]}{s}", c))
     data = h["DATA"][0] if h.get("DATA") else ""
     if data == "ascii":
         widths = np.cumsum([0] + counts)
         return _ascii_rows(p, body, 0, n, int(widths[-1]), [int(widths[fields.index(c)]) for c in "xyz"])
     if data != "binary":
-        raise _Bad(f"DATA {data!r}; expected ascii or binary (binary_compressed is not read: convert it)")
+        raise _bad(p, f"DATA {data!r}; expected ascii or binary (binary_compressed is not read: convert it)")
     if len(set(fields)) != m:
-        raise _Bad(f"FIELDS {fields[:8]}: a name twice")
+        raise _bad(p, f"FIELDS {fields[:8]}: a name twice")
     dt = np.dtype([(f_, t) if c == 1 else (f_, t, (c,)) for f_, t, c in spec])
     return _binary(p, body, dt, n)
 

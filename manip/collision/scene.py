@@ -22,7 +22,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import coal
 import numpy as np
@@ -285,10 +285,9 @@ class Scene:
         frame ``T`` (default the world), each inflated by ``radius`` [m] (default: the resolution) and
         checked on an octree of ``resolution`` [m] cells (default: the radius, or 1 cm); the guarantees
         are :mod:`manip.collision.pointcloud`'s. 100,000 points take about 0.1 s."""
-        if isinstance(points, (str, Path)):
-            points = read_points(points)
-        size = None if radius is None and resolution is None else (radius, resolution)
-        return self._add(shapes.make(name, "point_cloud", size, _eye(T), points=points))
+        P: Any = read_points(points) if isinstance(points, (str, Path)) else points
+        size: Any = None if radius is None and resolution is None else (radius, resolution)
+        return self._add(shapes.make(name, "point_cloud", size, _eye(T), points=P))
 
     def add(self, obstacle: Obstacle) -> Obstacle:
         """Add an :class:`Obstacle` (e.g. one of another scene's)."""

@@ -197,6 +197,7 @@ def test_a_depth_image_gives_the_points_it_sees():
         (np.ones((2, 2)), np.eye(2), ShapeError),
         (np.ones((2, 2)), np.diag([-1.0, 1.0, 1.0]), ShapeError),
         (np.ones((2, 2)), [[1.0, 0, 0], [0, 1, 0], [0, 0, np.nan]], ShapeError),
+        ([["a", "b"]], np.eye(3), ShapeError),
     ],
 )
 def test_bad_depth_images_are_refused_by_name(depth, K, error):
