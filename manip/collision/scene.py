@@ -284,7 +284,8 @@ class Scene:
         """A point cloud: ``points`` [N x 3, m] (or a ``.npy`` / ``.ply`` / ``.pcd`` file), given in the
         frame ``T`` (default the world), each inflated by ``radius`` [m] (default: the resolution) and
         checked on an octree of ``resolution`` [m] cells (default: the radius, or 1 cm); the guarantees
-        are :mod:`manip.collision.pointcloud`'s. 100,000 points take about 0.1 s."""
+        are :mod:`manip.collision.pointcloud`'s. 100,000 points of a scan take about 0.1-0.2 s; the yes/no
+        queries on the octree take ~100 us, :meth:`distance` (coal's octree distance) up to a second."""
         P: Any = read_points(points) if isinstance(points, (str, Path)) else points
         size: Any = None if radius is None and resolution is None else (radius, resolution)
         return self._add(shapes.make(name, "point_cloud", size, _eye(T), points=P))

@@ -66,6 +66,7 @@ from .._util.blas import single_threaded
 from .._util.io import open_input
 from ..errors import ArgumentError, CacheWarning, FileError, RobotError, SizeLimitError
 from . import obstacles as shapes
+from . import pointcloud as _cloud
 from . import spherefit as fit
 from .scene import Scene
 
@@ -180,6 +181,10 @@ def fit_shape(
     if isinstance(shape, shapes.Obstacle):
         if shape.kind == "plane":
             raise ArgumentError(argument="shape", value=shape.name, expected="a bounded shape, not a plane")
+        if shape.kind == "point_cloud" and shape.points is not None:  # its octree cells' spheres (module doc)
+            C, R = _cloud.spheres(shape.points, *shape.size)
+            M = _pose(T)
+            return C @ M[:3, :3].T + M[:3, 3], R
         T = shape.T if T is None else T
         shape = shapes.geometry(shape)
     M = _pose(T)

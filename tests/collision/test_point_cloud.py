@@ -203,3 +203,12 @@ def test_a_depth_image_gives_the_points_it_sees():
 def test_bad_depth_images_are_refused_by_name(depth, K, error):
     with pytest.raises(error, match="depth|K"):
         pc.points_from_depth(depth, K)
+
+
+def test_fit_shape_of_a_cloud_gives_its_spheres():
+    from manip.collision import fit_shape
+
+    scene = Scene(Robot.load("planar2"), samples=0)
+    ob = scene.add_point_cloud("c", [[1.0, 1.0, 1.0], [1.1, 1.0, 1.0]])
+    C, R = fit_shape(ob)
+    assert len(C) == len(R) > 0 and (cKDTree(ob.points).query(C)[0] + R <= pc.bound(*ob.size) + 1e-9).all()
