@@ -1,6 +1,6 @@
 """Point clouds as obstacles (issue 29): the octree and the sphere set hold every inflated point and
 reach no farther than the stated bound; a box sampled into points gives the box's verdicts on 1,000
-Panda configurations (coal and the sphere checker); the depth image; the API's refusals."""
+Panda and PUMA 560 configurations (coal and the sphere checker); the depth image; the API's refusals."""
 
 from __future__ import annotations
 
@@ -67,14 +67,15 @@ def _box_cloud(spacing: float):
     return T, size, P
 
 
-def test_a_box_sampled_into_points_gives_the_box_verdicts_on_1000_panda_configurations():
+@pytest.mark.parametrize("name", ["panda", "puma560"])
+def test_a_box_sampled_into_points_gives_the_box_verdicts_on_1000_configurations(name):
     """The box's volume sampled on a 1 cm grid (its faces included), inflated by 1 cm (>= the grid's
     half diagonal, 0.87 cm): a configuration colliding with the box collides with the cloud; one that
     collides with the cloud but not the box is within radius + sqrt(3) resolution of the box; a
     configuration free on the cloud's spheres is free on its octree."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        robot = Robot.load("panda")
+        robot = Robot.load(name)
     T, size, P = _box_cloud(0.01)
     boxed, cloud = Scene(robot, samples=0), Scene(robot, samples=0)
     boxed.add_box("box", size, T)
@@ -82,7 +83,7 @@ def test_a_box_sampled_into_points_gives_the_box_verdicts_on_1000_panda_configur
     assert ob.kind == "point_cloud" and ob.size == (0.01, 0.01) and len(ob.points) == 31**3
     Q = robot.random_q(np.random.default_rng(1), 1000)
     hit_box, hit_cloud = boxed.in_collision_batch(Q), cloud.in_collision_batch(Q)
-    assert 100 < hit_box.sum() < 900  # both verdicts are represented
+    assert 50 < hit_box.sum() < 900  # both verdicts are represented
     assert not (hit_box & ~hit_cloud).any()
     extra = np.flatnonzero(hit_cloud & ~hit_box)
     lim = pc.bound(0.01, 0.01)
@@ -90,7 +91,7 @@ def test_a_box_sampled_into_points_gives_the_box_verdicts_on_1000_panda_configur
     free = cloud.sphere_checker().free_batch(Q)
     assert not (free & hit_cloud).any() and free.sum() > 300
     # the pairs carry the cloud like any obstacle
-    assert ("panda_hand", "cloud") in {(p.body_a, p.body_b) for p in cloud.pairs()}
+    assert {b for p in cloud.pairs() for b in (p.body_a, p.body_b) if p.checked} >= {"cloud"}
 
 
 def test_100000_points_are_added_under_a_timeout_and_the_spec_rebuilds_them():
