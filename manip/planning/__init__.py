@@ -12,13 +12,23 @@ inside the joint limits and within the velocity and torque limits; never a path 
 not. :class:`PlanResult` (:mod:`.result`) says how the call ended as a :class:`PlanStatus` and in words.
 
 The planned joints are the chain to the end effector, plus any joint whose goal differs from its
-start; the others (e.g. the Panda's fingers) stay at their start values."""
+start; the others (e.g. the Panda's fingers) stay at their start values.
 
+:func:`cartesian` (:mod:`.cartesian`) moves the tool along straight lines, every step and every
+segment between steps collision-checked, like MoveIt's computeCartesianPath: a
+:class:`CartesianResult` with the fraction achieved and why it stopped. Path constraints on a frame
+(:mod:`.constraints`: an axis within a cone, an origin inside a box) are honoured by
+``plan(constraints=[...])``."""
+
+from .cartesian import CartesianResult, CartesianStop, cartesian
 from .planner import acceleration_limits, plan, planners
 from .result import PlanResult, PlanStatus
 from .retime import dense_check
 
 __all__ = [
+    "CartesianResult",
+    "CartesianStop",
+    "cartesian",
     "PlanResult",
     "PlanStatus",
     "acceleration_limits",

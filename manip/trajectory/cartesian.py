@@ -33,6 +33,10 @@ def cartesian_line(
 ) -> CartesianLine:
     """Move ``frame`` (default: the end effector) along the straight line from pose T0 to T1 [4x4].
 
+    This ignores the scene: no collision check of the steps or between them, no joint-jump check. For
+    a line checked against obstacles, with the fraction achieved and the reason it stopped, use
+    :func:`manip.planning.cartesian` (the planning layer, above this one).
+
     The position follows the segment and the rotation the geodesic R0 exp(s log(R0^T R1)), with a
     rest-to-rest quintic time scaling s(t) over ``duration`` [s]. The n + 1 poses at equal times are
     solved by IK, each seeded with the previous solution (the first with ``q0``, or the IK's own
