@@ -122,16 +122,20 @@ def test_waypoints_are_visited_in_order_and_unreachable_ones_stop(panda):
     assert np.linalg.norm(_fk(panda, r.path[5:6])[0][:3, 3] - A[:3, 3]) < 1e-6
     far = T0.copy()
     far[:3, 3] += [2.0, 0.0, 0.0]
-    r = cartesian(panda, scene, READY, far, step=0.05, retime=False)
+    r = cartesian(panda, scene, READY, far, step=0.05, jump_threshold=math.inf, retime=False)
     assert r.stop in (CartesianStop.IK_FAILURE, CartesianStop.JOINT_LIMIT) and 0.0 < r.fraction < 1.0
 
 
 def test_bad_arguments_are_refused_by_name(panda):
     scene = Scene(panda)
     T = panda.fk(READY)
-    for kwargs, name in (({"step": 0.0}, "step"), ({"jump_threshold": -1.0}, "jump_threshold"), ({"step": 1e-9}, "step")):
+    for kwargs, name in (({"step": 0.0}, "step"), ({"jump_threshold": -1.0}, "jump_threshold")):
         with pytest.raises(ArgumentError, match=name):
             cartesian(panda, scene, READY, T, retime=False, **kwargs)
+    far = T.copy()
+    far[:3, 3] += [1.0, 0.0, 0.0]
+    with pytest.raises(ArgumentError, match="MAX_CARTESIAN_POSES"):  # 10**6 steps: refused before any IK
+        cartesian(panda, scene, READY, far, step=1e-6, retime=False)
     with pytest.raises(ArgumentError, match="waypoints"):
         cartesian(panda, scene, READY, [], retime=False)
 
