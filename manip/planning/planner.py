@@ -35,6 +35,7 @@ import random
 import time
 import weakref
 from dataclasses import replace
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -48,6 +49,7 @@ from ..limits import LIMIT_SLACK, MAX_LIMIT
 from ..robot.dynamics import max_inertia
 from ..robot.sampling import coordinate_joint
 from ..trajectory.timeopt import load_toppra
+from . import constraints as _constraints
 from . import ompl as _ompl
 from . import rrt as _rrt
 from .certify import certify_path
@@ -88,6 +90,7 @@ def plan(
     simplify: bool = True,
     max_checks: int | None = None,
     checker: str = "spheres",
+    constraints: Sequence[Any] | None = None,
 ) -> PlanResult:
     """A collision-free motion from ``start`` to ``goal`` (see the module doc).
 
@@ -119,6 +122,9 @@ def plan(
             meshes at ``resolution``). Where the spheres cannot express the robot or the scene,
             the meshes are used and ``result.checker_reason`` says why. Start and goal refusals,
             the polyline's final word and the retimed trajectory's certificate are coal's either way.
+        constraints: path constraints (:mod:`manip.planning.constraints`: an axis within a cone, an
+            origin inside a box) that every instant of the trajectory keeps: the search is then the
+            projection planner there, and the retimed trajectory is certified inside them too.
 
     Returns:
         PlanResult; ``success`` as stated there, ``status`` the :class:`~manip.planning.PlanStatus` of
@@ -140,6 +146,7 @@ def plan(
         (False, True, 'success', True)
     """
     res, limit, q_start = _validate(robot, scene, start, planner, time_limit, resolution, checker)
+    cons = _constraints.checked(constraints, robot)
     seed = _checks.seed(seed, generator=False)
     budget = None if max_checks is None else _checks.integer(max_checks, "max_checks", 1, MAX_CHECKS)
     if limit is None and budget is None:
@@ -148,19 +155,31 @@ def plan(
     spheres, checker_reason = _sphere_checker(scene, checker)
     run = _Run(scene, spheres, planner=planner, goals_tried=len(goals), checker="meshes", checker_reason=checker_reason)
     refused = _check_start(robot, scene, q_start)
+    if refused is None and cons:
+        refused = _unsatisfiable(robot, cons, [q_start], "start")
     if refused is not None:
         return run.result(*refused, checks=0)
     free, note = _free_goals(robot, scene, goals, note)
     if not free:
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
+    if cons:
+        refused = _unsatisfiable(robot, cons, free, "goal")
+        if refused is not None:
+            return run.result(*refused, checks=0)
+        free = [g for g in free if not _constraints.violations(robot, cons, g)]
     joints = _planned_joints(robot, frame, q_start, free)
     spheres, searched, run.fields["checker_reason"] = _on_spheres(spheres, q_start, free, checker_reason)
     run.fields["checker"] = "meshes" if spheres is None else "spheres"
     run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
-    found, W, (search_s, simplify_s), run.compiled = _search(
-        robot, scene, q_start, searched, joints, res, planner, (limit, budget), seed, simplify, spheres
-    )
+    if cons:  # the projection planner (constraints.py), its motions checked against the constraints
+        found, W, (search_s, simplify_s), run.compiled = _constraints.search(
+            robot, scene, q_start, searched, joints, res, cons, (limit, budget), seed, spheres
+        )
+    else:
+        found, W, (search_s, simplify_s), run.compiled = _search(
+            robot, scene, q_start, searched, joints, res, planner, (limit, budget), seed, simplify, spheres
+        )
     run.fields.update(time_s=search_s + simplify_s, search_s=search_s, simplify_s=simplify_s, joints=tuple(joints))
     if W is None:
         return run.result(PlanStatus.SEARCH_FAILED, f"{_budget_words(limit, budget)}: {planner} found {found}")
@@ -174,12 +193,18 @@ def plan(
         if not cert.certified:
             status = PlanStatus.PATH_COLLIDES if cert.collides else PlanStatus.TRAJECTORY_NOT_CERTIFIED
             return run.result(status, f"the planner's path is not certified free: {cert.reason}")
+        held = _constraints.certify_path(robot, P, cons) if cons else None
+        if held is not None and not held.certified:
+            return run.result(PlanStatus.TRAJECTORY_VIOLATES_CONSTRAINT, f"the planner's path: {held.reason}")
         return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
     run.fields["setup_s"] += load_toppra()  # once per process (about 1 s), not in retime_s
     t0 = time.perf_counter()
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
     try:
-        traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc, checker=checker)
+        if cons:  # densified until its constraint certificate holds (constraints.retime)
+            traj, info = _constraints.retime(robot, scene, P, res, cons, torque=torque, acc=acc, checker=checker)
+        else:
+            traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc, checker=checker)
         first_use = float(info.get("setup_s", 0.0))  # the sphere checker's build and compilation: setup
         t0 += first_use
         run.fields["setup_s"] = run.fields.get("setup_s", 0.0) + first_use
@@ -191,6 +216,9 @@ def plan(
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason, retime_s=time.perf_counter() - t0)
     status, reason, certified = _certify(robot, traj, info, torque)
+    held = info.get("constraint_certificate")
+    if status is PlanStatus.SUCCESS and held is not None and not held.certified:
+        status, reason = PlanStatus.TRAJECTORY_VIOLATES_CONSTRAINT, f"retimed trajectory: {held.reason}"
     certified["certify_s"] = float(info.get("certify_s", 0.0))
     return run.result(status, reason, path=P, retime_s=time.perf_counter() - t0, **certified)
 
@@ -246,6 +274,14 @@ def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:
         return PlanStatus.START_OUTSIDE_LIMITS, f"start: outside the joint limits ({_outside(robot, q_start)})"
     if scene.in_collision(q_start):
         return PlanStatus.START_IN_COLLISION, f"start in collision: {_pairs(scene.collisions(q_start))}"
+    return None
+
+
+def _unsatisfiable(robot, cons, states, which: str) -> tuple[PlanStatus, str] | None:
+    """(CONSTRAINT_UNSATISFIABLE, reason) when every one of ``states`` violates a path constraint."""
+    broken = [_constraints.violations(robot, cons, q) for q in states]
+    if all(broken):
+        return PlanStatus.CONSTRAINT_UNSATISFIABLE, f"constraint unsatisfiable at {which}: {'; '.join(broken[0])}"
     return None
 
 

@@ -34,6 +34,10 @@ class PlanStatus(enum.Enum):
     #: (:mod:`manip.planning.certify`)
     TRAJECTORY_NOT_CERTIFIED = "trajectory not certified"
     TRAJECTORY_OVER_LIMITS = "trajectory over limits"  #: its peak velocity or torque exceeds a limit
+    #: the start or every goal violates a path constraint (``plan(constraints=...)``; the reason names it)
+    CONSTRAINT_UNSATISFIABLE = "constraint unsatisfiable"
+    #: the timed trajectory is not certified inside the path constraints (:mod:`manip.planning.constraints`)
+    TRAJECTORY_VIOLATES_CONSTRAINT = "trajectory violates a constraint"
 
 
 @dataclass(frozen=True)

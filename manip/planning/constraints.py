@@ -1,0 +1,489 @@
+"""Path constraints on a frame, honoured by :func:`~manip.planning.plan` (``constraints=[...]``) and
+certified on the retimed trajectory.
+
+* :class:`OrientationConstraint`: an axis of a frame within a cone around a world axis ("keep a cup
+  upright: the tool's z within 10 degrees of vertical");
+* :class:`PositionConstraint`: a frame's origin inside a box region (world axes).
+
+**How plan honours them: projection, in a planner of this module's own.** A 10 degree cone keeps
+(1 - cos 10 deg) / 2 = 0.8 % of the orientations: rejection (OMPL on a validity checker that refuses
+the states outside it) leaves a sampler whose states are almost all invalid and a tree whose straight
+motions leave the thin valid set within a few degrees, so RRTConnect stalls. OMPL's constrained
+planning (``ProjectedStateSpace``) needs an equality constraint and C++ callbacks whose Python
+subclasses the nanobind wheel does not run safely (its ``SimpleSetup`` already segfaults here). So
+:func:`search` is a bidirectional RRT with projection (CBiRRT, Berenson, Srinivasa, Ferguson and Kuffner,
+ICRA 2009): each extension steps at most :data:`STEP` toward the sample and the new state is projected
+by Gauss-Newton on the constraints' residuals into a TIGHTER set (the cone at :data:`TIGHT` of its
+angle, the box shrunk by the same factor about its centre), so that the states keep a margin from the
+true boundary; every state is collision-checked and every motion between states is checked by the
+scene (the sphere checker's certified ``motion_free``, or coal at the resolution) and against the
+constraints by the bound below, then the path is shortcut with the same checks.
+
+**The bound (the certificate).** Along a joint-space motion, the angular velocity of a frame is at
+most sum_j |qd_j| over the revolute joints that move it (unit axes), so the angle between its axis and
+the cone's axis changes at most that fast; its origin moves at most sum_j R_j |qd_j| (R_j: 1 for a
+prismatic joint; for a revolute one the lengths of the joint placements down the chain to the frame,
+the prismatic travel among them and the frame's offset, as :mod:`manip.planning.certify`'s lever arms),
+so the distance to a face of the box changes at most that fast. A state with slack m (radians inside
+the cone, metres inside the box) is thus safe for as long as the rate bound times the time is below m:
+conservative advancement, on a straight segment (the search's motions, the polyline) with the joint
+variation |dq_j| and on the timed trajectory with :func:`manip.planning.certify.speed_bounds` (|qd_j| of
+the exact polynomial on each interval). A trajectory certified this way satisfies the constraints at
+every instant, not only at its samples; one that comes closer than :data:`MIN_SLACK` to a boundary or
+crosses it is not certified. :func:`retime` densifies the path (points on its certified straight
+segments, every :data:`DENSIFY` rad) before toppra so that the smooth curve hugs it, and densifies it
+further (halving the step, :data:`MAX_DENSIFY_ROUNDS` times) where the certificate fails; if it still
+fails, ``plan`` refuses the trajectory (``PlanStatus.TRAJECTORY_VIOLATES_CONSTRAINT``), never repairs it
+silently. A start or goal outside the constraints: ``PlanStatus.CONSTRAINT_UNSATISFIABLE``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._util import checks as _checks
+from .._util.types import ArrayLike
+from ..errors import ArgumentError, ManipError
+from ..urdf.joints import JointKind, joint_kind
+from .certify import speed_bounds
+from .retime import retime as _retime
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+    from ..robot.robot import Robot
+    from ..trajectory import Trajectory
+
+TIGHT = 0.5  #: the search projects into the cone at this fraction of its angle (the box: shrunk by it)
+STEP = 0.1  #: [rad or m] the largest step of an extension (Euclidean, planned joints)
+MIN_SLACK = 1e-6  #: [rad or m] closer than this to a boundary is not certified
+MAX_PROJECTION_ITERATIONS = 30
+SHORTCUTS = 80  #: shortcut attempts on a found path
+DENSIFY = 0.1  #: [rad or m] the largest step between the points of the path given to toppra
+MAX_DENSIFY_ROUNDS = 3
+LIMIT_INSET = 0.01  #: [rad or m] the projection keeps the planned joints this far inside their limits
+MAX_CERTIFY_EVALUATIONS = 200_000  #: constraint evaluations of one certificate
+
+
+@dataclass(frozen=True)
+class OrientationConstraint:
+    """``frame``'s ``axis`` (in the frame's own axes; default its z) stays within ``tolerance`` [rad]
+    of the world direction ``world_axis`` (default vertical up); ``frame`` None: the end effector."""
+
+    tolerance: float = math.radians(10.0)
+    axis: tuple = (0.0, 0.0, 1.0)
+    world_axis: tuple = (0.0, 0.0, 1.0)
+    frame: str | None = None
+
+    def __post_init__(self):
+        tol = _checks.positive(self.tolerance, "tolerance")
+        if not tol < math.pi:
+            raise ArgumentError(argument="tolerance", value=tol, expected="an angle in (0, pi) rad")
+        object.__setattr__(self, "tolerance", tol)
+        for name in ("axis", "world_axis"):
+            v = _checks.array(getattr(self, name), (3,), name)
+            n = float(np.linalg.norm(v))
+            if not n > 1e-9:
+                raise ArgumentError(argument=name, value=v.tolist(), expected="a non-zero direction [3]")
+            object.__setattr__(self, name, tuple((v / n).tolist()))
+
+    def describe(self) -> str:
+        return f"{self.frame or 'the end effector'}'s axis {list(self.axis)} within {math.degrees(self.tolerance):.4g} deg of {list(self.world_axis)}"
+
+
+@dataclass(frozen=True)
+class PositionConstraint:
+    """``frame``'s origin stays inside the axis-aligned box ``center`` +- ``size`` / 2 [m, world];
+    ``frame`` None: the end effector."""
+
+    center: tuple = (0.0, 0.0, 0.0)
+    size: tuple = (1.0, 1.0, 1.0)
+    frame: str | None = None
+
+    def __post_init__(self):
+        c, s = _checks.array(self.center, (3,), "center"), _checks.array(self.size, (3,), "size")
+        if not (s > 0).all():
+            raise ArgumentError(argument="size", value=s.tolist(), expected="three positive edge lengths [m]")
+        object.__setattr__(self, "center", tuple(c.tolist()))
+        object.__setattr__(self, "size", tuple(s.tolist()))
+
+    def describe(self) -> str:
+        return f"{self.frame or 'the end effector'}'s origin inside the box at {list(self.center)} of size {list(self.size)} m"
+
+
+Constraint = OrientationConstraint | PositionConstraint
+KINDS = {"orientation": OrientationConstraint, "position": PositionConstraint}  #: the scene file's ``kind``
+
+
+def from_spec(spec: dict[str, Any]) -> Constraint:
+    """A constraint from its plain-data form (the scene file's ``constraints:`` entries): ``{"kind":
+    "orientation", "tolerance_deg": 10, "axis": [0, 0, 1], "world_axis": [0, 0, 1], "frame": ...}`` or
+    ``{"kind": "position", "center": [...], "size": [...], "frame": ...}``."""
+    if not isinstance(spec, dict) or spec.get("kind") not in KINDS:
+        raise ArgumentError(argument="constraint", value=spec, expected=f"a mapping with kind one of {sorted(KINDS)}")
+    fields = {k: v for k, v in spec.items() if k != "kind"}
+    if "tolerance_deg" in fields:
+        fields["tolerance"] = math.radians(_checks.scalar(fields.pop("tolerance_deg"), "tolerance_deg"))
+    allowed = {"orientation": {"tolerance", "axis", "world_axis", "frame"}, "position": {"center", "size", "frame"}}
+    unknown = set(fields) - allowed[spec["kind"]]
+    if unknown:
+        raise ArgumentError(argument="constraint", value=sorted(unknown), expected=f"keys among {sorted(allowed[spec['kind']])}")
+    return KINDS[spec["kind"]](**fields)
+
+
+def checked(constraints: Sequence[Constraint] | None, robot: Robot) -> tuple[Constraint, ...]:
+    """The constraints as a tuple (empty for None), each a constraint of this module on a frame of
+    ``robot``, or the error naming the argument."""
+    if constraints is None:
+        return ()
+    if isinstance(constraints, (OrientationConstraint, PositionConstraint)):
+        constraints = [constraints]
+    out = tuple(constraints)
+    for k, c in enumerate(out):
+        if not isinstance(c, (OrientationConstraint, PositionConstraint)):
+            raise ArgumentError(
+                argument=f"constraints[{k}]", value=c, expected="an OrientationConstraint or a PositionConstraint"
+            )
+        robot.frame_id(c.frame)  # an unknown frame is refused by name
+    return out
+
+
+class _Eval:
+    """The constraints evaluated on a robot: slack [rad or m] (> 0 inside), residuals and Jacobians
+    for the projection, and each constraint's rate bound per unit of each coordinate's motion [nq]."""
+
+    def __init__(self, robot: Robot, constraints: tuple[Constraint, ...], joints: np.ndarray | None = None):
+        self.model = robot.model
+        self.data = self.model.createData()
+        self.cons = constraints
+        self.fids = [robot.frame_id(c.frame) for c in constraints]
+        self.joints = np.arange(robot.nq) if joints is None else np.asarray(joints, dtype=int)
+        v_of_q = {int(self.model.joints[j].idx_q): int(self.model.joints[j].idx_v) for j in range(1, self.model.njoints)}
+        self.cols = np.array([v_of_q.get(int(k), -1) for k in self.joints], dtype=int)
+        self.rates = np.array([_rates(self.model, fid, isinstance(c, OrientationConstraint)) for c, fid in zip(constraints, self.fids)])
+        self.evaluations = 0
+
+    def slack(self, q: np.ndarray, scale: float = 1.0) -> np.ndarray:
+        """[len(cons)] each constraint's slack at q (of the set shrunk by ``scale``)."""
+        pin.framesForwardKinematics(self.model, self.data, q)
+        self.evaluations += 1
+        out = np.empty(len(self.cons))
+        for i, (c, fid) in enumerate(zip(self.cons, self.fids)):
+            M = self.data.oMf[fid]
+            if isinstance(c, OrientationConstraint):
+                a = M.rotation @ np.array(c.axis)
+                angle = math.acos(max(-1.0, min(1.0, float(a @ np.array(c.world_axis)))))
+                out[i] = scale * c.tolerance - angle
+            else:
+                d = np.abs(M.translation - np.array(c.center))
+                out[i] = float((scale * np.array(c.size) / 2 - d).min())
+        return out
+
+    def project(self, q: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray | None:
+        """q [nq] moved (on the planned joints, inside [lo, hi]) into the tightened set, or None."""
+        q = q.copy()
+        for _ in range(MAX_PROJECTION_ITERATIONS):
+            e, G = self._residual(q)
+            if e is None:
+                return q
+            JJ = G @ G.T + 1e-9 * np.eye(len(e))
+            q[self.joints] = np.clip(q[self.joints] - G.T @ np.linalg.solve(JJ, e), lo, hi)
+        return q if self._residual(q)[0] is None else None
+
+    def _residual(self, q: np.ndarray):
+        """(residual, Jacobian on the planned joints) of the violated tightened constraints, (None, None) if none."""
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        self.evaluations += 1
+        rows, es = [], []
+        for c, fid in zip(self.cons, self.fids):
+            M = self.data.oMf[fid]
+            J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)[:, self.cols]
+            if isinstance(c, OrientationConstraint):
+                a, b = M.rotation @ np.array(c.axis), np.array(c.world_axis)
+                angle = math.acos(max(-1.0, min(1.0, float(a @ b))))
+                if angle > TIGHT * c.tolerance + 1e-9:
+                    n = np.cross(a, b)
+                    n = n / max(np.linalg.norm(n), 1e-12)
+                    es.append([angle - TIGHT * c.tolerance * 0.999])
+                    rows.append(-(n @ J[3:])[None, :])
+            else:
+                half, ctr = TIGHT * np.array(c.size) / 2, np.array(c.center)
+                p = M.translation
+                target = np.clip(p, ctr - half * 0.999, ctr + half * 0.999)
+                if (np.abs(p - ctr) > half + 1e-9).any():
+                    es.append(p - target)
+                    rows.append(J[:3])
+        if not es:
+            return None, None
+        return np.concatenate(es), np.vstack(rows)
+
+    def segment_ok(self, qa: np.ndarray, qb: np.ndarray, budget: int = 10_000) -> bool:
+        """The straight joint-space segment qa -> qb satisfies the constraints everywhere (advancement)."""
+        w = self.rates @ np.abs(qb - qa)  # [cons] slack change per unit of the segment's parameter
+        s, n = 0.0, 0
+        while n < budget:
+            q = qa + s * (qb - qa)
+            m = self.slack(q)
+            n += 1
+            if (m <= MIN_SLACK).any():
+                return False
+            if s >= 1.0:
+                return True
+            step = float(np.min(np.where(w > 0, m / np.where(w > 0, w, 1.0), math.inf)))
+            s = min(1.0, s + step * (1.0 - 1e-9))
+        return False
+
+
+def _rates(model, fid: int, rotation: bool) -> np.ndarray:
+    """[nq] per coordinate: how fast the constraint's slack can change per unit of its motion: for an
+    orientation 1 for each revolute joint moving the frame; for a position the lever arm (1 for a
+    prismatic joint, for a revolute one the lengths down the chain to the frame, the module doc)."""
+    out = np.zeros(model.nq)
+    frame = model.frames[fid]
+    tail = float(np.linalg.norm(frame.placement.translation))
+    jid = frame.parentJoint
+    while jid > 0:
+        jm = model.joints[jid]
+        kind, span = joint_kind(jm), slice(jm.idx_q, jm.idx_q + jm.nq)
+        if kind is JointKind.REVOLUTE:
+            out[span] = 1.0 if rotation else tail
+        elif kind is JointKind.PRISMATIC:
+            out[span] = 0.0 if rotation else 1.0
+        else:
+            out[span] = math.inf
+        tail += float(np.linalg.norm(model.jointPlacements[jid].translation))
+        if kind is JointKind.PRISMATIC:
+            lo, hi = model.lowerPositionLimit[span], model.upperPositionLimit[span]
+            tail += float(np.max(np.maximum(np.abs(lo), np.abs(hi)))) * (1.0 + 1e-6)
+        jid = model.parents[jid]
+    return out
+
+
+def violations(robot: Robot, constraints: tuple[Constraint, ...], q: ArrayLike) -> list[str]:
+    """The constraints that ``q`` violates, in words (empty if it satisfies them all)."""
+    ev = _Eval(robot, constraints)
+    slack = ev.slack(np.asarray(q, dtype=float))
+    return [f"{c.describe()} (off by {-s:.4g} {'rad' if isinstance(c, OrientationConstraint) else 'm'})" for c, s in zip(constraints, slack) if s < 0]
+
+
+def search(robot, scene, q_start, goals, joints, res, constraints, budgets, seed, spheres):
+    """(status in words, waypoints of the planned joints [m x k] or None, (search [s], shortcut [s]),
+    collision checks made): the projection planner of the module doc, from ``q_start`` to any of
+    ``goals`` [nq each]. ``budgets``: (time limit [s] or None, collision checks or None)."""
+    limit, budget = budgets
+    ev = _Eval(robot, constraints, joints)
+    lo, hi = robot.lower[joints], robot.upper[joints]
+    inset = np.minimum(LIMIT_INSET, 0.01 * (hi - lo))  # off the limits: a smooth curve through them overshoots
+    lo, hi = lo + inset, hi - inset
+    rng = np.random.default_rng(seed)
+    world = _World(scene, spheres, q_start, joints, res, ev)
+    t0 = time.perf_counter()
+    trees = [_Tree(q_start[joints][None, :]), _Tree(np.array([g[joints] for g in goals]))]
+    start_tree, goal_tree = trees
+    found = None
+    while found is None:
+        if (limit is not None and time.perf_counter() - t0 > limit) or (budget is not None and world.checks >= budget):
+            return "no solution", None, (time.perf_counter() - t0, 0.0), world.checks
+        a, b = trees
+        i = _extend(a, rng.uniform(lo, hi), world, lo, hi)
+        if i is not None:
+            j = _extend(b, a.nodes[i], world, lo, hi)
+            if j is not None and np.abs(b.nodes[j] - a.nodes[i]).max() < 1e-12:
+                found = (i, j) if a is start_tree else (j, i)
+        trees.reverse()
+    W = np.vstack([start_tree.branch(found[0])[::-1], goal_tree.branch(found[1])[1:]])
+    t_plan = time.perf_counter() - t0
+    W = _shortcut(W, world, rng)
+    return "exact", W, (t_plan, time.perf_counter() - t0 - t_plan), world.checks
+
+
+class _Tree:
+    def __init__(self, roots: np.ndarray):
+        self.nodes, self.parents = list(roots), [-1] * len(roots)
+
+    def add(self, q: np.ndarray, parent: int) -> int:
+        self.nodes.append(q)
+        self.parents.append(parent)
+        return len(self.nodes) - 1
+
+    def nearest(self, x: np.ndarray) -> int:
+        return int(np.argmin(np.linalg.norm(np.asarray(self.nodes) - x, axis=1)))
+
+    def branch(self, i: int) -> np.ndarray:
+        out = []
+        while i >= 0:
+            out.append(self.nodes[i])
+            i = self.parents[i]
+        return np.array(out)
+
+
+class _World:
+    """The search's checks on the planned joints: collisions (spheres or coal) and the constraints."""
+
+    def __init__(self, scene, spheres, q_start, joints, res, ev: _Eval):
+        self.scene, self.spheres, self.res, self.ev = scene, spheres, res, ev
+        self.joints, self.fa, self.fb = joints, q_start.copy(), q_start.copy()
+        self.checks = 0
+
+    def full(self, x: np.ndarray) -> np.ndarray:
+        q = self.fa.copy()
+        q[self.joints] = x
+        return q
+
+    def state_ok(self, x: np.ndarray) -> bool:
+        self.checks += 1
+        q = self.full(x)
+        return self.spheres.free(q) if self.spheres is not None else not self.scene.in_collision(q)
+
+    def motion_ok(self, xa: np.ndarray, xb: np.ndarray) -> bool:
+        qa, qb = self.full(xa), self.full(xb)
+        if not self.ev.segment_ok(qa, qb):
+            return False
+        self.checks += 1
+        return self.spheres.motion_free(qa, qb) if self.spheres is not None else self.scene.path_free(qa, qb, self.res)
+
+
+def _extend(tree: _Tree, target: np.ndarray, world: _World, lo, hi, max_steps: int = 100) -> int | None:
+    """Grow ``tree`` from its node nearest ``target`` toward it in projected steps of at most
+    :data:`STEP`, each state and motion checked; the last node added (None if none)."""
+    i = tree.nearest(target)
+    q, last = tree.nodes[i], None
+    for _ in range(max_steps):
+        d = target - q
+        dist = float(np.linalg.norm(d))
+        if dist < 1e-12:
+            return last
+        x = target.copy() if dist <= STEP else q + d * (STEP / dist)
+        projected = world.ev.project(world.full(x), lo, hi)
+        if projected is None:
+            return last
+        x = projected[world.joints]
+        if np.linalg.norm(target - x) >= dist - 1e-9 or np.linalg.norm(x - q) > 2 * STEP:
+            return last  # no progress, or the projection jumped
+        if not world.state_ok(x) or not world.motion_ok(q, x):
+            return last
+        i = last = tree.add(x, i)
+        q = x
+    return last
+
+
+def _shortcut(W: np.ndarray, world: _World, rng) -> np.ndarray:
+    """W with its vertices reduced greedily (from each kept vertex, the farthest one a checked motion
+    reaches), then :data:`SHORTCUTS` random shortcuts; every motion checked (constraints, collisions)."""
+    P, i = [W[0]], 0
+    while i < len(W) - 1:
+        j = len(W) - 1
+        while j > i + 1 and not world.motion_ok(W[i], W[j]):
+            j = i + 1 + (j - i - 1) // 2  # halve the jump until a motion holds (i + 1: a search edge)
+        P.append(W[j])
+        i = j
+    for _ in range(SHORTCUTS):
+        if len(P) < 3:
+            break
+        i, j = sorted(rng.choice(len(P), size=2, replace=False).tolist())
+        if j - i > 1 and world.motion_ok(P[i], P[j]):
+            P = P[: i + 1] + P[j:]
+    return np.array(P)
+
+
+def densify(P: np.ndarray, step: float) -> np.ndarray:
+    """P [m x nq] with points on its straight segments so that consecutive ones are at most ``step``
+    apart in every coordinate."""
+    out = [P[:1]]
+    for a, b in zip(P[:-1], P[1:]):
+        n = max(1, math.ceil(np.abs(b - a).max() / step))
+        out.append(a + np.outer(np.arange(1, n + 1) / n, b - a))
+    return np.vstack(out)
+
+
+@dataclass(frozen=True)
+class ConstraintCertificate:
+    """The verdict of :func:`certify` on a trajectory: ``certified`` (every instant inside the
+    constraints, by the module doc's bound), ``reason`` in words, ``evaluations`` made, ``t`` where it
+    failed [s] (None if certified)."""
+
+    certified: bool
+    reason: str
+    evaluations: int
+    t: float | None = None
+
+
+def certify(robot: Robot, traj: Trajectory, constraints: tuple[Constraint, ...]) -> ConstraintCertificate:
+    """Conservative advancement of the constraints' slack along ``traj`` (the module doc)."""
+    ev = _Eval(robot, constraints)
+    times, S = speed_bounds(traj)
+    W = S @ ev.rates.T  # [intervals x cons] slack rates (0 * inf: nan -> inf below)
+    W = np.where(np.isnan(W), math.inf, W)
+    t, k, n = float(times[0]), 0, 0
+    while True:
+        m = ev.slack(traj(np.array([t]))[0][0])
+        n += 1
+        if (m < 0).any() or (m <= MIN_SLACK).any():
+            c = constraints[int(np.argmin(m))]
+            what = "violates" if (m < 0).any() else "comes closer than 1e-6 to the boundary of"
+            return ConstraintCertificate(False, f"at t = {t:.4g} s it {what} {c.describe()}", n, t)
+        if t >= times[-1] or n >= MAX_CERTIFY_EVALUATIONS:
+            break
+        while k < len(W) - 1 and t >= times[k + 1]:
+            k += 1
+        step = float(np.min(np.where(W[k] > 0, m / np.where(W[k] > 0, W[k], 1.0), math.inf)))
+        t = min(t + step * (1.0 - 1e-9), float(times[k + 1]))
+    if t < times[-1]:
+        return ConstraintCertificate(False, f"more than {MAX_CERTIFY_EVALUATIONS} evaluations", n, t)
+    return ConstraintCertificate(True, "certified", n)
+
+
+def certify_path(robot: Robot, P: np.ndarray, constraints: tuple[Constraint, ...]) -> ConstraintCertificate:
+    """The joint-space polyline P [m x nq] (executed as it is) inside the constraints everywhere."""
+    ev = _Eval(robot, constraints)
+    for k in range(len(P) - 1):
+        if not ev.segment_ok(P[k], P[k + 1]):
+            return ConstraintCertificate(False, f"its segment {k} leaves the constraints", ev.evaluations)
+    return ConstraintCertificate(True, "certified", ev.evaluations)
+
+
+def retime(robot, scene, P, res, constraints, **kwargs) -> tuple[Trajectory, dict[str, Any]]:
+    """:func:`manip.planning.retime.retime` of P, certified against the constraints
+    (info["constraint_certificate"]); while that fails, P densified (points on its straight segments
+    at most :data:`DENSIFY` apart, then half that, ...: :data:`MAX_DENSIFY_ROUNDS` rounds) and retimed
+    again, so that the smooth curve hugs the certified polyline. A retiming that toppra refuses on a
+    densified path moves on to the next round; the last round's error is raised."""
+    steps = [DENSIFY / 2**k for k in range(MAX_DENSIFY_ROUNDS)] + [None]
+    out, error = None, None
+    for step in steps:
+        try:
+            traj, info = _retime(robot, scene, P if step is None else densify(P, step), res, **kwargs)
+        except ManipError as exc:  # toppra found no timing on this one: the next density may have one
+            error = exc
+            continue
+        info["constraint_certificate"] = certify(robot, traj, constraints)
+        info["densify_step"] = step
+        out = traj, info
+        if info["constraint_certificate"].certified:
+            break
+    if out is None:
+        raise error  # type: ignore[misc]
+    return out
+
+
+__all__ = [
+    "OrientationConstraint",
+    "PositionConstraint",
+    "Constraint",
+    "ConstraintCertificate",
+    "from_spec",
+    "checked",
+    "violations",
+    "search",
+    "certify",
+    "certify_path",
+    "retime",
+    "densify",
+]
