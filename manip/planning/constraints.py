@@ -167,7 +167,23 @@ class _Eval:
         v_of_q = {int(self.model.joints[j].idx_q): int(self.model.joints[j].idx_v) for j in range(1, self.model.njoints)}
         self.cols = np.array([v_of_q.get(int(k), -1) for k in self.joints], dtype=int)
         self.rates = np.array([_rates(self.model, fid, isinstance(c, OrientationConstraint)) for c, fid in zip(constraints, self.fids)])
+        self.scale = np.full(len(constraints), TIGHT)  # the projection's set: each constraint shrunk by this
         self.evaluations = 0
+
+    def fit(self, roots) -> None:
+        """Widen the projection's set (``scale``) so that it holds each configuration of ``roots``
+        (the start, the goals): a start near the boundary is not outside the set the search projects into."""
+        for q in roots:
+            m = self.slack(np.asarray(q, dtype=float), 1.0)  # slack of the full set
+            for i, c in enumerate(self.cons):
+                full = c.tolerance if isinstance(c, OrientationConstraint) else min(c.size) / 2
+                need = 1.0 - m[i] / full if isinstance(c, OrientationConstraint) else self._box_scale(q, c)
+                self.scale[i] = min(1.0, max(self.scale[i], need + 1e-9))
+
+    def _box_scale(self, q, c) -> float:
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q, dtype=float))
+        p = self.data.oMf[self.fids[self.cons.index(c)]].translation
+        return float((np.abs(p - np.array(c.center)) / (np.array(c.size) / 2)).max())
 
     def slack(self, q: np.ndarray, scale: float = 1.0) -> np.ndarray:
         """[len(cons)] each constraint's slack at q (of the set shrunk by ``scale``)."""
@@ -202,19 +218,19 @@ class _Eval:
         pin.updateFramePlacements(self.model, self.data)
         self.evaluations += 1
         rows, es = [], []
-        for c, fid in zip(self.cons, self.fids):
+        for c, fid, scale in zip(self.cons, self.fids, self.scale):
             M = self.data.oMf[fid]
             J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)[:, self.cols]
             if isinstance(c, OrientationConstraint):
                 a, b = M.rotation @ np.array(c.axis), np.array(c.world_axis)
                 angle = math.acos(max(-1.0, min(1.0, float(a @ b))))
-                if angle > TIGHT * c.tolerance + 1e-9:
+                if angle > scale * c.tolerance + 1e-9:
                     n = np.cross(a, b)
                     n = n / max(np.linalg.norm(n), 1e-12)
-                    es.append([angle - TIGHT * c.tolerance * 0.999])
+                    es.append([angle - scale * c.tolerance * 0.999])
                     rows.append(-(n @ J[3:])[None, :])
             else:
-                half, ctr = TIGHT * np.array(c.size) / 2, np.array(c.center)
+                half, ctr = scale * np.array(c.size) / 2, np.array(c.center)
                 p = M.translation
                 target = np.clip(p, ctr - half * 0.999, ctr + half * 0.999)
                 if (np.abs(p - ctr) > half + 1e-9).any():
@@ -283,6 +299,7 @@ def search(robot, scene, q_start, goals, joints, res, constraints, budgets, seed
     inset = np.minimum(LIMIT_INSET, 0.01 * (hi - lo))  # off the limits: a smooth curve through them overshoots
     lo, hi = lo + inset, hi - inset
     rng = np.random.default_rng(seed)
+    ev.fit([q_start, *goals])
     world = _World(scene, spheres, q_start, joints, res, ev)
     t0 = time.perf_counter()
     trees = [_Tree(q_start[joints][None, :]), _Tree(np.array([g[joints] for g in goals]))]
@@ -290,7 +307,7 @@ def search(robot, scene, q_start, goals, joints, res, constraints, budgets, seed
     found = None
     while found is None:
         if (limit is not None and time.perf_counter() - t0 > limit) or (budget is not None and world.checks >= budget):
-            return "no solution", None, (time.perf_counter() - t0, 0.0), world.checks
+            return "no solution (projection planner)", None, (time.perf_counter() - t0, 0.0), world.checks
         a, b = trees
         i = _extend(a, rng.uniform(lo, hi), world, lo, hi)
         if i is not None:
@@ -425,7 +442,13 @@ def certify(robot: Robot, traj: Trajectory, constraints: tuple[Constraint, ...])
     while True:
         m = ev.slack(traj(np.array([t]))[0][0])
         n += 1
-        if (m < 0).any() or (m <= MIN_SLACK).any():
+        if (m <= MIN_SLACK).any():
+            if not (m < 0).any():  # too close to certify: look a little ahead for a violation to name
+                for t_next in t + np.linspace(0.0, 0.01, 51)[1:] * float(times[-1]):
+                    m_next = ev.slack(traj(np.array([min(t_next, times[-1])]))[0][0])
+                    if (m_next < 0).any():
+                        t, m = float(t_next), m_next
+                        break
             c = constraints[int(np.argmin(m))]
             what = "violates" if (m < 0).any() else "comes closer than 1e-6 to the boundary of"
             return ConstraintCertificate(False, f"at t = {t:.4g} s it {what} {c.describe()}", n, t)

@@ -173,6 +173,7 @@ def plan(
     run.fields["checker"] = "meshes" if spheres is None else "spheres"
     run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
     if cons:  # the projection planner (constraints.py), its motions checked against the constraints
+        run.fields["planner"] = planner = "CBiRRT"
         found, W, (search_s, simplify_s), run.compiled = _constraints.search(
             robot, scene, q_start, searched, joints, res, cons, (limit, budget), seed, spheres
         )
