@@ -139,6 +139,14 @@ def run(args) -> int:
         return _plan_and_write(robot, scene, start, goal, args, outs)
 
 
+def _constraints(path) -> list:
+    """The scene file's path constraints (its ``constraints:`` entries), built by the planning layer."""
+    from ..collision import scenefile
+    from ..planning.constraints import from_spec
+
+    return [from_spec(c) for c in scenefile.read(path).get("constraints", [])]
+
+
 def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
     # One function of 60-odd lines on purpose: the command's report in the order it prints it (plan,
     # re-check, plan.json, page), each step reading the results of the previous one.
@@ -156,6 +164,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         time_limit=args.time_limit,
         seed=args.seed,
         max_checks=args.max_checks,
+        constraints=_constraints(args.scene),
     )
     print(
         f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "

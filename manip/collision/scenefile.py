@@ -11,6 +11,10 @@
       - {name: post, cylinder: [0.05, 0.8], xyz: [0.6, -0.4, 0.4]}     # [radius, length], along z
       - {name: bar, capsule: [0.03, 0.5], xyz: [0.5, 0, 0.9], rpy: [90, 0, 0]}
       - {name: part, mesh: part.stl, scale: 0.001, xyz: [0.5, 0.2, 0.0]}  # inside this file's folder
+    constraints:                       # optional: path constraints for `manip plan` (plain data here;
+      # manip.planning.constraints builds them): the tool's z within 10 (units' angle) of world -z
+      - {kind: orientation, tolerance: 10, axis: [0, 0, 1], world_axis: [0, 0, -1]}
+      - {kind: position, center: [0.5, 0, 0.4], size: [0.6, 0.8, 0.6]}      # the tool's origin in a box
 
 ``rpy`` is the URDF convention (X-Y-Z fixed angles: R = Rz(yaw) Ry(pitch) Rx(roll)).
 """
@@ -31,14 +35,20 @@ from ..spatial import euler_to_rot, transform
 from ..urdf.geometry import mesh_file
 from .obstacles import KINDS
 
-SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
+SCENE_KEYS = ("units", "resolution", "margin", "obstacles", "constraints")
+#: a constraint entry's keys by kind (every key optional but ``kind``; ``frame``: default the end effector)
+CONSTRAINT_KEYS = {
+    "orientation": ("kind", "tolerance", "axis", "world_axis", "frame"),
+    "position": ("kind", "center", "size", "frame"),
+}
 FILE_KINDS = tuple(k for k in KINDS if k != "plane")  # a plane is added in code (Scene.add_plane), not read
 OBSTACLE_KEYS = ("name", *FILE_KINDS, "xyz", "rpy", "scale")
 
 
 def read(path: PathLike) -> dict:
     """The scene file at ``path`` as {"obstacles": [(kind, keyword arguments of Scene.add_KIND)],
-    "resolution": ..., "margin": ...} (the last two when the file gives them)."""
+    "resolution": ..., "margin": ..., "constraints": [plain mappings]} (the last three when the file
+    gives them)."""
     path = Path(path)
     try:
         d = read_yaml(path, "scene file")
@@ -65,6 +75,11 @@ def parse(d: Any, folder: Path = Path(".")) -> dict:
             None, "obstacles", got, f"expected a list of at most {MAX_OBSTACLES} (manip.limits.MAX_OBSTACLES)"
         )
     out: dict[str, Any] = {"obstacles": [_obstacle(r, k + 1, L, A, folder) for k, r in enumerate(rows)]}
+    if "constraints" in d:
+        entries = d["constraints"]
+        if not isinstance(entries, list) or len(entries) > MAX_OBSTACLES:
+            raise SceneError(None, "constraints", type(entries).__name__, "expected a list of constraint mappings")
+        out["constraints"] = [_constraint(c, k + 1, L, A) for k, c in enumerate(entries)]
     for key, scale in (("resolution", None), ("margin", L)):
         if key in d:
             v = d[key]
@@ -123,6 +138,42 @@ def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]
     return kind, {"name": name, "radius": size[0], "length": size[1], "T": T}
 
 
+def _constraint(c, row: int, L: float, A: float) -> dict:
+    """A path constraint entry as plain data (lengths in m, the tolerance in rad), checked; the
+    planning layer builds the constraint (manip.planning.constraints.from_spec)."""
+    where = f"constraint {row}"
+    if not isinstance(c, Mapping) or c.get("kind") not in CONSTRAINT_KEYS:
+        got = c.get("kind") if isinstance(c, Mapping) else type(c).__name__
+        raise SceneError(where, "kind", got, f"expected one of {', '.join(CONSTRAINT_KEYS)}")
+    for key in c:
+        if key not in CONSTRAINT_KEYS[c["kind"]]:
+            raise SceneError(where, str(key), c[key], f"unknown key; expected one of {', '.join(CONSTRAINT_KEYS[c['kind']])}")
+    out: dict[str, Any] = {"kind": c["kind"]}
+    if "frame" in c:
+        if not isinstance(c["frame"], str):
+            raise SceneError(where, "frame", c["frame"], "expected a frame name")
+        out["frame"] = c["frame"]
+    if c["kind"] == "orientation":
+        if "tolerance" in c:
+            tol = _numbers([c["tolerance"]], 1, where, "tolerance")[0] * A
+            if not 0 < tol < np.pi:
+                raise SceneError(where, "tolerance", c["tolerance"], "expected an angle in (0, 180) deg")
+            out["tolerance"] = float(tol)
+        for key in ("axis", "world_axis"):
+            if key in c:
+                v = _numbers(c[key], 3, where, key)
+                if not np.linalg.norm(v) > 0:
+                    raise SceneError(where, key, c[key], "expected a non-zero direction")
+                out[key] = v.tolist()
+        return out
+    for key in ("center", "size"):
+        if key in c:
+            out[key] = (_numbers(c[key], 3, where, key) * L).tolist()
+    if "size" in out and not min(out["size"]) > 0:
+        raise SceneError(where, "size", c["size"], "expected three positive edge lengths")
+    return out
+
+
 def _numbers(v, n: int, name, field: str) -> np.ndarray:
     if not isinstance(v, list) or len(v) != n or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in v):
         raise SceneError(name, field, v, f"expected a list of {n} numbers")
@@ -132,4 +183,4 @@ def _numbers(v, n: int, name, field: str) -> np.ndarray:
     return a
 
 
-__all__ = ["read", "parse", "SCENE_KEYS", "OBSTACLE_KEYS"]
+__all__ = ["read", "parse", "SCENE_KEYS", "OBSTACLE_KEYS", "CONSTRAINT_KEYS"]
