@@ -57,7 +57,10 @@ def main() -> None:
                 "p90_s": float(np.percentile(times, 90)),
             }
         )
-    print(f"first call (setup included, apart): {first_s:.3f} s, steps {first.steps}, fraction {first.fraction}, {first.reason}")
+    print(
+        f"first call (setup included, apart): {first_s:.3f} s, steps {first.steps}, "
+        f"fraction {first.fraction}, {first.reason}"
+    )
     for row in rows:
         print(
             f"{row['name']:<30} steps {row['steps']}  fraction {row['fraction']:.3f}  certified {row['certified']}  "

@@ -21,8 +21,8 @@ from _harness import write
 
 from manip import Robot
 from manip.collision import Scene
-from manip.planning import plan
 from manip.planning import constraints as C
+from manip.planning import plan
 from tests.support.constrained import UPRIGHT, upright_configurations, worst_tilt_deg
 from tests.support.recheck import BENCH_BOXES
 

@@ -147,7 +147,9 @@ def _constraint(c, row: int, L: float, A: float) -> dict:
         raise SceneError(where, "kind", got, f"expected one of {', '.join(CONSTRAINT_KEYS)}")
     for key in c:
         if key not in CONSTRAINT_KEYS[c["kind"]]:
-            raise SceneError(where, str(key), c[key], f"unknown key; expected one of {', '.join(CONSTRAINT_KEYS[c['kind']])}")
+            raise SceneError(
+                where, str(key), c[key], f"unknown key; expected one of {', '.join(CONSTRAINT_KEYS[c['kind']])}"
+            )
     out: dict[str, Any] = {"kind": c["kind"]}
     if "frame" in c:
         if not isinstance(c["frame"], str):

@@ -204,7 +204,9 @@ def _validate(robot, scene, start, waypoints, frame, resolution, sizes):
     else:
         items = list(waypoints) if not isinstance(waypoints, np.ndarray) else list(waypoints)
         if not items:
-            raise ArgumentError(argument="waypoints", value=waypoints, expected="a pose or a non-empty sequence of poses")
+            raise ArgumentError(
+                argument="waypoints", value=waypoints, expected="a pose or a non-empty sequence of poses"
+            )
         poses = [checked_pose(T, f"waypoints[{k}]") for k, T in enumerate(items)]
     out = []
     for name, value in zip(("step", "rotation_step"), sizes):
@@ -297,7 +299,9 @@ def _ik_failure(robot, r, chain) -> tuple[CartesianStop, str]:
     chain ended within :data:`AT_LIMIT` of its limit (the solver clips to the limits)."""
     lo, hi = robot.lower, robot.upper
     for j in chain:
-        if j < robot.nq and (abs(r.q[j] - lo[j]) <= AT_LIMIT + LIMIT_SLACK or abs(r.q[j] - hi[j]) <= AT_LIMIT + LIMIT_SLACK):
+        if j < robot.nq and (
+            abs(r.q[j] - lo[j]) <= AT_LIMIT + LIMIT_SLACK or abs(r.q[j] - hi[j]) <= AT_LIMIT + LIMIT_SLACK
+        ):
             side = "lower" if abs(r.q[j] - lo[j]) <= abs(r.q[j] - hi[j]) else "upper"
             name = coordinate_joint(robot.model, j)
             return CartesianStop.JOINT_LIMIT, f"joint {name!r} at its {side} limit ({r.q[j]:.6g}); IK: {r.reason}"

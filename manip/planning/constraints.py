@@ -56,7 +56,6 @@ from .certify import speed_bounds
 from .retime import retime as _retime
 
 if TYPE_CHECKING:
-    from ..collision import Scene
     from ..robot.robot import Robot
     from ..trajectory import Trajectory
 
@@ -94,7 +93,8 @@ class OrientationConstraint:
             object.__setattr__(self, name, tuple((v / n).tolist()))
 
     def describe(self) -> str:
-        return f"{self.frame or 'the end effector'}'s axis {list(self.axis)} within {math.degrees(self.tolerance):.4g} deg of {list(self.world_axis)}"
+        who, deg = self.frame or "the end effector", math.degrees(self.tolerance)
+        return f"{who}'s axis {list(self.axis)} within {deg:.4g} deg of {list(self.world_axis)}"
 
 
 @dataclass(frozen=True)
@@ -114,7 +114,8 @@ class PositionConstraint:
         object.__setattr__(self, "size", tuple(s.tolist()))
 
     def describe(self) -> str:
-        return f"{self.frame or 'the end effector'}'s origin inside the box at {list(self.center)} of size {list(self.size)} m"
+        who = self.frame or "the end effector"
+        return f"{who}'s origin inside the box at {list(self.center)} of size {list(self.size)} m"
 
 
 Constraint = OrientationConstraint | PositionConstraint
@@ -133,7 +134,9 @@ def from_spec(spec: dict[str, Any]) -> Constraint:
     allowed = {"orientation": {"tolerance", "axis", "world_axis", "frame"}, "position": {"center", "size", "frame"}}
     unknown = set(fields) - allowed[spec["kind"]]
     if unknown:
-        raise ArgumentError(argument="constraint", value=sorted(unknown), expected=f"keys among {sorted(allowed[spec['kind']])}")
+        raise ArgumentError(
+            argument="constraint", value=sorted(unknown), expected=f"keys among {sorted(allowed[spec['kind']])}"
+        )
     return KINDS[spec["kind"]](**fields)
 
 
@@ -164,9 +167,13 @@ class _Eval:
         self.cons = constraints
         self.fids = [robot.frame_id(c.frame) for c in constraints]
         self.joints = np.arange(robot.nq) if joints is None else np.asarray(joints, dtype=int)
-        v_of_q = {int(self.model.joints[j].idx_q): int(self.model.joints[j].idx_v) for j in range(1, self.model.njoints)}
+        v_of_q = {
+            int(self.model.joints[j].idx_q): int(self.model.joints[j].idx_v) for j in range(1, self.model.njoints)
+        }
         self.cols = np.array([v_of_q.get(int(k), -1) for k in self.joints], dtype=int)
-        self.rates = np.array([_rates(self.model, fid, isinstance(c, OrientationConstraint)) for c, fid in zip(constraints, self.fids)])
+        self.rates = np.array(
+            [_rates(self.model, fid, isinstance(c, OrientationConstraint)) for c, fid in zip(constraints, self.fids)]
+        )
         self.scale = np.full(len(constraints), TIGHT)  # the projection's set: each constraint shrunk by this
         self.evaluations = 0
 
@@ -286,7 +293,11 @@ def violations(robot: Robot, constraints: tuple[Constraint, ...], q: ArrayLike) 
     """The constraints that ``q`` violates, in words (empty if it satisfies them all)."""
     ev = _Eval(robot, constraints)
     slack = ev.slack(np.asarray(q, dtype=float))
-    return [f"{c.describe()} (off by {-s:.4g} {'rad' if isinstance(c, OrientationConstraint) else 'm'})" for c, s in zip(constraints, slack) if s < 0]
+    return [
+        f"{c.describe()} (off by {-s:.4g} {'rad' if isinstance(c, OrientationConstraint) else 'm'})"
+        for c, s in zip(constraints, slack)
+        if s < 0
+    ]
 
 
 def search(robot, scene, q_start, goals, joints, res, constraints, budgets, seed, spheres):

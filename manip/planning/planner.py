@@ -34,8 +34,8 @@ from __future__ import annotations
 import random
 import time
 import weakref
-from dataclasses import replace
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np

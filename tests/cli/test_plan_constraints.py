@@ -33,12 +33,20 @@ def test_a_start_outside_the_constraint_is_named(tmp_path, capsys):
 
 def test_the_scene_file_checks_its_constraints_as_plain_data(tmp_path):
     good = scenefile.parse(
-        {"units": {"length": "mm", "angle": "deg"}, "constraints": [{"kind": "orientation", "tolerance": 10},
-                                                                    {"kind": "position", "size": [100, 200, 300]}]}
+        {
+            "units": {"length": "mm", "angle": "deg"},
+            "constraints": [{"kind": "orientation", "tolerance": 10}, {"kind": "position", "size": [100, 200, 300]}],
+        }
     )
     assert good["constraints"][0]["tolerance"] == pytest.approx(0.17453292519943295)
     assert good["constraints"][1]["size"] == pytest.approx([0.1, 0.2, 0.3])
-    for bad in ([{"kind": "cone"}], [{"kind": "orientation", "tolerance": 0}], [{"kind": "position", "size": [1, -1, 1]}],
-                [{"kind": "orientation", "colour": "red"}], {"kind": "orientation"}, [{"kind": "position", "frame": 3}]):
+    for bad in (
+        [{"kind": "cone"}],
+        [{"kind": "orientation", "tolerance": 0}],
+        [{"kind": "position", "size": [1, -1, 1]}],
+        [{"kind": "orientation", "colour": "red"}],
+        {"kind": "orientation"},
+        [{"kind": "position", "frame": 3}],
+    ):
         with pytest.raises(SceneError):
             scenefile.parse({"constraints": bad})

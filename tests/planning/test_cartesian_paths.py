@@ -108,7 +108,10 @@ def test_a_jump_beyond_the_threshold_stops_the_walk(panda):
     largest = np.abs(np.diff(free.path, axis=0)).max()
     again = cartesian(panda, scene, READY, T1, step=0.01, jump_threshold=largest * 1.01, retime=False)
     assert again.fraction == 1.0
-    assert cartesian(panda, scene, READY, T1, step=0.01, jump_threshold=largest * 0.99, retime=False).stop is CartesianStop.JUMP
+    assert (
+        cartesian(panda, scene, READY, T1, step=0.01, jump_threshold=largest * 0.99, retime=False).stop
+        is CartesianStop.JUMP
+    )
 
 
 def test_waypoints_are_visited_in_order_and_unreachable_ones_stop(panda):

@@ -10,7 +10,7 @@ import pytest
 
 from manip import Robot
 from manip.collision import Scene
-from manip.errors import ArgumentError
+from manip.errors import ManipError
 from manip.planning import PlanStatus, plan
 from manip.planning import constraints as C
 from tests.support.constrained import UPRIGHT, upright_configurations, worst_tilt_deg
@@ -30,6 +30,7 @@ def _pairs(scene, n, seed):
     return list(zip(Q[::2], Q[1::2]))
 
 
+@pytest.mark.slow  # three constrained plans: about 10 s quiet, 30 s under load (the 30 run in the benchmark)
 def test_a_few_held_out_problems_keep_the_cup_upright_at_every_sample(scene):
     con = C.from_spec(UPRIGHT)
     solved = 0
@@ -45,7 +46,7 @@ def test_a_few_held_out_problems_keep_the_cup_upright_at_every_sample(scene):
 
 def test_a_start_or_goal_outside_the_constraint_is_named(scene):
     robot = scene.robot
-    (a, b), = _pairs(scene, 1, seed=5)
+    ((a, b),) = _pairs(scene, 1, seed=5)
     tilted = a.copy()
     middle = (robot.lower[5] + robot.upper[5]) / 2
     tilted[5] += 0.6 if a[5] < middle else -0.6  # the wrist's pitch: the hand's z leaves the 10 degree cone
@@ -60,7 +61,7 @@ def test_a_start_or_goal_outside_the_constraint_is_named(scene):
 
 def test_a_position_constraint_keeps_the_origin_in_its_box(scene):
     robot = scene.robot
-    (a, b), = _pairs(scene, 1, seed=11)
+    ((a, b),) = _pairs(scene, 1, seed=11)
     pa, pb = robot.fk(a)[:3, 3], robot.fk(b)[:3, 3]
     center, size = (pa + pb) / 2, np.abs(pa - pb) + 0.3
     box = C.PositionConstraint(center=center, size=size)
@@ -90,7 +91,11 @@ def test_the_certificate_refuses_a_trajectory_that_leaves_the_cone_between_sampl
 def test_constraints_from_the_scene_file_form_are_checked():
     con = C.from_spec({"kind": "orientation", "tolerance_deg": 15})
     assert math.isclose(con.tolerance, math.radians(15))
-    for bad in ({"kind": "nope"}, {"kind": "orientation", "tolerance_deg": 0}, {"kind": "position", "size": [1, 0, 1]},
-                {"kind": "orientation", "colour": 1}):
-        with pytest.raises((ArgumentError, Exception)):
+    for bad in (
+        {"kind": "nope"},
+        {"kind": "orientation", "tolerance_deg": 0},
+        {"kind": "position", "size": [1, 0, 1]},
+        {"kind": "orientation", "colour": 1},
+    ):
+        with pytest.raises(ManipError):
             C.from_spec(bad)

@@ -33,7 +33,11 @@ def upright_configurations(scene, n: int, seed: int, tolerance_deg: float = 5.0)
             axis /= max(np.linalg.norm(axis), 1e-12)
             J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[3:, :7]
             g = axis @ J
-            q[:7] = np.clip(q[:7] + g * (angle - math.radians(tolerance_deg) / 2) / (g @ g), robot.lower[:7] + 0.02, robot.upper[:7] - 0.02)
+            q[:7] = np.clip(
+                q[:7] + g * (angle - math.radians(tolerance_deg) / 2) / (g @ g),
+                robot.lower[:7] + 0.02,
+                robot.upper[:7] - 0.02,
+            )
         else:
             continue
         if angle <= math.radians(tolerance_deg) and not scene.in_collision(q):
