@@ -232,10 +232,11 @@ def _thresholds(robot, revolute: float, prismatic: float) -> np.ndarray:
 def _steps(T0: np.ndarray, poses: np.ndarray, sizes: tuple[float, float]) -> np.ndarray:
     """The target poses [n x 4 x 4] of every step from T0 through ``poses``: each segment straight
     (position linear, orientation slerp), in equal steps of at most ``sizes`` = (step [m], rotation [rad])."""
-    out, Ta = [], T0
+    out: list[np.ndarray] = []
+    Ta = T0
     for Tb in poses:
         dp, dR = Tb[:3, 3] - Ta[:3, 3], pin.log3(Ta[:3, :3].T @ Tb[:3, :3])
-        n = max(1, _count(np.linalg.norm(dp), sizes[0]), _count(np.linalg.norm(dR), sizes[1]))
+        n = max(1, _count(float(np.linalg.norm(dp)), sizes[0]), _count(float(np.linalg.norm(dR)), sizes[1]))
         if len(out) + n > MAX_CARTESIAN_POSES:
             raise ArgumentError(
                 argument="step",

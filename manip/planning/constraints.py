@@ -59,6 +59,7 @@ if TYPE_CHECKING:
     from ..robot.robot import Robot
     from ..trajectory import Trajectory
 
+PLANNER = "CBiRRT"  #: the planner's name in a PlanResult (``plan(constraints=...)``)
 TIGHT = 0.5  #: the search projects into the cone at this fraction of its angle (the box: shrunk by it)
 STEP = 0.1  #: [rad or m] the largest step of an extension (Euclidean, planned joints)
 MIN_SLACK = 1e-6  #: [rad or m] closer than this to a boundary is not certified
@@ -194,11 +195,11 @@ class _Eval:
 
     def slack(self, q: np.ndarray, scale: float = 1.0) -> np.ndarray:
         """[len(cons)] each constraint's slack at q (of the set shrunk by ``scale``)."""
-        pin.framesForwardKinematics(self.model, self.data, q)
+        pin.forwardKinematics(self.model, self.data, q)
         self.evaluations += 1
         out = np.empty(len(self.cons))
         for i, (c, fid) in enumerate(zip(self.cons, self.fids)):
-            M = self.data.oMf[fid]
+            M = pin.updateFramePlacement(self.model, self.data, fid)
             if isinstance(c, OrientationConstraint):
                 a = M.rotation @ np.array(c.axis)
                 angle = math.acos(max(-1.0, min(1.0, float(a @ np.array(c.world_axis)))))
@@ -318,11 +319,11 @@ def search(robot, scene, q_start, goals, joints, res, constraints, budgets, seed
     found = None
     while found is None:
         if (limit is not None and time.perf_counter() - t0 > limit) or (budget is not None and world.checks >= budget):
-            return "no solution (projection planner)", None, (time.perf_counter() - t0, 0.0), world.checks
+            return "no solution", None, (time.perf_counter() - t0, 0.0), world.checks
         a, b = trees
         i = _extend(a, rng.uniform(lo, hi), world, lo, hi)
         if i is not None:
-            j = _extend(b, a.nodes[i], world, lo, hi)
+            j = _extend(b, a.nodes[i].copy(), world, lo, hi)
             if j is not None and np.abs(b.nodes[j] - a.nodes[i]).max() < 1e-12:
                 found = (i, j) if a is start_tree else (j, i)
         trees.reverse()
@@ -333,21 +334,33 @@ def search(robot, scene, q_start, goals, joints, res, constraints, budgets, seed
 
 
 class _Tree:
+    """A search tree: its nodes in a growing array (nearest-neighbour queries without a copy per call)."""
+
     def __init__(self, roots: np.ndarray):
-        self.nodes, self.parents = list(roots), [-1] * len(roots)
+        self.array = np.empty((max(64, 2 * len(roots)), roots.shape[1]))
+        self.array[: len(roots)] = roots
+        self.n, self.parents = len(roots), [-1] * len(roots)
+
+    @property
+    def nodes(self) -> np.ndarray:
+        return self.array[: self.n]
 
     def add(self, q: np.ndarray, parent: int) -> int:
-        self.nodes.append(q)
+        if self.n == len(self.array):
+            self.array = np.concatenate([self.array, np.empty_like(self.array)])
+        self.array[self.n] = q
         self.parents.append(parent)
-        return len(self.nodes) - 1
+        self.n += 1
+        return self.n - 1
 
     def nearest(self, x: np.ndarray) -> int:
-        return int(np.argmin(np.linalg.norm(np.asarray(self.nodes) - x, axis=1)))
+        d = self.nodes - x
+        return int(np.argmin(np.einsum("ij,ij->i", d, d)))
 
     def branch(self, i: int) -> np.ndarray:
         out = []
         while i >= 0:
-            out.append(self.nodes[i])
+            out.append(self.array[i].copy())
             i = self.parents[i]
         return np.array(out)
 

@@ -31,6 +31,7 @@ start; the others (e.g. the Panda's fingers) stay at their start values.
 
 from __future__ import annotations
 
+import functools
 import random
 import time
 import weakref
@@ -146,66 +147,49 @@ def plan(
         (False, True, 'success', True)
     """
     res, limit, q_start = _validate(robot, scene, start, planner, time_limit, resolution, checker)
-    cons = _constraints.checked(constraints, robot)
+    cons = _constraints.checked(constraints, robot)  # the search is then theirs (CBiRRT, .constraints)
     seed = _checks.seed(seed, generator=False)
     budget = None if max_checks is None else _checks.integer(max_checks, "max_checks", 1, MAX_CHECKS)
     if limit is None and budget is None:
         limit = DEFAULT_TIME_LIMIT
     goals, note = _goal_states(robot, scene, goal, q_start, frame)
     spheres, checker_reason = _sphere_checker(scene, checker)
-    run = _Run(scene, spheres, planner=planner, goals_tried=len(goals), checker="meshes", checker_reason=checker_reason)
-    refused = _check_start(robot, scene, q_start)
-    if refused is None and cons:
-        refused = _unsatisfiable(robot, cons, [q_start], "start")
+    run = _Run(scene, spheres, planner=_constraints.PLANNER if cons else planner, goals_tried=len(goals))
+    run.fields.update(checker="meshes", checker_reason=checker_reason)
+    refused = _check_start(robot, scene, q_start) or _unsatisfiable(robot, cons, [q_start], "start")
     if refused is not None:
         return run.result(*refused, checks=0)
     free, note = _free_goals(robot, scene, goals, note)
     if not free:
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
-    if cons:
-        refused = _unsatisfiable(robot, cons, free, "goal")
-        if refused is not None:
-            return run.result(*refused, checks=0)
-        free = [g for g in free if not _constraints.violations(robot, cons, g)]
+    free, refused = _satisfying(robot, cons, free)
+    if refused is not None:
+        return run.result(*refused, checks=0)
     joints = _planned_joints(robot, frame, q_start, free)
     spheres, searched, run.fields["checker_reason"] = _on_spheres(spheres, q_start, free, checker_reason)
     run.fields["checker"] = "meshes" if spheres is None else "spheres"
     run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
-    if cons:  # the projection planner (constraints.py), its motions checked against the constraints
-        run.fields["planner"] = planner = "CBiRRT"
-        found, W, (search_s, simplify_s), run.compiled = _constraints.search(
-            robot, scene, q_start, searched, joints, res, cons, (limit, budget), seed, spheres
-        )
-    else:
-        found, W, (search_s, simplify_s), run.compiled = _search(
-            robot, scene, q_start, searched, joints, res, planner, (limit, budget), seed, simplify, spheres
-        )
+    found, W, (search_s, simplify_s), run.compiled = _search(
+        robot, scene, q_start, searched, joints, res, planner, (limit, budget), seed, simplify, spheres, cons
+    )
     run.fields.update(time_s=search_s + simplify_s, search_s=search_s, simplify_s=simplify_s, joints=tuple(joints))
     if W is None:
-        return run.result(PlanStatus.SEARCH_FAILED, f"{_budget_words(limit, budget)}: {planner} found {found}")
+        return run.result(
+            PlanStatus.SEARCH_FAILED, f"{_budget_words(limit, budget)}: {run.fields['planner']} found {found}"
+        )
     P, reached, hit = _polyline(scene, q_start, free, joints, W, res, spheres)
     run.fields.update(goal=reached, path_length=float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum()))
     if hit is not None:
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason)
     if not retime:
-        cert = certify_path(scene, P)
-        if not cert.certified:
-            status = PlanStatus.PATH_COLLIDES if cert.collides else PlanStatus.TRAJECTORY_NOT_CERTIFIED
-            return run.result(status, f"the planner's path is not certified free: {cert.reason}")
-        held = _constraints.certify_path(robot, P, cons) if cons else None
-        if held is not None and not held.certified:
-            return run.result(PlanStatus.TRAJECTORY_VIOLATES_CONSTRAINT, f"the planner's path: {held.reason}")
-        return run.result(PlanStatus.SUCCESS, "planned (not retimed)", path=P)
+        return run.result(*_unretimed(robot, scene, P, cons), path=P)
     run.fields["setup_s"] += load_toppra()  # once per process (about 1 s), not in retime_s
     t0 = time.perf_counter()
     acc = None if torque else acceleration_limits(robot)  # the bound of torque=False, once per robot
     try:
-        if cons:  # densified until its constraint certificate holds (constraints.retime)
-            traj, info = _constraints.retime(robot, scene, P, res, cons, torque=torque, acc=acc, checker=checker)
-        else:
-            traj, info = _retime(robot, scene, P, res, torque=torque, acc=acc, checker=checker)
+        traj, info = _retimer(cons)(robot, scene, P, res, torque=torque, acc=acc, checker=checker)
         first_use = float(info.get("setup_s", 0.0))  # the sphere checker's build and compilation: setup
         t0 += first_use
         run.fields["setup_s"] = run.fields.get("setup_s", 0.0) + first_use
@@ -217,9 +201,6 @@ def plan(
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason, retime_s=time.perf_counter() - t0)
     status, reason, certified = _certify(robot, traj, info, torque)
-    held = info.get("constraint_certificate")
-    if status is PlanStatus.SUCCESS and held is not None and not held.certified:
-        status, reason = PlanStatus.TRAJECTORY_VIOLATES_CONSTRAINT, f"retimed trajectory: {held.reason}"
     certified["certify_s"] = float(info.get("certify_s", 0.0))
     return run.result(status, reason, path=P, retime_s=time.perf_counter() - t0, **certified)
 
@@ -280,10 +261,34 @@ def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:
 
 def _unsatisfiable(robot, cons, states, which: str) -> tuple[PlanStatus, str] | None:
     """(CONSTRAINT_UNSATISFIABLE, reason) when every one of ``states`` violates a path constraint."""
-    broken = [_constraints.violations(robot, cons, q) for q in states]
+    broken = [_constraints.violations(robot, cons, q) for q in states] if cons else [[]]
     if all(broken):
         return PlanStatus.CONSTRAINT_UNSATISFIABLE, f"constraint unsatisfiable at {which}: {'; '.join(broken[0])}"
     return None
+
+
+def _satisfying(robot, cons, goals) -> tuple[list[np.ndarray], tuple[PlanStatus, str] | None]:
+    """(the goals inside the path constraints, None), or (goals, the refusal) when none is."""
+    refused = _unsatisfiable(robot, cons, goals, "goal")
+    return [g for g in goals if not cons or not _constraints.violations(robot, cons, g)], refused
+
+
+def _unretimed(robot, scene, P, cons) -> tuple[PlanStatus, str]:
+    """(status, reason) of the polyline P executed as it is (``retime=False``): certified collision-free
+    (:func:`~manip.planning.certify.certify_path`) and inside the path constraints."""
+    cert = certify_path(scene, P)
+    if not cert.certified:
+        status = PlanStatus.PATH_COLLIDES if cert.collides else PlanStatus.TRAJECTORY_NOT_CERTIFIED
+        return status, f"the planner's path is not certified free: {cert.reason}"
+    held = _constraints.certify_path(robot, P, cons) if cons else None
+    if held is not None and not held.certified:
+        return PlanStatus.TRAJECTORY_VIOLATES_CONSTRAINT, f"the planner's path: {held.reason}"
+    return PlanStatus.SUCCESS, "planned (not retimed)"
+
+
+def _retimer(cons):
+    """:func:`~manip.planning.retime.retime`, or with path constraints :func:`.constraints.retime`."""
+    return functools.partial(_constraints.retime, constraints=cons) if cons else _retime
 
 
 def _outside(robot, q) -> str:
@@ -333,12 +338,15 @@ def _on_spheres(spheres, q_start, goals, reason: str):
     return spheres, kept, reason
 
 
-def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, simplify, spheres):
+def _search(robot, scene, q_start, goals, joints, res, planner, budgets, seed, simplify, spheres, cons=()):
     """(the search's status in words, waypoints of the planned joints [m x len(joints)] or None,
     (search [s], simplification [s]), the compiled search's checks): RRTConnect compiled on the sphere
     checker (:mod:`.rrt`), or an OMPL planner with every state and motion checked by the spheres or by
     the scene at ``res``, then its simplifier (each step kept only if the whole path stays free).
-    ``budgets``: (time limit [s] or None, collision checks or None)."""
+    ``budgets``: (time limit [s] or None, collision checks or None). With path constraints ``cons``: the
+    projection planner of :mod:`.constraints` (its motions checked against them too)."""
+    if cons:
+        return _constraints.search(robot, scene, q_start, goals, joints, res, cons, budgets, seed, spheres)
     limit, budget = budgets
     lo, hi, targets = robot.lower[joints], robot.upper[joints], [g[joints] for g in goals]
     _check_box(robot, joints, lo, hi)
@@ -420,6 +428,9 @@ def _certify(robot, traj, info, torque: bool) -> tuple[PlanStatus, str, dict[str
     if v_ratio > 1.0 + RATIO_SLACK or (torque and tau_ratio > 1.0 + RATIO_SLACK):
         reason = f"retimed trajectory exceeds a limit (velocity {v_ratio:.4f}, torque {tau_ratio:.4f} of the limits)"
         return PlanStatus.TRAJECTORY_OVER_LIMITS, reason, fields
+    held = info.get("constraint_certificate")  # plan(constraints=...): constraints.retime's certificate
+    if held is not None and not held.certified:
+        return PlanStatus.TRAJECTORY_VIOLATES_CONSTRAINT, f"retimed trajectory: {held.reason}", fields
     return PlanStatus.SUCCESS, "planned" + (" (stops at every waypoint)" if info["segmentwise"] else ""), fields
 
 
