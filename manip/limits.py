@@ -90,10 +90,11 @@ MAX_FRAMES = 100_000  #: frames of one animation
 #: poses of one Cartesian line (trajectory.cartesian_line's n): each is an IK solve (~50 us), so 100,000
 #: is about 5 s; 10**6 ran past a minute and 10**9 asked for 7.45 GiB
 MAX_CARTESIAN_POSES = 100_000
-#: obstacles of one Scene (added one by one or from a scene file). Each one added rebuilds the scene's
-#: geometry and pairs (Pinocchio's GeometryModel: quadratic in the pairs), so N obstacles cost ~N^2: measured
-#: on the Puma 560, 100 took 7 s, 200 28 s, 300 65 s (and 1,000-10,000 ran for many minutes)
-MAX_OBSTACLES = 200
+#: obstacles of one Scene (added one by one or from a scene file). An obstacle added is validated and
+#: recorded; the GeometryModel is assembled once, by the next query (manip.collision.assemble), so N
+#: obstacles cost ~N (benchmarks/bench_scene.py). The cap bounds that assembly's pairs and memory: each
+#: robot geometry makes a pair with each obstacle (the Panda: 17 x 5,000 = 85,000 pairs, ~1.5 s, ~0.3 GB)
+MAX_OBSTACLES = 5_000
 #: [m or rad] the bounds of a verified tolerance (ik.solve's tol and rot_tol, the closed forms' tol):
 #: below MIN_TOLERANCE no double-precision pose can be verified (the rounding of a 1 m arm is 1e-16 m), above
 #: MAX_TOLERANCE (1 m, 1 rad, 57 deg) nothing is verified at all (tol = 1e300 overflowed)

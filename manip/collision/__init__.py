@@ -3,7 +3,10 @@
 * :class:`Scene`: a robot's collision geometry (its URDF's ``<collision>`` elements, through
   Pinocchio and coal) plus obstacles, with ``in_collision``, ``collisions``, ``distance``,
   ``path_free`` / ``first_collision`` and a batch form;
-* :func:`load_scene`: a Scene from a scene file (YAML, :mod:`manip.collision.scenefile`);
+* :func:`load_scene`: a Scene from a scene file (YAML, :mod:`manip.collision.scenefile`), and
+  :func:`save_scene` to write one;
+* attached objects (:meth:`Scene.attach`, :mod:`manip.collision.attached`) and the user's allowed /
+  disallowed pairs (:meth:`Scene.allow`, :meth:`Scene.disallow`);
 * :mod:`manip.collision.pairs`: which self-collision pairs are checked, and why the others are not;
 * :func:`sphere_model`, :func:`fit_shape`: spheres covering the robot's collision geometry (or one
   shape), conservative by construction, cached on disk (:mod:`manip.collision.spheres`).
@@ -16,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from .._util.types import PathLike
 from . import scenefile
+from .attached import Attached
 from .obstacles import Obstacle
 from .pairs import PairInfo
 from .scene import DEFAULT_RESOLUTION, Distance, PathHit, Scene
@@ -29,7 +33,8 @@ def load_scene(robot: Robot, path: PathLike, **kwargs) -> Scene:
     """A :class:`Scene` of ``robot`` with the obstacles of the scene file ``path`` (see the README).
 
     ``kwargs`` go to :class:`Scene` (``srdf``, ``samples``, ...); the file's ``resolution`` and
-    ``margin`` are used unless given there.
+    ``margin`` are used unless given there. The file's obstacles are added, then its attached objects
+    attached, then its ``allow`` and ``disallow`` entries applied (:func:`save_scene` writes one back).
     """
     spec = scenefile.read(Path(path))
     for key in ("resolution", "margin"):
@@ -38,7 +43,19 @@ def load_scene(robot: Robot, path: PathLike, **kwargs) -> Scene:
     scene = Scene(robot, **kwargs)
     for kind, args in spec["obstacles"]:
         getattr(scene, f"add_{kind}")(**args)
+    for args in spec["attached"]:
+        scene.attach(**args)
+    for a, b in spec["allow"]:
+        scene.allow(a, b)
+    for a, b in spec["disallow"]:
+        scene.disallow(a, b)
     return scene
+
+
+def save_scene(scene: Scene, path: PathLike, force: bool = False) -> Path:
+    """Write ``scene`` as a scene file (:func:`manip.collision.scenefile.write`): :func:`load_scene` of it
+    gives the same obstacles, attached objects and allow / disallow entries."""
+    return scenefile.write(scene, path, force=force)
 
 
 __all__ = [
@@ -48,6 +65,8 @@ __all__ = [
     "Distance",
     "PathHit",
     "load_scene",
+    "save_scene",
+    "Attached",
     "DEFAULT_RESOLUTION",
     "SphereModel",
     "sphere_model",

@@ -256,7 +256,8 @@ def lever_arms(model: Any, sjoint: np.ndarray, scentre: np.ndarray) -> np.ndarra
 
 
 def robot_geometries(scene: Scene) -> list:
-    """The robot's geometry objects of the scene (those of its GeometryModel before the obstacles)."""
+    """The geometry objects that move with the robot: the robot's own, then the attached objects
+    (those of the scene's GeometryModel before the obstacles)."""
     objs = list(scene.geometry_model.geometryObjects)
     return objs[: len(objs) - len(scene.obstacles)]
 
@@ -273,15 +274,19 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
     if not (np.isfinite(radius).all() and (radius >= 0).all()):
         raise ShapeError("spheres", "finite radii >= 0", "a radius that is not", sm)
     index = {n: g for g, n in enumerate(geometry)}
-    missing = [n for n in names if n not in index]
+    held = _attached_spheres(scene, objs)  # an attached object's spheres, fitted to its shape
+    missing = [n for n in names if n not in index and n not in held]
     if missing:
         raise ArgumentError(argument="spheres", value=missing[:3], expected="a sphere model of this scene's robot")
     starts, sj, sc, sr, gj, gc, gr = [0], [], [], [], [], [], []
     for obj in objs:
-        mine = np.flatnonzero(owner == index[obj.name])
-        if len(mine) == 0:
-            raise ArgumentError(argument="spheres", value=obj.name, expected="at least one sphere per geometry")
-        c, r = centre[mine], radius[mine]  # a SphereModel's radii hold its margin
+        if obj.name in held:
+            c, r = held[obj.name]
+        else:
+            mine = np.flatnonzero(owner == index[obj.name])
+            if len(mine) == 0:
+                raise ArgumentError(argument="spheres", value=obj.name, expected="at least one sphere per geometry")
+            c, r = centre[mine], radius[mine]  # a SphereModel's radii hold its margin
         sj += [obj.parentJoint] * len(mine)
         sc.append(c)
         sr.append(r)
@@ -299,6 +304,12 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
         "gcentre": np.array(gc),
         "gradius": np.array(gr),
     }
+
+
+def _attached_spheres(scene: Scene, objs: list) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """{attached object: (centres [k x 3] in its joint's frame, radii [k])}: its shape's spheres
+    (:func:`manip.collision.fit_shape`, holding its surface) placed as its GeometryObject is."""
+    return {o.name: fit_shape(o.geometry, o.placement.homogeneous) for o in objs if o.name in scene.attached}
 
 
 def _pairs(scene: Scene) -> dict[str, np.ndarray]:

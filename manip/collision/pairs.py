@@ -14,6 +14,14 @@ a robot's base plate standing on a table): their contact does not depend on q (`
 An obstacle that overlaps such a geometry by more than :data:`manip.collision.scene.FIXED_TOUCH` (a post
 through the Puma's pedestal, not the table it stands on) is listed as ``fixed to the world
 (overlapping)`` and warns when added (:class:`manip.errors.CollisionCoverageWarning`, naming both).
+
+An attached object (:mod:`manip.collision.attached`) is checked against every obstacle and every robot
+geometry but those of its touch links (``touch link``: the link holding it and its ``touch_links``) and
+those on the same joint (``same body``); two attached objects on one joint are ``same body`` too.
+
+Last, the user's entries (:meth:`manip.collision.Scene.allow` / ``disallow``) decide every pair they
+name, whatever the rules above said: ``allowed by the user`` (not checked) or ``disallowed by the user``
+(checked); a disallow entry wins over an allow entry that names the same pair.
 """
 
 from __future__ import annotations
@@ -25,12 +33,18 @@ import numpy as np
 import pinocchio as pin
 from lxml import etree
 
+from .._util.deprecation import warn_renamed
 from .._util.io import read_input
 from ..errors import FileError
 from ..urdf.read import PARSER_OPTIONS
 
 MAX_SRDF_BYTES = 8 << 20  # an SRDF file [bytes]
 ALWAYS = 0.95  # fraction of random configurations in which a pair collides for "always in collision"
+CHECKED = "checked"
+TOUCH = "touch link"  # an attached object and the link holding it, or one of its touch links
+ALLOWED = "allowed by the user"  # Scene.allow
+DISALLOWED = "disallowed by the user"  # Scene.disallow: checked whatever the other rules say
+CHECKED_RULES = frozenset((CHECKED, DISALLOWED))  # the rules under which a pair is checked
 
 
 @dataclass(frozen=True)
@@ -49,6 +63,15 @@ class PairInfo:
     body_b: str
     checked: bool
     rule: str
+
+
+class PairList(list):
+    """The list of :attr:`Scene.pairs <manip.collision.Scene.pairs>` (a property): calling it,
+    ``scene.pairs`` as before, returns the same list with a DeprecationWarning."""
+
+    def __call__(self) -> PairList:
+        warn_renamed("Scene.pairs()", "Scene.pairs (a property, as Scene.n_checked_pairs)")
+        return self
 
 
 def read_srdf(path: str) -> dict[frozenset, str]:
@@ -88,6 +111,41 @@ def self_pairs(model: Any, geom: Any, bodies: list[str], disabled: dict[frozense
     return out
 
 
+def attached_pairs(
+    k: int, joint: int, touching: frozenset, bodies: list[str], joints: list[int], held: list[tuple[int, int]]
+) -> list[tuple[int, int, str]]:
+    """(i, k, rule) of the attached object at geometry index ``k`` (on ``joint``, allowed to touch the
+    links ``touching``) with each robot geometry i (``bodies[i]`` its link, ``joints[i]`` its joint) and
+    with the attached objects before it (``held``: (index, joint)); see the module doc."""
+    out = []
+    for i, (body, j) in enumerate(zip(bodies, joints)):
+        out.append((i, k, TOUCH if body in touching else "same body" if j == joint else CHECKED))
+    for i, j in held:
+        out.append((i, k, "same body" if j == joint else CHECKED))
+    return out
+
+
+def user_rules(
+    info: list[tuple[int, int, str]], entries: dict[tuple[str, str], bool], resolve: Any
+) -> list[tuple[int, int, str]]:
+    """``info`` with the pairs named by the user's entries {(a, b): allowed} decided by them (a
+    disallow wins); ``resolve(name)`` gives the geometry indices a name stands for."""
+    if not entries:
+        return info
+    where = {(i, j): k for k, (i, j, _) in enumerate(info)}
+    out = list(info)
+    for allowed in (True, False):  # the disallow entries last: they win
+        for (a, b), flag in entries.items():
+            if flag is not allowed:
+                continue
+            for i in resolve(a):
+                for j in resolve(b):
+                    k = where.get((min(i, j), max(i, j)))
+                    if k is not None:
+                        out[k] = (out[k][0], out[k][1], ALLOWED if allowed else DISALLOWED)
+    return out
+
+
 def configure(gdata: Any, margin: float) -> None:
     """Every collision request of ``gdata`` as the scene's yes/no queries need it: coal's penetration
     (contact) computation on, and the security ``margin`` [m].
@@ -121,4 +179,14 @@ def always_colliding(
     return dict(zip(candidates, hits.tolist()))
 
 
-__all__ = ["PairInfo", "ALWAYS", "read_srdf", "self_pairs", "configure", "always_colliding"]
+__all__ = [
+    "PairInfo",
+    "PairList",
+    "ALWAYS",
+    "CHECKED",
+    "TOUCH",
+    "ALLOWED",
+    "DISALLOWED",
+    "CHECKED_RULES",
+    "attached_pairs",
+    "user_rules", "read_srdf", "self_pairs", "configure", "always_colliding"]

@@ -18,10 +18,10 @@ import hashlib
 import math
 import warnings
 import weakref
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import coal
 import numpy as np
@@ -37,8 +37,11 @@ from ..robot.robot import RobotSpec
 from ..urdf.clearance import covered_links
 from ..urdf.geometry import build_geometry
 from ..urdf.write import link_radius
+from . import attached as _attached
 from . import obstacles as shapes
 from . import pairs as _pairs
+from .assemble import Built, assemble
+from .attached import Attached
 from .obstacles import Obstacle
 from .pairs import PairInfo
 
@@ -148,6 +151,7 @@ class Scene:
         self._bodies = [
             _body(self._model.frames[o.parentFrame].name, robot.table is not None) for o in geom.geometryObjects
         ]
+        self._robot_names = frozenset(o.name for o in geom.geometryObjects)
         self._check_robot_geometry()
         path = robot.srdf if srdf == "auto" else srdf
         self.srdf = None if path is None else str(path)
@@ -155,7 +159,11 @@ class Scene:
         self._samples, self._seed = int(samples), seed
         self._self_rules = self._self_pair_rules(disabled, int(samples), seed)
         self._obstacles: dict[str, Obstacle] = {}
-        self._rebuild({})
+        self._shapes: dict[str, tuple[Any, dict[int, str]]] = {}  # obstacle: (coal shape, {fixed geometry: rule})
+        self._attached: dict[str, Attached] = {}
+        self._held: dict[str, Any] = {}  # attached object: its GeometryObject
+        self._entries: dict[tuple[str, str], bool] = {}  # the user's (a, b): allowed
+        self._b: Built | None = None  # assembled when a query needs it (manip.collision.assemble)
         self._sphere: SphereChecker | None = None  # sphere_checker()'s
         #: collision checks (configurations) this scene's queries have made: read it before and after a call
         self.checks = 0
@@ -226,7 +234,8 @@ class Scene:
 
     def spec(self) -> SceneSpec:
         """A :class:`SceneSpec` that rebuilds this scene in another process (a Dask worker): the robot's
-        spec, the options and the obstacles (a mesh obstacle's file must exist there too)."""
+        spec, the options, the obstacles (a mesh obstacle's file must exist there too), the attached
+        objects and the :meth:`allow` / :meth:`disallow` entries."""
         return SceneSpec(
             self.robot.spec(),
             self.srdf,
@@ -235,6 +244,8 @@ class Scene:
             self._samples,
             self._seed,
             tuple(self._obstacles.values()),
+            tuple(self._attached.values()),
+            tuple((a, b, v) for (a, b), v in self._entries.items()),
         )
 
     # ---------------------------------------------------------------- obstacles
@@ -287,73 +298,198 @@ class Scene:
         )
 
     def remove(self, name: str) -> None:
-        """Remove the obstacle ``name``."""
+        """Remove the obstacle ``name`` (and the :meth:`allow` / :meth:`disallow` entries naming it)."""
         if name not in self._obstacles:
             raise SceneError(name, "name", name, f"no such obstacle; known: {', '.join(self._obstacles) or 'none'}")
-        rest = dict(self._obstacles)
-        del rest[name]
-        self._rebuild(rest)
+        del self._obstacles[name], self._shapes[name]
+        self._forget(name)
 
     def _add(self, ob: Obstacle) -> Obstacle:
-        if len(self._obstacles) >= MAX_OBSTACLES:  # each one rebuilds the scene: N obstacles cost ~N^2
+        """Validate and record ``ob`` (its coal geometry built now: a bad mesh changes nothing); the
+        GeometryModel is assembled by the next query, so that N obstacles cost N, not N^2."""
+        if len(self._obstacles) >= MAX_OBSTACLES:
             raise SizeLimitError(
                 "obstacles", len(self._obstacles) + 1, f"expected at most {MAX_OBSTACLES} obstacles in one scene"
             )
-        if ob.name in self._obstacles:
-            raise SceneError(ob.name, "name", ob.name, "an obstacle of that name is already in the scene")
-        if ob.name in self._bodies or ob.name in self.robot.frame_names:
-            raise SceneError(ob.name, "name", ob.name, "the name of one of the robot's links or frames")
-        self._rebuild({**self._obstacles, ob.name: ob})  # the geometry is built first: a bad mesh changes nothing
-        hit = [self._all_bodies[i] for i, j, r in self._info if self._names[j] == ob.name and r == FIXED_OVERLAP]
+        self._check_new_name(ob.name, "obstacle")
+        shape = shapes.geometry(ob)
+        fixed = {i: r for i in self._fixed if (r := self._obstacle_rule(i, ob, shape)) != _pairs.CHECKED}
+        self._obstacles[ob.name], self._shapes[ob.name] = ob, (shape, fixed)
+        self._b = None
+        hit = [self._bodies[i] for i, r in fixed.items() if r == FIXED_OVERLAP]
         # a plane is a half-space: a table's plane always holds the pedestal of an arm on the floor beside
-        # it (the force demo's); pairs() still names the pair and its rule
+        # it (the force demo's); pairs still names the pair and its rule
         if hit and ob.kind != "plane":
             warnings.warn(
                 f"obstacle {ob.name!r} overlaps {', '.join(repr(b) for b in dict.fromkeys(hit))}, fixed to the world: "
-                f"that contact is never reported (pairs() rule {FIXED_OVERLAP!r})",
+                f"that contact is never reported (pairs rule {FIXED_OVERLAP!r})",
                 CollisionCoverageWarning,
                 stacklevel=3,
             )
         return ob
 
-    def _rebuild(self, obstacles: dict[str, Obstacle]) -> None:
-        """A new GeometryModel: the robot's geometries, then one per obstacle, and the checked pairs."""
-        built = [(ob, shapes.geometry(ob)) for ob in obstacles.values()]  # may raise: nothing changed yet
-        g = pin.GeometryModel()
-        for obj in self._robot_geom.geometryObjects:
-            g.addGeometryObject(obj)
-        n = self._robot_geom.ngeoms
-        for ob, shape in built:
-            obj = pin.GeometryObject(ob.name, 0, 0, pin.SE3(np.array(ob.T)), shape)
-            g.addGeometryObject(obj)
-        info, checked = [], []
-        names = [o.name for o in g.geometryObjects]
-        bodies = self._bodies + [ob.name for ob, _ in built]
-        for i, j, rule in self._self_rules:
-            info.append((i, j, rule))
-        for k, (ob, shape) in enumerate(built):
-            for i in range(n):
-                info.append((i, n + k, self._obstacle_rule(i, ob, shape)))
-        for i, j, rule in info:
-            if rule == "checked":
-                g.addCollisionPair(pin.CollisionPair(i, j))
-                checked.append((i, j))
-        gdata = g.createData()
-        _pairs.configure(gdata, self.margin)
-        self._obstacles = dict(obstacles)
-        self._geom, self._gdata, self._data = g, gdata, self._model.createData()
-        # the yes/no queries go through a broadphase (axis-aligned boxes first; the same answers, faster by
-        # what benchmarks/bench_planning.py measures): the naive one for a few geometries, a dynamic AABB tree for many
-        manager = (
-            pin.BroadPhaseManager_NaiveCollisionManager
-            if g.ngeoms <= 64
-            else (pin.BroadPhaseManager_DynamicAABBTreeCollisionManager)
-        )
-        bp_gdata = g.createData()
-        _pairs.configure(bp_gdata, self.margin)
-        self._bp_gdata, self._bp_data = bp_gdata, self._model.createData()
-        self._bp = manager(self._model, g, bp_gdata)
-        self._names, self._all_bodies, self._info, self._checked = names, bodies, info, checked
+    def _check_new_name(self, name: str, what: str) -> None:
+        """SceneError unless ``name`` is free: no obstacle, attached object, link, frame or geometry has it."""
+        if name in self._obstacles:
+            raise SceneError(name, "name", name, f"an obstacle of that name is already in the scene (a new {what})")
+        if name in self._attached:
+            raise SceneError(name, "name", name, f"an attached object of that name is in the scene (a new {what})")
+        if name in self._bodies or name in self.robot.frame_names or name in self._robot_names:
+            raise SceneError(name, "name", name, "the name of one of the robot's links, frames or geometries")
+
+    def _forget(self, name: str) -> None:
+        """Drop the user's entries naming ``name`` (removed from the scene); the scene changed."""
+        self._entries = {k: v for k, v in self._entries.items() if name not in k}
+        self._b = None
+
+    # ---------------------------------------------------------------- attached objects
+
+    @property
+    def attached(self) -> Mapping[str, Attached]:
+        """{name: :class:`~manip.collision.attached.Attached`}, read-only, in the order they were attached."""
+        return MappingProxyType(self._attached)
+
+    def attach(
+        self,
+        name: str,
+        link: str,
+        shape_or_obstacle: Obstacle | str | Any,
+        T_link_object: PoseLike | None = None,
+        touch_links: Iterable[str] = (),
+        q: ArrayLike | None = None,
+    ) -> Attached:
+        """Attach an object to the robot's frame ``link``: from then on it moves with that link in every
+        query (collisions, distances, paths, the sphere checker, planning and its certification, the
+        viewer), checked against every obstacle and the robot's other links (module doc of
+        :mod:`manip.collision.attached`); ``link`` and the ``touch_links`` may touch it.
+
+        Args:
+            name: the object's name (unique among obstacles, attached objects and the robot's names).
+            shape_or_obstacle: an :class:`Obstacle` (e.g. ``scene.obstacles["part"]``), the name of one of
+                the scene's obstacles (it leaves the world: the robot holds it now), or a coal Box,
+                Sphere, Cylinder or Capsule.
+            T_link_object: the object's pose in the link's frame [4x4 or pin.SE3]. Default: with ``q``,
+                where the obstacle is now, seen from the link at q [nq] (a grasp keeps the part in
+                place); without ``q``, the link's origin.
+            touch_links: links allowed to touch the object besides ``link`` (the fingers).
+
+        Example:
+            >>> from manip import Robot
+            >>> scene = Scene(Robot.load("planar2"), samples=0)
+            >>> T = [[1, 0, 0, 0.3], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]
+            >>> scene.attach("rod", "link2", coal.Capsule(0.02, 0.3), T)
+            Attached('rod' on 'link2', capsule, size=(0.02, 0.3))
+        """
+        if not isinstance(name, str) or _checks.name_problem(name) is not None:
+            raise SceneError(None, "name", name, _checks.name_problem(name) or "expected a name")
+        world = isinstance(shape_or_obstacle, str)
+        if world and shape_or_obstacle not in self._obstacles:
+            known = ", ".join(self._obstacles) or "none"
+            raise SceneError(name, "shape_or_obstacle", shape_or_obstacle, f"no such obstacle; known: {known}")
+        if not (world and shape_or_obstacle == name):
+            self._check_new_name(name, "attached object")
+        if world or isinstance(shape_or_obstacle, Obstacle):
+            ob = self._obstacles[shape_or_obstacle] if world else shape_or_obstacle
+        else:
+            ob = _attached.shape_obstacle(name, shape_or_obstacle, np.eye(4))
+        T = self._link_object(name, link, ob, T_link_object, q)
+        at = _attached.make(self.robot, name, link, ob, T, touch_links)
+        obj = _attached.geometry_object(self.robot, at, shapes.geometry(at.obstacle))
+        if world:
+            del self._obstacles[shape_or_obstacle], self._shapes[shape_or_obstacle]
+        self._attached[name], self._held[name] = at, obj
+        self._b = None
+        return at
+
+    def _link_object(self, name: str, link: str, ob: Obstacle, T: PoseLike | None, q) -> np.ndarray:
+        """T_link_object as :meth:`attach` takes it (given; kept in place at q; the link's origin)."""
+        if T is not None:
+            if q is not None:
+                raise SceneError(name, "q", "given", "give either T_link_object or q, not both")
+            return shapes.rigid(T, name)
+        if q is None:
+            return np.eye(4)
+        if not isinstance(link, str) or link not in self.robot.frame_names:
+            return np.eye(4)  # attached.make names the bad link
+        return np.linalg.inv(_attached.link_pose(self.robot, link, self._q(q))) @ np.array(ob.T)
+
+    def detach(self, name: str, T_world: PoseLike | None = None, q: ArrayLike | None = None) -> Obstacle | None:
+        """Let go of the attached object ``name``: with ``T_world`` [4x4, world] it stays in the world as
+        an obstacle there, with ``q`` [nq] where the link holds it at q (``attached_pose(name, q)``);
+        with neither it is removed (with the :meth:`allow` entries naming it). Returns the new obstacle or None."""
+        if name not in self._attached:
+            raise SceneError(name, "name", name, f"no such attached object; known: {', '.join(self._attached) or 'none'}")
+        if T_world is not None and q is not None:
+            raise SceneError(name, "q", "given", "give either T_world or q, not both")
+        T = self.attached_pose(name, q) if q is not None else T_world
+        at = self._attached[name]
+        ob = at.obstacle
+        placed = None if T is None else shapes.make(name, ob.kind, ob.size or None, T, path=ob.path, scale=ob.scale)
+        del self._attached[name], self._held[name]
+        if placed is None:
+            self._forget(name)
+            return None
+        self._b = None
+        return self._add(placed)
+
+    def attached_pose(self, name: str, q: ArrayLike) -> np.ndarray:
+        """[4x4] T_world_object of the attached object ``name`` at q [nq]: T_world_link(q) T_link_object."""
+        if name not in self._attached:
+            raise SceneError(name, "name", name, f"no such attached object; known: {', '.join(self._attached) or 'none'}")
+        at = self._attached[name]
+        return _attached.link_pose(self.robot, at.link, self._q(q)) @ np.array(at.T_link_object)
+
+    # ---------------------------------------------------------------- the allowed-collision matrix
+
+    def allow(self, a: str, b: str) -> None:
+        """Never check the pairs between ``a`` and ``b``: each a link of the robot (all its geometries),
+        one of its geometry names, an obstacle or an attached object (``a == b``: the pairs within it).
+        Rule ``allowed by the user`` in :attr:`pairs`; overrides the automatic rules; kept by
+        :meth:`spec` and the scene file (``allow:``). A :meth:`disallow` entry on the same pair wins."""
+        self._entry(a, b, True)
+
+    def disallow(self, a: str, b: str) -> None:
+        """Always check the pairs between ``a`` and ``b`` (names as :meth:`allow` takes them), whatever the
+        automatic rules say (adjacent links, the SRDF, a touch link, ...): rule ``disallowed by the user``.
+        It replaces an :meth:`allow` entry of the same two names and wins over any other."""
+        self._entry(a, b, False)
+
+    def _entry(self, a: str, b: str, allowed: bool) -> None:
+        index = self._built().index
+        for field, v in (("a", a), ("b", b)):
+            if not isinstance(v, str) or v not in index:
+                bare = " (a link without collision geometry)" if v in self._missing else ""
+                raise SceneError(
+                    None, field, v, f"not a link, geometry, obstacle or attached object of the scene{bare}"
+                )
+        key = (a, b) if a <= b else (b, a)
+        self._entries[key] = allowed
+        self._b = None
+
+    @property
+    def allowed(self) -> tuple[tuple[str, str], ...]:
+        """The :meth:`allow` entries (a, b), names sorted in each."""
+        return tuple(k for k, v in self._entries.items() if v)
+
+    @property
+    def disallowed(self) -> tuple[tuple[str, str], ...]:
+        """The :meth:`disallow` entries (a, b), names sorted in each."""
+        return tuple(k for k, v in self._entries.items() if not v)
+
+    def _built(self) -> Built:
+        """The assembled scene (:mod:`manip.collision.assemble`), assembled again after any change."""
+        if self._b is None:
+            self._b = assemble(
+                self._model,
+                self._robot_geom,
+                self._bodies,
+                self._self_rules,
+                [(at, self._held[name]) for name, at in self._attached.items()],
+                [(ob, *self._shapes[name]) for name, ob in self._obstacles.items()],
+                self._entries,
+                self.margin,
+            )
+        return self._b
 
     def _obstacle_rule(self, i: int, ob: Obstacle, shape) -> str:
         """``checked``, or for a geometry fixed to the world ``fixed to the world`` (apart, or touching
@@ -372,15 +508,26 @@ class Scene:
 
     @property
     def geometry_model(self) -> pin.GeometryModel:
-        """The Pinocchio GeometryModel the queries use (robot geometries first, then the obstacles)."""
-        return self._geom
+        """The Pinocchio GeometryModel the queries use (the robot's geometries first, then the attached
+        objects, then the obstacles)."""
+        return self._built().geom
 
+    @property
+    def n_robot_geometries(self) -> int:
+        """How many of :attr:`geometry_model`'s geometries are the robot's own (the first ones)."""
+        return self._robot_geom.ngeoms
+
+    @property
     def pairs(self) -> list[PairInfo]:
-        """Every pair of geometries (robot-robot, robot-obstacle), checked or not, with the rule that decided."""
-        return [
-            PairInfo(self._names[i], self._names[j], self._all_bodies[i], self._all_bodies[j], rule == "checked", rule)
-            for i, j, rule in self._info
-        ]
+        """Every pair of geometries (robot-robot, attached-robot, attached-obstacle, robot-obstacle),
+        checked or not, with the rule that decided (:mod:`manip.collision.pairs`). A property, as
+        :attr:`n_checked_pairs` (both are views of the scene's state, like :attr:`obstacles`);
+        ``scene.pairs``, its old spelling, still works for one release with a DeprecationWarning."""
+        b = self._built()
+        n, bo = b.names, b.bodies
+        return _pairs.PairList(
+            PairInfo(n[i], n[j], bo[i], bo[j], rule in _pairs.CHECKED_RULES, rule) for i, j, rule in b.info
+        )
 
     def sphere_checker(self) -> SphereChecker:
         """The scene's :class:`~manip.collision.fast.SphereChecker` (compiled, conservative: free on
@@ -388,18 +535,20 @@ class Scene:
         removed. RobotError if the sphere checker cannot express the robot's joints."""
         from .fast import SphereChecker  # here on purpose: fast imports spheres, which imports this module
 
-        if self._sphere is None or self._sphere.geometry_model is not self._geom:
+        if self._sphere is None or self._sphere.geometry_model is not self._built().geom:
             self._sphere = SphereChecker(self)
         return self._sphere
 
     @property
     def n_checked_pairs(self) -> int:
-        return len(self._checked)
+        """How many pairs the queries check (those of :attr:`pairs` with ``checked``)."""
+        return len(self._built().checked)
 
     def __repr__(self) -> str:
+        held = f"{len(self._attached)} attached, " if self._attached else ""
         return (
-            f"Scene({self.robot.name!r}: {self._robot_geom.ngeoms} robot geometries, {len(self._obstacles)} "
-            f"obstacles, {len(self._checked)} pairs checked)"
+            f"Scene({self.robot.name!r}: {self._robot_geom.ngeoms} robot geometries, {held}{len(self._obstacles)} "
+            f"obstacles, {self.n_checked_pairs} pairs checked)"
         )
 
     # ---------------------------------------------------------------- queries
@@ -417,7 +566,8 @@ class Scene:
             fast = False
         if not fast:
             q = self._q(q)
-        return _collide(self._model, self._bp_data, self._bp, q, True)
+        b = self._b if self._b is not None else self._built()
+        return _collide(self._model, b.bp_data, b.bp, q, True)
 
     def clearance_check(self, clearance: float, pairs: ArrayLike | None = None) -> Callable[[np.ndarray], bool]:
         """A yes/no query like :meth:`in_collision` that also counts as colliding every checked pair
@@ -429,7 +579,8 @@ class Scene:
         c = _checks.scalar(clearance, "clearance")
         if not c >= 0:
             raise ArgumentError(argument="clearance", value=c, expected="a distance >= 0 [m]")
-        model, geom = self._model, self._geom
+        model, b = self._model, self._built()
+        geom = b.geom
         gdata, data = geom.createData(), model.createData()
         _pairs.configure(gdata, self.margin + c)  # the scene's own requests, the margin grown by c
         if pairs is not None:
@@ -437,7 +588,7 @@ class Scene:
             for k in range(len(geom.collisionPairs)):
                 if k not in keep:
                     gdata.deactivateCollisionPair(k)
-        manager = type(self._bp)(model, geom, gdata)
+        manager = type(b.bp)(model, geom, gdata)
         me = weakref.ref(self)  # a checker kept by a cache does not keep its scene alive
 
         def collides(q: np.ndarray, _refs=(geom, gdata)) -> bool:  # _refs: the manager refers to both
@@ -452,34 +603,38 @@ class Scene:
         """[N] bool: :meth:`in_collision` of each row of Q [N x nq]."""
         Q = _checks.array(Q, (-1, self._model.nq), "Q")
         self.checks += len(Q)
-        m, d, bp = self._model, self._bp_data, self._bp
+        b = self._built()
+        m, d, bp = self._model, b.bp_data, b.bp
         return np.fromiter((_collide(m, d, bp, q, True) for q in Q), dtype=bool, count=len(Q))
 
     def collisions(self, q: ArrayLike) -> list[tuple[str, str]]:
         """Every colliding (body, body) pair at q (links by name, obstacles by name), without repeats."""
-        pin.computeCollisions(self._model, self._data, self._geom, self._gdata, self._q(q), False)
-        return self._colliding()
-
-    def _colliding(self) -> list[tuple[str, str]]:
+        q = self._q(q)
+        b = self._built()
+        data, gdata = b.detail(self._model, self.margin)
+        pin.computeCollisions(self._model, data, b.geom, gdata, q, False)
         out = []
-        for (i, j), r in zip(self._checked, self._gdata.collisionResults):
+        for (i, j), r in zip(b.checked, gdata.collisionResults):
             if r.isCollision():
-                pair = (self._all_bodies[i], self._all_bodies[j])
+                pair = (b.bodies[i], b.bodies[j])
                 if pair not in out:
                     out.append(pair)
         return out
 
     def distance(self, q: ArrayLike) -> Distance:
         """The minimum distance over the checked pairs at q, its pair and witness points (world)."""
-        k = pin.computeDistances(self._model, self._data, self._geom, self._gdata, self._q(q))
-        i, j = self._checked[k]
-        r = self._gdata.distanceResults[k]
+        q = self._q(q)
+        b = self._built()
+        data, gdata = b.detail(self._model, self.margin)
+        k = pin.computeDistances(self._model, data, b.geom, gdata, q)
+        i, j = b.checked[k]
+        r = gdata.distanceResults[k]
         return Distance(
             float(r.min_distance),
-            self._all_bodies[i],
-            self._all_bodies[j],
-            self._names[i],
-            self._names[j],
+            b.bodies[i],
+            b.bodies[j],
+            b.names[i],
+            b.names[j],
             np.array(r.getNearestPoint1()),
             np.array(r.getNearestPoint2()),
         )
@@ -512,7 +667,8 @@ class Scene:
         (-1, 0) when P[0] collides. Each segment's far end is checked first (a blocked goal is found at
         once), then its inside, coarse to fine (a collision is found after few checks)."""
         counts = segment_steps(P, res)
-        m, d, bp = self._model, self._bp_data, self._bp
+        b = self._built()
+        m, d, bp = self._model, b.bp_data, b.bp
         self.checks += 1
         if _collide(m, d, bp, P[0], True):
             return -1, 0
@@ -530,7 +686,8 @@ class Scene:
 
     def _first_on_segment(self, k: int, n: int, P: np.ndarray) -> PathHit:
         """The first colliding step of segment k, in order (a hit is known to exist on it)."""
-        m, d, bp = self._model, self._bp_data, self._bp
+        b = self._built()
+        m, d, bp = self._model, b.bp_data, b.bp
         for i in range(1, n + 1):
             q = P[k] + (i / n) * (P[k + 1] - P[k])
             if _collide(m, d, bp, q, True):
@@ -606,11 +763,16 @@ class SceneSpec:
     samples: int
     seed: int
     obstacles: tuple[Obstacle, ...]
+    attached: tuple[Attached, ...] = ()
+    entries: tuple[tuple[str, str, bool], ...] = ()  # (a, b, allowed)
 
     @property
     def key(self) -> str:
         obs = [(o.name, o.kind, o.size, np.asarray(o.T).tolist(), o.path, o.scale) for o in self.obstacles]
-        text = repr((self.robot.key, self.srdf, self.resolution, self.margin, self.samples, self.seed, obs))
+        held = [(a.name, a.link, a.touch_links, a.obstacle.kind, a.obstacle.size, a.obstacle.path) for a in self.attached]
+        poses = [np.asarray(a.T_link_object).tolist() for a in self.attached]
+        options = (self.robot.key, self.srdf, self.resolution, self.margin, self.samples, self.seed)
+        text = repr((*options, obs, held, poses, self.entries))
         return hashlib.sha256(text.encode()).hexdigest()
 
     def build(self) -> Scene:
@@ -629,6 +791,10 @@ class SceneSpec:
         )
         for ob in self.obstacles:
             scene.add(ob)
+        for at in self.attached:
+            scene.attach(at.name, at.link, at.obstacle, at.T_link_object, at.touch_links)
+        for a, b, allowed in self.entries:
+            (scene.allow if allowed else scene.disallow)(a, b)
         return scene
 
 

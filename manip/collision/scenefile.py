@@ -1,4 +1,6 @@
-"""The scene file (YAML): obstacles around a robot, read strictly (see the README for an example).
+"""The scene file (YAML): obstacles around a robot, the objects it holds and the user's allowed and
+disallowed collision pairs, read strictly and written back (see the README; a full example ships as
+``examples/scenes/pick_place.yaml``).
 
 .. code-block:: yaml
 
@@ -11,6 +13,13 @@
       - {name: post, cylinder: [0.05, 0.8], xyz: [0.6, -0.4, 0.4]}     # [radius, length], along z
       - {name: bar, capsule: [0.03, 0.5], xyz: [0.5, 0, 0.9], rpy: [90, 0, 0]}
       - {name: part, mesh: part.stl, scale: 0.001, xyz: [0.5, 0.2, 0.0]}  # inside this file's folder
+      - {name: floor, plane: [0, 0, 1], offset: 0.0}                     # the half-space below n . x = offset
+    attached:                          # optional: objects held by a link (xyz, rpy: T_link_object)
+      - {name: cup, link: panda_hand, cylinder: [0.04, 0.1], xyz: [0, 0, 0.15], touch_links: [panda_leftfinger]}
+    allow:                             # optional: pairs never checked (links, geometries, obstacles, attached)
+      - [cup, table]
+    disallow:                          # optional: pairs always checked (a disallow wins over an allow)
+      - [panda_link5, panda_hand]
 
 ``rpy`` is the URDF convention (X-Y-Z fixed angles: R = Rz(yaw) Ry(pitch) Rx(roll)).
 """
@@ -19,25 +28,33 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import yaml
 
+from .._util.io import write_atomic
 from .._util.types import PathLike
 from ..dh.file import read_yaml, units
 from ..errors import DHTableError, SceneError
 from ..limits import MAX_OBSTACLES, MAX_RESOLUTION
-from ..spatial import euler_to_rot, transform
+from ..spatial import euler_to_rot, rot_to_euler, transform
 from ..urdf.geometry import mesh_file
-from .obstacles import KINDS
+from .obstacles import KINDS, Obstacle, make
 
-SCENE_KEYS = ("units", "resolution", "margin", "obstacles")
-FILE_KINDS = tuple(k for k in KINDS if k != "plane")  # a plane is added in code (Scene.add_plane), not read
-OBSTACLE_KEYS = ("name", *FILE_KINDS, "xyz", "rpy", "scale")
+if TYPE_CHECKING:
+    from .scene import Scene
+
+SCENE_KEYS = ("units", "resolution", "margin", "obstacles", "attached", "allow", "disallow")
+FILE_KINDS = KINDS
+OBSTACLE_KEYS = ("name", *FILE_KINDS, "xyz", "rpy", "scale", "offset")
+ATTACHED_KEYS = (*OBSTACLE_KEYS, "link", "touch_links")
+MAX_ENTRIES = 10_000  # allow / disallow pairs of one file
 
 
 def read(path: PathLike) -> dict:
     """The scene file at ``path`` as {"obstacles": [(kind, keyword arguments of Scene.add_KIND)],
+    "attached": [keyword arguments of Scene.attach], "allow": [(a, b)], "disallow": [(a, b)],
     "resolution": ..., "margin": ...} (the last two when the file gives them)."""
     path = Path(path)
     try:
@@ -65,6 +82,12 @@ def parse(d: Any, folder: Path = Path(".")) -> dict:
             None, "obstacles", got, f"expected a list of at most {MAX_OBSTACLES} (manip.limits.MAX_OBSTACLES)"
         )
     out: dict[str, Any] = {"obstacles": [_obstacle(r, k + 1, L, A, folder) for k, r in enumerate(rows)]}
+    held = d.get("attached", [])
+    if not isinstance(held, list) or len(held) > MAX_OBSTACLES:
+        raise SceneError(None, "attached", type(held).__name__, f"expected a list of at most {MAX_OBSTACLES}")
+    out["attached"] = [_attached(r, k + 1, L, A, folder) for k, r in enumerate(held)]
+    for key in ("allow", "disallow"):
+        out[key] = _entries(d.get(key, []), key)
     for key, scale in (("resolution", None), ("margin", L)):
         if key in d:
             v = d[key]
@@ -86,19 +109,53 @@ def _units(u) -> tuple[float, float]:
         raise SceneError(None, exc.field, exc.value, exc.reason) from None
 
 
-def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]:
+def _entries(rows, key: str) -> list[tuple[str, str]]:
+    """The ``allow`` / ``disallow`` list: pairs of names [a, b] (checked against the scene when applied)."""
+    if not isinstance(rows, list) or len(rows) > MAX_ENTRIES:
+        raise SceneError(None, key, type(rows).__name__, f"expected a list of at most {MAX_ENTRIES} pairs [a, b]")
+    out = []
+    for r in rows:
+        if not (isinstance(r, list) and len(r) == 2 and all(isinstance(x, str) for x in r)):
+            raise SceneError(None, key, r, "expected a pair of names [a, b] (links, geometries, obstacles, attached)")
+        out.append((r[0], r[1]))
+    return out
+
+
+def _attached(r, row: int, L: float, A: float, folder: Path) -> dict:
+    """An ``attached`` row as Scene.attach's keyword arguments (its shape an Obstacle, xyz/rpy T_link_object)."""
     if not isinstance(r, Mapping):
-        raise SceneError(row, "obstacle", type(r).__name__, "expected a mapping {name, box|sphere|..., xyz, rpy}")
+        raise SceneError(row, "attached", type(r).__name__, "expected a mapping {name, link, box|..., xyz, rpy}")
+    name = r.get("name", row)
+    link, touch = r.get("link"), r.get("touch_links", [])
+    if not isinstance(link, str):
+        raise SceneError(name, "link", link, "expected the name of the robot's link that holds it")
+    if not isinstance(touch, list) or not all(isinstance(t, str) for t in touch):
+        raise SceneError(name, "touch_links", touch, "expected a list of link names")
+    kind, kw = _obstacle({k: v for k, v in r.items() if k not in ("link", "touch_links")}, row, L, A, folder, "attached")
+    if kind == "plane":
+        raise SceneError(name, "plane", r["plane"], "a plane cannot be held (it is unbounded)")
+    sizes = {"box": kw.get("size"), "sphere": [kw.get("radius")], "mesh": None}
+    size = sizes.get(kind, [kw.get("radius"), kw.get("length")])
+    ob = make(name, kind, size, kw["T"], path=kw.get("path"), scale=kw.get("scale", 1.0))
+    return {"name": name, "link": link, "shape_or_obstacle": ob, "T_link_object": kw["T"], "touch_links": touch}
+
+
+def _obstacle(r, row: int, L: float, A: float, folder: Path, what: str = "obstacle") -> tuple[str, dict]:
+    if not isinstance(r, Mapping):
+        raise SceneError(row, what, type(r).__name__, "expected a mapping {name, box|sphere|..., xyz, rpy}")
+    keys = OBSTACLE_KEYS if what == "obstacle" else ATTACHED_KEYS
     for key in r:
-        if key not in OBSTACLE_KEYS:
-            raise SceneError(
-                r.get("name", row), str(key), r[key], f"unknown key; expected one of {', '.join(OBSTACLE_KEYS)}"
-            )
+        if key not in keys:
+            raise SceneError(r.get("name", row), str(key), r[key], f"unknown key; expected one of {', '.join(keys)}")
     name = r.get("name", row)
     kinds = [k for k in FILE_KINDS if k in r]
     if len(kinds) != 1:
         raise SceneError(name, "shape", kinds, f"exactly one of {', '.join(FILE_KINDS)}")
     kind = kinds[0]
+    if kind == "plane":
+        return kind, _plane(r, name, L)
+    if "offset" in r:
+        raise SceneError(name, "offset", r["offset"], "only a plane has an offset")
     xyz = _numbers(r.get("xyz", [0, 0, 0]), 3, name, "xyz") * L
     rpy = _numbers(r.get("rpy", [0, 0, 0]), 3, name, "rpy") * A
     T = transform(euler_to_rot("xyz", rpy), xyz)
@@ -123,6 +180,17 @@ def _obstacle(r, row: int, L: float, A: float, folder: Path) -> tuple[str, dict]
     return kind, {"name": name, "radius": size[0], "length": size[1], "T": T}
 
 
+def _plane(r, name, L: float) -> dict:
+    """A ``plane: [nx, ny, nz]`` row with its ``offset`` [length unit] as Scene.add_plane's arguments."""
+    for key in ("xyz", "rpy", "scale"):
+        if key in r:
+            raise SceneError(name, key, r[key], "a plane is given by its normal and offset, not a pose")
+    offset = r.get("offset", 0.0)
+    if isinstance(offset, bool) or not isinstance(offset, (int, float)) or not np.isfinite(offset):
+        raise SceneError(name, "offset", offset, "expected a number")
+    return {"name": name, "normal": _numbers(r["plane"], 3, name, "plane").tolist(), "offset": float(offset) * L}
+
+
 def _numbers(v, n: int, name, field: str) -> np.ndarray:
     if not isinstance(v, list) or len(v) != n or any(isinstance(x, bool) or not isinstance(x, (int, float)) for x in v):
         raise SceneError(name, field, v, f"expected a list of {n} numbers")
@@ -132,4 +200,55 @@ def _numbers(v, n: int, name, field: str) -> np.ndarray:
     return a
 
 
-__all__ = ["read", "parse", "SCENE_KEYS", "OBSTACLE_KEYS"]
+# ---------------------------------------------------------------- writing
+
+
+def dump(scene: Scene, folder: PathLike = ".") -> dict:
+    """The scene file's mapping of ``scene`` (metres, degrees): its resolution, margin, obstacles,
+    attached objects and allow / disallow entries; mesh paths relative to ``folder`` (a mesh outside it
+    is a SceneError: :func:`read` would refuse it). ``read(write(scene))`` gives the same scene."""
+    base = Path(folder).resolve()
+    out: dict[str, Any] = {"units": {"length": "m", "angle": "deg"}, "resolution": scene.resolution}
+    out["margin"] = scene.margin
+    out["obstacles"] = [_row(ob, base) for ob in scene.obstacles.values()]
+    if scene.attached:
+        out["attached"] = [
+            {**_row(at.obstacle, base), "link": at.link, **({"touch_links": list(at.touch_links)} if at.touch_links else {})}
+            for at in scene.attached.values()
+        ]
+    for key, pairs in (("allow", scene.allowed), ("disallow", scene.disallowed)):
+        if pairs:
+            out[key] = [list(p) for p in pairs]
+    return out
+
+
+def write(scene: Scene, path: PathLike, force: bool = False) -> Path:
+    """Write ``scene`` as a scene file at ``path`` (atomically; an existing file only with ``force``)."""
+    text = yaml.safe_dump(dump(scene, Path(path).parent), sort_keys=False, default_flow_style=None, width=120)
+    return write_atomic(path, text, force=force)
+
+
+def _row(ob: Obstacle, base: Path) -> dict:
+    T = np.asarray(ob.T)
+    if ob.kind == "plane":
+        n = T[:3, 2]
+        return {"name": ob.name, "plane": _floats(n), "offset": float(n @ T[:3, 3])}
+    row: dict[str, Any] = {"name": ob.name}
+    if ob.kind == "mesh":
+        real = Path(str(ob.path)).resolve()
+        if not real.is_relative_to(base):
+            raise SceneError(ob.name, "mesh", str(ob.path), f"outside the scene file's folder {str(base)!r}")
+        row["mesh"] = str(real.relative_to(base))
+        row["scale"] = list(ob.scale)
+    else:
+        row[ob.kind] = list(ob.size) if len(ob.size) > 1 else ob.size[0]
+    row["xyz"] = _floats(T[:3, 3])
+    row["rpy"] = _floats(np.degrees(rot_to_euler(T[:3, :3], "xyz", on_degenerate="ignore")))
+    return row
+
+
+def _floats(a) -> list[float]:
+    return [round(float(x), 12) + 0.0 for x in a]
+
+
+__all__ = ["read", "parse", "dump", "write", "SCENE_KEYS", "OBSTACLE_KEYS", "ATTACHED_KEYS"]

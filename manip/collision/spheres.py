@@ -256,9 +256,9 @@ def mesh_arrays(shape: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def robot_geometry(scene: Scene) -> list[Any]:
-    """The robot's GeometryObjects of ``scene.geometry_model`` (those before the obstacles)."""
-    g = scene.geometry_model
-    return list(g.geometryObjects)[: g.ngeoms - len(scene.obstacles)]
+    """The robot's own GeometryObjects of ``scene.geometry_model`` (the first ones: attached objects and
+    obstacles come after them)."""
+    return list(scene.geometry_model.geometryObjects)[: scene.n_robot_geometries]
 
 
 def _scene(scene: Any) -> Scene:

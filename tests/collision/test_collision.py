@@ -56,14 +56,14 @@ def _raw_collides(robot, scene, q, pairs):
 def test_answers_agree_with_direct_coal_calls(panda, panda_scene):
     s = panda_scene
     names = [o.name for o in s.geometry_model.geometryObjects]
-    checked = [(names.index(p.a), names.index(p.b)) for p in s.pairs() if p.checked]
+    checked = [(names.index(p.a), names.index(p.b)) for p in s.pairs if p.checked]
     assert len(checked) == s.n_checked_pairs
     Q = panda.random_q(np.random.default_rng(7), 150)
     hits = 0
     for q in Q:
         raw = _raw_collides(panda, s, q, checked)
         assert s.in_collision(q) == any(raw)
-        expected = {(p.body_a, p.body_b) for p, h in zip([p for p in s.pairs() if p.checked], raw) if h}
+        expected = {(p.body_a, p.body_b) for p, h in zip([p for p in s.pairs if p.checked], raw) if h}
         assert set(s.collisions(q)) == expected
         hits += any(raw)
     assert 10 < hits < 140  # both kinds of configuration were tested
@@ -82,9 +82,9 @@ def test_self_pairs_are_pinocchios_srdf_pairs_less_adjacent_links(panda):
         for p in ref.collisionPairs
         if parents[joint[p.first]] != joint[p.second] and parents[joint[p.second]] != joint[p.first]
     }
-    ours = {(p.a, p.b) for p in s.pairs() if p.checked}
+    ours = {(p.a, p.b) for p in s.pairs if p.checked}
     assert ours == expected
-    rules = {p.rule.split(":")[0] for p in s.pairs()}
+    rules = {p.rule.split(":")[0] for p in s.pairs}
     assert rules == {"checked", "same body", "adjacent", "srdf"}
 
 
@@ -96,7 +96,7 @@ def test_always_in_collision_rule_removes_a_built_in_contact():
     at = xml.index("<visual>", xml.index('<link name="link1_root">'))
     robot = Robot.from_urdf(xml[:at] + ball + xml[at:], name="planar3_ball")
     s = Scene(robot, samples=300)
-    always = [p for p in s.pairs() if p.rule.startswith("always in collision")]
+    always = [p for p in s.pairs if p.rule.startswith("always in collision")]
     assert always and all(not p.checked for p in always)
     # exactly the ball (link1_root's first geometry) against each of link 3's three
     assert sorted((p.a, p.b) for p in always) == [

@@ -32,7 +32,7 @@ def test_an_obstacle_through_the_puma_pedestal_warns_and_is_listed(puma):
     scene = Scene(puma, samples=0)
     with pytest.warns(CollisionCoverageWarning, match=r"obstacle 'post' overlaps 'link0', fixed to the world"):
         scene.add_box("post", [0.05, 0.05, 0.2], _T([0.05, 0.0, 0.3]))
-    rules = {(p.body_a, p.b): p.rule for p in scene.pairs() if p.b == "post"}
+    rules = {(p.body_a, p.b): p.rule for p in scene.pairs if p.b == "post"}
     assert rules[("link0", "post")] == FIXED_OVERLAP
     assert all(r == "checked" for (body, _), r in rules.items() if body != "link0")
 
@@ -44,7 +44,7 @@ def test_a_floor_or_a_far_obstacle_does_not_warn(puma):
         scene.add_plane("floor")  # the pedestal stands on it (touching)
         scene.add_box("table", [0.4, 0.4, 0.02], _T([0.0, 0.0, -0.0105]))  # sunk 0.5 mm: within FIXED_TOUCH
         scene.add_sphere("far", 0.1, _T([1.0, 1.0, 0.3]))
-    assert {p.rule for p in scene.pairs() if p.body_a == "link0" and p.b in ("floor", "table", "far")} == {
+    assert {p.rule for p in scene.pairs if p.body_a == "link0" and p.b in ("floor", "table", "far")} == {
         "fixed to the world"
     }
 
@@ -56,7 +56,7 @@ def test_a_table_plane_through_the_pedestal_is_listed_without_a_warning(puma):
     with warnings.catch_warnings():
         warnings.simplefilter("error", CollisionCoverageWarning)
         scene.add_plane("table", offset=0.3)
-    rules = {p.body_a: p.rule for p in scene.pairs() if p.b == "table"}
+    rules = {p.body_a: p.rule for p in scene.pairs if p.b == "table"}
     assert rules["link0"] == FIXED_OVERLAP
 
 

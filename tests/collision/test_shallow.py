@@ -214,7 +214,7 @@ def test_a_shallow_overlap_with_a_puma_link_is_reported():
                 T[:3, :3], T[:3, 3] = R, p
                 ob = scene.add_box("ob", size, T) if kind == "box" else scene.add_cylinder("ob", *size, T)
                 tried += 1
-                body = next(p.body_a for p in scene.pairs() if (p.a, p.b) == (obj.name, ob.name))
+                body = next(p.body_a for p in scene.pairs if (p.a, p.b) == (obj.name, ob.name))
                 if (body, "ob") not in scene.collisions(q) or scene.path_free(q, q):
                     misses.append((obj.name, kind, face_on, depth))
                 scene.remove("ob")

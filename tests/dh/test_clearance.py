@@ -113,7 +113,7 @@ def test_the_puma_shoulder_and_wrist_pairs_are_checked_and_can_collide():
     frac = _hit_fraction(robot, 300, seed=2)
     assert max(frac.values()) < ALWAYS
     scene = Scene(robot, samples=300)
-    checked = {frozenset((p.body_a, p.body_b)) for p in scene.pairs() if p.checked}
+    checked = {frozenset((p.body_a, p.body_b)) for p in scene.pairs if p.checked}
     assert frozenset(("link0", "link2")) in checked  # pedestal - upper arm
     # the upper arm folded down onto the pedestal (q2 = -90 deg, outside the Puma's limits but a
     # configuration of the model) collides with it
@@ -132,7 +132,7 @@ def test_only_same_body_and_adjacent_pairs_are_excluded(name):
     model, geom = _geometry(robot)
     index = {o.name: k for k, o in enumerate(geom.geometryObjects)}
     joint = [o.parentJoint for o in geom.geometryObjects]
-    for p in scene.pairs():
+    for p in scene.pairs:
         i, k = joint[index[p.a]], joint[index[p.b]]
         expected = (
             "same body" if i == k else "adjacent" if model.parents[i] == k or model.parents[k] == i else "checked"

@@ -38,7 +38,7 @@ class MeshReference:
             shape, M = _shape(ob)
             geom.addGeometryObject(pin.GeometryObject(ob.name, 0, 0, M, shape))
         index = {o.name: k for k, o in enumerate(geom.geometryObjects)}
-        checked = [(index[p.a], index[p.b]) for p in scene.pairs() if p.checked]
+        checked = [(index[p.a], index[p.b]) for p in scene.pairs if p.checked]
         assert len(checked) == scene.n_checked_pairs
         for i, j in checked:
             geom.addCollisionPair(pin.CollisionPair(i, j))
