@@ -287,10 +287,10 @@ def _robot_spheres(scene: Scene, sm: Any) -> dict[str, np.ndarray]:
             if len(mine) == 0:
                 raise ArgumentError(argument="spheres", value=obj.name, expected="at least one sphere per geometry")
             c, r = centre[mine], radius[mine]  # a SphereModel's radii hold its margin
-        sj += [obj.parentJoint] * len(mine)
+        sj += [obj.parentJoint] * len(r)
         sc.append(c)
         sr.append(r)
-        starts.append(starts[-1] + len(mine))
+        starts.append(starts[-1] + len(r))
         mid = (c.min(axis=0) + c.max(axis=0)) / 2
         gj.append(obj.parentJoint)
         gc.append(mid)

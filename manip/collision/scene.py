@@ -3,7 +3,7 @@
 The robot's geometry comes from its URDF ``<collision>`` elements through Pinocchio's GeometryModel
 (coal underneath; a robot built from a DH table gets the cylinders of :func:`manip.urdf.from_dh`).
 Obstacles are fixed in the world frame (the robot's base frame unless the model says otherwise).
-Which pairs are checked is decided once, by the rules of :mod:`manip.collision.pairs`; ``pairs()``
+Which pairs are checked is decided once, by the rules of :mod:`manip.collision.pairs`; ``pairs``
 lists every pair with the rule that kept or removed it.
 
 Joint-space segments are checked at ``resolution`` [rad or m]: consecutive checked configurations

@@ -1,5 +1,5 @@
 """Obstacles through a link fixed to the world (issue 26): never checked (their contact does not depend
-on q), so an overlap deeper than FIXED_TOUCH warns, naming both, and pairs() lists it by its rule."""
+on q), so an overlap deeper than FIXED_TOUCH warns, naming both, and pairs lists it by its rule."""
 
 from __future__ import annotations
 
@@ -51,7 +51,7 @@ def test_a_floor_or_a_far_obstacle_does_not_warn(puma):
 
 def test_a_table_plane_through_the_pedestal_is_listed_without_a_warning(puma):
     """A plane is a half-space: a table's plane beside an arm on the floor always holds its pedestal (the
-    force demo's table), so it does not warn; pairs() still names the pair and its rule."""
+    force demo's table), so it does not warn; pairs still names the pair and its rule."""
     scene = Scene(puma, samples=0)
     with warnings.catch_warnings():
         warnings.simplefilter("error", CollisionCoverageWarning)

@@ -3,7 +3,7 @@
 The robot's collision geometry is built again from its URDF by Pinocchio, each obstacle becomes a
 coal shape from its recorded values (kind, size, pose, mesh file and scale; a plane as coal's
 Halfspace written in world coordinates), and the pairs are the ones the scene names as checked
-(``Scene.pairs()``: the scene's definition of what is checked, which the sphere checker must honour).
+(``Scene.pairs``: the scene's definition of what is checked, which the sphere checker must honour).
 Every request has coal's contact computation on and the scene's security margin: coal's default
 request (``enable_contact=False``) once missed a 1.37 mm overlap that its distance reported.
 """
