@@ -189,4 +189,9 @@ __all__ = [
     "DISALLOWED",
     "CHECKED_RULES",
     "attached_pairs",
-    "user_rules", "read_srdf", "self_pairs", "configure", "always_colliding"]
+    "user_rules",
+    "read_srdf",
+    "self_pairs",
+    "configure",
+    "always_colliding",
+]

@@ -152,6 +152,7 @@ class Scene:
             _body(self._model.frames[o.parentFrame].name, robot.table is not None) for o in geom.geometryObjects
         ]
         self._robot_names = frozenset(o.name for o in geom.geometryObjects)
+        self._frame_names = frozenset(robot.frame_names)
         self._check_robot_geometry()
         path = robot.srdf if srdf == "auto" else srdf
         self.srdf = None if path is None else str(path)
@@ -334,7 +335,7 @@ class Scene:
             raise SceneError(name, "name", name, f"an obstacle of that name is already in the scene (a new {what})")
         if name in self._attached:
             raise SceneError(name, "name", name, f"an attached object of that name is in the scene (a new {what})")
-        if name in self._bodies or name in self.robot.frame_names or name in self._robot_names:
+        if name in self._frame_names or name in self._robot_names or name in self._bodies:
             raise SceneError(name, "name", name, "the name of one of the robot's links, frames or geometries")
 
     def _forget(self, name: str) -> None:
@@ -418,7 +419,9 @@ class Scene:
         an obstacle there, with ``q`` [nq] where the link holds it at q (``attached_pose(name, q)``);
         with neither it is removed (with the :meth:`allow` entries naming it). Returns the new obstacle or None."""
         if name not in self._attached:
-            raise SceneError(name, "name", name, f"no such attached object; known: {', '.join(self._attached) or 'none'}")
+            raise SceneError(
+                name, "name", name, f"no such attached object; known: {', '.join(self._attached) or 'none'}"
+            )
         if T_world is not None and q is not None:
             raise SceneError(name, "q", "given", "give either T_world or q, not both")
         T = self.attached_pose(name, q) if q is not None else T_world
@@ -435,7 +438,9 @@ class Scene:
     def attached_pose(self, name: str, q: ArrayLike) -> np.ndarray:
         """[4x4] T_world_object of the attached object ``name`` at q [nq]: T_world_link(q) T_link_object."""
         if name not in self._attached:
-            raise SceneError(name, "name", name, f"no such attached object; known: {', '.join(self._attached) or 'none'}")
+            raise SceneError(
+                name, "name", name, f"no such attached object; known: {', '.join(self._attached) or 'none'}"
+            )
         at = self._attached[name]
         return _attached.link_pose(self.robot, at.link, self._q(q)) @ np.array(at.T_link_object)
 
@@ -769,7 +774,9 @@ class SceneSpec:
     @property
     def key(self) -> str:
         obs = [(o.name, o.kind, o.size, np.asarray(o.T).tolist(), o.path, o.scale) for o in self.obstacles]
-        held = [(a.name, a.link, a.touch_links, a.obstacle.kind, a.obstacle.size, a.obstacle.path) for a in self.attached]
+        held = [
+            (a.name, a.link, a.touch_links, a.obstacle.kind, a.obstacle.size, a.obstacle.path) for a in self.attached
+        ]
         poses = [np.asarray(a.T_link_object).tolist() for a in self.attached]
         options = (self.robot.key, self.srdf, self.resolution, self.margin, self.samples, self.seed)
         text = repr((*options, obs, held, poses, self.entries))

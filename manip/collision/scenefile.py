@@ -131,7 +131,9 @@ def _attached(r, row: int, L: float, A: float, folder: Path) -> dict:
         raise SceneError(name, "link", link, "expected the name of the robot's link that holds it")
     if not isinstance(touch, list) or not all(isinstance(t, str) for t in touch):
         raise SceneError(name, "touch_links", touch, "expected a list of link names")
-    kind, kw = _obstacle({k: v for k, v in r.items() if k not in ("link", "touch_links")}, row, L, A, folder, "attached")
+    kind, kw = _obstacle(
+        {k: v for k, v in r.items() if k not in ("link", "touch_links")}, row, L, A, folder, "attached"
+    )
     if kind == "plane":
         raise SceneError(name, "plane", r["plane"], "a plane cannot be held (it is unbounded)")
     sizes = {"box": kw.get("size"), "sphere": [kw.get("radius")], "mesh": None}
@@ -213,7 +215,11 @@ def dump(scene: Scene, folder: PathLike = ".") -> dict:
     out["obstacles"] = [_row(ob, base) for ob in scene.obstacles.values()]
     if scene.attached:
         out["attached"] = [
-            {**_row(at.obstacle, base), "link": at.link, **({"touch_links": list(at.touch_links)} if at.touch_links else {})}
+            {
+                **_row(at.obstacle, base),
+                "link": at.link,
+                **({"touch_links": list(at.touch_links)} if at.touch_links else {}),
+            }
             for at in scene.attached.values()
         ]
     for key, pairs in (("allow", scene.allowed), ("disallow", scene.disallowed)):

@@ -55,7 +55,12 @@ def test_the_held_object_is_checked_against_every_obstacle_kind(tmp_path):
     faces = [(0, 2, 1), (0, 1, 3), (0, 3, 2), (1, 2, 3)]
     stl.write_text(
         "solid t\n"
-        + "".join("facet normal 0 0 0\nouter loop\n" + "".join(f"vertex {' '.join(map(str, v[i]))}\n" for i in f) + "endloop\nendfacet\n" for f in faces)
+        + "".join(
+            "facet normal 0 0 0\nouter loop\n"
+            + "".join(f"vertex {' '.join(map(str, v[i]))}\n" for i in f)
+            + "endloop\nendfacet\n"
+            for f in faces
+        )
         + "endsolid t\n"
     )
     kinds = {
@@ -191,7 +196,9 @@ def _recheck(robot, traj, resolution=0.01) -> tuple[int, int]:
     fid = model.getFrameId("panda_hand")
     frame = model.frames[fid]
     box = geom.addGeometryObject(
-        pin.GeometryObject("held", frame.parentJoint, fid, frame.placement * pin.SE3(T_HAND_BOX), coal.Box(0.04, 0.04, 0.2))
+        pin.GeometryObject(
+            "held", frame.parentJoint, fid, frame.placement * pin.SE3(T_HAND_BOX), coal.Box(0.04, 0.04, 0.2)
+        )
     )
     table = geom.addGeometryObject(pin.GeometryObject("table", 0, 0, pin.SE3(TABLE[1]), coal.Box(*TABLE[0])))
     skip = {"panda_hand", "panda_leftfinger", "panda_rightfinger", "panda_link7", "panda_link8"}
