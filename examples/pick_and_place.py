@@ -40,13 +40,14 @@ def main() -> None:
     held = scene.attach("part", "panda_hand", "part", q=q_grasp, touch_links=FINGERS)
     print(f"attached: {held}")
     place = transform(R=DOWN, p=[0.5, -0.3, 0.295])
-    straight = scene.first_collision([q_grasp, q_grasp])  # nothing touches at the grasp
-    print(f"at the grasp, holding the part: {'free' if straight is None else straight.pairs}")
+    print(f"at the grasp, holding the part: {'in collision' if scene.in_collision(q_grasp) else 'free'}")
 
     moved = plan(robot, scene, q_grasp, place, max_checks=100_000)
-    print(f"to the place pose: {moved.status.value} ({moved.reason}), checker {moved.checker}")
+    why = f": {moved.checker_reason}" if moved.checker_reason else ""
+    print(f"to the place pose: {moved.status.value} ({moved.reason}), searched on the {moved.checker}{why}")
     q_place = moved.trajectory(moved.trajectory.duration)[0]
-    print(f"straight from grasp to place: {scene.first_collision([q_grasp, q_place]).pairs}")
+    hit = scene.first_collision([q_grasp, q_place])
+    print(f"the straight joint-space path instead: {'free' if hit is None else 'hits ' + str(hit.pairs)}")
 
     part = scene.detach("part", q=q_place)
     print(f"detached, left at xyz = {np.round(part.T[:3, 3], 4).tolist()} (asked 0.5, -0.3, 0.265)")

@@ -28,7 +28,12 @@ def add_parser(sub) -> argparse.ArgumentParser:
         "planned, 1 no plan (the reason is printed), 2 bad input.",
     )
     p.add_argument("robot", metavar="ROBOT", help="a robot name, a URDF or a DH YAML file")
-    p.add_argument("--scene", required=True, metavar="SCENE.yaml", help="the obstacles (see the README)")
+    p.add_argument(
+        "--scene",
+        required=True,
+        metavar="SCENE.yaml",
+        help="the obstacles, attached objects, allowed pairs (see the README)",
+    )
     p.add_argument(
         "--start", nargs="+", metavar="Q", help="start: joint values or a pose name (default: the home pose)"
     )
@@ -157,8 +162,9 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         seed=args.seed,
         max_checks=args.max_checks,
     )
+    held = "".join(f", holding {a.name} ({a.obstacle.kind} on {a.link})" for a in scene.attached.values())
     print(
-        f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "
+        f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}){held}, "
         f"{scene.n_checked_pairs} pairs checked at {scene.resolution:g} rad or m"
     )
     straight = scene.first_collision(np.stack([start, res.goal if res.goal is not None else start]))

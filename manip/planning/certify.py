@@ -111,6 +111,8 @@ def _tables(scene: Scene) -> dict[str, Any]:
     R = np.zeros((geom.ngeoms, model.nq))
     moves = np.zeros((geom.ngeoms, model.nq), dtype=bool)
     for g, obj in enumerate(geom.geometryObjects):
+        if obj.parentJoint == 0:  # fixed: no lever arm (a plane's box is infinite: inf - inf warned)
+            continue
         shape = obj.geometry
         shape.computeLocalAABB()  # idempotent: coal's own bounding box of the shape, in its frame
         lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)  # the box holds the shape

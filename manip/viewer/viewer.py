@@ -92,6 +92,8 @@ class Viewer:
         self._labels: dict[str, tuple[str, float, float, float]] = {}
         self._obstacles_shown = False
         self._spheres: dict[str, int] = {}  # the sphere model's groups drawn by show_spheres: node -> joint id
+        self._held: dict[str, tuple[int, np.ndarray]] = {}  # attached objects: node -> (joint, placement)
+        self._last_q: np.ndarray | None = None
         self.set_camera()
         _shapes.floor_grid(self.meshcat, _shapes.reach(robot))
         self.display(
@@ -161,6 +163,7 @@ class Viewer:
         """Show the robot at configuration q [nq] (and the frames drawn by :meth:`show_frames` with it)."""
         q = self.robot.check_q(q)
         self._viz.display(q)
+        self._last_q = q
         for path, T in {**self._frame_poses(q), **self._sphere_poses(q)}.items():
             self.meshcat[path].set_transform(T)
 
@@ -192,11 +195,14 @@ class Viewer:
         return out
 
     def _sphere_poses(self, q) -> dict[str, np.ndarray]:
-        """World poses of the joints whose spheres show_spheres drew (each group's node)."""
-        if not self._spheres:
+        """World poses of the joints whose spheres show_spheres drew (each group's node), and of the
+        attached objects show_scene drew (T_world_joint times the object's placement)."""
+        if not self._spheres and not self._held:
             return {}
         self._pin.forwardKinematics(self.robot.model, self._data, q)
-        return {path: self._data.oMi[j].homogeneous for path, j in self._spheres.items()}
+        out = {path: self._data.oMi[j].homogeneous for path, j in self._spheres.items()}
+        out.update({path: self._data.oMi[j].homogeneous @ M for path, (j, M) in self._held.items()})
+        return out
 
     # ---------------------------------------------------------------- decorations
 
@@ -250,33 +256,58 @@ class Viewer:
         import meshcat.geometry as g
 
         scene = checked_scene(scene, optional=False)
-        self._obstacles_shown = self._obstacles_shown or bool(scene.obstacles)
+        self._obstacles_shown = self._obstacles_shown or bool(scene.obstacles) or bool(scene.attached)
         for k, ob in enumerate(scene.obstacles.values()):
             shade = _shapes.PALETTE[k % len(_shapes.PALETTE)] if color is None else int(color)
             material = g.MeshLambertMaterial(color=shade, opacity=opacity, transparent=opacity < 1.0)
             if labels:
                 self._obstacle_label(ob)
-            node, T = self.meshcat[f"obstacles/{ob.name}"], np.array(ob.T)
-            if ob.kind == "box":
-                node.set_object(g.Box(list(ob.size)), material)
-            elif ob.kind == "sphere":
-                node.set_object(g.Sphere(ob.size[0]), material)
-            elif ob.kind in ("cylinder", "capsule"):  # meshcat's cylinder runs along its y axis
-                r, length = ob.size
-                node.set_object(g.Cylinder(length, r), material)
-                T = T @ _shapes.Y_TO_Z
-                if ob.kind == "capsule":
-                    for end, z in (("a", length / 2), ("b", -length / 2)):
-                        cap = self.meshcat[f"obstacles/{ob.name}_{end}"]
-                        cap.set_object(g.Sphere(r), material)
-                        cap.set_transform(np.array(ob.T) @ _shapes.translate_z(z))
-            elif ob.kind == "plane":  # a slab reaching past the robot, its top face the plane
+            if ob.kind == "plane":  # a slab reaching past the robot, its top face the plane
                 box, T = _shapes.plane_box(ob, 1.5 * _shapes.reach(self.robot))
-                node.set_object(box, material)
-            else:
-                node.set_object(_shapes.mesh_geometry(ob), material)
-                T = T @ np.diag([*ob.scale, 1.0])
-            node.set_transform(T)
+                self.meshcat[f"obstacles/{ob.name}"].set_object(box, material)
+                self.meshcat[f"obstacles/{ob.name}"].set_transform(T)
+                continue
+            for suffix, shape, T_local in self._shape_nodes(ob):
+                node = self.meshcat[f"obstacles/{ob.name}{suffix}"]
+                node.set_object(shape, material)
+                node.set_transform(np.array(ob.T) @ T_local)
+        self._show_attached(scene, color, opacity)
+
+    def _shape_nodes(self, ob) -> list:
+        """[(node suffix, meshcat geometry, pose in the object's frame)] of a bounded obstacle's shape."""
+        import meshcat.geometry as g
+
+        if ob.kind == "box":
+            return [("", g.Box(list(ob.size)), np.eye(4))]
+        if ob.kind == "sphere":
+            return [("", g.Sphere(ob.size[0]), np.eye(4))]
+        if ob.kind in ("cylinder", "capsule"):  # meshcat's cylinder runs along its y axis
+            r, length = ob.size
+            out = [("", g.Cylinder(length, r), _shapes.Y_TO_Z)]
+            if ob.kind == "capsule":
+                out += [
+                    (f"_{end}", g.Sphere(r), _shapes.translate_z(z))
+                    for end, z in (("a", length / 2), ("b", -length / 2))
+                ]
+            return out
+        return [("", _shapes.mesh_geometry(ob), np.diag([*ob.scale, 1.0]))]
+
+    def _show_attached(self, scene: Scene, color: int | None, opacity: float) -> None:
+        """The scene's attached objects, each under a node that moves with its link (display, play)."""
+        import meshcat.geometry as g
+
+        self.meshcat["attached"].delete()
+        self._held = {}
+        shade = 0xE08A1E if color is None else int(color)
+        material = g.MeshLambertMaterial(color=shade, opacity=opacity, transparent=opacity < 1.0)
+        objs = {o.name: o for o in scene.geometry_model.geometryObjects}
+        for name, at in scene.attached.items():
+            for suffix, shape, T_local in self._shape_nodes(at.obstacle):
+                node = self.meshcat[f"attached/{name}/shape{suffix}"]
+                node.set_object(shape, material)
+                node.set_transform(T_local)
+            self._held[f"attached/{name}"] = (objs[name].parentJoint, objs[name].placement.homogeneous)
+        self.display(self.robot.home() if self._last_q is None else self._last_q)
 
     def show_spheres(
         self,
