@@ -9,8 +9,10 @@ base), each row times, apart:
 * ``first query``: the first ``in_collision`` after them, which assembles the GeometryModel, the pairs
   and the broadphase once (:mod:`manip.collision.assemble`);
 * ``in_collision``: a query after that (median over random configurations);
-* the raw call beneath: the same GeometryModel built with Pinocchio directly (every robot-obstacle pair
-  added, one GeometryData, the same broadphase) -- what the assembly costs at least.
+* the raw calls beneath: the same GeometryModel built with Pinocchio's own calls (``addGeometryObject``
+  per obstacle, every robot-obstacle pair added, one GeometryData, the same broadphase): what a plain
+  assembly costs. ``addGeometryObject`` copies the model's N x N pair mapping at each call (~N^3 in
+  all), which the scene's assembly avoids (:mod:`manip.collision.assemble`).
 
 Before issue 29 every add rebuilt the scene: 100 took 1.7 s, 400 28 s, 2,000 did not finish in 10 min.
 Each configuration of the row is timed once (a scene is built once per row); the figures are wall
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import time
 
+import coal
 import numpy as np
 import pinocchio as pin
 from _harness import print_rows, timeit, write
@@ -58,7 +61,7 @@ def raw(robot, C: np.ndarray) -> dict:
         g.addGeometryObject(obj)
     n = base.ngeoms
     for k, c in enumerate(C):
-        g.addGeometryObject(pin.GeometryObject(f"s{k}", 0, 0, pin.SE3(np.eye(3), c), pin.hppfcl.Sphere(0.01)))
+        g.addGeometryObject(pin.GeometryObject(f"s{k}", 0, 0, pin.SE3(np.eye(3), c), coal.Sphere(0.01)))
     for p in base.collisionPairs:
         g.addCollisionPair(p)
     for i in range(n):
