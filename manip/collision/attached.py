@@ -78,7 +78,7 @@ def make(
     name: str,
     link: str,
     ob: Obstacle,
-    T_link_object: np.ndarray,
+    T_link_object: PoseLike,
     touch_links: Iterable[str],
 ) -> Attached:
     """A validated :class:`Attached`: ``link`` and ``touch_links`` robot frames, ``link`` not fixed to the world."""
