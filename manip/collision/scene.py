@@ -383,21 +383,24 @@ class Scene:
         """
         if not isinstance(name, str) or _checks.name_problem(name) is not None:
             raise SceneError(None, "name", name, _checks.name_problem(name) or "expected a name")
-        world = isinstance(shape_or_obstacle, str)
-        if world and shape_or_obstacle not in self._obstacles:
+        key = shape_or_obstacle if isinstance(shape_or_obstacle, str) else None  # a world obstacle's name
+        if key is not None and key not in self._obstacles:
             known = ", ".join(self._obstacles) or "none"
-            raise SceneError(name, "shape_or_obstacle", shape_or_obstacle, f"no such obstacle; known: {known}")
-        if not (world and shape_or_obstacle == name):
+            raise SceneError(name, "shape_or_obstacle", key, f"no such obstacle; known: {known}")
+        if key != name:
             self._check_new_name(name, "attached object")
-        if world or isinstance(shape_or_obstacle, Obstacle):
-            ob = self._obstacles[shape_or_obstacle] if world else shape_or_obstacle
+        ob: Obstacle
+        if key is not None:
+            ob = self._obstacles[key]
+        elif isinstance(shape_or_obstacle, Obstacle):
+            ob = shape_or_obstacle
         else:
             ob = _attached.shape_obstacle(name, shape_or_obstacle, np.eye(4))
         T = self._link_object(name, link, ob, T_link_object, q)
         at = _attached.make(self.robot, name, link, ob, T, touch_links)
         obj = _attached.geometry_object(self.robot, at, shapes.geometry(at.obstacle))
-        if world:
-            del self._obstacles[shape_or_obstacle], self._shapes[shape_or_obstacle]
+        if key is not None:
+            del self._obstacles[key], self._shapes[key]
         self._attached[name], self._held[name] = at, obj
         self._b = None
         return at

@@ -136,8 +136,8 @@ def _attached(r, row: int, L: float, A: float, folder: Path) -> dict:
     )
     if kind == "plane":
         raise SceneError(name, "plane", r["plane"], "a plane cannot be held (it is unbounded)")
-    sizes = {"box": kw.get("size"), "sphere": [kw.get("radius")], "mesh": None}
-    size = sizes.get(kind, [kw.get("radius"), kw.get("length")])
+    sizes: dict[str, Any] = {"box": kw.get("size"), "sphere": [kw.get("radius")], "mesh": None}
+    size: Any = sizes.get(kind, [kw.get("radius"), kw.get("length")])
     ob = make(name, kind, size, kw["T"], path=kw.get("path"), scale=kw.get("scale", 1.0))
     return {"name": name, "link": link, "shape_or_obstacle": ob, "T_link_object": kw["T"], "touch_links": touch}
 

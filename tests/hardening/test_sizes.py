@@ -52,7 +52,7 @@ def test_sample_counts_are_capped_where_they_are_taken():
 
 def test_obstacles_are_capped_with_a_clear_error(monkeypatch, tmp_path):
     robot = Robot.load("planar2")
-    monkeypatch.setattr(scene_module, "MAX_OBSTACLES", 3)  # the rule, at a size a test can afford (200 take 28 s)
+    monkeypatch.setattr(scene_module, "MAX_OBSTACLES", 3)  # the rule, at a size a test can check quickly
     s = Scene(robot)
     for k in range(3):
         s.add_sphere(f"s{k}", 0.05, transform(p=[5.0 + k, 5.0, 0.0]))
