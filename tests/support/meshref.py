@@ -3,7 +3,7 @@
 The robot's collision geometry is built again from its URDF by Pinocchio, each obstacle becomes a
 coal shape from its recorded values (kind, size, pose, mesh file and scale; a plane as coal's
 Halfspace written in world coordinates), and the pairs are the ones the scene names as checked
-(``Scene.pairs()``: the scene's definition of what is checked, which the sphere checker must honour).
+(``Scene.pairs``: the scene's definition of what is checked, which the sphere checker must honour).
 Every request has coal's contact computation on and the scene's security margin: coal's default
 request (``enable_contact=False``) once missed a 1.37 mm overlap that its distance reported.
 """
@@ -38,7 +38,7 @@ class MeshReference:
             shape, M = _shape(ob)
             geom.addGeometryObject(pin.GeometryObject(ob.name, 0, 0, M, shape))
         index = {o.name: k for k, o in enumerate(geom.geometryObjects)}
-        checked = [(index[p.a], index[p.b]) for p in scene.pairs() if p.checked]
+        checked = [(index[p.a], index[p.b]) for p in scene.pairs if p.checked]
         assert len(checked) == scene.n_checked_pairs
         for i, j in checked:
             geom.addCollisionPair(pin.CollisionPair(i, j))
