@@ -130,6 +130,28 @@ class SphereChecker:
         self.checks += len(Q)
         return out
 
+    def pair_clearance_batch(self, Q: ArrayLike) -> np.ndarray:
+        """[N x P] the sphere clearance [m] of each checked pair at each row of Q [N x nq], a lower
+        bound of the meshes' distance of that pair (capped at 1000 m); column k is the pair
+        ``geometry_model.collisionPairs[pair_index[k]]`` (:attr:`pair_index`)."""
+        from ._clearance_kernel import pair_clearance_batch
+
+        Q = self._Q(Q)
+        w = self.world
+        out = np.empty((len(Q), len(w.obs_pairs) + len(w.self_pairs)))
+        pair_clearance_batch(Q, w, out)
+        self.checks += len(Q)
+        return out
+
+    @property
+    def pair_index(self) -> np.ndarray:
+        """[P] the index in ``geometry_model.collisionPairs`` of each column of :meth:`pair_clearance_batch`
+        (the world's robot-obstacle pairs first, then its self pairs, each in the model's order)."""
+        n = self.geometry_model.ngeoms - (self.world.okind.shape[0])
+        pairs = [(p.first, p.second) for p in self.geometry_model.collisionPairs]
+        obs = [k for k, (a, b) in enumerate(pairs) if max(a, b) >= n]
+        return np.array(obs + [k for k, (a, b) in enumerate(pairs) if max(a, b) < n], dtype=np.int64)
+
     def motion_free(self, qa: ArrayLike, qb: ArrayLike) -> bool:
         """True if every configuration of the straight segment qa -> qb [nq each] is free (the
         bound of the module doc); False if not proven (a collision, or a pass within about delta)."""

@@ -66,6 +66,9 @@ SPHERE_SPACING = 0.05  #: [m] of motion (1) between the first samples of :func:`
 MAX_SPHERE_SAMPLES = 50_000  #: sphere clearances of one certificate (about 1 us each in batches)
 _SPHERE_ROUNDS = 12  # rounds of samples added in the gaps, each one batch
 _PER_GAP = 256  # samples added in one gap per round
+_MAX_CHECKERS = 256  # coal clearance checkers kept per scene (pair subsets x clearances)
+PAIR_SPACING = 0.01  #: [m] of a pair's motion (1) between the samples of :func:`_hard_pairs`
+MAX_PAIR_SAMPLES = 512  #: per-pair sphere clearances of one gap
 
 
 @dataclass(frozen=True)
@@ -200,12 +203,17 @@ def certify(
     traj: Trajectory,
     budget: int = MAX_CERTIFY_CHECKS,
     clearance: Callable[[np.ndarray], np.ndarray] | None = None,
+    pair_clearance: tuple[Callable[[np.ndarray], np.ndarray], np.ndarray] | None = None,
 ) -> Certificate:
     """Prove ``traj`` (q(t) [nq]) collision-free in ``scene`` between every two of its samples, the
     samples chosen by (1) of the module doc, the robot-obstacle pairs and the self pairs each on their
     own; the checks count in ``scene.checks``. ``clearance``: Q [N x nq] -> [N] lower bounds [m] of
     the distance of the checked pairs (a sphere checker's ``clearance_batch``), used first where it
-    is clear (:func:`sphere_cover`); coal only on what it leaves. None: coal only.
+    is clear (:func:`sphere_cover`); coal only on what it leaves. None: coal only. ``pair_clearance``:
+    (Q [N x nq] -> [N x P] lower bounds [m] of each checked pair's distance, the index [P] of each
+    column in the geometry model's collision pairs), e.g. a sphere checker's ``pair_clearance_batch``
+    and ``pair_index``: on what ``clearance`` leaves, each pair is certified on its own where its
+    bounds cover it (:func:`_hard_pairs`), and coal checks only the pairs they do not.
 
     Example (the two-link arm sweeps past a wall it stays clear of, then through one):
         >>> import numpy as np
@@ -227,16 +235,22 @@ def certify(
         if np.isfinite(w).all():
             gaps, n_spheres = sphere_cover(scene, traj, clearance, (times, w))
     total = n_spheres
-    for label, pairs in _tables(scene)["groups"]:
-        if not gaps:
-            break
-        times, w = motion_rates(scene, traj, pairs)
-        if not np.isfinite(w).all():
-            why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
-            return Certificate(False, why, total, sphere_checks=n_spheres)
-        bound = (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w)
-        for t_a, t_b in gaps:
-            cert = _advance(scene, traj, label, bound, budget - (total - n_spheres), (t_a, t_b))
+    spans = [(gap, None) for gap in gaps]
+    if pair_clearance is not None and gaps:
+        spans, n = _hard_pairs(scene, traj, gaps, pair_clearance)
+        n_spheres += n
+        total += n
+    for label, group in _tables(scene)["groups"]:
+        for (t_a, t_b), hard in spans:
+            pairs = group if hard is None else np.intersect1d(group, hard)
+            if not len(pairs):
+                continue
+            times, w = motion_rates(scene, traj, pairs)
+            if not np.isfinite(w).all():
+                why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
+                return Certificate(False, why, total, sphere_checks=n_spheres)
+            bound = (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w)
+            cert = _advance(scene, traj, (label, pairs), bound, budget - (total - n_spheres), (t_a, t_b))
             total += cert.checks
             if not cert.certified:
                 return replace(cert, checks=total, sphere_checks=n_spheres)
@@ -272,6 +286,67 @@ def sphere_cover(scene: Scene, traj: Trajectory, clearance, rates) -> tuple[list
     if total <= 0.0:  # no motion (1) at all: one configuration, certified only if it is clear
         return ([] if (r > 0).all() else [(0.0, float(times[-1]))]), n
     return [(float(_time_of(a, C, times)), float(_time_of(b, C, times))) for a, b, _ in _gaps(U, r, total)], n
+
+
+def _hard_pairs(scene: Scene, traj: Trajectory, gaps, pair_clearance) -> tuple[list, int]:
+    """([((t_a, t_b), the pairs coal must check there or None: all)], samples taken): each gap that
+    :func:`sphere_cover` left, sampled at :data:`PAIR_SPACING` of the fastest pair's motion (1) (at
+    most :data:`MAX_PAIR_SAMPLES`); pair p is certified on the gap when its own samples, each clear
+    by r beyond the margin (at least :data:`CLEARANCES` [0]), cover its motion (1) there, every point
+    within r of a sample's: the others are left to coal."""
+    f, index = pair_clearance
+    index = np.asarray(index, dtype=int)
+    tables = _tables(scene)
+    times, S = speed_bounds(traj)
+    a, b = np.array(tables["pairs"])[index].T
+    R, moves = tables["R"], tables["moves"]
+    P = (R[a] + R[b]) * (moves[a] ^ moves[b])
+    if not np.isfinite(P[moves[a] ^ moves[b]]).all():
+        return [(gap, None) for gap in gaps], 0
+    C = np.vstack(
+        [np.zeros(len(index)), np.cumsum((S @ np.where(np.isfinite(P), P, 0.0).T) * np.diff(times)[:, None], axis=0)]
+    )
+    margin, out, n = float(getattr(scene, "margin", 0.0)), [], 0
+    for t_a, t_b in gaps:
+        Ca, Cb = (np.array([np.interp(t, times, C[:, k]) for k in range(len(index))]) for t in (t_a, t_b))
+        m = int(min(max(math.ceil(float((Cb - Ca).max()) / PAIR_SPACING) + 1, 2), MAX_PAIR_SAMPLES))
+        T = np.linspace(t_a, t_b, m)
+        D = (np.asarray(f(traj(T)[0]), dtype=float) - margin) * _STEP  # [m x P]
+        n += m
+        Cs = np.column_stack([np.interp(T, times, C[:, k]) for k in range(len(index))])  # [m x P]
+        hard, holes = [], []
+        for k in range(len(index)):
+            left = _uncovered(Cs[:, k], D[:, k], Ca[k], Cb[k])
+            if left:
+                hard.append(index[k])
+                holes += [(float(T[i]), float(T[j])) for i, j in left]
+        for span in _merged(holes):
+            out.append((span, np.array(hard, dtype=int)))
+    return out, n
+
+
+def _uncovered(c: np.ndarray, d: np.ndarray, lo: float, hi: float) -> list[tuple[int, int]]:
+    """The sample index ranges (i, j) between which the intervals [c_i - d_i, c_i + d_i] of the samples
+    clear by d_i >= CLEARANCES [0] (c nondecreasing, from c[0] = lo to c[-1] = hi) leave a hole."""
+    ok = np.flatnonzero(d >= CLEARANCES[0])
+    last = len(c) - 1
+    if not len(ok):
+        return [(0, last)] if hi > lo else []
+    reach = np.maximum.accumulate(c[ok] + d[ok])
+    out = [(0, int(ok[0]))] if c[ok[0]] - d[ok[0]] > lo else []
+    out += [(int(ok[i]), int(ok[i + 1])) for i in np.flatnonzero(c[ok[1:]] - d[ok[1:]] > reach[:-1]).tolist()]
+    return out + ([(int(ok[-1]), last)] if reach[-1] < hi else [])
+
+
+def _merged(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """The union of the time intervals ``spans``, as disjoint sorted intervals."""
+    out: list[tuple[float, float]] = []
+    for a, b in sorted(spans):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out
 
 
 def _gaps(U: np.ndarray, r: np.ndarray, total: float) -> list[tuple[float, float, float]]:
@@ -313,12 +388,16 @@ def certify_path(scene: Scene, path: np.ndarray) -> Certificate:
     return certify(scene, Trajectory(np.arange(len(P), dtype=float), coeffs, name="polyline"))
 
 
-def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int, span=None) -> Certificate:
-    """Conservative advancement of one group of pairs: ``bound`` = (times, C, w), C the bound (1)
-    from t = 0 at each time; over the times ``span`` = (t_a, t_b) (default the whole trajectory)."""
+def _advance(scene: Scene, traj: Trajectory, group, bound, budget: int, span=None) -> Certificate:
+    """Conservative advancement of one group of pairs, ``group`` = (its label, the pairs' indices):
+    ``bound`` = (times, C, w), C the bound (1) of those pairs from t = 0 at each time; over the times
+    ``span`` = (t_a, t_b) (default the whole trajectory)."""
     times, C, w = bound
     checks, top = _tables(scene)["checks"], len(CLEARANCES) - 1
-    pairs = dict(_tables(scene)["groups"])[label]
+    label, pairs = group
+    key = tuple(np.asarray(pairs).tolist())
+    if len(checks) > _MAX_CHECKERS:  # coal checkers of pair subsets: a bounded cache
+        checks.clear()
     t_a, t_b = (0.0, float(times[-1])) if span is None else span
     c_end = float(C[-1]) if span is None else float(np.interp(t_b, times, C))
     t, c, level, streak, n = t_a, float(np.interp(t_a, times, C)), top, 0, 0
@@ -326,9 +405,9 @@ def _advance(scene: Scene, traj: Trajectory, label: str, bound, budget: int, spa
         q = traj(t)[0]
         trial = level + 1 if streak >= _PATIENCE and level < top else level
         while trial >= 0:
-            f = checks.get((label, trial))
+            f = checks.get((key, trial))
             if f is None:
-                f = checks[(label, trial)] = scene.clearance_check(CLEARANCES[trial], pairs)
+                f = checks[(key, trial)] = scene.clearance_check(CLEARANCES[trial], pairs)
             n += 1
             if not f(q):
                 break

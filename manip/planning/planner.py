@@ -47,12 +47,12 @@ from ..ik.targets import checked_pose
 from ..limits import LIMIT_SLACK, MAX_LIMIT
 from ..robot.dynamics import max_inertia
 from ..robot.sampling import coordinate_joint
-from ..trajectory.timeopt import load_toppra
+from ..trajectory.timeopt import limit_ratios, load_toppra
 from . import ompl as _ompl
 from . import rrt as _rrt
 from .certify import certify_path
 from .result import PlanResult, PlanStatus
-from .retime import BatchDynamics, check_resolution, dense_check
+from .retime import check_resolution, dense_check
 from .retime import retime as _retime
 
 if TYPE_CHECKING:
@@ -411,15 +411,10 @@ def _full(q_start: np.ndarray, joints: np.ndarray, W: np.ndarray) -> np.ndarray:
 
 
 def _ratios(robot, traj, torque: bool) -> tuple[float, float]:
-    """Peak |qd| / velocity limit and |tau| / effort limit, sampled at 1000 points."""
-    t = np.linspace(0.0, traj.duration, 1000)
-    QD = traj.derivative(t, 1)
-    v = float((np.abs(QD) / robot.velocity_limit).max())
-    if not torque:
-        return v, float("nan")
-    Q, QDD = traj.derivative(t, 0), traj.derivative(t, 2)
-    tau = BatchDynamics(robot)(Q, QD, QDD)  # robot.inverse_dynamics(friction=False) of each row, in one call
-    return v, float((np.abs(tau) / robot.effort_limit).max())
+    """Peak |qd| / velocity limit and |tau| / effort limit at 9 points of each piece, both sides of
+    every break (:func:`~manip.trajectory.timeopt.limit_ratios`: the retiming's own verification of
+    the trajectory it returned, not computed twice)."""
+    return limit_ratios(robot, traj, torque)
 
 
 def _pairs(pairs) -> str:

@@ -163,6 +163,8 @@ def _warm(scene, robot) -> tuple[Any, float]:
     q = np.asarray(robot.home() if hasattr(robot, "home") else robot.neutral(), dtype=float)[None, :]
     spheres.free_batch(q)
     spheres.clearance_batch(q)
+    if hasattr(spheres, "pair_clearance_batch"):
+        spheres.pair_clearance_batch(q)
     _WARMED.add(spheres)
     return spheres, time.perf_counter() - t0
 
@@ -222,7 +224,11 @@ def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -
     info["dense_checks"] += n
     info["certificate"] = None
     if hit is None and certified:
-        cert = certify(scene, traj, clearance=None if spheres is None else spheres.clearance_batch)
+        pairs = getattr(spheres, "pair_clearance_batch", None)
+        per_pair = None if pairs is None else (pairs, spheres.pair_index)
+        cert = certify(
+            scene, traj, clearance=None if spheres is None else spheres.clearance_batch, pair_clearance=per_pair
+        )
         info["certify_checks"] += cert.checks
         info["certificate"] = cert
         hit = cert.hit

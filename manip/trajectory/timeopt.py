@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import logging
 import time
+import weakref
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -139,12 +140,12 @@ def time_optimal(
     geometric = _GeometricPath(traj, ta)
     grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
     scale = dict.fromkeys(limits, 1.0 - MARGIN)
-    dynamics = BatchDynamics(robot) if torque else None  # one batched RNEA for every solve and check
+    dynamics = batch_dynamics(robot) if torque else None  # one batched RNEA for every solve and check
     for _ in range(4):  # verified against the true limits; one exceeded is tightened by its overshoot
         result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()}, dynamics)
         over = peak_ratios(robot, result, limits, dynamics)
         if all(r <= 1.0 - _ROOM for r in over.values()):
-            return result
+            return _remember(result, limits, over)
         for k, r in over.items():
             if r > 1.0 - _ROOM:
                 scale[k] *= (1.0 - MARGIN) / r
@@ -168,9 +169,36 @@ def _slowed(robot, traj: Trajectory, limits: dict, dynamics=None) -> Trajectory:
         over = peak_ratios(robot, _stretched(traj, k), limits, dynamics)
         worst = max(over.values())
         if worst <= 1.0 - _ROOM:
-            return _stretched(traj, k)
+            return _remember(_stretched(traj, k), limits, over)
         k *= max(worst / (1.0 - 2.0 * _ROOM), 1.0 + 1e-4) ** 0.5
     raise Infeasible(f"time_optimal: the retimed motion stays above its limits (ratios {over}) when slowed")
+
+
+_RATIOS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # _remember: peak_ratios of a result
+
+
+def _remember(traj: Trajectory, limits: dict, over: dict) -> Trajectory:
+    """``traj``, its :func:`peak_ratios` against ``limits`` kept for :func:`limit_ratios` (a
+    Trajectory's pieces are read-only: the ratios stay its own)."""
+    _RATIOS[traj] = ({k: v.tobytes() for k, v in limits.items()}, over)
+    return traj
+
+
+def limit_ratios(robot: Robot, traj: Trajectory, torque: bool = True) -> tuple[float, float]:
+    """(peak |qd| / velocity limit, peak |tau| / effort limit, nan if not ``torque``) of ``traj`` under
+    the robot's own limits, by :func:`peak_ratios` (9 points a piece, both sides of each break): read
+    from :func:`time_optimal`'s own verification of the trajectory it returned when it had these very
+    limits, computed otherwise."""
+    n = robot.nv
+    limits = {"velocity": _limit_vector(None, robot.velocity_limit, n, "velocity_limit")}
+    if torque:
+        limits["torque"] = _limit_vector(None, robot.effort_limit, n, "effort")
+    kept = _RATIOS.get(traj)
+    if kept is not None and all(kept[0].get(k) == v.tobytes() for k, v in limits.items()):
+        over = kept[1]
+    else:
+        over = peak_ratios(robot, traj, limits, batch_dynamics(robot) if torque else None)
+    return over["velocity"], over["torque"] if torque else float("nan")
 
 
 def _stretched(traj: Trajectory, k: float) -> Trajectory:
@@ -248,6 +276,27 @@ class BatchDynamics:
         return np.array([rnea(q, v, a) for q, v, a in zip(Q, QD, QDD)]).reshape(n, nv)
 
 
+_DYNAMICS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # batch_dynamics, per robot
+
+
+def batch_dynamics(robot: Robot) -> BatchDynamics:
+    """The robot's :class:`BatchDynamics`, kept between calls (its model pool costs about 1 ms to
+    build) while the robot's model keeps its dynamic parameters (inertias, armature, gravity: an
+    identified or perturbed model edited in place gets a new one)."""
+    model = robot.model
+    key = (
+        id(model),
+        np.concatenate(
+            [np.ravel([I.toDynamicParameters() for I in model.inertias]), model.armature, model.gravity.linear]
+        ).tobytes(),
+    )
+    kept = _DYNAMICS.get(robot)
+    if kept is None or kept[0] != key:
+        kept = (key, BatchDynamics(robot))
+        _DYNAMICS[robot] = kept
+    return kept[1]
+
+
 def _piece_points(traj: Trajectory, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, qd, qdd) [K F x n] at the ``fractions`` [F] of each of the K pieces, from the piece's own
     polynomial (so a fraction of 1 is the value just before the next break, not after it)."""
@@ -279,6 +328,18 @@ def _constraint_classes(ta) -> tuple[type, type]:
                 ta.constraint.LinearConstraint.__init__(self)
                 self.vlim, self.dof, self._format_string = np.array(vlim, dtype=float), len(vlim), ""
 
+            def compute_constraint_params(self, path, gridpoints):
+                # x = sd^2 <= vlim^2 / q'(s)^2 with |q'| the largest on the intervals next to each gridpoint
+                # (:func:`_interval_speed`), not only at it: ConstAccel's x is linear in s between two
+                # gridpoints, so the velocity then holds on the whole interval, not only at its ends
+                peak = _interval_speed(path._traj, np.asarray(gridpoints, dtype=float))
+                with np.errstate(divide="ignore"):
+                    x_max = np.min(
+                        np.where(peak > 0, (self.vlim[:, 1] / np.maximum(peak, 1e-300)) ** 2, np.inf), axis=1
+                    )
+                xbound = np.column_stack([np.zeros(len(x_max)), np.minimum(x_max, _X_CAP)])
+                return None, None, None, None, None, None, xbound
+
         class Torque(ta.constraint.JointTorqueConstraint):
             def __init__(self, tau_lim, dynamics, scheme):
                 ta.constraint.LinearConstraint.__init__(self)
@@ -299,6 +360,33 @@ def _constraint_classes(ta) -> tuple[type, type]:
 
         _CONSTRAINT_CLASSES.extend([Velocity, Torque])
     return _CONSTRAINT_CLASSES[0], _CONSTRAINT_CLASSES[1]
+
+
+_X_CAP = 1e16  # toppra's own bound on sd^2 where no joint moves (its _create_velocity_constraint)
+
+
+def _interval_speed(path: Trajectory, grid: np.ndarray) -> np.ndarray:
+    """[N x n]: at each gridpoint s_i (sorted, the path's breakpoints among them) the largest |q'_j(s)|
+    over [s_(i-1), s_(i+1)]: on each interval q' is one quadratic of a cubic path's piece, largest at
+    an end or at its vertex (evaluated there when inside), exactly."""
+    c, b = path.coeffs, path.breaks
+    lo, hi = grid[:-1], grid[1:]
+    k = np.clip(np.searchsorted(b, 0.5 * (lo + hi), side="right") - 1, 0, len(c) - 1)
+    ends = np.abs(path.derivative(grid, 1))
+    peak = np.maximum(ends[:-1], ends[1:])  # [N - 1 x n] per interval
+    if c.shape[1] == 4:  # q' quadratic (a cubic piece): its vertex, tau* = -c2 / (3 c3) in the piece's time
+        c1, c2, c3 = c[k, 1, :], c[k, 2, :], c[k, 3, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tau = np.where(c3 != 0, -c2 / (3.0 * c3), 0.0)
+        t = np.clip(b[k][:, None] + tau, lo[:, None], hi[:, None]) - b[k][:, None]
+        peak = np.maximum(peak, np.abs(c1 + 2.0 * c2 * t + 3.0 * c3 * t * t))
+    else:  # another degree (not _as_path's): sampled at 8 more points of each interval
+        for f in np.linspace(0.0, 1.0, 10)[1:-1]:
+            peak = np.maximum(peak, np.abs(path.derivative(lo + f * (hi - lo), 1)))
+    out = np.empty((len(grid), c.shape[2]))
+    out[0], out[-1] = peak[0], peak[-1]
+    out[1:-1] = np.maximum(peak[:-1], peak[1:])
+    return out
 
 
 _PATH_CLASS: list = []
@@ -357,4 +445,14 @@ def compose(path: Trajectory, ss: ArrayLike, vs: ArrayLike, ts: ArrayLike, us: A
     return Trajectory(ts, out, name="time-optimal")
 
 
-__all__ = ["time_optimal", "compose", "peak_ratios", "load_toppra", "BatchDynamics", "Infeasible", "MARGIN"]
+__all__ = [
+    "time_optimal",
+    "compose",
+    "peak_ratios",
+    "load_toppra",
+    "BatchDynamics",
+    "batch_dynamics",
+    "limit_ratios",
+    "Infeasible",
+    "MARGIN",
+]
