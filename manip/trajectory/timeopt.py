@@ -48,14 +48,24 @@ def _toppra():
 
 
 def load_toppra() -> float:
-    """Import toppra now, once per process: the seconds it took (about 1 s: toppra imports
-    matplotlib's pyplot), 0.0 when it was loaded before. Callers that time a retiming load it first,
-    so that the one-time import is reported apart from the retiming's own time."""
-    if _toppra.cache_info().currsize:
+    """Import toppra now, once per process, and load the compiled passes (:mod:`._topp_kernel`:
+    numba's compilation, or its on-disk cache): the seconds it took (about 1 s: toppra imports
+    matplotlib's pyplot), 0.0 when both were loaded before. Callers that time a retiming load it
+    first, so that the one-time costs are reported apart from the retiming's own time."""
+    if _toppra.cache_info().currsize and (_WARM or not COMPILED):
         return 0.0
     t0 = time.perf_counter()
     _toppra()
+    if COMPILED and not _WARM:
+        from ._topp_kernel import topp
+
+        one = np.zeros((1, 2))
+        topp(np.ones(1), one, one, np.ones((1, 2)), np.zeros(2), np.ones(2))
+        _WARM.append(True)
     return time.perf_counter() - t0
+
+
+_WARM: list = []  # the compiled passes were loaded (load_toppra)
 
 
 def _as_path(path, n: int) -> Trajectory:
@@ -142,7 +152,11 @@ def time_optimal(
     scale = dict.fromkeys(limits, 1.0 - MARGIN)
     dynamics = batch_dynamics(robot) if torque else None  # one batched RNEA for every solve and check
     for _ in range(4):  # verified against the true limits; one exceeded is tightened by its overshoot
-        result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()}, dynamics)
+        scaled = {k: v * scale[k] for k, v in limits.items()}
+        if COMPILED:
+            result = _solve_compiled(traj, grid, scaled, dynamics)
+        else:
+            result = _solve(ta, robot, geometric, grid, scaled, dynamics)
         over = peak_ratios(robot, result, limits, dynamics)
         if all(r <= 1.0 - _ROOM for r in over.values()):
             return _remember(result, limits, over)
@@ -152,6 +166,9 @@ def time_optimal(
     return _slowed(robot, result, limits, dynamics)
 
 
+#: solve toppra's problem with its algorithm compiled (:mod:`._topp_kernel`; False: toppra's own
+#: Python loop and seidel solver, the same grid and constraints)
+COMPILED = True
 #: the limits toppra is given are the true ones scaled by (1 - MARGIN): its gridpoints bound the
 #: motion, the ConstAccel pieces between them overshoot by up to ~2e-4 (velocity) and ~1e-4 (torque)
 MARGIN = 5e-4
@@ -234,6 +251,63 @@ def _solve(ta, robot, geometric, grid, limits, dynamics=None) -> Trajectory:
                 )
         raise Infeasible(f"time_optimal: toppra found no parametrization: {data.return_code.value}{where}")
     return compose(geometric._traj, out._ss, out._velocities, out._ts, out._us)
+
+
+def _stage_rows(path: Trajectory, grid: np.ndarray, limits: dict, dynamics) -> tuple[np.ndarray, ...]:
+    """(A, B, G [N x m], XLO, XHI [N + 1]) of :func:`manip.trajectory._topp_kernel.topp` for the path
+    on ``grid``: the velocity bound on x over each interval (:func:`_interval_speed`), and each
+    second-order limit (torque: a = tau(q, 0, q') - g, b = tau(q, q', q'') - g, c = g(q) by RNEA;
+    acceleration: a = q', b = q'', c = 0) as toppra's JointTorqueConstraint and
+    JointAccelerationConstraint give it, interpolated as toppra's Interpolation scheme does (the rows of
+    gridpoint i and those of i + 1 written in (u_i, x_i): a_(i+1) + 2 delta_i b_(i+1), b_(i+1))."""
+    deltas = np.diff(grid)
+    peak = _interval_speed(path, grid)
+    vmax = limits["velocity"][:, 1]
+    with np.errstate(divide="ignore", over="ignore"):
+        x_max = np.min((vmax / peak) ** 2, axis=1)  # inf where no joint moves
+    XHI, XLO = np.minimum(x_max, _X_CAP), np.zeros(len(grid))
+    blocks = []
+    if "torque" in limits or "acceleration" in limits:
+        p, ps, pss = (path.derivative(grid, k) for k in range(3))
+        if "acceleration" in limits:
+            blocks.append((ps, pss, np.zeros_like(p), limits["acceleration"]))
+        if "torque" in limits:
+            zero = np.zeros_like(p)
+            tau = dynamics(np.vstack([p, p, p]), np.vstack([zero, zero, ps]), np.vstack([zero, ps, pss]))
+            c, a, b = tau[: len(p)], tau[len(p) : 2 * len(p)], tau[2 * len(p) :]
+            blocks.append((a - c, b - c, c, limits["torque"]))
+    A, B, G = [], [], []
+    for a, b, c, lim in blocks:
+        for aa, bb, cc in ((a[:-1], b[:-1], c[:-1]), (a[1:] + 2.0 * deltas[:, None] * b[1:], b[1:], c[1:])):
+            A += [aa, -aa]
+            B += [bb, -bb]
+            G += [lim[:, 1] - cc, cc - lim[:, 0]]
+    if not A:
+        empty = np.zeros((len(deltas), 0))
+        return empty, empty, empty, XLO, XHI
+    return np.hstack(A), np.hstack(B), np.hstack(G), XLO, XHI
+
+
+def _solve_compiled(path: Trajectory, grid: np.ndarray, limits: dict, dynamics) -> Trajectory:
+    """:func:`_solve`'s problem solved by :func:`manip.trajectory._topp_kernel.topp` (toppra's algorithm,
+    its per-gridpoint loop compiled), parametrized at constant path acceleration between gridpoints
+    as toppra's ParametrizeConstAccel does; Infeasible where a controllable set is empty."""
+    from ._topp_kernel import topp
+
+    A, B, G, XLO, XHI = _stage_rows(path, grid, limits, dynamics)
+    rows = [np.ascontiguousarray(X, dtype=float) for X in (A, B, G)]
+    xs, stuck = topp(np.diff(grid), *rows, XLO, XHI)
+    if stuck >= 0 or not np.isfinite(xs).all():
+        k = max(int(stuck), 0)
+        raise Infeasible(
+            f"time_optimal: no parametrization under the limits (first uncontrollable gridpoint {k} of "
+            f"{len(grid)}, s = {grid[k]:.4g})"
+        )
+    sd = np.sqrt(np.maximum(xs, 0.0))
+    ds = np.diff(grid)
+    us = 0.5 * np.diff(xs) / ds
+    ts = np.concatenate([[0.0], np.cumsum(2.0 * ds / (sd[:-1] + sd[1:]))])
+    return compose(path, grid, sd, ts, us)
 
 
 def peak_ratios(
@@ -333,10 +407,8 @@ def _constraint_classes(ta) -> tuple[type, type]:
                 # (:func:`_interval_speed`), not only at it: ConstAccel's x is linear in s between two
                 # gridpoints, so the velocity then holds on the whole interval, not only at its ends
                 peak = _interval_speed(path._traj, np.asarray(gridpoints, dtype=float))
-                with np.errstate(divide="ignore"):
-                    x_max = np.min(
-                        np.where(peak > 0, (self.vlim[:, 1] / np.maximum(peak, 1e-300)) ** 2, np.inf), axis=1
-                    )
+                with np.errstate(divide="ignore", over="ignore"):
+                    x_max = np.min((self.vlim[:, 1] / peak) ** 2, axis=1)  # inf where no joint moves
                 xbound = np.column_stack([np.zeros(len(x_max)), np.minimum(x_max, _X_CAP)])
                 return None, None, None, None, None, None, xbound
 
