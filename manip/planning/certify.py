@@ -176,6 +176,21 @@ def speed_bounds(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([breaks[piece] + tau0, breaks[-1:]]), S
 
 
+_SPEEDS: weakref.WeakKeyDictionary[Trajectory, tuple[np.ndarray, np.ndarray]] = weakref.WeakKeyDictionary()
+
+
+def _speed_bounds(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`speed_bounds` of ``traj``, computed once per trajectory (its pieces are read-only) for the
+    several groups of pairs one certificate bounds."""
+    kept = _SPEEDS.get(traj)
+    if kept is None:
+        kept = speed_bounds(traj)
+        for X in kept:
+            X.setflags(write=False)
+        _SPEEDS[traj] = kept
+    return kept
+
+
 def motion_rates(scene: Scene, traj: Trajectory, pairs: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(times [K + 1], w [K]): on each interval of :func:`speed_bounds`, a bound w [m/s] on how fast
     the two geometries of any of the checked pairs ``pairs`` (indices into the geometry model's
@@ -184,7 +199,7 @@ def motion_rates(scene: Scene, traj: Trajectory, pairs: np.ndarray | None = None
     if traj.n != scene.robot.nq:
         raise ValueError(f"certify: a trajectory of {traj.n} joints for a robot of nq = {scene.robot.nq}")
     tables = _tables(scene)
-    times, S = speed_bounds(traj)
+    times, S = _speed_bounds(traj)
     every = tables["pairs"]
     chosen = [every[k] for k in (range(len(every)) if pairs is None else pairs)]
     if not chosen:
@@ -297,7 +312,7 @@ def _hard_pairs(scene: Scene, traj: Trajectory, gaps, pair_clearance) -> tuple[l
     f, index = pair_clearance
     index = np.asarray(index, dtype=int)
     tables = _tables(scene)
-    times, S = speed_bounds(traj)
+    times, S = _speed_bounds(traj)
     a, b = np.array(tables["pairs"])[index].T
     R, moves = tables["R"], tables["moves"]
     P = (R[a] + R[b]) * (moves[a] ^ moves[b])
