@@ -224,11 +224,12 @@ def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -
     info["dense_checks"] += n
     info["certificate"] = None
     if hit is None and certified:
-        pairs = getattr(spheres, "pair_clearance_batch", None)
-        per_pair = None if pairs is None else (pairs, spheres.pair_index)
-        cert = certify(
-            scene, traj, clearance=None if spheres is None else spheres.clearance_batch, pair_clearance=per_pair
-        )
+        clearance, per_pair = None, None
+        if spheres is not None:  # the smallest sphere clearance, and each pair's where the checker has them
+            clearance = spheres.clearance_batch
+            if hasattr(spheres, "pair_clearance_batch"):
+                per_pair = (spheres.pair_clearance_batch, spheres.pair_index)
+        cert = certify(scene, traj, clearance=clearance, pair_clearance=per_pair)
         info["certify_checks"] += cert.checks
         info["certificate"] = cert
         hit = cert.hit

@@ -295,8 +295,8 @@ def _solve_compiled(path: Trajectory, grid: np.ndarray, limits: dict, dynamics) 
     from ._topp_kernel import topp
 
     A, B, G, XLO, XHI = _stage_rows(path, grid, limits, dynamics)
-    rows = [np.ascontiguousarray(X, dtype=float) for X in (A, B, G)]
-    xs, stuck = topp(np.diff(grid), *rows, XLO, XHI)
+    A, B, G = (np.ascontiguousarray(X, dtype=float) for X in (A, B, G))
+    xs, stuck = topp(np.diff(grid), A, B, G, XLO, XHI)
     if stuck >= 0 or not np.isfinite(xs).all():
         k = max(int(stuck), 0)
         raise Infeasible(
