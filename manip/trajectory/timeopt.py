@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import logging
 import time
+import weakref
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -47,14 +48,24 @@ def _toppra():
 
 
 def load_toppra() -> float:
-    """Import toppra now, once per process: the seconds it took (about 1 s: toppra imports
-    matplotlib's pyplot), 0.0 when it was loaded before. Callers that time a retiming load it first,
-    so that the one-time import is reported apart from the retiming's own time."""
-    if _toppra.cache_info().currsize:
+    """Import toppra now, once per process, and load the compiled passes (:mod:`._topp_kernel`:
+    numba's compilation, or its on-disk cache): the seconds it took (about 1 s: toppra imports
+    matplotlib's pyplot), 0.0 when both were loaded before. Callers that time a retiming load it
+    first, so that the one-time costs are reported apart from the retiming's own time."""
+    if _toppra.cache_info().currsize and (_WARM or not COMPILED):
         return 0.0
     t0 = time.perf_counter()
     _toppra()
+    if COMPILED and not _WARM:
+        from ._topp_kernel import topp
+
+        one = np.zeros((1, 2))
+        topp(np.ones(1), one, one, np.ones((1, 2)), np.zeros(2), np.ones(2))
+        _WARM.append(True)
     return time.perf_counter() - t0
+
+
+_WARM: list = []  # the compiled passes were loaded (load_toppra)
 
 
 def _as_path(path, n: int) -> Trajectory:
@@ -139,18 +150,25 @@ def time_optimal(
     geometric = _GeometricPath(traj, ta)
     grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
     scale = dict.fromkeys(limits, 1.0 - MARGIN)
-    dynamics = BatchDynamics(robot) if torque else None  # one batched RNEA for every solve and check
+    dynamics = batch_dynamics(robot) if torque else None  # one batched RNEA for every solve and check
     for _ in range(4):  # verified against the true limits; one exceeded is tightened by its overshoot
-        result = _solve(ta, robot, geometric, grid, {k: v * scale[k] for k, v in limits.items()}, dynamics)
+        scaled = {k: v * scale[k] for k, v in limits.items()}
+        if COMPILED:
+            result = _solve_compiled(traj, grid, scaled, dynamics)
+        else:
+            result = _solve(ta, robot, geometric, grid, scaled, dynamics)
         over = peak_ratios(robot, result, limits, dynamics)
         if all(r <= 1.0 - _ROOM for r in over.values()):
-            return result
+            return _remember(result, limits, over)
         for k, r in over.items():
             if r > 1.0 - _ROOM:
                 scale[k] *= (1.0 - MARGIN) / r
     return _slowed(robot, result, limits, dynamics)
 
 
+#: solve toppra's problem with its algorithm compiled (:mod:`._topp_kernel`; False: toppra's own
+#: Python loop and seidel solver, the same grid and constraints)
+COMPILED = True
 #: the limits toppra is given are the true ones scaled by (1 - MARGIN): its gridpoints bound the
 #: motion, the ConstAccel pieces between them overshoot by up to ~2e-4 (velocity) and ~1e-4 (torque)
 MARGIN = 5e-4
@@ -168,9 +186,36 @@ def _slowed(robot, traj: Trajectory, limits: dict, dynamics=None) -> Trajectory:
         over = peak_ratios(robot, _stretched(traj, k), limits, dynamics)
         worst = max(over.values())
         if worst <= 1.0 - _ROOM:
-            return _stretched(traj, k)
+            return _remember(_stretched(traj, k), limits, over)
         k *= max(worst / (1.0 - 2.0 * _ROOM), 1.0 + 1e-4) ** 0.5
     raise Infeasible(f"time_optimal: the retimed motion stays above its limits (ratios {over}) when slowed")
+
+
+_RATIOS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # _remember: peak_ratios of a result
+
+
+def _remember(traj: Trajectory, limits: dict, over: dict) -> Trajectory:
+    """``traj``, its :func:`peak_ratios` against ``limits`` kept for :func:`limit_ratios` (a
+    Trajectory's pieces are read-only: the ratios stay its own)."""
+    _RATIOS[traj] = ({k: v.tobytes() for k, v in limits.items()}, over)
+    return traj
+
+
+def limit_ratios(robot: Robot, traj: Trajectory, torque: bool = True) -> tuple[float, float]:
+    """(peak |qd| / velocity limit, peak |tau| / effort limit, nan if not ``torque``) of ``traj`` under
+    the robot's own limits, by :func:`peak_ratios` (9 points a piece, both sides of each break): read
+    from :func:`time_optimal`'s own verification of the trajectory it returned when it had these very
+    limits, computed otherwise."""
+    n = robot.nv
+    limits = {"velocity": _limit_vector(None, robot.velocity_limit, n, "velocity_limit")}
+    if torque:
+        limits["torque"] = _limit_vector(None, robot.effort_limit, n, "effort")
+    kept = _RATIOS.get(traj)
+    if kept is not None and all(kept[0].get(k) == v.tobytes() for k, v in limits.items()):
+        over = kept[1]
+    else:
+        over = peak_ratios(robot, traj, limits, batch_dynamics(robot) if torque else None)
+    return over["velocity"], over["torque"] if torque else float("nan")
 
 
 def _stretched(traj: Trajectory, k: float) -> Trajectory:
@@ -206,6 +251,63 @@ def _solve(ta, robot, geometric, grid, limits, dynamics=None) -> Trajectory:
                 )
         raise Infeasible(f"time_optimal: toppra found no parametrization: {data.return_code.value}{where}")
     return compose(geometric._traj, out._ss, out._velocities, out._ts, out._us)
+
+
+def _stage_rows(path: Trajectory, grid: np.ndarray, limits: dict, dynamics) -> tuple[np.ndarray, ...]:
+    """(A, B, G [N x m], XLO, XHI [N + 1]) of :func:`manip.trajectory._topp_kernel.topp` for the path
+    on ``grid``: the velocity bound on x over each interval (:func:`_interval_speed`), and each
+    second-order limit (torque: a = tau(q, 0, q') - g, b = tau(q, q', q'') - g, c = g(q) by RNEA;
+    acceleration: a = q', b = q'', c = 0) as toppra's JointTorqueConstraint and
+    JointAccelerationConstraint give it, interpolated as toppra's Interpolation scheme does (the rows of
+    gridpoint i and those of i + 1 written in (u_i, x_i): a_(i+1) + 2 delta_i b_(i+1), b_(i+1))."""
+    deltas = np.diff(grid)
+    peak = _interval_speed(path, grid)
+    vmax = limits["velocity"][:, 1]
+    with np.errstate(divide="ignore", over="ignore"):
+        x_max = np.min((vmax / peak) ** 2, axis=1)  # inf where no joint moves
+    XHI, XLO = np.minimum(x_max, _X_CAP), np.zeros(len(grid))
+    blocks = []
+    if "torque" in limits or "acceleration" in limits:
+        p, ps, pss = (path.derivative(grid, k) for k in range(3))
+        if "acceleration" in limits:
+            blocks.append((ps, pss, np.zeros_like(p), limits["acceleration"]))
+        if "torque" in limits:
+            zero = np.zeros_like(p)
+            tau = dynamics(np.vstack([p, p, p]), np.vstack([zero, zero, ps]), np.vstack([zero, ps, pss]))
+            c, a, b = tau[: len(p)], tau[len(p) : 2 * len(p)], tau[2 * len(p) :]
+            blocks.append((a - c, b - c, c, limits["torque"]))
+    A, B, G = [], [], []
+    for a, b, c, lim in blocks:
+        for aa, bb, cc in ((a[:-1], b[:-1], c[:-1]), (a[1:] + 2.0 * deltas[:, None] * b[1:], b[1:], c[1:])):
+            A += [aa, -aa]
+            B += [bb, -bb]
+            G += [lim[:, 1] - cc, cc - lim[:, 0]]
+    if not A:
+        empty = np.zeros((len(deltas), 0))
+        return empty, empty, empty, XLO, XHI
+    return np.hstack(A), np.hstack(B), np.hstack(G), XLO, XHI
+
+
+def _solve_compiled(path: Trajectory, grid: np.ndarray, limits: dict, dynamics) -> Trajectory:
+    """:func:`_solve`'s problem solved by :func:`manip.trajectory._topp_kernel.topp` (toppra's algorithm,
+    its per-gridpoint loop compiled), parametrized at constant path acceleration between gridpoints
+    as toppra's ParametrizeConstAccel does; Infeasible where a controllable set is empty."""
+    from ._topp_kernel import topp
+
+    A, B, G, XLO, XHI = _stage_rows(path, grid, limits, dynamics)
+    A, B, G = (np.ascontiguousarray(X, dtype=float) for X in (A, B, G))
+    xs, stuck = topp(np.diff(grid), A, B, G, XLO, XHI)
+    if stuck >= 0 or not np.isfinite(xs).all():
+        k = max(int(stuck), 0)
+        raise Infeasible(
+            f"time_optimal: no parametrization under the limits (first uncontrollable gridpoint {k} of "
+            f"{len(grid)}, s = {grid[k]:.4g})"
+        )
+    sd = np.sqrt(np.maximum(xs, 0.0))
+    ds = np.diff(grid)
+    us = 0.5 * np.diff(xs) / ds
+    ts = np.concatenate([[0.0], np.cumsum(2.0 * ds / (sd[:-1] + sd[1:]))])
+    return compose(path, grid, sd, ts, us)
 
 
 def peak_ratios(
@@ -248,6 +350,27 @@ class BatchDynamics:
         return np.array([rnea(q, v, a) for q, v, a in zip(Q, QD, QDD)]).reshape(n, nv)
 
 
+_DYNAMICS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # batch_dynamics, per robot
+
+
+def batch_dynamics(robot: Robot) -> BatchDynamics:
+    """The robot's :class:`BatchDynamics`, kept between calls (its model pool costs about 1 ms to
+    build) while the robot's model keeps its dynamic parameters (inertias, armature, gravity: an
+    identified or perturbed model edited in place gets a new one)."""
+    model = robot.model
+    key = (
+        id(model),
+        np.concatenate(
+            [np.ravel([I.toDynamicParameters() for I in model.inertias]), model.armature, model.gravity.linear]
+        ).tobytes(),
+    )
+    kept = _DYNAMICS.get(robot)
+    if kept is None or kept[0] != key:
+        kept = (key, BatchDynamics(robot))
+        _DYNAMICS[robot] = kept
+    return kept[1]
+
+
 def _piece_points(traj: Trajectory, fractions: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(q, qd, qdd) [K F x n] at the ``fractions`` [F] of each of the K pieces, from the piece's own
     polynomial (so a fraction of 1 is the value just before the next break, not after it)."""
@@ -279,6 +402,16 @@ def _constraint_classes(ta) -> tuple[type, type]:
                 ta.constraint.LinearConstraint.__init__(self)
                 self.vlim, self.dof, self._format_string = np.array(vlim, dtype=float), len(vlim), ""
 
+            def compute_constraint_params(self, path, gridpoints):
+                # x = sd^2 <= vlim^2 / q'(s)^2 with |q'| the largest on the intervals next to each gridpoint
+                # (:func:`_interval_speed`), not only at it: ConstAccel's x is linear in s between two
+                # gridpoints, so the velocity then holds on the whole interval, not only at its ends
+                peak = _interval_speed(path._traj, np.asarray(gridpoints, dtype=float))
+                with np.errstate(divide="ignore", over="ignore"):
+                    x_max = np.min((self.vlim[:, 1] / peak) ** 2, axis=1)  # inf where no joint moves
+                xbound = np.column_stack([np.zeros(len(x_max)), np.minimum(x_max, _X_CAP)])
+                return None, None, None, None, None, None, xbound
+
         class Torque(ta.constraint.JointTorqueConstraint):
             def __init__(self, tau_lim, dynamics, scheme):
                 ta.constraint.LinearConstraint.__init__(self)
@@ -299,6 +432,33 @@ def _constraint_classes(ta) -> tuple[type, type]:
 
         _CONSTRAINT_CLASSES.extend([Velocity, Torque])
     return _CONSTRAINT_CLASSES[0], _CONSTRAINT_CLASSES[1]
+
+
+_X_CAP = 1e16  # toppra's own bound on sd^2 where no joint moves (its _create_velocity_constraint)
+
+
+def _interval_speed(path: Trajectory, grid: np.ndarray) -> np.ndarray:
+    """[N x n]: at each gridpoint s_i (sorted, the path's breakpoints among them) the largest |q'_j(s)|
+    over [s_(i-1), s_(i+1)]: on each interval q' is one quadratic of a cubic path's piece, largest at
+    an end or at its vertex (evaluated there when inside), exactly."""
+    c, b = path.coeffs, path.breaks
+    lo, hi = grid[:-1], grid[1:]
+    k = np.clip(np.searchsorted(b, 0.5 * (lo + hi), side="right") - 1, 0, len(c) - 1)
+    ends = np.abs(path.derivative(grid, 1))
+    peak = np.maximum(ends[:-1], ends[1:])  # [N - 1 x n] per interval
+    if c.shape[1] == 4:  # q' quadratic (a cubic piece): its vertex, tau* = -c2 / (3 c3) in the piece's time
+        c1, c2, c3 = c[k, 1, :], c[k, 2, :], c[k, 3, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tau = np.where(c3 != 0, -c2 / (3.0 * c3), 0.0)
+        t = np.clip(b[k][:, None] + tau, lo[:, None], hi[:, None]) - b[k][:, None]
+        peak = np.maximum(peak, np.abs(c1 + 2.0 * c2 * t + 3.0 * c3 * t * t))
+    else:  # another degree (not _as_path's): sampled at 8 more points of each interval
+        for f in np.linspace(0.0, 1.0, 10)[1:-1]:
+            peak = np.maximum(peak, np.abs(path.derivative(lo + f * (hi - lo), 1)))
+    out = np.empty((len(grid), c.shape[2]))
+    out[0], out[-1] = peak[0], peak[-1]
+    out[1:-1] = np.maximum(peak[:-1], peak[1:])
+    return out
 
 
 _PATH_CLASS: list = []
@@ -357,4 +517,14 @@ def compose(path: Trajectory, ss: ArrayLike, vs: ArrayLike, ts: ArrayLike, us: A
     return Trajectory(ts, out, name="time-optimal")
 
 
-__all__ = ["time_optimal", "compose", "peak_ratios", "load_toppra", "BatchDynamics", "Infeasible", "MARGIN"]
+__all__ = [
+    "time_optimal",
+    "compose",
+    "peak_ratios",
+    "load_toppra",
+    "BatchDynamics",
+    "batch_dynamics",
+    "limit_ratios",
+    "Infeasible",
+    "MARGIN",
+]
