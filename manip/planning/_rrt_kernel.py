@@ -98,8 +98,9 @@ def _nearest(nodes, t, n, x) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _extend(world, work, joints, nodes, parent, sizes, t, x, step, counters):
-    """(_TRAPPED / _ADVANCED / _REACHED, the new node's index or -1): tree t grown a step towards x."""
+def _extend(world, fine, work, joints, nodes, parent, sizes, t, x, step, counters):
+    """(_TRAPPED / _ADVANCED / _REACHED, the new node's index or -1): tree t grown a step towards x
+    (the motion from a root, the start or a goal, checked on ``fine``: see :func:`rrt_connect`)."""
     n = sizes[t]
     near = _nearest(nodes, t, n, x)
     k = x.shape[0]
@@ -112,7 +113,10 @@ def _extend(world, work, joints, nodes, parent, sizes, t, x, step, counters):
     for j in range(k):
         nodes[t, n, j] = x[j] if reached else nodes[t, near, j] + f * (x[j] - nodes[t, near, j])
     new = nodes[t, n]
-    if not _free(new, work, joints, world, counters) or not _motion(nodes[t, near], new, work, joints, world, counters):
+    edge_world = fine if parent[t, near] < 0 else world
+    if not _free(new, work, joints, world, counters) or not _motion(
+        nodes[t, near], new, work, joints, edge_world, counters
+    ):
         return _TRAPPED, -1
     parent[t, n] = near
     sizes[t] = n + 1
@@ -121,12 +125,14 @@ def _extend(world, work, joints, nodes, parent, sizes, t, x, step, counters):
 
 @njit(cache=True, nogil=True)
 def rrt_connect(
-    world, qfull, joints, lo, hi, step, nodes, parent, sizes, rng, counters, max_checks, iterations, reserve
+    world, fine, qfull, joints, lo, hi, step, nodes, parent, sizes, rng, counters, max_checks, iterations, reserve
 ):  # noqa: E501
     """Run up to ``iterations`` RRTConnect iterations on the state given (see the module doc).
 
     Args:
-        world: the sphere checker's arrays.  qfull [nq]: the configuration whose other joints stay.
+        world: the sphere checker's arrays.  fine: the same with a smaller edge inflation (``delta``),
+            for the motions from a root: a start or goal closer to an obstacle than ``world.delta``
+            leaves it only on motions whose spheres grow less than that clearance.  qfull [nq]: the configuration whose other joints stay.
         joints [k] int64: the planned joints.  lo, hi [k]: the box sampled.  step: the extension [rad or m].
         nodes [2, cap, k], parent [2, cap] int64, sizes [2] int64: the trees (roots set by the caller).
         rng [1] uint64: the random state.  counters [N_COUNTERS] int64: checks, iterations, status,
@@ -155,14 +161,14 @@ def rrt_connect(
         counters[TREE] = b
         for j in range(k):
             x[j] = lo[j] + uniform(rng) * (hi[j] - lo[j])
-        status, i_new = _extend(world, work, joints, nodes, parent, sizes, a, x, step, counters)
+        status, i_new = _extend(world, fine, work, joints, nodes, parent, sizes, a, x, step, counters)
         if status == _TRAPPED:
             continue
         target = nodes[a, i_new].copy()
         status = _ADVANCED
         i_b = -1
         while status == _ADVANCED and sizes[b] < cap:
-            status, i_b = _extend(world, work, joints, nodes, parent, sizes, b, target, step, counters)
+            status, i_b = _extend(world, fine, work, joints, nodes, parent, sizes, b, target, step, counters)
         if status == _REACHED:
             counters[LINK0] = i_new if a == 0 else i_b
             counters[LINK1] = i_b if a == 0 else i_new
@@ -200,16 +206,27 @@ def path_of(nodes, parent, link0, link1):
 
 
 @njit(cache=True, nogil=True)
-def _reduce(world, work, joints, W, counters):
+def _edge(world, fine, work, joints, W, i, j, pa, pb, counters) -> bool:
+    """The motion pa -> pb between points of segments i and j of the polyline W is free: checked on
+    ``fine`` where it touches the first or the last segment (next to the start or a goal)."""
+    near_end = i == 0 or j >= W.shape[0] - 2
+    return _motion(pa, pb, work, joints, fine if near_end else world, counters)
+
+
+@njit(cache=True, nogil=True)
+def _reduce(world, fine, work, joints, W, counters, limit):
     """Greedy vertex reduction: from each kept vertex, the farthest later vertex a free motion reaches
-    (the next one, whose segment is free, otherwise). Returns the kept waypoints."""
+    (the next one otherwise: its segment is already certified, not checked again); no check once
+    counters[CHECKS] reaches ``limit`` (the vertices left kept). Returns the kept waypoints."""
     m = W.shape[0]
     keep = np.empty(m, dtype=np.int64)
     keep[0] = 0
     n, i = 1, 0
     while i < m - 1:
         j = m - 1
-        while j > i + 1 and not _motion(W[i], W[j], work, joints, world, counters):
+        while j > i + 1 and (
+            counters[CHECKS] >= limit or not _edge(world, fine, work, joints, W, i, j - 1, W[i], W[j], counters)
+        ):
             j -= 1
         keep[n] = j
         n += 1
@@ -218,6 +235,42 @@ def _reduce(world, work, joints, W, counters):
     for r in range(n):
         out[r] = W[keep[r]]
     return out
+
+
+@njit(cache=True, nogil=True)
+def _length(W) -> float:
+    total = 0.0
+    for r in range(1, W.shape[0]):
+        total += np.sqrt(((W[r] - W[r - 1]) ** 2).sum())
+    return total
+
+
+@njit(cache=True, nogil=True)
+def _cut_corners(world, fine, work, joints, W, rng, counters, limit):
+    """One round of corner cuts: at each interior vertex i (in order), a point pa on the segment
+    before it and pb on the one after, at random fractions of them from the vertex, joined by a free
+    motion in place of the corner (P[i - 1] -> pa and pb -> P[i + 1] are parts of certified
+    segments); the corner kept when the motion is not free. Local, so short and often free."""
+    m, k = W.shape
+    out = np.empty((2 * m, k))
+    out[0] = W[0]
+    n = 1
+    pa, pb = np.empty(k), np.empty(k)
+    for i in range(1, m - 1):
+        u, v = uniform(rng), uniform(rng)
+        prev = out[n - 1]  # the corner cut at i - 1 may have moved the segment's start onto it
+        for j in range(k):
+            pa[j] = W[i, j] + u * (prev[j] - W[i, j])
+            pb[j] = W[i, j] + v * (W[i + 1, j] - W[i, j])
+        if counters[CHECKS] < limit and _edge(world, fine, work, joints, W, i - 1, i, pa, pb, counters):
+            out[n] = pa
+            out[n + 1] = pb
+            n += 2
+        else:
+            out[n] = W[i]
+            n += 1
+    out[n] = W[m - 1]
+    return _dedupe(out[: n + 1])
 
 
 @njit(cache=True, nogil=True)
@@ -243,12 +296,12 @@ def _cumulative(W):
 
 
 @njit(cache=True, nogil=True)
-def _random_shortcut(world, work, joints, W, rng, counters):
+def _random_shortcut(world, fine, work, joints, W, rng, counters, limit):
     """One random shortcut: two points at random arc lengths, joined by a free motion if they are on
     different segments (the path between replaced); W itself when the motion is not free."""
     m, k = W.shape
     cum = _cumulative(W)
-    if m < 3 or cum[-1] <= 0.0:
+    if m < 3 or cum[-1] <= 0.0 or counters[CHECKS] >= limit:
         return W
     s1, s2 = uniform(rng) * cum[-1], uniform(rng) * cum[-1]
     if s1 > s2:
@@ -257,26 +310,38 @@ def _random_shortcut(world, work, joints, W, rng, counters):
     ia, ib = _point_at(W, cum, s1, pa), _point_at(W, cum, s2, pb)
     if ib <= ia:  # on one segment: nothing to cut
         return W
-    if not _motion(pa, pb, work, joints, world, counters):
+    if not _edge(world, fine, work, joints, W, ia, ib, pa, pb, counters):
         return W
     out = np.empty((ia + 1 + 2 + (m - ib - 1), k))
     out[: ia + 1] = W[: ia + 1]
     out[ia + 1] = pa
     out[ia + 2] = pb
     out[ia + 3 :] = W[ib + 1 :]
-    return out
+    return _dedupe(out)
 
 
 @njit(cache=True, nogil=True)
-def shortcut(world, qfull, joints, W, attempts, rng, counters):
-    """The polyline W [m, k] shortened (see the module doc): ``attempts`` random shortcuts between two
-    greedy reductions. Every segment of the result is certified free (checked by ``motion_free``, or a
-    part of a segment that was)."""
+def shortcut(world, fine, qfull, joints, W, budget, rng, counters, rounds, gain, randoms):
+    """The polyline W [m, k] shortened (see the module doc) within ``budget`` checks: the greedy
+    reduction, then rounds of corner cuts (``randoms`` random shortcuts each, then the reduction
+    again) until a round shortens the path by less than the fraction ``gain`` or ``rounds`` ran.
+    Every segment of the result is certified free (checked by ``motion_free``, or a part of a segment
+    that was)."""
     work = (qfull.copy(), qfull.copy(), new_scratch(world))
-    P = _reduce(world, work, joints, W, counters)
-    for _ in range(attempts):
-        P = _random_shortcut(world, work, joints, P, rng, counters)
-    return _reduce(world, work, joints, _dedupe(P), counters)
+    limit = counters[CHECKS] + budget
+    P = _reduce(world, fine, work, joints, _dedupe(W), counters, limit)
+    length = _length(P)
+    for _ in range(rounds):
+        if counters[CHECKS] >= limit or P.shape[0] < 3:
+            break
+        for _ in range(randoms):
+            P = _random_shortcut(world, fine, work, joints, P, rng, counters, limit)
+        P = _cut_corners(world, fine, work, joints, P, rng, counters, limit)
+        P = _reduce(world, fine, work, joints, P, counters, limit)
+        before, length = length, _length(P)
+        if length > (1.0 - gain) * before:
+            break
+    return P
 
 
 @njit(cache=True, nogil=True)

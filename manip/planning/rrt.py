@@ -17,8 +17,11 @@ import time
 import numpy as np
 
 RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
-SHORTCUTS = 40  #: random shortcut attempts of the simplification (fixed work: a seed gives one path; on a
-#: benchmark problem 0 / 10 / 40 / 200 attempts gave 21.1 / 19.1 / 17.7 / 14.3 rad for +0 / 1.4k / 2.2k / 6.1k checks)
+SIMPLIFY_CHECKS = 1500  #: the simplification's budget in configurations checked (a seed gives one path)
+ROUNDS = 8  #: at most this many rounds of shortcuts (random ones, corner cuts, the greedy reduction)
+RANDOMS = 2  #: random shortcuts per round (between any two points; the corner cuts are local)
+GAIN = 0.01  #: the simplification stops after a round that shortens the path by less than this fraction
+FINE_FLOOR = 2e-4  #: [m] the smallest edge inflation of the motions from a start or goal near an obstacle
 _FIRST_CHUNK, _LAST_CHUNK = 8, 512  # iterations per kernel call: doubled from the first up to the last
 _CAPACITY = 1024  # nodes per tree at first (doubled when full)
 
@@ -63,6 +66,7 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     nodes[1, : len(goals)] = goals
     sizes = np.array([1, len(goals)], dtype=np.int64)
     rng = np.array([np.uint64(int(seed) % 2**64)], dtype=np.uint64)
+    fine = fine_world(world, qfull, joints, goals)
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
     budget = np.iinfo(np.int64).max if max_checks is None else int(max_checks)
     deadline = math.inf if time_limit is None else float(time_limit)
@@ -70,7 +74,7 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < deadline:  # the clock read before each chunk, the first included
         trees = (nodes, parent, sizes)
-        status = rrt_connect(world, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
+        status = rrt_connect(world, fine, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
         if status == FULL:
             nodes, parent = _grown(nodes, parent)
         elif status != RUNNING:
@@ -82,8 +86,24 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     t0 = time.perf_counter()
     W, _root = path_of(nodes, parent, counters[LINK0], counters[LINK1])
     if simplify:
-        W = shortcut(world, qfull, joints, W, SHORTCUTS, rng, counters)
+        W = shortcut(world, fine, qfull, joints, W, SIMPLIFY_CHECKS, rng, counters, ROUNDS, GAIN, RANDOMS)
     return "exact", W, search_s, time.perf_counter() - t0, int(counters[CHECKS])
+
+
+def fine_world(world, qfull, joints, goals):
+    """``world`` with its edge inflation (``delta``) at most half the sphere clearance of the start
+    and of the goals [g x k] (at least :data:`FINE_FLOOR`): the search and the simplification check
+    the motions from those ends on it. The bound of the kernel grows every sphere by up to delta on
+    a motion, so from a start 3 mm from the wall no motion of the default 1 cm would be certified
+    (three of the benchmark's 40 problems); ``world`` itself when the ends are clear."""
+    from ..collision._sphere_kernel import clearance_batch
+
+    Q = np.repeat(qfull[None, :], len(goals) + 1, axis=0)
+    Q[1:, joints] = goals
+    gap = np.empty(len(Q))
+    clearance_batch(Q, world, gap)
+    delta = min(world.delta, max(FINE_FLOOR, 0.5 * (float(gap.min()) - world.threshold)))
+    return world if delta >= world.delta else world._replace(delta=delta)
 
 
 def warm(world, qfull, joints) -> float:
@@ -102,9 +122,9 @@ def warm(world, qfull, joints) -> float:
     nodes[0, 0] = nodes[1, 0] = x
     sizes, rng = np.array([1, 1], dtype=np.int64), np.zeros(1, dtype=np.uint64)
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
-    rrt_connect(world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
+    rrt_connect(world, world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
     path_of(nodes, parent, 0, 0)
-    shortcut(world, qfull, joints, np.stack([x, x]), 0, rng, counters)
+    shortcut(world, world, qfull, joints, np.stack([x, x]), 0, rng, counters, 0, GAIN, 0)
     _WARM.add(key)
     return time.perf_counter() - t0
 
