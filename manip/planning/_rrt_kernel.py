@@ -16,10 +16,17 @@ the search can run in chunks of iterations with the clock read in Python between
 clock): the chunks do not change the search, which depends on the seed alone (a splitmix64 stream,
 not numba's global generator), and a check budget ends it at the first iteration past it.
 
-Shortcutting (:func:`shortcut`): greedy vertex reduction (from each vertex, the farthest later vertex
-that a free motion reaches), then random shortcuts between two points of the path (the motion between
-them kept when free: the new segment is checked, the rest of the path was), then the greedy pass
-again. Every segment of the result was certified free by ``motion_free``.
+Shortcutting (:func:`shortcut`), within a budget of configurations checked: greedy vertex reduction
+(from each vertex, the farthest later vertex that a free motion reaches; a segment of the path is never
+checked again), then rounds of a few random shortcuts between two points of the path and local corner
+cuts (a point on each segment next to a vertex, joined in its place), each round ending with the greedy
+pass, until a round shortens the path by less than a given fraction. A shortcut's new segment is
+checked, the rest of the path was. Every segment of the result was certified free by ``motion_free``.
+
+Ends near an obstacle: the bound grows every sphere by up to ``world.delta`` on a motion, so a start or
+goal whose sphere clearance is below that would never be left. The motions from a root of a tree, and
+the simplification's motions on the first or last segment, are checked on ``fine``: the same world at
+a smaller delta (as exact, more configurations per motion).
 
 numba compiles the kernels on their first call (a few seconds) and caches the machine code on disk.
 The cache of this file does not see a change of :mod:`manip.collision._sphere_kernel` alone (numba
@@ -132,7 +139,8 @@ def rrt_connect(
     Args:
         world: the sphere checker's arrays.  fine: the same with a smaller edge inflation (``delta``),
             for the motions from a root: a start or goal closer to an obstacle than ``world.delta``
-            leaves it only on motions whose spheres grow less than that clearance.  qfull [nq]: the configuration whose other joints stay.
+            leaves it only on motions whose spheres grow less than that clearance.
+        qfull [nq]: the configuration whose other joints stay.
         joints [k] int64: the planned joints.  lo, hi [k]: the box sampled.  step: the extension [rad or m].
         nodes [2, cap, k], parent [2, cap] int64, sizes [2] int64: the trees (roots set by the caller).
         rng [1] uint64: the random state.  counters [N_COUNTERS] int64: checks, iterations, status,

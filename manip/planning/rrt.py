@@ -17,7 +17,7 @@ import time
 import numpy as np
 
 RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
-SIMPLIFY_CHECKS = 1500  #: the simplification's budget in configurations checked (a seed gives one path)
+SIMPLIFY_CHECKS = 1000  #: the simplification's budget in configurations checked (a seed gives one path)
 ROUNDS = 8  #: at most this many rounds of shortcuts (random ones, corner cuts, the greedy reduction)
 RANDOMS = 2  #: random shortcuts per round (between any two points; the corner cuts are local)
 GAIN = 0.01  #: the simplification stops after a round that shortens the path by less than this fraction
@@ -106,6 +106,18 @@ def fine_world(world, qfull, joints, goals):
     return world if delta >= world.delta else world._replace(delta=delta)
 
 
+def fine_motion_free(world, qa, qb, gap: float) -> bool:
+    """The motion qa -> qb [nq each] is free at every configuration between on the spheres, checked
+    at an edge inflation of at most half ``gap`` [m] (qa's sphere clearance over the threshold; at
+    least :data:`FINE_FLOOR`): a motion from a configuration that close to an obstacle."""
+    from ..collision._sphere_kernel import motion_count, new_scratch
+
+    delta = min(world.delta, max(FINE_FLOOR, 0.5 * float(gap)))
+    fine = world if delta >= world.delta else world._replace(delta=delta)
+    qa, qb = np.ascontiguousarray(qa, dtype=float), np.ascontiguousarray(qb, dtype=float)
+    return bool(motion_count(qa, qb, fine, new_scratch(fine))[0])
+
+
 def warm(world, qfull, joints) -> float:
     """Compile (or load from numba's disk cache) the kernels for this ``world``'s array types, once per
     process and layout: the seconds it took (0.0 when done before), kept out of the search's times."""
@@ -140,4 +152,4 @@ def _grown(nodes, parent):
     return bigger, up
 
 
-__all__ = ["solve", "warm"]
+__all__ = ["fine_motion_free", "fine_world", "solve", "warm"]
