@@ -156,15 +156,18 @@ def plan(
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
     joints = _planned_joints(robot, frame, q_start, free)
+    t_ends = time.perf_counter()  # leaving ends the spheres do not clear: counted in the search's time
     spheres, (q_from, searched, ends), run.fields["checker_reason"] = _on_spheres(
         scene, spheres, q_start, free, joints, checker_reason
     )
+    ends_s = time.perf_counter() - t_ends
     run.fields["checker"] = "meshes" if spheres is None else "spheres"
     run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
     found, W, (search_s, simplify_s), run.compiled = _search(
         robot, scene, q_from, searched, joints, res, planner, (limit, budget), seed, simplify, spheres
     )
     W = _with_ends(W, q_start, q_from, searched, ends, joints)
+    search_s += ends_s
     run.fields.update(time_s=search_s + simplify_s, search_s=search_s, simplify_s=simplify_s, joints=tuple(joints))
     if W is None:
         return run.result(PlanStatus.SEARCH_FAILED, f"{_budget_words(limit, budget)}: {planner} found {found}")
