@@ -103,7 +103,7 @@ def fine_world(world, qfull, joints, goals):
     gap = np.empty(len(Q))
     clearance_batch(Q, world, gap)
     delta = min(world.delta, max(FINE_FLOOR, 0.5 * (float(gap.min()) - world.threshold)))
-    return world if delta >= world.delta else world._replace(delta=delta)
+    return world if delta >= world.delta else _with_delta(world, delta)
 
 
 def fine_motion_free(world, qa, qb, gap: float) -> bool:
@@ -113,9 +113,16 @@ def fine_motion_free(world, qa, qb, gap: float) -> bool:
     from ..collision._sphere_kernel import motion_count, new_scratch
 
     delta = min(world.delta, max(FINE_FLOOR, 0.5 * float(gap)))
-    fine = world if delta >= world.delta else world._replace(delta=delta)
+    fine = world if delta >= world.delta else _with_delta(world, delta)
     qa, qb = np.ascontiguousarray(qa, dtype=float), np.ascontiguousarray(qb, dtype=float)
     return bool(motion_count(qa, qb, fine, new_scratch(fine))[0])
+
+
+def _with_delta(world, delta: float):
+    """``world`` (the kernel's NamedTuple) with its edge inflation ``delta`` replaced (same types: no
+    recompilation)."""
+    cls = type(world)
+    return cls(**{f: delta if f == "delta" else getattr(world, f) for f in cls.__annotations__})
 
 
 def warm(world, qfull, joints) -> float:
