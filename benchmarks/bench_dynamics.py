@@ -23,13 +23,32 @@ from manip import Robot, sim
 N = 10000
 
 
+def bare_friction(robot):
+    """tau_f(v) as a user computes it from the model's numbers, without manip's validation: the same
+    float arithmetic as manip's (G^2 B v + |G| Tc(sign v)), so that the raw rows of the friction calls
+    time Pinocchio plus that arithmetic, not Pinocchio plus a validated manip call."""
+    b = robot.viscous_friction
+    one = np.ones(robot.nv)
+    terms = list(zip(b.tolist(), (robot.friction(one) - b).tolist(), (robot.friction(-one) + b).tolist()))
+    return lambda v: np.array(
+        [g * x + (p if x > 0.0 else (n if x < 0.0 else 0.0)) for x, (g, p, n) in zip(v.tolist(), terms)]
+    )
+
+
+def aba_derivatives_with_friction(m, d, q, v, tau, friction, viscous):
+    """The raw call with the motor friction: ABA's derivatives at tau - tau_f(v), and d qdd/d v less
+    M^-1 diag(G^2 B)."""
+    dq, dv, minv = pin.computeABADerivatives(m, d, q, v, tau - friction(v))
+    return dq, dv - minv * viscous, minv
+
+
 def calls(robot):
     m, d = robot.model, robot.data
     rng = np.random.default_rng(0)
     q, v, a = robot.random_q(rng), rng.uniform(-1, 1, robot.nv), rng.uniform(-1, 1, robot.nv)
     fid = robot.frame_id(None)
     lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    viscous = np.diag(robot.viscous_friction)
+    viscous, b, friction = np.diag(robot.viscous_friction), robot.viscous_friction, bare_friction(robot)
     return (
         q,
         v,
@@ -65,12 +84,12 @@ def calls(robot):
                 (
                     "inverse_dynamics + friction",
                     lambda: robot.inverse_dynamics(q, v, a),
-                    lambda: pin.rnea(m, d, q, v, a) + robot.friction(v),
+                    lambda: pin.rnea(m, d, q, v, a) + friction(v),
                 ),
                 (
                     "forward_dynamics + friction",
                     lambda: robot.forward_dynamics(q, v, a),
-                    lambda: pin.aba(m, d, q, v, a - robot.friction(v)),
+                    lambda: pin.aba(m, d, q, v, a - friction(v)),
                 ),
                 (  # raw: the bare call and the viscous G^2 B added to dtau/dv's diagonal
                     "inverse_dynamics_derivatives + friction",
@@ -80,7 +99,7 @@ def calls(robot):
                 (
                     "forward_dynamics_derivatives + friction",
                     lambda: robot.forward_dynamics_derivatives(q, v, a),
-                    lambda: pin.computeABADerivatives(m, d, q, v, a - robot.friction(v)),
+                    lambda: aba_derivatives_with_friction(m, d, q, v, a, friction, b),
                 ),
             ]
             if robot.has_friction

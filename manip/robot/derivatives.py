@@ -19,13 +19,19 @@ finite difference across v = 0 sees the jump instead).
 Derivatives with respect to q are taken in the tangent space (nv columns: the configuration moved
 as ``pin.integrate(model, q, dq)``), which is dq itself for revolute and prismatic joints.
 
-Inputs are checked as in :mod:`.dynamics`: Pinocchio is called at once, the result is tested for
-finiteness on d/dq, which every entry of q reaches and where an overflow shows (one entry of it,
-found per model as in :mod:`.sentinels`, for RNEA's; a sum for ABA's), and on the sums of v and a
-(tau), as the derivatives need not depend on every entry of those (the acceleration of a joint nothing hangs
-from changes no derivative); anything Pinocchio refuses, or a non-finite test, takes the validating
-path (a ShapeError naming the argument). The results are new arrays (Pinocchio's are views of its
-Data, overwritten by the next call).
+Inputs are checked as in :mod:`.dynamics`: Pinocchio is called at once and its result tested for
+finiteness, and anything Pinocchio refuses, or a non-finite test, takes the validating path (a
+ShapeError naming the argument). The test, chosen per model at the first call by probing every
+input entry with NaN, +inf and -inf at rest and in motion (:mod:`.sentinels`, ~1 ms): on an arm of
+rotations, RNEA's is one entry of d tau/d q that every input entry reaches and where an overflow
+shows (its sentinel); otherwise, and for ABA (whose accelerations flow the other way: an overflow
+need not reach any one entry), it is ``vdot(d/dq, M)`` (``M^-1`` for ABA), one BLAS call that is
+non-finite whenever any entry of either matrix is (0 * inf is NaN; a finite product that overflows
+merely sends finite input down the validating path); and where some input entry reaches neither
+matrix (a joint of a tree nothing hangs from, at rest: baxter's head), the sums of q, v and a (tau)
+as well. The results are new arrays (Pinocchio's are views of its Data, overwritten by the next call):
+three ``copy()`` calls, cheaper than one buffer for the three (``np.array`` or ``np.concatenate`` of
+them, then views, costs 1.3-2x more).
 """
 
 from __future__ import annotations
@@ -44,7 +50,8 @@ from ..errors import ShapeError
 from . import sentinels as _sentinels
 from .dynamics import FAST_PATH_ERRORS
 
-_isfinite, _sum, _ndarray, _as_array = math.isfinite, sum, np.ndarray, _checks.as_float_array
+_isfinite, _sum, _vdot, _copy = math.isfinite, sum, np.vdot, np.ndarray.copy
+_ndarray, _as_array = np.ndarray, _checks.as_float_array
 _rnea_d, _aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
 _new = tuple.__new__
 
@@ -106,15 +113,30 @@ class RobotDerivatives:
         return self._viscous.copy()
 
     @cached_property
-    def _k_rnea_dq(self) -> int | None:
-        """The sentinel entry of d tau/d q (:func:`.sentinels.sentinel`), found at the first call (~1 ms)."""
-        m, d, nv = self._model, self._data, self._model.nv
+    def _probe_states(self) -> list[list[np.ndarray]]:
+        """The states the fast tests are probed at (:mod:`.sentinels`): one at rest, two in motion."""
+        m, nv = self._model, self._model.nv
         rng = np.random.default_rng(0)
-        states = [
-            [pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, nv)), rng.uniform(-1, 1, nv), rng.uniform(-1, 1, nv)]
-            for _ in range(2)
-        ]
-        return _sentinels.sentinel(lambda q, v, a: _rnea_d(m, d, q, v, a)[0], states)
+        q = [pin.integrate(m, pin.neutral(m), rng.uniform(-1, 1, nv)) for _ in range(3)]
+        rest = [q[0], np.zeros(nv), np.zeros(nv)]
+        return [rest] + [[x, rng.uniform(-1, 1, nv), rng.uniform(-1, 1, nv)] for x in q[1:]]
+
+    @cached_property
+    def _rnea_test(self) -> tuple[int | None, bool]:
+        """RNEA's fast test, found at the first call (~1 ms): (the sentinel entry of d tau/d q where one
+        stands for every entry of the inputs and M cannot overflow, else None: d tau/d q and M tested
+        whole; whether q, v and a must be summed too, as some entry of them reaches neither)."""
+        m, d, states = self._model, self._data, self._probe_states
+        k = _sentinels.sentinel(lambda q, v, a: _rnea_d(m, d, q, v, a)[0], states)
+        whole = lambda q, v, a: np.array((_rnea_d(m, d, q, v, a)[0::2]))  # noqa: E731
+        return (k if not self._m_check else None), k is None and not _sentinels.reaches(whole, states)
+
+    @cached_property
+    def _aba_inputs(self) -> bool:
+        """Whether ABA's fast test must sum q, v and tau besides d qdd/d q and M^-1 (some entry of them
+        reaches neither)."""
+        m, d = self._model, self._data
+        return not _sentinels.reaches(lambda q, v, t: np.array(_aba_d(m, d, q, v, t)[0::2]), self._probe_states)
 
     @cached_property
     def _viscous_matrix(self) -> np.ndarray:
@@ -146,25 +168,24 @@ class RobotDerivatives:
         fric = friction and self._has_friction
         try:
             # On an arm of rotations (M bounded, see mass_matrix_can_overflow): one entry of d tau/d q
-            # that every input entry reaches (its sentinel, as RNEA's tau[0]: a NaN or inf in q, v or a
-            # makes it non-finite, and so does an overflow, whose terms, v^2 and a, all add up into the
-            # root's row). Where a joint translates, the whole of d tau/d q is summed, and M's diagonal
-            # (as in mass_matrix): a huge v overflows other entries of a prismatic arm's first. Checked
-            # entry by entry and on random huge inputs (tests/robot/test_dynamics_derivatives.py)
-            # the sums of v and a too: the derivatives need not depend on every entry of v and a (at rest
-            # a NaN in the velocity of a joint nothing hangs from, baxter's head, reaches d tau/d v alone;
-            # its acceleration reaches nothing). A v so large that d tau/d v (linear in v) overflows has
-            # overflowed d tau/d q (quadratic in v) first
+            # that every input entry reaches, at rest and in motion (its sentinel, as RNEA's tau[0]: a
+            # NaN or inf in q, v or a makes it non-finite, and so does an overflow, whose terms, v^2 and
+            # a, all add up into the root's row). Where a joint translates, d tau/d q and M whole (one
+            # vdot): a huge v overflows other entries of a prismatic arm's first; and the inputs' sums
+            # where some entry of them reaches neither (module doc). A v so large that d tau/d v (linear
+            # in v) overflows has overflowed d tau/d q (quadratic in v) first. Checked entry by entry and
+            # on random huge inputs (tests/robot/test_dynamics_derivatives.py)
+            k, inputs = self._rnea_test  # before the call: its first reading probes Pinocchio's data
             dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
-            if self._m_check:
-                s = _sum(dq.ravel().tolist()) + _sum(M.diagonal().tolist())
-            else:
-                k = self._k_rnea_dq
-                s = dq.item(k) if k is not None else _sum(dq.ravel().tolist())
-            s += _sum(v.tolist()) + _sum(a.tolist())  # type: ignore[union-attr]
+            if k is not None:
+                s = dq.item(k)  # every entry of q, v and a reaches it, at rest and in motion
+            else:  # non-finite if any entry of d tau/d q or M is (module doc)
+                s = _vdot(dq, M)
+                if inputs:
+                    s += _sum(q.tolist()) + _sum(v.tolist()) + _sum(a.tolist())  # type: ignore[union-attr]
             if _isfinite(s) and q.ndim + v.ndim + a.ndim == 3:  # type: ignore[union-attr]
                 return _new(  # a NamedTuple built as a tuple: its generated __new__ costs 0.7 us more
-                    InverseDynamicsDerivatives, (dq.copy(), dv + self._viscous_matrix if fric else dv.copy(), M.copy())
+                    InverseDynamicsDerivatives, (_copy(dq), dv + self._viscous_matrix if fric else _copy(dv), _copy(M))
                 )
         except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
@@ -203,16 +224,17 @@ class RobotDerivatives:
         if type(q) is not _ndarray or type(v) is not _ndarray or type(tau) is not _ndarray:  # lists: fast too
             q, v, tau = map(_as_array, (q, v, tau))
         try:
-            # d qdd/d q, which q, v and tau all reach, summed whole (ABA's accelerations flow the other
-            # way from RNEA's forces: an overflow need not reach any one entry), and M^-1's diagonal where
-            # M may overflow
+            # d qdd/d q and M^-1 whole, in one vdot (ABA's accelerations flow the other way from RNEA's
+            # forces: an overflow need not reach any one entry), and the inputs' sums where some entry
+            # of them reaches neither (module doc)
+            inputs = self._aba_inputs  # before the call: its first reading probes Pinocchio's data
             dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
-            s = _sum(dq.ravel().tolist()) + _sum(v.tolist()) + _sum(tau.tolist())  # type: ignore[union-attr]
-            if self._m_check:
-                s += _sum(Mi.diagonal().tolist())
+            s = _vdot(dq, Mi)  # non-finite if any entry of d qdd/d q or M^-1 is (module doc)
+            if inputs:
+                s += _sum(q.tolist()) + _sum(v.tolist()) + _sum(tau.tolist())  # type: ignore[union-attr]
             if _isfinite(s) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
                 return _new(
-                    ForwardDynamicsDerivatives, (dq.copy(), dv - Mi * self._viscous if fric else dv.copy(), Mi.copy())
+                    ForwardDynamicsDerivatives, (_copy(dq), dv - Mi * self._viscous if fric else _copy(dv), _copy(Mi))
                 )
         except FAST_PATH_ERRORS:
             pass

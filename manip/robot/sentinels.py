@@ -26,9 +26,34 @@ def sentinel(call, states: list[list[np.ndarray]]) -> int | None:
     assumption. A bad entry on which ``call`` raises needs no sentinel: the fast path falls back then.
     """
     reach = None
+    for hit in _hits(call, states):
+        if hit is None:
+            return None
+        reach = hit if reach is None else reach & hit
+        if not reach.any():
+            return None
+    return None if reach is None else int(np.flatnonzero(reach)[0])
+
+
+def reaches(call, states: list[list[np.ndarray]]) -> bool:
+    """True when a NaN, +inf or -inf in any single entry of the inputs makes some entry of
+    ``call(*inputs)``'s result non-finite, at every one of ``states`` (as :func:`sentinel`, whose entry
+    need not be the same one): a fast path that tests its whole result exactly then needs no test of
+    its inputs. False when some input entry reaches nothing (a tree's joint nothing hangs from, at rest)."""
+    for hit in _hits(call, states):
+        if hit is None or not hit.any():
+            return False
+    return True
+
+
+def _hits(call, states: list[list[np.ndarray]]):
+    """For each state and each bad value of each input entry, the mask of the result's non-finite
+    entries (flat); None first when the result at a state itself is not finite. An entry on which
+    ``call`` raises is skipped: the fast path falls back then."""
     for inputs in states:
         if not np.isfinite(np.asarray(call(*inputs), dtype=float)).all():
-            return None
+            yield None
+            return
         for p, x in enumerate(inputs):
             for i in range(x.size):
                 for bad in (np.nan, np.inf, -np.inf):
@@ -39,10 +64,7 @@ def sentinel(call, states: list[list[np.ndarray]]) -> int | None:
                         hit = ~np.isfinite(np.asarray(call(*args), dtype=float).ravel())
                     except FAST_PATH_ERRORS:  # a call that refuses the entry as the fast path would: safe
                         continue
-                    reach = hit if reach is None else reach & hit
-                    if not reach.any():
-                        return None
-    return None if reach is None else int(np.flatnonzero(reach)[0])
+                    yield hit
 
 
 def find(model: pin.Model, data: pin.Data, ee: int) -> dict[str, int | None]:
