@@ -180,7 +180,7 @@ class RobotDerivatives:
             if k is not None:
                 s = dq.item(k)  # every entry of q, v and a reaches it, at rest and in motion
             else:  # non-finite if any entry of d tau/d q or M is (module doc)
-                s = _vdot(dq, M)
+                s = _vdot(dq, M.T)  # M.T: C-ordered as dq (Pinocchio's M is Fortran-ordered, which vdot would copy)
                 if inputs:
                     s += _sum(q.tolist()) + _sum(v.tolist()) + _sum(a.tolist())  # type: ignore[union-attr]
             if _isfinite(s) and q.ndim + v.ndim + a.ndim == 3:  # type: ignore[union-attr]
