@@ -85,7 +85,7 @@ def configuration(robot, values, deg: bool, pose: str | None, argument: str = "q
     """q from --pose NAME or from joint values (degrees for revolute joints with --deg); values outside
     the joint limits are said on stderr (:func:`outside_limits`; the caller refuses them if it must)."""
     if pose is not None:
-        poses = robot.table.configurations if robot.table is not None else {}
+        poses = robot.named_poses  # a DH table's configurations and the SRDF's group states
         if pose not in poses:
             named = f"one of the named poses: {', '.join(poses)}" if poses else f"a named pose ({robot.name} has none)"
             raise ArgumentError(argument="--pose", value=pose, expected=named)

@@ -53,6 +53,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help="search budget in collision checks: the same --seed then gives the same plan under any load",
     )
     p.add_argument("--seed", type=int, default=0, help="OMPL's seed (default 0)")
+    p.add_argument(
+        "--group", default=None, help="plan the joints of this SRDF group only (the Panda's arm), the others stay at the start"
+    )
     p.add_argument("--out", default="out", metavar="DIR", help="where to write plan.html and plan.json")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.set_defaults(run=run)
@@ -156,6 +159,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         time_limit=args.time_limit,
         seed=args.seed,
         max_checks=args.max_checks,
+        group=args.group,
     )
     print(
         f"{robot.name} among {len(scene.obstacles)} obstacles ({', '.join(scene.obstacles) or 'none'}), "

@@ -88,6 +88,7 @@ def plan(
     simplify: bool = True,
     max_checks: int | None = None,
     checker: str = "spheres",
+    group: str | None = None,
 ) -> PlanResult:
     """A collision-free motion from ``start`` to ``goal`` (see the module doc).
 
@@ -119,6 +120,9 @@ def plan(
             meshes at ``resolution``). Where the spheres cannot express the robot or the scene,
             the meshes are used and ``result.checker_reason`` says why. Start and goal refusals,
             the polyline's final word and the retimed trajectory's certificate are coal's either way.
+        group: an SRDF planning group (:attr:`~manip.robot.Robot.groups`, the Panda's ``"arm"``): its
+            joints are planned, the others stay at their start values (a goal configuration's values
+            of them are not used; a goal pose's IK solutions move the group's joints only).
 
     Returns:
         PlanResult; ``success`` as stated there, ``status`` the :class:`~manip.planning.PlanStatus` of
@@ -144,7 +148,8 @@ def plan(
     budget = None if max_checks is None else _checks.integer(max_checks, "max_checks", 1, MAX_CHECKS)
     if limit is None and budget is None:
         limit = DEFAULT_TIME_LIMIT
-    goals, note = _goal_states(robot, scene, goal, q_start, frame)
+    gidx = _group_indices(robot, group)
+    goals, note = _goal_states(robot, scene, goal, q_start, frame, gidx)
     spheres, checker_reason = _sphere_checker(scene, checker)
     run = _Run(scene, spheres, planner=planner, goals_tried=len(goals), checker="meshes", checker_reason=checker_reason)
     refused = _check_start(robot, scene, q_start)
@@ -154,7 +159,7 @@ def plan(
     if not free:
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
-    joints = _planned_joints(robot, frame, q_start, free)
+    joints = _planned_joints(robot, frame, q_start, free, gidx)
     spheres, searched, run.fields["checker_reason"] = _on_spheres(spheres, q_start, free, checker_reason)
     run.fields["checker"] = "meshes" if spheres is None else "spheres"
     run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
@@ -232,12 +237,30 @@ def _validate(robot, scene, start, planner, time_limit, resolution, checker) -> 
     return res, limit, _checks.array(start, (robot.nq,), "start")
 
 
-def _goal_states(robot, scene, goal, q_start, frame) -> tuple[list[np.ndarray], str]:
+def _goal_states(robot, scene, goal, q_start, frame, gidx=None) -> tuple[list[np.ndarray], str]:
     """(goal configurations, what they are in words): the configuration given, or a pose's IK
     solutions (an empty list when none reaches it)."""
     if np.ndim(goal) == 1:
-        return [_checks.array(goal, (robot.nq,), "goal")], "the goal configuration"
-    return _pose_goals(robot, scene, checked_pose(goal, "goal"), q_start, frame)  # refused here, by name
+        g = _checks.array(goal, (robot.nq,), "goal")
+        if gidx is not None:  # the group's joints from the goal, the others kept at the start's
+            kept = q_start.copy()
+            kept[gidx] = g[gidx]
+            g = kept
+        return [g], "the goal configuration"
+    return _pose_goals(robot, scene, checked_pose(goal, "goal"), q_start, frame, gidx)  # refused here, by name
+
+
+def _group_indices(robot, group: str | None) -> np.ndarray | None:
+    """The indices in q of an SRDF group's joints (``plan``'s ``group``), or None without one."""
+    if group is None:
+        return None
+    groups = robot.groups
+    if not isinstance(group, str) or group not in groups:
+        raise OptionError("group", group, groups) if groups else ArgumentError(
+            argument="group", value=group, expected=f"an SRDF planning group ({robot.name} has none)"
+        )
+    model = robot.model
+    return np.array(sorted(model.joints[model.getJointId(j)].idx_q for j in groups[group]), dtype=int)
 
 
 def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:
@@ -258,17 +281,22 @@ def _outside(robot, q) -> str:
 
 
 def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
-    """(the goals inside the limits and collision-free, ``note`` with the collisions of the others)."""
-    free = []
+    """(the goals inside the limits and collision-free, ``note`` with why the others are not: the
+    first outside the limits, the colliding pairs of all, each pair once)."""
+    free, outside, pairs, hits = [], "", {}, 0
     for g in goals:
         if not robot.within_limits(g):
-            note = f"{note} outside the joint limits: {_outside(robot, g)}"
+            outside = outside or f" outside the joint limits: {_outside(robot, g)}"
             continue
         if scene.in_collision(g):
-            note = f"{note} in collision: {_pairs(scene.collisions(g))}"
+            hits += 1
+            pairs.update(dict.fromkeys(scene.collisions(g)))
             continue
         free.append(g)
-    return free, note
+    if hits:
+        every = "" if len(goals) == 1 else (", every one" if hits == len(goals) else f", {hits} of them")
+        note = f"{note}{every} in collision: {_pairs(pairs)}"
+    return free, note + ("," if hits and outside else "") + outside
 
 
 def _sphere_checker(scene, checker: str):
@@ -426,9 +454,12 @@ def _pairs(pairs) -> str:
     return ", ".join(f"{a} and {b}" if b else a for a, b in pairs) or "?"
 
 
-def _planned_joints(robot, frame, q_start, goals) -> np.ndarray:
-    """Indices in q of the chain to ``frame`` and of every joint some goal moves (1-DoF joints only)."""
+def _planned_joints(robot, frame, q_start, goals, gidx=None) -> np.ndarray:
+    """Indices in q of the chain to ``frame`` and of every joint some goal moves (1-DoF joints only);
+    with a group (``gidx``), the group's joints."""
     model = robot.model
+    if gidx is not None:  # the goals move the group's joints alone (_goal_states)
+        return gidx
     chain = set(robot.chain_joint_ids(frame))
     idx = set()
     for jid in range(1, model.njoints):
@@ -445,7 +476,7 @@ def _planned_joints(robot, frame, q_start, goals) -> np.ndarray:
     return np.array(sorted(idx), dtype=int)
 
 
-def _pose_goals(robot, scene, T, q_start, frame) -> tuple[list[np.ndarray], str]:
+def _pose_goals(robot, scene, T, q_start, frame, gidx=None) -> tuple[list[np.ndarray], str]:
     """Goal configurations for a pose: every closed-form branch (DH robots that have one) and
     numerical solutions from several seeds, the unplanned joints at their start values."""
     candidates = []
@@ -467,16 +498,20 @@ def _pose_goals(robot, scene, T, q_start, frame) -> tuple[list[np.ndarray], str]
         )
         if r.success:
             candidates.append(r.q)
+    reached = "the goal pose's"
+    if not candidates:  # reachable, but every solution collides? (ik.solve then has no success)
+        candidates = [r.q for r in (ik.solve(robot, T, frame=frame, seed=s, restarts=10) for s in range(2)) if r.success]
+        reached = "the goal pose is reachable (ik.solve), but every IK solution found collides: its"
     if not candidates:
         return [], "the goal pose: no IK solution (unreachable)"
-    chain = _planned_joints(robot, frame, q_start, [])
+    chain = gidx if gidx is not None else _planned_joints(robot, frame, q_start, [])
     goals: list[np.ndarray] = []
     for q in candidates:
         g = q_start.copy()
         g[chain] = q[chain]
         if not any(np.abs(g - h).max() < 1e-6 for h in goals):
             goals.append(g)
-    return goals, f"the goal pose's {len(goals)} IK solutions"
+    return goals, f"{reached} {len(goals)} IK solutions"
 
 
 __all__ = ["plan", "PlanResult", "PlanStatus", "planners", "dense_check", "acceleration_limits"]

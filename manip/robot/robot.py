@@ -37,6 +37,7 @@ from .derivatives import RobotDerivatives
 from .describe import robot_text
 from .dynamics import FAST_PATH_ERRORS, RobotDynamics, mass_matrix_can_overflow, motor_terms
 from .sampling import random_configurations
+from .srdf import read_groups, state_configuration
 
 _isfinite, _fsum, _ndarray, _as_array = math.isfinite, math.fsum, np.ndarray, _checks.as_float_array
 _fkin, _place, _frame_jacobian = pin.forwardKinematics, pin.updateFramePlacement, pin.computeFrameJacobian
@@ -356,6 +357,44 @@ class Robot(RobotDynamics, RobotDerivatives):
         outside = bounded & ((q < lo) | (q > hi))
         q[outside] = 0.5 * (lo[outside] + hi[outside])
         return q
+
+    @property
+    def named_poses(self) -> dict[str, np.ndarray]:
+        """The robot's named configurations {name: q [nq]} (new arrays): a DH table's
+        ``configurations`` (the Puma's qz, qr, ...) and the SRDF's group states (the Panda's
+        ``default``), a state of a group filling the joints outside it from :meth:`home`; an SRDF
+        state of the same name as a table's replaces it. Not :meth:`poses`, which are frame poses.
+        FileError: an SRDF state naming an unknown group or joint, or a value outside the limits."""
+        out = {}
+        if self.table is not None:
+            out = {k: np.array(v, dtype=float) for k, v in self.table.configurations.items()}
+        if self.srdf is not None:
+            home = self.home()
+            for name, (_, values) in self._srdf_groups.states.items():
+                out[name] = state_configuration(self._model, home, values)
+        return out
+
+    def named_pose(self, name: str) -> np.ndarray:
+        """The named configuration ``name`` [nq] (:attr:`named_poses`); ArgumentError naming the others."""
+        poses = self.named_poses
+        if name not in poses:
+            named = f"one of the named poses: {', '.join(poses)}" if poses else f"a named pose ({self.name} has none)"
+            raise ArgumentError(argument="name", value=name, expected=named)
+        return poses[name]
+
+    @property
+    def groups(self) -> dict[str, list[str]]:
+        """The SRDF's planning groups {name: [joint names]} (1-coordinate joints, in the model's
+        order; {} without an SRDF): ``plan(..., group=name)`` plans those joints."""
+        return {} if self.srdf is None else {k: list(v) for k, v in self._srdf_groups.groups.items()}
+
+    @property
+    def _srdf_groups(self):
+        cached = self.__dict__.get("_srdf_cache")
+        if cached is None or cached[0] != self.srdf:
+            cached = (self.srdf, read_groups(str(self.srdf), self._model))
+            self.__dict__["_srdf_cache"] = cached
+        return cached[1]
 
     def random_q(self, rng: np.random.Generator | int | None = None, n: int | None = None) -> np.ndarray:
         """Random valid configuration(s): [nq], or [n, nq] when n is given.
