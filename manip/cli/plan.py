@@ -21,7 +21,7 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "plan",
         help="plan a collision-free motion among obstacles (OMPL), retime it, write the page and JSON",
-        description="Plan from --start to --goal (joint values, or a named pose of a DH robot) or to "
+        description="Plan from --start to --goal (joint values, or a named pose: a DH configuration, an SRDF group state) or to "
         "--goal-pose (x y z roll pitch yaw of the end effector) among the obstacles of a scene file; "
         "the retimed trajectory is re-checked densely and certified free between its samples before it is "
         "called a success. Exit status: 0 "
@@ -54,7 +54,9 @@ def add_parser(sub) -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=int, default=0, help="OMPL's seed (default 0)")
     p.add_argument(
-        "--group", default=None, help="plan the joints of this SRDF group only (the Panda's arm), the others stay at the start"
+        "--group",
+        default=None,
+        help="plan the joints of this SRDF group only (the Panda's arm), the others stay at the start",
     )
     p.add_argument("--out", default="out", metavar="DIR", help="where to write plan.html and plan.json")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")

@@ -155,7 +155,7 @@ def plan(
     refused = _check_start(robot, scene, q_start)
     if refused is not None:
         return run.result(*refused, checks=0)
-    free, note = _free_goals(robot, scene, goals, note)
+    free, note = _free_goals(robot, scene, goals, note, pose=np.ndim(goal) != 1)
     if not free:
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
@@ -256,8 +256,12 @@ def _group_indices(robot, group: str | None) -> np.ndarray | None:
         return None
     groups = robot.groups
     if not isinstance(group, str) or group not in groups:
-        raise OptionError("group", group, groups) if groups else ArgumentError(
-            argument="group", value=group, expected=f"an SRDF planning group ({robot.name} has none)"
+        raise (
+            OptionError("group", group, groups)
+            if groups
+            else ArgumentError(
+                argument="group", value=group, expected=f"an SRDF planning group ({robot.name} has none)"
+            )
         )
     model = robot.model
     return np.array(sorted(model.joints[model.getJointId(j)].idx_q for j in groups[group]), dtype=int)
@@ -280,9 +284,10 @@ def _outside(robot, q) -> str:
     return f"joint {joint!r} q[{k}] = {q[k]:.6g} not in [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]"
 
 
-def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
+def _free_goals(robot, scene, goals, note: str, pose: bool = False) -> tuple[list[np.ndarray], str]:
     """(the goals inside the limits and collision-free, ``note`` with why the others are not: the
-    first outside the limits, the colliding pairs of all, each pair once)."""
+    first outside the limits, the colliding pairs of all, each pair once; for a goal pose whose every
+    IK solution collides, that said in so many words)."""
     free, outside, pairs, hits = [], "", {}, 0
     for g in goals:
         if not robot.within_limits(g):
@@ -293,7 +298,9 @@ def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
             pairs.update(dict.fromkeys(scene.collisions(g)))
             continue
         free.append(g)
-    if hits:
+    if hits and pose and hits == len(goals):
+        note = f"{note}: every IK solution found collides: {_pairs(pairs)}"
+    elif hits:
         every = "" if len(goals) == 1 else (", every one" if hits == len(goals) else f", {hits} of them")
         note = f"{note}{every} in collision: {_pairs(pairs)}"
     return free, note + ("," if hits and outside else "") + outside
@@ -498,10 +505,10 @@ def _pose_goals(robot, scene, T, q_start, frame, gidx=None) -> tuple[list[np.nda
         )
         if r.success:
             candidates.append(r.q)
-    reached = "the goal pose's"
-    if not candidates:  # reachable, but every solution collides? (ik.solve then has no success)
-        candidates = [r.q for r in (ik.solve(robot, T, frame=frame, seed=s, restarts=10) for s in range(2)) if r.success]
-        reached = "the goal pose is reachable (ik.solve), but every IK solution found collides: its"
+    if not candidates:  # reachable where every solution collides? (ik.solve with the scene: no success)
+        candidates = [
+            r.q for r in (ik.solve(robot, T, frame=frame, seed=s, restarts=10) for s in range(2)) if r.success
+        ]
     if not candidates:
         return [], "the goal pose: no IK solution (unreachable)"
     chain = gidx if gidx is not None else _planned_joints(robot, frame, q_start, [])
@@ -511,7 +518,7 @@ def _pose_goals(robot, scene, T, q_start, frame, gidx=None) -> tuple[list[np.nda
         g[chain] = q[chain]
         if not any(np.abs(g - h).max() < 1e-6 for h in goals):
             goals.append(g)
-    return goals, f"{reached} {len(goals)} IK solutions"
+    return goals, f"the goal pose's {len(goals)} IK solution" + ("s" if len(goals) > 1 else "")
 
 
 __all__ = ["plan", "PlanResult", "PlanStatus", "planners", "dense_check", "acceleration_limits"]

@@ -128,7 +128,7 @@ class RobotDerivatives:
         whole; whether q, v and a must be summed too, as some entry of them reaches neither)."""
         m, d, states = self._model, self._data, self._probe_states
         k = _sentinels.sentinel(lambda q, v, a: _rnea_d(m, d, q, v, a)[0], states)
-        whole = lambda q, v, a: np.array((_rnea_d(m, d, q, v, a)[0::2]))  # noqa: E731
+        whole = lambda q, v, a: np.array(_rnea_d(m, d, q, v, a)[0::2])  # noqa: E731
         return (k if not self._m_check else None), k is None and not _sentinels.reaches(whole, states)
 
     @cached_property

@@ -104,7 +104,9 @@ def _value(path, model, state, el) -> float:
         raise FileError(f"{where}: value = {text!r}: expected a finite value of a 1-coordinate joint", path=path)
     lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
     if not lo - LIMIT_SLACK <= x <= hi + LIMIT_SLACK:
-        raise FileError(f"{where}: value = {x:g}: expected a value within the joint's limits [{lo:g}, {hi:g}]", path=path)
+        raise FileError(
+            f"{where}: value = {x:g}: expected a value within the joint's limits [{lo:g}, {hi:g}]", path=path
+        )
     return x
 
 

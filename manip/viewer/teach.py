@@ -88,7 +88,8 @@ def kinematics(robot, visual_model, node_name, frames: dict, labels: dict, obsta
         )
     ee = model.frames[robot.frame_id()]
     poses = {  # a DH table's configurations and the SRDF's group states (Robot.named_poses)
-        k: [value(model.joints[j], np.asarray(v)) for j in range(1, model.njoints)] for k, v in robot.named_poses.items()
+        k: [value(model.joints[j], np.asarray(v)) for j in range(1, model.njoints)]
+        for k, v in robot.named_poses.items()
     }
     # "near a singularity": manipulability below 1e-3 of its median over random configurations
     sample = robot.random_q(np.random.default_rng(0), 200)

@@ -60,15 +60,14 @@ def test_a_start_in_collision_names_the_pairs(puma):
 
 def test_a_spent_budget_is_a_search_failure(puma):
     scene = Scene(puma)
-    wall = np.eye(4)
-    wall[:3, 3] = [0.55, 0.0, 0.3]
-    scene.add_box("wall", [0.05, 1.2, 0.8], wall)
     start, goal = np.array([-0.9, -0.5, 0.3, 0, 0.2, 0]), np.array([0.9, -0.5, 0.3, 0, 0.2, 0])
+    _box_at(scene, "post", puma.fk(0.5 * (start + goal)), size=0.2)  # on the straight path's middle
     assert not scene.in_collision(start) and not scene.in_collision(goal) and not scene.path_free(start, goal)
     res = plan(puma, scene, start, goal, max_checks=1)
     assert res.status is PlanStatus.SEARCH_FAILED and "check" in res.reason, res.reason
 
 
+@pytest.mark.slow  # the Panda and the compiled search's first use in the process (minutes under load)
 def test_a_group_plans_its_joints_alone():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MimicWarning)

@@ -23,7 +23,9 @@ def panda():
 
 def _srdf_states(path):
     root = ET.parse(path).getroot()
-    return {s.get("name"): {j.get("name"): float(j.get("value")) for j in s.iter("joint")} for s in root.iter("group_state")}
+    return {
+        s.get("name"): {j.get("name"): float(j.get("value")) for j in s.iter("joint")} for s in root.iter("group_state")
+    }
 
 
 def test_the_pandas_group_states_are_named_poses_the_rest_from_home(panda):
@@ -86,17 +88,29 @@ def test_chains_links_and_nested_groups(panda, tmp_path):
 @pytest.mark.parametrize(
     "state, words",
     [
-        ('<group_state name="s" group="arm"><joint name="nope" value="0"/></group_state>', ["'s'", "'nope'", "not a joint"]),
-        ('<group_state name="s" group="arm"><joint name="panda_joint4" value="0.5"/></group_state>', ["'s'", "'panda_joint4'", "limits"]),
-        ('<group_state name="s" group="arm"><joint name="panda_joint1" value="x"/></group_state>', ["'s'", "'panda_joint1'", "number"]),
-        ('<group_state name="s" group="arm"><joint name="panda_joint1" value="nan"/></group_state>', ["'s'", "'panda_joint1'", "finite"]),
+        (
+            '<group_state name="s" group="arm"><joint name="nope" value="0"/></group_state>',
+            ["'s'", "'nope'", "not a joint"],
+        ),
+        (
+            '<group_state name="s" group="arm"><joint name="panda_joint4" value="0.5"/></group_state>',
+            ["'s'", "'panda_joint4'", "limits"],
+        ),
+        (
+            '<group_state name="s" group="arm"><joint name="panda_joint1" value="x"/></group_state>',
+            ["'s'", "'panda_joint1'", "number"],
+        ),
+        (
+            '<group_state name="s" group="arm"><joint name="panda_joint1" value="nan"/></group_state>',
+            ["'s'", "'panda_joint1'", "finite"],
+        ),
         ('<group_state name="s" group="legs"><joint name="panda_joint1" value="0"/></group_state>', ["'s'", "'legs'"]),
     ],
 )
 def test_a_bad_state_is_a_file_error_naming_it(panda, tmp_path, state, words):
     robot = _with_srdf(panda, tmp_path, f'<group name="arm">{ARM}</group>' + state)
     with pytest.raises(FileError) as info:
-        robot.named_poses
+        _ = robot.named_poses
     for w in words:
         assert w in str(info.value)
 
