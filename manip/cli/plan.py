@@ -21,7 +21,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "plan",
         help="plan a collision-free motion among obstacles (OMPL), retime it, write the page and JSON",
-        description="Plan from --start to --goal (joint values, or a named pose: a DH configuration, an SRDF group state) or to "
+        description="Plan from --start to --goal (joint values, or a named pose: a DH configuration, an SRDF "
+        "group state) or to "
         "--goal-pose (x y z roll pitch yaw of the end effector) among the obstacles of a scene file; "
         "the retimed trajectory is re-checked densely and certified free between its samples before it is "
         "called a success. Exit status: 0 "
