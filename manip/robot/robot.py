@@ -390,10 +390,10 @@ class Robot(RobotDynamics, RobotDerivatives):
 
     @property
     def _srdf_groups(self):
-        cached = self.__dict__.get("_srdf_cache")
+        cached = getattr(self, "_srdf_cache", None)  # read once per SRDF path
         if cached is None or cached[0] != self.srdf:
             cached = (self.srdf, read_groups(str(self.srdf), self._model))
-            self.__dict__["_srdf_cache"] = cached
+            self._srdf_cache = cached
         return cached[1]
 
     def random_q(self, rng: np.random.Generator | int | None = None, n: int | None = None) -> np.ndarray:
