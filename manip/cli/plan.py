@@ -21,7 +21,8 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p = sub.add_parser(
         "plan",
         help="plan a collision-free motion among obstacles (OMPL), retime it, write the page and JSON",
-        description="Plan from --start to --goal (joint values, or a named pose of a DH robot) or to "
+        description="Plan from --start to --goal (joint values, or a named pose: a DH configuration, an SRDF "
+        "group state) or to "
         "--goal-pose (x y z roll pitch yaw of the end effector) among the obstacles of a scene file; "
         "the retimed trajectory is re-checked densely and certified free between its samples before it is "
         "called a success. Exit status: 0 "
@@ -58,6 +59,11 @@ def add_parser(sub) -> argparse.ArgumentParser:
         help="search budget in collision checks: the same --seed then gives the same plan under any load",
     )
     p.add_argument("--seed", type=int, default=0, help="OMPL's seed (default 0)")
+    p.add_argument(
+        "--group",
+        default=None,
+        help="plan the joints of this SRDF group only (the Panda's arm), the others stay at the start",
+    )
     p.add_argument("--out", default="out", metavar="DIR", help="where to write plan.html and plan.json")
     p.add_argument("--force", action="store_true", help="overwrite existing outputs")
     p.set_defaults(run=run)
@@ -170,6 +176,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         seed=args.seed,
         max_checks=args.max_checks,
         constraints=_constraints(args.scene),
+        group=args.group,
     )
     held = "".join(f", holding {a.name} ({a.obstacle.kind} on {a.link})" for a in scene.attached.values())
     print(

@@ -93,6 +93,7 @@ def plan(
     max_checks: int | None = None,
     checker: str = "spheres",
     constraints: Sequence[Any] | None = None,
+    group: str | None = None,
 ) -> PlanResult:
     """A collision-free motion from ``start`` to ``goal`` (see the module doc).
 
@@ -127,6 +128,9 @@ def plan(
         constraints: path constraints (:mod:`manip.planning.constraints`: an axis within a cone, an
             origin inside a box) that every instant of the trajectory keeps: the search is then the
             projection planner there, and the retimed trajectory is certified inside them too.
+        group: an SRDF planning group (:attr:`~manip.robot.Robot.groups`, the Panda's ``"arm"``): its
+            joints are planned, the others stay at their start values (a goal configuration's values
+            of them are not used; a goal pose's IK solutions move the group's joints only).
 
     Returns:
         PlanResult; ``success`` as stated there, ``status`` the :class:`~manip.planning.PlanStatus` of
@@ -153,21 +157,22 @@ def plan(
     budget = None if max_checks is None else _checks.integer(max_checks, "max_checks", 1, MAX_CHECKS)
     if limit is None and budget is None:
         limit = DEFAULT_TIME_LIMIT
-    goals, note = _goal_states(robot, scene, goal, q_start, frame)
+    gidx = _group_indices(robot, group)
+    goals, note = _goal_states(robot, scene, goal, q_start, frame, gidx)
     spheres, checker_reason = _sphere_checker(scene, checker)
     run = _Run(scene, spheres, planner=_constraints.PLANNER if cons else planner, goals_tried=len(goals))
     run.fields.update(checker="meshes", checker_reason=checker_reason)
     refused = _check_start(robot, scene, q_start) or _unsatisfiable(robot, cons, [q_start], "start")
     if refused is not None:
         return run.result(*refused, checks=0)
-    free, note = _free_goals(robot, scene, goals, note)
+    free, note = _free_goals(robot, scene, goals, note, pose=np.ndim(goal) != 1)
     if not free:
         status = PlanStatus.NO_IK_SOLUTION if not goals else PlanStatus.NO_FREE_GOAL
         return run.result(status, f"goal: no collision-free goal state ({note})", checks=0)
     free, refused = _satisfying(robot, cons, free)
     if refused is not None:
         return run.result(*refused, checks=0)
-    joints = _planned_joints(robot, frame, q_start, free)
+    joints = _planned_joints(robot, frame, q_start, free, gidx)
     t_ends = time.perf_counter()  # leaving ends the spheres do not clear: counted in the search's time
     spheres, (q_from, searched, ends), run.fields["checker_reason"] = _on_spheres(
         scene, spheres, q_start, free, joints, checker_reason, cons
@@ -190,6 +195,12 @@ def plan(
     if hit is not None:
         reason = f"the planner's path collides at waypoint segment {hit.segment}: {_pairs(hit.pairs)}"
         return run.result(PlanStatus.PATH_COLLIDES, reason)
+    return _timed(run, robot, scene, P, res, retime, torque, checker, cons)
+
+
+def _timed(run, robot, scene, P, res, retime: bool, torque: bool, checker: str, cons) -> PlanResult:
+    """plan's last steps on the polyline P: retimed under the limits (with ``retime``) and certified,
+    or the polyline alone certified."""
     if not retime:
         return run.result(*_unretimed(robot, scene, P, cons), path=P)
     run.fields["setup_s"] += load_toppra()  # once per process (about 1 s), not in retime_s
@@ -249,12 +260,34 @@ def _validate(robot, scene, start, planner, time_limit, resolution, checker) -> 
     return res, limit, _checks.array(start, (robot.nq,), "start")
 
 
-def _goal_states(robot, scene, goal, q_start, frame) -> tuple[list[np.ndarray], str]:
+def _goal_states(robot, scene, goal, q_start, frame, gidx=None) -> tuple[list[np.ndarray], str]:
     """(goal configurations, what they are in words): the configuration given, or a pose's IK
     solutions (an empty list when none reaches it)."""
     if np.ndim(goal) == 1:
-        return [_checks.array(goal, (robot.nq,), "goal")], "the goal configuration"
-    return _pose_goals(robot, scene, checked_pose(goal, "goal"), q_start, frame)  # refused here, by name
+        g = _checks.array(goal, (robot.nq,), "goal")
+        if gidx is not None:  # the group's joints from the goal, the others kept at the start's
+            kept = q_start.copy()
+            kept[gidx] = g[gidx]
+            g = kept
+        return [g], "the goal configuration"
+    return _pose_goals(robot, scene, checked_pose(goal, "goal"), q_start, frame, gidx)  # refused here, by name
+
+
+def _group_indices(robot, group: str | None) -> np.ndarray | None:
+    """The indices in q of an SRDF group's joints (``plan``'s ``group``), or None without one."""
+    if group is None:
+        return None
+    groups = robot.groups
+    if not isinstance(group, str) or group not in groups:
+        raise (
+            OptionError("group", group, groups)
+            if groups
+            else ArgumentError(
+                argument="group", value=group, expected=f"an SRDF planning group ({robot.name} has none)"
+            )
+        )
+    model = robot.model
+    return np.array(sorted(model.joints[model.getJointId(j)].idx_q for j in groups[group]), dtype=int)
 
 
 def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:
@@ -306,18 +339,26 @@ def _outside(robot, q) -> str:
     return f"joint {joint!r} q[{k}] = {q[k]:.6g} not in [{robot.lower[k]:.6g}, {robot.upper[k]:.6g}]"
 
 
-def _free_goals(robot, scene, goals, note: str) -> tuple[list[np.ndarray], str]:
-    """(the goals inside the limits and collision-free, ``note`` with the collisions of the others)."""
-    free = []
+def _free_goals(robot, scene, goals, note: str, pose: bool = False) -> tuple[list[np.ndarray], str]:
+    """(the goals inside the limits and collision-free, ``note`` with why the others are not: the
+    first outside the limits, the colliding pairs of all, each pair once; for a goal pose whose every
+    IK solution collides, that said in so many words)."""
+    free, outside, pairs, hits = [], "", {}, 0
     for g in goals:
         if not robot.within_limits(g):
-            note = f"{note} outside the joint limits: {_outside(robot, g)}"
+            outside = outside or f" outside the joint limits: {_outside(robot, g)}"
             continue
         if scene.in_collision(g):
-            note = f"{note} in collision: {_pairs(scene.collisions(g))}"
+            hits += 1
+            pairs.update(dict.fromkeys(scene.collisions(g)))
             continue
         free.append(g)
-    return free, note
+    if hits and pose and hits == len(goals):
+        note = f"{note}: every IK solution found collides: {_pairs(pairs)}"
+    elif hits:
+        every = "" if len(goals) == 1 else (", every one" if hits == len(goals) else f", {hits} of them")
+        note = f"{note}{every} in collision: {_pairs(pairs)}"
+    return free, note + ("," if hits and outside else "") + outside
 
 
 def _sphere_checker(scene, checker: str):
@@ -540,9 +581,12 @@ def _pairs(pairs) -> str:
     return ", ".join(f"{a} and {b}" if b else a for a, b in pairs) or "?"
 
 
-def _planned_joints(robot, frame, q_start, goals) -> np.ndarray:
-    """Indices in q of the chain to ``frame`` and of every joint some goal moves (1-DoF joints only)."""
+def _planned_joints(robot, frame, q_start, goals, gidx=None) -> np.ndarray:
+    """Indices in q of the chain to ``frame`` and of every joint some goal moves (1-DoF joints only);
+    with a group (``gidx``), the group's joints."""
     model = robot.model
+    if gidx is not None:  # the goals move the group's joints alone (_goal_states)
+        return gidx
     chain = set(robot.chain_joint_ids(frame))
     idx = set()
     for jid in range(1, model.njoints):
@@ -559,7 +603,7 @@ def _planned_joints(robot, frame, q_start, goals) -> np.ndarray:
     return np.array(sorted(idx), dtype=int)
 
 
-def _pose_goals(robot, scene, T, q_start, frame) -> tuple[list[np.ndarray], str]:
+def _pose_goals(robot, scene, T, q_start, frame, gidx=None) -> tuple[list[np.ndarray], str]:
     """Goal configurations for a pose: every closed-form branch (DH robots that have one) and
     numerical solutions from several seeds, the unplanned joints at their start values."""
     candidates = []
@@ -581,16 +625,20 @@ def _pose_goals(robot, scene, T, q_start, frame) -> tuple[list[np.ndarray], str]
         )
         if r.success:
             candidates.append(r.q)
+    if not candidates:  # reachable where every solution collides? (ik.solve with the scene: no success)
+        candidates = [
+            r.q for r in (ik.solve(robot, T, frame=frame, seed=s, restarts=10) for s in range(2)) if r.success
+        ]
     if not candidates:
         return [], "the goal pose: no IK solution (unreachable)"
-    chain = _planned_joints(robot, frame, q_start, [])
+    chain = gidx if gidx is not None else _planned_joints(robot, frame, q_start, [])
     goals: list[np.ndarray] = []
     for q in candidates:
         g = q_start.copy()
         g[chain] = q[chain]
         if not any(np.abs(g - h).max() < 1e-6 for h in goals):
             goals.append(g)
-    return goals, f"the goal pose's {len(goals)} IK solutions"
+    return goals, f"the goal pose's {len(goals)} IK solution" + ("s" if len(goals) > 1 else "")
 
 
 __all__ = ["plan", "PlanResult", "PlanStatus", "planners", "dense_check", "acceleration_limits"]
