@@ -115,4 +115,56 @@ def coverage(X, S, R):  # pragma: no cover - compiled
     return out
 
 
-__all__ = ["mesh_distance", "mesh_inside", "shrinking_balls", "coverage"]
+@njit(cache=True, nogil=True)
+def outside_all(P, C, R):  # pragma: no cover - compiled
+    """[n] bool: the points P [n, 3] outside every sphere (C [k, 3], R [k]): |p - c|^2 > r^2 for each."""
+    out = np.ones(P.shape[0], dtype=np.bool_)
+    for i in range(P.shape[0]):
+        for k in range(C.shape[0]):
+            dx, dy, dz = P[i, 0] - C[k, 0], P[i, 1] - C[k, 1], P[i, 2] - C[k, 2]
+            if dx * dx + dy * dy + dz * dz <= R[k] * R[k]:
+                out[i] = False
+                break
+    return out
+
+
+@njit(cache=True, nogil=True)
+def owner_radii(P, C, R):  # pragma: no cover - compiled
+    """[k] Each sphere's farthest sample, the samples P [n, 3] given each to the sphere (C [k, 3], R [k])
+    of least |p - c| - r (the first on ties); 0 for a sphere that owns none."""
+    out = np.zeros(C.shape[0])
+    for i in range(P.shape[0]):
+        best, arg, dist = np.inf, 0, 0.0
+        for k in range(C.shape[0]):
+            dx, dy, dz = P[i, 0] - C[k, 0], P[i, 1] - C[k, 1], P[i, 2] - C[k, 2]
+            d = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if d - R[k] < best:
+                best, arg, dist = d - R[k], k, d
+        if dist > out[arg]:
+            out[arg] = dist
+    return out
+
+
+@njit(cache=True, nogil=True)
+def sphere_gaps(W, r, start, pa, pb, stop):  # pragma: no cover - compiled
+    """[N, P] The smallest gap |c - c'| - r - r' between the spheres of geometry pa[k] and those of pb[k]
+    (geometry g's spheres are W[:, start[g]:start[g + 1]] [N, ., 3], radii r) at each of the N
+    configurations; a pair stops at its first gap <= ``stop`` (that gap: -inf for the smallest)."""
+    N, P = W.shape[0], pa.shape[0]
+    out = np.empty((N, P))
+    for n in range(N):
+        for k in range(P):
+            best = np.inf
+            for i in range(start[pa[k]], start[pa[k] + 1]):
+                for j in range(start[pb[k]], start[pb[k] + 1]):
+                    dx, dy, dz = W[n, i, 0] - W[n, j, 0], W[n, i, 1] - W[n, j, 1], W[n, i, 2] - W[n, j, 2]
+                    g = math.sqrt(dx * dx + dy * dy + dz * dz) - r[i] - r[j]
+                    if g < best:
+                        best = g
+                if best <= stop:
+                    break
+            out[n, k] = best
+    return out
+
+
+__all__ = ["mesh_distance", "mesh_inside", "shrinking_balls", "coverage", "outside_all", "owner_radii", "sphere_gaps"]

@@ -350,10 +350,10 @@ def _complete(X, depth, P, S, tau: float) -> tuple[np.ndarray, np.ndarray]:
 
 def _missed(P: np.ndarray, centre: np.ndarray, R: np.ndarray) -> np.ndarray:
     """[len(P)] bool: the samples outside every sphere (centre, R)."""
-    out = np.ones(len(P), dtype=bool)
-    for c, r in zip(centre, R):
-        out[out] = ((P[out] - c) ** 2).sum(axis=1) > r * r
-    return out
+    from . import fitkernel
+
+    f = np.ascontiguousarray
+    return fitkernel.outside_all(f(P, dtype=np.float64), f(centre, dtype=np.float64), f(R, dtype=np.float64))
 
 
 def _greedy(X: np.ndarray, depth: np.ndarray, S: np.ndarray, tau: float, limit: int | None = None):
@@ -396,13 +396,13 @@ def _pick(C: np.ndarray, R: np.ndarray, left: np.ndarray, limit: int | None) -> 
 
 def fit_radii(P: np.ndarray, centre: np.ndarray, R: np.ndarray) -> np.ndarray:
     """Radii [k] holding every sample P: each sample goes to the sphere (centre, R) it lies deepest
-    in (or nearest outside: ``|p - c| - R`` least), each radius the farthest of its samples."""
-    r = np.zeros(len(centre))
-    for s in range(0, len(P), 20000):
-        d = np.linalg.norm(P[s : s + 20000, None, :] - centre[None, :, :], axis=2)
-        owner = (d - R[None, :]).argmin(axis=1)
-        np.maximum.at(r, owner, d[np.arange(len(d)), owner])
-    return r
+    in (or nearest outside: ``|p - c| - R`` least), each radius the farthest of its samples (compiled)."""
+    if len(centre) == 0:
+        return np.zeros(0)
+    from . import fitkernel
+
+    f = np.ascontiguousarray
+    return fitkernel.owner_radii(f(P, dtype=np.float64), f(centre, dtype=np.float64), f(R, dtype=np.float64))
 
 
 __all__ = [

@@ -461,13 +461,16 @@ def _fit_pairs(
         return parts, ()
     Q = _pair_configurations(scene.robot.model)
     R, p = _joint_frames(scene.robot.model, Q)
-    apart = _mesh_distances(scene, [k for _, _, k in pairs], Q) > scene.margin
+    apart = _MeshApart(scene, [k for _, _, k in pairs], Q)
     world = [_world(R, p, o.parentJoint, C) for o, (C, _, _) in zip(objs, parts)]
     tol = [DEFAULT_TOLERANCE if tau is None else tau] * len(objs)  # (no refit under a budget)
-    rounds = 0
+    rounds, changed = 0, set(range(len(objs)))
+    meet = np.zeros((len(Q), len(pairs)), dtype=bool)
     while True:  # at most PAIR_ROUNDS refits; the last pass only names the pairs still unseparated
-        meet = np.array([_meet(world[a], parts[a][1], world[b], parts[b][1], scene.margin) for a, b, _ in pairs])
-        bad = [i for i, f in enumerate((meet & apart.T).mean(axis=1)) if f > PAIR_FRACTION]
+        redo = [i for i, (a, b, _) in enumerate(pairs) if a in changed or b in changed]
+        close = scene.margin + PAIR_SLACK
+        meet[:, redo] = _sphere_gaps(world, [r for _, r, _ in parts], pairs, redo, close) <= close
+        bad = [i for i, f in enumerate(apart.where(meet).mean(axis=0)) if f > PAIR_FRACTION]
         mates = {g for i in bad for g in pairs[i][:2]} if tau is not None else set()
         changed = {g for g in mates if tol[g] > PAIR_FLOOR and type(objs[g].geometry).__name__ in PAIR_REFITTED}
         if not changed or rounds == PAIR_ROUNDS:
@@ -494,13 +497,7 @@ def pair_gaps(scene: Scene, model: SphereModel) -> np.ndarray:
     R, p = _joint_frames(scene.robot.model, Q)
     parts = [(model.centre[model.owner == g], model.radius[model.owner == g]) for g in range(len(objs))]
     world = [_world(R, p, o.parentJoint, C) for o, (C, _) in zip(objs, parts)]
-    out = np.empty((len(Q), len(pairs)))
-    for i, (a, b, _) in enumerate(pairs):
-        A, B = world[a], world[b]
-        d2 = (A * A).sum(-1)[:, :, None] + (B * B).sum(-1)[:, None, :] - 2 * np.einsum("nia,nja->nij", A, B)
-        gap = np.sqrt(np.maximum(d2, 0.0)) - parts[a][1][None, :, None] - parts[b][1][None, None, :]
-        out[:, i] = gap.reshape(len(Q), -1).min(axis=1)
-    return out
+    return _sphere_gaps(world, [r for _, r in parts], pairs, list(range(len(pairs))), -np.inf)
 
 
 def _pair_configurations(model: Any) -> np.ndarray:
@@ -531,23 +528,44 @@ def _world(R: np.ndarray, p: np.ndarray, joint: int, C: np.ndarray) -> np.ndarra
     return np.einsum("nab,sb->nsa", R[:, joint], C) + p[:, joint, None, :]
 
 
-def _meet(A: np.ndarray, ra: np.ndarray, B: np.ndarray, rb: np.ndarray, margin: float) -> np.ndarray:
-    """[N] bool: some sphere of A [N, Sa, 3] and some of B [N, Sb, 3] are within the margin (+ slack)."""
-    d2 = (A * A).sum(-1)[:, :, None] + (B * B).sum(-1)[:, None, :] - 2 * np.einsum("nia,nja->nij", A, B)
-    gap = np.sqrt(np.maximum(d2, 0.0)) - ra[None, :, None] - rb[None, None, :]
-    return gap.reshape(len(A), -1).min(axis=1) <= margin + PAIR_SLACK
+def _sphere_gaps(world: list[np.ndarray], radii: list[np.ndarray], pairs: list, which: list[int], stop: float):
+    """[N, len(which)] the smallest sphere gap of each pair ``pairs[which]`` at each configuration, the
+    geometries' centres ``world`` [N, S_g, 3] and radii [S_g]; a pair's gap at or below ``stop`` is some
+    gap <= stop, not always the smallest (:func:`manip.collision.fitkernel.sphere_gaps`, compiled)."""
+    from . import fitkernel
+
+    N = world[0].shape[0] if world else 0
+    if not which:
+        return np.zeros((N, 0))
+    start = np.concatenate([[0], np.cumsum([len(r) for r in radii])]).astype(np.int64)
+    W = np.ascontiguousarray(np.concatenate(world, axis=1), dtype=np.float64)
+    r = np.ascontiguousarray(np.concatenate(radii), dtype=np.float64)
+    pa = np.array([pairs[i][0] for i in which], dtype=np.int64)
+    pb = np.array([pairs[i][1] for i in which], dtype=np.int64)
+    return fitkernel.sphere_gaps(W, r, start, pa, pb, float(stop))
 
 
-def _mesh_distances(scene: Scene, index: list[int], Q: np.ndarray) -> np.ndarray:
-    """[N, P] the mesh distance (coal, the scene's geometry) of each pair ``index`` at each row of Q."""
-    model, geom = scene.robot.model, scene.geometry_model
-    data, gdata = model.createData(), geom.createData()
-    out = np.empty((len(Q), len(index)))
-    for i, q in enumerate(Q):
-        pin.updateGeometryPlacements(model, data, geom, gdata, q)
-        for j, k in enumerate(index):
-            out[i, j] = pin.computeDistance(geom, gdata, k).min_distance
-    return out
+class _MeshApart:
+    """Whether the meshes of each pair ``index`` (collisionPairs) are apart (coal distance > the scene's
+    margin) at each row of Q, computed only where asked and kept: the refinement asks where the
+    spheres meet, a few of Tiago's 1,823 checked pairs x 200 configurations (all of them took ~50 s)."""
+
+    def __init__(self, scene: Scene, index: list[int], Q: np.ndarray):
+        self.scene, self.index, self.Q = scene, index, Q
+        self.known = np.zeros((len(Q), len(index)), dtype=bool)
+        self.apart = np.zeros((len(Q), len(index)), dtype=bool)
+        self.data, self.gdata = scene.robot.model.createData(), scene.geometry_model.createData()
+
+    def where(self, need: np.ndarray) -> np.ndarray:
+        """[N, P] bool: apart where ``need`` [N, P] (False elsewhere: not asked)."""
+        model, geom, margin = self.scene.robot.model, self.scene.geometry_model, self.scene.margin
+        todo = need & ~self.known
+        for i in np.flatnonzero(todo.any(axis=1)).tolist():
+            pin.updateGeometryPlacements(model, self.data, geom, self.gdata, self.Q[i])
+            for j in np.flatnonzero(todo[i]).tolist():
+                self.apart[i, j] = pin.computeDistance(geom, self.gdata, self.index[j]).min_distance > margin
+        self.known |= todo
+        return self.apart & need
 
 
 # ---------------------------------------------------------------- the cache
