@@ -335,7 +335,7 @@ def _row(ob: Obstacle, base: Path) -> dict:
         raise SceneError(
             ob.name,
             "point_cloud",
-            f"{len(ob.points)} points",
+            f"{0 if ob.points is None else len(ob.points)} points",
             "not written to a scene file (save the points as .npy beside it and name that file)",
         )
     row: dict[str, Any] = {"name": ob.name}
