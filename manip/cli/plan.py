@@ -49,7 +49,10 @@ def add_parser(sub) -> argparse.ArgumentParser:
     p.add_argument("--deg", action="store_true", help="angles are in degrees")
     p.add_argument("--planner", default="RRTConnect", help="an OMPL planner (default RRTConnect)")
     p.add_argument(
-        "--time-limit", type=float, default=None, help="search budget [s] (default 1, none with --max-checks)"
+        "--time-limit",
+        type=float,
+        default=None,
+        help="search budget [s] (default 1, 10 with path constraints, none with --max-checks)",
     )
     p.add_argument(
         "--max-checks",

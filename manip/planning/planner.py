@@ -66,6 +66,9 @@ if TYPE_CHECKING:
 MAX_TIME_LIMIT = 600.0  # [s]
 MAX_CHECKS = 100_000_000  #: the largest ``max_checks`` (about 10-20 minutes of checks on the Panda)
 DEFAULT_TIME_LIMIT = 1.0  #: [s] the search's budget when neither ``time_limit`` nor ``max_checks`` is given
+#: [s] the same with path constraints: the projection planner (Python) solved 20 of 30 held-out
+#: upright problems within 10 s (benchmarks/bench_constrained.py)
+CONSTRAINED_TIME_LIMIT = 10.0
 RATIO_SLACK = 0.0  #: how far a certified peak |qd| and |tau| may exceed the limits: not at all (time_optimal)
 INERTIA_SAMPLES = 200  #: max_inertia's random configurations for the accelerations of ``torque=False``
 CHECKERS = ("spheres", "meshes")  #: the collision checkers of the search (``plan(checker=...)``)
@@ -104,7 +107,8 @@ def plan(
             the end effector): its collision-free IK solutions are all goal states.
         planner: an OMPL geometric planner by name (:func:`planners`); ``"RRTConnect"`` on the
             spheres runs compiled (:mod:`.rrt`: the same algorithm, no Python call between checks).
-        time_limit: the search's budget [s] (default 1 s, or none when ``max_checks`` is given).
+        time_limit: the search's budget [s] (default 1 s, 10 s with ``constraints``, or none when
+            ``max_checks`` is given).
         max_checks: the search's budget in collision checks (configurations the scene checks for
             the planner's states and motions; the README's Panda plans take about 3,000): the
             planner stops at the first iteration past it. This budget, alone, makes a plan
@@ -156,7 +160,7 @@ def plan(
     seed = _checks.seed(seed, generator=False)
     budget = None if max_checks is None else _checks.integer(max_checks, "max_checks", 1, MAX_CHECKS)
     if limit is None and budget is None:
-        limit = DEFAULT_TIME_LIMIT
+        limit = CONSTRAINED_TIME_LIMIT if cons else DEFAULT_TIME_LIMIT
     gidx = _group_indices(robot, group)
     goals, note = _goal_states(robot, scene, goal, q_start, frame, gidx)
     spheres, checker_reason = _sphere_checker(scene, checker)
