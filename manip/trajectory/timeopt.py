@@ -151,12 +151,19 @@ def time_optimal(
     grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
     scale = dict.fromkeys(limits, 1.0 - MARGIN)
     dynamics = batch_dynamics(robot) if torque else None  # one batched RNEA for every solve and check
+    result = None
     for _ in range(4):  # verified against the true limits; one exceeded is tightened by its overshoot
         scaled = {k: v * scale[k] for k, v in limits.items()}
-        if COMPILED:
-            result = _solve_compiled(traj, grid, scaled, dynamics)
-        else:
-            result = _solve(ta, robot, geometric, grid, scaled, dynamics)
+        try:
+            if COMPILED:
+                found = _solve_compiled(traj, grid, scaled, dynamics)
+            else:
+                found = _solve(ta, robot, geometric, grid, scaled, dynamics)
+        except Infeasible:  # tightened past what holds the path (e.g. gravity at a torque limit cut down)
+            if result is None:
+                raise
+            break  # the last parametrization found, slowed below the true limits instead
+        result = found
         over = peak_ratios(robot, result, limits, dynamics)
         if all(r <= 1.0 - _ROOM for r in over.values()):
             return _remember(result, limits, over)
