@@ -17,6 +17,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from .._util import checks as _checks
 from .._util.types import PathLike
 from . import scenefile
 from .attached import Attached
@@ -55,6 +56,7 @@ def load_scene(robot: Robot, path: PathLike, **kwargs) -> Scene:
 def save_scene(scene: Scene, path: PathLike, force: bool = False) -> Path:
     """Write ``scene`` as a scene file (:func:`manip.collision.scenefile.write`): :func:`load_scene` of it
     gives the same obstacles, attached objects and allow / disallow entries."""
+    _checks.scene(scene, optional=False)
     return scenefile.write(scene, path, force=force)
 
 

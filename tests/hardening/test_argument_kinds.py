@@ -22,10 +22,10 @@ import pytest
 
 import manip
 from manip import Robot, distributed, identify, ik, sim, urdf, workspace
-from manip.collision import Scene, sphere_model
+from manip.collision import Scene, save_scene, sphere_model
 from manip.control import max_inertia
 from manip.errors import ManipError
-from manip.planning import dense_check, plan
+from manip.planning import cartesian, dense_check, plan
 from manip.spatial import transform
 from manip.trajectory import quintic
 from manip.viewer import Viewer
@@ -41,7 +41,9 @@ HOSTILE = {
 }
 REQUIRED_SCENE = {
     "planning.plan",
+    "planning.cartesian",
     "planning.dense_check",
+    "collision.save_scene",
     "sim.Contact",
     "viewer.Viewer.show_scene",
     "viewer.Viewer.highlight",
@@ -93,7 +95,7 @@ def discovered() -> set[tuple[str, str, str]]:
 
 
 @pytest.fixture(scope="module")
-def world():
+def world(tmp_path_factory):
     puma = Robot.load("puma560")
     other = Robot.load("puma560")
     scene = Scene(puma)
@@ -102,7 +104,8 @@ def world():
     viewer = object.__new__(Viewer)  # no server (10 s to start): the checks come before any drawing
     viewer.robot = puma
     traj = quintic(puma.home(), puma.home() + 0.1, 1.0)
-    return dict(robot=puma, scene=scene, other=Scene(other), T=T, viewer=viewer, traj=traj)
+    tmp = tmp_path_factory.mktemp("kinds")
+    return dict(robot=puma, scene=scene, other=Scene(other), T=T, viewer=viewer, traj=traj, tmp=tmp)
 
 
 def _calls(w) -> dict[str, object]:
@@ -112,6 +115,7 @@ def _calls(w) -> dict[str, object]:
         "Robot.random_q": lambda **kw: r.random_q(**kw),
         "collision.Scene": lambda **kw: Scene(r, **kw),
         "collision.sphere_model": lambda **kw: sphere_model(**kw, cache=False),
+        "collision.save_scene": lambda **kw: save_scene(**kw, path=w["tmp"] / "scene.yaml", force=True),
         "control.max_inertia": lambda **kw: max_inertia(r, 5, **kw),
         "distributed.chunk_seed": lambda **kw: distributed.chunk_seed(k=1, **kw),
         "distributed.seeded_chunks": lambda **kw: distributed.seeded_chunks(4, 2, **kw),
@@ -125,6 +129,9 @@ def _calls(w) -> dict[str, object]:
         "ik.solve_batch": lambda **kw: ik.solve_batch(r, [T], progress=False, **kw),
         "ik.verify": lambda **kw: ik.verify(r, q, T, **kw),
         "planning.plan": lambda **kw: plan(r, **{"scene": s, "start": q, "goal": q, **kw}),
+        "planning.cartesian": lambda **kw: cartesian(
+            r, **{"scene": s, "start": q, "waypoints": T, "retime": False, **kw}
+        ),
         "planning.dense_check": lambda **kw: dense_check(
             r, **{"scene": s, "traj": w["traj"], "resolution": 0.02, **kw}
         ),
@@ -164,6 +171,7 @@ def test_hostile_values_are_refused_naming_the_argument(world):
                 "sim.Contact",
                 "ik.choose",
                 "collision.sphere_model",
+                "collision.save_scene",
             ):
                 continue  # drawing or touching another robot's obstacles is allowed; choose and sphere_model take no robot
             swept += 1
