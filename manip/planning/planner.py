@@ -391,8 +391,14 @@ def _on_spheres(scene, spheres, q_start, goals, joints, reason: str, cons=()):
     between those. Sphere-free goals are preferred (the others left out while one remains); the
     search runs on the meshes when the start or every goal finds no such motion. With path constraints
     ``cons`` no end is left (an escape would not keep them): the constrained search starts at the ends."""
-    if spheres is None or cons or any(np.array_equal(g, q_start) for g in goals):  # last: a zero-length plan
+    if spheres is None or any(np.array_equal(g, q_start) for g in goals):  # the latter: a zero-length plan
         return spheres, (q_start, goals, goals), reason
+    if cons:  # the constrained search leaves no end: an end the spheres refuse sends it to the meshes
+        kept = [g for g in goals if spheres.free(g)]
+        if not spheres.free(q_start) or not kept:
+            which = "the start is" if not spheres.free(q_start) else "no goal is"
+            return None, (q_start, goals, goals), f"{which} free on the spheres (conservative): planned on the meshes"
+        return spheres, (q_start, kept, kept), reason
     q_from = _leave(scene, spheres, q_start, joints)
     if q_from is None:
         why = "the start is free on the meshes, not on the spheres (conservative): planned on the meshes"
