@@ -170,6 +170,7 @@ def time_optimal(
         for k, r in over.items():
             if r > 1.0 - _ROOM:
                 scale[k] *= (1.0 - MARGIN) / r
+    assert result is not None  # the first solve found one, or raised
     return _slowed(robot, result, limits, dynamics)
 
 
