@@ -31,14 +31,10 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from lxml import etree
 
 from .._util.deprecation import warn_renamed
-from .._util.io import read_input
-from ..errors import FileError
-from ..urdf.read import PARSER_OPTIONS
+from ..robot.srdf import srdf_root
 
-MAX_SRDF_BYTES = 8 << 20  # an SRDF file [bytes]
 ALWAYS = 0.95  # fraction of random configurations in which a pair collides for "always in collision"
 CHECKED = "checked"
 TOUCH = "touch link"  # an attached object and the link holding it, or one of its touch links
@@ -76,13 +72,7 @@ class PairList(list):
 
 def read_srdf(path: str) -> dict[frozenset, str]:
     """{frozenset({link1, link2}): reason} of an SRDF's ``disable_collisions`` entries, read strictly."""
-    text = read_input(path, "SRDF", MAX_SRDF_BYTES)  # a regular file only, bounded (FileError otherwise)
-    if b"<!DOCTYPE" in text or b"<!ENTITY" in text:
-        raise FileError(f"SRDF {path}: has a DOCTYPE or an entity declaration (not accepted)", path=path)
-    try:
-        root = etree.fromstring(text, parser=etree.XMLParser(**PARSER_OPTIONS))
-    except etree.XMLSyntaxError as exc:
-        raise FileError(f"SRDF {path}: malformed XML: {exc}", path=path) from None
+    root = srdf_root(path)  # the one strict reader (bounded, no DOCTYPE/entities; FileError otherwise)
     out = {}
     for el in root.iter("disable_collisions"):
         a, b = el.get("link1"), el.get("link2")

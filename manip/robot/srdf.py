@@ -25,7 +25,7 @@ from ..errors import FileError
 from ..limits import LIMIT_SLACK
 from ..urdf.read import PARSER_OPTIONS
 
-MAX_SRDF_BYTES = 8 << 20  # an SRDF file [bytes], as collision.pairs reads it
+MAX_SRDF_BYTES = 8 << 20  # an SRDF file [bytes]
 
 
 class SRDFStates(NamedTuple):
@@ -35,15 +35,21 @@ class SRDFStates(NamedTuple):
     states: dict[str, tuple[str, dict[str, float]]]
 
 
-def read_groups(path: str, model: pin.Model) -> SRDFStates:
-    """The groups and group states of the SRDF at ``path`` for ``model`` (module doc), checked."""
+def srdf_root(path: str):
+    """The root element of the SRDF at ``path``, read strictly (the one reader of SRDF files: a regular
+    file only, bounded by MAX_SRDF_BYTES, no DOCTYPE or entity, well-formed; FileError otherwise)."""
     text = read_input(path, "SRDF", MAX_SRDF_BYTES)
     if b"<!DOCTYPE" in text or b"<!ENTITY" in text:
         raise FileError(f"SRDF {path}: has a DOCTYPE or an entity declaration (not accepted)", path=path)
     try:
-        root = etree.fromstring(text, parser=etree.XMLParser(**PARSER_OPTIONS))
+        return etree.fromstring(text, parser=etree.XMLParser(**PARSER_OPTIONS))
     except etree.XMLSyntaxError as exc:
         raise FileError(f"SRDF {path}: malformed XML: {exc}", path=path) from None
+
+
+def read_groups(path: str, model: pin.Model) -> SRDFStates:
+    """The groups and group states of the SRDF at ``path`` for ``model`` (module doc), checked."""
+    root = srdf_root(path)
     elements = {el.get("name"): el for el in root.iter("group") if el.get("name") and len(el)}
     groups = {name: _group_joints(path, model, elements, name, ()) for name in elements}
     states = {}
@@ -118,4 +124,4 @@ def state_configuration(model: pin.Model, home: np.ndarray, values: dict[str, fl
     return q
 
 
-__all__ = ["SRDFStates", "read_groups", "state_configuration", "MAX_SRDF_BYTES"]
+__all__ = ["SRDFStates", "read_groups", "srdf_root", "state_configuration", "MAX_SRDF_BYTES"]
