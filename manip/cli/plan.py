@@ -131,12 +131,13 @@ def split_text(res) -> str:
 
 def run(args) -> int:
     # a sub-command's imports: loaded when the command runs, not whenever the parser is built
-    from ..collision import load_scene
+    from ..collision import scene_from_spec, scenefile
     from ..robot.robot import Robot
     from ..spatial import euler_to_rot, transform
 
     robot = Robot.load(args.robot)
-    scene = load_scene(robot, args.scene)
+    spec = scenefile.read(args.scene)  # once: its obstacles (and point clouds) and its constraints
+    scene = scene_from_spec(robot, spec)
     start = _q(robot, args.start, args.deg, "start")
     if (args.goal is None) == (args.goal_pose is None):
         raise ArgumentError(
@@ -150,21 +151,14 @@ def run(args) -> int:
         goal = _q(robot, args.goal, args.deg, "goal")
     outs = OutputSet(Path(args.out), ["plan.json", "plan.html"], force=args.force)  # refused before planning
     with outs:
-        return _plan_and_write(robot, scene, start, goal, args, outs)
+        return _plan_and_write(robot, scene, start, goal, args, outs, spec.get("constraints", []))
 
 
-def _constraints(path) -> list:
-    """The scene file's path constraints (its ``constraints:`` entries), built by the planning layer."""
-    from ..collision import scenefile
-    from ..planning.constraints import from_spec
-
-    return [from_spec(c) for c in scenefile.read(path).get("constraints", [])]
-
-
-def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
+def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet, constraints: list) -> int:
     # One function of 60-odd lines on purpose: the command's report in the order it prints it (plan,
     # re-check, plan.json, page), each step reading the results of the previous one.
     from .._util.checks import integer
+    from ..planning.constraints import from_spec
     from ..planning.planner import MAX_CHECKS, plan
 
     if args.max_checks is not None:  # refused under the option's name
@@ -178,7 +172,7 @@ def _plan_and_write(robot, scene, start, goal, args, outs: OutputSet) -> int:
         time_limit=args.time_limit,
         seed=args.seed,
         max_checks=args.max_checks,
-        constraints=_constraints(args.scene),
+        constraints=[from_spec(c) for c in constraints],  # the scene file's entries, built by planning
         group=args.group,
     )
     held = "".join(f", holding {a.name} ({a.obstacle.kind} on {a.link})" for a in scene.attached.values())

@@ -37,7 +37,13 @@ def load_scene(robot: Robot, path: PathLike, **kwargs) -> Scene:
     ``margin`` are used unless given there. The file's obstacles are added, then its attached objects
     attached, then its ``allow`` and ``disallow`` entries applied (:func:`save_scene` writes one back).
     """
-    spec = scenefile.read(Path(path))
+    return scene_from_spec(robot, scenefile.read(Path(path)), **kwargs)
+
+
+def scene_from_spec(robot: Robot, spec: dict, **kwargs) -> Scene:
+    """The :class:`Scene` of a scene file already read (:func:`manip.collision.scenefile.read`'s
+    mapping): what :func:`load_scene` builds, for a caller that also reads the file's other entries
+    (``manip plan``: its ``constraints``) without reading the file twice."""
     for key in ("resolution", "margin"):
         if key in spec and key not in kwargs:
             kwargs[key] = spec[key]
@@ -67,6 +73,7 @@ __all__ = [
     "Distance",
     "PathHit",
     "load_scene",
+    "scene_from_spec",
     "save_scene",
     "Attached",
     "DEFAULT_RESOLUTION",
