@@ -8,21 +8,16 @@ import math
 import numpy as np
 import pytest
 
-from manip import Robot
-from manip.collision import Scene
 from manip.errors import ManipError
 from manip.planning import PlanStatus, plan
 from manip.planning import constraints as C
 from tests.support.constrained import UPRIGHT, upright_configurations, worst_tilt_deg
-from tests.support.recheck import BENCH_BOXES
+from tests.support.recheck import bench_scene
 
 
 @pytest.fixture(scope="module")
 def scene():
-    s = Scene(Robot.load("panda"))
-    for name, size, T in BENCH_BOXES:
-        s.add_box(name, size, T)
-    return s
+    return bench_scene()
 
 
 def _pairs(scene, n, seed):

@@ -10,11 +10,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from manip import Robot
-from manip.collision import Scene
 from manip.planning import PlanStatus, plan, rrt
 from manip.planning.certify import certify_path
-from tests.support.recheck import BENCH_BOXES, colliding_samples, panda_problems
+from tests.support.recheck import BENCH_BOXES, bench_scene, colliding_samples, panda_problems
 
 NEAR_START = 1  #: a benchmark problem whose start is 3.5 mm from the wall on the spheres (< delta, 1 cm)
 SPHERE_GOAL = 34  #: a benchmark problem whose goal is free on the meshes, colliding on the spheres
@@ -22,10 +20,7 @@ SPHERE_GOAL = 34  #: a benchmark problem whose goal is free on the meshes, colli
 
 @pytest.fixture(scope="module")
 def panda():
-    s = Scene(Robot.load("panda"))
-    for name, size, T in BENCH_BOXES:
-        s.add_box(name, size, T)
-    return s
+    return bench_scene()
 
 
 @pytest.fixture(scope="module")

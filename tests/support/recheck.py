@@ -29,6 +29,17 @@ SHAPES = {
 }
 
 
+def bench_scene():
+    """The benchmark's scene: the Panda among BENCH_BOXES (benchmarks/bench_planning.py's problems)."""
+    from manip import Robot
+    from manip.collision import Scene
+
+    s = Scene(Robot.load("panda"))
+    for name, size, T in BENCH_BOXES:
+        s.add_box(name, size, T)
+    return s
+
+
 def colliding_samples(model, urdf, package_dirs, srdf, obstacles, traj, resolution, vmax, self_collision=True):
     """(samples of ``traj`` in collision, samples); ``obstacles`` = [(kind, size, T)] (no meshes);
     ``self_collision=False`` checks the robot against the obstacles only."""
