@@ -129,13 +129,13 @@ def print_rows(title: str, rows: list[dict]) -> None:
     print(f"\n{title}")
     for r in rows:
         cells = [f"{r['name']:<36}"]
-        for key in ("manip", "raw", "raw_copied", "toolbox"):
+        for key in ("manip", "raw", "raw_views", "toolbox"):
             if key in r:
                 cells.append(f"{key} {us(r[key]['median'])}")
         for key in ("ratio", "speedup_vs_toolbox"):
             if key in r:
                 cells.append(f"{key} {r[key]:.2f}")
         for key, value in r.items():
-            if key not in ("name", "manip", "raw", "raw_copied", "toolbox", "ratio", "speedup_vs_toolbox"):
+            if key not in ("name", "manip", "raw", "raw_views", "toolbox", "ratio", "speedup_vs_toolbox"):
                 cells.append(f"{key} {value}")
         print("  " + "  ".join(cells))

@@ -4,6 +4,15 @@ Puma 560; the dynamics derivatives against computeRNEADerivatives / computeABADe
 Robotics Toolbox on the same Puma when it is installed, and a 10 s closed-loop
 simulation at 1 kHz of the Panda under computed torque.
 
+What the raw call of a row includes: what a user of Pinocchio alone does to get the same arrays.
+``pin.rnea``, ``pin.aba``, ``pin.crba`` ... return new arrays, so their raw call is the bare call.
+``computeRNEADerivatives`` / ``computeABADerivatives`` return their tuple as three views of the
+Data (data.dtau_dq, data.dtau_dv, data.M; data.ddq_dq, ...), overwritten by the next call, and the
+Python binding has no overload that writes into arrays of one's own: a user who keeps the three
+matrices copies them, so the derivative rows' raw call is the call plus a ``copy()`` of each view
+(plus, with friction, the friction arithmetic on floats, whose result is new already). Those rows
+also time the bare call ("raw_views", ``ratio_vs_views``): the copies' share of manip's figure.
+
     python benchmarks/bench_dynamics.py
 
 Targets: wrapper <= 1.5x raw; >= 10x faster than the Toolbox on every dynamics call; simulation
@@ -36,19 +45,28 @@ def bare_friction(robot):
 
 
 def aba_derivatives_with_friction(m, d, q, v, tau, friction, viscous):
-    """The raw call with the motor friction: ABA's derivatives at tau - tau_f(v), and d qdd/d v less
-    M^-1 diag(G^2 B)."""
+    """The raw call with the motor friction, copied: ABA's derivatives at tau - tau_f(v), and d qdd/d v
+    less M^-1 diag(G^2 B) (a new array)."""
     dq, dv, minv = pin.computeABADerivatives(m, d, q, v, tau - friction(v))
-    return dq, dv - minv * viscous, minv
+    return dq.copy(), dv - minv * viscous, minv.copy()
 
 
-def copied(call):
-    """The raw call and a copy of each array it returns (what manip's new arrays cost over views)."""
-    return lambda: [x.copy() for x in call()]
+def rnea_derivatives_copied(m, d, q, v, a):
+    """The raw call and a copy of each view it returns: the three matrices as a user keeps them."""
+    dq, dv, M = pin.computeRNEADerivatives(m, d, q, v, a)
+    return dq.copy(), dv.copy(), M.copy()
 
 
-# the derivative rows whose raw call returns views of Pinocchio's Data: timed copied too
-COPIED = ("inverse_dynamics_derivatives", "forward_dynamics_derivatives")
+def aba_derivatives_copied(m, d, q, v, tau):
+    """The raw call and a copy of each view it returns."""
+    dq, dv, minv = pin.computeABADerivatives(m, d, q, v, tau)
+    return dq.copy(), dv.copy(), minv.copy()
+
+
+def rnea_derivatives_with_friction(m, d, q, v, a, viscous):
+    """The raw call with the motor friction, copied: d tau/d v plus diag(G^2 B) (a new array)."""
+    dq, dv, M = pin.computeRNEADerivatives(m, d, q, v, a)
+    return dq.copy(), dv + viscous, M.copy()
 
 
 def calls(robot):
@@ -76,17 +94,16 @@ def calls(robot):
             ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
             ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
             # the derivatives: manip returns new arrays, Pinocchio's call views its Data (overwritten by
-            # the next call); the raw row is the bare call, so the ratio includes manip's copies (the
-            # rows also time the raw call plus those copies, COPIED below: the part of the ratio they are)
+            # the next call): the raw call copies the views, and the bare call is timed too (VIEWS below)
             (
                 "inverse_dynamics_derivatives",
                 lambda: robot.inverse_dynamics_derivatives(q, v, a, False),
-                lambda: pin.computeRNEADerivatives(m, d, q, v, a),
+                lambda: rnea_derivatives_copied(m, d, q, v, a),
             ),
             (
                 "forward_dynamics_derivatives",
                 lambda: robot.forward_dynamics_derivatives(q, v, a, False),
-                lambda: pin.computeABADerivatives(m, d, q, v, a),
+                lambda: aba_derivatives_copied(m, d, q, v, a),
             ),
         ]
         + (
@@ -101,10 +118,10 @@ def calls(robot):
                     lambda: robot.forward_dynamics(q, v, a),
                     lambda: pin.aba(m, d, q, v, a - friction(v)),
                 ),
-                (  # raw: the bare call and the viscous G^2 B added to dtau/dv's diagonal
+                (  # raw: the call, copies, and the viscous G^2 B added to dtau/dv's diagonal
                     "inverse_dynamics_derivatives + friction",
                     lambda: robot.inverse_dynamics_derivatives(q, v, a),
-                    lambda: pin.computeRNEADerivatives(m, d, q, v, a)[1] + viscous,
+                    lambda: rnea_derivatives_with_friction(m, d, q, v, a, viscous),
                 ),
                 (
                     "forward_dynamics_derivatives + friction",
@@ -116,6 +133,28 @@ def calls(robot):
             else []
         ),
     )
+
+
+def views(robot, q, v, a):
+    """The derivative rows' bare calls: Pinocchio's tuple of views of its Data, not copied (with
+    friction, the friction arithmetic on them), timed beside the raw call to show the copies' share."""
+    m, d = robot.model, robot.data
+    b, friction = robot.viscous_friction, bare_friction(robot)
+    rnea_d, aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
+    out = {
+        "inverse_dynamics_derivatives": lambda: rnea_d(m, d, q, v, a),
+        "forward_dynamics_derivatives": lambda: aba_d(m, d, q, v, a),
+    }
+    if robot.has_friction:
+        viscous = np.diag(b)
+
+        def aba_friction():
+            dq, dv, minv = aba_d(m, d, q, v, a - friction(v))
+            return dq, dv - minv * b, minv
+
+        out["inverse_dynamics_derivatives + friction"] = lambda: rnea_d(m, d, q, v, a)[1] + viscous
+        out["forward_dynamics_derivatives + friction"] = aba_friction
+    return out
 
 
 def toolbox_calls(rtb, q, v, a):
@@ -144,6 +183,7 @@ def wrapper_rows() -> list[dict]:
     for name in ("puma560", "panda"):
         robot = Robot.load(name)
         q, v, a, pairs = calls(robot)
+        bare = views(robot, q, v, a)
         tb = toolbox_calls(rtb, q, v, a) if (rtb is not None and name == "puma560") else {}
         for call, ours, raw in pairs:
             # in turns, in groups of 10 calls per clock reading: the clock's own ~50 ns would otherwise
@@ -151,13 +191,13 @@ def wrapper_rows() -> list[dict]:
             fns, n = {"manip": ours, "raw": raw}, {"manip": N, "raw": N}
             if call in tb:
                 fns["toolbox"], n["toolbox"] = tb[call], 1000
-            if call in COPIED:
-                fns["raw_copied"], n["raw_copied"] = copied(raw), N
+            if call in bare:
+                fns["raw_views"], n["raw_views"] = bare[call], N
             t = timeit_interleaved(fns, n)
             row = {"name": f"{call} {name}", **t, "ratio": t["manip"]["median"] / t["raw"]["median"]}
-            if call in COPIED:  # the copies' share of the ratio, and manip's cost beyond them
-                row["copies_ratio"] = round(t["raw_copied"]["median"] / t["raw"]["median"], 3)
-                row["ratio_vs_copied"] = round(t["manip"]["median"] / t["raw_copied"]["median"], 3)
+            if call in bare:  # the copies' share of the raw call, and manip against the bare call
+                row["copies_ratio"] = round(t["raw"]["median"] / t["raw_views"]["median"], 3)
+                row["ratio_vs_views"] = round(t["manip"]["median"] / t["raw_views"]["median"], 3)
             if call in tb:
                 row["speedup_vs_toolbox"] = t["toolbox"]["median"] / t["manip"]["median"]
             rows.append(row)

@@ -53,10 +53,12 @@ from . import sentinels as _sentinels
 from .dynamics import FAST_PATH_ERRORS
 
 _isfinite, _sum, _vdot, _copy = math.isfinite, sum, np.vdot, np.ndarray.copy
-_ndarray, _as_array = np.ndarray, _checks.as_float_array
+_ndarray, _as_array, _array = np.ndarray, _checks.as_float_array, np.array
 _rnea_d, _aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
 _new = tuple.__new__
 _Flat = tuple[np.ndarray, np.ndarray] | None
+_RneaFast = tuple[pin.Model, pin.Data, int | None, bool, _Flat, np.ndarray | None]
+_AbaFast = tuple[pin.Model, pin.Data, bool, _Flat, tuple[list[tuple[float, float, float]], np.ndarray] | None]
 
 
 def _data_views(call: Callable[..., tuple], model: pin.Model, data: pin.Data, states: list[list[np.ndarray]]) -> _Flat:
@@ -146,29 +148,31 @@ class RobotDerivatives:
         return [rest] + [[x, rng.uniform(-1, 1, nv), rng.uniform(-1, 1, nv)] for x in q[1:]]
 
     @cached_property
-    def _rnea_test(self) -> tuple[int | None, bool, _Flat]:
-        """RNEA's fast test, found at the first call (~1 ms): (the sentinel entry of d tau/d q where one
-        stands for every entry of the inputs and M cannot overflow, else None: d tau/d q and M tested
-        whole; whether q, v and a must be summed too, as some entry of them reaches neither; the flat
-        views of Pinocchio's d tau/d q and M that the whole test reads, see :func:`_data_views`)."""
+    def _rnea_fast(self) -> _RneaFast:
+        """What RNEA's fast path reads, found at the first call (~1 ms) and kept in one tuple (one
+        lookup per call): (model, data, the sentinel entry of d tau/d q where one stands for every
+        entry of the inputs and M cannot overflow, else None: d tau/d q and M tested whole; whether
+        q, v and a must be summed too, as some entry of them reaches neither; the flat views of
+        Pinocchio's d tau/d q and M that the whole test reads, see :func:`_data_views`; diag(G^2 B),
+        None without friction)."""
         m, d, states = self._model, self._data, self._probe_states
         k = _sentinels.sentinel(lambda q, v, a: _rnea_d(m, d, q, v, a)[0], states)
         whole = lambda q, v, a: np.array(_rnea_d(m, d, q, v, a)[0::2])  # noqa: E731
         k = k if not self._m_check else None
-        return k, k is None and not _sentinels.reaches(whole, states), _data_views(_rnea_d, m, d, states)
+        inputs = k is None and not _sentinels.reaches(whole, states)
+        viscous = np.diag(self._viscous) if self._has_friction else None
+        return m, d, k, inputs, _data_views(_rnea_d, m, d, states), viscous
 
     @cached_property
-    def _aba_test(self) -> tuple[bool, _Flat]:
-        """ABA's fast test: (whether it must sum q, v and tau besides d qdd/d q and M^-1, as some entry
-        of them reaches neither; the flat views of Pinocchio's d qdd/d q and M^-1 it reads)."""
+    def _aba_fast(self) -> _AbaFast:
+        """What ABA's fast path reads, in one tuple: (model, data, whether it must sum q, v and tau
+        besides d qdd/d q and M^-1, as some entry of them reaches neither; the flat views of
+        Pinocchio's d qdd/d q and M^-1 it reads; the friction terms (G^2 B, |G| Tc+, |G| Tc-) per
+        joint and G^2 B [nv], None without friction)."""
         m, d, states = self._model, self._data, self._probe_states
         inputs = not _sentinels.reaches(lambda q, v, t: np.array(_aba_d(m, d, q, v, t)[0::2]), states)
-        return inputs, _data_views(_aba_d, m, d, states)
-
-    @cached_property
-    def _viscous_matrix(self) -> np.ndarray:
-        """diag(G^2 B) [nv x nv]: d tau_f / d v (module doc: the Coulomb part contributes nothing)."""
-        return np.diag(self._viscous)
+        terms = (self._friction_terms, self._viscous) if self._has_friction else None
+        return m, d, inputs, _data_views(_aba_d, m, d, states), terms
 
     def inverse_dynamics_derivatives(
         self, q: ArrayLike, v: ArrayLike, a: ArrayLike, friction: bool = True
@@ -203,8 +207,9 @@ class RobotDerivatives:
             # where some entry of them reaches neither (module doc). A v so large that d tau/d v (linear
             # in v) overflows has overflowed d tau/d q (quadratic in v) first. Checked entry by entry and
             # on random huge inputs (tests/robot/test_dynamics_derivatives.py)
-            k, inputs, flat = self._rnea_test  # before the call: its first reading probes Pinocchio's data
-            dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
+            # before the call: its first reading probes Pinocchio's data; one lookup for all it reads
+            model, data, k, inputs, flat, viscous = self._rnea_fast
+            dq, dv, M = _rnea_d(model, data, q, v, a)
             if k is not None:
                 s = dq.item(k)  # every entry of q, v and a reaches it, at rest and in motion
             else:  # non-finite if any entry of d tau/d q or M is (module doc)
@@ -215,7 +220,7 @@ class RobotDerivatives:
             if _isfinite(s) and q.ndim + v.ndim + a.ndim == 3:  # type: ignore[union-attr]
                 return _new(  # a NamedTuple built as a tuple: its generated __new__ costs 0.7 us more
                     InverseDynamicsDerivatives,
-                    (_copy(dq), dv + self._viscous_matrix if friction and self._has_friction else _copy(dv), _copy(M)),
+                    (_copy(dq), dv + viscous if friction and viscous is not None else _copy(dv), _copy(M)),
                 )
         except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
@@ -224,7 +229,7 @@ class RobotDerivatives:
 
         def call(q, v, a):
             dq, dv, M = _rnea_d(self._model, self._data, q, v, a)
-            return np.array((dq, dv + self._viscous_matrix if fric else dv, M))
+            return np.array((dq, dv + np.diag(self._viscous) if fric else dv, M))
 
         out = self._all_finite(call, "the torques' derivatives", q=q, v=v, a=a)
         return InverseDynamicsDerivatives(out[0], out[1], out[2])
@@ -252,26 +257,36 @@ class RobotDerivatives:
             >>> bool(np.allclose(Minv @ arm.mass_matrix([0.3, 0.5]), np.eye(2)))
             True
         """
-        fric = friction and self._has_friction
         if type(q) is not _ndarray or type(v) is not _ndarray or type(tau) is not _ndarray:  # lists: fast too
             q, v, tau = map(_as_array, (q, v, tau))
         try:
             # d qdd/d q and M^-1 whole, in one vdot (ABA's accelerations flow the other way from RNEA's
             # forces: an overflow need not reach any one entry), and the inputs' sums where some entry
             # of them reaches neither (module doc)
-            inputs, flat = self._aba_test  # before the call: its first reading probes Pinocchio's data
-            dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
+            model, data, inputs, flat, motor = self._aba_fast  # before the call: it probes the data
+            t = tau
+            if friction and motor is not None:  # tau - tau_f(v) on floats, one array (no numpy subtract);
+                # zip's strict: a tau or v of another size raises (ValueError), as numpy's subtract did
+                t = _array(
+                    [
+                        x - (b * y + (p if y > 0.0 else (n if y < 0.0 else 0.0)))
+                        for x, y, (b, p, n) in zip(tau.tolist(), v.tolist(), motor[0], strict=True)  # type: ignore[union-attr]
+                    ]
+                )
+            dq, dv, Mi = _aba_d(model, data, q, v, t)
             # non-finite if any entry of d qdd/d q or M^-1 is (module doc), read through flat views of the data
             s = flat[0].dot(flat[1]) if flat is not None else _vdot(dq, Mi)
             if inputs:
                 s += _sum(q.tolist()) + _sum(v.tolist()) + _sum(tau.tolist())  # type: ignore[union-attr]
             if _isfinite(s) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
                 return _new(
-                    ForwardDynamicsDerivatives, (_copy(dq), dv - Mi * self._viscous if fric else _copy(dv), _copy(Mi))
+                    ForwardDynamicsDerivatives,
+                    (_copy(dq), dv - Mi * motor[1] if t is not tau else _copy(dv), _copy(Mi)),  # type: ignore[index]
                 )
         except FAST_PATH_ERRORS:
             pass
         q, v, tau = self._checked(q=q, v=v, tau=tau)
+        fric = friction and self._has_friction
 
         def call(q, v, tau):
             dq, dv, Mi = _aba_d(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)

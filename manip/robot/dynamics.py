@@ -19,6 +19,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable
+from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -121,17 +122,32 @@ class RobotDynamics:
             q = _as_array(q)
         try:
             # q is summed, as M does not depend on q[0]. Where a joint translates (a huge prismatic q
-            # overflows M), M's diagonal is summed too: it is finite only if every entry is (M is
-            # positive definite, |M_ij| <= sqrt(M_ii M_jj)); one fsum over both lists (M.trace() costs
-            # 3x more). Without one, M is bounded whatever q is (see mass_matrix_can_overflow)
+            # overflows M), the translations' coordinates are bounded too (|q_i| < 1e100: M cannot
+            # overflow then, see mass_matrix_q_limit; a comparison each), or where no such bound holds M's
+            # diagonal is summed: it is finite only if every entry is (M is positive definite,
+            # |M_ij| <= sqrt(M_ii M_jj)). Without one, M is bounded whatever q is (mass_matrix_can_overflow)
             M = _crba(self._model, self._data, q)
             qs = q.tolist()  # type: ignore[union-attr]
-            if _isfinite(_fsum(qs + M.diagonal().tolist()) if self._m_check else _fsum(qs)):
+            if not self._m_check:
+                ok = _isfinite(_fsum(qs))
+            elif (bounded := self._q_limit) is not None:  # the translations' |q_i| below 1e100
+                ok, (lim, idx) = _isfinite(_fsum(qs)), bounded
+                for i in idx:
+                    ok = ok and -lim < qs[i] < lim
+            else:
+                ok = _isfinite(_fsum(qs + M.diagonal().tolist()))
+            if ok:
                 return M
         except FAST_PATH_ERRORS:  # re-validated below, with an error naming the argument
             pass
         (q,) = self._checked(q=q)
         return self._finite(self._crba(q), self._crba, "the mass matrix", q=q)
+
+    @cached_property
+    def _q_limit(self) -> tuple[float, tuple[int, ...]] | None:
+        """mass_matrix_q_limit of the model (where ``_m_check``): the translations' |q_i| below which
+        M cannot overflow, and their indices."""
+        return mass_matrix_q_limit(self._model)
 
     def _crba(self, q: np.ndarray) -> np.ndarray:
         return _crba(self._model, self._data, q)
@@ -291,6 +307,17 @@ class RobotDynamics:
         return _checks.overflow(names, tuple(arrays.values()), what)
 
 
+def _inertia_bound(model: pin.Model, reach: float) -> float:
+    """A bound on |M_ij| at every configuration whose joint origins lie within ``reach`` of the base
+    (a sum over the bodies of inertia + mass (1 + reach + lever)^2, rotors added), times nv^2."""
+    bound = 0.0
+    for Y in model.inertias:
+        arm = 1.0 + reach + float(np.linalg.norm(Y.lever))
+        bound += float(np.abs(Y.inertia).sum()) + Y.mass * arm * arm
+    bound += float(np.abs(model.armature).sum())
+    return bound * max(model.nv, 1) ** 2
+
+
 def mass_matrix_can_overflow(model: pin.Model) -> bool:
     """Whether M(q) may overflow at some finite q: where a joint is not a rotation (a prismatic, planar
     or free-flyer joint carries the bodies after it arbitrarily far), or where the bound of M's entries
@@ -299,12 +326,35 @@ def mass_matrix_can_overflow(model: pin.Model) -> bool:
     if not all(j.shortname().startswith(turning) for j in model.joints[1:]):
         return True
     reach = sum(float(np.linalg.norm(p.translation)) for p in model.jointPlacements)
-    bound = 0.0
-    for Y in model.inertias:
-        arm = reach + float(np.linalg.norm(Y.lever))
-        bound += float(np.abs(Y.inertia).sum()) + Y.mass * arm * arm
-    bound += float(np.abs(model.armature).sum())
-    return not bound * max(model.nv, 1) ** 2 < 1e300
+    return not _inertia_bound(model, reach) < 1e300
+
+
+#: The bound on |q_i| of :func:`mass_matrix_q_limit`: a prismatic joint moved 1e100 m carries a body
+#: of mass m to m 1e200 in M, far below the float range for any mass a model file is allowed.
+Q_LIMIT = 1e100
+
+
+def mass_matrix_q_limit(model: pin.Model, limit: float = Q_LIMIT) -> tuple[float, tuple[int, ...]] | None:
+    """A bound on the translations' coordinates within which M(q) cannot overflow, for mass_matrix's
+    fast test (a comparison per translation instead of a sum over M's diagonal): (``limit``, the
+    indices in q of the prismatic joints) where every joint is a 1-DoF rotation or translation (a
+    prismatic joint moves the bodies after it by |q_i| |axis|, a rotation by nothing whatever its
+    angle) and the bound of M's entries with the bodies moved that far is far below the float
+    range; None otherwise (other joints: M's diagonal is tested)."""
+    travel, idx = 0.0, []
+    for j in model.joints[1:]:
+        name = j.shortname()
+        if name in ("JointModelRX", "JointModelRY", "JointModelRZ"):
+            continue
+        if name in ("JointModelPX", "JointModelPY", "JointModelPZ"):
+            travel += 1.0
+        elif name == "JointModelPrismaticUnaligned":
+            travel += float(np.linalg.norm(j.extract().axis))
+        else:
+            return None
+        idx.append(j.idx_q)
+    reach = sum(float(np.linalg.norm(p.translation)) for p in model.jointPlacements)
+    return (limit, tuple(idx)) if _inertia_bound(model, reach + travel * limit) < 1e300 else None
 
 
 def motor_terms(table: Any, nv: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -361,4 +411,12 @@ def max_inertia(robot: Robot, samples: int = 2000, seed: int = 0) -> tuple[np.nd
     return best, best_q
 
 
-__all__ = ["FAST_PATH_ERRORS", "RobotDynamics", "mass_matrix_can_overflow", "max_inertia", "motor_terms"]
+__all__ = [
+    "FAST_PATH_ERRORS",
+    "Q_LIMIT",
+    "RobotDynamics",
+    "mass_matrix_can_overflow",
+    "mass_matrix_q_limit",
+    "max_inertia",
+    "motor_terms",
+]
