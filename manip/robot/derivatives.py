@@ -58,7 +58,7 @@ _rnea_d, _aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
 _new = tuple.__new__
 _Flat = tuple[np.ndarray, np.ndarray] | None
 _RneaFast = tuple[pin.Model, pin.Data, int | None, bool, _Flat, np.ndarray | None]
-_AbaFast = tuple[pin.Model, pin.Data, bool, _Flat, tuple[list[tuple[float, float, float]], np.ndarray] | None]
+_AbaFast = tuple[pin.Model, pin.Data, bool, _Flat, np.ndarray | None]
 
 
 def _data_views(call: Callable[..., tuple], model: pin.Model, data: pin.Data, states: list[list[np.ndarray]]) -> _Flat:
@@ -125,6 +125,7 @@ class RobotDerivatives:
 
         def _checked(self, **arrays) -> list[np.ndarray]: ...
         def _friction_array(self, v: np.ndarray) -> np.ndarray: ...
+        def _less_friction(self, tau: list, v: list) -> list: ...
         def _overflow(self, call: Callable[..., Any], what: str, **arrays: np.ndarray) -> ShapeError: ...
 
     @cached_property
@@ -167,12 +168,10 @@ class RobotDerivatives:
     def _aba_fast(self) -> _AbaFast:
         """What ABA's fast path reads, in one tuple: (model, data, whether it must sum q, v and tau
         besides d qdd/d q and M^-1, as some entry of them reaches neither; the flat views of
-        Pinocchio's d qdd/d q and M^-1 it reads; the friction terms (G^2 B, |G| Tc+, |G| Tc-) per
-        joint and G^2 B [nv], None without friction)."""
+        Pinocchio's d qdd/d q and M^-1 it reads; G^2 B [nv], None without friction)."""
         m, d, states = self._model, self._data, self._probe_states
         inputs = not _sentinels.reaches(lambda q, v, t: np.array(_aba_d(m, d, q, v, t)[0::2]), states)
-        terms = (self._friction_terms, self._viscous) if self._has_friction else None
-        return m, d, inputs, _data_views(_aba_d, m, d, states), terms
+        return m, d, inputs, _data_views(_aba_d, m, d, states), self._viscous if self._has_friction else None
 
     def inverse_dynamics_derivatives(
         self, q: ArrayLike, v: ArrayLike, a: ArrayLike, friction: bool = True
@@ -264,15 +263,8 @@ class RobotDerivatives:
             # forces: an overflow need not reach any one entry), and the inputs' sums where some entry
             # of them reaches neither (module doc)
             model, data, inputs, flat, motor = self._aba_fast  # before the call: it probes the data
-            t = tau
-            if friction and motor is not None:  # tau - tau_f(v) on floats, one array (no numpy subtract);
-                # zip's strict: a tau or v of another size raises (ValueError), as numpy's subtract did
-                t = _array(
-                    [
-                        x - (b * y + (p if y > 0.0 else (n if y < 0.0 else 0.0)))
-                        for x, y, (b, p, n) in zip(tau.tolist(), v.tolist(), motor[0], strict=True)  # type: ignore[union-attr]
-                    ]
-                )
+            # with friction, tau - tau_f(v) on floats in one array (no numpy subtraction, see _less_friction)
+            t = _array(self._less_friction(tau.tolist(), v.tolist())) if friction and motor is not None else tau  # type: ignore[union-attr]
             dq, dv, Mi = _aba_d(model, data, q, v, t)
             # non-finite if any entry of d qdd/d q or M^-1 is (module doc), read through flat views of the data
             s = flat[0].dot(flat[1]) if flat is not None else _vdot(dq, Mi)
@@ -281,7 +273,7 @@ class RobotDerivatives:
             if _isfinite(s) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]
                 return _new(
                     ForwardDynamicsDerivatives,
-                    (_copy(dq), dv - Mi * motor[1] if t is not tau else _copy(dv), _copy(Mi)),  # type: ignore[index]
+                    (_copy(dq), dv - Mi * motor if t is not tau else _copy(dv), _copy(Mi)),
                 )
         except FAST_PATH_ERRORS:
             pass

@@ -31,7 +31,7 @@ from .._util.types import ArrayLike
 if TYPE_CHECKING:
     from .robot import Robot
 
-_isfinite, _fsum, _ndarray, _as_array = math.isfinite, math.fsum, np.ndarray, _checks.as_float_array
+_isfinite, _fsum, _ndarray, _as_array, _array = math.isfinite, math.fsum, np.ndarray, _checks.as_float_array, np.array
 _crba, _rnea, _aba = pin.crba, pin.rnea, pin.aba
 _gravity, _nle, _coriolis = pin.computeGeneralizedGravity, pin.nonLinearEffects, pin.computeCoriolisMatrix
 _ZEROS = itertools.repeat(0.0)  # an endless 0.0, 0.0, ... (zip stops at the shorter list)
@@ -109,6 +109,15 @@ class RobotDynamics:
         return [
             t + b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0))
             for t, x, (b, p, n) in zip(plus, v, self._friction_terms)
+        ]
+
+    def _less_friction(self, tau: list, v: list) -> list:
+        """``tau - tau_f(v)`` on Python floats (lists), for ABA: one list and one array where the
+        numpy subtraction of :meth:`_friction_array` costs a ufunc call more; zip's ``strict`` makes a
+        tau or v of another length raise (ValueError), as numpy's subtraction did."""
+        return [
+            t - (b * x + (p if x > 0.0 else (n if x < 0.0 else 0.0)))
+            for t, x, (b, p, n) in zip(tau, v, self._friction_terms, strict=True)
         ]
 
     @property
@@ -256,7 +265,8 @@ class RobotDynamics:
         ):  # lists, tuples: the fast path too
             q, v, tau = map(_as_array, (q, v, tau))
         try:
-            a = _aba(self._model, self._data, q, v, tau - self._friction_array(v) if fric else tau)  # type: ignore[arg-type]
+            t = _array(self._less_friction(tau.tolist(), v.tolist())) if fric else tau  # type: ignore[union-attr]
+            a = _aba(self._model, self._data, q, v, t)
             if _isfinite(_fsum(a.tolist())) and q.ndim + v.ndim + tau.ndim == 3:  # type: ignore[union-attr]  # summed whole, as in RNEA
                 return a
         except FAST_PATH_ERRORS:

@@ -1,6 +1,7 @@
-"""The derivatives' fast paths refuse every input of another size or shape by name, with friction
-and without (manip.robot.derivatives: forward_dynamics_derivatives takes tau - tau_f(v) on floats,
-where zip's strict is what refuses a longer or shorter tau or v), and with friction return ABA's
+"""The derivatives' fast paths, and inverse and forward dynamics', refuse every input of another size
+or shape by name, with friction and without (forward_dynamics and forward_dynamics_derivatives take
+tau - tau_f(v) on floats, where zip's strict is what refuses a longer or shorter tau or v: manip.robot.
+dynamics._less_friction), and with friction return ABA's
 derivatives at tau - tau_f(v) (reference: Pinocchio on a Data of its own, the friction from the
 model's numbers)."""
 
@@ -30,6 +31,8 @@ def test_every_other_size_or_shape_is_named(name):
     for fn, names in (
         (robot.inverse_dynamics_derivatives, ("q", "v", "a")),
         (robot.forward_dynamics_derivatives, ("q", "v", "tau")),
+        (lambda q, v, a, friction: robot.inverse_dynamics(q, v, a, friction=friction), ("q", "v", "a")),
+        (robot.forward_dynamics, ("q", "v", "tau")),
     ):
         for friction in (True, False):
             for k, argname in enumerate(names):
@@ -48,7 +51,7 @@ def test_every_other_size_or_shape_is_named(name):
                     args[k] = wrong
                     with pytest.raises(ShapeError) as info:
                         fn(*args, friction)
-                    assert info.value.argument == argname, (name, fn.__name__, friction, argname, np.shape(wrong))
+                    assert info.value.argument == argname, (name, friction, argname, np.shape(wrong))
 
 
 @pytest.mark.parametrize("moving", [False, True])
