@@ -57,6 +57,8 @@ _ndarray, _as_array, _array = np.ndarray, _checks.as_float_array, np.array
 _rnea_d, _aba_d = pin.computeRNEADerivatives, pin.computeABADerivatives
 _new = tuple.__new__
 _Flat = tuple[np.ndarray, np.ndarray] | None
+#: The cached attributes that hold views of the Robot's Pinocchio Data (dropped by copies, __getstate__)
+_DATA_BOUND = ("_rnea_fast", "_aba_fast")
 _RneaFast = tuple[pin.Model, pin.Data, int | None, bool, _Flat, np.ndarray | None]
 _AbaFast = tuple[pin.Model, pin.Data, bool, _Flat, np.ndarray | None]
 
@@ -127,6 +129,15 @@ class RobotDerivatives:
         def _friction_array(self, v: np.ndarray) -> np.ndarray: ...
         def _less_friction(self, tau: list, v: list) -> list: ...
         def _overflow(self, call: Callable[..., Any], what: str, **arrays: np.ndarray) -> ShapeError: ...
+
+    def __getstate__(self) -> dict[str, Any]:
+        """The Robot's attributes for copy, deepcopy and pickle, less the fast paths' tuples: their flat
+        views read this Robot's own Pinocchio Data, which a copy does not share (a copy's would read
+        stale memory, and a NaN would pass its whole-matrix test); a copy finds its own at its first call."""
+        state = self.__dict__.copy()
+        for name in _DATA_BOUND:
+            state.pop(name, None)
+        return state
 
     @cached_property
     def _viscous(self) -> np.ndarray:
