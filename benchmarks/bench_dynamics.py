@@ -94,7 +94,7 @@ def calls(robot):
             ("inverse_dynamics", lambda: robot.inverse_dynamics(q, v, a, None, False), lambda: pin.rnea(m, d, q, v, a)),
             ("forward_dynamics", lambda: robot.forward_dynamics(q, v, a, False), lambda: pin.aba(m, d, q, v, a)),
             # the derivatives: manip returns new arrays, Pinocchio's call views its Data (overwritten by
-            # the next call): the raw call copies the views, and the bare call is timed too (VIEWS below)
+            # the next call): the raw call copies the views, and the bare call is timed too (views() below)
             (
                 "inverse_dynamics_derivatives",
                 lambda: robot.inverse_dynamics_derivatives(q, v, a, False),
