@@ -75,7 +75,7 @@ def test_a_back_edge_breaks_the_contract(tmp_path):
 # Private attributes read on objects other than self: os._exit, a class's own instances, and toppra's
 # parametrizer output (no public accessor for its grid). Nothing reads a Robot's private state.
 _PRIVATE_READS_ALLOWED = {
-    ("viewer/server.py", "os._exit"),
+    ("viewer/loopback.py", "os._exit"),
     ("cli/app.py", "os._exit"),  # the console script's end: the exit status survives a late signal
     ("cli/app.py", "atexit._run_exitfuncs"),  # ... after the exit handlers ran
     ("errors.py", "sys._getframe"),  # errors.entry_point walks the stack (only while an error is built)
