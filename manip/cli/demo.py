@@ -421,8 +421,10 @@ def _check_out(out: str | Path, names: list[str], force: bool) -> None:
     (a folder or a device of one of those names is refused, ``force`` or not)."""
     for name in names:  # a name too long for the file system: named, before any stat says ENAMETOOLONG
         check_path(Path(out) / name, "--out")
-    if Path(out).exists() and not Path(out).is_dir():
-        raise FileError(f"--out {out}: a file, not a folder", path=out)
+    for part in (Path(out), *Path(out).parents):  # a file below a file too, before the demo runs (not at its end)
+        if part.exists() and not part.is_dir():
+            where = "a file, not a folder" if part == Path(out) else f"below the file {part}, not in a folder"
+            raise FileError(f"--out {out}: {where}", path=out)
     there = [n for n in names if (Path(out) / n).exists() or (Path(out) / n).is_symlink()]
     for n in there:
         check_target(Path(out) / n, force=True)

@@ -174,7 +174,8 @@ def test_demo_out_refuses_earlier_outputs_and_files(tmp_path, capsys):
     a_file.write_text("x")
     for target in (a_file, a_file / "below"):
         assert cli.main(["demo", "--quick", "--out", str(target)]) == 2
-        assert capsys.readouterr().err.count("\n") == 1
+        captured = capsys.readouterr()
+        assert captured.err.count("\n") == 1 and captured.out == ""  # refused before the demo's first step
     assert a_file.read_text() == "x"
 
 
