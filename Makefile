@@ -16,7 +16,7 @@ demo: $(STAMP)
 	$(BIN)/manip demo --force
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n 2 --dist loadfile
+	$(BIN)/python -m pytest -q -n 2 --dist loadfile --no-loadscope-reorder  # the files in tests/conftest.py's order
 
 bench: $(STAMP)
 	-$(BIN)/python -m pip install --quiet -e '.[test,symbolic,bench]' || echo "bench extra (roboticstoolbox-python) not installable: comparing against Pinocchio only"

@@ -1,6 +1,14 @@
-"""Shared test set-up: a fixed-seed hypothesis profile (reproducible property tests)."""
+"""Shared test set-up: a fixed-seed hypothesis profile (reproducible property tests), the order the
+test files are handed to the pytest-xdist workers in, and one numba compile per kernel across them."""
+
+import os
+from pathlib import Path
 
 from hypothesis import HealthCheck, settings
+
+# sympy's expression cache (1000 entries by default) is too small for the Puma's determinants: their
+# simplification recomputes what it evicted (the modified-DH Puma's det: 28.8 s -> 23.4 s of CPU).
+os.environ.setdefault("SYMPY_CACHE_SIZE", "50000")
 
 settings.register_profile(
     "manip",
@@ -10,6 +18,63 @@ settings.register_profile(
     max_examples=200,
 )
 settings.load_profile("manip")
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# `make test` runs `pytest -n 2 --dist loadfile --no-loadscope-reorder`: each worker takes the next
+# file of this order when it runs low. The demo's file comes first (its first run compiles the sphere
+# checker, the search and the IK kernels: minutes on a cold numba cache); the long files that compile
+# none of those follow, so the second worker spends those minutes on them rather than compiling the
+# same kernels a second time or waiting for them; then the other long files (longest first), so that
+# the end of the run is the short files and neither worker idles while the other finishes a long one.
+FIRST = [
+    "tests/cli/test_cli.py",
+    # no sphere or search kernel
+    "tests/test_layers.py",
+    "tests/symbolic/test_symbolic.py",
+    "tests/viewer/test_viewer_browser.py",
+    "tests/viewer/test_teach.py",
+    "tests/viewer/test_page_injection.py",
+    "tests/test_notebooks.py",
+    "tests/urdf/test_urdf.py",
+    "tests/viewer/test_labels.py",
+    "tests/viewer/test_viewer.py",
+    # the other long ones
+    "tests/planning/test_certify.py",
+    "tests/planning/test_simplify_checks.py",
+    "tests/ik/test_batch_ik_spheres.py",
+    "tests/test_readme.py",
+    "tests/ik/test_ik.py",
+    "tests/viewer/test_page_size.py",
+    "tests/collision/test_point_cloud.py",
+    "tests/viewer/test_spheres_view.py",
+    "tests/hardening/test_interrupted_outputs.py",
+    "tests/hardening/test_hardening.py",
+    "tests/planning/test_fast_certify.py",
+]
+
+
+def pytest_configure(config):
+    """In an xdist worker: one compile per cached numba kernel across the workers (compile_lock)."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        from tests.support import compile_lock
+
+        compile_lock.install(ROOT)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    """The files of :data:`FIRST` first, in its order; the others after them, in collection order."""
+    rank = {name: i for i, name in enumerate(FIRST)}
+    root = Path(str(config.rootpath))
+
+    def key(item):
+        try:
+            rel = Path(str(item.path)).resolve().relative_to(root).as_posix()
+        except ValueError:
+            return len(FIRST)
+        return rank.get(rel, len(FIRST))
+
+    items.sort(key=key)  # stable: within a file, and among the other files, nothing moves
 
 
 def pytest_sessionfinish(session, exitstatus):

@@ -32,8 +32,12 @@ def test_imports_sit_at_the_top_but_for_the_declared_exceptions():
     assert out.returncode == 0, out.stdout[-4000:]
 
 
-def test_the_type_checker_is_clean_on_manip():
-    out = _run(str(BIN / "mypy"), "--no-incremental")
+def test_the_type_checker_is_clean_on_manip(pytestconfig):
+    """mypy on manip, incremental in the test cache when there is one (.pytest_cache/d/mypy): a fresh
+    clone checks everything (~50 s of CPU), a later run only what changed and what depends on it (~3 s)."""
+    cache = getattr(pytestconfig, "cache", None)  # None under -p no:cacheprovider
+    flags = ["--cache-dir", str(cache.mkdir("mypy"))] if cache is not None else ["--no-incremental"]
+    out = _run(str(BIN / "mypy"), *flags)
     assert out.returncode == 0, out.stdout[-4000:]
 
 
