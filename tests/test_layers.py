@@ -32,8 +32,12 @@ def test_imports_sit_at_the_top_but_for_the_declared_exceptions():
     assert out.returncode == 0, out.stdout[-4000:]
 
 
-def test_the_type_checker_is_clean_on_manip():
-    out = _run(str(BIN / "mypy"), "--no-incremental")
+def test_the_type_checker_is_clean_on_manip(pytestconfig):
+    """mypy on manip, incremental in the test cache when there is one (.pytest_cache/d/mypy): a fresh
+    clone checks everything (~50 s of CPU), a later run only what changed and what depends on it (~3 s)."""
+    cache = getattr(pytestconfig, "cache", None)  # None under -p no:cacheprovider
+    flags = ["--cache-dir", str(cache.mkdir("mypy"))] if cache is not None else ["--no-incremental"]
+    out = _run(str(BIN / "mypy"), *flags)
     assert out.returncode == 0, out.stdout[-4000:]
 
 
@@ -75,7 +79,7 @@ def test_a_back_edge_breaks_the_contract(tmp_path):
 # Private attributes read on objects other than self: os._exit, a class's own instances, and toppra's
 # parametrizer output (no public accessor for its grid). Nothing reads a Robot's private state.
 _PRIVATE_READS_ALLOWED = {
-    ("viewer/server.py", "os._exit"),
+    ("viewer/loopback.py", "os._exit"),
     ("cli/app.py", "os._exit"),  # the console script's end: the exit status survives a late signal
     ("cli/app.py", "atexit._run_exitfuncs"),  # ... after the exit handlers ran
     ("errors.py", "sys._getframe"),  # errors.entry_point walks the stack (only while an error is built)
