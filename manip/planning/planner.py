@@ -442,7 +442,7 @@ def _leave(scene, spheres, q, joints):
                     return Q[i]
                 continue
             meshes_left -= 1
-            if certify_path(scene, np.stack([q, Q[i]])).certified:
+            if certify_path(scene, np.stack([q, Q[i]]), spheres).certified:  # spheres first, coal on the rest
                 return Q[i]
     return q if gap > 0 else None
 

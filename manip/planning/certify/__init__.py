@@ -7,7 +7,7 @@ of a sphere checker (:mod:`.cover`)."""
 from .advance import CLEARANCES, MAX_CERTIFY_CHECKS, Certificate
 from .advance import LOOKAHEAD as LOOKAHEAD
 from .bounds import lever_arms, motion_rates, speed_bounds
-from .core import certify, certify_path
+from .core import certify, certify_path, sphere_bounds
 from .cover import MAX_PAIR_SAMPLES as MAX_PAIR_SAMPLES
 from .cover import MAX_SPHERE_SAMPLES as MAX_SPHERE_SAMPLES
 from .cover import PAIR_SPACING as PAIR_SPACING
@@ -18,6 +18,7 @@ __all__ = [
     "Certificate",
     "certify",
     "certify_path",
+    "sphere_bounds",
     "speed_bounds",
     "lever_arms",
     "motion_rates",

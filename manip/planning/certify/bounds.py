@@ -101,9 +101,13 @@ def speed_bounds(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     width = h[piece] / parts[piece]
     tau0 = (np.arange(len(piece)) - np.repeat(np.cumsum(parts) - parts, parts)) * width  # in the piece's time
     S = np.zeros((len(piece), n))
-    for r in range(d1 - 1):  # a_r = sum_p binom(p - 1, r) p c_p tau0^(p - 1 - r)
-        a = sum(math.comb(p - 1, r) * p * c[piece, p, :] * (tau0 ** (p - 1 - r))[:, None] for p in range(r + 1, d1))
-        S += np.abs(a) * (width**r)[:, None]
+    if d1 >= 2:  # a_r: qd's Taylor coefficients at tau0 (qd's coefficients p c_p shifted by tau0, Horner)
+        a = c[piece, 1:, :] * np.arange(1, d1, dtype=float)[None, :, None]  # [N x d x n]
+        x = tau0[:, None]
+        for r in range(d1 - 1):
+            for p in range(d1 - 2, r, -1):
+                a[:, p - 1] += x * a[:, p]
+            S += np.abs(a[:, r]) * (width**r)[:, None]
     return np.concatenate([breaks[piece] + tau0, breaks[-1:]]), S
 
 
@@ -140,7 +144,8 @@ def motion_rates(scene: Scene, traj: Trajectory, pairs: np.ndarray | None = None
     P = (R[a] + R[b]) * (moves[a] ^ moves[b])  # [pairs x nq]; 0 * inf is nan: replaced below
     unbounded = ~np.isfinite(P) & (moves[a] ^ moves[b])
     w = (S @ np.where(np.isfinite(P), P, 0.0).T).max(axis=1)
-    w[((S > 0) @ unbounded.T).any(axis=1)] = math.inf
+    if unbounded.any():
+        w[((S > 0) @ unbounded.T).any(axis=1)] = math.inf
     return times, w
 
 

@@ -40,7 +40,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -112,14 +112,27 @@ def certify(
     return Certificate(True, "certified", total, sphere_checks=n_spheres)
 
 
-def certify_path(scene: Scene, path: np.ndarray) -> Certificate:
+def certify_path(scene: Scene, path: np.ndarray, spheres: Any = None) -> Certificate:
     """:func:`certify` of the joint-space polyline ``path`` [m x nq] (each segment straight, one unit
-    of time each: ``hit.segment`` is the waypoint segment, ``hit.s`` the fraction along it)."""
+    of time each: ``hit.segment`` is the waypoint segment, ``hit.s`` the fraction along it);
+    ``spheres``: a sphere checker of the scene asked first (:func:`sphere_bounds`; None: coal only)."""
     P = np.asarray(path, dtype=float)
     if len(P) < 2:
         P = np.vstack([P, P])
     coeffs = np.stack([P[:-1], P[1:] - P[:-1]], axis=1)  # [m - 1 x 2 x nq]: q = P_k + s (P_k+1 - P_k)
-    return certify(scene, Trajectory(np.arange(len(P), dtype=float), coeffs, name="polyline"))
+    return certify(scene, Trajectory(np.arange(len(P), dtype=float), coeffs, name="polyline"), **sphere_bounds(spheres))
 
 
-__all__ = ["certify", "certify_path"]
+def sphere_bounds(spheres: Any) -> dict[str, Any]:
+    """:func:`certify`'s ``clearance`` and ``pair_clearance`` from a sphere checker
+    (:class:`~manip.collision.fast.SphereChecker`: its ``clearance_batch``, and its
+    ``pair_clearance_batch`` and ``pair_index`` where it has them); {} for None (coal only)."""
+    if spheres is None:
+        return {}
+    out: dict[str, Any] = {"clearance": spheres.clearance_batch}
+    if hasattr(spheres, "pair_clearance_batch"):
+        out["pair_clearance"] = (spheres.pair_clearance_batch, spheres.pair_index)
+    return out
+
+
+__all__ = ["certify", "certify_path", "sphere_bounds"]

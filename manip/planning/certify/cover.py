@@ -77,14 +77,14 @@ def hard_pairs(scene: Scene, traj: Trajectory, gaps, pair_clearance) -> tuple[li
     )
     margin, out, n = float(getattr(scene, "margin", 0.0)), [], 0
     for t_a, t_b in gaps:
-        Ca, Cb = (np.array([np.interp(t, times, C[:, k]) for k in range(len(index))]) for t in (t_a, t_b))
+        Ca, Cb = _rows_at(np.array([t_a, t_b]), times, C)
         m = int(min(max(math.ceil(float((Cb - Ca).max()) / PAIR_SPACING) + 1, 2), MAX_PAIR_SAMPLES))
         T = np.linspace(t_a, t_b, m)
         D = (np.asarray(f(traj(T)[0]), dtype=float) - margin) * STEP  # [m x P]
         n += m
-        Cs = np.column_stack([np.interp(T, times, C[:, k]) for k in range(len(index))])  # [m x P]
+        Cs = _rows_at(T, times, C)  # [m x P]
         hard, holes = [], []
-        for k in range(len(index)):
+        for k in _maybe_uncovered(Cs, D, Ca, Cb).tolist():
             left = _uncovered(Cs[:, k], D[:, k], Ca[k], Cb[k])
             if left:
                 hard.append(index[k])
@@ -92,6 +92,25 @@ def hard_pairs(scene: Scene, traj: Trajectory, gaps, pair_clearance) -> tuple[li
         for span in _merged(holes):
             out.append((span, np.array(hard, dtype=int)))
     return out, n
+
+
+def _rows_at(T: np.ndarray, times: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """[len(T) x P]: each column of C [len(times) x P] interpolated linearly at the times T (within
+    [times[0], times[-1]], ``times`` increasing), as ``np.interp`` of each column."""
+    k = np.clip(np.searchsorted(times, T, side="right") - 1, 0, len(times) - 2)
+    h = times[k + 1] - times[k]
+    w = np.clip(np.divide(T - times[k], h, out=np.zeros(len(T)), where=h > 0), 0.0, 1.0)[:, None]
+    return C[k] + w * (C[k + 1] - C[k])
+
+
+def _maybe_uncovered(c: np.ndarray, d: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """The columns (pairs) of c, d [m x P] that :func:`_uncovered` must look at: all but those whose
+    every sample is clear (d >= CLEARANCES [0]) and whose intervals [c - d, c + d] chain from lo to
+    hi without a hole (:func:`_uncovered`'s own test on such a column, for all columns at once)."""
+    ok = (d >= CLEARANCES[0]).all(axis=0)
+    reach = np.maximum.accumulate(c + d, axis=0)
+    holes = (c[0] - d[0] > lo) | (reach[-1] < hi) | (c[1:] - d[1:] > reach[:-1]).any(axis=0)
+    return np.flatnonzero(~ok | holes)
 
 
 def _uncovered(c: np.ndarray, d: np.ndarray, lo: float, hi: float) -> list[tuple[int, int]]:

@@ -3,7 +3,7 @@
 is built), the two solvers of one problem (:mod:`.solvers`), the peak ratios and batched RNEA that
 verify a result (:mod:`.ratios`)."""
 
-from .core import MARGIN, Infeasible, limit_ratios, load_toppra, time_optimal
+from .core import MARGIN, Infeasible, limit_ratios, load_toppra, spline_path, time_optimal
 from .ratios import BatchDynamics, batch_dynamics, peak_ratios
 from .solvers import compose
 
@@ -20,6 +20,7 @@ __all__ = [
     "BatchDynamics",
     "batch_dynamics",
     "limit_ratios",
+    "spline_path",
     "Infeasible",
     "MARGIN",
 ]

@@ -20,7 +20,6 @@ import weakref
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..._util import checks as _checks
 from ..._util.types import ArrayLike
@@ -74,8 +73,10 @@ def load_toppra() -> float:
 _WARM: list = []  # the compiled passes were loaded (load_toppra)
 
 
-def _as_path(path, n: int) -> Trajectory:
-    """The geometric path q(s) handed to toppra: a not-a-knot cubic spline by chord length.
+def spline_path(path, n: int) -> Trajectory:
+    """The geometric path q(s), s in [0, 1], that :func:`time_optimal` hands to toppra for ``path``
+    (waypoints [m x n] or a Trajectory): a not-a-knot cubic spline by chord length (the same
+    coefficients for the same waypoints: a caller may check the curve before timing it).
 
     Its end derivatives are non-zero: a path that starts at rest (q'(0) = 0, as a clamped spline or any
     rest-to-rest Trajectory does) leaves the path acceleration unconstrained by the torque limits at
@@ -98,8 +99,43 @@ def _as_path(path, n: int) -> Trajectory:
     s = chord / chord[-1]
     keep = np.concatenate([[True], np.diff(s) > 1e-12])  # drop repeated waypoints
     s, P = s[keep], P[keep]
-    spline = CubicSpline(s, P, bc_type="not-a-knot" if len(s) > 3 else "natural")
-    return Trajectory(s, np.moveaxis(spline.c[::-1], 0, 1), name="path")
+    return Trajectory(s, spline_coefficients(s, P), name="path", _checked=True)
+
+
+_as_path = spline_path
+
+
+def spline_coefficients(s: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """[m - 1 x 4 x n]: the cubic spline through the points P [m x n] at the knots s [m] (increasing),
+    in local s, as scipy's ``CubicSpline(s, P, bc_type="not-a-knot" if m > 3 else "natural")`` gives it
+    (the same slopes' linear system, solved densely: a few waypoints, without scipy's per-call overhead)."""
+    m = len(s)
+    h = np.diff(s)
+    delta = np.diff(P, axis=0) / h[:, None]  # [m - 1 x n] chord slopes
+    if m == 2:  # a straight segment
+        c = np.zeros((1, 4, P.shape[1]))
+        c[0, 0], c[0, 1] = P[0], delta[0]
+        return c
+    M, r = np.zeros((m, m)), np.zeros((m, P.shape[1]))
+    i = np.arange(1, m - 1)
+    M[i, i - 1], M[i, i], M[i, i + 1] = h[1:], 2.0 * (h[:-1] + h[1:]), h[:-1]
+    r[1:-1] = 3.0 * (h[1:, None] * delta[:-1] + h[:-1, None] * delta[1:])
+    if m > 3:  # not-a-knot: the third derivative continuous at the second and the second-last knots
+        d = h[0] + h[1]
+        M[0, 0], M[0, 1] = h[1], d
+        r[0] = ((h[0] + 2.0 * d) * h[1] * delta[0] + h[0] ** 2 * delta[1]) / d
+        d = h[-1] + h[-2]
+        M[-1, -1], M[-1, -2] = h[-2], d
+        r[-1] = (h[-1] ** 2 * delta[-2] + (2.0 * d + h[-1]) * h[-2] * delta[-1]) / d
+    else:  # natural: no second derivative at the ends
+        M[0, 0], M[0, 1], r[0] = 2.0, 1.0, 3.0 * delta[0]
+        M[-1, -2], M[-1, -1], r[-1] = 1.0, 2.0, 3.0 * delta[-1]
+    slopes = np.linalg.solve(M, r)
+    t = (slopes[:-1] + slopes[1:] - 2.0 * delta) / h[:, None]
+    c = np.empty((m - 1, 4, P.shape[1]))
+    c[:, 0], c[:, 1] = P[:-1], slopes[:-1]
+    c[:, 2], c[:, 3] = (delta - slopes[:-1]) / h[:, None] - t, t / h[:, None]
+    return c
 
 
 def _limit_vector(value, robot_value, n, name):
@@ -237,4 +273,4 @@ def _stretched(traj: Trajectory, k: float) -> Trajectory:
     return Trajectory(traj.breaks * k, c, name=traj.name, _checked=True)
 
 
-__all__ = ["time_optimal", "load_toppra", "limit_ratios", "Infeasible", "MARGIN"]
+__all__ = ["time_optimal", "load_toppra", "limit_ratios", "spline_path", "Infeasible", "MARGIN"]
