@@ -6,8 +6,9 @@ cuts inside (or swings outside), and can pass through the obstacle that the corn
 the timed trajectory is checked densely (at the scene's resolution in joint space, not only at the
 waypoints) and certified free between its samples (:mod:`manip.planning.certify`, at steps derived
 from the robot's geometry, whatever the resolution); where it collides or leaves the joint limits,
-points of the straight segments next to the nearest corner are inserted, so that the curve hugs the
-polyline there, and the path is retimed. After
+points of every straight segment are added near its ends (:func:`tight`), so that the curve hugs the
+polyline, closer at each round; each such curve is checked densely before toppra times it (a curve
+that collides is not timed), and the timed trajectory is checked and certified as the first one. After
 :data:`MAX_REPAIRS` such rounds the path is retimed segment by segment (rest at each waypoint): that
 motion is the checked polyline itself.
 """
@@ -27,8 +28,8 @@ from ..collision.scene import PathHit, check_resolution, segment_steps
 from ..errors import ArgumentTypeError, ManipError, OptionError
 from ..limits import MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
-from ..trajectory.timeopt import BatchDynamics
-from .certify import certify, certify_path
+from ..trajectory.timeopt import BatchDynamics, spline_path
+from .certify import certify, certify_path, speed_bounds, sphere_bounds
 
 if TYPE_CHECKING:
     from ..collision import Scene
@@ -36,13 +37,18 @@ if TYPE_CHECKING:
 
 MAX_REPAIRS = 6
 #: toppra's grid sized by the path (:func:`grid_size`): a point per GRID_STEP [rad or m] of its
-#: joint-space length, GRID_PER_PIECE more per spline piece (between two waypoints), at least GRID_MIN
-#: and at most ``gridpoints``. Measured on the benchmark's Panda paths against a 1000-point grid: the
-#: trajectories come out 1-2 % longer in time (median), the retiming about twice as fast as at 200 points
+#: joint-space length, GRID_PER_PIECE more per spline piece (between two of its points), at least
+#: GRID_MIN and at most ``gridpoints``. Measured on the benchmark's 40 Panda paths (2026-12-18), the
+#: curve through :func:`tight`'s points on this grid: trajectories 7 % shorter in time (median) than
+#: the curve through the waypoints alone (which collided on 5 of them) on 4 more points per piece, on
+#: a grid of about the same size (70 points). A coarser grid (0.25 rad) let a Puma's torque peak 8e-4
+#: over its limit between the samples of the check (9 a piece) at the sharper corners of such a curve
 GRID_STEP = 0.125
-GRID_PER_PIECE = 4
+GRID_PER_PIECE = 1
 GRID_MIN = 20
-HUG = (0.05, 0.2, 0.5, 0.8, 0.95)  # fractions of a segment inserted next to a corner, one more each round
+#: [rad or m] the distance from each waypoint of the first points :func:`tight` adds to the path
+#: retimed first; each repair halves it (the curve closer to the checked polyline)
+TIGHT_DISTANCE = 0.4
 
 
 def retime(
@@ -93,7 +99,8 @@ def retime(
     check_resolution(resolution)
     if not isinstance(checker, str) or checker not in CHECKERS:
         raise OptionError("checker", checker, CHECKERS)
-    path = np.array(W, dtype=float)
+    W = np.array(W, dtype=float)
+    path = W
     spheres, setup_s = _warm(scene, robot) if checker == "spheres" else (None, 0.0)
     info: dict[str, Any] = {
         "repairs": 0,
@@ -112,16 +119,19 @@ def retime(
         traj = hold(path[0])
         _check(robot, scene, traj, resolution, certified, info)
         return traj, info
-    inserted: dict[int, int] = {}
-    for _ in range(MAX_REPAIRS + 1):
+    for level in range(MAX_REPAIRS + 1):
+        path = tight(W, TIGHT_DISTANCE * 0.5**level)
+        if level:  # a repair: the curve closer to the polyline, checked before it is timed
+            if _curve_hit(robot, scene, path, resolution, info) is not None:
+                info["repairs"] += 1  # the curve itself collides: a tighter one, toppra not run on this
+                continue
         traj = _timed(info, robot, path, torque, acc, grid_size(path, gridpoints))
         hit = _check(robot, scene, traj, resolution, certified, info)
         if hit is None:  # free (or a certificate failed with nothing a repair could move)
             return traj, info
-        if _path_collides(scene, W, info):  # no repair can help: the waypoints' polyline itself collides
+        if certified and _path_collides(scene, W, info, hit):  # no repair can help: the polyline collides
             return traj, info
         info["repairs"] += 1
-        path = _hug(path, W, hit.q, inserted)
     info["segmentwise"] = True
     parts = [
         _timed(info, robot, W[k : k + 2], torque, acc, grid_size(W[k : k + 2], gridpoints))
@@ -199,15 +209,17 @@ def hold(q: np.ndarray) -> Trajectory:
     return Trajectory(np.array([0.0, HOLD_DURATION]), coeffs, name="hold")
 
 
-def _path_collides(scene, W: np.ndarray, info: dict) -> bool:
-    """After a collision that only the certificate found: is it the polyline W's own (found between the
-    samples of the search's checks)? Certified once (info["path_certificate"])."""
+def _path_collides(scene, W: np.ndarray, info: dict, hit: PathHit) -> bool:
+    """After a collision (of the dense check, or one only the certificate found; not a joint limit nor a
+    pass too close to certify): is it the polyline W's own (found between the samples of the search's
+    checks)? Certified once (info["path_certificate"])."""
     cert = info["certificate"]
-    if cert is None or not cert.collides:
+    collided = cert.collides if cert is not None and cert.hit is hit else hit.pairs != [("joint limits", "")]
+    if not collided:
         return False
     if "path_certificate" not in info:
         t0 = time.perf_counter()
-        path_cert = certify_path(scene, W)
+        path_cert = certify_path(scene, W, info.get("spheres"))
         info["certify_s"] += time.perf_counter() - t0
         info["certify_checks"] += path_cert.checks
         info["path_certificate"] = path_cert
@@ -224,12 +236,7 @@ def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -
     info["dense_checks"] += n
     info["certificate"] = None
     if hit is None and certified:
-        clearance, per_pair = None, None
-        if spheres is not None:  # the smallest sphere clearance, and each pair's where the checker has them
-            clearance = spheres.clearance_batch
-            if hasattr(spheres, "pair_clearance_batch"):
-                per_pair = (spheres.pair_clearance_batch, spheres.pair_index)
-        cert = certify(scene, traj, clearance=clearance, pair_clearance=per_pair)
+        cert = certify(scene, traj, **sphere_bounds(spheres))  # the sphere clearances first, if any
         info["certify_checks"] += cert.checks
         info["certificate"] = cert
         hit = cert.hit
@@ -263,11 +270,16 @@ def dense_check(
     check_count("resolution", resolution, steps + 1, MAX_PATH_CHECKS, f"samples of a {traj.duration:.3g} s trajectory")
     n = max(2, math.ceil(steps) + 1)
     t = np.linspace(0.0, traj.duration, n)
-    Q = traj(t)[0]
+    return _samples_hit(robot, scene, traj(t)[0], resolution, spheres)
+
+
+def _samples_hit(robot, scene, Q: np.ndarray, resolution: float, spheres: Any) -> tuple[Any, int]:
+    """:func:`dense_check` of the samples Q [n x nq] (their segments at ``resolution`` where they are
+    farther apart): (first PathHit or None, configurations checked)."""
     out = np.flatnonzero(~robot.within_limits(Q))
     before = getattr(scene, "checks", 0)
     if spheres is not None and (segment_steps(Q, resolution) == 1).all():  # the samples are the whole check
-        hit, checked = _first_sample_hit(scene, Q, spheres.free_batch(Q)), n
+        hit, checked = _first_sample_hit(scene, Q, spheres.free_batch(Q)), len(Q)
     else:
         hit, checked = scene.first_collision(Q, resolution), 0
     if out.size and (hit is None or out[0] <= hit.segment):
@@ -287,31 +299,45 @@ def _first_sample_hit(scene: Scene, Q: np.ndarray, free: np.ndarray) -> PathHit 
     return None
 
 
-def _hug(path: np.ndarray, W: np.ndarray, q_hit: np.ndarray, inserted: dict) -> np.ndarray:
-    """The waypoints W with more points of the two segments at the corner nearest to q_hit."""
-    corner = _nearest_corner(W, q_hit)
-    inserted[corner] = inserted.get(corner, 0) + 1
+def tight(W: np.ndarray, d: float) -> np.ndarray:
+    """The waypoints W [m x nq] with points of each segment added at the distances d, 3 d, 7 d, ...
+    [joint-space norm] from both its ends, up to its middle (a segment shorter than 2 d gets none):
+    along a segment the knots' spacing grows by 2 at most from one to the next, so the chord-length
+    spline through them cannot swing out on a long piece next to a short one; it stayed within 1.2 d
+    of the polyline on 300 random 7-joint paths. The curve retimed first (d = :data:`TIGHT_DISTANCE`)
+    and the repairs' (d halved at each round)."""
     pts = [W[0]]
     for k in range(len(W) - 1):
-        fractions = set()
-        for c, rounds in inserted.items():
-            f = HUG[: min(rounds, len(HUG))]
-            if c == k + 1:  # the segment ends at that corner: points near its end
-                fractions |= {1.0 - x for x in f} if rounds < len(HUG) else set(np.linspace(0, 1, 11)[1:-1])
-            if c == k:  # it starts there
-                fractions |= set(f) if rounds < len(HUG) else set(np.linspace(0, 1, 11)[1:-1])
-        for s in sorted(fractions):
-            pts.append(W[k] + s * (W[k + 1] - W[k]))
-        pts.append(W[k + 1])
+        a, b = W[k], W[k + 1]
+        length = float(np.linalg.norm(b - a))
+        offsets, x, step = [], d, d
+        while x < 0.5 * length:
+            offsets.append(x)
+            step *= 2.0
+            x += step
+        f = np.array(offsets) / length if length > 0 else np.zeros(0)
+        for s in np.unique(np.concatenate([f, 1.0 - f])):
+            pts.append(a + s * (b - a))
+        pts.append(b)
     return np.array(pts)
 
 
-def _nearest_corner(W: np.ndarray, q: np.ndarray) -> int:
-    """Index of the inner waypoint of W nearest to q (1 .. m-2), or the nearest end for two points."""
-    if len(W) <= 2:
-        return int(np.argmin(np.linalg.norm(W - q, axis=1)))
-    d = np.linalg.norm(W[1:-1] - q, axis=1)
-    return int(np.argmin(d)) + 1
+def _curve_hit(robot, scene, pts: np.ndarray, resolution: float, info: dict) -> PathHit | None:
+    """The first hit of the geometric curve toppra would time for the waypoints ``pts``
+    (:func:`~manip.trajectory.timeopt.spline_path`), sampled so that consecutive samples are at
+    most ``resolution`` apart in every joint (by :func:`~manip.planning.certify.speed_bounds` of
+    the curve): the dense check of any timing of it, before one is computed (the timed trajectory
+    is checked and certified again, as always). Counted in info like :func:`_check`."""
+    t0 = time.perf_counter()
+    curve = spline_path(pts, len(pts[0]))
+    _, S = speed_bounds(curve)
+    steps = float(S.max()) * curve.duration / resolution
+    check_count("resolution", resolution, steps + 1, MAX_PATH_CHECKS, "samples of a repaired curve")
+    Q = curve(np.linspace(0.0, curve.duration, max(2, math.ceil(steps) + 1)))[0]
+    hit, n = _samples_hit(robot, scene, Q, resolution, info.get("spheres"))
+    info["dense_checks"] += n
+    info["certify_s"] += time.perf_counter() - t0
+    return hit
 
 
 __all__ = [
@@ -320,6 +346,7 @@ __all__ = [
     "dense_check",
     "check_resolution",
     "grid_size",
+    "tight",
     "sphere_checker",
     "MAX_REPAIRS",
     "CHECKERS",
