@@ -34,6 +34,7 @@ def _ompl():
     return ob, og, ou
 
 
+@functools.cache  # the installed bindings do not change in a process (scanning them: ~0.5 ms a plan)
 def planners() -> tuple[str, ...]:
     """Names of the OMPL geometric planners the installed bindings offer (RRTConnect, BITstar, ...)."""
     ob, og, _ = _ompl()

@@ -192,3 +192,19 @@ def test_a_box_near_a_corner_scene():
     W = np.array([[1.0, 0.0], [2.0, 0.3], [2.5, 0.0]])
     traj, info = retime(arm, s, W, s.resolution)
     assert info["certificate"].certified and info["hit"] is None
+
+
+def test_the_covers_positions_are_the_trajectorys_own():
+    """The certificate's samples (positions only) are the very floats ``traj(t)[0]`` gives."""
+    from manip.trajectory import cubic
+
+    rng = np.random.default_rng(5)
+    P = rng.normal(size=(2, 9))
+    trajs = [
+        cubic(np.zeros(3), np.ones(3), 2.0),
+        Trajectory(np.array([0.0, 1.0]), np.stack([P[:1], P[1:] - P[:1]], axis=1)),
+        Trajectory(np.concatenate([[0.0], np.cumsum(rng.random(40) + 0.01)]), rng.normal(size=(40, 7, 9))),
+    ]
+    for traj in trajs:
+        t = np.concatenate([np.sort(rng.uniform(0.0, traj.duration, 500)), traj.breaks])
+        assert np.array_equal(cover_module.positions(traj, t), traj(t)[0])

@@ -102,12 +102,13 @@ def speed_bounds(traj: Trajectory) -> tuple[np.ndarray, np.ndarray]:
     tau0 = (np.arange(len(piece)) - np.repeat(np.cumsum(parts) - parts, parts)) * width  # in the piece's time
     S = np.zeros((len(piece), n))
     if d1 >= 2:  # a_r: qd's Taylor coefficients at tau0 (qd's coefficients p c_p shifted by tau0, Horner)
-        a = c[piece, 1:, :] * np.arange(1, d1, dtype=float)[None, :, None]  # [N x d x n]
+        qd = c[:, 1:, :] * np.arange(1, d1, dtype=float)[None, :, None]  # [K x d x n]
+        a = np.ascontiguousarray(qd.transpose(1, 0, 2)[:, piece])  # [d x N x n]: each coefficient contiguous
         x = tau0[:, None]
         for r in range(d1 - 1):
             for p in range(d1 - 2, r, -1):
-                a[:, p - 1] += x * a[:, p]
-            S += np.abs(a[:, r]) * (width**r)[:, None]
+                a[p - 1] += x * a[p]
+            S += np.abs(a[r]) * (width**r)[:, None]
     return np.concatenate([breaks[piece] + tau0, breaks[-1:]]), S
 
 
