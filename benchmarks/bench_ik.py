@@ -81,6 +81,7 @@ def _split(robot, Ts, s) -> dict:
     the scene, and its shares: the IK (the compiled kernel's LM, the seed ranking), the verification
     (the stacked FK of every answer), the sphere checker (``free_batch``), coal (``in_collision_batch``)
     and the rest (the targets' check, the first seeds, the bookkeeping)."""
+    from manip.ik.numerical import grid as _grid
     from manip.ik.numerical import kernel as _kernel
 
     spent = {"ik": 0.0, "verify": 0.0, "spheres": 0.0, "coal": 0.0}
@@ -97,8 +98,8 @@ def _split(robot, Ts, s) -> dict:
 
     checker = _batch._sphere_checker(s)  # the scene's own (kept by it), which solve_batch uses
     assert checker is not None, "the Panda has a sphere checker"
-    saved = (_kernel.solve_all, _kernel.nearest, _batch.nearest_seeds, _batch._verify_all)
-    _kernel.solve_all, _kernel.nearest = timed(saved[0], "ik"), timed(saved[1], "ik")
+    saved = (_kernel.solve_all, _grid.nearest, _batch.nearest_seeds, _batch._verify_all)
+    _kernel.solve_all, _grid.nearest = timed(saved[0], "ik"), timed(saved[1], "ik")
     _batch.nearest_seeds, _batch._verify_all = timed(saved[2], "ik"), timed(saved[3], "verify")
     s.in_collision_batch = timed(s.in_collision_batch, "coal")
     checker.free_batch = timed(checker.free_batch, "spheres")
@@ -110,7 +111,7 @@ def _split(robot, Ts, s) -> dict:
             ik.solve_batch(robot, Ts, scene=s, progress=False)
             runs.append((time.process_time() - t0, dict(spent)))
     finally:
-        _kernel.solve_all, _kernel.nearest, _batch.nearest_seeds, _batch._verify_all = saved
+        _kernel.solve_all, _grid.nearest, _batch.nearest_seeds, _batch._verify_all = saved
         del s.in_collision_batch, checker.free_batch  # the instances' own methods again
     total, shares = sorted(runs, key=lambda r: r[0])[1]
     out = {"cpu_targets_per_s": round(len(Ts) / total)}

@@ -318,26 +318,32 @@ def test_compiled_kernel_chain_matches_pinocchio(name):
 @pytest.mark.parametrize("name", ["puma560", "panda"])
 def test_compiled_kernel_and_numpy_path_solve_alike(name, monkeypatch):
     """The same 400 targets through the compiled kernel and through the stacked numpy loop (forced
-    by KERNEL_TARGETS): both verified by Pinocchio's FK, the same success, the first attempts taking
-    the same iterations (the same LM, to round-off), and the kernel deterministic for a seed."""
+    by KERNEL_TARGETS): both verified by Pinocchio's FK, the same success, the kernel deterministic
+    for a seed; and from the same starts (q0 per target: the kernel's path has a seed library of its
+    own, manip.ik.numerical.seeds.grid_library) the first attempts take the same iterations (the
+    same LM, to round-off)."""
     import manip.ik.numerical.batch as batch
 
     robot = Robot.load(name)
-    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(17), 400)])
+    Q = robot.random_q(np.random.default_rng(17), 400)
+    Ts = np.array([robot.fk(q) for q in Q])
     Ts[0, :3, 3] = [5.0, 0.0, 0.0]  # out of reach: a failure on both paths
+    q0 = np.clip(Q + np.random.default_rng(18).normal(0.0, 0.3, Q.shape), robot.lower, robot.upper)
     monkeypatch.setattr(batch, "KERNEL_TARGETS", 1)
     fast = ik.solve_batch(robot, Ts, progress=False, restarts=20)
     again = ik.solve_batch(robot, Ts, progress=False, restarts=20)
+    fast_q0 = ik.solve_batch(robot, Ts, q0, progress=False, restarts=20)
     monkeypatch.setattr(batch, "KERNEL_TARGETS", 10**9)
     slow = ik.solve_batch(robot, Ts, progress=False, restarts=20)
+    slow_q0 = ik.solve_batch(robot, Ts, q0, progress=False, restarts=20)
     np.testing.assert_array_equal(fast.q, again.q)
     assert not fast.success[0] and not slow.success[0]
     assert fast.success[1:].mean() >= 0.99 and slow.success[1:].mean() >= 0.99
     for k in range(0, 400, 23):
         pos, rot, inside = ik.verify(robot, fast.q[k], Ts[k])
         assert (pos <= 1e-9 and rot <= 1e-9 and inside) == bool(fast.success[k])
-    quick = (fast.iterations <= 12) & (slow.iterations <= 12)  # (a stall ends an attempt after 4 to 8)
-    assert quick.mean() > 0.5 and (fast.iterations[quick] == slow.iterations[quick]).mean() >= 0.98
+    quick = (fast_q0.iterations <= 12) & (slow_q0.iterations <= 12)  # (a stall ends an attempt after 4 to 8)
+    assert quick.mean() > 0.5 and (fast_q0.iterations[quick] == slow_q0.iterations[quick]).mean() >= 0.98
 
 
 def test_compiled_kernel_with_a_start_a_task_and_a_prismatic_joint(monkeypatch):
@@ -357,22 +363,6 @@ def test_compiled_kernel_with_a_start_a_task_and_a_prismatic_joint(monkeypatch):
     Ts = np.array([sph.fk(q) for q in sph.random_q(np.random.default_rng(4), 60)])
     out = ik.solve_batch(sph, Ts, task="position", progress=False)
     assert out.success.all() and (out.position_error <= 1e-9).all()
-
-
-def test_compiled_ranking_equals_nearest_seeds():
-    """The kernel's library ranking (for restarts) gives the same 16 nearest poses as nearest_seeds."""
-    from manip.ik.numerical import kernel as _kernel
-    from manip.ik.numerical.seeds import nearest_seeds, seed_features, seed_library, seed_matrix
-
-    robot = Robot.load("panda")
-    lib = seed_library(robot)
-    Ts = np.array([robot.fk(q) for q in robot.random_q(np.random.default_rng(9), 200)])
-    R, p = Ts[:, :3, :3].copy(), Ts[:, :3, 3].copy()
-    out = np.empty((200, 16), dtype=np.int64)
-    _kernel.nearest(seed_matrix(lib), seed_features(R, p), out)
-    ref = nearest_seeds(lib, R, p, 16)
-    assert all(set(a) == set(b) for a, b in zip(out.tolist(), ref.tolist()))
-    assert (out == ref).mean() > 0.99  # the same order but for float32 ties
 
 
 def test_full_turn_joints_wrap_instead_of_stopping():

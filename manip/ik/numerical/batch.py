@@ -46,7 +46,7 @@ from .chain import chain
 from .limits import finite_bounds, full_turns
 from .options import BatchProblem, IKOptions, resolve
 from .scalar import DAMPING, NEAR, STALL_PERIOD, STALL_RATIO, checked_scene, one_of_task_or_mask, solve, through_view
-from .seeds import N_SEEDS, nearest_seeds, seed_features, seed_library, seed_matrix
+from .seeds import N_SEEDS, GridLibrary, grid_library, nearest_seeds, seed_library
 from .stacked import log3_batch, solve_stacked
 
 if TYPE_CHECKING:
@@ -195,8 +195,9 @@ def _here(robot, Ts, q0=None, frame=None, scene=None, options=None, seed=0, bar=
     lo, hi = finite_bounds(robot)
     R_t, p_t, gap = check_targets(Ts, "Ts", opts.rot_tol if opts.uses_rotation else None)
     fid = robot.frame_id(frame)
-    problem, Q = _problem(robot, frame, (R_t, p_t, gap), q0, lo, hi, opts)
     stacked = _stacked_chain(robot, fid, lo, hi)
+    grid = grid_library(robot, frame, stacked) if stacked is not None and kernel and q0 is None else None
+    problem, Q = _problem(robot, frame, (R_t, p_t, gap), q0, lo, hi, opts, grid)
     run = None
     if stacked is not None and kernel:
         Q, total, run = _solve_compiled(stacked, Q, problem, seed, bar)
@@ -209,13 +210,17 @@ def _here(robot, Ts, q0=None, frame=None, scene=None, options=None, seed=0, bar=
     return _free_of_collisions(robot, result, Ts, problem, (frame, fid, seed), scene, run, kernel)
 
 
-def _problem(robot, frame, goal, q0, lo, hi, opts) -> tuple[BatchProblem, np.ndarray]:
+def _problem(robot, frame, goal, q0, lo, hi, opts, grid=None) -> tuple[BatchProblem, np.ndarray]:
     """The BatchProblem of checked targets ``goal`` (R_t, p_t, gap), and the first configurations Q
-    [N x nq]: the nearest library pose of each target, or q0 (one for all, or one per target) clipped
-    to the limits."""
+    [N x nq]: the nearest library pose of each target (from the kernel's library ``grid``, a
+    :class:`.seeds.GridLibrary`, when given), or q0 (one for all, or one per target) clipped to the
+    limits."""
     R_t, p_t, gap = goal
     N, nq = len(R_t), robot.nq
-    if q0 is None:
+    if q0 is None and grid is not None:
+        lib, n_seeds = grid, N_SEEDS
+        Q = grid.Q[grid.nearest(R_t, p_t, 1, opts.uses_rotation)[:, 0]]
+    elif q0 is None:
         lib = seed_library(robot, frame)
         Q = lib[0][nearest_seeds(lib, R_t, p_t, 1, opts.uses_rotation)[:, 0]].copy()  # the next seeds on restart
         n_seeds = N_SEEDS
@@ -327,7 +332,7 @@ class _Compiled:
         self.seeds = np.random.default_rng(seed).integers(0, 2**31, size=N)  # the random restarts of target i
         self.order = np.zeros((N, problem.n_seeds), dtype=np.int64)
         self.ranked = np.zeros(N, dtype=bool)  # the library ranked for target i (order[i])
-        self.library = np.zeros((1, nq)) if lib is None else lib[0]
+        self.library = np.zeros((1, nq)) if lib is None else lib.Q
         lm = (STALL_PERIOD, float(STALL_RATIO), float(NEAR), float(DAMPING))  # the scalar solver's constants
         rows, max_iter = problem.options.rows, problem.options.max_iter
         no_turns = np.zeros(nq, dtype=bool)
@@ -338,13 +343,12 @@ class _Compiled:
     def rank(self, sub: np.ndarray) -> None:
         """The library ranked for the targets ``sub`` not ranked yet (as nearest_seeds does)."""
         lib = self.problem.lib
+        assert lib is None or isinstance(lib, GridLibrary)  # the kernel's path ranks its own library
         sub = sub[~self.ranked[sub]]
         if lib is None or not sub.size:
             return
         R_t, p_t = self.targets
-        ranked = np.empty((sub.size, min(self.problem.n_seeds, len(lib[0]))), dtype=np.int64)
-        features = seed_features(R_t[sub], p_t[sub], self.problem.options.uses_rotation)
-        _kernel().nearest(seed_matrix(lib), features, ranked)
+        ranked = lib.nearest(R_t[sub], p_t[sub], self.problem.n_seeds, self.problem.options.uses_rotation)
         self.order[sub, : ranked.shape[1]] = ranked
         self.ranked[sub] = True
 

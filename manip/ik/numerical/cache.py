@@ -27,6 +27,7 @@ class RobotCache:
         limits: the (lower, upper) joint bounds IK clips to, checked finite (:func:`.limits.finite_bounds`).
         turns: [nq] bool, the revolute joints whose limits span a full turn (:func:`.limits.full_turns`).
         seeds: the seed libraries (configurations and their poses), by frame id (:func:`.seeds.seed_library`).
+        grids: the compiled kernel's seed libraries, by frame id (:func:`.seeds.grid_library`).
         chains: batch IK's stacked chains (or None), by frame id (:func:`.batch.stacked_chain`).
         views: the chain views (reduced robots), by frame id (:func:`.view.view`).
     """
@@ -34,6 +35,7 @@ class RobotCache:
     limits: tuple[np.ndarray, np.ndarray] | None = None
     turns: np.ndarray | None = None
     seeds: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = field(default_factory=dict)
+    grids: dict[int, Any] = field(default_factory=dict)
     chains: dict[int, Any] = field(default_factory=dict)
     views: dict[int, Any] = field(default_factory=dict)
 

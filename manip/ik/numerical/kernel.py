@@ -185,7 +185,7 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
             for c in range(nv):
                 Jr[i, c] = J[rows[i], c]
         lam = damping * err + 1e-12
-        _damped_step(Jr, e, lam, A, L, y, step)
+        _step(Jr, e, lam, A, L, y, step)
         outside = False
         for c in range(nv):
             k = iqs[c]
@@ -203,7 +203,7 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
                     for c in range(nv):
                         if blocked[c]:
                             Jr[i, c] = 0.0
-                _damped_step(Jr, e, lam, A, L, y, step)
+                _step(Jr, e, lam, A, L, y, step)
                 for c in range(nv):
                     qn[c] = q[iqs[c]] - step[c]
             for c in range(nv):
@@ -218,6 +218,59 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
         for c in range(nv):
             q[iqs[c]] = qn[c]
     return err, max_iter, False
+
+
+@njit(cache=True, nogil=True)
+def _step(Jr, e, lam, A, L, y, step):
+    """The damped step of :func:`_damped_step`, by :func:`_damped_step6` for the full pose (m = 6)."""
+    if Jr.shape[0] == 6:
+        _damped_step6(Jr, e, lam, A, y, step)
+    else:
+        _damped_step(Jr, e, lam, A, L, y, step)
+
+
+@njit(cache=True, nogil=True)
+def _damped_step6(Jr, e, lam, A, y, step):
+    """:func:`_damped_step` for six rows, the bounds literal (LLVM unrolls the 6 x 6 loops): A =
+    Jr Jr^T + lam I summed column by column, then its Cholesky factor in place of A's lower triangle,
+    the pivots' reciprocals on the diagonal (multiplications instead of divisions). About 2/3 of the
+    general version's time (0.64 against 1.0 us per step under load)."""
+    nv = Jr.shape[1]
+    for i in range(6):
+        for j in range(i + 1):
+            A[i, j] = 0.0
+        A[i, i] = lam
+    for c in range(nv):
+        for i in range(6):
+            x = Jr[i, c]
+            for j in range(i + 1):
+                A[i, j] += x * Jr[j, c]
+    for j in range(6):
+        d = A[j, j]
+        for k in range(j):
+            d -= A[j, k] * A[j, k]
+        inv = 1.0 / math.sqrt(max(d, 1e-14 * A[j, j]))
+        A[j, j] = inv  # the pivot's reciprocal (L[j, j] = 1 / inv)
+        for i in range(j + 1, 6):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s * inv
+    for i in range(6):
+        s = e[i]
+        for k in range(i):
+            s -= A[i, k] * y[k]
+        y[i] = s * A[i, i]
+    for i in range(5, -1, -1):
+        s = y[i]
+        for k in range(i + 1, 6):
+            s -= A[k, i] * y[k]
+        y[i] = s * A[i, i]
+    for c in range(nv):
+        s = 0.0
+        for i in range(6):
+            s += Jr[i, c] * y[i]
+        step[c] = s
 
 
 @njit(cache=True, nogil=True)
@@ -366,36 +419,3 @@ def solve_all(
             if conv:
                 attempts[i] = a
                 break
-
-
-@njit(cache=True, nogil=True)
-def nearest(A, U, out):
-    """The k = out.shape[1] columns of A [13 x K] with the least U[t] . A (nearest first) for each row
-    t of U [n x 13] (see .seeds.seed_features and seed_matrix), in place: the distances in
-    one pass over the library, the k least kept by insertion."""
-    K = A.shape[1]
-    k = out.shape[1]
-    d = np.empty(K, dtype=np.float32)
-    best = np.empty(k, dtype=np.float32)
-    idx = np.empty(k, dtype=np.int64)
-    for t in range(U.shape[0]):
-        u12 = U[t, 12]
-        for j in range(K):
-            d[j] = u12 * A[12, j]
-        for f in range(12):
-            uf = U[t, f]
-            for j in range(K):
-                d[j] += uf * A[f, j]
-        best[:] = np.inf
-        idx[:] = -1
-        for j in range(K):
-            v = d[j]
-            if v < best[k - 1]:
-                pos = k - 1
-                while pos > 0 and best[pos - 1] > v:
-                    best[pos] = best[pos - 1]
-                    idx[pos] = idx[pos - 1]
-                    pos -= 1
-                best[pos] = v
-                idx[pos] = j
-        out[t] = idx

@@ -113,7 +113,8 @@ class BatchProblem:
             the rotations aimed at, and each given rotation's distance from its R_t).
         lo, hi [nq]: the finite joint bounds; turns: [nq] bool, the full-turn joints, or None when
             there are none (:func:`.limits.full_turns`).
-        lib: the seed library (:func:`.seeds.seed_library`), or None (the first seeds are q0's).
+        lib: the seed library (:func:`.seeds.seed_library`; on the compiled kernel's path its own,
+            :func:`.seeds.grid_library`), or None (the first seeds are q0's).
         n_seeds: library seeds per target before random restarts (1 from q0).
         options: the :class:`IKOptions`.
     """
@@ -124,7 +125,7 @@ class BatchProblem:
     lo: np.ndarray
     hi: np.ndarray
     turns: np.ndarray | None
-    lib: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+    lib: Any  # tuple[np.ndarray, np.ndarray, np.ndarray] | seeds.GridLibrary | None
     n_seeds: int
     options: IKOptions
 
