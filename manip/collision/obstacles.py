@@ -76,6 +76,9 @@ def make(
 ) -> Obstacle:
     """A validated :class:`Obstacle` (raises SceneError naming the obstacle and the field; for a point
     cloud's ``points``, ShapeError or SizeLimitError as :func:`manip.collision.pointcloud.check_points`)."""
+    fast = _fast(name, kind, size, T)  # the common case (a primitive, a float 4x4): no Python per field
+    if fast is not None:
+        return fast
     problem = _checks.name_problem(name)  # the one rule for names: obstacle names reach the pages
     if problem is not None:
         raise SceneError(None, "name", name, problem)
@@ -100,6 +103,67 @@ def make(
     if p is None or not p.is_file():
         raise SceneError(name, "mesh", str(path), "no such file")
     return Obstacle(name, kind, (), pose, str(p.resolve()), (s[0], s[1], s[2]))
+
+
+_PRIMITIVE = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}  # kind: how many sizes
+_NUMBER = (float, int, np.float64)  # the types of a size the fast path reads (not bool: it goes the long way)
+_BOTTOM = [0.0, 0.0, 0.0, 1.0]
+
+
+def _fast(name, kind: str, size, T) -> Obstacle | None:
+    """The :class:`Obstacle` :func:`make` would return, for a primitive whose sizes are a list, tuple
+    or float array of plain numbers and whose ``T`` is a float64 4x4 array, each well inside the rules
+    (a rotation orthonormal to 5e-7, an exact bottom row); None for anything else: :func:`make`'s
+    checks then decide and name what is wrong. On purpose: what this accepts is a subset of what
+    those checks accept, so both give the same obstacle, and every refusal the same error (about
+    10 us instead of ~150 us: the validation was most of a scene's building time)."""
+    n = _PRIMITIVE.get(kind)
+    if n is None or type(T) is not np.ndarray or T.shape != (4, 4) or T.dtype != np.float64:
+        return None
+    if type(size) is np.ndarray:
+        if size.dtype != np.float64 or size.shape != (n,):
+            return None
+        size = size.tolist()
+    elif (type(size) is not list and type(size) is not tuple) or len(size) != n:
+        return None
+    for v in size:
+        if type(v) not in _NUMBER or not MIN_SIZE <= v <= MAX_SIZE:  # NaN fails the comparison
+            return None
+    (a, b, c, x), (d, e, f, y), (g, h, i, z), bottom = T.tolist()
+    if bottom != _BOTTOM or not (abs(x) <= MAX_SIZE and abs(y) <= MAX_SIZE and abs(z) <= MAX_SIZE):
+        return None
+    # R^T R - I, summed (a NaN or an inf stays one and fails), and det R (a rotation's is +1)
+    err = abs(a * a + d * d + g * g - 1) + abs(b * b + e * e + h * h - 1) + abs(c * c + f * f + i * i - 1)
+    err += abs(a * b + d * e + g * h) + abs(a * c + d * f + g * i) + abs(b * c + e * f + h * i)
+    if not err <= 5e-7 or not a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g) > 0.5:
+        return None
+    if type(name) is not str or _checks.name_problem(name) is not None:
+        return None
+    pose = T.copy()
+    pose.setflags(write=False)
+    return Obstacle(name, kind, tuple(float(v) for v in size), pose)
+
+
+def world_box(ob: Obstacle) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
+    """(lower, upper) corners [m, world] of an axis-aligned box holding a box, sphere, cylinder or
+    capsule obstacle (padded by 1 um); None for other kinds. A broadphase before a coal call."""
+    (a, b, c, x), (d, e, f, y), (g, h, i, z), _ = ob.T.tolist()
+    s = ob.size
+    if ob.kind == "sphere":
+        ex = (s[0], s[0], s[0])
+    elif ob.kind == "box":
+        u, v, w = 0.5 * s[0], 0.5 * s[1], 0.5 * s[2]
+        ex = (abs(a) * u + abs(b) * v + abs(c) * w, abs(d) * u + abs(e) * v + abs(f) * w, abs(g) * u + abs(h) * v + abs(i) * w)
+    elif ob.kind in ("cylinder", "capsule"):  # along the pose's z axis (c, f, i)
+        r, half = s[0], 0.5 * s[1]
+        if ob.kind == "capsule":
+            ex = (abs(c) * half + r, abs(f) * half + r, abs(i) * half + r)
+        else:  # the end disks: radius r about the axis, r sqrt(1 - axis_k^2) along axis k
+            ex = tuple(abs(k) * half + r * math.sqrt(max(0.0, 1.0 - k * k)) for k in (c, f, i))
+    else:
+        return None
+    pad = 1e-6
+    return (x - ex[0] - pad, y - ex[1] - pad, z - ex[2] - pad), (x + ex[0] + pad, y + ex[1] + pad, z + ex[2] + pad)
 
 
 def _point_cloud(name: str, size, pose: np.ndarray, points) -> Obstacle:

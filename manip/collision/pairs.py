@@ -136,16 +136,43 @@ def user_rules(
     return out
 
 
-def configure(gdata: Any, margin: float) -> None:
+def entry_codes(
+    code: np.ndarray, rules: list[str], entries: dict[tuple[str, str], bool], resolve: Any, locate: Any
+) -> None:
+    """:func:`user_rules` on the rule codes of :mod:`manip.collision.assemble` (``code[k]`` indexes
+    ``rules``; both updated in place): ``locate(i, j)`` (i < j) gives the pair's position or None."""
+    for allowed in (True, False):  # the disallow entries last: they win
+        rule = ALLOWED if allowed else DISALLOWED
+        for (a, b), flag in entries.items():
+            if flag is not allowed:
+                continue
+            if rule not in rules:
+                rules.append(rule)
+            c = rules.index(rule)
+            for i in resolve(a):
+                for j in resolve(b):
+                    k = locate(min(i, j), max(i, j))
+                    if k is not None:
+                        code[k] = c
+
+
+def configure(gdata: Any, margin: float, fresh: bool = False) -> None:
     """Every collision request of ``gdata`` as the scene's yes/no queries need it: coal's penetration
-    (contact) computation on, and the security ``margin`` [m].
+    (contact) computation on, one contact, and the security ``margin`` [m]. ``fresh``: ``gdata`` was
+    just made from its model, its requests all alike (Pinocchio's: one contact, no margin): only what
+    differs is set (a third of the Python calls on the 30,000 pairs of 2,000 obstacles).
 
     On purpose: Pinocchio's default request (``enable_contact=False``) lets coal's GJK stop early and
     answer "no collision" for shallow overlaps (a 1.4 mm cylinder-cylinder overlap whose signed distance
     is -1.4 mm); with contact on, a yes/no answer is never looser than the signed distance. Its cost is
     paid only on a hit (EPA after GJK found the overlap).
     """
-    for req in gdata.collisionRequests:
+    reqs = gdata.collisionRequests
+    if fresh and len(reqs) and reqs[0].num_max_contacts == 1 and reqs[0].security_margin == margin:
+        for req in reqs:
+            req.enable_contact = True
+        return
+    for req in reqs:
         req.enable_contact = True
         req.num_max_contacts = 1
         req.security_margin = margin
@@ -180,6 +207,7 @@ __all__ = [
     "CHECKED_RULES",
     "attached_pairs",
     "user_rules",
+    "entry_codes",
     "read_srdf",
     "self_pairs",
     "configure",

@@ -91,13 +91,35 @@ def self_pair_rules(
     return out
 
 
-def obstacle_rule(i: int, fixed: dict[int, Any], geom: Any, ob: Obstacle, shape) -> str:
+def fixed_boxes(fixed: dict[int, Any], geom: Any) -> dict[int, tuple[tuple[float, ...], tuple[float, ...]]]:
+    """{i: (lower, upper) corners [m, world]} of coal's axis-aligned box about each geometry fixed to
+    the world (``fixed``: their placements, :func:`check_robot_geometry`); a half-space's is unbounded."""
+    out = {}
+    for i, M in fixed.items():
+        shape = geom.geometryObjects[i].geometry
+        shape.computeLocalAABB()
+        obj = coal.CollisionObject(shape, M)
+        obj.computeAABB()
+        box = obj.getAABB()
+        out[i] = (tuple(np.asarray(box.min_, dtype=float).tolist()), tuple(np.asarray(box.max_, dtype=float).tolist()))
+    return out
+
+
+def obstacle_rule(i: int, fixed: dict[int, Any], geom: Any, ob: Obstacle, shape, boxes=None) -> str:
     """The rule of robot geometry ``i`` of ``geom`` against the obstacle ``ob`` (its coal ``shape``):
     ``checked``, or for a geometry fixed to the world ``fixed to the world`` (apart, or touching
     within :data:`FIXED_TOUCH`: a base on its table) or :data:`FIXED_OVERLAP` (deeper). ``fixed``: the
-    placements of the geometries fixed to the world (:func:`check_robot_geometry`)."""
+    placements of the geometries fixed to the world (:func:`check_robot_geometry`); ``boxes``: their
+    :func:`fixed_boxes`, if given a broadphase: an obstacle whose box (:func:`~manip.collision.obstacles.world_box`)
+    is apart from the geometry's is apart from it, without coal's contact query (~100 us)."""
     if i not in fixed:
         return "checked"
+    box = None if boxes is None else shapes.world_box(ob)
+    if box is not None:
+        lo, hi = boxes[i]
+        (a, b, c), (d, e, f) = box
+        if a > hi[0] or b > hi[1] or c > hi[2] or d < lo[0] or e < lo[1] or f < lo[2]:
+            return "fixed to the world"
     req = coal.CollisionRequest()
     req.enable_contact, req.num_max_contacts = True, 256  # a mesh's contacts: one per triangle
     res = coal.CollisionResult()
