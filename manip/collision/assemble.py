@@ -175,6 +175,18 @@ def pair_rules(
     return I, J, code, rules, locate
 
 
+_TEMPLATE = pin.GeometryObject("obstacle", 0, 0, pin.SE3.Identity(), coal.Sphere(1.0))
+
+
+def obstacle_object(name: str, T: np.ndarray, shape: Any) -> Any:
+    """The GeometryObject of an obstacle: ``name``, fixed to the world (joint and frame 0) at ``T``
+    [4x4, world], its coal ``shape``. On purpose a copy of a template with three fields set: the
+    constructor's overload resolution among its twenty signatures costs three times as much."""
+    obj = _TEMPLATE.copy()
+    obj.name, obj.placement, obj.geometry = name, pin.SE3(T), shape
+    return obj
+
+
 def geometry_model(first: list[Any], rest: list[Any], I: np.ndarray, J: np.ndarray) -> Any:
     """A GeometryModel of the GeometryObjects ``first`` then ``rest`` and the collision pairs (I[k],
     J[k]) in that order; with many of ``rest``, through the archive of the module doc."""
@@ -287,4 +299,4 @@ def _same(out: Any, g: Any, I: np.ndarray, J: np.ndarray) -> bool:
     return bool(same)
 
 
-__all__ = ["Built", "assemble", "name_index", "geometry_model", "NAIVE_UP_TO", "BULK_FROM"]
+__all__ = ["Built", "assemble", "name_index", "geometry_model", "obstacle_object", "pair_rules", "NAIVE_UP_TO", "BULK_FROM"]

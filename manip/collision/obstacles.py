@@ -108,6 +108,7 @@ def make(
 _PRIMITIVE = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}  # kind: how many sizes
 _NUMBER = (float, int, np.float64)  # the types of a size the fast path reads (not bool: it goes the long way)
 _BOTTOM = [0.0, 0.0, 0.0, 1.0]
+_ONES = (1.0, 1.0, 1.0)
 
 
 def _fast(name, kind: str, size, T) -> Obstacle | None:
@@ -141,7 +142,11 @@ def _fast(name, kind: str, size, T) -> Obstacle | None:
         return None
     pose = T.copy()
     pose.setflags(write=False)
-    return Obstacle(name, kind, tuple(float(v) for v in size), pose)
+    # on purpose: the fields set as the frozen dataclass's __init__ would (its read-only pass has nothing
+    # to do, the pose is read-only already), at a quarter of its cost
+    ob = object.__new__(Obstacle)
+    ob.__dict__.update(name=name, kind=kind, size=tuple([float(v) for v in size]), T=pose, path=None, scale=_ONES, points=None)
+    return ob
 
 
 def world_box(ob: Obstacle) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
@@ -195,7 +200,7 @@ def rigid(T: PoseLike, name: str) -> np.ndarray:
 def _positive(values, n: int, name: str, field: str) -> tuple[float, ...]:
     try:
         a = np.asarray(values, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an integer beyond a float (10**400)
         raise SceneError(name, field, values, f"expected {n} positive numbers [m]") from None
     if a.size != n or not np.isfinite(a).all() or (a < MIN_SIZE).any() or (a > MAX_SIZE).any():
         raise SceneError(name, field, values, f"expected {n} numbers from {MIN_SIZE:g} to {MAX_SIZE:g} m")
@@ -206,7 +211,7 @@ def _scale(scale, name: str) -> tuple[float, float, float]:
     lo, hi = SCALE_RANGE
     try:
         a = np.asarray(scale, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         a = np.zeros(0)
     if isinstance(scale, bool) or a.size not in (1, 3) or not np.isfinite(a).all() or (a < lo).any() or (a > hi).any():
         raise SceneError(name, "scale", scale, f"expected a number or 3 numbers from {lo:g} to {hi:g}")

@@ -37,7 +37,7 @@ from ...urdf.geometry import build_geometry
 from .. import attached as _attached
 from .. import obstacles as shapes
 from .. import pairs as _pairs
-from ..assemble import Built, assemble
+from ..assemble import Built, assemble, obstacle_object
 from ..attached import Attached
 from ..obstacles import Obstacle
 from ..pairs import PairInfo
@@ -240,12 +240,13 @@ class Scene:
             )
         self._check_new_name(ob.name, "obstacle")
         shape = shapes.geometry(ob)
+        box = shapes.world_box(ob) if self._fixed else None
         fixed = {
             i: r
             for i in self._fixed
-            if (r := obstacle_rule(i, self._fixed, self._robot_geom, ob, shape, self._boxes)) != _pairs.CHECKED
+            if (r := obstacle_rule(i, self._fixed, self._robot_geom, ob, shape, self._boxes, box)) != _pairs.CHECKED
         }
-        obj = pin.GeometryObject(ob.name, 0, 0, pin.SE3(ob.T), shape)
+        obj = obstacle_object(ob.name, ob.T, shape)
         self._obstacles[ob.name], self._shapes[ob.name] = ob, (obj, fixed)
         self._b = None
         hit = [self._bodies[i] for i, r in fixed.items() if r == FIXED_OVERLAP]

@@ -105,17 +105,17 @@ def fixed_boxes(fixed: dict[int, Any], geom: Any) -> dict[int, tuple[tuple[float
     return out
 
 
-def obstacle_rule(i: int, fixed: dict[int, Any], geom: Any, ob: Obstacle, shape, boxes=None) -> str:
+def obstacle_rule(i: int, fixed: dict[int, Any], geom: Any, ob: Obstacle, shape, boxes=None, box=None) -> str:
     """The rule of robot geometry ``i`` of ``geom`` against the obstacle ``ob`` (its coal ``shape``):
     ``checked``, or for a geometry fixed to the world ``fixed to the world`` (apart, or touching
     within :data:`FIXED_TOUCH`: a base on its table) or :data:`FIXED_OVERLAP` (deeper). ``fixed``: the
     placements of the geometries fixed to the world (:func:`check_robot_geometry`); ``boxes``: their
-    :func:`fixed_boxes`, if given a broadphase: an obstacle whose box (:func:`~manip.collision.obstacles.world_box`)
-    is apart from the geometry's is apart from it, without coal's contact query (~100 us)."""
+    :func:`fixed_boxes` and ``box`` the obstacle's (:func:`~manip.collision.obstacles.world_box`), if
+    given, a broadphase: boxes apart, the obstacle is apart from the geometry, without coal's contact
+    query (~100 us)."""
     if i not in fixed:
         return "checked"
-    box = None if boxes is None else shapes.world_box(ob)
-    if box is not None:
+    if boxes is not None and box is not None:
         lo, hi = boxes[i]
         (a, b, c), (d, e, f) = box
         if a > hi[0] or b > hi[1] or c > hi[2] or d < lo[0] or e < lo[1] or f < lo[2]:
