@@ -299,4 +299,13 @@ def _same(out: Any, g: Any, I: np.ndarray, J: np.ndarray) -> bool:
     return bool(same)
 
 
-__all__ = ["Built", "assemble", "name_index", "geometry_model", "obstacle_object", "pair_rules", "NAIVE_UP_TO", "BULK_FROM"]
+__all__ = [
+    "Built",
+    "assemble",
+    "name_index",
+    "geometry_model",
+    "obstacle_object",
+    "pair_rules",
+    "NAIVE_UP_TO",
+    "BULK_FROM",
+]

@@ -145,7 +145,9 @@ def _fast(name, kind: str, size, T) -> Obstacle | None:
     # on purpose: the fields set as the frozen dataclass's __init__ would (its read-only pass has nothing
     # to do, the pose is read-only already), at a quarter of its cost
     ob = object.__new__(Obstacle)
-    ob.__dict__.update(name=name, kind=kind, size=tuple([float(v) for v in size]), T=pose, path=None, scale=_ONES, points=None)
+    ob.__dict__.update(
+        name=name, kind=kind, size=tuple([float(v) for v in size]), T=pose, path=None, scale=_ONES, points=None
+    )
     return ob
 
 
@@ -158,7 +160,11 @@ def world_box(ob: Obstacle) -> tuple[tuple[float, ...], tuple[float, ...]] | Non
         ex = (s[0], s[0], s[0])
     elif ob.kind == "box":
         u, v, w = 0.5 * s[0], 0.5 * s[1], 0.5 * s[2]
-        ex = (abs(a) * u + abs(b) * v + abs(c) * w, abs(d) * u + abs(e) * v + abs(f) * w, abs(g) * u + abs(h) * v + abs(i) * w)
+        ex = (
+            abs(a) * u + abs(b) * v + abs(c) * w,
+            abs(d) * u + abs(e) * v + abs(f) * w,
+            abs(g) * u + abs(h) * v + abs(i) * w,
+        )
     elif ob.kind in ("cylinder", "capsule"):  # along the pose's z axis (c, f, i)
         r, half = s[0], 0.5 * s[1]
         if ob.kind == "capsule":

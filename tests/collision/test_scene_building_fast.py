@@ -16,9 +16,8 @@ import pinocchio as pin
 import pytest
 
 from manip import Robot
-from manip.collision import Scene
+from manip.collision import Scene, obstacles
 from manip.collision import assemble as asm
-from manip.collision import obstacles
 from manip.collision.scene import FIXED_OVERLAP, FIXED_TOUCH
 from manip.collision.scene import core as scene_core
 from manip.collision.scene.geometry import obstacle_rule
@@ -113,7 +112,11 @@ def test_the_fast_validation_gives_the_checked_obstacle_or_the_same_error(monkey
 def _primitive(rng, near):
     kind = ["box", "sphere", "cylinder", "capsule"][rng.integers(4)]
     size = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}[kind]
-    return kind, tuple(rng.uniform(0.005, 0.3, size).tolist()), _pose(shapes.random_rotation(rng), near + rng.normal(0, 0.25, 3))
+    return (
+        kind,
+        tuple(rng.uniform(0.005, 0.3, size).tolist()),
+        _pose(shapes.random_rotation(rng), near + rng.normal(0, 0.25, 3)),
+    )
 
 
 def _surface(kind, size, T, rng):

@@ -513,7 +513,7 @@ class Scene:
             raise ArgumentError(argument="clearance", value=c, expected="a distance >= 0 [m]")
         model, b = self._model, self._built()
         geom = b.geom
-        gdata, data = geom.createData(), model.createData()
+        gdata, data = pin.GeometryData(geom), model.createData()  # in place: createData copies it
         _pairs.configure(gdata, self.margin + c)  # the scene's own requests, the margin grown by c
         if pairs is not None:
             keep = set(np.asarray(pairs, dtype=int).tolist())
