@@ -21,6 +21,12 @@ base or each other), each row times, apart:
 Before issue 29 every add rebuilt the scene: 100 took 1.7 s, 400 28 s, 2,000 did not finish in 10 min;
 on 2026-12-18 (quiet), 2,000 spheres took 0.61 s to add and 0.82 s for the first query. Each row builds
 its scene ``REPEAT`` times and reports the median of each figure (wall time and the process's CPU time).
+
+What does not grow linearly is Pinocchio's and coal's: the GeometryModel's N x N pair mapping (written
+and read once, 64 MB for 4,000 obstacles) and the broadphase's construction (coal's dynamic AABB tree
+inserts every object at the origin before the first query places them: the ties make it a list,
+~N^2 / 2 steps; 2,000: ~0.03 s, 4,000: ~0.1 s). Pinocchio's pair data (the GeometryData: ~6 KB and
+~3 us a checked pair, 30,000 pairs for 2,000 obstacles on the Panda) is the largest linear part.
 """
 
 from __future__ import annotations
@@ -124,10 +130,13 @@ def _rounded(d: dict) -> dict:
 
 def row(robot, n: int, rng) -> dict:
     T = poses(n, rng)
-    runs = [build(robot, T) for _ in range(REPEAT)]
-    s = runs[-1][0]
-    add, first = _median([r[1] for r in runs]), _median([r[2] for r in runs])
-    total = _median([{k: r[1][k] + r[2][k] for k in r[1]} for r in runs])
+    runs = []
+    for _ in range(REPEAT):
+        s = None  # the last scene freed first (4,000 obstacles hold ~0.5 GB, most of it Pinocchio's pair data)
+        s, *clock = build(robot, T)
+        runs.append(clock)
+    add, first = _median([r[0] for r in runs]), _median([r[1] for r in runs])
+    total = _median([{k: r[0][k] + r[1][k] for k in r[0]} for r in runs])
     Q = robot.random_q(rng, 200)
     i = {"k": 0}
 

@@ -17,7 +17,7 @@ archive: ``GeometryModel.addGeometryObject`` grows its N x N ``collisionPairMapp
 each call, so N calls cost ~N^3 (measured: 500 geometries 0.1 s, 1,000 1.4 s, 2,000 10.4 s). The
 geometries are appended to the vector directly, the model is saved, its geometry count, its checked
 pairs and their mapping are written for N (the layout of the pairs learnt from a model of three
-geometries saved with none, one and two pairs), and the archive is loaded back (~0.03 s for 2,000);
+geometries saved with none, one and two pairs), and the archive is loaded back (~0.05 s for 2,000);
 the loaded model is checked (count, names, placements, pairs, mapping) and, should the archive's
 layout ever differ, the plain calls are made instead. Its GeometryData is constructed in place
 (``GeometryModel.createData`` returns a copy: 0.4 s more for 30,000 pairs). The N x N mapping is
@@ -122,17 +122,34 @@ def assemble(
     _pairs.entry_codes(code, rules, entries, lambda name: index.get(name, ()), locate)
     keep = np.flatnonzero(np.isin(code, [k for k, r in enumerate(rules) if r in _pairs.CHECKED_RULES]))
     g = geometry_model(first, [obj for _, obj, _ in obstacles], I[keep], J[keep])
-    # the yes/no queries go through a broadphase (axis-aligned boxes first; the same answers, faster by
-    # what benchmarks/bench_planning.py measures): the naive one for a few geometries, a dynamic AABB tree for many
-    manager = (
-        pin.BroadPhaseManager_NaiveCollisionManager
-        if g.ngeoms <= NAIVE_UP_TO
-        else pin.BroadPhaseManager_DynamicAABBTreeCollisionManager
-    )
     bp_gdata = pin.GeometryData(g)  # in place: createData returns a copy (module doc)
     _pairs.configure(bp_gdata, margin, fresh=True)
-    bp = manager(model, g, bp_gdata)
+    bp = broadphase(model, g, bp_gdata)
     return Built(g, names, bodies, I, J, code, rules, keep, bp, model.createData(), bp_gdata, index)
+
+
+def broadphase(model: Any, geom: Any, gdata: Any) -> Any:
+    """The broadphase of the yes/no queries on ``geom`` and its ``gdata`` (axis-aligned boxes first; the
+    same answers, faster by what benchmarks/bench_planning.py measures): the naive one for a few
+    geometries, a dynamic AABB tree for many; either is used through ``pin.computeCollisions(model,
+    data, manager, q, ...)``, which updates it first.
+
+    On purpose, the tree is made with every geometry disabled, enabled again at once: made enabled,
+    coal's tree inserts each object at its local origin (their true places come with the first
+    update), and with all the boxes at one place its ties make a list: ~N^2 / 2 steps, 0.2 s for
+    4,000 obstacles. Pinocchio's first update inserts the objects it finds enabled at their world boxes.
+    """
+    if geom.ngeoms <= NAIVE_UP_TO:
+        return pin.BroadPhaseManager_NaiveCollisionManager(model, geom, gdata)
+    objs = geom.geometryObjects
+    flip = [k for k in range(geom.ngeoms) if not objs[k].disableCollision]
+    for k in flip:
+        objs[k].disableCollision = True
+    try:
+        return pin.BroadPhaseManager_DynamicAABBTreeCollisionManager(model, geom, gdata)
+    finally:
+        for k in flip:
+            objs[k].disableCollision = False
 
 
 def pair_rules(
@@ -306,6 +323,7 @@ __all__ = [
     "geometry_model",
     "obstacle_object",
     "pair_rules",
+    "broadphase",
     "NAIVE_UP_TO",
     "BULK_FROM",
 ]

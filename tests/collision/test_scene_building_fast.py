@@ -245,6 +245,11 @@ def test_every_pair_of_300_obstacles_has_the_rule_of_the_rules(puma):
     Q = puma.random_q(np.random.default_rng(2), 60)
     raw = [pin.computeCollisions(model, data, geom, gdata, q, True) for q in Q]
     assert raw == scene.in_collision_batch(Q).tolist()
+    # the broadphase was made with the geometries disabled (coal's tree; manip.collision.assemble): all
+    # are enabled again, and a second broadphase (clearance_check's) answers alike
+    assert not any(o.disableCollision for o in geom.geometryObjects)
+    check = scene.clearance_check(0.0)
+    assert [check(q) for q in Q] == raw
 
 
 def test_adding_obstacles_and_allowing_pairs_do_not_assemble(puma, monkeypatch):

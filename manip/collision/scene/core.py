@@ -37,7 +37,7 @@ from ...urdf.geometry import build_geometry
 from .. import attached as _attached
 from .. import obstacles as shapes
 from .. import pairs as _pairs
-from ..assemble import Built, assemble, obstacle_object
+from ..assemble import Built, assemble, broadphase, obstacle_object
 from ..attached import Attached
 from ..obstacles import Obstacle
 from ..pairs import PairInfo
@@ -520,7 +520,7 @@ class Scene:
             for k in range(len(geom.collisionPairs)):
                 if k not in keep:
                     gdata.deactivateCollisionPair(k)
-        manager = type(b.bp)(model, geom, gdata)
+        manager = broadphase(model, geom, gdata)
         me = weakref.ref(self)  # a checker kept by a cache does not keep its scene alive
 
         def collides(q: np.ndarray, _refs=(geom, gdata)) -> bool:  # _refs: the manager refers to both
