@@ -22,11 +22,9 @@ Before issue 29 every add rebuilt the scene: 100 took 1.7 s, 400 28 s, 2,000 did
 on 2026-12-18 (quiet), 2,000 spheres took 0.61 s to add and 0.82 s for the first query. Each row builds
 its scene ``REPEAT`` times and reports the median of each figure (wall time and the process's CPU time).
 
-What does not grow linearly is Pinocchio's and coal's: the GeometryModel's N x N pair mapping (written
-and read once, 64 MB for 4,000 obstacles) and the broadphase's construction (coal's dynamic AABB tree
-inserts every object at the origin before the first query places them: the ties make it a list,
-~N^2 / 2 steps; 2,000: ~0.03 s, 4,000: ~0.1 s). Pinocchio's pair data (the GeometryData: ~6 KB and
-~3 us a checked pair, 30,000 pairs for 2,000 obstacles on the Panda) is the largest linear part.
+What does not grow linearly is Pinocchio's: the GeometryModel's N x N pair mapping (written and read
+once, 16 MB for 2,000 obstacles, 64 MB for 4,000). Pinocchio's pair data (the GeometryData: ~6 KB and
+~3 us a checked pair, 32,000 pairs for 2,000 obstacles on the Panda) is the largest linear part.
 """
 
 from __future__ import annotations

@@ -240,8 +240,8 @@ def _layout() -> tuple[int, bytes, bytes, bytes] | None:
             g = pin.GeometryModel()
             for k in range(3):
                 g.addGeometryObject(pin.GeometryObject(f"g{k}", 0, pin.SE3.Identity(), coal.Sphere(1.0)))
-            for p in pairs:
-                g.addCollisionPair(pin.CollisionPair(*p))
+            for i, j in pairs:
+                g.addCollisionPair(pin.CollisionPair(i, j))
             g.saveToBinary(path)
             with open(path, "rb") as f:
                 raws.append(f.read()[: -(16 + 4 * 9)])  # without the 3 x 3 mapping and its size
@@ -249,13 +249,13 @@ def _layout() -> tuple[int, bytes, bytes, bytes] | None:
     at = b0.find(struct.pack("<Q", 3), 30)  # ngeoms: the first field after the archive's header
     x = next((k for k in range(min(len(b0), len(b1))) if b0[k] != b1[k]), -1)  # the pairs' count
     two = struct.pack("<QQQQ", 0, 1, 1, 2)
-    p = b2.find(two, x + 8)
-    if at < 0 or x < 0 or p < 0 or b2[x : x + 8] != struct.pack("<Q", 2):
+    where = b2.find(two, x + 8)
+    if at < 0 or x < 0 or where < 0 or b2[x : x + 8] != struct.pack("<Q", 2):
         return None
-    after = b2[p + len(two) :]
+    after = b2[where + len(two) :]
     rest0 = b0[x + 8 :]
     before = rest0[: len(rest0) - len(after)]
-    first = b2[x + 8 + len(before) : p]
+    first = b2[x + 8 + len(before) : where]
     ok = b0 == b0[:x] + struct.pack("<Q", 0) + before + after
     ok = ok and b1 == b0[:x] + struct.pack("<Q", 1) + before + first + struct.pack("<QQ", 0, 1) + after
     return (at, before, first, after) if ok else None
@@ -290,9 +290,9 @@ def _through_archive(g: Any, rest: list[Any], I: np.ndarray, J: np.ndarray) -> A
                 f.write(part)
             if P:
                 f.write(first)
-                f.write(memoryview(pairs).cast("B"))
+                f.write(pairs.data)
             f.write(after + struct.pack("<qq", N, N))
-            f.write(memoryview(mapping).cast("B"))
+            f.write(mapping.data)
         del mapping
         out = pin.GeometryModel()
         out.loadFromBinary(path)
@@ -308,7 +308,7 @@ def _same(out: Any, g: Any, I: np.ndarray, J: np.ndarray) -> bool:
     for k in (0, g.ngeoms - 1, g.ngeoms, N - 1) if same else ():
         want = g.geometryObjects[k]
         same = same and objs[k].name == want.name and objs[k].placement.isApprox(want.placement, 0.0)
-    M = out.collisionPairMapping if same else None
+    M = out.collisionPairMapping
     for k in (0, P - 1) if same and P else ():
         p = out.collisionPairs[k]
         i, j = int(I[k]), int(J[k])

@@ -108,7 +108,6 @@ def make(
 _PRIMITIVE = {"box": 3, "sphere": 1, "cylinder": 2, "capsule": 2}  # kind: how many sizes
 _NUMBER = (float, int, np.float64)  # the types of a size the fast path reads (not bool: it goes the long way)
 _BOTTOM = [0.0, 0.0, 0.0, 1.0]
-_ONES = (1.0, 1.0, 1.0)
 
 
 def _fast(name, kind: str, size, T) -> Obstacle | None:
@@ -142,13 +141,7 @@ def _fast(name, kind: str, size, T) -> Obstacle | None:
         return None
     pose = T.copy()
     pose.setflags(write=False)
-    # on purpose: the fields set as the frozen dataclass's __init__ would (its read-only pass has nothing
-    # to do, the pose is read-only already), at a quarter of its cost
-    ob = object.__new__(Obstacle)
-    ob.__dict__.update(
-        name=name, kind=kind, size=tuple([float(v) for v in size]), T=pose, path=None, scale=_ONES, points=None
-    )
-    return ob
+    return Obstacle(name, kind, tuple([float(v) for v in size]), pose)
 
 
 def world_box(ob: Obstacle) -> tuple[tuple[float, ...], tuple[float, ...]] | None:
