@@ -66,6 +66,7 @@ from numba import njit
 FIXED, REVOLUTE, PRISMATIC, CONTINUOUS = 0, 1, 2, 3  # joint kinds
 BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES = 0, 1, 2, 3, 4, 5  # obstacle kinds
 MAX_EDGE_SAMPLES = 1 << 20  # an edge needing more samples than this is not certified
+CHUNK = 8  # configurations of an edge checked per call of rows
 _BIG = 1e300
 
 
@@ -327,8 +328,9 @@ def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
 
 @njit(cache=True, nogil=True)
 def new_scratch(w):
-    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, and
-    the inflations per sphere and per geometry, zero but on an edge)."""
+    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, the
+    inflations per sphere and per geometry, zero but on an edge) and of :func:`rows` (configurations
+    [CHUNK x nq] and their distances [CHUNK])."""
     J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
     return (
         np.empty((J, 3, 3)),
@@ -338,64 +340,42 @@ def new_scratch(w):
         np.zeros(G, np.bool_),
         np.zeros(S),
         np.zeros(G),
+        np.empty((CHUNK, w.nq)),
+        np.empty(CHUNK),
     )
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
     as soon as a distance <= ``stop`` is found (NaN or inf in q: -1e300). The spheres are inflated by
-    scratch's last two arrays (per sphere and per geometry; zero for a configuration alone)."""
+    scratch's inflations (per sphere and per geometry; zero for a configuration alone)."""
+    Q, out = scratch[7], scratch[8]
+    for j in range(q.shape[0]):
+        Q[0, j] = q[j]
+    rows(Q, 1, w, scratch, cap, stop, out, False)
+    return out[0]
+
+
+@njit(cache=True, nogil=True)
+def rows(Q, n, w, scratch, cap, stop, out, first):
+    """out[i] <- :func:`check` of Q[i] for i < n; with ``first``, only up to the first row whose
+    distance is <= ``stop``. Returns the rows checked. The one place the check is compiled: every
+    other entry point (one configuration, a batch, an edge's samples) calls it."""
     (
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-    ) = _arrays(w)
-    return _check(
-        q,
-        cap,
-        stop,
-        w,
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-        scratch,
-    )
+        parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
+        obs_pairs, self_pairs, okind, oRo, opo, osize, obox,
+    ) = _arrays(w)  # fmt: skip
+    for i in range(n):
+        d = _check(
+            Q[i], cap, stop, w, parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius,
+            scentre, sradius, obs_pairs, self_pairs, okind, oRo, opo, osize, obox, scratch,
+        )  # fmt: skip
+        out[i] = d
+        if first and not d > stop:
+            return i + 1
+    return n
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -418,7 +398,7 @@ def _check(
     # One function on purpose: its loops read the arrays as locals, and every call inside them takes
     # scalars only (numba counts the references of each array passed to a call, and in this loop that
     # cost more than the tests themselves).
-    oR, op, sx, gx, placed, infl, ginfl = scratch
+    oR, op, sx, gx, placed, infl, ginfl = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5], scratch[6]
     for i in range(q.shape[0]):
         if not abs(q[i]) < _BIG:
             return -_BIG
@@ -505,7 +485,7 @@ def _check(
     return best
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
     thr = w.threshold
@@ -521,116 +501,18 @@ def config_free(q, w):
 @njit(cache=True, nogil=True)
 def free_batch(Q, w, out):
     """out[i] <- :func:`config_free` of each row of Q [N x nq]."""
-    (
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-    ) = _arrays(w)
-    scratch = new_scratch(w)
     thr = w.threshold
+    d = np.empty(Q.shape[0])
+    rows(Q, Q.shape[0], w, new_scratch(w), thr + 1e-12, thr, d, False)
     for i in range(Q.shape[0]):
-        d = _check(
-            Q[i],
-            thr + 1e-12,
-            thr,
-            w,
-            parents,
-            kinds,
-            iqs,
-            axes,
-            aligned,
-            RM,
-            pM,
-            gjoint,
-            gstart,
-            gcentre,
-            gradius,
-            scentre,
-            sradius,
-            obs_pairs,
-            self_pairs,
-            okind,
-            oRo,
-            opo,
-            osize,
-            obox,
-            scratch,
-        )
-        out[i] = d > thr
+        out[i] = d[i] > thr
 
 
 @njit(cache=True, nogil=True)
 def clearance_batch(Q, w, out):
     """out[i] <- the smallest sphere distance [m] over the checked pairs at Q[i] (a lower bound of the
     meshes'; capped at 1e3 m where nothing is near)."""
-    (
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-    ) = _arrays(w)
-    scratch = new_scratch(w)
-    for i in range(Q.shape[0]):
-        out[i] = _check(
-            Q[i],
-            1e3,
-            -_BIG,
-            w,
-            parents,
-            kinds,
-            iqs,
-            axes,
-            aligned,
-            RM,
-            pM,
-            gjoint,
-            gstart,
-            gcentre,
-            gradius,
-            scentre,
-            sradius,
-            obs_pairs,
-            self_pairs,
-            okind,
-            oRo,
-            opo,
-            osize,
-            obox,
-            scratch,
-        )
+    rows(Q, Q.shape[0], w, new_scratch(w), 1e3, -_BIG, out, False)
 
 
 # ---------------------------------------------------------------- edges
@@ -691,29 +573,20 @@ def _inflate(qa, qb, w, scratch):
     return n
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _sample(qa, qb, i, n, q, w, scratch):
-    """True if the configuration qa + (i / n) (qb - qa) is free with the inflated spheres."""
-    t = i / n
-    for j in range(q.shape[0]):
-        q[j] = qa[j] + t * (qb[j] - qa[j])
-    thr = w.threshold
-    return check(q, w, scratch, thr + 1e-12, thr) > thr
-
-
 @njit(cache=True, nogil=True)
 def _rake(qa, qb, n, w, scratch):
     """(free, checks) of the samples i / n, i = 0..n, in a rake: n, 0, then n / 2, n / 4, 3 n / 4, ...
-    (each i once, at the level of the largest power of two dividing it). One loop with one call of
-    :func:`_sample` on purpose: the check is inlined at each call site, and three sites compiled it
-    three times (most of this kernel's cold compile)."""
-    q = np.empty(qa.shape[0])
+    (each i once, at the level of the largest power of two dividing it), checked by :func:`rows` in
+    chunks of :data:`CHUNK` up to the first collision (so no more checks than one by one)."""
+    Q, out = scratch[7], scratch[8]
+    thr = w.threshold
     level = 1
     while level < n:
         level *= 2
     level //= 2
-    count, stage, i = 0, 0, level
+    count, stage, i, m = 0, 0, level, 0
     while True:
+        k = -1
         if stage < 2:  # the end, then the start
             k = n if stage == 0 else 0
             stage += 1
@@ -721,14 +594,22 @@ def _rake(qa, qb, n, w, scratch):
             while level >= 1 and i >= n:
                 level //= 2
                 i = level
-            if level < 1:
-                break
-            k = i
-            i += 2 * level
-        count += 1
-        if not _sample(qa, qb, k, n, q, w, scratch):
-            return False, count
-    return True, count
+            if level >= 1:
+                k = i
+                i += 2 * level
+        if k >= 0:
+            t = k / n
+            for j in range(qa.shape[0]):
+                Q[m, j] = qa[j] + t * (qb[j] - qa[j])
+            m += 1
+        if m == CHUNK or (k < 0 and m > 0):
+            done = rows(Q, m, w, scratch, thr + 1e-12, thr, out, True)
+            count += done
+            if not out[done - 1] > thr:
+                return False, count
+            m = 0
+        if k < 0:
+            return True, count
 
 
 @njit(cache=True, nogil=True)
