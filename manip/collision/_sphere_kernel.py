@@ -50,6 +50,13 @@ that sample. Free at every inflated sample therefore means free at every configu
 The samples are taken in a rake: the end, the start, the middle, the quarters, ... so that a hit
 is found after few checks.
 
+**Compiled once.** The check itself is compiled in one function, :func:`rows` (a loop over
+configurations with the world's arrays unpacked once); a single configuration, a batch and an edge's
+samples (in chunks of :data:`CHUNK`, up to the first collision) all call it, so no caller holds a copy
+of it (an inlined copy per caller cost most of the cold compile). Forward kinematics takes a joint's
+cos and sin from :func:`sincos` (within 1e-15 of libm's, so the spheres move by far less than
+``threshold``'s slack).
+
 numba compiles the kernel on its first call (tens of seconds) and caches the machine code on disk
 (``cache=True``). Its functions take the world as an argument (no function-valued arguments), so
 other compiled code (the planner) can call :func:`config_free` and :func:`motion_free` directly.
@@ -111,6 +118,36 @@ class World(NamedTuple):
 
 
 # ---------------------------------------------------------------- forward kinematics
+
+
+_PIO2_1, _PIO2_1T = 1.57079632673412561417e00, 6.07710050650619224932e-11  # pi / 2 in two parts (fdlibm)
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+SINCOS_RANGE = 1e4  #: [rad] beyond it :func:`sincos` calls libm's sin and cos
+
+
+@njit(cache=True, nogil=True)
+def sincos(x):
+    """(cos x, sin x) together: x reduced by pi / 2 in two parts (Cody and Waite), then fdlibm's
+    polynomials on [-pi / 4, pi / 4]; within 1e-15 of libm's for |x| <= :data:`SINCOS_RANGE` (tested),
+    a third of the time of the two libm calls; libm itself beyond (and for NaN)."""
+    if not abs(x) <= SINCOS_RANGE:
+        return math.cos(x), math.sin(x)
+    k = math.floor(x * (2.0 / math.pi) + 0.5)
+    r = (x - k * _PIO2_1) - k * _PIO2_1T
+    z = r * r
+    sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    cr = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    quadrant = int(k) & 3
+    if quadrant == 0:
+        return cr, sr
+    if quadrant == 1:
+        return -sr, cr
+    if quadrant == 2:
+        return -cr, -sr
+    return sr, -cr
 
 
 @njit(cache=True, nogil=True)
@@ -205,7 +242,7 @@ def _forward(q, parents, kinds, iqs, axes, aligned, RM, pM, oR, op):
             o2 += x * (b20 * a0 + b21 * a1 + b22 * a2)
         elif kind == REVOLUTE or kind == CONTINUOUS:
             if kind == REVOLUTE:
-                c, s = math.cos(x), math.sin(x)
+                c, s = sincos(x)
             else:  # (cos, sin) normalised
                 y = q[iqs[k] + 1]
                 n = math.sqrt(x * x + y * y)
@@ -354,20 +391,23 @@ def check(q, w, scratch, cap, stop):
     Q, out = scratch[7], scratch[8]
     for j in range(q.shape[0]):
         Q[0, j] = q[j]
-    rows(Q, 1, w, scratch, cap, stop, out, False)
+    one = out.shape[0] - (CHUNK - 1)  # 1, but not a literal: a literal argument would compile rows again
+    rows(Q, one, w, scratch, cap, stop, out)
     return out[0]
 
 
 @njit(cache=True, nogil=True)
-def rows(Q, n, w, scratch, cap, stop, out, first):
-    """out[i] <- :func:`check` of Q[i] for i < n; with ``first``, only up to the first row whose
-    distance is <= ``stop``. Returns the rows checked. The one place the check is compiled: every
+def rows(Q, n, w, scratch, cap, stop, out):
+    """out[i] <- :func:`check` of Q[i] for i < |n|; for n < 0 only up to the first row whose distance
+    is <= ``stop``. Returns the rows checked (n's sign, not a flag: every caller passes a run-time
+    value, so that numba compiles it for one signature). The one place the check is compiled: every
     other entry point (one configuration, a batch, an edge's samples) calls it."""
     (
         parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
         obs_pairs, self_pairs, okind, oRo, opo, osize, obox,
     ) = _arrays(w)  # fmt: skip
-    for i in range(n):
+    first = n < 0
+    for i in range(abs(n)):
         d = _check(
             Q[i], cap, stop, w, parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius,
             scentre, sradius, obs_pairs, self_pairs, okind, oRo, opo, osize, obox, scratch,
@@ -375,7 +415,7 @@ def rows(Q, n, w, scratch, cap, stop, out, first):
         out[i] = d
         if first and not d > stop:
             return i + 1
-    return n
+    return abs(n)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -398,7 +438,8 @@ def _check(
     # One function on purpose: its loops read the arrays as locals, and every call inside them takes
     # scalars only (numba counts the references of each array passed to a call, and in this loop that
     # cost more than the tests themselves).
-    oR, op, sx, gx, placed, infl, ginfl = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], scratch[5], scratch[6]
+    oR, op, sx, gx, placed = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    infl, ginfl = scratch[5], scratch[6]
     for i in range(q.shape[0]):
         if not abs(q[i]) < _BIG:
             return -_BIG
@@ -503,7 +544,7 @@ def free_batch(Q, w, out):
     """out[i] <- :func:`config_free` of each row of Q [N x nq]."""
     thr = w.threshold
     d = np.empty(Q.shape[0])
-    rows(Q, Q.shape[0], w, new_scratch(w), thr + 1e-12, thr, d, False)
+    rows(Q, Q.shape[0], w, new_scratch(w), thr + 1e-12, thr, d)
     for i in range(Q.shape[0]):
         out[i] = d[i] > thr
 
@@ -512,7 +553,7 @@ def free_batch(Q, w, out):
 def clearance_batch(Q, w, out):
     """out[i] <- the smallest sphere distance [m] over the checked pairs at Q[i] (a lower bound of the
     meshes'; capped at 1e3 m where nothing is near)."""
-    rows(Q, Q.shape[0], w, new_scratch(w), 1e3, -_BIG, out, False)
+    rows(Q, Q.shape[0], w, new_scratch(w), 1e3, -_BIG, out)
 
 
 # ---------------------------------------------------------------- edges
@@ -603,7 +644,7 @@ def _rake(qa, qb, n, w, scratch):
                 Q[m, j] = qa[j] + t * (qb[j] - qa[j])
             m += 1
         if m == CHUNK or (k < 0 and m > 0):
-            done = rows(Q, m, w, scratch, thr + 1e-12, thr, out, True)
+            done = rows(Q, -m, w, scratch, thr + 1e-12, thr, out)
             count += done
             if not out[done - 1] > thr:
                 return False, count
