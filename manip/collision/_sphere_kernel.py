@@ -73,7 +73,7 @@ from numba import njit
 FIXED, REVOLUTE, PRISMATIC, CONTINUOUS = 0, 1, 2, 3  # joint kinds
 BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES = 0, 1, 2, 3, 4, 5  # obstacle kinds
 MAX_EDGE_SAMPLES = 1 << 20  # an edge needing more samples than this is not certified
-CHUNK = 8  # configurations of an edge checked per call of rows
+CHUNK = 32  # configurations of an edge checked per call of rows
 _BIG = 1e300
 
 
