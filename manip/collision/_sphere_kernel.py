@@ -50,6 +50,13 @@ that sample. Free at every inflated sample therefore means free at every configu
 The samples are taken in a rake: the end, the start, the middle, the quarters, ... so that a hit
 is found after few checks.
 
+**Compiled once.** The check itself is compiled in one function, :func:`rows` (a loop over
+configurations with the world's arrays unpacked once); a single configuration, a batch and an edge's
+samples (in chunks of :data:`CHUNK`, up to the first collision) all call it, so no caller holds a copy
+of it (an inlined copy per caller cost most of the cold compile). Forward kinematics takes a joint's
+cos and sin from :func:`sincos` (within 1e-15 of libm's, so the spheres move by far less than
+``threshold``'s slack).
+
 numba compiles the kernel on its first call (tens of seconds) and caches the machine code on disk
 (``cache=True``). Its functions take the world as an argument (no function-valued arguments), so
 other compiled code (the planner) can call :func:`config_free` and :func:`motion_free` directly.
@@ -66,6 +73,7 @@ from numba import njit
 FIXED, REVOLUTE, PRISMATIC, CONTINUOUS = 0, 1, 2, 3  # joint kinds
 BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES = 0, 1, 2, 3, 4, 5  # obstacle kinds
 MAX_EDGE_SAMPLES = 1 << 20  # an edge needing more samples than this is not certified
+CHUNK = 32  # configurations of an edge checked per call of rows
 _BIG = 1e300
 
 
@@ -110,6 +118,36 @@ class World(NamedTuple):
 
 
 # ---------------------------------------------------------------- forward kinematics
+
+
+_PIO2_1, _PIO2_1T = 1.57079632673412561417e00, 6.07710050650619224932e-11  # pi / 2 in two parts (fdlibm)
+_S1, _S2, _S3 = -1.66666666666666324348e-01, 8.33333333332248946124e-03, -1.98412698298579493134e-04
+_S4, _S5, _S6 = 2.75573137070700676789e-06, -2.50507602534068634195e-08, 1.58969099521155010221e-10
+_C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015872894767294178e-05
+_C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
+SINCOS_RANGE = 1e4  #: [rad] beyond it :func:`sincos` calls libm's sin and cos
+
+
+@njit(cache=True, nogil=True)
+def sincos(x):
+    """(cos x, sin x) together: x reduced by pi / 2 in two parts (Cody and Waite), then fdlibm's
+    polynomials on [-pi / 4, pi / 4]; within 1e-15 of libm's for |x| <= :data:`SINCOS_RANGE` (tested),
+    a third of the time of the two libm calls; libm itself beyond (and for NaN)."""
+    if not abs(x) <= SINCOS_RANGE:
+        return math.cos(x), math.sin(x)
+    k = math.floor(x * (2.0 / math.pi) + 0.5)
+    r = (x - k * _PIO2_1) - k * _PIO2_1T
+    z = r * r
+    sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+    cr = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    quadrant = int(k) & 3
+    if quadrant == 0:
+        return cr, sr
+    if quadrant == 1:
+        return -sr, cr
+    if quadrant == 2:
+        return -cr, -sr
+    return sr, -cr
 
 
 @njit(cache=True, nogil=True)
@@ -204,7 +242,7 @@ def _forward(q, parents, kinds, iqs, axes, aligned, RM, pM, oR, op):
             o2 += x * (b20 * a0 + b21 * a1 + b22 * a2)
         elif kind == REVOLUTE or kind == CONTINUOUS:
             if kind == REVOLUTE:
-                c, s = math.cos(x), math.sin(x)
+                c, s = sincos(x)
             else:  # (cos, sin) normalised
                 y = q[iqs[k] + 1]
                 n = math.sqrt(x * x + y * y)
@@ -327,8 +365,9 @@ def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
 
 @njit(cache=True, nogil=True)
 def new_scratch(w):
-    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, and
-    the inflations per sphere and per geometry, zero but on an edge)."""
+    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, the
+    inflations per sphere and per geometry, zero but on an edge) and of :func:`rows` (configurations
+    [CHUNK x nq] and their distances [CHUNK])."""
     J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
     return (
         np.empty((J, 3, 3)),
@@ -338,64 +377,45 @@ def new_scratch(w):
         np.zeros(G, np.bool_),
         np.zeros(S),
         np.zeros(G),
+        np.empty((CHUNK, w.nq)),
+        np.empty(CHUNK),
     )
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
     as soon as a distance <= ``stop`` is found (NaN or inf in q: -1e300). The spheres are inflated by
-    scratch's last two arrays (per sphere and per geometry; zero for a configuration alone)."""
+    scratch's inflations (per sphere and per geometry; zero for a configuration alone)."""
+    Q, out = scratch[7], scratch[8]
+    for j in range(q.shape[0]):
+        Q[0, j] = q[j]
+    one = out.shape[0] - (CHUNK - 1)  # 1, but not a literal: a literal argument would compile rows again
+    rows(Q, one, w, scratch, cap, stop, out)
+    return out[0]
+
+
+@njit(cache=True, nogil=True)
+def rows(Q, n, w, scratch, cap, stop, out):
+    """out[i] <- :func:`check` of Q[i] for i < |n|; for n < 0 only up to the first row whose distance
+    is <= ``stop``. Returns the rows checked (n's sign, not a flag: every caller passes a run-time
+    value, so that numba compiles it for one signature). The one place the check is compiled: every
+    other entry point (one configuration, a batch, an edge's samples) calls it."""
     (
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-    ) = _arrays(w)
-    return _check(
-        q,
-        cap,
-        stop,
-        w,
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-        scratch,
-    )
+        parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
+        obs_pairs, self_pairs, okind, oRo, opo, osize, obox,
+    ) = _arrays(w)  # fmt: skip
+    first = n < 0
+    for i in range(abs(n)):
+        d = _check(
+            Q[i], cap, stop, w, parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius,
+            scentre, sradius, obs_pairs, self_pairs, okind, oRo, opo, osize, obox, scratch,
+        )  # fmt: skip
+        out[i] = d
+        if first and not d > stop:
+            return i + 1
+    return abs(n)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -418,7 +438,8 @@ def _check(
     # One function on purpose: its loops read the arrays as locals, and every call inside them takes
     # scalars only (numba counts the references of each array passed to a call, and in this loop that
     # cost more than the tests themselves).
-    oR, op, sx, gx, placed, infl, ginfl = scratch
+    oR, op, sx, gx, placed = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
+    infl, ginfl = scratch[5], scratch[6]
     for i in range(q.shape[0]):
         if not abs(q[i]) < _BIG:
             return -_BIG
@@ -505,7 +526,7 @@ def _check(
     return best
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
     thr = w.threshold
@@ -521,116 +542,18 @@ def config_free(q, w):
 @njit(cache=True, nogil=True)
 def free_batch(Q, w, out):
     """out[i] <- :func:`config_free` of each row of Q [N x nq]."""
-    (
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-    ) = _arrays(w)
-    scratch = new_scratch(w)
     thr = w.threshold
+    d = np.empty(Q.shape[0])
+    rows(Q, Q.shape[0], w, new_scratch(w), thr + 1e-12, thr, d)
     for i in range(Q.shape[0]):
-        d = _check(
-            Q[i],
-            thr + 1e-12,
-            thr,
-            w,
-            parents,
-            kinds,
-            iqs,
-            axes,
-            aligned,
-            RM,
-            pM,
-            gjoint,
-            gstart,
-            gcentre,
-            gradius,
-            scentre,
-            sradius,
-            obs_pairs,
-            self_pairs,
-            okind,
-            oRo,
-            opo,
-            osize,
-            obox,
-            scratch,
-        )
-        out[i] = d > thr
+        out[i] = d[i] > thr
 
 
 @njit(cache=True, nogil=True)
 def clearance_batch(Q, w, out):
     """out[i] <- the smallest sphere distance [m] over the checked pairs at Q[i] (a lower bound of the
     meshes'; capped at 1e3 m where nothing is near)."""
-    (
-        parents,
-        kinds,
-        iqs,
-        axes,
-        aligned,
-        RM,
-        pM,
-        gjoint,
-        gstart,
-        gcentre,
-        gradius,
-        scentre,
-        sradius,
-        obs_pairs,
-        self_pairs,
-        okind,
-        oRo,
-        opo,
-        osize,
-        obox,
-    ) = _arrays(w)
-    scratch = new_scratch(w)
-    for i in range(Q.shape[0]):
-        out[i] = _check(
-            Q[i],
-            1e3,
-            -_BIG,
-            w,
-            parents,
-            kinds,
-            iqs,
-            axes,
-            aligned,
-            RM,
-            pM,
-            gjoint,
-            gstart,
-            gcentre,
-            gradius,
-            scentre,
-            sradius,
-            obs_pairs,
-            self_pairs,
-            okind,
-            oRo,
-            opo,
-            osize,
-            obox,
-            scratch,
-        )
+    rows(Q, Q.shape[0], w, new_scratch(w), 1e3, -_BIG, out)
 
 
 # ---------------------------------------------------------------- edges
@@ -691,29 +614,20 @@ def _inflate(qa, qb, w, scratch):
     return n
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _sample(qa, qb, i, n, q, w, scratch):
-    """True if the configuration qa + (i / n) (qb - qa) is free with the inflated spheres."""
-    t = i / n
-    for j in range(q.shape[0]):
-        q[j] = qa[j] + t * (qb[j] - qa[j])
-    thr = w.threshold
-    return check(q, w, scratch, thr + 1e-12, thr) > thr
-
-
 @njit(cache=True, nogil=True)
 def _rake(qa, qb, n, w, scratch):
     """(free, checks) of the samples i / n, i = 0..n, in a rake: n, 0, then n / 2, n / 4, 3 n / 4, ...
-    (each i once, at the level of the largest power of two dividing it). One loop with one call of
-    :func:`_sample` on purpose: the check is inlined at each call site, and three sites compiled it
-    three times (most of this kernel's cold compile)."""
-    q = np.empty(qa.shape[0])
+    (each i once, at the level of the largest power of two dividing it), checked by :func:`rows` in
+    chunks of :data:`CHUNK` up to the first collision (so no more checks than one by one)."""
+    Q, out = scratch[7], scratch[8]
+    thr = w.threshold
     level = 1
     while level < n:
         level *= 2
     level //= 2
-    count, stage, i = 0, 0, level
+    count, stage, i, m = 0, 0, level, 0
     while True:
+        k = -1
         if stage < 2:  # the end, then the start
             k = n if stage == 0 else 0
             stage += 1
@@ -721,14 +635,22 @@ def _rake(qa, qb, n, w, scratch):
             while level >= 1 and i >= n:
                 level //= 2
                 i = level
-            if level < 1:
-                break
-            k = i
-            i += 2 * level
-        count += 1
-        if not _sample(qa, qb, k, n, q, w, scratch):
-            return False, count
-    return True, count
+            if level >= 1:
+                k = i
+                i += 2 * level
+        if k >= 0:
+            t = k / n
+            for j in range(qa.shape[0]):
+                Q[m, j] = qa[j] + t * (qb[j] - qa[j])
+            m += 1
+        if m == CHUNK or (k < 0 and m > 0):
+            done = rows(Q, -m, w, scratch, thr + 1e-12, thr, out)
+            count += done
+            if not out[done - 1] > thr:
+                return False, count
+            m = 0
+        if k < 0:
+            return True, count
 
 
 @njit(cache=True, nogil=True)
