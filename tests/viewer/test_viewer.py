@@ -2,6 +2,7 @@
 
 import asyncio
 import socket
+import threading
 from urllib.parse import urlparse
 
 import numpy as np
@@ -50,7 +51,28 @@ def test_server_serves_1000_page_loads_without_stalling(planar_viewer):
             ws = await tornado.websocket.websocket_connect(ws_url, connect_timeout=5)
             ws.close()
 
-    asyncio.run(asyncio.wait_for(loads(1000), timeout=300))  # a hang guard: the stock launcher hung at ~500
+    # A hang guard: the stock launcher hung at ~500. Its own event loop on a thread of its own: the suite's
+    # shared Playwright driver (tests/support/browser.shared) keeps a loop running on this one.
+    _run_on_own_thread(asyncio.wait_for(loads(1000), timeout=300))
+
+
+def _run_on_own_thread(coro):
+    """``asyncio.run(coro)`` on a new thread (a running loop on this one refuses it); its error re-raised here."""
+    box = {}
+
+    def target():
+        try:
+            box["value"] = asyncio.run(coro)
+        except BaseException as exc:  # re-raised on the test's thread below
+            box["error"] = exc
+
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    thread.join(timeout=400)
+    assert not thread.is_alive(), "the page loads did not finish in 400 s"
+    if "error" in box:
+        raise box["error"]
+    return box.get("value")
 
 
 def test_close_leaves_no_process_or_port():
