@@ -17,6 +17,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .._util.kernelcache import drop_stale
 from ._sphere_kernel import forward, obstacle_distance
 
 CAP = 1e3  #: [m] the clearance reported for a pair with nothing near
@@ -91,3 +92,7 @@ def pair_clearance_batch(Q, w, out):
                     d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - w.sradius[s] - w.sradius[u]
                     best = min(best, d) if d == d else -1e300
             out[i, n_obs + t] = best
+
+
+# numba's cache of this file does not see a change of the kernels it compiles in: drop it then.
+drop_stale(_place, __file__, [forward, obstacle_distance])

@@ -29,8 +29,9 @@ the simplification's motions on the first or last segment, are checked on ``fine
 a smaller delta (as exact, more configurations per motion).
 
 numba compiles the kernels on their first call (a few seconds) and caches the machine code on disk.
-The cache of this file does not see a change of :mod:`manip.collision._sphere_kernel` alone (numba
-keys it by this file and the argument types); a changed ``world`` layout recompiles.
+numba keys the cache of this file by this file and the argument types, not by
+:mod:`manip.collision._sphere_kernel` whose check it links in; ``manip._util.kernelcache.drop_stale``
+(at the end of this file) drops the cache when that module's source changes.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .._util.kernelcache import drop_stale
 from ..collision._sphere_kernel import free_with, motion_count, new_scratch
 
 RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
@@ -373,3 +375,7 @@ def _dedupe(W):
     for r in range(n):
         out[r] = W[keep[r]]
     return out
+
+
+# numba's cache of this file does not see a change of the kernels it compiles in: drop it then.
+drop_stale(rrt_connect, __file__, [free_with, motion_count, new_scratch])
