@@ -294,25 +294,18 @@ def test_compiled_kernel_chain_matches_pinocchio(name):
     c = chain(model, fid, lo, hi)
     assert c is not None
     nj, data = len(c.arrays[0]), model.createData()
-    R, p, J, z, o, Rc, pc, B = (
-        np.empty((3, 3)),
-        np.empty(3),
-        np.empty((6, model.nv)),
-        np.empty((nj, 3)),
-        np.empty((nj, 3)),
-        np.empty((3, 3)),
-        np.empty(3),
-        np.empty((3, 3)),
-    )
+    kinds, aligned, iqs, cols, RM, pM, axes, RF, pF = c.arrays
+    R, p, J, z, o = np.empty((3, 3)), np.empty(3), np.empty((6, nj)), np.empty((nj, 3)), np.empty((nj, 3))
     for q in rng.uniform(lo, hi, size=(40, model.nq)):
-        _kernel._fk_jacobian(q, *c.arrays, R, p, J, z, o, Rc, pc, B)
+        _kernel._fk(q, kinds, aligned, iqs, RM, pM, axes, RF, pF, R, p, z, o)
+        _kernel._jacobian(kinds, p, z, o, J)  # column k: the chain's joint k (v index cols[k])
         pin.computeJointJacobians(model, data, q)
         M = pin.updateFramePlacement(model, data, fid)
         np.testing.assert_allclose(R, M.rotation, atol=1e-12)
         np.testing.assert_allclose(p, M.translation, atol=1e-12)
-        np.testing.assert_allclose(
-            J, pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED), atol=1e-12
-        )
+        ref = pin.getFrameJacobian(model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+        np.testing.assert_allclose(J, ref[:, cols], atol=1e-12)
+        assert not np.delete(ref, cols, axis=1).any()  # the joints off the chain do not move the frame
 
 
 @pytest.mark.parametrize("name", ["puma560", "panda"])

@@ -14,14 +14,19 @@ parent,
 and the frame's pose is (R R_F, p + R p_F) after the last joint. The Jacobian columns (course ch. 5,
 at the frame origin, world axes) are [z x (p_e - o); z] for a revolute and [z; 0] for a prismatic joint.
 Per iteration (as :func:`manip.ik.numerical.scalar._lm`): e = [p - p*; log3(R R*^T)], J_r = Jlog3 J_w, the
-damped step J^T (J J^T + lam I)^-1 e with lam = DAMPING |e|^2 + 1e-12 (Cholesky), joints on a limit
+damped step J^T (J J^T + lam I)^-1 e with lam = DAMPING |e|^2 + 1e-12 (Cholesky, :mod:`.damped`), joints on a limit
 that the step pushes out frozen, full-turn joints wrapped by 2 pi, the rest clipped; an attempt ends
 converged (|e|^2 <= tol^2 / 4), stalled (|e|^2 fell by less than 1 - STALL_RATIO in STALL_PERIOD
 iterations while above NEAR) or after max_iter iterations. Those constants are numerical's, passed
 in as ``lm`` = (STALL_PERIOD, STALL_RATIO, NEAR, DAMPING): the cached machine code holds none.
 
+Per iteration about 0.9 us on the Panda under load (1.07 before, the same answers bit for bit): the
+Jacobian is left out of the last iteration and built in place of the full pose's rows, the running
+pose and the 6 x 6 step are written out on scalars (numba keeps those in registers).
+
 numba compiles the kernel on its first call (a few seconds) and caches the machine code on disk
-(``cache=True``: beside this file, or in numba's user cache when that is read-only).
+(``cache=True``: beside this file, or in numba's user cache when that is read-only); that cache is
+dropped when :mod:`.damped`, whose step it links in, changes (``manip._util.kernelcache.drop_stale``).
 """
 
 from __future__ import annotations
@@ -31,41 +36,61 @@ import math
 import numpy as np
 from numba import njit
 
+from ..._util.kernelcache import drop_stale
+from .damped import damped_step, damped_step6
+
 _EPS_SERIES = 1e-2  # |r| below which Jlog3's coefficient uses its series
 
 
 @njit(cache=True, nogil=True)
-def _fk_jacobian(q, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, R, p, J, z, o, Rc, pc, B):
-    """Frame pose (R [3 x 3], p [3]) and world-aligned Jacobian J [6 x nv] at q, in place (z, o: the
-    joints' world axes and origins; Rc, pc, B: scratch)."""
-    # One function of 60-odd lines on purpose: the three joint branches of the forward pass and the
-    # Jacobian columns after it share the scratch arrays z, o, Rc, pc, B, written out element by element
-    # so that numba keeps them in registers and caches; helpers would only pass them around.
-    for i in range(3):
-        pc[i] = 0.0
-        for j in range(3):
-            Rc[i, j] = 1.0 if i == j else 0.0
-    nj = kinds.shape[0]
-    for k in range(nj):
-        for i in range(3):
-            o[k, i] = pc[i] + Rc[i, 0] * pM[k, 0] + Rc[i, 1] * pM[k, 1] + Rc[i, 2] * pM[k, 2]
-            for j in range(3):
-                B[i, j] = Rc[i, 0] * RM[k, 0, j] + Rc[i, 1] * RM[k, 1, j] + Rc[i, 2] * RM[k, 2, j]
+def _fk(q, kinds, aligned, iqs, RM, pM, axes, RF, pF, R, p, z, o):
+    """Frame pose (R [3 x 3], p [3]) at q and the joints' world axes z and origins o [nj x 3], in place."""
+    # One function of 80-odd lines on purpose: the running pose (r.., p0..p2) and the product
+    # B = R R_M (b..) are scalars written out, which numba keeps in registers (as small arrays it
+    # stores and loads them at every joint: a third slower).
+    r00, r01, r02, r10, r11, r12, r20, r21, r22 = 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0
+    p0, p1, p2 = 0.0, 0.0, 0.0
+    for k in range(kinds.shape[0]):
+        m0, m1, m2 = pM[k, 0], pM[k, 1], pM[k, 2]
+        o0 = p0 + r00 * m0 + r01 * m1 + r02 * m2
+        o1 = p1 + r10 * m0 + r11 * m1 + r12 * m2
+        o2 = p2 + r20 * m0 + r21 * m1 + r22 * m2
+        o[k, 0], o[k, 1], o[k, 2] = o0, o1, o2
+        b00 = r00 * RM[k, 0, 0] + r01 * RM[k, 1, 0] + r02 * RM[k, 2, 0]
+        b01 = r00 * RM[k, 0, 1] + r01 * RM[k, 1, 1] + r02 * RM[k, 2, 1]
+        b02 = r00 * RM[k, 0, 2] + r01 * RM[k, 1, 2] + r02 * RM[k, 2, 2]
+        b10 = r10 * RM[k, 0, 0] + r11 * RM[k, 1, 0] + r12 * RM[k, 2, 0]
+        b11 = r10 * RM[k, 0, 1] + r11 * RM[k, 1, 1] + r12 * RM[k, 2, 1]
+        b12 = r10 * RM[k, 0, 2] + r11 * RM[k, 1, 2] + r12 * RM[k, 2, 2]
+        b20 = r20 * RM[k, 0, 0] + r21 * RM[k, 1, 0] + r22 * RM[k, 2, 0]
+        b21 = r20 * RM[k, 0, 1] + r21 * RM[k, 1, 1] + r22 * RM[k, 2, 1]
+        b22 = r20 * RM[k, 0, 2] + r21 * RM[k, 1, 2] + r22 * RM[k, 2, 2]
         a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
-        for i in range(3):
-            z[k, i] = B[i, 0] * a0 + B[i, 1] * a1 + B[i, 2] * a2
+        z0 = b00 * a0 + b01 * a1 + b02 * a2
+        z1 = b10 * a0 + b11 * a1 + b12 * a2
+        z2 = b20 * a0 + b21 * a1 + b22 * a2
+        z[k, 0], z[k, 1], z[k, 2] = z0, z1, z2
         qk = q[iqs[k]]
-        if kinds[k] == 0 and aligned[k] >= 0:  # revolute about +-x, +-y or +-z of its placement
-            ax = aligned[k]
-            b, c = (ax + 1) % 3, (ax + 2) % 3
+        ax = aligned[k]
+        if kinds[k] == 0 and ax >= 0:  # revolute about +-x, +-y or +-z: columns u, v of B turn, w stays
             s = math.sin(qk) * (a0 + a1 + a2)  # the sign of the axis
             co = math.cos(qk)
-            for i in range(3):
-                Rc[i, ax] = B[i, ax]
-                Rc[i, b] = co * B[i, b] + s * B[i, c]
-                Rc[i, c] = co * B[i, c] - s * B[i, b]
-            for i in range(3):
-                pc[i] = o[k, i]
+            if ax == 2:
+                r02, r12, r22 = b02, b12, b22
+                r00, r01 = co * b00 + s * b01, co * b01 - s * b00
+                r10, r11 = co * b10 + s * b11, co * b11 - s * b10
+                r20, r21 = co * b20 + s * b21, co * b21 - s * b20
+            elif ax == 0:
+                r00, r10, r20 = b00, b10, b20
+                r01, r02 = co * b01 + s * b02, co * b02 - s * b01
+                r11, r12 = co * b11 + s * b12, co * b12 - s * b11
+                r21, r22 = co * b21 + s * b22, co * b22 - s * b21
+            else:
+                r01, r11, r21 = b01, b11, b21
+                r02, r00 = co * b02 + s * b00, co * b00 - s * b02
+                r12, r10 = co * b12 + s * b10, co * b10 - s * b12
+                r22, r20 = co * b22 + s * b20, co * b20 - s * b22
+            p0, p1, p2 = o0, o1, o2
         elif kinds[k] == 0:  # revolute about any axis: R' = B (I + s [a] + (1 - c) [a]^2)
             s, c1 = math.sin(qk), 1.0 - math.cos(qk)
             # E = I + s K + c1 K^2, K = [a], K^2 = a a^T - I
@@ -78,33 +103,43 @@ def _fk_jacobian(q, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, R, p, J, z,
             e20 = -s * a1 + c1 * a0 * a2
             e12 = -s * a0 + c1 * a1 * a2
             e21 = s * a0 + c1 * a1 * a2
-            for i in range(3):
-                b0, b1, b2 = B[i, 0], B[i, 1], B[i, 2]
-                Rc[i, 0] = b0 * e00 + b1 * e10 + b2 * e20
-                Rc[i, 1] = b0 * e01 + b1 * e11 + b2 * e21
-                Rc[i, 2] = b0 * e02 + b1 * e12 + b2 * e22
-            for i in range(3):
-                pc[i] = o[k, i]
+            r00 = b00 * e00 + b01 * e10 + b02 * e20
+            r01 = b00 * e01 + b01 * e11 + b02 * e21
+            r02 = b00 * e02 + b01 * e12 + b02 * e22
+            r10 = b10 * e00 + b11 * e10 + b12 * e20
+            r11 = b10 * e01 + b11 * e11 + b12 * e21
+            r12 = b10 * e02 + b11 * e12 + b12 * e22
+            r20 = b20 * e00 + b21 * e10 + b22 * e20
+            r21 = b20 * e01 + b21 * e11 + b22 * e21
+            r22 = b20 * e02 + b21 * e12 + b22 * e22
+            p0, p1, p2 = o0, o1, o2
         else:  # prismatic
-            for i in range(3):
-                for j in range(3):
-                    Rc[i, j] = B[i, j]
-                pc[i] = o[k, i] + z[k, i] * qk
-    for i in range(3):
-        p[i] = pc[i] + Rc[i, 0] * pF[0] + Rc[i, 1] * pF[1] + Rc[i, 2] * pF[2]
-        for j in range(3):
-            R[i, j] = Rc[i, 0] * RF[0, j] + Rc[i, 1] * RF[1, j] + Rc[i, 2] * RF[2, j]
-    J[:, :] = 0.0
-    for k in range(nj):
-        c = cols[k]
-        if kinds[k] == 0:
-            d0, d1, d2 = p[0] - o[k, 0], p[1] - o[k, 1], p[2] - o[k, 2]
-            J[0, c] = z[k, 1] * d2 - z[k, 2] * d1
-            J[1, c] = z[k, 2] * d0 - z[k, 0] * d2
-            J[2, c] = z[k, 0] * d1 - z[k, 1] * d0
-            J[3, c], J[4, c], J[5, c] = z[k, 0], z[k, 1], z[k, 2]
+            r00, r01, r02, r10, r11, r12, r20, r21, r22 = b00, b01, b02, b10, b11, b12, b20, b21, b22
+            p0, p1, p2 = o0 + z0 * qk, o1 + z1 * qk, o2 + z2 * qk
+    f0, f1, f2 = pF[0], pF[1], pF[2]
+    p[0] = p0 + r00 * f0 + r01 * f1 + r02 * f2
+    p[1] = p1 + r10 * f0 + r11 * f1 + r12 * f2
+    p[2] = p2 + r20 * f0 + r21 * f1 + r22 * f2
+    for j in range(3):
+        R[0, j] = r00 * RF[0, j] + r01 * RF[1, j] + r02 * RF[2, j]
+        R[1, j] = r10 * RF[0, j] + r11 * RF[1, j] + r12 * RF[2, j]
+        R[2, j] = r20 * RF[0, j] + r21 * RF[1, j] + r22 * RF[2, j]
+
+
+@njit(cache=True, nogil=True)
+def _jacobian(kinds, p, z, o, J):
+    """The world-aligned Jacobian J [6 x nj] at the frame origin p from the joints' axes z and origins
+    o of :func:`_fk` (course ch. 5): [z x (p - o); z] for a revolute, [z; 0] for a prismatic joint."""
+    for c in range(kinds.shape[0]):
+        if kinds[c] == 0:
+            d0, d1, d2 = p[0] - o[c, 0], p[1] - o[c, 1], p[2] - o[c, 2]
+            J[0, c] = z[c, 1] * d2 - z[c, 2] * d1
+            J[1, c] = z[c, 2] * d0 - z[c, 0] * d2
+            J[2, c] = z[c, 0] * d1 - z[c, 1] * d0
+            J[3, c], J[4, c], J[5, c] = z[c, 0], z[c, 1], z[c, 2]
         else:
-            J[0, c], J[1, c], J[2, c] = z[k, 0], z[k, 1], z[k, 2]
+            J[0, c], J[1, c], J[2, c] = z[c, 0], z[c, 1], z[c, 2]
+            J[3, c], J[4, c], J[5, c] = 0.0, 0.0, 0.0
 
 
 @njit(cache=True, nogil=True)
@@ -136,21 +171,24 @@ def _log3(Re, r):
 
 
 @njit(cache=True, nogil=True)
-def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, lo, hi, turns, stop, max_iter, lm, work):
+def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, RM, pM, axes, RF, pF, lo, hi, turns, stop, max_iter, lm, work):
     """One LM attempt from q (changed in place): (|e|^2 at the end, iterations, converged). The
-    Jacobian and the step have one column per joint of the chain (``cols`` = 0..n-1; column c moves
-    q[iqs[c]]): the robot's other joints (a hand's fingers) keep their values."""
-    # One function of 70-odd lines on purpose: it is the kernel's iteration loop, the compiled twin of
+    Jacobian and the step have one column per joint of the chain (column c moves q[iqs[c]]): the
+    robot's other joints (a hand's fingers) keep their values."""
+    # One function of 80-odd lines on purpose: it is the kernel's iteration loop, the compiled twin of
     # manip.ik.numerical.scalar._lm step for step (error, stall test, Jacobian, damped step, limits), on
     # one set of scratch arrays (``work``); split, each part would take most of them as arguments.
-    R, p, J, z, o, Re, r, e, Jr, A, L, y, step, qn, blocked, full, Rc, pc, B = work
+    R, p, J, z, o, Re, r, e, Jr, A, L, y, step, qn, blocked, full = work
     stall_period, stall_ratio, near, damping = lm
     m = rows.shape[0]
     nv = J.shape[1]
+    whole = m == 6 and rows[0] == 0 and rows[1] == 1 and rows[2] == 2 and rows[3] == 3 and rows[4] == 4
+    whole = whole and rows[5] == 5
+    Jw = Jr if whole else J  # the full pose: the Jacobian built in place of its six rows
     last = np.inf
     err = np.inf
     for it in range(max_iter):
-        _fk_jacobian(q, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, R, p, J, z, o, Rc, pc, B)
+        _fk(q, kinds, aligned, iqs, RM, pM, axes, RF, pF, R, p, z, o)
         for i in range(3):
             for j in range(3):
                 Re[i, j] = R[i, 0] * Rt[j, 0] + R[i, 1] * Rt[j, 1] + R[i, 2] * Rt[j, 2]
@@ -161,12 +199,13 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
         for i in range(m):
             e[i] = full[rows[i]]
             err += e[i] * e[i]
-        if err <= stop:
+        if err <= stop:  # (the Jacobian at the answer is not needed)
             return err, it + 1, True
         if it % stall_period == stall_period - 1:  # stalled far from the target (numerical.STALL_RATIO)
             if err > stall_ratio * last and err > near:
                 return err, it + 1, False
             last = err
+        _jacobian(kinds, p, z, o, Jw)
         # Jlog3 = I + [r]/2 + c [r]^2 applied to the angular rows
         t2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
         t = math.sqrt(t2)
@@ -175,15 +214,16 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
         else:
             cf = 1.0 / t2 - (1.0 + math.cos(t)) / (2.0 * t * max(math.sin(t), 1e-12))
         for c in range(nv):
-            w0, w1, w2 = J[3, c], J[4, c], J[5, c]
+            w0, w1, w2 = Jw[3, c], Jw[4, c], Jw[5, c]
             x0, x1, x2 = r[1] * w2 - r[2] * w1, r[2] * w0 - r[0] * w2, r[0] * w1 - r[1] * w0
             y0, y1, y2 = r[1] * x2 - r[2] * x1, r[2] * x0 - r[0] * x2, r[0] * x1 - r[1] * x0
-            J[3, c] = w0 + 0.5 * x0 + cf * y0
-            J[4, c] = w1 + 0.5 * x1 + cf * y1
-            J[5, c] = w2 + 0.5 * x2 + cf * y2
-        for i in range(m):
-            for c in range(nv):
-                Jr[i, c] = J[rows[i], c]
+            Jw[3, c] = w0 + 0.5 * x0 + cf * y0
+            Jw[4, c] = w1 + 0.5 * x1 + cf * y1
+            Jw[5, c] = w2 + 0.5 * x2 + cf * y2
+        if not whole:
+            for i in range(m):
+                for c in range(nv):
+                    Jr[i, c] = J[rows[i], c]
         lam = damping * err + 1e-12
         _step(Jr, e, lam, A, L, y, step)
         outside = False
@@ -222,94 +262,11 @@ def _attempt(q, Rt, pt, rows, kinds, aligned, iqs, cols, RM, pM, axes, RF, pF, l
 
 @njit(cache=True, nogil=True)
 def _step(Jr, e, lam, A, L, y, step):
-    """The damped step of :func:`_damped_step`, by :func:`_damped_step6` for the full pose (m = 6)."""
+    """The damped step of :mod:`.damped` (written out for the full pose, m = 6)."""
     if Jr.shape[0] == 6:
-        _damped_step6(Jr, e, lam, A, y, step)
+        damped_step6(Jr, e, lam, step)
     else:
-        _damped_step(Jr, e, lam, A, L, y, step)
-
-
-@njit(cache=True, nogil=True)
-def _damped_step6(Jr, e, lam, A, y, step):
-    """:func:`_damped_step` for six rows, the bounds literal (LLVM unrolls the 6 x 6 loops): A =
-    Jr Jr^T + lam I summed column by column, then its Cholesky factor in place of A's lower triangle,
-    the pivots' reciprocals on the diagonal (multiplications instead of divisions). About 2/3 of the
-    general version's time (0.64 against 1.0 us per step under load)."""
-    nv = Jr.shape[1]
-    for i in range(6):
-        for j in range(i + 1):
-            A[i, j] = 0.0
-        A[i, i] = lam
-    for c in range(nv):
-        for i in range(6):
-            x = Jr[i, c]
-            for j in range(i + 1):
-                A[i, j] += x * Jr[j, c]
-    for j in range(6):
-        d = A[j, j]
-        for k in range(j):
-            d -= A[j, k] * A[j, k]
-        inv = 1.0 / math.sqrt(max(d, 1e-14 * A[j, j]))
-        A[j, j] = inv  # the pivot's reciprocal (L[j, j] = 1 / inv)
-        for i in range(j + 1, 6):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s * inv
-    for i in range(6):
-        s = e[i]
-        for k in range(i):
-            s -= A[i, k] * y[k]
-        y[i] = s * A[i, i]
-    for i in range(5, -1, -1):
-        s = y[i]
-        for k in range(i + 1, 6):
-            s -= A[k, i] * y[k]
-        y[i] = s * A[i, i]
-    for c in range(nv):
-        s = 0.0
-        for i in range(6):
-            s += Jr[i, c] * y[i]
-        step[c] = s
-
-
-@njit(cache=True, nogil=True)
-def _damped_step(Jr, e, lam, A, L, y, step):
-    """step = Jr^T (Jr Jr^T + lam I)^-1 e by Cholesky (pivots floored at 1e-14 of their diagonal)."""
-    m, nv = Jr.shape
-    for i in range(m):
-        for j in range(i + 1):
-            s = 0.0
-            for c in range(nv):
-                s += Jr[i, c] * Jr[j, c]
-            A[i, j] = s
-        A[i, i] += lam
-    for j in range(m):
-        d = A[j, j]
-        for k in range(j):
-            d -= L[j, k] * L[j, k]
-        ljj = math.sqrt(max(d, 1e-14 * A[j, j]))
-        L[j, j] = ljj
-        for i in range(j + 1, m):
-            s = A[i, j]
-            for k in range(j):
-                s -= L[i, k] * L[j, k]
-            L[i, j] = s / ljj
-    for i in range(m):
-        s = e[i]
-        for k in range(i):
-            s -= L[i, k] * y[k]
-        y[i] = s / L[i, i]
-    for i in range(m - 1, -1, -1):
-        s = y[i]
-        for k in range(i + 1, m):
-            s -= L[k, i] * y[k]
-        y[i] = s / L[i, i]
-    for c in range(nv):
-        s = 0.0
-        for i in range(m):
-            s += Jr[i, c] * y[i]
-        step[c] = s
+        damped_step(Jr, e, lam, A, L, y, step)
 
 
 @njit(cache=True, nogil=True)
@@ -355,7 +312,6 @@ def solve_all(
     nq = Q0.shape[1]
     nj = kinds.shape[0]
     m = rows.shape[0]
-    chain_cols = np.arange(nj)  # the Jacobian's columns: the chain's joints alone (see _attempt)
     work = (
         np.empty((3, 3)),
         np.empty(3),
@@ -373,9 +329,6 @@ def solve_all(
         np.empty(nj),
         np.zeros(nj, dtype=np.bool_),
         np.empty(6),
-        np.empty((3, 3)),
-        np.empty(3),
-        np.empty((3, 3)),
     )
     q = np.empty(nq)
     for i in range(N):
@@ -398,7 +351,6 @@ def solve_all(
                 kinds,
                 aligned,
                 iqs,
-                chain_cols,
                 RM,
                 pM,
                 axes,
@@ -419,3 +371,6 @@ def solve_all(
             if conv:
                 attempts[i] = a
                 break
+
+
+drop_stale(solve_all, __file__, [damped_step, damped_step6])
