@@ -20,7 +20,7 @@ converged (|e|^2 <= tol^2 / 4), stalled (|e|^2 fell by less than 1 - STALL_RATIO
 iterations while above NEAR) or after max_iter iterations. Those constants are numerical's, passed
 in as ``lm`` = (STALL_PERIOD, STALL_RATIO, NEAR, DAMPING): the cached machine code holds none.
 
-Per iteration about 0.9 us on the Panda under load (1.07 before, the same answers bit for bit): the
+Per iteration about 0.88 us on the Panda under load (1.08 before, the same iterations): the
 Jacobian is left out of the last iteration and built in place of the full pose's rows, the running
 pose and the 6 x 6 step are written out on scalars (numba keeps those in registers).
 
