@@ -25,6 +25,7 @@ on coal those the spheres do not clear, and runs the targets' further attempts f
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
@@ -270,8 +271,7 @@ def _retry_compiled(robot, run, fid, problem: BatchProblem, scene, left, out, sp
         success[left] = False
         nxt = run.attempts[left] + 1
         left, nxt = left[nxt <= restarts], nxt[nxt <= restarts]  # the others: out of attempts
-        for a in np.unique(nxt):
-            run.attempt(left[nxt == a], int(a), restarts)
+        run.attempt(left, nxt, restarts)  # each from the attempt after its last, in one pass
         Q[left], total[left] = run.Q[left], run.iterations[left]
         left = left[run.attempts[left] >= 0]  # the others: no further attempt converged
         p, r, inside = _verify_all(robot, Q[left], fid, _subset(problem, left), problem.options.rows, run.chain)
@@ -352,18 +352,19 @@ class _Compiled:
         self.order[sub, : ranked.shape[1]] = ranked
         self.ranked[sub] = True
 
-    def attempt(self, sub: np.ndarray, first: int, last: int) -> None:
-        """Attempts first..last of the targets ``sub`` (a converged attempt before forgotten), in chunks
-        of KERNEL_CHUNK; the first converged attempt of each stops (Q keeps the least error's
-        configuration of every attempt so far when none converges)."""
+    def attempt(self, sub: np.ndarray, first: int | np.ndarray, last: int) -> None:
+        """Attempts first..last of the targets ``sub`` (``first``: one for all, or one per target; a
+        converged attempt before forgotten), in chunks of KERNEL_CHUNK; the first converged attempt of
+        each stops (Q keeps the least error's configuration of every attempt so far when none converges)."""
         self.attempts[sub] = -1
         R_t, p_t = self.targets
+        first = np.ascontiguousarray(np.broadcast_to(np.asarray(first, dtype=np.int64), sub.shape))
         for a, b in _parallel.chunk_bounds(sub.size, KERNEL_CHUNK):
             s = sub[a:b]
             Q_s, best_s, it_s, at_s = self.Q[s], self.best[s], self.iterations[s], self.attempts[s]
             _kernel().solve_all(
                 R_t[s], p_t[s], self.Q0[s], self.library, self.order[s], *self.constants,
-                first, last, self.problem.n_seeds, self.seeds[s], Q_s, best_s, it_s, at_s,
+                first[a:b], last, self.problem.n_seeds, self.seeds[s], Q_s, best_s, it_s, at_s,
             )  # fmt: skip
             self.Q[s], self.best[s], self.iterations[s], self.attempts[s] = Q_s, best_s, it_s, at_s
 
@@ -411,8 +412,11 @@ def _verify_all(robot, Q, fid, problem: BatchProblem, rows, stacked=None):
     (``stacked``, the :class:`~.chain.Chain` the kernel's arrays came from) by the chain's stacked
     numpy FK, all targets at once (checked against Pinocchio's FK to 1e-12 when the chain was built;
     another implementation than the kernel's); the numpy path's (which solves on that chain) by
-    Pinocchio's forwardKinematics per target."""
+    Pinocchio's forwardKinematics per target; :data:`_FEW` or fewer (the retries' rounds) by
+    Pinocchio per target on either path (:func:`_verify_few`)."""
     R_t, p_t = problem.R_t, problem.p_t
+    if len(Q) <= _FEW:
+        return _verify_few(robot, Q, fid, problem, rows)
     if stacked is not None:
         R, P = stacked.poses(Q)
     else:
@@ -427,6 +431,28 @@ def _verify_all(robot, Q, fid, problem: BatchProblem, rows, stacked=None):
     rot_rows = [r for r in rows if r >= 3]
     pos = np.linalg.norm(e[:, pos_rows], axis=1) if pos_rows else np.zeros(len(Q))
     rot = np.linalg.norm(e[:, rot_rows], axis=1) + problem.gap if rot_rows else np.zeros(len(Q))
+    return pos, rot, robot.within_limits(Q)
+
+
+_FEW = 12  # configurations up to which _verify_all runs Pinocchio per one (the stacked FK: ~0.3 ms at any size)
+
+
+def _verify_few(robot, Q, fid, problem: BatchProblem, rows):
+    """:func:`_verify_all` of a few configurations (the retries' rounds): Pinocchio's FK and log3 per
+    configuration, the norms on Python floats."""
+    model, data = robot.model, robot.data
+    pos_rows = [int(r) for r in rows if r < 3]
+    rot_rows = [int(r) - 3 for r in rows if r >= 3]
+    pos, rot = np.zeros(len(Q)), np.zeros(len(Q))
+    for i, q in enumerate(Q):
+        pin.forwardKinematics(model, data, q)
+        M = pin.updateFramePlacement(model, data, fid)
+        if pos_rows:
+            d = (M.translation - problem.p_t[i]).tolist()
+            pos[i] = math.sqrt(sum(d[j] * d[j] for j in pos_rows))
+        if rot_rows:
+            r = pin.log3(M.rotation @ problem.R_t[i].T).tolist()
+            rot[i] = math.sqrt(sum(r[j] * r[j] for j in rot_rows)) + problem.gap[i]
     return pos, rot, robot.within_limits(Q)
 
 

@@ -301,7 +301,7 @@ def solve_all(
     iterations,
     attempts,
 ):
-    """Attempts first..last of every target i still unsolved (attempts[i] < 0; ``lm``: see the module
+    """Attempts first[i]..last of every target i still unsolved (attempts[i] < 0; ``lm``: see the module
     doc): attempt 0 from Q0[i], attempt a < n_seeds from the library pose lib[order[i, a]], later ones
     from uniform random configurations (numpy's legacy generator, seeded with seeds[i] + a); the first
     converged attempt stops. In place: Q [N x nq] the converged configuration (or the attempt of least error, best_err
@@ -334,7 +334,7 @@ def solve_all(
     for i in range(N):
         if attempts[i] >= 0:
             continue
-        for a in range(first, last + 1):
+        for a in range(first[i], last + 1):
             if a == 0:
                 q[:] = Q0[i]
             elif a < n_seeds:
