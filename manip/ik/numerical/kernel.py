@@ -14,7 +14,7 @@ parent,
 and the frame's pose is (R R_F, p + R p_F) after the last joint. The Jacobian columns (course ch. 5,
 at the frame origin, world axes) are [z x (p_e - o); z] for a revolute and [z; 0] for a prismatic joint.
 Per iteration (as :func:`manip.ik.numerical.scalar._lm`): e = [p - p*; log3(R R*^T)], J_r = Jlog3 J_w, the
-damped step J^T (J J^T + lam I)^-1 e with lam = DAMPING |e|^2 + 1e-12 (Cholesky, :mod:`.damped`), joints on a limit
+damped step J^T (J J^T + lam I)^-1 e with lam = DAMPING |e|^2 + 1e-12 (:mod:`.damped`), joints on a limit
 that the step pushes out frozen, full-turn joints wrapped by 2 pi, the rest clipped; an attempt ends
 converged (|e|^2 <= tol^2 / 4), stalled (|e|^2 fell by less than 1 - STALL_RATIO in STALL_PERIOD
 iterations while above NEAR) or after max_iter iterations. Those constants are numerical's, passed
