@@ -21,8 +21,8 @@ def damped_step6(Jr, e, lam, step):
     """step [nv] = Jr^T (Jr Jr^T + lam I)^-1 e for Jr [6 x nv], e [6] (see the module doc): a_ij the
     lower triangle of A = Jr Jr^T + lam I; A = L D L^T with l_ij = w_ij r_j, r_j = 1 / d_j (the pivot
     d_j floored at 1e-14 a_jj, as Cholesky's l_jj^2); y solves L y = e, u solves D L^T u = y."""
-    # Written out on purpose (checked against numpy's solve in tests/ik/test_kernel_step.py): numba
-    # keeps scalars in registers, not small arrays; LDL^T needs no square root on the critical path.
+    # 80 lines written out on purpose: numba keeps scalars in registers, not small arrays; LDL^T needs
+    # no square root on the critical path (checked against numpy's solve in tests/ik/test_kernel_step.py).
     nv = Jr.shape[1]
     a00 = lam
     a10, a11 = 0.0, lam
