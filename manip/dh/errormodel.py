@@ -14,6 +14,7 @@ from dataclasses import replace
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .._util.linalg import independent_columns
 from .table import DHTable
 
 #: |sin alpha| below which two consecutive joint axes count as parallel (Hayati's beta replaces d)
@@ -136,24 +137,8 @@ class ErrorModel:
 def independent(J: np.ndarray) -> list[int]:
     """The columns of ``J`` kept, in order, each when its norm is above :data:`RANK_TOL` times the
     largest and its normalised part outside the span of those kept before it exceeds :data:`RANK_TOL`
-    (the columns are in m per m or per rad: comparable; a Gram-Schmidt pass: a rank-revealing QR with the
-    priority of the column order instead of pivoting by size)."""
-    basis: list[np.ndarray] = []
-    keep = []
-    norms = np.linalg.norm(J, axis=0)
-    for k in range(J.shape[1]):
-        c, norm = J[:, k], norms[k]
-        if not norm > RANK_TOL * norms.max():  # no effect (a rotation about an axis through the point)
-            continue
-        c = c / norm
-        for _ in range(2):  # twice is enough (Kahan)
-            for b in basis:
-                c = c - (b @ c) * b
-        r = np.linalg.norm(c)
-        if r > RANK_TOL:
-            basis.append(c / r)
-            keep.append(k)
-    return keep
+    (the columns are in m per m or per rad: comparable; :func:`manip._util.linalg.independent_columns`)."""
+    return independent_columns(J, RANK_TOL).tolist()
 
 
 def elementary(kind: str, v: np.ndarray) -> np.ndarray:

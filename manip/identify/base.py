@@ -2,12 +2,18 @@
 
 Some standard parameters never move a torque (link1's mass on a fixed vertical axis), others only in
 fixed combinations with others (link2.mx + 0.4318 link3.m: joint 3's mass seen at the end of link
-2). The stacked regressor W [N nv x p] of random states has rank b < p; QR with column pivoting,
-W P = Q [R1 R2], picks b independent columns (the pivots: the largest remaining column first) and
-writes the others through them: W pi = W1 (pi1 + R1^-1 R2 pi2). The base parameters are
-beta = pi1 + R1^-1 R2 pi2 = K pi [b], the base regressor Y_b is Y's pivot columns, and tau = Y_b beta.
-A column that is zero on every state is "not identifiable" (no torque depends on it); a non-pivot
-column that is not zero appears only inside the formulas of the base parameters.
+2). The stacked regressor W [N nv x p] of random states has rank b < p. Its columns are taken in the
+standard order (link by link, Pinocchio's m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz, then the
+rotor inertias and friction): column j is a base column when the base columns before it do not span
+it (Gram-Schmidt: the part of column j that they leave is at least :data:`RANK_TOL` of its norm).
+The b base columns W1 write the others, W2 = W1 C, so W pi = W1 (pi1 + C pi2): the base parameters
+are beta = pi1 + C pi2 = K pi [b], the base regressor Y_b is Y's base columns, and tau = Y_b beta.
+A column that is zero on every state is "not identifiable" (no torque depends on it); any other
+column that is not a base column appears only inside the formulas of the base parameters.
+
+The choice is the same on any machine: QR with column pivoting (the largest remaining column first)
+chose between columns of equal norm by their rounding, and OpenBLAS's kernels for an Intel and an
+AMD processor picked different (equivalent) sets of the Puma's base parameters.
 """
 
 from __future__ import annotations
@@ -15,14 +21,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
 
 from .._util import checks
+from .._util.linalg import independent_columns
 from ..robot.robot import Robot
 from .regress import Layout, check_chain, layout, stacked
 
-#: a pivot's |R_ii| below this fraction of |R_00| ends the rank (random states: the base parameters'
-#: |R_ii| are 1e-4 .. 1 of R_00 on the Puma and the Panda, the dependent ones below 1e-12)
+#: column j is a base column when the part the earlier base columns leave is at least this fraction
+#: of its norm (random states: 0.4 and more for the base columns of the Puma, the Panda and the UR5,
+#: below 1e-15 for the others)
 RANK_TOL = 1e-9
 #: coefficients of a formula smaller than this are rounding (printed and kept as zero)
 COEFF_TOL = 1e-8
@@ -34,7 +41,7 @@ class BaseParameters:
 
     Attributes:
         names: the standard parameters' names [p] (the regressor's columns).
-        index: the pivot columns [b] (Y_b = Y[:, index]); base parameter k leads with names[index[k]].
+        index: the base columns [b] (Y_b = Y[:, index]); base parameter k leads with names[index[k]].
         K: [b x p] with beta = K pi.
         unidentifiable: the names of the standard parameters no torque depends on.
     """
@@ -95,7 +102,7 @@ def random_states(robot: Robot, samples: int, seed=0) -> tuple[np.ndarray, np.nd
 
 
 def base_parameters(robot: Robot, motor: bool | None = None, samples: int | None = None, seed=0) -> BaseParameters:
-    """The base parameters of ``robot``'s regressor, by QR with column pivoting on the stacked
+    """The base parameters of ``robot``'s regressor, by the base columns (module doc) of the stacked
     regressor of ``samples`` random states (default: 4 p / nv + 20). See the module doc."""
     check_chain(robot)
     lay = layout(robot, motor)
@@ -109,10 +116,8 @@ def from_regressor(W: np.ndarray, lay: Layout) -> BaseParameters:
     p = W.shape[1]
     scale = np.linalg.norm(W, axis=0)
     zero = scale <= RANK_TOL * max(scale.max(initial=0.0), 1e-300)
-    _, R, perm = scipy.linalg.qr(W, mode="economic", pivoting=True)
-    d = np.abs(np.diag(R))
-    b = int(np.sum(d > RANK_TOL * d[0])) if len(d) and d[0] > 0 else 0
-    index = np.sort(perm[:b])  # the pivots, in the standard order (the formulas read in link order)
+    index = independent_columns(W, RANK_TOL)  # the base columns, in the standard order
+    b = len(index)
     rest = np.setdiff1d(np.arange(p), index)
     # W[:, rest] = W[:, index] C (least squares, exact to rounding): beta = pi_index + C pi_rest
     C = np.linalg.lstsq(W[:, index], W[:, rest], rcond=None)[0] if b else np.zeros((0, len(rest)))

@@ -84,7 +84,9 @@ def test_base_parameters_of_the_puma(puma, puma_base):
     f = base.formulas()
     # joint 3 and beyond hang at a2 = 0.4318 m along link 2's x axis
     assert f[1] == "link2.mx + 0.4318 link3.m + 0.4318 link4.m + 0.4318 link5.m + 0.4318 link6.m"
-    assert f[0].startswith("link1.Izz + link2.Ixx") and f[0].endswith("+ j1.Ia")
+    # joint 1's axis lies in link 2's x-y plane: link2.Ixx leads a combination of its own and link2.Iyy,
+    # its column spanned by the earlier ones, joins link1.Izz's
+    assert f[0].startswith("link1.Izz + link2.Iyy") and f[0].endswith("+ j1.Ia")
     assert {"link1.m", "link1.mx", "link2.m", "link2.mz"} <= set(base.unidentifiable)
     assert "not identifiable" in base.describe()
     # tau = Y_b K pi on states the QR never saw, for any pi
