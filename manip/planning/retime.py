@@ -306,20 +306,19 @@ def tight(W: np.ndarray, d: float) -> np.ndarray:
     spline through them cannot swing out on a long piece next to a short one; it stayed within 1.2 d
     of the polyline on 300 random 7-joint paths. The curve retimed first (d = :data:`TIGHT_DISTANCE`)
     and the repairs' (d halved at each round)."""
-    pts = [W[0]]
+    W = np.asarray(W, dtype=float)
+    parts = [W[:1]]
     for k in range(len(W) - 1):
         a, b = W[k], W[k + 1]
-        length = float(np.linalg.norm(b - a))
+        length = math.sqrt(float(np.dot(b - a, b - a)))
         offsets, x, step = [], d, d
         while x < 0.5 * length:
-            offsets.append(x)
+            offsets.append(x / length)
             step *= 2.0
             x += step
-        f = np.array(offsets) / length if length > 0 else np.zeros(0)
-        for s in np.unique(np.concatenate([f, 1.0 - f])):
-            pts.append(a + s * (b - a))
-        pts.append(b)
-    return np.array(pts)
+        f = np.array(offsets + [1.0 - o for o in reversed(offsets)])  # increasing: all < 1/2, then > 1/2
+        parts += [a + f[:, None] * (b - a), W[k + 1 : k + 2]]
+    return np.concatenate(parts)
 
 
 def _curve_hit(robot, scene, pts: np.ndarray, resolution: float, info: dict) -> PathHit | None:

@@ -16,18 +16,22 @@ from __future__ import annotations
 import functools
 import logging
 import time
+import types
 import weakref
 from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 
 from ..._util import checks as _checks
 from ..._util.types import ArrayLike
 from ...errors import ArgumentError, Infeasible, MissingDependency  # defined there, exported here too
 from .. import timeopt as _package  # its COMPILED switch, read at each call (set it there)
 from ..core import Trajectory
+from .compiled import Problem, solve_compiled
+from .dynamics import CompiledDynamics
 from .ratios import batch_dynamics, peak_ratios
-from .solvers import geometric_path, solve_compiled, solve_toppra
+from .solvers import geometric_path, solve_toppra
 
 if TYPE_CHECKING:
     from ...robot.robot import Robot
@@ -62,15 +66,31 @@ def load_toppra() -> float:
     t0 = time.perf_counter()
     _toppra()
     if _package.COMPILED and not _WARM:
-        from .._topp_kernel import topp
-
-        one = np.zeros((1, 2))
-        topp(np.ones(1), one, one, np.ones((1, 2)), np.zeros(2), np.ones(2))
+        _warm_compiled()
         _WARM.append(True)
     return time.perf_counter() - t0
 
 
 _WARM: list = []  # the compiled passes were loaded (load_toppra)
+
+
+def _warm_compiled() -> None:
+    """Every compiled function of the retiming (the spline, the grid's terms and rows, both passes,
+    the composition, the RNEA's passes and the peak ratios) called once, on a one-joint arm, with the
+    argument types of a real retiming: numba compiles or loads each of them here, not in one."""
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "warm")
+    model.appendBodyToJoint(joint, pin.Inertia(1.0, np.array([0.1, 0.0, 0.0]), 0.01 * np.eye(3)), pin.SE3.Identity())
+    model.gravity.linear = np.array([0.0, -9.81, 0.0])
+    dynamics = CompiledDynamics.of(model)
+    assert dynamics is not None  # a revolute joint: always expressed
+    held = types.SimpleNamespace(compiled=dynamics)  # what solve_compiled and peak_ratios read
+    path = spline_path(np.array([[0.0], [0.3], [0.5], [1.0]]), 1)
+    limits = {k: np.array([[-v, v]]) for k, v in (("velocity", 1.0), ("acceleration", 5.0), ("torque", 10.0))}
+    grid = np.linspace(0.0, path.duration, 8)
+    traj = solve_compiled(path, grid, limits, held, Problem(path, grid, limits, held))
+    peak_ratios(None, traj, limits, held)  # type: ignore[arg-type]
+    dynamics(np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)))
 
 
 def spline_path(path, n: int) -> Trajectory:
@@ -108,34 +128,11 @@ _as_path = spline_path
 def spline_coefficients(s: np.ndarray, P: np.ndarray) -> np.ndarray:
     """[m - 1 x 4 x n]: the cubic spline through the points P [m x n] at the knots s [m] (increasing),
     in local s, as scipy's ``CubicSpline(s, P, bc_type="not-a-knot" if m > 3 else "natural")`` gives it
-    (the same slopes' linear system, solved densely: a few waypoints, without scipy's per-call overhead)."""
-    m = len(s)
-    h = np.diff(s)
-    delta = np.diff(P, axis=0) / h[:, None]  # [m - 1 x n] chord slopes
-    if m == 2:  # a straight segment
-        c = np.zeros((1, 4, P.shape[1]))
-        c[0, 0], c[0, 1] = P[0], delta[0]
-        return c
-    M, r = np.zeros((m, m)), np.zeros((m, P.shape[1]))
-    i = np.arange(1, m - 1)
-    M[i, i - 1], M[i, i], M[i, i + 1] = h[1:], 2.0 * (h[:-1] + h[1:]), h[:-1]
-    r[1:-1] = 3.0 * (h[1:, None] * delta[:-1] + h[:-1, None] * delta[1:])
-    if m > 3:  # not-a-knot: the third derivative continuous at the second and the second-last knots
-        d = h[0] + h[1]
-        M[0, 0], M[0, 1] = h[1], d
-        r[0] = ((h[0] + 2.0 * d) * h[1] * delta[0] + h[0] ** 2 * delta[1]) / d
-        d = h[-1] + h[-2]
-        M[-1, -1], M[-1, -2] = h[-2], d
-        r[-1] = (h[-1] ** 2 * delta[-2] + (2.0 * d + h[-1]) * h[-2] * delta[-1]) / d
-    else:  # natural: no second derivative at the ends
-        M[0, 0], M[0, 1], r[0] = 2.0, 1.0, 3.0 * delta[0]
-        M[-1, -2], M[-1, -1], r[-1] = 1.0, 2.0, 3.0 * delta[-1]
-    slopes = np.linalg.solve(M, r)
-    t = (slopes[:-1] + slopes[1:] - 2.0 * delta) / h[:, None]
-    c = np.empty((m - 1, 4, P.shape[1]))
-    c[:, 0], c[:, 1] = P[:-1], slopes[:-1]
-    c[:, 2], c[:, 3] = (delta - slopes[:-1]) / h[:, None] - t, t / h[:, None]
-    return c
+    (the same slopes' linear system, solved densely and compiled:
+    :func:`manip.trajectory._topp_kernel.spline_coefficients`, without scipy's per-call overhead)."""
+    from .._topp_kernel import spline_coefficients as compiled
+
+    return compiled(np.ascontiguousarray(s, dtype=float), np.ascontiguousarray(P, dtype=float))
 
 
 def _limit_vector(value, robot_value, n, name):
@@ -189,18 +186,20 @@ def time_optimal(
         )
     if torque:
         limits["torque"] = _limit_vector(None, robot.effort_limit, n, "effort")
-    geometric = geometric_path(traj, ta)
     grid = np.unique(np.concatenate([np.linspace(0.0, traj.duration, int(gridpoints)), traj.breaks]))
     scale = dict.fromkeys(limits, 1.0 - MARGIN)
     dynamics = batch_dynamics(robot) if torque else None  # one batched RNEA for every solve and check
+    compiled = _package.COMPILED
+    # what the limits do not change, once for every solve (compiled), or toppra's view of the path
+    problem = Problem(traj, grid, limits, dynamics) if compiled else geometric_path(traj, ta)
     result = None
     for _ in range(4):  # verified against the true limits; one exceeded is tightened by its overshoot
         scaled = {k: v * scale[k] for k, v in limits.items()}
         try:
-            if _package.COMPILED:
-                found = solve_compiled(traj, grid, scaled, dynamics)
+            if compiled:
+                found = solve_compiled(traj, grid, scaled, dynamics, problem)
             else:
-                found = solve_toppra(ta, robot, geometric, grid, scaled, dynamics)
+                found = solve_toppra(ta, robot, problem, grid, scaled, dynamics)
         except Infeasible:  # tightened past what holds the path (e.g. gravity at a torque limit cut down)
             if result is None:
                 raise

@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..core import Trajectory
+from .dynamics import CompiledDynamics
 
 if TYPE_CHECKING:
     from ...robot.robot import Robot
@@ -27,14 +28,29 @@ def peak_ratios(
     torques (RNEA, friction excluded; ``dynamics``: a :class:`BatchDynamics` of ``robot`` to reuse).
     Three points a piece were too few for the torques once the grid is sized by the path (a piece of
     a planar2 plan peaked 4.5e-5 above its three samples, past the 1e-5 of room)."""
-    Q, QD, QDD = _piece_points(traj, np.linspace(0.0, 1.0, 9))
+    dynamics = dynamics or batch_dynamics(robot)
+    if dynamics.compiled is not None:  # one compiled pass over the samples, no arrays of them
+        peaks = dynamics.compiled.piece_peaks(
+            traj.breaks,
+            traj.coeffs,
+            FRACTIONS,
+            limits["velocity"][:, 1],
+            limits["acceleration"][:, 1] if "acceleration" in limits else None,
+            limits["torque"][:, 1] if "torque" in limits else None,
+        )
+        if peaks is not None and np.isfinite(peaks).all():  # else below: the row-by-row RNEA names a bad value
+            return {k: float(v) for k, v in zip(("velocity", "acceleration", "torque"), peaks) if k in limits}
+    Q, QD, QDD = _piece_points(traj, FRACTIONS)
     out = {"velocity": float((np.abs(QD) / limits["velocity"][:, 1]).max())}
     if "acceleration" in limits:
         out["acceleration"] = float((np.abs(QDD) / limits["acceleration"][:, 1]).max())
     if "torque" in limits:
-        tau = (dynamics or BatchDynamics(robot))(Q, QD, QDD)
+        tau = dynamics(Q, QD, QDD)
         out["torque"] = float((np.abs(tau) / limits["torque"][:, 1]).max())
     return out
+
+
+FRACTIONS = np.linspace(0.0, 1.0, 9)  #: where each piece is sampled (:func:`peak_ratios`)
 
 
 class BatchDynamics:
@@ -46,6 +62,9 @@ class BatchDynamics:
 
     def __init__(self, robot: Robot):
         self.robot, self.pool = robot, pin.ModelPool(robot.model, 1)
+        #: the same RNEA compiled (:class:`~.dynamics.CompiledDynamics`), for the retiming's batched
+        #: passes; None for a model it cannot express
+        self.compiled = CompiledDynamics.of(robot.model)
 
     def __call__(self, Q: np.ndarray, QD: np.ndarray, QDD: np.ndarray) -> np.ndarray:
         n, nv = len(Q), self.robot.model.nv

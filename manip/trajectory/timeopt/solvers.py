@@ -1,7 +1,6 @@
-"""The two solvers of one toppra problem (:func:`~manip.trajectory.timeopt.time_optimal`'s): toppra's
-own algorithm (its Python loop and seidel solver, with constraints of its own kinds built faster:
-:func:`solve_toppra`) and the same algorithm compiled (:mod:`manip.trajectory._topp_kernel`:
-:func:`solve_compiled`), each parametrized at constant path acceleration between gridpoints and
+"""toppra's own solver of :func:`~manip.trajectory.timeopt.time_optimal`'s problem (its Python loop and
+seidel solver, with constraints of its own kinds built faster: :func:`solve_toppra`; the same algorithm
+compiled is :mod:`.compiled`), parametrized at constant path acceleration between gridpoints and
 composed exactly with the path into a :class:`~manip.trajectory.Trajectory` (:func:`compose`).
 """
 
@@ -40,63 +39,6 @@ def solve_toppra(ta, robot, geometric, grid, limits, dynamics=None) -> Trajector
                 )
         raise Infeasible(f"time_optimal: toppra found no parametrization: {data.return_code.value}{where}")
     return compose(geometric._traj, out._ss, out._velocities, out._ts, out._us)
-
-
-def _stage_rows(path: Trajectory, grid: np.ndarray, limits: dict, dynamics) -> tuple[np.ndarray, ...]:
-    """(A, B, G [N x m], XLO, XHI [N + 1]) of :func:`manip.trajectory._topp_kernel.topp` for the path
-    on ``grid``: the velocity bound on x over each interval (:func:`_interval_speed`), and each
-    second-order limit (torque: a = tau(q, 0, q') - g, b = tau(q, q', q'') - g, c = g(q) by RNEA;
-    acceleration: a = q', b = q'', c = 0) as toppra's JointTorqueConstraint and
-    JointAccelerationConstraint give it, interpolated as toppra's Interpolation scheme does (the rows of
-    gridpoint i and those of i + 1 written in (u_i, x_i): a_(i+1) + 2 delta_i b_(i+1), b_(i+1))."""
-    deltas = np.diff(grid)
-    peak = _interval_speed(path, grid)
-    vmax = limits["velocity"][:, 1]
-    with np.errstate(divide="ignore", over="ignore"):
-        x_max = np.min((vmax / peak) ** 2, axis=1)  # inf where no joint moves
-    XHI, XLO = np.minimum(x_max, _X_CAP), np.zeros(len(grid))
-    blocks = []
-    if "torque" in limits or "acceleration" in limits:
-        p, ps, pss = (path.derivative(grid, k) for k in range(3))
-        if "acceleration" in limits:
-            blocks.append((ps, pss, np.zeros_like(p), limits["acceleration"]))
-        if "torque" in limits:
-            zero = np.zeros_like(p)
-            tau = dynamics(np.vstack([p, p, p]), np.vstack([zero, zero, ps]), np.vstack([zero, ps, pss]))
-            c, a, b = tau[: len(p)], tau[len(p) : 2 * len(p)], tau[2 * len(p) :]
-            blocks.append((a - c, b - c, c, limits["torque"]))
-    A, B, G = [], [], []
-    for a, b, c, lim in blocks:
-        for aa, bb, cc in ((a[:-1], b[:-1], c[:-1]), (a[1:] + 2.0 * deltas[:, None] * b[1:], b[1:], c[1:])):
-            A += [aa, -aa]
-            B += [bb, -bb]
-            G += [lim[:, 1] - cc, cc - lim[:, 0]]
-    if not A:
-        empty = np.zeros((len(deltas), 0))
-        return empty, empty, empty, XLO, XHI
-    return np.hstack(A), np.hstack(B), np.hstack(G), XLO, XHI
-
-
-def solve_compiled(path: Trajectory, grid: np.ndarray, limits: dict, dynamics) -> Trajectory:
-    """:func:`solve_toppra`'s problem solved by :func:`manip.trajectory._topp_kernel.topp` (toppra's algorithm,
-    its per-gridpoint loop compiled), parametrized at constant path acceleration between gridpoints
-    as toppra's ParametrizeConstAccel does; Infeasible where a controllable set is empty."""
-    from .._topp_kernel import topp
-
-    A, B, G, XLO, XHI = _stage_rows(path, grid, limits, dynamics)
-    A, B, G = (np.ascontiguousarray(X, dtype=float) for X in (A, B, G))
-    xs, stuck = topp(np.diff(grid), A, B, G, XLO, XHI)
-    if stuck >= 0 or not np.isfinite(xs).all():
-        k = max(int(stuck), 0)
-        raise Infeasible(
-            f"time_optimal: no parametrization under the limits (first uncontrollable gridpoint {k} of "
-            f"{len(grid)}, s = {grid[k]:.4g})"
-        )
-    sd = np.sqrt(np.maximum(xs, 0.0))
-    ds = np.diff(grid)
-    us = 0.5 * np.diff(xs) / ds
-    ts = np.concatenate([[0.0], np.cumsum(2.0 * ds / (sd[:-1] + sd[1:]))])
-    return compose(path, grid, sd, ts, us)
 
 
 _CONSTRAINT_CLASSES: list = []
