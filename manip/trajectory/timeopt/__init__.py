@@ -1,7 +1,8 @@
 """Time-optimal retiming of a joint path with toppra (optional part, imported lazily): the
 :func:`time_optimal` loop and toppra's loading (:mod:`.core`, whose module doc says how the result
-is built), the two solvers of one problem (:mod:`.solvers`), the peak ratios and batched RNEA that
-verify a result (:mod:`.ratios`)."""
+is built), the two solvers of one problem (toppra's own, :mod:`.solvers`; the same algorithm
+compiled, :mod:`.compiled`), the peak ratios and batched RNEA that verify a result (:mod:`.ratios`),
+and the compiled RNEA both the compiled solver and the verification use (:mod:`.dynamics`)."""
 
 from .core import MARGIN, Infeasible, limit_ratios, load_toppra, spline_path, time_optimal
 from .ratios import BatchDynamics, batch_dynamics, peak_ratios

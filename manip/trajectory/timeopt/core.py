@@ -7,8 +7,9 @@ piecewise quadratic in t on the gridpoints, which include the path's breakpoints
 converted exactly into a :class:`Trajectory` of degree 2d (6 for a cubic path).
 
 This module holds :func:`time_optimal`'s loop (solve, verify against the true limits, tighten or slow)
-and toppra's loading; the two solvers of one problem are :mod:`.solvers`, the peak ratios and the
-batched RNEA that verify a result :mod:`.ratios`.
+and toppra's loading; the two solvers of one problem are :mod:`.solvers` (toppra's) and
+:mod:`.compiled` (the same algorithm compiled, the default), the peak ratios and the batched RNEA that
+verify a result :mod:`.ratios`, the compiled RNEA :mod:`.dynamics`.
 """
 
 from __future__ import annotations
