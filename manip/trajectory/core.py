@@ -106,26 +106,45 @@ class Trajectory:
         q, qd, qdd = self._eval(ts)
         return (q[0], qd[0], qdd[0]) if scalar else (q, qd, qdd)
 
-    def _eval(self, ts: np.ndarray):
+    def positions(self, t: ArrayLike) -> np.ndarray:
+        """q only [N x n] at the times t [N] (1-D): bit-identical to ``self(t)[0]`` (the same
+        arithmetic), without the velocities and accelerations a call also computes (a dense check,
+        a certificate's samples)."""
+        ts = np.asarray(t, dtype=float)
+        if ts.ndim != 1 or not np.isfinite(ts).all():
+            raise _checks.ShapeError("t", "a 1-D array of finite times", value=t)
+        return self._q(np.clip(ts, 0.0, self._breaks[-1]))[0]
+
+    def _q(self, tc: np.ndarray):
+        """(q [N x n], what the derivatives reuse: ("powers", P) on one piece, ("pieces", (k, tau))
+        on several) at the times tc [N], already within [0, duration]."""
         b = self._breaks
-        before, after = ts < 0.0, ts > b[-1]
-        tc = np.clip(ts, 0.0, b[-1])
-        d = self._c.shape[1] - 1
-        if len(b) == 2:  # one piece: the powers of the times and three matrix products
+        if len(b) == 2:  # one piece: the powers of the times and a matrix product
+            d = self._c.shape[1] - 1
             P = np.empty((len(tc), d + 1))
             P[:, 0] = 1.0
             if d >= 1:
                 P[:, 1] = tc
             for p in range(2, d + 1):
                 np.multiply(P[:, p - 1], tc, out=P[:, p])
-            c = self._c[0]
-            q = P @ c
+            return P @ self._c[0], ("powers", P)
+        k = np.clip(np.searchsorted(b, tc, side="right") - 1, 0, len(b) - 2)
+        tau = (tc - b[k])[:, None]
+        return _horner(self._c, k, tau), ("pieces", (k, tau))
+
+    def _eval(self, ts: np.ndarray):
+        b = self._breaks
+        before, after = ts < 0.0, ts > b[-1]
+        tc = np.clip(ts, 0.0, b[-1])
+        d = self._c.shape[1] - 1
+        q, (how, kept) = self._q(tc)
+        if how == "powers":  # one piece: two more matrix products
+            P = kept
             qd = P[:, :d] @ self._c1[0] if d >= 1 else np.zeros_like(q)
             qdd = P[:, : d - 1] @ self._c2[0] if d >= 2 else np.zeros_like(q)
         else:
-            k = np.clip(np.searchsorted(b, tc, side="right") - 1, 0, len(b) - 2)
-            tau = (tc - b[k])[:, None]
-            q, qd, qdd = _horner(self._c, k, tau), _horner(self._c1, k, tau), _horner(self._c2, k, tau)
+            k, tau = kept
+            qd, qdd = _horner(self._c1, k, tau), _horner(self._c2, k, tau)
         if before.any() or after.any():  # held at the end points
             qd[before | after] = 0.0
             qdd[before | after] = 0.0

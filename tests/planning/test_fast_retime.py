@@ -207,4 +207,4 @@ def test_the_covers_positions_are_the_trajectorys_own():
     ]
     for traj in trajs:
         t = np.concatenate([np.sort(rng.uniform(0.0, traj.duration, 500)), traj.breaks])
-        assert np.array_equal(cover_module.positions(traj, t), traj(t)[0])
+        assert np.array_equal(traj.positions(t), traj(t)[0])

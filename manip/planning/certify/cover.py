@@ -41,7 +41,7 @@ def sphere_cover(scene: Scene, traj: Trajectory, clearance, rates) -> tuple[list
     U = np.empty(0)
     n = 0
     for _ in range(_SPHERE_ROUNDS):
-        Q = positions(traj, _time_of(u, C, times))
+        Q = traj.positions(_time_of(u, C, times))
         d = (np.asarray(clearance(Q), dtype=float) - margin) * STEP
         n += len(u)
         U, r = np.concatenate([U, u]), np.concatenate([r, np.where(d >= floor, d, 0.0)])
@@ -80,7 +80,7 @@ def hard_pairs(scene: Scene, traj: Trajectory, gaps, pair_clearance) -> tuple[li
         Ca, Cb = _rows_at(np.array([t_a, t_b]), times, C)
         m = int(min(max(math.ceil(float((Cb - Ca).max()) / PAIR_SPACING) + 1, 2), MAX_PAIR_SAMPLES))
         T = np.linspace(t_a, t_b, m)
-        D = (np.asarray(f(positions(traj, T)), dtype=float) - margin) * STEP  # [m x P]
+        D = (np.asarray(f(traj.positions(T)), dtype=float) - margin) * STEP  # [m x P]
         n += m
         Cs = _rows_at(T, times, C)  # [m x P]
         hard, holes = [], []
@@ -111,31 +111,6 @@ def _maybe_uncovered(c: np.ndarray, d: np.ndarray, lo: np.ndarray, hi: np.ndarra
     reach = np.maximum.accumulate(c + d, axis=0)
     holes = (c[0] - d[0] > lo) | (reach[-1] < hi) | (c[1:] - d[1:] > reach[:-1]).any(axis=0)
     return np.flatnonzero(~ok | holes)
-
-
-def positions(traj: Trajectory, t: np.ndarray) -> np.ndarray:
-    """``traj(t)[0]`` [N x n] for the times t [N] in [0, duration], by the same arithmetic (one piece:
-    the powers of t times its coefficients; several: Horner's scheme on each sample's piece), without
-    the velocities and accelerations a call also computes."""
-    b, c = traj.breaks, traj.coeffs
-    t = np.clip(np.asarray(t, dtype=float), 0.0, b[-1])
-    d = c.shape[1] - 1
-    if len(b) == 2:
-        P = np.empty((len(t), d + 1))
-        P[:, 0] = 1.0
-        if d >= 1:
-            P[:, 1] = t
-        for p in range(2, d + 1):
-            np.multiply(P[:, p - 1], t, out=P[:, p])
-        return P @ c[0]
-    k = np.clip(np.searchsorted(b, t, side="right") - 1, 0, len(b) - 2)
-    tau = (t - b[k])[:, None]
-    ck = c[k]
-    out = ck[:, -1].copy()
-    for p in range(d - 1, -1, -1):
-        out *= tau
-        out += ck[:, p]
-    return out
 
 
 def _uncovered(c: np.ndarray, d: np.ndarray, lo: float, hi: float) -> list[tuple[int, int]]:
