@@ -227,19 +227,32 @@ def _path_collides(scene, W: np.ndarray, info: dict, hit: PathHit) -> bool:
 
 
 def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -> PathHit | None:
-    """The dense check of ``traj``, then (if it is free) its certificate: the first hit or None (also
+    """The dense check of ``traj`` and (if it is free) its certificate: the first hit or None (also
     None for a certificate failed without a configuration, e.g. over its budget), counted into info
-    (their seconds into info["certify_s"]); the sphere checker info["spheres"] asked first if any."""
+    (their seconds into info["certify_s"]); the sphere checker info["spheres"] asked first if any.
+
+    The certificate runs first when the dense samples are within the joint limits: a certified
+    trajectory is free at every instant (:mod:`manip.planning.certify`), its dense samples among them,
+    so their collision check would find nothing and is not made (the samples count as checked: the
+    joint limits by the one test, collisions by the certificate). Only when the certificate fails is
+    the dense check made, and its hit (the first colliding sample) wins over the certificate's, exactly
+    as when it came first; with a sample outside the limits the dense check comes first, as before."""
     t0 = time.perf_counter()
     spheres = info.get("spheres")
-    hit, n = dense_check(robot, scene, traj, resolution, spheres)
-    info["dense_checks"] += n
-    info["certificate"] = None
-    if hit is None and certified:
+    Q = _dense_samples(robot, scene, traj, resolution)
+    info["certificate"] = cert = None
+    if certified and bool(robot.within_limits(Q).all()):
         cert = certify(scene, traj, **sphere_bounds(spheres))  # the sphere clearances first, if any
         info["certify_checks"] += cert.checks
+    if cert is not None and cert.certified:
+        hit, n = None, len(Q)
         info["certificate"] = cert
-        hit = cert.hit
+    else:
+        hit, n = _samples_hit(robot, scene, Q, resolution, spheres)
+        if hit is None and cert is not None:  # (certified with a sample outside the limits: a hit)
+            info["certificate"] = cert
+            hit = cert.hit
+    info["dense_checks"] += n
     info["hit"] = hit
     info["certify_s"] += time.perf_counter() - t0
     return hit
@@ -258,6 +271,14 @@ def dense_check(
         ArgumentError: a resolution that is not > 0.  SizeLimitError (naming ``resolution``): more than
         :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
+    Q = _dense_samples(robot, scene, traj, resolution)
+    return _samples_hit(robot, scene, Q, check_resolution(resolution), spheres)
+
+
+def _dense_samples(robot: Robot, scene: Scene, traj: Trajectory, resolution: float) -> np.ndarray:
+    """The samples [n x nq] of :func:`dense_check`: evenly in time, consecutive ones at most
+    ``resolution`` apart in every joint (the retimed |qd| within the velocity limits); the arguments
+    checked as :func:`dense_check` documents."""
     try:
         _checks.scene(scene, robot=robot, optional=False)
     except ArgumentTypeError:
@@ -269,8 +290,7 @@ def dense_check(
     steps = traj.duration * vmax / resolution
     check_count("resolution", resolution, steps + 1, MAX_PATH_CHECKS, f"samples of a {traj.duration:.3g} s trajectory")
     n = max(2, math.ceil(steps) + 1)
-    t = np.linspace(0.0, traj.duration, n)
-    return _samples_hit(robot, scene, traj(t)[0], resolution, spheres)
+    return traj.positions(np.linspace(0.0, traj.duration, n))
 
 
 def _samples_hit(robot, scene, Q: np.ndarray, resolution: float, spheres: Any) -> tuple[Any, int]:

@@ -11,13 +11,14 @@ import numpy as np
 import pytest
 
 import manip.planning.planner as planner_module
+import manip.planning.retime as retime_module
 from manip import Robot
 from manip.collision import Scene
 from manip.collision.scene import PathHit
 from manip.errors import ArgumentError, OptionError, RobotError, ShapeError, SizeLimitError
 from manip.limits import MAX_PATH_CHECKS
 from manip.planning import PlanResult, PlanStatus, acceleration_limits, dense_check, plan
-from manip.planning.certify import certify
+from manip.planning.certify import Certificate, certify
 from manip.planning.retime import MAX_REPAIRS, retime
 from manip.robot.dynamics import max_inertia
 from manip.spatial import transform
@@ -88,9 +89,13 @@ def test_a_path_the_scene_refuses_after_the_search(wall):
     assert r.reason == "the planner's path collides at waypoint segment 0: link2 and box"
 
 
-def test_a_trajectory_that_the_dense_check_refuses(wall):
+def test_a_trajectory_that_the_dense_check_refuses(wall, monkeypatch):
     arm = wall.robot
     dense = _Free(arm, hit_if=lambda P: len(P) > 20)  # the waypoints pass, the dense samples do not
+    # the retiming's check certifies first and asks the dense check only of what it cannot certify
+    # (a real scene's certified trajectory is free at its samples): here the certificate (of the empty
+    # inner scene) is made to fail without a hit, so that the stand-in's dense check decides
+    monkeypatch.setattr(retime_module, "certify", lambda *a, **k: Certificate(False, "stand-in: not proven", 1))
     r = plan(arm, dense, START, GOAL, seed=0)
     assert r.status is PlanStatus.TRAJECTORY_COLLIDES and r.segmentwise and r.repairs == MAX_REPAIRS + 1
     assert r.reason == "retimed trajectory collides: link2 and box" and r.trajectory is not None

@@ -38,6 +38,7 @@ certified (it may be free; it is not proven free), nor one whose certificate wou
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
@@ -131,8 +132,27 @@ def sphere_bounds(spheres: Any) -> dict[str, Any]:
         return {}
     out: dict[str, Any] = {"clearance": spheres.clearance_batch}
     if hasattr(spheres, "pair_clearance_batch"):
-        out["pair_clearance"] = (spheres.pair_clearance_batch, spheres.pair_index)
+        out["pair_clearance"] = (spheres.pair_clearance_batch, _pair_index(spheres))
     return out
+
+
+_PAIR_INDEX: weakref.WeakKeyDictionary[Any, tuple[Any, int, np.ndarray]] = weakref.WeakKeyDictionary()
+
+
+def _pair_index(spheres: Any) -> np.ndarray:
+    """``spheres.pair_index`` (read from the geometry model's pairs: about 0.1 ms on the Panda), kept
+    per checker while its geometry model and its number of pairs stay the same."""
+    geom = getattr(spheres, "geometry_model", None)
+    if geom is None or not hasattr(type(spheres), "__weakref__"):
+        return spheres.pair_index
+    n = len(geom.collisionPairs)
+    kept = _PAIR_INDEX.get(spheres)
+    if kept is not None and kept[0] is geom and kept[1] == n:
+        return kept[2]
+    index = np.array(spheres.pair_index, dtype=int)
+    index.setflags(write=False)
+    _PAIR_INDEX[spheres] = (geom, n, index)
+    return index
 
 
 __all__ = ["certify", "certify_path", "sphere_bounds"]
