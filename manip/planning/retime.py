@@ -26,7 +26,7 @@ from .._util import checks as _checks
 from .._util.types import ArrayLike
 from ..collision.scene import PathHit, check_resolution, segment_steps
 from ..errors import ArgumentTypeError, ManipError, OptionError
-from ..limits import MAX_PATH_CHECKS, check_count
+from ..limits import LIMIT_SLACK, MAX_PATH_CHECKS, check_count
 from ..trajectory import Trajectory, time_optimal
 from ..trajectory.timeopt import BatchDynamics, spline_path
 from .certify import certify, certify_path, speed_bounds, sphere_bounds
@@ -234,20 +234,23 @@ def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -
     The certificate runs first when the dense samples are within the joint limits: a certified
     trajectory is free at every instant (:mod:`manip.planning.certify`), its dense samples among them,
     so their collision check would find nothing and is not made (the samples count as checked: the
-    joint limits by the one test, collisions by the certificate). Only when the certificate fails is
+    joint limits by the one test, or by :func:`_inside_limits` for every instant, collisions by the
+    certificate). Only when the certificate fails is
     the dense check made, and its hit (the first colliding sample) wins over the certificate's, exactly
     as when it came first; with a sample outside the limits the dense check comes first, as before."""
     t0 = time.perf_counter()
     spheres = info.get("spheres")
-    Q = _dense_samples(robot, scene, traj, resolution)
+    t = _dense_times(robot, scene, traj, resolution)
+    Q = None if certified and _inside_limits(robot, traj) else traj.positions(t)
     info["certificate"] = cert = None
-    if certified and bool(robot.within_limits(Q).all()):
+    if certified and (Q is None or bool(robot.within_limits(Q).all())):
         cert = certify(scene, traj, **sphere_bounds(spheres))  # the sphere clearances first, if any
         info["certify_checks"] += cert.checks
     if cert is not None and cert.certified:
-        hit, n = None, len(Q)
+        hit, n = None, len(t)
         info["certificate"] = cert
     else:
+        Q = traj.positions(t) if Q is None else Q
         hit, n = _samples_hit(robot, scene, Q, resolution, spheres)
         if hit is None and cert is not None:  # (certified with a sample outside the limits: a hit)
             info["certificate"] = cert
@@ -271,12 +274,12 @@ def dense_check(
         ArgumentError: a resolution that is not > 0.  SizeLimitError (naming ``resolution``): more than
         :data:`~manip.limits.MAX_PATH_CHECKS` samples.
     """
-    Q = _dense_samples(robot, scene, traj, resolution)
+    Q = traj.positions(_dense_times(robot, scene, traj, resolution))
     return _samples_hit(robot, scene, Q, check_resolution(resolution), spheres)
 
 
-def _dense_samples(robot: Robot, scene: Scene, traj: Trajectory, resolution: float) -> np.ndarray:
-    """The samples [n x nq] of :func:`dense_check`: evenly in time, consecutive ones at most
+def _dense_times(robot: Robot, scene: Scene, traj: Trajectory, resolution: float) -> np.ndarray:
+    """The times [n] of :func:`dense_check`'s samples: evenly spaced, consecutive samples at most
     ``resolution`` apart in every joint (the retimed |qd| within the velocity limits); the arguments
     checked as :func:`dense_check` documents."""
     try:
@@ -289,8 +292,22 @@ def _dense_samples(robot: Robot, scene: Scene, traj: Trajectory, resolution: flo
     vmax = float(np.max(np.abs(robot.velocity_limit))) * 1.01  # retimed |qd| <= the limits (1e-4 slack)
     steps = traj.duration * vmax / resolution
     check_count("resolution", resolution, steps + 1, MAX_PATH_CHECKS, f"samples of a {traj.duration:.3g} s trajectory")
-    n = max(2, math.ceil(steps) + 1)
-    return traj.positions(np.linspace(0.0, traj.duration, n))
+    return np.linspace(0.0, traj.duration, max(2, math.ceil(steps) + 1))
+
+
+def _inside_limits(robot: Robot, traj: Trajectory) -> bool:
+    """True if every instant of ``traj`` is provably inside the position limits (each widened by
+    LIMIT_SLACK, as :meth:`~manip.robot.Robot.within_limits`), so every dense sample is: on each piece
+    |q_j(tau) - c_0j| <= sum_p |c_pj| h^p for tau in [0, h] (h the piece's width), with 1e-9 of room
+    for rounding. False says nothing (the samples are then tested one by one)."""
+    c, h = traj.coeffs, np.diff(traj.breaks)
+    if not np.isfinite(c).all():
+        return False
+    powers = h[:, None] ** np.arange(1, c.shape[1])[None, :]  # [K x d]
+    spread = np.einsum("kp,kpj->kj", powers, np.abs(c[:, 1:, :])) + 1e-9
+    model = robot.model
+    lo, hi = model.lowerPositionLimit - LIMIT_SLACK, model.upperPositionLimit + LIMIT_SLACK
+    return bool(((c[:, 0, :] - spread >= lo) & (c[:, 0, :] + spread <= hi)).all())
 
 
 def _samples_hit(robot, scene, Q: np.ndarray, resolution: float, spheres: Any) -> tuple[Any, int]:

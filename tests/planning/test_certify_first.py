@@ -90,7 +90,7 @@ def test_the_verdict_is_the_one_of_the_dense_check_first(panda, panda_trajectori
             )
         if hit is None:  # certified: every dense sample counted, none checked for collisions
             kinds.add("certified")
-            n = len(retime_module._dense_samples(robot, panda, traj, panda.resolution))
+            n = len(retime_module._dense_times(robot, panda, traj, panda.resolution))
             assert cert.certified and info["dense_checks"] == n and info["certify_checks"] == cert.checks > 0
         elif hit.pairs == [("joint limits", "")]:
             kinds.add("limits")
@@ -119,7 +119,7 @@ def test_a_sweep_through_a_sheet_between_the_dense_samples_is_refused(checker):
     v = float(arm.velocity_limit[0])  # at the speed limit: the samples as far apart as they can be
     for start in np.linspace(-0.75, -0.65, 21):
         through = Trajectory(np.array([0.0, 1.4 / v]), np.array([[[start, 0.0], [v, 0.0]]]), name="swing")
-        Q = retime_module._dense_samples(arm, s, through, res)
+        Q = through.positions(retime_module._dense_times(arm, s, through, res))
         if any(s.in_collision(q) for q in Q):
             continue  # a sample lands in the sheet: not the case tested here
         found += 1
@@ -200,3 +200,24 @@ def test_the_pair_index_is_read_once_per_geometry(panda):
     c.geometry_model = other.geometry_model  # another model: read again
     third = certify_core.sphere_bounds(c)["pair_clearance"][1]
     assert c.reads == 2 and len(third) == len(other.geometry_model.collisionPairs)
+
+
+def test_the_limits_bound_holds_at_every_instant():
+    """_inside_limits: True only for trajectories inside the limits at every instant (checked at
+    20,001 samples each); a trajectory that leaves them is never passed, one that only nears them
+    may be sent to the samples (False says nothing)."""
+    robot = Robot.load("panda")
+    rng = np.random.default_rng(8)
+    lo, hi = robot.lower, robot.upper
+    passed = failed = 0
+    for k in range(60):
+        W = lo + (hi - lo) * rng.uniform(0.2 if k % 2 else -0.05, 0.8 if k % 2 else 1.05, size=(4, robot.nq))
+        traj = time_optimal(robot, np.clip(W, lo - 0.05, hi + 0.05), torque=False, acc=np.full(robot.nv, 10.0))
+        Q = traj.positions(np.linspace(0.0, traj.duration, 20_001))
+        inside = bool(robot.within_limits(Q).all())
+        if retime_module._inside_limits(robot, traj):
+            passed += 1
+            assert inside
+        elif not inside:
+            failed += 1
+    assert passed >= 5 and failed >= 5
