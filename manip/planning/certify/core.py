@@ -17,8 +17,10 @@ If at q every checked pair is more than m apart beyond the scene's margin
 (:meth:`~manip.collision.Scene.clearance_check`), the motion from q stays free until the pair's two
 geometries have moved m in all: conservative advancement (Schwarzer, Saha and Latombe, IEEE T-RO
 2005), here with yes/no checks at a few clearances (:data:`CLEARANCES`, 10 cm down to 0.3 mm), so that
-the step is long far from the obstacles and short near them, and separately for the robot-obstacle
-pairs and the self pairs (close to each other, but slow relative to each other). V_j over an interval
+the step is long far from the obstacles and short near them, or, for the few pairs the per-pair
+sphere bounds leave (at most :data:`~manip.planning.certify.advance.DISTANCE_PAIRS`), with coal's
+measured distance (less a tolerance): each step as long as the distance allows; separately for the
+robot-obstacle pairs and the self pairs (close to each other, but slow relative to each other). V_j over an interval
 of the trajectory is bounded by its exact polynomial: |qd_j(tau0 + s)| <= sum_r |a_r| h^r for s in
 [0, h], a_r the Taylor coefficients of qd_j at tau0.
 
@@ -106,7 +108,8 @@ def certify(
                 why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
                 return Certificate(False, why, total, sphere_checks=n_spheres)
             bound = (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w)
-            cert = advance(scene, traj, (label, pairs), bound, budget - (total - n_spheres), (t_a, t_b))
+            left = budget - (total - n_spheres)
+            cert = advance(scene, traj, (label, pairs), bound, left, (t_a, t_b), measured=hard is not None)
             total += cert.checks
             if not cert.certified:
                 return replace(cert, checks=total, sphere_checks=n_spheres)
