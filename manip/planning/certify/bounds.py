@@ -65,7 +65,7 @@ def scene_tables(scene: Scene) -> dict[str, Any]:
         for label, want in (("obstacles", True), ("self", False))
     ]
     cached = {"geom": geom, "R": R, "moves": moves, "pairs": pairs, "groups": [g for g in groups if len(g[1])]}
-    cached["checks"] = {}
+    cached["checks"], cached["rates"] = {}, {}
     _CACHE[scene] = cached
     return cached
 
@@ -134,20 +134,40 @@ def motion_rates(scene: Scene, traj: Trajectory, pairs: np.ndarray | None = None
     joints j that move a or b but not both, (1) of the module doc."""
     if traj.n != scene.robot.nq:
         raise ValueError(f"certify: a trajectory of {traj.n} joints for a robot of nq = {scene.robot.nq}")
-    tables = scene_tables(scene)
     times, S = cached_speed_bounds(traj)
-    every = tables["pairs"]
-    chosen = [every[k] for k in (range(len(every)) if pairs is None else pairs)]
-    if not chosen:
+    rates = _pair_rates(scene, pairs)
+    if rates is None:
         return times, np.zeros(len(S))
-    a, b = np.array(chosen).T
-    R, moves = tables["R"], tables["moves"]
-    P = (R[a] + R[b]) * (moves[a] ^ moves[b])  # [pairs x nq]; 0 * inf is nan: replaced below
-    unbounded = ~np.isfinite(P) & (moves[a] ^ moves[b])
-    w = (S @ np.where(np.isfinite(P), P, 0.0).T).max(axis=1)
-    if unbounded.any():
+    P, unbounded = rates
+    w = (S @ P.T).max(axis=1)
+    if unbounded is not None:
         w[((S > 0) @ unbounded.T).any(axis=1)] = math.inf
     return times, w
+
+
+def _pair_rates(scene: Scene, pairs: np.ndarray | None) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """(P [pairs x nq]: R[a, j] + R[b, j] over the joints j that move a or b but not both, 0 elsewhere
+    and where unbounded; the unbounded entries, or None when there are none) of the checked pairs
+    ``pairs`` (default all), or None for no pair: kept per pair subset among the scene's tables."""
+    tables = scene_tables(scene)
+    key = None if pairs is None else tuple(np.asarray(pairs).tolist())
+    kept = tables["rates"].get(key, False)
+    if kept is not False:
+        return kept
+    every = tables["pairs"]
+    chosen = [every[k] for k in (range(len(every)) if key is None else key)]
+    if not chosen:
+        out = None
+    else:
+        a, b = np.array(chosen).T
+        R, moves = tables["R"], tables["moves"]
+        P = (R[a] + R[b]) * (moves[a] ^ moves[b])  # [pairs x nq]; 0 * inf is nan: replaced below
+        unbounded = ~np.isfinite(P) & (moves[a] ^ moves[b])
+        out = (np.where(np.isfinite(P), P, 0.0), unbounded if unbounded.any() else None)
+    if len(tables["rates"]) > 256:  # pair subsets: a bounded cache
+        tables["rates"].clear()
+    tables["rates"][key] = out
+    return out
 
 
 __all__ = ["lever_arms", "speed_bounds", "motion_rates"]
