@@ -235,9 +235,9 @@ def _check(robot, scene, traj, resolution: float, certified: bool, info: dict) -
     trajectory is free at every instant (:mod:`manip.planning.certify`), its dense samples among them,
     so their collision check would find nothing and is not made (the samples count as checked: the
     joint limits by the one test, or by :func:`_inside_limits` for every instant, collisions by the
-    certificate). Only when the certificate fails is
-    the dense check made, and its hit (the first colliding sample) wins over the certificate's, exactly
-    as when it came first; with a sample outside the limits the dense check comes first, as before."""
+    certificate). Only when the certificate fails is the dense check made, and its hit (the first
+    colliding sample) wins over the certificate's, exactly as when it came first; with a sample
+    outside the limits the dense check comes first, as before."""
     t0 = time.perf_counter()
     spheres = info.get("spheres")
     t = _dense_times(robot, scene, traj, resolution)
