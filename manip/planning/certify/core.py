@@ -17,8 +17,10 @@ If at q every checked pair is more than m apart beyond the scene's margin
 (:meth:`~manip.collision.Scene.clearance_check`), the motion from q stays free until the pair's two
 geometries have moved m in all: conservative advancement (Schwarzer, Saha and Latombe, IEEE T-RO
 2005), here with yes/no checks at a few clearances (:data:`CLEARANCES`, 10 cm down to 0.3 mm), so that
-the step is long far from the obstacles and short near them, and separately for the robot-obstacle
-pairs and the self pairs (close to each other, but slow relative to each other). V_j over an interval
+the step is long far from the obstacles and short near them, or, for the few pairs the per-pair
+sphere bounds leave (at most :data:`~manip.planning.certify.advance.DISTANCE_PAIRS`), with coal's
+measured distance (less a tolerance): each step as long as the distance allows; separately for the
+robot-obstacle pairs and the self pairs (close to each other, but slow relative to each other). V_j over an interval
 of the trajectory is bounded by its exact polynomial: |qd_j(tau0 + s)| <= sum_r |a_r| h^r for s in
 [0, h], a_r the Taylor coefficients of qd_j at tau0.
 
@@ -38,6 +40,7 @@ certified (it may be free; it is not proven free), nor one whose certificate wou
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
@@ -105,7 +108,8 @@ def certify(
                 why = "a moving joint that is neither revolute nor prismatic: no bound on its motion"
                 return Certificate(False, why, total, sphere_checks=n_spheres)
             bound = (times, np.concatenate([[0.0], np.cumsum(w * np.diff(times))]), w)
-            cert = advance(scene, traj, (label, pairs), bound, budget - (total - n_spheres), (t_a, t_b))
+            left = budget - (total - n_spheres)
+            cert = advance(scene, traj, (label, pairs), bound, left, (t_a, t_b), measured=hard is not None)
             total += cert.checks
             if not cert.certified:
                 return replace(cert, checks=total, sphere_checks=n_spheres)
@@ -131,8 +135,27 @@ def sphere_bounds(spheres: Any) -> dict[str, Any]:
         return {}
     out: dict[str, Any] = {"clearance": spheres.clearance_batch}
     if hasattr(spheres, "pair_clearance_batch"):
-        out["pair_clearance"] = (spheres.pair_clearance_batch, spheres.pair_index)
+        out["pair_clearance"] = (spheres.pair_clearance_batch, _pair_index(spheres))
     return out
+
+
+_PAIR_INDEX: weakref.WeakKeyDictionary[Any, tuple[Any, int, np.ndarray]] = weakref.WeakKeyDictionary()
+
+
+def _pair_index(spheres: Any) -> np.ndarray:
+    """``spheres.pair_index`` (read from the geometry model's pairs: about 0.1 ms on the Panda), kept
+    per checker while its geometry model and its number of pairs stay the same."""
+    geom = getattr(spheres, "geometry_model", None)
+    if geom is None or not hasattr(type(spheres), "__weakref__"):
+        return spheres.pair_index
+    n = len(geom.collisionPairs)
+    kept = _PAIR_INDEX.get(spheres)
+    if kept is not None and kept[0] is geom and kept[1] == n:
+        return kept[2]
+    index = np.array(spheres.pair_index, dtype=int)
+    index.setflags(write=False)
+    _PAIR_INDEX[spheres] = (geom, n, index)
+    return index
 
 
 __all__ = ["certify", "certify_path", "sphere_bounds"]
