@@ -39,18 +39,28 @@ FIRST = [
     "tests/urdf/test_urdf.py",
     "tests/viewer/test_labels.py",
     "tests/viewer/test_viewer.py",
-    # the other long ones
+    # the other long ones, longest first (CPU seconds of 2026-12-18, warm numba cache; a browser
+    # page's wall time is several times its CPU: those files go before files of the same CPU)
+    "tests/ik/test_batch_ik_spheres.py",  # 35 s on a fresh clone: the IK kernel and Tiago's sphere fit
     "tests/planning/test_certify.py",
-    "tests/planning/test_simplify_checks.py",
-    "tests/ik/test_batch_ik_spheres.py",
-    "tests/test_readme.py",
-    "tests/ik/test_ik.py",
-    "tests/viewer/test_page_size.py",
-    "tests/collision/test_point_cloud.py",
-    "tests/viewer/test_spheres_view.py",
-    "tests/hardening/test_interrupted_outputs.py",
     "tests/hardening/test_hardening.py",
+    "tests/workspace/test_maps.py",
+    "tests/hardening/test_interrupted_outputs.py",
+    "tests/test_readme.py",
+    "tests/collision/test_spheres_conservative.py",
+    "tests/viewer/test_page_size.py",
+    "tests/planning/test_simplify_checks.py",
+    "tests/spatial/test_rotation.py",
+    "tests/ik/test_ik.py",
+    "tests/collision/test_shallow.py",
+    "tests/symbolic/test_hostile_expressions.py",
     "tests/planning/test_fast_certify.py",
+    "tests/viewer/test_spheres_view.py",
+    "tests/hardening/test_input_files.py",
+    "tests/robot/test_robot.py",
+    "tests/identify/test_identify.py",
+    "tests/collision/test_sphere_kernel.py",
+    "tests/collision/test_point_cloud.py",
 ]
 
 

@@ -4,7 +4,7 @@ import warnings
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from manip import errors
@@ -13,6 +13,10 @@ from manip import spatial as sp
 angle = st.floats(-np.pi, np.pi, allow_nan=False)
 angles3 = st.tuples(angle, angle, angle)
 unit_axis = st.tuples(*[st.floats(-1, 1)] * 3).filter(lambda k: np.linalg.norm(k) > 1e-3)
+# The three property tests below run once per angle set (24): 50 fixed-seed draws each, 1,200 a test
+# (the profile's 200 made them 24.5 s of CPU, now 6.3 s); a wrong factor order, a lost sign in part
+# of the domain or a wrong degenerate solve, planted in one set, still fails them (2026-12-18).
+PER_SET = settings(max_examples=50)
 
 
 # Appendix A principal rotations, written out again: an independent check of scipy's use.
@@ -45,12 +49,14 @@ def test_there_are_24_angle_sets():
 
 
 @pytest.mark.parametrize("seq", sp.ANGLE_SETS)
+@PER_SET
 @given(a=angles3)
 def test_each_angle_set_is_the_explicit_product_of_principal_rotations(seq, a):
     np.testing.assert_allclose(sp.euler_to_rot(seq, a), _explicit(seq, a), atol=1e-14)
 
 
 @pytest.mark.parametrize("seq", sp.ANGLE_SETS)
+@PER_SET
 @given(a=angles3)
 def test_rot_angles_rot_round_trip(seq, a):
     R = sp.euler_to_rot(seq, a)
@@ -61,6 +67,7 @@ def test_rot_angles_rot_round_trip(seq, a):
 
 
 @pytest.mark.parametrize("seq", sp.ANGLE_SETS)
+@PER_SET
 @given(a=angle, c=angle, sign=st.sampled_from([-1.0, 1.0]))
 def test_round_trip_at_the_degenerate_set(seq, a, c, sign):
     proper = seq[0].lower() == seq[2].lower()
