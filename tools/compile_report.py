@@ -11,10 +11,15 @@ numba could not cache. CPU time of the child process (``time.process_time``), so
 changes it less than the wall clock.
 
     python tools/compile_report.py [--workload demo|import] [--code PYTHON] [--pytest ARGS ...]
-                                   [--keep DIR] [--only cold|warm] [--detail]
+                                   [--keep DIR] [--base DIR] [--only cold|warm] [--detail]
 
 ``--code`` runs a Python snippet instead (e.g. ``--code "import manip.sim.kernel"``); ``--pytest``
-runs pytest with the given arguments (quote them: ``--pytest "tests/sim -q -x"``).
+runs pytest with the given arguments (quote them: ``--pytest "tests/sim -q -x"``). ``--base DIR``
+starts the cold run from a copy of the numba cache folder DIR (e.g. one a demo run filled, kept with
+``--keep``): the report is then what the workload compiles beyond it, e.g. what one test file adds to
+a fresh clone's suite after the demo's kernels. A signature with a read-only array argument (numba
+compiles those apart from the writable ones: an array a frozen result or ``setflags(write=False)``
+handed in) is marked ``[read-only]``: the compile it costs is saved by passing a writable array.
 """
 
 from __future__ import annotations
@@ -22,6 +27,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -104,6 +111,14 @@ def _child(workload: str, cache_dir: str) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+_READ_ONLY = re.compile(r"Array\([^()]*, True, aligned")  # numba's Array(dtype, ndim, layout, readonly, ...)
+
+
+def _mark(signature: str) -> str:
+    """``signature`` with ``[read-only]`` in front when an array argument of it is read-only."""
+    return ("[read-only] " if _READ_ONLY.search(signature) else "") + signature
+
+
 def _kernel_module(module: str) -> bool:
     return module.startswith("manip.")
 
@@ -137,7 +152,11 @@ def _table(cold: dict, warm: dict | None, detail: bool) -> str:
     if many:
         lines.append("\nfunctions compiled for more than one signature:")
         for (m, f), sigs in sorted(many.items()):
-            lines += [f"  {m}:{f}"] + [f"      {s:8.2f} s  {sig}" for sig, s in sigs]
+            lines += [f"  {m}:{f}"] + [f"      {s:8.2f} s  {_mark(sig)}" for sig, s in sigs]
+    read_only = [(m, f, s) for (m, f), sigs in per_function.items() for sig, s in sigs if _READ_ONLY.search(sig)]
+    if read_only:
+        lines.append(f"\ncompiled for read-only array arguments: {sum(s for *_, s in read_only):.2f} s")
+        lines += [f"  {s:8.2f} s  {m}:{f}" for m, f, s in sorted(read_only, key=lambda r: -r[2])]
     if detail:
         lines.append("\nper function (cold, own share):")
         for (m, f), sigs in sorted(per_function.items(), key=lambda kv: -sum(s for _, s in kv[1])):
@@ -146,7 +165,7 @@ def _table(cold: dict, warm: dict | None, detail: bool) -> str:
         again = [r for r in warm["records"] if _kernel_module(r["module"])]
         if again:
             lines.append("\ncompiled again in the warm run (not cached, or a cache miss):")
-            lines += [f"  {r['own_s']:8.2f} s  {r['module']}:{r['function']} {r['signature']}" for r in again]
+            lines += [f"  {r['own_s']:8.2f} s  {r['module']}:{r['function']} {_mark(r['signature'])}" for r in again]
         else:
             lines.append("\nwarm run: every kernel loaded from the cache (no compile)")
     for run in (cold, warm or {}):
@@ -161,6 +180,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--code", help="a Python snippet to run instead of a named workload")
     ap.add_argument("--pytest", help="run pytest with these arguments instead (one quoted string)")
     ap.add_argument("--keep", help="use (and keep) this cache folder instead of a fresh temporary one")
+    ap.add_argument("--base", help="start from a copy of this numba cache folder (report what the workload adds)")
     ap.add_argument("--only", choices=["cold", "warm"], help="one run only (warm: on the --keep folder)")
     ap.add_argument("--detail", action="store_true", help="list every function's compile time")
     ap.add_argument("--json", help="also write both runs' raw records to this file")
@@ -172,6 +192,8 @@ def main(argv: list[str] | None = None) -> int:
         workload = f"import pytest\nassert pytest.main({args.pytest.split()!r} + ['-p', 'no:cacheprovider']) == 0"
     with tempfile.TemporaryDirectory(prefix="numba-cache-") as tmp:
         cache = args.keep or tmp
+        if args.base:
+            shutil.copytree(args.base, cache, dirs_exist_ok=True)
         cold = _child(workload, cache) if args.only != "warm" else None
         warm = _child(workload, cache) if args.only != "cold" else None
         if args.json:
