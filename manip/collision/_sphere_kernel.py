@@ -360,14 +360,27 @@ def obstacle_distance(w, o, x0, x1, x2, r, cap, stop):
     return local_distance(w.okind[o], l0, l1, l2, w.osize[o, 0], w.osize[o, 1], w.osize[o, 2], cap + r) - r
 
 
-# ---------------------------------------------------------------- one configuration
+# ---------------------------------------------------------------- configurations, side by side
+
+
+LANES = CHUNK  #: configurations :func:`rows` checks side by side (the last axis of its work arrays)
+_VECTOR_MIN = 4  # a pair near in this many lanes has its spheres filtered across the lanes first
+_LANES_MIN = 4  # fewer rows than this (in a block) are checked one by one
+# The lanes' row offsets, unsigned: numba adds a wrap-around for a negative index to every signed one,
+# and the compiler then refuses to vectorise a loop that reads and writes one array.
+_R1, _R2, _R3, _R4, _R5, _R6, _R7, _R8, _R9, _R10, _R11 = (np.uint64(i * LANES) for i in range(1, 12))
 
 
 @njit(cache=True, nogil=True)
 def new_scratch(w):
-    """The work arrays of :func:`check` (oR, op, sphere centres, geometry centres, placed flags, the
-    inflations per sphere and per geometry, zero but on an edge) and of :func:`rows` (configurations
-    [CHUNK x nq] and their distances [CHUNK])."""
+    """The work arrays of :func:`check` and :func:`rows`: (0-4) oR, op, sphere centres, geometry
+    centres, placed flags per geometry; (5, 6) the inflations per sphere and per geometry, zero but on
+    an edge; (7, 8) configurations [CHUNK x nq] and their distances [CHUNK]; then the lanes' arrays,
+    flat, each of its rows :data:`LANES` long (a constant stride: the compiler then vectorises the
+    loops over lanes without run-time alias checks per row): (9) joint poses [J x 12] (rotation row by
+    row, then position), (10) geometry centres [G x 3], (11) sphere centres [S x 3], (12) the
+    configurations [nq], (13) cos and sin, (14) the best distance so far, (15-18) alive, flagged, near
+    and near one sphere (integers), (19) a parent's pose [12]."""
     J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
     return (
         np.empty((J, 3, 3)),
@@ -379,6 +392,17 @@ def new_scratch(w):
         np.zeros(G),
         np.empty((CHUNK, w.nq)),
         np.empty(CHUNK),
+        np.empty(J * 12 * LANES),
+        np.empty(G * 3 * LANES),
+        np.empty(S * 3 * LANES),
+        np.empty((w.nq + 1) * LANES),
+        np.empty(3 * LANES),
+        np.empty(LANES),
+        np.zeros(LANES, np.int64),
+        np.zeros(LANES, np.int64),
+        np.zeros(LANES, np.int64),
+        np.zeros(LANES, np.int64),
+        np.empty(12 * LANES),
     )
 
 
@@ -396,35 +420,377 @@ def check(q, w, scratch, cap, stop):
     return out[0]
 
 
-@njit(cache=True, nogil=True)
-def rows(Q, n, w, scratch, cap, stop, out):
-    """out[i] <- :func:`check` of Q[i] for i < |n|; for n < 0 only up to the first row whose distance
-    is <= ``stop``. Returns the rows checked (n's sign, not a flag: every caller passes a run-time
-    value, so that numba compiles it for one signature). The one place the check is compiled: every
-    other entry point (one configuration, a batch, an edge's samples) calls it."""
-    (
-        parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
-        obs_pairs, self_pairs, okind, oRo, opo, osize, obox,
-    ) = _arrays(w)  # fmt: skip
-    first = n < 0
-    for i in range(abs(n)):
-        d = _check(
-            Q[i], cap, stop, w, parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius,
-            scentre, sradius, obs_pairs, self_pairs, okind, oRo, opo, osize, obox, scratch,
-        )  # fmt: skip
-        out[i] = d
-        if first and not d > stop:
-            return i + 1
-    return abs(n)
+@njit(cache=True, nogil=True, inline="always")
+def _arrays(w):
+    """The world's arrays :func:`rows` reads, as a tuple (unpacked once, before its loops: reading an
+    array from the world tuple pays a reference count)."""
+    return (
+        w.parents, w.kinds, w.iqs, w.axes, w.aligned, w.RM, w.pM, w.gjoint, w.gstart, w.gcentre, w.gradius,
+        w.scentre, w.sradius, w.obs_pairs, w.self_pairs, w.okind, w.oR, w.op, w.osize, w.obox, w.set_lo, w.set_hi,
+        w.set_rmax,
+    )  # fmt: skip
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _arrays(w):
-    """The world's arrays :func:`_check` reads, as a tuple (unpacked once, before a loop of checks)."""
-    return (
-        w.parents, w.kinds, w.iqs, w.axes, w.aligned, w.RM, w.pM, w.gjoint, w.gstart, w.gcentre, w.gradius,
-        w.scentre, w.sradius, w.obs_pairs, w.self_pairs, w.okind, w.oR, w.op, w.osize, w.obox,
-    )  # fmt: skip
+def _load(Q, start, L, QT, alive):
+    """QT[j * LANES + l] <- Q[start + l, j]; alive[l] <- 0 where the row holds NaN or inf (else 1)."""
+    for l in range(np.uint64(L)):
+        alive[l] = 1
+    for j in range(Q.shape[1]):
+        for l in range(np.uint64(L)):
+            x = Q[start + l, j]
+            QT[np.uint64(j * LANES) + l] = x
+            alive[l] = alive[l] if abs(x) < _BIG else 0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
+    """:func:`_forward` in every lane, the same operations in the same order (so a lane's poses are
+    bit for bit those of :func:`_forward`): row i of joint k (T[(12 k + i) LANES + l]) for i < 9 its
+    rotation (row by row), then its position. The loops over lanes are branch-free (vectorised): the
+    parent's pose is copied to PAR first (no run-time alias check), and a revolute joint's cos and sin
+    are :func:`sincos`'s polynomials with its quadrants as selects."""
+    for i in range(12):
+        v = 1.0 if i == 0 or i == 4 or i == 8 else 0.0
+        for l in range(np.uint64(L)):
+            T[np.uint64(i * LANES) + l] = v
+    for k in range(1, parents.shape[0]):
+        p, kind, iq = parents[k], kinds[k], np.uint64(iqs[k] * LANES)
+        pb, kb = np.uint64(12 * LANES * p), np.uint64(12 * LANES * k)
+        for i in range(np.uint64(12 * LANES)):
+            PAR[i] = T[pb + i]
+        m00, m01, m02 = RM[k, 0, 0], RM[k, 0, 1], RM[k, 0, 2]
+        m10, m11, m12 = RM[k, 1, 0], RM[k, 1, 1], RM[k, 1, 2]
+        m20, m21, m22 = RM[k, 2, 0], RM[k, 2, 1], RM[k, 2, 2]
+        t0, t1, t2 = pM[k, 0], pM[k, 1], pM[k, 2]
+        for l in range(np.uint64(L)):  # B = oR_parent RM, o = op_parent + oR_parent pM
+            r00, r01, r02 = PAR[l], PAR[_R1 + l], PAR[_R2 + l]
+            r10, r11, r12 = PAR[_R3 + l], PAR[_R4 + l], PAR[_R5 + l]
+            r20, r21, r22 = PAR[_R6 + l], PAR[_R7 + l], PAR[_R8 + l]
+            T[kb + _R9 + l] = PAR[_R9 + l] + r00 * t0 + r01 * t1 + r02 * t2
+            T[kb + _R10 + l] = PAR[_R10 + l] + r10 * t0 + r11 * t1 + r12 * t2
+            T[kb + _R11 + l] = PAR[_R11 + l] + r20 * t0 + r21 * t1 + r22 * t2
+            T[kb + l] = r00 * m00 + r01 * m10 + r02 * m20
+            T[kb + _R1 + l] = r00 * m01 + r01 * m11 + r02 * m21
+            T[kb + _R2 + l] = r00 * m02 + r01 * m12 + r02 * m22
+            T[kb + _R3 + l] = r10 * m00 + r11 * m10 + r12 * m20
+            T[kb + _R4 + l] = r10 * m01 + r11 * m11 + r12 * m21
+            T[kb + _R5 + l] = r10 * m02 + r11 * m12 + r12 * m22
+            T[kb + _R6 + l] = r20 * m00 + r21 * m10 + r22 * m20
+            T[kb + _R7 + l] = r20 * m01 + r21 * m11 + r22 * m21
+            T[kb + _R8 + l] = r20 * m02 + r21 * m12 + r22 * m22
+        a0, a1, a2 = axes[k, 0], axes[k, 1], axes[k, 2]
+        if kind == PRISMATIC:
+            for l in range(np.uint64(L)):
+                x, r = QT[iq + l], kb + l
+                b00, b01, b02 = T[r], T[r + _R1], T[r + _R2]
+                b10, b11, b12 = T[r + _R3], T[r + _R4], T[r + _R5]
+                b20, b21, b22 = T[r + _R6], T[r + _R7], T[r + _R8]
+                T[r + _R9] += x * (b00 * a0 + b01 * a1 + b02 * a2)
+                T[r + _R10] += x * (b10 * a0 + b11 * a1 + b12 * a2)
+                T[r + _R11] += x * (b20 * a0 + b21 * a1 + b22 * a2)
+            continue
+        if kind != REVOLUTE and kind != CONTINUOUS:
+            continue
+        if kind == REVOLUTE:
+            for l in range(np.uint64(L)):
+                x = QT[iq + l]
+                n = np.floor(x * (2.0 / math.pi) + 0.5)
+                r = (x - n * _PIO2_1) - n * _PIO2_1T
+                z = r * r
+                sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
+                cr = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+                quadrant = n - 4.0 * np.floor(n * 0.25)  # 0, 1, 2 or 3
+                half = np.floor(quadrant * 0.5)
+                odd = quadrant - 2.0 * half == 1.0
+                sign = 1.0 - 2.0 * half
+                F[l] = (-sr if odd else cr) * sign
+                F[_R1 + l] = (cr if odd else sr) * sign
+            for l in range(np.uint64(L)):
+                if not abs(QT[iq + l]) <= SINCOS_RANGE:
+                    F[l], F[_R1 + l] = sincos(QT[iq + l])
+        else:
+            for l in range(np.uint64(L)):
+                x, y = QT[iq + l], QT[iq + _R1 + l]
+                n = math.sqrt(x * x + y * y)
+                F[l], F[_R1 + l] = (x / n, y / n) if n > 0.0 else (1.0, 0.0)
+        ax = aligned[k]
+        if ax == 0:  # _turn's columns 1 and 2
+            _turn_lanes(T, kb + _R1, kb + _R2, F, a0, L)
+        elif ax == 1:  # columns 2 and 0
+            _turn_lanes(T, kb + _R2, kb, F, a1, L)
+        elif ax == 2:  # columns 0 and 1
+            _turn_lanes(T, kb, kb + _R1, F, a2, L)
+        else:
+            for l in range(np.uint64(L)):
+                c, s, r = F[l], F[_R1 + l], kb + l
+                b00, b01, b02 = T[r], T[r + _R1], T[r + _R2]
+                b10, b11, b12 = T[r + _R3], T[r + _R4], T[r + _R5]
+                b20, b21, b22 = T[r + _R6], T[r + _R7], T[r + _R8]
+                e = _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, -1, c, s)
+                T[r], T[r + _R1], T[r + _R2] = e[0], e[1], e[2]
+                T[r + _R3], T[r + _R4], T[r + _R5] = e[3], e[4], e[5]
+                T[r + _R6], T[r + _R7], T[r + _R8] = e[6], e[7], e[8]
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _turn_lanes(T, u, v, F, sa, L):
+    """:func:`_turn` about an axis of the frame in every lane: the columns starting at T[u] and T[v]
+    (the rows 3 LANES apart) become c x + s y and c y - s x (s = sin times the axis' sign)."""
+    for l in range(np.uint64(L)):
+        c, s = F[l], F[_R1 + l] * sa
+        x0, y0 = T[u + l], T[v + l]
+        x1, y1 = T[u + _R3 + l], T[v + _R3 + l]
+        x2, y2 = T[u + _R6 + l], T[v + _R6 + l]
+        T[u + l], T[v + l] = c * x0 + s * y0, c * y0 - s * x0
+        T[u + _R3 + l], T[v + _R3 + l] = c * x1 + s * y1, c * y1 - s * x1
+        T[u + _R6 + l], T[v + _R6 + l] = c * x2 + s * y2, c * y2 - s * x2
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _place(T, j, c0, c1, c2, X, i, L):
+    """Point i of X (X[(3 i + axis) LANES + l]) <- the point c of joint j's frame, in every lane."""
+    tb, xb = np.uint64(12 * LANES * j), np.uint64(3 * LANES * i)
+    for l in range(np.uint64(L)):
+        r00, r01, r02 = T[tb + l], T[tb + _R1 + l], T[tb + _R2 + l]
+        r10, r11, r12 = T[tb + _R3 + l], T[tb + _R4 + l], T[tb + _R5 + l]
+        r20, r21, r22 = T[tb + _R6 + l], T[tb + _R7 + l], T[tb + _R8 + l]
+        X[xb + l] = T[tb + _R9 + l] + r00 * c0 + r01 * c1 + r02 * c2
+        X[xb + _R1 + l] = T[tb + _R10 + l] + r10 * c0 + r11 * c1 + r12 * c2
+        X[xb + _R2 + l] = T[tb + _R11 + l] + r20 * c0 + r21 * c1 + r22 * c2
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _zero(x, L):
+    """x[:L] <- 0."""
+    for l in range(np.uint64(L)):
+        x[l] = 0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
+    """near[l] <- 1 where the balls at point a of X and point b of Y (radii summing to rr) may be
+    nearer than best[l] (NaN: near), else 0 (acc: or-ed into near[l]); returns the lanes so flagged
+    where mask[l] is 1. The scalar test's own skip condition, lane by lane."""
+    ab, bb = np.uint64(3 * LANES * a), np.uint64(3 * LANES * b)
+    c = 0
+    for l in range(np.uint64(L)):
+        e0 = X[ab + l] - Y[bb + l]
+        e1 = X[ab + _R1 + l] - Y[bb + _R1 + l]
+        e2 = X[ab + _R2 + l] - Y[bb + _R2 + l]
+        lim = best[l] + rr
+        d2 = e0 * e0 + e1 * e1 + e2 * e2
+        far = (lim <= 0.0) | (d2 >= lim * lim)
+        f = 0 if far else 1
+        c += f & mask[l]
+        near[l] = (near[l] | f) if acc else f
+    return c
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _near_box(X, a, r, box, o, best, near, mask, L):
+    """near[l] <- 0 where the ball (point a of X, r) grown by best[l] > 0 misses obstacle o's box in
+    the world's axes (``box`` [O x 6]: lo, hi; :func:`_apart`), else 1; returns the lanes so flagged
+    where mask[l] is 1."""
+    xb = np.uint64(3 * LANES * a)
+    lo0, lo1, lo2, hi0, hi1, hi2 = box[o, 0], box[o, 1], box[o, 2], box[o, 3], box[o, 4], box[o, 5]
+    c = 0
+    for l in range(np.uint64(L)):
+        x0, x1, x2, g = X[xb + l], X[xb + _R1 + l], X[xb + _R2 + l], r + best[l]
+        apart = (x0 + g < lo0) | (x0 - g > hi0) | (x1 + g < lo1) | (x1 - g > hi1) | (x2 + g < lo2) | (x2 - g > hi2)
+        f = 0 if (best[l] > 0.0) & apart else 1
+        c += f & mask[l]
+        near[l] = f
+    return c
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _and_count(flagged, near, alive, L):
+    """flagged[l] <- flagged[l] & near[l]; returns the lanes flagged and alive."""
+    c = 0
+    for l in range(L):
+        f = flagged[l] & near[l]
+        flagged[l] = f
+        c += f & alive[l]
+    return c
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _near_obstacle(X, i, r, kind, R, p, size, o, lo, hi, rmax, best, near, L):
+    """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to obstacle o (NaN:
+    near): the skip conditions of :func:`local_distance` (a set of spheres: the gap to the box of its
+    centres, as the scalar check), lane by lane, one loop per kind (min and max as selects)."""
+    xb = np.uint64(3 * LANES * i)
+    if kind == SPHERES:
+        k = int(size[o, 0])
+        for l in range(np.uint64(L)):
+            x0, x1, x2 = X[xb + l], X[xb + _R1 + l], X[xb + _R2 + l]
+            g = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2)
+            near[l] = near[l] | (0 if g - (r + rmax[k]) >= best[l] else 1)
+        return
+    R00, R01, R02, R10, R11, R12 = R[o, 0, 0], R[o, 0, 1], R[o, 0, 2], R[o, 1, 0], R[o, 1, 1], R[o, 1, 2]
+    R20, R21, R22, p0, p1, p2 = R[o, 2, 0], R[o, 2, 1], R[o, 2, 2], p[o, 0], p[o, 1], p[o, 2]
+    s0, s1, s2 = size[o, 0], size[o, 1], size[o, 2]
+    if kind == BOX:
+        for l in range(np.uint64(L)):
+            d0, d1, d2 = X[xb + l] - p0, X[xb + _R1 + l] - p1, X[xb + _R2 + l] - p2
+            e0 = abs(R00 * d0 + R10 * d1 + R20 * d2) - s0
+            e1 = abs(R01 * d0 + R11 * d1 + R21 * d2) - s1
+            e2 = abs(R02 * d0 + R12 * d1 + R22 * d2) - s2
+            inside = e0 if e0 > e1 else e1
+            inside = inside if inside > e2 else e2
+            m0, m1, m2 = (e0 if e0 > 0.0 else 0.0), (e1 if e1 > 0.0 else 0.0), (e2 if e2 > 0.0 else 0.0)
+            dd, lim = m0 * m0 + m1 * m1 + m2 * m2, best[l] + r
+            far = (inside - r >= best[l]) if inside <= 0.0 else ((lim <= 0.0) | (dd >= lim * lim))
+            far = far & (e0 == e0) & (e1 == e1) & (e2 == e2)
+            near[l] = near[l] | (0 if far else 1)
+    elif kind == SPHERE or kind == CAPSULE:
+        h = 0.0 if kind == SPHERE else s1
+        for l in range(np.uint64(L)):
+            d0, d1, d2 = X[xb + l] - p0, X[xb + _R1 + l] - p1, X[xb + _R2 + l] - p2
+            l0 = R00 * d0 + R10 * d1 + R20 * d2
+            l1 = R01 * d0 + R11 * d1 + R21 * d2
+            l2 = R02 * d0 + R12 * d1 + R22 * d2
+            z = l2 - h if l2 > h else (l2 + h if l2 < -h else 0.0)
+            dd, lim = l0 * l0 + l1 * l1 + z * z, best[l] + r + s0
+            far = (lim <= 0.0) | (dd >= lim * lim)
+            near[l] = near[l] | (0 if far else 1)
+    else:  # CYLINDER, PLANE: their exact distance
+        for l in range(np.uint64(L)):
+            d0, d1, d2 = X[xb + l] - p0, X[xb + _R1 + l] - p1, X[xb + _R2 + l] - p2
+            l0 = R00 * d0 + R10 * d1 + R20 * d2
+            l1 = R01 * d0 + R11 * d1 + R21 * d2
+            l2 = R02 * d0 + R12 * d1 + R22 * d2
+            d = local_distance(kind, l0, l1, l2, s0, s1, s2, _BIG) - r
+            near[l] = near[l] | (0 if d >= best[l] else 1)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _count(flagged, alive, L):
+    """The lanes both flagged and alive."""
+    c = 0
+    for l in range(L):
+        c += flagged[l] & alive[l]
+    return c
+
+
+@njit(cache=True, nogil=True)
+def rows(Q, n, w, scratch, cap, stop, out):
+    """out[i] <- :func:`check` of Q[i] for i < |n|; for n < 0 only up to the first row whose distance
+    is <= ``stop`` (the rows after it are left unchecked). Returns the rows checked (n's sign, not a
+    flag: every caller passes a run-time value, so that numba compiles it for one signature). The one
+    place the check is compiled: every other entry point (one configuration, a batch, an edge's
+    samples) calls it.
+
+    Rows are checked :data:`LANES` at a time, side by side (VAMP's layout: Thomason et al., "Motion
+    Planning in Microseconds", ICRA 2024), each loop over the rows innermost and branch-free so that
+    the compiler vectorises it: the joints' poses, the geometries' bounding spheres, then, pair by
+    pair, the lanes where the bounding spheres are not clear; where several are, their spheres are
+    filtered across the lanes (each sphere of one geometry against the other's bounding sphere, then
+    sphere against sphere); each lane still near is then checked as :func:`_check` does. The filters
+    only skip what :func:`_check`'s own tests would skip, and the poses are :func:`_forward`'s bit for
+    bit, so each row's answer is the one :func:`_check` gives it alone. Fewer than
+    :data:`_LANES_MIN` rows are checked one by one by :func:`_check`."""
+    (
+        parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
+        obs_pairs, self_pairs, okind, oRo, opo, osize, obox, set_lo, set_hi, set_rmax,
+    ) = _arrays(w)  # fmt: skip
+    placed, infl, ginfl = scratch[4], scratch[5], scratch[6]
+    T, GX, SX, QT, F = scratch[9], scratch[10], scratch[11], scratch[12], scratch[13]
+    best, alive, flagged, near, part = scratch[14], scratch[15], scratch[16], scratch[17], scratch[18]
+    first = n < 0
+    m = abs(n)
+    n_obs, G = obs_pairs.shape[0], gradius.shape[0]
+    for start in range(0, m, LANES):
+        L = min(LANES, m - start)
+        if L < _LANES_MIN:
+            for i in range(start, start + L):
+                d = _check(
+                    Q[i], cap, stop, w, parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre,
+                    gradius, scentre, sradius, obs_pairs, self_pairs, okind, oRo, opo, osize, obox, scratch,
+                )  # fmt: skip
+                out[i] = d
+                if first and not d > stop:
+                    return i + 1
+            continue
+        _load(Q, start, L, QT, alive)
+        end, hit = L, -1  # lanes >= end are no longer needed (n < 0: past a colliding row)
+        for l in range(L):
+            best[l] = cap
+            if alive[l] == 0:
+                out[start + l] = -_BIG
+                if first and hit < 0:
+                    hit, end = l, l
+        _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, scratch[19])
+        for g in range(G):
+            _place(T, gjoint[g], gcentre[g, 0], gcentre[g, 1], gcentre[g, 2], GX, g, L)
+            placed[g] = False
+        left = _count(alive, alive, end)
+        for t in range(n_obs + self_pairs.shape[0]):
+            if left == 0:
+                break
+            self_pair = t >= n_obs
+            if self_pair:
+                a, b = self_pairs[t - n_obs, 0], self_pairs[t - n_obs, 1]
+                rr = gradius[a] + gradius[b] + ginfl[a] + ginfl[b]
+                count = _near_points(GX, a, GX, b, rr, best, flagged, alive, False, end)
+            else:
+                a, b = obs_pairs[t, 0], obs_pairs[t, 1]
+                r = gradius[a] + ginfl[a]
+                count = _near_box(GX, a, r, obox, b, best, flagged, alive, end)
+                if count > 0:
+                    _zero(near, end)
+                    _near_obstacle(GX, a, r, okind[b], oRo, opo, osize, b, set_lo, set_hi, set_rmax, best, near, end)
+                    count = _and_count(flagged, near, alive, end)
+            if count == 0:
+                continue
+            for g in (a, b) if self_pair else (a, a):
+                if not placed[g]:  # a geometry's spheres share its joint
+                    for s in range(gstart[g], gstart[g + 1]):
+                        _place(T, gjoint[g], scentre[s, 0], scentre[s, 1], scentre[s, 2], SX, s, end)
+                    placed[g] = True
+            if count >= _VECTOR_MIN:
+                _zero(near, end)
+                rb = gradius[b] + ginfl[b] if self_pair else 0.0
+                for s in range(gstart[a], gstart[a + 1]):
+                    rs = sradius[s] + infl[s]
+                    if not self_pair:
+                        _near_obstacle(
+                            SX, s, rs, okind[b], oRo, opo, osize, b, set_lo, set_hi, set_rmax, best, near, end
+                        )
+                        continue
+                    # sphere s against b's bounding sphere, then against b's spheres
+                    if _near_points(SX, s, GX, b, rs + rb, best, part, flagged, False, end) == 0:
+                        continue
+                    for u in range(gstart[b], gstart[b + 1]):
+                        _near_points(SX, s, SX, u, rs + sradius[u] + infl[u], best, near, alive, True, end)
+                if _and_count(flagged, near, alive, end) == 0:
+                    continue
+            for l in range(end):
+                if flagged[l] == 0 or alive[l] == 0:
+                    continue
+                if self_pair:
+                    d, done = _self_exact(SX, l, a, b, gstart, sradius, infl, best[l], stop)
+                else:
+                    d, done = _obstacle_exact(
+                        SX, l, a, b, w, gstart, sradius, infl, okind, oRo, opo, osize, best[l], stop
+                    )
+                if done:
+                    out[start + l] = d
+                    alive[l] = 0
+                    left -= 1
+                    if first:
+                        hit, end = l, l
+                        left = _count(alive, alive, end)
+                        break
+                else:
+                    best[l] = d
+        for l in range(end):
+            if alive[l] != 0:
+                out[start + l] = best[l]
+        if hit >= 0:
+            return start + hit + 1
+    return m
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -526,6 +892,50 @@ def _check(
     return best
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
+    """(d, True) for the first sphere pair of geometries a and b in lane l at a distance d <= stop
+    (NaN: -1e300), else (the smallest distance, capped at best, False)."""
+    for s in range(gstart[a], gstart[a + 1]):
+        rs = sradius[s] + infl[s]
+        sb = 3 * LANES * s + l
+        x0, x1, x2 = SX[sb], SX[sb + LANES], SX[sb + 2 * LANES]
+        for u in range(gstart[b], gstart[b + 1]):
+            ub = 3 * LANES * u + l
+            e0, e1, e2 = x0 - SX[ub], x1 - SX[ub + LANES], x2 - SX[ub + 2 * LANES]
+            ru = rs + sradius[u] + infl[u]
+            lim, d2 = best + ru, e0 * e0 + e1 * e1 + e2 * e2
+            if lim <= 0.0 or d2 >= lim * lim:  # d >= best > stop
+                continue
+            d = math.sqrt(d2) - ru
+            if not d > stop:
+                return (d if d == d else -_BIG), True
+            best = min(best, d)
+    return best, False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _obstacle_exact(SX, l, a, b, w, gstart, sradius, infl, okind, oRo, opo, osize, best, stop):
+    """:func:`_self_exact` for geometry a and obstacle b (``w`` read for a set of spheres only)."""
+    kind = okind[b]
+    for s in range(gstart[a], gstart[a + 1]):
+        rs = sradius[s] + infl[s]
+        sb = 3 * LANES * s + l
+        x0, x1, x2 = SX[sb], SX[sb + LANES], SX[sb + 2 * LANES]
+        if kind == SPHERES:
+            d = set_distance(w, int(osize[b, 0]), x0, x1, x2, rs, best, stop)
+        else:
+            d0, d1, d2 = x0 - opo[b, 0], x1 - opo[b, 1], x2 - opo[b, 2]
+            l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+            l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+            l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+            d = local_distance(kind, l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
+        if not d > stop:
+            return (d if d == d else -_BIG), True
+        best = min(best, d)
+    return best, False
+
+
 @njit(cache=True, nogil=True)
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
@@ -539,21 +949,37 @@ def config_free(q, w):
     return free_with(q, w, new_scratch(w))
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _bad_rows(Q):
+    """The rows of Q holding NaN or inf (or |q| >= 1e300)."""
+    bad = 0
+    for i in range(Q.shape[0]):
+        ok = 1
+        for j in range(Q.shape[1]):
+            ok = ok if abs(Q[i, j]) < _BIG else 0
+        bad += 1 - ok
+    return bad
+
+
 @njit(cache=True, nogil=True)
 def free_batch(Q, w, out):
-    """out[i] <- :func:`config_free` of each row of Q [N x nq]."""
+    """out[i] <- :func:`config_free` of each row of Q [N x nq]; returns the rows holding NaN or inf
+    (not free)."""
     thr = w.threshold
     d = np.empty(Q.shape[0])
     rows(Q, Q.shape[0], w, new_scratch(w), thr + 1e-12, thr, d)
     for i in range(Q.shape[0]):
         out[i] = d[i] > thr
+    return _bad_rows(Q)
 
 
 @njit(cache=True, nogil=True)
 def clearance_batch(Q, w, out):
     """out[i] <- the smallest sphere distance [m] over the checked pairs at Q[i] (a lower bound of the
-    meshes'; capped at 1e3 m where nothing is near)."""
+    meshes'; capped at 1e3 m where nothing is near; -1e300 for a row holding NaN or inf); returns the
+    rows holding NaN or inf."""
     rows(Q, Q.shape[0], w, new_scratch(w), 1e3, -_BIG, out)
+    return _bad_rows(Q)
 
 
 # ---------------------------------------------------------------- edges

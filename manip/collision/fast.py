@@ -77,6 +77,7 @@ class SphereChecker:
         self.world = build_world(scene, spheres, self.delta)
         self.checks = 0
         self._key = world_key(self.world)
+        self._entries: dict[tuple, Any] = {}  # (batch kernel, Q writable) -> its compiled entry, or None
 
     def __repr__(self) -> str:
         w = self.world
@@ -112,11 +113,7 @@ class SphereChecker:
         """[N] bool: :meth:`free` of each row of Q [N x nq]."""
         from ._sphere_kernel import free_batch
 
-        Q = self._Q(Q)
-        out = np.empty(len(Q), dtype=bool)
-        call_compiled(free_batch, (Q, self.world, out), self._key)
-        self.checks += len(Q)
-        return out
+        return self._batch(free_batch, Q, bool)
 
     def clearance(self, q: ArrayLike) -> float:
         """[m] a lower bound on the smallest distance of the checked pairs at q [nq] (<= margin: colliding)."""
@@ -126,9 +123,28 @@ class SphereChecker:
         """[N] :meth:`clearance` of each row of Q [N x nq] (capped at 1000 m)."""
         from ._sphere_kernel import clearance_batch
 
-        Q = self._Q(Q)
-        out = np.empty(len(Q))
-        call_compiled(clearance_batch, (Q, self.world, out), self._key)
+        return self._batch(clearance_batch, Q, float)
+
+    def _batch(self, fn: Any, Q: ArrayLike, dtype: type) -> np.ndarray:
+        """``fn(Q, world, out)`` of a batch kernel that returns the rows holding NaN or inf (their
+        answer is a collision): a C-contiguous float64 Q of the right shape goes in as it is, its values
+        tested by the kernel itself (a non-finite one then raises the error naming it), and the compiled
+        entry is looked up once per kernel and writability of Q (the Python side of a batch of 64 is
+        most of its time otherwise)."""
+        if not (
+            type(Q) is np.ndarray and Q.dtype == _F64 and Q.ndim == 2 and Q.shape[1] == self.nq and Q.flags.c_contiguous
+        ):
+            Q = self._Q(Q)
+        out = np.empty(len(Q), dtype=dtype)
+        k = (fn, Q.flags.writeable)
+        entry = self._entries.get(k)
+        if entry is None:
+            bad = call_compiled(fn, (Q, self.world, out), self._key)
+            self._entries[k] = _ENTRIES.get((fn, self._key, _arg_key(Q), _arg_key(out)))
+        else:
+            bad = entry(Q, self.world, out)
+        if bad:
+            self._Q(Q)  # raises, naming the non-finite entry (a finite |q| >= 1e300 passes: a collision)
         self.checks += len(Q)
         return out
 

@@ -54,7 +54,9 @@ def test_batch_single_and_chunked_edges_agree_with_one_check_at_a_time(panda):
     one = np.array([K.check(q, w, scratch, thr + 1e-12, thr) > thr for q in Q])
     assert (batch == one).all() and (batch == [checker.free(q) for q in Q]).all()
     clear = checker.clearance_batch(Q)
-    assert np.array_equal(clear, [K.check(q, w, scratch, 1e3, -1e300) for q in Q])
+    # the batch checks its rows side by side with other culling tests than one row alone: the same
+    # spheres' distances, but a pair found far rounds its bound by an ulp differently (4e-17 m)
+    assert np.allclose(clear, [K.check(q, w, scratch, 1e3, -1e300) for q in Q], rtol=0, atol=1e-15)
     F = Q[batch]
     for a in F[:40]:
         b = np.clip(a + rng.normal(0, 0.4, s.robot.nq), s.robot.lower, s.robot.upper)
