@@ -450,6 +450,8 @@ def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
     rotation (row by row), then its position. The loops over lanes are branch-free (vectorised): the
     parent's pose is copied to PAR first (no run-time alias check), and a revolute joint's cos and sin
     are :func:`sincos`'s polynomials with its quadrants as selects."""
+    # Long on purpose: one loop over the lanes per step and per joint kind (a loop with a branch on the
+    # kind inside is not vectorised), the rows of a pose spelled out (the offsets must be constants).
     for i in range(12):
         v = 1.0 if i == 0 or i == 4 or i == 8 else 0.0
         for l in range(np.uint64(L)):
@@ -691,6 +693,8 @@ def rows(Q, n, w, scratch, cap, stop, out):
     only skip what :func:`_check`'s own tests would skip, and the poses are :func:`_forward`'s bit for
     bit, so each row's answer is the one :func:`_check` gives it alone. Fewer than
     :data:`_LANES_MIN` rows are checked one by one by :func:`_check`."""
+    # Long on purpose: the block's steps read the world's arrays and the lanes' work arrays as locals
+    # (every helper is inlined: an array passed to a compiled call pays a reference count).
     (
         parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
         obs_pairs, self_pairs, okind, oRo, opo, osize, obox, set_lo, set_hi, set_rmax,

@@ -135,7 +135,7 @@ class SphereChecker:
             type(Q) is np.ndarray and Q.dtype == _F64 and Q.ndim == 2 and Q.shape[1] == self.nq and Q.flags.c_contiguous
         ):
             Q = self._Q(Q)
-        out = np.empty(len(Q), dtype=dtype)
+        out: np.ndarray = np.empty(len(Q), dtype=dtype)
         k = (fn, Q.flags.writeable)
         entry = self._entries.get(k)
         if entry is None:
