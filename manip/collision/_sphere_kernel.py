@@ -529,7 +529,7 @@ def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
                 b00, b01, b02 = T[r], T[r + _R1], T[r + _R2]
                 b10, b11, b12 = T[r + _R3], T[r + _R4], T[r + _R5]
                 b20, b21, b22 = T[r + _R6], T[r + _R7], T[r + _R8]
-                e = _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, -1, c, s)
+                e = _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, ax, c, s)  # ax < 0: general
                 T[r], T[r + _R1], T[r + _R2] = e[0], e[1], e[2]
                 T[r + _R3], T[r + _R4], T[r + _R5] = e[3], e[4], e[5]
                 T[r + _R6], T[r + _R7], T[r + _R8] = e[6], e[7], e[8]
