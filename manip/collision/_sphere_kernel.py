@@ -43,12 +43,33 @@ continuous one chord / rho, the chord between its two (cos, sin) points over its
 the origin, which bounds the angle it sweeps) and lever[s, j] a bound on the distance from joint j's
 axis to the sphere's centre over every configuration (the centre's distance from its own joint,
 plus the length of each joint placement and the travel of each prismatic joint up the chain to j;
-1 m/m for a prismatic joint j). :func:`motion_free` checks the n + 1 configurations t = i / n,
-n = ceil(max_s V_s / (2 delta)), with every sphere s inflated by V_s / (2 n) <= delta: every t of
-the segment is within 1 / (2 n) of one of them, so a sphere there lies inside its inflated copy at
-that sample. Free at every inflated sample therefore means free at every configuration between.
-The samples are taken in a rake: the end, the start, the middle, the quarters, ... so that a hit
-is found after few checks.
+1 m/m for a prismatic joint j). Every distance the check measures (a sphere's to an obstacle, two
+spheres') changes at most as fast as the spheres move, so between any t and t' no checked pair's
+distance shrinks by more than
+
+    R |t - t'|,   R = max(max_s V_s over the spheres of the robot-obstacle pairs,
+                          max over the self pairs (a, b) of W_ab + W_ba)                      (2)
+
+W_ab = sum_j max_{s in a} lever[s, j] u_j over the joints j that move geometry a but not b (a's
+joint and its ancestors up to the deepest joint the two share): the joints they share carry both
+rigidly and change no distance between them, and lever[s, j] bounds the distance from joint j's
+axis to the centre in any frame those joints carry.
+
+:func:`motion_free` takes the grid t = i / n, n = ceil(max_s V_s / (2 delta)), and checks samples
+on it with every sphere s inflated by V_s / (2 n) <= delta (a sphere anywhere within 1 / (2 n) of
+the sample lies inside its inflated copy there), each sample's distance d (over the inflated
+spheres) measured up to a cap. By (1) and (2), a sample at i free by d > threshold certifies every
+configuration within 1 / (2 n) + (d - threshold) / R of it (within 1 / (2 n), each sphere is inside its
+inflated copy, by (1); a pair's inflated distance, at least d, shrinks by less than d - threshold
+over the rest, by (2)): the cells i' (the t within 1 / (2 n) of i' / n) with
+
+    |i' - i| < (d - threshold) n / R                                                        (3)
+
+(conservative advancement on the inflated grid). The samples come in a rake: the end, the start,
+then the middle cell of each range of cells not yet certified, breadth first; the segment is free
+once every cell 0..n is certified, so free at every configuration between. A cell is sampled at
+most once (at most the n + 1 checks of the uniform grid), and far from obstacles a sample covers
+many cells.
 
 **Compiled once.** The check itself is compiled in one function, :func:`rows` (a loop over
 configurations with the world's arrays unpacked once); a single configuration, a batch and an edge's
@@ -584,83 +605,145 @@ def _rates(qa, qb, w):
 
 
 @njit(cache=True, nogil=True)
-def _inflate(qa, qb, w, scratch):
-    """n, the samples the edge needs, and the inflations in scratch (module doc); 0 if not bounded."""
-    infl, ginfl = scratch[5], scratch[6]
-    u = _rates(qa, qb, w)
-    if u[0] < 0.0:
-        return 0
-    S = w.sradius.shape[0]
-    vmax = 0.0
-    for s in range(S):
-        v = 0.0
-        for k in range(1, u.shape[0]):
-            if u[k] > 0.0:
-                v += w.lever[s, k] * u[k]
-        if not v < _BIG:  # inf (an unbounded travel) or NaN
-            return 0
-        infl[s] = v
-        vmax = max(vmax, v)
-    steps = math.ceil(vmax / (2.0 * w.delta))
-    if steps > MAX_EDGE_SAMPLES:
-        return 0
-    n = max(int(steps), 1)
-    for g in range(w.gradius.shape[0]):
-        e = 0.0
-        for s in range(w.gstart[g], w.gstart[g + 1]):
-            infl[s] = infl[s] / (2.0 * n)
-            e = max(e, infl[s])
-        ginfl[g] = e
-    return n
+def _supports(k, j, parents) -> bool:
+    """Joint k is joint j or one of its ancestors."""
+    while j != k and j > 0:
+        j = parents[j]
+    return j == k
 
 
 @njit(cache=True, nogil=True)
-def _rake(qa, qb, n, w, scratch):
-    """(free, checks) of the samples i / n, i = 0..n, in a rake: n, 0, then n / 2, n / 4, 3 n / 4, ...
-    (each i once, at the level of the largest power of two dividing it), checked by :func:`rows` in
-    chunks of :data:`CHUNK` up to the first collision (so no more checks than one by one)."""
+def _own_rate(a, b, w, glev) -> float:
+    """The sum of glev[a, k] over the joints k that move geometry a but not b (from a's joint up to
+    the deepest joint the two share): a bound of a's speed relative to b, bound (2)."""
+    parents = w.parents
+    jb = w.gjoint[b]
+    k, r = w.gjoint[a], 0.0
+    while k > 0 and not _supports(k, jb, parents):
+        r += glev[a, k]
+        k = parents[k]
+    return r
+
+
+@njit(cache=True, nogil=True)
+def _inflate(qa, qb, w, scratch):
+    """(n, R) of the segment qa -> qb: its grid (the samples i / n of the module doc), the inflations
+    V_s / (2 n) in scratch[5] (per sphere) and their largest per geometry in scratch[6], and R, the
+    fastest any checked pair's distance can shrink per unit t, bound (2); n = 0 if not bounded."""
+    infl, ginfl = scratch[5], scratch[6]
+    u = _rates(qa, qb, w)
+    if u[0] < 0.0:
+        return 0, 0.0
+    G, J = w.gradius.shape[0], u.shape[0]
+    glev = np.zeros((G, J))  # glev[g, k]: the largest lever[s, k] u_k over g's spheres
+    vmax = 0.0
+    for g in range(G):
+        e = 0.0
+        for s in range(w.gstart[g], w.gstart[g + 1]):
+            v = 0.0
+            for k in range(1, J):
+                if u[k] > 0.0:
+                    x = w.lever[s, k] * u[k]
+                    v += x
+                    glev[g, k] = max(glev[g, k], x)
+            if not v < _BIG:  # inf (an unbounded travel) or NaN
+                return 0, 0.0
+            infl[s] = v
+            e = max(e, v)
+        ginfl[g] = e
+        vmax = max(vmax, e)
+    R = 0.0
+    for p in range(w.obs_pairs.shape[0]):
+        R = max(R, ginfl[w.obs_pairs[p, 0]])
+    for p in range(w.self_pairs.shape[0]):
+        a, b = w.self_pairs[p, 0], w.self_pairs[p, 1]
+        R = max(R, _own_rate(a, b, w, glev) + _own_rate(b, a, w, glev))
+    steps = math.ceil(vmax / (2.0 * w.delta))
+    if steps > MAX_EDGE_SAMPLES:
+        return 0, 0.0
+    n = max(int(steps), 1)
+    scale = 1.0 / (2.0 * n)
+    for s in range(infl.shape[0]):
+        infl[s] *= scale
+    for g in range(G):
+        ginfl[g] *= scale
+    return n, R
+
+
+@njit(cache=True, nogil=True)
+def _reach(d, thr, n, R) -> int:
+    """The cells on each side of a sample that its distance d > thr certifies, bound (3): the largest
+    integer m < (d - thr) n / R (n when R = 0), the ratio shrunk by 1e-9 against rounding."""
+    if not R > 0.0:
+        return n
+    x = (d - thr) * (n / R) * (1.0 - 1e-9)
+    return n if x >= n else max(int(math.ceil(x)) - 1, 0)
+
+
+@njit(cache=True, nogil=True)
+def _push(queue, head, queued, lo, hi):
+    """The range [lo, hi] appended to the ring ``queue`` (if not empty); the new count."""
+    if lo > hi:
+        return queued
+    slot = (head + queued) % queue.shape[0]
+    queue[slot, 0], queue[slot, 1] = lo, hi
+    return queued + 1
+
+
+@njit(cache=True, nogil=True)
+def _advance(qa, qb, n, R, w, scratch):
+    """(free, checks) of the segment's cells 0..n (module doc, bound (3)): the end and the start
+    first, then the middle cell of each range not yet covered, breadth first (a rake whose teeth
+    skip the stretches the samples' clearances cover), the samples of a round checked by
+    :func:`rows` in chunks of :data:`CHUNK` up to the first collision, each clearance capped where
+    it would cover its whole range. A cell is sampled at most once: at most n + 1 checks."""
     Q, out = scratch[7], scratch[8]
     thr = w.threshold
-    level = 1
-    while level < n:
-        level *= 2
-    level //= 2
-    count, stage, i, m = 0, 0, level, 0
+    chunk = out.shape[0]
+    queue = np.empty((n // 2 + 3, 2), np.int64)  # the ranges left: disjoint, each beside a sampled cell
+    picks = np.empty((chunk, 3), np.int64)  # a round's samples: cell, and the range it was taken from
+    head, queued, count = 0, 0, 0
+    picks[0, 0], picks[0, 1], picks[0, 2] = n, 0, n  # the end, then the start
+    picks[1, 0], picks[1, 1], picks[1, 2] = 0, 0, n
+    m, wide, ends = 2, n + 1, True
     while True:
-        k = -1
-        if stage < 2:  # the end, then the start
-            k = n if stage == 0 else 0
-            stage += 1
-        else:
-            while level >= 1 and i >= n:
-                level //= 2
-                i = level
-            if level >= 1:
-                k = i
-                i += 2 * level
-        if k >= 0:
-            t = k / n
+        for i in range(m):
+            t = picks[i, 0] / n
             for j in range(qa.shape[0]):
-                Q[m, j] = qa[j] + t * (qb[j] - qa[j])
-            m += 1
-        if m == CHUNK or (k < 0 and m > 0):
-            done = rows(Q, -m, w, scratch, thr + 1e-12, thr, out)
-            count += done
-            if not out[done - 1] > thr:
-                return False, count
-            m = 0
-        if k < 0:
+                Q[i, j] = qa[j] + t * (qb[j] - qa[j])
+        done = rows(Q, -m, w, scratch, thr + max(R * wide / n, 1e-12), thr, out)
+        count += done
+        if not out[done - 1] > thr:
+            return False, count
+        if ends:  # one range between the two ends' stretches
+            queued = _push(queue, head, 0, _reach(out[1], thr, n, R) + 1, n - _reach(out[0], thr, n, R) - 1)
+            ends = False
+        else:
+            for i in range(m):
+                g, lo, hi, r = picks[i, 0], picks[i, 1], picks[i, 2], _reach(out[i], thr, n, R)
+                queued = _push(queue, head, queued, lo, g - r - 1)
+                queued = _push(queue, head, queued, g + r + 1, hi)
+        if queued == 0:
             return True, count
+        m, wide = 0, 0
+        while m < chunk and queued > 0:
+            lo, hi = queue[head, 0], queue[head, 1]
+            head = (head + 1) % queue.shape[0]
+            queued -= 1
+            g = (lo + hi) // 2
+            picks[m, 0], picks[m, 1], picks[m, 2] = g, lo, hi
+            wide = max(wide, g - lo + 1, hi - g + 1)
+            m += 1
 
 
 @njit(cache=True, nogil=True)
 def motion_count(qa, qb, w, scratch):
     """(free, configurations checked) of the segment qa -> qb [nq each]: True if it is free at every
     configuration between, by (1) of the module doc."""
-    n = _inflate(qa, qb, w, scratch)
+    n, R = _inflate(qa, qb, w, scratch)
     if n == 0:
         return False, 0
-    out = _rake(qa, qb, n, w, scratch)
+    out = _advance(qa, qb, n, R, w, scratch)
     scratch[5][:] = 0.0  # the inflations off again: the scratch serves single configurations too
     scratch[6][:] = 0.0
     return out

@@ -1,6 +1,7 @@
 """The sphere kernel's one compiled check (``rows``) behind every entry point, and its sin / cos:
-the batch, a single configuration and an edge's chunked rake agree with the check taken one
-configuration at a time, and ``sincos`` agrees with numpy's sin and cos."""
+the batch and a single configuration agree with the check taken one configuration at a time (an
+edge's chunked samples: tests/collision/test_sphere_advance.py), and ``sincos`` agrees with numpy's
+sin and cos."""
 
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ def test_sincos_is_numpys_within_1e_15():
     assert np.allclose(K.sincos(1e20), (np.cos(1e20), np.sin(1e20)), atol=0)  # libm beyond the range
 
 
-def test_batch_single_and_chunked_edges_agree_with_one_check_at_a_time(panda):
+def test_batch_and_single_agree_with_one_check_at_a_time(panda):
     s, checker = panda
     w = checker.world
     rng = np.random.default_rng(3)
@@ -55,30 +56,3 @@ def test_batch_single_and_chunked_edges_agree_with_one_check_at_a_time(panda):
     assert (batch == one).all() and (batch == [checker.free(q) for q in Q]).all()
     clear = checker.clearance_batch(Q)
     assert np.array_equal(clear, [K.check(q, w, scratch, 1e3, -1e300) for q in Q])
-    F = Q[batch]
-    for a in F[:40]:
-        b = np.clip(a + rng.normal(0, 0.4, s.robot.nq), s.robot.lower, s.robot.upper)
-        ok, count = K.motion_free_count(a, b, w)
-        n = K._inflate(a, b, w, scratch)  # the same inflations, the samples then checked one by one
-        order = _rake_order(n)
-        free = [K.check(a + (k / n) * (b - a), w, scratch, thr + 1e-12, thr) > thr for k in order]
-        scratch[5][:] = 0.0
-        scratch[6][:] = 0.0
-        first_hit = free.index(False) + 1 if False in free else len(order)
-        assert ok == all(free) and count == first_hit
-
-
-def _rake_order(n: int) -> list[int]:
-    """n, 0, then the odd multiples of n / 2, n / 4, ... (each i in 1..n-1 once, coarse first)."""
-    out, seen = [n, 0], {0, n}
-    step = 1
-    while step < n:
-        step *= 2
-    step //= 2
-    while step >= 1:
-        for i in range(step, n, 2 * step):
-            if i not in seen:
-                out.append(i)
-                seen.add(i)
-        step //= 2
-    return out
