@@ -613,51 +613,69 @@ def _supports(k, j, parents) -> bool:
 
 
 @njit(cache=True, nogil=True)
-def _own_rate(a, b, w, glev) -> float:
-    """The sum of glev[a, k] over the joints k that move geometry a but not b (from a's joint up to
-    the deepest joint the two share): a bound of a's speed relative to b, bound (2)."""
-    parents = w.parents
-    jb = w.gjoint[b]
-    k, r = w.gjoint[a], 0.0
-    while k > 0 and not _supports(k, jb, parents):
-        r += glev[a, k]
-        k = parents[k]
-    return r
+def edge_tables(w):
+    """T [P x J] of bound (2), the same for every segment of a world: row p holds, for self pair
+    (a, b), max_{s in a} lever[s, k] at the joints k that move a but not b and max_{s in b} lever[s, k]
+    at those that move b but not a (disjoint sets), so that W_ab + W_ba = sum_k T[p, k] u_k."""
+    G, J = w.gradius.shape[0], w.parents.shape[0]
+    top = np.zeros((G, J))
+    for g in range(G):
+        for s in range(w.gstart[g], w.gstart[g + 1]):
+            for k in range(1, J):
+                top[g, k] = max(top[g, k], w.lever[s, k])
+    P = w.self_pairs.shape[0]
+    T = np.zeros((P, J))
+    for p in range(P):
+        for side in range(2):
+            a, b = w.self_pairs[p, side], w.self_pairs[p, 1 - side]
+            k, jb = w.gjoint[a], w.gjoint[b]
+            while k > 0 and not _supports(k, jb, w.parents):
+                T[p, k] = top[a, k]
+                k = w.parents[k]
+    return T
 
 
 @njit(cache=True, nogil=True)
-def _inflate(qa, qb, w, scratch):
+def _inflate(qa, qb, w, scratch, T):
     """(n, R) of the segment qa -> qb: its grid (the samples i / n of the module doc), the inflations
     V_s / (2 n) in scratch[5] (per sphere) and their largest per geometry in scratch[6], and R, the
-    fastest any checked pair's distance can shrink per unit t, bound (2); n = 0 if not bounded."""
+    fastest any checked pair's distance can shrink per unit t, bound (2) (T: :func:`edge_tables`);
+    n = 0 if not bounded."""
     infl, ginfl = scratch[5], scratch[6]
     u = _rates(qa, qb, w)
     if u[0] < 0.0:
         return 0, 0.0
-    G, J = w.gradius.shape[0], u.shape[0]
-    glev = np.zeros((G, J))  # glev[g, k]: the largest lever[s, k] u_k over g's spheres
+    lever, gstart, obs_pairs = w.lever, w.gstart, w.obs_pairs  # read from the tuple once (reference counts)
+    G, J = gstart.shape[0] - 1, u.shape[0]
     vmax = 0.0
     for g in range(G):
         e = 0.0
-        for s in range(w.gstart[g], w.gstart[g + 1]):
+        for s in range(gstart[g], gstart[g + 1]):
             v = 0.0
             for k in range(1, J):
-                if u[k] > 0.0:
-                    x = w.lever[s, k] * u[k]
-                    v += x
-                    glev[g, k] = max(glev[g, k], x)
-            if not v < _BIG:  # inf (an unbounded travel) or NaN
-                return 0, 0.0
+                v += lever[s, k] * u[k]
+            if not v < _BIG:  # an infinite lever (an unbounded travel): NaN where it does not move
+                v = 0.0
+                for k in range(1, J):
+                    if u[k] > 0.0:
+                        v += lever[s, k] * u[k]
+                if not v < _BIG:  # inf (an unbounded travel) or NaN
+                    return 0, 0.0
             infl[s] = v
             e = max(e, v)
         ginfl[g] = e
         vmax = max(vmax, e)
     R = 0.0
-    for p in range(w.obs_pairs.shape[0]):
-        R = max(R, ginfl[w.obs_pairs[p, 0]])
-    for p in range(w.self_pairs.shape[0]):
-        a, b = w.self_pairs[p, 0], w.self_pairs[p, 1]
-        R = max(R, _own_rate(a, b, w, glev) + _own_rate(b, a, w, glev))
+    for p in range(obs_pairs.shape[0]):
+        R = max(R, ginfl[obs_pairs[p, 0]])
+    for p in range(T.shape[0]):
+        r = 0.0
+        for k in range(1, J):
+            if u[k] > 0.0:
+                r += T[p, k] * u[k]
+        R = max(R, r)
+    if not R < _BIG:
+        return 0, 0.0
     steps = math.ceil(vmax / (2.0 * w.delta))
     if steps > MAX_EDGE_SAMPLES:
         return 0, 0.0
@@ -739,8 +757,15 @@ def _advance(qa, qb, n, R, w, scratch):
 @njit(cache=True, nogil=True)
 def motion_count(qa, qb, w, scratch):
     """(free, configurations checked) of the segment qa -> qb [nq each]: True if it is free at every
-    configuration between, by (1) of the module doc."""
-    n, R = _inflate(qa, qb, w, scratch)
+    configuration between, by (3) of the module doc."""
+    return motion_with(qa, qb, w, scratch, edge_tables(w))
+
+
+@njit(cache=True, nogil=True)
+def motion_with(qa, qb, w, scratch, T):
+    """:func:`motion_count` with the world's :func:`edge_tables` given (a caller checking many
+    segments computes them once)."""
+    n, R = _inflate(qa, qb, w, scratch, T)
     if n == 0:
         return False, 0
     out = _advance(qa, qb, n, R, w, scratch)
@@ -765,10 +790,10 @@ def motion_free(qa, qb, w):
 def first_unsafe(P, w):
     """(k, checks): the first segment P[k] -> P[k + 1] of the polyline P [m x nq] that
     :func:`motion_free` does not certify (-1 if none), and the configurations checked."""
-    scratch = new_scratch(w)
+    scratch, T = new_scratch(w), edge_tables(w)
     total = 0
     for k in range(P.shape[0] - 1):
-        ok, n = motion_count(P[k], P[k + 1], w, scratch)
+        ok, n = motion_with(P[k], P[k + 1], w, scratch, T)
         total += n
         if not ok:
             return k, total

@@ -1,7 +1,8 @@
 """The compiled search (private): RRTConnect (Kuffner and LaValle, ICRA 2000) and path shortcutting in
 machine code (numba), on the sphere checker's own compiled test of a motion
-(:mod:`manip.collision._sphere_kernel`'s ``motion_count``: ``motion_free`` with the caller's work
-arrays and the configurations it checked; njit called from njit: no Python between two checks).
+(:mod:`manip.collision._sphere_kernel`'s ``motion_with``: ``motion_free`` with the caller's work
+arrays and the world's edge tables, computed once per call, and the configurations it checked; njit
+called from njit: no Python between two checks).
 
 The search runs over the planned joints only (``joints``: indices into q), the others held at the
 values of ``qfull`` (the start's). Two trees grow in ``nodes [2, cap, k]`` / ``parent [2, cap]``: tree 0
@@ -40,7 +41,7 @@ import numpy as np
 from numba import njit
 
 from .._util.kernelcache import drop_stale
-from ..collision._sphere_kernel import free_with, motion_count, new_scratch
+from ..collision._sphere_kernel import edge_tables, motion_with, new_scratch
 
 RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
 CHECKS, ITERATIONS, STATUS, TREE, LINK0, LINK1 = 0, 1, 2, 3, 4, 5  #: the slots of ``counters``
@@ -66,25 +67,14 @@ def uniform(rng) -> float:
 
 
 @njit(cache=True, nogil=True)
-def _free(x, work, joints, world, counters) -> bool:
-    """The configuration with the planned joints at x is free (the spheres not inflated: cheaper than a
-    motion's end, and most rejected extensions end in collision): one check."""
-    qa, _, scratch = work
-    for i in range(joints.shape[0]):
-        qa[joints[i]] = x[i]
-    counters[CHECKS] += 1
-    return free_with(qa, world, scratch)
-
-
-@njit(cache=True, nogil=True)
 def _motion(xa, xb, work, joints, world, counters) -> bool:
     """Every configuration of the straight motion xa -> xb (planned joints; the others as in work's
     qa, qb) is free, its ends included; the configurations checked counted in counters[CHECKS]."""
-    qa, qb, scratch = work
+    qa, qb, scratch, tables = work
     for i in range(joints.shape[0]):
         qa[joints[i]] = xa[i]
         qb[joints[i]] = xb[i]
-    free, n = motion_count(qa, qb, world, scratch)
+    free, n = motion_with(qa, qb, world, scratch, tables)
     counters[CHECKS] += max(n, 1)
     return free
 
@@ -123,9 +113,7 @@ def _extend(world, fine, work, joints, nodes, parent, sizes, t, x, step, counter
         nodes[t, n, j] = x[j] if reached else nodes[t, near, j] + f * (x[j] - nodes[t, near, j])
     new = nodes[t, n]
     edge_world = fine if parent[t, near] < 0 else world
-    if not _free(new, work, joints, world, counters) or not _motion(
-        nodes[t, near], new, work, joints, edge_world, counters
-    ):
+    if not _motion(nodes[t, near], new, work, joints, edge_world, counters):  # its end checked first
         return _TRAPPED, -1
     parent[t, n] = near
     sizes[t] = n + 1
@@ -155,7 +143,7 @@ def rrt_connect(
         the status (also in counters[STATUS]): RUNNING after ``iterations`` iterations, FOUND, BUDGET, FULL.
     """
     k = joints.shape[0]
-    work = (qfull.copy(), qfull.copy(), new_scratch(world))
+    work = (qfull.copy(), qfull.copy(), new_scratch(world), edge_tables(world))
     x = np.empty(k)
     cap = nodes.shape[1]
     for _ in range(iterations):
@@ -231,7 +219,7 @@ def _reduce(world, fine, work, joints, W, counters, limit):
     m = W.shape[0]
     keep = np.empty(m, dtype=np.int64)
     keep[0] = 0
-    n, i = 1, 0
+    n, i = 1, keep[0]  # not the literal 0: numba would compile _edge again for it
     while i < m - 1:
         j = m - 1
         while j > i + 1 and (
@@ -337,7 +325,7 @@ def shortcut(world, fine, qfull, joints, W, budget, rng, counters, rounds, gain,
     again) until a round shortens the path by less than the fraction ``gain`` or ``rounds`` ran.
     Every segment of the result is certified free (checked by ``motion_free``, or a part of a segment
     that was)."""
-    work = (qfull.copy(), qfull.copy(), new_scratch(world))
+    work = (qfull.copy(), qfull.copy(), new_scratch(world), edge_tables(world))
     limit = counters[CHECKS] + budget
     P = _reduce(world, fine, work, joints, _dedupe(W), counters, limit)
     length = _length(P)
@@ -378,4 +366,4 @@ def _dedupe(W):
 
 
 # numba's cache of this file does not see a change of the kernels it compiles in: drop it then.
-drop_stale(rrt_connect, __file__, [free_with, motion_count, new_scratch])
+drop_stale(rrt_connect, __file__, [edge_tables, motion_with, new_scratch])

@@ -17,9 +17,9 @@ import time
 import numpy as np
 
 RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
-SIMPLIFY_CHECKS = 1000  #: the simplification's budget in configurations checked (a seed gives one path)
+SIMPLIFY_CHECKS = 300  #: the simplification's budget in configurations checked (a seed gives one path)
 ROUNDS = 8  #: at most this many rounds of shortcuts (random ones, corner cuts, the greedy reduction)
-RANDOMS = 2  #: random shortcuts per round (between any two points; the corner cuts are local)
+RANDOMS = 4  #: random shortcuts per round (between any two points; the corner cuts are local)
 GAIN = 0.01  #: the simplification stops after a round that shortens the path by less than this fraction
 FINE_FLOOR = 2e-4  #: [m] the smallest edge inflation of the motions from a start or goal near an obstacle
 _FIRST_CHUNK, _LAST_CHUNK = 8, 512  # iterations per kernel call: doubled from the first up to the last

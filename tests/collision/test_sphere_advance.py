@@ -130,7 +130,7 @@ def test_free_segments_are_free_between_their_samples(panda):
     for a in A:
         b = np.clip(a + rng.normal(0.0, rng.choice([0.1, 0.4, 1.2]), a.size), robot.lower, robot.upper)
         ok, count = K.motion_count(a, b, w, scratch)
-        n, _ = K._inflate(a, b, w, scratch)
+        n, _ = K._inflate(a, b, w, scratch, K.edge_tables(w))
         scratch[5][:] = 0.0
         scratch[6][:] = 0.0
         assert 1 <= count <= n + 1  # never more than the uniform grid's samples
@@ -180,7 +180,7 @@ def _advance_one_by_one(a, b, w, scratch):
     rounds of samples (the end and the start, then the middle cell of each range left, oldest
     first, at most CHUNK a round), each round's clearances capped where its widest range is covered;
     a sample of clearance d covers the cells within m < (d - thr) n / R of it."""
-    n, R = K._inflate(a, b, w, scratch)
+    n, R = K._inflate(a, b, w, scratch, K.edge_tables(w))
     thr = w.threshold
 
     def reach(d):
@@ -262,7 +262,7 @@ def test_no_pair_approaches_faster_than_the_bound(panda):
         a = np.array([q1, 0.5, 0.0, -0.07, 0.0, 1.6, 0.0, 0.04, 0.04])
         edges.append((a, a + 0.5 * np.eye(a.size)[1]))
     for k, (a, b) in enumerate(edges):
-        _, R = K._inflate(a, b, w, scratch)
+        _, R = K._inflate(a, b, w, scratch, K.edge_tables(w))
         D = _pair_distances(model, w, a + t[:, None] * (b - a))
         rate = np.abs(np.diff(D, axis=0)).max() / (t[1] - t[0])
         assert rate <= R * (1 + 1e-9)
