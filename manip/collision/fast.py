@@ -77,7 +77,7 @@ class SphereChecker:
         self.world = build_world(scene, spheres, self.delta)
         self.checks = 0
         self._key = world_key(self.world)
-        self._entries: dict[tuple, Any] = {}  # (batch kernel, Q writable) -> its compiled entry, or None
+        self._entries: dict[Any, Any] = {}  # batch kernel -> its compiled entry, or None
 
     def __repr__(self) -> str:
         w = self.world
@@ -87,7 +87,7 @@ class SphereChecker:
         )
 
     def _q(self, q: ArrayLike, name: str = "q") -> np.ndarray:
-        return np.ascontiguousarray(_checks.array(q, (self.nq,), name))
+        return _writable(np.ascontiguousarray(_checks.array(q, (self.nq,), name)))
 
     def _Q(self, Q: ArrayLike, name: str = "Q") -> np.ndarray:
         # fast path: a C-contiguous float64 array of the right shape whose sum is finite (no NaN, no inf)
@@ -97,10 +97,11 @@ class SphereChecker:
             and Q.ndim == 2
             and Q.shape[1] == self.nq
             and Q.flags.c_contiguous
+            and Q.flags.writeable
             and _isfinite(Q.sum())
         ):
             return Q
-        return np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name))
+        return _writable(np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name)))
 
     def free(self, q: ArrayLike) -> bool:
         """True if q [nq] is free on the spheres (hence on the meshes)."""
@@ -129,14 +130,19 @@ class SphereChecker:
         """``fn(Q, world, out)`` of a batch kernel that returns the rows holding NaN or inf (their
         answer is a collision): a C-contiguous float64 Q of the right shape goes in as it is, its values
         tested by the kernel itself (a non-finite one then raises the error naming it), and the compiled
-        entry is looked up once per kernel and writability of Q (the Python side of a batch of 64 is
-        most of its time otherwise)."""
+        entry is looked up once per kernel (the Python side of a batch of 64 is most of its time
+        otherwise); a read-only Q goes in as a copy (:func:`_writable`)."""
         if not (
-            type(Q) is np.ndarray and Q.dtype == _F64 and Q.ndim == 2 and Q.shape[1] == self.nq and Q.flags.c_contiguous
+            type(Q) is np.ndarray
+            and Q.dtype == _F64
+            and Q.ndim == 2
+            and Q.shape[1] == self.nq
+            and Q.flags.c_contiguous
+            and Q.flags.writeable
         ):
             Q = self._Q(Q)
         out: np.ndarray = np.empty(len(Q), dtype=dtype)
-        k = (fn, Q.flags.writeable)
+        k = fn
         entry = self._entries.get(k)
         if entry is None:
             bad = call_compiled(fn, (Q, self.world, out), self._key)
@@ -468,6 +474,13 @@ def sphere_grids(sets: list[tuple[np.ndarray, np.ndarray]]) -> dict[str, np.ndar
     out["items_c"] = np.concatenate(items_c) if items_c else np.zeros((0, 3))
     out["items_r"] = np.concatenate(items_r) if items_r else np.zeros(0)
     return out
+
+
+def _writable(a: np.ndarray) -> np.ndarray:
+    """``a``, or a copy of it where it is read-only (a frozen result's rows, ``setflags(write=False)``):
+    numba compiles a read-only array argument as a type of its own, so each kernel a read-only array
+    reaches would be compiled a second time (the edge check's five functions: 6 s of CPU)."""
+    return a if a.flags.writeable else a.copy()
 
 
 __all__ = [
