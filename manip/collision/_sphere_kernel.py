@@ -39,10 +39,13 @@ the centre of robot sphere s moves, between any t and t', by at most
     |c_s(t) - c_s(t')| <= |t - t'| V_s,   V_s = sum_j lever[s, j] u_j                      (1)
 
 u_j the change of joint j over the segment (|dq_j| for a revolute or prismatic joint; for a
-continuous one chord / rho, the chord between its two (cos, sin) points over its distance from
-the origin, which bounds the angle it sweeps) and lever[s, j] a bound on the distance from joint j's
-axis to the sphere's centre over every configuration (the centre's distance from its own joint,
-plus the length of each joint placement and the travel of each prismatic joint up the chain to j;
+continuous one chord / rho, the chord between its two (cos, sin) points over its least distance
+rho from the origin: along p(t) = p_a + t d the angle turns at |p x d| / |p|^2 <= |d| / rho per unit t,
+with no cap (pi bounds the angle swept, not its rate: an edge of 175 degrees turns fastest near the
+chord's closest point, and a cap at pi let a 0.01 m obstacle between two samples pass) and
+lever[s, j] a bound on the distance from joint j's axis to the sphere's centre over every
+configuration (the centre's distance from its own joint, plus the length of each joint placement
+and the travel of each prismatic joint up the chain to j;
 1 m/m for a prismatic joint j). Every distance the check measures (a sphere's to an obstacle, two
 spheres') changes at most as fast as the spheres move, so between any t and t' no checked pair's
 distance shrinks by more than
@@ -1030,7 +1033,7 @@ def _rates(qa, qb, w):
             if not rho > 1e-9:
                 u[0] = -1.0
                 return u
-            u[k] = min(chord / rho, math.pi)
+            u[k] = chord / rho  # a bound on the angle's rate per unit t (module doc), not capped
     return u
 
 
@@ -1196,11 +1199,9 @@ def motion_with(qa, qb, w, scratch, T):
     """:func:`motion_count` with the world's :func:`edge_tables` given (a caller checking many
     segments computes them once)."""
     n, R = _inflate(qa, qb, w, scratch, T)
-    if n == 0:
-        return False, 0
-    out = _advance(qa, qb, n, R, w, scratch)
-    scratch[5][:] = 0.0  # the inflations off again: the scratch serves single configurations too
-    scratch[6][:] = 0.0
+    out = _advance(qa, qb, n, R, w, scratch) if n > 0 else (False, 0)
+    scratch[5][:] = 0.0  # the inflations off again (also where _inflate gave up midway): the scratch
+    scratch[6][:] = 0.0  # serves single configurations too
     return out
 
 

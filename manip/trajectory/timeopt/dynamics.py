@@ -27,7 +27,8 @@ _JOINTS = {
 class CompiledDynamics:
     """The compiled RNEA of one Pinocchio model as it is now (its arrays are copies: build a new one
     after editing the model). :meth:`of` returns None for a model it cannot express (a joint other than
-    a revolute or prismatic one, nq != nv), which Pinocchio then evaluates."""
+    a revolute or prismatic one, nq != nv, an axis whose length is not 1, an angular part of gravity),
+    which Pinocchio then evaluates."""
 
     def __init__(self, arrays: tuple, nv: int):
         self._arrays, self.nv = arrays, nv
@@ -53,15 +54,16 @@ class CompiledDynamics:
                 return None
             kind[j] = known[0]
             a = np.asarray(jm.extract().axis if known[1] is None else known[1], dtype=float)
-            norm = float(np.linalg.norm(a))
-            if not np.isfinite(norm) or norm == 0.0:
-                return None
-            axis[j] = a / norm  # Pinocchio normalises an unaligned joint's axis too
+            if not abs(float(np.linalg.norm(a)) - 1.0) <= 1e-12:
+                return None  # Pinocchio uses an unaligned axis as given, a length other than 1 included
+            axis[j] = a
             parent[j], idx[j] = model.parents[j + 1] - 1, jm.idx_v
             M, inertia = model.jointPlacements[j + 1], model.inertias[j + 1]
             Rp[j], pp[j] = M.rotation, M.translation
             mass[j], lever[j], Ic[j] = inertia.mass, inertia.lever, inertia.inertia
         armature = np.array(model.armature, dtype=float)
+        if np.any(np.asarray(model.gravity.angular) != 0.0):
+            return None  # Pinocchio's RNEA takes the whole spatial gravity; the kernel its linear part
         gravity = np.array(model.gravity.linear, dtype=float)
         return cls((parent, kind, axis, Rp, pp, mass, lever, Ic, armature, idx, gravity), model.nv)
 
