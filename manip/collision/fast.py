@@ -78,6 +78,7 @@ class SphereChecker:
         self.checks = 0
         self._key = world_key(self.world)
         self._entries: dict[Any, Any] = {}  # batch kernel -> its compiled entry, or None
+        self._slide, self._travel = _travels(scene.robot.model)
 
     def __repr__(self) -> str:
         w = self.world
@@ -181,9 +182,17 @@ class SphereChecker:
         bound of the module doc); False if not proven (a collision, or a pass within about delta)."""
         from ._sphere_kernel import motion_free_count
 
-        ok, n = call_compiled(motion_free_count, (self._q(qa, "qa"), self._q(qb, "qb"), self.world), self._key)
+        qa, qb = self._q(qa, "qa"), self._q(qb, "qb")
+        if not self._within_travel(np.array([qa, qb])).all():
+            return False  # bound (1)'s levers hold for prismatic joints within their travel only
+        ok, n = call_compiled(motion_free_count, (qa, qb, self.world), self._key)
         self.checks += int(n)
         return bool(ok)
+
+    def _within_travel(self, Q: np.ndarray) -> np.ndarray:
+        """[N] bool: every prismatic coordinate of each row within the travel that :func:`lever_arms`
+        bounds (|q| <= max(|lower|, |upper|)); a segment between two such rows stays within it."""
+        return (np.abs(Q[:, self._slide]) <= self._travel).all(axis=1)
 
     def first_unsafe(self, path: ArrayLike) -> int | None:
         """The index k of the first segment path[k] -> path[k + 1] of the polyline ``path`` [m x nq]
@@ -193,6 +202,12 @@ class SphereChecker:
         P = self._Q(path, "path")
         if len(P) == 0:
             raise ShapeError("path", f"shape (N, {self.nq}) with N >= 1", "0 waypoints", P)
+        inside = self._within_travel(P)
+        if len(P) > 1 and not inside.all():  # the segments before the first row outside are checked
+            out = int(np.flatnonzero(~inside)[0])
+            head = max(out - 1, 0)  # the first segment that touches it
+            k = self.first_unsafe(P[: head + 1]) if head > 0 else None
+            return head if k is None else k
         k, n = call_compiled(first_unsafe, (P, self.world), self._key)
         self.checks += int(n)
         return None if k < 0 else int(k)
@@ -314,6 +329,18 @@ def _axis(jm: Any) -> np.ndarray:
         return np.eye(3)["XYZ".index(letter)]
     a = np.asarray(jm.extract().axis, dtype=float)
     return a / np.linalg.norm(a)
+
+
+def _travels(model: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(q indices, travels [m]) of the prismatic joints: the |q| <= max(|lower|, |upper|) that
+    :func:`lever_arms` assumes."""
+    idx, travel = [], []
+    for k in range(1, model.njoints):
+        jm = model.joints[k]
+        if joint_kind(jm) is JointKind.PRISMATIC:
+            idx.append(jm.idx_q)
+            travel.append(max(abs(model.lowerPositionLimit[jm.idx_q]), abs(model.upperPositionLimit[jm.idx_q])))
+    return np.array(idx, dtype=np.int64), np.array(travel, dtype=float)
 
 
 def lever_arms(model: Any, sjoint: np.ndarray, scentre: np.ndarray) -> np.ndarray:
