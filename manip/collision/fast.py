@@ -90,17 +90,19 @@ class SphereChecker:
     def _q(self, q: ArrayLike, name: str = "q") -> np.ndarray:
         return _writable(np.ascontiguousarray(_checks.array(q, (self.nq,), name)))
 
-    def _Q(self, Q: ArrayLike, name: str = "Q") -> np.ndarray:
-        # fast path: a C-contiguous float64 array of the right shape whose sum is finite (no NaN, no inf)
-        if (
+    def _ready(self, Q: Any) -> bool:
+        """Q goes to a kernel as it is: a writable C-contiguous float64 array of the right shape."""
+        return (
             type(Q) is np.ndarray
             and Q.dtype == _F64
             and Q.ndim == 2
             and Q.shape[1] == self.nq
             and Q.flags.c_contiguous
             and Q.flags.writeable
-            and _isfinite(Q.sum())
-        ):
+        )
+
+    def _Q(self, Q: ArrayLike, name: str = "Q") -> np.ndarray:
+        if self._ready(Q) and _isfinite(Q.sum()):  # fast path: its sum finite (no NaN, no inf)
             return Q
         return _writable(np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name)))
 
@@ -133,14 +135,7 @@ class SphereChecker:
         tested by the kernel itself (a non-finite one then raises the error naming it), and the compiled
         entry is looked up once per kernel (the Python side of a batch of 64 is most of its time
         otherwise); a read-only Q goes in as a copy (:func:`_writable`)."""
-        if not (
-            type(Q) is np.ndarray
-            and Q.dtype == _F64
-            and Q.ndim == 2
-            and Q.shape[1] == self.nq
-            and Q.flags.c_contiguous
-            and Q.flags.writeable
-        ):
+        if not self._ready(Q):
             Q = self._Q(Q)
         out: np.ndarray = np.empty(len(Q), dtype=dtype)
         k = fn

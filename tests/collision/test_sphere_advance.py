@@ -12,14 +12,10 @@ crafted ones that pass through a shallow collision between their samples, far fr
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pinocchio as pin
 import pytest
 
-from manip import Robot
-from manip.collision import Scene
 from manip.collision import _sphere_kernel as K
 from tests.support.recheck import BENCH_BOXES
 
@@ -27,13 +23,9 @@ STEP = 1e-4  # the reference's spacing in t
 
 
 @pytest.fixture(scope="module")
-def panda():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        s = Scene(Robot.load("panda"))
-    for name, size, T in BENCH_BOXES:
-        s.add_box(name, size, T)
-    return s, s.sphere_checker().world
+def panda(bench_panda):
+    s, checker = bench_panda
+    return s, checker.world
 
 
 def _placements(model, Q):

@@ -5,25 +5,15 @@ sin and cos."""
 
 from __future__ import annotations
 
-import warnings
-
 import numpy as np
 import pytest
 
-from manip import Robot
-from manip.collision import Scene
 from manip.collision import _sphere_kernel as K
-from tests.support.recheck import BENCH_BOXES
 
 
 @pytest.fixture(scope="module")
-def panda():
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        s = Scene(Robot.load("panda"))
-    for name, size, T in BENCH_BOXES:
-        s.add_box(name, size, T)
-    return s, s.sphere_checker()
+def panda(bench_panda):
+    return bench_panda
 
 
 def test_sincos_is_numpys_within_1e_15():
