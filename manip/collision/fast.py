@@ -26,7 +26,7 @@ RobotError, so that a caller can fall back to the meshes. The robot's spheres ar
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeGuard
 
 import numpy as np
 
@@ -90,7 +90,7 @@ class SphereChecker:
     def _q(self, q: ArrayLike, name: str = "q") -> np.ndarray:
         return _writable(np.ascontiguousarray(_checks.array(q, (self.nq,), name)))
 
-    def _ready(self, Q: Any) -> bool:
+    def _ready(self, Q: Any) -> TypeGuard[np.ndarray]:
         """Q goes to a kernel as it is: a writable C-contiguous float64 array of the right shape."""
         return (
             type(Q) is np.ndarray
