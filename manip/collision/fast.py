@@ -187,6 +187,8 @@ class SphereChecker:
     def _within_travel(self, Q: np.ndarray) -> np.ndarray:
         """[N] bool: every prismatic coordinate of each row within the travel that :func:`lever_arms`
         bounds (|q| <= max(|lower|, |upper|)); a segment between two such rows stays within it."""
+        if not len(self._slide):  # no prismatic joint: nothing to test on motion_free's path
+            return np.ones(len(Q), dtype=bool)
         return (np.abs(Q[:, self._slide]) <= self._travel).all(axis=1)
 
     def first_unsafe(self, path: ArrayLike) -> int | None:

@@ -107,9 +107,10 @@ class Trajectory:
         return (q[0], qd[0], qdd[0]) if scalar else (q, qd, qdd)
 
     def positions(self, t: ArrayLike) -> np.ndarray:
-        """q only [N x n] at the times t [N] (1-D): bit-identical to ``self(t)[0]`` (the same
-        arithmetic), without the velocities and accelerations a call also computes (a dense check,
-        a certificate's samples)."""
+        """q only [N x n; rad or m] at the times t [N; s] (1-D, clipped to [0, duration]): bit-identical
+        to ``self(t)[0]`` (the same arithmetic), without the velocities and accelerations a call also
+        computes (a dense check, a certificate's samples). ShapeError names ``t`` if it is not 1-D
+        or not finite."""
         ts = np.asarray(t, dtype=float)
         if ts.ndim != 1 or not np.isfinite(ts).all():
             raise _checks.ShapeError("t", "a 1-D array of finite times", value=t)
