@@ -9,7 +9,7 @@
 3. :func:`_check_start` and :func:`_free_goals`: inside the limits and collision-free;
 4. :func:`_search`: on the sphere checker (``checker="spheres"``, :mod:`manip.collision.fast`, the
    default where it can express the robot) the compiled RRTConnect and shortcutting (:mod:`.rrt`;
-   a start or goal the spheres do not clear is first left by a short certified motion, :func:`_leave`), or
+   a start or goal the spheres do not clear is first left by a short certified motion, :mod:`.escape`), or
    any other OMPL planner with validators calling that checker; on the meshes (``checker="meshes"``)
    an OMPL planner (RRTConnect by default) checking each state and motion with coal, then OMPL's path
    simplifier;
@@ -55,6 +55,7 @@ from . import constraints as _constraints
 from . import ompl as _ompl
 from . import rrt as _rrt
 from .certify import certify_path
+from .escape import leave
 from .result import PlanResult, PlanStatus
 from .retime import check_resolution, dense_check
 from .retime import retime as _retime
@@ -377,9 +378,6 @@ def _sphere_checker(scene, checker: str):
         return None, f"spheres unavailable, planned on the meshes: {exc}"
 
 
-ESCAPE_RADII = (0.05, 0.1, 0.2, 0.4, 0.8)  #: [rad or m] the lengths of the escapes tried, shortest first
-ESCAPE_TRIES = 64  #: random directions per length (the same ones for every plan: deterministic)
-ESCAPE_CERTIFIED = 20  #: the escapes per end tried on the meshes (a certificate each) before giving up
 ESCAPE_GOALS = 4  #: the sphere-colliding goals tried so when no goal is free on the spheres
 
 
@@ -388,8 +386,8 @@ def _on_spheres(scene, spheres, q_start, goals, joints, reason: str, cons=()):
     stand for), why not the spheres or ""). The spheres are conservative, so a start or goal free on
     the meshes may collide on them, or sit closer to an obstacle on them than the edge inflation
     (no motion of the search would leave it): each such end is joined to a nearby configuration
-    clear on the spheres by a short motion certified on its own (:func:`_leave`), and the search runs
-    between those. Sphere-free goals are preferred (the others left out while one remains); the
+    clear on the spheres by a short motion certified on its own (:func:`~manip.planning.escape.leave`),
+    and the search runs between those. Sphere-free goals are preferred (the others left out while one remains); the
     search runs on the meshes when the start or every goal finds no such motion. With path constraints
     ``cons`` no end is left (an escape would not keep them): the constrained search starts at the ends."""
     if spheres is None or any(np.array_equal(g, q_start) for g in goals):  # the latter: a zero-length plan
@@ -400,12 +398,12 @@ def _on_spheres(scene, spheres, q_start, goals, joints, reason: str, cons=()):
             which = "the start is" if not spheres.free(q_start) else "no goal is"
             return None, (q_start, goals, goals), f"{which} free on the spheres (conservative): planned on the meshes"
         return spheres, (q_start, kept, kept), reason
-    q_from = _leave(scene, spheres, q_start, joints)
+    q_from = leave(scene, spheres, q_start, joints)
     if q_from is None:
         why = "the start is free on the meshes, not on the spheres (conservative): planned on the meshes"
         return None, (q_start, goals, goals), why
     ends = [g for g in goals if spheres.free(g)]
-    pairs = [(e, g) for g in (ends or goals[:ESCAPE_GOALS]) if (e := _leave(scene, spheres, g, joints)) is not None]
+    pairs = [(e, g) for g in (ends or goals[:ESCAPE_GOALS]) if (e := leave(scene, spheres, g, joints)) is not None]
     if not pairs:
         return None, (q_start, goals, goals), "no goal is free on the spheres (conservative): planned on the meshes"
     on_meshes = [w for w, on in (("start", not spheres.free(q_start)), ("goal", not ends)) if on]
@@ -413,38 +411,6 @@ def _on_spheres(scene, spheres, q_start, goals, joints, reason: str, cons=()):
         words = " and ".join(on_meshes)
         reason = f"the {words} collide on the spheres (conservative): left by a motion certified on the meshes"
     return spheres, (q_from, [e for e, _ in pairs], [g for _, g in pairs]), reason
-
-
-def _leave(scene, spheres, q, joints):
-    """``q`` if its sphere clearance exceeds twice the edge inflation, else a configuration near it
-    that clears it, the motion q -> it certified: on the spheres at a finer inflation
-    (:func:`~manip.planning.rrt.fine_motion_free`) when q is free on them, else on the meshes
-    (:func:`~manip.planning.certify.certify_path`, the certificate of the executed path); q itself
-    when q is sphere-free and no such motion is found (the search's motions from it are then
-    checked finer), None when q collides on the spheres and none is found. The candidates:
-    ``ESCAPE_TRIES`` fixed random directions of the planned joints at each of ``ESCAPE_RADII``."""
-    robot, thr, delta = scene.robot, spheres.world.threshold, spheres.delta
-    gap = spheres.clearance(q) - thr
-    if gap > 2 * delta:
-        return q
-    D = np.random.default_rng(0).normal(size=(ESCAPE_TRIES, len(joints)))
-    D /= np.linalg.norm(D, axis=1, keepdims=True)
-    meshes_left = ESCAPE_CERTIFIED
-    for r in ESCAPE_RADII:
-        Q = np.repeat(q[None, :], len(D), axis=0)
-        Q[:, joints] = np.clip(q[joints] + r * D, robot.lower[joints], robot.upper[joints])
-        clear = spheres.clearance_batch(Q) - thr
-        for i in np.argsort(-clear):
-            if clear[i] <= 2 * delta or meshes_left <= 0:
-                break
-            if gap > 0:
-                if _rrt.fine_motion_free(spheres.world, q, Q[i], gap):
-                    return Q[i]
-                continue
-            meshes_left -= 1
-            if certify_path(scene, np.stack([q, Q[i]]), spheres).certified:  # spheres first, coal on the rest
-                return Q[i]
-    return q if gap > 0 else None
 
 
 def _with_ends(W, q_start, q_from, searched, ends, joints):

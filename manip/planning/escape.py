@@ -1,0 +1,231 @@
+"""Leaving a start or goal that the sphere checker refuses, by a short motion certified on its own
+(:func:`leave`; :func:`manip.planning.planner.plan`'s search on the spheres starts and ends there).
+
+The sphere model is conservative: a configuration free on the meshes may collide on the spheres, or
+sit closer to an obstacle on them than twice the edge inflation (no edge of the search would leave
+it). Such an end q is joined to a nearby configuration clear on the spheres (by more than twice the
+inflation) by a straight joint-space motion proven free at every configuration between:
+
+* when q is free on the spheres, on the spheres themselves at a finer inflation
+  (:func:`~manip.planning.rrt.fine_motion_free`);
+* else on the meshes, pair by pair (:func:`~manip.planning.certify.segment.certify_segment`: the
+  bound (1) of :mod:`manip.planning.certify.core`, the spheres' lower bounds where they are clear,
+  coal's distances where they are not).
+
+The candidates are :data:`ESCAPE_TRIES` fixed random directions of the planned joints, and for each
+pair the spheres do not clear at q, its distance's gradient (from coal's witness points at q and the
+joints' Jacobians) and the single joint that raises it fastest per unit of its bound (1); at each length
+of :data:`ESCAPE_RADII` (shortest first), those whose end is clear on the spheres are certified in the
+order of the rate at which they move the nearest pairs apart per unit of their bound (1), the motion's
+slowest: coal's advancement steps grow by that factor each time, so the first certified is cheap. A
+start or goal closer to an obstacle on the meshes than the certificate's floor
+(:data:`~manip.planning.certify.CLEARANCES` [0]) cannot be left by a certified motion: refused at once.
+"""
+
+from __future__ import annotations
+
+import functools
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from .certify import CLEARANCES
+from .certify.bounds import _pair_rates, scene_tables
+from .certify.core import _pair_index
+from .certify.segment import _pair_distance, certify_segment
+from .rrt import fine_motion_free
+
+if TYPE_CHECKING:
+    from ..collision import Scene
+
+ESCAPE_RADII = (0.05, 0.1, 0.2, 0.4, 0.8)  #: [rad or m] the lengths of the escapes tried, shortest first
+ESCAPE_TRIES = 64  #: random directions per length (the same ones for every plan: deterministic)
+ESCAPE_CERTIFIED = 20  #: the escapes per end tried on the meshes (a certificate each) before giving up
+#: the most pairs, nearest on the spheres first, that the spheres do not clear at q whose coal distances
+#: and gradients rank the directions and add their own (each such pair's certificate starts with that
+#: distance: measured once)
+ESCAPE_NEAR = 8
+#: [m] the distance at which a pair's spheres typically clear it again (the sphere model's margin and fit),
+#: where coal's advancement from q stops: the ranking's estimate of its steps (:func:`_steps`)
+ESCAPE_HANDOVER = 0.03
+ESCAPE_AROUND, ESCAPE_SPREAD = 16, 0.7  #: directions around the near pairs' summed gradient, and how far
+ESCAPE_RANKED = 32  #: the directions tried first at every length, best first (then the others)
+
+
+def leave(scene: Scene, spheres: Any, q: np.ndarray, joints: np.ndarray) -> np.ndarray | None:
+    """``q`` if its sphere clearance exceeds twice the edge inflation, else a configuration near it that
+    clears it, the motion q -> it certified (the module doc); q itself when q is sphere-free and no
+    such motion is found (the search's motions from it are then checked finer), None when q collides
+    on the spheres and none is found."""
+    thr, delta = spheres.world.threshold, spheres.delta
+    gap = spheres.clearance(q) - thr
+    if gap > 2 * delta:
+        return q
+    if gap > 0:
+        return _on_fine_spheres(scene, spheres, q, joints, gap)
+    near = _near_pairs(scene, spheres, q)
+    if near is None:  # a pair closer than the certificate's floor: no motion from q is certified
+        return None
+    U = np.vstack([_gradient_directions(scene, near, joints), _directions(len(joints))])
+    score = -_steps(scene, near, joints, U)
+    ranked = np.argsort(-score, kind="stable")
+    known = {k: d for k, d, _ in near}
+    tries = ESCAPE_CERTIFIED
+    for part in (ranked[:ESCAPE_RANKED], ranked[ESCAPE_RANKED:]):  # the best first, at every length
+        for Q in _candidates(scene.robot, q, joints, U[part]):
+            clear = spheres.clearance_batch(Q) - thr
+            for i in _order(clear > 2 * delta, score[part]):
+                if tries <= 0:
+                    return None
+                tries -= 1
+                if certify_segment(scene, q, Q[i], spheres, known).certified:
+                    return Q[i]
+    return None
+
+
+def _on_fine_spheres(scene, spheres, q, joints, gap: float):
+    """The escape of a q free on the spheres by ``gap`` [m] beyond the threshold (at most twice the
+    inflation): the first random candidate, by sphere clearance, whose motion from q the spheres
+    certify at the finer inflation; else q itself."""
+    thr, delta = spheres.world.threshold, spheres.delta
+    for Q in _candidates(scene.robot, q, joints, _directions(len(joints))):
+        clear = spheres.clearance_batch(Q) - thr
+        for i in np.argsort(-clear):
+            if clear[i] <= 2 * delta:
+                break
+            if fine_motion_free(spheres.world, q, Q[i], gap):
+                return Q[i]
+    return q
+
+
+def _candidates(robot, q: np.ndarray, joints: np.ndarray, U: np.ndarray):
+    """The candidates [len(U) x nq] at each length of :data:`ESCAPE_RADII` in turn: q moved by the
+    length along each unit direction of U [k x len(joints)], clipped to the joint limits."""
+    lo, hi = robot.lower[joints], robot.upper[joints]
+    for r in ESCAPE_RADII:
+        Q = np.repeat(q[None, :], len(U), axis=0)
+        Q[:, joints] = np.clip(q[joints] + r * U, lo, hi)
+        yield Q
+
+
+def _order(ok: np.ndarray, score: np.ndarray) -> list[int]:
+    """The indices of the candidates ``ok``, highest ``score`` first (ties: the lower index first)."""
+    idx = np.flatnonzero(ok)
+    return idx[np.argsort(-score[idx], kind="stable")].tolist()
+
+
+@functools.lru_cache(maxsize=16)
+def _directions(n: int) -> np.ndarray:
+    """:data:`ESCAPE_TRIES` unit directions in n joints, the same for every call (seed 0); read-only."""
+    D = np.random.default_rng(0).normal(size=(ESCAPE_TRIES, n))
+    D /= np.linalg.norm(D, axis=1, keepdims=True)
+    D.setflags(write=False)
+    return D
+
+
+def _near_pairs(scene, spheres, q: np.ndarray) -> list[tuple[int, float, np.ndarray]] | None:
+    """[(pair index, coal's distance lower bound [m] beyond the margin, its gradient [nv])] at q of
+    the :data:`ESCAPE_NEAR` pairs with the smallest sphere clearance there that the spheres do not
+    clear (nearest first); None when one of them is closer than the certificate's floor."""
+    D = spheres.pair_clearance_batch(q[None, :])[0] - float(scene.margin)
+    index = _pair_index(spheres)
+    cols = [int(c) for c in np.argsort(D, kind="stable")[:ESCAPE_NEAR] if D[c] < CLEARANCES[0]]
+    out = []
+    if cols:
+        pin.computeJointJacobians(scene.robot.model, _jacobian_data(scene), q)
+    for c in cols:
+        f = _pair_distance(scene, int(index[c]))
+        d = f(q)
+        if d < CLEARANCES[0]:
+            return None
+        out.append((int(index[c]), d, _gradient(scene, f)))
+    return out
+
+
+def _gradient(scene, f) -> np.ndarray:
+    """[nv] the gradient of the distance of the pair of ``f`` (a :class:`~manip.planning.certify.
+    segment.PairDistance` just called at q) with respect to the joint velocities: n . (v2 - v1), n the
+    unit normal from its first geometry's witness point to the second's, v the witness points'
+    velocities (each carried by its geometry's joint; the Jacobians at q, computed by the caller in
+    :func:`_jacobian_data`)."""
+    model, geom = scene.robot.model, scene.geometry_model
+    r = f.result
+    p1, p2 = np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2())
+    n, e = np.array(r.normal), p2 - p1
+    if not n @ e > 0.5 * np.linalg.norm(e):  # coal leaves the normal unset between two meshes
+        n = e / max(float(np.linalg.norm(e)), 1e-12)
+    data = _jacobian_data(scene)
+    pair = geom.collisionPairs[f.k]
+    g = np.zeros(model.nv)
+    for gi, p, sign in ((pair.first, p1, -1.0), (pair.second, p2, 1.0)):
+        j = geom.geometryObjects[gi].parentJoint
+        if j == 0:  # fixed in the world: no velocity
+            continue
+        J = pin.getJointJacobian(model, data, j, pin.LOCAL_WORLD_ALIGNED)  # [v of the joint's origin; w]
+        v = J[:3] + np.cross(J[3:].T, p - data.oMi[j].translation).T
+        g += sign * (n @ v)
+    return g
+
+
+def _jacobian_data(scene):
+    """A Pinocchio data of the robot's model for :func:`_gradient`, kept among the scene's tables."""
+    kept = scene_tables(scene).setdefault("segment", {})
+    if "jacobian" not in kept:
+        kept["jacobian"] = scene.robot.model.createData()
+    return kept["jacobian"]
+
+
+def _velocity_columns(model, joints: np.ndarray) -> np.ndarray:
+    """The velocity index of each planned coordinate (1-DoF joints: :func:`plan` plans no other)."""
+    by_q = {model.joints[j].idx_q: model.joints[j].idx_v for j in range(1, model.njoints) if model.joints[j].nq == 1}
+    return np.array([by_q[int(k)] for k in joints], dtype=int)
+
+
+def _gradient_directions(scene, near, joints: np.ndarray) -> np.ndarray:
+    """Unit directions [m x len(joints)] from the near pairs' gradients: each gradient itself, and the
+    single joint that raises its distance fastest per unit of the pair's bound (1)."""
+    P = _pair_rates(scene, None)[0]
+    cols = _velocity_columns(scene.robot.model, joints)
+    out = []
+    total = sum(
+        (g[cols] / max(np.linalg.norm(g[cols]), 1e-12) / max(d, CLEARANCES[0]) for _, d, g in near),
+        np.zeros(len(joints)),
+    )
+    if np.linalg.norm(total) > 0:
+        total /= np.linalg.norm(total)
+        out += [total] + list(total + ESCAPE_SPREAD * _directions(len(joints))[:ESCAPE_AROUND])
+    for k, _, g in near:
+        gj, Pj = g[cols], P[k, joints]
+        if not np.linalg.norm(gj) > 0:
+            continue
+        out.append(gj / np.linalg.norm(gj))
+        ratio = np.abs(gj) / np.where(Pj > 0, Pj, np.inf)
+        j = int(np.argmax(ratio))
+        if ratio[j] > 0:
+            e = np.zeros(len(joints))
+            e[j] = np.sign(gj[j])
+            out.append(e)
+    U = np.array(out).reshape(-1, len(joints))
+    return U / np.linalg.norm(U, axis=1, keepdims=True)
+
+
+def _steps(scene, near, joints: np.ndarray, U: np.ndarray) -> np.ndarray:
+    """[len(U)] for each unit direction, an estimate of the coal distances that certify the near
+    pairs along it: a pair at distance d moved apart at a rate a per unit of its bound (1) (its
+    distance's gradient along the direction over the bound, at most 1) is certified by steps that grow
+    by 1 + a each, ln(ESCAPE_HANDOVER / d) / ln(1 + a) of them to reach :data:`ESCAPE_HANDOVER` (at
+    least 1; a direction that does not move it apart: its steps at a = 0.01). All 0 without near pairs."""
+    out = np.zeros(len(U))
+    if not near:
+        return out
+    P = _pair_rates(scene, None)[0]
+    cols = _velocity_columns(scene.robot.model, joints)
+    for k, d, g in near:
+        bound = np.abs(U) @ P[k, joints]
+        a = np.divide(U @ g[cols], bound, out=np.zeros(len(U)), where=bound > 0)
+        out += np.maximum(1.0, np.log(ESCAPE_HANDOVER / max(d, CLEARANCES[0])) / np.log1p(np.clip(a, 0.01, 1.0)))
+    return out
+
+
+__all__ = ["leave", "ESCAPE_RADII", "ESCAPE_TRIES", "ESCAPE_CERTIFIED", "ESCAPE_NEAR"]
