@@ -25,6 +25,7 @@ start or goal closer to an obstacle on the meshes than the certificate's floor
 from __future__ import annotations
 
 import functools
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -67,8 +68,9 @@ def leave(scene: Scene, spheres: Any, q: np.ndarray, joints: np.ndarray) -> np.n
     near = _near_pairs(scene, spheres, q)
     if near is None:  # a pair closer than the certificate's floor: no motion from q is certified
         return None
-    U = np.vstack([_gradient_directions(scene, near, joints), _directions(len(joints))])
-    score = -_steps(scene, near, joints, U)
+    G, P, d = _gradients(scene, near, joints)
+    U = np.vstack([_gradient_directions(G, P, d), _directions(len(joints))])
+    score = -_steps(G, P, d, U)
     ranked = np.argsort(-score, kind="stable")
     known = {k: d for k, d, _ in near}
     tries = ESCAPE_CERTIFIED
@@ -124,22 +126,29 @@ def _directions(n: int) -> np.ndarray:
     return D
 
 
-def _near_pairs(scene, spheres, q: np.ndarray) -> list[tuple[int, float, np.ndarray]] | None:
-    """[(pair index, coal's distance lower bound [m] beyond the margin, its gradient [nv])] at q of
-    the :data:`ESCAPE_NEAR` pairs with the smallest sphere clearance there that the spheres do not
-    clear (nearest first); None when one of them is closer than the certificate's floor."""
+def _near_pairs(scene, spheres, q: np.ndarray) -> list[tuple[int, float, np.ndarray | None]] | None:
+    """[(pair index, coal's distance lower bound [m] beyond the margin, its gradient [nv] or None)] at
+    q of the :data:`ESCAPE_NEAR` pairs with the smallest sphere clearance there that the spheres do not
+    clear (nearest on the spheres first); the gradient (:func:`_gradient`) of those nearer than
+    :data:`ESCAPE_HANDOVER` (the farther ones take about one step whatever the direction); None when
+    one of them is closer than the certificate's floor (no motion from q can be certified)."""
     D = spheres.pair_clearance_batch(q[None, :])[0] - float(scene.margin)
     index = _pair_index(spheres)
     cols = [int(c) for c in np.argsort(D, kind="stable")[:ESCAPE_NEAR] if D[c] < CLEARANCES[0]]
-    out = []
-    if cols:
-        pin.computeJointJacobians(scene.robot.model, _jacobian_data(scene), q)
+    out: list[tuple[int, float, np.ndarray | None]] = []
+    jacobians = False
     for c in cols:
         f = _pair_distance(scene, int(index[c]))
         d = f(q)
         if d < CLEARANCES[0]:
             return None
-        out.append((int(index[c]), d, _gradient(scene, f)))
+        g = None
+        if d < ESCAPE_HANDOVER:
+            if not jacobians:
+                pin.computeJointJacobians(scene.robot.model, _jacobian_data(scene), q)
+                jacobians = True
+            g = _gradient(scene, f)
+        out.append((int(index[c]), d, g))
     return out
 
 
@@ -147,14 +156,14 @@ def _gradient(scene, f) -> np.ndarray:
     """[nv] the gradient of the distance of the pair of ``f`` (a :class:`~manip.planning.certify.
     segment.PairDistance` just called at q) with respect to the joint velocities: n . (v2 - v1), n the
     unit normal from its first geometry's witness point to the second's, v the witness points'
-    velocities (each carried by its geometry's joint; the Jacobians at q, computed by the caller in
-    :func:`_jacobian_data`)."""
+    velocities (v = v_o + w x (p - o) for the point p carried by joint frame o: n . v = n . v_o +
+    w . ((p - o) x n); the Jacobians at q, computed by the caller in :func:`_jacobian_data`)."""
     model, geom = scene.robot.model, scene.geometry_model
     r = f.result
-    p1, p2 = np.array(r.getNearestPoint1()), np.array(r.getNearestPoint2())
-    n, e = np.array(r.normal), p2 - p1
-    if not n @ e > 0.5 * np.linalg.norm(e):  # coal leaves the normal unset between two meshes
-        n = e / max(float(np.linalg.norm(e)), 1e-12)
+    p1, p2 = np.asarray(r.getNearestPoint1()), np.asarray(r.getNearestPoint2())
+    n, e = np.asarray(r.normal), p2 - p1
+    if not n @ e > 0.5 * math.sqrt(e @ e):  # coal leaves the normal unset between two meshes
+        n = e / max(math.sqrt(e @ e), 1e-12)
     data = _jacobian_data(scene)
     pair = geom.collisionPairs[f.k]
     g = np.zeros(model.nv)
@@ -163,8 +172,9 @@ def _gradient(scene, f) -> np.ndarray:
         if j == 0:  # fixed in the world: no velocity
             continue
         J = pin.getJointJacobian(model, data, j, pin.LOCAL_WORLD_ALIGNED)  # [v of the joint's origin; w]
-        v = J[:3] + np.cross(J[3:].T, p - data.oMi[j].translation).T
-        g += sign * (n @ v)
+        x, y, z = p - data.oMi[j].translation
+        moment = np.array([y * n[2] - z * n[1], z * n[0] - x * n[2], x * n[1] - y * n[0]])  # (p - o) x n
+        g += sign * (n @ J[:3] + moment @ J[3:])
     return g
 
 
@@ -176,56 +186,71 @@ def _jacobian_data(scene):
     return kept["jacobian"]
 
 
-def _velocity_columns(model, joints: np.ndarray) -> np.ndarray:
+def _velocity_columns(scene, joints: np.ndarray) -> np.ndarray:
     """The velocity index of each planned coordinate (1-DoF joints: :func:`plan` plans no other)."""
-    by_q = {model.joints[j].idx_q: model.joints[j].idx_v for j in range(1, model.njoints) if model.joints[j].nq == 1}
-    return np.array([by_q[int(k)] for k in joints], dtype=int)
+    kept = scene_tables(scene).setdefault("segment", {})
+    if "q_to_v" not in kept:
+        model = scene.robot.model
+        q_to_v = -np.ones(model.nq, dtype=int)
+        for j in range(1, model.njoints):
+            if model.joints[j].nq == 1:
+                q_to_v[model.joints[j].idx_q] = model.joints[j].idx_v
+        kept["q_to_v"] = q_to_v
+    return kept["q_to_v"][joints]
 
 
-def _gradient_directions(scene, near, joints: np.ndarray) -> np.ndarray:
-    """Unit directions [m x len(joints)] from the near pairs' gradients: each gradient itself, and the
-    single joint that raises its distance fastest per unit of the pair's bound (1)."""
-    P = _pair_rates(scene, None)[0]
-    cols = _velocity_columns(scene.robot.model, joints)
-    out = []
-    total = sum(
-        (g[cols] / max(np.linalg.norm(g[cols]), 1e-12) / max(d, CLEARANCES[0]) for _, d, g in near),
-        np.zeros(len(joints)),
-    )
+def _gradients(scene, near, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(G [m x len(joints)] the gradients of the near pairs that have one, restricted to the planned
+    joints; their bounds' rates P [m x len(joints)] (the lever arms of (1)); their distances [m])."""
+    rows = [(k, d, g) for k, d, g in near if g is not None]
+    n = len(joints)
+    if not rows:
+        return np.zeros((0, n)), np.zeros((0, n)), np.zeros(0)
+    cols = _velocity_columns(scene, joints)
+    keys = [k for k, _, _ in rows]
+    G = np.array([g[cols] for _, _, g in rows])
+    P = _pair_rates(scene, None)[0][np.ix_(keys, joints)]
+    return G, P, np.array([d for _, d, _ in rows])
+
+
+def _gradient_directions(G: np.ndarray, P: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Unit directions [m x len(joints)] from the near pairs' gradients G (bounds' rates P, distances
+    d; :func:`_gradients`): their sum weighted by 1 / distance and :data:`ESCAPE_AROUND` directions
+    around it, each gradient itself, and for each the single joint that raises its distance fastest per
+    unit of the pair's bound (1)."""
+    n = G.shape[1]
+    norms = np.linalg.norm(G, axis=1)
+    G, P, d = G[norms > 0], P[norms > 0], d[norms > 0]
+    if not len(G):
+        return np.zeros((0, n))
+    units = G / np.linalg.norm(G, axis=1, keepdims=True)
+    total = (units / np.maximum(d, CLEARANCES[0])[:, None]).sum(axis=0)
+    out = [units]
     if np.linalg.norm(total) > 0:
         total /= np.linalg.norm(total)
-        out += [total] + list(total + ESCAPE_SPREAD * _directions(len(joints))[:ESCAPE_AROUND])
-    for k, _, g in near:
-        gj, Pj = g[cols], P[k, joints]
-        if not np.linalg.norm(gj) > 0:
-            continue
-        out.append(gj / np.linalg.norm(gj))
-        ratio = np.abs(gj) / np.where(Pj > 0, Pj, np.inf)
-        j = int(np.argmax(ratio))
-        if ratio[j] > 0:
-            e = np.zeros(len(joints))
-            e[j] = np.sign(gj[j])
-            out.append(e)
-    U = np.array(out).reshape(-1, len(joints))
+        out += [total[None, :], total + ESCAPE_SPREAD * _directions(n)[:ESCAPE_AROUND]]
+    ratio = np.abs(G) / np.where(P > 0, P, np.inf)
+    best = np.argmax(ratio, axis=1)
+    single = np.zeros_like(G)
+    single[np.arange(len(G)), best] = np.sign(G[np.arange(len(G)), best])
+    out.append(single[ratio[np.arange(len(G)), best] > 0])
+    U = np.vstack(out)
     return U / np.linalg.norm(U, axis=1, keepdims=True)
 
 
-def _steps(scene, near, joints: np.ndarray, U: np.ndarray) -> np.ndarray:
+def _steps(G: np.ndarray, P: np.ndarray, d: np.ndarray, U: np.ndarray) -> np.ndarray:
     """[len(U)] for each unit direction, an estimate of the coal distances that certify the near
-    pairs along it: a pair at distance d moved apart at a rate a per unit of its bound (1) (its
-    distance's gradient along the direction over the bound, at most 1) is certified by steps that grow
-    by 1 + a each, ln(ESCAPE_HANDOVER / d) / ln(1 + a) of them to reach :data:`ESCAPE_HANDOVER` (at
-    least 1; a direction that does not move it apart: its steps at a = 0.01). All 0 without near pairs."""
-    out = np.zeros(len(U))
-    if not near:
-        return out
-    P = _pair_rates(scene, None)[0]
-    cols = _velocity_columns(scene.robot.model, joints)
-    for k, d, g in near:
-        bound = np.abs(U) @ P[k, joints]
-        a = np.divide(U @ g[cols], bound, out=np.zeros(len(U)), where=bound > 0)
-        out += np.maximum(1.0, np.log(ESCAPE_HANDOVER / max(d, CLEARANCES[0])) / np.log1p(np.clip(a, 0.01, 1.0)))
-    return out
+    pairs (gradients G, bounds' rates P, distances d: :func:`_gradients`) along it: a pair at distance
+    d moved apart at a rate a per unit of its bound (1) (its distance's gradient along the direction
+    over the bound, at most 1) is certified by steps that grow by 1 + a each, ln(ESCAPE_HANDOVER / d) /
+    ln(1 + a) of them to reach :data:`ESCAPE_HANDOVER` (at least 1; a direction that does not move it
+    apart: its steps at a = 0.01). All 0 without near pairs."""
+    if not len(G):
+        return np.zeros(len(U))
+    bound = np.abs(U) @ P.T  # [len(U) x m]
+    a = np.divide(U @ G.T, bound, out=np.zeros_like(bound), where=bound > 0)
+    need = np.log(ESCAPE_HANDOVER / np.maximum(d, CLEARANCES[0]))
+    return np.maximum(1.0, need / np.log1p(np.clip(a, 0.01, 1.0))).sum(axis=1)
 
 
 __all__ = ["leave", "ESCAPE_RADII", "ESCAPE_TRIES", "ESCAPE_CERTIFIED", "ESCAPE_NEAR"]

@@ -155,8 +155,11 @@ def test_the_gradient_ranking_reads_coal_distances_correctly(panda, problems):
     data, gdata = model.createData(), pin.GeometryData(geom)
     for q, _ in _refused_ends(panda, problems)[:3]:
         near = escape._near_pairs(panda, spheres, q)
-        assert near
+        assert near and any(g is not None for _, _, g in near)
         for k, d, g in near:
+            if g is None:  # farther than ESCAPE_HANDOVER: no gradient asked
+                assert d >= escape.ESCAPE_HANDOVER
+                continue
 
             def dist(x, k=k):
                 pin.updateGeometryPlacements(model, data, geom, gdata, x)
@@ -166,3 +169,113 @@ def test_the_gradient_ranking_reads_coal_distances_correctly(panda, problems):
             h = 1e-6
             fd = np.array([(dist(q + h * e) - dist(q - h * e)) / (2 * h) for e in np.eye(model.nq)])
             np.testing.assert_allclose(g, fd, atol=5e-3)
+
+
+def test_the_local_bound_holds_for_every_vertex_along_escape_motions(panda, problems):
+    """The segment certificate's local bound (4) (certify.segment._local_rates: min(L, w0 + w1 s) per
+    unit of s): along 1.2 rad motions from the refused ends, every vertex of each robot mesh and every
+    corner of its bounding box (the bound holds for every point of the box) moves, between
+    consecutive samples 1/400 apart and from s = 0, by at most the bound's integral; for a self pair,
+    each geometry's vertices in the frame of the deepest joint moving both, the two displacements summed
+    (plain Pinocchio forward kinematics; the meshes' own vertices)."""
+    from manip.planning.certify.bounds import _pair_rates
+    from manip.planning.certify.segment import _local_rates
+
+    model, geom = panda.robot.model, panda.geometry_model
+    data = model.createData()
+    P = _pair_rates(panda, None)[0]
+    pairs = np.arange(len(geom.collisionPairs))
+    verts = [_points(o.geometry) for o in geom.geometryObjects]
+    S = np.linspace(0.0, 1.0, 401)
+    rng = np.random.default_rng(3)
+    tested = 0
+    for q, joints in _refused_ends(panda, problems)[:4]:
+        e = q.copy()
+        u = rng.normal(size=len(joints))
+        e[joints] = np.clip(
+            q[joints] + 1.2 * u / np.linalg.norm(u), panda.robot.lower[joints], panda.robot.upper[joints]
+        )
+        dq = np.abs(e - q)
+        w0, w1 = _local_rates(panda, q, dq, pairs)
+        L = P @ dq
+        # world placements of every joint and geometry at each sample
+        oMi, oMg = [], []
+        for s in S:
+            pin.forwardKinematics(model, data, q + s * (e - q))
+            oMi.append([data.oMi[j].copy() for j in range(model.njoints)])
+            oMg.append([data.oMi[o.parentJoint] * o.placement for o in geom.geometryObjects])
+        for k, p in enumerate(geom.collisionPairs):
+            a, b = p.first, p.second
+            ja, jb = geom.geometryObjects[a].parentJoint, geom.geometryObjects[b].parentJoint
+            common = max(set(model.supports[ja]) & set(model.supports[jb]))
+            moved = np.zeros(len(S) - 1)
+            for g in (a, b):
+                if verts[g] is None or geom.geometryObjects[g].parentJoint == 0:
+                    continue
+                X = []  # [samples x vertices x 3]: g's vertices in the common joint's frame
+                for i in range(len(S)):
+                    M = oMi[i][common].inverse() * oMg[i][g]
+                    X.append(verts[g] @ M.rotation.T + M.translation)
+                moved += np.linalg.norm(np.diff(np.array(X), axis=0), axis=2).max(axis=1)
+            bound = np.array([_integral(w0[k], w1[k], L[k], s0, s1) for s0, s1 in zip(S[:-1], S[1:])])
+            assert (moved <= bound * (1 + 1e-6) + 1e-12).all(), (k, (moved / np.maximum(bound, 1e-15)).max())
+            tested += 1
+    assert tested > 100
+
+
+def _integral(w0: float, w1: float, L: float, s0: float, s1: float) -> float:
+    """The integral of min(L, w0 + w1 s) over [s0, s1], by the closed form of each piece (oracle)."""
+    x = s0 if w1 <= 0 else min(max((L - w0) / w1, s0), s1)  # where the line meets the cap
+    lin = w0 * (x - s0) + 0.5 * w1 * (x * x - s0 * s0) if w0 + w1 * s0 < L else 0.0
+    if w1 <= 0:
+        return min(w0, L) * (s1 - s0)
+    if w0 + w1 * s0 >= L:
+        return L * (s1 - s0)
+    return lin + L * (s1 - x)
+
+
+def _points(shape):
+    """A robot mesh's vertices and the corners of its bounding box (coal's), in its own frame."""
+    if not hasattr(shape, "vertices"):
+        return None
+    shape.computeLocalAABB()
+    lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
+    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    return np.vstack([np.asarray(shape.vertices()), corners])
+
+
+def test_the_lever_arms_of_the_local_bound_hold_along_the_motion(panda, problems):
+    """certify.segment._levers: at every sample of 1.2 rad motions from the refused ends, no vertex
+    of a robot mesh nor corner of its bounding box is farther from a revolute joint's axis (joints that
+    move it; plain Pinocchio forward kinematics) than rho + s E."""
+    from manip.planning.certify.segment import _levers
+
+    model, geom = panda.robot.model, panda.geometry_model
+    data = model.createData()
+    points = [_points(o.geometry) for o in geom.geometryObjects]
+    robot_geoms = [g for g, o in enumerate(geom.geometryObjects) if o.parentJoint != 0 and points[g] is not None]
+    rng = np.random.default_rng(5)
+    checked = 0
+    for q, joints in _refused_ends(panda, problems)[:4]:
+        e = q.copy()
+        u = rng.normal(size=len(joints))
+        e[joints] = np.clip(
+            q[joints] + 1.2 * u / np.linalg.norm(u), panda.robot.lower[joints], panda.robot.upper[joints]
+        )
+        rho, E = _levers(panda, q, np.abs(e - q), robot_geoms)
+        for s in np.linspace(0.0, 1.0, 41):
+            pin.forwardKinematics(model, data, q + s * (e - q))
+            for g in robot_geoms:
+                o = geom.geometryObjects[g]
+                M = data.oMi[o.parentJoint] * o.placement
+                X = points[g] @ M.rotation.T + M.translation
+                for jid in list(model.supports[o.parentJoint])[1:]:
+                    if model.joints[jid].shortname() != "JointModelRZ":  # the Panda's revolute joints
+                        continue
+                    axis = data.oMi[jid].rotation @ np.eye(3)[2]
+                    r = X - data.oMi[jid].translation
+                    far = np.linalg.norm(r - np.outer(r @ axis, axis), axis=1).max()
+                    k = model.joints[jid].idx_q
+                    assert far <= rho[g, k] + s * E[g, k] + 1e-9, (g, jid, s, far, rho[g, k], E[g, k])
+                    checked += 1
+    assert checked > 1000

@@ -18,10 +18,25 @@ what the one before leaves:
    motion;
 3. each pair those leave, on its own stretches, by conservative advancement on coal's distance of that
    pair alone (less a tolerance, :data:`~manip.planning.certify.advance.DISTANCE_TOLERANCE`): from the
-   stretch's start, each query a step d / L_p, until the stretch is covered; a distance below
-   :data:`~manip.planning.certify.CLEARANCES` [0] (0.3 mm) is not certified.
+   stretch's start, each query d a step as long as the local bound (4) below allows, until the
+   stretch is covered; a distance below :data:`~manip.planning.certify.CLEARANCES` [0] (0.3 mm) is
+   not certified.
 
 Every configuration of the segment is then proven free for every checked pair.
+
+**The local bound (4).** (1)'s lever arm R[g, j] holds at every configuration; on a short motion
+the lever arm at hand is smaller. At qa, no point of geometry g (inside its bounding box, the one
+(1) uses) is farther from revolute joint j's axis than rho[g, j], the largest distance of the box's
+eight corners from it (a distance from a line is convex: its largest value on a box is at a corner).
+That distance changes only by the joints between j and g (j's own turn and the joints above it
+carry the axis and g together), by (1) at most E[g, j] s, E[g, j] = sum over those joints k of
+R[g, k] |dq_k|. So each point of g moves at most at sum_j |dq_j| (rho[g, j] + E[g, j] s) per unit of
+s (1 m/m for a prismatic j), and the two geometries of a pair approach each other at most at
+
+    w_p(s) = min(L_p, w0_p + w1_p s)                                                        (4)
+
+summing over the joints that move one of them and not the other, as (1) does; a sample at s clear
+by d certifies up to the s' where the integral of w_p from s reaches d (each piece in closed form).
 """
 
 from __future__ import annotations
@@ -33,6 +48,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
+from ...urdf.joints import JointKind, joint_kind
 from .advance import CLEARANCES, DISTANCE_TOLERANCE, STEP, Certificate
 from .bounds import _pair_rates, scene_tables
 from .core import _pair_index, certify_path
@@ -44,7 +60,7 @@ if TYPE_CHECKING:
 SPACING = 0.05  #: [m] of motion (1) between the first sphere samples of stage 1
 PAIR_STEP = 0.02  #: [m] of the fastest pair's motion (1) between the per-pair samples of stage 2
 MAX_PAIR_ROWS = 64  #: per-pair sphere samples of one stretch (stage 2)
-MAX_STEPS = 256  #: coal distances of one pair (stage 3): more is not certified
+MAX_STEPS = 256  #: coal distances of one pair on one stretch (stage 3): more is not certified
 _ROUNDS = 8  # stage 1's rounds of samples added in the gaps
 
 
@@ -94,13 +110,17 @@ def certify_segment(
                 left = [(0, m - 1)]  # a pair that does not move on the motion, not clear: coal, once
             for i, j in left:
                 hard.setdefault(int(index[k]), []).append((float(T[i]), float(T[j])))
-    # stage 3: coal's distance of each pair left, on its stretches
+    # stage 3: coal's distance of each pair left, on its stretches, by the local bound (4)
     checks = 0
+    if hard:
+        keys = np.array(sorted(hard), dtype=int)
+        w0, w1 = _local_rates(scene, qa, dq, keys)
+        local = {int(k): (float(a), float(b), float(L_all[k])) for k, a, b in zip(keys, w0, w1)}
     for k, spans in hard.items():
         f = _pair_distance(scene, k)
         for a, b in _merged(spans):
             first = known.get(k) if known is not None and a <= 0.0 else None
-            ok, used, s = _advance(f, at, L_all[k], a, b, MAX_STEPS, first)
+            ok, used, s = _advance(f, at, local[k], a, b, MAX_STEPS, first)
             checks += used
             if not ok:
                 pair = _pair_names(scene, k)
@@ -142,13 +162,12 @@ def _open_columns(C: np.ndarray, D: np.ndarray, lo: np.ndarray, hi: np.ndarray) 
     return np.flatnonzero(~ok | holes).tolist()
 
 
-def _advance(
-    f, at, rate: float, a: float, b: float, budget: int, first: float | None = None
-) -> tuple[bool, int, float]:
+def _advance(f, at, rates, a: float, b: float, budget: int, first: float | None = None) -> tuple[bool, int, float]:
     """(certified, distances taken, where it stopped): conservative advancement of one pair over
-    s in [a, b], ``f(q)`` a lower bound [m] of its distance beyond the margin, ``rate`` its motion (1)
-    over the whole segment [m]: a sample clear by d certifies the next d / rate of s. ``first``: the
-    lower bound at s = a when known (not asked again)."""
+    s in [a, b], ``f(q)`` a lower bound [m] of its distance beyond the margin, ``rates`` = (w0, w1, L)
+    its approach rate bound min(L, w0 + w1 s) [m per unit of s] (:func:`_local_rates`): a sample at s
+    clear by d certifies up to the s' where the rate's integral from s reaches d (:func:`_reach`).
+    ``first``: the lower bound at s = a when known (not asked again)."""
     s, n = a, 0
     while n < budget:
         if first is not None:
@@ -158,12 +177,136 @@ def _advance(
             n += 1
         if d < CLEARANCES[0]:
             return False, n, s
-        if rate <= 0.0:  # the pair's geometries do not move relative to each other on this motion
-            return True, n, b
-        s += d * STEP / rate
+        s = _reach(rates, s, d * STEP)
         if s >= b:
             return True, n, b
     return False, n, s
+
+
+def _reach(rates, s: float, d: float) -> float:
+    """The s' > s at which the integral from s of the rate min(L, w0 + w1 x) reaches d (inf if never):
+    with F(x) = the integral from 0, F(s') = F(s) + d (each piece closed form, the quadratic's root in
+    its stable form)."""
+    w0, w1, L = rates
+    if w1 <= 0.0 or w0 >= L:  # a constant rate
+        r = min(w0, L) if w1 <= 0.0 else L
+        return math.inf if r <= 0.0 else s + d / r
+    x_cap = (L - w0) / w1  # the rate reaches its cap L there
+    f_cap = w0 * x_cap + 0.5 * w1 * x_cap * x_cap
+
+    def F(x: float) -> float:
+        return w0 * x + 0.5 * w1 * x * x if x <= x_cap else f_cap + L * (x - x_cap)
+
+    t = F(s) + d
+    if t <= f_cap:
+        return 2.0 * t / (w0 + math.sqrt(w0 * w0 + 2.0 * w1 * t))
+    return x_cap + (t - f_cap) / L
+
+
+def _local_rates(scene: Scene, qa: np.ndarray, dq: np.ndarray, pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(w0, w1) [len(pairs)]: along q(s) = qa + s (qb - qa) (dq = |qb - qa|), the two geometries of
+    each pair approach each other at most at the rate w0 + w1 s [m per unit of s], the module doc's
+    bound (4): each joint j moving one of them (g) and not the other at |dq_j| times its lever arm on g
+    at s, at most rho[g, j] (the largest distance from j's axis at qa to a corner of g's bounding box:
+    a convex function's largest value on a box is at a corner) plus s E[g, j] (E: the motion (1) of g
+    relative to j's axis, by the joints between j and g: sum of R[g, k] |dq_k|); 1 for a prismatic j."""
+    t = _chain_tables(scene)
+    a, b = t["pairs"][pairs].T
+    rho, E = _levers(scene, qa, dq, set(a.tolist()) | set(b.tolist()))
+    moves = t["moves"]
+    only_a, only_b = moves[a] & ~moves[b], moves[b] & ~moves[a]
+    w0 = ((rho[a] * only_a + rho[b] * only_b) * dq).sum(axis=1)
+    w1 = ((E[a] * only_a + E[b] * only_b) * dq).sum(axis=1)
+    return w0, w1
+
+
+def _levers(scene: Scene, qa: np.ndarray, dq: np.ndarray, geoms) -> tuple[np.ndarray, np.ndarray]:
+    """(rho, E) [ngeoms x nq] of :func:`_local_rates` for the geometries ``geoms`` (0 elsewhere, and
+    rho = 1 for every prismatic joint moving a geometry): at q(s) = qa + s (qb - qa), no point of g's
+    bounding box is farther from revolute joint j's axis than rho[g, j] + s E[g, j]."""
+    t = _chain_tables(scene)
+    model, data = t["model"], t["data"]
+    rho, E = t["rho0"].copy(), np.zeros_like(t["rho0"])
+    rows = np.concatenate([t["rows_of"][gi] for gi in geoms] or [np.zeros(0, dtype=int)])
+    if len(rows):
+        g, j, iq = t["g"][rows], t["j"][rows], t["iq"][rows]
+        pin.forwardKinematics(model, data, qa)
+        M = np.array([data.oMi[k].homogeneous for k in range(model.njoints)])  # [J x 4 x 4]
+        oR, op = M[:, :3, :3], M[:, :3, 3]
+        pj = t["parent"][g]
+        W = t["corners"][g] @ oR[pj].transpose(0, 2, 1) + op[pj][:, None, :]  # [rows x 8 x 3] corners, world
+        axis = (oR[j] @ t["axis"][rows][:, :, None])[:, :, 0]
+        r = W - op[j][:, None, :]
+        along = (r * axis[:, None, :]).sum(axis=2)
+        perp = r - along[:, :, None] * axis[:, None, :]
+        rho[g, iq] = np.sqrt((perp * perp).sum(axis=2)).max(axis=1) * (1.0 + 1e-9) + 1e-12
+        E[g, iq] = (t["distal"][rows] * t["R"][g]) @ dq
+    return rho, E
+
+
+def _chain_tables(scene: Scene) -> dict[str, Any]:
+    """What :func:`_local_rates` reads, once per scene (among its tables): for each revolute joint j
+    moving a geometry g (rows of ``g``, ``j``, ``iq``: its q index), g's bounding box corners in its
+    joint's frame, j's axis in its own frame, the joints between j and g (``distal`` [rows x nq]); the
+    lever arms R (inf replaced by 0: a joint without a bound never moves here, certify_segment sends such
+    a motion elsewhere), 1 at each (g, prismatic j) in ``rho0``."""
+    tables = scene_tables(scene)
+    kept = tables.setdefault("segment", {})
+    if "chains" in kept:
+        return kept["chains"]
+    model, geom = scene.robot.model, scene.geometry_model
+    R = np.where(np.isfinite(tables["R"]), tables["R"], 0.0)
+    rho0 = np.zeros_like(R)
+    corners, parent = np.zeros((geom.ngeoms, 8, 3)), np.zeros(geom.ngeoms, dtype=int)
+    rows: list[tuple[int, int, int, np.ndarray, np.ndarray]] = []
+    for gi, obj in enumerate(geom.geometryObjects):
+        parent[gi] = obj.parentJoint
+        if obj.parentJoint == 0:
+            continue
+        shape = obj.geometry
+        shape.computeLocalAABB()
+        lo, hi = np.asarray(shape.aabb_local.min_), np.asarray(shape.aabb_local.max_)
+        box = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        corners[gi] = box @ obj.placement.rotation.T + obj.placement.translation
+        chain = list(model.supports[obj.parentJoint])[1:]
+        for pos, jid in enumerate(chain):
+            jm = model.joints[jid]
+            kind = joint_kind(jm)
+            if kind is JointKind.PRISMATIC:
+                rho0[gi, jm.idx_q] = 1.0
+            elif kind is JointKind.REVOLUTE:
+                distal = np.zeros(model.nq, dtype=bool)
+                for k in chain[pos + 1 :]:
+                    km = model.joints[k]
+                    distal[km.idx_q : km.idx_q + km.nq] = True
+                rows.append((gi, jid, jm.idx_q, _axis(jm), distal))
+    g_rows = np.array([r[0] for r in rows], dtype=int)
+    kept["chains"] = out = {
+        "rows_of": [np.flatnonzero(g_rows == gi) for gi in range(geom.ngeoms)],
+        "model": model,
+        "data": model.createData(),
+        "R": R,
+        "rho0": rho0,
+        "moves": tables["moves"],
+        "pairs": np.array(tables["pairs"], dtype=int).reshape(-1, 2),
+        "corners": corners,
+        "parent": parent,
+        "g": np.array([r[0] for r in rows], dtype=int),
+        "j": np.array([r[1] for r in rows], dtype=int),
+        "iq": np.array([r[2] for r in rows], dtype=int),
+        "axis": np.array([r[3] for r in rows]).reshape(-1, 3),
+        "distal": np.array([r[4] for r in rows]).reshape(-1, model.nq),
+    }
+    return out
+
+
+def _axis(jm) -> np.ndarray:
+    """A revolute joint's unit axis in its own frame (Pinocchio's RX, RY, RZ or unaligned axis)."""
+    name = jm.shortname()
+    if name[-1] in "XYZ" and "Unaligned" not in name:
+        return np.eye(3)["XYZ".index(name[-1])]
+    a = np.asarray(jm.extract().axis, dtype=float)
+    return a / np.linalg.norm(a)
 
 
 def _merged(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
