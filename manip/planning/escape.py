@@ -42,6 +42,7 @@ if TYPE_CHECKING:
 
 ESCAPE_RADII = (0.05, 0.1, 0.2, 0.4, 0.8)  #: [rad or m] the lengths of the escapes tried, shortest first
 ESCAPE_TRIES = 64  #: random directions per length (the same ones for every plan: deterministic)
+ESCAPE_FINE_TRIES = 32  #: of those, the ones tried from a q free on the spheres (a failure leaves q as it is)
 ESCAPE_CERTIFIED = 20  #: the escapes per end tried on the meshes (a certificate each) before giving up
 #: the most pairs, nearest on the spheres first, that the spheres do not clear at q whose coal distances
 #: and gradients rank the directions and add their own (each such pair's certificate starts with that
@@ -88,10 +89,11 @@ def leave(scene: Scene, spheres: Any, q: np.ndarray, joints: np.ndarray) -> np.n
 
 def _on_fine_spheres(scene, spheres, q, joints, gap: float):
     """The escape of a q free on the spheres by ``gap`` [m] beyond the threshold (at most twice the
-    inflation): the first random candidate, by sphere clearance, whose motion from q the spheres
-    certify at the finer inflation; else q itself."""
+    inflation): the first of :data:`ESCAPE_FINE_TRIES` random candidates, by sphere clearance, whose
+    motion from q the spheres certify at the finer inflation; else q itself (the search then checks
+    its motions from q at that inflation)."""
     thr, delta = spheres.world.threshold, spheres.delta
-    for Q in _candidates(scene.robot, q, joints, _directions(len(joints))):
+    for Q in _candidates(scene.robot, q, joints, _directions(len(joints))[:ESCAPE_FINE_TRIES]):
         clear = spheres.clearance_batch(Q) - thr
         for i in np.argsort(-clear):
             if clear[i] <= 2 * delta:
@@ -253,4 +255,4 @@ def _steps(G: np.ndarray, P: np.ndarray, d: np.ndarray, U: np.ndarray) -> np.nda
     return np.maximum(1.0, need / np.log1p(np.clip(a, 0.01, 1.0))).sum(axis=1)
 
 
-__all__ = ["leave", "ESCAPE_RADII", "ESCAPE_TRIES", "ESCAPE_CERTIFIED", "ESCAPE_NEAR"]
+__all__ = ["leave", "ESCAPE_RADII", "ESCAPE_TRIES", "ESCAPE_FINE_TRIES", "ESCAPE_CERTIFIED", "ESCAPE_NEAR"]

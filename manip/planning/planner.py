@@ -387,9 +387,10 @@ def _on_spheres(scene, spheres, q_start, goals, joints, reason: str, cons=()):
     the meshes may collide on them, or sit closer to an obstacle on them than the edge inflation
     (no motion of the search would leave it): each such end is joined to a nearby configuration
     clear on the spheres by a short motion certified on its own (:func:`~manip.planning.escape.leave`),
-    and the search runs between those. Sphere-free goals are preferred (the others left out while one remains); the
-    search runs on the meshes when the start or every goal finds no such motion. With path constraints
-    ``cons`` no end is left (an escape would not keep them): the constrained search starts at the ends."""
+    and the search runs between those. Sphere-free goals are preferred (the others left out while one
+    remains); the search runs on the meshes when the start or every goal finds no such motion. With
+    path constraints ``cons`` no end is left (an escape would not keep them): the constrained search
+    starts at the ends."""
     if spheres is None or any(np.array_equal(g, q_start) for g in goals):  # the latter: a zero-length plan
         return spheres, (q_start, goals, goals), reason
     if cons:  # the constrained search leaves no end: an end the spheres refuse sends it to the meshes
