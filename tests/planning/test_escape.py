@@ -68,6 +68,7 @@ def test_an_end_the_spheres_refuse_is_left_by_a_motion_free_on_the_meshes(panda,
     spheres = panda.sphere_checker()
     ends = _refused_ends(panda, problems)
     assert len(ends) >= 4
+    left = []
     for q, joints in ends:
         assert not panda.in_collision(q)
         e = leave(panda, spheres, q, joints)
@@ -78,6 +79,8 @@ def test_an_end_the_spheres_refuse_is_left_by_a_motion_free_on_the_meshes(panda,
         assert panda.robot.within_limits(e)
         hits, n = _dense_hits(panda.robot, q, e)
         assert hits == 0 and n > 100
+        left.append(e)
+    for (q, joints), e in reversed(list(zip(ends, left))):  # again, other queries made between
         np.testing.assert_array_equal(leave(panda, spheres, q, joints), e)
 
 

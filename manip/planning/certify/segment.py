@@ -42,6 +42,7 @@ by d certifies up to the s' where the integral of w_p from s reaches d (each pie
 from __future__ import annotations
 
 import math
+import warnings
 import weakref
 from typing import TYPE_CHECKING, Any
 
@@ -330,14 +331,21 @@ class PairDistance:
     configuration: ``f(q)`` [m], a lower bound of it beyond the scene's margin (coal's distance less
     :data:`~manip.planning.certify.advance.DISTANCE_TOLERANCE`, relative and absolute, as the
     certificate's distance queries), counted in ``scene.checks``; :meth:`witness` the last query's
-    nearest points and normal (world frame). One Pinocchio data per scene, shared by its pairs."""
+    nearest points and normal (world frame). One Pinocchio data per scene, shared by its pairs, its
+    requests without GJK's warm start (a query's answer depends on q alone: the escapes are
+    deterministic)."""
 
     def __init__(self, scene: Scene, k: int):
         tables = scene_tables(scene)
         shared = tables.setdefault("segment", {})
         if "data" not in shared:
             geom = scene.geometry_model
-            shared["data"] = (scene.robot.model, scene.robot.model.createData(), geom, pin.GeometryData(geom))
+            gdata = pin.GeometryData(geom)
+            with warnings.catch_warnings():  # coal's spelling of it is deprecated; its replacement already says so
+                warnings.simplefilter("ignore", DeprecationWarning)
+                for req in gdata.distanceRequests:  # no warm start from the last query: the same q, the same answer
+                    req.enable_cached_gjk_guess = False
+            shared["data"] = (scene.robot.model, scene.robot.model.createData(), geom, gdata)
         self.model, self.data, self.geom, self.gdata = shared["data"]
         self.k, self.margin, self._scene = k, float(scene.margin), weakref.ref(scene)
         self.result: Any = None
