@@ -282,3 +282,24 @@ def test_the_lever_arms_of_the_local_bound_hold_along_the_motion(panda, problems
                     assert far <= rho[g, k] + s * E[g, k] + 1e-9, (g, jid, s, far, rho[g, k], E[g, k])
                     checked += 1
     assert checked > 1000
+
+
+def test_the_pair_distance_is_a_lower_bound_of_the_meshes_distance(panda):
+    """certify.segment.PairDistance (the convex hulls' distance first, the meshes' below the floor): at
+    random configurations, never above plain Pinocchio + coal's distance of the pair's meshes (less the
+    margin), and within 5 mm of it for most pairs (the hulls are close to the Panda's links)."""
+    from manip.planning.certify.segment import _pair_distance
+
+    model, geom = panda.robot.model, panda.geometry_model
+    data, gdata = model.createData(), pin.GeometryData(geom)
+    rng = np.random.default_rng(11)
+    close = total = 0
+    for q in panda.robot.random_q(rng, 12):
+        pin.computeDistances(model, data, geom, gdata, q)
+        for k in range(len(geom.collisionPairs)):
+            exact = gdata.distanceResults[k].min_distance - panda.margin
+            d = _pair_distance(panda, k)(q)
+            assert d <= exact + 1e-9, (k, d, exact)
+            close += exact - d < 5e-3
+            total += 1
+    assert close >= 0.8 * total

@@ -46,6 +46,7 @@ import warnings
 import weakref
 from typing import TYPE_CHECKING, Any
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -330,10 +331,15 @@ class PairDistance:
     """Coal's distance of one checked pair (index ``k`` into ``geometry_model.collisionPairs``) at a
     configuration: ``f(q)`` [m], a lower bound of it beyond the scene's margin (coal's distance less
     :data:`~manip.planning.certify.advance.DISTANCE_TOLERANCE`, relative and absolute, as the
-    certificate's distance queries), counted in ``scene.checks``; :meth:`witness` the last query's
-    nearest points and normal (world frame). One Pinocchio data per scene, shared by its pairs, its
-    requests without GJK's warm start (a query's answer depends on q alone: the escapes are
-    deterministic)."""
+    certificate's distance queries), counted in ``scene.checks``; ``result`` the last query's coal
+    DistanceResult (nearest points and normal, world frame).
+
+    First the distance of the two geometries' convex hulls (a triangle mesh's, built once per scene
+    from its vertices; a closed form as it is): each hull holds its geometry, so their distance is at
+    most the geometries' (GJK: a few microseconds, where two meshes take 100-700 us). Only where the
+    hulls are closer than the certificate's floor (they may overlap where the meshes do not) is the
+    meshes' own distance asked. One Pinocchio data per scene, shared by its pairs, its requests
+    without GJK's warm start (a query's answer depends on q alone: the escapes are deterministic)."""
 
     def __init__(self, scene: Scene, k: int):
         tables = scene_tables(scene)
@@ -348,6 +354,11 @@ class PairDistance:
             shared["data"] = (scene.robot.model, scene.robot.model.createData(), geom, gdata)
         self.model, self.data, self.geom, self.gdata = shared["data"]
         self.k, self.margin, self._scene = k, float(scene.margin), weakref.ref(scene)
+        pair = self.geom.collisionPairs[k]
+        self.ends = (pair.first, pair.second)
+        hulls = shared.setdefault("hulls", {})
+        self.hulls = tuple(hulls[g] if g in hulls else hulls.setdefault(g, _hull(self.geom, g)) for g in self.ends)
+        self.request = coal.DistanceRequest()
         self.result: Any = None
 
     def __call__(self, q: np.ndarray) -> float:
@@ -355,9 +366,40 @@ class PairDistance:
         if s is not None:
             s.checks += 1
         pin.updateGeometryPlacements(self.model, self.data, self.geom, self.gdata, q)
+        ha, hb = self.hulls
+        if ha is not None and hb is not None:
+            (a, b), oMg = self.ends, self.gdata.oMg
+            res = coal.DistanceResult()
+            coal.distance(
+                ha, coal.Transform3s(oMg[a].rotation, oMg[a].translation),
+                hb, coal.Transform3s(oMg[b].rotation, oMg[b].translation),
+                self.request, res,
+            )  # fmt: skip
+            d = _lower(float(res.min_distance) - self.margin)
+            if d >= CLEARANCES[0]:
+                self.result = res
+                return d
         self.result = pin.computeDistance(self.geom, self.gdata, self.k)
-        d = float(self.result.min_distance) - self.margin
-        return d - DISTANCE_TOLERANCE * (1.0 + abs(d))
+        return _lower(float(self.result.min_distance) - self.margin)
+
+
+def _lower(d: float) -> float:
+    """A lower bound of a distance d [m] that coal measured (its GJK converges from above)."""
+    return d - DISTANCE_TOLERANCE * (1.0 + abs(d))
+
+
+def _hull(geom, g: int):
+    """Geometry g's convex hull for :class:`PairDistance` (coal's, of a triangle mesh's vertices; a
+    closed form itself), or None (another shape, or no hull built)."""
+    shape = geom.geometryObjects[g].geometry
+    if isinstance(shape, (coal.Box, coal.Sphere, coal.Cylinder, coal.Capsule)):
+        return shape
+    if isinstance(shape, coal.BVHModelBase) and shape.getModelType() == coal.BVH_MODEL_TRIANGLES:
+        try:
+            return coal.ConvexBase.convexHull(list(np.asarray(shape.vertices())), False, None)
+        except (RuntimeError, ValueError):  # coal without Qhull, or a degenerate point set
+            return None
+    return None
 
 
 def _pair_distance(scene: Scene, k: int) -> PairDistance:
