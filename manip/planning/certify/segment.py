@@ -60,7 +60,7 @@ if TYPE_CHECKING:
     from ...collision import Scene
 
 SPACING = 0.05  #: [m] of motion (1) between the first sphere samples of stage 1
-PAIR_STEP = 0.02  #: [m] of the fastest pair's motion (1) between the per-pair samples of stage 2
+PAIR_STEP = 0.05  #: [m] of the fastest pair's motion (1) between the per-pair samples of stage 2
 MAX_PAIR_ROWS = 64  #: per-pair sphere samples of one stretch (stage 2)
 MAX_STEPS = 256  #: coal distances of one pair on one stretch (stage 3): more is not certified
 _ROUNDS = 8  # stage 1's rounds of samples added in the gaps
