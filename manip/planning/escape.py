@@ -12,14 +12,19 @@ inflation) by a straight joint-space motion proven free at every configuration b
   bound (1) of :mod:`manip.planning.certify.core`, the spheres' lower bounds where they are clear,
   coal's distances where they are not).
 
-The candidates are :data:`ESCAPE_TRIES` fixed random directions of the planned joints, and for each
-pair the spheres do not clear at q, its distance's gradient (from coal's witness points at q and the
-joints' Jacobians) and the single joint that raises it fastest per unit of its bound (1); at each length
-of :data:`ESCAPE_RADII` (shortest first), those whose end is clear on the spheres are certified in the
-order of the rate at which they move the nearest pairs apart per unit of their bound (1), the motion's
-slowest: coal's advancement steps grow by that factor each time, so the first certified is cheap. A
-start or goal closer to an obstacle on the meshes than the certificate's floor
-(:data:`~manip.planning.certify.CLEARANCES` [0]) cannot be left by a certified motion: refused at once.
+The candidates are :data:`ESCAPE_TRIES` fixed random directions of the planned joints and, from the
+pairs the spheres do not clear at q (coal's distance there, its gradient from coal's witness points
+and the joints' Jacobians), each pair's gradient, the single joint that raises its distance fastest per
+unit of its bound (1), and their sum weighted by 1 / distance with :data:`ESCAPE_AROUND` directions
+around it. Each direction is ranked by the coal distances its certificate is expected to take
+(:func:`_steps`: conservative advancement from a pair at distance d, moved apart at a rate a per unit
+of its bound, takes steps growing by 1 + a each until the spheres clear the pair again, about
+:data:`ESCAPE_HANDOVER`). At each length of :data:`ESCAPE_RADII` (shortest first) the
+:data:`ESCAPE_RANKED` best directions whose end is clear on the spheres are certified best first,
+then the others; at most :data:`ESCAPE_CERTIFIED` certificates per end. A start or goal closer to an
+obstacle on the meshes than the certificate's floor (:data:`~manip.planning.certify.CLEARANCES` [0])
+cannot be left by a certified motion: refused at once (one coal distance where 20 certificates were
+tried).
 """
 
 from __future__ import annotations
@@ -32,9 +37,9 @@ import numpy as np
 import pinocchio as pin
 
 from .certify import CLEARANCES
-from .certify.bounds import _pair_rates, scene_tables
-from .certify.core import _pair_index
-from .certify.segment import _pair_distance, certify_segment
+from .certify.bounds import pair_rates, scene_tables
+from .certify.core import pair_index
+from .certify.segment import certify_segment, pair_distance
 from .rrt import fine_motion_free
 
 if TYPE_CHECKING:
@@ -135,12 +140,12 @@ def _near_pairs(scene, spheres, q: np.ndarray) -> list[tuple[int, float, np.ndar
     :data:`ESCAPE_HANDOVER` (the farther ones take about one step whatever the direction); None when
     one of them is closer than the certificate's floor (no motion from q can be certified)."""
     D = spheres.pair_clearance_batch(q[None, :])[0] - float(scene.margin)
-    index = _pair_index(spheres)
+    index = pair_index(spheres)
     cols = [int(c) for c in np.argsort(D, kind="stable")[:ESCAPE_NEAR] if D[c] < CLEARANCES[0]]
     out: list[tuple[int, float, np.ndarray | None]] = []
     jacobians = False
     for c in cols:
-        f = _pair_distance(scene, int(index[c]))
+        f = pair_distance(scene, int(index[c]))
         d = f(q)
         if d < CLEARANCES[0]:
             return None
@@ -208,10 +213,13 @@ def _gradients(scene, near, joints: np.ndarray) -> tuple[np.ndarray, np.ndarray,
     n = len(joints)
     if not rows:
         return np.zeros((0, n)), np.zeros((0, n)), np.zeros(0)
+    rates = pair_rates(scene)
+    if rates is None:  # no checked pair (then no near pair either)
+        return np.zeros((0, n)), np.zeros((0, n)), np.zeros(0)
     cols = _velocity_columns(scene, joints)
     keys = [k for k, _, _ in rows]
     G = np.array([g[cols] for _, _, g in rows])
-    P = _pair_rates(scene, None)[0][np.ix_(keys, joints)]
+    P = rates[0][np.ix_(keys, joints)]
     return G, P, np.array([d for _, d, _ in rows])
 
 

@@ -181,12 +181,12 @@ def test_the_local_bound_holds_for_every_vertex_along_escape_motions(panda, prob
     consecutive samples 1/400 apart and from s = 0, by at most the bound's integral; for a self pair,
     each geometry's vertices in the frame of the deepest joint moving both, the two displacements summed
     (plain Pinocchio forward kinematics; the meshes' own vertices)."""
-    from manip.planning.certify.bounds import _pair_rates
+    from manip.planning.certify.bounds import pair_rates
     from manip.planning.certify.segment import _local_rates
 
     model, geom = panda.robot.model, panda.geometry_model
     data = model.createData()
-    P = _pair_rates(panda, None)[0]
+    P = pair_rates(panda)[0]
     pairs = np.arange(len(geom.collisionPairs))
     verts = [_points(o.geometry) for o in geom.geometryObjects]
     S = np.linspace(0.0, 1.0, 401)
@@ -288,7 +288,7 @@ def test_the_pair_distance_is_a_lower_bound_of_the_meshes_distance(panda):
     """certify.segment.PairDistance (the convex hulls' distance first, the meshes' below the floor): at
     random configurations, never above plain Pinocchio + coal's distance of the pair's meshes (less the
     margin), and within 5 mm of it for most pairs (the hulls are close to the Panda's links)."""
-    from manip.planning.certify.segment import _pair_distance
+    from manip.planning.certify.segment import pair_distance
 
     model, geom = panda.robot.model, panda.geometry_model
     data, gdata = model.createData(), pin.GeometryData(geom)
@@ -298,7 +298,7 @@ def test_the_pair_distance_is_a_lower_bound_of_the_meshes_distance(panda):
         pin.computeDistances(model, data, geom, gdata, q)
         for k in range(len(geom.collisionPairs)):
             exact = gdata.distanceResults[k].min_distance - panda.margin
-            d = _pair_distance(panda, k)(q)
+            d = pair_distance(panda, k)(q)
             assert d <= exact + 1e-9, (k, d, exact)
             close += exact - d < 5e-3
             total += 1

@@ -2,7 +2,8 @@
 chapter 7): :func:`certify` and :func:`certify_path` (:mod:`.core`, whose module doc states the
 bound (1) and how it is used), the bound itself (:mod:`.bounds`: lever arms, speed bounds, motion
 rates), coal's conservative advancement and the :class:`Certificate` (:mod:`.advance`), the samples
-of a sphere checker (:mod:`.cover`)."""
+of a sphere checker (:mod:`.cover`), and the certificate of one short straight motion pair by pair
+(:mod:`.segment`: the planner's escapes from a start or goal the spheres refuse)."""
 
 from .advance import CLEARANCES, MAX_CERTIFY_CHECKS, Certificate
 from .advance import LOOKAHEAD as LOOKAHEAD

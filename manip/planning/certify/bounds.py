@@ -170,4 +170,11 @@ def _pair_rates(scene: Scene, pairs: np.ndarray | None) -> tuple[np.ndarray, np.
     return out
 
 
-__all__ = ["lever_arms", "speed_bounds", "motion_rates"]
+def pair_rates(scene: Scene, pairs: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray | None] | None:
+    """The lever arms of (1) per checked pair: (P [pairs x nq], its unbounded entries or None), or None
+    for no pair (:func:`_pair_rates`, kept per pair subset): a straight motion dq moves the two
+    geometries of pair p toward each other by at most P[p] . |dq|."""
+    return _pair_rates(scene, pairs)
+
+
+__all__ = ["lever_arms", "speed_bounds", "motion_rates", "pair_rates"]

@@ -158,4 +158,10 @@ def _pair_index(spheres: Any) -> np.ndarray:
     return index
 
 
-__all__ = ["certify", "certify_path", "sphere_bounds"]
+def pair_index(spheres: Any) -> np.ndarray:
+    """The index in the geometry model's collision pairs of each column of the sphere checker's
+    ``pair_clearance_batch`` (read-only, kept per checker: :func:`_pair_index`)."""
+    return _pair_index(spheres)
+
+
+__all__ = ["certify", "certify_path", "sphere_bounds", "pair_index"]

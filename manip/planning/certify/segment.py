@@ -52,9 +52,9 @@ import pinocchio as pin
 
 from ...urdf.joints import JointKind, joint_kind
 from .advance import CLEARANCES, DISTANCE_TOLERANCE, STEP, Certificate
-from .bounds import _pair_rates, scene_tables
-from .core import _pair_index, certify_path
-from .cover import _counts, _gaps, _uncovered
+from .bounds import pair_rates, scene_tables
+from .core import certify_path, pair_index
+from .cover import fill_counts, gaps, uncovered
 
 if TYPE_CHECKING:
     from ...collision import Scene
@@ -78,14 +78,14 @@ def certify_segment(
     :func:`~manip.planning.certify.certify_path`."""
     qa, qb = np.asarray(qa, dtype=float), np.asarray(qb, dtype=float)
     dq = np.abs(qb - qa)
-    rates = _pair_rates(scene, None)
+    rates = pair_rates(scene)
     if rates is None:  # no checked pair: nothing can collide
         return Certificate(True, "certified", 0)
     P, unbounded = rates
     if (unbounded is not None and (unbounded[:, dq > 0]).any()) or not dq.any():
         return certify_path(scene, np.stack([qa, qb]), spheres)
     L_all = P @ dq  # [pairs] each pair's motion (1) over the whole segment
-    index = _pair_index(spheres)
+    index = pair_index(spheres)
     margin = float(scene.margin)
     n_spheres = 0
 
@@ -107,7 +107,7 @@ def certify_segment(
         n_spheres += m
         C = T[:, None] * L_all[index][None, :]  # each pair's motion (1) from s = 0
         for k in _open_columns(C, D, C[0], C[-1]):
-            left = _uncovered(C[:, k], D[:, k], C[0, k], C[-1, k])
+            left = uncovered(C[:, k], D[:, k], C[0, k], C[-1, k])
             if C[-1, k] <= C[0, k] and not (D[:, k] >= CLEARANCES[0]).any():
                 left = [(0, m - 1)]  # a pair that does not move on the motion, not clear: coal, once
             for i, j in left:
@@ -119,7 +119,7 @@ def certify_segment(
         w0, w1 = _local_rates(scene, qa, dq, keys)
         local = {int(k): (float(a), float(b), float(L_all[k])) for k, a, b in zip(keys, w0, w1)}
     for k, spans in hard.items():
-        f = _pair_distance(scene, k)
+        f = pair_distance(scene, k)
         for a, b in _merged(spans):
             first = known.get(k) if known is not None and a <= 0.0 else None
             ok, used, s = _advance(f, at, local[k], a, b, MAX_STEPS, first)
@@ -147,12 +147,11 @@ def _sphere_holes(clearance, L: float, margin: float) -> tuple[list[tuple[float,
         U, r = np.concatenate([U, u]), np.concatenate([r, np.where(d >= floor, d, 0.0)])
         order = np.argsort(U, kind="stable")
         U, r = U[order], r[order]
-        gaps = _gaps(U, r, L)
-        fill = [(a, b, s) for a, b, s in gaps if s >= floor]
+        fill = [(a, b, s) for a, b, s in gaps(U, r, L) if s >= floor]
         if not fill:
             break
-        u = np.concatenate([a + (b - a) * (np.arange(k) + 0.5) / k for a, b, k in _counts(fill)])
-    return [(max(a / L, 0.0), min(b / L, 1.0)) for a, b, _ in _gaps(U, r, L)], n
+        u = np.concatenate([a + (b - a) * (np.arange(k) + 0.5) / k for a, b, k in fill_counts(fill)])
+    return [(max(a / L, 0.0), min(b / L, 1.0)) for a, b, _ in gaps(U, r, L)], n
 
 
 def _open_columns(C: np.ndarray, D: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[int]:
@@ -402,7 +401,7 @@ def _hull(geom, g: int):
     return None
 
 
-def _pair_distance(scene: Scene, k: int) -> PairDistance:
+def pair_distance(scene: Scene, k: int) -> PairDistance:
     """A :class:`PairDistance` of pair k, kept among the scene's tables (a new obstacle: new ones)."""
     kept = scene_tables(scene).setdefault("segment", {})
     f = kept.get(k)
@@ -411,4 +410,4 @@ def _pair_distance(scene: Scene, k: int) -> PairDistance:
     return f
 
 
-__all__ = ["certify_segment", "PairDistance"]
+__all__ = ["certify_segment", "PairDistance", "pair_distance"]
