@@ -39,7 +39,7 @@ import pinocchio as pin
 from .certify import CLEARANCES
 from .certify.bounds import pair_rates, scene_tables
 from .certify.core import pair_index
-from .certify.segment import certify_segment, pair_distance
+from .certify.segment import certify_segment, pair_distance, pair_names
 from .rrt import fine_motion_free
 
 if TYPE_CHECKING:
@@ -90,6 +90,34 @@ def leave(scene: Scene, spheres: Any, q: np.ndarray, joints: np.ndarray) -> np.n
                 if certify_segment(scene, q, Q[i], spheres, known).certified:
                     return Q[i]
     return None
+
+
+def too_close(scene: Scene, spheres: Any, Q: np.ndarray) -> list[str | None]:
+    """For each configuration of Q [N x nq], None, or in words the checked pair closer there on the
+    meshes (beyond the scene's margin) than the certificate's floor
+    (:data:`~manip.planning.certify.CLEARANCES` [0]) and its distance: no trajectory through that
+    configuration can be certified (:mod:`manip.planning.certify` proves no distance below the floor),
+    so a plan from or to it is refused before its search. Coal is asked only about the pairs whose
+    sphere clearance (a lower bound) is below the floor, as the certificate asks it
+    (:class:`~manip.planning.certify.segment.PairDistance`: the same lower bound)."""
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    D = spheres.pair_clearance_batch(Q) - float(scene.margin)
+    index = pair_index(spheres)
+    out: list[str | None] = []
+    for q, row in zip(Q, D):
+        words = None
+        for c in np.argsort(row, kind="stable"):
+            if row[c] >= CLEARANCES[0]:
+                break
+            d = pair_distance(scene, int(index[c]))(q)
+            if d < CLEARANCES[0]:
+                words = (
+                    f"{pair_names(scene, int(index[c]))} are {1e3 * max(d, 0.0):.3g} mm apart there (beyond "
+                    f"the margin), closer than the {1e3 * CLEARANCES[0]:g} mm a trajectory can be certified at"
+                )
+                break
+        out.append(words)
+    return out
 
 
 def _on_fine_spheres(scene, spheres, q, joints, gap: float):

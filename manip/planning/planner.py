@@ -55,7 +55,7 @@ from . import constraints as _constraints
 from . import ompl as _ompl
 from . import rrt as _rrt
 from .certify import certify_path
-from .escape import leave
+from .escape import leave, too_close
 from .result import PlanResult, PlanStatus
 from .retime import check_resolution, dense_check
 from .retime import retime as _retime
@@ -180,6 +180,9 @@ def plan(
         return run.result(*refused, checks=0)
     joints = _planned_joints(robot, frame, q_start, free, gidx)
     t_ends = time.perf_counter()  # leaving ends the spheres do not clear: counted in the search's time
+    free, too_near = _certifiable(scene, spheres, q_start, free)
+    if too_near is not None:
+        return run.result(PlanStatus.TRAJECTORY_NOT_CERTIFIED, too_near, checks=0)
     spheres, (q_from, searched, ends), run.fields["checker_reason"] = _on_spheres(
         scene, spheres, q_start, free, joints, checker_reason, cons
     )
@@ -303,6 +306,22 @@ def _check_start(robot, scene, q_start) -> tuple[PlanStatus, str] | None:
     if scene.in_collision(q_start):
         return PlanStatus.START_IN_COLLISION, f"start in collision: {_pairs(scene.collisions(q_start))}"
     return None
+
+
+def _certifiable(scene, spheres, q_start, goals) -> tuple[list[np.ndarray], str | None]:
+    """(the goals a certified trajectory can end at, None), or (goals, why not) when the start or every
+    goal is closer to an obstacle than the certificate proves (:func:`~manip.planning.escape.too_close`):
+    said before a search whose every trajectory would be refused at its certificate. Asked on the
+    sphere checker's pairs (without it, the certificate itself says so at the end)."""
+    if spheres is None:
+        return goals, None
+    close = too_close(scene, spheres, np.vstack([q_start, *goals]))
+    if close[0] is not None:
+        return goals, f"start: {close[0]}: no certified trajectory leaves it"
+    kept = [g for g, why in zip(goals, close[1:]) if why is None]
+    if not kept:
+        return goals, f"goal: {close[1]}: no certified trajectory ends there"
+    return kept, None
 
 
 def _unsatisfiable(robot, cons, states, which: str) -> tuple[PlanStatus, str] | None:

@@ -31,7 +31,8 @@ class PlanStatus(enum.Enum):
     TRAJECTORY_COLLIDES = "trajectory collides"  #: the dense check of the timed trajectory found a hit
     #: no collision found, but the timed trajectory is not proven free between its samples: it passes
     #: closer than 0.3 mm to an obstacle or to itself, or its certificate is over its budget
-    #: (:mod:`manip.planning.certify`)
+    #: (:mod:`manip.planning.certify`); or, before any search, the start or every goal is that close
+    #: (no certified trajectory can leave or reach it; the reason names the pair)
     TRAJECTORY_NOT_CERTIFIED = "trajectory not certified"
     TRAJECTORY_OVER_LIMITS = "trajectory over limits"  #: its peak velocity or torque exceeds a limit
     #: the start or every goal violates a path constraint (``plan(constraints=...)``; the reason names it)

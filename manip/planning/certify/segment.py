@@ -125,7 +125,7 @@ def certify_segment(
             ok, used, s = _advance(f, at, local[k], a, b, MAX_STEPS, first)
             checks += used
             if not ok:
-                pair = _pair_names(scene, k)
+                pair = pair_names(scene, k)
                 why = (
                     f"pair {pair} not certified at s = {s:.4g} of the motion (closer than "
                     f"{1e3 * CLEARANCES[0]:g} mm, or over {MAX_STEPS} distances)"
@@ -320,7 +320,8 @@ def _merged(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
     return out
 
 
-def _pair_names(scene: Scene, k: int) -> str:
+def pair_names(scene: Scene, k: int) -> str:
+    """The two geometries of checked pair k (an index into ``geometry_model.collisionPairs``), in words."""
     geom = scene.geometry_model
     p = geom.collisionPairs[k]
     return f"{geom.geometryObjects[p.first].name} and {geom.geometryObjects[p.second].name}"
@@ -410,4 +411,4 @@ def pair_distance(scene: Scene, k: int) -> PairDistance:
     return f
 
 
-__all__ = ["certify_segment", "PairDistance", "pair_distance"]
+__all__ = ["certify_segment", "PairDistance", "pair_distance", "pair_names"]
