@@ -18,16 +18,25 @@ clock): the chunks do not change the search, which depends on the seed alone (a 
 not numba's global generator), and a check budget ends it at the first iteration past it.
 
 Shortcutting (:func:`shortcut`), within a budget of configurations checked: greedy vertex reduction
-(from each vertex, the farthest later vertex that a free motion reaches; a segment of the path is never
-checked again), then rounds of a few random shortcuts between two points of the path and local corner
-cuts (a point on each segment next to a vertex, joined in its place), each round ending with the greedy
-pass, until a round shortens the path by less than a given fraction. A shortcut's new segment is
-checked, the rest of the path was. Every segment of the result was certified free by ``motion_free``.
+(from each vertex of the path found, the farthest later vertex a free motion reaches), then one pass of
+corner cuts (at each vertex, the points at a fraction of the segments before and after it joined in its
+place, the largest fraction of a few first). A motion certified free costs checks in proportion to its
+length over its clearance, one that collides two or three (the rake finds it at once), and motions
+certified on the way are cut again later (a corner cut drops the ends of the segments it joins; on
+the benchmark's paths the rounds of shortcuts before this spent 318 checks for a result whose own
+segments certify in 124). So the pass runs lazily: a motion is first
+probed at three points (the middle first); a sample in collision rejects it, all three clear by a
+margin (a few edge inflations) take it uncertified, and only in between is it certified at once.
+Then the path's segments are certified in order; one that is not free is recorded (as every motion
+certified is, free or not) and the pass runs again avoiding it (no motion holding it is taken; one on
+a segment certified free costs nothing), up to a few times, after which the same pass certifies each
+motion as it is taken. Every segment of the result lies on one that ``motion_free`` certified (a
+point counts as on a segment within 1e-10 in every coordinate: a cut's rounding).
 
 Ends near an obstacle: the bound grows every sphere by up to ``world.delta`` on a motion, so a start or
 goal whose sphere clearance is below that would never be left. The motions from a root of a tree, and
-the simplification's motions on the first or last segment, are checked on ``fine``: the same world at
-a smaller delta (as exact, more configurations per motion).
+the shortcutting's motions from the start or to the goal (the first and last segment of its paths),
+are checked on ``fine``: the same world at a smaller delta (as exact, more configurations per motion).
 
 numba compiles the kernels on their first call (a few seconds) and caches the machine code on disk.
 numba keys the cache of this file by this file and the argument types, not by
@@ -41,7 +50,7 @@ import numpy as np
 from numba import njit
 
 from .._util.kernelcache import drop_stale
-from ..collision._sphere_kernel import edge_tables, motion_with, new_scratch
+from ..collision._sphere_kernel import edge_tables, motion_with, new_scratch, rows
 
 RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
 CHECKS, ITERATIONS, STATUS, TREE, LINK0, LINK1 = 0, 1, 2, 3, 4, 5  #: the slots of ``counters``
@@ -53,6 +62,10 @@ _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX2 = np.uint64(0x94D049BB133111EB)
 _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
+
+_PROBES = np.array([0.5, 0.25, 0.75])  # where a shortcut is probed first (fractions of it, the middle first)
+_ON = 1e-10  # [rad or m] a point this close to a segment lies on it (rounding of a cut's points)
+_FREE, _FREE_FINE, _BAD = 0, 1, 2  # a recorded segment: certified on the world, on fine only, not free
 
 
 @njit(cache=True, nogil=True)
@@ -204,34 +217,115 @@ def path_of(nodes, parent, link0, link1):
 
 
 @njit(cache=True, nogil=True)
-def _edge(world, fine, work, joints, W, i, j, pa, pb, counters) -> bool:
-    """The motion pa -> pb between points of segments i and j of the polyline W is free: checked on
-    ``fine`` where it touches the first or the last segment (next to the start or a goal)."""
-    near_end = i == 0 or j >= W.shape[0] - 2
-    return _motion(pa, pb, work, joints, fine if near_end else world, counters)
+def _on(p, a, b) -> bool:
+    """p lies on the segment a-b: within :data:`_ON` of it in every coordinate, between its ends."""
+    k = p.shape[0]
+    dd, t = 0.0, 0.0
+    for j in range(k):
+        e = b[j] - a[j]
+        dd += e * e
+        t += (p[j] - a[j]) * e
+    t = 0.0 if dd <= 0.0 else t / dd
+    if t < -1e-12 or t > 1.0 + 1e-12:
+        return False
+    for j in range(k):
+        if abs(a[j] + t * (b[j] - a[j]) - p[j]) > _ON:
+            return False
+    return True
 
 
 @njit(cache=True, nogil=True)
-def _reduce(world, fine, work, joints, W, counters, limit):
-    """Greedy vertex reduction: from each kept vertex, the farthest later vertex a free motion reaches
-    (the next one otherwise: its segment is already certified, not checked again); no check once
-    counters[CHECKS] reaches ``limit`` (the vertices left kept). Returns the kept waypoints."""
-    m = W.shape[0]
+def _known(memo, pa, pb, near) -> int:
+    """1 if the segment pa-pb lies on one certified free (on ``world``; or on ``fine`` when ``near``,
+    the segment then checked on fine too), -1 if it holds one found not free, else 0."""
+    S, kinds, count = memo[0], memo[1], memo[2]
+    n = count[0]
+    for r in range(n):
+        if kinds[r] != _BAD and (near or kinds[r] == _FREE) and _on(pa, S[r, 0], S[r, 1]) and _on(pb, S[r, 0], S[r, 1]):
+            return 1
+    for r in range(n):
+        if kinds[r] == _BAD and _on(S[r, 0], pa, pb) and _on(S[r, 1], pa, pb):
+            return -1
+    return 0
+
+
+@njit(cache=True, nogil=True)
+def _remember(memo, pa, pb, kind) -> None:
+    """The segment pa-pb recorded as ``kind`` (_FREE, _FREE_FINE, _BAD); nothing once the store is full
+    (it is sized for every motion the budget allows: see :func:`shortcut`)."""
+    S, kinds, count = memo[0], memo[1], memo[2]
+    n = count[0]
+    if n < S.shape[0]:
+        S[n, 0] = pa
+        S[n, 1] = pb
+        kinds[n] = kind
+        count[0] = n + 1
+
+
+@njit(cache=True, nogil=True)
+def _edge(world, fine, work, joints, P0, pa, pb, memo, counters, limit, lazy, margin) -> bool:
+    """Whether the motion pa -> pb is taken (module doc): a segment on a certified one yes, one holding
+    a segment found not free no, nothing checked once counters[CHECKS] reaches ``limit``. Otherwise,
+    when ``lazy``, the probe first (:data:`_PROBES`): a sample in collision rejects it, all clear by
+    ``margin`` edge inflations accepts it (certified later); else (or in between) the motion test,
+    whose answer is recorded. A motion from the start ``P0[0]`` or to the goal ``P0[-1]`` is checked
+    on ``fine`` (the first and last segment of every path made from P0's points)."""
+    k = pa.shape[0]
+    near = True
+    for j in range(k):
+        near = near and pa[j] == P0[0, j]
+    if not near:
+        near = True
+        for j in range(k):
+            near = near and pb[j] == P0[-1, j]
+    known = _known(memo, pa, pb, near)
+    if known != 0:
+        return known > 0
+    if counters[CHECKS] >= limit:
+        return False
+    w = fine if near else world
+    if lazy:
+        Q, out = memo[3], memo[4]
+        m = Q.shape[0]
+        for i in range(m):
+            for j in range(k):
+                Q[i, joints[j]] = pa[j] + _PROBES[i] * (pb[j] - pa[j])
+        clear = w.threshold + max(margin, 0.0) * w.delta
+        done = rows(Q, -m, w, work[2], clear + 1e-12, w.threshold, out)
+        counters[CHECKS] += done
+        if not out[done - 1] > w.threshold:  # a sample in collision: the motion is not free
+            return False
+        passed = True
+        for i in range(m):
+            passed = passed and out[i] > clear
+        if passed:
+            return True
+    free = _motion(pa, pb, work, joints, w, counters)
+    if not free:
+        _remember(memo, pa, pb, _BAD)
+    else:
+        _remember(memo, pa, pb, _FREE_FINE if near and fine.delta < world.delta else _FREE)
+    return free
+
+
+@njit(cache=True, nogil=True)
+def _reduce(world, fine, work, joints, P0, memo, counters, limit, lazy, margin):
+    """Greedy vertex reduction of P0: from each kept vertex, the farthest later vertex taken by
+    :func:`_edge` (the next one otherwise: its segment is P0's, certified). Returns the kept waypoints."""
+    m = P0.shape[0]
     keep = np.empty(m, dtype=np.int64)
     keep[0] = 0
-    n, i = 1, keep[0]  # not the literal 0: numba would compile _edge again for it
+    n, i = 1, keep[0]  # not the literal 0: numba would compile a second version of the loop for it
     while i < m - 1:
         j = m - 1
-        while j > i + 1 and (
-            counters[CHECKS] >= limit or not _edge(world, fine, work, joints, W, i, j - 1, W[i], W[j], counters)
-        ):
+        while j > i + 1 and not _edge(world, fine, work, joints, P0, P0[i], P0[j], memo, counters, limit, lazy, margin):
             j -= 1
         keep[n] = j
         n += 1
         i = j
-    out = np.empty((n, W.shape[1]))
+    out = np.empty((n, P0.shape[1]))
     for r in range(n):
-        out[r] = W[keep[r]]
+        out[r] = P0[keep[r]]
     return out
 
 
@@ -244,23 +338,27 @@ def _length(W) -> float:
 
 
 @njit(cache=True, nogil=True)
-def _cut_corners(world, fine, work, joints, W, rng, counters, limit):
-    """One round of corner cuts: at each interior vertex i (in order), a point pa on the segment
-    before it and pb on the one after, at random fractions of them from the vertex, joined by a free
-    motion in place of the corner (P[i - 1] -> pa and pb -> P[i + 1] are parts of certified
-    segments); the corner kept when the motion is not free. Local, so short and often free."""
+def _cut_corners(world, fine, work, joints, P0, W, cuts, memo, counters, limit, lazy, margin):
+    """One pass of corner cuts: at each interior vertex v (in order), the points pa and pb at the
+    fraction c of the segments before and after it from v, joined in its place by the first motion
+    of ``cuts`` (largest first) that :func:`_edge` takes; the corner kept when none is. The segment
+    before v may already start at the previous corner's cut (its pb)."""
     m, k = W.shape
     out = np.empty((2 * m, k))
     out[0] = W[0]
     n = 1
     pa, pb = np.empty(k), np.empty(k)
     for i in range(1, m - 1):
-        u, v = uniform(rng), uniform(rng)
-        prev = out[n - 1]  # the corner cut at i - 1 may have moved the segment's start onto it
-        for j in range(k):
-            pa[j] = W[i, j] + u * (prev[j] - W[i, j])
-            pb[j] = W[i, j] + v * (W[i + 1, j] - W[i, j])
-        if counters[CHECKS] < limit and _edge(world, fine, work, joints, W, i - 1, i, pa, pb, counters):
+        prev = out[n - 1]
+        cut = False
+        for c in cuts:
+            for j in range(k):
+                pa[j] = W[i, j] + c * (prev[j] - W[i, j])
+                pb[j] = W[i, j] + c * (W[i + 1, j] - W[i, j])
+            if _edge(world, fine, work, joints, P0, pa, pb, memo, counters, limit, lazy, margin):
+                cut = True
+                break
+        if cut:
             out[n] = pa
             out[n + 1] = pb
             n += 2
@@ -272,74 +370,54 @@ def _cut_corners(world, fine, work, joints, W, rng, counters, limit):
 
 
 @njit(cache=True, nogil=True)
-def _point_at(W, cum, s, out):
-    """The point at arc length s of the polyline W (cumulative lengths ``cum``) into out; its segment."""
-    m = W.shape[0]
-    seg = 0
-    while seg < m - 2 and cum[seg + 1] < s:
-        seg += 1
-    length = cum[seg + 1] - cum[seg]
-    f = 0.0 if length <= 0.0 else min(1.0, max(0.0, (s - cum[seg]) / length))
-    for j in range(W.shape[1]):
-        out[j] = W[seg, j] + f * (W[seg + 1, j] - W[seg, j])
-    return seg
+def _shorten(world, fine, work, joints, P0, cuts, memo, counters, limit, lazy, margin):
+    """The reduction of P0, then one pass of corner cuts on it."""
+    P = _reduce(world, fine, work, joints, P0, memo, counters, limit, lazy, margin)
+    if P.shape[0] >= 3:
+        P = _cut_corners(world, fine, work, joints, P0, P, cuts, memo, counters, limit, lazy, margin)
+    return P
 
 
 @njit(cache=True, nogil=True)
-def _cumulative(W):
-    cum = np.zeros(W.shape[0])
-    for r in range(1, W.shape[0]):
-        cum[r] = cum[r - 1] + np.sqrt(((W[r] - W[r - 1]) ** 2).sum())
-    return cum
+def _certified(world, fine, work, joints, P0, P, memo, counters, limit, never, margin) -> bool:
+    """Every segment of P certified free (on one already, or by the motion test now), in order, up to
+    the first that is not (recorded, so that the next :func:`_shorten` does not take it)."""
+    for r in range(P.shape[0] - 1):
+        if not _edge(world, fine, work, joints, P0, P[r], P[r + 1], memo, counters, limit, never, margin):
+            return False
+    return True
 
 
 @njit(cache=True, nogil=True)
-def _random_shortcut(world, fine, work, joints, W, rng, counters, limit):
-    """One random shortcut: two points at random arc lengths, joined by a free motion if they are on
-    different segments (the path between replaced); W itself when the motion is not free."""
-    m, k = W.shape
-    cum = _cumulative(W)
-    if m < 3 or cum[-1] <= 0.0 or counters[CHECKS] >= limit:
-        return W
-    s1, s2 = uniform(rng) * cum[-1], uniform(rng) * cum[-1]
-    if s1 > s2:
-        s1, s2 = s2, s1
-    pa, pb = np.empty(k), np.empty(k)
-    ia, ib = _point_at(W, cum, s1, pa), _point_at(W, cum, s2, pb)
-    if ib <= ia:  # on one segment: nothing to cut
-        return W
-    if not _edge(world, fine, work, joints, W, ia, ib, pa, pb, counters):
-        return W
-    out = np.empty((ia + 1 + 2 + (m - ib - 1), k))
-    out[: ia + 1] = W[: ia + 1]
-    out[ia + 1] = pa
-    out[ia + 2] = pb
-    out[ia + 3 :] = W[ib + 1 :]
-    return _dedupe(out)
-
-
-@njit(cache=True, nogil=True)
-def shortcut(world, fine, qfull, joints, W, budget, rng, counters, rounds, gain, randoms):
-    """The polyline W [m, k] shortened (see the module doc) within ``budget`` checks: the greedy
-    reduction, then rounds of corner cuts (``randoms`` random shortcuts each, then the reduction
-    again) until a round shortens the path by less than the fraction ``gain`` or ``rounds`` ran.
-    Every segment of the result is certified free (checked by ``motion_free``, or a part of a segment
-    that was)."""
+def shortcut(world, fine, qfull, joints, W, budget, counters, cuts, margin, attempts):
+    """The polyline W [m, k] (a path found: every segment certified free) shortened within ``budget``
+    checks (see the module doc): up to ``attempts`` lazy passes (reduction and corner cuts on probes,
+    then the result certified segment by segment), else the same pass with every motion certified as
+    it is taken. ``cuts``: the corner cuts' fractions, largest first; ``margin``: the probe's
+    clearance, in edge inflations (``world.delta``), for a motion to be certified only at the end.
+    Every segment of the result lies on one certified free by ``motion_free``."""
     work = (qfull.copy(), qfull.copy(), new_scratch(world), edge_tables(world))
     limit = counters[CHECKS] + budget
-    P = _reduce(world, fine, work, joints, _dedupe(W), counters, limit)
-    length = _length(P)
-    for _ in range(rounds):
-        if counters[CHECKS] >= limit or P.shape[0] < 3:
-            break
-        for _ in range(randoms):
-            P = _random_shortcut(world, fine, work, joints, P, rng, counters, limit)
-        P = _cut_corners(world, fine, work, joints, P, rng, counters, limit)
-        P = _reduce(world, fine, work, joints, P, counters, limit)
-        before, length = length, _length(P)
-        if length > (1.0 - gain) * before:
-            break
-    return P
+    P0 = _dedupe(W)
+    m, k = P0.shape
+    # every motion checked costs at least one check: the budget bounds the segments recorded
+    tries = (attempts + 1) * (m * m + 2 * m * (cuts.shape[0] + 1))
+    cap = m + max(0, min(budget, tries)) + 1
+    S, kinds, count = np.empty((cap, 2, k)), np.empty(cap, np.int64), np.zeros(1, np.int64)
+    Q = np.empty((_PROBES.shape[0], qfull.shape[0]))
+    for i in range(Q.shape[0]):
+        Q[i] = qfull
+    memo = (S, kinds, count, Q, np.empty(_PROBES.shape[0]))
+    ends_fine = fine.delta < world.delta
+    for r in range(m - 1):  # the search's edges: those from a root (the start, a goal) on fine
+        _remember(memo, P0[r], P0[r + 1], _FREE_FINE if ends_fine and (r == 0 or r == m - 2) else _FREE)
+    lazy = attempts > 0
+    never = counters.shape[0] < 0  # False as a run-time value: a literal would compile _edge once more
+    for _ in range(attempts):
+        P = _shorten(world, fine, work, joints, P0, cuts, memo, counters, limit, lazy, margin)
+        if _certified(world, fine, work, joints, P0, P, memo, counters, limit, never, margin):
+            return P
+    return _shorten(world, fine, work, joints, P0, cuts, memo, counters, limit, never, margin)
 
 
 @njit(cache=True, nogil=True)
@@ -366,4 +444,4 @@ def _dedupe(W):
 
 
 # numba's cache of this file does not see a change of the kernels it compiles in: drop it then.
-drop_stale(rrt_connect, __file__, [edge_tables, motion_with, new_scratch])
+drop_stale(rrt_connect, __file__, [edge_tables, motion_with, new_scratch, rows])

@@ -17,10 +17,10 @@ import time
 import numpy as np
 
 RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
-SIMPLIFY_CHECKS = 300  #: the simplification's budget in configurations checked (a seed gives one path)
-ROUNDS = 8  #: at most this many rounds of shortcuts (random ones, corner cuts, the greedy reduction)
-RANDOMS = 4  #: random shortcuts per round (between any two points; the corner cuts are local)
-GAIN = 0.01  #: the simplification stops after a round that shortens the path by less than this fraction
+SIMPLIFY_CHECKS = 300  #: the simplification's budget in configurations checked (a path gives one result)
+CORNER_CUTS = (0.6, 0.3)  #: a corner cut's points at these fractions of the segments from the vertex, largest first
+PROBE_MARGIN = 3.0  #: a probed shortcut clear by this many edge inflations is certified only at the end
+LAZY_ATTEMPTS = 3  #: lazy passes (certified at the end) before the pass that certifies each motion as taken
 FINE_FLOOR = 2e-4  #: [m] the smallest edge inflation of the motions from a start or goal near an obstacle
 _FIRST_CHUNK, _LAST_CHUNK = 8, 512  # iterations per kernel call: doubled from the first up to the last
 _CAPACITY = 1024  # nodes per tree at first (doubled when full)
@@ -87,9 +87,10 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     if status != FOUND:
         return f"no solution after {int(counters[ITERATIONS])} iterations", None, search_s, 0.0, int(counters[0])
     t0 = time.perf_counter()
-    W, _root = path_of(nodes, parent, counters[LINK0], counters[LINK1])
+    W, _root = call_compiled(path_of, (nodes, parent, counters[LINK0], counters[LINK1]), key)
     if simplify:
-        args = (world, fine, qfull, joints, W, SIMPLIFY_CHECKS, rng, counters, ROUNDS, GAIN, RANDOMS)
+        cuts = np.asarray(CORNER_CUTS, dtype=float)
+        args = (world, fine, qfull, joints, W, SIMPLIFY_CHECKS, counters, cuts, PROBE_MARGIN, LAZY_ATTEMPTS)
         W = call_compiled(shortcut, args, key)
     return "exact", W, search_s, time.perf_counter() - t0, int(counters[CHECKS])
 
@@ -148,7 +149,8 @@ def warm(world, qfull, joints) -> float:
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
     rrt_connect(world, world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
     path_of(nodes, parent, 0, 0)
-    shortcut(world, world, qfull, joints, np.stack([x, x]), 0, rng, counters, 0, GAIN, 0)
+    cuts = np.asarray(CORNER_CUTS, dtype=float)
+    shortcut(world, world, qfull, joints, np.stack([x, x]), 0, counters, cuts, PROBE_MARGIN, LAZY_ATTEMPTS)
     _WARM.add(key)
     return time.perf_counter() - t0
 
