@@ -267,8 +267,8 @@ def _edge(world, fine, work, joints, P0, pa, pb, memo, counters, limit, lazy, ma
     """Whether the motion pa -> pb is taken (module doc): a segment on a certified one yes, one holding
     a segment found not free no, nothing checked once counters[CHECKS] reaches ``limit``. Otherwise,
     when ``lazy``, the probe first (:data:`_PROBES`): a sample in collision rejects it, all clear by
-    ``margin`` edge inflations accepts it (certified later); else (or in between) the motion test,
-    whose answer is recorded. A motion from the start ``P0[0]`` or to the goal ``P0[-1]`` is checked
+    ``margin`` edge inflations accepts it (certified later); else (or in between) the motion test.
+    Every answer but a lazy acceptance is recorded. A motion from the start ``P0[0]`` or to the goal ``P0[-1]`` is checked
     on ``fine`` (the first and last segment of every path made from P0's points)."""
     k = pa.shape[0]
     near = True
@@ -294,6 +294,7 @@ def _edge(world, fine, work, joints, P0, pa, pb, memo, counters, limit, lazy, ma
         done = rows(Q, -m, w, work[2], clear + 1e-12, w.threshold, out)
         counters[CHECKS] += done
         if not out[done - 1] > w.threshold:  # a sample in collision: the motion is not free
+            _remember(memo, pa, pb, _BAD)
             return False
         passed = True
         for i in range(m):

@@ -19,10 +19,10 @@ import numpy as np
 RANGE_FRACTION = 0.2  #: the extension step over the diagonal of the sampled box (OMPL's RRTConnect default)
 SIMPLIFY_CHECKS = 300  #: the simplification's budget in configurations checked (a path gives one result)
 CORNER_CUTS = (0.6, 0.3)  #: a corner cut's points at these fractions of the segments from the vertex, largest first
-PROBE_MARGIN = 3.0  #: a probed shortcut clear by this many edge inflations is certified only at the end
+PROBE_MARGIN = 4.0  #: a probed shortcut clear by this many edge inflations is certified only at the end
 LAZY_ATTEMPTS = 3  #: lazy passes (certified at the end) before the pass that certifies each motion as taken
 FINE_FLOOR = 2e-4  #: [m] the smallest edge inflation of the motions from a start or goal near an obstacle
-_FIRST_CHUNK, _LAST_CHUNK = 8, 512  # iterations per kernel call: doubled from the first up to the last
+_FIRST_CHUNK, _LAST_CHUNK = 16, 512  # iterations per kernel call: doubled from the first up to the last
 _CAPACITY = 1024  # nodes per tree at first (doubled when full)
 
 
@@ -40,7 +40,6 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     Returns:
         (status in words, waypoints [m x k] or None, search [s], simplification [s], checks made)
     """
-    from ..collision.fast import call_compiled, world_key
     from ._rrt_kernel import (  # numba: its machine code loaded on the first compiled search
         CHECKS,
         FOUND,
@@ -55,13 +54,14 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
         shortcut,
     )
 
-    key = world_key(world)  # the kernels called without numba's typing of the world (15 -> 8 us a call)
-    joints = np.ascontiguousarray(joints, dtype=np.int64)
-    lo, hi = np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
-    qfull = np.ascontiguousarray(qfull, dtype=float)
-    goals = np.ascontiguousarray(goals, dtype=float).reshape(-1, len(joints))
-    step = RANGE_FRACTION * float(np.linalg.norm(hi - lo))
-    reserve = math.ceil(float(np.linalg.norm(hi - lo)) / max(step, 1e-12)) + 2
+    key = _key(world)  # the kernels called without numba's typing of the world (15 -> 8 us a call)
+    joints = np.array(joints, dtype=np.int64)  # fresh arrays of one type each: see _call
+    lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    qfull = np.array(qfull, dtype=float)
+    goals = np.array(goals, dtype=float).reshape(-1, len(joints))
+    diagonal = float(np.linalg.norm(hi - lo))
+    step = RANGE_FRACTION * diagonal
+    reserve = math.ceil(diagonal / max(step, 1e-12)) + 2
     cap = max(_CAPACITY, 2 * (len(goals) + reserve))
     nodes, parent = np.empty((2, cap, len(joints))), np.full((2, cap), -1, dtype=np.int64)
     nodes[0, 0] = qfull[joints]
@@ -77,7 +77,7 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     while time.perf_counter() - t0 < deadline:  # the clock read before each chunk, the first included
         trees = (nodes, parent, sizes)
         args = (world, fine, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
-        status = call_compiled(rrt_connect, args, key)
+        status = _call(rrt_connect, args, key)
         if status == FULL:
             nodes, parent = _grown(nodes, parent)
         elif status != RUNNING:
@@ -87,11 +87,11 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     if status != FOUND:
         return f"no solution after {int(counters[ITERATIONS])} iterations", None, search_s, 0.0, int(counters[0])
     t0 = time.perf_counter()
-    W, _root = call_compiled(path_of, (nodes, parent, counters[LINK0], counters[LINK1]), key)
+    W, _root = _call(path_of, (nodes, parent, int(counters[LINK0]), int(counters[LINK1])), key)
     if simplify:
-        cuts = np.asarray(CORNER_CUTS, dtype=float)
-        args = (world, fine, qfull, joints, W, SIMPLIFY_CHECKS, counters, cuts, PROBE_MARGIN, LAZY_ATTEMPTS)
-        W = call_compiled(shortcut, args, key)
+        cuts = np.array(CORNER_CUTS, dtype=float)
+        budget, margin, attempts = int(SIMPLIFY_CHECKS), float(PROBE_MARGIN), int(LAZY_ATTEMPTS)
+        W = _call(shortcut, (world, fine, qfull, joints, W, budget, counters, cuts, margin, attempts), key)
     return "exact", W, search_s, time.perf_counter() - t0, int(counters[CHECKS])
 
 
@@ -102,14 +102,21 @@ def fine_world(world, qfull, joints, goals, key=None):
     a motion, so from a start 3 mm from the wall no motion of the default 1 cm would be certified
     (three of the benchmark's 40 problems); ``world`` itself when the ends are clear."""
     from ..collision._sphere_kernel import clearance_batch
-    from ..collision.fast import call_compiled, world_key
 
-    Q = np.repeat(qfull[None, :], len(goals) + 1, axis=0)
+    Q = np.repeat(np.asarray(qfull, dtype=float)[None, :], len(goals) + 1, axis=0)  # a fresh array (_call)
     Q[1:, joints] = goals
     gap = np.empty(len(Q))
-    call_compiled(clearance_batch, (Q, world, gap), world_key(world) if key is None else key)
+    _call(clearance_batch, (Q, world, gap), _key(world) if key is None else key)
     delta = min(world.delta, max(FINE_FLOOR, 0.5 * (float(gap.min()) - world.threshold)))
-    return world if delta >= world.delta else _with_delta(world, delta)
+    if delta >= world.delta:
+        return world
+    copies = _LAST[2] if _LAST[0] is world else {}  # kept for the world _key keeps
+    fine = copies.get(delta)
+    if fine is None:
+        if len(copies) >= 64:
+            copies.clear()
+        fine = copies[delta] = _with_delta(world, delta)
+    return fine
 
 
 def fine_motion_free(world, qa, qb, gap: float) -> bool:
@@ -127,8 +134,39 @@ def fine_motion_free(world, qa, qb, gap: float) -> bool:
 def _with_delta(world, delta: float):
     """``world`` (the kernel's NamedTuple) with its edge inflation ``delta`` replaced (same types: no
     recompilation)."""
-    cls = type(world)
-    return cls(**{f: delta if f == "delta" else getattr(world, f) for f in cls.__annotations__})
+    return world._replace(delta=delta)
+
+
+def _call(fn, args: tuple, key: tuple):
+    """``fn(*args)`` through numba's compiled entry point, kept per kernel and world key: the arguments
+    of every call here are of one type each (solve's own fresh arrays, ints and floats), so that the
+    per-call typing of :func:`manip.collision.fast.call_compiled` (10 us for the search's 15
+    arguments) is paid once per process; the first call goes through it (compiling, or loading)."""
+    entry = _ENTRY.get((fn, key))
+    if entry is not None:
+        return entry(*args)
+    from ..collision.fast import call_compiled
+
+    out = call_compiled(fn, args, key)
+    cres = fn.overloads.get(tuple(fn.typeof_pyval(a) for a in args))
+    if cres is not None:
+        _ENTRY[(fn, key)] = cres.entry_point
+    return out
+
+
+_ENTRY: dict = {}  # (kernel, world key) -> its compiled entry point (see _call)
+_LAST: list = [None, None, {}]  # the last world given to _key, its key, its finer copies by delta
+
+
+def _key(world) -> tuple:
+    """:func:`manip.collision.fast.world_key` of ``world``, kept for the last world given (27 us a call,
+    a third of the Python around a short search; a planner gives one checker's world call after call),
+    and with it that world's copies at a finer delta (:func:`fine_world`)."""
+    if _LAST[0] is not world:
+        from ..collision.fast import world_key
+
+        _LAST[:] = [world, world_key(world), {}]
+    return _LAST[1]
 
 
 def warm(world, qfull, joints) -> float:
