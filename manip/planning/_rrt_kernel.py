@@ -220,6 +220,9 @@ def path_of(nodes, parent, link0, link1):
 def _on(p, a, b) -> bool:
     """p lies on the segment a-b: within :data:`_ON` of it in every coordinate, between its ends."""
     k = p.shape[0]
+    for j in range(k):  # the segment's box first: most records are far, and left at one coordinate
+        if p[j] < min(a[j], b[j]) - _ON or p[j] > max(a[j], b[j]) + _ON:
+            return False
     dd, t = 0.0, 0.0
     for j in range(k):
         e = b[j] - a[j]
@@ -268,8 +271,8 @@ def _edge(world, fine, work, joints, P0, pa, pb, memo, counters, limit, lazy, ma
     a segment found not free no, nothing checked once counters[CHECKS] reaches ``limit``. Otherwise,
     when ``lazy``, the probe first (:data:`_PROBES`): a sample in collision rejects it, all clear by
     ``margin`` edge inflations accepts it (certified later); else (or in between) the motion test.
-    Every answer but a lazy acceptance is recorded. A motion from the start ``P0[0]`` or to the goal ``P0[-1]`` is checked
-    on ``fine`` (the first and last segment of every path made from P0's points)."""
+    Every answer but a lazy acceptance is recorded. A motion from the start ``P0[0]`` or to the goal
+    ``P0[-1]`` is checked on ``fine`` (the first and last segment of every path made from P0's points)."""
     k = pa.shape[0]
     near = True
     for j in range(k):
