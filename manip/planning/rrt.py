@@ -134,7 +134,8 @@ def fine_motion_free(world, qa, qb, gap: float) -> bool:
 def _with_delta(world, delta: float):
     """``world`` (the kernel's NamedTuple) with its edge inflation ``delta`` replaced (same types: no
     recompilation)."""
-    return world._replace(delta=delta)
+    cls = type(world)
+    return cls(**{f: delta if f == "delta" else getattr(world, f) for f in cls.__annotations__})
 
 
 def _call(fn, args: tuple, key: tuple):
