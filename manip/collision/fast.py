@@ -79,6 +79,7 @@ class SphereChecker:
         self._key = world_key(self.world)
         self._entries: dict[Any, Any] = {}  # batch kernel -> its compiled entry, or None
         self._slide, self._travel = _travels(scene.robot.model)
+        self._raised: dict[float, Any] = {}  # clear_batch's worlds, by their raise of the threshold
 
     def __repr__(self) -> str:
         w = self.world
@@ -147,6 +148,27 @@ class SphereChecker:
             bad = entry(Q, self.world, out)
         if bad:
             self._Q(Q)  # raises, naming the non-finite entry (a finite |q| >= 1e300 passes: a collision)
+        self.checks += len(Q)
+        return out
+
+    def clear_batch(self, Q: ArrayLike, by: float) -> np.ndarray:
+        """[N] bool: each row of Q [N x nq] clear on the spheres by more than ``by`` [m] beyond the
+        threshold (:meth:`clearance` - threshold > by; ``by`` >= 0), at the cost of :meth:`free_batch`:
+        the check stops at that distance instead of measuring the clearance."""
+        from ._sphere_kernel import free_batch
+
+        by = _checks.positive(by, "by", allow_zero=True)
+        raised = self._raised.get(by)
+        if raised is None:
+            w, cls = self.world, type(self.world)
+            if len(self._raised) >= 8:
+                self._raised.clear()
+            raised = self._raised[by] = cls(
+                **{f: w.threshold + by if f == "threshold" else getattr(w, f) for f in cls.__annotations__}
+            )
+        Q = self._Q(Q)
+        out: np.ndarray = np.empty(len(Q), dtype=bool)
+        call_compiled(free_batch, (Q, raised, out), self._key)  # the same types: the same machine code
         self.checks += len(Q)
         return out
 

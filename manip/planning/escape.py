@@ -101,10 +101,12 @@ def too_close(scene: Scene, spheres: Any, Q: np.ndarray) -> list[str | None]:
     sphere clearance (a lower bound) is below the floor, as the certificate asks it
     (:class:`~manip.planning.certify.segment.PairDistance`: the same lower bound)."""
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
-    D = spheres.pair_clearance_batch(Q) - float(scene.margin)
+    margin = float(scene.margin)
+    near = spheres.clearance_batch(Q) - margin < CLEARANCES[0]  # the smallest over the pairs: most rows end here
+    D = np.full((len(Q), 0), np.inf) if not near.any() else spheres.pair_clearance_batch(Q[near]) - margin
     index = pair_index(spheres)
-    out: list[str | None] = []
-    for q, row in zip(Q, D):
+    out: list[str | None] = [None] * len(Q)
+    for i, q, row in zip(np.flatnonzero(near), Q[near], D):
         words = None
         for c in np.argsort(row, kind="stable"):
             if row[c] >= CLEARANCES[0]:
@@ -116,7 +118,7 @@ def too_close(scene: Scene, spheres: Any, Q: np.ndarray) -> list[str | None]:
                     f"the margin), closer than the {1e3 * CLEARANCES[0]:g} mm a trajectory can be certified at"
                 )
                 break
-        out.append(words)
+        out[i] = words
     return out
 
 
@@ -125,12 +127,12 @@ def _on_fine_spheres(scene, spheres, q, joints, gap: float):
     inflation): the first of :data:`ESCAPE_FINE_TRIES` random candidates, by sphere clearance, whose
     motion from q the spheres certify at the finer inflation; else q itself (the search then checks
     its motions from q at that inflation)."""
-    thr, delta = spheres.world.threshold, spheres.delta
+    delta = spheres.delta
     for Q in _candidates(scene.robot, q, joints, _directions(len(joints))[:ESCAPE_FINE_TRIES]):
-        clear = spheres.clearance_batch(Q) - thr
-        for i in np.argsort(-clear):
-            if clear[i] <= 2 * delta:
-                break
+        Q = Q[spheres.clear_batch(Q, 2 * delta)]  # the check stops at that clearance: most rows are cheap
+        if not len(Q):
+            continue
+        for i in np.argsort(-spheres.clearance_batch(Q), kind="stable"):
             if fine_motion_free(spheres.world, q, Q[i], gap):
                 return Q[i]
     return q
