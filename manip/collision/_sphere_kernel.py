@@ -1013,14 +1013,21 @@ def clearance_batch(Q, w, out):
 # ---------------------------------------------------------------- edges
 
 
+FIRST_TEETH = 1  #: interior samples of an edge's first round, besides its end and start
+MAX_TEETH = 16  #: the most samples a later round takes in one range left
+_QUEUE = 4096  # ranges an edge's work holds (a longer edge allocates its own)
+UNKNOWN = -_BIG  #: a start clearance not known (its start is then sampled)
+
+
 @njit(cache=True, nogil=True)
-def _rates(qa, qb, w):
-    """u [J]: each joint's change over the segment qa -> qb, (1) of the module doc; -1 at the first
-    entry when a continuous joint's chord passes through the origin (no bound)."""
-    J = w.parents.shape[0]
-    u = np.zeros(J)
-    for k in range(1, J):
-        kind, i = w.kinds[k], w.iqs[k]
+def _rates(qa, qb, w, u) -> bool:
+    """u [J] <- each joint's change over the segment qa -> qb, (1) of the module doc; False when a
+    continuous joint's chord passes through the origin (no bound)."""
+    kinds, iqs = w.kinds, w.iqs
+    u[0] = 0.0
+    for k in range(1, u.shape[0]):
+        kind, i = kinds[k], iqs[k]
+        u[k] = 0.0
         if kind == REVOLUTE or kind == PRISMATIC:
             u[k] = abs(qb[i] - qa[i])
         elif kind == CONTINUOUS:
@@ -1031,10 +1038,9 @@ def _rates(qa, qb, w):
             t = min(max(-(c0 * dc + s0 * ds) / (chord * chord), 0.0), 1.0)  # nearest point to the origin
             rho = math.hypot(c0 + t * dc, s0 + t * ds)
             if not rho > 1e-9:
-                u[0] = -1.0
-                return u
+                return False
             u[k] = chord / rho  # a bound on the angle's rate per unit t (module doc), not capped
-    return u
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -1069,31 +1075,55 @@ def edge_tables(w):
 
 
 @njit(cache=True, nogil=True)
+def new_edge_work(w):
+    """The work arrays of :func:`motion_from`: the world's :func:`edge_tables`, the joints' rates [J],
+    the moving joints [J], the ranges left [_QUEUE x 4] and a round's samples [CHUNK x 5]: allocated
+    once by a caller checking many segments."""
+    J = w.parents.shape[0]
+    return (
+        edge_tables(w),
+        np.empty(J),
+        np.empty(J, np.int64),
+        np.empty((_QUEUE, 4), np.int64),
+        np.empty((CHUNK, 5), np.int64),
+    )
+
+
+@njit(cache=True, nogil=True)
 def _inflate(qa, qb, w, scratch, T):
     """(n, R) of the segment qa -> qb: its grid (the samples i / n of the module doc), the inflations
     V_s / (2 n) in scratch[5] (per sphere) and their largest per geometry in scratch[6], and R, the
     fastest any checked pair's distance can shrink per unit t, bound (2) (T: :func:`edge_tables`);
     n = 0 if not bounded."""
+    J = w.parents.shape[0]
+    return _inflate_with(qa, qb, w, scratch, T, np.empty(J), np.empty(J, np.int64))
+
+
+@njit(cache=True, nogil=True)
+def _inflate_with(qa, qb, w, scratch, T, u, moving):
+    """:func:`_inflate` with the rates u [J] and the moving joints' list [J] given (no allocation);
+    only the joints that move enter the sums (an infinite lever of a joint that does not move is no
+    bound of this segment)."""
     infl, ginfl = scratch[5], scratch[6]
-    u = _rates(qa, qb, w)
-    if u[0] < 0.0:
+    if not _rates(qa, qb, w, u):
         return 0, 0.0
     lever, gstart, obs_pairs = w.lever, w.gstart, w.obs_pairs  # read from the tuple once (reference counts)
-    G, J = gstart.shape[0] - 1, u.shape[0]
+    G = gstart.shape[0] - 1
+    nm = 0
+    for k in range(1, u.shape[0]):
+        if u[k] > 0.0:
+            moving[nm] = k
+            nm += 1
     vmax = 0.0
     for g in range(G):
         e = 0.0
         for s in range(gstart[g], gstart[g + 1]):
             v = 0.0
-            for k in range(1, J):
+            for i in range(nm):
+                k = moving[i]
                 v += lever[s, k] * u[k]
-            if not v < _BIG:  # an infinite lever (an unbounded travel): NaN where it does not move
-                v = 0.0
-                for k in range(1, J):
-                    if u[k] > 0.0:
-                        v += lever[s, k] * u[k]
-                if not v < _BIG:  # inf (an unbounded travel) or NaN
-                    return 0, 0.0
+            if not v < _BIG:  # inf (an unbounded travel) or NaN
+                return 0, 0.0
             infl[s] = v
             e = max(e, v)
         ginfl[g] = e
@@ -1103,9 +1133,9 @@ def _inflate(qa, qb, w, scratch, T):
         R = max(R, ginfl[obs_pairs[p, 0]])
     for p in range(T.shape[0]):
         r = 0.0
-        for k in range(1, J):
-            if u[k] > 0.0:
-                r += T[p, k] * u[k]
+        for i in range(nm):
+            k = moving[i]
+            r += T[p, k] * u[k]
         R = max(R, r)
     if not R < _BIG:
         return 0, 0.0
@@ -1132,31 +1162,63 @@ def _reach(d, thr, n, R) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _push(queue, head, queued, lo, hi):
-    """The range [lo, hi] appended to the ring ``queue`` (if not empty); the new count."""
+def _from_start(c, thr, n, R) -> int:
+    """The last cell that a clearance c at the start certifies, bound (4): the largest integer i with
+    i + 1/2 < (c - thr) n / R (n when R = 0), the ratio shrunk by 1e-9 against rounding; -1 if none."""
+    if not c > thr:
+        return -1
+    if not R > 0.0:
+        return n
+    x = (c - thr) * (n / R) * (1.0 - 1e-9) - 0.5
+    if x >= n:
+        return n
+    return int(math.ceil(x)) - 1 if x > 0.0 else -1
+
+
+@njit(cache=True, nogil=True)
+def _push(queue, head, queued, lo, hi, rl, rr):
+    """The range [lo, hi] (the reaches of the samples beside it: rl, rr; -1 unknown) appended to the
+    ring ``queue`` (if not empty); the new count."""
     if lo > hi:
         return queued
     slot = (head + queued) % queue.shape[0]
-    queue[slot, 0], queue[slot, 1] = lo, hi
+    queue[slot, 0], queue[slot, 1], queue[slot, 2], queue[slot, 3] = lo, hi, rl, rr
     return queued + 1
 
 
 @njit(cache=True, nogil=True)
-def _advance(qa, qb, n, R, w, scratch):
-    """(free, checks) of the segment's cells 0..n (module doc, bound (3)): the end and the start
-    first, then the middle cell of each range not yet covered, breadth first (a rake whose teeth
-    skip the stretches the samples' clearances cover), the samples of a round checked by
-    :func:`rows` in chunks of :data:`CHUNK` up to the first collision, each clearance capped where
-    it would cover its whole range. A cell is sampled at most once: at most n + 1 checks."""
+def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks):
+    """(free, checks, a clearance of qa, one of qb) of the segment's cells 0..n (module doc, bounds (3)
+    and (4)): the cells the ends' clearances ca and cb certify (none for :data:`UNKNOWN`), then
+    rounds of samples checked together by :func:`rows` (in chunks of :data:`CHUNK`, up to the first
+    collision, each clearance capped where it would cover its whole range): first the end and the
+    start (those not certified) and :data:`FIRST_TEETH` samples spread between; then, breadth first,
+    each range of cells not yet certified gets samples spread evenly over it, as many as the reaches
+    of the samples beside it suggest (up to :data:`MAX_TEETH`; one, its middle cell, where they reach
+    across it). A cell is sampled at most once: at most n + 1 checks."""
     Q, out = scratch[7], scratch[8]
     thr = w.threshold
     chunk = out.shape[0]
-    queue = np.empty((n // 2 + 3, 2), np.int64)  # the ranges left: disjoint, each beside a sampled cell
-    picks = np.empty((chunk, 3), np.int64)  # a round's samples: cell, and the range it was taken from
+    s0, e0 = _from_start(ca, thr, n, R), _from_start(cb, thr, n, R)  # cells 0..s0 and n - e0..n certified
+    ca, cb = max(ca, cb - R), max(cb, ca - R)  # bound (2) from the other end
+    if s0 + e0 >= n - 1:
+        return True, 0, ca, cb
     head, queued, count = 0, 0, 0
-    picks[0, 0], picks[0, 1], picks[0, 2] = n, 0, n  # the end, then the start
-    picks[1, 0], picks[1, 1], picks[1, 2] = 0, 0, n
-    m, wide, ends = 2, n + 1, True
+    m = 0
+    if e0 < 0:  # the end, then the start, then the samples between, in order
+        picks[m, 0] = n
+        m += 1
+    if s0 < 0:
+        picks[m, 0] = 0
+        m += 1
+    last = n - e0 - 1 if e0 >= 0 else n - 1  # cells s0 + 1 .. last are between
+    span = last - s0
+    teeth = max(min(FIRST_TEETH, span, chunk - m), 1 if m == 0 else 0)
+    for j in range(teeth):
+        picks[m, 0] = s0 + 1 + ((2 * j + 1) * span) // (2 * teeth)
+        m += 1
+    wide = n + 1
+    first = True
     while True:
         for i in range(m):
             t = picks[i, 0] / n
@@ -1165,26 +1227,72 @@ def _advance(qa, qb, n, R, w, scratch):
         done = rows(Q, -m, w, scratch, thr + max(R * wide / n, 1e-12), thr, out)
         count += done
         if not out[done - 1] > thr:
-            return False, count
-        if ends:  # one range between the two ends' stretches
-            queued = _push(queue, head, 0, _reach(out[1], thr, n, R) + 1, n - _reach(out[0], thr, n, R) - 1)
-            ends = False
-        else:
-            for i in range(m):
-                g, lo, hi, r = picks[i, 0], picks[i, 1], picks[i, 2], _reach(out[i], thr, n, R)
-                queued = _push(queue, head, queued, lo, g - r - 1)
-                queued = _push(queue, head, queued, g + r + 1, hi)
+            return False, count, ca, cb
+        if first:  # one group over [0, n]: the start's stretch, the samples between in order, the end's
+            k = 0
+            if e0 < 0:
+                cb = max(cb, out[0])
+                e0 = _reach(out[0], thr, n, R)
+                k = 1
+            prev = s0
+            if s0 < 0:
+                ca = max(ca, out[k])
+                prev = _reach(out[k], thr, n, R)
+            pr = prev
+            for i in range(m - teeth, m):
+                g, r = picks[i, 0], _reach(out[i], thr, n, R)
+                queued = _push(queue, head, queued, prev + 1, g - r - 1, pr, r)
+                prev, pr = max(prev, g + r), r
+            queued = _push(queue, head, queued, prev + 1, n - e0 - 1, pr, e0)
+            first = False
+        else:  # each group of samples taken from one range, in order
+            i = 0
+            while i < m:
+                lo, hi = picks[i, 1], picks[i, 2]
+                prev, pr = lo - 1, picks[i, 3]
+                while i < m and picks[i, 1] == lo:
+                    g, r = picks[i, 0], _reach(out[i], thr, n, R)
+                    queued = _push(queue, head, queued, prev + 1, g - r - 1, pr, r)
+                    prev, pr = max(prev, g + r), r
+                    i += 1
+                queued = _push(queue, head, queued, prev + 1, hi, pr, picks[i - 1, 4])
         if queued == 0:
-            return True, count
+            return True, count, ca, cb
         m, wide = 0, 0
         while m < chunk and queued > 0:
-            lo, hi = queue[head, 0], queue[head, 1]
+            lo, hi, rl, rr = queue[head, 0], queue[head, 1], queue[head, 2], queue[head, 3]
             head = (head + 1) % queue.shape[0]
             queued -= 1
-            g = (lo + hi) // 2
-            picks[m, 0], picks[m, 1], picks[m, 2] = g, lo, hi
-            wide = max(wide, g - lo + 1, hi - g + 1)
-            m += 1
+            cells = hi - lo + 1
+            a, b = (rl if rl >= 0 else rr), (rr if rr >= 0 else rl)
+            e = max((a + b) // 2, 0)  # the reach expected of a sample here
+            k = max(min((cells + 2 * e) // (2 * e + 1), MAX_TEETH, chunk - m), 1)
+            for j in range(k):
+                slo, shi = lo + (j * cells) // k, lo + ((j + 1) * cells) // k - 1
+                g = (slo + shi) // 2
+                picks[m, 0], picks[m, 1], picks[m, 2], picks[m, 3], picks[m, 4] = g, lo, hi, rl, rr
+                wide = max(wide, g - slo + 1, shi - g + 1)
+                m += 1
+
+
+@njit(cache=True, nogil=True)
+def motion_from(qa, qb, ca, cb, w, scratch, work):
+    """(free, configurations checked, a clearance of qa, one of qb): :func:`motion_count` of the
+    segment qa -> qb given clearances ca of qa and cb of qb [m] (each a lower bound of every checked
+    pair's sphere distance there, on the same spheres and obstacles: a distance any check of it
+    returned, :data:`UNKNOWN` if none) and the caller's :func:`new_edge_work`. The clearances returned
+    (the given ones, or better ones the check found; :data:`UNKNOWN` where it found none) serve the
+    next segments from either end (a path's segments, a tree's edges)."""
+    T, u, moving, queue, picks = work
+    n, R = _inflate_with(qa, qb, w, scratch, T, u, moving)
+    out = (False, 0, ca, cb)
+    if n > 0:
+        if queue.shape[0] < n // 2 + 3:  # the ranges left: disjoint, each beside a sampled cell
+            queue = np.empty((n // 2 + 3, 4), np.int64)
+        out = _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks)
+    scratch[5][:] = 0.0  # the inflations off again (also where _inflate gave up midway): the scratch
+    scratch[6][:] = 0.0  # serves single configurations too
+    return out
 
 
 @njit(cache=True, nogil=True)
@@ -1197,12 +1305,18 @@ def motion_count(qa, qb, w, scratch):
 @njit(cache=True, nogil=True)
 def motion_with(qa, qb, w, scratch, T):
     """:func:`motion_count` with the world's :func:`edge_tables` given (a caller checking many
-    segments computes them once)."""
-    n, R = _inflate(qa, qb, w, scratch, T)
-    out = _advance(qa, qb, n, R, w, scratch) if n > 0 else (False, 0)
-    scratch[5][:] = 0.0  # the inflations off again (also where _inflate gave up midway): the scratch
-    scratch[6][:] = 0.0  # serves single configurations too
-    return out
+    segments computes them once; :func:`motion_from` also takes the ends' clearances and allocates
+    nothing)."""
+    J = w.parents.shape[0]
+    work = (
+        T,
+        np.empty(J),
+        np.empty(J, np.int64),
+        np.empty((_QUEUE // 16, 4), np.int64),
+        np.empty((CHUNK, 5), np.int64),
+    )
+    free, n, _, _ = motion_from(qa, qb, UNKNOWN, UNKNOWN, w, scratch, work)
+    return free, n
 
 
 @njit(cache=True, nogil=True)
@@ -1220,11 +1334,13 @@ def motion_free(qa, qb, w):
 @njit(cache=True, nogil=True)
 def first_unsafe(P, w):
     """(k, checks): the first segment P[k] -> P[k + 1] of the polyline P [m x nq] that
-    :func:`motion_free` does not certify (-1 if none), and the configurations checked."""
-    scratch, T = new_scratch(w), edge_tables(w)
+    :func:`motion_free` does not certify (-1 if none), and the configurations checked (each segment
+    starts from the clearance found at its predecessor's end)."""
+    scratch, work = new_scratch(w), new_edge_work(w)
     total = 0
+    c = UNKNOWN
     for k in range(P.shape[0] - 1):
-        ok, n = motion_with(P[k], P[k + 1], w, scratch, T)
+        ok, n, _, c = motion_from(P[k], P[k + 1], c, UNKNOWN, w, scratch, work)
         total += n
         if not ok:
             return k, total

@@ -41,7 +41,7 @@ import numpy as np
 from numba import njit
 
 from .._util.kernelcache import drop_stale
-from ..collision._sphere_kernel import edge_tables, motion_with, new_scratch
+from ..collision._sphere_kernel import UNKNOWN, edge_tables, motion_from, motion_with, new_edge_work, new_scratch
 
 RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
 CHECKS, ITERATIONS, STATUS, TREE, LINK0, LINK1 = 0, 1, 2, 3, 4, 5  #: the slots of ``counters``
@@ -80,6 +80,19 @@ def _motion(xa, xb, work, joints, world, counters) -> bool:
 
 
 @njit(cache=True, nogil=True)
+def _motion_from(xa, xb, ca, cb, work, edges, joints, world, counters):
+    """:func:`_motion` given clearances ca of xa and cb of xb (``UNKNOWN`` if none; the sphere
+    kernel's ``motion_from``, on its edge work ``edges``): (free, a clearance of xa, one of xb)."""
+    qa, qb, scratch, _ = work
+    for i in range(joints.shape[0]):
+        qa[joints[i]] = xa[i]
+        qb[joints[i]] = xb[i]
+    free, n, ca, cb = motion_from(qa, qb, ca, cb, world, scratch, edges)
+    counters[CHECKS] += max(n, 1)
+    return free, ca, cb
+
+
+@njit(cache=True, nogil=True)
 def _nearest(nodes, t, n, x) -> int:
     """Index of the node of tree t (its first n) nearest to x (Euclidean, joint space)."""
     best, best_d = 0, np.inf
@@ -97,9 +110,10 @@ def _nearest(nodes, t, n, x) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _extend(world, fine, work, joints, nodes, parent, sizes, t, x, step, counters):
+def _extend(world, fine, work, edges, joints, nodes, parent, clear, sizes, t, x, cx, step, counters):
     """(_TRAPPED / _ADVANCED / _REACHED, the new node's index or -1): tree t grown a step towards x
-    (the motion from a root, the start or a goal, checked on ``fine``: see :func:`rrt_connect`)."""
+    (cx: a clearance of x, ``UNKNOWN`` if none; the motion from a root, the start or a goal, checked on
+    ``fine``: see :func:`rrt_connect`); the nodes' clearances in ``clear`` kept up."""
     n = sizes[t]
     near = _nearest(nodes, t, n, x)
     k = x.shape[0]
@@ -113,17 +127,23 @@ def _extend(world, fine, work, joints, nodes, parent, sizes, t, x, step, counter
         nodes[t, n, j] = x[j] if reached else nodes[t, near, j] + f * (x[j] - nodes[t, near, j])
     new = nodes[t, n]
     edge_world = fine if parent[t, near] < 0 else world
-    if not _motion(nodes[t, near], new, work, joints, edge_world, counters):  # its end checked first
+    free, c_near, c_new = _motion_from(
+        nodes[t, near], new, clear[t, near], cx if reached else UNKNOWN, work, edges, joints, edge_world, counters
+    )
+    clear[t, near] = c_near
+    if not free:
         return _TRAPPED, -1
     parent[t, n] = near
+    clear[t, n] = c_new
     sizes[t] = n + 1
     return (_REACHED if reached else _ADVANCED), n
 
 
 @njit(cache=True, nogil=True)
 def rrt_connect(
-    world, fine, qfull, joints, lo, hi, step, nodes, parent, sizes, rng, counters, max_checks, iterations, reserve
-):  # noqa: E501
+    world, fine, qfull, joints, lo, hi, step, nodes, parent, clear, sizes, rng, counters, max_checks, iterations,
+    reserve,
+):  # fmt: skip
     """Run up to ``iterations`` RRTConnect iterations on the state given (see the module doc).
 
     Args:
@@ -133,6 +153,9 @@ def rrt_connect(
         qfull [nq]: the configuration whose other joints stay.
         joints [k] int64: the planned joints.  lo, hi [k]: the box sampled.  step: the extension [rad or m].
         nodes [2, cap, k], parent [2, cap] int64, sizes [2] int64: the trees (roots set by the caller).
+        clear [2, cap]: each node's sphere clearance as far as known (the caller sets the roots', or
+            ``UNKNOWN``; the search keeps them up): a motion's start or end whose clearance is known is
+            not checked again, and certifies the cells near it (bound (4) of the sphere kernel).
         rng [1] uint64: the random state.  counters [N_COUNTERS] int64: checks, iterations, status,
             the tree extended next, and the two nodes joined once FOUND.
         max_checks: the check budget (the search stops at the first iteration past it).
@@ -144,6 +167,7 @@ def rrt_connect(
     """
     k = joints.shape[0]
     work = (qfull.copy(), qfull.copy(), new_scratch(world), edge_tables(world))
+    edges = new_edge_work(world)
     x = np.empty(k)
     cap = nodes.shape[1]
     for _ in range(iterations):
@@ -159,14 +183,31 @@ def rrt_connect(
         counters[TREE] = b
         for j in range(k):
             x[j] = lo[j] + uniform(rng) * (hi[j] - lo[j])
-        status, i_new = _extend(world, fine, work, joints, nodes, parent, sizes, a, x, step, counters)
+        status, i_new = _extend(
+            world, fine, work, edges, joints, nodes, parent, clear, sizes, a, x, UNKNOWN, step, counters
+        )
         if status == _TRAPPED:
             continue
         target = nodes[a, i_new].copy()
         status = _ADVANCED
         i_b = -1
         while status == _ADVANCED and sizes[b] < cap:
-            status, i_b = _extend(world, fine, work, joints, nodes, parent, sizes, b, target, step, counters)
+            status, i_b = _extend(
+                world,
+                fine,
+                work,
+                edges,
+                joints,
+                nodes,
+                parent,
+                clear,
+                sizes,
+                b,
+                target,
+                clear[a, i_new],
+                step,
+                counters,
+            )
         if status == _REACHED:
             counters[LINK0] = i_new if a == 0 else i_b
             counters[LINK1] = i_b if a == 0 else i_new
@@ -366,4 +407,4 @@ def _dedupe(W):
 
 
 # numba's cache of this file does not see a change of the kernels it compiles in: drop it then.
-drop_stale(rrt_connect, __file__, [edge_tables, motion_with, new_scratch])
+drop_stale(rrt_connect, __file__, [edge_tables, motion_from, motion_with, new_edge_work, new_scratch])

@@ -50,6 +50,7 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
         LINK1,
         N_COUNTERS,
         RUNNING,
+        UNKNOWN,
         path_of,
         rrt_connect,
         shortcut,
@@ -64,6 +65,7 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     reserve = math.ceil(float(np.linalg.norm(hi - lo)) / max(step, 1e-12)) + 2
     cap = max(_CAPACITY, 2 * (len(goals) + reserve))
     nodes, parent = np.empty((2, cap, len(joints))), np.full((2, cap), -1, dtype=np.int64)
+    clear = np.full((2, cap), UNKNOWN)  # the nodes' sphere clearances, found by the search
     nodes[0, 0] = qfull[joints]
     nodes[1, : len(goals)] = goals
     sizes = np.array([1, len(goals)], dtype=np.int64)
@@ -75,11 +77,11 @@ def solve(world, qfull, joints, lo, hi, goals, time_limit, max_checks, seed, sim
     chunk, status = _FIRST_CHUNK, RUNNING
     t0 = time.perf_counter()
     while time.perf_counter() - t0 < deadline:  # the clock read before each chunk, the first included
-        trees = (nodes, parent, sizes)
+        trees = (nodes, parent, clear, sizes)
         args = (world, fine, qfull, joints, lo, hi, step, *trees, rng, counters, budget, chunk, reserve)
         status = call_compiled(rrt_connect, args, key)
         if status == FULL:
-            nodes, parent = _grown(nodes, parent)
+            nodes, parent, clear = _grown(nodes, parent, clear)
         elif status != RUNNING:
             break
         chunk = min(2 * chunk, _LAST_CHUNK)
@@ -146,7 +148,8 @@ def warm(world, qfull, joints) -> float:
     nodes[0, 0] = nodes[1, 0] = x
     sizes, rng = np.array([1, 1], dtype=np.int64), np.zeros(1, dtype=np.uint64)
     counters = np.zeros(N_COUNTERS, dtype=np.int64)
-    rrt_connect(world, world, qfull, joints, x, x, 1.0, nodes, parent, sizes, rng, counters, 0, 1, 2)
+    clear = np.full((2, 8), -1e300)
+    rrt_connect(world, world, qfull, joints, x, x, 1.0, nodes, parent, clear, sizes, rng, counters, 0, 1, 2)
     path_of(nodes, parent, 0, 0)
     shortcut(world, world, qfull, joints, np.stack([x, x]), 0, rng, counters, 0, GAIN, 0)
     _WARM.add(key)
@@ -156,12 +159,13 @@ def warm(world, qfull, joints) -> float:
 _WARM: set = set()
 
 
-def _grown(nodes, parent):
+def _grown(nodes, parent, clear):
     """The trees' arrays at twice their capacity (the nodes kept)."""
     two, cap, k = nodes.shape
     bigger, up = np.empty((two, 2 * cap, k)), np.full((two, 2 * cap), -1, dtype=np.int64)
-    bigger[:, :cap], up[:, :cap] = nodes, parent
-    return bigger, up
+    wider = np.full((two, 2 * cap), -1e300)
+    bigger[:, :cap], up[:, :cap], wider[:, :cap] = nodes, parent, clear
+    return bigger, up, wider
 
 
 __all__ = ["fine_motion_free", "fine_world", "solve", "warm"]

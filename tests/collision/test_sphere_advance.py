@@ -17,6 +17,7 @@ import pinocchio as pin
 import pytest
 
 from manip.collision import _sphere_kernel as K
+from tests.collision.edge_rounds_oracle import advance_one_by_one
 from tests.support.recheck import BENCH_BOXES
 
 STEP = 1e-4  # the reference's spacing in t
@@ -168,39 +169,9 @@ def test_segments_through_a_shallow_collision_are_refused(panda):
 
 
 def _advance_one_by_one(a, b, w, scratch):
-    """(free, checks) of the documented advancement with every sample checked alone by ``check``:
-    rounds of samples (the end and the start, then the middle cell of each range left, oldest
-    first, at most CHUNK a round), each round's clearances capped where its widest range is covered;
-    a sample of clearance d covers the cells within m < (d - thr) n / R of it."""
-    n, R = K._inflate(a, b, w, scratch, K.edge_tables(w))
-    thr = w.threshold
-
-    def reach(d):
-        x = (d - thr) * (n / R) * (1 - 1e-9) if R > 0 else np.inf
-        return n if x >= n else max(int(np.ceil(x)) - 1, 0)
-
-    picks, queue, count, first = [(n, 0, n), (0, 0, n)], [], 0, True
-    while True:
-        wide = n + 1 if first else max(max(g - lo, hi - g) + 1 for g, lo, hi in picks)
-        cap = thr + max(R * wide / n, 1e-12)
-        out = []
-        for g, _, _ in picks:
-            out.append(K.check(a + (g / n) * (b - a), w, scratch, cap, thr))
-            count += 1
-            if not out[-1] > thr:
-                return False, count
-        if first:
-            lo, hi = reach(out[1]) + 1, n - reach(out[0]) - 1
-            queue += [(lo, hi)] if lo <= hi else []
-            first = False
-        else:
-            for (g, lo, hi), d in zip(picks, out):
-                r = reach(d)
-                queue += [x for x in ((lo, g - r - 1), (g + r + 1, hi)) if x[0] <= x[1]]
-        if not queue:
-            return True, count
-        picks = [((lo + hi) // 2, lo, hi) for lo, hi in queue[: K.CHUNK]]
-        queue = queue[K.CHUNK :]
+    """(free, checks) of the documented advancement with every sample checked alone by ``check``
+    (tests/collision/edge_rounds_oracle.py: the module doc's rounds and bounds (3) and (4))."""
+    return advance_one_by_one(a, b, w, scratch)[:2]
 
 
 def test_chunked_advancement_is_the_documented_one(panda):
