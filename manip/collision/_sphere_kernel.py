@@ -68,11 +68,25 @@ over the rest, by (2)): the cells i' (the t within 1 / (2 n) of i' / n) with
 
     |i' - i| < (d - threshold) n / R                                                        (3)
 
-(conservative advancement on the inflated grid). The samples come in a rake: the end, the start,
-then the middle cell of each range of cells not yet certified, breadth first; the segment is free
-once every cell 0..n is certified, so free at every configuration between. A cell is sampled at
-most once (at most the n + 1 checks of the uniform grid), and far from obstacles a sample covers
-many cells.
+(conservative advancement on the inflated grid). An end whose clearance c is known (a lower bound of
+every checked pair's distance there on the spheres themselves, in the same world but for delta: the
+distance a free check of that configuration returned, since an inflation or a cap only lowers it)
+needs no sample: by (2) every t
+within (c - threshold) / R of it is free, so it certifies the cells i (counted from that end) with
+
+    i + 1/2 < (c - threshold) n / R                                                         (4)
+
+(cell i reaches (i + 1/2) / n from the end). The samples come in rounds, each checked together (the
+lanes of :func:`rows`): first the end and the start (those not certified by (4)) and
+:data:`FIRST_TEETH` cells spread between; then, breadth first, each range of cells not yet certified
+gets k samples at the middles of k equal parts of it, k = ceil(cells / (2 e + 1)) for e the mean reach
+of the samples beside it (the cells one such sample would cover if the clearance stayed), at most
+:data:`MAX_TEETH` (a rake whose teeth skip the stretches the samples' clearances cover; a round of
+many cells costs less per sample than many rounds of few). The segment is free once every cell 0..n
+is certified, so free at every configuration between. A cell is sampled at most once (at most the
+n + 1 checks of the uniform grid), and far from obstacles a sample covers many cells. The check
+returns the clearances it found at both ends (a sample's distance, or the other end's clearance less
+R, by (2)): a path's or a tree's next segment from that end starts from it.
 
 **Compiled once.** The check itself is compiled in one function, :func:`rows` (a loop over
 configurations with the world's arrays unpacked once); a single configuration, a batch and an edge's
@@ -1076,15 +1090,23 @@ def edge_tables(w):
 
 @njit(cache=True, nogil=True)
 def new_edge_work(w):
-    """The work arrays of :func:`motion_from`: the world's :func:`edge_tables`, the joints' rates [J],
-    the moving joints [J], the ranges left [_QUEUE x 4] and a round's samples [CHUNK x 5]: allocated
-    once by a caller checking many segments."""
+    """The work arrays of :func:`motion_from`, allocated once by a caller checking many segments: the
+    world's levers and :func:`edge_tables` transposed ([J x S], [J x P]: a joint's column contiguous),
+    the joints' rates [J], the moving joints [J], the self pairs' rates [P], the ranges left
+    [_QUEUE x 4] and a round's samples [CHUNK x 5]."""
+    return _edge_work(w, edge_tables(w), _QUEUE)
+
+
+@njit(cache=True, nogil=True)
+def _edge_work(w, T, queue):
     J = w.parents.shape[0]
     return (
-        edge_tables(w),
+        np.ascontiguousarray(w.lever.T),
+        np.ascontiguousarray(T.T),
         np.empty(J),
         np.empty(J, np.int64),
-        np.empty((_QUEUE, 4), np.int64),
+        np.empty(T.shape[0]),
+        np.empty((queue, 4), np.int64),
         np.empty((CHUNK, 5), np.int64),
     )
 
@@ -1095,48 +1117,54 @@ def _inflate(qa, qb, w, scratch, T):
     V_s / (2 n) in scratch[5] (per sphere) and their largest per geometry in scratch[6], and R, the
     fastest any checked pair's distance can shrink per unit t, bound (2) (T: :func:`edge_tables`);
     n = 0 if not bounded."""
-    J = w.parents.shape[0]
-    return _inflate_with(qa, qb, w, scratch, T, np.empty(J), np.empty(J, np.int64))
+    lever_t, tables_t, u, moving, pair, _, _ = _edge_work(w, T, 1)
+    return _inflate_with(qa, qb, w, scratch, lever_t, tables_t, u, moving, pair)
 
 
 @njit(cache=True, nogil=True)
-def _inflate_with(qa, qb, w, scratch, T, u, moving):
-    """:func:`_inflate` with the rates u [J] and the moving joints' list [J] given (no allocation);
-    only the joints that move enter the sums (an infinite lever of a joint that does not move is no
-    bound of this segment)."""
+def _inflate_with(qa, qb, w, scratch, lever_t, tables_t, u, moving, pair):
+    """:func:`_inflate` on :func:`new_edge_work`'s arrays (no allocation): the sums of (1) and (2)
+    joint by joint over contiguous columns, only over the joints that move (an infinite lever of a
+    joint that does not move is no bound of this segment)."""
     infl, ginfl = scratch[5], scratch[6]
     if not _rates(qa, qb, w, u):
         return 0, 0.0
-    lever, gstart, obs_pairs = w.lever, w.gstart, w.obs_pairs  # read from the tuple once (reference counts)
-    G = gstart.shape[0] - 1
+    gstart, obs_pairs = w.gstart, w.obs_pairs  # read from the tuple once (reference counts)
+    G, S, P = gstart.shape[0] - 1, infl.shape[0], tables_t.shape[1]
     nm = 0
     for k in range(1, u.shape[0]):
         if u[k] > 0.0:
             moving[nm] = k
             nm += 1
+    for s in range(S):
+        infl[s] = 0.0
+    for i in range(nm):
+        k = moving[i]
+        uk = u[k]
+        for s in range(S):
+            infl[s] += lever_t[k, s] * uk
     vmax = 0.0
     for g in range(G):
         e = 0.0
         for s in range(gstart[g], gstart[g + 1]):
-            v = 0.0
-            for i in range(nm):
-                k = moving[i]
-                v += lever[s, k] * u[k]
+            v = infl[s]
             if not v < _BIG:  # inf (an unbounded travel) or NaN
                 return 0, 0.0
-            infl[s] = v
             e = max(e, v)
         ginfl[g] = e
         vmax = max(vmax, e)
     R = 0.0
     for p in range(obs_pairs.shape[0]):
         R = max(R, ginfl[obs_pairs[p, 0]])
-    for p in range(T.shape[0]):
-        r = 0.0
-        for i in range(nm):
-            k = moving[i]
-            r += T[p, k] * u[k]
-        R = max(R, r)
+    for p in range(P):
+        pair[p] = 0.0
+    for i in range(nm):
+        k = moving[i]
+        uk = u[k]
+        for p in range(P):
+            pair[p] += tables_t[k, p] * uk
+    for p in range(P):
+        R = max(R, pair[p])
     if not R < _BIG:
         return 0, 0.0
     steps = math.ceil(vmax / (2.0 * w.delta))
@@ -1144,7 +1172,7 @@ def _inflate_with(qa, qb, w, scratch, T, u, moving):
         return 0, 0.0
     n = max(int(steps), 1)
     scale = 1.0 / (2.0 * n)
-    for s in range(infl.shape[0]):
+    for s in range(S):
         infl[s] *= scale
     for g in range(G):
         ginfl[g] *= scale
@@ -1187,14 +1215,14 @@ def _push(queue, head, queued, lo, hi, rl, rr):
 
 
 @njit(cache=True, nogil=True)
-def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks):
+def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks, first_teeth, max_teeth):
     """(free, checks, a clearance of qa, one of qb) of the segment's cells 0..n (module doc, bounds (3)
     and (4)): the cells the ends' clearances ca and cb certify (none for :data:`UNKNOWN`), then
     rounds of samples checked together by :func:`rows` (in chunks of :data:`CHUNK`, up to the first
     collision, each clearance capped where it would cover its whole range): first the end and the
-    start (those not certified) and :data:`FIRST_TEETH` samples spread between; then, breadth first,
+    start (those not certified) and ``first_teeth`` samples spread between; then, breadth first,
     each range of cells not yet certified gets samples spread evenly over it, as many as the reaches
-    of the samples beside it suggest (up to :data:`MAX_TEETH`; one, its middle cell, where they reach
+    of the samples beside it suggest (up to ``max_teeth``; one, its middle cell, where they reach
     across it). A cell is sampled at most once: at most n + 1 checks."""
     Q, out = scratch[7], scratch[8]
     thr = w.threshold
@@ -1213,7 +1241,7 @@ def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks):
         m += 1
     last = n - e0 - 1 if e0 >= 0 else n - 1  # cells s0 + 1 .. last are between
     span = last - s0
-    teeth = max(min(FIRST_TEETH, span, chunk - m), 1 if m == 0 else 0)
+    teeth = max(min(first_teeth, span, chunk - m), 1 if m == 0 else 0)
     for j in range(teeth):
         picks[m, 0] = s0 + 1 + ((2 * j + 1) * span) // (2 * teeth)
         m += 1
@@ -1266,7 +1294,7 @@ def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks):
             cells = hi - lo + 1
             a, b = (rl if rl >= 0 else rr), (rr if rr >= 0 else rl)
             e = max((a + b) // 2, 0)  # the reach expected of a sample here
-            k = max(min((cells + 2 * e) // (2 * e + 1), MAX_TEETH, chunk - m), 1)
+            k = max(min((cells + 2 * e) // (2 * e + 1), max_teeth, chunk - m), 1)
             for j in range(k):
                 slo, shi = lo + (j * cells) // k, lo + ((j + 1) * cells) // k - 1
                 g = (slo + shi) // 2
@@ -1283,13 +1311,19 @@ def motion_from(qa, qb, ca, cb, w, scratch, work):
     returned, :data:`UNKNOWN` if none) and the caller's :func:`new_edge_work`. The clearances returned
     (the given ones, or better ones the check found; :data:`UNKNOWN` where it found none) serve the
     next segments from either end (a path's segments, a tree's edges)."""
-    T, u, moving, queue, picks = work
-    n, R = _inflate_with(qa, qb, w, scratch, T, u, moving)
+    return _motion_from(qa, qb, ca, cb, w, scratch, work, FIRST_TEETH, MAX_TEETH)
+
+
+@njit(cache=True, nogil=True)
+def _motion_from(qa, qb, ca, cb, w, scratch, work, first_teeth, max_teeth):
+    """:func:`motion_from` with the rounds' sizes given (:data:`FIRST_TEETH`, :data:`MAX_TEETH`)."""
+    lever_t, tables_t, u, moving, pair, queue, picks = work
+    n, R = _inflate_with(qa, qb, w, scratch, lever_t, tables_t, u, moving, pair)
     out = (False, 0, ca, cb)
     if n > 0:
         if queue.shape[0] < n // 2 + 3:  # the ranges left: disjoint, each beside a sampled cell
             queue = np.empty((n // 2 + 3, 4), np.int64)
-        out = _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks)
+        out = _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks, first_teeth, max_teeth)
     scratch[5][:] = 0.0  # the inflations off again (also where _inflate gave up midway): the scratch
     scratch[6][:] = 0.0  # serves single configurations too
     return out
@@ -1307,14 +1341,7 @@ def motion_with(qa, qb, w, scratch, T):
     """:func:`motion_count` with the world's :func:`edge_tables` given (a caller checking many
     segments computes them once; :func:`motion_from` also takes the ends' clearances and allocates
     nothing)."""
-    J = w.parents.shape[0]
-    work = (
-        T,
-        np.empty(J),
-        np.empty(J, np.int64),
-        np.empty((_QUEUE // 16, 4), np.int64),
-        np.empty((CHUNK, 5), np.int64),
-    )
+    work = _edge_work(w, T, _QUEUE // 16)
     free, n, _, _ = motion_from(qa, qb, UNKNOWN, UNKNOWN, w, scratch, work)
     return free, n
 

@@ -8,14 +8,19 @@ The search runs over the planned joints only (``joints``: indices into q), the o
 values of ``qfull`` (the start's). Two trees grow in ``nodes [2, cap, k]`` / ``parent [2, cap]``: tree 0
 from the start, tree 1 from every goal state at once (the goal set: its roots are the goals, parent -1).
 One iteration samples x uniformly in the box [lo, hi], EXTENDs one tree a step of at most ``step``
-towards x (the new node kept if the motion to it is free for every configuration between, its end
-included and checked first, by the checker's bound), then CONNECTs the other tree to the new node (repeated extensions
-until it is reached or blocked); then the trees swap roles. A connection ends the search.
+towards x (the new node kept if the motion to it is free for every configuration between, its ends
+included, by the checker's bound), then CONNECTs the other tree to the new node (repeated extensions
+until it is reached or blocked); then the trees swap roles. A connection ends the search. Each node
+keeps its sphere clearance (``clear``: found when it was checked, as a motion's end or start): a
+motion from it, or one that reaches it, does not check it again, and its clearance certifies the
+stretch near it (bound (4) of the sphere kernel): most motions start at a node (an extension, each
+step of a connection) and a connection ends at one.
 
-The state lives in arrays the caller owns (the trees, ``counters``, the random state ``rng``), so that
-the search can run in chunks of iterations with the clock read in Python between them (numba has no
-clock): the chunks do not change the search, which depends on the seed alone (a splitmix64 stream,
-not numba's global generator), and a check budget ends it at the first iteration past it.
+The state lives in arrays the caller owns (the trees and their clearances, ``counters``, the random
+state ``rng``), so that the search can run in chunks of iterations with the clock read in Python
+between them (numba has no clock): the chunks do not change the search, which depends on the seed
+alone (a splitmix64 stream, not numba's global generator), and a check budget ends it at the first
+iteration past it.
 
 Shortcutting (:func:`shortcut`), within a budget of configurations checked: greedy vertex reduction
 (from each vertex, the farthest later vertex that a free motion reaches; a segment of the path is never
