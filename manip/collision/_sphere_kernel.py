@@ -1215,6 +1215,48 @@ def _push(queue, head, queued, lo, hi, rl, rr):
 
 
 @njit(cache=True, nogil=True)
+def _leftovers(picks, m, out, thr, n, R, queue, head, queued):
+    """The ranges a round's m samples (picks: cell, the range it was taken from, the reaches beside
+    that range; their distances in out) leave uncovered, appended to ``queue``, each group of samples
+    taken from one range in order; the new count."""
+    i = 0
+    while i < m:
+        lo, hi = picks[i, 1], picks[i, 2]
+        prev, pr = lo - 1, picks[i, 3]  # the last cell covered, the reach of the sample there
+        while i < m and picks[i, 1] == lo:
+            g, r = picks[i, 0], _reach(out[i], thr, n, R)
+            queued = _push(queue, head, queued, prev + 1, g - r - 1, pr, r)
+            prev, pr = max(prev, g + r), r
+            i += 1
+        queued = _push(queue, head, queued, prev + 1, hi, pr, picks[i - 1, 4])
+    return queued
+
+
+@njit(cache=True, nogil=True)
+def _teeth(queue, head, queued, picks, chunk, max_teeth):
+    """(m, wide, head, queued): the next round's samples in picks, from the oldest ranges left: k per
+    range at the middles of k equal parts, k = ceil(cells / (2 e + 1)) for e the mean reach of the
+    samples beside it (at most ``max_teeth``, at most ``chunk`` in all); wide: the most cells a sample
+    must cover on one side of it (itself included) to certify its part."""
+    m, wide = 0, 0
+    while m < chunk and queued > 0:
+        lo, hi, rl, rr = queue[head, 0], queue[head, 1], queue[head, 2], queue[head, 3]
+        head = (head + 1) % queue.shape[0]
+        queued -= 1
+        cells = hi - lo + 1
+        a, b = (rl if rl >= 0 else rr), (rr if rr >= 0 else rl)
+        e = max((a + b) // 2, 0)  # the reach expected of a sample here
+        k = max(min((cells + 2 * e) // (2 * e + 1), max_teeth, chunk - m), 1)
+        for j in range(k):
+            slo, shi = lo + (j * cells) // k, lo + ((j + 1) * cells) // k - 1
+            g = (slo + shi) // 2
+            picks[m, 0], picks[m, 1], picks[m, 2], picks[m, 3], picks[m, 4] = g, lo, hi, rl, rr
+            wide = max(wide, g - slo + 1, shi - g + 1)
+            m += 1
+    return m, wide, head, queued
+
+
+@njit(cache=True, nogil=True)
 def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks, first_teeth, max_teeth):
     """(free, checks, a clearance of qa, one of qb) of the segment's cells 0..n (module doc, bounds (3)
     and (4)): the cells the ends' clearances ca and cb certify (none for :data:`UNKNOWN`), then
@@ -1273,34 +1315,11 @@ def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks, first_teeth, max_te
                 prev, pr = max(prev, g + r), r
             queued = _push(queue, head, queued, prev + 1, n - e0 - 1, pr, e0)
             first = False
-        else:  # each group of samples taken from one range, in order
-            i = 0
-            while i < m:
-                lo, hi = picks[i, 1], picks[i, 2]
-                prev, pr = lo - 1, picks[i, 3]
-                while i < m and picks[i, 1] == lo:
-                    g, r = picks[i, 0], _reach(out[i], thr, n, R)
-                    queued = _push(queue, head, queued, prev + 1, g - r - 1, pr, r)
-                    prev, pr = max(prev, g + r), r
-                    i += 1
-                queued = _push(queue, head, queued, prev + 1, hi, pr, picks[i - 1, 4])
+        else:
+            queued = _leftovers(picks, m, out, thr, n, R, queue, head, queued)
         if queued == 0:
             return True, count, ca, cb
-        m, wide = 0, 0
-        while m < chunk and queued > 0:
-            lo, hi, rl, rr = queue[head, 0], queue[head, 1], queue[head, 2], queue[head, 3]
-            head = (head + 1) % queue.shape[0]
-            queued -= 1
-            cells = hi - lo + 1
-            a, b = (rl if rl >= 0 else rr), (rr if rr >= 0 else rl)
-            e = max((a + b) // 2, 0)  # the reach expected of a sample here
-            k = max(min((cells + 2 * e) // (2 * e + 1), max_teeth, chunk - m), 1)
-            for j in range(k):
-                slo, shi = lo + (j * cells) // k, lo + ((j + 1) * cells) // k - 1
-                g = (slo + shi) // 2
-                picks[m, 0], picks[m, 1], picks[m, 2], picks[m, 3], picks[m, 4] = g, lo, hi, rl, rr
-                wide = max(wide, g - slo + 1, shi - g + 1)
-                m += 1
+        m, wide, head, queued = _teeth(queue, head, queued, picks, chunk, max_teeth)
 
 
 @njit(cache=True, nogil=True)

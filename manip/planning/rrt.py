@@ -160,7 +160,8 @@ _WARM: set = set()
 
 
 def _grown(nodes, parent, clear):
-    """The trees' arrays at twice their capacity (the nodes kept)."""
+    """The trees' arrays at twice their capacity (the nodes and their clearances kept; the new slots'
+    clearances unknown: -1e300, the kernel's ``UNKNOWN``)."""
     two, cap, k = nodes.shape
     bigger, up = np.empty((two, 2 * cap, k)), np.full((two, 2 * cap), -1, dtype=np.int64)
     wider = np.full((two, 2 * cap), -1e300)
