@@ -1027,10 +1027,11 @@ def clearance_batch(Q, w, out):
 # ---------------------------------------------------------------- edges
 
 
+# The rounds' sizes: of 0-3 and 8-32, these cost the least per motion of the planning benchmark's searches.
 FIRST_TEETH = 1  #: interior samples of an edge's first round, besides its end and start
 MAX_TEETH = 16  #: the most samples a later round takes in one range left
 _QUEUE = 4096  # ranges an edge's work holds (a longer edge allocates its own)
-UNKNOWN = -_BIG  #: a start clearance not known (its start is then sampled)
+UNKNOWN = -_BIG  #: an end's clearance not known (that end is then sampled)
 
 
 @njit(cache=True, nogil=True)
