@@ -1,21 +1,26 @@
 """The compiled search (private): RRTConnect (Kuffner and LaValle, ICRA 2000) and path shortcutting in
 machine code (numba), on the sphere checker's own compiled test of a motion
-(:mod:`manip.collision._sphere_kernel`'s ``motion_with``: ``motion_free`` with the caller's work
-arrays and the world's edge tables, computed once per call, and the configurations it checked; njit
-called from njit: no Python between two checks).
+(:mod:`manip.collision._sphere_kernel`'s ``motion_from``: ``motion_free`` with the caller's work
+arrays and edge work, built once per call of a kernel here, given the ends' clearances where known, and
+returning the configurations it checked; njit called from njit: no Python between two checks).
 
 The search runs over the planned joints only (``joints``: indices into q), the others held at the
 values of ``qfull`` (the start's). Two trees grow in ``nodes [2, cap, k]`` / ``parent [2, cap]``: tree 0
 from the start, tree 1 from every goal state at once (the goal set: its roots are the goals, parent -1).
 One iteration samples x uniformly in the box [lo, hi], EXTENDs one tree a step of at most ``step``
-towards x (the new node kept if the motion to it is free for every configuration between, its end
-included and checked first, by the checker's bound), then CONNECTs the other tree to the new node (repeated extensions
-until it is reached or blocked); then the trees swap roles. A connection ends the search.
+towards x (the new node kept if the motion to it is free for every configuration between, its ends
+included, by the checker's bound), then CONNECTs the other tree to the new node (repeated extensions
+until it is reached or blocked); then the trees swap roles. A connection ends the search. Each node
+keeps its sphere clearance (``clear``: found when it was checked, as a motion's end or start): a
+motion from it, or one that reaches it, does not check it again, and its clearance certifies the
+stretch near it (bound (4) of the sphere kernel): most motions start at a node (an extension, each
+step of a connection) and a connection ends at one.
 
-The state lives in arrays the caller owns (the trees, ``counters``, the random state ``rng``), so that
-the search can run in chunks of iterations with the clock read in Python between them (numba has no
-clock): the chunks do not change the search, which depends on the seed alone (a splitmix64 stream,
-not numba's global generator), and a check budget ends it at the first iteration past it.
+The state lives in arrays the caller owns (the trees and their clearances, ``counters``, the random
+state ``rng``), so that the search can run in chunks of iterations with the clock read in Python
+between them (numba has no clock): the chunks do not change the search, which depends on the seed
+alone (a splitmix64 stream, not numba's global generator), and a check budget ends it at the first
+iteration past it.
 
 Shortcutting (:func:`shortcut`), within a budget of configurations checked: greedy vertex reduction
 (from each vertex of the path found, the farthest later vertex a free motion reaches), then one pass of
@@ -50,7 +55,7 @@ import numpy as np
 from numba import njit
 
 from .._util.kernelcache import drop_stale
-from ..collision._sphere_kernel import edge_tables, motion_with, new_scratch, rows
+from ..collision._sphere_kernel import UNKNOWN, motion_from, new_edge_work, new_scratch, rows
 
 RUNNING, FOUND, BUDGET, FULL = 0, 1, 2, 3  #: the search's status (counters[STATUS])
 CHECKS, ITERATIONS, STATUS, TREE, LINK0, LINK1 = 0, 1, 2, 3, 4, 5  #: the slots of ``counters``
@@ -83,13 +88,26 @@ def uniform(rng) -> float:
 def _motion(xa, xb, work, joints, world, counters) -> bool:
     """Every configuration of the straight motion xa -> xb (planned joints; the others as in work's
     qa, qb) is free, its ends included; the configurations checked counted in counters[CHECKS]."""
-    qa, qb, scratch, tables = work
+    qa, qb, scratch, edges = work
     for i in range(joints.shape[0]):
         qa[joints[i]] = xa[i]
         qb[joints[i]] = xb[i]
-    free, n = motion_with(qa, qb, world, scratch, tables)
+    free, n, _, _ = motion_from(qa, qb, UNKNOWN, UNKNOWN, world, scratch, edges)
     counters[CHECKS] += max(n, 1)
     return free
+
+
+@njit(cache=True, nogil=True)
+def _motion_from(xa, xb, ca, cb, work, edges, joints, world, counters):
+    """:func:`_motion` given clearances ca of xa and cb of xb (``UNKNOWN`` if none; the sphere
+    kernel's ``motion_from``, on its edge work ``edges``): (free, a clearance of xa, one of xb)."""
+    qa, qb, scratch, _ = work
+    for i in range(joints.shape[0]):
+        qa[joints[i]] = xa[i]
+        qb[joints[i]] = xb[i]
+    free, n, ca, cb = motion_from(qa, qb, ca, cb, world, scratch, edges)
+    counters[CHECKS] += max(n, 1)
+    return free, ca, cb
 
 
 @njit(cache=True, nogil=True)
@@ -110,9 +128,10 @@ def _nearest(nodes, t, n, x) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _extend(world, fine, work, joints, nodes, parent, sizes, t, x, step, counters):
+def _extend(world, fine, work, edges, joints, nodes, parent, clear, sizes, t, x, cx, step, counters):
     """(_TRAPPED / _ADVANCED / _REACHED, the new node's index or -1): tree t grown a step towards x
-    (the motion from a root, the start or a goal, checked on ``fine``: see :func:`rrt_connect`)."""
+    (cx: a clearance of x, ``UNKNOWN`` if none; the motion from a root, the start or a goal, checked on
+    ``fine``: see :func:`rrt_connect`); the nodes' clearances in ``clear`` kept up."""
     n = sizes[t]
     near = _nearest(nodes, t, n, x)
     k = x.shape[0]
@@ -126,17 +145,23 @@ def _extend(world, fine, work, joints, nodes, parent, sizes, t, x, step, counter
         nodes[t, n, j] = x[j] if reached else nodes[t, near, j] + f * (x[j] - nodes[t, near, j])
     new = nodes[t, n]
     edge_world = fine if parent[t, near] < 0 else world
-    if not _motion(nodes[t, near], new, work, joints, edge_world, counters):  # its end checked first
+    free, c_near, c_new = _motion_from(
+        nodes[t, near], new, clear[t, near], cx if reached else UNKNOWN, work, edges, joints, edge_world, counters
+    )
+    clear[t, near] = c_near
+    if not free:
         return _TRAPPED, -1
     parent[t, n] = near
+    clear[t, n] = c_new
     sizes[t] = n + 1
     return (_REACHED if reached else _ADVANCED), n
 
 
 @njit(cache=True, nogil=True)
 def rrt_connect(
-    world, fine, qfull, joints, lo, hi, step, nodes, parent, sizes, rng, counters, max_checks, iterations, reserve
-):  # noqa: E501
+    world, fine, qfull, joints, lo, hi, step, nodes, parent, clear, sizes, rng, counters, max_checks, iterations,
+    reserve,
+):  # fmt: skip
     """Run up to ``iterations`` RRTConnect iterations on the state given (see the module doc).
 
     Args:
@@ -146,6 +171,9 @@ def rrt_connect(
         qfull [nq]: the configuration whose other joints stay.
         joints [k] int64: the planned joints.  lo, hi [k]: the box sampled.  step: the extension [rad or m].
         nodes [2, cap, k], parent [2, cap] int64, sizes [2] int64: the trees (roots set by the caller).
+        clear [2, cap]: each node's sphere clearance as far as known (the caller sets the roots', or
+            ``UNKNOWN``; the search keeps them up): a motion's start or end whose clearance is known is
+            not checked again, and certifies the cells near it (bound (4) of the sphere kernel).
         rng [1] uint64: the random state.  counters [N_COUNTERS] int64: checks, iterations, status,
             the tree extended next, and the two nodes joined once FOUND.
         max_checks: the check budget (the search stops at the first iteration past it).
@@ -156,7 +184,8 @@ def rrt_connect(
         the status (also in counters[STATUS]): RUNNING after ``iterations`` iterations, FOUND, BUDGET, FULL.
     """
     k = joints.shape[0]
-    work = (qfull.copy(), qfull.copy(), new_scratch(world), edge_tables(world))
+    edges = new_edge_work(world)
+    work = (qfull.copy(), qfull.copy(), new_scratch(world), edges)
     x = np.empty(k)
     cap = nodes.shape[1]
     for _ in range(iterations):
@@ -172,14 +201,31 @@ def rrt_connect(
         counters[TREE] = b
         for j in range(k):
             x[j] = lo[j] + uniform(rng) * (hi[j] - lo[j])
-        status, i_new = _extend(world, fine, work, joints, nodes, parent, sizes, a, x, step, counters)
+        status, i_new = _extend(
+            world, fine, work, edges, joints, nodes, parent, clear, sizes, a, x, UNKNOWN, step, counters
+        )
         if status == _TRAPPED:
             continue
         target = nodes[a, i_new].copy()
         status = _ADVANCED
         i_b = -1
         while status == _ADVANCED and sizes[b] < cap:
-            status, i_b = _extend(world, fine, work, joints, nodes, parent, sizes, b, target, step, counters)
+            status, i_b = _extend(
+                world,
+                fine,
+                work,
+                edges,
+                joints,
+                nodes,
+                parent,
+                clear,
+                sizes,
+                b,
+                target,
+                clear[a, i_new],
+                step,
+                counters,
+            )
         if status == _REACHED:
             counters[LINK0] = i_new if a == 0 else i_b
             counters[LINK1] = i_b if a == 0 else i_new
@@ -400,7 +446,7 @@ def shortcut(world, fine, qfull, joints, W, budget, counters, cuts, margin, atte
     it is taken. ``cuts``: the corner cuts' fractions, largest first; ``margin``: the probe's
     clearance, in edge inflations (``world.delta``), for a motion to be certified only at the end.
     Every segment of the result lies on one certified free by ``motion_free``."""
-    work = (qfull.copy(), qfull.copy(), new_scratch(world), edge_tables(world))
+    work = (qfull.copy(), qfull.copy(), new_scratch(world), new_edge_work(world))
     limit = counters[CHECKS] + budget
     P0 = _dedupe(W)
     m, k = P0.shape
@@ -448,4 +494,4 @@ def _dedupe(W):
 
 
 # numba's cache of this file does not see a change of the kernels it compiles in: drop it then.
-drop_stale(rrt_connect, __file__, [edge_tables, motion_with, new_scratch, rows])
+drop_stale(rrt_connect, __file__, [motion_from, new_edge_work, new_scratch, rows])
