@@ -82,8 +82,7 @@ def leave(scene: Scene, spheres: Any, q: np.ndarray, joints: np.ndarray) -> np.n
     tries = ESCAPE_CERTIFIED
     for part in (ranked[:ESCAPE_RANKED], ranked[ESCAPE_RANKED:]):  # the best first, at every length
         for Q in _candidates(scene.robot, q, joints, U[part]):
-            clear = spheres.clearance_batch(Q) - thr
-            for i in _order(clear > 2 * delta, score[part]):
+            for i in _order(spheres.clear_batch(Q, 2 * delta), score[part]):  # stops at that clearance
                 if tries <= 0:
                     return None
                 tries -= 1
