@@ -36,7 +36,9 @@ Then the path's segments are certified in order; one that is not free is recorde
 certified is, free or not) and the pass runs again avoiding it (no motion holding it is taken; one on
 a segment certified free costs nothing), up to a few times, after which the same pass certifies each
 motion as it is taken. Every segment of the result lies on one that ``motion_free`` certified (a
-point counts as on a segment within 1e-10 in every coordinate: a cut's rounding).
+point counts as on a segment within 1e-10 in every coordinate: a cut's rounding, outside the proof
+but far inside the checker's threshold slack, SLACK = 1e-5 m, which 1e-10 rad moves a point of the
+Panda by about 3e-10 m).
 
 Ends near an obstacle: the bound grows every sphere by up to ``world.delta`` on a motion, so a start or
 goal whose sphere clearance is below that would never be left. The motions from a root of a tree, and

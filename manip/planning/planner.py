@@ -182,7 +182,7 @@ def plan(
     t_ends = time.perf_counter()  # leaving ends the spheres do not clear: counted in the search's time
     free, too_near = _certifiable(scene, spheres, q_start, free)
     if too_near is not None:
-        return run.result(PlanStatus.TRAJECTORY_NOT_CERTIFIED, too_near, checks=0)
+        return run.result(PlanStatus.TRAJECTORY_NOT_CERTIFIED, too_near)  # its sphere and coal queries counted
     spheres, (q_from, searched, ends), run.fields["checker_reason"] = _on_spheres(
         scene, spheres, q_start, free, joints, checker_reason, cons
     )

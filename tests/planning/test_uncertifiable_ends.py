@@ -61,7 +61,7 @@ def test_a_goal_closer_than_the_floor_is_refused_before_the_search(panda, proble
     r = plan(panda.robot, panda, start, goal, seed=0)
     assert r.status is PlanStatus.TRAJECTORY_NOT_CERTIFIED and not r.success
     assert r.reason.startswith("goal: ") and "wall" in r.reason and "0.3 mm" in r.reason, r.reason
-    assert r.path is None and r.trajectory is None and r.checks == 0
+    assert r.path is None and r.trajectory is None and r.checks >= 1  # the queries that found it, no search
 
 
 def test_a_start_closer_than_the_floor_is_refused_before_the_search(panda, problem):

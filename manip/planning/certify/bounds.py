@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ...errors import RobotError
 from ...trajectory import Trajectory
 from ...urdf.joints import JointKind, joint_kind
 
@@ -39,6 +40,7 @@ def scene_tables(scene: Scene) -> dict[str, Any]:
     if cached is not None and cached["geom"] is geom:
         return cached
     model = scene.robot.model
+    _refuse_mimic(model, geom, scene.robot.name)
     reach = [0.0] + [_reach(model, jid) for jid in range(1, model.njoints)]
     R = np.zeros((geom.ngeoms, model.nq))
     moves = np.zeros((geom.ngeoms, model.nq), dtype=bool)
@@ -71,6 +73,22 @@ def scene_tables(scene: Scene) -> dict[str, Any]:
 
 
 _CACHE: weakref.WeakKeyDictionary[Any, dict[str, Any]] = weakref.WeakKeyDictionary()  # scene_tables, per scene
+
+
+def _refuse_mimic(model, geom, robot: str) -> None:
+    """RobotError when a Pinocchio mimic joint (a model built with ``mimic=True``) moves a geometry:
+    it has no coordinate of its own (nq = 0), so bound (1) would see the links it drives as fixed to
+    their parent. manip's own URDF loader models mimic joints as independent joints instead."""
+    mimic = {int(j) for j in getattr(model, "mimicking_joints", ())}
+    for obj in geom.geometryObjects:
+        for jid in model.supports[obj.parentJoint]:
+            if int(jid) in mimic:
+                raise RobotError(
+                    f"certify: joint '{model.names[jid]}' is a Pinocchio mimic joint (no coordinate of its "
+                    "own): the certificate's motion bound does not model the coupling; load the URDF "
+                    "with manip (Robot.from_urdf: mimic joints as independent joints)",
+                    robot=robot,
+                )
 
 
 def _reach(model, jid: int) -> float:

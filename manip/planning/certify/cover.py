@@ -118,8 +118,8 @@ def _uncovered(c: np.ndarray, d: np.ndarray, lo: float, hi: float) -> list[tuple
     clear by d_i >= CLEARANCES [0] (c nondecreasing, from c[0] = lo to c[-1] = hi) leave a hole."""
     ok = np.flatnonzero(d >= CLEARANCES[0])
     last = len(c) - 1
-    if not len(ok):
-        return [(0, last)] if hi > lo else []
+    if not len(ok):  # no sample is clear: nothing certifies the pair, whether or not it moves
+        return [(0, last)]
     reach = np.maximum.accumulate(c[ok] + d[ok])
     out = [(0, int(ok[0]))] if c[ok[0]] - d[ok[0]] > lo else []
     out += [(int(ok[i]), int(ok[i + 1])) for i in np.flatnonzero(c[ok[1:]] - d[ok[1:]] > reach[:-1]).tolist()]

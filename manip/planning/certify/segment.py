@@ -94,6 +94,8 @@ def certify_segment(
 
     # stage 1: every pair at once on the spheres, in units u of the fastest pair's motion (1)
     L = float(L_all[index].max())
+    if not L > 0.0:  # no pair of the spheres moves relative to its partner: the general certificate
+        return certify_path(scene, np.stack([qa, qb]), spheres)
     holes, n = _sphere_holes(lambda s: spheres.clearance_batch(at(s)), L, margin)
     n_spheres += n
     # pairs the sphere checker does not express (none where it was built for the scene): coal on all
