@@ -283,7 +283,7 @@ def _forward(q, parents, kinds, iqs, axes, aligned, RM, pM, oR, op):
 # ---------------------------------------------------------------- distances
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def local_distance(kind, l0, l1, l2, s0, s1, s2, limit):
     """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
     (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
@@ -321,7 +321,7 @@ def _apart(x0, x1, x2, r, box, b):
     )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
     """Distance [m] from x to the box [lo, hi] (0 inside)."""
     g0 = max(lo0 - x0, 0.0, x0 - hi0)
@@ -330,7 +330,7 @@ def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
     return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _cells(x, reach, origin, h, n):
     """The cells [lo, hi] of one grid axis (n cells of width h from origin) that [x - reach, x + reach]
     meets (lo > hi: none)."""
@@ -455,7 +455,7 @@ def _arrays(w):
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _load(Q, start, L, QT, alive):
     """QT[j * LANES + l] <- Q[start + l, j]; alive[l] <- 0 where the row holds NaN or inf (else 1)."""
     for l in range(np.uint64(L)):
@@ -467,7 +467,7 @@ def _load(Q, start, L, QT, alive):
             alive[l] = alive[l] if abs(x) < _BIG else 0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
     """:func:`_forward` in every lane, the same operations in the same order (so a lane's poses are
     bit for bit those of :func:`_forward`): row i of joint k (T[(12 k + i) LANES + l]) for i < 9 its
@@ -559,7 +559,7 @@ def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
                 T[r + _R6], T[r + _R7], T[r + _R8] = e[6], e[7], e[8]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _turn_lanes(T, u, v, F, sa, L):
     """:func:`_turn` about an axis of the frame in every lane: the columns starting at T[u] and T[v]
     (the rows 3 LANES apart) become c x + s y and c y - s x (s = sin times the axis' sign)."""
@@ -573,7 +573,7 @@ def _turn_lanes(T, u, v, F, sa, L):
         T[u + _R6 + l], T[v + _R6 + l] = c * x2 + s * y2, c * y2 - s * x2
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _place(T, j, c0, c1, c2, X, i, L):
     """Point i of X (X[(3 i + axis) LANES + l]) <- the point c of joint j's frame, in every lane."""
     tb, xb = np.uint64(12 * LANES * j), np.uint64(3 * LANES * i)
@@ -586,14 +586,14 @@ def _place(T, j, c0, c1, c2, X, i, L):
         X[xb + _R2 + l] = T[tb + _R11 + l] + r20 * c0 + r21 * c1 + r22 * c2
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _zero(x, L):
     """x[:L] <- 0."""
     for l in range(np.uint64(L)):
         x[l] = 0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     """near[l] <- 1 where the balls at point a of X and point b of Y (radii summing to rr) may be
     nearer than best[l] (NaN: near), else 0 (acc: or-ed into near[l]); returns the lanes so flagged
@@ -613,7 +613,7 @@ def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     return c
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _near_box(X, a, r, box, o, best, near, mask, L):
     """near[l] <- 0 where the ball (point a of X, r) grown by best[l] > 0 misses obstacle o's box in
     the world's axes (``box`` [O x 6]: lo, hi; :func:`_apart`), else 1; returns the lanes so flagged
@@ -630,30 +630,36 @@ def _near_box(X, a, r, box, o, best, near, mask, L):
     return c
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _and_count(flagged, near, alive, L):
     """flagged[l] <- flagged[l] & near[l]; returns the lanes flagged and alive."""
     c = 0
-    for l in range(L):
+    for l in range(np.uint64(L)):
         f = flagged[l] & near[l]
         flagged[l] = f
         c += f & alive[l]
     return c
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _near_obstacle(X, i, r, kind, R, p, size, o, lo, hi, rmax, best, near, L):
-    """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to obstacle o (NaN:
-    near): the skip conditions of :func:`local_distance` (a set of spheres: the gap to the box of its
-    centres, as the scalar check), lane by lane, one loop per kind (min and max as selects)."""
+@njit(cache=True, nogil=True)
+def _near_set(X, i, r, lo, hi, rmax, k, best, near, L):
+    """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to set of spheres k:
+    the gap to the box of its centres (the scalar check's bound), lane by lane."""
     xb = np.uint64(3 * LANES * i)
-    if kind == SPHERES:
-        k = int(size[o, 0])
-        for l in range(np.uint64(L)):
-            x0, x1, x2 = X[xb + l], X[xb + _R1 + l], X[xb + _R2 + l]
-            g = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2)
-            near[l] = near[l] | (0 if g - (r + rmax[k]) >= best[l] else 1)
-        return
+    lo0, lo1, lo2, hi0, hi1, hi2, grow = lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], r + rmax[k]
+    for l in range(np.uint64(L)):
+        g = _gap(lo0, lo1, lo2, hi0, hi1, hi2, X[xb + l], X[xb + _R1 + l], X[xb + _R2 + l])
+        near[l] = near[l] | (0 if g - grow >= best[l] else 1)
+
+
+@njit(cache=True, nogil=True)
+def _near_primitive(X, i, r, kind, R, p, size, o, best, near, L):
+    """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to obstacle o, a
+    primitive (NaN: near): the skip conditions of :func:`local_distance`, lane by lane, one loop per
+    kind (min and max as selects). Every array is read before the branches and in each of them: numba
+    then releases them at the one exit, and its reference-count pruning removes the pairs (an array
+    read in one branch only cost two atomic operations per array and call)."""
+    xb = np.uint64(3 * LANES * i)
     R00, R01, R02, R10, R11, R12 = R[o, 0, 0], R[o, 0, 1], R[o, 0, 2], R[o, 1, 0], R[o, 1, 1], R[o, 1, 2]
     R20, R21, R22, p0, p1, p2 = R[o, 2, 0], R[o, 2, 1], R[o, 2, 2], p[o, 0], p[o, 1], p[o, 2]
     s0, s1, s2 = size[o, 0], size[o, 1], size[o, 2]
@@ -691,11 +697,11 @@ def _near_obstacle(X, i, r, kind, R, p, size, o, lo, hi, rmax, best, near, L):
             near[l] = near[l] | (0 if d >= best[l] else 1)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _count(flagged, alive, L):
     """The lanes both flagged and alive."""
     c = 0
-    for l in range(L):
+    for l in range(np.uint64(L)):
         c += flagged[l] & alive[l]
     return c
 
@@ -717,15 +723,19 @@ def rows(Q, n, w, scratch, cap, stop, out):
     only skip what :func:`_check`'s own tests would skip, and the poses are :func:`_forward`'s bit for
     bit, so each row's answer is the one :func:`_check` gives it alone. Fewer than
     :data:`_LANES_MIN` rows are checked one by one by :func:`_check`."""
-    # Long on purpose: the block's steps read the world's arrays and the lanes' work arrays as locals
-    # (every helper is inlined: an array passed to a compiled call pays a reference count).
+    # Long on purpose: the block's steps read the world's arrays and the lanes' work arrays as locals,
+    # unpacked once. The lanes' helpers are compiled functions, not inlined by numba: numba's inlining
+    # binds each array argument to a new variable, and the reference counts of those (two atomic
+    # operations per array and call, in every pair's steps) took a third of the time of a batch; a
+    # called helper's own counts are pruned where it reads every array on every path and calls
+    # nothing that LLVM does not inline (hence the scalar-only helpers it calls are inlined).
     (
         parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
         obs_pairs, self_pairs, okind, oRo, opo, osize, obox, set_lo, set_hi, set_rmax,
     ) = _arrays(w)  # fmt: skip
     placed, infl, ginfl = scratch[4], scratch[5], scratch[6]
     T, GX, SX, QT, F = scratch[9], scratch[10], scratch[11], scratch[12], scratch[13]
-    best, alive, flagged, near, part = scratch[14], scratch[15], scratch[16], scratch[17], scratch[18]
+    best, alive, flagged, near, part, PAR = scratch[14], scratch[15], scratch[16], scratch[17], scratch[18], scratch[19]
     first = n < 0
     m = abs(n)
     n_obs, G = obs_pairs.shape[0], gradius.shape[0]
@@ -749,7 +759,7 @@ def rows(Q, n, w, scratch, cap, stop, out):
                 out[start + l] = -_BIG
                 if first and hit < 0:
                     hit, end = l, l
-        _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, scratch[19])
+        _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR)
         for g in range(G):
             _place(T, gjoint[g], gcentre[g, 0], gcentre[g, 1], gcentre[g, 2], GX, g, L)
             placed[g] = False
@@ -768,41 +778,43 @@ def rows(Q, n, w, scratch, cap, stop, out):
                 count = _near_box(GX, a, r, obox, b, best, flagged, alive, end)
                 if count > 0:
                     _zero(near, end)
-                    _near_obstacle(GX, a, r, okind[b], oRo, opo, osize, b, set_lo, set_hi, set_rmax, best, near, end)
+                    if okind[b] == SPHERES:
+                        _near_set(GX, a, r, set_lo, set_hi, set_rmax, int(osize[b, 0]), best, near, end)
+                    else:
+                        _near_primitive(GX, a, r, okind[b], oRo, opo, osize, b, best, near, end)
                     count = _and_count(flagged, near, alive, end)
             if count == 0:
                 continue
-            for g in (a, b) if self_pair else (a, a):
-                if not placed[g]:  # a geometry's spheres share its joint
-                    for s in range(gstart[g], gstart[g + 1]):
-                        _place(T, gjoint[g], scentre[s, 0], scentre[s, 1], scentre[s, 2], SX, s, end)
-                    placed[g] = True
+            if not placed[a]:  # a geometry's spheres share its joint
+                _place_spheres(T, a, gjoint, gstart, scentre, SX, end)
+                placed[a] = True
+            if self_pair and not placed[b]:
+                _place_spheres(T, b, gjoint, gstart, scentre, SX, end)
+                placed[b] = True
             if count >= _VECTOR_MIN:
-                _zero(near, end)
-                rb = gradius[b] + ginfl[b] if self_pair else 0.0
-                for s in range(gstart[a], gstart[a + 1]):
-                    rs = sradius[s] + infl[s]
-                    if not self_pair:
-                        _near_obstacle(
-                            SX, s, rs, okind[b], oRo, opo, osize, b, set_lo, set_hi, set_rmax, best, near, end
-                        )
-                        continue
-                    # sphere s against b's bounding sphere, then against b's spheres
-                    if _near_points(SX, s, GX, b, rs + rb, best, part, flagged, False, end) == 0:
-                        continue
-                    for u in range(gstart[b], gstart[b + 1]):
-                        _near_points(SX, s, SX, u, rs + sradius[u] + infl[u], best, near, alive, True, end)
-                if _and_count(flagged, near, alive, end) == 0:
+                if self_pair:
+                    rb = gradius[b] + ginfl[b]
+                    count = _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flagged, alive, end)
+                elif okind[b] == SPHERES:
+                    count = _filter_set(
+                        SX, a, int(osize[b, 0]), gstart, sradius, infl, set_lo, set_hi, set_rmax, best, near, flagged,
+                        alive, end,
+                    )  # fmt: skip
+                else:
+                    count = _filter_primitive(
+                        SX, a, b, gstart, sradius, infl, okind[b], oRo, opo, osize, best, near, flagged, alive, end
+                    )
+                if count == 0:
                     continue
             for l in range(end):
                 if flagged[l] == 0 or alive[l] == 0:
                     continue
                 if self_pair:
                     d, done = _self_exact(SX, l, a, b, gstart, sradius, infl, best[l], stop)
+                elif okind[b] == SPHERES:
+                    d, done = _set_exact(SX, l, a, int(osize[b, 0]), w, gstart, sradius, infl, best[l], stop)
                 else:
-                    d, done = _obstacle_exact(
-                        SX, l, a, b, w, gstart, sradius, infl, okind, oRo, opo, osize, best[l], stop
-                    )
+                    d, done = _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, best[l], stop)
                 if done:
                     out[start + l] = d
                     alive[l] = 0
@@ -819,6 +831,53 @@ def rows(Q, n, w, scratch, cap, stop, out):
         if hit >= 0:
             return start + hit + 1
     return m
+
+
+@njit(cache=True, nogil=True)
+def _place_spheres(T, g, gjoint, gstart, scentre, SX, L):
+    """Geometry g's spheres placed in SX (:func:`_place`) in every lane."""
+    j = gjoint[g]
+    for s in range(gstart[g], gstart[g + 1]):
+        _place(T, j, scentre[s, 0], scentre[s, 1], scentre[s, 2], SX, s, L)
+
+
+@njit(cache=True, nogil=True)
+def _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flagged, alive, L):
+    """The flagged lanes of self pair (a, b) where some sphere of a and some sphere of b may be nearer
+    than best[l] (:func:`_self_exact`'s own skip test, lane by lane): flagged[l] &= that; returns the
+    lanes left flagged and alive. A sphere of a is first tested against b's bounding sphere (radius
+    with inflation rb) in the flagged lanes, and skipped if none is near; not where b has one sphere
+    (its bounding sphere holds just that sphere: the same test twice)."""
+    _zero(near, L)
+    u0, u1 = gstart[b], gstart[b + 1]
+    single = u1 - u0 == 1
+    for s in range(gstart[a], gstart[a + 1]):
+        rs = sradius[s] + infl[s]
+        if not single and _near_points(SX, s, GX, b, rs + rb, best, part, flagged, False, L) == 0:
+            continue
+        for u in range(u0, u1):
+            _near_points(SX, s, SX, u, rs + sradius[u] + infl[u], best, near, alive, True, L)
+    return _and_count(flagged, near, alive, L)
+
+
+@njit(cache=True, nogil=True)
+def _filter_primitive(SX, a, b, gstart, sradius, infl, kind, R, p, size, best, near, flagged, alive, L):
+    """:func:`_filter_self` for geometry a and obstacle b, a primitive of that kind: flagged[l] &= some
+    sphere of a may be nearer than best[l] to b (:func:`_near_primitive`); returns the lanes left
+    flagged and alive."""
+    _zero(near, L)
+    for s in range(gstart[a], gstart[a + 1]):
+        _near_primitive(SX, s, sradius[s] + infl[s], kind, R, p, size, b, best, near, L)
+    return _and_count(flagged, near, alive, L)
+
+
+@njit(cache=True, nogil=True)
+def _filter_set(SX, a, k, gstart, sradius, infl, lo, hi, rmax, best, near, flagged, alive, L):
+    """:func:`_filter_primitive` for set of spheres k (:func:`_near_set`)."""
+    _zero(near, L)
+    for s in range(gstart[a], gstart[a + 1]):
+        _near_set(SX, s, sradius[s] + infl[s], lo, hi, rmax, k, best, near, L)
+    return _and_count(flagged, near, alive, L)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -920,7 +979,7 @@ def _check(
     return best
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     """(d, True) for the first sphere pair of geometries a and b in lane l at a distance d <= stop
     (NaN: -1e300), else (the smallest distance, capped at best, False)."""
@@ -942,22 +1001,33 @@ def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     return best, False
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _obstacle_exact(SX, l, a, b, w, gstart, sradius, infl, okind, oRo, opo, osize, best, stop):
-    """:func:`_self_exact` for geometry a and obstacle b (``w`` read for a set of spheres only)."""
+@njit(cache=True, nogil=True)
+def _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, best, stop):
+    """:func:`_self_exact` for geometry a and obstacle b, a primitive (box, sphere, cylinder, capsule,
+    plane)."""
     kind = okind[b]
     for s in range(gstart[a], gstart[a + 1]):
         rs = sradius[s] + infl[s]
         sb = 3 * LANES * s + l
         x0, x1, x2 = SX[sb], SX[sb + LANES], SX[sb + 2 * LANES]
-        if kind == SPHERES:
-            d = set_distance(w, int(osize[b, 0]), x0, x1, x2, rs, best, stop)
-        else:
-            d0, d1, d2 = x0 - opo[b, 0], x1 - opo[b, 1], x2 - opo[b, 2]
-            l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
-            l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
-            l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
-            d = local_distance(kind, l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
+        d0, d1, d2 = x0 - opo[b, 0], x1 - opo[b, 1], x2 - opo[b, 2]
+        l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+        l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+        l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+        d = local_distance(kind, l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
+        if not d > stop:
+            return (d if d == d else -_BIG), True
+        best = min(best, d)
+    return best, False
+
+
+@njit(cache=True, nogil=True)
+def _set_exact(SX, l, a, k, w, gstart, sradius, infl, best, stop):
+    """:func:`_self_exact` for geometry a and set of spheres k (:func:`set_distance`)."""
+    for s in range(gstart[a], gstart[a + 1]):
+        rs = sradius[s] + infl[s]
+        sb = 3 * LANES * s + l
+        d = set_distance(w, k, SX[sb], SX[sb + LANES], SX[sb + 2 * LANES], rs, best, stop)
         if not d > stop:
             return (d if d == d else -_BIG), True
         best = min(best, d)
