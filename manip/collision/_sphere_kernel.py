@@ -81,6 +81,14 @@ of it (an inlined copy per caller cost most of the cold compile). Forward kinema
 cos and sin from :func:`sincos` (within 1e-15 of libm's, so the spheres move by far less than
 ``threshold``'s slack).
 
+**Reference counts.** numba counts the references of the arrays a function binds (two atomic
+operations per array, at its entry and exit, and per array argument of a call that numba inlines);
+:func:`rows`, :func:`check` and the lanes' helpers allocate nothing and hold no array beyond their
+call (their caller holds every one), so they are compiled without them (numba's ``_nrt=False``, as
+numba's own string and sort kernels are): the ~90 arrays :func:`rows` reads cost 1 us per call in
+counts, more than one configuration's check, and the counts numba's inlining added took a third of
+a batch's time. The lanes' helpers are called, not inlined by numba (LLVM inlines the small ones).
+
 numba compiles the kernel on its first call (tens of seconds) and caches the machine code on disk
 (``cache=True``). Its functions take the world as an argument (no function-valued arguments), so
 other compiled code (the planner) can call :func:`config_free` and :func:`motion_free` directly.
@@ -283,7 +291,7 @@ def _forward(q, parents, kinds, iqs, axes, aligned, RM, pM, oR, op):
 # ---------------------------------------------------------------- distances
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def local_distance(kind, l0, l1, l2, s0, s1, s2, limit):
     """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
     (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
@@ -321,7 +329,7 @@ def _apart(x0, x1, x2, r, box, b):
     )
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
     """Distance [m] from x to the box [lo, hi] (0 inside)."""
     g0 = max(lo0 - x0, 0.0, x0 - hi0)
@@ -330,7 +338,7 @@ def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
     return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(cache=True, nogil=True)
 def _cells(x, reach, origin, h, n):
     """The cells [lo, hi] of one grid axis (n cells of width h from origin) that [x - reach, x + reach]
     meets (lo > hi: none)."""
@@ -404,33 +412,46 @@ def new_scratch(w):
     loops over lanes without run-time alias checks per row): (9) joint poses [J x 12] (rotation row by
     row, then position), (10) geometry centres [G x 3], (11) sphere centres [S x 3], (12) the
     configurations [nq], (13) cos and sin, (14) the best distance so far, (15-18) alive, flagged, near
-    and near one sphere (integers), (19) a parent's pose [12]."""
-    J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
+    and near one sphere (integers), (19) a parent's pose [12]. Views into three allocations (floats,
+    integers, flags; twenty allocations cost more than a small batch's checks), each view starting
+    on a 64-byte boundary of its buffer."""
+    J, S, G, nq = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0], w.nq
+    n = (J * 9, J * 3, S * 3, G * 3, S, G, CHUNK * nq, CHUNK, J * 12 * LANES, G * 3 * LANES, S * 3 * LANES)
+    m = ((nq + 1) * LANES, 3 * LANES, LANES, 12 * LANES)
+    size = 0
+    for k in n + m:
+        size += (k + 7) // 8 * 8
+    f = np.empty(size)
+    o = np.zeros(16, np.int64)  # each view's start in f
+    for i, k in enumerate(n + m):
+        o[i + 1] = o[i] + (k + 7) // 8 * 8
+    f[o[4] : o[6]] = 0.0  # the inflations (o[5] - o[4] >= S, o[6] - o[5] >= G)
+    ints = np.zeros(4 * LANES, np.int64)
     return (
-        np.empty((J, 3, 3)),
-        np.empty((J, 3)),
-        np.empty((S, 3)),
-        np.empty((G, 3)),
+        f[o[0] : o[0] + J * 9].reshape((J, 3, 3)),
+        f[o[1] : o[1] + J * 3].reshape((J, 3)),
+        f[o[2] : o[2] + S * 3].reshape((S, 3)),
+        f[o[3] : o[3] + G * 3].reshape((G, 3)),
         np.zeros(G, np.bool_),
-        np.zeros(S),
-        np.zeros(G),
-        np.empty((CHUNK, w.nq)),
-        np.empty(CHUNK),
-        np.empty(J * 12 * LANES),
-        np.empty(G * 3 * LANES),
-        np.empty(S * 3 * LANES),
-        np.empty((w.nq + 1) * LANES),
-        np.empty(3 * LANES),
-        np.empty(LANES),
-        np.zeros(LANES, np.int64),
-        np.zeros(LANES, np.int64),
-        np.zeros(LANES, np.int64),
-        np.zeros(LANES, np.int64),
-        np.empty(12 * LANES),
+        f[o[4] : o[4] + S],
+        f[o[5] : o[5] + G],
+        f[o[6] : o[6] + CHUNK * nq].reshape((CHUNK, nq)),
+        f[o[7] : o[7] + CHUNK],
+        f[o[8] : o[8] + J * 12 * LANES],
+        f[o[9] : o[9] + G * 3 * LANES],
+        f[o[10] : o[10] + S * 3 * LANES],
+        f[o[11] : o[11] + (nq + 1) * LANES],
+        f[o[12] : o[12] + 3 * LANES],
+        f[o[13] : o[13] + LANES],
+        ints[0:LANES],
+        ints[LANES : 2 * LANES],
+        ints[2 * LANES : 3 * LANES],
+        ints[3 * LANES : 4 * LANES],
+        f[o[14] : o[14] + 12 * LANES],
     )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
@@ -455,7 +476,7 @@ def _arrays(w):
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _load(Q, start, L, QT, alive):
     """QT[j * LANES + l] <- Q[start + l, j]; alive[l] <- 0 where the row holds NaN or inf (else 1)."""
     for l in range(np.uint64(L)):
@@ -467,7 +488,7 @@ def _load(Q, start, L, QT, alive):
             alive[l] = alive[l] if abs(x) < _BIG else 0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
     """:func:`_forward` in every lane, the same operations in the same order (so a lane's poses are
     bit for bit those of :func:`_forward`): row i of joint k (T[(12 k + i) LANES + l]) for i < 9 its
@@ -559,7 +580,7 @@ def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
                 T[r + _R6], T[r + _R7], T[r + _R8] = e[6], e[7], e[8]
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _turn_lanes(T, u, v, F, sa, L):
     """:func:`_turn` about an axis of the frame in every lane: the columns starting at T[u] and T[v]
     (the rows 3 LANES apart) become c x + s y and c y - s x (s = sin times the axis' sign)."""
@@ -573,7 +594,7 @@ def _turn_lanes(T, u, v, F, sa, L):
         T[u + _R6 + l], T[v + _R6 + l] = c * x2 + s * y2, c * y2 - s * x2
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _place(T, j, c0, c1, c2, X, i, L):
     """Point i of X (X[(3 i + axis) LANES + l]) <- the point c of joint j's frame, in every lane."""
     tb, xb = np.uint64(12 * LANES * j), np.uint64(3 * LANES * i)
@@ -586,14 +607,14 @@ def _place(T, j, c0, c1, c2, X, i, L):
         X[xb + _R2 + l] = T[tb + _R11 + l] + r20 * c0 + r21 * c1 + r22 * c2
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _zero(x, L):
     """x[:L] <- 0."""
     for l in range(np.uint64(L)):
         x[l] = 0
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     """near[l] <- 1 where the balls at point a of X and point b of Y (radii summing to rr) may be
     nearer than best[l] (NaN: near), else 0 (acc: or-ed into near[l]); returns the lanes so flagged
@@ -613,7 +634,7 @@ def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     return c
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _near_box(X, a, r, box, o, best, near, mask, L):
     """near[l] <- 0 where the ball (point a of X, r) grown by best[l] > 0 misses obstacle o's box in
     the world's axes (``box`` [O x 6]: lo, hi; :func:`_apart`), else 1; returns the lanes so flagged
@@ -630,7 +651,7 @@ def _near_box(X, a, r, box, o, best, near, mask, L):
     return c
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _and_count(flagged, near, alive, L):
     """flagged[l] <- flagged[l] & near[l]; returns the lanes flagged and alive."""
     c = 0
@@ -641,7 +662,7 @@ def _and_count(flagged, near, alive, L):
     return c
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _near_set(X, i, r, lo, hi, rmax, k, best, near, L):
     """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to set of spheres k:
     the gap to the box of its centres (the scalar check's bound), lane by lane."""
@@ -652,13 +673,11 @@ def _near_set(X, i, r, lo, hi, rmax, k, best, near, L):
         near[l] = near[l] | (0 if g - grow >= best[l] else 1)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _near_primitive(X, i, r, kind, R, p, size, o, best, near, L):
     """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to obstacle o, a
     primitive (NaN: near): the skip conditions of :func:`local_distance`, lane by lane, one loop per
-    kind (min and max as selects). Every array is read before the branches and in each of them: numba
-    then releases them at the one exit, and its reference-count pruning removes the pairs (an array
-    read in one branch only cost two atomic operations per array and call)."""
+    kind (min and max as selects)."""
     xb = np.uint64(3 * LANES * i)
     R00, R01, R02, R10, R11, R12 = R[o, 0, 0], R[o, 0, 1], R[o, 0, 2], R[o, 1, 0], R[o, 1, 1], R[o, 1, 2]
     R20, R21, R22, p0, p1, p2 = R[o, 2, 0], R[o, 2, 1], R[o, 2, 2], p[o, 0], p[o, 1], p[o, 2]
@@ -697,7 +716,7 @@ def _near_primitive(X, i, r, kind, R, p, size, o, best, near, L):
             near[l] = near[l] | (0 if d >= best[l] else 1)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _count(flagged, alive, L):
     """The lanes both flagged and alive."""
     c = 0
@@ -706,7 +725,7 @@ def _count(flagged, alive, L):
     return c
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def rows(Q, n, w, scratch, cap, stop, out):
     """out[i] <- :func:`check` of Q[i] for i < |n|; for n < 0 only up to the first row whose distance
     is <= ``stop`` (the rows after it are left unchecked). Returns the rows checked (n's sign, not a
@@ -724,11 +743,7 @@ def rows(Q, n, w, scratch, cap, stop, out):
     bit, so each row's answer is the one :func:`_check` gives it alone. Fewer than
     :data:`_LANES_MIN` rows are checked one by one by :func:`_check`."""
     # Long on purpose: the block's steps read the world's arrays and the lanes' work arrays as locals,
-    # unpacked once. The lanes' helpers are compiled functions, not inlined by numba: numba's inlining
-    # binds each array argument to a new variable, and the reference counts of those (two atomic
-    # operations per array and call, in every pair's steps) took a third of the time of a batch; a
-    # called helper's own counts are pruned where it reads every array on every path and calls
-    # nothing that LLVM does not inline (hence the scalar-only helpers it calls are inlined).
+    # unpacked once; the lanes' helpers are called (module doc: reference counts).
     (
         parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
         obs_pairs, self_pairs, okind, oRo, opo, osize, obox, set_lo, set_hi, set_rmax,
@@ -833,7 +848,7 @@ def rows(Q, n, w, scratch, cap, stop, out):
     return m
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _place_spheres(T, g, gjoint, gstart, scentre, SX, L):
     """Geometry g's spheres placed in SX (:func:`_place`) in every lane."""
     j = gjoint[g]
@@ -841,7 +856,7 @@ def _place_spheres(T, g, gjoint, gstart, scentre, SX, L):
         _place(T, j, scentre[s, 0], scentre[s, 1], scentre[s, 2], SX, s, L)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flagged, alive, L):
     """The flagged lanes of self pair (a, b) where some sphere of a and some sphere of b may be nearer
     than best[l] (:func:`_self_exact`'s own skip test, lane by lane): flagged[l] &= that; returns the
@@ -860,7 +875,7 @@ def _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flag
     return _and_count(flagged, near, alive, L)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _filter_primitive(SX, a, b, gstart, sradius, infl, kind, R, p, size, best, near, flagged, alive, L):
     """:func:`_filter_self` for geometry a and obstacle b, a primitive of that kind: flagged[l] &= some
     sphere of a may be nearer than best[l] to b (:func:`_near_primitive`); returns the lanes left
@@ -871,7 +886,7 @@ def _filter_primitive(SX, a, b, gstart, sradius, infl, kind, R, p, size, best, n
     return _and_count(flagged, near, alive, L)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _filter_set(SX, a, k, gstart, sradius, infl, lo, hi, rmax, best, near, flagged, alive, L):
     """:func:`_filter_primitive` for set of spheres k (:func:`_near_set`)."""
     _zero(near, L)
@@ -979,7 +994,7 @@ def _check(
     return best
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     """(d, True) for the first sphere pair of geometries a and b in lane l at a distance d <= stop
     (NaN: -1e300), else (the smallest distance, capped at best, False)."""
@@ -1001,7 +1016,7 @@ def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     return best, False
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, best, stop):
     """:func:`_self_exact` for geometry a and obstacle b, a primitive (box, sphere, cylinder, capsule,
     plane)."""
@@ -1021,7 +1036,7 @@ def _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, 
     return best, False
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def _set_exact(SX, l, a, k, w, gstart, sradius, infl, best, stop):
     """:func:`_self_exact` for geometry a and set of spheres k (:func:`set_distance`)."""
     for s in range(gstart[a], gstart[a + 1]):
@@ -1034,7 +1049,7 @@ def _set_exact(SX, l, a, k, w, gstart, sradius, infl, best, stop):
     return best, False
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, _nrt=False)
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
     thr = w.threshold

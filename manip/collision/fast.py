@@ -78,6 +78,9 @@ class SphereChecker:
         self.checks = 0
         self._key = world_key(self.world)
         self._entries: dict[Any, Any] = {}  # batch kernel -> its compiled entry, or None
+        from . import _sphere_kernel as kernel  # imported by build_world already: a name, not an import per call
+
+        self._free_batch, self._clearance_batch = kernel.free_batch, kernel.clearance_batch
         self._slide, self._travel = _travels(scene.robot.model)
 
     def __repr__(self) -> str:
@@ -115,9 +118,7 @@ class SphereChecker:
 
     def free_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N] bool: :meth:`free` of each row of Q [N x nq]."""
-        from ._sphere_kernel import free_batch
-
-        return self._batch(free_batch, Q, bool)
+        return self._batch(self._free_batch, Q, bool)
 
     def clearance(self, q: ArrayLike) -> float:
         """[m] a lower bound on the smallest distance of the checked pairs at q [nq] (<= margin: colliding)."""
@@ -125,24 +126,22 @@ class SphereChecker:
 
     def clearance_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N] :meth:`clearance` of each row of Q [N x nq] (capped at 1000 m)."""
-        from ._sphere_kernel import clearance_batch
-
-        return self._batch(clearance_batch, Q, float)
+        return self._batch(self._clearance_batch, Q, float)
 
     def _batch(self, fn: Any, Q: ArrayLike, dtype: type) -> np.ndarray:
         """``fn(Q, world, out)`` of a batch kernel that returns the rows holding NaN or inf (their
         answer is a collision): a C-contiguous float64 Q of the right shape goes in as it is, its values
         tested by the kernel itself (a non-finite one then raises the error naming it), and the compiled
         entry is looked up once per kernel (the Python side of a batch of 64 is most of its time
-        otherwise); a read-only Q goes in as a copy (:func:`_writable`)."""
+        otherwise: an import statement alone cost 1.5 us); a read-only Q goes in as a copy
+        (:func:`_writable`)."""
         if not self._ready(Q):
             Q = self._Q(Q)
         out: np.ndarray = np.empty(len(Q), dtype=dtype)
-        k = fn
-        entry = self._entries.get(k)
+        entry = self._entries.get(fn)
         if entry is None:
             bad = call_compiled(fn, (Q, self.world, out), self._key)
-            self._entries[k] = _ENTRIES.get((fn, self._key, _arg_key(Q), _arg_key(out)))
+            self._entries[fn] = _ENTRIES.get((fn, self._key, _arg_key(Q), _arg_key(out)))
         else:
             bad = entry(Q, self.world, out)
         if bad:
