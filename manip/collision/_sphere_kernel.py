@@ -97,7 +97,7 @@ other compiled code (the planner) can call :func:`config_free` and :func:`motion
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -107,6 +107,9 @@ BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES = 0, 1, 2, 3, 4, 5  # obstacle ki
 MAX_EDGE_SAMPLES = 1 << 20  # an edge needing more samples than this is not certified
 CHUNK = 32  # configurations of an edge checked per call of rows
 _BIG = 1e300
+#: numba's options of the functions compiled without reference counts (module doc); a dict because
+#: numba's type stubs do not name its ``_nrt`` option
+_UNCOUNTED: dict[str, Any] = {"cache": True, "nogil": True, "_nrt": False}
 
 
 class World(NamedTuple):
@@ -451,7 +454,7 @@ def new_scratch(w):
     )
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
@@ -476,7 +479,7 @@ def _arrays(w):
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _load(Q, start, L, QT, alive):
     """QT[j * LANES + l] <- Q[start + l, j]; alive[l] <- 0 where the row holds NaN or inf (else 1)."""
     for l in range(np.uint64(L)):
@@ -488,7 +491,7 @@ def _load(Q, start, L, QT, alive):
             alive[l] = alive[l] if abs(x) < _BIG else 0
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
     """:func:`_forward` in every lane, the same operations in the same order (so a lane's poses are
     bit for bit those of :func:`_forward`): row i of joint k (T[(12 k + i) LANES + l]) for i < 9 its
@@ -580,7 +583,7 @@ def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
                 T[r + _R6], T[r + _R7], T[r + _R8] = e[6], e[7], e[8]
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _turn_lanes(T, u, v, F, sa, L):
     """:func:`_turn` about an axis of the frame in every lane: the columns starting at T[u] and T[v]
     (the rows 3 LANES apart) become c x + s y and c y - s x (s = sin times the axis' sign)."""
@@ -594,7 +597,7 @@ def _turn_lanes(T, u, v, F, sa, L):
         T[u + _R6 + l], T[v + _R6 + l] = c * x2 + s * y2, c * y2 - s * x2
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _place(T, j, c0, c1, c2, X, i, L):
     """Point i of X (X[(3 i + axis) LANES + l]) <- the point c of joint j's frame, in every lane."""
     tb, xb = np.uint64(12 * LANES * j), np.uint64(3 * LANES * i)
@@ -607,14 +610,14 @@ def _place(T, j, c0, c1, c2, X, i, L):
         X[xb + _R2 + l] = T[tb + _R11 + l] + r20 * c0 + r21 * c1 + r22 * c2
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _zero(x, L):
     """x[:L] <- 0."""
     for l in range(np.uint64(L)):
         x[l] = 0
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     """near[l] <- 1 where the balls at point a of X and point b of Y (radii summing to rr) may be
     nearer than best[l] (NaN: near), else 0 (acc: or-ed into near[l]); returns the lanes so flagged
@@ -634,7 +637,7 @@ def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     return c
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _near_box(X, a, r, box, o, best, near, mask, L):
     """near[l] <- 0 where the ball (point a of X, r) grown by best[l] > 0 misses obstacle o's box in
     the world's axes (``box`` [O x 6]: lo, hi; :func:`_apart`), else 1; returns the lanes so flagged
@@ -651,7 +654,7 @@ def _near_box(X, a, r, box, o, best, near, mask, L):
     return c
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _and_count(flagged, near, alive, L):
     """flagged[l] <- flagged[l] & near[l]; returns the lanes flagged and alive."""
     c = 0
@@ -662,7 +665,7 @@ def _and_count(flagged, near, alive, L):
     return c
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _near_set(X, i, r, lo, hi, rmax, k, best, near, L):
     """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to set of spheres k:
     the gap to the box of its centres (the scalar check's bound), lane by lane."""
@@ -673,7 +676,7 @@ def _near_set(X, i, r, lo, hi, rmax, k, best, near, L):
         near[l] = near[l] | (0 if g - grow >= best[l] else 1)
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _near_primitive(X, i, r, kind, R, p, size, o, best, near, L):
     """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to obstacle o, a
     primitive (NaN: near): the skip conditions of :func:`local_distance`, lane by lane, one loop per
@@ -716,7 +719,7 @@ def _near_primitive(X, i, r, kind, R, p, size, o, best, near, L):
             near[l] = near[l] | (0 if d >= best[l] else 1)
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _count(flagged, alive, L):
     """The lanes both flagged and alive."""
     c = 0
@@ -725,7 +728,7 @@ def _count(flagged, alive, L):
     return c
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def rows(Q, n, w, scratch, cap, stop, out):
     """out[i] <- :func:`check` of Q[i] for i < |n|; for n < 0 only up to the first row whose distance
     is <= ``stop`` (the rows after it are left unchecked). Returns the rows checked (n's sign, not a
@@ -848,7 +851,7 @@ def rows(Q, n, w, scratch, cap, stop, out):
     return m
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _place_spheres(T, g, gjoint, gstart, scentre, SX, L):
     """Geometry g's spheres placed in SX (:func:`_place`) in every lane."""
     j = gjoint[g]
@@ -856,7 +859,7 @@ def _place_spheres(T, g, gjoint, gstart, scentre, SX, L):
         _place(T, j, scentre[s, 0], scentre[s, 1], scentre[s, 2], SX, s, L)
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flagged, alive, L):
     """The flagged lanes of self pair (a, b) where some sphere of a and some sphere of b may be nearer
     than best[l] (:func:`_self_exact`'s own skip test, lane by lane): flagged[l] &= that; returns the
@@ -875,7 +878,7 @@ def _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flag
     return _and_count(flagged, near, alive, L)
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _filter_primitive(SX, a, b, gstart, sradius, infl, kind, R, p, size, best, near, flagged, alive, L):
     """:func:`_filter_self` for geometry a and obstacle b, a primitive of that kind: flagged[l] &= some
     sphere of a may be nearer than best[l] to b (:func:`_near_primitive`); returns the lanes left
@@ -886,7 +889,7 @@ def _filter_primitive(SX, a, b, gstart, sradius, infl, kind, R, p, size, best, n
     return _and_count(flagged, near, alive, L)
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _filter_set(SX, a, k, gstart, sradius, infl, lo, hi, rmax, best, near, flagged, alive, L):
     """:func:`_filter_primitive` for set of spheres k (:func:`_near_set`)."""
     _zero(near, L)
@@ -994,7 +997,7 @@ def _check(
     return best
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     """(d, True) for the first sphere pair of geometries a and b in lane l at a distance d <= stop
     (NaN: -1e300), else (the smallest distance, capped at best, False)."""
@@ -1016,7 +1019,7 @@ def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     return best, False
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, best, stop):
     """:func:`_self_exact` for geometry a and obstacle b, a primitive (box, sphere, cylinder, capsule,
     plane)."""
@@ -1036,7 +1039,7 @@ def _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, 
     return best, False
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def _set_exact(SX, l, a, k, w, gstart, sradius, infl, best, stop):
     """:func:`_self_exact` for geometry a and set of spheres k (:func:`set_distance`)."""
     for s in range(gstart[a], gstart[a + 1]):
@@ -1049,7 +1052,7 @@ def _set_exact(SX, l, a, k, w, gstart, sradius, infl, best, stop):
     return best, False
 
 
-@njit(cache=True, nogil=True, _nrt=False)
+@njit(**_UNCOUNTED)
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
     thr = w.threshold

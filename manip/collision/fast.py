@@ -78,9 +78,9 @@ class SphereChecker:
         self.checks = 0
         self._key = world_key(self.world)
         self._entries: dict[Any, Any] = {}  # batch kernel -> its compiled entry, or None
-        from . import _sphere_kernel as kernel  # imported by build_world already: a name, not an import per call
+        from ._sphere_kernel import clearance_batch, free_batch  # bound once: an import statement per call cost 1.5 us
 
-        self._free_batch, self._clearance_batch = kernel.free_batch, kernel.clearance_batch
+        self._free_batch, self._clearance_batch = free_batch, clearance_batch
         self._slide, self._travel = _travels(scene.robot.model)
 
     def __repr__(self) -> str:
