@@ -78,9 +78,10 @@ class SphereChecker:
         self.checks = 0
         self._key = world_key(self.world)
         self._entries: dict[Any, Any] = {}  # batch kernel -> its compiled entry, or None
-        from ._sphere_kernel import clearance_batch, free_batch  # bound once: an import statement per call cost 1.5 us
+        # the kernels bound once (an import statement per call cost 1.5 us)
+        from ._sphere_kernel import clearance_batch, config_free, free_batch
 
-        self._free_batch, self._clearance_batch = free_batch, clearance_batch
+        self._free_batch, self._clearance_batch, self._config_free = free_batch, clearance_batch, config_free
         self._slide, self._travel = _travels(scene.robot.model)
 
     def __repr__(self) -> str:
@@ -110,11 +111,24 @@ class SphereChecker:
         return _writable(np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name)))
 
     def free(self, q: ArrayLike) -> bool:
-        """True if q [nq] is free on the spheres (hence on the meshes)."""
-        from ._sphere_kernel import config_free
-
+        """True if q [nq] is free on the spheres (hence on the meshes). A writable C-contiguous float64
+        q of the right shape goes to the compiled entry as it is (looked up once), its values tested
+        only where the answer is a collision (NaN or inf reads as one; then the error naming it):
+        the input checks and the type dispatch cost three times the check itself."""
         self.checks += 1
-        return bool(call_compiled(config_free, (self._q(q), self.world), self._key))
+        fn = self._config_free
+        entry = self._entries.get(fn)
+        if entry is not None and type(q) is np.ndarray and q.dtype == _F64 and q.shape == (self.nq,):
+            if q.flags.c_contiguous and q.flags.writeable:
+                if entry(q, self.world):
+                    return True
+                self._q(q)  # raises, naming the non-finite entry (a finite |q| >= 1e300 passes: a collision)
+                return False
+        q = self._q(q)
+        ok = call_compiled(fn, (q, self.world), self._key)
+        if entry is None:
+            self._entries[fn] = _ENTRIES.get((fn, self._key, _arg_key(q)))
+        return bool(ok)
 
     def free_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N] bool: :meth:`free` of each row of Q [N x nq]."""

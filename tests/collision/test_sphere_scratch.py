@@ -12,6 +12,9 @@ import numpy as np
 import pytest
 
 from manip.collision import _sphere_kernel as K
+from manip.collision import sphere_model
+from manip.collision.fast import SphereChecker
+from manip.errors import ShapeError
 from tests.collision.test_sphere_batch_simd import reference
 
 
@@ -42,10 +45,12 @@ def test_scratch_views_are_shaped_and_disjoint(bench_panda):
     assert not scratch[4].any() and not scratch[5].any() and not scratch[6].any()  # placed flags, inflations
     for a, b in itertools.combinations(scratch, 2):
         assert not np.shares_memory(a, b)
-    for i, a in enumerate(scratch):  # each view written in turn: no other one changes
-        before = [b.copy() for b in scratch]
+    for a in scratch:
+        a[...] = 0
+    for i, a in enumerate(scratch):  # each view written in turn: every other one stays 0
         a[...] = 7
-        assert all(np.array_equal(b, c) for j, (b, c) in enumerate(zip(scratch, before)) if j != i)
+        assert a.all() and not any(b.any() for j, b in enumerate(scratch) if j != i)
+        a[...] = 0
 
 
 def test_a_reused_scratch_keeps_no_state(split):
@@ -88,3 +93,27 @@ def test_checker_batches_in_any_order_are_the_reference(split):
             clear = checker.clearance_batch(Q[i : i + n])
             assert (free == (ref[i : i + n] > thr)).all()
             assert np.allclose(clear, np.minimum(ref[i : i + n], 1e3), rtol=0, atol=1e-9)
+
+
+def test_free_of_one_configuration_on_every_path(split):
+    """SphereChecker.free: the reference's verdict through its first call and the cached entry, for an
+    array as it is, a read-only one, a strided one and a list; NaN or inf refused by name on either path."""
+    s, checker, F, H, ref_f, ref_h = split
+    thr = checker.world.threshold
+    rows = np.concatenate([F[:20], H[:20]])
+    want = np.concatenate([ref_f[:20], ref_h[:20]]) > thr
+    fresh = SphereChecker(s, sphere_model(s))
+    assert fresh.free(rows[0]) == want[0]  # the first call: the input checked, the entry looked up
+    for q, ok in zip(rows, want):
+        frozen = q.copy()
+        frozen.setflags(write=False)
+        assert fresh.free(q) == ok and fresh.free(frozen) == ok
+        strided = np.stack([q, q], axis=1)[:, 0]  # not C-contiguous: the checked path
+        assert fresh.free(list(q)) == ok and fresh.free(strided) == ok
+    for bad in (np.nan, np.inf, -np.inf):
+        q = rows[0].copy()
+        q[3] = bad
+        with pytest.raises(ShapeError, match="q"):
+            fresh.free(q)
+        with pytest.raises(ShapeError, match="q"):
+            SphereChecker(s, sphere_model(s)).free(q)  # before any entry is cached
