@@ -99,7 +99,9 @@ def certify_segment(
     holes, n = _sphere_holes(lambda s: spheres.clearance_batch(at(s)), L, margin)
     n_spheres += n
     # pairs the sphere checker does not express (none where it was built for the scene): coal on all
-    others = np.setdiff1d(np.arange(len(L_all)), index)
+    expressed = np.zeros(len(L_all), dtype=bool)
+    expressed[index] = True
+    others = np.flatnonzero(~expressed)  # (np.setdiff1d: 60 us a call)
     hard: dict[int, list[tuple[float, float]]] = {int(k): [(0.0, 1.0)] for k in others}
     # stage 2: each pair on its own where stage 1 left a stretch
     for a, b in holes:
