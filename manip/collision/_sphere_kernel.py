@@ -75,11 +75,12 @@ most once (at most the n + 1 checks of the uniform grid), and far from obstacles
 many cells.
 
 **Compiled once.** The check itself is compiled in one function, :func:`rows` (a loop over
-configurations with the world's arrays unpacked once); a single configuration, a batch and an edge's
-samples (in chunks of :data:`CHUNK`, up to the first collision) all call it, so no caller holds a copy
-of it (an inlined copy per caller cost most of the cold compile). Forward kinematics takes a joint's
-cos and sin from :func:`sincos` (within 1e-15 of libm's, so the spheres move by far less than
-``threshold``'s slack).
+configurations with the world's arrays unpacked once); a batch and an edge's samples (in chunks of
+:data:`CHUNK`, up to the first collision) call it, so no caller holds a copy of it (an inlined copy per
+caller cost most of the cold compile). One configuration alone (:func:`check`, and a block of fewer
+than 4 rows in :func:`rows`) goes to :func:`check`, compiled once too, written so that a call of it
+pays no reference counting (:func:`_check`). Forward kinematics takes a joint's cos and sin from :func:`sincos` (within
+1e-15 of libm's, so the spheres move by far less than ``threshold``'s slack).
 
 numba compiles the kernel on its first call (tens of seconds) and caches the machine code on disk
 (``cache=True``). Its functions take the world as an argument (no function-valued arguments), so
@@ -164,20 +165,18 @@ def sincos(x):
     z = r * r
     sr = r + r * z * (_S1 + z * (_S2 + z * (_S3 + z * (_S4 + z * (_S5 + z * _S6)))))
     cr = 1.0 - 0.5 * z + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    # the quadrant by selects, not four returns: LLVM turns those into a switch whose unreachable
+    # default keeps numba from pruning the reference counts of any function inlining this one
     quadrant = int(k) & 3
-    if quadrant == 0:
-        return cr, sr
-    if quadrant == 1:
-        return -sr, cr
-    if quadrant == 2:
-        return -cr, -sr
-    return sr, -cr
+    c, s = (cr, sr) if quadrant & 1 == 0 else (-sr, cr)
+    return (c, s) if quadrant < 2 else (-c, -s)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _turn(b00, b01, b02, b10, b11, b12, b20, b21, b22, a0, a1, a2, ax, c, s):
     """B exp([a] theta) (cos theta = c, sin theta = s) as 9 scalars, row by row (scalars in and out:
-    no array traffic in the forward pass)."""
+    no array traffic in the forward pass; inlined: a call is a path that may raise, which keeps numba
+    from pruning its caller's reference counts, see :func:`_check`)."""
     if ax == 0:  # about +-x: columns 1 and 2 mix
         s = s * a0
         c1, c2 = c * b01 + s * b02, c * b02 - s * b01
@@ -283,12 +282,12 @@ def _forward(q, parents, kinds, iqs, axes, aligned, RM, pM, oR, op):
 # ---------------------------------------------------------------- distances
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def local_distance(kind, l0, l1, l2, s0, s1, s2, limit):
     """Signed distance [m] of the point l (in the obstacle's frame) to a box (half sizes s), sphere
     (radius s0), cylinder or capsule (radius s0, half length s1 along z) or half-space (solid below
     z = 0): > 0 outside, < 0 inside; exact below ``limit``, else ``limit`` itself (no square root for a
-    pair that cannot matter). Scalars only: the hot loop calls it without reference counting."""
+    pair that cannot matter). Scalars only, inlined (see :func:`_check`)."""
     if kind == BOX:
         e0, e1, e2 = abs(l0) - s0, abs(l1) - s1, abs(l2) - s2
         inside = max(e0, max(e1, e2))
@@ -321,7 +320,7 @@ def _apart(x0, x1, x2, r, box, b):
     )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
     """Distance [m] from x to the box [lo, hi] (0 inside)."""
     g0 = max(lo0 - x0, 0.0, x0 - hi0)
@@ -330,7 +329,7 @@ def _gap(lo0, lo1, lo2, hi0, hi1, hi2, x0, x1, x2):
     return math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, inline="always")
 def _cells(x, reach, origin, h, n):
     """The cells [lo, hi] of one grid axis (n cells of width h from origin) that [x - reach, x + reach]
     meets (lo > hi: none)."""
@@ -343,31 +342,43 @@ def _cells(x, reach, origin, h, n):
 def set_distance(w, k, x0, x1, x2, r, cap, stop):
     """A lower bound [m] on the distance of the sphere (x, r) to the spheres of set k: the exact
     distance where it is below ``cap`` (every sphere that could be nearer than cap is searched), a
-    value >= cap otherwise; returns as soon as a distance <= ``stop`` is found."""
-    rmax, h, lo, hi = w.set_rmax[k], w.set_cell[k], w.set_lo, w.set_hi
-    gap = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2) - r - rmax
-    if gap >= cap:
-        return gap
-    reach = r + rmax + cap
-    lo0, hi0 = _cells(x0, reach, w.set_origin[k, 0], h, w.set_dims[k, 0])
-    lo1, hi1 = _cells(x1, reach, w.set_origin[k, 1], h, w.set_dims[k, 1])
-    lo2, hi2 = _cells(x2, reach, w.set_origin[k, 2], h, w.set_dims[k, 2])
-    if lo0 > hi0 or lo1 > hi1 or lo2 > hi2:
-        return max(cap, gap)
-    best = cap
-    ny, nz, off = w.set_dims[k, 1], w.set_dims[k, 2], w.set_coff[k]
-    cstart, items_c, items_r = w.cstart, w.items_c, w.items_r
-    for i in range(lo0, hi0 + 1):
-        for j in range(lo1, hi1 + 1):
-            cell = off + (i * ny + j) * nz
-            for m in range(cstart[cell + lo2], cstart[cell + hi2 + 1]):
+    value >= cap otherwise; the first distance <= ``stop`` found is returned as it is (the search
+    ends there)."""
+    return _set_near(
+        k, x0, x1, x2, r, cap, stop, w.set_origin, w.set_cell, w.set_dims, w.set_coff, w.cstart, w.items_c,
+        w.items_r, w.set_rmax, w.set_lo, w.set_hi,
+    )  # fmt: skip
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _set_near(k, x0, x1, x2, r, cap, stop, origin, cell, dims, coff, cstart, items_c, items_r, rmax, lo, hi):
+    """:func:`set_distance` on the sets' arrays (the world's ``set_*``, ``cstart``, ``items_*``)."""
+    # Straight-line on purpose (see _check): every array is read on every path and each loop has one
+    # exit (no break, no return inside), so that numba prunes the reference counts of the arrays.
+    gap = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2) - r - rmax[k]
+    reach, h = r + rmax[k] + cap, cell[k]
+    lo0, hi0 = _cells(x0, reach, origin[k, 0], h, dims[k, 0])
+    lo1, hi1 = _cells(x1, reach, origin[k, 1], h, dims[k, 1])
+    lo2, hi2 = _cells(x2, reach, origin[k, 2], h, dims[k, 2])
+    ny, nz, off = dims[k, 1], dims[k, 2], coff[k]
+    best, found = cap, False
+    i = lo0 if gap < cap and lo1 <= hi1 and lo2 <= hi2 else hi0 + 1  # gap >= cap: none nearer than cap
+    while i <= hi0:
+        j = lo1
+        while j <= hi1:
+            c = off + (i * ny + j) * nz
+            m, m_end = cstart[c + lo2], cstart[c + hi2 + 1]
+            while m < m_end:
                 e0, e1, e2 = items_c[m, 0] - x0, items_c[m, 1] - x1, items_c[m, 2] - x2
                 d = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2) - r - items_r[m]
+                m += 1
                 if d < best:
                     best = d
                     if best <= stop:
-                        return best
-    return max(best, gap)
+                        m, j, i, found = m_end, hi1, hi0, True  # out of the three loops
+            j += 1
+        i += 1
+    return best if found else max(best, gap)
 
 
 @njit(cache=True, nogil=True)
@@ -430,18 +441,14 @@ def new_scratch(w):
     )
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
     as soon as a distance <= ``stop`` is found (NaN or inf in q: -1e300). The spheres are inflated by
-    scratch's inflations (per sphere and per geometry; zero for a configuration alone)."""
-    Q, out = scratch[7], scratch[8]
-    for j in range(q.shape[0]):
-        Q[0, j] = q[j]
-    one = out.shape[0] - (CHUNK - 1)  # 1, but not a literal: a literal argument would compile rows again
-    rows(Q, one, w, scratch, cap, stop, out)
-    return out[0]
+    scratch's inflations (per sphere and per geometry; zero for a configuration alone). Compiled
+    once (:func:`_check` inlined here, :func:`rows` calls it for fewer than :data:`_LANES_MIN` rows)."""
+    return _check(q, w, scratch, cap, stop)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -733,10 +740,7 @@ def rows(Q, n, w, scratch, cap, stop, out):
         L = min(LANES, m - start)
         if L < _LANES_MIN:
             for i in range(start, start + L):
-                d = _check(
-                    Q[i], cap, stop, w, parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre,
-                    gradius, scentre, sradius, obs_pairs, self_pairs, okind, oRo, opo, osize, obox, scratch,
-                )  # fmt: skip
+                d = check(Q[i], w, scratch, cap, stop)
                 out[i] = d
                 if first and not d > stop:
                     return i + 1
@@ -822,21 +826,74 @@ def rows(Q, n, w, scratch, cap, stop, out):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _check(
-    q, cap, stop, w, parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre,
-    sradius, obs_pairs, self_pairs, okind, oRo, opo, osize, obox, scratch,
-):  # fmt: skip
-    """:func:`check` on the world's arrays (:func:`_arrays`) and the scratch passed one by one: a loop
-    of checks unpacks them once (reading an array from the world tuple pays a reference count, and the
-    hot loop read them hundreds of times per configuration); ``w`` is read for a set of spheres only."""
-    # One function on purpose: its loops read the arrays as locals, and every call inside them takes
-    # scalars only (numba counts the references of each array passed to a call, and in this loop that
-    # cost more than the tests themselves).
+def _place_geometry(g, gstart, gjoint, scentre, oR, op, sx):
+    """sx[s] <- the world centre of each sphere s of geometry g (its spheres share its joint)."""
+    j = gjoint[g]
+    r00, r01, r02, r10, r11, r12 = oR[j, 0, 0], oR[j, 0, 1], oR[j, 0, 2], oR[j, 1, 0], oR[j, 1, 1], oR[j, 1, 2]
+    r20, r21, r22, p0, p1, p2 = oR[j, 2, 0], oR[j, 2, 1], oR[j, 2, 2], op[j, 0], op[j, 1], op[j, 2]
+    for s in range(gstart[g], gstart[g + 1]):
+        c0, c1, c2 = scentre[s, 0], scentre[s, 1], scentre[s, 2]
+        sx[s, 0] = p0 + r00 * c0 + r01 * c1 + r02 * c2
+        sx[s, 1] = p1 + r10 * c0 + r11 * c1 + r12 * c2
+        sx[s, 2] = p2 + r20 * c0 + r21 * c1 + r22 * c2
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _self_pair(a, b, best, stop, gx, gradius, ginfl, gstart, sx, sradius, infl):
+    """(best, hit) after the sphere pairs of geometries a and b (placed): each sphere of a is tested
+    against b's bounding sphere first (b's spheres all lie inside it, grown by ginfl[b]: a sphere of a
+    whose distance to it is >= best is >= best from each of b's spheres); hit if a pair's distance
+    is <= stop (best is then that distance, NaN read as -1e300)."""
+    g0, g1, g2, rb = gx[b, 0], gx[b, 1], gx[b, 2], gradius[b] + ginfl[b]
+    hit = False
+    s, s_end = gstart[a], gstart[a + 1]
+    while s < s_end:
+        x0, x1, x2, rs = sx[s, 0], sx[s, 1], sx[s, 2], sradius[s] + infl[s]
+        f0, f1, f2 = x0 - g0, x1 - g1, x2 - g2
+        lim = best + rs + rb
+        if not (lim <= 0.0 or f0 * f0 + f1 * f1 + f2 * f2 >= lim * lim):  # NaN: not skipped
+            u, u_end = gstart[b], gstart[b + 1]
+            while u < u_end:
+                e0, e1, e2 = x0 - sx[u, 0], x1 - sx[u, 1], x2 - sx[u, 2]
+                ru = rs + sradius[u] + infl[u]
+                lim, d2 = best + ru, e0 * e0 + e1 * e1 + e2 * e2
+                u += 1
+                if not (lim <= 0.0 or d2 >= lim * lim):  # else d >= best
+                    d = math.sqrt(d2) - ru
+                    if not d > stop:
+                        best, hit, u, s = (d if d == d else -_BIG), True, u_end, s_end
+                    else:
+                        best = min(best, d)
+        s += 1
+    return best, hit
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _check(q, w, scratch, cap, stop):
+    """:func:`check` of one configuration: the geometries' bounding spheres first (a robot-obstacle
+    pair skipped where a's, grown by the best distance so far, misses the obstacle's box in the
+    world's axes or is no nearer than it; a self pair where the two are no nearer than it), then the
+    spheres of the pairs left (of a self pair, each sphere of a against b's bounding sphere first).
+    Every skip only passes over distances >= the best so far, so the result is the exact minimum over
+    the pairs' spheres, capped at ``cap``; the first distance <= ``stop`` ends the check (NaN:
+    -1e300)."""
+    # One piece on purpose: written so that numba prunes every reference count in check (else a call
+    # of it increfs and decrefs the 50 arrays of the world and the scratch, 0.7 us): one exit, loops
+    # without break or a return inside (a found collision ends them by their own conditions), no
+    # branch around the loops (a NaN in q sets n = 0), no call left (the helpers inlined, the error
+    # model numpy's: a call or a ZeroDivisionError is a path out on which numba's pruning gives up).
     oR, op, sx, gx, placed = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
     infl, ginfl = scratch[5], scratch[6]
+    (
+        parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
+        obs_pairs, self_pairs, okind, oRo, opo, osize, obox, set_lo, set_hi, set_rmax,
+    ) = _arrays(w)  # fmt: skip
+    set_origin, set_cell, set_dims, set_coff = w.set_origin, w.set_cell, w.set_dims, w.set_coff
+    cstart, items_c, items_r = w.cstart, w.items_c, w.items_r
+    finite = True
     for i in range(q.shape[0]):
-        if not abs(q[i]) < _BIG:
-            return -_BIG
+        finite = finite and abs(q[i]) < _BIG
+    best = cap if finite else -_BIG
     _forward(q, parents, kinds, iqs, axes, aligned, RM, pM, oR, op)
     for g in range(gradius.shape[0]):
         j = gjoint[g]
@@ -845,78 +902,76 @@ def _check(
         gx[g, 1] = op[j, 1] + oR[j, 1, 0] * c0 + oR[j, 1, 1] * c1 + oR[j, 1, 2] * c2
         gx[g, 2] = op[j, 2] + oR[j, 2, 0] * c0 + oR[j, 2, 1] * c1 + oR[j, 2, 2] * c2
         placed[g] = False
-    best = cap
     n_obs = obs_pairs.shape[0]
-    for t in range(n_obs + self_pairs.shape[0]):  # the robot-obstacle pairs first, then the self pairs
-        self_pair = t >= n_obs
-        if self_pair:
-            a, b = self_pairs[t - n_obs, 0], self_pairs[t - n_obs, 1]
-        else:
+    n = n_obs + self_pairs.shape[0] if finite else 0  # no branch around the loops (see above)
+    t = 0
+    while t < n:  # the robot-obstacle pairs first, then the self pairs; one exit (see above)
+        obstacle = t < n_obs
+        if obstacle:
             a, b = obs_pairs[t, 0], obs_pairs[t, 1]
-        if self_pair:
-            e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
-            lim = best + gradius[a] + gradius[b] + ginfl[a] + ginfl[b]  # skipped when |d| >= lim
-            d2 = e0 * e0 + e1 * e1 + e2 * e2
-            lb = best if lim <= 0.0 or d2 >= lim * lim else math.sqrt(d2) - (lim - best)
-        elif best > 0.0 and _apart(gx[a, 0], gx[a, 1], gx[a, 2], gradius[a] + ginfl[a] + best, obox, b):
-            continue  # the ball grown by best misses the obstacle's box in the world's axes
-        elif okind[b] == SPHERES:
-            k = int(osize[b, 0])
-            lo, hi = w.set_lo, w.set_hi
-            lb = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], gx[a, 0], gx[a, 1], gx[a, 2])
-            lb -= gradius[a] + ginfl[a] + w.set_rmax[k]
-        else:
-            d0, d1, d2 = gx[a, 0] - opo[b, 0], gx[a, 1] - opo[b, 1], gx[a, 2] - opo[b, 2]
-            l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
-            l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
-            l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+            kind = okind[b]
             r = gradius[a] + ginfl[a]
-            lb = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + r) - r
-        if lb >= best:  # NaN: not skipped
-            continue
-        for g in (a, b) if self_pair else (a, a):
-            if not placed[g]:  # a geometry's spheres share its joint
-                j = gjoint[g]
-                r00, r01, r02, r10, r11, r12 = (
-                    oR[j, 0, 0],
-                    oR[j, 0, 1],
-                    oR[j, 0, 2],
-                    oR[j, 1, 0],
-                    oR[j, 1, 1],
-                    oR[j, 1, 2],
+            x0, x1, x2 = gx[a, 0], gx[a, 1], gx[a, 2]
+            g = r + best
+            apart = (
+                (x0 + g < obox[b, 0]) | (x0 - g > obox[b, 3]) | (x1 + g < obox[b, 1])
+                | (x1 - g > obox[b, 4]) | (x2 + g < obox[b, 2]) | (x2 - g > obox[b, 5])
+            )  # fmt: skip
+            R00, R01, R02 = oRo[b, 0, 0], oRo[b, 0, 1], oRo[b, 0, 2]
+            R10, R11, R12 = oRo[b, 1, 0], oRo[b, 1, 1], oRo[b, 1, 2]
+            R20, R21, R22 = oRo[b, 2, 0], oRo[b, 2, 1], oRo[b, 2, 2]
+            p0, p1, p2, s0, s1, s2 = opo[b, 0], opo[b, 1], opo[b, 2], osize[b, 0], osize[b, 1], osize[b, 2]
+            if best > 0.0 and apart:  # the ball grown by best misses the obstacle's box
+                lb = best
+            elif kind == SPHERES:
+                k = int(s0)
+                lb = _gap(
+                    set_lo[k, 0], set_lo[k, 1], set_lo[k, 2], set_hi[k, 0], set_hi[k, 1], set_hi[k, 2], x0, x1, x2
                 )
-                r20, r21, r22, p0, p1, p2 = oR[j, 2, 0], oR[j, 2, 1], oR[j, 2, 2], op[j, 0], op[j, 1], op[j, 2]
-                for s in range(gstart[g], gstart[g + 1]):
-                    c0, c1, c2 = scentre[s, 0], scentre[s, 1], scentre[s, 2]
-                    sx[s, 0] = p0 + r00 * c0 + r01 * c1 + r02 * c2
-                    sx[s, 1] = p1 + r10 * c0 + r11 * c1 + r12 * c2
-                    sx[s, 2] = p2 + r20 * c0 + r21 * c1 + r22 * c2
-                placed[g] = True
-        for s in range(gstart[a], gstart[a + 1]):
-            rs = sradius[s] + infl[s]
-            if not self_pair:
-                if okind[b] == SPHERES:
-                    d = set_distance(w, int(osize[b, 0]), sx[s, 0], sx[s, 1], sx[s, 2], rs, best, stop)
-                else:
-                    d0, d1, d2 = sx[s, 0] - opo[b, 0], sx[s, 1] - opo[b, 1], sx[s, 2] - opo[b, 2]
-                    l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
-                    l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
-                    l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
-                    d = local_distance(okind[b], l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
-                if not d > stop:
-                    return d if d == d else -_BIG
-                best = min(best, d)
-                continue
-            for u in range(gstart[b], gstart[b + 1]):
-                e0, e1, e2 = sx[s, 0] - sx[u, 0], sx[s, 1] - sx[u, 1], sx[s, 2] - sx[u, 2]
-                ru = rs + sradius[u] + infl[u]
-                lim, d2 = best + ru, e0 * e0 + e1 * e1 + e2 * e2
-                if lim <= 0.0 or d2 >= lim * lim:  # d >= best > stop
-                    continue
-                d = math.sqrt(d2) - ru
-                if not d > stop:
-                    return d if d == d else -_BIG
-                best = min(best, d)
+                lb -= r + set_rmax[k]
+            else:
+                d0, d1, d2 = x0 - p0, x1 - p1, x2 - p2
+                l0 = R00 * d0 + R10 * d1 + R20 * d2  # R^T (x - p)
+                l1 = R01 * d0 + R11 * d1 + R21 * d2
+                l2 = R02 * d0 + R12 * d1 + R22 * d2
+                lb = local_distance(kind, l0, l1, l2, s0, s1, s2, best + r) - r
+        else:
+            a, b = self_pairs[t - n_obs, 0], self_pairs[t - n_obs, 1]
+            e0, e1, e2 = gx[a, 0] - gx[b, 0], gx[a, 1] - gx[b, 1], gx[a, 2] - gx[b, 2]
+            lim = best + gradius[a] + gradius[b] + ginfl[a] + ginfl[b]
+            lb = best if lim <= 0.0 or e0 * e0 + e1 * e1 + e2 * e2 >= lim * lim else -_BIG
+        t += 1
+        if lb < best or lb != lb:  # else a's spheres are no nearer than best (NaN: checked)
+            if not placed[a]:
+                _place_geometry(a, gstart, gjoint, scentre, oR, op, sx)
+                placed[a] = True
+            if obstacle:
+                s, s_end = gstart[a], gstart[a + 1]
+                while s < s_end:
+                    y0, y1, y2, rs = sx[s, 0], sx[s, 1], sx[s, 2], sradius[s] + infl[s]
+                    if kind == SPHERES:
+                        d = _set_near(
+                            int(s0), y0, y1, y2, rs, best, stop, set_origin, set_cell, set_dims, set_coff,
+                            cstart, items_c, items_r, set_rmax, set_lo, set_hi,
+                        )  # fmt: skip
+                    else:
+                        d0, d1, d2 = y0 - p0, y1 - p1, y2 - p2
+                        l0 = R00 * d0 + R10 * d1 + R20 * d2
+                        l1 = R01 * d0 + R11 * d1 + R21 * d2
+                        l2 = R02 * d0 + R12 * d1 + R22 * d2
+                        d = local_distance(kind, l0, l1, l2, s0, s1, s2, best + rs) - rs
+                    s += 1
+                    if not d > stop:
+                        best, s, t = (d if d == d else -_BIG), s_end, n
+                    else:
+                        best = min(best, d)
+            else:
+                if not placed[b]:
+                    _place_geometry(b, gstart, gjoint, scentre, oR, op, sx)
+                    placed[b] = True
+                best, hit = _self_pair(a, b, best, stop, gx, gradius, ginfl, gstart, sx, sradius, infl)
+                if hit:
+                    t = n
     return best
 
 
