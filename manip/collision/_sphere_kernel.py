@@ -68,11 +68,25 @@ over the rest, by (2)): the cells i' (the t within 1 / (2 n) of i' / n) with
 
     |i' - i| < (d - threshold) n / R                                                        (3)
 
-(conservative advancement on the inflated grid). The samples come in a rake: the end, the start,
-then the middle cell of each range of cells not yet certified, breadth first; the segment is free
-once every cell 0..n is certified, so free at every configuration between. A cell is sampled at
-most once (at most the n + 1 checks of the uniform grid), and far from obstacles a sample covers
-many cells.
+(conservative advancement on the inflated grid). An end whose clearance c is known (a lower bound of
+every checked pair's distance there on the spheres themselves, in the same world but for delta: the
+distance a free check of that configuration returned, since an inflation or a cap only lowers it)
+needs no sample: by (2) every t
+within (c - threshold) / R of it is free, so it certifies the cells i (counted from that end) with
+
+    i + 1/2 < (c - threshold) n / R                                                         (4)
+
+(cell i reaches (i + 1/2) / n from the end). The samples come in rounds, each checked together (the
+lanes of :func:`rows`): first the end and the start (those not certified by (4)) and
+:data:`FIRST_TEETH` cells spread between; then, breadth first, each range of cells not yet certified
+gets k samples at the middles of k equal parts of it, k = ceil(cells / (2 e + 1)) for e the mean reach
+of the samples beside it (the cells one such sample would cover if the clearance stayed), at most
+:data:`MAX_TEETH` (a rake whose teeth skip the stretches the samples' clearances cover; a round of
+many cells costs less per sample than many rounds of few). The segment is free once every cell 0..n
+is certified, so free at every configuration between. A cell is sampled at most once (at most the
+n + 1 checks of the uniform grid), and far from obstacles a sample covers many cells. The check
+returns the clearances it found at both ends (a sample's distance, or the other end's clearance less
+R, by (2)): a path's or a tree's next segment from that end starts from it.
 
 **Compiled once.** The check itself is compiled in one function, :func:`rows` (a loop over
 configurations with the world's arrays unpacked once); a batch and an edge's samples (in chunks of
@@ -82,6 +96,14 @@ than 4 rows in :func:`rows`) goes to :func:`check`, compiled once too, written s
 pays no reference counting (:func:`_check`). Forward kinematics takes a joint's cos and sin from :func:`sincos` (within
 1e-15 of libm's, so the spheres move by far less than ``threshold``'s slack).
 
+**Reference counts.** numba counts the references of the arrays a function binds (two atomic
+operations per array, at its entry and exit, and per array argument of a call that numba inlines);
+:func:`rows`, :func:`check` and the lanes' helpers allocate nothing and hold no array beyond their
+call (their caller holds every one), so they are compiled without them (numba's ``_nrt=False``, as
+numba's own string and sort kernels are): the ~90 arrays :func:`rows` reads cost 1 us per call in
+counts, more than one configuration's check, and the counts numba's inlining added took a third of
+a batch's time. The lanes' helpers are called, not inlined by numba (LLVM inlines the small ones).
+
 numba compiles the kernel on its first call (tens of seconds) and caches the machine code on disk
 (``cache=True``). Its functions take the world as an argument (no function-valued arguments), so
 other compiled code (the planner) can call :func:`config_free` and :func:`motion_free` directly.
@@ -90,7 +112,7 @@ other compiled code (the planner) can call :func:`config_free` and :func:`motion
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -100,6 +122,9 @@ BOX, SPHERE, CYLINDER, CAPSULE, PLANE, SPHERES = 0, 1, 2, 3, 4, 5  # obstacle ki
 MAX_EDGE_SAMPLES = 1 << 20  # an edge needing more samples than this is not certified
 CHUNK = 32  # configurations of an edge checked per call of rows
 _BIG = 1e300
+#: numba's options of the functions compiled without reference counts (module doc); a dict because
+#: numba's type stubs do not name its ``_nrt`` option
+_UNCOUNTED: dict[str, Any] = {"cache": True, "nogil": True, "_nrt": False}
 
 
 class World(NamedTuple):
@@ -415,33 +440,46 @@ def new_scratch(w):
     loops over lanes without run-time alias checks per row): (9) joint poses [J x 12] (rotation row by
     row, then position), (10) geometry centres [G x 3], (11) sphere centres [S x 3], (12) the
     configurations [nq], (13) cos and sin, (14) the best distance so far, (15-18) alive, flagged, near
-    and near one sphere (integers), (19) a parent's pose [12]."""
-    J, S, G = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0]
+    and near one sphere (integers), (19) a parent's pose [12]. Views into three allocations (floats,
+    integers, flags; twenty allocations cost more than a small batch's checks), each view starting
+    on a 64-byte boundary of its buffer."""
+    J, S, G, nq = w.parents.shape[0], w.sradius.shape[0], w.gradius.shape[0], w.nq
+    n = (J * 9, J * 3, S * 3, G * 3, S, G, CHUNK * nq, CHUNK, J * 12 * LANES, G * 3 * LANES, S * 3 * LANES)
+    m = ((nq + 1) * LANES, 3 * LANES, LANES, 12 * LANES)
+    size = 0
+    for k in n + m:
+        size += (k + 7) // 8 * 8
+    f = np.empty(size)
+    o = np.zeros(16, np.int64)  # each view's start in f
+    for i, k in enumerate(n + m):
+        o[i + 1] = o[i] + (k + 7) // 8 * 8
+    f[o[4] : o[6]] = 0.0  # the inflations (o[5] - o[4] >= S, o[6] - o[5] >= G)
+    ints = np.zeros(4 * LANES, np.int64)
     return (
-        np.empty((J, 3, 3)),
-        np.empty((J, 3)),
-        np.empty((S, 3)),
-        np.empty((G, 3)),
+        f[o[0] : o[0] + J * 9].reshape((J, 3, 3)),
+        f[o[1] : o[1] + J * 3].reshape((J, 3)),
+        f[o[2] : o[2] + S * 3].reshape((S, 3)),
+        f[o[3] : o[3] + G * 3].reshape((G, 3)),
         np.zeros(G, np.bool_),
-        np.zeros(S),
-        np.zeros(G),
-        np.empty((CHUNK, w.nq)),
-        np.empty(CHUNK),
-        np.empty(J * 12 * LANES),
-        np.empty(G * 3 * LANES),
-        np.empty(S * 3 * LANES),
-        np.empty((w.nq + 1) * LANES),
-        np.empty(3 * LANES),
-        np.empty(LANES),
-        np.zeros(LANES, np.int64),
-        np.zeros(LANES, np.int64),
-        np.zeros(LANES, np.int64),
-        np.zeros(LANES, np.int64),
-        np.empty(12 * LANES),
+        f[o[4] : o[4] + S],
+        f[o[5] : o[5] + G],
+        f[o[6] : o[6] + CHUNK * nq].reshape((CHUNK, nq)),
+        f[o[7] : o[7] + CHUNK],
+        f[o[8] : o[8] + J * 12 * LANES],
+        f[o[9] : o[9] + G * 3 * LANES],
+        f[o[10] : o[10] + S * 3 * LANES],
+        f[o[11] : o[11] + (nq + 1) * LANES],
+        f[o[12] : o[12] + 3 * LANES],
+        f[o[13] : o[13] + LANES],
+        ints[0:LANES],
+        ints[LANES : 2 * LANES],
+        ints[2 * LANES : 3 * LANES],
+        ints[3 * LANES : 4 * LANES],
+        f[o[14] : o[14] + 12 * LANES],
     )
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(**_UNCOUNTED, error_model="numpy")
 def check(q, w, scratch, cap, stop):
     """The smallest signed distance [m] over the checked pairs at q, a lower bound of the meshes':
     pairs whose bound is at least the best so far (starting at ``cap``) are skipped, and it returns
@@ -462,7 +500,7 @@ def _arrays(w):
     )  # fmt: skip
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _load(Q, start, L, QT, alive):
     """QT[j * LANES + l] <- Q[start + l, j]; alive[l] <- 0 where the row holds NaN or inf (else 1)."""
     for l in range(np.uint64(L)):
@@ -474,7 +512,7 @@ def _load(Q, start, L, QT, alive):
             alive[l] = alive[l] if abs(x) < _BIG else 0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
     """:func:`_forward` in every lane, the same operations in the same order (so a lane's poses are
     bit for bit those of :func:`_forward`): row i of joint k (T[(12 k + i) LANES + l]) for i < 9 its
@@ -566,7 +604,7 @@ def _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR):
                 T[r + _R6], T[r + _R7], T[r + _R8] = e[6], e[7], e[8]
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _turn_lanes(T, u, v, F, sa, L):
     """:func:`_turn` about an axis of the frame in every lane: the columns starting at T[u] and T[v]
     (the rows 3 LANES apart) become c x + s y and c y - s x (s = sin times the axis' sign)."""
@@ -580,7 +618,7 @@ def _turn_lanes(T, u, v, F, sa, L):
         T[u + _R6 + l], T[v + _R6 + l] = c * x2 + s * y2, c * y2 - s * x2
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _place(T, j, c0, c1, c2, X, i, L):
     """Point i of X (X[(3 i + axis) LANES + l]) <- the point c of joint j's frame, in every lane."""
     tb, xb = np.uint64(12 * LANES * j), np.uint64(3 * LANES * i)
@@ -593,14 +631,14 @@ def _place(T, j, c0, c1, c2, X, i, L):
         X[xb + _R2 + l] = T[tb + _R11 + l] + r20 * c0 + r21 * c1 + r22 * c2
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _zero(x, L):
     """x[:L] <- 0."""
     for l in range(np.uint64(L)):
         x[l] = 0
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     """near[l] <- 1 where the balls at point a of X and point b of Y (radii summing to rr) may be
     nearer than best[l] (NaN: near), else 0 (acc: or-ed into near[l]); returns the lanes so flagged
@@ -620,7 +658,7 @@ def _near_points(X, a, Y, b, rr, best, near, mask, acc, L):
     return c
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _near_box(X, a, r, box, o, best, near, mask, L):
     """near[l] <- 0 where the ball (point a of X, r) grown by best[l] > 0 misses obstacle o's box in
     the world's axes (``box`` [O x 6]: lo, hi; :func:`_apart`), else 1; returns the lanes so flagged
@@ -637,30 +675,34 @@ def _near_box(X, a, r, box, o, best, near, mask, L):
     return c
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _and_count(flagged, near, alive, L):
     """flagged[l] <- flagged[l] & near[l]; returns the lanes flagged and alive."""
     c = 0
-    for l in range(L):
+    for l in range(np.uint64(L)):
         f = flagged[l] & near[l]
         flagged[l] = f
         c += f & alive[l]
     return c
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _near_obstacle(X, i, r, kind, R, p, size, o, lo, hi, rmax, best, near, L):
-    """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to obstacle o (NaN:
-    near): the skip conditions of :func:`local_distance` (a set of spheres: the gap to the box of its
-    centres, as the scalar check), lane by lane, one loop per kind (min and max as selects)."""
+@njit(**_UNCOUNTED)
+def _near_set(X, i, r, lo, hi, rmax, k, best, near, L):
+    """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to set of spheres k:
+    the gap to the box of its centres (the scalar check's bound), lane by lane."""
     xb = np.uint64(3 * LANES * i)
-    if kind == SPHERES:
-        k = int(size[o, 0])
-        for l in range(np.uint64(L)):
-            x0, x1, x2 = X[xb + l], X[xb + _R1 + l], X[xb + _R2 + l]
-            g = _gap(lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], x0, x1, x2)
-            near[l] = near[l] | (0 if g - (r + rmax[k]) >= best[l] else 1)
-        return
+    lo0, lo1, lo2, hi0, hi1, hi2, grow = lo[k, 0], lo[k, 1], lo[k, 2], hi[k, 0], hi[k, 1], hi[k, 2], r + rmax[k]
+    for l in range(np.uint64(L)):
+        g = _gap(lo0, lo1, lo2, hi0, hi1, hi2, X[xb + l], X[xb + _R1 + l], X[xb + _R2 + l])
+        near[l] = near[l] | (0 if g - grow >= best[l] else 1)
+
+
+@njit(**_UNCOUNTED)
+def _near_primitive(X, i, r, kind, R, p, size, o, best, near, L):
+    """near[l] |= 1 where the ball (point i of X, r) may be nearer than best[l] to obstacle o, a
+    primitive (NaN: near): the skip conditions of :func:`local_distance`, lane by lane, one loop per
+    kind (min and max as selects)."""
+    xb = np.uint64(3 * LANES * i)
     R00, R01, R02, R10, R11, R12 = R[o, 0, 0], R[o, 0, 1], R[o, 0, 2], R[o, 1, 0], R[o, 1, 1], R[o, 1, 2]
     R20, R21, R22, p0, p1, p2 = R[o, 2, 0], R[o, 2, 1], R[o, 2, 2], p[o, 0], p[o, 1], p[o, 2]
     s0, s1, s2 = size[o, 0], size[o, 1], size[o, 2]
@@ -698,16 +740,16 @@ def _near_obstacle(X, i, r, kind, R, p, size, o, lo, hi, rmax, best, near, L):
             near[l] = near[l] | (0 if d >= best[l] else 1)
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _count(flagged, alive, L):
     """The lanes both flagged and alive."""
     c = 0
-    for l in range(L):
+    for l in range(np.uint64(L)):
         c += flagged[l] & alive[l]
     return c
 
 
-@njit(cache=True, nogil=True)
+@njit(**_UNCOUNTED)
 def rows(Q, n, w, scratch, cap, stop, out):
     """out[i] <- :func:`check` of Q[i] for i < |n|; for n < 0 only up to the first row whose distance
     is <= ``stop`` (the rows after it are left unchecked). Returns the rows checked (n's sign, not a
@@ -724,15 +766,15 @@ def rows(Q, n, w, scratch, cap, stop, out):
     only skip what :func:`_check`'s own tests would skip, and the poses are :func:`_forward`'s bit for
     bit, so each row's answer is the one :func:`_check` gives it alone. Fewer than
     :data:`_LANES_MIN` rows are checked one by one by :func:`_check`."""
-    # Long on purpose: the block's steps read the world's arrays and the lanes' work arrays as locals
-    # (every helper is inlined: an array passed to a compiled call pays a reference count).
+    # Long on purpose: the block's steps read the world's arrays and the lanes' work arrays as locals,
+    # unpacked once; the lanes' helpers are called (module doc: reference counts).
     (
         parents, kinds, iqs, axes, aligned, RM, pM, gjoint, gstart, gcentre, gradius, scentre, sradius,
         obs_pairs, self_pairs, okind, oRo, opo, osize, obox, set_lo, set_hi, set_rmax,
     ) = _arrays(w)  # fmt: skip
     placed, infl, ginfl = scratch[4], scratch[5], scratch[6]
     T, GX, SX, QT, F = scratch[9], scratch[10], scratch[11], scratch[12], scratch[13]
-    best, alive, flagged, near, part = scratch[14], scratch[15], scratch[16], scratch[17], scratch[18]
+    best, alive, flagged, near, part, PAR = scratch[14], scratch[15], scratch[16], scratch[17], scratch[18], scratch[19]
     first = n < 0
     m = abs(n)
     n_obs, G = obs_pairs.shape[0], gradius.shape[0]
@@ -753,7 +795,7 @@ def rows(Q, n, w, scratch, cap, stop, out):
                 out[start + l] = -_BIG
                 if first and hit < 0:
                     hit, end = l, l
-        _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, scratch[19])
+        _poses(QT, L, parents, kinds, iqs, axes, aligned, RM, pM, T, F, PAR)
         for g in range(G):
             _place(T, gjoint[g], gcentre[g, 0], gcentre[g, 1], gcentre[g, 2], GX, g, L)
             placed[g] = False
@@ -772,41 +814,43 @@ def rows(Q, n, w, scratch, cap, stop, out):
                 count = _near_box(GX, a, r, obox, b, best, flagged, alive, end)
                 if count > 0:
                     _zero(near, end)
-                    _near_obstacle(GX, a, r, okind[b], oRo, opo, osize, b, set_lo, set_hi, set_rmax, best, near, end)
+                    if okind[b] == SPHERES:
+                        _near_set(GX, a, r, set_lo, set_hi, set_rmax, int(osize[b, 0]), best, near, end)
+                    else:
+                        _near_primitive(GX, a, r, okind[b], oRo, opo, osize, b, best, near, end)
                     count = _and_count(flagged, near, alive, end)
             if count == 0:
                 continue
-            for g in (a, b) if self_pair else (a, a):
-                if not placed[g]:  # a geometry's spheres share its joint
-                    for s in range(gstart[g], gstart[g + 1]):
-                        _place(T, gjoint[g], scentre[s, 0], scentre[s, 1], scentre[s, 2], SX, s, end)
-                    placed[g] = True
+            if not placed[a]:  # a geometry's spheres share its joint
+                _place_spheres(T, a, gjoint, gstart, scentre, SX, end)
+                placed[a] = True
+            if self_pair and not placed[b]:
+                _place_spheres(T, b, gjoint, gstart, scentre, SX, end)
+                placed[b] = True
             if count >= _VECTOR_MIN:
-                _zero(near, end)
-                rb = gradius[b] + ginfl[b] if self_pair else 0.0
-                for s in range(gstart[a], gstart[a + 1]):
-                    rs = sradius[s] + infl[s]
-                    if not self_pair:
-                        _near_obstacle(
-                            SX, s, rs, okind[b], oRo, opo, osize, b, set_lo, set_hi, set_rmax, best, near, end
-                        )
-                        continue
-                    # sphere s against b's bounding sphere, then against b's spheres
-                    if _near_points(SX, s, GX, b, rs + rb, best, part, flagged, False, end) == 0:
-                        continue
-                    for u in range(gstart[b], gstart[b + 1]):
-                        _near_points(SX, s, SX, u, rs + sradius[u] + infl[u], best, near, alive, True, end)
-                if _and_count(flagged, near, alive, end) == 0:
+                if self_pair:
+                    rb = gradius[b] + ginfl[b]
+                    count = _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flagged, alive, end)
+                elif okind[b] == SPHERES:
+                    count = _filter_set(
+                        SX, a, int(osize[b, 0]), gstart, sradius, infl, set_lo, set_hi, set_rmax, best, near, flagged,
+                        alive, end,
+                    )  # fmt: skip
+                else:
+                    count = _filter_primitive(
+                        SX, a, b, gstart, sradius, infl, okind[b], oRo, opo, osize, best, near, flagged, alive, end
+                    )
+                if count == 0:
                     continue
             for l in range(end):
                 if flagged[l] == 0 or alive[l] == 0:
                     continue
                 if self_pair:
                     d, done = _self_exact(SX, l, a, b, gstart, sradius, infl, best[l], stop)
+                elif okind[b] == SPHERES:
+                    d, done = _set_exact(SX, l, a, int(osize[b, 0]), w, gstart, sradius, infl, best[l], stop)
                 else:
-                    d, done = _obstacle_exact(
-                        SX, l, a, b, w, gstart, sradius, infl, okind, oRo, opo, osize, best[l], stop
-                    )
+                    d, done = _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, best[l], stop)
                 if done:
                     out[start + l] = d
                     alive[l] = 0
@@ -823,6 +867,53 @@ def rows(Q, n, w, scratch, cap, stop, out):
         if hit >= 0:
             return start + hit + 1
     return m
+
+
+@njit(**_UNCOUNTED)
+def _place_spheres(T, g, gjoint, gstart, scentre, SX, L):
+    """Geometry g's spheres placed in SX (:func:`_place`) in every lane."""
+    j = gjoint[g]
+    for s in range(gstart[g], gstart[g + 1]):
+        _place(T, j, scentre[s, 0], scentre[s, 1], scentre[s, 2], SX, s, L)
+
+
+@njit(**_UNCOUNTED)
+def _filter_self(SX, GX, a, b, gstart, sradius, infl, rb, best, near, part, flagged, alive, L):
+    """The flagged lanes of self pair (a, b) where some sphere of a and some sphere of b may be nearer
+    than best[l] (:func:`_self_exact`'s own skip test, lane by lane): flagged[l] &= that; returns the
+    lanes left flagged and alive. A sphere of a is first tested against b's bounding sphere (radius
+    with inflation rb) in the flagged lanes, and skipped if none is near; not where b has one sphere
+    (its bounding sphere holds just that sphere: the same test twice)."""
+    _zero(near, L)
+    u0, u1 = gstart[b], gstart[b + 1]
+    single = u1 - u0 == 1
+    for s in range(gstart[a], gstart[a + 1]):
+        rs = sradius[s] + infl[s]
+        if not single and _near_points(SX, s, GX, b, rs + rb, best, part, flagged, False, L) == 0:
+            continue
+        for u in range(u0, u1):
+            _near_points(SX, s, SX, u, rs + sradius[u] + infl[u], best, near, alive, True, L)
+    return _and_count(flagged, near, alive, L)
+
+
+@njit(**_UNCOUNTED)
+def _filter_primitive(SX, a, b, gstart, sradius, infl, kind, R, p, size, best, near, flagged, alive, L):
+    """:func:`_filter_self` for geometry a and obstacle b, a primitive of that kind: flagged[l] &= some
+    sphere of a may be nearer than best[l] to b (:func:`_near_primitive`); returns the lanes left
+    flagged and alive."""
+    _zero(near, L)
+    for s in range(gstart[a], gstart[a + 1]):
+        _near_primitive(SX, s, sradius[s] + infl[s], kind, R, p, size, b, best, near, L)
+    return _and_count(flagged, near, alive, L)
+
+
+@njit(**_UNCOUNTED)
+def _filter_set(SX, a, k, gstart, sradius, infl, lo, hi, rmax, best, near, flagged, alive, L):
+    """:func:`_filter_primitive` for set of spheres k (:func:`_near_set`)."""
+    _zero(near, L)
+    for s in range(gstart[a], gstart[a + 1]):
+        _near_set(SX, s, sradius[s] + infl[s], lo, hi, rmax, k, best, near, L)
+    return _and_count(flagged, near, alive, L)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -877,11 +968,11 @@ def _check(q, w, scratch, cap, stop):
     Every skip only passes over distances >= the best so far, so the result is the exact minimum over
     the pairs' spheres, capped at ``cap``; the first distance <= ``stop`` ends the check (NaN:
     -1e300)."""
-    # One piece on purpose: written so that numba prunes every reference count in check (else a call
-    # of it increfs and decrefs the 50 arrays of the world and the scratch, 0.7 us): one exit, loops
-    # without break or a return inside (a found collision ends them by their own conditions), no
-    # branch around the loops (a NaN in q sets n = 0), no call left (the helpers inlined, the error
-    # model numpy's: a call or a ZeroDivisionError is a path out on which numba's pruning gives up).
+    # One piece on purpose: one exit, loops without break or a return inside (a found collision ends
+    # them by their own conditions), no branch around the loops (a NaN in q sets n = 0), no call left
+    # (the helpers inlined, numpy's error model). So written, numba pruned every reference count of a
+    # counted check (else 0.7 us a call for the 50 arrays of the world and the scratch); check is now
+    # compiled without counts (_nrt=False, module doc) and the shape costs nothing.
     oR, op, sx, gx, placed = scratch[0], scratch[1], scratch[2], scratch[3], scratch[4]
     infl, ginfl = scratch[5], scratch[6]
     (
@@ -975,7 +1066,7 @@ def _check(q, w, scratch, cap, stop):
     return best
 
 
-@njit(cache=True, nogil=True, inline="always")
+@njit(**_UNCOUNTED)
 def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     """(d, True) for the first sphere pair of geometries a and b in lane l at a distance d <= stop
     (NaN: -1e300), else (the smallest distance, capped at best, False)."""
@@ -997,29 +1088,40 @@ def _self_exact(SX, l, a, b, gstart, sradius, infl, best, stop):
     return best, False
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _obstacle_exact(SX, l, a, b, w, gstart, sradius, infl, okind, oRo, opo, osize, best, stop):
-    """:func:`_self_exact` for geometry a and obstacle b (``w`` read for a set of spheres only)."""
+@njit(**_UNCOUNTED)
+def _obstacle_exact(SX, l, a, b, gstart, sradius, infl, okind, oRo, opo, osize, best, stop):
+    """:func:`_self_exact` for geometry a and obstacle b, a primitive (box, sphere, cylinder, capsule,
+    plane)."""
     kind = okind[b]
     for s in range(gstart[a], gstart[a + 1]):
         rs = sradius[s] + infl[s]
         sb = 3 * LANES * s + l
         x0, x1, x2 = SX[sb], SX[sb + LANES], SX[sb + 2 * LANES]
-        if kind == SPHERES:
-            d = set_distance(w, int(osize[b, 0]), x0, x1, x2, rs, best, stop)
-        else:
-            d0, d1, d2 = x0 - opo[b, 0], x1 - opo[b, 1], x2 - opo[b, 2]
-            l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
-            l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
-            l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
-            d = local_distance(kind, l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
+        d0, d1, d2 = x0 - opo[b, 0], x1 - opo[b, 1], x2 - opo[b, 2]
+        l0 = oRo[b, 0, 0] * d0 + oRo[b, 1, 0] * d1 + oRo[b, 2, 0] * d2
+        l1 = oRo[b, 0, 1] * d0 + oRo[b, 1, 1] * d1 + oRo[b, 2, 1] * d2
+        l2 = oRo[b, 0, 2] * d0 + oRo[b, 1, 2] * d1 + oRo[b, 2, 2] * d2
+        d = local_distance(kind, l0, l1, l2, osize[b, 0], osize[b, 1], osize[b, 2], best + rs) - rs
         if not d > stop:
             return (d if d == d else -_BIG), True
         best = min(best, d)
     return best, False
 
 
-@njit(cache=True, nogil=True)
+@njit(**_UNCOUNTED)
+def _set_exact(SX, l, a, k, w, gstart, sradius, infl, best, stop):
+    """:func:`_self_exact` for geometry a and set of spheres k (:func:`set_distance`)."""
+    for s in range(gstart[a], gstart[a + 1]):
+        rs = sradius[s] + infl[s]
+        sb = 3 * LANES * s + l
+        d = set_distance(w, k, SX[sb], SX[sb + LANES], SX[sb + 2 * LANES], rs, best, stop)
+        if not d > stop:
+            return (d if d == d else -_BIG), True
+        best = min(best, d)
+    return best, False
+
+
+@njit(**_UNCOUNTED)
 def free_with(q, w, scratch):
     """:func:`config_free` with the caller's scratch (:func:`new_scratch`): no allocation."""
     thr = w.threshold
@@ -1068,14 +1170,22 @@ def clearance_batch(Q, w, out):
 # ---------------------------------------------------------------- edges
 
 
+# The rounds' sizes: of 0-3 and 8-32, these cost the least per motion of the planning benchmark's searches.
+FIRST_TEETH = 1  #: interior samples of an edge's first round, besides its end and start
+MAX_TEETH = 16  #: the most samples a later round takes in one range left
+_QUEUE = 4096  # ranges an edge's work holds (a longer edge allocates its own)
+UNKNOWN = -_BIG  #: an end's clearance not known (that end is then sampled)
+
+
 @njit(cache=True, nogil=True)
-def _rates(qa, qb, w):
-    """u [J]: each joint's change over the segment qa -> qb, (1) of the module doc; -1 at the first
-    entry when a continuous joint's chord passes through the origin (no bound)."""
-    J = w.parents.shape[0]
-    u = np.zeros(J)
-    for k in range(1, J):
-        kind, i = w.kinds[k], w.iqs[k]
+def _rates(qa, qb, w, u) -> bool:
+    """u [J] <- each joint's change over the segment qa -> qb, (1) of the module doc; False when a
+    continuous joint's chord passes through the origin (no bound)."""
+    kinds, iqs = w.kinds, w.iqs
+    u[0] = 0.0
+    for k in range(1, u.shape[0]):
+        kind, i = kinds[k], iqs[k]
+        u[k] = 0.0
         if kind == REVOLUTE or kind == PRISMATIC:
             u[k] = abs(qb[i] - qa[i])
         elif kind == CONTINUOUS:
@@ -1086,10 +1196,9 @@ def _rates(qa, qb, w):
             t = min(max(-(c0 * dc + s0 * ds) / (chord * chord), 0.0), 1.0)  # nearest point to the origin
             rho = math.hypot(c0 + t * dc, s0 + t * ds)
             if not rho > 1e-9:
-                u[0] = -1.0
-                return u
+                return False
             u[k] = chord / rho  # a bound on the angle's rate per unit t (module doc), not capped
-    return u
+    return True
 
 
 @njit(cache=True, nogil=True)
@@ -1124,44 +1233,82 @@ def edge_tables(w):
 
 
 @njit(cache=True, nogil=True)
+def new_edge_work(w):
+    """The work arrays of :func:`motion_from`, allocated once by a caller checking many segments: the
+    world's levers and :func:`edge_tables` transposed ([J x S], [J x P]: a joint's column contiguous),
+    the joints' rates [J], the moving joints [J], the self pairs' rates [P], the ranges left
+    [_QUEUE x 4] and a round's samples [CHUNK x 5]."""
+    return _edge_work(w, edge_tables(w), _QUEUE)
+
+
+@njit(cache=True, nogil=True)
+def _edge_work(w, T, queue):
+    J = w.parents.shape[0]
+    return (
+        np.ascontiguousarray(w.lever.T),
+        np.ascontiguousarray(T.T),
+        np.empty(J),
+        np.empty(J, np.int64),
+        np.empty(T.shape[0]),
+        np.empty((queue, 4), np.int64),
+        np.empty((CHUNK, 5), np.int64),
+    )
+
+
+@njit(cache=True, nogil=True)
 def _inflate(qa, qb, w, scratch, T):
     """(n, R) of the segment qa -> qb: its grid (the samples i / n of the module doc), the inflations
     V_s / (2 n) in scratch[5] (per sphere) and their largest per geometry in scratch[6], and R, the
     fastest any checked pair's distance can shrink per unit t, bound (2) (T: :func:`edge_tables`);
     n = 0 if not bounded."""
+    lever_t, tables_t, u, moving, pair, _, _ = _edge_work(w, T, 1)
+    return _inflate_with(qa, qb, w, scratch, lever_t, tables_t, u, moving, pair)
+
+
+@njit(cache=True, nogil=True)
+def _inflate_with(qa, qb, w, scratch, lever_t, tables_t, u, moving, pair):
+    """:func:`_inflate` on :func:`new_edge_work`'s arrays (no allocation): the sums of (1) and (2)
+    joint by joint over contiguous columns, only over the joints that move (an infinite lever of a
+    joint that does not move is no bound of this segment)."""
     infl, ginfl = scratch[5], scratch[6]
-    u = _rates(qa, qb, w)
-    if u[0] < 0.0:
+    if not _rates(qa, qb, w, u):
         return 0, 0.0
-    lever, gstart, obs_pairs = w.lever, w.gstart, w.obs_pairs  # read from the tuple once (reference counts)
-    G, J = gstart.shape[0] - 1, u.shape[0]
+    gstart, obs_pairs = w.gstart, w.obs_pairs  # read from the tuple once (reference counts)
+    G, S, P = gstart.shape[0] - 1, infl.shape[0], tables_t.shape[1]
+    nm = 0
+    for k in range(1, u.shape[0]):
+        if u[k] > 0.0:
+            moving[nm] = k
+            nm += 1
+    for s in range(S):
+        infl[s] = 0.0
+    for i in range(nm):
+        k = moving[i]
+        uk = u[k]
+        for s in range(S):
+            infl[s] += lever_t[k, s] * uk
     vmax = 0.0
     for g in range(G):
         e = 0.0
         for s in range(gstart[g], gstart[g + 1]):
-            v = 0.0
-            for k in range(1, J):
-                v += lever[s, k] * u[k]
-            if not v < _BIG:  # an infinite lever (an unbounded travel): NaN where it does not move
-                v = 0.0
-                for k in range(1, J):
-                    if u[k] > 0.0:
-                        v += lever[s, k] * u[k]
-                if not v < _BIG:  # inf (an unbounded travel) or NaN
-                    return 0, 0.0
-            infl[s] = v
+            v = infl[s]
+            if not v < _BIG:  # inf (an unbounded travel) or NaN
+                return 0, 0.0
             e = max(e, v)
         ginfl[g] = e
         vmax = max(vmax, e)
     R = 0.0
     for p in range(obs_pairs.shape[0]):
         R = max(R, ginfl[obs_pairs[p, 0]])
-    for p in range(T.shape[0]):
-        r = 0.0
-        for k in range(1, J):
-            if u[k] > 0.0:
-                r += T[p, k] * u[k]
-        R = max(R, r)
+    for p in range(P):
+        pair[p] = 0.0
+    for i in range(nm):
+        k = moving[i]
+        uk = u[k]
+        for p in range(P):
+            pair[p] += tables_t[k, p] * uk
+    for p in range(P):
+        R = max(R, pair[p])
     if not R < _BIG:
         return 0, 0.0
     steps = math.ceil(vmax / (2.0 * w.delta))
@@ -1169,7 +1316,7 @@ def _inflate(qa, qb, w, scratch, T):
         return 0, 0.0
     n = max(int(steps), 1)
     scale = 1.0 / (2.0 * n)
-    for s in range(infl.shape[0]):
+    for s in range(S):
         infl[s] *= scale
     for g in range(G):
         ginfl[g] *= scale
@@ -1187,31 +1334,105 @@ def _reach(d, thr, n, R) -> int:
 
 
 @njit(cache=True, nogil=True)
-def _push(queue, head, queued, lo, hi):
-    """The range [lo, hi] appended to the ring ``queue`` (if not empty); the new count."""
+def _from_start(c, thr, n, R) -> int:
+    """The last cell that a clearance c at the start certifies, bound (4): the largest integer i with
+    i + 1/2 < (c - thr) n / R (n when R = 0), the ratio shrunk by 1e-9 against rounding; -1 if none."""
+    if not c > thr:
+        return -1
+    if not R > 0.0:
+        return n
+    x = (c - thr) * (n / R) * (1.0 - 1e-9) - 0.5
+    if x >= n:
+        return n
+    return int(math.ceil(x)) - 1 if x > 0.0 else -1
+
+
+@njit(cache=True, nogil=True)
+def _push(queue, head, queued, lo, hi, rl, rr):
+    """The range [lo, hi] (the reaches of the samples beside it: rl, rr; -1 unknown) appended to the
+    ring ``queue`` (if not empty); the new count."""
     if lo > hi:
         return queued
     slot = (head + queued) % queue.shape[0]
-    queue[slot, 0], queue[slot, 1] = lo, hi
+    queue[slot, 0], queue[slot, 1], queue[slot, 2], queue[slot, 3] = lo, hi, rl, rr
     return queued + 1
 
 
 @njit(cache=True, nogil=True)
-def _advance(qa, qb, n, R, w, scratch):
-    """(free, checks) of the segment's cells 0..n (module doc, bound (3)): the end and the start
-    first, then the middle cell of each range not yet covered, breadth first (a rake whose teeth
-    skip the stretches the samples' clearances cover), the samples of a round checked by
-    :func:`rows` in chunks of :data:`CHUNK` up to the first collision, each clearance capped where
-    it would cover its whole range. A cell is sampled at most once: at most n + 1 checks."""
+def _leftovers(picks, m, out, thr, n, R, queue, head, queued):
+    """The ranges a round's m samples (picks: cell, the range it was taken from, the reaches beside
+    that range; their distances in out) leave uncovered, appended to ``queue``, each group of samples
+    taken from one range in order; the new count."""
+    i = 0
+    while i < m:
+        lo, hi = picks[i, 1], picks[i, 2]
+        prev, pr = lo - 1, picks[i, 3]  # the last cell covered, the reach of the sample there
+        while i < m and picks[i, 1] == lo:
+            g, r = picks[i, 0], _reach(out[i], thr, n, R)
+            queued = _push(queue, head, queued, prev + 1, g - r - 1, pr, r)
+            prev, pr = max(prev, g + r), r
+            i += 1
+        queued = _push(queue, head, queued, prev + 1, hi, pr, picks[i - 1, 4])
+    return queued
+
+
+@njit(cache=True, nogil=True)
+def _teeth(queue, head, queued, picks, chunk, max_teeth):
+    """(m, wide, head, queued): the next round's samples in picks, from the oldest ranges left: k per
+    range at the middles of k equal parts, k = ceil(cells / (2 e + 1)) for e the mean reach of the
+    samples beside it (at most ``max_teeth``, at most ``chunk`` in all); wide: the most cells a sample
+    must cover on one side of it (itself included) to certify its part."""
+    m, wide = 0, 0
+    while m < chunk and queued > 0:
+        lo, hi, rl, rr = queue[head, 0], queue[head, 1], queue[head, 2], queue[head, 3]
+        head = (head + 1) % queue.shape[0]
+        queued -= 1
+        cells = hi - lo + 1
+        a, b = (rl if rl >= 0 else rr), (rr if rr >= 0 else rl)
+        e = max((a + b) // 2, 0)  # the reach expected of a sample here
+        k = max(min((cells + 2 * e) // (2 * e + 1), max_teeth, chunk - m), 1)
+        for j in range(k):
+            slo, shi = lo + (j * cells) // k, lo + ((j + 1) * cells) // k - 1
+            g = (slo + shi) // 2
+            picks[m, 0], picks[m, 1], picks[m, 2], picks[m, 3], picks[m, 4] = g, lo, hi, rl, rr
+            wide = max(wide, g - slo + 1, shi - g + 1)
+            m += 1
+    return m, wide, head, queued
+
+
+@njit(cache=True, nogil=True)
+def _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks, first_teeth, max_teeth):
+    """(free, checks, a clearance of qa, one of qb) of the segment's cells 0..n (module doc, bounds (3)
+    and (4)): the cells the ends' clearances ca and cb certify (none for :data:`UNKNOWN`), then
+    rounds of samples checked together by :func:`rows` (in chunks of :data:`CHUNK`, up to the first
+    collision, each clearance capped where it would cover its whole range): first the end and the
+    start (those not certified) and ``first_teeth`` samples spread between; then, breadth first,
+    each range of cells not yet certified gets samples spread evenly over it, as many as the reaches
+    of the samples beside it suggest (up to ``max_teeth``; one, its middle cell, where they reach
+    across it). A cell is sampled at most once: at most n + 1 checks."""
     Q, out = scratch[7], scratch[8]
     thr = w.threshold
     chunk = out.shape[0]
-    queue = np.empty((n // 2 + 3, 2), np.int64)  # the ranges left: disjoint, each beside a sampled cell
-    picks = np.empty((chunk, 3), np.int64)  # a round's samples: cell, and the range it was taken from
+    s0, e0 = _from_start(ca, thr, n, R), _from_start(cb, thr, n, R)  # cells 0..s0 and n - e0..n certified
+    ca, cb = max(ca, cb - R), max(cb, ca - R)  # bound (2) from the other end
+    if s0 + e0 >= n - 1:
+        return True, 0, ca, cb
     head, queued, count = 0, 0, 0
-    picks[0, 0], picks[0, 1], picks[0, 2] = n, 0, n  # the end, then the start
-    picks[1, 0], picks[1, 1], picks[1, 2] = 0, 0, n
-    m, wide, ends = 2, n + 1, True
+    m = 0
+    if e0 < 0:  # the end, then the start, then the samples between, in order
+        picks[m, 0] = n
+        m += 1
+    if s0 < 0:
+        picks[m, 0] = 0
+        m += 1
+    last = n - e0 - 1 if e0 >= 0 else n - 1  # cells s0 + 1 .. last are between
+    span = last - s0
+    teeth = max(min(first_teeth, span, chunk - m), 1 if m == 0 else 0)
+    for j in range(teeth):
+        picks[m, 0] = s0 + 1 + ((2 * j + 1) * span) // (2 * teeth)
+        m += 1
+    wide = n + 1
+    first = True
     while True:
         for i in range(m):
             t = picks[i, 0] / n
@@ -1220,26 +1441,55 @@ def _advance(qa, qb, n, R, w, scratch):
         done = rows(Q, -m, w, scratch, thr + max(R * wide / n, 1e-12), thr, out)
         count += done
         if not out[done - 1] > thr:
-            return False, count
-        if ends:  # one range between the two ends' stretches
-            queued = _push(queue, head, 0, _reach(out[1], thr, n, R) + 1, n - _reach(out[0], thr, n, R) - 1)
-            ends = False
+            return False, count, ca, cb
+        if first:  # one group over [0, n]: the start's stretch, the samples between in order, the end's
+            k = 0
+            if e0 < 0:
+                cb = max(cb, out[0])
+                e0 = _reach(out[0], thr, n, R)
+                k = 1
+            prev = s0
+            if s0 < 0:
+                ca = max(ca, out[k])
+                prev = _reach(out[k], thr, n, R)
+            pr = prev
+            for i in range(m - teeth, m):
+                g, r = picks[i, 0], _reach(out[i], thr, n, R)
+                queued = _push(queue, head, queued, prev + 1, g - r - 1, pr, r)
+                prev, pr = max(prev, g + r), r
+            queued = _push(queue, head, queued, prev + 1, n - e0 - 1, pr, e0)
+            first = False
         else:
-            for i in range(m):
-                g, lo, hi, r = picks[i, 0], picks[i, 1], picks[i, 2], _reach(out[i], thr, n, R)
-                queued = _push(queue, head, queued, lo, g - r - 1)
-                queued = _push(queue, head, queued, g + r + 1, hi)
+            queued = _leftovers(picks, m, out, thr, n, R, queue, head, queued)
         if queued == 0:
-            return True, count
-        m, wide = 0, 0
-        while m < chunk and queued > 0:
-            lo, hi = queue[head, 0], queue[head, 1]
-            head = (head + 1) % queue.shape[0]
-            queued -= 1
-            g = (lo + hi) // 2
-            picks[m, 0], picks[m, 1], picks[m, 2] = g, lo, hi
-            wide = max(wide, g - lo + 1, hi - g + 1)
-            m += 1
+            return True, count, ca, cb
+        m, wide, head, queued = _teeth(queue, head, queued, picks, chunk, max_teeth)
+
+
+@njit(cache=True, nogil=True)
+def motion_from(qa, qb, ca, cb, w, scratch, work):
+    """(free, configurations checked, a clearance of qa, one of qb): :func:`motion_count` of the
+    segment qa -> qb given clearances ca of qa and cb of qb [m] (each a lower bound of every checked
+    pair's sphere distance there, on the same spheres and obstacles: a distance any check of it
+    returned, :data:`UNKNOWN` if none) and the caller's :func:`new_edge_work`. The clearances returned
+    (the given ones, or better ones the check found; :data:`UNKNOWN` where it found none) serve the
+    next segments from either end (a path's segments, a tree's edges)."""
+    return _motion_from(qa, qb, ca, cb, w, scratch, work, FIRST_TEETH, MAX_TEETH)
+
+
+@njit(cache=True, nogil=True)
+def _motion_from(qa, qb, ca, cb, w, scratch, work, first_teeth, max_teeth):
+    """:func:`motion_from` with the rounds' sizes given (:data:`FIRST_TEETH`, :data:`MAX_TEETH`)."""
+    lever_t, tables_t, u, moving, pair, queue, picks = work
+    n, R = _inflate_with(qa, qb, w, scratch, lever_t, tables_t, u, moving, pair)
+    out = (False, 0, ca, cb)
+    if n > 0:
+        if queue.shape[0] < n // 2 + 3:  # the ranges left: disjoint, each beside a sampled cell
+            queue = np.empty((n // 2 + 3, 4), np.int64)
+        out = _advance(qa, qb, n, R, ca, cb, w, scratch, queue, picks, first_teeth, max_teeth)
+    scratch[5][:] = 0.0  # the inflations off again (also where _inflate gave up midway): the scratch
+    scratch[6][:] = 0.0  # serves single configurations too
+    return out
 
 
 @njit(cache=True, nogil=True)
@@ -1252,12 +1502,11 @@ def motion_count(qa, qb, w, scratch):
 @njit(cache=True, nogil=True)
 def motion_with(qa, qb, w, scratch, T):
     """:func:`motion_count` with the world's :func:`edge_tables` given (a caller checking many
-    segments computes them once)."""
-    n, R = _inflate(qa, qb, w, scratch, T)
-    out = _advance(qa, qb, n, R, w, scratch) if n > 0 else (False, 0)
-    scratch[5][:] = 0.0  # the inflations off again (also where _inflate gave up midway): the scratch
-    scratch[6][:] = 0.0  # serves single configurations too
-    return out
+    segments computes them once; :func:`motion_from` also takes the ends' clearances and allocates
+    nothing)."""
+    work = _edge_work(w, T, _QUEUE // 16)
+    free, n, _, _ = motion_from(qa, qb, UNKNOWN, UNKNOWN, w, scratch, work)
+    return free, n
 
 
 @njit(cache=True, nogil=True)
@@ -1275,11 +1524,13 @@ def motion_free(qa, qb, w):
 @njit(cache=True, nogil=True)
 def first_unsafe(P, w):
     """(k, checks): the first segment P[k] -> P[k + 1] of the polyline P [m x nq] that
-    :func:`motion_free` does not certify (-1 if none), and the configurations checked."""
-    scratch, T = new_scratch(w), edge_tables(w)
+    :func:`motion_free` does not certify (-1 if none), and the configurations checked (each segment
+    starts from the clearance found at its predecessor's end)."""
+    scratch, work = new_scratch(w), new_edge_work(w)
     total = 0
+    c = UNKNOWN
     for k in range(P.shape[0] - 1):
-        ok, n = motion_with(P[k], P[k + 1], w, scratch, T)
+        ok, n, _, c = motion_from(P[k], P[k + 1], c, UNKNOWN, w, scratch, work)
         total += n
         if not ok:
             return k, total

@@ -78,7 +78,12 @@ class SphereChecker:
         self.checks = 0
         self._key = world_key(self.world)
         self._entries: dict[Any, Any] = {}  # batch kernel -> its compiled entry, or None
+        # the kernels bound once (an import statement per call cost 1.5 us)
+        from ._sphere_kernel import clearance_batch, config_free, free_batch
+
+        self._free_batch, self._clearance_batch, self._config_free = free_batch, clearance_batch, config_free
         self._slide, self._travel = _travels(scene.robot.model)
+        self._raised: dict[float, Any] = {}  # clear_batch's worlds, by their raise of the threshold
 
     def __repr__(self) -> str:
         w = self.world
@@ -107,17 +112,28 @@ class SphereChecker:
         return _writable(np.ascontiguousarray(_checks.array(Q, (-1, self.nq), name)))
 
     def free(self, q: ArrayLike) -> bool:
-        """True if q [nq] is free on the spheres (hence on the meshes)."""
-        from ._sphere_kernel import config_free
-
+        """True if q [nq] is free on the spheres (hence on the meshes). A writable C-contiguous float64
+        q of the right shape goes to the compiled entry as it is (looked up once), its values tested
+        only where the answer is a collision (NaN or inf reads as one; then the error naming it):
+        the input checks and the type dispatch cost three times the check itself."""
         self.checks += 1
-        return bool(call_compiled(config_free, (self._q(q), self.world), self._key))
+        fn = self._config_free
+        entry = self._entries.get(fn)
+        if entry is not None and type(q) is np.ndarray and q.dtype == _F64 and q.shape == (self.nq,):
+            if q.flags.c_contiguous and q.flags.writeable:
+                if entry(q, self.world):
+                    return True
+                self._q(q)  # raises, naming the non-finite entry (a finite |q| >= 1e300 passes: a collision)
+                return False
+        q = self._q(q)
+        ok = call_compiled(fn, (q, self.world), self._key)
+        if entry is None:
+            self._entries[fn] = _ENTRIES.get((fn, self._key, _arg_key(q)))
+        return bool(ok)
 
     def free_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N] bool: :meth:`free` of each row of Q [N x nq]."""
-        from ._sphere_kernel import free_batch
-
-        return self._batch(free_batch, Q, bool)
+        return self._batch(self._free_batch, Q, bool)
 
     def clearance(self, q: ArrayLike) -> float:
         """[m] a lower bound on the smallest distance of the checked pairs at q [nq] (<= margin: colliding)."""
@@ -125,28 +141,47 @@ class SphereChecker:
 
     def clearance_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N] :meth:`clearance` of each row of Q [N x nq] (capped at 1000 m)."""
-        from ._sphere_kernel import clearance_batch
-
-        return self._batch(clearance_batch, Q, float)
+        return self._batch(self._clearance_batch, Q, float)
 
     def _batch(self, fn: Any, Q: ArrayLike, dtype: type) -> np.ndarray:
         """``fn(Q, world, out)`` of a batch kernel that returns the rows holding NaN or inf (their
         answer is a collision): a C-contiguous float64 Q of the right shape goes in as it is, its values
         tested by the kernel itself (a non-finite one then raises the error naming it), and the compiled
         entry is looked up once per kernel (the Python side of a batch of 64 is most of its time
-        otherwise); a read-only Q goes in as a copy (:func:`_writable`)."""
+        otherwise: an import statement alone cost 1.5 us); a read-only Q goes in as a copy
+        (:func:`_writable`)."""
         if not self._ready(Q):
             Q = self._Q(Q)
         out: np.ndarray = np.empty(len(Q), dtype=dtype)
-        k = fn
-        entry = self._entries.get(k)
+        entry = self._entries.get(fn)
         if entry is None:
             bad = call_compiled(fn, (Q, self.world, out), self._key)
-            self._entries[k] = _ENTRIES.get((fn, self._key, _arg_key(Q), _arg_key(out)))
+            self._entries[fn] = _ENTRIES.get((fn, self._key, _arg_key(Q), _arg_key(out)))
         else:
             bad = entry(Q, self.world, out)
         if bad:
             self._Q(Q)  # raises, naming the non-finite entry (a finite |q| >= 1e300 passes: a collision)
+        self.checks += len(Q)
+        return out
+
+    def clear_batch(self, Q: ArrayLike, by: float) -> np.ndarray:
+        """[N] bool: each row of Q [N x nq] clear on the spheres by more than ``by`` [m] beyond the
+        threshold (:meth:`clearance` - threshold > by; ``by`` >= 0), at the cost of :meth:`free_batch`:
+        the check stops at that distance instead of measuring the clearance."""
+        from ._sphere_kernel import free_batch
+
+        by = _checks.positive(by, "by", allow_zero=True)
+        raised = self._raised.get(by)
+        if raised is None:
+            w, cls = self.world, type(self.world)
+            if len(self._raised) >= 8:
+                self._raised.clear()
+            raised = self._raised[by] = cls(
+                **{f: w.threshold + by if f == "threshold" else getattr(w, f) for f in cls.__annotations__}
+            )
+        Q = self._Q(Q)
+        out: np.ndarray = np.empty(len(Q), dtype=bool)
+        call_compiled(free_batch, (Q, raised, out), self._key)  # the same types: the same machine code
         self.checks += len(Q)
         return out
 
