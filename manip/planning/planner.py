@@ -55,6 +55,7 @@ from . import constraints as _constraints
 from . import ompl as _ompl
 from . import rrt as _rrt
 from .certify import certify_path
+from .certify.segment import prepare as prepare_escapes
 from .escape import leave, too_close
 from .result import PlanResult, PlanStatus
 from .retime import check_resolution, dense_check
@@ -179,6 +180,7 @@ def plan(
     if refused is not None:
         return run.result(*refused, checks=0)
     joints = _planned_joints(robot, frame, q_start, free, gidx)
+    escape_setup = 0.0 if spheres is None else prepare_escapes(scene)  # first use: the hulls, once per scene
     t_ends = time.perf_counter()  # leaving ends the spheres do not clear: counted in the search's time
     free, too_near = _certifiable(scene, spheres, q_start, free)
     if too_near is not None:
@@ -188,7 +190,9 @@ def plan(
     )
     ends_s = time.perf_counter() - t_ends
     run.fields["checker"] = "meshes" if spheres is None else "spheres"
-    run.fields["setup_s"] = 0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
+    run.fields["setup_s"] = escape_setup + (
+        0.0 if spheres is None or planner != COMPILED else _rrt.warm(spheres.world, q_start, joints)
+    )
     found, W, (search_s, simplify_s), run.compiled = _search(
         robot, scene, q_from, searched, joints, res, planner, (limit, budget), seed, simplify, spheres, cons
     )

@@ -42,6 +42,7 @@ by d certifies up to the s' where the integral of w_p from s reaches d (each pie
 from __future__ import annotations
 
 import math
+import time
 import warnings
 import weakref
 from typing import TYPE_CHECKING, Any
@@ -406,6 +407,21 @@ def _hull(geom, g: int):
     return None
 
 
+def prepare(scene: Scene) -> float:
+    """Build what the segment certificate of ``scene`` reuses, once per scene: every checked pair's
+    :class:`PairDistance` (the meshes' convex hulls) and the chain tables of bound (4); the seconds
+    it took (0.0 when built before: a first-use cost, kept out of a plan's search time)."""
+    kept = scene_tables(scene).setdefault("segment", {})
+    if kept.get("prepared"):
+        return 0.0
+    t0 = time.perf_counter()
+    for k in range(len(scene.geometry_model.collisionPairs)):
+        pair_distance(scene, k)
+    _chain_tables(scene)
+    kept["prepared"] = True
+    return time.perf_counter() - t0
+
+
 def pair_distance(scene: Scene, k: int) -> PairDistance:
     """A :class:`PairDistance` of pair k, kept among the scene's tables (a new obstacle: new ones)."""
     kept = scene_tables(scene).setdefault("segment", {})
@@ -415,4 +431,4 @@ def pair_distance(scene: Scene, k: int) -> PairDistance:
     return f
 
 
-__all__ = ["certify_segment", "PairDistance", "pair_distance", "pair_names"]
+__all__ = ["certify_segment", "PairDistance", "pair_distance", "pair_names", "prepare"]
