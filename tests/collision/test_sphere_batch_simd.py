@@ -97,9 +97,10 @@ def _obstacle_distance(ob, w, o, X, r):
     return np.hypot(np.maximum(e0, 0), np.maximum(e1, 0)) + np.minimum(np.maximum(e0, e1), 0) - r
 
 
-def reference(s, w, Q):
-    """[N] the smallest sphere distance over the checked pairs at each row of Q."""
-    X, r, gs = _centres(s, w, Q), w.sradius, w.gstart
+def reference(s, w, Q, infl=0.0):
+    """[N] the smallest sphere distance over the checked pairs at each row of Q, each sphere's radius
+    grown by ``infl`` [S] (or a scalar)."""
+    X, r, gs = _centres(s, w, Q), w.sradius + infl, w.gstart
     best = np.full(len(Q), np.inf)
     obstacles = list(s.obstacles.values())
     for a, b in w.obs_pairs:

@@ -1,13 +1,13 @@
-"""The sphere kernel's check of one configuration (``check``, and ``rows`` on fewer than 4 rows,
-both ``_check``) against a reference written here: Pinocchio's forward kinematics of every sphere
-centre, each sphere grown by an inflation (as an edge's samples are), and the closed-form distances of
-every checked pair's spheres, brute force, capped. Its bounding-sphere skips (a geometry's bounding
-sphere against an obstacle's box or another geometry's, one sphere against a geometry's bounding
-sphere) may only pass over distances no smaller than the best so far: a skip that passes over a nearer
-pair returns a larger minimum (or misses a collision), which these tests catch. Random configurations
-of the Panda among the benchmark's wall and table (free and colliding) and of a robot with every
-obstacle kind, a mesh and a point cloud; caps from the free check's to 1 km; inflations from none to
-the largest an edge uses."""
+"""The sphere kernel's check of one configuration (``check``, and ``rows`` on fewer than 4 rows, both
+``_check``) against the numpy reference of test_sphere_batch_simd.py: Pinocchio's forward kinematics
+of every sphere centre, each sphere grown by an inflation (as an edge's samples are), and the
+closed-form distances of every checked pair's spheres, brute force, capped. Its bounding-sphere
+skips (a geometry's bounding sphere against an obstacle's box or another geometry's, one sphere
+against a geometry's bounding sphere) may only pass over distances no smaller than the best so far:
+a skip that passes over a nearer pair returns a larger minimum (or misses a collision), which these
+tests catch. Random configurations of the Panda among the benchmark's wall and table (free and
+colliding) and of a robot with every obstacle kind, a mesh and a point cloud; caps from the free
+check's to 1 km; inflations from none to the largest an edge uses."""
 
 from __future__ import annotations
 
@@ -15,23 +15,7 @@ import numpy as np
 import pytest
 
 from manip.collision import _sphere_kernel as K
-from tests.collision.test_sphere_batch_simd import _centres, _obstacle_distance, _odd
-
-
-def _reference(s, w, Q, infl):
-    """[N] the smallest distance over the checked pairs' spheres at each row of Q, each sphere's
-    radius grown by infl [S]."""
-    X, r, gs = _centres(s, w, Q), w.sradius + infl, w.gstart
-    best = np.full(len(Q), np.inf)
-    obstacles = list(s.obstacles.values())
-    for a, b in w.obs_pairs:
-        sl = slice(gs[a], gs[a + 1])
-        best = np.minimum(best, _obstacle_distance(obstacles[b], w, b, X[:, sl], r[sl]).min(axis=1))
-    for a, b in w.self_pairs:
-        A, B = slice(gs[a], gs[a + 1]), slice(gs[b], gs[b + 1])
-        d = np.linalg.norm(X[:, A, None] - X[:, None, B], axis=-1) - r[A][:, None] - r[B][None]
-        best = np.minimum(best, d.min(axis=(1, 2)))
-    return best
+from tests.collision.test_sphere_batch_simd import _odd, reference
 
 
 def _inflate(w, scratch, infl):
@@ -70,7 +54,7 @@ def test_one_configuration_is_the_capped_minimum_of_the_spheres(worlds, which):
     seen_free = seen_hit = seen_capped = 0
     try:
         for cap, stop, infl in _cases(w, rng):
-            ref = np.minimum(_reference(s, w, Q, infl), cap)
+            ref = np.minimum(reference(s, w, Q, infl), cap)
             _inflate(w, scratch, infl)
             got = np.array([K.check(q, w, scratch, cap, stop) for q in Q])
             free = ref > stop + 1e-9
@@ -98,7 +82,7 @@ def test_fewer_than_four_rows_are_each_one_configuration(worlds, which):
     Qs, out = scratch[7], scratch[8]
     try:
         for cap, stop, infl in _cases(w, rng):
-            ref = np.minimum(_reference(s, w, Q, infl), cap)
+            ref = np.minimum(reference(s, w, Q, infl), cap)
             _inflate(w, scratch, infl)
             for start in range(0, len(Q) - 3, 3):
                 for n in (1, 2, 3):

@@ -13,7 +13,7 @@ import pytest
 
 from manip.planning import rrt
 from manip.planning._rrt_kernel import N_COUNTERS, _on, shortcut
-from tests.support.recheck import BENCH_BOXES, bench_scene, colliding_samples, panda_problems
+from tests.support.recheck import BENCH_BOXES, Polyline, bench_scene, colliding_samples, panda_problems
 
 NEAR_START = 1  #: a benchmark problem whose start is 3.5 mm from the wall on the spheres (< delta, 1 cm)
 
@@ -80,18 +80,6 @@ def _certified(checker, P):
     return True
 
 
-class _Polyline:
-    """P [m x nq] as colliding_samples reads a trajectory: waypoint i at time i, straight between."""
-
-    def __init__(self, P):
-        self.P, self.duration = np.asarray(P, dtype=float), float(len(P) - 1)
-
-    def __call__(self, t):
-        k = np.minimum(np.floor(t).astype(int), len(self.P) - 2)
-        f = (t - k)[:, None]
-        return (self.P[k] + f * (self.P[k + 1] - self.P[k]),)
-
-
 def test_on_a_segment_against_its_closed_form():
     """_on: the points a + t (b - a) for t in [0, 1] lie on a-b, those past its ends or off its line do
     not (a point 1e-6 off in one coordinate, far above the tolerance)."""
@@ -126,7 +114,7 @@ def test_shortcut_paths_are_certified_shorter_with_the_same_ends(panda, found):
             obstacles = [("box", size, T) for _, size, T in BENCH_BOXES]
             vmax = float(np.abs(np.diff(F, axis=0)).max())
             robot = panda.robot
-            args = (robot.model, robot.urdf, robot.package_dirs, robot.srdf, obstacles, _Polyline(F), 4e-3, vmax)
+            args = (robot.model, robot.urdf, robot.package_dirs, robot.srdf, obstacles, Polyline(F), 4e-3, vmax)
             assert colliding_samples(*args)[0] == 0
     assert shorter >= len(found) // 2  # the shortcutting does shorten (most paths found are 20-40 % longer)
 

@@ -12,7 +12,7 @@ import pytest
 
 from manip.planning import PlanStatus, plan, rrt
 from manip.planning.certify import certify_path
-from tests.support.recheck import BENCH_BOXES, bench_scene, colliding_samples, panda_problems
+from tests.support.recheck import BENCH_BOXES, Polyline, bench_scene, colliding_samples, panda_problems
 
 NEAR_START = 1  #: a benchmark problem whose start is 3.5 mm from the wall on the spheres (< delta, 1 cm)
 SPHERE_GOAL = 34  #: a benchmark problem whose goal is free on the meshes, colliding on the spheres
@@ -45,23 +45,11 @@ def _length(P):
     return float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
 
 
-class _Polyline:
-    """P [m x nq] as colliding_samples reads a trajectory: waypoint i at time i, straight between."""
-
-    def __init__(self, P):
-        self.P, self.duration = np.asarray(P, dtype=float), float(len(P) - 1)
-
-    def __call__(self, t):
-        k = np.minimum(np.floor(t).astype(int), len(self.P) - 2)
-        f = (t - k)[:, None]
-        return (self.P[k] + f * (self.P[k + 1] - self.P[k]),)
-
-
 def _coal_hits(robot, P, step=2e-3):
     """Colliding samples of the polyline P (every joint at most ``step`` apart) by plain Pinocchio + coal."""
     obstacles = [("box", size, T) for _, size, T in BENCH_BOXES]
     vmax = float(np.abs(np.diff(P, axis=0)).max())
-    args = (robot.model, robot.urdf, robot.package_dirs, robot.srdf, obstacles, _Polyline(P), 2 * step, vmax)
+    args = (robot.model, robot.urdf, robot.package_dirs, robot.srdf, obstacles, Polyline(P), 2 * step, vmax)
     return colliding_samples(*args)[0]
 
 

@@ -70,6 +70,18 @@ def colliding_samples(model, urdf, package_dirs, srdf, obstacles, traj, resoluti
     return sum(bool(pin.computeCollisions(model, data, geom, gdata, q, True)) for q in Q), n
 
 
+class Polyline:
+    """P [m x nq] as colliding_samples reads a trajectory: waypoint i at time i, straight between."""
+
+    def __init__(self, P):
+        self.P, self.duration = np.asarray(P, dtype=float), float(len(P) - 1)
+
+    def __call__(self, t):
+        k = np.minimum(np.floor(t).astype(int), len(self.P) - 2)
+        f = (t - k)[:, None]
+        return (self.P[k] + f * (self.P[k + 1] - self.P[k]),)
+
+
 def panda_problems(scene, n: int, seed: int) -> list:
     """n (start, goal) pairs of the Panda (fingers at 0.02 m), both collision-free, whose straight
     joint-space path collides: the planning benchmark's and the tests' problems."""

@@ -168,6 +168,6 @@ def _time_of(u, C: np.ndarray, times: np.ndarray):
 
 #: the interval arithmetic of the covers, for the segment certificate's stages (:mod:`.segment`): the
 #: stretches samples leave uncovered (one lower bound for all pairs; one pair's), and the samples to add
-gaps, fill_counts, uncovered = _gaps, _counts, _uncovered
+gaps, fill_counts, uncovered, merged = _gaps, _counts, _uncovered, _merged
 
-__all__ = ["sphere_cover", "gaps", "fill_counts", "uncovered"]
+__all__ = ["sphere_cover", "gaps", "fill_counts", "uncovered", "merged"]

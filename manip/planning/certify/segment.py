@@ -55,7 +55,7 @@ from ...urdf.joints import JointKind, joint_kind
 from .advance import CLEARANCES, DISTANCE_TOLERANCE, STEP, Certificate
 from .bounds import pair_rates, scene_tables
 from .core import certify_path, pair_index
-from .cover import fill_counts, gaps, uncovered
+from .cover import fill_counts, gaps, merged, uncovered
 
 if TYPE_CHECKING:
     from ...collision import Scene
@@ -125,7 +125,7 @@ def certify_segment(
         local = {int(k): (float(a), float(b), float(L_all[k])) for k, a, b in zip(keys, w0, w1)}
     for k, spans in hard.items():
         f = pair_distance(scene, k)
-        for a, b in _merged(spans):
+        for a, b in merged(spans):
             first = known.get(k) if known is not None and a <= 0.0 else None
             ok, used, s = _advance(f, at, local[k], a, b, MAX_STEPS, first)
             checks += used
@@ -313,16 +313,6 @@ def _axis(jm) -> np.ndarray:
         return np.eye(3)["XYZ".index(name[-1])]
     a = np.asarray(jm.extract().axis, dtype=float)
     return a / np.linalg.norm(a)
-
-
-def _merged(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    out: list[tuple[float, float]] = []
-    for a, b in sorted(spans):
-        if out and a <= out[-1][1]:
-            out[-1] = (out[-1][0], max(out[-1][1], b))
-        else:
-            out.append((a, b))
-    return out
 
 
 def pair_names(scene: Scene, k: int) -> str:
