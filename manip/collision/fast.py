@@ -143,22 +143,24 @@ class SphereChecker:
         """[N] :meth:`clearance` of each row of Q [N x nq] (capped at 1000 m)."""
         return self._batch(self._clearance_batch, Q, float)
 
-    def _batch(self, fn: Any, Q: ArrayLike, dtype: type) -> np.ndarray:
-        """``fn(Q, world, out)`` of a batch kernel that returns the rows holding NaN or inf (their
+    def _batch(self, fn: Any, Q: ArrayLike, dtype: type, world: Any = None) -> np.ndarray:
+        """``fn(Q, world, out)`` of a batch kernel (``world``: the checker's, or a copy of it with other
+        constants, :func:`world_with`: the same types, the same entry) that returns the rows holding NaN or inf (their
         answer is a collision): a C-contiguous float64 Q of the right shape goes in as it is, its values
         tested by the kernel itself (a non-finite one then raises the error naming it), and the compiled
         entry is looked up once per kernel (the Python side of a batch of 64 is most of its time
         otherwise: an import statement alone cost 1.5 us); a read-only Q goes in as a copy
         (:func:`_writable`)."""
+        w = self.world if world is None else world
         if not self._ready(Q):
             Q = self._Q(Q)
         out: np.ndarray = np.empty(len(Q), dtype=dtype)
         entry = self._entries.get(fn)
         if entry is None:
-            bad = call_compiled(fn, (Q, self.world, out), self._key)
+            bad = call_compiled(fn, (Q, w, out), self._key)
             self._entries[fn] = _ENTRIES.get((fn, self._key, _arg_key(Q), _arg_key(out)))
         else:
-            bad = entry(Q, self.world, out)
+            bad = entry(Q, w, out)
         if bad:
             self._Q(Q)  # raises, naming the non-finite entry (a finite |q| >= 1e300 passes: a collision)
         self.checks += len(Q)
@@ -168,22 +170,13 @@ class SphereChecker:
         """[N] bool: each row of Q [N x nq] clear on the spheres by more than ``by`` [m] beyond the
         threshold (:meth:`clearance` - threshold > by; ``by`` >= 0), at the cost of :meth:`free_batch`:
         the check stops at that distance instead of measuring the clearance."""
-        from ._sphere_kernel import free_batch
-
         by = _checks.positive(by, "by", allow_zero=True)
         raised = self._raised.get(by)
         if raised is None:
-            w, cls = self.world, type(self.world)
             if len(self._raised) >= 8:
                 self._raised.clear()
-            raised = self._raised[by] = cls(
-                **{f: w.threshold + by if f == "threshold" else getattr(w, f) for f in cls.__annotations__}
-            )
-        Q = self._Q(Q)
-        out: np.ndarray = np.empty(len(Q), dtype=bool)
-        call_compiled(free_batch, (Q, raised, out), self._key)  # the same types: the same machine code
-        self.checks += len(Q)
-        return out
+            raised = self._raised[by] = world_with(self.world, threshold=self.world.threshold + by)
+        return self._batch(self._free_batch, Q, bool, raised)
 
     def pair_clearance_batch(self, Q: ArrayLike) -> np.ndarray:
         """[N x P] the sphere clearance [m] of each checked pair at each row of Q [N x nq], a lower
@@ -249,6 +242,13 @@ class SphereChecker:
 
 
 _ENTRIES: dict[tuple, Any] = {}  # (dispatcher, argument types) -> its compiled entry point
+
+
+def world_with(world: Any, **fields: Any) -> Any:
+    """``world`` (the kernel's NamedTuple) with the given constants replaced, e.g. ``delta`` or
+    ``threshold`` (the same types: the same compiled code, no recompilation)."""
+    cls = type(world)
+    return cls(**{f: fields[f] if f in fields else getattr(world, f) for f in cls.__annotations__})
 
 
 def world_key(world: Any) -> tuple:
@@ -547,6 +547,7 @@ __all__ = [
     "build_world",
     "call_compiled",
     "world_key",
+    "world_with",
     "joint_chain",
     "lever_arms",
     "robot_geometries",

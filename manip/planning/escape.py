@@ -102,9 +102,11 @@ def too_close(scene: Scene, spheres: Any, Q: np.ndarray) -> list[str | None]:
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
     margin = float(scene.margin)
     near = spheres.clearance_batch(Q) - margin < CLEARANCES[0]  # the smallest over the pairs: most rows end here
-    D = np.full((len(Q), 0), np.inf) if not near.any() else spheres.pair_clearance_batch(Q[near]) - margin
-    index = pair_index(spheres)
     out: list[str | None] = [None] * len(Q)
+    if not near.any():
+        return out
+    D = spheres.pair_clearance_batch(Q[near]) - margin
+    index = pair_index(spheres)
     for i, q, row in zip(np.flatnonzero(near), Q[near], D):
         words = None
         for c in np.argsort(row, kind="stable"):

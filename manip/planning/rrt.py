@@ -121,6 +121,13 @@ def fine_world(world, qfull, joints, goals, key=None):
     return fine
 
 
+def _with_delta(world, delta: float):
+    """``world`` with its edge inflation ``delta`` replaced (:func:`manip.collision.fast.world_with`)."""
+    from ..collision.fast import world_with
+
+    return world_with(world, delta=delta)
+
+
 def fine_motion_free(world, qa, qb, gap: float) -> bool:
     """The motion qa -> qb [nq each] is free at every configuration between on the spheres, checked
     at an edge inflation of at most half ``gap`` [m] (qa's sphere clearance over the threshold; at
@@ -131,13 +138,6 @@ def fine_motion_free(world, qa, qb, gap: float) -> bool:
     fine = world if delta >= world.delta else _with_delta(world, delta)
     qa, qb = np.ascontiguousarray(qa, dtype=float), np.ascontiguousarray(qb, dtype=float)
     return bool(motion_free_count(qa, qb, fine)[0])
-
-
-def _with_delta(world, delta: float):
-    """``world`` (the kernel's NamedTuple) with its edge inflation ``delta`` replaced (same types: no
-    recompilation)."""
-    cls = type(world)
-    return cls(**{f: delta if f == "delta" else getattr(world, f) for f in cls.__annotations__})
 
 
 def _call(fn, args: tuple, key: tuple):

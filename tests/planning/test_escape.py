@@ -14,20 +14,10 @@ from manip.planning.certify import CLEARANCES, certify_path
 from manip.planning.certify.segment import certify_segment
 from manip.planning.escape import leave
 from manip.planning.planner import _planned_joints
-from tests.support.recheck import BENCH_BOXES, bench_scene, colliding_samples, panda_problems
+from tests.support.recheck import BENCH_BOXES, Polyline, bench_scene, colliding_samples, panda_problems
 
 STEP = 2e-4  #: [rad or m] the dense re-check's largest joint step between samples
 REFUSED = (17, 18, 28, 30, 34)  #: benchmark problems with a start or goal the spheres refuse
-
-
-class _Segment:
-    """qa -> qb as colliding_samples reads a trajectory (duration 1, straight)."""
-
-    def __init__(self, qa, qb):
-        self.qa, self.dq, self.duration = qa, qb - qa, 1.0
-
-    def __call__(self, t):
-        return (self.qa + np.asarray(t)[:, None] * self.dq,)
 
 
 def _dense_hits(robot, qa, qb) -> tuple[int, int]:
@@ -35,7 +25,7 @@ def _dense_hits(robot, qa, qb) -> tuple[int, int]:
     obstacles = [("box", size, T) for _, size, T in BENCH_BOXES]
     vmax = max(float(np.abs(qb - qa).max()), 1e-9)
     return colliding_samples(
-        robot.model, robot.urdf, robot.package_dirs, robot.srdf, obstacles, _Segment(qa, qb), 2 * STEP, vmax
+        robot.model, robot.urdf, robot.package_dirs, robot.srdf, obstacles, Polyline(np.stack([qa, qb])), 2 * STEP, vmax
     )
 
 

@@ -13,6 +13,7 @@ import pytest
 
 from manip.planning import rrt
 from manip.planning._rrt_kernel import N_COUNTERS, _on, shortcut
+from tests.planning.test_simplify_checks import _certified
 from tests.support.recheck import BENCH_BOXES, Polyline, bench_scene, colliding_samples, panda_problems
 
 NEAR_START = 1  #: a benchmark problem whose start is 3.5 mm from the wall on the spheres (< delta, 1 cm)
@@ -63,21 +64,6 @@ def _full(q, W):
 
 def _length(P):
     return float(np.linalg.norm(np.diff(P, axis=0), axis=1).sum())
-
-
-def _certified(checker, P):
-    """Every segment of P [m x nq] certified by the sphere checker's motion test, one call each: the
-    first and last at the finer inflation of an end closer to an obstacle than the edge inflation (as
-    the search and the shortcutting check them), the others at the checker's own."""
-    gaps = checker.clearance_batch(P[[0, -1]]) - checker.world.threshold
-    for k in range(len(P) - 1):
-        if checker.motion_free(P[k], P[k + 1]):
-            continue
-        ends = [(P[0], P[k + 1], gaps[0])] if k == 0 else []
-        ends += [(P[-1], P[k], gaps[1])] if k == len(P) - 2 else []
-        if not any(rrt.fine_motion_free(checker.world, a, b, g) for a, b, g in ends):
-            return False
-    return True
 
 
 def test_on_a_segment_against_its_closed_form():
